@@ -1,0 +1,175 @@
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+#include "fpid/fuzzy.hpp"
+#include "fpid/presets.hpp"
+
+namespace py = pybind11;
+using namespace fpid::fuzzy;
+using fpid_py::Array;
+
+namespace {
+
+const std::pair<const char*, FisType> kFisType[] = {{"mamdani", FisType::mamdani}, {"sugeno", FisType::sugeno}};
+const std::pair<const char*, AndMethod> kAnd[] = {{"min", AndMethod::min}, {"prod", AndMethod::prod}};
+const std::pair<const char*, OrMethod> kOr[] = {{"max", OrMethod::max}, {"probor", OrMethod::probor}};
+const std::pair<const char*, ImpMethod> kImp[] = {{"min", ImpMethod::min}, {"prod", ImpMethod::prod}};
+const std::pair<const char*, AggMethod> kAgg[] = {
+    {"max", AggMethod::max}, {"sum", AggMethod::sum}, {"probor", AggMethod::probor}};
+const std::pair<const char*, Defuzz> kDefuzz[] = {{"centroid", Defuzz::centroid}, {"bisector", Defuzz::bisector},
+                                                   {"mom", Defuzz::mom},           {"som", Defuzz::som},
+                                                   {"lom", Defuzz::lom},           {"wtaver", Defuzz::wtaver},
+                                                   {"wtsum", Defuzz::wtsum}};
+const std::pair<const char*, Sampling> kSampling[] = {{"linspace", Sampling::linspace},
+                                                       {"midpoint", Sampling::midpoint}};
+const std::pair<const char*, Connective> kConnective[] = {{"and", Connective::and_}, {"or", Connective::or_}};
+
+MFType mf_type(const std::string& name) {
+    if (auto t = mf_type_from_string(name)) return *t;
+    throw py::value_error("unknown membership function type '" + name +
+                          "'; expected gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, "
+                          "pimf, constant or linear");
+}
+
+// Enum-valued fields appear in Python as strings.
+template <class C, class E, std::size_t N>
+void string_field(py::class_<C>& cls, const char* name, E C::*field, const std::pair<const char*, E> (&table)[N]) {
+    cls.def_property(
+        name, [field, &table](const C& c) { return std::string(fpid_py::enum_name(c.*field, table)); },
+        [field, &table, name](C& c, const std::string& v) { c.*field = fpid_py::parse_enum(v, table, name); });
+}
+
+Array input_row(const Engine& e, const py::handle& x) {
+    Array a = fpid_py::finite_array(x, "x");
+    if (a.ndim() != 1 || static_cast<std::size_t>(a.shape(0)) != e.n_inputs())
+        throw py::value_error("x must have shape (" + std::to_string(e.n_inputs()) + ",), got " +
+                              std::to_string(a.ndim()) + "-d array of size " + std::to_string(a.size()));
+    return a;
+}
+
+}  // namespace
+
+void register_fuzzy(py::module_& m) {
+    py::class_<MembershipFunction>(m, "MembershipFunction")
+        .def(py::init([](std::string name, const std::string& type, std::vector<double> params) {
+                 return MembershipFunction{std::move(name), mf_type(type), std::move(params)};
+             }),
+             py::arg("name"), py::arg("type"), py::arg("params"))
+        .def_readwrite("name", &MembershipFunction::name)
+        .def_property(
+            "type", [](const MembershipFunction& f) { return std::string(to_string(f.type)); },
+            [](MembershipFunction& f, const std::string& t) { f.type = mf_type(t); })
+        .def_readwrite("params", &MembershipFunction::params);
+
+    py::class_<Variable>(m, "Variable")
+        .def(py::init([](std::string name, double lo, double hi, std::vector<MembershipFunction> mfs) {
+                 return Variable{std::move(name), lo, hi, std::move(mfs)};
+             }),
+             py::arg("name"), py::arg("lo"), py::arg("hi"), py::arg("mfs"))
+        .def_readwrite("name", &Variable::name)
+        .def_readwrite("lo", &Variable::lo)
+        .def_readwrite("hi", &Variable::hi)
+        .def_readwrite("mfs", &Variable::mfs);
+
+    py::class_<Rule> rule(m, "Rule");
+    rule.def(py::init([](std::vector<int> ant, std::vector<int> cons, double w, const std::string& conn) {
+                 return Rule{std::move(ant), std::move(cons), w, fpid_py::parse_enum(conn, kConnective, "connective")};
+             }),
+             py::arg("antecedent"), py::arg("consequent"), py::arg("weight") = 1.0, py::arg("connective") = "and")
+        .def_readwrite("antecedent", &Rule::antecedent)
+        .def_readwrite("consequent", &Rule::consequent)
+        .def_readwrite("weight", &Rule::weight);
+    string_field(rule, "connective", &Rule::connective, kConnective);
+
+    py::class_<FisSpec> spec(m, "FisSpec");
+    spec.def(py::init<>())
+        .def_readwrite("name", &FisSpec::name)
+        .def_readwrite("inputs", &FisSpec::inputs)
+        .def_readwrite("outputs", &FisSpec::outputs)
+        .def_readwrite("rules", &FisSpec::rules)
+        .def("validate", [](const FisSpec& s) { validate(s); });
+    string_field(spec, "type", &FisSpec::type, kFisType);
+    string_field(spec, "and_method", &FisSpec::and_method, kAnd);
+    string_field(spec, "or_method", &FisSpec::or_method, kOr);
+    string_field(spec, "imp_method", &FisSpec::imp_method, kImp);
+    string_field(spec, "agg_method", &FisSpec::agg_method, kAgg);
+    string_field(spec, "defuzz", &FisSpec::defuzz, kDefuzz);
+
+    py::class_<Engine>(m, "FuzzyEngine")
+        .def(py::init([](FisSpec s, int samples, const std::string& sampling, bool clamp,
+                         std::optional<double> no_fire) {
+                 EngineOptions o;
+                 o.samples = samples;
+                 o.sampling = fpid_py::parse_enum(sampling, kSampling, "sampling");
+                 o.clamp_inputs = clamp;
+                 o.no_fire_value = no_fire;
+                 return Engine(std::move(s), o);
+             }),
+             py::arg("spec"), py::arg("samples") = 101, py::arg("sampling") = "linspace",
+             py::arg("clamp_inputs") = false, py::arg("no_fire_value") = py::none())
+        .def_property_readonly("n_inputs", &Engine::n_inputs)
+        .def_property_readonly("n_outputs", &Engine::n_outputs)
+        .def_property_readonly("spec", &Engine::spec)
+        .def_property_readonly("samples", [](const Engine& e) { return e.options().samples; })
+        .def_property_readonly("sampling",
+                               [](const Engine& e) { return std::string(fpid_py::enum_name(e.options().sampling, kSampling)); })
+        .def_property_readonly("clamp_inputs", [](const Engine& e) { return e.options().clamp_inputs; })
+        .def_property_readonly("no_fire_value", [](const Engine& e) { return e.options().no_fire_value; })
+        .def(
+            "evaluate",
+            [](const Engine& e, const py::handle& x) {
+                Array a = input_row(e, x);
+                Array y(static_cast<py::ssize_t>(e.n_outputs()));
+                e.evaluate(a.data(), y.mutable_data());
+                return y;
+            },
+            py::arg("x"))
+        .def(
+            "evaluate_batch",
+            [](const Engine& e, const py::handle& X, int threads) {
+                Array a = fpid_py::finite_array(X, "X");
+                if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(1)) != e.n_inputs())
+                    throw py::value_error("X must have shape (n, " + std::to_string(e.n_inputs()) + ")");
+                const std::size_t n = static_cast<std::size_t>(a.shape(0));
+                Array y({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(e.n_outputs())});
+                double* out = y.mutable_data();
+                const double* in = a.data();
+                {
+                    py::gil_scoped_release release;
+                    e.evaluate_batch(in, n, out, threads);
+                }
+                return y;
+            },
+            py::arg("X"), py::arg("threads") = 0)
+        .def(
+            "trace",
+            [](const Engine& e, const py::handle& x) {
+                Array a = input_row(e, x);
+                Trace t = e.trace(a.data());
+                py::dict d;
+                d["input_memberships"] = t.input_memberships;
+                d["firing_strengths"] = t.firing_strengths;
+                d["aggregated"] = t.aggregated;
+                d["sample_points"] = t.sample_points;
+                d["outputs"] = t.outputs;
+                return d;
+            },
+            py::arg("x"));
+
+    m.def("paper_flc_spec", &paper_flc, py::arg("sigma") = 0.1416);
+    m.def("mf_param_count", [](const std::string& type, std::size_t n_inputs) {
+        return mf_param_count(mf_type(type), n_inputs);
+    }, py::arg("type"), py::arg("n_inputs") = 1);
+    m.def(
+        "membership",
+        [](const MembershipFunction& mf, const py::handle& x) {
+            if (mf.type == MFType::constant || mf.type == MFType::linear)
+                throw py::value_error("membership: " + std::string(to_string(mf.type)) + " is a Sugeno output term");
+            validate_mf(mf, "membership '" + mf.name + "' (" + to_string(mf.type) + ")", 1);
+            Array a = fpid_py::finite_array(x, "x");
+            Array y(a.request().shape);
+            for (py::ssize_t i = 0; i < a.size(); ++i) y.mutable_data()[i] = membership(mf, a.data()[i]);
+            return y;
+        },
+        py::arg("mf"), py::arg("x"));
+}

@@ -1,0 +1,496 @@
+"""The :class:`FIS` object: a Mamdani or Sugeno fuzzy inference system evaluated by the C++ core."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+
+MF_TYPES = (
+    "gaussmf",
+    "gauss2mf",
+    "trimf",
+    "trapmf",
+    "gbellmf",
+    "sigmf",
+    "dsigmf",
+    "psigmf",
+    "smf",
+    "zmf",
+    "pimf",
+    "constant",
+    "linear",
+)
+FIS_TYPES = ("mamdani", "sugeno")
+AND_METHODS = ("min", "prod")
+OR_METHODS = ("max", "probor")
+IMP_METHODS = ("min", "prod")
+AGG_METHODS = ("max", "sum", "probor")
+DEFUZZ_METHODS = ("centroid", "bisector", "mom", "som", "lom", "wtaver", "wtsum")
+SAMPLINGS = ("linspace", "midpoint")
+CONNECTIVES = ("and", "or")
+
+
+def _choice(name: str, value: Any, options: Sequence[str]) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a string, one of {', '.join(options)}; got {value!r}")
+    if value not in options:
+        raise ValueError(f"{name} must be one of {', '.join(options)}; got {value!r}")
+    return value
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class MembershipFunction:
+    """One fuzzy set (or a Sugeno output term).
+
+    Parameters
+    ----------
+    name : str
+        Linguistic label, e.g. ``"NB"``.
+    type : str
+        MATLAB name: gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf,
+        or for Sugeno outputs constant and linear.
+    params : sequence of float
+        Parameters in MATLAB's order, e.g. gaussmf ``[sigma, c]``, trimf ``[a, b, c]``.
+    """
+
+    name: str
+    type: str
+    params: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise TypeError(f"name must be a string, got {self.name!r}")
+        _choice("type", self.type, MF_TYPES)
+        params = tuple(_number(f"params[{k}]", p) for k, p in enumerate(self.params))
+        object.__setattr__(self, "params", params)
+        if self.type not in ("constant", "linear"):
+            _core.membership(self._to_core(), np.zeros(0))  # validates count and shape constraints
+
+    def _to_core(self) -> _core.MembershipFunction:
+        return _core.MembershipFunction(self.name, self.type, list(self.params))
+
+    def __call__(self, x: Any) -> np.ndarray:
+        """Membership degree of each element of ``x`` (an array of the same shape)."""
+        return _core.membership(self._to_core(), np.asarray(x, dtype=float))
+
+
+@dataclass(frozen=True)
+class Variable:
+    """An input or output variable: a range and the fuzzy sets over it.
+
+    Parameters
+    ----------
+    name : str
+    range : (float, float)
+        Universe of discourse ``(lo, hi)`` with ``lo < hi``.
+    mfs : sequence of MembershipFunction
+    """
+
+    name: str
+    range: tuple[float, float]
+    mfs: tuple[MembershipFunction, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise TypeError(f"name must be a string, got {self.name!r}")
+        try:
+            lo, hi = self.range
+        except (TypeError, ValueError):
+            raise ValueError(f"range of '{self.name}' must be a pair (lo, hi), got {self.range!r}") from None
+        lo, hi = _number(f"range[0] of '{self.name}'", lo), _number(f"range[1] of '{self.name}'", hi)
+        if not lo < hi:
+            raise ValueError(f"range of '{self.name}' must be increasing, got [{lo}, {hi}]")
+        object.__setattr__(self, "range", (lo, hi))
+        mfs = tuple(self.mfs)
+        for mf in mfs:
+            if not isinstance(mf, MembershipFunction):
+                raise TypeError(f"mfs of '{self.name}' must be MembershipFunction objects, got {mf!r}")
+        object.__setattr__(self, "mfs", mfs)
+
+    @property
+    def mf_names(self) -> tuple[str, ...]:
+        return tuple(mf.name for mf in self.mfs)
+
+    def _to_core(self) -> _core.Variable:
+        return _core.Variable(self.name, self.range[0], self.range[1], [mf._to_core() for mf in self.mfs])
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One rule: 1-based MF index per input and per output, 0 = not used, negative = NOT.
+
+    Parameters
+    ----------
+    antecedent : sequence of int
+        One index per input.
+    consequent : sequence of int
+        One index per output.
+    weight : float, optional
+        In ``[0, 1]``; multiplies the firing strength.
+    connective : {"and", "or"}, optional
+    """
+
+    antecedent: tuple[int, ...]
+    consequent: tuple[int, ...]
+    weight: float = 1.0
+    connective: str = "and"
+
+    def __post_init__(self) -> None:
+        for name in ("antecedent", "consequent"):
+            seq = tuple(getattr(self, name))
+            for k, v in enumerate(seq):
+                if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                    raise TypeError(f"{name}[{k}] must be an integer MF index, got {v!r}")
+            object.__setattr__(self, name, tuple(int(v) for v in seq))
+        w = _number("weight", self.weight)
+        if not 0.0 <= w <= 1.0:
+            raise ValueError(f"weight must be in [0, 1], got {w}")
+        object.__setattr__(self, "weight", w)
+        _choice("connective", self.connective, CONNECTIVES)
+
+    def _to_core(self) -> _core.Rule:
+        return _core.Rule(list(self.antecedent), list(self.consequent), self.weight, self.connective)
+
+
+@dataclass(frozen=True)
+class Trace:
+    """What happened inside one inference (see :meth:`FIS.trace`).
+
+    Attributes
+    ----------
+    input_memberships : list of ndarray
+        Membership of the input in each set, one array per input.
+    firing_strengths : ndarray
+        Firing strength of each rule, after its weight.
+    aggregated : list of ndarray
+        Mamdani only: the aggregated output fuzzy set sampled at ``sample_points``, one per output.
+    sample_points : list of ndarray
+        Mamdani only: where each output was sampled.
+    outputs : ndarray
+        The crisp outputs.
+    """
+
+    input_memberships: list[np.ndarray]
+    firing_strengths: np.ndarray
+    aggregated: list[np.ndarray] = field(default_factory=list)
+    sample_points: list[np.ndarray] = field(default_factory=list)
+    outputs: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+class FIS:
+    """A fuzzy inference system with MATLAB Fuzzy Logic Toolbox semantics.
+
+    Parameters
+    ----------
+    name : str, optional
+    type : {"mamdani", "sugeno"}, optional
+    and_method : {"min", "prod"}, optional
+    or_method : {"max", "probor"}, optional
+    imp_method : {"min", "prod"}, optional
+        Implication (Mamdani only).
+    agg_method : {"max", "sum", "probor"}, optional
+        Aggregation (Mamdani only).
+    defuzz : str, optional
+        centroid, bisector, mom, som, lom (Mamdani) or wtaver, wtsum (Sugeno). Default: centroid for
+        Mamdani, wtaver for Sugeno.
+    inputs, outputs : sequence of Variable, optional
+    rules : sequence of Rule, optional
+    clamp_inputs : bool, optional
+        Clip each input to its range before fuzzification. Default False (MATLAB evaluates the sets at the
+        raw value).
+    no_fire_value : float or None, optional
+        Output when no rule fires; None (default) gives the middle of the output range, as MATLAB.
+
+    Notes
+    -----
+    A FIS changes only through its ``add_*`` methods, so the compiled engines it caches stay valid.
+    Evaluation is thread-safe.
+    """
+
+    def __init__(
+        self,
+        name: str = "fis",
+        type: str = "mamdani",
+        *,
+        and_method: str = "min",
+        or_method: str = "max",
+        imp_method: str = "min",
+        agg_method: str = "max",
+        defuzz: str | None = None,
+        inputs: Iterable[Variable] = (),
+        outputs: Iterable[Variable] = (),
+        rules: Iterable[Rule] = (),
+        clamp_inputs: bool = False,
+        no_fire_value: float | None = None,
+    ) -> None:
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a string, got {name!r}")
+        self._name = name
+        self._type = _choice("type", type, FIS_TYPES)
+        self._and = _choice("and_method", and_method, AND_METHODS)
+        self._or = _choice("or_method", or_method, OR_METHODS)
+        self._imp = _choice("imp_method", imp_method, IMP_METHODS)
+        self._agg = _choice("agg_method", agg_method, AGG_METHODS)
+        if defuzz is None:
+            defuzz = "centroid" if self._type == "mamdani" else "wtaver"
+        self._defuzz = _choice("defuzz", defuzz, DEFUZZ_METHODS)
+        self._inputs: tuple[Variable, ...] = ()
+        self._outputs: tuple[Variable, ...] = ()
+        self._rules: tuple[Rule, ...] = ()
+        self._clamp = bool(clamp_inputs)
+        self._no_fire = None if no_fire_value is None else _number("no_fire_value", no_fire_value)
+        self._engines: dict[tuple[int, str], _core.FuzzyEngine] = {}
+        for v in inputs:
+            self.add_input(v)
+        for v in outputs:
+            self.add_output(v)
+        for r in rules:
+            self.add_rule(r)
+
+    # -- structure -------------------------------------------------------------------------------------
+    name = property(lambda self: self._name)
+    type = property(lambda self: self._type)
+    and_method = property(lambda self: self._and)
+    or_method = property(lambda self: self._or)
+    imp_method = property(lambda self: self._imp)
+    agg_method = property(lambda self: self._agg)
+    defuzz = property(lambda self: self._defuzz)
+    inputs = property(lambda self: self._inputs, doc="Input variables (a tuple; use add_input to extend).")
+    outputs = property(lambda self: self._outputs, doc="Output variables (a tuple; use add_output to extend).")
+    rules = property(lambda self: self._rules, doc="Rules (a tuple; use add_rule to extend).")
+    clamp_inputs = property(lambda self: self._clamp)
+    no_fire_value = property(lambda self: self._no_fire)
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self._inputs)
+
+    @property
+    def n_outputs(self) -> int:
+        return len(self._outputs)
+
+    def _changed(self) -> None:
+        self._engines.clear()
+
+    @staticmethod
+    def _variable(var: Variable | str, range: tuple[float, float] | None, mfs: Iterable[MembershipFunction]) -> Variable:
+        if isinstance(var, Variable):
+            return var
+        if range is None:
+            raise ValueError(f"range is required for variable '{var}'")
+        return Variable(var, range, tuple(mfs))
+
+    def add_input(
+        self, var: Variable | str, range: tuple[float, float] | None = None, mfs: Iterable[MembershipFunction] = ()
+    ) -> FIS:
+        """Append an input, given as a :class:`Variable` or as ``name, range, mfs``. Returns self."""
+        self._inputs += (self._variable(var, range, mfs),)
+        self._changed()
+        return self
+
+    def add_output(
+        self, var: Variable | str, range: tuple[float, float] | None = None, mfs: Iterable[MembershipFunction] = ()
+    ) -> FIS:
+        """Append an output, given as a :class:`Variable` or as ``name, range, mfs``. Returns self."""
+        self._outputs += (self._variable(var, range, mfs),)
+        self._changed()
+        return self
+
+    def add_mf(self, kind: str, index: int, mf: MembershipFunction) -> FIS:
+        """Append a membership function to input or output ``index`` (``kind`` is "input" or "output")."""
+        _choice("kind", kind, ("input", "output"))
+        if not isinstance(mf, MembershipFunction):
+            raise TypeError(f"mf must be a MembershipFunction, got {mf!r}")
+        vars_ = list(self._inputs if kind == "input" else self._outputs)
+        if not isinstance(index, int) or not 0 <= index < len(vars_):
+            raise ValueError(f"index must be in [0, {len(vars_)}) for an {kind}, got {index!r}")
+        v = vars_[index]
+        vars_[index] = Variable(v.name, v.range, v.mfs + (mf,))
+        if kind == "input":
+            self._inputs = tuple(vars_)
+        else:
+            self._outputs = tuple(vars_)
+        self._changed()
+        return self
+
+    def add_rule(
+        self,
+        rule: Rule | Sequence[int],
+        consequent: Sequence[int] | None = None,
+        weight: float = 1.0,
+        connective: str = "and",
+    ) -> FIS:
+        """Append a rule, given as a :class:`Rule` or as ``antecedent, consequent, weight, connective``."""
+        if not isinstance(rule, Rule):
+            if consequent is None:
+                raise ValueError("consequent is required when the rule is given as an antecedent")
+            rule = Rule(tuple(rule), tuple(consequent), weight, connective)
+        self._rules += (rule,)
+        self._changed()
+        return self
+
+    # -- conversion ------------------------------------------------------------------------------------
+    def to_spec(self) -> _core.FisSpec:
+        """The plain C++ description of this system (validated on use)."""
+        s = _core.FisSpec()
+        s.name = self._name
+        s.type = self._type
+        s.and_method, s.or_method = self._and, self._or
+        s.imp_method, s.agg_method = self._imp, self._agg
+        s.defuzz = self._defuzz
+        s.inputs = [v._to_core() for v in self._inputs]
+        s.outputs = [v._to_core() for v in self._outputs]
+        s.rules = [r._to_core() for r in self._rules]
+        return s
+
+    @classmethod
+    def from_spec(cls, spec: _core.FisSpec, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
+        """Build a FIS from a :class:`fpid_core._core.FisSpec`."""
+
+        def var(v: _core.Variable) -> Variable:
+            return Variable(v.name, (v.lo, v.hi), tuple(MembershipFunction(f.name, f.type, tuple(f.params)) for f in v.mfs))
+
+        return cls(
+            spec.name,
+            spec.type,
+            and_method=spec.and_method,
+            or_method=spec.or_method,
+            imp_method=spec.imp_method,
+            agg_method=spec.agg_method,
+            defuzz=spec.defuzz,
+            inputs=[var(v) for v in spec.inputs],
+            outputs=[var(v) for v in spec.outputs],
+            rules=[Rule(tuple(r.antecedent), tuple(r.consequent), r.weight, r.connective) for r in spec.rules],
+            clamp_inputs=clamp_inputs,
+            no_fire_value=no_fire_value,
+        )
+
+    def engine(self, samples: int = 101, sampling: str = "linspace") -> _core.FuzzyEngine:
+        """The compiled C++ engine for this system and output sampling (cached).
+
+        Raises
+        ------
+        ValueError
+            If the system is not valid (the message names the part at fault).
+        """
+        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)):
+            raise TypeError(f"samples must be an integer, got {samples!r}")
+        if samples < 2:
+            raise ValueError(f"samples must be >= 2, got {samples}")
+        _choice("sampling", sampling, SAMPLINGS)
+        key = (int(samples), sampling)
+        eng = self._engines.get(key)
+        if eng is None:
+            eng = _core.FuzzyEngine(self.to_spec(), int(samples), sampling, self._clamp, self._no_fire)
+            self._engines[key] = eng
+        return eng
+
+    def validate(self) -> None:
+        """Raise ValueError if the system cannot be evaluated."""
+        self.engine()
+
+    # -- evaluation ------------------------------------------------------------------------------------
+    def evaluate(self, X: Any, samples: int = 101, sampling: str = "linspace", threads: int | None = None) -> Any:
+        """Crisp outputs for one input vector or a batch of them.
+
+        Parameters
+        ----------
+        X : array_like
+            Shape ``(n_inputs,)`` for one evaluation or ``(n, n_inputs)`` for a batch.
+        samples : int, optional
+            Output sample count for Mamdani defuzzification (MATLAB's NumSamplePoints; default 101).
+        sampling : {"linspace", "midpoint"}, optional
+            ``linspace``: ``samples`` points from lo to hi, endpoints included (MATLAB). ``midpoint``:
+            cell midpoints ``lo + (k + 1/2)(hi - lo)/samples`` (fuzzylite).
+        threads : int or None, optional
+            Threads for a batch; None uses all cores. The result does not depend on it.
+
+        Returns
+        -------
+        float, or ndarray
+            One row: a float (one output) or shape ``(n_outputs,)``. A batch: shape ``(n,)`` (one output)
+            or ``(n, n_outputs)``.
+        """
+        eng = self.engine(samples, sampling)
+        try:
+            x = np.asarray(X, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"X must be an array of numbers, got {type(X).__name__}") from None
+        if x.ndim == 1:
+            y = eng.evaluate(x)
+            return float(y[0]) if y.shape[0] == 1 else y
+        if x.ndim == 2:
+            if threads is None:
+                threads = 0
+            elif isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+                raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
+            y = eng.evaluate_batch(x, threads)
+            return y[:, 0] if y.shape[1] == 1 else y
+        raise ValueError(f"X must have shape (n_inputs,) or (n, n_inputs); got shape {x.shape}")
+
+    __call__ = evaluate
+
+    def trace(self, x: Any, samples: int = 101, sampling: str = "linspace") -> Trace:
+        """Fuzzified inputs, rule firing strengths and aggregated output sets for one evaluation."""
+        d = self.engine(samples, sampling).trace(np.asarray(x, dtype=float))
+        return Trace(
+            input_memberships=[np.asarray(m) for m in d["input_memberships"]],
+            firing_strengths=np.asarray(d["firing_strengths"]),
+            aggregated=[np.asarray(a) for a in d["aggregated"]],
+            sample_points=[np.asarray(p) for p in d["sample_points"]],
+            outputs=np.asarray(d["outputs"]),
+        )
+
+    # -- display and comparison ------------------------------------------------------------------------
+    def _key(self) -> tuple:
+        return (
+            self._name,
+            self._type,
+            self._and,
+            self._or,
+            self._imp,
+            self._agg,
+            self._defuzz,
+            self._inputs,
+            self._outputs,
+            self._rules,
+            self._clamp,
+            self._no_fire,
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, FIS) and self._key() == other._key()
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        def vars_(vs: tuple[Variable, ...]) -> str:
+            return "\n".join(
+                f"    {v.name} [{v.range[0]:g}, {v.range[1]:g}]: {len(v.mfs)} MFs ({', '.join(v.mf_names)})" for v in vs
+            )
+
+        methods = (
+            f"and={self._and}, or={self._or}, defuzz={self._defuzz}"
+            if self._type == "sugeno"
+            else f"and={self._and}, or={self._or}, imp={self._imp}, agg={self._agg}, defuzz={self._defuzz}"
+        )
+        return (
+            f"<FIS '{self._name}' {self._type}: {methods}\n"
+            f"  inputs:\n{vars_(self._inputs)}\n  outputs:\n{vars_(self._outputs)}\n"
+            f"  rules: {len(self._rules)}>"
+        )
