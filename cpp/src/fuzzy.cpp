@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,8 @@
 namespace fpid::fuzzy {
 
 namespace {
+
+
 
 struct MFName {
     MFType type;
@@ -24,9 +27,10 @@ constexpr MFName kMFNames[] = {
     {MFType::linear, "linear"},
 };
 
+// MATLAB's expression, exp(-(x - c)^2 / (2 sigma^2)), kept literally so results match to the last bit.
 inline double gauss(double x, double sigma, double c) {
-    const double d = (x - c) / sigma;
-    return std::exp(-0.5 * d * d);
+    const double d = x - c;
+    return std::exp(-(d * d) / (2.0 * sigma * sigma));
 }
 inline double sigmoid(double x, double a, double c) { return 1.0 / (1.0 + std::exp(-a * (x - c))); }
 
@@ -260,145 +264,315 @@ void validate(const FisSpec& spec) {
 }
 
 struct Engine::Workspace {
-    std::vector<double> mu, w, level, agg;
+    std::vector<double> mu, w, level, agg, active_level;
+    std::vector<const double*> active_table;
 };
 
 Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), options_(options) {
     validate(spec_);
     if (options_.samples < 2) fail("samples must be >= 2, got " + std::to_string(options_.samples));
     if (options_.no_fire_value && !std::isfinite(*options_.no_fire_value)) fail("no_fire_value must be finite");
+    samples_ = static_cast<std::size_t>(options_.samples);
+    stride_ = (samples_ + 7) / 8 * 8;
 
     for (const auto& v : spec_.inputs) {
         mf_offset_.push_back(n_memberships_);
         n_memberships_ += v.mfs.size();
     }
+    const std::size_t n_out = spec_.outputs.size();
+    for (const auto& v : spec_.inputs)
+        for (const auto& mf : v.mfs) {
+            const bool g = mf.type == MFType::gaussmf;
+            gauss_c_.push_back(g ? mf.params[1] : 0.0);
+            gauss_den_.push_back(g ? 2.0 * mf.params[0] * mf.params[0] : 0.0);
+        }
+    all_gauss_ = std::all_of(gauss_den_.begin(), gauss_den_.end(), [](double d) { return d > 0; });
     for (const auto& rule : spec_.rules) {
-        std::vector<int> in;
+        std::size_t used = 0;
+        for (int a : rule.antecedent) {
+            used += a != 0;
+            any_not_ = any_not_ || a < 0;
+        }
+        arity_ = std::max(arity_, used);
+    }
+    const int n_base = static_cast<int>(n_memberships_);
+    const int one = any_not_ ? 2 * n_base : n_base, zero = one + 1;
+    n_mu_ = static_cast<std::size_t>(zero) + 1;
+    for (std::size_t r = 0; r < spec_.rules.size(); ++r) {
+        const Rule& rule = spec_.rules[r];
+        std::size_t used = 0;
         for (std::size_t i = 0; i < rule.antecedent.size(); ++i) {
             const int a = rule.antecedent[i];
             if (a == 0) continue;
             const int flat = static_cast<int>(mf_offset_[i]) + std::abs(a) - 1;
-            in.push_back(a > 0 ? flat : ~flat);
+            rule_idx_.push_back(a > 0 ? flat : flat + n_base);
+            ++used;
         }
-        rule_in_.push_back(std::move(in));
+        const bool is_or = rule.connective == Connective::or_;
+        for (; used < arity_; ++used) rule_idx_.push_back(is_or ? zero : one);
+        (is_or ? or_rules_ : and_rules_).push_back(r);
+        rule_weight_.push_back(rule.weight);
     }
+    all_and_ = or_rules_.empty();
 
-    const std::size_t n_out = spec_.outputs.size();
-    const std::size_t ns = static_cast<std::size_t>(options_.samples);
     if (spec_.type == FisType::mamdani) {
         for (const auto& v : spec_.outputs) {
-            std::vector<double> g(ns);
+            std::vector<double> g(stride_, 0.0);
             const double span = v.hi - v.lo;
-            for (std::size_t k = 0; k < ns; ++k)
+            for (std::size_t k = 0; k < samples_; ++k)
                 g[k] = options_.sampling == Sampling::linspace
-                           ? (k + 1 == ns ? v.hi : v.lo + span * static_cast<double>(k) / static_cast<double>(ns - 1))
-                           : v.lo + span * (static_cast<double>(k) + 0.5) / static_cast<double>(ns);
+                           ? (k + 1 == samples_ ? v.hi
+                                                : v.lo + span * static_cast<double>(k) / static_cast<double>(samples_ - 1))
+                           : v.lo + span * (static_cast<double>(k) + 0.5) / static_cast<double>(samples_);
             grid_.push_back(std::move(g));
         }
     }
-    // One tabulated term per distinct (output, signed MF index) that a rule uses.
     std::vector<std::vector<int>> term_of(n_out);
+    output_rules_.resize(n_out);
+    output_terms_.resize(n_out);
     for (std::size_t o = 0; o < n_out; ++o) term_of[o].assign(2 * spec_.outputs[o].mfs.size() + 1, -1);
-    for (const auto& rule : spec_.rules) {
-        std::vector<int> t(n_out, -1);
+    for (std::size_t r = 0; r < spec_.rules.size(); ++r) {
         for (std::size_t o = 0; o < n_out; ++o) {
-            const int c = rule.consequent[o];
+            const int c = spec_.rules[r].consequent[o];
             if (c == 0) continue;
             const int n = static_cast<int>(spec_.outputs[o].mfs.size());
             int& id = term_of[o][static_cast<std::size_t>(c + n)];
             if (id < 0) {
-                id = static_cast<int>(terms_.size());
-                Term term{o, {}};
+                id = static_cast<int>(term_output_.size());
+                term_output_.push_back(o);
+                output_terms_[o].push_back(id);
                 if (spec_.type == FisType::mamdani) {
                     const auto& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(std::abs(c) - 1)];
-                    term.table.resize(ns);
-                    for (std::size_t k = 0; k < ns; ++k) {
-                        const double m = membership(mf, grid_[o][k]);
-                        term.table[k] = c > 0 ? m : 1.0 - m;
+                    for (std::size_t k = 0; k < stride_; ++k) {
+                        const double m = k < samples_ ? membership(mf, grid_[o][k]) : 0.0;
+                        term_table_.push_back(k < samples_ && c < 0 ? 1.0 - m : m);
                     }
                 }
-                terms_.push_back(std::move(term));
             }
-            t[o] = id;
+            output_rules_[o].emplace_back(static_cast<int>(r), id);
         }
-        rule_term_.push_back(std::move(t));
     }
-    fast_max_ = spec_.agg_method == AggMethod::max;
 }
 
 double Engine::no_fire(std::size_t o) const {
     return options_.no_fire_value ? *options_.no_fire_value : 0.5 * (spec_.outputs[o].lo + spec_.outputs[o].hi);
 }
 
-double Engine::defuzzify(std::size_t o, const double* a) const {
-    const std::vector<double>& z = grid_[o];
-    const std::size_t ns = z.size();
-    double total = 0.0;
-    for (std::size_t k = 0; k < ns; ++k) total += a[k];
-    if (!(total > 0.0)) return no_fire(o);
-    switch (spec_.defuzz) {
-        case Defuzz::centroid: {
-            double s = 0.0;
-            for (std::size_t k = 0; k < ns; ++k) s += a[k] * z[k];
-            return s / total;
-        }
-        case Defuzz::bisector: {
-            double run = 0.0;
-            for (std::size_t k = 0; k < ns; ++k) {
-                run += a[k];
-                if (run >= 0.5 * total) return z[k];
+namespace {
+// The two sample loops below are the hot spot of a Mamdani inference. They are written once over a vector type V
+// (GCC/Clang vector extensions) and compiled twice: with 2-lane SSE2/NEON-sized vectors for any machine and with
+// 4-lane vectors in an AVX2 function chosen at run time, which keeps the build portable. Lane-wise min, max and
+// fixed-order partial sums give bit-identical results in both.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // the 4-lane helpers are inlined into AVX2 functions only
+typedef double v2d __attribute__((vector_size(16)));
+typedef double v4d __attribute__((vector_size(32)));
+
+template <class V>
+__attribute__((always_inline)) inline V load(const double* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+template <class V>
+__attribute__((always_inline)) inline V splat(double x) {
+    V v;
+    for (std::size_t j = 0; j < sizeof(V) / sizeof(double); ++j) v[j] = x;
+    return v;
+}
+template <class V>
+__attribute__((always_inline)) inline V vmax(V a, V b) {
+    return a < b ? b : a;
+}
+
+// a[k] = max_t imp(level_t, table_t[k]) over the active terms, for k < n (a multiple of 8). Eight samples stay in
+// registers across all terms, so each is stored once.
+template <class V, bool ImpMin>
+__attribute__((always_inline)) inline void aggregate_max_impl(double* __restrict a, const double* const* tables,
+                                                             const double* levels, std::size_t n_terms, std::size_t n) {
+    constexpr std::size_t L = sizeof(V) / sizeof(double), B = 8 / L;
+    for (std::size_t k = 0; k < n; k += 8) {
+        V acc[B];
+        for (std::size_t b = 0; b < B; ++b) acc[b] = splat<V>(0.0);
+        for (std::size_t t = 0; t < n_terms; ++t) {
+            const V lv = splat<V>(levels[t]);
+            for (std::size_t b = 0; b < B; ++b) {
+                const V x = load<V>(tables[t] + k + b * L);
+                acc[b] = vmax(acc[b], ImpMin ? (x < lv ? x : lv) : x * lv);
             }
-            return z[ns - 1];
         }
-        default: {
-            const double peak = *std::max_element(a, a + ns);
-            double sum = 0.0, small = 0.0, large = 0.0;
-            std::size_t count = 0;
-            for (std::size_t k = 0; k < ns; ++k) {
-                if (a[k] != peak) continue;
-                // som / lom pick by absolute value, as MATLAB's defuzz does.
-                if (count == 0 || std::fabs(z[k]) < std::fabs(small)) small = z[k];
-                if (count == 0 || std::fabs(z[k]) > std::fabs(large)) large = z[k];
-                sum += z[k];
-                ++count;
-            }
-            if (spec_.defuzz == Defuzz::som) return small;
-            if (spec_.defuzz == Defuzz::lom) return large;
-            return sum / static_cast<double>(count);
-        }
+        std::memcpy(a + k, acc, sizeof acc);
     }
 }
 
-void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
-    const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = spec_.rules.size();
-    ws.mu.resize(n_memberships_);
-    ws.w.resize(n_rules);
+// Sums of a and a * z in eight interleaved lanes, reduced in a fixed order. n is a multiple of 8; padded samples
+// hold a = 0 and add nothing.
+template <class V>
+__attribute__((always_inline)) inline void centroid_sums_impl(const double* a, const double* z, std::size_t n,
+                                                             double& total, double& moment) {
+    constexpr std::size_t L = sizeof(V) / sizeof(double), B = 8 / L;
+    V t[B], s[B];
+    for (std::size_t b = 0; b < B; ++b) t[b] = s[b] = splat<V>(0.0);
+    for (std::size_t k = 0; k < n; k += 8)
+        for (std::size_t b = 0; b < B; ++b) {
+            const V x = load<V>(a + k + b * L);
+            t[b] += x;
+            s[b] += x * load<V>(z + k + b * L);
+        }
+    double tl[8], sl[8];
+    std::memcpy(tl, t, sizeof tl);
+    std::memcpy(sl, s, sizeof sl);
+    total = ((tl[0] + tl[1]) + (tl[2] + tl[3])) + ((tl[4] + tl[5]) + (tl[6] + tl[7]));
+    moment = ((sl[0] + sl[1]) + (sl[2] + sl[3])) + ((sl[4] + sl[5]) + (sl[6] + sl[7]));
+}
+
+#pragma GCC diagnostic pop
+
+struct Kernels {
+    void (*aggregate_min)(double*, const double* const*, const double*, std::size_t, std::size_t);
+    void (*aggregate_prod)(double*, const double* const*, const double*, std::size_t, std::size_t);
+    void (*centroid_sums)(const double*, const double*, std::size_t, double&, double&);
+};
+
+template <class V>
+struct KernelSet {
+    static void agg_min(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
+        aggregate_max_impl<V, true>(a, t, l, nt, n);
+    }
+    static void agg_prod(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
+        aggregate_max_impl<V, false>(a, t, l, nt, n);
+    }
+    static void sums(const double* a, const double* z, std::size_t n, double& total, double& moment) {
+        centroid_sums_impl<V>(a, z, n, total, moment);
+    }
+};
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(FPID_NO_AVX2)
+#define FPID_AVX2 __attribute__((target("avx2")))
+FPID_AVX2 void agg_min_avx2(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
+    aggregate_max_impl<v4d, true>(a, t, l, nt, n);
+}
+FPID_AVX2 void agg_prod_avx2(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
+    aggregate_max_impl<v4d, false>(a, t, l, nt, n);
+}
+FPID_AVX2 void sums_avx2(const double* a, const double* z, std::size_t n, double& total, double& moment) {
+    centroid_sums_impl<v4d>(a, z, n, total, moment);
+}
+#endif
+
+const Kernels& kernels() {
+    static const Kernels k = [] {
+#ifdef FPID_AVX2
+        if (__builtin_cpu_supports("avx2")) return Kernels{agg_min_avx2, agg_prod_avx2, sums_avx2};
+#endif
+        return Kernels{KernelSet<v2d>::agg_min, KernelSet<v2d>::agg_prod, KernelSet<v2d>::sums};
+    }();
+    return k;
+}
+
+}  // namespace
+
+double Engine::defuzzify(std::size_t o, const double* a) const {
+    const double* z = grid_[o].data();
+    const std::size_t ns = samples_;
+    if (spec_.defuzz == Defuzz::centroid) {
+        double total, moment;
+        kernels().centroid_sums(a, z, stride_, total, moment);
+        if (!(total > 0.0)) return no_fire(o);
+        return moment / total;
+    }
+    double total = 0.0;
+    for (std::size_t k = 0; k < ns; ++k) total += a[k];
+    if (!(total > 0.0)) return no_fire(o);
+    if (spec_.defuzz == Defuzz::bisector) {
+        double run = 0.0;
+        for (std::size_t k = 0; k < ns; ++k) {
+            run += a[k];
+            if (run >= 0.5 * total) return z[k];
+        }
+        return z[ns - 1];
+    }
+    const double peak = *std::max_element(a, a + ns);
+    double sum = 0.0, small = 0.0, large = 0.0;
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < ns; ++k) {
+        if (a[k] != peak) continue;
+        // som / lom pick by absolute value, as MATLAB's defuzz does.
+        if (count == 0 || std::fabs(z[k]) < std::fabs(small)) small = z[k];
+        if (count == 0 || std::fabs(z[k]) > std::fabs(large)) large = z[k];
+        sum += z[k];
+        ++count;
+    }
+    if (spec_.defuzz == Defuzz::som) return small;
+    if (spec_.defuzz == Defuzz::lom) return large;
+    return sum / static_cast<double>(count);
+}
+
+namespace {
+template <bool AndMin>
+inline double and_op(double s, double m) {
+    return AndMin ? (m < s ? m : s) : s * m;
+}
+template <bool OrMax>
+inline double or_op(double s, double m) {
+    return OrMax ? (s < m ? m : s) : s + m - s * m;
+}
+template <class Op>
+inline double fold(const double* mu, const int* p, std::size_t arity, Op op) {
+    double s = mu[p[0]];
+    for (std::size_t q = 1; q < arity; ++q) s = op(s, mu[p[q]]);
+    return s;
+}
+}  // namespace
+
+template <bool AndMin, bool OrMax>
+void Engine::fire(const double* mu, double* w) const {
+    const int* idx = rule_idx_.data();
+    const std::size_t A = arity_, n = rule_weight_.size();
+    auto and_fold = [](double s, double m) { return and_op<AndMin>(s, m); };
+    if (all_and_ && A == 2) {  // the common two-input grid controller, fully unrolled
+        for (std::size_t r = 0; r < n; ++r) w[r] = and_op<AndMin>(mu[idx[2 * r]], mu[idx[2 * r + 1]]) * rule_weight_[r];
+        return;
+    }
+    for (std::size_t r : and_rules_) w[r] = fold(mu, idx + r * A, A, and_fold) * rule_weight_[r];
+    for (std::size_t r : or_rules_)
+        w[r] = fold(mu, idx + r * A, A, [](double s, double m) { return or_op<OrMax>(s, m); }) * rule_weight_[r];
+}
+
+void Engine::fuzzify(const double* x, double* mu) const {
+    const std::size_t n_in = spec_.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const Variable& v = spec_.inputs[i];
         double xi = x[i];
         if (options_.clamp_inputs) xi = std::min(std::max(xi, v.lo), v.hi);
-        double* mu = ws.mu.data() + mf_offset_[i];
-        for (std::size_t m = 0; m < v.mfs.size(); ++m) mu[m] = membership(v.mfs[m], xi);
-    }
-    const bool use_and_min = spec_.and_method == AndMethod::min, use_or_max = spec_.or_method == OrMethod::max;
-    for (std::size_t r = 0; r < n_rules; ++r) {
-        const Rule& rule = spec_.rules[r];
-        const bool is_and = rule.connective == Connective::and_;
-        double s = 0.0;
-        bool first = true;
-        for (int idx : rule_in_[r]) {
-            const double m = idx >= 0 ? ws.mu[static_cast<std::size_t>(idx)] : 1.0 - ws.mu[static_cast<std::size_t>(~idx)];
-            if (first) {
-                s = m;
-                first = false;
-            } else if (is_and) {
-                s = use_and_min ? std::min(s, m) : s * m;
-            } else {
-                s = use_or_max ? std::max(s, m) : s + m - s * m;
+        const std::size_t b = mf_offset_[i], n = v.mfs.size();
+        if (all_gauss_) {
+            for (std::size_t j = 0; j < n; ++j) {
+                const double d = xi - gauss_c_[b + j];
+                mu[b + j] = std::exp(-(d * d) / gauss_den_[b + j]);  // the same expression as membership()
             }
+        } else {
+            for (std::size_t j = 0; j < n; ++j) mu[b + j] = membership(v.mfs[j], xi);
         }
-        ws.w[r] = s * rule.weight;
     }
+    if (any_not_)
+        for (std::size_t j = 0; j < n_memberships_; ++j) mu[n_memberships_ + j] = 1.0 - mu[j];
+    mu[n_mu_ - 2] = 1.0;
+    mu[n_mu_ - 1] = 0.0;
+}
+
+void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
+    const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
+    ws.mu.resize(n_mu_);
+    ws.w.resize(n_rules);
+    double* mu = ws.mu.data();
+    fuzzify(x, mu);
+    const bool and_min = spec_.and_method == AndMethod::min, or_max = spec_.or_method == OrMethod::max;
+    if (and_min && or_max) fire<true, true>(mu, ws.w.data());
+    else if (and_min) fire<true, false>(mu, ws.w.data());
+    else if (or_max) fire<false, true>(mu, ws.w.data());
+    else fire<false, false>(mu, ws.w.data());
+    const double* w = ws.w.data();
 
     if (spec_.type == FisType::sugeno) {
         for (std::size_t o = 0; o < n_out; ++o) {
@@ -410,8 +584,8 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
                 double z = mf.params.back();
                 if (mf.type == MFType::linear)
                     for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * x[i];
-                num += ws.w[r] * z;
-                den += ws.w[r];
+                num += w[r] * z;
+                den += w[r];
             }
             if (!(den > 0.0)) y[o] = no_fire(o);
             else y[o] = spec_.defuzz == Defuzz::wtaver ? num / den : num;
@@ -420,35 +594,35 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         return;
     }
 
-    const std::size_t ns = static_cast<std::size_t>(options_.samples);
+    const std::size_t ns = samples_, n_terms = term_output_.size();
     const bool imp_min = spec_.imp_method == ImpMethod::min;
-    ws.agg.resize(ns);
-    if (fast_max_) ws.level.assign(terms_.size(), 0.0);
+    ws.agg.resize(stride_);
+    double* a = ws.agg.data();
     for (std::size_t o = 0; o < n_out; ++o) {
-        double* a = ws.agg.data();
-        std::fill(a, a + ns, 0.0);
-        if (fast_max_) {
-            // max aggregation and a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly.
-            for (std::size_t r = 0; r < n_rules; ++r) {
-                const int t = rule_term_[r][o];
-                if (t >= 0) ws.level[static_cast<std::size_t>(t)] = std::max(ws.level[static_cast<std::size_t>(t)], ws.w[r]);
-            }
-            for (std::size_t t = 0; t < terms_.size(); ++t) {
-                const double lv = ws.level[t];
-                if (terms_[t].output != o || !(lv > 0.0)) continue;
-                const double* tab = terms_[t].table.data();
-                if (imp_min)
-                    for (std::size_t k = 0; k < ns; ++k) a[k] = std::max(a[k], std::min(lv, tab[k]));
-                else
-                    for (std::size_t k = 0; k < ns; ++k) a[k] = std::max(a[k], lv * tab[k]);
-            }
+        if (spec_.agg_method == AggMethod::max) {
+            // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
+            // so each consequent term is clipped once, at the strongest rule that concludes it.
+            ws.level.assign(n_terms, 0.0);
+            double* level = ws.level.data();
+            for (const auto& [r, t] : output_rules_[o])
+                if (level[t] < w[r]) level[t] = w[r];
+            std::size_t n_active = 0;
+            ws.active_level.resize(output_terms_[o].size());
+            ws.active_table.resize(output_terms_[o].size());
+            for (int t : output_terms_[o])
+                if (level[t] > 0.0) {
+                    ws.active_level[n_active] = level[t];
+                    ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+                }
+            (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(a, ws.active_table.data(),
+                                                                           ws.active_level.data(), n_active, stride_);
         } else {
             const bool sum = spec_.agg_method == AggMethod::sum;
-            for (std::size_t r = 0; r < n_rules; ++r) {
-                const int t = rule_term_[r][o];
-                const double lv = ws.w[r];
-                if (t < 0 || !(lv > 0.0)) continue;
-                const double* tab = terms_[static_cast<std::size_t>(t)].table.data();
+            std::fill(a, a + stride_, 0.0);
+            for (const auto& [r, t] : output_rules_[o]) {
+                const double lv = w[r];
+                if (!(lv > 0.0)) continue;
+                const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;
                 for (std::size_t k = 0; k < ns; ++k) {
                     const double v = imp_min ? std::min(lv, tab[k]) : lv * tab[k];
                     a[k] = sum ? a[k] + v : a[k] + v - a[k] * v;
@@ -458,7 +632,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         y[o] = defuzzify(o, a);
         if (trace) {
             trace->aggregated.emplace_back(a, a + ns);
-            trace->sample_points.push_back(grid_[o]);
+            trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
         }
     }
     if (trace) trace->outputs.assign(y, y + n_out);

@@ -113,24 +113,39 @@ public:
     void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const;
 
 private:
-    struct Term {  // one (output, mf, negated) consequent, tabulated on the sample grid
-        std::size_t output;
-        std::vector<double> table;
-    };
     struct Workspace;
+    template <bool AndMin, bool OrMax>
+    void fire(const double* mu, double* w) const;
+    void fuzzify(const double* x, double* mu) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     double defuzzify(std::size_t output, const double* agg) const;
     double no_fire(std::size_t output) const;
 
     FisSpec spec_;
     EngineOptions options_;
-    std::vector<std::size_t> mf_offset_;             // first flat membership index of each input
+    std::size_t samples_ = 0;
+    std::size_t stride_ = 0;  // samples_ rounded up to a multiple of 8; the padding holds zeros
+    // Fuzzification, flattened over all input MFs; Gaussians get a branch-free path.
+    std::vector<std::size_t> mf_offset_;   // first flat membership index of each input
     std::size_t n_memberships_ = 0;
-    std::vector<std::vector<int>> rule_in_;          // flat membership index per used input; ~index = NOT
-    std::vector<std::vector<int>> rule_term_;        // [rule][output] term index, -1 = output unused
-    std::vector<Term> terms_;
-    std::vector<std::vector<double>> grid_;          // [output][sample]
-    bool fast_max_ = false;                          // max aggregation: group rules by term
+    std::vector<double> gauss_c_, gauss_den_;  // per flat membership: centre and 2 sigma^2 (den 0: not gaussmf)
+    bool all_gauss_ = false;
+    bool all_and_ = false;  // no OR rule: rules are read in order, without the and_rules_ indirection
+    bool any_not_ = false;  // memberships [n, 2n) hold 1 - mu when some rule uses NOT
+    // Rules, flattened to a fixed arity: rule r reads membership indices rule_idx_[r * arity_ ..], padded with an
+    // index whose value is neutral for the rule's connective (1 for AND, 0 for OR), which leaves min/prod/max/probor
+    // exact. and_rules_ / or_rules_ list the rules of each connective.
+    std::size_t arity_ = 1;
+    std::size_t n_mu_ = 0;  // workspace length: memberships, complements, then the neutral 1 and 0
+    std::vector<int> rule_idx_;
+    std::vector<std::size_t> and_rules_, or_rules_;
+    std::vector<double> rule_weight_;
+    std::vector<std::vector<std::pair<int, int>>> output_rules_;  // [output]: (rule, term) pairs that conclude it
+    // Consequent terms: one per distinct (output, signed MF index), tabulated on that output's sample grid.
+    std::vector<std::size_t> term_output_;
+    std::vector<std::vector<int>> output_terms_;  // [output]: its terms
+    std::vector<double> term_table_;       // [term * stride_ + k]
+    std::vector<std::vector<double>> grid_;  // [output][k < stride_]
 };
 
 }  // namespace fpid::fuzzy
