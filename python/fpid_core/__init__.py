@@ -6,7 +6,9 @@ The compiled core lives in the private module ``fpid_core._core``; this package 
 from importlib.metadata import PackageNotFoundError, version
 
 from . import fuzzy
+from . import trajectories
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
+from .trajectories import Reference
 
 try:
     __version__ = version("fpid")
@@ -17,10 +19,12 @@ __all__ = [
     "FIS",
     "MembershipFunction",
     "Rule",
+    "Reference",
     "Variable",
     "__version__",
     "fuzzy",
     "paper_flc",
     "read_fis",
+    "trajectories",
     "write_fis",
 ]

@@ -1,0 +1,39 @@
+"""Reference trajectories for closed-loop tracking (REFERENCE.md section 2).
+
+Every builder returns a :class:`Reference`: float64 arrays ``t, x, y, theta, v, omega`` sampled on one
+time grid, plus the start pose the path suggests.
+
+Conventions
+-----------
+- Time grids are ``t = k dt`` for ``k = 0..floor(duration / dt)``: the paper's infinity at dt = 0.1 has
+  1001 samples.
+- Headings are unwrapped (continuous). ``heading="chord"`` is the paper's Eq. 36/39, the angle of the
+  chord from the previous sample, with sample 0 taking the chord to sample 1; ``heading="tangent"`` is
+  the analytic ``atan2(y', x')``. The paper's paths default to ``"chord"``, the generic ones to
+  ``"tangent"``. Heading errors must be wrapped to (-pi, pi] by whoever compares headings.
+- ``v`` and ``omega`` are analytic for built-in paths and the spline of :func:`from_waypoints`, finite
+  differences for :func:`from_samples`.
+- Start poses: :data:`PAPER_START` (nominal runs) and :data:`ROBUST_START` (robustness runs), e.g.
+  ``star(initial_pose=ROBUST_START["star"])``.
+"""
+
+from .paths import HEADINGS, PAPER_START, ROBUST_START, circle, infinity, line, lissajous, star
+from .reference import COLUMNS, Reference
+from .spline import CubicSpline
+from .user import from_samples, from_waypoints
+
+__all__ = [
+    "COLUMNS",
+    "HEADINGS",
+    "PAPER_START",
+    "ROBUST_START",
+    "CubicSpline",
+    "Reference",
+    "circle",
+    "from_samples",
+    "from_waypoints",
+    "infinity",
+    "line",
+    "lissajous",
+    "star",
+]

@@ -1,0 +1,95 @@
+"""Input checks shared by the trajectory builders: every failure names the parameter and the value."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+# A step count within this of an integer counts as that integer, so that duration=60, dt=0.1 (60/0.1 =
+# 599.99999999999989 in binary) gives 600 steps rather than 599.
+STEP_SLACK = 1e-9
+
+
+def number(name: str, value: Any) -> float:
+    """A finite real number (bool is refused: ``True`` as a speed is a bug, not 1.0)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v!r}")
+    return v
+
+
+def positive(name: str, value: Any) -> float:
+    v = number(name, value)
+    if v <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {v!r}")
+    return v
+
+
+def choice(name: str, value: Any, options: tuple[str, ...]) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a string, one of {', '.join(map(repr, options))}; got {value!r}")
+    if value not in options:
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; got {value!r}")
+    return value
+
+
+def float_array(name: str, value: Any) -> np.ndarray:
+    """Convert to a float64 array without silently dropping imaginary parts or accepting strings."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be an array of real numbers, got {value!r}")
+    arr = np.asarray(value)
+    if np.iscomplexobj(arr):
+        raise TypeError(f"{name} must be real, got a complex array")
+    if not np.issubdtype(arr.dtype, np.number):
+        raise TypeError(f"{name} must be an array of real numbers, got dtype {arr.dtype}")
+    return np.array(arr, dtype=np.float64)
+
+
+def finite(name: str, arr: np.ndarray) -> None:
+    bad = np.flatnonzero(~np.isfinite(arr.reshape(-1)))
+    if bad.size:
+        k = int(bad[0])
+        where = np.unravel_index(k, arr.shape) if arr.ndim > 1 else k
+        raise ValueError(f"{name} is not finite at index {where}: {arr.reshape(-1)[k]!r}")
+
+
+def column(name: str, value: Any) -> np.ndarray:
+    """A finite 1-D float64 array."""
+    arr = float_array(name, value)
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    finite(name, arr)
+    return arr
+
+
+def pose(name: str, value: Any, size: int = 3) -> np.ndarray:
+    arr = float_array(name, value)
+    if arr.shape != (size,):
+        what = "(x, y, theta)" if size == 3 else "(x, y)"
+        raise ValueError(f"{name} must have {size} entries {what}, got shape {arr.shape}")
+    finite(name, arr)
+    return arr
+
+
+def strictly_increasing(name: str, t: np.ndarray) -> None:
+    bad = np.flatnonzero(np.diff(t) <= 0.0)
+    if bad.size:
+        k = int(bad[0]) + 1
+        raise ValueError(
+            f"{name} must be strictly increasing: {name}[{k}] = {t[k]!r} <= {name}[{k - 1}] = {t[k - 1]!r} "
+            f"(first bad index {k})"
+        )
+
+
+def time_grid(dt: Any, duration: Any) -> np.ndarray:
+    """``t = k dt`` for ``k = 0..N``, ``N = floor(duration / dt)`` (up to STEP_SLACK)."""
+    dt = positive("dt", dt)
+    duration = positive("duration", duration)
+    steps = math.floor(duration / dt + STEP_SLACK)
+    if steps < 1:
+        raise ValueError(f"duration={duration!r} is shorter than one time step dt={dt!r}")
+    return np.arange(steps + 1, dtype=np.float64) * dt

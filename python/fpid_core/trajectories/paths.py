@@ -1,0 +1,321 @@
+"""Built-in reference paths: the paper's infinity and star (Eq. 34-39), Lissajous curves, circles, lines.
+
+All of them are analytic: ``v`` and ``omega`` come from exact first and second derivatives,
+``v = sqrt(x'^2 + y'^2)`` and ``omega = (x' y'' - y' x'') / v^2``.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from . import _checks
+from .reference import Reference
+
+HEADINGS = ("chord", "tangent")
+
+#: The paper's start poses ``(x, y, theta)`` for the nominal tracking runs (Section 4).
+PAPER_START = MappingProxyType({"infinity": (0.75, 0.0, 0.0), "star": (0.0, 0.0, -4.1243)})
+
+#: The paper's start poses for the robustness runs (Section 4, Table 3): off the path, with the
+#: ``0.1 sin(2t)`` wheel disturbance (a robot option, not part of the reference).
+ROBUST_START = MappingProxyType({"infinity": (0.69, -0.02, math.pi / 2), "star": (0.2, 0.1, -4.1243)})
+
+# Below this fraction of the path's top speed a sample counts as a standstill, where heading and omega
+# are undefined.
+_STANDSTILL = 1e-10
+
+
+def _heading_branch(theta: np.ndarray, near: float | None) -> np.ndarray:
+    """Shift an unwrapped heading by the multiple of 2 pi that puts ``theta[0]`` closest to ``near``."""
+    if near is None:
+        return theta
+    return theta + 2.0 * math.pi * round((near - theta[0]) / (2.0 * math.pi))
+
+
+def _from_derivatives(
+    where: str,
+    t: np.ndarray,
+    pos: tuple[np.ndarray, np.ndarray],
+    vel: tuple[np.ndarray, np.ndarray],
+    acc: tuple[np.ndarray, np.ndarray],
+    heading: str,
+    branch: float | None,
+    initial_pose: Any,
+    name: str,
+) -> Reference:
+    _checks.choice("heading", heading, HEADINGS)
+    (x, y), (dx, dy), (ddx, ddy) = pos, vel, acc
+    v = np.hypot(dx, dy)
+    top = float(np.max(v))
+    still = np.flatnonzero(v <= _STANDSTILL * top) if top > 0 else np.arange(v.size)
+    if still.size:
+        k = int(still[0])
+        raise ValueError(
+            f"{where}: the reference speed vanishes at t[{k}] = {t[k]!r} (sample {k}), so heading and omega "
+            "are undefined there; change the parameters or the time grid"
+        )
+    omega = (dx * ddy - dy * ddx) / v**2
+    if heading == "tangent":
+        theta = np.unwrap(np.arctan2(dy, dx))
+    else:
+        # Eq. 36/39: theta[n] = atan2(y[n] - y[n-1], x[n] - x[n-1]), a backward chord. Sample 0 has no
+        # predecessor and takes the chord to sample 1, so theta[0] == theta[1].
+        ddx_, ddy_ = np.diff(x), np.diff(y)
+        # A chord far shorter than the top speed times the step (e.g. a period equal to dt) is rounding
+        # noise, and its angle would be arbitrary.
+        flat = np.flatnonzero(np.hypot(ddx_, ddy_) <= _STANDSTILL * top * np.diff(t))
+        if flat.size:
+            k = int(flat[0])
+            raise ValueError(
+                f"{where}: samples {k} and {k + 1} coincide (to rounding), so the chord heading is undefined; "
+                "the path may be aliased by the time step"
+            )
+        chord = np.arctan2(ddy_, ddx_)
+        theta = np.unwrap(np.concatenate([chord[:1], chord]))
+    theta = _heading_branch(theta, branch)
+    return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name)
+
+
+def _lissajous(
+    where: str,
+    ax: Any,
+    ay: Any,
+    fx: Any,
+    fy: Any,
+    phase: Any,
+    dt: Any,
+    duration: Any,
+    center: Any,
+    heading: str,
+    branch: float | None,
+    initial_pose: Any,
+    name: str,
+) -> Reference:
+    ax, ay = _checks.number("ax", ax), _checks.number("ay", ay)
+    wx, wy = 2.0 * math.pi * _checks.number("fx", fx), 2.0 * math.pi * _checks.number("fy", fy)
+    phase = _checks.number("phase", phase)
+    cx, cy = _checks.pose("center", center, size=2)
+    t = _checks.time_grid(dt, duration)
+    sx, cxs = np.sin(wx * t + phase), np.cos(wx * t + phase)
+    sy, cys = np.sin(wy * t), np.cos(wy * t)
+    return _from_derivatives(
+        where,
+        t,
+        (cx + ax * sx, cy + ay * sy),
+        (ax * wx * cxs, ay * wy * cys),
+        (-ax * wx**2 * sx, -ay * wy**2 * sy),
+        heading,
+        branch,
+        initial_pose,
+        name,
+    )
+
+
+def lissajous(
+    ax: float,
+    ay: float,
+    fx: float,
+    fy: float,
+    phase: float = 0.0,
+    dt: float = 0.1,
+    duration: float = 100.0,
+    center: Any = (0.0, 0.0),
+    *,
+    heading: str = "tangent",
+    initial_pose: Any = None,
+    name: str = "lissajous",
+) -> Reference:
+    """The Lissajous curve ``x = cx + ax sin(2 pi fx t + phase)``, ``y = cy + ay sin(2 pi fy t)``.
+
+    Parameters
+    ----------
+    ax, ay : float
+        Amplitudes in [m] (a negative amplitude mirrors the axis).
+    fx, fy : float
+        Frequencies in [Hz].
+    phase : float
+        Phase of the x component in [rad].
+    dt : float
+        Time step in [s].
+    duration : float
+        In [s]; the grid is ``t = k dt``, ``k = 0..floor(duration / dt)``.
+    center : (float, float)
+        ``(cx, cy)`` in [m].
+    heading : {"tangent", "chord"}
+        ``"tangent"``: the analytic ``atan2(y', x')``. ``"chord"``: the paper's Eq. 36, the angle of the
+        chord from the previous sample (sample 0 takes the chord to sample 1). Either way unwrapped,
+        starting on the principal branch ``theta[0]`` in (-pi, pi].
+    initial_pose : (float, float, float), optional
+        Suggested start pose; default the first reference pose.
+    name : str
+        Label.
+
+    Raises
+    ------
+    ValueError
+        If the speed vanishes at a sample (e.g. the turning points of ``fx == fy, phase == 0``), where
+        heading and omega are undefined.
+    """
+    return _lissajous("lissajous", ax, ay, fx, fy, phase, dt, duration, center, heading, None, initial_pose, name)
+
+
+def infinity(
+    dt: float = 0.1, duration: float = 100.0, heading: str = "chord", *, initial_pose: Any = None
+) -> Reference:
+    """The paper's infinity path, Eq. 34-36: ``x = 0.75 + 0.75 sin(2 pi t/100)``, ``y = sin(4 pi t/100)``.
+
+    Parameters
+    ----------
+    dt : float
+        Time step in [s]; the paper's is 0.1 (1001 samples over 100 s).
+    duration : float
+        In [s]; one lap is 100 s.
+    heading : {"chord", "tangent"}
+        ``"chord"`` (default) is Eq. 36; see :func:`lissajous`. The unwrapped heading starts near the
+        paper's start heading 0: ``theta[0]`` is about 1.21 rad, so the paper's start pose has a 1.21 rad
+        heading error, which its Table 2 includes.
+    initial_pose : (float, float, float), optional
+        Default ``PAPER_START["infinity"] = (0.75, 0, 0)``; ``ROBUST_START["infinity"]`` is the
+        robustness test's.
+    """
+    start = PAPER_START["infinity"] if initial_pose is None else initial_pose
+    return _lissajous(
+        "infinity", 0.75, 1.0, 1.0 / 100.0, 2.0 / 100.0, 0.0, dt, duration, (0.75, 0.0), heading,
+        PAPER_START["infinity"][2], start, "infinity",
+    )  # fmt: skip
+
+
+def star(dt: float = 0.1, duration: float = 60.0, heading: str = "chord", *, initial_pose: Any = None) -> Reference:
+    """The paper's star path, Eq. 37-39: ``x = -2.5 sin(2 pi t/30)``, ``y = 2.5 sin(2 pi t/20)``.
+
+    Parameters
+    ----------
+    dt : float
+        Time step in [s]; the paper's is 0.1.
+    duration : float
+        In [s]; the curve closes after 60 s.
+    heading : {"chord", "tangent"}
+        ``"chord"`` (default) is Eq. 39; see :func:`lissajous`.
+    initial_pose : (float, float, float), optional
+        Default ``PAPER_START["star"] = (0, 0, -4.1243)``; ``ROBUST_START["star"]`` is the robustness
+        test's.
+
+    Notes
+    -----
+    The paper's start heading -4.1243 is the chord angle from sample 0 to sample 1 at dt = 0.1
+    (2.15884 rad) shifted by -2 pi; the exact tangent is -4.12439 and the chord at dt = 0.5 is -4.12333.
+    The unwrapped heading is put on the branch nearest -4.1243, so ``star().theta[0]`` rounds to
+    -4.1243 and the paper's start pose has no heading error.
+    """
+    start = PAPER_START["star"] if initial_pose is None else initial_pose
+    return _lissajous(
+        "star", -2.5, 2.5, 1.0 / 30.0, 1.0 / 20.0, 0.0, dt, duration, (0.0, 0.0), heading,
+        PAPER_START["star"][2], start, "star",
+    )  # fmt: skip
+
+
+def circle(
+    radius: float,
+    speed: float,
+    dt: float = 0.1,
+    duration: float | None = None,
+    center: Any = (0.0, 0.0),
+    *,
+    start_angle: float = 0.0,
+    clockwise: bool = False,
+    heading: str = "tangent",
+    initial_pose: Any = None,
+    name: str = "circle",
+) -> Reference:
+    """A circle driven forwards at constant ``speed``: ``v = speed``, ``omega = +-speed / radius``.
+
+    Parameters
+    ----------
+    radius : float
+        In [m], > 0.
+    speed : float
+        In [m/s], > 0.
+    dt : float
+        Time step in [s].
+    duration : float, optional
+        In [s]; default one lap, ``2 pi radius / speed`` (rounded down to whole steps).
+    center : (float, float)
+        In [m].
+    start_angle : float
+        Polar angle of the start point about the centre in [rad]; 0 starts at ``center + (radius, 0)``.
+    clockwise : bool
+        Direction of travel; counter-clockwise (positive omega) by default.
+    heading : {"tangent", "chord"}
+        See :func:`lissajous`. The chord heading lags the tangent by ``omega dt / 2``.
+    initial_pose, name
+        See :func:`lissajous`.
+    """
+    radius = _checks.positive("radius", radius)
+    speed = _checks.positive("speed", speed)
+    start_angle = _checks.number("start_angle", start_angle)
+    if not isinstance(clockwise, (bool, np.bool_)):
+        raise TypeError(f"clockwise must be a bool, got {clockwise!r}")
+    if duration is None:
+        duration = 2.0 * math.pi * radius / speed
+    cx, cy = _checks.pose("center", center, size=2)
+    t = _checks.time_grid(dt, duration)
+    rate = (-1.0 if clockwise else 1.0) * speed / radius
+    phi = start_angle + rate * t
+    s, c = np.sin(phi), np.cos(phi)
+    return _from_derivatives(
+        "circle",
+        t,
+        (cx + radius * c, cy + radius * s),
+        (-radius * rate * s, radius * rate * c),
+        (-radius * rate**2 * c, -radius * rate**2 * s),
+        heading,
+        None,
+        initial_pose,
+        name,
+    )
+
+
+def line(
+    start: Any,
+    heading: float,
+    speed: float,
+    dt: float = 0.1,
+    duration: float = 10.0,
+    *,
+    initial_pose: Any = None,
+    name: str = "line",
+) -> Reference:
+    """A straight line from ``start`` at constant ``speed`` along ``heading``: ``omega = 0``.
+
+    Parameters
+    ----------
+    start : (float, float)
+        Start point in [m].
+    heading : float
+        Direction of travel in [rad]; ``theta`` equals it exactly (it is not wrapped).
+    speed : float
+        In [m/s], > 0.
+    dt, duration : float
+        Time step and duration in [s].
+    initial_pose, name
+        See :func:`lissajous`.
+    """
+    x0, y0 = _checks.pose("start", start, size=2)
+    angle = _checks.number("heading", heading)
+    speed = _checks.positive("speed", speed)
+    t = _checks.time_grid(dt, duration)
+    n = t.size
+    return Reference(
+        t,
+        x0 + speed * math.cos(angle) * t,
+        y0 + speed * math.sin(angle) * t,
+        np.full(n, angle),
+        np.full(n, speed),
+        np.zeros(n),
+        initial_pose=initial_pose,
+        name=name,
+    )

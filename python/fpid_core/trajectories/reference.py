@@ -1,0 +1,238 @@
+"""The :class:`Reference` container: a sampled reference trajectory for closed-loop tracking."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import _checks
+from .spline import CubicSpline
+
+COLUMNS = ("t", "x", "y", "theta", "v", "omega")
+
+
+def _frozen(arr: np.ndarray) -> np.ndarray:
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    arr.flags.writeable = False
+    return arr
+
+
+def _rebuild(t, x, y, theta, v, omega, initial_pose, name):  # type: ignore[no-untyped-def]
+    return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name)
+
+
+class Reference:
+    """A reference trajectory sampled at times ``t``: pose ``(x, y, theta)`` and speeds ``(v, omega)``.
+
+    Parameters
+    ----------
+    t : array_like, shape (N+1,)
+        Sample times in [s], strictly increasing.
+    x, y : array_like, shape (N+1,)
+        Reference position in [m], global frame.
+    theta : array_like, shape (N+1,)
+        Reference heading in [rad], counter-clockwise from the x axis. Kept as given: the builders in
+        this module return it unwrapped (continuous); controllers wrap heading errors to (-pi, pi].
+    v : array_like, shape (N+1,)
+        Reference linear speed in [m/s] (feed-forward).
+    omega : array_like, shape (N+1,)
+        Reference angular speed in [rad/s], counter-clockwise positive (feed-forward).
+    initial_pose : array_like, shape (3,), optional
+        The robot start pose ``(x, y, theta)`` this path suggests, e.g. the paper's start poses, which
+        need not lie on the path. Default: the first reference pose.
+    name : str
+        A label for reports and plots.
+
+    Raises
+    ------
+    ValueError
+        If a column is not 1-D, the lengths differ, there are fewer than 2 samples, a value is not
+        finite or ``t`` is not strictly increasing; the message names the field and the first bad index.
+    TypeError
+        If a column is not real-valued numeric data or ``name`` is not a string.
+
+    Notes
+    -----
+    A Reference is immutable: its arrays are private read-only copies, and the methods return new
+    objects. ``dt`` is set when the samples are evenly spaced (to a relative 1e-9), else it is ``None``.
+    """
+
+    __slots__ = ("_t", "_x", "_y", "_theta", "_v", "_omega", "_dt", "_initial_pose", "_name")
+
+    def __init__(
+        self,
+        t: Any,
+        x: Any,
+        y: Any,
+        theta: Any,
+        v: Any,
+        omega: Any,
+        *,
+        initial_pose: Any = None,
+        name: str = "reference",
+    ) -> None:
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a string, got {name!r}")
+        cols = {}
+        for field, value in zip(COLUMNS, (t, x, y, theta, v, omega)):
+            arr = _checks.float_array(field, value)
+            if arr.ndim != 1:
+                raise ValueError(f"Reference: {field!r} must be 1-D, got shape {arr.shape}")
+            cols[field] = arr
+        size = cols["t"].size
+        if size < 2:
+            raise ValueError(f"Reference: 't' needs at least 2 samples, got {size}")
+        for field, arr in cols.items():
+            if arr.size != size:
+                raise ValueError(f"Reference: {field!r} has length {arr.size}, expected {size} (the length of 't')")
+        for field, arr in cols.items():
+            bad = np.flatnonzero(~np.isfinite(arr))
+            if bad.size:
+                k = int(bad[0])
+                raise ValueError(f"Reference: {field!r} is not finite at index {k}: {arr[k]!r}")
+        _checks.strictly_increasing("t", cols["t"])
+        if initial_pose is None:
+            pose = np.array([cols["x"][0], cols["y"][0], cols["theta"][0]])
+        else:
+            pose = _checks.pose("initial_pose", initial_pose)
+        for field, arr in cols.items():
+            object.__setattr__(self, "_" + field, _frozen(arr))
+        object.__setattr__(self, "_initial_pose", _frozen(pose))
+        object.__setattr__(self, "_name", name)
+        object.__setattr__(self, "_dt", self._uniform_step())
+
+    def _uniform_step(self) -> float | None:
+        t = self._t
+        steps = t.size - 1
+        mean = (t[-1] - t[0]) / steps
+        # Times built as k * dt carry one rounding each, so allow a few ulps of the largest time too.
+        slack = 1e-9 * mean + 8.0 * np.finfo(np.float64).eps * max(abs(t[0]), abs(t[-1]))
+        if np.max(np.abs(np.diff(t) - mean)) <= slack:
+            return float(mean)
+        return None
+
+    def __setattr__(self, key: str, value: Any) -> None:
+        raise AttributeError(f"Reference is immutable; cannot set {key!r} (use with_initial_pose() or resample())")
+
+    def __delattr__(self, key: str) -> None:
+        raise AttributeError(f"Reference is immutable; cannot delete {key!r}")
+
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        return (_rebuild, (self._t, self._x, self._y, self._theta, self._v, self._omega, self._initial_pose, self._name))
+
+    # -- data -----------------------------------------------------------------------------------------------
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times in [s] (read-only)."""
+        return self._t
+
+    @property
+    def x(self) -> np.ndarray:
+        """Reference x in [m] (read-only)."""
+        return self._x
+
+    @property
+    def y(self) -> np.ndarray:
+        """Reference y in [m] (read-only)."""
+        return self._y
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Reference heading in [rad] (read-only)."""
+        return self._theta
+
+    @property
+    def v(self) -> np.ndarray:
+        """Reference linear speed in [m/s] (read-only)."""
+        return self._v
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Reference angular speed in [rad/s] (read-only)."""
+        return self._omega
+
+    @property
+    def dt(self) -> float | None:
+        """The time step in [s] when the samples are evenly spaced, else ``None``."""
+        return self._dt
+
+    @property
+    def initial_pose(self) -> np.ndarray:
+        """The suggested robot start pose ``(x, y, theta)`` (read-only, shape (3,))."""
+        return self._initial_pose
+
+    @property
+    def name(self) -> str:
+        """The label given at construction."""
+        return self._name
+
+    @property
+    def duration(self) -> float:
+        """``t[-1] - t[0]`` in [s]."""
+        return float(self._t[-1] - self._t[0])
+
+    @property
+    def poses(self) -> np.ndarray:
+        """The reference poses as an (N+1, 3) array ``[x y theta]`` (a new array)."""
+        return np.column_stack([self._x, self._y, self._theta])
+
+    def __len__(self) -> int:
+        return int(self._t.size)
+
+    def as_array(self) -> np.ndarray:
+        """All columns as a new C-contiguous float64 array of shape (N+1, 6): ``[t x y theta v omega]``."""
+        return np.ascontiguousarray(np.column_stack([self._t, self._x, self._y, self._theta, self._v, self._omega]))
+
+    @classmethod
+    def from_array(cls, array: Any, *, initial_pose: Any = None, name: str = "reference") -> Reference:
+        """Build from an (N+1, 6) array ``[t x y theta v omega]``, the inverse of :meth:`as_array`."""
+        arr = _checks.float_array("array", array)
+        if arr.ndim != 2 or arr.shape[1] != 6:
+            raise ValueError(f"array must have shape (N+1, 6) with columns t x y theta v omega, got {arr.shape}")
+        return cls(*arr.T, initial_pose=initial_pose, name=name)
+
+    # -- derived references ---------------------------------------------------------------------------------
+    def with_initial_pose(self, pose: Any) -> Reference:
+        """A copy with another suggested start pose ``(x, y, theta)``; the path itself is unchanged.
+
+        Use it for robustness tests, e.g. ``star().with_initial_pose(ROBUST_START["star"])``.
+        """
+        return Reference(
+            self._t, self._x, self._y, self._theta, self._v, self._omega, initial_pose=pose, name=self._name
+        )
+
+    def resample(self, dt: Any) -> Reference:
+        """Resample onto the even grid ``t[0] + k dt``, ``k = 0..floor(duration / dt)``.
+
+        Every column is interpolated by a not-a-knot cubic spline in time (error O(h^4) for smooth
+        signals, h the old step), so the heading must be continuous, as the builders return it.
+        The grid stops at the last step that fits: if ``duration`` is not a multiple of ``dt`` the end
+        is cut short by less than ``dt``.
+
+        Notes
+        -----
+        The paper's chord heading (Eq. 36) depends on the step; resampling interpolates it and does not
+        recompute it. To get the chord heading at another step, call the builder with that ``dt``.
+        """
+        dt = _checks.positive("dt", dt)
+        steps = math.floor(self.duration / dt + _checks.STEP_SLACK)
+        if steps < 1:
+            raise ValueError(f"dt={dt!r} is longer than the reference duration {self.duration!r}")
+        t_new = self._t[0] + np.arange(steps + 1) * dt
+        # Keep the end time exact when the grid lands on it, so values there are the original samples.
+        if abs(t_new[-1] - self._t[-1]) <= 1e-9 * dt:
+            t_new[-1] = self._t[-1]
+        t_new = np.minimum(t_new, self._t[-1])
+        values = np.column_stack([self._x, self._y, self._theta, self._v, self._omega])
+        cols = CubicSpline(self._t, values, bc="not-a-knot")(t_new)
+        return Reference(t_new, *cols.T, initial_pose=self._initial_pose, name=self._name)
+
+    def __repr__(self) -> str:
+        dt = "None" if self._dt is None else f"{self._dt:g}"
+        pose = ", ".join(f"{p:.6g}" for p in self._initial_pose)
+        return (
+            f"Reference(name={self._name!r}, samples={len(self)}, t=[{self._t[0]:g}, {self._t[-1]:g}], "
+            f"dt={dt}, initial_pose=({pose}))"
+        )
