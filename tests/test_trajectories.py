@@ -473,7 +473,11 @@ def test_from_array_validation():
         (lambda: tr.lissajous(1.0, 1.0, 0.25, 0.25), ValueError, r"speed vanishes at t\[10\] = 1.0"),
         (lambda: tr.lissajous(0.0, 0.0, 0.1, 0.1), ValueError, r"speed vanishes at t\[0\]"),
         # 10 Hz sampled at 10 Hz: every sample is the same point.
-        (lambda: tr.lissajous(1.0, 1.0, 10.0, 10.0, phase=1.0, heading="chord"), ValueError, "samples 0 and 1 coincide"),
+        (
+            lambda: tr.lissajous(1.0, 1.0, 10.0, 10.0, phase=1.0, heading="chord"),
+            ValueError,
+            "samples 0 and 1 coincide",
+        ),
         (lambda: tr.infinity().resample(-1.0), ValueError, "dt must be > 0"),
         (lambda: tr.infinity().resample(200.0), ValueError, "longer than the reference duration"),
     ],

@@ -120,7 +120,8 @@ class Reference:
         raise AttributeError(f"Reference is immutable; cannot delete {key!r}")
 
     def __reduce__(self):  # type: ignore[no-untyped-def]
-        return (_rebuild, (self._t, self._x, self._y, self._theta, self._v, self._omega, self._initial_pose, self._name))
+        cols = (self._t, self._x, self._y, self._theta, self._v, self._omega)
+        return (_rebuild, (*cols, self._initial_pose, self._name))
 
     # -- data -----------------------------------------------------------------------------------------------
     @property

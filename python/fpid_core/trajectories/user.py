@@ -173,7 +173,9 @@ def from_waypoints(
     tangent_norm = np.hypot(*spline(table_u, nu=1).T)
     if np.min(tangent_norm) <= 1e-9:
         k = int(np.argmin(tangent_norm))
-        raise ValueError(f"the spline through points has a cusp near parameter u = {table_u[k]:.6g}; move the waypoints")
+        raise ValueError(
+            f"the spline through points has a cusp near parameter u = {table_u[k]:.6g}; move the waypoints"
+        )
     table_s = np.concatenate([[0.0], np.cumsum(_arc_length(spline, table_u[:-1], table_u[1:]))])
     length = float(table_s[-1])
     steps = math.floor(length / (speed * dt) + _checks.STEP_SLACK)
