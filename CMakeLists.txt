@@ -30,7 +30,7 @@ file(GLOB FPID_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
 add_library(fpid STATIC ${FPID_SOURCES})
 target_include_directories(fpid PUBLIC cpp/include)
 target_link_libraries(fpid PUBLIC Eigen3::Eigen Threads::Threads)
-target_compile_options(fpid PRIVATE -Wall -Wextra)
+target_compile_options(fpid PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 
 if(DEFINED SKBUILD)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)

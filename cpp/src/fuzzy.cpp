@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "fpid/parallel.hpp"
+#include "simd.hpp"
 
 namespace fpid::fuzzy {
 
@@ -27,10 +28,11 @@ constexpr MFName kMFNames[] = {
     {MFType::linear, "linear"},
 };
 
-// MATLAB's expression, exp(-(x - c)^2 / (2 sigma^2)), kept literally so results match to the last bit.
+// MATLAB's expression exp(-(x - c)^2 / (2 sigma^2)). The engine's vectorised fuzzification computes the same
+// argument and the same exp lane by lane, so both agree to the last bit.
 inline double gauss(double x, double sigma, double c) {
     const double d = x - c;
-    return std::exp(-(d * d) / (2.0 * sigma * sigma));
+    return simd::exp_nonpositive(-(d * d) / (2.0 * sigma * sigma));
 }
 inline double sigmoid(double x, double a, double c) { return 1.0 / (1.0 + std::exp(-a * (x - c))); }
 
@@ -264,7 +266,7 @@ void validate(const FisSpec& spec) {
 }
 
 struct Engine::Workspace {
-    std::vector<double> mu, w, level, agg, active_level;
+    std::vector<double> mu, w, agg, active_level;
     std::vector<const double*> active_table;
 };
 
@@ -352,45 +354,39 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
             output_rules_[o].emplace_back(static_cast<int>(r), id);
         }
     }
+    std::vector<std::vector<int>> by_term(term_output_.size());
+    for (const auto& rules : output_rules_)
+        for (const auto& [r, t] : rules) by_term[static_cast<std::size_t>(t)].push_back(r);
+    for (const auto& rules : by_term) {
+        term_rule_begin_.push_back(term_rules_.size());
+        term_rules_.insert(term_rules_.end(), rules.begin(), rules.end());
+    }
+    term_rule_begin_.push_back(term_rules_.size());
 }
 
 double Engine::no_fire(std::size_t o) const {
     return options_.no_fire_value ? *options_.no_fire_value : 0.5 * (spec_.outputs[o].lo + spec_.outputs[o].hi);
 }
 
-namespace {
-// The two sample loops below are the hot spot of a Mamdani inference. They are written once over a vector type V
-// (GCC/Clang vector extensions) and compiled twice: with 2-lane SSE2/NEON-sized vectors for any machine and with
-// 4-lane vectors in an AVX2 function chosen at run time, which keeps the build portable. Lane-wise min, max and
-// fixed-order partial sums give bit-identical results in both.
 #pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"  // the 4-lane helpers are inlined into AVX2 functions only
-typedef double v2d __attribute__((vector_size(16)));
-typedef double v4d __attribute__((vector_size(32)));
-
-template <class V>
-__attribute__((always_inline)) inline V load(const double* p) {
-    V v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-template <class V>
-__attribute__((always_inline)) inline V splat(double x) {
-    V v;
-    for (std::size_t j = 0; j < sizeof(V) / sizeof(double); ++j) v[j] = x;
-    return v;
-}
-template <class V>
-__attribute__((always_inline)) inline V vmax(V a, V b) {
-    return a < b ? b : a;
-}
+#pragma GCC diagnostic ignored "-Wpsabi"  // 4-lane kernels run only inside AVX2 functions
+namespace {
+// The sample loops below are the hot spot of a Mamdani inference; see simd.hpp for how they are compiled.
+using simd::lanes;
+using simd::load;
+using simd::splat;
+using simd::v2d;
+using simd::v2i;
+using simd::v4d;
+using simd::v4i;
+using simd::vmax;
 
 // a[k] = max_t imp(level_t, table_t[k]) over the active terms, for k < n (a multiple of 8). Eight samples stay in
 // registers across all terms, so each is stored once.
 template <class V, bool ImpMin>
 __attribute__((always_inline)) inline void aggregate_max_impl(double* __restrict a, const double* const* tables,
                                                              const double* levels, std::size_t n_terms, std::size_t n) {
-    constexpr std::size_t L = sizeof(V) / sizeof(double), B = 8 / L;
+    constexpr std::size_t L = lanes<V>::value, B = 8 / L;
     for (std::size_t k = 0; k < n; k += 8) {
         V acc[B];
         for (std::size_t b = 0; b < B; ++b) acc[b] = splat<V>(0.0);
@@ -410,7 +406,7 @@ __attribute__((always_inline)) inline void aggregate_max_impl(double* __restrict
 template <class V>
 __attribute__((always_inline)) inline void centroid_sums_impl(const double* a, const double* z, std::size_t n,
                                                              double& total, double& moment) {
-    constexpr std::size_t L = sizeof(V) / sizeof(double), B = 8 / L;
+    constexpr std::size_t L = lanes<V>::value, B = 8 / L;
     V t[B], s[B];
     for (std::size_t b = 0; b < B; ++b) t[b] = s[b] = splat<V>(0.0);
     for (std::size_t k = 0; k < n; k += 8)
@@ -426,12 +422,20 @@ __attribute__((always_inline)) inline void centroid_sums_impl(const double* a, c
     moment = ((sl[0] + sl[1]) + (sl[2] + sl[3])) + ((sl[4] + sl[5]) + (sl[6] + sl[7]));
 }
 
-#pragma GCC diagnostic pop
+// out[k] = exp(in[k]) for in[k] <= 0; lanes and the scalar tail round identically.
+template <class V, class I>
+__attribute__((always_inline)) inline void exp_array_impl(const double* in, double* out, std::size_t n) {
+    constexpr std::size_t L = lanes<V>::value;
+    std::size_t k = 0;
+    for (; k + L <= n; k += L) simd::store(out + k, simd::exp_nonpositive<V, I>(load<V>(in + k)));
+    for (; k < n; ++k) out[k] = simd::exp_nonpositive(in[k]);
+}
 
 struct Kernels {
     void (*aggregate_min)(double*, const double* const*, const double*, std::size_t, std::size_t);
     void (*aggregate_prod)(double*, const double* const*, const double*, std::size_t, std::size_t);
     void (*centroid_sums)(const double*, const double*, std::size_t, double&, double&);
+    void (*exp_array)(const double*, double*, std::size_t);
 };
 
 template <class V>
@@ -445,6 +449,7 @@ struct KernelSet {
     static void sums(const double* a, const double* z, std::size_t n, double& total, double& moment) {
         centroid_sums_impl<V>(a, z, n, total, moment);
     }
+    static void exps(const double* in, double* out, std::size_t n) { exp_array_impl<V, v2i>(in, out, n); }
 };
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(FPID_NO_AVX2)
@@ -458,19 +463,21 @@ FPID_AVX2 void agg_prod_avx2(double* a, const double* const* t, const double* l,
 FPID_AVX2 void sums_avx2(const double* a, const double* z, std::size_t n, double& total, double& moment) {
     centroid_sums_impl<v4d>(a, z, n, total, moment);
 }
+FPID_AVX2 void exps_avx2(const double* in, double* out, std::size_t n) { exp_array_impl<v4d, v4i>(in, out, n); }
 #endif
 
 const Kernels& kernels() {
     static const Kernels k = [] {
 #ifdef FPID_AVX2
-        if (__builtin_cpu_supports("avx2")) return Kernels{agg_min_avx2, agg_prod_avx2, sums_avx2};
+        if (__builtin_cpu_supports("avx2")) return Kernels{agg_min_avx2, agg_prod_avx2, sums_avx2, exps_avx2};
 #endif
-        return Kernels{KernelSet<v2d>::agg_min, KernelSet<v2d>::agg_prod, KernelSet<v2d>::sums};
+        return Kernels{KernelSet<v2d>::agg_min, KernelSet<v2d>::agg_prod, KernelSet<v2d>::sums, KernelSet<v2d>::exps};
     }();
     return k;
 }
 
 }  // namespace
+#pragma GCC diagnostic pop
 
 double Engine::defuzzify(std::size_t o, const double* a) const {
     const double* z = grid_[o].data();
@@ -549,12 +556,13 @@ void Engine::fuzzify(const double* x, double* mu) const {
         if (all_gauss_) {
             for (std::size_t j = 0; j < n; ++j) {
                 const double d = xi - gauss_c_[b + j];
-                mu[b + j] = std::exp(-(d * d) / gauss_den_[b + j]);  // the same expression as membership()
+                mu[b + j] = -(d * d) / gauss_den_[b + j];  // exponentiated below, all inputs at once
             }
         } else {
             for (std::size_t j = 0; j < n; ++j) mu[b + j] = membership(v.mfs[j], xi);
         }
     }
+    if (all_gauss_) kernels().exp_array(mu, mu, n_memberships_);
     if (any_not_)
         for (std::size_t j = 0; j < n_memberships_; ++j) mu[n_memberships_ + j] = 1.0 - mu[j];
     mu[n_mu_ - 2] = 1.0;
@@ -594,7 +602,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         return;
     }
 
-    const std::size_t ns = samples_, n_terms = term_output_.size();
+    const std::size_t ns = samples_;
     const bool imp_min = spec_.imp_method == ImpMethod::min;
     ws.agg.resize(stride_);
     double* a = ws.agg.data();
@@ -602,18 +610,22 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         if (spec_.agg_method == AggMethod::max) {
             // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
             // so each consequent term is clipped once, at the strongest rule that concludes it.
-            ws.level.assign(n_terms, 0.0);
-            double* level = ws.level.data();
-            for (const auto& [r, t] : output_rules_[o])
-                if (level[t] < w[r]) level[t] = w[r];
+            // Accumulated in a register per term: a read-modify-write of level[t] per rule would chain through
+            // store forwarding.
             std::size_t n_active = 0;
             ws.active_level.resize(output_terms_[o].size());
             ws.active_table.resize(output_terms_[o].size());
-            for (int t : output_terms_[o])
-                if (level[t] > 0.0) {
-                    ws.active_level[n_active] = level[t];
+            for (int t : output_terms_[o]) {
+                double lv = 0.0;
+                for (std::size_t q = term_rule_begin_[t]; q < term_rule_begin_[t + 1]; ++q) {
+                    const double v = w[term_rules_[q]];
+                    lv = lv < v ? v : lv;
+                }
+                if (lv > 0.0) {
+                    ws.active_level[n_active] = lv;
                     ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
                 }
+            }
             (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(a, ws.active_table.data(),
                                                                            ws.active_level.data(), n_active, stride_);
         } else {

@@ -144,6 +144,8 @@ private:
     // Consequent terms: one per distinct (output, signed MF index), tabulated on that output's sample grid.
     std::vector<std::size_t> term_output_;
     std::vector<std::vector<int>> output_terms_;  // [output]: its terms
+    std::vector<int> term_rules_;                  // rules grouped by consequent term ...
+    std::vector<std::size_t> term_rule_begin_;     // ... term t's are term_rules_[begin[t] .. begin[t + 1])
     std::vector<double> term_table_;       // [term * stride_ + k]
     std::vector<std::vector<double>> grid_;  // [output][k < stride_]
 };

@@ -1,0 +1,45 @@
+// The engine's exp against the C library, and its scalar/vector agreement that keeps results reproducible.
+#include <random>
+
+#include "../src/simd.hpp"
+#include "check.hpp"
+
+using namespace fpid::simd;
+
+namespace {
+long ulp_distance(double a, double b) { return std::labs(static_cast<long>(bits(a) - bits(b))); }
+}  // namespace
+
+TEST_CASE("exp_nonpositive is within 1 ulp of std::exp on [-708, 0]") {
+    std::mt19937_64 g(7);
+    std::uniform_real_distribution<double> wide(-708.0, 0.0), narrow(-1.0, 0.0);
+    long worst = 0;
+    for (int i = 0; i < 200000; ++i) {
+        const double x = i % 2 ? wide(g) : narrow(g);
+        worst = std::max(worst, ulp_distance(exp_nonpositive(x), std::exp(x)));
+    }
+    CHECK(worst <= 1);
+}
+
+TEST_CASE("exp_nonpositive exact points and the subnormal range") {
+    CHECK(exp_nonpositive(0.0) == 1.0);
+    CHECK(exp_nonpositive(-0.0) == 1.0);
+    CHECK(exp_nonpositive(-720.0) == std::exp(-720.0));
+    CHECK(exp_nonpositive(-1e300) == 0.0);
+    CHECK(std::isnan(exp_nonpositive(std::nan(""))));
+}
+
+TEST_CASE("vector lanes equal the scalar exp bit for bit") {
+    std::mt19937_64 g(11);
+    std::uniform_real_distribution<double> u(-750.0, 0.0);
+    bool same = true;
+    for (int i = 0; i < 10000; ++i) {
+        double x[4] = {u(g), u(g) / 700.0, -u(g) * 0.0, u(g)};
+        const v2d a = exp_nonpositive<v2d, v2i>(load<v2d>(x)), b = exp_nonpositive<v2d, v2i>(load<v2d>(x + 2));
+        const double y[4] = {a[0], a[1], b[0], b[1]};
+        for (int j = 0; j < 4; ++j) same = same && bits(y[j]) == bits(exp_nonpositive(x[j]));
+    }
+    CHECK(same);
+}
+
+TEST_MAIN()
