@@ -1,0 +1,107 @@
+// What every population optimizer in fpid shares: the batch objective, bounds, the random stream, the
+// per-generation callback and the result.
+//
+// The objective sees a whole population at once so that an expensive one (a closed-loop rollout per row)
+// can spread the rows over threads. Costs are minimised. A NaN cost is replaced by +inf and counted, so a
+// diverging candidate ranks last and never corrupts the sort.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace fpid::opt {
+
+// f[i] = cost of row i of the row-major n x d matrix X. Called from the optimizer's thread; it may use any
+// number of threads internally, as long as f[i] depends on row i alone.
+using BatchObjective = std::function<void(const double* X, std::size_t n, std::size_t d, double* f)>;
+
+// An objective (or anything it calls) may throw this to end the run cleanly, e.g. on Ctrl-C: the first
+// `completed` entries of f are valid and are kept, the rest of the batch is discarded.
+struct StopRequest : std::exception {
+    explicit StopRequest(std::size_t completed_) : completed(completed_) {}
+    const char* what() const noexcept override { return "optimization stopped by the objective"; }
+    std::size_t completed;
+};
+
+// Passed to the callback after every generation has been evaluated (before the population moves).
+struct Progress {
+    const double* best_x;  // best evaluated point so far, d values
+    std::size_t d;
+    double best_f;
+    std::size_t generation;  // generations evaluated so far, 1-based
+    std::size_t nfev;        // objective evaluations so far
+};
+// Return true to stop the run.
+using Callback = std::function<bool(const Progress&)>;
+
+enum class StopReason { generations, max_evals, callback, objective };
+const char* to_string(StopReason r);
+
+struct Result {
+    std::vector<double> x;  // best evaluated point
+    double fun = 0.0;       // its cost
+    std::size_t nfev = 0;
+    std::size_t nit = 0;           // generations evaluated, a partial last one included
+    std::vector<double> history;   // best cost so far after each generation (non-increasing), nit values
+    // Each member's most recently evaluated position and its cost, sorted by cost (row-major, rows x d).
+    // Members never evaluated (run stopped inside the first generation) are left out, so rows <= n.
+    std::vector<double> population;
+    std::vector<double> population_costs;
+    std::size_t nan_count = 0;  // NaN costs replaced by +inf
+    StopReason reason = StopReason::generations;
+};
+
+// Box constraints lo[k] < hi[k], both finite. Throws std::invalid_argument naming the offending entry.
+void validate_bounds(const std::vector<double>& lo, const std::vector<double>& hi);
+
+// Uniform doubles in [0, 1) from std::mt19937_64: the top 53 bits of each 64-bit draw times 2^-53.
+// Written out instead of std::uniform_real_distribution, whose output is implementation-defined, so a seed
+// gives the same run on every standard library.
+class Uniform {
+public:
+    explicit Uniform(std::uint64_t seed) : engine_(seed) {}
+    double operator()() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+
+private:
+    std::mt19937_64 engine_;
+};
+
+namespace detail {
+
+// Evaluation bookkeeping shared by the optimizers: budget, NaN replacement, best-so-far, history.
+class Ledger {
+public:
+    Ledger(const BatchObjective& f, std::size_t d, std::size_t budget) : f_(f), d_(d), budget_(budget) {}
+
+    std::size_t remaining() const { return budget_ - nfev_; }
+    // Evaluates rows [0, m) of X into cost. Returns false if the objective threw StopRequest, in which
+    // case only rows [0, *evaluated) hold costs.
+    bool evaluate(const double* X, std::size_t m, double* cost, std::size_t* evaluated);
+    void end_generation() { history_.push_back(best_f_); }
+    bool ask_callback(const Callback& cb) const;
+
+    std::size_t nfev() const { return nfev_; }
+    std::size_t generations() const { return history_.size(); }
+    // Fills x, fun, nfev, nit, history, nan_count; the optimizer fills the population and the reason.
+    void finish(Result& r) const;
+
+private:
+    const BatchObjective& f_;
+    std::size_t d_, budget_;
+    std::size_t nfev_ = 0, nan_count_ = 0;
+    std::vector<double> best_x_;
+    double best_f_ = 0.0;
+    std::vector<double> history_;
+};
+
+// Sorts the (x, f) pairs of `rows` members by cost, stable, into the result's population.
+void store_population(const std::vector<double>& x, const std::vector<double>& f, std::size_t rows,
+                      std::size_t d, Result& r);
+
+}  // namespace detail
+}  // namespace fpid::opt

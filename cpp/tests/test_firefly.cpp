@@ -1,0 +1,253 @@
+// Firefly and PSO: Yang's fa_ndim.m semantics, exact budgets, determinism, NaN handling, early stops.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "check.hpp"
+#include "fpid/firefly.hpp"
+#include "fpid/parallel.hpp"
+#include "fpid/pso.hpp"
+#include "fpid/testfunctions.hpp"
+
+using namespace fpid::opt;
+
+namespace {
+
+std::vector<double> filled(std::size_t d, double v) { return std::vector<double>(d, v); }
+
+// Records every evaluated row, to check invariants on what the optimizer actually asked for.
+struct Recorder {
+    std::vector<std::vector<double>> rows;
+    std::vector<double> costs;
+    BatchObjective objective(testfn::Name name) {
+        return [this, name](const double* X, std::size_t n, std::size_t d, double* f) {
+            for (std::size_t i = 0; i < n; ++i) {
+                f[i] = testfn::evaluate(name, X + i * d, d);
+                rows.emplace_back(X + i * d, X + (i + 1) * d);
+                costs.push_back(f[i]);
+            }
+        };
+    }
+};
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+}  // namespace
+
+TEST_CASE("test functions have their known minima") {
+    const std::vector<double> zero(5, 0.0), one(5, 1.0);
+    CHECK(testfn::sphere(zero.data(), 5) == 0.0);
+    CHECK(testfn::rosenbrock(one.data(), 5) == 0.0);
+    CHECK_NEAR(testfn::rastrigin(zero.data(), 5), 0.0, 1e-12);
+    CHECK_NEAR(testfn::ackley(zero.data(), 5), 0.0, 1e-12);
+    const double x[2] = {1.0, 2.0};
+    CHECK_NEAR(testfn::rosenbrock(x, 2), 100.0 * 1.0 + 0.0, 1e-12);  // 100 (2 - 1)^2 + (1 - 1)^2
+    CHECK_NEAR(testfn::rastrigin(x, 2), 20.0 + 1.0 + 4.0 - 20.0, 1e-9);
+}
+
+TEST_CASE("firefly: nfev = n * generations, bounds respected, history non-increasing") {
+    Recorder rec;
+    FireflyOptions o;
+    o.n = 7;
+    o.generations = 13;
+    o.seed = 3;
+    const auto lo = filled(4, -2.0), hi = filled(4, 3.0);
+    Result r = firefly(rec.objective(testfn::Name::rastrigin), lo, hi, o);
+    CHECK(r.nfev == 91);
+    CHECK(rec.rows.size() == 91);
+    CHECK(r.nit == 13);
+    CHECK(r.history.size() == 13);
+    CHECK(r.reason == StopReason::generations);
+    for (const auto& row : rec.rows)
+        for (std::size_t k = 0; k < 4; ++k) CHECK(row[k] >= lo[k] && row[k] <= hi[k]);
+    for (std::size_t g = 1; g < r.history.size(); ++g) CHECK(r.history[g] <= r.history[g - 1]);
+    // The result is the best evaluated point, and its cost is the one the objective returned for it.
+    const auto best = std::min_element(rec.costs.begin(), rec.costs.end()) - rec.costs.begin();
+    CHECK(r.fun == rec.costs[static_cast<std::size_t>(best)]);
+    CHECK(r.x == rec.rows[static_cast<std::size_t>(best)]);
+    CHECK(r.population.size() == 7 * 4 && r.population_costs.size() == 7);
+    CHECK(std::is_sorted(r.population_costs.begin(), r.population_costs.end()));
+    // The final population is the last generation's evaluated rows.
+    for (std::size_t i = 0; i < 7; ++i)
+        CHECK_NEAR(testfn::rastrigin(&r.population[i * 4], 4), r.population_costs[i], 0.0);
+}
+
+TEST_CASE("firefly: the best firefly never moves") {
+    Recorder rec;
+    FireflyOptions o;
+    o.n = 5;
+    o.generations = 20;
+    o.alpha = 0.5;
+    o.seed = 11;
+    Result r = firefly(rec.objective(testfn::Name::sphere), filled(3, -5), filled(3, 5), o);
+    // Generation g's best row (after sorting) is evaluated again, unchanged, as row 0 of generation g + 1.
+    for (std::size_t g = 0; g + 1 < 20; ++g) {
+        std::size_t b = g * 5;
+        for (std::size_t i = g * 5; i < g * 5 + 5; ++i)
+            if (rec.costs[i] < rec.costs[b]) b = i;
+        CHECK(rec.rows[(g + 1) * 5] == rec.rows[b]);
+    }
+    CHECK(r.nfev == 100);
+}
+
+TEST_CASE("firefly: max_evals is exact, including a partial last generation") {
+    for (std::size_t budget : {1u, 19u, 20u, 21u, 55u, 100u}) {
+        Recorder rec;
+        FireflyOptions o;
+        o.n = 20;
+        o.generations = 1000;
+        o.max_evals = budget;
+        Result r = firefly(rec.objective(testfn::Name::sphere), filled(2, -1), filled(2, 1), o);
+        CHECK(r.nfev == budget);
+        CHECK(rec.rows.size() == budget);
+        CHECK(r.nit == (budget + 19) / 20);
+        CHECK(r.reason == StopReason::max_evals);
+        CHECK(r.population_costs.size() == std::min<std::size_t>(budget, 20));
+        CHECK(std::is_sorted(r.population_costs.begin(), r.population_costs.end()));
+    }
+}
+
+TEST_CASE("firefly: same seed, same result, whatever the objective's thread count") {
+    FireflyOptions o;
+    o.n = 16;
+    o.generations = 50;
+    o.seed = 0;
+    std::vector<Result> runs;
+    for (int threads : {1, 2, 3, 4}) {
+        BatchObjective f = [threads](const double* X, std::size_t n, std::size_t d, double* out) {
+            fpid::parallel_for(n, threads, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) out[i] = testfn::ackley(X + i * d, d);
+            });
+        };
+        runs.push_back(firefly(f, filled(6, -32), filled(6, 32), o));
+    }
+    for (const auto& r : runs) {
+        CHECK(r.x == runs[0].x);
+        CHECK(r.history == runs[0].history);
+        CHECK(r.population == runs[0].population);
+    }
+    o.seed = 1;
+    Result other = firefly(testfn::batch(testfn::Name::ackley), filled(6, -32), filled(6, 32), o);
+    CHECK(other.x != runs[0].x);
+}
+
+TEST_CASE("firefly: NaN costs become +inf, are counted and never win") {
+    std::size_t calls = 0;
+    BatchObjective f = [&](const double* X, std::size_t n, std::size_t d, double* out) {
+        for (std::size_t i = 0; i < n; ++i, ++calls)
+            out[i] = (calls % 3 == 0) ? std::numeric_limits<double>::quiet_NaN() : testfn::sphere(X + i * d, d);
+    };
+    FireflyOptions o;
+    o.n = 6;
+    o.generations = 30;
+    Result r = firefly(f, filled(2, -1), filled(2, 1), o);
+    CHECK(r.nan_count == 60);
+    CHECK(std::isfinite(r.fun));
+    for (double c : r.population_costs) CHECK(!std::isnan(c));
+    CHECK(std::isfinite(r.population_costs[0]));
+}
+
+TEST_CASE("firefly: callback sees every generation and can stop") {
+    FireflyOptions o;
+    o.n = 4;
+    o.generations = 100;
+    std::vector<std::size_t> seen;
+    Result r = firefly(testfn::batch(testfn::Name::sphere), filled(2, -1), filled(2, 1), o,
+                       [&](const Progress& p) {
+                           seen.push_back(p.generation);
+                           CHECK(p.nfev == 4 * p.generation);
+                           CHECK(p.best_f == testfn::sphere(p.best_x, p.d));
+                           return p.generation == 7;
+                       });
+    CHECK(seen.size() == 7 && seen.back() == 7);
+    CHECK(r.nit == 7 && r.nfev == 28 && r.reason == StopReason::callback);
+}
+
+TEST_CASE("firefly: StopRequest from the objective keeps the completed evaluations") {
+    std::size_t calls = 0;
+    BatchObjective f = [&](const double* X, std::size_t n, std::size_t d, double* out) {
+        for (std::size_t i = 0; i < n; ++i) {
+            if (calls == 23) throw StopRequest(i);
+            out[i] = testfn::sphere(X + i * d, d);
+            ++calls;
+        }
+    };
+    FireflyOptions o;
+    o.n = 10;
+    o.generations = 100;
+    Result r = firefly(f, filled(2, -1), filled(2, 1), o);
+    CHECK(r.nfev == 23);
+    CHECK(r.nit == 3);
+    CHECK(r.reason == StopReason::objective);
+    CHECK(r.population_costs.size() == 10);
+    for (std::size_t i = 0; i < 10; ++i)
+        CHECK(testfn::sphere(&r.population[i * 2], 2) == r.population_costs[i]);
+}
+
+TEST_CASE("firefly: invalid options and bounds throw") {
+    auto f = testfn::batch(testfn::Name::sphere);
+    FireflyOptions o;
+    o.n = 1;
+    CHECK_THROWS(firefly(f, filled(2, -1), filled(2, 1), o));
+    o.n = 5;
+    o.generations = 0;
+    CHECK_THROWS(firefly(f, filled(2, -1), filled(2, 1), o));
+    o.generations = 5;
+    CHECK_THROWS(firefly(f, filled(2, 1), filled(2, 1), o));
+    CHECK_THROWS(firefly(f, {0.0, -std::numeric_limits<double>::infinity()}, filled(2, 1), o));
+    CHECK_THROWS(firefly(f, filled(2, -1), filled(3, 1), o));
+}
+
+TEST_CASE("firefly: quality at equal budget matches the faithful reference (24-D, 20,000 evaluations)") {
+    // REFERENCE section 5: medians of 10 seeds, alpha0 = 0.25, betamin = 0.2, gamma = 1:
+    // sphere ~1e-6, Rosenbrock ~22, Rastrigin ~23, Ackley ~5e-3.
+    struct Case {
+        testfn::Name name;
+        double bound, expected;
+    };
+    for (const Case c : {Case{testfn::Name::sphere, 5, 1e-6}, Case{testfn::Name::rosenbrock, 5, 22},
+                         Case{testfn::Name::rastrigin, 5, 23}, Case{testfn::Name::ackley, 32, 5e-3}}) {
+        std::vector<double> best;
+        for (std::uint64_t seed = 0; seed < 10; ++seed) {
+            FireflyOptions o;
+            o.n = 20;
+            o.generations = 1000;
+            o.alpha = 0.25;
+            o.seed = seed;
+            best.push_back(firefly(testfn::batch(c.name), filled(24, -c.bound), filled(24, c.bound), o).fun);
+        }
+        const double m = median(best);
+        std::printf("  %-10s median %.3g (reference %.3g)\n", testfn::to_string(c.name), m, c.expected);
+        CHECK(m < 5 * c.expected);
+        CHECK(m > c.expected / 5);
+    }
+}
+
+TEST_CASE("pso: budget, bounds, determinism") {
+    for (std::size_t budget : {7u, 40u, 41u}) {
+        Recorder rec;
+        PsoOptions o;
+        o.n = 10;
+        o.generations = 100;
+        o.max_evals = budget;
+        o.velocity_clamp = 0.5;
+        Result r = pso(rec.objective(testfn::Name::rastrigin), filled(3, -5), filled(3, 5), o);
+        CHECK(r.nfev == budget && rec.rows.size() == budget);
+        for (const auto& row : rec.rows)
+            for (double v : row) CHECK(v >= -5 && v <= 5);
+        const auto best = std::min_element(rec.costs.begin(), rec.costs.end()) - rec.costs.begin();
+        CHECK(r.fun == rec.costs[static_cast<std::size_t>(best)]);
+    }
+    PsoOptions o;
+    o.seed = 0;
+    Result a = pso(testfn::batch(testfn::Name::sphere), filled(5, -5), filled(5, 5), o);
+    Result b = pso(testfn::batch(testfn::Name::sphere), filled(5, -5), filled(5, 5), o);
+    CHECK(a.x == b.x && a.history == b.history);
+    CHECK(a.fun < 1e-20);  // 20 x 1000 evaluations on a 5-D sphere
+}
+
+TEST_MAIN()
