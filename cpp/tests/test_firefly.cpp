@@ -222,8 +222,8 @@ TEST_CASE("firefly: quality at equal budget matches the faithful reference (24-D
         }
         const double m = median(best);
         std::printf("  %-10s median %.3g (reference %.3g)\n", testfn::to_string(c.name), m, c.expected);
-        CHECK(m < 5 * c.expected);
-        CHECK(m > c.expected / 5);
+        CHECK(m < 3 * c.expected);
+        CHECK(m > c.expected / 3);
     }
 }
 

@@ -5,7 +5,7 @@ The compiled core lives in the private module ``fpid_core._core``; this package 
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import fuzzy
+from . import fuzzy, optimize
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
 
 try:
@@ -20,6 +20,7 @@ __all__ = [
     "Variable",
     "__version__",
     "fuzzy",
+    "optimize",
     "paper_flc",
     "read_fis",
     "write_fis",

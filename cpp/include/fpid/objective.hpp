@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <exception>
 #include <functional>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -59,16 +58,28 @@ struct Result {
 // Box constraints lo[k] < hi[k], both finite. Throws std::invalid_argument naming the offending entry.
 void validate_bounds(const std::vector<double>& lo, const std::vector<double>& hi);
 
-// Uniform doubles in [0, 1) from std::mt19937_64: the top 53 bits of each 64-bit draw times 2^-53.
-// Written out instead of std::uniform_real_distribution, whose output is implementation-defined, so a seed
-// gives the same run on every standard library.
+// Uniform doubles in [0, 1) from a counter-based generator (SplitMix64, Steele, Lea & Flood, OOPSLA 2014):
+// draw k = 1, 2, ... of a seed is the top 53 bits of mix(mix(seed) + k * 0x9e3779b97f4a7c15), times 2^-53,
+// where mix is SplitMix64's bijective finaliser. Written out, not std::uniform_real_distribution (whose
+// output is implementation-defined), so a seed gives the same stream on every platform and standard library;
+// chosen over std::mt19937_64, which costs ~6 ns a draw in libstdc++ on generic x86-64 against ~1 ns here,
+// and the firefly move draws n(n-1)/2 * d numbers per generation.
 class Uniform {
 public:
-    explicit Uniform(std::uint64_t seed) : engine_(seed) {}
-    double operator()() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+    explicit Uniform(std::uint64_t seed) : state_(mix(seed)) {}
+    double operator()() {
+        state_ += 0x9e3779b97f4a7c15ULL;
+        // Through int64: the value fits in 53 bits and the signed conversion is a single instruction.
+        return static_cast<double>(static_cast<std::int64_t>(mix(state_) >> 11)) * 0x1.0p-53;
+    }
+    static std::uint64_t mix(std::uint64_t z) {
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+        return z ^ (z >> 31);
+    }
 
 private:
-    std::mt19937_64 engine_;
+    std::uint64_t state_;
 };
 
 namespace detail {

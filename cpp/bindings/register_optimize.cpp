@@ -1,0 +1,232 @@
+// Python bindings of the optimizers. The optimizer always runs with the GIL released; it is taken back only to
+// call Python (the objective, the progress hook) and, once per generation, to let Python run its signal
+// handlers, so Ctrl-C works for builtin objectives too: a KeyboardInterrupt stops the run cleanly and the best
+// point so far is returned with status "interrupted".
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+
+#include "common.hpp"
+#include "fpid/firefly.hpp"
+#include "fpid/pso.hpp"
+#include "fpid/testfunctions.hpp"
+
+namespace py = pybind11;
+using namespace fpid::opt;
+using fpid_py::Array;
+
+namespace {
+
+testfn::Name builtin_name(const std::string& s) {
+    if (auto n = testfn::from_string(s)) return *n;
+    throw py::value_error("fun must be a callable or one of 'sphere', 'rosenbrock', 'rastrigin', 'ackley'; got '" +
+                          s + "'");
+}
+
+std::string shape_of(const py::array& a) {
+    std::string s = "(";
+    for (py::ssize_t k = 0; k < a.ndim(); ++k) s += (k ? ", " : "") + std::to_string(a.shape(k));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// A real-valued array from whatever fun returned; TypeError for non-numbers (strings, None, complex, bool).
+py::array numeric_array(const py::object& res, const char* what) {
+    py::array a = py::module_::import("numpy").attr("asarray")(res);
+    const char kind = a.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u')
+        throw py::type_error(std::string(what) + " must return real numbers; got " +
+                             std::string(py::str(py::type::of(res).attr("__name__"))) +
+                             (kind == 'O' || kind == 'U' || kind == 'S' ? "" : " of dtype " + std::string(py::str(a.dtype()))));
+    return a;
+}
+
+double scalar_cost(const py::object& res) {
+    if (PyFloat_Check(res.ptr())) return PyFloat_AS_DOUBLE(res.ptr());
+    py::array a = numeric_array(res, "fun");
+    if (a.size() != 1) throw py::value_error("fun must return a scalar; got an array of shape " + shape_of(a));
+    return Array::ensure(a).data()[0];
+}
+
+struct Hooks {
+    bool interrupted = false;
+};
+
+bool is_interrupt(py::error_already_set& e) { return e.matches(PyExc_KeyboardInterrupt); }
+
+BatchObjective python_objective(const py::object& fun, bool vectorized, Hooks& hooks) {
+    return [&fun, vectorized, &hooks](const double* X, std::size_t n, std::size_t d, double* f) {
+        py::gil_scoped_acquire gil;
+        std::size_t done = 0;
+        try {
+            if (vectorized) {
+                Array Xa({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(d)});
+                std::copy_n(X, n * d, Xa.mutable_data());
+                py::object res = fun(Xa);
+                py::array a = numeric_array(res, "vectorized fun");
+                if (a.ndim() != 1 || static_cast<std::size_t>(a.shape(0)) != n)
+                    throw py::value_error("vectorized fun must return an array of shape (" + std::to_string(n) +
+                                          ",) for X of shape (" + std::to_string(n) + ", " + std::to_string(d) +
+                                          "); got " + shape_of(a));
+                Array c = Array::ensure(a);
+                std::copy_n(c.data(), n, f);
+                done = n;
+            } else {
+                for (; done < n; ++done) {
+                    Array xa(static_cast<py::ssize_t>(d));
+                    std::copy_n(X + done * d, d, xa.mutable_data());
+                    f[done] = scalar_cost(fun(xa));
+                }
+            }
+        } catch (py::error_already_set& e) {
+            if (!is_interrupt(e)) throw;
+            hooks.interrupted = true;
+            throw StopRequest(done);
+        }
+    };
+}
+
+Callback python_callback(const py::object& progress, Hooks& hooks) {
+    return [&progress, &hooks](const Progress& p) {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) {
+            if (!PyErr_ExceptionMatches(PyExc_KeyboardInterrupt)) throw py::error_already_set();
+            PyErr_Clear();
+            hooks.interrupted = true;
+            return true;
+        }
+        if (progress.is_none()) return false;
+        try {
+            Array x(static_cast<py::ssize_t>(p.d));
+            std::copy_n(p.best_x, p.d, x.mutable_data());
+            return progress(x, p.best_f, p.generation, p.nfev).cast<bool>();
+        } catch (py::error_already_set& e) {
+            if (!is_interrupt(e)) throw;
+            hooks.interrupted = true;
+            return true;
+        }
+    };
+}
+
+std::vector<double> bound_vector(const py::handle& obj, const char* name) {
+    Array a = fpid_py::finite_array(obj, name);
+    if (a.ndim() != 1) throw py::value_error(std::string(name) + " must be 1-d");
+    return std::vector<double>(a.data(), a.data() + a.size());
+}
+
+template <class Run>
+py::dict run(const py::object& fun, bool vectorized, const py::object& progress, Run&& optimizer) {
+    Hooks hooks;
+    Callback cb = python_callback(progress, hooks);
+    BatchObjective objective;
+    if (py::isinstance<py::str>(fun))
+        objective = testfn::batch(builtin_name(fun.cast<std::string>()));
+    else if (PyCallable_Check(fun.ptr()))
+        objective = python_objective(fun, vectorized, hooks);
+    else
+        throw py::type_error("fun must be a callable or the name of a builtin test function; got " +
+                             std::string(py::str(py::type::of(fun).attr("__name__"))));
+    Result r;
+    {
+        py::gil_scoped_release release;
+        r = optimizer(objective, cb);
+    }
+    const std::size_t d = r.x.size(), rows = r.population_costs.size();
+    py::dict out;
+    out["x"] = Array(static_cast<py::ssize_t>(d), r.x.data());
+    out["fun"] = r.fun;
+    out["nfev"] = r.nfev;
+    out["nit"] = r.nit;
+    out["history"] = Array(static_cast<py::ssize_t>(r.history.size()), r.history.data());
+    out["population"] = Array({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(d)}, r.population.data());
+    out["population_costs"] = Array(static_cast<py::ssize_t>(rows), r.population_costs.data());
+    out["nan_count"] = r.nan_count;
+    const bool interrupted = hooks.interrupted && (r.reason == StopReason::callback || r.reason == StopReason::objective);
+    const char* status = interrupted                            ? "interrupted"
+                         : r.reason == StopReason::generations  ? "generations"
+                         : r.reason == StopReason::max_evals    ? "max_evals"
+                                                                : "callback";
+    out["status"] = status;
+    return out;
+}
+
+}  // namespace
+
+void register_optimize(py::module_& m) {
+    m.def(
+        "firefly",
+        [](const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized, std::size_t n,
+           std::size_t generations, double alpha, double beta_min, double beta0, double gamma, double alpha_decay,
+           bool normalized_distance, std::size_t max_evals, std::uint64_t seed, const py::object& progress) {
+            FireflyOptions o;
+            o.n = n;
+            o.generations = generations;
+            o.alpha = alpha;
+            o.beta_min = beta_min;
+            o.beta0 = beta0;
+            o.gamma = gamma;
+            o.alpha_decay = alpha_decay;
+            o.normalized_distance = normalized_distance;
+            o.max_evals = max_evals;
+            o.seed = seed;
+            const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
+            validate_bounds(l, h);
+            validate(o);
+            return run(fun, vectorized, progress,
+                       [&](const BatchObjective& f, const Callback& cb) { return firefly(f, l, h, o, cb); });
+        },
+        py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"), py::arg("n"),
+        py::arg("generations"), py::arg("alpha"), py::arg("beta_min"), py::arg("beta0"), py::arg("gamma"),
+        py::arg("alpha_decay"), py::arg("normalized_distance"), py::arg("max_evals"), py::arg("seed"),
+        py::arg("progress"));
+
+    m.def(
+        "pso",
+        [](const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized, std::size_t n,
+           std::size_t generations, double chi, double c1, double c2, double velocity_clamp, std::size_t max_evals,
+           std::uint64_t seed, const py::object& progress) {
+            PsoOptions o;
+            o.n = n;
+            o.generations = generations;
+            o.chi = chi;
+            o.c1 = c1;
+            o.c2 = c2;
+            o.velocity_clamp = velocity_clamp;
+            o.max_evals = max_evals;
+            o.seed = seed;
+            const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
+            validate_bounds(l, h);
+            validate(o);
+            return run(fun, vectorized, progress,
+                       [&](const BatchObjective& f, const Callback& cb) { return pso(f, l, h, o, cb); });
+        },
+        py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"), py::arg("n"),
+        py::arg("generations"), py::arg("chi"), py::arg("c1"), py::arg("c2"), py::arg("velocity_clamp"),
+        py::arg("max_evals"), py::arg("seed"), py::arg("progress"));
+
+    m.def(
+        "benchmark_function",
+        [](const std::string& name, const py::handle& X) {
+            const testfn::Name fn = builtin_name(name);
+            Array a = Array::ensure(X);
+            if (!a) throw py::type_error("X must be an array of numbers");
+            if (a.ndim() != 2 || a.shape(1) < 1) throw py::value_error("X must have shape (n, d) with d >= 1");
+            const std::size_t n = static_cast<std::size_t>(a.shape(0)), d = static_cast<std::size_t>(a.shape(1));
+            Array f(static_cast<py::ssize_t>(n));
+            testfn::batch(fn)(a.data(), n, d, f.mutable_data());
+            return f;
+        },
+        py::arg("name"), py::arg("X"));
+
+    // The optimizers' uniform stream for a seed, so tests can replay a run draw by draw.
+    m.def(
+        "_uniform_stream",
+        [](std::uint64_t seed, std::size_t count) {
+            Uniform u(seed);
+            Array out(static_cast<py::ssize_t>(count));
+            double* p = out.mutable_data();
+            for (std::size_t i = 0; i < count; ++i) p[i] = u();
+            return out;
+        },
+        py::arg("seed"), py::arg("count"));
+}
