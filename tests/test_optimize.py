@@ -119,6 +119,13 @@ def test_max_evals_is_exact(optimizer, budget):
 
 
 @pytest.mark.parametrize("optimizer", [firefly, pso])
+def test_generations_end_the_run_before_a_larger_max_evals(optimizer):
+    res = optimizer("sphere", [(-1, 1)] * 3, n=10, generations=3, max_evals=1000, seed=0)
+    assert res.nfev == 30 and res.nit == 3
+    assert res.message == "maximum number of generations reached" and res.success
+
+
+@pytest.mark.parametrize("optimizer", [firefly, pso])
 def test_same_seed_same_result_and_zero_is_a_seed(optimizer):
     kw = dict(n=8, generations=40)
     a = optimizer("ackley", [(-32, 32)] * 5, seed=0, **kw)
