@@ -166,6 +166,22 @@ def test_scalar_vectorized_and_builtin_paths_agree_bit_for_bit():
         np.testing.assert_array_equal(r.history, builtin.history)
 
 
+@pytest.mark.parametrize("optimizer", [firefly, pso])
+def test_native_objective_protocol_runs_in_cpp(optimizer):
+    kw = dict(n=10, generations=30, seed=5)
+    native = optimizer(_core._NativeBenchmark("rastrigin"), [(-5, 5)] * 4, **kw)
+    named = optimizer("rastrigin", [(-5, 5)] * 4, **kw)
+    np.testing.assert_array_equal(native.x, named.x)
+    np.testing.assert_array_equal(native.history, named.history)
+
+    class Fake:
+        def _batch_objective(self):
+            return 1
+
+    with pytest.raises(TypeError, match="capsule named 'fpid.BatchObjective'"):
+        optimizer(Fake(), [(-1, 1)], generations=2)
+
+
 def test_vectorized_receives_whole_generations_and_a_partial_last_one():
     shapes = []
 

@@ -2,6 +2,11 @@
 // call Python (the objective, the progress hook) and, once per generation, to let Python run its signal
 // handlers, so Ctrl-C works for builtin objectives too: a KeyboardInterrupt stops the run cleanly and the best
 // point so far is returned with status "interrupted".
+//
+// Native objectives: any Python object with a method `_batch_objective()` returning a capsule named
+// "fpid.BatchObjective" that owns a heap-allocated fpid::opt::BatchObjective is evaluated in C++ with the
+// GIL released (see make_batch_capsule). This is how C++-backed costs (the closed-loop tracking cost) plug
+// in without this file knowing their types; such an objective must not touch Python.
 #include <pybind11/stl.h>
 
 #include <optional>
@@ -47,6 +52,29 @@ double scalar_cost(const py::object& res) {
     if (a.size() != 1) throw py::value_error("fun must return a scalar; got an array of shape " + shape_of(a));
     return Array::ensure(a).data()[0];
 }
+
+constexpr const char* kCapsuleName = "fpid.BatchObjective";
+
+py::capsule make_batch_capsule(BatchObjective f) {
+    return py::capsule(new BatchObjective(std::move(f)), kCapsuleName,
+                       [](void* p) { delete static_cast<BatchObjective*>(p); });
+}
+
+// A copy of the objective the capsule owns. It may refer to state owned by `fun`, which the caller keeps
+// alive for the whole run.
+BatchObjective native_objective(const py::object& fun) {
+    py::object cap = fun.attr("_batch_objective")();
+    const char* name = py::isinstance<py::capsule>(cap) ? py::reinterpret_borrow<py::capsule>(cap).name() : nullptr;
+    if (name == nullptr || std::string(name) != kCapsuleName)
+        throw py::type_error("fun._batch_objective() must return a capsule named '" + std::string(kCapsuleName) +
+                             "'");
+    return *py::reinterpret_borrow<py::capsule>(cap).get_pointer<BatchObjective>();
+}
+
+// A builtin test function behind the native-objective protocol (tests use it to exercise that path).
+struct NativeBenchmark {
+    testfn::Name name;
+};
 
 struct Hooks {
     bool interrupted = false;
@@ -119,13 +147,16 @@ py::dict run(const py::object& fun, bool vectorized, const py::object& progress,
     Hooks hooks;
     Callback cb = python_callback(progress, hooks);
     BatchObjective objective;
-    if (py::isinstance<py::str>(fun))
+    if (py::isinstance<py::str>(fun)) {
         objective = testfn::batch(builtin_name(fun.cast<std::string>()));
-    else if (PyCallable_Check(fun.ptr()))
+    } else if (py::hasattr(fun, "_batch_objective")) {
+        objective = native_objective(fun);
+    } else if (PyCallable_Check(fun.ptr())) {
         objective = python_objective(fun, vectorized, hooks);
-    else
+    } else {
         throw py::type_error("fun must be a callable or the name of a builtin test function; got " +
                              std::string(py::str(py::type::of(fun).attr("__name__"))));
+    }
     Result r;
     {
         py::gil_scoped_release release;
@@ -217,6 +248,10 @@ void register_optimize(py::module_& m) {
             return f;
         },
         py::arg("name"), py::arg("X"));
+
+    py::class_<NativeBenchmark>(m, "_NativeBenchmark")
+        .def(py::init([](const std::string& name) { return NativeBenchmark{builtin_name(name)}; }), py::arg("name"))
+        .def("_batch_objective", [](const NativeBenchmark& b) { return make_batch_capsule(testfn::batch(b.name)); });
 
     // The optimizers' uniform stream for a seed, so tests can replay a run draw by draw.
     m.def(

@@ -6,7 +6,9 @@ Both minimise ``fun`` over a box, with an exact evaluation budget and a private 
 - with ``vectorized=True``, a callable ``f(X) -> costs`` for ``X`` of shape ``(m, d)`` returning shape
   ``(m,)`` (one call per generation, ``m <= n``);
 - the name of a builtin test function, ``"sphere"``, ``"rosenbrock"``, ``"rastrigin"`` or ``"ackley"``,
-  evaluated in C++ without the GIL.
+  evaluated in C++ without the GIL;
+- a C++-backed cost object of this package (one with a ``_batch_objective()`` method), also evaluated in
+  C++ without the GIL.
 
 A NaN cost ranks as ``+inf`` (with a ``RuntimeWarning`` at the end of the run). Ctrl-C stops a run within a
 generation and returns the best point so far with ``message == "interrupted"``.
@@ -150,7 +152,7 @@ def _fun(fun: Any) -> Any:
         if fun not in BUILTIN_FUNCTIONS:
             raise ValueError(f"fun must be a callable or one of {', '.join(BUILTIN_FUNCTIONS)}; got {fun!r}")
         return fun
-    if not callable(fun):
+    if not callable(fun) and not hasattr(fun, "_batch_objective"):
         raise TypeError(f"fun must be a callable or a builtin name, got {type(fun).__name__}")
     return fun
 
@@ -216,7 +218,7 @@ def firefly(
     fun : callable or str
         ``fun(x) -> float`` for ``x`` of shape ``(d,)``; with ``vectorized=True``, ``fun(X) -> costs`` for
         ``X`` of shape ``(m, d)``, returning shape ``(m,)``; or a builtin name (``"sphere"``,
-        ``"rosenbrock"``, ``"rastrigin"``, ``"ackley"``) evaluated in C++.
+        ``"rosenbrock"``, ``"rastrigin"``, ``"ackley"``) or a C++-backed cost object, evaluated in C++.
     bounds : array_like, shape (d, 2)
         ``(lower, upper)`` per dimension, finite with ``lower < upper``.
     n : int, optional
