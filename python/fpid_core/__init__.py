@@ -5,8 +5,7 @@ The compiled core lives in the private module ``fpid_core._core``; this package 
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import fuzzy
-from . import trajectories
+from . import fuzzy, optimize, trajectories
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
 from .trajectories import Reference
 
@@ -23,6 +22,7 @@ __all__ = [
     "Variable",
     "__version__",
     "fuzzy",
+    "optimize",
     "paper_flc",
     "read_fis",
     "trajectories",
