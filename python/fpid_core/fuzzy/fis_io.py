@@ -1,17 +1,649 @@
-"""MATLAB ``.fis`` files: read and write."""
+"""MATLAB ``.fis`` files: read and write.
+
+The format is MATLAB Fuzzy Logic Toolbox's INI-like text: a ``[System]`` section, one ``[InputK]`` section per
+input, one ``[OutputK]`` per output and a ``[Rules]`` section. The writer emits MATLAB's own layout
+(``Version=2.0``) with every number written as its shortest exact decimal, so ``loads_fis(dumps_fis(f)) == f``
+bit for bit. The reader accepts what MATLAB and fuzzylite write and the looser hand-written variants:
+
+- ``%`` and ``#`` comments, whole-line or trailing (outside quotes); blank lines; LF, CRLF or CR line ends;
+  a UTF-8 byte-order mark;
+- spaces around ``=``, ``,``, ``:`` and inside brackets; commas or spaces between numbers in ``[ ]``;
+- quotes around names and method values are optional where the value is unambiguous;
+- section and key names in any letter case; keys in any order within a section, sections in any order;
+- rule indices written as integral floats (``1.000``), as fuzzylite does;
+- unknown keys (e.g. MATLAB's ``DisableStructuralChecks``, fuzzylite's ``Enabled``) are ignored in every
+  section, because writers add such keys over time without changing the meaning of the ones we read.
+
+Unknown sections are rejected: a section carries content, and dropping it silently could change the system.
+Missing keys take the :class:`~fpid_core.fuzzy.FIS` defaults (methods), ``'fis'`` / ``'input1'`` / ...
+(names); ``NumMFs`` and ``NumRules`` are optional but checked against the content when present. ``Type``,
+``NumInputs``, ``NumOutputs`` and each variable's ``Range`` are required.
+
+Not supported (rejected with a message): type-2 systems, custom MF or method functions, fuzzylite's hedge
+codes (fractional rule indices such as ``1.2``), NaN or Inf parameters.
+"""
 
 from __future__ import annotations
 
-from .fis import FIS
+import math
+import os
+import re
+import secrets
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .fis import (
+    AGG_METHODS,
+    AND_METHODS,
+    DEFUZZ_METHODS,
+    FIS,
+    FIS_TYPES,
+    IMP_METHODS,
+    MF_TYPES,
+    OR_METHODS,
+    MembershipFunction,
+    Rule,
+    Variable,
+    _number,
+)
+
+__all__ = ["FisParseError", "dumps_fis", "loads_fis", "read_fis", "write_fis"]
+
+# MATLAB's parameter order, shown in error messages so a user can fix a file by hand.
+_MF_PARAMS = {
+    "gaussmf": "[sigma c]",
+    "gauss2mf": "[sigma1 c1 sigma2 c2]",
+    "trimf": "[a b c]",
+    "trapmf": "[a b c d]",
+    "gbellmf": "[a b c]",
+    "sigmf": "[a c]",
+    "dsigmf": "[a1 c1 a2 c2]",
+    "psigmf": "[a1 c1 a2 c2]",
+    "smf": "[a b]",
+    "zmf": "[a b]",
+    "pimf": "[a b c d]",
+    "constant": "[k]",
+}
+_SUGENO_TERMS = ("constant", "linear")
+_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+_NONFINITE = re.compile(r"[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
+_HEADER = re.compile(r"\[\s*([A-Za-z]+)\s*(\d*)\s*\]")
+_KEY = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_MF_KEY = re.compile(r"mf(\d+)")
+_RULE = re.compile(r"(?P<ant>[^,():]*),(?P<cons>[^,():]*)\((?P<w>[^()]*)\)\s*:\s*(?P<conn>[^,():]*)")
+_COMMENT = "%#"
 
 
 class FisParseError(ValueError):
-    """A malformed ``.fis`` file; the message names the line."""
+    """A malformed ``.fis`` file; the message names the line.
+
+    Attributes
+    ----------
+    message : str
+        What is wrong, without the location.
+    line : int or None
+        1-based line number in the file.
+    source : str or None
+        The file path, when the text came from a file.
+    """
+
+    def __init__(self, message: str, line: int | None = None, source: str | None = None) -> None:
+        self.message, self.line, self.source = message, line, source
+        where = ", ".join(p for p in (source, None if line is None else f"line {line}") if p)
+        super().__init__(f"{where}: {message}" if where else message)
+
+    def __reduce__(self) -> tuple:
+        return (type(self), (self.message, self.line, self.source))
 
 
-def read_fis(path) -> FIS:  # placeholder until the reader lands
-    raise NotImplementedError
+# -- lexing -----------------------------------------------------------------------------------------------
 
 
-def write_fis(fis: FIS, path) -> None:  # placeholder until the writer lands
-    raise NotImplementedError
+def _strip_comment(text: str) -> str:
+    """The line without its ``%`` or ``#`` comment; comment characters inside single quotes are kept."""
+    quoted = False
+    for k, ch in enumerate(text):
+        if ch == "'":
+            quoted = not quoted
+        elif ch in _COMMENT and not quoted:
+            return text[:k]
+    return text
+
+
+@dataclass
+class _Entry:
+    key: str  # as written in the file
+    value: str
+    line: int
+
+
+@dataclass
+class _Section:
+    kind: str  # system, input, output, rules
+    index: int  # 1-based for input/output, 0 otherwise
+    line: int
+    entries: dict[str, _Entry] = field(default_factory=dict)  # lower-case key -> entry
+    rows: list[tuple[str, int]] = field(default_factory=list)  # [Rules] lines
+
+    @property
+    def title(self) -> str:
+        return {"system": "[System]", "rules": "[Rules]"}.get(self.kind) or f"[{self.kind.capitalize()}{self.index}]"
+
+
+def _lex(lines: Sequence[str]) -> list[_Section]:
+    sections: list[_Section] = []
+    seen: dict[tuple[str, int], int] = {}
+    for n, raw in enumerate(lines, start=1):
+        text = _strip_comment(raw).strip()
+        if not text:
+            continue
+        if text.startswith("["):
+            m = _HEADER.fullmatch(text)
+            if m is None:
+                raise FisParseError(f"malformed section header {text!r}", n)
+            kind, number = m.group(1).lower(), m.group(2)
+            if kind in ("system", "rules"):
+                if number:
+                    raise FisParseError(f"unknown section {text!r} (expected [{kind.capitalize()}])", n)
+                index = 0
+            elif kind in ("input", "output"):
+                if not number or int(number) < 1:
+                    raise FisParseError(f"section {text!r} needs a number from 1, e.g. [{kind.capitalize()}1]", n)
+                index = int(number)
+            else:
+                raise FisParseError(
+                    f"unknown section {text!r}; a .fis file has [System], [InputK], [OutputK] and [Rules]", n
+                )
+            if (kind, index) in seen:
+                raise FisParseError(f"duplicate section {text!r} (first at line {seen[kind, index]})", n)
+            seen[kind, index] = n
+            sections.append(_Section(kind, index, n))
+            continue
+        if not sections:
+            raise FisParseError(f"text before the first section: {text!r}", n)
+        sec = sections[-1]
+        if sec.kind == "rules":
+            sec.rows.append((text, n))
+            continue
+        key, eq, value = text.partition("=")
+        key = key.strip()
+        if not eq or not _KEY.fullmatch(key):
+            raise FisParseError(f"expected 'Key=value' in {sec.title}, got {text!r}", n)
+        low = key.lower()
+        if low in sec.entries:
+            raise FisParseError(f"duplicate key {key!r} in {sec.title} (first at line {sec.entries[low].line})", n)
+        sec.entries[low] = _Entry(key, value.strip(), n)
+    return sections
+
+
+def _string(text: str, n: int, what: str, stop: str = "") -> tuple[str, str]:
+    """Read a possibly quoted string from the start of ``text``; returns (string, rest)."""
+    s = text.lstrip()
+    if s.startswith("'"):
+        end = s.find("'", 1)
+        if end < 0:
+            raise FisParseError(f"unterminated quote in {what}: {text!r}", n)
+        return s[1:end], s[end + 1 :]
+    cut = min((i for i in (s.find(c) for c in stop) if i >= 0), default=len(s))
+    value = s[:cut].strip()
+    if "'" in value:
+        raise FisParseError(f"stray quote in {what}: {text!r}", n)
+    return value, s[cut:]
+
+
+def _whole_string(entry: _Entry, what: str) -> str:
+    value, rest = _string(entry.value, entry.line, what)
+    if rest.strip():
+        raise FisParseError(f"unexpected text after the closing quote of {what}: {entry.value!r}", entry.line)
+    return value
+
+
+def _choice(entry: _Entry, options: Sequence[str]) -> str:
+    value = _whole_string(entry, entry.key).lower()
+    if value not in options:
+        raise FisParseError(f"{entry.key} must be one of {', '.join(options)}; got {value!r}", entry.line)
+    return value
+
+
+def _parse_number(token: str, n: int, what: str) -> float:
+    token = token.strip()
+    if _NONFINITE.fullmatch(token):
+        raise FisParseError(f"{what} is not finite: {token!r}", n)
+    if not _NUMBER.fullmatch(token):
+        raise FisParseError(f"cannot read {what} {token!r} as a number", n)
+    value = float(token)
+    if not math.isfinite(value):
+        raise FisParseError(f"{what} overflows: {token!r}", n)
+    return value
+
+
+def _parse_integer(token: str, n: int, what: str) -> int:
+    value = _parse_number(token, n, what)
+    if not value.is_integer():
+        raise FisParseError(f"{what} must be an integer, got {token.strip()!r}", n)
+    return int(value)
+
+
+def _count(entry: _Entry) -> int:
+    value = _parse_integer(_whole_string(entry, entry.key), entry.line, entry.key)
+    if value < 0:
+        raise FisParseError(f"{entry.key} must be >= 0, got {value}", entry.line)
+    return value
+
+
+def _bracket(text: str, n: int, what: str) -> tuple[list[float], str]:
+    """Numbers in a leading ``[ ... ]`` list (space and/or comma separated); returns (numbers, rest)."""
+    s = text.lstrip()
+    if not s.startswith("["):
+        raise FisParseError(f"{what} must be a bracketed list such as [0 1], got {text.strip()!r}", n)
+    end = s.find("]")
+    if end < 0:
+        raise FisParseError(f"missing ']' in {what}: {text.strip()!r}", n)
+    tokens = [t for t in re.split(r"[\s,]+", s[1:end]) if t]
+    return [_parse_number(t, n, f"{what} value") for t in tokens], s[end + 1 :]
+
+
+# -- interpretation ---------------------------------------------------------------------------------------
+
+
+def _required(sec: _Section, key: str) -> _Entry:
+    entry = sec.entries.get(key.lower())
+    if entry is None:
+        raise FisParseError(f"{sec.title} has no {key}= line", sec.line)
+    return entry
+
+
+def _mf(entry: _Entry, kind: str, n_inputs: int) -> MembershipFunction:
+    n, at = entry.line, entry.key
+    name, rest = _string(entry.value, n, f"{at} name", ":")
+    rest = rest.lstrip()
+    if not rest.startswith(":"):
+        raise FisParseError(f"{at} must look like 'name':'type',[params], got {entry.value!r}", n)
+    mf_type, rest = _string(rest[1:], n, f"{at} type", ",[")
+    mf_type = mf_type.lower()
+    rest = rest.lstrip()
+    if not rest.startswith(","):
+        raise FisParseError(f"{at} must look like 'name':'type',[params], got {entry.value!r}", n)
+    if mf_type not in MF_TYPES:
+        raise FisParseError(
+            f"{at} '{name}': unknown membership function type {mf_type!r}; supported: {', '.join(MF_TYPES)}", n
+        )
+    if kind == "input" and mf_type in _SUGENO_TERMS:
+        raise FisParseError(f"{at} '{name}': {mf_type} is a Sugeno output term, not an input set", n)
+    params, rest = _bracket(rest[1:], n, f"{at} parameter")
+    if rest.strip():
+        raise FisParseError(f"{at}: unexpected text after the parameter list: {rest.strip()!r}", n)
+    want = n_inputs + 1 if mf_type == "linear" else len(_MF_PARAMS[mf_type].split())
+    if len(params) != want:
+        order = f"[p1 .. p{n_inputs} k]" if mf_type == "linear" else _MF_PARAMS[mf_type]
+        raise FisParseError(f"{at} '{name}': {mf_type} takes {want} parameters {order}, got {len(params)}", n)
+    try:
+        return MembershipFunction(name, mf_type, tuple(params))
+    except ValueError as e:
+        raise FisParseError(f"{at} '{name}': {_CORE_MF.sub('', str(e), count=1)}", n) from None
+
+
+@dataclass
+class _VarInfo:
+    variable: Variable
+    header: int
+    mf_lines: list[int]
+
+
+def _variable(sec: _Section, n_inputs: int) -> _VarInfo:
+    entry = sec.entries.get("name")
+    name = _whole_string(entry, "Name") if entry else f"{sec.kind}{sec.index}"
+    rng = _required(sec, "Range")
+    bounds, rest = _bracket(rng.value, rng.line, "Range")
+    if rest.strip():
+        raise FisParseError(f"unexpected text after Range: {rest.strip()!r}", rng.line)
+    if len(bounds) != 2:
+        raise FisParseError(f"Range must hold two numbers [lo hi], got {len(bounds)}", rng.line)
+    if not bounds[0] < bounds[1]:
+        raise FisParseError(f"Range must be increasing, got [{bounds[0]!r} {bounds[1]!r}]", rng.line)
+    mf_entries: dict[int, _Entry] = {}
+    for low, e in sec.entries.items():
+        m = _MF_KEY.fullmatch(low)
+        if m:
+            mf_entries[int(m.group(1))] = e
+    for k in sorted(mf_entries):
+        if k < 1 or (k > 1 and k - 1 not in mf_entries):
+            missing = "" if k < 1 else f" without MF{k - 1}"
+            raise FisParseError(f"{mf_entries[k].key}{missing}: MF keys must run MF1, MF2, ...", mf_entries[k].line)
+    count = sec.entries.get("nummfs")
+    if count is not None and _count(count) != len(mf_entries):
+        raise FisParseError(
+            f"NumMFs={_count(count)} but {sec.title} defines {len(mf_entries)} membership functions", count.line
+        )
+    mfs = [_mf(mf_entries[k], sec.kind, n_inputs) for k in sorted(mf_entries)]
+    return _VarInfo(Variable(name, (bounds[0], bounds[1]), tuple(mfs)), sec.line, [mf_entries[k].line for k in sorted(mf_entries)])
+
+
+def _rule(text: str, n: int, inputs: Sequence[Variable], outputs: Sequence[Variable]) -> Rule:
+    m = _RULE.fullmatch(text)
+    if m is None:
+        raise FisParseError(f"expected a rule 'i1 .. im, o1 .. on (weight) : 1|2', got {text!r}", n)
+
+    def indices(part: str, vars_: Sequence[Variable], kind: str) -> tuple[int, ...]:
+        tokens = part.split()
+        if len(tokens) != len(vars_):
+            raise FisParseError(
+                f"rule has {len(tokens)} {kind} indices, expected {len(vars_)} (Num{kind.capitalize()}s)", n
+            )
+        out = []
+        for k, (tok, var) in enumerate(zip(tokens, vars_), start=1):
+            value = _parse_number(tok, n, f"{kind} {k} index")
+            if not value.is_integer():
+                raise FisParseError(
+                    f"{kind} {k} index {tok!r} is not an integer (fuzzylite's hedge codes are not supported)", n
+                )
+            idx = int(value)
+            if abs(idx) > len(var.mfs):
+                raise FisParseError(
+                    f"{kind} {k} index {idx} out of range: '{var.name}' has {len(var.mfs)} membership functions", n
+                )
+            out.append(idx)
+        return tuple(out)
+
+    antecedent = indices(m.group("ant"), inputs, "input")
+    consequent = indices(m.group("cons"), outputs, "output")
+    weight = _parse_number(m.group("w"), n, "rule weight")
+    if not 0.0 <= weight <= 1.0:
+        raise FisParseError(f"rule weight must be in [0, 1], got {weight!r}", n)
+    conn = _parse_number(m.group("conn"), n, "rule connective")
+    if conn not in (1.0, 2.0):
+        raise FisParseError(f"rule connective must be 1 (AND) or 2 (OR), got {m.group('conn').strip()!r}", n)
+    return Rule(antecedent, consequent, weight, "and" if conn == 1.0 else "or")
+
+
+_CORE_VAR = re.compile(r"(inputs|outputs)(?:\[(\d+)\](?: '[^']*')?)?(?:\.mfs\[(\d+)\] '([^']*)' \(\w+\))?: (.*)", re.S)
+_CORE_RULE = re.compile(r"rules\[(\d+)\]: (.*)", re.S)
+_CORE_MF = re.compile(r"^membership '[^']*' \(\w+\): ")
+
+
+def _locate(
+    msg: str, sys_: _Section, rs: _Section, infos: dict[str, list[_VarInfo]], count_line: dict[str, int]
+) -> FisParseError:
+    """The C++ core's structural message ("inputs[1].mfs[2] ...", 0-based) as a FisParseError at its line."""
+    m = _CORE_RULE.fullmatch(msg)
+    if m:
+        r = int(m.group(1))
+        return FisParseError(f"rule {r + 1}: {m.group(2)}", rs.rows[r][1])
+    m = _CORE_VAR.fullmatch(msg)
+    if m:
+        kind = m.group(1)[:-1]
+        if m.group(2) is None:
+            return FisParseError(m.group(5), count_line[kind])
+        i = int(m.group(2))
+        info, title = infos[kind][i], f"[{kind.capitalize()}{i + 1}]"
+        if m.group(3) is None:
+            return FisParseError(f"{title}: {m.group(5)}", info.header)
+        k = int(m.group(3))
+        return FisParseError(f"{title} MF{k + 1} '{m.group(4)}': {m.group(5)}", info.mf_lines[k])
+    if msg.startswith("defuzz"):
+        entry = sys_.entries.get("defuzzmethod") or sys_.entries["type"]
+        return FisParseError(f"DefuzzMethod{msg[len('defuzz'):]}", entry.line)
+    return FisParseError(msg, sys_.line)
+
+
+def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS:
+    lines = text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    sections = _lex(lines)
+    last_line = max(1, len(lines) - (lines[-1] == ""))
+    system = [s for s in sections if s.kind == "system"]
+    if not system:
+        raise FisParseError("the file has no [System] section", 1)
+    sys_ = system[0]
+    rules_sec = [s for s in sections if s.kind == "rules"]
+    if not rules_sec:
+        raise FisParseError("the file has no [Rules] section", last_line)
+
+    type_entry = _required(sys_, "Type")
+    fis_type = _whole_string(type_entry, "Type").lower()
+    if fis_type.endswith("type2"):
+        raise FisParseError(f"type-2 systems ({fis_type!r}) are not supported", type_entry.line)
+    if fis_type not in FIS_TYPES:
+        raise FisParseError(f"Type must be one of {', '.join(FIS_TYPES)}; got {fis_type!r}", type_entry.line)
+    name_entry = sys_.entries.get("name")
+    name = _whole_string(name_entry, "Name") if name_entry else "fis"
+    methods: dict[str, Any] = {}
+    for key, arg, options in (
+        ("AndMethod", "and_method", AND_METHODS),
+        ("OrMethod", "or_method", OR_METHODS),
+        ("ImpMethod", "imp_method", IMP_METHODS),
+        ("AggMethod", "agg_method", AGG_METHODS),
+        ("DefuzzMethod", "defuzz", DEFUZZ_METHODS),
+    ):
+        entry = sys_.entries.get(key.lower())
+        if entry is not None:
+            methods[arg] = _choice(entry, options)
+
+    infos: dict[str, list[_VarInfo]] = {}
+    count_line: dict[str, int] = {}
+    for kind in ("input", "output"):
+        key = f"Num{kind.capitalize()}s"
+        entry = _required(sys_, key)
+        want = _count(entry)
+        count_line[kind] = entry.line
+        if want < 1:
+            raise FisParseError(f"{key} must be >= 1, got {want}", entry.line)
+        secs = {s.index: s for s in sections if s.kind == kind}
+        for idx, s in sorted(secs.items()):
+            if idx > want:
+                raise FisParseError(f"section {s.title} but {key}={want} (line {entry.line})", s.line)
+        for idx in range(1, want + 1):
+            if idx not in secs:
+                raise FisParseError(f"{key}={want} but there is no [{kind.capitalize()}{idx}] section", entry.line)
+        n_in = _count(sys_.entries["numinputs"])
+        infos[kind] = [_variable(secs[idx], n_in) for idx in range(1, want + 1)]
+
+    inputs = [v.variable for v in infos["input"]]
+    outputs = [v.variable for v in infos["output"]]
+    rs = rules_sec[0]
+    rules = [_rule(t, n, inputs, outputs) for t, n in rs.rows]
+    nr = sys_.entries.get("numrules")
+    if nr is not None and _count(nr) != len(rules):
+        raise FisParseError(f"NumRules={_count(nr)} but [Rules] (line {rs.line}) holds {len(rules)} rules", nr.line)
+
+    fis = FIS(
+        name,
+        fis_type,
+        inputs=inputs,
+        outputs=outputs,
+        rules=rules,
+        clamp_inputs=clamp_inputs,
+        no_fire_value=no_fire_value,
+        **methods,
+    )
+    try:
+        fis.validate()
+    except ValueError as e:
+        raise _locate(str(e), sys_, rs, infos, count_line) from None
+    return fis
+
+
+def _options(clamp_inputs: Any, no_fire_value: Any) -> tuple[bool, float | None]:
+    if not isinstance(clamp_inputs, bool):
+        raise TypeError(f"clamp_inputs must be True or False, got {clamp_inputs!r}")
+    return clamp_inputs, None if no_fire_value is None else _number("no_fire_value", no_fire_value)
+
+
+def loads_fis(text: str, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
+    """Parse the text of a MATLAB ``.fis`` file.
+
+    Parameters
+    ----------
+    text : str
+        The file's content.
+    clamp_inputs : bool, optional
+        Passed to :class:`FIS` (not part of the ``.fis`` format). Default False.
+    no_fire_value : float or None, optional
+        Passed to :class:`FIS` (not part of the ``.fis`` format). Default None (middle of the output range).
+
+    Returns
+    -------
+    FIS
+
+    Raises
+    ------
+    FisParseError
+        If the text is not a valid ``.fis`` file; ``line`` is the 1-based line at fault.
+    """
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, got {type(text).__name__}")
+    clamp, no_fire = _options(clamp_inputs, no_fire_value)
+    return _parse(text, clamp, no_fire)
+
+
+def read_fis(path: str | os.PathLike, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
+    """Read a MATLAB ``.fis`` file.
+
+    Parameters
+    ----------
+    path : str or path-like
+    clamp_inputs : bool, optional
+        Passed to :class:`FIS` (not part of the ``.fis`` format). Default False.
+    no_fire_value : float or None, optional
+        Passed to :class:`FIS` (not part of the ``.fis`` format). Default None (middle of the output range).
+
+    Returns
+    -------
+    FIS
+
+    Raises
+    ------
+    FisParseError
+        If the file is not a valid ``.fis`` file; the message names the file and the line.
+    OSError
+        If the file cannot be read.
+
+    Notes
+    -----
+    The file is decoded as UTF-8 and, failing that, as Latin-1 (what MATLAB writes on many Windows systems).
+    """
+    clamp, no_fire = _options(clamp_inputs, no_fire_value)
+    data = Path(path).read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        text = data.decode("latin-1")
+    try:
+        return _parse(text, clamp, no_fire)
+    except FisParseError as e:
+        raise FisParseError(e.message, e.line, os.fspath(path)) from None
+
+
+# -- writing ----------------------------------------------------------------------------------------------
+
+
+def _fmt(x: float) -> str:
+    """Shortest decimal that reads back to exactly ``x`` (integral values without '.0', as MATLAB)."""
+    s = repr(float(x))
+    return s[:-2] if s.endswith(".0") else s
+
+
+def _quoted(name: str, what: str) -> str:
+    if "'" in name or "\n" in name or "\r" in name:
+        raise ValueError(f"{what} {name!r} cannot be written to a .fis file: it contains a quote or a line break")
+    return f"'{name}'"
+
+
+def dumps_fis(fis: FIS) -> str:
+    """The text of a MATLAB ``.fis`` file describing ``fis``.
+
+    MATLAB's layout (``Version=2.0``); numbers are written as their shortest exact decimal, so reading the
+    text back gives a bit-identical system. ``clamp_inputs`` and ``no_fire_value`` are not stored.
+
+    Raises
+    ------
+    ValueError
+        If the system is not valid, or a name holds a quote or a line break.
+    """
+    if not isinstance(fis, FIS):
+        raise TypeError(f"fis must be a FIS, got {type(fis).__name__}")
+    fis.validate()
+    out = [
+        "[System]",
+        f"Name={_quoted(fis.name, 'FIS name')}",
+        f"Type='{fis.type}'",
+        "Version=2.0",
+        f"NumInputs={fis.n_inputs}",
+        f"NumOutputs={fis.n_outputs}",
+        f"NumRules={len(fis.rules)}",
+        f"AndMethod='{fis.and_method}'",
+        f"OrMethod='{fis.or_method}'",
+        f"ImpMethod='{fis.imp_method}'",
+        f"AggMethod='{fis.agg_method}'",
+        f"DefuzzMethod='{fis.defuzz}'",
+    ]
+    for kind, vars_ in (("Input", fis.inputs), ("Output", fis.outputs)):
+        for i, v in enumerate(vars_, start=1):
+            out += [
+                "",
+                f"[{kind}{i}]",
+                f"Name={_quoted(v.name, f'{kind.lower()} name')}",
+                f"Range=[{_fmt(v.range[0])} {_fmt(v.range[1])}]",
+                f"NumMFs={len(v.mfs)}",
+            ]
+            for k, mf in enumerate(v.mfs, start=1):
+                params = " ".join(_fmt(p) for p in mf.params)
+                out.append(f"MF{k}={_quoted(mf.name, 'membership function name')}:'{mf.type}',[{params}]")
+    out += ["", "[Rules]"]
+    for r in fis.rules:
+        ant = " ".join(str(a) for a in r.antecedent)
+        cons = " ".join(str(c) for c in r.consequent)
+        out.append(f"{ant}, {cons} ({_fmt(r.weight)}) : {1 if r.connective == 'and' else 2}")
+    return "\n".join(out) + "\n"
+
+
+def write_fis(fis: FIS, path: str | os.PathLike) -> Path:
+    """Write ``fis`` to a MATLAB ``.fis`` file, atomically.
+
+    The text goes to a temporary file in the destination folder, which then replaces ``path`` in one step,
+    so a reader never sees a half-written file and a failed write leaves any previous file untouched.
+
+    Parameters
+    ----------
+    fis : FIS
+    path : str or path-like
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, so that ``read_fis(write_fis(fis, path))`` reads it back.
+
+    Raises
+    ------
+    ValueError
+        If the system is not valid or cannot be written (see :func:`dumps_fis`).
+    OSError
+        If the folder is not writable.
+    """
+    data = dumps_fis(fis).encode("utf-8")
+    target = Path(path)
+    folder = target.resolve().parent
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        tmp = folder / f".{target.name}.{secrets.token_hex(6)}.tmp"
+        try:
+            fd = os.open(tmp, flags, 0o666)  # the umask applies, as for any new file
+            break
+        except FileExistsError:
+            continue
+    else:  # pragma: no cover - 100 collisions of 48 random bits
+        raise FileExistsError(f"could not create a temporary file in {folder}")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return target
