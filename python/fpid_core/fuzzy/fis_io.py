@@ -318,7 +318,9 @@ def _variable(sec: _Section, n_inputs: int) -> _VarInfo:
             f"NumMFs={_count(count)} but {sec.title} defines {len(mf_entries)} membership functions", count.line
         )
     mfs = [_mf(mf_entries[k], sec.kind, n_inputs) for k in sorted(mf_entries)]
-    return _VarInfo(Variable(name, (bounds[0], bounds[1]), tuple(mfs)), sec.line, [mf_entries[k].line for k in sorted(mf_entries)])
+    return _VarInfo(
+        Variable(name, (bounds[0], bounds[1]), tuple(mfs)), sec.line, [mf_entries[k].line for k in sorted(mf_entries)]
+    )
 
 
 def _rule(text: str, n: int, inputs: Sequence[Variable], outputs: Sequence[Variable]) -> Rule:
@@ -384,7 +386,7 @@ def _locate(
         return FisParseError(f"{title} MF{k + 1} '{m.group(4)}': {m.group(5)}", info.mf_lines[k])
     if msg.startswith("defuzz"):
         entry = sys_.entries.get("defuzzmethod") or sys_.entries["type"]
-        return FisParseError(f"DefuzzMethod{msg[len('defuzz'):]}", entry.line)
+        return FisParseError(f"DefuzzMethod{msg[len('defuzz') :]}", entry.line)
     return FisParseError(msg, sys_.line)
 
 
