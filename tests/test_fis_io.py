@@ -504,6 +504,7 @@ def test_engine_options_are_keywords():
     g = read_fis(path, clamp_inputs=True)
     assert g.clamp_inputs and g.evaluate(far) == paper_flc().evaluate([1.0, 1.0])
     assert loads_fis(TIPPER, no_fire_value=-1).no_fire_value == -1.0
+    assert read_fis(str(DATA / "tipper.fis")) == loads_fis(TIPPER)
     with pytest.raises(TypeError, match="clamp_inputs"):
         read_fis(path, clamp_inputs="yes")
     with pytest.raises(ValueError, match="no_fire_value"):

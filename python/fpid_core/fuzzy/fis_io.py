@@ -523,7 +523,9 @@ def read_fis(path: str | os.PathLike, *, clamp_inputs: bool = False, no_fire_val
 
     Notes
     -----
-    The file is decoded as UTF-8 and, failing that, as Latin-1 (what MATLAB writes on many Windows systems).
+    The accepted syntax (comments, spacing, optional quotes, ignored keys) is described in the module
+    documentation of :mod:`fpid_core.fuzzy.fis_io`. The file is decoded as UTF-8 and, failing that, as
+    Latin-1 (what MATLAB writes on many Windows systems).
     """
     clamp, no_fire = _options(clamp_inputs, no_fire_value)
     data = Path(path).read_bytes()
@@ -557,6 +559,8 @@ def dumps_fis(fis: FIS) -> str:
 
     MATLAB's layout (``Version=2.0``); numbers are written as their shortest exact decimal, so reading the
     text back gives a bit-identical system. ``clamp_inputs`` and ``no_fire_value`` are not stored.
+    Names are written inside single quotes as they are; this reader keeps ``%`` and ``#`` inside quotes,
+    but fuzzylite's importer treats ``#`` as a comment anywhere, so portable names avoid both.
 
     Raises
     ------
