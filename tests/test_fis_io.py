@@ -319,6 +319,7 @@ ERRORS = {
         7,
         "NumRules=5 but [Rules] (line 37) holds 4",
     ),
+    "mf_key_repeated": (lambda t: replace(t, "MF3='excellent'", "MF01='excellent'"), 20, "MF01 repeats MF1 (line 18)"),
     "mf_key_gap": (lambda t: replace(t, "MF3='excellent'", "MF4='excellent'"), 20, "MF4 without MF3"),
     "no_type": (lambda t: replace(t, "Type='mamdani'\n", ""), 1, "[System] has no Type= line"),
     "no_range": (lambda t: replace(t, "Range=[0 10]\nNumMFs=2", "NumMFs=2"), 22, "[Input2] has no Range= line"),

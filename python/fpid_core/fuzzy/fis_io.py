@@ -307,7 +307,10 @@ def _variable(sec: _Section, n_inputs: int) -> _VarInfo:
     for low, e in sec.entries.items():
         m = _MF_KEY.fullmatch(low)
         if m:
-            mf_entries[int(m.group(1))] = e
+            k = int(m.group(1))
+            if k in mf_entries:  # MF1 and MF01
+                raise FisParseError(f"{e.key} repeats {mf_entries[k].key} (line {mf_entries[k].line})", e.line)
+            mf_entries[k] = e
     for k in sorted(mf_entries):
         if k < 1 or (k > 1 and k - 1 not in mf_entries):
             missing = "" if k < 1 else f" without MF{k - 1}"
