@@ -1,0 +1,62 @@
+// Fuzzy engine microbenchmarks: the paper controller (Mohamed & Abbas, Table 1) as the closed loop uses it.
+//
+// Inputs are drawn once from a fixed seed and cycled, so neither the compiler nor the branch predictor sees a
+// constant input; the sets overlap everywhere on [-1, 1], so every point fires a realistic mix of rules.
+#include <cstddef>
+#include <vector>
+
+#include "bench.hpp"
+#include "fpid/fuzzy.hpp"
+#include "fpid/presets.hpp"
+
+namespace {
+
+using fpid::fuzzy::Engine;
+using fpid::fuzzy::EngineOptions;
+using fpid::fuzzy::Sampling;
+
+constexpr std::size_t kSinglePoints = 4096;  // power of two, so the cycling index wraps with a mask
+constexpr std::size_t kBatchPoints = 100000;
+
+Engine paper_engine(int samples, Sampling sampling) {
+    EngineOptions o;
+    o.samples = samples;
+    o.sampling = sampling;
+    o.clamp_inputs = true;  // as fpid_core.paper_flc() and the closed loop
+    return Engine(fpid::fuzzy::paper_flc(), o);
+}
+
+// One inference per iteration. Args: output samples, sampling (0 = linspace as MATLAB, 1 = midpoint as
+// fuzzylite). Inputs on [-1, 1], the domain bench/compare_peers.py times the peer libraries on.
+void BM_paper_flc_single(benchmark::State& state) {
+    const Engine engine = paper_engine(static_cast<int>(state.range(0)),
+                                       state.range(1) ? Sampling::midpoint : Sampling::linspace);
+    const std::vector<double> x = fpid_bench::uniform_points(kSinglePoints, 2, -1.0, 1.0);
+    double y = 0.0;
+    std::size_t i = 0;
+    for (auto _ : state) {
+        engine.evaluate(&x[2 * i], &y);
+        benchmark::DoNotOptimize(y);
+        i = (i + 1) & (kSinglePoints - 1);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+FPID_BENCHMARK(BM_paper_flc_single)->ArgNames({"samples", "midpoint"})->Args({101, 0})->Args({100, 1});
+
+// Engine::evaluate_batch over 100,000 points. Arg: threads. Wall time, since the work is split over threads;
+// items_per_second is points per second.
+void BM_paper_flc_batch(benchmark::State& state) {
+    const int threads = static_cast<int>(state.range(0));
+    const Engine engine = paper_engine(101, Sampling::linspace);
+    const std::vector<double> x = fpid_bench::uniform_points(kBatchPoints, 2, -1.0, 1.0);
+    std::vector<double> y(kBatchPoints);
+    for (auto _ : state) {
+        engine.evaluate_batch(x.data(), kBatchPoints, y.data(), threads);
+        benchmark::DoNotOptimize(y.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kBatchPoints));
+}
+FPID_BENCHMARK(BM_paper_flc_batch)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
