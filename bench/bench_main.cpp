@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
     args.push_back(nullptr);
 #if FPID_BENCH_GBENCH
     benchmark::Initialize(&n, args.data());
+    // Google Benchmark's JSON context does not name its own version; compare_peers.py reports this key.
+    benchmark::AddCustomContext("fpid_bench_backend", "Google Benchmark " FPID_GBENCH_VERSION);
     if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

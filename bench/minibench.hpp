@@ -419,7 +419,7 @@ inline int run_main(int argc, char** argv) {
     }
     if (o.json) {
         const unsigned cpus = std::thread::hardware_concurrency();
-        std::printf("{\n  \"context\": {\"library\": \"fpid-chrono-harness\", \"num_cpus\": %u, \"repetitions\": %d, "
+        std::printf("{\n  \"context\": {\"library\": \"fpid-chrono-harness\", \"fpid_bench_backend\": \"fpid chrono harness\", \"num_cpus\": %u, \"repetitions\": %d, "
                     "\"min_time\": %.6g},\n  \"benchmarks\": [\n%s\n  ]\n}\n",
                     cpus, o.repetitions, o.min_time, json_entries.c_str());
     }
