@@ -8,9 +8,9 @@ rule is retyped. For every library the script reports
 * the time of one inference called on its own (median over several runs of a bounded number of calls, the
   inputs cycling through random points on [-1, 1]^2 so no call repeats the previous one);
 * the time per point of its batch path, where it has one;
-* the largest output difference from fpid on a grid over [-1, 1]^2, with fpid configured as the peer samples
-  the output (101 points endpoints included for scikit-fuzzy and simpful; fuzzylite's midpoint rule at the
-  same resolution for fuzzylite), so speeds are compared at equal answers.
+* the largest output difference from fpid on a grid over [-1, 1]^2 plus random points, with fpid set up as
+  the peer samples the output (101 points endpoints included for scikit-fuzzy and simpful; fuzzylite's
+  midpoint rule at the same resolution for fuzzylite), so speeds are compared at equal answers.
 
 fpid is measured in the same run: ``FIS.evaluate`` of one row, the raw ``engine.evaluate``, the batch path per
 point at 1 and 2 threads, and the C++ single inference from ``fpid_bench`` (``bench/CMakeLists.txt``) when it
@@ -443,9 +443,14 @@ def fpid_bench_binary(path: str | None) -> Path | None:
     return None
 
 
-def run_fpid_bench(exe: Path, quick: bool) -> dict[str, Any]:
-    """Median and min of the C++ single-inference benchmarks, keyed by benchmark name."""
+def run_fpid_bench(exe: Path, quick: bool, into: dict[str, Any]) -> None:
+    """Run the C++ single-inference benchmarks; append each repetition's time to ``into[name]["per_run_s"]``.
+
+    Called twice, before and after the fuzzylite C++ peer, so both C++ numbers see the same load; the median
+    and min are then taken over the pooled repetitions.
+    """
     args = [str(exe), "--benchmark_filter=BM_paper_flc_single", "--benchmark_format=json"]
+    args.append("--benchmark_display_aggregates_only=false")  # the JSON then holds every repetition
     # A plain number of seconds: Google Benchmark 1.7 reads no unit suffix (1.8 accepts and prefers "0.1s").
     args += ["--benchmark_repetitions=5", "--benchmark_min_time=0.1"] if quick else ["--benchmark_repetitions=10"]
     r = subprocess.run(args, capture_output=True, text=True)
@@ -453,21 +458,16 @@ def run_fpid_bench(exe: Path, quick: bool) -> dict[str, Any]:
         raise RuntimeError(f"{exe} failed: {r.stderr.strip()[:300]}")
     data = json.loads(r.stdout)
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
-    out: dict[str, Any] = {"context": data.get("context", {})}
+    into["context"] = data.get("context", {})
     for b in data["benchmarks"]:
-        name = b.get("run_name", b["name"])
-        entry = out.setdefault(name, {"per_run_s": []})
-        t = float(b["real_time"]) * scale[b.get("time_unit", "ns")]
-        if b.get("run_type") == "aggregate":
-            if b.get("aggregate_unit", "time") == "time":
-                entry[f"{b['aggregate_name']}_s"] = t
-        else:
-            entry["per_run_s"].append(t)
-    for name, entry in out.items():
-        if name != "context" and "median_s" not in entry and entry["per_run_s"]:
+        if b.get("run_type", "iteration") != "iteration":
+            continue
+        entry = into.setdefault(b.get("run_name", b["name"]), {"per_run_s": []})
+        entry["per_run_s"].append(float(b["real_time"]) * scale[b.get("time_unit", "ns")])
+    for name, entry in into.items():
+        if name != "context" and entry["per_run_s"]:
             entry["median_s"] = statistics.median(entry["per_run_s"])
             entry["min_s"] = min(entry["per_run_s"])
-    return out
 
 
 def fpid_single_call(fis: Any, samples: int, sampling: str) -> Callable[[np.ndarray], float]:
@@ -492,7 +492,7 @@ def fmt_time(s: float | None) -> str:
 def fmt_ratio(r: float | None) -> str:
     if r is None or not np.isfinite(r):
         return "-"
-    return f"{r:.3g} (x{1 / r:.3g})" if r < 1 else f"{r:.3g} (x1/{r:.3g})"
+    return f"{r:.3g} (x{1 / r:.3g})"
 
 
 def machine_info() -> dict[str, Any]:
@@ -516,7 +516,7 @@ def machine_info() -> dict[str, Any]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="fewer runs, smaller grid and batches (about a minute)")
+    ap.add_argument("--quick", action="store_true", help="fewer runs, smaller grid and batches (well under a minute)")
     ap.add_argument("--out", default=str(HERE), help="folder for results.md, results.png, results.json (default: bench/)")
     ap.add_argument("--bench-binary", help="fpid_bench executable (default: build/bench/bench/fpid_bench if present)")
     ap.add_argument("--skip", default="", help="comma-separated peers to leave out: skfuzzy,simpful,pyfuzzylite,fuzzylite")
@@ -529,6 +529,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     unknown = skip - {"skfuzzy", "simpful", "pyfuzzylite", "fuzzylite"}
     if unknown:
         ap.error(f"--skip: unknown peer(s) {sorted(unknown)}")
+    if args.grid is not None and args.grid < 2:
+        ap.error("--grid must be >= 2")
     if args.fuzzylite_resolution < 2:
         ap.error("--fuzzylite-resolution must be >= 2")
     out_dir = Path(args.out)
@@ -550,7 +552,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows_arr = lo + (hi - lo) * rng.random((1024, len(ctl.inputs)))
     rows = list(rows_arr)  # 1-d arrays: one call's input each
     axes = [np.linspace(a, b, g) for a, b in zip(lo, hi)]
-    grid = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
+    # Answer check: the grid plus random points, which fall between the nodes of any peer's universe.
+    n_extra = 50 if quick else 100
+    grid = np.concatenate([np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1), rows_arr[:n_extra]])
     notes: list[str] = []
 
     def log(msg: str) -> None:
@@ -578,29 +582,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             "calls": (fis_call, b1, b2),
         }
 
-    cpp: dict[str, Any] | None = None
-    exe = fpid_bench_binary(args.bench_binary)
-    if exe is None:
-        notes.append("fpid C++ single inference: fpid_bench not built (see bench/README.md) or --bench-binary not executable; skipped.")
-    else:
-        log(f"fpid C++: {exe}")
-        try:
-            cpp = run_fpid_bench(exe, quick)
-        except (RuntimeError, json.JSONDecodeError, KeyError) as e:
-            notes.append(f"fpid C++ single inference: {e}; skipped.")
-
-    def cpp_single(samples: int, sampling: str) -> float | None:
-        if cpp is None:
-            return None
-        name = f"BM_paper_flc_single/samples:{samples}/midpoint:{int(sampling == 'midpoint')}"
-        return cpp.get(name, {}).get("median_s")
-
-    if cpp is not None and cpp_single(args.fuzzylite_resolution, "midpoint") is None:
-        notes.append(
-            f"fpid_bench times midpoint sampling at 100 samples only; the fuzzylite C++ ratio uses that "
-            f"while --fuzzylite-resolution is {args.fuzzylite_resolution}."
-        )
-
     # Peers.
     peers: list[Peer] = []
     builders: list[tuple[str, str, Callable[[], Peer]]] = [
@@ -623,7 +604,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         peer.single_timing, peer.fpid_single = time_single(
             [(peer.single, slow_calls if key in ("skfuzzy", "simpful") else None), (fis_call, None)], rows, runs, target
         )
-        log(f"{label}: grid check ({len(grid)} points)")
+        log(f"{label}: answer check ({len(grid)} points)")
         ref = cfg["grid"]
         got = np.array([peer.single(x) for x in grid])
         peer.max_diff = float(np.max(np.abs(got - ref)))
@@ -641,6 +622,28 @@ def main(argv: Sequence[str] | None = None) -> int:
             peer.max_diff_batch = float(np.max(np.abs(peer.batch(grid) - ref)))
         peers.append(peer)
 
+    # C++: fpid_bench, fuzzylite C++, fpid_bench again, so the two C++ numbers see the same load.
+    exe = fpid_bench_binary(args.bench_binary)
+    cpp_data: dict[str, Any] = {}
+    cpp_ok = exe is not None
+
+    def fpid_cpp_run() -> None:
+        nonlocal cpp_ok
+        if not cpp_ok:
+            return
+        log(f"fpid C++: {exe}")
+        try:
+            run_fpid_bench(exe, quick, cpp_data)
+        except (RuntimeError, json.JSONDecodeError, KeyError) as e:
+            notes.append(f"fpid C++ single inference: {e}; skipped.")
+            cpp_ok = False
+
+    if exe is None:
+        notes.append(
+            "fpid C++ single inference: fpid_bench not built (see bench/README.md) or --bench-binary not "
+            "executable; skipped."
+        )
+    fpid_cpp_run()
     if "fuzzylite" in skip:
         notes.append("fuzzylite C++: skipped (--skip).")
     else:
@@ -651,8 +654,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             notes.append(f"fuzzylite C++: {res}; skipped.")
         else:
             ref = fpid["configs"][f"midpoint{args.fuzzylite_resolution}"]["grid"]
-            res.max_diff = float(np.nanmax(np.abs(res.extra.pop("grid_outputs") - ref)))
+            res.max_diff = float(np.max(np.abs(res.extra.pop("grid_outputs") - ref)))  # NaN (no rule fired) shows
             peers.append(res)
+            fpid_cpp_run()
+    cpp = cpp_data if cpp_ok else None
+
+    def cpp_single(samples: int, sampling: str) -> float | None:
+        if cpp is None:
+            return None
+        name = f"BM_paper_flc_single/samples:{samples}/midpoint:{int(sampling == 'midpoint')}"
+        return cpp.get(name, {}).get("median_s")
+
+    if cpp is not None and cpp_single(args.fuzzylite_resolution, "midpoint") is None:
+        notes.append(
+            f"fpid_bench times midpoint sampling at 100 samples only; the fuzzylite C++ ratio uses that "
+            f"while --fuzzylite-resolution is {args.fuzzylite_resolution}."
+        )
 
     # Speeds mean something only at equal answers: flag a peer that drifts beyond what its method explains.
     expected = {"simpful": 1e-9, "pyfuzzylite": 1e-9, "fuzzylite C++": 1e-5, "scikit-fuzzy": 2e-2}
@@ -760,7 +777,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "Controller: `fpid_core.paper_flc()` (Mohamed & Abbas, Table 1): inputs E, CE and output u on [-1, 1], seven "
         "Gaussian sets each (sigma 0.1416), 49 rules, AND = min, implication = min, aggregation = max, centroid. "
         "Every peer is built from fpid's own description, so no rule is retyped. Single calls cycle through 1024 "
-        f"random points on [-1, 1]^2; batches use random points too. Answers are compared on a {g} x {g} grid.",
+        f"random points on [-1, 1]^2; batches use random points too. Answers are compared on a {g} x {g} grid "
+        f"plus {n_extra} of the random points.",
         "",
         "## Ratios (fpid time / peer time, measured in this run; below 1 means fpid is faster, x = speed-up)",
         "",
