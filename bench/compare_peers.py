@@ -395,7 +395,9 @@ def run_fuzzylite_cpp(
     header = Path("/usr/include/fl/Headers.h")
     inc = os.environ.get("FUZZYLITE_INCLUDE", "")
     if not inc and not header.exists():
-        return "fuzzylite C++ headers not found (apt-get install libfuzzylite-dev, or set FUZZYLITE_INCLUDE/FUZZYLITE_LIB)"
+        return (
+            "fuzzylite C++ headers not found (apt-get install libfuzzylite-dev, or set FUZZYLITE_INCLUDE/FUZZYLITE_LIB)"
+        )
     exe = workdir / "fuzzylite_peer"
     cmd = [cxx, "-O2", "-std=c++17", str(HERE / "fuzzylite_peer.cpp"), "-o", str(exe)]
     if inc:
@@ -403,7 +405,7 @@ def run_fuzzylite_cpp(
     if os.environ.get("FUZZYLITE_LIB"):
         cmd.append(f"-L{os.environ['FUZZYLITE_LIB']}")
     cmd.append("-lfuzzylite")
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    res = subprocess.run(cmd, check=False, capture_output=True, text=True)
     if res.returncode != 0:
         return f"fuzzylite_peer.cpp did not compile: {res.stderr.strip()[:300]}"
     fll = workdir / "paper_flc.fll"
@@ -412,7 +414,9 @@ def run_fuzzylite_cpp(
     def run(points: np.ndarray, runs_: int, target: float) -> dict[str, Any]:
         pts = workdir / "points.txt"
         np.savetxt(pts, points, fmt="%.17g")
-        r = subprocess.run([str(exe), str(fll), str(pts), str(runs_), str(target)], capture_output=True, text=True)
+        r = subprocess.run(
+            [str(exe), str(fll), str(pts), str(runs_), str(target)], check=False, capture_output=True, text=True
+        )
         if r.returncode != 0:
             raise RuntimeError(f"fuzzylite_peer failed: {r.stderr.strip()[:300]}")
         return json.loads(r.stdout)
@@ -453,7 +457,7 @@ def run_fpid_bench(exe: Path, quick: bool, into: dict[str, Any]) -> None:
     args.append("--benchmark_display_aggregates_only=false")  # the JSON then holds every repetition
     # A plain number of seconds: Google Benchmark 1.7 reads no unit suffix (1.8 accepts and prefers "0.1s").
     args += ["--benchmark_repetitions=5", "--benchmark_min_time=0.1"] if quick else ["--benchmark_repetitions=10"]
-    r = subprocess.run(args, capture_output=True, text=True)
+    r = subprocess.run(args, check=False, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"{exe} failed: {r.stderr.strip()[:300]}")
     data = json.loads(r.stdout)
@@ -515,13 +519,23 @@ def machine_info() -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--quick", action="store_true", help="fewer runs, smaller grid and batches (well under a minute)")
-    ap.add_argument("--out", default=str(HERE), help="folder for results.md, results.png, results.json (default: bench/)")
+    ap.add_argument(
+        "--out", default=str(HERE), help="folder for results.md, results.png, results.json (default: bench/)"
+    )
     ap.add_argument("--bench-binary", help="fpid_bench executable (default: build/bench/bench/fpid_bench if present)")
-    ap.add_argument("--skip", default="", help="comma-separated peers to leave out: skfuzzy,simpful,pyfuzzylite,fuzzylite")
-    ap.add_argument("--fuzzylite-resolution", type=int, default=100, help="Centroid resolution for both fuzzylites (default 100)")
-    ap.add_argument("--skfuzzy-input-points", type=int, default=201, help="points of scikit-fuzzy's input universes (default 201)")
+    ap.add_argument(
+        "--skip", default="", help="comma-separated peers to leave out: skfuzzy,simpful,pyfuzzylite,fuzzylite"
+    )
+    ap.add_argument(
+        "--fuzzylite-resolution", type=int, default=100, help="Centroid resolution for both fuzzylites (default 100)"
+    )
+    ap.add_argument(
+        "--skfuzzy-input-points", type=int, default=201, help="points of scikit-fuzzy's input universes (default 201)"
+    )
     ap.add_argument("--grid", type=int, help="grid points per input for the answer check (default 21, quick 11)")
     ap.add_argument("--no-plot", action="store_true", help="do not write results.png")
     args = ap.parse_args(argv)
@@ -554,7 +568,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     axes = [np.linspace(a, b, g) for a, b in zip(lo, hi)]
     # Answer check: the grid plus random points, which fall between the nodes of any peer's universe.
     n_extra = 50 if quick else 100
-    grid = np.concatenate([np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1), rows_arr[:n_extra]])
+    grid = np.concatenate(
+        [np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1), rows_arr[:n_extra]]
+    )
     notes: list[str] = []
 
     def log(msg: str) -> None:
@@ -587,7 +603,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     builders: list[tuple[str, str, Callable[[], Peer]]] = [
         ("skfuzzy", "scikit-fuzzy", lambda: build_skfuzzy(ctl, 500 if quick else 2000, args.skfuzzy_input_points)),
         ("simpful", "simpful", lambda: build_simpful(ctl)),
-        ("pyfuzzylite", "pyfuzzylite", lambda: build_pyfuzzylite(ctl, args.fuzzylite_resolution, 2000 if quick else 10_000)),
+        (
+            "pyfuzzylite",
+            "pyfuzzylite",
+            lambda: build_pyfuzzylite(ctl, args.fuzzylite_resolution, 2000 if quick else 10_000),
+        ),
     ]
     for key, label, build in builders:
         if key in skip:
@@ -612,7 +632,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             # skfuzzy approximates the continuous centroid: see how close fpid gets with fine sampling.
             fine = fis.evaluate(grid, samples=2001, threads=1)
             peer.extra["max_diff_vs_fpid_linspace2001"] = float(np.max(np.abs(got - fine)))
-            peer.note += f" Max abs difference from fpid with 2001 samples: {peer.extra['max_diff_vs_fpid_linspace2001']:.2e}."
+            peer.note += (
+                f" Max abs difference from fpid with 2001 samples: {peer.extra['max_diff_vs_fpid_linspace2001']:.2e}."
+            )
         if peer.batch is not None:
             log(f"{label}: batch of {peer.batch_points}")
             Xp = Xb[: peer.batch_points]
@@ -676,7 +698,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     for p in peers:
         worst = max(d for d in (p.max_diff, p.max_diff_batch) if d is not None)
         if not worst <= expected.get(p.name, 0.0):
-            notes.append(f"WARNING {p.name}: answers differ from fpid by {worst:.3g} (expected <= {expected.get(p.name)}).")
+            notes.append(
+                f"WARNING {p.name}: answers differ from fpid by {worst:.3g} (expected <= {expected.get(p.name)})."
+            )
 
     info["load_average_end"] = os.getloadavg() if hasattr(os, "getloadavg") else None
     versions = {
@@ -728,8 +752,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
 
     lines_ratio = [
-        "| peer | fpid set up as | one call: peer | one call: fpid | fpid / peer | batch per point: peer "
-        "| fpid 1 thread | fpid / peer | fpid 2 threads | fpid / peer |",
+        (
+            "| peer | fpid set up as | one call: peer | one call: fpid | fpid / peer | batch per point: peer "
+            "| fpid 1 thread | fpid / peer | fpid 2 threads | fpid / peer |"
+        ),
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     summary: list[dict[str, Any]] = []
@@ -774,17 +800,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         "Generated by `bench/compare_peers.py`" + (" --quick" if quick else "") + f" on {info['date_utc']}. "
         "All numbers come from this one run on this one machine; re-run the script to refresh them.",
         "",
-        "Controller: `fpid_core.paper_flc()` (Mohamed & Abbas, Table 1): inputs E, CE and output u on [-1, 1], seven "
-        "Gaussian sets each (sigma 0.1416), 49 rules, AND = min, implication = min, aggregation = max, centroid. "
-        "Every peer is built from fpid's own description, so no rule is retyped. Single calls cycle through 1024 "
-        f"random points on [-1, 1]^2; batches use random points too. Answers are compared on a {g} x {g} grid "
-        f"plus {n_extra} of the random points.",
+        (
+            "Controller: `fpid_core.paper_flc()` (Mohamed & Abbas, Table 1): inputs E, CE and output u on [-1, 1], seven "
+            "Gaussian sets each (sigma 0.1416), 49 rules, AND = min, implication = min, aggregation = max, centroid. "
+            "Every peer is built from fpid's own description, so no rule is retyped. Single calls cycle through 1024 "
+            f"random points on [-1, 1]^2; batches use random points too. Answers are compared on a {g} x {g} grid "
+            f"plus {n_extra} of the random points."
+        ),
         "",
         "## Ratios (fpid time / peer time, measured in this run; below 1 means fpid is faster, x = speed-up)",
         "",
-        "Python peers: each peer's runs alternate with fpid's runs in the same configuration, so a change of load "
-        "falls on both alike. fuzzylite C++ is compared with fpid's C++ single inference from `fpid_bench` "
-        "(separate processes, run one after the other).",
+        (
+            "Python peers: each peer's runs alternate with fpid's runs in the same configuration, so a change of load "
+            "falls on both alike. fuzzylite C++ is compared with fpid's C++ single inference from `fpid_bench` "
+            "(separate processes, run one after the other)."
+        ),
         "",
         *lines_ratio,
         "",
@@ -795,16 +825,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         "## Machine",
         "",
         f"- CPU: {info['cpu']}, {info['cores']} logical cores; {info['os']}",
-        f"- Load average (1, 5, 15 min) at start {tuple(round(x, 2) for x in la0) if la0 else '?'}, at end "
-        f"{tuple(round(x, 2) for x in la1) if la1 else '?'}: on a shared machine, other processes take CPU time "
-        "during the run, which inflates and spreads the times (the min column is the least disturbed).",
+        (
+            f"- Load average (1, 5, 15 min) at start {tuple(round(x, 2) for x in la0) if la0 else '?'}, at end "
+            f"{tuple(round(x, 2) for x in la1) if la1 else '?'}: on a shared machine, other processes take CPU time "
+            "during the run, which inflates and spreads the times (the min column is the least disturbed)."
+        ),
         f"- Python {info['python']}; " + ", ".join(f"{k} {v}" for k, v in versions.items()),
         "",
         "## Notes",
         "",
         *[f"- {p.name}: {p.note}" for p in peers],
-        "- fpid: `FIS.evaluate(row)` includes argument checks and the engine cache look-up; `engine.evaluate` is the "
-        "raw binding; `evaluate_batch` releases the GIL and splits the points over threads.",
+        (
+            "- fpid: `FIS.evaluate(row)` includes argument checks and the engine cache look-up; `engine.evaluate` is the "
+            "raw binding; `evaluate_batch` releases the GIL and splits the points over threads."
+        ),
         *[f"- {n}" for n in notes],
         "",
     ]
@@ -816,8 +850,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "quick": quick,
         "grid": g,
         "fpid": {
-            cfg: {k: v.as_dict() for k, v in c.items() if isinstance(v, Timing)}
-            for cfg, c in fpid["configs"].items()
+            cfg: {k: v.as_dict() for k, v in c.items() if isinstance(v, Timing)} for cfg, c in fpid["configs"].items()
         },
         "fpid_cpp": {k: v for k, v in (cpp or {}).items()},
         "peers": [
@@ -856,7 +889,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def plot(path: Path, peers: list[Peer], fpid: dict[str, Any], cpp_single: Callable[..., float | None], res: int, info: dict[str, Any]) -> None:
+def plot(
+    path: Path,
+    peers: list[Peer],
+    fpid: dict[str, Any],
+    cpp_single: Callable[..., float | None],
+    res: int,
+    info: dict[str, Any],
+) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -897,7 +937,8 @@ def plot(path: Path, peers: list[Peer], fpid: dict[str, Any], cpp_single: Callab
     finite = [v for v in single + batch if np.isfinite(v)]
     ax.set_xlim(min(finite) / 3, max(finite) * 20)
     ax.set_title(
-        "Paper FLC (49 rules, centroid): time per inference (fpid: 101 samples, linspace)\n"
+        "Paper FLC (49 rules, centroid): time per inference, median\n"
+        f"fpid bars: 101 samples endpoints included; fuzzylite: midpoint rule, resolution {res}\n"
         f"{info['cpu']}, {info['cores']} cores, {info['date_utc']}",
         fontsize=9,
     )
