@@ -429,7 +429,12 @@ def run_fuzzylite_cpp(
         "C++",
         resolution,
         "midpoint",
-        note=f"Debian libfuzzylite-dev, g++ -O2, Engine from FLL, Centroid({resolution}); scalar only.",
+        note=(
+            f"Debian libfuzzylite-dev, g++ -O2, Engine from FLL, Centroid({resolution}); scalar only. fuzzylite 6 "
+            "leaves out rules whose activation degree is within its tolerance 1e-6 of zero, which moves the "
+            "centroid by a few 1e-6 (dropping those rules from a reference Mamdani computation reproduces "
+            "fuzzylite to 1e-14)."
+        ),
     )
     peer.single_timing = Timing([float(v) for v in timed["per_call_s"]], int(timed["calls"]))
     peer.extra["grid_outputs"] = np.array([np.nan if v is None else v for v in answers["outputs"]])
