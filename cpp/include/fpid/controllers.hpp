@@ -1,0 +1,181 @@
+// Tracking controllers for the differential-drive robot: the paper's fuzzy PI+PD (six blocks), a linear PID
+// with the same structure, and Kanayama's kinematic controller.
+//
+// Every controller is a small state machine: setup() binds the sampling interval and wheel geometry,
+// reset() clears the state, step() maps one measurement to wheel speeds. One object serves any number of
+// rollouts; clone() gives an independent copy (for threads). step() does not allocate.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "fpid/fuzzy.hpp"
+#include "fpid/robot.hpp"
+
+namespace fpid {
+
+// What a controller needs to know about the plant.
+struct ControlContext {
+    double dt = 0.1;          // [s], > 0
+    double half_track = 0.1;  // L [m], > 0
+    WheelSign wheel_sign = WheelSign::paper;
+};
+
+// One sample k: the pose the controller sees (possibly noisy) and the reference at t_k.
+struct ControlInput {
+    double t = 0.0;   // [s]
+    Pose pose;        // measured robot pose
+    Pose reference;   // reference pose
+    double v_r = 0.0;      // reference linear speed [m/s]
+    double omega_r = 0.0;  // reference angular speed [rad/s]
+};
+
+// robot: e1 = cos(th) dx + sin(th) dy, e2 = -sin(th) dx + cos(th) dy, e3 = wrap(theta_r - theta);
+// global: (dx, dy, wrap(theta_r - theta)); dx = x_r - x, dy = y_r - y.
+enum class ErrorFrame { robot, global };
+
+const char* to_string(ErrorFrame f);
+void tracking_errors(const ControlInput& in, ErrorFrame frame, double e[3]);
+
+class Controller {
+public:
+    virtual ~Controller() = default;
+    virtual const char* name() const = 0;
+    virtual std::size_t n_gains() const = 0;
+    // Throws std::invalid_argument on a wrong count or a non-finite value (state is left unchanged).
+    virtual void set_gains(const double* gains, std::size_t n) = 0;
+    virtual void get_gains(double* out) const = 0;
+    virtual void reset() = 0;
+    virtual WheelSpeeds step(const ControlInput& in) = 0;
+    virtual std::unique_ptr<Controller> clone() const = 0;
+
+    // Throws std::invalid_argument on dt <= 0 or half_track <= 0.
+    void setup(const ControlContext& ctx);
+    const ControlContext& context() const { return ctx_; }
+
+protected:
+    ControlContext ctx_;
+};
+
+// The paper FLC (Table 1) compiled with inputs clamped to their range, 101 linspace samples: shared, immutable.
+std::shared_ptr<const fuzzy::Engine> paper_flc_engine();
+
+struct PIPDGains {
+    double Ke = 1.0;     // error scaling
+    double Kd = 0.0;     // change-of-error scaling [s]
+    double alpha = 0.0;  // PI branch (integral of the FLC output) [1/s]
+    double beta = 1.0;   // PD branch (FLC output)
+};
+
+// Fuzzy PI+PD block (REFERENCE 3; MathWorks' Fuzzy PID structure):
+//   E = sat(Ke e), CE = sat(Kd (e_k - e_{k-1}) / dt), uf = FLC(E, CE), u_k = alpha sum_{i<=k} uf_i dt + beta uf_k.
+// sat clips to the FLC input's range ([-1, 1] for the paper FLC). At the first step after reset() the previous
+// error is taken equal to the current one, so CE = 0: there is no derivative kick from an unknown past.
+class FuzzyPIPD {
+public:
+    FuzzyPIPD() = default;
+    // flc: 2 inputs (E, CE), 1 output; throws std::invalid_argument otherwise.
+    FuzzyPIPD(std::shared_ptr<const fuzzy::Engine> flc, PIPDGains gains);
+
+    void reset() {
+        e_prev_ = 0.0;
+        integral_ = 0.0;
+        first_ = true;
+    }
+    double step(double e, double dt);
+
+    const PIPDGains& gains() const { return g_; }
+    void set_gains(const PIPDGains& g) { g_ = g; }
+    const fuzzy::Engine& flc() const { return *flc_; }
+    const std::shared_ptr<const fuzzy::Engine>& flc_ptr() const { return flc_; }
+    double last_uf() const { return uf_; }
+
+private:
+    std::shared_ptr<const fuzzy::Engine> flc_;
+    PIPDGains g_;
+    double lo_[2] = {-1, -1}, hi_[2] = {1, 1};
+    double e_prev_ = 0.0, integral_ = 0.0, uf_ = 0.0;
+    bool first_ = true;
+};
+
+// Six-block tracking controller. Block b = 2 j + w for error j in (e_x, e_y, e_theta) = (e1, e2, e3) and wheel
+// w in (L, R): blocks are (x,L), (x,R), (y,L), (y,R), (theta,L), (theta,R). The 24 gains are block-major:
+// gains[4 b + 0..3] = Ke, Kd, alpha, beta of block b. vL = sum_j u_(j,L), vR = sum_j u_(j,R), plus, with
+// feed-forward, the reference body speeds (v_r, omega_r) mapped to wheels through the wheel-sign convention.
+class FuzzyPID final : public Controller {
+public:
+    static constexpr std::size_t kBlocks = 6, kGains = 24;
+    // flc: one engine per block (all may be the same object).
+    FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
+             ErrorFrame frame = ErrorFrame::robot, bool feedforward = false);
+    FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame = ErrorFrame::robot,
+             bool feedforward = false);
+
+    const char* name() const override { return "FuzzyPID"; }
+    std::size_t n_gains() const override { return kGains; }
+    void set_gains(const double* gains, std::size_t n) override;
+    void get_gains(double* out) const override;
+    void reset() override;
+    WheelSpeeds step(const ControlInput& in) override;
+    std::unique_ptr<Controller> clone() const override { return std::make_unique<FuzzyPID>(*this); }
+
+    ErrorFrame error_frame() const { return frame_; }
+    bool feedforward() const { return feedforward_; }
+    const FuzzyPIPD& block(std::size_t b) const { return blocks_[b]; }
+
+private:
+    std::array<FuzzyPIPD, kBlocks> blocks_;
+    ErrorFrame frame_;
+    bool feedforward_;
+};
+
+// Linear PID with the same six loops: u = kp e + ki sum_{i<=k} e_i dt + kd (e_k - e_{k-1}) / dt, with the
+// derivative 0 at the first step. 18 gains block-major: gains[3 b + 0..2] = kp, ki, kd of block b (block order
+// as FuzzyPID).
+class LinearPID final : public Controller {
+public:
+    static constexpr std::size_t kBlocks = 6, kGains = 18;
+    explicit LinearPID(const double* gains, ErrorFrame frame = ErrorFrame::robot, bool feedforward = false);
+
+    const char* name() const override { return "LinearPID"; }
+    std::size_t n_gains() const override { return kGains; }
+    void set_gains(const double* gains, std::size_t n) override;
+    void get_gains(double* out) const override;
+    void reset() override;
+    WheelSpeeds step(const ControlInput& in) override;
+    std::unique_ptr<Controller> clone() const override { return std::make_unique<LinearPID>(*this); }
+
+    ErrorFrame error_frame() const { return frame_; }
+    bool feedforward() const { return feedforward_; }
+
+private:
+    double k_[kGains];
+    double e_prev_[3] = {0, 0, 0}, integral_[3] = {0, 0, 0};
+    bool first_ = true;
+    ErrorFrame frame_;
+    bool feedforward_;
+};
+
+// Kanayama et al. (1990), robot-frame errors:
+//   v = v_r cos(e3) + kx e1,  omega = omega_r + v_r (ky e2 + ktheta sin(e3)), mapped to wheels.
+// Gains [kx, ky, ktheta] in [1/s], [1/m^2], [1/m]. Stateless.
+class Kanayama final : public Controller {
+public:
+    static constexpr std::size_t kGains = 3;
+    Kanayama(double kx = 10.0, double ky = 64.0, double ktheta = 16.0);
+
+    const char* name() const override { return "Kanayama"; }
+    std::size_t n_gains() const override { return kGains; }
+    void set_gains(const double* gains, std::size_t n) override;
+    void get_gains(double* out) const override;
+    void reset() override {}
+    WheelSpeeds step(const ControlInput& in) override;
+    std::unique_ptr<Controller> clone() const override { return std::make_unique<Kanayama>(*this); }
+
+private:
+    double kx_ = 0.0, ky_ = 0.0, ktheta_ = 0.0;
+};
+
+}  // namespace fpid

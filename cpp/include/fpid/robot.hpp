@@ -1,0 +1,86 @@
+// Differential-drive kinematics (Mohamed & Abbas, Eq. 19-21) and the actuation/sensing options around it.
+//
+// The model is forward Euler on the wheel linear speeds vL, vR [m/s]:
+//   x += 0.5 (vL + vR) cos(theta) dt,  y += 0.5 (vL + vR) sin(theta) dt,  theta += s (vL - vR) dt / (2 L)
+// with s = +1 for the paper's sign (it turns with vL - vR) and s = -1 for the standard one.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+namespace fpid {
+
+enum class WheelSign { paper, standard };
+
+const char* to_string(WheelSign s);
+
+struct Pose {
+    double x = 0.0;      // [m]
+    double y = 0.0;      // [m]
+    double theta = 0.0;  // [rad], not wrapped
+};
+
+struct WheelSpeeds {
+    double left = 0.0;   // vL [m/s], linear speed of the wheel's contact point
+    double right = 0.0;  // vR [m/s]
+};
+
+// Body speeds (v [m/s], omega [rad/s]) -> wheel speeds, through the same sign convention as the model, so a
+// controller that thinks in (v, omega) drives the robot identically under either convention.
+WheelSpeeds wheels_from_body(double v, double omega, double half_track, WheelSign sign);
+// The inverse map: omega = s (vL - vR) / (2 L), v = (vL + vR) / 2.
+void body_from_wheels(const WheelSpeeds& w, double half_track, WheelSign sign, double& v, double& omega);
+
+// Heading difference wrapped to (-pi, pi].
+double wrap_angle(double a);
+
+struct RobotParams {
+    double dt = 0.1;            // sampling interval [s], > 0
+    double half_track = 0.1;    // L [m]: half the distance between the wheels (platform width 0.2 m), > 0
+    double wheel_radius = 0.1;  // R [m]: only used to report wheel angular speeds, > 0
+    WheelSign wheel_sign = WheelSign::paper;
+
+    // Options, all off by default. The actuation chain per step is:
+    //   commanded -> delayed by delay_steps -> clipped to +-wheel_speed_limit -> scaled by
+    //   (1 - slip) * radius_scale per wheel -> plus the additive disturbance -> integrated.
+    double wheel_speed_limit = std::numeric_limits<double>::infinity();  // [m/s], > 0; inf = no saturation
+    int delay_steps = 0;           // actuation delay in samples, >= 0; commands before the first are zero
+    double slip_left = 0.0;        // fraction of wheel speed lost to slip, in [0, 1)
+    double slip_right = 0.0;
+    double radius_scale_left = 1.0;   // true radius / nominal radius, > 0 (radius mismatch)
+    double radius_scale_right = 1.0;
+    // Gaussian pose-measurement noise: the controller sees pose + N(0, std^2) per coordinate, drawn each step
+    // from a generator seeded with noise_seed at the start of every rollout; the true pose is integrated.
+    double noise_std_x = 0.0;      // [m], >= 0
+    double noise_std_y = 0.0;      // [m], >= 0
+    double noise_std_theta = 0.0;  // [rad], >= 0
+    std::uint64_t noise_seed = 0;
+
+    bool has_noise() const { return noise_std_x > 0 || noise_std_y > 0 || noise_std_theta > 0; }
+};
+
+// Throws std::invalid_argument naming the field ("half_track must be > 0, got -1").
+void validate(const RobotParams& p);
+
+// One step of Eq. 19-21 with the wheel speeds actually applied (after the actuation chain).
+Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
+
+// The actuation chain before the disturbance: delay is handled by the caller, this does saturation and
+// slip/radius scaling. `saturated` is set when either wheel hit the limit.
+WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, bool& saturated);
+
+// Deterministic standard normal draws (xoshiro256** + Box-Muller), identical on every platform.
+class NormalRng {
+public:
+    explicit NormalRng(std::uint64_t seed = 0) { reseed(seed); }
+    void reseed(std::uint64_t seed);
+    double uniform();  // in (0, 1)
+    double normal();
+
+private:
+    std::uint64_t s_[4];
+    double spare_ = 0.0;
+    bool has_spare_ = false;
+};
+
+}  // namespace fpid

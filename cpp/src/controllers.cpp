@@ -1,0 +1,206 @@
+#include "fpid/controllers.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "fpid/presets.hpp"
+
+namespace fpid {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument(msg); }
+
+std::string num(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+void check_gains(const char* who, const double* g, std::size_t n, std::size_t expected) {
+    if (n != expected)
+        bad(std::string(who) + ": gains must have " + std::to_string(expected) + " values, got " + std::to_string(n));
+    if (n > 0 && g == nullptr) bad(std::string(who) + ": gains is null");
+    for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(g[i]))
+            bad(std::string(who) + ": gains must be finite; gains[" + std::to_string(i) + "] is " + num(g[i]));
+}
+
+inline double clip(double v, double lo, double hi) { return std::fmin(std::fmax(v, lo), hi); }
+
+}  // namespace
+
+const char* to_string(ErrorFrame f) { return f == ErrorFrame::robot ? "robot" : "global"; }
+
+void tracking_errors(const ControlInput& in, ErrorFrame frame, double e[3]) {
+    const double dx = in.reference.x - in.pose.x, dy = in.reference.y - in.pose.y;
+    e[2] = wrap_angle(in.reference.theta - in.pose.theta);
+    if (frame == ErrorFrame::global) {
+        e[0] = dx;
+        e[1] = dy;
+        return;
+    }
+    const double c = std::cos(in.pose.theta), s = std::sin(in.pose.theta);
+    e[0] = c * dx + s * dy;
+    e[1] = -s * dx + c * dy;
+}
+
+void Controller::setup(const ControlContext& ctx) {
+    if (!(std::isfinite(ctx.dt) && ctx.dt > 0)) bad("dt must be finite and > 0, got " + num(ctx.dt));
+    if (!(std::isfinite(ctx.half_track) && ctx.half_track > 0))
+        bad("half_track must be finite and > 0, got " + num(ctx.half_track));
+    ctx_ = ctx;
+}
+
+std::shared_ptr<const fuzzy::Engine> paper_flc_engine() {
+    static const std::shared_ptr<const fuzzy::Engine> engine = [] {
+        fuzzy::EngineOptions o;
+        o.clamp_inputs = true;
+        return std::make_shared<const fuzzy::Engine>(fuzzy::paper_flc(), o);
+    }();
+    return engine;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Engine> flc, PIPDGains gains) : flc_(std::move(flc)), g_(gains) {
+    if (!flc_) bad("fis must not be null");
+    if (flc_->n_inputs() != 2 || flc_->n_outputs() != 1)
+        bad("fis must have 2 inputs (E, CE) and 1 output, got " + std::to_string(flc_->n_inputs()) + " inputs and " +
+            std::to_string(flc_->n_outputs()) + " outputs");
+    for (std::size_t i = 0; i < 2; ++i) {
+        lo_[i] = flc_->spec().inputs[i].lo;
+        hi_[i] = flc_->spec().inputs[i].hi;
+    }
+}
+
+double FuzzyPIPD::step(double e, double dt) {
+    const double de = first_ ? 0.0 : (e - e_prev_) / dt;
+    first_ = false;
+    e_prev_ = e;
+    const double x[2] = {clip(g_.Ke * e, lo_[0], hi_[0]), clip(g_.Kd * de, lo_[1], hi_[1])};
+    flc_->evaluate(x, &uf_);
+    integral_ += uf_ * dt;
+    return g_.alpha * integral_ + g_.beta * uf_;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
+                   ErrorFrame frame, bool feedforward)
+    : frame_(frame), feedforward_(feedforward) {
+    check_gains("FuzzyPID", gains, kGains, kGains);
+    for (std::size_t b = 0; b < kBlocks; ++b)
+        blocks_[b] = FuzzyPIPD(flc[b], {gains[4 * b], gains[4 * b + 1], gains[4 * b + 2], gains[4 * b + 3]});
+}
+
+FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame, bool feedforward)
+    : FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks>{flc, flc, flc, flc, flc, flc}, gains, frame,
+               feedforward) {}
+
+void FuzzyPID::set_gains(const double* gains, std::size_t n) {
+    check_gains("FuzzyPID", gains, n, kGains);
+    for (std::size_t b = 0; b < kBlocks; ++b)
+        blocks_[b].set_gains({gains[4 * b], gains[4 * b + 1], gains[4 * b + 2], gains[4 * b + 3]});
+}
+
+void FuzzyPID::get_gains(double* out) const {
+    for (std::size_t b = 0; b < kBlocks; ++b) {
+        const PIPDGains& g = blocks_[b].gains();
+        out[4 * b] = g.Ke;
+        out[4 * b + 1] = g.Kd;
+        out[4 * b + 2] = g.alpha;
+        out[4 * b + 3] = g.beta;
+    }
+}
+
+void FuzzyPID::reset() {
+    for (auto& b : blocks_) b.reset();
+}
+
+WheelSpeeds FuzzyPID::step(const ControlInput& in) {
+    double e[3];
+    tracking_errors(in, frame_, e);
+    WheelSpeeds w;
+    for (std::size_t j = 0; j < 3; ++j) {
+        w.left += blocks_[2 * j].step(e[j], ctx_.dt);
+        w.right += blocks_[2 * j + 1].step(e[j], ctx_.dt);
+    }
+    if (feedforward_) {
+        const WheelSpeeds ff = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
+        w.left += ff.left;
+        w.right += ff.right;
+    }
+    return w;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+LinearPID::LinearPID(const double* gains, ErrorFrame frame, bool feedforward) : frame_(frame), feedforward_(feedforward) {
+    set_gains(gains, kGains);
+}
+
+void LinearPID::set_gains(const double* gains, std::size_t n) {
+    check_gains("LinearPID", gains, n, kGains);
+    for (std::size_t i = 0; i < kGains; ++i) k_[i] = gains[i];
+}
+
+void LinearPID::get_gains(double* out) const {
+    for (std::size_t i = 0; i < kGains; ++i) out[i] = k_[i];
+}
+
+void LinearPID::reset() {
+    for (int j = 0; j < 3; ++j) e_prev_[j] = integral_[j] = 0.0;
+    first_ = true;
+}
+
+WheelSpeeds LinearPID::step(const ControlInput& in) {
+    double e[3];
+    tracking_errors(in, frame_, e);
+    const double dt = ctx_.dt;
+    WheelSpeeds w;
+    for (std::size_t j = 0; j < 3; ++j) {
+        const double de = first_ ? 0.0 : (e[j] - e_prev_[j]) / dt;
+        integral_[j] += e[j] * dt;
+        e_prev_[j] = e[j];
+        const double* kl = k_ + 3 * (2 * j);
+        const double* kr = k_ + 3 * (2 * j + 1);
+        w.left += kl[0] * e[j] + kl[1] * integral_[j] + kl[2] * de;
+        w.right += kr[0] * e[j] + kr[1] * integral_[j] + kr[2] * de;
+    }
+    first_ = false;
+    if (feedforward_) {
+        const WheelSpeeds ff = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
+        w.left += ff.left;
+        w.right += ff.right;
+    }
+    return w;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+Kanayama::Kanayama(double kx, double ky, double ktheta) {
+    const double g[3] = {kx, ky, ktheta};
+    set_gains(g, 3);
+}
+
+void Kanayama::set_gains(const double* gains, std::size_t n) {
+    check_gains("Kanayama", gains, n, kGains);
+    kx_ = gains[0];
+    ky_ = gains[1];
+    ktheta_ = gains[2];
+}
+
+void Kanayama::get_gains(double* out) const {
+    out[0] = kx_;
+    out[1] = ky_;
+    out[2] = ktheta_;
+}
+
+WheelSpeeds Kanayama::step(const ControlInput& in) {
+    double e[3];
+    tracking_errors(in, ErrorFrame::robot, e);
+    const double v = in.v_r * std::cos(e[2]) + kx_ * e[0];
+    const double omega = in.omega_r + in.v_r * (ky_ * e[1] + ktheta_ * std::sin(e[2]));
+    return wheels_from_body(v, omega, ctx_.half_track, ctx_.wheel_sign);
+}
+
+}  // namespace fpid

@@ -1,0 +1,79 @@
+#include "fpid/metrics.hpp"
+
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+
+namespace fpid {
+
+void WindowMetrics::set_diverged() {
+    const double inf = std::numeric_limits<double>::infinity();
+    for (double* p : {&mse_x, &mse_y, &mse_theta, &mse_path, &rmse_x, &rmse_y, &rmse_theta, &max_abs_x, &max_abs_y,
+                      &max_abs_theta, &iae_x, &iae_y, &iae_theta, &ise_x, &ise_y, &ise_theta, &itae_x, &itae_y,
+                      &itae_theta, &effort, &total_variation})
+        *p = inf;
+}
+
+void MetricsAccumulator::Sums::add(double tt, const double e[3], const double u[2], const double du[2], bool sat) {
+    ++n;
+    n_sat += sat ? 1 : 0;
+    for (int i = 0; i < 3; ++i) {
+        const double a = std::fabs(e[i]);
+        se2[i] += e[i] * e[i];
+        sabs[i] += a;
+        stabs[i] += tt * a;
+        if (a > max_abs[i]) max_abs[i] = a;
+    }
+    effort += u[0] * u[0] + u[1] * u[1];
+    tv += std::fabs(du[0]) + std::fabs(du[1]);
+}
+
+WindowMetrics MetricsAccumulator::Sums::finish(double dt) const {
+    WindowMetrics m;
+    m.samples = n;
+    if (n == 0) return m;
+    const double inv = 1.0 / static_cast<double>(n);
+    m.mse_x = se2[0] * inv;
+    m.mse_y = se2[1] * inv;
+    m.mse_theta = se2[2] * inv;
+    m.mse_path = m.mse_x + m.mse_y + m.mse_theta;
+    m.rmse_x = std::sqrt(m.mse_x);
+    m.rmse_y = std::sqrt(m.mse_y);
+    m.rmse_theta = std::sqrt(m.mse_theta);
+    m.max_abs_x = max_abs[0];
+    m.max_abs_y = max_abs[1];
+    m.max_abs_theta = max_abs[2];
+    m.iae_x = sabs[0] * dt;
+    m.iae_y = sabs[1] * dt;
+    m.iae_theta = sabs[2] * dt;
+    m.ise_x = se2[0] * dt;
+    m.ise_y = se2[1] * dt;
+    m.ise_theta = se2[2] * dt;
+    m.itae_x = stabs[0] * dt;
+    m.itae_y = stabs[1] * dt;
+    m.itae_theta = stabs[2] * dt;
+    m.effort = effort * dt;
+    m.total_variation = tv;
+    m.saturated_fraction = static_cast<double>(n_sat) * inv;
+    return m;
+}
+
+void MetricsAccumulator::add(std::size_t k, double t, const double e[3], const double u[2], bool saturated) {
+    const double du[2] = {u[0] - u_prev_[0], u[1] - u_prev_[1]};
+    u_prev_[0] = u[0];
+    u_prev_[1] = u[1];
+    const double tt = t - t0_;
+    strict_.add(tt, e, u, du, saturated);
+    if (k >= 1) paper_.add(tt, e, u, du, saturated);
+}
+
+Metrics MetricsAccumulator::finish(bool diverged) const {
+    Metrics m{paper_.finish(dt_), strict_.finish(dt_)};
+    if (diverged) {
+        m.paper.set_diverged();
+        m.strict.set_diverged();
+    }
+    return m;
+}
+
+}  // namespace fpid

@@ -1,0 +1,126 @@
+#include "fpid/robot.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace fpid {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument(msg); }
+
+std::string num(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+void require_positive(double v, const char* name) {
+    if (!(std::isfinite(v) && v > 0)) bad(std::string(name) + " must be finite and > 0, got " + num(v));
+}
+void require_nonneg(double v, const char* name) {
+    if (!(std::isfinite(v) && v >= 0)) bad(std::string(name) + " must be finite and >= 0, got " + num(v));
+}
+void require_slip(double v, const char* name) {
+    if (!(std::isfinite(v) && v >= 0 && v < 1)) bad(std::string(name) + " must be in [0, 1), got " + num(v));
+}
+double sign_of(WheelSign s) { return s == WheelSign::paper ? 1.0 : -1.0; }
+}  // namespace
+
+const char* to_string(WheelSign s) { return s == WheelSign::paper ? "paper" : "standard"; }
+
+WheelSpeeds wheels_from_body(double v, double omega, double half_track, WheelSign sign) {
+    const double d = sign_of(sign) * half_track * omega;
+    return {v + d, v - d};
+}
+
+void body_from_wheels(const WheelSpeeds& w, double half_track, WheelSign sign, double& v, double& omega) {
+    v = 0.5 * (w.left + w.right);
+    omega = sign_of(sign) * (w.left - w.right) / (2.0 * half_track);
+}
+
+double wrap_angle(double a) {
+    // remainder is exact and lands in [-pi, pi]; move the -pi end to +pi so the range is (-pi, pi].
+    const double r = std::remainder(a, 2.0 * kPi);
+    return r <= -kPi ? r + 2.0 * kPi : r;
+}
+
+void validate(const RobotParams& p) {
+    require_positive(p.dt, "dt");
+    require_positive(p.half_track, "half_track");
+    require_positive(p.wheel_radius, "wheel_radius");
+    if (!(p.wheel_speed_limit > 0) || std::isnan(p.wheel_speed_limit))
+        bad("wheel_speed_limit must be > 0 (inf = no limit), got " + num(p.wheel_speed_limit));
+    if (p.delay_steps < 0) bad("delay_steps must be >= 0, got " + std::to_string(p.delay_steps));
+    require_slip(p.slip_left, "slip_left");
+    require_slip(p.slip_right, "slip_right");
+    require_positive(p.radius_scale_left, "radius_scale_left");
+    require_positive(p.radius_scale_right, "radius_scale_right");
+    require_nonneg(p.noise_std_x, "noise_std_x");
+    require_nonneg(p.noise_std_y, "noise_std_y");
+    require_nonneg(p.noise_std_theta, "noise_std_theta");
+}
+
+Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
+    const double v = 0.5 * (w.left + w.right);
+    const double dtheta = sign_of(params.wheel_sign) * (w.left - w.right) * params.dt / (2.0 * params.half_track);
+    return {p.x + v * std::cos(p.theta) * params.dt, p.y + v * std::sin(p.theta) * params.dt, p.theta + dtheta};
+}
+
+WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, bool& saturated) {
+    const double lim = params.wheel_speed_limit;
+    double l = delayed.left, r = delayed.right;
+    saturated = std::fabs(l) > lim || std::fabs(r) > lim;
+    if (saturated) {
+        l = std::fmin(std::fmax(l, -lim), lim);
+        r = std::fmin(std::fmax(r, -lim), lim);
+    }
+    return {l * (1.0 - params.slip_left) * params.radius_scale_left,
+            r * (1.0 - params.slip_right) * params.radius_scale_right};
+}
+
+namespace {
+inline std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+inline std::uint64_t splitmix(std::uint64_t& z) {
+    std::uint64_t r = (z += 0x9E3779B97F4A7C15ull);
+    r = (r ^ (r >> 30)) * 0xBF58476D1CE4E5B9ull;
+    r = (r ^ (r >> 27)) * 0x94D049BB133111EBull;
+    return r ^ (r >> 31);
+}
+}  // namespace
+
+void NormalRng::reseed(std::uint64_t seed) {
+    std::uint64_t z = seed;
+    for (auto& s : s_) s = splitmix(z);
+    has_spare_ = false;
+}
+
+double NormalRng::uniform() {
+    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    // 53 random bits shifted by half a unit: never exactly 0 or 1, so log() below is finite.
+    return (static_cast<double>(result >> 11) + 0.5) * 0x1.0p-53;
+}
+
+double NormalRng::normal() {
+    if (has_spare_) {
+        has_spare_ = false;
+        return spare_;
+    }
+    const double u1 = uniform(), u2 = uniform();
+    const double r = std::sqrt(-2.0 * std::log(u1)), a = 2.0 * kPi * u2;
+    spare_ = r * std::sin(a);
+    has_spare_ = true;
+    return r * std::cos(a);
+}
+
+}  // namespace fpid

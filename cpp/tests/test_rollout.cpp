@@ -1,0 +1,147 @@
+// Robot, controllers and rollouts against closed forms and self-consistency (determinism, divergence).
+#include <cmath>
+#include <vector>
+
+#include "check.hpp"
+#include "fpid/controllers.hpp"
+#include "fpid/rollout.hpp"
+
+using namespace fpid;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Constant body speeds carried in the reference's v, omega columns; a zero-gain PID with feed-forward then
+// commands exactly those speeds, which isolates the kinematics.
+Reference constant_speed_reference(std::size_t n, double dt, double v, double omega) {
+    Reference r;
+    for (std::size_t k = 0; k < n; ++k) {
+        r.t.push_back(dt * static_cast<double>(k));
+        r.x.push_back(0);
+        r.y.push_back(0);
+        r.theta.push_back(0);
+        r.v.push_back(v);
+        r.omega.push_back(omega);
+    }
+    return r;
+}
+
+Reference infinity_reference(double dt, double T) {
+    Reference r;
+    const std::size_t n = static_cast<std::size_t>(std::llround(T / dt)) + 1;
+    const double w = 2 * kPi / 100;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double t = dt * static_cast<double>(k);
+        const double xd = 0.75 * w * std::cos(w * t), yd = 2 * w * std::cos(2 * w * t);
+        const double xdd = -0.75 * w * w * std::sin(w * t), ydd = -4 * w * w * std::sin(2 * w * t);
+        r.t.push_back(t);
+        r.x.push_back(0.75 + 0.75 * std::sin(w * t));
+        r.y.push_back(std::sin(2 * w * t));
+        r.theta.push_back(std::atan2(yd, xd));
+        r.v.push_back(std::hypot(xd, yd));
+        r.omega.push_back((xd * ydd - yd * xdd) / (xd * xd + yd * yd));
+    }
+    // unwrap
+    for (std::size_t k = 1; k < n; ++k) r.theta[k] = r.theta[k - 1] + wrap_angle(r.theta[k] - r.theta[k - 1]);
+    return r;
+}
+
+const double kZero18[18] = {};
+}  // namespace
+
+TEST_CASE("wrap_angle lands in (-pi, pi]") {
+    CHECK_NEAR(wrap_angle(kPi), kPi, 1e-15);
+    CHECK_NEAR(wrap_angle(-kPi), kPi, 1e-15);
+    CHECK_NEAR(wrap_angle(3 * kPi / 2), -kPi / 2, 1e-15);
+    CHECK_NEAR(wrap_angle(-7.0), -7.0 + 2 * kPi, 1e-15);
+}
+
+TEST_CASE("constant wheel speeds trace the discrete Euler circle in closed form") {
+    RobotParams robot;
+    robot.dt = 0.1;
+    const double vL = 0.3, vR = 0.2, L = robot.half_track;
+    const double v = 0.5 * (vL + vR), omega = (vL - vR) / (2 * L);  // paper sign
+    const Reference ref = constant_speed_reference(201, robot.dt, v, omega);
+    LinearPID ff(kZero18, ErrorFrame::robot, true);
+    const Pose p0{0.5, -0.25, 0.3};
+    const SimResult r = simulate(ref, ff, robot, p0);
+    CHECK(!r.diverged);
+    CHECK(r.n_samples == 201);
+    const double D = omega * robot.dt;
+    const double rho = v * robot.dt / (2 * std::sin(D / 2));
+    for (std::size_t k = 0; k < r.n_samples; ++k) {
+        const double kk = static_cast<double>(k);
+        const double x = p0.x + rho * (std::sin(p0.theta + (kk - 0.5) * D) - std::sin(p0.theta - 0.5 * D));
+        const double y = p0.y - rho * (std::cos(p0.theta + (kk - 0.5) * D) - std::cos(p0.theta - 0.5 * D));
+        CHECK_NEAR(r.pose[3 * k], x, 1e-12);
+        CHECK_NEAR(r.pose[3 * k + 1], y, 1e-12);
+        CHECK_NEAR(r.pose[3 * k + 2], p0.theta + kk * D, 1e-12);
+        CHECK_NEAR(r.commanded[2 * k], vL, 1e-15);
+        CHECK_NEAR(r.commanded[2 * k + 1], vR, 1e-15);
+    }
+}
+
+TEST_CASE("Kanayama tracks the infinity path from the paper's start pose") {
+    RobotParams robot;
+    const Reference ref = infinity_reference(0.1, 100.0);
+    Kanayama k(1.0, 16.0, 4.0);
+    const SimResult r = simulate(ref, k, robot, {0.75, 0.0, 0.0});
+    CHECK(!r.diverged);
+    CHECK(r.metrics.paper.mse_x < 1e-3);
+    CHECK(r.metrics.paper.mse_y < 1e-3);
+    const std::size_t last = r.n_samples - 1;
+    CHECK(std::fabs(r.error[3 * last]) < 1e-3);
+    CHECK(std::fabs(r.error[3 * last + 1]) < 1e-3);
+}
+
+TEST_CASE("an unstable gain set diverges, is reported and costs +inf") {
+    RobotParams robot;
+    const Reference ref = infinity_reference(0.1, 100.0);
+    double g[18] = {};
+    g[0] = g[1] = -50.0;  // positive feedback on e1 through both wheels: v grows without bound
+    LinearPID pid(g, ErrorFrame::robot, false);
+    const SimResult r = simulate(ref, pid, robot, {0.75, 0.0, 0.0});
+    CHECK(r.diverged);
+    CHECK(r.diverged_at > 0 && r.diverged_at < ref.size());
+    CHECK(r.n_samples == r.diverged_at);
+    CHECK(std::isinf(r.metrics.paper.mse_path) && r.metrics.paper.mse_path > 0);
+    for (double v : r.pose) CHECK(std::isfinite(v));
+}
+
+TEST_CASE("population costs equal single rollouts and do not depend on threads") {
+    RobotParams robot;
+    Scenario s{infinity_reference(0.1, 20.0), {0.75, 0.0, 0.0}, {}, 1.0};
+    std::vector<double> gains(5 * 24);
+    for (std::size_t i = 0; i < gains.size(); ++i) gains[i] = std::sin(0.7 * static_cast<double>(i) + 1.0);
+    const FuzzyPID proto(paper_flc_engine(), gains.data());
+    CostOptions o;
+    o.threads = 1;
+    const std::vector<double> c1 = evaluate_population({s}, proto, gains.data(), 5, 24, robot, o);
+    o.threads = 2;
+    const std::vector<double> c2 = evaluate_population({s}, proto, gains.data(), 5, 24, robot, o);
+    for (std::size_t i = 0; i < 5; ++i) {
+        CHECK(c1[i] == c2[i]);
+        FuzzyPID one(paper_flc_engine(), gains.data() + 24 * i);
+        const SimResult r = simulate(s.reference, one, robot, s.initial_pose);
+        CHECK(c1[i] == (r.diverged ? o.divergence_cost : r.metrics.paper.mse_path));
+    }
+}
+
+TEST_CASE("bad inputs throw") {
+    RobotParams robot;
+    Reference ref = infinity_reference(0.1, 1.0);
+    Kanayama k;
+    robot.half_track = 0;
+    CHECK_THROWS(simulate(ref, k, robot, {}));
+    robot.half_track = 0.1;
+    robot.dt = 0.05;
+    CHECK_THROWS(simulate(ref, k, robot, {}));
+    robot.dt = 0.1;
+    ref.t[3] = ref.t[2];
+    CHECK_THROWS(simulate(ref, k, robot, {}));
+    double g[3] = {1, NAN, 1};
+    CHECK_THROWS(k.set_gains(g, 3));
+    CHECK_THROWS(k.set_gains(g, 2));
+}
+
+TEST_MAIN()
