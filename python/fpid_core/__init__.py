@@ -7,6 +7,9 @@ from importlib.metadata import PackageNotFoundError, version
 
 from . import fuzzy
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
+from .robot import Robot, paper_disturbance
+from .controllers import PID, FuzzyPID, Kanayama
+from .simulate import Scenario, SimulationResult, evaluate_population, simulate
 
 try:
     __version__ = version("fpid")
@@ -15,12 +18,21 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree wi
 
 __all__ = [
     "FIS",
+    "FuzzyPID",
+    "Kanayama",
     "MembershipFunction",
+    "PID",
+    "Robot",
     "Rule",
+    "Scenario",
+    "SimulationResult",
     "Variable",
     "__version__",
+    "evaluate_population",
     "fuzzy",
+    "paper_disturbance",
     "paper_flc",
     "read_fis",
+    "simulate",
     "write_fis",
 ]

@@ -1,0 +1,21 @@
+// Conversions shared by the robot, control and rollout bindings.
+#pragma once
+
+#include <string>
+
+#include "common.hpp"
+#include "fpid/controllers.hpp"
+#include "fpid/robot.hpp"
+
+namespace fpid_py {
+
+inline const std::pair<const char*, fpid::WheelSign> kWheelSign[] = {{"paper", fpid::WheelSign::paper},
+                                                                      {"standard", fpid::WheelSign::standard}};
+inline const std::pair<const char*, fpid::ErrorFrame> kErrorFrame[] = {{"robot", fpid::ErrorFrame::robot},
+                                                                        {"global", fpid::ErrorFrame::global}};
+
+std::string shape_str(const Array& a);
+// A finite (x, y, theta) from any 3-element sequence; ValueError naming `name` otherwise.
+fpid::Pose pose_from(const py::handle& obj, const char* name);
+
+}  // namespace fpid_py

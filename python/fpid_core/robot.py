@@ -1,0 +1,187 @@
+"""The differential-drive robot: discrete kinematics (Mohamed & Abbas, Eq. 19-21) and its non-ideal options."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+WHEEL_SIGNS = ("paper", "standard")
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
+def _pair(name: str, value: Any, n: int) -> tuple[float, ...]:
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        return (float(value),) * n
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise TypeError(f"{name} must be a number or a sequence of {n} numbers, got {value!r}") from None
+    if len(items) != n:
+        raise ValueError(f"{name} must have {n} values, got {len(items)}")
+    return tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(items))
+
+
+def paper_disturbance(t: Any) -> np.ndarray:
+    """The paper's unmodelled disturbance: ``0.1 sin(2 t)`` m/s added to both wheel speeds.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times [s].
+
+    Returns
+    -------
+    ndarray, shape (len(t), 2)
+        Columns ``[left, right]`` in m/s. Equal on both wheels, it cancels in the angular speed.
+    """
+    tt = np.asarray(t, dtype=float).reshape(-1)
+    d = 0.1 * np.sin(2.0 * tt)
+    return np.column_stack([d, d])
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A differential-drive robot integrated with forward Euler on the wheel linear speeds (Eq. 19-21).
+
+    ``x += (vL + vR)/2 cos(theta) dt``, ``y += (vL + vR)/2 sin(theta) dt``, ``theta += s (vL - vR) dt / (2 L)``
+    with ``s = +1`` for ``wheel_sign="paper"`` and ``s = -1`` for ``"standard"``.
+
+    Parameters
+    ----------
+    dt : float, optional
+        Sampling interval [s]; the reference must be sampled with this step. Default 0.1.
+    half_track : float, optional
+        Half the distance between the wheels, L [m]. Default 0.1 (platform width 0.2 m).
+    wheel_radius : float, optional
+        R [m]; only used to report wheel angular speeds. Default 0.1.
+    wheel_sign : {"paper", "standard"}, optional
+        ``"paper"`` turns with ``vL - vR`` as the paper writes it; ``"standard"`` with ``vR - vL``.
+        Controllers that think in (v, omega) map to wheels through the same convention.
+    wheel_speed_limit : float or None, optional
+        Saturation of each wheel's speed [m/s]; None (default) = no limit.
+    delay_steps : int, optional
+        Actuation delay in samples (commands before the first one are zero: the robot starts at rest).
+    slip : float or (float, float), optional
+        Fraction of the (left, right) wheel speed lost to slip, in ``[0, 1)``. Default 0.
+    radius_scale : float or (float, float), optional
+        True / nominal wheel radius for (left, right), > 0 (radius mismatch). Default 1.
+    pose_noise_std : float or (float, float, float), optional
+        Standard deviation of the Gaussian noise on the (x [m], y [m], theta [rad]) the controller sees; the
+        true pose is integrated and scored. A single number applies to all three. Default 0 (off).
+    noise_seed : int, optional
+        Seed of the noise generator, reset at the start of every rollout (so rollouts are reproducible and
+        candidates in a population see the same noise).
+
+    Notes
+    -----
+    Actuation chain per step: commanded -> delayed -> clipped to the limit -> times ``(1 - slip) *
+    radius_scale`` -> plus the additive disturbance (an argument of :func:`fpid_core.simulate`) ->
+    integrated.
+    """
+
+    dt: float = 0.1
+    half_track: float = 0.1
+    wheel_radius: float = 0.1
+    wheel_sign: str = "paper"
+    wheel_speed_limit: float | None = None
+    delay_steps: int = 0
+    slip: Any = (0.0, 0.0)
+    radius_scale: Any = (1.0, 1.0)
+    pose_noise_std: Any = (0.0, 0.0, 0.0)
+    noise_seed: int = 0
+    _params: Any = field(init=False, repr=False, compare=False)
+
+    paper_disturbance = staticmethod(paper_disturbance)
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "half_track", "wheel_radius"):
+            v = _number(name, getattr(self, name))
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+            object.__setattr__(self, name, v)
+        if not isinstance(self.wheel_sign, str) or self.wheel_sign not in WHEEL_SIGNS:
+            raise ValueError(f"wheel_sign must be one of {', '.join(WHEEL_SIGNS)}; got {self.wheel_sign!r}")
+        if self.wheel_speed_limit is not None:
+            lim = _number("wheel_speed_limit", self.wheel_speed_limit)
+            if not lim > 0:
+                raise ValueError(f"wheel_speed_limit must be > 0 or None, got {lim!r}")
+            object.__setattr__(self, "wheel_speed_limit", lim)
+        for name in ("delay_steps", "noise_seed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise TypeError(f"{name} must be an integer, got {v!r}")
+            if v < 0:
+                raise ValueError(f"{name} must be >= 0, got {v}")
+            object.__setattr__(self, name, int(v))
+        slip = _pair("slip", self.slip, 2)
+        for s in slip:
+            if not (math.isfinite(s) and 0.0 <= s < 1.0):
+                raise ValueError(f"slip must be in [0, 1), got {slip!r}")
+        scale = _pair("radius_scale", self.radius_scale, 2)
+        for s in scale:
+            if not (math.isfinite(s) and s > 0):
+                raise ValueError(f"radius_scale must be finite and > 0, got {scale!r}")
+        noise = _pair("pose_noise_std", self.pose_noise_std, 3)
+        for s in noise:
+            if not (math.isfinite(s) and s >= 0):
+                raise ValueError(f"pose_noise_std must be finite and >= 0, got {noise!r}")
+        object.__setattr__(self, "slip", slip)
+        object.__setattr__(self, "radius_scale", scale)
+        object.__setattr__(self, "pose_noise_std", noise)
+
+        p = _core.RobotParams()
+        p.dt, p.half_track, p.wheel_radius, p.wheel_sign = self.dt, self.half_track, self.wheel_radius, self.wheel_sign
+        p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
+        p.delay_steps = self.delay_steps
+        p.slip_left, p.slip_right = slip
+        p.radius_scale_left, p.radius_scale_right = scale
+        p.noise_std_x, p.noise_std_y, p.noise_std_theta = noise
+        p.noise_seed = self.noise_seed
+        p.validate()
+        object.__setattr__(self, "_params", p)
+
+    def to_core(self) -> _core.RobotParams:
+        """The C++ parameter block (shared, do not modify)."""
+        return self._params
+
+    def step(self, pose: Any, v_left: float, v_right: float) -> np.ndarray:
+        """One step of Eq. 19-21 with the given (already actuated) wheel speeds.
+
+        Parameters
+        ----------
+        pose : array_like, shape (3,)
+            ``(x [m], y [m], theta [rad])`` at ``t_k``.
+        v_left, v_right : float
+            Wheel linear speeds [m/s] over ``[t_k, t_k + dt]``.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            The pose at ``t_k + dt``.
+        """
+        return _core.robot_step(self._params, np.asarray(pose, dtype=float), _number("v_left", v_left),
+                                _number("v_right", v_right))
+
+    def wheel_angular_speed(self, v: Any) -> np.ndarray:
+        """Wheel angular speed [rad/s] for wheel linear speed(s) ``v`` [m/s]: ``v / wheel_radius``."""
+        return np.asarray(v, dtype=float) / self.wheel_radius
+
+    def body_to_wheels(self, v: Any, omega: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Wheel speeds ``(vL, vR)`` that give body speeds ``v`` [m/s], ``omega`` [rad/s] under this wheel sign."""
+        s = 1.0 if self.wheel_sign == "paper" else -1.0
+        v = np.asarray(v, dtype=float)
+        d = s * self.half_track * np.asarray(omega, dtype=float)
+        return v + d, v - d
+
+
+__all__ = ["WHEEL_SIGNS", "Robot", "paper_disturbance"]

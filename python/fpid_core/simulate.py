@@ -1,0 +1,406 @@
+"""Closed-loop rollouts of a tracking controller on the robot, their metrics, and population costs.
+
+Timing: at sample ``k`` the controller sees the (possibly noisy) pose and the reference at ``t_k``; the
+robot integrates its command over ``[t_k, t_k+1]``. Samples ``k = 0..N`` are recorded (the command at
+``k = N`` is computed and recorded, never integrated).
+
+Metrics (REFERENCE 4) are reported for two windows, both always: ``"paper"`` over ``k = 1..N`` (the samples
+after the first control update: the only reading under which the paper's Table 2 is consistent) and
+``"strict"`` over ``k = 0..N``. Errors are global-frame ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)``.
+Per window: ``mse_x, mse_y, mse_theta, mse_path`` (their sum, Table 2), ``rmse_*``, ``max_abs_*``,
+``iae_* = sum |e| dt``, ``ise_* = sum e^2 dt``, ``itae_* = sum (t_k - t_0) |e| dt``, ``effort = sum (vL^2 +
+vR^2) dt`` and ``total_variation = sum |u_k - u_{k-1}|`` (both wheels, ``u_{-1} = 0``) of the commanded
+wheel speeds, ``saturated_fraction`` (share of samples where a delayed command hit the wheel-speed limit),
+``samples``.
+
+Divergence: a non-finite command or pose, or ``|x|``, ``|y|`` or ``|theta|`` above ``runaway_bound``
+(default 1e6 m / rad), stops the rollout. The result then holds the samples before the bad one,
+``diverged`` is True, ``diverged_at`` is that sample's index, and every error/command metric is ``+inf``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .controllers import Controller, FuzzyPID
+from .robot import Robot, paper_disturbance
+
+_REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
+WINDOWS = ("paper", "strict")
+
+
+def reference_array(reference: Any) -> np.ndarray:
+    """The ``(N+1, 6)`` array ``[t x y theta v omega]`` of a reference object.
+
+    Parameters
+    ----------
+    reference : object or ndarray
+        Any object with equal-length float arrays ``t, x, y, theta, v, omega`` as attributes, or an
+        ``(N+1, 6)`` array.
+
+    Returns
+    -------
+    ndarray, shape (N+1, 6)
+    """
+    if isinstance(reference, np.ndarray):
+        a = np.asarray(reference, dtype=float)
+        if a.ndim != 2 or a.shape[1] != 6:
+            raise ValueError(f"reference array must have shape (N+1, 6) [t x y theta v omega], got {a.shape}")
+        return np.ascontiguousarray(a)
+    cols = []
+    for name in _REFERENCE_FIELDS:
+        if not hasattr(reference, name):
+            raise TypeError(
+                f"reference must have attributes {', '.join(_REFERENCE_FIELDS)}; "
+                f"{type(reference).__name__} has no '{name}'"
+            )
+        try:
+            c = np.asarray(getattr(reference, name), dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"reference.{name} must be an array of numbers") from None
+        if c.ndim != 1:
+            raise ValueError(f"reference.{name} must be 1-d, got shape {c.shape}")
+        cols.append(c)
+    lengths = [c.shape[0] for c in cols]
+    if len(set(lengths)) != 1:
+        raise ValueError(
+            "reference arrays must have equal lengths, got "
+            + ", ".join(f"{n}={m}" for n, m in zip(_REFERENCE_FIELDS, lengths))
+        )
+    return np.column_stack(cols)
+
+
+def _initial_pose(reference: Any, ref: np.ndarray, initial_pose: Any) -> np.ndarray:
+    if initial_pose is None:
+        initial_pose = getattr(reference, "initial_pose", None)
+    if initial_pose is None:
+        if ref.shape[0] == 0:
+            raise ValueError("reference must have at least 2 samples, got 0")
+        return ref[0, 1:4].copy()
+    try:
+        p = np.asarray(initial_pose, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"initial_pose must be (x, y, theta), got {initial_pose!r}") from None
+    if p.shape != (3,):
+        raise ValueError(f"initial_pose must be (x, y, theta), got shape {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError(f"initial_pose must be finite, got {p.tolist()}")
+    return p
+
+
+def _disturbance(disturbance: Any, t: np.ndarray) -> np.ndarray | None:
+    if disturbance is None:
+        return None
+    if isinstance(disturbance, str):
+        if disturbance != "paper":
+            raise ValueError(f"disturbance must be None, 'paper', a callable or an array; got {disturbance!r}")
+        disturbance = paper_disturbance
+    if callable(disturbance):
+        disturbance = disturbance(t)
+    try:
+        d = np.asarray(disturbance, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("disturbance must be an array of numbers") from None
+    n = t.shape[0]
+    if d.shape == (n,):
+        d = np.column_stack([d, d])
+    if d.shape != (n, 2):
+        raise ValueError(f"disturbance must have shape ({n},) or ({n}, 2) [left, right], got {d.shape}")
+    return np.ascontiguousarray(d)
+
+
+def _robot_for(robot: Robot | None, ref: np.ndarray) -> Robot:
+    if robot is None:
+        if ref.shape[0] < 2:
+            raise ValueError(f"reference must have at least 2 samples, got {ref.shape[0]}")
+        return Robot(dt=float((ref[-1, 0] - ref[0, 0]) / (ref.shape[0] - 1)))
+    if not isinstance(robot, Robot):
+        raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
+    return robot
+
+
+def _core_controller(controller: Any) -> _core.Controller:
+    if isinstance(controller, Controller):
+        return controller._core
+    if isinstance(controller, _core.Controller):
+        return controller
+    raise TypeError(f"controller must be a fpid_core controller (FuzzyPID, PID, Kanayama), got {type(controller).__name__}")
+
+
+def _positive_bound(runaway_bound: Any) -> float:
+    if isinstance(runaway_bound, bool) or not isinstance(runaway_bound, (int, float, np.integer, np.floating)):
+        raise TypeError(f"runaway_bound must be a number, got {runaway_bound!r}")
+    if not runaway_bound > 0:
+        raise ValueError(f"runaway_bound must be > 0, got {runaway_bound!r}")
+    return float(runaway_bound)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """The records and metrics of one rollout.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times [s]; ``n = N + 1`` unless the rollout diverged.
+    pose : ndarray, shape (n, 3)
+        True robot pose ``(x, y, theta)``.
+    measured_pose : ndarray, shape (n, 3)
+        What the controller saw (``pose`` plus measurement noise).
+    reference_pose : ndarray, shape (n, 3)
+    error : ndarray, shape (n, 3)
+        ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)`` (global frame, true pose).
+    commanded : ndarray, shape (n, 2)
+        Controller output ``(vL, vR)`` [m/s].
+    applied : ndarray, shape (n, 2)
+        Wheel speeds integrated: after delay, saturation, slip / radius scaling and disturbance.
+    saturated : ndarray of bool, shape (n,)
+    diverged : bool
+    diverged_at : int or None
+        Index of the first bad sample.
+    metrics : dict
+        ``{"paper": {...}, "strict": {...}}``, see the module notes.
+    robot : Robot
+    """
+
+    t: np.ndarray
+    pose: np.ndarray
+    measured_pose: np.ndarray
+    reference_pose: np.ndarray
+    error: np.ndarray
+    commanded: np.ndarray
+    applied: np.ndarray
+    saturated: np.ndarray
+    diverged: bool
+    diverged_at: int | None
+    metrics: dict[str, dict[str, float]]
+    robot: Robot
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.pose[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.pose[:, 1]
+
+    @property
+    def theta(self) -> np.ndarray:
+        return self.pose[:, 2]
+
+    @property
+    def wheel_angular_speed(self) -> np.ndarray:
+        """Applied wheel angular speeds ``(omega_L, omega_R)`` [rad/s] = applied / wheel_radius."""
+        return self.robot.wheel_angular_speed(self.applied)
+
+    def mse(self, window: str = "paper") -> tuple[float, float, float]:
+        """``(mse_x, mse_y, mse_theta)`` on ``window`` ("paper" or "strict")."""
+        if window not in WINDOWS:
+            raise ValueError(f"window must be one of {', '.join(WINDOWS)}; got {window!r}")
+        m = self.metrics[window]
+        return m["mse_x"], m["mse_y"], m["mse_theta"]
+
+
+def simulate(
+    reference: Any,
+    controller: Controller,
+    robot: Robot | None = None,
+    initial_pose: Any = None,
+    disturbance: Any = None,
+    *,
+    runaway_bound: float = 1e6,
+) -> SimulationResult:
+    """Run one closed-loop rollout (C++; the GIL is released).
+
+    Parameters
+    ----------
+    reference : object
+        Equal-length float arrays ``t, x, y, theta, v, omega`` as attributes (e.g.
+        :class:`fpid_core.trajectories.Reference`) or an ``(N+1, 6)`` array. ``t`` must be uniform with the
+        robot's ``dt``.
+    controller : FuzzyPID, PID or Kanayama
+        Not modified: the rollout runs on a private copy, reset at the start.
+    robot : Robot, optional
+        Default ``Robot(dt=<reference step>)``.
+    initial_pose : array_like, shape (3,), optional
+        Start pose; default ``reference.initial_pose`` if the reference has one, else its first sample.
+    disturbance : None, "paper", callable or array_like, optional
+        Additive wheel-speed disturbance [m/s]: an array of shape ``(N+1, 2)`` ``[left, right]`` or
+        ``(N+1,)`` (both wheels), a callable ``f(t) -> array`` evaluated at the reference times, or
+        ``"paper"`` for ``0.1 sin(2 t)`` on both wheels.
+    runaway_bound : float, optional
+        ``|x|``, ``|y|`` or ``|theta|`` above it counts as divergence. Default 1e6.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        Non-finite or mismatched reference arrays, non-monotone time, a time step other than ``robot.dt``,
+        a bad initial pose or disturbance shape.
+    """
+    ref = reference_array(reference)
+    rob = _robot_for(robot, ref)
+    p0 = _initial_pose(reference, ref, initial_pose)
+    dist = _disturbance(disturbance, ref[:, 0])
+    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, _positive_bound(runaway_bound))
+    return SimulationResult(
+        t=d["t"],
+        pose=d["pose"],
+        measured_pose=d["measured_pose"],
+        reference_pose=d["reference_pose"],
+        error=d["error"],
+        commanded=d["commanded"],
+        applied=d["applied"],
+        saturated=d["saturated"],
+        diverged=bool(d["diverged"]),
+        diverged_at=d["diverged_at"],
+        metrics={w: dict(d["metrics"][w]) for w in WINDOWS},
+        robot=rob,
+    )
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One case of a tuning cost.
+
+    Parameters
+    ----------
+    reference : object
+        As for :func:`simulate`.
+    initial_pose : array_like, optional
+        Default as for :func:`simulate`.
+    disturbance : None, "paper", callable or array_like, optional
+        As for :func:`simulate`.
+    weight : float, optional
+        Multiplies this scenario's cost. Default 1.
+    """
+
+    reference: Any
+    initial_pose: Any = None
+    disturbance: Any = None
+    weight: float = 1.0
+
+    def _core_tuple(self) -> tuple:
+        ref = reference_array(self.reference)
+        w = self.weight
+        if isinstance(w, bool) or not isinstance(w, (int, float, np.integer, np.floating)) or not (
+            math.isfinite(w) and w >= 0
+        ):
+            raise ValueError(f"scenario weight must be a finite number >= 0, got {w!r}")
+        return (ref, _initial_pose(self.reference, ref, self.initial_pose), _disturbance(self.disturbance, ref[:, 0]), float(w))
+
+
+def evaluate_population(
+    reference: Any,
+    gains: Any,
+    robot: Robot | None = None,
+    *,
+    controller: Controller | None = None,
+    initial_pose: Any = None,
+    disturbance: Any = None,
+    window: str = "paper",
+    weights: Sequence[float] = (1.0, 1.0, 1.0),
+    smoothness: float = 0.0,
+    effort: float = 0.0,
+    divergence_cost: float = math.inf,
+    runaway_bound: float = 1e6,
+    threads: int | None = None,
+) -> np.ndarray:
+    """Costs of many gain vectors (an optimizer's population), each a full closed-loop rollout per scenario.
+
+    ``cost = sum_s weight_s (w_x mse_x + w_y mse_y + w_theta mse_theta + smoothness TV + effort E)`` on
+    ``window``; a diverged scenario contributes ``weight_s * divergence_cost``.
+
+    Parameters
+    ----------
+    reference : object, Scenario, or sequence of them
+        One reference (with ``initial_pose`` and ``disturbance`` below) or several scenarios summed, e.g.
+        ``[Scenario(infinity), Scenario(infinity, (0.69, -0.02, pi/2), "paper")]`` to tune on the nominal
+        and the robustness case together.
+    gains : array_like, shape (n, controller.n_gains)
+        One row per candidate; for the default FuzzyPID, 24 block-major gains (see
+        :class:`fpid_core.controllers.FuzzyPID`).
+    robot : Robot, optional
+        Default ``Robot(dt=<step of the first reference>)``.
+    controller : FuzzyPID, PID or Kanayama, optional
+        The structure (FIS, error frame, feed-forward) whose gains are replaced by each row; its own gains
+        are ignored. Default ``FuzzyPID`` with the paper FLC, robot-frame errors, no feed-forward.
+    initial_pose, disturbance : optional
+        For a single ``reference`` that is not a Scenario; as for :func:`simulate`.
+    window : {"paper", "strict"}, optional
+    weights : (float, float, float), optional
+        ``(w_x, w_y, w_theta)``, each >= 0. Default ``(1, 1, 1)``: ``mse_path``.
+    smoothness : float, optional
+        Weight on the total variation of the wheel commands. Default 0.
+    effort : float, optional
+        Weight on the control effort. Default 0.
+    divergence_cost : float, optional
+        Cost of a diverged scenario (times its weight). Default ``+inf``.
+    runaway_bound : float, optional
+    threads : int or None, optional
+        Worker threads; None uses all cores. The costs are bit-identical for any value.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    if isinstance(reference, Scenario):
+        scenarios = [reference]
+    elif isinstance(reference, (list, tuple)):
+        if not reference:
+            raise ValueError("reference must be a reference, a Scenario or a non-empty sequence of them")
+        scenarios = [s if isinstance(s, Scenario) else Scenario(s) for s in reference]
+    else:
+        scenarios = [Scenario(reference, initial_pose, disturbance)]
+    if (initial_pose is not None or disturbance is not None) and not (len(scenarios) == 1 and scenarios[0].reference is reference):
+        raise ValueError("initial_pose and disturbance apply to a single plain reference; put them in each Scenario")
+    core_scenarios = [s._core_tuple() for s in scenarios]
+    rob = _robot_for(robot, core_scenarios[0][0])
+    proto = FuzzyPID(np.zeros(24)) if controller is None else controller
+    try:
+        g = np.asarray(gains, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("gains must be an array of numbers") from None
+    if g.ndim == 1 and g.shape[0] == proto.n_gains:
+        raise ValueError(f"gains must have shape (n, {proto.n_gains}); got a single row of shape {g.shape} (use gains[None, :])")
+    w = tuple(weights)
+    if len(w) != 3:
+        raise ValueError(f"weights must be (w_x, w_y, w_theta), got {len(w)} values")
+    if threads is None:
+        threads = 0
+    elif isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
+    for name, v in (("smoothness", smoothness), ("effort", effort), ("divergence_cost", divergence_cost)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {v!r}")
+    return _core.evaluate_population(
+        core_scenarios,
+        _core_controller(proto),
+        g,
+        rob.to_core(),
+        window=_window(window),
+        weights=[float(x) for x in w],
+        smoothness=float(smoothness),
+        effort=float(effort),
+        divergence_cost=float(divergence_cost),
+        runaway_bound=_positive_bound(runaway_bound),
+        threads=int(threads),
+    )
+
+
+def _window(window: Any) -> str:
+    if not isinstance(window, str) or window not in WINDOWS:
+        raise ValueError(f"window must be one of {', '.join(WINDOWS)}; got {window!r}")
+    return window
+
+
+__all__ = ["WINDOWS", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]

@@ -1,0 +1,228 @@
+"""Robot kinematics (Eq. 19-21) and the actuation / sensing options, against closed forms and numpy."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import PID, Robot, paper_disturbance, simulate
+from fpid_core.robot import Robot as RobotFromModule
+
+
+def constant_speed_reference(v_left, v_right, *, n=201, dt=0.1, half_track=0.1, sign=1.0):
+    """A reference whose (v, omega) columns ask for constant wheel speeds; the pose columns are unused."""
+    v = 0.5 * (v_left + v_right)
+    omega = sign * (v_left - v_right) / (2 * half_track)
+    t = dt * np.arange(n)
+    z = np.zeros(n)
+    return SimpleNamespace(t=t, x=z, y=z, theta=z, v=np.full(n, v), omega=np.full(n, omega))
+
+
+def feedforward_only():
+    # Zero feedback gains + feed-forward: commands exactly the reference wheel speeds, whatever the pose.
+    return PID(np.zeros(18), feedforward=True)
+
+
+def euler_loop(p0, v_left, v_right, n, dt, half_track, sign):
+    """Eq. 19-21 written out independently."""
+    out = np.empty((n, 3))
+    x, y, th = p0
+    for k in range(n):
+        out[k] = x, y, th
+        v = 0.5 * (v_left + v_right)
+        x, y, th = x + v * math.cos(th) * dt, y + v * math.sin(th) * dt, th + sign * (v_left - v_right) * dt / (2 * half_track)
+    return out
+
+
+def test_robot_is_exported_from_the_package_and_its_module():
+    assert fpid_core.Robot is RobotFromModule
+    assert Robot().dt == 0.1 and Robot().half_track == 0.1 and Robot().wheel_radius == 0.1
+    assert Robot().wheel_sign == "paper"
+
+
+@pytest.mark.parametrize("sign_name, sign", [("paper", 1.0), ("standard", -1.0)])
+def test_single_step_is_eq_19_to_21(sign_name, sign):
+    r = Robot(dt=0.05, half_track=0.15, wheel_sign=sign_name)
+    p = np.array([0.3, -1.2, 0.7])
+    got = r.step(p, 0.4, -0.1)
+    v = 0.15
+    want = [0.3 + v * math.cos(0.7) * 0.05, -1.2 + v * math.sin(0.7) * 0.05, 0.7 + sign * 0.5 * 0.05 / 0.3]
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-15)
+
+
+def test_constant_wheel_speeds_follow_the_discrete_circle_in_closed_form():
+    vl, vr, dt, L = 0.3, 0.2, 0.1, 0.1
+    robot = Robot(dt=dt, half_track=L)
+    p0 = np.array([0.5, -0.25, 0.3])
+    res = simulate(constant_speed_reference(vl, vr), feedforward_only(), robot, initial_pose=p0)
+    np.testing.assert_allclose(res.commanded, np.tile([vl, vr], (201, 1)), rtol=0, atol=1e-15)
+    # Closed form of the Euler recurrence: theta_k = theta_0 + k D, and sum_{i<k} cos(theta_0 + i D) is a
+    # telescoping difference of sines over 2 sin(D/2), so the samples lie on a circle of radius
+    # rho = v dt / (2 sin(D / 2)).
+    v, D = 0.5 * (vl + vr), (vl - vr) * dt / (2 * L)
+    rho = v * dt / (2 * math.sin(D / 2))
+    k = np.arange(201)
+    x = p0[0] + rho * (np.sin(p0[2] + (k - 0.5) * D) - math.sin(p0[2] - 0.5 * D))
+    y = p0[1] - rho * (np.cos(p0[2] + (k - 0.5) * D) - math.cos(p0[2] - 0.5 * D))
+    np.testing.assert_allclose(res.x, x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.y, y, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.theta, p0[2] + k * D, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.pose, euler_loop(p0, vl, vr, 201, dt, L, 1.0), rtol=0, atol=1e-12)
+    # The discrete radius tends to the continuous L (vL + vR) / (vL - vR) with error O(dt^2).
+    radius = L * (vl + vr) / (vl - vr)
+    assert rho == pytest.approx(radius * (1 + D**2 / 24), rel=1e-6)
+    centre = p0[:2] + rho * np.array([-math.sin(p0[2] - D / 2), math.cos(p0[2] - D / 2)])
+    np.testing.assert_allclose(np.hypot(res.x - centre[0], res.y - centre[1]), rho, rtol=1e-12)
+
+
+def test_equal_wheel_speeds_drive_a_straight_line():
+    p0 = np.array([1.0, 2.0, -0.4])
+    res = simulate(constant_speed_reference(0.2, 0.2), feedforward_only(), Robot(), initial_pose=p0)
+    k = np.arange(201)
+    np.testing.assert_allclose(res.theta, -0.4, rtol=0, atol=0)
+    np.testing.assert_allclose(res.x, 1.0 + 0.2 * 0.1 * k * math.cos(-0.4), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.y, 2.0 + 0.2 * 0.1 * k * math.sin(-0.4), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("sign_name, sign", [("paper", 1.0), ("standard", -1.0)])
+def test_opposite_wheel_speeds_rotate_in_place(sign_name, sign):
+    robot = Robot(wheel_sign=sign_name)
+    ref = constant_speed_reference(0.1, -0.1, sign=sign)
+    res = simulate(ref, feedforward_only(), robot, initial_pose=(0.5, 0.5, 0.0))
+    np.testing.assert_allclose(res.commanded, np.tile([0.1, -0.1], (201, 1)), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(res.pose[:, :2], 0.5, rtol=0, atol=0)
+    np.testing.assert_allclose(res.theta, sign * np.arange(201) * 0.2 * 0.1 / 0.2, rtol=0, atol=1e-12)
+
+
+def test_standard_sign_mirrors_the_heading_for_the_same_wheel_speeds():
+    p = np.array([0.0, 0.0, 0.2])
+    a = Robot(wheel_sign="paper").step(p, 0.3, 0.1)
+    b = Robot(wheel_sign="standard").step(p, 0.3, 0.1)
+    assert a[0] == b[0] and a[1] == b[1]
+    assert a[2] - 0.2 == pytest.approx(-(b[2] - 0.2), abs=1e-15)
+
+
+def test_saturation_clips_and_is_reported():
+    robot = Robot(wheel_speed_limit=0.25)
+    res = simulate(constant_speed_reference(0.3, 0.2), feedforward_only(), robot)
+    np.testing.assert_array_equal(res.commanded[:, 0], 0.3)
+    np.testing.assert_array_equal(res.applied, np.tile([0.25, 0.2], (201, 1)))
+    assert res.saturated.all()
+    assert res.metrics["paper"]["saturated_fraction"] == 1.0
+    np.testing.assert_allclose(res.pose, euler_loop((0, 0, 0), 0.25, 0.2, 201, 0.1, 0.1, 1.0), atol=1e-12)
+    below = simulate(constant_speed_reference(0.2, 0.1), feedforward_only(), robot)
+    assert not below.saturated.any() and below.metrics["strict"]["saturated_fraction"] == 0.0
+
+
+def test_delay_shifts_the_applied_commands_and_starts_at_rest():
+    ref = constant_speed_reference(0.3, 0.2)
+    ref.v = ref.v * (1 + 0.01 * np.arange(201))  # a changing command shows the shift
+    res = simulate(ref, feedforward_only(), Robot(delay_steps=3))
+    np.testing.assert_array_equal(res.applied[:3], 0.0)
+    np.testing.assert_array_equal(res.applied[3:], res.commanded[:-3])
+    np.testing.assert_array_equal(res.pose[:4], 0.0)
+
+
+def test_slip_and_radius_mismatch_scale_each_wheel():
+    robot = Robot(slip=(0.1, 0.0), radius_scale=(1.0, 1.2))
+    res = simulate(constant_speed_reference(0.3, 0.2), feedforward_only(), robot)
+    np.testing.assert_allclose(res.applied, np.tile([0.3 * 0.9, 0.2 * 1.2], (201, 1)), rtol=1e-15)
+    np.testing.assert_allclose(res.pose, euler_loop((0, 0, 0), 0.27, 0.24, 201, 0.1, 0.1, 1.0), atol=1e-12)
+
+
+def test_paper_disturbance_is_added_to_both_wheels_after_the_controller():
+    t = 0.1 * np.arange(201)
+    d = paper_disturbance(t)
+    assert d.shape == (201, 2)
+    np.testing.assert_array_equal(d[:, 0], 0.1 * np.sin(2 * t))
+    np.testing.assert_array_equal(d[:, 0], d[:, 1])
+    assert Robot.paper_disturbance is paper_disturbance
+    ref = constant_speed_reference(0.3, 0.2)
+    res = simulate(ref, feedforward_only(), Robot(), disturbance="paper")
+    np.testing.assert_allclose(res.applied, res.commanded + d, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(simulate(ref, feedforward_only(), disturbance=paper_disturbance).pose, res.pose)
+    # Equal on both wheels it leaves the heading alone.
+    np.testing.assert_allclose(res.theta, simulate(ref, feedforward_only()).theta, rtol=0, atol=1e-12)
+    # A per-wheel array is applied as given.
+    own = np.column_stack([np.full(201, 0.05), np.zeros(201)])
+    res2 = simulate(ref, feedforward_only(), disturbance=own)
+    np.testing.assert_allclose(res2.applied, res2.commanded + own, rtol=0, atol=1e-15)
+
+
+def test_pose_noise_reaches_the_controller_only_and_is_seeded():
+    ref = constant_speed_reference(0.3, 0.2, n=2001)
+    clean = simulate(ref, feedforward_only(), Robot())
+    noisy = simulate(ref, feedforward_only(), Robot(pose_noise_std=(0.01, 0.02, 0.03), noise_seed=7))
+    # A feed-forward-only controller ignores the pose, so the true trajectory is untouched.
+    np.testing.assert_array_equal(noisy.pose, clean.pose)
+    noise = noisy.measured_pose - noisy.pose
+    np.testing.assert_allclose(noise.std(axis=0), [0.01, 0.02, 0.03], rtol=0.1)
+    assert np.all(np.abs(noise.mean(axis=0)) < 4 * np.array([0.01, 0.02, 0.03]) / math.sqrt(2001))
+    # Uncorrelated across coordinates and in time.
+    c = np.corrcoef(np.column_stack([noise, np.roll(noise[:, 0], 1)]).T)
+    assert np.all(np.abs(c[np.triu_indices(4, 1)]) < 0.1)
+    again = simulate(ref, feedforward_only(), Robot(pose_noise_std=(0.01, 0.02, 0.03), noise_seed=7))
+    np.testing.assert_array_equal(again.measured_pose, noisy.measured_pose)
+    other = simulate(ref, feedforward_only(), Robot(pose_noise_std=(0.01, 0.02, 0.03), noise_seed=8))
+    assert not np.array_equal(other.measured_pose, noisy.measured_pose)
+    np.testing.assert_array_equal(clean.measured_pose, clean.pose)
+
+
+def test_wheel_angular_speed_uses_the_radius():
+    res = simulate(constant_speed_reference(0.3, 0.2), feedforward_only(), Robot(wheel_radius=0.05))
+    np.testing.assert_allclose(res.wheel_angular_speed, res.applied / 0.05)
+
+
+def test_body_to_wheels_inverts_the_model():
+    for sign in ("paper", "standard"):
+        r = Robot(wheel_sign=sign)
+        vl, vr = r.body_to_wheels(0.3, 1.5)
+        p = r.step((0, 0, 0), float(vl), float(vr))
+        assert p[2] == pytest.approx(1.5 * r.dt, abs=1e-15)
+        assert p[0] == pytest.approx(0.3 * r.dt, abs=1e-15)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"dt": 0.0}, "dt must be finite and > 0"),
+        ({"dt": -0.1}, "dt must be finite and > 0"),
+        ({"dt": math.nan}, "dt must be finite and > 0"),
+        ({"half_track": 0.0}, "half_track must be finite and > 0"),
+        ({"half_track": -1.0}, "half_track must be finite and > 0"),
+        ({"wheel_radius": 0.0}, "wheel_radius must be finite and > 0"),
+        ({"wheel_sign": "left"}, "wheel_sign must be one of paper, standard"),
+        ({"wheel_speed_limit": 0.0}, "wheel_speed_limit must be > 0"),
+        ({"delay_steps": -1}, "delay_steps must be >= 0"),
+        ({"slip": (0.0, 1.0)}, r"slip must be in \[0, 1\)"),
+        ({"slip": (0.0, 0.1, 0.2)}, "slip must have 2 values"),
+        ({"radius_scale": (1.0, 0.0)}, "radius_scale must be finite and > 0"),
+        ({"pose_noise_std": -0.1}, "pose_noise_std must be finite and >= 0"),
+        ({"noise_seed": -3}, "noise_seed must be >= 0"),
+    ],
+)
+def test_bad_robot_parameters_raise_value_error(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Robot(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"dt": "0.1"}, "dt must be a number"), ({"delay_steps": 1.5}, "delay_steps must be an integer")],
+)
+def test_wrong_robot_parameter_types_raise_type_error(kwargs, match):
+    with pytest.raises(TypeError, match=match):
+        Robot(**kwargs)
+
+
+def test_step_rejects_bad_pose():
+    with pytest.raises(ValueError, match="pose must be finite"):
+        Robot().step((0.0, math.nan, 0.0), 0.1, 0.1)
+    with pytest.raises(ValueError, match=r"pose must be \(x, y, theta\)"):
+        Robot().step((0.0, 0.0), 0.1, 0.1)
+    with pytest.raises(ValueError, match="wheel speeds must be finite"):
+        Robot().step((0.0, 0.0, 0.0), math.inf, 0.1)
