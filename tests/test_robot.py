@@ -226,3 +226,15 @@ def test_step_rejects_bad_pose():
         Robot().step((0.0, 0.0), 0.1, 0.1)
     with pytest.raises(ValueError, match="wheel speeds must be finite"):
         Robot().step((0.0, 0.0, 0.0), math.inf, 0.1)
+
+
+def test_robot_options_normalise_replace_and_pickle():
+    import dataclasses
+    import pickle
+
+    r = Robot(slip=0.1, radius_scale=1.1, pose_noise_std=0.01)
+    assert r.slip == (0.1, 0.1) and r.radius_scale == (1.1, 1.1) and r.pose_noise_std == (0.01, 0.01, 0.01)
+    assert dataclasses.replace(r, dt=0.05).dt == 0.05
+    assert pickle.loads(pickle.dumps(r)) == r
+    with pytest.raises(ValueError, match="dt must be finite and > 0"):
+        dataclasses.replace(r, dt=0.0)

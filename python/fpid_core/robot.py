@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -99,7 +99,6 @@ class Robot:
     radius_scale: Any = (1.0, 1.0)
     pose_noise_std: Any = (0.0, 0.0, 0.0)
     noise_seed: int = 0
-    _params: Any = field(init=False, repr=False, compare=False)
 
     paper_disturbance = staticmethod(paper_disturbance)
 
@@ -120,8 +119,8 @@ class Robot:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
                 raise TypeError(f"{name} must be an integer, got {v!r}")
-            if v < 0:
-                raise ValueError(f"{name} must be >= 0, got {v}")
+            if not 0 <= v < 2**64:
+                raise ValueError(f"{name} must be >= 0 (and < 2**64), got {v}")
             object.__setattr__(self, name, int(v))
         slip = _pair("slip", self.slip, 2)
         for s in slip:
@@ -139,20 +138,19 @@ class Robot:
         object.__setattr__(self, "radius_scale", scale)
         object.__setattr__(self, "pose_noise_std", noise)
 
+        self.to_core().validate()
+
+    def to_core(self) -> _core.RobotParams:
+        """The C++ parameter block for these options."""
         p = _core.RobotParams()
         p.dt, p.half_track, p.wheel_radius, p.wheel_sign = self.dt, self.half_track, self.wheel_radius, self.wheel_sign
         p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
         p.delay_steps = self.delay_steps
-        p.slip_left, p.slip_right = slip
-        p.radius_scale_left, p.radius_scale_right = scale
-        p.noise_std_x, p.noise_std_y, p.noise_std_theta = noise
+        p.slip_left, p.slip_right = self.slip
+        p.radius_scale_left, p.radius_scale_right = self.radius_scale
+        p.noise_std_x, p.noise_std_y, p.noise_std_theta = self.pose_noise_std
         p.noise_seed = self.noise_seed
-        p.validate()
-        object.__setattr__(self, "_params", p)
-
-    def to_core(self) -> _core.RobotParams:
-        """The C++ parameter block (shared, do not modify)."""
-        return self._params
+        return p
 
     def step(self, pose: Any, v_left: float, v_right: float) -> np.ndarray:
         """One step of Eq. 19-21 with the given (already actuated) wheel speeds.
@@ -169,7 +167,7 @@ class Robot:
         ndarray, shape (3,)
             The pose at ``t_k + dt``.
         """
-        return _core.robot_step(self._params, np.asarray(pose, dtype=float), _number("v_left", v_left),
+        return _core.robot_step(self.to_core(), np.asarray(pose, dtype=float), _number("v_left", v_left),
                                 _number("v_right", v_right))
 
     def wheel_angular_speed(self, v: Any) -> np.ndarray:
