@@ -288,3 +288,21 @@ def test_population_scenario_validation():
     with pytest.raises(ValueError, match="put them in each Scenario"):
         evaluate_population([Scenario(ref)], np.zeros((1, 24)), initial_pose=(0.0, 0.0, 0.0))
     assert evaluate_population(ref, np.zeros((0, 24))).shape == (0,)
+
+
+def test_prepared_population_cost_matches_the_one_shot_function():
+    from fpid_core import PopulationCost
+
+    ref = infinity(T=30.0)
+    scen = [Scenario(ref), Scenario(ref, initial_pose=(0.69, -0.02, math.pi / 2), disturbance="paper")]
+    cost = PopulationCost(scen, smoothness=0.001, threads=1)
+    assert cost.n_gains == 24 and cost.robot.dt == pytest.approx(0.1)
+    gains = random_gains(4, seed=2)
+    a = cost(gains)
+    np.testing.assert_array_equal(a, cost(gains, threads=2))
+    np.testing.assert_array_equal(a, evaluate_population(scen, gains, smoothness=0.001))
+    np.testing.assert_array_equal(cost(gains[::-1]), a[::-1])
+    with pytest.raises(TypeError, match="divergence_cost must be a number"):
+        PopulationCost(ref, divergence_cost="big")
+    with pytest.raises(ValueError, match="divergence_cost must not be NaN"):
+        PopulationCost(ref, divergence_cost=math.nan)

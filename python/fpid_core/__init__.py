@@ -9,7 +9,7 @@ from . import fuzzy
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
 from .robot import Robot, paper_disturbance
 from .controllers import PID, FuzzyPID, Kanayama
-from .simulate import Scenario, SimulationResult, evaluate_population, simulate
+from .simulate import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
 
 try:
     __version__ = version("fpid")
@@ -22,6 +22,7 @@ __all__ = [
     "Kanayama",
     "MembershipFunction",
     "PID",
+    "PopulationCost",
     "Robot",
     "Rule",
     "Scenario",

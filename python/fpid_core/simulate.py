@@ -299,6 +299,147 @@ class Scenario:
         return (ref, _initial_pose(self.reference, ref, self.initial_pose), _disturbance(self.disturbance, ref[:, 0]), float(w))
 
 
+def _scenarios(reference: Any, initial_pose: Any, disturbance: Any) -> list[Scenario]:
+    if isinstance(reference, Scenario):
+        scenarios = [reference]
+    elif isinstance(reference, (list, tuple)):
+        if not reference:
+            raise ValueError("reference must be a reference, a Scenario or a non-empty sequence of them")
+        scenarios = [s if isinstance(s, Scenario) else Scenario(s) for s in reference]
+    else:
+        return [Scenario(reference, initial_pose, disturbance)]
+    if initial_pose is not None or disturbance is not None:
+        raise ValueError("initial_pose and disturbance apply to a single plain reference; put them in each Scenario")
+    return scenarios
+
+
+def _weight(name: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number, got {v!r}")
+    if not (math.isfinite(v) and v >= 0):
+        raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
+    return float(v)
+
+
+def _threads(threads: Any) -> int:
+    if threads is None:
+        return 0
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
+    return int(threads)
+
+
+class PopulationCost:
+    """A prepared population cost: scenarios converted once, then called with one gain matrix per generation.
+
+    ``cost = sum_s weight_s (w_x mse_x + w_y mse_y + w_theta mse_theta + smoothness TV + effort E)`` on
+    ``window``; a diverged scenario contributes ``weight_s * divergence_cost``. Every candidate runs in C++
+    on its own controller copy, rows split statically over threads (GIL released): the costs are
+    bit-identical for any thread count and equal to :func:`simulate` run row by row.
+
+    Parameters
+    ----------
+    reference : object, Scenario, or sequence of them
+        One reference (with ``initial_pose`` and ``disturbance`` below) or several scenarios summed, e.g.
+        ``[Scenario(infinity), Scenario(infinity, (0.69, -0.02, pi/2), "paper")]`` to tune on the nominal
+        and the robustness case together.
+    robot : Robot, optional
+        Default ``Robot(dt=<step of the first reference>)``.
+    controller : FuzzyPID, PID or Kanayama, optional
+        The structure (FIS, error frame, feed-forward) whose gains are replaced by each row; its own gains
+        are ignored. Default ``FuzzyPID`` with the paper FLC, robot-frame errors, no feed-forward.
+    initial_pose, disturbance : optional
+        For a single ``reference`` that is not a Scenario; as for :func:`simulate`.
+    window : {"paper", "strict"}, optional
+        MSE window (see the module notes). Default "paper".
+    weights : (float, float, float), optional
+        ``(w_x, w_y, w_theta)``, each >= 0. Default ``(1, 1, 1)``: ``mse_path``.
+    smoothness : float, optional
+        Weight on the total variation of the wheel commands (>= 0). Default 0.
+    effort : float, optional
+        Weight on the control effort (>= 0). Default 0.
+    divergence_cost : float, optional
+        Cost of a diverged scenario (times its weight). Default ``+inf``; a large finite value suits
+        optimizers that average costs.
+    runaway_bound : float, optional
+        As for :func:`simulate`.
+    threads : int or None, optional
+        Worker threads; None uses all cores.
+    """
+
+    def __init__(
+        self,
+        reference: Any,
+        robot: Robot | None = None,
+        *,
+        controller: Controller | None = None,
+        initial_pose: Any = None,
+        disturbance: Any = None,
+        window: str = "paper",
+        weights: Sequence[float] = (1.0, 1.0, 1.0),
+        smoothness: float = 0.0,
+        effort: float = 0.0,
+        divergence_cost: float = math.inf,
+        runaway_bound: float = 1e6,
+        threads: int | None = None,
+    ) -> None:
+        self.scenarios = tuple(_scenarios(reference, initial_pose, disturbance))
+        self._core_scenarios = [s._core_tuple() for s in self.scenarios]
+        self.robot = _robot_for(robot, self._core_scenarios[0][0])
+        self.controller = FuzzyPID(np.zeros(24)) if controller is None else controller
+        self._core_controller = _core_controller(self.controller)
+        try:
+            w = tuple(weights)
+        except TypeError:
+            raise TypeError(f"weights must be a sequence (w_x, w_y, w_theta), got {weights!r}") from None
+        if len(w) != 3:
+            raise ValueError(f"weights must be (w_x, w_y, w_theta), got {len(w)} values")
+        self.weights = tuple(_weight(n, v) for n, v in zip(("weight_x", "weight_y", "weight_theta"), w))
+        self.window = _window(window)
+        self.smoothness = _weight("smoothness", smoothness)
+        self.effort = _weight("effort", effort)
+        if isinstance(divergence_cost, bool) or not isinstance(divergence_cost, (int, float, np.integer, np.floating)):
+            raise TypeError(f"divergence_cost must be a number, got {divergence_cost!r}")
+        if math.isnan(divergence_cost):
+            raise ValueError("divergence_cost must not be NaN")
+        self.divergence_cost = float(divergence_cost)
+        self.runaway_bound = _positive_bound(runaway_bound)
+        self.threads = _threads(threads)
+        self._robot_core = self.robot.to_core()
+
+    @property
+    def n_gains(self) -> int:
+        """Columns the gain matrix must have."""
+        return self.controller.n_gains
+
+    def __call__(self, gains: Any, threads: int | None = None) -> np.ndarray:
+        """Costs of the rows of ``gains`` (shape ``(n, n_gains)``), shape ``(n,)``.
+
+        ``threads`` overrides the value given at construction.
+        """
+        try:
+            g = np.asarray(gains, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError("gains must be an array of numbers") from None
+        if g.ndim == 1 and g.shape[0] == self.n_gains:
+            raise ValueError(
+                f"gains must have shape (n, {self.n_gains}); got a single row of shape {g.shape} (use gains[None, :])"
+            )
+        return _core.evaluate_population(
+            self._core_scenarios,
+            self._core_controller,
+            g,
+            self._robot_core,
+            window=self.window,
+            weights=list(self.weights),
+            smoothness=self.smoothness,
+            effort=self.effort,
+            divergence_cost=self.divergence_cost,
+            runaway_bound=self.runaway_bound,
+            threads=self.threads if threads is None else _threads(threads),
+        )
+
+
 def evaluate_population(
     reference: Any,
     gains: Any,
@@ -317,84 +458,39 @@ def evaluate_population(
 ) -> np.ndarray:
     """Costs of many gain vectors (an optimizer's population), each a full closed-loop rollout per scenario.
 
-    ``cost = sum_s weight_s (w_x mse_x + w_y mse_y + w_theta mse_theta + smoothness TV + effort E)`` on
-    ``window``; a diverged scenario contributes ``weight_s * divergence_cost``.
+    A one-shot :class:`PopulationCost`; build one of those instead when calling repeatedly (it converts the
+    scenarios once).
 
     Parameters
     ----------
     reference : object, Scenario, or sequence of them
-        One reference (with ``initial_pose`` and ``disturbance`` below) or several scenarios summed, e.g.
-        ``[Scenario(infinity), Scenario(infinity, (0.69, -0.02, pi/2), "paper")]`` to tune on the nominal
-        and the robustness case together.
+        See :class:`PopulationCost`.
     gains : array_like, shape (n, controller.n_gains)
         One row per candidate; for the default FuzzyPID, 24 block-major gains (see
         :class:`fpid_core.controllers.FuzzyPID`).
-    robot : Robot, optional
-        Default ``Robot(dt=<step of the first reference>)``.
-    controller : FuzzyPID, PID or Kanayama, optional
-        The structure (FIS, error frame, feed-forward) whose gains are replaced by each row; its own gains
-        are ignored. Default ``FuzzyPID`` with the paper FLC, robot-frame errors, no feed-forward.
-    initial_pose, disturbance : optional
-        For a single ``reference`` that is not a Scenario; as for :func:`simulate`.
-    window : {"paper", "strict"}, optional
-    weights : (float, float, float), optional
-        ``(w_x, w_y, w_theta)``, each >= 0. Default ``(1, 1, 1)``: ``mse_path``.
-    smoothness : float, optional
-        Weight on the total variation of the wheel commands. Default 0.
-    effort : float, optional
-        Weight on the control effort. Default 0.
-    divergence_cost : float, optional
-        Cost of a diverged scenario (times its weight). Default ``+inf``.
-    runaway_bound : float, optional
-    threads : int or None, optional
-        Worker threads; None uses all cores. The costs are bit-identical for any value.
+    robot, controller, initial_pose, disturbance, window, weights, smoothness, effort, divergence_cost, \
+runaway_bound, threads : optional
+        See :class:`PopulationCost`. Default cost: ``mse_x + mse_y + mse_theta`` on the paper window.
 
     Returns
     -------
     ndarray, shape (n,)
     """
-    if isinstance(reference, Scenario):
-        scenarios = [reference]
-    elif isinstance(reference, (list, tuple)):
-        if not reference:
-            raise ValueError("reference must be a reference, a Scenario or a non-empty sequence of them")
-        scenarios = [s if isinstance(s, Scenario) else Scenario(s) for s in reference]
-    else:
-        scenarios = [Scenario(reference, initial_pose, disturbance)]
-    if (initial_pose is not None or disturbance is not None) and not (len(scenarios) == 1 and scenarios[0].reference is reference):
-        raise ValueError("initial_pose and disturbance apply to a single plain reference; put them in each Scenario")
-    core_scenarios = [s._core_tuple() for s in scenarios]
-    rob = _robot_for(robot, core_scenarios[0][0])
-    proto = FuzzyPID(np.zeros(24)) if controller is None else controller
-    try:
-        g = np.asarray(gains, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("gains must be an array of numbers") from None
-    if g.ndim == 1 and g.shape[0] == proto.n_gains:
-        raise ValueError(f"gains must have shape (n, {proto.n_gains}); got a single row of shape {g.shape} (use gains[None, :])")
-    w = tuple(weights)
-    if len(w) != 3:
-        raise ValueError(f"weights must be (w_x, w_y, w_theta), got {len(w)} values")
-    if threads is None:
-        threads = 0
-    elif isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
-    for name, v in (("smoothness", smoothness), ("effort", effort), ("divergence_cost", divergence_cost)):
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {v!r}")
-    return _core.evaluate_population(
-        core_scenarios,
-        _core_controller(proto),
-        g,
-        rob.to_core(),
-        window=_window(window),
-        weights=[float(x) for x in w],
-        smoothness=float(smoothness),
-        effort=float(effort),
-        divergence_cost=float(divergence_cost),
-        runaway_bound=_positive_bound(runaway_bound),
-        threads=int(threads),
+    cost = PopulationCost(
+        reference,
+        robot,
+        controller=controller,
+        initial_pose=initial_pose,
+        disturbance=disturbance,
+        window=window,
+        weights=weights,
+        smoothness=smoothness,
+        effort=effort,
+        divergence_cost=divergence_cost,
+        runaway_bound=runaway_bound,
+        threads=threads,
     )
+    return cost(gains)
 
 
 def _window(window: Any) -> str:
@@ -403,4 +499,4 @@ def _window(window: Any) -> str:
     return window
 
 
-__all__ = ["WINDOWS", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]
+__all__ = ["WINDOWS", "PopulationCost", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]
