@@ -306,3 +306,14 @@ def test_prepared_population_cost_matches_the_one_shot_function():
         PopulationCost(ref, divergence_cost="big")
     with pytest.raises(ValueError, match="divergence_cost must not be NaN"):
         PopulationCost(ref, divergence_cost=math.nan)
+
+
+def test_population_cost_offers_the_native_objective_capsule():
+    import ctypes
+
+    from fpid_core import PopulationCost
+
+    cap = PopulationCost(infinity(T=5.0))._batch_objective()
+    get_name = ctypes.pythonapi.PyCapsule_GetName
+    get_name.restype, get_name.argtypes = ctypes.c_char_p, [ctypes.py_object]
+    assert get_name(cap) == b"fpid.BatchObjective"

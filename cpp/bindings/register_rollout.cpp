@@ -1,5 +1,7 @@
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 
@@ -99,6 +101,37 @@ py::dict result_dict(const SimResult& r) {
     return d;
 }
 
+// Same type as fpid::opt::BatchObjective (optimizers): f[i] = cost of row i of the n x d matrix X.
+using BatchObjective = std::function<void(const double* X, std::size_t n, std::size_t d, double* f)>;
+constexpr const char* kBatchCapsule = "fpid.BatchObjective";
+
+// Scenarios converted once; evaluated many times (an optimizer calls it once per generation).
+struct PreparedCost {
+    std::vector<Scenario> scenarios;
+    std::shared_ptr<const Controller> prototype;
+    RobotParams robot;
+    CostOptions options;
+
+    void validate() const {
+        fpid::validate(robot);
+        fpid::validate(options);
+        if (scenarios.empty()) throw py::value_error("scenarios must not be empty");
+        for (const Scenario& s : scenarios) {
+            fpid::validate(s.reference, robot.dt);
+            fpid::validate(s.disturbance, s.reference.size());
+            if (!(std::isfinite(s.weight) && s.weight >= 0))
+                throw py::value_error("scenario weight must be finite and >= 0, got " + std::to_string(s.weight));
+        }
+    }
+    // threads < 0: the value given at construction.
+    void evaluate(const double* X, std::size_t n, std::size_t d, double* f, int threads) const {
+        CostOptions o = options;
+        if (threads >= 0) o.threads = threads;
+        const std::vector<double> c = evaluate_population(scenarios, *prototype, X, n, d, robot, o);
+        std::copy(c.begin(), c.end(), f);
+    }
+};
+
 void check_threads(int threads) {
     if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
 }
@@ -127,54 +160,71 @@ void register_rollout(py::module_& m) {
         py::arg("reference"), py::arg("controller"), py::arg("robot"), py::arg("initial_pose"),
         py::arg("disturbance") = py::none(), py::arg("runaway_bound") = 1e6);
 
-    m.def(
-        "evaluate_population",
-        [](const std::vector<py::tuple>& scenarios, const Controller& prototype, const py::handle& gains,
-           const RobotParams& robot, const std::string& window, const std::vector<double>& weights,
-           double smoothness, double effort, double divergence_cost, double runaway_bound, int threads) {
-            std::vector<Scenario> sc;
-            for (std::size_t s = 0; s < scenarios.size(); ++s) {
-                const py::tuple& t = scenarios[s];
-                if (t.size() != 4)
-                    throw py::value_error("scenario must be (reference, initial_pose, disturbance, weight)");
-                Scenario x;
-                x.reference = reference_from(t[0]);
-                x.initial_pose = fpid_py::pose_from(t[1], "initial_pose");
-                x.disturbance = disturbance_from(t[2], x.reference.size());
-                x.weight = t[3].cast<double>();
-                sc.push_back(std::move(x));
-            }
-            Array g = fpid_py::finite_array(gains, "gains");
-            if (g.ndim() != 2 || static_cast<std::size_t>(g.shape(1)) != prototype.n_gains())
-                throw py::value_error("gains must have shape (n, " + std::to_string(prototype.n_gains()) + ") for " +
-                                      prototype.name() + ", got " + fpid_py::shape_str(g));
-            if (weights.size() != 3)
-                throw py::value_error("weights must be (w_x, w_y, w_theta), got " + std::to_string(weights.size()) +
-                                      " values");
-            check_threads(threads);
-            CostOptions o;
-            o.window = fpid_py::parse_enum(window, kWindow, "window");
-            o.weight_x = weights[0];
-            o.weight_y = weights[1];
-            o.weight_theta = weights[2];
-            o.smoothness = smoothness;
-            o.effort = effort;
-            o.divergence_cost = divergence_cost;
-            o.runaway_bound = runaway_bound;
-            o.threads = threads;
-            const std::size_t n = static_cast<std::size_t>(g.shape(0));
-            Array out(static_cast<py::ssize_t>(n));
-            std::vector<double> c;
-            const std::unique_ptr<Controller> proto = prototype.clone();
-            {
-                py::gil_scoped_release release;
-                c = evaluate_population(sc, *proto, g.data(), n, proto->n_gains(), robot, o);
-            }
-            std::copy(c.begin(), c.end(), out.mutable_data());
-            return out;
-        },
-        py::arg("scenarios"), py::arg("controller"), py::arg("gains"), py::arg("robot"), py::arg("window") = "paper",
-        py::arg("weights") = std::vector<double>{1.0, 1.0, 1.0}, py::arg("smoothness") = 0.0, py::arg("effort") = 0.0,
-        py::arg("divergence_cost") = std::numeric_limits<double>::infinity(), py::arg("runaway_bound") = 1e6,
-        py::arg("threads") = 0);
+    py::class_<PreparedCost, std::shared_ptr<PreparedCost>>(m, "PopulationCost")
+        .def(py::init([](const std::vector<py::tuple>& scenarios, const Controller& controller, const RobotParams& robot,
+                         const std::string& window, const std::vector<double>& weights, double smoothness,
+                         double effort, double divergence_cost, double runaway_bound, int threads) {
+                 auto c = std::make_shared<PreparedCost>();
+                 for (const py::tuple& t : scenarios) {
+                     if (t.size() != 4)
+                         throw py::value_error("scenario must be (reference, initial_pose, disturbance, weight)");
+                     Scenario x;
+                     x.reference = reference_from(t[0]);
+                     x.initial_pose = fpid_py::pose_from(t[1], "initial_pose");
+                     x.disturbance = disturbance_from(t[2], x.reference.size());
+                     x.weight = t[3].cast<double>();
+                     c->scenarios.push_back(std::move(x));
+                 }
+                 c->prototype = controller.clone();
+                 c->robot = robot;
+                 if (weights.size() != 3)
+                     throw py::value_error("weights must be (w_x, w_y, w_theta), got " + std::to_string(weights.size()) +
+                                           " values");
+                 check_threads(threads);
+                 CostOptions& o = c->options;
+                 o.window = fpid_py::parse_enum(window, kWindow, "window");
+                 o.weight_x = weights[0];
+                 o.weight_y = weights[1];
+                 o.weight_theta = weights[2];
+                 o.smoothness = smoothness;
+                 o.effort = effort;
+                 o.divergence_cost = divergence_cost;
+                 o.runaway_bound = runaway_bound;
+                 o.threads = threads;
+                 c->validate();
+                 return c;
+             }),
+             py::arg("scenarios"), py::arg("controller"), py::arg("robot"), py::arg("window") = "paper",
+             py::arg("weights") = std::vector<double>{1.0, 1.0, 1.0}, py::arg("smoothness") = 0.0,
+             py::arg("effort") = 0.0, py::arg("divergence_cost") = std::numeric_limits<double>::infinity(),
+             py::arg("runaway_bound") = 1e6, py::arg("threads") = 0)
+        .def_property_readonly("n_gains", [](const PreparedCost& c) { return c.prototype->n_gains(); })
+        .def(
+            "__call__",
+            [](const PreparedCost& c, const py::handle& gains, int threads) {
+                Array g = fpid_py::finite_array(gains, "gains");
+                const std::size_t d = c.prototype->n_gains();
+                if (g.ndim() != 2 || static_cast<std::size_t>(g.shape(1)) != d)
+                    throw py::value_error("gains must have shape (n, " + std::to_string(d) + ") for " +
+                                          c.prototype->name() + ", got " + fpid_py::shape_str(g));
+                if (threads < -1) throw py::value_error("threads must be >= 0, got " + std::to_string(threads));
+                const std::size_t n = static_cast<std::size_t>(g.shape(0));
+                Array out(static_cast<py::ssize_t>(n));
+                double* f = out.mutable_data();
+                const double* x = g.data();
+                {
+                    py::gil_scoped_release release;
+                    c.evaluate(x, n, d, f, threads);
+                }
+                return out;
+            },
+            py::arg("gains"), py::arg("threads") = -1)
+        // The optimizers' native-objective protocol: a capsule owning a BatchObjective that keeps this cost
+        // alive and never touches Python, so a whole tuning run goes without the GIL.
+        .def("_batch_objective", [](const std::shared_ptr<PreparedCost>& self) {
+            auto* f = new BatchObjective([self](const double* X, std::size_t n, std::size_t d, double* out) {
+                self->evaluate(X, n, d, out, -1);
+            });
+            return py::capsule(f, kBatchCapsule, [](void* p) { delete static_cast<BatchObjective*>(p); });
+        });
 }

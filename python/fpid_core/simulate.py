@@ -384,10 +384,9 @@ class PopulationCost:
         threads: int | None = None,
     ) -> None:
         self.scenarios = tuple(_scenarios(reference, initial_pose, disturbance))
-        self._core_scenarios = [s._core_tuple() for s in self.scenarios]
-        self.robot = _robot_for(robot, self._core_scenarios[0][0])
+        core_scenarios = [s._core_tuple() for s in self.scenarios]
+        self.robot = _robot_for(robot, core_scenarios[0][0])
         self.controller = FuzzyPID(np.zeros(24)) if controller is None else controller
-        self._core_controller = _core_controller(self.controller)
         try:
             w = tuple(weights)
         except TypeError:
@@ -405,7 +404,18 @@ class PopulationCost:
         self.divergence_cost = float(divergence_cost)
         self.runaway_bound = _positive_bound(runaway_bound)
         self.threads = _threads(threads)
-        self._robot_core = self.robot.to_core()
+        self._core = _core.PopulationCost(
+            core_scenarios,
+            _core_controller(self.controller),
+            self.robot.to_core(),
+            window=self.window,
+            weights=list(self.weights),
+            smoothness=self.smoothness,
+            effort=self.effort,
+            divergence_cost=self.divergence_cost,
+            runaway_bound=self.runaway_bound,
+            threads=self.threads,
+        )
 
     @property
     def n_gains(self) -> int:
@@ -425,19 +435,12 @@ class PopulationCost:
             raise ValueError(
                 f"gains must have shape (n, {self.n_gains}); got a single row of shape {g.shape} (use gains[None, :])"
             )
-        return _core.evaluate_population(
-            self._core_scenarios,
-            self._core_controller,
-            g,
-            self._robot_core,
-            window=self.window,
-            weights=list(self.weights),
-            smoothness=self.smoothness,
-            effort=self.effort,
-            divergence_cost=self.divergence_cost,
-            runaway_bound=self.runaway_bound,
-            threads=self.threads if threads is None else _threads(threads),
-        )
+        return self._core(g, -1 if threads is None else _threads(threads))
+
+    def _batch_objective(self) -> Any:
+        """Native-objective protocol of :mod:`fpid_core.optimize`: the optimizers evaluate this cost in C++
+        without the GIL (pass the PopulationCost itself as ``fun``)."""
+        return self._core._batch_objective()
 
 
 def evaluate_population(
