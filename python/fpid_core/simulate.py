@@ -471,9 +471,12 @@ def evaluate_population(
     gains : array_like, shape (n, controller.n_gains)
         One row per candidate; for the default FuzzyPID, 24 block-major gains (see
         :class:`fpid_core.controllers.FuzzyPID`).
-    robot, controller, initial_pose, disturbance, window, weights, smoothness, effort, divergence_cost, \
-runaway_bound, threads : optional
-        See :class:`PopulationCost`. Default cost: ``mse_x + mse_y + mse_theta`` on the paper window.
+    robot : Robot, optional
+        Default ``Robot(dt=<step of the first reference>)``.
+    **options
+        ``controller``, ``initial_pose``, ``disturbance``, ``window``, ``weights``, ``smoothness``, ``effort``,
+        ``divergence_cost``, ``runaway_bound``, ``threads``: see :class:`PopulationCost`. The default cost is
+        ``mse_x + mse_y + mse_theta`` on the paper window.
 
     Returns
     -------
