@@ -144,4 +144,43 @@ TEST_CASE("bad inputs throw") {
     CHECK_THROWS(k.set_gains(g, 2));
 }
 
+TEST_CASE("normal generator: seeded, zero mean, unit variance") {
+    NormalRng a(42), b(42), c(43);
+    double s = 0, s2 = 0;
+    bool differs = false;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        const double x = a.normal();
+        CHECK(x == b.normal());
+        differs = differs || x != c.normal();
+        s += x;
+        s2 += x * x;
+    }
+    CHECK(differs);
+    CHECK_NEAR(s / n, 0.0, 5.0 / std::sqrt(n));
+    CHECK_NEAR(s2 / n, 1.0, 0.02);
+}
+
+TEST_CASE("actuation chain: delay, saturation, slip and radius scale, disturbance") {
+    RobotParams robot;
+    robot.delay_steps = 2;
+    robot.wheel_speed_limit = 0.15;
+    robot.slip_left = 0.2;
+    robot.radius_scale_right = 1.5;
+    Reference ref = constant_speed_reference(6, robot.dt, 0.0, 0.0);
+    for (std::size_t k = 0; k < 6; ++k) ref.v[k] = 0.1 * static_cast<double>(k);  // vL = vR = 0.1 k
+    Disturbance d{std::vector<double>(6, 0.01), {}};
+    LinearPID ff(kZero18, ErrorFrame::robot, true);
+    const SimResult r = simulate(ref, ff, robot, {}, d);
+    for (std::size_t k = 0; k < 6; ++k) {
+        const double delayed = k < 2 ? 0.0 : 0.1 * static_cast<double>(k - 2);
+        const double clipped = std::fmin(delayed, 0.15);
+        CHECK_NEAR(r.commanded[2 * k], 0.1 * static_cast<double>(k), 1e-15);
+        CHECK_NEAR(r.applied[2 * k], clipped * 0.8 + 0.01, 1e-15);
+        CHECK_NEAR(r.applied[2 * k + 1], clipped * 1.5, 1e-15);
+        CHECK(r.saturated[k] == (delayed > 0.15 ? 1 : 0));
+    }
+    CHECK_NEAR(r.metrics.strict.saturated_fraction, 2.0 / 6.0, 1e-15);
+}
+
 TEST_MAIN()
