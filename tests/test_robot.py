@@ -238,3 +238,20 @@ def test_robot_options_normalise_replace_and_pickle():
     assert pickle.loads(pickle.dumps(r)) == r
     with pytest.raises(ValueError, match="dt must be finite and > 0"):
         dataclasses.replace(r, dt=0.0)
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_f = st.floats(-10, 10, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=_f, y=_f, th=st.floats(-50, 50), vl=_f, vr=_f, dt=st.floats(1e-3, 1.0), L=st.floats(0.01, 1.0),
+       sign=st.sampled_from(["paper", "standard"]))  # fmt: skip
+def test_step_matches_eq_19_to_21_for_any_input(x, y, th, vl, vr, dt, L, sign):
+    got = Robot(dt=dt, half_track=L, wheel_sign=sign).step((x, y, th), vl, vr)
+    s = 1.0 if sign == "paper" else -1.0
+    v = 0.5 * (vl + vr)
+    want = (x + v * math.cos(th) * dt, y + v * math.sin(th) * dt, th + s * (vl - vr) * dt / (2 * L))
+    np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14)

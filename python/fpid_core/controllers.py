@@ -109,8 +109,7 @@ class Controller:
         (float, float)
             Wheel speed commands ``(vL, vR)`` [m/s].
         """
-        return self._core.step(np.asarray(pose, dtype=float), np.asarray(reference_pose, dtype=float),
-                               float(v_r), float(omega_r), float(t))
+        return self._core.step(pose, reference_pose, float(v_r), float(omega_r), float(t))
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self._describe()}>"
