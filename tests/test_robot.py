@@ -7,6 +7,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import fpid_core
 from fpid_core import PID, Robot, paper_disturbance, simulate
@@ -239,9 +241,6 @@ def test_robot_options_normalise_replace_and_pickle():
     with pytest.raises(ValueError, match="dt must be finite and > 0"):
         dataclasses.replace(r, dt=0.0)
 
-
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 _f = st.floats(-10, 10, allow_nan=False)
 
