@@ -1,5 +1,6 @@
 #include "fpid/rollout.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <initializer_list>
 #include <cstdio>
@@ -238,9 +239,14 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
     SimOptions sim;
     sim.record = false;
     sim.runaway_bound = options.runaway_bound;
-    parallel_for(n, options.threads, [&](std::size_t b, std::size_t e) {
+    // Rows are handed out one at a time to whichever worker is free: on a shared machine a static split
+    // waits for the slowest core. Each row's cost depends on that row alone (own clone, reset per rollout),
+    // so the result does not depend on which worker ran it, nor on the thread count.
+    const int workers = resolve_threads(options.threads, n);
+    std::atomic<std::size_t> next{0};
+    parallel_for(static_cast<std::size_t>(workers), workers, [&](std::size_t, std::size_t) {
         std::unique_ptr<Controller> ctrl = prototype.clone();
-        for (std::size_t i = b; i < e; ++i) {
+        for (std::size_t i = next++; i < n; i = next++) {
             ctrl->set_gains(gains + i * n_gains, n_gains);
             double total = 0.0;
             for (const Scenario& sc : scenarios) {

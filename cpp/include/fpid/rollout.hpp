@@ -100,8 +100,9 @@ void validate(const CostOptions& o);
 double scenario_cost(const SimResult& r, const CostOptions& o);
 
 // costs[i] = sum_s scenario.weight * cost(rollout of `prototype` with gains row i on scenario s).
-// gains: n x prototype.n_gains() row-major. Rows are split statically over threads, each with its own clone,
-// so the result is bit-identical for any thread count and equal to simulate() run row by row.
+// gains: n x prototype.n_gains() row-major. Rows go to worker threads one at a time, each worker with its own
+// clone; a row's cost depends on that row alone, so the result is bit-identical for any thread count and
+// equal to simulate() run row by row.
 std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
                                         const double* gains, std::size_t n, std::size_t n_gains,
                                         const RobotParams& robot, const CostOptions& options = {});
