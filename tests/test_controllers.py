@@ -220,6 +220,21 @@ def test_wheel_sign_does_not_change_the_pose_of_body_speed_controllers():
         assert not np.allclose(a.commanded, b.commanded)
 
 
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_swapping_wheel_blocks_compensates_the_wheel_sign(feedforward):
+    g = np.array([[1.0, 0.2, -0.2, -0.5], [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, 0.2, 0.5],
+                  [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, 0.2, 0.5]])  # fmt: skip
+    swapped = g.reshape(3, 2, 4)[:, ::-1].reshape(24)
+    ref, p0 = infinity(), (0.69, -0.02, math.pi / 2)
+    a = simulate(ref, FuzzyPID(g, feedforward=feedforward), Robot(wheel_sign="paper"), initial_pose=p0)
+    b = simulate(ref, FuzzyPID(swapped, feedforward=feedforward), Robot(wheel_sign="standard"), initial_pose=p0)
+    np.testing.assert_allclose(a.pose, b.pose, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.commanded, b.commanded[:, ::-1], rtol=0, atol=1e-12)
+    # Without the swap the same gains steer the wrong way.
+    c = simulate(ref, FuzzyPID(g, feedforward=feedforward), Robot(wheel_sign="standard"), initial_pose=p0)
+    assert c.metrics["paper"]["mse_path"] > 10 * a.metrics["paper"]["mse_path"]
+
+
 def test_feedforward_alone_reproduces_the_reference_speeds():
     c = FuzzyPID(np.zeros(24), feedforward=True)
     c.reset(Robot(half_track=0.2))

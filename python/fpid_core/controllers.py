@@ -142,6 +142,12 @@ class FuzzyPID(Controller):
         Output samples for centroid defuzzification (MATLAB: 101).
     sampling : {"linspace", "midpoint"}, optional
         Output sample placement: MATLAB's (endpoints included) or fuzzylite's (cell midpoints).
+
+    Notes
+    -----
+    The blocks drive the wheels directly, so the gains' meaning depends on the robot's ``wheel_sign``: gains
+    tuned under one convention behave identically under the other with the L and R blocks swapped
+    (``gains.reshape(3, 2, 4)[:, ::-1]``). Feed-forward already follows the convention.
     """
 
     gain_names = FUZZY_PID_GAIN_NAMES

@@ -104,6 +104,8 @@ private:
 // w in (L, R): blocks are (x,L), (x,R), (y,L), (y,R), (theta,L), (theta,R). The 24 gains are block-major:
 // gains[4 b + 0..3] = Ke, Kd, alpha, beta of block b. vL = sum_j u_(j,L), vR = sum_j u_(j,R), plus, with
 // feed-forward, the reference body speeds (v_r, omega_r) mapped to wheels through the wheel-sign convention.
+// The blocks drive the wheels directly, so gains tuned under one wheel sign act identically under the other
+// with the L and R blocks swapped.
 class FuzzyPID final : public Controller {
 public:
     static constexpr std::size_t kBlocks = 6, kGains = 24;
