@@ -8,6 +8,9 @@ from importlib.metadata import PackageNotFoundError, version
 from . import fuzzy, optimize, trajectories
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
 from .trajectories import Reference
+from .robot import Robot, paper_disturbance
+from .controllers import PID, FuzzyPID, Kanayama
+from .simulate import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
 
 try:
     __version__ = version("fpid")
@@ -16,15 +19,25 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree wi
 
 __all__ = [
     "FIS",
+    "FuzzyPID",
+    "Kanayama",
     "MembershipFunction",
-    "Rule",
+    "PID",
+    "PopulationCost",
     "Reference",
+    "Robot",
+    "Rule",
+    "Scenario",
+    "SimulationResult",
     "Variable",
     "__version__",
+    "evaluate_population",
     "fuzzy",
     "optimize",
+    "paper_disturbance",
     "paper_flc",
     "read_fis",
+    "simulate",
     "trajectories",
     "write_fis",
 ]
