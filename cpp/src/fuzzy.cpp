@@ -1,6 +1,7 @@
 #include "fpid/fuzzy.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -64,6 +65,19 @@ std::string where(const char* kind, std::size_t i, std::size_t m, const Membersh
 
 [[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
 
+// Shortest text that reads back as v: std::to_string's fixed 6 decimals would print -1e-9 as "-0.000000".
+std::string num(double v) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+}
+
+std::string nums(const std::vector<double>& p) {
+    std::string s = "[";
+    for (std::size_t k = 0; k < p.size(); ++k) s += (k ? ", " : "") + num(p[k]);
+    return s + "]";
+}
+
 }  // namespace
 
 void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_t n_inputs) {
@@ -75,21 +89,21 @@ void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_
         fail(os.str());
     }
     for (std::size_t k = 0; k < p.size(); ++k)
-        if (!std::isfinite(p[k])) fail(at + ": parameter " + std::to_string(k + 1) + " is not finite");
+        if (!std::isfinite(p[k])) fail(at + ": parameter " + std::to_string(k + 1) + " is not finite, got " + num(p[k]));
     switch (mf.type) {
         case MFType::gaussmf:
-            if (!(p[0] > 0)) fail(at + ": sigma must be > 0, got " + std::to_string(p[0]));
+            if (!(p[0] > 0)) fail(at + ": sigma must be > 0, got " + num(p[0]));
             break;
         case MFType::gauss2mf:
-            if (!(p[0] > 0) || !(p[2] > 0)) fail(at + ": sigma1 and sigma2 must be > 0");
+            if (!(p[0] > 0) || !(p[2] > 0)) fail(at + ": sigma1 and sigma2 must be > 0, got " + nums(p));
             break;
         case MFType::trimf:
-            if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at + ": parameters must satisfy a <= b <= c");
+            if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at + ": parameters must satisfy a <= b <= c, got " + nums(p));
             break;
         case MFType::trapmf:
         case MFType::pimf:
             if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
-                fail(at + ": parameters must satisfy a <= b <= c <= d");
+                fail(at + ": parameters must satisfy a <= b <= c <= d, got " + nums(p));
             break;
         case MFType::gbellmf:
             if (p[0] == 0) fail(at + ": width a must be non-zero");
@@ -255,7 +269,7 @@ void validate(const FisSpec& spec) {
             if (sugeno && c < 0) fail(at + ": a Sugeno rule cannot negate its consequent");
         }
         if (!std::isfinite(rule.weight) || rule.weight < 0 || rule.weight > 1)
-            fail(at + ": weight must be in [0, 1], got " + std::to_string(rule.weight));
+            fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
     }
 }
 
