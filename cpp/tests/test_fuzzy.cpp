@@ -1,0 +1,517 @@
+// Unit tests of the fuzzy engine: MF formulas against values computed by hand from MATLAB's definitions
+// (trimf.m, trapmf.m, ..., pimf.m), validation messages, closed-form defuzzification, batch == single.
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "check.hpp"
+#include "fpid/fuzzy.hpp"
+#include "fpid/presets.hpp"
+
+using namespace fpid::fuzzy;
+
+namespace {
+
+constexpr double kExact = 1e-15;
+
+double mu(MFType t, std::vector<double> p, double x) { return membership({"m", t, std::move(p)}, x); }
+
+// True if fn throws std::invalid_argument whose message contains `needle`.
+template <class Fn>
+bool throws_with(Fn&& fn, const std::string& needle) {
+    try {
+        fn();
+    } catch (const std::invalid_argument& e) {
+        const bool ok = std::string(e.what()).find(needle) != std::string::npos;
+        if (!ok) std::fprintf(stderr, "  message was: %s\n", e.what());
+        return ok;
+    } catch (...) {
+        return false;
+    }
+    return false;
+}
+
+// One input x on [0, 1] with a set that is 1 everywhere, one output y with the given set: the only rule
+// fires at `weight`, so the aggregated set is the output set clipped at `weight`.
+FisSpec one_rule(MembershipFunction out, double lo, double hi, Defuzz defuzz, double weight = 1.0) {
+    FisSpec s;
+    s.defuzz = defuzz;
+    s.inputs = {{"x", 0.0, 1.0, {{"all", MFType::trapmf, {-1.0, 0.0, 1.0, 2.0}}}}};
+    s.outputs = {{"y", lo, hi, {std::move(out)}}};
+    s.rules = {{{1}, {1}, weight, Connective::and_}};
+    return s;
+}
+
+FisSpec small_sugeno(Defuzz defuzz) {
+    FisSpec s;
+    s.type = FisType::sugeno;
+    s.defuzz = defuzz;
+    s.inputs = {{"x", 0.0, 4.0, {{"A", MFType::trimf, {0.0, 1.0, 3.0}}, {"B", MFType::trimf, {1.0, 3.0, 4.0}}}}};
+    s.outputs = {{"z", -10.0, 10.0, {{"k", MFType::constant, {2.0}}, {"l", MFType::linear, {3.0, -1.0}}}}};
+    s.rules = {{{1}, {1}, 1.0, Connective::and_}, {{2}, {2}, 0.5, Connective::and_}};
+    return s;
+}
+
+}  // namespace
+
+// -- membership functions -------------------------------------------------------------------------------
+
+TEST_CASE("gaussmf: exp(-(x - c)^2 / (2 sigma^2))") {
+    CHECK(mu(MFType::gaussmf, {2.0, 1.0}, 1.0) == 1.0);
+    CHECK_NEAR(mu(MFType::gaussmf, {2.0, 1.0}, 3.0), std::exp(-0.5), kExact);
+    CHECK_NEAR(mu(MFType::gaussmf, {2.0, 1.0}, -1.0), std::exp(-0.5), kExact);
+    CHECK_NEAR(mu(MFType::gaussmf, {0.5, 0.0}, 1.0), std::exp(-2.0), kExact);
+    CHECK(mu(MFType::gaussmf, {0.1, 0.0}, 1e200) == 0.0);  // underflows cleanly, no NaN
+}
+
+TEST_CASE("trimf: peak, slopes, shoulders, a == b and b == c") {
+    const std::vector<double> p{0.0, 1.0, 3.0};
+    CHECK(mu(MFType::trimf, p, 1.0) == 1.0);
+    CHECK(mu(MFType::trimf, p, 0.5) == 0.5);
+    CHECK(mu(MFType::trimf, p, 2.0) == 0.5);
+    CHECK(mu(MFType::trimf, p, 2.5) == 0.25);
+    CHECK(mu(MFType::trimf, p, 0.0) == 0.0);
+    CHECK(mu(MFType::trimf, p, 3.0) == 0.0);
+    CHECK(mu(MFType::trimf, p, -7.0) == 0.0);
+    CHECK(mu(MFType::trimf, p, 7.0) == 0.0);
+    // a == b: a right triangle, 1 at b and 0 left of it (MATLAB: x <= a gives 0, then x == b gives 1)
+    CHECK(mu(MFType::trimf, {1.0, 1.0, 3.0}, 1.0) == 1.0);
+    CHECK(mu(MFType::trimf, {1.0, 1.0, 3.0}, 0.999) == 0.0);
+    CHECK(mu(MFType::trimf, {1.0, 1.0, 3.0}, 2.0) == 0.5);
+    CHECK(mu(MFType::trimf, {0.0, 2.0, 2.0}, 2.0) == 1.0);
+    CHECK(mu(MFType::trimf, {0.0, 2.0, 2.0}, 1.0) == 0.5);
+    CHECK(mu(MFType::trimf, {0.0, 2.0, 2.0}, 2.001) == 0.0);
+    // a == b == c: a singleton
+    CHECK(mu(MFType::trimf, {1.0, 1.0, 1.0}, 1.0) == 1.0);
+    CHECK(mu(MFType::trimf, {1.0, 1.0, 1.0}, 1.0 + 1e-12) == 0.0);
+}
+
+TEST_CASE("trapmf: plateau, slopes, vertical sides") {
+    const std::vector<double> p{0.0, 1.0, 2.0, 4.0};
+    CHECK(mu(MFType::trapmf, p, 0.5) == 0.5);
+    CHECK(mu(MFType::trapmf, p, 1.0) == 1.0);
+    CHECK(mu(MFType::trapmf, p, 1.5) == 1.0);
+    CHECK(mu(MFType::trapmf, p, 2.0) == 1.0);
+    CHECK(mu(MFType::trapmf, p, 3.0) == 0.5);
+    CHECK(mu(MFType::trapmf, p, 3.5) == 0.25);
+    CHECK(mu(MFType::trapmf, p, 0.0) == 0.0);
+    CHECK(mu(MFType::trapmf, p, 4.0) == 0.0);
+    CHECK(mu(MFType::trapmf, p, -1.0) == 0.0);
+    CHECK(mu(MFType::trapmf, {1.0, 1.0, 2.0, 3.0}, 1.0) == 1.0);
+    CHECK(mu(MFType::trapmf, {1.0, 1.0, 2.0, 3.0}, 0.99) == 0.0);
+    CHECK(mu(MFType::trapmf, {0.0, 1.0, 2.0, 2.0}, 2.0) == 1.0);
+    CHECK(mu(MFType::trapmf, {0.0, 1.0, 2.0, 2.0}, 2.01) == 0.0);
+    CHECK(mu(MFType::trapmf, {0.0, 1.0, 1.0, 2.0}, 1.0) == 1.0);  // b == c: a triangle
+    CHECK(mu(MFType::trapmf, {0.0, 1.0, 1.0, 2.0}, 1.5) == 0.5);
+}
+
+TEST_CASE("gbellmf: 1 / (1 + |(x - c)/a|^(2b))") {
+    const std::vector<double> p{2.0, 3.0, 1.0};
+    CHECK(mu(MFType::gbellmf, p, 1.0) == 1.0);
+    CHECK(mu(MFType::gbellmf, p, 3.0) == 0.5);
+    CHECK(mu(MFType::gbellmf, p, -1.0) == 0.5);
+    CHECK_NEAR(mu(MFType::gbellmf, p, 5.0), 1.0 / 65.0, kExact);
+    CHECK_NEAR(mu(MFType::gbellmf, {-2.0, 3.0, 1.0}, 5.0), 1.0 / 65.0, kExact);  // the sign of a is irrelevant
+    CHECK(mu(MFType::gbellmf, {1.0, -1.0, 0.0}, 0.0) == 0.0);                    // 0^(negative) = inf, as MATLAB
+}
+
+TEST_CASE("sigmf, dsigmf, psigmf") {
+    CHECK(mu(MFType::sigmf, {2.0, 1.0}, 1.0) == 0.5);
+    CHECK_NEAR(mu(MFType::sigmf, {2.0, 1.0}, 1.0 + std::log(3.0) / 2.0), 0.75, kExact);
+    CHECK_NEAR(mu(MFType::sigmf, {-2.0, 1.0}, 1.0 + std::log(3.0) / 2.0), 0.25, kExact);
+    CHECK(mu(MFType::sigmf, {1e3, 0.0}, -10.0) == 0.0);  // exp overflow gives 0, not NaN
+    const double s1 = 1.0 / (1.0 + std::exp(-5.0 * (3.0 - 2.0))), s2 = 1.0 / (1.0 + std::exp(-5.0 * (3.0 - 7.0)));
+    CHECK_NEAR(mu(MFType::dsigmf, {5.0, 2.0, 5.0, 7.0}, 3.0), std::fabs(s1 - s2), kExact);
+    CHECK_NEAR(mu(MFType::dsigmf, {5.0, 7.0, 5.0, 2.0}, 3.0), std::fabs(s1 - s2), kExact);  // |.|: order-free
+    CHECK(mu(MFType::psigmf, {2.0, 3.0, -2.0, 3.0}, 3.0) == 0.25);
+    const double p1 = 1.0 / (1.0 + std::exp(-2.0 * (4.0 - 3.0))), p2 = 1.0 / (1.0 + std::exp(5.0 * (4.0 - 8.0)));
+    CHECK_NEAR(mu(MFType::psigmf, {2.0, 3.0, -5.0, 8.0}, 4.0), p1 * p2, kExact);
+}
+
+TEST_CASE("gauss2mf: 1 between the centres, each side its own Gaussian; c1 > c2 multiplies both") {
+    const std::vector<double> p{1.0, 2.0, 0.5, 4.0};
+    CHECK(mu(MFType::gauss2mf, p, 2.0) == 1.0);
+    CHECK(mu(MFType::gauss2mf, p, 3.0) == 1.0);
+    CHECK(mu(MFType::gauss2mf, p, 4.0) == 1.0);
+    CHECK_NEAR(mu(MFType::gauss2mf, p, 1.0), std::exp(-0.5), kExact);
+    CHECK_NEAR(mu(MFType::gauss2mf, p, 4.5), std::exp(-0.5), kExact);
+    CHECK_NEAR(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 3.0), std::exp(-1.0), kExact);
+    CHECK_NEAR(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 5.0), std::exp(-4.5), kExact);  // left side is 1 here
+}
+
+TEST_CASE("smf and zmf: the two quadratic halves, and MATLAB's step when a >= b") {
+    const std::vector<double> p{1.0, 3.0};
+    CHECK(mu(MFType::smf, p, 0.0) == 0.0);
+    CHECK(mu(MFType::smf, p, 1.0) == 0.0);
+    CHECK(mu(MFType::smf, p, 1.5) == 0.125);
+    CHECK(mu(MFType::smf, p, 2.0) == 0.5);
+    CHECK(mu(MFType::smf, p, 2.5) == 0.875);
+    CHECK(mu(MFType::smf, p, 3.0) == 1.0);
+    CHECK(mu(MFType::smf, p, 9.0) == 1.0);
+    CHECK(mu(MFType::zmf, p, 0.0) == 1.0);
+    CHECK(mu(MFType::zmf, p, 1.0) == 1.0);
+    CHECK(mu(MFType::zmf, p, 1.5) == 0.875);
+    CHECK(mu(MFType::zmf, p, 2.0) == 0.5);
+    CHECK(mu(MFType::zmf, p, 2.5) == 0.125);
+    CHECK(mu(MFType::zmf, p, 3.0) == 0.0);
+    CHECK(mu(MFType::zmf, p, 9.0) == 0.0);
+    // smf.m: if a >= b, y = x >= (a + b)/2;  zmf.m: y = x <= (a + b)/2
+    CHECK(mu(MFType::smf, {2.0, 2.0}, 2.0) == 1.0);
+    CHECK(mu(MFType::smf, {2.0, 2.0}, 1.99) == 0.0);
+    CHECK(mu(MFType::smf, {3.0, 1.0}, 2.0) == 1.0);
+    CHECK(mu(MFType::smf, {3.0, 1.0}, 1.5) == 0.0);
+    CHECK(mu(MFType::smf, {3.0, 1.0}, 2.5) == 1.0);
+    CHECK(mu(MFType::zmf, {2.0, 2.0}, 2.0) == 1.0);
+    CHECK(mu(MFType::zmf, {2.0, 2.0}, 2.01) == 0.0);
+    CHECK(mu(MFType::zmf, {3.0, 1.0}, 2.0) == 1.0);
+    CHECK(mu(MFType::zmf, {3.0, 1.0}, 2.5) == 0.0);
+    CHECK(mu(MFType::zmf, {3.0, 1.0}, 1.5) == 1.0);
+}
+
+TEST_CASE("pimf = smf(a, b) * zmf(c, d)") {
+    const std::vector<double> p{0.0, 1.0, 2.0, 4.0};
+    CHECK(mu(MFType::pimf, p, 0.0) == 0.0);
+    CHECK(mu(MFType::pimf, p, 0.5) == 0.5);
+    CHECK(mu(MFType::pimf, p, 0.25) == 0.125);
+    CHECK(mu(MFType::pimf, p, 1.5) == 1.0);
+    CHECK(mu(MFType::pimf, p, 3.0) == 0.5);
+    CHECK(mu(MFType::pimf, p, 3.5) == 0.125);
+    CHECK(mu(MFType::pimf, p, 4.0) == 0.0);
+    CHECK(mu(MFType::pimf, {1.0, 1.0, 1.0, 1.0}, 1.0) == 1.0);
+    CHECK(mu(MFType::pimf, {1.0, 1.0, 1.0, 1.0}, 1.1) == 0.0);
+}
+
+TEST_CASE("constant and linear have no membership") {
+    CHECK(throws_with([] { mu(MFType::constant, {1.0}, 0.0); }, "Sugeno output term"));
+    CHECK(throws_with([] { mu(MFType::linear, {1.0, 2.0}, 0.0); }, "Sugeno output term"));
+}
+
+TEST_CASE("MF names and parameter counts") {
+    for (MFType t : {MFType::gaussmf, MFType::gauss2mf, MFType::trimf, MFType::trapmf, MFType::gbellmf, MFType::sigmf,
+                     MFType::dsigmf, MFType::psigmf, MFType::smf, MFType::zmf, MFType::pimf, MFType::constant,
+                     MFType::linear}) {
+        auto back = mf_type_from_string(to_string(t));
+        CHECK(back && *back == t);
+    }
+    CHECK(!mf_type_from_string("gauss"));
+    CHECK(!mf_type_from_string("Gaussmf"));
+    CHECK(mf_param_count(MFType::gaussmf, 5) == 2);
+    CHECK(mf_param_count(MFType::gbellmf, 5) == 3);
+    CHECK(mf_param_count(MFType::pimf, 5) == 4);
+    CHECK(mf_param_count(MFType::constant, 5) == 1);
+    CHECK(mf_param_count(MFType::linear, 5) == 6);
+}
+
+// -- validation -----------------------------------------------------------------------------------------
+
+TEST_CASE("validate_mf names the set and the broken constraint") {
+    auto v = [](MFType t, std::vector<double> p, std::size_t n_in = 1) {
+        return [=] { validate_mf({"PS", t, p}, "at", n_in); };
+    };
+    CHECK(throws_with(v(MFType::gaussmf, {0.0, 1.0}), "at: sigma must be > 0"));
+    CHECK(throws_with(v(MFType::gaussmf, {-0.5, 1.0}), "sigma must be > 0, got -0.5"));
+    CHECK(throws_with(v(MFType::gaussmf, {1e-300 * -1.0, 1.0}), "got -1e-300"));
+    CHECK(throws_with(v(MFType::gaussmf, {1.0}), "at: expected 2 parameters, got 1"));
+    CHECK(throws_with(v(MFType::trimf, {1.0, 2.0, 3.0, 4.0}), "expected 3 parameters, got 4"));
+    CHECK(throws_with(v(MFType::linear, {1.0, 2.0}, 2), "expected 3 parameters, got 2"));
+    CHECK(throws_with(v(MFType::gaussmf, {std::nan(""), 1.0}), "parameter 1 is not finite, got nan"));
+    CHECK(throws_with(v(MFType::sigmf, {1.0, std::numeric_limits<double>::infinity()}), "parameter 2 is not finite"));
+    CHECK(throws_with(v(MFType::gauss2mf, {1.0, 0.0, 0.0, 1.0}), "sigma1 and sigma2 must be > 0"));
+    CHECK(throws_with(v(MFType::trimf, {1.0, 0.0, 3.0}), "a <= b <= c, got [1, 0, 3]"));
+    CHECK(throws_with(v(MFType::trimf, {0.0, 4.0, 3.0}), "a <= b <= c"));
+    CHECK(throws_with(v(MFType::trapmf, {0.0, 1.0, 0.5, 3.0}), "a <= b <= c <= d, got [0, 1, 0.5, 3]"));
+    CHECK(throws_with(v(MFType::pimf, {0.0, 1.0, 2.0, 1.5}), "a <= b <= c <= d"));
+    CHECK(throws_with(v(MFType::gbellmf, {0.0, 1.0, 0.5}), "width a must be non-zero"));
+    // allowed: degenerate smf/zmf, any sigmoid slope, a == b == c
+    validate_mf({"s", MFType::smf, {3.0, 1.0}}, "at", 1);
+    validate_mf({"z", MFType::zmf, {1.0, 1.0}}, "at", 1);
+    validate_mf({"g", MFType::sigmf, {0.0, 1.0}}, "at", 1);
+    validate_mf({"t", MFType::trimf, {1.0, 1.0, 1.0}}, "at", 1);
+}
+
+TEST_CASE("validate names the part of the FIS at fault") {
+    const FisSpec good = paper_flc();
+    validate(good);
+    auto broken = [&](auto edit) {
+        return [=] {
+            FisSpec s = good;
+            edit(s);
+            validate(s);
+        };
+    };
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs.clear(); }), "inputs: a FIS needs at least one input"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs.clear(); }), "outputs: a FIS needs at least one output"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.defuzz = Defuzz::wtaver; }), "defuzz: a Mamdani FIS takes"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.type = FisType::sugeno; }), "defuzz: a Sugeno FIS takes wtaver or wtsum"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].hi = -1.0; }), "inputs[1] 'CE': range must be finite and increasing, got [-1, -1]"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].lo = std::nan(""); }), "outputs[0] 'u': range must be finite"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].hi = std::numeric_limits<double>::infinity(); }), "range must be finite"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs.clear(); }), "inputs[0] 'E': needs at least one membership function"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].mfs[4].params[0] = 0.0; }), "inputs[1].mfs[4] 'PS' (gaussmf): sigma must be > 0"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[2].params.pop_back(); }), "outputs[0].mfs[2] 'NS' (gaussmf): expected 2 parameters, got 1"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs[0] = {"k", MFType::constant, {1.0}}; }), "constant and linear are output terms"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[0] = {"k", MFType::constant, {1.0}}; }), "constant and linear need a Sugeno FIS"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[3].antecedent = {1}; }), "rules[3]: antecedent has 1 entries, expected 2"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[0].consequent = {1, 1}; }), "rules[0]: consequent has 2 entries, expected 1"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[5].antecedent[1] = 8; }), "rules[5]: input 2 index 8 out of range (7 MFs)"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[5].antecedent[0] = -8; }), "rules[5]: input 1 index -8 out of range"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[2].consequent[0] = 8; }), "rules[2]: output 1 index 8 out of range"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[2].antecedent = {0, 0}; }), "rules[2]: uses no input"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = 1.5; }), "rules[1]: weight must be in [0, 1], got 1.5"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = -1e-9; }), "got -1e-09"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = std::nan(""); }), "rules[1]: weight must be in [0, 1]"));
+    // allowed: negated antecedents and consequents (Mamdani), unused inputs, unused outputs, zero weight
+    FisSpec ok = good;
+    ok.rules[0].antecedent = {-7, 0};
+    ok.rules[1].consequent = {-2};
+    ok.rules[2].consequent = {0};
+    ok.rules[3].weight = 0.0;
+    validate(ok);
+
+    FisSpec sug = small_sugeno(Defuzz::wtaver);
+    validate(sug);
+    sug.rules[0].consequent = {-1};
+    CHECK(throws_with([&] { validate(sug); }, "rules[0]: a Sugeno rule cannot negate its consequent"));
+    sug = small_sugeno(Defuzz::wtaver);
+    sug.outputs[0].mfs[1].params.push_back(1.0);
+    CHECK(throws_with([&] { validate(sug); }, "outputs[0].mfs[1] 'l' (linear): expected 2 parameters, got 3"));
+    sug = small_sugeno(Defuzz::wtaver);
+    sug.outputs[0].mfs[0] = {"g", MFType::gaussmf, {1.0, 0.0}};
+    CHECK(throws_with([&] { validate(sug); }, "a Sugeno output takes constant or linear"));
+}
+
+TEST_CASE("Engine options are checked") {
+    EngineOptions o;
+    o.samples = 1;
+    CHECK(throws_with([&] { Engine e(paper_flc(), o); }, "samples must be >= 2, got 1"));
+    o.samples = 2;
+    Engine two(paper_flc(), o);  // the smallest grid: both ends of the range
+    const double x[2] = {0.3, -0.2};
+    const double y = two.evaluate1(x);
+    CHECK(y >= -1.0 && y <= 1.0);
+    o = {};
+    o.no_fire_value = std::numeric_limits<double>::quiet_NaN();
+    CHECK(throws_with([&] { Engine e(paper_flc(), o); }, "no_fire_value must be finite"));
+    FisSpec bad = paper_flc();
+    bad.rules[0].weight = 2.0;
+    CHECK(throws_with([&] { Engine e(bad); }, "rules[0]: weight"));
+    FisSpec two_out = paper_flc();
+    two_out.outputs.push_back(two_out.outputs[0]);
+    for (auto& r : two_out.rules) r.consequent.push_back(1);
+    Engine e2(two_out);
+    CHECK(throws_with([&] { e2.evaluate1(x); }, "evaluate1: the FIS has 2 outputs"));
+}
+
+// -- defuzzification in closed form ---------------------------------------------------------------------
+
+TEST_CASE("centroid: a triangle with vertices on the 101-point grid gives (a + b + c)/3") {
+    // [-1, 2] on 101 points has step 0.03; -0.4, 0.2, 1.4 are grid points, where the discrete sums are exact
+    // trapezoid rules of a piecewise-linear set and of z times it.
+    Engine e(one_rule({"T", MFType::trimf, {-0.4, 0.2, 1.4}}, -1.0, 2.0, Defuzz::centroid));
+    const double x = 0.5;
+    CHECK_NEAR(e.evaluate1(&x), 0.4, 1e-15);
+    // prod implication scales the set by the weight, which cancels
+    FisSpec s = one_rule({"T", MFType::trimf, {-0.4, 0.2, 1.4}}, -1.0, 2.0, Defuzz::centroid, 0.3);
+    s.imp_method = ImpMethod::prod;
+    CHECK_NEAR(Engine(s).evaluate1(&x), 0.4, 1e-15);
+    // a set symmetric about the middle of the range
+    Engine sym(one_rule({"G", MFType::gaussmf, {0.3, 0.0}}, -1.0, 1.0, Defuzz::centroid));
+    CHECK(std::fabs(sym.evaluate1(&x)) <= 1e-15);
+}
+
+TEST_CASE("bisector: the first sample where the running area reaches half") {
+    EngineOptions o;
+    o.samples = 11;
+    // mu_k = k/10 on z_k = k/10: total 5.5, running sums ..., 2.1 (k = 6), 2.8 (k = 7): first >= 2.75 at z = 0.7
+    Engine e(one_rule({"T", MFType::trimf, {0.0, 1.0, 1.0}}, 0.0, 1.0, Defuzz::bisector), o);
+    const double x = 0.5;
+    CHECK_NEAR(e.evaluate1(&x), 0.7, kExact);
+    // 5 samples, clipped at 0.25: mu = 0, .25, .25, .25, .25 (exact), total 1, the running sum is exactly half
+    // at z = 0.5: MATLAB's ">=" stops there (">" would give 0.75)
+    o.samples = 5;
+    Engine c(one_rule({"T", MFType::trimf, {0.0, 1.0, 1.0}}, 0.0, 1.0, Defuzz::bisector, 0.25), o);
+    CHECK(c.evaluate1(&x) == 0.5);
+    Engine u(one_rule({"T", MFType::trimf, {0.0, 1.0, 1.0}}, 0.0, 1.0, Defuzz::bisector), o);
+    CHECK(u.evaluate1(&x) == 0.75);  // 0, .25, .5, .75, 1: half of 2.5 is first reached at .75 (sum 1.5)
+}
+
+TEST_CASE("mom, som, lom: som and lom choose by absolute value, as MATLAB's defuzz") {
+    // plateau of a trapezoid on [-0.6, 0.2], sampled every 0.02 on [-1, 1]
+    const MembershipFunction t{"T", MFType::trapmf, {-0.8, -0.6, 0.2, 0.4}};
+    const double x = 0.5;
+    CHECK_NEAR(Engine(one_rule(t, -1.0, 1.0, Defuzz::mom)).evaluate1(&x), -0.2, 1e-15);
+    CHECK_NEAR(Engine(one_rule(t, -1.0, 1.0, Defuzz::som)).evaluate1(&x), 0.0, 1e-15);
+    CHECK_NEAR(Engine(one_rule(t, -1.0, 1.0, Defuzz::lom)).evaluate1(&x), -0.6, 1e-15);
+    // on a positive range value and |value| agree
+    const MembershipFunction p{"P", MFType::trapmf, {1.0, 2.0, 3.0, 4.0}};
+    CHECK_NEAR(Engine(one_rule(p, 0.0, 5.0, Defuzz::som)).evaluate1(&x), 2.0, 1e-15);
+    CHECK_NEAR(Engine(one_rule(p, 0.0, 5.0, Defuzz::lom)).evaluate1(&x), 3.0, 1e-15);
+    CHECK_NEAR(Engine(one_rule(p, 0.0, 5.0, Defuzz::mom)).evaluate1(&x), 2.5, 1e-15);
+    // a tie in |value| (plateau [-0.5, 0.5]): the first one found wins, as MATLAB's min/max
+    const MembershipFunction s{"S", MFType::trapmf, {-0.7, -0.5, 0.5, 0.7}};
+    CHECK_NEAR(Engine(one_rule(s, -1.0, 1.0, Defuzz::lom)).evaluate1(&x), -0.5, 1e-15);
+    CHECK_NEAR(Engine(one_rule(s, -1.0, 1.0, Defuzz::som)).evaluate1(&x), 0.0, 1e-15);
+}
+
+TEST_CASE("no rule fired: the middle of the range, or no_fire_value") {
+    FisSpec s = one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 4.0, Defuzz::centroid);
+    s.inputs[0].mfs[0] = {"A", MFType::trimf, {0.0, 0.1, 0.2}};
+    const double x = 0.5;
+    for (Defuzz d : {Defuzz::centroid, Defuzz::bisector, Defuzz::mom, Defuzz::som, Defuzz::lom}) {
+        s.defuzz = d;
+        CHECK(Engine(s).evaluate1(&x) == 1.5);
+        EngineOptions o;
+        o.no_fire_value = -3.0;
+        CHECK(Engine(s, o).evaluate1(&x) == -3.0);
+    }
+    FisSpec sug = small_sugeno(Defuzz::wtsum);
+    const double far = 3.5;  // B only: B = 0.5, times the weight 0.5
+    CHECK_NEAR(Engine(sug).evaluate1(&far), 0.25 * (3.0 * 3.5 - 1.0), kExact);
+    const double zero = 0.0;  // neither A nor B
+    CHECK(Engine(sug).evaluate1(&zero) == 0.0);  // (-10 + 10)/2
+    sug.outputs[0].lo = 2.0;
+    CHECK(Engine(sug).evaluate1(&zero) == 6.0);
+}
+
+TEST_CASE("Sugeno wtaver and wtsum by hand") {
+    // x = 2: A = 0.5, B = 0.5; rule 2 weight 0.5 -> w = (0.5, 0.25), z = (2, 3*2 - 1 = 5)
+    const double x = 2.0;
+    CHECK_NEAR(Engine(small_sugeno(Defuzz::wtaver)).evaluate1(&x), (0.5 * 2.0 + 0.25 * 5.0) / 0.75, kExact);
+    CHECK_NEAR(Engine(small_sugeno(Defuzz::wtsum)).evaluate1(&x), 0.5 * 2.0 + 0.25 * 5.0, kExact);
+    const double x1 = 1.0;  // A only
+    CHECK(Engine(small_sugeno(Defuzz::wtaver)).evaluate1(&x1) == 2.0);
+}
+
+TEST_CASE("operators: prod, probor, NOT, rules that skip an input") {
+    FisSpec s;
+    s.type = FisType::sugeno;
+    s.defuzz = Defuzz::wtsum;
+    s.inputs = {{"a", 0.0, 1.0, {{"A", MFType::trimf, {0.0, 1.0, 1.0}}}},  // mu = a
+                {"b", 0.0, 1.0, {{"B", MFType::trimf, {0.0, 1.0, 1.0}}}}};
+    s.outputs = {{"z", 0.0, 1.0, {{"one", MFType::constant, {1.0}}}}};
+    const double x[2] = {0.25, 0.5};
+    auto strength = [&](Rule r, AndMethod am, OrMethod om) {
+        FisSpec t = s;
+        t.and_method = am;
+        t.or_method = om;
+        t.rules = {r};
+        return Engine(t).evaluate1(x);  // wtsum of a unit constant: the firing strength
+    };
+    const Rule both{{1, 1}, {1}, 1.0, Connective::and_}, either{{1, 1}, {1}, 1.0, Connective::or_};
+    CHECK(strength(both, AndMethod::min, OrMethod::max) == 0.25);
+    CHECK(strength(both, AndMethod::prod, OrMethod::max) == 0.125);
+    CHECK(strength(either, AndMethod::min, OrMethod::max) == 0.5);
+    CHECK(strength(either, AndMethod::min, OrMethod::probor) == 0.625);
+    CHECK(strength({{-1, 1}, {1}, 1.0, Connective::and_}, AndMethod::min, OrMethod::max) == 0.5);     // min(.75, .5)
+    CHECK(strength({{-1, -1}, {1}, 1.0, Connective::and_}, AndMethod::prod, OrMethod::max) == 0.375);  // .75 * .5
+    CHECK(strength({{0, 1}, {1}, 0.5, Connective::and_}, AndMethod::min, OrMethod::max) == 0.25);      // b only, weight
+    CHECK(strength({{1, 0}, {1}, 1.0, Connective::or_}, AndMethod::min, OrMethod::probor) == 0.25);
+}
+
+TEST_CASE("Mamdani aggregation sum and probor on two overlapping clipped sets") {
+    FisSpec s;
+    s.inputs = {{"a", 0.0, 1.0, {{"A", MFType::trimf, {0.0, 1.0, 1.0}}}}};
+    s.outputs = {{"y", 0.0, 1.0, {{"L", MFType::trapmf, {-1.0, 0.0, 0.5, 0.5}}, {"R", MFType::trapmf, {0.5, 0.5, 1.0, 2.0}}}}};
+    s.rules = {{{1}, {1}, 1.0, Connective::and_}, {{-1}, {2}, 1.0, Connective::and_}, {{1}, {2}, 0.5, Connective::and_}};
+    const double x = 0.25;  // strengths 0.25, 0.75, 0.125; L on [0, 0.5], R on [0.5, 1], both at z = 0.5
+    EngineOptions o;
+    o.samples = 3;  // z = 0, 0.5, 1
+    Trace tr;
+    s.agg_method = AggMethod::sum;
+    tr = Engine(s, o).trace(&x);
+    CHECK(tr.aggregated[0] == (std::vector<double>{0.25, 0.25 + 0.75 + 0.125, 0.875}));
+    s.agg_method = AggMethod::probor;
+    tr = Engine(s, o).trace(&x);
+    const double pr = 0.75 + 0.125 - 0.75 * 0.125;
+    CHECK_NEAR(tr.aggregated[0][1], 0.25 + pr - 0.25 * pr, kExact);
+    CHECK_NEAR(tr.aggregated[0][2], pr, kExact);
+    s.agg_method = AggMethod::max;
+    s.imp_method = ImpMethod::prod;
+    tr = Engine(s, o).trace(&x);
+    CHECK(tr.aggregated[0] == (std::vector<double>{0.25, 0.75, 0.75}));
+    // a negated consequent is 1 - mu of the output set: NOT L is 0, 0, 1 on the grid; clipped at 0.25
+    s.rules = {{{1}, {-1}, 1.0, Connective::and_}};
+    s.imp_method = ImpMethod::min;
+    tr = Engine(s, o).trace(&x);
+    CHECK(tr.aggregated[0] == (std::vector<double>{0.0, 0.0, 0.25}));
+    CHECK(tr.outputs[0] == 1.0);
+}
+
+// -- grids, trace, presets, batch -----------------------------------------------------------------------
+
+TEST_CASE("sample grids: MATLAB linspace and fuzzylite midpoints") {
+    const double x = 0.5;
+    EngineOptions o;
+    o.samples = 7;
+    Trace lin = Engine(one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 2.0, Defuzz::centroid), o).trace(&x);
+    CHECK(lin.sample_points[0].size() == 7);
+    CHECK(lin.sample_points[0].front() == -1.0 && lin.sample_points[0].back() == 2.0);
+    for (int k = 0; k < 7; ++k) CHECK(lin.sample_points[0][k] == -1.0 + 3.0 * k / 6.0);
+    o.sampling = Sampling::midpoint;
+    Trace mid = Engine(one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 2.0, Defuzz::centroid), o).trace(&x);
+    for (int k = 0; k < 7; ++k) CHECK_NEAR(mid.sample_points[0][k], -1.0 + 3.0 * (k + 0.5) / 7.0, 1e-15);
+}
+
+TEST_CASE("paper FLC: Table 1 rules, trace, symmetry") {
+    const FisSpec s = paper_flc();
+    CHECK(s.inputs.size() == 2 && s.outputs.size() == 1 && s.rules.size() == 49);
+    CHECK(s.inputs[0].mfs[3].name == "Z" && s.inputs[0].mfs[3].params == (std::vector<double>{0.1416, 0.0}));
+    // E = NB, CE = NB -> PB; E = PB, CE = PB -> NB; E = Z, CE = Z -> Z (rule index 7 e + ce)
+    CHECK(s.rules[0].consequent[0] == 7 && s.rules[48].consequent[0] == 1 && s.rules[24].consequent[0] == 4);
+    const Engine e(s);
+    const double zero[2] = {0.0, 0.0};
+    CHECK(std::fabs(e.evaluate1(zero)) <= 1e-15);
+    const double x[2] = {0.37, -0.81};
+    const Trace tr = e.trace(x);
+    for (int i = 0; i < 2; ++i)
+        for (int m = 0; m < 7; ++m) {
+            const double d = x[i] - (-1.0 + m / 3.0);
+            CHECK_NEAR(tr.input_memberships[i][m], std::exp(-d * d / (2 * 0.1416 * 0.1416)), kExact);
+        }
+    for (std::size_t r = 0; r < 49; ++r) {
+        const auto& a = s.rules[r].antecedent;
+        CHECK(tr.firing_strengths[r] == std::min(tr.input_memberships[0][a[0] - 1], tr.input_memberships[1][a[1] - 1]));
+    }
+    CHECK(tr.outputs[0] == e.evaluate1(x));
+    const double mx[2] = {-0.37, 0.81};
+    CHECK_NEAR(e.evaluate1(mx), -e.evaluate1(x), 1e-15);
+}
+
+TEST_CASE("evaluate_batch == evaluate, for any thread count") {
+    FisSpec two = paper_flc();
+    two.outputs.push_back({"v", 0.0, 2.0, {{"lo", MFType::trimf, {0.0, 0.5, 1.0}}, {"hi", MFType::gbellmf, {0.4, 2.0, 1.5}}}});
+    for (std::size_t r = 0; r < two.rules.size(); ++r) two.rules[r].consequent.push_back(static_cast<int>(r % 3));
+    two.agg_method = AggMethod::sum;  // the rule-by-rule path, and a zero consequent
+    for (const FisSpec& s : {paper_flc(), two}) {
+        const Engine e(s);
+        const std::size_t n = 203, ni = 2, no = e.n_outputs();
+        std::vector<double> X(n * ni), single(n * no);
+        for (std::size_t k = 0; k < n; ++k) {
+            X[k * ni] = -1.3 + 2.6 * static_cast<double>(k) / (n - 1);
+            X[k * ni + 1] = std::sin(0.7 * static_cast<double>(k));
+            e.evaluate(&X[k * ni], &single[k * no]);
+        }
+        for (int threads : {1, 2, 3, 8, 0}) {
+            std::vector<double> Y(n * no, -99.0);
+            e.evaluate_batch(X.data(), n, Y.data(), threads);
+            CHECK(Y == single);
+        }
+        std::vector<double> none;
+        e.evaluate_batch(X.data(), 0, none.data(), 2);  // an empty batch is fine
+    }
+}
+
+TEST_CASE("clamp_inputs clips before fuzzification") {
+    EngineOptions o;
+    o.clamp_inputs = true;
+    const Engine clamped(paper_flc(), o), raw(paper_flc());
+    const double out[2] = {3.0, -2.0}, edge[2] = {1.0, -1.0};
+    CHECK(clamped.evaluate1(out) == raw.evaluate1(edge));
+    CHECK(raw.evaluate1(out) != raw.evaluate1(edge));
+    const double far[2] = {40.0, -40.0};
+    CHECK(raw.evaluate1(far) == 0.0);  // every set underflows: no rule fires, the middle of [-1, 1]
+}
+
+TEST_MAIN()
