@@ -897,3 +897,42 @@ def test_trace_weights_and_sugeno():
     np.testing.assert_allclose(tr.firing_strengths, want, rtol=0, atol=1e-15)
     assert tr.aggregated == [] and tr.sample_points == []
     np.testing.assert_array_equal(tr.outputs, fis.evaluate(x))
+
+
+# Degenerate and edge parameters, evaluated exactly at the break points (where < versus <= decides).
+EDGE_MFS = [
+    ("trimf", (1.0, 1.0, 3.0)),
+    ("trimf", (0.0, 2.0, 2.0)),
+    ("trimf", (1.0, 1.0, 1.0)),
+    ("trapmf", (1.0, 1.0, 2.0, 3.0)),
+    ("trapmf", (0.0, 1.0, 2.0, 2.0)),
+    ("trapmf", (0.0, 1.0, 1.0, 2.0)),
+    ("smf", (1.0, 3.0)),
+    ("smf", (2.0, 2.0)),
+    ("smf", (3.0, 1.0)),
+    ("zmf", (1.0, 3.0)),
+    ("zmf", (2.0, 2.0)),
+    ("zmf", (3.0, 1.0)),
+    ("pimf", (0.0, 1.0, 2.0, 4.0)),
+    ("pimf", (1.0, 1.0, 1.0, 1.0)),
+    ("gauss2mf", (1.0, 2.0, 0.5, 4.0)),
+    ("gauss2mf", (1.0, 4.0, 1.0, 2.0)),  # c1 > c2: both sides multiply
+    ("gbellmf", (1.0, -1.0, 0.0)),
+    ("dsigmf", (5.0, 7.0, 5.0, 2.0)),
+    ("psigmf", (2.0, 3.0, -2.0, 3.0)),
+    ("sigmf", (0.0, 1.0)),
+]
+
+
+@pytest.mark.parametrize(("kind", "params"), EDGE_MFS, ids=[f"{k}{p}" for k, p in EDGE_MFS])
+def test_membership_at_break_points_matches_matlab_definitions(kind, params):
+    points = sorted({*params, *(0.5 * (a + b) for a, b in itertools.combinations(params, 2)), -10.0, 10.0})
+    x = np.array([p + d for p in points for d in (-1e-9, 0.0, 1e-9)])
+    np.testing.assert_allclose(MF("m", kind, params)(x), ref_mf(kind, params, x), rtol=0, atol=1e-15)
+
+
+def test_bisector_tie_stops_at_first_sample_reaching_half():
+    """Clipped at 0.25 on 5 samples: 0, .25, .25, .25, .25; the running area is exactly half at z = 0.5."""
+    fis = _one_rule(MF("T", "trimf", (0.0, 1.0, 1.0)), (0.0, 1.0), "bisector", weight=0.25)
+    assert fis.evaluate([0.5], samples=5) == 0.5
+    assert matlab_reference(fis, [0.5], samples=5)[0] == 0.5
