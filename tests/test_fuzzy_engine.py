@@ -151,7 +151,8 @@ def ref_defuzz(z: np.ndarray, mu: np.ndarray, method: str) -> float:
     if method == "centroid":
         return float((mu * z).sum() / total)
     if method == "bisector":  # first sample where the running area reaches half
-        k = int(np.argmax(np.cumsum(mu) >= total / 2))
+        run = np.cumsum(mu)  # left to right, as defuzz.m's loop; its last entry is the total summed the same way
+        k = int(np.argmax(run >= run[-1] / 2))
         return float(z[k])
     at_max = z[mu == mu.max()]
     if method == "mom":
@@ -163,8 +164,11 @@ def ref_defuzz(z: np.ndarray, mu: np.ndarray, method: str) -> float:
     raise AssertionError(method)
 
 
-def matlab_reference(fis: FIS, x, samples: int = 101, sampling: str = "linspace") -> np.ndarray:
-    """Crisp outputs of ``fis`` at one input vector, following MATLAB's evalfis step by step."""
+def matlab_reference(fis: FIS, x, samples: int = 101, sampling: str = "linspace", sets: list | None = None) -> np.ndarray:
+    """Crisp outputs of ``fis`` at one input vector, following MATLAB's evalfis step by step.
+
+    ``sets``, if given, receives the (samples, aggregated set) pair of each Mamdani output.
+    """
     x = np.asarray(x, dtype=float)
     if fis.clamp_inputs:
         x = np.array([min(max(xi, v.range[0]), v.range[1]) for xi, v in zip(x, fis.inputs)])
@@ -205,6 +209,8 @@ def matlab_reference(fis: FIS, x, samples: int = 101, sampling: str = "linspace"
                 agg = agg + imp
             else:
                 agg = agg + imp - agg * imp
+        if sets is not None:
+            sets.append((z, agg))
         out.append(no_fire if agg.sum() == 0 else ref_defuzz(z, agg, fis.defuzz))
     return np.array(out)
 
@@ -936,3 +942,105 @@ def test_bisector_tie_stops_at_first_sample_reaching_half():
     fis = _one_rule(MF("T", "trimf", (0.0, 1.0, 1.0)), (0.0, 1.0), "bisector", weight=0.25)
     assert fis.evaluate([0.5], samples=5) == 0.5
     assert matlab_reference(fis, [0.5], samples=5)[0] == 0.5
+
+
+# --------------------------------------------------------------------------------------------------------
+# Random systems against the reference
+# --------------------------------------------------------------------------------------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_INPUT_KINDS = ("gaussmf", "gauss2mf", "trimf", "trapmf", "gbellmf", "sigmf", "dsigmf", "psigmf", "smf", "zmf", "pimf")
+
+
+@st.composite
+def _mf(draw, kind: str, lo: float, hi: float, n_inputs: int) -> MembershipFunction:
+    span = hi - lo
+    loc = st.floats(lo - 0.3 * span, hi + 0.3 * span)
+    width = st.floats(0.02 * span, span)
+    slope = st.floats(-20 / span, 20 / span)
+    if kind == "gaussmf":
+        p = (draw(width), draw(loc))
+    elif kind == "gauss2mf":
+        p = (draw(width), draw(loc), draw(width), draw(loc))
+    elif kind == "trimf":
+        p = tuple(sorted(draw(loc) for _ in range(3)))
+    elif kind in ("trapmf", "pimf"):
+        p = tuple(sorted(draw(loc) for _ in range(4)))
+    elif kind == "gbellmf":
+        p = (draw(width) * draw(st.sampled_from((-1, 1))), draw(st.floats(0.3, 4.0)), draw(loc))
+    elif kind == "sigmf":
+        p = (draw(slope), draw(loc))
+    elif kind in ("dsigmf", "psigmf"):
+        p = (draw(slope), draw(loc), draw(slope), draw(loc))
+    elif kind in ("smf", "zmf"):
+        p = (draw(loc), draw(loc))  # either order: a >= b is MATLAB's step
+    elif kind == "constant":
+        p = (draw(st.floats(-10, 10)),)
+    else:
+        p = tuple(draw(st.floats(-3, 3)) for _ in range(n_inputs + 1))
+    return MF(f"m{draw(st.integers(0, 10**6))}", kind, p)
+
+
+@st.composite
+def random_fis(draw) -> FIS:
+    sugeno = draw(st.booleans())
+    n_in, n_out = draw(st.integers(1, 3)), draw(st.integers(1, 2))
+
+    def variable(name: str, kinds) -> Variable:
+        lo = draw(st.floats(-5, 5))
+        hi = lo + draw(st.floats(0.5, 10))
+        mfs = [draw(_mf(draw(st.sampled_from(kinds)), lo, hi, n_in)) for _ in range(draw(st.integers(1, 4)))]
+        return Variable(name, (lo, hi), tuple(MF(f"{m.name}_{k}", m.type, m.params) for k, m in enumerate(mfs)))
+
+    inputs = [variable(f"x{i}", _INPUT_KINDS) for i in range(n_in)]
+    outputs = [variable(f"y{o}", ("constant", "linear") if sugeno else _INPUT_KINDS) for o in range(n_out)]
+    rules = []
+    for _ in range(draw(st.integers(1, 8))):
+        ant = [draw(st.integers(-len(v.mfs), len(v.mfs))) for v in inputs]
+        if not any(ant):
+            ant[0] = 1
+        cons = [draw(st.integers(0 if sugeno else -len(v.mfs), len(v.mfs))) for v in outputs]
+        weight = draw(st.sampled_from((1.0, 0.0, 0.5, draw(st.floats(0, 1)))))
+        rules.append(Rule(tuple(ant), tuple(cons), weight, draw(st.sampled_from(("and", "or")))))
+    methods = dict(and_method=draw(st.sampled_from(("min", "prod"))), or_method=draw(st.sampled_from(("max", "probor"))))
+    if sugeno:
+        return FIS(type="sugeno", defuzz=draw(st.sampled_from(("wtaver", "wtsum"))), inputs=inputs, outputs=outputs,
+                   rules=rules, **methods)
+    agg = draw(st.sampled_from(("max", "sum", "probor")))
+    # mom/som/lom only with max: with sum/probor the samples at the maximum are decided by the last bit
+    defuzz = draw(st.sampled_from(("centroid", "bisector", "mom", "som", "lom") if agg == "max" else ("centroid", "bisector")))
+    return FIS(imp_method=draw(st.sampled_from(("min", "prod"))), agg_method=agg, defuzz=defuzz, inputs=inputs,
+               outputs=outputs, rules=rules, clamp_inputs=draw(st.booleans()), **methods)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(fis=random_fis(), seed=st.integers(0, 2**32 - 1), samples=st.sampled_from((101, 2, 33)),
+       sampling=st.sampled_from(("linspace", "midpoint")))
+def test_random_systems_match_reference(fis, seed, samples, sampling):
+    rng = np.random.default_rng(seed)
+    lo = np.array([v.range[0] for v in fis.inputs])
+    hi = np.array([v.range[1] for v in fis.inputs])
+    X = rng.uniform(lo - 0.3 * (hi - lo), hi + 0.3 * (hi - lo), size=(8, fis.n_inputs))
+    got = fpid_batch(fis, X, samples=samples, sampling=sampling)
+    scale = max(1.0, *(abs(v.range[0]) + abs(v.range[1]) for v in fis.outputs))
+    if fis.type == "sugeno" or fis.defuzz == "centroid":
+        if fis.type == "sugeno":
+            scale *= 1 + float(np.abs(X).max())  # linear terms grow with the inputs
+        want = reference_batch(fis, X, samples=samples, sampling=sampling)
+        np.testing.assert_allclose(got, want, rtol=0, atol=TOL * scale)
+        return
+    # bisector, mom, som, lom pick one sample by comparisons that random sets often tie exactly (a set clipped
+    # flat over the whole range): an ulp in a membership then moves the answer by a sample. So check the two
+    # halves apart: the aggregated set against the reference, and the pick against defuzz.m on fpid's own set.
+    for x, y in zip(X, got):
+        sets: list = []
+        want = matlab_reference(fis, x, samples=samples, sampling=sampling, sets=sets)
+        tr = fis.trace(x, samples=samples, sampling=sampling)
+        for o, (z, agg) in enumerate(sets):
+            np.testing.assert_allclose(tr.sample_points[o], z, rtol=0, atol=1e-15 * scale)
+            np.testing.assert_allclose(tr.aggregated[o], agg, rtol=0, atol=TOL)
+            own = tr.aggregated[o]
+            pick = want[o] if own.sum() == 0 else ref_defuzz(tr.sample_points[o], own, fis.defuzz)
+            assert y[o] == pytest.approx(pick, abs=TOL * scale)
