@@ -21,7 +21,12 @@ def two_outputs() -> FIS:
     x2 = Variable("x2", (-5.0, 5.0), (MF("neg", "gaussmf", (2.0, -4.0)), MF("pos", "sigmf", (1.2, 1.0))))
     y1 = Variable("y1", (-1.0, 1.0), (MF("a", "trimf", (-1.0, -0.5, 0.2)), MF("b", "gaussmf", (0.3, 0.5))))
     y2 = Variable("y2", (0.0, 5.0), (MF("c", "trapmf", (0.0, 1.0, 2.0, 3.5)), MF("d", "gaussmf", (0.8, 4.0))))
-    rules = [Rule((1, 1), (1, 2)), Rule((2, 2), (2, 1), 0.8), Rule((1, -2), (0, 1)), Rule((-1, 1), (2, 2), connective="or")]
+    rules = [
+        Rule((1, 1), (1, 2)),
+        Rule((2, 2), (2, 1), 0.8),
+        Rule((1, -2), (0, 1)),
+        Rule((-1, 1), (2, 2), connective="or"),
+    ]
     return FIS("two", inputs=[x1, x2], outputs=[y1, y2], rules=rules)
 
 
@@ -62,7 +67,9 @@ def test_input_forms_give_identical_results(paper):
     np.testing.assert_array_equal(paper.evaluate(X.tolist()), want)
     np.testing.assert_array_equal(paper.evaluate(np.asfortranarray(X)), want)
     np.testing.assert_array_equal(paper.evaluate(np.column_stack([X[:, 1], X[:, 0]])[:, ::-1]), want)  # strided
-    np.testing.assert_array_equal(paper.evaluate(X.astype(np.float32).astype(float)), paper.evaluate(X.astype(np.float32)))
+    np.testing.assert_array_equal(
+        paper.evaluate(X.astype(np.float32).astype(float)), paper.evaluate(X.astype(np.float32))
+    )
     assert paper.evaluate((1, 0)) == paper.evaluate(np.array([1.0, 0.0]))  # integers
 
 
@@ -107,13 +114,17 @@ def test_samples_and_sampling_options():
     # 7 midpoints (k + 1/2)/7: mu = 2.5/7*5, ... computed by hand from the triangle's two slopes
     z = (np.arange(7) + 0.5) / 7
     mu = np.where(z <= 0.2, z / 0.2, (1 - z) / 0.8)
-    assert fis.evaluate([0.5], samples=7, sampling="midpoint") == pytest.approx(float((mu * z).sum() / mu.sum()), abs=1e-15)
+    assert fis.evaluate([0.5], samples=7, sampling="midpoint") == pytest.approx(
+        float((mu * z).sum() / mu.sum()), abs=1e-15
+    )
     tr = fis.trace([0.5], samples=7, sampling="midpoint")
     np.testing.assert_allclose(tr.sample_points[0], z, rtol=0, atol=1e-16)
     tr = fis.trace([0.5], samples=5)
     np.testing.assert_array_equal(tr.sample_points[0], [0.0, 0.25, 0.5, 0.75, 1.0])
     # more samples approach the continuous centroid of a set whose vertices are off the grid
-    off = FIS(inputs=[x], outputs=[Variable("y", (0.0, 1.0), (MF("T", "trimf", (0.013, 0.2, 0.977)),))], rules=fis.rules)
+    off = FIS(
+        inputs=[x], outputs=[Variable("y", (0.0, 1.0), (MF("T", "trimf", (0.013, 0.2, 0.977)),))], rules=fis.rules
+    )
     exact = (0.013 + 0.2 + 0.977) / 3
     errors = [abs(off.evaluate([0.5], samples=n) - exact) for n in (11, 101, 1001)]
     assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-5
@@ -124,9 +135,13 @@ def test_samples_and_sampling_options():
 
 
 def test_no_fire_value_and_clamp_are_reported():
-    fis = FIS(inputs=[Variable("x", (0.0, 1.0), (MF("A", "trimf", (0.0, 0.1, 0.2)),))],
-              outputs=[Variable("y", (2.0, 4.0), (MF("T", "gaussmf", (0.3, 3.0)),))],
-              rules=[Rule((1,), (1,))], no_fire_value=-1.0, clamp_inputs=True)
+    fis = FIS(
+        inputs=[Variable("x", (0.0, 1.0), (MF("A", "trimf", (0.0, 0.1, 0.2)),))],
+        outputs=[Variable("y", (2.0, 4.0), (MF("T", "gaussmf", (0.3, 3.0)),))],
+        rules=[Rule((1,), (1,))],
+        no_fire_value=-1.0,
+        clamp_inputs=True,
+    )
     assert fis.no_fire_value == -1.0 and fis.clamp_inputs
     assert fis.engine().no_fire_value == -1.0 and fis.engine().clamp_inputs
     assert fis.evaluate([0.5]) == -1.0
@@ -192,8 +207,15 @@ def test_repr(paper):
 
 
 def test_properties(paper):
-    assert (paper.name, paper.type, paper.and_method, paper.or_method, paper.imp_method, paper.agg_method,
-            paper.defuzz) == ("paper_flc", "mamdani", "min", "max", "min", "max", "centroid")
+    assert (
+        paper.name,
+        paper.type,
+        paper.and_method,
+        paper.or_method,
+        paper.imp_method,
+        paper.agg_method,
+        paper.defuzz,
+    ) == ("paper_flc", "mamdani", "min", "max", "min", "max", "centroid")
     assert sugeno().defuzz == "wtaver"
     mf = paper.inputs[0].mfs[0]
     assert (mf.name, mf.type, mf.params) == ("NB", "gaussmf", (0.1416, -1.0))
@@ -360,20 +382,26 @@ def test_bad_systems_named():
         FIS(inputs=inputs).validate()
     with pytest.raises(ValueError, match=r"inputs\[0\] 'e': needs at least one membership function"):
         FIS(inputs=[Variable("e", (0.0, 1.0))], outputs=outputs).validate()
-    with pytest.raises(ValueError, match=r"outputs\[0\].mfs\[0\] 'NB' \(gaussmf\): a Sugeno output takes constant or linear"):
+    with pytest.raises(
+        ValueError, match=r"outputs\[0\].mfs\[0\] 'NB' \(gaussmf\): a Sugeno output takes constant or linear"
+    ):
         FIS(type="sugeno", inputs=inputs, outputs=outputs).validate()
     with pytest.raises(ValueError, match=r"defuzz: a Mamdani FIS takes centroid, bisector, mom, som or lom"):
         FIS(defuzz="wtaver", inputs=inputs, outputs=outputs).validate()
     with pytest.raises(ValueError, match=r"defuzz: a Sugeno FIS takes wtaver or wtsum"):
         FIS(type="sugeno", defuzz="centroid", inputs=inputs, outputs=sugeno().outputs).validate()
     z = Variable("z", (0.0, 1.0), (MF("k", "constant", (1.0,)), MF("l", "linear", (1.0, 2.0))))
-    with pytest.raises(ValueError, match=r"outputs\[0\].mfs\[0\] 'k' \(constant\): constant and linear need a Sugeno FIS"):
+    with pytest.raises(
+        ValueError, match=r"outputs\[0\].mfs\[0\] 'k' \(constant\): constant and linear need a Sugeno FIS"
+    ):
         FIS(inputs=inputs, outputs=[z]).validate()
     with pytest.raises(ValueError, match=r"outputs\[0\].mfs\[1\] 'l' \(linear\): expected 3 parameters, got 2"):
         FIS(type="sugeno", inputs=inputs, outputs=[z]).validate()
     with pytest.raises(ValueError, match=r"rules\[0\]: a Sugeno rule cannot negate its consequent"):
         FIS(type="sugeno", inputs=sugeno().inputs, outputs=sugeno().outputs, rules=[Rule((1,), (-1,))]).validate()
-    with pytest.raises(ValueError, match=r"inputs\[0\].mfs\[0\] 'k' \(constant\): constant and linear are output terms"):
+    with pytest.raises(
+        ValueError, match=r"inputs\[0\].mfs\[0\] 'k' \(constant\): constant and linear are output terms"
+    ):
         FIS(inputs=[z], outputs=outputs, rules=[]).validate()
     with pytest.raises(ValueError, match=r"membership: linear is a Sugeno output term"):
         z.mfs[1]([0.0])

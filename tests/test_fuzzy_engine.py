@@ -37,6 +37,8 @@ import fuzzylite as fl
 import numpy as np
 import pytest
 import simpful as sf
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import fpid_core
 from fpid_core import FIS, MembershipFunction, Rule, Variable
@@ -164,7 +166,9 @@ def ref_defuzz(z: np.ndarray, mu: np.ndarray, method: str) -> float:
     raise AssertionError(method)
 
 
-def matlab_reference(fis: FIS, x, samples: int = 101, sampling: str = "linspace", sets: list | None = None) -> np.ndarray:
+def matlab_reference(
+    fis: FIS, x, samples: int = 101, sampling: str = "linspace", sets: list | None = None
+) -> np.ndarray:
     """Crisp outputs of ``fis`` at one input vector, following MATLAB's evalfis step by step.
 
     ``sets``, if given, receives the (samples, aggregated set) pair of each Mamdani output.
@@ -235,7 +239,9 @@ def _fl_term(mf: MembershipFunction, engine: fl.Engine) -> fl.Term:
     if t == "gaussmf":
         return fl.Gaussian(mf.name, mean=p[1], standard_deviation=p[0])
     if t == "gauss2mf":
-        return fl.GaussianProduct(mf.name, mean_a=p[1], standard_deviation_a=p[0], mean_b=p[3], standard_deviation_b=p[2])
+        return fl.GaussianProduct(
+            mf.name, mean_a=p[1], standard_deviation_a=p[0], mean_b=p[3], standard_deviation_b=p[2]
+        )
     if t == "trimf":
         return fl.Triangle(mf.name, *p)
     if t == "trapmf":
@@ -278,7 +284,13 @@ def to_fuzzylite(fis: FIS, resolution: int) -> fl.Engine:
     tnorm = {"min": fl.Minimum, "prod": fl.AlgebraicProduct}
     snorm = {"max": fl.Maximum, "probor": fl.AlgebraicSum, "sum": fl.UnboundedSum}
     eng.input_variables = [
-        fl.InputVariable(name=v.name, minimum=v.range[0], maximum=v.range[1], lock_range=False, terms=[_fl_term(m, eng) for m in v.mfs])
+        fl.InputVariable(
+            name=v.name,
+            minimum=v.range[0],
+            maximum=v.range[1],
+            lock_range=False,
+            terms=[_fl_term(m, eng) for m in v.mfs],
+        )
         for v in fis.inputs
     ]
     sugeno = fis.type == "sugeno"
@@ -292,8 +304,15 @@ def to_fuzzylite(fis: FIS, resolution: int) -> fl.Engine:
             aggregation = snorm[fis.agg_method]()
         outputs.append(
             fl.OutputVariable(
-                name=v.name, minimum=v.range[0], maximum=v.range[1], lock_range=False, lock_previous=False, default_value=math.nan,
-                aggregation=aggregation, defuzzifier=defuzz, terms=[_fl_term(m, eng) for m in v.mfs],
+                name=v.name,
+                minimum=v.range[0],
+                maximum=v.range[1],
+                lock_range=False,
+                lock_previous=False,
+                default_value=math.nan,
+                aggregation=aggregation,
+                defuzzifier=defuzz,
+                terms=[_fl_term(m, eng) for m in v.mfs],
             )
         )
     eng.output_variables = outputs
@@ -312,8 +331,11 @@ def to_fuzzylite(fis: FIS, resolution: int) -> fl.Engine:
         rules.append(text)
     eng.rule_blocks = [
         fl.RuleBlock(
-            "rules", conjunction=tnorm[fis.and_method](), disjunction=snorm[fis.or_method](),
-            implication=None if sugeno else tnorm[fis.imp_method](), activation=fl.General(),
+            "rules",
+            conjunction=tnorm[fis.and_method](),
+            disjunction=snorm[fis.or_method](),
+            implication=None if sugeno else tnorm[fis.imp_method](),
+            activation=fl.General(),
         )
     ]
     eng.rule_blocks[0].rules = [fl.Rule.create(t, eng) for t in rules]
@@ -350,15 +372,21 @@ def _sf_function(mf: MembershipFunction) -> sf.MF_object:
 def to_simpful(fis: FIS) -> sf.FuzzySystem:
     assert fis.or_method == "max" and fis.defuzz in ("centroid", "wtaver")
     assert fis.type == "sugeno" or fis.imp_method == "min"
-    S = sf.FuzzySystem(operators=["AND_PRODUCT"] if fis.and_method == "prod" else None, show_banner=False, verbose=False)
+    S = sf.FuzzySystem(
+        operators=["AND_PRODUCT"] if fis.and_method == "prod" else None, show_banner=False, verbose=False
+    )
     for v in fis.inputs:
         sets = [sf.FuzzySet(function=_sf_function(m), term=m.name) for m in v.mfs]
-        S.add_linguistic_variable(v.name, sf.LinguisticVariable(sets, universe_of_discourse=list(v.range)), verbose=False)
+        S.add_linguistic_variable(
+            v.name, sf.LinguisticVariable(sets, universe_of_discourse=list(v.range)), verbose=False
+        )
     names = {}
     for o, v in enumerate(fis.outputs):
         if fis.type == "mamdani":
             sets = [sf.FuzzySet(function=_sf_function(m), term=m.name) for m in v.mfs]
-            S.add_linguistic_variable(v.name, sf.LinguisticVariable(sets, universe_of_discourse=list(v.range)), verbose=False)
+            S.add_linguistic_variable(
+                v.name, sf.LinguisticVariable(sets, universe_of_discourse=list(v.range)), verbose=False
+            )
             continue
         for k, m in enumerate(v.mfs):
             names[o, k] = f"{v.name}_{m.name}"
@@ -369,7 +397,9 @@ def to_simpful(fis: FIS) -> sf.FuzzySystem:
                 S.set_output_function(names[o, k], "+".join([*terms, f"({m.params[-1]!r})"]), verbose=False)
     rules = []
     for r in fis.rules:
-        assert fis.type == "mamdani" or r.weight == 1.0, "simpful's Sugeno average leaves the weight out of the denominator"
+        assert (
+            fis.type == "mamdani" or r.weight == 1.0
+        ), "simpful's Sugeno average leaves the weight out of the denominator"
         clauses = [
             # the extra parentheses keep simpful's parser from reading "(NOT A) AND B" as "NOT (A AND B)"
             f"((NOT ({v.name} IS {v.mfs[abs(a) - 1].name})))" if a < 0 else f"({v.name} IS {v.mfs[a - 1].name})"
@@ -417,29 +447,41 @@ MF = MembershipFunction
 
 def mixed_system(**methods) -> FIS:
     """Two inputs with every MATLAB MF type, NOT antecedents, rules that skip an input, weights, OR rules."""
-    x1 = Variable("x1", (-1.0, 1.0), (
-        MF("A", "trimf", (-1.2, -0.6, 0.1)),
-        MF("B", "trapmf", (-0.5, -0.1, 0.2, 0.7)),
-        MF("C", "gbellmf", (0.3, 2.5, 0.8)),
-        MF("D", "gaussmf", (0.25, 0.1)),
-    ))
-    x2 = Variable("x2", (0.0, 10.0), (
-        MF("P", "sigmf", (1.5, 3.0)),
-        MF("Q", "gauss2mf", (1.0, 4.0, 2.0, 6.0)),
-        MF("R", "pimf", (2.0, 5.0, 6.0, 9.0)),
-        MF("S", "smf", (5.0, 9.0)),
-        MF("T", "zmf", (1.0, 4.0)),
-        MF("U", "dsigmf", (2.0, 2.0, 1.5, 7.0)),
-        MF("V", "psigmf", (2.0, 3.0, -1.5, 8.0)),
-    ))
-    y = Variable("y", (-2.0, 3.0), (
-        MF("L", "trimf", (-2.0, -1.0, 0.5)),
-        MF("M", "trapmf", (-1.0, 0.0, 0.5, 1.5)),
-        MF("H", "gaussmf", (0.6, 2.0)),
-        MF("G", "gbellmf", (0.5, 3.0, 1.0)),
-        MF("K", "pimf", (0.5, 1.5, 2.0, 2.8)),
-        MF("W", "gauss2mf", (0.3, -0.5, 0.4, 0.2)),
-    ))
+    x1 = Variable(
+        "x1",
+        (-1.0, 1.0),
+        (
+            MF("A", "trimf", (-1.2, -0.6, 0.1)),
+            MF("B", "trapmf", (-0.5, -0.1, 0.2, 0.7)),
+            MF("C", "gbellmf", (0.3, 2.5, 0.8)),
+            MF("D", "gaussmf", (0.25, 0.1)),
+        ),
+    )
+    x2 = Variable(
+        "x2",
+        (0.0, 10.0),
+        (
+            MF("P", "sigmf", (1.5, 3.0)),
+            MF("Q", "gauss2mf", (1.0, 4.0, 2.0, 6.0)),
+            MF("R", "pimf", (2.0, 5.0, 6.0, 9.0)),
+            MF("S", "smf", (5.0, 9.0)),
+            MF("T", "zmf", (1.0, 4.0)),
+            MF("U", "dsigmf", (2.0, 2.0, 1.5, 7.0)),
+            MF("V", "psigmf", (2.0, 3.0, -1.5, 8.0)),
+        ),
+    )
+    y = Variable(
+        "y",
+        (-2.0, 3.0),
+        (
+            MF("L", "trimf", (-2.0, -1.0, 0.5)),
+            MF("M", "trapmf", (-1.0, 0.0, 0.5, 1.5)),
+            MF("H", "gaussmf", (0.6, 2.0)),
+            MF("G", "gbellmf", (0.5, 3.0, 1.0)),
+            MF("K", "pimf", (0.5, 1.5, 2.0, 2.8)),
+            MF("W", "gauss2mf", (0.3, -0.5, 0.4, 0.2)),
+        ),
+    )
     rules = [
         Rule((1, 1), (1,)),
         Rule((2, -3), (2,)),
@@ -456,22 +498,34 @@ def mixed_system(**methods) -> FIS:
 
 def simpful_system(**methods) -> FIS:
     """The MF types simpful shares with MATLAB, with NOT, skipped inputs, weights and OR rules."""
-    x1 = Variable("x1", (-1.0, 1.0), (
-        MF("A", "trimf", (-1.2, -0.6, 0.1)),
-        MF("B", "trapmf", (-0.5, -0.1, 0.2, 0.7)),
-        MF("D", "gaussmf", (0.25, 0.1)),
-    ))
-    x2 = Variable("x2", (0.0, 10.0), (
-        MF("P", "sigmf", (1.5, 3.0)),
-        MF("Q", "gauss2mf", (1.0, 4.0, 2.0, 6.0)),
-        MF("N", "sigmf", (-2.0, 6.5)),
-    ))
-    y = Variable("y", (-2.0, 3.0), (
-        MF("L", "trimf", (-2.0, -1.0, 0.5)),
-        MF("M", "trapmf", (-1.0, 0.0, 0.5, 1.5)),
-        MF("H", "gaussmf", (0.6, 2.0)),
-        MF("W", "gauss2mf", (0.3, -0.5, 0.4, 0.2)),
-    ))
+    x1 = Variable(
+        "x1",
+        (-1.0, 1.0),
+        (
+            MF("A", "trimf", (-1.2, -0.6, 0.1)),
+            MF("B", "trapmf", (-0.5, -0.1, 0.2, 0.7)),
+            MF("D", "gaussmf", (0.25, 0.1)),
+        ),
+    )
+    x2 = Variable(
+        "x2",
+        (0.0, 10.0),
+        (
+            MF("P", "sigmf", (1.5, 3.0)),
+            MF("Q", "gauss2mf", (1.0, 4.0, 2.0, 6.0)),
+            MF("N", "sigmf", (-2.0, 6.5)),
+        ),
+    )
+    y = Variable(
+        "y",
+        (-2.0, 3.0),
+        (
+            MF("L", "trimf", (-2.0, -1.0, 0.5)),
+            MF("M", "trapmf", (-1.0, 0.0, 0.5, 1.5)),
+            MF("H", "gaussmf", (0.6, 2.0)),
+            MF("W", "gauss2mf", (0.3, -0.5, 0.4, 0.2)),
+        ),
+    )
     rules = [
         Rule((1, 1), (1,)),
         Rule((2, -3), (2,)),
@@ -504,11 +558,15 @@ def sugeno_system(defuzz: str = "wtaver", weights: bool = True, **methods) -> FI
     """Sugeno with constant and linear terms, two outputs, NOT, skipped inputs, OR rules, shared terms."""
     x1 = Variable("x1", (-1.0, 1.0), (MF("A", "gaussmf", (0.4, -0.5)), MF("B", "trimf", (-0.3, 0.4, 1.2))))
     x2 = Variable("x2", (0.0, 4.0), (MF("P", "sigmf", (2.0, 1.5)), MF("Q", "gauss2mf", (0.5, 2.5, 0.8, 3.0))))
-    z1 = Variable("z1", (-3.0, 3.0), (
-        MF("k1", "constant", (-2.0,)),
-        MF("l1", "linear", (1.5, -0.25, 0.5)),
-        MF("k2", "constant", (1.25,)),
-    ))
+    z1 = Variable(
+        "z1",
+        (-3.0, 3.0),
+        (
+            MF("k1", "constant", (-2.0,)),
+            MF("l1", "linear", (1.5, -0.25, 0.5)),
+            MF("k2", "constant", (1.25,)),
+        ),
+    )
     z2 = Variable("z2", (0.0, 10.0), (MF("l2", "linear", (-2.0, 0.75, 3.0)), MF("k3", "constant", (7.0,))))
     w = (lambda v: v) if weights else (lambda v: 1.0)
     rules = [
@@ -586,7 +644,9 @@ def test_reference_mfs_agree_with_fuzzylite_terms():
     for v in (*fis.inputs, *fis.outputs):
         flv = eng.variable(v.name)
         for m in v.mfs:
-            np.testing.assert_allclose(ref_mf(m.type, m.params, x[v.name]), flv.term(m.name).membership(x[v.name]), atol=1e-15)
+            np.testing.assert_allclose(
+                ref_mf(m.type, m.params, x[v.name]), flv.term(m.name).membership(x[v.name]), atol=1e-15
+            )
             np.testing.assert_allclose(m(x[v.name]), ref_mf(m.type, m.params, x[v.name]), atol=1e-15)
 
 
@@ -653,16 +713,26 @@ def positive_range_system(defuzz: str) -> FIS:
     """An output range of positive numbers only, so choosing by value and by |value| coincide."""
     fis = mixed_system(defuzz=defuzz)
     y = fis.outputs[0]
-    shifted = Variable("y", (1.0, 6.0), tuple(
-        MF(m.name, m.type, tuple(p + 3.0 if k in _location_params(m.type) else p for k, p in enumerate(m.params)))
-        for m in y.mfs
-    ))
+    shifted = Variable(
+        "y",
+        (1.0, 6.0),
+        tuple(
+            MF(m.name, m.type, tuple(p + 3.0 if k in _location_params(m.type) else p for k, p in enumerate(m.params)))
+            for m in y.mfs
+        ),
+    )
     return FIS(defuzz=defuzz, inputs=fis.inputs, outputs=[shifted], rules=fis.rules)
 
 
 def _location_params(kind: str) -> tuple[int, ...]:
-    return {"trimf": (0, 1, 2), "trapmf": (0, 1, 2, 3), "gaussmf": (1,), "gbellmf": (2,), "pimf": (0, 1, 2, 3),
-            "gauss2mf": (1, 3)}[kind]
+    return {
+        "trimf": (0, 1, 2),
+        "trapmf": (0, 1, 2, 3),
+        "gaussmf": (1,),
+        "gbellmf": (2,),
+        "pimf": (0, 1, 2, 3),
+        "gauss2mf": (1, 3),
+    }[kind]
 
 
 @pytest.mark.parametrize("defuzz", ["mom", "som", "lom"])
@@ -696,8 +766,9 @@ def test_defuzzifiers_match_matlab_reference(defuzz, methods):
 
 def _one_rule(out_mf: MembershipFunction, out_range, defuzz: str, weight: float = 1.0, **kw) -> FIS:
     x = Variable("x", (0.0, 1.0), (MF("all", "trapmf", (-1.0, 0.0, 1.0, 2.0)),))
-    return FIS(defuzz=defuzz, inputs=[x], outputs=[Variable("y", out_range, (out_mf,))],
-               rules=[Rule((1,), (1,), weight)], **kw)
+    return FIS(
+        defuzz=defuzz, inputs=[x], outputs=[Variable("y", out_range, (out_mf,))], rules=[Rule((1,), (1,), weight)], **kw
+    )
 
 
 def test_som_lom_choose_by_absolute_value_as_matlab():
@@ -793,10 +864,14 @@ def test_single_fired_rule_gives_the_set_centroid_on_the_grid(weight, samples):
     a, b, c = Fraction(-2, 5), Fraction(1, 5), Fraction(7, 5)
     lo, hi = Fraction(-1), Fraction(2)
     x = Variable("x", (0.0, 4.0), (MF("A", "trimf", (0.0, 1.0, 2.0)), MF("B", "trimf", (2.0, 3.0, 4.0))))
-    y = Variable("y", (float(lo), float(hi)), (
-        MF("T", "trimf", (float(a), float(b), float(c))),
-        MF("U", "gaussmf", (0.3, 1.0)),
-    ))
+    y = Variable(
+        "y",
+        (float(lo), float(hi)),
+        (
+            MF("T", "trimf", (float(a), float(b), float(c))),
+            MF("U", "gaussmf", (0.3, 1.0)),
+        ),
+    )
     fis = FIS(inputs=[x], outputs=[y], rules=[Rule((1,), (1,), weight), Rule((2,), (2,))])
     w = Fraction(weight)
     tri = _tri(a, b, c)
@@ -948,8 +1023,6 @@ def test_bisector_tie_stops_at_first_sample_reaching_half():
 # Random systems against the reference
 # --------------------------------------------------------------------------------------------------------
 
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 _INPUT_KINDS = ("gaussmf", "gauss2mf", "trimf", "trapmf", "gbellmf", "sigmf", "dsigmf", "psigmf", "smf", "zmf", "pimf")
 
@@ -1004,20 +1077,42 @@ def random_fis(draw) -> FIS:
         cons = [draw(st.integers(0 if sugeno else -len(v.mfs), len(v.mfs))) for v in outputs]
         weight = draw(st.sampled_from((1.0, 0.0, 0.5, draw(st.floats(0, 1)))))
         rules.append(Rule(tuple(ant), tuple(cons), weight, draw(st.sampled_from(("and", "or")))))
-    methods = dict(and_method=draw(st.sampled_from(("min", "prod"))), or_method=draw(st.sampled_from(("max", "probor"))))
+    methods = dict(
+        and_method=draw(st.sampled_from(("min", "prod"))), or_method=draw(st.sampled_from(("max", "probor")))
+    )
     if sugeno:
-        return FIS(type="sugeno", defuzz=draw(st.sampled_from(("wtaver", "wtsum"))), inputs=inputs, outputs=outputs,
-                   rules=rules, **methods)
+        return FIS(
+            type="sugeno",
+            defuzz=draw(st.sampled_from(("wtaver", "wtsum"))),
+            inputs=inputs,
+            outputs=outputs,
+            rules=rules,
+            **methods,
+        )
     agg = draw(st.sampled_from(("max", "sum", "probor")))
     # mom/som/lom only with max: with sum/probor the samples at the maximum are decided by the last bit
-    defuzz = draw(st.sampled_from(("centroid", "bisector", "mom", "som", "lom") if agg == "max" else ("centroid", "bisector")))
-    return FIS(imp_method=draw(st.sampled_from(("min", "prod"))), agg_method=agg, defuzz=defuzz, inputs=inputs,
-               outputs=outputs, rules=rules, clamp_inputs=draw(st.booleans()), **methods)
+    defuzz = draw(
+        st.sampled_from(("centroid", "bisector", "mom", "som", "lom") if agg == "max" else ("centroid", "bisector"))
+    )
+    return FIS(
+        imp_method=draw(st.sampled_from(("min", "prod"))),
+        agg_method=agg,
+        defuzz=defuzz,
+        inputs=inputs,
+        outputs=outputs,
+        rules=rules,
+        clamp_inputs=draw(st.booleans()),
+        **methods,
+    )
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(fis=random_fis(), seed=st.integers(0, 2**32 - 1), samples=st.sampled_from((101, 2, 33)),
-       sampling=st.sampled_from(("linspace", "midpoint")))
+@given(
+    fis=random_fis(),
+    seed=st.integers(0, 2**32 - 1),
+    samples=st.sampled_from((101, 2, 33)),
+    sampling=st.sampled_from(("linspace", "midpoint")),
+)
 def test_random_systems_match_reference(fis, seed, samples, sampling):
     rng = np.random.default_rng(seed)
     lo = np.array([v.range[0] for v in fis.inputs])

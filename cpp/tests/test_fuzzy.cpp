@@ -244,24 +244,40 @@ TEST_CASE("validate names the part of the FIS at fault") {
     CHECK(throws_with(broken([](FisSpec& s) { s.inputs.clear(); }), "inputs: a FIS needs at least one input"));
     CHECK(throws_with(broken([](FisSpec& s) { s.outputs.clear(); }), "outputs: a FIS needs at least one output"));
     CHECK(throws_with(broken([](FisSpec& s) { s.defuzz = Defuzz::wtaver; }), "defuzz: a Mamdani FIS takes"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.type = FisType::sugeno; }), "defuzz: a Sugeno FIS takes wtaver or wtsum"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].hi = -1.0; }), "inputs[1] 'CE': range must be finite and increasing, got [-1, -1]"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].lo = std::nan(""); }), "outputs[0] 'u': range must be finite"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].hi = std::numeric_limits<double>::infinity(); }), "range must be finite"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs.clear(); }), "inputs[0] 'E': needs at least one membership function"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].mfs[4].params[0] = 0.0; }), "inputs[1].mfs[4] 'PS' (gaussmf): sigma must be > 0"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[2].params.pop_back(); }), "outputs[0].mfs[2] 'NS' (gaussmf): expected 2 parameters, got 1"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs[0] = {"k", MFType::constant, {1.0}}; }), "constant and linear are output terms"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[0] = {"k", MFType::constant, {1.0}}; }), "constant and linear need a Sugeno FIS"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[3].antecedent = {1}; }), "rules[3]: antecedent has 1 entries, expected 2"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[0].consequent = {1, 1}; }), "rules[0]: consequent has 2 entries, expected 1"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[5].antecedent[1] = 8; }), "rules[5]: input 2 index 8 out of range (7 MFs)"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[5].antecedent[0] = -8; }), "rules[5]: input 1 index -8 out of range"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[2].consequent[0] = 8; }), "rules[2]: output 1 index 8 out of range"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.type = FisType::sugeno; }),
+                      "defuzz: a Sugeno FIS takes wtaver or wtsum"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].hi = -1.0; }),
+                      "inputs[1] 'CE': range must be finite and increasing, got [-1, -1]"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].lo = std::nan(""); }),
+                      "outputs[0] 'u': range must be finite"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].hi = std::numeric_limits<double>::infinity(); }),
+                      "range must be finite"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs.clear(); }),
+                      "inputs[0] 'E': needs at least one membership function"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].mfs[4].params[0] = 0.0; }),
+                      "inputs[1].mfs[4] 'PS' (gaussmf): sigma must be > 0"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[2].params.pop_back(); }),
+                      "outputs[0].mfs[2] 'NS' (gaussmf): expected 2 parameters, got 1"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs[0] = {"k", MFType::constant, {1.0}}; }),
+                      "constant and linear are output terms"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[0] = {"k", MFType::constant, {1.0}}; }),
+                      "constant and linear need a Sugeno FIS"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[3].antecedent = {1}; }),
+                      "rules[3]: antecedent has 1 entries, expected 2"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[0].consequent = {1, 1}; }),
+                      "rules[0]: consequent has 2 entries, expected 1"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[5].antecedent[1] = 8; }),
+                      "rules[5]: input 2 index 8 out of range (7 MFs)"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[5].antecedent[0] = -8; }),
+                      "rules[5]: input 1 index -8 out of range"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[2].consequent[0] = 8; }),
+                      "rules[2]: output 1 index 8 out of range"));
     CHECK(throws_with(broken([](FisSpec& s) { s.rules[2].antecedent = {0, 0}; }), "rules[2]: uses no input"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = 1.5; }), "rules[1]: weight must be in [0, 1], got 1.5"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = 1.5; }),
+                      "rules[1]: weight must be in [0, 1], got 1.5"));
     CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = -1e-9; }), "got -1e-09"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = std::nan(""); }), "rules[1]: weight must be in [0, 1]"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.rules[1].weight = std::nan(""); }),
+                      "rules[1]: weight must be in [0, 1]"));
     // allowed: negated antecedents and consequents (Mamdani), unused inputs, unused outputs, zero weight
     FisSpec ok = good;
     ok.rules[0].antecedent = {-7, 0};
@@ -413,8 +429,11 @@ TEST_CASE("operators: prod, probor, NOT, rules that skip an input") {
 TEST_CASE("Mamdani aggregation sum and probor on two overlapping clipped sets") {
     FisSpec s;
     s.inputs = {{"a", 0.0, 1.0, {{"A", MFType::trimf, {0.0, 1.0, 1.0}}}}};
-    s.outputs = {{"y", 0.0, 1.0, {{"L", MFType::trapmf, {-1.0, 0.0, 0.5, 0.5}}, {"R", MFType::trapmf, {0.5, 0.5, 1.0, 2.0}}}}};
-    s.rules = {{{1}, {1}, 1.0, Connective::and_}, {{-1}, {2}, 1.0, Connective::and_}, {{1}, {2}, 0.5, Connective::and_}};
+    s.outputs = {{"y", 0.0, 1.0,
+                  {{"L", MFType::trapmf, {-1.0, 0.0, 0.5, 0.5}}, {"R", MFType::trapmf, {0.5, 0.5, 1.0, 2.0}}}}};
+    s.rules = {{{1}, {1}, 1.0, Connective::and_},
+               {{-1}, {2}, 1.0, Connective::and_},
+               {{1}, {2}, 0.5, Connective::and_}};
     const double x = 0.25;  // strengths 0.25, 0.75, 0.125; L on [0, 0.5], R on [0.5, 1], both at z = 0.5
     EngineOptions o;
     o.samples = 3;  // z = 0, 0.5, 1
@@ -481,7 +500,8 @@ TEST_CASE("paper FLC: Table 1 rules, trace, symmetry") {
 
 TEST_CASE("evaluate_batch == evaluate, for any thread count") {
     FisSpec two = paper_flc();
-    two.outputs.push_back({"v", 0.0, 2.0, {{"lo", MFType::trimf, {0.0, 0.5, 1.0}}, {"hi", MFType::gbellmf, {0.4, 2.0, 1.5}}}});
+    two.outputs.push_back(
+        {"v", 0.0, 2.0, {{"lo", MFType::trimf, {0.0, 0.5, 1.0}}, {"hi", MFType::gbellmf, {0.4, 2.0, 1.5}}}});
     for (std::size_t r = 0; r < two.rules.size(); ++r) two.rules[r].consequent.push_back(static_cast<int>(r % 3));
     two.agg_method = AggMethod::sum;  // the rule-by-rule path, and a zero consequent
     for (const FisSpec& s : {paper_flc(), two}) {
