@@ -479,7 +479,9 @@ def mixed_system(**methods) -> FIS:
             MF("H", "gaussmf", (0.6, 2.0)),
             MF("G", "gbellmf", (0.5, 3.0, 1.0)),
             MF("K", "pimf", (0.5, 1.5, 2.0, 2.8)),
-            MF("W", "gauss2mf", (0.3, -0.5, 0.4, 0.2)),
+            # sigmas 0.31 and 0.41, not 0.3 and 0.4: with those the samples y = -0.8 and 0.6 sat exactly at exp(-1/2)
+            # on W's flanks, the same value as Q's membership at x2 = 3, so mom/lom hung on one ulp of exp.
+            MF("W", "gauss2mf", (0.31, -0.5, 0.41, 0.2)),
         ),
     )
     rules = [
@@ -523,7 +525,9 @@ def simpful_system(**methods) -> FIS:
             MF("L", "trimf", (-2.0, -1.0, 0.5)),
             MF("M", "trapmf", (-1.0, 0.0, 0.5, 1.5)),
             MF("H", "gaussmf", (0.6, 2.0)),
-            MF("W", "gauss2mf", (0.3, -0.5, 0.4, 0.2)),
+            # sigmas 0.31 and 0.41, not 0.3 and 0.4: with those the samples y = -0.8 and 0.6 sat exactly at exp(-1/2)
+            # on W's flanks, the same value as Q's membership at x2 = 3, so mom/lom hung on one ulp of exp.
+            MF("W", "gauss2mf", (0.31, -0.5, 0.41, 0.2)),
         ),
     )
     rules = [
