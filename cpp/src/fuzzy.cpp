@@ -576,7 +576,12 @@ void Engine::fuzzify(const double* x, double* mu) const {
             for (std::size_t j = 0; j < n; ++j) mu[b + j] = membership(v.mfs[j], xi);
         }
     }
-    if (all_gauss_) kernels().exp_array(mu, mu, n_memberships_);
+    if (all_gauss_) {
+        // Whole vectors only: a scalar tail would cost as much as a vector. The padding is overwritten below.
+        const std::size_t padded = (n_memberships_ + 3) / 4 * 4;
+        std::fill(mu + n_memberships_, mu + padded, 0.0);
+        kernels().exp_array(mu, mu, padded);
+    }
     if (any_not_)
         for (std::size_t j = 0; j < n_memberships_; ++j) mu[n_memberships_ + j] = 1.0 - mu[j];
     mu[n_mu_ - 2] = 1.0;
@@ -585,7 +590,7 @@ void Engine::fuzzify(const double* x, double* mu) const {
 
 void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
     const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
-    ws.mu.resize(n_mu_);
+    ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
     ws.w.resize(n_rules);
     double* mu = ws.mu.data();
     fuzzify(x, mu);

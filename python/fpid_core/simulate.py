@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._checks import threads as _threads
 from .controllers import Controller, FuzzyPID
 from .robot import Robot, paper_disturbance
 
@@ -319,14 +320,6 @@ def _weight(name: str, v: Any) -> float:
     if not (math.isfinite(v) and v >= 0):
         raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
     return float(v)
-
-
-def _threads(threads: Any) -> int:
-    if threads is None:
-        return 0
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
-    return int(threads)
 
 
 class PopulationCost:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -10,6 +9,9 @@ from typing import Any
 import numpy as np
 
 from .. import _core
+from .._checks import choice as _choice
+from .._checks import number as _number
+from .._checks import threads as _threads
 
 MF_TYPES = (
     "gaussmf",
@@ -36,23 +38,6 @@ SAMPLINGS = ("linspace", "midpoint")
 CONNECTIVES = ("and", "or")
 
 
-def _choice(name: str, value: Any, options: Sequence[str]) -> str:
-    if not isinstance(value, str):
-        raise TypeError(f"{name} must be a string, one of {', '.join(options)}; got {value!r}")
-    if value not in options:
-        raise ValueError(f"{name} must be one of {', '.join(options)}; got {value!r}")
-    return value
-
-
-def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {v!r}")
-    return v
-
-
 @dataclass(frozen=True)
 class MembershipFunction:
     """One fuzzy set (or a Sugeno output term).
@@ -76,7 +61,11 @@ class MembershipFunction:
         if not isinstance(self.name, str):
             raise TypeError(f"name must be a string, got {self.name!r}")
         _choice("type", self.type, MF_TYPES)
-        params = tuple(_number(f"params[{k}]", p) for k, p in enumerate(self.params))
+        try:
+            raw = tuple(self.params)
+        except TypeError:
+            raise TypeError(f"params of '{self.name}' must be a sequence of numbers, got {self.params!r}") from None
+        params = tuple(_number(f"params[{k}]", p) for k, p in enumerate(raw))
         object.__setattr__(self, "params", params)
         if self.type not in ("constant", "linear"):
             _core.membership(self._to_core(), np.zeros(0))  # validates count and shape constraints
@@ -435,11 +424,7 @@ class FIS:
             y = eng.evaluate(x)
             return float(y[0]) if y.shape[0] == 1 else y
         if x.ndim == 2:
-            if threads is None:
-                threads = 0
-            elif isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-                raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
-            y = eng.evaluate_batch(x, threads)
+            y = eng.evaluate_batch(x, _threads(threads))
             return y[:, 0] if y.shape[1] == 1 else y
         raise ValueError(f"X must have shape (n_inputs,) or (n, n_inputs); got shape {x.shape}")
 

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
+from .. import _checks
 from .reference import Reference
 
 HEADINGS = ("chord", "tangent")

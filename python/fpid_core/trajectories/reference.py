@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
+from .. import _checks
 from .spline import CubicSpline
 
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
+from .. import _checks
 
 BOUNDARY_CONDITIONS = ("not-a-knot", "natural")
 

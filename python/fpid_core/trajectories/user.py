@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
+from .. import _checks
 from .reference import Reference
 from .spline import BOUNDARY_CONDITIONS, CubicSpline
 

@@ -1,4 +1,4 @@
-"""Input checks shared by the trajectory builders: every failure names the parameter and the value."""
+"""Input checks shared across the package: every failure names the parameter and the value."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ STEP_SLACK = 1e-9
 def number(name: str, value: Any) -> float:
     """A finite real number (bool is refused: ``True`` as a speed is a bug, not 1.0)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
+        raise TypeError(f"{name} must be a number, got {value!r}")
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v!r}")
@@ -31,9 +31,9 @@ def positive(name: str, value: Any) -> float:
 
 def choice(name: str, value: Any, options: tuple[str, ...]) -> str:
     if not isinstance(value, str):
-        raise TypeError(f"{name} must be a string, one of {', '.join(map(repr, options))}; got {value!r}")
+        raise TypeError(f"{name} must be a string, one of {', '.join(options)}; got {value!r}")
     if value not in options:
-        raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; got {value!r}")
+        raise ValueError(f"{name} must be one of {', '.join(options)}; got {value!r}")
     return value
 
 
@@ -93,3 +93,12 @@ def time_grid(dt: Any, duration: Any) -> np.ndarray:
     if steps < 1:
         raise ValueError(f"duration={duration!r} is shorter than one time step dt={dt!r}")
     return np.arange(steps + 1, dtype=np.float64) * dt
+
+
+def threads(value: Any) -> int:
+    """A thread count for the C++ core: None means all cores (0 in the core), else a positive integer."""
+    if value is None:
+        return 0
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"threads must be a positive integer or None, got {value!r}")
+    return int(value)
