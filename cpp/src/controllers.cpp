@@ -7,25 +7,22 @@
 
 #include "fpid/presets.hpp"
 
+#include "errors.hpp"
+
 namespace fpid {
 
 namespace {
 
-[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument(msg); }
-
-std::string num(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
+using detail::num;
+using detail::fail;
 
 void check_gains(const char* who, const double* g, std::size_t n, std::size_t expected) {
     if (n != expected)
-        bad(std::string(who) + ": gains must have " + std::to_string(expected) + " values, got " + std::to_string(n));
-    if (n > 0 && g == nullptr) bad(std::string(who) + ": gains is null");
+        fail(std::string(who) + ": gains must have " + std::to_string(expected) + " values, got " + std::to_string(n));
+    if (n > 0 && g == nullptr) fail(std::string(who) + ": gains is null");
     for (std::size_t i = 0; i < n; ++i)
         if (!std::isfinite(g[i]))
-            bad(std::string(who) + ": gains must be finite; gains[" + std::to_string(i) + "] is " + num(g[i]));
+            fail(std::string(who) + ": gains must be finite; gains[" + std::to_string(i) + "] is " + num(g[i]));
 }
 
 inline double clip(double v, double lo, double hi) { return std::fmin(std::fmax(v, lo), hi); }
@@ -48,9 +45,9 @@ void tracking_errors(const ControlInput& in, ErrorFrame frame, double e[3]) {
 }
 
 void Controller::setup(const ControlContext& ctx) {
-    if (!(std::isfinite(ctx.dt) && ctx.dt > 0)) bad("dt must be finite and > 0, got " + num(ctx.dt));
+    if (!(std::isfinite(ctx.dt) && ctx.dt > 0)) fail("dt must be finite and > 0, got " + num(ctx.dt));
     if (!(std::isfinite(ctx.half_track) && ctx.half_track > 0))
-        bad("half_track must be finite and > 0, got " + num(ctx.half_track));
+        fail("half_track must be finite and > 0, got " + num(ctx.half_track));
     ctx_ = ctx;
 }
 
@@ -65,9 +62,9 @@ std::shared_ptr<const fuzzy::Engine> paper_flc_engine() {
 
 // ---------------------------------------------------------------------------------------------------------
 FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Engine> flc, PIPDGains gains) : flc_(std::move(flc)), g_(gains) {
-    if (!flc_) bad("fis must not be null");
+    if (!flc_) fail("fis must not be null");
     if (flc_->n_inputs() != 2 || flc_->n_outputs() != 1)
-        bad("fis must have 2 inputs (E, CE) and 1 output, got " + std::to_string(flc_->n_inputs()) + " inputs and " +
+        fail("fis must have 2 inputs (E, CE) and 1 output, got " + std::to_string(flc_->n_inputs()) + " inputs and " +
             std::to_string(flc_->n_outputs()) + " outputs");
     for (std::size_t i = 0; i < 2; ++i) {
         lo_[i] = flc_->spec().inputs[i].lo;

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "errors.hpp"
 #include "fpid/parallel.hpp"
 #include "simd.hpp"
 
@@ -69,14 +70,8 @@ std::string where(const char* kind, std::size_t i, std::size_t m, const Membersh
     return os.str();
 }
 
-[[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
-
-// Shortest text that reads back as v: std::to_string's fixed 6 decimals would print -1e-9 as "-0.000000".
-std::string num(double v) {
-    char buf[32];
-    const auto res = std::to_chars(buf, buf + sizeof buf, v);
-    return std::string(buf, res.ptr);
-}
+using detail::fail;
+using detail::num;
 
 std::string nums(const std::vector<double>& p) {
     std::string s = "[";

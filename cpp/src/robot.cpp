@@ -5,27 +5,24 @@
 #include <stdexcept>
 #include <string>
 
+#include "errors.hpp"
+
 namespace fpid {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument(msg); }
-
-std::string num(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
+using detail::num;
+using detail::fail;
 
 void require_positive(double v, const char* name) {
-    if (!(std::isfinite(v) && v > 0)) bad(std::string(name) + " must be finite and > 0, got " + num(v));
+    if (!(std::isfinite(v) && v > 0)) fail(std::string(name) + " must be finite and > 0, got " + num(v));
 }
 void require_nonneg(double v, const char* name) {
-    if (!(std::isfinite(v) && v >= 0)) bad(std::string(name) + " must be finite and >= 0, got " + num(v));
+    if (!(std::isfinite(v) && v >= 0)) fail(std::string(name) + " must be finite and >= 0, got " + num(v));
 }
 void require_slip(double v, const char* name) {
-    if (!(std::isfinite(v) && v >= 0 && v < 1)) bad(std::string(name) + " must be in [0, 1), got " + num(v));
+    if (!(std::isfinite(v) && v >= 0 && v < 1)) fail(std::string(name) + " must be in [0, 1), got " + num(v));
 }
 double sign_of(WheelSign s) { return s == WheelSign::paper ? 1.0 : -1.0; }
 }  // namespace
@@ -53,8 +50,8 @@ void validate(const RobotParams& p) {
     require_positive(p.half_track, "half_track");
     require_positive(p.wheel_radius, "wheel_radius");
     if (!(p.wheel_speed_limit > 0) || std::isnan(p.wheel_speed_limit))
-        bad("wheel_speed_limit must be > 0 (inf = no limit), got " + num(p.wheel_speed_limit));
-    if (p.delay_steps < 0) bad("delay_steps must be >= 0, got " + std::to_string(p.delay_steps));
+        fail("wheel_speed_limit must be > 0 (inf = no limit), got " + num(p.wheel_speed_limit));
+    if (p.delay_steps < 0) fail("delay_steps must be >= 0, got " + std::to_string(p.delay_steps));
     require_slip(p.slip_left, "slip_left");
     require_slip(p.slip_right, "slip_right");
     require_positive(p.radius_scale_left, "radius_scale_left");

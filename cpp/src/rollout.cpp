@@ -10,22 +10,19 @@
 
 #include "fpid/parallel.hpp"
 
+#include "errors.hpp"
+
 namespace fpid {
 
 namespace {
 
-[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument(msg); }
-
-std::string num(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
+using detail::num;
+using detail::fail;
 
 void require_finite(const std::vector<double>& v, const char* name) {
     for (std::size_t i = 0; i < v.size(); ++i)
         if (!std::isfinite(v[i]))
-            bad(std::string(name) + " must be finite; element " + std::to_string(i) + " is " + num(v[i]));
+            fail(std::string(name) + " must be finite; element " + std::to_string(i) + " is " + num(v[i]));
 }
 
 inline bool runaway(const Pose& p, double bound) {
@@ -53,24 +50,24 @@ Reference Reference::from_rows(const double* rows, std::size_t n) {
 void validate(const Reference& r, double dt) {
     const std::size_t n = r.t.size();
     if (r.x.size() != n || r.y.size() != n || r.theta.size() != n || r.v.size() != n || r.omega.size() != n)
-        bad("reference arrays t, x, y, theta, v, omega must have equal lengths, got " + std::to_string(n) + ", " +
+        fail("reference arrays t, x, y, theta, v, omega must have equal lengths, got " + std::to_string(n) + ", " +
             std::to_string(r.x.size()) + ", " + std::to_string(r.y.size()) + ", " + std::to_string(r.theta.size()) +
             ", " + std::to_string(r.v.size()) + ", " + std::to_string(r.omega.size()));
-    if (n < 2) bad("reference must have at least 2 samples, got " + std::to_string(n));
+    if (n < 2) fail("reference must have at least 2 samples, got " + std::to_string(n));
     require_finite(r.t, "reference.t");
     require_finite(r.x, "reference.x");
     require_finite(r.y, "reference.y");
     require_finite(r.theta, "reference.theta");
     require_finite(r.v, "reference.v");
     require_finite(r.omega, "reference.omega");
-    if (!(std::isfinite(dt) && dt > 0)) bad("dt must be finite and > 0, got " + num(dt));
+    if (!(std::isfinite(dt) && dt > 0)) fail("dt must be finite and > 0, got " + num(dt));
     for (std::size_t k = 1; k < n; ++k) {
         const double step = r.t[k] - r.t[k - 1];
         if (!(step > 0))
-            bad("reference.t must be strictly increasing; t[" + std::to_string(k) + "] = " + num(r.t[k]) +
+            fail("reference.t must be strictly increasing; t[" + std::to_string(k) + "] = " + num(r.t[k]) +
                 " after t[" + std::to_string(k - 1) + "] = " + num(r.t[k - 1]));
         if (std::fabs(step - dt) > 1e-6 * dt)
-            bad("reference.t step must equal the robot dt = " + num(dt) + "; t[" + std::to_string(k) + "] - t[" +
+            fail("reference.t step must equal the robot dt = " + num(dt) + "; t[" + std::to_string(k) + "] - t[" +
                 std::to_string(k - 1) + "] = " + num(step));
     }
 }
@@ -78,7 +75,7 @@ void validate(const Reference& r, double dt) {
 void validate(const Disturbance& d, std::size_t n_samples) {
     for (auto [v, name] : {std::pair{&d.left, "disturbance.left"}, std::pair{&d.right, "disturbance.right"}}) {
         if (!v->empty() && v->size() != n_samples)
-            bad(std::string(name) + " must have one value per reference sample (" + std::to_string(n_samples) +
+            fail(std::string(name) + " must have one value per reference sample (" + std::to_string(n_samples) +
                 "), got " + std::to_string(v->size()));
         require_finite(*v, name);
     }
@@ -86,7 +83,7 @@ void validate(const Disturbance& d, std::size_t n_samples) {
 
 void validate_pose(const Pose& p, const char* name) {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta)))
-        bad(std::string(name) + " must be finite, got (" + num(p.x) + ", " + num(p.y) + ", " + num(p.theta) + ")");
+        fail(std::string(name) + " must be finite, got (" + num(p.x) + ", " + num(p.y) + ", " + num(p.theta) + ")");
 }
 
 namespace {
@@ -176,7 +173,7 @@ SimResult run(const Reference& ref, Controller& ctrl, const RobotParams& robot, 
 
 void validate_options(const SimOptions& o) {
     if (!(o.runaway_bound > 0) || std::isnan(o.runaway_bound))
-        bad("runaway_bound must be > 0, got " + num(o.runaway_bound));
+        fail("runaway_bound must be > 0, got " + num(o.runaway_bound));
 }
 
 }  // namespace
@@ -198,10 +195,10 @@ void validate(const CostOptions& o) {
                                                 {"smoothness", o.smoothness},
                                                 {"effort", o.effort}};
     for (const auto& [name, v] : w)
-        if (!(std::isfinite(v) && v >= 0)) bad(std::string(name) + " must be finite and >= 0, got " + num(v));
-    if (std::isnan(o.divergence_cost)) bad("divergence_cost must not be NaN");
+        if (!(std::isfinite(v) && v >= 0)) fail(std::string(name) + " must be finite and >= 0, got " + num(v));
+    if (std::isnan(o.divergence_cost)) fail("divergence_cost must not be NaN");
     if (!(o.runaway_bound > 0) || std::isnan(o.runaway_bound))
-        bad("runaway_bound must be > 0, got " + num(o.runaway_bound));
+        fail("runaway_bound must be > 0, got " + num(o.runaway_bound));
 }
 
 double scenario_cost(const SimResult& r, const CostOptions& o) {
@@ -218,21 +215,21 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
                                         const RobotParams& robot, const CostOptions& options) {
     validate(robot);
     validate(options);
-    if (scenarios.empty()) bad("scenarios must not be empty");
+    if (scenarios.empty()) fail("scenarios must not be empty");
     for (std::size_t s = 0; s < scenarios.size(); ++s) {
         const Scenario& sc = scenarios[s];
         validate(sc.reference, robot.dt);
         validate(sc.disturbance, sc.reference.size());
         validate_pose(sc.initial_pose, "initial_pose");
         if (!(std::isfinite(sc.weight) && sc.weight >= 0))
-            bad("scenario weight must be finite and >= 0, got " + num(sc.weight));
+            fail("scenario weight must be finite and >= 0, got " + num(sc.weight));
     }
     if (n_gains != prototype.n_gains())
-        bad(std::string("gains must have ") + std::to_string(prototype.n_gains()) + " columns for " +
+        fail(std::string("gains must have ") + std::to_string(prototype.n_gains()) + " columns for " +
             prototype.name() + ", got " + std::to_string(n_gains));
     for (std::size_t i = 0; i < n * n_gains; ++i)
         if (!std::isfinite(gains[i]))
-            bad("gains must be finite; gains[" + std::to_string(i / n_gains) + ", " + std::to_string(i % n_gains) +
+            fail("gains must be finite; gains[" + std::to_string(i / n_gains) + ", " + std::to_string(i % n_gains) +
                 "] is " + num(gains[i]));
 
     std::vector<double> costs(n, 0.0);
