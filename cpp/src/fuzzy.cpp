@@ -555,12 +555,17 @@ void Engine::fire(const double* mu, double* w) const {
         w[r] = fold(mu, idx + r * A, A, [](double s, double m) { return or_op<OrMax>(s, m); }) * rule_weight_[r];
 }
 
+// With clamp_inputs the system sees the clipped value everywhere: memberships and Sugeno linear terms alike.
+double Engine::input(const double* x, std::size_t i) const {
+    const Variable& v = spec_.inputs[i];
+    return options_.clamp_inputs ? std::min(std::max(x[i], v.lo), v.hi) : x[i];
+}
+
 void Engine::fuzzify(const double* x, double* mu) const {
     const std::size_t n_in = spec_.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const Variable& v = spec_.inputs[i];
-        double xi = x[i];
-        if (options_.clamp_inputs) xi = std::min(std::max(xi, v.lo), v.hi);
+        const double xi = input(x, i);
         const std::size_t b = mf_offset_[i], n = v.mfs.size();
         if (all_gauss_) {
             for (std::size_t j = 0; j < n; ++j) {
@@ -605,7 +610,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
                 const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(c - 1)];
                 double z = mf.params.back();
                 if (mf.type == MFType::linear)
-                    for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * x[i];
+                    for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);
                 num += w[r] * z;
                 den += w[r];
             }

@@ -534,4 +534,18 @@ TEST_CASE("clamp_inputs clips before fuzzification") {
     CHECK(raw.evaluate1(far) == 0.0);  // every set underflows: no rule fires, the middle of [-1, 1]
 }
 
+TEST_CASE("clamp_inputs clips the input seen by Sugeno linear terms too") {
+    FisSpec s;
+    s.type = FisType::sugeno;
+    s.defuzz = Defuzz::wtaver;
+    s.inputs = {{"x", -1.0, 1.0, {{"all", MFType::trapmf, {-9.0, -8.0, 8.0, 9.0}}}}};
+    s.outputs = {{"y", -5.0, 5.0, {{"same", MFType::linear, {1.0, 0.0}}}}};
+    s.rules = {{{1}, {1}, 1.0, Connective::and_}};
+    const double x = 1.5;
+    EngineOptions raw, clamped;
+    clamped.clamp_inputs = true;
+    CHECK(Engine(s, raw).evaluate1(&x) == 1.5);
+    CHECK(Engine(s, clamped).evaluate1(&x) == 1.0);
+}
+
 TEST_MAIN()

@@ -81,7 +81,7 @@ void validate(const FisSpec& spec);
 struct EngineOptions {
     int samples = 101;  // output sample count for Mamdani defuzzification, >= 2
     Sampling sampling = Sampling::linspace;
-    bool clamp_inputs = false;  // clip each input to its range before fuzzification
+    bool clamp_inputs = false;  // clip each input to its range first (memberships and Sugeno linear terms)
     // Output when no rule fires (all strengths 0). Empty: the middle of the output range, as MATLAB.
     std::optional<double> no_fire_value;
 };
@@ -117,6 +117,7 @@ private:
     template <bool AndMin, bool OrMax>
     void fire(const double* mu, double* w) const;
     void fuzzify(const double* x, double* mu) const;
+    double input(const double* x, std::size_t i) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     double defuzzify(std::size_t output, const double* agg) const;
     double no_fire(std::size_t output) const;
