@@ -1,0 +1,128 @@
+"""The ``fpid`` command line (also ``python -m fpid_core``).
+
+Exit codes: 0 success, 1 an error the message explains (bad configuration, unreadable file, ...), 2 a usage
+error, 130 interrupted by Ctrl-C (whatever was finished is still written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class CommandError(Exception):
+    """An error to report in one line, without a traceback."""
+
+
+def default_config_text() -> str:
+    """The embedded starting-point configuration (TOML)."""
+    return resources.files("fpid_core").joinpath("default.toml").read_text(encoding="utf-8")
+
+
+def _print_metrics(title: str, result: Any) -> None:
+    print(title)
+    if result.diverged:
+        print(f"  diverged at sample {result.diverged_at}")
+    for window in ("paper", "strict"):
+        m = result.metrics[window]
+        print(
+            f"  {window:6s} MSE x {m['mse_x']:.4e}  y {m['mse_y']:.4e}  theta {m['mse_theta']:.4e}"
+            f"  path {m['mse_path']:.4e}"
+        )
+
+
+def cmd_config(args: argparse.Namespace) -> int:
+    print(default_config_text(), end="")
+    return EXIT_OK
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from . import config as cfgmod
+    from .simulate import simulate
+
+    cfg = cfgmod.load(args.config)
+    ref = cfg.reference()
+    robot = cfg.robot(ref)
+    controller = cfg.controller()
+    result = simulate(ref, controller, robot, disturbance=cfg.disturbance())
+    _print_metrics(f"{cfg.section('reference').get('path', 'infinity')}: {type(controller).__name__}", result)
+    if args.out:
+        from ._io import atomic_write_text
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        payload = {"version": __version__, "config": str(args.config), "metrics": result.metrics}
+        atomic_write_text(out / "simulation.json", json.dumps(payload, indent=2, default=float))
+        if not args.no_plots:
+            from . import plotting
+
+            plotting.plot_path([result], path=out / "path.png")
+        print(f"wrote {out}")
+    return EXIT_OK
+
+
+def cmd_surface(args: argparse.Namespace) -> int:
+    from . import plotting
+    from .fuzzy import read_fis
+
+    fis = read_fis(args.fis)
+    out = Path(args.out) if args.out else Path(args.fis).with_suffix(".png")
+    plotting.plot_surface(fis, path=out, samples=args.samples)
+    print(f"wrote {out}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="fpid",
+        description="Design, simulate and tune fuzzy PID trajectory-tracking controllers (Mohamed & Abbas).",
+    )
+    p.add_argument("--version", action="version", version=f"fpid {__version__}")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    c = sub.add_parser("config", help="print the embedded configuration as a starting point")
+    c.add_argument("--default", action="store_true", help="the embedded default (the only one for now)")
+    c.set_defaults(func=cmd_config)
+
+    s = sub.add_parser("simulate", help="run one closed-loop simulation from a configuration file")
+    s.add_argument("config", help="TOML configuration (see `fpid config --default`)")
+    s.add_argument("--out", help="folder for simulation.json and the path figure")
+    s.add_argument("--no-plots", action="store_true")
+    s.set_defaults(func=cmd_simulate)
+
+    f = sub.add_parser("surface", help="plot the control surface of a MATLAB .fis file")
+    f.add_argument("fis", help="a .fis file with two inputs")
+    f.add_argument("--out", help="PNG path (default: next to the .fis file)")
+    f.add_argument("--samples", type=int, default=101, help="output samples for defuzzification")
+    f.set_defaults(func=cmd_surface)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (CommandError, ValueError, TypeError, OSError, ImportError) as exc:
+        if args.debug:
+            raise
+        print(f"fpid {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
