@@ -635,11 +635,18 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             ws.active_level.resize(output_terms_[o].size());
             ws.active_table.resize(output_terms_[o].size());
             for (int t : output_terms_[o]) {
-                double lv = 0.0;
-                for (std::size_t q = term_rule_begin_[t]; q < term_rule_begin_[t + 1]; ++q) {
-                    const double v = w[term_rules_[q]];
-                    lv = lv < v ? v : lv;
-                }
+                // Four accumulators: max is exact and order-free, and the chains overlap.
+                double l[4] = {0.0, 0.0, 0.0, 0.0};
+                std::size_t q = term_rule_begin_[t];
+                const std::size_t end = term_rule_begin_[t + 1];
+                for (; q + 4 <= end; q += 4)
+                    for (std::size_t j = 0; j < 4; ++j) {
+                        const double v = w[term_rules_[q + j]];
+                        l[j] = l[j] < v ? v : l[j];
+                    }
+                for (; q < end; ++q) l[0] = l[0] < w[term_rules_[q]] ? w[term_rules_[q]] : l[0];
+                const double a01 = l[0] < l[1] ? l[1] : l[0], a23 = l[2] < l[3] ? l[3] : l[2];
+                const double lv = a01 < a23 ? a23 : a01;
                 if (lv > 0.0) {
                     ws.active_level[n_active] = lv;
                     ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;

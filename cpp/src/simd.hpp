@@ -117,8 +117,13 @@ __attribute__((always_inline)) inline V exp_nonpositive(V x) {
     const V p = exp_core<V, I>(lo, t);
     const I e = (bits<V, I>(t) - bits<V, I>(splat<V>(6755399441055744.0)) + 1023) << 52;
     V y = p * from_bits<V, I>(e);
-    for (std::size_t j = 0; j < lanes<V>::value; ++j)
-        if (!(x[j] >= kExpLow)) y[j] = std::exp(x[j]);
+    // One test for the whole vector (NaN counts as low): the per-lane fallback is rare.
+    const I low = !(x >= splat<V>(kExpLow));
+    std::int64_t any = 0;
+    for (std::size_t j = 0; j < lanes<V>::value; ++j) any |= low[j];
+    if (any)
+        for (std::size_t j = 0; j < lanes<V>::value; ++j)
+            if (!(x[j] >= kExpLow)) y[j] = std::exp(x[j]);
     return y;
 }
 
