@@ -1,0 +1,271 @@
+"""Figures from real (short) closed-loop runs: content, files, the FLC surface and the GIF animation."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+matplotlib = pytest.importorskip("matplotlib")
+PIL_Image = pytest.importorskip("PIL.Image")
+
+from fpid_core import FuzzyPID, Kanayama, paper_flc, simulate  # noqa: E402
+from fpid_core import plotting as P  # noqa: E402
+from fpid_core.trajectories import ROBUST_START, infinity, star  # noqa: E402
+
+# Gains that track the paper's paths with the paper's wheel sign (from the controller tests).
+GAINS = np.array([[1.0, 0.2, -0.2, -0.5], [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, 0.2, 0.5],
+                  [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, 0.2, 0.5]]).ravel()  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def runs():
+    ref = infinity(duration=12.0)
+    return {
+        "fuzzy_pid_ff": simulate(ref, FuzzyPID(GAINS, feedforward=True)),
+        "kanayama": simulate(ref, Kanayama(1.0, 4.0, 2.0)),
+    }
+
+
+@pytest.fixture(scope="module")
+def robust_run():
+    ref = star(duration=6.0)
+    return simulate(ref, FuzzyPID(GAINS, feedforward=True), initial_pose=ROBUST_START["star"], disturbance="paper")
+
+
+def _png_size(path):
+    with PIL_Image.open(path) as im:
+        assert im.format == "PNG"
+        return im.size
+
+
+def _lines(ax):
+    return [(ln.get_label(), np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)) for ln in ax.get_lines()]
+
+
+def _suptitle(fig):
+    return fig.get_suptitle() if hasattr(fig, "get_suptitle") else fig._suptitle.get_text()
+
+
+def test_path_figure_draws_every_run_and_the_reference(runs, tmp_path):
+    out = tmp_path / "sub" / "path.png"
+    fig = P.plot_path(runs, case="infinity", path=out, dpi=50)
+    (ax,) = fig.axes
+    lines = {lab: (x, y) for lab, x, y in _lines(ax)}
+    for label, r in runs.items():
+        x, y = lines[P.CONTROLLER_NAMES[label]]
+        np.testing.assert_array_equal(x, r.pose[:, 0])
+        np.testing.assert_array_equal(y, r.pose[:, 1])
+    rx, ry = lines["reference"]
+    np.testing.assert_array_equal(rx, runs["kanayama"].reference_pose[:, 0])
+    np.testing.assert_array_equal(ry, runs["kanayama"].reference_pose[:, 1])
+    # Both runs start at the paper's infinity start pose: one start marker, labelled with the pose.
+    start = [lab for lab in lines if lab.startswith("start")]
+    assert start == ["start (0.75 m, 0 m, 0 rad)"]
+    title = ax.get_title()
+    assert "Infinity path" in title and "linspace 101" in title and "Kanayama" in title
+    assert ax.get_xlabel() == "x [m]" and ax.get_ylabel() == "y [m]"
+    assert _png_size(out) == (round(5.0 * 50), round(4.6 * 50))
+
+
+def test_path_marks_each_start_when_they_differ(runs, robust_run):
+    fig = P.plot_path({"nominal": runs["kanayama"], "robust": robust_run}, sampling=None)
+    (ax,) = fig.axes
+    dots = [ln for ln in ax.get_lines() if ln.get_marker() == "o"]
+    assert len(dots) == 2
+    assert "centroid" not in ax.get_title()
+
+
+def test_states_figure_has_x_y_theta_against_the_reference(runs):
+    fig = P.plot_states(runs, case="infinity", sampling="midpoint 101")
+    axes = fig.axes
+    assert [a.get_ylabel() for a in axes] == ["x [m]", "y [m]", r"$\theta$ [rad]"]
+    assert axes[-1].get_xlabel() == "time [s]"
+    for j, ax in enumerate(axes):
+        lines = {lab: y for lab, _, y in _lines(ax)}
+        np.testing.assert_array_equal(lines["fuzzy PID + feed-forward"], runs["fuzzy_pid_ff"].pose[:, j])
+        np.testing.assert_array_equal(lines["reference"], runs["fuzzy_pid_ff"].reference_pose[:, j])
+    assert "midpoint 101" in _suptitle(fig)
+    assert len(fig.legends) == 1
+
+
+def test_wheel_figure_shows_right_then_left(runs, robust_run):
+    fig = P.plot_wheels(runs)
+    right, left = fig.axes
+    assert right.get_ylabel() == "$v_R$ [m/s]" and left.get_ylabel() == "$v_L$ [m/s]"
+    r = runs["kanayama"]
+    np.testing.assert_array_equal(_lines(right)[1][2], r.commanded[:, 1])
+    np.testing.assert_array_equal(_lines(left)[1][2], r.commanded[:, 0])
+    # "applied" includes the disturbance 0.1 sin(2t) on both wheels.
+    fig = P.plot_wheels(robust_run, which="applied", case="star_robust")
+    y = _lines(fig.axes[0])[0][2]
+    np.testing.assert_allclose(y - robust_run.commanded[:, 1], 0.1 * np.sin(2 * robust_run.t), atol=1e-12)
+    assert "Star path, robustness test" in _suptitle(fig)
+    with pytest.raises(ValueError, match="which must be"):
+        P.plot_wheels(runs, which="measured")
+
+
+def test_error_figure_names_the_window_and_the_mse(runs):
+    fig = P.plot_errors(runs, case="infinity", window="strict")
+    assert [a.get_ylabel() for a in fig.axes] == ["$e_x$ [m]", "$e_y$ [m]", r"$e_\theta$ [rad]"]
+    np.testing.assert_array_equal(_lines(fig.axes[2])[0][2], runs["fuzzy_pid_ff"].error[:, 2])
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    m = runs["kanayama"].metrics["strict"]
+    assert f"Kanayama: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²" in labels
+    assert "window 'strict'" in _suptitle(fig)
+    fig = P.plot_errors(runs, window=None)
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["fuzzy PID + feed-forward", "Kanayama"]
+
+
+def test_convergence_is_log_scale_with_a_median(tmp_path):
+    rng = np.random.default_rng(5)
+    hist = np.minimum.accumulate(np.exp(-np.linspace(0, 6, 50))[None, :] * (1 + rng.random((4, 50))), axis=1)
+    out = tmp_path / "conv.png"
+    fig = P.plot_convergence(hist, case="star", controller="fuzzy_pid", path=out, dpi=40)
+    (ax,) = fig.axes
+    assert ax.get_yscale() == "log" and ax.get_xlabel() == "generation"
+    lines = {lab: y for lab, _, y in _lines(ax)}
+    np.testing.assert_array_equal(lines["run 2"], hist[1])
+    np.testing.assert_array_equal(lines["median of 4 runs"], np.median(hist, axis=0))
+    assert "Star path" in ax.get_title() and "fuzzy PID" in ax.get_title()
+    assert out.stat().st_size > 0
+    # Non-positive or infinite costs (a diverged start) are left out of the log axis, not plotted as 0.
+    fig = P.plot_convergence({"seed 1": [math.inf, 1.0, 0.5, 0.0]}, median=False)
+    y = _lines(fig.axes[0])[0][2]
+    assert np.isnan(y[0]) and np.isnan(y[3]) and list(y[1:3]) == [1.0, 0.5]
+    # An OptimizeResult-like mapping with a history works as one run.
+    fig = P.plot_convergence({"history": np.array([3.0, 2.0, 1.0])})
+    assert len(_lines(fig.axes[0])) == 1
+    with pytest.raises(ValueError, match="non-empty 1-d"):
+        P.plot_convergence([[]])
+
+
+def _mamdani_reference(x, centres, sigma, table, lo=-1.0, hi=1.0, samples=101):
+    """Min / min / max / centroid on linspace samples, straight from the definitions (numpy only)."""
+    mu_e = np.exp(-0.5 * ((x[0] - centres) / sigma) ** 2)
+    mu_ce = np.exp(-0.5 * ((x[1] - centres) / sigma) ** 2)
+    u = np.linspace(lo, hi, samples)
+    mu_out = np.exp(-0.5 * ((u[None, :] - centres[:, None]) / sigma) ** 2)
+    agg = np.zeros(samples)
+    for i_ce in range(7):
+        for i_e in range(7):
+            w = min(mu_e[i_e], mu_ce[i_ce])
+            agg = np.maximum(agg, np.minimum(w, mu_out[table[i_ce][i_e]]))
+    return float(np.sum(u * agg) / np.sum(agg))
+
+
+# Table 1 of the paper: rows CE (NB..PB), columns E (NB..PB), entries as indices 0 = NB .. 6 = PB.
+_N = {"NB": 0, "NM": 1, "NS": 2, "Z": 3, "PS": 4, "PM": 5, "PB": 6}
+TABLE1 = [[_N[w] for w in row.split()] for row in (
+    "PB PB PB PB PM PS Z", "PB PB PB PM PS Z NS", "PB PM PM PS Z NS NS", "PM PM PS Z NS NM NM",
+    "PS PS Z NS NM NM NB", "PS Z NS NM NB NB NB", "Z NS NM NB NB NB NB")]  # fmt: skip
+
+
+def test_surface_of_the_paper_flc():
+    fis = paper_flc()
+    X, Y, Z = P.surface_grid(fis, resolution=9)
+    assert X.shape == Y.shape == Z.shape == (9, 9)
+    np.testing.assert_array_equal(X[0], np.linspace(-1, 1, 9))
+    np.testing.assert_array_equal(Y[:, 0], np.linspace(-1, 1, 9))
+    # Every grid value is what FIS.evaluate gives at that point.
+    for i, j in [(0, 0), (4, 4), (2, 7), (8, 1), (8, 8)]:
+        assert Z[i, j] == fis.evaluate([X[i, j], Y[i, j]])
+    # ... and what the definitions give (independent numpy Mamdani).
+    centres = np.linspace(-1, 1, 7)
+    for i, j in [(0, 0), (4, 4), (2, 7), (8, 1), (3, 5)]:
+        want = _mamdani_reference((X[i, j], Y[i, j]), centres, 0.1416, TABLE1)
+        assert Z[i, j] == pytest.approx(want, abs=1e-12)
+    # Shape: zero at the origin, odd symmetry of Table 1, large positive output for (NB, NB), decreasing along
+    # the diagonal.
+    assert Z[4, 4] == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(Z, -Z[::-1, ::-1], atol=1e-12)
+    assert Z[0, 0] > 0.7
+    assert np.all(np.diff(np.diag(Z)) < 0)
+    # The sampling option reaches the engine.
+    _, _, Zm = P.surface_grid(fis, resolution=9, sampling="midpoint")
+    assert not np.array_equal(Zm, Z)
+
+
+def test_surface_grid_checks_its_arguments():
+    fis = paper_flc()
+    with pytest.raises(ValueError, match="two different indices"):
+        P.surface_grid(fis, inputs=(0, 0))
+    with pytest.raises(ValueError, match="resolution must be an integer >= 2"):
+        P.surface_grid(fis, resolution=1)
+    with pytest.raises(ValueError, match="output must be an index"):
+        P.surface_grid(fis, output=1)
+    with pytest.raises(TypeError, match="fis must be a fpid_core.FIS"):
+        P.surface_grid("paper.fis")
+
+
+@pytest.mark.parametrize("kind, n_axes", [("surface", 1), ("contour", 2), ("both", 3)])
+def test_surface_figure_kinds(kind, n_axes, tmp_path):
+    out = tmp_path / f"{kind}.png"
+    fig = P.plot_surface(paper_flc(), kind=kind, resolution=11, path=out, dpi=30)
+    assert len(fig.axes) == n_axes  # the contour map brings its colour bar
+    assert any(getattr(a, "name", "") == "3d" for a in fig.axes) == (kind != "contour")
+    assert "linspace 101" in _suptitle(fig)
+    assert out.stat().st_size > 0
+    with pytest.raises(ValueError, match="kind must be"):
+        P.plot_surface(paper_flc(), kind="mesh")
+
+
+def test_animation_writes_a_gif_with_the_requested_frames(runs, tmp_path):
+    out = tmp_path / "robot.gif"
+    fig = P.animate(runs, out, frames=4, fps=5, dpi=25, case="infinity")
+    with PIL_Image.open(out) as im:
+        assert im.format == "GIF"
+        assert im.n_frames == 4
+        assert im.size == (round(4.8 * 25), round(4.6 * 25))
+    # The last frame shows the whole trail of each run.
+    trails = {lab: x for lab, x, _ in _lines(fig.axes[0])}
+    np.testing.assert_array_equal(trails["Kanayama"], runs["kanayama"].pose[:, 0])
+    # More frames than samples: one frame per sample.
+    short = simulate(infinity(duration=0.3), Kanayama())
+    P.animate(short, tmp_path / "short.gif", frames=6, dpi=20)
+    with PIL_Image.open(tmp_path / "short.gif") as im:
+        assert im.n_frames == short.t.size == 4
+    with pytest.raises(ValueError, match="frames must be an integer >= 1"):
+        P.animate(runs, out, frames=0)
+
+
+def test_figure_set_writes_every_figure(runs, tmp_path):
+    files = P.figure_set(runs, tmp_path / "figs", case="infinity", histories=[[1.0, 0.5]], dpi=30)
+    assert set(files) == {"path", "states", "wheels", "errors", "convergence"}
+    for f in files.values():
+        assert f.endswith(".png") and _png_size(f)[0] > 0
+
+
+def test_runs_are_checked(runs):
+    with pytest.raises(TypeError, match="runs must be a SimulationResult"):
+        P.plot_path(42)
+    with pytest.raises(TypeError, match=r"runs\['bad'\] must be a SimulationResult"):
+        P.plot_states({"bad": object()})
+    with pytest.raises(ValueError, match="at least one"):
+        P.plot_errors({})
+    # A sequence gets numbered labels.
+    fig = P.plot_path(list(runs.values()))
+    assert {"run 1", "run 2"} <= {lab for lab, _, _ in _lines(fig.axes[0])}
+
+
+def test_missing_matplotlib_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    with pytest.raises(ImportError, match=r"pip install fpid\[plot\]"):
+        P.plot_convergence([1.0, 0.5])
+
+
+def test_agg_is_chosen_only_without_a_display(monkeypatch):
+    if "matplotlib.pyplot" in sys.modules:
+        pytest.skip("pyplot already imported: the backend is the user's choice")
+    chosen = []
+    monkeypatch.setattr(matplotlib, "use", lambda backend, *a, **k: chosen.append(backend))
+    monkeypatch.setattr(sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    P.plot_convergence([1.0, 0.5])
+    assert chosen == ["Agg"]
+    monkeypatch.setenv("DISPLAY", ":0")
+    P.plot_convergence([1.0, 0.5])
+    assert chosen == ["Agg"]
