@@ -11,9 +11,9 @@ import pytest
 matplotlib = pytest.importorskip("matplotlib")
 PIL_Image = pytest.importorskip("PIL.Image")
 
-from fpid_core import FuzzyPID, Kanayama, paper_flc, simulate  # noqa: E402
-from fpid_core import plotting as P  # noqa: E402
-from fpid_core.trajectories import ROBUST_START, infinity, star  # noqa: E402
+from fpid_core import FuzzyPID, Kanayama, paper_flc, simulate
+from fpid_core import plotting as P
+from fpid_core.trajectories import ROBUST_START, infinity, star
 
 # Gains that track the paper's paths with the paper's wheel sign (from the controller tests).
 GAINS = np.array([[1.0, 0.2, -0.2, -0.5], [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, 0.2, 0.5],
@@ -42,7 +42,9 @@ def _png_size(path):
 
 
 def _lines(ax):
-    return [(ln.get_label(), np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)) for ln in ax.get_lines()]
+    return [
+        (ln.get_label(), np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)) for ln in ax.get_lines()
+    ]
 
 
 def _suptitle(fig):
@@ -257,15 +259,19 @@ def test_missing_matplotlib_names_the_extra(monkeypatch):
 
 
 def test_agg_is_chosen_only_without_a_display(monkeypatch):
-    if "matplotlib.pyplot" in sys.modules:
-        pytest.skip("pyplot already imported: the backend is the user's choice")
+    # (With pyplot already imported the backend is the user's choice and is left alone.)
+    monkeypatch.delitem(sys.modules, "matplotlib.pyplot", raising=False)
     chosen = []
     monkeypatch.setattr(matplotlib, "use", lambda backend, *a, **k: chosen.append(backend))
+    monkeypatch.setattr(P, "_backend_checked", False)
     monkeypatch.setattr(sys, "platform", "linux")
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     P.plot_convergence([1.0, 0.5])
     assert chosen == ["Agg"]
+    P.plot_convergence([1.0, 0.5])
+    assert chosen == ["Agg"]  # once
+    monkeypatch.setattr(P, "_backend_checked", False)
     monkeypatch.setenv("DISPLAY", ":0")
     P.plot_convergence([1.0, 0.5])
-    assert chosen == ["Agg"]
+    assert chosen == ["Agg"]  # a display: matplotlib's own choice

@@ -17,8 +17,8 @@ that sum), flagged as derived.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Mapping
 
 METRICS = ("mse_x", "mse_y", "mse_theta", "mse_path")
 CASES = ("infinity", "star", "infinity_robust", "star_robust")
@@ -49,7 +49,9 @@ ROBUST: Mapping[str, Mapping[str, float]] = _frozen(
 
 #: Table 3, the comparison column: the nonlinear PID neural controller tuned by PSO of the paper's ref [3],
 #: star path with the start offset and the disturbance.
-REF3: Mapping[str, Mapping[str, float]] = _frozen({"star_robust": {"mse_x": 0.0013, "mse_y": 0.0038, "mse_theta": 1.18}})
+REF3: Mapping[str, Mapping[str, float]] = _frozen(
+    {"star_robust": {"mse_x": 0.0013, "mse_y": 0.0038, "mse_theta": 1.18}}
+)
 
 #: Every published MSE by case (Table 2 and the robustness results); only the values the paper prints.
 PUBLISHED: Mapping[str, Mapping[str, float]] = MappingProxyType({**TABLE2, **ROBUST})
@@ -62,7 +64,9 @@ FIREFLY: Mapping[str, float] = MappingProxyType(
 )
 
 #: Start poses ``(x [m], y [m], theta [rad])`` of the nominal runs.
-START: Mapping[str, tuple[float, float, float]] = MappingProxyType({"infinity": (0.75, 0.0, 0.0), "star": (0.0, 0.0, -4.1243)})
+START: Mapping[str, tuple[float, float, float]] = MappingProxyType(
+    {"infinity": (0.75, 0.0, 0.0), "star": (0.0, 0.0, -4.1243)}
+)
 
 #: Start poses of the robustness runs.
 ROBUST_START: Mapping[str, tuple[float, float, float]] = MappingProxyType(

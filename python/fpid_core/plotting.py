@@ -81,6 +81,7 @@ CASE_NAMES: dict[str, str] = {
 }
 DEFAULT_SAMPLING = "linspace 101"
 DEFAULT_DPI = 150
+_backend_checked = False  # the backend is chosen once, at the first figure
 
 
 # -- matplotlib access -----------------------------------------------------------------------------------
@@ -95,9 +96,14 @@ def _mpl() -> Any:
         ) from exc
     import sys
 
-    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and sys.platform.startswith("linux")
-    if headless and "matplotlib.pyplot" not in sys.modules:
-        matplotlib.use("Agg")
+    global _backend_checked
+    if not _backend_checked:
+        _backend_checked = True
+        headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and sys.platform.startswith(
+            "linux"
+        )
+        if headless and "matplotlib.pyplot" not in sys.modules:
+            matplotlib.use("Agg")
     return matplotlib
 
 
@@ -148,7 +154,9 @@ def _runs(runs: Any) -> list[tuple[str, Any]]:
     for label, r in items:
         for attr in ("t", "pose", "reference_pose", "error", "commanded"):
             if not hasattr(r, attr):
-                raise TypeError(f"runs[{label!r}] must be a SimulationResult (no attribute '{attr}'), got {type(r).__name__}")
+                raise TypeError(
+                    f"runs[{label!r}] must be a SimulationResult (no attribute '{attr}'), got {type(r).__name__}"
+                )
     return items
 
 
@@ -263,10 +271,27 @@ def plot_path(
                     arrowprops={"arrowstyle": "-|>", "color": c, "lw": 1.3, "shrinkA": 0, "shrinkB": 0},
                     zorder=6,
                 )
-                ax.plot([x0], [y0], "o", color=c, markersize=5.5, markeredgecolor="white", zorder=7,
-                        label=f"start ({x0:.3g} m, {y0:.3g} m, {th0:.4g} rad)" if same or k == 0 else None)
-            ax.plot([rx[0]], [ry[0]], marker="s", color=REFERENCE_STYLE["color"], markersize=4.5, linestyle="none",
-                    markerfacecolor="white", label="reference at t = 0", zorder=5)
+                ax.plot(
+                    [x0],
+                    [y0],
+                    "o",
+                    color=c,
+                    markersize=5.5,
+                    markeredgecolor="white",
+                    zorder=7,
+                    label=f"start ({x0:.3g} m, {y0:.3g} m, {th0:.4g} rad)" if same or k == 0 else None,
+                )
+            ax.plot(
+                [rx[0]],
+                [ry[0]],
+                marker="s",
+                color=REFERENCE_STYLE["color"],
+                markersize=4.5,
+                linestyle="none",
+                markerfacecolor="white",
+                label="reference at t = 0",
+                zorder=5,
+            )
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
@@ -337,8 +362,12 @@ def plot_states(
     rows = [
         ("response of x", "x [m]", lambda r: np.asarray(r.pose)[:, 0], lambda r: np.asarray(r.reference_pose)[:, 0]),
         ("response of y", "y [m]", lambda r: np.asarray(r.pose)[:, 1], lambda r: np.asarray(r.reference_pose)[:, 1]),
-        (r"response of $\theta$", r"$\theta$ [rad]", lambda r: np.asarray(r.pose)[:, 2],
-         lambda r: np.asarray(r.reference_pose)[:, 2]),
+        (
+            r"response of $\theta$",
+            r"$\theta$ [rad]",
+            lambda r: np.asarray(r.pose)[:, 2],
+            lambda r: np.asarray(r.reference_pose)[:, 2],
+        ),
     ]
     return _stacked(items, rows, "x, y and heading responses", case, sampling, title, figsize, path, dpi)
 
@@ -412,7 +441,10 @@ def plot_errors(
             return _display(label)
         return f"{_display(label)}: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²"
 
-    rows = [(panel, lab, (lambda j: lambda r: np.asarray(r.error)[:, j])(j), None) for j, (panel, lab, _) in enumerate(names)]
+    def column(j: int) -> Any:
+        return lambda r: np.asarray(r.error)[:, j]
+
+    rows = [(panel, lab, column(j), None) for j, (panel, lab, _) in enumerate(names)]
     what = "tracking errors" + (f", MSE on window '{window}'" if window else "")
     return _stacked(items, rows, what, case, sampling, title, figsize, path, dpi, label_of if window else None)
 
@@ -438,7 +470,9 @@ def _histories(histories: Any) -> list[tuple[str, np.ndarray]]:
     elif isinstance(histories, Sequence):
         items = [(f"run {k + 1}", one(h)) for k, h in enumerate(histories)]
     else:
-        raise TypeError(f"histories must be an array, a sequence or a mapping of cost histories, got {type(histories).__name__}")
+        raise TypeError(
+            f"histories must be an array, a sequence or a mapping of cost histories, got {type(histories).__name__}"
+        )
     if not items:
         raise ValueError("histories must hold at least one cost history, got none")
     return items
@@ -497,8 +531,14 @@ def plot_convergence(
             with np.errstate(invalid="ignore"):
                 med = np.median(stack, axis=0)
             med = np.where(np.isfinite(med) & (med > 0), med, np.nan)
-            ax.plot(np.arange(1, med.size + 1), med, color="black", linewidth=1.8, drawstyle="steps-post",
-                    label=f"median of {len(items)} runs")
+            ax.plot(
+                np.arange(1, med.size + 1),
+                med,
+                color="black",
+                linewidth=1.8,
+                drawstyle="steps-post",
+                label=f"median of {len(items)} runs",
+            )
         if many:
             ax.plot([], [], color="0.5", linewidth=0.9, label=f"{len(items)} runs")
         ax.set_yscale("log")
@@ -629,9 +669,19 @@ def plot_surface(
         for k, p in enumerate(panels, start=1):
             if p == "surface":
                 ax = fig.add_subplot(1, len(panels), k, projection="3d")
-                surf = ax.plot_surface(X, Y, Z, cmap=STYLE["image.cmap"], vmin=out.range[0], vmax=out.range[1],
-                                       rstride=1, cstride=1, linewidth=0.2, edgecolor=(0, 0, 0, 0.15),
-                                       antialiased=True)
+                surf = ax.plot_surface(
+                    X,
+                    Y,
+                    Z,
+                    cmap=STYLE["image.cmap"],
+                    vmin=out.range[0],
+                    vmax=out.range[1],
+                    rstride=1,
+                    cstride=1,
+                    linewidth=0.2,
+                    edgecolor=(0, 0, 0, 0.15),
+                    antialiased=True,
+                )
                 ax.set_zlim(*out.range)
                 ax.set_zlabel(out.name, labelpad=2)
                 ax.view_init(elev=28, azim=-45)
@@ -737,7 +787,9 @@ def animate(
 
     n = max(np.asarray(r.pose).shape[0] for _, r in items)
     # Distinct samples only: GIF writers merge identical consecutive frames anyway.
-    idx = np.unique(np.round(np.linspace(0, n - 1, min(int(frames), n))).astype(int)) if frames > 1 else np.array([n - 1])
+    idx = (
+        np.unique(np.round(np.linspace(0, n - 1, min(int(frames), n))).astype(int)) if frames > 1 else np.array([n - 1])
+    )
     with style():
         fig = _figure(figsize)
         ax = fig.add_subplot()
@@ -760,8 +812,16 @@ def animate(
             trails.append(line)
             half_track = float(getattr(getattr(r, "robot", None), "half_track", 0.5 * ROBOT["width"]))
             robots.append((_robot_patches(ax, _color(k), float(robot_scale)), half_track))
-        clock = ax.text(0.02, 0.98, "", transform=ax.transAxes, va="top", ha="left", fontsize=8,
-                        bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.5})
+        clock = ax.text(
+            0.02,
+            0.98,
+            "",
+            transform=ax.transAxes,
+            va="top",
+            ha="left",
+            fontsize=8,
+            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.5},
+        )
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
         ax.set_title(_title("robot following the path", case, [k for k, _ in items], sampling, title, figsize[0]))
         writer = PillowWriter(fps=fps)
