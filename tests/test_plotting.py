@@ -202,6 +202,21 @@ def test_surface_grid_checks_its_arguments():
         P.surface_grid("paper.fis")
 
 
+def test_surface_of_a_fis_file_with_other_ranges_and_a_sugeno():
+    from pathlib import Path
+
+    from fpid_core import read_fis
+
+    data = Path(__file__).parent / "data"
+    tipper = read_fis(data / "tipper.fis")
+    X, Y, Z = P.surface_grid(tipper, resolution=5)
+    np.testing.assert_array_equal(X[0], np.linspace(0, 10, 5))  # service [0, 10]
+    for i, j in [(0, 0), (2, 3), (4, 4)]:
+        assert Z[i, j] == tipper.evaluate([X[i, j], Y[i, j]])
+    fig = P.plot_surface(read_fis(data / "sugeno.fis"), resolution=7)
+    assert "centroid" not in _suptitle(fig)  # no output sampling in a Sugeno system
+
+
 @pytest.mark.parametrize("kind, n_axes", [("surface", 1), ("contour", 2), ("both", 3)])
 def test_surface_figure_kinds(kind, n_axes, tmp_path):
     out = tmp_path / f"{kind}.png"

@@ -142,6 +142,13 @@ def test_summarize_windows_and_contenders(cases):
     with_baselines = report.summarize(res, contenders=("fuzzy_pid", "fuzzy_pid_ff", "kanayama"))
     assert with_baselines["cases"]["infinity"]["controller"] == "kanayama"
     assert with_baselines["cases"]["infinity"]["beats_all"]
+    # Any fuzzy variant competes by default; baselines never do.
+    extra = dict(cases, star={**cases["star"], "fuzzy_pid_faithful": both(1e-9, 1e-9, 1e-9)})
+    s = report.summarize(report.make_results(extra))
+    assert s["cases"]["star"]["controller"] == "fuzzy_pid_faithful"
+    assert s["contenders"] == ["fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_faithful"]
+    with pytest.raises(TypeError, match="sequence of controller names"):
+        report.summarize(res, contenders="kanayama")
     none = report.summarize(report.make_results({"star": {"pid": both(1e-9, 1e-9, 1e-9)}}))
     assert none["cases"]["star"]["controller"] is None and none["beaten"] == 0 and not none["beats_all"]
     with pytest.raises(ValueError, match="window must be one of"):
@@ -166,6 +173,24 @@ def test_make_results_checks_and_fills(cases):
         report.make_results({"star": {"pid": {"paper": m("small", 1, 1)}}})
     with pytest.raises(TypeError, match="cases must be a mapping"):
         report.make_results([1, 2])
+
+
+def test_cases_from_real_runs():
+    from fpid_core import Kanayama, simulate
+
+    ref = trajectories.infinity(duration=5.0)
+    r = simulate(ref, Kanayama(1.0, 4.0, 2.0))
+    cases = report.cases_from_runs({"infinity": {"kanayama": r}}, extra=("rmse_x",))
+    got = cases["infinity"]["kanayama"]
+    for w in report.WINDOWS:
+        assert got[w]["mse_theta"] == r.metrics[w]["mse_theta"] and got[w]["rmse_x"] == r.metrics[w]["rmse_x"]
+        assert got[w]["diverged"] is False
+    # The strict window holds the start sample (heading error 1.21 rad) on top of the paper window's samples.
+    n = r.t.size
+    assert got["strict"]["mse_theta"] * n == pytest.approx(got["paper"]["mse_theta"] * (n - 1) + r.error[0, 2] ** 2)
+    assert report.make_results(cases)["cases"] == cases
+    with pytest.raises(TypeError, match="must be a SimulationResult"):
+        report.cases_from_runs({"infinity": {"kanayama": 1.0}})
 
 
 # -- results.md and the summary -----------------------------------------------------------------------------
@@ -265,6 +290,10 @@ def test_atomic_write_leaves_no_temporary_file(tmp_path):
     report.atomic_write_text(target, "second\n")
     assert target.read_text() == "second\n"
     assert _listing(tmp_path) == ["results.json"]
+    # Permissions of any new file (a temporary-file helper would leave 0o600).
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    assert target.stat().st_mode == plain.stat().st_mode
 
 
 def test_failed_write_keeps_the_old_file_whole(tmp_path, monkeypatch):
@@ -277,6 +306,16 @@ def test_failed_write_keeps_the_old_file_whole(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "fsync", broken_fsync)
     with pytest.raises(OSError, match="disk full"):
         report.atomic_write_text(target, "new\n" * 1000)
+    assert target.read_text() == "old\n"
+    assert _listing(tmp_path) == ["results.json"]
+    monkeypatch.undo()
+
+    def interrupted_fsync(fd):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "fsync", interrupted_fsync)
+    with pytest.raises(KeyboardInterrupt):
+        report.atomic_write_text(target, "new\n")
     assert target.read_text() == "old\n"
     assert _listing(tmp_path) == ["results.json"]
     monkeypatch.undo()

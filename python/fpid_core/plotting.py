@@ -279,7 +279,13 @@ def plot_path(
                     markersize=5.5,
                     markeredgecolor="white",
                     zorder=7,
-                    label=f"start ({x0:.3g} m, {y0:.3g} m, {th0:.4g} rad)" if same or k == 0 else None,
+                    label=(
+                        f"start ({x0:.4g} m, {y0:.4g} m, {th0:.5g} rad)"
+                        if same
+                        else "start of each run"
+                        if k == 0
+                        else None
+                    ),
                 )
             ax.plot(
                 [rx[0]],
@@ -665,7 +671,11 @@ def plot_surface(
     with style():
         fig = _figure(figsize)
         panels = ["surface", "contour"] if kind == "both" else [kind]
-        levels = np.linspace(out.range[0], out.range[1], 21)
+        # Mamdani outputs stay inside their range, a natural common scale; Sugeno outputs need not.
+        zlo, zhi = out.range if fis.type == "mamdani" else (float(np.min(Z)), float(np.max(Z)))
+        if not zhi > zlo:
+            zlo, zhi = zlo - 0.5, zhi + 0.5
+        levels = np.linspace(zlo, zhi, 21)
         for k, p in enumerate(panels, start=1):
             if p == "surface":
                 ax = fig.add_subplot(1, len(panels), k, projection="3d")
@@ -674,15 +684,15 @@ def plot_surface(
                     Y,
                     Z,
                     cmap=STYLE["image.cmap"],
-                    vmin=out.range[0],
-                    vmax=out.range[1],
+                    vmin=zlo,
+                    vmax=zhi,
                     rstride=1,
                     cstride=1,
                     linewidth=0.2,
                     edgecolor=(0, 0, 0, 0.15),
                     antialiased=True,
                 )
-                ax.set_zlim(*out.range)
+                ax.set_zlim(zlo, zhi)
                 ax.set_zlabel(out.name, labelpad=2)
                 ax.view_init(elev=28, azim=-45)
                 for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
@@ -692,7 +702,7 @@ def plot_surface(
                 ax = fig.add_subplot(1, len(panels), k)
                 surf = ax.contourf(X, Y, Z, levels=levels, cmap=STYLE["image.cmap"])
                 ax.contour(X, Y, Z, levels=levels[::2], colors="k", linewidths=0.4, alpha=0.5)
-                ax.set_aspect("equal")
+                ax.set_box_aspect(1)  # square whatever the units of the two inputs
                 ax.grid(False)
                 fig.colorbar(surf, ax=ax, shrink=0.85, label=out.name)
             ax.set_xlabel(xa.name)

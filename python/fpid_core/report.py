@@ -19,7 +19,8 @@ offset start and the ``0.1 sin(2t)`` wheel disturbance, gains not re-tuned); con
 
 Verdicts
 --------
-Per case and window the *best fpid controller* is the fuzzy PID variant (:data:`CONTENDERS`) with the
+Per case and window the *best fpid controller* is the fuzzy PID variant (every controller whose name
+starts with ``fuzzy``, e.g. :data:`CONTENDERS`) with the
 lowest ``mse_path``; one controller per case, so no cell is won by mixing controllers. Each published
 number of the paper is then one cell: ``ratio = ours / paper`` and the cell is beaten when ``ratio < 1``
 (a diverged or missing result never beats anything). The paper prints no path MSE for the robustness runs;
@@ -37,7 +38,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
+import secrets
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -50,6 +51,7 @@ METRICS = _paper.METRICS
 WINDOWS = ("paper", "strict")
 #: The fuzzy PID variants the verdict picks its best controller from (baselines are shown, not counted).
 CONTENDERS = ("fuzzy_pid", "fuzzy_pid_ff")
+_CONTENDER_PREFIX = "fuzzy"
 CONTROLLER_ORDER = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
 CONTROLLER_NAMES = {
     "fuzzy_pid": "fuzzy PID",
@@ -109,6 +111,36 @@ def _check_cases(cases: Any) -> dict:
                 if "mse_path" not in mm:
                     mm["mse_path"] = mm["mse_x"] + mm["mse_y"] + mm["mse_theta"]
                 out[str(case)][str(ctrl)][win] = mm
+    return out
+
+
+def cases_from_runs(runs: Mapping, *, extra: Sequence[str] = ()) -> dict:
+    """The ``cases`` block from simulation results: ``runs[case][controller] -> SimulationResult``.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{case: {controller: SimulationResult}}``.
+    extra : sequence of str, optional
+        Further metric names to copy from each window (e.g. ``"rmse_x"``, ``"max_abs_theta"``, ``"effort"``).
+
+    Returns
+    -------
+    dict
+        ``{case: {controller: {window: {"mse_x", "mse_y", "mse_theta", "mse_path", *extra, "diverged"}}}}``.
+    """
+    out: dict = {}
+    for case, ctrls in runs.items():
+        out[str(case)] = {}
+        for ctrl, r in ctrls.items():
+            metrics = getattr(r, "metrics", None)
+            if not isinstance(metrics, Mapping):
+                raise TypeError(f"runs[{case!r}][{ctrl!r}] must be a SimulationResult, got {type(r).__name__}")
+            out[str(case)][str(ctrl)] = {
+                w: {**{k: float(metrics[w][k]) for k in (*METRICS, *extra)}, "diverged": bool(r.diverged)}
+                for w in WINDOWS
+                if w in metrics
+            }
     return out
 
 
@@ -186,6 +218,15 @@ def _path_key(v: float) -> float:
     return math.inf if math.isnan(v) else v
 
 
+def _contenders(cases: Mapping, contenders: Sequence[str] | None) -> tuple[str, ...]:
+    if contenders is not None:
+        if isinstance(contenders, str):
+            raise TypeError(f"contenders must be a sequence of controller names, got the string {contenders!r}")
+        return tuple(contenders)
+    names = {c for ctrls in cases.values() for c in ctrls if c.startswith(_CONTENDER_PREFIX)}
+    return tuple(_ordered(sorted(names), CONTROLLER_ORDER))
+
+
 def _best(cases: Mapping, case: str, window: str, contenders: Sequence[str]) -> str | None:
     present = [c for c in contenders if window in cases.get(case, {}).get(c, {})]
     if not present:
@@ -221,7 +262,7 @@ def _verdict(
     }
 
 
-def summarize(results: Mapping, *, window: str = "paper", contenders: Sequence[str] = CONTENDERS) -> dict:
+def summarize(results: Mapping, *, window: str = "paper", contenders: Sequence[str] | None = None) -> dict:
     """The verdict: does the best fpid controller beat the paper, cell by cell?
 
     Parameters
@@ -232,7 +273,8 @@ def summarize(results: Mapping, *, window: str = "paper", contenders: Sequence[s
         The MSE window compared. Default "paper" (the reading under which the paper's Table 2 is
         consistent).
     contenders : sequence of str, optional
-        Controllers the best one is chosen from. Default the fuzzy PID variants.
+        Controllers the best one is chosen from. Default: every controller whose name starts with
+        ``fuzzy`` (``fuzzy_pid``, ``fuzzy_pid_ff``, and e.g. a ``fuzzy_pid_faithful`` if the run has one).
 
     Returns
     -------
@@ -245,9 +287,9 @@ def summarize(results: Mapping, *, window: str = "paper", contenders: Sequence[s
     """
     if window not in WINDOWS:
         raise ValueError(f"window must be one of {', '.join(WINDOWS)}; got {window!r}")
-    contenders = tuple(contenders)
     r = _normalised(results)
     cases, paper = r["cases"], r["paper"]
+    contenders = _contenders(cases, contenders)
     out_cases = {}
     for case in _ordered(cases, _paper.CASES):
         v = _verdict(cases, paper, case, window, contenders, case)
@@ -333,7 +375,7 @@ def _case_table(
         if has_paper:
             cells = [_published(refs[m]) + (" Σ" if m == "mse_path" and derived_path else "") for m in METRICS]
             rows.append([CASE_NAMES.get(case, case), f"**paper** ({source.get(case, 'published')})"] + cells)
-        best = _best(cases, case, window, CONTENDERS)
+        best = _best(cases, case, window, _contenders(cases, None))
         for ctrl in _ordered(cases[case], CONTROLLER_ORDER):
             m = cases[case][ctrl].get(window)
             if m is None:
@@ -568,15 +610,25 @@ def results_json(results: Mapping) -> str:
 def atomic_write_text(path: str | os.PathLike, text: str, encoding: str = "utf-8") -> None:
     """Write ``text`` to ``path`` so that readers see the old file or the whole new one, never a part.
 
-    A temporary file in the same folder is written, flushed and fsynced, then moved over ``path`` with
-    ``os.replace`` (atomic on POSIX and Windows); on any error the temporary file is removed and ``path`` is
-    untouched.
+    A new temporary file in the same folder (so the rename stays on one file system) is written, flushed
+    and fsynced, then moved over ``path`` with ``os.replace`` (atomic on POSIX and Windows); on any error,
+    KeyboardInterrupt included, the temporary file is removed and ``path`` is untouched. The file gets the
+    permissions of any new file (0o666 minus the umask).
     """
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     data = text.encode(encoding)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(path)}.", suffix=".tmp")
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        tmp = os.path.join(folder, f".{os.path.basename(path)}.{secrets.token_hex(6)}.tmp")
+        try:
+            fd = os.open(tmp, flags, 0o666)
+            break
+        except FileExistsError:
+            continue
+    else:  # pragma: no cover - 100 collisions of 48 random bits
+        raise FileExistsError(f"could not create a temporary file in {folder}")
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -640,6 +692,7 @@ __all__ = [
     "SCHEMA",
     "WINDOWS",
     "atomic_write_text",
+    "cases_from_runs",
     "default_paper",
     "make_results",
     "read_results",
