@@ -224,7 +224,7 @@ def test_markdown_tables(cases):
     rob_best = next(r for r in rob if "(best fpid)" in r)
     assert rob_best.rstrip(" |").endswith("(1.8×)")  # derived path: ratio shown, no mark
     ref3 = _table(md, "## Against ref [3]")
-    assert "**paper** (ref [3], Table 3)" in ref3[2] and "| 1.18 |" in ref3[2]
+    assert "**ref [3]** (Table 3)" in ref3[2] and "| 1.18 |" in ref3[2]
     assert "- infinity: **fuzzy PID + FF** beats the paper in 3 of 4 cells; not in MSE x 1.2×" in md
     assert "- seed: 7" in md and "- version: 0.1.0" in md
 

@@ -336,7 +336,9 @@ def _ratio(r: float | None) -> str:
         return ""
     if math.isinf(r):
         return "∞×"
-    return f"{r:.2g}×" if r < 10 else f"{r:.0f}×"
+    if 0.01 <= r < 10:
+        return f"{r:.2g}×"
+    return f"{r:.0f}×" if 10 <= r < 1e5 else f"{r:.1e}×"
 
 
 def _ours_cell(v: float | None, ref: float | None, mark: bool) -> str:
@@ -374,7 +376,8 @@ def _case_table(
         has_paper = any(v is not None for v in refs.values())
         if has_paper:
             cells = [_published(refs[m]) + (" Σ" if m == "mse_path" and derived_path else "") for m in METRICS]
-            rows.append([CASE_NAMES.get(case, case), f"**paper** ({source.get(case, 'published')})"] + cells)
+            who = "ref [3]" if ref_case == "ref3" else "paper"
+            rows.append([CASE_NAMES.get(case, case), f"**{who}** ({source.get(case, 'published')})"] + cells)
         best = _best(cases, case, window, _contenders(cases, None))
         for ctrl in _ordered(cases[case], CONTROLLER_ORDER):
             m = cases[case][ctrl].get(window)
@@ -402,9 +405,14 @@ def _verdict_line(case_label: str, v: dict, against_label: str) -> str:
     ]
     if not lost:
         return f"- {case_label}: **{name}** beats {against_label} in all {v['published']} cells."
+    if not v["beaten"]:
+        return (
+            f"- {case_label}: **{name}** beats {against_label} in none of the {v['published']} cells "
+            f"(ours / {against_label.removeprefix('the ')}: {', '.join(lost)})."
+        )
     return (
         f"- {case_label}: **{name}** beats {against_label} in {v['beaten']} of {v['published']} cells; "
-        f"not in {', '.join(lost)} (ours / paper)."
+        f"not in {', '.join(lost)} (ours / {against_label.removeprefix('the ')})."
     )
 
 
@@ -487,9 +495,7 @@ def results_markdown(results: Mapping) -> str:
             out += _case_table(r, robust, w, src, {}) + [""]
         if "star_robust" in cases and r["paper"].get("ref3"):
             out += [f"## Against ref [3] (nonlinear PID neural controller, PSO; star, robust) — MSE window `{w}`", ""]
-            out += _case_table(r, ["star_robust"], w, {"star_robust": "ref [3], Table 3"}, {"star_robust": "ref3"}) + [
-                ""
-            ]
+            out += _case_table(r, ["star_robust"], w, {"star_robust": "Table 3"}, {"star_robust": "ref3"}) + [""]
         if others:
             out += [f"## Other cases — MSE window `{w}`", ""]
             out += _case_table(r, others, w, src, {}) + [""]
@@ -520,7 +526,9 @@ def results_markdown(results: Mapping) -> str:
 def _short_ratio(r: float) -> str:
     if math.isinf(r):
         return "infx"
-    return f"{r:.2g}x" if 0.01 <= r < 100 else f"{r:.0e}x"
+    if 0.01 <= r < 100:
+        return f"{r:.2g}x"
+    return f"{r:.0f}x" if 100 <= r < 1e5 else f"{r:.0e}x"
 
 
 def summary_text(results: Mapping, *, windows: Sequence[str] = WINDOWS) -> str:
