@@ -80,6 +80,22 @@ def test_path_marks_each_start_when_they_differ(runs, robust_run):
     assert "centroid" not in ax.get_title()
 
 
+def test_a_diverged_run_is_labelled_and_does_not_hide_the_reference(runs):
+    ref = infinity(duration=12.0)
+    bad = simulate(ref, FuzzyPID(np.tile([1.0, 0.1, 0.5, 0.5], 6)), runaway_bound=5.0)
+    assert bad.diverged
+    stop = ref.t[bad.diverged_at]
+    both = {"fuzzy_pid": bad, "kanayama": runs["kanayama"]}
+    fig = P.plot_path(both)
+    (ax,) = fig.axes
+    lines = {lab: x for lab, x, _ in _lines(ax)}
+    assert f"fuzzy PID (diverged at t = {stop:.4g} s)" in lines
+    assert lines["reference"].size == ref.t.size  # the longest run's reference, not the truncated one
+    assert ax.get_xlim()[1] - ax.get_xlim()[0] < 10.0  # the view stays on the reference
+    fig = P.plot_errors(both)
+    assert f"fuzzy PID (diverged at t = {stop:.4g} s)" in [t.get_text() for t in fig.legends[0].get_texts()]
+
+
 def test_states_figure_has_x_y_theta_against_the_reference(runs):
     fig = P.plot_states(runs, case="infinity", sampling="midpoint 101")
     axes = fig.axes

@@ -12,8 +12,9 @@ Runs
 ----
 Where a function takes ``runs`` it accepts one :class:`fpid_core.SimulationResult`, a mapping
 ``{label: SimulationResult}`` (overlaid, in order) or a sequence of results. Labels such as
-``"fuzzy_pid"`` are shown by their display names (:data:`CONTROLLER_NAMES`). The reference drawn is the
-first run's ``reference_pose``.
+``"fuzzy_pid"`` are shown by their display names (:data:`CONTROLLER_NAMES`), with the time a diverged run
+stopped. The reference drawn is the ``reference_pose`` of the longest run (the runs are expected to share
+one reference).
 
 Sampling
 --------
@@ -137,6 +138,17 @@ def _display(label: str) -> str:
     return CONTROLLER_NAMES.get(label, label)
 
 
+def _run_label(label: str, r: Any) -> str:
+    """Display name, with where the run stopped if it diverged."""
+    name = _display(label)
+    if getattr(r, "diverged", False):
+        t = np.asarray(r.t)
+        name += (
+            f" (diverged at t = {t[-1] + (t[-1] - t[-2] if t.size > 1 else 0.0):.4g} s)" if t.size else " (diverged)"
+        )
+    return name
+
+
 def _runs(runs: Any) -> list[tuple[str, Any]]:
     if isinstance(runs, Mapping):
         items = [(str(k), v) for k, v in runs.items()]
@@ -160,6 +172,11 @@ def _runs(runs: Any) -> list[tuple[str, Any]]:
     return items
 
 
+def _longest(items: list[tuple[str, Any]]) -> Any:
+    """The run with the most samples (a diverged run stops early), whose reference is drawn."""
+    return max((r for _, r in items), key=lambda r: np.asarray(r.t).size)
+
+
 def _title(
     what: str, case: str | None, labels: Sequence[str], sampling: str | None, title: str | None, width_in: float = 6.0
 ) -> str:
@@ -180,7 +197,6 @@ def _title(
 
 def _figure_legend(fig: Any, axes: Sequence[Any], ncol: int) -> None:
     """One legend for the whole figure, below the axes (a legend on the first axes with old matplotlib)."""
-    handles, labels = axes[0].get_legend_handles_labels()
     seen: dict[str, Any] = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels()):
@@ -250,12 +266,12 @@ def plot_path(
         if reference is not None:
             rx, ry = np.asarray(reference.x, dtype=float), np.asarray(reference.y, dtype=float)
         else:
-            rp = np.asarray(items[0][1].reference_pose)
+            rp = np.asarray(_longest(items).reference_pose)
             rx, ry = rp[:, 0], rp[:, 1]
         span = max(float(np.ptp(rx)), float(np.ptp(ry)), 1e-9)
         for k, (label, r) in enumerate(items):
             pose = np.asarray(r.pose)
-            ax.plot(pose[:, 0], pose[:, 1], color=_color(k), label=_display(label), zorder=3)
+            ax.plot(pose[:, 0], pose[:, 1], color=_color(k), label=_run_label(label, r), zorder=3)
         # The reference on top, thin and dashed, so that it stays visible where a run tracks it closely.
         ax.plot(rx, ry, **{**REFERENCE_STYLE, "linewidth": 0.9}, zorder=4)
         if show_start:
@@ -298,7 +314,14 @@ def plot_path(
                 label="reference at t = 0",
                 zorder=5,
             )
-        ax.set_aspect("equal", adjustable="datalim")
+        if any(getattr(r, "diverged", False) for _, r in items):
+            # A run that ran away would shrink the reference to a dot: keep the view on the reference.
+            cx, cy = 0.5 * (rx.min() + rx.max()), 0.5 * (ry.min() + ry.max())
+            ax.set_xlim(cx - 0.8 * span, cx + 0.8 * span)
+            ax.set_ylim(cy - 0.8 * span, cy + 0.8 * span)
+            ax.set_aspect("equal", adjustable="box")
+        else:
+            ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
@@ -330,10 +353,10 @@ def _stacked(
         t_start = min(float(np.asarray(r.t)[0]) for _, r in items if np.asarray(r.t).size)
         for row, (ax, (panel, ylabel, value, ref)) in enumerate(zip(axes, rows)):
             for k, (label, r) in enumerate(items):
-                lab = label_of(label, r) if label_of else _display(label)
+                lab = label_of(label, r) if label_of else _run_label(label, r)
                 ax.plot(np.asarray(r.t), value(r), color=_color(k), label=lab, zorder=3)
             if ref is not None:
-                r0 = items[0][1]
+                r0 = _longest(items)
                 ax.plot(np.asarray(r0.t), ref(r0), **{**REFERENCE_STYLE, "linewidth": 0.9}, zorder=4)
             ax.set_ylabel(ylabel)
             ax.set_title(f"({chr(ord('a') + row)}) {panel}", loc="left", fontsize=STYLE["axes.titlesize"])
@@ -444,7 +467,9 @@ def plot_errors(
     def label_of(label: str, r: Any) -> str:
         m = getattr(r, "metrics", {}).get(window, {})
         if not all(k in m for k in ("mse_x", "mse_y", "mse_theta")):
-            return _display(label)
+            return _run_label(label, r)
+        if getattr(r, "diverged", False):
+            return _run_label(label, r)
         return f"{_display(label)}: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²"
 
     def column(j: int) -> Any:
@@ -803,7 +828,7 @@ def animate(
     with style():
         fig = _figure(figsize)
         ax = fig.add_subplot()
-        r0 = items[0][1]
+        r0 = _longest(items)
         rp = np.asarray(r0.reference_pose)
         ax.plot(rp[:, 0], rp[:, 1], **REFERENCE_STYLE)
         allx = np.concatenate([rp[:, 0]] + [np.asarray(r.pose)[:, 0] for _, r in items])
@@ -818,7 +843,7 @@ def animate(
         ax.set_ylabel("y [m]")
         trails, robots = [], []
         for k, (label, r) in enumerate(items):
-            (line,) = ax.plot([], [], color=_color(k), label=_display(label))
+            (line,) = ax.plot([], [], color=_color(k), label=_run_label(label, r))
             trails.append(line)
             half_track = float(getattr(getattr(r, "robot", None), "half_track", 0.5 * ROBOT["width"]))
             robots.append((_robot_patches(ax, _color(k), float(robot_scale)), half_track))
