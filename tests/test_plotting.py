@@ -269,6 +269,10 @@ def test_figure_set_writes_every_figure(runs, tmp_path):
     assert set(files) == {"path", "states", "wheels", "errors", "convergence"}
     for f in files.values():
         assert f.endswith(".png") and _png_size(f)[0] > 0
+    files = P.figure_set(runs["kanayama"], tmp_path / "more", case="infinity", gif_frames=2, dpi=20)
+    assert set(files) == {"path", "states", "wheels", "errors", "robot"}
+    with PIL_Image.open(files["robot"]) as im:
+        assert im.n_frames == 2
 
 
 def test_runs_are_checked(runs):

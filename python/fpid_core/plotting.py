@@ -884,6 +884,7 @@ def figure_set(
     window: str | None = "paper",
     dpi: float | None = None,
     fmt: str = "png",
+    gif_frames: int | None = None,
 ) -> dict[str, str]:
     """Write the paper's figure set for one case: path, responses, wheel speeds, errors (and convergence).
 
@@ -901,11 +902,13 @@ def figure_set(
         As for the figure functions.
     fmt : str, optional
         File extension, default "png".
+    gif_frames : int, optional
+        Also write ``<case>_robot.gif`` (:func:`animate`) with this many frames. Default None: no GIF.
 
     Returns
     -------
     dict
-        ``{"path", "states", "wheels", "errors"[, "convergence"]}`` -> file written.
+        ``{"path", "states", "wheels", "errors"[, "convergence"][, "robot"]}`` -> file written.
     """
     folder = os.fspath(folder)
     os.makedirs(folder, exist_ok=True)
@@ -921,6 +924,9 @@ def figure_set(
     plot_errors(runs, case=case, sampling=sampling, window=window, path=name("errors"), dpi=dpi)
     if histories is not None:
         plot_convergence(histories, case=case, sampling=sampling, path=name("convergence"), dpi=dpi)
+    if gif_frames is not None:
+        out["robot"] = os.path.join(folder, f"{case}_robot.gif")
+        animate(runs, out["robot"], frames=gif_frames, case=case, sampling=sampling)
     return out
 
 
