@@ -12,7 +12,10 @@ import numpy as np
 import pytest
 from fpid_core import paper, report, trajectories
 
-PAPER_TEXT = Path(os.environ.get("FPID_PAPER", "/work/shared/paper/000_9f6f3202610fbd8f.txt"))
+# The project's shared folder sits beside the repository (in development and in CI).
+PAPER_TEXT = Path(
+    os.environ.get("FPID_PAPER", Path(__file__).resolve().parents[2] / "shared/paper/000_9f6f3202610fbd8f.txt")
+)
 
 
 def _number(text: str) -> float:
