@@ -159,11 +159,23 @@ def quality(available: dict[str, bool], seeds: int) -> list[dict[str, Any]]:
                 wall.append(w)
             q1, med, q3 = (float(v) for v in np.percentile(best, [25, 50, 75]))
             rows.append(
-                {"optimizer": name, "function": f, "best": best, "nfev": nfev, "wall_s": wall, "median": med,
-                 "q1": q1, "q3": q3, "wall_median_s": statistics.median(wall)}
-            )  # fmt: skip
-            print(f"{name:32s} {f:10s} median {med:.3g}  IQR [{q1:.3g}, {q3:.3g}]  "
-                  f"nfev {nfev[0]}  wall {statistics.median(wall):.3g} s", flush=True)  # fmt: skip
+                {
+                    "optimizer": name,
+                    "function": f,
+                    "best": best,
+                    "nfev": nfev,
+                    "wall_s": wall,
+                    "median": med,
+                    "q1": q1,
+                    "q3": q3,
+                    "wall_median_s": statistics.median(wall),
+                }
+            )
+            print(
+                f"{name:32s} {f:10s} median {med:.3g}  IQR [{q1:.3g}, {q3:.3g}]  "
+                f"nfev {nfev[0]}  wall {statistics.median(wall):.3g} s",
+                flush=True,
+            )
     return rows
 
 
@@ -191,8 +203,16 @@ def overhead(available: dict[str, bool], runs: int) -> list[dict[str, Any]]:
         for s in range(runs):
             _, n, w = run(s)
             per_eval.append(w / n)
-        rows.append({"optimizer": name, "per_eval_s": per_eval, "median_s": statistics.median(per_eval),
-                     "min_s": min(per_eval), "runs": runs, "evals_per_run": BUDGET})  # fmt: skip
+        rows.append(
+            {
+                "optimizer": name,
+                "per_eval_s": per_eval,
+                "median_s": statistics.median(per_eval),
+                "min_s": min(per_eval),
+                "runs": runs,
+                "evals_per_run": BUDGET,
+            }
+        )
         print(f"overhead {name:44s} {statistics.median(per_eval) * 1e6:.3g} us/eval", flush=True)
     return rows
 
@@ -203,6 +223,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--overhead-runs", type=int, default=5)
     ap.add_argument("--skip", default="", help="comma list of peers to leave out: niapy,pyswarms")
     ap.add_argument("--out", default=str(HERE / "raw"), help="folder for optimizers.json")
+    ap.add_argument(
+        "--overhead-only",
+        action="store_true",
+        help="only the overhead runs, written to optimizers_end.json (the end-of-session re-run)",
+    )
     a = ap.parse_args(argv)
     logging.getLogger("pyswarms").setLevel(logging.WARNING)
     skip = {s.strip() for s in a.skip.split(",") if s.strip()}
@@ -216,23 +241,31 @@ def main(argv: list[str] | None = None) -> int:
             print(notes[-1], file=sys.stderr)
     load_start = os.getloadavg()
     t0 = time.perf_counter()
-    rows = quality(available, a.seeds)
+    rows = [] if a.overhead_only else quality(available, a.seeds)
     load_mid = os.getloadavg()
     ovh = overhead(available, a.overhead_runs)
     out = {
-        "settings": {"d": D, "budget": BUDGET, "n": N, "firefly": FA, "bounds": BOUND, "seeds": a.seeds,
-                     "pyswarms_options": PYSWARMS_OPTIONS,
-                     "niapy_mapping": "FireflyAlgorithm(population_size=20, alpha=0.25, beta0=0.2, gamma=1)"},
+        "settings": {
+            "d": D,
+            "budget": BUDGET,
+            "n": N,
+            "firefly": FA,
+            "bounds": BOUND,
+            "seeds": a.seeds,
+            "pyswarms_options": PYSWARMS_OPTIONS,
+            "niapy_mapping": "FireflyAlgorithm(population_size=20, alpha=0.25, beta0=0.2, gamma=1)",
+        },
         "versions": {k: _version(k) for k in ("fpid", "niapy", "pyswarms", "numpy")},
         "load_average": {"start": load_start, "after_quality": load_mid, "end": os.getloadavg()},
         "elapsed_s": time.perf_counter() - t0,
         "quality": rows,
         "overhead": ovh,
         "notes": notes,
-    }  # fmt: skip
+    }
     Path(a.out).mkdir(parents=True, exist_ok=True)
-    (Path(a.out) / "optimizers.json").write_text(json.dumps(out, indent=1))
-    print(f"wrote {Path(a.out) / 'optimizers.json'}")
+    name = "optimizers_end.json" if a.overhead_only else "optimizers.json"
+    (Path(a.out) / name).write_text(json.dumps(out, indent=1))
+    print(f"wrote {Path(a.out) / name}")
     return 0
 
 

@@ -529,7 +529,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     ap.add_argument("--quick", action="store_true", help="fewer runs, smaller grid and batches (well under a minute)")
     ap.add_argument(
-        "--out", default=str(HERE), help="folder for results.md, results.png, results.json (default: bench/)"
+        "--out",
+        default=str(HERE / "raw" / "peers"),
+        help="folder for results.md, results.png, results.json (default: bench/raw/peers/, read by report.py)",
     )
     ap.add_argument("--bench-binary", help="fpid_bench executable (default: build/bench/bench/fpid_bench if present)")
     ap.add_argument(

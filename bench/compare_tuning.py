@@ -80,8 +80,12 @@ def run_fuzzylite(gains: np.ndarray, rollouts: int) -> dict[str, Any]:
         np.savetxt(tmp / "ref.txt", ref.as_array(), fmt="%.17g")
         start = " ".join(repr(float(v)) for v in ref.initial_pose)
         (tmp / "gains.txt").write_text(start + "\n" + " ".join(repr(float(v)) for v in gains) + "\n")
-        r = subprocess.run([str(exe), str(tmp / "flc.fll"), str(tmp / "ref.txt"), str(tmp / "gains.txt"),
-                            str(rollouts)], capture_output=True, text=True, check=False)  # fmt: skip
+        r = subprocess.run(
+            [str(exe), str(tmp / "flc.fll"), str(tmp / "ref.txt"), str(tmp / "gains.txt"), str(rollouts)],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
         if r.returncode != 0:
             raise RuntimeError(f"fuzzylite_rollout failed: {r.stderr.strip()[:500]}")
         return json.loads(r.stdout)
@@ -113,8 +117,17 @@ def paper_tuning(seed: int) -> dict[str, Any]:
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     # CPU time of all threads of the process: on a loaded machine wall time says how much CPU was left to the
     # run, CPU time / threads what the run takes on idle cores.
-    return {"wall_s": wall, "cpu_s": cpu, "fun": float(r.fun), "nfev": int(r.nfev), "x": [float(v) for v in r.x],
-            "seed": seed, "threads": os.cpu_count(), "load_average_before": load, "load_average_after": os.getloadavg()}  # fmt: skip
+    return {
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "fun": float(r.fun),
+        "nfev": int(r.nfev),
+        "x": [float(v) for v in r.x],
+        "seed": seed,
+        "threads": os.cpu_count(),
+        "load_average_before": load,
+        "load_average_after": os.getloadavg(),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -139,7 +152,9 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(0)
     G = gains * (1.0 + 1e-6 * rng.standard_normal((16, 24)))
     pert = fpid_core.PopulationCost(ref, controller=mid)(G)
-    out["fpid_cost"]["midpoint100_gains_perturbed_1e-6_max_rel_change"] = float(np.max(np.abs(pert - cost_mid)) / cost_mid)
+    out["fpid_cost"]["midpoint100_gains_perturbed_1e-6_max_rel_change"] = float(
+        np.max(np.abs(pert - cost_mid)) / cost_mid
+    )
 
     fpid_t = {t: time_fpid_rollouts(gains, t, a.fpid_runs) for t in (1, 2)}
     try:
@@ -152,8 +167,10 @@ def main(argv: list[str] | None = None) -> int:
     out["fpid_rollout_s"] = {str(t): v for t, v in fpid_t.items()}
     out["fpid_rollout_cpu_s_1thread"] = time_fpid_rollouts(gains, 1, a.fpid_runs, cpu=True)
     med1 = statistics.median(fpid_t[1])
-    print(f"fpid rollout: {med1 * 1e3:.3g} ms (1 thread), {statistics.median(fpid_t[2]) * 1e3:.3g} ms/rollout "
-          f"(2 threads, 20-row population)")  # fmt: skip
+    print(
+        f"fpid rollout: {med1 * 1e3:.3g} ms (1 thread), {statistics.median(fpid_t[2]) * 1e3:.3g} ms/rollout "
+        f"(2 threads, 20-row population)"
+    )
     if fl is not None:
         fl_med = statistics.median(fl["rollout_s"])
         fl["median_s"] = fl_med
@@ -165,14 +182,19 @@ def main(argv: list[str] | None = None) -> int:
         fl["extrapolated_tuning_cpu_s"] = fl["cpu_median_s"] * ROLLOUTS_PER_TUNING
         fl["measured_rollouts"] = len(fl["rollout_s"])
         out["fuzzylite"] = fl
-        print(f"fuzzylite rollout: {fl_med * 1e3:.3g} ms ({fl['inferences']} inferences, "
-              f"{fl['per_inference_s'] * 1e6:.3g} us each); cost {fl['cost']:.6g} vs fpid midpoint100 "
-              f"{cost_mid:.6g}; 20,000 rollouts extrapolated: {fl_med * ROLLOUTS_PER_TUNING / 60:.3g} min "
-              f"on 1 thread")  # fmt: skip
+        print(
+            f"fuzzylite rollout: {fl_med * 1e3:.3g} ms ({fl['inferences']} inferences, "
+            f"{fl['per_inference_s'] * 1e6:.3g} us each); cost {fl['cost']:.6g} vs fpid midpoint100 "
+            f"{cost_mid:.6g}; 20,000 rollouts extrapolated: {fl_med * ROLLOUTS_PER_TUNING / 60:.3g} min "
+            f"on 1 thread"
+        )
     if not a.skip_tuning:
         out["fpid_tuning"] = paper_tuning(a.seed)
-        print(f"fpid paper-scale tuning: {out['fpid_tuning']['wall_s']:.3g} s wall, {out['fpid_tuning']['cpu_s']:.3g} s CPU, best cost "
-              f"{out['fpid_tuning']['fun']:.4g}, nfev {out['fpid_tuning']['nfev']}")  # fmt: skip
+        print(
+            f"fpid paper-scale tuning: {out['fpid_tuning']['wall_s']:.3g} s wall, "
+            f"{out['fpid_tuning']['cpu_s']:.3g} s CPU, best cost "
+            f"{out['fpid_tuning']['fun']:.4g}, nfev {out['fpid_tuning']['nfev']}"
+        )
     out["load_average_end"] = os.getloadavg()
     out["versions"] = {"fpid": _md.version("fpid"), "fuzzylite": fl["version"] if fl else None}
     Path(a.out).mkdir(parents=True, exist_ok=True)

@@ -6,7 +6,7 @@ Reads from ``--raw`` (default ``bench/raw``), each file written by one tool (see
 * ``cpp_start.json``, ``cpp_end.json``: ``fpid_bench --benchmark_format=json`` at the start and the end;
 * ``peers/results.json``, ``peers/results.md``: ``compare_peers.py --out bench/raw/peers``;
 * ``optimizers.json``: ``compare_optimizers.py``;  ``tuning.json``: ``compare_tuning.py``;
-* ``peers_end/results.json`` (optional): a second ``compare_peers.py`` run at the end;
+* ``peers_end/results.json``, ``optimizers_end.json`` (optional): the end-of-session re-runs;
 * ``machine.json``: written by ``run_all.sh`` at the start (CPU, load average, versions);
 * ``analysis.md`` (optional, hand-written): profiles of the missed targets, appended verbatim.
 
@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import statistics
 import sys
 from pathlib import Path
@@ -124,20 +123,37 @@ def target_rows(cpp: dict, peers: dict | None, opt: dict | None, tun: dict | Non
     ratios = {r["peer"]: r for r in (peers or {}).get("ratios_fpid_over_peer", [])}
     fl = ratios.get("fuzzylite C++")
     sp = 1 / fl["single"] if fl and fl.get("single") else None
-    add("single inference >= 100x faster than fuzzylite C++ (same run)",
-        f"x{sp:.3g} ({fmt_t(fl['single_fpid_s'])} vs {fmt_t(fl['single_peer_s'])})" if sp else "-", 100, sp, True)
+    add(
+        "single inference >= 100x faster than fuzzylite C++ (same run)",
+        f"x{sp:.3g} ({fmt_t(fl['single_fpid_s'])} vs {fmt_t(fl['single_peer_s'])})" if sp else "-",
+        100,
+        sp,
+        True,
+    )
     pf = ratios.get("pyfuzzylite")
     bp = 1 / pf["batch_1_thread"] if pf and pf.get("batch_1_thread") else None
     bp2 = 1 / pf["batch_2_threads"] if pf and pf.get("batch_2_threads") else None
-    add("batch from Python >= 40x faster than pyfuzzylite's batch",
+    add(
+        "batch from Python >= 40x faster than pyfuzzylite's batch",
         f"x{bp:.3g} at 1 thread, x{bp2:.3g} at 2 ({fmt_t(pf['batch_fpid_1_thread_s'])} vs "
-        f"{fmt_t(pf['batch_peer_s'])} per point)" if bp else "-", 40, max(bp or 0, bp2 or 0) or None, True)
+        f"{fmt_t(pf['batch_peer_s'])} per point)"
+        if bp
+        else "-",
+        40,
+        max(bp or 0, bp2 or 0) or None,
+        True,
+    )
     r = med(cpp, "BM_rollout/star:0/fuzzy:1")
     add("rollout (infinity, 1001 steps, fuzzy PID) <= 1.5 ms", fmt_t(r), 1.5e-3, r, False)
     p1, p2 = med(cpp, "BM_population/threads:1/real_time"), med(cpp, "BM_population/threads:2/real_time")
     sc = p1 / p2 if p1 and p2 else None
-    add("population (20 rollouts) 2-thread scaling >= 1.8x",
-        f"x{sc:.3g} ({fmt_t(p1)} -> {fmt_t(p2)})" if sc else "-", 1.8, sc, True)
+    add(
+        "population (20 rollouts) 2-thread scaling >= 1.8x",
+        f"x{sc:.3g} ({fmt_t(p1)} -> {fmt_t(p2)})" if sc else "-",
+        1.8,
+        sc,
+        True,
+    )
     tt = (tun or {}).get("fpid_tuning", {})
     tw = tt.get("wall_s")
     cpu = f"; CPU time {fmt_t(tt['cpu_s'])} = {fmt_t(tt['cpu_s'] / 2)} per core" if tt.get("cpu_s") else ""
@@ -183,8 +199,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--raw", default=str(HERE / "raw"))
     ap.add_argument("--out", default=str(HERE))
     ap.add_argument("--no-plot", action="store_true")
-    ap.add_argument("--record-load", metavar="KEY", help="only store the load average now as KEY in machine.json "
-                    "(created with CPU, Python and library versions if missing) and exit")  # fmt: skip
+    ap.add_argument(
+        "--record-load",
+        metavar="KEY",
+        help="only store the load average now as KEY in machine.json "
+        "(created with CPU, Python and library versions if missing) and exit",
+    )
     a = ap.parse_args(argv)
     raw, out = Path(a.raw), Path(a.out)
     if a.record_load:
@@ -197,29 +217,42 @@ def main(argv: list[str] | None = None) -> int:
     peers = load_json(raw / "peers" / "results.json")
     peers_end = load_json(raw / "peers_end" / "results.json")
     opt = load_json(raw / "optimizers.json")
+    opt_end = load_json(raw / "optimizers_end.json")
     tun = load_json(raw / "tuning.json")
 
     md = ["# fpid benchmarks", ""]
-    md.append(f"One session on one machine ({machine.get('date_utc', '?')}); every number below comes from it. "
-              "Re-run `bench/run_all.sh` to refresh (see `bench/README.md`). The machine is shared with other "
-              "jobs: the load average is given next to every table, and the key numbers were measured again at "
-              "the end of the session.")  # fmt: skip
+    md.append(
+        f"One session on one machine ({machine.get('date_utc', '?')}); every number below comes from it. "
+        "Re-run `bench/run_all.sh` to refresh (see `bench/README.md`). The machine is shared with other "
+        "jobs: the load average is given next to every table, and the key numbers were measured again at "
+        "the end of the session."
+    )
     md += ["", "## Targets (reported, not asserted)", ""]
     md.append(md_table(["target", "measured", "verdict"], target_rows(cpp, peers, opt, tun)))
     md += ["", "## Machine", ""]
     md.append(f"- CPU: {machine.get('cpu', '?')}, {machine.get('cores', '?')} logical cores; {machine.get('os', '')}")
-    md.append(f"- Load average (1, 5, 15 min) at the start of the session: {fmt_load(machine.get('load_average_start'))}")
-    md.append(f"- Python {machine.get('python', '?')}; " + ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items() if v))
+    md.append(
+        f"- Load average (1, 5, 15 min) at the start of the session: {fmt_load(machine.get('load_average_start'))}"
+    )
+    md.append(
+        f"- Python {machine.get('python', '?')}; "
+        + ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items() if v)
+    )
     if cpp0:
         ctx = cpp0.get("context", {})
-        md.append(f"- fpid_bench: {ctx.get('fpid_bench_backend', 'built-in harness')}, library build type "
-                  f"{ctx.get('library_build_type', '?')} (the timing library's, not fpid's: fpid is built Release)")
+        md.append(
+            f"- fpid_bench: {ctx.get('fpid_bench_backend', 'built-in harness')}, library build type "
+            f"{ctx.get('library_build_type', '?')} (the timing library's, not fpid's: fpid is built Release)"
+        )
 
     # 1. engine vs peers
     md += ["", "## 1. Fuzzy engine vs peer libraries (`compare_peers.py`)", ""]
     if peers:
         m = peers["machine"]
-        md.append(f"Load average at start {fmt_load(m.get('load_average_start'))}, at end {fmt_load(m.get('load_average_end'))}.")
+        md.append(
+            f"Load average at start {fmt_load(m.get('load_average_start'))}, "
+            f"at end {fmt_load(m.get('load_average_end'))}."
+        )
         pmd = raw / "peers" / "results.md"
         if pmd.is_file():
             md += ["", demote(pmd.read_text())]
@@ -230,28 +263,47 @@ def main(argv: list[str] | None = None) -> int:
     md += ["", "## 2. C++ microbenchmarks (`fpid_bench`)", ""]
     if cpp:
         la = machine.get("load_average_cpp_start")
-        md.append(f"Load average before the run {fmt_load(la)}. Time per iteration: CPU time of the thread for the single-threaded rows, wall time "
-                  "for the `real_time` rows (threads); median, min and max over the "
-                  "repetitions, spread = (max - min) / median. Fixed gains: `bench/tuned_gains.inc`. The firefly "
-                  f"row is the time of {FIREFLY_GENERATIONS} generations / {FIREFLY_GENERATIONS}.")  # fmt: skip
+        md.append(
+            f"Load average before the run {fmt_load(la)}. Time per iteration: CPU time of the thread for the "
+            "single-threaded rows, wall time "
+            "for the `real_time` rows (threads); median, min and max over the "
+            "repetitions, spread = (max - min) / median. Fixed gains: `bench/tuned_gains.inc`. The firefly "
+            f"row is the time of {FIREFLY_GENERATIONS} generations / {FIREFLY_GENERATIONS}."
+        )
         md.append("")
         rows = []
         for name, e in cpp.items():
-            rows.append([f"`{name}`", CPP_WHAT.get(name, ""), fmt_t(e["median_s"]), fmt_t(e["min_s"]),
-                         fmt_t(e["max_s"]), f"{100 * e['spread']:.0f}%", str(len(e["runs_s"]))])  # fmt: skip
+            rows.append(
+                [
+                    f"`{name}`",
+                    CPP_WHAT.get(name, ""),
+                    fmt_t(e["median_s"]),
+                    fmt_t(e["min_s"]),
+                    fmt_t(e["max_s"]),
+                    f"{100 * e['spread']:.0f}%",
+                    str(len(e["runs_s"])),
+                ]
+            )
         md.append(md_table(["benchmark", "what", "median", "min", "max", "spread", "runs"], rows))
         p1, p2 = med(cpp, "BM_population/threads:1/real_time"), med(cpp, "BM_population/threads:2/real_time")
-        f1, f2 = med(cpp, "BM_firefly_generation/threads:1/real_time"), med(cpp, "BM_firefly_generation/threads:2/real_time")
+        f1, f2 = (
+            med(cpp, "BM_firefly_generation/threads:1/real_time"),
+            med(cpp, "BM_firefly_generation/threads:2/real_time"),
+        )
         r = med(cpp, "BM_rollout/star:0/fuzzy:1")
         md.append("")
         if p1 and p2:
-            md.append(f"- Population scaling 1 -> 2 threads: x{p1 / p2:.3g} (medians; the min-based ratio is "
-                      f"x{cpp['BM_population/threads:1/real_time']['min_s'] / cpp['BM_population/threads:2/real_time']['min_s']:.3g}).")  # fmt: skip
+            md.append(
+                f"- Population scaling 1 -> 2 threads: x{p1 / p2:.3g} (medians; the min-based ratio is "
+                f"x{cpp['BM_population/threads:1/real_time']['min_s'] / cpp['BM_population/threads:2/real_time']['min_s']:.3g})."  # noqa: E501
+            )
         if f1 and f2:
             md.append(f"- Firefly generation scaling 1 -> 2 threads: x{f1 / f2:.3g}.")
         if r:
-            md.append(f"- Per control step (infinity): {fmt_t(r / 1001)} = 6 inferences + errors + kinematics; "
-                      f"per inference if everything else were free: {fmt_t(r / 6006)}.")  # fmt: skip
+            md.append(
+                f"- Per control step (infinity): {fmt_t(r / 1001)} = 6 inferences + errors + kinematics; "
+                f"per inference if everything else were free: {fmt_t(r / 6006)}."
+            )
     else:
         md.append("Not run (build `fpid_bench`, see README).")
 
@@ -260,14 +312,16 @@ def main(argv: list[str] | None = None) -> int:
     if opt:
         s = opt["settings"]
         la = opt["load_average"]
-        md.append(f"Load average at start {fmt_load(la['start'])}, after the quality runs {fmt_load(la['after_quality'])}, "
-                  f"at end {fmt_load(la['end'])}. {s['d']}-D, {s['budget']:,} evaluations, {s['seeds']} seeds, "
-                  f"n = {s['n']}; firefly alpha0 = {s['firefly']['alpha']}, betamin = {s['firefly']['beta_min']}, "
-                  f"gamma = {s['firefly']['gamma']}; bounds [-5, 5], Ackley [-32, 32]. NiaPy: "
-                  f"`{s['niapy_mapping']}` (NiaPy has no betamin; its attraction is beta0 exp(-gamma r^2) and it "
-                  "evaluates after every move). pyswarms: "
-                  f"{s['pyswarms_options']} (the constriction PSO of fpid's `pso` written as inertia weights), "
-                  "seeded through `numpy.random.seed`.")  # fmt: skip
+        md.append(
+            f"Load average at start {fmt_load(la['start'])}, after the quality runs {fmt_load(la['after_quality'])}, "
+            f"at end {fmt_load(la['end'])}. {s['d']}-D, {s['budget']:,} evaluations, {s['seeds']} seeds, "
+            f"n = {s['n']}; firefly alpha0 = {s['firefly']['alpha']}, betamin = {s['firefly']['beta_min']}, "
+            f"gamma = {s['firefly']['gamma']}; bounds [-5, 5], Ackley [-32, 32]. NiaPy: "
+            f"`{s['niapy_mapping']}` (NiaPy has no betamin; its attraction is beta0 exp(-gamma r^2) and it "
+            "evaluates after every move). pyswarms: "
+            f"{s['pyswarms_options']} (the constriction PSO of fpid's `pso` written as inertia weights), "
+            "seeded through `numpy.random.seed`."
+        )
         md += ["", "Final best cost, median [IQR] over the seeds:", ""]
         funcs = ["sphere", "rosenbrock", "rastrigin", "ackley"]
         by = {}
@@ -275,14 +329,21 @@ def main(argv: list[str] | None = None) -> int:
             by.setdefault(row["optimizer"], {})[row["function"]] = row
         rows = []
         for name, fs in by.items():
-            rows.append([name] + [f"{fs[f]['median']:.3g} [{fs[f]['q1']:.3g}, {fs[f]['q3']:.3g}]" if f in fs else "-" for f in funcs]
-                        + [str(next(iter(fs.values()))["nfev"][0])])  # fmt: skip
+            rows.append(
+                [name]
+                + [f"{fs[f]['median']:.3g} [{fs[f]['q1']:.3g}, {fs[f]['q3']:.3g}]" if f in fs else "-" for f in funcs]
+                + [str(next(iter(fs.values()))["nfev"][0])]
+            )
         md.append(md_table(["optimizer"] + funcs + ["evaluations"], rows))
         md += ["", "Wall time per run (median over the seeds):", ""]
         rows = [[name] + [fmt_t(fs[f]["wall_median_s"]) if f in fs else "-" for f in funcs] for name, fs in by.items()]
         md.append(md_table(["optimizer"] + funcs, rows))
-        md += ["", f"Optimizer overhead: wall time of a whole {s['budget']:,}-evaluation run on a trivial objective / "
-               "evaluations (REFERENCE section 8 for the peers on this kind of machine: pyswarms 2-3 us, NiaPy 15-32 us).", ""]  # fmt: skip
+        md += [
+            "",
+            f"Optimizer overhead: wall time of a whole {s['budget']:,}-evaluation run on a trivial objective / "
+            "evaluations (REFERENCE section 8 for the peers on this kind of machine: pyswarms 2-3 us, NiaPy 15-32 us).",
+            "",
+        ]
         rows = [[r["optimizer"], fmt_t(r["median_s"]), fmt_t(r["min_s"]), str(r["runs"])] for r in opt["overhead"]]
         md.append(md_table(["optimizer (objective)", "per evaluation (median)", "min", "runs"], rows))
         for n in opt.get("notes", []):
@@ -293,60 +354,133 @@ def main(argv: list[str] | None = None) -> int:
     # 4. tuning
     md += ["", "## 4. Paper-scale tuning: fpid measured, fuzzylite C++ extrapolated (`compare_tuning.py`)", ""]
     if tun:
-        md.append(f"Load average at start {fmt_load(tun['load_average_start'])}, at end {fmt_load(tun['load_average_end'])}.")
+        md.append(
+            f"Load average at start {fmt_load(tun['load_average_start'])}, at end {fmt_load(tun['load_average_end'])}."
+        )
         fl = tun.get("fuzzylite")
         f1 = statistics.median(tun["fpid_rollout_s"]["1"])
         f2 = statistics.median(tun["fpid_rollout_s"]["2"])
-        rows = [["fpid rollout, 1 thread (`PopulationCost` of 20 rows / 20)", fmt_t(f1),
-                 f"{len(tun['fpid_rollout_s']['1']) * 20} rollouts", "measured"],
-                ["fpid rollout, 2 threads (20 rows / 20)", fmt_t(f2), f"{len(tun['fpid_rollout_s']['2']) * 20} rollouts", "measured"]]  # fmt: skip
+        rows = [
+            [
+                "fpid rollout, 1 thread (`PopulationCost` of 20 rows / 20)",
+                fmt_t(f1),
+                f"{len(tun['fpid_rollout_s']['1']) * 20} rollouts",
+                "measured",
+            ],
+            [
+                "fpid rollout, 2 threads (20 rows / 20)",
+                fmt_t(f2),
+                f"{len(tun['fpid_rollout_s']['2']) * 20} rollouts",
+                "measured",
+            ],
+        ]
         fc = tun.get("fpid_rollout_cpu_s_1thread")
         if fc:
-            rows.append(["fpid rollout, 1 thread, CPU time", fmt_t(statistics.median(fc)), f"{len(fc) * 20} rollouts",
-                         "measured (process CPU time)"])  # fmt: skip
+            rows.append(
+                [
+                    "fpid rollout, 1 thread, CPU time",
+                    fmt_t(statistics.median(fc)),
+                    f"{len(fc) * 20} rollouts",
+                    "measured (process CPU time)",
+                ]
+            )
         if fl:
-            rows.append(["fuzzylite C++ rollout, 1 thread", fmt_t(fl["median_s"]), f"{fl['measured_rollouts']} rollouts",
-                         f"measured ({fl['inferences']} inferences, {fmt_t(fl['per_inference_s'])} per step-inference)"])  # fmt: skip
+            rows.append(
+                [
+                    "fuzzylite C++ rollout, 1 thread",
+                    fmt_t(fl["median_s"]),
+                    f"{fl['measured_rollouts']} rollouts",
+                    f"measured ({fl['inferences']} inferences, {fmt_t(fl['per_inference_s'])} per step-inference)",
+                ]
+            )
             if "cpu_median_s" in fl:
-                rows.append(["fuzzylite C++ rollout, 1 thread, CPU time", fmt_t(fl["cpu_median_s"]),
-                             f"{fl['measured_rollouts']} rollouts", "measured (process CPU time)"])  # fmt: skip
+                rows.append(
+                    [
+                        "fuzzylite C++ rollout, 1 thread, CPU time",
+                        fmt_t(fl["cpu_median_s"]),
+                        f"{fl['measured_rollouts']} rollouts",
+                        "measured (process CPU time)",
+                    ]
+                )
         tw = tun.get("fpid_tuning")
         if tw:
-            rows.append(["fpid paper-scale tuning, 20 x 1000 firefly, 2 threads", fmt_t(tw["wall_s"]),
-                         f"{tw['nfev']:,} rollouts", f"measured once (best cost {tw['fun']:.3g}, seed {tw['seed']}; "
-                         f"load average before {fmt_load(tw.get('load_average_before'))})"])  # fmt: skip
+            rows.append(
+                [
+                    "fpid paper-scale tuning, 20 x 1000 firefly, 2 threads",
+                    fmt_t(tw["wall_s"]),
+                    f"{tw['nfev']:,} rollouts",
+                    f"measured once (best cost {tw['fun']:.3g}, seed {tw['seed']}; "
+                    f"load average before {fmt_load(tw.get('load_average_before'))})",
+                ]
+            )
             if tw.get("cpu_s"):
-                rows.append(["fpid paper-scale tuning, CPU time of the process / 2 threads", fmt_t(tw["cpu_s"] / 2),
-                             "", f"measured in the same run (CPU time {fmt_t(tw['cpu_s'])}): the wall time on 2 idle cores, "
-                             "if the two threads split the work evenly"])  # fmt: skip
+                rows.append(
+                    [
+                        "fpid paper-scale tuning, CPU time of the process / 2 threads",
+                        fmt_t(tw["cpu_s"] / 2),
+                        "",
+                        f"measured in the same run (CPU time {fmt_t(tw['cpu_s'])}): the wall time on 2 idle cores, "
+                        "if the two threads split the work evenly",
+                    ]
+                )
         if fl:
-            rows.append(["fuzzylite C++ paper-scale tuning, 1 thread", fmt_t(fl["extrapolated_tuning_s_1thread"]),
-                         "20,000 rollouts", f"**extrapolated** from {fl['measured_rollouts']} measured rollouts (median x 20,000)"])  # fmt: skip
-            rows.append(["fuzzylite C++ paper-scale tuning, 2 threads", fmt_t(fl["extrapolated_tuning_s_2threads_ideal"]),
-                         "20,000 rollouts", "**extrapolated**, and assuming perfect 2-thread scaling"])  # fmt: skip
+            rows.append(
+                [
+                    "fuzzylite C++ paper-scale tuning, 1 thread",
+                    fmt_t(fl["extrapolated_tuning_s_1thread"]),
+                    "20,000 rollouts",
+                    f"**extrapolated** from {fl['measured_rollouts']} measured rollouts (median x 20,000)",
+                ]
+            )
+            rows.append(
+                [
+                    "fuzzylite C++ paper-scale tuning, 2 threads",
+                    fmt_t(fl["extrapolated_tuning_s_2threads_ideal"]),
+                    "20,000 rollouts",
+                    "**extrapolated**, and assuming perfect 2-thread scaling",
+                ]
+            )
             if "extrapolated_tuning_cpu_s" in fl:
-                rows.append(["fuzzylite C++ paper-scale tuning, CPU time / 2 threads",
-                             fmt_t(fl["extrapolated_tuning_cpu_s"] / 2), "20,000 rollouts",
-                             "**extrapolated** from the CPU time of the measured rollouts, perfect 2-thread scaling "
-                             "(compare with fpid's CPU time / 2 above)"])  # fmt: skip
+                rows.append(
+                    [
+                        "fuzzylite C++ paper-scale tuning, CPU time / 2 threads",
+                        fmt_t(fl["extrapolated_tuning_cpu_s"] / 2),
+                        "20,000 rollouts",
+                        "**extrapolated** from the CPU time of the measured rollouts, perfect 2-thread scaling "
+                        "(compare with fpid's CPU time / 2 above)",
+                    ]
+                )
         md.append("")
         md.append(md_table(["what", "time", "work", "how"], rows))
         md.append("")
         if fl:
-            md.append(f"- Same closed loop, same gains: fuzzylite's cost {fl['cost']:.6g} vs fpid's {tun['fpid_cost']['midpoint100']:.6g} "
-                      f"with fuzzylite's sampling (relative difference {fl['cost_rel_diff_vs_fpid_midpoint100']:.1e}); "
-                      f"fpid's default (101 linspace samples) gives {tun['fpid_cost']['linspace101']:.6g}. The loop "
-                      "is sensitive: relative gain perturbations of 1e-6 move fpid's own cost by up to "
-                      f"{tun['fpid_cost'].get('midpoint100_gains_perturbed_1e-6_max_rel_change', float('nan')):.1e} "
-                      "(relative), so fuzzylite's per-inference differences of a few 1e-6 explain the gap.")  # fmt: skip
-            md.append(f"- Rollout, fuzzylite / fpid (1 thread, same run): x{fl['median_s'] / f1:.3g} in wall time"
-                      + (f", x{fl['cpu_median_s'] / statistics.median(fc):.3g} in CPU time." if fc and "cpu_median_s" in fl else "."))  # fmt: skip
+            md.append(
+                f"- Same closed loop, same gains: fuzzylite's cost {fl['cost']:.6g} "
+                f"vs fpid's {tun['fpid_cost']['midpoint100']:.6g} "
+                f"with fuzzylite's sampling (relative difference {fl['cost_rel_diff_vs_fpid_midpoint100']:.1e}); "
+                f"fpid's default (101 linspace samples) gives {tun['fpid_cost']['linspace101']:.6g}. The loop "
+                "is sensitive: relative gain perturbations of 1e-6 move fpid's own cost by up to "
+                f"{tun['fpid_cost'].get('midpoint100_gains_perturbed_1e-6_max_rel_change', float('nan')):.1e} "
+                "(relative), so fuzzylite's per-inference differences of a few 1e-6 explain the gap."
+            )
+            md.append(
+                f"- Rollout, fuzzylite / fpid (1 thread, same run): x{fl['median_s'] / f1:.3g} in wall time"
+                + (
+                    f", x{fl['cpu_median_s'] / statistics.median(fc):.3g} in CPU time."
+                    if fc and "cpu_median_s" in fl
+                    else "."
+                )
+            )
             if tw and tw.get("cpu_s") and "extrapolated_tuning_cpu_s" in fl:
-                md.append(f"- Paper-scale tuning in CPU time, fuzzylite extrapolated / fpid measured: "
-                          f"x{fl['extrapolated_tuning_cpu_s'] / tw['cpu_s']:.3g}.")  # fmt: skip
+                md.append(
+                    f"- Paper-scale tuning in CPU time, fuzzylite extrapolated / fpid measured: "
+                    f"x{fl['extrapolated_tuning_cpu_s'] / tw['cpu_s']:.3g}."
+                )
             if tw:
-                md.append(f"- Paper-scale tuning, fuzzylite extrapolated (2 ideal threads) / fpid measured: "
-                          f"x{fl['extrapolated_tuning_s_2threads_ideal'] / tw['wall_s']:.3g}.")  # fmt: skip
+                md.append(
+                    f"- Paper-scale tuning, fuzzylite extrapolated (2 ideal threads) / fpid measured: "
+                    f"x{fl['extrapolated_tuning_s_2threads_ideal'] / tw['wall_s']:.3g}."
+                )
         for n in tun.get("notes", []):
             md.append(f"- {n}")
     else:
@@ -360,17 +494,50 @@ def main(argv: list[str] | None = None) -> int:
         rows = []
         for name in cpp_end:
             s0 = cpp.get(name, {}).get("median_s")
-            rows.append([f"`{name}`", fmt_t(s0), fmt_t(cpp_end[name]["median_s"]),
-                         f"{cpp_end[name]['median_s'] / s0:.2f}" if s0 else "-"])  # fmt: skip
+            rows.append(
+                [
+                    f"`{name}`",
+                    fmt_t(s0),
+                    fmt_t(cpp_end[name]["median_s"]),
+                    f"{cpp_end[name]['median_s'] / s0:.2f}" if s0 else "-",
+                ]
+            )
         if peers and peers_end:
             r0 = {r["peer"]: r for r in peers["ratios_fpid_over_peer"]}
             for r in peers_end["ratios_fpid_over_peer"]:
                 if r["peer"] in r0 and r.get("single"):
-                    rows.append([f"speed-up vs {r['peer']}, one call", f"x{1 / r0[r['peer']]['single']:.3g}",
-                                 f"x{1 / r['single']:.3g}", ""])  # fmt: skip
+                    rows.append(
+                        [
+                            f"speed-up vs {r['peer']}, one call",
+                            f"x{1 / r0[r['peer']]['single']:.3g}",
+                            f"x{1 / r['single']:.3g}",
+                            "",
+                        ]
+                    )
                 if r["peer"] in r0 and r.get("batch_1_thread") and r0[r["peer"]].get("batch_1_thread"):
-                    rows.append([f"speed-up vs {r['peer']}, batch, 1 thread",
-                                 f"x{1 / r0[r['peer']]['batch_1_thread']:.3g}", f"x{1 / r['batch_1_thread']:.3g}", ""])  # fmt: skip
+                    rows.append(
+                        [
+                            f"speed-up vs {r['peer']}, batch, 1 thread",
+                            f"x{1 / r0[r['peer']]['batch_1_thread']:.3g}",
+                            f"x{1 / r['batch_1_thread']:.3g}",
+                            "",
+                        ]
+                    )
+        if opt and opt_end:
+            r0 = {r["optimizer"]: r for r in opt["overhead"]}
+            for r in opt_end["overhead"]:
+                if r["optimizer"] in r0:
+                    s0 = r0[r["optimizer"]]["median_s"]
+                    rows.append(
+                        [
+                            f"overhead per evaluation, {r['optimizer']}",
+                            fmt_t(s0),
+                            fmt_t(r["median_s"]),
+                            f"{r['median_s'] / s0:.2f}",
+                        ]
+                    )
+            md.append(f"Optimizer overhead re-run: load average at start {fmt_load(opt_end['load_average']['start'])}.")
+            md.append("")
         md.append(md_table(["number", "start", "end", "end / start"], rows))
     else:
         md.append("Not run.")
@@ -380,8 +547,16 @@ def main(argv: list[str] | None = None) -> int:
         md += ["", analysis.read_text().strip()]
     (out / "results.md").write_text("\n".join(md) + "\n")
 
-    combined = {"machine": machine, "cpp_start": cpp, "cpp_end": cpp_end, "peers": peers, "peers_end": peers_end,
-                "optimizers": opt, "tuning": tun, "targets": target_rows(cpp, peers, opt, tun)}  # fmt: skip
+    combined = {
+        "machine": machine,
+        "cpp_start": cpp,
+        "cpp_end": cpp_end,
+        "peers": peers,
+        "peers_end": peers_end,
+        "optimizers": opt,
+        "tuning": tun,
+        "targets": target_rows(cpp, peers, opt, tun),
+    }
     (out / "results.json").write_text(json.dumps(combined, indent=1))
     if not a.no_plot:
         plot(out / "results.png", cpp, peers, opt, tun)
@@ -426,12 +601,21 @@ def plot(path: Path, cpp: dict, peers: dict | None, opt: dict | None, tun: dict 
         bars(ax[0, 0], labels, vals, "one inference of the paper FLC (median)", peer)
     if cpp:
         names = [n for n in CPP_WHAT if n in cpp and not n.startswith("BM_paper_flc")]
-        bars(ax[0, 1], [n.replace("/real_time", "") for n in names], [cpp[n]["median_s"] for n in names],
-             "C++ microbenchmarks (median; CPU time, wall time for threads:N)")  # fmt: skip
+        bars(
+            ax[0, 1],
+            [n.replace("/real_time", "") for n in names],
+            [cpp[n]["median_s"] for n in names],
+            "C++ microbenchmarks (median; CPU time, wall time for threads:N)",
+        )
     if opt:
         rows = opt["overhead"]
-        bars(ax[1, 0], [r["optimizer"] for r in rows], [r["median_s"] for r in rows],
-             "optimizer overhead per evaluation (trivial objective)", [not r["optimizer"].startswith("fpid") for r in rows])  # fmt: skip
+        bars(
+            ax[1, 0],
+            [r["optimizer"] for r in rows],
+            [r["median_s"] for r in rows],
+            "optimizer overhead per evaluation (trivial objective)",
+            [not r["optimizer"].startswith("fpid") for r in rows],
+        )
     if tun:
         labels, vals, h = [], [], []
         if tun.get("fpid_tuning"):
@@ -440,7 +624,10 @@ def plot(path: Path, cpp: dict, peers: dict | None, opt: dict | None, tun: dict 
             h.append(False)
         if tun.get("fuzzylite"):
             labels += ["fuzzylite C++, extrapolated (1 thread)", "fuzzylite C++, extrapolated (2 ideal threads)"]
-            vals += [tun["fuzzylite"]["extrapolated_tuning_s_1thread"], tun["fuzzylite"]["extrapolated_tuning_s_2threads_ideal"]]
+            vals += [
+                tun["fuzzylite"]["extrapolated_tuning_s_1thread"],
+                tun["fuzzylite"]["extrapolated_tuning_s_2threads_ideal"],
+            ]
             h += [True, True]
         bars(ax[1, 1], labels, vals, "paper-scale tuning: 20,000 rollouts of the infinity path", h)
     fig.suptitle("fpid benchmarks (orange = peer library; fuzzylite tuning extrapolated)", fontsize=11)

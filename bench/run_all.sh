@@ -22,5 +22,6 @@ rm -rf "$RAW" && mkdir -p "$RAW"
 "$BENCH" --benchmark_format=json --benchmark_display_aggregates_only=false \
   --benchmark_filter='BM_paper_flc_single|BM_rollout/star:0/fuzzy:1|BM_population' > "$RAW/cpp_end.json"
 "$PY" bench/compare_peers.py --quick --no-plot --out "$RAW/peers_end" --bench-binary "$BENCH"
+"$PY" bench/compare_optimizers.py --overhead-only --out "$RAW"
 
 "$PY" bench/report.py
