@@ -234,10 +234,12 @@ def main(argv: list[str] | None = None) -> int:
     md.append(
         f"- Load average (1, 5, 15 min) at the start of the session: {fmt_load(machine.get('load_average_start'))}"
     )
-    md.append(
-        f"- Python {machine.get('python', '?')}; "
-        + ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items() if v)
-    )
+    versions = dict(machine.get("versions", {}))
+    for k, v in (peers or {}).get("versions", {}).items():  # fuzzylite C++ and the fpid_bench backend
+        versions.setdefault(k, v)
+    if tun and tun.get("versions", {}).get("fuzzylite"):
+        versions.setdefault("fuzzylite C++", tun["versions"]["fuzzylite"])
+    md.append(f"- Python {machine.get('python', '?')}; " + ", ".join(f"{k} {v}" for k, v in versions.items() if v))
     if cpp0:
         ctx = cpp0.get("context", {})
         md.append(
