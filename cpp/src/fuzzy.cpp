@@ -390,24 +390,14 @@ using simd::v4d;
 using simd::v4i;
 using simd::vmax;
 
-// a[k] = max_t imp(level_t, table_t[k]) over the active terms, for k < n (a multiple of 8). Eight samples stay in
-// registers across all terms, so each is stored once.
-template <class V, bool ImpMin>
-__attribute__((always_inline)) inline void aggregate_max_impl(double* __restrict a, const double* const* tables,
-                                                             const double* levels, std::size_t n_terms, std::size_t n) {
-    constexpr std::size_t L = lanes<V>::value, B = 8 / L;
-    for (std::size_t k = 0; k < n; k += 8) {
-        V acc[B];
-        for (std::size_t b = 0; b < B; ++b) acc[b] = splat<V>(0.0);
-        for (std::size_t t = 0; t < n_terms; ++t) {
-            const V lv = splat<V>(levels[t]);
-            for (std::size_t b = 0; b < B; ++b) {
-                const V x = load<V>(tables[t] + k + b * L);
-                acc[b] = vmax(acc[b], ImpMin ? (x < lv ? x : lv) : x * lv);
-            }
-        }
-        std::memcpy(a + k, acc, sizeof acc);
-    }
+// Eight lanes of sums reduced in a fixed order.
+template <class V>
+__attribute__((always_inline)) inline void reduce8(const V* t, const V* s, double& total, double& moment) {
+    double tl[8], sl[8];
+    std::memcpy(tl, t, sizeof tl);
+    std::memcpy(sl, s, sizeof sl);
+    total = ((tl[0] + tl[1]) + (tl[2] + tl[3])) + ((tl[4] + tl[5]) + (tl[6] + tl[7]));
+    moment = ((sl[0] + sl[1]) + (sl[2] + sl[3])) + ((sl[4] + sl[5]) + (sl[6] + sl[7]));
 }
 
 // Sums of a and a * z in eight interleaved lanes, reduced in a fixed order. n is a multiple of 8; padded samples
@@ -424,11 +414,36 @@ __attribute__((always_inline)) inline void centroid_sums_impl(const double* a, c
             t[b] += x;
             s[b] += x * load<V>(z + k + b * L);
         }
-    double tl[8], sl[8];
-    std::memcpy(tl, t, sizeof tl);
-    std::memcpy(sl, s, sizeof sl);
-    total = ((tl[0] + tl[1]) + (tl[2] + tl[3])) + ((tl[4] + tl[5]) + (tl[6] + tl[7]));
-    moment = ((sl[0] + sl[1]) + (sl[2] + sl[3])) + ((sl[4] + sl[5]) + (sl[6] + sl[7]));
+    reduce8(t, s, total, moment);
+}
+
+// a[k] = max_t imp(level_t, table_t[k]) over the active terms, for k < n (a multiple of 8). Eight samples stay in
+// registers across all terms, so each is stored once.
+template <class V, bool ImpMin>
+__attribute__((always_inline)) inline void aggregate_max_impl(double* __restrict a, const double* const* tables,
+                                                             const double* levels, std::size_t n_terms, std::size_t n,
+                                                             const double* z, double& total, double& moment) {
+    constexpr std::size_t L = lanes<V>::value, B = 8 / L;
+    V t_sum[B], s_sum[B];
+    for (std::size_t b = 0; b < B; ++b) t_sum[b] = s_sum[b] = splat<V>(0.0);
+    for (std::size_t k = 0; k < n; k += 8) {
+        V acc[B];
+        for (std::size_t b = 0; b < B; ++b) acc[b] = splat<V>(0.0);
+        for (std::size_t t = 0; t < n_terms; ++t) {
+            const V lv = splat<V>(levels[t]);
+            for (std::size_t b = 0; b < B; ++b) {
+                const V x = load<V>(tables[t] + k + b * L);
+                acc[b] = vmax(acc[b], ImpMin ? (x < lv ? x : lv) : x * lv);
+            }
+        }
+        std::memcpy(a + k, acc, sizeof acc);
+        // The centroid's sums ride along, in the lane order of centroid_sums_impl, so they are the same bits.
+        for (std::size_t b = 0; b < B; ++b) {
+            t_sum[b] += acc[b];
+            s_sum[b] += acc[b] * load<V>(z + k + b * L);
+        }
+    }
+    reduce8(t_sum, s_sum, total, moment);
 }
 
 // out[k] = exp(in[k]) for in[k] <= 0; lanes and the scalar tail round identically.
@@ -440,21 +455,22 @@ __attribute__((always_inline)) inline void exp_array_impl(const double* in, doub
     for (; k < n; ++k) out[k] = simd::exp_nonpositive(in[k]);
 }
 
+// Aggregation also returns the centroid's two sums of the set it wrote to `a`.
+#define FPID_AGG_ARGS                                                                                 \
+    double *a, const double *const *tables, const double *levels, std::size_t n_terms, std::size_t n, \
+        const double *z, double &total, double &moment
+#define FPID_AGG_PASS a, tables, levels, n_terms, n, z, total, moment
 struct Kernels {
-    void (*aggregate_min)(double*, const double* const*, const double*, std::size_t, std::size_t);
-    void (*aggregate_prod)(double*, const double* const*, const double*, std::size_t, std::size_t);
+    void (*aggregate_min)(FPID_AGG_ARGS);
+    void (*aggregate_prod)(FPID_AGG_ARGS);
     void (*centroid_sums)(const double*, const double*, std::size_t, double&, double&);
     void (*exp_array)(const double*, double*, std::size_t);
 };
 
 template <class V>
 struct KernelSet {
-    static void agg_min(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
-        aggregate_max_impl<V, true>(a, t, l, nt, n);
-    }
-    static void agg_prod(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
-        aggregate_max_impl<V, false>(a, t, l, nt, n);
-    }
+    static void agg_min(FPID_AGG_ARGS) { aggregate_max_impl<V, true>(FPID_AGG_PASS); }
+    static void agg_prod(FPID_AGG_ARGS) { aggregate_max_impl<V, false>(FPID_AGG_PASS); }
     static void sums(const double* a, const double* z, std::size_t n, double& total, double& moment) {
         centroid_sums_impl<V>(a, z, n, total, moment);
     }
@@ -463,12 +479,8 @@ struct KernelSet {
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(FPID_NO_AVX2)
 #define FPID_AVX2 __attribute__((target("avx2")))
-FPID_AVX2 void agg_min_avx2(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
-    aggregate_max_impl<v4d, true>(a, t, l, nt, n);
-}
-FPID_AVX2 void agg_prod_avx2(double* a, const double* const* t, const double* l, std::size_t nt, std::size_t n) {
-    aggregate_max_impl<v4d, false>(a, t, l, nt, n);
-}
+FPID_AVX2 void agg_min_avx2(FPID_AGG_ARGS) { aggregate_max_impl<v4d, true>(FPID_AGG_PASS); }
+FPID_AVX2 void agg_prod_avx2(FPID_AGG_ARGS) { aggregate_max_impl<v4d, false>(FPID_AGG_PASS); }
 FPID_AVX2 void sums_avx2(const double* a, const double* z, std::size_t n, double& total, double& moment) {
     centroid_sums_impl<v4d>(a, z, n, total, moment);
 }
@@ -652,8 +664,17 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
                     ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
                 }
             }
-            (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(a, ws.active_table.data(),
-                                                                           ws.active_level.data(), n_active, stride_);
+            double total, moment;
+            (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
+                a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[o].data(), total, moment);
+            if (spec_.defuzz == Defuzz::centroid) {
+                y[o] = total > 0.0 ? moment / total : no_fire(o);
+                if (trace) {
+                    trace->aggregated.emplace_back(a, a + ns);
+                    trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
+                }
+                continue;
+            }
         } else {
             const bool sum = spec_.agg_method == AggMethod::sum;
             std::fill(a, a + stride_, 0.0);
