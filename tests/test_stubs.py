@@ -31,6 +31,7 @@ def test_stub_is_shipped_with_the_package():
 def test_every_public_core_name_has_a_stub_and_no_stub_is_stale():
     stub = _stub_names(ast.parse(STUB.read_text()))
     exported = {n for n in dir(_core) if not n.startswith("__")}
+    stub = {n: m for n, m in stub.items() if not n.startswith("__")}
     assert exported - set(stub) == set(), "names missing from _core.pyi"
     assert set(stub) - exported == set(), "names in _core.pyi that _core does not export"
     for cls in (n for n in exported if isinstance(getattr(_core, n), type)):
