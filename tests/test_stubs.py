@@ -35,6 +35,6 @@ def test_every_public_core_name_has_a_stub_and_no_stub_is_stale():
     assert exported - set(stub) == set(), "names missing from _core.pyi"
     assert set(stub) - exported == set(), "names in _core.pyi that _core does not export"
     for cls in (n for n in exported if isinstance(getattr(_core, n), type)):
-        members = {m for m in vars(getattr(_core, cls)) if not m.startswith("__")}
+        members = {m for m in vars(getattr(_core, cls)) if not m.startswith("__") and m != "_pybind11_conduit_v1_"}
         missing = members - stub[cls]
         assert missing == set(), f"{cls}: members missing from the stub: {sorted(missing)}"
