@@ -51,13 +51,14 @@ void validate(const FireflyOptions& o) {
 }
 
 Result firefly(const BatchObjective& objective, const std::vector<double>& lo, const std::vector<double>& hi,
-               const FireflyOptions& o, const Callback& cb) {
+               const FireflyOptions& o, const Callback& cb, const OptimizerState* resume) {
     validate_bounds(lo, hi);
     validate(o);
     if (!objective) throw std::invalid_argument("objective must be callable");
     const std::size_t d = lo.size(), n = o.n;
     const std::size_t full = saturating_product(n, o.generations);
     const std::size_t budget = o.max_evals > 0 ? std::min(o.max_evals, full) : full;
+    if (resume) validate_state(*resume, "firefly", n, lo, hi, o.generations, budget);
 
     std::vector<double> width(d);
     for (std::size_t k = 0; k < d; ++k) width[k] = hi[k] - lo[k];
@@ -65,16 +66,77 @@ Result firefly(const BatchObjective& objective, const std::vector<double>& lo, c
     Uniform rand(o.seed);
     std::vector<double> x(n * d), f(n, 0.0), xo, fo, xs, fs;
     std::vector<std::size_t> order;
-    for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t k = 0; k < d; ++k) x[i * d + k] = lo[k] + width[k] * rand();
-
     detail::Ledger ledger(objective, d, budget);
     Result r;
     const double decay = std::pow(o.alpha_decay, 1.0 / static_cast<double>(o.generations));
     double alpha = o.alpha;
-    bool frozen = false;  // xo, fo hold the previous generation's evaluated population
 
-    for (std::size_t g = 1; g <= o.generations; ++g) {
+    // The end of the last complete generation, kept up to date without its history (copied only on export).
+    OptimizerState last;
+    last.algorithm = "firefly";
+    last.n = n;
+    last.d = d;
+    const auto snapshot = [&last, &ledger] {
+        OptimizerState s = last;
+        ledger.save_history(s);
+        return s;
+    };
+    const auto finish = [&](StopReason reason, std::size_t rows) {
+        detail::store_population(x, f, rows, d, r);
+        r.reason = reason;
+        ledger.finish(r);
+        r.state = snapshot();
+        return r;
+    };
+
+    std::size_t g0 = 0;
+    if (resume) {
+        last = *resume;
+        last.history.clear();
+        x = resume->x;
+        f = resume->f;
+        alpha = resume->alpha;
+        rand.set_state(resume->rng_state);
+        ledger.load(*resume);
+        g0 = resume->generation;
+        // A state saved at the very end: the uninterrupted run stopped right there.
+        if (g0 == o.generations) return finish(StopReason::generations, n);
+        if (ledger.remaining() == 0) return finish(StopReason::max_evals, n);
+    } else {
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t k = 0; k < d; ++k) x[i * d + k] = lo[k] + width[k] * rand();
+    }
+
+    for (std::size_t g = g0 + 1; g <= o.generations; ++g) {
+        if (g > 1) {
+            // Move the population evaluated (and sorted) in generation g - 1, with that generation's alpha.
+            xo = x;
+            fo = f;
+            // Sorted ascending, so f_i > fo_j can only hold for j < i.
+            for (std::size_t i = 1; i < n; ++i) {
+                double* xi = &x[i * d];
+                for (std::size_t j = 0; j < i; ++j) {
+                    if (!(f[i] > fo[j])) continue;
+                    const double* xj = &x[j * d];
+                    double r2 = 0.0;
+                    if (o.normalized_distance) {
+                        for (std::size_t k = 0; k < d; ++k) {
+                            const double t = (xi[k] - xj[k]) / width[k];
+                            r2 += t * t;
+                        }
+                    } else {
+                        for (std::size_t k = 0; k < d; ++k) r2 += (xi[k] - xj[k]) * (xi[k] - xj[k]);
+                    }
+                    const double rr = std::sqrt(r2);  // Yang: r = sqrt(sum(...)), then exp(-gamma r.^2)
+                    const double beta = (o.beta0 - o.beta_min) * std::exp(-o.gamma * rr * rr) + o.beta_min;
+                    const double* xoj = &xo[j * d];
+                    for (std::size_t k = 0; k < d; ++k)
+                        xi[k] = xi[k] * (1.0 - beta) + xoj[k] * beta + alpha * (rand() - 0.5) * width[k];
+                }
+            }
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t k = 0; k < d; ++k) x[i * d + k] = std::clamp(x[i * d + k], lo[k], hi[k]);
+        }
         alpha *= decay;
         const std::size_t m = std::min(n, ledger.remaining());
         std::size_t done = 0;
@@ -84,63 +146,32 @@ Result firefly(const BatchObjective& objective, const std::vector<double>& lo, c
             // cost they had when last evaluated (the frozen copies, same row order).
             if (done > 0) {
                 ledger.end_generation();
-                if (complete) ledger.ask_callback(cb);  // progress report only: the run ends here anyway
+                if (complete) ledger.ask_callback(cb, snapshot);  // progress report only: the run ends here
             }
-            const std::size_t rows = frozen ? n : done;
+            const std::size_t rows = g > 1 ? n : done;
             for (std::size_t i = done; i < rows; ++i) {
                 std::copy_n(xo.begin() + static_cast<std::ptrdiff_t>(i * d), d,
                             x.begin() + static_cast<std::ptrdiff_t>(i * d));
                 f[i] = fo[i];
             }
-            detail::store_population(x, f, rows, d, r);
-            r.reason = complete ? StopReason::max_evals : StopReason::objective;
-            ledger.finish(r);
-            return r;
+            return finish(complete ? StopReason::max_evals : StopReason::objective, rows);
         }
 
         sort_population(x, f, d, order, xs, fs);
         ledger.end_generation();
-        const bool stop = ledger.ask_callback(cb);
-        if (g == o.generations || ledger.remaining() == 0 || stop) {
-            r.reason = g == o.generations        ? StopReason::generations
-                       : ledger.remaining() == 0 ? StopReason::max_evals
-                                                 : StopReason::callback;
-            detail::store_population(x, f, n, d, r);
-            ledger.finish(r);
-            return r;
-        }
-
-        xo = x;
-        fo = f;
-        frozen = true;
-        // Sorted ascending, so f_i > fo_j can only hold for j < i.
-        for (std::size_t i = 1; i < n; ++i) {
-            double* xi = &x[i * d];
-            for (std::size_t j = 0; j < i; ++j) {
-                if (!(f[i] > fo[j])) continue;
-                const double* xj = &x[j * d];
-                double r2 = 0.0;
-                if (o.normalized_distance) {
-                    for (std::size_t k = 0; k < d; ++k) {
-                        const double t = (xi[k] - xj[k]) / width[k];
-                        r2 += t * t;
-                    }
-                } else {
-                    for (std::size_t k = 0; k < d; ++k) r2 += (xi[k] - xj[k]) * (xi[k] - xj[k]);
-                }
-                const double rr = std::sqrt(r2);  // Yang: r = sqrt(sum(...)), then exp(-gamma r.^2)
-                const double beta = (o.beta0 - o.beta_min) * std::exp(-o.gamma * rr * rr) + o.beta_min;
-                const double* xoj = &xo[j * d];
-                for (std::size_t k = 0; k < d; ++k)
-                    xi[k] = xi[k] * (1.0 - beta) + xoj[k] * beta + alpha * (rand() - 0.5) * width[k];
-            }
-        }
-        for (std::size_t i = 0; i < n; ++i)
-            for (std::size_t k = 0; k < d; ++k) x[i * d + k] = std::clamp(x[i * d + k], lo[k], hi[k]);
+        last.generation = g;
+        last.rng_state = rand.state();
+        last.alpha = alpha;
+        last.x = x;
+        last.f = f;
+        ledger.save(last);
+        const bool stop = ledger.ask_callback(cb, snapshot);
+        if (g == o.generations) return finish(StopReason::generations, n);
+        if (ledger.remaining() == 0) return finish(StopReason::max_evals, n);
+        if (stop) return finish(StopReason::callback, n);
     }
     // Not reached: the loop returns at g == generations.
-    ledger.finish(r);
-    return r;
+    return finish(StopReason::generations, n);
 }
 
 }  // namespace fpid::opt

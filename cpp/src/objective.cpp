@@ -30,6 +30,83 @@ void validate_bounds(const std::vector<double>& lo, const std::vector<double>& h
     }
 }
 
+namespace {
+
+[[noreturn]] void bad_state(const std::string& what) { throw std::invalid_argument("resume state: " + what); }
+
+void check_size(const std::vector<double>& v, std::size_t want, const char* name) {
+    if (v.size() != want)
+        bad_state(std::string(name) + " has " + std::to_string(v.size()) + " values, expected " + std::to_string(want));
+}
+
+void check_box(const std::vector<double>& x, std::size_t d, const std::vector<double>& lo,
+               const std::vector<double>& hi, const char* name) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        const std::size_t k = i % d;
+        // The initial draws lo + (hi - lo) u may round an ulp past a bound; anything further is foreign.
+        const double slack = 4 * std::numeric_limits<double>::epsilon() * std::max(std::abs(lo[k]), std::abs(hi[k]));
+        if (!std::isfinite(x[i]) || x[i] < lo[k] - slack || x[i] > hi[k] + slack)
+            bad_state(std::string(name) + "[" + std::to_string(i / d) + "][" + std::to_string(k) + "] = " +
+                      std::to_string(x[i]) + " is outside the bounds [" + std::to_string(lo[k]) + ", " +
+                      std::to_string(hi[k]) + "]");
+    }
+}
+
+void check_costs(const std::vector<double>& f, const char* name) {
+    for (std::size_t i = 0; i < f.size(); ++i)
+        if (std::isnan(f[i])) bad_state(std::string(name) + "[" + std::to_string(i) + "] is NaN");
+}
+
+}  // namespace
+
+void validate_state(const OptimizerState& s, const char* algorithm, std::size_t n, const std::vector<double>& lo,
+                    const std::vector<double>& hi, std::size_t generations, std::size_t budget) {
+    const std::size_t d = lo.size();
+    if (s.algorithm != algorithm)
+        bad_state("it belongs to the " + (s.algorithm.empty() ? std::string("(unnamed)") : s.algorithm) +
+                  " optimizer, not " + algorithm);
+    if (s.n != n) bad_state("population size " + std::to_string(s.n) + ", expected n = " + std::to_string(n));
+    if (s.d != d) bad_state("dimension " + std::to_string(s.d) + ", the bounds have " + std::to_string(d));
+    if (s.generation < 1 || s.generation > generations)
+        bad_state("generation " + std::to_string(s.generation) + " is not in [1, " + std::to_string(generations) + "]");
+    // A state is taken only after a complete generation, so every generation so far evaluated n points.
+    if (s.nfev != n * s.generation)
+        bad_state("nfev " + std::to_string(s.nfev) + " != n * generation = " + std::to_string(n * s.generation));
+    if (s.nfev > budget)
+        bad_state("nfev " + std::to_string(s.nfev) + " exceeds the budget of " + std::to_string(budget));
+    if (s.nan_count > s.nfev) bad_state("nan_count exceeds nfev");
+    check_size(s.x, n * d, "x");
+    check_size(s.f, n, "f");
+    check_size(s.best_x, d, "best_x");
+    check_size(s.history, s.generation, "history");
+    check_box(s.x, d, lo, hi, "x");
+    check_box(s.best_x, d, lo, hi, "best_x");
+    check_costs(s.f, "f");
+    check_costs(s.history, "history");
+    if (std::isnan(s.best_f)) bad_state("best_f is NaN");
+    for (std::size_t g = 1; g < s.history.size(); ++g)
+        if (s.history[g] > s.history[g - 1]) bad_state("history increases at generation " + std::to_string(g + 1));
+    if (s.history.back() != s.best_f) bad_state("best_f differs from the last history value");
+    for (double fi : s.f)
+        if (fi < s.best_f) bad_state("a population cost is below best_f");
+    if (std::string(algorithm) == "firefly") {
+        if (!std::isfinite(s.alpha) || s.alpha < 0) bad_state("alpha must be finite and >= 0");
+        if (!std::is_sorted(s.f.begin(), s.f.end())) bad_state("firefly costs f must be sorted ascending");
+    } else {
+        check_size(s.v, n * d, "v");
+        check_size(s.p, n * d, "p");
+        check_size(s.pf, n, "pf");
+        check_box(s.p, d, lo, hi, "p");
+        check_costs(s.pf, "pf");
+        for (double vi : s.v)
+            if (!std::isfinite(vi)) bad_state("velocities v must be finite");
+        if (s.best >= n) bad_state("best index " + std::to_string(s.best) + " is not below n");
+        for (std::size_t i = 0; i < n; ++i)
+            if (s.pf[i] < s.pf[s.best]) bad_state("pf[best] is not the smallest personal best cost");
+        if (s.pf[s.best] != s.best_f) bad_state("pf[best] differs from best_f");
+    }
+}
+
 namespace detail {
 
 bool Ledger::evaluate(const double* X, std::size_t m, double* cost, std::size_t* evaluated) {
@@ -58,9 +135,9 @@ bool Ledger::evaluate(const double* X, std::size_t m, double* cost, std::size_t*
     return complete;
 }
 
-bool Ledger::ask_callback(const Callback& cb) const {
+bool Ledger::ask_callback(const Callback& cb, const std::function<OptimizerState()>& state) const {
     if (!cb) return false;
-    return cb(Progress{best_x_.data(), d_, best_f_, history_.size(), nfev_});
+    return cb(Progress{best_x_.data(), d_, best_f_, history_.size(), nfev_, state});
 }
 
 void Ledger::finish(Result& r) const {
@@ -70,6 +147,26 @@ void Ledger::finish(Result& r) const {
     r.nit = history_.size();
     r.history = history_;
     r.nan_count = nan_count_;
+}
+
+void Ledger::save(OptimizerState& s) const {
+    s.nfev = nfev_;
+    s.nan_count = nan_count_;
+    s.best_x = best_x_;
+    s.best_f = best_f_;
+}
+
+void Ledger::save_history(OptimizerState& s) const {
+    const std::size_t g = std::min(s.generation, history_.size());
+    s.history.assign(history_.begin(), history_.begin() + static_cast<std::ptrdiff_t>(g));
+}
+
+void Ledger::load(const OptimizerState& s) {
+    nfev_ = s.nfev;
+    nan_count_ = s.nan_count;
+    best_x_ = s.best_x;
+    best_f_ = s.best_f;
+    history_ = s.history;
 }
 
 void store_population(const std::vector<double>& x, const std::vector<double>& f, std::size_t rows,

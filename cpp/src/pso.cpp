@@ -27,7 +27,7 @@ void validate(const PsoOptions& o) {
 }
 
 Result pso(const BatchObjective& objective, const std::vector<double>& lo, const std::vector<double>& hi,
-           const PsoOptions& o, const Callback& cb) {
+           const PsoOptions& o, const Callback& cb, const OptimizerState* resume) {
     validate_bounds(lo, hi);
     validate(o);
     if (!objective) throw std::invalid_argument("objective must be callable");
@@ -36,6 +36,7 @@ Result pso(const BatchObjective& objective, const std::vector<double>& lo, const
         o.generations > std::numeric_limits<std::size_t>::max() / n ? std::numeric_limits<std::size_t>::max()
                                                                      : n * o.generations;
     const std::size_t budget = o.max_evals > 0 ? std::min(o.max_evals, full) : full;
+    if (resume) validate_state(*resume, "pso", n, lo, hi, o.generations, budget);
 
     std::vector<double> width(d), vmax(d, std::numeric_limits<double>::infinity());
     for (std::size_t k = 0; k < d; ++k) {
@@ -45,18 +46,75 @@ Result pso(const BatchObjective& objective, const std::vector<double>& lo, const
 
     Uniform rand(o.seed);
     std::vector<double> x(n * d), v(n * d), f(n, 0.0);
-    for (std::size_t i = 0; i < n * d; ++i) x[i] = lo[i % d] + width[i % d] * rand();
-    for (std::size_t i = 0; i < n * d; ++i) {
-        const double target = lo[i % d] + width[i % d] * rand();
-        v[i] = std::clamp(0.5 * (target - x[i]), -vmax[i % d], vmax[i % d]);
-    }
-    std::vector<double> p = x, pf(n, std::numeric_limits<double>::infinity());
+    std::vector<double> p, pf(n, std::numeric_limits<double>::infinity());
     std::vector<double> xo, fo;  // last evaluated swarm
     std::size_t best = 0;        // index of the global best personal best
-
     detail::Ledger ledger(objective, d, budget);
     Result r;
-    for (std::size_t g = 1; g <= o.generations; ++g) {
+
+    // The end of the last complete generation, without its history (copied only on export).
+    OptimizerState last;
+    last.algorithm = "pso";
+    last.n = n;
+    last.d = d;
+    const auto snapshot = [&last, &ledger] {
+        OptimizerState s = last;
+        ledger.save_history(s);
+        return s;
+    };
+    const auto finish = [&](StopReason reason, std::size_t rows) {
+        detail::store_population(x, f, rows, d, r);
+        r.reason = reason;
+        ledger.finish(r);
+        r.state = snapshot();
+        return r;
+    };
+
+    std::size_t g0 = 0;
+    if (resume) {
+        last = *resume;
+        last.history.clear();
+        x = resume->x;
+        v = resume->v;
+        f = resume->f;
+        p = resume->p;
+        pf = resume->pf;
+        best = resume->best;
+        rand.set_state(resume->rng_state);
+        ledger.load(*resume);
+        g0 = resume->generation;
+        if (g0 == o.generations) return finish(StopReason::generations, n);
+        if (ledger.remaining() == 0) return finish(StopReason::max_evals, n);
+    } else {
+        for (std::size_t i = 0; i < n * d; ++i) x[i] = lo[i % d] + width[i % d] * rand();
+        for (std::size_t i = 0; i < n * d; ++i) {
+            const double target = lo[i % d] + width[i % d] * rand();
+            v[i] = std::clamp(0.5 * (target - x[i]), -vmax[i % d], vmax[i % d]);
+        }
+        p = x;
+    }
+
+    for (std::size_t g = g0 + 1; g <= o.generations; ++g) {
+        if (g > 1) {
+            xo = x;
+            fo = f;
+            const double* gb = &p[best * d];
+            for (std::size_t i = 0; i < n; ++i) {
+                for (std::size_t k = 0; k < d; ++k) {
+                    const std::size_t ik = i * d + k;
+                    const double r1 = rand(), r2 = rand();
+                    double vk = o.chi * (v[ik] + o.c1 * r1 * (p[ik] - x[ik]) + o.c2 * r2 * (gb[k] - x[ik]));
+                    vk = std::clamp(vk, -vmax[k], vmax[k]);
+                    double xk = x[ik] + vk;
+                    if (xk < lo[k] || xk > hi[k]) {
+                        xk = std::clamp(xk, lo[k], hi[k]);
+                        vk = 0.0;
+                    }
+                    x[ik] = xk;
+                    v[ik] = vk;
+                }
+            }
+        }
         const std::size_t m = std::min(n, ledger.remaining());
         std::size_t done = 0;
         const bool complete = ledger.evaluate(x.data(), m, f.data(), &done);
@@ -73,7 +131,7 @@ Result pso(const BatchObjective& objective, const std::vector<double>& lo, const
         if (done < n) {
             if (done > 0) {
                 ledger.end_generation();
-                if (complete) ledger.ask_callback(cb);
+                if (complete) ledger.ask_callback(cb, snapshot);
             }
             const std::size_t rows = g > 1 ? n : done;
             for (std::size_t i = done; i < rows; ++i) {
@@ -81,44 +139,25 @@ Result pso(const BatchObjective& objective, const std::vector<double>& lo, const
                             x.begin() + static_cast<std::ptrdiff_t>(i * d));
                 f[i] = fo[i];
             }
-            detail::store_population(x, f, rows, d, r);
-            r.reason = complete ? StopReason::max_evals : StopReason::objective;
-            ledger.finish(r);
-            return r;
+            return finish(complete ? StopReason::max_evals : StopReason::objective, rows);
         }
 
         ledger.end_generation();
-        const bool stop = ledger.ask_callback(cb);
-        if (g == o.generations || ledger.remaining() == 0 || stop) {
-            r.reason = g == o.generations        ? StopReason::generations
-                       : ledger.remaining() == 0 ? StopReason::max_evals
-                                                 : StopReason::callback;
-            detail::store_population(x, f, n, d, r);
-            ledger.finish(r);
-            return r;
-        }
-
-        xo = x;
-        fo = f;
-        const double* gb = &p[best * d];
-        for (std::size_t i = 0; i < n; ++i) {
-            for (std::size_t k = 0; k < d; ++k) {
-                const std::size_t ik = i * d + k;
-                const double r1 = rand(), r2 = rand();
-                double vk = o.chi * (v[ik] + o.c1 * r1 * (p[ik] - x[ik]) + o.c2 * r2 * (gb[k] - x[ik]));
-                vk = std::clamp(vk, -vmax[k], vmax[k]);
-                double xk = x[ik] + vk;
-                if (xk < lo[k] || xk > hi[k]) {
-                    xk = std::clamp(xk, lo[k], hi[k]);
-                    vk = 0.0;
-                }
-                x[ik] = xk;
-                v[ik] = vk;
-            }
-        }
+        last.generation = g;
+        last.rng_state = rand.state();
+        last.x = x;
+        last.f = f;
+        last.v = v;
+        last.p = p;
+        last.pf = pf;
+        last.best = best;
+        ledger.save(last);
+        const bool stop = ledger.ask_callback(cb, snapshot);
+        if (g == o.generations) return finish(StopReason::generations, n);
+        if (ledger.remaining() == 0) return finish(StopReason::max_evals, n);
+        if (stop) return finish(StopReason::callback, n);
     }
-    ledger.finish(r);
-    return r;
+    return finish(StopReason::generations, n);
 }
 
 }  // namespace fpid::opt

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "check.hpp"
@@ -248,6 +250,211 @@ TEST_CASE("pso: budget, bounds, determinism") {
     Result b = pso(testfn::batch(testfn::Name::sphere), filled(5, -5), filled(5, 5), o);
     CHECK(a.x == b.x && a.history == b.history);
     CHECK(a.fun < 1e-20);  // 20 x 1000 evaluations on a 5-D sphere
+}
+
+// -- checkpoint state: resume is bit-identical to the uninterrupted run -------------------------------------
+
+namespace {
+
+bool same(const Result& a, const Result& b) {
+    return a.x == b.x && a.fun == b.fun && a.history == b.history && a.nfev == b.nfev && a.nit == b.nit &&
+           a.population == b.population && a.population_costs == b.population_costs && a.reason == b.reason &&
+           a.nan_count == b.nan_count;
+}
+
+// Runs `optimize(cb, resume)` once uninterrupted, then for each k: stops at generation k through the callback
+// (taking Progress::state there), resumes from Progress::state and from Result::state; all must match.
+template <class Optimize>
+void check_resume_identical(Optimize optimize, std::size_t generations) {
+    const Result full = optimize(Callback{}, nullptr);
+    for (std::size_t k = 1; k <= generations; ++k) {
+        OptimizerState seen;
+        const Result head = optimize(
+            [&](const Progress& p) {
+                if (p.generation != k) return false;
+                seen = p.state();
+                return true;
+            },
+            nullptr);
+        if (head.nit < k) continue;
+        // A partial last generation (max_evals) is not a resumable point: its state is the one before.
+        const std::size_t at = std::min(k, full.state.generation);
+        CHECK(seen.generation == at);
+        CHECK(head.state.generation == at);
+        CHECK(head.state.history.size() == at);
+        CHECK(head.state.x == seen.x && head.state.rng_state == seen.rng_state);
+        for (const OptimizerState* s : {static_cast<const OptimizerState*>(&seen), &head.state}) {
+            const Result tail = optimize(Callback{}, s);
+            CHECK(same(tail, full));
+        }
+    }
+    // The final state resumes to the final result at once.
+    CHECK(full.state.generation == full.nit || full.state.generation + 1 == full.nit);
+    CHECK(same(optimize(Callback{}, &full.state), full));
+}
+
+}  // namespace
+
+TEST_CASE("uniform: state() after k draws is mix(seed) + k * golden ratio, and set_state replays") {
+    Uniform u(77);
+    for (int i = 0; i < 5; ++i) u();
+    CHECK(u.state() == Uniform::mix(77) + 5 * 0x9e3779b97f4a7c15ULL);
+    Uniform w(0);
+    w.set_state(u.state());
+    for (int i = 0; i < 10; ++i) CHECK(u() == w());
+}
+
+TEST_CASE("firefly: resume from any generation's state ends bit for bit as the uninterrupted run") {
+    for (bool normalized : {false, true}) {
+        for (std::size_t max_evals : {0u, 47u}) {  // 47: a partial last generation of 7 out of 10
+            FireflyOptions o;
+            o.n = 10;
+            o.generations = 6;
+            o.seed = 99;
+            o.normalized_distance = normalized;
+            o.max_evals = max_evals;
+            const auto lo = filled(5, -5.12), hi = filled(5, 5.12);
+            check_resume_identical(
+                [&](const Callback& cb, const OptimizerState* s) {
+                    return firefly(testfn::batch(testfn::Name::rastrigin), lo, hi, o, cb, s);
+                },
+                o.generations);
+        }
+    }
+}
+
+TEST_CASE("firefly: a run stopped inside a generation resumes from the last complete one") {
+    FireflyOptions o;
+    o.n = 8;
+    o.generations = 9;
+    o.seed = 5;
+    const auto lo = filled(3, -2), hi = filled(3, 2);
+    const Result full = firefly(testfn::batch(testfn::Name::rosenbrock), lo, hi, o);
+    std::size_t calls = 0;
+    BatchObjective stopping = [&](const double* X, std::size_t n, std::size_t d, double* out) {
+        for (std::size_t i = 0; i < n; ++i, ++calls) {
+            if (calls == 35) throw StopRequest(i);  // 3 in generation 5
+            out[i] = testfn::rosenbrock(X + i * d, d);
+        }
+    };
+    const Result head = firefly(stopping, lo, hi, o);
+    CHECK(head.reason == StopReason::objective && head.nfev == 35);
+    CHECK(head.state.generation == 4 && head.state.nfev == 32 && head.state.history.size() == 4);
+    CHECK(same(firefly(testfn::batch(testfn::Name::rosenbrock), lo, hi, o, {}, &head.state), full));
+    // Stopped in the first generation: nothing to resume from.
+    calls = 30;
+    const Result early = firefly(stopping, lo, hi, o);
+    CHECK(early.nfev == 5 && early.state.generation == 0);
+}
+
+TEST_CASE("firefly: NaN costs survive a resume (counted once, ranked +inf)") {
+    std::size_t calls = 0;
+    auto make = [&calls]() {
+        calls = 0;
+        return BatchObjective([&calls](const double* X, std::size_t n, std::size_t d, double* out) {
+            for (std::size_t i = 0; i < n; ++i, ++calls)
+                out[i] = X[i * d] > 0.5 ? std::numeric_limits<double>::quiet_NaN() : testfn::sphere(X + i * d, d);
+        });
+    };
+    FireflyOptions o;
+    o.n = 6;
+    o.generations = 8;
+    o.seed = 2;
+    const auto lo = filled(2, -1), hi = filled(2, 1);
+    const Result full = firefly(make(), lo, hi, o);
+    CHECK(full.nan_count > 0);
+    OptimizerState mid;
+    firefly(make(), lo, hi, o, [&](const Progress& p) {
+        if (p.generation == 3) mid = p.state();
+        return p.generation == 3;
+    });
+    CHECK(same(firefly(make(), lo, hi, o, {}, &mid), full));
+}
+
+TEST_CASE("pso: resume from any generation's state ends bit for bit as the uninterrupted run") {
+    for (double clamp : {0.0, 0.2}) {
+        for (std::size_t max_evals : {0u, 53u}) {
+            PsoOptions o;
+            o.n = 10;
+            o.generations = 6;
+            o.seed = 4;
+            o.velocity_clamp = clamp;
+            o.max_evals = max_evals;
+            const auto lo = filled(4, -3), hi = filled(4, 3);
+            check_resume_identical(
+                [&](const Callback& cb, const OptimizerState* s) {
+                    return pso(testfn::batch(testfn::Name::ackley), lo, hi, o, cb, s);
+                },
+                o.generations);
+        }
+    }
+}
+
+TEST_CASE("resume: a state that does not fit the run throws before any evaluation") {
+    FireflyOptions o;
+    o.n = 6;
+    o.generations = 10;
+    const auto lo = filled(3, -1), hi = filled(3, 1);
+    Result r = firefly(testfn::batch(testfn::Name::sphere), lo, hi, o, [](const Progress& p) {
+        return p.generation == 4;
+    });
+    const OptimizerState good = r.state;
+    std::size_t evaluations = 0;
+    BatchObjective counting = [&](const double* X, std::size_t n, std::size_t d, double* out) {
+        evaluations += n;
+        testfn::batch(testfn::Name::sphere)(X, n, d, out);
+    };
+    auto throws = [&](OptimizerState s, FireflyOptions oo, std::vector<double> l, std::vector<double> h) {
+        try {
+            firefly(counting, l, h, oo, {}, &s);
+        } catch (const std::invalid_argument& e) {
+            return std::string(e.what()).rfind("resume state: ", 0) == 0;
+        }
+        return false;
+    };
+    CHECK(!throws(good, o, lo, hi));
+    evaluations = 0;
+    FireflyOptions other = o;
+    other.n = 7;
+    CHECK(throws(good, other, lo, hi));
+    other = o;
+    other.generations = 3;  // the state is at generation 4
+    CHECK(throws(good, other, lo, hi));
+    other = o;
+    other.max_evals = 20;  // the state has 24 evaluations
+    CHECK(throws(good, other, lo, hi));
+    CHECK(throws(good, o, filled(4, -1), filled(4, 1)));            // other dimension
+    CHECK(throws(good, o, filled(3, -0.1), filled(3, 0.1)));        // positions outside the box
+    OptimizerState bad = good;
+    bad.algorithm = "pso";
+    CHECK(throws(bad, o, lo, hi));
+    bad = good;
+    bad.history.pop_back();
+    CHECK(throws(bad, o, lo, hi));
+    bad = good;
+    bad.history[0] = bad.history.back() / 2;  // increasing history
+    CHECK(throws(bad, o, lo, hi));
+    bad = good;
+    std::swap(bad.f[0], bad.f[5]);  // unsorted firefly costs
+    CHECK(throws(bad, o, lo, hi));
+    bad = good;
+    bad.x[4] = std::numeric_limits<double>::quiet_NaN();
+    CHECK(throws(bad, o, lo, hi));
+    bad = good;
+    bad.nfev += 1;
+    CHECK(throws(bad, o, lo, hi));
+    CHECK(evaluations == 0);
+    // A firefly state is not a PSO state.
+    PsoOptions po;
+    po.n = 6;
+    po.generations = 10;
+    bool rejected = false;
+    try {
+        pso(counting, lo, hi, po, {}, &good);
+    } catch (const std::invalid_argument&) {
+        rejected = true;
+    }
+    CHECK(rejected && evaluations == 0);
 }
 
 TEST_MAIN()

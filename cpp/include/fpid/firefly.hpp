@@ -21,6 +21,8 @@
 //   fireflies (in the order of the previous ranking, i.e. the best-ranked ones) and the run ends there;
 //   alpha follows the schedule of `generations` regardless, so truncating a run does not change its start.
 // Random draws, in order: n x d for the initial population (row-major), then d per move in loop order.
+// State (OptimizerState, for checkpoints): the sorted population and costs of the last evaluated generation,
+// alpha after its decay, the random stream's counter and the ledger; the move is a function of these alone.
 #pragma once
 
 #include <cstdint>
@@ -49,7 +51,11 @@ struct FireflyOptions {
 // Throws std::invalid_argument for bad options or bounds (before any evaluation).
 void validate(const FireflyOptions& o);
 
+// With `resume` (a state from Result::state or Progress::state of a run with the same options, bounds and
+// objective), the run continues from that state and ends exactly as the uninterrupted run would have; the
+// seed is then unused (the state holds the random stream's position). Throws std::invalid_argument if the
+// state does not fit (see validate_state).
 Result firefly(const BatchObjective& f, const std::vector<double>& lo, const std::vector<double>& hi,
-               const FireflyOptions& o, const Callback& cb = {});
+               const FireflyOptions& o, const Callback& cb = {}, const OptimizerState* resume = nullptr);
 
 }  // namespace fpid::opt

@@ -27,6 +27,32 @@ struct StopRequest : std::exception {
     std::size_t completed;
 };
 
+// The complete state of a population optimizer at the end of a generation: after the generation was evaluated
+// and reported to the callback, before the population moves. Loading it into the same optimizer with the same
+// options, bounds and objective continues the run exactly (bit for bit) as if it had never stopped, because
+// the move that follows depends on nothing else (the random stream is counter-based and its counter is here).
+struct OptimizerState {
+    std::string algorithm;          // "firefly" or "pso"
+    std::size_t n = 0, d = 0;       // population size, dimension
+    std::size_t generation = 0;     // generations evaluated, >= 1 (0 = no complete generation: nothing to resume)
+    std::uint64_t rng_state = 0;    // Uniform::state() at that point
+    double alpha = 0.0;             // firefly: randomness after this generation's decay; pso: unused (0)
+    std::vector<double> x, f;       // n x d positions as evaluated (row-major) and their costs; firefly: sorted
+    std::vector<double> v, p, pf;   // pso: velocities (n x d), personal bests (n x d) and their costs (n)
+    std::size_t best = 0;           // pso: index of the global best personal best (ties keep the older index)
+    // The evaluation ledger.
+    std::size_t nfev = 0, nan_count = 0;
+    std::vector<double> best_x;     // best evaluated point so far, d values
+    double best_f = 0.0;
+    std::vector<double> history;    // best cost after each generation, `generation` values
+};
+
+// Checks that `s` is a state `algorithm` can continue with population n, bounds lo/hi (so dimension
+// lo.size()), `generations` and evaluation budget `budget`: sizes, counts, finite positions inside the box,
+// a history that ends at best_f. Throws std::invalid_argument("resume state: ...") naming the first problem.
+void validate_state(const OptimizerState& s, const char* algorithm, std::size_t n, const std::vector<double>& lo,
+                    const std::vector<double>& hi, std::size_t generations, std::size_t budget);
+
 // Passed to the callback after every generation has been evaluated (before the population moves).
 struct Progress {
     const double* best_x;  // best evaluated point so far, d values
@@ -34,6 +60,9 @@ struct Progress {
     double best_f;
     std::size_t generation;  // generations evaluated so far, 1-based
     std::size_t nfev;        // objective evaluations so far
+    // The optimizer's state at this point (for checkpoints). Valid only during the callback; building it
+    // copies the population and the history, so call it only when needed.
+    std::function<OptimizerState()> state;
 };
 // Return true to stop the run.
 using Callback = std::function<bool(const Progress&)>;
@@ -53,6 +82,9 @@ struct Result {
     std::vector<double> population_costs;
     std::size_t nan_count = 0;  // NaN costs replaced by +inf
     StopReason reason = StopReason::generations;
+    // The state at the end of the last complete generation (state.generation == 0 if there was none): a run
+    // stopped by the callback, by the objective or by a partial last generation resumes from here.
+    OptimizerState state;
 };
 
 // Box constraints lo[k] < hi[k], both finite. Throws std::invalid_argument naming the offending entry.
@@ -67,6 +99,9 @@ void validate_bounds(const std::vector<double>& lo, const std::vector<double>& h
 class Uniform {
 public:
     explicit Uniform(std::uint64_t seed) : state_(mix(seed)) {}
+    // The generator's whole state: after k draws it is mix(seed) + k * 0x9e3779b97f4a7c15 (mod 2^64).
+    std::uint64_t state() const { return state_; }
+    void set_state(std::uint64_t s) { state_ = s; }
     double operator()() {
         state_ += 0x9e3779b97f4a7c15ULL;
         // Through int64: the value fits in 53 bits and the signed conversion is a single instruction.
@@ -94,12 +129,18 @@ public:
     // case only rows [0, *evaluated) hold costs.
     bool evaluate(const double* X, std::size_t m, double* cost, std::size_t* evaluated);
     void end_generation() { history_.push_back(best_f_); }
-    bool ask_callback(const Callback& cb) const;
+    bool ask_callback(const Callback& cb, const std::function<OptimizerState()>& state = {}) const;
 
     std::size_t nfev() const { return nfev_; }
     std::size_t generations() const { return history_.size(); }
     // Fills x, fun, nfev, nit, history, nan_count; the optimizer fills the population and the reason.
     void finish(Result& r) const;
+    // Copies nfev, nan_count, best_x and best_f into s (cheap: done every generation), and separately the
+    // first s.generation history values (only when a state leaves the optimizer).
+    void save(OptimizerState& s) const;
+    void save_history(OptimizerState& s) const;
+    // Restores everything save and save_history wrote.
+    void load(const OptimizerState& s);
 
 private:
     const BatchObjective& f_;

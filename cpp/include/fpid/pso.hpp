@@ -30,7 +30,9 @@ struct PsoOptions {
 
 void validate(const PsoOptions& o);
 
+// `resume` as for firefly(); the state holds positions, velocities, personal bests, the index of the global
+// best, the random stream's counter and the ledger.
 Result pso(const BatchObjective& f, const std::vector<double>& lo, const std::vector<double>& hi,
-           const PsoOptions& o, const Callback& cb = {});
+           const PsoOptions& o, const Callback& cb = {}, const OptimizerState* resume = nullptr);
 
 }  // namespace fpid::opt
