@@ -7,8 +7,12 @@
 // "fpid.BatchObjective" that owns a heap-allocated fpid::opt::BatchObjective is evaluated in C++ with the
 // GIL released (see make_batch_capsule). This is how C++-backed costs (the closed-loop tracking cost) plug
 // in without this file knowing their types; such an objective must not touch Python.
+//
+// Checkpoints: the progress hook gets a fifth argument, a function returning the optimizer's state as a dict
+// (valid only during that call), every run returns its final state, and `resume` takes such a dict back.
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -114,6 +118,105 @@ BatchObjective python_objective(const py::object& fun, bool vectorized, Hooks& h
     };
 }
 
+py::dict state_to_dict(const OptimizerState& s) {
+    const auto nd = [&](const std::vector<double>& v) {
+        return Array({static_cast<py::ssize_t>(s.n), static_cast<py::ssize_t>(s.d)}, v.data());
+    };
+    const auto vec = [](const std::vector<double>& v) { return Array(static_cast<py::ssize_t>(v.size()), v.data()); };
+    py::dict out;
+    out["algorithm"] = s.algorithm;
+    out["n"] = s.n;
+    out["d"] = s.d;
+    out["generation"] = s.generation;
+    out["rng_state"] = s.rng_state;
+    if (s.algorithm == "firefly") out["alpha"] = s.alpha;
+    out["x"] = nd(s.x);
+    out["f"] = vec(s.f);
+    if (s.algorithm == "pso") {
+        out["v"] = nd(s.v);
+        out["p"] = nd(s.p);
+        out["pf"] = vec(s.pf);
+        out["best"] = s.best;
+    }
+    out["nfev"] = s.nfev;
+    out["nan_count"] = s.nan_count;
+    out["best_x"] = vec(s.best_x);
+    out["best_f"] = s.best_f;
+    out["history"] = vec(s.history);
+    return out;
+}
+
+[[noreturn]] void bad_resume(const std::string& what) { throw py::value_error("resume state: " + what); }
+
+py::object state_item(const py::dict& d, const char* key) {
+    if (!d.contains(key)) bad_resume(std::string("missing '") + key + "'");
+    return d[key];
+}
+
+template <class Int>
+Int state_int(const py::dict& d, const char* key) {
+    py::object v = state_item(d, key);
+    if (PyBool_Check(v.ptr()) ||
+        !(PyLong_Check(v.ptr()) || py::isinstance(v, py::module_::import("numpy").attr("integer"))))
+        bad_resume(std::string("'") + key + "' must be an integer");
+    try {
+        return v.cast<Int>();
+    } catch (const py::cast_error&) {
+        bad_resume(std::string("'") + key + "' is out of range");
+    }
+}
+
+double state_real(const py::dict& d, const char* key) {
+    py::object v = state_item(d, key);
+    if (PyBool_Check(v.ptr()) || !(PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr()) ||
+                                   py::isinstance(v, py::module_::import("numpy").attr("number"))))
+        bad_resume(std::string("'") + key + "' must be a number");
+    return v.cast<double>();
+}
+
+std::vector<double> state_array(const py::dict& d, const char* key, std::size_t size) {
+    py::object v = state_item(d, key);
+    Array a;
+    try {
+        a = Array::ensure(v);
+    } catch (const py::error_already_set&) {
+    }
+    if (!a) bad_resume(std::string("'") + key + "' must be an array of numbers");
+    if (static_cast<std::size_t>(a.size()) != size)
+        bad_resume(std::string("'") + key + "' has " + std::to_string(a.size()) + " values, expected " +
+                   std::to_string(size));
+    return std::vector<double>(a.data(), a.data() + a.size());
+}
+
+// The C++ state of a dict written by state_to_dict (sizes checked here, consistency by validate_state).
+OptimizerState state_from_dict(const py::handle& obj) {
+    if (!py::isinstance<py::dict>(obj)) throw py::type_error("resume must be a state dict or None");
+    const py::dict d = py::reinterpret_borrow<py::dict>(obj);
+    OptimizerState s;
+    py::object algorithm = state_item(d, "algorithm");
+    if (!py::isinstance<py::str>(algorithm)) bad_resume("'algorithm' must be a string");
+    s.algorithm = algorithm.cast<std::string>();
+    s.n = state_int<std::size_t>(d, "n");
+    s.d = state_int<std::size_t>(d, "d");
+    s.generation = state_int<std::size_t>(d, "generation");
+    s.rng_state = state_int<std::uint64_t>(d, "rng_state");
+    if (s.algorithm == "firefly") s.alpha = state_real(d, "alpha");
+    s.x = state_array(d, "x", s.n * s.d);
+    s.f = state_array(d, "f", s.n);
+    if (s.algorithm == "pso") {
+        s.v = state_array(d, "v", s.n * s.d);
+        s.p = state_array(d, "p", s.n * s.d);
+        s.pf = state_array(d, "pf", s.n);
+        s.best = state_int<std::size_t>(d, "best");
+    }
+    s.nfev = state_int<std::size_t>(d, "nfev");
+    s.nan_count = state_int<std::size_t>(d, "nan_count");
+    s.best_x = state_array(d, "best_x", s.d);
+    s.best_f = state_real(d, "best_f");
+    s.history = state_array(d, "history", s.generation);
+    return s;
+}
+
 Callback python_callback(const py::object& progress, Hooks& hooks) {
     return [&progress, &hooks](const Progress& p) {
         py::gil_scoped_acquire gil;
@@ -124,10 +227,23 @@ Callback python_callback(const py::object& progress, Hooks& hooks) {
             return true;
         }
         if (progress.is_none()) return false;
+        // The state getter refers to this Progress: it is disarmed when the hook returns.
+        auto alive = std::make_shared<bool>(true);
+        py::cpp_function get_state([alive, &p]() -> py::object {
+            if (!*alive) throw py::value_error("the optimizer state can only be read during the callback");
+            if (!p.state) return py::none();
+            const OptimizerState s = p.state();
+            if (s.generation == 0) return py::none();
+            return state_to_dict(s);
+        });
+        struct Disarm {
+            std::shared_ptr<bool> flag;
+            ~Disarm() { *flag = false; }
+        } disarm{alive};
         try {
             Array x(static_cast<py::ssize_t>(p.d));
             std::copy_n(p.best_x, p.d, x.mutable_data());
-            return progress(x, p.best_f, p.generation, p.nfev).cast<bool>();
+            return progress(x, p.best_f, p.generation, p.nfev, get_state).cast<bool>();
         } catch (py::error_already_set& e) {
             if (!is_interrupt(e)) throw;
             hooks.interrupted = true;
@@ -143,7 +259,10 @@ std::vector<double> bound_vector(const py::handle& obj, const char* name) {
 }
 
 template <class Run>
-py::dict run(const py::object& fun, bool vectorized, const py::object& progress, Run&& optimizer) {
+py::dict run(const py::object& fun, bool vectorized, const py::object& progress, const py::object& resume,
+             Run&& optimizer) {
+    std::optional<OptimizerState> start;
+    if (!resume.is_none()) start = state_from_dict(resume);
     Hooks hooks;
     Callback cb = python_callback(progress, hooks);
     BatchObjective objective;
@@ -160,7 +279,7 @@ py::dict run(const py::object& fun, bool vectorized, const py::object& progress,
     Result r;
     {
         py::gil_scoped_release release;
-        r = optimizer(objective, cb);
+        r = optimizer(objective, cb, start ? &*start : nullptr);
     }
     const std::size_t d = r.x.size(), rows = r.population_costs.size();
     py::dict out;
@@ -172,6 +291,7 @@ py::dict run(const py::object& fun, bool vectorized, const py::object& progress,
     out["population"] = Array({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(d)}, r.population.data());
     out["population_costs"] = Array(static_cast<py::ssize_t>(rows), r.population_costs.data());
     out["nan_count"] = r.nan_count;
+    out["state"] = r.state.generation > 0 ? py::object(state_to_dict(r.state)) : py::object(py::none());
     const bool interrupted = hooks.interrupted && (r.reason == StopReason::callback || r.reason == StopReason::objective);
     const char* status = interrupted                            ? "interrupted"
                          : r.reason == StopReason::generations  ? "generations"
@@ -188,7 +308,8 @@ void register_optimize(py::module_& m) {
         "firefly",
         [](const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized, std::size_t n,
            std::size_t generations, double alpha, double beta_min, double beta0, double gamma, double alpha_decay,
-           bool normalized_distance, std::size_t max_evals, std::uint64_t seed, const py::object& progress) {
+           bool normalized_distance, std::size_t max_evals, std::uint64_t seed, const py::object& progress,
+           const py::object& resume) {
             FireflyOptions o;
             o.n = n;
             o.generations = generations;
@@ -203,19 +324,21 @@ void register_optimize(py::module_& m) {
             const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
             validate_bounds(l, h);
             validate(o);
-            return run(fun, vectorized, progress,
-                       [&](const BatchObjective& f, const Callback& cb) { return firefly(f, l, h, o, cb); });
+            return run(fun, vectorized, progress, resume,
+                       [&](const BatchObjective& f, const Callback& cb, const OptimizerState* s) {
+                           return firefly(f, l, h, o, cb, s);
+                       });
         },
         py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"), py::arg("n"),
         py::arg("generations"), py::arg("alpha"), py::arg("beta_min"), py::arg("beta0"), py::arg("gamma"),
         py::arg("alpha_decay"), py::arg("normalized_distance"), py::arg("max_evals"), py::arg("seed"),
-        py::arg("progress"));
+        py::arg("progress"), py::arg("resume") = py::none());
 
     m.def(
         "pso",
         [](const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized, std::size_t n,
            std::size_t generations, double chi, double c1, double c2, double velocity_clamp, std::size_t max_evals,
-           std::uint64_t seed, const py::object& progress) {
+           std::uint64_t seed, const py::object& progress, const py::object& resume) {
             PsoOptions o;
             o.n = n;
             o.generations = generations;
@@ -228,12 +351,14 @@ void register_optimize(py::module_& m) {
             const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
             validate_bounds(l, h);
             validate(o);
-            return run(fun, vectorized, progress,
-                       [&](const BatchObjective& f, const Callback& cb) { return pso(f, l, h, o, cb); });
+            return run(fun, vectorized, progress, resume,
+                       [&](const BatchObjective& f, const Callback& cb, const OptimizerState* s) {
+                           return pso(f, l, h, o, cb, s);
+                       });
         },
         py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"), py::arg("n"),
         py::arg("generations"), py::arg("chi"), py::arg("c1"), py::arg("c2"), py::arg("velocity_clamp"),
-        py::arg("max_evals"), py::arg("seed"), py::arg("progress"));
+        py::arg("max_evals"), py::arg("seed"), py::arg("progress"), py::arg("resume") = py::none());
 
     m.def(
         "benchmark_function",

@@ -12,6 +12,12 @@ Both minimise ``fun`` over a box, with an exact evaluation budget and a private 
 
 A NaN cost ranks as ``+inf`` (with a ``RuntimeWarning`` at the end of the run). Ctrl-C stops a run within a
 generation and returns the best point so far with ``message == "interrupted"``.
+
+Checkpoints: ``result.state`` (and ``intermediate.state`` inside a callback) is the optimizer's complete state
+at the end of a generation (positions, costs, alpha, the random stream's counter, evaluation count, best so
+far, history) as a dict of numbers and arrays. Passing it as ``resume`` to a call with the same ``fun``,
+``bounds``, options and seed continues the run to a result identical bit for bit (``x``, ``fun``, ``history``,
+``population``) to the uninterrupted run's. The state records those settings; a mismatch raises ValueError.
 """
 
 from __future__ import annotations
@@ -157,14 +163,30 @@ def _fun(fun: Any) -> Any:
     return fun
 
 
-def _progress(callback: Optional[Callable]) -> Optional[Callable]:
+class _Intermediate(OptimizeResult):
+    """What a callback receives: ``x``, ``fun``, ``nit``, ``nfev``, and ``state`` built on first access
+    (the optimizer state to resume from, with its settings; only readable during the callback)."""
+
+    def __missing__(self, key: str) -> Any:
+        if key != "state":
+            raise KeyError(key)
+        state = self.__dict__["_get_state"]()
+        if state is not None:
+            state["settings"] = dict(self.__dict__["_settings"])
+        self["state"] = state
+        return state
+
+
+def _progress(callback: Optional[Callable], settings: dict) -> Optional[Callable]:
     if callback is None:
         return None
     if not callable(callback):
         raise TypeError(f"callback must be callable or None, got {type(callback).__name__}")
 
-    def progress(x: np.ndarray, fun: float, nit: int, nfev: int) -> bool:
-        intermediate = OptimizeResult(x=x, fun=fun, nit=nit, nfev=nfev)
+    def progress(x: np.ndarray, fun: float, nit: int, nfev: int, get_state: Callable) -> bool:
+        intermediate = _Intermediate(x=x, fun=fun, nit=nit, nfev=nfev)
+        intermediate.__dict__["_get_state"] = get_state
+        intermediate.__dict__["_settings"] = settings
         try:
             return bool(callback(intermediate))
         except StopIteration:
@@ -173,7 +195,35 @@ def _progress(callback: Optional[Callable]) -> Optional[Callable]:
     return progress
 
 
-def _result(raw: dict, seed: int) -> OptimizeResult:
+def _settings(algorithm: str, lo: np.ndarray, hi: np.ndarray, seed: int, **options: Any) -> dict:
+    return {"algorithm": algorithm, "seed": seed, "lower": lo.tolist(), "upper": hi.tolist(), **options}
+
+
+def _resume_seed(seed: Any, resume: Any) -> Any:
+    """With a resume state and ``seed=None``, the seed the state was made with."""
+    if seed is None and isinstance(resume, dict) and isinstance(resume.get("settings"), dict):
+        return resume["settings"].get("seed")
+    return seed
+
+
+def _check_resume(resume: Any, settings: dict) -> Any:
+    if resume is None:
+        return None
+    if not isinstance(resume, dict):
+        raise TypeError(f"resume must be a state dict (result.state) or None, got {type(resume).__name__}")
+    saved = resume.get("settings")
+    if saved is None:
+        return resume  # a bare state: only its internal consistency can be checked (in C++)
+    if not isinstance(saved, dict):
+        raise ValueError("resume state: 'settings' must be a dict")
+    diff = [k for k in sorted(set(saved) | set(settings)) if saved.get(k, "<missing>") != settings.get(k, "<missing>")]
+    if diff:
+        details = "; ".join(f"{k}: state {saved.get(k, '<missing>')!r}, now {settings.get(k, '<missing>')!r}" for k in diff[:4])
+        raise ValueError(f"resume state was made with other settings ({details})")
+    return resume
+
+
+def _result(raw: dict, seed: int, settings: dict) -> OptimizeResult:
     status = raw.pop("status")
     nan_count = raw["nan_count"]
     if nan_count:
@@ -182,6 +232,8 @@ def _result(raw: dict, seed: int) -> OptimizeResult:
             RuntimeWarning,
             stacklevel=3,
         )
+    if raw["state"] is not None:
+        raw["state"]["settings"] = settings
     return OptimizeResult(
         **raw, message=_MESSAGES[status], success=status in ("generations", "max_evals"), seed=seed
     )
@@ -203,6 +255,7 @@ def firefly(
     vectorized: bool = False,
     callback: Optional[Callable] = None,
     max_evals: Optional[int] = None,
+    resume: Optional[dict] = None,
 ) -> OptimizeResult:
     """Minimise ``fun`` over a box with the firefly algorithm of Yang's reference code ``fa_ndim.m``.
 
@@ -246,17 +299,22 @@ def firefly(
     vectorized : bool, optional
         Call ``fun`` once per generation with the whole population.
     callback : callable, optional
-        ``callback(intermediate_result)`` after each generation, with ``x``, ``fun``, ``nit``, ``nfev``;
+        ``callback(intermediate_result)`` after each generation, with ``x``, ``fun``, ``nit``, ``nfev`` and
+        ``state`` (the state to resume from, built on first access; only readable during the call);
         returning True (or raising StopIteration) stops the run.
     max_evals : int, optional
         Hard limit on evaluations. If it is not a multiple of ``n`` the last generation evaluates only
         its first (best-ranked) fireflies. ``alpha`` still follows the schedule of ``generations``.
+    resume : dict, optional
+        A ``state`` of an earlier run with the same ``fun``, bounds, options and seed (``seed=None`` takes
+        the state's): the run continues from there and ends exactly as the uninterrupted run.
 
     Returns
     -------
     OptimizeResult
         ``x``, ``fun``, ``nfev``, ``nit``, ``history``, ``population``, ``population_costs``, ``message``,
-        ``success``, ``seed``, ``nan_count``.
+        ``success``, ``seed``, ``nan_count`` and ``state`` (the state at the end of the last complete
+        generation, None if there was none).
 
     Raises
     ------
@@ -283,12 +341,8 @@ def firefly(
     """
     fun = _fun(fun)
     lo, hi = _bounds(bounds)
-    s = _seed(seed)
-    raw = _core.firefly(
-        fun,
-        lo,
-        hi,
-        vectorized=bool(vectorized),
+    s = _seed(_resume_seed(seed, resume))
+    options = dict(
         n=_integer("n", n, 2),
         generations=_integer("generations", generations, 1),
         alpha=_real("alpha", alpha, minimum=0.0),
@@ -298,10 +352,19 @@ def firefly(
         alpha_decay=_real("alpha_decay", alpha_decay, positive=True),
         normalized_distance=bool(normalized_distance),
         max_evals=0 if max_evals is None else _integer("max_evals", max_evals, 1),
-        seed=s,
-        progress=_progress(callback),
     )
-    return _result(raw, s)
+    settings = _settings("firefly", lo, hi, s, **options)
+    raw = _core.firefly(
+        fun,
+        lo,
+        hi,
+        vectorized=bool(vectorized),
+        **options,
+        seed=s,
+        progress=_progress(callback, settings),
+        resume=_check_resume(resume, settings),
+    )
+    return _result(raw, s, settings)
 
 
 def pso(
@@ -318,6 +381,7 @@ def pso(
     vectorized: bool = False,
     callback: Optional[Callable] = None,
     max_evals: Optional[int] = None,
+    resume: Optional[dict] = None,
 ) -> OptimizeResult:
     """Minimise ``fun`` over a box with a global-best particle swarm (Clerc-Kennedy constriction).
 
@@ -328,7 +392,7 @@ def pso(
 
     Parameters
     ----------
-    fun, bounds, n, generations, seed, vectorized, callback, max_evals
+    fun, bounds, n, generations, seed, vectorized, callback, max_evals, resume
         As for :func:`firefly`.
     chi : float, optional
         Constriction factor (0.7298 for ``c1 + c2 = 4.1``).
@@ -351,12 +415,8 @@ def pso(
     """
     fun = _fun(fun)
     lo, hi = _bounds(bounds)
-    s = _seed(seed)
-    raw = _core.pso(
-        fun,
-        lo,
-        hi,
-        vectorized=bool(vectorized),
+    s = _seed(_resume_seed(seed, resume))
+    options = dict(
         n=_integer("n", n, 2),
         generations=_integer("generations", generations, 1),
         chi=_real("chi", chi, positive=True),
@@ -364,10 +424,19 @@ def pso(
         c2=_real("c2", c2, minimum=0.0),
         velocity_clamp=0.0 if velocity_clamp is None else _real("velocity_clamp", velocity_clamp, positive=True),
         max_evals=0 if max_evals is None else _integer("max_evals", max_evals, 1),
-        seed=s,
-        progress=_progress(callback),
     )
-    return _result(raw, s)
+    settings = _settings("pso", lo, hi, s, **options)
+    raw = _core.pso(
+        fun,
+        lo,
+        hi,
+        vectorized=bool(vectorized),
+        **options,
+        seed=s,
+        progress=_progress(callback, settings),
+        resume=_check_resume(resume, settings),
+    )
+    return _result(raw, s, settings)
 
 
 def benchmark_function(name: str, X: Any) -> np.ndarray:
