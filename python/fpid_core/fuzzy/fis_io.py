@@ -28,12 +28,12 @@ from __future__ import annotations
 import math
 import os
 import re
-import secrets
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._io import atomic_write
 from .fis import (
     AGG_METHODS,
     AND_METHODS,
@@ -630,29 +630,4 @@ def write_fis(fis: FIS, path: str | os.PathLike) -> Path:
     OSError
         If the folder is not writable.
     """
-    data = dumps_fis(fis).encode("utf-8")
-    target = Path(path)
-    folder = target.resolve().parent
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    for _ in range(100):
-        tmp = folder / f".{target.name}.{secrets.token_hex(6)}.tmp"
-        try:
-            fd = os.open(tmp, flags, 0o666)  # the umask applies, as for any new file
-            break
-        except FileExistsError:
-            continue
-    else:  # pragma: no cover - 100 collisions of 48 random bits
-        raise FileExistsError(f"could not create a temporary file in {folder}")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return target
+    return atomic_write(path, dumps_fis(fis).encode("utf-8"))
