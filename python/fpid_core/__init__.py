@@ -11,6 +11,7 @@ from .trajectories import Reference
 from .robot import Robot, paper_disturbance
 from .controllers import PID, FuzzyPID, Kanayama
 from .simulate import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
+from .tune import TuneResult, load_result, tune
 
 try:
     __version__ = version("fpid")
@@ -29,15 +30,18 @@ __all__ = [
     "Rule",
     "Scenario",
     "SimulationResult",
+    "TuneResult",
     "Variable",
     "__version__",
     "evaluate_population",
     "fuzzy",
+    "load_result",
     "optimize",
     "paper_disturbance",
     "paper_flc",
     "read_fis",
     "simulate",
     "trajectories",
+    "tune",
     "write_fis",
 ]

@@ -1,0 +1,399 @@
+"""fpid_core.tune: budgets, determinism, checkpoints and bit-identical resume, Ctrl-C, JSON round trip,
+validation, multi-scenario costs, and the optimizers' state export / resume underneath."""
+
+from __future__ import annotations
+
+import _thread
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import PopulationCost, Scenario, TuneResult, _core, load_result, tune
+from fpid_core import tune as tune_module
+from fpid_core.controllers import FUZZY_PID_GAIN_NAMES
+from fpid_core.optimize import firefly, pso
+from fpid_core.trajectories import ROBUST_START, infinity
+
+tune_module = __import__("fpid_core.tune", fromlist=["tune"])
+
+SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
+FAST = dict(n=6, generations=8, progress=False)
+
+
+def same(a: TuneResult, b: TuneResult) -> None:
+    assert np.array_equal(a.x, b.x)
+    assert a.fun == b.fun
+    assert np.array_equal(a.history, b.history)
+    assert (a.nfev, a.nit) == (b.nfev, b.nit)
+
+
+@pytest.fixture(scope="module")
+def full() -> TuneResult:
+    return tune(SHORT, seed=7, **FAST)
+
+
+# -- budget, determinism, quality -------------------------------------------------------------------------------
+
+
+def test_exact_budget_and_history(full):
+    assert (full.nfev, full.nit) == (48, 8)
+    assert full.history.shape == (8,)
+    assert np.all(np.diff(full.history) <= 0)
+    assert full.fun == full.history[-1]
+    assert full.message == "maximum number of generations reached" and full.success
+    r = tune(SHORT, seed=7, max_evals=13, **FAST)
+    assert (r.nfev, r.nit) == (13, 3)
+    assert r.message == "maximum number of evaluations reached"
+
+
+def test_same_seed_same_result_any_thread_count(full):
+    same(tune(SHORT, seed=7, threads=1, **FAST), full)
+    same(tune(SHORT, seed=7, threads=2, **FAST), full)
+    other = tune(SHORT, seed=8, **FAST)
+    assert not np.array_equal(other.x, full.x)
+
+
+def test_first_generation_is_the_seeded_uniform_box_and_tuning_improves_on_it():
+    # Independent check of what generation 1 evaluates: the optimizer's uniform stream mapped to the box.
+    n, gens, seed = 8, 25, 3
+    box = tune_module.default_bounds("fuzzy_pid")
+    u = _core._uniform_stream(seed, n * 24).reshape(n, 24)
+    initial = box[:, 0] + (box[:, 1] - box[:, 0]) * u
+    cost = PopulationCost(SHORT)
+    initial_best = float(np.min(cost(initial)))
+    r = tune(SHORT, seed=seed, n=n, generations=gens, progress=False)
+    assert r.history[0] == initial_best
+    assert r.fun < initial_best
+    # The reported cost is the cost of the reported gains, recomputed independently.
+    assert cost(r.x[None])[0] == r.fun
+    assert np.all(r.x >= box[:, 0]) and np.all(r.x <= box[:, 1])
+
+
+def test_multi_scenario_cost_is_the_weighted_sum():
+    nominal = Scenario(SHORT)
+    robust = Scenario(SHORT, ROBUST_START["infinity"], "paper", weight=2.0)
+    r = tune([nominal, robust], seed=1, **FAST)
+    parts = [PopulationCost(s)(r.x[None])[0] for s in (nominal, Scenario(SHORT, ROBUST_START["infinity"], "paper"))]
+    assert r.fun == pytest.approx(parts[0] + 2.0 * parts[1], rel=1e-12)
+    assert len(r.settings["scenarios"]) == 2
+    assert r.settings["scenarios"][1]["weight"] == 2.0
+
+
+@pytest.mark.parametrize("controller, n_gains, kind", [("pid", 18, fpid_core.PID), ("kanayama", 3, fpid_core.Kanayama)])
+def test_other_controllers_and_pso(controller, n_gains, kind):
+    r = tune(SHORT, controller=controller, optimizer="pso", seed=2, **FAST)
+    assert r.x.shape == (n_gains,) and r.nfev == 48
+    c = r.controller()
+    assert isinstance(c, kind) and np.array_equal(c.gains, r.x)
+    assert PopulationCost(SHORT, controller=c)(r.x[None])[0] == r.fun
+
+
+def test_controller_structure_is_kept():
+    r = tune(SHORT, feedforward=True, error_frame="global", fis=fpid_core.paper_flc(), seed=1, **FAST)
+    c = r.controller()
+    assert isinstance(c, fpid_core.FuzzyPID) and c.feedforward and c.error_frame == "global"
+    assert np.array_equal(c.gains, r.x)
+    sim = fpid_core.simulate(SHORT, c)
+    assert sim.metrics["paper"]["mse_path"] == pytest.approx(r.fun, rel=1e-12)
+    # A controller object gives the structure too.
+    r2 = tune(SHORT, controller=fpid_core.FuzzyPID(np.zeros(24), feedforward=True, error_frame="global"), seed=1, **FAST)
+    same(r2, r)
+
+
+# -- checkpoints and resume -----------------------------------------------------------------------------------
+
+
+def test_resume_after_callback_stop_is_bit_identical(full, tmp_path):
+    path = tmp_path / "run.json"
+    head = tune(SHORT, seed=7, checkpoint=path, checkpoint_every=2, callback=lambda r: r.nit == 5, **FAST)
+    assert head.message == "stopped by callback" and head.nit == 5
+    assert json.loads(path.read_text())["content"]["state"]["generation"] == 5  # the final checkpoint
+    same(tune(SHORT, seed=7, resume=path, **FAST), full)
+    # Resuming the finished run returns the same result again.
+    done = tmp_path / "done.json"
+    tune(SHORT, seed=7, checkpoint=done, **FAST)
+    same(tune(SHORT, seed=7, resume=done, **FAST), full)
+
+
+def test_resume_after_a_crash_from_the_last_periodic_checkpoint(full, tmp_path):
+    path = tmp_path / "run.json"
+
+    def crash(r):
+        if r.nit == 5:
+            raise RuntimeError("power cut")
+
+    with pytest.raises(RuntimeError, match="power cut"):
+        tune(SHORT, seed=7, checkpoint=path, checkpoint_every=2, callback=crash, **FAST)
+    assert json.loads(path.read_text())["content"]["state"]["generation"] == 4
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.json"]  # no temporary file left
+    resumed = tune(SHORT, seed=7, resume=path, checkpoint=path, threads=1, **FAST)
+    same(resumed, full)
+    assert resumed.elapsed > 0
+
+
+def test_pso_resume_is_bit_identical(tmp_path):
+    ref = tune(SHORT, optimizer="pso", seed=4, **FAST)
+    path = tmp_path / "pso.json"
+    tune(SHORT, optimizer="pso", seed=4, checkpoint=path, callback=lambda r: r.nit == 3, **FAST)
+    same(tune(SHORT, optimizer="pso", seed=4, resume=path, **FAST), ref)
+
+
+def test_ctrl_c_returns_the_best_so_far_and_checkpoints(full, tmp_path):
+    path = tmp_path / "run.json"
+
+    def press_ctrl_c(r):
+        if r.nit == 3:
+            _thread.interrupt_main()  # delivered as KeyboardInterrupt in the main thread, during the run
+
+    r = tune(SHORT, seed=7, checkpoint=path, checkpoint_every=100, callback=press_ctrl_c, **FAST)
+    assert r.message == "interrupted" and not r.success
+    assert r.nit == 3 and r.nfev == 18
+    assert np.array_equal(r.history, full.history[:3])
+    assert r.fun == r.history[-1] and PopulationCost(SHORT)(r.x[None])[0] == r.fun
+    same(tune(SHORT, seed=7, resume=path, **FAST), full)
+
+
+def test_bad_checkpoints_raise_clear_errors(full, tmp_path):
+    path = tmp_path / "run.json"
+    tune(SHORT, seed=7, checkpoint=path, callback=lambda r: r.nit == 4, **FAST)
+    text = path.read_text()
+
+    truncated = tmp_path / "truncated.json"
+    truncated.write_text(text[: len(text) // 2])
+    with pytest.raises(ValueError, match="corrupt: not valid JSON"):
+        tune(SHORT, seed=7, resume=truncated, **FAST)
+
+    edited = tmp_path / "edited.json"
+    doc = json.loads(text)
+    doc["content"]["state"]["x"][0][0] = 0.5 * doc["content"]["state"]["x"][0][0]
+    edited.write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="does not match its checksum"):
+        tune(SHORT, seed=7, resume=edited, **FAST)
+
+    with pytest.raises(ValueError, match=r"other settings: optimizer\.generations: checkpoint 8, now 9"):
+        tune(SHORT, seed=7, resume=path, **{**FAST, "generations": 9})
+    with pytest.raises(ValueError, match="seed: checkpoint 7, now 8"):
+        tune(SHORT, seed=8, resume=path, **FAST)
+    with pytest.raises(ValueError, match="scenarios"):
+        tune(infinity(duration=5.0), seed=7, resume=path, **FAST)
+    with pytest.raises(ValueError, match="bounds"):
+        tune(SHORT, seed=7, resume=path, bounds={"Ke": (0, 4)}, **FAST)
+
+    saved = tmp_path / "result.json"
+    full.save(saved)
+    with pytest.raises(ValueError, match="is a saved result, not a checkpoint"):
+        tune(SHORT, seed=7, resume=saved, **FAST)
+    with pytest.raises(FileNotFoundError):
+        tune(SHORT, seed=7, resume=tmp_path / "missing.json", **FAST)
+
+
+def test_checkpoint_of_another_version_is_refused(tmp_path, monkeypatch):
+    path = tmp_path / "run.json"
+    tune(SHORT, seed=7, checkpoint=path, **FAST)
+    monkeypatch.setattr(tune_module, "_version", lambda: "99.0")
+    with pytest.raises(ValueError, match=r"written by fpid .*; this is fpid 99\.0"):
+        tune(SHORT, seed=7, resume=path, **FAST)
+
+
+def test_internally_inconsistent_state_is_refused(tmp_path):
+    # A checkpoint whose checksum is right but whose state does not fit the run (hand-made).
+    path = tmp_path / "run.json"
+    tune(SHORT, seed=7, checkpoint=path, callback=lambda r: r.nit == 4, **FAST)
+    doc = json.loads(path.read_text())
+    doc["content"]["state"]["history"] = doc["content"]["state"]["history"][:-1]
+    tune_module._write_container(path, tune_module._CHECKPOINT_FORMAT, doc["content"])
+    with pytest.raises(ValueError, match="resume state: 'history' has 3 values, expected 4"):
+        tune(SHORT, seed=7, resume=path, **FAST)
+
+
+# -- saved results ------------------------------------------------------------------------------------------------
+
+
+def test_json_round_trip_and_rerun(full, tmp_path):
+    path = full.save(tmp_path / "result.json")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]
+    back = load_result(path)
+    same(back, full)
+    assert back.settings == full.settings
+    assert (back.seed, back.version, back.message, back.elapsed) == (full.seed, fpid_core.__version__, full.message, full.elapsed)
+    assert back.gains == dict(zip(FUZZY_PID_GAIN_NAMES, full.x))
+    assert np.array_equal(back.controller().gains, full.x)
+    assert back.cost()(back.x[None])[0] == full.fun
+    same(back.rerun(progress=False), full)
+    with pytest.raises(ValueError, match="not an fpid tuning file"):
+        (tmp_path / "other.json").write_text('{"a": 1}')
+        load_result(tmp_path / "other.json")
+
+
+def test_non_finite_costs_survive_json(tmp_path):
+    # Unstable gains diverge: +inf costs must round-trip through strict JSON.
+    bad = tune(SHORT, controller="kanayama", bounds=[(1e3, 2e3), (1e5, 2e5), (1e3, 2e3)], seed=0, **FAST)
+    assert math.isinf(bad.fun)
+    text = bad.save(tmp_path / "r.json").read_text()
+    assert "Infinity" in text and "NaN" not in text
+    json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}"))
+    back = load_result(tmp_path / "r.json")
+    assert math.isinf(back.fun) and np.all(np.isinf(back.history))
+    assert back.settings["cost"]["divergence_cost"] == "Infinity"  # stored form; rerun decodes it
+    same(back.rerun(progress=False), bad)
+
+
+def test_save_is_atomic(full, tmp_path, monkeypatch):
+    path = tmp_path / "result.json"
+    path.write_text("old")
+
+    def fail(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(OSError, match="disk full"):
+        full.save(path)
+    assert path.read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]
+
+
+# -- progress bar -----------------------------------------------------------------------------------------------------
+
+
+def test_progress_bar_on_stderr(capsys):
+    tune(SHORT, seed=1, n=4, generations=3, progress=True)
+    err = capsys.readouterr().err
+    assert "\rtune [" in err and "3/3 gen" in err and "12 evals" in err
+    assert err.endswith("(maximum number of generations reached)\n")
+    tune(SHORT, seed=1, n=4, generations=3, progress=False)
+    tune(SHORT, seed=1, n=4, generations=3)  # stderr is not a terminal under pytest
+    assert capsys.readouterr().err == ""
+
+
+# -- validation -----------------------------------------------------------------------------------------------------
+
+
+def test_default_bounds_are_the_documented_ones():
+    b = tune_module.default_bounds("fuzzy_pid").reshape(6, 4, 2)
+    assert np.all(b[:, 0] == (0, 5)) and np.all(b[:, 1] == (0, 1))
+    assert np.all(b[:, 2] == (-5, 5)) and np.all(b[:, 3] == (-5, 5))
+    # PID: the image of the fuzzy box under Kp = beta Ke + alpha Kd, Ki = alpha Ke, Kd = beta Kd.
+    corners = np.array(np.meshgrid([0, 5], [0, 1], [-5, 5], [-5, 5])).reshape(4, -1)
+    ke, kd, al, be = corners
+    p = tune_module.default_bounds("pid").reshape(6, 3, 2)[0]
+    assert p[0, 1] == np.max(be * ke + al * kd) and p[1, 1] == np.max(al * ke) and p[2, 1] == np.max(be * kd)
+    assert np.array_equal(p[:, 0], -p[:, 1])
+    k = tune_module.default_bounds("kanayama", fpid_core.Robot(dt=0.5))
+    assert k[0, 1] == 4.0 and np.all(k[:, 0] == 0)
+
+
+def test_bounds_validation():
+    with pytest.raises(ValueError, match=r"bounds for alpha_x_L must satisfy lower < upper, got \(1.0, 1.0\)"):
+        tune(SHORT, bounds={"alpha_x_L": (1, 1)}, **FAST)
+    with pytest.raises(ValueError, match="bounds for Ke_x_L must be finite"):
+        tune(SHORT, bounds={"Ke_x_L": (0, np.inf)}, **FAST)
+    b = tune_module.default_bounds("fuzzy_pid")
+    b[5] = (2, 1)
+    with pytest.raises(ValueError, match="bounds for Kd_x_R must satisfy lower < upper"):
+        tune(SHORT, bounds=b, **FAST)
+    with pytest.raises(ValueError, match=r"bounds must have shape \(24, 2\) for controller 'fuzzy_pid'.*\(18, 2\)"):
+        tune(SHORT, bounds=np.ones((18, 2)) * (0, 1), **FAST)
+    with pytest.raises(ValueError, match=r"bounds must have shape \(3, 2\) for controller 'kanayama'"):
+        tune(SHORT, controller="kanayama", bounds=[(0, 1)] * 4, **FAST)
+    with pytest.raises(ValueError, match="unknown gain 'Kp_x_L'"):
+        tune(SHORT, bounds={"Kp_x_L": (0, 1)}, **FAST)
+    with pytest.raises(TypeError, match="bounds"):
+        tune(SHORT, bounds="wide", **FAST)
+    with pytest.raises(ValueError, match=r"bounds\['Ke'\] must be a pair"):
+        tune(SHORT, bounds={"Ke": (0, 1, 2)}, **FAST)
+
+
+def test_dict_bounds_by_kind_and_name():
+    b = tune_module._resolve_bounds({"Ke": (0, 2), "Ke_y_R": (0, 3), "beta_theta_L": (-1, 1)}, "fuzzy_pid", fpid_core.Robot())
+    names = FUZZY_PID_GAIN_NAMES
+    assert all(tuple(b[i]) == ((0, 3) if n == "Ke_y_R" else (0, 2)) for i, n in enumerate(names) if n.startswith("Ke_"))
+    assert tuple(b[names.index("beta_theta_L")]) == (-1, 1)
+    assert tuple(b[names.index("beta_theta_R")]) == (-5, 5)
+    r = tune(SHORT, bounds={"Ke": (0, 2)}, **FAST)
+    assert np.all(r.x[0::4] <= 2)
+
+
+def test_argument_validation():
+    with pytest.raises(ValueError, match="controller must be one of"):
+        tune(SHORT, controller="fuzzy")
+    with pytest.raises(TypeError, match="controller must be one of"):
+        tune(SHORT, controller=3)
+    with pytest.raises(ValueError, match="optimizer must be one of"):
+        tune(SHORT, optimizer="ga")
+    with pytest.raises(TypeError, match="unknown option.*'swarm'.*firefly"):
+        tune(SHORT, swarm=10)
+    with pytest.raises(TypeError, match="unknown option.*'chi'"):
+        tune(SHORT, optimizer="firefly", chi=0.7)
+    with pytest.raises(TypeError, match="n must be an integer"):
+        tune(SHORT, n=2.5)
+    with pytest.raises(ValueError, match="n must be >= 2"):
+        tune(SHORT, n=1)
+    with pytest.raises(TypeError, match="alpha must be a real number"):
+        tune(SHORT, alpha="0.5")
+    with pytest.raises(TypeError, match="normalized_distance must be True or False"):
+        tune(SHORT, normalized_distance=1)
+    with pytest.raises(TypeError, match="progress must be"):
+        tune(SHORT, progress="yes")
+    with pytest.raises(ValueError, match="checkpoint_every must be >= 1"):
+        tune(SHORT, checkpoint_every=0)
+    with pytest.raises(TypeError, match="checkpoint must be a path"):
+        tune(SHORT, checkpoint=3)
+    with pytest.raises(ValueError, match="'kanayama' takes no options"):
+        tune(SHORT, controller="kanayama", feedforward=True)
+    with pytest.raises(ValueError, match="'pid' takes error_frame and feedforward only"):
+        tune(SHORT, controller="pid", fis=fpid_core.paper_flc())
+    with pytest.raises(ValueError, match="error_frame must be one of"):
+        tune(SHORT, error_frame="world")
+    with pytest.raises(TypeError, match="feedforward must be True or False"):
+        tune(SHORT, feedforward="on")
+    with pytest.raises(ValueError, match="window must be one of"):
+        tune(SHORT, window="all", **FAST)
+    with pytest.raises(ValueError, match="threads"):
+        tune(SHORT, threads=0, **FAST)
+    with pytest.raises(TypeError, match="callback must be callable"):
+        tune(SHORT, callback=1, **FAST)
+
+
+# -- the optimizers' state underneath ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("optimizer", [firefly, pso])
+def test_optimizer_state_resume(optimizer):
+    kw = dict(n=7, generations=12, seed=11)
+    box = [(-3, 3)] * 4
+    whole = optimizer("ackley", box, **kw)
+    seen = {}
+
+    def stop(r):
+        if r.nit == 5:
+            seen["state"] = r.state
+            return True
+
+    head = optimizer("ackley", box, callback=stop, **kw)
+    assert head.state["generation"] == 5 and seen["state"]["generation"] == 5
+    assert np.array_equal(head.state["x"], seen["state"]["x"])
+    for state in (seen["state"], head.state):
+        tail = optimizer("ackley", box, resume=state, n=7, generations=12)  # seed=None: the state's
+        assert np.array_equal(tail.x, whole.x) and np.array_equal(tail.history, whole.history)
+        assert np.array_equal(tail.population, whole.population) and tail.seed == 11
+    with pytest.raises(ValueError, match="other settings.*generations: state 12, now 13"):
+        optimizer("ackley", box, resume=head.state, n=7, generations=13)
+    with pytest.raises(ValueError, match="other settings.*upper"):
+        optimizer("ackley", [(-3, 4)] * 4, resume=head.state, **kw)
+    bare = {k: v for k, v in head.state.items() if k != "settings"}
+    with pytest.raises(ValueError, match="resume state: population size 7, expected n = 8"):
+        optimizer("ackley", box, resume=bare, n=8, generations=12)
+    with pytest.raises(ValueError, match="resume state: missing 'x'"):
+        optimizer("ackley", box, resume={k: v for k, v in bare.items() if k != "x"}, **kw)
+
+
+def test_intermediate_state_is_only_readable_during_the_callback():
+    kept = []
+    firefly("sphere", [(-1, 1)] * 2, n=4, generations=3, seed=0, callback=lambda r: kept.append(r) and False)
+    assert kept[0]["nit"] == 1 and "state" not in kept[0]
+    with pytest.raises(ValueError, match="only be read during the callback"):
+        kept[0].state
