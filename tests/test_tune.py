@@ -4,6 +4,7 @@ validation, multi-scenario costs, and the optimizers' state export / resume unde
 from __future__ import annotations
 
 import _thread
+import importlib
 import json
 import math
 import os
@@ -13,12 +14,11 @@ import pytest
 
 import fpid_core
 from fpid_core import PopulationCost, Scenario, TuneResult, _core, load_result, tune
-from fpid_core import tune as tune_module
 from fpid_core.controllers import FUZZY_PID_GAIN_NAMES
 from fpid_core.optimize import firefly, pso
 from fpid_core.trajectories import ROBUST_START, infinity
 
-tune_module = __import__("fpid_core.tune", fromlist=["tune"])
+tune_module = importlib.import_module("fpid_core.tune")  # the attribute fpid_core.tune is the function
 
 SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
 FAST = dict(n=6, generations=8, progress=False)
