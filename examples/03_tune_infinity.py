@@ -43,8 +43,10 @@ result = fpid_core.tune(
     resume=args.resume,
 )
 print(result)
-print(f"wall time {result.elapsed:.1f} s for {result.nfev} closed-loop runs "
-      f"({1e3 * result.elapsed / max(result.nfev, 1):.2f} ms each)")
+print(
+    f"wall time {result.elapsed:.1f} s for {result.nfev} closed-loop runs "
+    f"({1e3 * result.elapsed / max(result.nfev, 1):.2f} ms each)"
+)
 if args.save:
     result.save(args.save)
 

@@ -35,7 +35,7 @@ cost = fpid_core.PopulationCost(ref, divergence_cost=1e3)
 popsize = 20
 rows = []
 
-# -- SciPy differential evolution ----------------------------------------------------------------------------------
+# -- SciPy differential evolution ------------------------------------------------------------------------------------
 evaluations = 0
 
 
@@ -50,11 +50,20 @@ def de_cost(X):
 t0 = time.perf_counter()
 # SciPy's population is popsize * n_gains; its budget is (maxiter + 1) * that.
 de_pop = popsize * len(bounds)
-de = differential_evolution(de_cost, bounds, vectorized=True, updating="deferred", popsize=popsize, polish=False,
-                            maxiter=max(0, args.budget // de_pop - 1), tol=0, seed=args.seed)
+de = differential_evolution(
+    de_cost,
+    bounds,
+    vectorized=True,
+    updating="deferred",
+    popsize=popsize,
+    polish=False,
+    maxiter=max(0, args.budget // de_pop - 1),
+    tol=0,
+    seed=args.seed,
+)
 rows.append(("scipy differential_evolution", de.fun, evaluations, time.perf_counter() - t0))
 
-# -- CMA-ES (pycma), on the box scaled to [0, 1]^24 -------------------------------------------------------------------
+# -- CMA-ES (pycma), on the box scaled to [0, 1]^24 ------------------------------------------------------------------
 try:
     import cma
 except ImportError:
@@ -62,9 +71,11 @@ except ImportError:
 else:
     lo, width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
     # pycma reads seed 0 as "from the clock": use any other value to repeat a run.
-    es = cma.CMAEvolutionStrategy(np.full(len(bounds), 0.5), 0.3,
-                                  {"bounds": [0, 1], "popsize": popsize, "maxfevals": args.budget,
-                                   "seed": args.seed + 1, "verbose": -9})
+    es = cma.CMAEvolutionStrategy(
+        np.full(len(bounds), 0.5),
+        0.3,
+        {"bounds": [0, 1], "popsize": popsize, "maxfevals": args.budget, "seed": args.seed + 1, "verbose": -9},
+    )
     t0 = time.perf_counter()
     evaluations = 0
     while not es.stop():
@@ -73,12 +84,20 @@ else:
         es.tell(list(Z), cost(lo + width * Z).tolist())
     rows.append(("cma CMA-ES", es.result.fbest, evaluations, time.perf_counter() - t0))
 
-# -- the package's firefly, same budget ----------------------------------------------------------------------------------
-res = fpid_core.tune(ref, n=popsize, generations=max(1, args.budget // popsize), seed=args.seed, progress=False,
-                     divergence_cost=1e3)
+# -- the package's firefly, same budget ------------------------------------------------------------------------------
+res = fpid_core.tune(
+    ref, n=popsize, generations=max(1, args.budget // popsize), seed=args.seed, progress=False, divergence_cost=1e3
+)
 rows.append(("fpid firefly (paper settings)", res.fun, res.nfev, res.elapsed))
-res = fpid_core.tune(ref, n=popsize, generations=max(1, args.budget // popsize), seed=args.seed, progress=False,
-                     divergence_cost=1e3, normalized_distance=True)
+res = fpid_core.tune(
+    ref,
+    n=popsize,
+    generations=max(1, args.budget // popsize),
+    seed=args.seed,
+    progress=False,
+    divergence_cost=1e3,
+    normalized_distance=True,
+)
 rows.append(("fpid firefly (normalized distance)", res.fun, res.nfev, res.elapsed))
 
 print(f"{'optimizer':36s} {'best cost':>12s} {'evaluations':>12s} {'time [s]':>9s}")

@@ -100,7 +100,9 @@ def test_controller_structure_is_kept():
     sim = fpid_core.simulate(SHORT, c)
     assert sim.metrics["paper"]["mse_path"] == pytest.approx(r.fun, rel=1e-12)
     # A controller object gives the structure too.
-    r2 = tune(SHORT, controller=fpid_core.FuzzyPID(np.zeros(24), feedforward=True, error_frame="global"), seed=1, **FAST)
+    r2 = tune(
+        SHORT, controller=fpid_core.FuzzyPID(np.zeros(24), feedforward=True, error_frame="global"), seed=1, **FAST
+    )
     same(r2, r)
 
 
@@ -219,7 +221,12 @@ def test_json_round_trip_and_rerun(full, tmp_path):
     back = load_result(path)
     same(back, full)
     assert back.settings == full.settings
-    assert (back.seed, back.version, back.message, back.elapsed) == (full.seed, fpid_core.__version__, full.message, full.elapsed)
+    assert (back.seed, back.version, back.message, back.elapsed) == (
+        full.seed,
+        fpid_core.__version__,
+        full.message,
+        full.elapsed,
+    )
     assert back.gains == dict(zip(FUZZY_PID_GAIN_NAMES, full.x))
     assert np.array_equal(back.controller().gains, full.x)
     assert back.cost()(back.x[None])[0] == full.fun
@@ -308,7 +315,9 @@ def test_bounds_validation():
 
 
 def test_dict_bounds_by_kind_and_name():
-    b = tune_module._resolve_bounds({"Ke": (0, 2), "Ke_y_R": (0, 3), "beta_theta_L": (-1, 1)}, "fuzzy_pid", fpid_core.Robot())
+    b = tune_module._resolve_bounds(
+        {"Ke": (0, 2), "Ke_y_R": (0, 3), "beta_theta_L": (-1, 1)}, "fuzzy_pid", fpid_core.Robot()
+    )
     names = FUZZY_PID_GAIN_NAMES
     assert all(tuple(b[i]) == ((0, 3) if n == "Ke_y_R" else (0, 2)) for i, n in enumerate(names) if n.startswith("Ke_"))
     assert tuple(b[names.index("beta_theta_L")]) == (-1, 1)
@@ -396,4 +405,4 @@ def test_intermediate_state_is_only_readable_during_the_callback():
     firefly("sphere", [(-1, 1)] * 2, n=4, generations=3, seed=0, callback=lambda r: kept.append(r) and False)
     assert kept[0]["nit"] == 1 and "state" not in kept[0]
     with pytest.raises(ValueError, match="only be read during the callback"):
-        kept[0].state
+        _ = kept[0].state

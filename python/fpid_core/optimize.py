@@ -218,7 +218,9 @@ def _check_resume(resume: Any, settings: dict) -> Any:
         raise ValueError("resume state: 'settings' must be a dict")
     diff = [k for k in sorted(set(saved) | set(settings)) if saved.get(k, "<missing>") != settings.get(k, "<missing>")]
     if diff:
-        details = "; ".join(f"{k}: state {saved.get(k, '<missing>')!r}, now {settings.get(k, '<missing>')!r}" for k in diff[:4])
+        details = "; ".join(
+            f"{k}: state {saved.get(k, '<missing>')!r}, now {settings.get(k, '<missing>')!r}" for k in diff[:4]
+        )
         raise ValueError(f"resume state was made with other settings ({details})")
     return resume
 

@@ -50,7 +50,7 @@ import numpy as np
 
 from . import optimize
 from ._io import atomic_write
-from .controllers import FUZZY_PID_GAIN_NAMES, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama, PID, _frame
+from .controllers import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama, _frame
 from .fuzzy import FIS, dumps_fis, loads_fis
 from .robot import Robot
 from .simulate import PopulationCost, Scenario, _robot_for, _scenarios
@@ -151,8 +151,12 @@ def _reals_of(v: Any, what: str) -> np.ndarray:
 def _write_container(path: Any, fmt: str, content: dict) -> Path:
     body = _jsonable(content)
     text = json.dumps(
-        {"format": fmt, "format_version": _FORMAT_VERSION, "sha256": hashlib.sha256(_canonical(body).encode()).hexdigest(),
-         "content": body},
+        {
+            "format": fmt,
+            "format_version": _FORMAT_VERSION,
+            "sha256": hashlib.sha256(_canonical(body).encode()).hexdigest(),
+            "content": body,
+        },
         allow_nan=False,
     )
     return atomic_write(path, text.encode("utf-8"))
@@ -175,7 +179,8 @@ def _read_container(path: Any, fmt: str, what: str) -> dict:
         raise ValueError(f"{what} {os.fspath(path)!r} is {kind}, not a {fmt.split('_')[-1]}")
     if doc.get("format_version") != _FORMAT_VERSION:
         raise ValueError(
-            f"{what} {os.fspath(path)!r} has format version {doc.get('format_version')!r}; this fpid reads {_FORMAT_VERSION}"
+            f"{what} {os.fspath(path)!r} has format version {doc.get('format_version')!r}; "
+            f"this fpid reads {_FORMAT_VERSION}"
         )
     content = doc.get("content")
     if not isinstance(content, dict) or hashlib.sha256(_canonical(content).encode()).hexdigest() != doc.get("sha256"):
@@ -242,14 +247,21 @@ def _controller_settings(controller: Any, options: dict) -> dict:
         if isinstance(controller, FuzzyPID):
             fis = controller.fis
             systems = [fis] if isinstance(fis, FIS) else list(fis)
-            return {"name": "fuzzy_pid", "error_frame": controller.error_frame, "feedforward": controller.feedforward,
-                    "fis": [_fis_record(s) for s in systems], "samples": controller._samples,
-                    "sampling": controller._sampling}
+            return {
+                "name": "fuzzy_pid",
+                "error_frame": controller.error_frame,
+                "feedforward": controller.feedforward,
+                "fis": [_fis_record(s) for s in systems],
+                "samples": controller._samples,
+                "sampling": controller._sampling,
+            }
         if isinstance(controller, PID):
             return {"name": "pid", "error_frame": controller.error_frame, "feedforward": controller.feedforward}
         if isinstance(controller, Kanayama):
             return {"name": "kanayama"}
-        raise TypeError(f"controller must be one of {CONTROLLERS} or a FuzzyPID, PID or Kanayama, got {type(controller).__name__}")
+        raise TypeError(
+            f"controller must be one of {CONTROLLERS} or a FuzzyPID, PID or Kanayama, got {type(controller).__name__}"
+        )
     name = _name("controller", controller, CONTROLLERS)
     if name == "kanayama":
         if given:
@@ -269,7 +281,9 @@ def _controller_settings(controller: Any, options: dict) -> dict:
         from .fuzzy import paper_flc
 
         fis = paper_flc()
-    systems = [fis] if isinstance(fis, FIS) else list(fis) if isinstance(fis, Sequence) and not isinstance(fis, str) else None
+    systems = (
+        [fis] if isinstance(fis, FIS) else list(fis) if isinstance(fis, Sequence) and not isinstance(fis, str) else None
+    )
     if systems is None or not all(isinstance(s, FIS) for s in systems):
         raise TypeError(f"fis must be a FIS or a sequence of 6 FIS objects, got {type(fis).__name__}")
     out["fis"] = [_fis_record(s) for s in systems]
@@ -282,8 +296,14 @@ def _build_controller(settings: dict, gains: Any) -> Controller:
     name = settings["name"]
     if name == "fuzzy_pid":
         systems = [_fis_from_record(r) for r in settings["fis"]]
-        return FuzzyPID(gains, systems[0] if len(systems) == 1 else systems, settings["error_frame"],
-                        settings["feedforward"], samples=settings["samples"], sampling=settings["sampling"])
+        return FuzzyPID(
+            gains,
+            systems[0] if len(systems) == 1 else systems,
+            settings["error_frame"],
+            settings["feedforward"],
+            samples=settings["samples"],
+            sampling=settings["sampling"],
+        )
     if name == "pid":
         return PID(gains, settings["error_frame"], settings["feedforward"])
     return Kanayama(*np.asarray(gains, dtype=float))
@@ -324,7 +344,8 @@ def _resolve_bounds(bounds: Any, controller: str, robot: Robot) -> np.ndarray:
             if not isinstance(key, str) or (key not in names and key not in kinds):
                 raise ValueError(
                     f"bounds: unknown gain {key!r} for controller {controller!r}; use a gain name "
-                    f"({names[0]}, ..., {names[-1]}) or a gain kind applying to every block ({', '.join(sorted(kinds))})"
+                    f"({names[0]}, ..., {names[-1]}) or a gain kind applying to every block "
+                    f"({', '.join(sorted(kinds))})"
                 )
         # A kind ("Ke") sets every block, then full names ("Ke_x_L") override it.
         for key in sorted(bounds, key=lambda k: k in names):
@@ -332,7 +353,9 @@ def _resolve_bounds(bounds: Any, controller: str, robot: Robot) -> np.ndarray:
             try:
                 pair = np.asarray(bounds[key], dtype=float)
             except (TypeError, ValueError):
-                raise TypeError(f"bounds[{key!r}] must be a pair of numbers (lower, upper), got {bounds[key]!r}") from None
+                raise TypeError(
+                    f"bounds[{key!r}] must be a pair of numbers (lower, upper), got {bounds[key]!r}"
+                ) from None
             if pair.shape != (2,):
                 raise ValueError(f"bounds[{key!r}] must be a pair (lower, upper), got shape {pair.shape}")
             b[rows] = pair
@@ -340,7 +363,9 @@ def _resolve_bounds(bounds: Any, controller: str, robot: Robot) -> np.ndarray:
         try:
             arr = np.asarray(bounds, dtype=float)
         except (TypeError, ValueError):
-            raise TypeError(f"bounds must be None, an (n_gains, 2) array or a dict by gain name, got {bounds!r}") from None
+            raise TypeError(
+                f"bounds must be None, an (n_gains, 2) array or a dict by gain name, got {bounds!r}"
+            ) from None
         if arr.shape != b.shape:
             raise ValueError(
                 f"bounds must have shape ({len(names)}, 2) for controller {controller!r} ({len(names)} gains), "
@@ -360,13 +385,15 @@ def _scenario_records(reference: Any, initial_pose: Any, disturbance: Any) -> li
     for s in _scenarios(reference, initial_pose, disturbance):
         ref, pose, dist, weight = s._core_tuple()
         name = getattr(s.reference, "name", None)
-        out.append({
-            "name": name if isinstance(name, str) else None,
-            "reference": {c: ref[:, k] for k, c in enumerate(("t", "x", "y", "theta", "v", "omega"))},
-            "initial_pose": pose,
-            "disturbance": dist,
-            "weight": weight,
-        })
+        out.append(
+            {
+                "name": name if isinstance(name, str) else None,
+                "reference": {c: ref[:, k] for k, c in enumerate(("t", "x", "y", "theta", "v", "omega"))},
+                "initial_pose": pose,
+                "disturbance": dist,
+                "weight": weight,
+            }
+        )
     return out
 
 
@@ -577,8 +604,10 @@ class TuneResult:
             seed=s["seed"],
             robot=self.robot(),
             threads=s["threads"],
-            **{k: (tuple(v) if k == "weights" else _real_of(v, k) if k == "divergence_cost" else v)
-               for k, v in s["cost"].items()},
+            **{
+                k: (tuple(v) if k == "weights" else _real_of(v, k) if k == "divergence_cost" else v)
+                for k, v in s["cost"].items()
+            },
             **c,
             **opt,
         )
@@ -594,9 +623,19 @@ class TuneResult:
             ``path``; :func:`load_result` reads it back.
         """
         content = {
-            "x": self.x, "fun": self.fun, "history": self.history, "nfev": self.nfev, "nit": self.nit,
-            "elapsed": self.elapsed, "message": self.message, "success": self.success, "seed": self.seed,
-            "version": self.version, "nan_count": self.nan_count, "gains": self.gains, "settings": self.settings,
+            "x": self.x,
+            "fun": self.fun,
+            "history": self.history,
+            "nfev": self.nfev,
+            "nit": self.nit,
+            "elapsed": self.elapsed,
+            "message": self.message,
+            "success": self.success,
+            "seed": self.seed,
+            "version": self.version,
+            "nan_count": self.nan_count,
+            "gains": self.gains,
+            "settings": self.settings,
         }
         return _write_container(path, _RESULT_FORMAT, content)
 
@@ -738,9 +777,9 @@ def tune(
         The search box. None: :func:`default_bounds`. A dict maps gain names (``"Ke_x_L"``, see
         :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds applying to every block (``"Ke"``,
         ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep their defaults.
-    seed : int, optional
+    seed : int, numpy.random.Generator or None, optional
         The optimizer's seed (default 0; the same seed gives the same result bit for bit, for any
-        ``threads``).
+        ``threads``). None draws a fresh one; the seed used is ``result.seed``.
     robot : Robot, optional
         Default ``Robot(dt=<step of the first reference>)``.
     initial_pose, disturbance : optional
@@ -801,8 +840,8 @@ def tune(
     t_start = time.perf_counter()
     optimizer = _name("optimizer", optimizer, OPTIMIZERS)
     ctrl = _controller_settings(
-        controller, {"error_frame": error_frame, "feedforward": feedforward, "fis": fis, "samples": samples,
-                     "sampling": sampling}
+        controller,
+        {"error_frame": error_frame, "feedforward": feedforward, "fis": fis, "samples": samples, "sampling": sampling},
     )
     options = _optimizer_options(optimizer, optimizer_options)
     seed = optimize._seed(seed)
@@ -822,8 +861,12 @@ def tune(
     template = _build_controller(ctrl, np.zeros(len(_GAIN_NAMES[ctrl["name"]])))
     cost = PopulationCost(
         [
-            Scenario(np.column_stack([r["reference"][c] for c in ("t", "x", "y", "theta", "v", "omega")]),
-                     r["initial_pose"], r["disturbance"], r["weight"])
+            Scenario(
+                np.column_stack([r["reference"][c] for c in ("t", "x", "y", "theta", "v", "omega")]),
+                r["initial_pose"],
+                r["disturbance"],
+                r["weight"],
+            )
             for r in records
         ],
         rob,
@@ -841,8 +884,14 @@ def tune(
         "gain_names": list(_GAIN_NAMES[ctrl["name"]]),
         "bounds": box,
         "optimizer": {"name": optimizer, **options},
-        "cost": {"window": cost.window, "weights": list(cost.weights), "smoothness": cost.smoothness,
-                 "effort": cost.effort, "divergence_cost": cost.divergence_cost, "runaway_bound": cost.runaway_bound},
+        "cost": {
+            "window": cost.window,
+            "weights": list(cost.weights),
+            "smoothness": cost.smoothness,
+            "effort": cost.effort,
+            "divergence_cost": cost.divergence_cost,
+            "runaway_bound": cost.runaway_bound,
+        },
         "scenarios": records,
         "robot": _robot_record(rob),
         "seed": seed,
@@ -855,14 +904,22 @@ def tune(
         state, elapsed_before = _load_checkpoint(resume, settings)
     start_generation = 0 if state is None else int(state.get("generation", 0))
 
-    show = sys.stderr is not None and sys.stderr.isatty() if progress is None else bool(progress)
+    if progress is None:
+        isatty = getattr(sys.stderr, "isatty", None)
+        show = bool(isatty()) if callable(isatty) else False
+    else:
+        show = bool(progress)
     bar = _ProgressBar(options["generations"], sys.stderr, start_generation) if show else None
     best: dict[str, Any] = {}
     history: list[float] = [] if state is None else list(state["history"])
 
     def hook(intermediate: optimize.OptimizeResult) -> bool:
-        best.update(x=np.array(intermediate.x), fun=float(intermediate.fun), nit=int(intermediate.nit),
-                    nfev=int(intermediate.nfev))
+        best.update(
+            x=np.array(intermediate.x),
+            fun=float(intermediate.fun),
+            nit=int(intermediate.nit),
+            nfev=int(intermediate.nfev),
+        )
         history.append(best["fun"])
         if bar is not None:
             bar.update(intermediate.nit, intermediate.nfev, intermediate.fun)
@@ -882,9 +939,18 @@ def tune(
             raise
         elapsed = elapsed_before + time.perf_counter() - t_start
         result = TuneResult(
-            x=np.array(raw.x), fun=float(raw.fun), history=np.array(raw.history), nfev=int(raw.nfev),
-            nit=int(raw.nit), elapsed=elapsed, message=raw.message, success=bool(raw.success), seed=seed,
-            settings=settings_json, version=_version(), nan_count=int(raw.nan_count),
+            x=np.array(raw.x),
+            fun=float(raw.fun),
+            history=np.array(raw.history),
+            nfev=int(raw.nfev),
+            nit=int(raw.nit),
+            elapsed=elapsed,
+            message=raw.message,
+            success=bool(raw.success),
+            seed=seed,
+            settings=settings_json,
+            version=_version(),
+            nan_count=int(raw.nan_count),
         )
         final_state = raw.state
     except KeyboardInterrupt:
@@ -892,9 +958,17 @@ def tune(
         if not best:
             raise
         result = TuneResult(
-            x=best["x"], fun=best["fun"], history=np.array(history), nfev=best["nfev"], nit=best["nit"],
-            elapsed=elapsed_before + time.perf_counter() - t_start, message="interrupted", success=False,
-            seed=seed, settings=settings_json, version=_version(),
+            x=best["x"],
+            fun=best["fun"],
+            history=np.array(history),
+            nfev=best["nfev"],
+            nit=best["nit"],
+            elapsed=elapsed_before + time.perf_counter() - t_start,
+            message="interrupted",
+            success=False,
+            seed=seed,
+            settings=settings_json,
+            version=_version(),
         )
         final_state = None
     if bar is not None:
