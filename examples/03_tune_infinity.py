@@ -7,7 +7,8 @@ and ``--checkpoint run.json`` lets a crashed run continue with ``--resume run.js
 
 Run: ``python examples/03_tune_infinity.py`` (the paper's budget; ~15 s to a few minutes depending on the
 machine), ``--generations 100`` for a quick look, ``--normalized`` for distances on the bound-normalised box
-(REFERENCE section 11: clearly better), ``--feedforward`` for the reference speeds fed forward.
+(a throwaway prototype found it better; compare over several ``--seed``), ``--feedforward`` for the reference
+speeds fed forward.
 """
 
 import argparse

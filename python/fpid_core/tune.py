@@ -505,7 +505,7 @@ class _ProgressBar:
 # -- the result ------------------------------------------------------------------------------------------------
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class TuneResult:
     """What :func:`tune` returns, and what :meth:`save` / :func:`load_result` store.
 
@@ -809,9 +809,9 @@ def tune(
     **optimizer_options
         Passed to the optimizer, with its defaults: for "firefly" ``n`` (20), ``generations`` (1000),
         ``alpha`` (0.5), ``beta_min`` (0.2), ``beta0`` (1), ``gamma`` (1), ``alpha_decay`` (1e-4 / 0.9),
-        ``normalized_distance`` (False; True measures distances on the bound-normalised box, which tunes
-        the fuzzy PID markedly better), ``max_evals`` (None); for "pso" ``n``, ``generations``, ``chi``,
-        ``c1``, ``c2``, ``velocity_clamp``, ``max_evals``.
+        ``normalized_distance`` (False, Yang's raw distances; True measures them on the bound-normalised box
+        so that ``gamma`` means the same for every gain), ``max_evals`` (None); for "pso" ``n``,
+        ``generations``, ``chi``, ``c1``, ``c2``, ``velocity_clamp``, ``max_evals``.
 
     Returns
     -------
