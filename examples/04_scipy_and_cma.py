@@ -22,7 +22,7 @@ from scipy.optimize import differential_evolution
 
 import fpid_core
 from fpid_core.trajectories import infinity
-from fpid_core.tune import default_bounds
+from fpid_core.tuning import default_bounds
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--budget", type=int, default=2000, help="closed-loop evaluations per optimizer")

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from fpid_core._io import atomic_write_text
 from fpid_core import paper, report, trajectories
 
 # The project's shared folder sits beside the repository (in development and in CI).
@@ -289,8 +291,8 @@ def _listing(folder: Path) -> list[str]:
 
 def test_atomic_write_leaves_no_temporary_file(tmp_path):
     target = tmp_path / "results.json"
-    report.atomic_write_text(target, "first\n")
-    report.atomic_write_text(target, "second\n")
+    atomic_write_text(target, "first\n")
+    atomic_write_text(target, "second\n")
     assert target.read_text() == "second\n"
     assert _listing(tmp_path) == ["results.json"]
     # Permissions of any new file (a temporary-file helper would leave 0o600).
@@ -301,14 +303,14 @@ def test_atomic_write_leaves_no_temporary_file(tmp_path):
 
 def test_failed_write_keeps_the_old_file_whole(tmp_path, monkeypatch):
     target = tmp_path / "results.json"
-    report.atomic_write_text(target, "old\n")
+    atomic_write_text(target, "old\n")
 
     def broken_fsync(fd):
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "fsync", broken_fsync)
     with pytest.raises(OSError, match="disk full"):
-        report.atomic_write_text(target, "new\n" * 1000)
+        atomic_write_text(target, "new\n" * 1000)
     assert target.read_text() == "old\n"
     assert _listing(tmp_path) == ["results.json"]
     monkeypatch.undo()
@@ -318,7 +320,7 @@ def test_failed_write_keeps_the_old_file_whole(tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "fsync", interrupted_fsync)
     with pytest.raises(KeyboardInterrupt):
-        report.atomic_write_text(target, "new\n")
+        atomic_write_text(target, "new\n")
     assert target.read_text() == "old\n"
     assert _listing(tmp_path) == ["results.json"]
     monkeypatch.undo()
@@ -328,7 +330,7 @@ def test_failed_write_keeps_the_old_file_whole(tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "replace", broken_replace)
     with pytest.raises(OSError, match="cross-device"):
-        report.atomic_write_text(target, "new\n")
+        atomic_write_text(target, "new\n")
     assert target.read_text() == "old\n"
     assert _listing(tmp_path) == ["results.json"]
 

@@ -18,7 +18,7 @@ from fpid_core.controllers import FUZZY_PID_GAIN_NAMES
 from fpid_core.optimize import firefly, pso
 from fpid_core.trajectories import ROBUST_START, infinity
 
-tune_module = importlib.import_module("fpid_core.tune")  # the attribute fpid_core.tune is the function
+tune_module = importlib.import_module("fpid_core.tuning")
 
 SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
 FAST = dict(n=6, generations=8, progress=False)

@@ -11,7 +11,7 @@ from .trajectories import Reference
 from .robot import Robot, paper_disturbance
 from .controllers import PID, FuzzyPID, Kanayama
 from .simulate import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
-from .tune import TuneResult, load_result, tune
+from .tuning import TuneResult, load_result, tune
 
 try:
     __version__ = version("fpid")

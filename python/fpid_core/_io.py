@@ -13,7 +13,7 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
     The bytes go to a new temporary file in the destination folder (same file system, so the rename is
     atomic), are flushed and fsync'ed, and the file then replaces ``path`` with :func:`os.replace`. On any
     failure, including KeyboardInterrupt, the temporary file is removed and a previous ``path`` is left
-    untouched. The new file gets the usual permissions of a new file (0o666 minus the umask).
+    untouched; after the rename the folder is fsync'ed too. Missing folders are created. The new file gets the usual permissions of a new file (0o666 minus the umask).
 
     Returns
     -------
@@ -22,6 +22,7 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
     """
     target = Path(path)
     folder = target.resolve().parent
+    folder.mkdir(parents=True, exist_ok=True)
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
     for _ in range(100):
         tmp = folder / f".{target.name}.{secrets.token_hex(6)}.tmp"
@@ -44,4 +45,26 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
         except FileNotFoundError:
             pass
         raise
+    _sync_folder(folder)
     return target
+
+
+def atomic_write_text(path: str | os.PathLike, text: str, encoding: str = "utf-8") -> Path:
+    """:func:`atomic_write` of ``text`` encoded with ``encoding``."""
+    return atomic_write(path, text.encode(encoding))
+
+
+def _sync_folder(folder: Path) -> None:
+    """Make the rename itself durable (POSIX); a no-op where folders cannot be opened."""
+    if not hasattr(os, "O_DIRECTORY"):
+        return
+    try:
+        dfd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return
+    try:
+        os.fsync(dfd)
+    except OSError:
+        pass
+    finally:
+        os.close(dfd)

@@ -38,13 +38,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import secrets
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from . import paper as _paper
+from ._io import atomic_write_text
 
 SCHEMA = "fpid-results/1"
 METRICS = _paper.METRICS
@@ -613,58 +613,6 @@ def _decode(obj: Any) -> Any:
 def results_json(results: Mapping) -> str:
     """The text of ``results.json`` (strict JSON, sorted keys not imposed: the dict's order is kept)."""
     return json.dumps(_jsonable(_normalised(results)), indent=2, allow_nan=False) + "\n"
-
-
-def atomic_write_text(path: str | os.PathLike, text: str, encoding: str = "utf-8") -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the whole new one, never a part.
-
-    A new temporary file in the same folder (so the rename stays on one file system) is written, flushed
-    and fsynced, then moved over ``path`` with ``os.replace`` (atomic on POSIX and Windows); on any error,
-    KeyboardInterrupt included, the temporary file is removed and ``path`` is untouched. The file gets the
-    permissions of any new file (0o666 minus the umask).
-    """
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    data = text.encode(encoding)
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    for _ in range(100):
-        tmp = os.path.join(folder, f".{os.path.basename(path)}.{secrets.token_hex(6)}.tmp")
-        try:
-            fd = os.open(tmp, flags, 0o666)
-            break
-        except FileExistsError:
-            continue
-    else:  # pragma: no cover - 100 collisions of 48 random bits
-        raise FileExistsError(f"could not create a temporary file in {folder}")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        _unlink_quietly(tmp)
-        raise
-    if hasattr(os, "O_DIRECTORY"):  # make the rename itself durable (POSIX)
-        try:
-            dfd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
-        except OSError:
-            return
-        try:
-            os.fsync(dfd)
-        except OSError:
-            pass
-        finally:
-            os.close(dfd)
-
-
-def _unlink_quietly(path: str) -> None:
-    """Remove ``path`` if it exists (cleanup after a failed write)."""
-    try:
-        os.unlink(path)
-    except FileNotFoundError:
-        pass
 
 
 def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool = True) -> dict[str, str]:
