@@ -241,11 +241,11 @@ def test_non_finite_costs_survive_json(tmp_path):
     bad = tune(SHORT, controller="kanayama", bounds=[(1e3, 2e3), (1e5, 2e5), (1e3, 2e3)], seed=0, **FAST)
     assert math.isinf(bad.fun)
     text = bad.save(tmp_path / "r.json").read_text()
-    assert "Infinity" in text and "NaN" not in text
+    assert '"inf"' in text and "NaN" not in text and "Infinity" not in text
     json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}"))
     back = load_result(tmp_path / "r.json")
     assert math.isinf(back.fun) and np.all(np.isinf(back.history))
-    assert back.settings["cost"]["divergence_cost"] == "Infinity"  # stored form; rerun decodes it
+    assert back.settings["cost"]["divergence_cost"] == "inf"  # stored form; rerun decodes it
     same(back.rerun(progress=False), bad)
 
 

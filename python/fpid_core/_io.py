@@ -2,9 +2,54 @@
 
 from __future__ import annotations
 
+import math
 import os
 import secrets
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+# Strict JSON has no NaN or Infinity, and a diverged run costs +inf: non-finite floats are stored as these
+# strings and decoded where a number is expected. Finite floats are written as their shortest repr, which
+# reads back to the same double.
+NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
+
+
+def jsonable(obj: Any, where: str = "value") -> Any:
+    """``obj`` as plain JSON types (numpy scalars and arrays included, non-finite floats as strings)."""
+    if isinstance(obj, Mapping):
+        return {str(k): jsonable(v, f"{where}[{k!r}]") for k, v in obj.items()}
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        if math.isfinite(v):
+            return v
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    if obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, np.ndarray):
+        return [jsonable(x, f"{where}[{i}]") for i, x in enumerate(obj.tolist())]
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(x, f"{where}[{i}]") for i, x in enumerate(obj)]
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    raise TypeError(f"{where} is not JSON-ready: {type(obj).__name__} {obj!r}")
+
+
+def decode_nonfinite(obj: Any) -> Any:
+    """Undo :func:`jsonable`'s strings for non-finite floats, everywhere in ``obj``."""
+    if isinstance(obj, dict):
+        return {k: decode_nonfinite(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [decode_nonfinite(v) for v in obj]
+    if isinstance(obj, str) and obj in NONFINITE:
+        return NONFINITE[obj]
+    return obj
 
 
 def atomic_write(path: str | os.PathLike, data: bytes) -> Path:

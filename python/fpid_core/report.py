@@ -44,7 +44,8 @@ from typing import Any
 import numpy as np
 
 from . import paper as _paper
-from ._io import atomic_write_text
+from ._io import NONFINITE as _NONFINITE
+from ._io import atomic_write_text, decode_nonfinite, jsonable
 
 SCHEMA = "fpid-results/1"
 METRICS = _paper.METRICS
@@ -70,7 +71,6 @@ WINDOW_TEXT = {
     "strict": "k = 0..N, every sample including the start",
 }
 METRIC_HEADS = {"mse_x": "MSE x [m²]", "mse_y": "MSE y [m²]", "mse_theta": "MSE θ [rad²]", "mse_path": "MSE path"}
-_NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
 
 # -- building and checking -------------------------------------------------------------------------------
@@ -577,42 +577,9 @@ def summary_text(results: Mapping, *, windows: Sequence[str] = WINDOWS) -> str:
 
 
 # -- JSON ------------------------------------------------------------------------------------------------
-def _jsonable(obj: Any, where: str = "results") -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v, f"{where}[{k!r}]") for k, v in obj.items()}
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        if math.isfinite(v):
-            return v
-        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
-    if obj is None or isinstance(obj, str):
-        return obj
-    if isinstance(obj, np.ndarray):
-        return [_jsonable(x, f"{where}[{i}]") for i, x in enumerate(obj.tolist())]
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(x, f"{where}[{i}]") for i, x in enumerate(obj)]
-    if isinstance(obj, os.PathLike):
-        return os.fspath(obj)
-    raise TypeError(f"{where} is not JSON-ready: {type(obj).__name__} {obj!r}")
-
-
-def _decode(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {k: _decode(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_decode(v) for v in obj]
-    if isinstance(obj, str) and obj in _NONFINITE:
-        return _NONFINITE[obj]
-    return obj
-
-
 def results_json(results: Mapping) -> str:
     """The text of ``results.json`` (strict JSON, sorted keys not imposed: the dict's order is kept)."""
-    return json.dumps(_jsonable(_normalised(results)), indent=2, allow_nan=False) + "\n"
+    return json.dumps(jsonable(_normalised(results), "results"), indent=2, allow_nan=False) + "\n"
 
 
 def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool = True) -> dict[str, str]:
@@ -640,7 +607,7 @@ def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool
 def read_results(path: str | os.PathLike) -> dict:
     """Read a ``results.json`` written by :func:`write_results` (non-finite floats restored)."""
     with open(os.fspath(path), encoding="utf-8") as f:
-        return _decode(json.load(f))
+        return decode_nonfinite(json.load(f))
 
 
 __all__ = [

@@ -49,7 +49,8 @@ from typing import Any, Callable
 import numpy as np
 
 from . import optimize
-from ._io import atomic_write
+from ._io import NONFINITE as _NONFINITE
+from ._io import atomic_write, jsonable
 from .controllers import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama, _frame
 from .fuzzy import FIS, dumps_fis, loads_fis
 from .robot import Robot
@@ -102,30 +103,6 @@ def _version() -> str:
 # Python writes floats as their shortest repr, which reads back to the same double; non-finite values (a
 # diverged candidate costs +inf) are not JSON, so they are written as the strings below and decoded where a
 # number is expected.
-_NONFINITE = {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        if math.isfinite(v):
-            return v
-        return "NaN" if math.isnan(v) else ("Infinity" if v > 0 else "-Infinity")
-    if obj is None or isinstance(obj, str):
-        return obj
-    raise TypeError(f"cannot store {type(obj).__name__} in a JSON file")
-
-
 def _canonical(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
@@ -149,7 +126,7 @@ def _reals_of(v: Any, what: str) -> np.ndarray:
 
 
 def _write_container(path: Any, fmt: str, content: dict) -> Path:
-    body = _jsonable(content)
+    body = jsonable(content)
     text = json.dumps(
         {
             "format": fmt,
@@ -435,7 +412,7 @@ def _cost_from_settings(settings: dict, threads: int | None) -> PopulationCost:
 
 def _normalized(settings: dict) -> dict:
     """The settings as they read back from JSON (what a checkpoint compares against)."""
-    return json.loads(_canonical(_jsonable(settings)))
+    return json.loads(_canonical(jsonable(settings)))
 
 
 def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
