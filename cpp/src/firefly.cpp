@@ -60,7 +60,7 @@ Result firefly(const BatchObjective& objective, const std::vector<double>& lo, c
     const std::size_t budget = o.max_evals > 0 ? std::min(o.max_evals, full) : full;
     if (resume) validate_state(*resume, "firefly", n, lo, hi, o.generations, budget);
 
-    std::vector<double> width(d);
+    std::vector<double> width(d), step(d);
     for (std::size_t k = 0; k < d; ++k) width[k] = hi[k] - lo[k];
 
     Uniform rand(o.seed);
@@ -130,8 +130,9 @@ Result firefly(const BatchObjective& objective, const std::vector<double>& lo, c
                     const double rr = std::sqrt(r2);  // Yang: r = sqrt(sum(...)), then exp(-gamma r.^2)
                     const double beta = (o.beta0 - o.beta_min) * std::exp(-o.gamma * rr * rr) + o.beta_min;
                     const double* xoj = &xo[j * d];
+                    rand.fill(step.data(), d);
                     for (std::size_t k = 0; k < d; ++k)
-                        xi[k] = xi[k] * (1.0 - beta) + xoj[k] * beta + alpha * (rand() - 0.5) * width[k];
+                        xi[k] = xi[k] * (1.0 - beta) + xoj[k] * beta + alpha * (step[k] - 0.5) * width[k];
                 }
             }
             for (std::size_t i = 0; i < n; ++i)

@@ -107,6 +107,16 @@ public:
         // Through int64: the value fits in 53 bits and the signed conversion is a single instruction.
         return static_cast<double>(static_cast<std::int64_t>(mix(state_) >> 11)) * 0x1.0p-53;
     }
+    // n draws at once, the same values as n calls: every draw depends only on its counter, so the loop has no
+    // dependency chain.
+    void fill(double* out, std::size_t n) {
+        const std::uint64_t base = state_;
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::uint64_t z = base + (k + 1) * 0x9e3779b97f4a7c15ULL;
+            out[k] = static_cast<double>(static_cast<std::int64_t>(mix(z) >> 11)) * 0x1.0p-53;
+        }
+        state_ = base + n * 0x9e3779b97f4a7c15ULL;
+    }
     static std::uint64_t mix(std::uint64_t z) {
         z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
         z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
