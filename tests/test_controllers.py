@@ -53,8 +53,10 @@ def robot_errors(ref, k, x, y, th):
 
 
 def integrate(x, y, th, vl, vr, dt, L, s):
+    """Eq. 19-21 as printed (the robot's default integration): theta first, then x, y along the new theta."""
     v = 0.5 * (vl + vr)
-    return x + v * math.cos(th) * dt, y + v * math.sin(th) * dt, th + s * (vl - vr) * dt / (2 * L)
+    th_new = th + s * (vl - vr) * dt / (2 * L)
+    return x + v * math.cos(th_new) * dt, y + v * math.sin(th_new) * dt, th_new
 
 
 def kanayama_loop(ref, p0, kx, ky, kth, dt, L, s):

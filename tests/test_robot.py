@@ -29,14 +29,21 @@ def feedforward_only():
     return PID(np.zeros(18), feedforward=True)
 
 
-def euler_loop(p0, v_left, v_right, n, dt, half_track, sign):
-    """Eq. 19-21 written out independently."""
+def eq19_21(x, y, th, v_left, v_right, dt, half_track, sign, integration="paper"):
+    """One step of Eq. 19-21 written out independently: theta(k) first, then x(k), y(k) along it ("paper")
+    or along theta(k-1) ("euler")."""
+    v = 0.5 * (v_left + v_right)
+    th_new = th + sign * (v_left - v_right) * dt / (2 * half_track)
+    along = th_new if integration == "paper" else th
+    return x + v * math.cos(along) * dt, y + v * math.sin(along) * dt, th_new
+
+
+def euler_loop(p0, v_left, v_right, n, dt, half_track, sign, integration="paper"):
     out = np.empty((n, 3))
     x, y, th = p0
     for k in range(n):
         out[k] = x, y, th
-        v = 0.5 * (v_left + v_right)
-        x, y, th = x + v * math.cos(th) * dt, y + v * math.sin(th) * dt, th + sign * (v_left - v_right) * dt / (2 * half_track)
+        x, y, th = eq19_21(x, y, th, v_left, v_right, dt, half_track, sign, integration)
     return out
 
 
@@ -46,38 +53,56 @@ def test_robot_is_exported_from_the_package_and_its_module():
     assert Robot().wheel_sign == "paper"
 
 
+@pytest.mark.parametrize("integration", ["paper", "euler"])
 @pytest.mark.parametrize("sign_name, sign", [("paper", 1.0), ("standard", -1.0)])
-def test_single_step_is_eq_19_to_21(sign_name, sign):
-    r = Robot(dt=0.05, half_track=0.15, wheel_sign=sign_name)
+def test_single_step_is_eq_19_to_21(sign_name, sign, integration):
+    r = Robot(dt=0.05, half_track=0.15, wheel_sign=sign_name, integration=integration)
     p = np.array([0.3, -1.2, 0.7])
     got = r.step(p, 0.4, -0.1)
-    v = 0.15
-    want = [0.3 + v * math.cos(0.7) * 0.05, -1.2 + v * math.sin(0.7) * 0.05, 0.7 + sign * 0.5 * 0.05 / 0.3]
+    v, th = 0.15, 0.7 + sign * 0.5 * 0.05 / 0.3
+    along = th if integration == "paper" else 0.7
+    want = [0.3 + v * math.cos(along) * 0.05, -1.2 + v * math.sin(along) * 0.05, th]
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-15)
 
 
-def test_constant_wheel_speeds_follow_the_discrete_circle_in_closed_form():
+def test_paper_integration_follows_chords_exactly():
+    """Under Eq. 19-21 as printed, steering onto the next chord heading and driving its length lands on the
+    next sample: the chord reference (Eq. 36) is exactly trackable, which Table 2's tiny MSEs need."""
+    ref = fpid_core.trajectories.infinity()
+    robot = Robot()
+    pose = np.array([ref.x[0], ref.y[0], ref.theta[0]])
+    for k in range(len(ref) - 1):
+        omega = (ref.theta[k + 1] - pose[2]) / robot.dt
+        v = math.hypot(ref.x[k + 1] - ref.x[k], ref.y[k + 1] - ref.y[k]) / robot.dt
+        vl, vr = robot.body_to_wheels(v, omega)
+        pose = robot.step(pose, float(vl), float(vr))
+        np.testing.assert_allclose(pose, [ref.x[k + 1], ref.y[k + 1], ref.theta[k + 1]], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("integration", ["paper", "euler"])
+def test_constant_wheel_speeds_follow_the_discrete_circle_in_closed_form(integration):
     vl, vr, dt, L = 0.3, 0.2, 0.1, 0.1
-    robot = Robot(dt=dt, half_track=L)
+    robot = Robot(dt=dt, half_track=L, integration=integration)
     p0 = np.array([0.5, -0.25, 0.3])
     res = simulate(constant_speed_reference(vl, vr), feedforward_only(), robot, initial_pose=p0)
     np.testing.assert_allclose(res.commanded, np.tile([vl, vr], (201, 1)), rtol=0, atol=1e-15)
     # Closed form of the Euler recurrence: theta_k = theta_0 + k D, and sum_{i<k} cos(theta_0 + i D) is a
     # telescoping difference of sines over 2 sin(D/2), so the samples lie on a circle of radius
-    # rho = v dt / (2 sin(D / 2)).
+    # rho = v dt / (2 sin(D / 2)). Under "paper" every step moves along the heading after it, one D later.
     v, D = 0.5 * (vl + vr), (vl - vr) * dt / (2 * L)
     rho = v * dt / (2 * math.sin(D / 2))
     k = np.arange(201)
-    x = p0[0] + rho * (np.sin(p0[2] + (k - 0.5) * D) - math.sin(p0[2] - 0.5 * D))
-    y = p0[1] - rho * (np.cos(p0[2] + (k - 0.5) * D) - math.cos(p0[2] - 0.5 * D))
+    th0 = p0[2] + (D if integration == "paper" else 0.0)
+    x = p0[0] + rho * (np.sin(th0 + (k - 0.5) * D) - math.sin(th0 - 0.5 * D))
+    y = p0[1] - rho * (np.cos(th0 + (k - 0.5) * D) - math.cos(th0 - 0.5 * D))
     np.testing.assert_allclose(res.x, x, rtol=0, atol=1e-12)
     np.testing.assert_allclose(res.y, y, rtol=0, atol=1e-12)
     np.testing.assert_allclose(res.theta, p0[2] + k * D, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(res.pose, euler_loop(p0, vl, vr, 201, dt, L, 1.0), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.pose, euler_loop(p0, vl, vr, 201, dt, L, 1.0, integration), rtol=0, atol=1e-12)
     # The discrete radius tends to the continuous L (vL + vR) / (vL - vR) with error O(dt^2).
     radius = L * (vl + vr) / (vl - vr)
     assert rho == pytest.approx(radius * (1 + D**2 / 24), rel=1e-6)
-    centre = p0[:2] + rho * np.array([-math.sin(p0[2] - D / 2), math.cos(p0[2] - D / 2)])
+    centre = p0[:2] + rho * np.array([-math.sin(th0 - D / 2), math.cos(th0 - D / 2)])
     np.testing.assert_allclose(np.hypot(res.x - centre[0], res.y - centre[1]), rho, rtol=1e-12)
 
 
@@ -102,10 +127,16 @@ def test_opposite_wheel_speeds_rotate_in_place(sign_name, sign):
 
 def test_standard_sign_mirrors_the_heading_for_the_same_wheel_speeds():
     p = np.array([0.0, 0.0, 0.2])
-    a = Robot(wheel_sign="paper").step(p, 0.3, 0.1)
-    b = Robot(wheel_sign="standard").step(p, 0.3, 0.1)
+    a = Robot(wheel_sign="paper", integration="euler").step(p, 0.3, 0.1)
+    b = Robot(wheel_sign="standard", integration="euler").step(p, 0.3, 0.1)
     assert a[0] == b[0] and a[1] == b[1]
     assert a[2] - 0.2 == pytest.approx(-(b[2] - 0.2), abs=1e-15)
+    # Under Eq. 19-21 as printed the position moves along the new heading, so it mirrors too.
+    a = Robot(wheel_sign="paper").step(p, 0.3, 0.1)
+    b = Robot(wheel_sign="standard").step(p, 0.3, 0.1)
+    assert a[2] - 0.2 == pytest.approx(-(b[2] - 0.2), abs=1e-15)
+    np.testing.assert_allclose(a[:2], 0.2 * 0.1 * np.array([math.cos(a[2]), math.sin(a[2])]), atol=1e-15)
+    np.testing.assert_allclose(b[:2], 0.2 * 0.1 * np.array([math.cos(b[2]), math.sin(b[2])]), atol=1e-15)
 
 
 def test_saturation_clips_and_is_reported():
@@ -185,7 +216,8 @@ def test_body_to_wheels_inverts_the_model():
         vl, vr = r.body_to_wheels(0.3, 1.5)
         p = r.step((0, 0, 0), float(vl), float(vr))
         assert p[2] == pytest.approx(1.5 * r.dt, abs=1e-15)
-        assert p[0] == pytest.approx(0.3 * r.dt, abs=1e-15)
+        assert np.hypot(p[0], p[1]) == pytest.approx(0.3 * r.dt, abs=1e-15)
+        assert math.atan2(p[1], p[0]) == pytest.approx(p[2], abs=1e-12)  # along the new heading
 
 
 @pytest.mark.parametrize(
@@ -247,10 +279,8 @@ _f = st.floats(-10, 10, allow_nan=False)
 
 @settings(max_examples=200, deadline=None)
 @given(x=_f, y=_f, th=st.floats(-50, 50), vl=_f, vr=_f, dt=st.floats(1e-3, 1.0), L=st.floats(0.01, 1.0),
-       sign=st.sampled_from(["paper", "standard"]))  # fmt: skip
-def test_step_matches_eq_19_to_21_for_any_input(x, y, th, vl, vr, dt, L, sign):
-    got = Robot(dt=dt, half_track=L, wheel_sign=sign).step((x, y, th), vl, vr)
-    s = 1.0 if sign == "paper" else -1.0
-    v = 0.5 * (vl + vr)
-    want = (x + v * math.cos(th) * dt, y + v * math.sin(th) * dt, th + s * (vl - vr) * dt / (2 * L))
+       sign=st.sampled_from(["paper", "standard"]), integration=st.sampled_from(["paper", "euler"]))  # fmt: skip
+def test_step_matches_eq_19_to_21_for_any_input(x, y, th, vl, vr, dt, L, sign, integration):
+    got = Robot(dt=dt, half_track=L, wheel_sign=sign, integration=integration).step((x, y, th), vl, vr)
+    want = eq19_21(x, y, th, vl, vr, dt, L, 1.0 if sign == "paper" else -1.0, integration)
     np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14)

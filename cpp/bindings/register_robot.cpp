@@ -34,6 +34,11 @@ void register_robot(py::module_& m) {
             [](RobotParams& p, const std::string& v) {
                 p.wheel_sign = fpid_py::parse_enum(v, fpid_py::kWheelSign, "wheel_sign");
             })
+        .def_property(
+            "integration", [](const RobotParams& p) { return std::string(fpid::to_string(p.integration)); },
+            [](RobotParams& p, const std::string& v) {
+                p.integration = fpid_py::parse_enum(v, fpid_py::kIntegration, "integration");
+            })
         .def_readwrite("wheel_speed_limit", &RobotParams::wheel_speed_limit)
         .def_readwrite("delay_steps", &RobotParams::delay_steps)
         .def_readwrite("slip_left", &RobotParams::slip_left)

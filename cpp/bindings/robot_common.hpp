@@ -11,6 +11,8 @@ namespace fpid_py {
 
 inline const std::pair<const char*, fpid::WheelSign> kWheelSign[] = {{"paper", fpid::WheelSign::paper},
                                                                       {"standard", fpid::WheelSign::standard}};
+inline const std::pair<const char*, fpid::Integration> kIntegration[] = {{"paper", fpid::Integration::paper},
+                                                                         {"euler", fpid::Integration::euler}};
 inline const std::pair<const char*, fpid::ErrorFrame> kErrorFrame[] = {{"robot", fpid::ErrorFrame::robot},
                                                                         {"global", fpid::ErrorFrame::global}};
 

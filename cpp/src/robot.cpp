@@ -28,6 +28,7 @@ double sign_of(WheelSign s) { return s == WheelSign::paper ? 1.0 : -1.0; }
 }  // namespace
 
 const char* to_string(WheelSign s) { return s == WheelSign::paper ? "paper" : "standard"; }
+const char* to_string(Integration i) { return i == Integration::paper ? "paper" : "euler"; }
 
 WheelSpeeds wheels_from_body(double v, double omega, double half_track, WheelSign sign) {
     const double d = sign_of(sign) * half_track * omega;
@@ -64,7 +65,9 @@ void validate(const RobotParams& p) {
 Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
     const double v = 0.5 * (w.left + w.right);
     const double dtheta = sign_of(params.wheel_sign) * (w.left - w.right) * params.dt / (2.0 * params.half_track);
-    return {p.x + v * std::cos(p.theta) * params.dt, p.y + v * std::sin(p.theta) * params.dt, p.theta + dtheta};
+    const double theta = p.theta + dtheta;
+    const double along = params.integration == Integration::paper ? theta : p.theta;
+    return {p.x + v * std::cos(along) * params.dt, p.y + v * std::sin(along) * params.dt, theta};
 }
 
 WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, bool& saturated) {

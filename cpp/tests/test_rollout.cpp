@@ -69,10 +69,11 @@ TEST_CASE("constant wheel speeds trace the discrete Euler circle in closed form"
     CHECK(r.n_samples == 201);
     const double D = omega * robot.dt;
     const double rho = v * robot.dt / (2 * std::sin(D / 2));
+    const double th0 = p0.theta + D;  // Eq. 19-21 as printed: each step moves along the heading after it
     for (std::size_t k = 0; k < r.n_samples; ++k) {
         const double kk = static_cast<double>(k);
-        const double x = p0.x + rho * (std::sin(p0.theta + (kk - 0.5) * D) - std::sin(p0.theta - 0.5 * D));
-        const double y = p0.y - rho * (std::cos(p0.theta + (kk - 0.5) * D) - std::cos(p0.theta - 0.5 * D));
+        const double x = p0.x + rho * (std::sin(th0 + (kk - 0.5) * D) - std::sin(th0 - 0.5 * D));
+        const double y = p0.y - rho * (std::cos(th0 + (kk - 0.5) * D) - std::cos(th0 - 0.5 * D));
         CHECK_NEAR(r.pose[3 * k], x, 1e-12);
         CHECK_NEAR(r.pose[3 * k + 1], y, 1e-12);
         CHECK_NEAR(r.pose[3 * k + 2], p0.theta + kk * D, 1e-12);

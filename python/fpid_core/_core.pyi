@@ -128,6 +128,7 @@ class _NativeBenchmark:
     def _batch_objective(self) -> typing.Any:
         ...
 class RobotParams:
+    integration: str
     wheel_sign: str
     def __init__(self) -> None:
         ...

@@ -11,6 +11,7 @@ import numpy as np
 from . import _core
 
 WHEEL_SIGNS = ("paper", "standard")
+INTEGRATIONS = ("paper", "euler")
 
 
 def _number(name: str, value: Any) -> float:
@@ -51,10 +52,11 @@ def paper_disturbance(t: Any) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Robot:
-    """A differential-drive robot integrated with forward Euler on the wheel linear speeds (Eq. 19-21).
+    """A differential-drive robot stepped by Eq. 19-21 on the wheel linear speeds.
 
-    ``x += (vL + vR)/2 cos(theta) dt``, ``y += (vL + vR)/2 sin(theta) dt``, ``theta += s (vL - vR) dt / (2 L)``
-    with ``s = +1`` for ``wheel_sign="paper"`` and ``s = -1`` for ``"standard"``.
+    ``theta += s (vL - vR) dt / (2 L)``, then ``x += (vL + vR)/2 cos(theta) dt`` and
+    ``y += (vL + vR)/2 sin(theta) dt`` with the new heading (``integration="paper"``; ``"euler"`` uses the
+    old one), ``s = +1`` for ``wheel_sign="paper"`` and ``s = -1`` for ``"standard"``.
 
     Parameters
     ----------
@@ -67,6 +69,11 @@ class Robot:
     wheel_sign : {"paper", "standard"}, optional
         ``"paper"`` turns with ``vL - vR`` as the paper writes it; ``"standard"`` with ``vR - vL``.
         Controllers that think in (v, omega) map to wheels through the same convention.
+    integration : {"paper", "euler"}, optional
+        Order of the updates in one step. ``"paper"`` (default) reads Eq. 19-21 as printed: the heading
+        ``theta(k)`` is updated first and ``x(k)``, ``y(k)`` move along it (semi-implicit Euler); only then can
+        a robot follow the chord headings of Eq. 36/39 and the positions at once, as Table 2's MSEs require.
+        ``"euler"`` is explicit forward Euler, moving along the heading at the start of the step.
     wheel_speed_limit : float or None, optional
         Saturation of each wheel's speed [m/s]; None (default) = no limit.
     delay_steps : int, optional
@@ -93,6 +100,7 @@ class Robot:
     half_track: float = 0.1
     wheel_radius: float = 0.1
     wheel_sign: str = "paper"
+    integration: str = "paper"
     wheel_speed_limit: float | None = None
     delay_steps: int = 0
     slip: Any = (0.0, 0.0)
@@ -110,6 +118,8 @@ class Robot:
             object.__setattr__(self, name, v)
         if not isinstance(self.wheel_sign, str) or self.wheel_sign not in WHEEL_SIGNS:
             raise ValueError(f"wheel_sign must be one of {', '.join(WHEEL_SIGNS)}; got {self.wheel_sign!r}")
+        if not isinstance(self.integration, str) or self.integration not in INTEGRATIONS:
+            raise ValueError(f"integration must be one of {', '.join(INTEGRATIONS)}; got {self.integration!r}")
         if self.wheel_speed_limit is not None:
             lim = _number("wheel_speed_limit", self.wheel_speed_limit)
             if not lim > 0:
@@ -144,6 +154,7 @@ class Robot:
         """The C++ parameter block for these options."""
         p = _core.RobotParams()
         p.dt, p.half_track, p.wheel_radius, p.wheel_sign = self.dt, self.half_track, self.wheel_radius, self.wheel_sign
+        p.integration = self.integration
         p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
         p.delay_steps = self.delay_steps
         p.slip_left, p.slip_right = self.slip

@@ -12,7 +12,15 @@ namespace fpid {
 
 enum class WheelSign { paper, standard };
 
+// Order of the updates within one step of Eq. 19-21.
+// paper: as printed, theta(k) = theta(k-1) + omega dt first, then x(k), y(k) move along that new theta(k)
+//        (semi-implicit Euler). Only under this reading can a robot follow the chord headings of Eq. 36/39 and
+//        the positions at once, which Table 2's 1e-6 MSEs need.
+// euler: explicit forward Euler, position along theta(k-1), the heading at the start of the step.
+enum class Integration { paper, euler };
+
 const char* to_string(WheelSign s);
+const char* to_string(Integration i);
 
 struct Pose {
     double x = 0.0;      // [m]
@@ -39,6 +47,7 @@ struct RobotParams {
     double half_track = 0.1;    // L [m]: half the distance between the wheels (platform width 0.2 m), > 0
     double wheel_radius = 0.1;  // R [m]: only used to report wheel angular speeds, > 0
     WheelSign wheel_sign = WheelSign::paper;
+    Integration integration = Integration::paper;
 
     // Options, all off by default. The actuation chain per step is:
     //   commanded -> delayed by delay_steps -> clipped to +-wheel_speed_limit -> scaled by
