@@ -335,11 +335,16 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         for (const auto& v : spec_.outputs) {
             std::vector<double> g(stride_, 0.0);
             const double span = v.hi - v.lo;
-            for (std::size_t k = 0; k < samples_; ++k)
-                g[k] = options_.sampling == Sampling::linspace
-                           ? (k + 1 == samples_ ? v.hi
-                                                : v.lo + span * static_cast<double>(k) / static_cast<double>(samples_ - 1))
-                           : v.lo + span * (static_cast<double>(k) + 0.5) / static_cast<double>(samples_);
+            const bool lin = options_.sampling == Sampling::linspace;
+            const double den = static_cast<double>(lin ? samples_ - 1 : samples_);
+            // MATLAB's lo + span k / den overflows when span k does (ranges near 1e308); a convex mix does not.
+            const bool wide = !std::isfinite(span * den);
+            for (std::size_t k = 0; k < samples_; ++k) {
+                const double num = static_cast<double>(k) + (lin ? 0.0 : 0.5);
+                if (lin && k + 1 == samples_) g[k] = v.hi;
+                else if (wide) g[k] = v.lo * (1.0 - num / den) + v.hi * (num / den);
+                else g[k] = v.lo + span * num / den;
+            }
             grid_.push_back(std::move(g));
         }
     }
@@ -379,7 +384,8 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
 }
 
 double Engine::no_fire(std::size_t o) const {
-    return options_.no_fire_value ? *options_.no_fire_value : 0.5 * (spec_.outputs[o].lo + spec_.outputs[o].hi);
+    // 0.5 lo + 0.5 hi equals 0.5 (lo + hi) unless a bound is subnormal, and cannot overflow for [1e308, 1.7e308].
+    return options_.no_fire_value ? *options_.no_fire_value : 0.5 * spec_.outputs[o].lo + 0.5 * spec_.outputs[o].hi;
 }
 
 #pragma GCC diagnostic push
@@ -500,7 +506,12 @@ double Engine::defuzzify(std::size_t o, const double* a) const {
         double total, moment;
         kernels().centroid_sums(a, z, stride_, total, moment);
         if (!(total > 0.0)) return no_fire(o);
-        return moment / total;
+        if (std::isfinite(moment)) return moment / total;
+        // The moment overflowed (range magnitudes near 1e308): redo it on z scaled by 2^-64, which is exact, and
+        // scale the mean back; the mean lies inside the range, so it is finite.
+        moment = 0.0;
+        for (std::size_t k = 0; k < ns; ++k) moment += std::ldexp(z[k], -64) * a[k];
+        return std::ldexp(moment / total, 64);
     }
     double total = 0.0;
     for (std::size_t k = 0; k < ns; ++k) total += a[k];
@@ -526,6 +537,12 @@ double Engine::defuzzify(std::size_t o, const double* a) const {
     }
     if (spec_.defuzz == Defuzz::som) return small;
     if (spec_.defuzz == Defuzz::lom) return large;
+    if (!std::isfinite(sum)) {  // as for the centroid: the sum overflowed, the mean does not
+        sum = 0.0;
+        for (std::size_t k = 0; k < ns; ++k)
+            if (a[k] == peak) sum += std::ldexp(z[k], -64);
+        return std::ldexp(sum / static_cast<double>(count), 64);
+    }
     return sum / static_cast<double>(count);
 }
 
@@ -601,7 +618,8 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             double num = 0.0, den = 0.0;
             for (std::size_t r = 0; r < n_rules; ++r) {
                 const int c = spec_.rules[r].consequent[o];
-                if (c == 0) continue;
+                // A rule that does not fire adds nothing, even when its linear term overflows (0 * inf is NaN).
+                if (c == 0 || !(w[r] > 0.0)) continue;
                 const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(c - 1)];
                 double z = mf.params.back();
                 if (mf.type == MFType::linear)
