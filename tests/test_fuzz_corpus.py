@@ -30,6 +30,8 @@ import make_corpus  # noqa: E402
 with open(CORPUS / make_corpus.MANIFEST, encoding="utf-8", newline="") as _f:
     MANIFEST = {row["file"]: row for row in csv.DictReader(_f, delimiter="\t")}
 FILES = sorted(MANIFEST)
+# Inputs that once broke something (found by this corpus, the property tests or the fuzzer), kept by hand.
+FOUND = sorted(p.name for p in (CORPUS / "found").glob("*.fis"))
 
 # Replacement tokens that are not a finite number (or not a number at all).
 NOT_FINITE = {"NaN", "nan", "inf", "-inf", "Inf", "1e309", "1e", "--1", "0x10", "1.2.3"}
@@ -78,8 +80,12 @@ def expected(name: str) -> tuple[str, int | None]:
         new = re.search(r"-> '(.*)'$", row["change"]).group(1)
         mutant, original = _lines(CORPUS / name)[line - 1], seed[line - 1]
         key_m, key_o = KEY.match(mutant), KEY.match(original)
-        in_value = key_m and key_o and key_m.group(0) == key_o.group(0) and re.fullmatch(r"(?i)range|mf\d+", key_o.group(1))
-        in_rule = RULE.match(original) and _section_of(seed, line - 1) >= 0 and "[Rules]" in seed[_section_of(seed, line - 1)]
+        in_value = (
+            key_m and key_o and key_m.group(0) == key_o.group(0) and re.fullmatch(r"(?i)range|mf\d+", key_o.group(1))
+        )
+        in_rule = (
+            RULE.match(original) and _section_of(seed, line - 1) >= 0 and "[Rules]" in seed[_section_of(seed, line - 1)]
+        )
         if new in NOT_FINITE and (in_value or in_rule) and "%" not in original:
             return "error", line
     if kind == "range":
@@ -147,6 +153,18 @@ def test_corpus_file(name: str) -> None:
     if outcome == "same":
         assert fis == read_fis(_seed(name))
     check_evaluates(fis)
+
+
+@pytest.mark.parametrize("name", FOUND)
+def test_found_input(name: str) -> None:
+    """Systems near the double limit: the two Mamdani ones (output ranges whose width or centroid moment overflows)
+    evaluated to NaN before the engine handled them; the Sugeno one has a linear term that overflows where it
+    fires (+-inf there, never NaN)."""
+    fis = read_fis(CORPUS / "found" / name)
+    check_evaluates(fis)
+    X = _inputs(fis)
+    Y = np.asarray(fis.evaluate(X, threads=1))
+    assert not np.any(np.isnan(Y))
 
 
 def test_oracles_cover_the_corpus() -> None:

@@ -156,7 +156,9 @@ def _system(mf: MembershipFunction | None = None, rule: Rule | None = None) -> F
 
 
 @settings(max_examples=60, deadline=None)
-@given(sigma=st.one_of(st.floats(max_value=0.0, allow_nan=False, allow_infinity=False), st.just(-0.0)), c=st.floats(-5, 5))
+@given(
+    sigma=st.one_of(st.floats(max_value=0.0, allow_nan=False, allow_infinity=False), st.just(-0.0)), c=st.floats(-5, 5)
+)
 def test_bad_sigma_is_refused(sigma: float, c: float) -> None:
     with pytest.raises(ValueError, match=r"'s' \(gaussmf\): sigma must be > 0, got "):
         MembershipFunction("s", "gaussmf", (sigma, c))
@@ -189,8 +191,9 @@ def test_out_of_range_rule_index_is_refused(index: int, which: str) -> None:
     fis = _system(rule=rule)
     with pytest.raises(ValueError, match=rf"rules\[1\]: {which} 1 index {index} out of range \({n_mfs} MFs\)"):
         fis.evaluate([0.5])
-    text = dumps_fis(_system()).replace("2, 1 (1) : 1", f"{index if which == 'input' else 2}, "
-                                        f"{index if which == 'output' else 1} (1) : 1")
+    text = dumps_fis(_system()).replace(
+        "2, 1 (1) : 1", f"{index if which == 'input' else 2}, {index if which == 'output' else 1} (1) : 1"
+    )
     with pytest.raises(FisParseError, match=rf"{which} 1 index {index} out of range") as e:
         loads_fis(text)
     assert e.value.line == len(text.rstrip("\n").split("\n"))  # the last line: the bad rule
@@ -231,34 +234,63 @@ def test_non_finite_parameters_are_refused(kind: str, data: st.DataObject, bad: 
 def test_extreme_output_ranges_stay_finite(defuzz: str, sampling: str) -> None:
     """Output ranges near the double limit, where hi - lo or the centroid moment overflows (they gave NaN),
     defuzzify to a value in range; an ordinary range nearby gives the same result scaled."""
-    for lo, hi in [(-1e308, 1e308), (-1.7976931348623157e308, 1.7976931348623157e308), (0.0, 1.7e308), (1e308, 1.7e308)]:
+    for lo, hi in [
+        (-1e308, 1e308),
+        (-1.7976931348623157e308, 1.7976931348623157e308),
+        (0.0, 1.7e308),
+        (1e308, 1.7e308),
+    ]:
         span = [lo * (1 - f) + hi * f for f in (0.2, 0.5, 0.9)]
         out = Variable("u", (lo, hi), (MembershipFunction("t", "trimf", tuple(span)),))
-        fis = FIS(defuzz=defuzz, inputs=[Variable("e", (0.0, 1.0), (MembershipFunction("g", "gaussmf", (0.3, 0.5)),))],
-                  outputs=[out], rules=[Rule((1,), (1,))])
+        fis = FIS(
+            defuzz=defuzz,
+            inputs=[Variable("e", (0.0, 1.0), (MembershipFunction("g", "gaussmf", (0.3, 0.5)),))],
+            outputs=[out],
+            rules=[Rule((1,), (1,))],
+        )
         y = fis.evaluate(np.array([[0.0], [0.5], [1.0]]), sampling=sampling)
         assert np.all(np.isfinite(y)) and np.all(y >= lo) and np.all(y <= hi), (lo, hi, y)
         # The same system on [lo, hi] / 2^600 (exactly representable) gives the same answer / 2^600, to rounding.
-        small = FIS(defuzz=defuzz, inputs=fis.inputs, rules=fis.rules, outputs=[Variable(
-            "u", (math.ldexp(lo, -600), math.ldexp(hi, -600)),
-            (MembershipFunction("t", "trimf", tuple(math.ldexp(p, -600) for p in span)),))])
+        small = FIS(
+            defuzz=defuzz,
+            inputs=fis.inputs,
+            rules=fis.rules,
+            outputs=[
+                Variable(
+                    "u",
+                    (math.ldexp(lo, -600), math.ldexp(hi, -600)),
+                    (MembershipFunction("t", "trimf", tuple(math.ldexp(p, -600) for p in span)),),
+                )
+            ],
+        )
         ys = small.evaluate(np.array([[0.0], [0.5], [1.0]]), sampling=sampling)
-        np.testing.assert_allclose(np.ldexp(ys, 600), y, rtol=1e-12, atol=1e-12 * abs(hi - lo) if math.isfinite(hi - lo) else 1e296)
+        np.testing.assert_allclose(
+            np.ldexp(ys, 600), y, rtol=1e-12, atol=1e-12 * abs(hi - lo) if math.isfinite(hi - lo) else 1e296
+        )
 
 
 def test_sugeno_rules_that_do_not_fire_do_not_poison_the_mean() -> None:
     """A linear term that overflows (1e308 x) in a rule that does not fire used to give 0 * inf = NaN."""
     tri = MembershipFunction("t", "trimf", (0.0, 1.0, 2.0))
     far = MembershipFunction("f", "trimf", (8.0, 9.0, 10.0))
-    out = Variable("z", (0.0, 1.0), (MembershipFunction("c", "constant", (0.25,)),
-                                      MembershipFunction("l", "linear", (1e308, 0.0))))
-    fis = FIS(type="sugeno", inputs=[Variable("e", (0.0, 10.0), (tri, far))], outputs=[out],
-              rules=[Rule((1,), (1,)), Rule((2,), (2,))])
+    out = Variable(
+        "z", (0.0, 1.0), (MembershipFunction("c", "constant", (0.25,)), MembershipFunction("l", "linear", (1e308, 0.0)))
+    )
+    fis = FIS(
+        type="sugeno",
+        inputs=[Variable("e", (0.0, 10.0), (tri, far))],
+        outputs=[out],
+        rules=[Rule((1,), (1,)), Rule((2,), (2,))],
+    )
     assert fis.evaluate([1.0]) == 0.25  # only the first rule fires; the second's term is 1e308 * 1 = 1e308...
     assert fis.evaluate([5.0]) == 0.5  # none fires: the range middle
     # A Sugeno range whose middle 0.5 (lo + hi) would overflow answers the middle when no rule fires.
-    big = FIS(type="sugeno", inputs=fis.inputs, rules=[Rule((1,), (1,))],
-              outputs=[Variable("z", (1e308, 1.7e308), (MembershipFunction("c", "constant", (1.5e308,)),))])
+    big = FIS(
+        type="sugeno",
+        inputs=fis.inputs,
+        rules=[Rule((1,), (1,))],
+        outputs=[Variable("z", (1e308, 1.7e308), (MembershipFunction("c", "constant", (1.5e308,)),))],
+    )
     assert big.evaluate([5.0]) == 0.5 * 1e308 + 0.5 * 1.7e308
 
 

@@ -66,7 +66,9 @@ def test_shared_controller_and_reference_in_simulate() -> None:
     poses = [None, ROBUST_START["infinity"]]
     jobs = [(c, p, d) for c in controllers for p in poses for d in (None, "paper")]
     expected = [fpid_core.simulate(ref, c, initial_pose=p, disturbance=d) for c, p, d in jobs]
-    got = run_concurrently([lambda j=j: fpid_core.simulate(ref, j[0], initial_pose=j[1], disturbance=j[2]) for j in jobs * 2])
+    got = run_concurrently(
+        [lambda j=j: fpid_core.simulate(ref, j[0], initial_pose=j[1], disturbance=j[2]) for j in jobs * 2]
+    )
     for e, g in zip(expected * 2, got):
         np.testing.assert_array_equal(g.pose, e.pose)
         np.testing.assert_array_equal(g.commanded, e.commanded)
@@ -100,7 +102,10 @@ def test_optimizers_on_a_shared_cost_run_in_parallel() -> None:
 
     cost = fpid_core.PopulationCost(infinity(duration=4.0), threads=1)
     bounds = [(0.0, 5.0), (0.0, 1.0), (-5.0, 5.0), (-5.0, 5.0)] * 6
-    runs = [lambda: firefly(cost, bounds, n=5, generations=3, seed=1), lambda: pso(cost, bounds, n=5, generations=3, seed=1)]
+    runs = [
+        lambda: firefly(cost, bounds, n=5, generations=3, seed=1),
+        lambda: pso(cost, bounds, n=5, generations=3, seed=1),
+    ]
     expected = [r() for r in runs]
     got = run_concurrently(runs * 2)
     for e, g in zip(expected * 2, got):
