@@ -1,0 +1,552 @@
+"""The paper's experiments as data, and the function that tunes and evaluates them.
+
+:data:`DEFAULT` (the ``"best"`` setting) and :data:`PAPER` (the ``"paper"`` setting) are plain nested dicts
+of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
+``None`` disturbance is written as the string ``"none"``, which is accepted too).
+
+Cases (REFERENCE 2, 4): ``infinity`` and ``star`` from the paper's start poses, ``infinity_robust`` and
+``star_robust`` from the robustness start poses with the ``0.1 sin(2t)`` wheel disturbance. Each path is
+tuned once per controller; the robust case of that path is evaluated with the same gains (no re-tuning).
+
+Controllers: ``fuzzy_pid`` (paper-literal: no feed-forward, robot-frame errors), ``fuzzy_pid_ff`` (with
+feed-forward of the reference wheel speeds), ``kanayama`` and ``pid`` (linear, same six loops), all tuned
+with the same optimizer stages and evaluation budget.
+
+Settings:
+
+- ``"paper"``: faithful. Yang's firefly with the paper's n = 20, 1000 generations, alpha 0.5, beta_min
+  0.2, gamma 1 on raw distances; all 24 gains free in the prototype's bounds (REFERENCE 11); cost
+  ``mse_x + mse_y + mse_theta`` of the nominal case only.
+- ``"best"``: the configuration ``docs/experiments.md`` arrived at: the gains of each loop mirrored
+  between the wheels (12 free fuzzy gains instead of 24) with the sign each loop needs, log-scaled bounds
+  chosen from the linearised gains, distances on the normalised box, a cost over the nominal *and* the
+  robust case with every MSE divided by the paper's value of that cell, and a firefly run followed by a
+  short PSO polish in a box shrunk around the firefly's best.
+
+Parametrisations (``"parametrization"`` of a setting):
+
+- ``"full"``: the controller's own gain vector (24 FuzzyPID, 18 PID, 3 Kanayama).
+- ``"mirrored"``: one gain set per error loop (x, y, theta), copied to the L and R blocks with the sign
+  the loop needs under the paper's wheel sign (``theta += (vL - vR) dt / 2L``; the paper FLC's output has
+  slope -1 near the origin): the x loop drives both wheels forward, the y and theta loops turn (L up, R
+  down). So only magnitudes are searched; ``bounds`` then hold positive ranges per loop. Kanayama has no
+  mirrored form (its 3 gains are used as they are).
+
+A bound is ``[lo, hi]`` (linear) or ``[lo, hi, "log"]`` (searched in log10, ``lo > 0``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from . import optimize, trajectories
+from .controllers import PID, FuzzyPID, Kanayama
+from .simulate import WINDOWS, PopulationCost, Scenario, simulate
+
+__all__ = [
+    "DEFAULT",
+    "PAPER",
+    "PAPER_TABLES",
+    "CONTROLLERS",
+    "build_controller",
+    "expand_gains",
+    "run_paper_experiments",
+    "validate_config",
+]
+
+#: Table 2 (nominal) and Table 3 (robustness) of the paper: (mse_x, mse_y, mse_theta).
+PAPER_TABLES: dict[str, list[float]] = {
+    "infinity": [1.6529e-6, 6.22e-6, 6.7944e-7],
+    "star": [4.9951e-5, 6.86e-6, 5.9123e-6],
+    "infinity_robust": [1.7e-5, 1.1e-5, 5.5e-4],
+    "star_robust": [2.14e-4, 1.87e-3, 4.04e-4],
+}
+
+CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
+_KINDS = ("fuzzy_pid", "pid", "kanayama")
+_PARAMETRIZATIONS = ("full", "mirrored")
+_COST_WEIGHTS = ("unit", "paper_ratio")
+_OPTIMIZERS = ("firefly", "pso")
+_LOOPS = ("x", "y", "theta")
+_FUZZY_GAINS = ("Ke", "Kd", "alpha", "beta")
+_PID_GAINS = ("kp", "ki", "kd")
+# Sign of each block's output needed for a positive error, blocks (x,L),(x,R),(y,L),(y,R),(theta,L),(theta,R)
+# under the paper wheel sign: x pushes both wheels forward, y and theta turn left with vL > vR.
+_BLOCK_SIGN = (1.0, 1.0, 1.0, -1.0, 1.0, -1.0)
+# The paper FLC's output falls with E and CE (slope about -1 at the origin), so its alpha and beta carry
+# the opposite sign.
+_FLC_SLOPE_SIGN = -1.0
+
+
+def _cases() -> dict[str, Any]:
+    start, robust = trajectories.PAPER_START, trajectories.ROBUST_START
+    return {
+        "infinity": {"path": "infinity", "initial_pose": list(start["infinity"]), "disturbance": None},
+        "star": {"path": "star", "initial_pose": list(start["star"]), "disturbance": None},
+        "infinity_robust": {"path": "infinity", "initial_pose": list(robust["infinity"]), "disturbance": "paper"},
+        "star_robust": {"path": "star", "initial_pose": list(robust["star"]), "disturbance": "paper"},
+    }
+
+
+def _controllers() -> dict[str, Any]:
+    return {
+        "fuzzy_pid": {"kind": "fuzzy_pid", "feedforward": False, "error_frame": "robot"},
+        "fuzzy_pid_ff": {"kind": "fuzzy_pid", "feedforward": True, "error_frame": "robot"},
+        "kanayama": {"kind": "kanayama"},
+        "pid": {"kind": "pid", "feedforward": False, "error_frame": "robot"},
+    }
+
+
+def _loops(gains: tuple[str, ...], ranges: list[list[Any]]) -> dict[str, dict[str, list[Any]]]:
+    return {loop: dict(zip(gains, copy.deepcopy(r))) for loop, r in zip(_LOOPS, ranges)}
+
+
+_PAPER_SETTING: dict[str, Any] = {
+    "description": "faithful: Yang's firefly 20 x 1000, raw distances, 24 free gains, nominal-only mse_path",
+    "parametrization": "full",
+    "bounds": {
+        # The prototype's bounds (REFERENCE 11), the same for every block.
+        "fuzzy_pid": {"Ke": [0.0, 5.0], "Kd": [0.0, 1.0], "alpha": [-5.0, 5.0], "beta": [-5.0, 5.0]},
+        "pid": {"kp": [-50.0, 50.0], "ki": [-50.0, 50.0], "kd": [-5.0, 5.0]},
+        "kanayama": {"kx": [0.0, 20.0], "ky": [0.0, 200.0], "ktheta": [0.0, 30.0]},
+    },
+    "cost": {
+        "scenarios": ["nominal"],
+        "weights": "unit",
+        "window": "paper",
+        "smoothness": 0.0,
+        "divergence_cost": 1e3,
+        "runaway_bound": 1e3,
+    },
+    "stages": [
+        {"optimizer": "firefly", "n": 20, "generations": 1000, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
+         "normalized_distance": False},
+    ],
+    "quick_stages": [
+        {"optimizer": "firefly", "n": 6, "generations": 4, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
+         "normalized_distance": False},
+    ],
+}
+
+_BEST_SETTING: dict[str, Any] = {
+    "description": (
+        "mirrored loops, log bounds from the linearised gains, normalised distances, nominal + robust cost "
+        "in units of the paper's cells, firefly then a PSO polish"
+    ),
+    "parametrization": "mirrored",
+    "bounds": {
+        # Magnitudes per loop (signs come from the mirroring). x and theta are near a velocity-form PI
+        # (beta small, Kd ~ Ke dt, alpha Ke ~ 1/dt^2 for x and ~ L/dt^2 for theta); y is wide open.
+        "fuzzy_pid": _loops(_FUZZY_GAINS, [
+            [[0.1, 10.0, "log"], [1e-3, 1.0, "log"], [1.0, 1000.0, "log"], [1e-3, 10.0, "log"]],
+            [[1e-2, 100.0, "log"], [1e-4, 10.0, "log"], [1e-3, 1000.0, "log"], [1e-3, 100.0, "log"]],
+            [[0.05, 5.0, "log"], [1e-3, 1.0, "log"], [1.0, 1000.0, "log"], [1e-3, 10.0, "log"]],
+        ]),
+        "pid": _loops(_PID_GAINS, [
+            [[1e-2, 100.0, "log"], [1e-3, 1000.0, "log"], [1e-4, 10.0, "log"]],
+            [[1e-2, 100.0, "log"], [1e-3, 1000.0, "log"], [1e-4, 10.0, "log"]],
+            [[1e-2, 10.0, "log"], [1e-3, 100.0, "log"], [1e-4, 1.0, "log"]],
+        ]),
+        "kanayama": {"kx": [0.0, 20.0], "ky": [0.0, 200.0], "ktheta": [0.0, 30.0]},
+    },
+    "cost": {
+        "scenarios": ["nominal", "robust"],
+        "weights": "paper_ratio",
+        "window": "paper",
+        "smoothness": 0.0,
+        "divergence_cost": 1e9,
+        "runaway_bound": 1e3,
+    },
+    "stages": [
+        {"optimizer": "firefly", "n": 20, "generations": 350, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
+         "normalized_distance": True},
+        {"optimizer": "pso", "n": 20, "generations": 100, "shrink": 0.05},
+    ],
+    "quick_stages": [
+        {"optimizer": "firefly", "n": 6, "generations": 3, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
+         "normalized_distance": True},
+        {"optimizer": "pso", "n": 4, "generations": 2, "shrink": 0.05},
+    ],
+}
+
+
+def _config(setting: str) -> dict[str, Any]:
+    return {
+        "name": "paper-experiments",
+        "dt": 0.1,
+        "heading": "chord",
+        "windows": list(WINDOWS),
+        "paper_tables": copy.deepcopy(PAPER_TABLES),
+        "cases": _cases(),
+        "paths": {
+            "infinity": {"nominal": "infinity", "robust": "infinity_robust"},
+            "star": {"nominal": "star", "robust": "star_robust"},
+        },
+        "controllers": _controllers(),
+        "settings": {"paper": copy.deepcopy(_PAPER_SETTING), "best": copy.deepcopy(_BEST_SETTING)},
+        "setting": setting,
+        "seeds": [0, 1, 2],
+    }
+
+
+#: The recommended configuration (``setting = "best"``).
+DEFAULT: dict[str, Any] = _config("best")
+#: The faithful configuration (``setting = "paper"``).
+PAPER: dict[str, Any] = _config("paper")
+
+
+# ---------------------------------------------------------------------------------------------- validation
+
+
+def _fail(where: str, msg: str) -> None:
+    raise ValueError(f"config {where}: {msg}")
+
+
+def _check_bound(where: str, b: Any) -> None:
+    if not isinstance(b, (list, tuple)) or len(b) not in (2, 3):
+        _fail(where, f"a bound must be [lo, hi] or [lo, hi, 'log'], got {b!r}")
+    lo, hi = b[0], b[1]
+    for v in (lo, hi):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            _fail(where, f"bound values must be finite numbers, got {b!r}")
+    if not lo < hi:
+        _fail(where, f"bound must satisfy lo < hi, got {b!r}")
+    if len(b) == 3:
+        if b[2] not in ("log", "lin"):
+            _fail(where, f"bound scale must be 'log' or 'lin', got {b[2]!r}")
+        if b[2] == "log" and not lo > 0:
+            _fail(where, f"a log bound needs lo > 0, got {b!r}")
+
+
+def validate_config(config: Mapping[str, Any]) -> None:
+    """Check a configuration; raise ``ValueError`` naming the first bad entry.
+
+    Parameters
+    ----------
+    config : mapping
+        Shaped like :data:`DEFAULT`.
+    """
+    for key in ("dt", "cases", "paths", "controllers", "settings", "setting", "windows"):
+        if key not in config:
+            _fail(key, "missing")
+    dt = config["dt"]
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0:
+        _fail("dt", f"must be > 0, got {dt!r}")
+    for w in config["windows"]:
+        if w not in WINDOWS:
+            _fail("windows", f"unknown window {w!r}; use {', '.join(WINDOWS)}")
+    for name, case in config["cases"].items():
+        if case.get("path") not in ("infinity", "star"):
+            _fail(f"cases.{name}.path", f"must be 'infinity' or 'star', got {case.get('path')!r}")
+        p = case.get("initial_pose")
+        if p is not None and (len(p) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p)):
+            _fail(f"cases.{name}.initial_pose", f"must be 3 finite numbers, got {p!r}")
+        if case.get("disturbance") not in (None, "none", "paper"):
+            _fail(f"cases.{name}.disturbance", f"must be null, 'none' or 'paper', got {case.get('disturbance')!r}")
+    for path, roles in config["paths"].items():
+        for role in ("nominal", "robust"):
+            if roles.get(role) not in config["cases"]:
+                _fail(f"paths.{path}.{role}", f"names no case: {roles.get(role)!r}")
+    for name, c in config["controllers"].items():
+        if c.get("kind") not in _KINDS:
+            _fail(f"controllers.{name}.kind", f"must be one of {', '.join(_KINDS)}, got {c.get('kind')!r}")
+    if config["setting"] not in config["settings"]:
+        _fail("setting", f"{config['setting']!r} is not in settings ({', '.join(config['settings'])})")
+    for sname, s in config["settings"].items():
+        where = f"settings.{sname}"
+        if s.get("parametrization") not in _PARAMETRIZATIONS:
+            _fail(f"{where}.parametrization", f"must be one of {', '.join(_PARAMETRIZATIONS)}")
+        cost = s.get("cost", {})
+        if not cost.get("scenarios") or any(r not in ("nominal", "robust") for r in cost["scenarios"]):
+            _fail(f"{where}.cost.scenarios", f"must be a non-empty list of 'nominal'/'robust', got {cost.get('scenarios')!r}")
+        if cost.get("weights") not in _COST_WEIGHTS:
+            _fail(f"{where}.cost.weights", f"must be one of {', '.join(_COST_WEIGHTS)}")
+        if cost.get("window") not in WINDOWS:
+            _fail(f"{where}.cost.window", f"must be one of {', '.join(WINDOWS)}")
+        for key in ("stages", "quick_stages"):
+            stages = s.get(key)
+            if not stages:
+                _fail(f"{where}.{key}", "must be a non-empty list")
+            for k, st in enumerate(stages):
+                if st.get("optimizer") not in _OPTIMIZERS:
+                    _fail(f"{where}.{key}[{k}].optimizer", f"must be one of {', '.join(_OPTIMIZERS)}")
+                for cnt in ("n", "generations"):
+                    v = st.get(cnt)
+                    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                        _fail(f"{where}.{key}[{k}].{cnt}", f"must be a positive integer, got {v!r}")
+                sh = st.get("shrink")
+                if sh is not None and (isinstance(sh, bool) or not isinstance(sh, (int, float)) or not 0 < sh <= 1):
+                    _fail(f"{where}.{key}[{k}].shrink", f"must be in (0, 1], got {sh!r}")
+        for kind in {c["kind"] for c in config["controllers"].values()}:
+            b = s.get("bounds", {}).get(kind)
+            if b is None:
+                _fail(f"{where}.bounds.{kind}", "missing")
+            for _, bound in _flat_bounds(kind, s["parametrization"], b, f"{where}.bounds.{kind}"):
+                _check_bound(f"{where}.bounds.{kind}", bound)
+
+
+def _flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], where: str) -> list[tuple[str, Any]]:
+    """(name, bound) per searched coordinate, in the order :func:`expand_gains` reads them."""
+    if kind == "kanayama":
+        return [(g, bounds[g]) for g in ("kx", "ky", "ktheta")]
+    names = _FUZZY_GAINS if kind == "fuzzy_pid" else _PID_GAINS
+    try:
+        if parametrization == "mirrored":
+            return [(f"{g}_{loop}", bounds[loop][g]) for loop in _LOOPS for g in names]
+        blocks = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
+        return [(f"{g}_{b}", bounds[g]) for b in blocks for g in names]
+    except (KeyError, TypeError):
+        _fail(where, f"must give every gain of {names} ({'per loop x, y, theta' if parametrization == 'mirrored' else 'once'})")
+    raise AssertionError  # pragma: no cover
+
+
+# ---------------------------------------------------------------------------------------------- gains
+
+
+def expand_gains(kind: str, parametrization: str, params: Any) -> np.ndarray:
+    """Map searched coordinates (rows) to the controller's gain vectors.
+
+    Parameters
+    ----------
+    kind : {"fuzzy_pid", "pid", "kanayama"}
+    parametrization : {"full", "mirrored"}
+    params : array_like, shape (m, d) or (d,)
+        ``d`` = 24 / 18 / 3 for ``"full"``; 12 (Ke, Kd, alpha, beta per loop x, y, theta) or 9 (kp, ki, kd
+        per loop) for ``"mirrored"``, magnitudes.
+
+    Returns
+    -------
+    ndarray, shape (m, n_gains)
+    """
+    p = np.atleast_2d(np.asarray(params, dtype=float))
+    if parametrization == "full" or kind == "kanayama":
+        return p
+    per = 4 if kind == "fuzzy_pid" else 3
+    if p.shape[1] != 3 * per:
+        raise ValueError(f"params must have {3 * per} columns for mirrored {kind}, got {p.shape[1]}")
+    out = np.empty((p.shape[0], 6 * per))
+    for j in range(3):
+        for w in range(2):
+            b = 2 * j + w
+            s = _BLOCK_SIGN[b]
+            blk = p[:, per * j: per * (j + 1)].copy()
+            if kind == "fuzzy_pid":
+                blk[:, 2:4] *= s * _FLC_SLOPE_SIGN  # alpha, beta carry the sign; Ke, Kd stay >= 0
+            else:
+                blk *= s
+            out[:, per * b: per * (b + 1)] = blk
+    return out
+
+
+def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Any:
+    """The controller a ``controllers`` entry of a configuration describes, with ``gains`` (default zeros)."""
+    kind = spec["kind"]
+    if kind == "fuzzy_pid":
+        g = np.zeros(24) if gains is None else gains
+        return FuzzyPID(g, error_frame=spec.get("error_frame", "robot"), feedforward=bool(spec.get("feedforward", False)))
+    if kind == "pid":
+        g = np.zeros(18) if gains is None else gains
+        return PID(g, error_frame=spec.get("error_frame", "robot"), feedforward=bool(spec.get("feedforward", False)))
+    if kind == "kanayama":
+        return Kanayama() if gains is None else Kanayama(*np.asarray(gains, dtype=float))
+    raise ValueError(f"controller kind must be one of {', '.join(_KINDS)}, got {kind!r}")
+
+
+# ---------------------------------------------------------------------------------------------- running
+
+
+def _reference(config: Mapping[str, Any], path: str) -> Any:
+    builder = {"infinity": trajectories.infinity, "star": trajectories.star}[path]
+    return builder(dt=config["dt"], heading=config.get("heading", "chord"))
+
+
+def _disturbance(d: Any) -> Any:
+    return None if d in (None, "none") else d
+
+
+def _stage_seed(seed: int, path_index: int, controller_index: int, stage_index: int) -> int:
+    # Distinct, stable seeds per tuning run and stage, derived from the one user seed.
+    return (int(seed) * 1_000_003 + path_index * 10_007 + controller_index * 101 + stage_index) % 2**64
+
+
+def _tune(
+    config: Mapping[str, Any],
+    setting: Mapping[str, Any],
+    path: str,
+    spec: Mapping[str, Any],
+    stages: list[Mapping[str, Any]],
+    seeds: list[int],
+    threads: int | None,
+) -> dict[str, Any]:
+    kind = spec["kind"]
+    par = setting["parametrization"]
+    cost_spec = setting["cost"]
+    flat = _flat_bounds(kind, par, setting["bounds"][kind], f"bounds.{kind}")
+    names = [n for n, _ in flat]
+    lo = np.array([float(b[0]) for _, b in flat])
+    hi = np.array([float(b[1]) for _, b in flat])
+    log = np.array([len(b) == 3 and b[2] == "log" for _, b in flat])
+    box_lo = np.where(log, np.log10(np.where(log, lo, 1.0)), lo)
+    box_hi = np.where(log, np.log10(np.where(log, hi, 1.0)), hi)
+
+    def to_params(z: np.ndarray) -> np.ndarray:
+        z = np.atleast_2d(z)
+        return np.where(log, 10.0 ** z, z)
+
+    template = build_controller(spec)
+    reference = _reference(config, path)
+    parts = []
+    for role in cost_spec["scenarios"]:
+        case_name = config["paths"][path][role]
+        case = config["cases"][case_name]
+        if cost_spec["weights"] == "paper_ratio":
+            weights = tuple(1.0 / v for v in config["paper_tables"][case_name])
+        else:
+            weights = (1.0, 1.0, 1.0)
+        parts.append(PopulationCost(
+            Scenario(reference, case["initial_pose"], _disturbance(case["disturbance"])),
+            controller=template,
+            window=cost_spec["window"],
+            weights=weights,
+            smoothness=float(cost_spec.get("smoothness", 0.0)),
+            divergence_cost=float(cost_spec.get("divergence_cost", math.inf)),
+            runaway_bound=float(cost_spec.get("runaway_bound", 1e6)),
+            threads=threads,
+        ))
+
+    def cost(z: np.ndarray) -> np.ndarray:
+        gains = expand_gains(kind, par, to_params(z))
+        total = parts[0](gains)
+        for p in parts[1:]:
+            total = total + p(gains)
+        return total
+
+    t0 = time.perf_counter()
+    best_z, best_f = None, math.inf
+    history: list[float] = []
+    nfev = 0
+    stage_log = []
+    for k, st in enumerate(stages):
+        st = dict(st)
+        opt = st.pop("optimizer")
+        shrink = st.pop("shrink", None)
+        if shrink is not None and best_z is not None:
+            w = float(shrink) * (box_hi - box_lo)
+            bounds = np.column_stack([np.maximum(box_lo, best_z - w), np.minimum(box_hi, best_z + w)])
+        else:
+            bounds = np.column_stack([box_lo, box_hi])
+        run = optimize.firefly if opt == "firefly" else optimize.pso
+        ts = time.perf_counter()
+        res = run(cost, bounds, vectorized=True, seed=seeds[k], **st)
+        nfev += int(res.nfev)
+        history.extend(float(h) for h in res.history)
+        if best_z is None or res.fun < best_f:
+            best_z, best_f = np.asarray(res.x, dtype=float), float(res.fun)
+        stage_log.append({"optimizer": opt, "fun": float(res.fun), "nfev": int(res.nfev), "seed": int(seeds[k]),
+                          "time_s": time.perf_counter() - ts})
+    params = to_params(best_z)[0]
+    gains = expand_gains(kind, par, params)[0]
+    return {
+        "gains": gains.tolist(),
+        "params": dict(zip(names, params.tolist())),
+        "cost": best_f,
+        "history": np.minimum.accumulate(np.asarray(history)).tolist() if history else [],
+        "nfev": nfev,
+        "stages": stage_log,
+        "time_s": time.perf_counter() - t0,
+    }
+
+
+def _evaluate(config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str) -> dict[str, Any]:
+    case = config["cases"][case_name]
+    res = simulate(_reference(config, case["path"]), build_controller(spec, gains),
+                   initial_pose=case["initial_pose"], disturbance=_disturbance(case["disturbance"]))
+    out: dict[str, Any] = {}
+    for w in config["windows"]:
+        m = res.metrics[w]
+        out[w] = {k: float(m[k]) for k in ("mse_x", "mse_y", "mse_theta", "mse_path")}
+    out["diverged"] = bool(res.diverged)
+    return out
+
+
+def run_paper_experiments(
+    config: Mapping[str, Any] | None = None,
+    seed: int = 0,
+    threads: int | None = None,
+    quick: bool = False,
+    progress: Callable[[str], Any] | None = None,
+) -> dict[str, Any]:
+    """Tune every controller on every path of ``config`` and evaluate all cases.
+
+    Parameters
+    ----------
+    config : mapping, optional
+        Shaped like :data:`DEFAULT` (the default); :data:`PAPER` is the faithful setting. Its ``setting``
+        key picks the entry of ``settings`` to run.
+    seed : int, optional
+        The seed every tuning run's seeds derive from (distinct per path, controller and stage). Same seed,
+        same results (bit for bit, any thread count).
+    threads : int or None, optional
+        Worker threads of the cost evaluations; None uses all cores.
+    quick : bool, optional
+        Use the setting's ``quick_stages`` (a few generations): seconds instead of a minute.
+    progress : callable, optional
+        Called with a one-line message after each tuning run.
+
+    Returns
+    -------
+    dict
+        ``cases[case][controller][window] -> {mse_x, mse_y, mse_theta, mse_path}`` (plus
+        ``cases[case][controller]["diverged"]``); ``tuning[path][controller] -> {gains, params, cost,
+        history, nfev, stages, time_s}``; ``paper`` (the paper's cells); ``beats[case][controller] ->
+        [bool, bool, bool]`` (paper window, strictly below the paper's cell); ``setting`` (its name and a
+        copy of it); ``seed``, ``quick``; ``timings`` (``total_s`` and per path / controller).
+    """
+    cfg = DEFAULT if config is None else config
+    validate_config(cfg)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    setting = cfg["settings"][cfg["setting"]]
+    stages = setting["quick_stages" if quick else "stages"]
+    t0 = time.perf_counter()
+    tuning: dict[str, dict[str, Any]] = {}
+    cases: dict[str, dict[str, Any]] = {}
+    timings: dict[str, Any] = {}
+    for pi, path in enumerate(cfg["paths"]):
+        tuning[path] = {}
+        for ci, (cname, spec) in enumerate(cfg["controllers"].items()):
+            seeds = [_stage_seed(seed, pi, ci, k) for k in range(len(stages))]
+            tuned = _tune(cfg, setting, path, spec, stages, seeds, threads)
+            tuning[path][cname] = tuned
+            timings[f"{path}/{cname}"] = tuned["time_s"]
+            for role in ("nominal", "robust"):
+                case_name = cfg["paths"][path][role]
+                cases.setdefault(case_name, {})[cname] = _evaluate(cfg, spec, tuned["gains"], case_name)
+            if progress is not None:
+                nom = cases[cfg["paths"][path]["nominal"]][cname]["paper"]
+                progress(f"{path} {cname}: cost {tuned['cost']:.4g}, {tuned['nfev']} evals, "
+                         f"{tuned['time_s']:.1f} s, nominal mse_path {nom['mse_path']:.3g}")
+    paper = cfg.get("paper_tables", PAPER_TABLES)
+    beats = {
+        case: {c: [bool(v < p) for v, p in zip(
+            (r["paper"]["mse_x"], r["paper"]["mse_y"], r["paper"]["mse_theta"]), paper[case])]
+            for c, r in per.items()}
+        for case, per in cases.items() if case in paper and "paper" in cfg["windows"]
+    }
+    timings["total_s"] = time.perf_counter() - t0
+    return {
+        "cases": cases,
+        "tuning": tuning,
+        "paper": copy.deepcopy(dict(paper)),
+        "beats": beats,
+        "setting": {"name": cfg["setting"], **copy.deepcopy(dict(setting))},
+        "seed": int(seed),
+        "quick": bool(quick),
+        "timings": timings,
+    }
