@@ -1,0 +1,197 @@
+"""The paper-experiment configuration and its runner (quick budgets only: never a full tuning here)."""
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+from fpid_core import FuzzyPID, PID, Robot, paper_disturbance, simulate, trajectories
+from fpid_core.controllers import FUZZY_PID_GAIN_NAMES
+from fpid_core.experiments import DEFAULT, PAPER, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
+
+CASES = ("infinity", "star", "infinity_robust", "star_robust")
+MSE_KEYS = ("mse_x", "mse_y", "mse_theta", "mse_path")
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return run_paper_experiments(quick=True, seed=3, threads=2)
+
+
+def test_configs_validate_and_round_trip_through_json():
+    for cfg in (DEFAULT, PAPER):
+        validate_config(cfg)
+        again = json.loads(json.dumps(cfg))
+        assert again == cfg
+        validate_config(again)
+    assert DEFAULT["setting"] == "best" and PAPER["setting"] == "paper"
+
+
+def test_configs_round_trip_through_toml():
+    tomllib = pytest.importorskip("tomllib")
+    # TOML has no null: the writer below turns None into "none", which the config accepts.
+
+    def toml_value(v):
+        if v is None:
+            return '"none"'
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, float):
+            return repr(v)
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(toml_value(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{json.dumps(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
+        raise TypeError(type(v))
+
+    text = "\n".join(f"{json.dumps(k)} = {toml_value(v)}" for k, v in DEFAULT.items())
+    back = tomllib.loads(text)
+    validate_config(back)
+    assert back["cases"]["infinity"]["disturbance"] == "none"
+    assert back["settings"]["best"]["bounds"] == DEFAULT["settings"]["best"]["bounds"]
+
+
+def test_config_holds_the_paper_cases_and_tables():
+    cases = DEFAULT["cases"]
+    assert cases["infinity"]["initial_pose"] == list(trajectories.PAPER_START["infinity"])
+    assert cases["star_robust"]["initial_pose"] == list(trajectories.ROBUST_START["star"])
+    assert cases["infinity"]["disturbance"] is None and cases["infinity_robust"]["disturbance"] == "paper"
+    # Table 2's "MSE of path" is the sum of the three cells (REFERENCE 4).
+    assert math.isclose(sum(PAPER_TABLES["infinity"]), 8.55e-6, rel_tol=2e-3)
+    paper = PAPER["settings"]["paper"]
+    fa = paper["stages"][0]
+    assert (fa["n"], fa["generations"], fa["alpha"], fa["beta_min"], fa["gamma"]) == (20, 1000, 0.5, 0.2, 1.0)
+    assert fa["normalized_distance"] is False and paper["cost"]["scenarios"] == ["nominal"]
+    assert set(DEFAULT["controllers"]) == {"fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid"}
+    assert DEFAULT["controllers"]["fuzzy_pid"]["feedforward"] is False
+    assert DEFAULT["controllers"]["fuzzy_pid_ff"]["feedforward"] is True
+
+
+@pytest.mark.parametrize(
+    "path, value, needle",
+    [
+        (("setting",), "nope", "setting"),
+        (("settings", "best", "stages", 0, "optimizer"), "cmaes", "optimizer"),
+        (("settings", "best", "stages", 0, "n"), 0, ".n"),
+        (("settings", "best", "cost", "weights"), "max", "weights"),
+        (("settings", "best", "bounds", "fuzzy_pid", "x", "Ke"), [0.0, 1.0, "log"], "log bound"),
+        (("settings", "paper", "bounds", "fuzzy_pid", "Ke"), [5.0, 0.0], "lo < hi"),
+        (("cases", "star", "disturbance"), "wind", "disturbance"),
+        (("paths", "star", "robust"), "moon", "names no case"),
+    ],
+)
+def test_validate_config_names_the_bad_entry(path, value, needle):
+    cfg = copy.deepcopy(DEFAULT)
+    node = cfg
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    with pytest.raises(ValueError, match=needle):
+        validate_config(cfg)
+
+
+def test_mirrored_fuzzy_gains_make_pure_speed_and_pure_turn_loops():
+    # x loop only: both wheels get the same command (no turning); theta loop only: opposite commands.
+    p = np.zeros(12)
+    p[0:4] = [2.0, 0.1, 3.0, 1.5]
+    g = expand_gains("fuzzy_pid", "mirrored", p)[0].reshape(6, 4)
+    np.testing.assert_array_equal(g[0], g[1])
+    assert g[0, 2] < 0 and g[0, 3] < 0  # FLC slope -1: negative alpha/beta push forward
+    ctl = FuzzyPID(g.reshape(-1))
+    ctl.reset(Robot())
+    vl, vr = ctl.step((0.0, 0.0, 0.0), (0.05, 0.0, 0.0))  # reference ahead: e1 > 0
+    assert vl == vr and vl > 0
+    p = np.zeros(12)
+    p[8:12] = [0.5, 0.05, 10.0, 2.0]
+    g = expand_gains("fuzzy_pid", "mirrored", p)[0]
+    ctl = FuzzyPID(g)
+    ctl.reset(Robot())
+    vl, vr = ctl.step((0.0, 0.0, 0.0), (0.0, 0.0, 0.3))  # heading error > 0: turn left
+    assert vl == pytest.approx(-vr) and vl > 0
+    # Paper wheel sign: theta grows with vL - vR, so this command reduces the heading error.
+    assert Robot().step((0.0, 0.0, 0.0), vl, vr)[2] > 0
+
+
+def test_mirrored_pid_gains_follow_the_same_signs():
+    g = expand_gains("pid", "mirrored", np.arange(1.0, 10.0))[0].reshape(6, 3)
+    np.testing.assert_array_equal(g[0], g[1])
+    np.testing.assert_array_equal(g[2], -g[3])
+    np.testing.assert_array_equal(g[4], -g[5])
+    assert np.all(g[4] > 0)
+    with pytest.raises(ValueError, match="9 columns"):
+        expand_gains("pid", "mirrored", np.ones(12))
+
+
+def test_quick_run_has_the_documented_shape(quick):
+    assert set(quick["cases"]) == set(CASES)
+    for case in CASES:
+        assert set(quick["cases"][case]) == set(DEFAULT["controllers"])
+        for ctl, per in quick["cases"][case].items():
+            for w in ("paper", "strict"):
+                assert set(per[w]) == set(MSE_KEYS)
+                if not per["diverged"]:
+                    assert all(math.isfinite(per[w][k]) and per[w][k] >= 0 for k in MSE_KEYS)
+                    assert per[w]["mse_path"] == pytest.approx(per[w]["mse_x"] + per[w]["mse_y"] + per[w]["mse_theta"])
+            assert len(quick["beats"][case][ctl]) == 3
+    for path in ("infinity", "star"):
+        for ctl, t in quick["tuning"][path].items():
+            n_gains = {"fuzzy_pid": 24, "fuzzy_pid_ff": 24, "kanayama": 3, "pid": 18}[ctl]
+            assert len(t["gains"]) == n_gains and all(math.isfinite(v) for v in t["gains"])
+            h = np.asarray(t["history"])
+            assert h.size > 0 and np.all(np.diff(h) <= 0) and h[-1] == pytest.approx(t["cost"])
+            stages = DEFAULT["settings"]["best"]["quick_stages"]
+            assert t["nfev"] <= sum(s["n"] * s["generations"] for s in stages)
+    assert quick["setting"]["name"] == "best" and quick["quick"] is True
+    assert quick["timings"]["total_s"] >= 0
+    json.dumps(quick)
+
+
+def test_quick_run_evaluations_match_an_independent_simulation(quick):
+    # The reported cells are the MSEs of a plain simulate() with the tuned gains.
+    g = quick["tuning"]["star"]["pid"]["gains"]
+    ref = trajectories.star()
+    res = simulate(ref, PID(g), initial_pose=trajectories.ROBUST_START["star"], disturbance=paper_disturbance)
+    got = quick["cases"]["star_robust"]["pid"]
+    assert got["paper"]["mse_x"] == res.metrics["paper"]["mse_x"]
+    assert got["strict"]["mse_theta"] == res.metrics["strict"]["mse_theta"]
+    # And the tuned cost is the paper-ratio weighted sum over the nominal and the robust case.
+    nominal = quick["cases"]["star"]["pid"]["paper"]
+    expected = sum(nominal[k] / p for k, p in zip(MSE_KEYS, PAPER_TABLES["star"])) + sum(
+        got["paper"][k] / p for k, p in zip(MSE_KEYS, PAPER_TABLES["star_robust"]))
+    assert quick["tuning"]["star"]["pid"]["cost"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_quick_run_is_deterministic_for_a_seed(quick):
+    again = run_paper_experiments(quick=True, seed=3, threads=1)
+    other = run_paper_experiments(quick=True, seed=4, threads=2)
+    for path in ("infinity", "star"):
+        for ctl in DEFAULT["controllers"]:
+            assert again["tuning"][path][ctl]["gains"] == quick["tuning"][path][ctl]["gains"]
+            assert again["tuning"][path][ctl]["history"] == quick["tuning"][path][ctl]["history"]
+    assert again["cases"] == quick["cases"]
+    assert other["tuning"]["infinity"]["fuzzy_pid"]["gains"] != quick["tuning"]["infinity"]["fuzzy_pid"]["gains"]
+
+
+def test_paper_setting_runs_quick_with_full_gains():
+    res = run_paper_experiments(PAPER, quick=True, seed=0)
+    assert res["setting"]["name"] == "paper"
+    g = np.asarray(res["tuning"]["infinity"]["fuzzy_pid"]["gains"])
+    lo = np.array([0.0, 0.0, -5.0, -5.0] * 6)
+    hi = np.array([5.0, 1.0, 5.0, 5.0] * 6)
+    assert np.all(g >= lo) and np.all(g <= hi)
+    assert set(res["tuning"]["infinity"]["fuzzy_pid"]["params"]) == set(FUZZY_PID_GAIN_NAMES)
+
+
+def test_bad_arguments_raise():
+    with pytest.raises(ValueError, match="seed"):
+        run_paper_experiments(quick=True, seed=-1)
+    cfg = copy.deepcopy(DEFAULT)
+    cfg["setting"] = "missing"
+    with pytest.raises(ValueError, match="setting"):
+        run_paper_experiments(cfg, quick=True)
