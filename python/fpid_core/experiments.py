@@ -264,7 +264,8 @@ def validate_config(config: Mapping[str, Any]) -> None:
             _fail(f"{where}.parametrization", f"must be one of {', '.join(_PARAMETRIZATIONS)}")
         cost = s.get("cost", {})
         if not cost.get("scenarios") or any(r not in ("nominal", "robust") for r in cost["scenarios"]):
-            _fail(f"{where}.cost.scenarios", f"must be a non-empty list of 'nominal'/'robust', got {cost.get('scenarios')!r}")
+            _fail(f"{where}.cost.scenarios",
+                  f"must be a non-empty list of 'nominal'/'robust', got {cost.get('scenarios')!r}")
         if cost.get("weights") not in _COST_WEIGHTS:
             _fail(f"{where}.cost.weights", f"must be one of {', '.join(_COST_WEIGHTS)}")
         if cost.get("window") not in WINDOWS:
@@ -302,7 +303,8 @@ def _flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], whe
         blocks = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
         return [(f"{g}_{b}", bounds[g]) for b in blocks for g in names]
     except (KeyError, TypeError):
-        _fail(where, f"must give every gain of {names} ({'per loop x, y, theta' if parametrization == 'mirrored' else 'once'})")
+        per = "per loop x, y, theta" if parametrization == "mirrored" else "once"
+        _fail(where, f"must give every gain of {names} ({per})")
     raise AssertionError  # pragma: no cover
 
 
@@ -349,7 +351,8 @@ def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Any:
     kind = spec["kind"]
     if kind == "fuzzy_pid":
         g = np.zeros(24) if gains is None else gains
-        return FuzzyPID(g, error_frame=spec.get("error_frame", "robot"), feedforward=bool(spec.get("feedforward", False)))
+        return FuzzyPID(g, error_frame=spec.get("error_frame", "robot"),
+                        feedforward=bool(spec.get("feedforward", False)))
     if kind == "pid":
         g = np.zeros(18) if gains is None else gains
         return PID(g, error_frame=spec.get("error_frame", "robot"), feedforward=bool(spec.get("feedforward", False)))
