@@ -161,9 +161,14 @@ def test_quick_run_evaluations_match_an_independent_simulation(quick):
     assert got["paper"]["mse_x"] == res.metrics["paper"]["mse_x"]
     assert got["strict"]["mse_theta"] == res.metrics["strict"]["mse_theta"]
     # And the tuned cost is the paper-ratio weighted sum over the nominal and the robust case.
-    nominal = quick["cases"]["star"]["pid"]["paper"]
-    expected = sum(nominal[k] / p for k, p in zip(MSE_KEYS, PAPER_TABLES["star"])) + sum(
-        got["paper"][k] / p for k, p in zip(MSE_KEYS, PAPER_TABLES["star_robust"]))
+    # A diverged scenario costs the setting's divergence_cost instead.
+    def term(case):
+        cell = quick["cases"][case]["pid"]
+        if cell["diverged"]:
+            return quick["setting"]["cost"]["divergence_cost"]
+        return sum(cell["paper"][k] / p for k, p in zip(MSE_KEYS, PAPER_TABLES[case]))
+
+    expected = term("star") + term("star_robust")
     assert quick["tuning"]["star"]["pid"]["cost"] == pytest.approx(expected, rel=1e-9)
 
 

@@ -686,7 +686,8 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
                 a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[o].data(), total, moment);
             if (spec_.defuzz == Defuzz::centroid) {
-                y[o] = total > 0.0 ? moment / total : no_fire(o);
+                // An overflowing moment (ranges near 1e308) is redone by defuzzify's scaled fallback.
+                y[o] = !(total > 0.0) ? no_fire(o) : std::isfinite(moment) ? moment / total : defuzzify(o, a);
                 if (trace) {
                     trace->aggregated.emplace_back(a, a + ns);
                     trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
