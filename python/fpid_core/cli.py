@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
@@ -38,6 +39,59 @@ def _print_metrics(title: str, result: Any) -> None:
             f"  {window:6s} MSE x {m['mse_x']:.4e}  y {m['mse_y']:.4e}  theta {m['mse_theta']:.4e}"
             f"  path {m['mse_path']:.4e}"
         )
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """The paper's experiments end to end: tuning, Table 2 / Table 3 beside the paper, figures."""
+    from . import experiments, plotting, report
+    from .fuzzy import paper_flc
+
+    config = experiments.DEFAULT if args.setting == "best" else experiments.PAPER
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    print(f"fpid {__version__}: reproducing Mohamed & Abbas, setting '{args.setting}', seed {args.seed}"
+          + (" (quick)" if args.quick else ""), file=sys.stderr)
+    res = experiments.run_paper_experiments(
+        config, seed=args.seed, threads=args.threads, quick=args.quick,
+        progress=lambda msg: print(f"  tuned {msg}", file=sys.stderr),
+    )
+    tuned_at = time.perf_counter() - t0
+    gains = {path: {c: t["gains"] for c, t in per.items()} for path, per in res["tuning"].items()}
+    metadata = {
+        "version": __version__,
+        "seed": args.seed,
+        "quick": args.quick,
+        "setting": res["setting"],
+        "gains": gains,
+        "timings": {**res["timings"], "tuning_s": tuned_at},
+        "conventions": "docs/conventions.md: dt 0.1 s, chord headings, Eq. 19-21 as printed, paper wheel sign, "
+        "centroid on 101 linspace samples",
+    }
+    # A diverged run's MSEs are already +inf; the flag itself is kept in the metadata.
+    cases = {case: {c: {w: r[w] for w in report.WINDOWS} for c, r in per.items()} for case, per in res["cases"].items()}
+    metadata["diverged"] = {case: [c for c, r in per.items() if r["diverged"]] for case, per in res["cases"].items()}
+    results = report.make_results(cases, metadata=metadata)
+    written = report.write_results(results, out)
+    if not args.no_plots:
+        figures = out / "figures"
+        for case, spec in config["cases"].items():
+            path = spec["path"]
+            runs = {c: experiments.simulate_case(config, config["controllers"][c], gains[path][c], case)
+                    for c in config["controllers"]}
+            histories = {c: res["tuning"][path][c]["history"] for c in config["controllers"]}
+            plotting.figure_set(runs, figures, case=case, histories=histories,
+                                gif_frames=args.gif_frames if args.gif else None)
+        plotting.plot_surface(paper_flc(), path=figures / "flc_surface.png")
+        plt = sys.modules.get("matplotlib.pyplot")
+        if plt is not None:
+            plt.close("all")
+    elapsed = time.perf_counter() - t0
+    results["metadata"]["timings"]["total_s"] = elapsed
+    report.write_results(results, out)
+    print(report.summary_text(results))
+    print(f"wrote {written['json']}, {written.get('markdown', '')}" + ("" if args.no_plots else f", {out / 'figures'}")
+          + f" in {elapsed:.1f} s")
+    return EXIT_OK
 
 
 def cmd_config(args: argparse.Namespace) -> int:
@@ -90,6 +144,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+
+    r = sub.add_parser("reproduce", help="re-run the paper's experiments (Table 2, Table 3, figures)")
+    r.add_argument("--out", default="fpid-results", help="output folder (default: fpid-results)")
+    r.add_argument("--seed", type=int, default=0, help="seed of every tuning run (default 0)")
+    r.add_argument("--setting", choices=("best", "paper"), default="best",
+                   help="'best' (default): fpid's tuned setting; 'paper': the paper's firefly settings, nominal cost")
+    r.add_argument("--quick", action="store_true", help="a reduced budget: a smoke check in seconds")
+    r.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
+    r.add_argument("--no-plots", action="store_true", help="skip the figures")
+    r.add_argument("--gif", action="store_true", help="also write an animation of the robot per case")
+    r.add_argument("--gif-frames", type=int, default=80, help="frames per animation (default 80)")
+    r.set_defaults(func=cmd_reproduce)
 
     c = sub.add_parser("config", help="print the embedded configuration as a starting point")
     c.add_argument("--default", action="store_true", help="the embedded default (the only one for now)")

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from . import optimize, trajectories
+from . import paper as _paper
 from .controllers import PID, FuzzyPID, Kanayama
 from .simulate import WINDOWS, PopulationCost, Scenario, simulate
 
@@ -57,15 +58,15 @@ __all__ = [
     "build_controller",
     "expand_gains",
     "run_paper_experiments",
+    "simulate_case",
     "validate_config",
 ]
 
 #: Table 2 (nominal) and Table 3 (robustness) of the paper: (mse_x, mse_y, mse_theta).
+# The published (x, y, theta) MSE of each case, from fpid_core.paper (the one place that quotes the paper).
 PAPER_TABLES: dict[str, list[float]] = {
-    "infinity": [1.6529e-6, 6.22e-6, 6.7944e-7],
-    "star": [4.9951e-5, 6.86e-6, 5.9123e-6],
-    "infinity_robust": [1.7e-5, 1.1e-5, 5.5e-4],
-    "star_robust": [2.14e-4, 1.87e-3, 4.04e-4],
+    case: [_paper.paper_mse(case)[m] for m in ("mse_x", "mse_y", "mse_theta")]
+    for case in ("infinity", "star", "infinity_robust", "star_robust")
 }
 
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
@@ -466,10 +467,15 @@ def _tune(
     }
 
 
-def _evaluate(config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str) -> dict[str, Any]:
+def simulate_case(config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str) -> Any:
+    """The :class:`~fpid_core.SimulationResult` of one case of ``config`` with a controller and its gains."""
     case = config["cases"][case_name]
-    res = simulate(_reference(config, case["path"]), build_controller(spec, gains),
-                   initial_pose=case["initial_pose"], disturbance=_disturbance(case["disturbance"]))
+    return simulate(_reference(config, case["path"]), build_controller(spec, gains),
+                    initial_pose=case["initial_pose"], disturbance=_disturbance(case["disturbance"]))
+
+
+def _evaluate(config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str) -> dict[str, Any]:
+    res = simulate_case(config, spec, gains, case_name)
     out: dict[str, Any] = {}
     for w in config["windows"]:
         m = res.metrics[w]
