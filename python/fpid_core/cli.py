@@ -94,6 +94,64 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_tune(args: argparse.Namespace) -> int:
+    """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
+    from . import config as cfgmod
+    from .simulate import Scenario
+    from .tuning import tune
+
+    cfg = cfgmod.load(args.config)
+    ref = cfg.reference()
+    robot = cfg.robot(ref)
+    path = cfg.section("reference").get("path", "infinity")
+    extra = []
+    for k, sc in enumerate(cfg.data.get("scenario", [])):
+        where = f"scenario[{k}]"
+        unknown = set(sc) - {"start", "disturbance", "weight"}
+        if unknown:
+            raise cfg.error(where, sorted(unknown)[0], "unknown key", ["start", "disturbance", "weight"])
+        pose = cfg.pose(where, "start", sc.get("start", "paper"), path) if "start" in sc else ref.initial_pose
+        extra.append(cfg.call(where, Scenario, {"initial_pose": pose, "weight": sc.get("weight", 1.0),
+                                                "disturbance": cfg.disturbance(where, sc.get("disturbance", "none"))},
+                              ref))
+    nominal = Scenario(ref, disturbance=cfg.disturbance())
+    optimizer = cfg.section("optimizer")
+    name = optimizer.pop("name", "firefly")
+    kwargs = {**cfg.section("cost"), **optimizer, **cfg.controller_options(), "robot": robot, "seed": cfg.seed,
+              "threads": cfg.threads}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    kwargs["checkpoint"] = out / "checkpoint.json"
+    if args.resume:
+        kwargs["resume"] = out / "checkpoint.json"
+    try:
+        result = tune([nominal, *extra], cfg.controller_kind(), name, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise cfg.error(None, None, str(exc)) from None
+    result.save(out / "result.json")
+    print(f"{result.message}: cost {result.fun:.6g} after {result.nfev} evaluations; wrote {out / 'result.json'}")
+    return EXIT_INTERRUPTED if result.message == "interrupted" else EXIT_OK
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """The figure set of a saved tuning result, re-simulated on its scenarios."""
+    from . import plotting
+    from .simulate import simulate
+    from .tuning import load_result
+
+    result = load_result(args.result)
+    robot = result.robot()
+    out = Path(args.out) if args.out else Path(args.result).with_suffix("")
+    for k, sc in enumerate(result.scenarios()):
+        run = simulate(sc.reference, result.controller(), robot, initial_pose=sc.initial_pose,
+                       disturbance=sc.disturbance)
+        case = getattr(sc.reference, "name", None) or f"scenario{k}"
+        plotting.figure_set({"tuned": run}, out, case=f"{case}_{k}" if k else case,
+                            histories={"tuned": result.history} if k == 0 else None)
+    print(f"wrote {out}")
+    return EXIT_OK
+
+
 def cmd_config(args: argparse.Namespace) -> int:
     print(default_config_text(), end="")
     return EXIT_OK
@@ -166,6 +224,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="folder for simulation.json and the path figure")
     s.add_argument("--no-plots", action="store_true")
     s.set_defaults(func=cmd_simulate)
+
+    t = sub.add_parser("tune", help="tune a controller from a configuration file")
+    t.add_argument("config", help="TOML configuration (see `fpid config --default`)")
+    t.add_argument("--out", default="fpid-tune", help="folder for result.json and the checkpoint")
+    t.add_argument("--resume", action="store_true", help="continue from the folder's checkpoint")
+    t.set_defaults(func=cmd_tune)
+
+    pl = sub.add_parser("plot", help="figures of a saved tuning result (fpid tune's result.json)")
+    pl.add_argument("result", help="result.json written by `fpid tune` or TuneResult.save")
+    pl.add_argument("--out", help="folder (default: next to the result)")
+    pl.set_defaults(func=cmd_plot)
 
     f = sub.add_parser("surface", help="plot the control surface of a MATLAB .fis file")
     f.add_argument("fis", help="a .fis file with two inputs")

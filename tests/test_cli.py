@@ -1,0 +1,122 @@
+"""The fpid command line: every subcommand, exit codes, and the files it writes."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from fpid_core import cli, report
+from fpid_core.cli import main
+
+
+def test_reproduce_quick_writes_results_and_figures(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
+    results = report.read_results(out / "results.json")
+    assert set(results["cases"]) == {"infinity", "star", "infinity_robust", "star_robust"}
+    for per in results["cases"].values():
+        assert set(per) == {"fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid"}
+        for r in per.values():
+            assert set(r) == {"paper", "strict"}
+    meta = results["metadata"]
+    assert meta["seed"] == 0 and meta["quick"] is True and len(meta["gains"]["infinity"]["fuzzy_pid"]) == 24
+    assert meta["timings"]["total_s"] > 0
+    text = (out / "results.md").read_text()
+    assert "Table 2" in text and "Table 3" in text
+    figures = {p.name for p in (out / "figures").iterdir()}
+    for case in results["cases"]:
+        assert {f"{case}_path.png", f"{case}_states.png", f"{case}_wheels.png", f"{case}_errors.png"} <= figures
+    assert "flc_surface.png" in figures
+    assert "published cells beaten" in capsys.readouterr().out
+
+
+def test_reproduce_is_deterministic_for_a_seed(tmp_path):
+    for name in ("a", "b"):
+        assert main(["reproduce", "--quick", "--no-plots", "--seed", "3", "--out", str(tmp_path / name)]) == 0
+    a, b = (report.read_results(tmp_path / n / "results.json") for n in ("a", "b"))
+    assert a["cases"] == b["cases"] and a["metadata"]["gains"] == b["metadata"]["gains"]
+
+
+def test_config_default_prints_a_loadable_configuration(capsys):
+    assert main(["config", "--default"]) == 0
+    text = capsys.readouterr().out
+    assert text == cli.default_config_text() and "[reference]" in text
+
+
+def test_simulate_from_a_configuration(tmp_path, capsys):
+    gains = [1.0, 0.1, 0.0, 0.5] * 6
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(f"[reference]\npath = 'infinity'\n[controller]\ntype = 'fuzzy_pid'\ngains = {gains}\n")
+    assert main(["simulate", str(cfg), "--out", str(tmp_path / "o")]) == 0
+    assert "MSE x" in capsys.readouterr().out
+    data = json.loads((tmp_path / "o" / "simulation.json").read_text())
+    assert set(data["metrics"]) == {"paper", "strict"}
+    assert (tmp_path / "o" / "path.png").stat().st_size > 0
+
+
+def test_surface_of_a_fis_file(tmp_path):
+    from fpid_core import paper_flc, write_fis
+
+    write_fis(paper_flc(), tmp_path / "flc.fis")
+    assert main(["surface", str(tmp_path / "flc.fis")]) == 0
+    assert (tmp_path / "flc.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["simulate", "missing.toml"], "cannot read"),
+        (["surface", "missing.fis"], "missing.fis"),
+    ],
+)
+def test_errors_exit_1_with_one_line(argv, message, capsys):
+    assert main(argv) == cli.EXIT_ERROR
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_bad_config_key_exits_1_naming_it(tmp_path, capsys):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[robot]\nhalf_trak = 0.1\n")
+    assert main(["simulate", str(cfg)]) == cli.EXIT_ERROR
+    assert "half_trak: unknown key (did you mean 'half_track'?)" in capsys.readouterr().err
+
+
+def test_usage_errors_exit_2():
+    with pytest.raises(SystemExit) as e:
+        main(["no-such-command"])
+    assert e.value.code == cli.EXIT_USAGE
+
+
+def test_module_entry_point_runs():
+    out = subprocess.run([sys.executable, "-m", "fpid_core", "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout.startswith("fpid ")
+
+
+def test_tune_then_plot_then_resume(tmp_path, capsys):
+    cfg = tmp_path / "t.toml"
+    cfg.write_text(
+        "seed = 1\n[reference]\npath = 'star'\n[controller]\ntype = 'fuzzy_pid'\nfeedforward = true\n"
+        "[optimizer]\nname = 'firefly'\nn = 6\ngenerations = 4\n"
+        "[[scenario]]\nstart = 'robust'\ndisturbance = 'paper'\nweight = 0.5\n"
+    )
+    out = tmp_path / "run"
+    assert main(["tune", str(cfg), "--out", str(out)]) == 0
+    from fpid_core import load_result
+
+    first = load_result(out / "result.json")
+    assert first.nfev == 24 and len(first.scenarios()) == 2
+    assert main(["plot", str(out / "result.json"), "--out", str(tmp_path / "fig")]) == 0
+    assert (tmp_path / "fig" / "star_path.png").stat().st_size > 0
+    # The checkpoint of a finished run resumes to the identical result.
+    assert main(["tune", str(cfg), "--out", str(out), "--resume"]) == 0
+    again = load_result(out / "result.json")
+    assert list(again.x) == list(first.x) and again.fun == first.fun
+
+
+def test_tune_rejects_unknown_scenario_keys(tmp_path, capsys):
+    cfg = tmp_path / "t.toml"
+    cfg.write_text("[optimizer]\nn = 4\ngenerations = 1\n[[scenario]]\nstrat = 'robust'\n")
+    assert main(["tune", str(cfg), "--out", str(tmp_path / "o")]) == cli.EXIT_ERROR
+    assert "[scenario[0]] strat: unknown key (did you mean 'start'?)" in capsys.readouterr().err
