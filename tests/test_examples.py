@@ -1,0 +1,25 @@
+"""The numbered examples are the tutorial: each one runs to the end (with small budgets)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.mark.parametrize(
+    ("script", "args"),
+    [
+        ("01_paper_flc.py", []),
+        ("02_simulate.py", []),
+        ("03_tune_infinity.py", ["--generations", "3", "--fireflies", "4"]),
+    ],
+)
+def test_example_runs(script, args, tmp_path):
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), *args], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip()
