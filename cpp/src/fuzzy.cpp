@@ -376,6 +376,12 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         term_rules_.insert(term_rules_.end(), rules.begin(), rules.end());
     }
     term_rule_begin_.push_back(term_rules_.size());
+    grid_path_ = spec_.type == FisType::mamdani && spec_.agg_method == AggMethod::max &&
+                 spec_.defuzz == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2;
+    if (grid_path_)
+        for (int r : term_rules_)
+            pair_rules_.push_back({rule_idx_[2 * static_cast<std::size_t>(r)],
+                                   rule_idx_[2 * static_cast<std::size_t>(r) + 1], rule_weight_[static_cast<std::size_t>(r)]});
 }
 
 double Engine::no_fire(std::size_t o) const {
@@ -617,7 +623,53 @@ void Engine::fuzzify(const double* x, double* mu) const {
     mu[n_mu_ - 1] = 0.0;
 }
 
+// The same arithmetic as run() for the grid controller, with rule firing and the strongest-rule levels fused:
+// min (or prod) then the weight per rule, max per term, so the result is the same to the bit.
+template <bool AndMin>
+void Engine::run_grid(const double* x, double* y, Workspace& ws) const {
+    ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
+    ws.agg.resize(stride_);
+    double* mu = ws.mu.data();
+    fuzzify(x, mu);
+    const std::vector<int>& terms = output_terms_[0];
+    ws.active_level.resize(terms.size());
+    ws.active_table.resize(terms.size());
+    std::size_t n_active = 0;
+    const PairRule* pr = pair_rules_.data();
+    for (int t : terms) {
+        double l[4] = {0.0, 0.0, 0.0, 0.0};
+        std::size_t q = term_rule_begin_[t];
+        const std::size_t end = term_rule_begin_[t + 1];
+        for (; q + 4 <= end; q += 4)
+            for (std::size_t j = 0; j < 4; ++j) {
+                const PairRule& p = pr[q + j];
+                const double v = and_op<AndMin>(mu[p.a], mu[p.b]) * p.weight;
+                l[j] = l[j] < v ? v : l[j];
+            }
+        for (; q < end; ++q) {
+            const double v = and_op<AndMin>(mu[pr[q].a], mu[pr[q].b]) * pr[q].weight;
+            l[0] = l[0] < v ? v : l[0];
+        }
+        const double a01 = l[0] < l[1] ? l[1] : l[0], a23 = l[2] < l[3] ? l[3] : l[2];
+        const double lv = a01 < a23 ? a23 : a01;
+        if (lv > 0.0) {
+            ws.active_level[n_active] = lv;
+            ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+        }
+    }
+    double total, moment;
+    double* a = ws.agg.data();
+    (spec_.imp_method == ImpMethod::min ? kernels().aggregate_min : kernels().aggregate_prod)(
+        a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[0].data(), total, moment);
+    y[0] = !(total > 0.0) ? no_fire(0) : std::isfinite(moment) ? moment / total : defuzzify(0, a);
+}
+
 void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
+    if (grid_path_ && trace == nullptr) {
+        if (spec_.and_method == AndMethod::min) run_grid<true>(x, y, ws);
+        else run_grid<false>(x, y, ws);
+        return;
+    }
     const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
     ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
     ws.w.resize(n_rules);

@@ -119,6 +119,8 @@ private:
     void fuzzify(const double* x, double* mu) const;
     double input(const double* x, std::size_t i) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
+    template <bool AndMin>
+    void run_grid(const double* x, double* y, Workspace& ws) const;
     double defuzzify(std::size_t output, const double* agg) const;
     double no_fire(std::size_t output) const;
 
@@ -147,6 +149,14 @@ private:
     std::vector<std::vector<int>> output_terms_;  // [output]: its terms
     std::vector<int> term_rules_;                  // rules grouped by consequent term ...
     std::vector<std::size_t> term_rule_begin_;     // ... term t's are term_rules_[begin[t] .. begin[t + 1])
+    // The common grid controller (one output, two-input AND rules, max aggregation, centroid) fires its rules
+    // straight into the term levels: the two membership indices and the weight of each rule, in term_rules_ order.
+    struct PairRule {
+        int a, b;
+        double weight;
+    };
+    std::vector<PairRule> pair_rules_;
+    bool grid_path_ = false;
     std::vector<double> term_table_;       // [term * stride_ + k]
     std::vector<std::vector<double>> grid_;  // [output][k < stride_]
 };
