@@ -83,6 +83,9 @@ def test_config_holds_the_paper_cases_and_tables():
         (("settings", "best", "bounds", "fuzzy_pid", "x", "Ke"), [0.0, 1.0, "log"], "log bound"),
         (("settings", "paper", "bounds", "fuzzy_pid", "Ke"), [5.0, 0.0], "lo < hi"),
         (("cases", "star", "disturbance"), "wind", "disturbance"),
+        (("settings", "best", "cost", "cell_weights", "moon"), [1.0, 1.0, 1.0], "cell_weights.moon"),
+        (("settings", "best", "cost", "cell_weights", "star_robust"), [1.0, -1.0, 2.0], "weights >= 0"),
+        (("settings", "best", "cost", "cell_weights", "star_robust"), [1.0, 2.0], "3 finite"),
         (("paths", "star", "robust"), "moon", "names no case"),
     ],
 )
@@ -160,13 +163,18 @@ def test_quick_run_evaluations_match_an_independent_simulation(quick):
     got = quick["cases"]["star_robust"]["pid"]
     assert got["paper"]["mse_x"] == res.metrics["paper"]["mse_x"]
     assert got["strict"]["mse_theta"] == res.metrics["strict"]["mse_theta"]
-    # And the tuned cost is the paper-ratio weighted sum over the nominal and the robust case.
-    # A diverged scenario costs the setting's divergence_cost instead.
+    # And the tuned cost is the paper-ratio weighted sum over the nominal and the robust case, each cell
+    # times its extra weight (the star's robust theta cell counts twice). A diverged scenario costs the
+    # setting's divergence_cost instead.
+    extra = quick["setting"]["cost"]["cell_weights"]
+    assert extra["star_robust"] == [1.0, 1.0, 2.0]
+
     def term(case):
         cell = quick["cases"][case]["pid"]
         if cell["diverged"]:
             return quick["setting"]["cost"]["divergence_cost"]
-        return sum(cell["paper"][k] / p for k, p in zip(MSE_KEYS, PAPER_TABLES[case]))
+        w = extra.get(case, [1.0, 1.0, 1.0])
+        return sum(e * cell["paper"][k] / p for k, p, e in zip(MSE_KEYS, PAPER_TABLES[case], w))
 
     expected = term("star") + term("star_robust")
     assert quick["tuning"]["star"]["pid"]["cost"] == pytest.approx(expected, rel=1e-9)

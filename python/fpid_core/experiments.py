@@ -159,6 +159,9 @@ _BEST_SETTING: dict[str, Any] = {
     "cost": {
         "scenarios": ["nominal", "robust"],
         "weights": "paper_ratio",
+        # The star's robust theta cell has the least slack (ratio ~1.05 at weight 1, seed 0): twice its
+        # weight trades the ample slack of its x cell for it (docs/experiments.md).
+        "cell_weights": {"star_robust": [1.0, 1.0, 2.0]},
         "window": "paper",
         "smoothness": 0.0,
         "divergence_cost": 1e9,
@@ -269,6 +272,12 @@ def validate_config(config: Mapping[str, Any]) -> None:
                   f"must be a non-empty list of 'nominal'/'robust', got {cost.get('scenarios')!r}")
         if cost.get("weights") not in _COST_WEIGHTS:
             _fail(f"{where}.cost.weights", f"must be one of {', '.join(_COST_WEIGHTS)}")
+        for case_name, cw in (cost.get("cell_weights") or {}).items():
+            if case_name not in config["cases"] or not isinstance(cw, (list, tuple)) or len(cw) != 3 or not all(
+                    not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and v >= 0
+                    for v in cw):
+                _fail(f"{where}.cost.cell_weights.{case_name}",
+                      f"must map a case to 3 finite weights >= 0 (x, y, theta), got {cw!r}")
         if cost.get("window") not in WINDOWS:
             _fail(f"{where}.cost.window", f"must be one of {', '.join(WINDOWS)}")
         for key in ("stages", "quick_stages"):
@@ -413,6 +422,10 @@ def _tune(
             weights = tuple(1.0 / v for v in config["paper_tables"][case_name])
         else:
             weights = (1.0, 1.0, 1.0)
+        # Extra weight per cell of a case ("cell_weights", default 1): the linear cost's lever on which
+        # cell a trade-off favours.
+        extra = cost_spec.get("cell_weights", {}).get(case_name, (1.0, 1.0, 1.0))
+        weights = tuple(w * float(e) for w, e in zip(weights, extra))
         parts.append(PopulationCost(
             Scenario(reference, case["initial_pose"], _disturbance(case["disturbance"])),
             controller=template,
