@@ -20,7 +20,8 @@ Settings:
 - ``"best"``: the configuration ``docs/experiments.md`` arrived at: the gains of each loop mirrored
   between the wheels (12 free fuzzy gains instead of 24) with the sign each loop needs, log-scaled bounds
   chosen from the linearised gains, distances on the normalised box, a cost over the nominal *and* the
-  robust case with every MSE divided by the paper's value of that cell, and a firefly run followed by a
+  robust case with every MSE divided by the paper's value of that cell (``cost.cell_weights``: the star's
+  robust theta cell counted twice), and a firefly run followed by a
   short PSO polish in a box shrunk around the firefly's best.
 
 Parametrisations (``"parametrization"`` of a setting):
