@@ -127,7 +127,8 @@ class Config:
                 raise self.error(section, key, "unknown key", names)
         try:
             return fn(*args, **kwargs)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, ArithmeticError) as exc:
+            # ArithmeticError: e.g. int(duration / dt) of a path far too long for the double range.
             raise self.error(section, None, str(exc)) from None
 
     # -- builders --------------------------------------------------------------------------------------
@@ -136,6 +137,8 @@ class Config:
         sec = self.section("reference")
         path = sec.pop("path", "infinity")
         start = sec.pop("start", None)
+        if not isinstance(path, str):
+            raise self.error("reference", "path", f"must be a path name, got {path!r}", [*_PATHS, "samples"])
         if path == "samples":
             file = sec.pop("file", None)
             if not isinstance(file, str):
@@ -154,6 +157,8 @@ class Config:
         """A start pose: ``[x, y, theta]`` or a preset name of the paper's paths."""
         if isinstance(value, str):
             presets = {"paper": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+            if not isinstance(path, str):
+                raise self.error(section, key, f"a preset start needs a path name, got path = {path!r}")
             if value not in presets:
                 raise self.error(section, key, f"unknown preset {value!r}", list(presets))
             if path not in presets[value]:
@@ -179,14 +184,14 @@ class Config:
             extra = set(self.section("disturbance")) - {"type"}
             if extra:
                 raise self.error("disturbance", sorted(extra)[0], "unknown key", ["type"])
-        if value not in DISTURBANCES:
+        if not isinstance(value, str) or value not in DISTURBANCES:
             raise self.error(section, "type" if section == "disturbance" else "disturbance",
                              f"must be one of {', '.join(DISTURBANCES)}, got {value!r}")
         return None if value == "none" else "paper"
 
     def controller_kind(self) -> str:
         kind = self.section("controller").get("type", "fuzzy_pid")
-        if kind not in _CONTROLLERS:
+        if not isinstance(kind, str) or kind not in _CONTROLLERS:
             raise self.error("controller", "type", f"unknown controller {kind!r}", list(_CONTROLLERS))
         return kind
 
@@ -201,6 +206,8 @@ class Config:
                 raise self.error("controller", "fis", "only the fuzzy_pid controller takes a FIS")
             from .fuzzy import read_fis
 
+            if not isinstance(sec["fis"], str):
+                raise self.error("controller", "fis", f"must be a .fis file path, got {sec['fis']!r}")
             try:
                 sec["fis"] = read_fis(self._relative(sec["fis"]), clamp_inputs=True)
             except (OSError, ValueError) as exc:
@@ -227,7 +234,9 @@ class Config:
     def _gains_from(self, file: Any) -> list[float]:
         import json
 
-        path = Path(self._relative(str(file)))
+        if not isinstance(file, str):
+            raise self.error("controller", "gains_from", f"must be a result file path, got {file!r}")
+        path = Path(self._relative(file))
         try:
             data = json.loads(path.read_text())
         except (OSError, ValueError) as exc:
@@ -246,6 +255,8 @@ class Config:
 
 
 def _floats(cfg: Config, key: str, value: Any) -> list[float]:
+    if not isinstance(value, list):  # a string or a table would iterate as characters or keys
+        raise cfg.error("controller", key, f"must be a list of numbers, got {value!r}")
     try:
         out = [float(v) for v in value]
     except (TypeError, ValueError):
