@@ -138,10 +138,26 @@ def test_writer_uses_matlab_layout():
     assert "2 1, 3 (0.75) : 1" in sugeno and "2 -2, 2 (1) : 2" in sugeno
 
 
+def _extreme_sigmas() -> tuple[float, float]:
+    """The smallest and largest sigma the engine accepts (2 sigma^2 a normal finite double), found bit by bit."""
+    lo = float(np.nextafter(np.sqrt(2.2250738585072014e-308 / 2), 0.0))
+    while not 2.0 * lo * lo >= 2.2250738585072014e-308:
+        lo = np.nextafter(lo, 1.0)
+    hi = float(np.nextafter(np.sqrt(1.7976931348623157e308 / 2), np.inf))
+    while not 2.0 * hi * hi <= 1.7976931348623157e308:
+        hi = np.nextafter(hi, 0.0)
+    return float(lo), float(hi)
+
+
+SIGMA_MIN, SIGMA_MAX = _extreme_sigmas()
+
+
 def test_writer_numbers_are_bit_exact():
     awkward = [0.1 + 0.2, 1e-300, 5e-324, 1.7976931348623157e308, -0.0, 1 / 3, 2.0**-1074 * 3, 123456789.123456789]
     f = FIS("awkward", "sugeno")
-    f.add_input("x", (-1e-300, 1e300), [MembershipFunction("g", "gaussmf", (5e-324, -0.0))])
+    # The extreme sigmas the engine accepts (a subnormal sigma is refused; subnormals stay in the linear term).
+    f.add_input("x", (-1e-300, 1e300), [MembershipFunction("g", "gaussmf", (SIGMA_MIN, -0.0)),
+                                        MembershipFunction("h", "gaussmf", (SIGMA_MAX, 5e-324))])
     f.add_input("y", (0.1, 0.30000000000000004), [MembershipFunction("s", "sigmf", (awkward[0], awkward[1]))])
     f.add_output(
         "z",
@@ -659,7 +675,8 @@ def test_fuzzylite_reads_the_same_system(name, source, fuzzylite_fis_importer):
 
 _any_float = st.floats(allow_nan=False, allow_infinity=False)
 _float = st.one_of(st.floats(-10.0, 10.0), _any_float)
-_positive = st.one_of(st.floats(1e-3, 10.0), st.floats(min_value=5e-324, allow_infinity=False))
+# Any sigma the engine accepts, the extremes included.
+_positive = st.one_of(st.floats(1e-3, 10.0), st.floats(SIGMA_MIN, SIGMA_MAX), st.sampled_from([SIGMA_MIN, SIGMA_MAX]))
 _name = st.text(st.characters(blacklist_characters="'\r\n", blacklist_categories=("Cs",)), max_size=8)
 
 

@@ -36,7 +36,10 @@ inline double gauss(double x, double sigma, double c) {
     const double d = x - c;
     return simd::exp_nonpositive(-(d * d) / (2.0 * sigma * sigma));
 }
-inline double sigmoid(double x, double a, double c) { return 1.0 / (1.0 + std::exp(-a * (x - c))); }
+// a = 0 is MATLAB's constant 0.5; testing it first keeps 0 * inf = NaN out when x - c overflows.
+inline double sigmoid(double x, double a, double c) {
+    return a == 0 ? 0.5 : 1.0 / (1.0 + std::exp(-a * (x - c)));
+}
 
 double smf(double x, double a, double b) {
     if (a >= b) return x >= 0.5 * (a + b) ? 1.0 : 0.0;
@@ -81,6 +84,20 @@ std::string nums(const std::vector<double>& p) {
 
 }  // namespace
 
+namespace {
+
+// gauss() divides by 2 sigma^2: if that underflows to 0 (sigma < ~1.05e-154) the centre is 0/0 = NaN, if it
+// overflows (sigma > ~9.48e153) far points are inf/inf = NaN. Both are refused, naming the parameter.
+void check_sigma(const std::string& at, const char* name, double sigma) {
+    if (!(sigma > 0)) fail(at + ": " + name + " must be > 0, got " + num(sigma));
+    const double den = 2.0 * sigma * sigma;
+    if (!(den >= std::numeric_limits<double>::min()) || !std::isfinite(den))
+        fail(at + ": " + name + " = " + num(sigma) + " is out of range: 2 " + name +
+             "^2 must be a normal finite double (" + name + " in [1.06e-154, 9.48e153])");
+}
+
+}  // namespace
+
 void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_t n_inputs) {
     const auto& p = mf.params;
     const std::size_t want = mf_param_count(mf.type, n_inputs);
@@ -93,10 +110,12 @@ void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_
         if (!std::isfinite(p[k])) fail(at + ": parameter " + std::to_string(k + 1) + " is not finite, got " + num(p[k]));
     switch (mf.type) {
         case MFType::gaussmf:
-            if (!(p[0] > 0)) fail(at + ": sigma must be > 0, got " + num(p[0]));
+            check_sigma(at, "sigma", p[0]);
             break;
         case MFType::gauss2mf:
             if (!(p[0] > 0) || !(p[2] > 0)) fail(at + ": sigma1 and sigma2 must be > 0, got " + nums(p));
+            check_sigma(at, "sigma1", p[0]);
+            check_sigma(at, "sigma2", p[2]);
             break;
         case MFType::trimf:
             if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at + ": parameters must satisfy a <= b <= c, got " + nums(p));

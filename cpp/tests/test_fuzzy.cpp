@@ -231,6 +231,39 @@ TEST_CASE("validate_mf names the set and the broken constraint") {
     validate_mf({"t", MFType::trimf, {1.0, 1.0, 1.0}}, "at", 1);
 }
 
+TEST_CASE("a sigma whose 2 sigma^2 is not a normal finite double is refused (it gave NaN memberships)") {
+    auto v = [](MFType t, std::vector<double> p) { return [=] { validate_mf({"G", t, p}, "at", 1); }; };
+    // The limits: 2 sigma^2 >= DBL_MIN and finite, i.e. sigma in [sqrt(DBL_MIN / 2), sqrt(DBL_MAX / 2)].
+    const double lo = std::sqrt(std::numeric_limits<double>::min() / 2.0) * (1.0 + 1e-15);
+    const double hi = std::sqrt(std::numeric_limits<double>::max() / 2.0) * (1.0 - 1e-15);
+    for (double bad : {5e-324, 1e-160, 1.05e-154, 9.49e153, 1e200, std::numeric_limits<double>::max()}) {
+        CHECK(throws_with(v(MFType::gaussmf, {bad, 0.0}), "at: sigma = "));
+        CHECK(throws_with(v(MFType::gaussmf, {bad, 0.0}), "2 sigma^2 must be a normal finite double"));
+        CHECK(throws_with(v(MFType::gauss2mf, {1.0, 0.0, bad, 1.0}), "at: sigma2 = "));
+        CHECK(throws_with(v(MFType::gauss2mf, {bad, 0.0, 1.0, 1.0}), "at: sigma1 = "));
+    }
+    for (double ok : {lo, 1e-150, 1.0, 1e150, hi}) {
+        validate_mf({"G", MFType::gaussmf, {ok, 0.0}}, "at", 1);
+        validate_mf({"G", MFType::gauss2mf, {ok, 0.0, ok, 1.0}}, "at", 1);
+        // Accepted sigmas give a membership in [0, 1] everywhere: 1 at the centre, never NaN.
+        CHECK(mu(MFType::gaussmf, {ok, 0.0}, 0.0) == 1.0);
+        for (double x : {-1.7e308, -1.0, 1e-300, 1e300})
+            CHECK(mu(MFType::gaussmf, {ok, 0.0}, x) >= 0.0 && mu(MFType::gaussmf, {ok, 0.0}, x) <= 1.0);
+    }
+}
+
+TEST_CASE("sigmf with a = 0 is the constant 0.5 even where x - c overflows (was 0 * inf = NaN)") {
+    const double big = std::numeric_limits<double>::max();
+    CHECK(mu(MFType::sigmf, {0.0, -big}, big) == 0.5);
+    CHECK(mu(MFType::sigmf, {-0.0, big}, -big) == 0.5);
+    CHECK(mu(MFType::psigmf, {0.0, -big, 0.0, big}, big) == 0.25);
+    CHECK(mu(MFType::dsigmf, {0.0, -big, 0.0, big}, big) == 0.0);
+    CHECK(mu(MFType::sigmf, {0.0, 1.0}, 1.0) == 0.5);
+    // a != 0 where x - c overflows: exp(-inf) = 0 or exp(inf) = inf, both finite memberships.
+    CHECK(mu(MFType::sigmf, {1.0, -big}, big) == 1.0);
+    CHECK(mu(MFType::sigmf, {-1.0, -big}, big) == 0.0);
+}
+
 TEST_CASE("validate names the part of the FIS at fault") {
     const FisSpec good = paper_flc();
     validate(good);
