@@ -214,5 +214,4 @@ def test_disk_full_at_fsync(good_checkpoint, monkeypatch):
         tune(SHORT, checkpoint=path, resume=path, checkpoint_every=1, **FAST)
     monkeypatch.undo()
     assert_intact(path, before)
-    if str(path) not in str(err.value):
-        pytest.xfail("atomic_write does not add the path to an OSError that has none (write / fsync)")
+    assert str(path) in str(err.value)

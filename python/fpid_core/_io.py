@@ -84,11 +84,14 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError) and exc.filename is None:
+            # write() and fsync() errors (a full disk) name no file: say which one could not be written.
+            raise OSError(exc.errno, f"cannot write {target}: {exc.strerror or exc}", str(target)) from exc
         raise
     _sync_folder(folder)
     return target
