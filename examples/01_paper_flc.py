@@ -1,7 +1,7 @@
 """Example 1: the paper's fuzzy logic controller (Table 1, Fig. 5).
 
 Builds the 49-rule Mamdani controller, evaluates one point and a whole grid in one batch call, looks inside one
-inference, and saves its control surface (needs matplotlib: ``pip install .[plot]``).
+inference, and saves its control surface (with matplotlib, installed with fpid).
 
 Run: ``python examples/01_paper_flc.py``
 """

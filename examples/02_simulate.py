@@ -30,5 +30,5 @@ try:
 
     plotting.plot_path({"Kanayama": nominal, "Kanayama, robust": robust}, path="infinity_path.png")
     print("saved infinity_path.png")
-except ImportError as exc:  # matplotlib is optional: pip install "fpid[plot]"
+except ImportError as exc:  # matplotlib comes with fpid; a stripped environment may lack it
     print(exc)

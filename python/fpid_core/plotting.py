@@ -1,6 +1,6 @@
 """The paper's figures from simulation results: paths, responses, wheel speeds, errors, convergence, FLC surfaces.
 
-matplotlib is optional (``pip install fpid[plot]``) and imported only when a function here is called. When
+matplotlib (a dependency of fpid) is imported only when a function here is called. When
 there is no display the Agg backend is selected, and every figure is a plain
 :class:`matplotlib.figure.Figure` (not registered with pyplot), so scripts and tests never leak figures or
 need a GUI; in a notebook the returned figure displays as usual.
