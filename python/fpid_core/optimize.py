@@ -355,18 +355,7 @@ def firefly(
         normalized_distance=bool(normalized_distance),
         max_evals=0 if max_evals is None else _integer("max_evals", max_evals, 1),
     )
-    settings = _settings("firefly", lo, hi, s, **options)
-    raw = _core.firefly(
-        fun,
-        lo,
-        hi,
-        vectorized=bool(vectorized),
-        **options,
-        seed=s,
-        progress=_progress(callback, settings),
-        resume=_check_resume(resume, settings),
-    )
-    return _result(raw, s, settings)
+    return _run("firefly", fun, lo, hi, s, vectorized, callback, resume, options)
 
 
 def pso(
@@ -427,18 +416,24 @@ def pso(
         velocity_clamp=0.0 if velocity_clamp is None else _real("velocity_clamp", velocity_clamp, positive=True),
         max_evals=0 if max_evals is None else _integer("max_evals", max_evals, 1),
     )
-    settings = _settings("pso", lo, hi, s, **options)
-    raw = _core.pso(
+    return _run("pso", fun, lo, hi, s, vectorized, callback, resume, options)
+
+
+def _run(name: str, fun: Any, lo: Any, hi: Any, seed: int, vectorized: Any, callback: Any, resume: Any,
+         options: dict) -> OptimizeResult:
+    """The optimizer ``name`` of the core on checked arguments, its settings recorded for resume and results."""
+    settings = _settings(name, lo, hi, seed, **options)
+    raw = getattr(_core, name)(
         fun,
         lo,
         hi,
         vectorized=bool(vectorized),
         **options,
-        seed=s,
+        seed=seed,
         progress=_progress(callback, settings),
         resume=_check_resume(resume, settings),
     )
-    return _result(raw, s, settings)
+    return _result(raw, seed, settings)
 
 
 def benchmark_function(name: str, X: Any) -> np.ndarray:
