@@ -151,6 +151,44 @@ def test_saturation_clips_and_is_reported():
     assert not below.saturated.any() and below.metrics["strict"]["saturated_fraction"] == 0.0
 
 
+def motor_chain(commands, dt, accel_limit, speed_limit):
+    """The motor speeds a rate- and speed-limited wheel holds, written out step by step (starts at rest)."""
+    m, out = np.zeros(2), []
+    for u in commands:
+        step = np.clip(u - m, -accel_limit * dt, accel_limit * dt)
+        m = np.clip(m + step, -speed_limit, speed_limit)
+        out.append(m.copy())
+    return np.array(out)
+
+
+def test_acceleration_limit_ramps_from_rest_and_follows_the_motor_chain():
+    ref = constant_speed_reference(0.3, 0.2)
+    # A command that jumps and chatters: the limited motor must ramp and smooth it.
+    ref.v = ref.v * (1 + 0.5 * np.sign(np.sin(0.7 * np.arange(201))))
+    robot = Robot(wheel_accel_limit=1.0, wheel_speed_limit=0.4)
+    res = simulate(ref, feedforward_only(), robot)
+    want = motor_chain(res.commanded, 0.1, 1.0, 0.4)
+    np.testing.assert_array_equal(res.applied, want)
+    # From rest, one step moves a wheel by at most a dt = 0.1 m/s.
+    np.testing.assert_allclose(res.applied[0], [0.1, 0.1], rtol=0, atol=1e-15)
+    assert np.max(np.abs(np.diff(res.applied, axis=0))) <= 0.1 + 1e-15
+    assert np.max(np.abs(res.applied)) <= 0.4
+    assert res.saturated[0] and res.metrics["strict"]["saturated_fraction"] > 0.1
+    unlimited = simulate(ref, feedforward_only(), Robot())
+    np.testing.assert_array_equal(unlimited.applied, unlimited.commanded)
+    assert not unlimited.saturated.any()
+
+
+def test_command_metrics_report_the_peak_speed_and_acceleration():
+    ref = constant_speed_reference(0.3, 0.2)
+    res = simulate(ref, feedforward_only(), Robot())
+    m = res.metrics["strict"]
+    # Constant commands (0.3, 0.2) from rest: the only change is the first step's jump.
+    assert m["max_wheel_speed"] == pytest.approx(0.3, abs=1e-15)
+    assert m["max_wheel_accel"] == pytest.approx(0.3 / 0.1, rel=1e-12)
+    assert res.metrics["paper"]["max_wheel_accel"] == pytest.approx(0.0, abs=1e-12)
+
+
 def test_delay_shifts_the_applied_commands_and_starts_at_rest():
     ref = constant_speed_reference(0.3, 0.2)
     ref.v = ref.v * (1 + 0.01 * np.arange(201))  # a changing command shows the shift
@@ -231,6 +269,9 @@ def test_body_to_wheels_inverts_the_model():
         ({"wheel_radius": 0.0}, "wheel_radius must be finite and > 0"),
         ({"wheel_sign": "left"}, "wheel_sign must be one of paper, standard"),
         ({"wheel_speed_limit": 0.0}, "wheel_speed_limit must be > 0"),
+        ({"wheel_accel_limit": 0.0}, "wheel_accel_limit must be > 0"),
+        ({"wheel_accel_limit": -2.5}, "wheel_accel_limit must be > 0"),
+        ({"wheel_accel_limit": math.nan}, "wheel_accel_limit must be > 0"),
         ({"delay_steps": -1}, "delay_steps must be >= 0"),
         ({"slip": (0.0, 1.0)}, r"slip must be in \[0, 1\)"),
         ({"slip": (0.0, 0.1, 0.2)}, "slip must have 2 values"),

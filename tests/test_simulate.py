@@ -13,7 +13,8 @@ from fpid_core import PID, FuzzyPID, Kanayama, Robot, Scenario, evaluate_populat
 METRIC_KEYS = {
     "samples", "mse_x", "mse_y", "mse_theta", "mse_path", "rmse_x", "rmse_y", "rmse_theta", "max_abs_x",
     "max_abs_y", "max_abs_theta", "iae_x", "iae_y", "iae_theta", "ise_x", "ise_y", "ise_theta", "itae_x",
-    "itae_y", "itae_theta", "effort", "total_variation", "saturated_fraction",
+    "itae_y", "itae_theta", "effort", "total_variation", "max_wheel_speed", "max_wheel_accel",
+    "saturated_fraction",
 }  # fmt: skip
 
 
@@ -75,6 +76,8 @@ def numpy_metrics(res, window):
     m["mse_path"] = m["mse_x"] + m["mse_y"] + m["mse_theta"]
     m["effort"] = np.sum(u[k0:] ** 2) * dt
     m["total_variation"] = np.sum(np.abs(du))
+    m["max_wheel_speed"] = np.max(np.abs(u[k0:]))
+    m["max_wheel_accel"] = np.max(np.abs(du)) / dt
     m["saturated_fraction"] = np.mean(res.saturated[k0:])
     return m
 

@@ -7,6 +7,7 @@ void register_optimize(py::module_& m);
 void register_robot(py::module_& m);
 void register_control(py::module_& m);
 void register_rollout(py::module_& m);
+void register_math(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "fpid C++ core (private): use the fpid_core package instead.";
@@ -16,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
     register_robot(m);
     register_control(m);
     register_rollout(m);
+    register_math(m);
 }

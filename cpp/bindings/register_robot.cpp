@@ -40,6 +40,7 @@ void register_robot(py::module_& m) {
                 p.integration = fpid_py::parse_enum(v, fpid_py::kIntegration, "integration");
             })
         .def_readwrite("wheel_speed_limit", &RobotParams::wheel_speed_limit)
+        .def_readwrite("wheel_accel_limit", &RobotParams::wheel_accel_limit)
         .def_readwrite("delay_steps", &RobotParams::delay_steps)
         .def_readwrite("slip_left", &RobotParams::slip_left)
         .def_readwrite("slip_right", &RobotParams::slip_right)

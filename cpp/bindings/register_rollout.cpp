@@ -73,6 +73,8 @@ py::dict metrics_dict(const WindowMetrics& m) {
     d["itae_theta"] = m.itae_theta;
     d["effort"] = m.effort;
     d["total_variation"] = m.total_variation;
+    d["max_wheel_speed"] = m.max_wheel_speed;
+    d["max_wheel_accel"] = m.max_wheel_accel;
     d["saturated_fraction"] = m.saturated_fraction;
     return d;
 }

@@ -10,7 +10,7 @@ void WindowMetrics::set_diverged() {
     const double inf = std::numeric_limits<double>::infinity();
     for (double* p : {&mse_x, &mse_y, &mse_theta, &mse_path, &rmse_x, &rmse_y, &rmse_theta, &max_abs_x, &max_abs_y,
                       &max_abs_theta, &iae_x, &iae_y, &iae_theta, &ise_x, &ise_y, &ise_theta, &itae_x, &itae_y,
-                      &itae_theta, &effort, &total_variation})
+                      &itae_theta, &effort, &total_variation, &max_wheel_speed, &max_wheel_accel})
         *p = inf;
 }
 
@@ -26,6 +26,8 @@ void MetricsAccumulator::Sums::add(double tt, const double e[3], const double u[
     }
     effort += u[0] * u[0] + u[1] * u[1];
     tv += std::fabs(du[0]) + std::fabs(du[1]);
+    max_u = std::fmax(max_u, std::fmax(std::fabs(u[0]), std::fabs(u[1])));
+    max_du = std::fmax(max_du, std::fmax(std::fabs(du[0]), std::fabs(du[1])));
 }
 
 WindowMetrics MetricsAccumulator::Sums::finish(double dt) const {
@@ -54,6 +56,8 @@ WindowMetrics MetricsAccumulator::Sums::finish(double dt) const {
     m.itae_theta = stabs[2] * dt;
     m.effort = effort * dt;
     m.total_variation = tv;
+    m.max_wheel_speed = max_u;
+    m.max_wheel_accel = max_du / dt;
     m.saturated_fraction = static_cast<double>(n_sat) * inv;
     return m;
 }

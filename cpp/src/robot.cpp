@@ -52,6 +52,8 @@ void validate(const RobotParams& p) {
     require_positive(p.wheel_radius, "wheel_radius");
     if (!(p.wheel_speed_limit > 0) || std::isnan(p.wheel_speed_limit))
         fail("wheel_speed_limit must be > 0 (inf = no limit), got " + num(p.wheel_speed_limit));
+    if (!(p.wheel_accel_limit > 0) || std::isnan(p.wheel_accel_limit))
+        fail("wheel_accel_limit must be > 0 (inf = no limit), got " + num(p.wheel_accel_limit));
     if (p.delay_steps < 0) fail("delay_steps must be >= 0, got " + std::to_string(p.delay_steps));
     require_slip(p.slip_left, "slip_left");
     require_slip(p.slip_right, "slip_right");
@@ -70,14 +72,30 @@ Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
     return {p.x + v * std::cos(along) * params.dt, p.y + v * std::sin(along) * params.dt, theta};
 }
 
-WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, bool& saturated) {
-    const double lim = params.wheel_speed_limit;
-    double l = delayed.left, r = delayed.right;
-    saturated = std::fabs(l) > lim || std::fabs(r) > lim;
-    if (saturated) {
-        l = std::fmin(std::fmax(l, -lim), lim);
-        r = std::fmin(std::fmax(r, -lim), lim);
+namespace {
+// One motor: rate limit towards the command, then the speed limit.
+double motor_step(double command, double& motor, double max_step, double lim, bool& saturated) {
+    double m = command;
+    const double dv = command - motor;
+    if (std::fabs(dv) > max_step) {
+        m = motor + (dv > 0 ? max_step : -max_step);
+        saturated = true;
     }
+    if (std::fabs(m) > lim) {
+        m = m > 0 ? lim : -lim;
+        saturated = true;
+    }
+    motor = m;
+    return m;
+}
+}  // namespace
+
+WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated) {
+    // inf * dt stays inf, so an unlimited rate never clips.
+    const double max_step = params.wheel_accel_limit * params.dt, lim = params.wheel_speed_limit;
+    saturated = false;
+    const double l = motor_step(delayed.left, motor.left, max_step, lim, saturated);
+    const double r = motor_step(delayed.right, motor.right, max_step, lim, saturated);
     return {l * (1.0 - params.slip_left) * params.radius_scale_left,
             r * (1.0 - params.slip_right) * params.radius_scale_right};
 }

@@ -106,6 +106,7 @@ SimResult run(const Reference& ref, Controller& ctrl, const RobotParams& robot, 
 
     const std::size_t delay = static_cast<std::size_t>(robot.delay_steps);
     std::vector<WheelSpeeds> pending(delay);  // ring buffer of commands not yet applied; zeros = at rest
+    WheelSpeeds motor;                        // the speeds the motors hold; the robot starts at rest
     const bool noisy = robot.has_noise();
     NormalRng rng(robot.noise_seed);
     const bool dl = !dist.left.empty(), dr = !dist.right.empty();
@@ -140,7 +141,7 @@ SimResult run(const Reference& ref, Controller& ctrl, const RobotParams& robot, 
             slot = cmd;
         }
         bool sat = false;
-        WheelSpeeds applied = actuate(delayed, robot, sat);
+        WheelSpeeds applied = actuate(delayed, robot, motor, sat);
         if (dl) applied.left += dist.left[k];
         if (dr) applied.right += dist.right[k];
 

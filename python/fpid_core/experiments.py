@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from . import optimize, trajectories
+from . import _libm, optimize, trajectories
 from . import paper as _paper
 from .controllers import PID, FuzzyPID, Kanayama
 from .simulate import WINDOWS, PopulationCost, Scenario, simulate
@@ -406,12 +406,12 @@ def _tune(
     lo = np.array([float(b[0]) for _, b in flat])
     hi = np.array([float(b[1]) for _, b in flat])
     log = np.array([len(b) == 3 and b[2] == "log" for _, b in flat])
-    box_lo = np.where(log, np.log10(np.where(log, lo, 1.0)), lo)
-    box_hi = np.where(log, np.log10(np.where(log, hi, 1.0)), hi)
+    box_lo = np.where(log, _libm.log10(np.where(log, lo, 1.0)), lo)
+    box_hi = np.where(log, _libm.log10(np.where(log, hi, 1.0)), hi)
 
     def to_params(z: np.ndarray) -> np.ndarray:
         z = np.atleast_2d(z)
-        return np.where(log, 10.0 ** z, z)
+        return np.where(log, _libm.exp10(z), z)
 
     template = build_controller(spec)
     reference = _reference(config, path)

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _core, _libm
 
 WHEEL_SIGNS = ("paper", "standard")
 INTEGRATIONS = ("paper", "euler")
@@ -46,7 +46,7 @@ def paper_disturbance(t: Any) -> np.ndarray:
         Columns ``[left, right]`` in m/s. Equal on both wheels, it cancels in the angular speed.
     """
     tt = np.asarray(t, dtype=float).reshape(-1)
-    d = 0.1 * np.sin(2.0 * tt)
+    d = 0.1 * _libm.sin(2.0 * tt)
     return np.column_stack([d, d])
 
 
@@ -76,6 +76,9 @@ class Robot:
         ``"euler"`` is explicit forward Euler, moving along the heading at the start of the step.
     wheel_speed_limit : float or None, optional
         Saturation of each wheel's speed [m/s]; None (default) = no limit.
+    wheel_accel_limit : float or None, optional
+        Limit of each wheel's acceleration [m/s^2]: a motor moves from the speed it holds towards the command
+        by at most ``wheel_accel_limit * dt`` per step, starting at rest. None (default) = no limit.
     delay_steps : int, optional
         Actuation delay in samples (commands before the first one are zero: the robot starts at rest).
     slip : float or (float, float), optional
@@ -91,8 +94,9 @@ class Robot:
 
     Notes
     -----
-    Actuation chain per step: commanded -> delayed -> clipped to the limit -> times ``(1 - slip) *
-    radius_scale`` -> plus the additive disturbance (an argument of :func:`fpid_core.simulate`) ->
+    Actuation chain per step: commanded ``u_k`` -> delayed -> motor speed ``m_k = clip(m_{k-1} +
+    clip(u_k - m_{k-1}, +-wheel_accel_limit dt), +-wheel_speed_limit)`` with ``m_{-1} = 0`` -> times ``(1 -
+    slip) * radius_scale`` -> plus the additive disturbance (an argument of :func:`fpid_core.simulate`) ->
     integrated.
     """
 
@@ -102,6 +106,7 @@ class Robot:
     wheel_sign: str = "paper"
     integration: str = "paper"
     wheel_speed_limit: float | None = None
+    wheel_accel_limit: float | None = None
     delay_steps: int = 0
     slip: Any = (0.0, 0.0)
     radius_scale: Any = (1.0, 1.0)
@@ -120,11 +125,12 @@ class Robot:
             raise ValueError(f"wheel_sign must be one of {', '.join(WHEEL_SIGNS)}; got {self.wheel_sign!r}")
         if not isinstance(self.integration, str) or self.integration not in INTEGRATIONS:
             raise ValueError(f"integration must be one of {', '.join(INTEGRATIONS)}; got {self.integration!r}")
-        if self.wheel_speed_limit is not None:
-            lim = _number("wheel_speed_limit", self.wheel_speed_limit)
-            if not lim > 0:
-                raise ValueError(f"wheel_speed_limit must be > 0 or None, got {lim!r}")
-            object.__setattr__(self, "wheel_speed_limit", lim)
+        for name in ("wheel_speed_limit", "wheel_accel_limit"):
+            if getattr(self, name) is not None:
+                lim = _number(name, getattr(self, name))
+                if not lim > 0:
+                    raise ValueError(f"{name} must be > 0 or None, got {lim}")
+                object.__setattr__(self, name, lim)
         for name in ("delay_steps", "noise_seed"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
@@ -156,6 +162,7 @@ class Robot:
         p.dt, p.half_track, p.wheel_radius, p.wheel_sign = self.dt, self.half_track, self.wheel_radius, self.wheel_sign
         p.integration = self.integration
         p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
+        p.wheel_accel_limit = math.inf if self.wheel_accel_limit is None else self.wheel_accel_limit
         p.delay_steps = self.delay_steps
         p.slip_left, p.slip_right = self.slip
         p.radius_scale_left, p.radius_scale_right = self.radius_scale

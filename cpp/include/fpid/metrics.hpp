@@ -5,8 +5,9 @@
 // window's samples: IAE = sum |e| dt, ISE = sum e^2 dt, ITAE = sum (t_k - t_0) |e| dt.
 // Wheel-command metrics use the controller's commanded speeds u_k = (vL, vR):
 //   effort = sum (vL^2 + vR^2) dt,  total_variation = sum |u_k - u_{k-1}|_1 with u_{-1} = 0 (the robot
-//   starts at rest, so the strict window counts the initial jump), saturated_fraction = share of samples
-//   where either delayed command exceeded the wheel-speed limit.
+//   starts at rest, so the strict window counts the initial jump), max_wheel_speed = max |u_k| over both
+//   wheels, max_wheel_accel = max |u_k - u_{k-1}| / dt, saturated_fraction = share of samples where either
+//   wheel hit the speed or the acceleration limit. Commands, not applied speeds: chatter shows there.
 #pragma once
 
 #include <cstddef>
@@ -25,6 +26,8 @@ struct WindowMetrics {
     double itae_x = 0, itae_y = 0, itae_theta = 0;
     double effort = 0;               // [m^2/s]
     double total_variation = 0;      // [m/s]
+    double max_wheel_speed = 0;      // [m/s]
+    double max_wheel_accel = 0;      // [m/s^2]
     double saturated_fraction = 0;   // in [0, 1]
 
     // Every error and command metric set to +inf: the value reported for a diverged rollout, so a diverged
@@ -49,7 +52,7 @@ private:
     struct Sums {
         std::size_t n = 0, n_sat = 0;
         double se2[3] = {0, 0, 0}, sabs[3] = {0, 0, 0}, stabs[3] = {0, 0, 0}, max_abs[3] = {0, 0, 0};
-        double effort = 0, tv = 0;
+        double effort = 0, tv = 0, max_u = 0, max_du = 0;
         void add(double tt, const double e[3], const double u[2], const double du[2], bool saturated);
         WindowMetrics finish(double dt) const;
     };

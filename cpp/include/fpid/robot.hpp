@@ -1,8 +1,9 @@
 // Differential-drive kinematics (Mohamed & Abbas, Eq. 19-21) and the actuation/sensing options around it.
 //
-// The model is forward Euler on the wheel linear speeds vL, vR [m/s]:
-//   x += 0.5 (vL + vR) cos(theta) dt,  y += 0.5 (vL + vR) sin(theta) dt,  theta += s (vL - vR) dt / (2 L)
-// with s = +1 for the paper's sign (it turns with vL - vR) and s = -1 for the standard one.
+// One step on the wheel linear speeds vL, vR [m/s]:
+//   theta' = theta + s (vL - vR) dt / (2 L),  x' = x + 0.5 (vL + vR) cos(phi) dt,  y' = y + 0.5 (vL + vR) sin(phi) dt
+// with s = +1 for the paper's sign (it turns with vL - vR) and s = -1 for the standard one, and phi = theta'
+// (Integration::paper, Eq. 19-21 as printed: heading first) or phi = theta (Integration::euler).
 #pragma once
 
 #include <cstdint>
@@ -50,9 +51,12 @@ struct RobotParams {
     Integration integration = Integration::paper;
 
     // Options, all off by default. The actuation chain per step is:
-    //   commanded -> delayed by delay_steps -> clipped to +-wheel_speed_limit -> scaled by
+    //   commanded u -> delayed by delay_steps -> motor speed m (rate- then speed-limited, below) -> scaled by
     //   (1 - slip) * radius_scale per wheel -> plus the additive disturbance -> integrated.
+    // A motor holds its speed between steps and starts at rest (m = 0):
+    //   m_k = clip(m_{k-1} + clip(u_k - m_{k-1}, +-wheel_accel_limit dt), +-wheel_speed_limit).
     double wheel_speed_limit = std::numeric_limits<double>::infinity();  // [m/s], > 0; inf = no saturation
+    double wheel_accel_limit = std::numeric_limits<double>::infinity();  // [m/s^2], > 0; inf = no rate limit
     int delay_steps = 0;           // actuation delay in samples, >= 0; commands before the first are zero
     double slip_left = 0.0;        // fraction of wheel speed lost to slip, in [0, 1)
     double slip_right = 0.0;
@@ -74,9 +78,10 @@ void validate(const RobotParams& p);
 // One step of Eq. 19-21 with the wheel speeds actually applied (after the actuation chain).
 Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
 
-// The actuation chain before the disturbance: delay is handled by the caller, this does saturation and
-// slip/radius scaling. `saturated` is set when either wheel hit the limit.
-WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, bool& saturated);
+// The actuation chain before the disturbance: delay is handled by the caller, this does the rate and speed
+// limits on the motor speeds `motor` (in: the previous step's, out: this step's) and the slip/radius scaling.
+// `saturated` is set when either wheel hit either limit.
+WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated);
 
 // Deterministic standard normal draws (xoshiro256** + Box-Muller), identical on every platform.
 class NormalRng {

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks
+from .. import _checks, _libm
 from .reference import Reference
 
 HEADINGS = ("chord", "tangent")
@@ -49,7 +49,7 @@ def _from_derivatives(
 ) -> Reference:
     _checks.choice("heading", heading, HEADINGS)
     (x, y), (dx, dy), (ddx, ddy) = pos, vel, acc
-    v = np.hypot(dx, dy)
+    v = _libm.hypot(dx, dy)
     top = float(np.max(v))
     still = np.flatnonzero(v <= _STANDSTILL * top) if top > 0 else np.arange(v.size)
     if still.size:
@@ -60,21 +60,21 @@ def _from_derivatives(
         )
     omega = (dx * ddy - dy * ddx) / v**2
     if heading == "tangent":
-        theta = np.unwrap(np.arctan2(dy, dx))
+        theta = np.unwrap(_libm.arctan2(dy, dx))
     else:
         # Eq. 36/39: theta[n] = atan2(y[n] - y[n-1], x[n] - x[n-1]), a backward chord. Sample 0 has no
         # predecessor and takes the chord to sample 1, so theta[0] == theta[1].
         ddx_, ddy_ = np.diff(x), np.diff(y)
         # A chord far shorter than the top speed times the step (e.g. a period equal to dt) is rounding
         # noise, and its angle would be arbitrary.
-        flat = np.flatnonzero(np.hypot(ddx_, ddy_) <= _STANDSTILL * top * np.diff(t))
+        flat = np.flatnonzero(_libm.hypot(ddx_, ddy_) <= _STANDSTILL * top * np.diff(t))
         if flat.size:
             k = int(flat[0])
             raise ValueError(
                 f"{where}: samples {k} and {k + 1} coincide (to rounding), so the chord heading is undefined; "
                 "the path may be aliased by the time step"
             )
-        chord = np.arctan2(ddy_, ddx_)
+        chord = _libm.arctan2(ddy_, ddx_)
         theta = np.unwrap(np.concatenate([chord[:1], chord]))
     theta = _heading_branch(theta, branch)
     return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name)
@@ -100,8 +100,8 @@ def _lissajous(
     phase = _checks.number("phase", phase)
     cx, cy = _checks.pose("center", center, size=2)
     t = _checks.time_grid(dt, duration)
-    sx, cxs = np.sin(wx * t + phase), np.cos(wx * t + phase)
-    sy, cys = np.sin(wy * t), np.cos(wy * t)
+    sx, cxs = _libm.sin(wx * t + phase), _libm.cos(wx * t + phase)
+    sy, cys = _libm.sin(wy * t), _libm.cos(wy * t)
     return _from_derivatives(
         where,
         t,
@@ -265,7 +265,7 @@ def circle(
     t = _checks.time_grid(dt, duration)
     rate = (-1.0 if clockwise else 1.0) * speed / radius
     phi = start_angle + rate * t
-    s, c = np.sin(phi), np.cos(phi)
+    s, c = _libm.sin(phi), _libm.cos(phi)
     return _from_derivatives(
         "circle",
         t,

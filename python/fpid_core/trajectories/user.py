@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks
+from .. import _checks, _libm
 from .reference import Reference
 from .spline import BOUNDARY_CONDITIONS, CubicSpline
 
@@ -80,13 +80,13 @@ def from_samples(
     if "theta" in cols:
         heading = np.unwrap(cols["theta"])
     else:
-        speed = np.hypot(dx, dy)
+        speed = _libm.hypot(dx, dy)
         top = float(np.max(speed))
         moving = speed > _STANDSTILL * top
         if top == 0.0 or not moving.any():
             raise ValueError("cannot derive theta: the path never moves; pass theta explicitly")
-        heading = np.unwrap(_fill_standstill(np.arctan2(dy, dx), moving))
-    speed_along = cols["v"] if "v" in cols else dx * np.cos(heading) + dy * np.sin(heading)
+        heading = np.unwrap(_fill_standstill(_libm.arctan2(dy, dx), moving))
+    speed_along = cols["v"] if "v" in cols else dx * _libm.cos(heading) + dy * _libm.sin(heading)
     rate = cols["omega"] if "omega" in cols else np.gradient(heading, t_arr, edge_order=order)
     return Reference(
         t_arr, cols["x"], cols["y"], heading, speed_along, rate, initial_pose=initial_pose, name=name
@@ -104,7 +104,7 @@ def _arc_length(spline: CubicSpline, lo: np.ndarray, hi: np.ndarray) -> np.ndarr
     half = 0.5 * (hi - lo)
     u = 0.5 * (hi + lo)[:, None] + half[:, None] * _GL_NODES[None, :]
     d = spline(u.reshape(-1), nu=1).reshape(u.shape + (2,))
-    return half * (np.hypot(d[..., 0], d[..., 1]) @ _GL_WEIGHTS)
+    return half * (_libm.hypot(d[..., 0], d[..., 1]) @ _GL_WEIGHTS)
 
 
 def from_waypoints(
@@ -158,7 +158,7 @@ def from_waypoints(
     speed = _checks.positive("speed", speed)
     dt = _checks.positive("dt", dt)
     _checks.choice("bc", bc, BOUNDARY_CONDITIONS)
-    chords = np.hypot(*np.diff(pts, axis=0).T)
+    chords = _libm.hypot(*np.diff(pts, axis=0).T)
     same = np.flatnonzero(chords == 0.0)
     if same.size:
         k = int(same[0])
@@ -170,7 +170,7 @@ def from_waypoints(
     table_u = np.concatenate(
         [np.linspace(a, b, _SUBDIVISIONS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])] + [knots[-1:]]
     )
-    tangent_norm = np.hypot(*spline(table_u, nu=1).T)
+    tangent_norm = _libm.hypot(*spline(table_u, nu=1).T)
     if np.min(tangent_norm) <= 1e-9:
         k = int(np.argmin(tangent_norm))
         raise ValueError(
@@ -187,13 +187,13 @@ def from_waypoints(
     u = lo + (s - table_s[j]) / (table_s[j + 1] - table_s[j]) * (hi - lo)
     for _ in range(8):
         residual = table_s[j] + _arc_length(spline, lo, u) - s
-        u = np.clip(u - residual / np.hypot(*spline(u, nu=1).T), lo, hi)
+        u = np.clip(u - residual / _libm.hypot(*spline(u, nu=1).T), lo, hi)
         if np.max(np.abs(residual)) <= 1e-13 * max(length, 1.0):
             break
 
     p, d1, d2 = spline(u), spline(u, nu=1), spline(u, nu=2)
-    norm = np.hypot(d1[:, 0], d1[:, 1])
-    theta = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
+    norm = _libm.hypot(d1[:, 0], d1[:, 1])
+    theta = np.unwrap(_libm.arctan2(d1[:, 1], d1[:, 0]))
     omega = speed * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / norm**3
     t = np.arange(steps + 1) * dt
     return Reference(
