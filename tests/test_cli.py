@@ -10,34 +10,6 @@ from fpid_core import cli, report
 from fpid_core.cli import main
 
 
-def test_reproduce_quick_writes_results_and_figures(tmp_path, capsys):
-    out = tmp_path / "res"
-    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
-    results = report.read_results(out / "results.json")
-    assert set(results["cases"]) == {"infinity", "star", "infinity_robust", "star_robust"}
-    for per in results["cases"].values():
-        assert set(per) == {"fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid"}
-        for r in per.values():
-            assert set(r) == {"paper", "strict"}
-    meta = results["metadata"]
-    assert meta["seed"] == 0 and meta["quick"] is True and len(meta["gains"]["infinity"]["fuzzy_pid"]) == 24
-    assert meta["timings"]["total_s"] > 0
-    text = (out / "results.md").read_text()
-    assert "Table 2" in text and "Table 3" in text
-    figures = {p.name for p in (out / "figures").iterdir()}
-    for case in results["cases"]:
-        assert {f"{case}_path.png", f"{case}_states.png", f"{case}_wheels.png", f"{case}_errors.png"} <= figures
-    assert "flc_surface.png" in figures
-    assert "published cells beaten" in capsys.readouterr().out
-
-
-def test_reproduce_is_deterministic_for_a_seed(tmp_path):
-    for name in ("a", "b"):
-        assert main(["reproduce", "--quick", "--no-plots", "--seed", "3", "--out", str(tmp_path / name)]) == 0
-    a, b = (report.read_results(tmp_path / n / "results.json") for n in ("a", "b"))
-    assert a["cases"] == b["cases"] and a["metadata"]["gains"] == b["metadata"]["gains"]
-
-
 def test_config_default_prints_a_loadable_configuration(capsys):
     assert main(["config", "--default"]) == 0
     text = capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""Golden values: the paper's reference paths and a quick experiment, bit for bit, against committed numbers.
+"""Golden values: the paper's reference paths and a quick protocol run, bit for bit, against committed numbers.
 
 The committed numbers were produced by ``python tests/test_golden.py --write`` on the CI platform (x86_64,
 glibc, GCC). They hold whatever numpy is installed: the paths are computed with the C library's math
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpid_core import trajectories
+from fpid_core import protocol, trajectories
 
 GOLDEN = Path(__file__).parent / "data" / "golden.json"
 FIELDS = ("t", "x", "y", "theta", "v", "omega")
@@ -39,8 +39,20 @@ def _digest(ref) -> dict:
     return out
 
 
+def _quick_cells() -> dict:
+    """The paper-window cells of every robot, path and variant of a quick protocol run with seed 0."""
+    res = protocol.run(protocol.load_protocol(), [0], quick=True)
+    return {
+        f"{robot}/{path}/{variant}/{case}": [rec["cases"][case]["paper"][c] for c in protocol.CELLS]
+        for robot, per_path in res["runs"]["0"].items()
+        for path, per_variant in per_path.items()
+        for variant, rec in per_variant.items()
+        for case in rec["cases"]
+    }
+
+
 def _current() -> dict:
-    return {"paths": {name: _digest(ref) for name, ref in _paths().items()}}
+    return {"paths": {name: _digest(ref) for name, ref in _paths().items()}, "protocol_quick_seed0": _quick_cells()}
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +67,13 @@ def test_reference_paths_are_bit_identical_to_the_committed_ones(golden, name):
         # The samples make a failure readable; the hash makes the check exact over every sample.
         assert got[f]["samples"] == want[f]["samples"], (name, f)
         assert got[f]["sha256"] == want[f]["sha256"], (name, f)
+
+
+def test_quick_protocol_cells_of_seed_0_are_bit_identical_to_the_committed_ones(golden):
+    got, want = _quick_cells(), golden["protocol_quick_seed0"]
+    assert sorted(got) == sorted(want)
+    for key, cells in want.items():
+        assert got[key] == cells, key
 
 
 if __name__ == "__main__" and "--write" in sys.argv:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -42,32 +43,120 @@ def _print_metrics(title: str, result: Any) -> None:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    """The paper's experiments end to end: tuning, Table 2 / Table 3 beside the paper, figures."""
+    """The paper's experiments under the held-out protocol: tuning, tables beside the paper, figures."""
+    if args.setting == "paper":
+        return _reproduce_paper_setting(args)
+    from . import protocol, report
+
+    proto = protocol.load_protocol()
+    if args.seeds is not None and args.seed is not None:
+        raise CommandError("give --seeds or --seed, not both")
+    if args.seeds is not None:
+        seeds = protocol.parse_seeds(args.seeds)
+    elif args.seed is not None:
+        if args.seed < 0:
+            raise CommandError(f"--seed must be >= 0, got {args.seed}")
+        seeds = [args.seed]
+    else:
+        seeds = [proto["seeds"]["heldout_start"]]
+    if args.workers is not None and args.workers < 1:
+        raise CommandError(f"--workers must be >= 1, got {args.workers}")
+    workers = min(len(seeds), args.workers or (os.cpu_count() or 1))
+    roles = sorted({protocol.seed_role(proto, s) for s in seeds})
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    print(f"fpid {__version__}: Mohamed & Abbas under the held-out protocol, {len(seeds)} seed(s) "
+          f"({', '.join(roles)}), {workers} process(es)" + (" (quick)" if args.quick else ""), file=sys.stderr)
+    results = protocol.run(proto, seeds, quick=args.quick, workers=workers, threads=args.threads,
+                           progress=lambda msg: print(f"  {msg}", file=sys.stderr))
+    results["metadata"] = _run_metadata(
+        "fpid reproduce" + (f" --seeds {args.seeds}" if args.seeds else f" --seed {args.seed}" if args.seed is not None
+                            else "") + (" --quick" if args.quick else ""))
+    interrupted = results["partial"]
+    figures_done = False
+    if not args.no_plots and not interrupted and results["runs"]:
+        try:
+            _protocol_figures(proto, results, out / "figures", gif_frames=args.gif_frames if args.gif else None)
+            figures_done = True
+        except KeyboardInterrupt:
+            interrupted = results["partial"] = True
+            results["metadata"]["figures"] = "interrupted"
+    results["timings"]["total_s"] = time.perf_counter() - t0
+    written = _write_protocol_results(results, out)
+    print(report.protocol_markdown(results).split("## Headline", 1)[1].split("> **How", 1)[0].strip())
+    print(f"wrote {written[0]}, {written[1]}" + (f", {out / 'figures'}" if figures_done else "")
+          + f" in {results['timings']['total_s']:.1f} s" + (" (PARTIAL: interrupted)" if interrupted else ""))
+    return EXIT_INTERRUPTED if interrupted else EXIT_OK
+
+
+def _run_metadata(command: str) -> dict[str, Any]:
+    import platform
+
+    import numpy as np
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    return {"version": __version__, "numpy": np.__version__, "python": platform.python_version(),
+            "machine": f"{platform.machine()}, {os.cpu_count()} cores, load {load:.1f} at start" if load is not None
+            else platform.machine(), "command": command}
+
+
+def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, Path]:
+    from . import report
+    from ._io import atomic_write_text, jsonable
+
+    out.mkdir(parents=True, exist_ok=True)
+    js = atomic_write_text(out / "results.json", json.dumps(jsonable(results), indent=1) + "\n")
+    md = atomic_write_text(out / "results.md", report.protocol_markdown(results) + "\n")
+    return js, md
+
+
+def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Path, gif_frames: int | None) -> None:
+    """The primary robot's figures of the first seed: every variant of a path overlaid, per case."""
+    from . import experiments, plotting, protocol, report
+    from .fuzzy import paper_flc
+
+    config = protocol._tuner_config(proto)
+    rspec = proto["robot"][0]
+    robot = protocol.robot_of(rspec, config["dt"])
+    seed = next(iter(results["runs"]))
+    for path, roles in config["paths"].items():
+        per_variant = results["runs"][seed][rspec["name"]][path]
+        labels = {k: report._variant_label(k) for k in per_variant}
+        for role in ("nominal", "robust"):
+            case = roles[role]
+            print(f"  figures: {case}", file=sys.stderr)
+            runs = {labels[k]: experiments.simulate_case(config, config["controllers"][r["controller"]], r["gains"],
+                                                         case, robot) for k, r in per_variant.items()}
+            # The tuning history belongs to the path, not the case: drawn once, with the nominal case.
+            histories = {labels[k]: r["tuning"]["history"] for k, r in per_variant.items()} if role == "nominal" \
+                else None
+            plotting.figure_set(runs, folder, case=case, histories=histories, gif_frames=gif_frames)
+    plotting.plot_surface(paper_flc(), path=folder / "flc_surface.png")
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")
+
+
+def _reproduce_paper_setting(args: argparse.Namespace) -> int:
+    """The paper-literal setting on the ideal robot (Yang's firefly 20 x 1000, 24 free gains): for reference."""
     from . import experiments, plotting, report
     from .fuzzy import paper_flc
 
-    config = experiments.DEFAULT if args.setting == "best" else experiments.PAPER
+    if args.seeds is not None:
+        raise CommandError("--seeds belongs to the held-out protocol; the paper setting takes --seed")
+    seed = 0 if args.seed is None else args.seed
+    config = experiments.PAPER
     out = Path(args.out)
     t0 = time.perf_counter()
-    print(f"fpid {__version__}: reproducing Mohamed & Abbas, setting '{args.setting}', seed {args.seed}"
-          + (" (quick)" if args.quick else ""), file=sys.stderr)
+    print(f"fpid {__version__}: the paper-literal setting, seed {seed}" + (" (quick)" if args.quick else ""),
+          file=sys.stderr)
     res = experiments.run_paper_experiments(
-        config, seed=args.seed, threads=args.threads, quick=args.quick,
+        config, seed=seed, threads=args.threads, quick=args.quick,
         progress=lambda msg: print(f"  tuned {msg}", file=sys.stderr),
     )
-    tuned_at = time.perf_counter() - t0
     gains = {path: {c: t["gains"] for c, t in per.items()} for path, per in res["tuning"].items()}
-    metadata = {
-        "version": __version__,
-        "seed": args.seed,
-        "quick": args.quick,
-        "setting": res["setting"],
-        "gains": gains,
-        "timings": {**res["timings"], "tuning_s": tuned_at},
-        "conventions": "docs/conventions.md: dt 0.1 s, chord headings, Eq. 19-21 as printed, paper wheel sign, "
-        "centroid on 101 linspace samples",
-    }
-    # A diverged run's MSEs are already +inf; the flag itself is kept in the metadata.
+    metadata = {**_run_metadata(f"fpid reproduce --setting paper --seed {seed}"), "seed": seed, "quick": args.quick,
+                "setting": res["setting"], "gains": gains, "timings": res["timings"]}
     cases = {case: {c: {w: r[w] for w in report.WINDOWS} for c, r in per.items()} for case, per in res["cases"].items()}
     metadata["diverged"] = {case: [c for c, r in per.items() if r["diverged"]] for case, per in res["cases"].items()}
     results = report.make_results(cases, metadata=metadata)
@@ -79,18 +168,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
             runs = {c: experiments.simulate_case(config, config["controllers"][c], gains[path][c], case)
                     for c in config["controllers"]}
             histories = {c: res["tuning"][path][c]["history"] for c in config["controllers"]}
-            plotting.figure_set(runs, figures, case=case, histories=histories,
+            plotting.figure_set(runs, figures, case=case, histories=histories if "robust" not in case else None,
                                 gif_frames=args.gif_frames if args.gif else None)
         plotting.plot_surface(paper_flc(), path=figures / "flc_surface.png")
-        plt = sys.modules.get("matplotlib.pyplot")
-        if plt is not None:
-            plt.close("all")
-    elapsed = time.perf_counter() - t0
-    results["metadata"]["timings"]["total_s"] = elapsed
-    report.write_results(results, out)
     print(report.summary_text(results))
-    print(f"wrote {written['json']}, {written.get('markdown', '')}" + ("" if args.no_plots else f", {out / 'figures'}")
-          + f" in {elapsed:.1f} s")
+    print(f"wrote {written['json']}, {written.get('markdown', '')} in {time.perf_counter() - t0:.1f} s")
     return EXIT_OK
 
 
@@ -203,13 +285,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
-    r = sub.add_parser("reproduce", help="re-run the paper's experiments (Table 2, Table 3, figures)")
+    r = sub.add_parser("reproduce", help="the paper's experiments under the held-out protocol (tables, figures)")
     r.add_argument("--out", default="fpid-results", help="output folder (default: fpid-results)")
-    r.add_argument("--seed", type=int, default=0, help="seed of every tuning run (default 0)")
-    r.add_argument("--setting", choices=("best", "paper"), default="best",
-                   help="'best' (default): fpid's tuned setting; 'paper': the paper's firefly settings, nominal cost")
-    r.add_argument("--quick", action="store_true", help="a reduced budget: a smoke check in seconds")
-    r.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
+    r.add_argument("--seeds", help="seeds to run, e.g. 100-119 (held-out) or 0-4 (design); default: the first "
+                                   "held-out seed")
+    r.add_argument("--seed", type=int, default=None, help="one seed (default: the first held-out seed, 100)")
+    r.add_argument("--workers", type=int, default=None, help="seeds run in parallel processes (default: cores)")
+    r.add_argument("--setting", choices=("protocol", "paper"), default="protocol",
+                   help="'protocol' (default): the held-out protocol; 'paper': the paper-literal setting")
+    r.add_argument("--quick", action="store_true", help="a reduced budget: a smoke check in seconds, not a result")
+    r.add_argument("--threads", type=int, default=None, help="worker threads per process (default: all cores)")
     r.add_argument("--no-plots", action="store_true", help="skip the figures")
     r.add_argument("--gif", action="store_true", help="also write an animation of the robot per case")
     r.add_argument("--gif-frames", type=int, default=80, help="frames per animation (default 80)")

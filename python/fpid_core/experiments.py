@@ -397,10 +397,16 @@ def _tune(
     stages: list[Mapping[str, Any]],
     seeds: list[int],
     threads: int | None,
+    *,
+    robot: Any = None,
+    cost: Mapping[str, Any] | None = None,
+    smoothness: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
+    # robot: the Robot the cost runs on (default the ideal one); cost: keys overriding the setting's cost
+    # block; smoothness: the raw total-variation weight per case, overriding the cost block's one.
     kind = spec["kind"]
     par = setting["parametrization"]
-    cost_spec = setting["cost"]
+    cost_spec = {**setting["cost"], **(cost or {})}
     flat = _flat_bounds(kind, par, setting["bounds"][kind], f"bounds.{kind}")
     names = [n for n, _ in flat]
     lo = np.array([float(b[0]) for _, b in flat])
@@ -429,10 +435,11 @@ def _tune(
         weights = tuple(w * float(e) for w, e in zip(weights, extra))
         parts.append(PopulationCost(
             Scenario(reference, case["initial_pose"], _disturbance(case["disturbance"])),
+            robot,
             controller=template,
             window=cost_spec["window"],
             weights=weights,
-            smoothness=float(cost_spec.get("smoothness", 0.0)),
+            smoothness=float((smoothness or {}).get(case_name, cost_spec.get("smoothness", 0.0))),
             divergence_cost=float(cost_spec.get("divergence_cost", math.inf)),
             runaway_bound=float(cost_spec.get("runaway_bound", 1e6)),
             threads=threads,
@@ -462,6 +469,9 @@ def _tune(
         run = optimize.firefly if opt == "firefly" else optimize.pso
         ts = time.perf_counter()
         res = run(cost, bounds, vectorized=True, seed=seeds[k], **st)
+        if res.message == "interrupted":
+            # Ctrl-C reached the optimizer, which returned early: stop the whole experiment, not just this run.
+            raise KeyboardInterrupt
         nfev += int(res.nfev)
         history.extend(float(h) for h in res.history)
         if best_z is None or res.fun < best_f:
@@ -481,10 +491,12 @@ def _tune(
     }
 
 
-def simulate_case(config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str) -> Any:
+def simulate_case(
+    config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str, robot: Any = None
+) -> Any:
     """The :class:`~fpid_core.SimulationResult` of one case of ``config`` with a controller and its gains."""
     case = config["cases"][case_name]
-    return simulate(_reference(config, case["path"]), build_controller(spec, gains),
+    return simulate(_reference(config, case["path"]), build_controller(spec, gains), robot,
                     initial_pose=case["initial_pose"], disturbance=_disturbance(case["disturbance"]))
 
 

@@ -625,3 +625,134 @@ __all__ = [
     "summary_text",
     "write_results",
 ]
+
+
+# -- the held-out protocol (fpid_core.protocol results) ----------------------------------------------------
+PAPER_CASES = ("infinity", "star", "infinity_robust", "star_robust")
+_CELL_HEADS = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
+_TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained"}
+
+#: How fpid's tuned controller differs from the paper's, shown wherever protocol results appear.
+DIFFERENCES = """\
+> **How fpid's tuned controller differs from the paper's.** Same FLC (Table 1, 7 Gaussian sets, min/max/
+> centroid on 101 points) and the same six PI+PD blocks, but: errors in the robot frame (the paper's global
+> ex, ey cannot steer once the heading sweeps all directions); feed-forward of the reference wheel speeds;
+> the gains of the L and R blocks of each loop mirrored (12 searched instead of 24) in log-scaled bounds
+> from the linearised gains; firefly on bound-normalised distances followed by a short PSO polish instead
+> of the paper's 20 x 1000 firefly; a cost in units of the paper's cells plus a command-smoothness term.
+> The paper-literal setting (`fpid reproduce --setting paper`) keeps the paper's choices."""
+
+
+def _variant_label(key: str) -> str:
+    controller, training = key.split("/")
+    return f"{CONTROLLER_NAMES.get(controller, controller)} ({_TRAINING_TEXT.get(training, training)})"
+
+
+def _seed_text(results: Mapping) -> str:
+    roles = list(results["seeds"].values())
+    seeds = sorted(int(s) for s in results["seeds"])
+    kinds = sorted(set(roles))
+    span = f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}-{seeds[-1]}" if seeds == list(
+        range(seeds[0], seeds[-1] + 1)) else ", ".join(map(str, seeds))
+    what = " and ".join({"design": "design", "heldout": "held-out", "other": "unplanned"}[k] for k in kinds)
+    return f"{len(seeds)} {what} seed{'s' if len(seeds) > 1 else ''} ({span})"
+
+
+def _protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys: Sequence[str]) -> list[str]:
+    s = results["summary"]["cells"][robot][case]
+    bound = results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
+    row = [CASE_NAMES.get(case, case), _CELL_HEADS[cell], _published(results["paper"][case][cell]), _num(bound)]
+    for k in keys:
+        c = s[k][cell]
+        text = f"{_num(c['median'])} ({_ratio(c['median_ratio'])})"
+        if c["seeds"] > 1:
+            text += f", {c['share_beat']:.0%} beat, worst {_ratio(c['worst_ratio'])}"
+        else:
+            text += " ✓" if c["share_beat"] == 1.0 else " ✗"
+        row.append(text)
+    return row
+
+
+def _primary_keys(results: Mapping, path: str) -> list[str]:
+    proto = results["protocol"]
+    main = proto["controllers"][path]
+    keys = [f"{main}/{t}" for t in proto["training"]["variants"]]
+    keys += [f"{b}/{proto['training']['primary']}" for b in proto["controllers"].get("baselines", [])]
+    return keys
+
+
+def _headline_line(results: Mapping, robot: Mapping) -> str:
+    h = results["summary"]["headline"][robot["name"]]
+    n = results["summary"]["seeds"]
+    text = (f"**{robot.get('label', robot['name'])}**: {h['median_beats']} of the paper's {h['cells']} cells beaten "
+            f"at the median over {n} seed{'s' if n > 1 else ''}, {h['all_seeds_beat']} at every seed")
+    if h["bounded"]:
+        text += f"; {h['within_2x_bound']} of {h['bounded']} within 2x of the open-loop bound"
+    return text + "."
+
+
+def protocol_markdown(results: Mapping) -> str:
+    """``results.md`` of a :func:`fpid_core.protocol.run` result: headline, per-robot tables, commands."""
+    proto = results["protocol"]
+    meta = results.get("metadata", {})
+    out = ["# fpid: the experiments of Mohamed & Abbas under a held-out protocol", ""]
+    out.append(f"From {_seed_text(results)}; written by `{meta.get('command', 'fpid reproduce')}` "
+               f"(fpid {meta.get('version', '?')}, numpy {meta.get('numpy', '?')}, {meta.get('machine', '?')}, "
+               f"{results['timings']['total_s']:.0f} s wall).")
+    if results.get("partial"):
+        out += ["", f"**PARTIAL**: interrupted; seeds not run: {results.get('missing_seeds')}."]
+    if results.get("quick"):
+        out += ["", "**QUICK**: a smoke run with a reduced budget; these numbers are not results."]
+    out += ["", "Cells are MSEs over k = 1..N (the paper window); ratios are ours / paper; one fpid controller "
+            "per path, fixed before evaluation; the robustness cases are out of sample for nominal-trained "
+            "controllers (gains not re-tuned); robust-trained controllers saw the robustness case in their "
+            "tuning cost and are reported apart.", "", "## Headline", ""]
+    out += [f"- {_headline_line(results, r)}" for r in proto["robot"]]
+    out += ["", DIFFERENCES, ""]
+    for robot in proto["robot"]:
+        name = robot["name"]
+        out += [f"## {robot.get('label', name)}", ""]
+        for path, (nominal, robust) in (("infinity", ("infinity", "infinity_robust")),
+                                        ("star", ("star", "star_robust"))):
+            keys = _primary_keys(results, path)
+            head = ["case", "cell", "paper", "open-loop bound"] + [_variant_label(k) for k in keys]
+            rows = [_protocol_cell_row(case, cell, results, name, keys) for case in (nominal, robust) for cell in
+                    ("mse_x", "mse_y", "mse_theta")]
+            out += _md_table(head, rows) + [""]
+            cmd_head = ["case", "commands of", "max abs wheel speed [m/s]", "max abs wheel accel [m/s²]",
+                        "total variation [m/s]"]
+            cmd_rows = []
+            for case in (nominal, robust):
+                ref = results["reference_commands"][name][case]
+                cmd_rows.append([CASE_NAMES.get(case, case), "reference"] + [
+                    _num(ref[m]) for m in ("max_wheel_speed", "max_wheel_accel", "total_variation")])
+                for k in keys:
+                    c = results["summary"]["commands"][name][case][k]
+                    cmd_rows.append(["", _variant_label(k)] + [
+                        _num(c[m]) for m in ("max_wheel_speed", "max_wheel_accel", "total_variation")])
+            out += _md_table(cmd_head, cmd_rows) + [""]
+    ref3 = results["ref3"]
+    out += ["## The paper's ref [3] (Table 3), shown apart", "",
+            f"Neural PID tuned by PSO, star robustness case: MSE x {_published(ref3['mse_x'])}, y "
+            f"{_published(ref3['mse_y'])}, θ {_published(ref3['mse_theta'])} (the θ value is likely a 2π wrapping "
+            "slip). Every controller above beats it; it is not counted.", ""]
+    return "\n".join(out)
+
+
+def readme_results(results: Mapping) -> str:
+    """The README's results region: the headline and the primary robot's fpid cells beside the paper's."""
+    proto = results["protocol"]
+    primary = proto["robot"][0]["name"]
+    out = [f"From {_seed_text(results)} of `fpid reproduce`; full tables in [docs/results.md](docs/results.md).", ""]
+    out += [f"- {_headline_line(results, r)}" for r in proto["robot"]]
+    out += [""]
+    head = ["case", "cell", "paper", "open-loop bound"]
+    rows = []
+    for path, cases in (("infinity", ("infinity", "infinity_robust")), ("star", ("star", "star_robust"))):
+        key = _primary_keys(results, path)[0]
+        for case in cases:
+            for cell in ("mse_x", "mse_y", "mse_theta"):
+                rows.append(_protocol_cell_row(case, cell, results, primary, [key]))
+    head.append(f"fpid, {proto['robot'][0].get('label', primary)}")
+    out += _md_table(head, rows) + ["", DIFFERENCES]
+    return "\n".join(out)

@@ -1,0 +1,472 @@
+"""The held-out protocol of ``fpid reproduce``: settings frozen on design seeds, numbers from held-out seeds.
+
+What a run measures (``protocol.toml`` in the package, :func:`load_protocol`):
+
+- every robot of the protocol (the first is the primary one: a robot with wheel-speed and acceleration
+  limits under Eq. 19-21 as printed; then the same limits under explicit Euler, and the paper's ideal robot);
+- per path one fpid controller, fixed before evaluation, plus the baselines, all with the same optimizer
+  stages and budget;
+- per controller two trainings: ``nominal`` (the cost sees the nominal case only, so the robustness case is
+  out of sample, as the paper's Table 3 says: "gains not re-tuned") and ``robust`` (nominal + robust in the
+  cost, reported apart and labelled robust-trained);
+- per variant both cases of its path, both MSE windows and the commands' peak speed, peak acceleration and
+  total variation next to the reference wheel speeds' own.
+
+The results dict (``schema = "fpid-protocol/1"``) holds every seed's gains and cells, so
+:func:`verify` can re-simulate them and :func:`summarize` can compute, per cell, the median ratio to the paper
+over the seeds, the share of seeds that beat the paper and the worst seed. Seeds are design seeds or
+held-out seeds; the results say which.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import multiprocessing
+import re
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from importlib import resources
+from typing import Any
+
+import numpy as np
+
+from . import experiments as _exp
+from . import paper as _paper
+from .robot import Robot
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
+    import tomli as tomllib
+
+__all__ = ["CELLS", "SCHEMA", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "verify"]
+
+SCHEMA = "fpid-protocol/1"
+CELLS = ("mse_x", "mse_y", "mse_theta")
+_COMMAND_METRICS = ("max_wheel_speed", "max_wheel_accel", "total_variation")
+_TRAININGS = {"nominal": ["nominal"], "robust": ["nominal", "robust"]}
+_ROBOT_KEYS = {"name", "label", "integration", "wheel_speed_limit", "wheel_accel_limit"}
+_TOP_KEYS = {"seeds", "robot", "controllers", "training", "cost", "tuning"}
+
+
+# ---------------------------------------------------------------------------------------------- protocol
+
+
+def _fail(where: str, msg: str) -> None:
+    raise ValueError(f"protocol {where}: {msg}")
+
+
+def load_protocol(text: str | None = None) -> dict[str, Any]:
+    """The protocol: ``text`` (TOML) or the one shipped in the package; validated.
+
+    Raises
+    ------
+    ValueError
+        Naming the key, for an unknown key, a missing one or a value out of range.
+    """
+    if text is None:
+        text = resources.files("fpid_core").joinpath("protocol.toml").read_text(encoding="utf-8")
+    try:
+        proto = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"protocol: {e}") from None
+    for key in proto:
+        if key not in _TOP_KEYS:
+            _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")
+    for key in _TOP_KEYS:
+        if key not in proto:
+            _fail(key, "missing")
+    robots = proto["robot"]
+    if not isinstance(robots, list) or not robots:
+        _fail("robot", "needs at least one [[robot]]")
+    for i, r in enumerate(robots):
+        unknown = set(r) - _ROBOT_KEYS
+        if unknown:
+            _fail(f"robot[{i}]", f"unknown key {sorted(unknown)[0]!r}; use {', '.join(sorted(_ROBOT_KEYS))}")
+        if not isinstance(r.get("name"), str):
+            _fail(f"robot[{i}].name", "must be a string")
+        try:
+            robot_of(r)
+        except (TypeError, ValueError) as e:
+            _fail(f"robot[{i}] ({r['name']})", str(e))
+        _check_limits(f"robot[{i}]", r)
+    for path in _exp.DEFAULT["paths"]:
+        c = proto["controllers"].get(path)
+        if c not in _exp.DEFAULT["controllers"]:
+            _fail(f"controllers.{path}", f"must name one of {', '.join(_exp.DEFAULT['controllers'])}, got {c!r}")
+    for b in proto["controllers"].get("baselines", []):
+        if b not in _exp.DEFAULT["controllers"]:
+            _fail("controllers.baselines", f"unknown controller {b!r}")
+    tr = proto["training"]
+    for v in tr.get("variants", []):
+        if v not in _TRAININGS:
+            _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {v!r}")
+    if tr.get("primary") not in tr.get("variants", []):
+        _fail("training.primary", f"must be one of training.variants, got {tr.get('primary')!r}")
+    seeds = proto["seeds"]
+    if not seeds.get("design") or not isinstance(seeds.get("heldout_start"), int):
+        _fail("seeds", "needs design = [...] and heldout_start = N")
+    if set(seeds["design"]) & set(range(seeds["heldout_start"], seeds["heldout_start"] + 10_000)):
+        _fail("seeds.design", "overlaps the held-out seeds")
+    # The tuner's own validation checks stages and bounds, on a copy that carries them.
+    _exp.validate_config(_tuner_config(proto))
+    return proto
+
+
+def _check_limits(where: str, spec: Mapping[str, Any]) -> None:
+    # A limit below what holding still against the robustness disturbance needs (0.1 sin(2t): 0.1 m/s,
+    # 0.2 m/s^2), or below the paths' own reference wheel speeds, makes the experiment meaningless.
+    amp, freq = _paper.DISTURBANCE["amplitude"], _paper.DISTURBANCE["frequency"]
+    config = _exp.DEFAULT
+    robot = Robot(dt=config["dt"])
+    need_v = max(reference_commands(config, c, robot)["max_wheel_speed"] for c in config["cases"])
+    need_a = max(reference_commands(config, c, robot)["max_wheel_accel"] for c in config["cases"])
+    for key, hold, follow, unit in (("wheel_speed_limit", amp, need_v, "m/s"),
+                                    ("wheel_accel_limit", amp * freq, need_a, "m/s^2")):
+        v = spec.get(key)
+        if v is None:
+            continue
+        if v <= hold:
+            _fail(f"{where}.{key}", f"{v} {unit} is not above what holding still against the 0.1 sin(2t) "
+                                    f"disturbance needs ({hold:g} {unit})")
+        if v <= follow:
+            _fail(f"{where}.{key}", f"{v} {unit} is not above the paths' peak reference wheel value "
+                                    f"({follow:.3g} {unit}): the robot could not follow them even without error")
+
+
+def robot_of(spec: Mapping[str, Any], dt: float = 0.1) -> Robot:
+    """The :class:`Robot` of a ``[[robot]]`` entry."""
+    return Robot(dt=dt, integration=spec.get("integration", "paper"),
+                 wheel_speed_limit=spec.get("wheel_speed_limit"), wheel_accel_limit=spec.get("wheel_accel_limit"))
+
+
+def _tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
+    cfg = copy.deepcopy(_exp.DEFAULT)
+    name = proto["tuning"]["setting"]
+    if name not in cfg["settings"]:
+        _fail("tuning.setting", f"must be one of {', '.join(cfg['settings'])}, got {name!r}")
+    setting = cfg["settings"][name]
+    setting["stages"] = copy.deepcopy(proto["tuning"]["stages"])
+    setting["quick_stages"] = copy.deepcopy(proto["tuning"]["quick_stages"])
+    setting["cost"].pop("cell_weights", None)  # the protocol weighs every cell alike
+    setting["cost"].update({k: v for k, v in proto["cost"].items() if k != "smoothness"})
+    cfg["setting"] = name
+    return cfg
+
+
+_SEEDS = re.compile(r"^\s*(\d+)\s*(?:-\s*(\d+))?\s*$")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"100-119"`` -> ``[100, ..., 119]``; ``"3"`` -> ``[3]``; ``"0,2,5-6"`` -> ``[0, 2, 5, 6]``.
+
+    Raises
+    ------
+    ValueError
+        For an empty, malformed or descending range, naming it.
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise ValueError(f"seeds must be like '100-119' or '0,3,7', got {text!r}")
+    out: list[int] = []
+    for part in text.split(","):
+        m = _SEEDS.match(part)
+        if not m:
+            raise ValueError(f"seeds: {part.strip()!r} is not a seed or a range like 100-119 (in {text!r})")
+        lo = int(m.group(1))
+        hi = int(m.group(2)) if m.group(2) is not None else lo
+        if hi < lo:
+            raise ValueError(f"seeds: the range {part.strip()!r} is empty (it must ascend, e.g. {hi}-{lo})")
+        out.extend(range(lo, hi + 1))
+    if len(set(out)) != len(out):
+        raise ValueError(f"seeds: {text!r} names a seed twice")
+    return out
+
+
+def seed_role(proto: Mapping[str, Any], seed: int) -> str:
+    """``"design"``, ``"heldout"`` or ``"other"`` (neither: a seed the protocol did not plan)."""
+    if seed in proto["seeds"]["design"]:
+        return "design"
+    return "heldout" if seed >= proto["seeds"]["heldout_start"] else "other"
+
+
+# ---------------------------------------------------------------------------------------------- one seed
+
+
+def _variants(proto: Mapping[str, Any], path: str) -> list[tuple[str, str]]:
+    """(controller, training) pairs of one path: the fpid controller in every training, baselines nominal."""
+    main = proto["controllers"][path]
+    out = [(main, t) for t in proto["training"]["variants"]]
+    out += [(b, proto["training"]["primary"]) for b in proto["controllers"].get("baselines", [])]
+    return out
+
+
+def variant_key(controller: str, training: str) -> str:
+    return f"{controller}/{training}"
+
+
+def reference_commands(config: Mapping[str, Any], case_name: str, robot: Robot) -> dict[str, float]:
+    """Peak speed, peak acceleration and total variation of the reference's own wheel speeds (window paper)."""
+    ref = _exp._reference(config, config["cases"][case_name]["path"])
+    vl, vr = robot.body_to_wheels(ref.v, ref.omega)
+    u = np.column_stack([vl, vr])
+    du = np.diff(u, axis=0)  # the paper window k = 1..N: the differences u_k - u_{k-1}, k >= 1
+    return {
+        "max_wheel_speed": float(np.max(np.abs(u[1:]))),
+        "max_wheel_accel": float(np.max(np.abs(du)) / robot.dt),
+        "total_variation": float(np.sum(np.abs(du))),
+    }
+
+
+def _stage_seed(seed: int, robot: int, path: int, variant: int, stage: int) -> int:
+    # Distinct, stable seeds per tuning run and stage, derived from the one user seed.
+    return (int(seed) * 1_000_003 + robot * 100_003 + path * 10_007 + variant * 101 + stage) % 2**64
+
+
+def _case_record(res: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for w in _exp.WINDOWS:
+        m = res.metrics[w]
+        out[w] = {k: float(m[k]) for k in (*CELLS, "mse_path", *_COMMAND_METRICS)}
+    out["diverged"] = bool(res.diverged)
+    return out
+
+
+def run_seed(
+    proto: Mapping[str, Any],
+    seed: int,
+    *,
+    quick: bool = False,
+    threads: int | None = None,
+    progress: Callable[[str], Any] | None = None,
+) -> dict[str, Any]:
+    """Tune and evaluate every robot x path x variant of the protocol with one seed.
+
+    Returns
+    -------
+    dict
+        ``runs[robot][path][variant] -> {"controller", "training", "gains", "tuning": {cost, nfev, stages,
+        time_s, history}, "cases": {case: {window: {mse_x, ..., max_wheel_speed, ...}, "diverged"}}}``.
+    """
+    config = _tuner_config(proto)
+    setting = config["settings"][config["setting"]]
+    stages = setting["quick_stages" if quick else "stages"]
+    runs: dict[str, Any] = {}
+    total = sum(len(_variants(proto, p)) for p in config["paths"]) * len(proto["robot"])
+    done = 0
+    for ri, rspec in enumerate(proto["robot"]):
+        robot = robot_of(rspec, config["dt"])
+        runs[rspec["name"]] = {}
+        for pi, path in enumerate(config["paths"]):
+            roles = config["paths"][path]
+            tv_ref = {roles[r]: reference_commands(config, roles[r], robot)["total_variation"] for r in roles}
+            runs[rspec["name"]][path] = {}
+            for vi, (cname, training) in enumerate(_variants(proto, path)):
+                spec = config["controllers"][cname]
+                smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
+                seeds = [_stage_seed(seed, ri, pi, vi, k) for k in range(len(stages))]
+                tuned = _exp._tune(config, setting, path, spec, stages, seeds, threads, robot=robot,
+                                   cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
+                cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))
+                         for r in ("nominal", "robust")}
+                runs[rspec["name"]][path][variant_key(cname, training)] = {
+                    "controller": cname, "training": training, "gains": tuned["gains"], "cases": cases,
+                    "tuning": {k: tuned[k] for k in ("cost", "nfev", "stages", "time_s", "history")},
+                }
+                done += 1
+                if progress is not None:
+                    progress(f"[{done}/{total}] seed {seed} {rspec['name']} {path} {cname} ({training}-trained): "
+                             f"cost {tuned['cost']:.4g}, {tuned['nfev']} evals, {tuned['time_s']:.1f} s")
+    return runs
+
+
+# ---------------------------------------------------------------------------------------------- many seeds
+
+
+def _worker(args: tuple) -> tuple[int, dict[str, Any]]:
+    proto, seed, quick = args
+    return seed, run_seed(proto, seed, quick=quick, threads=1)
+
+
+def run(
+    proto: Mapping[str, Any] | None = None,
+    seeds: Sequence[int] = (100,),
+    *,
+    quick: bool = False,
+    workers: int = 1,
+    threads: int | None = None,
+    progress: Callable[[str], Any] | None = None,
+    bounds: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Run the protocol on ``seeds`` and summarize; Ctrl-C returns what finished, marked partial.
+
+    Parameters
+    ----------
+    proto : mapping, optional
+        From :func:`load_protocol`; default the shipped protocol.
+    seeds : sequence of int
+        Each seed's role (design / held-out) is recorded next to its results.
+    quick : bool, optional
+        The protocol's ``quick_stages``: a smoke run of seconds, not a result.
+    workers : int, optional
+        Seeds run in this many processes at once (each single-threaded; results are bit-identical to a
+        serial run). Default 1: one seed at a time on ``threads`` threads.
+    progress : callable, optional
+        Called with one line per finished tuning (``workers == 1``) or per finished seed.
+    bounds : mapping, optional
+        ``bounds[robot][case][cell]``: open-loop bounds to report ratios against (``fpid bound``).
+
+    Returns
+    -------
+    dict
+        ``schema``, ``protocol``, ``seeds`` (``{seed: role}``), ``runs`` (``{seed: run_seed(...)}``),
+        ``reference_commands``, ``paper``, ``bounds``, ``summary`` (:func:`summarize`), ``partial``,
+        ``quick``, ``timings``.
+    """
+    proto = load_protocol() if proto is None else proto
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must name at least one seed")
+    if any(s < 0 for s in seeds):
+        raise ValueError(f"seeds must be >= 0, got {min(seeds)}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    t0 = time.perf_counter()
+    runs: dict[int, Any] = {}
+    partial = False
+    try:
+        if workers == 1:
+            for s in seeds:
+                runs[s] = run_seed(proto, s, quick=quick, threads=threads, progress=progress)
+        else:
+            ctx = multiprocessing.get_context("spawn")  # no fork of a process that has run C++ worker threads
+            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                futures = [pool.submit(_worker, (dict(proto), s, quick)) for s in seeds]
+                try:
+                    for fut in as_completed(futures):
+                        s, r = fut.result()
+                        runs[s] = r
+                        if progress is not None:
+                            progress(f"seed {s} done ({len(runs)}/{len(seeds)}, {time.perf_counter() - t0:.0f} s)")
+                except BaseException:
+                    for f in futures:
+                        f.cancel()
+                    raise
+    except KeyboardInterrupt:
+        partial = True
+    config = _tuner_config(proto)
+    results = {
+        "schema": SCHEMA,
+        "protocol": copy.deepcopy(dict(proto)),
+        "seeds": {str(s): seed_role(proto, s) for s in seeds if s in runs},
+        "runs": {str(s): runs[s] for s in seeds if s in runs},
+        "reference_commands": {
+            r["name"]: {case: reference_commands(config, case, robot_of(r, config["dt"])) for case in config["cases"]}
+            for r in proto["robot"]
+        },
+        "paper": {case: dict(zip(CELLS, _exp.PAPER_TABLES[case])) for case in _exp.PAPER_TABLES},
+        "ref3": {m: _paper.REF3["star_robust"][m] for m in CELLS},
+        "bounds": copy.deepcopy(dict(bounds)) if bounds else {},
+        "partial": partial,
+        "missing_seeds": [s for s in seeds if s not in runs],
+        "quick": bool(quick),
+        "timings": {"total_s": time.perf_counter() - t0, "workers": workers},
+    }
+    results["summary"] = summarize(results)
+    return results
+
+
+# ---------------------------------------------------------------------------------------------- summary
+
+
+def _median(values: list[float]) -> float:
+    return float(np.median(values)) if values else math.nan
+
+
+def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
+    """Per robot, case, variant and cell (window paper): statistics over the seeds in ``results``.
+
+    Returns
+    -------
+    dict
+        ``cells[robot][case][variant][cell] -> {median, median_ratio, share_beat, worst_ratio, seeds,
+        bound_ratio}`` (ratios are ours / paper; ``bound_ratio`` is median / bound when a bound is given),
+        ``commands[robot][case][variant] -> {metric: median}``, and ``headline[robot]`` for the primary
+        variants: ``{cells: 12, median_beats, all_seeds_beat, within_2x_bound}``.
+    """
+    proto = results["protocol"]
+    paper = results["paper"]
+    cells: dict[str, Any] = {}
+    commands: dict[str, Any] = {}
+    headline: dict[str, Any] = {}
+    seeds = list(results["runs"])
+    primary = proto["training"]["primary"]
+    for rspec in proto["robot"]:
+        rname = rspec["name"]
+        cells[rname], commands[rname] = {}, {}
+        counted = {"cells": 0, "median_beats": 0, "all_seeds_beat": 0, "within_2x_bound": 0, "bounded": 0}
+        for path, roles in _exp.DEFAULT["paths"].items():
+            for case in (roles["nominal"], roles["robust"]):
+                cells[rname][case], commands[rname][case] = {}, {}
+                for cname, training in _variants(proto, path):
+                    key = variant_key(cname, training)
+                    recs = [results["runs"][s][rname][path][key]["cases"][case]["paper"] for s in seeds]
+                    per: dict[str, Any] = {}
+                    for cell in CELLS:
+                        vals = [r[cell] for r in recs]
+                        ref = paper[case][cell]
+                        ratios = [v / ref for v in vals]
+                        bound = results.get("bounds", {}).get(rname, {}).get(case, {}).get(cell)
+                        per[cell] = {
+                            "median": _median(vals),
+                            "median_ratio": _median(ratios),
+                            "share_beat": float(np.mean([v < ref for v in vals])) if vals else math.nan,
+                            "worst_ratio": float(max(ratios)) if ratios else math.nan,
+                            "seeds": len(vals),
+                            "bound_ratio": (_median(vals) / bound) if bound else None,
+                        }
+                        if cname == proto["controllers"][path] and training == primary and vals:
+                            counted["cells"] += 1
+                            counted["median_beats"] += per[cell]["median_ratio"] < 1
+                            counted["all_seeds_beat"] += per[cell]["share_beat"] == 1.0
+                            if bound:
+                                counted["bounded"] += 1
+                                counted["within_2x_bound"] += per[cell]["bound_ratio"] <= 2.0
+                    cells[rname][case][key] = per
+                    commands[rname][case][key] = {m: _median([r[m] for r in recs]) for m in _COMMAND_METRICS}
+        headline[rname] = counted
+    return {"cells": cells, "commands": commands, "headline": headline, "seeds": len(seeds)}
+
+
+# ---------------------------------------------------------------------------------------------- verify
+
+
+def verify(results: Mapping[str, Any]) -> None:
+    """Re-simulate every stored gain vector and check its cells bit for bit.
+
+    Raises
+    ------
+    ValueError
+        Naming the seed, robot, path, variant, case and cell whose stored value the gains do not give (an
+        edited file, or one written by another version of fpid).
+    """
+    if results.get("schema") != SCHEMA:
+        raise ValueError(f"results schema must be {SCHEMA!r}, got {results.get('schema')!r}")
+    proto = results["protocol"]
+    config = _tuner_config(proto)
+    robots = {r["name"]: robot_of(r, config["dt"]) for r in proto["robot"]}
+    for seed, per_robot in results["runs"].items():
+        for rname, per_path in per_robot.items():
+            for path, per_variant in per_path.items():
+                for key, rec in per_variant.items():
+                    spec = config["controllers"][rec["controller"]]
+                    for case, stored in rec["cases"].items():
+                        got = _case_record(_exp.simulate_case(config, spec, rec["gains"], case, robots[rname]))
+                        for w in _exp.WINDOWS:
+                            for cell, value in stored[w].items():
+                                if got[w][cell] != value:
+                                    raise ValueError(
+                                        f"results do not re-simulate: seed {seed}, robot {rname}, {path} {key}, "
+                                        f"case {case}, {w} {cell}: stored {value!r}, the gains give "
+                                        f"{got[w][cell]!r}")

@@ -1,0 +1,187 @@
+"""The held-out protocol: seeds, validation, determinism across processes, re-simulation, Ctrl-C."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+
+from fpid_core import protocol as P
+from fpid_core import report
+from fpid_core._io import decode_nonfinite, jsonable
+from fpid_core.cli import main
+
+TEXT = P.load_protocol.__globals__["resources"].files("fpid_core").joinpath("protocol.toml").read_text()
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return P.run(P.load_protocol(), [0], quick=True, threads=1)
+
+
+@pytest.mark.parametrize(
+    "text, want",
+    [("100-103", [100, 101, 102, 103]), ("7", [7]), ("0,2,5-6", [0, 2, 5, 6]), (" 3 - 4 ", [3, 4])],
+)
+def test_parse_seeds(text, want):
+    assert P.parse_seeds(text) == want
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [("", "seeds must be like"), ("119-100", "is empty"), ("1-2-3", "is not a seed"), ("a", "is not a seed"),
+     ("-4", "is not a seed"), ("1,1", "names a seed twice")],
+)
+def test_bad_seed_ranges_name_the_value(text, match):
+    with pytest.raises(ValueError, match=match):
+        P.parse_seeds(text)
+
+
+@pytest.mark.parametrize(
+    "old, new, match",
+    [
+        ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = -1.0    #", r"robot\[0\] \(limited\).*wheel_speed_limit"),
+        ("wheel_accel_limit = 2.5    #", "wheel_accel_limit = 0.0    #", r"robot\[0\] \(limited\).*wheel_accel_limit"),
+        ("wheel_accel_limit = 2.5    #", "wheel_accel_limit = 0.15    #", "holding still"),
+        ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.08    #", "holding still"),
+        ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.5    #", "peak reference wheel"),
+        ('infinity = "fuzzy_pid_ff"', 'infinity = "fuzzy"', "controllers.infinity"),
+        ('primary = "nominal"', 'primary = "both"', "training.primary"),
+        ("[cost]", "[costs]", "unknown section"),
+        ("heldout_start = 100", "heldout_start = 3", "overlaps the held-out seeds"),
+    ],
+)
+def test_bad_protocols_name_the_key(old, new, match):
+    assert old in TEXT
+    with pytest.raises(ValueError, match=match):
+        P.load_protocol(TEXT.replace(old, new, 1))
+
+
+def test_the_shipped_protocol_freezes_one_controller_per_path_and_limits_the_primary_robot():
+    proto = P.load_protocol()
+    primary = proto["robot"][0]
+    assert primary["integration"] == "paper" and primary["wheel_speed_limit"] and primary["wheel_accel_limit"]
+    assert {r["integration"] for r in proto["robot"]} == {"paper", "euler"}
+    assert proto["training"]["primary"] == "nominal"
+    assert not set(proto["seeds"]["design"]) & set(range(proto["seeds"]["heldout_start"], 10_000))
+
+
+def test_every_variant_is_tuned_and_judged_on_both_cases_of_its_path(quick):
+    proto = quick["protocol"]
+    run = quick["runs"]["0"]
+    assert set(run) == {r["name"] for r in proto["robot"]}
+    for per_path in run.values():
+        for path, per_variant in per_path.items():
+            assert set(per_variant) == {"fuzzy_pid_ff/nominal", "fuzzy_pid_ff/robust", "kanayama/nominal"}
+            for rec in per_variant.values():
+                assert set(rec["cases"]) == {path, f"{path}_robust"}
+    h = quick["summary"]["headline"]["limited"]
+    assert h["cells"] == 12  # the paper's own cells: 4 cases x (x, y, theta); sums and ref [3] not counted
+    assert quick["seeds"] == {"0": "design"}
+
+
+def test_limited_robot_commands_stay_within_what_the_motors_can_do(quick):
+    proto = quick["protocol"]
+    # The commanded speeds may exceed the limits (the motor clips them), but the reference's own wheel
+    # speeds are below them by construction of the limits.
+    for r in proto["robot"]:
+        if r.get("wheel_speed_limit"):
+            for case, ref in quick["reference_commands"][r["name"]].items():
+                assert ref["max_wheel_speed"] < r["wheel_speed_limit"]
+                assert ref["max_wheel_accel"] < r["wheel_accel_limit"]
+
+
+def test_stored_gains_resimulate_to_the_stored_cells_bit_for_bit(quick):
+    # Through JSON and back, as a results file is read.
+    loaded = decode_nonfinite(json.loads(json.dumps(jsonable(quick))))
+    P.verify(loaded)
+    edited = copy.deepcopy(loaded)
+    edited["runs"]["0"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["gains"][0] *= 1.0 + 1e-9
+    with pytest.raises(ValueError, match="seed 0, robot limited, star fuzzy_pid_ff/nominal, case star"):
+        P.verify(edited)
+    other = copy.deepcopy(loaded)
+    other["schema"] = "fpid-results/1"
+    with pytest.raises(ValueError, match="schema"):
+        P.verify(other)
+
+
+def _untimed(obj):
+    """Everything but the wall times."""
+    if isinstance(obj, dict):
+        return {k: _untimed(v) for k, v in obj.items() if k != "time_s"}
+    if isinstance(obj, list):
+        return [_untimed(v) for v in obj]
+    return obj
+
+
+def test_two_processes_give_the_serial_results_bit_for_bit(quick):
+    both = P.run(P.load_protocol(), [0, 1], quick=True, workers=2)
+    assert _untimed(both["runs"]["0"]) == _untimed(quick["runs"]["0"])
+    serial = P.run(P.load_protocol(), [1], quick=True, threads=2)
+    assert _untimed(both["runs"]["1"]) == _untimed(serial["runs"]["1"])
+    assert both["runs"]["0"] != both["runs"]["1"]  # seeds matter
+
+
+def test_summary_statistics_over_seeds(quick):
+    # Three seeds made from one by scaling a cell: median, share beating the paper and worst seed.
+    res = copy.deepcopy(quick)
+    paper = res["paper"]["star"]["mse_x"]
+    for seed, factor in (("0", 0.5), ("1", 2.0), ("2", 0.25)):
+        run = copy.deepcopy(quick["runs"]["0"])
+        run["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]["paper"]["mse_x"] = factor * paper
+        res["runs"][seed] = run
+    cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["mse_x"]
+    assert cell["seeds"] == 3
+    assert cell["median_ratio"] == pytest.approx(0.5, rel=1e-15)
+    assert cell["share_beat"] == pytest.approx(2 / 3)
+    assert cell["worst_ratio"] == pytest.approx(2.0, rel=1e-15)
+
+
+def test_ctrl_c_stops_the_whole_run_and_marks_it_partial(tmp_path, monkeypatch, capsys):
+    calls = []
+    real = P.run_seed
+
+    def interrupted_second_seed(proto, seed, **kw):
+        calls.append(seed)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(proto, seed, **kw)
+
+    monkeypatch.setattr(P, "run_seed", interrupted_second_seed)
+    out = tmp_path / "r"
+    code = main(["reproduce", "--quick", "--no-plots", "--seeds", "0-2", "--workers", "1", "--out", str(out)])
+    assert code == 130
+    assert calls == [0, 1]  # seed 2 never started
+    res = json.loads((out / "results.json").read_text())
+    assert res["partial"] is True and res["missing_seeds"] == [1, 2] and list(res["runs"]) == ["0"]
+    assert "PARTIAL" in (out / "results.md").read_text()
+
+
+def test_reproduce_quick_writes_results_markdown_and_figures(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["reproduce", "--quick", "--seed", "0", "--out", str(out)]) == 0
+    res = decode_nonfinite(json.loads((out / "results.json").read_text()))
+    assert res["schema"] == P.SCHEMA and res["quick"] is True and not res["partial"]
+    assert res["metadata"]["numpy"] and res["metadata"]["command"].startswith("fpid reproduce")
+    P.verify(res)
+    md = (out / "results.md").read_text()
+    assert "QUICK" in md and "How fpid's tuned controller differs" in md and "open-loop bound" in md
+    figures = {p.name for p in (out / "figures").iterdir()}
+    for case in ("infinity", "star", "infinity_robust", "star_robust"):
+        assert {f"{case}_path.png", f"{case}_wheels.png", f"{case}_errors.png"} <= figures
+    # One convergence figure per tuned path, not per case (the robust case has no tuning of its own).
+    assert {"infinity_convergence.png", "star_convergence.png"} <= figures
+    assert "infinity_robust_convergence.png" not in figures
+    assert "of the paper's 12 cells" in capsys.readouterr().out
+    assert report.readme_results(res).count("\n") > 10
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [(["--seeds", "9-3"], "is empty"), (["--seeds", "x"], "is not a seed"), (["--seed", "-1"], "--seed must be"),
+     (["--seeds", "1", "--seed", "2"], "not both"), (["--workers", "0"], "--workers must be")],
+)
+def test_reproduce_refuses_bad_seed_arguments(tmp_path, capsys, argv, match):
+    assert main(["reproduce", "--quick", "--no-plots", "--out", str(tmp_path), *argv]) == 1
+    assert match in capsys.readouterr().err
