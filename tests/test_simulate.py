@@ -198,6 +198,25 @@ def test_population_sums_scenarios_with_weights_window_and_smoothness():
         assert costs[i] == total
 
 
+def test_log_cell_scale_sums_the_logs_of_the_weighted_cells_and_drops_zero_weights():
+    ref = infinity(T=30.0)
+    gains = random_gains(3, seed=4)
+    ctrl = FuzzyPID(np.zeros(24), feedforward=True)
+    w = (1 / 1.6529e-6, 0.0, 1 / 6.7944e-7)
+    costs = evaluate_population(ref, gains, controller=ctrl, weights=w, smoothness=0.02, cell_scale="log")
+    for i in range(3):
+        m = simulate(ref, ctrl.with_gains(gains[i])).metrics["paper"]
+        want = math.log(w[0] * m["mse_x"] + 1e-300) + math.log(w[2] * m["mse_theta"] + 1e-300)
+        want += 0.02 * m["total_variation"]
+        assert costs[i] == pytest.approx(want, rel=1e-14, abs=1e-14)
+    # Scaling a cell's weight shifts every candidate's cost alike: the ranking is that of the product of ratios.
+    shifted = evaluate_population(ref, gains, controller=ctrl, weights=(2 * w[0], 0.0, w[2]), smoothness=0.02,
+                                  cell_scale="log")
+    np.testing.assert_allclose(shifted - costs, math.log(2.0), rtol=1e-12)
+    with pytest.raises(ValueError, match="cell_scale must be one of linear, log"):
+        evaluate_population(ref, gains, controller=ctrl, cell_scale="sqrt")
+
+
 def test_population_of_other_controllers_and_noisy_robots():
     ref = star()
     robot = Robot(pose_noise_std=0.002, noise_seed=5, wheel_speed_limit=2.0)

@@ -165,7 +165,7 @@ void register_rollout(py::module_& m) {
     py::class_<PreparedCost, std::shared_ptr<PreparedCost>>(m, "PopulationCost")
         .def(py::init([](const std::vector<py::tuple>& scenarios, const Controller& controller, const RobotParams& robot,
                          const std::string& window, const std::vector<double>& weights, double smoothness,
-                         double effort, double divergence_cost, double runaway_bound, int threads) {
+                         double effort, double divergence_cost, double runaway_bound, int threads, bool log_cells) {
                  auto c = std::make_shared<PreparedCost>();
                  for (const py::tuple& t : scenarios) {
                      if (t.size() != 4)
@@ -193,13 +193,14 @@ void register_rollout(py::module_& m) {
                  o.divergence_cost = divergence_cost;
                  o.runaway_bound = runaway_bound;
                  o.threads = threads;
+                 o.log_cells = log_cells;
                  c->validate();
                  return c;
              }),
              py::arg("scenarios"), py::arg("controller"), py::arg("robot"), py::arg("window") = "paper",
              py::arg("weights") = std::vector<double>{1.0, 1.0, 1.0}, py::arg("smoothness") = 0.0,
              py::arg("effort") = 0.0, py::arg("divergence_cost") = std::numeric_limits<double>::infinity(),
-             py::arg("runaway_bound") = 1e6, py::arg("threads") = 0)
+             py::arg("runaway_bound") = 1e6, py::arg("threads") = 0, py::arg("log_cells") = false)
         .def_property_readonly("n_gains", [](const PreparedCost& c) { return c.prototype->n_gains(); })
         .def(
             "__call__",

@@ -205,7 +205,15 @@ void validate(const CostOptions& o) {
 double scenario_cost(const SimResult& r, const CostOptions& o) {
     if (r.diverged) return o.divergence_cost;
     const WindowMetrics& m = r.metrics.window(o.window);
-    double c = o.weight_x * m.mse_x + o.weight_y * m.mse_y + o.weight_theta * m.mse_theta;
+    double c = 0.0;
+    if (o.log_cells) {
+        // The floor keeps an exactly zero cell finite (log(0) = -inf would rank every such row alike).
+        const double floor = 1e-300;
+        for (const auto& [w, mse] : {std::pair{o.weight_x, m.mse_x}, {o.weight_y, m.mse_y}, {o.weight_theta, m.mse_theta}})
+            if (w != 0) c += std::log(w * mse + floor);
+    } else {
+        c = o.weight_x * m.mse_x + o.weight_y * m.mse_y + o.weight_theta * m.mse_theta;
+    }
     if (o.smoothness != 0) c += o.smoothness * m.total_variation;
     if (o.effort != 0) c += o.effort * m.effort;
     return c;

@@ -49,7 +49,7 @@ import numpy as np
 from . import _libm, optimize, trajectories
 from . import paper as _paper
 from .controllers import PID, FuzzyPID, Kanayama
-from .simulate import WINDOWS, PopulationCost, Scenario, simulate
+from .simulate import CELL_SCALES, WINDOWS, PopulationCost, Scenario, simulate
 
 __all__ = [
     "DEFAULT",
@@ -281,6 +281,8 @@ def validate_config(config: Mapping[str, Any]) -> None:
                       f"must map a case to 3 finite weights >= 0 (x, y, theta), got {cw!r}")
         if cost.get("window") not in WINDOWS:
             _fail(f"{where}.cost.window", f"must be one of {', '.join(WINDOWS)}")
+        if cost.get("cell_scale", "linear") not in CELL_SCALES:
+            _fail(f"{where}.cost.cell_scale", f"must be one of {', '.join(CELL_SCALES)}, got {cost['cell_scale']!r}")
         for key in ("stages", "quick_stages"):
             stages = s.get(key)
             if not stages:
@@ -443,6 +445,7 @@ def _tune(
             divergence_cost=float(cost_spec.get("divergence_cost", math.inf)),
             runaway_bound=float(cost_spec.get("runaway_bound", 1e6)),
             threads=threads,
+            cell_scale=cost_spec.get("cell_scale", "linear"),
         ))
 
     def cost(z: np.ndarray) -> np.ndarray:

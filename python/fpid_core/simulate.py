@@ -34,6 +34,7 @@ from .robot import Robot, paper_disturbance
 
 _REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
 WINDOWS = ("paper", "strict")
+CELL_SCALES = ("linear", "log")
 
 
 def reference_array(reference: Any) -> np.ndarray:
@@ -358,6 +359,10 @@ class PopulationCost:
         As for :func:`simulate`.
     threads : int or None, optional
         Worker threads; None uses all cores.
+    cell_scale : {"linear", "log"}, optional
+        ``"log"``: each cell enters as ``log(w_c mse_c)`` instead of ``w_c mse_c`` (a zero weight drops it),
+        so halving a cell gains the same however small it already is; with ``w_c = 1 / paper_c`` the cost is
+        the sum of the log ratios to the paper. Default "linear".
     """
 
     def __init__(
@@ -375,7 +380,11 @@ class PopulationCost:
         divergence_cost: float = math.inf,
         runaway_bound: float = 1e6,
         threads: int | None = None,
+        cell_scale: str = "linear",
     ) -> None:
+        if cell_scale not in CELL_SCALES:
+            raise ValueError(f"cell_scale must be one of {', '.join(CELL_SCALES)}, got {cell_scale!r}")
+        self.cell_scale = cell_scale
         self.scenarios = tuple(_scenarios(reference, initial_pose, disturbance))
         core_scenarios = [s._core_tuple() for s in self.scenarios]
         self.robot = _robot_for(robot, core_scenarios[0][0])
@@ -408,6 +417,7 @@ class PopulationCost:
             divergence_cost=self.divergence_cost,
             runaway_bound=self.runaway_bound,
             threads=self.threads,
+            log_cells=self.cell_scale == "log",
         )
 
     @property
@@ -451,6 +461,7 @@ def evaluate_population(
     divergence_cost: float = math.inf,
     runaway_bound: float = 1e6,
     threads: int | None = None,
+    cell_scale: str = "linear",
 ) -> np.ndarray:
     """Costs of many gain vectors (an optimizer's population), each a full closed-loop rollout per scenario.
 
@@ -468,7 +479,7 @@ def evaluate_population(
         Default ``Robot(dt=<step of the first reference>)``.
     **options
         ``controller``, ``initial_pose``, ``disturbance``, ``window``, ``weights``, ``smoothness``, ``effort``,
-        ``divergence_cost``, ``runaway_bound``, ``threads``: see :class:`PopulationCost`. The default cost is
+        ``divergence_cost``, ``runaway_bound``, ``threads``, ``cell_scale``: see :class:`PopulationCost`. The default cost is
         ``mse_x + mse_y + mse_theta`` on the paper window.
 
     Returns
@@ -488,6 +499,7 @@ def evaluate_population(
         divergence_cost=divergence_cost,
         runaway_bound=runaway_bound,
         threads=threads,
+        cell_scale=cell_scale,
     )
     return cost(gains)
 

@@ -84,6 +84,10 @@ struct Scenario {
 struct CostOptions {
     Window window = Window::paper;
     double weight_x = 1.0, weight_y = 1.0, weight_theta = 1.0;  // on mse_x, mse_y, mse_theta
+    // log_cells: each cell enters as log(weight * mse) instead of weight * mse (a weight of 0 drops the
+    // cell), so halving any cell gains the same, however small it already is; with weight = 1 / a
+    // reference value the cell counts as the log of its ratio to that value.
+    bool log_cells = false;
     double smoothness = 0.0;  // weight on the total variation of the wheel commands [1/(m/s)]
     double effort = 0.0;      // weight on the control effort
     // Cost of a scenario whose rollout diverged (times its weight). +inf by default; a large finite value
@@ -96,7 +100,8 @@ struct CostOptions {
 // Throws std::invalid_argument on non-finite or negative weights.
 void validate(const CostOptions& o);
 
-// weight_x mse_x + weight_y mse_y + weight_theta mse_theta + smoothness TV + effort * effort, on o.window.
+// weight_x mse_x + weight_y mse_y + weight_theta mse_theta (or the sum of log(weight mse) with log_cells)
+// + smoothness TV + effort * effort, on o.window.
 double scenario_cost(const SimResult& r, const CostOptions& o);
 
 // costs[i] = sum_s scenario.weight * cost(rollout of `prototype` with gains row i on scenario s).
