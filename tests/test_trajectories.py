@@ -518,3 +518,17 @@ def test_spline_validation():
         CubicSpline([0.0, 2.0, 1.0], [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="nu must be 0, 1, 2 or 3"):
         CubicSpline([0.0, 1.0], [1.0, 2.0])(0.5, nu=4)
+
+
+def test_from_waypoints_keeps_its_waypoints_through_copies():
+    pts = np.array([[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]])
+    ref = tr.from_waypoints(pts, 0.5)
+    np.testing.assert_array_equal(ref.waypoints, pts)
+    assert not ref.waypoints.flags.writeable
+    pts[0, 0] = 9.0  # a private copy: the caller's array can change
+    assert ref.waypoints[0, 0] == 0.0
+    for copy in (ref.with_initial_pose((0.0, 0.0, 0.0)), ref.resample(0.05), pickle.loads(pickle.dumps(ref))):
+        np.testing.assert_array_equal(copy.waypoints, ref.waypoints)
+    assert tr.infinity().waypoints is None
+    with pytest.raises(ValueError, match=r"'waypoints' must have shape \(M, 2\)"):
+        Reference(ref.t, ref.x, ref.y, ref.theta, ref.v, ref.omega, waypoints=[1.0, 2.0])

@@ -19,8 +19,8 @@ def _frozen(arr: np.ndarray) -> np.ndarray:
     return arr
 
 
-def _rebuild(t, x, y, theta, v, omega, initial_pose, name):  # type: ignore[no-untyped-def]
-    return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name)
+def _rebuild(t, x, y, theta, v, omega, initial_pose, name, waypoints=None):  # type: ignore[no-untyped-def]
+    return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name, waypoints=waypoints)
 
 
 class Reference:
@@ -44,6 +44,9 @@ class Reference:
         need not lie on the path. Default: the first reference pose.
     name : str
         A label for reports and plots.
+    waypoints : array_like, shape (M, 2), optional
+        The points ``(x, y)`` in [m] the path was built through (:func:`from_waypoints` sets them), kept
+        so that plots can mark them; they play no part in tracking. Default None.
 
     Raises
     ------
@@ -59,7 +62,7 @@ class Reference:
     objects. ``dt`` is set when the samples are evenly spaced (to a relative 1e-9), else it is ``None``.
     """
 
-    __slots__ = ("_t", "_x", "_y", "_theta", "_v", "_omega", "_dt", "_initial_pose", "_name")
+    __slots__ = ("_t", "_x", "_y", "_theta", "_v", "_omega", "_dt", "_initial_pose", "_name", "_waypoints")
 
     def __init__(
         self,
@@ -72,6 +75,7 @@ class Reference:
         *,
         initial_pose: Any = None,
         name: str = "reference",
+        waypoints: Any = None,
     ) -> None:
         if not isinstance(name, str):
             raise TypeError(f"name must be a string, got {name!r}")
@@ -97,10 +101,17 @@ class Reference:
             pose = np.array([cols["x"][0], cols["y"][0], cols["theta"][0]])
         else:
             pose = _checks.pose("initial_pose", initial_pose)
+        if waypoints is not None:
+            waypoints = _checks.float_array("waypoints", waypoints)
+            if waypoints.ndim != 2 or waypoints.shape[1] != 2 or waypoints.shape[0] < 1:
+                raise ValueError(f"Reference: 'waypoints' must have shape (M, 2), got {waypoints.shape}")
+            _checks.finite("waypoints", waypoints)
+            waypoints = _frozen(waypoints)
         for field, arr in cols.items():
             object.__setattr__(self, "_" + field, _frozen(arr))
         object.__setattr__(self, "_initial_pose", _frozen(pose))
         object.__setattr__(self, "_name", name)
+        object.__setattr__(self, "_waypoints", waypoints)
         object.__setattr__(self, "_dt", self._uniform_step())
 
     def _uniform_step(self) -> float | None:
@@ -121,7 +132,7 @@ class Reference:
 
     def __reduce__(self):  # type: ignore[no-untyped-def]
         cols = (self._t, self._x, self._y, self._theta, self._v, self._omega)
-        return (_rebuild, (*cols, self._initial_pose, self._name))
+        return (_rebuild, (*cols, self._initial_pose, self._name, self._waypoints))
 
     # -- data -----------------------------------------------------------------------------------------------
     @property
@@ -170,6 +181,11 @@ class Reference:
         return self._name
 
     @property
+    def waypoints(self) -> np.ndarray | None:
+        """The waypoints ``(x, y)`` [m] the path was built through (read-only, shape (M, 2)), or None."""
+        return self._waypoints
+
+    @property
     def duration(self) -> float:
         """``t[-1] - t[0]`` in [s]."""
         return float(self._t[-1] - self._t[0])
@@ -201,7 +217,8 @@ class Reference:
         Use it for robustness tests, e.g. ``star().with_initial_pose(ROBUST_START["star"])``.
         """
         return Reference(
-            self._t, self._x, self._y, self._theta, self._v, self._omega, initial_pose=pose, name=self._name
+            self._t, self._x, self._y, self._theta, self._v, self._omega, initial_pose=pose, name=self._name,
+            waypoints=self._waypoints,
         )
 
     def resample(self, dt: Any) -> Reference:
@@ -228,7 +245,7 @@ class Reference:
         t_new = np.minimum(t_new, self._t[-1])
         values = np.column_stack([self._x, self._y, self._theta, self._v, self._omega])
         cols = CubicSpline(self._t, values, bc="not-a-knot")(t_new)
-        return Reference(t_new, *cols.T, initial_pose=self._initial_pose, name=self._name)
+        return Reference(t_new, *cols.T, initial_pose=self._initial_pose, name=self._name, waypoints=self._waypoints)
 
     def __repr__(self) -> str:
         dt = "None" if self._dt is None else f"{self._dt:g}"

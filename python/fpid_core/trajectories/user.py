@@ -197,5 +197,6 @@ def from_waypoints(
     omega = speed * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / norm**3
     t = np.arange(steps + 1) * dt
     return Reference(
-        t, p[:, 0], p[:, 1], theta, np.full(t.size, speed), omega, initial_pose=initial_pose, name=name
+        t, p[:, 0], p[:, 1], theta, np.full(t.size, speed), omega, initial_pose=initial_pose, name=name,
+        waypoints=pts,
     )
