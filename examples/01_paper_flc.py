@@ -30,21 +30,12 @@ for r in strongest:
     names = [flc.inputs[i].mfs[k - 1].name for i, k in enumerate(rule.antecedent)]
     print(f"rule {r + 1:2d}: E is {names[0]:2s} and CE is {names[1]:2s} -> strength {tr.firing_strengths[r]:.3f}")
 
-try:
-    import matplotlib
+from fpid_core import plotting
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-except ImportError:
+try:
+    # The package's surface figure on the same 101 x 101 grid: labelled axes, ticks that do not collide.
+    plotting.plot_surface(flc, kind="both", resolution=101, path="paper_flc_surface.png", dpi=120)
+except ImportError:  # plotting needs matplotlib (installed with fpid)
     print("matplotlib not installed: skipping the surface plot")
 else:
-    fig = plt.figure(figsize=(6, 4.5))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot_surface(E, CE, U, cmap="viridis", linewidth=0)
-    ax.set_xlabel("E (scaled error)")
-    ax.set_ylabel("CE (scaled change of error)")
-    ax.set_zlabel("u (FLC output)")
-    ax.set_title("Paper FLC control surface (centroid, 101 samples)")
-    fig.tight_layout()
-    fig.savefig("paper_flc_surface.png", dpi=120)
     print("saved paper_flc_surface.png")

@@ -126,31 +126,132 @@ def test_wheel_figure_shows_right_then_left(runs, robust_run):
 
 
 def test_error_figure_names_the_window_and_the_mse(runs):
-    fig = P.plot_errors(runs, case="infinity", window="strict")
+    fig = P.plot_errors(runs, case="infinity", window="strict", detail=None)
     assert [a.get_ylabel() for a in fig.axes] == ["$e_x$ [m]", "$e_y$ [m]", r"$e_\theta$ [rad]"]
     np.testing.assert_array_equal(_lines(fig.axes[2])[0][2], runs["fuzzy_pid_ff"].error[:, 2])
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     m = runs["kanayama"].metrics["strict"]
     assert f"Kanayama: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²" in labels
     assert "window 'strict'" in _suptitle(fig)
-    fig = P.plot_errors(runs, window=None)
+    fig = P.plot_errors(runs, window=None, detail=None)
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["fuzzy PID + feed-forward", "Kanayama"]
 
 
-def test_convergence_is_log_scale_with_a_median(tmp_path):
-    rng = np.random.default_rng(5)
-    hist = np.minimum.accumulate(np.exp(-np.linspace(0, 6, 50))[None, :] * (1 + rng.random((4, 50))), axis=1)
+def test_error_figure_shows_the_steady_state_beside_the_start(runs):
+    # Default: a second column with |e| on a log axis, so that errors 1e4 times smaller than the start
+    # transient stay readable.
+    fig = P.plot_errors(runs, case="infinity", window=None)
+    left, right = fig.axes[0::2], fig.axes[1::2]
+    assert [a.get_ylabel() for a in left] == ["$e_x$ [m]", "$e_y$ [m]", r"$e_\theta$ [rad]"]
+    assert [a.get_ylabel() for a in right] == ["|$e_x$| [m]", "|$e_y$| [m]", r"|$e_\theta$| [rad]"]
+    assert all(a.get_yscale() == "log" for a in right) and all(a.get_yscale() == "linear" for a in left)
+    assert [a.get_xlabel() for a in fig.axes[-2:]] == ["time [s]", "time [s]"]
+    for j, ax in enumerate(right):
+        lines = {lab: y for lab, _, y in _lines(ax)}
+        np.testing.assert_array_equal(lines["Kanayama"], np.abs(runs["kanayama"].error[:, j]))
+        lo, hi = ax.get_ylim()
+        assert hi / lo < 1e7  # six decades under the largest error, not down to a zero crossing
+    assert right[0].get_title(loc="left").startswith("(d) as (a)")
+    # A time instead: the same errors from then on, the y axis fitted to that part.
+    fig = P.plot_errors(runs, detail=4.0)
+    zoom = fig.axes[5]
+    assert zoom.get_xlim() == (4.0, 12.0) and zoom.get_yscale() == "linear"
+    late = np.concatenate([np.abs(r.error[r.t >= 4.0, 2]) for r in runs.values()])
+    assert max(abs(v) for v in zoom.get_ylim()) < 1.2 * late.max()
+    assert max(abs(v) for v in fig.axes[4].get_ylim()) > 3 * late.max()  # the whole run: dominated by t = 0
+    with pytest.raises(ValueError, match="detail must lie inside"):
+        P.plot_errors(runs, detail=50.0)
+    with pytest.raises(ValueError, match="detail must be 'log'"):
+        P.plot_errors(runs, detail="zoom")
+
+
+def test_wheel_figure_draws_the_robots_limit_and_given_limits():
+    from fpid_core import Robot
+
+    ref = infinity(duration=6.0)
+    run = simulate(ref, Kanayama(1.0, 4.0, 2.0), Robot(wheel_speed_limit=0.3))
+    fig = P.plot_wheels({"kanayama": run})
+    for ax in fig.axes:
+        bounds = [ln for ln in ax.get_lines() if len(set(np.asarray(ln.get_ydata(), float))) == 1
+                  and ln.get_linestyle() == "--"]  # fmt: skip
+        assert sorted(float(ln.get_ydata()[0]) for ln in bounds) == [-0.3, 0.3]
+    assert "wheel speed limit ±0.3 m/s" in [t.get_text() for t in fig.legends[0].get_texts()]
+    # Given limits win over the robot's; an acceleration limit adds a row per wheel with dv/dt.
+    fig = P.plot_wheels({"kanayama": run}, limits=(0.25, 1.5))
+    assert [a.get_ylabel() for a in fig.axes] == [r"$v_R$ [m/s]", r"$v_L$ [m/s]", r"$\Delta v_R / \Delta t$ [m/s²]",
+                                                  r"$\Delta v_L / \Delta t$ [m/s²]"]  # fmt: skip
+    for ax, want in zip(fig.axes, (0.25, 0.25, 1.5, 1.5)):
+        ys = sorted(float(ln.get_ydata()[0]) for ln in ax.get_lines()[1:])
+        assert ys == [-want, want]
+    _, t, a = _lines(fig.axes[2])[0]
+    np.testing.assert_array_equal(t, run.t[1:])
+    np.testing.assert_allclose(a, np.diff(run.commanded[:, 1]) / 0.1)
+    # No limit anywhere: no lines.
+    fig = P.plot_wheels(simulate(ref, Kanayama()))
+    assert [len(ax.get_lines()) for ax in fig.axes] == [1, 1]
+    with pytest.raises(ValueError, match="speed limit must be a number > 0"):
+        P.plot_wheels(run, limits=(-1.0, None))
+
+
+def test_path_marks_the_waypoints_of_a_waypoint_reference():
+    from fpid_core.trajectories import from_waypoints
+
+    pts = [[0.0, 0.0], [1.0, 0.6], [2.0, 0.0], [3.0, 0.5]]
+    ref = from_waypoints(pts, 0.3)
+    run = simulate(ref, Kanayama())
+    (ax,) = P.plot_path(run, reference=ref).axes
+    marks = {lab: (x, y) for lab, x, y in _lines(ax)}
+    x, y = marks["waypoints (4)"]
+    np.testing.assert_array_equal(np.column_stack([x, y]), pts)
+    (ax,) = P.plot_path(run).axes  # no reference object: nothing to mark
+    assert not [lab for lab, _, _ in _lines(ax) if lab.startswith("waypoints")]
+
+
+def _vlines(ax):
+    return [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+
+
+def test_convergence_draws_one_line_per_controller_and_the_stage_switch(tmp_path):
+    hist = {c: np.geomspace(10.0 * (k + 1), 0.1 * (k + 1), 40) for k, c in enumerate(("fuzzy_pid", "pid", "kanayama"))}
     out = tmp_path / "conv.png"
-    fig = P.plot_convergence(hist, case="star", controller="fuzzy_pid", path=out, dpi=40)
+    fig = P.plot_convergence(hist, case="infinity", stages=(30, "firefly → PSO"), path=out, dpi=40)
     (ax,) = fig.axes
     assert ax.get_yscale() == "log" and ax.get_xlabel() == "generation"
+    assert ax.get_ylabel() == "tuning cost (as configured)"
+    runs = [ln for ln in ax.get_lines() if ln.get_linestyle() == "-"]
+    assert [ln.get_label() for ln in runs] == ["fuzzy PID", "PID", "Kanayama"]  # no median across controllers
+    np.testing.assert_array_equal(runs[1].get_ydata(), hist["pid"])
+    np.testing.assert_array_equal(runs[1].get_xdata(), np.arange(1, 41))
+    (switch,) = _vlines(ax)
+    assert list(switch.get_xdata()) == [30, 30] and switch.get_label() == "firefly → PSO, after generation 30"
+    assert "firefly → PSO" in [t.get_text().strip() for t in ax.texts]
+    assert out.stat().st_size > 0
+    # Per controller, in evaluations, with the cost's name.
+    fig = P.plot_convergence(hist, stages={"pid": [12, (25, "PSO → polish")]}, xaxis="evaluations",
+                             cost="MSE of path (Table 2)")  # fmt: skip
+    (ax,) = fig.axes
+    assert ax.get_xlabel() == "evaluations" and ax.get_ylabel() == "MSE of path (Table 2)"
+    assert sorted((ln.get_xdata()[0], ln.get_label()) for ln in _vlines(ax)) == [
+        (12, "stage switch (PID), after 12 evaluations"), (25, "PSO → polish (PID), after 25 evaluations")]
+    assert {ln.get_color() for ln in _vlines(ax)} == {P.COLORS[1]}  # the PID's colour
+    with pytest.raises(ValueError, match="stages names runs that have no history: star"):
+        P.plot_convergence(hist, stages={"star": 3})
+    with pytest.raises(ValueError, match="xaxis must be"):
+        P.plot_convergence(hist, xaxis="time")
+
+
+def test_convergence_median_of_seeds_on_request(tmp_path):
+    rng = np.random.default_rng(5)
+    hist = np.minimum.accumulate(np.exp(-np.linspace(0, 6, 50))[None, :] * (1 + rng.random((4, 50))), axis=1)
+    fig = P.plot_convergence(hist, case="star", controller="fuzzy_pid", median=True)
+    (ax,) = fig.axes
     lines = {lab: y for lab, _, y in _lines(ax)}
     np.testing.assert_array_equal(lines["run 2"], hist[1])
     np.testing.assert_array_equal(lines["median of 4 runs"], np.median(hist, axis=0))
     assert "Star path" in ax.get_title() and "fuzzy PID" in ax.get_title()
-    assert out.stat().st_size > 0
+    assert "median of 4 runs" not in {lab for lab, _, _ in _lines(P.plot_convergence(hist).axes[0])}
     # Non-positive or infinite costs (a diverged start) are left out of the log axis, not plotted as 0.
-    fig = P.plot_convergence({"seed 1": [math.inf, 1.0, 0.5, 0.0]}, median=False)
+    fig = P.plot_convergence({"seed 1": [math.inf, 1.0, 0.5, 0.0]})
     y = _lines(fig.axes[0])[0][2]
     assert np.isnan(y[0]) and np.isnan(y[3]) and list(y[1:3]) == [1.0, 0.5]
     # An OptimizeResult-like mapping with a history works as one run.
@@ -240,6 +341,10 @@ def test_surface_figure_kinds(kind, n_axes, tmp_path):
     assert len(fig.axes) == n_axes  # the contour map brings its colour bar
     assert any(getattr(a, "name", "") == "3d" for a in fig.axes) == (kind != "contour")
     assert "linspace 101" in _suptitle(fig)
+    # A human title for the built-in system, not its identifier.
+    assert _suptitle(fig).startswith("Paper FLC (Table 1): output u vs E, CE")
+    flat = [a for a in fig.axes if getattr(a, "name", "") != "3d" and a.get_xlabel()]
+    assert all(a.get_xlabel() == "E (scaled error)" for a in flat)
     assert out.stat().st_size > 0
     with pytest.raises(ValueError, match="kind must be"):
         P.plot_surface(paper_flc(), kind="mesh")
@@ -269,10 +374,37 @@ def test_figure_set_writes_every_figure(runs, tmp_path):
     assert set(files) == {"path", "states", "wheels", "errors", "convergence"}
     for f in files.values():
         assert f.endswith(".png") and _png_size(f)[0] > 0
+    # Stages, names and limits reach the figures.
+    files = P.figure_set(runs, tmp_path / "named", case="infinity", histories={"kanayama": [3.0, 2.0, 1.0]},
+                         stages={"kanayama": (2, "firefly → PSO")}, labels={"kanayama": "Kanayama (tuned)"},
+                         limits=(0.5, None), dpi=20)  # fmt: skip
+    assert set(files) == {"path", "states", "wheels", "errors", "convergence"}
     files = P.figure_set(runs["kanayama"], tmp_path / "more", case="infinity", gif_frames=2, dpi=20)
     assert set(files) == {"path", "states", "wheels", "errors", "robot"}
     with PIL_Image.open(files["robot"]) as im:
         assert im.n_frames == 2
+
+
+def test_figure_set_options_reach_the_figures(runs, monkeypatch, tmp_path):
+    calls = {}
+    for name in ("plot_path", "plot_wheels", "plot_convergence"):
+        real = getattr(P, name)
+        monkeypatch.setattr(P, name, lambda *a, _real=real, _name=name, **k: calls.setdefault(_name, (a, k)) and
+                            _real(*a, **k))  # fmt: skip
+    P.figure_set(runs, tmp_path, case="star", histories={"kanayama": [2.0, 1.0]}, stages={"kanayama": 1},
+                 labels={"kanayama": "K"}, limits=0.4, cost="weighted MSE", dpi=20)  # fmt: skip
+    (wheel_runs,), kw = calls["plot_wheels"]
+    assert list(wheel_runs) == ["fuzzy_pid_ff", "K"] and kw["limits"] == 0.4
+    (hist,), kw = calls["plot_convergence"]
+    assert list(hist) == ["K"] and kw["stages"] == {"K": 1} and kw["cost"] == "weighted MSE"
+
+
+def test_distinct_histories_drop_the_copies_of_a_tuning_run():
+    nominal = {"pid": [3.0, 1.0], "kanayama": [2.0, 2.0]}
+    same = {"pid": np.array([3.0, 1.0]), "kanayama": [2.0, 2.0]}
+    other = {"pid": [4.0, 1.0], "kanayama": [2.0, 2.0]}
+    out = P.distinct_histories({"infinity": nominal, "infinity_robust": same, "star": other, "star_robust": None})
+    assert out == {"infinity": nominal, "infinity_robust": None, "star": other, "star_robust": None}
 
 
 def test_runs_are_checked(runs):

@@ -28,7 +28,8 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -79,6 +80,12 @@ CASE_NAMES: dict[str, str] = {
     "star": "Star path",
     "infinity_robust": "Infinity path, robustness test",
     "star_robust": "Star path, robustness test",
+}
+#: Titles of the built-in systems, whose ``name`` is an identifier; a name the user set is shown as it is.
+_FIS_TITLES: dict[str, str] = {"paper_flc": "Paper FLC (Table 1)"}
+#: Axis labels of their variables (the paper's inputs and output are scaled to [-1, 1], without unit).
+_FIS_AXES: dict[str, dict[str, str]] = {
+    "paper_flc": {"E": "E (scaled error)", "CE": "CE (scaled change of error)", "u": "u (FLC output)"}
 }
 DEFAULT_SAMPLING = "linspace 101"
 DEFAULT_DPI = 150
@@ -195,13 +202,20 @@ def _title(
     return "\n".join([*textwrap.wrap(line, width), *[x for x in subs if x]])
 
 
-def _figure_legend(fig: Any, axes: Sequence[Any], ncol: int) -> None:
-    """One legend for the whole figure, below the axes (a legend on the first axes with old matplotlib)."""
+def _figure_legend(fig: Any, axes: Sequence[Any], ncol: int | None = None) -> None:
+    """One legend for the whole figure, below the axes (a legend on the first axes with old matplotlib).
+
+    ``ncol`` None fits as many columns as the figure's width holds for the longest entry.
+    """
     seen: dict[str, Any] = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             seen.setdefault(lab, h)
     handles, labels = list(seen.values()), list(seen)
+    if ncol is None:
+        # About 0.075 in per character at the legend's 8 pt, plus the handle and the gap.
+        entry = 0.6 + 0.075 * max((len(lab) for lab in labels), default=1)
+        ncol = max(1, min(len(labels), int(fig.get_figwidth() // entry)))
     try:
         fig.legend(handles, labels, loc="outside lower center", ncol=ncol, frameon=False)
     except (ValueError, TypeError, KeyError):  # pragma: no cover - matplotlib < 3.7
@@ -230,6 +244,7 @@ def plot_path(
     figsize: tuple[float, float] = (5.0, 4.6),
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
+    waypoints: Any = None,
 ) -> Any:
     """Reference and actual path in the plane (the paper's Fig. 6, 11, 16).
 
@@ -245,7 +260,8 @@ def plot_path(
         Replaces the generated title.
     reference : object, optional
         Anything with ``x`` and ``y`` arrays (e.g. a :class:`fpid_core.Reference`) drawn instead of the
-        first run's reference.
+        first run's reference; its ``waypoints``, when it has them (:func:`fpid_core.trajectories.from_waypoints`),
+        are marked.
     show_start : bool, optional
         Mark each run's start pose with a dot and a heading arrow, and the reference's first point.
     figsize : (float, float), optional
@@ -254,12 +270,20 @@ def plot_path(
         Save the figure there.
     dpi : float, optional
         Resolution of the saved file. Default 150.
+    waypoints : array_like, shape (M, 2), optional
+        Points ``(x, y)`` [m] marked on the path; default those of ``reference``, if any.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     items = _runs(runs)
+    if waypoints is None and reference is not None:
+        waypoints = getattr(reference, "waypoints", None)
+    if waypoints is not None:
+        waypoints = np.asarray(waypoints, dtype=float)
+        if waypoints.ndim != 2 or waypoints.shape[1] != 2:
+            raise ValueError(f"waypoints must have shape (M, 2), got {waypoints.shape}")
     with style():
         fig = _figure(figsize)
         ax = fig.add_subplot()
@@ -274,6 +298,10 @@ def plot_path(
             ax.plot(pose[:, 0], pose[:, 1], color=_color(k), label=_run_label(label, r), zorder=3)
         # The reference on top, thin and dashed, so that it stays visible where a run tracks it closely.
         ax.plot(rx, ry, **{**REFERENCE_STYLE, "linewidth": 0.9}, zorder=4)
+        if waypoints is not None:
+            ax.plot(waypoints[:, 0], waypoints[:, 1], linestyle="none", marker="D", markersize=4.5,
+                    markerfacecolor="white", markeredgecolor=REFERENCE_STYLE["color"], markeredgewidth=1.0,
+                    label=f"waypoints ({len(waypoints)})", zorder=5)  # fmt: skip
         if show_start:
             starts = [np.asarray(r.pose)[0] for _, r in items if np.asarray(r.pose).shape[0]]
             same = all(np.allclose(p, starts[0]) for p in starts)
@@ -329,9 +357,42 @@ def plot_path(
         return _finish(fig, path, dpi)
 
 
+@dataclass(frozen=True)
+class _Row:
+    """One panel of a stacked time plot.
+
+    ``value(run)`` gives the samples drawn against ``time(run)`` (default ``run.t``), ``ref(run)`` the
+    reference drawn dashed (or None), and ``bounds`` the values drawn as dashed horizontal lines, with
+    ``bounds_label`` in the legend.
+    """
+
+    panel: str
+    ylabel: str
+    value: Callable[[Any], np.ndarray]
+    ref: Callable[[Any], np.ndarray] | None = None
+    time: Callable[[Any], np.ndarray] | None = None
+    bounds: tuple[float, ...] = ()
+    bounds_label: str | None = None
+
+
+def _detail(value: Any, items: list[tuple[str, Any]]) -> tuple[str, float] | None:
+    """The right-hand column of the error figure: ``("log", 0)``, ``("zoom", t0)`` or None (see :func:`plot_errors`)."""
+    if value is None:
+        return None
+    if value == "log":
+        return ("log", 0.0)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"detail must be 'log', a time in [s] or None, got {value!r}")
+    t_end = max(float(np.asarray(r.t)[-1]) for _, r in items if np.asarray(r.t).size)
+    t_start = min(float(np.asarray(r.t)[0]) for _, r in items if np.asarray(r.t).size)
+    if not t_start < value < t_end:
+        raise ValueError(f"detail must lie inside the runs' time span ({t_start:g} s, {t_end:g} s), got {value!r}")
+    return ("zoom", float(value))
+
+
 def _stacked(
     items: list[tuple[str, Any]],
-    rows: list[tuple[str, str, Any, Any]],
+    rows: list[_Row],
     what: str,
     case: str | None,
     sampling: str | None,
@@ -340,32 +401,91 @@ def _stacked(
     path: Any,
     dpi: Any,
     label_of: Any = None,
+    detail: tuple[str, float] | None = None,
 ) -> Any:
     """Rows of time plots sharing one legend below them.
 
-    ``rows`` holds ``(panel name, y label, f(run) -> values, reference(run) -> values or None)``;
-    ``label_of(label, run)`` replaces a run's legend entry.
+    ``label_of(label, run)`` replaces a run's legend entry. ``detail`` adds a second column repeating every
+    row, so that the steady state is readable next to a start transient many times larger: ``("log", 0)``
+    draws ``|value|`` on a log axis, ``("zoom", t0)`` the values from ``t0`` [s] on, y scaled to that part.
     """
+    t_end = max(float(np.asarray(r.t)[-1]) for _, r in items if np.asarray(r.t).size)
+    t_start = min(float(np.asarray(r.t)[0]) for _, r in items if np.asarray(r.t).size)
+    mode, t0 = detail if detail is not None else (None, t_start)
     with style():
         fig = _figure(figsize)
-        axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
-        t_end = max(float(np.asarray(r.t)[-1]) for _, r in items if np.asarray(r.t).size)
-        t_start = min(float(np.asarray(r.t)[0]) for _, r in items if np.asarray(r.t).size)
-        for row, (ax, (panel, ylabel, value, ref)) in enumerate(zip(axes, rows)):
-            for k, (label, r) in enumerate(items):
-                lab = label_of(label, r) if label_of else _run_label(label, r)
-                ax.plot(np.asarray(r.t), value(r), color=_color(k), label=lab, zorder=3)
-            if ref is not None:
-                r0 = _longest(items)
-                ax.plot(np.asarray(r0.t), ref(r0), **{**REFERENCE_STYLE, "linewidth": 0.9}, zorder=4)
-            ax.set_ylabel(ylabel)
-            ax.set_title(f"({chr(ord('a') + row)}) {panel}", loc="left", fontsize=STYLE["axes.titlesize"])
-            if t_end > t_start:
-                ax.set_xlim(t_start, t_end)
-        axes[-1].set_xlabel("time [s]")
-        _figure_legend(fig, axes, ncol=1 if label_of else min(len(items) + 1, 4))
+        ncols = 1 if detail is None else 2
+        grid = fig.subplots(len(rows), ncols, sharex="col", squeeze=False)
+        for i, row in enumerate(rows):
+            for col in range(ncols):
+                ax = grid[i, col]
+                shown = []
+                for k, (label, r) in enumerate(items):
+                    lab = label_of(label, r) if label_of else _run_label(label, r)
+                    t = np.asarray(row.time(r) if row.time else r.t)
+                    y = np.asarray(row.value(r), dtype=float)
+                    if col and mode == "log":
+                        y = np.abs(y)
+                    ax.plot(t, y, color=_color(k), label=lab, zorder=3, **({"linewidth": 0.9} if col else {}))
+                    shown.append(y[t >= t0] if col else y)
+                if row.ref is not None and not (col and mode == "log"):
+                    r0 = _longest(items)
+                    ref = np.asarray(row.ref(r0), dtype=float)
+                    ax.plot(np.asarray(r0.t), ref, **{**REFERENCE_STYLE, "linewidth": 0.9}, zorder=4)
+                    shown.append(ref[np.asarray(r0.t) >= t0] if col else ref)
+                for b, bound in enumerate(row.bounds if not (col and mode == "log") else ()):
+                    ax.axhline(bound, color="0.35", linestyle=(0, (5, 3)), linewidth=0.9, zorder=2,
+                               label=row.bounds_label if b == 0 else None)  # fmt: skip
+                letter = chr(ord("a") + i + col * len(rows))
+                if col == 0:
+                    ax.set_ylabel(row.ylabel)
+                    ax.set_title(f"({letter}) {row.panel}", loc="left", fontsize=STYLE["axes.titlesize"])
+                    if t_end > t_start:
+                        ax.set_xlim(t_start, t_end)
+                elif mode == "log":
+                    same = chr(ord("a") + i)
+                    ax.set_title(f"({letter}) as ({same}), magnitude on a log scale", loc="left",
+                                 fontsize=STYLE["axes.titlesize"])  # fmt: skip
+                    name, bracket, unit = row.ylabel.partition(" [")
+                    ax.set_ylabel(f"|{name}|{bracket}{unit}")
+                    ax.set_yscale("log")
+                    _fit_log(ax, shown)
+                    if t_end > t_start:
+                        ax.set_xlim(t_start, t_end)
+                else:
+                    ax.set_title(f"({letter}) {row.panel}, t ≥ {t0:g} s", loc="left", fontsize=STYLE["axes.titlesize"])
+                    ax.set_xlim(t0, t_end)
+                    _fit_y(ax, shown, row.bounds)
+        for col in range(ncols):
+            grid[-1, col].set_xlabel("time [s]")
+        _figure_legend(fig, list(grid.ravel()), ncol=1 if label_of else None)
         fig.suptitle(_title(what, case, [k for k, _ in items], sampling, title, figsize[0]))
         return _finish(fig, path, dpi)
+
+
+def _fit_y(ax: Any, values: list[np.ndarray], bounds: Sequence[float]) -> None:
+    """Scale the y axis to the finite values shown (and the bounds drawn), with a margin."""
+    finite = [v[np.isfinite(v)] for v in values]
+    finite = [v for v in finite if v.size]
+    if not finite:
+        return
+    lo = min(float(v.min()) for v in finite)
+    hi = max(float(v.max()) for v in finite)
+    if bounds:
+        lo, hi = min(lo, *bounds), max(hi, *bounds)
+    pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi), 1e-12) * 0.5
+    ax.set_ylim(lo - pad, hi + pad)
+
+
+def _fit_log(ax: Any, values: list[np.ndarray], decades: float = 6.0) -> None:
+    """Log y axis from the largest value down ``decades`` (a zero crossing would pull it to 1e-300)."""
+    positive = [v[np.isfinite(v) & (v > 0)] for v in values]
+    positive = [v for v in positive if v.size]
+    if not positive:
+        return
+    hi = max(float(v.max()) for v in positive)
+    lo = max(min(float(v.min()) for v in positive), hi * 10.0**-decades)
+    ax.set_ylim(lo / 1.5, hi * 1.5)
 
 
 def plot_states(
@@ -388,17 +508,39 @@ def plot_states(
     matplotlib.figure.Figure
     """
     items = _runs(runs)
-    rows = [
-        ("response of x", "x [m]", lambda r: np.asarray(r.pose)[:, 0], lambda r: np.asarray(r.reference_pose)[:, 0]),
-        ("response of y", "y [m]", lambda r: np.asarray(r.pose)[:, 1], lambda r: np.asarray(r.reference_pose)[:, 1]),
-        (
-            r"response of $\theta$",
-            r"$\theta$ [rad]",
-            lambda r: np.asarray(r.pose)[:, 2],
-            lambda r: np.asarray(r.reference_pose)[:, 2],
-        ),
-    ]
+
+    def pose(j: int) -> Callable[[Any], np.ndarray]:
+        return lambda r: np.asarray(r.pose)[:, j]
+
+    def reference(j: int) -> Callable[[Any], np.ndarray]:
+        return lambda r: np.asarray(r.reference_pose)[:, j]
+
+    rows = [_Row(f"response of {name}", unit, pose(j), reference(j))
+            for j, (name, unit) in enumerate((("x", "x [m]"), ("y", "y [m]"), (r"$\theta$", r"$\theta$ [rad]")))]  # fmt: skip
     return _stacked(items, rows, "x, y and heading responses", case, sampling, title, figsize, path, dpi)
+
+
+def _limits(items: list[tuple[str, Any]], limits: Any) -> tuple[float | None, float | None]:
+    """``(wheel speed limit [m/s], acceleration limit [m/s^2])``: as given, else the runs' robots' speed limit."""
+    if limits is None:
+        speed, accel = None, None
+    elif isinstance(limits, (int, float)) and not isinstance(limits, bool):
+        speed, accel = limits, None
+    else:
+        try:
+            speed, accel = limits
+        except (TypeError, ValueError):
+            raise TypeError(f"limits must be None, a speed limit or a pair (speed [m/s], acceleration [m/s^2]), "
+                            f"got {limits!r}") from None  # fmt: skip
+    if speed is None:
+        # A limit the simulation applied is a fact about the runs: draw it unless the caller says otherwise.
+        found = {float(lim) for _, r in items
+                 if (lim := getattr(getattr(r, "robot", None), "wheel_speed_limit", None)) is not None}  # fmt: skip
+        speed = max(found) if found else None
+    for name, v in (("speed", speed), ("acceleration", accel)):
+        if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0):
+            raise ValueError(f"the wheel {name} limit must be a number > 0 or None, got {v!r}")
+    return (None if speed is None else float(speed)), (None if accel is None else float(accel))
 
 
 def plot_wheels(
@@ -408,9 +550,10 @@ def plot_wheels(
     case: str | None = None,
     sampling: str | None = DEFAULT_SAMPLING,
     title: str | None = None,
-    figsize: tuple[float, float] = (6.0, 4.4),
+    figsize: tuple[float, float] | None = None,
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
+    limits: Any = None,
 ) -> Any:
     """Right and left wheel linear speeds ``vR``, ``vL`` over time (the paper's Fig. 8, 13; right first).
 
@@ -419,8 +562,15 @@ def plot_wheels(
     which : {"commanded", "applied"}, optional
         The controller's output, or what the robot integrated (after delay, saturation, slip and the
         disturbance). Default "commanded".
-    runs, case, sampling, title, figsize, path, dpi
+    limits : float or (float or None, float or None), optional
+        The wheel speed limit [m/s], or ``(speed limit [m/s], acceleration limit [m/s^2])``, drawn as
+        dashed lines at plus and minus the limit. Without a speed limit, the ``wheel_speed_limit`` of the
+        runs' robots is drawn (the largest, if they differ). An acceleration limit adds two rows with
+        each wheel's acceleration, the forward difference ``(v[k+1] - v[k]) / dt`` drawn at ``t[k+1]``.
+    runs, case, sampling, title, path, dpi
         As for :func:`plot_path`.
+    figsize : (float, float), optional
+        Inches. Default (6.0, 4.4), or (6.0, 7.6) with the acceleration rows.
 
     Returns
     -------
@@ -429,10 +579,30 @@ def plot_wheels(
     if which not in ("commanded", "applied"):
         raise ValueError(f"which must be 'commanded' or 'applied', got {which!r}")
     items = _runs(runs)
-    rows = [
-        ("right wheel", r"$v_R$ [m/s]", lambda r: np.asarray(getattr(r, which))[:, 1], None),
-        ("left wheel", r"$v_L$ [m/s]", lambda r: np.asarray(getattr(r, which))[:, 0], None),
-    ]
+    speed, accel = _limits(items, limits)
+
+    def wheel(j: int) -> Callable[[Any], np.ndarray]:
+        return lambda r: np.asarray(getattr(r, which))[:, j]
+
+    def rate(j: int) -> Callable[[Any], np.ndarray]:
+        return lambda r: np.diff(np.asarray(getattr(r, which))[:, j]) / np.diff(np.asarray(r.t))
+
+    def later(r: Any) -> np.ndarray:
+        return np.asarray(r.t)[1:]
+
+    sb = (speed, -speed) if speed is not None else ()
+    ab = (accel, -accel) if accel is not None else ()
+    s_label = f"wheel speed limit ±{speed:g} m/s" if speed is not None else None
+    a_label = f"acceleration limit ±{accel:g} m/s²" if accel is not None else None
+    rows = [_Row("right wheel speed", r"$v_R$ [m/s]", wheel(1), bounds=sb, bounds_label=s_label),
+            _Row("left wheel speed", r"$v_L$ [m/s]", wheel(0), bounds=sb, bounds_label=s_label)]  # fmt: skip
+    if accel is not None:
+        rows += [_Row("right wheel acceleration", r"$\Delta v_R / \Delta t$ [m/s²]", rate(1), time=later, bounds=ab,
+                      bounds_label=a_label),
+                 _Row("left wheel acceleration", r"$\Delta v_L / \Delta t$ [m/s²]", rate(0), time=later, bounds=ab,
+                      bounds_label=a_label)]  # fmt: skip
+    if figsize is None:
+        figsize = (6.0, 4.4) if accel is None else (6.0, 7.6)
     return _stacked(items, rows, f"{which} wheel speeds", case, sampling, title, figsize, path, dpi)
 
 
@@ -443,9 +613,10 @@ def plot_errors(
     case: str | None = None,
     sampling: str | None = DEFAULT_SAMPLING,
     title: str | None = None,
-    figsize: tuple[float, float] = (6.0, 6.2),
+    figsize: tuple[float, float] | None = None,
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
+    detail: float | str | None = "log",
 ) -> Any:
     """Tracking errors ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)`` over time (the paper's Fig. 9, 14).
 
@@ -453,8 +624,15 @@ def plot_errors(
     ----------
     window : {"paper", "strict"} or None, optional
         Put each run's MSEs on this window in its legend entry (and name the window); None leaves them out.
-    runs, case, sampling, title, figsize, path, dpi
+    detail : "log", float or None, optional
+        A second column that shows the steady state, which the start transient (a heading error of a
+        radian from the paper's start poses) hides on a linear axis: "log" (default) draws ``|e|`` on a log
+        axis (six decades below the largest error), a time [s] repeats the errors from then on with the y
+        axis scaled to that part, None draws only the whole run.
+    runs, case, sampling, title, path, dpi
         As for :func:`plot_path`.
+    figsize : (float, float), optional
+        Inches. Default (8.6, 6.4) with the zoomed column, (6.0, 6.2) without.
 
     Returns
     -------
@@ -472,12 +650,16 @@ def plot_errors(
             return _run_label(label, r)
         return f"{_display(label)}: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²"
 
-    def column(j: int) -> Any:
+    def column(j: int) -> Callable[[Any], np.ndarray]:
         return lambda r: np.asarray(r.error)[:, j]
 
-    rows = [(panel, lab, column(j), None) for j, (panel, lab, _) in enumerate(names)]
+    second = _detail(detail, items)
+    if figsize is None:
+        figsize = (6.0, 6.2) if second is None else (8.6, 6.4)
+    rows = [_Row(panel, lab, column(j)) for j, (panel, lab, _) in enumerate(names)]
     what = "tracking errors" + (f", MSE on window '{window}'" if window else "")
-    return _stacked(items, rows, what, case, sampling, title, figsize, path, dpi, label_of if window else None)
+    return _stacked(items, rows, what, case, sampling, title, figsize, path, dpi, label_of if window else None,
+                    detail=second)  # fmt: skip
 
 
 # -- optimizer convergence ---------------------------------------------------------------------------------
@@ -509,32 +691,76 @@ def _histories(histories: Any) -> list[tuple[str, np.ndarray]]:
     return items
 
 
+def _switches(stages: Any, labels: Sequence[str]) -> dict[str, list[tuple[float, str]]]:
+    """``{run label: [(x, text), ...]}`` from the ``stages`` of :func:`plot_convergence`."""
+
+    def one(spec: Any, who: str) -> list[tuple[float, str]]:
+        if isinstance(spec, (int, float, np.integer, np.floating)) and not isinstance(spec, bool):
+            spec = [spec]
+        elif isinstance(spec, Sequence) and len(spec) == 2 and isinstance(spec[1], str):
+            spec = [spec]
+        if not isinstance(spec, Sequence) or isinstance(spec, str):
+            raise TypeError(f"stages[{who!r}] must be a number, an (x, text) pair or a sequence of them, got {spec!r}")
+        out = []
+        for item in spec:
+            x, text = (item, "stage switch") if not isinstance(item, Sequence) else item
+            if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)) or not math.isfinite(x):
+                raise ValueError(f"stages[{who!r}]: a stage switch must be at a finite x, got {x!r}")
+            out.append((float(x), str(text)))
+        return out
+
+    if stages is None:
+        return {}
+    if isinstance(stages, Mapping):
+        unknown = set(map(str, stages)) - set(labels)
+        if unknown:
+            raise ValueError(f"stages names runs that have no history: {', '.join(sorted(unknown))}")
+        return {str(k): one(v, str(k)) for k, v in stages.items()}
+    # One specification for every run (e.g. the same stage budgets for all of them).
+    return {lab: one(stages, lab) for lab in labels}
+
+
 def plot_convergence(
     histories: Any,
     *,
     case: str | None = None,
     controller: str | None = None,
-    ylabel: str = "best cost (MSE of path)",
-    median: bool = True,
+    ylabel: str | None = None,
+    median: bool = False,
     sampling: str | None = DEFAULT_SAMPLING,
     title: str | None = None,
-    figsize: tuple[float, float] = (5.6, 3.8),
+    figsize: tuple[float, float] = (5.6, 4.0),
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
+    cost: str | None = None,
+    xaxis: str = "generation",
+    stages: Any = None,
 ) -> Any:
-    """Best cost against generation on a log scale, several runs overlaid (the paper's Fig. 10, 15).
+    """Best cost so far on a log scale, one line per run (the paper's Fig. 10, 15).
 
     Parameters
     ----------
     histories : array, sequence, mapping or OptimizeResult
         One history (best cost so far after each generation, e.g. ``OptimizeResult.history``), a sequence
-        or ``(runs, generations)`` array of them, or a mapping ``{label: history or OptimizeResult}``.
+        or ``(runs, generations)`` array of them, or a mapping ``{label: history or OptimizeResult}``, e.g.
+        one per controller. Entry ``k`` is drawn at ``x = k + 1``.
     case, controller : str, optional
         Named in the title.
     ylabel : str, optional
-        What the cost is.
+        Replaces the y label (default: ``cost``, else "tuning cost (as configured)": the tuning cost is
+        whatever the run's configuration weighted, not the paper's MSE of path).
     median : bool, optional
-        With three or more runs of equal length, draw their median in black.
+        With three or more runs of equal length (seeds of one tuning run, not different controllers), also
+        draw their median in black. Default False.
+    cost : str, optional
+        What the cost is, e.g. "MSE of path (Table 2)"; the y label.
+    xaxis : {"generation", "evaluations"}, optional
+        What one history entry is: the x label. Default "generation".
+    stages : number, (x, text), sequence of them, or mapping, optional
+        Where the optimizer changed, in units of ``xaxis``: the number of entries of the earlier stages
+        (350 when PSO followed 350 firefly generations), optionally with a text such as "firefly → PSO"
+        (default "stage switch"). A mapping ``{label: ...}`` gives them per run. Each switch is a dotted
+        vertical line with its text; black when all runs switch there, else in the run's colour.
     sampling, title, figsize, path, dpi
         As for :func:`plot_path`.
 
@@ -546,7 +772,11 @@ def plot_convergence(
     -----
     Non-positive and non-finite costs cannot be shown on a log axis; they are left out of the lines.
     """
+    if xaxis not in ("generation", "evaluations"):
+        raise ValueError(f"xaxis must be 'generation' or 'evaluations', got {xaxis!r}")
     items = _histories(histories)
+    labels = [lab for lab, _ in items]
+    switches = _switches(stages, labels)
     many = len(items) > 4
     with style():
         fig = _figure(figsize)
@@ -555,7 +785,7 @@ def plot_convergence(
             g = np.arange(1, h.size + 1)
             shown = np.where(np.isfinite(h) & (h > 0), h, np.nan)
             kw = {"color": _color(k), "linewidth": 0.9 if many else 1.3, "alpha": 0.75 if many else 1.0}
-            ax.plot(g, shown, label=None if many else label, drawstyle="steps-post", **kw)
+            ax.plot(g, shown, label=None if many else _display(label), drawstyle="steps-post", **kw)
         lengths = {h.size for _, h in items}
         if median and len(items) >= 3 and len(lengths) == 1:
             stack = np.vstack([h for _, h in items])
@@ -572,14 +802,35 @@ def plot_convergence(
             )
         if many:
             ax.plot([], [], color="0.5", linewidth=0.9, label=f"{len(items)} runs")
+        _draw_switches(ax, switches, labels, xaxis)
         ax.set_yscale("log")
-        ax.set_xlabel("generation")
-        ax.set_ylabel(ylabel)
+        ax.set_xlabel(xaxis)
+        ax.set_ylabel(ylabel if ylabel is not None else cost if cost else "tuning cost (as configured)")
         ax.set_xlim(1, max(lengths))
-        ax.legend(loc="upper right")
+        _figure_legend(fig, [ax])
         who = [controller] if controller else []
-        ax.set_title(_title("convergence of the tuning cost", case, who, sampling, title, figsize[0]))
+        ax.set_title(_title("convergence of the tuning cost (best so far)", case, who, sampling, title, figsize[0]))
         return _finish(fig, path, dpi)
+
+
+def _draw_switches(
+    ax: Any, switches: Mapping[str, list[tuple[float, str]]], labels: Sequence[str], xaxis: str
+) -> None:
+    """Dotted vertical lines where the optimizer stage changed, with their text at the top of the axes."""
+    import matplotlib.transforms
+
+    at: dict[tuple[float, str], list[str]] = {}
+    for lab, items in switches.items():
+        for x, text in items:
+            at.setdefault((x, text), []).append(lab)
+    top = matplotlib.transforms.blended_transform_factory(ax.transData, ax.transAxes)
+    for (x, text), who in at.items():
+        shared = len(who) == len(labels)
+        color = "black" if shared else _color(labels.index(who[0]))
+        name = text if shared else f"{text} ({', '.join(_display(w) for w in who)})"
+        after = f"after {xaxis} {x:g}" if xaxis == "generation" else f"after {x:g} {xaxis}"
+        ax.axvline(x, color=color, linestyle=":", linewidth=1.2, zorder=5, label=f"{name}, {after}")
+        ax.text(x, 0.98, f" {text}", transform=top, rotation=90, va="top", ha="right", fontsize=7.5, color=color)
 
 
 # -- the FLC surface ---------------------------------------------------------------------------------------
@@ -687,12 +938,17 @@ def plot_surface(
     if figsize is None:
         figsize = (9.6, 4.2) if kind == "both" else (5.2, 4.4)
     if title is None:
-        title = f"{fis.name}: control surface of {out.name}({xa.name}, {xb.name})"
+        title = f"{_FIS_TITLES.get(fis.name, fis.name)}: output {out.name} vs {xa.name}, {xb.name}"
         if fis.type == "mamdani":
             title += f"\n{fis.defuzz} on {sampling} {samples}"
         others = [v.name for k, v in enumerate(fis.inputs) if k not in (a, b)]
         if others:
             title += "; " + ", ".join(others) + " held fixed"
+    names = _FIS_AXES.get(fis.name, {})
+
+    def axis_name(variable: str) -> str:
+        return names.get(variable, variable)
+
     with style():
         fig = _figure(figsize)
         panels = ["surface", "contour"] if kind == "both" else [kind]
@@ -713,11 +969,13 @@ def plot_surface(
                     vmax=zhi,
                     rstride=1,
                     cstride=1,
-                    linewidth=0.2,
-                    edgecolor=(0, 0, 0, 0.15),
-                    antialiased=True,
+                    # Grid lines help read a coarse surface; on a fine one they merge into dark streaks.
+                    linewidth=0.2 if resolution <= 45 else 0.0,
+                    edgecolor=(0, 0, 0, 0.15) if resolution <= 45 else "none",
+                    antialiased=resolution <= 45,
                 )
                 ax.set_zlim(zlo, zhi)
+                # Short names on the 3-D axes: long labels there are drawn across the tick labels.
                 ax.set_zlabel(out.name, labelpad=2)
                 ax.view_init(elev=28, azim=-45)
                 for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
@@ -729,9 +987,10 @@ def plot_surface(
                 ax.contour(X, Y, Z, levels=levels[::2], colors="k", linewidths=0.4, alpha=0.5)
                 ax.set_box_aspect(1)  # square whatever the units of the two inputs
                 ax.grid(False)
-                fig.colorbar(surf, ax=ax, shrink=0.85, label=out.name)
-            ax.set_xlabel(xa.name)
-            ax.set_ylabel(xb.name)
+                fig.colorbar(surf, ax=ax, shrink=0.85, label=axis_name(out.name))
+            flat = p == "contour"
+            ax.set_xlabel(axis_name(xa.name) if flat else xa.name)
+            ax.set_ylabel(axis_name(xb.name) if flat else xb.name)
         fig.suptitle(title)
         return _finish(fig, path, dpi)
 
@@ -874,6 +1133,49 @@ def animate(
 
 
 # -- the whole set ----------------------------------------------------------------------------------------
+def distinct_histories(by_case: Mapping[str, Any]) -> dict[str, Any]:
+    """The cost histories of each case, None where they repeat those of an earlier case.
+
+    A robustness case simulates the gains tuned for its path, so it carries the very histories of the
+    nominal case; passing these on to :func:`figure_set` writes one convergence figure per tuning run
+    instead of identical copies.
+
+    Parameters
+    ----------
+    by_case : mapping
+        ``{case: histories or None}``, in the order the figures are written; histories as for
+        :func:`plot_convergence`.
+
+    Returns
+    -------
+    dict
+        ``{case: histories or None}`` with the same keys.
+    """
+    seen: list[list[tuple[str, np.ndarray]]] = []
+    out: dict[str, Any] = {}
+    for case, h in by_case.items():
+        if h is None:
+            out[case] = None
+            continue
+        items = _histories(h)
+        repeat = any(
+            [a for a, _ in items] == [b for b, _ in other]
+            and all(x.shape == y.shape and np.array_equal(x, y, equal_nan=True) for (_, x), (_, y) in zip(items, other))
+            for other in seen
+        )
+        out[case] = None if repeat else h
+        if not repeat:
+            seen.append(items)
+    return out
+
+
+def _relabel(obj: Any, labels: Mapping[str, str] | None) -> Any:
+    """``obj`` with the keys of a ``{label: ...}`` mapping replaced by ``labels[label]`` where given."""
+    if not labels or not isinstance(obj, Mapping) or "history" in obj:
+        return obj
+    return {labels.get(str(k), k): v for k, v in obj.items()}
+
+
 def figure_set(
     runs: Any,
     folder: str | os.PathLike,
@@ -885,6 +1187,12 @@ def figure_set(
     dpi: float | None = None,
     fmt: str = "png",
     gif_frames: int | None = None,
+    stages: Any = None,
+    limits: Any = None,
+    labels: Mapping[str, str] | None = None,
+    reference: Any = None,
+    cost: str | None = None,
+    xaxis: str = "generation",
 ) -> dict[str, str]:
     """Write the paper's figure set for one case: path, responses, wheel speeds, errors (and convergence).
 
@@ -897,13 +1205,27 @@ def figure_set(
     case : str
         The case, for titles and file names.
     histories : optional
-        Cost histories for :func:`plot_convergence`; no convergence figure when None.
+        Cost histories for :func:`plot_convergence`; no convergence figure when None. The histories belong
+        to a tuning run, not to a case: pass them with one case only (e.g. the nominal case) and None with
+        the cases that reuse its gains, such as the robustness cases. :func:`distinct_histories` does that
+        for a mapping ``{case: histories}``.
     sampling, window, dpi
         As for the figure functions.
     fmt : str, optional
         File extension, default "png".
     gif_frames : int, optional
         Also write ``<case>_robot.gif`` (:func:`animate`) with this many frames. Default None: no GIF.
+    stages : optional
+        Where the optimizer stage changed, per controller; see :func:`plot_convergence`.
+    limits : optional
+        Wheel speed [m/s] and acceleration [m/s^2] limits; see :func:`plot_wheels`.
+    labels : mapping, optional
+        ``{key: name shown}`` for the keys of ``runs``, ``histories`` and ``stages``, replacing the
+        built-in display names (:data:`CONTROLLER_NAMES`).
+    reference : Reference, optional
+        Drawn on the path figure instead of the runs' reference, with its waypoints if it has them.
+    cost, xaxis : optional
+        What the tuning cost is and what one history entry is; see :func:`plot_convergence`.
 
     Returns
     -------
@@ -913,17 +1235,19 @@ def figure_set(
     folder = os.fspath(folder)
     os.makedirs(folder, exist_ok=True)
     out: dict[str, str] = {}
+    runs, histories, stages = (_relabel(x, labels) for x in (runs, histories, stages))
 
     def name(what: str) -> str:
         out[what] = os.path.join(folder, f"{case}_{what}.{fmt}")
         return out[what]
 
-    plot_path(runs, case=case, sampling=sampling, path=name("path"), dpi=dpi)
+    plot_path(runs, case=case, sampling=sampling, reference=reference, path=name("path"), dpi=dpi)
     plot_states(runs, case=case, sampling=sampling, path=name("states"), dpi=dpi)
-    plot_wheels(runs, case=case, sampling=sampling, path=name("wheels"), dpi=dpi)
+    plot_wheels(runs, case=case, sampling=sampling, limits=limits, path=name("wheels"), dpi=dpi)
     plot_errors(runs, case=case, sampling=sampling, window=window, path=name("errors"), dpi=dpi)
     if histories is not None:
-        plot_convergence(histories, case=case, sampling=sampling, path=name("convergence"), dpi=dpi)
+        plot_convergence(histories, case=case, sampling=sampling, stages=stages, cost=cost, xaxis=xaxis,
+                         path=name("convergence"), dpi=dpi)  # fmt: skip
     if gif_frames is not None:
         out["robot"] = os.path.join(folder, f"{case}_robot.gif")
         animate(runs, out["robot"], frames=gif_frames, case=case, sampling=sampling)
@@ -937,6 +1261,7 @@ __all__ = [
     "DEFAULT_SAMPLING",
     "STYLE",
     "animate",
+    "distinct_histories",
     "figure_set",
     "plot_convergence",
     "plot_errors",
