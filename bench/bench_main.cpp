@@ -25,6 +25,14 @@ int main(int argc, char** argv) {
     benchmark::Initialize(&n, args.data());
     // Google Benchmark's JSON context does not name its own version; compare_peers.py reports this key.
     benchmark::AddCustomContext("fpid_bench_backend", "Google Benchmark " FPID_GBENCH_VERSION);
+    // The README states the compiler of the measured build; the JSON context has no field for it.
+#if defined(__clang__)
+    benchmark::AddCustomContext("compiler", "Clang " __clang_version__);
+#elif defined(__GNUC__)
+    benchmark::AddCustomContext("compiler", "GCC " __VERSION__);
+#elif defined(_MSC_VER)
+    benchmark::AddCustomContext("compiler", "MSVC " + std::to_string(_MSC_FULL_VER));
+#endif
     if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

@@ -212,6 +212,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     machine = load_json(raw / "machine.json") or {}
     cpp0 = load_json(raw / "cpp_start.json")
+    # fpid_bench names its compiler in the JSON context (bench_main.cpp); kept with the machine so that
+    # results.json says what built the measured code.
+    machine.setdefault("compiler", (cpp0 or {}).get("context", {}).get("compiler"))
     cpp1 = load_json(raw / "cpp_end.json")
     cpp, cpp_end = cpp_table(cpp0), cpp_table(cpp1)
     peers = load_json(raw / "peers" / "results.json")
@@ -240,6 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     if tun and tun.get("versions", {}).get("fuzzylite"):
         versions.setdefault("fuzzylite C++", tun["versions"]["fuzzylite"])
     md.append(f"- Python {machine.get('python', '?')}; " + ", ".join(f"{k} {v}" for k, v in versions.items() if v))
+    md.append(f"- Compiler of fpid_bench: {machine.get('compiler') or 'not recorded'}")
     if cpp0:
         ctx = cpp0.get("context", {})
         md.append(

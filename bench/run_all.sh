@@ -25,3 +25,5 @@ rm -rf "$RAW" && mkdir -p "$RAW"
 "$PY" bench/compare_optimizers.py --overhead-only --out "$RAW"
 
 "$PY" bench/report.py
+# The README's benchmark table is rendered from results.json, never typed.
+"$PY" tools/render_readme.py
