@@ -130,11 +130,24 @@ def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Pa
             # The tuning history belongs to the path, not the case: drawn once, with the nominal case.
             histories = {labels[k]: r["tuning"]["history"] for k, r in per_variant.items()} if role == "nominal" \
                 else None
-            plotting.figure_set(runs, folder, case=case, histories=histories, gif_frames=gif_frames)
+            stages = {labels[k]: _stage_switches(r["tuning"]["stages"]) for k, r in per_variant.items()}
+            plotting.figure_set(runs, folder, case=case, histories=histories, gif_frames=gif_frames, stages=stages,
+                                limits=(robot.wheel_speed_limit, robot.wheel_accel_limit), xaxis="generation",
+                                cost="tuning cost (log cells + smoothness)"
+                                if proto["cost"].get("cell_scale") == "log" else None)
     plotting.plot_surface(paper_flc(), path=folder / "flc_surface.png")
     plt = sys.modules.get("matplotlib.pyplot")
     if plt is not None:
         plt.close("all")
+
+
+def _stage_switches(stages: list[dict[str, Any]]) -> list[tuple[int, str]]:
+    """(generation, "firefly → pso") where one optimizer stage hands over to the next."""
+    out, at = [], 0
+    for a, b in zip(stages, stages[1:]):
+        at += int(a.get("generations", 0))
+        out.append((at, f"{a['optimizer']} → {b['optimizer']}"))
+    return out
 
 
 def _reproduce_paper_setting(args: argparse.Namespace) -> int:

@@ -480,7 +480,7 @@ def _tune(
         if best_z is None or res.fun < best_f:
             best_z, best_f = np.asarray(res.x, dtype=float), float(res.fun)
         stage_log.append({"optimizer": opt, "fun": float(res.fun), "nfev": int(res.nfev), "seed": int(seeds[k]),
-                          "time_s": time.perf_counter() - ts})
+                          "generations": len(res.history), "time_s": time.perf_counter() - ts})
     params = to_params(best_z)[0]
     gains = expand_gains(kind, par, params)[0]
     return {
