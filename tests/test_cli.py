@@ -38,10 +38,24 @@ def test_reproduce_is_deterministic_for_a_seed(tmp_path):
     assert a["cases"] == b["cases"] and a["metadata"]["gains"] == b["metadata"]["gains"]
 
 
-def test_config_default_prints_a_loadable_configuration(capsys):
-    assert main(["config", "--default"]) == 0
+def test_config_prints_a_loadable_configuration(capsys):
+    assert main(["config"]) == 0
     text = capsys.readouterr().out
     assert text == cli.default_config_text() and "[reference]" in text
+
+
+def test_config_default_is_deprecated_but_accepted(capsys):
+    assert main(["config", "--default"]) == 0
+    out = capsys.readouterr()
+    assert out.out == cli.default_config_text() and "--default is deprecated" in out.err
+
+
+def test_config_keys_lists_every_section(capsys):
+    assert main(["config", "--keys"]) == 0
+    text = capsys.readouterr().out
+    for section in ("[reference]", "[robot]", "[disturbance]", "[controller]", "[cost]", "[optimizer]", "[[scenario]]"):
+        assert section in text
+    assert "circle: start, radius, speed" in text and "kanayama: none" in text
 
 
 def test_simulate_from_a_configuration(tmp_path, capsys):
@@ -51,8 +65,8 @@ def test_simulate_from_a_configuration(tmp_path, capsys):
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "o")]) == 0
     assert "MSE x" in capsys.readouterr().out
     data = json.loads((tmp_path / "o" / "simulation.json").read_text())
-    assert set(data["metrics"]) == {"paper", "strict"}
-    assert (tmp_path / "o" / "path.png").stat().st_size > 0
+    assert set(data["runs"]["infinity"]["metrics"]) == {"paper", "strict"}
+    assert (tmp_path / "o" / "infinity_path.png").stat().st_size > 0
 
 
 def test_surface_of_a_fis_file(tmp_path):

@@ -97,39 +97,26 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
     from . import config as cfgmod
-    from .simulate import Scenario
     from .tuning import tune
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
     robot = cfg.robot(ref)
-    path = cfg.section("reference").get("path", "infinity")
-    extra = []
-    for k, sc in enumerate(cfg.data.get("scenario", [])):
-        where = f"scenario[{k}]"
-        unknown = set(sc) - {"start", "disturbance", "weight"}
-        if unknown:
-            raise cfg.error(where, sorted(unknown)[0], "unknown key", ["start", "disturbance", "weight"])
-        pose = cfg.pose(where, "start", sc.get("start", "paper"), path) if "start" in sc else ref.initial_pose
-        extra.append(cfg.call(where, Scenario, {"initial_pose": pose, "weight": sc.get("weight", 1.0),
-                                                "disturbance": cfg.disturbance(where, sc.get("disturbance", "none"))},
-                              ref))
-    nominal = Scenario(ref, disturbance=cfg.disturbance())
-    optimizer = cfg.section("optimizer")
-    name = optimizer.pop("name", "firefly")
-    kwargs = {**cfg.section("cost"), **optimizer, **cfg.controller_options(), "robot": robot, "seed": cfg.seed,
-              "threads": cfg.threads}
+    scenarios = [sc for _, sc in cfg.scenarios(ref)]
+    name, options = cfg.tune_options()
+    kwargs = {**options, **cfg.controller_options(), "robot": robot, "seed": cfg.seed, "threads": cfg.threads}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     kwargs["checkpoint"] = out / "checkpoint.json"
     if args.resume:
         kwargs["resume"] = out / "checkpoint.json"
     try:
-        result = tune([nominal, *extra], cfg.controller_kind(), name, **kwargs)
+        result = tune(scenarios, cfg.controller_kind(), name, **kwargs)
     except (TypeError, ValueError) as exc:
-        raise cfg.error(None, None, str(exc)) from None
+        raise cfg.api_error(exc, ("optimizer", "cost", "controller")) from None
     result.save(out / "result.json")
     print(f"{result.message}: cost {result.fun:.6g} after {result.nfev} evaluations; wrote {out / 'result.json'}")
+    print(f"next: set [controller] gains_from = \"{(out / 'result.json').as_posix()}\" and run `fpid simulate`")
     return EXIT_INTERRUPTED if result.message == "interrupted" else EXIT_OK
 
 
@@ -148,37 +135,65 @@ def cmd_plot(args: argparse.Namespace) -> int:
         case = getattr(sc.reference, "name", None) or f"scenario{k}"
         plotting.figure_set({"tuned": run}, out, case=f"{case}_{k}" if k else case,
                             histories={"tuned": result.history} if k == 0 else None)
+    _close_figures()
     print(f"wrote {out}")
     return EXIT_OK
 
 
+def _close_figures() -> None:
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")
+
+
 def cmd_config(args: argparse.Namespace) -> int:
-    print(default_config_text(), end="")
+    """Print the embedded configuration, or (``--keys``) every key each section takes."""
+    from . import config as cfgmod
+
+    if args.default:
+        print("fpid config: --default is deprecated: `fpid config` prints the default configuration",
+              file=sys.stderr)
+    print(cfgmod.keys_text() if args.keys else default_config_text(), end="")
     return EXIT_OK
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    """Simulate the nominal case and every [[scenario]] of a configuration; write simulation.json and figures."""
     from . import config as cfgmod
+    from ._io import atomic_write_text, jsonable
     from .simulate import simulate
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
     robot = cfg.robot(ref)
     controller = cfg.controller()
-    result = simulate(ref, controller, robot, disturbance=cfg.disturbance())
-    _print_metrics(f"{cfg.section('reference').get('path', 'infinity')}: {type(controller).__name__}", result)
-    if args.out:
-        from ._io import atomic_write_text
+    runs = {}
+    scenarios = cfg.scenarios(ref)
+    for name, sc in scenarios:
+        runs[name] = simulate(sc.reference, controller, robot, initial_pose=sc.initial_pose,
+                              disturbance=sc.disturbance)
+        _print_metrics(f"{name}: {type(controller).__name__}", runs[name])
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "version": __version__,
+        "config": str(args.config),
+        "controller": cfg.controller_kind(),
+        "gains": cfg.gains(),
+        "runs": {name: {"initial_pose": sc.reference.initial_pose if sc.initial_pose is None else sc.initial_pose,
+                        "disturbance": sc.disturbance or "none", "weight": sc.weight,
+                        "diverged": runs[name].diverged, "diverged_at": runs[name].diverged_at,
+                        "metrics": runs[name].metrics}
+                 for name, sc in scenarios},
+    }
+    atomic_write_text(out / "simulation.json", json.dumps(jsonable(payload), indent=2))
+    if not args.no_plots:
+        from . import plotting
 
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        payload = {"version": __version__, "config": str(args.config), "metrics": result.metrics}
-        atomic_write_text(out / "simulation.json", json.dumps(payload, indent=2, default=float))
-        if not args.no_plots:
-            from . import plotting
-
-            plotting.plot_path([result], path=out / "path.png")
-        print(f"wrote {out}")
+        for name, r in runs.items():
+            plotting.plot_path(r, case=name, path=out / f"{name}_path.png")
+        _close_figures()
+    print(f"wrote {out}")
     return EXIT_OK
 
 
@@ -215,25 +230,32 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--gif-frames", type=int, default=80, help="frames per animation (default 80)")
     r.set_defaults(func=cmd_reproduce)
 
-    c = sub.add_parser("config", help="print the embedded configuration as a starting point")
-    c.add_argument("--default", action="store_true", help="the embedded default (the only one for now)")
+    c = sub.add_parser(
+        "config", help="print the default configuration, a starting point to edit",
+        description="Print the default configuration (TOML) to edit: `fpid config > my.toml`. With --keys, list "
+        "every key each section takes and the API function it reaches.",
+    )
+    c.add_argument("--keys", action="store_true", help="list every section's keys instead")
+    c.add_argument("--default", action="store_true",
+                   help="deprecated: the same as no option (`fpid config` prints the default)")
     c.set_defaults(func=cmd_config)
 
-    s = sub.add_parser("simulate", help="run one closed-loop simulation from a configuration file")
-    s.add_argument("config", help="TOML configuration (see `fpid config --default`)")
-    s.add_argument("--out", help="folder for simulation.json and the path figure")
-    s.add_argument("--no-plots", action="store_true")
+    s = sub.add_parser("simulate", help="simulate a configuration's controller on its path and every [[scenario]]")
+    s.add_argument("config", help="TOML configuration with gains or gains_from (see `fpid config`)")
+    s.add_argument("--out", default="fpid-simulate",
+                   help="folder for simulation.json and the path figures (default: fpid-simulate)")
+    s.add_argument("--no-plots", action="store_true", help="skip the figures")
     s.set_defaults(func=cmd_simulate)
 
     t = sub.add_parser("tune", help="tune a controller from a configuration file")
-    t.add_argument("config", help="TOML configuration (see `fpid config --default`)")
-    t.add_argument("--out", default="fpid-tune", help="folder for result.json and the checkpoint")
+    t.add_argument("config", help="TOML configuration (see `fpid config`)")
+    t.add_argument("--out", default="fpid-tune", help="folder for result.json and the checkpoint (default: fpid-tune)")
     t.add_argument("--resume", action="store_true", help="continue from the folder's checkpoint")
     t.set_defaults(func=cmd_tune)
 
     pl = sub.add_parser("plot", help="figures of a saved tuning result (fpid tune's result.json)")
     pl.add_argument("result", help="result.json written by `fpid tune` or TuneResult.save")
-    pl.add_argument("--out", help="folder (default: next to the result)")
+    pl.add_argument("--out", help="folder (default: next to the result, named after it)")
     pl.set_defaults(func=cmd_plot)
 
     f = sub.add_parser("surface", help="plot the control surface of a MATLAB .fis file")

@@ -2,28 +2,37 @@
 
 Every key of a section is the keyword of the Python function or class it configures, so the configuration can
 reach every option of the API and the API stays the one place where values are checked. This module only adds
-what a file needs: unknown keys are rejected (with the closest known key suggested), and every error names the
-file, the section and the key.
+what a file needs: unknown keys are rejected (with the closest known key suggested), a key that does not
+apply to the chosen path or controller says which key to remove, nothing falls back to a default silently,
+and every error names the file, the section and the key, with values spelled as TOML spells them.
 
 Sections
 --------
 ``[reference]``
-    ``path`` names the builder in :mod:`fpid_core.trajectories` (``infinity``, ``star``, ``circle``, ``line``,
-    ``lissajous``, ``waypoints`` for :func:`~fpid_core.trajectories.from_waypoints`, ``samples`` for a CSV file
-    of ``t, x, y[, theta, v, omega]`` read into :func:`~fpid_core.trajectories.from_samples`); the other keys
-    are that builder's keywords (``file`` for ``samples``). ``start`` is an optional initial pose
-    ``[x, y, theta]`` or the name of a preset (``"paper"``, ``"robust"`` for the paper's robustness test).
+    ``path`` (default ``"infinity"``) names the builder in :mod:`fpid_core.trajectories` (``infinity``,
+    ``star``, ``circle``, ``line``, ``lissajous``, ``waypoints`` for
+    :func:`~fpid_core.trajectories.from_waypoints`, ``samples`` for a CSV file of ``t, x, y[, theta, v, omega]``
+    read into :func:`~fpid_core.trajectories.from_samples`); the other keys are that builder's keywords
+    (``file`` for ``samples``), and a required one that is missing is an error. ``start`` is an optional
+    initial pose ``[x, y, theta]`` or the name of a preset (``"paper"``, ``"robust"`` for the paper's
+    robustness test; infinity and star only). For ``path = "line"``, ``start`` is the line's first point
+    ``[x, y]`` as in :func:`~fpid_core.trajectories.line`; give the pose as ``initial_pose`` there.
 ``[robot]``
     Keywords of :class:`fpid_core.Robot` (``dt`` defaults to the reference's step).
 ``[disturbance]``
     ``type = "none" | "paper"`` (the paper's ``0.1 sin(2t)`` on both wheels).
 ``[controller]``
-    ``type = "fuzzy_pid" | "pid" | "kanayama"``, ``gains`` (or ``gains_from`` = a saved tuning result), the
-    controller's keywords (``error_frame``, ``feedforward``, ...), ``fis`` = a MATLAB ``.fis`` file for the
-    fuzzy PID.
+    ``type = "fuzzy_pid" | "pid" | "kanayama"``; the gains as ``gains = [...]`` (24, 18 or 3 numbers in the
+    order of the controller's gain names) or ``gains_from`` = a file: what ``fpid tune`` writes (a
+    :meth:`~fpid_core.TuneResult.save` file) or the ``results.json`` of ``fpid reproduce``, which holds gains
+    per path and controller, chosen with ``gains_path`` and ``gains_controller``. The structure keywords
+    ``error_frame``, ``feedforward`` (fuzzy_pid and pid), ``fis`` = a MATLAB ``.fis`` file, ``samples``,
+    ``sampling`` (fuzzy_pid). Kanayama's controller works on robot-frame errors with feed-forward, so it
+    takes ``error_frame = "robot"`` and ``feedforward = true`` (or neither) and nothing else.
 ``[cost]``, ``[optimizer]``, ``[[scenario]]``
-    Tuning: keywords of :class:`fpid_core.PopulationCost` and of the optimizer, and extra scenarios
-    (``start``, ``disturbance``, ``weight``) scored together with the nominal case.
+    Tuning: keywords of :class:`fpid_core.PopulationCost` and of the optimizer (``name = "firefly" | "pso"``,
+    its options, ``bounds``), and extra scenarios (``start``, ``disturbance``, ``weight``) scored together
+    with the nominal case; ``fpid simulate`` runs each of them too.
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ from __future__ import annotations
 import difflib
 import inspect
 import math
+import re
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -47,8 +57,11 @@ from . import trajectories
 from .controllers import PID, FuzzyPID, Kanayama
 from .robot import Robot
 
-SECTIONS = ("reference", "robot", "disturbance", "controller", "cost", "optimizer", "scenario", "output")
+SECTIONS = ("reference", "robot", "disturbance", "controller", "cost", "optimizer", "scenario")
 TOP_LEVEL = ("seed", "threads")
+SCENARIO_KEYS = ("start", "disturbance", "weight")
+# The keywords of tune() that [cost] holds; [optimizer] holds `name`, `bounds` and the optimizer's options.
+COST_KEYS = ("window", "weights", "smoothness", "effort", "divergence_cost", "runaway_bound")
 
 _PATHS: dict[str, Callable[..., trajectories.Reference]] = {
     "infinity": trajectories.infinity,
@@ -58,12 +71,61 @@ _PATHS: dict[str, Callable[..., trajectories.Reference]] = {
     "lissajous": trajectories.lissajous,
     "waypoints": trajectories.from_waypoints,
 }
+PATHS = (*_PATHS, "samples")
 _CONTROLLERS: dict[str, type] = {"fuzzy_pid": FuzzyPID, "pid": PID, "kanayama": Kanayama}
 DISTURBANCES = ("none", "paper")
+# [controller] keys that choose the gains rather than configure the controller.
+_GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
+# The structure keywords each controller type takes (its class's keywords other than the gains).
+_STRUCTURE = {"fuzzy_pid": ("error_frame", "feedforward", "fis", "samples", "sampling"),
+              "pid": ("error_frame", "feedforward"), "kanayama": ()}
+# Kanayama's law is fixed to these: a file that states them is consistent, any other value is refused.
+_KANAYAMA_FIXED = {"error_frame": "robot", "feedforward": True}
 
 
 class ConfigError(ValueError):
     """A configuration that cannot be used; the message names the file, section and key."""
+
+
+def toml_value(value: Any) -> str:
+    """``value`` spelled as TOML writes it (``true``, ``"text"``, ``[1.0, 2]``), for messages."""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
+    if isinstance(value, str):
+        # A JSON string is a TOML basic string (same escapes).
+        import json
+
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
+    if value is None:
+        return "(unset)"
+    return str(value)  # dates and times: TOML writes them as ISO 8601, as str() does
+
+
+def _leaves(value: Any) -> list[Any]:
+    """``value`` and, for a list or table, everything inside it."""
+    if isinstance(value, Mapping):
+        return [value, *(x for v in value.values() for x in _leaves(v))]
+    if isinstance(value, list):
+        return [value, *(x for v in value for x in _leaves(v))]
+    return [value]
+
+
+def toml_spelling(message: str, values: Any) -> str:
+    """An API message about ``values`` with their Python spelling replaced by TOML's."""
+    for v in sorted(_leaves(values), key=lambda v: -len(repr(v))):
+        if isinstance(v, (str, list, Mapping, float)) and repr(v) != toml_value(v):
+            message = message.replace(repr(v), toml_value(v))
+    message = re.sub(r"\bTrue\b", "true", re.sub(r"\bFalse\b", "false", message))
+    return re.sub(r"\bor None\b", "or left out", message)
 
 
 class Config:
@@ -93,6 +155,7 @@ class Config:
 
     # -- messages --------------------------------------------------------------------------------------
     def error(self, section: str | None, key: str | None, message: str, known: Any = None) -> ConfigError:
+        """A :class:`ConfigError` located at ``[section] key`` of this file, with the closest known key."""
         where = f"{self.source}: " + (f"[{section}] " if section else "") + (f"{key}: " if key else "")
         hint = ""
         if key is not None and known:
@@ -107,48 +170,67 @@ class Config:
     def seed(self) -> int:
         seed = self.data.get("seed", 0)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise self.error(None, "seed", f"must be a non-negative integer, got {seed!r}")
+            raise self.error(None, "seed", f"must be a non-negative integer, got {toml_value(seed)}")
         return seed
 
     @property
     def threads(self) -> int | None:
         threads = self.data.get("threads")
         if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
-            raise self.error(None, "threads", f"must be a positive integer, got {threads!r}")
+            raise self.error(None, "threads", f"must be a positive integer, got {toml_value(threads)}")
         return threads
 
-    def call(self, section: str, fn: Callable[..., Any], kwargs: Mapping[str, Any], *args: Any) -> Any:
-        """``fn(*args, **kwargs)`` with unknown keys refused and the API's own errors given a location."""
+    def call(self, section: str, fn: Callable[..., Any], kwargs: Mapping[str, Any], *args: Any,
+             what: str | None = None) -> Any:
+        """``fn(*args, **kwargs)`` with unknown keys refused and the API's own errors given a location.
+
+        ``what`` (e.g. ``path = "circle"``) says whose keys these are, in the messages.
+        """
         params = inspect.signature(fn).parameters
         accepts_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
         names = [n for n, p in params.items() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
+        names = names[len(args):]
         for key in kwargs:
             if not accepts_any and key not in names:
-                raise self.error(section, key, "unknown key", names)
+                raise self.error(section, key, "unknown key" + (f" for {what}" if what else ""), names)
+        if what:
+            missing = [n for n in names if params[n].default is params[n].empty and n not in kwargs]
+            if missing:
+                raise self.error(section, None, f"{missing[0]} is required for {what} (its keys: {', '.join(names)})")
         try:
             return fn(*args, **kwargs)
         except (TypeError, ValueError, ArithmeticError) as exc:
             # ArithmeticError: e.g. int(duration / dt) of a path far too long for the double range.
-            raise self.error(section, None, str(exc)) from None
+            raise self.error(section, None, toml_spelling(str(exc), dict(kwargs))) from None
 
     # -- builders --------------------------------------------------------------------------------------
+    def path_name(self) -> str:
+        path = self.section("reference").get("path", "infinity")
+        if not isinstance(path, str) or path not in PATHS:
+            raise self.error("reference", "path", f"unknown path {toml_value(path)}", list(PATHS))
+        return path
+
     def reference(self) -> trajectories.Reference:
         """The reference path of ``[reference]`` with its start pose applied."""
         sec = self.section("reference")
-        path = sec.pop("path", "infinity")
-        start = sec.pop("start", None)
-        if not isinstance(path, str):
-            raise self.error("reference", "path", f"must be a path name, got {path!r}", [*_PATHS, "samples"])
+        path = self.path_name()
+        sec.pop("path", None)
+        what = f"path = {toml_value(path)}"
+        # A line's own keyword `start` is its first point; every other path's `start` is the robot's pose.
+        start = None if path == "line" else sec.pop("start", None)
+        if start is not None and "initial_pose" in sec:
+            raise self.error("reference", "start", "start and initial_pose both set the start pose: keep one")
         if path == "samples":
-            file = sec.pop("file", None)
+            if "file" not in sec:
+                raise self.error("reference", None, f"file is required for {what} (a CSV file of t, x, y[, theta, "
+                                 "v, omega])")
+            file = sec.pop("file")
             if not isinstance(file, str):
-                raise self.error("reference", "file", "a CSV file path is required for path = 'samples'")
+                raise self.error("reference", "file", f"must be a CSV file path, got {toml_value(file)}")
             columns = _read_csv(self, Path(self._relative(file)))
-            ref = self.call("reference", trajectories.from_samples, sec, *columns)
-        elif path in _PATHS:
-            ref = self.call("reference", _PATHS[path], sec)
+            ref = self.call("reference", trajectories.from_samples, sec, *columns, what=what)
         else:
-            raise self.error("reference", "path", f"unknown path {path!r}", [*_PATHS, "samples"])
+            ref = self.call("reference", _PATHS[path], sec, what=what)
         if start is not None:
             ref = ref.with_initial_pose(self.pose("reference", "start", start, path))
         return ref
@@ -157,19 +239,18 @@ class Config:
         """A start pose: ``[x, y, theta]`` or a preset name of the paper's paths."""
         if isinstance(value, str):
             presets = {"paper": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
-            if not isinstance(path, str):
-                raise self.error(section, key, f"a preset start needs a path name, got path = {path!r}")
             if value not in presets:
-                raise self.error(section, key, f"unknown preset {value!r}", list(presets))
+                raise self.error(section, key, f"unknown preset {toml_value(value)}", list(presets))
             if path not in presets[value]:
-                raise self.error(section, key, f"preset {value!r} exists for {', '.join(presets[value])} only")
+                raise self.error(section, key, f"preset {toml_value(value)} exists for path = "
+                                 f"{' or '.join(map(toml_value, presets[value]))} only; give [x, y, theta]")
             return np.asarray(presets[value][path], dtype=float)
         try:
             p = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
-            raise self.error(section, key, f"must be [x, y, theta] numbers, got {value!r}") from None
+            raise self.error(section, key, f"must be [x, y, theta] numbers, got {toml_value(value)}") from None
         if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise self.error(section, key, f"must be three finite numbers [x, y, theta], got {value!r}")
+            raise self.error(section, key, f"must be three finite numbers [x, y, theta], got {toml_value(value)}")
         return p
 
     def robot(self, reference: trajectories.Reference | None = None) -> Robot:
@@ -186,65 +267,202 @@ class Config:
                 raise self.error("disturbance", sorted(extra)[0], "unknown key", ["type"])
         if not isinstance(value, str) or value not in DISTURBANCES:
             raise self.error(section, "type" if section == "disturbance" else "disturbance",
-                             f"must be one of {', '.join(DISTURBANCES)}, got {value!r}")
+                             f"must be one of {', '.join(map(toml_value, DISTURBANCES))}, got {toml_value(value)}")
         return None if value == "none" else "paper"
+
+    def scenarios(self, reference: trajectories.Reference | None = None) -> list[tuple[str, Any]]:
+        """``(name, Scenario)`` of the nominal case and of every ``[[scenario]]``, in file order."""
+        from .simulate import Scenario
+
+        ref = self.reference() if reference is None else reference
+        path = self.path_name()
+        out = [(path, Scenario(ref, disturbance=self.disturbance()))]
+        for k, sc in enumerate(self.data.get("scenario", [])):
+            where = f"scenario[{k}]"
+            unknown = sorted(set(sc) - set(SCENARIO_KEYS))
+            if unknown:
+                raise self.error(where, unknown[0], "unknown key", list(SCENARIO_KEYS))
+            pose = self.pose(where, "start", sc["start"], path) if "start" in sc else ref.initial_pose
+            kwargs = {"initial_pose": pose, "weight": sc.get("weight", 1.0),
+                      "disturbance": self.disturbance(where, sc.get("disturbance", "none"))}
+            out.append((f"{path}_scenario{k + 1}", self.call(where, Scenario, kwargs, ref)))
+        return out
 
     def controller_kind(self) -> str:
         kind = self.section("controller").get("type", "fuzzy_pid")
         if not isinstance(kind, str) or kind not in _CONTROLLERS:
-            raise self.error("controller", "type", f"unknown controller {kind!r}", list(_CONTROLLERS))
+            raise self.error("controller", "type", f"unknown controller {toml_value(kind)}", list(_CONTROLLERS))
         return kind
 
     def controller_options(self) -> dict[str, Any]:
-        """The controller's keywords other than its gains (a ``fis`` file is read here)."""
+        """The controller's structure keywords (a ``fis`` file is read here), checked against its type."""
         sec = self.section("controller")
         kind = self.controller_kind()
-        for key in ("type", "gains", "gains_from"):
+        for key in ("type", *_GAIN_KEYS):
             sec.pop(key, None)
+        every = sorted({k for keys in _STRUCTURE.values() for k in keys})
+        for key in list(sec):
+            if key in _STRUCTURE[kind]:
+                continue
+            if key not in every:
+                raise self.error("controller", key, "unknown key", [*_STRUCTURE[kind], "type", *_GAIN_KEYS])
+            if kind == "kanayama" and key in _KANAYAMA_FIXED:
+                fixed = toml_value(_KANAYAMA_FIXED[key])
+                if sec[key] == _KANAYAMA_FIXED[key] and type(sec[key]) is type(_KANAYAMA_FIXED[key]):
+                    del sec[key]  # what Kanayama does anyway
+                    continue
+                raise self.error("controller", key, f"type = \"kanayama\" always has {key} = {fixed}: remove "
+                                 f"{key} (or set it to {fixed}), or choose type = \"fuzzy_pid\" or \"pid\"")
+            takers = " or ".join(f'"{k}"' for k, keys in _STRUCTURE.items() if key in keys)
+            raise self.error("controller", key, f"applies to type = {takers} only, not {toml_value(kind)}: remove it")
         if "fis" in sec:
-            if kind != "fuzzy_pid":
-                raise self.error("controller", "fis", "only the fuzzy_pid controller takes a FIS")
             from .fuzzy import read_fis
 
             if not isinstance(sec["fis"], str):
-                raise self.error("controller", "fis", f"must be a .fis file path, got {sec['fis']!r}")
+                raise self.error("controller", "fis", f"must be a .fis file path, got {toml_value(sec['fis'])}")
             try:
                 sec["fis"] = read_fis(self._relative(sec["fis"]), clamp_inputs=True)
             except (OSError, ValueError) as exc:
                 raise self.error("controller", "fis", str(exc)) from None
         return sec
 
-    def controller(self, gains: Any = None) -> Any:
-        """The controller of ``[controller]`` with ``gains`` (else ``gains`` or ``gains_from`` from the file)."""
+    def gains(self) -> list[float]:
+        """The gains of ``[controller]``: ``gains`` or what ``gains_from`` names, length-checked for its type."""
         sec = self.section("controller")
         kind = self.controller_kind()
+        for key in ("gains_path", "gains_controller"):
+            if key in sec and "gains_from" not in sec:
+                raise self.error("controller", key, "only applies with gains_from = a results.json of "
+                                 "`fpid reproduce`: remove it")
+        if "gains" in sec and "gains_from" in sec:
+            raise self.error("controller", "gains_from", "gains and gains_from are both set: keep one")
+        if "gains" in sec:
+            return self.gain_list("gains", sec["gains"])
+        if "gains_from" in sec:
+            return self._gains_from(sec["gains_from"])
+        names = _gain_names(kind)
+        raise self.error("controller", None, f"type = {toml_value(kind)} needs gains = [...] ({len(names)} numbers: "
+                         f"{_name_range(names)}) or gains_from = a file `fpid tune` wrote (e.g. "
+                         "\"fpid-tune/result.json\")")
+
+    def gain_list(self, key: str, value: Any, source: str = "") -> list[float]:
+        """``value`` as a list of floats of the length ``[controller] type`` takes."""
+        out = _floats(self, key, value)
+        kind = self.controller_kind()
+        names = _gain_names(kind)
+        if len(out) != len(names):
+            raise self.error("controller", key, f"{source}type = {toml_value(kind)} takes {len(names)} gains "
+                             f"({_name_range(names)}), got {len(out)}")
+        return out
+
+    def controller(self, gains: Any = None) -> Any:
+        """The controller of ``[controller]`` with ``gains`` (else ``gains`` or ``gains_from`` from the file)."""
+        kind = self.controller_kind()
         options = self.controller_options()
-        if gains is None:
-            gains = sec.get("gains")
-            if gains is None and "gains_from" in sec:
-                gains = self._gains_from(sec["gains_from"])
+        gains = self.gains() if gains is None else self.gain_list("gains", list(np.ravel(gains)))
         if kind == "kanayama":
-            if gains is not None:
-                options = {**dict(zip(("kx", "ky", "ktheta"), _floats(self, "gains", gains))), **options}
-            return self.call("controller", Kanayama, options)
-        if gains is None:
-            raise self.error("controller", "gains", f"the {kind} controller needs gains (or gains_from = a result file)")
-        return self.call("controller", _CONTROLLERS[kind], options, _floats(self, "gains", gains))
+            return self.call("controller", Kanayama, {}, *gains)
+        return self.call("controller", _CONTROLLERS[kind], options, gains)
+
+    def tune_options(self) -> tuple[str, dict[str, Any]]:
+        """The optimizer's name and the keywords of :func:`~fpid_core.tune` from ``[cost]`` and ``[optimizer]``."""
+        from .tuning import _OPTION_KINDS, OPTIMIZERS
+
+        cost = self.section("cost")
+        for key in cost:
+            if key not in COST_KEYS:
+                raise self.error("cost", key, "unknown key", list(COST_KEYS))
+        options = self.section("optimizer")
+        name = options.pop("name", "firefly")
+        if not isinstance(name, str) or name not in OPTIMIZERS:
+            raise self.error("optimizer", "name", f"unknown optimizer {toml_value(name)}", list(OPTIMIZERS))
+        known = ["bounds", "checkpoint_every", *_OPTION_KINDS[name]]
+        for key in options:
+            if key not in known:
+                raise self.error("optimizer", key, f"unknown key for name = {toml_value(name)}", known)
+        return name, {**cost, **options}
+
+    def api_error(self, exc: Exception, sections: tuple[str, ...]) -> ConfigError:
+        """``exc`` of an API call that took keys of several ``sections``, located at the key it names."""
+        message = str(exc)
+        for section in sections:
+            values = self.section(section)
+            for key in sorted(values, key=len, reverse=True):
+                if re.search(rf"\b{re.escape(key)}\b", message):
+                    return self.error(section, key, toml_spelling(message, values))
+        return self.error(None, None, toml_spelling(message, {s: self.section(s) for s in sections}))
 
     def _gains_from(self, file: Any) -> list[float]:
-        import json
+        from .tuning import load_result
 
         if not isinstance(file, str):
-            raise self.error("controller", "gains_from", f"must be a result file path, got {file!r}")
+            raise self.error("controller", "gains_from", f"must be a result file path, got {toml_value(file)}")
         path = Path(self._relative(file))
         try:
-            data = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
+            result = load_result(path)
+        except OSError as exc:
             raise self.error("controller", "gains_from", f"cannot read {path}: {exc}") from None
-        gains = data.get("gains") if isinstance(data, dict) else None
-        if gains is None:
-            raise self.error("controller", "gains_from", f"{path} holds no 'gains'")
-        return _floats(self, "gains_from", gains)
+        except ValueError as exc:
+            results = _reproduce_results(path)
+            if results is None:
+                raise self.error("controller", "gains_from", f"{exc}; expected what `fpid tune` writes "
+                                 "(result.json) or the results.json of `fpid reproduce`") from None
+            return self._gains_of_results(path, results)
+        for key in ("gains_path", "gains_controller"):
+            if key in self.section("controller"):
+                raise self.error("controller", key, f"{path} is a tuning result with one set of gains: remove {key}")
+        tuned = dict(result.settings["controller"])
+        kind = tuned.pop("name")
+        self._same_kind(path, kind)
+        if kind != "kanayama":
+            self._same_structure(path, tuned)
+        return self.gain_list("gains_from", result.x.tolist(), f"{path}: ")
+
+    def _same_kind(self, path: Path, kind: str) -> None:
+        if kind != self.controller_kind():
+            raise self.error("controller", "type", f"gains_from = {toml_value(str(path))} holds gains of a "
+                             f"{toml_value(kind)} controller: set type = {toml_value(kind)}")
+
+    def _same_structure(self, path: Path, tuned: Mapping[str, Any]) -> None:
+        """Refuse gains tuned for another structure (frame, feed-forward, FIS) than this file's controller."""
+        from .tuning import _controller_settings, _normalized
+
+        options = self.controller_options()
+        ours = _normalized(_controller_settings(self.controller_kind(), options))
+        for key, value in sorted(ours.items()):
+            if key in tuned and tuned[key] != value:
+                fix = "point fis at the FIS it was tuned with" if key == "fis" else f"set {key} = {toml_value(tuned[key])}"
+                raise self.error("controller", key, f"gains_from = {toml_value(str(path))} was tuned with another "
+                                 f"{key}: {fix}, or tune again")
+
+    def _gains_of_results(self, path: Path, results: Mapping[str, Any]) -> list[float]:
+        """Gains from the ``results.json`` of ``fpid reproduce``: per path, then per controller."""
+        from .experiments import DEFAULT
+
+        sec = self.section("controller")
+        table = results.get("metadata", {}).get("gains")
+        if not isinstance(table, Mapping) or not table:
+            raise self.error("controller", "gains_from", f"{path} holds no gains (metadata.gains)")
+        path_name = self._pick(path, "gains_path", sec.get("gains_path"), table, "path")
+        per = table[path_name]
+        name = self._pick(path, "gains_controller", sec.get("gains_controller"), per, "controller")
+        spec = dict(DEFAULT["controllers"].get(name, {}))
+        kind = spec.pop("kind", self.controller_kind())
+        self._same_kind(path, kind)
+        if kind != "kanayama":
+            self._same_structure(path, spec)
+        return self.gain_list("gains_from", per[name], f"{path} [{path_name}][{name}]: ")
+
+    def _pick(self, path: Path, key: str, value: Any, choices: Mapping[str, Any], what: str) -> str:
+        listed = ", ".join(map(toml_value, choices))
+        if value is None:
+            if len(choices) == 1:
+                return next(iter(choices))
+            raise self.error("controller", None, f"gains_from = {toml_value(str(path))} holds gains for more than one "
+                             f"{what}: set {key} = one of {listed}")
+        if not isinstance(value, str) or value not in choices:
+            raise self.error("controller", key, f"{path} has no {what} {toml_value(value)}; choose one of {listed}")
+        return value
 
     def _relative(self, file: str) -> str:
         """Paths in a file are relative to the file."""
@@ -254,15 +472,35 @@ class Config:
         return str(p)
 
 
+def _gain_names(kind: str) -> tuple[str, ...]:
+    from .tuning import _GAIN_NAMES
+
+    return _GAIN_NAMES[kind]
+
+
+def _name_range(names: tuple[str, ...]) -> str:
+    return ", ".join(names) if len(names) <= 3 else f"{names[0]}, {names[1]}, ..., {names[-1]}"
+
+
+def _reproduce_results(path: Path) -> dict | None:
+    """The results of ``fpid reproduce`` in ``path``, or None if it is not such a file."""
+    from .report import SCHEMA, read_results
+
+    try:
+        results = read_results(path)
+    except (OSError, ValueError):
+        return None
+    return results if isinstance(results, dict) and results.get("schema") == SCHEMA else None
+
+
 def _floats(cfg: Config, key: str, value: Any) -> list[float]:
     if not isinstance(value, list):  # a string or a table would iterate as characters or keys
-        raise cfg.error("controller", key, f"must be a list of numbers, got {value!r}")
-    try:
-        out = [float(v) for v in value]
-    except (TypeError, ValueError):
-        raise cfg.error("controller", key, f"must be a list of numbers, got {value!r}") from None
+        raise cfg.error("controller", key, f"must be a list of numbers, got {toml_value(value)}")
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        raise cfg.error("controller", key, f"must be a list of numbers, got {toml_value(value)}")
+    out = [float(v) for v in value]
     if not all(math.isfinite(v) for v in out):
-        raise cfg.error("controller", key, "must be finite numbers")
+        raise cfg.error("controller", key, f"must be finite numbers, got {toml_value(value)}")
     return out
 
 
@@ -281,7 +519,7 @@ def _read_csv(cfg: Config, path: Path) -> list[np.ndarray]:
         except ValueError:
             if not rows:  # a header line
                 continue
-            raise cfg.error("reference", "file", f"{path}, line {lineno}: not a row of numbers: {line!r}") from None
+            raise cfg.error("reference", "file", f"{path}, line {lineno}: not a row of numbers: {toml_value(line)}") from None
     widths = {len(r) for r in rows}
     if not rows or len(widths) != 1 or not 3 <= widths.pop() <= 6:
         raise cfg.error("reference", "file", f"{path}: expected rows of 3 to 6 numbers (t, x, y[, theta, v, omega])")
@@ -311,3 +549,32 @@ def load(path: str | Path) -> Config:
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read: {exc}") from None
     return loads(text, str(path))
+
+
+def keys_text() -> str:
+    """Every key of every section and what it reaches, as ``fpid config --keys`` prints it."""
+    from .tuning import _OPTION_KINDS
+
+    def keywords(fn: Callable[..., Any], skip: int = 0) -> str:
+        params = list(inspect.signature(fn).parameters.values())[skip:]
+        return ", ".join(p.name for p in params if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD))
+
+    lines = [f"top level: {', '.join(TOP_LEVEL)}", "[reference] path = one of " + ", ".join(PATHS) + ", plus:"]
+    for name, fn in _PATHS.items():
+        own = "" if name == "line" else "start, "  # a line's `start` is its own first point
+        lines.append(f"  {name}: {own}{keywords(fn)}  (fpid_core.trajectories.{fn.__name__})")
+    lines.append(f"  samples: start, file, {keywords(trajectories.from_samples, 6)}  (a CSV file of t, x, y[, theta, "
+                 "v, omega] read into fpid_core.trajectories.from_samples)")
+    lines.append(f"[robot] {keywords(Robot)}  (fpid_core.Robot)")
+    lines.append(f"[disturbance] type = one of {', '.join(DISTURBANCES)}")
+    lines.append(f"[controller] type = one of {', '.join(_CONTROLLERS)}; {', '.join(_GAIN_KEYS)}; and")
+    for kind, keys in _STRUCTURE.items():
+        fixed = ", ".join(f"{k} = {toml_value(v)}" for k, v in _KANAYAMA_FIXED.items())
+        lines.append(f"  {kind}: {', '.join(keys)}" if keys else f"  {kind}: none (it always has {fixed})")
+    lines.append(f"[cost] {', '.join(COST_KEYS)}  (fpid_core.tune)")
+    lines.append("[optimizer] name = one of " + ", ".join(_OPTION_KINDS) + "; bounds, checkpoint_every; and")
+    for name, kinds in _OPTION_KINDS.items():
+        lines.append(f"  {name}: {', '.join(kinds)}  (fpid_core.optimize.{name})")
+    lines.append("[[scenario]] start = [x, y, theta] or a preset, disturbance = one of "
+                 f"{', '.join(DISTURBANCES)}, weight  (fpid_core.Scenario)")
+    return "\n".join(lines) + "\n"
