@@ -1,6 +1,7 @@
 """The TOML configuration: every error names the file, section and key; values reach the API unchanged."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -82,3 +83,287 @@ def test_errors_name_file_section_and_key(text, message):
 def test_missing_file_is_a_config_error(tmp_path):
     with pytest.raises(config.ConfigError, match="cannot read"):
         config.load(tmp_path / "nope.toml")
+
+
+# -- gains_from: every file fpid writes with gains --------------------------------------------------------------
+
+def _tuned(tmp_path, controller="fuzzy_pid", **options):
+    res = fpid_core.tune(fpid_core.trajectories.circle(1.0, 0.5, duration=3.0), controller, n=2, generations=1,
+                         progress=False, **options)
+    return res, res.save(tmp_path / "result.json")
+
+
+@pytest.mark.parametrize("controller", ["fuzzy_pid", "pid", "kanayama"])
+def test_gains_from_a_saved_tuning_result(tmp_path, controller):
+    res, file = _tuned(tmp_path, controller)
+    (tmp_path / "c.toml").write_text(f"[controller]\ntype = '{controller}'\ngains_from = 'result.json'\n")
+    c = config.load(tmp_path / "c.toml").controller()
+    np.testing.assert_array_equal(np.ravel(c.gains), res.x)
+
+
+def test_gains_from_a_result_of_another_structure_says_what_to_set(tmp_path):
+    _tuned(tmp_path, "fuzzy_pid", feedforward=True)
+    (tmp_path / "c.toml").write_text("[controller]\ngains_from = 'result.json'\n")
+    with pytest.raises(config.ConfigError, match=r"\[controller\] feedforward: .* tuned with another feedforward: "
+                       "set feedforward = true"):
+        config.load(tmp_path / "c.toml").controller()
+    (tmp_path / "c.toml").write_text("[controller]\ntype = 'pid'\ngains_from = 'result.json'\n")
+    with pytest.raises(config.ConfigError, match=r'\[controller\] type: .* holds gains of a "fuzzy_pid" controller: '
+                       'set type = "fuzzy_pid"'):
+        config.load(tmp_path / "c.toml").controller()
+    (tmp_path / "c.toml").write_text("[controller]\nfeedforward = true\ngains_from = 'result.json'\ngains_path = 'x'\n")
+    with pytest.raises(config.ConfigError, match=r"gains_path: .* a tuning result with one set of gains"):
+        config.load(tmp_path / "c.toml").controller()
+
+
+def _reproduce_results(tmp_path):
+    from fpid_core import report
+
+    m = {"mse_x": 1.0, "mse_y": 1.0, "mse_theta": 1.0}
+    cases = {"infinity": {c: {"paper": m, "strict": m} for c in ("fuzzy_pid", "fuzzy_pid_ff", "kanayama")}}
+    gains = {path: {"fuzzy_pid": [0.5] * 24, "fuzzy_pid_ff": [0.25] * 24, "kanayama": [1.0, 2.0, 3.0]}
+             for path in ("infinity", "star")}
+    gains["star"]["kanayama"] = [4.0, 5.0, 6.0]
+    report.write_results(report.make_results(cases, metadata={"gains": gains}), tmp_path / "res", markdown=False)
+
+
+@pytest.mark.parametrize(
+    ("keys", "expect"),
+    [
+        ("type = 'kanayama'\ngains_path = 'star'\ngains_controller = 'kanayama'", [4.0, 5.0, 6.0]),
+        ("gains_path = 'infinity'\ngains_controller = 'fuzzy_pid'", [0.5] * 24),
+        ("feedforward = true\ngains_path = 'infinity'\ngains_controller = 'fuzzy_pid_ff'", [0.25] * 24),
+    ],
+)
+def test_gains_from_the_results_of_fpid_reproduce(tmp_path, keys, expect):
+    _reproduce_results(tmp_path)
+    (tmp_path / "c.toml").write_text(f"[controller]\ngains_from = 'res/results.json'\n{keys}\n")
+    c = config.load(tmp_path / "c.toml").controller()
+    np.testing.assert_array_equal(np.ravel(c.gains), expect)
+
+
+@pytest.mark.parametrize(
+    ("keys", "message"),
+    [
+        ("gains_controller = 'fuzzy_pid'", r'holds gains for more than one path: set gains_path = one of "infinity", '
+         r'"star"'),
+        ("gains_path = 'star'", r'more than one controller: set gains_controller = one of "fuzzy_pid", '
+         r'"fuzzy_pid_ff", "kanayama"'),
+        ("gains_path = 'heart'\ngains_controller = 'pid'", r'gains_path: .* has no path "heart"; choose one of'),
+        ("gains_path = 'star'\ngains_controller = 'fuzzy_pid_ff'", r"feedforward: .* set feedforward = true"),
+        ("gains_path = 'star'\ngains_controller = 'kanayama'", r'type: .* set type = "kanayama"'),
+    ],
+)
+def test_gains_from_reproduce_results_must_choose(tmp_path, keys, message):
+    _reproduce_results(tmp_path)
+    (tmp_path / "c.toml").write_text(f"[controller]\ngains_from = 'res/results.json'\n{keys}\n")
+    with pytest.raises(config.ConfigError, match=message):
+        config.load(tmp_path / "c.toml").controller()
+
+
+def test_gains_from_another_file_names_what_it_reads(tmp_path):
+    (tmp_path / "x.json").write_text('{"gains": [1, 2, 3]}')
+    (tmp_path / "c.toml").write_text("[controller]\ngains_from = 'x.json'\n")
+    with pytest.raises(config.ConfigError, match=r"gains_from: .* expected what `fpid tune` writes"):
+        config.load(tmp_path / "c.toml").controller()
+
+
+# -- every controller and every path from TOML ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("type = 'kanayama'\ngains = [1, 16]", r'\[controller\] gains: type = "kanayama" takes 3 gains \(kx, ky, '
+         r"ktheta\), got 2"),
+        ("type = 'kanayama'\ngains = [1, 16, 4, 4]", r"takes 3 gains \(kx, ky, ktheta\), got 4"),
+        ("type = 'pid'\ngains = [1, 2, 3]", r'type = "pid" takes 18 gains \(kp_x_L, ki_x_L, ..., kd_theta_R\), got 3'),
+        ("type = 'kanayama'", r'type = "kanayama" needs gains = \[...\] \(3 numbers: kx, ky, ktheta\) or gains_from'),
+        ("type = 'kanayama'\nerror_frame = 'global'\ngains = [1, 2, 3]", r'\[controller\] error_frame: type = '
+         r'"kanayama" always has error_frame = "robot": remove error_frame \(or set it to "robot"\)'),
+        ("type = 'kanayama'\nfeedforward = false\ngains = [1, 2, 3]", r"always has feedforward = true"),
+        ("type = 'kanayama'\nkx = 3\ngains = [1, 2, 3]", r"\[controller\] kx: unknown key"),
+        ("type = 'pid'\nfis = 'a.fis'\ngains = []", r'\[controller\] fis: applies to type = "fuzzy_pid" only, not "pid": '
+         "remove it"),
+        ("type = 'pid'\nfeedforward = 'no'", r'feedforward: must be true or false, got "no"'),
+        ("gains = [1, 2]\ngains_from = 'r.json'", r"gains_from: gains and gains_from are both set: keep one"),
+        ("gains = [1, 2]\ngains_path = 'star'", r"gains_path: only applies with gains_from"),
+    ],
+)
+def test_controller_keys_that_do_not_apply_say_what_to_change(text, message):
+    with pytest.raises(config.ConfigError, match=message):
+        config.loads(f"[controller]\n{text}\n", "x.toml").controller()
+
+
+def test_kanayama_takes_the_keys_it_agrees_with():
+    k = config.loads("[controller]\ntype = 'kanayama'\nerror_frame = 'robot'\nfeedforward = true\n"
+                     "gains = [1, 2, 3]\n").controller()
+    assert isinstance(k, fpid_core.Kanayama)
+    assert config.loads("[controller]\ntype = 'kanayama'\nerror_frame = 'robot'\n").controller_options() == {}
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("path = 'circle'", r'x.toml: \[reference\] radius is required for path = "circle" \(its keys: radius, speed,'),
+        ("path = 'circle'\nradius = 1.0", r'\[reference\] speed is required for path = "circle"'),
+        ("path = 'line'\nheading = 0.0\nspeed = 1.0", r'\[reference\] start is required for path = "line"'),
+        ("path = 'line'\nstart = [0, 0]\nheading = 'chord'\nspeed = 1.0", r'heading must be a number, got "chord"'),
+        ("path = 'lissajous'\nax = 1", r'\[reference\] ay is required for path = "lissajous"'),
+        ("path = 'waypoints'\nspeed = 1", r'\[reference\] points is required for path = "waypoints"'),
+        ("path = 'waypoints'\npoints = [[0, 0], [1, 1]]\nspeed = 1\nheading = 'chord'",
+         r'\[reference\] heading: unknown key for path = "waypoints"'),
+        ("path = 'samples'", r'\[reference\] file is required for path = "samples"'),
+        ("path = 'circle'\nradius = 1\nspeed = 1\nclockwise = 'yes'", r'got "yes"'),
+        ("start = [0, 0, 0]\ninitial_pose = [0, 0, 0]", r"start: start and initial_pose both set the start pose"),
+    ],
+)
+def test_path_errors_name_the_missing_or_wrong_key(text, message):
+    with pytest.raises(config.ConfigError, match=message):
+        config.loads(f"[reference]\n{text}\n", "x.toml").reference()
+
+
+def test_a_line_takes_its_own_start_and_the_pose_as_initial_pose():
+    ref = config.loads("[reference]\npath = 'line'\nstart = [1.0, 2.0]\nheading = 0.0\nspeed = 0.5\n"
+                       "initial_pose = [1.0, 1.5, 0.0]\n").reference()
+    assert (ref.x[0], ref.y[0]) == (1.0, 2.0)
+    np.testing.assert_array_equal(ref.initial_pose, (1.0, 1.5, 0.0))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[optimizer]\nname = 'pso'\nalpha = 0.5\n", r'\[optimizer\] alpha: applies to name = "firefly" only, not "pso"'),
+        ("[optimizer]\nname = 'ga'\n", r'\[optimizer\] name: unknown optimizer "ga"'),
+        ("[optimizer]\ngenerashuns = 3\n", r"generashuns: unknown key for name = \"firefly\" \(did you mean 'generations'"),
+        ("[cost]\nn = 3\n", r"\[cost\] n: unknown key"),
+        ("[output]\nfolder = 'x'\n", r"output: unknown section"),
+    ],
+)
+def test_tuning_sections_refuse_keys_they_do_not_use(text, message):
+    with pytest.raises(config.ConfigError, match=message):
+        config.loads(text, "x.toml").tune_options()
+
+
+def test_api_errors_are_located_at_the_key_they_name():
+    cfg = config.loads("[optimizer]\ngenerations = 0\n", "x.toml")
+    err = cfg.api_error(ValueError("generations must be an integer >= 1, got 0"), ("optimizer", "cost"))
+    assert str(err) == "x.toml: [optimizer] generations: generations must be an integer >= 1, got 0"
+    cfg = config.loads("[cost]\nwindow = 'wide'\n", "x.toml")
+    err = cfg.api_error(ValueError("window must be one of paper, strict; got 'wide'"), ("optimizer", "cost"))
+    assert str(err) == 'x.toml: [cost] window: window must be one of paper, strict; got "wide"'
+
+
+@pytest.mark.parametrize(
+    ("value", "toml"),
+    [(True, "true"), (False, "false"), ("a'b", '"a\'b"'), (1.5, "1.5"), (np.float64(0.2), "0.2"), (3, "3"),
+     (math.inf, "inf"), (-math.inf, "-inf"), (math.nan, "nan"), ([1, "x", [True]], '[1, "x", [true]]'),
+     ({"a": 1}, "{a = 1}")],
+)
+def test_values_in_messages_are_spelled_as_toml(value, toml):
+    assert config.toml_value(value) == toml
+
+
+# -- the default configuration's comments are true ------------------------------------------------------------
+
+
+def _path_alternatives():
+    """The ``#   path = "..."   key = value, ...   (notes)`` lines of the default, as TOML."""
+    out = {}
+    for line in default_config_text().splitlines():
+        m = re.match(r"#\s+(path = \"(\w+)\")\s+(.*?)\s*(\(.*\))?$", line)
+        if m:
+            keys = re.split(r",\s+(?=\w+ = )", m.group(3))
+            out[m.group(2)] = "\n".join([m.group(1), *keys])
+    return out
+
+
+def test_the_default_names_an_example_of_every_path():
+    assert set(_path_alternatives()) | {"infinity", "star"} == set(config.PATHS)
+
+
+@pytest.mark.parametrize(("name", "keys"), _path_alternatives().items())
+def test_every_path_example_of_the_default_builds(tmp_path, name, keys):
+    (tmp_path / "my_path.csv").write_text("t,x,y\n0,0,0\n1,1,0\n2,2,1\n3,3,3\n")
+    text = default_config_text().replace('\npath = "infinity"', "\n" + keys)
+    if name in ("line", "waypoints", "samples"):  # the default's comment: remove heading for these
+        text = text.replace('heading = "chord"', "")
+    if name == "samples":
+        text = text.replace("dt = 0.1 ", "")
+    (tmp_path / "c.toml").write_text(text)
+    cfg = config.load(tmp_path / "c.toml")
+    ref = cfg.reference()
+    cfg.robot(ref)
+    assert len(ref) > 3
+
+
+def _commented_groups():
+    """The default's commented-out settings: one line each, or the lines that only work together."""
+    lines = default_config_text().splitlines()
+    groups, k = [], 0
+    while k < len(lines):
+        line = lines[k]
+        if line == "# [[scenario]]" or line.startswith('# gains_from = "fpid-results'):
+            n = 4 if line == "# [[scenario]]" else 3
+            groups.append(lines[k:k + n])
+            k += n
+            continue
+        if re.match(r"# \w+ = ", line):
+            groups.append([line])
+        k += 1
+    return groups
+
+
+@pytest.mark.parametrize("group", _commented_groups(), ids=lambda g: g[0][2:].split(" =")[0])
+def test_every_commented_setting_of_the_default_works(tmp_path, group):
+    """Uncommenting any commented setting (with the file it names) gives a configuration that builds."""
+    from fpid_core import paper_flc, write_fis
+    from fpid_core.controllers import Controller
+
+    write_fis(paper_flc(), tmp_path / "my_controller.fis")
+    (tmp_path / "fpid-tune").mkdir()
+    _tuned(tmp_path / "fpid-tune")
+    _reproduce_results(tmp_path)
+    (tmp_path / "res").rename(tmp_path / "fpid-results")
+    text = default_config_text()
+    for line in group:
+        text = text.replace("\n" + line + "\n", "\n" + line[2:] + "\n", 1)
+    if "[10.0, 64.0, 16.0]" in group[0]:  # the comment gives these as kanayama's
+        text = text.replace('type = "fuzzy_pid"', 'type = "kanayama"')
+    (tmp_path / "c.toml").write_text(text)
+    cfg = config.load(tmp_path / "c.toml")
+    ref = cfg.reference()
+    cfg.robot(ref)
+    assert len(cfg.scenarios(ref)) == (2 if group[0] == "# [[scenario]]" else 1)
+    cfg.tune_options()
+    cfg.controller_options()
+    if "gains" in group[0]:
+        assert isinstance(cfg.controller(), Controller)
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ('heading = "chord"', 'heading = "tangent"'),
+        ('# start = "robust"', "start = [0.7, -0.1, 1.5]"),
+        ('wheel_sign = "paper"', 'wheel_sign = "standard"'),
+        ('type = "none"', 'type = "paper"'),
+        ('type = "fuzzy_pid"', 'type = "pid"'),
+        ('type = "fuzzy_pid"', 'type = "kanayama"'),
+        ('error_frame = "robot"', 'error_frame = "global"'),
+        ('window = "paper"', 'window = "strict"'),
+        ('name = "firefly"', 'name = "pso"\nchi = 0.7298'),
+    ],
+)
+def test_every_alternative_value_the_default_mentions_works(old, new):
+    text = default_config_text().replace(old, new, 1)
+    if "pso" in new:  # the comment: pso takes chi, c1, c2 instead of alpha, beta_min, gamma
+        text = re.sub(r"\n(alpha|beta_min|gamma) = .*", "", text)
+    cfg = config.loads(text, "my.toml")
+    ref = cfg.reference()
+    cfg.robot(ref)
+    cfg.scenarios(ref)
+    cfg.controller_options()
+    name, options = cfg.tune_options()
+    fpid_core.tune(fpid_core.trajectories.infinity(duration=2.0), cfg.controller_kind(), name, **{**options, "n": 2,
+                   "generations": 1}, **cfg.controller_options(), progress=False)

@@ -315,6 +315,9 @@ class Config:
                                  f"{key} (or set it to {fixed}), or choose type = \"fuzzy_pid\" or \"pid\"")
             takers = " or ".join(f'"{k}"' for k, keys in _STRUCTURE.items() if key in keys)
             raise self.error("controller", key, f"applies to type = {takers} only, not {toml_value(kind)}: remove it")
+        if "feedforward" in sec and not isinstance(sec["feedforward"], bool):
+            # The classes take any truthy value; a file's "no" must not mean yes.
+            raise self.error("controller", "feedforward", f"must be true or false, got {toml_value(sec['feedforward'])}")
         if "fis" in sec:
             from .fuzzy import read_fis
 
@@ -378,8 +381,13 @@ class Config:
             raise self.error("optimizer", "name", f"unknown optimizer {toml_value(name)}", list(OPTIMIZERS))
         known = ["bounds", "checkpoint_every", *_OPTION_KINDS[name]]
         for key in options:
-            if key not in known:
-                raise self.error("optimizer", key, f"unknown key for name = {toml_value(name)}", known)
+            others = [toml_value(n) for n, kinds in _OPTION_KINDS.items() if key in kinds]
+            if key in known:
+                continue
+            if others:
+                raise self.error("optimizer", key, f"applies to name = {' or '.join(others)} only, not "
+                                 f"{toml_value(name)}: remove it (its options: {', '.join(known)})")
+            raise self.error("optimizer", key, f"unknown key for name = {toml_value(name)}", known)
         return name, {**cost, **options}
 
     def api_error(self, exc: Exception, sections: tuple[str, ...]) -> ConfigError:
