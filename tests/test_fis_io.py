@@ -636,7 +636,7 @@ def fuzzylite_fis_importer(tmp_path_factory):
 
 
 def _fuzzylite_evaluate(fll: str, X: np.ndarray) -> tuple[np.ndarray, list, list[str]]:
-    fl = pytest.importorskip("fuzzylite")
+    fl = pytest.importorskip("fuzzylite", reason="pyfuzzylite is not installed (the crosscheck extra; it needs numpy < 2)")
     engine = fl.FllImporter().from_string(fll)
     engine.input_values = X
     engine.process()

@@ -33,7 +33,6 @@ import math
 import warnings
 from fractions import Fraction
 
-import fuzzylite as fl
 import numpy as np
 import pytest
 import simpful as sf
@@ -42,6 +41,13 @@ from hypothesis import strategies as st
 
 import fpid_core
 from fpid_core import FIS, MembershipFunction, Rule, Variable
+
+# pyfuzzylite caps numpy below 2, so it is in the `crosscheck` extra, not `test`: its comparisons skip without it.
+_NO_FUZZYLITE = "pyfuzzylite is not installed (pip install 'fpid[crosscheck]'; it needs numpy < 2)"
+try:
+    import fuzzylite as fl
+except ImportError:
+    fl = None
 
 TOL = 1e-12
 
@@ -119,7 +125,9 @@ def ref_mf(kind: str, p: tuple[float, ...], x) -> np.ndarray:
         return np.minimum(y1, y2)
     if kind == "gbellmf":
         a, b, c = p
-        return 1 / (1 + np.abs((x - c) / a) ** (2 * b))
+        # b < 0 at x = c is 0 ** negative = inf (MATLAB's value is then 0); numpy 2 warns for scalars too.
+        with np.errstate(divide="ignore"):
+            return 1 / (1 + np.abs((x - c) / a) ** (2 * b))
     if kind == "sigmf":
         return _sig(x, *p)
     if kind == "dsigmf":
@@ -269,17 +277,16 @@ def _fl_term(mf: MembershipFunction, engine: fl.Engine) -> fl.Term:
     raise AssertionError(t)
 
 
-_FL_DEFUZZ = {
-    "centroid": fl.Centroid,
-    "bisector": fl.Bisector,
-    "mom": fl.MeanOfMaximum,
-    "som": fl.SmallestOfMaximum,
-    "lom": fl.LargestOfMaximum,
-}
-
-
 def to_fuzzylite(fis: FIS, resolution: int) -> fl.Engine:
     """The same system as a fuzzylite engine; Mamdani outputs sampled at ``resolution`` midpoints."""
+    pytest.importorskip("fuzzylite", reason=_NO_FUZZYLITE)
+    defuzzifiers = {
+        "centroid": fl.Centroid,
+        "bisector": fl.Bisector,
+        "mom": fl.MeanOfMaximum,
+        "som": fl.SmallestOfMaximum,
+        "lom": fl.LargestOfMaximum,
+    }
     eng = fl.Engine(name="peer")
     tnorm = {"min": fl.Minimum, "prod": fl.AlgebraicProduct}
     snorm = {"max": fl.Maximum, "probor": fl.AlgebraicSum, "sum": fl.UnboundedSum}
@@ -300,7 +307,7 @@ def to_fuzzylite(fis: FIS, resolution: int) -> fl.Engine:
             defuzz = fl.WeightedAverage("TakagiSugeno") if fis.defuzz == "wtaver" else fl.WeightedSum("TakagiSugeno")
             aggregation = None  # fuzzylite then merges rules with the same term by an unbounded sum
         else:
-            defuzz = _FL_DEFUZZ[fis.defuzz](resolution)
+            defuzz = defuzzifiers[fis.defuzz](resolution)
             aggregation = snorm[fis.agg_method]()
         outputs.append(
             fl.OutputVariable(

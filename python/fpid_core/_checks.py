@@ -12,10 +12,22 @@ import numpy as np
 STEP_SLACK = 1e-9
 
 
+def shown(value: Any) -> str:
+    """``repr(value)`` with numpy scalars and arrays written as the Python numbers and lists they hold.
+
+    numpy 2 writes a scalar as ``np.float64(0.2)``; a message should read ``0.2`` under every numpy.
+    """
+    if isinstance(value, np.generic):
+        value = value.item()
+    elif isinstance(value, np.ndarray):
+        value = value.tolist()
+    return repr(value)
+
+
 def number(name: str, value: Any) -> float:
     """A finite real number (bool is refused: ``True`` as a speed is a bug, not 1.0)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
+        raise TypeError(f"{name} must be a number, got {shown(value)}")
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v!r}")
@@ -53,8 +65,8 @@ def finite(name: str, arr: np.ndarray) -> None:
     bad = np.flatnonzero(~np.isfinite(arr.reshape(-1)))
     if bad.size:
         k = int(bad[0])
-        where = np.unravel_index(k, arr.shape) if arr.ndim > 1 else k
-        raise ValueError(f"{name} is not finite at index {where}: {arr.reshape(-1)[k]!r}")
+        where = tuple(map(int, np.unravel_index(k, arr.shape))) if arr.ndim > 1 else k
+        raise ValueError(f"{name} is not finite at index {where}: {shown(arr.reshape(-1)[k])}")
 
 
 def column(name: str, value: Any) -> np.ndarray:
@@ -80,7 +92,7 @@ def strictly_increasing(name: str, t: np.ndarray) -> None:
     if bad.size:
         k = int(bad[0]) + 1
         raise ValueError(
-            f"{name} must be strictly increasing: {name}[{k}] = {t[k]!r} <= {name}[{k - 1}] = {t[k - 1]!r} "
+            f"{name} must be strictly increasing: {name}[{k}] = {shown(t[k])} <= {name}[{k - 1}] = {shown(t[k - 1])} "
             f"(first bad index {k})"
         )
 
@@ -100,5 +112,5 @@ def threads(value: Any) -> int:
     if value is None:
         return 0
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"threads must be a positive integer or None, got {value!r}")
+        raise ValueError(f"threads must be a positive integer or None, got {shown(value)}")
     return int(value)

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from .fuzzy import FIS, paper_flc
 from .robot import Robot
 
@@ -53,7 +53,7 @@ def _gains(value: Any, n: int, shape2: tuple[int, int], who: str) -> np.ndarray:
 
 def _frame(value: Any) -> str:
     if not isinstance(value, str) or value not in ERROR_FRAMES:
-        raise ValueError(f"error_frame must be one of {', '.join(ERROR_FRAMES)}; got {value!r}")
+        raise ValueError(f"error_frame must be one of {', '.join(ERROR_FRAMES)}; got {_checks.shown(value)}")
     return value
 
 
@@ -256,9 +256,9 @@ class Kanayama(Controller):
         vals = []
         for name, v in (("kx", kx), ("ky", ky), ("ktheta", ktheta)):
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise TypeError(f"{name} must be a number, got {v!r}")
+                raise TypeError(f"{name} must be a number, got {_checks.shown(v)}")
             if not math.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {v!r}")
+                raise ValueError(f"{name} must be finite, got {_checks.shown(v)}")
             vals.append(float(v))
         self._core = _core.Kanayama(*vals)
 

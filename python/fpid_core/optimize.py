@@ -30,7 +30,7 @@ from typing import Any, Callable, Optional, Union
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 
 __all__ = ["BUILTIN_FUNCTIONS", "OptimizeResult", "benchmark_function", "firefly", "pso"]
 
@@ -100,7 +100,7 @@ class OptimizeResult(dict):
 
 def _integer(name: str, value: Any, minimum: int) -> int:
     if isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
+        raise TypeError(f"{name} must be an integer, got {_checks.shown(value)}")
     try:
         v = operator.index(value)
     except TypeError:

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 
 WHEEL_SIGNS = ("paper", "standard")
 INTEGRATIONS = ("paper", "euler")
@@ -16,7 +16,7 @@ INTEGRATIONS = ("paper", "euler")
 
 def _number(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
+        raise TypeError(f"{name} must be a number, got {_checks.shown(value)}")
     return float(value)
 
 
@@ -26,7 +26,7 @@ def _pair(name: str, value: Any, n: int) -> tuple[float, ...]:
     try:
         items = tuple(value)
     except TypeError:
-        raise TypeError(f"{name} must be a number or a sequence of {n} numbers, got {value!r}") from None
+        raise TypeError(f"{name} must be a number or a sequence of {n} numbers, got {_checks.shown(value)}") from None
     if len(items) != n:
         raise ValueError(f"{name} must have {n} values, got {len(items)}")
     return tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(items))
@@ -114,7 +114,7 @@ class Robot:
         for name in ("dt", "half_track", "wheel_radius"):
             v = _number(name, getattr(self, name))
             if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+                raise ValueError(f"{name} must be finite and > 0, got {_checks.shown(v)}")
             object.__setattr__(self, name, v)
         if not isinstance(self.wheel_sign, str) or self.wheel_sign not in WHEEL_SIGNS:
             raise ValueError(f"wheel_sign must be one of {', '.join(WHEEL_SIGNS)}; got {self.wheel_sign!r}")
@@ -123,27 +123,27 @@ class Robot:
         if self.wheel_speed_limit is not None:
             lim = _number("wheel_speed_limit", self.wheel_speed_limit)
             if not lim > 0:
-                raise ValueError(f"wheel_speed_limit must be > 0 or None, got {lim!r}")
+                raise ValueError(f"wheel_speed_limit must be > 0 or None, got {_checks.shown(lim)}")
             object.__setattr__(self, "wheel_speed_limit", lim)
         for name in ("delay_steps", "noise_seed"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-                raise TypeError(f"{name} must be an integer, got {v!r}")
+                raise TypeError(f"{name} must be an integer, got {_checks.shown(v)}")
             if not 0 <= v < 2**64:
                 raise ValueError(f"{name} must be >= 0 (and < 2**64), got {v}")
             object.__setattr__(self, name, int(v))
         slip = _pair("slip", self.slip, 2)
         for s in slip:
             if not (math.isfinite(s) and 0.0 <= s < 1.0):
-                raise ValueError(f"slip must be in [0, 1), got {slip!r}")
+                raise ValueError(f"slip must be in [0, 1), got {_checks.shown(slip)}")
         scale = _pair("radius_scale", self.radius_scale, 2)
         for s in scale:
             if not (math.isfinite(s) and s > 0):
-                raise ValueError(f"radius_scale must be finite and > 0, got {scale!r}")
+                raise ValueError(f"radius_scale must be finite and > 0, got {_checks.shown(scale)}")
         noise = _pair("pose_noise_std", self.pose_noise_std, 3)
         for s in noise:
             if not (math.isfinite(s) and s >= 0):
-                raise ValueError(f"pose_noise_std must be finite and >= 0, got {noise!r}")
+                raise ValueError(f"pose_noise_std must be finite and >= 0, got {_checks.shown(noise)}")
         object.__setattr__(self, "slip", slip)
         object.__setattr__(self, "radius_scale", scale)
         object.__setattr__(self, "pose_noise_std", noise)

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._checks import threads as _threads
 from .controllers import Controller, FuzzyPID
 from .robot import Robot, paper_disturbance
@@ -136,9 +136,9 @@ def _core_controller(controller: Any) -> _core.Controller:
 
 def _positive_bound(runaway_bound: Any) -> float:
     if isinstance(runaway_bound, bool) or not isinstance(runaway_bound, (int, float, np.integer, np.floating)):
-        raise TypeError(f"runaway_bound must be a number, got {runaway_bound!r}")
+        raise TypeError(f"runaway_bound must be a number, got {_checks.shown(runaway_bound)}")
     if not runaway_bound > 0:
-        raise ValueError(f"runaway_bound must be > 0, got {runaway_bound!r}")
+        raise ValueError(f"runaway_bound must be > 0, got {_checks.shown(runaway_bound)}")
     return float(runaway_bound)
 
 
@@ -296,7 +296,7 @@ class Scenario:
         if isinstance(w, bool) or not isinstance(w, (int, float, np.integer, np.floating)) or not (
             math.isfinite(w) and w >= 0
         ):
-            raise ValueError(f"scenario weight must be a finite number >= 0, got {w!r}")
+            raise ValueError(f"scenario weight must be a finite number >= 0, got {_checks.shown(w)}")
         return (ref, _initial_pose(self.reference, ref, self.initial_pose), _disturbance(self.disturbance, ref[:, 0]), float(w))
 
 
@@ -316,9 +316,9 @@ def _scenarios(reference: Any, initial_pose: Any, disturbance: Any) -> list[Scen
 
 def _weight(name: str, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {v!r}")
+        raise TypeError(f"{name} must be a number, got {_checks.shown(v)}")
     if not (math.isfinite(v) and v >= 0):
-        raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
+        raise ValueError(f"{name} must be finite and >= 0, got {_checks.shown(v)}")
     return float(v)
 
 
@@ -391,7 +391,7 @@ class PopulationCost:
         self.smoothness = _weight("smoothness", smoothness)
         self.effort = _weight("effort", effort)
         if isinstance(divergence_cost, bool) or not isinstance(divergence_cost, (int, float, np.integer, np.floating)):
-            raise TypeError(f"divergence_cost must be a number, got {divergence_cost!r}")
+            raise TypeError(f"divergence_cost must be a number, got {_checks.shown(divergence_cost)}")
         if math.isnan(divergence_cost):
             raise ValueError("divergence_cost must not be NaN")
         self.divergence_cost = float(divergence_cost)

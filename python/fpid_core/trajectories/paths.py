@@ -55,7 +55,7 @@ def _from_derivatives(
     if still.size:
         k = int(still[0])
         raise ValueError(
-            f"{where}: the reference speed vanishes at t[{k}] = {t[k]!r} (sample {k}), so heading and omega "
+            f"{where}: the reference speed vanishes at t[{k}] = {_checks.shown(t[k])} (sample {k}), so heading and omega "
             "are undefined there; change the parameters or the time grid"
         )
     omega = (dx * ddy - dy * ddx) / v**2

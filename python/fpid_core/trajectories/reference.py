@@ -91,7 +91,7 @@ class Reference:
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
                 k = int(bad[0])
-                raise ValueError(f"Reference: {field!r} is not finite at index {k}: {arr[k]!r}")
+                raise ValueError(f"Reference: {field!r} is not finite at index {k}: {_checks.shown(arr[k])}")
         _checks.strictly_increasing("t", cols["t"])
         if initial_pose is None:
             pose = np.array([cols["x"][0], cols["y"][0], cols["theta"][0]])
