@@ -5,7 +5,7 @@ Two measurements:
 
 * quality and wall time: sphere, Rosenbrock, Rastrigin, Ackley in 24-D (bounds [-5, 5], Ackley [-32, 32]),
   20,000 evaluations, 10 seeds; final best cost (median, IQR) and wall time per run (median). Firefly settings
-  as REFERENCE section 5: n = 20, alpha0 = 0.25, betamin = 0.2, gamma = 1. fpid is run twice: on its builtin
+  as docs/conventions.md, firefly: n = 20, alpha0 = 0.25, betamin = 0.2, gamma = 1. fpid is run twice: on its builtin
   C++ test function (``fun="sphere"``, no Python in the loop) and on the same vectorised numpy function the
   peers get, so the wall-time columns compare like with like.
 * optimizer overhead per evaluation: wall time of a whole run on a trivial objective divided by the number of

@@ -347,7 +347,7 @@ def main(argv: list[str] | None = None) -> int:
         md += [
             "",
             f"Optimizer overhead: wall time of a whole {s['budget']:,}-evaluation run on a trivial objective / "
-            "evaluations (REFERENCE section 8 for the peers on this kind of machine: pyswarms 2-3 us, NiaPy 15-32 us).",
+            "evaluations (docs/conventions.md, peers).",
             "",
         ]
         rows = [[r["optimizer"], fmt_t(r["median_s"]), fmt_t(r["min_s"]), str(r["runs"])] for r in opt["overhead"]]

@@ -62,7 +62,7 @@ def test_config_holds_the_paper_cases_and_tables():
     assert cases["infinity"]["initial_pose"] == list(trajectories.PAPER_START["infinity"])
     assert cases["star_robust"]["initial_pose"] == list(trajectories.ROBUST_START["star"])
     assert cases["infinity"]["disturbance"] is None and cases["infinity_robust"]["disturbance"] == "paper"
-    # Table 2's "MSE of path" is the sum of the three cells (REFERENCE 4).
+    # Table 2's "MSE of path" is the sum of the three cells (docs/conventions.md, MSE of path).
     assert math.isclose(sum(PAPER_TABLES["infinity"]), 8.55e-6, rel_tol=2e-3)
     paper = PAPER["settings"]["paper"]
     fa = paper["stages"][0]

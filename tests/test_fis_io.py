@@ -1,4 +1,4 @@
-"""MATLAB .fis import and export (REFERENCE.md section 7).
+"""MATLAB .fis import and export (MATLAB's format, as docs/conventions.md and the .fis notes in fuzzy/fis_io.py describe it).
 
 References: the paper's Table 1 typed from the text, the C++ preset ``paper_flc()``, and fuzzylite's own
 FIS importer (the C++ library, Debian's libfuzzylite-dev: pyfuzzylite 8 has no FIS importer), whose result

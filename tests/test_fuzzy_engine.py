@@ -636,7 +636,7 @@ def test_paper_flc_matches_reference_linspace(paper_raw, rng):
 
 
 def test_linspace_and_midpoint_centroids_differ_as_documented(paper_raw):
-    """REFERENCE.md 3: the two samplings differ by up to ~1e-2 on [-1, 1]; they are not interchangeable."""
+    """docs/conventions.md, centroid: the two samplings differ by up to ~1e-2 on [-1, 1]; they are not interchangeable."""
     X = grid(ranges(paper_raw), 21)
     diff = np.abs(fpid_batch(paper_raw, X) - fpid_batch(paper_raw, X, sampling="midpoint"))
     assert 1e-3 < diff.max() < 2e-2

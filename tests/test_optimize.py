@@ -225,7 +225,7 @@ def test_two_dimensional_known_optimum(optimizer):
     [("sphere", 5, 1e-6), ("rosenbrock", 5, 22.0), ("rastrigin", 5, 23.0), ("ackley", 32, 5e-3)],
 )
 def test_quality_at_equal_budget_matches_faithful_reference(name, bound, reference):
-    # REFERENCE section 5: 24-D, 20,000 evaluations, alpha0 = 0.25, betamin = 0.2, gamma = 1, median of 10
+    # docs/conventions.md, firefly: 24-D, 20,000 evaluations, alpha0 = 0.25, betamin = 0.2, gamma = 1, median of 10
     # seeds. NiaPy's FA gives 0.74 / 102 / 153 / 20.0 at this budget: a factor of 3 separates the two.
     best = [firefly(name, [(-bound, bound)] * 24, n=20, generations=1000, alpha=0.25, beta_min=0.2, gamma=1.0,
                     seed=s).fun for s in range(10)]

@@ -68,7 +68,7 @@ def test_star_grid_equations_and_start_heading():
     np.testing.assert_array_equal(ref.initial_pose, [0.0, 0.0, -4.1243])
     assert round(ref.theta[0], 4) == -4.1243
     assert ref.theta[0] - ref.initial_pose[2] == pytest.approx(0.0, abs=5e-5)
-    # REFERENCE.md section 2: the chord at dt = 0.5 gives -4.1233, the exact tangent -4.12439.
+    # docs/conventions.md, time step: the chord at dt = 0.5 gives -4.1233, the exact tangent -4.12439.
     assert round(tr.star(dt=0.5).theta[0], 4) == -4.1233
     assert tr.star(heading="tangent").theta[0] == pytest.approx(-4.12439, abs=5e-6)
 

@@ -205,7 +205,7 @@ TEST_CASE("firefly: invalid options and bounds throw") {
 }
 
 TEST_CASE("firefly: quality at equal budget matches the faithful reference (24-D, 20,000 evaluations)") {
-    // REFERENCE section 5: medians of 10 seeds, alpha0 = 0.25, betamin = 0.2, gamma = 1:
+    // docs/conventions.md, firefly: medians of 10 seeds, alpha0 = 0.25, betamin = 0.2, gamma = 1:
     // sphere ~1e-6, Rosenbrock ~22, Rastrigin ~23, Ackley ~5e-3.
     struct Case {
         testfn::Name name;

@@ -57,7 +57,7 @@ REF3: Mapping[str, Mapping[str, float]] = _frozen(
 PUBLISHED: Mapping[str, Mapping[str, float]] = MappingProxyType({**TABLE2, **ROBUST})
 
 #: The firefly settings of Section 3: ``n`` fireflies, ``generations`` (max generation), step size
-#: ``alpha``, attractiveness ``beta`` (read as Yang's ``betamin``, see REFERENCE.md 5), absorption
+#: ``alpha``, attractiveness ``beta`` (read as Yang's ``betamin``, see docs/conventions.md, firefly), absorption
 #: ``gamma``, and the number of tuned gains.
 FIREFLY: Mapping[str, float] = MappingProxyType(
     {"n": 20, "generations": 1000, "alpha": 0.5, "beta": 0.2, "gamma": 1.0, "n_gains": 24}

@@ -4,7 +4,7 @@ Timing: at sample ``k`` the controller sees the (possibly noisy) pose and the re
 robot integrates its command over ``[t_k, t_k+1]``. Samples ``k = 0..N`` are recorded (the command at
 ``k = N`` is computed and recorded, never integrated).
 
-Metrics (REFERENCE 4) are reported for two windows, both always: ``"paper"`` over ``k = 1..N`` (the samples
+Metrics (docs/conventions.md, MSE window) are reported for two windows, both always: ``"paper"`` over ``k = 1..N`` (the samples
 after the first control update: the only reading under which the paper's Table 2 is consistent) and
 ``"strict"`` over ``k = 0..N``. Errors are global-frame ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)``.
 Per window: ``mse_x, mse_y, mse_theta, mse_path`` (their sum, Table 2), ``rmse_*``, ``max_abs_*``,

@@ -69,7 +69,7 @@ struct PIPDGains {
     double beta = 1.0;   // PD branch (FLC output)
 };
 
-// Fuzzy PI+PD block (REFERENCE 3; MathWorks' Fuzzy PID structure):
+// Fuzzy PI+PD block (docs/conventions.md; MathWorks' Fuzzy PID structure):
 //   E = sat(Ke e), CE = sat(Kd (e_k - e_{k-1}) / dt), uf = FLC(E, CE), u_k = alpha sum_{i<=k} uf_i dt + beta uf_k.
 // sat clips to the FLC input's range ([-1, 1] for the paper FLC). At the first step after reset() the previous
 // error is taken equal to the current one, so CE = 0: there is no derivative kick from an unknown past.

@@ -1,4 +1,4 @@
-// Tracking metrics of one rollout (REFERENCE 4), accumulated online over two sample windows:
+// Tracking metrics of one rollout (docs/conventions.md, MSE window), accumulated online over two sample windows:
 //   paper:  k = 1..N  (the samples after the first control update; Table 2's MSE can only be this mean)
 //   strict: k = 0..N
 // Errors are global-frame x_r - x, y_r - y and wrap(theta_r - theta). Sums are rectangle rules over the

@@ -1,4 +1,4 @@
-"""Reference trajectories for closed-loop tracking (REFERENCE.md section 2).
+"""Reference trajectories for closed-loop tracking (docs/conventions.md: reference heading and speeds).
 
 Every builder returns a :class:`Reference`: float64 arrays ``t, x, y, theta, v, omega`` sampled on one
 time grid, plus the start pose the path suggests.
