@@ -125,7 +125,9 @@ def test_summarize_picks_one_fuzzy_controller_per_case_and_judges_each_cell(case
     assert c["mse_x"]["ratio"] == pytest.approx(2e-6 / 1.6529e-6) and not c["mse_x"]["beats"]
     assert c["mse_y"]["ratio"] == pytest.approx(2e-6 / 6.22e-6) and c["mse_y"]["beats"]
     assert c["mse_theta"]["beats"] and c["mse_path"]["beats"]
-    assert (inf["beaten"], inf["published"], inf["beats_all"]) == (3, 4, False)
+    # The path MSE is the sum of the other three: shown, not counted (the paper's 12 cells are x, y, theta).
+    assert c["mse_path"]["derived"]
+    assert (inf["beaten"], inf["published"], inf["beats_all"]) == (2, 3, False)
     # A diverged contender is never the best and never beats anything.
     assert s["cases"]["star"]["controller"] == "fuzzy_pid" and s["cases"]["star"]["beats_all"]
     # Robustness: the path is derived (sum of the paper's three), shown, not counted.
@@ -136,14 +138,15 @@ def test_summarize_picks_one_fuzzy_controller_per_case_and_judges_each_cell(case
     ref3 = s["ref3"]
     assert ref3["against"] == "ref3" and ref3["beats_all"] and ref3["published"] == 3
     assert ref3["cells"]["mse_theta"]["ratio"] == pytest.approx(5e-4 / 1.18)
-    assert (s["beaten"], s["published"], s["beats_all"]) == (3 + 4 + 2 + 2 + 3, 4 + 4 + 3 + 3 + 3, False)
+    # ref [3] is reported apart: the totals are the paper's own 12 cells.
+    assert (s["beaten"], s["published"], s["beats_all"]) == (2 + 3 + 2 + 2, 3 + 3 + 3 + 3, False)
 
 
 def test_summarize_windows_and_contenders(cases):
     res = report.make_results(cases)
     strict = report.summarize(res, window="strict")["cases"]["infinity"]
     assert strict["cells"]["mse_theta"]["ratio"] == pytest.approx(1.5e-3 / 6.7944e-7)
-    assert strict["beaten"] == 1  # only y: the start sample dominates theta and the path
+    assert strict["beaten"] == 1  # only y: the start sample dominates theta
     with_baselines = report.summarize(res, contenders=("fuzzy_pid", "fuzzy_pid_ff", "kanayama"))
     assert with_baselines["cases"]["infinity"]["controller"] == "kanayama"
     assert with_baselines["cases"]["infinity"]["beats_all"]
@@ -230,7 +233,7 @@ def test_markdown_tables(cases):
     assert rob_best.rstrip(" |").endswith("(1.8×)")  # derived path: ratio shown, no mark
     ref3 = _table(md, "## Against ref [3]")
     assert "**ref [3]** (Table 3)" in ref3[2] and "| 1.18 |" in ref3[2]
-    assert "- infinity: **fuzzy PID + FF** beats the paper in 3 of 4 cells; not in MSE x 1.2×" in md
+    assert "- infinity: **fuzzy PID + FF** beats the paper in 2 of 3 cells; not in MSE x 1.2×" in md
     assert "- seed: 7" in md and "- version: 0.1.0" in md
 
 
@@ -254,8 +257,8 @@ def test_summary_text_fits_one_screen(cases):
     assert len(lines) <= 24 and max(map(len, lines)) <= 100
     text.encode("ascii")
     row = next(ln for ln in lines if ln.startswith("  infinity ") and "fuzzy PID + FF" in ln)
-    assert row.split()[-8:] == ["2e-06", "1.2x-", "2e-06", "0.32x+", "2e-07", "0.29x+", "4.2e-06", "0.49x+"]
-    assert "15 of 17 published cells beaten" not in text and "14 of 17 published cells beaten" in text
+    assert row.split()[-8:] == ["2e-06", "1.2x-", "2e-06", "0.32x+", "2e-07", "0.29x+", "4.2e-06", "0.49x."]
+    assert "9 of 12 published cells beaten" in text
     assert "MSE window 'paper'" in text and "MSE window 'strict'" in text
 
 

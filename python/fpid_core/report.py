@@ -249,7 +249,8 @@ def _verdict(
             ref, derived = refs["mse_x"] + refs["mse_y"] + refs["mse_theta"], True  # type: ignore[operator]
         if ref is None:
             continue
-        cells[m] = _cell(ours.get(m), ref, derived)
+        # Table 2's path MSE is the sum of the other three cells, not an independent result: shown, not counted.
+        cells[m] = _cell(ours.get(m), ref, derived or m == "mse_path")
     counted = [c for c in cells.values() if not c["derived"]]
     beaten = sum(c["beats"] for c in counted)
     return {
@@ -296,7 +297,8 @@ def summarize(results: Mapping, *, window: str = "paper", contenders: Sequence[s
         if v is not None:
             out_cases[case] = v
     ref3 = _verdict(cases, paper, "star_robust", window, contenders, "ref3") if "star_robust" in cases else None
-    verdicts = list(out_cases.values()) + ([ref3] if ref3 else [])
+    # The paper's own 12 cells are counted; ref [3]'s are another controller's and are reported apart.
+    verdicts = list(out_cases.values())
     beaten = sum(v["beaten"] for v in verdicts)
     published = sum(v["published"] for v in verdicts)
     return {
