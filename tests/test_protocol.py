@@ -185,3 +185,19 @@ def test_reproduce_quick_writes_results_markdown_and_figures(tmp_path, capsys):
 def test_reproduce_refuses_bad_seed_arguments(tmp_path, capsys, argv, match):
     assert main(["reproduce", "--quick", "--no-plots", "--out", str(tmp_path), *argv]) == 1
     assert match in capsys.readouterr().err
+
+
+def test_fpid_verify_accepts_a_true_file_and_names_an_edited_cell(tmp_path, quick, capsys):
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(jsonable(quick)))
+    assert main(["verify", str(good)]) == 0
+    assert "re-simulates bit for bit" in capsys.readouterr().out
+    edited = decode_nonfinite(json.loads(good.read_text()))
+    edited["runs"]["0"]["ideal"]["infinity"]["kanayama/nominal"]["cases"]["infinity"]["paper"]["mse_y"] *= 0.5
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(jsonable(edited)))
+    assert main(["verify", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "seed 0, robot ideal, infinity kanayama/nominal, case infinity, paper mse_y" in err
+    (tmp_path / "junk.json").write_text("{")
+    assert main(["verify", str(tmp_path / "junk.json")]) == 1

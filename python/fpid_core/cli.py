@@ -292,6 +292,25 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_verify(args: argparse.Namespace) -> int:
+    """Re-simulate the gains stored in an ``fpid reproduce`` results.json and check every cell bit for bit."""
+    from . import protocol
+    from ._io import decode_nonfinite
+
+    path = Path(args.results)
+    try:
+        results = decode_nonfinite(json.loads(path.read_text(encoding="utf-8")))
+    except json.JSONDecodeError as e:
+        raise CommandError(f"{path}: not JSON ({e})") from None
+    if not isinstance(results, dict):
+        raise CommandError(f"{path}: not an fpid reproduce results file")
+    protocol.verify(results)
+    n = sum(len(variants) for robots in results["runs"].values() for paths in robots.values()
+            for variants in paths.values())
+    print(f"{path}: every stored cell re-simulates bit for bit ({len(results['runs'])} seed(s), {n} tunings)")
+    return EXIT_OK
+
+
 def cmd_surface(args: argparse.Namespace) -> int:
     from . import plotting
     from .fuzzy import read_fis
@@ -355,6 +374,10 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("result", help="result.json written by `fpid tune` or TuneResult.save")
     pl.add_argument("--out", help="folder (default: next to the result, named after it)")
     pl.set_defaults(func=cmd_plot)
+
+    v = sub.add_parser("verify", help="re-simulate the gains of an fpid reproduce results.json, bit for bit")
+    v.add_argument("results", help="results.json written by fpid reproduce")
+    v.set_defaults(func=cmd_verify)
 
     f = sub.add_parser("surface", help="plot the control surface of a MATLAB .fis file")
     f.add_argument("fis", help="a .fis file with two inputs")
