@@ -50,6 +50,7 @@ def test_bad_seed_ranges_name_the_value(text, match):
         ('primary = "nominal"', 'primary = "both"', "training.primary"),
         ("[cost]", "[costs]", "unknown section"),
         ("heldout_start = 100", "heldout_start = 3", "overlaps the held-out seeds"),
+        ('robust_on = ["limited"]', 'robust_on = ["fast"]', "training.robust_on"),
     ],
 )
 def test_bad_protocols_name_the_key(old, new, match):
@@ -71,9 +72,13 @@ def test_every_variant_is_tuned_and_judged_on_both_cases_of_its_path(quick):
     proto = quick["protocol"]
     run = quick["runs"]["0"]
     assert set(run) == {r["name"] for r in proto["robot"]}
-    for per_path in run.values():
+    for robot, per_path in run.items():
         for path, per_variant in per_path.items():
-            assert set(per_variant) == {"fuzzy_pid_ff/nominal", "fuzzy_pid_ff/robust", "kanayama/nominal"}
+            want = {"fuzzy_pid_ff/nominal", "kanayama/nominal"}
+            if robot in proto["training"]["robust_on"]:
+                want.add("fuzzy_pid_ff/robust")
+            assert set(per_variant) == want
+            assert next(iter(per_variant)) == "fuzzy_pid_ff/nominal"  # the primary variant leads every table
             for rec in per_variant.values():
                 assert set(rec["cases"]) == {path, f"{path}_robust"}
     h = quick["summary"]["headline"]["limited"]

@@ -105,6 +105,10 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
             _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {v!r}")
     if tr.get("primary") not in tr.get("variants", []):
         _fail("training.primary", f"must be one of training.variants, got {tr.get('primary')!r}")
+    names = [r.get("name") for r in robots]
+    for name in tr.get("robust_on", []):
+        if name not in names:
+            _fail("training.robust_on", f"names no robot: {name!r} (robots: {', '.join(map(str, names))})")
     seeds = proto["seeds"]
     if not seeds.get("design") or not isinstance(seeds.get("heldout_start"), int):
         _fail("seeds", "needs design = [...] and heldout_start = N")
@@ -194,11 +198,13 @@ def seed_role(proto: Mapping[str, Any], seed: int) -> str:
 # ---------------------------------------------------------------------------------------------- one seed
 
 
-def _variants(proto: Mapping[str, Any], path: str) -> list[tuple[str, str]]:
-    """(controller, training) pairs of one path: the fpid controller in every training, baselines nominal."""
+def _variants(proto: Mapping[str, Any], path: str, robot: str) -> list[tuple[str, str]]:
+    """(controller, training) pairs of one path and robot: the fpid controller in the primary training (and
+    in the others on the robots ``training.robust_on`` names), the baselines in the primary training."""
+    tr = proto["training"]
     main = proto["controllers"][path]
-    out = [(main, t) for t in proto["training"]["variants"]]
-    out += [(b, proto["training"]["primary"]) for b in proto["controllers"].get("baselines", [])]
+    out = [(main, t) for t in tr["variants"] if t == tr["primary"] or robot in tr.get("robust_on", [])]
+    out += [(b, tr["primary"]) for b in proto["controllers"].get("baselines", [])]
     return out
 
 
@@ -253,7 +259,7 @@ def run_seed(
     setting = config["settings"][config["setting"]]
     stages = setting["quick_stages" if quick else "stages"]
     runs: dict[str, Any] = {}
-    total = sum(len(_variants(proto, p)) for p in config["paths"]) * len(proto["robot"])
+    total = sum(len(_variants(proto, p, r["name"])) for p in config["paths"] for r in proto["robot"])
     done = 0
     for ri, rspec in enumerate(proto["robot"]):
         robot = robot_of(rspec, config["dt"])
@@ -262,7 +268,7 @@ def run_seed(
             roles = config["paths"][path]
             tv_ref = {roles[r]: reference_commands(config, roles[r], robot)["total_variation"] for r in roles}
             runs[rspec["name"]][path] = {}
-            for vi, (cname, training) in enumerate(_variants(proto, path)):
+            for vi, (cname, training) in enumerate(_variants(proto, path, rspec["name"])):
                 spec = config["controllers"][cname]
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
                 seeds = [_stage_seed(seed, ri, pi, vi, k) for k in range(len(stages))]
@@ -409,7 +415,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         for path, roles in _exp.DEFAULT["paths"].items():
             for case in (roles["nominal"], roles["robust"]):
                 cells[rname][case], commands[rname][case] = {}, {}
-                for cname, training in _variants(proto, path):
+                for cname, training in _variants(proto, path, rname):
                     key = variant_key(cname, training)
                     recs = [results["runs"][s][rname][path][key]["cases"][case]["paper"] for s in seeds]
                     per: dict[str, Any] = {}

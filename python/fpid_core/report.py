@@ -675,12 +675,10 @@ def _protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys:
     return row
 
 
-def _primary_keys(results: Mapping, path: str) -> list[str]:
-    proto = results["protocol"]
-    main = proto["controllers"][path]
-    keys = [f"{main}/{t}" for t in proto["training"]["variants"]]
-    keys += [f"{b}/{proto['training']['primary']}" for b in proto["controllers"].get("baselines", [])]
-    return keys
+def _primary_keys(results: Mapping, path: str, robot: str) -> list[str]:
+    """The variants run for one path and robot, the primary fpid controller first."""
+    per_variant = next(iter(results["runs"].values()))[robot][path]
+    return list(per_variant)
 
 
 def _headline_line(results: Mapping, robot: Mapping) -> str:
@@ -716,7 +714,7 @@ def protocol_markdown(results: Mapping) -> str:
         out += [f"## {robot.get('label', name)}", ""]
         for path, (nominal, robust) in (("infinity", ("infinity", "infinity_robust")),
                                         ("star", ("star", "star_robust"))):
-            keys = _primary_keys(results, path)
+            keys = _primary_keys(results, path, name)
             head = ["case", "cell", "paper", "open-loop bound"] + [_variant_label(k) for k in keys]
             rows = [_protocol_cell_row(case, cell, results, name, keys) for case in (nominal, robust) for cell in
                     ("mse_x", "mse_y", "mse_theta")]
@@ -751,7 +749,7 @@ def readme_results(results: Mapping) -> str:
     head = ["case", "cell", "paper", "open-loop bound"]
     rows = []
     for path, cases in (("infinity", ("infinity", "infinity_robust")), ("star", ("star", "star_robust"))):
-        key = _primary_keys(results, path)[0]
+        key = _primary_keys(results, path, primary)[0]
         for case in cases:
             for cell in ("mse_x", "mse_y", "mse_theta"):
                 rows.append(_protocol_cell_row(case, cell, results, primary, [key]))
