@@ -21,6 +21,7 @@ held-out seeds; the results say which.
 from __future__ import annotations
 
 import copy
+import json
 import math
 import multiprocessing
 import re
@@ -44,6 +45,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
 __all__ = ["CELLS", "SCHEMA", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "verify"]
 
 SCHEMA = "fpid-protocol/1"
+BOUNDS_SCHEMA = "fpid-bounds/1"
 CELLS = ("mse_x", "mse_y", "mse_theta")
 _COMMAND_METRICS = ("max_wheel_speed", "max_wheel_accel", "total_variation")
 _TRAININGS = {"nominal": ["nominal"], "robust": ["nominal", "robust"]}
@@ -144,6 +146,32 @@ def robot_of(spec: Mapping[str, Any], dt: float = 0.1) -> Robot:
     """The :class:`Robot` of a ``[[robot]]`` entry."""
     return Robot(dt=dt, integration=spec.get("integration", "paper"),
                  wheel_speed_limit=spec.get("wheel_speed_limit"), wheel_accel_limit=spec.get("wheel_accel_limit"))
+
+
+def robot_signature(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """What a bound depends on in a ``[[robot]]`` entry (its name and label do not matter)."""
+    return {"integration": spec.get("integration", "paper"), "wheel_speed_limit": spec.get("wheel_speed_limit"),
+            "wheel_accel_limit": spec.get("wheel_accel_limit")}
+
+
+def shipped_bounds(proto: Mapping[str, Any]) -> dict[str, Any]:
+    """``bounds[robot][case][cell]`` from the package's ``bounds.json`` for the robots it covers.
+
+    A robot whose settings ``bounds.json`` does not hold (e.g. a protocol edited since
+    ``tools/protocol_bounds.py`` last ran) gets no bound rather than another robot's.
+    """
+    f = resources.files("fpid_core").joinpath("bounds.json")
+    if not f.is_file():
+        return {}
+    data = json.loads(f.read_text(encoding="utf-8"))
+    if data.get("schema") != BOUNDS_SCHEMA:
+        return {}
+    out: dict[str, Any] = {}
+    for spec in proto["robot"]:
+        for entry in data["robots"]:
+            if entry["robot"] == robot_signature(spec):
+                out[spec["name"]] = {case: dict(v["cells"]) for case, v in entry["cases"].items()}
+    return out
 
 
 def _tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
@@ -321,7 +349,8 @@ def run(
     progress : callable, optional
         Called with one line per finished tuning (``workers == 1``) or per finished seed.
     bounds : mapping, optional
-        ``bounds[robot][case][cell]``: open-loop bounds to report ratios against (``fpid bound``).
+        ``bounds[robot][case][cell]``: open-loop bounds to report ratios against; default the package's
+        (:func:`shipped_bounds`), ``{}`` for none.
 
     Returns
     -------
@@ -373,7 +402,7 @@ def run(
         },
         "paper": {case: dict(zip(CELLS, _exp.PAPER_TABLES[case])) for case in _exp.PAPER_TABLES},
         "ref3": {m: _paper.REF3["star_robust"][m] for m in CELLS},
-        "bounds": copy.deepcopy(dict(bounds)) if bounds else {},
+        "bounds": shipped_bounds(proto) if bounds is None else copy.deepcopy(dict(bounds)),
         "partial": partial,
         "missing_seeds": [s for s in seeds if s not in runs],
         "quick": bool(quick),
