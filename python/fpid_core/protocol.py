@@ -47,6 +47,7 @@ __all__ = ["CELLS", "SCHEMA", "load_protocol", "parse_seeds", "run", "run_seed",
 SCHEMA = "fpid-protocol/1"
 BOUNDS_SCHEMA = "fpid-bounds/1"
 CELLS = ("mse_x", "mse_y", "mse_theta")
+PAPER_CASES = _paper.CASES
 _COMMAND_METRICS = ("max_wheel_speed", "max_wheel_accel", "total_variation")
 _TRAININGS = {"nominal": ["nominal"], "robust": ["nominal", "robust"]}
 _ROBOT_KEYS = {"name", "label", "integration", "wheel_speed_limit", "wheel_accel_limit"}

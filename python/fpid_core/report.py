@@ -630,7 +630,6 @@ __all__ = [
 
 
 # -- the held-out protocol (fpid_core.protocol results) ----------------------------------------------------
-PAPER_CASES = ("infinity", "star", "infinity_robust", "star_robust")
 _CELL_HEADS = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
 _TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained"}
 
