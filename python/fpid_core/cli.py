@@ -193,6 +193,53 @@ def cmd_surface(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_bound(args: argparse.Namespace) -> int:
+    """The open-loop bound of the paper's cases: the lowest MSE per cell any wheel-command sequence reaches."""
+    import math
+
+    from . import experiments
+    from ._io import atomic_write_text, jsonable
+    from .bound import open_loop_bound, robot_with_limits
+
+    for option, value, lo in (("--starts", args.starts, 1), ("--seed", args.seed, 0), ("--max-nfev", args.max_nfev, 1)):
+        if value is not None and value < lo:
+            raise CommandError(f"{option} must be >= {lo}, got {value}")
+    for option, value in (("--wheel-speed-limit", args.wheel_speed_limit), ("--wheel-accel-limit", args.wheel_accel_limit)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise CommandError(f"{option} must be finite and > 0 (omit it for no limit), got {value}")
+    config = experiments.DEFAULT
+    names = list(config["cases"]) if args.case == "all" else [args.case]
+    robot = robot_with_limits(args.wheel_accel_limit, dt=config["dt"], integration=args.integration,
+                              wheel_speed_limit=args.wheel_speed_limit)
+    limits = f"vmax {args.wheel_speed_limit or 'none'} m/s, a {args.wheel_accel_limit or 'none'} m/s^2"
+    print(f"fpid {__version__}: open-loop bound, integration '{args.integration}', {limits}, window "
+          f"'{args.window}', {args.starts} starts, seed {args.seed}", file=sys.stderr)
+    results: dict[str, Any] = {}
+    print(f"{'case':16s} {'cell':9s} {'bound':>11s} {'paper':>11s} {'bound/paper':>11s}  converged")
+    for name in names:
+        case = config["cases"][name]
+        res = open_loop_bound(
+            experiments._reference(config, case["path"]), initial_pose=case["initial_pose"],
+            disturbance=experiments._disturbance(case["disturbance"]), robot=robot, window=args.window,
+            starts=args.starts, seed=args.seed, max_nfev=args.max_nfev,
+        )
+        paper = dict(zip(("mse_x", "mse_y", "mse_theta"), experiments.PAPER_TABLES[name]))
+        ratio = {c: v / paper[c] for c, v in res.cells.items()}
+        results[name] = {**res.to_dict(), "paper": paper, "ratio": ratio}
+        for note in res.settings["notes"]:
+            print(f"  note: {note}", file=sys.stderr)
+        for c, v in res.cells.items():
+            print(f"{name:16s} {c:9s} {v:11.4e} {paper[c]:11.4e} {ratio[c]:11.4g}  {'yes' if res.converged[c] else 'NO'}")
+        print(f"  {name}: {res.time_s:.1f} s, {sum(res.nfev.values())} evaluations", file=sys.stderr)
+    if args.out:
+        payload = {"version": __version__, "command": "fpid bound", "options": {
+            k: getattr(args, k) for k in ("case", "integration", "wheel_speed_limit", "wheel_accel_limit", "window",
+                                          "starts", "seed", "max_nfev")}, "cases": results}
+        atomic_write_text(args.out, json.dumps(jsonable(payload), indent=2) + "\n")
+        print(f"wrote {args.out}", file=sys.stderr)
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="fpid",
@@ -241,6 +288,23 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", help="PNG path (default: next to the .fis file)")
     f.add_argument("--samples", type=int, default=101, help="output samples for defuzzification")
     f.set_defaults(func=cmd_surface)
+
+    b = sub.add_parser("bound", help="open-loop bound of the paper's cases: lowest MSE any command sequence reaches")
+    b.add_argument("--case", choices=("infinity", "star", "infinity_robust", "star_robust", "all"), default="all",
+                   help="a case of fpid_core.experiments (start pose, disturbance), or all (default)")
+    b.add_argument("--integration", choices=("paper", "euler"), default="paper",
+                   help="'paper' (default): Eq. 19-21 as printed; 'euler': explicit Euler")
+    b.add_argument("--wheel-speed-limit", type=float, default=None, metavar="V", help="wheel speed limit [m/s]")
+    b.add_argument("--wheel-accel-limit", type=float, default=None, metavar="A",
+                   help="wheel acceleration limit [m/s^2]")
+    b.add_argument("--window", choices=("paper", "strict"), default="paper",
+                   help="MSE over k = 1..N ('paper', default) or k = 0..N ('strict')")
+    b.add_argument("--starts", type=int, default=4, help="starts per cell (default 4)")
+    b.add_argument("--seed", type=int, default=0, help="seed of the random starts (default 0)")
+    b.add_argument("--max-nfev", type=int, default=None, metavar="N",
+                   help="evaluations per start and cell (default: fpid_core.bound.DEFAULT_MAX_NFEV)")
+    b.add_argument("--out", metavar="FILE.json", help="write the results as JSON")
+    b.set_defaults(func=cmd_bound)
     return p
 
 
