@@ -15,9 +15,9 @@ from fpid_core.bound import CELLS, open_loop_bound, robot_with_limits
 DT = 0.1  # [s]
 
 
-def short_infinity(**kw):
-    # 10 s of the paper's infinity path (101 samples): the same geometry, a few milliseconds per rollout.
-    return trajectories.infinity(duration=10.0, **kw)
+def short_infinity(duration=10.0):
+    # The first seconds of the paper's infinity path: the same geometry, a millisecond per rollout.
+    return trajectories.infinity(duration=duration)
 
 
 def wrap(a):
@@ -173,7 +173,7 @@ def test_theta_alone_with_an_accel_limit_matches_the_convex_program():
 
 
 def robust_case(**robot):
-    ref = short_infinity()
+    ref = short_infinity(4.0)
     return ref, trajectories.ROBUST_START["infinity"], Robot(dt=DT, **robot)
 
 
@@ -195,7 +195,7 @@ def test_bound_is_below_feasible_sequences(options):
 def test_commands_are_feasible_and_reproduce_the_cells():
     ref, p0, _ = robust_case()
     robot = robot_with_limits(0.8, wheel_speed_limit=0.3, integration="euler")
-    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="paper", starts=2)
+    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="paper", starts=1, max_nfev=20)
     dist = robot.paper_disturbance(ref.t)
     for k, c in enumerate(CELLS):
         m = res.commands[c]
@@ -219,7 +219,7 @@ def test_delay_holds_the_robot_at_rest():
 
 
 def test_starts_agree_on_an_easy_case_and_result_is_json_ready():
-    ref, p0 = line_case(0.5, 2.0)
+    ref, p0 = line_case(0.5, 1.0)
     res = open_loop_bound(ref, initial_pose=p0, robot=Robot(wheel_speed_limit=0.2), starts=3, seed=5)
     assert all(res.converged.values())
     assert all(len(v) == 3 for v in res.per_start.values())

@@ -28,10 +28,17 @@ products with a vector and its transpose are running sums: O(N) each, never an N
 minimised on its own by :func:`scipy.optimize.least_squares` (``trf`` with LSMR on that operator):
 
 - no acceleration limit: over the motor speeds, with the speed limit as box bounds;
-- with an acceleration limit: over the increments ``delta_k = m_k - m_{k-1}`` in the box ``|delta_k| <= a
-  dt``, mapped by ``m = clip(cumsum(delta), -vmax, vmax)``. Clipping a running sum never increases a step
-  (the clip is 1-Lipschitz), so every ``delta`` in the box gives a feasible ``m``, and every feasible ``m``
-  is reached (``delta = diff(m)``).
+- with an acceleration limit, two exact parametrisations of the feasible set, alternated (30 / 20 / 20 /
+  30 % of the budget, each phase starting from the previous one's feasible result):
+
+  * "targets": a command per step in ``|u_k| <= vmax``, passed through the robot's own actuation chain.
+    Every command gives a feasible ``m`` and every feasible ``m`` is its own command, and the Jacobian
+    keeps the conditioning of the speed-only case; but a command beyond reach has no gradient, so a ramp
+    at the rate limit stalls it.
+  * "increments": ``delta_k = m_k - m_{k-1}`` in the box ``|delta_k| <= a dt``, ``m = clip(cumsum(delta),
+    -vmax, vmax)``. Clipping a running sum never lengthens a step (the clip is 1-Lipschitz), so again every
+    point is feasible and every feasible ``m`` is reached. An active rate limit is a bound here (trf's home
+    ground), but the double running sum conditions the steps badly.
 
 Exact: the model (the same floating-point steps as the core; tested against :func:`fpid_core.simulate`),
 the gradient, and the feasibility of the returned sequences (each is passed through the robot's own
@@ -173,22 +180,39 @@ def _applied(plant: _Plant, m: np.ndarray, dist: np.ndarray) -> np.ndarray:
     return m * plant.keep * plant.scale + dist
 
 
-def _chain(plant: _Plant, u: np.ndarray) -> np.ndarray:
+def _chain_source(plant: _Plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Motor speeds (n, 2) [m/s] from already-delayed commands ``u`` (n, 2): the robot's rate and speed clip.
+
+    Also returns, per sample and wheel, the index ``j`` of the command the motor speed moves with (``m_k =
+    u_j + const``: ``j = k`` where the command is reached, the ramp's start while the rate is clipped), or -1
+    where it is pinned at the speed limit (or ramping from rest): the derivative of the chain.
+    """
+    out = np.empty_like(u)
+    source = np.empty(u.shape, dtype=np.intp)
+    step, vmax = plant.step_limit, plant.vmax
+    for w in range(2):
+        prev, src = 0.0, -1  # the robot starts at rest
+        col, cols = u[:, w].tolist(), [0] * u.shape[0]
+        for k, target in enumerate(col):
+            change = target - prev
+            if -step <= change <= step:
+                prev, src = prev + change, k
+            else:
+                prev += step if change > 0 else -step
+            if not -vmax <= prev <= vmax:
+                prev, src = (vmax if prev > 0 else -vmax), -1
+            col[k], cols[k] = prev, src
+        out[:, w], source[:, w] = col, cols
+    return out, source
+
+
+def _chain(plant: _Plant, u: np.ndarray) -> np.ndarray:
+    """Motor speeds (n, 2) [m/s] from already-delayed commands ``u`` (n, 2) (see :func:`_chain_source`).
 
     Feasible sequences pass unchanged (to rounding), so this is also the projection of an optimizer's
     sequence onto what the robot can do.
     """
-    out = np.empty_like(u)
-    step, vmax = plant.step_limit, plant.vmax
-    for w in range(2):
-        prev = 0.0  # the robot starts at rest
-        col = u[:, w].tolist()
-        for k, target in enumerate(col):
-            prev = min(max(prev + min(max(target - prev, -step), step), -vmax), vmax)
-            col[k] = prev
-        out[:, w] = col
-    return out
+    return _chain_source(plant, u)[0]
 
 
 def _motor_speeds(plant: _Plant, commanded: np.ndarray) -> np.ndarray:
@@ -241,6 +265,8 @@ class _Problem:
         self.dist = dist[: self.N]  # the disturbance at sample N is never integrated
         self.free = self.N - plant.delay  # motor speeds the delay leaves free (steps delay..N-1)
         self.rate = math.isfinite(plant.accel)
+        # Variables: "speeds" (no rate limit), else "targets" or "increments" (see the module notes).
+        self.mode = "targets" if self.rate else "speeds"
         self.rows = self.N + 1 - k0  # samples in the MSE window
         g = plant.keep * plant.scale
         # d(v, omega)/d(mL, mR) per wheel: v = (gL mL + gR mR)/2, omega = s (gL mL - gR mR) / (2 L)
@@ -250,28 +276,31 @@ class _Problem:
     # -- variables -> motor speeds -------------------------------------------------------------------------
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        lim = self.plant.step_limit if self.rate else self.plant.vmax
+        lim = self.plant.step_limit if self.mode == "increments" else self.plant.vmax
         n = 2 * self.free
         return np.full(n, -lim), np.full(n, lim)
 
     def motor(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Motor speeds (N, 2) of steps 0..N-1 for variables ``z``, and the unclipped mask of the rate map."""
+        """Motor speeds (N, 2) of steps 0..N-1 for variables ``z``, and what their derivative needs: the
+        chain's source indices ("targets") or the unclipped mask of the running sum ("increments")."""
         m = np.zeros((self.N, 2))
         free = z.reshape(self.free, 2)
-        mask = None
-        if self.rate:
+        aux = None
+        if self.mode == "targets":
+            free, aux = _chain_source(self.plant, free)
+        elif self.mode == "increments":
             c = np.cumsum(free, axis=0)
-            mask = np.abs(c) <= self.plant.vmax
+            aux = np.abs(c) <= self.plant.vmax
             free = np.clip(c, -self.plant.vmax, self.plant.vmax)
         m[self.plant.delay:] = free
-        return m, mask
+        return m, aux
 
     def variables(self, m: np.ndarray) -> np.ndarray:
         """Variables ``z`` of a feasible motor-speed sequence (N, 2)."""
         free = m[self.plant.delay: self.N]
-        if self.rate:
+        if self.mode == "increments":
             free = np.diff(free, axis=0, prepend=np.zeros((1, 2)))
-        # Rounding can put a difference a hair past the box; trf needs a start inside it.
+        # Rounding can put a value a hair past the box; trf needs a start inside it.
         lo, hi = self.bounds()
         return np.clip(free.ravel(), lo, hi)
 
@@ -300,7 +329,7 @@ class _Problem:
         from scipy.sparse.linalg import LinearOperator
 
         plant, N, delay = self.plant, self.N, self.plant.delay
-        m, mask = self.motor(z)
+        m, aux = self.motor(z)
         pose = self.poses(m)
         dt = plant.dt
         along = pose[1:, 2] if plant.paper else pose[:-1, 2]
@@ -315,8 +344,10 @@ class _Problem:
         def body(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             pm = np.zeros((N, 2))
             free = p.reshape(self.free, 2)
-            if self.rate:
-                free = np.cumsum(free, axis=0) * mask
+            if self.mode == "targets":
+                free = np.where(aux >= 0, free[np.maximum(aux, 0), [0, 1]], 0.0)
+            elif self.mode == "increments":
+                free = np.cumsum(free, axis=0) * aux
             pm[delay:] = free
             return pm @ self.dv, pm @ self.dw
 
@@ -342,17 +373,16 @@ class _Problem:
             else:
                 gv, gw = s * rq, _revsum(xk * q) - xs * rq
             gm = scale * (np.outer(gv, self.dv) + np.outer(gw, self.dw))[delay:]
-            if self.rate:
-                gm = _revsum_rows(gm * mask)
+            if self.mode == "targets":
+                moved = aux >= 0
+                gm = np.column_stack([np.bincount(aux[moved[:, w], w], gm[moved[:, w], w], self.free)
+                                      for w in range(2)])
+            elif self.mode == "increments":
+                gm = np.cumsum((gm * aux)[::-1], axis=0)[::-1]
             return gm.ravel()
 
         shape = (self.rows, 2 * self.free)
         return LinearOperator(shape, matvec=matvec, rmatvec=rmatvec, dtype=float)
-
-
-def _revsum_rows(a: np.ndarray) -> np.ndarray:
-    """``out[j] = a[j:].sum(axis=0)``."""
-    return np.cumsum(a[::-1], axis=0)[::-1]
 
 
 @dataclass(frozen=True)
@@ -552,8 +582,10 @@ def open_loop_bound(
     rng = np.random.default_rng(seed)
     spread = _START_SPREAD * max(float(np.max(np.abs(wheels))), 1e-3)
     seeds = [target] + [target + spread * rng.standard_normal(target.shape) for _ in range(starts - 1)]
-    z0s = [problem.variables(problem.project(s)) for s in seeds]
-    lo, hi = problem.bounds()
+    feasible = [problem.project(s) for s in seeds]
+    # Under a rate limit: most of the budget on the chain's targets (well conditioned, but a command beyond
+    # reach has no gradient), then a polish on the increments (smooth where the targets have kinks).
+    phases = [("targets", 0.3), ("increments", 0.2), ("targets", 0.2), ("increments", 0.3)] if problem.rate else [("speeds", 1.0)]
 
     best: dict[str, float] = {}
     per_start: dict[str, list[float]] = {}
@@ -564,15 +596,20 @@ def open_loop_bound(
     for name in names:
         cell = _CELL_INDEX[name]
         values, codes, used, sequences = [], [], 0, []
-        for z0 in z0s:
-            fit = least_squares(
-                problem.residuals, z0, jac=problem.jacobian, bounds=(lo, hi), method="trf", tr_solver="lsmr",
-                x_scale=1.0, ftol=_TOL, xtol=_TOL, gtol=_GTOL, max_nfev=budget, args=(cell,),
-            )
-            m = problem.project(problem.motor(fit.x)[0])
+        for start in feasible:
+            m = start
+            for mode, share in phases:
+                problem.mode = mode
+                lo, hi = problem.bounds()
+                fit = least_squares(
+                    problem.residuals, problem.variables(m), jac=problem.jacobian, bounds=(lo, hi), method="trf",
+                    tr_solver="lsmr", x_scale=1.0, ftol=_TOL, xtol=_TOL, gtol=_GTOL,
+                    max_nfev=max(1, round(share * budget)), args=(cell,),
+                )
+                m = problem.project(problem.motor(fit.x)[0])
+                used += int(fit.nfev)
             values.append(float(problem.mse(m)[cell]))
             codes.append(int(fit.status))
-            used += int(fit.nfev)
             sequences.append(m)
         order = np.argsort(values, kind="stable")
         i = int(order[0])
@@ -604,9 +641,9 @@ def open_loop_bound(
         "seed": seed,
         "max_nfev": budget,
         "method": (
-            "scipy least_squares trf + LSMR on the O(N) Jacobian operator, each cell alone; variables: motor "
-            + ("speed increments in |delta| <= a dt, m = clip(cumsum(delta), -vmax, vmax)" if problem.rate
-               else "speeds in |m| <= vmax")
+            "scipy least_squares trf + LSMR on the O(N) Jacobian operator, each cell alone; variables: "
+            + ("commands through the actuation chain, alternated with motor-speed increments in |delta| <= a dt"
+               if problem.rate else "motor speeds in |m| <= vmax")
             + "; result projected through the actuation chain and re-evaluated; local: best of the starts"
         ),
         "convergence": (f"best two starts within {AGREE_RTOL} relative + {AGREE_ATOL} absolute"
