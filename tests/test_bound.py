@@ -192,6 +192,20 @@ def test_bound_is_below_feasible_sequences(options):
         assert res.cells[c] == min(res.per_start[c])
 
 
+def test_bound_respects_the_reach_from_rest():
+    # A wheel starting at rest covers at most dt * sum_{j<k} min((j+1) a dt, vmax) in k steps, and the
+    # heading turns at most that over L: a lower limit on the heading error no sequence can beat.
+    a, vmax, L, n = 2.5, 1.5, 0.1, 10
+    ref = short_infinity(4.0)
+    p0 = trajectories.PAPER_START["infinity"]  # 1.21 rad off the path's heading
+    reach = np.cumsum(np.minimum(np.arange(1, n + 1) * a * DT, vmax)) * DT
+    floor = np.sum(np.maximum(np.abs(wrap(ref.theta[1:n + 1] - p0[2])) - reach / L, 0.0) ** 2) / (len(ref.t) - 1)
+    robot = robot_with_limits(a, wheel_speed_limit=vmax, half_track=L)
+    res = open_loop_bound(ref, initial_pose=p0, robot=robot, cells=["mse_theta"], starts=1)
+    assert floor > 1e-2
+    assert floor <= res.cells["mse_theta"] <= 1.1 * floor
+
+
 def test_commands_are_feasible_and_reproduce_the_cells():
     ref, p0, _ = robust_case()
     robot = robot_with_limits(0.8, wheel_speed_limit=0.3, integration="euler")
@@ -220,7 +234,7 @@ def test_delay_holds_the_robot_at_rest():
 
 def test_starts_agree_on_an_easy_case_and_result_is_json_ready():
     ref, p0 = line_case(0.5, 1.0)
-    res = open_loop_bound(ref, initial_pose=p0, robot=Robot(wheel_speed_limit=0.2), starts=3, seed=5)
+    res = open_loop_bound(ref, initial_pose=p0, robot=Robot(wheel_speed_limit=0.2), starts=3, seed=5, max_nfev=25)
     assert all(res.converged.values())
     assert all(len(v) == 3 for v in res.per_start.values())
     d = res.to_dict()
@@ -282,3 +296,37 @@ def test_stand_in_robot_is_refused_by_simulate():
         pytest.skip("the core models the acceleration limit")
     with pytest.raises(NotImplementedError, match="wheel_accel_limit"):
         simulate(short_infinity(), Kanayama(), robot_with_limits(1.0))
+
+
+# ----------------------------------------------------------------------------------------------------- fpid bound
+
+
+def test_cli_writes_the_table_and_json(tmp_path, capsys):
+    from fpid_core.cli import main
+
+    out = tmp_path / "bound.json"
+    argv = ["bound", "--case", "star_robust", "--integration", "euler", "--wheel-speed-limit", "1.5",
+            "--wheel-accel-limit", "2.5", "--starts", "1", "--max-nfev", "2", "--out", str(out)]
+    assert main(argv) == 0
+    table = capsys.readouterr().out
+    assert "bound/paper" in table and table.count("star_robust") == 3
+    data = json.loads(out.read_text())
+    case = data["cases"]["star_robust"]
+    assert case["settings"]["robot"]["wheel_accel_limit"] == 2.5
+    assert case["settings"]["robot"]["integration"] == "euler"
+    assert case["ratio"]["mse_x"] == pytest.approx(case["cells"]["mse_x"] / case["paper"]["mse_x"])
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["--starts", "0"], "--starts"),
+    (["--seed", "-2"], "--seed"),
+    (["--max-nfev", "0"], "--max-nfev"),
+    (["--wheel-speed-limit", "-1"], "--wheel-speed-limit"),
+    (["--wheel-accel-limit", "nan"], "--wheel-accel-limit"),
+])
+def test_cli_bad_values_exit_1_naming_the_option(argv, option, capsys):
+    from fpid_core.cli import EXIT_ERROR, main
+
+    assert main(["bound", *argv]) == EXIT_ERROR
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and option in err[0]
