@@ -46,7 +46,7 @@ actuation chain, the identity on feasible sequences up to rounding, and its MSE 
 rollout). Local: the minimisation. The problem is not convex (the heading enters through ``cos``/``sin``),
 so each start ends in a local minimum at best, and the reported cell is the best found over the starts:
 an upper estimate of the true infimum, not a proof. ``converged`` says whether the best two starts agree
-(and the optimizer stopped on a tolerance, not on its evaluation budget).
+(with one start: whether the optimizer stopped on a tolerance rather than on its evaluation budget).
 """
 
 from __future__ import annotations
@@ -585,7 +585,9 @@ def open_loop_bound(
     feasible = [problem.project(s) for s in seeds]
     # Under a rate limit: most of the budget on the chain's targets (well conditioned, but a command beyond
     # reach has no gradient), then a polish on the increments (smooth where the targets have kinks).
-    phases = [("targets", 0.3), ("increments", 0.2), ("targets", 0.2), ("increments", 0.3)] if problem.rate else [("speeds", 1.0)]
+    phases = [("speeds", 1.0)]
+    if problem.rate:
+        phases = [("targets", 0.3), ("increments", 0.2), ("targets", 0.2), ("increments", 0.3)]
 
     best: dict[str, float] = {}
     per_start: dict[str, list[float]] = {}
@@ -662,4 +664,6 @@ def open_loop_bound(
     )
 
 
-__all__ = ["AGREE_ATOL", "AGREE_RTOL", "CELLS", "DEFAULT_MAX_NFEV", "BoundResult", "open_loop_bound", "robot_with_limits"]
+__all__ = [
+    "AGREE_ATOL", "AGREE_RTOL", "CELLS", "DEFAULT_MAX_NFEV", "BoundResult", "open_loop_bound", "robot_with_limits",
+]

@@ -204,15 +204,16 @@ def cmd_bound(args: argparse.Namespace) -> int:
     for option, value, lo in (("--starts", args.starts, 1), ("--seed", args.seed, 0), ("--max-nfev", args.max_nfev, 1)):
         if value is not None and value < lo:
             raise CommandError(f"{option} must be >= {lo}, got {value}")
-    for option, value in (("--wheel-speed-limit", args.wheel_speed_limit), ("--wheel-accel-limit", args.wheel_accel_limit)):
+    limits = (("--wheel-speed-limit", args.wheel_speed_limit), ("--wheel-accel-limit", args.wheel_accel_limit))
+    for option, value in limits:
         if value is not None and not (math.isfinite(value) and value > 0):
             raise CommandError(f"{option} must be finite and > 0 (omit it for no limit), got {value}")
     config = experiments.DEFAULT
     names = list(config["cases"]) if args.case == "all" else [args.case]
     robot = robot_with_limits(args.wheel_accel_limit, dt=config["dt"], integration=args.integration,
                               wheel_speed_limit=args.wheel_speed_limit)
-    limits = f"vmax {args.wheel_speed_limit or 'none'} m/s, a {args.wheel_accel_limit or 'none'} m/s^2"
-    print(f"fpid {__version__}: open-loop bound, integration '{args.integration}', {limits}, window "
+    described = f"vmax {args.wheel_speed_limit or 'none'} m/s, a {args.wheel_accel_limit or 'none'} m/s^2"
+    print(f"fpid {__version__}: open-loop bound, integration '{args.integration}', {described}, window "
           f"'{args.window}', {args.starts} starts, seed {args.seed}", file=sys.stderr)
     results: dict[str, Any] = {}
     print(f"{'case':16s} {'cell':9s} {'bound':>11s} {'paper':>11s} {'bound/paper':>11s}  converged")
@@ -229,7 +230,8 @@ def cmd_bound(args: argparse.Namespace) -> int:
         for note in res.settings["notes"]:
             print(f"  note: {note}", file=sys.stderr)
         for c, v in res.cells.items():
-            print(f"{name:16s} {c:9s} {v:11.4e} {paper[c]:11.4e} {ratio[c]:11.4g}  {'yes' if res.converged[c] else 'NO'}")
+            mark = "yes" if res.converged[c] else "NO"
+            print(f"{name:16s} {c:9s} {v:11.4e} {paper[c]:11.4e} {ratio[c]:11.4g}  {mark}")
         print(f"  {name}: {res.time_s:.1f} s, {sum(res.nfev.values())} evaluations", file=sys.stderr)
     if args.out:
         payload = {"version": __version__, "command": "fpid bound", "options": {
