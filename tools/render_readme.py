@@ -14,10 +14,11 @@ Regions:
     load average, compiler and versions that session ran under. Ratios are fpid against a peer timed in
     the same run.
 ``results``
-    Rendered by ``fpid_core.report.readme_results(results)`` from ``docs/results.json`` when that function
-    exists; left as it is otherwise.
+    Rendered by ``fpid_core.report.readme_results(results)`` from ``docs/results.json`` (a held-out
+    ``fpid reproduce`` run).
 
-Run ``python tools/render_readme.py`` to rewrite README.md, ``--check`` to exit 1 with a diff when it is
+``docs/results.md`` is rendered whole from ``docs/results.json`` by ``fpid_core.report.protocol_markdown``.
+Run ``python tools/render_readme.py`` to rewrite both, ``--check`` to exit 1 with a diff when either is
 out of date (the test suite does, so a hand-edited table fails CI). Nothing is measured here.
 """
 
@@ -174,7 +175,13 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
         path = root / "docs" / "results.json"
         if render is None or not path.is_file():
             return None
-        body = render(json.loads(path.read_text()))
+        from fpid_core import protocol
+        from fpid_core._io import decode_nonfinite
+
+        results = decode_nonfinite(json.loads(path.read_text()))
+        if results.get("schema") != protocol.SCHEMA:  # an older results file: nothing to render from
+            return None
+        body = render(results)
         return body if body.endswith("\n") else body + "\n"
 
     return {"benchmarks": benchmarks, "results": results}
@@ -193,25 +200,47 @@ def render(text: str, regions: dict[str, Callable[[], str | None]]) -> str:
     return _REGION.sub(replace, text)
 
 
+def _results_markdown(root: Path) -> str | None:
+    """``docs/results.md`` rendered from ``docs/results.json`` (a held-out protocol run), or None."""
+    path = root / "docs" / "results.json"
+    try:
+        from fpid_core import protocol, report
+        from fpid_core._io import decode_nonfinite
+    except ImportError:  # pragma: no cover - fpid not installed
+        return None
+    if not path.is_file():
+        return None
+    results = decode_nonfinite(json.loads(path.read_text()))
+    if results.get("schema") != protocol.SCHEMA:
+        return None
+    return report.protocol_markdown(results) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--check", action="store_true", help="change nothing; exit 1 with a diff if README.md is stale")
+    ap.add_argument("--check", action="store_true",
+                    help="change nothing; exit 1 with a diff if README.md or docs/results.md is stale")
     ap.add_argument("--root", type=Path, default=ROOT, help="repository root (default: this checkout)")
     a = ap.parse_args(argv)
     readme = a.root / "README.md"
-    old = readme.read_text()
-    new = render(old, renderers(a.root))
-    if not a.check:
-        if new != old:
-            readme.write_text(new)
-        print(f"{readme}: {'rewritten' if new != old else 'up to date'}")
-        return 0
-    if new == old:
-        return 0
-    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), "README.md",
-                                               "README.md (rendered)"))  # fmt: skip
-    print("README.md is out of date: run `python tools/render_readme.py`", file=sys.stderr)
-    return 1
+    targets = [(readme, readme.read_text(), render(readme.read_text(), renderers(a.root)))]
+    md = _results_markdown(a.root)
+    if md is not None:
+        f = a.root / "docs" / "results.md"
+        targets.append((f, f.read_text() if f.is_file() else "", md))
+    stale = 0
+    for path, old, new in targets:
+        name = str(path.relative_to(a.root))
+        if not a.check:
+            if new != old:
+                path.write_text(new)
+            print(f"{path}: {'rewritten' if new != old else 'up to date'}")
+        elif new != old:
+            stale += 1
+            sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), name,
+                                                       f"{name} (rendered)"))  # fmt: skip
+            print(f"{name} is out of date: run `python tools/render_readme.py`", file=sys.stderr)
+    return 1 if stale else 0
 
 
 if __name__ == "__main__":

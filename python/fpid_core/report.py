@@ -633,15 +633,22 @@ __all__ = [
 _CELL_HEADS = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
 _TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained"}
 
-#: How fpid's tuned controller differs from the paper's, shown wherever protocol results appear.
-DIFFERENCES = """\
+def differences(proto: Mapping) -> str:
+    """The box "how fpid's tuned controller differs from the paper's", from the protocol it ran under."""
+    stages = proto["tuning"]["stages"]
+    budget = sum(st["n"] * st["generations"] for st in stages)
+    plan = " then ".join(f"{st['optimizer']} {st['n']} x {st['generations']}" for st in stages)
+    scale = "the sum of the log ratios of the MSE cells to the paper's" if proto["cost"].get("cell_scale") == "log" \
+        else "the sum of the MSE cells in units of the paper's"
+    return f"""\
 > **How fpid's tuned controller differs from the paper's.** Same FLC (Table 1, 7 Gaussian sets, min/max/
 > centroid on 101 points) and the same six PI+PD blocks, but: errors in the robot frame (the paper's global
 > ex, ey cannot steer once the heading sweeps all directions); feed-forward of the reference wheel speeds;
 > the gains of the L and R blocks of each loop mirrored (12 searched instead of 24) in log-scaled bounds
-> from the linearised gains; firefly on bound-normalised distances followed by a short PSO polish instead
-> of the paper's 20 x 1000 firefly; a cost in units of the paper's cells plus a command-smoothness term.
-> The paper-literal setting (`fpid reproduce --setting paper`) keeps the paper's choices."""
+> from the linearised gains; {plan} ({budget:,} evaluations, firefly on bound-normalised distances, PSO in a
+> box shrunk around the firefly's best) instead of the paper's firefly 20 x 1000; a cost of {scale} plus
+> {proto['cost']['smoothness']:g} x the commands' total variation over the reference's. The paper-literal setting
+> (`fpid reproduce --setting paper`) keeps the paper's choices."""
 
 
 def _variant_label(key: str) -> str:
@@ -707,7 +714,7 @@ def protocol_markdown(results: Mapping) -> str:
             "controllers (gains not re-tuned); robust-trained controllers saw the robustness case in their "
             "tuning cost and are reported apart.", "", "## Headline", ""]
     out += [f"- {_headline_line(results, r)}" for r in proto["robot"]]
-    out += ["", DIFFERENCES, ""]
+    out += ["", differences(proto), ""]
     for robot in proto["robot"]:
         name = robot["name"]
         out += [f"## {robot.get('label', name)}", ""]
@@ -753,5 +760,5 @@ def readme_results(results: Mapping) -> str:
             for cell in ("mse_x", "mse_y", "mse_theta"):
                 rows.append(_protocol_cell_row(case, cell, results, primary, [key]))
     head.append(f"fpid, {proto['robot'][0].get('label', primary)}")
-    out += _md_table(head, rows) + ["", DIFFERENCES]
+    out += _md_table(head, rows) + ["", differences(proto)]
     return "\n".join(out)
