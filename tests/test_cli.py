@@ -74,7 +74,9 @@ def test_tune_then_plot_then_resume(tmp_path, capsys):
         "[[scenario]]\nstart = 'robust'\ndisturbance = 'paper'\nweight = 0.5\n"
     )
     out = tmp_path / "run"
-    assert main(["tune", str(cfg), "--out", str(out)]) == 0
+    # 24 evaluations tune a poor controller: the quality check after tuning says so.
+    with pytest.warns(UserWarning, match="chatters|clearly worse"):
+        assert main(["tune", str(cfg), "--out", str(out)]) == 0
     from fpid_core import load_result
 
     first = load_result(out / "result.json")
@@ -82,7 +84,8 @@ def test_tune_then_plot_then_resume(tmp_path, capsys):
     assert main(["plot", str(out / "result.json"), "--out", str(tmp_path / "fig")]) == 0
     assert (tmp_path / "fig" / "star_path.png").stat().st_size > 0
     # The checkpoint of a finished run resumes to the identical result.
-    assert main(["tune", str(cfg), "--out", str(out), "--resume"]) == 0
+    with pytest.warns(UserWarning, match="chatters|clearly worse"):
+        assert main(["tune", str(cfg), "--out", str(out), "--resume"]) == 0
     again = load_result(out / "result.json")
     assert list(again.x) == list(first.x) and again.fun == first.fun
 

@@ -21,7 +21,7 @@ from fpid_core.trajectories import ROBUST_START, infinity
 tune_module = importlib.import_module("fpid_core.tuning")
 
 SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
-FAST = dict(n=6, generations=8, progress=False)
+FAST = dict(n=6, generations=8, progress=False, compare_baseline=False)  # the quality check has its own tests
 
 
 def same(a: TuneResult, b: TuneResult) -> None:
@@ -65,7 +65,7 @@ def test_first_generation_is_the_seeded_uniform_box_and_tuning_improves_on_it():
     initial = box[:, 0] + (box[:, 1] - box[:, 0]) * u
     cost = PopulationCost(SHORT)
     initial_best = float(np.min(cost(initial)))
-    r = tune(SHORT, seed=seed, n=n, generations=gens, progress=False)
+    r = tune(SHORT, seed=seed, n=n, generations=gens, progress=False, compare_baseline=False)
     assert r.history[0] == initial_best
     assert r.fun < initial_best
     # The reported cost is the cost of the reported gains, recomputed independently.
@@ -267,12 +267,12 @@ def test_save_is_atomic(full, tmp_path, monkeypatch):
 
 
 def test_progress_bar_on_stderr(capsys):
-    tune(SHORT, seed=1, n=4, generations=3, progress=True)
+    tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=True)
     err = capsys.readouterr().err
     assert "\rtune [" in err and "3/3 gen" in err and "12 evals" in err
     assert err.endswith("(maximum number of generations reached)\n")
-    tune(SHORT, seed=1, n=4, generations=3, progress=False)
-    tune(SHORT, seed=1, n=4, generations=3)  # stderr is not a terminal under pytest
+    tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=False)
+    tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False)  # stderr is not a terminal under pytest
     assert capsys.readouterr().err == ""
 
 

@@ -46,9 +46,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _libm, optimize, trajectories
+from . import recipes as _recipes
+from . import trajectories
 from . import paper as _paper
 from .controllers import PID, FuzzyPID, Kanayama
+from .recipes import expand_gains
 from .simulate import CELL_SCALES, WINDOWS, PopulationCost, Scenario, simulate
 
 __all__ = [
@@ -75,15 +77,9 @@ _KINDS = ("fuzzy_pid", "pid", "kanayama")
 _PARAMETRIZATIONS = ("full", "mirrored")
 _COST_WEIGHTS = ("unit", "paper_ratio")
 _OPTIMIZERS = ("firefly", "pso")
-_LOOPS = ("x", "y", "theta")
-_FUZZY_GAINS = ("Ke", "Kd", "alpha", "beta")
-_PID_GAINS = ("kp", "ki", "kd")
-# Sign of each block's output needed for a positive error, blocks (x,L),(x,R),(y,L),(y,R),(theta,L),(theta,R)
-# under the paper wheel sign: x pushes both wheels forward, y and theta turn left with vL > vR.
-_BLOCK_SIGN = (1.0, 1.0, 1.0, -1.0, 1.0, -1.0)
-# The paper FLC's output falls with E and CE (slope about -1 at the origin), so its alpha and beta carry
-# the opposite sign.
-_FLC_SLOPE_SIGN = -1.0
+_LOOPS = _recipes.LOOPS
+_FUZZY_GAINS = _recipes.FUZZY_GAINS
+_PID_GAINS = _recipes.PID_GAINS
 
 
 def _cases() -> dict[str, Any]:
@@ -103,10 +99,6 @@ def _controllers() -> dict[str, Any]:
         "kanayama": {"kind": "kanayama"},
         "pid": {"kind": "pid", "feedforward": False, "error_frame": "robot"},
     }
-
-
-def _loops(gains: tuple[str, ...], ranges: list[list[Any]]) -> dict[str, dict[str, list[Any]]]:
-    return {loop: dict(zip(gains, copy.deepcopy(r))) for loop, r in zip(_LOOPS, ranges)}
 
 
 _PAPER_SETTING: dict[str, Any] = {
@@ -142,21 +134,8 @@ _BEST_SETTING: dict[str, Any] = {
         "in units of the paper's cells, firefly then a PSO polish"
     ),
     "parametrization": "mirrored",
-    "bounds": {
-        # Magnitudes per loop (signs come from the mirroring). x and theta are near a velocity-form PI
-        # (beta small, Kd ~ Ke dt, alpha Ke ~ 1/dt^2 for x and ~ L/dt^2 for theta); y is wide open.
-        "fuzzy_pid": _loops(_FUZZY_GAINS, [
-            [[0.1, 10.0, "log"], [1e-3, 1.0, "log"], [1.0, 1000.0, "log"], [1e-3, 10.0, "log"]],
-            [[1e-2, 100.0, "log"], [1e-4, 10.0, "log"], [1e-3, 1000.0, "log"], [1e-3, 100.0, "log"]],
-            [[0.05, 5.0, "log"], [1e-3, 1.0, "log"], [1.0, 1000.0, "log"], [1e-3, 10.0, "log"]],
-        ]),
-        "pid": _loops(_PID_GAINS, [
-            [[1e-2, 100.0, "log"], [1e-3, 1000.0, "log"], [1e-4, 10.0, "log"]],
-            [[1e-2, 100.0, "log"], [1e-3, 1000.0, "log"], [1e-4, 10.0, "log"]],
-            [[1e-2, 10.0, "log"], [1e-3, 100.0, "log"], [1e-4, 1.0, "log"]],
-        ]),
-        "kanayama": {"kx": [0.0, 20.0], "ky": [0.0, 200.0], "ktheta": [0.0, 30.0]},
-    },
+    # Magnitudes per loop (signs come from the mirroring), shared with the recipes of fpid_core.recipes.
+    "bounds": copy.deepcopy(_recipes.MIRRORED_BOUNDS),
     "cost": {
         "scenarios": ["nominal", "robust"],
         "weights": "paper_ratio",
@@ -307,56 +286,10 @@ def validate_config(config: Mapping[str, Any]) -> None:
 
 def _flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], where: str) -> list[tuple[str, Any]]:
     """(name, bound) per searched coordinate, in the order :func:`expand_gains` reads them."""
-    if kind == "kanayama":
-        return [(g, bounds[g]) for g in ("kx", "ky", "ktheta")]
-    names = _FUZZY_GAINS if kind == "fuzzy_pid" else _PID_GAINS
-    try:
-        if parametrization == "mirrored":
-            return [(f"{g}_{loop}", bounds[loop][g]) for loop in _LOOPS for g in names]
-        blocks = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
-        return [(f"{g}_{b}", bounds[g]) for b in blocks for g in names]
-    except (KeyError, TypeError):
-        per = "per loop x, y, theta" if parametrization == "mirrored" else "once"
-        _fail(where, f"must give every gain of {names} ({per})")
-    raise AssertionError  # pragma: no cover
+    return _recipes.flat_bounds(kind, parametrization, bounds, f"config {where}")
 
 
 # ---------------------------------------------------------------------------------------------- gains
-
-
-def expand_gains(kind: str, parametrization: str, params: Any) -> np.ndarray:
-    """Map searched coordinates (rows) to the controller's gain vectors.
-
-    Parameters
-    ----------
-    kind : {"fuzzy_pid", "pid", "kanayama"}
-    parametrization : {"full", "mirrored"}
-    params : array_like, shape (m, d) or (d,)
-        ``d`` = 24 / 18 / 3 for ``"full"``; 12 (Ke, Kd, alpha, beta per loop x, y, theta) or 9 (kp, ki, kd
-        per loop) for ``"mirrored"``, magnitudes.
-
-    Returns
-    -------
-    ndarray, shape (m, n_gains)
-    """
-    p = np.atleast_2d(np.asarray(params, dtype=float))
-    if parametrization == "full" or kind == "kanayama":
-        return p
-    per = 4 if kind == "fuzzy_pid" else 3
-    if p.shape[1] != 3 * per:
-        raise ValueError(f"params must have {3 * per} columns for mirrored {kind}, got {p.shape[1]}")
-    out = np.empty((p.shape[0], 6 * per))
-    for j in range(3):
-        for w in range(2):
-            b = 2 * j + w
-            s = _BLOCK_SIGN[b]
-            blk = p[:, per * j: per * (j + 1)].copy()
-            if kind == "fuzzy_pid":
-                blk[:, 2:4] *= s * _FLC_SLOPE_SIGN  # alpha, beta carry the sign; Ke, Kd stay >= 0
-            else:
-                blk *= s
-            out[:, per * b: per * (b + 1)] = blk
-    return out
 
 
 def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Any:
@@ -409,17 +342,7 @@ def _tune(
     kind = spec["kind"]
     par = setting["parametrization"]
     cost_spec = {**setting["cost"], **(cost or {})}
-    flat = _flat_bounds(kind, par, setting["bounds"][kind], f"bounds.{kind}")
-    names = [n for n, _ in flat]
-    lo = np.array([float(b[0]) for _, b in flat])
-    hi = np.array([float(b[1]) for _, b in flat])
-    log = np.array([len(b) == 3 and b[2] == "log" for _, b in flat])
-    box_lo = np.where(log, _libm.log10(np.where(log, lo, 1.0)), lo)
-    box_hi = np.where(log, _libm.log10(np.where(log, hi, 1.0)), hi)
-
-    def to_params(z: np.ndarray) -> np.ndarray:
-        z = np.atleast_2d(z)
-        return np.where(log, _libm.exp10(z), z)
+    box = _recipes.SearchBox(_flat_bounds(kind, par, setting["bounds"][kind], f"bounds.{kind}"))
 
     template = build_controller(spec)
     reference = _reference(config, path)
@@ -448,48 +371,18 @@ def _tune(
             cell_scale=cost_spec.get("cell_scale", "linear"),
         ))
 
-    def cost(z: np.ndarray) -> np.ndarray:
-        gains = expand_gains(kind, par, to_params(z))
-        total = parts[0](gains)
-        for p in parts[1:]:
-            total = total + p(gains)
-        return total
-
     t0 = time.perf_counter()
-    best_z, best_f = None, math.inf
-    history: list[float] = []
-    nfev = 0
-    stage_log = []
-    for k, st in enumerate(stages):
-        st = dict(st)
-        opt = st.pop("optimizer")
-        shrink = st.pop("shrink", None)
-        if shrink is not None and best_z is not None:
-            w = float(shrink) * (box_hi - box_lo)
-            bounds = np.column_stack([np.maximum(box_lo, best_z - w), np.minimum(box_hi, best_z + w)])
-        else:
-            bounds = np.column_stack([box_lo, box_hi])
-        run = optimize.firefly if opt == "firefly" else optimize.pso
-        ts = time.perf_counter()
-        res = run(cost, bounds, vectorized=True, seed=seeds[k], **st)
-        if res.message == "interrupted":
-            # Ctrl-C reached the optimizer, which returned early: stop the whole experiment, not just this run.
-            raise KeyboardInterrupt
-        nfev += int(res.nfev)
-        history.extend(float(h) for h in res.history)
-        if best_z is None or res.fun < best_f:
-            best_z, best_f = np.asarray(res.x, dtype=float), float(res.fun)
-        stage_log.append({"optimizer": opt, "fun": float(res.fun), "nfev": int(res.nfev), "seed": int(seeds[k]),
-                          "time_s": time.perf_counter() - ts})
-    params = to_params(best_z)[0]
+    run = _recipes.run_stages(_recipes.CostSum(parts).searched(kind, par, box), box, stages, seeds)
+    params = box.params(run["best_z"])[0]
     gains = expand_gains(kind, par, params)[0]
+    history = run["history"]
     return {
         "gains": gains.tolist(),
-        "params": dict(zip(names, params.tolist())),
-        "cost": best_f,
+        "params": dict(zip(box.names, params.tolist())),
+        "cost": run["best_f"],
         "history": np.minimum.accumulate(np.asarray(history)).tolist() if history else [],
-        "nfev": nfev,
-        "stages": stage_log,
+        "nfev": run["nfev"],
+        "stages": run["stages"],
         "time_s": time.perf_counter() - t0,
     }
 

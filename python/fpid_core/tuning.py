@@ -6,6 +6,11 @@ C++, on ``threads`` threads, the GIL released), runs the firefly algorithm or th
 :class:`TuneResult`: the best gains, their cost, the best cost per generation, the evaluation count, the
 time, why it stopped, and every setting needed to run it again.
 
+How it searches is a recipe (:mod:`fpid_core.recipes`): ``tune(reference)`` follows ``"default"`` (mirrored
+gains, log bounds, feed-forward, firefly then PSO, nominal plus offset start), explicit search arguments
+the paper-literal ``"paper"``. After tuning, a quality check (``compare_baseline``) warns when the result
+diverges, saturates, chatters or is clearly worse than a small Kanayama baseline.
+
 Long runs: a progress bar on stderr (on by default when stderr is a terminal), Ctrl-C returns the best
 result so far (``message == "interrupted"``), ``checkpoint="run.json"`` writes the optimizer's complete state
 every ``checkpoint_every`` generations (atomically: a crash never leaves a half-written file), and
@@ -42,6 +47,7 @@ import math
 import os
 import sys
 import time
+import warnings as _warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Callable
@@ -49,14 +55,16 @@ from typing import Any, Callable
 import numpy as np
 
 from . import optimize
+from . import recipes as _recipes
 from ._io import NONFINITE as _NONFINITE
 from ._io import atomic_write, jsonable
 from .controllers import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama, _frame
 from .fuzzy import FIS, dumps_fis, loads_fis
 from .robot import Robot
-from .simulate import PopulationCost, Scenario, _robot_for, _scenarios
+from .recipes import RECIPES, Recipe
+from .simulate import PopulationCost, Scenario, _robot_for, _scenarios, simulate
 
-__all__ = ["CONTROLLERS", "OPTIMIZERS", "TuneResult", "default_bounds", "load_result", "tune"]
+__all__ = ["CONTROLLERS", "OPTIMIZERS", "RECIPES", "Recipe", "TuneResult", "default_bounds", "load_result", "tune"]
 
 CONTROLLERS = ("fuzzy_pid", "pid", "kanayama")
 OPTIMIZERS = ("firefly", "pso")
@@ -394,20 +402,41 @@ def _robot_from_record(rec: dict) -> Robot:
     return Robot(**rec)
 
 
-def _cost_from_settings(settings: dict, threads: int | None) -> PopulationCost:
+def _cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | _recipes.CostSum:
     c = settings["cost"]
-    return PopulationCost(
-        _scenarios_from_records(settings["scenarios"]),
-        _robot_from_record(settings["robot"]),
-        controller=_build_controller(settings["controller"], np.zeros(len(settings["gain_names"]))),
+    template = _build_controller(settings["controller"], np.zeros(len(settings["gain_names"])))
+    scenarios = _scenarios_from_records(settings["scenarios"])
+    robot = _robot_from_record(settings["robot"])
+    options = dict(
         window=c["window"],
         weights=tuple(c["weights"]),
-        smoothness=c["smoothness"],
         effort=c["effort"],
         divergence_cost=_real_of(c["divergence_cost"], "divergence_cost"),
         runaway_bound=c["runaway_bound"],
         threads=threads,
     )
+    if isinstance(c["smoothness"], list):  # a staged run: one part per scenario, each its own smoothness
+        return _recipes.CostSum([
+            PopulationCost(sc, robot, controller=template, smoothness=sm, cell_scale=c["cell_scale"], **options)
+            for sc, sm in zip(scenarios, c["smoothness"])
+        ])
+    return PopulationCost(scenarios, robot, controller=template, smoothness=c["smoothness"], **options)
+
+
+def _reference_tv(record: dict, robot: Robot) -> float:
+    ref = record["reference"]
+    return _recipes.reference_total_variation(*robot.body_to_wheels(ref["v"], ref["omega"]))
+
+
+def _offset_record(record: dict, offset: tuple[float, float], weight: float) -> dict:
+    # The start shifted to the left of the path's first pose (its normal) and turned: a start off the path.
+    x, y, th = (float(v) for v in record["initial_pose"])
+    lateral, heading = offset
+    out = dict(record)
+    out["initial_pose"] = np.array([x - lateral * math.sin(th), y + lateral * math.cos(th), th + heading])
+    out["name"] = f"{record['name'] or 'reference'} (offset start)"
+    out["weight"] = float(record["weight"]) * weight
+    return out
 
 
 def _normalized(settings: dict) -> dict:
@@ -515,6 +544,11 @@ class TuneResult:
         The fpid version that made the run.
     nan_count : int
         Evaluations whose cost was NaN (ranked as +inf).
+    warnings : tuple of str or None
+        What the quality check after tuning found (``compare_baseline=True``): divergence, saturation,
+        chatter, or a result clearly worse than a Kanayama baseline; each was also issued as a
+        ``UserWarning``. Empty when the check found nothing, None when it was off (``compare_baseline=False``)
+        or the run was interrupted.
     """
 
     x: np.ndarray
@@ -529,6 +563,7 @@ class TuneResult:
     settings: dict
     version: str
     nan_count: int = 0
+    warnings: tuple[str, ...] | None = None
 
     @property
     def gain_names(self) -> tuple[str, ...]:
@@ -541,8 +576,13 @@ class TuneResult:
 
     @property
     def bounds(self) -> np.ndarray:
-        """The search box used, shape (n_gains, 2)."""
+        """The search box used, shape (n_gains, 2) (for a mirrored recipe: the gain ranges it covers)."""
         return np.array(self.settings["bounds"], dtype=float)
+
+    @property
+    def recipe(self) -> Recipe:
+        """The recipe the run followed, with every override applied (stages complete with their options)."""
+        return Recipe.from_record(self.settings["recipe"])
 
     def controller(self) -> Controller:
         """A new controller of the tuned structure (FIS, error frame, feed-forward) with the best gains."""
@@ -572,22 +612,30 @@ class TuneResult:
         if name == "fuzzy_pid":
             systems = [_fis_from_record(r) for r in c["fis"]]
             c["fis"] = systems[0] if len(systems) == 1 else systems
-        opt = dict(s["optimizer"])
+        if name == "kanayama":
+            c = {}
         args: dict[str, Any] = dict(
             reference=self.scenarios(),
             controller=name,
-            optimizer=opt.pop("name"),
-            bounds=self.bounds,
             seed=s["seed"],
             robot=self.robot(),
             threads=s["threads"],
-            **{
-                k: (tuple(v) if k == "weights" else _real_of(v, k) if k == "divergence_cost" else v)
-                for k, v in s["cost"].items()
-            },
+            compare_baseline=self.warnings is not None,
             **c,
-            **opt,
         )
+        if "recipe" in s:  # the effective recipe holds the stages, bounds and cost options
+            args["recipe"] = self.recipe
+        else:  # a result saved before recipes existed
+            opt = dict(s["optimizer"])
+            args.update(
+                optimizer=opt.pop("name"),
+                bounds=self.bounds,
+                **{
+                    k: (tuple(v) if k == "weights" else _real_of(v, k) if k == "divergence_cost" else v)
+                    for k, v in s["cost"].items()
+                },
+                **opt,
+            )
         args.update(overrides)
         return tune(**args)
 
@@ -611,6 +659,7 @@ class TuneResult:
             "seed": self.seed,
             "version": self.version,
             "nan_count": self.nan_count,
+            "warnings": None if self.warnings is None else list(self.warnings),
             "gains": self.gains,
             "settings": self.settings,
         }
@@ -648,6 +697,7 @@ def load_result(path: str | os.PathLike) -> TuneResult:
             settings=c["settings"],
             version=str(c["version"]),
             nan_count=int(c["nan_count"]),
+            warnings=None if c.get("warnings") is None else tuple(str(w) for w in c["warnings"]),
         )
     except (KeyError, TypeError) as e:
         raise ValueError(f"result file {os.fspath(path)!r} is corrupt: missing or bad field {e}") from None
@@ -709,10 +759,12 @@ def _write_checkpoint(path: Any, settings_json: dict, state: dict, elapsed: floa
 def tune(
     reference: Any,
     controller: Any = "fuzzy_pid",
-    optimizer: str = "firefly",
+    optimizer: str | None = None,
     bounds: Any = None,
     seed: int = 0,
     *,
+    recipe: str | Recipe | None = None,
+    compare_baseline: bool = True,
     robot: Robot | None = None,
     initial_pose: Any = None,
     disturbance: Any = None,
@@ -721,12 +773,12 @@ def tune(
     fis: Any = None,
     samples: int | None = None,
     sampling: str | None = None,
-    window: str = "paper",
-    weights: Sequence[float] = (1.0, 1.0, 1.0),
-    smoothness: float = 0.0,
-    effort: float = 0.0,
-    divergence_cost: float = math.inf,
-    runaway_bound: float = 1e6,
+    window: str | None = None,
+    weights: Sequence[float] | None = None,
+    smoothness: float | None = None,
+    effort: float | None = None,
+    divergence_cost: float | None = None,
+    runaway_bound: float | None = None,
     threads: int | None = None,
     progress: bool | None = None,
     callback: Callable | None = None,
@@ -748,12 +800,29 @@ def tune(
         The structure to tune: the paper's 24-gain fuzzy PI+PD (:class:`~fpid_core.FuzzyPID`), the 18-gain
         linear PID with the same loops, or Kanayama's 3 gains. A controller object gives the structure
         (its gains are ignored).
-    optimizer : {"firefly", "pso"}
-        :func:`fpid_core.optimize.firefly` (the paper's) or :func:`fpid_core.optimize.pso`.
+    optimizer : {"firefly", "pso"} or None
+        :func:`fpid_core.optimize.firefly` (the paper's) or :func:`fpid_core.optimize.pso`: one run of it
+        replaces the recipe's stages. None: the recipe's stages.
     bounds : None, array_like of shape (n_gains, 2), or dict
-        The search box. None: :func:`default_bounds`. A dict maps gain names (``"Ke_x_L"``, see
+        The search box, on the controller's own gains (it replaces the recipe's box and parametrisation).
+        None: the recipe's (for "paper", :func:`default_bounds`). A dict maps gain names (``"Ke_x_L"``, see
         :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds applying to every block (``"Ke"``,
         ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep their defaults.
+    recipe : {"default", "paper", "protocol"}, Recipe or None, optional
+        How to search (:mod:`fpid_core.recipes`): parametrisation, bounds, feed-forward, optimizer stages,
+        cost. None (default): ``"default"``, unless ``optimizer``, ``bounds``, an optimizer option,
+        ``checkpoint`` or ``resume`` is given; then ``"paper"``, the single paper-literal run ``tune`` always
+        made, so such calls behave exactly as before. Explicit arguments override the recipe: ``optimizer``
+        replaces its stages by one run, optimizer options (``n``, ``generations``, ...) apply to every stage,
+        ``bounds`` sets the box on the full gains, ``feedforward`` and the cost options replace its own (an
+        explicit ``smoothness`` is the raw weight). ``result.recipe`` is the recipe with every override.
+    compare_baseline : bool, optional
+        After tuning, check the result (default True) and warn (``UserWarning``, and ``result.warnings``)
+        when it diverges, when its commands sit at the wheel-speed limit in more than
+        :data:`SATURATION_SHARE` of the samples, when their total variation exceeds :data:`CHATTER_K` times
+        the reference wheel speeds' own, or when its position MSE exceeds :data:`WORSE_FACTOR` times that of
+        a Kanayama controller tuned on the same scenarios and robot with :data:`BASELINE_RECIPE` (plus
+        :data:`WORSE_FLOOR`). False skips the check (and its cost: one small Kanayama tuning).
     seed : int, numpy.random.Generator or None, optional
         The optimizer's seed (default 0; the same seed gives the same result bit for bit, for any
         ``threads``). None draws a fresh one; the seed used is ``result.seed``.
@@ -765,17 +834,19 @@ def tune(
         Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes ``error_frame`` and
         ``feedforward``). Defaults: robot frame, no feed-forward, the paper FLC, 101 linspace samples.
     window, weights, smoothness, effort, divergence_cost, runaway_bound : optional
-        Cost options of :class:`~fpid_core.PopulationCost` (default: ``mse_x + mse_y + mse_theta`` on the
-        paper window, +inf for a diverged rollout).
+        Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "paper": ``mse_x + mse_y
+        + mse_theta`` on the paper window, +inf for a diverged rollout).
     threads : int or None, optional
         Rollout threads (None: all cores). Does not change the result.
     progress : bool or None, optional
         Progress bar on stderr; None (default): on when stderr is a terminal.
     callback : callable, optional
         ``callback(intermediate)`` after every generation (``x``, ``fun``, ``nit``, ``nfev``, ``state``);
-        returning True stops the run (``message == "stopped by callback"``).
+        returning True stops the run (``message == "stopped by callback"``). In a staged recipe the
+        intermediate is the current stage's (``x`` in its searched coordinates, ``nit`` and ``nfev`` counted
+        within the stage).
     checkpoint : path, optional
-        JSON file to write the optimizer's complete state to every ``checkpoint_every`` generations and when
+        Single-stage runs on the full gains only (e.g. ``recipe="paper"``). JSON file to write the optimizer's complete state to every ``checkpoint_every`` generations and when
         the run ends (also on Ctrl-C), atomically.
     checkpoint_every : int, optional
         Generations between checkpoints (default 10).
@@ -797,9 +868,9 @@ def tune(
     Raises
     ------
     ValueError, TypeError
-        For unknown controller / optimizer / option names, bounds of the wrong shape, non-finite or with
-        lower >= upper, bad option values or types (the message names the parameter), or a checkpoint that
-        is corrupt or belongs to another run.
+        For unknown controller / optimizer / recipe / option names, bounds of the wrong shape, non-finite or with
+        lower >= upper, bad option values or types (the message names the parameter), a checkpoint that
+        is corrupt or belongs to another run, or a checkpoint asked of a staged recipe.
 
     Notes
     -----
@@ -810,22 +881,31 @@ def tune(
     --------
     >>> import fpid_core
     >>> from fpid_core.trajectories import infinity
-    >>> res = fpid_core.tune(infinity(duration=10), n=6, generations=3, progress=False)
+    >>> res = fpid_core.tune(infinity(duration=10), n=6, generations=3, progress=False, compare_baseline=False)
     >>> res.nfev, res.x.shape
     (18, (24,))
     """
     t_start = time.perf_counter()
-    optimizer = _name("optimizer", optimizer, OPTIMIZERS)
+    rec = _effective_recipe(
+        recipe, optimizer, bounds, optimizer_options, checkpoint, resume,
+        {"window": window, "weights": weights, "smoothness": smoothness, "effort": effort,
+         "divergence_cost": divergence_cost, "runaway_bound": runaway_bound},
+    )
+    if not isinstance(compare_baseline, (bool, np.bool_)):
+        raise TypeError(f"compare_baseline must be True or False, got {compare_baseline!r}")
+    if feedforward is None and isinstance(controller, str) and controller != "kanayama":
+        feedforward = rec.feedforward
     ctrl = _controller_settings(
         controller,
         {"error_frame": error_frame, "feedforward": feedforward, "fis": fis, "samples": samples, "sampling": sampling},
     )
-    options = _optimizer_options(optimizer, optimizer_options)
     seed = optimize._seed(seed)
+    plain = not isinstance(reference, (Scenario, list, tuple))
     records = _scenario_records(reference, initial_pose, disturbance)
     first = np.column_stack([records[0]["reference"][c] for c in ("t", "x", "y", "theta", "v", "omega")])
     rob = _robot_for(robot, first)
-    box = _resolve_bounds(bounds, ctrl["name"], rob)
+    if bounds is not None:
+        rec = rec.replace(parametrization="full", bounds=_resolve_bounds(bounds, ctrl["name"], rob).tolist())
     if progress is not None and not isinstance(progress, (bool, np.bool_)):
         raise TypeError(f"progress must be True, False or None, got {progress!r}")
     if callback is not None and not callable(callback):
@@ -834,45 +914,146 @@ def tune(
     for name, value in (("checkpoint", checkpoint), ("resume", resume)):
         if value is not None and not isinstance(value, (str, os.PathLike)):
             raise TypeError(f"{name} must be a path or None, got {type(value).__name__}")
+    if progress is None:
+        isatty = getattr(sys.stderr, "isatty", None)
+        show = bool(isatty()) if callable(isatty) else False
+    else:
+        show = bool(progress)
 
     template = _build_controller(ctrl, np.zeros(len(_GAIN_NAMES[ctrl["name"]])))
-    cost = PopulationCost(
-        [
-            Scenario(
-                np.column_stack([r["reference"][c] for c in ("t", "x", "y", "theta", "v", "omega")]),
-                r["initial_pose"],
-                r["disturbance"],
-                r["weight"],
-            )
-            for r in records
-        ],
-        rob,
-        controller=template,
-        window=window,
-        weights=weights,
-        smoothness=smoothness,
-        effort=effort,
-        divergence_cost=divergence_cost,
-        runaway_bound=runaway_bound,
-        threads=threads,
-    )
-    settings = {
+    common = {
         "controller": ctrl,
         "gain_names": list(_GAIN_NAMES[ctrl["name"]]),
-        "bounds": box,
-        "optimizer": {"name": optimizer, **options},
-        "cost": {
-            "window": cost.window,
-            "weights": list(cost.weights),
-            "smoothness": cost.smoothness,
-            "effort": cost.effort,
-            "divergence_cost": cost.divergence_cost,
-            "runaway_bound": cost.runaway_bound,
-        },
-        "scenarios": records,
+        "recipe": rec.to_record(),
         "robot": _robot_record(rob),
         "seed": seed,
+    }
+    if _single_run(rec, plain):
+        result = _tune_single(rec, records, rob, template, common, threads, show, callback, checkpoint,
+                              checkpoint_every, resume, t_start)
+    else:
+        for name, value in (("checkpoint", checkpoint), ("resume", resume)):
+            if value is not None:
+                raise ValueError(
+                    f"{name} needs a single-stage recipe on the full gains (e.g. recipe='paper'); recipe "
+                    f"{rec.name!r} has {len(rec.stages)} stage(s) on {rec.parametrization} gains"
+                )
+        if plain and rec.offset_start is not None:
+            records.append(_offset_record(records[0], rec.offset_start, rec.offset_weight))
+        result = _tune_staged(rec, records, rob, template, common, threads, show, callback, t_start)
+    if compare_baseline and result.message != "interrupted":
+        found = _quality_warnings(result, rec, threads)
+        for w in found:
+            _warnings.warn(w, UserWarning, stacklevel=2)
+        result = dataclasses.replace(result, warnings=tuple(found))
+    return result
+
+
+# -- recipes, single-stage and staged runs, quality checks --------------------------------------------------------
+
+#: The baseline's budget: a few hundred cheap Kanayama rollouts, enough for its 3 gains.
+BASELINE_RECIPE = Recipe(
+    name="baseline",
+    description="Kanayama baseline of the quality check: firefly 10 x 15 on normalised distances",
+    stages=({"optimizer": "firefly", "n": 10, "generations": 15, "normalized_distance": True},),
+    divergence_cost=1e9,
+    runaway_bound=1e3,
+)
+#: Warn when the tuned controller's position MSE exceeds ``WORSE_FACTOR`` times the baseline's plus
+#: ``WORSE_FLOOR`` [m^2] (1 mm RMS: below it both track well enough that the ratio means nothing).
+WORSE_FACTOR, WORSE_FLOOR = 2.0, 1e-6
+#: Warn when a scenario's commands sit at the wheel-speed limit in more than this share of its samples.
+SATURATION_SHARE = 0.05
+#: Warn when the commands' total variation exceeds ``CHATTER_K`` times the reference wheel speeds' own.
+CHATTER_K = 3.0
+
+
+def _effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, checkpoint: Any, resume: Any,
+                      cost: dict) -> Recipe:
+    # Explicit search arguments without a recipe mean what they always meant: the paper's single run.
+    if recipe is None:
+        explicit = optimizer is not None or bounds is not None or options or checkpoint is not None or resume is not None
+        rec = RECIPES["paper" if explicit else "default"]
+    else:
+        rec = _recipes.get_recipe(recipe)
+    if optimizer is not None:
+        stages: list[dict] = [{"optimizer": _name("optimizer", optimizer, OPTIMIZERS), **options}]
+    else:
+        stages = [{**st, **options} for st in rec.stages]
+    full = []
+    for st in stages:
+        st = dict(st)
+        name = st.pop("optimizer")
+        shrink = st.pop("shrink", None)
+        full.append({"optimizer": name, **({} if shrink is None else {"shrink": shrink}),
+                     **_optimizer_options(name, st)})
+    given = {k: v for k, v in cost.items() if v is not None}
+    if "smoothness" in given:
+        given["smoothness_units"] = "raw"  # an explicit weight keeps its old meaning
+    if "weights" in given:
+        given["weights"] = tuple(given["weights"])
+    return rec.replace(stages=tuple(full), **given)
+
+
+def _single_run(rec: Recipe, plain: bool) -> bool:
+    # What tune() always ran: one optimizer on the controller's own gains, one PopulationCost (native
+    # objective, checkpoints).
+    return (
+        rec.parametrization == "full"
+        and len(rec.stages) == 1
+        and "shrink" not in rec.stages[0]
+        and (rec.offset_start is None or not plain)
+        and rec.cell_scale == "linear"
+        and (rec.smoothness == 0 or rec.smoothness_units == "raw")
+    )
+
+
+def _core_scenario(r: dict) -> Scenario:
+    ref = np.column_stack([r["reference"][c] for c in ("t", "x", "y", "theta", "v", "omega")])
+    return Scenario(ref, r["initial_pose"], r["disturbance"], r["weight"])
+
+
+def _recipe_cost(rec: Recipe, scenarios: Any, rob: Robot, template: Controller, threads: Any, smoothness: float,
+                 cell_scale: str = "linear") -> PopulationCost:
+    return PopulationCost(
+        scenarios, rob, controller=template, window=rec.window, weights=rec.weights, smoothness=smoothness,
+        effort=rec.effort, divergence_cost=rec.divergence_cost, runaway_bound=rec.runaway_bound, threads=threads,
+        cell_scale=cell_scale,
+    )
+
+
+def _cost_record(cost: PopulationCost, smoothness: Any) -> dict:
+    return {
+        "window": cost.window,
+        "weights": list(cost.weights),
+        "smoothness": smoothness,
+        "effort": cost.effort,
+        "divergence_cost": cost.divergence_cost,
+        "runaway_bound": cost.runaway_bound,
+    }
+
+
+def _tune_single(rec: Recipe, records: list, rob: Robot, template: Controller, common: dict, threads: Any,
+                 show: bool, callback: Any, checkpoint: Any, checkpoint_every: int, resume: Any,
+                 t_start: float) -> TuneResult:
+    stage = dict(rec.stages[0])
+    optimizer = stage.pop("optimizer")
+    options = stage
+    name = common["controller"]["name"]
+    box = default_bounds(name, rob) if rec.bounds == "default" else _resolve_bounds(np.array(rec.bounds), name, rob)
+    cost = _recipe_cost(rec, [_core_scenario(r) for r in records], rob, template, threads, rec.smoothness)
+    seed = common["seed"]
+    settings = {
+        "controller": common["controller"],
+        "gain_names": common["gain_names"],
+        "bounds": box,
+        "optimizer": {"name": optimizer, **options},
+        "cost": _cost_record(cost, cost.smoothness),
+        "scenarios": records,
+        "robot": common["robot"],
+        "seed": seed,
         "threads": None if threads is None else cost.threads,
+        "recipe": common["recipe"],
     }
     settings_json = _normalized(settings)
 
@@ -881,11 +1062,6 @@ def tune(
         state, elapsed_before = _load_checkpoint(resume, settings)
     start_generation = 0 if state is None else int(state.get("generation", 0))
 
-    if progress is None:
-        isatty = getattr(sys.stderr, "isatty", None)
-        show = bool(isatty()) if callable(isatty) else False
-    else:
-        show = bool(progress)
     bar = _ProgressBar(options["generations"], sys.stderr, start_generation) if show else None
     best: dict[str, Any] = {}
     history: list[float] = [] if state is None else list(state["history"])
@@ -934,19 +1110,7 @@ def tune(
         # Only reached if Ctrl-C landed outside the optimizer's own handling (which returns "interrupted").
         if not best:
             raise
-        result = TuneResult(
-            x=best["x"],
-            fun=best["fun"],
-            history=np.array(history),
-            nfev=best["nfev"],
-            nit=best["nit"],
-            elapsed=elapsed_before + time.perf_counter() - t_start,
-            message="interrupted",
-            success=False,
-            seed=seed,
-            settings=settings_json,
-            version=_version(),
-        )
+        result = _interrupted(best, history, elapsed_before + time.perf_counter() - t_start, settings_json)
         final_state = None
     if bar is not None:
         bar.update(result.nit, result.nfev, result.fun, force=True)
@@ -957,3 +1121,150 @@ def tune(
         except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid
             pass
     return result
+
+
+def _interrupted(best: dict, history: list, elapsed: float, settings_json: dict) -> TuneResult:
+    return TuneResult(
+        x=best["x"],
+        fun=best["fun"],
+        history=np.array(history),
+        nfev=best["nfev"],
+        nit=best["nit"],
+        elapsed=elapsed,
+        message="interrupted",
+        success=False,
+        seed=settings_json["seed"],
+        settings=settings_json,
+        version=_version(),
+    )
+
+
+def _search_box(rec: Recipe, kind: str, rob: Robot) -> _recipes.SearchBox:
+    names = _GAIN_NAMES[kind]
+    if rec.bounds == "mirrored":
+        return _recipes.SearchBox(_recipes.flat_bounds(kind, rec.parametrization, _recipes.MIRRORED_BOUNDS[kind],
+                                                       f"recipe {rec.name!r} bounds for {kind}"))
+    box = default_bounds(kind, rob) if rec.bounds == "default" else _resolve_bounds(np.array(rec.bounds), kind, rob)
+    return _recipes.SearchBox(list(zip(names, box.tolist())))
+
+
+def _tune_staged(rec: Recipe, records: list, rob: Robot, template: Controller, common: dict, threads: Any,
+                 show: bool, callback: Any, t_start: float) -> TuneResult:
+    kind = common["controller"]["name"]
+    box = _search_box(rec, kind, rob)
+    smooth = [rec.smoothness / _reference_tv(r, rob) if rec.smoothness_units == "reference_tv" else rec.smoothness
+              for r in records]
+    parts = [_recipe_cost(rec, _core_scenario(r), rob, template, threads, sm, rec.cell_scale)
+             for r, sm in zip(records, smooth)]
+    total = _recipes.CostSum(parts)
+    seed = common["seed"]
+    # Stage k > 0 gets its own stream, derived from the one seed.
+    seeds = [seed] + [(seed * 1_000_003 + k) % 2**64 for k in range(1, len(rec.stages))]
+    # The gain-space box the search covers (its corners; the mirroring flips signs, so sort each pair).
+    corners = _recipes.expand_gains(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])))
+    settings = {
+        "controller": common["controller"],
+        "gain_names": common["gain_names"],
+        "bounds": np.sort(corners.T, axis=1),
+        "optimizer": {"name": "+".join(st["optimizer"] for st in rec.stages)},
+        "search": {"names": box.names},
+        "cost": {**_cost_record(parts[0], smooth), "cell_scale": rec.cell_scale},
+        "scenarios": records,
+        "robot": common["robot"],
+        "seed": seed,
+        "threads": None if threads is None else parts[0].threads,
+        "recipe": common["recipe"],
+    }
+    settings_json = _normalized(settings)
+    generations = sum(int(st["generations"]) for st in rec.stages)
+    bar = _ProgressBar(generations, sys.stderr) if show else None
+    best: dict[str, Any] = {}
+    history: list[float] = []
+    count = {"nit": 0, "nfev_before": 0, "nfev_stage": 0}
+
+    def hook(intermediate: optimize.OptimizeResult) -> bool:
+        if intermediate.nit == 1:  # a new stage started: carry the previous stage's evaluations
+            count["nfev_before"] += count["nfev_stage"]
+        count["nfev_stage"] = int(intermediate.nfev)
+        count["nit"] += 1
+        nfev = count["nfev_before"] + count["nfev_stage"]
+        if not best or intermediate.fun < best["fun"]:
+            best.update(z=np.array(intermediate.x), fun=float(intermediate.fun))
+        best.update(nit=count["nit"], nfev=nfev)
+        history.append(best["fun"])
+        if bar is not None:
+            bar.update(count["nit"], nfev, best["fun"])
+        return bool(callback(intermediate)) if callback is not None else False
+
+    def gains(z: np.ndarray) -> np.ndarray:
+        return _recipes.expand_gains(kind, rec.parametrization, box.params(z))[0]
+
+    try:
+        run = _recipes.run_stages(total.searched(kind, rec.parametrization, box), box, rec.stages, seeds, hook)
+        result = TuneResult(
+            x=gains(run["best_z"]),
+            fun=run["best_f"],
+            history=np.minimum.accumulate(np.asarray(run["history"])),
+            nfev=run["nfev"],
+            nit=run["nit"],
+            elapsed=time.perf_counter() - t_start,
+            message=run["message"],
+            success=run["message"] in ("maximum number of generations reached", "maximum number of evaluations reached"),
+            seed=seed,
+            settings=settings_json,
+            version=_version(),
+            nan_count=run["nan_count"],
+        )
+    except KeyboardInterrupt:
+        if not best:
+            raise
+        best["x"] = gains(best["z"])
+        result = _interrupted(best, history, time.perf_counter() - t_start, settings_json)
+    if bar is not None:
+        bar.update(result.nit, result.nfev, result.fun, force=True)
+        bar.close(result.message)
+    return result
+
+
+def _position_mse(sims: list, window: str) -> float:
+    return float(sum(s.metrics[window]["mse_x"] + s.metrics[window]["mse_y"] for s in sims))
+
+
+def _quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]:
+    """The result's problems, one sentence each: divergence, saturation, chatter, worse than the baseline."""
+    rob, scenarios, ctrl = result.robot(), result.scenarios(), result.controller()
+    window = rec.window
+    name = result.settings["controller"]["name"]
+    sims = [simulate(s.reference, ctrl, rob, s.initial_pose, s.disturbance) for s in scenarios]
+    out = []
+    for s, sim in zip(scenarios, sims):
+        label = s.reference.name
+        if sim.diverged:
+            out.append(f"{name} diverged on {label!r} at sample {sim.diverged_at}")
+            continue
+        m = sim.metrics[window]
+        if rob.wheel_speed_limit is not None and m["saturated_fraction"] > SATURATION_SHARE:
+            out.append(
+                f"{name} saturates on {label!r}: the commands sit at the wheel-speed limit in "
+                f"{m['saturated_fraction']:.0%} of the samples (> {SATURATION_SHARE:.0%})"
+            )
+        tv_ref = _recipes.reference_total_variation(*rob.body_to_wheels(s.reference.v, s.reference.omega))
+        tv = sim.metrics["strict"]["total_variation"]  # counted from rest, as tv_ref
+        if tv > CHATTER_K * tv_ref:
+            out.append(
+                f"{name} chatters on {label!r}: the commands' total variation is "
+                f"{tv / tv_ref:.3g} x the reference wheel speeds' own (> {CHATTER_K:g} x)"
+            )
+    if name != "kanayama":
+        base = tune(scenarios, "kanayama", recipe=BASELINE_RECIPE.replace(window=window), seed=result.seed,
+                    robot=rob, threads=threads, progress=False, compare_baseline=False)
+        bctrl = base.controller()
+        bsims = [simulate(s.reference, bctrl, rob, s.initial_pose, s.disturbance) for s in scenarios]
+        mine, theirs = _position_mse(sims, window), _position_mse(bsims, window)
+        if not mine <= WORSE_FACTOR * theirs + WORSE_FLOOR:
+            out.append(
+                f"{name} is clearly worse than a Kanayama baseline tuned with {base.nfev} evaluations: position "
+                f"MSE {mine:.3g} m^2 vs {theirs:.3g} m^2 (> {WORSE_FACTOR:g} x + {WORSE_FLOOR:g}); try "
+                f"recipe='default' or a larger budget"
+            )
+    return out
