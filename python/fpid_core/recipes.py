@@ -74,6 +74,17 @@ MIRRORED_BOUNDS: dict[str, Any] = {
 }
 
 
+
+def _default_bounds() -> dict[str, Any]:
+    # With the reference wheel speeds fed forward, the x and theta loops need far less integral action than
+    # without (the "best" box's alpha floor of 1 was where the tuning stopped on the star): alpha opens
+    # down to 1e-3; everything else is the "best" box.
+    b = copy.deepcopy(MIRRORED_BOUNDS)
+    for loop in ("x", "theta"):
+        b["fuzzy_pid"][loop]["alpha"] = [1e-3, 1000.0, "log"]
+    return b
+
+
 # ---------------------------------------------------------------------------------------------- parametrisation
 
 
@@ -290,9 +301,11 @@ class Recipe:
     parametrization : {"full", "mirrored"}
         ``"full"``: the controller's own gain vector. ``"mirrored"``: one gain set per error loop copied to
         the L and R blocks with the sign each loop needs (:func:`expand_gains`): 12 fuzzy gains, 9 PID.
-    bounds : {"default", "mirrored"} or list of [lo, hi]
+    bounds : {"default", "mirrored"}, dict or list of [lo, hi]
         ``"default"``: :func:`fpid_core.tuning.default_bounds` (full parametrisation). ``"mirrored"``:
-        :data:`MIRRORED_BOUNDS` (log-scaled magnitudes per loop). A list: one ``[lo, hi]`` per gain.
+        :data:`MIRRORED_BOUNDS` (log-scaled magnitudes per loop). A dict: per controller kind, bounds shaped
+        like :data:`MIRRORED_BOUNDS`' (``[lo, hi]`` or ``[lo, hi, "log"]``). A list: one ``[lo, hi]`` per
+        gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
     stages : sequence of dict
@@ -345,7 +358,12 @@ class Recipe:
         b = self.bounds
         if isinstance(b, str):
             if b not in BOUNDS:
-                raise ValueError(f"recipe bounds must be one of {', '.join(BOUNDS)} or a list of [lo, hi], got {b!r}")
+                raise ValueError(
+                    f"recipe bounds must be one of {', '.join(BOUNDS)}, a dict per controller kind or a list of "
+                    f"[lo, hi], got {b!r}"
+                )
+        elif isinstance(b, Mapping):
+            object.__setattr__(self, "bounds", copy.deepcopy(dict(b)))
         else:
             object.__setattr__(self, "bounds", tuple(tuple(float(v) for v in pair) for pair in b))
         if self.parametrization == "mirrored" and b == "default":
@@ -427,14 +445,22 @@ RECIPES: dict[str, Recipe] = {
         description="good by default on any path: mirrored loops, log bounds, feed-forward, firefly then a "
                     "PSO polish, nominal + offset start, smoothness in units of the reference's own",
         parametrization="mirrored",
-        bounds="mirrored",
+        bounds=_default_bounds(),
         feedforward=True,
         stages=(
-            {"optimizer": "firefly", "n": 16, "generations": 40, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
+            # 1800 evaluations: 960 (16 x 40 + 16 x 20) left the infinity path's start transient at 4.8 cm and
+            # the star at 0.6 cm where this budget reaches 0.9 and 0.3-0.7 cm.
+            {"optimizer": "firefly", "n": 20, "generations": 60, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
              "normalized_distance": True},
-            {"optimizer": "pso", "n": 16, "generations": 20, "shrink": 0.05},
+            {"optimizer": "pso", "n": 20, "generations": 30, "shrink": 0.05},
         ),
+        # A start 10 cm left of the path, turned 0.2 rad: without it the star's gains diverge from such a
+        # start; at weight 1 its transient outweighs the tracking afterwards, 0.25 balances them.
         offset_start=(0.1, 0.2),
+        offset_weight=0.25,
+        # 1e-3 per reference total variation: at it the design paths end at 1.0-4.2 x the reference's own
+        # variation; 3e-3 left the infinity path's mse_path (its 1.2 rad start heading error) above twice the
+        # Kanayama baseline's, 1e-2 traded 2.8 cm of tracking on it for smoothness.
         smoothness=1e-3,
         divergence_cost=1e9,
         runaway_bound=1e3,

@@ -820,9 +820,10 @@ def tune(
         After tuning, check the result (default True) and warn (``UserWarning``, and ``result.warnings``)
         when it diverges, when its commands sit at the wheel-speed limit in more than
         :data:`SATURATION_SHARE` of the samples, when their total variation exceeds :data:`CHATTER_K` times
-        the reference wheel speeds' own, or when its position MSE exceeds :data:`WORSE_FACTOR` times that of
+        the reference wheel speeds' own, or when its ``mse_path`` exceeds :data:`WORSE_FACTOR` times that of
         a Kanayama controller tuned on the same scenarios and robot with :data:`BASELINE_RECIPE` (plus
-        :data:`WORSE_FLOOR`). False skips the check (and its cost: one small Kanayama tuning).
+        :data:`WORSE_FLOOR`), both measured by ``mse_path`` summed over the scenarios. False skips the
+        check (and its cost: one small Kanayama tuning).
     seed : int, numpy.random.Generator or None, optional
         The optimizer's seed (default 0; the same seed gives the same result bit for bit, for any
         ``threads``). None draws a fresh one; the seed used is ``result.seed``.
@@ -959,13 +960,16 @@ BASELINE_RECIPE = Recipe(
     divergence_cost=1e9,
     runaway_bound=1e3,
 )
-#: Warn when the tuned controller's position MSE exceeds ``WORSE_FACTOR`` times the baseline's plus
-#: ``WORSE_FLOOR`` [m^2] (1 mm RMS: below it both track well enough that the ratio means nothing).
+#: Warn when the tuned controller's ``mse_path`` (``mse_x + mse_y + mse_theta`` on the recipe's window,
+#: summed over the tuning scenarios with their weights) exceeds ``WORSE_FACTOR`` times the baseline's plus
+#: ``WORSE_FLOOR`` (1 mm RMS per cell: below it both track so well that the ratio means nothing).
 WORSE_FACTOR, WORSE_FLOOR = 2.0, 1e-6
 #: Warn when a scenario's commands sit at the wheel-speed limit in more than this share of its samples.
 SATURATION_SHARE = 0.05
-#: Warn when the commands' total variation exceeds ``CHATTER_K`` times the reference wheel speeds' own.
-CHATTER_K = 3.0
+#: Warn when the commands' total variation (from rest, strict window) exceeds ``CHATTER_K`` times the
+#: reference wheel speeds' own: a start off the path legitimately adds a few times the reference's on a slow
+#: path (3.4 x on the paper's infinity from its 1.2 rad heading error), a badly tuned controller 100-200 x.
+CHATTER_K = 5.0
 
 
 def _effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, checkpoint: Any, resume: Any,
@@ -1141,8 +1145,11 @@ def _interrupted(best: dict, history: list, elapsed: float, settings_json: dict)
 
 def _search_box(rec: Recipe, kind: str, rob: Robot) -> _recipes.SearchBox:
     names = _GAIN_NAMES[kind]
-    if rec.bounds == "mirrored":
-        return _recipes.SearchBox(_recipes.flat_bounds(kind, rec.parametrization, _recipes.MIRRORED_BOUNDS[kind],
+    if rec.bounds == "mirrored" or isinstance(rec.bounds, Mapping):
+        spec = _recipes.MIRRORED_BOUNDS if rec.bounds == "mirrored" else rec.bounds
+        if kind not in spec:
+            raise ValueError(f"recipe {rec.name!r} has no bounds for controller {kind!r}")
+        return _recipes.SearchBox(_recipes.flat_bounds(kind, rec.parametrization, spec[kind],
                                                        f"recipe {rec.name!r} bounds for {kind}"))
     box = default_bounds(kind, rob) if rec.bounds == "default" else _resolve_bounds(np.array(rec.bounds), kind, rob)
     return _recipes.SearchBox(list(zip(names, box.tolist())))
@@ -1226,8 +1233,10 @@ def _tune_staged(rec: Recipe, records: list, rob: Robot, template: Controller, c
     return result
 
 
-def _position_mse(sims: list, window: str) -> float:
-    return float(sum(s.metrics[window]["mse_x"] + s.metrics[window]["mse_y"] for s in sims))
+def _mse_path(scenarios: list, sims: list, window: str) -> float:
+    # The paper's metric, mse_x + mse_y + mse_theta, summed over the scenarios with their weights: the cost
+    # the baseline is tuned on, whatever the recipe's own cost is.
+    return float(sum(sc.weight * sim.metrics[window]["mse_path"] for sc, sim in zip(scenarios, sims)))
 
 
 def _quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]:
@@ -1260,11 +1269,11 @@ def _quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str
                     robot=rob, threads=threads, progress=False, compare_baseline=False)
         bctrl = base.controller()
         bsims = [simulate(s.reference, bctrl, rob, s.initial_pose, s.disturbance) for s in scenarios]
-        mine, theirs = _position_mse(sims, window), _position_mse(bsims, window)
+        mine, theirs = _mse_path(scenarios, sims, window), _mse_path(scenarios, bsims, window)
         if not mine <= WORSE_FACTOR * theirs + WORSE_FLOOR:
             out.append(
-                f"{name} is clearly worse than a Kanayama baseline tuned with {base.nfev} evaluations: position "
-                f"MSE {mine:.3g} m^2 vs {theirs:.3g} m^2 (> {WORSE_FACTOR:g} x + {WORSE_FLOOR:g}); try "
+                f"{name} is clearly worse than a Kanayama baseline tuned with {base.nfev} evaluations: "
+                f"mse_path {mine:.3g} vs {theirs:.3g} (> {WORSE_FACTOR:g} x + {WORSE_FLOOR:g}); try "
                 f"recipe='default' or a larger budget"
             )
     return out

@@ -1,0 +1,185 @@
+"""Tuning recipes, proved on paths the recipe was not designed on, and the quality check after tuning.
+
+The hidden-from-design set below (circle, line, lemniscate of Bernoulli, Lissajous, spline through random
+waypoints, a sharp cusp-free turn) was never used to choose the "default" recipe: its design paths are
+``fpid_core.recipes.DESIGN_PATHS``. Each path is tuned once at the recipe's own default budget (firefly
+20 x 60 then PSO 20 x 30, 1800 evaluations) with ``threads=1``; the paths are short (20-30 s) so the file
+stays within about two minutes on a loaded two-core machine.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import Robot, load_result, recipes, tune
+from fpid_core.recipes import RECIPES, Recipe, reference_total_variation
+from fpid_core.trajectories import circle, from_samples, from_waypoints, line, lissajous
+from fpid_core.tuning import CHATTER_K
+
+#: Position RMSE allowed after the first SETTLE seconds from the nominal start [m].
+RMSE_BOUND = 0.02
+SETTLE = 5.0
+
+
+def lemniscate(a: float = 1.5, period: float = 60.0, duration: float = 30.0, dt: float = 0.1) -> fpid_core.Reference:
+    """Bernoulli's lemniscate ``x = a cos s / (1 + sin^2 s)``, ``y = a sin s cos s / (1 + sin^2 s)``."""
+    t = np.arange(round(duration / dt) + 1) * dt
+    s = 2.0 * math.pi * t / period
+    d = 1.0 + np.sin(s) ** 2
+    return from_samples(t, a * np.cos(s) / d, a * np.sin(s) * np.cos(s) / d, name="lemniscate")
+
+
+def sharp_turn(speed: float = 0.25, radius: float = 0.25, turn: float = 0.75 * math.pi,
+               dt: float = 0.1) -> fpid_core.Reference:
+    """2 m straight, a 135 degree arc of radius 0.25 m, 2 m straight: a curvature jump, no cusp."""
+    arc = radius * turn
+    total = 4.0 + arc
+    s = np.arange(round(total / speed / dt) + 1) * dt * speed
+    phi = np.clip((s - 2.0) / radius, 0.0, turn)
+    x = np.where(s < 2.0, s, 2.0 + radius * np.sin(phi))
+    y = np.where(s < 2.0, 0.0, radius * (1.0 - np.cos(phi)))
+    after = np.clip(s - 2.0 - arc, 0.0, None)
+    x = x + after * math.cos(turn)
+    y = y + after * math.sin(turn)
+    return from_samples(s / speed, x, y, name="sharp turn")
+
+
+def random_spline() -> fpid_core.Reference:
+    y = np.random.default_rng(11).uniform(-1.0, 1.0, 6)
+    return from_waypoints(np.column_stack([np.arange(6.0), y]), 0.25, name="random waypoints")
+
+
+HIDDEN = {
+    "circle": lambda: circle(1.0, 0.2, duration=25.0),
+    "line": lambda: line((0.0, 0.0), 0.3, 0.3, duration=20.0),
+    "lemniscate": lemniscate,
+    "lissajous": lambda: lissajous(1.0, 0.8, 1.0 / 30.0, 1.0 / 20.0, phase=math.pi / 4, duration=30.0),
+    "random_spline": random_spline,
+    "sharp_turn": sharp_turn,
+}
+
+
+@pytest.fixture(scope="module", params=sorted(HIDDEN))
+def tuned(request):
+    ref = HIDDEN[request.param]()
+    return request.param, ref, tune(ref, seed=0, threads=1, progress=False)
+
+
+def _tracking(ref, result):
+    sim = fpid_core.simulate(ref, result.controller(), result.robot())
+    keep = sim.t >= sim.t[0] + SETTLE
+    rmse = float(np.sqrt(np.mean(sim.error[keep, 0] ** 2 + sim.error[keep, 1] ** 2)))
+    tv_ref = reference_total_variation(*result.robot().body_to_wheels(ref.v, ref.omega))
+    return sim, rmse, sim.metrics["strict"]["total_variation"] / tv_ref
+
+
+def test_default_recipe_tracks_every_hidden_path(tuned):
+    name, ref, result = tuned
+    sim, rmse, tv_ratio = _tracking(ref, result)
+    print(f"{name}: rmse {100 * rmse:.2f} cm after {SETTLE:g} s, tv {tv_ratio:.2f} x the reference's, "
+          f"cost {result.fun:.3g}, {result.elapsed:.1f} s")
+    assert not sim.diverged
+    assert rmse < RMSE_BOUND, f"{name}: position RMSE {rmse:.4f} m"
+    assert tv_ratio < CHATTER_K, f"{name}: total variation {tv_ratio:.2f} x the reference's"
+    assert result.warnings == ()  # the check ran and found nothing (and pytest turns a warning into an error)
+    assert result.recipe.name == "default" and result.settings["controller"]["feedforward"]
+
+
+def test_the_offset_start_is_recovered_too(tuned):
+    name, ref, result = tuned
+    offset = result.scenarios()[1]
+    assert "offset start" in offset.reference.name
+    sim = fpid_core.simulate(offset.reference, result.controller(), result.robot(), initial_pose=offset.initial_pose)
+    keep = sim.t >= sim.t[0] + 2 * SETTLE
+    rmse = float(np.sqrt(np.mean(sim.error[keep, 0] ** 2 + sim.error[keep, 1] ** 2)))
+    print(f"{name} (offset start): rmse {100 * rmse:.2f} cm after {2 * SETTLE:g} s")
+    assert not sim.diverged
+    assert rmse < RMSE_BOUND, f"{name}: position RMSE {rmse:.4f} m from the offset start"
+
+
+# -- the quality check -------------------------------------------------------------------------------------------
+
+SHORT = circle(1.0, 0.2, duration=10.0)
+
+
+def test_warning_fires_on_a_bad_setup_and_is_saved(tmp_path):
+    # The paper recipe at a tiny budget: no feed-forward, 24 free gains, 8 evaluations.
+    with pytest.warns(UserWarning, match="chatters|clearly worse") as caught:
+        bad = tune(SHORT, recipe="paper", n=4, generations=2, threads=1, progress=False)
+    assert bad.warnings and [str(w.message) for w in caught] == list(bad.warnings)
+    assert any("Kanayama baseline" in w for w in bad.warnings)
+    back = load_result(bad.save(tmp_path / "bad.json"))
+    assert back.warnings == bad.warnings
+
+
+def test_saturation_is_reported():
+    slow = Robot(wheel_speed_limit=0.25)  # barely above the circle's fastest reference wheel (0.22 m/s)
+    with pytest.warns(UserWarning) as caught:
+        r = tune(SHORT, recipe="paper", n=4, generations=2, threads=1, progress=False, robot=slow)
+    assert any("saturates" in str(w.message) for w in caught)
+    assert any("wheel-speed limit" in w for w in r.warnings)
+
+
+def test_compare_baseline_false_checks_nothing():
+    r = tune(SHORT, recipe="paper", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert r.warnings is None
+
+
+# -- recipes as data, overrides, save / load / rerun ---------------------------------------------------------------
+
+TINY = RECIPES["default"].replace(stages=(
+    {"optimizer": "firefly", "n": 4, "generations": 2, "normalized_distance": True},
+    {"optimizer": "pso", "n": 4, "generations": 2, "shrink": 0.05},
+))
+
+
+def test_unknown_recipe_names_the_known_ones():
+    with pytest.raises(ValueError, match=r"recipe must be one of default, paper, protocol; got 'fast'"):
+        tune(SHORT, recipe="fast")
+    with pytest.raises(ValueError, match="recipe parametrization must be one of full, mirrored"):
+        Recipe("mine", parametrization="twisted")
+
+
+def test_no_search_options_means_the_default_recipe_and_explicit_ones_the_paper_run():
+    r = tune(SHORT, recipe=TINY, threads=1, progress=False, compare_baseline=False)
+    assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16 and len(r.scenarios()) == 2
+    legacy = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert legacy.recipe.name == "paper" and legacy.settings["optimizer"]["name"] == "firefly"
+    assert legacy.x.shape == (24,) and len(legacy.scenarios()) == 1
+    assert not legacy.settings["controller"]["feedforward"]
+
+
+def test_explicit_arguments_override_the_recipe():
+    r = tune(SHORT, recipe=TINY, generations=3, feedforward=False, threads=1, progress=False, compare_baseline=False)
+    assert [s["generations"] for s in r.recipe.stages] == [3, 3] and r.nit == 6
+    assert not r.settings["controller"]["feedforward"]
+    one = tune(SHORT, recipe=TINY, optimizer="pso", n=4, generations=2, threads=1, progress=False,
+               compare_baseline=False)
+    assert [s["optimizer"] for s in one.recipe.stages] == ["pso"] and one.nfev == 8
+    with pytest.raises(ValueError, match="checkpoint needs a single-stage recipe"):
+        tune(SHORT, recipe=TINY, checkpoint="x.json", progress=False)
+
+
+def test_staged_result_saves_loads_and_reruns_bit_identically(tmp_path):
+    r = tune(SHORT, recipe=TINY, seed=4, threads=1, progress=False, compare_baseline=False)
+    assert r.cost(threads=1)(r.x[None])[0] == r.fun
+    back = load_result(r.save(tmp_path / "r.json"))
+    assert back.recipe == r.recipe and back.warnings is None
+    again = back.rerun(threads=1)
+    assert np.array_equal(again.x, r.x) and again.fun == r.fun and np.array_equal(again.history, r.history)
+    assert again.settings == r.settings
+
+
+def test_protocol_recipe_is_what_fpid_reproduce_runs():
+    from fpid_core import experiments, protocol
+
+    proto = protocol.load_protocol()
+    rec = RECIPES["protocol"]
+    assert list(rec.stages) == proto["tuning"]["stages"] and rec.smoothness == proto["cost"]["smoothness"]
+    assert rec.parametrization == experiments.DEFAULT["settings"]["best"]["parametrization"] == "mirrored"
+    assert experiments.DEFAULT["settings"]["best"]["bounds"] == recipes.MIRRORED_BOUNDS
+    assert rec.feedforward
