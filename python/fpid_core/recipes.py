@@ -460,7 +460,7 @@ RECIPES: dict[str, Recipe] = {
         offset_weight=0.25,
         # 1e-3 per reference total variation: at it the design paths end at 1.0-4.2 x the reference's own
         # variation; 3e-3 left the infinity path's mse_path (its 1.2 rad start heading error) above twice the
-        # Kanayama baseline's, 1e-2 traded 2.8 cm of tracking on it for smoothness.
+        # Kanayama baseline's, 1e-2 traded 2.3 cm of tracking on it for smoothness (960 evaluations).
         smoothness=1e-3,
         divergence_cost=1e9,
         runaway_bound=1e3,

@@ -847,7 +847,8 @@ def tune(
         intermediate is the current stage's (``x`` in its searched coordinates, ``nit`` and ``nfev`` counted
         within the stage).
     checkpoint : path, optional
-        Single-stage runs on the full gains only (e.g. ``recipe="paper"``). JSON file to write the optimizer's complete state to every ``checkpoint_every`` generations and when
+        Single-stage runs on the full gains only (e.g. ``recipe="paper"``). JSON file to write the
+        optimizer's complete state to every ``checkpoint_every`` generations and when
         the run ends (also on Ctrl-C), atomically.
     checkpoint_every : int, optional
         Generations between checkpoints (default 10).
@@ -856,7 +857,8 @@ def tune(
         ends exactly as the uninterrupted run (x, fun, history bit for bit). May be the same file as
         ``checkpoint``.
     **optimizer_options
-        Passed to the optimizer, with its defaults: for "firefly" ``n`` (20), ``generations`` (1000),
+        Passed to every stage of the recipe (with "paper", the one firefly run; missing options take the
+        optimizer's defaults): for "firefly" ``n`` (20), ``generations`` (1000),
         ``alpha`` (0.5), ``beta_min`` (0.2), ``beta0`` (1), ``gamma`` (1), ``alpha_decay`` (1e-4 / 0.9),
         ``normalized_distance`` (False, Yang's raw distances; True measures them on the bound-normalised box
         so that ``gamma`` means the same for every gain), ``max_evals`` (None); for "pso" ``n``,
@@ -976,7 +978,8 @@ def _effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, c
                       cost: dict) -> Recipe:
     # Explicit search arguments without a recipe mean what they always meant: the paper's single run.
     if recipe is None:
-        explicit = optimizer is not None or bounds is not None or options or checkpoint is not None or resume is not None
+        explicit = (optimizer is not None or bounds is not None or bool(options) or checkpoint is not None
+                    or resume is not None)
         rec = RECIPES["paper" if explicit else "default"]
     else:
         rec = _recipes.get_recipe(recipe)
@@ -1216,7 +1219,7 @@ def _tune_staged(rec: Recipe, records: list, rob: Robot, template: Controller, c
             nit=run["nit"],
             elapsed=time.perf_counter() - t_start,
             message=run["message"],
-            success=run["message"] in ("maximum number of generations reached", "maximum number of evaluations reached"),
+            success=run["message"] in (optimize._MESSAGES["generations"], optimize._MESSAGES["max_evals"]),
             seed=seed,
             settings=settings_json,
             version=_version(),
