@@ -160,8 +160,18 @@ def test_explicit_arguments_override_the_recipe():
     one = tune(SHORT, recipe=TINY, optimizer="pso", n=4, generations=2, threads=1, progress=False,
                compare_baseline=False)
     assert [s["optimizer"] for s in one.recipe.stages] == ["pso"] and one.nfev == 8
+    # An option goes only to the stages whose optimizer takes it.
+    routed = tune(SHORT, recipe=TINY, normalized_distance=False, threads=1, progress=False, compare_baseline=False)
+    assert [s.get("normalized_distance") for s in routed.recipe.stages] == [False, None]
     with pytest.raises(ValueError, match="checkpoint needs a single-stage recipe"):
         tune(SHORT, recipe=TINY, checkpoint="x.json", progress=False)
+
+
+@pytest.mark.parametrize("controller, n_gains", [("pid", 18), ("kanayama", 3)])
+def test_every_controller_follows_a_mirrored_recipe(controller, n_gains):
+    r = tune(SHORT, controller, recipe=TINY, threads=1, progress=False, compare_baseline=False)
+    assert r.x.shape == (n_gains,) and r.bounds.shape == (n_gains, 2)
+    assert np.all(r.x >= r.bounds[:, 0]) and np.all(r.x <= r.bounds[:, 1])
 
 
 def test_staged_result_saves_loads_and_reruns_bit_identically(tmp_path):

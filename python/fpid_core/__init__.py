@@ -12,6 +12,8 @@ from .robot import Robot, paper_disturbance
 from .controllers import PID, FuzzyPID, Kanayama
 from .simulate import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
 from .tuning import TuneResult, load_result, tune
+from . import recipes
+from .recipes import RECIPES, Recipe
 
 try:
     __version__ = version("fpid")
@@ -25,6 +27,8 @@ __all__ = [
     "MembershipFunction",
     "PID",
     "PopulationCost",
+    "RECIPES",
+    "Recipe",
     "Reference",
     "Robot",
     "Rule",
@@ -40,6 +44,7 @@ __all__ = [
     "paper_disturbance",
     "paper_flc",
     "read_fis",
+    "recipes",
     "simulate",
     "trajectories",
     "tune",

@@ -16,7 +16,10 @@ robot's limits are respected. :data:`RECIPES` holds the named ones:
 - ``"protocol"``: what ``fpid reproduce`` tunes with (``protocol.toml``: the ``"best"`` setting of
   :mod:`fpid_core.experiments` with the protocol's stages and smoothness), applied to the user's path: the
   cell weights are unit ones, since ``paper_ratio`` needs the paper's tables, which only exist for its two
-  paths.
+  paths. So on a user path its smoothness term (0.1 per reference total variation) outweighs MSE cells of
+  order 1e-3 m^2 that the protocol's paper-ratio weights would have scaled to order 1: it favours smooth
+  commands far more than on the paper's paths. The reference total variation is counted from rest here
+  (:func:`reference_total_variation`), the protocol's from the first sample.
 
 This module also owns the pieces the recipes share with :mod:`fpid_core.experiments`: the mirrored
 parametrisation (:func:`expand_gains`), log-scaled boxes and the staged optimizer run (:func:`run_stages`).

@@ -813,7 +813,8 @@ def tune(
         cost. None (default): ``"default"``, unless ``optimizer``, ``bounds``, an optimizer option,
         ``checkpoint`` or ``resume`` is given; then ``"paper"``, the single paper-literal run ``tune`` always
         made, so such calls behave exactly as before. Explicit arguments override the recipe: ``optimizer``
-        replaces its stages by one run, optimizer options (``n``, ``generations``, ...) apply to every stage,
+        replaces its stages by one run, optimizer options (``n``, ``generations``, ...) apply to every stage
+        whose optimizer takes them,
         ``bounds`` sets the box on the full gains, ``feedforward`` and the cost options replace its own (an
         explicit ``smoothness`` is the raw weight). ``result.recipe`` is the recipe with every override.
     compare_baseline : bool, optional
@@ -986,7 +987,11 @@ def _effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, c
     if optimizer is not None:
         stages: list[dict] = [{"optimizer": _name("optimizer", optimizer, OPTIMIZERS), **options}]
     else:
-        stages = [{**st, **options} for st in rec.stages]
+        # An option goes to every stage whose optimizer takes it (``normalized_distance`` to the firefly
+        # only); one that no stage takes is reported by the first stage's check.
+        takes = [{k: v for k, v in options.items() if k in _OPTION_KINDS[st["optimizer"]]} for st in rec.stages]
+        unused = {k: v for k, v in options.items() if not any(k in t for t in takes)}
+        stages = [{**st, **t, **(unused if i == 0 else {})} for i, (st, t) in enumerate(zip(rec.stages, takes))]
     full = []
     for st in stages:
         st = dict(st)
