@@ -9,6 +9,7 @@ stays within about two minutes on a loaded two-core machine.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -193,3 +194,12 @@ def test_protocol_recipe_is_what_fpid_reproduce_runs():
     assert rec.parametrization == experiments.DEFAULT["settings"]["best"]["parametrization"] == "mirrored"
     assert experiments.DEFAULT["settings"]["best"]["bounds"] == recipes.MIRRORED_BOUNDS
     assert rec.feedforward
+
+
+def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
+    r = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    old = dataclasses.replace(r, settings={k: v for k, v in r.settings.items() if k != "recipe"})
+    again = old.rerun(threads=1)
+    assert np.array_equal(again.x, r.x) and again.fun == r.fun
+    # It passes its stored box explicitly, so the recipe records it instead of "default".
+    assert again.recipe.name == "paper" and np.array_equal(again.bounds, r.bounds)

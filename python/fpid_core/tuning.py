@@ -1000,8 +1000,8 @@ def _effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, c
         full.append({"optimizer": name, **({} if shrink is None else {"shrink": shrink}),
                      **_optimizer_options(name, st)})
     given = {k: v for k, v in cost.items() if v is not None}
-    if "smoothness" in given:
-        given["smoothness_units"] = "raw"  # an explicit weight keeps its old meaning
+    if given.get("smoothness"):
+        given["smoothness_units"] = "raw"  # an explicit weight keeps its old meaning (zero means the same in any)
     if "weights" in given:
         given["weights"] = tuple(given["weights"])
     return rec.replace(stages=tuple(full), **given)
