@@ -9,6 +9,7 @@ stays within about two minutes on a loaded two-core machine.
 
 from __future__ import annotations
 
+import _thread
 import dataclasses
 import math
 
@@ -203,3 +204,16 @@ def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
     assert np.array_equal(again.x, r.x) and again.fun == r.fun
     # It passes its stored box explicitly, so the recipe records it instead of "default".
     assert again.recipe.name == "paper" and np.array_equal(again.bounds, r.bounds)
+
+
+def test_ctrl_c_in_a_staged_run_returns_the_best_so_far():
+    calls = []
+
+    def press_ctrl_c(intermediate):
+        calls.append(intermediate.nit)
+        if len(calls) == 3:  # the first generation of the PSO polish
+            _thread.interrupt_main()
+
+    r = tune(SHORT, recipe=TINY, threads=1, progress=False, callback=press_ctrl_c)
+    assert r.message == "interrupted" and not r.success and r.warnings is None
+    assert r.nit == 3 and r.fun == min(r.history) and r.cost(threads=1)(r.x[None])[0] == r.fun
