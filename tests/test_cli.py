@@ -1,6 +1,7 @@
 """The fpid command line: every subcommand, exit codes, and the files it writes."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -88,18 +89,18 @@ def test_tune_then_plot_then_resume(tmp_path, capsys):
         "[[scenario]]\nstart = 'robust'\ndisturbance = 'paper'\nweight = 0.5\n"
     )
     out = tmp_path / "run"
-    # 24 evaluations tune a poor controller: the quality check after tuning says so.
-    with pytest.warns(UserWarning, match="chatters|clearly worse"):
-        assert main(["tune", str(cfg), "--out", str(out)]) == 0
+    # 24 evaluations tune a poor controller: the quality check after tuning says so, on the terminal and in
+    # the result file.
+    assert main(["tune", str(cfg), "--out", str(out)]) == 0
+    assert re.search(r"warning: .*(chatters|clearly worse)", capsys.readouterr().err)
     from fpid_core import load_result
 
     first = load_result(out / "result.json")
-    assert first.nfev == 24 and len(first.scenarios()) == 2
+    assert first.nfev == 24 and len(first.scenarios()) == 2 and first.warnings
     assert main(["plot", str(out / "result.json"), "--out", str(tmp_path / "fig")]) == 0
     assert (tmp_path / "fig" / "star_path.png").stat().st_size > 0
     # The checkpoint of a finished run resumes to the identical result.
-    with pytest.warns(UserWarning, match="chatters|clearly worse"):
-        assert main(["tune", str(cfg), "--out", str(out), "--resume"]) == 0
+    assert main(["tune", str(cfg), "--out", str(out), "--resume"]) == 0
     again = load_result(out / "result.json")
     assert list(again.x) == list(first.x) and again.fun == first.fun
 

@@ -1,6 +1,7 @@
 """The TOML configuration: every error names the file, section and key; values reach the API unchanged."""
 
 import math
+import json
 import re
 
 import numpy as np
@@ -88,7 +89,7 @@ def test_missing_file_is_a_config_error(tmp_path):
 # -- gains_from: every file fpid writes with gains --------------------------------------------------------------
 
 def _tuned(tmp_path, controller="fuzzy_pid", **options):
-    res = fpid_core.tune(fpid_core.trajectories.circle(1.0, 0.5, duration=3.0), controller, n=2, generations=1,
+    res = fpid_core.tune(fpid_core.trajectories.circle(1.0, 0.5, duration=3.0), controller, n=2, generations=1, compare_baseline=False,
                          progress=False, **options)
     return res, res.save(tmp_path / "result.json")
 
@@ -125,6 +126,35 @@ def _reproduce_results(tmp_path):
              for path in ("infinity", "star")}
     gains["star"]["kanayama"] = [4.0, 5.0, 6.0]
     report.write_results(report.make_results(cases, metadata={"gains": gains}), tmp_path / "res", markdown=False)
+
+
+def _protocol_results(tmp_path):
+    """A results.json of the held-out protocol (fpid reproduce's default), reduced to what gains_from reads."""
+    from fpid_core import protocol
+
+    def rec(controller, gains):
+        return {"controller": controller, "training": "nominal", "gains": gains}
+
+    runs = {"100": {"limited": {
+        "infinity": {"fuzzy_pid_ff/nominal": rec("fuzzy_pid_ff", [0.25] * 24), "kanayama/nominal": rec("kanayama", [1.0, 2.0, 3.0])},
+        "star": {"fuzzy_pid_ff/nominal": rec("fuzzy_pid_ff", [0.75] * 24), "kanayama/nominal": rec("kanayama", [4.0, 5.0, 6.0])},
+    }}}
+    (tmp_path / "fpid-results").mkdir()
+    (tmp_path / "fpid-results" / "results.json").write_text(json.dumps(
+        {"schema": protocol.SCHEMA, "protocol": {"robot": [{"name": "limited"}]}, "runs": runs}))
+
+
+@pytest.mark.parametrize(
+    ("keys", "expect"),
+    [
+        ("type = 'kanayama'\ngains_path = 'star'\ngains_controller = 'kanayama/nominal'", [4.0, 5.0, 6.0]),
+        ("feedforward = true\ngains_path = 'star'\ngains_controller = 'fuzzy_pid_ff/nominal'", [0.75] * 24),
+    ],
+)
+def test_gains_from_the_protocol_results_of_fpid_reproduce(tmp_path, keys, expect):
+    _protocol_results(tmp_path)
+    (tmp_path / "c.toml").write_text(f"[controller]\ngains_from = 'fpid-results/results.json'\n{keys}\n")
+    assert list(np.ravel(config.load(tmp_path / "c.toml").controller().gains)) == expect
 
 
 @pytest.mark.parametrize(
@@ -303,8 +333,8 @@ def _commented_groups():
     groups, k = [], 0
     while k < len(lines):
         line = lines[k]
-        if line == "# [[scenario]]" or line.startswith('# gains_from = "fpid-results'):
-            n = 4 if line == "# [[scenario]]" else 3
+        if line in ("# [[scenario]]", "# [cost]") or line.startswith('# gains_from = "fpid-results'):
+            n = 4 if line in ("# [[scenario]]", "# [cost]") else 3
             groups.append(lines[k:k + n])
             k += n
             continue
@@ -323,11 +353,12 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
     write_fis(paper_flc(), tmp_path / "my_controller.fis")
     (tmp_path / "fpid-tune").mkdir()
     _tuned(tmp_path / "fpid-tune")
-    _reproduce_results(tmp_path)
-    (tmp_path / "res").rename(tmp_path / "fpid-results")
+    _protocol_results(tmp_path)
     text = default_config_text()
     for line in group:
         text = text.replace("\n" + line + "\n", "\n" + line[2:] + "\n", 1)
+    if group[0].startswith('# gains_from = "fpid-results'):  # the comment: fuzzy_pid_ff needs feedforward
+        text = text.replace("\n# feedforward = true", "\nfeedforward = true", 1)
     if "[10.0, 64.0, 16.0]" in group[0]:  # the comment gives these as kanayama's
         text = text.replace('type = "fuzzy_pid"', 'type = "kanayama"')
     (tmp_path / "c.toml").write_text(text)
@@ -351,8 +382,9 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
         ('type = "fuzzy_pid"', 'type = "pid"'),
         ('type = "fuzzy_pid"', 'type = "kanayama"'),
         ('error_frame = "robot"', 'error_frame = "global"'),
-        ('window = "paper"', 'window = "strict"'),
-        ('name = "firefly"', 'name = "pso"\nchi = 0.7298'),
+        ('# [cost]\n# window = "paper"', '[cost]\nwindow = "strict"'),
+        ('# name = "firefly"', 'name = "pso"\nchi = 0.7298'),
+        ('recipe = "default"', 'recipe = "paper"'),
     ],
 )
 def test_every_alternative_value_the_default_mentions_works(old, new):
@@ -366,4 +398,4 @@ def test_every_alternative_value_the_default_mentions_works(old, new):
     cfg.controller_options()
     name, options = cfg.tune_options()
     fpid_core.tune(fpid_core.trajectories.infinity(duration=2.0), cfg.controller_kind(), name, **{**options, "n": 2,
-                   "generations": 1}, **cfg.controller_options(), progress=False)
+                   "generations": 1}, **cfg.controller_options(), progress=False, compare_baseline=False)

@@ -44,10 +44,17 @@ def edited_config(folder: Path, path: str, controller: str) -> str:
         t = np.arange(0.0, 6.01, 0.1)
         rows = "\n".join(f"{a:.1f},{np.cos(a / 3):.12g},{np.sin(a / 3):.12g}" for a in t)
         (folder / "my_path.csv").write_text("t,x,y\n" + rows + "\n")
+    # One optimizer with a tiny budget and the unit cost (the commented block of the default), so a chain
+    # takes a second and the tuned cost is the simulated mse_path.
     return (
         text.replace('type = "fuzzy_pid"', f'type = "{controller}"')
-        .replace("n = 20", "n = 2")
-        .replace("generations = 1000", "generations = 2")
+        .replace('recipe = "default"', 'recipe = "paper"')
+        .replace('# name = "firefly"', 'name = "firefly"')
+        .replace("# n = 20", "n = 2")
+        .replace("# generations = 1000", "generations = 2")
+        .replace("# [cost]\n# window", "[cost]\nwindow")
+        .replace("# weights = ", "weights = ")
+        .replace("# smoothness = ", "smoothness = ")
     )
 
 
@@ -137,3 +144,15 @@ def test_simulate_writes_into_a_default_folder(tmp_path, monkeypatch):
     assert main(["simulate", "my.toml"]) == 0
     assert json.loads((tmp_path / "fpid-simulate" / "simulation.json").read_text())["gains"] == [10.0, 64.0, 16.0]
     assert (tmp_path / "fpid-simulate" / "line_path.png").stat().st_size > 0
+
+
+def test_the_default_configuration_tunes_with_the_default_recipe(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    text = default_config_text().replace('\npath = "infinity"', '\n' + PATHS["circle"])
+    (tmp_path / "my.toml").write_text(text)
+    assert main(["tune", "my.toml"]) == 0, capsys.readouterr().err
+    result = load_result(tmp_path / "fpid-tune" / "result.json")
+    assert result.recipe.name == "default" and result.warnings == ()
+    assert not (tmp_path / "fpid-tune" / "checkpoint.json").exists()  # staged recipes keep no checkpoint
+    assert main(["tune", "my.toml", "--resume"]) == 1
+    assert "--resume needs a single-stage run" in capsys.readouterr().err

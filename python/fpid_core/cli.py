@@ -11,6 +11,7 @@ import json
 import os
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
@@ -202,13 +203,25 @@ def cmd_tune(args: argparse.Namespace) -> int:
     kwargs = {**options, **cfg.controller_options(), "robot": robot, "seed": cfg.seed, "threads": cfg.threads}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    kwargs["checkpoint"] = out / "checkpoint.json"
-    if args.resume:
-        kwargs["resume"] = out / "checkpoint.json"
+    staged = name is None or options.get("recipe") not in (None, "paper")
+    if staged and args.resume:
+        raise CommandError("--resume needs a single-stage run: set [optimizer] name = \"firefly\" (or \"pso\") "
+                           "to tune with one optimizer and checkpoints")
+    if not staged:
+        # Checkpoints hold one optimizer's state: only single-stage runs write them.
+        kwargs["checkpoint"] = out / "checkpoint.json"
+        if args.resume:
+            kwargs["resume"] = out / "checkpoint.json"
     try:
-        result = tune(scenarios, cfg.controller_kind(), name, **kwargs)
+        # The quality check's warnings (worse than Kanayama, saturating, chattering) are the user's to read,
+        # in the result file and here, not an exception.
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UserWarning)
+            result = tune(scenarios, cfg.controller_kind(), name, **kwargs)
     except (TypeError, ValueError) as exc:
         raise cfg.api_error(exc, ("optimizer", "cost", "controller")) from None
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
     result.save(out / "result.json")
     print(f"{result.message}: cost {result.fun:.6g} after {result.nfev} evaluations; wrote {out / 'result.json'}")
     print(f"next: set [controller] gains_from = \"{(out / 'result.json').as_posix()}\" and run `fpid simulate`")

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import difflib
 import inspect
+import json
 import math
 import re
 import sys
@@ -368,7 +369,12 @@ class Config:
         return self.call("controller", _CONTROLLERS[kind], options, gains)
 
     def tune_options(self) -> tuple[str, dict[str, Any]]:
-        """The optimizer's name and the keywords of :func:`~fpid_core.tune` from ``[cost]`` and ``[optimizer]``."""
+        """The optimizer's name and the keywords of :func:`~fpid_core.tune` from ``[cost]`` and ``[optimizer]``.
+
+        With neither section (or ``[optimizer]`` holding only ``recipe``) the name is None and the recipe
+        (``"default"`` unless named) chooses optimizer, bounds and cost, as ``tune(reference)`` does.
+        """
+        from .recipes import RECIPES
         from .tuning import _OPTION_KINDS, OPTIMIZERS
 
         cost = self.section("cost")
@@ -376,10 +382,18 @@ class Config:
             if key not in COST_KEYS:
                 raise self.error("cost", key, "unknown key", list(COST_KEYS))
         options = self.section("optimizer")
+        recipe = options.pop("recipe", None)
+        if recipe is not None and (not isinstance(recipe, str) or recipe not in RECIPES):
+            raise self.error("optimizer", "recipe", f"unknown recipe {toml_value(recipe)}", list(RECIPES))
+        if "name" not in options and not options and not cost:
+            # Nothing about the search given: the recipe decides all of it ("default" unless named).
+            return None, {"recipe": recipe or "default"}
         name = options.pop("name", "firefly")
         if not isinstance(name, str) or name not in OPTIMIZERS:
             raise self.error("optimizer", "name", f"unknown optimizer {toml_value(name)}", list(OPTIMIZERS))
-        known = ["bounds", "checkpoint_every", *_OPTION_KINDS[name]]
+        if recipe is not None:
+            options["recipe"] = recipe
+        known = ["recipe", "bounds", "checkpoint_every", *_OPTION_KINDS[name]]
         for key in options:
             others = [toml_value(n) for n, kinds in _OPTION_KINDS.items() if key in kinds]
             if key in known:
@@ -447,14 +461,25 @@ class Config:
         """Gains from the ``results.json`` of ``fpid reproduce``: per path, then per controller."""
         from .experiments import DEFAULT
 
+        from .protocol import SCHEMA as PROTOCOL
+
         sec = self.section("controller")
-        table = results.get("metadata", {}).get("gains")
+        if results.get("schema") == PROTOCOL:
+            # The held-out protocol: the first seed's gains on the primary robot, per path and variant
+            # ("fuzzy_pid_ff/nominal", "kanayama/nominal", ...).
+            robot = results["protocol"]["robot"][0]["name"]
+            runs = next(iter(results["runs"].values()), {}).get(robot, {})
+            table = {p: {v: rec["gains"] for v, rec in per.items()} for p, per in runs.items()}
+            controllers = {v: rec["controller"] for per in runs.values() for v, rec in per.items()}
+        else:
+            table = results.get("metadata", {}).get("gains")
+            controllers = {}
         if not isinstance(table, Mapping) or not table:
             raise self.error("controller", "gains_from", f"{path} holds no gains (metadata.gains)")
         path_name = self._pick(path, "gains_path", sec.get("gains_path"), table, "path")
         per = table[path_name]
         name = self._pick(path, "gains_controller", sec.get("gains_controller"), per, "controller")
-        spec = dict(DEFAULT["controllers"].get(name, {}))
+        spec = dict(DEFAULT["controllers"].get(controllers.get(name, name), {}))
         kind = spec.pop("kind", self.controller_kind())
         self._same_kind(path, kind)
         if kind != "kanayama":
@@ -492,13 +517,18 @@ def _name_range(names: tuple[str, ...]) -> str:
 
 def _reproduce_results(path: Path) -> dict | None:
     """The results of ``fpid reproduce`` in ``path``, or None if it is not such a file."""
+    from ._io import decode_nonfinite
+    from .protocol import SCHEMA as PROTOCOL
     from .report import SCHEMA, read_results
 
     try:
         results = read_results(path)
     except (OSError, ValueError):
-        return None
-    return results if isinstance(results, dict) and results.get("schema") == SCHEMA else None
+        try:  # the held-out protocol's results (fpid reproduce's default), which read_results may refuse
+            results = decode_nonfinite(json.loads(path.read_text(encoding="utf-8")))
+        except (OSError, ValueError):
+            return None
+    return results if isinstance(results, dict) and results.get("schema") in (SCHEMA, PROTOCOL) else None
 
 
 def _floats(cfg: Config, key: str, value: Any) -> list[float]:
