@@ -4,7 +4,7 @@
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too).
 
-Cases (REFERENCE 2, 4): ``infinity`` and ``star`` from the paper's start poses, ``infinity_robust`` and
+Cases (docs/conventions.md): ``infinity`` and ``star`` from the paper's start poses, ``infinity_robust`` and
 ``star_robust`` from the robustness start poses with the ``0.1 sin(2t)`` wheel disturbance. Each path is
 tuned once per controller; the robust case of that path is evaluated with the same gains (no re-tuning).
 
@@ -15,7 +15,7 @@ with the same optimizer stages and evaluation budget.
 Settings:
 
 - ``"paper"``: faithful. Yang's firefly with the paper's n = 20, 1000 generations, alpha 0.5, beta_min
-  0.2, gamma 1 on raw distances; all 24 gains free in the prototype's bounds (REFERENCE 11); cost
+  0.2, gamma 1 on raw distances; all 24 gains free in the prototype's bounds (docs/experiments.md: the prototype's bounds); cost
   ``mse_x + mse_y + mse_theta`` of the nominal case only.
 - ``"best"``: the configuration ``docs/experiments.md`` arrived at: the gains of each loop mirrored
   between the wheels (12 free fuzzy gains instead of 24) with the sign each loop needs, log-scaled bounds
@@ -105,7 +105,7 @@ _PAPER_SETTING: dict[str, Any] = {
     "description": "faithful: Yang's firefly 20 x 1000, raw distances, 24 free gains, nominal-only mse_path",
     "parametrization": "full",
     "bounds": {
-        # The prototype's bounds (REFERENCE 11), the same for every block.
+        # The prototype's bounds (docs/experiments.md: the prototype's bounds), the same for every block.
         "fuzzy_pid": {"Ke": [0.0, 5.0], "Kd": [0.0, 1.0], "alpha": [-5.0, 5.0], "beta": [-5.0, 5.0]},
         "pid": {"kp": [-50.0, 50.0], "ki": [-50.0, 50.0], "kd": [-5.0, 5.0]},
         "kanayama": {"kx": [0.0, 20.0], "ky": [0.0, 200.0], "ktheta": [0.0, 30.0]},

@@ -25,11 +25,11 @@ and ``beta`` in [-5, 5]. The input gains scale errors into the FLC's [-1, 1] uni
 only mirrors the rule table and wider ones saturate the inputs on small errors; the output gains may take
 either sign because which wheel an error should drive, and in which direction, is what the tuning finds out.
 A throwaway prototype found wider boxes (``Ke`` in [0, 20], ``Kd`` in [0, 5], ``alpha, beta`` in [-20, 20])
-never left a cost of ~0.07 on the infinity path, while this box reached ~1e-4 (REFERENCE section 11).
+never left a cost of ~0.07 on the infinity path, while this box reached ~1e-4 (docs/experiments.md: the prototype's bounds).
 
 ``pid`` (18 gains, 6 blocks of ``kp, ki, kd``): ``kp`` in [-30, 30], ``ki`` in [-25, 25], ``kd`` in [-5, 5],
 the image of the fuzzy box under the fuzzy PI+PD block's linearisation ``Kp = beta Ke + alpha Kd``,
-``Ki = alpha Ke``, ``Kd = beta Kd`` (REFERENCE section 3), so both controllers search the same linear range.
+``Ki = alpha Ke``, ``Kd = beta Kd`` (docs/conventions.md), so both controllers search the same linear range.
 
 ``kanayama`` (3 gains): ``kx`` in [0, 2 / dt], ``ky`` in [0, 256], ``ktheta`` in [0, 64]. Kanayama's stability
 proof needs all three positive; the textbook values are 10, 64, 16 and the box runs to 4 times ``ky`` and
@@ -795,7 +795,7 @@ def tune(
         One reference (with ``initial_pose`` / ``disturbance`` below), or several :class:`~fpid_core.Scenario`
         whose weighted costs are summed, e.g. the nominal and the robustness case of the paper at once::
 
-            [Scenario(infinity()), Scenario(infinity(), ROBUST_START, "paper")]
+            [Scenario(infinity()), Scenario(infinity(), ROBUST_START["infinity"], "paper")]
     controller : {"fuzzy_pid", "pid", "kanayama"} or a controller object
         The structure to tune: the paper's 24-gain fuzzy PI+PD (:class:`~fpid_core.FuzzyPID`), the 18-gain
         linear PID with the same loops, or Kanayama's 3 gains. A controller object gives the structure
