@@ -206,3 +206,33 @@ def test_fpid_verify_accepts_a_true_file_and_names_an_edited_cell(tmp_path, quic
     assert "seed 0, robot ideal, infinity kanayama/nominal, case infinity, paper mse_y" in err
     (tmp_path / "junk.json").write_text("{")
     assert main(["verify", str(tmp_path / "junk.json")]) == 1
+
+
+def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
+    res = copy.deepcopy(quick)
+    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_ff/nominal"]["cases"]["infinity"]["paper"]
+    paper = res["paper"]["infinity"]
+    res["bounds"] = {"limited": {"infinity": {
+        "mse_theta": max(paper["mse_theta"], rec["mse_theta"] / 1.5),  # not below the paper: out of reach
+        "mse_x": 0.0,                                                    # reachable: judged against the paper
+    }}}
+    s = P.summarize(res)
+    head = s["headline"]["limited"]
+    assert head["out_of_reach"] == 1
+    cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_ff/nominal"]["mse_theta"]
+    assert cell["bound_ratio"] == pytest.approx(rec["mse_theta"] / res["bounds"]["limited"]["infinity"]["mse_theta"])
+    assert head["within_2x_bound"] == int(cell["bound_ratio"] <= 2.0)
+    md = report.protocol_markdown({**res, "summary": s, "metadata": {}})
+    assert "(out of reach)" in md and "out of reach of any command sequence" in md
+
+
+def test_shipped_bounds_cover_every_robot_of_the_protocol_and_match_by_settings():
+    proto = P.load_protocol()
+    bounds = P.shipped_bounds(proto)
+    assert set(bounds) == {r["name"] for r in proto["robot"]}
+    for per_case in bounds.values():
+        assert set(per_case) == set(P.PAPER_CASES)
+    # A robot the file does not hold gets no bound rather than another robot's.
+    other = copy.deepcopy(proto)
+    other["robot"][0]["wheel_accel_limit"] = 3.0
+    assert "limited" not in P.shipped_bounds(other)

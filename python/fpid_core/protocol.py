@@ -429,7 +429,9 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         ``cells[robot][case][variant][cell] -> {median, median_ratio, share_beat, worst_ratio, seeds,
         bound_ratio}`` (ratios are ours / paper; ``bound_ratio`` is median / bound when a bound is given),
         ``commands[robot][case][variant] -> {metric: median}``, and ``headline[robot]`` for the primary
-        variants: ``{cells: 12, median_beats, all_seeds_beat, within_2x_bound}``.
+        variants: ``{cells: 12, median_beats, all_seeds_beat, out_of_reach, within_2x_bound}``
+        (``out_of_reach``: cells whose open-loop bound is not below the paper's value; ``within_2x_bound``:
+        how many of those the median comes within twice the bound of).
     """
     proto = results["protocol"]
     paper = results["paper"]
@@ -441,7 +443,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     for rspec in proto["robot"]:
         rname = rspec["name"]
         cells[rname], commands[rname] = {}, {}
-        counted = {"cells": 0, "median_beats": 0, "all_seeds_beat": 0, "within_2x_bound": 0, "bounded": 0}
+        counted = {"cells": 0, "median_beats": 0, "all_seeds_beat": 0, "out_of_reach": 0, "within_2x_bound": 0}
         for path, roles in _exp.DEFAULT["paths"].items():
             for case in (roles["nominal"], roles["robust"]):
                 cells[rname][case], commands[rname][case] = {}, {}
@@ -466,8 +468,10 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                             counted["cells"] += 1
                             counted["median_beats"] += per[cell]["median_ratio"] < 1
                             counted["all_seeds_beat"] += per[cell]["share_beat"] == 1.0
-                            if bound:
-                                counted["bounded"] += 1
+                            # Where even the bound stays above the paper's value, no controller can beat the
+                            # paper on this robot: there the bound is the target, and within 2x of it counts.
+                            if bound is not None and bound >= ref:
+                                counted["out_of_reach"] += 1
                                 counted["within_2x_bound"] += per[cell]["bound_ratio"] <= 2.0
                     cells[rname][case][key] = per
                     commands[rname][case][key] = {m: _median([r[m] for r in recs]) for m in _COMMAND_METRICS}

@@ -669,7 +669,9 @@ def _seed_text(results: Mapping) -> str:
 def _protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys: Sequence[str]) -> list[str]:
     s = results["summary"]["cells"][robot][case]
     bound = results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
-    row = [CASE_NAMES.get(case, case), _CELL_HEADS[cell], _published(results["paper"][case][cell]), _num(bound)]
+    paper = results["paper"][case][cell]
+    shown = _num(bound) + (" (out of reach)" if bound is not None and bound >= paper else "")
+    row = [CASE_NAMES.get(case, case), _CELL_HEADS[cell], _published(paper), shown]
     for k in keys:
         c = s[k][cell]
         text = f"{_num(c['median'])} ({_ratio(c['median_ratio'])})"
@@ -692,8 +694,10 @@ def _headline_line(results: Mapping, robot: Mapping) -> str:
     n = results["summary"]["seeds"]
     text = (f"**{robot.get('label', robot['name'])}**: {h['median_beats']} of the paper's {h['cells']} cells beaten "
             f"at the median over {n} seed{'s' if n > 1 else ''}, {h['all_seeds_beat']} at every seed")
-    if h["bounded"]:
-        text += f"; {h['within_2x_bound']} of {h['bounded']} within 2x of the open-loop bound"
+    if h["out_of_reach"]:
+        text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot (open-loop "
+                 f"bound above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
+                 "the bound")
     return text + "."
 
 
