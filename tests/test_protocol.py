@@ -236,3 +236,14 @@ def test_shipped_bounds_cover_every_robot_of_the_protocol_and_match_by_settings(
     other = copy.deepcopy(proto)
     other["robot"][0]["wheel_accel_limit"] = 3.0
     assert "limited" not in P.shipped_bounds(other)
+
+
+def test_the_committed_held_out_results_resimulate_bit_for_bit():
+    """docs/results.json, the numbers the README and docs/results.md are rendered from."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "results.json"
+    results = decode_nonfinite(json.loads(path.read_text()))
+    assert set(results["seeds"].values()) == {"heldout"} and len(results["seeds"]) == 20
+    assert not results["partial"] and not results["quick"]
+    P.verify(results)

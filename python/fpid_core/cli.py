@@ -96,9 +96,15 @@ def _run_metadata(command: str) -> dict[str, Any]:
     import numpy as np
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    return {"version": __version__, "numpy": np.__version__, "python": platform.python_version(),
-            "machine": f"{platform.machine()}, {os.cpu_count()} cores, load {load:.1f} at start" if load is not None
-            else platform.machine(), "command": command}
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    machine = f"{cpu}, {os.cpu_count()} logical cores" + (f", load {load:.1f} at start" if load is not None else "")
+    return {"version": __version__, "numpy": np.__version__, "python": platform.python_version(), "machine": machine,
+            "command": command}
 
 
 def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, Path]:

@@ -753,7 +753,11 @@ def readme_results(results: Mapping) -> str:
     """The README's results region: the headline and the primary robot's fpid cells beside the paper's."""
     proto = results["protocol"]
     primary = proto["robot"][0]["name"]
-    out = [f"From {_seed_text(results)} of `fpid reproduce`; full tables in [docs/results.md](docs/results.md).", ""]
+    meta = results.get("metadata", {})
+    out = [f"From {_seed_text(results)}: `{meta.get('command', 'fpid reproduce')}` took "
+           f"{results['timings']['total_s']:.0f} s on {meta.get('machine', '?')} (fpid {meta.get('version', '?')}, "
+           f"numpy {meta.get('numpy', '?')}); full tables, the other robots' and the commands in "
+           "[docs/results.md](docs/results.md).", ""]
     out += [f"- {_headline_line(results, r)}" for r in proto["robot"]]
     out += [""]
     head = ["case", "cell", "paper", "open-loop bound"]
