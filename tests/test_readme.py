@@ -72,10 +72,12 @@ def test_the_table_states_its_conditions_and_same_run_ratios(R):
 
 
 def test_results_region_uses_readme_results_only_when_it_exists(R, monkeypatch, tmp_path):
+    from fpid_core import protocol
+
     text = "intro\n" + BEGIN.format("results") + "typed by hand\n<!-- end: results -->\nafter\n"
     root = _repo(tmp_path, text)
     (root / "docs").mkdir()
-    (root / "docs" / "results.json").write_text(json.dumps({"cases": {"star": 1}}))
+    (root / "docs" / "results.json").write_text(json.dumps({"schema": protocol.SCHEMA, "cases": {"star": 1}}))
     monkeypatch.setattr(R, "_results_renderer", lambda: None)
     assert R.render(text, R.renderers(root)) == text
     monkeypatch.setattr(R, "_results_renderer", lambda: lambda results: f"cases: {sorted(results['cases'])}")
@@ -87,3 +89,22 @@ def test_results_region_uses_readme_results_only_when_it_exists(R, monkeypatch, 
 def test_an_unknown_region_is_an_error(R):
     with pytest.raises(KeyError, match="'benchmark' has no renderer"):
         R.render(BEGIN.format("benchmark") + "x\n<!-- end: benchmark -->\n", {"benchmarks": lambda: ""})
+
+
+def test_results_region_is_left_alone_for_an_older_results_file(R, tmp_path):
+    text = "intro\n" + BEGIN.format("results") + "typed by hand\n<!-- end: results -->\nafter\n"
+    root = _repo(tmp_path, text)
+    (root / "docs").mkdir()
+    (root / "docs" / "results.json").write_text(json.dumps({"schema": "fpid-results/1", "cases": {}}))
+    assert R.render(text, R.renderers(root)) == text
+
+
+def test_check_also_catches_a_hand_edited_results_page(tmp_path):
+    root = _repo(tmp_path, (ROOT / "README.md").read_text())
+    (root / "docs").mkdir()
+    (root / "docs" / "results.json").write_text((ROOT / "docs" / "results.json").read_text())
+    page = (ROOT / "docs" / "results.md").read_text()
+    (root / "docs" / "results.md").write_text(page.replace("5 of the paper's 12", "12 of the paper's 12", 1))
+    done = subprocess.run([sys.executable, str(TOOL), "--check", "--root", str(root)], capture_output=True,
+                          text=True, timeout=120)  # fmt: skip
+    assert done.returncode == 1 and "docs/results.md is out of date" in done.stderr
