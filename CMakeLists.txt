@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.18)
-project(fpid LANGUAGES CXX)
+# pyproject.toml holds the version; the C++ package reads it from there.
+file(STRINGS pyproject.toml _fpid_version REGEX "^version = " LIMIT_COUNT 1)
+string(REGEX REPLACE "^version = \"([0-9.]+)\".*" "\\1" _fpid_version "${_fpid_version}")
+project(fpid VERSION ${_fpid_version} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,7 +31,8 @@ endif()
 
 file(GLOB FPID_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
 add_library(fpid STATIC ${FPID_SOURCES})
-target_include_directories(fpid PUBLIC cpp/include)
+add_library(fpid::fpid ALIAS fpid)
+target_include_directories(fpid PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>)
 target_link_libraries(fpid PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(fpid PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 
@@ -40,6 +44,9 @@ if(DEFINED SKBUILD)
   target_link_libraries(_core PRIVATE fpid)
   target_compile_definitions(_core PRIVATE FPID_VERSION="${SKBUILD_PROJECT_VERSION}")
   install(TARGETS _core LIBRARY DESTINATION fpid_core)
+else()
+  # The wheel carries the _core module alone: the library, its headers and CMake package install only outside it.
+  include(cmake/fpidInstall.cmake)
 endif()
 
 if(FPID_BUILD_TESTS)
