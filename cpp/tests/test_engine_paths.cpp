@@ -1,7 +1,8 @@
 // The engine's specialised grid-controller path and its general path give the same bits.
 #include <random>
 
-#include "check.hpp"
+#include <doctest/doctest.h>
+
 #include "fpid/presets.hpp"
 
 using namespace fpid::fuzzy;
@@ -35,5 +36,3 @@ TEST_CASE("grid path equals the general path: paper FLC, min and prod, both samp
     opt.samples = 97;
     same_bits_on_random_inputs(prod, opt);
 }
-
-TEST_MAIN()

@@ -6,7 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "check.hpp"
+#include <doctest/doctest.h>
+
 #include "fpid/firefly.hpp"
 #include "fpid/parallel.hpp"
 #include "fpid/pso.hpp"
@@ -44,11 +45,11 @@ TEST_CASE("test functions have their known minima") {
     const std::vector<double> zero(5, 0.0), one(5, 1.0);
     CHECK(testfn::sphere(zero.data(), 5) == 0.0);
     CHECK(testfn::rosenbrock(one.data(), 5) == 0.0);
-    CHECK_NEAR(testfn::rastrigin(zero.data(), 5), 0.0, 1e-12);
-    CHECK_NEAR(testfn::ackley(zero.data(), 5), 0.0, 1e-12);
+    CHECK(std::fabs(testfn::rastrigin(zero.data(), 5)) <= 1e-12);
+    CHECK(std::fabs(testfn::ackley(zero.data(), 5)) <= 1e-12);
     const double x[2] = {1.0, 2.0};
-    CHECK_NEAR(testfn::rosenbrock(x, 2), 100.0 * 1.0 + 0.0, 1e-12);  // 100 (2 - 1)^2 + (1 - 1)^2
-    CHECK_NEAR(testfn::rastrigin(x, 2), 20.0 + 1.0 + 4.0 - 20.0, 1e-9);
+    CHECK(std::fabs(testfn::rosenbrock(x, 2) - (100.0 * 1.0 + 0.0)) <= 1e-12);  // 100 (2 - 1)^2 + (1 - 1)^2
+    CHECK(std::fabs(testfn::rastrigin(x, 2) - (20.0 + 1.0 + 4.0 - 20.0)) <= 1e-9);
 }
 
 TEST_CASE("firefly: nfev = n * generations, bounds respected, history non-increasing") {
@@ -65,17 +66,21 @@ TEST_CASE("firefly: nfev = n * generations, bounds respected, history non-increa
     CHECK(r.history.size() == 13);
     CHECK(r.reason == StopReason::generations);
     for (const auto& row : rec.rows)
-        for (std::size_t k = 0; k < 4; ++k) CHECK(row[k] >= lo[k] && row[k] <= hi[k]);
+        for (std::size_t k = 0; k < 4; ++k) {
+            CHECK(row[k] >= lo[k]);
+            CHECK(row[k] <= hi[k]);
+        }
     for (std::size_t g = 1; g < r.history.size(); ++g) CHECK(r.history[g] <= r.history[g - 1]);
     // The result is the best evaluated point, and its cost is the one the objective returned for it.
     const auto best = std::min_element(rec.costs.begin(), rec.costs.end()) - rec.costs.begin();
     CHECK(r.fun == rec.costs[static_cast<std::size_t>(best)]);
     CHECK(r.x == rec.rows[static_cast<std::size_t>(best)]);
-    CHECK(r.population.size() == 7 * 4 && r.population_costs.size() == 7);
+    CHECK(r.population.size() == 7 * 4);
+    CHECK(r.population_costs.size() == 7);
     CHECK(std::is_sorted(r.population_costs.begin(), r.population_costs.end()));
     // The final population is the last generation's evaluated rows.
     for (std::size_t i = 0; i < 7; ++i)
-        CHECK_NEAR(testfn::rastrigin(&r.population[i * 4], 4), r.population_costs[i], 0.0);
+        CHECK(testfn::rastrigin(&r.population[i * 4], 4) == r.population_costs[i]);
 }
 
 TEST_CASE("firefly: the best firefly never moves") {
@@ -165,8 +170,11 @@ TEST_CASE("firefly: callback sees every generation and can stop") {
                            CHECK(p.best_f == testfn::sphere(p.best_x, p.d));
                            return p.generation == 7;
                        });
-    CHECK(seen.size() == 7 && seen.back() == 7);
-    CHECK(r.nit == 7 && r.nfev == 28 && r.reason == StopReason::callback);
+    CHECK(seen.size() == 7);
+    CHECK(seen.back() == 7);
+    CHECK(r.nit == 7);
+    CHECK(r.nfev == 28);
+    CHECK(r.reason == StopReason::callback);
 }
 
 TEST_CASE("firefly: StopRequest from the objective keeps the completed evaluations") {
@@ -238,9 +246,13 @@ TEST_CASE("pso: budget, bounds, determinism") {
         o.max_evals = budget;
         o.velocity_clamp = 0.5;
         Result r = pso(rec.objective(testfn::Name::rastrigin), filled(3, -5), filled(3, 5), o);
-        CHECK(r.nfev == budget && rec.rows.size() == budget);
+        CHECK(r.nfev == budget);
+        CHECK(rec.rows.size() == budget);
         for (const auto& row : rec.rows)
-            for (double v : row) CHECK(v >= -5 && v <= 5);
+            for (double v : row) {
+                CHECK(v >= -5);
+                CHECK(v <= 5);
+            }
         const auto best = std::min_element(rec.costs.begin(), rec.costs.end()) - rec.costs.begin();
         CHECK(r.fun == rec.costs[static_cast<std::size_t>(best)]);
     }
@@ -248,7 +260,8 @@ TEST_CASE("pso: budget, bounds, determinism") {
     o.seed = 0;
     Result a = pso(testfn::batch(testfn::Name::sphere), filled(5, -5), filled(5, 5), o);
     Result b = pso(testfn::batch(testfn::Name::sphere), filled(5, -5), filled(5, 5), o);
-    CHECK(a.x == b.x && a.history == b.history);
+    CHECK(a.x == b.x);
+    CHECK(a.history == b.history);
     CHECK(a.fun < 1e-20);  // 20 x 1000 evaluations on a 5-D sphere
 }
 
@@ -282,14 +295,15 @@ void check_resume_identical(Optimize optimize, std::size_t generations) {
         CHECK(seen.generation == at);
         CHECK(head.state.generation == at);
         CHECK(head.state.history.size() == at);
-        CHECK(head.state.x == seen.x && head.state.rng_state == seen.rng_state);
+        CHECK(head.state.x == seen.x);
+        CHECK(head.state.rng_state == seen.rng_state);
         for (const OptimizerState* s : {static_cast<const OptimizerState*>(&seen), &head.state}) {
             const Result tail = optimize(Callback{}, s);
             CHECK(same(tail, full));
         }
     }
     // The final state resumes to the final result at once.
-    CHECK(full.state.generation == full.nit || full.state.generation + 1 == full.nit);
+    CHECK((full.state.generation == full.nit || full.state.generation + 1 == full.nit));
     CHECK(same(optimize(Callback{}, &full.state), full));
 }
 
@@ -338,13 +352,17 @@ TEST_CASE("firefly: a run stopped inside a generation resumes from the last comp
         }
     };
     const Result head = firefly(stopping, lo, hi, o);
-    CHECK(head.reason == StopReason::objective && head.nfev == 35);
-    CHECK(head.state.generation == 4 && head.state.nfev == 32 && head.state.history.size() == 4);
+    CHECK(head.reason == StopReason::objective);
+    CHECK(head.nfev == 35);
+    CHECK(head.state.generation == 4);
+    CHECK(head.state.nfev == 32);
+    CHECK(head.state.history.size() == 4);
     CHECK(same(firefly(testfn::batch(testfn::Name::rosenbrock), lo, hi, o, {}, &head.state), full));
     // Stopped in the first generation: nothing to resume from.
     calls = 30;
     const Result early = firefly(stopping, lo, hi, o);
-    CHECK(early.nfev == 5 && early.state.generation == 0);
+    CHECK(early.nfev == 5);
+    CHECK(early.state.generation == 0);
 }
 
 TEST_CASE("firefly: NaN costs survive a resume (counted once, ranked +inf)") {
@@ -448,13 +466,6 @@ TEST_CASE("resume: a state that does not fit the run throws before any evaluatio
     PsoOptions po;
     po.n = 6;
     po.generations = 10;
-    bool rejected = false;
-    try {
-        pso(counting, lo, hi, po, {}, &good);
-    } catch (const std::invalid_argument&) {
-        rejected = true;
-    }
-    CHECK(rejected && evaluations == 0);
+    CHECK_THROWS_AS(pso(counting, lo, hi, po, {}, &good), std::invalid_argument);
+    CHECK(evaluations == 0);
 }
-
-TEST_MAIN()

@@ -1,12 +1,14 @@
 // Unit tests of the fuzzy engine: MF formulas against values computed by hand from MATLAB's definitions
 // (trimf.m, trapmf.m, ..., pimf.m), validation messages, closed-form defuzzification, batch == single.
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "check.hpp"
+#include <doctest/doctest.h>
+
 #include "fpid/fuzzy.hpp"
 #include "fpid/presets.hpp"
 
@@ -60,9 +62,9 @@ FisSpec small_sugeno(Defuzz defuzz) {
 
 TEST_CASE("gaussmf: exp(-(x - c)^2 / (2 sigma^2))") {
     CHECK(mu(MFType::gaussmf, {2.0, 1.0}, 1.0) == 1.0);
-    CHECK_NEAR(mu(MFType::gaussmf, {2.0, 1.0}, 3.0), std::exp(-0.5), kExact);
-    CHECK_NEAR(mu(MFType::gaussmf, {2.0, 1.0}, -1.0), std::exp(-0.5), kExact);
-    CHECK_NEAR(mu(MFType::gaussmf, {0.5, 0.0}, 1.0), std::exp(-2.0), kExact);
+    CHECK(std::fabs(mu(MFType::gaussmf, {2.0, 1.0}, 3.0) - std::exp(-0.5)) <= kExact);
+    CHECK(std::fabs(mu(MFType::gaussmf, {2.0, 1.0}, -1.0) - std::exp(-0.5)) <= kExact);
+    CHECK(std::fabs(mu(MFType::gaussmf, {0.5, 0.0}, 1.0) - std::exp(-2.0)) <= kExact);
     CHECK(mu(MFType::gaussmf, {0.1, 0.0}, 1e200) == 0.0);  // underflows cleanly, no NaN
 }
 
@@ -112,22 +114,22 @@ TEST_CASE("gbellmf: 1 / (1 + |(x - c)/a|^(2b))") {
     CHECK(mu(MFType::gbellmf, p, 1.0) == 1.0);
     CHECK(mu(MFType::gbellmf, p, 3.0) == 0.5);
     CHECK(mu(MFType::gbellmf, p, -1.0) == 0.5);
-    CHECK_NEAR(mu(MFType::gbellmf, p, 5.0), 1.0 / 65.0, kExact);
-    CHECK_NEAR(mu(MFType::gbellmf, {-2.0, 3.0, 1.0}, 5.0), 1.0 / 65.0, kExact);  // the sign of a is irrelevant
+    CHECK(std::fabs(mu(MFType::gbellmf, p, 5.0) - (1.0 / 65.0)) <= kExact);
+    CHECK(std::fabs(mu(MFType::gbellmf, {-2.0, 3.0, 1.0}, 5.0) - (1.0 / 65.0)) <= kExact);  // the sign of a is irrelevant
     CHECK(mu(MFType::gbellmf, {1.0, -1.0, 0.0}, 0.0) == 0.0);                    // 0^(negative) = inf, as MATLAB
 }
 
 TEST_CASE("sigmf, dsigmf, psigmf") {
     CHECK(mu(MFType::sigmf, {2.0, 1.0}, 1.0) == 0.5);
-    CHECK_NEAR(mu(MFType::sigmf, {2.0, 1.0}, 1.0 + std::log(3.0) / 2.0), 0.75, kExact);
-    CHECK_NEAR(mu(MFType::sigmf, {-2.0, 1.0}, 1.0 + std::log(3.0) / 2.0), 0.25, kExact);
+    CHECK(std::fabs(mu(MFType::sigmf, {2.0, 1.0}, 1.0 + std::log(3.0) / 2.0) - 0.75) <= kExact);
+    CHECK(std::fabs(mu(MFType::sigmf, {-2.0, 1.0}, 1.0 + std::log(3.0) / 2.0) - 0.25) <= kExact);
     CHECK(mu(MFType::sigmf, {1e3, 0.0}, -10.0) == 0.0);  // exp overflow gives 0, not NaN
     const double s1 = 1.0 / (1.0 + std::exp(-5.0 * (3.0 - 2.0))), s2 = 1.0 / (1.0 + std::exp(-5.0 * (3.0 - 7.0)));
-    CHECK_NEAR(mu(MFType::dsigmf, {5.0, 2.0, 5.0, 7.0}, 3.0), std::fabs(s1 - s2), kExact);
-    CHECK_NEAR(mu(MFType::dsigmf, {5.0, 7.0, 5.0, 2.0}, 3.0), std::fabs(s1 - s2), kExact);  // |.|: order-free
+    CHECK(std::fabs(mu(MFType::dsigmf, {5.0, 2.0, 5.0, 7.0}, 3.0) - std::fabs(s1 - s2)) <= kExact);
+    CHECK(std::fabs(mu(MFType::dsigmf, {5.0, 7.0, 5.0, 2.0}, 3.0) - std::fabs(s1 - s2)) <= kExact);  // |.|: order-free
     CHECK(mu(MFType::psigmf, {2.0, 3.0, -2.0, 3.0}, 3.0) == 0.25);
     const double p1 = 1.0 / (1.0 + std::exp(-2.0 * (4.0 - 3.0))), p2 = 1.0 / (1.0 + std::exp(5.0 * (4.0 - 8.0)));
-    CHECK_NEAR(mu(MFType::psigmf, {2.0, 3.0, -5.0, 8.0}, 4.0), p1 * p2, kExact);
+    CHECK(std::fabs(mu(MFType::psigmf, {2.0, 3.0, -5.0, 8.0}, 4.0) - (p1 * p2)) <= kExact);
 }
 
 TEST_CASE("gauss2mf: 1 between the centres, each side its own Gaussian; c1 > c2 multiplies both") {
@@ -135,10 +137,10 @@ TEST_CASE("gauss2mf: 1 between the centres, each side its own Gaussian; c1 > c2 
     CHECK(mu(MFType::gauss2mf, p, 2.0) == 1.0);
     CHECK(mu(MFType::gauss2mf, p, 3.0) == 1.0);
     CHECK(mu(MFType::gauss2mf, p, 4.0) == 1.0);
-    CHECK_NEAR(mu(MFType::gauss2mf, p, 1.0), std::exp(-0.5), kExact);
-    CHECK_NEAR(mu(MFType::gauss2mf, p, 4.5), std::exp(-0.5), kExact);
-    CHECK_NEAR(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 3.0), std::exp(-1.0), kExact);
-    CHECK_NEAR(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 5.0), std::exp(-4.5), kExact);  // left side is 1 here
+    CHECK(std::fabs(mu(MFType::gauss2mf, p, 1.0) - std::exp(-0.5)) <= kExact);
+    CHECK(std::fabs(mu(MFType::gauss2mf, p, 4.5) - std::exp(-0.5)) <= kExact);
+    CHECK(std::fabs(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 3.0) - std::exp(-1.0)) <= kExact);
+    CHECK(std::fabs(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 5.0) - std::exp(-4.5)) <= kExact);  // left side is 1 here
 }
 
 TEST_CASE("smf and zmf: the two quadratic halves, and MATLAB's step when a >= b") {
@@ -193,7 +195,8 @@ TEST_CASE("MF names and parameter counts") {
                      MFType::dsigmf, MFType::psigmf, MFType::smf, MFType::zmf, MFType::pimf, MFType::constant,
                      MFType::linear}) {
         auto back = mf_type_from_string(to_string(t));
-        CHECK(back && *back == t);
+        REQUIRE(back);
+        CHECK(*back == t);
     }
     CHECK(!mf_type_from_string("gauss"));
     CHECK(!mf_type_from_string("Gaussmf"));
@@ -247,8 +250,10 @@ TEST_CASE("a sigma whose 2 sigma^2 is not a normal finite double is refused (it 
         validate_mf({"G", MFType::gauss2mf, {ok, 0.0, ok, 1.0}}, "at", 1);
         // Accepted sigmas give a membership in [0, 1] everywhere: 1 at the centre, never NaN.
         CHECK(mu(MFType::gaussmf, {ok, 0.0}, 0.0) == 1.0);
-        for (double x : {-1.7e308, -1.0, 1e-300, 1e300})
-            CHECK(mu(MFType::gaussmf, {ok, 0.0}, x) >= 0.0 && mu(MFType::gaussmf, {ok, 0.0}, x) <= 1.0);
+        for (double x : {-1.7e308, -1.0, 1e-300, 1e300}) {
+            CHECK(mu(MFType::gaussmf, {ok, 0.0}, x) >= 0.0);
+            CHECK(mu(MFType::gaussmf, {ok, 0.0}, x) <= 1.0);
+        }
     }
 }
 
@@ -339,7 +344,8 @@ TEST_CASE("Engine options are checked") {
     Engine two(paper_flc(), o);  // the smallest grid: both ends of the range
     const double x[2] = {0.3, -0.2};
     const double y = two.evaluate1(x);
-    CHECK(y >= -1.0 && y <= 1.0);
+    CHECK(y >= -1.0);
+    CHECK(y <= 1.0);
     o = {};
     o.no_fire_value = std::numeric_limits<double>::quiet_NaN();
     CHECK(throws_with([&] { Engine e(paper_flc(), o); }, "no_fire_value must be finite"));
@@ -360,11 +366,11 @@ TEST_CASE("centroid: a triangle with vertices on the 101-point grid gives (a + b
     // trapezoid rules of a piecewise-linear set and of z times it.
     Engine e(one_rule({"T", MFType::trimf, {-0.4, 0.2, 1.4}}, -1.0, 2.0, Defuzz::centroid));
     const double x = 0.5;
-    CHECK_NEAR(e.evaluate1(&x), 0.4, 1e-15);
+    CHECK(std::fabs(e.evaluate1(&x) - 0.4) <= 1e-15);
     // prod implication scales the set by the weight, which cancels
     FisSpec s = one_rule({"T", MFType::trimf, {-0.4, 0.2, 1.4}}, -1.0, 2.0, Defuzz::centroid, 0.3);
     s.imp_method = ImpMethod::prod;
-    CHECK_NEAR(Engine(s).evaluate1(&x), 0.4, 1e-15);
+    CHECK(std::fabs(Engine(s).evaluate1(&x) - 0.4) <= 1e-15);
     // a set symmetric about the middle of the range
     Engine sym(one_rule({"G", MFType::gaussmf, {0.3, 0.0}}, -1.0, 1.0, Defuzz::centroid));
     CHECK(std::fabs(sym.evaluate1(&x)) <= 1e-15);
@@ -376,7 +382,7 @@ TEST_CASE("bisector: the first sample where the running area reaches half") {
     // mu_k = k/10 on z_k = k/10: total 5.5, running sums ..., 2.1 (k = 6), 2.8 (k = 7): first >= 2.75 at z = 0.7
     Engine e(one_rule({"T", MFType::trimf, {0.0, 1.0, 1.0}}, 0.0, 1.0, Defuzz::bisector), o);
     const double x = 0.5;
-    CHECK_NEAR(e.evaluate1(&x), 0.7, kExact);
+    CHECK(std::fabs(e.evaluate1(&x) - 0.7) <= kExact);
     // 5 samples, clipped at 0.25: mu = 0, .25, .25, .25, .25 (exact), total 1, the running sum is exactly half
     // at z = 0.5: MATLAB's ">=" stops there (">" would give 0.75)
     o.samples = 5;
@@ -390,18 +396,18 @@ TEST_CASE("mom, som, lom: som and lom choose by absolute value, as MATLAB's defu
     // plateau of a trapezoid on [-0.6, 0.2], sampled every 0.02 on [-1, 1]
     const MembershipFunction t{"T", MFType::trapmf, {-0.8, -0.6, 0.2, 0.4}};
     const double x = 0.5;
-    CHECK_NEAR(Engine(one_rule(t, -1.0, 1.0, Defuzz::mom)).evaluate1(&x), -0.2, 1e-15);
-    CHECK_NEAR(Engine(one_rule(t, -1.0, 1.0, Defuzz::som)).evaluate1(&x), 0.0, 1e-15);
-    CHECK_NEAR(Engine(one_rule(t, -1.0, 1.0, Defuzz::lom)).evaluate1(&x), -0.6, 1e-15);
+    CHECK(std::fabs(Engine(one_rule(t, -1.0, 1.0, Defuzz::mom)).evaluate1(&x) - (-0.2)) <= 1e-15);
+    CHECK(std::fabs(Engine(one_rule(t, -1.0, 1.0, Defuzz::som)).evaluate1(&x)) <= 1e-15);
+    CHECK(std::fabs(Engine(one_rule(t, -1.0, 1.0, Defuzz::lom)).evaluate1(&x) - (-0.6)) <= 1e-15);
     // on a positive range value and |value| agree
     const MembershipFunction p{"P", MFType::trapmf, {1.0, 2.0, 3.0, 4.0}};
-    CHECK_NEAR(Engine(one_rule(p, 0.0, 5.0, Defuzz::som)).evaluate1(&x), 2.0, 1e-15);
-    CHECK_NEAR(Engine(one_rule(p, 0.0, 5.0, Defuzz::lom)).evaluate1(&x), 3.0, 1e-15);
-    CHECK_NEAR(Engine(one_rule(p, 0.0, 5.0, Defuzz::mom)).evaluate1(&x), 2.5, 1e-15);
+    CHECK(std::fabs(Engine(one_rule(p, 0.0, 5.0, Defuzz::som)).evaluate1(&x) - 2.0) <= 1e-15);
+    CHECK(std::fabs(Engine(one_rule(p, 0.0, 5.0, Defuzz::lom)).evaluate1(&x) - 3.0) <= 1e-15);
+    CHECK(std::fabs(Engine(one_rule(p, 0.0, 5.0, Defuzz::mom)).evaluate1(&x) - 2.5) <= 1e-15);
     // a tie in |value| (plateau [-0.5, 0.5]): the first one found wins, as MATLAB's min/max
     const MembershipFunction s{"S", MFType::trapmf, {-0.7, -0.5, 0.5, 0.7}};
-    CHECK_NEAR(Engine(one_rule(s, -1.0, 1.0, Defuzz::lom)).evaluate1(&x), -0.5, 1e-15);
-    CHECK_NEAR(Engine(one_rule(s, -1.0, 1.0, Defuzz::som)).evaluate1(&x), 0.0, 1e-15);
+    CHECK(std::fabs(Engine(one_rule(s, -1.0, 1.0, Defuzz::lom)).evaluate1(&x) - (-0.5)) <= 1e-15);
+    CHECK(std::fabs(Engine(one_rule(s, -1.0, 1.0, Defuzz::som)).evaluate1(&x)) <= 1e-15);
 }
 
 TEST_CASE("no rule fired: the middle of the range, or no_fire_value") {
@@ -417,7 +423,7 @@ TEST_CASE("no rule fired: the middle of the range, or no_fire_value") {
     }
     FisSpec sug = small_sugeno(Defuzz::wtsum);
     const double far = 3.5;  // B only: B = 0.5, times the weight 0.5
-    CHECK_NEAR(Engine(sug).evaluate1(&far), 0.25 * (3.0 * 3.5 - 1.0), kExact);
+    CHECK(std::fabs(Engine(sug).evaluate1(&far) - (0.25 * (3.0 * 3.5 - 1.0))) <= kExact);
     const double zero = 0.0;  // neither A nor B
     CHECK(Engine(sug).evaluate1(&zero) == 0.0);  // (-10 + 10)/2
     sug.outputs[0].lo = 2.0;
@@ -427,8 +433,8 @@ TEST_CASE("no rule fired: the middle of the range, or no_fire_value") {
 TEST_CASE("Sugeno wtaver and wtsum by hand") {
     // x = 2: A = 0.5, B = 0.5; rule 2 weight 0.5 -> w = (0.5, 0.25), z = (2, 3*2 - 1 = 5)
     const double x = 2.0;
-    CHECK_NEAR(Engine(small_sugeno(Defuzz::wtaver)).evaluate1(&x), (0.5 * 2.0 + 0.25 * 5.0) / 0.75, kExact);
-    CHECK_NEAR(Engine(small_sugeno(Defuzz::wtsum)).evaluate1(&x), 0.5 * 2.0 + 0.25 * 5.0, kExact);
+    CHECK(std::fabs(Engine(small_sugeno(Defuzz::wtaver)).evaluate1(&x) - (0.5 * 2.0 + 0.25 * 5.0) / 0.75) <= kExact);
+    CHECK(std::fabs(Engine(small_sugeno(Defuzz::wtsum)).evaluate1(&x) - (0.5 * 2.0 + 0.25 * 5.0)) <= kExact);
     const double x1 = 1.0;  // A only
     CHECK(Engine(small_sugeno(Defuzz::wtaver)).evaluate1(&x1) == 2.0);
 }
@@ -477,8 +483,8 @@ TEST_CASE("Mamdani aggregation sum and probor on two overlapping clipped sets") 
     s.agg_method = AggMethod::probor;
     tr = Engine(s, o).trace(&x);
     const double pr = 0.75 + 0.125 - 0.75 * 0.125;
-    CHECK_NEAR(tr.aggregated[0][1], 0.25 + pr - 0.25 * pr, kExact);
-    CHECK_NEAR(tr.aggregated[0][2], pr, kExact);
+    CHECK(std::fabs(tr.aggregated[0][1] - (0.25 + pr - 0.25 * pr)) <= kExact);
+    CHECK(std::fabs(tr.aggregated[0][2] - pr) <= kExact);
     s.agg_method = AggMethod::max;
     s.imp_method = ImpMethod::prod;
     tr = Engine(s, o).trace(&x);
@@ -499,19 +505,25 @@ TEST_CASE("sample grids: MATLAB linspace and fuzzylite midpoints") {
     o.samples = 7;
     Trace lin = Engine(one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 2.0, Defuzz::centroid), o).trace(&x);
     CHECK(lin.sample_points[0].size() == 7);
-    CHECK(lin.sample_points[0].front() == -1.0 && lin.sample_points[0].back() == 2.0);
+    CHECK(lin.sample_points[0].front() == -1.0);
+    CHECK(lin.sample_points[0].back() == 2.0);
     for (int k = 0; k < 7; ++k) CHECK(lin.sample_points[0][k] == -1.0 + 3.0 * k / 6.0);
     o.sampling = Sampling::midpoint;
     Trace mid = Engine(one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 2.0, Defuzz::centroid), o).trace(&x);
-    for (int k = 0; k < 7; ++k) CHECK_NEAR(mid.sample_points[0][k], -1.0 + 3.0 * (k + 0.5) / 7.0, 1e-15);
+    for (int k = 0; k < 7; ++k) CHECK(std::fabs(mid.sample_points[0][k] - (-1.0 + 3.0 * (k + 0.5) / 7.0)) <= 1e-15);
 }
 
 TEST_CASE("paper FLC: Table 1 rules, trace, symmetry") {
     const FisSpec s = paper_flc();
-    CHECK(s.inputs.size() == 2 && s.outputs.size() == 1 && s.rules.size() == 49);
-    CHECK(s.inputs[0].mfs[3].name == "Z" && s.inputs[0].mfs[3].params == (std::vector<double>{0.1416, 0.0}));
+    CHECK(s.inputs.size() == 2);
+    CHECK(s.outputs.size() == 1);
+    CHECK(s.rules.size() == 49);
+    CHECK(s.inputs[0].mfs[3].name == "Z");
+    CHECK(s.inputs[0].mfs[3].params == (std::vector<double>{0.1416, 0.0}));
     // E = NB, CE = NB -> PB; E = PB, CE = PB -> NB; E = Z, CE = Z -> Z (rule index 7 e + ce)
-    CHECK(s.rules[0].consequent[0] == 7 && s.rules[48].consequent[0] == 1 && s.rules[24].consequent[0] == 4);
+    CHECK(s.rules[0].consequent[0] == 7);
+    CHECK(s.rules[48].consequent[0] == 1);
+    CHECK(s.rules[24].consequent[0] == 4);
     const Engine e(s);
     const double zero[2] = {0.0, 0.0};
     CHECK(std::fabs(e.evaluate1(zero)) <= 1e-15);
@@ -520,7 +532,7 @@ TEST_CASE("paper FLC: Table 1 rules, trace, symmetry") {
     for (int i = 0; i < 2; ++i)
         for (int m = 0; m < 7; ++m) {
             const double d = x[i] - (-1.0 + m / 3.0);
-            CHECK_NEAR(tr.input_memberships[i][m], std::exp(-d * d / (2 * 0.1416 * 0.1416)), kExact);
+            CHECK(std::fabs(tr.input_memberships[i][m] - std::exp(-d * d / (2 * 0.1416 * 0.1416))) <= kExact);
         }
     for (std::size_t r = 0; r < 49; ++r) {
         const auto& a = s.rules[r].antecedent;
@@ -528,7 +540,7 @@ TEST_CASE("paper FLC: Table 1 rules, trace, symmetry") {
     }
     CHECK(tr.outputs[0] == e.evaluate1(x));
     const double mx[2] = {-0.37, 0.81};
-    CHECK_NEAR(e.evaluate1(mx), -e.evaluate1(x), 1e-15);
+    CHECK(std::fabs(e.evaluate1(mx) - (-e.evaluate1(x))) <= 1e-15);
 }
 
 TEST_CASE("evaluate_batch == evaluate, for any thread count") {
@@ -580,5 +592,3 @@ TEST_CASE("clamp_inputs clips the input seen by Sugeno linear terms too") {
     CHECK(Engine(s, raw).evaluate1(&x) == 1.5);
     CHECK(Engine(s, clamped).evaluate1(&x) == 1.0);
 }
-
-TEST_MAIN()

@@ -2,7 +2,8 @@
 #include <cmath>
 #include <vector>
 
-#include "check.hpp"
+#include <doctest/doctest.h>
+
 #include "fpid/controllers.hpp"
 #include "fpid/rollout.hpp"
 
@@ -50,10 +51,10 @@ const double kZero18[18] = {};
 }  // namespace
 
 TEST_CASE("wrap_angle lands in (-pi, pi]") {
-    CHECK_NEAR(wrap_angle(kPi), kPi, 1e-15);
-    CHECK_NEAR(wrap_angle(-kPi), kPi, 1e-15);
-    CHECK_NEAR(wrap_angle(3 * kPi / 2), -kPi / 2, 1e-15);
-    CHECK_NEAR(wrap_angle(-7.0), -7.0 + 2 * kPi, 1e-15);
+    CHECK(std::fabs(wrap_angle(kPi) - kPi) <= 1e-15);
+    CHECK(std::fabs(wrap_angle(-kPi) - kPi) <= 1e-15);
+    CHECK(std::fabs(wrap_angle(3 * kPi / 2) - (-kPi / 2)) <= 1e-15);
+    CHECK(std::fabs(wrap_angle(-7.0) - (-7.0 + 2 * kPi)) <= 1e-15);
 }
 
 TEST_CASE("constant wheel speeds trace the discrete Euler circle in closed form") {
@@ -74,11 +75,11 @@ TEST_CASE("constant wheel speeds trace the discrete Euler circle in closed form"
         const double kk = static_cast<double>(k);
         const double x = p0.x + rho * (std::sin(th0 + (kk - 0.5) * D) - std::sin(th0 - 0.5 * D));
         const double y = p0.y - rho * (std::cos(th0 + (kk - 0.5) * D) - std::cos(th0 - 0.5 * D));
-        CHECK_NEAR(r.pose[3 * k], x, 1e-12);
-        CHECK_NEAR(r.pose[3 * k + 1], y, 1e-12);
-        CHECK_NEAR(r.pose[3 * k + 2], p0.theta + kk * D, 1e-12);
-        CHECK_NEAR(r.commanded[2 * k], vL, 1e-15);
-        CHECK_NEAR(r.commanded[2 * k + 1], vR, 1e-15);
+        CHECK(std::fabs(r.pose[3 * k] - x) <= 1e-12);
+        CHECK(std::fabs(r.pose[3 * k + 1] - y) <= 1e-12);
+        CHECK(std::fabs(r.pose[3 * k + 2] - (p0.theta + kk * D)) <= 1e-12);
+        CHECK(std::fabs(r.commanded[2 * k] - vL) <= 1e-15);
+        CHECK(std::fabs(r.commanded[2 * k + 1] - vR) <= 1e-15);
     }
 }
 
@@ -103,9 +104,11 @@ TEST_CASE("an unstable gain set diverges, is reported and costs +inf") {
     LinearPID pid(g, ErrorFrame::robot, false);
     const SimResult r = simulate(ref, pid, robot, {0.75, 0.0, 0.0});
     CHECK(r.diverged);
-    CHECK(r.diverged_at > 0 && r.diverged_at < ref.size());
+    CHECK(r.diverged_at > 0);
+    CHECK(r.diverged_at < ref.size());
     CHECK(r.n_samples == r.diverged_at);
-    CHECK(std::isinf(r.metrics.paper.mse_path) && r.metrics.paper.mse_path > 0);
+    CHECK(std::isinf(r.metrics.paper.mse_path));
+    CHECK(r.metrics.paper.mse_path > 0);
     for (double v : r.pose) CHECK(std::isfinite(v));
 }
 
@@ -158,8 +161,8 @@ TEST_CASE("normal generator: seeded, zero mean, unit variance") {
         s2 += x * x;
     }
     CHECK(differs);
-    CHECK_NEAR(s / n, 0.0, 5.0 / std::sqrt(n));
-    CHECK_NEAR(s2 / n, 1.0, 0.02);
+    CHECK(std::fabs(s / n) <= 5.0 / std::sqrt(n));
+    CHECK(std::fabs(s2 / n - 1.0) <= 0.02);
 }
 
 TEST_CASE("actuation chain: delay, saturation, slip and radius scale, disturbance") {
@@ -176,12 +179,10 @@ TEST_CASE("actuation chain: delay, saturation, slip and radius scale, disturbanc
     for (std::size_t k = 0; k < 6; ++k) {
         const double delayed = k < 2 ? 0.0 : 0.1 * static_cast<double>(k - 2);
         const double clipped = std::fmin(delayed, 0.15);
-        CHECK_NEAR(r.commanded[2 * k], 0.1 * static_cast<double>(k), 1e-15);
-        CHECK_NEAR(r.applied[2 * k], clipped * 0.8 + 0.01, 1e-15);
-        CHECK_NEAR(r.applied[2 * k + 1], clipped * 1.5, 1e-15);
+        CHECK(std::fabs(r.commanded[2 * k] - (0.1 * static_cast<double>(k))) <= 1e-15);
+        CHECK(std::fabs(r.applied[2 * k] - (clipped * 0.8 + 0.01)) <= 1e-15);
+        CHECK(std::fabs(r.applied[2 * k + 1] - (clipped * 1.5)) <= 1e-15);
         CHECK(r.saturated[k] == (delayed > 0.15 ? 1 : 0));
     }
-    CHECK_NEAR(r.metrics.strict.saturated_fraction, 2.0 / 6.0, 1e-15);
+    CHECK(std::fabs(r.metrics.strict.saturated_fraction - (2.0 / 6.0)) <= 1e-15);
 }
-
-TEST_MAIN()

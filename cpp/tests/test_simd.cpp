@@ -1,8 +1,12 @@
 // The engine's exp against the C library, and its scalar/vector agreement that keeps results reproducible.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <random>
 
+#include <doctest/doctest.h>
+
 #include "../src/simd.hpp"
-#include "check.hpp"
 
 using namespace fpid::simd;
 
@@ -41,5 +45,3 @@ TEST_CASE("vector lanes equal the scalar exp bit for bit") {
     }
     CHECK(same);
 }
-
-TEST_MAIN()
