@@ -36,7 +36,8 @@ int main() {
     const fpid::FuzzyPID prototype(fpid::paper_flc_engine(), zero, fpid::ErrorFrame::robot, /*feedforward=*/true);
 
     fpid::CostOptions cost;  // mse_x + mse_y + mse_theta on the paper's window
-    // A diverging candidate costs a large finite value and stops early at a 1 km / 1000 rad runaway bound.
+    // A diverging candidate gets a large finite cost, and its rollout is cut off once the pose passes 1e3 (m or
+    // rad) rather than the default 1e6, so a bad corner of the box costs little time.
     cost.divergence_cost = 1e3;
     cost.runaway_bound = 1e3;
 
@@ -69,7 +70,8 @@ int main() {
     });
 
     bool monotone = true;
-    for (std::size_t g = 1; g < result.history.size(); ++g) monotone = monotone && result.history[g] <= result.history[g - 1];
+    for (std::size_t g = 1; g < result.history.size(); ++g)
+        monotone = monotone && result.history[g] <= result.history[g - 1];
     std::printf("best cost: %.4e (first generation %.4e), %zu evaluations, stopped by: %s\n", result.fun,
                 result.history.front(), result.nfev, fpid::opt::to_string(result.reason));
 

@@ -114,8 +114,8 @@ TEST_CASE("gbellmf: 1 / (1 + |(x - c)/a|^(2b))") {
     CHECK(mu(MFType::gbellmf, p, 1.0) == 1.0);
     CHECK(mu(MFType::gbellmf, p, 3.0) == 0.5);
     CHECK(mu(MFType::gbellmf, p, -1.0) == 0.5);
-    CHECK(std::fabs(mu(MFType::gbellmf, p, 5.0) - (1.0 / 65.0)) <= kExact);
-    CHECK(std::fabs(mu(MFType::gbellmf, {-2.0, 3.0, 1.0}, 5.0) - (1.0 / 65.0)) <= kExact);  // the sign of a is irrelevant
+    CHECK(std::fabs(mu(MFType::gbellmf, p, 5.0) - 1.0 / 65.0) <= kExact);
+    CHECK(std::fabs(mu(MFType::gbellmf, {-2.0, 3.0, 1.0}, 5.0) - 1.0 / 65.0) <= kExact);  // the sign of a is irrelevant
     CHECK(mu(MFType::gbellmf, {1.0, -1.0, 0.0}, 0.0) == 0.0);                    // 0^(negative) = inf, as MATLAB
 }
 
@@ -140,7 +140,8 @@ TEST_CASE("gauss2mf: 1 between the centres, each side its own Gaussian; c1 > c2 
     CHECK(std::fabs(mu(MFType::gauss2mf, p, 1.0) - std::exp(-0.5)) <= kExact);
     CHECK(std::fabs(mu(MFType::gauss2mf, p, 4.5) - std::exp(-0.5)) <= kExact);
     CHECK(std::fabs(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 3.0) - std::exp(-1.0)) <= kExact);
-    CHECK(std::fabs(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 5.0) - std::exp(-4.5)) <= kExact);  // left side is 1 here
+    // left side is 1 here
+    CHECK(std::fabs(mu(MFType::gauss2mf, {1.0, 4.0, 1.0, 2.0}, 5.0) - std::exp(-4.5)) <= kExact);
 }
 
 TEST_CASE("smf and zmf: the two quadratic halves, and MATLAB's step when a >= b") {
