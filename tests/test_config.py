@@ -352,7 +352,7 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
 
     write_fis(paper_flc(), tmp_path / "my_controller.fis")
     (tmp_path / "fpid-tune").mkdir()
-    _tuned(tmp_path / "fpid-tune")
+    _tuned(tmp_path / "fpid-tune", feedforward=True)  # as the default configuration's controller
     _protocol_results(tmp_path)
     text = default_config_text()
     for line in group:

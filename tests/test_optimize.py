@@ -320,11 +320,13 @@ def test_ctrl_c_stops_a_long_run(kind):
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     try:
-        res = firefly(fun, [(-1, 1)] * 2, n=2, generations=10**9, vectorized=True, max_evals=10**8, seed=0)
+        # Long enough for the 0.3 s timer on a loaded machine, short enough (seconds) that a lost interrupt
+        # fails the test instead of hanging the suite.
+        res = firefly(fun, [(-1, 1)] * 2, n=2, generations=2 * 10**6, vectorized=True, max_evals=10**8, seed=0)
     finally:
         timer.cancel()
     assert res.message == "interrupted"
-    assert 0 < res.nfev < 10**8 and len(res.history) == res.nit
+    assert 0 < res.nfev < 4 * 10**6 and len(res.history) == res.nit
 
 
 @pytest.mark.parametrize(

@@ -242,7 +242,7 @@ class Config:
             presets = {"paper": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
             if value not in presets:
                 raise self.error(section, key, f"unknown preset {toml_value(value)}", list(presets))
-            if path not in presets[value]:
+            if not isinstance(path, str) or path not in presets[value]:
                 raise self.error(section, key, f"preset {toml_value(value)} exists for path = "
                                  f"{' or '.join(map(toml_value, presets[value]))} only; give [x, y, theta]")
             return np.asarray(presets[value][path], dtype=float)
