@@ -209,7 +209,8 @@ def test_paper_disturbance_is_added_to_both_wheels_after_the_controller():
     t = 0.1 * np.arange(201)
     d = paper_disturbance(t)
     assert d.shape == (201, 2)
-    np.testing.assert_array_equal(d[:, 0], 0.1 * np.sin(2 * t))
+    # The C library's sin, element by element: the disturbance must not depend on numpy's SIMD kernels.
+    np.testing.assert_array_equal(d[:, 0], 0.1 * np.array([math.sin(2 * x) for x in t]))
     np.testing.assert_array_equal(d[:, 0], d[:, 1])
     assert Robot.paper_disturbance is paper_disturbance
     ref = constant_speed_reference(0.3, 0.2)
