@@ -128,8 +128,11 @@ def _check_limits(where: str, spec: Mapping[str, Any]) -> None:
     amp, freq = _paper.DISTURBANCE["amplitude"], _paper.DISTURBANCE["frequency"]
     config = _exp.DEFAULT
     robot = Robot(dt=config["dt"])
-    need_v = max(reference_commands(config, c, robot)["max_wheel_speed"] for c in config["cases"])
-    need_a = max(reference_commands(config, c, robot)["max_wheel_accel"] for c in config["cases"])
+    # The robust cases share their path's reference: one per path is enough.
+    one_per_path = {c["path"]: name for name, c in config["cases"].items()}.values()
+    refs = [reference_commands(config, case, robot) for case in one_per_path]
+    need_v = max(r["max_wheel_speed"] for r in refs)
+    need_a = max(r["max_wheel_accel"] for r in refs)
     for key, hold, follow, unit in (("wheel_speed_limit", amp, need_v, "m/s"),
                                     ("wheel_accel_limit", amp * freq, need_a, "m/s^2")):
         v = spec.get(key)
