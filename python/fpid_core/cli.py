@@ -122,13 +122,13 @@ def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Pa
     from . import experiments, plotting, protocol, report
     from .fuzzy import paper_flc
 
-    config = protocol._tuner_config(proto)
+    config = protocol.tuner_config(proto)
     rspec = proto["robot"][0]
     robot = protocol.robot_of(rspec, config["dt"])
     seed = next(iter(results["runs"]))
     for path, roles in config["paths"].items():
         per_variant = results["runs"][seed][rspec["name"]][path]
-        labels = {k: report._variant_label(k) for k in per_variant}
+        labels = {k: report.variant_label(k) for k in per_variant}
         for role in ("nominal", "robust"):
             case = roles[role]
             print(f"  figures: {case}", file=sys.stderr)

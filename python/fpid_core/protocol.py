@@ -118,7 +118,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     if set(seeds["design"]) & set(range(seeds["heldout_start"], seeds["heldout_start"] + 10_000)):
         _fail("seeds.design", "overlaps the held-out seeds")
     # The tuner's own validation checks stages and bounds, on a copy that carries them.
-    _exp.validate_config(_tuner_config(proto))
+    _exp.validate_config(tuner_config(proto))
     return proto
 
 
@@ -178,7 +178,8 @@ def shipped_bounds(proto: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
+def tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
+    """The experiments configuration the protocol tunes with: the named setting with its stages and cost."""
     cfg = copy.deepcopy(_exp.DEFAULT)
     name = proto["tuning"]["setting"]
     if name not in cfg["settings"]:
@@ -287,7 +288,7 @@ def run_seed(
         ``runs[robot][path][variant] -> {"controller", "training", "gains", "tuning": {cost, nfev, stages,
         time_s, history}, "cases": {case: {window: {mse_x, ..., max_wheel_speed, ...}, "diverged"}}}``.
     """
-    config = _tuner_config(proto)
+    config = tuner_config(proto)
     setting = config["settings"][config["setting"]]
     stages = setting["quick_stages" if quick else "stages"]
     runs: dict[str, Any] = {}
@@ -394,7 +395,7 @@ def run(
                     raise
     except KeyboardInterrupt:
         partial = True
-    config = _tuner_config(proto)
+    config = tuner_config(proto)
     results = {
         "schema": SCHEMA,
         "protocol": copy.deepcopy(dict(proto)),
@@ -497,7 +498,7 @@ def verify(results: Mapping[str, Any]) -> None:
     if results.get("schema") != SCHEMA:
         raise ValueError(f"results schema must be {SCHEMA!r}, got {results.get('schema')!r}")
     proto = results["protocol"]
-    config = _tuner_config(proto)
+    config = tuner_config(proto)
     robots = {r["name"]: robot_of(r, config["dt"]) for r in proto["robot"]}
     for seed, per_robot in results["runs"].items():
         for rname, per_path in per_robot.items():

@@ -651,7 +651,8 @@ def differences(proto: Mapping) -> str:
 > (`fpid reproduce --setting paper`) keeps the paper's choices."""
 
 
-def _variant_label(key: str) -> str:
+def variant_label(key: str) -> str:
+    """``"fuzzy_pid_ff/nominal"`` -> ``"fuzzy PID + FF (nominal-trained)"``, for tables and figure legends."""
     controller, training = key.split("/")
     return f"{CONTROLLER_NAMES.get(controller, controller)} ({_TRAINING_TEXT.get(training, training)})"
 
@@ -725,7 +726,7 @@ def protocol_markdown(results: Mapping) -> str:
         for path, (nominal, robust) in (("infinity", ("infinity", "infinity_robust")),
                                         ("star", ("star", "star_robust"))):
             keys = _primary_keys(results, path, name)
-            head = ["case", "cell", "paper", "open-loop bound"] + [_variant_label(k) for k in keys]
+            head = ["case", "cell", "paper", "open-loop bound"] + [variant_label(k) for k in keys]
             rows = [_protocol_cell_row(case, cell, results, name, keys) for case in (nominal, robust) for cell in
                     ("mse_x", "mse_y", "mse_theta")]
             out += _md_table(head, rows) + [""]
@@ -738,7 +739,7 @@ def protocol_markdown(results: Mapping) -> str:
                     _num(ref[m]) for m in ("max_wheel_speed", "max_wheel_accel", "total_variation")])
                 for k in keys:
                     c = results["summary"]["commands"][name][case][k]
-                    cmd_rows.append(["", _variant_label(k)] + [
+                    cmd_rows.append(["", variant_label(k)] + [
                         _num(c[m]) for m in ("max_wheel_speed", "max_wheel_accel", "total_variation")])
             out += _md_table(cmd_head, cmd_rows) + [""]
     ref3 = results["ref3"]
