@@ -1,6 +1,6 @@
 """Coverage-guided fuzzing of the TOML configuration loader (atheris, libFuzzer for Python).
 
-Each input is decoded as text and given to ``fpid_core.config.loads``; an accepted document then goes through
+Each input is decoded as text and given to ``fpid_core.cli.config.loads``; an accepted document then goes through
 the builders that ``fpid tune`` and ``fpid simulate`` call (``seed``, ``threads``, ``reference()``, ``robot()``,
 ``disturbance()``, ``controller_kind()``, ``controller_options()``, ``controller()``), each on its own. The target
 fails (and libFuzzer saves the input) when any of them raises anything but ``ConfigError``, when a
@@ -27,13 +27,13 @@ from pathlib import Path
 
 import atheris
 
-with atheris.instrument_imports(include=["fpid_core.config"]):
-    from fpid_core.config import ConfigError, loads
+with atheris.instrument_imports(include=["fpid_core.cli.config"]):
+    from fpid_core.cli.config import ConfigError, loads
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-SEED_FILES = [ROOT / "python" / "fpid_core" / "default.toml"]
+SEED_FILES = [ROOT / "python" / "fpid_core" / "cli" / "default.toml"]
 SOURCE = "<fuzz>"
 MAX_SAMPLES = 1e5
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from fpid_core import Kanayama, Robot, simulate, trajectories
-from fpid_core import bound as B
-from fpid_core.bound import CELLS, open_loop_bound
+from fpid_core.rollout import bound as B
+from fpid_core.rollout.bound import CELLS, open_loop_bound
 
 DT = 0.1  # [s]
 

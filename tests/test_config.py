@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import fpid_core
-from fpid_core import config
+from fpid_core.cli import config
 from fpid_core.cli import default_config_text
 
 
@@ -130,7 +130,7 @@ def _reproduce_results(tmp_path):
 
 def _protocol_results(tmp_path):
     """A results.json of the held-out protocol (fpid reproduce's default), reduced to what gains_from reads."""
-    from fpid_core import protocol
+    from fpid_core.paper import protocol
 
     def rec(controller, gains):
         return {"controller": controller, "training": "nominal", "gains": gains}
@@ -348,7 +348,7 @@ def _commented_groups():
 def test_every_commented_setting_of_the_default_works(tmp_path, group):
     """Uncommenting any commented setting (with the file it names) gives a configuration that builds."""
     from fpid_core import paper_flc, write_fis
-    from fpid_core.controllers import Controller
+    from fpid_core.control import Controller
 
     write_fis(paper_flc(), tmp_path / "my_controller.fis")
     (tmp_path / "fpid-tune").mkdir()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fpid_core import PID, FIS, FuzzyPID, Kanayama, MembershipFunction, Robot, Rule, Variable, paper_flc, simulate
-from fpid_core.controllers import FUZZY_PID_GAIN_NAMES, PID_GAIN_NAMES
+from fpid_core.control import FUZZY_PID_GAIN_NAMES, PID_GAIN_NAMES
 
 
 def circle(dt=0.1, T=30.0, radius=1.0, period=30.0):

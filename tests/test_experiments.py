@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from fpid_core import FuzzyPID, PID, Robot, paper_disturbance, simulate, trajectories
-from fpid_core.controllers import FUZZY_PID_GAIN_NAMES
-from fpid_core.experiments import DEFAULT, PAPER, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
+from fpid_core.control import FUZZY_PID_GAIN_NAMES
+from fpid_core.paper.experiments import DEFAULT, PAPER, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
 
 CASES = ("infinity", "star", "infinity_robust", "star_robust")
 MSE_KEYS = ("mse_x", "mse_y", "mse_theta", "mse_path")

@@ -44,7 +44,7 @@ TIMEOUT = 120.0  # a wait that never ends would hang CI; no timing is asserted
 def start_tune(tmp_path: Path, out: Path, generations: int, resume: bool = False) -> subprocess.Popen:
     cfg = tmp_path / f"tune-{generations}.toml"
     cfg.write_text(CONFIG.format(generations=generations))
-    args = [sys.executable, "-m", "fpid_core.cli", "tune", str(cfg), "--out", str(out)]
+    args = [sys.executable, "-m", "fpid_core", "tune", str(cfg), "--out", str(out)]
     return subprocess.Popen(
         args + (["--resume"] if resume else []), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpid_core import protocol, trajectories
+from fpid_core import trajectories
+from fpid_core.paper import protocol
 
 GOLDEN = Path(__file__).parent / "data" / "golden.json"
 FIELDS = ("t", "x", "y", "theta", "v", "omega")

@@ -7,12 +7,12 @@ import json
 
 import pytest
 
-from fpid_core import protocol as P
+from fpid_core.paper import protocol as P
 from fpid_core import report
 from fpid_core._io import decode_nonfinite, jsonable
 from fpid_core.cli import main
 
-TEXT = P.load_protocol.__globals__["resources"].files("fpid_core").joinpath("protocol.toml").read_text()
+TEXT = P.load_protocol.__globals__["resources"].files("fpid_core.paper").joinpath("protocol.toml").read_text()
 
 
 @pytest.fixture(scope="module")

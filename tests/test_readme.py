@@ -72,7 +72,7 @@ def test_the_table_states_its_conditions_and_same_run_ratios(R):
 
 
 def test_results_region_uses_readme_results_only_when_it_exists(R, monkeypatch, tmp_path):
-    from fpid_core import protocol
+    from fpid_core.paper import protocol
 
     text = "intro\n" + BEGIN.format("results") + "typed by hand\n<!-- end: results -->\nafter\n"
     root = _repo(tmp_path, text)

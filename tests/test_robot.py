@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import fpid_core
 from fpid_core import PID, Robot, paper_disturbance, simulate
-from fpid_core.robot import Robot as RobotFromModule
+from fpid_core.plant import Robot as RobotFromModule
 
 
 def constant_speed_reference(v_left, v_right, *, n=201, dt=0.1, half_track=0.1, sign=1.0):

@@ -14,11 +14,11 @@ import pytest
 
 import fpid_core
 from fpid_core import PopulationCost, Scenario, TuneResult, _core, load_result, tune
-from fpid_core.controllers import FUZZY_PID_GAIN_NAMES
+from fpid_core.control import FUZZY_PID_GAIN_NAMES
 from fpid_core.optimize import firefly, pso
 from fpid_core.trajectories import ROBUST_START, infinity
 
-tune_module = importlib.import_module("fpid_core.tuning")
+tune_module = importlib.import_module("fpid_core.tuning.tuner")
 
 SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
 FAST = dict(n=6, generations=8, progress=False, compare_baseline=False)  # the quality check has its own tests

@@ -1,7 +1,7 @@
 """The design runs behind protocol.toml: candidate settings compared on the design seeds only.
 
 Each variant is the shipped protocol with a few keys replaced; the results go to docs/design/<variant>.json
-(the full results, re-simulatable with fpid_core.protocol.verify) and one summary line per variant is printed.
+(the full results, re-simulatable with fpid_core.paper.protocol.verify) and one summary line per variant is printed.
 Run: python tools/design_runs.py [VARIANT ...] [--seeds 0-2] [--workers 2]; then
 python tools/design_runs.py --table writes docs/design/README.md from the committed runs.
 """
@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from fpid_core import protocol as P
+from fpid_core.paper import protocol as P
 from fpid_core._io import atomic_write_text, decode_nonfinite, jsonable
 
 DESIGN = Path(__file__).resolve().parents[1] / "docs" / "design"

@@ -1,7 +1,7 @@
-"""The open-loop bound of every robot and case of the protocol, shipped as python/fpid_core/bounds.json.
+"""The open-loop bound of every robot and case of the protocol, shipped as python/fpid_core/paper/bounds.json.
 
 `fpid reproduce` reports each cell against these numbers: the best any wheel-command sequence reaches on
-that robot (a local multi-start search, see fpid_core.bound; `converged` says whether the starts agreed).
+that robot (a local multi-start search, see fpid_core.rollout.bound; `converged` says whether the starts agreed).
 Run after changing a robot of protocol.toml: python tools/protocol_bounds.py [--starts 4]
 """
 
@@ -13,9 +13,10 @@ import platform
 import time
 from pathlib import Path
 
-from fpid_core import __version__, experiments, protocol
+from fpid_core import __version__
+from fpid_core.paper import experiments, protocol
 from fpid_core._io import atomic_write_text, jsonable
-from fpid_core.bound import open_loop_bound
+from fpid_core.rollout.bound import open_loop_bound
 
 
 def main() -> None:

@@ -175,7 +175,7 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
         path = root / "docs" / "results.json"
         if render is None or not path.is_file():
             return None
-        from fpid_core import protocol
+        from fpid_core.paper import protocol
         from fpid_core._io import decode_nonfinite
 
         results = decode_nonfinite(json.loads(path.read_text()))
@@ -204,7 +204,8 @@ def _results_markdown(root: Path) -> str | None:
     """``docs/results.md`` rendered from ``docs/results.json`` (a held-out protocol run), or None."""
     path = root / "docs" / "results.json"
     try:
-        from fpid_core import protocol, report
+        from fpid_core import report
+        from fpid_core.paper import protocol
         from fpid_core._io import decode_nonfinite
     except ImportError:  # pragma: no cover - fpid not installed
         return None

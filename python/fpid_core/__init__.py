@@ -1,24 +1,26 @@
 """fpid: fuzzy PID controllers for differential-drive trajectory tracking.
 
-The compiled core lives in the private module ``fpid_core._core``; this package is the public API.
+The compiled core lives in the private module ``fpid_core._core``; this package is the public API. Its
+sub-packages follow the data flow: :mod:`.trajectories` and :mod:`.fuzzy` (inputs), :mod:`.plant` (the
+robot), :mod:`.control` (controllers), :mod:`.rollout` (closed loop, costs), :mod:`.optimize`,
+:mod:`.tuning`, :mod:`.paper` (the paper's numbers and experiments), :mod:`.report`, :mod:`.plotting`,
+:mod:`.cli`.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+import sys as _sys
 
-from . import fuzzy, optimize, trajectories
+from . import _compat, fuzzy, optimize, trajectories
+from ._version import __version__
+from .control import PID, FuzzyPID, Kanayama
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
+from .plant import Robot, paper_disturbance
+from .rollout import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
 from .trajectories import Reference
-from .robot import Robot, paper_disturbance
-from .controllers import PID, FuzzyPID, Kanayama
-from .simulate import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
-from .tuning import TuneResult, load_result, tune
-from . import recipes
-from .recipes import RECIPES, Recipe
+from .tuning import RECIPES, Recipe, TuneResult, load_result, recipes, tune
 
-try:
-    __version__ = version("fpid")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree without metadata
-    __version__ = "0+unknown"
+# `fpid_core.recipes` is public (the recipe catalogue); its module lives in the tuning stage.
+_sys.modules.setdefault(__name__ + ".recipes", recipes)
+_compat.install()
 
 __all__ = [
     "FIS",

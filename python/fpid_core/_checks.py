@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+import operator
+import secrets
+from typing import Any, Optional
 
 import numpy as np
 
@@ -114,3 +116,44 @@ def threads(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"threads must be a positive integer or None, got {shown(value)}")
     return int(value)
+
+
+def integer(name: str, value: Any, minimum: int) -> int:
+    """An integer >= ``minimum`` (bool refused)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be an integer, got {shown(value)}")
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}") from None
+    if v < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {v}")
+    return v
+
+
+def real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bool = False) -> float:
+    """A finite real, optionally >= ``minimum`` or > 0 (bool refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v}")
+    if positive and not v > 0:
+        raise ValueError(f"{name} must be > 0, got {v}")
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {v}")
+    return v
+
+
+def seed(seed: Any) -> int:
+    """A 64-bit seed: an int, a numpy Generator (one draw from it) or None (fresh entropy)."""
+    if seed is None:
+        return secrets.randbits(64)
+    if isinstance(seed, np.random.Generator):
+        return int(seed.integers(0, 2**64, dtype=np.uint64))
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be None, an int or a numpy.random.Generator, got {type(seed).__name__}")
+    s = int(seed)
+    if not 0 <= s < 2**64:
+        raise ValueError(f"seed must be in [0, 2**64), got {s}")
+    return s

@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, _core
-from ._checks import threads as _threads
-from .controllers import Controller, FuzzyPID
-from .robot import Robot, paper_disturbance
+from .. import _checks, _core
+from .._checks import threads as _threads
+from ..control import Controller, FuzzyPID
+from ..plant.robot import Robot, paper_disturbance
 
 _REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
 WINDOWS = ("paper", "strict")

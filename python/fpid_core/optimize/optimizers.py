@@ -22,21 +22,18 @@ far, history) as a dict of numbers and arrays. Passing it as ``resume`` to a cal
 
 from __future__ import annotations
 
-import math
-import operator
-import secrets
 import warnings
 from typing import Any, Callable, Optional, Union
 
 import numpy as np
 
-from . import _checks, _core
+from .. import _checks, _core
 
 __all__ = ["BUILTIN_FUNCTIONS", "OptimizeResult", "benchmark_function", "firefly", "pso"]
 
 BUILTIN_FUNCTIONS = ("sphere", "rosenbrock", "rastrigin", "ackley")
 
-_MESSAGES = {
+MESSAGES = {
     "generations": "maximum number of generations reached",
     "max_evals": "maximum number of evaluations reached",
     "callback": "stopped by callback",
@@ -98,31 +95,6 @@ class OptimizeResult(dict):
         return "\n".join(lines)
 
 
-def _integer(name: str, value: Any, minimum: int) -> int:
-    if isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be an integer, got {_checks.shown(value)}")
-    try:
-        v = operator.index(value)
-    except TypeError:
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}") from None
-    if v < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {v}")
-    return v
-
-
-def _real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bool = False) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {v}")
-    if positive and not v > 0:
-        raise ValueError(f"{name} must be > 0, got {v}")
-    if minimum is not None and v < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {v}")
-    return v
-
-
 def _bounds(bounds: Any) -> tuple:
     try:
         b = np.asarray(bounds, dtype=float)
@@ -138,19 +110,6 @@ def _bounds(bounds: Any) -> tuple:
         k = int(bad[0])
         raise ValueError(f"bounds[{k}] = {tuple(b[k])} must satisfy lower < upper")
     return np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1])
-
-
-def _seed(seed: Any) -> int:
-    if seed is None:
-        return secrets.randbits(64)
-    if isinstance(seed, np.random.Generator):
-        return int(seed.integers(0, 2**64, dtype=np.uint64))
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be None, an int or a numpy.random.Generator, got {type(seed).__name__}")
-    s = int(seed)
-    if not 0 <= s < 2**64:
-        raise ValueError(f"seed must be in [0, 2**64), got {s}")
-    return s
 
 
 def _fun(fun: Any) -> Any:
@@ -237,7 +196,7 @@ def _result(raw: dict, seed: int, settings: dict) -> OptimizeResult:
     if raw["state"] is not None:
         raw["state"]["settings"] = settings
     return OptimizeResult(
-        **raw, message=_MESSAGES[status], success=status in ("generations", "max_evals"), seed=seed
+        **raw, message=MESSAGES[status], success=status in ("generations", "max_evals"), seed=seed
     )
 
 
@@ -343,17 +302,17 @@ def firefly(
     """
     fun = _fun(fun)
     lo, hi = _bounds(bounds)
-    s = _seed(_resume_seed(seed, resume))
+    s = _checks.seed(_resume_seed(seed, resume))
     options = dict(
-        n=_integer("n", n, 2),
-        generations=_integer("generations", generations, 1),
-        alpha=_real("alpha", alpha, minimum=0.0),
-        beta_min=_real("beta_min", beta_min, minimum=0.0),
-        beta0=_real("beta0", beta0),
-        gamma=_real("gamma", gamma, minimum=0.0),
-        alpha_decay=_real("alpha_decay", alpha_decay, positive=True),
+        n=_checks.integer("n", n, 2),
+        generations=_checks.integer("generations", generations, 1),
+        alpha=_checks.real("alpha", alpha, minimum=0.0),
+        beta_min=_checks.real("beta_min", beta_min, minimum=0.0),
+        beta0=_checks.real("beta0", beta0),
+        gamma=_checks.real("gamma", gamma, minimum=0.0),
+        alpha_decay=_checks.real("alpha_decay", alpha_decay, positive=True),
         normalized_distance=bool(normalized_distance),
-        max_evals=0 if max_evals is None else _integer("max_evals", max_evals, 1),
+        max_evals=0 if max_evals is None else _checks.integer("max_evals", max_evals, 1),
     )
     return _run("firefly", fun, lo, hi, s, vectorized, callback, resume, options)
 
@@ -406,15 +365,15 @@ def pso(
     """
     fun = _fun(fun)
     lo, hi = _bounds(bounds)
-    s = _seed(_resume_seed(seed, resume))
+    s = _checks.seed(_resume_seed(seed, resume))
     options = dict(
-        n=_integer("n", n, 2),
-        generations=_integer("generations", generations, 1),
-        chi=_real("chi", chi, positive=True),
-        c1=_real("c1", c1, minimum=0.0),
-        c2=_real("c2", c2, minimum=0.0),
-        velocity_clamp=0.0 if velocity_clamp is None else _real("velocity_clamp", velocity_clamp, positive=True),
-        max_evals=0 if max_evals is None else _integer("max_evals", max_evals, 1),
+        n=_checks.integer("n", n, 2),
+        generations=_checks.integer("generations", generations, 1),
+        chi=_checks.real("chi", chi, positive=True),
+        c1=_checks.real("c1", c1, minimum=0.0),
+        c2=_checks.real("c2", c2, minimum=0.0),
+        velocity_clamp=0.0 if velocity_clamp is None else _checks.real("velocity_clamp", velocity_clamp, positive=True),
+        max_evals=0 if max_evals is None else _checks.integer("max_evals", max_evals, 1),
     )
     return _run("pso", fun, lo, hi, s, vectorized, callback, resume, options)
 

@@ -46,12 +46,12 @@ from typing import Any
 
 import numpy as np
 
-from . import recipes as _recipes
-from . import trajectories
-from . import paper as _paper
-from .controllers import PID, FuzzyPID, Kanayama
-from .recipes import expand_gains
-from .simulate import CELL_SCALES, WINDOWS, PopulationCost, Scenario, simulate
+from ..tuning import recipes as _recipes
+from .. import trajectories
+from . import published as _paper
+from ..control import PID, FuzzyPID, Kanayama
+from ..tuning.recipes import expand_gains
+from ..rollout.simulate import CELL_SCALES, WINDOWS, PopulationCost, Scenario, simulate
 
 __all__ = [
     "DEFAULT",

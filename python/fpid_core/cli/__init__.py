@@ -17,7 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from . import __version__
+from .._version import __version__
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -28,7 +28,7 @@ class CommandError(Exception):
 
 def default_config_text() -> str:
     """The embedded starting-point configuration (TOML)."""
-    return resources.files("fpid_core").joinpath("default.toml").read_text(encoding="utf-8")
+    return resources.files("fpid_core.cli").joinpath("default.toml").read_text(encoding="utf-8")
 
 
 def _print_metrics(title: str, result: Any) -> None:
@@ -47,7 +47,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """The paper's experiments under the held-out protocol: tuning, tables beside the paper, figures."""
     if args.setting == "paper":
         return _reproduce_paper_setting(args)
-    from . import protocol, report
+    from ..paper import protocol
+    from .. import report
 
     proto = protocol.load_protocol()
     if args.seeds is not None and args.seed is not None:
@@ -108,8 +109,8 @@ def _run_metadata(command: str) -> dict[str, Any]:
 
 
 def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, Path]:
-    from . import report
-    from ._io import atomic_write_text, jsonable
+    from .. import report
+    from .._io import atomic_write_text, jsonable
 
     out.mkdir(parents=True, exist_ok=True)
     js = atomic_write_text(out / "results.json", json.dumps(jsonable(results), indent=1) + "\n")
@@ -119,8 +120,11 @@ def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, P
 
 def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Path, gif_frames: int | None) -> None:
     """The primary robot's figures of the first seed: every variant of a path overlaid, per case."""
-    from . import experiments, plotting, protocol, report
-    from .fuzzy import paper_flc
+    from ..paper import experiments
+    from .. import plotting
+    from ..paper import protocol
+    from .. import report
+    from ..fuzzy import paper_flc
 
     config = protocol.tuner_config(proto)
     rspec = proto["robot"][0]
@@ -159,8 +163,10 @@ def _stage_switches(stages: list[dict[str, Any]]) -> list[tuple[int, str]]:
 
 def _reproduce_paper_setting(args: argparse.Namespace) -> int:
     """The paper-literal setting on the ideal robot (Yang's firefly 20 x 1000, 24 free gains): for reference."""
-    from . import experiments, plotting, report
-    from .fuzzy import paper_flc
+    from ..paper import experiments
+    from .. import plotting
+    from .. import report
+    from ..fuzzy import paper_flc
 
     if args.seeds is not None:
         raise CommandError("--seeds belongs to the held-out protocol; the paper setting takes --seed")
@@ -199,7 +205,7 @@ def _reproduce_paper_setting(args: argparse.Namespace) -> int:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
     from . import config as cfgmod
-    from .tuning import tune
+    from ..tuning.tuner import tune
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
@@ -236,9 +242,9 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
 def cmd_plot(args: argparse.Namespace) -> int:
     """The figure set of a saved tuning result, re-simulated on its scenarios."""
-    from . import plotting
-    from .simulate import simulate
-    from .tuning import load_result
+    from .. import plotting
+    from ..rollout.simulate import simulate
+    from ..tuning.tuner import load_result
 
     result = load_result(args.result)
     robot = result.robot()
@@ -274,8 +280,8 @@ def cmd_config(args: argparse.Namespace) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Simulate the nominal case and every [[scenario]] of a configuration; write simulation.json and figures."""
     from . import config as cfgmod
-    from ._io import atomic_write_text, jsonable
-    from .simulate import simulate
+    from .._io import atomic_write_text, jsonable
+    from ..rollout.simulate import simulate
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
@@ -302,7 +308,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     }
     atomic_write_text(out / "simulation.json", json.dumps(jsonable(payload), indent=2))
     if not args.no_plots:
-        from . import plotting
+        from .. import plotting
 
         for name, r in runs.items():
             plotting.plot_path(r, case=name, path=out / f"{name}_path.png")
@@ -313,8 +319,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_verify(args: argparse.Namespace) -> int:
     """Re-simulate the gains stored in an ``fpid reproduce`` results.json and check every cell bit for bit."""
-    from . import protocol
-    from ._io import decode_nonfinite
+    from ..paper import protocol
+    from .._io import decode_nonfinite
 
     path = Path(args.results)
     try:
@@ -331,8 +337,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 
 def cmd_surface(args: argparse.Namespace) -> int:
-    from . import plotting
-    from .fuzzy import read_fis
+    from .. import plotting
+    from ..fuzzy import read_fis
 
     fis = read_fis(args.fis)
     out = Path(args.out) if args.out else Path(args.fis).with_suffix(".png")
@@ -345,10 +351,10 @@ def cmd_bound(args: argparse.Namespace) -> int:
     """The open-loop bound of the paper's cases: the lowest MSE per cell any wheel-command sequence reaches."""
     import math
 
-    from . import experiments
-    from ._io import atomic_write_text, jsonable
-    from .bound import open_loop_bound
-    from .robot import Robot
+    from ..paper import experiments
+    from .._io import atomic_write_text, jsonable
+    from ..rollout.bound import open_loop_bound
+    from ..plant.robot import Robot
 
     for option, value, lo in (("--starts", args.starts, 1), ("--seed", args.seed, 0), ("--max-nfev", args.max_nfev, 1)):
         if value is not None and value < lo:

@@ -54,9 +54,9 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
-from . import trajectories
-from .controllers import PID, FuzzyPID, Kanayama
-from .robot import Robot
+from .. import trajectories
+from ..control import PID, FuzzyPID, Kanayama
+from ..plant.robot import Robot
 
 SECTIONS = ("reference", "robot", "disturbance", "controller", "cost", "optimizer", "scenario")
 TOP_LEVEL = ("seed", "threads")
@@ -273,7 +273,7 @@ class Config:
 
     def scenarios(self, reference: trajectories.Reference | None = None) -> list[tuple[str, Any]]:
         """``(name, Scenario)`` of the nominal case and of every ``[[scenario]]``, in file order."""
-        from .simulate import Scenario
+        from ..rollout.simulate import Scenario
 
         ref = self.reference() if reference is None else reference
         path = self.path_name()
@@ -320,7 +320,7 @@ class Config:
             # The classes take any truthy value; a file's "no" must not mean yes.
             raise self.error("controller", "feedforward", f"must be true or false, got {toml_value(sec['feedforward'])}")
         if "fis" in sec:
-            from .fuzzy import read_fis
+            from ..fuzzy import read_fis
 
             if not isinstance(sec["fis"], str):
                 raise self.error("controller", "fis", f"must be a .fis file path, got {toml_value(sec['fis'])}")
@@ -374,8 +374,8 @@ class Config:
         With neither section (or ``[optimizer]`` holding only ``recipe``) the name is None and the recipe
         (``"default"`` unless named) chooses optimizer, bounds and cost, as ``tune(reference)`` does.
         """
-        from .recipes import RECIPES
-        from .tuning import _OPTION_KINDS, OPTIMIZERS
+        from ..tuning.recipes import RECIPES
+        from ..tuning.tuner import _OPTION_KINDS, OPTIMIZERS
 
         cost = self.section("cost")
         for key in cost:
@@ -415,7 +415,7 @@ class Config:
         return self.error(None, None, toml_spelling(message, {s: self.section(s) for s in sections}))
 
     def _gains_from(self, file: Any) -> list[float]:
-        from .tuning import load_result
+        from ..tuning.tuner import load_result
 
         if not isinstance(file, str):
             raise self.error("controller", "gains_from", f"must be a result file path, got {toml_value(file)}")
@@ -447,7 +447,7 @@ class Config:
 
     def _same_structure(self, path: Path, tuned: Mapping[str, Any]) -> None:
         """Refuse gains tuned for another structure (frame, feed-forward, FIS) than this file's controller."""
-        from .tuning import _controller_settings, _normalized
+        from ..tuning.tuner import _controller_settings, _normalized
 
         options = self.controller_options()
         ours = _normalized(_controller_settings(self.controller_kind(), options))
@@ -459,9 +459,9 @@ class Config:
 
     def _gains_of_results(self, path: Path, results: Mapping[str, Any]) -> list[float]:
         """Gains from the ``results.json`` of ``fpid reproduce``: per path, then per controller."""
-        from .experiments import DEFAULT
+        from ..paper.experiments import DEFAULT
 
-        from .protocol import SCHEMA as PROTOCOL
+        from ..paper.protocol import SCHEMA as PROTOCOL
 
         sec = self.section("controller")
         if results.get("schema") == PROTOCOL:
@@ -506,7 +506,7 @@ class Config:
 
 
 def _gain_names(kind: str) -> tuple[str, ...]:
-    from .tuning import _GAIN_NAMES
+    from ..tuning.tuner import _GAIN_NAMES
 
     return _GAIN_NAMES[kind]
 
@@ -517,9 +517,9 @@ def _name_range(names: tuple[str, ...]) -> str:
 
 def _reproduce_results(path: Path) -> dict | None:
     """The results of ``fpid reproduce`` in ``path``, or None if it is not such a file."""
-    from ._io import decode_nonfinite
-    from .protocol import SCHEMA as PROTOCOL
-    from .report import SCHEMA, read_results
+    from .._io import decode_nonfinite
+    from ..paper.protocol import SCHEMA as PROTOCOL
+    from ..report import SCHEMA, read_results
 
     try:
         results = read_results(path)
@@ -591,7 +591,7 @@ def load(path: str | Path) -> Config:
 
 def keys_text() -> str:
     """Every key of every section and what it reaches, as ``fpid config --keys`` prints it."""
-    from .tuning import _OPTION_KINDS
+    from ..tuning.tuner import _OPTION_KINDS
 
     def keywords(fn: Callable[..., Any], skip: int = 0) -> str:
         params = list(inspect.signature(fn).parameters.values())[skip:]

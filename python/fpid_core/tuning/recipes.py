@@ -36,7 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _libm, optimize
+from .. import _libm
+from .. import optimize
 
 __all__ = ["DESIGN_PATHS", "RECIPES", "Recipe", "expand_gains", "get_recipe", "run_stages"]
 
@@ -424,7 +425,7 @@ def _protocol_recipe() -> Recipe:
     except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
         import tomli as tomllib
 
-    proto = tomllib.loads(resources.files("fpid_core").joinpath("protocol.toml").read_text(encoding="utf-8"))
+    proto = tomllib.loads(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"))
     cost, tuning = proto["cost"], proto["tuning"]
     return Recipe(
         name="protocol",

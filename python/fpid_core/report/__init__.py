@@ -43,9 +43,9 @@ from typing import Any
 
 import numpy as np
 
-from . import paper as _paper
-from ._io import NONFINITE as _NONFINITE
-from ._io import atomic_write_text, decode_nonfinite, jsonable
+from ..paper import published as _paper
+from .._io import NONFINITE as _NONFINITE
+from .._io import atomic_write_text, decode_nonfinite, jsonable
 
 SCHEMA = "fpid-results/1"
 METRICS = _paper.METRICS

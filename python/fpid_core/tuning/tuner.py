@@ -54,15 +54,17 @@ from typing import Any, Callable
 
 import numpy as np
 
-from . import optimize
+from .. import _checks, optimize
+from ..optimize.optimizers import MESSAGES
 from . import recipes as _recipes
-from ._io import NONFINITE as _NONFINITE
-from ._io import atomic_write, jsonable
-from .controllers import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama, _frame
-from .fuzzy import FIS, dumps_fis, loads_fis
-from .robot import Robot
+from .._io import NONFINITE as _NONFINITE
+from .._io import atomic_write, jsonable
+from ..control import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama
+from ..control.base import checked_error_frame
+from ..fuzzy import FIS, dumps_fis, loads_fis
+from ..plant.robot import Robot
 from .recipes import RECIPES, Recipe
-from .simulate import PopulationCost, Scenario, _robot_for, _scenarios, simulate
+from ..rollout.simulate import PopulationCost, Scenario, _robot_for, _scenarios, simulate
 
 __all__ = ["CONTROLLERS", "OPTIMIZERS", "RECIPES", "Recipe", "TuneResult", "default_bounds", "load_result", "tune"]
 
@@ -102,7 +104,7 @@ _OPTIMIZER_FUNCTIONS = {"firefly": optimize.firefly, "pso": optimize.pso}
 
 
 def _version() -> str:
-    from . import __version__
+    from .._version import __version__
 
     return __version__
 
@@ -186,12 +188,12 @@ def _option(name: str, value: Any, kind: str) -> Any:
             raise TypeError(f"{name} must be True or False, got {value!r}")
         return bool(value)
     if kind.startswith("int"):
-        return optimize._integer(name, value, int(kind[3:]))
+        return _checks.integer(name, value, int(kind[3:]))
     if kind == "real":
-        return optimize._real(name, value)
+        return _checks.real(name, value)
     if kind == "real>=0":
-        return optimize._real(name, value, minimum=0.0)
-    return optimize._real(name, value, positive=True)
+        return _checks.real(name, value, minimum=0.0)
+    return _checks.real(name, value, positive=True)
 
 
 def _optimizer_options(optimizer: str, given: dict) -> dict:
@@ -255,7 +257,7 @@ def _controller_settings(controller: Any, options: dict) -> dict:
     feedforward = given.get("feedforward", False)
     if not isinstance(feedforward, (bool, np.bool_)):
         raise TypeError(f"feedforward must be True or False, got {feedforward!r}")
-    out = {"name": name, "error_frame": _frame(given.get("error_frame", "robot")), "feedforward": bool(feedforward)}
+    out = {"name": name, "error_frame": checked_error_frame(given.get("error_frame", "robot")), "feedforward": bool(feedforward)}
     if name == "pid":
         extra = sorted(set(given) - {"error_frame", "feedforward"})
         if extra:
@@ -263,7 +265,7 @@ def _controller_settings(controller: Any, options: dict) -> dict:
         return out
     fis = given.get("fis")
     if fis is None:
-        from .fuzzy import paper_flc
+        from ..fuzzy import paper_flc
 
         fis = paper_flc()
     systems = (
@@ -383,7 +385,7 @@ def _scenario_records(reference: Any, initial_pose: Any, disturbance: Any) -> li
 
 
 def _scenarios_from_records(records: list) -> list[Scenario]:
-    from .trajectories import Reference
+    from ..trajectories import Reference
 
     out = []
     for r in records:
@@ -903,7 +905,7 @@ def tune(
         controller,
         {"error_frame": error_frame, "feedforward": feedforward, "fis": fis, "samples": samples, "sampling": sampling},
     )
-    seed = optimize._seed(seed)
+    seed = _checks.seed(seed)
     plain = not isinstance(reference, (Scenario, list, tuple))
     records = _scenario_records(reference, initial_pose, disturbance)
     first = np.column_stack([records[0]["reference"][c] for c in ("t", "x", "y", "theta", "v", "omega")])
@@ -914,7 +916,7 @@ def tune(
         raise TypeError(f"progress must be True, False or None, got {progress!r}")
     if callback is not None and not callable(callback):
         raise TypeError(f"callback must be callable or None, got {type(callback).__name__}")
-    checkpoint_every = optimize._integer("checkpoint_every", checkpoint_every, 1)
+    checkpoint_every = _checks.integer("checkpoint_every", checkpoint_every, 1)
     for name, value in (("checkpoint", checkpoint), ("resume", resume)):
         if value is not None and not isinstance(value, (str, os.PathLike)):
             raise TypeError(f"{name} must be a path or None, got {type(value).__name__}")
@@ -1224,7 +1226,7 @@ def _tune_staged(rec: Recipe, records: list, rob: Robot, template: Controller, c
             nit=run["nit"],
             elapsed=time.perf_counter() - t_start,
             message=run["message"],
-            success=run["message"] in (optimize._MESSAGES["generations"], optimize._MESSAGES["max_evals"]),
+            success=run["message"] in (MESSAGES["generations"], MESSAGES["max_evals"]),
             seed=seed,
             settings=settings_json,
             version=_version(),

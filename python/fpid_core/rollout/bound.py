@@ -60,9 +60,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
-from ._io import jsonable
-from .robot import Robot
+from .. import _checks
+from .._io import jsonable
+from ..plant.robot import Robot
 from .simulate import _disturbance, _initial_pose, _robot_for, _window, reference_array
 
 CELLS = ("mse_x", "mse_y", "mse_theta")

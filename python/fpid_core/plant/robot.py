@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, _core, _libm
+from .. import _checks, _core, _libm
 
 WHEEL_SIGNS = ("paper", "standard")
 INTEGRATIONS = ("paper", "euler")

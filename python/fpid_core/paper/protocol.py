@@ -34,8 +34,8 @@ from typing import Any
 import numpy as np
 
 from . import experiments as _exp
-from . import paper as _paper
-from .robot import Robot
+from . import published as _paper
+from ..plant.robot import Robot
 
 try:
     import tomllib
@@ -70,7 +70,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         Naming the key, for an unknown key, a missing one or a value out of range.
     """
     if text is None:
-        text = resources.files("fpid_core").joinpath("protocol.toml").read_text(encoding="utf-8")
+        text = resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8")
     try:
         proto = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -164,7 +164,7 @@ def shipped_bounds(proto: Mapping[str, Any]) -> dict[str, Any]:
     A robot whose settings ``bounds.json`` does not hold (e.g. a protocol edited since
     ``tools/protocol_bounds.py`` last ran) gets no bound rather than another robot's.
     """
-    f = resources.files("fpid_core").joinpath("bounds.json")
+    f = resources.files("fpid_core.paper").joinpath("bounds.json")
     if not f.is_file():
         return {}
     data = json.loads(f.read_text(encoding="utf-8"))

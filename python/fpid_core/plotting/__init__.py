@@ -1067,7 +1067,7 @@ def animate(
     matplotlib.figure.Figure
         The figure of the last frame.
     """
-    from .paper import ROBOT
+    from ..paper.published import ROBOT
 
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
         raise ValueError(f"frames must be an integer >= 1, got {frames!r}")

@@ -1,0 +1,20 @@
+"""Tracking controllers (stage 2 of the data flow: reference and measured pose in, wheel speeds out).
+
+See :mod:`.base` for the error frames and the block layout every controller shares.
+"""
+
+from .base import BLOCKS, ERROR_FRAMES, FUZZY_PID_GAIN_NAMES, PID_GAIN_NAMES, Controller
+from .fuzzy_pid import FuzzyPID
+from .kanayama import Kanayama
+from .pid import PID
+
+__all__ = [
+    "BLOCKS",
+    "ERROR_FRAMES",
+    "FUZZY_PID_GAIN_NAMES",
+    "PID_GAIN_NAMES",
+    "Controller",
+    "FuzzyPID",
+    "Kanayama",
+    "PID",
+]

@@ -1,0 +1,115 @@
+"""What every tracking controller shares: the error frames, the block layout, gain checks and the base class.
+
+Every controller is a state machine evaluated in C++: :meth:`reset` binds a robot's ``dt``, half track
+and wheel sign and clears the state, :meth:`step` maps one measured pose and reference sample to wheel
+speeds ``(vL, vR)``. :func:`fpid_core.simulate` works on a private copy, so a controller object can be
+reused for any number of rollouts.
+
+Errors, per sample, with ``dx = x_r - x``, ``dy = y_r - y``:
+
+* ``error_frame="robot"`` (default): ``e1 = cos(th) dx + sin(th) dy``, ``e2 = -sin(th) dx + cos(th) dy``,
+  ``e3 = wrap(theta_r - theta)``;
+* ``error_frame="global"`` (the paper written literally): ``(dx, dy, wrap(theta_r - theta))``.
+
+Blocks ``b = 0..5`` pair error ``j`` with wheel ``w``: ``b = 2 j + w`` for ``j`` in (x, y, theta) and
+``w`` in (L, R), i.e. ``(x,L), (x,R), (y,L), (y,R), (theta,L), (theta,R)``; ``vL`` sums the L blocks,
+``vR`` the R blocks.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import _checks
+from ..plant.robot import Robot
+
+ERROR_FRAMES = ("robot", "global")
+BLOCKS = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
+#: Names of the 24 FuzzyPID gains in order (block-major: Ke, Kd, alpha, beta of each block).
+FUZZY_PID_GAIN_NAMES = tuple(f"{g}_{b}" for b in BLOCKS for g in ("Ke", "Kd", "alpha", "beta"))
+#: Names of the 18 PID gains in order (block-major: kp, ki, kd of each block).
+PID_GAIN_NAMES = tuple(f"{g}_{b}" for b in BLOCKS for g in ("kp", "ki", "kd"))
+
+
+def _gains(value: Any, n: int, shape2: tuple[int, int], who: str) -> np.ndarray:
+    try:
+        g = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{who}: gains must be an array of numbers, got {type(value).__name__}") from None
+    if g.shape == shape2:
+        g = g.reshape(-1)
+    if g.shape != (n,):
+        raise ValueError(f"{who}: gains must have shape ({n},) or {shape2}, got {g.shape}")
+    bad = np.flatnonzero(~np.isfinite(g))
+    if bad.size:
+        raise ValueError(f"{who}: gains must be finite; gains[{bad[0]}] is {g[bad[0]]}")
+    return g
+
+
+def checked_error_frame(value: Any) -> str:
+    if not isinstance(value, str) or value not in ERROR_FRAMES:
+        raise ValueError(f"error_frame must be one of {', '.join(ERROR_FRAMES)}; got {_checks.shown(value)}")
+    return value
+
+
+class Controller:
+    """Common interface of the tracking controllers (not instantiated directly)."""
+
+    _core: _core.Controller
+    gain_names: tuple[str, ...] = ()
+
+    @property
+    def n_gains(self) -> int:
+        """Number of tunable gains."""
+        return int(self._core.n_gains)
+
+    @property
+    def gains(self) -> np.ndarray:
+        """A copy of the gain vector, in the order of :attr:`gain_names`."""
+        return np.array(self._core.gains)
+
+    def with_gains(self, gains: Any) -> Controller:
+        """A new controller of the same kind and settings with other gains."""
+        raise NotImplementedError
+
+    def reset(self, robot: Robot | None = None) -> None:
+        """Clear the state; with ``robot``, also bind its ``dt``, ``half_track`` and ``wheel_sign``.
+
+        A new controller is bound to ``Robot()`` (dt 0.1 s, L 0.1 m, paper sign).
+        """
+        if robot is not None:
+            if not isinstance(robot, Robot):
+                raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
+            self._core.setup(robot.dt, robot.half_track, robot.wheel_sign)
+        self._core.reset()
+
+    def step(
+        self, pose: Any, reference_pose: Any, v_r: float = 0.0, omega_r: float = 0.0, t: float = 0.0
+    ) -> tuple[float, float]:
+        """One control update.
+
+        Parameters
+        ----------
+        pose : array_like, shape (3,)
+            Measured ``(x [m], y [m], theta [rad])``.
+        reference_pose : array_like, shape (3,)
+            Reference ``(x_r, y_r, theta_r)`` at the same instant.
+        v_r, omega_r : float, optional
+            Reference linear [m/s] and angular [rad/s] speeds (used by feed-forward and Kanayama).
+        t : float, optional
+            Time [s] (no controller here depends on it).
+
+        Returns
+        -------
+        (float, float)
+            Wheel speed commands ``(vL, vR)`` [m/s].
+        """
+        return self._core.step(pose, reference_pose, float(v_r), float(omega_r), float(t))
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self._describe()}>"
+
+    def _describe(self) -> str:
+        return ""

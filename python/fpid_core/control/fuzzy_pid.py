@@ -1,0 +1,95 @@
+"""The paper's fuzzy PI+PD tracking controller: six FLC blocks, one per (error, wheel) pair."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..fuzzy import FIS, paper_flc
+from .base import FUZZY_PID_GAIN_NAMES, Controller, checked_error_frame, _gains
+
+
+class FuzzyPID(Controller):
+    """The paper's tracking controller: six fuzzy PI+PD blocks, one per (error, wheel) pair.
+
+    Each block computes ``E = sat(Ke e)``, ``CE = sat(Kd (e_k - e_{k-1}) / dt)`` (clipped to the FLC input
+    ranges, ``[-1, 1]`` for the paper FLC), ``uf = FLC(E, CE)`` and ``u_k = alpha sum_{i<=k} uf_i dt +
+    beta uf_k``. At the first step after :meth:`reset` the previous error is the current one, so ``CE = 0``.
+
+    Parameters
+    ----------
+    gains : array_like, shape (24,) or (6, 4)
+        Block-major: for blocks ``(x,L), (x,R), (y,L), (y,R), (theta,L), (theta,R)`` in this order, the four
+        gains ``Ke, Kd, alpha, beta``. So ``gains[4 b + 0..3]`` belong to block ``b = 2 j + w`` (error
+        ``j`` in x, y, theta; wheel ``w`` in L, R). Names: :data:`FUZZY_PID_GAIN_NAMES`.
+    fis : FIS or sequence of 6 FIS, optional
+        The fuzzy logic controller (2 inputs E, CE; 1 output), shared by all blocks or one per block.
+        Default: :func:`fpid_core.paper_flc` (inputs clamped to their range).
+    error_frame : {"robot", "global"}, optional
+        Frame of the position errors (see the module notes). Default "robot".
+    feedforward : bool, optional
+        Add the reference speeds ``(v_r, omega_r)`` mapped to wheels (off in the paper-literal controller).
+    samples : int, optional
+        Output samples for centroid defuzzification (MATLAB: 101).
+    sampling : {"linspace", "midpoint"}, optional
+        Output sample placement: MATLAB's (endpoints included) or fuzzylite's (cell midpoints).
+
+    Notes
+    -----
+    The blocks drive the wheels directly, so the gains' meaning depends on the robot's ``wheel_sign``: gains
+    tuned under one convention behave identically under the other with the L and R blocks swapped
+    (``gains.reshape(3, 2, 4)[:, ::-1]``). Feed-forward already follows the convention.
+    """
+
+    gain_names = FUZZY_PID_GAIN_NAMES
+
+    def __init__(
+        self,
+        gains: Any,
+        fis: FIS | Sequence[FIS] | None = None,
+        error_frame: str = "robot",
+        feedforward: bool = False,
+        *,
+        samples: int = 101,
+        sampling: str = "linspace",
+    ) -> None:
+        g = _gains(gains, 24, (6, 4), "FuzzyPID")
+        if fis is None:
+            fis = paper_flc()
+        systems = [fis] if isinstance(fis, FIS) else list(fis) if isinstance(fis, Sequence) else None
+        if systems is None or len(systems) not in (1, 6) or not all(isinstance(s, FIS) for s in systems):
+            raise TypeError("fis must be a FIS or a sequence of 6 FIS objects")
+        for k, s in enumerate(systems):
+            if s.n_inputs != 2 or s.n_outputs != 1:
+                raise ValueError(
+                    f"fis[{k}] must have 2 inputs (E, CE) and 1 output, got {s.n_inputs} inputs and {s.n_outputs} outputs"
+                )
+        self._fis = tuple(systems)
+        self._samples, self._sampling = samples, sampling
+        self._error_frame = checked_error_frame(error_frame)
+        self._feedforward = bool(feedforward)
+        engines = [s.engine(samples, sampling) for s in systems]
+        self._core = _core.FuzzyPID(engines, g, self._error_frame, self._feedforward)
+
+    error_frame = property(lambda self: self._error_frame)
+    feedforward = property(lambda self: self._feedforward)
+
+    @property
+    def fis(self) -> FIS | tuple[FIS, ...]:
+        """The FLC shared by all blocks, or the six per-block systems."""
+        return self._fis[0] if len(self._fis) == 1 else self._fis
+
+    @property
+    def last_uf(self) -> np.ndarray:
+        """FLC output ``uf`` of each block at the last :meth:`step`, shape (6,)."""
+        return np.array(self._core.last_uf)
+
+    def with_gains(self, gains: Any) -> FuzzyPID:
+        return FuzzyPID(gains, self.fis, self._error_frame, self._feedforward, samples=self._samples,
+                        sampling=self._sampling)
+
+    def _describe(self) -> str:
+        return f"error_frame={self._error_frame!r} feedforward={self._feedforward}"
