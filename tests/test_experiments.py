@@ -208,3 +208,29 @@ def test_bad_arguments_raise():
     cfg["setting"] = "missing"
     with pytest.raises(ValueError, match="setting"):
         run_paper_experiments(cfg, quick=True)
+
+
+def test_the_settings_are_the_shipped_toml_files():
+    from importlib import resources
+
+    from fpid_core.paper import experiments
+
+    tomllib = experiments.tomllib
+
+    for name in experiments.SETTINGS:
+        text = resources.files("fpid_core.paper").joinpath(f"settings/{name}.toml").read_text()
+        shipped = tomllib.loads(text)
+        ours = DEFAULT["settings"][name]
+        assert ours["stages"] == shipped["stages"] and ours["cost"] == shipped["cost"]
+        assert ours["description"] == shipped["description"]
+
+
+def test_an_unknown_setting_key_is_named_with_the_closest_known_one():
+    cfg = copy.deepcopy(DEFAULT)
+    cfg["settings"]["best"]["cost"]["windw"] = "paper"
+    with pytest.raises(ValueError, match=r"settings\.best\.cost\.windw: unknown key; did you mean 'window'\?"):
+        validate_config(cfg)
+    cfg = copy.deepcopy(DEFAULT)
+    cfg["settings"]["paper"]["stage"] = []
+    with pytest.raises(ValueError, match=r"settings\.paper\.stage: unknown key; did you mean 'stages'\?"):
+        validate_config(cfg)

@@ -1,6 +1,8 @@
 """The paper's experiments as data, and the function that tunes and evaluates them.
 
-:data:`DEFAULT` (the ``"best"`` setting) and :data:`PAPER` (the ``"paper"`` setting) are plain nested dicts
+The data are TOML files of this package: ``experiments.toml`` (cases, paths, controllers, time step) and
+one file per tuning setting, ``settings/paper.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
+``"best"`` setting) and :data:`PAPER` (the ``"paper"`` setting) are those files read into plain nested dicts
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too).
 
@@ -39,12 +41,20 @@ A bound is ``[lo, hi]`` (linear) or ``[lo, hi, "log"]`` (searched in log10, ``lo
 from __future__ import annotations
 
 import copy
+import difflib
 import math
+import sys
 import time
 from collections.abc import Callable, Mapping
+from importlib import resources
 from typing import Any
 
 import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib
 
 from ..tuning import recipes as _recipes
 from .. import trajectories
@@ -73,6 +83,8 @@ PAPER_TABLES: dict[str, list[float]] = {
 }
 
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
+#: The tuning settings shipped as ``settings/<name>.toml`` in this package.
+SETTINGS = ("paper", "best")
 _KINDS = ("fuzzy_pid", "pid", "kanayama")
 _PARAMETRIZATIONS = ("full", "mirrored")
 _COST_WEIGHTS = ("unit", "paper_ratio")
@@ -82,100 +94,38 @@ _FUZZY_GAINS = _recipes.FUZZY_GAINS
 _PID_GAINS = _recipes.PID_GAINS
 
 
-def _cases() -> dict[str, Any]:
-    start, robust = trajectories.PAPER_START, trajectories.ROBUST_START
-    return {
-        "infinity": {"path": "infinity", "initial_pose": list(start["infinity"]), "disturbance": None},
-        "star": {"path": "star", "initial_pose": list(start["star"]), "disturbance": None},
-        "infinity_robust": {"path": "infinity", "initial_pose": list(robust["infinity"]), "disturbance": "paper"},
-        "star_robust": {"path": "star", "initial_pose": list(robust["star"]), "disturbance": "paper"},
-    }
-
-
-def _controllers() -> dict[str, Any]:
-    return {
-        "fuzzy_pid": {"kind": "fuzzy_pid", "feedforward": False, "error_frame": "robot"},
-        "fuzzy_pid_ff": {"kind": "fuzzy_pid", "feedforward": True, "error_frame": "robot"},
-        "kanayama": {"kind": "kanayama"},
-        "pid": {"kind": "pid", "feedforward": False, "error_frame": "robot"},
-    }
-
-
-_PAPER_SETTING: dict[str, Any] = {
-    "description": "faithful: Yang's firefly 20 x 1000, raw distances, 24 free gains, nominal-only mse_path",
-    "parametrization": "full",
-    "bounds": {
-        # The prototype's bounds (docs/experiments.md: the prototype's bounds), the same for every block.
-        "fuzzy_pid": {"Ke": [0.0, 5.0], "Kd": [0.0, 1.0], "alpha": [-5.0, 5.0], "beta": [-5.0, 5.0]},
-        "pid": {"kp": [-50.0, 50.0], "ki": [-50.0, 50.0], "kd": [-5.0, 5.0]},
-        "kanayama": {"kx": [0.0, 20.0], "ky": [0.0, 200.0], "ktheta": [0.0, 30.0]},
-    },
-    "cost": {
-        "scenarios": ["nominal"],
-        "weights": "unit",
-        "window": "paper",
-        "smoothness": 0.0,
-        "divergence_cost": 1e3,
-        "runaway_bound": 1e3,
-    },
-    "stages": [
-        {"optimizer": "firefly", "n": 20, "generations": 1000, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
-         "normalized_distance": False},
-    ],
-    "quick_stages": [
-        {"optimizer": "firefly", "n": 6, "generations": 4, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
-         "normalized_distance": False},
-    ],
-}
-
-_BEST_SETTING: dict[str, Any] = {
-    "description": (
-        "mirrored loops, log bounds from the linearised gains, normalised distances, nominal + robust cost "
-        "in units of the paper's cells, firefly then a PSO polish"
-    ),
-    "parametrization": "mirrored",
-    # Magnitudes per loop (signs come from the mirroring), shared with the recipes of fpid_core.recipes.
-    "bounds": copy.deepcopy(_recipes.MIRRORED_BOUNDS),
-    "cost": {
-        "scenarios": ["nominal", "robust"],
-        "weights": "paper_ratio",
-        # The star's robust theta cell has the least slack (ratio ~1.05 at weight 1, seed 0): twice its
-        # weight trades the ample slack of its x cell for it (docs/experiments.md).
-        "cell_weights": {"star_robust": [1.0, 1.0, 2.0]},
-        "window": "paper",
-        "smoothness": 0.0,
-        "divergence_cost": 1e9,
-        "runaway_bound": 1e3,
-    },
-    "stages": [
-        {"optimizer": "firefly", "n": 20, "generations": 350, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
-         "normalized_distance": True},
-        {"optimizer": "pso", "n": 20, "generations": 100, "shrink": 0.05},
-    ],
-    "quick_stages": [
-        {"optimizer": "firefly", "n": 6, "generations": 3, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0,
-         "normalized_distance": True},
-        {"optimizer": "pso", "n": 4, "generations": 2, "shrink": 0.05},
-    ],
-}
+def _read_toml(name: str) -> dict[str, Any]:
+    return tomllib.loads(resources.files(__package__).joinpath(name).read_text(encoding="utf-8"))
 
 
 def _config(setting: str) -> dict[str, Any]:
+    # experiments.toml names the start poses ("nominal", "robust"); the poses themselves are the published
+    # ones (fpid_core.paper), so no number of the paper is written twice.
+    exp = _read_toml("experiments.toml")
+    poses = {"nominal": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+    cases = {
+        name: {"path": c["path"], "initial_pose": list(poses[c["start"]][c["path"]]),
+               "disturbance": None if c["disturbance"] == "none" else c["disturbance"]}
+        for name, c in exp["cases"].items()
+    }
+    settings = {}
+    for name in SETTINGS:
+        st = _read_toml(f"settings/{name}.toml")
+        if st.get("bounds") == "mirrored":
+            st["bounds"] = copy.deepcopy(_recipes.MIRRORED_BOUNDS)
+        settings[name] = st
     return {
-        "name": "paper-experiments",
-        "dt": 0.1,
-        "heading": "chord",
-        "windows": list(WINDOWS),
+        "name": exp["name"],
+        "dt": exp["dt"],
+        "heading": exp["heading"],
+        "windows": list(exp["windows"]),
         "paper_tables": copy.deepcopy(PAPER_TABLES),
-        "cases": _cases(),
-        "paths": {
-            "infinity": {"nominal": "infinity", "robust": "infinity_robust"},
-            "star": {"nominal": "star", "robust": "star_robust"},
-        },
-        "controllers": _controllers(),
-        "settings": {"paper": copy.deepcopy(_PAPER_SETTING), "best": copy.deepcopy(_BEST_SETTING)},
+        "cases": cases,
+        "paths": exp["paths"],
+        "controllers": exp["controllers"],
+        "settings": settings,
         "setting": setting,
-        "seeds": [0, 1, 2],
+        "seeds": exp["seeds"],
     }
 
 
@@ -206,6 +156,20 @@ def _check_bound(where: str, b: Any) -> None:
             _fail(where, f"bound scale must be 'log' or 'lin', got {b[2]!r}")
         if b[2] == "log" and not lo > 0:
             _fail(where, f"a log bound needs lo > 0, got {b!r}")
+
+
+#: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table.
+SETTING_KEYS = ("description", "parametrization", "bounds", "cost", "stages", "quick_stages")
+SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights", "window", "cell_scale", "smoothness", "divergence_cost",
+                     "runaway_bound")
+
+
+def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
+    for key in table:
+        if key not in keys:
+            close = difflib.get_close_matches(key, keys, n=1)
+            hint = f"did you mean {close[0]!r}?" if close else f"use {', '.join(keys)}"
+            _fail(f"{where}.{key}", f"unknown key; {hint}")
 
 
 def validate_config(config: Mapping[str, Any]) -> None:
@@ -244,6 +208,8 @@ def validate_config(config: Mapping[str, Any]) -> None:
         _fail("setting", f"{config['setting']!r} is not in settings ({', '.join(config['settings'])})")
     for sname, s in config["settings"].items():
         where = f"settings.{sname}"
+        _known(where, s, SETTING_KEYS)
+        _known(f"{where}.cost", s.get("cost", {}), SETTING_COST_KEYS)
         if s.get("parametrization") not in _PARAMETRIZATIONS:
             _fail(f"{where}.parametrization", f"must be one of {', '.join(_PARAMETRIZATIONS)}")
         cost = s.get("cost", {})
