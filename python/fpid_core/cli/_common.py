@@ -1,0 +1,56 @@
+"""What every command shares: exit codes, the one-line error, run metadata."""
+
+from __future__ import annotations
+
+import os
+import sys
+from importlib import resources
+from typing import Any
+
+from .._version import __version__
+
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class CommandError(Exception):
+    """An error to report in one line, without a traceback."""
+
+
+def default_config_text() -> str:
+    """The embedded starting-point configuration (TOML)."""
+    return resources.files("fpid_core.cli").joinpath("default.toml").read_text(encoding="utf-8")
+
+
+def print_metrics(title: str, result: Any) -> None:
+    print(title)
+    if result.diverged:
+        print(f"  diverged at sample {result.diverged_at}")
+    for window in ("paper", "strict"):
+        m = result.metrics[window]
+        print(
+            f"  {window:6s} MSE x {m['mse_x']:.4e}  y {m['mse_y']:.4e}  theta {m['mse_theta']:.4e}"
+            f"  path {m['mse_path']:.4e}"
+        )
+
+
+def run_metadata(command: str) -> dict[str, Any]:
+    import platform
+
+    import numpy as np
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    machine = f"{cpu}, {os.cpu_count()} logical cores" + (f", load {load:.1f} at start" if load is not None else "")
+    return {"version": __version__, "numpy": np.__version__, "python": platform.python_version(), "machine": machine,
+            "command": command}
+
+
+def close_figures() -> None:
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")

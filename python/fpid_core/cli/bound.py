@@ -1,0 +1,80 @@
+"""`fpid bound`: the open-loop bound of the paper's cases."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from .._version import __version__
+from ._common import CommandError, EXIT_OK
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser("bound", help="open-loop bound of the paper's cases: lowest MSE any command sequence reaches")
+    p.add_argument("--case", choices=("infinity", "star", "infinity_robust", "star_robust", "all"), default="all",
+                   help="a case of fpid_core.experiments (start pose, disturbance), or all (default)")
+    p.add_argument("--integration", choices=("paper", "euler"), default="paper",
+                   help="'paper' (default): Eq. 19-21 as printed; 'euler': explicit Euler")
+    p.add_argument("--wheel-speed-limit", type=float, default=None, metavar="V", help="wheel speed limit [m/s]")
+    p.add_argument("--wheel-accel-limit", type=float, default=None, metavar="A",
+                   help="wheel acceleration limit [m/s^2]")
+    p.add_argument("--window", choices=("paper", "strict"), default="paper",
+                   help="MSE over k = 1..N ('paper', default) or k = 0..N ('strict')")
+    p.add_argument("--starts", type=int, default=4, help="starts per cell (default 4)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random starts (default 0)")
+    p.add_argument("--max-nfev", type=int, default=None, metavar="N",
+                   help="evaluations per start and cell (default: fpid_core.bound.DEFAULT_MAX_NFEV)")
+    p.add_argument("--out", metavar="FILE.json", help="write the results as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """The open-loop bound of the paper's cases: the lowest MSE per cell any wheel-command sequence reaches."""
+    import math
+
+    from ..paper import experiments
+    from .._io import atomic_write_text, jsonable
+    from ..rollout.bound import open_loop_bound
+    from ..plant.robot import Robot
+
+    for option, value, lo in (("--starts", args.starts, 1), ("--seed", args.seed, 0), ("--max-nfev", args.max_nfev, 1)):
+        if value is not None and value < lo:
+            raise CommandError(f"{option} must be >= {lo}, got {value}")
+    limits = (("--wheel-speed-limit", args.wheel_speed_limit), ("--wheel-accel-limit", args.wheel_accel_limit))
+    for option, value in limits:
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise CommandError(f"{option} must be finite and > 0 (omit it for no limit), got {value}")
+    config = experiments.DEFAULT
+    names = list(config["cases"]) if args.case == "all" else [args.case]
+    robot = Robot(dt=config["dt"], integration=args.integration, wheel_speed_limit=args.wheel_speed_limit,
+                  wheel_accel_limit=args.wheel_accel_limit)
+    described = f"vmax {args.wheel_speed_limit or 'none'} m/s, a {args.wheel_accel_limit or 'none'} m/s^2"
+    print(f"fpid {__version__}: open-loop bound, integration '{args.integration}', {described}, window "
+          f"'{args.window}', {args.starts} starts, seed {args.seed}", file=sys.stderr)
+    results: dict[str, Any] = {}
+    print(f"{'case':16s} {'cell':9s} {'bound':>11s} {'paper':>11s} {'bound/paper':>11s}  converged")
+    for name in names:
+        case = config["cases"][name]
+        res = open_loop_bound(
+            experiments._reference(config, case["path"]), initial_pose=case["initial_pose"],
+            disturbance=experiments._disturbance(case["disturbance"]), robot=robot, window=args.window,
+            starts=args.starts, seed=args.seed, max_nfev=args.max_nfev,
+        )
+        paper = dict(zip(("mse_x", "mse_y", "mse_theta"), experiments.PAPER_TABLES[name]))
+        ratio = {c: v / paper[c] for c, v in res.cells.items()}
+        results[name] = {**res.to_dict(), "paper": paper, "ratio": ratio}
+        for note in res.settings["notes"]:
+            print(f"  note: {note}", file=sys.stderr)
+        for c, v in res.cells.items():
+            mark = "yes" if res.converged[c] else "NO"
+            print(f"{name:16s} {c:9s} {v:11.4e} {paper[c]:11.4e} {ratio[c]:11.4g}  {mark}")
+        print(f"  {name}: {res.time_s:.1f} s, {sum(res.nfev.values())} evaluations", file=sys.stderr)
+    if args.out:
+        payload = {"version": __version__, "command": "fpid bound", "options": {
+            k: getattr(args, k) for k in ("case", "integration", "wheel_speed_limit", "wheel_accel_limit", "window",
+                                          "starts", "seed", "max_nfev")}, "cases": results}
+        atomic_write_text(args.out, json.dumps(jsonable(payload), indent=2) + "\n")
+        print(f"wrote {args.out}", file=sys.stderr)
+    return EXIT_OK

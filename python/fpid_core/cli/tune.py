@@ -1,0 +1,57 @@
+"""`fpid tune CONFIG.toml`: tune the controller a configuration describes."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+from ._common import CommandError, EXIT_INTERRUPTED, EXIT_OK
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser("tune", help="tune a controller from a configuration file")
+    p.add_argument("config", help="TOML configuration (see `fpid config`)")
+    p.add_argument("--out", default="fpid-tune", help="folder for result.json and the checkpoint (default: fpid-tune)")
+    p.add_argument("--resume", action="store_true", help="continue from the folder's checkpoint")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
+    from . import config as cfgmod
+    from ..tuning.tuner import tune
+
+    cfg = cfgmod.load(args.config)
+    ref = cfg.reference()
+    robot = cfg.robot(ref)
+    scenarios = [sc for _, sc in cfg.scenarios(ref)]
+    name, options = cfg.tune_options()
+    kwargs = {**options, **cfg.controller_options(), "robot": robot, "seed": cfg.seed, "threads": cfg.threads}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    staged = name is None or options.get("recipe") not in (None, "paper")
+    if staged and args.resume:
+        raise CommandError("--resume needs a single-stage run: set [optimizer] name = \"firefly\" (or \"pso\") "
+                           "to tune with one optimizer and checkpoints")
+    if not staged:
+        # Checkpoints hold one optimizer's state: only single-stage runs write them.
+        kwargs["checkpoint"] = out / "checkpoint.json"
+        if args.resume:
+            kwargs["resume"] = out / "checkpoint.json"
+    try:
+        # The quality check's warnings (worse than Kanayama, saturating, chattering) are the user's to read,
+        # in the result file and here, not an exception.
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UserWarning)
+            result = tune(scenarios, cfg.controller_kind(), name, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise cfg.api_error(exc, ("optimizer", "cost", "controller")) from None
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    result.save(out / "result.json")
+    print(f"{result.message}: cost {result.fun:.6g} after {result.nfev} evaluations; wrote {out / 'result.json'}")
+    print(f"next: set [controller] gains_from = \"{(out / 'result.json').as_posix()}\" and run `fpid simulate`")
+    return EXIT_INTERRUPTED if result.message == "interrupted" else EXIT_OK

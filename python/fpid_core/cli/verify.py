@@ -1,0 +1,35 @@
+"""`fpid verify RESULTS.json`: re-simulate the stored gains of `fpid reproduce`, bit for bit."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from ._common import CommandError, EXIT_OK
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser("verify", help="re-simulate the gains of an fpid reproduce results.json, bit for bit")
+    p.add_argument("results", help="results.json written by fpid reproduce")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Re-simulate the gains stored in an ``fpid reproduce`` results.json and check every cell bit for bit."""
+    from ..paper import protocol
+    from .._io import decode_nonfinite
+
+    path = Path(args.results)
+    try:
+        results = decode_nonfinite(json.loads(path.read_text(encoding="utf-8")))
+    except json.JSONDecodeError as e:
+        raise CommandError(f"{path}: not JSON ({e})") from None
+    if not isinstance(results, dict):
+        raise CommandError(f"{path}: not an fpid reproduce results file")
+    protocol.verify(results)
+    n = sum(len(variants) for robots in results["runs"].values() for paths in robots.values()
+            for variants in paths.values())
+    print(f"{path}: every stored cell re-simulates bit for bit ({len(results['runs'])} seed(s), {n} tunings)")
+    return EXIT_OK
