@@ -589,7 +589,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     n_batch = 20_000 if quick else 100_000
     Xb = lo + (hi - lo) * rng.random((n_batch, len(ctl.inputs)))
     for samples, sampling in sorted(configs):
-        eng = fis.engine(samples, sampling)
+        eng = fis._engine(samples, sampling)
         key = f"{sampling}{samples}"
         log(f"fpid {key}: single and batch")
         fis_call = fpid_single_call(fis, samples, sampling)

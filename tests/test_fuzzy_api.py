@@ -129,9 +129,9 @@ def test_samples_and_sampling_options():
     errors = [abs(off.evaluate([0.5], samples=n) - exact) for n in (11, 101, 1001)]
     assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-5
     # engines are cached per (samples, sampling)
-    assert fis.engine() is fis.engine(101, "linspace")
-    assert fis.engine(7, "midpoint") is not fis.engine(7, "linspace")
-    assert fis.engine(7, "midpoint").samples == 7 and fis.engine(7, "midpoint").sampling == "midpoint"
+    assert fis._engine() is fis._engine(101, "linspace")
+    assert fis._engine(7, "midpoint") is not fis._engine(7, "linspace")
+    assert fis._engine(7, "midpoint").samples == 7 and fis._engine(7, "midpoint").sampling == "midpoint"
 
 
 def test_no_fire_value_and_clamp_are_reported():
@@ -143,7 +143,7 @@ def test_no_fire_value_and_clamp_are_reported():
         clamp_inputs=True,
     )
     assert fis.no_fire_value == -1.0 and fis.clamp_inputs
-    assert fis.engine().no_fire_value == -1.0 and fis.engine().clamp_inputs
+    assert fis._engine().no_fire_value == -1.0 and fis._engine().clamp_inputs
     assert fis.evaluate([0.5]) == -1.0
     assert fis.evaluate([-3.0]) == fis.evaluate([0.0]) == -1.0  # clamped to 0, where A is 0
     assert fis.evaluate([0.1]) == pytest.approx(3.0, abs=1e-12)
@@ -179,18 +179,18 @@ def test_changes_reach_the_engine():
 
 
 def test_spec_round_trip_and_equality(paper):
-    again = FIS.from_spec(paper.to_spec(), clamp_inputs=True)
+    again = FIS._from_spec(paper._to_spec(), clamp_inputs=True)
     assert again == paper
-    assert FIS.from_spec(paper.to_spec(), clamp_inputs=False) != paper
+    assert FIS._from_spec(paper._to_spec(), clamp_inputs=False) != paper
     assert fpid_core.paper_flc(sigma=0.2) != paper
     assert fpid_core.paper_flc(no_fire_value=0.0) != paper
-    assert FIS.from_spec(paper.to_spec()) != FIS.from_spec(paper.to_spec(), no_fire_value=1.0)
-    assert paper != "paper" and paper != paper.to_spec()
-    other_method = FIS.from_spec(paper.to_spec(), clamp_inputs=True)
+    assert FIS._from_spec(paper._to_spec()) != FIS._from_spec(paper._to_spec(), no_fire_value=1.0)
+    assert paper != "paper" and paper != paper._to_spec()
+    other_method = FIS._from_spec(paper._to_spec(), clamp_inputs=True)
     assert other_method == paper
     with pytest.raises(TypeError):
         hash(paper)
-    spec = paper.to_spec()
+    spec = paper._to_spec()
     assert spec.type == "mamdani" and spec.defuzz == "centroid" and len(spec.rules) == 49
     assert spec.inputs[0].mfs[3].params == [0.1416, 0.0]
 
@@ -269,7 +269,7 @@ def test_bad_sampling_options(paper):
     with pytest.raises(TypeError, match=r"samples must be an integer"):
         paper.evaluate([0.0, 0.0], samples=2.5)
     with pytest.raises(TypeError, match=r"samples must be an integer"):
-        paper.engine(samples=True)
+        paper._engine(samples=True)
     with pytest.raises(ValueError, match=r"sampling must be one of linspace, midpoint; got 'foo'"):
         paper.evaluate([0.0, 0.0], sampling="foo")
     with pytest.raises(TypeError, match=r"sampling must be a string"):

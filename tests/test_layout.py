@@ -42,3 +42,24 @@ def test_every_stage_is_a_package(stage):
 def test_an_unknown_module_is_still_an_import_error():
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("fpid_core.no_such_module")
+
+
+def test_the_core_types_are_private_and_their_old_public_spellings_warn():
+    flc = fpid_core.paper_flc()
+    with pytest.warns(DeprecationWarning, match=r"FIS\.engine\(\) exposes the compiled core"):
+        eng = flc.engine()
+    assert eng is flc._engine()
+    with pytest.warns(DeprecationWarning, match=r"FIS\.to_spec\(\)"):
+        spec = flc.to_spec()
+    with pytest.warns(DeprecationWarning, match=r"FIS\.from_spec\(\)"):
+        assert fpid_core.FIS.from_spec(spec, clamp_inputs=True) == flc
+
+
+def test_simulate_with_a_core_controller_warns_and_gives_the_same_run():
+    import numpy as np
+
+    ref = fpid_core.trajectories.circle(1.0, 0.5, duration=2.0)
+    ctl = fpid_core.Kanayama()
+    with pytest.warns(DeprecationWarning, match="compiled core controller is deprecated"):
+        old = fpid_core.simulate(ref, ctl._core)
+    np.testing.assert_array_equal(old.pose, fpid_core.simulate(ref, ctl).pose)

@@ -71,7 +71,7 @@ class FuzzyPID(Controller):
         self._samples, self._sampling = samples, sampling
         self._error_frame = checked_error_frame(error_frame)
         self._feedforward = bool(feedforward)
-        engines = [s.engine(samples, sampling) for s in systems]
+        engines = [s._engine(samples, sampling) for s in systems]
         self._core = _core.FuzzyPID(engines, g, self._error_frame, self._feedforward)
 
     error_frame = property(lambda self: self._error_frame)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -181,6 +182,11 @@ class Trace:
     outputs: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
+def _deprecated(what: str) -> None:
+    warnings.warn(f"{what} exposes the compiled core and will be removed in fpid 0.3; FIS.evaluate, FIS.trace "
+                  "and read_fis/write_fis cover what it was used for", DeprecationWarning, stacklevel=3)
+
+
 class FIS:
     """A fuzzy inference system with MATLAB Fuzzy Logic Toolbox semantics.
 
@@ -334,7 +340,7 @@ class FIS:
         return self
 
     # -- conversion ------------------------------------------------------------------------------------
-    def to_spec(self) -> _core.FisSpec:
+    def _to_spec(self) -> _core.FisSpec:
         """The plain C++ description of this system (validated on use)."""
         s = _core.FisSpec()
         s.name = self._name
@@ -348,7 +354,7 @@ class FIS:
         return s
 
     @classmethod
-    def from_spec(cls, spec: _core.FisSpec, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
+    def _from_spec(cls, spec: _core.FisSpec, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
         """Build a FIS from a :class:`fpid_core._core.FisSpec`."""
 
         def var(v: _core.Variable) -> Variable:
@@ -369,7 +375,7 @@ class FIS:
             no_fire_value=no_fire_value,
         )
 
-    def engine(self, samples: int = 101, sampling: str = "linspace") -> _core.FuzzyEngine:
+    def _engine(self, samples: int = 101, sampling: str = "linspace") -> _core.FuzzyEngine:
         """The compiled C++ engine for this system and output sampling (cached).
 
         Raises
@@ -385,13 +391,30 @@ class FIS:
         key = (int(samples), sampling)
         eng = self._engines.get(key)
         if eng is None:
-            eng = _core.FuzzyEngine(self.to_spec(), int(samples), sampling, self._clamp, self._no_fire)
+            eng = _core.FuzzyEngine(self._to_spec(), int(samples), sampling, self._clamp, self._no_fire)
             self._engines[key] = eng
         return eng
 
+    # The core's types are not part of the public API; these names stay for one release.
+    def to_spec(self) -> _core.FisSpec:
+        """Deprecated: the core's description of this system (private from fpid 0.2)."""
+        _deprecated("FIS.to_spec()")
+        return self._to_spec()
+
+    @classmethod
+    def from_spec(cls, spec: _core.FisSpec, **kwargs: Any) -> FIS:
+        """Deprecated: build a FIS from the core's description (private from fpid 0.2)."""
+        _deprecated("FIS.from_spec()")
+        return cls._from_spec(spec, **kwargs)
+
+    def engine(self, samples: int = 101, sampling: str = "linspace") -> _core.FuzzyEngine:
+        """Deprecated: the compiled engine (private from fpid 0.2); use :meth:`evaluate` or :meth:`trace`."""
+        _deprecated("FIS.engine()")
+        return self._engine(samples, sampling)
+
     def validate(self) -> None:
         """Raise ValueError if the system cannot be evaluated."""
-        self.engine()
+        self._engine()
 
     # -- evaluation ------------------------------------------------------------------------------------
     def evaluate(self, X: Any, samples: int = 101, sampling: str = "linspace", threads: int | None = None) -> Any:
@@ -415,7 +438,7 @@ class FIS:
             One row: a float (one output) or shape ``(n_outputs,)``. A batch: shape ``(n,)`` (one output)
             or ``(n, n_outputs)``.
         """
-        eng = self.engine(samples, sampling)
+        eng = self._engine(samples, sampling)
         try:
             x = np.asarray(X, dtype=float)
         except (TypeError, ValueError):
@@ -432,7 +455,7 @@ class FIS:
 
     def trace(self, x: Any, samples: int = 101, sampling: str = "linspace") -> Trace:
         """Fuzzified inputs, rule firing strengths and aggregated output sets for one evaluation."""
-        d = self.engine(samples, sampling).trace(np.asarray(x, dtype=float))
+        d = self._engine(samples, sampling).trace(np.asarray(x, dtype=float))
         return Trace(
             input_memberships=[np.asarray(m) for m in d["input_memberships"]],
             firing_strengths=np.asarray(d["firing_strengths"]),

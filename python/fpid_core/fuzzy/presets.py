@@ -29,4 +29,4 @@ def paper_flc(*, sigma: float = 0.1416, clamp_inputs: bool = True, no_fire_value
     """
     if not isinstance(sigma, (int, float)) or not sigma > 0:
         raise ValueError(f"sigma must be a positive number, got {sigma!r}")
-    return FIS.from_spec(_core.paper_flc_spec(float(sigma)), clamp_inputs=clamp_inputs, no_fire_value=no_fire_value)
+    return FIS._from_spec(_core.paper_flc_spec(float(sigma)), clamp_inputs=clamp_inputs, no_fire_value=no_fire_value)

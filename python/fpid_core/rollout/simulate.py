@@ -21,6 +21,7 @@ Divergence: a non-finite command or pose, or ``|x|``, ``|y|`` or ``|theta|`` abo
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -131,6 +132,8 @@ def _core_controller(controller: Any) -> _core.Controller:
     if isinstance(controller, Controller):
         return controller._core
     if isinstance(controller, _core.Controller):
+        warnings.warn("passing a compiled core controller is deprecated and will be refused in fpid 0.3; pass "
+                      "FuzzyPID, PID or Kanayama", DeprecationWarning, stacklevel=3)
         return controller
     raise TypeError(f"controller must be a fpid_core controller (FuzzyPID, PID, Kanayama), got {type(controller).__name__}")
 
