@@ -63,3 +63,35 @@ def test_simulate_with_a_core_controller_warns_and_gives_the_same_run():
     with pytest.warns(DeprecationWarning, match="compiled core controller is deprecated"):
         old = fpid_core.simulate(ref, ctl._core)
     np.testing.assert_array_equal(old.pose, fpid_core.simulate(ref, ctl).pose)
+
+
+# The data flow's order (docs/architecture.md): a module may import its own stage, the private helpers, and
+# stages of a lower rank only.
+RANK = {"trajectories": 1, "fuzzy": 1, "plant": 2, "control": 3, "rollout": 4, "optimize": 4, "tuning": 5,
+        "paper": 6, "report": 7, "plotting": 7, "cli": 8}
+
+
+def _stage_imports():
+    import ast
+    from pathlib import Path
+
+    root = Path(fpid_core.__file__).parent
+    for f in sorted(root.rglob("*.py")):
+        rel = f.relative_to(root)
+        if len(rel.parts) < 2:
+            continue  # the top-level package and its private helpers
+        pkg = list(rel.parent.parts)
+        for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                full = pkg[: len(pkg) - node.level + 1] + (node.module.split(".") if node.module else [])
+                for target in ([full[0]] if full else [a.name for a in node.names]):
+                    yield str(rel), rel.parts[0], target
+
+
+def test_no_stage_imports_a_later_stage():
+    seen = set()
+    for where, stage, target in _stage_imports():
+        seen.add(stage)
+        if target in RANK and target != stage:
+            assert RANK[target] < RANK[stage], f"{where} imports {target}, a later stage than {stage}"
+    assert seen == set(RANK)
