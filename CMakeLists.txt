@@ -29,7 +29,8 @@ if(FPID_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-file(GLOB FPID_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
+# Sources live in one folder per data-flow stage (cpp/src/<stage>/), mirroring cpp/include/fpid/<stage>/.
+file(GLOB_RECURSE FPID_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
 add_library(fpid STATIC ${FPID_SOURCES})
 add_library(fpid::fpid ALIAS fpid)
 target_include_directories(fpid PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>)

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "bench.hpp"
-#include "fpid/fuzzy.hpp"
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/engine.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 namespace {
 

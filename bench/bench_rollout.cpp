@@ -13,9 +13,10 @@
 #include <vector>
 
 #include "bench.hpp"
-#include "fpid/controllers.hpp"
-#include "fpid/firefly.hpp"
-#include "fpid/rollout.hpp"
+#include "fpid/control/controllers.hpp"
+#include "fpid/optimize/firefly.hpp"
+#include "fpid/rollout/population.hpp"
+#include "fpid/rollout/rollout.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 // row per sample (fpid_core.trajectories.infinity().as_array()); the start pose is the first line of GAINS.txt
 // ("x y theta"), the 24 gains (block-major Ke, Kd, alpha, beta) the second.
 //
-// The loop mirrors cpp/src/rollout.cpp and controllers.cpp with the options off (no noise, delay, saturation,
+// The loop mirrors cpp/src/rollout/rollout.cpp and cpp/src/control/controllers.cpp with the options off (no noise, delay, saturation,
 // disturbance, feed-forward): robot-frame errors; per block E = sat(Ke e), CE = sat(Kd (e - e_prev) / dt) with
 // CE = 0 at the first step, uf = FLC(E, CE), integral += uf dt, u = alpha integral + beta uf; vL = sum of the
 // (j, L) blocks, vR = sum of the (j, R) blocks; Eq. 19-21 with the paper's wheel sign. The cost is

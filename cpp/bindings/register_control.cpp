@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "common.hpp"
-#include "fpid/controllers.hpp"
+#include "fpid/control/controllers.hpp"
 #include "robot_common.hpp"
 
 namespace py = pybind11;

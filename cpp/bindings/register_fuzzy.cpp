@@ -1,8 +1,8 @@
 #include <pybind11/stl.h>
 
 #include "common.hpp"
-#include "fpid/fuzzy.hpp"
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/engine.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 namespace py = pybind11;
 using namespace fpid::fuzzy;

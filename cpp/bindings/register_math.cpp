@@ -1,8 +1,8 @@
-// fpid_core._core.libm_*: the C library's elementwise math on float64 arrays (see fpid/libm.hpp for why).
+// fpid_core._core.libm_*: the C library's elementwise math on float64 arrays (see fpid/util/libm.hpp for why).
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 
-#include "fpid/libm.hpp"
+#include "fpid/util/libm.hpp"
 
 namespace py = pybind11;
 

@@ -17,9 +17,9 @@
 #include <string>
 
 #include "common.hpp"
-#include "fpid/firefly.hpp"
-#include "fpid/pso.hpp"
-#include "fpid/testfunctions.hpp"
+#include "fpid/optimize/firefly.hpp"
+#include "fpid/optimize/pso.hpp"
+#include "fpid/optimize/testfunctions.hpp"
 
 namespace py = pybind11;
 using namespace fpid::opt;

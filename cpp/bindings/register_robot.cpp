@@ -1,5 +1,5 @@
 #include "common.hpp"
-#include "fpid/robot.hpp"
+#include "fpid/plant/robot.hpp"
 #include "robot_common.hpp"
 
 namespace py = pybind11;

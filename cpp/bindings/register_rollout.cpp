@@ -6,7 +6,8 @@
 #include <memory>
 
 #include "common.hpp"
-#include "fpid/rollout.hpp"
+#include "fpid/rollout/population.hpp"
+#include "fpid/rollout/rollout.hpp"
 #include "robot_common.hpp"
 
 namespace py = pybind11;

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "common.hpp"
-#include "fpid/controllers.hpp"
-#include "fpid/robot.hpp"
+#include "fpid/control/controllers.hpp"
+#include "fpid/plant/robot.hpp"
 
 namespace fpid_py {
 

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 int main() {
     using namespace fpid::fuzzy;

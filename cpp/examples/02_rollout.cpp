@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "fpid/controllers.hpp"
-#include "fpid/rollout.hpp"
+#include "fpid/control/controllers.hpp"
+#include "fpid/rollout/rollout.hpp"
 #include "reference_paths.hpp"
 
 int main() {

@@ -8,9 +8,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "fpid/controllers.hpp"
-#include "fpid/firefly.hpp"
-#include "fpid/rollout.hpp"
+#include "fpid/control/controllers.hpp"
+#include "fpid/optimize/firefly.hpp"
+#include "fpid/rollout/population.hpp"
+#include "fpid/rollout/rollout.hpp"
 #include "reference_paths.hpp"
 
 namespace {

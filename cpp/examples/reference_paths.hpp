@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstddef>
 
-#include "fpid/robot.hpp"
-#include "fpid/rollout.hpp"
+#include "fpid/plant/robot.hpp"
+#include "fpid/rollout/rollout.hpp"
 
 namespace examples {
 

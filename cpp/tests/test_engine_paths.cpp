@@ -3,7 +3,7 @@
 
 #include <doctest/doctest.h>
 
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 using namespace fpid::fuzzy;
 

@@ -8,10 +8,13 @@
 
 #include <doctest/doctest.h>
 
-#include "fpid/firefly.hpp"
-#include "fpid/parallel.hpp"
-#include "fpid/pso.hpp"
-#include "fpid/testfunctions.hpp"
+#include <cstdint>
+#include <cstring>
+
+#include "fpid/optimize/firefly.hpp"
+#include "fpid/optimize/pso.hpp"
+#include "fpid/optimize/testfunctions.hpp"
+#include "fpid/util/parallel.hpp"
 
 using namespace fpid::opt;
 
@@ -468,4 +471,83 @@ TEST_CASE("resume: a state that does not fit the run throws before any evaluatio
     po.generations = 10;
     CHECK_THROWS_AS(pso(counting, lo, hi, po, {}, &good), std::invalid_argument);
     CHECK(evaluations == 0);
+}
+
+// -- every evaluated point, bit for bit -----------------------------------------------------------------------
+
+namespace {
+
+// FNV-1a over the bits of every evaluated row and its cost, in evaluation order.
+std::uint64_t fingerprint(const Recorder& rec) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    const auto mix = [&h](double v) {
+        std::uint64_t b;
+        std::memcpy(&b, &v, sizeof b);
+        for (int k = 0; k < 8; ++k) h = (h ^ ((b >> (8 * k)) & 0xff)) * 0x100000001b3ULL;
+    };
+    for (std::size_t i = 0; i < rec.rows.size(); ++i) {
+        for (double v : rec.rows[i]) mix(v);
+        mix(rec.costs[i]);
+    }
+    return h;
+}
+
+// The optimizers' four configurations of these tests: firefly with raw and normalized distances, PSO with and
+// without velocity clamping, each with a partial last generation (max_evals = 53 of 60).
+Result run_config(int config, Recorder& rec, const Callback& cb = {}, const OptimizerState* resume = nullptr) {
+    const auto lo = filled(5, -4), hi = filled(5, 3);
+    if (config < 2) {
+        FireflyOptions o;
+        o.n = 10;
+        o.generations = 6;
+        o.seed = 11;
+        o.normalized_distance = config == 1;
+        o.max_evals = 53;
+        return firefly(rec.objective(testfn::Name::rastrigin), lo, hi, o, cb, resume);
+    }
+    PsoOptions o;
+    o.n = 10;
+    o.generations = 6;
+    o.seed = 11;
+    o.velocity_clamp = config == 3 ? 0.2 : 0.0;
+    o.max_evals = 53;
+    return pso(rec.objective(testfn::Name::rastrigin), lo, hi, o, cb, resume);
+}
+
+}  // namespace
+
+TEST_CASE("optimizers: every evaluated point and cost keeps its bits") {
+    // Recorded before firefly and PSO moved onto the shared driver; any change to a draw, a move or the order
+    // of evaluations changes these.
+    const std::uint64_t expected[4] = {12006257143180568822ULL, 266914556864125994ULL, 17542573758573054307ULL,
+                                       2640763477121991938ULL};
+    for (int config = 0; config < 4; ++config) {
+        Recorder rec;
+        run_config(config, rec);
+        CHECK(rec.rows.size() == 53);
+        INFO("config " << config << ": fingerprint " << fingerprint(rec));
+        CHECK(fingerprint(rec) == expected[config]);
+    }
+}
+
+TEST_CASE("optimizers: interrupted at any generation and resumed, the same points are evaluated") {
+    for (int config = 0; config < 4; ++config) {
+        Recorder full;
+        run_config(config, full);
+        for (std::size_t k = 1; k <= 5; ++k) {
+            Recorder rec;
+            OptimizerState seen;
+            run_config(config, rec, [&](const Progress& p) {
+                if (p.generation != k) return false;
+                seen = p.state();
+                return true;
+            });
+            REQUIRE(seen.generation == k);
+            CHECK(rec.rows.size() == 10 * k);
+            const Result tail = run_config(config, rec, {}, &seen);
+            CHECK(rec.rows == full.rows);
+            CHECK(rec.costs == full.costs);
+            CHECK(tail.nfev == 53);
+        }
+    }
 }

@@ -9,8 +9,8 @@
 
 #include <doctest/doctest.h>
 
-#include "fpid/fuzzy.hpp"
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/engine.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 using namespace fpid::fuzzy;
 

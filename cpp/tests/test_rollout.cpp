@@ -4,8 +4,9 @@
 
 #include <doctest/doctest.h>
 
-#include "fpid/controllers.hpp"
-#include "fpid/rollout.hpp"
+#include "fpid/control/controllers.hpp"
+#include "fpid/rollout/population.hpp"
+#include "fpid/rollout/rollout.hpp"
 
 using namespace fpid;
 

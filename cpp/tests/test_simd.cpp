@@ -6,7 +6,7 @@
 
 #include <doctest/doctest.h>
 
-#include "../src/simd.hpp"
+#include "../src/fuzzy/simd.hpp"
 
 using namespace fpid::simd;
 

@@ -11,8 +11,8 @@
 #include <memory>
 #include <string>
 
-#include "fpid/fuzzy.hpp"
-#include "fpid/robot.hpp"
+#include "fpid/fuzzy/engine.hpp"
+#include "fpid/plant/robot.hpp"
 
 namespace fpid {
 

@@ -1,82 +1,20 @@
-// Mamdani and Sugeno fuzzy inference with MATLAB Fuzzy Logic Toolbox semantics.
-//
-// A FisSpec is plain data (what a .fis file holds). An Engine compiles a validated spec for one choice of
-// output sampling and is then immutable: evaluate() may be called from any number of threads at once.
-// All quantities are dimensionless: the engine maps numbers in the variables' ranges to numbers.
+// A compiled fuzzy inference system: the spec tabulated for one choice of output sampling, then immutable.
+// evaluate() may be called from any number of threads at once. Inputs and outputs are numbers in the units
+// of the spec's variables (dimensionless for the paper's controller).
 #pragma once
 
 #include <cstddef>
 #include <optional>
-#include <string>
+#include <utility>
 #include <vector>
+
+#include "fpid/fuzzy/spec.hpp"
 
 namespace fpid::fuzzy {
 
-// Parameter order is MATLAB's (gaussmf [sigma c], trimf [a b c], ...). constant and linear are Sugeno
-// output terms: constant [k], linear [p1 .. pm k] for m inputs.
-enum class MFType { gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf, constant, linear };
-
-const char* to_string(MFType t);
-std::optional<MFType> mf_type_from_string(const std::string& name);
-// Number of parameters an MF of this type takes; n_inputs matters only for linear.
-std::size_t mf_param_count(MFType t, std::size_t n_inputs);
-
-struct MembershipFunction {
-    std::string name;
-    MFType type = MFType::gaussmf;
-    std::vector<double> params;
-};
-
-// Membership degree of x. For constant/linear terms this is not defined; see sugeno_term_value.
-double membership(const MembershipFunction& mf, double x);
-
-struct Variable {
-    std::string name;
-    double lo = -1.0;  // range of the universe of discourse
-    double hi = 1.0;
-    std::vector<MembershipFunction> mfs;
-};
-
-enum class Connective { and_, or_ };
-
-// One row of a .fis [Rules] section. Indices are 1-based MF numbers, 0 = variable not used,
-// negative = NOT (1 - mu). consequent has one entry per output.
-struct Rule {
-    std::vector<int> antecedent;
-    std::vector<int> consequent;
-    double weight = 1.0;  // in [0, 1]; multiplies the firing strength
-    Connective connective = Connective::and_;
-};
-
-enum class FisType { mamdani, sugeno };
-enum class AndMethod { min, prod };
-enum class OrMethod { max, probor };
-enum class ImpMethod { min, prod };
-enum class AggMethod { max, sum, probor };
-enum class Defuzz { centroid, bisector, mom, som, lom, wtaver, wtsum };
 // linspace: N points from lo to hi, endpoints included (MATLAB evalfis, N = 101 by default).
 // midpoint: N cell midpoints lo + (k + 1/2)(hi - lo)/N (fuzzylite).
 enum class Sampling { linspace, midpoint };
-
-struct FisSpec {
-    std::string name = "fis";
-    FisType type = FisType::mamdani;
-    AndMethod and_method = AndMethod::min;
-    OrMethod or_method = OrMethod::max;
-    ImpMethod imp_method = ImpMethod::min;
-    AggMethod agg_method = AggMethod::max;
-    Defuzz defuzz = Defuzz::centroid;
-    std::vector<Variable> inputs;
-    std::vector<Variable> outputs;
-    std::vector<Rule> rules;
-};
-
-// Checks parameter count, finiteness and shape constraints (sigma > 0, a <= b <= c, ...); `at` prefixes the
-// message. Throws std::invalid_argument.
-void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_t n_inputs);
-
-// Throws std::invalid_argument naming the offending part (e.g. "inputs[1].mfs[2] 'PS': sigma must be > 0").
-void validate(const FisSpec& spec);
 
 struct EngineOptions {
     int samples = 101;  // output sample count for Mamdani defuzzification, >= 2

@@ -1,4 +1,4 @@
-#include "fpid/libm.hpp"
+#include "fpid/util/libm.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "fpid/testfunctions.hpp"
+#include "fpid/optimize/testfunctions.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "fpid/metrics.hpp"
+#include "fpid/rollout/metrics.hpp"
 
 #include <cmath>
 #include <initializer_list>

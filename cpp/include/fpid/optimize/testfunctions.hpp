@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "fpid/objective.hpp"
+#include "fpid/optimize/objective.hpp"
 
 namespace fpid::opt::testfn {
 

@@ -1,4 +1,4 @@
-#include "fpid/pso.hpp"
+#include "fpid/optimize/pso.hpp"
 
 #include <algorithm>
 #include <cmath>

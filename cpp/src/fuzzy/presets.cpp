@@ -1,4 +1,4 @@
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 namespace fpid::fuzzy {
 

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "fpid/objective.hpp"
+#include "fpid/optimize/objective.hpp"
 
 namespace fpid::opt {
 

@@ -1,4 +1,4 @@
-#include "fpid/objective.hpp"
+#include "fpid/optimize/objective.hpp"
 
 #include <algorithm>
 #include <cmath>

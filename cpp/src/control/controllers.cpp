@@ -1,13 +1,13 @@
-#include "fpid/controllers.hpp"
+#include "fpid/control/controllers.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
-#include "fpid/presets.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
-#include "errors.hpp"
+#include "../util/errors.hpp"
 
 namespace fpid {
 

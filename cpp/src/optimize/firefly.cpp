@@ -1,4 +1,4 @@
-#include "fpid/firefly.hpp"
+#include "fpid/optimize/firefly.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "fpid/robot.hpp"
+#include "fpid/plant/robot.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
-#include "errors.hpp"
+#include "../util/errors.hpp"
 
 namespace fpid {
 

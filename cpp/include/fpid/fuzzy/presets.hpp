@@ -1,7 +1,7 @@
 // Ready-made fuzzy systems from the literature.
 #pragma once
 
-#include "fpid/fuzzy.hpp"
+#include "fpid/fuzzy/engine.hpp"
 
 namespace fpid::fuzzy {
 

@@ -1,4 +1,4 @@
-// Closed-loop rollouts: one simulation with full records, and the cost of a whole optimizer population.
+// Closed-loop rollouts: one simulation of a controller on the robot along a reference, with full records.
 //
 // Timing: at sample k the controller sees the (possibly noisy) pose and the reference at t_k; its command,
 // after the actuation chain of RobotParams, is integrated over [t_k, t_k+1]. Samples k = 0..N are recorded;
@@ -11,12 +11,11 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 #include <vector>
 
-#include "fpid/controllers.hpp"
-#include "fpid/metrics.hpp"
-#include "fpid/robot.hpp"
+#include "fpid/control/controllers.hpp"
+#include "fpid/rollout/metrics.hpp"
+#include "fpid/plant/robot.hpp"
 
 namespace fpid {
 
@@ -72,44 +71,5 @@ struct SimResult {
 // inputs (std::invalid_argument).
 SimResult simulate(const Reference& reference, Controller& controller, const RobotParams& robot,
                    const Pose& initial_pose, const Disturbance& disturbance = {}, const SimOptions& options = {});
-
-// One case of a tuning cost: a reference, where the robot starts and what disturbs it.
-struct Scenario {
-    Reference reference;
-    Pose initial_pose;
-    Disturbance disturbance;
-    double weight = 1.0;  // >= 0
-};
-
-struct CostOptions {
-    Window window = Window::paper;
-    double weight_x = 1.0, weight_y = 1.0, weight_theta = 1.0;  // on mse_x, mse_y, mse_theta
-    // log_cells: each cell enters as log(weight * mse) instead of weight * mse (a weight of 0 drops the
-    // cell), so halving any cell gains the same, however small it already is; with weight = 1 / a
-    // reference value the cell counts as the log of its ratio to that value.
-    bool log_cells = false;
-    double smoothness = 0.0;  // weight on the total variation of the wheel commands [1/(m/s)]
-    double effort = 0.0;      // weight on the control effort
-    // Cost of a scenario whose rollout diverged (times its weight). +inf by default; a large finite value
-    // suits optimizers that average costs.
-    double divergence_cost = std::numeric_limits<double>::infinity();
-    double runaway_bound = 1e6;
-    int threads = 0;  // <= 0: all hardware threads
-};
-
-// Throws std::invalid_argument on non-finite or negative weights.
-void validate(const CostOptions& o);
-
-// weight_x mse_x + weight_y mse_y + weight_theta mse_theta (or the sum of log(weight mse) with log_cells)
-// + smoothness TV + effort * effort, on o.window.
-double scenario_cost(const SimResult& r, const CostOptions& o);
-
-// costs[i] = sum_s scenario.weight * cost(rollout of `prototype` with gains row i on scenario s).
-// gains: n x prototype.n_gains() row-major. Rows go to worker threads one at a time, each worker with its own
-// clone; a row's cost depends on that row alone, so the result is bit-identical for any thread count and
-// equal to simulate() run row by row.
-std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
-                                        const double* gains, std::size_t n, std::size_t n_gains,
-                                        const RobotParams& robot, const CostOptions& options = {});
 
 }  // namespace fpid

@@ -1,0 +1,298 @@
+// One inference: fuzzification, rule firing, implication and aggregation, defuzzification (Mamdani), or the
+// weighted average of the rule outputs (Sugeno).
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "../util/errors.hpp"
+#include "kernels.hpp"
+#include "workspace.hpp"
+
+namespace fpid::fuzzy {
+
+using fpid::detail::fail;
+using detail::kernels;
+
+double Engine::defuzzify(std::size_t o, const double* a) const {
+    const double* z = grid_[o].data();
+    const std::size_t ns = samples_;
+    if (spec_.defuzz == Defuzz::centroid) {
+        double total, moment;
+        kernels().centroid_sums(a, z, stride_, total, moment);
+        if (!(total > 0.0)) return no_fire(o);
+        if (std::isfinite(moment)) return moment / total;
+        // The moment overflowed (range magnitudes near 1e308): redo it on z scaled by 2^-64, which is exact, and
+        // scale the mean back; the mean lies inside the range, so it is finite.
+        moment = 0.0;
+        for (std::size_t k = 0; k < ns; ++k) moment += std::ldexp(z[k], -64) * a[k];
+        return std::ldexp(moment / total, 64);
+    }
+    double total = 0.0;
+    for (std::size_t k = 0; k < ns; ++k) total += a[k];
+    if (!(total > 0.0)) return no_fire(o);
+    if (spec_.defuzz == Defuzz::bisector) {
+        double run = 0.0;
+        for (std::size_t k = 0; k < ns; ++k) {
+            run += a[k];
+            if (run >= 0.5 * total) return z[k];
+        }
+        return z[ns - 1];
+    }
+    const double peak = *std::max_element(a, a + ns);
+    double sum = 0.0, small = 0.0, large = 0.0;
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < ns; ++k) {
+        if (a[k] != peak) continue;
+        // som / lom pick by absolute value, as MATLAB's defuzz does.
+        if (count == 0 || std::fabs(z[k]) < std::fabs(small)) small = z[k];
+        if (count == 0 || std::fabs(z[k]) > std::fabs(large)) large = z[k];
+        sum += z[k];
+        ++count;
+    }
+    if (spec_.defuzz == Defuzz::som) return small;
+    if (spec_.defuzz == Defuzz::lom) return large;
+    if (!std::isfinite(sum)) {  // as for the centroid: the sum overflowed, the mean does not
+        sum = 0.0;
+        for (std::size_t k = 0; k < ns; ++k)
+            if (a[k] == peak) sum += std::ldexp(z[k], -64);
+        return std::ldexp(sum / static_cast<double>(count), 64);
+    }
+    return sum / static_cast<double>(count);
+}
+
+namespace {
+template <bool AndMin>
+inline double and_op(double s, double m) {
+    return AndMin ? (m < s ? m : s) : s * m;
+}
+template <bool OrMax>
+inline double or_op(double s, double m) {
+    return OrMax ? (s < m ? m : s) : s + m - s * m;
+}
+// max of strength(q) over q in [q, end): four accumulators, since max is exact and order-free and the four
+// chains overlap (one read-modify-write per rule would chain through store forwarding).
+template <class Strength>
+inline double strongest(std::size_t q, std::size_t end, Strength strength) {
+    double l[4] = {0.0, 0.0, 0.0, 0.0};
+    for (; q + 4 <= end; q += 4)
+        for (std::size_t j = 0; j < 4; ++j) {
+            const double v = strength(q + j);
+            l[j] = l[j] < v ? v : l[j];
+        }
+    for (; q < end; ++q) {
+        const double v = strength(q);
+        l[0] = l[0] < v ? v : l[0];
+    }
+    const double a01 = l[0] < l[1] ? l[1] : l[0], a23 = l[2] < l[3] ? l[3] : l[2];
+    return a01 < a23 ? a23 : a01;
+}
+template <class Op>
+inline double fold(const double* mu, const int* p, std::size_t arity, Op op) {
+    double s = mu[p[0]];
+    for (std::size_t q = 1; q < arity; ++q) s = op(s, mu[p[q]]);
+    return s;
+}
+}  // namespace
+
+template <bool AndMin, bool OrMax>
+void Engine::fire(const double* mu, double* w) const {
+    const int* idx = rule_idx_.data();
+    const std::size_t A = arity_, n = rule_weight_.size();
+    auto and_fold = [](double s, double m) { return and_op<AndMin>(s, m); };
+    if (all_and_ && A == 2) {  // the common two-input grid controller, fully unrolled
+        for (std::size_t r = 0; r < n; ++r) w[r] = and_op<AndMin>(mu[idx[2 * r]], mu[idx[2 * r + 1]]) * rule_weight_[r];
+        return;
+    }
+    for (std::size_t r : and_rules_) w[r] = fold(mu, idx + r * A, A, and_fold) * rule_weight_[r];
+    for (std::size_t r : or_rules_)
+        w[r] = fold(mu, idx + r * A, A, [](double s, double m) { return or_op<OrMax>(s, m); }) * rule_weight_[r];
+}
+
+// With clamp_inputs the system sees the clipped value everywhere: memberships and Sugeno linear terms alike.
+double Engine::input(const double* x, std::size_t i) const {
+    const Variable& v = spec_.inputs[i];
+    return options_.clamp_inputs ? std::min(std::max(x[i], v.lo), v.hi) : x[i];
+}
+
+void Engine::fuzzify(const double* x, double* mu) const {
+    const std::size_t n_in = spec_.inputs.size();
+    for (std::size_t i = 0; i < n_in; ++i) {
+        const Variable& v = spec_.inputs[i];
+        const double xi = input(x, i);
+        const std::size_t b = mf_offset_[i], n = v.mfs.size();
+        if (all_gauss_) {
+            for (std::size_t j = 0; j < n; ++j) {
+                const double d = xi - gauss_c_[b + j];
+                mu[b + j] = -(d * d) / gauss_den_[b + j];  // exponentiated below, all inputs at once
+            }
+        } else {
+            for (std::size_t j = 0; j < n; ++j) mu[b + j] = membership(v.mfs[j], xi);
+        }
+    }
+    if (all_gauss_) {
+        // Whole vectors only: a scalar tail would cost as much as a vector. The padding is overwritten below.
+        const std::size_t padded = (n_memberships_ + 3) / 4 * 4;
+        std::fill(mu + n_memberships_, mu + padded, 0.0);
+        kernels().exp_array(mu, mu, padded);
+    }
+    if (any_not_)
+        for (std::size_t j = 0; j < n_memberships_; ++j) mu[n_memberships_ + j] = 1.0 - mu[j];
+    mu[n_mu_ - 2] = 1.0;
+    mu[n_mu_ - 1] = 0.0;
+}
+
+// The same arithmetic as run() for the grid controller, with rule firing and the strongest-rule levels fused:
+// min (or prod) then the weight per rule, max per term, so the result is the same to the bit.
+template <bool AndMin>
+void Engine::run_grid(const double* x, double* y, Workspace& ws) const {
+    ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
+    ws.agg.resize(stride_);
+    double* mu = ws.mu.data();
+    fuzzify(x, mu);
+    const std::vector<int>& terms = output_terms_[0];
+    ws.active_level.resize(terms.size());
+    ws.active_table.resize(terms.size());
+    std::size_t n_active = 0;
+    const PairRule* pr = pair_rules_.data();
+    for (int t : terms) {
+        const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1], [&](std::size_t q) {
+            return and_op<AndMin>(mu[pr[q].a], mu[pr[q].b]) * pr[q].weight;
+        });
+        if (lv > 0.0) {
+            ws.active_level[n_active] = lv;
+            ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+        }
+    }
+    double total, moment;
+    double* a = ws.agg.data();
+    (spec_.imp_method == ImpMethod::min ? kernels().aggregate_min : kernels().aggregate_prod)(
+        a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[0].data(), total, moment);
+    y[0] = !(total > 0.0) ? no_fire(0) : std::isfinite(moment) ? moment / total : defuzzify(0, a);
+}
+
+void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
+    if (grid_path_ && trace == nullptr) {
+        if (spec_.and_method == AndMethod::min) run_grid<true>(x, y, ws);
+        else run_grid<false>(x, y, ws);
+        return;
+    }
+    const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
+    ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
+    ws.w.resize(n_rules);
+    double* mu = ws.mu.data();
+    fuzzify(x, mu);
+    const bool and_min = spec_.and_method == AndMethod::min, or_max = spec_.or_method == OrMethod::max;
+    if (and_min && or_max) fire<true, true>(mu, ws.w.data());
+    else if (and_min) fire<true, false>(mu, ws.w.data());
+    else if (or_max) fire<false, true>(mu, ws.w.data());
+    else fire<false, false>(mu, ws.w.data());
+    const double* w = ws.w.data();
+
+    if (spec_.type == FisType::sugeno) {
+        for (std::size_t o = 0; o < n_out; ++o) {
+            double num = 0.0, den = 0.0;
+            for (std::size_t r = 0; r < n_rules; ++r) {
+                const int c = spec_.rules[r].consequent[o];
+                // A rule that does not fire adds nothing, even when its linear term overflows (0 * inf is NaN).
+                if (c == 0 || !(w[r] > 0.0)) continue;
+                const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(c - 1)];
+                double z = mf.params.back();
+                if (mf.type == MFType::linear)
+                    for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);
+                num += w[r] * z;
+                den += w[r];
+            }
+            if (!(den > 0.0)) y[o] = no_fire(o);
+            else y[o] = spec_.defuzz == Defuzz::wtaver ? num / den : num;
+        }
+        if (trace) trace->outputs.assign(y, y + n_out);
+        return;
+    }
+
+    const std::size_t ns = samples_;
+    const bool imp_min = spec_.imp_method == ImpMethod::min;
+    ws.agg.resize(stride_);
+    double* a = ws.agg.data();
+    for (std::size_t o = 0; o < n_out; ++o) {
+        if (spec_.agg_method == AggMethod::max) {
+            // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
+            // so each consequent term is clipped once, at the strongest rule that concludes it.
+            // Accumulated in a register per term: a read-modify-write of level[t] per rule would chain through
+            // store forwarding.
+            std::size_t n_active = 0;
+            ws.active_level.resize(output_terms_[o].size());
+            ws.active_table.resize(output_terms_[o].size());
+            for (int t : output_terms_[o]) {
+                const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1],
+                                            [&](std::size_t q) { return w[term_rules_[q]]; });
+                if (lv > 0.0) {
+                    ws.active_level[n_active] = lv;
+                    ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+                }
+            }
+            double total, moment;
+            (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
+                a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[o].data(), total, moment);
+            if (spec_.defuzz == Defuzz::centroid) {
+                // An overflowing moment (ranges near 1e308) is redone by defuzzify's scaled fallback.
+                y[o] = !(total > 0.0) ? no_fire(o) : std::isfinite(moment) ? moment / total : defuzzify(o, a);
+                if (trace) {
+                    trace->aggregated.emplace_back(a, a + ns);
+                    trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
+                }
+                continue;
+            }
+        } else {
+            const bool sum = spec_.agg_method == AggMethod::sum;
+            std::fill(a, a + stride_, 0.0);
+            for (const auto& [r, t] : output_rules_[o]) {
+                const double lv = w[r];
+                if (!(lv > 0.0)) continue;
+                const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+                for (std::size_t k = 0; k < ns; ++k) {
+                    const double v = imp_min ? std::min(lv, tab[k]) : lv * tab[k];
+                    a[k] = sum ? a[k] + v : a[k] + v - a[k] * v;
+                }
+            }
+        }
+        y[o] = defuzzify(o, a);
+        if (trace) {
+            trace->aggregated.emplace_back(a, a + ns);
+            trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
+        }
+    }
+    if (trace) trace->outputs.assign(y, y + n_out);
+}
+
+namespace {
+// One workspace per thread: after the first call on a thread, evaluate() allocates nothing.
+template <class W>
+W& local_workspace() {
+    thread_local W ws;
+    return ws;
+}
+}  // namespace
+
+void Engine::evaluate(const double* x, double* y) const { run(x, y, local_workspace<Workspace>(), nullptr); }
+
+double Engine::evaluate1(const double* x) const {
+    if (n_outputs() != 1) fail("evaluate1: the FIS has " + std::to_string(n_outputs()) + " outputs");
+    double y;
+    run(x, &y, local_workspace<Workspace>(), nullptr);
+    return y;
+}
+
+Trace Engine::trace(const double* x) const {
+    Trace tr;
+    Workspace ws;
+    std::vector<double> y(n_outputs());
+    run(x, y.data(), ws, &tr);
+    for (std::size_t i = 0; i < n_inputs(); ++i) {
+        const auto b = ws.mu.begin() + static_cast<std::ptrdiff_t>(mf_offset_[i]);
+        tr.input_memberships.emplace_back(b, b + static_cast<std::ptrdiff_t>(spec_.inputs[i].mfs.size()));
+    }
+    tr.firing_strengths = ws.w;
+    return tr;
+}
+
+}  // namespace fpid::fuzzy

@@ -1,0 +1,150 @@
+// Validation of a FisSpec: every message names the offending part of the spec.
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "../util/errors.hpp"
+#include "fpid/fuzzy/spec.hpp"
+
+namespace fpid::fuzzy {
+
+namespace {
+
+using fpid::detail::fail;
+using fpid::detail::num;
+
+std::string where(const char* kind, std::size_t i, std::size_t m, const MembershipFunction& mf) {
+    std::ostringstream os;
+    os << kind << "[" << i << "].mfs[" << m << "] '" << mf.name << "' (" << to_string(mf.type) << ")";
+    return os.str();
+}
+
+std::string nums(const std::vector<double>& p) {
+    std::string s = "[";
+    for (std::size_t k = 0; k < p.size(); ++k) s += (k ? ", " : "") + num(p[k]);
+    return s + "]";
+}
+
+// gauss() divides by 2 sigma^2: if that underflows to 0 (sigma < ~1.05e-154) the centre is 0/0 = NaN, if it
+// overflows (sigma > ~9.48e153) far points are inf/inf = NaN. Both are refused, naming the parameter.
+void check_sigma(const std::string& at, const char* name, double sigma) {
+    if (!(sigma > 0)) fail(at + ": " + name + " must be > 0, got " + num(sigma));
+    const double den = 2.0 * sigma * sigma;
+    if (!(den >= std::numeric_limits<double>::min()) || !std::isfinite(den))
+        fail(at + ": " + name + " = " + num(sigma) + " is out of range: 2 " + name +
+             "^2 must be a normal finite double (" + name + " in [1.06e-154, 9.48e153])");
+}
+
+void validate_variable(const Variable& v, const char* kind, std::size_t i) {
+    std::ostringstream os;
+    os << kind << "[" << i << "] '" << v.name << "'";
+    if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi)) {
+        std::ostringstream e;
+        e << os.str() << ": range must be finite and increasing, got [" << v.lo << ", " << v.hi << "]";
+        fail(e.str());
+    }
+    if (v.mfs.empty()) fail(os.str() + ": needs at least one membership function");
+}
+
+
+}  // namespace
+
+void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_t n_inputs) {
+    const auto& p = mf.params;
+    const std::size_t want = mf_param_count(mf.type, n_inputs);
+    if (p.size() != want) {
+        std::ostringstream os;
+        os << at << ": expected " << want << " parameters, got " << p.size();
+        fail(os.str());
+    }
+    for (std::size_t k = 0; k < p.size(); ++k)
+        if (!std::isfinite(p[k])) fail(at + ": parameter " + std::to_string(k + 1) + " is not finite, got " + num(p[k]));
+    switch (mf.type) {
+        case MFType::gaussmf:
+            check_sigma(at, "sigma", p[0]);
+            break;
+        case MFType::gauss2mf:
+            if (!(p[0] > 0) || !(p[2] > 0)) fail(at + ": sigma1 and sigma2 must be > 0, got " + nums(p));
+            check_sigma(at, "sigma1", p[0]);
+            check_sigma(at, "sigma2", p[2]);
+            break;
+        case MFType::trimf:
+            if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at + ": parameters must satisfy a <= b <= c, got " + nums(p));
+            break;
+        case MFType::trapmf:
+        case MFType::pimf:
+            if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
+                fail(at + ": parameters must satisfy a <= b <= c <= d, got " + nums(p));
+            break;
+        case MFType::gbellmf:
+            if (p[0] == 0) fail(at + ": width a must be non-zero");
+            break;
+        default:
+            break;
+    }
+}
+
+void validate(const FisSpec& spec) {
+    const bool sugeno = spec.type == FisType::sugeno;
+    if (spec.inputs.empty()) fail("inputs: a FIS needs at least one input");
+    if (spec.outputs.empty()) fail("outputs: a FIS needs at least one output");
+    const bool sugeno_defuzz = spec.defuzz == Defuzz::wtaver || spec.defuzz == Defuzz::wtsum;
+    if (sugeno != sugeno_defuzz)
+        fail(sugeno ? "defuzz: a Sugeno FIS takes wtaver or wtsum"
+                    : "defuzz: a Mamdani FIS takes centroid, bisector, mom, som or lom");
+    const std::size_t n_in = spec.inputs.size();
+    for (std::size_t i = 0; i < n_in; ++i) {
+        const auto& v = spec.inputs[i];
+        validate_variable(v, "inputs", i);
+        for (std::size_t m = 0; m < v.mfs.size(); ++m) {
+            const auto& mf = v.mfs[m];
+            if (mf.type == MFType::constant || mf.type == MFType::linear)
+                fail(where("inputs", i, m, mf) + ": constant and linear are output terms of a Sugeno FIS");
+            validate_mf(mf, where("inputs", i, m, mf), n_in);
+        }
+    }
+    for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
+        const auto& v = spec.outputs[o];
+        validate_variable(v, "outputs", o);
+        for (std::size_t m = 0; m < v.mfs.size(); ++m) {
+            const auto& mf = v.mfs[m];
+            const bool term = mf.type == MFType::constant || mf.type == MFType::linear;
+            if (sugeno && !term) fail(where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear");
+            if (!sugeno && term) fail(where("outputs", o, m, mf) + ": constant and linear need a Sugeno FIS");
+            validate_mf(mf, where("outputs", o, m, mf), n_in);
+        }
+    }
+    for (std::size_t r = 0; r < spec.rules.size(); ++r) {
+        const auto& rule = spec.rules[r];
+        const std::string at = "rules[" + std::to_string(r) + "]";
+        if (rule.antecedent.size() != n_in)
+            fail(at + ": antecedent has " + std::to_string(rule.antecedent.size()) + " entries, expected " +
+                 std::to_string(n_in));
+        if (rule.consequent.size() != spec.outputs.size())
+            fail(at + ": consequent has " + std::to_string(rule.consequent.size()) + " entries, expected " +
+                 std::to_string(spec.outputs.size()));
+        bool any = false;
+        for (std::size_t i = 0; i < n_in; ++i) {
+            const int a = rule.antecedent[i];
+            const int n = static_cast<int>(spec.inputs[i].mfs.size());
+            if (a > n || a < -n)
+                fail(at + ": input " + std::to_string(i + 1) + " index " + std::to_string(a) + " out of range (" +
+                     std::to_string(n) + " MFs)");
+            any = any || a != 0;
+        }
+        if (!any) fail(at + ": uses no input");
+        for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
+            const int c = rule.consequent[o];
+            const int n = static_cast<int>(spec.outputs[o].mfs.size());
+            if (c > n || c < -n)
+                fail(at + ": output " + std::to_string(o + 1) + " index " + std::to_string(c) + " out of range (" +
+                     std::to_string(n) + " MFs)");
+            if (sugeno && c < 0) fail(at + ": a Sugeno rule cannot negate its consequent");
+        }
+        if (!std::isfinite(rule.weight) || rule.weight < 0 || rule.weight > 1)
+            fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
+    }
+}
+
+}  // namespace fpid::fuzzy

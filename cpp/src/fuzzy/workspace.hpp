@@ -1,0 +1,15 @@
+// Private: the per-thread scratch memory of an inference, shared by the inference and batch sources.
+#pragma once
+
+#include <vector>
+
+#include "fpid/fuzzy/engine.hpp"
+
+namespace fpid::fuzzy {
+
+struct Engine::Workspace {
+    std::vector<double> mu, w, agg, active_level;
+    std::vector<const double*> active_table;
+};
+
+}  // namespace fpid::fuzzy

@@ -1,0 +1,97 @@
+// The population cost: scenario costs from the metrics, rows of gains rolled out on worker threads.
+#include "fpid/rollout/population.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <initializer_list>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "../util/errors.hpp"
+#include "fpid/util/parallel.hpp"
+#include "loop.hpp"
+
+namespace fpid {
+
+using detail::fail;
+using detail::num;
+
+void validate(const CostOptions& o) {
+    const std::pair<const char*, double> w[] = {{"weight_x", o.weight_x},
+                                                {"weight_y", o.weight_y},
+                                                {"weight_theta", o.weight_theta},
+                                                {"smoothness", o.smoothness},
+                                                {"effort", o.effort}};
+    for (const auto& [name, v] : w)
+        if (!(std::isfinite(v) && v >= 0)) fail(std::string(name) + " must be finite and >= 0, got " + num(v));
+    if (std::isnan(o.divergence_cost)) fail("divergence_cost must not be NaN");
+    if (!(o.runaway_bound > 0) || std::isnan(o.runaway_bound))
+        fail("runaway_bound must be > 0, got " + num(o.runaway_bound));
+}
+
+double scenario_cost(const SimResult& r, const CostOptions& o) {
+    if (r.diverged) return o.divergence_cost;
+    const WindowMetrics& m = r.metrics.window(o.window);
+    double c = 0.0;
+    if (o.log_cells) {
+        // The floor keeps an exactly zero cell finite (log(0) = -inf would rank every such row alike).
+        const double floor = 1e-300;
+        for (const auto& [w, mse] : {std::pair{o.weight_x, m.mse_x}, {o.weight_y, m.mse_y}, {o.weight_theta, m.mse_theta}})
+            if (w != 0) c += std::log(w * mse + floor);
+    } else {
+        c = o.weight_x * m.mse_x + o.weight_y * m.mse_y + o.weight_theta * m.mse_theta;
+    }
+    if (o.smoothness != 0) c += o.smoothness * m.total_variation;
+    if (o.effort != 0) c += o.effort * m.effort;
+    return c;
+}
+
+std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
+                                        const double* gains, std::size_t n, std::size_t n_gains,
+                                        const RobotParams& robot, const CostOptions& options) {
+    validate(robot);
+    validate(options);
+    if (scenarios.empty()) fail("scenarios must not be empty");
+    for (std::size_t s = 0; s < scenarios.size(); ++s) {
+        const Scenario& sc = scenarios[s];
+        validate(sc.reference, robot.dt);
+        validate(sc.disturbance, sc.reference.size());
+        validate_pose(sc.initial_pose, "initial_pose");
+        if (!(std::isfinite(sc.weight) && sc.weight >= 0))
+            fail("scenario weight must be finite and >= 0, got " + num(sc.weight));
+    }
+    if (n_gains != prototype.n_gains())
+        fail(std::string("gains must have ") + std::to_string(prototype.n_gains()) + " columns for " +
+            prototype.name() + ", got " + std::to_string(n_gains));
+    for (std::size_t i = 0; i < n * n_gains; ++i)
+        if (!std::isfinite(gains[i]))
+            fail("gains must be finite; gains[" + std::to_string(i / n_gains) + ", " + std::to_string(i % n_gains) +
+                "] is " + num(gains[i]));
+
+    std::vector<double> costs(n, 0.0);
+    SimOptions sim;
+    sim.record = false;
+    sim.runaway_bound = options.runaway_bound;
+    // Rows are handed out one at a time to whichever worker is free: on a shared machine a static split
+    // waits for the slowest core. Each row's cost depends on that row alone (own clone, reset per rollout),
+    // so the result does not depend on which worker ran it, nor on the thread count.
+    const int workers = resolve_threads(options.threads, n);
+    std::atomic<std::size_t> next{0};
+    parallel_for(static_cast<std::size_t>(workers), workers, [&](std::size_t, std::size_t) {
+        std::unique_ptr<Controller> ctrl = prototype.clone();
+        for (std::size_t i = next++; i < n; i = next++) {
+            ctrl->set_gains(gains + i * n_gains, n_gains);
+            double total = 0.0;
+            for (const Scenario& sc : scenarios) {
+                if (sc.weight == 0) continue;
+                const SimResult r = detail::run_rollout(sc.reference, *ctrl, robot, sc.initial_pose, sc.disturbance, sim);
+                total += sc.weight * scenario_cost(r, options);
+            }
+            costs[i] = total;
+        }
+    });
+    return costs;
+}
+
+}  // namespace fpid
