@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "common.hpp"
 #include "fpid/optimize/firefly.hpp"
@@ -301,64 +302,58 @@ py::dict run(const py::object& fun, bool vectorized, const py::object& progress,
     return out;
 }
 
+// The type of the member a pointer to member points at.
+template <class M>
+struct member_type;
+template <class C, class T>
+struct member_type<T C::*> {
+    using type = T;
+};
+template <auto Field>
+using member_t = typename member_type<decltype(Field)>::type;
+
+// One binding for every optimizer: fun, lo, hi, then keyword-only vectorized, the Options members `Fields` (in
+// the order of the Python keywords, each named by `names`), progress and resume.
+template <class Options, Result (*Run)(const BatchObjective&, const std::vector<double>&, const std::vector<double>&,
+                                       const Options&, const Callback&, const OptimizerState*),
+          auto... Fields>
+struct OptimizerBinding {
+    static py::dict call(const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized,
+                         member_t<Fields>... values, const py::object& progress, const py::object& resume) {
+        Options o;
+        ((o.*Fields = values), ...);
+        const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
+        validate_bounds(l, h);
+        validate(o);
+        return run(fun, vectorized, progress, resume,
+                   [&](const BatchObjective& f, const Callback& cb, const OptimizerState* s) {
+                       return Run(f, l, h, o, cb, s);
+                   });
+    }
+    template <std::size_t... I>
+    static void def(py::module_& m, const char* name, const char* const (&names)[sizeof...(Fields)],
+                    std::index_sequence<I...>) {
+        m.def(name, &call, py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"),
+              py::arg(names[I])..., py::arg("progress"), py::arg("resume") = py::none());
+    }
+    static void def(py::module_& m, const char* name, const char* const (&names)[sizeof...(Fields)]) {
+        def(m, name, names, std::make_index_sequence<sizeof...(Fields)>{});
+    }
+};
+
 }  // namespace
 
 void register_optimize(py::module_& m) {
-    m.def(
-        "firefly",
-        [](const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized, std::size_t n,
-           std::size_t generations, double alpha, double beta_min, double beta0, double gamma, double alpha_decay,
-           bool normalized_distance, std::size_t max_evals, std::uint64_t seed, const py::object& progress,
-           const py::object& resume) {
-            FireflyOptions o;
-            o.n = n;
-            o.generations = generations;
-            o.alpha = alpha;
-            o.beta_min = beta_min;
-            o.beta0 = beta0;
-            o.gamma = gamma;
-            o.alpha_decay = alpha_decay;
-            o.normalized_distance = normalized_distance;
-            o.max_evals = max_evals;
-            o.seed = seed;
-            const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
-            validate_bounds(l, h);
-            validate(o);
-            return run(fun, vectorized, progress, resume,
-                       [&](const BatchObjective& f, const Callback& cb, const OptimizerState* s) {
-                           return firefly(f, l, h, o, cb, s);
-                       });
-        },
-        py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"), py::arg("n"),
-        py::arg("generations"), py::arg("alpha"), py::arg("beta_min"), py::arg("beta0"), py::arg("gamma"),
-        py::arg("alpha_decay"), py::arg("normalized_distance"), py::arg("max_evals"), py::arg("seed"),
-        py::arg("progress"), py::arg("resume") = py::none());
-
-    m.def(
-        "pso",
-        [](const py::object& fun, const py::handle& lo, const py::handle& hi, bool vectorized, std::size_t n,
-           std::size_t generations, double chi, double c1, double c2, double velocity_clamp, std::size_t max_evals,
-           std::uint64_t seed, const py::object& progress, const py::object& resume) {
-            PsoOptions o;
-            o.n = n;
-            o.generations = generations;
-            o.chi = chi;
-            o.c1 = c1;
-            o.c2 = c2;
-            o.velocity_clamp = velocity_clamp;
-            o.max_evals = max_evals;
-            o.seed = seed;
-            const auto l = bound_vector(lo, "lower bounds"), h = bound_vector(hi, "upper bounds");
-            validate_bounds(l, h);
-            validate(o);
-            return run(fun, vectorized, progress, resume,
-                       [&](const BatchObjective& f, const Callback& cb, const OptimizerState* s) {
-                           return pso(f, l, h, o, cb, s);
-                       });
-        },
-        py::arg("fun"), py::arg("lo"), py::arg("hi"), py::kw_only(), py::arg("vectorized"), py::arg("n"),
-        py::arg("generations"), py::arg("chi"), py::arg("c1"), py::arg("c2"), py::arg("velocity_clamp"),
-        py::arg("max_evals"), py::arg("seed"), py::arg("progress"), py::arg("resume") = py::none());
+    OptimizerBinding<FireflyOptions, firefly, &FireflyOptions::n, &FireflyOptions::generations, &FireflyOptions::alpha,
+                     &FireflyOptions::beta_min, &FireflyOptions::beta0, &FireflyOptions::gamma,
+                     &FireflyOptions::alpha_decay, &FireflyOptions::normalized_distance, &FireflyOptions::max_evals,
+                     &FireflyOptions::seed>::def(m, "firefly",
+                                                 {"n", "generations", "alpha", "beta_min", "beta0", "gamma",
+                                                  "alpha_decay", "normalized_distance", "max_evals", "seed"});
+    OptimizerBinding<PsoOptions, pso, &PsoOptions::n, &PsoOptions::generations, &PsoOptions::chi, &PsoOptions::c1,
+                     &PsoOptions::c2, &PsoOptions::velocity_clamp, &PsoOptions::max_evals,
+                     &PsoOptions::seed>::def(m, "pso", {"n", "generations", "chi", "c1", "c2", "velocity_clamp",
+                                                        "max_evals", "seed"});
 
     m.def(
         "benchmark_function",

@@ -23,6 +23,8 @@
 // Random draws, in order: n x d for the initial population (row-major), then d per move in loop order.
 // State (OptimizerState, for checkpoints): the sorted population and costs of the last evaluated generation,
 // alpha after its decay, the random stream's counter and the ledger; the move is a function of these alone.
+// The run-and-resume bookkeeping is the shared driver's (fpid/optimize/driver.hpp). Units: positions in the
+// units of the bounds, alpha a fraction of the bound width, beta dimensionless.
 #pragma once
 
 #include <cstdint>

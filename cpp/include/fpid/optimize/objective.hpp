@@ -1,6 +1,9 @@
 // What every population optimizer in fpid shares: the batch objective, bounds, the random stream, the
 // per-generation callback and the result.
 //
+// Units: positions x are in the units of the problem (the bounds lo, hi share them; for the tuning cost they
+// are the controller gains); costs f are in the objective's units (for the tuning cost: the weighted MSE sum).
+//
 // The objective sees a whole population at once so that an expensive one (a closed-loop rollout per row)
 // can spread the rows over threads. Costs are minimised. A NaN cost is replaced by +inf and counted, so a
 // diverging candidate ranks last and never corrupts the sort.

@@ -8,6 +8,8 @@
 // leaving the box is put back on the violated bound and that velocity component is zeroed.
 // With max_evals < n * generations the last generation evaluates only its first particles.
 // Random draws, in order: n x d positions, n x d velocity targets, then (r1, r2) per particle and coordinate.
+// Units: positions and velocities (per generation) in the units of the bounds; chi, c1, c2 are dimensionless.
+// The run-and-resume bookkeeping is the shared driver's (fpid/optimize/driver.hpp).
 #pragma once
 
 #include <cstdint>

@@ -3,6 +3,7 @@
 //   rosenbrock  sum_{k<d-1} 100 (x_{k+1} - x_k^2)^2 + (1 - x_k)^2         minimum at (1, ..., 1)
 //   rastrigin   10 d + sum (x_k^2 - 10 cos(2 pi x_k))                   minimum at 0
 //   ackley      -20 exp(-0.2 sqrt(mean x_k^2)) - exp(mean cos(2 pi x_k)) + 20 + e    minimum at 0
+// Dimensionless: x and the value are plain numbers (cos takes x_k in radians).
 #pragma once
 
 #include <cstddef>
