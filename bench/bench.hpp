@@ -1,6 +1,5 @@
-// Common include of the fpid microbenchmarks: Google Benchmark when CMake found it, else bench/minibench.hpp,
-// which implements the same API subset. Benchmarks use only that subset (listed in minibench.hpp) and register
-// with FPID_BENCHMARK so both backends report median, min and max over the repetitions.
+// Common include of the fpid microbenchmarks (Google Benchmark). Benchmarks register with FPID_BENCHMARK so the
+// aggregates over the repetitions include min and max besides mean, median and stddev.
 #pragma once
 
 #include <algorithm>
@@ -9,18 +8,14 @@
 #include <random>
 #include <vector>
 
-#if FPID_BENCH_GBENCH
 #include <benchmark/benchmark.h>
-#else
-#include "minibench.hpp"
-#endif
 
 namespace fpid_bench {
 
 inline double stat_min(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
 inline double stat_max(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
-// Row-major n x dims points, uniform on [lo, hi]. Fixed seed: every run and every backend times the same inputs.
+// Row-major n x dims points, uniform on [lo, hi]. Fixed seed: every run times the same inputs.
 inline std::vector<double> uniform_points(std::size_t n, std::size_t dims, double lo, double hi,
                                           std::uint64_t seed = 20240601) {
     std::mt19937_64 rng(seed);

@@ -21,7 +21,6 @@ int main(int argc, char** argv) {
         args.insert(args.begin() + 1, aggregates);
     int n = static_cast<int>(args.size());
     args.push_back(nullptr);
-#if FPID_BENCH_GBENCH
     benchmark::Initialize(&n, args.data());
     // Google Benchmark's JSON context does not name its own version; compare_peers.py reports this key.
     benchmark::AddCustomContext("fpid_bench_backend", "Google Benchmark " FPID_GBENCH_VERSION);
@@ -37,7 +36,4 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;
-#else
-    return benchmark::RunMain(n, args.data());
-#endif
 }

@@ -404,7 +404,7 @@ def run_fuzzylite_cpp(
         cmd.insert(1, f"-I{inc}")
     if os.environ.get("FUZZYLITE_LIB"):
         cmd.append(f"-L{os.environ['FUZZYLITE_LIB']}")
-    cmd.append("-lfuzzylite")
+    cmd += ["-lfuzzylite", "-lbenchmark", "-lpthread"]  # the timing loop is Google Benchmark (libbenchmark-dev)
     res = subprocess.run(cmd, check=False, capture_output=True, text=True)
     if res.returncode != 0:
         return f"fuzzylite_peer.cpp did not compile: {res.stderr.strip()[:300]}"

@@ -62,7 +62,7 @@ def build_rollout_peer(tmp: Path) -> Path:
         cmd.insert(1, "-I" + os.environ["FUZZYLITE_INCLUDE"])
     if os.environ.get("FUZZYLITE_LIB"):
         cmd.append("-L" + os.environ["FUZZYLITE_LIB"])
-    cmd.append("-lfuzzylite")
+    cmd += ["-lfuzzylite", "-lbenchmark", "-lpthread"]  # the timing loop is Google Benchmark (libbenchmark-dev)
     r = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if r.returncode != 0:
         raise RuntimeError(f"compiling fuzzylite_rollout.cpp failed: {r.stderr.strip()[:500]}")

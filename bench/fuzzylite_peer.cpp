@@ -1,16 +1,17 @@
-// The fuzzylite C++ peer of bench/compare_peers.py, which compiles and runs this file (g++ -O2 ... -lfuzzylite).
+// The fuzzylite C++ peer of bench/compare_peers.py, which compiles and runs this file
+// (g++ -O2 ... -lfuzzylite -lbenchmark -lpthread).
 //
 //   fuzzylite_peer ENGINE.fll POINTS.txt RUNS TARGET_SECONDS
 //
 // ENGINE.fll is the controller in fuzzylite's FLL language, written by compare_peers.py from fpid's own
 // description; POINTS.txt holds one "x1 x2 ..." input row per line. The program
 //   1. evaluates every row once (the answers, compared with fpid by the script);
-//   2. times single inferences (set the inputs, process, read the output), cycling through the rows so the
-//      input is never constant: a calibrated number of calls per run, RUNS runs of about TARGET_SECONDS each.
+//   2. times single inferences (set the inputs, process, read the output) with Google Benchmark, cycling
+//      through the rows so the input is never constant: RUNS repetitions of at least TARGET_SECONDS each, the
+//      number of calls per run calibrated by Google Benchmark.
 // Output, one JSON object on stdout: {"version", "outputs": [...], "per_call_s": [one value per run], "calls"}.
 #include <fl/Headers.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -19,6 +20,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "peer_timing.hpp"
 
 namespace {
 
@@ -72,22 +75,17 @@ int main(int argc, char** argv) {
         }
         out << "]";
 
-        using clock = std::chrono::steady_clock;
-        volatile double sink = 0.0;
         std::size_t next = 0;
-        auto time_calls = [&](long calls) {
-            const auto t0 = clock::now();
-            for (long c = 0; c < calls; ++c) {
-                sink = sink + infer(*engine, points[next]);
+        const fpid_peer::RunTimes t = fpid_peer::time_runs(
+            "fuzzylite_single",
+            [&] {
+                benchmark::DoNotOptimize(infer(*engine, points[next]));
                 next = next + 1 == points.size() ? 0 : next + 1;
-            }
-            return std::chrono::duration<double>(clock::now() - t0).count();
-        };
-        long calls = 1;
-        for (double t = time_calls(calls); t < 0.2 * target && calls < (1L << 30); t = time_calls(calls)) calls *= 2;
-        calls = std::max(1L, static_cast<long>(static_cast<double>(calls) * target / std::max(1e-9, time_calls(calls))));
-        out << ", \"calls\": " << calls << ", \"per_call_s\": [";
-        for (int r = 0; r < runs; ++r) out << (r ? ", " : "") << time_calls(calls) / static_cast<double>(calls);
+            },
+            runs, target);
+        out << ", \"calls\": " << t.iterations.front() << ", \"per_call_s\": [";
+        for (std::size_t r = 0; r < t.real_s.size(); ++r)
+            out << (r ? ", " : "") << t.real_s[r] / static_cast<double>(t.iterations[r]);
         out << "]}";
         std::cout << out.str() << std::endl;
     } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
 // The fuzzylite C++ peer of bench/compare_tuning.py: the closed loop of fpid's FuzzyPID with the six FLC
-// evaluations per step done by fuzzylite 6 (Debian libfuzzylite-dev), compiled and run by the script.
+// evaluations per step done by fuzzylite 6 (Debian libfuzzylite-dev), compiled and run by the script
+// (g++ -O2 ... -lfuzzylite -lbenchmark -lpthread); each rollout is one Google Benchmark run of one iteration.
 //
 //   fuzzylite_rollout ENGINE.fll REFERENCE.txt GAINS.txt ROLLOUTS
 //
@@ -7,8 +8,8 @@
 // row per sample (fpid_core.trajectories.infinity().as_array()); the start pose is the first line of GAINS.txt
 // ("x y theta"), the 24 gains (block-major Ke, Kd, alpha, beta) the second.
 //
-// The loop mirrors cpp/src/rollout/rollout.cpp and cpp/src/control/controllers.cpp with the options off (no noise, delay, saturation,
-// disturbance, feed-forward): robot-frame errors; per block E = sat(Ke e), CE = sat(Kd (e - e_prev) / dt) with
+// The loop mirrors cpp/src/rollout/rollout.cpp and cpp/src/control/controllers.cpp with the options off (no
+// noise, delay, saturation, disturbance, feed-forward): robot-frame errors; per block E = sat(Ke e), CE = sat(Kd (e - e_prev) / dt) with
 // CE = 0 at the first step, uf = FLC(E, CE), integral += uf dt, u = alpha integral + beta uf; vL = sum of the
 // (j, L) blocks, vR = sum of the (j, R) blocks; Eq. 19-21 with the paper's wheel sign. The cost is
 // MSE_x + MSE_y + MSE_theta over samples k = 1..N (the paper window), as fpid_core.PopulationCost.
@@ -17,17 +18,17 @@
 #include <fl/Headers.h>
 
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "peer_timing.hpp"
 
 namespace {
 
@@ -145,16 +146,12 @@ int main(int argc, char** argv) {
         for (int i = 0; i < 24; ++i) gains[i] = g[1][i];
         const int rollouts = std::max(1, std::atoi(argv[4]));
 
-        using clock = std::chrono::steady_clock;
-        std::vector<double> times, cpu_times;  // wall and process CPU time per rollout [s]
         Rollout last;
-        for (int i = 0; i < rollouts; ++i) {
-            const auto t0 = clock::now();
-            const std::clock_t c0 = std::clock();
-            last = run(flc, ref, start, gains);
-            cpu_times.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-            times.push_back(std::chrono::duration<double>(clock::now() - t0).count());
-        }
+        // Wall and process CPU time per rollout [s]: one repetition of exactly one iteration each.
+        const fpid_peer::RunTimes t = fpid_peer::time_runs(
+            "fuzzylite_rollout", [&] { last = run(flc, ref, start, gains); }, rollouts, 0.0, 1);
+        const std::vector<double>& times = t.real_s;
+        const std::vector<double>& cpu_times = t.cpu_s;
         std::ostringstream out;
         out.precision(17);
         out << "{\"version\": \"" << fl::fuzzylite::version() << "\", \"cost\": "

@@ -247,7 +247,7 @@ def main(argv: list[str] | None = None) -> int:
     if cpp0:
         ctx = cpp0.get("context", {})
         md.append(
-            f"- fpid_bench: {ctx.get('fpid_bench_backend', 'built-in harness')}, library build type "
+            f"- fpid_bench: {ctx.get('fpid_bench_backend', 'Google Benchmark')}, library build type "
             f"{ctx.get('library_build_type', '?')} (the timing library's, not fpid's: fpid is built Release)"
         )
 
