@@ -1,4 +1,4 @@
-// Ready-made fuzzy systems from the literature.
+// Ready-made fuzzy systems from the literature. Dimensionless: inputs and output are numbers on [-1, 1].
 #pragma once
 
 #include "fpid/fuzzy/engine.hpp"

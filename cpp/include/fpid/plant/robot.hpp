@@ -1,9 +1,14 @@
 // Differential-drive kinematics (Mohamed & Abbas, Eq. 19-21) and the actuation/sensing options around it.
+// Units: positions [m], headings [rad], wheel linear speeds [m/s], dt [s].
 //
-// One step on the wheel linear speeds vL, vR [m/s]:
+// One step of integrate() on the wheel speeds vL, vR actually applied:
 //   theta' = theta + s (vL - vR) dt / (2 L),  x' = x + 0.5 (vL + vR) cos(phi) dt,  y' = y + 0.5 (vL + vR) sin(phi) dt
-// with s = +1 for the paper's sign (it turns with vL - vR) and s = -1 for the standard one, and phi = theta'
-// (Integration::paper, Eq. 19-21 as printed: heading first) or phi = theta (Integration::euler).
+// with s = +1 for the paper's wheel sign (the robot turns with vL - vR) and s = -1 for the standard one. The
+// heading phi the robot moves along is set by RobotParams::integration:
+//   Integration::paper  phi = theta'  heading first, Eq. 19-21 in the order printed (the default);
+//   Integration::euler  phi = theta   explicit forward Euler, the heading at the start of the step.
+// Before integration the commanded speeds pass the actuation chain of RobotParams (delay, wheel acceleration
+// and speed limits, slip, radius mismatch, additive disturbance); the controller may see a noisy pose.
 #pragma once
 
 #include <cstdint>
@@ -46,7 +51,7 @@ double wrap_angle(double a);
 struct RobotParams {
     double dt = 0.1;            // sampling interval [s], > 0
     double half_track = 0.1;    // L [m]: half the distance between the wheels (platform width 0.2 m), > 0
-    double wheel_radius = 0.1;  // R [m]: only used to report wheel angular speeds, > 0
+    double wheel_radius = 0.1;  // R [m]: only used to report wheel angular speeds [rad/s], > 0
     WheelSign wheel_sign = WheelSign::paper;
     Integration integration = Integration::paper;
 
@@ -75,11 +80,13 @@ struct RobotParams {
 // Throws std::invalid_argument naming the field ("half_track must be > 0, got -1").
 void validate(const RobotParams& p);
 
-// One step of Eq. 19-21 with the wheel speeds actually applied (after the actuation chain).
+// One step of Eq. 19-21 over params.dt [s] with the wheel speeds actually applied [m/s] (after the actuation
+// chain), in params.integration's order: heading first (paper) or explicit Euler (euler); see the top of this file.
 Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
 
-// The actuation chain before the disturbance: delay is handled by the caller, this does the rate and speed
-// limits on the motor speeds `motor` (in: the previous step's, out: this step's) and the slip/radius scaling.
+// The actuation chain before the disturbance: delay is handled by the caller, this does the rate limit
+// (|m_k - m_{k-1}| <= wheel_accel_limit dt), then the speed limit (|m_k| <= wheel_speed_limit) on the motor
+// speeds `motor` [m/s] (in: the previous step's, out: this step's), then the slip/radius scaling.
 // `saturated` is set when either wheel hit either limit.
 WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated);
 

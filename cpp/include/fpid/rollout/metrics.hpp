@@ -18,12 +18,13 @@ enum class Window { paper, strict };
 
 struct WindowMetrics {
     std::size_t samples = 0;
-    double mse_x = 0, mse_y = 0, mse_theta = 0, mse_path = 0;  // mse_path = mse_x + mse_y + mse_theta
-    double rmse_x = 0, rmse_y = 0, rmse_theta = 0;
-    double max_abs_x = 0, max_abs_y = 0, max_abs_theta = 0;
-    double iae_x = 0, iae_y = 0, iae_theta = 0;
-    double ise_x = 0, ise_y = 0, ise_theta = 0;
-    double itae_x = 0, itae_y = 0, itae_theta = 0;
+    // x, y in [m], theta in [rad]: mse [m^2] / [rad^2]; mse_path = mse_x + mse_y + mse_theta (mixed units)
+    double mse_x = 0, mse_y = 0, mse_theta = 0, mse_path = 0;
+    double rmse_x = 0, rmse_y = 0, rmse_theta = 0;           // [m], [rad]
+    double max_abs_x = 0, max_abs_y = 0, max_abs_theta = 0;  // [m], [rad]
+    double iae_x = 0, iae_y = 0, iae_theta = 0;              // [m s], [rad s]
+    double ise_x = 0, ise_y = 0, ise_theta = 0;              // [m^2 s], [rad^2 s]
+    double itae_x = 0, itae_y = 0, itae_theta = 0;           // [m s^2], [rad s^2]
     double effort = 0;               // [m^2/s]
     double total_variation = 0;      // [m/s]
     double max_wheel_speed = 0;      // [m/s]
@@ -42,8 +43,9 @@ struct Metrics {
 
 class MetricsAccumulator {
 public:
+    // dt [s]: the sampling interval; t0 [s]: the time of sample 0 (ITAE weighs by t_k - t0).
     explicit MetricsAccumulator(double dt = 0.1, double t0 = 0.0) : dt_(dt), t0_(t0) {}
-    // Sample k with time t, global errors e[3], commanded wheel speeds u[2], saturation flag.
+    // Sample k with time t [s], global errors e[3] ([m], [m], [rad]), commanded wheel speeds u[2] [m/s], saturation flag.
     void add(std::size_t k, double t, const double e[3], const double u[2], bool saturated);
     // diverged: every metric of both windows +inf (saturated_fraction stays the share over the samples seen).
     Metrics finish(bool diverged) const;

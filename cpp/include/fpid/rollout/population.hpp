@@ -1,5 +1,6 @@
 // The tuning cost: a whole optimizer population of gain vectors rolled out on a set of scenarios, one cost
-// per row, on worker threads.
+// per row, on worker threads. Units: gains in the controller's units (control/controllers.hpp); costs as
+// CostOptions says (weighted MSEs in [m^2] and [rad^2] by default).
 #pragma once
 
 #include <cstddef>

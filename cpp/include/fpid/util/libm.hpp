@@ -2,7 +2,7 @@
 // on outside the closed loop: reference paths and the optimizer's log-scaled coordinates. numpy computes
 // these with SIMD kernels that change between its releases (np.arctan2 moves by 1 ulp on most infinity-path
 // chords from numpy 1.26 to 2.x), and a 1-ulp change of a reference sample sends a tuning elsewhere; the C
-// library's results do not depend on what Python packages are installed.
+// library's results do not depend on what Python packages are installed. Angles are in [rad].
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,6 @@
 // Static partition of an index range over threads. Each index is handled by exactly one thread and the
 // split does not depend on timing, so results written per index are identical for any thread count.
+// No physical units: indices and thread counts.
 #pragma once
 
 #include <algorithm>
