@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "../cpp/src/fuzzy/kernels.hpp"  // private: the kernel switch, for the SIMD-vs-plain measurement
 #include "bench.hpp"
 #include "fpid/fuzzy/engine.hpp"
 #include "fpid/fuzzy/presets.hpp"
@@ -26,11 +27,8 @@ Engine paper_engine(int samples, Sampling sampling) {
     return Engine(fpid::fuzzy::paper_flc(), o);
 }
 
-// One inference per iteration. Args: output samples, sampling (0 = linspace as MATLAB, 1 = midpoint as
-// fuzzylite). Inputs on [-1, 1], the domain bench/compare_peers.py times the peer libraries on.
-void BM_paper_flc_single(benchmark::State& state) {
-    const Engine engine = paper_engine(static_cast<int>(state.range(0)),
-                                       state.range(1) ? Sampling::midpoint : Sampling::linspace);
+// One inference per iteration of the timing loop, cycling through kSinglePoints inputs on [-1, 1]^2.
+void time_single(benchmark::State& state, const Engine& engine) {
     const std::vector<double> x = fpid_bench::uniform_points(kSinglePoints, 2, -1.0, 1.0);
     double y = 0.0;
     std::size_t i = 0;
@@ -39,6 +37,14 @@ void BM_paper_flc_single(benchmark::State& state) {
         benchmark::DoNotOptimize(y);
         i = (i + 1) & (kSinglePoints - 1);
     }
+}
+
+// One inference per iteration. Args: output samples, sampling (0 = linspace as MATLAB, 1 = midpoint as
+// fuzzylite). Inputs on [-1, 1], the domain bench/compare_peers.py times the peer libraries on.
+void BM_paper_flc_single(benchmark::State& state) {
+    const Engine engine = paper_engine(static_cast<int>(state.range(0)),
+                                       state.range(1) ? Sampling::midpoint : Sampling::linspace);
+    time_single(state, engine);
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 FPID_BENCHMARK(BM_paper_flc_single)->ArgNames({"samples", "midpoint"})->Args({101, 0})->Args({100, 1});
@@ -58,5 +64,22 @@ void BM_paper_flc_batch(benchmark::State& state) {
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kBatchPoints));
 }
 FPID_BENCHMARK(BM_paper_flc_batch)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The vector kernels against plain loops in one run: the single inference of BM_paper_flc_single
+// (101 samples, linspace) with kernel 0 = plain scalar loops, 1 = SSE2 (2 lanes), 2 = AVX2 (4 lanes). All three
+// give the same bits; only the ratios between them mean anything (cpp/README.md records them).
+void BM_paper_flc_kernels(benchmark::State& state) {
+    using fpid::fuzzy::detail::KernelChoice;
+    const KernelChoice choice[] = {KernelChoice::plain, KernelChoice::sse2, KernelChoice::avx2};
+    if (!fpid::fuzzy::detail::use_kernels(choice[state.range(0)])) {
+        state.SkipWithError("AVX2 is not available here");
+        return;
+    }
+    const Engine engine = paper_engine(101, Sampling::linspace);
+    time_single(state, engine);
+    fpid::fuzzy::detail::use_kernels(KernelChoice::best);
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+FPID_BENCHMARK(BM_paper_flc_kernels)->ArgName("kernel")->Arg(0)->Arg(1)->Arg(2);
 
 }  // namespace

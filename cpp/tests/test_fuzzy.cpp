@@ -593,3 +593,20 @@ TEST_CASE("clamp_inputs clips the input seen by Sugeno linear terms too") {
     CHECK(Engine(s, raw).evaluate1(&x) == 1.5);
     CHECK(Engine(s, clamped).evaluate1(&x) == 1.0);
 }
+
+TEST_CASE("evaluate_batch on Eigen matrices: no copy, any row stride, the same bits as the pointer version") {
+    fpid::fuzzy::EngineOptions o;
+    o.clamp_inputs = true;
+    const fpid::fuzzy::Engine engine(fpid::fuzzy::paper_flc(), o);
+    using RowMatrix = fpid::fuzzy::Engine::RowMatrix;
+    RowMatrix big = RowMatrix::Random(64, 5);  // inputs are columns 1..2: a strided block
+    const RowMatrix X = big.middleCols(1, 2);  // a contiguous copy, for the pointer version
+    RowMatrix Y(64, 1);
+    std::vector<double> ref(64);
+    engine.evaluate_batch(X.data(), 64, ref.data(), 1);
+    engine.evaluate_batch(big.middleCols(1, 2), Y, 2);
+    for (int i = 0; i < 64; ++i) CHECK(Y(i, 0) == ref[static_cast<std::size_t>(i)]);
+    RowMatrix wrong(64, 2);
+    CHECK_THROWS_AS(engine.evaluate_batch(big, Y), std::invalid_argument);
+    CHECK_THROWS_AS(engine.evaluate_batch(X, wrong), std::invalid_argument);
+}

@@ -3,10 +3,14 @@
 #include <cmath>
 #include <cstdlib>
 #include <random>
+#include <vector>
 
 #include <doctest/doctest.h>
 
+#include "../src/fuzzy/kernels.hpp"
 #include "../src/fuzzy/simd.hpp"
+#include "fpid/fuzzy/engine.hpp"
+#include "fpid/fuzzy/presets.hpp"
 
 using namespace fpid::simd;
 
@@ -44,4 +48,29 @@ TEST_CASE("vector lanes equal the scalar exp bit for bit") {
         for (int j = 0; j < 4; ++j) same = same && bits(y[j]) == bits(exp_nonpositive(x[j]));
     }
     CHECK(same);
+}
+
+TEST_CASE("the plain, SSE2 and AVX2 kernels give the same inference bits") {
+    using fpid::fuzzy::detail::KernelChoice;
+    using fpid::fuzzy::detail::use_kernels;
+    for (const auto imp : {fpid::fuzzy::ImpMethod::min, fpid::fuzzy::ImpMethod::prod}) {
+        fpid::fuzzy::FisSpec spec = fpid::fuzzy::paper_flc();
+        spec.imp_method = imp;
+        fpid::fuzzy::EngineOptions o;
+        o.clamp_inputs = true;
+        const fpid::fuzzy::Engine engine(spec, o);
+        std::mt19937_64 rng(7);
+        std::uniform_real_distribution<double> u(-1.2, 1.2);
+        std::vector<double> x(2 * 500);
+        for (double& v : x) v = u(rng);
+        std::vector<double> ref(500), y(500);
+        REQUIRE(use_kernels(KernelChoice::plain));
+        for (std::size_t i = 0; i < 500; ++i) ref[i] = engine.evaluate1(&x[2 * i]);
+        for (const KernelChoice k : {KernelChoice::sse2, KernelChoice::avx2}) {
+            if (!use_kernels(k)) continue;
+            for (std::size_t i = 0; i < 500; ++i) y[i] = engine.evaluate1(&x[2 * i]);
+            CHECK(y == ref);
+        }
+        use_kernels(KernelChoice::best);
+    }
 }

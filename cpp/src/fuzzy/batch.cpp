@@ -1,15 +1,33 @@
 // Batch evaluation: rows split over threads, one workspace per chunk.
+#include <string>
+
+#include "../util/errors.hpp"
 #include "fpid/util/parallel.hpp"
 #include "workspace.hpp"
 
 namespace fpid::fuzzy {
 
-void Engine::evaluate_batch(const double* X, std::size_t n, double* Y, int threads) const {
-    const std::size_t ni = n_inputs(), no = n_outputs();
+void Engine::evaluate_rows(const double* X, std::size_t x_stride, std::size_t n, double* Y, std::size_t y_stride,
+                           int threads) const {
     parallel_for(n, threads, [&](std::size_t b, std::size_t e) {
         Workspace ws;
-        for (std::size_t k = b; k < e; ++k) run(X + k * ni, Y + k * no, ws, nullptr);
+        for (std::size_t k = b; k < e; ++k) run(X + k * x_stride, Y + k * y_stride, ws, nullptr);
     });
+}
+
+void Engine::evaluate_batch(const double* X, std::size_t n, double* Y, int threads) const {
+    evaluate_rows(X, n_inputs(), n, Y, n_outputs(), threads);
+}
+
+void Engine::evaluate_batch(const Eigen::Ref<const RowMatrix>& X, Eigen::Ref<RowMatrix> Y, int threads) const {
+    const auto cols = [](Eigen::Index c) { return std::to_string(c); };
+    if (static_cast<std::size_t>(X.cols()) != n_inputs())
+        fpid::detail::fail("X must have " + std::to_string(n_inputs()) + " columns (one per input), got " + cols(X.cols()));
+    if (Y.rows() != X.rows() || static_cast<std::size_t>(Y.cols()) != n_outputs())
+        fpid::detail::fail("Y must be " + cols(X.rows()) + " x " + std::to_string(n_outputs()) + ", got " +
+                           cols(Y.rows()) + " x " + cols(Y.cols()));
+    evaluate_rows(X.data(), static_cast<std::size_t>(X.outerStride()), static_cast<std::size_t>(X.rows()), Y.data(),
+                  static_cast<std::size_t>(Y.outerStride()), threads);
 }
 
 }  // namespace fpid::fuzzy

@@ -112,16 +112,72 @@ FPID_AVX2 void sums_avx2(const double* a, const double* z, std::size_t n, double
 FPID_AVX2 void exps_avx2(const double* in, double* out, std::size_t n) { exp_array_impl<v4d, v4i>(in, out, n); }
 #endif
 
+// Plain loops: the same per-sample arithmetic and the same eight-lane summation order, no vector types.
+template <bool ImpMin>
+void agg_plain(FPID_AGG_ARGS) {
+    double t8[8] = {0, 0, 0, 0, 0, 0, 0, 0}, s8[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (std::size_t k = 0; k < n; ++k) {
+        double acc = 0.0;
+        for (std::size_t t = 0; t < n_terms; ++t) {
+            const double x = tables[t][k], lv = levels[t];
+            const double v = ImpMin ? (x < lv ? x : lv) : x * lv;
+            acc = acc < v ? v : acc;
+        }
+        a[k] = acc;
+        t8[k % 8] += acc;
+        s8[k % 8] += acc * z[k];
+    }
+    reduce8(t8, s8, total, moment);
+}
+void sums_plain(const double* a, const double* z, std::size_t n, double& total, double& moment) {
+    double t8[8] = {0, 0, 0, 0, 0, 0, 0, 0}, s8[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (std::size_t k = 0; k < n; ++k) {
+        t8[k % 8] += a[k];
+        s8[k % 8] += a[k] * z[k];
+    }
+    reduce8(t8, s8, total, moment);
+}
+void exps_plain(const double* in, double* out, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) out[k] = simd::exp_nonpositive(in[k]);
+}
+
+const Kernels kPlain{agg_plain<true>, agg_plain<false>, sums_plain, exps_plain};
+const Kernels kSse2{KernelSet<v2d>::agg_min, KernelSet<v2d>::agg_prod, KernelSet<v2d>::sums, KernelSet<v2d>::exps};
+#ifdef FPID_AVX2
+const Kernels kAvx2{agg_min_avx2, agg_prod_avx2, sums_avx2, exps_avx2};
+#endif
+
+const Kernels* best_kernels() {
+#ifdef FPID_AVX2
+    if (__builtin_cpu_supports("avx2")) return &kAvx2;
+#endif
+    return &kSse2;
+}
+
+const Kernels* active = nullptr;
+
 }  // namespace
 
 const Kernels& kernels() {
-    static const Kernels k = [] {
+    static const Kernels* best = best_kernels();
+    return active ? *active : *best;
+}
+
+bool use_kernels(KernelChoice choice) {
+    switch (choice) {
+        case KernelChoice::plain: active = &kPlain; return true;
+        case KernelChoice::sse2: active = &kSse2; return true;
+        case KernelChoice::avx2:
 #ifdef FPID_AVX2
-        if (__builtin_cpu_supports("avx2")) return Kernels{agg_min_avx2, agg_prod_avx2, sums_avx2, exps_avx2};
+            if (!__builtin_cpu_supports("avx2")) return false;
+            active = &kAvx2;
+            return true;
+#else
+            return false;
 #endif
-        return Kernels{KernelSet<v2d>::agg_min, KernelSet<v2d>::agg_prod, KernelSet<v2d>::sums, KernelSet<v2d>::exps};
-    }();
-    return k;
+        case KernelChoice::best: active = nullptr; return true;
+    }
+    return false;
 }
 
 #pragma GCC diagnostic pop

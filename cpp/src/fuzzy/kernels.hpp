@@ -18,7 +18,13 @@ struct Kernels {
     void (*exp_array)(const double* in, double* out, std::size_t n);
 };
 
-// AVX2 when the CPU has it (and FPID_NO_AVX2 is not defined), else SSE2.
+// The kernels inference uses: AVX2 when the CPU has it (and FPID_NO_AVX2 is not defined), else SSE2.
 const Kernels& kernels();
+
+// For measuring the vector kernels against plain loops (bench/bench_fuzzy.cpp): plain = scalar C++ loops with
+// the same arithmetic and summation order (the same bits), left to the compiler; sse2 = 2-lane vectors;
+// avx2 = 4-lane vectors (false if this CPU or build has none). Not thread-safe: call before any evaluation.
+enum class KernelChoice { plain, sse2, avx2, best };
+bool use_kernels(KernelChoice choice);
 
 }  // namespace fpid::fuzzy::detail

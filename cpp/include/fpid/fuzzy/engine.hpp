@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "fpid/fuzzy/spec.hpp"
 
 namespace fpid::fuzzy {
@@ -49,6 +51,10 @@ public:
 
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
     void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const;
+    // The same on Eigen matrices, without a copy: X is n x n_inputs, Y n x n_outputs, both row-major with any
+    // row stride (e.g. a block of a larger matrix). Throws std::invalid_argument on mismatched shapes.
+    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    void evaluate_batch(const Eigen::Ref<const RowMatrix>& X, Eigen::Ref<RowMatrix> Y, int threads = 0) const;
 
 private:
     struct Workspace;
@@ -60,6 +66,9 @@ private:
     template <bool AndMin>
     void run_grid(const double* x, double* y, Workspace& ws) const;
     double defuzzify(std::size_t output, const double* agg) const;
+    // Rows k < n at X + k * x_stride -> Y + k * y_stride, over threads.
+    void evaluate_rows(const double* X, std::size_t x_stride, std::size_t n, double* Y, std::size_t y_stride,
+                       int threads) const;
     double no_fire(std::size_t output) const;
 
     FisSpec spec_;
