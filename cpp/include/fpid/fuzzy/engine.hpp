@@ -1,0 +1,111 @@
+// A compiled fuzzy inference system: the spec tabulated for one choice of output sampling, then immutable.
+// evaluate() may be called from any number of threads at once. Inputs and outputs are numbers in the units
+// of the spec's variables (dimensionless for the paper's controller).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fpid/fuzzy/spec.hpp"
+
+namespace fpid::fuzzy {
+
+// linspace: N points from lo to hi, endpoints included (MATLAB evalfis, N = 101 by default).
+// midpoint: N cell midpoints lo + (k + 1/2)(hi - lo)/N (fuzzylite).
+enum class Sampling { linspace, midpoint };
+
+struct EngineOptions {
+    int samples = 101;  // output sample count for Mamdani defuzzification, >= 2
+    Sampling sampling = Sampling::linspace;
+    bool clamp_inputs = false;  // clip each input to its range first (memberships and Sugeno linear terms)
+    // Output when no rule fires (all strengths 0). Empty: the middle of the output range, as MATLAB.
+    std::optional<double> no_fire_value;
+};
+
+// Per-evaluation intermediate values, for users who want to see inside one inference.
+struct Trace {
+    std::vector<std::vector<double>> input_memberships;  // [input][mf]
+    std::vector<double> firing_strengths;               // [rule], after the rule weight
+    std::vector<std::vector<double>> aggregated;         // [output][sample], Mamdani only
+    std::vector<std::vector<double>> sample_points;      // [output][sample], Mamdani only
+    std::vector<double> outputs;
+};
+
+class Engine {
+public:
+    Engine(FisSpec spec, EngineOptions options = {});
+
+    const FisSpec& spec() const { return spec_; }
+    const EngineOptions& options() const { return options_; }
+    std::size_t n_inputs() const { return spec_.inputs.size(); }
+    std::size_t n_outputs() const { return spec_.outputs.size(); }
+
+    // x: n_inputs values, y: n_outputs values. Thread-safe; allocates nothing after the first call on a thread.
+    void evaluate(const double* x, double* y) const;
+    double evaluate1(const double* x) const;  // single-output shortcut
+    Trace trace(const double* x) const;
+
+    // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
+    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const;
+    // The same on Eigen matrices, without a copy: X is n x n_inputs, Y n x n_outputs, both row-major with any
+    // row stride (e.g. a block of a larger matrix). Throws std::invalid_argument on mismatched shapes.
+    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    void evaluate_batch(const Eigen::Ref<const RowMatrix>& X, Eigen::Ref<RowMatrix> Y, int threads = 0) const;
+
+private:
+    struct Workspace;
+    template <bool AndMin, bool OrMax>
+    void fire(const double* mu, double* w) const;
+    void fuzzify(const double* x, double* mu) const;
+    double input(const double* x, std::size_t i) const;
+    void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
+    template <bool AndMin>
+    void run_grid(const double* x, double* y, Workspace& ws) const;
+    double defuzzify(std::size_t output, const double* agg) const;
+    // Rows k < n at X + k * x_stride -> Y + k * y_stride, over threads.
+    void evaluate_rows(const double* X, std::size_t x_stride, std::size_t n, double* Y, std::size_t y_stride,
+                       int threads) const;
+    double no_fire(std::size_t output) const;
+
+    FisSpec spec_;
+    EngineOptions options_;
+    std::size_t samples_ = 0;
+    std::size_t stride_ = 0;  // samples_ rounded up to a multiple of 8; the padding holds zeros
+    // Fuzzification, flattened over all input MFs; Gaussians get a branch-free path.
+    std::vector<std::size_t> mf_offset_;   // first flat membership index of each input
+    std::size_t n_memberships_ = 0;
+    std::vector<double> gauss_c_, gauss_den_;  // per flat membership: centre and 2 sigma^2 (den 0: not gaussmf)
+    bool all_gauss_ = false;
+    bool all_and_ = false;  // no OR rule: rules are read in order, without the and_rules_ indirection
+    bool any_not_ = false;  // memberships [n, 2n) hold 1 - mu when some rule uses NOT
+    // Rules, flattened to a fixed arity: rule r reads membership indices rule_idx_[r * arity_ ..], padded with an
+    // index whose value is neutral for the rule's connective (1 for AND, 0 for OR), which leaves min/prod/max/probor
+    // exact. and_rules_ / or_rules_ list the rules of each connective.
+    std::size_t arity_ = 1;
+    std::size_t n_mu_ = 0;  // workspace length: memberships, complements, then the neutral 1 and 0
+    std::vector<int> rule_idx_;
+    std::vector<std::size_t> and_rules_, or_rules_;
+    std::vector<double> rule_weight_;
+    std::vector<std::vector<std::pair<int, int>>> output_rules_;  // [output]: (rule, term) pairs that conclude it
+    // Consequent terms: one per distinct (output, signed MF index), tabulated on that output's sample grid.
+    std::vector<std::size_t> term_output_;
+    std::vector<std::vector<int>> output_terms_;  // [output]: its terms
+    std::vector<int> term_rules_;                  // rules grouped by consequent term ...
+    std::vector<std::size_t> term_rule_begin_;     // ... term t's are term_rules_[begin[t] .. begin[t + 1])
+    // The common grid controller (one output, two-input AND rules, max aggregation, centroid) fires its rules
+    // straight into the term levels: the two membership indices and the weight of each rule, in term_rules_ order.
+    struct PairRule {
+        int a, b;
+        double weight;
+    };
+    std::vector<PairRule> pair_rules_;
+    bool grid_path_ = false;
+    std::vector<double> term_table_;       // [term * stride_ + k]
+    std::vector<std::vector<double>> grid_;  // [output][k < stride_]
+};
+
+}  // namespace fpid::fuzzy

@@ -1,0 +1,107 @@
+// Differential-drive kinematics (Mohamed & Abbas, Eq. 19-21) and the actuation/sensing options around it.
+// Units: positions [m], headings [rad], wheel linear speeds [m/s], dt [s].
+//
+// One step of integrate() on the wheel speeds vL, vR actually applied:
+//   theta' = theta + s (vL - vR) dt / (2 L),  x' = x + 0.5 (vL + vR) cos(phi) dt,  y' = y + 0.5 (vL + vR) sin(phi) dt
+// with s = +1 for the paper's wheel sign (the robot turns with vL - vR) and s = -1 for the standard one. The
+// heading phi the robot moves along is set by RobotParams::integration:
+//   Integration::paper  phi = theta'  heading first, Eq. 19-21 in the order printed (the default);
+//   Integration::euler  phi = theta   explicit forward Euler, the heading at the start of the step.
+// Before integration the commanded speeds pass the actuation chain of RobotParams (delay, wheel acceleration
+// and speed limits, slip, radius mismatch, additive disturbance); the controller may see a noisy pose.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+namespace fpid {
+
+enum class WheelSign { paper, standard };
+
+// Order of the updates within one step of Eq. 19-21.
+// paper: as printed, theta(k) = theta(k-1) + omega dt first, then x(k), y(k) move along that new theta(k)
+//        (semi-implicit Euler). Only under this reading can a robot follow the chord headings of Eq. 36/39 and
+//        the positions at once, which Table 2's 1e-6 MSEs need.
+// euler: explicit forward Euler, position along theta(k-1), the heading at the start of the step.
+enum class Integration { paper, euler };
+
+const char* to_string(WheelSign s);
+const char* to_string(Integration i);
+
+struct Pose {
+    double x = 0.0;      // [m]
+    double y = 0.0;      // [m]
+    double theta = 0.0;  // [rad], not wrapped
+};
+
+struct WheelSpeeds {
+    double left = 0.0;   // vL [m/s], linear speed of the wheel's contact point
+    double right = 0.0;  // vR [m/s]
+};
+
+// Body speeds (v [m/s], omega [rad/s]) -> wheel speeds, through the same sign convention as the model, so a
+// controller that thinks in (v, omega) drives the robot identically under either convention.
+WheelSpeeds wheels_from_body(double v, double omega, double half_track, WheelSign sign);
+// The inverse map: omega = s (vL - vR) / (2 L), v = (vL + vR) / 2.
+void body_from_wheels(const WheelSpeeds& w, double half_track, WheelSign sign, double& v, double& omega);
+
+// Heading difference wrapped to (-pi, pi].
+double wrap_angle(double a);
+
+struct RobotParams {
+    double dt = 0.1;            // sampling interval [s], > 0
+    double half_track = 0.1;    // L [m]: half the distance between the wheels (platform width 0.2 m), > 0
+    double wheel_radius = 0.1;  // R [m]: only used to report wheel angular speeds [rad/s], > 0
+    WheelSign wheel_sign = WheelSign::paper;
+    Integration integration = Integration::paper;
+
+    // Options, all off by default. The actuation chain per step is:
+    //   commanded u -> delayed by delay_steps -> motor speed m (rate- then speed-limited, below) -> scaled by
+    //   (1 - slip) * radius_scale per wheel -> plus the additive disturbance -> integrated.
+    // A motor holds its speed between steps and starts at rest (m = 0):
+    //   m_k = clip(m_{k-1} + clip(u_k - m_{k-1}, +-wheel_accel_limit dt), +-wheel_speed_limit).
+    double wheel_speed_limit = std::numeric_limits<double>::infinity();  // [m/s], > 0; inf = no saturation
+    double wheel_accel_limit = std::numeric_limits<double>::infinity();  // [m/s^2], > 0; inf = no rate limit
+    int delay_steps = 0;           // actuation delay in samples, >= 0; commands before the first are zero
+    double slip_left = 0.0;        // fraction of wheel speed lost to slip, in [0, 1)
+    double slip_right = 0.0;
+    double radius_scale_left = 1.0;   // true radius / nominal radius, > 0 (radius mismatch)
+    double radius_scale_right = 1.0;
+    // Gaussian pose-measurement noise: the controller sees pose + N(0, std^2) per coordinate, drawn each step
+    // from a generator seeded with noise_seed at the start of every rollout; the true pose is integrated.
+    double noise_std_x = 0.0;      // [m], >= 0
+    double noise_std_y = 0.0;      // [m], >= 0
+    double noise_std_theta = 0.0;  // [rad], >= 0
+    std::uint64_t noise_seed = 0;
+
+    bool has_noise() const { return noise_std_x > 0 || noise_std_y > 0 || noise_std_theta > 0; }
+};
+
+// Throws std::invalid_argument naming the field ("half_track must be > 0, got -1").
+void validate(const RobotParams& p);
+
+// One step of Eq. 19-21 over params.dt [s] with the wheel speeds actually applied [m/s] (after the actuation
+// chain), in params.integration's order: heading first (paper) or explicit Euler (euler); see the top of this file.
+Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
+
+// The actuation chain before the disturbance: delay is handled by the caller, this does the rate limit
+// (|m_k - m_{k-1}| <= wheel_accel_limit dt), then the speed limit (|m_k| <= wheel_speed_limit) on the motor
+// speeds `motor` [m/s] (in: the previous step's, out: this step's), then the slip/radius scaling.
+// `saturated` is set when either wheel hit either limit.
+WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated);
+
+// Deterministic standard normal draws (xoshiro256** + Box-Muller), identical on every platform.
+class NormalRng {
+public:
+    explicit NormalRng(std::uint64_t seed = 0) { reseed(seed); }
+    void reseed(std::uint64_t seed);
+    double uniform();  // in (0, 1)
+    double normal();
+
+private:
+    std::uint64_t s_[4];
+    double spare_ = 0.0;
+    bool has_spare_ = false;
+};
+
+}  // namespace fpid
