@@ -1,0 +1,52 @@
+"""``results.json`` and ``results.md`` on disk.
+
+Strict JSON (no ``NaN``/``Infinity`` tokens): a non-finite float is written as the string ``"inf"``,
+``"-inf"`` or ``"nan"``, and :func:`read_results` turns those strings back into floats. Files are written
+atomically: a temporary file in the same folder, flushed and fsynced, then ``os.replace``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+
+from .._io import atomic_write_text, decode_nonfinite, jsonable
+from .markdown import results_markdown
+from .results import normalised
+
+
+def results_json(results: Mapping) -> str:
+    """The text of ``results.json`` (strict JSON, sorted keys not imposed: the dict's order is kept)."""
+    return json.dumps(jsonable(normalised(results), "results"), indent=2, allow_nan=False) + "\n"
+
+
+def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool = True) -> dict[str, str]:
+    """Write ``results.json`` (and ``results.md``) into ``folder``, each atomically.
+
+    Both texts are built before anything is written, so a malformed results dict leaves the folder as it
+    was.
+
+    Returns
+    -------
+    dict
+        ``{"json": path[, "markdown": path]}``.
+    """
+    folder = os.fspath(folder)
+    text = results_json(results)
+    md = results_markdown(results) if markdown else None
+    out = {"json": os.path.join(folder, "results.json")}
+    atomic_write_text(out["json"], text)
+    if md is not None:
+        out["markdown"] = os.path.join(folder, "results.md")
+        atomic_write_text(out["markdown"], md)
+    return out
+
+
+def read_results(path: str | os.PathLike) -> dict:
+    """Read a ``results.json`` written by :func:`write_results` (non-finite floats restored)."""
+    with open(os.fspath(path), encoding="utf-8") as f:
+        return decode_nonfinite(json.load(f))
+
+
+__all__ = ["atomic_write_text", "read_results", "results_json", "write_results"]

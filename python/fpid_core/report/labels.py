@@ -1,0 +1,47 @@
+"""The display names of cases, controllers, tuned variants and MSE windows: the one place for them.
+
+Tables, summaries and figure legends show these texts; a key without an entry is shown as it is.
+:mod:`fpid_core.plotting` uses them too.
+"""
+
+from __future__ import annotations
+
+#: Display names of the controllers the experiments run.
+CONTROLLER_NAMES: dict[str, str] = {
+    "fuzzy_pid": "fuzzy PID",
+    "fuzzy_pid_ff": "fuzzy PID + FF",
+    "kanayama": "Kanayama",
+    "pid": "PID",
+}
+#: Display names of the paper's cases.
+CASE_NAMES: dict[str, str] = {
+    "infinity": "infinity",
+    "star": "star",
+    "infinity_robust": "infinity, robust",
+    "star_robust": "star, robust",
+}
+#: What each MSE window of :data:`fpid_core.rollout.WINDOWS` covers.
+WINDOW_TEXT: dict[str, str] = {
+    "paper": "k = 1..N, the samples after the first control update",
+    "strict": "k = 0..N, every sample including the start",
+}
+_TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained"}
+
+
+def controller_name(key: str) -> str:
+    """The display name of a controller key (the key itself when it has none)."""
+    return CONTROLLER_NAMES.get(key, key)
+
+
+def case_name(key: str) -> str:
+    """The display name of a case key (the key itself when it has none)."""
+    return CASE_NAMES.get(key, key)
+
+
+def variant_label(key: str) -> str:
+    """``"fuzzy_pid_ff/nominal"`` -> ``"fuzzy PID + FF (nominal-trained)"``, for tables and figure legends."""
+    controller, training = key.split("/")
+    return f"{controller_name(controller)} ({_TRAINING_TEXT.get(training, training)})"
+
+
+__all__ = ["CASE_NAMES", "CONTROLLER_NAMES", "WINDOW_TEXT", "case_name", "controller_name", "variant_label"]

@@ -1,0 +1,128 @@
+"""``results.md`` of a held-out protocol run (:func:`fpid_core.paper.protocol.run`), and the pieces the README shares."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from .formatting import md_table, num, published, ratio
+from .labels import case_name, variant_label
+
+_CELL_HEADS = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
+#: The paper's two paths and the cases run on each: (nominal, robustness).
+PATH_CASES = (("infinity", ("infinity", "infinity_robust")), ("star", ("star", "star_robust")))
+CELLS = ("mse_x", "mse_y", "mse_theta")
+
+
+def differences(proto: Mapping) -> str:
+    """The box "how fpid's tuned controller differs from the paper's", from the protocol it ran under."""
+    stages = proto["tuning"]["stages"]
+    budget = sum(st["n"] * st["generations"] for st in stages)
+    plan = " then ".join(f"{st['optimizer']} {st['n']} x {st['generations']}" for st in stages)
+    scale = "the sum of the log ratios of the MSE cells to the paper's" if proto["cost"].get("cell_scale") == "log" \
+        else "the sum of the MSE cells in units of the paper's"
+    return f"""\
+> **How fpid's tuned controller differs from the paper's.** Same FLC (Table 1, 7 Gaussian sets, min/max/
+> centroid on 101 points) and the same six PI+PD blocks, but: errors in the robot frame (the paper's global
+> ex, ey cannot steer once the heading sweeps all directions); feed-forward of the reference wheel speeds;
+> the gains of the L and R blocks of each loop mirrored (12 searched instead of 24) in log-scaled bounds
+> from the linearised gains; {plan} ({budget:,} evaluations, firefly on bound-normalised distances, PSO in a
+> box shrunk around the firefly's best) instead of the paper's firefly 20 x 1000; a cost of {scale} plus
+> {proto['cost']['smoothness']:g} x the commands' total variation over the reference's. The paper-literal setting
+> (`fpid reproduce --setting paper`) keeps the paper's choices."""
+
+
+def seed_text(results: Mapping) -> str:
+    """``"5 held-out seeds (10-14)"``: how many seeds of which roles the run used."""
+    roles = list(results["seeds"].values())
+    seeds = sorted(int(s) for s in results["seeds"])
+    kinds = sorted(set(roles))
+    span = f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}-{seeds[-1]}" if seeds == list(
+        range(seeds[0], seeds[-1] + 1)) else ", ".join(map(str, seeds))
+    what = " and ".join({"design": "design", "heldout": "held-out", "other": "unplanned"}[k] for k in kinds)
+    return f"{len(seeds)} {what} seed{'s' if len(seeds) > 1 else ''} ({span})"
+
+
+def protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys: Sequence[str]) -> list[str]:
+    """One table row: the case and cell, the paper's value, the open-loop bound, then each variant's median."""
+    s = results["summary"]["cells"][robot][case]
+    bound = results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
+    paper = results["paper"][case][cell]
+    shown = num(bound) + (" (out of reach)" if bound is not None and bound >= paper else "")
+    row = [case_name(case), _CELL_HEADS[cell], published(paper), shown]
+    for k in keys:
+        c = s[k][cell]
+        text = f"{num(c['median'])} ({ratio(c['median_ratio'])})"
+        if c["seeds"] > 1:
+            text += f", {c['share_beat']:.0%} beat, worst {ratio(c['worst_ratio'])}"
+        else:
+            text += " ✓" if c["share_beat"] == 1.0 else " ✗"
+        row.append(text)
+    return row
+
+
+def primary_keys(results: Mapping, path: str, robot: str) -> list[str]:
+    """The variants run for one path and robot, the primary fpid controller first."""
+    per_variant = next(iter(results["runs"].values()))[robot][path]
+    return list(per_variant)
+
+
+def headline_line(results: Mapping, robot: Mapping) -> str:
+    """One robot's headline: cells beaten at the median and at every seed, and those out of reach."""
+    h = results["summary"]["headline"][robot["name"]]
+    n = results["summary"]["seeds"]
+    text = (f"**{robot.get('label', robot['name'])}**: {h['median_beats']} of the paper's {h['cells']} cells beaten "
+            f"at the median over {n} seed{'s' if n > 1 else ''}, {h['all_seeds_beat']} at every seed")
+    if h["out_of_reach"]:
+        text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot (open-loop "
+                 f"bound above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
+                 "the bound")
+    return text + "."
+
+
+def protocol_markdown(results: Mapping) -> str:
+    """``results.md`` of a :func:`fpid_core.paper.protocol.run` result: headline, per-robot tables, commands."""
+    proto = results["protocol"]
+    meta = results.get("metadata", {})
+    out = ["# fpid: the experiments of Mohamed & Abbas under a held-out protocol", ""]
+    out.append(f"From {seed_text(results)}; written by `{meta.get('command', 'fpid reproduce')}` "
+               f"(fpid {meta.get('version', '?')}, numpy {meta.get('numpy', '?')}, {meta.get('machine', '?')}, "
+               f"{results['timings']['total_s']:.0f} s wall).")
+    if results.get("partial"):
+        out += ["", f"**PARTIAL**: interrupted; seeds not run: {results.get('missing_seeds')}."]
+    if results.get("quick"):
+        out += ["", "**QUICK**: a smoke run with a reduced budget; these numbers are not results."]
+    out += ["", "Cells are MSEs over k = 1..N (the paper window); ratios are ours / paper; one fpid controller "
+            "per path, fixed before evaluation; the robustness cases are out of sample for nominal-trained "
+            "controllers (gains not re-tuned); robust-trained controllers saw the robustness case in their "
+            "tuning cost and are reported apart.", "", "## Headline", ""]
+    out += [f"- {headline_line(results, r)}" for r in proto["robot"]]
+    out += ["", differences(proto), ""]
+    for robot in proto["robot"]:
+        name = robot["name"]
+        out += [f"## {robot.get('label', name)}", ""]
+        for path, (nominal, robust) in PATH_CASES:
+            keys = primary_keys(results, path, name)
+            head = ["case", "cell", "paper", "open-loop bound"] + [variant_label(k) for k in keys]
+            rows = [protocol_cell_row(case, cell, results, name, keys) for case in (nominal, robust) for cell in CELLS]
+            out += md_table(head, rows) + [""]
+            cmd_head = ["case", "commands of", "max abs wheel speed [m/s]", "max abs wheel accel [m/s²]",
+                        "total variation [m/s]"]
+            cmd_rows = []
+            for case in (nominal, robust):
+                ref = results["reference_commands"][name][case]
+                cmd_rows.append([case_name(case), "reference"] + [
+                    num(ref[m]) for m in ("max_wheel_speed", "max_wheel_accel", "total_variation")])
+                for k in keys:
+                    c = results["summary"]["commands"][name][case][k]
+                    cmd_rows.append(["", variant_label(k)] + [
+                        num(c[m]) for m in ("max_wheel_speed", "max_wheel_accel", "total_variation")])
+            out += md_table(cmd_head, cmd_rows) + [""]
+    ref3 = results["ref3"]
+    out += ["## The paper's ref [3] (Table 3), shown apart", "",
+            f"Neural PID tuned by PSO, star robustness case: MSE x {published(ref3['mse_x'])}, y "
+            f"{published(ref3['mse_y'])}, θ {published(ref3['mse_theta'])} (the θ value is likely a 2π wrapping "
+            "slip). Every controller above beats it; it is not counted.", ""]
+    return "\n".join(out)
+
+
+__all__ = ["differences", "protocol_markdown"]

@@ -1,0 +1,34 @@
+"""The README's results region, from a held-out protocol run."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from .formatting import md_table
+from .protocol import CELLS, PATH_CASES, differences, headline_line, primary_keys, protocol_cell_row, seed_text
+
+
+def readme_results(results: Mapping) -> str:
+    """The README's results region: the headline and the primary robot's fpid cells beside the paper's."""
+    proto = results["protocol"]
+    primary = proto["robot"][0]["name"]
+    meta = results.get("metadata", {})
+    out = [f"From {seed_text(results)}: `{meta.get('command', 'fpid reproduce')}` took "
+           f"{results['timings']['total_s']:.0f} s on {meta.get('machine', '?')} (fpid {meta.get('version', '?')}, "
+           f"numpy {meta.get('numpy', '?')}); full tables, the other robots' and the commands in "
+           "[docs/results.md](docs/results.md).", ""]
+    out += [f"- {headline_line(results, r)}" for r in proto["robot"]]
+    out += [""]
+    head = ["case", "cell", "paper", "open-loop bound"]
+    rows = []
+    for path, cases in PATH_CASES:
+        key = primary_keys(results, path, primary)[0]
+        for case in cases:
+            for cell in CELLS:
+                rows.append(protocol_cell_row(case, cell, results, primary, [key]))
+    head.append(f"fpid, {proto['robot'][0].get('label', primary)}")
+    out += md_table(head, rows) + ["", differences(proto)]
+    return "\n".join(out)
+
+
+__all__ = ["readme_results"]

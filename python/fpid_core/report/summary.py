@@ -1,0 +1,59 @@
+"""The one-screen plain-text summary printed at the end of a run."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+from .formatting import num, ratio
+from .labels import WINDOW_TEXT, case_name, controller_name
+from .results import METRICS, WINDOWS, normalised
+from .verdicts import summarize
+
+
+def summary_text(results: Mapping, *, windows: Sequence[str] = WINDOWS) -> str:
+    """A one-screen plain-text summary for the end of a run (ASCII only, at most 100 columns).
+
+    Per window and case: the best fuzzy PID controller, and per published number ``ours ratio mark``
+    with ``ratio = ours / paper`` and mark ``+`` (below the paper), ``-`` (not) or ``.`` (no published
+    number: the sum of the paper's three, not counted).
+    """
+    r = normalised(results)
+    lines = ["fpid vs Mohamed & Abbas: best fuzzy PID per case; ours, ours/paper, + beats / - does not"]
+    titles = ("MSE x", "MSE y", "MSE theta", "MSE path")
+    for w in windows:
+        s = summarize(r, window=w)
+        if not s["cases"] and not s["ref3"]:
+            continue
+        lines.append("")
+        lines.append(f"MSE window '{w}' ({WINDOW_TEXT[w]})")
+        lines.append(f"  {'case':<18}{'controller':<15}" + "".join(f"{h:<16}" for h in titles).rstrip())
+        rows = list(s["cases"].items()) + ([("ref3", s["ref3"])] if s["ref3"] else [])
+        for case, v in rows:
+            name = controller_name(v["controller"]) if v["controller"] else "(none)"
+            cells = []
+            for m in METRICS:
+                c = v["cells"].get(m)
+                if c is None:
+                    cells.append("-")
+                    continue
+                ours = c["ours"]
+                txt = (
+                    "missing"
+                    if ours is None
+                    else ("diverged" if math.isinf(ours) else num(ours) if math.isnan(ours) else f"{ours:.2g}")
+                )
+                if ours is not None and math.isfinite(ours) and c["ratio"] is not None:
+                    txt += " " + ratio(c["ratio"], ascii=True)
+                txt += "." if c["derived"] else ("+" if c["beats"] else "-")
+                cells.append(txt)
+            label = "star rob. vs [3]" if case == "ref3" else case_name(case)
+            lines.append(f"  {label:<18}{name:<15}" + "".join(f"{c:<16}" for c in cells).rstrip())
+        verdict = "all beaten" if s["beats_all"] else f"{s['beaten']} of {s['published']} published cells beaten"
+        lines.append(f"  {verdict}")
+    lines.append("")
+    lines.append("'.': the paper gives no number (sum of its three shown, not counted). Tables: results.md")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["summary_text"]
