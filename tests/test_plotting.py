@@ -389,7 +389,7 @@ def test_figure_set_options_reach_the_figures(runs, monkeypatch, tmp_path):
     calls = {}
     for name in ("plot_path", "plot_wheels", "plot_convergence"):
         real = getattr(P, name)
-        monkeypatch.setattr(P, name, lambda *a, _real=real, _name=name, **k: calls.setdefault(_name, (a, k)) and
+        monkeypatch.setattr(P.figures, name, lambda *a, _real=real, _name=name, **k: calls.setdefault(_name, (a, k)) and
                             _real(*a, **k))  # fmt: skip
     P.figure_set(runs, tmp_path, case="star", histories={"kanayama": [2.0, 1.0]}, stages={"kanayama": 1},
                  labels={"kanayama": "K"}, limits=0.4, cost="weighted MSE", dpi=20)  # fmt: skip
@@ -430,7 +430,7 @@ def test_agg_is_chosen_only_without_a_display(monkeypatch):
     monkeypatch.delitem(sys.modules, "matplotlib.pyplot", raising=False)
     chosen = []
     monkeypatch.setattr(matplotlib, "use", lambda backend, *a, **k: chosen.append(backend))
-    monkeypatch.setattr(P, "_backend_checked", False)
+    monkeypatch.setattr(P.theme, "_backend_checked", False)
     monkeypatch.setattr(sys, "platform", "linux")
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -438,7 +438,7 @@ def test_agg_is_chosen_only_without_a_display(monkeypatch):
     assert chosen == ["Agg"]
     P.plot_convergence([1.0, 0.5])
     assert chosen == ["Agg"]  # once
-    monkeypatch.setattr(P, "_backend_checked", False)
+    monkeypatch.setattr(P.theme, "_backend_checked", False)
     monkeypatch.setenv("DISPLAY", ":0")
     P.plot_convergence([1.0, 0.5])
     assert chosen == ["Agg"]  # a display: matplotlib's own choice
