@@ -442,3 +442,10 @@ def test_agg_is_chosen_only_without_a_display(monkeypatch):
     monkeypatch.setenv("DISPLAY", ":0")
     P.plot_convergence([1.0, 0.5])
     assert chosen == ["Agg"]  # a display: matplotlib's own choice
+
+
+def test_labels_are_the_reports():
+    # One place for the display names: the figures show what the tables show.
+    from fpid_core.report import labels
+
+    assert P.CONTROLLER_NAMES is labels.CONTROLLER_NAMES and P.CASE_NAMES is labels.CASE_NAMES

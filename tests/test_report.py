@@ -233,7 +233,7 @@ def test_markdown_tables(cases):
     assert rob_best.rstrip(" |").endswith("(1.8×)")  # derived path: ratio shown, no mark
     ref3 = _table(md, "## Against ref [3]")
     assert "**ref [3]** (Table 3)" in ref3[2] and "| 1.18 |" in ref3[2]
-    assert "- infinity: **fuzzy PID + FF** beats the paper in 2 of 3 cells; not in MSE x 1.2×" in md
+    assert "- Infinity path: **fuzzy PID + feed-forward** beats the paper in 2 of 3 cells; not in MSE x 1.2×" in md
     assert "- seed: 7" in md and "- version: 0.1.0" in md
 
 
@@ -256,7 +256,7 @@ def test_summary_text_fits_one_screen(cases):
     lines = text.splitlines()
     assert len(lines) <= 24 and max(map(len, lines)) <= 100
     text.encode("ascii")
-    row = next(ln for ln in lines if ln.startswith("  infinity ") and "fuzzy PID + FF" in ln)
+    row = next(ln for ln in lines if ln.startswith("  infinity ") and "fuzzy_pid_ff" in ln)
     assert row.split()[-8:] == ["2e-06", "1.2x-", "2e-06", "0.32x+", "2e-07", "0.29x+", "4.2e-06", "0.49x."]
     assert "9 of 12 published cells beaten" in text
     assert "MSE window 'paper'" in text and "MSE window 'strict'" in text

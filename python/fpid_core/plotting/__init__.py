@@ -12,9 +12,9 @@ Runs
 ----
 Where a function takes ``runs`` it accepts one :class:`fpid_core.SimulationResult`, a mapping
 ``{label: SimulationResult}`` (overlaid, in order) or a sequence of results. Labels such as
-``"fuzzy_pid"`` are shown by their display names (:data:`CONTROLLER_NAMES`), with the time a diverged run
-stopped. The reference drawn is the ``reference_pose`` of the longest run (the runs are expected to share
-one reference).
+``"fuzzy_pid"`` are shown by their display names (:data:`CONTROLLER_NAMES`, owned by
+:mod:`fpid_core.report.labels`), with the time a diverged run stopped. The reference drawn is the
+``reference_pose`` of the longest run (the runs are expected to share one reference).
 
 Sampling
 --------
@@ -37,10 +37,10 @@ Modules
 
 from __future__ import annotations
 
+from ..report.labels import CASE_NAMES, CONTROLLER_NAMES
 from .animation import animate
 from .convergence import plot_convergence
 from .figures import distinct_histories, figure_set
-from .runs import CASE_NAMES, CONTROLLER_NAMES
 from .theme import COLORS, DEFAULT_SAMPLING, REFERENCE_STYLE, STYLE, style
 from .surface import plot_surface, surface_grid
 from .trajectories import plot_errors, plot_path, plot_states, plot_wheels

@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from .runs import display_name, figure_title
+from ..report.labels import controller_name
+from .runs import figure_title
 from .theme import DEFAULT_SAMPLING, figure_legend, finish, new_figure, run_color, style
 
 def as_histories(histories: Any) -> list[tuple[str, np.ndarray]]:
@@ -134,7 +135,7 @@ def plot_convergence(
             g = np.arange(1, h.size + 1)
             shown = np.where(np.isfinite(h) & (h > 0), h, np.nan)
             kw = {"color": run_color(k), "linewidth": 0.9 if many else 1.3, "alpha": 0.75 if many else 1.0}
-            ax.plot(g, shown, label=None if many else display_name(label), drawstyle="steps-post", **kw)
+            ax.plot(g, shown, label=None if many else controller_name(label), drawstyle="steps-post", **kw)
         lengths = {h.size for _, h in items}
         if median and len(items) >= 3 and len(lengths) == 1:
             stack = np.vstack([h for _, h in items])
@@ -177,7 +178,7 @@ def _draw_switches(
     for (x, text), who in at.items():
         shared = len(who) == len(labels)
         color = "black" if shared else run_color(labels.index(who[0]))
-        name = text if shared else f"{text} ({', '.join(display_name(w) for w in who)})"
+        name = text if shared else f"{text} ({', '.join(controller_name(w) for w in who)})"
         after = f"after {xaxis} {x:g}" if xaxis == "generation" else f"after {x:g} {xaxis}"
         ax.axvline(x, color=color, linestyle=":", linewidth=1.2, zorder=5, label=f"{name}, {after}")
         ax.text(x, 0.98, f" {text}", transform=top, rotation=90, va="top", ha="right", fontsize=7.5, color=color)

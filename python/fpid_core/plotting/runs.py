@@ -7,30 +7,12 @@ from typing import Any
 
 import numpy as np
 
-#: Display names of the controllers the experiments run.
-CONTROLLER_NAMES: dict[str, str] = {
-    "fuzzy_pid": "fuzzy PID",
-    "fuzzy_pid_ff": "fuzzy PID + feed-forward",
-    "kanayama": "Kanayama",
-    "pid": "PID",
-}
-#: Display names of the paper's cases.
-CASE_NAMES: dict[str, str] = {
-    "infinity": "Infinity path",
-    "star": "Star path",
-    "infinity_robust": "Infinity path, robustness test",
-    "star_robust": "Star path, robustness test",
-}
-
-
-def display_name(label: str) -> str:
-    """The display name of a run label (a controller key), or the label itself."""
-    return CONTROLLER_NAMES.get(label, label)
+from ..report.labels import case_name, controller_name
 
 
 def run_label(label: str, r: Any) -> str:
     """Display name, with where the run stopped if it diverged."""
-    name = display_name(label)
+    name = controller_name(label)
     if getattr(r, "diverged", False):
         t = np.asarray(r.t)
         name += (
@@ -82,9 +64,9 @@ def figure_title(
         return title
     import textwrap
 
-    head = CASE_NAMES.get(case, case) if case else None
+    head = case_name(case) if case else None
     line = f"{head}: {what}" if head else what[:1].upper() + what[1:]
-    who = ", ".join(display_name(k) for k in labels if k not in ("actual",))
+    who = ", ".join(controller_name(k) for k in labels if k not in ("actual",))
     samp = f"centroid sampling: {sampling}" if sampling else ""
     width = max(40, int(12.5 * width_in))
     both = "; ".join(p for p in (who, samp) if p)
@@ -92,4 +74,4 @@ def figure_title(
     return "\n".join([*textwrap.wrap(line, width), *[x for x in subs if x]])
 
 
-__all__ = ["as_runs", "display_name", "figure_title", "longest", "run_label", "time_span"]
+__all__ = ["as_runs", "figure_title", "longest", "run_label", "time_span"]

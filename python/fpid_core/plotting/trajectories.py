@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from .runs import as_runs, display_name, figure_title, longest, run_label
+from ..report.labels import controller_name
+from .runs import as_runs, figure_title, longest, run_label
 from .stacked import Row, detail_column, stacked
 from .theme import DEFAULT_SAMPLING, REFERENCE_STYLE, label_plane, finish, new_figure, run_color, style
 
@@ -295,7 +296,7 @@ def plot_errors(
             return run_label(label, r)
         if getattr(r, "diverged", False):
             return run_label(label, r)
-        return f"{display_name(label)}: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²"
+        return f"{controller_name(label)}: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²"
 
     def column(j: int) -> Callable[[Any], np.ndarray]:
         return lambda r: np.asarray(r.error)[:, j]

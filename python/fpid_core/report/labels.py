@@ -1,7 +1,9 @@
 """The display names of cases, controllers, tuned variants and MSE windows: the one place for them.
 
-Tables, summaries and figure legends show these texts; a key without an entry is shown as it is.
-:mod:`fpid_core.plotting` uses them too.
+Tables and figure titles and legends show these texts; a key without an entry is shown as it is.
+:mod:`fpid_core.plotting` imports them from here (plotting depends on report's labels, never the other way).
+The plain-text summary (:func:`fpid_core.report.summary_text`) shows the keys themselves, to stay within
+100 ASCII columns.
 """
 
 from __future__ import annotations
@@ -9,16 +11,16 @@ from __future__ import annotations
 #: Display names of the controllers the experiments run.
 CONTROLLER_NAMES: dict[str, str] = {
     "fuzzy_pid": "fuzzy PID",
-    "fuzzy_pid_ff": "fuzzy PID + FF",
+    "fuzzy_pid_ff": "fuzzy PID + feed-forward",
     "kanayama": "Kanayama",
     "pid": "PID",
 }
 #: Display names of the paper's cases.
 CASE_NAMES: dict[str, str] = {
-    "infinity": "infinity",
-    "star": "star",
-    "infinity_robust": "infinity, robust",
-    "star_robust": "star, robust",
+    "infinity": "Infinity path",
+    "star": "Star path",
+    "infinity_robust": "Infinity path, robustness test",
+    "star_robust": "Star path, robustness test",
 }
 #: What each MSE window of :data:`fpid_core.rollout.WINDOWS` covers.
 WINDOW_TEXT: dict[str, str] = {
@@ -39,7 +41,7 @@ def case_name(key: str) -> str:
 
 
 def variant_label(key: str) -> str:
-    """``"fuzzy_pid_ff/nominal"`` -> ``"fuzzy PID + FF (nominal-trained)"``, for tables and figure legends."""
+    """``"fuzzy_pid_ff/nominal"`` -> ``"fuzzy PID + feed-forward (nominal-trained)"``, for tables and legends."""
     controller, training = key.split("/")
     return f"{controller_name(controller)} ({_TRAINING_TEXT.get(training, training)})"
 

@@ -124,7 +124,7 @@ def results_markdown(results: Mapping) -> str:
         for case, v in s["cases"].items():
             out.append(_verdict_line(case_name(case), v, "the paper"))
         if s["ref3"]:
-            out.append(_verdict_line("star, robust vs ref [3]", s["ref3"], "ref [3]"))
+            out.append(_verdict_line(f"{case_name('star_robust')} vs ref [3]", s["ref3"], "ref [3]"))
         out.append("")
     if any(c in cases for c in _paper.ROBUST_CASES):
         out += [
@@ -152,7 +152,8 @@ def results_markdown(results: Mapping) -> str:
             ]
             out += _case_table(r, robust, w, src, {}) + [""]
         if "star_robust" in cases and r["paper"].get("ref3"):
-            out += [f"## Against ref [3] (nonlinear PID neural controller, PSO; star, robust) — MSE window `{w}`", ""]
+            out += [f"## Against ref [3] (nonlinear PID neural controller, PSO; {case_name('star_robust')}) — "
+                    f"MSE window `{w}`", ""]
             out += _case_table(r, ["star_robust"], w, {"star_robust": "Table 3"}, {"star_robust": "ref3"}) + [""]
         if others:
             out += [f"## Other cases — MSE window `{w}`", ""]

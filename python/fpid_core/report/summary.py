@@ -6,7 +6,7 @@ import math
 from collections.abc import Mapping, Sequence
 
 from .formatting import num, ratio
-from .labels import WINDOW_TEXT, case_name, controller_name
+from .labels import WINDOW_TEXT
 from .results import METRICS, WINDOWS, normalised
 from .verdicts import summarize
 
@@ -16,7 +16,9 @@ def summary_text(results: Mapping, *, windows: Sequence[str] = WINDOWS) -> str:
 
     Per window and case: the best fuzzy PID controller, and per published number ``ours ratio mark``
     with ``ratio = ours / paper`` and mark ``+`` (below the paper), ``-`` (not) or ``.`` (no published
-    number: the sum of the paper's three, not counted).
+    number: the sum of the paper's three, not counted). Cases and controllers are named by their keys
+    (``infinity_robust``, ``fuzzy_pid_ff``): the display names of :mod:`~fpid_core.report.labels` would not
+    fit the columns; row ``star_robust/ref3`` is that case against ref [3].
     """
     r = normalised(results)
     lines = ["fpid vs Mohamed & Abbas: best fuzzy PID per case; ours, ours/paper, + beats / - does not"]
@@ -30,7 +32,7 @@ def summary_text(results: Mapping, *, windows: Sequence[str] = WINDOWS) -> str:
         lines.append(f"  {'case':<18}{'controller':<15}" + "".join(f"{h:<16}" for h in titles).rstrip())
         rows = list(s["cases"].items()) + ([("ref3", s["ref3"])] if s["ref3"] else [])
         for case, v in rows:
-            name = controller_name(v["controller"]) if v["controller"] else "(none)"
+            name = v["controller"] or "(none)"
             cells = []
             for m in METRICS:
                 c = v["cells"].get(m)
@@ -47,7 +49,7 @@ def summary_text(results: Mapping, *, windows: Sequence[str] = WINDOWS) -> str:
                     txt += " " + ratio(c["ratio"], ascii=True)
                 txt += "." if c["derived"] else ("+" if c["beats"] else "-")
                 cells.append(txt)
-            label = "star rob. vs [3]" if case == "ref3" else case_name(case)
+            label = "star_robust/ref3" if case == "ref3" else case
             lines.append(f"  {label:<18}{name:<15}" + "".join(f"{c:<16}" for c in cells).rstrip())
         verdict = "all beaten" if s["beats_all"] else f"{s['beaten']} of {s['published']} published cells beaten"
         lines.append(f"  {verdict}")
