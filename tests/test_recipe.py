@@ -20,7 +20,7 @@ import fpid_core
 from fpid_core import Robot, load_result, recipes, tune
 from fpid_core.recipes import RECIPES, Recipe, reference_total_variation
 from fpid_core.trajectories import circle, from_samples, from_waypoints, line, lissajous
-from fpid_core.tuning.tuner import CHATTER_K
+from fpid_core.tuning.quality import CHATTER_K
 
 #: Position RMSE allowed after the first SETTLE seconds from the nominal start [m].
 RMSE_BOUND = 0.02

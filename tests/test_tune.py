@@ -4,7 +4,6 @@ validation, multi-scenario costs, and the optimizers' state export / resume unde
 from __future__ import annotations
 
 import _thread
-import importlib
 import json
 import math
 import os
@@ -18,7 +17,8 @@ from fpid_core.control import FUZZY_PID_GAIN_NAMES
 from fpid_core.optimize import firefly, pso
 from fpid_core.trajectories import ROBUST_START, infinity
 
-tune_module = importlib.import_module("fpid_core.tuning.tuner")
+from fpid_core.tuning import container, default_bounds
+from fpid_core.tuning.bounds import resolve_bounds
 
 SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
 FAST = dict(n=6, generations=8, progress=False, compare_baseline=False)  # the quality check has its own tests
@@ -60,7 +60,7 @@ def test_same_seed_same_result_any_thread_count(full):
 def test_first_generation_is_the_seeded_uniform_box_and_tuning_improves_on_it():
     # Independent check of what generation 1 evaluates: the optimizer's uniform stream mapped to the box.
     n, gens, seed = 8, 25, 3
-    box = tune_module.default_bounds("fuzzy_pid")
+    box = default_bounds("fuzzy_pid")
     u = _core._uniform_stream(seed, n * 24).reshape(n, 24)
     initial = box[:, 0] + (box[:, 1] - box[:, 0]) * u
     cost = PopulationCost(SHORT)
@@ -196,7 +196,7 @@ def test_bad_checkpoints_raise_clear_errors(full, tmp_path):
 def test_checkpoint_of_another_version_is_refused(tmp_path, monkeypatch):
     path = tmp_path / "run.json"
     tune(SHORT, seed=7, checkpoint=path, **FAST)
-    monkeypatch.setattr(tune_module, "_version", lambda: "99.0")
+    monkeypatch.setattr("fpid_core._version.__version__", "99.0")
     with pytest.raises(ValueError, match=r"written by fpid .*; this is fpid 99\.0"):
         tune(SHORT, seed=7, resume=path, **FAST)
 
@@ -207,7 +207,7 @@ def test_internally_inconsistent_state_is_refused(tmp_path):
     tune(SHORT, seed=7, checkpoint=path, callback=lambda r: r.nit == 4, **FAST)
     doc = json.loads(path.read_text())
     doc["content"]["state"]["history"] = doc["content"]["state"]["history"][:-1]
-    tune_module._write_container(path, tune_module._CHECKPOINT_FORMAT, doc["content"])
+    container.write_container(path, container.CHECKPOINT_FORMAT, doc["content"])
     with pytest.raises(ValueError, match="resume state: 'history' has 3 values, expected 4"):
         tune(SHORT, seed=7, resume=path, **FAST)
 
@@ -280,16 +280,16 @@ def test_progress_bar_on_stderr(capsys):
 
 
 def test_default_bounds_are_the_documented_ones():
-    b = tune_module.default_bounds("fuzzy_pid").reshape(6, 4, 2)
+    b = default_bounds("fuzzy_pid").reshape(6, 4, 2)
     assert np.all(b[:, 0] == (0, 5)) and np.all(b[:, 1] == (0, 1))
     assert np.all(b[:, 2] == (-5, 5)) and np.all(b[:, 3] == (-5, 5))
     # PID: the image of the fuzzy box under Kp = beta Ke + alpha Kd, Ki = alpha Ke, Kd = beta Kd.
     corners = np.array(np.meshgrid([0, 5], [0, 1], [-5, 5], [-5, 5])).reshape(4, -1)
     ke, kd, al, be = corners
-    p = tune_module.default_bounds("pid").reshape(6, 3, 2)[0]
+    p = default_bounds("pid").reshape(6, 3, 2)[0]
     assert p[0, 1] == np.max(be * ke + al * kd) and p[1, 1] == np.max(al * ke) and p[2, 1] == np.max(be * kd)
     assert np.array_equal(p[:, 0], -p[:, 1])
-    k = tune_module.default_bounds("kanayama", fpid_core.Robot(dt=0.5))
+    k = default_bounds("kanayama", fpid_core.Robot(dt=0.5))
     assert k[0, 1] == 4.0 and np.all(k[:, 0] == 0)
 
 
@@ -298,7 +298,7 @@ def test_bounds_validation():
         tune(SHORT, bounds={"alpha_x_L": (1, 1)}, **FAST)
     with pytest.raises(ValueError, match="bounds for Ke_x_L must be finite"):
         tune(SHORT, bounds={"Ke_x_L": (0, np.inf)}, **FAST)
-    b = tune_module.default_bounds("fuzzy_pid")
+    b = default_bounds("fuzzy_pid")
     b[5] = (2, 1)
     with pytest.raises(ValueError, match="bounds for Kd_x_R must satisfy lower < upper"):
         tune(SHORT, bounds=b, **FAST)
@@ -315,7 +315,7 @@ def test_bounds_validation():
 
 
 def test_dict_bounds_by_kind_and_name():
-    b = tune_module._resolve_bounds(
+    b = resolve_bounds(
         {"Ke": (0, 2), "Ke_y_R": (0, 3), "beta_theta_L": (-1, 1)}, "fuzzy_pid", fpid_core.Robot()
     )
     names = FUZZY_PID_GAIN_NAMES

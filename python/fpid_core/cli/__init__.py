@@ -205,7 +205,7 @@ def _reproduce_paper_setting(args: argparse.Namespace) -> int:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
     from . import config as cfgmod
-    from ..tuning.tuner import tune
+    from ..tuning import tune
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
@@ -244,7 +244,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     """The figure set of a saved tuning result, re-simulated on its scenarios."""
     from .. import plotting
     from ..rollout.simulate import simulate
-    from ..tuning.tuner import load_result
+    from ..tuning import load_result
 
     result = load_result(args.result)
     robot = result.robot()

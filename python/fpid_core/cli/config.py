@@ -375,7 +375,7 @@ class Config:
         (``"default"`` unless named) chooses optimizer, bounds and cost, as ``tune(reference)`` does.
         """
         from ..tuning.recipes import RECIPES
-        from ..tuning.tuner import _OPTION_KINDS, OPTIMIZERS
+        from ..tuning.settings import OPTIMIZERS, OPTION_KINDS as _OPTION_KINDS
 
         cost = self.section("cost")
         for key in cost:
@@ -415,7 +415,7 @@ class Config:
         return self.error(None, None, toml_spelling(message, {s: self.section(s) for s in sections}))
 
     def _gains_from(self, file: Any) -> list[float]:
-        from ..tuning.tuner import load_result
+        from ..tuning import load_result
 
         if not isinstance(file, str):
             raise self.error("controller", "gains_from", f"must be a result file path, got {toml_value(file)}")
@@ -447,7 +447,8 @@ class Config:
 
     def _same_structure(self, path: Path, tuned: Mapping[str, Any]) -> None:
         """Refuse gains tuned for another structure (frame, feed-forward, FIS) than this file's controller."""
-        from ..tuning.tuner import _controller_settings, _normalized
+        from ..tuning.container import normalized as _normalized
+        from ..tuning.records import controller_settings as _controller_settings
 
         options = self.controller_options()
         ours = _normalized(_controller_settings(self.controller_kind(), options))
@@ -506,7 +507,7 @@ class Config:
 
 
 def _gain_names(kind: str) -> tuple[str, ...]:
-    from ..tuning.tuner import _GAIN_NAMES
+    from ..tuning.records import GAIN_NAMES as _GAIN_NAMES
 
     return _GAIN_NAMES[kind]
 
@@ -591,7 +592,7 @@ def load(path: str | Path) -> Config:
 
 def keys_text() -> str:
     """Every key of every section and what it reaches, as ``fpid config --keys`` prints it."""
-    from ..tuning.tuner import _OPTION_KINDS
+    from ..tuning.settings import OPTION_KINDS as _OPTION_KINDS
 
     def keywords(fn: Callable[..., Any], skip: int = 0) -> str:
         params = list(inspect.signature(fn).parameters.values())[skip:]

@@ -1,11 +1,28 @@
 """Closed-loop tuning of a controller's gains: recipes, the staged tuner, checkpoints and results.
 
 Stage 5 of the data flow: a rollout cost (:mod:`fpid_core.rollout`) searched by an optimizer
-(:mod:`fpid_core.optimize`) as a recipe says.
+(:mod:`fpid_core.optimize`) as a recipe says. One module per job:
+
+- :mod:`.tuner`: :func:`tune`, which runs the steps below in order.
+- :mod:`.settings`: checks of ``tune``'s arguments, the optimizers' option kinds, the effective recipe.
+- :mod:`.records`: controller, robot and scenario records (what a result stores) and the controller builder.
+- :mod:`.bounds`: the default boxes, ``tune``'s ``bounds`` argument, the box a recipe searches.
+- :mod:`.cost`: the cost of a single or staged run, and the same cost rebuilt from saved settings.
+- :mod:`.staged`: the single run (checkpoints, resume) and the staged run (the recipe's stages).
+- :mod:`.checkpoint`, :mod:`.container`: checkpoints; the checksummed JSON files results and checkpoints are.
+- :mod:`.progress`: the progress bar.
+- :mod:`.result`: :class:`TuneResult` and :func:`load_result`.
+- :mod:`.quality`: the check after tuning against a Kanayama baseline.
+- :mod:`.recipes`: the recipes and the staged optimizer run they share with the paper's experiments.
 """
 
 from . import recipes
+from .bounds import default_bounds
 from .recipes import RECIPES, Recipe
-from .tuner import CONTROLLERS, OPTIMIZERS, TuneResult, default_bounds, load_result, tune
+from .result import TuneResult, load_result
+from .settings import CONTROLLERS, OPTIMIZERS
+from .tuner import tune
 
-__all__ = ["CONTROLLERS", "OPTIMIZERS", "RECIPES", "Recipe", "TuneResult", "default_bounds", "load_result", "recipes", "tune"]
+__all__ = [
+    "CONTROLLERS", "OPTIMIZERS", "RECIPES", "Recipe", "TuneResult", "default_bounds", "load_result", "recipes", "tune",
+]

@@ -1,0 +1,111 @@
+"""The cost a tuning run minimises: one :class:`~fpid_core.PopulationCost` over every scenario for a single
+run, one per scenario summed in a :class:`~fpid_core.recipes.CostSum` for a staged one, and the same cost
+rebuilt from a saved result's settings.
+
+:func:`scenario_costs` is the staged cost of :func:`~fpid_core.tuning.tune` and of the paper's experiments
+alike: each scenario its own cell weights and smoothness, the parts summed in the order given.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..plant.robot import Robot
+from ..rollout.simulate import PopulationCost, Scenario
+from . import recipes as _recipes
+from .container import real_of
+from .recipes import Recipe
+from .records import build_controller, core_scenario, robot_from_record, scenarios_from_records
+
+
+def scenario_costs(scenarios: Sequence[Scenario], robot: Robot | None, controller: Any, *,
+                   weights: Sequence[Sequence[float]], smoothness: Sequence[float], threads: int | None = None,
+                   **options: Any) -> _recipes.CostSum:
+    """The sum of one population cost per scenario, in order.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+    robot : Robot or None
+    controller : Controller
+        The structure every candidate's gains are put into.
+    weights : sequence of (w_x, w_y, w_theta)
+        The cell weights of each scenario (e.g. the paper-ratio weights ``1 / paper cell`` times a per-cell
+        extra weight).
+    smoothness : sequence of float
+        The raw total-variation weight of each scenario.
+    threads : int or None
+    **options
+        ``window``, ``effort``, ``divergence_cost``, ``runaway_bound``, ``cell_scale``: as for
+        :class:`~fpid_core.PopulationCost`, the same for every scenario.
+    """
+    if not len(scenarios) == len(weights) == len(smoothness):
+        raise ValueError("scenarios, weights and smoothness must have one entry per scenario")
+    return _recipes.CostSum([
+        PopulationCost(sc, robot, controller=controller, weights=tuple(w), smoothness=sm, threads=threads, **options)
+        for sc, w, sm in zip(scenarios, weights, smoothness)
+    ])
+
+
+def _recipe_options(rec: Recipe) -> dict:
+    return {"window": rec.window, "effort": rec.effort, "divergence_cost": rec.divergence_cost,
+            "runaway_bound": rec.runaway_bound}
+
+
+def single_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None) -> PopulationCost:
+    """The cost of a single run: every scenario in one population cost, the recipe's raw smoothness."""
+    return PopulationCost([core_scenario(r) for r in records], robot, controller=template, weights=rec.weights,
+                          smoothness=rec.smoothness, threads=threads, **_recipe_options(rec))
+
+
+def staged_smoothness(rec: Recipe, records: list, robot: Robot) -> list[float]:
+    """Each scenario's raw smoothness weight: the recipe's, in units of the scenario's reference total
+    variation (counted from rest) when its ``smoothness_units`` say so."""
+    if rec.smoothness_units != "reference_tv":
+        return [rec.smoothness for _ in records]
+    out = []
+    for r in records:
+        ref = r["reference"]
+        out.append(rec.smoothness / _recipes.reference_total_variation(*robot.body_to_wheels(ref["v"], ref["omega"])))
+    return out
+
+
+def staged_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None,
+                smoothness: Sequence[float]) -> _recipes.CostSum:
+    """The cost of a staged run: one part per scenario record, with the recipe's cell weights."""
+    return scenario_costs([core_scenario(r) for r in records], robot, template, weights=[rec.weights] * len(records),
+                          smoothness=smoothness, threads=threads, cell_scale=rec.cell_scale, **_recipe_options(rec))
+
+
+def cost_record(cost: PopulationCost, smoothness: Any) -> dict:
+    """The cost options a result stores (``smoothness``: one number, or a list for a staged run)."""
+    return {
+        "window": cost.window,
+        "weights": list(cost.weights),
+        "smoothness": smoothness,
+        "effort": cost.effort,
+        "divergence_cost": cost.divergence_cost,
+        "runaway_bound": cost.runaway_bound,
+    }
+
+
+def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | _recipes.CostSum:
+    """The cost of a stored run, rebuilt from its settings: ``cost(result.x[None])[0] == result.fun``."""
+    c = settings["cost"]
+    template = build_controller(settings["controller"], np.zeros(len(settings["gain_names"])))
+    scenarios = scenarios_from_records(settings["scenarios"])
+    robot = robot_from_record(settings["robot"])
+    options = dict(
+        window=c["window"],
+        effort=c["effort"],
+        divergence_cost=real_of(c["divergence_cost"], "divergence_cost"),
+        runaway_bound=c["runaway_bound"],
+    )
+    if isinstance(c["smoothness"], list):  # a staged run: one part per scenario, each its own smoothness
+        return scenario_costs(scenarios, robot, template, weights=[c["weights"]] * len(scenarios),
+                              smoothness=c["smoothness"], threads=threads, cell_scale=c["cell_scale"], **options)
+    return PopulationCost(scenarios, robot, controller=template, weights=tuple(c["weights"]),
+                          smoothness=c["smoothness"], threads=threads, **options)

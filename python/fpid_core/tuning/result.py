@@ -1,0 +1,207 @@
+"""The result of a tuning run: :class:`TuneResult`, saved as a checksummed JSON file and read back by
+:func:`load_result`."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..control import Controller
+from ..plant.robot import Robot
+from ..rollout.simulate import PopulationCost, Scenario
+from .container import RESULT_FORMAT, read_container, real_of, reals_of, write_container
+from .cost import cost_from_settings
+from .recipes import Recipe
+from .records import build_controller, controller_options, robot_from_record, scenarios_from_records
+
+__all__ = ["TuneResult", "load_result"]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TuneResult:
+    """What :func:`tune` returns, and what :meth:`save` / :func:`load_result` store.
+
+    Attributes
+    ----------
+    x : ndarray, shape (n_gains,)
+        The best gains found (the best point evaluated), in the order of :attr:`gain_names`.
+    fun : float
+        Their cost.
+    history : ndarray, shape (nit,)
+        Best cost after each generation (non-increasing).
+    nfev : int
+        Closed-loop evaluations (one per candidate; each runs every scenario).
+    nit : int
+        Generations evaluated.
+    elapsed : float
+        Wall time [s], summed over the segments of a resumed run.
+    message : str
+        Why the run ended: the optimizer's message (e.g. "maximum number of generations reached",
+        "stopped by callback", "interrupted").
+    success : bool
+        True if the whole budget was used.
+    seed : int
+        The optimizer's seed.
+    settings : dict
+        Everything the run depended on: controller (name and structure, FIS as .fis text), optimizer (name and
+        every option), bounds, gain names, cost options, scenarios (reference arrays, start poses,
+        disturbances, weights), robot, seed, threads. :meth:`rerun` repeats the run from it.
+    version : str
+        The fpid version that made the run.
+    nan_count : int
+        Evaluations whose cost was NaN (ranked as +inf).
+    warnings : tuple of str or None
+        What the quality check after tuning found (``compare_baseline=True``): divergence, saturation,
+        chatter, or a result clearly worse than a Kanayama baseline; each was also issued as a
+        ``UserWarning``. Empty when the check found nothing, None when it was off (``compare_baseline=False``)
+        or the run was interrupted.
+    """
+
+    x: np.ndarray
+    fun: float
+    history: np.ndarray
+    nfev: int
+    nit: int
+    elapsed: float
+    message: str
+    success: bool
+    seed: int
+    settings: dict
+    version: str
+    nan_count: int = 0
+    warnings: tuple[str, ...] | None = None
+
+    @property
+    def gain_names(self) -> tuple[str, ...]:
+        return tuple(self.settings["gain_names"])
+
+    @property
+    def gains(self) -> dict[str, float]:
+        """The best gains by name."""
+        return dict(zip(self.gain_names, map(float, self.x)))
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """The search box used, shape (n_gains, 2) (for a mirrored recipe: the gain ranges it covers)."""
+        return np.array(self.settings["bounds"], dtype=float)
+
+    @property
+    def recipe(self) -> Recipe:
+        """The recipe the run followed, with every override applied (stages complete with their options)."""
+        return Recipe.from_record(self.settings["recipe"])
+
+    def controller(self) -> Controller:
+        """A new controller of the tuned structure (FIS, error frame, feed-forward) with the best gains."""
+        return build_controller(self.settings["controller"], self.x)
+
+    def robot(self) -> Robot:
+        """The robot the gains were tuned on."""
+        return robot_from_record(self.settings["robot"])
+
+    def scenarios(self) -> list[Scenario]:
+        """The tuning scenarios, rebuilt from the stored arrays."""
+        return scenarios_from_records(self.settings["scenarios"])
+
+    def cost(self, threads: int | None = None) -> PopulationCost:
+        """The tuning cost, rebuilt: ``result.cost()(result.x[None])[0] == result.fun``."""
+        return cost_from_settings(self.settings, threads)
+
+    def rerun(self, **overrides: Any) -> TuneResult:
+        """Run :func:`tune` again with the stored settings (same seed: the same result).
+
+        ``overrides`` are passed to :func:`tune` (e.g. ``progress=False``, ``threads=1``, ``seed=3``,
+        ``generations=2000``).
+        """
+        from .tuner import tune
+
+        s = self.settings
+        args: dict[str, Any] = dict(
+            reference=self.scenarios(),
+            seed=s["seed"],
+            robot=self.robot(),
+            threads=s["threads"],
+            compare_baseline=self.warnings is not None,
+            **controller_options(s["controller"]),
+        )
+        if "recipe" in s:  # the effective recipe holds the stages, bounds and cost options
+            args["recipe"] = self.recipe
+        else:  # a result saved before recipes existed
+            opt = dict(s["optimizer"])
+            args.update(
+                optimizer=opt.pop("name"),
+                bounds=self.bounds,
+                **{
+                    k: (tuple(v) if k == "weights" else real_of(v, k) if k == "divergence_cost" else v)
+                    for k, v in s["cost"].items()
+                },
+                **opt,
+            )
+        args.update(overrides)
+        return tune(**args)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the result to a JSON file, atomically (temporary file in the same folder, fsync, rename).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``; :func:`load_result` reads it back.
+        """
+        content = {
+            "x": self.x,
+            "fun": self.fun,
+            "history": self.history,
+            "nfev": self.nfev,
+            "nit": self.nit,
+            "elapsed": self.elapsed,
+            "message": self.message,
+            "success": self.success,
+            "seed": self.seed,
+            "version": self.version,
+            "nan_count": self.nan_count,
+            "warnings": None if self.warnings is None else list(self.warnings),
+            "gains": self.gains,
+            "settings": self.settings,
+        }
+        return write_container(path, RESULT_FORMAT, content)
+
+    def __repr__(self) -> str:
+        s = self.settings
+        return (
+            f"<TuneResult {s['controller']['name']} by {s['optimizer']['name']}: fun={self.fun:.6g} "
+            f"nit={self.nit} nfev={self.nfev} elapsed={self.elapsed:.3g}s message={self.message!r}>"
+        )
+
+
+def load_result(path: str | os.PathLike) -> TuneResult:
+    """Read a :class:`TuneResult` written by :meth:`TuneResult.save`.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a saved result, or is corrupt (not JSON, or its content does not match its
+        checksum).
+    """
+    c = read_container(path, RESULT_FORMAT, "result file")
+    try:
+        return TuneResult(
+            x=reals_of(c["x"], "x"),
+            fun=real_of(c["fun"], "fun"),
+            history=reals_of(c["history"], "history"),
+            nfev=int(c["nfev"]),
+            nit=int(c["nit"]),
+            elapsed=float(c["elapsed"]),
+            message=str(c["message"]),
+            success=bool(c["success"]),
+            seed=int(c["seed"]),
+            settings=c["settings"],
+            version=str(c["version"]),
+            nan_count=int(c["nan_count"]),
+            warnings=None if c.get("warnings") is None else tuple(str(w) for w in c["warnings"]),
+        )
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"result file {os.fspath(path)!r} is corrupt: missing or bad field {e}") from None

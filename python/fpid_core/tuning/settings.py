@@ -1,0 +1,150 @@
+"""What :func:`~fpid_core.tuning.tune` is asked to do, checked: names, optimizer options and the recipe they make.
+
+Every check names the parameter it refuses. :func:`effective_recipe` turns ``tune``'s search and cost
+arguments into the one :class:`~fpid_core.recipes.Recipe` the run follows (stored with the result), and
+:func:`run_options` checks the arguments that steer the run without changing its result (progress,
+callback, checkpoints).
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .. import _checks, optimize
+from . import recipes as _recipes
+from .recipes import RECIPES, Recipe
+
+CONTROLLERS = ("fuzzy_pid", "pid", "kanayama")
+OPTIMIZERS = ("firefly", "pso")
+
+#: Option name -> kind, for the options tune() passes through to each optimizer; defaults are the optimizer's.
+OPTION_KINDS = {
+    "firefly": {
+        "n": "int2",
+        "generations": "int1",
+        "alpha": "real>=0",
+        "beta_min": "real>=0",
+        "beta0": "real",
+        "gamma": "real>=0",
+        "alpha_decay": "real>0",
+        "normalized_distance": "bool",
+        "max_evals": "int1|None",
+    },
+    "pso": {
+        "n": "int2",
+        "generations": "int1",
+        "chi": "real>0",
+        "c1": "real>=0",
+        "c2": "real>=0",
+        "velocity_clamp": "real>0|None",
+        "max_evals": "int1|None",
+    },
+}
+#: The optimizer functions by name.
+OPTIMIZER_FUNCTIONS = {"firefly": optimize.firefly, "pso": optimize.pso}
+
+
+def choice(kind: str, value: Any, options: Sequence[str]) -> str:
+    """``value`` if it is one of ``options``; TypeError / ValueError naming ``kind`` otherwise."""
+    if not isinstance(value, str):
+        raise TypeError(f"{kind} must be one of {', '.join(map(repr, options))}, got {type(value).__name__} {value!r}")
+    if value not in options:
+        raise ValueError(f"{kind} must be one of {', '.join(map(repr, options))}, got {value!r}")
+    return value
+
+
+def flag(name: str, value: Any) -> bool:
+    """``value`` if it is True or False (numpy's too); TypeError naming ``name`` otherwise."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def _option(name: str, value: Any, kind: str) -> Any:
+    if kind.endswith("|None"):
+        if value is None:
+            return None
+        kind = kind[: -len("|None")]
+    if kind == "bool":
+        return flag(name, value)
+    if kind.startswith("int"):
+        return _checks.integer(name, value, int(kind[3:]))
+    if kind == "real":
+        return _checks.real(name, value)
+    if kind == "real>=0":
+        return _checks.real(name, value, minimum=0.0)
+    return _checks.real(name, value, positive=True)
+
+
+def optimizer_options(optimizer: str, given: dict) -> dict:
+    """Every option of ``optimizer``: the checked ``given`` ones, the optimizer's defaults for the others."""
+    kinds = OPTION_KINDS[optimizer]
+    unknown = sorted(set(given) - set(kinds))
+    if unknown:
+        raise TypeError(
+            f"tune() got unknown option(s) {', '.join(map(repr, unknown))} for optimizer {optimizer!r}; "
+            f"its options are {', '.join(kinds)}"
+        )
+    sig = inspect.signature(OPTIMIZER_FUNCTIONS[optimizer]).parameters
+    return {k: _option(k, given.get(k, sig[k].default), kind) for k, kind in kinds.items()}
+
+
+def effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, checkpoint: Any, resume: Any,
+                     cost: dict) -> Recipe:
+    """The recipe a run follows: ``recipe`` (or the one ``tune``'s arguments imply) with every override.
+
+    ``bounds`` only decides which recipe applies when none is named; :func:`tune` sets the box itself.
+    """
+    # Explicit search arguments without a recipe mean what they always meant: the paper's single run.
+    if recipe is None:
+        explicit = (optimizer is not None or bounds is not None or bool(options) or checkpoint is not None
+                    or resume is not None)
+        rec = RECIPES["paper" if explicit else "default"]
+    else:
+        rec = _recipes.get_recipe(recipe)
+    if optimizer is not None:
+        stages: list[dict] = [{"optimizer": choice("optimizer", optimizer, OPTIMIZERS), **options}]
+    else:
+        # An option goes to every stage whose optimizer takes it (``normalized_distance`` to the firefly
+        # only); one that no stage takes is reported by the first stage's check.
+        takes = [{k: v for k, v in options.items() if k in OPTION_KINDS[st["optimizer"]]} for st in rec.stages]
+        unused = {k: v for k, v in options.items() if not any(k in t for t in takes)}
+        stages = [{**st, **t, **(unused if i == 0 else {})} for i, (st, t) in enumerate(zip(rec.stages, takes))]
+    full = []
+    for st in stages:
+        st = dict(st)
+        name = st.pop("optimizer")
+        shrink = st.pop("shrink", None)
+        full.append({"optimizer": name, **({} if shrink is None else {"shrink": shrink}),
+                     **optimizer_options(name, st)})
+    given = {k: v for k, v in cost.items() if v is not None}
+    if given.get("smoothness"):
+        given["smoothness_units"] = "raw"  # an explicit weight keeps its old meaning (zero means the same in any)
+    if "weights" in given:
+        given["weights"] = tuple(given["weights"])
+    return rec.replace(stages=tuple(full), **given)
+
+
+def run_options(progress: Any, callback: Any, checkpoint_every: Any, checkpoint: Any, resume: Any) -> tuple[bool, int]:
+    """Check the arguments that steer a run; return whether the progress bar shows and ``checkpoint_every``.
+
+    ``progress=None`` shows the bar when stderr is a terminal.
+    """
+    if progress is not None and not isinstance(progress, (bool, np.bool_)):
+        raise TypeError(f"progress must be True, False or None, got {progress!r}")
+    if callback is not None and not callable(callback):
+        raise TypeError(f"callback must be callable or None, got {type(callback).__name__}")
+    checkpoint_every = _checks.integer("checkpoint_every", checkpoint_every, 1)
+    for name, value in (("checkpoint", checkpoint), ("resume", resume)):
+        if value is not None and not isinstance(value, (str, os.PathLike)):
+            raise TypeError(f"{name} must be a path or None, got {type(value).__name__}")
+    if progress is None:
+        isatty = getattr(sys.stderr, "isatty", None)
+        return (bool(isatty()) if callable(isatty) else False), checkpoint_every
+    return bool(progress), checkpoint_every
