@@ -267,10 +267,12 @@ def test_save_is_atomic(full, tmp_path, monkeypatch):
 
 
 def test_progress_bar_on_stderr(capsys):
-    tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=True)
+    r = tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=True)
     err = capsys.readouterr().err
-    assert "\rtune [" in err and "3/3 gen" in err and "12 evals" in err
-    assert err.endswith("(maximum number of generations reached)\n")
+    last = err.rsplit("\r", 1)[-1]  # the line as the run left it
+    assert last.startswith("tune 100%|") and "| 3/3 gen [" in last
+    assert f"12 evals, best {r.fun:.4g} (maximum number of generations reached)]" in last
+    assert err.endswith("]\n") and err.count("\n") == 1
     tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=False)
     tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False)  # stderr is not a terminal under pytest
     assert capsys.readouterr().err == ""

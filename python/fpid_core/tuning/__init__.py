@@ -10,7 +10,7 @@ Stage 5 of the data flow: a rollout cost (:mod:`fpid_core.rollout`) searched by 
 - :mod:`.cost`: the cost of a single or staged run, and the same cost rebuilt from saved settings.
 - :mod:`.staged`: the single run (checkpoints, resume) and the staged run (the recipe's stages).
 - :mod:`.checkpoint`, :mod:`.container`: checkpoints; the checksummed JSON files results and checkpoints are.
-- :mod:`.progress`: the progress bar.
+- :mod:`.progress`: the progress bar (tqdm).
 - :mod:`.result`: :class:`TuneResult` and :func:`load_result`.
 - :mod:`.quality`: the check after tuning against a Kanayama baseline.
 - :mod:`.recipes`: the recipes and the staged optimizer run they share with the paper's experiments.

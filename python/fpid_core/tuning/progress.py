@@ -1,71 +1,59 @@
-"""The progress bar of a tuning run: one status line on stderr."""
+"""The progress bar of a tuning run: one tqdm line on stderr.
+
+It shows the generation out of the total (and the share done), the evaluations and the best cost so far,
+the elapsed time and an estimate of the time left; when the run ends, the line is drawn a last time with
+why it stopped, e.g. ``tune 100%|████| 30/30 gen [00:04<00:00, 180 evals, best 0.0123 (maximum number of
+generations reached)]``. A resumed run starts the bar at the generation it resumes from.
+"""
 
 from __future__ import annotations
 
-import math
 import sys
-import time
+from collections.abc import Callable
 from typing import Any
 
-
-def _duration(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "?"
-    s = int(round(seconds))
-    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+from tqdm import tqdm
 
 
-class _ProgressBar:
-    """One status line on a stream, redrawn in place with a carriage return at most every ``interval`` s."""
-
-    def __init__(self, generations: int, stream: Any, start_generation: int = 0, interval: float = 0.1) -> None:
-        self.generations, self.stream, self.interval = generations, stream, interval
-        self.start_generation = start_generation
-        self.t0 = time.perf_counter()
-        self.last_draw = -math.inf
-        self.width = 0
-
-    def update(self, nit: int, nfev: int, best: float, force: bool = False) -> None:
-        now = time.perf_counter()
-        if not force and now - self.last_draw < self.interval and nit < self.generations:
-            return
-        self.last_draw = now
-        frac = min(1.0, nit / self.generations)
-        filled = int(round(24 * frac))
-        elapsed = now - self.t0
-        done = nit - self.start_generation
-        eta = elapsed / done * (self.generations - nit) if done > 0 else math.inf
-        line = (
-            f"tune [{'#' * filled}{'.' * (24 - filled)}] {nit}/{self.generations} gen  {nfev} evals  "
-            f"best {best:.4g}  {_duration(elapsed)} elapsed  eta {_duration(eta)}"
-        )
-        pad = " " * max(0, self.width - len(line))
-        self.width = len(line)
-        try:
-            self.stream.write("\r" + line + pad)
-            self.stream.flush()
-        except (OSError, ValueError):  # a closed or broken stderr must not stop the run
-            pass
-
-    def close(self, message: str) -> None:
-        try:
-            self.stream.write(f"  ({message})\n")
-            self.stream.flush()
-        except (OSError, ValueError):
-            pass
+class _Bar(tqdm):
+    monitor_interval = 0  # no monitor thread: the bar is redrawn by the run's own updates
 
 
 class Progress:
-    """The bar of one run; ``Progress(total, show=False)`` draws nothing."""
+    """The bar of one run; ``Progress(total, show=False)`` draws nothing.
+
+    A closed or broken stderr turns the bar off instead of stopping the run.
+    """
 
     def __init__(self, generations: int, show: bool, start_generation: int = 0) -> None:
-        self._bar = _ProgressBar(generations, sys.stderr, start_generation) if show else None
+        self._bar = None
+        if show:
+            self._bar = self._guard(lambda: _Bar(
+                total=generations, initial=start_generation, desc="tune", file=sys.stderr, mininterval=0.1,
+                miniters=1, bar_format="{desc} {percentage:3.0f}%|{bar:24}| {n_fmt}/{total_fmt} gen "
+                                       "[{elapsed}<{remaining}{postfix}]",
+            ))
 
-    def update(self, nit: int, nfev: int, best: float) -> None:
-        if self._bar is not None:
-            self._bar.update(nit, nfev, best)
+    def _guard(self, draw: Callable[[], Any]) -> Any:
+        try:
+            return draw()
+        except (OSError, ValueError):
+            self._bar = None
+            return None
+
+    def update(self, nit: int, nfev: int, best: float, message: str | None = None) -> None:
+        """Generation ``nit`` done, ``nfev`` evaluations in all, ``best`` the best cost so far."""
+        bar = self._bar
+        if bar is None:
+            return
+        text = f"{nfev} evals, best {best:.4g}" + ("" if message is None else f" ({message})")
+        self._guard(lambda: (bar.set_postfix_str(text, refresh=False), bar.update(nit - bar.n)))
 
     def close(self, nit: int, nfev: int, best: float, message: str) -> None:
-        if self._bar is not None:
-            self._bar.update(nit, nfev, best, force=True)
-            self._bar.close(message)
+        """The last line: the final counts and why the run ended."""
+        bar = self._bar
+        if bar is None:
+            return
+        self.update(nit, nfev, best, message)
+        self._guard(bar.close)
+        self._bar = None
