@@ -31,7 +31,7 @@ def main() -> None:
         robot = protocol.robot_of(spec, config["dt"])
         cases = {}
         for name, case in config["cases"].items():
-            ref = experiments._reference(config, case["path"])
+            ref = experiments.path_reference(config, case["path"])
             res = open_loop_bound(ref, initial_pose=case["initial_pose"], disturbance=case["disturbance"],
                                   robot=robot, window="paper", starts=args.starts)
             cases[name] = {"cells": res.cells, "converged": res.converged, "time_s": res.time_s}

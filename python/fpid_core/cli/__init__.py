@@ -375,8 +375,8 @@ def cmd_bound(args: argparse.Namespace) -> int:
     for name in names:
         case = config["cases"][name]
         res = open_loop_bound(
-            experiments._reference(config, case["path"]), initial_pose=case["initial_pose"],
-            disturbance=experiments._disturbance(case["disturbance"]), robot=robot, window=args.window,
+            experiments.path_reference(config, case["path"]), initial_pose=case["initial_pose"],
+            disturbance=experiments.case_disturbance(case["disturbance"]), robot=robot, window=args.window,
             starts=args.starts, seed=args.seed, max_nfev=args.max_nfev,
         )
         paper = dict(zip(("mse_x", "mse_y", "mse_theta"), experiments.PAPER_TABLES[name]))

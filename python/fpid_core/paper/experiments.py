@@ -49,9 +49,11 @@ import numpy as np
 from ..tuning import recipes as _recipes
 from .. import trajectories
 from . import published as _paper
-from ..control import PID, FuzzyPID, Kanayama
+from ..tuning.cost import scenario_costs
 from ..tuning.recipes import expand_gains
-from ..rollout.simulate import CELL_SCALES, WINDOWS, PopulationCost, Scenario, simulate
+from ..tuning.records import build_controller
+from ..tuning.staged import search_stages
+from ..rollout.simulate import CELL_SCALES, WINDOWS, Scenario, simulate
 
 __all__ = [
     "DEFAULT",
@@ -59,9 +61,12 @@ __all__ = [
     "PAPER_TABLES",
     "CONTROLLERS",
     "build_controller",
+    "case_disturbance",
     "expand_gains",
+    "path_reference",
     "run_paper_experiments",
     "simulate_case",
+    "tune_path",
     "validate_config",
 ]
 
@@ -289,33 +294,17 @@ def _flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], whe
     return _recipes.flat_bounds(kind, parametrization, bounds, f"config {where}")
 
 
-# ---------------------------------------------------------------------------------------------- gains
-
-
-def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Any:
-    """The controller a ``controllers`` entry of a configuration describes, with ``gains`` (default zeros)."""
-    kind = spec["kind"]
-    if kind == "fuzzy_pid":
-        g = np.zeros(24) if gains is None else gains
-        return FuzzyPID(g, error_frame=spec.get("error_frame", "robot"),
-                        feedforward=bool(spec.get("feedforward", False)))
-    if kind == "pid":
-        g = np.zeros(18) if gains is None else gains
-        return PID(g, error_frame=spec.get("error_frame", "robot"), feedforward=bool(spec.get("feedforward", False)))
-    if kind == "kanayama":
-        return Kanayama() if gains is None else Kanayama(*np.asarray(gains, dtype=float))
-    raise ValueError(f"controller kind must be one of {', '.join(_KINDS)}, got {kind!r}")
-
-
 # ---------------------------------------------------------------------------------------------- running
 
 
-def _reference(config: Mapping[str, Any], path: str) -> Any:
+def path_reference(config: Mapping[str, Any], path: str) -> Any:
+    """The reference of ``path`` ("infinity" or "star") at the configuration's ``dt`` and ``heading``."""
     builder = {"infinity": trajectories.infinity, "star": trajectories.star}[path]
     return builder(dt=config["dt"], heading=config.get("heading", "chord"))
 
 
-def _disturbance(d: Any) -> Any:
+def case_disturbance(d: Any) -> Any:
+    """A case's ``disturbance`` entry as :func:`~fpid_core.simulate` takes it (``"none"`` is None)."""
     return None if d in (None, "none") else d
 
 
@@ -324,7 +313,18 @@ def _stage_seed(seed: int, path_index: int, controller_index: int, stage_index: 
     return (int(seed) * 1_000_003 + path_index * 10_007 + controller_index * 101 + stage_index) % 2**64
 
 
-def _tune(
+def _cell_weights(config: Mapping[str, Any], cost_spec: Mapping[str, Any], case_name: str) -> tuple[float, ...]:
+    # "paper_ratio": every MSE in units of the paper's value of that cell; times an extra weight per cell of
+    # a case ("cell_weights", default 1): the linear cost's lever on which cell a trade-off favours.
+    if cost_spec["weights"] == "paper_ratio":
+        weights = tuple(1.0 / v for v in config["paper_tables"][case_name])
+    else:
+        weights = (1.0, 1.0, 1.0)
+    extra = cost_spec.get("cell_weights", {}).get(case_name, (1.0, 1.0, 1.0))
+    return tuple(w * float(e) for w, e in zip(weights, extra))
+
+
+def tune_path(
     config: Mapping[str, Any],
     setting: Mapping[str, Any],
     path: str,
@@ -337,50 +337,39 @@ def _tune(
     cost: Mapping[str, Any] | None = None,
     smoothness: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
-    # robot: the Robot the cost runs on (default the ideal one); cost: keys overriding the setting's cost
-    # block; smoothness: the raw total-variation weight per case, overriding the cost block's one.
-    kind = spec["kind"]
-    par = setting["parametrization"]
+    """Tune one controller (``spec``) on one path of ``config`` with ``setting``'s parametrisation, box and
+    cost, by the tuning stage's staged search (:func:`fpid_core.tuning.cost.scenario_costs`,
+    :func:`fpid_core.tuning.staged.search_stages`): one stage per entry of ``stages``, seeded by ``seeds``.
+
+    ``robot``: the Robot the cost runs on (default the ideal one); ``cost``: keys overriding the setting's
+    cost block; ``smoothness``: the raw total-variation weight per case, overriding the cost block's one.
+    Returns ``{gains, params, cost, history, nfev, stages, time_s}``.
+    """
+    kind, par = spec["kind"], setting["parametrization"]
     cost_spec = {**setting["cost"], **(cost or {})}
     box = _recipes.SearchBox(_flat_bounds(kind, par, setting["bounds"][kind], f"bounds.{kind}"))
-
-    template = build_controller(spec)
-    reference = _reference(config, path)
-    parts = []
-    for role in cost_spec["scenarios"]:
-        case_name = config["paths"][path][role]
-        case = config["cases"][case_name]
-        if cost_spec["weights"] == "paper_ratio":
-            weights = tuple(1.0 / v for v in config["paper_tables"][case_name])
-        else:
-            weights = (1.0, 1.0, 1.0)
-        # Extra weight per cell of a case ("cell_weights", default 1): the linear cost's lever on which
-        # cell a trade-off favours.
-        extra = cost_spec.get("cell_weights", {}).get(case_name, (1.0, 1.0, 1.0))
-        weights = tuple(w * float(e) for w, e in zip(weights, extra))
-        parts.append(PopulationCost(
-            Scenario(reference, case["initial_pose"], _disturbance(case["disturbance"])),
-            robot,
-            controller=template,
-            window=cost_spec["window"],
-            weights=weights,
-            smoothness=float((smoothness or {}).get(case_name, cost_spec.get("smoothness", 0.0))),
-            divergence_cost=float(cost_spec.get("divergence_cost", math.inf)),
-            runaway_bound=float(cost_spec.get("runaway_bound", 1e6)),
-            threads=threads,
-            cell_scale=cost_spec.get("cell_scale", "linear"),
-        ))
-
+    reference = path_reference(config, path)
+    case_names = [config["paths"][path][role] for role in cost_spec["scenarios"]]
+    cases = [config["cases"][c] for c in case_names]
+    total = scenario_costs(
+        [Scenario(reference, case["initial_pose"], case_disturbance(case["disturbance"])) for case in cases],
+        robot,
+        build_controller(spec),
+        weights=[_cell_weights(config, cost_spec, c) for c in case_names],
+        smoothness=[float((smoothness or {}).get(c, cost_spec.get("smoothness", 0.0))) for c in case_names],
+        threads=threads,
+        window=cost_spec["window"],
+        divergence_cost=float(cost_spec.get("divergence_cost", math.inf)),
+        runaway_bound=float(cost_spec.get("runaway_bound", 1e6)),
+        cell_scale=cost_spec.get("cell_scale", "linear"),
+    )
     t0 = time.perf_counter()
-    run = _recipes.run_stages(_recipes.CostSum(parts).searched(kind, par, box), box, stages, seeds)
-    params = box.params(run["best_z"])[0]
-    gains = expand_gains(kind, par, params)[0]
-    history = run["history"]
+    run = search_stages(total, kind, par, box, stages, seeds)
     return {
-        "gains": gains.tolist(),
-        "params": dict(zip(box.names, params.tolist())),
+        "gains": run["gains"].tolist(),
+        "params": dict(zip(box.names, run["params"].tolist())),
         "cost": run["best_f"],
-        "history": np.minimum.accumulate(np.asarray(history)).tolist() if history else [],
+        "history": run["best_history"].tolist(),
         "nfev": run["nfev"],
         "stages": run["stages"],
         "time_s": time.perf_counter() - t0,
@@ -392,8 +381,8 @@ def simulate_case(
 ) -> Any:
     """The :class:`~fpid_core.SimulationResult` of one case of ``config`` with a controller and its gains."""
     case = config["cases"][case_name]
-    return simulate(_reference(config, case["path"]), build_controller(spec, gains), robot,
-                    initial_pose=case["initial_pose"], disturbance=_disturbance(case["disturbance"]))
+    return simulate(path_reference(config, case["path"]), build_controller(spec, gains), robot,
+                    initial_pose=case["initial_pose"], disturbance=case_disturbance(case["disturbance"]))
 
 
 def _evaluate(config: Mapping[str, Any], spec: Mapping[str, Any], gains: Any, case_name: str) -> dict[str, Any]:
@@ -453,7 +442,7 @@ def run_paper_experiments(
         tuning[path] = {}
         for ci, (cname, spec) in enumerate(cfg["controllers"].items()):
             seeds = [_stage_seed(seed, pi, ci, k) for k in range(len(stages))]
-            tuned = _tune(cfg, setting, path, spec, stages, seeds, threads)
+            tuned = tune_path(cfg, setting, path, spec, stages, seeds, threads)
             tuning[path][cname] = tuned
             timings[f"{path}/{cname}"] = tuned["time_s"]
             for role in ("nominal", "robust"):

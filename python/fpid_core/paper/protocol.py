@@ -247,7 +247,7 @@ def variant_key(controller: str, training: str) -> str:
 
 def reference_commands(config: Mapping[str, Any], case_name: str, robot: Robot) -> dict[str, float]:
     """Peak speed, peak acceleration and total variation of the reference's own wheel speeds (window paper)."""
-    ref = _exp._reference(config, config["cases"][case_name]["path"])
+    ref = _exp.path_reference(config, config["cases"][case_name]["path"])
     vl, vr = robot.body_to_wheels(ref.v, ref.omega)
     u = np.column_stack([vl, vr])
     du = np.diff(u, axis=0)  # the paper window k = 1..N: the differences u_k - u_{k-1}, k >= 1
@@ -305,8 +305,8 @@ def run_seed(
                 spec = config["controllers"][cname]
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
                 seeds = [_stage_seed(seed, ri, pi, vi, k) for k in range(len(stages))]
-                tuned = _exp._tune(config, setting, path, spec, stages, seeds, threads, robot=robot,
-                                   cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
+                tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
+                                       cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
                 cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))
                          for r in ("nominal", "robust")}
                 runs[rspec["name"]][path][variant_key(cname, training)] = {
