@@ -20,7 +20,7 @@ def run(args: argparse.Namespace) -> int:
     """The figure set of a saved tuning result, re-simulated on its scenarios."""
     from .. import plotting
     from ..rollout.simulate import simulate
-    from ..tuning.tuner import load_result
+    from ..tuning import load_result
 
     result = load_result(args.result)
     robot = result.robot()

@@ -22,7 +22,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
     from . import config as cfgmod
-    from ..tuning.tuner import tune
+    from ..tuning import tune
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
