@@ -15,7 +15,7 @@ robot = fpid_core.Robot()  # dt = 0.1 s, half_track = 0.1 m, Eq. 19-21 as printe
 controller = fpid_core.Kanayama(kx=1.0, ky=16.0, ktheta=4.0)
 
 nominal = fpid_core.simulate(ref, controller, robot)
-robust = fpid_core.simulate(ref, controller, robot, initial_pose=ROBUST_START["infinity"], disturbance="paper")
+robust = fpid_core.simulate(ref, controller, robot, initial_pose=ROBUST_START["infinity"], disturbance="wheel_sine")
 
 for name, res in (("nominal", nominal), ("robust", robust)):
     m = res.metrics["paper"]  # k = 1..N; res.metrics["strict"] includes the start sample

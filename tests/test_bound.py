@@ -44,11 +44,11 @@ def replay(robot, ref, p0, motor, dist):
 # ------------------------------------------------------------------------------------------ model cross-check
 
 ROBOTS = [
-    {"integration": i, "wheel_sign": s} for i in ("paper", "euler") for s in ("paper", "standard")
+    {"integration": i, "wheel_sign": s} for i in ("heading_first", "euler") for s in ("left_minus_right", "standard")
 ] + [
     {"integration": "euler", "wheel_speed_limit": 0.25},
-    {"integration": "paper", "wheel_speed_limit": 0.25, "wheel_sign": "standard"},
-    {"integration": "paper", "wheel_speed_limit": 0.3, "delay_steps": 3, "slip": (0.1, 0.05),
+    {"integration": "heading_first", "wheel_speed_limit": 0.25, "wheel_sign": "standard"},
+    {"integration": "heading_first", "wheel_speed_limit": 0.3, "delay_steps": 3, "slip": (0.1, 0.05),
      "radius_scale": (1.02, 0.97), "half_track": 0.15},
 ]
 
@@ -56,7 +56,7 @@ ROBOTS = [
 def cross_check(robot, ref):
     """Replay a closed-loop run's commands through the bound's actuation chain and rollout."""
     p0 = trajectories.ROBUST_START["infinity"]
-    res = simulate(ref, Kanayama(), robot, initial_pose=p0, disturbance="paper")
+    res = simulate(ref, Kanayama(), robot, initial_pose=p0, disturbance="wheel_sine")
     assert not res.diverged
     plant = B._plant(robot)
     dist = robot.paper_disturbance(ref.t)
@@ -75,7 +75,7 @@ def test_model_reproduces_simulate(options):
 
 
 def test_model_reproduces_simulate_with_accel_limit():
-    for integration in ("paper", "euler"):
+    for integration in ("heading_first", "euler"):
         robot = Robot(integration=integration, wheel_speed_limit=0.4, wheel_accel_limit=0.5)
         res = cross_check(robot, short_infinity())
         step = np.abs(np.diff(res.applied - robot.paper_disturbance(res.t), axis=0))
@@ -99,7 +99,7 @@ def test_chain_is_the_rate_and_speed_clip():
 def test_zero_on_the_chord_infinity_under_the_printed_order(window):
     ref = short_infinity()
     p0 = (ref.x[0], ref.y[0], ref.theta[0])
-    res = open_loop_bound(ref, initial_pose=p0, robot=Robot(integration="paper"), window=window, starts=1)
+    res = open_loop_bound(ref, initial_pose=p0, robot=Robot(integration="heading_first"), window=window, starts=1)
     for c in CELLS:
         assert res.cells[c] < 1e-20, (c, res.cells[c])
 
@@ -119,7 +119,7 @@ def line_case(e0, duration):
     return ref, (0.0, 0.0, 0.3 + e0)
 
 
-@pytest.mark.parametrize("integration", ["paper", "euler"])
+@pytest.mark.parametrize("integration", ["heading_first", "euler"])
 @pytest.mark.parametrize("e0", [1.3, -2.0])
 def test_theta_alone_with_a_speed_limit_turns_at_the_top_rate(integration, e0):
     vmax, L = 0.2, 0.1  # [m/s], [m]: top turn rate vmax / L = 2 rad/s
@@ -177,13 +177,13 @@ def robust_case(**robot):
 @pytest.mark.parametrize("options", [{}, {"integration": "euler", "wheel_speed_limit": 0.3}])
 def test_bound_is_below_feasible_sequences(options):
     ref, p0, robot = robust_case(**options)
-    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="paper", starts=2)
+    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", starts=2)
     dist = robot.paper_disturbance(ref.t)
     plant = B._plant(robot)
     # The reference wheel speeds as they are (no disturbance compensation), through the robot's chain.
     vl, vr = robot.body_to_wheels(ref.v, ref.omega)
     feed = replay(robot, ref, p0, B._motor_speeds(plant, np.column_stack([vl, vr])), dist)
-    tracked = simulate(ref, Kanayama(), robot, initial_pose=p0, disturbance="paper")
+    tracked = simulate(ref, Kanayama(), robot, initial_pose=p0, disturbance="wheel_sine")
     for c, fed, closed in zip(CELLS, window_mse(ref, feed), window_mse(ref, tracked.pose)):
         assert res.cells[c] <= fed and res.cells[c] <= closed, (c, res.cells[c], fed, closed)
         assert res.cells[c] == min(res.per_start[c])
@@ -206,7 +206,7 @@ def test_bound_respects_the_reach_from_rest():
 def test_commands_are_feasible_and_reproduce_the_cells():
     ref, p0, _ = robust_case()
     robot = Robot(wheel_accel_limit=0.8, wheel_speed_limit=0.3, integration="euler")
-    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="paper", starts=1, max_nfev=20)
+    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", starts=1, max_nfev=20)
     dist = robot.paper_disturbance(ref.t)
     for k, c in enumerate(CELLS):
         m = res.commands[c]
@@ -221,7 +221,7 @@ def test_commands_are_feasible_and_reproduce_the_cells():
 def test_delay_holds_the_robot_at_rest():
     ref, p0, _ = robust_case()
     robot = Robot(delay_steps=4)
-    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="paper", cells="mse_y", starts=1)
+    res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", cells="mse_y", starts=1)
     np.testing.assert_array_equal(res.commands["mse_y"][:4], 0.0)
     # Poses 1..4 come from the four held steps, moved only by the disturbance: their error is fixed.
     drift = replay(robot, ref, p0, np.zeros((len(ref.t), 2)), robot.paper_disturbance(ref.t))
@@ -252,7 +252,7 @@ def test_seed_reproduces():
 def test_small_speed_limit_against_the_disturbance_is_reported():
     ref, p0, _ = robust_case()
     with pytest.warns(UserWarning, match="wheel_speed_limit"):
-        res = open_loop_bound(ref, initial_pose=p0, robot=Robot(wheel_speed_limit=0.05), disturbance="paper",
+        res = open_loop_bound(ref, initial_pose=p0, robot=Robot(wheel_speed_limit=0.05), disturbance="wheel_sine",
                               cells=["mse_theta"], starts=1, max_nfev=3)
     assert "hold still" in res.settings["notes"][0]
 

@@ -86,7 +86,7 @@ def test_tune_then_plot_then_resume(tmp_path, capsys):
     cfg.write_text(
         "seed = 1\n[reference]\npath = 'star'\n[controller]\ntype = 'fuzzy_pid'\nfeedforward = true\n"
         "[optimizer]\nname = 'firefly'\nn = 6\ngenerations = 4\n"
-        "[[scenario]]\nstart = 'robust'\ndisturbance = 'paper'\nweight = 0.5\n"
+        "[[scenario]]\nstart = 'robust'\ndisturbance = 'wheel_sine'\nweight = 0.5\n"
     )
     out = tmp_path / "run"
     # 24 evaluations tune a poor controller: the quality check after tuning says so, on the terminal and in

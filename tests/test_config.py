@@ -18,7 +18,7 @@ def test_default_config_builds_the_paper_infinity_case():
     assert len(ref) == 1001 and ref.dt == pytest.approx(0.1)
     np.testing.assert_array_equal(ref.initial_pose, fpid_core.trajectories.PAPER_START["infinity"])
     robot = cfg.robot(ref)
-    assert robot == fpid_core.Robot(dt=0.1, half_track=0.1, wheel_radius=0.1, wheel_sign="paper")
+    assert robot == fpid_core.Robot(dt=0.1, half_track=0.1, wheel_radius=0.1, wheel_sign="left_minus_right")
     assert cfg.disturbance() is None
     assert cfg.controller_kind() == "fuzzy_pid"
     assert cfg.seed == 0 and cfg.threads is None
@@ -35,9 +35,9 @@ def test_controller_gains_reach_the_controller():
 
 
 def test_robust_start_and_disturbance():
-    cfg = config.loads("[reference]\npath = 'star'\nstart = 'robust'\n[disturbance]\ntype = 'paper'\n")
+    cfg = config.loads("[reference]\npath = 'star'\nstart = 'robust'\n[disturbance]\ntype = 'wheel_sine'\n")
     np.testing.assert_allclose(cfg.reference().initial_pose, (0.2, 0.1, -4.1243))
-    assert cfg.disturbance() == "paper"
+    assert cfg.disturbance() == "wheel_sine"
     cfg = config.loads("[reference]\npath = 'infinity'\nstart = [0.69, -0.02, 1.5707963267948966]\n")
     assert cfg.reference().initial_pose[2] == pytest.approx(math.pi / 2)
 
@@ -66,7 +66,7 @@ def test_samples_file_relative_to_the_config(tmp_path):
         ("[controller]\ntype = 'lqr'\n", r'\[controller\] type: unknown controller "lqr"'),
         ("[controller]\ngains = [1, 2]\n", r'\[controller\] gains: type = "fuzzy_pid" takes 24 gains \(Ke_x_L, Kd_x_L, ..., beta_theta_R\), got 2'),
         ("[controller]\ngains = ['a']\n", r"\[controller\] gains: must be a list of numbers"),
-        ("[disturbance]\ntype = 'wind'\n", r'\[disturbance\] type: must be one of "none", "paper", got "wind"'),
+        ("[disturbance]\ntype = 'wind'\n", r'\[disturbance\] type: must be one of "none", "wheel_sine", got "wind"'),
         ("seed = -1\n", r"seed: must be a non-negative integer"),
         ("[robot\n", r"x.toml: .*line 1"),
     ],
@@ -377,14 +377,14 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
     [
         ('heading = "chord"', 'heading = "tangent"'),
         ('# start = "robust"', "start = [0.7, -0.1, 1.5]"),
-        ('wheel_sign = "paper"', 'wheel_sign = "standard"'),
-        ('type = "none"', 'type = "paper"'),
+        ('wheel_sign = "left_minus_right"', 'wheel_sign = "standard"'),
+        ('type = "none"', 'type = "wheel_sine"'),
         ('type = "fuzzy_pid"', 'type = "pid"'),
         ('type = "fuzzy_pid"', 'type = "kanayama"'),
         ('error_frame = "robot"', 'error_frame = "global"'),
         ('# [cost]\n# window = "paper"', '[cost]\nwindow = "strict"'),
         ('# name = "firefly"', 'name = "pso"\nchi = 0.7298'),
-        ('recipe = "default"', 'recipe = "paper"'),
+        ('recipe = "default"', 'recipe = "literal"'),
     ],
 )
 def test_every_alternative_value_the_default_mentions_works(old, new):

@@ -29,7 +29,7 @@ KEYS = {
     "optimizer": ["name", "n"],
 }
 UNKNOWN = ["bogus", "spead", "mass", "amplitude", "x"]
-NAMES = ["infinity", "star", "circle", "line", "lissajous", "waypoints", "samples", "paper", "robust", "none",
+NAMES = ["infinity", "star", "circle", "line", "lissajous", "waypoints", "samples", "nominal", "wheel_sine", "robust", "none",
          "fuzzy_pid", "pid", "kanayama", "robot", "world", "standard", "euler", "linspace", "natural", "clamped",
          "", "no/such/file.csv", "no/such.fis", "no/such.json", "\u00e9\u00e8", "nan", "inf"]
 # Cheap reals only where the product with another key sets the sample count: a path is built for real, so a
@@ -93,7 +93,7 @@ def plausible(key: str) -> st.SearchStrategy:
                "file", "fis", "gains_from"):
         return st.sampled_from(NAMES)
     if key in ("start", "initial_pose", "center", "points", "gains", "weights", "slip"):
-        return st.one_of(number_lists, st.sampled_from(["paper", "robust"]))
+        return st.one_of(number_lists, st.sampled_from(["nominal", "robust"]))
     if key in ("clockwise", "feedforward"):
         return st.booleans()
     return st.sampled_from(REALS)
@@ -156,7 +156,7 @@ def exercise(text: str) -> int:
     attempt(cfg.controller, [1.0] * 24)
     for k, sc in enumerate(cfg.data.get("scenario", [])):
         if isinstance(sc, dict):
-            attempt(cfg.pose, f"scenario[{k}]", "start", sc.get("start", "paper"), cfg.section("reference").get("path"))
+            attempt(cfg.pose, f"scenario[{k}]", "start", sc.get("start", "nominal"), cfg.section("reference").get("path"))
             attempt(cfg.disturbance, f"scenario[{k}]", sc.get("disturbance", "none"))
     return accepted
 

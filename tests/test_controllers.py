@@ -72,7 +72,7 @@ def kanayama_loop(ref, p0, kx, ky, kth, dt, L, s):
     return pose
 
 
-@pytest.mark.parametrize("sign_name, s", [("paper", 1.0), ("standard", -1.0)])
+@pytest.mark.parametrize("sign_name, s", [("left_minus_right", 1.0), ("standard", -1.0)])
 def test_kanayama_matches_an_independent_numpy_loop(sign_name, s):
     ref = infinity()
     p0 = (0.69, -0.02, math.pi / 2)
@@ -216,7 +216,7 @@ def test_pid_matches_an_independent_numpy_loop(feedforward):
 def test_wheel_sign_does_not_change_the_pose_of_body_speed_controllers():
     ref, p0 = infinity(), (0.69, -0.02, math.pi / 2)
     for c in (Kanayama(1.0, 20.0, 4.0), FuzzyPID(np.zeros(24), feedforward=True), PID(np.zeros(18), feedforward=True)):
-        a = simulate(ref, c, Robot(wheel_sign="paper"), initial_pose=p0)
+        a = simulate(ref, c, Robot(wheel_sign="left_minus_right"), initial_pose=p0)
         b = simulate(ref, c, Robot(wheel_sign="standard"), initial_pose=p0)
         np.testing.assert_allclose(a.pose, b.pose, rtol=0, atol=1e-13)
         assert not np.allclose(a.commanded, b.commanded)
@@ -228,7 +228,7 @@ def test_swapping_wheel_blocks_compensates_the_wheel_sign(feedforward):
                   [1.0, 0.2, -0.2, -0.5], [1.0, 0.2, 0.2, 0.5]])  # fmt: skip
     swapped = g.reshape(3, 2, 4)[:, ::-1].reshape(24)
     ref, p0 = infinity(), (0.69, -0.02, math.pi / 2)
-    a = simulate(ref, FuzzyPID(g, feedforward=feedforward), Robot(wheel_sign="paper"), initial_pose=p0)
+    a = simulate(ref, FuzzyPID(g, feedforward=feedforward), Robot(wheel_sign="left_minus_right"), initial_pose=p0)
     b = simulate(ref, FuzzyPID(swapped, feedforward=feedforward), Robot(wheel_sign="standard"), initial_pose=p0)
     np.testing.assert_allclose(a.pose, b.pose, rtol=0, atol=1e-12)
     np.testing.assert_allclose(a.commanded, b.commanded[:, ::-1], rtol=0, atol=1e-12)

@@ -49,7 +49,7 @@ def gain_matrix() -> np.ndarray:
 
 def cost(threads: int | None) -> fpid_core.PopulationCost:
     ref = infinity(duration=6.0)
-    robust = fpid_core.Scenario(ref.with_initial_pose(ROBUST_START["infinity"]), disturbance="paper")
+    robust = fpid_core.Scenario(ref.with_initial_pose(ROBUST_START["infinity"]), disturbance="wheel_sine")
     return fpid_core.PopulationCost([fpid_core.Scenario(ref), robust], divergence_cost=1e6, threads=threads)
 
 

@@ -26,7 +26,7 @@ def test_configs_validate_and_round_trip_through_json():
         again = json.loads(json.dumps(cfg))
         assert again == cfg
         validate_config(again)
-    assert DEFAULT["setting"] == "best" and PAPER["setting"] == "paper"
+    assert DEFAULT["setting"] == "best" and PAPER["setting"] == "literal"
 
 
 def test_configs_round_trip_through_toml():
@@ -61,10 +61,10 @@ def test_config_holds_the_paper_cases_and_tables():
     cases = DEFAULT["cases"]
     assert cases["infinity"]["initial_pose"] == list(trajectories.PAPER_START["infinity"])
     assert cases["star_robust"]["initial_pose"] == list(trajectories.ROBUST_START["star"])
-    assert cases["infinity"]["disturbance"] is None and cases["infinity_robust"]["disturbance"] == "paper"
+    assert cases["infinity"]["disturbance"] is None and cases["infinity_robust"]["disturbance"] == "wheel_sine"
     # Table 2's "MSE of path" is the sum of the three cells (docs/conventions.md, MSE of path).
     assert math.isclose(sum(PAPER_TABLES["infinity"]), 8.55e-6, rel_tol=2e-3)
-    paper = PAPER["settings"]["paper"]
+    paper = PAPER["settings"]["literal"]
     fa = paper["stages"][0]
     assert (fa["n"], fa["generations"], fa["alpha"], fa["beta_min"], fa["gamma"]) == (20, 1000, 0.5, 0.2, 1.0)
     assert fa["normalized_distance"] is False and paper["cost"]["scenarios"] == ["nominal"]
@@ -81,7 +81,7 @@ def test_config_holds_the_paper_cases_and_tables():
         (("settings", "best", "stages", 0, "n"), 0, ".n"),
         (("settings", "best", "cost", "weights"), "max", "weights"),
         (("settings", "best", "bounds", "fuzzy_pid", "x", "Ke"), [0.0, 1.0, "log"], "log bound"),
-        (("settings", "paper", "bounds", "fuzzy_pid", "Ke"), [5.0, 0.0], "lo < hi"),
+        (("settings", "literal", "bounds", "fuzzy_pid", "Ke"), [5.0, 0.0], "lo < hi"),
         (("cases", "star", "disturbance"), "wind", "disturbance"),
         (("settings", "best", "cost", "cell_weights", "moon"), [1.0, 1.0, 1.0], "cell_weights.moon"),
         (("settings", "best", "cost", "cell_weights", "star_robust"), [1.0, -1.0, 2.0], "weights >= 0"),
@@ -193,7 +193,7 @@ def test_quick_run_is_deterministic_for_a_seed(quick):
 
 def test_paper_setting_runs_quick_with_full_gains():
     res = run_paper_experiments(PAPER, quick=True, seed=0)
-    assert res["setting"]["name"] == "paper"
+    assert res["setting"]["name"] == "literal"
     g = np.asarray(res["tuning"]["infinity"]["fuzzy_pid"]["gains"])
     lo = np.array([0.0, 0.0, -5.0, -5.0] * 6)
     hi = np.array([5.0, 1.0, 5.0, 5.0] * 6)
@@ -231,6 +231,6 @@ def test_an_unknown_setting_key_is_named_with_the_closest_known_one():
     with pytest.raises(ValueError, match=r"settings\.best\.cost\.windw: unknown key; did you mean 'window'\?"):
         validate_config(cfg)
     cfg = copy.deepcopy(DEFAULT)
-    cfg["settings"]["paper"]["stage"] = []
-    with pytest.raises(ValueError, match=r"settings\.paper\.stage: unknown key; did you mean 'stages'\?"):
+    cfg["settings"]["literal"]["stage"] = []
+    with pytest.raises(ValueError, match=r"settings\.literal\.stage: unknown key; did you mean 'stages'\?"):
         validate_config(cfg)

@@ -32,7 +32,7 @@ def runs():
 @pytest.fixture(scope="module")
 def robust_run():
     ref = star(duration=6.0)
-    return simulate(ref, FuzzyPID(GAINS, feedforward=True), initial_pose=ROBUST_START["star"], disturbance="paper")
+    return simulate(ref, FuzzyPID(GAINS, feedforward=True), initial_pose=ROBUST_START["star"], disturbance="wheel_sine")
 
 
 def _png_size(path):

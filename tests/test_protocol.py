@@ -62,8 +62,8 @@ def test_bad_protocols_name_the_key(old, new, match):
 def test_the_shipped_protocol_freezes_one_controller_per_path_and_limits_the_primary_robot():
     proto = P.load_protocol()
     primary = proto["robot"][0]
-    assert primary["integration"] == "paper" and primary["wheel_speed_limit"] and primary["wheel_accel_limit"]
-    assert {r["integration"] for r in proto["robot"]} == {"paper", "euler"}
+    assert primary["integration"] == "heading_first" and primary["wheel_speed_limit"] and primary["wheel_accel_limit"]
+    assert {r["integration"] for r in proto["robot"]} == {"heading_first", "euler"}
     assert proto["training"]["primary"] == "nominal"
     assert not set(proto["seeds"]["design"]) & set(range(proto["seeds"]["heldout_start"], 10_000))
 

@@ -111,7 +111,7 @@ SHORT = circle(1.0, 0.2, duration=10.0)
 def test_warning_fires_on_a_bad_setup_and_is_saved(tmp_path):
     # The paper recipe at a tiny budget: no feed-forward, 24 free gains, 8 evaluations.
     with pytest.warns(UserWarning, match="chatters|clearly worse") as caught:
-        bad = tune(SHORT, recipe="paper", n=4, generations=2, threads=1, progress=False)
+        bad = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False)
     assert bad.warnings and [str(w.message) for w in caught] == list(bad.warnings)
     assert any("Kanayama baseline" in w for w in bad.warnings)
     back = load_result(bad.save(tmp_path / "bad.json"))
@@ -121,13 +121,13 @@ def test_warning_fires_on_a_bad_setup_and_is_saved(tmp_path):
 def test_saturation_is_reported():
     slow = Robot(wheel_speed_limit=0.25)  # barely above the circle's fastest reference wheel (0.22 m/s)
     with pytest.warns(UserWarning) as caught:
-        r = tune(SHORT, recipe="paper", n=4, generations=2, threads=1, progress=False, robot=slow)
+        r = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False, robot=slow)
     assert any("saturates" in str(w.message) for w in caught)
     assert any("wheel-speed limit" in w for w in r.warnings)
 
 
 def test_compare_baseline_false_checks_nothing():
-    r = tune(SHORT, recipe="paper", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    r = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
     assert r.warnings is None
 
 
@@ -140,7 +140,7 @@ TINY = RECIPES["default"].replace(stages=(
 
 
 def test_unknown_recipe_names_the_known_ones():
-    with pytest.raises(ValueError, match=r"recipe must be one of default, paper, protocol; got 'fast'"):
+    with pytest.raises(ValueError, match=r"recipe must be one of default, literal, protocol; got 'fast'"):
         tune(SHORT, recipe="fast")
     with pytest.raises(ValueError, match="recipe parametrization must be one of full, mirrored"):
         Recipe("mine", parametrization="twisted")
@@ -150,7 +150,7 @@ def test_no_search_options_means_the_default_recipe_and_explicit_ones_the_paper_
     r = tune(SHORT, recipe=TINY, threads=1, progress=False, compare_baseline=False)
     assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16 and len(r.scenarios()) == 2
     legacy = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
-    assert legacy.recipe.name == "paper" and legacy.settings["optimizer"]["name"] == "firefly"
+    assert legacy.recipe.name == "literal" and legacy.settings["optimizer"]["name"] == "firefly"
     assert legacy.x.shape == (24,) and len(legacy.scenarios()) == 1
     assert not legacy.settings["controller"]["feedforward"]
 
@@ -203,7 +203,7 @@ def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
     again = old.rerun(threads=1)
     assert np.array_equal(again.x, r.x) and again.fun == r.fun
     # It passes its stored box explicitly, so the recipe records it instead of "default".
-    assert again.recipe.name == "paper" and np.array_equal(again.bounds, r.bounds)
+    assert again.recipe.name == "literal" and np.array_equal(again.bounds, r.bounds)
 
 
 def test_ctrl_c_in_a_staged_run_returns_the_best_so_far():

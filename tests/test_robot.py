@@ -29,16 +29,16 @@ def feedforward_only():
     return PID(np.zeros(18), feedforward=True)
 
 
-def eq19_21(x, y, th, v_left, v_right, dt, half_track, sign, integration="paper"):
-    """One step of Eq. 19-21 written out independently: theta(k) first, then x(k), y(k) along it ("paper")
+def eq19_21(x, y, th, v_left, v_right, dt, half_track, sign, integration="heading_first"):
+    """One step of Eq. 19-21 written out independently: theta(k) first, then x(k), y(k) along it ("heading_first")
     or along theta(k-1) ("euler")."""
     v = 0.5 * (v_left + v_right)
     th_new = th + sign * (v_left - v_right) * dt / (2 * half_track)
-    along = th_new if integration == "paper" else th
+    along = th_new if integration == "heading_first" else th
     return x + v * math.cos(along) * dt, y + v * math.sin(along) * dt, th_new
 
 
-def euler_loop(p0, v_left, v_right, n, dt, half_track, sign, integration="paper"):
+def euler_loop(p0, v_left, v_right, n, dt, half_track, sign, integration="heading_first"):
     out = np.empty((n, 3))
     x, y, th = p0
     for k in range(n):
@@ -50,17 +50,17 @@ def euler_loop(p0, v_left, v_right, n, dt, half_track, sign, integration="paper"
 def test_robot_is_exported_from_the_package_and_its_module():
     assert fpid_core.Robot is RobotFromModule
     assert Robot().dt == 0.1 and Robot().half_track == 0.1 and Robot().wheel_radius == 0.1
-    assert Robot().wheel_sign == "paper"
+    assert Robot().wheel_sign == "left_minus_right"
 
 
-@pytest.mark.parametrize("integration", ["paper", "euler"])
-@pytest.mark.parametrize("sign_name, sign", [("paper", 1.0), ("standard", -1.0)])
+@pytest.mark.parametrize("integration", ["heading_first", "euler"])
+@pytest.mark.parametrize("sign_name, sign", [("left_minus_right", 1.0), ("standard", -1.0)])
 def test_single_step_is_eq_19_to_21(sign_name, sign, integration):
     r = Robot(dt=0.05, half_track=0.15, wheel_sign=sign_name, integration=integration)
     p = np.array([0.3, -1.2, 0.7])
     got = r.step(p, 0.4, -0.1)
     v, th = 0.15, 0.7 + sign * 0.5 * 0.05 / 0.3
-    along = th if integration == "paper" else 0.7
+    along = th if integration == "heading_first" else 0.7
     want = [0.3 + v * math.cos(along) * 0.05, -1.2 + v * math.sin(along) * 0.05, th]
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-15)
 
@@ -79,7 +79,7 @@ def test_paper_integration_follows_chords_exactly():
         np.testing.assert_allclose(pose, [ref.x[k + 1], ref.y[k + 1], ref.theta[k + 1]], rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("integration", ["paper", "euler"])
+@pytest.mark.parametrize("integration", ["heading_first", "euler"])
 def test_constant_wheel_speeds_follow_the_discrete_circle_in_closed_form(integration):
     vl, vr, dt, L = 0.3, 0.2, 0.1, 0.1
     robot = Robot(dt=dt, half_track=L, integration=integration)
@@ -88,11 +88,11 @@ def test_constant_wheel_speeds_follow_the_discrete_circle_in_closed_form(integra
     np.testing.assert_allclose(res.commanded, np.tile([vl, vr], (201, 1)), rtol=0, atol=1e-15)
     # Closed form of the Euler recurrence: theta_k = theta_0 + k D, and sum_{i<k} cos(theta_0 + i D) is a
     # telescoping difference of sines over 2 sin(D/2), so the samples lie on a circle of radius
-    # rho = v dt / (2 sin(D / 2)). Under "paper" every step moves along the heading after it, one D later.
+    # rho = v dt / (2 sin(D / 2)). Under "heading_first" every step moves along the heading after it, one D later.
     v, D = 0.5 * (vl + vr), (vl - vr) * dt / (2 * L)
     rho = v * dt / (2 * math.sin(D / 2))
     k = np.arange(201)
-    th0 = p0[2] + (D if integration == "paper" else 0.0)
+    th0 = p0[2] + (D if integration == "heading_first" else 0.0)
     x = p0[0] + rho * (np.sin(th0 + (k - 0.5) * D) - math.sin(th0 - 0.5 * D))
     y = p0[1] - rho * (np.cos(th0 + (k - 0.5) * D) - math.cos(th0 - 0.5 * D))
     np.testing.assert_allclose(res.x, x, rtol=0, atol=1e-12)
@@ -115,7 +115,7 @@ def test_equal_wheel_speeds_drive_a_straight_line():
     np.testing.assert_allclose(res.y, 2.0 + 0.2 * 0.1 * k * math.sin(-0.4), rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("sign_name, sign", [("paper", 1.0), ("standard", -1.0)])
+@pytest.mark.parametrize("sign_name, sign", [("left_minus_right", 1.0), ("standard", -1.0)])
 def test_opposite_wheel_speeds_rotate_in_place(sign_name, sign):
     robot = Robot(wheel_sign=sign_name)
     ref = constant_speed_reference(0.1, -0.1, sign=sign)
@@ -127,12 +127,12 @@ def test_opposite_wheel_speeds_rotate_in_place(sign_name, sign):
 
 def test_standard_sign_mirrors_the_heading_for_the_same_wheel_speeds():
     p = np.array([0.0, 0.0, 0.2])
-    a = Robot(wheel_sign="paper", integration="euler").step(p, 0.3, 0.1)
+    a = Robot(wheel_sign="left_minus_right", integration="euler").step(p, 0.3, 0.1)
     b = Robot(wheel_sign="standard", integration="euler").step(p, 0.3, 0.1)
     assert a[0] == b[0] and a[1] == b[1]
     assert a[2] - 0.2 == pytest.approx(-(b[2] - 0.2), abs=1e-15)
     # Under Eq. 19-21 as printed the position moves along the new heading, so it mirrors too.
-    a = Robot(wheel_sign="paper").step(p, 0.3, 0.1)
+    a = Robot(wheel_sign="left_minus_right").step(p, 0.3, 0.1)
     b = Robot(wheel_sign="standard").step(p, 0.3, 0.1)
     assert a[2] - 0.2 == pytest.approx(-(b[2] - 0.2), abs=1e-15)
     np.testing.assert_allclose(a[:2], 0.2 * 0.1 * np.array([math.cos(a[2]), math.sin(a[2])]), atol=1e-15)
@@ -214,7 +214,7 @@ def test_paper_disturbance_is_added_to_both_wheels_after_the_controller():
     np.testing.assert_array_equal(d[:, 0], d[:, 1])
     assert Robot.paper_disturbance is paper_disturbance
     ref = constant_speed_reference(0.3, 0.2)
-    res = simulate(ref, feedforward_only(), Robot(), disturbance="paper")
+    res = simulate(ref, feedforward_only(), Robot(), disturbance="wheel_sine")
     np.testing.assert_allclose(res.applied, res.commanded + d, rtol=0, atol=1e-15)
     np.testing.assert_array_equal(simulate(ref, feedforward_only(), disturbance=paper_disturbance).pose, res.pose)
     # Equal on both wheels it leaves the heading alone.
@@ -250,7 +250,7 @@ def test_wheel_angular_speed_uses_the_radius():
 
 
 def test_body_to_wheels_inverts_the_model():
-    for sign in ("paper", "standard"):
+    for sign in ("left_minus_right", "standard"):
         r = Robot(wheel_sign=sign)
         vl, vr = r.body_to_wheels(0.3, 1.5)
         p = r.step((0, 0, 0), float(vl), float(vr))
@@ -268,7 +268,7 @@ def test_body_to_wheels_inverts_the_model():
         ({"half_track": 0.0}, "half_track must be finite and > 0"),
         ({"half_track": -1.0}, "half_track must be finite and > 0"),
         ({"wheel_radius": 0.0}, "wheel_radius must be finite and > 0"),
-        ({"wheel_sign": "left"}, "wheel_sign must be one of paper, standard"),
+        ({"wheel_sign": "left"}, "wheel_sign must be one of left_minus_right, standard"),
         ({"wheel_speed_limit": 0.0}, "wheel_speed_limit must be > 0"),
         ({"wheel_accel_limit": 0.0}, "wheel_accel_limit must be > 0"),
         ({"wheel_accel_limit": -2.5}, "wheel_accel_limit must be > 0"),
@@ -321,8 +321,8 @@ _f = st.floats(-10, 10, allow_nan=False)
 
 @settings(max_examples=200, deadline=None)
 @given(x=_f, y=_f, th=st.floats(-50, 50), vl=_f, vr=_f, dt=st.floats(1e-3, 1.0), L=st.floats(0.01, 1.0),
-       sign=st.sampled_from(["paper", "standard"]), integration=st.sampled_from(["paper", "euler"]))  # fmt: skip
+       sign=st.sampled_from(["left_minus_right", "standard"]), integration=st.sampled_from(["heading_first", "euler"]))  # fmt: skip
 def test_step_matches_eq_19_to_21_for_any_input(x, y, th, vl, vr, dt, L, sign, integration):
     got = Robot(dt=dt, half_track=L, wheel_sign=sign, integration=integration).step((x, y, th), vl, vr)
-    want = eq19_21(x, y, th, vl, vr, dt, L, 1.0 if sign == "paper" else -1.0, integration)
+    want = eq19_21(x, y, th, vl, vr, dt, L, 1.0 if sign == "left_minus_right" else -1.0, integration)
     np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14)

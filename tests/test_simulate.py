@@ -84,7 +84,7 @@ def numpy_metrics(res, window):
 
 @pytest.fixture(scope="module")
 def fuzzy_run():
-    return simulate(infinity(t0=3.0), FuzzyPID(GOOD), Robot(wheel_speed_limit=0.3), disturbance="paper")
+    return simulate(infinity(t0=3.0), FuzzyPID(GOOD), Robot(wheel_speed_limit=0.3), disturbance="wheel_sine")
 
 
 def test_records_have_one_row_per_sample(fuzzy_run):
@@ -179,7 +179,7 @@ def test_population_equals_single_rollouts_exactly_and_ignores_thread_count():
 
 def test_population_sums_scenarios_with_weights_window_and_smoothness():
     inf_ref = infinity(T=50.0)
-    robust = Scenario(inf_ref, initial_pose=(0.69, -0.02, math.pi / 2), disturbance="paper", weight=0.5)
+    robust = Scenario(inf_ref, initial_pose=(0.69, -0.02, math.pi / 2), disturbance="wheel_sine", weight=0.5)
     gains = random_gains(3, seed=1)
     ctrl = FuzzyPID(np.zeros(24), feedforward=True)
     costs = evaluate_population(
@@ -189,7 +189,7 @@ def test_population_sums_scenarios_with_weights_window_and_smoothness():
     for i in range(3):
         c = ctrl.with_gains(gains[i])
         total = 0.0
-        for ref, p0, dist, w in ((inf_ref, None, None, 1.0), (inf_ref, (0.69, -0.02, math.pi / 2), "paper", 0.5)):
+        for ref, p0, dist, w in ((inf_ref, None, None, 1.0), (inf_ref, (0.69, -0.02, math.pi / 2), "wheel_sine", 0.5)):
             m = simulate(ref, c, initial_pose=p0, disturbance=dist).metrics["strict"]
             cost = 1.0 * m["mse_x"] + 2.0 * m["mse_y"] + 0.5 * m["mse_theta"]
             cost += 0.01 * m["total_variation"]
@@ -265,7 +265,7 @@ def bad_ref(**changes):
         ((bad_ref(),), {"initial_pose": (0.0, math.nan, 0.0)}, ValueError, "initial_pose must be finite"),
         ((bad_ref(),), {"initial_pose": (0.0, 0.0)}, ValueError, r"initial_pose must be \(x, y, theta\)"),
         ((bad_ref(),), {"disturbance": np.zeros((7, 2))}, ValueError, r"disturbance must have shape \(51,\) or \(51, 2\)"),
-        ((bad_ref(),), {"disturbance": "wind"}, ValueError, "disturbance must be None, 'paper'"),
+        ((bad_ref(),), {"disturbance": "wind"}, ValueError, "disturbance must be None, 'wheel_sine'"),
         ((bad_ref(),), {"disturbance": np.full(51, np.inf)}, ValueError, "disturbance must be finite"),
         ((bad_ref(),), {"runaway_bound": 0.0}, ValueError, "runaway_bound must be > 0"),
         ((bad_ref(),), {"robot": "robot"}, TypeError, "robot must be a fpid_core.Robot"),
@@ -316,7 +316,7 @@ def test_prepared_population_cost_matches_the_one_shot_function():
     from fpid_core import PopulationCost
 
     ref = infinity(T=30.0)
-    scen = [Scenario(ref), Scenario(ref, initial_pose=(0.69, -0.02, math.pi / 2), disturbance="paper")]
+    scen = [Scenario(ref), Scenario(ref, initial_pose=(0.69, -0.02, math.pi / 2), disturbance="wheel_sine")]
     cost = PopulationCost(scen, smoothness=0.001, threads=1)
     assert cost.n_gains == 24 and cost.robot.dt == pytest.approx(0.1)
     gains = random_gains(4, seed=2)

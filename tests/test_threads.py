@@ -64,7 +64,7 @@ def test_shared_controller_and_reference_in_simulate() -> None:
     ref = infinity(duration=8.0)
     controllers = [fpid_core.FuzzyPID(_gains(s)) for s in range(3)] + [fpid_core.Kanayama(), fpid_core.PID(np.ones(18))]
     poses = [None, ROBUST_START["infinity"]]
-    jobs = [(c, p, d) for c in controllers for p in poses for d in (None, "paper")]
+    jobs = [(c, p, d) for c in controllers for p in poses for d in (None, "wheel_sine")]
     expected = [fpid_core.simulate(ref, c, initial_pose=p, disturbance=d) for c, p, d in jobs]
     got = run_concurrently(
         [lambda j=j: fpid_core.simulate(ref, j[0], initial_pose=j[1], disturbance=j[2]) for j in jobs * 2]
@@ -82,7 +82,7 @@ def test_shared_controller_and_reference_in_simulate() -> None:
 def test_shared_population_cost_and_evaluate_population() -> None:
     ref = star(duration=6.0)
     cost = fpid_core.PopulationCost(
-        [fpid_core.Scenario(ref), fpid_core.Scenario(ref.with_initial_pose(ROBUST_START["star"]), disturbance="paper")],
+        [fpid_core.Scenario(ref), fpid_core.Scenario(ref.with_initial_pose(ROBUST_START["star"]), disturbance="wheel_sine")],
         threads=2,
     )
     populations = [np.stack([_gains(10 * k + i) for i in range(5)]) for k in range(6)]

@@ -75,9 +75,9 @@ def test_first_generation_is_the_seeded_uniform_box_and_tuning_improves_on_it():
 
 def test_multi_scenario_cost_is_the_weighted_sum():
     nominal = Scenario(SHORT)
-    robust = Scenario(SHORT, ROBUST_START["infinity"], "paper", weight=2.0)
+    robust = Scenario(SHORT, ROBUST_START["infinity"], "wheel_sine", weight=2.0)
     r = tune([nominal, robust], seed=1, **FAST)
-    parts = [PopulationCost(s)(r.x[None])[0] for s in (nominal, Scenario(SHORT, ROBUST_START["infinity"], "paper"))]
+    parts = [PopulationCost(s)(r.x[None])[0] for s in (nominal, Scenario(SHORT, ROBUST_START["infinity"], "wheel_sine"))]
     assert r.fun == pytest.approx(parts[0] + 2.0 * parts[1], rel=1e-12)
     assert len(r.settings["scenarios"]) == 2
     assert r.settings["scenarios"][1]["weight"] == 2.0

@@ -48,7 +48,7 @@ def edited_config(folder: Path, path: str, controller: str) -> str:
     # takes a second and the tuned cost is the simulated mse_path.
     return (
         text.replace('type = "fuzzy_pid"', f'type = "{controller}"')
-        .replace('recipe = "default"', 'recipe = "paper"')
+        .replace('recipe = "default"', 'recipe = "literal"')
         .replace('# name = "firefly"', 'name = "firefly"')
         .replace("# n = 20", "n = 2")
         .replace("# generations = 1000", "generations = 2")
@@ -122,7 +122,7 @@ def test_the_installed_command_runs_the_chain(tmp_path):
 def test_simulate_runs_every_scenario(tmp_path, capsys):
     """One run per [[scenario]] besides the nominal one, each in simulation.json."""
     text = edited_config(tmp_path, "circle", "kanayama").replace("# gains = [10.0", "gains = [10.0")
-    text += '[[scenario]]\nstart = [0.9, -0.1, 1.5]\ndisturbance = "paper"\n[[scenario]]\nweight = 2.0\n'
+    text += '[[scenario]]\nstart = [0.9, -0.1, 1.5]\ndisturbance = "wheel_sine"\n[[scenario]]\nweight = 2.0\n'
     (tmp_path / "my.toml").write_text(text)
     out = tmp_path / "sim"
     assert main(["simulate", str(tmp_path / "my.toml"), "--out", str(out), "--no-plots"]) == 0
@@ -131,7 +131,7 @@ def test_simulate_runs_every_scenario(tmp_path, capsys):
     runs = json.loads((out / "simulation.json").read_text())["runs"]
     assert list(runs) == ["circle", "circle_scenario1", "circle_scenario2"]
     assert runs["circle_scenario1"]["initial_pose"] == [0.9, -0.1, 1.5]
-    assert runs["circle_scenario1"]["disturbance"] == "paper" and runs["circle"]["disturbance"] == "none"
+    assert runs["circle_scenario1"]["disturbance"] == "wheel_sine" and runs["circle"]["disturbance"] == "none"
     assert runs["circle_scenario2"]["metrics"] == runs["circle"]["metrics"]  # only the weight differs
     assert runs["circle_scenario1"]["metrics"] != runs["circle"]["metrics"]
     assert not list(out.glob("*.png"))

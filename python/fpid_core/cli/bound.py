@@ -15,8 +15,9 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser("bound", help="open-loop bound of the paper's cases: lowest MSE any command sequence reaches")
     p.add_argument("--case", choices=("infinity", "star", "infinity_robust", "star_robust", "all"), default="all",
                    help="a case of fpid_core.experiments (start pose, disturbance), or all (default)")
-    p.add_argument("--integration", choices=("paper", "euler"), default="paper",
-                   help="'paper' (default): Eq. 19-21 as printed; 'euler': explicit Euler")
+    p.add_argument("--integration", choices=("heading_first", "euler", "paper"), default="heading_first",
+                   help="'heading_first' (default): Eq. 19-21 as printed; 'euler': explicit Euler ('paper' is the "
+                        "deprecated 0.1 name of heading_first)")
     p.add_argument("--wheel-speed-limit", type=float, default=None, metavar="V", help="wheel speed limit [m/s]")
     p.add_argument("--wheel-accel-limit", type=float, default=None, metavar="A",
                    help="wheel acceleration limit [m/s^2]")
@@ -48,6 +49,10 @@ def run(args: argparse.Namespace) -> int:
             raise CommandError(f"{option} must be finite and > 0 (omit it for no limit), got {value}")
     config = experiments.DEFAULT
     names = list(config["cases"]) if args.case == "all" else [args.case]
+    if args.integration == "paper":
+        print("fpid bound: --integration paper is now --integration heading_first; the old name will be refused in "
+              "fpid 0.3", file=sys.stderr)
+        args.integration = "heading_first"
     robot = Robot(dt=config["dt"], integration=args.integration, wheel_speed_limit=args.wheel_speed_limit,
                   wheel_accel_limit=args.wheel_accel_limit)
     described = f"vmax {args.wheel_speed_limit or 'none'} m/s, a {args.wheel_accel_limit or 'none'} m/s^2"

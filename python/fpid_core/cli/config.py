@@ -14,13 +14,13 @@ Sections
     :func:`~fpid_core.trajectories.from_waypoints`, ``samples`` for a CSV file of ``t, x, y[, theta, v, omega]``
     read into :func:`~fpid_core.trajectories.from_samples`); the other keys are that builder's keywords
     (``file`` for ``samples``), and a required one that is missing is an error. ``start`` is an optional
-    initial pose ``[x, y, theta]`` or the name of a preset (``"paper"``, ``"robust"`` for the paper's
+    initial pose ``[x, y, theta]`` or the name of a preset (``"nominal"``, ``"robust"`` for the paper's
     robustness test; infinity and star only). For ``path = "line"``, ``start`` is the line's first point
     ``[x, y]`` as in :func:`~fpid_core.trajectories.line`; give the pose as ``initial_pose`` there.
 ``[robot]``
     Keywords of :class:`fpid_core.Robot` (``dt`` defaults to the reference's step).
 ``[disturbance]``
-    ``type = "none" | "paper"`` (the paper's ``0.1 sin(2t)`` on both wheels).
+    ``type = "none" | "wheel_sine"`` (the paper's ``0.1 sin(2t)`` on both wheels).
 ``[controller]``
     ``type = "fuzzy_pid" | "pid" | "kanayama"``; the gains as ``gains = [...]`` (24, 18 or 3 numbers in the
     order of the controller's gain names) or ``gains_from`` = a file: what ``fpid tune`` writes (a
@@ -43,6 +43,7 @@ import json
 import math
 import re
 import sys
+import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -54,7 +55,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
-from .. import trajectories
+from .. import _names, trajectories
 from ..control import PID, FuzzyPID, Kanayama
 from ..plant.robot import Robot
 
@@ -74,7 +75,7 @@ _PATHS: dict[str, Callable[..., trajectories.Reference]] = {
 }
 PATHS = (*_PATHS, "samples")
 _CONTROLLERS: dict[str, type] = {"fuzzy_pid": FuzzyPID, "pid": PID, "kanayama": Kanayama}
-DISTURBANCES = ("none", "paper")
+DISTURBANCES = ("none", "wheel_sine")
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).
@@ -204,6 +205,14 @@ class Config:
             # ArithmeticError: e.g. int(duration / dt) of a path far too long for the double range.
             raise self.error(section, None, toml_spelling(str(exc), dict(kwargs))) from None
 
+    def renamed(self, section: str, key: str, kind: str, value: Any) -> Any:
+        """``value`` with a 0.1 spelling replaced by its current name, the file's location in the warning."""
+        new = _names.current(kind, value, warn=False)
+        if new is not value:
+            warnings.warn(f"{self.source}: [{section}] {key} = {toml_value(value)} is now {toml_value(new)}; the "
+                          "old spelling will be refused in fpid 0.3", DeprecationWarning, stacklevel=3)
+        return new
+
     # -- builders --------------------------------------------------------------------------------------
     def path_name(self) -> str:
         path = self.section("reference").get("path", "infinity")
@@ -239,7 +248,8 @@ class Config:
     def pose(self, section: str, key: str, value: Any, path: str | None = None) -> np.ndarray:
         """A start pose: ``[x, y, theta]`` or a preset name of the paper's paths."""
         if isinstance(value, str):
-            presets = {"paper": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+            presets = {"nominal": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+            value = self.renamed(section, key, "start", value)
             if value not in presets:
                 raise self.error(section, key, f"unknown preset {toml_value(value)}", list(presets))
             if not isinstance(path, str) or path not in presets[value]:
@@ -266,10 +276,12 @@ class Config:
             extra = set(self.section("disturbance")) - {"type"}
             if extra:
                 raise self.error("disturbance", sorted(extra)[0], "unknown key", ["type"])
+        at = "type" if section == "disturbance" else "disturbance"
+        value = self.renamed(section, at, "disturbance", value)
         if not isinstance(value, str) or value not in DISTURBANCES:
-            raise self.error(section, "type" if section == "disturbance" else "disturbance",
+            raise self.error(section, at,
                              f"must be one of {', '.join(map(toml_value, DISTURBANCES))}, got {toml_value(value)}")
-        return None if value == "none" else "paper"
+        return None if value == "none" else "wheel_sine"
 
     def scenarios(self, reference: trajectories.Reference | None = None) -> list[tuple[str, Any]]:
         """``(name, Scenario)`` of the nominal case and of every ``[[scenario]]``, in file order."""

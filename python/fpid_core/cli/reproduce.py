@@ -21,8 +21,9 @@ def add_parser(sub: Any) -> None:
                                    "held-out seed")
     p.add_argument("--seed", type=int, default=None, help="one seed (default: the first held-out seed, 100)")
     p.add_argument("--workers", type=int, default=None, help="seeds run in parallel processes (default: cores)")
-    p.add_argument("--setting", choices=("protocol", "paper"), default="protocol",
-                   help="'protocol' (default): the held-out protocol; 'paper': the paper-literal setting")
+    p.add_argument("--setting", choices=("protocol", "literal", "paper"), default="protocol",
+                   help="'protocol' (default): the held-out protocol; 'literal': the paper-literal setting "
+                        "('paper' is its deprecated 0.1 name)")
     p.add_argument("--quick", action="store_true", help="a reduced budget: a smoke check in seconds, not a result")
     p.add_argument("--threads", type=int, default=None, help="worker threads per process (default: all cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
@@ -34,7 +35,10 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """The paper's experiments under the held-out protocol: tuning, tables beside the paper, figures."""
     if args.setting == "paper":
-        return _reproduce_paper_setting(args)
+        print("fpid reproduce: --setting paper is now --setting literal; the old name will be refused in fpid 0.3",
+              file=sys.stderr)
+    if args.setting in ("literal", "paper"):
+        return _reproduce_literal_setting(args)
     from ..paper import protocol
     from .. import report
 
@@ -132,7 +136,7 @@ def _stage_switches(stages: list[dict[str, Any]]) -> list[tuple[int, str]]:
     return out
 
 
-def _reproduce_paper_setting(args: argparse.Namespace) -> int:
+def _reproduce_literal_setting(args: argparse.Namespace) -> int:
     """The paper-literal setting on the ideal robot (Yang's firefly 20 x 1000, 24 free gains): for reference."""
     from ..paper import experiments
     from .. import plotting
@@ -140,7 +144,7 @@ def _reproduce_paper_setting(args: argparse.Namespace) -> int:
     from ..fuzzy import paper_flc
 
     if args.seeds is not None:
-        raise CommandError("--seeds belongs to the held-out protocol; the paper setting takes --seed")
+        raise CommandError("--seeds belongs to the held-out protocol; the literal setting takes --seed")
     seed = 0 if args.seed is None else args.seed
     config = experiments.PAPER
     out = Path(args.out)
@@ -152,7 +156,7 @@ def _reproduce_paper_setting(args: argparse.Namespace) -> int:
         progress=lambda msg: print(f"  tuned {msg}", file=sys.stderr),
     )
     gains = {path: {c: t["gains"] for c, t in per.items()} for path, per in res["tuning"].items()}
-    metadata = {**run_metadata(f"fpid reproduce --setting paper --seed {seed}"), "seed": seed, "quick": args.quick,
+    metadata = {**run_metadata(f"fpid reproduce --setting literal --seed {seed}"), "seed": seed, "quick": args.quick,
                 "setting": res["setting"], "gains": gains, "timings": res["timings"]}
     cases = {case: {c: {w: r[w] for w in report.WINDOWS} for c, r in per.items()} for case, per in res["cases"].items()}
     metadata["diverged"] = {case: [c for c, r in per.items() if r["diverged"]] for case, per in res["cases"].items()}

@@ -1,8 +1,8 @@
 """The paper's experiments as data, and the function that tunes and evaluates them.
 
 The data are TOML files of this package: ``experiments.toml`` (cases, paths, controllers, time step) and
-one file per tuning setting, ``settings/paper.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
-``"best"`` setting) and :data:`PAPER` (the ``"paper"`` setting) are those files read into plain nested dicts
+one file per tuning setting, ``settings/literal.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
+``"best"`` setting) and :data:`PAPER` (the ``"literal"`` setting) are those files read into plain nested dicts
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too).
 
@@ -16,7 +16,7 @@ with the same optimizer stages and evaluation budget.
 
 Settings:
 
-- ``"paper"``: faithful. Yang's firefly with the paper's n = 20, 1000 generations, alpha 0.5, beta_min
+- ``"literal"``: faithful (0.1 called it ``"paper"``). Yang's firefly with the paper's n = 20, 1000 generations, alpha 0.5, beta_min
   0.2, gamma 1 on raw distances; all 24 gains free in the prototype's bounds (docs/experiments.md: the prototype's bounds); cost
   ``mse_x + mse_y + mse_theta`` of the nominal case only.
 - ``"best"``: the configuration ``docs/experiments.md`` arrived at: the gains of each loop mirrored
@@ -89,7 +89,7 @@ PAPER_TABLES: dict[str, list[float]] = {
 
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
 #: The tuning settings shipped as ``settings/<name>.toml`` in this package.
-SETTINGS = ("paper", "best")
+SETTINGS = ("literal", "best")
 _KINDS = ("fuzzy_pid", "pid", "kanayama")
 _PARAMETRIZATIONS = ("full", "mirrored")
 _COST_WEIGHTS = ("unit", "paper_ratio")
@@ -136,8 +136,8 @@ def _config(setting: str) -> dict[str, Any]:
 
 #: The recommended configuration (``setting = "best"``).
 DEFAULT: dict[str, Any] = _config("best")
-#: The faithful configuration (``setting = "paper"``).
-PAPER: dict[str, Any] = _config("paper")
+#: The faithful configuration (``setting = "literal"``).
+PAPER: dict[str, Any] = _config("literal")
 
 
 # ---------------------------------------------------------------------------------------------- validation
@@ -200,7 +200,7 @@ def validate_config(config: Mapping[str, Any]) -> None:
         p = case.get("initial_pose")
         if p is not None and (len(p) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p)):
             _fail(f"cases.{name}.initial_pose", f"must be 3 finite numbers, got {p!r}")
-        if case.get("disturbance") not in (None, "none", "paper"):
+        if case.get("disturbance") not in (None, "none", "wheel_sine"):
             _fail(f"cases.{name}.disturbance", f"must be null, 'none' or 'paper', got {case.get('disturbance')!r}")
     for path, roles in config["paths"].items():
         for role in ("nominal", "robust"):

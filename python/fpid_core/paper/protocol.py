@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from . import experiments as _exp
+from .. import _names
 from . import published as _paper
 from ..plant.robot import Robot
 
@@ -146,15 +147,20 @@ def _check_limits(where: str, spec: Mapping[str, Any]) -> None:
                                     f"({follow:.3g} {unit}): the robot could not follow them even without error")
 
 
+def _integration(spec: Mapping[str, Any]) -> str:
+    # Results of fpid 0.1 carry their protocol with integration "paper": read silently, they were right then.
+    return _names.current("integration", spec.get("integration", "heading_first"), warn=False)
+
+
 def robot_of(spec: Mapping[str, Any], dt: float = 0.1) -> Robot:
     """The :class:`Robot` of a ``[[robot]]`` entry."""
-    return Robot(dt=dt, integration=spec.get("integration", "paper"),
+    return Robot(dt=dt, integration=_integration(spec),
                  wheel_speed_limit=spec.get("wheel_speed_limit"), wheel_accel_limit=spec.get("wheel_accel_limit"))
 
 
 def robot_signature(spec: Mapping[str, Any]) -> dict[str, Any]:
     """What a bound depends on in a ``[[robot]]`` entry (its name and label do not matter)."""
-    return {"integration": spec.get("integration", "paper"), "wheel_speed_limit": spec.get("wheel_speed_limit"),
+    return {"integration": _integration(spec), "wheel_speed_limit": spec.get("wheel_speed_limit"),
             "wheel_accel_limit": spec.get("wheel_accel_limit")}
 
 

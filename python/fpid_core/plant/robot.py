@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _core, _libm
+from .. import _checks, _core, _libm, _names
 
-WHEEL_SIGNS = ("paper", "standard")
-INTEGRATIONS = ("paper", "euler")
+WHEEL_SIGNS = ("left_minus_right", "standard")
+INTEGRATIONS = ("heading_first", "euler")
 
 
 def _number(name: str, value: Any) -> float:
@@ -55,8 +55,8 @@ class Robot:
     """A differential-drive robot stepped by Eq. 19-21 on the wheel linear speeds.
 
     ``theta += s (vL - vR) dt / (2 L)``, then ``x += (vL + vR)/2 cos(theta) dt`` and
-    ``y += (vL + vR)/2 sin(theta) dt`` with the new heading (``integration="paper"``; ``"euler"`` uses the
-    old one), ``s = +1`` for ``wheel_sign="paper"`` and ``s = -1`` for ``"standard"``.
+    ``y += (vL + vR)/2 sin(theta) dt`` with the new heading (``integration="heading_first"``; ``"euler"`` uses
+    the old one), ``s = +1`` for ``wheel_sign="left_minus_right"`` and ``s = -1`` for ``"standard"``.
 
     Parameters
     ----------
@@ -66,11 +66,12 @@ class Robot:
         Half the distance between the wheels, L [m]. Default 0.1 (platform width 0.2 m).
     wheel_radius : float, optional
         R [m]; only used to report wheel angular speeds. Default 0.1.
-    wheel_sign : {"paper", "standard"}, optional
-        ``"paper"`` turns with ``vL - vR`` as the paper writes it; ``"standard"`` with ``vR - vL``.
+    wheel_sign : {"left_minus_right", "standard"}, optional
+        ``"left_minus_right"`` (default) turns with ``vL - vR`` as the paper writes it (Eq. 10, 21);
+        ``"standard"`` with ``vR - vL``. (0.1 spelled the first ``"paper"``; still accepted, with a warning.)
         Controllers that think in (v, omega) map to wheels through the same convention.
-    integration : {"paper", "euler"}, optional
-        Order of the updates in one step. ``"paper"`` (default) reads Eq. 19-21 as printed: the heading
+    integration : {"heading_first", "euler"}, optional
+        Order of the updates in one step. ``"heading_first"`` (default; 0.1: ``"paper"``) reads Eq. 19-21 as printed: the heading
         ``theta(k)`` is updated first and ``x(k)``, ``y(k)`` move along it (semi-implicit Euler); only then can
         a robot follow the chord headings of Eq. 36/39 and the positions at once, as Table 2's MSEs require.
         ``"euler"`` is explicit forward Euler, moving along the heading at the start of the step.
@@ -103,8 +104,8 @@ class Robot:
     dt: float = 0.1
     half_track: float = 0.1
     wheel_radius: float = 0.1
-    wheel_sign: str = "paper"
-    integration: str = "paper"
+    wheel_sign: str = "left_minus_right"
+    integration: str = "heading_first"
     wheel_speed_limit: float | None = None
     wheel_accel_limit: float | None = None
     delay_steps: int = 0
@@ -121,6 +122,8 @@ class Robot:
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be finite and > 0, got {_checks.shown(v)}")
             object.__setattr__(self, name, v)
+        for name in ("wheel_sign", "integration"):
+            object.__setattr__(self, name, _names.current(name, getattr(self, name), stacklevel=4))
         if not isinstance(self.wheel_sign, str) or self.wheel_sign not in WHEEL_SIGNS:
             raise ValueError(f"wheel_sign must be one of {', '.join(WHEEL_SIGNS)}; got {self.wheel_sign!r}")
         if not isinstance(self.integration, str) or self.integration not in INTEGRATIONS:
@@ -159,8 +162,9 @@ class Robot:
     def to_core(self) -> _core.RobotParams:
         """The C++ parameter block for these options."""
         p = _core.RobotParams()
-        p.dt, p.half_track, p.wheel_radius, p.wheel_sign = self.dt, self.half_track, self.wheel_radius, self.wheel_sign
-        p.integration = self.integration
+        p.dt, p.half_track, p.wheel_radius = self.dt, self.half_track, self.wheel_radius
+        p.wheel_sign = _names.core("wheel_sign", self.wheel_sign)
+        p.integration = _names.core("integration", self.integration)
         p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
         p.wheel_accel_limit = math.inf if self.wheel_accel_limit is None else self.wheel_accel_limit
         p.delay_steps = self.delay_steps
@@ -194,7 +198,7 @@ class Robot:
 
     def body_to_wheels(self, v: Any, omega: Any) -> tuple[np.ndarray, np.ndarray]:
         """Wheel speeds ``(vL, vR)`` that give body speeds ``v`` [m/s], ``omega`` [rad/s] under this wheel sign."""
-        s = 1.0 if self.wheel_sign == "paper" else -1.0
+        s = 1.0 if self.wheel_sign == "left_minus_right" else -1.0
         v = np.asarray(v, dtype=float)
         d = s * self.half_track * np.asarray(omega, dtype=float)
         return v + d, v - d

@@ -28,7 +28,7 @@ def differences(proto: Mapping) -> str:
 > from the linearised gains; {plan} ({budget:,} evaluations, firefly on bound-normalised distances, PSO in a
 > box shrunk around the firefly's best) instead of the paper's firefly 20 x 1000; a cost of {scale} plus
 > {proto['cost']['smoothness']:g} x the commands' total variation over the reference's. The paper-literal setting
-> (`fpid reproduce --setting paper`) keeps the paper's choices."""
+> (`fpid reproduce --setting literal`) keeps the paper's choices."""
 
 
 def seed_text(results: Mapping) -> str:

@@ -8,11 +8,11 @@ controllers are reported as a ratio to it.
 
 Model
 -----
-The robot of :class:`fpid_core.Robot`, step by step as ``cpp/src/robot.cpp`` runs it: the motor speed of
+The robot of :class:`fpid_core.Robot`, step by step as ``cpp/src/plant/robot.cpp`` runs it: the motor speed of
 each wheel follows ``m_k = clip(m_{k-1} + clip(u_k - m_{k-1}, -a dt, a dt), -vmax, vmax)`` from rest
 (``m_{-1} = 0``), ``u_k`` the command delayed by ``delay_steps`` (zeros before the first), ``a`` the
 wheel-acceleration limit and ``vmax`` the wheel-speed limit; the applied wheel speed is ``m_k (1 - slip)
-radius_scale + d_k``; Eq. 19-21 integrate it (``integration="paper"``: heading first, position along the
+radius_scale + d_k``; Eq. 19-21 integrate it (``integration="heading_first"``: position along the
 new heading; ``"euler"``: along the old one). Every feasible motor-speed sequence ``m`` (``|m_k| <= vmax``,
 ``|m_k - m_{k-1}| <= a dt``, ``m_k = 0`` during the delay) is produced by the command ``u_k = m_{k+D}``,
 so the bound searches the feasible ``m`` directly. Pose noise only changes what a controller sees, never
@@ -92,7 +92,7 @@ class _Plant:
     dt: float  # [s]
     half_track: float  # L [m]
     sign: float  # +1 paper wheel sign (theta += (vL - vR) dt / 2L), -1 standard
-    paper: bool  # integration "paper" (position along the new heading) vs "euler"
+    paper: bool  # integration "heading_first" (position along the new heading) vs "euler"
     keep: np.ndarray  # (1 - slip) per wheel, shape (2,)
     scale: np.ndarray  # radius_scale per wheel, shape (2,)
     vmax: float  # wheel-speed limit [m/s], inf = none
@@ -121,8 +121,8 @@ def _plant(robot: Robot) -> _Plant:
     return _Plant(
         dt=robot.dt,
         half_track=robot.half_track,
-        sign=1.0 if robot.wheel_sign == "paper" else -1.0,
-        paper=robot.integration == "paper",
+        sign=1.0 if robot.wheel_sign == "left_minus_right" else -1.0,
+        paper=robot.integration == "heading_first",
         keep=1.0 - np.asarray(robot.slip, dtype=float),
         scale=np.asarray(robot.radius_scale, dtype=float),
         vmax=_limit("wheel_speed_limit", robot.wheel_speed_limit),

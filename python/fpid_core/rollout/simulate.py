@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _core
+from .. import _checks, _core, _names
 from .._checks import threads as _threads
 from ..control import Controller, FuzzyPID
 from ..plant.robot import Robot, paper_disturbance
@@ -101,8 +101,9 @@ def _disturbance(disturbance: Any, t: np.ndarray) -> np.ndarray | None:
     if disturbance is None:
         return None
     if isinstance(disturbance, str):
-        if disturbance != "paper":
-            raise ValueError(f"disturbance must be None, 'paper', a callable or an array; got {disturbance!r}")
+        disturbance = _names.current("disturbance", disturbance, stacklevel=5)
+        if disturbance != "wheel_sine":
+            raise ValueError(f"disturbance must be None, 'wheel_sine', a callable or an array; got {disturbance!r}")
         disturbance = paper_disturbance
     if callable(disturbance):
         disturbance = disturbance(t)
@@ -235,10 +236,10 @@ def simulate(
         Default ``Robot(dt=<reference step>)``.
     initial_pose : array_like, shape (3,), optional
         Start pose; default ``reference.initial_pose`` if the reference has one, else its first sample.
-    disturbance : None, "paper", callable or array_like, optional
+    disturbance : None, "wheel_sine", callable or array_like, optional
         Additive wheel-speed disturbance [m/s]: an array of shape ``(N+1, 2)`` ``[left, right]`` or
         ``(N+1,)`` (both wheels), a callable ``f(t) -> array`` evaluated at the reference times, or
-        ``"paper"`` for ``0.1 sin(2 t)`` on both wheels.
+        ``"wheel_sine"`` for the paper's ``0.1 sin(2 t)`` on both wheels (0.1 spelled it ``"paper"``).
     runaway_bound : float, optional
         ``|x|``, ``|y|`` or ``|theta|`` above it counts as divergence. Default 1e6.
 
@@ -283,7 +284,7 @@ class Scenario:
         As for :func:`simulate`.
     initial_pose : array_like, optional
         Default as for :func:`simulate`.
-    disturbance : None, "paper", callable or array_like, optional
+    disturbance : None, "wheel_sine", callable or array_like, optional
         As for :func:`simulate`.
     weight : float, optional
         Multiplies this scenario's cost. Default 1.
@@ -338,7 +339,7 @@ class PopulationCost:
     ----------
     reference : object, Scenario, or sequence of them
         One reference (with ``initial_pose`` and ``disturbance`` below) or several scenarios summed, e.g.
-        ``[Scenario(infinity), Scenario(infinity, (0.69, -0.02, pi/2), "paper")]`` to tune on the nominal
+        ``[Scenario(infinity), Scenario(infinity, (0.69, -0.02, pi/2), "wheel_sine")]`` to tune on the nominal
         and the robustness case together.
     robot : Robot, optional
         Default ``Robot(dt=<step of the first reference>)``.

@@ -11,7 +11,7 @@ robot's limits are respected. :data:`RECIPES` holds the named ones:
   offset start with a smoothness term in units of the reference wheel speeds' own total variation.
   Designed on the paper's infinity and star paths, a slow circle of radius 2 m and a two-segment waypoint
   spline (``DESIGN_PATHS``); never tuned on the test paths of ``tests/test_recipe.py``.
-- ``"paper"``: the paper-literal run, what ``tune()`` always did: 24 free gains in :func:`default_bounds`,
+- ``"literal"``: the paper-literal run (0.1 called it ``"paper"``), what ``tune()`` always did: 24 free gains in :func:`default_bounds`,
   Yang's firefly (20 x 1000, raw distances), raw ``mse_x + mse_y + mse_theta``, no feed-forward.
 - ``"protocol"``: what ``fpid reproduce`` tunes with (``protocol.toml``: the ``"best"`` setting of
   :mod:`fpid_core.experiments` with the protocol's stages and smoothness), applied to the user's path: the
@@ -36,8 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _libm
-from .. import optimize
+from .. import _libm, _names, optimize
 
 __all__ = ["DESIGN_PATHS", "RECIPES", "Recipe", "expand_gains", "get_recipe", "run_stages"]
 
@@ -469,8 +468,8 @@ RECIPES: dict[str, Recipe] = {
         divergence_cost=1e9,
         runaway_bound=1e3,
     ),
-    "paper": Recipe(
-        name="paper",
+    "literal": Recipe(
+        name="literal",
         description="paper-literal: 24 free gains in default_bounds, Yang's firefly 20 x 1000 on raw "
                     "distances, raw mse_x + mse_y + mse_theta, no feed-forward",
     ),
@@ -490,6 +489,7 @@ def get_recipe(recipe: Any) -> Recipe:
         return recipe
     if isinstance(recipe, Mapping):
         return Recipe.from_record(recipe)
+    recipe = _names.current("recipe", recipe, stacklevel=4)
     if not isinstance(recipe, str) or recipe not in RECIPES:
         raise ValueError(f"recipe must be one of {', '.join(RECIPES)}; got {recipe!r}")
     return RECIPES[recipe]

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _names
 from ..control import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama
 from ..control.base import checked_error_frame
 from ..fuzzy import FIS, dumps_fis, loads_fis
@@ -149,6 +150,8 @@ def robot_record(robot: Robot) -> dict:
 
 
 def robot_from_record(rec: dict) -> Robot:
+    # A record fpid 0.1 wrote spells the wheel sign and integration the old way: it was right then.
+    rec = {k: _names.current(k, v, warn=False) if k in ("wheel_sign", "integration") else v for k, v in rec.items()}
     return Robot(**rec)
 
 

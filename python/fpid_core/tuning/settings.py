@@ -105,7 +105,7 @@ def effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, ch
     if recipe is None:
         explicit = (optimizer is not None or bounds is not None or bool(options) or checkpoint is not None
                     or resume is not None)
-        rec = RECIPES["paper" if explicit else "default"]
+        rec = RECIPES["literal" if explicit else "default"]
     else:
         rec = _recipes.get_recipe(recipe)
     if optimizer is not None:

@@ -8,7 +8,7 @@ time, why it stopped, and every setting needed to run it again.
 
 How it searches is a recipe (:mod:`fpid_core.recipes`): ``tune(reference)`` follows ``"default"`` (mirrored
 gains, log bounds, feed-forward, firefly then PSO, nominal plus offset start), explicit search arguments
-the paper-literal ``"paper"``. After tuning, a quality check (``compare_baseline``) warns when the result
+the paper-literal ``"literal"``. After tuning, a quality check (``compare_baseline``) warns when the result
 diverges, saturates, chatters or is clearly worse than a small Kanayama baseline.
 
 Long runs: a progress bar on stderr (on by default when stderr is a terminal), Ctrl-C returns the best
@@ -87,7 +87,7 @@ def tune(
         One reference (with ``initial_pose`` / ``disturbance`` below), or several :class:`~fpid_core.Scenario`
         whose weighted costs are summed, e.g. the nominal and the robustness case of the paper at once::
 
-            [Scenario(infinity()), Scenario(infinity(), ROBUST_START["infinity"], "paper")]
+            [Scenario(infinity()), Scenario(infinity(), ROBUST_START["infinity"], "wheel_sine")]
     controller : {"fuzzy_pid", "pid", "kanayama"} or a controller object
         The structure to tune: the paper's 24-gain fuzzy PI+PD (:class:`~fpid_core.FuzzyPID`), the 18-gain
         linear PID with the same loops, or Kanayama's 3 gains. A controller object gives the structure
@@ -97,13 +97,13 @@ def tune(
         replaces the recipe's stages. None: the recipe's stages.
     bounds : None, array_like of shape (n_gains, 2), or dict
         The search box, on the controller's own gains (it replaces the recipe's box and parametrisation).
-        None: the recipe's (for "paper", :func:`default_bounds`). A dict maps gain names (``"Ke_x_L"``, see
+        None: the recipe's (for "literal", :func:`default_bounds`). A dict maps gain names (``"Ke_x_L"``, see
         :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds applying to every block (``"Ke"``,
         ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep their defaults.
-    recipe : {"default", "paper", "protocol"}, Recipe or None, optional
+    recipe : {"default", "literal", "protocol"}, Recipe or None, optional
         How to search (:mod:`fpid_core.recipes`): parametrisation, bounds, feed-forward, optimizer stages,
         cost. None (default): ``"default"``, unless ``optimizer``, ``bounds``, an optimizer option,
-        ``checkpoint`` or ``resume`` is given; then ``"paper"``, the single paper-literal run ``tune`` always
+        ``checkpoint`` or ``resume`` is given; then ``"literal"``, the single paper-literal run ``tune`` always
         made, so such calls behave exactly as before. Explicit arguments override the recipe: ``optimizer``
         replaces its stages by one run, optimizer options (``n``, ``generations``, ...) apply to every stage
         whose optimizer takes them,
@@ -129,7 +129,7 @@ def tune(
         Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes ``error_frame`` and
         ``feedforward``). Defaults: robot frame, no feed-forward, the paper FLC, 101 linspace samples.
     window, weights, smoothness, effort, divergence_cost, runaway_bound : optional
-        Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "paper": ``mse_x + mse_y
+        Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
         + mse_theta`` on the paper window, +inf for a diverged rollout).
     threads : int or None, optional
         Rollout threads (None: all cores). Does not change the result.
@@ -141,7 +141,7 @@ def tune(
         intermediate is the current stage's (``x`` in its searched coordinates, ``nit`` and ``nfev`` counted
         within the stage).
     checkpoint : path, optional
-        Single-stage runs on the full gains only (e.g. ``recipe="paper"``). JSON file to write the
+        Single-stage runs on the full gains only (e.g. ``recipe="literal"``). JSON file to write the
         optimizer's complete state to every ``checkpoint_every`` generations and when
         the run ends (also on Ctrl-C), atomically.
     checkpoint_every : int, optional
@@ -151,7 +151,7 @@ def tune(
         ends exactly as the uninterrupted run (x, fun, history bit for bit). May be the same file as
         ``checkpoint``.
     **optimizer_options
-        Passed to every stage of the recipe (with "paper", the one firefly run; missing options take the
+        Passed to every stage of the recipe (with "literal", the one firefly run; missing options take the
         optimizer's defaults): for "firefly" ``n`` (20), ``generations`` (1000),
         ``alpha`` (0.5), ``beta_min`` (0.2), ``beta0`` (1), ``gamma`` (1), ``alpha_decay`` (1e-4 / 0.9),
         ``normalized_distance`` (False, Yang's raw distances; True measures them on the bound-normalised box

@@ -1,0 +1,44 @@
+"""Names that say one thing each, and the 0.1 spellings they replace.
+
+fpid 0.1 called six different things "paper": an integration order, a wheel sign, a disturbance, a start
+preset, an experiment setting and an MSE window. Each now has a name of its own (:data:`RENAMED`); the old
+spelling is still accepted for one release, with a :class:`DeprecationWarning` naming the new one. Records
+fpid wrote itself (result files, the shipped protocol) are read with ``warn=False``: they were right when
+they were written.
+
+The compiled core still spells them the 0.1 way; :func:`core` translates at that boundary.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+RENAMED: dict[str, dict[str, str]] = {
+    "integration": {"paper": "heading_first"},
+    "wheel_sign": {"paper": "left_minus_right"},
+    "disturbance": {"paper": "wheel_sine"},
+    "start": {"paper": "nominal"},
+    "setting": {"paper": "literal"},
+    "recipe": {"paper": "literal"},
+}
+
+_CORE = {kind: {new: old for old, new in names.items()} for kind, names in RENAMED.items()}
+
+
+def current(kind: str, value: Any, *, warn: bool = True, stacklevel: int = 3) -> Any:
+    """``value`` with a 0.1 spelling of ``kind`` replaced by its current name (other values as given)."""
+    if not isinstance(value, str):
+        return value
+    new = RENAMED[kind].get(value)
+    if new is None:
+        return value
+    if warn:
+        warnings.warn(f'{kind}="{value}" is now {kind}="{new}"; the old spelling will be refused in fpid 0.3',
+                      DeprecationWarning, stacklevel=stacklevel)
+    return new
+
+
+def core(kind: str, value: str) -> str:
+    """The spelling the compiled core takes for the current name ``value``."""
+    return _CORE[kind].get(value, value)

@@ -1,0 +1,64 @@
+"""fpid 0.1 called six things "paper"; each has its own name now, and the old spelling still works for one
+release with a DeprecationWarning that names the new one."""
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import _names
+from fpid_core.cli import config
+from fpid_core.cli import main
+from fpid_core.trajectories import circle
+
+
+@pytest.mark.parametrize("field, new", [("integration", "heading_first"), ("wheel_sign", "left_minus_right")])
+def test_robot_old_spelling_warns_and_means_the_new_name(field, new):
+    with pytest.warns(DeprecationWarning, match=f'{field}="paper" is now {field}="{new}"'):
+        old = fpid_core.Robot(**{field: "paper"})
+    assert getattr(old, field) == new and old == fpid_core.Robot(**{field: new})
+    assert getattr(fpid_core.Robot(), field) == new  # the default
+
+
+def test_disturbance_old_spelling_gives_the_same_run():
+    ref = circle(1.0, 0.5, duration=3.0)
+    with pytest.warns(DeprecationWarning, match='disturbance="paper" is now disturbance="wheel_sine"'):
+        old = fpid_core.simulate(ref, fpid_core.Kanayama(), disturbance="paper")
+    new = fpid_core.simulate(ref, fpid_core.Kanayama(), disturbance="wheel_sine")
+    np.testing.assert_array_equal(old.pose, new.pose)
+    assert not np.array_equal(new.pose, fpid_core.simulate(ref, fpid_core.Kanayama()).pose)
+
+
+def test_recipe_old_name():
+    from fpid_core.tuning.recipes import get_recipe
+
+    with pytest.warns(DeprecationWarning, match='recipe="paper" is now recipe="literal"'):
+        assert get_recipe("paper") is fpid_core.RECIPES["literal"]
+
+
+def test_config_old_spellings_warn_with_the_file_location():
+    text = "[reference]\npath = 'infinity'\nstart = 'paper'\n[disturbance]\ntype = 'paper'\n"
+    cfg = config.loads(text, source="old.toml")
+    with pytest.warns(DeprecationWarning, match=r'old.toml: \[reference\] start = "paper" is now "nominal"'):
+        ref = cfg.reference()
+    np.testing.assert_array_equal(ref.initial_pose, config.loads("[reference]\nstart = 'nominal'\n").reference().initial_pose)
+    with pytest.warns(DeprecationWarning, match=r'old.toml: \[disturbance\] type = "paper" is now "wheel_sine"'):
+        assert cfg.disturbance() == "wheel_sine"
+
+
+def test_cli_old_spellings_say_the_new_name(capsys):
+    assert main(["bound", "--case", "star", "--integration", "paper", "--starts", "1", "--max-nfev", "1"]) == 0
+    assert "--integration paper is now --integration heading_first" in capsys.readouterr().err
+
+
+def test_records_fpid_wrote_are_read_without_a_warning():
+    from fpid_core.paper import protocol
+    from fpid_core.tuning.records import robot_from_record
+
+    assert robot_from_record({"wheel_sign": "paper", "integration": "paper"}) == fpid_core.Robot()
+    assert protocol.robot_of({"integration": "paper"}).integration == "heading_first"
+
+
+def test_every_old_spelling_has_a_new_name_that_differs():
+    for kind, names in _names.RENAMED.items():
+        for old, new in names.items():
+            assert old == "paper" and new != old and _names.core(kind, new) == old
