@@ -84,14 +84,25 @@ def _stage_imports():
         for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom) and node.level:
                 full = pkg[: len(pkg) - node.level + 1] + (node.module.split(".") if node.module else [])
-                for target in ([full[0]] if full else [a.name for a in node.names]):
-                    yield str(rel), rel.parts[0], target
+                if full:  # from <stage>.<module> import names
+                    yield str(rel), rel.parts[0], full[0], [a.name for a in node.names]
+                else:  # from .. import <stage or helper>, ...
+                    for a in node.names:
+                        yield str(rel), rel.parts[0], a.name, []
 
 
 def test_no_stage_imports_a_later_stage():
     seen = set()
-    for where, stage, target in _stage_imports():
+    for where, stage, target, _ in _stage_imports():
         seen.add(stage)
         if target in RANK and target != stage:
             assert RANK[target] < RANK[stage], f"{where} imports {target}, a later stage than {stage}"
     assert seen == set(RANK)
+
+
+def test_no_stage_imports_a_private_name_of_another():
+    # What one stage needs of another has a public name in the module that owns it.
+    for where, stage, target, names in _stage_imports():
+        if target in RANK and target != stage:
+            private = [n for n in names if n.startswith("_")]
+            assert not private, f"{where} imports {private} from {target}"

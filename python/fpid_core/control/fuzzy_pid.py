@@ -76,6 +76,8 @@ class FuzzyPID(Controller):
 
     error_frame = property(lambda self: self._error_frame)
     feedforward = property(lambda self: self._feedforward)
+    samples = property(lambda self: self._samples, doc="Output samples of each FLC's defuzzification.")
+    sampling = property(lambda self: self._sampling, doc='"linspace" (MATLAB) or "midpoint" (fuzzylite).')
 
     @property
     def fis(self) -> FIS | tuple[FIS, ...]:

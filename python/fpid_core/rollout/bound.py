@@ -63,7 +63,7 @@ import numpy as np
 from .. import _checks
 from .._io import jsonable
 from ..plant.robot import Robot
-from .simulate import _disturbance, _initial_pose, _robot_for, _window, reference_array
+from .simulate import _disturbance, _initial_pose, robot_for, _window, reference_array
 
 CELLS = ("mse_x", "mse_y", "mse_theta")
 _CELL_INDEX = {"mse_x": 0, "mse_y": 1, "mse_theta": 2}
@@ -510,7 +510,7 @@ def open_loop_bound(
     budget = DEFAULT_MAX_NFEV if max_nfev is None else _count("max_nfev", max_nfev, 1)
     win = _window(window)
     ref = reference_array(reference)
-    rob = _robot_for(robot, ref)
+    rob = robot_for(robot, ref)
     _check_reference(ref, rob.dt)
     p0 = _initial_pose(reference, ref, initial_pose)
     dist = _disturbance(disturbance, ref[:, 0])

@@ -119,7 +119,8 @@ def _disturbance(disturbance: Any, t: np.ndarray) -> np.ndarray | None:
     return np.ascontiguousarray(d)
 
 
-def _robot_for(robot: Robot | None, ref: np.ndarray) -> Robot:
+def robot_for(robot: Robot | None, ref: np.ndarray) -> Robot:
+    """``robot``, checked, or (None) the ideal robot at the reference's own step."""
     if robot is None:
         if ref.shape[0] < 2:
             raise ValueError(f"reference must have at least 2 samples, got {ref.shape[0]}")
@@ -254,7 +255,7 @@ def simulate(
         a bad initial pose or disturbance shape.
     """
     ref = reference_array(reference)
-    rob = _robot_for(robot, ref)
+    rob = robot_for(robot, ref)
     p0 = _initial_pose(reference, ref, initial_pose)
     dist = _disturbance(disturbance, ref[:, 0])
     d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, _positive_bound(runaway_bound))
@@ -295,7 +296,8 @@ class Scenario:
     disturbance: Any = None
     weight: float = 1.0
 
-    def _core_tuple(self) -> tuple:
+    def sampled(self) -> tuple:
+        """``(reference array, start pose, disturbance samples or None, weight)``, each checked: what the core runs."""
         ref = reference_array(self.reference)
         w = self.weight
         if isinstance(w, bool) or not isinstance(w, (int, float, np.integer, np.floating)) or not (
@@ -305,7 +307,9 @@ class Scenario:
         return (ref, _initial_pose(self.reference, ref, self.initial_pose), _disturbance(self.disturbance, ref[:, 0]), float(w))
 
 
-def _scenarios(reference: Any, initial_pose: Any, disturbance: Any) -> list[Scenario]:
+def as_scenarios(reference: Any, initial_pose: Any, disturbance: Any) -> list[Scenario]:
+    """The scenarios a ``reference`` argument names: one plain reference (with its start and disturbance), a
+    :class:`Scenario`, or a sequence of either."""
     if isinstance(reference, Scenario):
         scenarios = [reference]
     elif isinstance(reference, (list, tuple)):
@@ -389,9 +393,9 @@ class PopulationCost:
         if cell_scale not in CELL_SCALES:
             raise ValueError(f"cell_scale must be one of {', '.join(CELL_SCALES)}, got {cell_scale!r}")
         self.cell_scale = cell_scale
-        self.scenarios = tuple(_scenarios(reference, initial_pose, disturbance))
-        core_scenarios = [s._core_tuple() for s in self.scenarios]
-        self.robot = _robot_for(robot, core_scenarios[0][0])
+        self.scenarios = tuple(as_scenarios(reference, initial_pose, disturbance))
+        core_scenarios = [s.sampled() for s in self.scenarios]
+        self.robot = robot_for(robot, core_scenarios[0][0])
         self.controller = FuzzyPID(np.zeros(24)) if controller is None else controller
         try:
             w = tuple(weights)

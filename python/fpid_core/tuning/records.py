@@ -21,7 +21,7 @@ from ..control import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, Fuz
 from ..control.base import checked_error_frame
 from ..fuzzy import FIS, dumps_fis, loads_fis
 from ..plant.robot import Robot
-from ..rollout.simulate import Scenario, _scenarios
+from ..rollout.simulate import Scenario, as_scenarios
 from .settings import CONTROLLERS, choice, flag
 
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
@@ -61,8 +61,8 @@ def controller_settings(controller: Any, options: dict) -> dict:
                 "error_frame": controller.error_frame,
                 "feedforward": controller.feedforward,
                 "fis": [fis_record(s) for s in systems],
-                "samples": controller._samples,
-                "sampling": controller._sampling,
+                "samples": controller.samples,
+                "sampling": controller.sampling,
             }
         if isinstance(controller, PID):
             return {"name": "pid", "error_frame": controller.error_frame, "feedforward": controller.feedforward}
@@ -158,8 +158,8 @@ def robot_from_record(rec: dict) -> Robot:
 def scenario_records(reference: Any, initial_pose: Any, disturbance: Any) -> list[dict]:
     """The records of ``tune``'s ``reference`` argument (one or several scenarios)."""
     out = []
-    for s in _scenarios(reference, initial_pose, disturbance):
-        ref, pose, dist, weight = s._core_tuple()
+    for s in as_scenarios(reference, initial_pose, disturbance):
+        ref, pose, dist, weight = s.sampled()
         name = getattr(s.reference, "name", None)
         out.append(
             {

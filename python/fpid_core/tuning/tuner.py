@@ -33,7 +33,7 @@ import numpy as np
 
 from .. import _checks
 from ..plant.robot import Robot
-from ..rollout.simulate import Scenario, _robot_for
+from ..rollout.simulate import Scenario, robot_for
 from . import quality
 from .bounds import resolve_bounds
 from .checkpoint import refuse_staged
@@ -198,7 +198,7 @@ def tune(
     seed = _checks.seed(seed)
     plain = not isinstance(reference, (Scenario, list, tuple))
     records = scenario_records(reference, initial_pose, disturbance)
-    rob = _robot_for(robot, reference_array(records[0]))
+    rob = robot_for(robot, reference_array(records[0]))
     if bounds is not None:
         rec = rec.replace(parametrization="full", bounds=resolve_bounds(bounds, ctrl["name"], rob).tolist())
     show, checkpoint_every = run_options(progress, callback, checkpoint_every, checkpoint, resume)
