@@ -62,3 +62,12 @@ def test_every_old_spelling_has_a_new_name_that_differs():
     for kind, names in _names.RENAMED.items():
         for old, new in names.items():
             assert old == "paper" and new != old and _names.core(kind, new) == old
+
+
+def test_the_architecture_page_lists_every_rename():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    for names in _names.RENAMED.values():
+        for old, new in names.items():
+            assert f'| `"{old}"` | `"{new}"` |' in text
