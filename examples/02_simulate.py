@@ -18,7 +18,7 @@ nominal = fpid_core.simulate(ref, controller, robot)
 robust = fpid_core.simulate(ref, controller, robot, initial_pose=ROBUST_START["infinity"], disturbance="wheel_sine")
 
 for name, res in (("nominal", nominal), ("robust", robust)):
-    m = res.metrics["paper"]  # k = 1..N; res.metrics["strict"] includes the start sample
+    m = res.metrics["after_first_update"]  # k = 1..N; res.metrics["all_samples"] includes the start sample
     print(f"{name:8s} MSE x {m['mse_x']:.3e}  y {m['mse_y']:.3e}  theta {m['mse_theta']:.3e}  "
           f"max |e_theta| {m['max_abs_theta']:.3f} rad  effort {m['effort']:.3f}")
 

@@ -24,9 +24,9 @@ def wrap(a):
     return np.angle(np.exp(1j * np.asarray(a)))
 
 
-def window_mse(ref, pose, window="paper"):
+def window_mse(ref, pose, window="after_first_update"):
     """(mse_x, mse_y, mse_theta) computed here from poses, independently of the bound's own evaluation."""
-    k0 = 1 if window == "paper" else 0
+    k0 = 1 if window == "after_first_update" else 0
     e = np.column_stack([ref.x - pose[:, 0], ref.y - pose[:, 1], wrap(ref.theta - pose[:, 2])])[k0:]
     return np.mean(e**2, axis=0)
 
@@ -95,7 +95,7 @@ def test_chain_is_the_rate_and_speed_clip():
 # ------------------------------------------------------------------------------------------------ known answers
 
 
-@pytest.mark.parametrize("window", ["paper", "strict"])
+@pytest.mark.parametrize("window", ["after_first_update", "all_samples"])
 def test_zero_on_the_chord_infinity_under_the_printed_order(window):
     ref = short_infinity()
     p0 = (ref.x[0], ref.y[0], ref.theta[0])

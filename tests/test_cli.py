@@ -38,7 +38,7 @@ def test_simulate_from_a_configuration(tmp_path, capsys):
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "o")]) == 0
     assert "MSE x" in capsys.readouterr().out
     data = json.loads((tmp_path / "o" / "simulation.json").read_text())
-    assert set(data["runs"]["infinity"]["metrics"]) == {"paper", "strict"}
+    assert set(data["runs"]["infinity"]["metrics"]) == {"after_first_update", "all_samples"}
     assert (tmp_path / "o" / "infinity_path.png").stat().st_size > 0
 
 

@@ -121,7 +121,7 @@ def _reproduce_results(tmp_path):
     from fpid_core import report
 
     m = {"mse_x": 1.0, "mse_y": 1.0, "mse_theta": 1.0}
-    cases = {"infinity": {c: {"paper": m, "strict": m} for c in ("fuzzy_pid", "fuzzy_pid_ff", "kanayama")}}
+    cases = {"infinity": {c: {"after_first_update": m, "all_samples": m} for c in ("fuzzy_pid", "fuzzy_pid_ff", "kanayama")}}
     gains = {path: {"fuzzy_pid": [0.5] * 24, "fuzzy_pid_ff": [0.25] * 24, "kanayama": [1.0, 2.0, 3.0]}
              for path in ("infinity", "star")}
     gains["star"]["kanayama"] = [4.0, 5.0, 6.0]
@@ -382,7 +382,7 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
         ('type = "fuzzy_pid"', 'type = "pid"'),
         ('type = "fuzzy_pid"', 'type = "kanayama"'),
         ('error_frame = "robot"', 'error_frame = "global"'),
-        ('# [cost]\n# window = "paper"', '[cost]\nwindow = "strict"'),
+        ('# [cost]\n# window = "after_first_update"', '[cost]\nwindow = "all_samples"'),
         ('# name = "firefly"', 'name = "pso"\nchi = 0.7298'),
         ('recipe = "default"', 'recipe = "literal"'),
     ],

@@ -234,7 +234,7 @@ def test_swapping_wheel_blocks_compensates_the_wheel_sign(feedforward):
     np.testing.assert_allclose(a.commanded, b.commanded[:, ::-1], rtol=0, atol=1e-12)
     # Without the swap the same gains steer the wrong way.
     c = simulate(ref, FuzzyPID(g, feedforward=feedforward), Robot(wheel_sign="standard"), initial_pose=p0)
-    assert c.metrics["paper"]["mse_path"] > 10 * a.metrics["paper"]["mse_path"]
+    assert c.metrics["after_first_update"]["mse_path"] > 10 * a.metrics["after_first_update"]["mse_path"]
 
 
 def test_feedforward_alone_reproduces_the_reference_speeds():

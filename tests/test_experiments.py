@@ -136,7 +136,7 @@ def test_quick_run_has_the_documented_shape(quick):
     for case in CASES:
         assert set(quick["cases"][case]) == set(DEFAULT["controllers"])
         for ctl, per in quick["cases"][case].items():
-            for w in ("paper", "strict"):
+            for w in ("after_first_update", "all_samples"):
                 assert set(per[w]) == set(MSE_KEYS)
                 if not per["diverged"]:
                     assert all(math.isfinite(per[w][k]) and per[w][k] >= 0 for k in MSE_KEYS)
@@ -161,8 +161,8 @@ def test_quick_run_evaluations_match_an_independent_simulation(quick):
     ref = trajectories.star()
     res = simulate(ref, PID(g), initial_pose=trajectories.ROBUST_START["star"], disturbance=paper_disturbance)
     got = quick["cases"]["star_robust"]["pid"]
-    assert got["paper"]["mse_x"] == res.metrics["paper"]["mse_x"]
-    assert got["strict"]["mse_theta"] == res.metrics["strict"]["mse_theta"]
+    assert got["after_first_update"]["mse_x"] == res.metrics["after_first_update"]["mse_x"]
+    assert got["all_samples"]["mse_theta"] == res.metrics["all_samples"]["mse_theta"]
     # And the tuned cost is the paper-ratio weighted sum over the nominal and the robust case, each cell
     # times its extra weight (the star's robust theta cell counts twice). A diverged scenario costs the
     # setting's divergence_cost instead.

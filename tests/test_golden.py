@@ -44,7 +44,7 @@ def _quick_cells() -> dict:
     """The paper-window cells of every robot, path and variant of a quick protocol run with seed 0."""
     res = protocol.run(protocol.load_protocol(), [0], quick=True)
     return {
-        f"{robot}/{path}/{variant}/{case}": [rec["cases"][case]["paper"][c] for c in protocol.CELLS]
+        f"{robot}/{path}/{variant}/{case}": [rec["cases"][case]["after_first_update"][c] for c in protocol.CELLS]
         for robot, per_path in res["runs"]["0"].items()
         for path, per_variant in per_path.items()
         for variant, rec in per_variant.items()

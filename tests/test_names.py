@@ -61,7 +61,7 @@ def test_records_fpid_wrote_are_read_without_a_warning():
 def test_every_old_spelling_has_a_new_name_that_differs():
     for kind, names in _names.RENAMED.items():
         for old, new in names.items():
-            assert old == "paper" and new != old and _names.core(kind, new) == old
+            assert old in ("paper", "strict") and new != old and _names.core(kind, new) == old
 
 
 def test_the_architecture_page_lists_every_rename():
@@ -71,3 +71,29 @@ def test_the_architecture_page_lists_every_rename():
     for names in _names.RENAMED.values():
         for old, new in names.items():
             assert f'| `"{old}"` | `"{new}"` |' in text
+
+
+def test_a_01_metrics_key_still_finds_its_window():
+    run = fpid_core.simulate(circle(1.0, 0.5, duration=2.0), fpid_core.Kanayama())
+    with pytest.warns(DeprecationWarning, match='window="paper" is now window="after_first_update"'):
+        assert run.metrics["paper"] is run.metrics["after_first_update"]
+    with pytest.warns(DeprecationWarning, match='window="strict" is now window="all_samples"'):
+        assert run.mse("strict") == run.mse("all_samples")
+    with pytest.raises(KeyError):
+        run.metrics["nope"]
+
+
+def test_a_01_results_file_is_read_with_its_windows_renamed():
+    from fpid_core.paper import protocol
+
+    case = {"paper": {"mse_x": 1.0}, "strict": {"mse_x": 2.0}, "diverged": False}
+    published = {"star": {"mse_x": 3.0, "mse_y": 4.0, "mse_theta": 5.0}}
+    old = {"schema": "fpid-protocol/1", "paper": published, "runs": {"100": {"limited": {"star": {"v": {"cases": {"star": case}}}}}}}
+    new = protocol.upgrade(old)
+    assert new["schema"] == protocol.SCHEMA == "fpid-protocol/2"
+    got = new["runs"]["100"]["limited"]["star"]["v"]["cases"]["star"]
+    assert got == {"after_first_update": {"mse_x": 1.0}, "all_samples": {"mse_x": 2.0}, "diverged": False}
+    assert new["paper"] == published  # the published cells are not a window pair
+    assert protocol.upgrade(new) == new
+    with pytest.raises(ValueError, match="results schema must be one of 'fpid-protocol/1', 'fpid-protocol/2'"):
+        protocol.upgrade({"schema": "fpid-results/1"})

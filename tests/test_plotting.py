@@ -126,13 +126,13 @@ def test_wheel_figure_shows_right_then_left(runs, robust_run):
 
 
 def test_error_figure_names_the_window_and_the_mse(runs):
-    fig = P.plot_errors(runs, case="infinity", window="strict", detail=None)
+    fig = P.plot_errors(runs, case="infinity", window="all_samples", detail=None)
     assert [a.get_ylabel() for a in fig.axes] == ["$e_x$ [m]", "$e_y$ [m]", r"$e_\theta$ [rad]"]
     np.testing.assert_array_equal(_lines(fig.axes[2])[0][2], runs["fuzzy_pid_ff"].error[:, 2])
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    m = runs["kanayama"].metrics["strict"]
+    m = runs["kanayama"].metrics["all_samples"]
     assert f"Kanayama: MSE x {m['mse_x']:.3g} m², y {m['mse_y']:.3g} m², θ {m['mse_theta']:.3g} rad²" in labels
-    assert "window 'strict'" in _suptitle(fig)
+    assert "window 'all_samples'" in _suptitle(fig)
     fig = P.plot_errors(runs, window=None, detail=None)
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["fuzzy PID + feed-forward", "Kanayama"]
 

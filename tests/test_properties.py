@@ -309,7 +309,7 @@ ERROR_METRICS = ("mse_x", "mse_y", "mse_theta", "mse_path", "rmse_x", "max_abs_t
 @given(gains=gain_vectors)
 def test_any_finite_gains_give_no_nan_metrics(gains: list[float]) -> None:
     res = fpid_core.simulate(SHORT, fpid_core.FuzzyPID(np.array(gains)))
-    for window in ("paper", "strict"):
+    for window in ("after_first_update", "all_samples"):
         m = res.metrics[window]
         assert not any(math.isnan(v) for v in m.values()), m
         if res.diverged:
@@ -332,7 +332,7 @@ def test_population_costs_of_any_gains_are_never_nan(rows: list[list[float]]) ->
     assert costs.shape == (len(rows),) and not np.any(np.isnan(costs))
     for g, c in zip(gains, costs):
         res = fpid_core.simulate(SHORT, fpid_core.FuzzyPID(g))
-        assert c == (math.inf if res.diverged else res.metrics["paper"]["mse_path"])
+        assert c == (math.inf if res.diverged else res.metrics["after_first_update"]["mse_path"])
 
 
 # -- sampled references round-trip --------------------------------------------------------------------------------

@@ -134,7 +134,7 @@ def test_summary_statistics_over_seeds(quick):
     paper = res["paper"]["star"]["mse_x"]
     for seed, factor in (("0", 0.5), ("1", 2.0), ("2", 0.25)):
         run = copy.deepcopy(quick["runs"]["0"])
-        run["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]["paper"]["mse_x"] = factor * paper
+        run["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]["after_first_update"]["mse_x"] = factor * paper
         res["runs"][seed] = run
     cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["mse_x"]
     assert cell["seeds"] == 3
@@ -198,19 +198,19 @@ def test_fpid_verify_accepts_a_true_file_and_names_an_edited_cell(tmp_path, quic
     assert main(["verify", str(good)]) == 0
     assert "re-simulates bit for bit" in capsys.readouterr().out
     edited = decode_nonfinite(json.loads(good.read_text()))
-    edited["runs"]["0"]["ideal"]["infinity"]["kanayama/nominal"]["cases"]["infinity"]["paper"]["mse_y"] *= 0.5
+    edited["runs"]["0"]["ideal"]["infinity"]["kanayama/nominal"]["cases"]["infinity"]["after_first_update"]["mse_y"] *= 0.5
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(jsonable(edited)))
     assert main(["verify", str(bad)]) == 1
     err = capsys.readouterr().err
-    assert "seed 0, robot ideal, infinity kanayama/nominal, case infinity, paper mse_y" in err
+    assert "seed 0, robot ideal, infinity kanayama/nominal, case infinity, after_first_update mse_y" in err
     (tmp_path / "junk.json").write_text("{")
     assert main(["verify", str(tmp_path / "junk.json")]) == 1
 
 
 def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
     res = copy.deepcopy(quick)
-    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_ff/nominal"]["cases"]["infinity"]["paper"]
+    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_ff/nominal"]["cases"]["infinity"]["after_first_update"]
     paper = res["paper"]["infinity"]
     res["bounds"] = {"limited": {"infinity": {
         "mse_theta": max(paper["mse_theta"], rec["mse_theta"] / 1.5),  # not below the paper: out of reach

@@ -76,7 +76,7 @@ def _tracking(ref, result):
     keep = sim.t >= sim.t[0] + SETTLE
     rmse = float(np.sqrt(np.mean(sim.error[keep, 0] ** 2 + sim.error[keep, 1] ** 2)))
     tv_ref = reference_total_variation(*result.robot().body_to_wheels(ref.v, ref.omega))
-    return sim, rmse, sim.metrics["strict"]["total_variation"] / tv_ref
+    return sim, rmse, sim.metrics["all_samples"]["total_variation"] / tv_ref
 
 
 def test_default_recipe_tracks_every_hidden_path(tuned):

@@ -98,7 +98,7 @@ def m(x, y, t):
 
 
 def both(x, y, t, strict_theta=None):
-    return {"paper": m(x, y, t), "strict": m(x, y, t if strict_theta is None else strict_theta)}
+    return {"after_first_update": m(x, y, t), "all_samples": m(x, y, t if strict_theta is None else strict_theta)}
 
 
 @pytest.fixture
@@ -144,7 +144,7 @@ def test_summarize_picks_one_fuzzy_controller_per_case_and_judges_each_cell(case
 
 def test_summarize_windows_and_contenders(cases):
     res = report.make_results(cases)
-    strict = report.summarize(res, window="strict")["cases"]["infinity"]
+    strict = report.summarize(res, window="all_samples")["cases"]["infinity"]
     assert strict["cells"]["mse_theta"]["ratio"] == pytest.approx(1.5e-3 / 6.7944e-7)
     assert strict["beaten"] == 1  # only y: the start sample dominates theta
     with_baselines = report.summarize(res, contenders=("fuzzy_pid", "fuzzy_pid_ff", "kanayama"))
@@ -164,21 +164,21 @@ def test_summarize_windows_and_contenders(cases):
 
 
 def test_ratio_exactly_one_is_not_a_win():
-    res = report.make_results({"star": {"fuzzy_pid": {"paper": dict(paper.TABLE2["star"])}}})
+    res = report.make_results({"star": {"fuzzy_pid": {"after_first_update": dict(paper.TABLE2["star"])}}})
     v = report.summarize(res)["cases"]["star"]
     assert all(c["ratio"] == 1.0 and not c["beats"] for c in v["cells"].values())
 
 
 def test_make_results_checks_and_fills(cases):
-    res = report.make_results({"star": {"pid": {"paper": {"mse_x": np.float64(1.0), "mse_y": 2, "mse_theta": 3.0}}}})
-    assert res["cases"]["star"]["pid"]["paper"]["mse_path"] == 6.0
+    res = report.make_results({"star": {"pid": {"after_first_update": {"mse_x": np.float64(1.0), "mse_y": 2, "mse_theta": 3.0}}}})
+    assert res["cases"]["star"]["pid"]["after_first_update"]["mse_path"] == 6.0
     assert res["paper"]["infinity"]["mse_x"] == 1.6529e-6 and res["paper"]["ref3"]["mse_theta"] == 1.18
-    with pytest.raises(ValueError, match=r"cases\['star'\]\['pid'\]\['paper'\] is missing 'mse_theta'"):
-        report.make_results({"star": {"pid": {"paper": {"mse_x": 1.0, "mse_y": 1.0}}}})
-    with pytest.raises(ValueError, match="window must be one of paper, strict"):
+    with pytest.raises(ValueError, match=r"cases\['star'\]\['pid'\]\['after_first_update'\] is missing 'mse_theta'"):
+        report.make_results({"star": {"pid": {"after_first_update": {"mse_x": 1.0, "mse_y": 1.0}}}})
+    with pytest.raises(ValueError, match="window must be one of after_first_update, all_samples"):
         report.make_results({"star": {"pid": {"k=0": m(1, 1, 1)}}})
     with pytest.raises(TypeError, match=r"\['mse_x'\] must be a number"):
-        report.make_results({"star": {"pid": {"paper": m("small", 1, 1)}}})
+        report.make_results({"star": {"pid": {"after_first_update": m("small", 1, 1)}}})
     with pytest.raises(TypeError, match="cases must be a mapping"):
         report.make_results([1, 2])
 
@@ -195,7 +195,7 @@ def test_cases_from_real_runs():
         assert got[w]["diverged"] is False
     # The strict window holds the start sample (heading error 1.21 rad) on top of the paper window's samples.
     n = r.t.size
-    assert got["strict"]["mse_theta"] * n == pytest.approx(got["paper"]["mse_theta"] * (n - 1) + r.error[0, 2] ** 2)
+    assert got["all_samples"]["mse_theta"] * n == pytest.approx(got["after_first_update"]["mse_theta"] * (n - 1) + r.error[0, 2] ** 2)
     assert report.make_results(cases)["cases"] == cases
     with pytest.raises(TypeError, match="must be a SimulationResult"):
         report.cases_from_runs({"infinity": {"kanayama": 1.0}})
@@ -217,8 +217,8 @@ def _table(md: str, heading_start: str) -> list[str]:
 def test_markdown_tables(cases):
     md = report.results_markdown(report.make_results(cases, metadata={"seed": 7, "version": "0.1.0"}))
     headings = [ln for ln in md.splitlines() if ln.startswith(("## Table", "## Against"))]
-    assert len(headings) == 6 and all("MSE window `paper`" in h or "MSE window `strict`" in h for h in headings)
-    rows = _table(md, "## Table 2: nominal tracking — MSE window `paper`")
+    assert len(headings) == 6 and all("MSE window `after_first_update`" in h or "MSE window `all_samples`" in h for h in headings)
+    rows = _table(md, "## Table 2: nominal tracking — MSE window `after_first_update`")
     assert rows[2].split("|")[2].strip() == "**paper** (Table 2)"
     assert "1.6529e-06" in rows[2] and "6.7944e-07" in rows[2]  # the paper's digits
     best = next(r for r in rows if "(best fpid)" in r)
@@ -259,7 +259,7 @@ def test_summary_text_fits_one_screen(cases):
     row = next(ln for ln in lines if ln.startswith("  infinity ") and "fuzzy_pid_ff" in ln)
     assert row.split()[-8:] == ["2e-06", "1.2x-", "2e-06", "0.32x+", "2e-07", "0.29x+", "4.2e-06", "0.49x."]
     assert "9 of 12 published cells beaten" in text
-    assert "MSE window 'paper'" in text and "MSE window 'strict'" in text
+    assert "MSE window 'after_first_update'" in text and "MSE window 'all_samples'" in text
 
 
 # -- JSON and atomic writing ---------------------------------------------------------------------------------
@@ -274,7 +274,7 @@ def test_json_round_trip(cases, tmp_path):
     back = report.read_results(files["json"])
     assert back["schema"] == report.SCHEMA
     assert back["cases"] == res["cases"]  # inf restored
-    assert back["cases"]["infinity"]["pid"]["paper"]["mse_x"] == math.inf
+    assert back["cases"]["infinity"]["pid"]["after_first_update"]["mse_x"] == math.inf
     assert back["paper"] == res["paper"]
     assert back["metadata"]["gains"]["fuzzy_pid"] == pytest.approx(np.linspace(0, 1, 24).tolist(), abs=0)
     assert back["metadata"]["seed"] == 2**63 and back["metadata"]["ok"] is True
@@ -285,7 +285,7 @@ def test_json_round_trip(cases, tmp_path):
     nan = report.read_results(
         report.write_results(report.make_results({"star": {"pid": both(math.nan, 1, 1)}}), tmp_path)["json"]
     )
-    assert math.isnan(nan["cases"]["star"]["pid"]["paper"]["mse_x"])
+    assert math.isnan(nan["cases"]["star"]["pid"]["after_first_update"]["mse_x"])
 
 
 def _listing(folder: Path) -> list[str]:

@@ -145,10 +145,10 @@ def test_saturation_clips_and_is_reported():
     np.testing.assert_array_equal(res.commanded[:, 0], 0.3)
     np.testing.assert_array_equal(res.applied, np.tile([0.25, 0.2], (201, 1)))
     assert res.saturated.all()
-    assert res.metrics["paper"]["saturated_fraction"] == 1.0
+    assert res.metrics["after_first_update"]["saturated_fraction"] == 1.0
     np.testing.assert_allclose(res.pose, euler_loop((0, 0, 0), 0.25, 0.2, 201, 0.1, 0.1, 1.0), atol=1e-12)
     below = simulate(constant_speed_reference(0.2, 0.1), feedforward_only(), robot)
-    assert not below.saturated.any() and below.metrics["strict"]["saturated_fraction"] == 0.0
+    assert not below.saturated.any() and below.metrics["all_samples"]["saturated_fraction"] == 0.0
 
 
 def motor_chain(commands, dt, accel_limit, speed_limit):
@@ -173,7 +173,7 @@ def test_acceleration_limit_ramps_from_rest_and_follows_the_motor_chain():
     np.testing.assert_allclose(res.applied[0], [0.1, 0.1], rtol=0, atol=1e-15)
     assert np.max(np.abs(np.diff(res.applied, axis=0))) <= 0.1 + 1e-15
     assert np.max(np.abs(res.applied)) <= 0.4
-    assert res.saturated[0] and res.metrics["strict"]["saturated_fraction"] > 0.1
+    assert res.saturated[0] and res.metrics["all_samples"]["saturated_fraction"] > 0.1
     unlimited = simulate(ref, feedforward_only(), Robot())
     np.testing.assert_array_equal(unlimited.applied, unlimited.commanded)
     assert not unlimited.saturated.any()
@@ -182,11 +182,11 @@ def test_acceleration_limit_ramps_from_rest_and_follows_the_motor_chain():
 def test_command_metrics_report_the_peak_speed_and_acceleration():
     ref = constant_speed_reference(0.3, 0.2)
     res = simulate(ref, feedforward_only(), Robot())
-    m = res.metrics["strict"]
+    m = res.metrics["all_samples"]
     # Constant commands (0.3, 0.2) from rest: the only change is the first step's jump.
     assert m["max_wheel_speed"] == pytest.approx(0.3, abs=1e-15)
     assert m["max_wheel_accel"] == pytest.approx(0.3 / 0.1, rel=1e-12)
-    assert res.metrics["paper"]["max_wheel_accel"] == pytest.approx(0.0, abs=1e-12)
+    assert res.metrics["after_first_update"]["max_wheel_accel"] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_delay_shifts_the_applied_commands_and_starts_at_rest():

@@ -60,7 +60,7 @@ GOOD = np.array([_B, _B, _B, _S, _B, _S])
 
 
 def numpy_metrics(res, window):
-    k0 = 1 if window == "paper" else 0
+    k0 = 1 if window == "after_first_update" else 0
     dt = res.robot.dt
     e, u, t = res.error[k0:], res.commanded, res.t
     du = np.diff(np.vstack([np.zeros((1, 2)), u]), axis=0)[k0:]
@@ -103,7 +103,7 @@ def test_records_have_one_row_per_sample(fuzzy_run):
     assert np.all(np.abs(r.error[:, 2]) <= math.pi)
 
 
-@pytest.mark.parametrize("window", ["paper", "strict"])
+@pytest.mark.parametrize("window", ["after_first_update", "all_samples"])
 def test_metrics_match_numpy_on_the_returned_arrays(fuzzy_run, window):
     got = fuzzy_run.metrics[window]
     assert set(got) == METRIC_KEYS
@@ -116,7 +116,7 @@ def test_metrics_match_numpy_on_the_returned_arrays(fuzzy_run, window):
 
 def test_paper_window_drops_the_first_sample_only():
     r = simulate(infinity(), Kanayama(3.0, 64.0, 16.0))
-    p, s = r.metrics["paper"], r.metrics["strict"]
+    p, s = r.metrics["after_first_update"], r.metrics["all_samples"]
     assert p["samples"] == 1000 and s["samples"] == 1001
     # The start heading error is atan2(2, 0.75) = 1.212 rad; alone it adds e0^2 / 1001 to the strict mean.
     assert r.error[0, 2] == pytest.approx(math.atan2(2.0, 0.75), abs=1e-12)
@@ -134,7 +134,7 @@ def test_divergence_is_reported_and_never_nan():
     assert isinstance(r.diverged_at, int) and 0 < r.diverged_at < 1001
     assert r.t.shape == (r.diverged_at,) and r.pose.shape == (r.diverged_at, 3)
     assert np.all(np.isfinite(r.pose)) and np.all(np.isfinite(r.commanded))
-    for w in ("paper", "strict"):
+    for w in ("after_first_update", "all_samples"):
         for key, v in r.metrics[w].items():
             assert not math.isnan(v), key
             if key not in ("samples", "saturated_fraction"):
@@ -157,7 +157,7 @@ def test_runaway_bound_stops_at_the_first_sample_beyond_it():
     np.testing.assert_array_equal(r.pose, free.pose[:first])
     at_start = simulate(ref, Kanayama(), runaway_bound=0.5)  # |x0| = 0.75 is already beyond
     assert at_start.diverged and at_start.diverged_at == 0 and at_start.pose.shape == (0, 3)
-    assert at_start.metrics["paper"]["mse_x"] == math.inf
+    assert at_start.metrics["after_first_update"]["mse_x"] == math.inf
 
 
 def random_gains(n, seed=0):
@@ -172,7 +172,7 @@ def test_population_equals_single_rollouts_exactly_and_ignores_thread_count():
     c2 = evaluate_population(ref, gains, threads=2)
     np.testing.assert_array_equal(c1, c2)
     for i in range(7):
-        m = simulate(ref, FuzzyPID(gains[i])).metrics["paper"]
+        m = simulate(ref, FuzzyPID(gains[i])).metrics["after_first_update"]
         assert c1[i] == m["mse_x"] + m["mse_y"] + m["mse_theta"]
     assert len(set(c1.tolist())) == 7  # the rows really are different candidates
 
@@ -183,14 +183,14 @@ def test_population_sums_scenarios_with_weights_window_and_smoothness():
     gains = random_gains(3, seed=1)
     ctrl = FuzzyPID(np.zeros(24), feedforward=True)
     costs = evaluate_population(
-        [Scenario(inf_ref), robust], gains, controller=ctrl, window="strict", weights=(1.0, 2.0, 0.5),
+        [Scenario(inf_ref), robust], gains, controller=ctrl, window="all_samples", weights=(1.0, 2.0, 0.5),
         smoothness=0.01, effort=0.001, threads=2,
     )  # fmt: skip
     for i in range(3):
         c = ctrl.with_gains(gains[i])
         total = 0.0
         for ref, p0, dist, w in ((inf_ref, None, None, 1.0), (inf_ref, (0.69, -0.02, math.pi / 2), "wheel_sine", 0.5)):
-            m = simulate(ref, c, initial_pose=p0, disturbance=dist).metrics["strict"]
+            m = simulate(ref, c, initial_pose=p0, disturbance=dist).metrics["all_samples"]
             cost = 1.0 * m["mse_x"] + 2.0 * m["mse_y"] + 0.5 * m["mse_theta"]
             cost += 0.01 * m["total_variation"]
             cost += 0.001 * m["effort"]
@@ -205,7 +205,7 @@ def test_log_cell_scale_sums_the_logs_of_the_weighted_cells_and_drops_zero_weigh
     w = (1 / 1.6529e-6, 0.0, 1 / 6.7944e-7)
     costs = evaluate_population(ref, gains, controller=ctrl, weights=w, smoothness=0.02, cell_scale="log")
     for i in range(3):
-        m = simulate(ref, ctrl.with_gains(gains[i])).metrics["paper"]
+        m = simulate(ref, ctrl.with_gains(gains[i])).metrics["after_first_update"]
         want = math.log(w[0] * m["mse_x"] + 1e-300) + math.log(w[2] * m["mse_theta"] + 1e-300)
         want += 0.02 * m["total_variation"]
         assert costs[i] == pytest.approx(want, rel=1e-14, abs=1e-14)
@@ -224,11 +224,11 @@ def test_population_of_other_controllers_and_noisy_robots():
     costs = evaluate_population(ref, kg, robot, controller=Kanayama(), initial_pose=(0.2, 0.1, -4.1243), threads=2)
     for i in range(2):
         r = simulate(ref, Kanayama(*kg[i]), robot, initial_pose=(0.2, 0.1, -4.1243))
-        assert costs[i] == r.metrics["paper"]["mse_x"] + r.metrics["paper"]["mse_y"] + r.metrics["paper"]["mse_theta"]
+        assert costs[i] == r.metrics["after_first_update"]["mse_x"] + r.metrics["after_first_update"]["mse_y"] + r.metrics["after_first_update"]["mse_theta"]
     pg = np.zeros((2, 18))
     pg[:, 0] = pg[:, 3] = 1.0
     p = evaluate_population(ref, pg, robot, controller=PID(np.zeros(18), feedforward=True))
-    m = simulate(ref, PID(pg[0], feedforward=True), robot).metrics["paper"]
+    m = simulate(ref, PID(pg[0], feedforward=True), robot).metrics["after_first_update"]
     assert p[0] == p[1] == m["mse_x"] + m["mse_y"] + m["mse_theta"]
 
 
@@ -288,7 +288,7 @@ def test_simulate_rejects_non_controllers():
         (np.zeros(24), {}, ValueError, r"gains must have shape \(n, 24\); got a single row"),
         (np.full((2, 24), np.nan), {}, ValueError, "gains must be finite"),
         (np.zeros((2, 24)), {"threads": 0}, ValueError, "threads must be a positive integer or None"),
-        (np.zeros((2, 24)), {"window": "all"}, ValueError, "window must be one of paper, strict"),
+        (np.zeros((2, 24)), {"window": "all"}, ValueError, "window must be one of after_first_update, all_samples"),
         (np.zeros((2, 24)), {"weights": (1.0, 1.0)}, ValueError, r"weights must be \(w_x, w_y, w_theta\)"),
         (np.zeros((2, 24)), {"weights": (1.0, -1.0, 1.0)}, ValueError, "weight_y must be finite and >= 0"),
         (np.zeros((2, 24)), {"smoothness": math.nan}, ValueError, "smoothness must be finite and >= 0"),

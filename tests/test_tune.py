@@ -98,7 +98,7 @@ def test_controller_structure_is_kept():
     assert isinstance(c, fpid_core.FuzzyPID) and c.feedforward and c.error_frame == "global"
     assert np.array_equal(c.gains, r.x)
     sim = fpid_core.simulate(SHORT, c)
-    assert sim.metrics["paper"]["mse_path"] == pytest.approx(r.fun, rel=1e-12)
+    assert sim.metrics["after_first_update"]["mse_path"] == pytest.approx(r.fun, rel=1e-12)
     # A controller object gives the structure too.
     r2 = tune(
         SHORT, controller=fpid_core.FuzzyPID(np.zeros(24), feedforward=True, error_frame="global"), seed=1, **FAST

@@ -82,10 +82,10 @@ def test_config_tune_simulate_plot(tmp_path, monkeypatch, capsys, controller, pa
     data = decode_nonfinite(json.loads((tmp_path / "fpid-simulate" / "simulation.json").read_text()))
     assert data["controller"] == controller and data["gains"] == result.x.tolist()
     (run,) = data["runs"].values()
-    assert set(run["metrics"]) == {"paper", "strict"}
+    assert set(run["metrics"]) == {"after_first_update", "all_samples"}
     # The simulation of the tuned gains on the tuned scenario costs what the tuning reported.
     if not run["diverged"]:
-        m = run["metrics"]["paper"]
+        m = run["metrics"]["after_first_update"]
         assert m["mse_x"] + m["mse_y"] + m["mse_theta"] == pytest.approx(result.fun, rel=1e-9)
     if path != "infinity":
         # Rendering is the same for every path (and costs seconds): the other paths check what is drawn.

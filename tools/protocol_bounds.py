@@ -33,7 +33,7 @@ def main() -> None:
         for name, case in config["cases"].items():
             ref = experiments.path_reference(config, case["path"])
             res = open_loop_bound(ref, initial_pose=case["initial_pose"], disturbance=case["disturbance"],
-                                  robot=robot, window="paper", starts=args.starts)
+                                  robot=robot, window="after_first_update", starts=args.starts)
             cases[name] = {"cells": res.cells, "converged": res.converged, "time_s": res.time_s}
             print(spec["name"], name, {c: f"{v:.3g}" for c, v in res.cells.items()}, res.converged, flush=True)
         robots.append({"robot": protocol.robot_signature(spec), "cases": cases})

@@ -179,9 +179,9 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
         from fpid_core._io import decode_nonfinite
 
         results = decode_nonfinite(json.loads(path.read_text()))
-        if results.get("schema") != protocol.SCHEMA:  # an older results file: nothing to render from
+        if results.get("schema") not in protocol.SCHEMAS:  # another kind of results file: nothing to render from
             return None
-        body = render(results)
+        body = render(protocol.upgrade(results))
         return body if body.endswith("\n") else body + "\n"
 
     return {"benchmarks": benchmarks, "results": results}
@@ -212,9 +212,9 @@ def _results_markdown(root: Path) -> str | None:
     if not path.is_file():
         return None
     results = decode_nonfinite(json.loads(path.read_text()))
-    if results.get("schema") != protocol.SCHEMA:
+    if results.get("schema") not in protocol.SCHEMAS:
         return None
-    return report.protocol_markdown(results) + "\n"
+    return report.protocol_markdown(protocol.upgrade(results)) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:

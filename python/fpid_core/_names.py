@@ -1,7 +1,7 @@
 """Names that say one thing each, and the 0.1 spellings they replace.
 
 fpid 0.1 called six different things "paper": an integration order, a wheel sign, a disturbance, a start
-preset, an experiment setting and an MSE window. Each now has a name of its own (:data:`RENAMED`); the old
+preset, an experiment setting and an MSE window (whose sibling was "strict"). Each now has a name of its own (:data:`RENAMED`); the old
 spelling is still accepted for one release, with a :class:`DeprecationWarning` naming the new one. Records
 fpid wrote itself (result files, the shipped protocol) are read with ``warn=False``: they were right when
 they were written.
@@ -21,6 +21,7 @@ RENAMED: dict[str, dict[str, str]] = {
     "start": {"paper": "nominal"},
     "setting": {"paper": "literal"},
     "recipe": {"paper": "literal"},
+    "window": {"paper": "after_first_update", "strict": "all_samples"},
 }
 
 _CORE = {kind: {new: old for old, new in names.items()} for kind, names in RENAMED.items()}
@@ -37,6 +38,27 @@ def current(kind: str, value: Any, *, warn: bool = True, stacklevel: int = 3) ->
         warnings.warn(f'{kind}="{value}" is now {kind}="{new}"; the old spelling will be refused in fpid 0.3',
                       DeprecationWarning, stacklevel=stacklevel)
     return new
+
+
+def upgrade_windows(obj: Any) -> Any:
+    """``obj`` (parsed JSON) with every window pair ``{"paper": ..., "strict": ...}`` of a 0.1 file renamed."""
+    if isinstance(obj, dict):
+        old = RENAMED["window"]
+        pair = all(k in obj for k in old)
+        return {(old[k] if pair and k in old else k): upgrade_windows(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [upgrade_windows(v) for v in obj]
+    return obj
+
+
+class WindowMetrics(dict):
+    """``{window: metrics}``; a 0.1 window name still finds its window, with a DeprecationWarning."""
+
+    def __missing__(self, key: Any) -> Any:
+        new = current("window", key, stacklevel=4)
+        if new is key:
+            raise KeyError(key)
+        return self[new]
 
 
 def core(kind: str, value: str) -> str:

@@ -8,6 +8,7 @@ from importlib import resources
 from typing import Any
 
 from .._version import __version__
+from ..rollout import WINDOWS
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -25,10 +26,10 @@ def print_metrics(title: str, result: Any) -> None:
     print(title)
     if result.diverged:
         print(f"  diverged at sample {result.diverged_at}")
-    for window in ("paper", "strict"):
+    for window in WINDOWS:
         m = result.metrics[window]
         print(
-            f"  {window:6s} MSE x {m['mse_x']:.4e}  y {m['mse_y']:.4e}  theta {m['mse_theta']:.4e}"
+            f"  {window:18s} MSE x {m['mse_x']:.4e}  y {m['mse_y']:.4e}  theta {m['mse_theta']:.4e}"
             f"  path {m['mse_path']:.4e}"
         )
 

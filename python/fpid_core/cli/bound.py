@@ -21,8 +21,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--wheel-speed-limit", type=float, default=None, metavar="V", help="wheel speed limit [m/s]")
     p.add_argument("--wheel-accel-limit", type=float, default=None, metavar="A",
                    help="wheel acceleration limit [m/s^2]")
-    p.add_argument("--window", choices=("paper", "strict"), default="paper",
-                   help="MSE over k = 1..N ('paper', default) or k = 0..N ('strict')")
+    p.add_argument("--window", choices=("after_first_update", "all_samples"), default="after_first_update",
+                   help="MSE over k = 1..N (after_first_update, default) or k = 0..N (all_samples)")
     p.add_argument("--starts", type=int, default=4, help="starts per cell (default 4)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random starts (default 0)")
     p.add_argument("--max-nfev", type=int, default=None, metavar="N",

@@ -531,7 +531,7 @@ def _name_range(names: tuple[str, ...]) -> str:
 def _reproduce_results(path: Path) -> dict | None:
     """The results of ``fpid reproduce`` in ``path``, or None if it is not such a file."""
     from .._io import decode_nonfinite
-    from ..paper.protocol import SCHEMA as PROTOCOL
+    from ..paper.protocol import SCHEMAS, upgrade
     from ..report import SCHEMA, read_results
 
     try:
@@ -541,7 +541,11 @@ def _reproduce_results(path: Path) -> dict | None:
             results = decode_nonfinite(json.loads(path.read_text(encoding="utf-8")))
         except (OSError, ValueError):
             return None
-    return results if isinstance(results, dict) and results.get("schema") in (SCHEMA, PROTOCOL) else None
+    if not isinstance(results, dict):
+        return None
+    if results.get("schema") in SCHEMAS:
+        return upgrade(results)
+    return results if results.get("schema") == SCHEMA else None
 
 
 def _floats(cfg: Config, key: str, value: Any) -> list[float]:

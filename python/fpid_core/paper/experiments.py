@@ -415,15 +415,16 @@ def run_paper_experiments(
                 case_name = cfg["paths"][path][role]
                 cases.setdefault(case_name, {})[cname] = _evaluate(cfg, spec, tuned["gains"], case_name)
             if progress is not None:
-                nom = cases[cfg["paths"][path]["nominal"]][cname]["paper"]
+                nom = cases[cfg["paths"][path]["nominal"]][cname]["after_first_update"]
                 progress(f"{path} {cname}: cost {tuned['cost']:.4g}, {tuned['nfev']} evals, "
                          f"{tuned['time_s']:.1f} s, nominal mse_path {nom['mse_path']:.3g}")
     paper = cfg.get("paper_tables", PAPER_TABLES)
+    W = "after_first_update"  # the window the paper's tables are read in
     beats = {
         case: {c: [bool(v < p) for v, p in zip(
-            (r["paper"]["mse_x"], r["paper"]["mse_y"], r["paper"]["mse_theta"]), paper[case])]
+            (r[W]["mse_x"], r[W]["mse_y"], r[W]["mse_theta"]), paper[case])]
             for c, r in per.items()}
-        for case, per in cases.items() if case in paper and "paper" in cfg["windows"]
+        for case, per in cases.items() if case in paper and W in cfg["windows"]
     }
     timings["total_s"] = time.perf_counter() - t0
     return {

@@ -43,9 +43,11 @@ try:
 except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
     import tomli as tomllib
 
-__all__ = ["CELLS", "SCHEMA", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "verify"]
+__all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "upgrade", "verify"]
 
-SCHEMA = "fpid-protocol/1"
+SCHEMA = "fpid-protocol/2"
+#: The schemas :func:`upgrade` reads: /1 (fpid 0.1) named the MSE windows "paper" and "strict".
+SCHEMAS = ("fpid-protocol/1", SCHEMA)
 BOUNDS_SCHEMA = "fpid-bounds/1"
 CELLS = ("mse_x", "mse_y", "mse_theta")
 PAPER_CASES = _paper.CASES
@@ -459,7 +461,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                 cells[rname][case], commands[rname][case] = {}, {}
                 for cname, training in _variants(proto, path, rname):
                     key = variant_key(cname, training)
-                    recs = [results["runs"][s][rname][path][key]["cases"][case]["paper"] for s in seeds]
+                    recs = [results["runs"][s][rname][path][key]["cases"][case]["after_first_update"] for s in seeds]
                     per: dict[str, Any] = {}
                     for cell in CELLS:
                         vals = [r[cell] for r in recs]
@@ -492,6 +494,22 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
 # ---------------------------------------------------------------------------------------------- verify
 
 
+def upgrade(results: Mapping[str, Any]) -> dict[str, Any]:
+    """``results`` of any schema in :data:`SCHEMAS` as the current one (a 0.1 file's windows renamed).
+
+    Raises
+    ------
+    ValueError
+        For another schema, naming it.
+    """
+    schema = results.get("schema")
+    if schema not in SCHEMAS:
+        raise ValueError(f"results schema must be one of {', '.join(map(repr, SCHEMAS))}, got {schema!r}")
+    if schema == SCHEMA:
+        return dict(results)
+    return {**_names.upgrade_windows(dict(results)), "schema": SCHEMA}
+
+
 def verify(results: Mapping[str, Any]) -> None:
     """Re-simulate every stored gain vector and check its cells bit for bit.
 
@@ -501,8 +519,7 @@ def verify(results: Mapping[str, Any]) -> None:
         Naming the seed, robot, path, variant, case and cell whose stored value the gains do not give (an
         edited file, or one written by another version of fpid).
     """
-    if results.get("schema") != SCHEMA:
-        raise ValueError(f"results schema must be {SCHEMA!r}, got {results.get('schema')!r}")
+    results = upgrade(results)
     proto = results["protocol"]
     config = tuner_config(proto)
     robots = {r["name"]: robot_of(r, config["dt"]) for r in proto["robot"]}

@@ -63,7 +63,7 @@ def figure_set(
     case: str,
     histories: Any = None,
     sampling: str | None = DEFAULT_SAMPLING,
-    window: str | None = "paper",
+    window: str | None = "after_first_update",
     dpi: float | None = None,
     fmt: str = "png",
     gif_frames: int | None = None,

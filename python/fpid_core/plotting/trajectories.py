@@ -257,7 +257,7 @@ def plot_wheels(
 def plot_errors(
     runs: Any,
     *,
-    window: str | None = "paper",
+    window: str | None = "after_first_update",
     case: str | None = None,
     sampling: str | None = DEFAULT_SAMPLING,
     title: str | None = None,
@@ -270,7 +270,7 @@ def plot_errors(
 
     Parameters
     ----------
-    window : {"paper", "strict"} or None, optional
+    window : {"after_first_update", "all_samples"} or None, optional
         Put each run's MSEs on this window in its legend entry (and name the window); None leaves them out.
     detail : "log", float or None, optional
         A second column that shows the steady state, which the start transient (a heading error of a

@@ -11,9 +11,10 @@ import json
 import os
 from collections.abc import Mapping
 
+from .. import _names
 from .._io import atomic_write_text, decode_nonfinite, jsonable
 from .markdown import results_markdown
-from .results import normalised
+from .results import SCHEMA, normalised
 
 
 def results_json(results: Mapping) -> str:
@@ -46,7 +47,11 @@ def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool
 def read_results(path: str | os.PathLike) -> dict:
     """Read a ``results.json`` written by :func:`write_results` (non-finite floats restored)."""
     with open(os.fspath(path), encoding="utf-8") as f:
-        return decode_nonfinite(json.load(f))
+        # fpid 0.1 (schema fpid-results/1) named the MSE windows "paper" and "strict".
+        results = decode_nonfinite(json.load(f))
+    if isinstance(results, dict) and results.get("schema") == "fpid-results/1":
+        results = {**_names.upgrade_windows(results), "schema": SCHEMA}
+    return results
 
 
 __all__ = ["atomic_write_text", "read_results", "results_json", "write_results"]

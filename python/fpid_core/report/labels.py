@@ -24,8 +24,8 @@ CASE_NAMES: dict[str, str] = {
 }
 #: What each MSE window of :data:`fpid_core.rollout.WINDOWS` covers.
 WINDOW_TEXT: dict[str, str] = {
-    "paper": "k = 1..N, the samples after the first control update",
-    "strict": "k = 0..N, every sample including the start",
+    "after_first_update": "k = 1..N, the samples after the first control update",
+    "all_samples": "k = 0..N, every sample including the start",
 }
 _TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained"}
 

@@ -27,7 +27,7 @@ from .._io import NONFINITE as _NONFINITE
 from ..paper import published as _paper
 from ..rollout import WINDOWS
 
-SCHEMA = "fpid-results/1"
+SCHEMA = "fpid-results/2"
 METRICS = _paper.METRICS
 #: The order controllers are shown and chosen in; others follow in their own order.
 CONTROLLER_ORDER = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")

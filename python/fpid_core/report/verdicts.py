@@ -87,15 +87,15 @@ def _verdict(
     }
 
 
-def summarize(results: Mapping, *, window: str = "paper", contenders: Sequence[str] | None = None) -> dict:
+def summarize(results: Mapping, *, window: str = "after_first_update", contenders: Sequence[str] | None = None) -> dict:
     """The verdict: does the best fpid controller beat the paper, cell by cell?
 
     Parameters
     ----------
     results : mapping
         A results dict (see the module notes).
-    window : {"paper", "strict"}, optional
-        The MSE window compared. Default "paper" (the reading under which the paper's Table 2 is
+    window : {"after_first_update", "all_samples"}, optional
+        The MSE window compared. Default "after_first_update" (the reading under which the paper's Table 2 is
         consistent).
     contenders : sequence of str, optional
         Controllers the best one is chosen from. Default: every controller whose name starts with

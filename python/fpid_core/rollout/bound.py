@@ -293,7 +293,7 @@ class _Problem:
         # Where omega_j starts to move the position: x_j under Eq. 19-21 as printed, x_{j+1} under Euler.
         xs, ys = (pose[:-1, 0], pose[:-1, 1]) if plant.paper else (pose[1:, 0], pose[1:, 1])
         xk, yk = pose[1:, 0], pose[1:, 1]
-        # d(residual)/d(pose) = -1 / sqrt(rows); the strict window's sample 0 is fixed by the start pose.
+        # d(residual)/d(pose) = -1 / sqrt(rows); the all_samples window's sample 0 is fixed by the start pose.
         scale = -dt / math.sqrt(self.rows)
         skip = 1 - self.k0  # the rows of the window before sample 1 (0 or 1)
 
@@ -443,7 +443,7 @@ def open_loop_bound(
     initial_pose: Any = None,
     disturbance: Any = None,
     robot: Robot | None = None,
-    window: str = "paper",
+    window: str = "after_first_update",
     cells: Any = CELLS,
     starts: int = 4,
     seed: int = 0,
@@ -459,14 +459,14 @@ def open_loop_bound(
     initial_pose : array_like, shape (3,), optional
         Start pose ``(x [m], y [m], theta [rad])``; default as for :func:`fpid_core.simulate` (the
         reference's suggested start, else its first sample).
-    disturbance : None, "paper", callable or array_like, optional
+    disturbance : None, "wheel_sine", callable or array_like, optional
         Additive wheel-speed disturbance [m/s], as for :func:`fpid_core.simulate`.
     robot : Robot, optional
         Default ``Robot(dt=<reference step>)``. Modelled: ``dt``, ``half_track``, ``wheel_sign``,
         ``integration``, ``wheel_speed_limit``, ``wheel_accel_limit`` (where the Robot has it),
         ``delay_steps``, ``slip``, ``radius_scale``; ``pose_noise_std`` does not change the true pose and so
         not the bound (see the module notes).
-    window : {"paper", "strict"}, optional
+    window : {"after_first_update", "all_samples"}, optional
         MSE window: samples ``k = 1..N`` (default) or ``k = 0..N``.
     cells : sequence of {"mse_x", "mse_y", "mse_theta"}, optional
         Cells to bound, each minimised on its own. Default all three.
@@ -519,7 +519,7 @@ def open_loop_bound(
     plant = _plant(rob)
     if plant.delay >= ref.shape[0] - 1:
         raise ValueError(f"robot.delay_steps = {plant.delay} leaves no command of the {ref.shape[0] - 1} steps free")
-    problem = _Problem(plant, ref, p0, dist, k0=1 if win == "paper" else 0)
+    problem = _Problem(plant, ref, p0, dist, k0=1 if win == "after_first_update" else 0)
 
     notes = []
     top_disturbance = float(np.max(np.abs(dist))) if dist.size else 0.0

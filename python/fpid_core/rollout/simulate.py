@@ -4,9 +4,9 @@ Timing: at sample ``k`` the controller sees the (possibly noisy) pose and the re
 robot integrates its command over ``[t_k, t_k+1]``. Samples ``k = 0..N`` are recorded (the command at
 ``k = N`` is computed and recorded, never integrated).
 
-Metrics (docs/conventions.md, MSE window) are reported for two windows, both always: ``"paper"`` over ``k = 1..N`` (the samples
+Metrics (docs/conventions.md, MSE window) are reported for two windows, both always: ``"after_first_update"`` over ``k = 1..N`` (the samples
 after the first control update: the only reading under which the paper's Table 2 is consistent) and
-``"strict"`` over ``k = 0..N``. Errors are global-frame ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)``.
+``"all_samples"`` over ``k = 0..N`` (0.1 named them "paper" and "strict"). Errors are global-frame ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)``.
 Per window: ``mse_x, mse_y, mse_theta, mse_path`` (their sum, Table 2), ``rmse_*``, ``max_abs_*``,
 ``iae_* = sum |e| dt``, ``ise_* = sum e^2 dt``, ``itae_* = sum (t_k - t_0) |e| dt``, ``effort = sum (vL^2 +
 vR^2) dt`` and ``total_variation = sum |u_k - u_{k-1}|`` (both wheels, ``u_{-1} = 0``) of the commanded
@@ -34,7 +34,7 @@ from ..control import Controller, FuzzyPID
 from ..plant.robot import Robot, paper_disturbance
 
 _REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
-WINDOWS = ("paper", "strict")
+WINDOWS = ("after_first_update", "all_samples")
 CELL_SCALES = ("linear", "log")
 
 
@@ -172,7 +172,7 @@ class SimulationResult:
     diverged_at : int or None
         Index of the first bad sample.
     metrics : dict
-        ``{"paper": {...}, "strict": {...}}``, see the module notes.
+        ``{"after_first_update": {...}, "all_samples": {...}}``, see the module notes.
     robot : Robot
     """
 
@@ -206,11 +206,9 @@ class SimulationResult:
         """Applied wheel angular speeds ``(omega_L, omega_R)`` [rad/s] = applied / wheel_radius."""
         return self.robot.wheel_angular_speed(self.applied)
 
-    def mse(self, window: str = "paper") -> tuple[float, float, float]:
-        """``(mse_x, mse_y, mse_theta)`` on ``window`` ("paper" or "strict")."""
-        if window not in WINDOWS:
-            raise ValueError(f"window must be one of {', '.join(WINDOWS)}; got {window!r}")
-        m = self.metrics[window]
+    def mse(self, window: str = "after_first_update") -> tuple[float, float, float]:
+        """``(mse_x, mse_y, mse_theta)`` on ``window`` ("after_first_update" or "all_samples")."""
+        m = self.metrics[_window(window)]
         return m["mse_x"], m["mse_y"], m["mse_theta"]
 
 
@@ -270,7 +268,7 @@ def simulate(
         saturated=d["saturated"],
         diverged=bool(d["diverged"]),
         diverged_at=d["diverged_at"],
-        metrics={w: dict(d["metrics"][w]) for w in WINDOWS},
+        metrics=_names.WindowMetrics({w: dict(d["metrics"][_names.core("window", w)]) for w in WINDOWS}),
         robot=rob,
     )
 
@@ -352,8 +350,8 @@ class PopulationCost:
         are ignored. Default ``FuzzyPID`` with the paper FLC, robot-frame errors, no feed-forward.
     initial_pose, disturbance : optional
         For a single ``reference`` that is not a Scenario; as for :func:`simulate`.
-    window : {"paper", "strict"}, optional
-        MSE window (see the module notes). Default "paper".
+    window : {"after_first_update", "all_samples"}, optional
+        MSE window (see the module notes). Default "after_first_update".
     weights : (float, float, float), optional
         ``(w_x, w_y, w_theta)``, each >= 0. Default ``(1, 1, 1)``: ``mse_path``.
     smoothness : float, optional
@@ -381,7 +379,7 @@ class PopulationCost:
         controller: Controller | None = None,
         initial_pose: Any = None,
         disturbance: Any = None,
-        window: str = "paper",
+        window: str = "after_first_update",
         weights: Sequence[float] = (1.0, 1.0, 1.0),
         smoothness: float = 0.0,
         effort: float = 0.0,
@@ -418,7 +416,7 @@ class PopulationCost:
             core_scenarios,
             _core_controller(self.controller),
             self.robot.to_core(),
-            window=self.window,
+            window=_names.core("window", self.window),
             weights=list(self.weights),
             smoothness=self.smoothness,
             effort=self.effort,
@@ -462,7 +460,7 @@ def evaluate_population(
     controller: Controller | None = None,
     initial_pose: Any = None,
     disturbance: Any = None,
-    window: str = "paper",
+    window: str = "after_first_update",
     weights: Sequence[float] = (1.0, 1.0, 1.0),
     smoothness: float = 0.0,
     effort: float = 0.0,
@@ -513,6 +511,7 @@ def evaluate_population(
 
 
 def _window(window: Any) -> str:
+    window = _names.current("window", window, stacklevel=4)
     if not isinstance(window, str) or window not in WINDOWS:
         raise ValueError(f"window must be one of {', '.join(WINDOWS)}; got {window!r}")
     return window

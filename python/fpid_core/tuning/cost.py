@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _names
 from ..plant.robot import Robot
 from ..rollout.simulate import PopulationCost, Scenario
 from . import recipes as _recipes
@@ -99,7 +100,7 @@ def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | 
     scenarios = scenarios_from_records(settings["scenarios"])
     robot = robot_from_record(settings["robot"])
     options = dict(
-        window=c["window"],
+        window=_names.current("window", c["window"], warn=False),  # a 0.1 file says "paper"
         effort=c["effort"],
         divergence_cost=real_of(c["divergence_cost"], "divergence_cost"),
         runaway_bound=c["runaway_bound"],

@@ -60,7 +60,7 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
                 f"{m['saturated_fraction']:.0%} of the samples (> {SATURATION_SHARE:.0%})"
             )
         tv_ref = _recipes.reference_total_variation(*rob.body_to_wheels(s.reference.v, s.reference.omega))
-        tv = sim.metrics["strict"]["total_variation"]  # counted from rest, as tv_ref
+        tv = sim.metrics["all_samples"]["total_variation"]  # counted from rest, as tv_ref
         if tv > CHATTER_K * tv_ref:
             out.append(
                 f"{name} chatters on {label!r}: the commands' total variation is "

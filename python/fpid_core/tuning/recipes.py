@@ -342,7 +342,7 @@ class Recipe:
     stages: Any = ({"optimizer": "firefly"},)
     offset_start: Any = None
     offset_weight: float = 1.0
-    window: str = "paper"
+    window: str = "after_first_update"
     weights: Any = (1.0, 1.0, 1.0)
     cell_scale: str = "linear"
     smoothness: float = 0.0
