@@ -434,3 +434,19 @@ def test_module_is_exported():
     import fpid_core
 
     assert fpid_core.optimize is optimize
+
+
+def test_a_box_whose_width_overflows_is_refused_in_python_and_in_the_core():
+    from fpid_core import _core
+
+    wide = [[-1e308, 1e308], [0.0, 1.0]]
+    with pytest.raises(ValueError, match=r"bounds\[0\] = \(-1e\+308, 1e\+308\): the width upper - lower overflows"):
+        firefly("sphere", wide, n=2, generations=1, seed=0)
+    # The core checks its own boundary too (a caller of the C++ library has no Python in front of it).
+    with pytest.raises(ValueError, match=r"bounds\[0\]: the width upper - lower overflows the double range"):
+        _core.firefly(lambda X: np.sum(X**2, axis=1), np.array([-1e308, 0.0]), np.array([1e308, 1.0]),
+                      vectorized=True, n=2, generations=1, alpha=0.5, beta_min=0.2, beta0=1.0, gamma=1.0,
+                      alpha_decay=1.0, normalized_distance=False, max_evals=0, seed=0, progress=None)
+    # The widest box that does not overflow is accepted and searched inside it.
+    r = firefly("sphere", [[-8e307, 8e307], [0.0, 1.0]], n=4, generations=2, seed=0)
+    assert np.all(np.isfinite(r.x)) and -8e307 <= r.x[0] <= 8e307

@@ -326,8 +326,10 @@ def test_prepared_population_cost_matches_the_one_shot_function():
     np.testing.assert_array_equal(cost(gains[::-1]), a[::-1])
     with pytest.raises(TypeError, match="divergence_cost must be a number"):
         PopulationCost(ref, divergence_cost="big")
-    with pytest.raises(ValueError, match="divergence_cost must not be NaN"):
-        PopulationCost(ref, divergence_cost=math.nan)
+    for bad in (math.nan, -1.0, -math.inf):
+        with pytest.raises(ValueError, match=r"divergence_cost must be >= 0 \(inf: a diverged candidate is never chosen\)"):
+            PopulationCost(ref, divergence_cost=bad)
+    assert PopulationCost(ref, divergence_cost=0.0).divergence_cost == 0.0
 
 
 def test_population_cost_offers_the_native_objective_capsule():

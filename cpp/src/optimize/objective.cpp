@@ -27,6 +27,10 @@ void validate_bounds(const std::vector<double>& lo, const std::vector<double>& h
         if (!std::isfinite(lo[k]) || !std::isfinite(hi[k]) || !(lo[k] < hi[k]))
             throw std::invalid_argument("bounds[" + std::to_string(k) + "] = (" + std::to_string(lo[k]) + ", " +
                                         std::to_string(hi[k]) + ") must be finite with lower < upper");
+        // The moves scale by hi - lo: a width beyond the double range would send every point to +-inf.
+        if (!std::isfinite(hi[k] - lo[k]))
+            throw std::invalid_argument("bounds[" + std::to_string(k) + "]: the width upper - lower overflows the "
+                                        "double range; scale the parameter");
     }
 }
 

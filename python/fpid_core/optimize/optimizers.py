@@ -109,6 +109,13 @@ def _bounds(bounds: Any) -> tuple:
     if bad.size:
         k = int(bad[0])
         raise ValueError(f"bounds[{k}] = {tuple(b[k])} must satisfy lower < upper")
+    with np.errstate(over="ignore"):
+        wide = np.flatnonzero(~np.isfinite(b[:, 1] - b[:, 0]))
+    if wide.size:
+        # The moves scale by the width: one beyond the double range sends every point to +-inf.
+        k = int(wide[0])
+        raise ValueError(f"bounds[{k}] = {tuple(b[k])}: the width upper - lower overflows the double range; "
+                         "scale the parameter")
     return np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1])
 
 

@@ -407,8 +407,10 @@ class PopulationCost:
         self.effort = _weight("effort", effort)
         if isinstance(divergence_cost, bool) or not isinstance(divergence_cost, (int, float, np.integer, np.floating)):
             raise TypeError(f"divergence_cost must be a number, got {_checks.shown(divergence_cost)}")
-        if math.isnan(divergence_cost):
-            raise ValueError("divergence_cost must not be NaN")
+        if not divergence_cost >= 0:
+            # A negative cost would make the tuner prefer controllers that diverge.
+            raise ValueError(f"divergence_cost must be >= 0 (inf: a diverged candidate is never chosen), got "
+                             f"{_checks.shown(divergence_cost)}")
         self.divergence_cost = float(divergence_cost)
         self.runaway_bound = _positive_bound(runaway_bound)
         self.threads = _threads(threads)
