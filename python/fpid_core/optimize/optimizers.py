@@ -104,17 +104,17 @@ def _bounds(bounds: Any) -> tuple:
         raise ValueError(f"bounds must have shape (d, 2) with d >= 1, got shape {b.shape}")
     if not np.all(np.isfinite(b)):
         k = int(np.flatnonzero(~np.all(np.isfinite(b), axis=1))[0])
-        raise ValueError(f"bounds must be finite; bounds[{k}] = {tuple(b[k])}")
+        raise ValueError(f"bounds must be finite; bounds[{k}] = {tuple(b[k].tolist())}")
     bad = np.flatnonzero(~(b[:, 0] < b[:, 1]))
     if bad.size:
         k = int(bad[0])
-        raise ValueError(f"bounds[{k}] = {tuple(b[k])} must satisfy lower < upper")
+        raise ValueError(f"bounds[{k}] = {tuple(b[k].tolist())} must satisfy lower < upper")
     with np.errstate(over="ignore"):
         wide = np.flatnonzero(~np.isfinite(b[:, 1] - b[:, 0]))
     if wide.size:
         # The moves scale by the width: one beyond the double range sends every point to +-inf.
         k = int(wide[0])
-        raise ValueError(f"bounds[{k}] = {tuple(b[k])}: the width upper - lower overflows the double range; "
+        raise ValueError(f"bounds[{k}] = {tuple(b[k].tolist())}: the width upper - lower overflows the double range; "
                          "scale the parameter")
     return np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1])
 
