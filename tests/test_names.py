@@ -43,11 +43,14 @@ def test_config_old_spellings_warn_with_the_file_location():
     np.testing.assert_array_equal(ref.initial_pose, config.loads("[reference]\nstart = 'nominal'\n").reference().initial_pose)
     with pytest.warns(DeprecationWarning, match=r'old.toml: \[disturbance\] type = "paper" is now "wheel_sine"'):
         assert cfg.disturbance() == "wheel_sine"
+    old = config.loads("[optimizer]\nrecipe = 'paper'\n", source="old.toml")
+    with pytest.warns(DeprecationWarning, match=r'old.toml: \[optimizer\] recipe = "paper" is now "literal"'):
+        assert old.tune_options() == (None, {"recipe": "literal"})
 
 
 def test_cli_old_spellings_say_the_new_name(capsys):
     assert main(["bound", "--case", "star", "--integration", "paper", "--starts", "1", "--max-nfev", "1"]) == 0
-    assert "--integration paper is now --integration heading_first" in capsys.readouterr().err
+    assert "fpid bound: --integration paper is now --integration heading_first" in capsys.readouterr().err
 
 
 def test_records_fpid_wrote_are_read_without_a_warning():

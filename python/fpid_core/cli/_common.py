@@ -7,6 +7,7 @@ import sys
 from importlib import resources
 from typing import Any
 
+from .. import _names
 from .._version import __version__
 from ..rollout import WINDOWS
 
@@ -20,6 +21,15 @@ class CommandError(Exception):
 def default_config_text() -> str:
     """The embedded starting-point configuration (TOML)."""
     return resources.files("fpid_core.cli").joinpath("default.toml").read_text(encoding="utf-8")
+
+
+def current_option(command: str, option: str, kind: str, value: str) -> str:
+    """``value`` of ``--option`` with a 0.1 spelling replaced by its current name, saying so on stderr."""
+    new = _names.current(kind, value, warn=False)
+    if new != value:
+        print(f"fpid {command}: {option} {value} is now {option} {new}; the old name will be refused in fpid 0.3",
+              file=sys.stderr)
+    return new
 
 
 def print_metrics(title: str, result: Any) -> None:

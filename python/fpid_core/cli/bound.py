@@ -8,7 +8,7 @@ import sys
 from typing import Any
 
 from .._version import __version__
-from ._common import CommandError, EXIT_OK
+from ._common import EXIT_OK, CommandError, current_option
 
 
 def add_parser(sub: Any) -> None:
@@ -49,10 +49,7 @@ def run(args: argparse.Namespace) -> int:
             raise CommandError(f"{option} must be finite and > 0 (omit it for no limit), got {value}")
     config = experiments.DEFAULT
     names = list(config["cases"]) if args.case == "all" else [args.case]
-    if args.integration == "paper":
-        print("fpid bound: --integration paper is now --integration heading_first; the old name will be refused in "
-              "fpid 0.3", file=sys.stderr)
-        args.integration = "heading_first"
+    args.integration = current_option("bound", "--integration", "integration", args.integration)
     robot = Robot(dt=config["dt"], integration=args.integration, wheel_speed_limit=args.wheel_speed_limit,
                   wheel_accel_limit=args.wheel_accel_limit)
     described = f"vmax {args.wheel_speed_limit or 'none'} m/s, a {args.wheel_accel_limit or 'none'} m/s^2"

@@ -394,7 +394,7 @@ class Config:
             if key not in COST_KEYS:
                 raise self.error("cost", key, "unknown key", list(COST_KEYS))
         options = self.section("optimizer")
-        recipe = options.pop("recipe", None)
+        recipe = self.renamed("optimizer", "recipe", "recipe", options.pop("recipe", None))
         if recipe is not None and (not isinstance(recipe, str) or recipe not in RECIPES):
             raise self.error("optimizer", "recipe", f"unknown recipe {toml_value(recipe)}", list(RECIPES))
         if "name" not in options and not options and not cost:

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from .._version import __version__
-from ._common import CommandError, EXIT_INTERRUPTED, EXIT_OK, run_metadata
+from ._common import EXIT_INTERRUPTED, EXIT_OK, CommandError, current_option, run_metadata
 
 
 def add_parser(sub: Any) -> None:
@@ -34,10 +34,7 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """The paper's experiments under the held-out protocol: tuning, tables beside the paper, figures."""
-    if args.setting == "paper":
-        print("fpid reproduce: --setting paper is now --setting literal; the old name will be refused in fpid 0.3",
-              file=sys.stderr)
-    if args.setting in ("literal", "paper"):
+    if current_option("reproduce", "--setting", "setting", args.setting) == "literal":
         return _reproduce_literal_setting(args)
     from ..paper import protocol
     from .. import report

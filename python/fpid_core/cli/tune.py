@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
     kwargs = {**options, **cfg.controller_options(), "robot": robot, "seed": cfg.seed, "threads": cfg.threads}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    staged = name is None or options.get("recipe") not in (None, "literal", "paper")
+    staged = name is None or options.get("recipe") not in (None, "literal")
     if staged and args.resume:
         raise CommandError("--resume needs a single-stage run: set [optimizer] name = \"firefly\" (or \"pso\") "
                            "to tune with one optimizer and checkpoints")

@@ -103,7 +103,7 @@ def _read_toml(name: str) -> dict[str, Any]:
     return tomllib.loads(resources.files(__package__).joinpath(name).read_text(encoding="utf-8"))
 
 
-def _config(setting: str) -> dict[str, Any]:
+def _shipped() -> dict[str, Any]:
     # experiments.toml names the start poses ("nominal", "robust"); the poses themselves are the published
     # ones (fpid_core.paper), so no number of the paper is written twice.
     exp = _read_toml("experiments.toml")
@@ -129,9 +129,17 @@ def _config(setting: str) -> dict[str, Any]:
         "paths": exp["paths"],
         "controllers": exp["controllers"],
         "settings": settings,
-        "setting": setting,
+        "setting": None,  # chosen by DEFAULT / PAPER below
         "seeds": exp["seeds"],
     }
+
+
+# The files are read once; each configuration is its own deep copy, so editing one leaves the other alone.
+_SHIPPED = _shipped()
+
+
+def _config(setting: str) -> dict[str, Any]:
+    return {**copy.deepcopy(_SHIPPED), "setting": setting}
 
 
 #: The recommended configuration (``setting = "best"``).
