@@ -64,7 +64,21 @@ def test_records_fpid_wrote_are_read_without_a_warning():
 def test_every_old_spelling_has_a_new_name_that_differs():
     for kind, names in _names.RENAMED.items():
         for old, new in names.items():
-            assert old in ("paper", "strict") and new != old and _names.core(kind, new) == old
+            assert old in ("paper", "strict") and new != old
+
+
+def test_the_core_takes_the_current_names_only():
+    from fpid_core import _core
+
+    p = _core.RobotParams()
+    assert (p.wheel_sign, p.integration) == ("left_minus_right", "heading_first")
+    for field, new in (("wheel_sign", "left_minus_right"), ("integration", "heading_first")):
+        setattr(p, field, new)
+        assert getattr(p, field) == new
+        with pytest.raises(ValueError, match=f"{field} must be one of {new}"):
+            setattr(p, field, "paper")
+    run = fpid_core.simulate(fpid_core.trajectories.circle(1.0, 0.2, duration=2.0), fpid_core.Kanayama())
+    assert set(run.metrics) == {"after_first_update", "all_samples"}
 
 
 def test_the_architecture_page_lists_every_rename():

@@ -130,13 +130,15 @@ void register_fuzzy(py::module_& m) {
                 Array a = fpid_py::finite_array(X, "X");
                 if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(1)) != e.n_inputs())
                     throw py::value_error("X must have shape (n, " + std::to_string(e.n_inputs()) + ")");
-                const std::size_t n = static_cast<std::size_t>(a.shape(0));
-                Array y({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(e.n_outputs())});
-                double* out = y.mutable_data();
-                const double* in = a.data();
+                // Checked and C-contiguous, so Eigen maps numpy's own buffers: no copy in, none out.
+                const Eigen::Index n = static_cast<Eigen::Index>(a.shape(0));
+                const Eigen::Index k = static_cast<Eigen::Index>(e.n_outputs());
+                Array y({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(k)});
+                const Eigen::Map<const Engine::RowMatrix> in(a.data(), n, static_cast<Eigen::Index>(e.n_inputs()));
+                Eigen::Map<Engine::RowMatrix> out(y.mutable_data(), n, k);
                 {
                     py::gil_scoped_release release;
-                    e.evaluate_batch(in, n, out, threads);
+                    e.evaluate_batch(in, out, threads);
                 }
                 return y;
             },

@@ -16,7 +16,7 @@ using namespace fpid;
 
 namespace {
 
-const std::pair<const char*, Window> kWindow[] = {{"paper", Window::paper}, {"strict", Window::strict}};
+const std::pair<const char*, Window> kWindow[] = {{"after_first_update", Window::after_first_update}, {"all_samples", Window::all_samples}};
 
 // (N+1, 6) [t x y theta v omega]; finiteness and time are checked by fpid::validate with column names.
 Reference reference_from(const py::handle& obj) {
@@ -98,8 +98,8 @@ py::dict result_dict(const SimResult& r) {
     d["diverged"] = r.diverged;
     d["diverged_at"] = r.diverged ? py::object(py::int_(r.diverged_at)) : py::object(py::none());
     py::dict m;
-    m["paper"] = metrics_dict(r.metrics.paper);
-    m["strict"] = metrics_dict(r.metrics.strict);
+    m["after_first_update"] = metrics_dict(r.metrics.after_first_update);
+    m["all_samples"] = metrics_dict(r.metrics.all_samples);
     d["metrics"] = m;
     return d;
 }
@@ -198,7 +198,7 @@ void register_rollout(py::module_& m) {
                  c->validate();
                  return c;
              }),
-             py::arg("scenarios"), py::arg("controller"), py::arg("robot"), py::arg("window") = "paper",
+             py::arg("scenarios"), py::arg("controller"), py::arg("robot"), py::arg("window") = "after_first_update",
              py::arg("weights") = std::vector<double>{1.0, 1.0, 1.0}, py::arg("smoothness") = 0.0,
              py::arg("effort") = 0.0, py::arg("divergence_cost") = std::numeric_limits<double>::infinity(),
              py::arg("runaway_bound") = 1e6, py::arg("threads") = 0, py::arg("log_cells") = false)

@@ -9,9 +9,9 @@
 
 namespace fpid_py {
 
-inline const std::pair<const char*, fpid::WheelSign> kWheelSign[] = {{"paper", fpid::WheelSign::paper},
+inline const std::pair<const char*, fpid::WheelSign> kWheelSign[] = {{"left_minus_right", fpid::WheelSign::left_minus_right},
                                                                       {"standard", fpid::WheelSign::standard}};
-inline const std::pair<const char*, fpid::Integration> kIntegration[] = {{"paper", fpid::Integration::paper},
+inline const std::pair<const char*, fpid::Integration> kIntegration[] = {{"heading_first", fpid::Integration::heading_first},
                                                                          {"euler", fpid::Integration::euler}};
 inline const std::pair<const char*, fpid::ErrorFrame> kErrorFrame[] = {{"robot", fpid::ErrorFrame::robot},
                                                                         {"global", fpid::ErrorFrame::global}};

@@ -25,7 +25,7 @@ int main() {
 
     const fpid::SimResult r = fpid::simulate(ref, controller, robot, examples::kInfinityStart);
     // The paper's window (k = 1..N) leaves out the start sample, where the 1.21 rad heading offset sits.
-    const fpid::WindowMetrics& m = r.metrics.paper;
+    const fpid::WindowMetrics& m = r.metrics.after_first_update;
     std::printf("samples: %zu, diverged: %s\n", r.n_samples, r.diverged ? "yes" : "no");
     std::printf("mse_x = %.3e m^2, mse_y = %.3e m^2, mse_theta = %.3e rad^2\n", m.mse_x, m.mse_y, m.mse_theta);
     std::printf("max |e_x| = %.3e m, max |e_y| = %.3e m, max wheel speed = %.3f m/s\n", m.max_abs_x, m.max_abs_y,

@@ -42,13 +42,14 @@ int main() {
     cost.divergence_cost = 1e3;
     cost.runaway_bound = 1e3;
 
-    std::vector<double> gains;
+    // One row of 24 gains per candidate; evaluate_population takes the whole matrix (any Eigen expression
+    // with contiguous rows, e.g. a numpy array mapped without a copy).
+    fpid::GainRows gains;
     const fpid::opt::BatchObjective objective = [&](const double* X, std::size_t n, std::size_t d, double* f) {
-        gains.resize(n * fpid::FuzzyPID::kGains);
-        for (std::size_t i = 0; i < n; ++i) gains_from(X + i * d, &gains[i * fpid::FuzzyPID::kGains]);
-        const std::vector<double> c =
-            fpid::evaluate_population(scenarios, prototype, gains.data(), n, fpid::FuzzyPID::kGains, robot, cost);
-        std::copy(c.begin(), c.end(), f);
+        gains.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(fpid::FuzzyPID::kGains));
+        for (std::size_t i = 0; i < n; ++i) gains_from(X + i * d, gains.row(static_cast<Eigen::Index>(i)).data());
+        const Eigen::VectorXd c = fpid::evaluate_population(scenarios, prototype, gains, robot, cost);
+        std::copy(c.data(), c.data() + c.size(), f);
     };
 
     // log10 boxes per loop, in the order Ke, Kd, alpha, beta.
@@ -81,7 +82,7 @@ int main() {
     gains_from(result.x.data(), tuned);
     fpid::FuzzyPID controller(fpid::paper_flc_engine(), tuned, fpid::ErrorFrame::robot, true);
     const fpid::SimResult r = fpid::simulate(scenarios[0].reference, controller, robot, scenarios[0].initial_pose);
-    const fpid::WindowMetrics& m = r.metrics.paper;
+    const fpid::WindowMetrics& m = r.metrics.after_first_update;
     std::printf("tuned: mse_x = %.3e m^2, mse_y = %.3e m^2, mse_theta = %.3e rad^2\n", m.mse_x, m.mse_y, m.mse_theta);
     // The rollout repeats the cost of the best row exactly (a row's cost depends on that row alone).
     return monotone && result.fun < cost.divergence_cost && m.mse_path == result.fun ? 0 : 1;

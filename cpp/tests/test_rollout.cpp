@@ -90,8 +90,8 @@ TEST_CASE("Kanayama tracks the infinity path from the paper's start pose") {
     Kanayama k(1.0, 16.0, 4.0);
     const SimResult r = simulate(ref, k, robot, {0.75, 0.0, 0.0});
     CHECK(!r.diverged);
-    CHECK(r.metrics.paper.mse_x < 1e-3);
-    CHECK(r.metrics.paper.mse_y < 1e-3);
+    CHECK(r.metrics.after_first_update.mse_x < 1e-3);
+    CHECK(r.metrics.after_first_update.mse_y < 1e-3);
     const std::size_t last = r.n_samples - 1;
     CHECK(std::fabs(r.error[3 * last]) < 1e-3);
     CHECK(std::fabs(r.error[3 * last + 1]) < 1e-3);
@@ -108,8 +108,8 @@ TEST_CASE("an unstable gain set diverges, is reported and costs +inf") {
     CHECK(r.diverged_at > 0);
     CHECK(r.diverged_at < ref.size());
     CHECK(r.n_samples == r.diverged_at);
-    CHECK(std::isinf(r.metrics.paper.mse_path));
-    CHECK(r.metrics.paper.mse_path > 0);
+    CHECK(std::isinf(r.metrics.after_first_update.mse_path));
+    CHECK(r.metrics.after_first_update.mse_path > 0);
     for (double v : r.pose) CHECK(std::isfinite(v));
 }
 
@@ -128,8 +128,27 @@ TEST_CASE("population costs equal single rollouts and do not depend on threads")
         CHECK(c1[i] == c2[i]);
         FuzzyPID one(paper_flc_engine(), gains.data() + 24 * i);
         const SimResult r = simulate(s.reference, one, robot, s.initial_pose);
-        CHECK(c1[i] == (r.diverged ? o.divergence_cost : r.metrics.paper.mse_path));
+        CHECK(c1[i] == (r.diverged ? o.divergence_cost : r.metrics.after_first_update.mse_path));
     }
+}
+
+TEST_CASE("the Eigen population overload equals the pointer one, also on a strided block") {
+    RobotParams robot;
+    Scenario s{infinity_reference(0.1, 10.0), {0.75, 0.0, 0.0}, {}, 1.0};
+    // Rows of 26 columns: 24 gains framed by a padding column on each side, so the block has outer stride 26.
+    GainRows wide(4, 26);
+    for (Eigen::Index i = 0; i < wide.size(); ++i) wide.data()[i] = std::cos(0.3 * static_cast<double>(i));
+    const GainRows packed = wide.middleCols(1, 24);
+    const FuzzyPID proto(paper_flc_engine(), packed.data());
+    const std::vector<double> ref = evaluate_population({s}, proto, packed.data(), 4, 24, robot);
+    const Eigen::VectorXd a = evaluate_population({s}, proto, packed, robot);
+    const Eigen::VectorXd b = evaluate_population({s}, proto, wide.middleCols(1, 24), robot);
+    REQUIRE(a.size() == 4);
+    for (Eigen::Index i = 0; i < 4; ++i) {
+        CHECK(a[i] == ref[static_cast<std::size_t>(i)]);
+        CHECK(b[i] == ref[static_cast<std::size_t>(i)]);
+    }
+    CHECK_THROWS_AS(evaluate_population({s}, proto, wide, robot), std::invalid_argument);
 }
 
 TEST_CASE("bad inputs throw") {
@@ -185,5 +204,5 @@ TEST_CASE("actuation chain: delay, saturation, slip and radius scale, disturbanc
         CHECK(std::fabs(r.applied[2 * k + 1] - (clipped * 1.5)) <= 1e-15);
         CHECK(r.saturated[k] == (delayed > 0.15 ? 1 : 0));
     }
-    CHECK(std::fabs(r.metrics.strict.saturated_fraction - (2.0 / 6.0)) <= 1e-15);
+    CHECK(std::fabs(r.metrics.all_samples.saturated_fraction - (2.0 / 6.0)) <= 1e-15);
 }

@@ -6,7 +6,7 @@ spelling is still accepted for one release, with a :class:`DeprecationWarning` n
 fpid wrote itself (result files, the shipped protocol) are read with ``warn=False``: they were right when
 they were written.
 
-The compiled core still spells them the 0.1 way; :func:`core` translates at that boundary.
+The compiled core takes the current names only.
 """
 
 from __future__ import annotations
@@ -23,9 +23,6 @@ RENAMED: dict[str, dict[str, str]] = {
     "recipe": {"paper": "literal"},
     "window": {"paper": "after_first_update", "strict": "all_samples"},
 }
-
-_CORE = {kind: {new: old for old, new in names.items()} for kind, names in RENAMED.items()}
-
 
 def current(kind: str, value: Any, *, warn: bool = True, stacklevel: int = 3) -> Any:
     """``value`` with a 0.1 spelling of ``kind`` replaced by its current name (other values as given)."""
@@ -59,8 +56,3 @@ class WindowMetrics(dict):
         if new is key:
             raise KeyError(key)
         return self[new]
-
-
-def core(kind: str, value: str) -> str:
-    """The spelling the compiled core takes for the current name ``value``."""
-    return _CORE[kind].get(value, value)

@@ -24,11 +24,11 @@ void require_nonneg(double v, const char* name) {
 void require_slip(double v, const char* name) {
     if (!(std::isfinite(v) && v >= 0 && v < 1)) fail(std::string(name) + " must be in [0, 1), got " + num(v));
 }
-double sign_of(WheelSign s) { return s == WheelSign::paper ? 1.0 : -1.0; }
+double sign_of(WheelSign s) { return s == WheelSign::left_minus_right ? 1.0 : -1.0; }
 }  // namespace
 
-const char* to_string(WheelSign s) { return s == WheelSign::paper ? "paper" : "standard"; }
-const char* to_string(Integration i) { return i == Integration::paper ? "paper" : "euler"; }
+const char* to_string(WheelSign s) { return s == WheelSign::left_minus_right ? "left_minus_right" : "standard"; }
+const char* to_string(Integration i) { return i == Integration::heading_first ? "heading_first" : "euler"; }
 
 WheelSpeeds wheels_from_body(double v, double omega, double half_track, WheelSign sign) {
     const double d = sign_of(sign) * half_track * omega;
@@ -68,7 +68,7 @@ Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
     const double v = 0.5 * (w.left + w.right);
     const double dtheta = sign_of(params.wheel_sign) * (w.left - w.right) * params.dt / (2.0 * params.half_track);
     const double theta = p.theta + dtheta;
-    const double along = params.integration == Integration::paper ? theta : p.theta;
+    const double along = params.integration == Integration::heading_first ? theta : p.theta;
     return {p.x + v * std::cos(along) * params.dt, p.y + v * std::sin(along) * params.dt, theta};
 }
 

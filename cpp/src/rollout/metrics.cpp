@@ -67,15 +67,15 @@ void MetricsAccumulator::add(std::size_t k, double t, const double e[3], const d
     u_prev_[0] = u[0];
     u_prev_[1] = u[1];
     const double tt = t - t0_;
-    strict_.add(tt, e, u, du, saturated);
-    if (k >= 1) paper_.add(tt, e, u, du, saturated);
+    all_samples_.add(tt, e, u, du, saturated);
+    if (k >= 1) after_first_update_.add(tt, e, u, du, saturated);
 }
 
 Metrics MetricsAccumulator::finish(bool diverged) const {
-    Metrics m{paper_.finish(dt_), strict_.finish(dt_)};
+    Metrics m{after_first_update_.finish(dt_), all_samples_.finish(dt_)};
     if (diverged) {
-        m.paper.set_diverged();
-        m.strict.set_diverged();
+        m.after_first_update.set_diverged();
+        m.all_samples.set_diverged();
     }
     return m;
 }

@@ -94,4 +94,16 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
     return costs;
 }
 
+Eigen::VectorXd evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
+                                    const Eigen::Ref<const GainRows>& gains, const RobotParams& robot,
+                                    const CostOptions& options) {
+    const std::size_t n = static_cast<std::size_t>(gains.rows()), d = static_cast<std::size_t>(gains.cols());
+    // Rows with padding between them are packed first: the rollout reads each row as d contiguous doubles.
+    const bool packed = gains.outerStride() == gains.cols();
+    const GainRows copy = packed ? GainRows() : GainRows(gains);
+    const std::vector<double> c =
+        evaluate_population(scenarios, prototype, packed ? gains.data() : copy.data(), n, d, robot, options);
+    return Eigen::Map<const Eigen::VectorXd>(c.data(), static_cast<Eigen::Index>(c.size()));
+}
+
 }  // namespace fpid

@@ -387,7 +387,7 @@ class Config:
         (``"default"`` unless named) chooses optimizer, bounds and cost, as ``tune(reference)`` does.
         """
         from ..tuning.recipes import RECIPES
-        from ..tuning.settings import OPTIMIZERS, OPTION_KINDS as _OPTION_KINDS
+        from ..tuning.options import OPTIMIZERS, OPTION_KINDS as _OPTION_KINDS
 
         cost = self.section("cost")
         for key in cost:
@@ -608,7 +608,7 @@ def load(path: str | Path) -> Config:
 
 def keys_text() -> str:
     """Every key of every section and what it reaches, as ``fpid config --keys`` prints it."""
-    from ..tuning.settings import OPTION_KINDS as _OPTION_KINDS
+    from ..tuning.options import OPTION_KINDS as _OPTION_KINDS
 
     def keywords(fn: Callable[..., Any], skip: int = 0) -> str:
         params = list(inspect.signature(fn).parameters.values())[skip:]

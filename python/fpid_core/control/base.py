@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _names
+from .. import _checks
 from ..plant.robot import Robot
 
 ERROR_FRAMES = ("robot", "global")
@@ -82,7 +82,7 @@ class Controller:
         if robot is not None:
             if not isinstance(robot, Robot):
                 raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
-            self._core.setup(robot.dt, robot.half_track, _names.core("wheel_sign", robot.wheel_sign))
+            self._core.setup(robot.dt, robot.half_track, robot.wheel_sign)
         self._core.reset()
 
     def step(

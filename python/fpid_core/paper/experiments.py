@@ -63,7 +63,7 @@ from ..tuning.cost import scenario_costs
 from ..tuning.recipes import expand_gains
 from ..tuning.records import build_controller
 from ..tuning.staged import search_stages
-from ..rollout.simulate import CELL_SCALES, WINDOWS, Scenario, simulate
+from ..rollout.simulate import WINDOWS, Scenario, simulate
 
 __all__ = [
     "DEFAULT",
@@ -75,6 +75,7 @@ __all__ = [
     "expand_gains",
     "path_reference",
     "run_paper_experiments",
+    "setting_recipe",
     "simulate_case",
     "tune_path",
     "validate_config",
@@ -90,10 +91,8 @@ PAPER_TABLES: dict[str, list[float]] = {
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
 #: The tuning settings shipped as ``settings/<name>.toml`` in this package.
 SETTINGS = ("literal", "best")
-_KINDS = ("fuzzy_pid", "pid", "kanayama")
-_PARAMETRIZATIONS = ("full", "mirrored")
+_KINDS = _recipes.KINDS
 _COST_WEIGHTS = ("unit", "paper_ratio")
-_OPTIMIZERS = ("firefly", "pso")
 _LOOPS = _recipes.LOOPS
 _FUZZY_GAINS = _recipes.FUZZY_GAINS
 _PID_GAINS = _recipes.PID_GAINS
@@ -155,22 +154,6 @@ def _fail(where: str, msg: str) -> None:
     raise ValueError(f"config {where}: {msg}")
 
 
-def _check_bound(where: str, b: Any) -> None:
-    if not isinstance(b, (list, tuple)) or len(b) not in (2, 3):
-        _fail(where, f"a bound must be [lo, hi] or [lo, hi, 'log'], got {b!r}")
-    lo, hi = b[0], b[1]
-    for v in (lo, hi):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            _fail(where, f"bound values must be finite numbers, got {b!r}")
-    if not lo < hi:
-        _fail(where, f"bound must satisfy lo < hi, got {b!r}")
-    if len(b) == 3:
-        if b[2] not in ("log", "lin"):
-            _fail(where, f"bound scale must be 'log' or 'lin', got {b[2]!r}")
-        if b[2] == "log" and not lo > 0:
-            _fail(where, f"a log bound needs lo > 0, got {b!r}")
-
-
 #: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table.
 SETTING_KEYS = ("description", "parametrization", "bounds", "cost", "stages", "quick_stages")
 SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights", "window", "cell_scale", "smoothness", "divergence_cost",
@@ -223,8 +206,11 @@ def validate_config(config: Mapping[str, Any]) -> None:
         where = f"settings.{sname}"
         _known(where, s, SETTING_KEYS)
         _known(f"{where}.cost", s.get("cost", {}), SETTING_COST_KEYS)
-        if s.get("parametrization") not in _PARAMETRIZATIONS:
-            _fail(f"{where}.parametrization", f"must be one of {', '.join(_PARAMETRIZATIONS)}")
+        for quick in (False, True):
+            try:
+                setting_recipe(sname, s, quick=quick)
+            except (TypeError, ValueError) as e:
+                _fail(where, _setting_message(str(e), quick))
         cost = s.get("cost", {})
         if not cost.get("scenarios") or any(r not in ("nominal", "robust") for r in cost["scenarios"]):
             _fail(f"{where}.cost.scenarios",
@@ -237,35 +223,39 @@ def validate_config(config: Mapping[str, Any]) -> None:
                     for v in cw):
                 _fail(f"{where}.cost.cell_weights.{case_name}",
                       f"must map a case to 3 finite weights >= 0 (x, y, theta), got {cw!r}")
-        if cost.get("window") not in WINDOWS:
-            _fail(f"{where}.cost.window", f"must be one of {', '.join(WINDOWS)}")
-        if cost.get("cell_scale", "linear") not in CELL_SCALES:
-            _fail(f"{where}.cost.cell_scale", f"must be one of {', '.join(CELL_SCALES)}, got {cost['cell_scale']!r}")
-        for key in ("stages", "quick_stages"):
-            stages = s.get(key)
-            if not stages:
-                _fail(f"{where}.{key}", "must be a non-empty list")
-            for k, st in enumerate(stages):
-                if st.get("optimizer") not in _OPTIMIZERS:
-                    _fail(f"{where}.{key}[{k}].optimizer", f"must be one of {', '.join(_OPTIMIZERS)}")
-                for cnt in ("n", "generations"):
-                    v = st.get(cnt)
-                    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                        _fail(f"{where}.{key}[{k}].{cnt}", f"must be a positive integer, got {v!r}")
-                sh = st.get("shrink")
-                if sh is not None and (isinstance(sh, bool) or not isinstance(sh, (int, float)) or not 0 < sh <= 1):
-                    _fail(f"{where}.{key}[{k}].shrink", f"must be in (0, 1], got {sh!r}")
         for kind in {c["kind"] for c in config["controllers"].values()}:
-            b = s.get("bounds", {}).get(kind)
-            if b is None:
+            if not isinstance(s.get("bounds"), Mapping) or kind not in s["bounds"]:
                 _fail(f"{where}.bounds.{kind}", "missing")
-            for _, bound in _flat_bounds(kind, s["parametrization"], b, f"{where}.bounds.{kind}"):
-                _check_bound(f"{where}.bounds.{kind}", bound)
 
 
-def _flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], where: str) -> list[tuple[str, Any]]:
-    """(name, bound) per searched coordinate, in the order :func:`expand_gains` reads them."""
-    return _recipes.flat_bounds(kind, parametrization, bounds, f"config {where}")
+def setting_recipe(name: str, setting: Mapping[str, Any], quick: bool = False) -> _recipes.Recipe:
+    """The :class:`~fpid_core.recipes.Recipe` a setting describes, which checks it.
+
+    A setting is a recipe (parametrisation, box, stages, window, cell scale, smoothness, divergence cost,
+    runaway bound) plus what only the paper's cases have: ``cost.scenarios`` (which cases of a path the cost
+    sums), ``cost.weights`` (``"paper_ratio"``: every MSE in units of the paper's cell) and
+    ``cost.cell_weights``; ``quick_stages`` replace ``stages`` when ``quick``.
+    """
+    cost = setting.get("cost") or {}
+    return _recipes.Recipe(
+        name=name,
+        description=setting.get("description", ""),
+        parametrization=setting.get("parametrization", "full"),
+        bounds=setting.get("bounds", "default"),
+        stages=setting.get("quick_stages" if quick else "stages"),
+        window=cost.get("window", "after_first_update"),
+        cell_scale=cost.get("cell_scale", "linear"),
+        smoothness=cost.get("smoothness", 0.0),
+        divergence_cost=cost.get("divergence_cost", math.inf),
+        runaway_bound=cost.get("runaway_bound", 1e6),
+    )
+
+
+def _setting_message(message: str, quick: bool) -> str:
+    # The recipe names its fields; a setting keeps the cost ones under [cost] and the smoke run's stages apart.
+    for field in SETTING_COST_KEYS:
+        message = message.replace(f"recipe {field}", f"cost.{field}")
+    return message.replace("recipe stages", "quick_stages" if quick else "stages").replace("recipe ", "")
 
 
 # ---------------------------------------------------------------------------------------------- running
@@ -319,9 +309,11 @@ def tune_path(
     cost block; ``smoothness``: the raw total-variation weight per case, overriding the cost block's one.
     Returns ``{gains, params, cost, history, nfev, stages, time_s}``.
     """
-    kind, par = spec["kind"], setting["parametrization"]
+    kind = spec["kind"]
     cost_spec = {**setting["cost"], **(cost or {})}
-    box = _recipes.SearchBox(_flat_bounds(kind, par, setting["bounds"][kind], f"bounds.{kind}"))
+    recipe = setting_recipe("setting", {**setting, "cost": cost_spec, "stages": stages})
+    box = _recipes.SearchBox(_recipes.flat_bounds(kind, recipe.parametrization, recipe.bounds[kind],
+                                                  f"bounds.{kind}"))
     reference = path_reference(config, path)
     case_names = [config["paths"][path][role] for role in cost_spec["scenarios"]]
     cases = [config["cases"][c] for c in case_names]
@@ -330,15 +322,15 @@ def tune_path(
         robot,
         build_controller(spec),
         weights=[_cell_weights(config, cost_spec, c) for c in case_names],
-        smoothness=[float((smoothness or {}).get(c, cost_spec.get("smoothness", 0.0))) for c in case_names],
+        smoothness=[float((smoothness or {}).get(c, recipe.smoothness)) for c in case_names],
         threads=threads,
-        window=cost_spec["window"],
-        divergence_cost=float(cost_spec.get("divergence_cost", math.inf)),
-        runaway_bound=float(cost_spec.get("runaway_bound", 1e6)),
-        cell_scale=cost_spec.get("cell_scale", "linear"),
+        window=recipe.window,
+        divergence_cost=float(recipe.divergence_cost),
+        runaway_bound=float(recipe.runaway_bound),
+        cell_scale=recipe.cell_scale,
     )
     t0 = time.perf_counter()
-    run = search_stages(total, kind, par, box, stages, seeds)
+    run = search_stages(total, kind, recipe.parametrization, box, recipe.stages, seeds)
     return {
         "gains": run["gains"].tolist(),
         "params": dict(zip(box.names, run["params"].tolist())),

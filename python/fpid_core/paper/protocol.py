@@ -120,8 +120,12 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         _fail("seeds", "needs design = [...] and heldout_start = N")
     if set(seeds["design"]) & set(range(seeds["heldout_start"], seeds["heldout_start"] + 10_000)):
         _fail("seeds.design", "overlaps the held-out seeds")
-    # The tuner's own validation checks stages and bounds, on a copy that carries them.
-    _exp.validate_config(tuner_config(proto))
+    # The tuner's own validation (a Recipe) checks the stages and the cost, on the setting that carries them.
+    try:
+        _exp.validate_config(tuner_config(proto))
+    except ValueError as e:
+        msg = re.sub(r"^config settings\.\w+: ", "", str(e))
+        raise ValueError("protocol " + re.sub(r"^(quick_stages|stages)", r"tuning.\1", msg)) from None
     return proto
 
 
@@ -196,7 +200,8 @@ def tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
     setting["stages"] = copy.deepcopy(proto["tuning"]["stages"])
     setting["quick_stages"] = copy.deepcopy(proto["tuning"]["quick_stages"])
     setting["cost"].pop("cell_weights", None)  # the protocol weighs every cell alike
-    setting["cost"].update({k: v for k, v in proto["cost"].items() if k != "smoothness"})
+    # The smoothness is in units of each case's reference total variation: run_seed passes it per case.
+    setting["cost"].update(proto["cost"])
     cfg["setting"] = name
     return cfg
 

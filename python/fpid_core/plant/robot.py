@@ -163,8 +163,8 @@ class Robot:
         """The C++ parameter block for these options."""
         p = _core.RobotParams()
         p.dt, p.half_track, p.wheel_radius = self.dt, self.half_track, self.wheel_radius
-        p.wheel_sign = _names.core("wheel_sign", self.wheel_sign)
-        p.integration = _names.core("integration", self.integration)
+        p.wheel_sign = self.wheel_sign
+        p.integration = self.integration
         p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
         p.wheel_accel_limit = math.inf if self.wheel_accel_limit is None else self.wheel_accel_limit
         p.delay_steps = self.delay_steps

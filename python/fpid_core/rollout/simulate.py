@@ -268,7 +268,7 @@ def simulate(
         saturated=d["saturated"],
         diverged=bool(d["diverged"]),
         diverged_at=d["diverged_at"],
-        metrics=_names.WindowMetrics({w: dict(d["metrics"][_names.core("window", w)]) for w in WINDOWS}),
+        metrics=_names.WindowMetrics({w: dict(d["metrics"][w]) for w in WINDOWS}),
         robot=rob,
     )
 
@@ -418,7 +418,7 @@ class PopulationCost:
             core_scenarios,
             _core_controller(self.controller),
             self.robot.to_core(),
-            window=_names.core("window", self.window),
+            window=self.window,
             weights=list(self.weights),
             smoothness=self.smoothness,
             effort=self.effort,

@@ -20,7 +20,8 @@ from . import recipes
 from .bounds import default_bounds
 from .recipes import RECIPES, Recipe
 from .result import TuneResult, load_result
-from .settings import CONTROLLERS, OPTIMIZERS
+from .options import OPTIMIZERS
+from .settings import CONTROLLERS
 from .tuner import tune
 
 __all__ = [

@@ -30,9 +30,11 @@ import numpy as np
 
 from ..plant.robot import Robot
 from . import recipes as _recipes
+from .parametrization import SearchBox, flat_bounds
 from .recipes import Recipe
 from .records import GAIN_NAMES
-from .settings import CONTROLLERS, choice
+from .options import choice
+from .settings import CONTROLLERS
 
 
 def default_bounds(controller: str = "fuzzy_pid", robot: Robot | None = None) -> np.ndarray:
@@ -113,13 +115,13 @@ def full_box(rec: Recipe, kind: str, rob: Robot) -> np.ndarray:
     return default_bounds(kind, rob) if rec.bounds == "default" else resolve_bounds(np.array(rec.bounds), kind, rob)
 
 
-def search_box(rec: Recipe, kind: str, rob: Robot) -> _recipes.SearchBox:
+def search_box(rec: Recipe, kind: str, rob: Robot) -> SearchBox:
     """The box a recipe searches for controller ``kind``, in its parametrisation."""
     names = GAIN_NAMES[kind]
     if rec.bounds == "mirrored" or isinstance(rec.bounds, Mapping):
         spec = _recipes.MIRRORED_BOUNDS if rec.bounds == "mirrored" else rec.bounds
         if kind not in spec:
             raise ValueError(f"recipe {rec.name!r} has no bounds for controller {kind!r}")
-        return _recipes.SearchBox(_recipes.flat_bounds(kind, rec.parametrization, spec[kind],
+        return SearchBox(flat_bounds(kind, rec.parametrization, spec[kind],
                                                        f"recipe {rec.name!r} bounds for {kind}"))
-    return _recipes.SearchBox(list(zip(names, full_box(rec, kind, rob).tolist())))
+    return SearchBox(list(zip(names, full_box(rec, kind, rob).tolist())))

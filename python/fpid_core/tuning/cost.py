@@ -1,5 +1,5 @@
 """The cost a tuning run minimises: one :class:`~fpid_core.PopulationCost` over every scenario for a single
-run, one per scenario summed in a :class:`~fpid_core.recipes.CostSum` for a staged one, and the same cost
+run, one per scenario summed in a :class:`CostSum` for a staged one, and the same cost
 rebuilt from a saved result's settings.
 
 :func:`scenario_costs` is the staged cost of :func:`~fpid_core.tuning.tune` and of the paper's experiments
@@ -8,7 +8,7 @@ alike: each scenario its own cell weights and smoothness, the parts summed in th
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -19,12 +19,13 @@ from ..rollout.simulate import PopulationCost, Scenario
 from . import recipes as _recipes
 from .container import real_of
 from .recipes import Recipe
+from .parametrization import SearchBox, expand_gains
 from .records import build_controller, core_scenario, robot_from_record, scenarios_from_records
 
 
 def scenario_costs(scenarios: Sequence[Scenario], robot: Robot | None, controller: Any, *,
                    weights: Sequence[Sequence[float]], smoothness: Sequence[float], threads: int | None = None,
-                   **options: Any) -> _recipes.CostSum:
+                   **options: Any) -> CostSum:
     """The sum of one population cost per scenario, in order.
 
     Parameters
@@ -45,7 +46,7 @@ def scenario_costs(scenarios: Sequence[Scenario], robot: Robot | None, controlle
     """
     if not len(scenarios) == len(weights) == len(smoothness):
         raise ValueError("scenarios, weights and smoothness must have one entry per scenario")
-    return _recipes.CostSum([
+    return CostSum([
         PopulationCost(sc, robot, controller=controller, weights=tuple(w), smoothness=sm, threads=threads, **options)
         for sc, w, sm in zip(scenarios, weights, smoothness)
     ])
@@ -75,7 +76,7 @@ def staged_smoothness(rec: Recipe, records: list, robot: Robot) -> list[float]:
 
 
 def staged_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None,
-                smoothness: Sequence[float]) -> _recipes.CostSum:
+                smoothness: Sequence[float]) -> CostSum:
     """The cost of a staged run: one part per scenario record, with the recipe's cell weights."""
     return scenario_costs([core_scenario(r) for r in records], robot, template, weights=[rec.weights] * len(records),
                           smoothness=smoothness, threads=threads, cell_scale=rec.cell_scale, **_recipe_options(rec))
@@ -93,7 +94,7 @@ def cost_record(cost: PopulationCost, smoothness: Any) -> dict:
     }
 
 
-def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | _recipes.CostSum:
+def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | CostSum:
     """The cost of a stored run, rebuilt from its settings: ``cost(result.x[None])[0] == result.fun``."""
     c = settings["cost"]
     template = build_controller(settings["controller"], np.zeros(len(settings["gain_names"])))
@@ -110,3 +111,33 @@ def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | 
                               smoothness=c["smoothness"], threads=threads, cell_scale=c["cell_scale"], **options)
     return PopulationCost(scenarios, robot, controller=template, weights=tuple(c["weights"]),
                           smoothness=c["smoothness"], threads=threads, **options)
+
+
+class CostSum:
+    """The sum of several population costs (each a callable on gain rows), e.g. one per scenario.
+
+    Parameters
+    ----------
+    parts : sequence of callable
+        ``part(gains) -> costs``, e.g. :class:`~fpid_core.PopulationCost` objects.
+    """
+
+    def __init__(self, parts: Sequence[Callable[[np.ndarray], np.ndarray]]) -> None:
+        if not parts:
+            raise ValueError("parts must not be empty")
+        self.parts = list(parts)
+
+    def __call__(self, gains: Any) -> np.ndarray:
+        """Costs of the rows of ``gains``: the parts' costs, summed in order."""
+        total = self.parts[0](gains)
+        for p in self.parts[1:]:
+            total = total + p(gains)
+        return total
+
+    def searched(self, kind: str, parametrization: str, box: SearchBox) -> Callable[[np.ndarray], np.ndarray]:
+        """The cost as a function of the searched coordinates of ``box`` (rows)."""
+
+        def cost(z: np.ndarray) -> np.ndarray:
+            return self(expand_gains(kind, parametrization, box.params(z)))
+
+        return cost

@@ -21,8 +21,8 @@ robot's limits are respected. :data:`RECIPES` holds the named ones:
   commands far more than on the paper's paths. The reference total variation is counted from rest here
   (:func:`reference_total_variation`), the protocol's from the first sample.
 
-This module also owns the pieces the recipes share with :mod:`fpid_core.experiments`: the mirrored
-parametrisation (:func:`expand_gains`), log-scaled boxes and the staged optimizer run (:func:`run_stages`).
+The parametrisations and the search box are :mod:`.parametrization`'s, the staged optimizer run
+(:func:`~.staged.run_stages`) :mod:`.staged`'s.
 """
 
 from __future__ import annotations
@@ -30,26 +30,19 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from .. import _libm, _names, optimize
+from .. import _checks, _names
+from ..rollout.simulate import CELL_SCALES, WINDOWS
+from . import options as _options
+# Re-exported: 0.1 had the parametrisation here (fpid_core.recipes.expand_gains, .SearchBox).
+from .parametrization import (FUZZY_GAINS, LOOPS, PARAMETRIZATIONS, PID_GAINS, SearchBox, expand_gains,  # noqa: F401
+                              flat_bounds)
 
-__all__ = ["DESIGN_PATHS", "RECIPES", "Recipe", "expand_gains", "get_recipe", "run_stages"]
-
-PARAMETRIZATIONS = ("full", "mirrored")
-LOOPS = ("x", "y", "theta")
-FUZZY_GAINS = ("Ke", "Kd", "alpha", "beta")
-PID_GAINS = ("kp", "ki", "kd")
-# Sign of each block's output needed for a positive error, blocks (x,L),(x,R),(y,L),(y,R),(theta,L),(theta,R)
-# under the paper wheel sign: x pushes both wheels forward, y and theta turn left with vL > vR.
-BLOCK_SIGN = (1.0, 1.0, 1.0, -1.0, 1.0, -1.0)
-# The paper FLC's output falls with E and CE (slope about -1 at the origin), so its alpha and beta carry
-# the opposite sign.
-FLC_SLOPE_SIGN = -1.0
+__all__ = ["DESIGN_PATHS", "RECIPES", "Recipe", "expand_gains", "get_recipe"]
 
 #: The paths the ``"default"`` recipe's choices were made on (the test paths are disjoint from these).
 DESIGN_PATHS = ("infinity (paper)", "star (paper)", "circle r = 2 m at 0.3 m/s", "waypoints (0,0) (2,1) (4,0)")
@@ -88,207 +81,39 @@ def _default_bounds() -> dict[str, Any]:
     return b
 
 
-# ---------------------------------------------------------------------------------------------- parametrisation
-
-
-def flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], where: str) -> list[tuple[str, Any]]:
-    """(name, bound) per searched coordinate, in the order :func:`expand_gains` reads them.
-
-    Raises
-    ------
-    ValueError
-        ``"<where>: must give every gain ..."`` when ``bounds`` misses one.
-    """
-    if kind == "kanayama":
-        return [(g, bounds[g]) for g in ("kx", "ky", "ktheta")]
-    names = FUZZY_GAINS if kind == "fuzzy_pid" else PID_GAINS
-    try:
-        if parametrization == "mirrored":
-            return [(f"{g}_{loop}", bounds[loop][g]) for loop in LOOPS for g in names]
-        blocks = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
-        return [(f"{g}_{b}", bounds[g]) for b in blocks for g in names]
-    except (KeyError, TypeError):
-        per = "per loop x, y, theta" if parametrization == "mirrored" else "once"
-        raise ValueError(f"{where}: must give every gain of {names} ({per})") from None
-
-
-def expand_gains(kind: str, parametrization: str, params: Any) -> np.ndarray:
-    """Map searched coordinates (rows) to the controller's gain vectors.
-
-    Parameters
-    ----------
-    kind : {"fuzzy_pid", "pid", "kanayama"}
-    parametrization : {"full", "mirrored"}
-    params : array_like, shape (m, d) or (d,)
-        ``d`` = 24 / 18 / 3 for ``"full"``; 12 (Ke, Kd, alpha, beta per loop x, y, theta) or 9 (kp, ki, kd
-        per loop) for ``"mirrored"``, magnitudes.
-
-    Returns
-    -------
-    ndarray, shape (m, n_gains)
-    """
-    p = np.atleast_2d(np.asarray(params, dtype=float))
-    if parametrization == "full" or kind == "kanayama":
-        return p
-    per = 4 if kind == "fuzzy_pid" else 3
-    if p.shape[1] != 3 * per:
-        raise ValueError(f"params must have {3 * per} columns for mirrored {kind}, got {p.shape[1]}")
-    out = np.empty((p.shape[0], 6 * per))
-    for j in range(3):
-        for w in range(2):
-            b = 2 * j + w
-            s = BLOCK_SIGN[b]
-            blk = p[:, per * j: per * (j + 1)].copy()
-            if kind == "fuzzy_pid":
-                blk[:, 2:4] *= s * FLC_SLOPE_SIGN  # alpha, beta carry the sign; Ke, Kd stay >= 0
-            else:
-                blk *= s
-            out[:, per * b: per * (b + 1)] = blk
-    return out
-
-
-class SearchBox:
-    """The box an optimizer searches: ``[lo, hi]`` bounds, the log-scaled ones searched in log10.
-
-    Parameters
-    ----------
-    flat : sequence of (name, bound)
-        As :func:`flat_bounds` returns; a bound is ``[lo, hi]`` or ``[lo, hi, "log"]``.
-    """
-
-    def __init__(self, flat: Sequence[tuple[str, Any]]) -> None:
-        self.names = [n for n, _ in flat]
-        lo = np.array([float(b[0]) for _, b in flat])
-        hi = np.array([float(b[1]) for _, b in flat])
-        self.log = np.array([len(b) == 3 and b[2] == "log" for _, b in flat])
-        self.lo = np.where(self.log, _libm.log10(np.where(self.log, lo, 1.0)), lo)
-        self.hi = np.where(self.log, _libm.log10(np.where(self.log, hi, 1.0)), hi)
-
-    def params(self, z: np.ndarray) -> np.ndarray:
-        """Searched coordinates -> parameters (rows)."""
-        z = np.atleast_2d(z)
-        return np.where(self.log, _libm.exp10(z), z)
-
-
-class CostSum:
-    """The sum of several population costs (each a callable on gain rows), e.g. one per scenario.
-
-    Parameters
-    ----------
-    parts : sequence of callable
-        ``part(gains) -> costs``, e.g. :class:`~fpid_core.PopulationCost` objects.
-    """
-
-    def __init__(self, parts: Sequence[Callable[[np.ndarray], np.ndarray]]) -> None:
-        if not parts:
-            raise ValueError("parts must not be empty")
-        self.parts = list(parts)
-
-    def __call__(self, gains: Any) -> np.ndarray:
-        """Costs of the rows of ``gains``: the parts' costs, summed in order."""
-        total = self.parts[0](gains)
-        for p in self.parts[1:]:
-            total = total + p(gains)
-        return total
-
-    def searched(self, kind: str, parametrization: str, box: SearchBox) -> Callable[[np.ndarray], np.ndarray]:
-        """The cost as a function of the searched coordinates of ``box`` (rows)."""
-
-        def cost(z: np.ndarray) -> np.ndarray:
-            return self(expand_gains(kind, parametrization, box.params(z)))
-
-        return cost
-
-
-def run_stages(
-    cost: Callable[[np.ndarray], np.ndarray],
-    box: SearchBox,
-    stages: Sequence[Mapping[str, Any]],
-    seeds: Sequence[int],
-    callback: Callable[[Any], Any] | None = None,
-) -> dict[str, Any]:
-    """Run optimizer stages one after the other on ``cost`` (vectorised, on searched coordinates).
-
-    A stage with ``shrink`` searches the box ``best +- shrink * (hi - lo)`` (clipped to the box) around the
-    best point so far; the others search the whole box.
-
-    Parameters
-    ----------
-    cost : callable
-        ``cost(Z) -> costs`` for rows of searched coordinates.
-    box : SearchBox
-    stages : sequence of dict
-        ``{"optimizer": "firefly" | "pso", "shrink": optional, **options of that optimizer}``.
-    seeds : sequence of int
-        One per stage.
-    callback : callable, optional
-        Passed to every stage's optimizer.
-
-    Returns
-    -------
-    dict
-        ``best_z``, ``best_f``, ``history`` (per generation over all stages), ``nfev``, ``nit``, ``message``
-        (the last stage's), ``nan_count`` and ``stages`` (``optimizer, fun, nfev, seed, generations, time_s`` each).
-
-    Raises
-    ------
-    KeyboardInterrupt
-        When Ctrl-C stopped a stage (the optimizer returns early): the whole run stops, not just the stage.
-    """
-    best_z, best_f = None, math.inf
-    history: list[float] = []
-    nfev = nit = nan_count = 0
-    message = ""
-    stage_log = []
-    for k, st in enumerate(stages):
-        st = dict(st)
-        opt = st.pop("optimizer")
-        shrink = st.pop("shrink", None)
-        if shrink is not None and best_z is not None:
-            w = float(shrink) * (box.hi - box.lo)
-            bounds = np.column_stack([np.maximum(box.lo, best_z - w), np.minimum(box.hi, best_z + w)])
-        else:
-            bounds = np.column_stack([box.lo, box.hi])
-        run = optimize.firefly if opt == "firefly" else optimize.pso
-        ts = time.perf_counter()
-        res = run(cost, bounds, vectorized=True, seed=seeds[k], callback=callback, **st)
-        if res.message == "interrupted":
-            raise KeyboardInterrupt
-        nfev += int(res.nfev)
-        nit += int(res.nit)
-        nan_count += int(res.get("nan_count", 0))
-        message = res.message
-        history.extend(float(h) for h in res.history)
-        if best_z is None or res.fun < best_f:
-            best_z, best_f = np.asarray(res.x, dtype=float), float(res.fun)
-        stage_log.append({"optimizer": opt, "fun": float(res.fun), "nfev": int(res.nfev), "seed": int(seeds[k]),
-                          "generations": len(res.history), "time_s": time.perf_counter() - ts})
-        if message == "stopped by callback":
-            break
-    return {"best_z": best_z, "best_f": best_f, "history": history, "nfev": nfev, "nit": nit, "message": message,
-            "nan_count": nan_count, "stages": stage_log}
-
-
 # ---------------------------------------------------------------------------------------------- recipes
 
-OPTIMIZERS = ("firefly", "pso")
 BOUNDS = ("default", "mirrored")
 SMOOTHNESS_UNITS = ("reference_tv", "raw")
 LIMITS = ("simulated",)
+KINDS = ("fuzzy_pid", "pid", "kanayama")
 
 
-def _stage_tuple(stages: Any) -> tuple[dict[str, Any], ...]:
-    if isinstance(stages, (str, Mapping)) or not isinstance(stages, Sequence) or not stages:
-        raise ValueError(f"recipe stages must be a non-empty sequence of dicts, got {stages!r}")
-    out = []
-    for k, st in enumerate(stages):
-        if not isinstance(st, Mapping) or st.get("optimizer") not in OPTIMIZERS:
-            raise ValueError(f"recipe stages[{k}].optimizer must be one of {', '.join(OPTIMIZERS)}, got {st!r}")
-        sh = st.get("shrink")
-        if sh is not None and (isinstance(sh, bool) or not isinstance(sh, (int, float)) or not 0 < sh <= 1):
-            raise ValueError(f"recipe stages[{k}].shrink must be in (0, 1], got {sh!r}")
-        out.append(dict(st))
-    return tuple(out)
+def _checked_bounds(bounds: Any, parametrization: str) -> Any:
+    # "default" / "mirrored", a dict per controller kind shaped like MIRRORED_BOUNDS, or one [lo, hi] per gain.
+    if isinstance(bounds, str):
+        if bounds not in BOUNDS:
+            raise ValueError(f"recipe bounds must be one of {', '.join(BOUNDS)}, a dict per controller kind or a "
+                             f"list of [lo, hi], got {bounds!r}")
+        if parametrization == "mirrored" and bounds == "default":
+            raise ValueError("recipe bounds 'default' are full gains; a mirrored recipe needs bounds='mirrored'")
+        return bounds
+    if isinstance(bounds, Mapping):
+        for kind, per_kind in bounds.items():
+            if kind not in KINDS:
+                raise ValueError(f"recipe bounds: unknown controller kind {kind!r}; use {', '.join(KINDS)}")
+            for name, bound in flat_bounds(kind, parametrization, per_kind, f"recipe bounds.{kind}"):
+                _options.check_bound(f"recipe bounds.{kind}.{name}", bound)
+        return copy.deepcopy(dict(bounds))
+    if isinstance(bounds, np.ndarray):
+        bounds = bounds.tolist()
+    if isinstance(bounds, bytes) or not isinstance(bounds, Sequence):
+        raise TypeError(f"recipe bounds must be a name, a dict or a list of [lo, hi], got {type(bounds).__name__}")
+    for k, pair in enumerate(bounds):
+        _options.check_bound(f"recipe bounds[{k}]", pair)
+        if len(pair) != 2:
+            raise ValueError(f"recipe bounds[{k}]: a list of bounds holds [lo, hi] pairs, got {_checks.shown(pair)}")
+    return tuple((float(lo), float(hi)) for lo, hi in bounds)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -353,37 +178,33 @@ class Recipe:
     limits: str = "simulated"
 
     def __post_init__(self) -> None:
+        # The one validator of how a search runs: tune()'s keywords, the named recipes, the paper's settings
+        # and the protocol all become a Recipe, so each of them is checked here and nowhere else.
         for field, options in (("parametrization", PARAMETRIZATIONS), ("smoothness_units", SMOOTHNESS_UNITS),
-                               ("limits", LIMITS)):
+                               ("limits", LIMITS), ("window", WINDOWS), ("cell_scale", CELL_SCALES)):
             value = getattr(self, field)
             if value not in options:
-                raise ValueError(f"recipe {field} must be one of {', '.join(options)}, got {value!r}")
-        b = self.bounds
-        if isinstance(b, str):
-            if b not in BOUNDS:
-                raise ValueError(
-                    f"recipe bounds must be one of {', '.join(BOUNDS)}, a dict per controller kind or a list of "
-                    f"[lo, hi], got {b!r}"
-                )
-        elif isinstance(b, Mapping):
-            object.__setattr__(self, "bounds", copy.deepcopy(dict(b)))
-        else:
-            object.__setattr__(self, "bounds", tuple(tuple(float(v) for v in pair) for pair in b))
-        if self.parametrization == "mirrored" and b == "default":
-            raise ValueError("recipe bounds 'default' are full gains; a mirrored recipe needs bounds='mirrored'")
-        if not isinstance(self.feedforward, (bool, np.bool_)):
-            raise TypeError(f"recipe feedforward must be True or False, got {self.feedforward!r}")
-        object.__setattr__(self, "stages", _stage_tuple(self.stages))
+                raise ValueError(f"recipe {field} must be one of {', '.join(options)}, got {_checks.shown(value)}")
+        object.__setattr__(self, "bounds", _checked_bounds(self.bounds, self.parametrization))
+        _options.flag("recipe feedforward", self.feedforward)
+        object.__setattr__(self, "stages", _options.check_stages(self.stages, "recipe stages"))
         if self.offset_start is not None:
-            off = tuple(float(v) for v in self.offset_start)
-            if len(off) != 2 or not all(math.isfinite(v) for v in off):
+            off = tuple(_checks.real("recipe offset_start", v) for v in self.offset_start)
+            if len(off) != 2:
                 raise ValueError(f"recipe offset_start must be (lateral, heading) or None, got {self.offset_start!r}")
             object.__setattr__(self, "offset_start", off)
-        object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        weights = tuple(_checks.real("recipe weights", w, minimum=0.0) for w in self.weights)
+        if len(weights) != 3:
+            raise ValueError(f"recipe weights must be 3 numbers (x, y, theta), got {_checks.shown(self.weights)}")
+        object.__setattr__(self, "weights", weights)
         for field in ("offset_weight", "smoothness", "effort"):
+            _checks.real(f"recipe {field}", getattr(self, field), minimum=0.0)
+        for field, positive in (("divergence_cost", False), ("runaway_bound", True)):
             v = getattr(self, field)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"recipe {field} must be a finite number >= 0, got {v!r}")
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or math.isnan(v) or v < 0 or (positive and not v > 0):
+                raise ValueError(f"recipe {field} must be a number {'> 0' if positive else '>= 0'} (inf allowed), "
+                                 f"got {_checks.shown(v)}")
 
     def to_record(self) -> dict[str, Any]:
         """A JSON-ready dict; :meth:`from_record` reads it back."""
@@ -493,3 +314,14 @@ def get_recipe(recipe: Any) -> Recipe:
     if not isinstance(recipe, str) or recipe not in RECIPES:
         raise ValueError(f"recipe must be one of {', '.join(RECIPES)}; got {recipe!r}")
     return RECIPES[recipe]
+
+
+def __getattr__(name: str) -> Any:
+    # 0.1 found the staged search here; it lives in the modules of its job now.
+    if name == "run_stages":
+        from .staged import run_stages
+        return run_stages
+    if name == "CostSum":
+        from .cost import CostSum
+        return CostSum
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

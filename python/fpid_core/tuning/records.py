@@ -22,7 +22,8 @@ from ..control.base import checked_error_frame
 from ..fuzzy import FIS, dumps_fis, loads_fis
 from ..plant.robot import Robot
 from ..rollout.simulate import Scenario, as_scenarios
-from .settings import CONTROLLERS, choice, flag
+from .options import choice, flag
+from .settings import CONTROLLERS
 
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 #: The gain names of each controller, in the order of its gain vector.

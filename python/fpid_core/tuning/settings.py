@@ -8,91 +8,18 @@ callback, checkpoints).
 
 from __future__ import annotations
 
-import inspect
 import os
 import sys
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from .. import _checks, optimize
+from .. import _checks
 from . import recipes as _recipes
+from .options import OPTIMIZERS, OPTION_KINDS, choice, optimizer_options
 from .recipes import RECIPES, Recipe
 
 CONTROLLERS = ("fuzzy_pid", "pid", "kanayama")
-OPTIMIZERS = ("firefly", "pso")
-
-#: Option name -> kind, for the options tune() passes through to each optimizer; defaults are the optimizer's.
-OPTION_KINDS = {
-    "firefly": {
-        "n": "int2",
-        "generations": "int1",
-        "alpha": "real>=0",
-        "beta_min": "real>=0",
-        "beta0": "real",
-        "gamma": "real>=0",
-        "alpha_decay": "real>0",
-        "normalized_distance": "bool",
-        "max_evals": "int1|None",
-    },
-    "pso": {
-        "n": "int2",
-        "generations": "int1",
-        "chi": "real>0",
-        "c1": "real>=0",
-        "c2": "real>=0",
-        "velocity_clamp": "real>0|None",
-        "max_evals": "int1|None",
-    },
-}
-#: The optimizer functions by name.
-OPTIMIZER_FUNCTIONS = {"firefly": optimize.firefly, "pso": optimize.pso}
-
-
-def choice(kind: str, value: Any, options: Sequence[str]) -> str:
-    """``value`` if it is one of ``options``; TypeError / ValueError naming ``kind`` otherwise."""
-    if not isinstance(value, str):
-        raise TypeError(f"{kind} must be one of {', '.join(map(repr, options))}, got {type(value).__name__} {value!r}")
-    if value not in options:
-        raise ValueError(f"{kind} must be one of {', '.join(map(repr, options))}, got {value!r}")
-    return value
-
-
-def flag(name: str, value: Any) -> bool:
-    """``value`` if it is True or False (numpy's too); TypeError naming ``name`` otherwise."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
-
-
-def _option(name: str, value: Any, kind: str) -> Any:
-    if kind.endswith("|None"):
-        if value is None:
-            return None
-        kind = kind[: -len("|None")]
-    if kind == "bool":
-        return flag(name, value)
-    if kind.startswith("int"):
-        return _checks.integer(name, value, int(kind[3:]))
-    if kind == "real":
-        return _checks.real(name, value)
-    if kind == "real>=0":
-        return _checks.real(name, value, minimum=0.0)
-    return _checks.real(name, value, positive=True)
-
-
-def optimizer_options(optimizer: str, given: dict) -> dict:
-    """Every option of ``optimizer``: the checked ``given`` ones, the optimizer's defaults for the others."""
-    kinds = OPTION_KINDS[optimizer]
-    unknown = sorted(set(given) - set(kinds))
-    if unknown:
-        raise TypeError(
-            f"tune() got unknown option(s) {', '.join(map(repr, unknown))} for optimizer {optimizer!r}; "
-            f"its options are {', '.join(kinds)}"
-        )
-    sig = inspect.signature(OPTIMIZER_FUNCTIONS[optimizer]).parameters
-    return {k: _option(k, given.get(k, sig[k].default), kind) for k, kind in kinds.items()}
 
 
 def effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, checkpoint: Any, resume: Any,

@@ -12,6 +12,7 @@ Both keep the best point so far: Ctrl-C returns it as a result with ``message ==
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -22,15 +23,15 @@ import numpy as np
 from .. import _version, optimize
 from ..optimize.optimizers import MESSAGES
 from ..plant.robot import Robot
-from . import recipes as _recipes
 from .bounds import full_box, search_box
 from .checkpoint import load_checkpoint, write_checkpoint
 from .container import normalized
-from .cost import cost_record, single_cost, staged_cost, staged_smoothness
+from .cost import CostSum, cost_record, single_cost, staged_cost, staged_smoothness
 from .progress import Progress
 from .recipes import Recipe
 from .result import TuneResult
-from .settings import OPTIMIZER_FUNCTIONS
+from .options import OPTIMIZER_FUNCTIONS
+from .parametrization import SearchBox, expand_gains
 
 
 # -- the staged search ---------------------------------------------------------------------------------------------
@@ -41,12 +42,81 @@ def stage_seeds(seed: int, n_stages: int) -> list[int]:
     return [seed] + [(seed * 1_000_003 + k) % 2**64 for k in range(1, n_stages)]
 
 
-def gains_of(kind: str, parametrization: str, box: _recipes.SearchBox, z: Any) -> np.ndarray:
+def gains_of(kind: str, parametrization: str, box: SearchBox, z: Any) -> np.ndarray:
     """The controller's gains at a point ``z`` of the searched coordinates."""
-    return _recipes.expand_gains(kind, parametrization, box.params(z))[0]
+    return expand_gains(kind, parametrization, box.params(z))[0]
 
 
-def search_stages(cost: _recipes.CostSum, kind: str, parametrization: str, box: _recipes.SearchBox,
+def run_stages(
+    cost: Callable[[np.ndarray], np.ndarray],
+    box: SearchBox,
+    stages: Sequence[Mapping[str, Any]],
+    seeds: Sequence[int],
+    callback: Callable[[Any], Any] | None = None,
+) -> dict[str, Any]:
+    """Run optimizer stages one after the other on ``cost`` (vectorised, on searched coordinates).
+
+    A stage with ``shrink`` searches the box ``best +- shrink * (hi - lo)`` (clipped to the box) around the
+    best point so far; the others search the whole box.
+
+    Parameters
+    ----------
+    cost : callable
+        ``cost(Z) -> costs`` for rows of searched coordinates.
+    box : SearchBox
+    stages : sequence of dict
+        ``{"optimizer": "firefly" | "pso", "shrink": optional, **options of that optimizer}``.
+    seeds : sequence of int
+        One per stage.
+    callback : callable, optional
+        Passed to every stage's optimizer.
+
+    Returns
+    -------
+    dict
+        ``best_z``, ``best_f``, ``history`` (per generation over all stages), ``nfev``, ``nit``, ``message``
+        (the last stage's), ``nan_count`` and ``stages`` (``optimizer, fun, nfev, seed, generations, time_s`` each).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        When Ctrl-C stopped a stage (the optimizer returns early): the whole run stops, not just the stage.
+    """
+    best_z, best_f = None, math.inf
+    history: list[float] = []
+    nfev = nit = nan_count = 0
+    message = ""
+    stage_log = []
+    for k, st in enumerate(stages):
+        st = dict(st)
+        opt = st.pop("optimizer")
+        shrink = st.pop("shrink", None)
+        if shrink is not None and best_z is not None:
+            w = float(shrink) * (box.hi - box.lo)
+            bounds = np.column_stack([np.maximum(box.lo, best_z - w), np.minimum(box.hi, best_z + w)])
+        else:
+            bounds = np.column_stack([box.lo, box.hi])
+        run = optimize.firefly if opt == "firefly" else optimize.pso
+        ts = time.perf_counter()
+        res = run(cost, bounds, vectorized=True, seed=seeds[k], callback=callback, **st)
+        if res.message == "interrupted":
+            raise KeyboardInterrupt
+        nfev += int(res.nfev)
+        nit += int(res.nit)
+        nan_count += int(res.get("nan_count", 0))
+        message = res.message
+        history.extend(float(h) for h in res.history)
+        if best_z is None or res.fun < best_f:
+            best_z, best_f = np.asarray(res.x, dtype=float), float(res.fun)
+        stage_log.append({"optimizer": opt, "fun": float(res.fun), "nfev": int(res.nfev), "seed": int(seeds[k]),
+                          "generations": len(res.history), "time_s": time.perf_counter() - ts})
+        if message == "stopped by callback":
+            break
+    return {"best_z": best_z, "best_f": best_f, "history": history, "nfev": nfev, "nit": nit, "message": message,
+            "nan_count": nan_count, "stages": stage_log}
+
+
+def search_stages(cost: CostSum, kind: str, parametrization: str, box: SearchBox,
                   stages: Sequence[Mapping[str, Any]], seeds: Sequence[int],
                   callback: Callable[[Any], Any] | None = None) -> dict[str, Any]:
     """Run ``stages`` on ``cost`` searched in ``box`` (:func:`~fpid_core.recipes.run_stages`).
@@ -58,9 +128,9 @@ def search_stages(cost: _recipes.CostSum, kind: str, parametrization: str, box: 
         one per name of ``box``), ``gains`` (the controller's gains there) and ``best_history`` (the best
         cost after each generation).
     """
-    run = _recipes.run_stages(cost.searched(kind, parametrization, box), box, stages, seeds, callback)
+    run = run_stages(cost.searched(kind, parametrization, box), box, stages, seeds, callback)
     params = box.params(run["best_z"])[0]
-    return {**run, "params": params, "gains": _recipes.expand_gains(kind, parametrization, params)[0],
+    return {**run, "params": params, "gains": expand_gains(kind, parametrization, params)[0],
             "best_history": np.minimum.accumulate(np.asarray(run["history"], dtype=float))}
 
 
@@ -182,7 +252,7 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
     total = staged_cost(rec, records, rob, template, threads, smooth)
     seed = common["seed"]
     # The gain-space box the search covers (its corners; the mirroring flips signs, so sort each pair).
-    corners = _recipes.expand_gains(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])))
+    corners = expand_gains(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])))
     first = total.parts[0]
     settings_json = _settings(
         common, bounds=np.sort(corners.T, axis=1), optimizer={"name": "+".join(st["optimizer"] for st in rec.stages)},

@@ -42,7 +42,8 @@ from .records import (
     GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
 )
 from .result import TuneResult
-from .settings import effective_recipe, flag, run_options
+from .options import flag
+from .settings import effective_recipe, run_options
 from .staged import single_run, tune_single, tune_staged
 
 __all__ = ["tune"]

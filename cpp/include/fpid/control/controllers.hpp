@@ -20,7 +20,7 @@ namespace fpid {
 struct ControlContext {
     double dt = 0.1;          // [s], > 0
     double half_track = 0.1;  // L [m], > 0
-    WheelSign wheel_sign = WheelSign::paper;
+    WheelSign wheel_sign = WheelSign::left_minus_right;
 };
 
 // One sample k: the pose the controller sees (possibly noisy) and the reference at t_k.

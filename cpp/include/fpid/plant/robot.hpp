@@ -3,9 +3,9 @@
 //
 // One step of integrate() on the wheel speeds vL, vR actually applied:
 //   theta' = theta + s (vL - vR) dt / (2 L),  x' = x + 0.5 (vL + vR) cos(phi) dt,  y' = y + 0.5 (vL + vR) sin(phi) dt
-// with s = +1 for the paper's wheel sign (the robot turns with vL - vR) and s = -1 for the standard one. The
+// with s = +1 for WheelSign::left_minus_right (the paper's sign: the robot turns with vL - vR) and s = -1 for the standard one. The
 // heading phi the robot moves along is set by RobotParams::integration:
-//   Integration::paper  phi = theta'  heading first, Eq. 19-21 in the order printed (the default);
+//   Integration::heading_first  phi = theta'  heading first, Eq. 19-21 in the order printed (the default);
 //   Integration::euler  phi = theta   explicit forward Euler, the heading at the start of the step.
 // Before integration the commanded speeds pass the actuation chain of RobotParams (delay, wheel acceleration
 // and speed limits, slip, radius mismatch, additive disturbance); the controller may see a noisy pose.
@@ -16,14 +16,15 @@
 
 namespace fpid {
 
-enum class WheelSign { paper, standard };
+// left_minus_right: omega = (vL - vR) / 2L, the paper's sign as printed; standard: omega = (vR - vL) / 2L.
+enum class WheelSign { left_minus_right, standard };
 
 // Order of the updates within one step of Eq. 19-21.
-// paper: as printed, theta(k) = theta(k-1) + omega dt first, then x(k), y(k) move along that new theta(k)
+// heading_first: as printed, theta(k) = theta(k-1) + omega dt first, then x(k), y(k) move along that new theta(k)
 //        (semi-implicit Euler). Only under this reading can a robot follow the chord headings of Eq. 36/39 and
 //        the positions at once, which Table 2's 1e-6 MSEs need.
 // euler: explicit forward Euler, position along theta(k-1), the heading at the start of the step.
-enum class Integration { paper, euler };
+enum class Integration { heading_first, euler };
 
 const char* to_string(WheelSign s);
 const char* to_string(Integration i);
@@ -52,8 +53,8 @@ struct RobotParams {
     double dt = 0.1;            // sampling interval [s], > 0
     double half_track = 0.1;    // L [m]: half the distance between the wheels (platform width 0.2 m), > 0
     double wheel_radius = 0.1;  // R [m]: only used to report wheel angular speeds [rad/s], > 0
-    WheelSign wheel_sign = WheelSign::paper;
-    Integration integration = Integration::paper;
+    WheelSign wheel_sign = WheelSign::left_minus_right;
+    Integration integration = Integration::heading_first;
 
     // Options, all off by default. The actuation chain per step is:
     //   commanded u -> delayed by delay_steps -> motor speed m (rate- then speed-limited, below) -> scaled by

@@ -1,11 +1,11 @@
 // Tracking metrics of one rollout (docs/conventions.md, MSE window), accumulated online over two sample windows:
-//   paper:  k = 1..N  (the samples after the first control update; Table 2's MSE can only be this mean)
-//   strict: k = 0..N
+//   after_first_update: k = 1..N  (the samples after the first control update; Table 2's MSE can only be this mean)
+//   all_samples:        k = 0..N
 // Errors are global-frame x_r - x, y_r - y and wrap(theta_r - theta). Sums are rectangle rules over the
 // window's samples: IAE = sum |e| dt, ISE = sum e^2 dt, ITAE = sum (t_k - t_0) |e| dt.
 // Wheel-command metrics use the controller's commanded speeds u_k = (vL, vR):
 //   effort = sum (vL^2 + vR^2) dt,  total_variation = sum |u_k - u_{k-1}|_1 with u_{-1} = 0 (the robot
-//   starts at rest, so the strict window counts the initial jump), max_wheel_speed = max |u_k| over both
+//   starts at rest, so the all_samples window counts the initial jump), max_wheel_speed = max |u_k| over both
 //   wheels, max_wheel_accel = max |u_k - u_{k-1}| / dt, saturated_fraction = share of samples where either
 //   wheel hit the speed or the acceleration limit. Commands, not applied speeds: chatter shows there.
 #pragma once
@@ -14,7 +14,7 @@
 
 namespace fpid {
 
-enum class Window { paper, strict };
+enum class Window { after_first_update, all_samples };
 
 struct WindowMetrics {
     std::size_t samples = 0;
@@ -37,8 +37,8 @@ struct WindowMetrics {
 };
 
 struct Metrics {
-    WindowMetrics paper, strict;
-    const WindowMetrics& window(Window w) const { return w == Window::paper ? paper : strict; }
+    WindowMetrics after_first_update, all_samples;
+    const WindowMetrics& window(Window w) const { return w == Window::after_first_update ? after_first_update : all_samples; }
 };
 
 class MetricsAccumulator {
@@ -60,7 +60,7 @@ private:
     };
     double dt_, t0_;
     double u_prev_[2] = {0, 0};
-    Sums paper_, strict_;
+    Sums after_first_update_, all_samples_;
 };
 
 }  // namespace fpid

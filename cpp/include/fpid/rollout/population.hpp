@@ -7,6 +7,8 @@
 #include <limits>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "fpid/control/controllers.hpp"
 #include "fpid/rollout/metrics.hpp"
 #include "fpid/rollout/rollout.hpp"
@@ -22,7 +24,7 @@ struct Scenario {
 };
 
 struct CostOptions {
-    Window window = Window::paper;
+    Window window = Window::after_first_update;
     double weight_x = 1.0, weight_y = 1.0, weight_theta = 1.0;  // on mse_x, mse_y, mse_theta
     // log_cells: each cell enters as log(weight * mse) instead of weight * mse (a weight of 0 drops the
     // cell), so halving any cell gains the same, however small it already is; with weight = 1 / a
@@ -51,5 +53,12 @@ double scenario_cost(const SimResult& r, const CostOptions& o);
 std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
                                         const double* gains, std::size_t n, std::size_t n_gains,
                                         const RobotParams& robot, const CostOptions& options = {});
+
+// The same on an Eigen matrix (one row per candidate, any outer stride), without a copy: e.g. a numpy array
+// mapped by pybind11, or a block of a larger population.
+using GainRows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+Eigen::VectorXd evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
+                                    const Eigen::Ref<const GainRows>& gains, const RobotParams& robot,
+                                    const CostOptions& options = {});
 
 }  // namespace fpid
