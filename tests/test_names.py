@@ -114,3 +114,21 @@ def test_a_01_results_file_is_read_with_its_windows_renamed():
     assert protocol.upgrade(new) == new
     with pytest.raises(ValueError, match="results schema must be one of 'fpid-protocol/1', 'fpid-protocol/2'"):
         protocol.upgrade({"schema": "fpid-results/1"})
+
+
+def test_a_hand_built_case_with_the_old_disturbance_name_still_runs():
+    import copy
+
+    from fpid_core.paper import experiments
+
+    cfg = copy.deepcopy(experiments.DEFAULT)
+    cfg["cases"]["star_robust"]["disturbance"] = "paper"
+    experiments.validate_config(cfg)
+    spec, gains = cfg["controllers"]["kanayama"], [10.0, 64.0, 16.0]
+    with pytest.warns(DeprecationWarning, match='disturbance="paper" is now disturbance="wheel_sine"'):
+        old = experiments.simulate_case(cfg, spec, gains, "star_robust")
+    new = experiments.simulate_case(experiments.DEFAULT, spec, gains, "star_robust")
+    assert old.metrics["after_first_update"] == new.metrics["after_first_update"]
+    cfg["cases"]["star_robust"]["disturbance"] = "wind"
+    with pytest.raises(ValueError, match="must be null, 'none' or 'wheel_sine', got 'wind'"):
+        experiments.validate_config(cfg)

@@ -77,8 +77,8 @@ def test_tune_keywords_reach_the_same_check():
     [
         ({"window": "paper_window"}, r"recipe window must be one of after_first_update, all_samples"),
         ({"cell_scale": "cubic"}, r"recipe cell_scale must be one of linear, log"),
-        ({"divergence_cost": -1.0}, r"recipe divergence_cost must be a number >= 0"),
-        ({"runaway_bound": 0.0}, r"recipe runaway_bound must be a number > 0"),
+        ({"divergence_cost": -1.0}, r"recipe divergence_cost must be >= 0 \(inf allowed\), got -1.0"),
+        ({"runaway_bound": 0.0}, r"recipe runaway_bound must be > 0 \(inf allowed\), got 0.0"),
         ({"weights": (1.0, 1.0)}, r"recipe weights must be 3 numbers"),
         ({"weights": (1.0, -1.0, 1.0)}, r"recipe weights must be >= 0"),
         ({"smoothness": float("nan")}, r"recipe smoothness must be finite"),

@@ -26,9 +26,14 @@ def shown(value: Any) -> str:
     return repr(value)
 
 
+def is_real(value: Any) -> bool:
+    """A Python or numpy int or float, not a bool (``True`` as a speed is a bug, not 1.0)."""
+    return not isinstance(value, (bool, np.bool_)) and isinstance(value, (int, float, np.integer, np.floating))
+
+
 def number(name: str, value: Any) -> float:
     """A finite real number (bool is refused: ``True`` as a speed is a bug, not 1.0)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if not is_real(value):
         raise TypeError(f"{name} must be a number, got {shown(value)}")
     v = float(value)
     if not math.isfinite(v):
@@ -142,6 +147,16 @@ def real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bo
         raise ValueError(f"{name} must be > 0, got {v}")
     if minimum is not None and v < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {v}")
+    return v
+
+
+def magnitude(name: str, value: Any, *, positive: bool = False, why: str = "") -> float:
+    """A number >= 0 (> 0 when ``positive``) where +inf means "none" or "never": a cost, a bound, a limit."""
+    if not is_real(value):
+        raise TypeError(f"{name} must be a number, got {shown(value)}")
+    v = float(value)
+    if math.isnan(v) or v < 0 or (positive and v == 0):
+        raise ValueError(f"{name} must be {'> 0' if positive else '>= 0'}{why}, got {shown(value)}")
     return v
 
 

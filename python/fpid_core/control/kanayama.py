@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
-
-import numpy as np
 
 from .. import _checks, _core
 from .base import Controller, _gains
@@ -30,13 +27,7 @@ class Kanayama(Controller):
     gain_names = ("kx", "ky", "ktheta")
 
     def __init__(self, kx: float = 10.0, ky: float = 64.0, ktheta: float = 16.0) -> None:
-        vals = []
-        for name, v in (("kx", kx), ("ky", ky), ("ktheta", ktheta)):
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise TypeError(f"{name} must be a number, got {_checks.shown(v)}")
-            if not math.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {_checks.shown(v)}")
-            vals.append(float(v))
+        vals = [_checks.number(name, v) for name, v in (("kx", kx), ("ky", ky), ("ktheta", ktheta))]
         self._core = _core.Kanayama(*vals)
 
     def with_gains(self, gains: Any) -> Kanayama:

@@ -57,12 +57,12 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
 from ..tuning import recipes as _recipes
-from .. import trajectories
+from .. import _names, trajectories
 from . import published as _paper
 from ..tuning.cost import scenario_costs
 from ..tuning.recipes import expand_gains
 from ..tuning.records import build_controller
-from ..tuning.staged import search_stages
+from ..tuning.staged import derived_seed, search_stages
 from ..rollout.simulate import WINDOWS, Scenario, simulate
 
 __all__ = [
@@ -191,8 +191,10 @@ def validate_config(config: Mapping[str, Any]) -> None:
         p = case.get("initial_pose")
         if p is not None and (len(p) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p)):
             _fail(f"cases.{name}.initial_pose", f"must be 3 finite numbers, got {p!r}")
-        if case.get("disturbance") not in (None, "none", "wheel_sine"):
-            _fail(f"cases.{name}.disturbance", f"must be null, 'none' or 'paper', got {case.get('disturbance')!r}")
+        # A 0.1 spelling ("paper") passes here; simulate() warns about it when the case runs.
+        if _names.current("disturbance", case.get("disturbance"), warn=False) not in (None, "none", "wheel_sine"):
+            _fail(f"cases.{name}.disturbance",
+                  f"must be null, 'none' or 'wheel_sine', got {case.get('disturbance')!r}")
     for path, roles in config["paths"].items():
         for role in ("nominal", "robust"):
             if roles.get(role) not in config["cases"]:
@@ -270,11 +272,6 @@ def path_reference(config: Mapping[str, Any], path: str) -> Any:
 def case_disturbance(d: Any) -> Any:
     """A case's ``disturbance`` entry as :func:`~fpid_core.simulate` takes it (``"none"`` is None)."""
     return None if d in (None, "none") else d
-
-
-def _stage_seed(seed: int, path_index: int, controller_index: int, stage_index: int) -> int:
-    # Distinct, stable seeds per tuning run and stage, derived from the one user seed.
-    return (int(seed) * 1_000_003 + path_index * 10_007 + controller_index * 101 + stage_index) % 2**64
 
 
 def _cell_weights(config: Mapping[str, Any], cost_spec: Mapping[str, Any], case_name: str) -> tuple[float, ...]:
@@ -407,7 +404,7 @@ def run_paper_experiments(
     for pi, path in enumerate(cfg["paths"]):
         tuning[path] = {}
         for ci, (cname, spec) in enumerate(cfg["controllers"].items()):
-            seeds = [_stage_seed(seed, pi, ci, k) for k in range(len(stages))]
+            seeds = [derived_seed(seed, path=pi, run=ci, stage=k) for k in range(len(stages))]
             tuned = tune_path(cfg, setting, path, spec, stages, seeds, threads)
             tuning[path][cname] = tuned
             timings[f"{path}/{cname}"] = tuned["time_s"]

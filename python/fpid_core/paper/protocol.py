@@ -37,6 +37,7 @@ from . import experiments as _exp
 from .. import _names
 from . import published as _paper
 from ..plant.robot import Robot
+from ..tuning.staged import derived_seed
 
 try:
     import tomllib
@@ -271,11 +272,6 @@ def reference_commands(config: Mapping[str, Any], case_name: str, robot: Robot) 
     }
 
 
-def _stage_seed(seed: int, robot: int, path: int, variant: int, stage: int) -> int:
-    # Distinct, stable seeds per tuning run and stage, derived from the one user seed.
-    return (int(seed) * 1_000_003 + robot * 100_003 + path * 10_007 + variant * 101 + stage) % 2**64
-
-
 def _case_record(res: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for w in _exp.WINDOWS:
@@ -317,7 +313,7 @@ def run_seed(
             for vi, (cname, training) in enumerate(_variants(proto, path, rspec["name"])):
                 spec = config["controllers"][cname]
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
-                seeds = [_stage_seed(seed, ri, pi, vi, k) for k in range(len(stages))]
+                seeds = [derived_seed(seed, robot=ri, path=pi, run=vi, stage=k) for k in range(len(stages))]
                 tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
                                        cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
                 cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))

@@ -15,13 +15,13 @@ INTEGRATIONS = ("heading_first", "euler")
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if not _checks.is_real(value):
         raise TypeError(f"{name} must be a number, got {_checks.shown(value)}")
     return float(value)
 
 
 def _pair(name: str, value: Any, n: int) -> tuple[float, ...]:
-    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+    if _checks.is_real(value):
         return (float(value),) * n
     try:
         items = tuple(value)

@@ -109,7 +109,7 @@ def _limit(name: str, value: Any) -> float:
     """A limit of the robot: None or +inf means none, otherwise finite and > 0."""
     if value is None:
         return math.inf
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if not _checks.is_real(value):
         raise TypeError(f"robot.{name} must be a number or None, got {value!r}")
     v = float(value)
     if math.isnan(v) or not v > 0:

@@ -140,14 +140,6 @@ def _core_controller(controller: Any) -> _core.Controller:
     raise TypeError(f"controller must be a fpid_core controller (FuzzyPID, PID, Kanayama), got {type(controller).__name__}")
 
 
-def _positive_bound(runaway_bound: Any) -> float:
-    if isinstance(runaway_bound, bool) or not isinstance(runaway_bound, (int, float, np.integer, np.floating)):
-        raise TypeError(f"runaway_bound must be a number, got {_checks.shown(runaway_bound)}")
-    if not runaway_bound > 0:
-        raise ValueError(f"runaway_bound must be > 0, got {_checks.shown(runaway_bound)}")
-    return float(runaway_bound)
-
-
 @dataclass(frozen=True)
 class SimulationResult:
     """The records and metrics of one rollout.
@@ -256,7 +248,7 @@ def simulate(
     rob = robot_for(robot, ref)
     p0 = _initial_pose(reference, ref, initial_pose)
     dist = _disturbance(disturbance, ref[:, 0])
-    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, _positive_bound(runaway_bound))
+    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, _checks.magnitude("runaway_bound", runaway_bound))
     return SimulationResult(
         t=d["t"],
         pose=d["pose"],
@@ -405,14 +397,10 @@ class PopulationCost:
         self.window = _window(window)
         self.smoothness = _weight("smoothness", smoothness)
         self.effort = _weight("effort", effort)
-        if isinstance(divergence_cost, bool) or not isinstance(divergence_cost, (int, float, np.integer, np.floating)):
-            raise TypeError(f"divergence_cost must be a number, got {_checks.shown(divergence_cost)}")
-        if not divergence_cost >= 0:
-            # A negative cost would make the tuner prefer controllers that diverge.
-            raise ValueError(f"divergence_cost must be >= 0 (inf: a diverged candidate is never chosen), got "
-                             f"{_checks.shown(divergence_cost)}")
-        self.divergence_cost = float(divergence_cost)
-        self.runaway_bound = _positive_bound(runaway_bound)
+        # A negative cost would make the tuner prefer controllers that diverge.
+        self.divergence_cost = _checks.magnitude("divergence_cost", divergence_cost,
+                                                 why=" (inf: a diverged candidate is never chosen)")
+        self.runaway_bound = _checks.magnitude("runaway_bound", runaway_bound)
         self.threads = _threads(threads)
         self._core = _core.PopulationCost(
             core_scenarios,

@@ -200,11 +200,7 @@ class Recipe:
         for field in ("offset_weight", "smoothness", "effort"):
             _checks.real(f"recipe {field}", getattr(self, field), minimum=0.0)
         for field, positive in (("divergence_cost", False), ("runaway_bound", True)):
-            v = getattr(self, field)
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or math.isnan(v) or v < 0 or (positive and not v > 0):
-                raise ValueError(f"recipe {field} must be a number {'> 0' if positive else '>= 0'} (inf allowed), "
-                                 f"got {_checks.shown(v)}")
+            _checks.magnitude(f"recipe {field}", getattr(self, field), positive=positive, why=" (inf allowed)")
 
     def to_record(self) -> dict[str, Any]:
         """A JSON-ready dict; :meth:`from_record` reads it back."""

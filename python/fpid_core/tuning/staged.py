@@ -37,9 +37,18 @@ from .parametrization import SearchBox, expand_gains
 # -- the staged search ---------------------------------------------------------------------------------------------
 
 
+def derived_seed(seed: int, robot: int = 0, path: int = 0, run: int = 0, stage: int = 0) -> int:
+    """A distinct, stable seed for one tuning run and stage, derived from the one user seed.
+
+    The paper's experiments index a run by path and controller (``run``), the protocol by robot, path and
+    variant; the multipliers are primes far enough apart that no two index tuples of those sizes collide.
+    """
+    return (int(seed) * 1_000_003 + robot * 100_003 + path * 10_007 + run * 101 + stage) % 2**64
+
+
 def stage_seeds(seed: int, n_stages: int) -> list[int]:
     """The seed of each stage of a staged run: ``seed`` for the first, a stream of its own for each other."""
-    return [seed] + [(seed * 1_000_003 + k) % 2**64 for k in range(1, n_stages)]
+    return [seed] + [derived_seed(seed, stage=k) for k in range(1, n_stages)]
 
 
 def gains_of(kind: str, parametrization: str, box: SearchBox, z: Any) -> np.ndarray:
