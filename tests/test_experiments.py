@@ -215,11 +215,11 @@ def test_the_settings_are_the_shipped_toml_files():
 
     from fpid_core.paper import experiments
 
-    tomllib = experiments.tomllib
+    from fpid_core._io import parse_toml
 
     for name in experiments.SETTINGS:
         text = resources.files("fpid_core.paper").joinpath(f"settings/{name}.toml").read_text()
-        shipped = tomllib.loads(text)
+        shipped = parse_toml(text, name)
         ours = DEFAULT["settings"][name]
         assert ours["stages"] == shipped["stages"] and ours["cost"] == shipped["cost"]
         assert ours["description"] == shipped["description"]

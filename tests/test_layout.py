@@ -68,7 +68,7 @@ def test_simulate_with_a_core_controller_warns_and_gives_the_same_run():
 # The data flow's order (docs/architecture.md): a module may import its own stage, the private helpers, and
 # stages of a lower rank only.
 RANK = {"trajectories": 1, "fuzzy": 1, "plant": 2, "control": 3, "rollout": 4, "optimize": 4, "tuning": 5,
-        "paper": 6, "report": 7, "plotting": 8, "cli": 9}
+        "paper": 6, "study": 6, "report": 7, "plotting": 8, "cli": 9}
 
 
 def _stage_imports():

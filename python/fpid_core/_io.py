@@ -5,11 +5,17 @@ from __future__ import annotations
 import math
 import os
 import secrets
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python < 3.11
+    import tomli as tomllib
 
 # Strict JSON has no NaN or Infinity, and a diverged run costs +inf: non-finite floats are stored as these
 # strings and decoded where a number is expected. Finite floats are written as their shortest repr, which
@@ -116,3 +122,11 @@ def _sync_folder(folder: Path) -> None:
         pass
     finally:
         os.close(dfd)
+
+
+def parse_toml(text: str, source: str, error: type[Exception] = ValueError) -> dict[str, Any]:
+    """TOML text as a dict; a syntax error becomes ``error("<source>: <what, at which line>")``."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise error(f"{source}: {e}") from None

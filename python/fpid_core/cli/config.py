@@ -42,7 +42,6 @@ import inspect
 import json
 import math
 import re
-import sys
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -50,12 +49,8 @@ from typing import Any
 
 import numpy as np
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised on Python < 3.11 only
-    import tomli as tomllib
 
-from .. import _names, trajectories
+from .. import _io, _names, trajectories
 from ..control import PID, FuzzyPID, Kanayama
 from ..plant.robot import Robot
 
@@ -583,11 +578,7 @@ def _read_csv(cfg: Config, path: Path) -> list[np.ndarray]:
 
 def loads(text: str, source: str = "<config>") -> Config:
     """Parse a configuration from TOML text."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: {exc}") from None
-    return Config(data, source)
+    return Config(_io.parse_toml(text, source, ConfigError), source)
 
 
 def load(path: str | Path) -> Config:

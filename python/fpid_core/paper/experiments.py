@@ -43,7 +43,6 @@ from __future__ import annotations
 import copy
 import difflib
 import math
-import sys
 import time
 from collections.abc import Callable, Mapping
 from importlib import resources
@@ -51,13 +50,9 @@ from typing import Any
 
 import numpy as np
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised on Python < 3.11 only
-    import tomli as tomllib
 
 from ..tuning import recipes as _recipes
-from .. import _names, trajectories
+from .. import _io, _names, trajectories
 from . import published as _paper
 from ..tuning.cost import scenario_costs
 from ..tuning.recipes import expand_gains
@@ -99,7 +94,7 @@ _PID_GAINS = _recipes.PID_GAINS
 
 
 def _read_toml(name: str) -> dict[str, Any]:
-    return tomllib.loads(resources.files(__package__).joinpath(name).read_text(encoding="utf-8"))
+    return _io.parse_toml(resources.files(__package__).joinpath(name).read_text(encoding="utf-8"), name)
 
 
 def _shipped() -> dict[str, Any]:

@@ -34,15 +34,11 @@ from typing import Any
 import numpy as np
 
 from . import experiments as _exp
-from .. import _names
+from .. import _io, _names
 from . import published as _paper
 from ..plant.robot import Robot
 from ..tuning.staged import derived_seed
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-    import tomli as tomllib
 
 __all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "upgrade", "verify"]
 
@@ -75,10 +71,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     """
     if text is None:
         text = resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8")
-    try:
-        proto = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"protocol: {e}") from None
+    proto = _io.parse_toml(text, "protocol")
     for key in proto:
         if key not in _TOP_KEYS:
             _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")

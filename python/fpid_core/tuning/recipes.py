@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _names
+from .. import _checks, _io, _names
 from ..rollout.simulate import CELL_SCALES, WINDOWS
 from . import options as _options
 # Re-exported: 0.1 had the parametrisation here (fpid_core.recipes.expand_gains, .SearchBox).
@@ -236,12 +236,8 @@ def _protocol_recipe() -> Recipe:
     # Read from protocol.toml, so the recipe is whatever `fpid reproduce` runs, never a copy of it.
     from importlib import resources
 
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-        import tomli as tomllib
-
-    proto = tomllib.loads(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"))
+    proto = _io.parse_toml(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
+                           "protocol.toml")
     cost, tuning = proto["cost"], proto["tuning"]
     return Recipe(
         name="protocol",

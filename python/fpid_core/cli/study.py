@@ -1,0 +1,76 @@
+"""`fpid study STUDY.toml`: a campaign of tunings and Monte Carlo evaluations on Dask (fpid_core.study)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from typing import Any
+
+from ._common import EXIT_INTERRUPTED, EXIT_OK, CommandError
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser("study", help="run a study (paths x controllers x optimizers x seeds, Monte Carlo) on Dask")
+    p.add_argument("spec", help="the study's TOML file (docs/study.md)")
+    p.add_argument("--out", default=None, help="results folder (default: ./<study name>)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="an existing Dask scheduler, e.g. tcp://host:8786 (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes of the local cluster (default: the cores; 0: run in this process)")
+    p.add_argument("--resume", action="store_true", help="continue the study in --out, skipping finished tasks")
+    p.set_defaults(func=run)
+
+
+def _client(args: argparse.Namespace) -> tuple[Any, Any]:
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as e:
+        raise CommandError(f"fpid study needs dask[distributed]: `pip install fpid[study]` ({e})") from None
+    if args.scheduler is not None:
+        try:
+            client = Client(args.scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as e:
+            raise CommandError(f"--scheduler {args.scheduler!r}: cannot reach it ({e})") from None
+        return client, None
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    # One thread per worker process: each task's rollouts run in C++, so processes are the parallelism.
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+    return Client(cluster), cluster
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study; print where its rows are."""
+    from tqdm import tqdm
+
+    from .. import study
+
+    spec = study.load(args.spec)  # refused before any worker starts
+    if args.workers is not None and args.workers < 0:
+        raise CommandError(f"--workers must be >= 0, got {args.workers}")
+    out = args.out if args.out is not None else spec.name
+    client = cluster = None
+    if args.scheduler is not None or args.workers != 0:
+        client, cluster = _client(args)
+        print(f"Dask dashboard: {client.dashboard_link}")
+    bar = tqdm(total=None, unit="task", desc=spec.name, leave=True)
+
+    def progress(done: int, total: int, key: str) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    try:
+        summary = study.run(spec, out, client=client, resume=args.resume, progress=progress)
+    except KeyboardInterrupt:
+        print(f"interrupted: finished tasks are kept in {out}; continue with --resume")
+        return EXIT_INTERRUPTED
+    finally:
+        bar.close()
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    print(f"{summary['ran']} task(s) run, {summary['skipped']} already done, {summary['failed_rows']} failed row(s); "
+          f"rows in {os.path.join(out, 'rows')} (pandas.read_parquet reads the folder), "
+          f"{summary['elapsed_s']:.1f} s")
+    return EXIT_OK

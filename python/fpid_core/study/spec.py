@@ -1,0 +1,327 @@
+"""A study's specification: the axes to cross, the robot, and the Monte Carlo block, read from TOML and checked.
+
+A study file::
+
+    name = "robustness"
+
+    [axes]
+    paths = ["infinity", "star", { path = "circle", radius = 1.0, speed = 0.2 }]
+    controllers = ["fuzzy_pid", "kanayama"]
+    optimizers = ["default", { optimizer = "pso", n = 10, generations = 20 }]
+    seeds = [0, 1, 2]
+
+    [robot]                      # keywords of fpid_core.Robot; default Robot()
+    wheel_speed_limit = 1.5
+
+    [tuning]
+    threads = 1                  # per task: the workers are the parallelism
+
+    [monte_carlo]
+    n = 200                      # perturbed evaluations of every tuned controller
+    seed = 7
+    batch = 50                   # evaluations per task
+    [monte_carlo.perturb]        # each a distribution: fixed / uniform [lo, hi] / normal [mean, std] / choice
+    start_lateral = { normal = [0.0, 0.05] }      # [m], to the left of the first reference pose
+    start_heading = { uniform = [-0.1, 0.1] }     # [rad]
+    disturbance_amplitude = { uniform = [0.0, 0.2] }   # [m/s] of A sin(w t) on both wheels
+    disturbance_frequency = { fixed = 2.0 }       # w [rad/s]
+    radius_scale = { normal = [1.0, 0.02] }       # true / nominal wheel radius, drawn per wheel
+    slip = { uniform = [0.0, 0.05] }              # per wheel
+    pose_noise_std = { uniform = [0.0, 0.01] }    # [m] and [rad]
+    delay_steps = { choice = [0, 1, 2] }
+
+Every table refuses unknown keys with the closest known one; every error names the key.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .. import _checks, _io, trajectories
+from ..plant.robot import Robot
+from ..tuning.options import OPTION_KINDS, check_stage
+from ..tuning.recipes import RECIPES
+from ..tuning.settings import CONTROLLERS
+
+
+#: The path builders a study names (keywords of each are its own: ``fpid_core.trajectories``).
+PATHS = ("infinity", "star", "circle", "line", "lissajous", "waypoints")
+#: The perturbations a Monte Carlo block may draw, and the nominal value of each.
+PERTURBATIONS = {
+    "start_lateral": 0.0,
+    "start_heading": 0.0,
+    "disturbance_amplitude": 0.0,
+    "disturbance_frequency": 2.0,
+    "radius_scale": 1.0,
+    "slip": 0.0,
+    "pose_noise_std": 0.0,
+    "delay_steps": 0,
+}
+#: Perturbations drawn once per wheel (left, right).
+PER_WHEEL = ("radius_scale", "slip")
+DISTRIBUTIONS = ("fixed", "uniform", "normal", "choice")
+_TOP = ("name", "axes", "robot", "tuning", "monte_carlo")
+_AXES = ("paths", "controllers", "optimizers", "seeds")
+_TUNING = ("threads",)
+_MONTE_CARLO = ("n", "seed", "batch", "perturb")
+
+
+class SpecError(ValueError):
+    """A study specification that cannot run; the message names the key."""
+
+
+def _fail(where: str, msg: str) -> None:
+    raise SpecError(f"study {where}: {msg}")
+
+
+def _known(where: str, table: Any, keys: Sequence[str]) -> Mapping[str, Any]:
+    if not isinstance(table, Mapping):
+        _fail(where, f"must be a table, got {_checks.shown(table)}")
+    for key in table:
+        if key not in keys:
+            close = difflib.get_close_matches(str(key), keys, n=1)
+            _fail(f"{where}.{key}" if where else key,
+                  f"unknown key; {'did you mean ' + repr(close[0]) + '?' if close else 'use ' + ', '.join(keys)}")
+    return table
+
+
+def _integer(where: str, value: Any, minimum: int) -> int:
+    try:
+        return _checks.integer(f"study {where}", value, minimum)
+    except (TypeError, ValueError) as e:
+        raise SpecError(str(e)) from None
+
+
+def _list(where: str, value: Any) -> list[Any]:
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence) or not value:
+        _fail(where, f"must be a non-empty list, got {_checks.shown(value)}")
+    return list(value)
+
+
+@dataclass(frozen=True)
+class PathSpec:
+    """One path of the study: a builder of :mod:`fpid_core.trajectories` and its keywords."""
+
+    path: str
+    options: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def label(self) -> str:
+        if not self.options:
+            return self.path
+        return self.path + "(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
+
+    def reference(self, dt: float) -> trajectories.Reference:
+        return getattr(trajectories, self.path)(dt=dt, **dict(self.options))
+
+
+@dataclass(frozen=True)
+class OptimizerSpec:
+    """A recipe by name, or one optimizer stage (``{"optimizer": "pso", "n": 10, ...}``) on the full gains."""
+
+    recipe: str | None = None
+    stage: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def label(self) -> str:
+        if self.recipe is not None:
+            return self.recipe
+        st = dict(self.stage)
+        return st["optimizer"] + "(" + ", ".join(f"{k}={v}" for k, v in self.stage if k != "optimizer") + ")"
+
+    def tune_keywords(self) -> dict[str, Any]:
+        if self.recipe is not None:
+            return {"recipe": self.recipe}
+        st = dict(self.stage)
+        return {"optimizer": st.pop("optimizer"), **st}
+
+
+@dataclass(frozen=True)
+class Distribution:
+    kind: str
+    args: tuple[Any, ...]
+
+    def draw(self, rng: Any) -> Any:
+        if self.kind == "fixed":
+            return self.args[0]
+        if self.kind == "uniform":
+            return float(rng.uniform(self.args[0], self.args[1]))
+        if self.kind == "normal":
+            return float(rng.normal(self.args[0], self.args[1]))
+        return self.args[int(rng.integers(len(self.args)))]
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A checked study: see the module notes for the file it is read from."""
+
+    name: str
+    paths: tuple[PathSpec, ...]
+    controllers: tuple[str, ...]
+    optimizers: tuple[OptimizerSpec, ...]
+    seeds: tuple[int, ...]
+    robot: tuple[tuple[str, Any], ...] = ()
+    threads: int = 1
+    mc_n: int = 0
+    mc_seed: int = 0
+    mc_batch: int = 50
+    perturb: tuple[tuple[str, Distribution], ...] = ()
+    source: Mapping[str, Any] | None = None
+
+    def make_robot(self) -> Robot:
+        return Robot(**dict(self.robot))
+
+    def canonical(self) -> str:
+        """The spec as canonical JSON (sorted keys): what a results folder is matched against on resume."""
+        return json.dumps(_io.jsonable(self.source or {}), sort_keys=True, separators=(",", ":"))
+
+    def digest(self) -> str:
+        return hashlib.sha256(self.canonical().encode()).hexdigest()
+
+
+def _path(where: str, value: Any) -> PathSpec:
+    if isinstance(value, str):
+        value = {"path": value}
+    if not isinstance(value, Mapping) or "path" not in value:
+        _fail(where, f"must be a path name or a table with `path`, got {_checks.shown(value)}")
+    name = value["path"]
+    if name not in PATHS:
+        close = difflib.get_close_matches(str(name), PATHS, n=1)
+        _fail(f"{where}.path", f"unknown path {name!r}; {'did you mean ' + repr(close[0]) + '?' if close else 'use ' + ', '.join(PATHS)}")
+    if "dt" in value:
+        _fail(f"{where}.dt", "the time step is the robot's: set it in [robot] dt")
+    spec = PathSpec(name, tuple(sorted((k, _plain(v)) for k, v in value.items() if k != "path")))
+    try:
+        spec.reference(0.1)
+    except (TypeError, ValueError) as e:
+        _fail(where, f"{spec.label}: {e}")
+    return spec
+
+
+def _plain(v: Any) -> Any:
+    # TOML arrays are lists; a spec is hashable and frozen, so they become tuples.
+    return tuple(_plain(x) for x in v) if isinstance(v, list) else v
+
+
+def _optimizer(where: str, value: Any) -> OptimizerSpec:
+    if isinstance(value, str):
+        if value not in RECIPES:
+            _fail(where, f"unknown recipe {value!r}; use {', '.join(RECIPES)} or a table with `optimizer`")
+        return OptimizerSpec(recipe=value)
+    if not isinstance(value, Mapping):
+        _fail(where, f"must be a recipe name or a table with `optimizer`, got {_checks.shown(value)}")
+    if "shrink" in value:
+        _fail(f"{where}.shrink", "a study's single optimizer searches the whole box")
+    try:
+        check_stage(value, where)
+    except (TypeError, ValueError) as e:
+        raise SpecError(f"study {e}") from None
+    order = ["optimizer", *OPTION_KINDS[value["optimizer"]]]
+    return OptimizerSpec(stage=tuple(sorted(value.items(), key=lambda kv: order.index(kv[0]))))
+
+
+def _distribution(where: str, name: str, value: Any) -> Distribution:
+    table = _known(where, value, DISTRIBUTIONS)
+    if len(table) != 1:
+        _fail(where, f"must name exactly one distribution ({', '.join(DISTRIBUTIONS)}), got {_checks.shown(value)}")
+    (kind, args), = table.items()
+    integer = name == "delay_steps"
+    if kind == "fixed":
+        args = [args]
+    elif kind == "choice":
+        args = _list(f"{where}.choice", args)
+    elif not isinstance(args, (list, tuple)) or len(args) != 2:
+        _fail(f"{where}.{kind}", f"must be [{'lo, hi' if kind == 'uniform' else 'mean, std'}], got {_checks.shown(args)}")
+    if integer and kind not in ("fixed", "choice"):
+        _fail(f"{where}.{kind}", "delay_steps is a whole number of samples: use fixed or choice")
+    checked = []
+    for k, a in enumerate(args):
+        if integer:
+            checked.append(_integer(f"{where}.{kind}[{k}]", a, 0))
+        else:
+            try:
+                checked.append(_checks.number(f"study {where}.{kind}[{k}]", a))
+            except (TypeError, ValueError) as e:
+                raise SpecError(str(e)) from None
+    if kind == "uniform" and not checked[0] <= checked[1]:
+        _fail(f"{where}.uniform", f"needs lo <= hi, got {checked}")
+    if kind == "normal" and checked[1] < 0:
+        _fail(f"{where}.normal", f"needs std >= 0, got {checked[1]}")
+    return Distribution(kind, tuple(checked))
+
+
+def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
+    """A checked :class:`StudySpec` from a parsed study table; :class:`SpecError` names the first bad key."""
+    _known("", data, _TOP)
+    name = data.get("name", Path(source).stem if source != "<study>" else "study")
+    if not isinstance(name, str) or not name:
+        _fail("name", f"must be a non-empty string, got {_checks.shown(name)}")
+    axes = _known("axes", data.get("axes"), _AXES) if "axes" in data else _fail("axes", "missing")
+    for key in _AXES:
+        if key not in axes:
+            _fail(f"axes.{key}", "missing")
+    paths = tuple(_path(f"axes.paths[{i}]", v) for i, v in enumerate(_list("axes.paths", axes["paths"])))
+    controllers = tuple(_list("axes.controllers", axes["controllers"]))
+    for i, c in enumerate(controllers):
+        if c not in CONTROLLERS:
+            _fail(f"axes.controllers[{i}]", f"unknown controller {c!r}; use {', '.join(CONTROLLERS)}")
+    optimizers = tuple(_optimizer(f"axes.optimizers[{i}]", v)
+                       for i, v in enumerate(_list("axes.optimizers", axes["optimizers"])))
+    seeds = tuple(_integer(f"axes.seeds[{i}]", s, 0) for i, s in enumerate(_list("axes.seeds", axes["seeds"])))
+    for what, values in (("paths", paths), ("controllers", controllers), ("optimizers", optimizers), ("seeds", seeds)):
+        if len(set(values)) != len(values):
+            _fail(f"axes.{what}", "names the same value twice")
+    robot = data.get("robot", {})
+    if not isinstance(robot, Mapping):
+        _fail("robot", f"must be a table of Robot keywords, got {_checks.shown(robot)}")
+    try:
+        Robot(**robot)
+    except (TypeError, ValueError) as e:
+        _fail("robot", str(e))
+    tuning = _known("tuning", data.get("tuning", {}), _TUNING)
+    threads = _integer("tuning.threads", tuning.get("threads", 1), 1)
+    mc = _known("monte_carlo", data.get("monte_carlo", {}), _MONTE_CARLO)
+    mc_n = _integer("monte_carlo.n", mc.get("n", 0), 0)
+    mc_seed = _integer("monte_carlo.seed", mc.get("seed", 0), 0)
+    mc_batch = _integer("monte_carlo.batch", mc.get("batch", 50), 1)
+    perturb = _known("monte_carlo.perturb", mc.get("perturb", {}), tuple(PERTURBATIONS))
+    dists = tuple((k, _distribution(f"monte_carlo.perturb.{k}", k, v)) for k, v in sorted(perturb.items()))
+    return StudySpec(name=name, paths=paths, controllers=controllers, optimizers=optimizers, seeds=seeds,
+                     robot=tuple(sorted((k, _plain(v)) for k, v in robot.items())), threads=threads, mc_n=mc_n,
+                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=dict(data))
+
+
+def loads(text: str, source: str = "<study>") -> StudySpec:
+    """The study of TOML text; :class:`SpecError` names the key (a syntax error: the line)."""
+    return parse(_io.parse_toml(text, source, SpecError), source)
+
+
+def load(path: str | Path) -> StudySpec:
+    """The study of a TOML file; :class:`SpecError` names the file and the key."""
+    p = Path(path)
+    if not p.is_file():
+        raise SpecError(f"study file {str(p)!r} does not exist or is not a regular file")
+    data = _io.parse_toml(p.read_text(encoding="utf-8"), str(p), SpecError)
+    try:
+        return parse(data, str(p))
+    except SpecError as e:
+        raise SpecError(f"{p}: {e}") from None
+
+
+def draw(spec: StudySpec, index: int) -> dict[str, Any]:
+    """Perturbation ``index`` of the study, ``{name: value}`` for the names it draws (per-wheel ones as pairs).
+
+    The same for every path, controller and optimizer (common random numbers: their distributions differ by
+    the controllers alone) and independent of how the evaluations are batched into tasks.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng([spec.mc_seed, index])
+    return {name: (dist.draw(rng), dist.draw(rng)) if name in PER_WHEEL else dist.draw(rng)
+            for name, dist in spec.perturb}

@@ -1,0 +1,187 @@
+"""The tasks of a study and what each computes: a tuning, or a batch of Monte Carlo evaluations.
+
+Tasks are coarse on purpose (a whole tuning, or ``batch`` rollouts), so the scheduler's overhead per task is
+small against its work. Each has a key derived from everything that decides its result (path, controller,
+optimizer, seed, robot; for a batch also the tuning it judges, the draws and its indices), so a study that
+is stopped and resumed re-runs exactly the tasks whose rows are missing. A task never raises: a failure
+(e.g. a perturbation the robot refuses, or a diverging configuration) becomes rows carrying the error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import _io
+from .._version import __version__
+from ..rollout.simulate import WINDOWS, simulate
+from ..tuning.records import build_controller
+from ..tuning.tuner import tune
+from .spec import PER_WHEEL, PERTURBATIONS, OptimizerSpec, PathSpec, StudySpec, draw
+
+CELLS = ("mse_x", "mse_y", "mse_theta", "mse_path")
+
+#: Every column of a study's rows and its type; a perturbation the study does not draw is null.
+COLUMNS: dict[str, str] = {
+    "study": "string", "task": "string", "kind": "string", "path": "string", "controller": "string",
+    "optimizer": "string", "seed": "int64", "evaluation": "int64", "mc_seed": "int64",
+    **{name: ("int64" if name == "delay_steps" else "float64")
+       for p in PERTURBATIONS for name in ((f"{p}_left", f"{p}_right") if p in PER_WHEEL else (p,))},
+    "diverged": "bool", **{f"{c}_{w}": "float64" for w in WINDOWS for c in CELLS}, "max_wheel_speed": "float64",
+    "wall_time_s": "float64", "fpid_version": "string", "error": "string",
+}
+
+
+def _key(*parts: Any) -> str:
+    text = json.dumps(_io.jsonable(parts), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+@dataclass(frozen=True)
+class TuneTask:
+    """One tuning: a path, a controller, an optimizer and a seed, on the study's robot."""
+
+    path: PathSpec
+    controller: str
+    optimizer: OptimizerSpec
+    seed: int
+    robot: tuple[tuple[str, Any], ...]
+
+    @property
+    def key(self) -> str:
+        return "t-" + _key("tune", self.path.path, self.path.options, self.controller, self.optimizer.recipe,
+                           self.optimizer.stage, self.seed, self.robot)
+
+    def axes(self) -> dict[str, Any]:
+        return {"path": self.path.label, "controller": self.controller, "optimizer": self.optimizer.label,
+                "seed": self.seed}
+
+
+@dataclass(frozen=True)
+class MonteCarloTask:
+    """Evaluations ``first .. first + count - 1`` of the tuned controller of ``tuning``."""
+
+    tuning: TuneTask
+    first: int
+    count: int
+    mc_seed: int
+    perturb: tuple[Any, ...]
+
+    @property
+    def key(self) -> str:
+        return "m-" + _key("mc", self.tuning.key, self.first, self.count, self.mc_seed,
+                           [(k, d.kind, d.args) for k, d in self.perturb])
+
+
+def plan(spec: StudySpec) -> list[tuple[TuneTask, list[MonteCarloTask]]]:
+    """Every tuning of the study (the axes crossed, in file order) with its Monte Carlo batches."""
+    out = []
+    for path in spec.paths:
+        for controller in spec.controllers:
+            for optimizer in spec.optimizers:
+                for seed in spec.seeds:
+                    t = TuneTask(path, controller, optimizer, seed, spec.robot)
+                    batches = [MonteCarloTask(t, first, min(spec.mc_batch, spec.mc_n - first), spec.mc_seed,
+                                              spec.perturb) for first in range(0, spec.mc_n, spec.mc_batch)]
+                    out.append((t, batches))
+    return out
+
+
+def _metrics(res: Any) -> dict[str, Any]:
+    row: dict[str, Any] = {"diverged": bool(res.diverged)}
+    for w in WINDOWS:
+        for c in CELLS:
+            row[f"{c}_{w}"] = float(res.metrics[w][c])
+    row["max_wheel_speed"] = float(res.metrics["after_first_update"]["max_wheel_speed"])
+    return row
+
+
+def _empty_metrics() -> dict[str, Any]:
+    return {"diverged": None, **{f"{c}_{w}": math.nan for w in WINDOWS for c in CELLS}, "max_wheel_speed": math.nan}
+
+
+def _perturbation_columns(p: dict[str, Any]) -> dict[str, Any]:
+    # A perturbation the study does not draw is null: the robot's (or the path's) own value applies.
+    row: dict[str, Any] = {}
+    for name in PERTURBATIONS:
+        v = p.get(name)
+        if name in PER_WHEEL:
+            row[f"{name}_left"], row[f"{name}_right"] = (None, None) if v is None else (float(v[0]), float(v[1]))
+        else:
+            row[name] = v
+    return row
+
+
+def _row(spec: StudySpec, task_key: str, t: TuneTask, kind: str, evaluation: int, p: dict[str, Any],
+         metrics: dict[str, Any], wall: float, error: str | None) -> dict[str, Any]:
+    return {"study": spec.name, "task": task_key, "kind": kind, **t.axes(), "evaluation": evaluation,
+            "mc_seed": spec.mc_seed if kind == "monte_carlo" else None, **_perturbation_columns(p), **metrics,
+            "wall_time_s": wall, "fpid_version": __version__, "error": error}
+
+
+def _error(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+def perturbed_run(spec: StudySpec, t: TuneTask, tuned: dict[str, Any], p: dict[str, Any], noise_seed: int) -> Any:
+    """One rollout of the tuned controller under the drawn perturbations ``p`` (``{}``: the tuning's own case)."""
+    robot = spec.make_robot()
+    changes: dict[str, Any] = {k: tuple(p[k]) for k in PER_WHEEL if k in p}
+    if "pose_noise_std" in p:
+        changes["pose_noise_std"] = float(p["pose_noise_std"])
+    if "delay_steps" in p:
+        changes["delay_steps"] = int(p["delay_steps"])
+    if changes:
+        robot = dataclasses.replace(robot, noise_seed=noise_seed, **changes)
+    ref = t.path.reference(robot.dt)
+    x0, y0, th0 = (ref.initial_pose if ref.initial_pose is not None else (ref.x[0], ref.y[0], ref.theta[0]))
+    lat = float(p.get("start_lateral", 0.0))
+    start = (x0 - math.sin(th0) * lat, y0 + math.cos(th0) * lat, th0 + float(p.get("start_heading", 0.0)))
+    a = float(p.get("disturbance_amplitude", 0.0))
+    w = float(p.get("disturbance_frequency", PERTURBATIONS["disturbance_frequency"]))
+    disturbance = None if a == 0.0 else np.repeat((a * np.sin(w * np.asarray(ref.t)))[:, None], 2, axis=1)
+    controller = build_controller(tuned["controller"], np.asarray(tuned["x"], dtype=float))
+    return simulate(ref, controller, robot, initial_pose=start, disturbance=disturbance)
+
+
+def run_tuning(spec: StudySpec, t: TuneTask) -> dict[str, Any]:
+    """Tune, then evaluate the tuned controller once unperturbed: ``{"tuned": ..., "rows": [one row]}``."""
+    t0 = time.perf_counter()
+    nominal: dict[str, Any] = {}
+    try:
+        ref = t.path.reference(spec.make_robot().dt)
+        res = tune(ref, t.controller, seed=t.seed, robot=spec.make_robot(), threads=spec.threads, progress=False,
+                   compare_baseline=False, **t.optimizer.tune_keywords())
+        tuned = {"x": [float(v) for v in res.x], "controller": res.settings["controller"], "fun": float(res.fun),
+                 "nfev": int(res.nfev), "message": res.message, "gain_names": list(res.gain_names)}
+        metrics = _metrics(perturbed_run(spec, t, tuned, nominal, 0))
+        error = None
+    except Exception as exc:  # a failed tuning is a row of the study, not the end of it
+        tuned, metrics, error = None, _empty_metrics(), _error(exc) + "\n" + traceback.format_exc(limit=3)
+    row = _row(spec, t.key, t, "nominal", -1, nominal, metrics, time.perf_counter() - t0, error)
+    return {"tuned": tuned, "rows": [row]}
+
+
+def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | None) -> dict[str, Any]:
+    """The batch's perturbed evaluations: one row each (a failed tuning's batch: rows with its error)."""
+    rows = []
+    for i in range(m.first, m.first + m.count):
+        t0 = time.perf_counter()
+        p = draw(spec, i)
+        if tuned is None:
+            metrics, error = _empty_metrics(), "the tuning of this controller failed (see its nominal row)"
+        else:
+            try:
+                metrics, error = _metrics(perturbed_run(spec, m.tuning, tuned, p, spec.mc_seed * 1_000_003 + i)), None
+            except Exception as exc:  # a perturbation the robot refuses, say
+                metrics, error = _empty_metrics(), _error(exc)
+        rows.append(_row(spec, m.key, m.tuning, "monte_carlo", i, p, metrics, time.perf_counter() - t0, error))
+    return {"rows": rows}

@@ -1,0 +1,224 @@
+"""fpid study: the spec's checks, identical rows serially / on a LocalCluster / on an external scheduler,
+resume after an interruption, failed tasks as rows, and a zero perturbation that reproduces the nominal cells."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pq = pytest.importorskip("pyarrow.parquet")
+distributed = pytest.importorskip("distributed")
+
+from fpid_core import study  # noqa: E402
+from fpid_core.cli.main import main  # noqa: E402
+from fpid_core.study import tasks  # noqa: E402
+
+SMALL = """
+name = "small"
+[axes]
+paths = [{ path = "circle", radius = 1.0, speed = 0.2, duration = 8.0 }, { path = "infinity", duration = 10.0 }]
+controllers = ["kanayama"]
+optimizers = [{ optimizer = "pso", n = 4, generations = 2 }]
+seeds = [0, 1]
+[monte_carlo]
+n = 5
+seed = 3
+batch = 2
+[monte_carlo.perturb]
+start_lateral = { normal = [0.0, 0.05] }
+disturbance_amplitude = { uniform = [0.0, 0.2] }
+radius_scale = { normal = [1.0, 0.02] }
+delay_steps = { choice = [0, 1] }
+"""
+
+
+def _rows(folder: Path) -> list[dict]:
+    rows = pq.read_table(folder / "rows").drop(["wall_time_s"]).to_pylist()
+    return sorted(rows, key=lambda r: (r["task"], r["evaluation"]))
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial") / "out"
+    summary = study.run(study.loads(SMALL), out)
+    assert summary["ran"] == summary["tasks"] == 2 * 2 * (1 + 3) and summary["failed_rows"] == 0
+    return out
+
+
+def test_rows_are_one_per_task_and_evaluation(serial):
+    rows = _rows(serial)
+    assert len(rows) == 4 * (1 + 5)
+    assert set(rows[0]) == set(study.COLUMNS) - {"wall_time_s"}
+    keys = [(r["path"], r["seed"], r["evaluation"]) for r in rows]
+    assert len(set(keys)) == len(keys)
+    # Common random numbers: evaluation i draws the same perturbation for every path and seed.
+    draws = {}
+    for r in rows:
+        if r["kind"] == "monte_carlo":
+            draws.setdefault(r["evaluation"], set()).add((r["start_lateral"], r["radius_scale_left"], r["delay_steps"]))
+    assert all(len(v) == 1 for v in draws.values()) and len(draws) == 5
+    nominal = [r for r in rows if r["kind"] == "nominal"]
+    assert all(r["start_lateral"] is None and r["mc_seed"] is None for r in nominal)
+
+
+def test_a_local_cluster_gives_the_same_rows_bit_for_bit(serial, tmp_path):
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
+            distributed.Client(cluster) as client:
+        study.run(study.loads(SMALL), tmp_path / "out", client=client)
+    assert _rows(tmp_path / "out") == _rows(serial)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def external_cluster():
+    dask = shutil.which("dask", path=os.path.dirname(sys.executable)) or shutil.which("dask")
+    if dask is None:
+        pytest.skip("the dask command is not installed")
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", address.rsplit(":", 1)[1],
+                               "--dashboard-address", ":0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    for _ in range(2):
+        procs.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--dashboard-address", ":0"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    try:
+        with distributed.Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address, procs
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+
+
+def test_an_external_scheduler_gives_the_same_rows_and_survives_a_killed_worker(serial, tmp_path, external_cluster):
+    address, procs = external_cluster
+    killed = []
+
+    def progress(done, total, key):
+        if done == 2 and not killed:  # SIGKILL one worker while tasks are still queued or running
+            procs[1].send_signal(signal.SIGKILL)
+            killed.append(key)
+
+    with distributed.Client(address, timeout="30s") as client:
+        study.run(study.loads(SMALL), tmp_path / "out", client=client, progress=progress)
+    assert killed and procs[1].wait(timeout=10) == -signal.SIGKILL
+    assert _rows(tmp_path / "out") == _rows(serial)
+
+
+def test_an_interrupted_study_resumes_without_losing_or_duplicating_a_row(serial, tmp_path):
+    out = tmp_path / "out"
+
+    def stop(done, total, key):
+        if done == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        study.run(study.loads(SMALL), out, progress=stop)
+    assert len(list((out / "rows").glob("*.parquet"))) == 5
+    with pytest.raises(ValueError, match="pass --resume"):
+        study.run(study.loads(SMALL), out)
+    summary = study.run(study.loads(SMALL), out, resume=True)
+    assert summary["skipped"] == 5 and summary["ran"] == summary["tasks"] - 5
+    assert _rows(out) == _rows(serial)
+
+
+def test_a_folder_of_another_study_is_refused(serial, tmp_path):
+    other = study.loads(SMALL.replace("seeds = [0, 1]", "seeds = [0, 2]"))
+    with pytest.raises(ValueError, match="holds the results of another study"):
+        study.run(other, serial, resume=True)
+    (tmp_path / "junk.txt").write_text("x")
+    with pytest.raises(ValueError, match="not empty and holds no study manifest"):
+        study.run(other, tmp_path)
+
+
+def test_a_failing_task_is_a_row_with_its_error_and_the_study_goes_on(tmp_path, monkeypatch):
+    real = tasks.tune
+
+    def flaky(reference, controller, **kw):
+        if kw["seed"] == 1:
+            raise RuntimeError("boom")
+        return real(reference, controller, **kw)
+
+    monkeypatch.setattr(tasks, "tune", flaky)
+    text = SMALL.replace("radius_scale = { normal = [1.0, 0.02] }", "radius_scale = { normal = [0.0, 1.0] }")
+    summary = study.run(study.loads(text), tmp_path / "out")
+    rows = _rows(tmp_path / "out")
+    assert summary["ran"] == summary["tasks"] and len(rows) == 24
+    failed = [r for r in rows if r["seed"] == 1]
+    assert all(r["error"] is not None for r in failed) and all(r["diverged"] is None for r in failed)
+    assert any("RuntimeError: boom" in r["error"] for r in failed if r["kind"] == "nominal")
+    # Radius scales drawn around 0: the robot refuses the negative ones by name, the others run.
+    mc = [r for r in rows if r["seed"] == 0 and r["kind"] == "monte_carlo"]
+    refused = [r for r in mc if r["error"] is not None]
+    assert refused and all("radius_scale" in r["error"] for r in refused)
+    assert all((r["radius_scale_left"] <= 0 or r["radius_scale_right"] <= 0) == (r["error"] is not None) for r in mc)
+
+
+@pytest.mark.parametrize("perturb", ["", "start_lateral = { fixed = 0.0 }\nradius_scale = { fixed = 1.0 }\n"
+                                         "pose_noise_std = { fixed = 0.0 }\ndelay_steps = { fixed = 0 }"])
+def test_a_zero_perturbation_reproduces_the_nominal_cells_exactly(tmp_path, perturb):
+    head, _ = SMALL.split("[monte_carlo.perturb]")
+    study.run(study.loads(head + "[monte_carlo.perturb]\n" + perturb), tmp_path / "out")
+    rows = _rows(tmp_path / "out")
+    cells = [c for c in study.COLUMNS if c.startswith("mse_")] + ["diverged", "max_wheel_speed"]
+    for r in rows:
+        nominal = next(n for n in rows if n["kind"] == "nominal" and (n["path"], n["seed"]) == (r["path"], r["seed"]))
+        assert [r[c] for c in cells] == [nominal[c] for c in cells]
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (("[axes]", "[axis]"), r"study axis: unknown key; did you mean 'axes'\?"),
+        (("controllers = [\"kanayama\"]", "controllers = []"), r"study axes.controllers: must be a non-empty list"),
+        (("controllers = [\"kanayama\"]", "controllers = [\"fuzzy\"]"), r"study axes.controllers\[0\]: unknown controller 'fuzzy'"),
+        (("path = \"circle\"", "path = \"cirle\""), r"study axes.paths\[0\].path: unknown path 'cirle'; did you mean 'circle'\?"),
+        (("radius = 1.0", "radius = -1.0"), r"study axes.paths\[0\]: circle\(.*\): radius must be > 0"),
+        (("n = 5", "n = -5"), r"study monte_carlo.n must be >= 0, got -5"),
+        (("n = 4, generations = 2", "n = 1, generations = 2"), r"study axes.optimizers\[0\]\.n must be >= 2, got 1"),
+        (("seeds = [0, 1]", "seeds = [0, 0]"), r"study axes.seeds: names the same value twice"),
+        (("{ uniform = [0.0, 0.2] }", "{ uniform = [0.2, 0.0] }"), r"disturbance_amplitude.uniform: needs lo <= hi"),
+        (("{ choice = [0, 1] }", "{ uniform = [0, 1] }"), r"delay_steps is a whole number of samples"),
+        (("start_lateral", "start_lateal"), r"monte_carlo.perturb.start_lateal: unknown key; did you mean 'start_lateral'\?"),
+    ],
+)
+def test_a_bad_spec_is_refused_before_any_work_naming_the_key(change, message):
+    old, new = change
+    assert old in SMALL
+    with pytest.raises(study.SpecError, match=message):
+        study.loads(SMALL.replace(old, new, 1))
+
+
+def test_the_cli_runs_resumes_reports_and_refuses_an_unreachable_scheduler(tmp_path, capsys):
+    spec = tmp_path / "small.toml"
+    spec.write_text(SMALL)
+    out = tmp_path / "out"
+    assert main(["study", str(spec), "--out", str(out), "--workers", "0"]) == 0
+    assert "16 task(s) run, 0 already done" in capsys.readouterr().out
+    assert main(["study", str(spec), "--out", str(out), "--workers", "0", "--resume"]) == 0
+    assert "0 task(s) run, 16 already done" in capsys.readouterr().out
+    assert main(["study-report", str(out), "--no-plot"]) == 0
+    text = capsys.readouterr().out
+    assert "| infinity(duration=10.0) | kanayama | pso(n=4, generations=2) | 2 | 0 |" in text
+    assert (out / "report.md").read_text() == text
+    t0 = time.perf_counter()
+    assert main(["study", str(spec), "--out", str(tmp_path / "x"), "--scheduler", f"tcp://127.0.0.1:{_free_port()}"]) == 1
+    assert "cannot reach it" in capsys.readouterr().err and time.perf_counter() - t0 < 60
+    assert not (tmp_path / "x").exists()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SMALL.replace("[axes]", "[axis]"))
+    assert main(["study", str(bad), "--workers", "0"]) == 1
+    assert "unknown key; did you mean 'axes'?" in capsys.readouterr().err
