@@ -222,3 +222,26 @@ def test_the_cli_runs_resumes_reports_and_refuses_an_unreachable_scheduler(tmp_p
     bad.write_text(SMALL.replace("[axes]", "[axis]"))
     assert main(["study", str(bad), "--workers", "0"]) == 1
     assert "unknown key; did you mean 'axes'?" in capsys.readouterr().err
+
+
+def test_a_user_path_from_a_samples_file_is_carried_by_content(tmp_path):
+    from fpid_core import trajectories
+
+    ref = trajectories.circle(1.0, 0.2, duration=6.0)
+    csv = tmp_path / "my_path.csv"
+    csv.write_text("t,x,y\n" + "".join(f"{t!r},{x!r},{y!r}\n" for t, x, y in zip(ref.t, ref.x, ref.y)))
+    text = SMALL.replace('{ path = "infinity", duration = 10.0 }', '{ path = "samples", file = "my_path.csv" }')
+    (tmp_path / "s.toml").write_text(text)
+    spec = study.load(tmp_path / "s.toml")
+    label = spec.paths[1].label
+    assert label.startswith("samples(file=my_path.csv, sha256=")
+    study.run(spec, tmp_path / "out")
+    rows = [r for r in _rows(tmp_path / "out") if r["path"] == label]
+    assert len(rows) == 2 * 6 and all(r["error"] is None for r in rows)
+    # Another file content is another study: its results folder is not reused.
+    csv.write_text(csv.read_text().replace("0.0,1.0,0.0", "0.0,1.0,0.001", 1))
+    with pytest.raises(ValueError, match="holds the results of another study"):
+        study.run(study.load(tmp_path / "s.toml"), tmp_path / "out", resume=True)
+    (tmp_path / "s.toml").write_text(text.replace("[axes]", "[robot]\ndt = 0.2\n[axes]"))
+    with pytest.raises(study.SpecError, match=r"axes.paths\[1\].file: my_path.csv is sampled every 0.1 s, not at the robot's dt = 0.2 s"):
+        study.load(tmp_path / "s.toml")

@@ -556,24 +556,9 @@ def _floats(cfg: Config, key: str, value: Any) -> list[float]:
 
 def _read_csv(cfg: Config, path: Path) -> list[np.ndarray]:
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise cfg.error("reference", "file", f"cannot read {path}: {exc}") from None
-    rows = []
-    for lineno, line in enumerate(text.splitlines(), 1):
-        line = line.split("#", 1)[0].strip()
-        if not line:
-            continue
-        try:
-            rows.append([float(v) for v in line.replace(";", ",").split(",")])
-        except ValueError:
-            if not rows:  # a header line
-                continue
-            raise cfg.error("reference", "file", f"{path}, line {lineno}: not a row of numbers: {toml_value(line)}") from None
-    widths = {len(r) for r in rows}
-    if not rows or len(widths) != 1 or not 3 <= widths.pop() <= 6:
-        raise cfg.error("reference", "file", f"{path}: expected rows of 3 to 6 numbers (t, x, y[, theta, v, omega])")
-    return list(np.asarray(rows, dtype=float).T)
+        return trajectories.read_sample_columns(path)
+    except ValueError as exc:
+        raise cfg.error("reference", "file", str(exc)) from None
 
 
 def loads(text: str, source: str = "<config>") -> Config:

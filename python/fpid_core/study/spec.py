@@ -37,11 +37,14 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import dataclasses
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from .. import _checks, _io, trajectories
 from ..plant.robot import Robot
@@ -51,7 +54,7 @@ from ..tuning.settings import CONTROLLERS
 
 
 #: The path builders a study names (keywords of each are its own: ``fpid_core.trajectories``).
-PATHS = ("infinity", "star", "circle", "line", "lissajous", "waypoints")
+PATHS = ("infinity", "star", "circle", "line", "lissajous", "waypoints", "samples")
 #: The perturbations a Monte Carlo block may draw, and the nominal value of each.
 PERTURBATIONS = {
     "start_lateral": 0.0,
@@ -110,6 +113,8 @@ class PathSpec:
 
     path: str
     options: tuple[tuple[str, Any], ...] = ()
+    # "samples": the file's columns, carried in the spec so that workers on other machines need no file.
+    columns: tuple[tuple[float, ...], ...] | None = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def label(self) -> str:
@@ -118,6 +123,8 @@ class PathSpec:
         return self.path + "(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
 
     def reference(self, dt: float) -> trajectories.Reference:
+        if self.columns is not None:
+            return trajectories.from_samples(*self.columns, name=dict(self.options)["file"])
         return getattr(trajectories, self.path)(dt=dt, **dict(self.options))
 
 
@@ -185,7 +192,7 @@ class StudySpec:
         return hashlib.sha256(self.canonical().encode()).hexdigest()
 
 
-def _path(where: str, value: Any) -> PathSpec:
+def _path(where: str, value: Any, base: Path, dt: float) -> PathSpec:
     if isinstance(value, str):
         value = {"path": value}
     if not isinstance(value, Mapping) or "path" not in value:
@@ -196,12 +203,34 @@ def _path(where: str, value: Any) -> PathSpec:
         _fail(f"{where}.path", f"unknown path {name!r}; {'did you mean ' + repr(close[0]) + '?' if close else 'use ' + ', '.join(PATHS)}")
     if "dt" in value:
         _fail(f"{where}.dt", "the time step is the robot's: set it in [robot] dt")
-    spec = PathSpec(name, tuple(sorted((k, _plain(v)) for k, v in value.items() if k != "path")))
+    if name == "samples":
+        spec = _samples(where, value, base, dt)
+    else:
+        spec = PathSpec(name, tuple(sorted((k, _plain(v)) for k, v in value.items() if k != "path")))
     try:
-        spec.reference(0.1)
+        spec.reference(dt)
     except (TypeError, ValueError) as e:
         _fail(where, f"{spec.label}: {e}")
     return spec
+
+
+def _samples(where: str, value: Mapping[str, Any], base: Path, dt: float) -> PathSpec:
+    _known(where, value, ("path", "file"))
+    file = value.get("file")
+    if not isinstance(file, str):
+        _fail(f"{where}.file", f"must name a samples file (rows t, x, y[, theta, v, omega]), got {_checks.shown(file)}")
+    try:
+        columns = trajectories.read_sample_columns(base / file)
+    except ValueError as e:
+        _fail(f"{where}.file", str(e))
+    steps = np.diff(columns[0])
+    if steps.size and not np.allclose(steps, dt, rtol=1e-9, atol=0.0):
+        _fail(f"{where}.file", f"{file} is sampled every {float(np.median(steps)):g} s, not at the robot's dt = "
+                               f"{dt:g} s ([robot] dt)")
+    data = tuple(tuple(float(v) for v in c) for c in columns)
+    digest = hashlib.sha256(json.dumps(data).encode()).hexdigest()[:16]
+    # The key and the label name the content, not just the file: an edited file is another path.
+    return PathSpec("samples", (("file", file), ("sha256", digest)), columns=data)
 
 
 def _plain(v: Any) -> Any:
@@ -266,7 +295,15 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     for key in _AXES:
         if key not in axes:
             _fail(f"axes.{key}", "missing")
-    paths = tuple(_path(f"axes.paths[{i}]", v) for i, v in enumerate(_list("axes.paths", axes["paths"])))
+    robot = data.get("robot", {})
+    if not isinstance(robot, Mapping):
+        _fail("robot", f"must be a table of Robot keywords, got {_checks.shown(robot)}")
+    try:
+        dt = Robot(**robot).dt
+    except (TypeError, ValueError) as e:
+        _fail("robot", str(e))
+    base = Path(source).parent if source != "<study>" else Path.cwd()
+    paths = tuple(_path(f"axes.paths[{i}]", v, base, dt) for i, v in enumerate(_list("axes.paths", axes["paths"])))
     controllers = tuple(_list("axes.controllers", axes["controllers"]))
     for i, c in enumerate(controllers):
         if c not in CONTROLLERS:
@@ -277,13 +314,6 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     for what, values in (("paths", paths), ("controllers", controllers), ("optimizers", optimizers), ("seeds", seeds)):
         if len(set(values)) != len(values):
             _fail(f"axes.{what}", "names the same value twice")
-    robot = data.get("robot", {})
-    if not isinstance(robot, Mapping):
-        _fail("robot", f"must be a table of Robot keywords, got {_checks.shown(robot)}")
-    try:
-        Robot(**robot)
-    except (TypeError, ValueError) as e:
-        _fail("robot", str(e))
     tuning = _known("tuning", data.get("tuning", {}), _TUNING)
     threads = _integer("tuning.threads", tuning.get("threads", 1), 1)
     mc = _known("monte_carlo", data.get("monte_carlo", {}), _MONTE_CARLO)
@@ -292,9 +322,11 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     mc_batch = _integer("monte_carlo.batch", mc.get("batch", 50), 1)
     perturb = _known("monte_carlo.perturb", mc.get("perturb", {}), tuple(PERTURBATIONS))
     dists = tuple((k, _distribution(f"monte_carlo.perturb.{k}", k, v)) for k, v in sorted(perturb.items()))
+    # The canonical spec names each path as parsed: a samples file by its content, so editing it changes the study.
+    source = {**data, "axes": {**axes, "paths": [{"path": p.path, **dict(p.options)} for p in paths]}}
     return StudySpec(name=name, paths=paths, controllers=controllers, optimizers=optimizers, seeds=seeds,
                      robot=tuple(sorted((k, _plain(v)) for k, v in robot.items())), threads=threads, mc_n=mc_n,
-                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=dict(data))
+                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=source)
 
 
 def loads(text: str, source: str = "<study>") -> StudySpec:
@@ -320,8 +352,6 @@ def draw(spec: StudySpec, index: int) -> dict[str, Any]:
     The same for every path, controller and optimizer (common random numbers: their distributions differ by
     the controllers alone) and independent of how the evaluations are batched into tasks.
     """
-    import numpy as np
-
     rng = np.random.default_rng([spec.mc_seed, index])
     return {name: (dist.draw(rng), dist.draw(rng)) if name in PER_WHEEL else dist.draw(rng)
             for name, dist in spec.perturb}

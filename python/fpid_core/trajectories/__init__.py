@@ -20,7 +20,7 @@ Conventions
 from .paths import HEADINGS, PAPER_START, ROBUST_START, circle, infinity, line, lissajous, star
 from .reference import COLUMNS, Reference
 from .spline import CubicSpline
-from .user import from_samples, from_waypoints
+from .user import from_samples, from_waypoints, read_sample_columns
 
 __all__ = [
     "COLUMNS",
@@ -35,5 +35,6 @@ __all__ = [
     "infinity",
     "line",
     "lissajous",
+    "read_sample_columns",
     "star",
 ]

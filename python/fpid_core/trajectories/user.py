@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import math
+import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -200,3 +203,36 @@ def from_waypoints(
         t, p[:, 0], p[:, 1], theta, np.full(t.size, speed), omega, initial_pose=initial_pose, name=name,
         waypoints=pts,
     )
+
+
+def read_sample_columns(path: str | os.PathLike) -> list[np.ndarray]:
+    """The columns of a samples file: rows of 3 to 6 numbers ``t, x, y[, theta, v, omega]``.
+
+    Commas or semicolons separate the numbers; ``#`` starts a comment; lines before the first row of numbers
+    may be a header. :func:`from_samples` makes the reference (``from_samples(*columns)``).
+
+    Raises
+    ------
+    ValueError
+        Naming the file (and the line) when it cannot be read or a row is not numbers of one width.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"cannot read {path}: {exc}") from None
+    rows = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        try:
+            rows.append([float(v) for v in line.replace(";", ",").split(",")])
+        except ValueError:
+            if not rows:  # a header line
+                continue
+            raise ValueError(f"{path}, line {lineno}: not a row of numbers: {json.dumps(line)}") from None
+    widths = {len(r) for r in rows}
+    if not rows or len(widths) != 1 or not 3 <= widths.pop() <= 6:
+        raise ValueError(f"{path}: expected rows of 3 to 6 numbers (t, x, y[, theta, v, omega])")
+    return list(np.asarray(rows, dtype=float).T)
