@@ -16,7 +16,7 @@ from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis,
 from .plant import Robot, paper_disturbance
 from .rollout import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
 from .trajectories import Reference
-from .tuning import RECIPES, Recipe, TuneResult, load_result, recipes, tune
+from .tuning import RECIPES, FitResult, Recipe, TuneResult, fit, load_result, recipes, tune
 
 # `fpid_core.recipes` is public (the recipe catalogue); its module lives in the tuning stage.
 _sys.modules.setdefault(__name__ + ".recipes", recipes)
@@ -24,6 +24,7 @@ _compat.install()
 
 __all__ = [
     "FIS",
+    "FitResult",
     "FuzzyPID",
     "Kanayama",
     "MembershipFunction",
@@ -40,6 +41,7 @@ __all__ = [
     "Variable",
     "__version__",
     "evaluate_population",
+    "fit",
     "fuzzy",
     "load_result",
     "optimize",

@@ -12,12 +12,14 @@ Stage 5 of the data flow: a rollout cost (:mod:`fpid_core.rollout`) searched by 
 - :mod:`.checkpoint`, :mod:`.container`: checkpoints; the checksummed JSON files results and checkpoints are.
 - :mod:`.progress`: the progress bar (tqdm).
 - :mod:`.result`: :class:`TuneResult` and :func:`load_result`.
+- :mod:`.fit`: a fuzzy system fitted to input-output data.
 - :mod:`.quality`: the check after tuning against a Kanayama baseline.
 - :mod:`.recipes`: the recipes and the staged optimizer run they share with the paper's experiments.
 """
 
 from . import recipes
 from .bounds import default_bounds
+from .fit import FitResult, fit
 from .recipes import RECIPES, Recipe
 from .result import TuneResult, load_result
 from .options import OPTIMIZERS
@@ -25,5 +27,6 @@ from .settings import CONTROLLERS
 from .tuner import tune
 
 __all__ = [
-    "CONTROLLERS", "OPTIMIZERS", "RECIPES", "Recipe", "TuneResult", "default_bounds", "load_result", "recipes", "tune",
+    "CONTROLLERS", "OPTIMIZERS", "RECIPES", "FitResult", "Recipe", "TuneResult", "default_bounds", "fit", "load_result",
+    "recipes", "tune",
 ]

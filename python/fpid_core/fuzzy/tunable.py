@@ -1,0 +1,243 @@
+"""Which numbers of a fuzzy system a search may change, within which bounds, tied how: :func:`tunable`.
+
+:func:`tunable` lists every membership-function parameter, every rule consequent and every rule weight of a
+:class:`~fpid_core.fuzzy.FIS` as a :class:`TunableParameter` (name, value, bounds, free or fixed). By default
+the MF parameters are free and the rules fixed. :meth:`Tunable.vector` reads the free, untied parameters of a
+system as a real vector and :meth:`Tunable.apply` writes such a vector back as a new system, so any optimizer
+over a box can search the fuzzy system itself. Rule consequents are searched as real numbers and rounded to
+term indices.
+
+Ties keep the search space small and every candidate a valid system:
+
+- :meth:`Tunable.share`: several parameters take the value of the first (e.g. one sigma for all sets);
+- :meth:`Tunable.symmetric`: the Gaussian sets of a variable mirrored about the middle of its range (centre
+  of set ``n-1-i`` = the mirror of set ``i``'s, the middle set's centre fixed) with one shared sigma;
+- ordered breakpoints: a candidate's triangle or trapezoid points are sorted, and Gaussian centres of a
+  variable kept in increasing order (``apply(..., order_centres=True)``, the default), so a search never
+  produces an invalid set or swaps the meaning of two linguistic terms.
+
+Names: ``input.E.NB.1`` (parameter 1 of set NB of input E, MATLAB's order: gaussmf ``[sigma, c]``),
+``rule.12.consequent.0``, ``rule.12.weight`` (rules counted from 0).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .fis import FIS, MembershipFunction, Rule, Variable
+
+#: Per MF type, which parameters are widths (searched in (0, span]); the others are positions in the range.
+_WIDTHS = {"gaussmf": (0,), "gauss2mf": (0, 2), "gbellmf": (0, 1)}
+_SLOPES = {"sigmf": (0,), "dsigmf": (0, 2), "psigmf": (0, 2)}
+# Parameters that must stay ordered within one set.
+_ORDERED = {"trimf", "trapmf", "smf", "zmf", "pimf"}
+
+
+@dataclasses.dataclass
+class TunableParameter:
+    """One number of a fuzzy system: its name, value, search bounds and whether the search may change it."""
+
+    name: str
+    value: float
+    lower: float
+    upper: float
+    free: bool = True
+
+
+class Tunable:
+    """The tunable parameters of one fuzzy system (see the module notes); made by :func:`tunable`."""
+
+    def __init__(self, fis: FIS, parameters: list[TunableParameter], where: list[tuple]) -> None:
+        self.fis = fis
+        self.parameters = parameters
+        self._where = where  # per parameter: ("mf", kind, var, mf, k) | ("consequent", rule, j) | ("weight", rule)
+        self._index = {p.name: i for i, p in enumerate(parameters)}
+        self._tie: dict[int, tuple[int, float, float]] = {}  # i -> (source, scale, offset): value = scale*src + offset
+
+    # -- choosing --------------------------------------------------------------------------------------
+    def __getitem__(self, name: str) -> TunableParameter:
+        return self.parameters[self._lookup(name)]
+
+    def _lookup(self, name: str) -> int:
+        if name not in self._index:
+            import difflib
+
+            close = difflib.get_close_matches(name, list(self._index), n=1)
+            raise KeyError(f"no tunable parameter {name!r}" + (f"; did you mean {close[0]!r}?" if close else ""))
+        return self._index[name]
+
+    def free(self, *patterns: str) -> Tunable:
+        """Free the parameters whose names start with any of ``patterns`` (e.g. ``"rule."``)."""
+        return self._set_free(patterns, True)
+
+    def fix(self, *patterns: str) -> Tunable:
+        """Fix the parameters whose names start with any of ``patterns`` (``"input.E"``: all of input E)."""
+        return self._set_free(patterns, False)
+
+    def _set_free(self, patterns: Sequence[str], free: bool) -> Tunable:
+        hits = [p for p in self.parameters if any(p.name.startswith(pat) for pat in patterns)]
+        if not hits:
+            raise KeyError(f"no tunable parameter starts with {', '.join(map(repr, patterns))}")
+        for p in hits:
+            p.free = free
+        return self
+
+    def share(self, *names: str) -> Tunable:
+        """The parameters ``names[1:]`` take the value of ``names[0]`` in every candidate."""
+        src = self._lookup(names[0])
+        for n in names[1:]:
+            self._tie[self._lookup(n)] = (src, 1.0, 0.0)
+        return self
+
+    def symmetric(self, kind: str, variable: str) -> Tunable:
+        """Mirror the Gaussian sets of a variable about the middle of its range and share one sigma."""
+        var = self._variable(kind, variable)
+        if not var.mfs or any(mf.type != "gaussmf" for mf in var.mfs):
+            raise ValueError(f"symmetric() needs a variable of gaussmf sets; {kind} {variable!r} has "
+                             f"{sorted({mf.type for mf in var.mfs})}")
+        mid = 0.5 * (var.range[0] + var.range[1])
+        names = [mf.name for mf in var.mfs]
+        n = len(names)
+        self.share(*[f"{kind}.{variable}.{m}.0" for m in names])
+        for i in range(n // 2):
+            # centre of set n-1-i = 2 mid - centre of set i
+            self._tie[self._lookup(f"{kind}.{variable}.{names[n - 1 - i]}.1")] = (
+                self._lookup(f"{kind}.{variable}.{names[i]}.1"), -1.0, 2.0 * mid)
+        if n % 2:
+            p = self[f"{kind}.{variable}.{names[n // 2]}.1"]
+            p.value, p.free = mid, False
+        return self
+
+    def _variable(self, kind: str, name: str) -> Variable:
+        if kind not in ("input", "output"):
+            raise ValueError(f"kind must be 'input' or 'output', got {kind!r}")
+        for v in (self.fis.inputs if kind == "input" else self.fis.outputs):
+            if v.name == name:
+                return v
+        raise KeyError(f"the system has no {kind} named {name!r}")
+
+    # -- the search space ------------------------------------------------------------------------------
+    def _searched(self) -> list[int]:
+        return [i for i, p in enumerate(self.parameters) if p.free and i not in self._tie]
+
+    @property
+    def names(self) -> list[str]:
+        """The names of the searched coordinates, in the order of :meth:`vector`."""
+        return [self.parameters[i].name for i in self._searched()]
+
+    def bounds(self) -> np.ndarray:
+        """The box of the searched coordinates, shape ``(n, 2)``."""
+        return np.array([[self.parameters[i].lower, self.parameters[i].upper] for i in self._searched()], dtype=float)
+
+    def vector(self, fis: FIS | None = None) -> np.ndarray:
+        """The searched coordinates of ``fis`` (default: the system this was made from)."""
+        values = self.parameters if fis is None else tunable(fis).parameters
+        if len(values) != len(self.parameters):
+            raise ValueError("fis does not have the structure this Tunable was made for")
+        return np.array([values[i].value for i in self._searched()], dtype=float)
+
+    def apply(self, x: Any, fis: FIS | None = None, *, order_centres: bool = True) -> FIS:
+        """A new system: ``fis`` (default the original) with the searched coordinates set to ``x``."""
+        base = self.fis if fis is None else fis
+        x = np.asarray(x, dtype=float).reshape(-1)
+        searched = self._searched()
+        if x.shape != (len(searched),):
+            raise ValueError(f"x must have {len(searched)} entries (Tunable.names), got shape {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError("x must be finite")
+        values = [p.value for p in self.parameters]
+        for i, v in zip(searched, x):
+            values[i] = float(v)
+        for i, (src, scale, offset) in self._tie.items():
+            values[i] = scale * values[src] + offset
+        return _rebuild(base, self._where, values, order_centres)
+
+
+def _mf_bounds(mf: MembershipFunction, k: int, lo: float, hi: float) -> tuple[float, float]:
+    span = hi - lo
+    if k in _WIDTHS.get(mf.type, ()):
+        return 1e-3 * span, span
+    if k in _SLOPES.get(mf.type, ()):
+        return -100.0 / span, 100.0 / span
+    if mf.type == "gbellmf" and k == 1:
+        return 0.1, 10.0
+    return lo, hi
+
+
+def tunable(fis: FIS) -> Tunable:
+    """Every MF parameter (free), rule consequent and rule weight (fixed) of ``fis`` (see the module notes).
+
+    Bounds: positions within the variable's range, widths in ``[1e-3, 1] x`` its span, slopes within
+    ``+-100 / span``; a consequent within ``[1, number of terms]``; a weight in ``[0, 1]``. Sugeno output
+    terms (``constant``, ``linear``) are free within ``+-10 x`` the output span.
+    """
+    if not isinstance(fis, FIS):
+        raise TypeError(f"fis must be a fpid_core.fuzzy.FIS, got {type(fis).__name__}")
+    params: list[TunableParameter] = []
+    where: list[tuple] = []
+    for kind, variables in (("input", fis.inputs), ("output", fis.outputs)):
+        for vi, var in enumerate(variables):
+            lo, hi = var.range
+            for mi, mf in enumerate(var.mfs):
+                for k, v in enumerate(mf.params):
+                    if mf.type in ("constant", "linear"):
+                        b = (-10.0 * (hi - lo + abs(v)), 10.0 * (hi - lo + abs(v)))
+                    else:
+                        b = _mf_bounds(mf, k, lo, hi)
+                    params.append(TunableParameter(f"{kind}.{var.name}.{mf.name}.{k}", float(v), *b))
+                    where.append(("mf", kind, vi, mi, k))
+    for r, rule in enumerate(fis.rules):
+        for j, c in enumerate(rule.consequent):
+            n_terms = len(fis.outputs[j].mfs)
+            # The term index is searched; a NOT (negative index) stays a NOT.
+            params.append(TunableParameter(f"rule.{r}.consequent.{j}", float(abs(c)), 1.0, float(max(n_terms, 1)),
+                                           False))
+            where.append(("consequent", r, j))
+        params.append(TunableParameter(f"rule.{r}.weight", float(rule.weight), 0.0, 1.0, False))
+        where.append(("weight", r))
+    return Tunable(fis, params, where)
+
+
+def _rebuild(fis: FIS, where: list[tuple], values: list[float], order_centres: bool) -> FIS:
+    mf_values: dict[tuple, dict[int, float]] = {}
+    consequents: dict[tuple[int, int], float] = {}
+    weights: dict[int, float] = {}
+    for w, v in zip(where, values):
+        if w[0] == "mf":
+            mf_values.setdefault(w[1:4], {})[w[4]] = v
+        elif w[0] == "consequent":
+            consequents[(w[1], w[2])] = v
+        else:
+            weights[w[1]] = v
+
+    def variables(kind: str, old: tuple[Variable, ...]) -> list[Variable]:
+        out = []
+        for vi, var in enumerate(old):
+            mfs = []
+            for mi, mf in enumerate(var.mfs):
+                p = [mf_values[(kind, vi, mi)][k] for k in range(len(mf.params))]
+                if mf.type in _ORDERED:
+                    p = sorted(p)
+                mfs.append(MembershipFunction(mf.name, mf.type, tuple(p)))
+            if order_centres and mfs and all(mf.type == "gaussmf" for mf in mfs):
+                centres = sorted(mf.params[1] for mf in mfs)
+                mfs = [MembershipFunction(mf.name, mf.type, (mf.params[0], c)) for mf, c in zip(mfs, centres)]
+            out.append(Variable(var.name, var.range, tuple(mfs)))
+        return out
+
+    rules = []
+    for r, rule in enumerate(fis.rules):
+        cons = tuple(0 if c == 0 else int(math.copysign(min(max(round(consequents[(r, j)]), 1),
+                                                            len(fis.outputs[j].mfs)), c))
+                     for j, c in enumerate(rule.consequent))
+        w = min(max(weights[r], 0.0), 1.0)
+        rules.append(Rule(rule.antecedent, cons, w if math.isfinite(w) else rule.weight, rule.connective))
+    return FIS(fis.name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
+               agg_method=fis.agg_method, defuzz=fis.defuzz, inputs=variables("input", fis.inputs),
+               outputs=variables("output", fis.outputs), rules=rules, clamp_inputs=fis.clamp_inputs,
+               no_fire_value=fis.no_fire_value)

@@ -1,0 +1,178 @@
+"""Fitting a fuzzy system to input-output data: :func:`fit`.
+
+The search runs over the coordinates a :class:`~fpid_core.fuzzy.Tunable` frees (MF parameters, and rule
+consequents and weights when freed) and minimises the mean squared error of the system's outputs:
+
+- ``method="least_squares"``: scipy's bounded trust-region least squares on the residuals, from the
+  starting system (local, a few hundred evaluations; it cannot move rounded rule consequents);
+- ``method="firefly"`` or ``"pso"``: the population search of :mod:`fpid_core.optimize` over the whole box
+  (global, rule consequents too), then (``polish=True``) the least-squares search from its best point, which
+  takes the last decades a population search does not.
+
+Each candidate system is evaluated in C++ on the whole data set at once; candidates are built in Python,
+one per evaluation (a few milliseconds each: the engine is compiled anew), so this fits data sets and
+systems of the paper's size in seconds, not large populations over many generations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from .. import _checks, optimize
+from ..fuzzy.fis import FIS
+from ..fuzzy.tunable import Tunable
+from ..fuzzy.tunable import tunable as _tunable
+
+METHODS = ("least_squares", "firefly", "pso")
+
+
+@dataclasses.dataclass(frozen=True)
+class FitResult:
+    """What :func:`fit` found: the fitted system, its coordinates and its errors."""
+
+    fis: FIS
+    x: np.ndarray
+    rmse: float
+    rmse_validation: float | None
+    nfev: int
+    history: np.ndarray
+    elapsed: float
+    message: str
+
+
+def _data(name: str, X: Any, y: Any, fis: FIS) -> tuple[np.ndarray, np.ndarray]:
+    X = _checks.float_array(f"{name} X", X)
+    y = _checks.float_array(f"{name} y", y)
+    if y.ndim == 1:
+        y = y[:, None]
+    if X.ndim != 2 or X.shape[1] != fis.n_inputs:
+        raise ValueError(f"{name} X must have shape (n, {fis.n_inputs}), got {X.shape}")
+    if y.shape != (X.shape[0], fis.n_outputs):
+        raise ValueError(f"{name} y must have shape ({X.shape[0]}, {fis.n_outputs}), got {y.shape}")
+    if X.shape[0] == 0:
+        raise ValueError(f"{name} X must hold at least one sample")
+    _checks.finite(f"{name} X", X)
+    _checks.finite(f"{name} y", y)
+    return X, y
+
+
+def _rmse(fis: FIS, X: np.ndarray, y: np.ndarray, samples: int, sampling: str) -> float:
+    pred = np.asarray(fis.evaluate(X, samples=samples, sampling=sampling, threads=1), dtype=float).reshape(y.shape)
+    return float(np.sqrt(np.mean((pred - y) ** 2)))
+
+
+def fit(
+    fis: FIS,
+    X: Any,
+    y: Any,
+    *,
+    tunable: Tunable | None = None,
+    method: str = "least_squares",
+    n: int = 20,
+    generations: int = 100,
+    seed: int = 0,
+    polish: bool = True,
+    max_polish_evals: int = 2000,
+    tol: float = 0.0,
+    X_validation: Any = None,
+    y_validation: Any = None,
+    samples: int = 101,
+    sampling: str = "linspace",
+    **options: Any,
+) -> FitResult:
+    """Fit ``fis`` to data: minimise the RMSE of its outputs on ``(X, y)`` over the free coordinates.
+
+    Parameters
+    ----------
+    fis : FIS
+        The starting system (also the structure: variables, sets, rule antecedents).
+    X, y : array_like, shapes (n, n_inputs) and (n,) or (n, n_outputs)
+    tunable : Tunable, optional
+        What may change (:func:`fpid_core.fuzzy.tunable`); default every MF parameter, rules fixed.
+    method : {"least_squares", "firefly", "pso"}
+        See the module notes.
+    n, generations, seed, **options
+        The population search's size, generations, seed and other options (:mod:`fpid_core.optimize`).
+    polish : bool
+        After a population search, the least-squares search from its best point (``max_polish_evals``).
+    tol : float
+        Stop the population search once the training RMSE is at most this (early stop). Default 0.
+    X_validation, y_validation : array_like, optional
+        Held-out data: its RMSE is reported, never searched on.
+    samples, sampling
+        The engine's output sampling (as :meth:`FIS.evaluate`).
+
+    Returns
+    -------
+    FitResult
+    """
+    if not isinstance(fis, FIS):
+        raise TypeError(f"fis must be a fpid_core.fuzzy.FIS, got {type(fis).__name__}")
+    X, y = _data("training", X, y, fis)
+    val = None
+    if (X_validation is None) != (y_validation is None):
+        raise ValueError("X_validation and y_validation go together")
+    if X_validation is not None:
+        val = _data("validation", X_validation, y_validation, fis)
+    tun = _tunable(fis) if tunable is None else tunable
+    if not isinstance(tun, Tunable):
+        raise TypeError(f"tunable must be a Tunable (fpid_core.fuzzy.tunable), got {type(tun).__name__}")
+    box = tun.bounds()
+    if box.shape[0] == 0:
+        raise ValueError("tunable_parameters frees nothing to fit")
+    method = _checks.choice("method", method, METHODS)
+    tol = _checks.real("tol", tol, minimum=0.0)
+    nfev = [0]
+
+    def one(z: np.ndarray) -> float:
+        nfev[0] += 1
+        try:
+            return _rmse(tun.apply(z, fis), X, y, samples, sampling)
+        except ValueError:  # a candidate the engine refuses costs the most
+            return math.inf
+
+    def residuals(z: np.ndarray) -> np.ndarray:
+        nfev[0] += 1
+        pred = np.asarray(tun.apply(z, fis).evaluate(X, samples=samples, sampling=sampling, threads=1))
+        return (pred.reshape(y.shape) - y).ravel()
+
+    def local(z0: np.ndarray, max_nfev: int) -> tuple[np.ndarray, str]:
+        from scipy.optimize import least_squares
+
+        r = least_squares(residuals, z0, bounds=(box[:, 0], box[:, 1]), method="trf", x_scale="jac",
+                          xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=int(max_nfev))
+        return np.clip(r.x, box[:, 0], box[:, 1]), r.message
+
+    t0 = time.perf_counter()
+    start = np.clip(tun.vector(), box[:, 0], box[:, 1])
+    history = np.zeros(0)
+    if method == "least_squares":
+        best_x, message = local(start, max_polish_evals)
+        best_f = one(best_x)
+    else:
+        run = optimize.firefly if method == "firefly" else optimize.pso
+
+        def stop(state: Any) -> bool:
+            return bool(state.fun <= tol)
+
+        res = run(lambda Z: np.array([one(z) for z in np.atleast_2d(Z)]), box, n=n, generations=generations,
+                  seed=seed, vectorized=True, callback=stop if tol > 0 else None, **options)
+        best_x, best_f, message = np.asarray(res.x, dtype=float), float(res.fun), res.message
+        history = np.asarray(res.history, dtype=float)
+        f0 = one(start)
+        if f0 < best_f:  # never worse than where it started
+            best_x, best_f = start, f0
+        if polish and math.isfinite(best_f) and best_f > tol and res.message != "interrupted":
+            z, how = local(best_x, max_polish_evals)
+            fz = one(z)
+            if fz < best_f:
+                best_x, best_f = z, fz
+            message = f"{message}; polished by least squares ({how})"
+    fitted = tun.apply(best_x, fis)
+    rmse_val = None if val is None else _rmse(fitted, *val, samples, sampling)
+    return FitResult(fitted, best_x, best_f, rmse_val, nfev[0], history, time.perf_counter() - t0, message)
