@@ -17,6 +17,9 @@ inline int resolve_threads(int threads, std::size_t work_items) {
 }
 
 // fn(begin, end) over contiguous chunks; the first exception thrown by any chunk is rethrown here.
+// A worker that cannot be started (std::system_error under RLIMIT_NPROC or an address-space limit, bad_alloc)
+// is not an error: its chunk runs on the calling thread instead. The chunks, and so every result written per
+// index, are the same whoever runs them; what fails is reported only when fn itself throws.
 template <class Fn>
 void parallel_for(std::size_t n, int threads, Fn&& fn) {
     const int t = resolve_threads(threads, n);
@@ -24,20 +27,30 @@ void parallel_for(std::size_t n, int threads, Fn&& fn) {
         fn(std::size_t{0}, n);
         return;
     }
-    std::vector<std::thread> pool;
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(t));
     const std::size_t chunk = (n + static_cast<std::size_t>(t) - 1) / static_cast<std::size_t>(t);
-    for (int i = 0; i < t; ++i) {
-        const std::size_t b = static_cast<std::size_t>(i) * chunk, e = std::min(n, b + chunk);
-        if (b >= e) break;
-        pool.emplace_back([&, i, b, e] {
-            try {
-                fn(b, e);
-            } catch (...) {
-                errors[static_cast<std::size_t>(i)] = std::current_exception();
-            }
-        });
+    const std::size_t chunks = (n + chunk - 1) / chunk;
+    // Allocated before any thread starts: once one runs, nothing here may throw before every worker is joined
+    // (a joinable std::thread destroyed by unwinding calls std::terminate).
+    std::vector<std::exception_ptr> errors(chunks);
+    std::vector<std::thread> pool;
+    pool.reserve(chunks);
+    auto run = [&](std::size_t i) {
+        const std::size_t b = i * chunk, e = std::min(n, b + chunk);
+        try {
+            fn(b, e);
+        } catch (...) {
+            errors[i] = std::current_exception();
+        }
+    };
+    std::size_t started = 0;
+    for (; started < chunks; ++started) {
+        try {
+            pool.emplace_back(run, started);
+        } catch (...) {
+            break;  // no more threads: the rest run here
+        }
     }
+    for (std::size_t i = started; i < chunks; ++i) run(i);
     for (auto& th : pool) th.join();
     for (auto& err : errors)
         if (err) std::rethrow_exception(err);
