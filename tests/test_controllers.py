@@ -292,7 +292,7 @@ def one_input_fis():
         (lambda: PID([0.0] * 17 + [math.inf]), ValueError, r"gains must be finite; gains\[17\]"),
         (lambda: Kanayama(kx=math.nan), ValueError, "kx must be finite"),
         (lambda: Kanayama(ky="1"), TypeError, "ky must be a number"),
-        (lambda: FuzzyPID("abc"), TypeError, "gains must be an array of numbers"),
+        (lambda: FuzzyPID("abc"), TypeError, "gains must be an array of real numbers"),
     ],
 )
 def test_bad_controller_arguments(make, exc, match):

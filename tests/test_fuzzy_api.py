@@ -251,9 +251,9 @@ def test_wrong_shapes_rejected(paper):
         paper.evaluate(0.5)
     with pytest.raises(ValueError, match=r"x must have shape \(2,\)"):
         paper.trace(np.zeros((2, 2)))
-    with pytest.raises(TypeError, match=r"X must be an array of numbers"):
+    with pytest.raises(TypeError, match=r"X must be an array of real numbers"):
         paper.evaluate("ab")
-    with pytest.raises(TypeError, match=r"X must be an array of numbers"):
+    with pytest.raises(TypeError, match=r"X must be an array of real numbers"):
         paper.evaluate([[1.0, 2.0], [3.0]])
 
 

@@ -10,6 +10,7 @@ robot), :mod:`.control` (controllers), :mod:`.rollout` (closed loop, costs), :mo
 import sys as _sys
 
 from . import _compat, fuzzy, optimize, trajectories
+from ._limits import Limits, current_limits, override_limits
 from ._version import __version__
 from .control import PID, FuzzyPID, Kanayama
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
@@ -26,6 +27,7 @@ __all__ = [
     "FIS",
     "FuzzyPID",
     "Kanayama",
+    "Limits",
     "MembershipFunction",
     "PID",
     "PopulationCost",
@@ -39,10 +41,12 @@ __all__ = [
     "TuneResult",
     "Variable",
     "__version__",
+    "current_limits",
     "evaluate_population",
     "fuzzy",
     "load_result",
     "optimize",
+    "override_limits",
     "paper_disturbance",
     "paper_flc",
     "read_fis",

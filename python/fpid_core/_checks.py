@@ -9,6 +9,8 @@ from typing import Any, Optional
 
 import numpy as np
 
+from . import _limits
+
 # A step count within this of an integer counts as that integer, so that duration=60, dt=0.1 (60/0.1 =
 # 599.99999999999989 in binary) gives 600 steps rather than 599.
 STEP_SLACK = 1e-9
@@ -55,7 +57,10 @@ def float_array(name: str, value: Any) -> np.ndarray:
     """Convert to a float64 array without silently dropping imaginary parts or accepting strings."""
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{name} must be an array of real numbers, got {value!r}")
-    arr = np.asarray(value)
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):  # a ragged nested list, an object numpy cannot read
+        raise TypeError(f"{name} must be an array of real numbers, got {type(value).__name__} {value!r:.80}") from None
     if np.iscomplexobj(arr):
         raise TypeError(f"{name} must be real, got a complex array")
     if not np.issubdtype(arr.dtype, np.number):
@@ -99,14 +104,22 @@ def strictly_increasing(name: str, t: np.ndarray) -> None:
         )
 
 
+def steps(span: float, step: float, what: str) -> int:
+    """``floor(span / step)`` up to STEP_SLACK, the number of whole steps of a path, refused before anything is
+    allocated when the path's samples (steps + 1) would pass the ``samples`` limit or the ratio overflows."""
+    ratio = span / step
+    _limits.check("samples", ratio + 1.0, f"the number of samples {what}")
+    return math.floor(ratio + STEP_SLACK)
+
+
 def time_grid(dt: Any, duration: Any) -> np.ndarray:
     """``t = k dt`` for ``k = 0..N``, ``N = floor(duration / dt)`` (up to STEP_SLACK)."""
     dt = positive("dt", dt)
     duration = positive("duration", duration)
-    steps = math.floor(duration / dt + STEP_SLACK)
-    if steps < 1:
+    n = steps(duration, dt, f"of duration={duration!r} at dt={dt!r}")
+    if n < 1:
         raise ValueError(f"duration={duration!r} is shorter than one time step dt={dt!r}")
-    return np.arange(steps + 1, dtype=np.float64) * dt
+    return np.arange(n + 1, dtype=np.float64) * dt
 
 
 def threads(value: Any) -> int:

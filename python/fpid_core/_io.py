@@ -5,11 +5,14 @@ from __future__ import annotations
 import math
 import os
 import secrets
+import stat
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from . import _limits
 
 # Strict JSON has no NaN or Infinity, and a diverged run costs +inf: non-finite floats are stored as these
 # strings and decoded where a number is expected. Finite floats are written as their shortest repr, which
@@ -116,3 +119,38 @@ def _sync_folder(folder: Path) -> None:
         pass
     finally:
         os.close(dfd)
+
+
+def read_regular(path: str | os.PathLike, what: str, size_limit: str | None = None) -> bytes:
+    """The bytes of ``path``, which must be a regular file (``what`` names it in messages).
+
+    A FIFO, a device or a folder is refused before anything is read: reading a FIFO blocks until some
+    writer appears, a device may never end. The file is opened non-blocking for the same reason (opening a
+    FIFO for reading waits for a writer). With ``size_limit`` (a name of :class:`fpid_core._limits.Limits`)
+    a larger file is refused from its size, and at most that many bytes are ever read.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    ValueError
+        If it is not a regular file, or larger than the limit.
+    """
+    p = os.fspath(path)
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{what} {p!r} does not exist") from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        kind = "folder" if stat.S_ISDIR(mode) else "FIFO" if stat.S_ISFIFO(mode) else "special file"
+        raise ValueError(f"{what} {p!r} is a {kind}, not a regular file")
+    with os.fdopen(fd, "rb") as f:
+        if size_limit is None:
+            return f.read()
+        limit = getattr(_limits.current_limits(), size_limit)
+        _limits.check(size_limit, os.fstat(fd).st_size, f"the size of {what} {p!r} in bytes")
+        data = f.read(limit + 1)  # a file that grows after the check
+        _limits.check(size_limit, len(data), f"the size of {what} {p!r} in bytes")
+        return data

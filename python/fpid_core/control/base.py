@@ -34,10 +34,7 @@ PID_GAIN_NAMES = tuple(f"{g}_{b}" for b in BLOCKS for g in ("kp", "ki", "kd"))
 
 
 def _gains(value: Any, n: int, shape2: tuple[int, int], who: str) -> np.ndarray:
-    try:
-        g = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{who}: gains must be an array of numbers, got {type(value).__name__}") from None
+    g = _checks.float_array(f"{who}: gains", value)
     if g.shape == shape2:
         g = g.reshape(-1)
     if g.shape != (n,):

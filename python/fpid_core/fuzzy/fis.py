@@ -9,8 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import _core
+from .. import _core, _limits
 from .._checks import choice as _choice
+from .._checks import float_array as _float_array
 from .._checks import number as _number
 from .._checks import threads as _threads
 
@@ -246,7 +247,11 @@ class FIS:
         self._defuzz = _choice("defuzz", defuzz, DEFUZZ_METHODS)
         self._inputs: tuple[Variable, ...] = ()
         self._outputs: tuple[Variable, ...] = ()
-        self._rules: tuple[Rule, ...] = ()
+        # A list, and the tuple `rules` shows built once per change: appending to a tuple copies it, which
+        # made building a system rule by rule quadratic.
+        self._rule_list: list[Rule] = []
+        self._rule_tuple: tuple[Rule, ...] | None = ()
+        self._n_mfs = 0
         self._clamp = bool(clamp_inputs)
         self._no_fire = None if no_fire_value is None else _number("no_fire_value", no_fire_value)
         self._engines: dict[tuple[int, str], _core.FuzzyEngine] = {}
@@ -267,7 +272,6 @@ class FIS:
     defuzz = property(lambda self: self._defuzz)
     inputs = property(lambda self: self._inputs, doc="Input variables (a tuple; use add_input to extend).")
     outputs = property(lambda self: self._outputs, doc="Output variables (a tuple; use add_output to extend).")
-    rules = property(lambda self: self._rules, doc="Rules (a tuple; use add_rule to extend).")
     clamp_inputs = property(lambda self: self._clamp)
     no_fire_value = property(lambda self: self._no_fire)
 
@@ -279,8 +283,19 @@ class FIS:
     def n_outputs(self) -> int:
         return len(self._outputs)
 
+    @property
+    def rules(self) -> tuple[Rule, ...]:
+        """Rules (a tuple; use add_rule to extend)."""
+        if self._rule_tuple is None:
+            self._rule_tuple = tuple(self._rule_list)
+        return self._rule_tuple
+
     def _changed(self) -> None:
         self._engines.clear()
+
+    def _count_mfs(self, added: int) -> None:
+        _limits.check("mfs", self._n_mfs + added, f"FIS '{self._name}': the number of membership functions")
+        self._n_mfs += added
 
     @staticmethod
     def _variable(var: Variable | str, range: tuple[float, float] | None, mfs: Iterable[MembershipFunction]) -> Variable:
@@ -294,7 +309,9 @@ class FIS:
         self, var: Variable | str, range: tuple[float, float] | None = None, mfs: Iterable[MembershipFunction] = ()
     ) -> FIS:
         """Append an input, given as a :class:`Variable` or as ``name, range, mfs``. Returns self."""
-        self._inputs += (self._variable(var, range, mfs),)
+        v = self._variable(var, range, mfs)
+        self._count_mfs(len(v.mfs))
+        self._inputs += (v,)
         self._changed()
         return self
 
@@ -302,7 +319,9 @@ class FIS:
         self, var: Variable | str, range: tuple[float, float] | None = None, mfs: Iterable[MembershipFunction] = ()
     ) -> FIS:
         """Append an output, given as a :class:`Variable` or as ``name, range, mfs``. Returns self."""
-        self._outputs += (self._variable(var, range, mfs),)
+        v = self._variable(var, range, mfs)
+        self._count_mfs(len(v.mfs))
+        self._outputs += (v,)
         self._changed()
         return self
 
@@ -315,6 +334,7 @@ class FIS:
         if not isinstance(index, int) or not 0 <= index < len(vars_):
             raise ValueError(f"index must be in [0, {len(vars_)}) for an {kind}, got {index!r}")
         v = vars_[index]
+        self._count_mfs(1)
         vars_[index] = Variable(v.name, v.range, v.mfs + (mf,))
         if kind == "input":
             self._inputs = tuple(vars_)
@@ -335,7 +355,9 @@ class FIS:
             if consequent is None:
                 raise ValueError("consequent is required when the rule is given as an antecedent")
             rule = Rule(tuple(rule), tuple(consequent), weight, connective)
-        self._rules += (rule,)
+        _limits.check("rules", len(self._rule_list) + 1, f"FIS '{self._name}': the number of rules")
+        self._rule_list.append(rule)
+        self._rule_tuple = None
         self._changed()
         return self
 
@@ -350,7 +372,7 @@ class FIS:
         s.defuzz = self._defuzz
         s.inputs = [v._to_core() for v in self._inputs]
         s.outputs = [v._to_core() for v in self._outputs]
-        s.rules = [r._to_core() for r in self._rules]
+        s.rules = [r._to_core() for r in self._rule_list]
         return s
 
     @classmethod
@@ -439,10 +461,7 @@ class FIS:
             or ``(n, n_outputs)``.
         """
         eng = self._engine(samples, sampling)
-        try:
-            x = np.asarray(X, dtype=float)
-        except (TypeError, ValueError):
-            raise TypeError(f"X must be an array of numbers, got {type(X).__name__}") from None
+        x = _float_array("X", X)
         if x.ndim == 1:
             y = eng.evaluate(x)
             return float(y[0]) if y.shape[0] == 1 else y
@@ -455,7 +474,7 @@ class FIS:
 
     def trace(self, x: Any, samples: int = 101, sampling: str = "linspace") -> Trace:
         """Fuzzified inputs, rule firing strengths and aggregated output sets for one evaluation."""
-        d = self._engine(samples, sampling).trace(np.asarray(x, dtype=float))
+        d = self._engine(samples, sampling).trace(_float_array("x", x))
         return Trace(
             input_memberships=[np.asarray(m) for m in d["input_memberships"]],
             firing_strengths=np.asarray(d["firing_strengths"]),
@@ -476,7 +495,7 @@ class FIS:
             self._defuzz,
             self._inputs,
             self._outputs,
-            self._rules,
+            self.rules,
             self._clamp,
             self._no_fire,
         )
@@ -500,5 +519,5 @@ class FIS:
         return (
             f"<FIS '{self._name}' {self._type}: {methods}\n"
             f"  inputs:\n{vars_(self._inputs)}\n  outputs:\n{vars_(self._outputs)}\n"
-            f"  rules: {len(self._rules)}>"
+            f"  rules: {len(self._rule_list)}>"
         )

@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .._io import atomic_write
+from .. import _limits
+from .._io import atomic_write, read_regular
 from .fis import (
     AGG_METHODS,
     AND_METHODS,
@@ -67,13 +68,18 @@ _MF_PARAMS = {
     "constant": "[k]",
 }
 _SUGENO_TERMS = ("constant", "linear")
-_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+# re.ASCII: Python's \d also matches other scripts' digits ("١"), which float() and int() would accept.
+_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _NONFINITE = re.compile(r"[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
-_HEADER = re.compile(r"\[\s*([A-Za-z]+)\s*(\d*)\s*\]")
+_HEADER = re.compile(r"\[\s*([A-Za-z]+)\s*(\d*)\s*\]", re.ASCII)
 _KEY = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
-_MF_KEY = re.compile(r"mf(\d+)")
+_MF_KEY = re.compile(r"mf(\d+)", re.ASCII)
+# A section or MF number longer than this is refused before int() (Python refuses over 4300 digits itself,
+# with a message that names no file or line); the MF limit is far below it anyway.
+_INDEX_DIGITS = 9
 _RULE = re.compile(r"(?P<ant>[^,():]*),(?P<cons>[^,():]*)\((?P<w>[^()]*)\)\s*:\s*(?P<conn>[^,():]*)")
 _COMMENT = "%#"
+_COMMENT_CHAR = re.compile("[%#]")
 
 
 class FisParseError(ValueError):
@@ -103,6 +109,9 @@ class FisParseError(ValueError):
 
 def _strip_comment(text: str) -> str:
     """The line without its ``%`` or ``#`` comment; comment characters inside single quotes are kept."""
+    if "'" not in text:  # the usual line, without a character loop in Python
+        m = _COMMENT_CHAR.search(text)
+        return text if m is None else text[: m.start()]
     quoted = False
     for k, ch in enumerate(text):
         if ch == "'":
@@ -149,6 +158,8 @@ def _lex(lines: Sequence[str]) -> list[_Section]:
                     raise FisParseError(f"unknown section {text!r} (expected [{kind.capitalize()}])", n)
                 index = 0
             elif kind in ("input", "output"):
+                if len(number) > _INDEX_DIGITS:
+                    raise FisParseError(f"section number {number[:20]}... ({len(number)} digits) is too large", n)
                 if not number or int(number) < 1:
                     raise FisParseError(f"section {text!r} needs a number from 1, e.g. [{kind.capitalize()}1]", n)
                 index = int(number)
@@ -307,6 +318,8 @@ def _variable(sec: _Section, n_inputs: int) -> _VarInfo:
     for low, e in sec.entries.items():
         m = _MF_KEY.fullmatch(low)
         if m:
+            if len(m.group(1)) > _INDEX_DIGITS:
+                raise FisParseError(f"{e.key[:22]}... ({len(m.group(1))} digits): the MF number is too large", e.line)
             k = int(m.group(1))
             if k in mf_entries:  # MF1 and MF01
                 raise FisParseError(f"{e.key} repeats {mf_entries[k].key} (line {mf_entries[k].line})", e.line)
@@ -394,8 +407,19 @@ def _locate(
 
 
 def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS:
+    _limits.check("fis_bytes", len(text), "the length of the .fis text in characters")
     lines = text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    longest = max(range(len(lines)), key=lambda k: len(lines[k]))
+    try:
+        _limits.check("fis_line", len(lines[longest]), "the length of this line in characters")
+    except ValueError as e:
+        raise FisParseError(str(e), longest + 1) from None
     sections = _lex(lines)
+    mf_keys = [e.line for s in sections if s.kind in ("input", "output") for k, e in s.entries.items() if _MF_KEY.fullmatch(k)]
+    try:
+        _limits.check("mfs", len(mf_keys), "the number of membership functions")
+    except ValueError as e:
+        raise FisParseError(str(e), mf_keys[0]) from None
     last_line = max(1, len(lines) - (lines[-1] == ""))
     system = [s for s in sections if s.kind == "system"]
     if not system:
@@ -447,6 +471,10 @@ def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS:
     inputs = [v.variable for v in infos["input"]]
     outputs = [v.variable for v in infos["output"]]
     rs = rules_sec[0]
+    try:
+        _limits.check("rules", len(rs.rows), "the number of rules")
+    except ValueError as e:
+        raise FisParseError(str(e), rs.line) from None
     rules = [_rule(t, n, inputs, outputs) for t, n in rs.rows]
     nr = sys_.entries.get("numrules")
     if nr is not None and _count(nr) != len(rules):
@@ -531,7 +559,7 @@ def read_fis(path: str | os.PathLike, *, clamp_inputs: bool = False, no_fire_val
     Latin-1 (what MATLAB writes on many Windows systems).
     """
     clamp, no_fire = _options(clamp_inputs, no_fire_value)
-    data = Path(path).read_bytes()
+    data = read_regular(path, ".fis file", "fis_bytes")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:

@@ -27,7 +27,7 @@ from typing import Any, Callable, Optional, Union
 
 import numpy as np
 
-from .. import _checks, _core
+from .. import _checks, _core, _limits
 
 __all__ = ["BUILTIN_FUNCTIONS", "OptimizeResult", "benchmark_function", "firefly", "pso"]
 
@@ -388,6 +388,7 @@ def pso(
 def _run(name: str, fun: Any, lo: Any, hi: Any, seed: int, vectorized: Any, callback: Any, resume: Any,
          options: dict) -> OptimizeResult:
     """The optimizer ``name`` of the core on checked arguments, its settings recorded for resume and results."""
+    _limits.check("population", options["n"], f"n (the {name} population per generation)")
     settings = _settings(name, lo, hi, seed, **options)
     raw = getattr(_core, name)(
         fun,

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _core, _names
+from .. import _checks, _core, _limits, _names
 from .._checks import threads as _threads
 from ..control import Controller, FuzzyPID
 from ..plant.robot import Robot, paper_disturbance
@@ -52,9 +52,10 @@ def reference_array(reference: Any) -> np.ndarray:
     ndarray, shape (N+1, 6)
     """
     if isinstance(reference, np.ndarray):
-        a = np.asarray(reference, dtype=float)
+        a = _checks.float_array("reference", reference)
         if a.ndim != 2 or a.shape[1] != 6:
             raise ValueError(f"reference array must have shape (N+1, 6) [t x y theta v omega], got {a.shape}")
+        _limits.check("samples", a.shape[0], "the number of reference samples")
         return np.ascontiguousarray(a)
     cols = []
     for name in _REFERENCE_FIELDS:
@@ -63,10 +64,7 @@ def reference_array(reference: Any) -> np.ndarray:
                 f"reference must have attributes {', '.join(_REFERENCE_FIELDS)}; "
                 f"{type(reference).__name__} has no '{name}'"
             )
-        try:
-            c = np.asarray(getattr(reference, name), dtype=float)
-        except (TypeError, ValueError):
-            raise TypeError(f"reference.{name} must be an array of numbers") from None
+        c = _checks.float_array(f"reference.{name}", getattr(reference, name))
         if c.ndim != 1:
             raise ValueError(f"reference.{name} must be 1-d, got shape {c.shape}")
         cols.append(c)
@@ -76,6 +74,7 @@ def reference_array(reference: Any) -> np.ndarray:
             "reference arrays must have equal lengths, got "
             + ", ".join(f"{n}={m}" for n, m in zip(_REFERENCE_FIELDS, lengths))
         )
+    _limits.check("samples", lengths[0], "the number of reference samples")
     return np.column_stack(cols)
 
 
@@ -86,10 +85,7 @@ def _initial_pose(reference: Any, ref: np.ndarray, initial_pose: Any) -> np.ndar
         if ref.shape[0] == 0:
             raise ValueError("reference must have at least 2 samples, got 0")
         return ref[0, 1:4].copy()
-    try:
-        p = np.asarray(initial_pose, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"initial_pose must be (x, y, theta), got {initial_pose!r}") from None
+    p = _checks.float_array("initial_pose", initial_pose)
     if p.shape != (3,):
         raise ValueError(f"initial_pose must be (x, y, theta), got shape {p.shape}")
     if not np.all(np.isfinite(p)):
@@ -107,10 +103,7 @@ def _disturbance(disturbance: Any, t: np.ndarray) -> np.ndarray | None:
         disturbance = paper_disturbance
     if callable(disturbance):
         disturbance = disturbance(t)
-    try:
-        d = np.asarray(disturbance, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("disturbance must be an array of numbers") from None
+    d = _checks.float_array("disturbance", disturbance)
     n = t.shape[0]
     if d.shape == (n,):
         d = np.column_stack([d, d])
@@ -438,10 +431,7 @@ class PopulationCost:
 
         ``threads`` overrides the value given at construction.
         """
-        try:
-            g = np.asarray(gains, dtype=float)
-        except (TypeError, ValueError):
-            raise TypeError("gains must be an array of numbers") from None
+        g = _checks.float_array("gains", gains)
         if g.ndim == 1 and g.shape[0] == self.n_gains:
             raise ValueError(
                 f"gains must have shape (n, {self.n_gains}); got a single row of shape {g.shape} (use gains[None, :])"

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks
+from .. import _checks, _limits
 from .spline import CubicSpline
 
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
@@ -88,6 +88,7 @@ class Reference:
         size = cols["t"].size
         if size < 2:
             raise ValueError(f"Reference: 't' needs at least 2 samples, got {size}")
+        _limits.check("samples", size, "Reference: the number of samples")
         for field, arr in cols.items():
             if arr.size != size:
                 raise ValueError(f"Reference: {field!r} has length {arr.size}, expected {size} (the length of 't')")
@@ -235,7 +236,7 @@ class Reference:
         recompute it. To get the chord heading at another step, call the builder with that ``dt``.
         """
         dt = _checks.positive("dt", dt)
-        steps = math.floor(self.duration / dt + _checks.STEP_SLACK)
+        steps = _checks.steps(self.duration, dt, f"of the resampled reference (duration {self.duration!r}, dt={dt!r})")
         if steps < 1:
             raise ValueError(f"dt={dt!r} is longer than the reference duration {self.duration!r}")
         t_new = self._t[0] + np.arange(steps + 1) * dt

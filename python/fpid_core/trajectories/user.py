@@ -178,7 +178,7 @@ def from_waypoints(
         )
     table_s = np.concatenate([[0.0], np.cumsum(_arc_length(spline, table_u[:-1], table_u[1:]))])
     length = float(table_s[-1])
-    steps = math.floor(length / (speed * dt) + _checks.STEP_SLACK)
+    steps = _checks.steps(length, speed * dt, f"along the {length:.6g} m path at speed*dt = {speed * dt:.6g} m")
     if steps < 1:
         raise ValueError(f"the path is {length:.6g} m long, shorter than one step speed*dt = {speed * dt:.6g} m")
     s = np.minimum(np.arange(steps + 1) * (speed * dt), length)
