@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
 import os
 import secrets
+import socket
 import stat
+import time
+from collections.abc import Iterator
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -42,6 +47,12 @@ def jsonable(obj: Any, where: str = "value") -> Any:
     if isinstance(obj, os.PathLike):
         return os.fspath(obj)
     raise TypeError(f"{where} is not JSON-ready: {type(obj).__name__} {obj!r}")
+
+
+def dumps_json(obj: Any, indent: int | None = None, where: str = "value") -> str:
+    """The one way fpid writes a JSON file: strict JSON (no ``NaN`` / ``Infinity``, which most JSON readers
+    refuse), non-finite floats as the strings of :data:`NONFINITE`, and a final newline."""
+    return json.dumps(jsonable(obj, where), indent=indent, allow_nan=False) + "\n"
 
 
 def decode_nonfinite(obj: Any) -> Any:
@@ -154,3 +165,92 @@ def read_regular(path: str | os.PathLike, what: str, size_limit: str | None = No
         data = f.read(limit + 1)  # a file that grows after the check
         _limits.check(size_limit, len(data), f"the size of {what} {p!r} in bytes")
         return data
+
+
+def read_json(path: str | os.PathLike, what: str) -> Any:
+    """The JSON document in the regular file ``path`` (see :func:`read_regular`), non-finite strings kept.
+
+    Raises
+    ------
+    ValueError
+        ``"<what> '<path>' is corrupt: ..."`` if it is not UTF-8 JSON or nests deeper than the ``json_depth``
+        limit (the readers that walk it recurse: a deep document was a RecursionError traceback).
+    """
+    p = os.fspath(path)
+    raw = read_regular(p, what)
+    try:
+        doc = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise ValueError(f"{what} {p!r} is corrupt: not valid JSON ({e})") from None
+    except RecursionError:
+        doc = None
+        depth = math.inf
+    else:
+        depth = _depth(doc)
+    limit = _limits.current_limits().json_depth
+    if depth > limit:
+        raise ValueError(f"{what} {p!r} is corrupt: nested deeper than {limit} levels (json_depth)")
+    return doc
+
+
+def _depth(doc: Any) -> int:
+    """Nesting depth of a parsed JSON document, without recursion."""
+    deepest, stack = 0, [(doc, 1)]
+    while stack:
+        obj, d = stack.pop()
+        deepest = max(deepest, d)
+        items = obj.values() if isinstance(obj, dict) else obj if isinstance(obj, list) else ()
+        stack.extend((v, d + 1) for v in items if isinstance(v, (dict, list)))
+    return deepest
+
+
+def clean_temporaries(folder: str | os.PathLike, name: str) -> list[Path]:
+    """Remove the temporary files :func:`atomic_write` leaves for ``folder / name`` when its writer is killed.
+
+    Only safe while no other writer of that file runs: call it holding the folder's :func:`folder_lock`.
+    """
+    removed = []
+    for tmp in Path(folder).glob(f".{name}.*.tmp"):
+        try:
+            tmp.unlink()
+            removed.append(tmp)
+        except FileNotFoundError:
+            pass
+    return removed
+
+
+class FolderInUse(OSError):
+    """Another live process holds the output folder's lock."""
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | os.PathLike, command: str) -> Iterator[Path]:
+    """Hold an exclusive lock on an output folder for the ``with`` block; FolderInUse names the holder.
+
+    The lock is ``flock`` on ``<folder>/.fpid.lock``, which records who holds it. The kernel releases it
+    when its holder exits, however it exits, so the lock of a killed process is simply taken over; the file
+    itself stays. Where ``fcntl`` does not exist (Windows) the folder is not locked.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield Path(folder)
+        return
+    lock = Path(folder) / ".fpid.lock"
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 4096, 0).decode("utf-8", "replace").strip() or "another process"
+            raise FolderInUse(
+                f"{os.fspath(folder)} is in use by {holder} (lock file {os.fspath(lock)}); wait for it to finish "
+                "or write to another folder"
+            ) from None
+        stamp = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime())
+        text = f"{command} (pid {os.getpid()} on {socket.gethostname()}, since {stamp})\n".encode()
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, text, 0)
+        yield lock
+    finally:
+        os.close(fd)  # releases the lock

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -36,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     import math
 
     from ..paper import experiments
-    from .._io import atomic_write_text, jsonable
+    from .._io import atomic_write_text, dumps_json
     from ..rollout.bound import open_loop_bound
     from ..plant.robot import Robot
 
@@ -77,6 +76,6 @@ def run(args: argparse.Namespace) -> int:
         payload = {"version": __version__, "command": "fpid bound", "options": {
             k: getattr(args, k) for k in ("case", "integration", "wheel_speed_limit", "wheel_accel_limit", "window",
                                           "starts", "seed", "max_nfev")}, "cases": results}
-        atomic_write_text(args.out, json.dumps(jsonable(payload), indent=2) + "\n")
+        atomic_write_text(args.out, dumps_json(payload, indent=2))
         print(f"wrote {args.out}", file=sys.stderr)
     return EXIT_OK

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -82,10 +81,10 @@ def run(args: argparse.Namespace) -> int:
 
 def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, Path]:
     from .. import report
-    from .._io import atomic_write_text, jsonable
+    from .._io import atomic_write_text, dumps_json
 
     out.mkdir(parents=True, exist_ok=True)
-    js = atomic_write_text(out / "results.json", json.dumps(jsonable(results), indent=1) + "\n")
+    js = atomic_write_text(out / "results.json", dumps_json(results, indent=1))
     md = atomic_write_text(out / "results.md", report.protocol_markdown(results) + "\n")
     return js, md
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +22,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Simulate the nominal case and every [[scenario]] of a configuration; write simulation.json and figures."""
     from . import config as cfgmod
-    from .._io import atomic_write_text, jsonable
+    from .._io import atomic_write_text, dumps_json
     from ..rollout.simulate import simulate
 
     cfg = cfgmod.load(args.config)
@@ -49,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
                         "metrics": runs[name].metrics}
                  for name, sc in scenarios},
     }
-    atomic_write_text(out / "simulation.json", json.dumps(jsonable(payload), indent=2))
+    atomic_write_text(out / "simulation.json", dumps_json(payload, indent=2))
     if not args.no_plots:
         from .. import plotting
 

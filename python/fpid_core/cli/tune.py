@@ -22,7 +22,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Tune the controller of a configuration file; Ctrl-C keeps the best so far."""
     from . import config as cfgmod
-    from ..tuning import tune
+    from .._io import FolderInUse, clean_temporaries, folder_lock
 
     cfg = cfgmod.load(args.config)
     ref = cfg.reference()
@@ -32,6 +32,22 @@ def run(args: argparse.Namespace) -> int:
     kwargs = {**options, **cfg.controller_options(), "robot": robot, "seed": cfg.seed, "threads": cfg.threads}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    # One writer per folder: a second `fpid tune` into it replaced result.json and checkpoint.json silently.
+    try:
+        with folder_lock(out, "fpid tune"):
+            # Holding the lock, no writer of ours is alive: what a killed one left behind can go.
+            for written in ("checkpoint.json", "result.json"):
+                clean_temporaries(out, written)
+            return _tune(args, cfg, scenarios, name, options, kwargs, out)
+    except FolderInUse as exc:
+        raise CommandError(str(exc)) from None
+
+
+def _tune(args: argparse.Namespace, cfg: Any, scenarios: list, name: Any, options: dict, kwargs: dict,
+          out: Path) -> int:
+    """The run itself, holding the folder's lock."""
+    from ..tuning import tune
+
     staged = name is None or options.get("recipe") not in (None, "literal")
     if staged and args.resume:
         raise CommandError("--resume needs a single-stage run: set [optimizer] name = \"firefly\" (or \"pso\") "

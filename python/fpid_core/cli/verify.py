@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -19,13 +18,13 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Re-simulate the gains stored in an ``fpid reproduce`` results.json and check every cell bit for bit."""
     from ..paper import protocol
-    from .._io import decode_nonfinite
+    from .._io import decode_nonfinite, read_json
 
     path = Path(args.results)
     try:
-        results = decode_nonfinite(json.loads(path.read_text(encoding="utf-8")))
-    except json.JSONDecodeError as e:
-        raise CommandError(f"{path}: not JSON ({e})") from None
+        results = decode_nonfinite(read_json(path, "results file"))
+    except ValueError as e:
+        raise CommandError(str(e)) from None
     if not isinstance(results, dict):
         raise CommandError(f"{path}: not an fpid reproduce results file")
     protocol.verify(results)

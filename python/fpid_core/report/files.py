@@ -7,19 +7,18 @@ atomically: a temporary file in the same folder, flushed and fsynced, then ``os.
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Mapping
 
 from .. import _names
-from .._io import atomic_write_text, decode_nonfinite, jsonable
+from .._io import atomic_write_text, decode_nonfinite, dumps_json, read_json
 from .markdown import results_markdown
 from .results import SCHEMA, normalised
 
 
 def results_json(results: Mapping) -> str:
     """The text of ``results.json`` (strict JSON, sorted keys not imposed: the dict's order is kept)."""
-    return json.dumps(jsonable(normalised(results), "results"), indent=2, allow_nan=False) + "\n"
+    return dumps_json(normalised(results), indent=2, where="results")
 
 
 def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool = True) -> dict[str, str]:
@@ -46,9 +45,8 @@ def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool
 
 def read_results(path: str | os.PathLike) -> dict:
     """Read a ``results.json`` written by :func:`write_results` (non-finite floats restored)."""
-    with open(os.fspath(path), encoding="utf-8") as f:
-        # fpid 0.1 (schema fpid-results/1) named the MSE windows "paper" and "strict".
-        results = decode_nonfinite(json.load(f))
+    results = decode_nonfinite(read_json(path, "results file"))
+    # fpid 0.1 (schema fpid-results/1) named the MSE windows "paper" and "strict".
     if isinstance(results, dict) and results.get("schema") == "fpid-results/1":
         results = {**_names.upgrade_windows(results), "schema": SCHEMA}
     return results

@@ -3,11 +3,17 @@ version it belongs to, written atomically; resuming checks all three and continu
 
 from __future__ import annotations
 
+import hashlib
 import os
 from typing import Any
 
 from .. import _version
-from .container import CHECKPOINT_FORMAT, normalized, read_container, real_of, reals_of, write_container
+from .container import CHECKPOINT_FORMAT, canonical, normalized, read_container, real_of, reals_of, write_container
+
+# A scenario whose reference has more samples than this is stored in a checkpoint by the SHA-256 of its
+# samples (and disturbance), not the samples: the run resuming has them anyway, and a 2M-sample path made
+# every checkpoint 237 MB and most of a generation's time. The result file still holds the whole path.
+INLINE_SAMPLES = 10_000
 from .recipes import Recipe
 
 
@@ -19,6 +25,25 @@ def refuse_staged(rec: Recipe, checkpoint: Any, resume: Any) -> None:
                 f"{name} needs a single-stage recipe on the full gains (e.g. recipe='paper'); recipe "
                 f"{rec.name!r} has {len(rec.stages)} stage(s) on {rec.parametrization} gains"
             )
+
+
+def checkpoint_settings(settings_json: dict) -> dict:
+    """The run's settings as a checkpoint stores and compares them: large references by content hash."""
+    scenarios = settings_json.get("scenarios")
+    if not isinstance(scenarios, list):
+        return settings_json
+    out = []
+    for rec in scenarios:
+        ref = rec.get("reference") if isinstance(rec, dict) else None
+        t = ref.get("t") if isinstance(ref, dict) else None
+        if isinstance(t, list) and len(t) > INLINE_SAMPLES:
+            rec = dict(rec)
+            for key in ("reference", "disturbance"):
+                if rec.get(key) is not None:
+                    digest = hashlib.sha256(canonical(rec[key]).encode()).hexdigest()
+                    rec[key] = {"sha256": digest, "samples": len(t)}
+        out.append(rec)
+    return {**settings_json, "scenarios": out}
 
 
 def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
@@ -69,7 +94,7 @@ def load_checkpoint(path: Any, settings: dict) -> tuple[dict, float]:
     saved = c.get("settings")
     if not isinstance(saved, dict):
         raise ValueError(f"{where} is corrupt: no settings")
-    ours = {k: v for k, v in normalized(settings).items() if k != "threads"}
+    ours = {k: v for k, v in checkpoint_settings(normalized(settings)).items() if k != "threads"}
     theirs = {k: v for k, v in saved.items() if k != "threads"}
     diff = _differences(theirs, ours)
     if diff:
@@ -80,6 +105,7 @@ def load_checkpoint(path: Any, settings: dict) -> tuple[dict, float]:
 
 
 def write_checkpoint(path: Any, settings_json: dict, state: dict, elapsed: float, seed: int) -> None:
-    """Write the optimizer's complete state with the run's settings, atomically."""
+    """Write the optimizer's complete state with the run's settings (as :func:`checkpoint_settings` gives
+    them: compute those once per run), atomically."""
     content = {"version": _version.__version__, "seed": seed, "elapsed": elapsed, "settings": settings_json, "state": state}
     write_container(path, CHECKPOINT_FORMAT, content)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import NONFINITE, atomic_write, jsonable
+from .._io import NONFINITE, atomic_write, jsonable, read_json
 
 RESULT_FORMAT = "fpid.tune_result"
 CHECKPOINT_FORMAT = "fpid.tune_checkpoint"
@@ -71,15 +71,7 @@ def write_container(path: Any, fmt: str, content: dict) -> Path:
 
 def read_container(path: Any, fmt: str, what: str) -> dict:
     """The content of a container of format ``fmt``; ValueError naming ``what`` if it is anything else."""
-    p = Path(path)
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{what} {os.fspath(path)!r} does not exist") from None
-    try:
-        doc = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise ValueError(f"{what} {os.fspath(path)!r} is corrupt: not valid JSON ({e})") from None
+    doc = read_json(path, what)
     if not isinstance(doc, dict) or doc.get("format") not in (RESULT_FORMAT, CHECKPOINT_FORMAT):
         raise ValueError(f"{what} {os.fspath(path)!r} is not an fpid tuning file")
     if doc["format"] != fmt:

@@ -24,7 +24,7 @@ from ..optimize.optimizers import MESSAGES
 from ..plant.robot import Robot
 from . import recipes as _recipes
 from .bounds import full_box, search_box
-from .checkpoint import load_checkpoint, write_checkpoint
+from .checkpoint import checkpoint_settings, load_checkpoint, write_checkpoint
 from .container import normalized
 from .cost import cost_record, single_cost, staged_cost, staged_smoothness
 from .progress import Progress
@@ -113,6 +113,7 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
                               cost=cost_record(cost, cost.smoothness), scenarios=records,
                               threads=None if threads is None else cost.threads)
 
+    stored = None if checkpoint is None else checkpoint_settings(settings_json)
     state, elapsed_before = None, 0.0
     if resume is not None:
         state, elapsed_before = load_checkpoint(resume, settings_json)
@@ -134,7 +135,7 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         if checkpoint is not None and intermediate.nit % checkpoint_every == 0:
             st = intermediate.state
             if st is not None:
-                write_checkpoint(checkpoint, settings_json, st, elapsed_before + time.perf_counter() - t_start, seed)
+                write_checkpoint(checkpoint, stored, st, elapsed_before + time.perf_counter() - t_start, seed)
         return _answer(callback, intermediate)
 
     run = OPTIMIZER_FUNCTIONS[optimizer]
@@ -167,7 +168,7 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
     bar.close(result.nit, result.nfev, result.fun, result.message)
     if checkpoint is not None and final_state is not None:
         try:
-            write_checkpoint(checkpoint, settings_json, final_state, result.elapsed, seed)
+            write_checkpoint(checkpoint, stored, final_state, result.elapsed, seed)
         except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid
             pass
     return result
