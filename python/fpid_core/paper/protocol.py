@@ -37,6 +37,7 @@ from . import experiments as _exp
 from .. import _names
 from . import published as _paper
 from ..plant.robot import Robot
+from ..tuning.staged import derived_seed
 
 try:
     import tomllib
@@ -120,8 +121,12 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         _fail("seeds", "needs design = [...] and heldout_start = N")
     if set(seeds["design"]) & set(range(seeds["heldout_start"], seeds["heldout_start"] + 10_000)):
         _fail("seeds.design", "overlaps the held-out seeds")
-    # The tuner's own validation checks stages and bounds, on a copy that carries them.
-    _exp.validate_config(tuner_config(proto))
+    # The tuner's own validation (a Recipe) checks the stages and the cost, on the setting that carries them.
+    try:
+        _exp.validate_config(tuner_config(proto))
+    except ValueError as e:
+        msg = re.sub(r"^config settings\.\w+: ", "", str(e))
+        raise ValueError("protocol " + re.sub(r"^(quick_stages|stages)", r"tuning.\1", msg)) from None
     return proto
 
 
@@ -196,7 +201,8 @@ def tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
     setting["stages"] = copy.deepcopy(proto["tuning"]["stages"])
     setting["quick_stages"] = copy.deepcopy(proto["tuning"]["quick_stages"])
     setting["cost"].pop("cell_weights", None)  # the protocol weighs every cell alike
-    setting["cost"].update({k: v for k, v in proto["cost"].items() if k != "smoothness"})
+    # The smoothness is in units of each case's reference total variation: run_seed passes it per case.
+    setting["cost"].update(proto["cost"])
     cfg["setting"] = name
     return cfg
 
@@ -266,11 +272,6 @@ def reference_commands(config: Mapping[str, Any], case_name: str, robot: Robot) 
     }
 
 
-def _stage_seed(seed: int, robot: int, path: int, variant: int, stage: int) -> int:
-    # Distinct, stable seeds per tuning run and stage, derived from the one user seed.
-    return (int(seed) * 1_000_003 + robot * 100_003 + path * 10_007 + variant * 101 + stage) % 2**64
-
-
 def _case_record(res: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for w in _exp.WINDOWS:
@@ -312,7 +313,7 @@ def run_seed(
             for vi, (cname, training) in enumerate(_variants(proto, path, rspec["name"])):
                 spec = config["controllers"][cname]
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
-                seeds = [_stage_seed(seed, ri, pi, vi, k) for k in range(len(stages))]
+                seeds = [derived_seed(seed, robot=ri, path=pi, run=vi, stage=k) for k in range(len(stages))]
                 tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
                                        cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
                 cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))

@@ -15,13 +15,13 @@ INTEGRATIONS = ("heading_first", "euler")
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if not _checks.is_real(value):
         raise TypeError(f"{name} must be a number, got {_checks.shown(value)}")
     return float(value)
 
 
 def _pair(name: str, value: Any, n: int) -> tuple[float, ...]:
-    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+    if _checks.is_real(value):
         return (float(value),) * n
     try:
         items = tuple(value)
@@ -163,8 +163,8 @@ class Robot:
         """The C++ parameter block for these options."""
         p = _core.RobotParams()
         p.dt, p.half_track, p.wheel_radius = self.dt, self.half_track, self.wheel_radius
-        p.wheel_sign = _names.core("wheel_sign", self.wheel_sign)
-        p.integration = _names.core("integration", self.integration)
+        p.wheel_sign = self.wheel_sign
+        p.integration = self.integration
         p.wheel_speed_limit = math.inf if self.wheel_speed_limit is None else self.wheel_speed_limit
         p.wheel_accel_limit = math.inf if self.wheel_accel_limit is None else self.wheel_accel_limit
         p.delay_steps = self.delay_steps
