@@ -69,3 +69,28 @@ def test_thread_creation_failure_falls_back(margin):
     # the other acceptable outcome (the cap can also hit an allocation); a different answer never is.
     assert not [o for o in outcomes if o.endswith("DIFFERENT")], outcomes
     assert any(o.endswith(":same") for o in outcomes), outcomes
+
+
+BAD_ALLOC = textwrap.dedent(
+    """
+    import resource
+    from fpid_core.fuzzy import paper_flc
+
+    fis = paper_flc()
+    fis.evaluate([0.1, 0.2])
+    with open("/proc/self/status") as f:
+        vm = next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmSize:"))
+    resource.setrlimit(resource.RLIMIT_AS, (vm + (256 << 20), resource.RLIM_INFINITY))
+    try:
+        fis.evaluate([0.1, 0.2], samples=10**9)  # 8 GB of output samples in the core
+    except MemoryError:
+        print("MemoryError")
+    """
+)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_bad_alloc_in_the_core_is_a_memory_error():
+    r = subprocess.run([sys.executable, "-c", BAD_ALLOC], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, f"child died with {r.returncode}: {r.stderr[-2000:]}"
+    assert r.stdout.split() == ["MemoryError"], r.stdout + r.stderr
