@@ -9,6 +9,7 @@ import os
 import secrets
 import socket
 import stat
+import sys
 import time
 from collections.abc import Iterator
 from collections.abc import Mapping
@@ -18,6 +19,11 @@ from typing import Any
 import numpy as np
 
 from . import _limits
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python < 3.11
+    import tomli as tomllib
 
 # Strict JSON has no NaN or Infinity, and a diverged run costs +inf: non-finite floats are stored as these
 # strings and decoded where a number is expected. Finite floats are written as their shortest repr, which
@@ -254,3 +260,11 @@ def folder_lock(folder: str | os.PathLike, command: str) -> Iterator[Path]:
         yield lock
     finally:
         os.close(fd)  # releases the lock
+
+
+def parse_toml(text: str, source: str, error: type[Exception] = ValueError) -> dict[str, Any]:
+    """TOML text as a dict; a syntax error becomes ``error("<source>: <what, at which line>")``."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise error(f"{source}: {e}") from None
