@@ -10,6 +10,7 @@ robot), :mod:`.control` (controllers), :mod:`.rollout` (closed loop, costs), :mo
 import sys as _sys
 
 from . import _compat, fuzzy, optimize, trajectories
+from ._limits import Limits, current_limits, override_limits
 from ._version import __version__
 from .control import PID, FuzzyPID, Kanayama
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
@@ -27,6 +28,7 @@ __all__ = [
     "FitResult",
     "FuzzyPID",
     "Kanayama",
+    "Limits",
     "MembershipFunction",
     "PID",
     "PopulationCost",
@@ -40,11 +42,13 @@ __all__ = [
     "TuneResult",
     "Variable",
     "__version__",
+    "current_limits",
     "evaluate_population",
     "fit",
     "fuzzy",
     "load_result",
     "optimize",
+    "override_limits",
     "paper_disturbance",
     "paper_flc",
     "read_fis",
