@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -19,13 +18,13 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write ``report.md`` (and ``report.png``) into the folder and print the table."""
-    from .._io import atomic_write_text
+    from .._io import atomic_write_text, read_json
     from ..study import report
 
     folder = Path(args.folder)
     try:
-        name = json.loads((folder / "manifest.json").read_text(encoding="utf-8"))["name"]
-    except (OSError, ValueError, KeyError, TypeError) as e:
+        name = read_json(folder / "manifest.json", "study manifest")["name"]
+    except (OSError, KeyError, TypeError) as e:
         raise CommandError(f"{folder}: not a study results folder ({e})") from None
     rows = report.read_rows(folder)
     text = report.markdown(report.summarize(rows), name)

@@ -61,10 +61,9 @@ class Store:
         store = cls(root)
         manifest = root / "manifest.json"
         if manifest.exists():
-            try:
-                old = json.loads(manifest.read_text(encoding="utf-8"))
-            except (OSError, ValueError) as e:
-                raise ValueError(f"{manifest}: not a study manifest ({e})") from None
+            old = _io.read_json(manifest, "study manifest")
+            if not isinstance(old, dict):
+                raise ValueError(f"study manifest {str(manifest)!r} is corrupt: not a JSON object")
             if old.get("digest") != spec.digest():
                 raise ValueError(f"{root} holds the results of another study ({old.get('name')!r}, spec digest "
                                  f"{str(old.get('digest'))[:12]}); choose another --out")
@@ -77,7 +76,7 @@ class Store:
         if not manifest.exists():
             record = {"schema": MANIFEST, "name": spec.name, "digest": spec.digest(), "fpid_version": __version__,
                       "tasks": n_tasks, "spec": json.loads(spec.canonical())}
-            _io.atomic_write_text(manifest, json.dumps(record, indent=1, sort_keys=True) + "\n")
+            _io.atomic_write_text(manifest, _io.dumps_json(record, indent=1))
         return store
 
     def done(self, key: str) -> bool:
@@ -85,13 +84,13 @@ class Store:
 
     def tuned(self, key: str) -> dict[str, Any] | None:
         """The stored gains of a finished tuning (None: it failed)."""
-        return _io.decode_nonfinite(json.loads((self.tuned_dir / f"{key}.json").read_text(encoding="utf-8")))
+        return _io.decode_nonfinite(_io.read_json(self.tuned_dir / f"{key}.json", "study tuning record"))
 
     def commit(self, key: str, rows: list[dict[str, Any]], tuned: Any = False) -> None:
         """Write a task's rows (and a tuning's gains first: a rows file means everything of it is there)."""
         pa = _pyarrow()
         if tuned is not False:
-            _io.atomic_write_text(self.tuned_dir / f"{key}.json", json.dumps(_io.jsonable(tuned)) + "\n")
+            _io.atomic_write_text(self.tuned_dir / f"{key}.json", _io.dumps_json(tuned))
         buf = io.BytesIO()
         schema = pa.schema([(name, pa.type_for_alias(kind)) for name, kind in COLUMNS.items()])
         pa.parquet.write_table(pa.Table.from_pylist(rows, schema=schema), buf)
