@@ -110,3 +110,84 @@ def test_tune_rejects_unknown_scenario_keys(tmp_path, capsys):
     cfg.write_text("[optimizer]\nn = 4\ngenerations = 1\n[[scenario]]\nstrat = 'robust'\n")
     assert main(["tune", str(cfg), "--out", str(tmp_path / "o")]) == cli.EXIT_ERROR
     assert "[scenario[0]] strat: unknown key (did you mean 'start'?)" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------------------ export-c
+def test_export_c_of_a_fis_file_and_of_a_result(tmp_path, capsys):
+    import numpy as np
+
+    import fpid_core
+    from fpid_core import codegen
+
+    fis_path = tmp_path / "my flc.fis"
+    fpid_core.write_fis(fpid_core.paper_flc(), fis_path)
+    assert main(["export-c", str(fis_path), "--out", str(tmp_path / "c")]) == 0
+    assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["my_flc.c", "my_flc.h"]  # name from the file
+    assert "int my_flc_eval(const double in[MY_FLC_N_IN]" in (tmp_path / "c" / "my_flc.h").read_text()
+    assert main(["export-c", str(fis_path), "--out", str(tmp_path / "c"), "--name", "flc", "--precision", "single"]) == 0
+    assert "int flc_eval(const float in[FLC_N_IN]" in (tmp_path / "c" / "flc.h").read_text()
+
+    ref = fpid_core.trajectories.circle(1.0, 0.5, duration=2.0)
+    res = fpid_core.tune(ref, "kanayama", seed=0, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    result = res.save(tmp_path / "result.json")
+    assert main(["export-c", str(result), "--out", str(tmp_path / "c"), "--name", "ctl"]) == 0
+    text = (tmp_path / "c" / "ctl.c").read_text()
+    expected = codegen.export_result(result, "ctl").source
+    assert text == expected
+    if codegen.find_compiler():
+        gen = codegen.compile_and_load(codegen.export_result(result, "ctl"))
+        np.testing.assert_array_equal(fpid_core.simulate(ref, gen).pose, fpid_core.simulate(ref, res.controller()).pose)
+    assert "wrote" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--name", "9lives"], "name must be a C identifier"),
+        (["--name", "int"], "reserved in C"),
+        (["--precision", "half"], None),  # argparse's usage error (exit 2)
+    ],
+)
+def test_export_c_bad_options(tmp_path, capsys, extra, message):
+    import fpid_core
+
+    fis_path = tmp_path / "flc.fis"
+    fpid_core.write_fis(fpid_core.paper_flc(), fis_path)
+    if message is None:
+        with pytest.raises(SystemExit) as e:
+            main(["export-c", str(fis_path), "--out", str(tmp_path / "c"), *extra])
+        assert e.value.code == 2
+        return
+    assert main(["export-c", str(fis_path), "--out", str(tmp_path / "c"), *extra]) == 1
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()  # nothing written
+
+
+def test_export_c_refuses_to_overwrite_and_unwritable_folders(tmp_path, capsys):
+    import os
+
+    import fpid_core
+
+    fis_path = tmp_path / "flc.fis"
+    fpid_core.write_fis(fpid_core.paper_flc(), fis_path)
+    out = tmp_path / "c"
+    assert main(["export-c", str(fis_path), "--out", str(out)]) == 0
+    (out / "flc.c").write_text("mine")
+    assert main(["export-c", str(fis_path), "--out", str(out)]) == 1
+    assert "already exist; pass --force to overwrite" in capsys.readouterr().err
+    assert (out / "flc.c").read_text() == "mine"
+    assert main(["export-c", str(fis_path), "--out", str(out), "--force"]) == 0
+    assert (out / "flc.c").read_text() != "mine"
+    (tmp_path / "plain").write_text("x")
+    assert main(["export-c", str(fis_path), "--out", str(tmp_path / "plain")]) == 1
+    assert "is not a folder" in capsys.readouterr().err
+    if os.geteuid() != 0:  # root writes anywhere
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        assert main(["export-c", str(fis_path), "--out", str(locked)]) == 1
+        assert "not writable" in capsys.readouterr().err
+    assert main(["export-c", str(tmp_path / "missing.json"), "--out", str(out)]) == 1
+    assert "no such file" in capsys.readouterr().err
+    (tmp_path / "bad.json").write_text("{}")
+    assert main(["export-c", str(tmp_path / "bad.json"), "--out", str(out)]) == 1
+    assert "bad.json" in capsys.readouterr().err

@@ -33,7 +33,7 @@ def test_recipes_is_public_at_the_top_without_a_warning():
 
 
 @pytest.mark.parametrize("stage", ["fuzzy", "trajectories", "plant", "control", "rollout", "optimize", "tuning",
-                                   "paper", "report", "plotting", "cli"])
+                                   "paper", "codegen", "report", "plotting", "cli"])
 def test_every_stage_is_a_package(stage):
     mod = importlib.import_module(f"fpid_core.{stage}")
     assert mod.__file__.endswith("__init__.py")
@@ -68,7 +68,7 @@ def test_simulate_with_a_core_controller_warns_and_gives_the_same_run():
 # The data flow's order (docs/architecture.md): a module may import its own stage, the private helpers, and
 # stages of a lower rank only.
 RANK = {"trajectories": 1, "fuzzy": 1, "plant": 2, "control": 3, "rollout": 4, "optimize": 4, "tuning": 5,
-        "paper": 6, "report": 7, "plotting": 8, "cli": 9}
+        "paper": 6, "codegen": 6, "report": 7, "plotting": 8, "cli": 9}
 
 
 def _stage_imports():

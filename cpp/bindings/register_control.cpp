@@ -111,4 +111,15 @@ void register_control(py::module_& m) {
 
     py::class_<Kanayama, Controller>(m, "Kanayama")
         .def(py::init<double, double, double>(), py::arg("kx") = 10.0, py::arg("ky") = 64.0, py::arg("ktheta") = 16.0);
+    // Addresses come from ctypes (fpid_core.codegen.compile_and_load); the library must outlive the controller.
+    py::class_<CController, Controller>(m, "CController")
+        .def(py::init([](std::uintptr_t init, std::uintptr_t step, std::size_t state_size, bool single) {
+                 CControllerFunctions f;
+                 f.init = init;
+                 f.step = step;
+                 f.state_size = state_size;
+                 f.single_precision = single;
+                 return std::make_unique<CController>(f);
+             }),
+             py::arg("init"), py::arg("step"), py::arg("state_size"), py::arg("single_precision") = false);
 }

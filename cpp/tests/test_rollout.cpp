@@ -187,3 +187,62 @@ TEST_CASE("actuation chain: delay, saturation, slip and radius scale, disturbanc
     }
     CHECK(std::fabs(r.metrics.strict.saturated_fraction - (2.0 / 6.0)) <= 1e-15);
 }
+
+namespace {
+// A controller written the way generated C is: plain-data state, init binds the context and clears the state.
+// It is Kanayama's law with a step counter, so a shared (not copied) state would show in the rollouts.
+struct CKanayamaState {
+    double dt, half_track, sign;
+    int steps;
+};
+extern "C" int c_kanayama_init(void* s, double dt, double half_track, int wheel_sign) {
+    if (!(dt > 0) || wheel_sign * wheel_sign != 1) return 1;
+    auto* st = static_cast<CKanayamaState*>(s);
+    *st = {dt, half_track, static_cast<double>(wheel_sign), 0};
+    return 0;
+}
+extern "C" void c_kanayama_step(void* s, const double* pose, const double* ref, double* wheels) {
+    auto* st = static_cast<CKanayamaState*>(s);
+    ControlInput in;
+    in.pose = {pose[0], pose[1], pose[2]};
+    in.reference = {ref[0], ref[1], ref[2]};
+    in.v_r = ref[3];
+    in.omega_r = ref[4];
+    double e[3];
+    tracking_errors(in, ErrorFrame::robot, e);
+    const double v = ref[3] * std::cos(e[2]) + 1.0 * e[0];
+    const double omega = ref[4] + ref[3] * (16.0 * e[1] + 4.0 * std::sin(e[2]));
+    const WheelSpeeds w = wheels_from_body(v, omega, st->half_track, st->sign > 0 ? WheelSign::paper : WheelSign::standard);
+    wheels[0] = st->steps < 0 ? 0.0 : w.left;  // steps only counts: a state that outlives a rollout breaks nothing
+    wheels[1] = w.right;
+    ++st->steps;
+}
+}  // namespace
+
+TEST_CASE("a controller in C through function pointers is stepped like a core controller") {
+    RobotParams robot;
+    const Reference ref = infinity_reference(0.1, 20.0);
+    CControllerFunctions f;
+    f.init = reinterpret_cast<std::uintptr_t>(&c_kanayama_init);
+    f.step = reinterpret_cast<std::uintptr_t>(&c_kanayama_step);
+    f.state_size = sizeof(CKanayamaState);
+    CController c(f);
+    Kanayama k(1.0, 16.0, 4.0);
+    for (WheelSign sign : {WheelSign::paper, WheelSign::standard}) {
+        robot.wheel_sign = sign;
+        const SimResult a = simulate(ref, k, robot, {0.75, 0.0, 0.0});
+        const SimResult b = simulate(ref, c, robot, {0.75, 0.0, 0.0});
+        CHECK(a.pose == b.pose);
+        CHECK(a.commanded == b.commanded);
+    }
+    std::unique_ptr<Controller> copy = c.clone();
+    CHECK(copy->n_gains() == 0);
+    CHECK_THROWS_AS(c.set_gains(nullptr, 1), std::invalid_argument);
+    robot.dt = 0.1;
+    CControllerFunctions missing = f;
+    missing.step = 0;
+    CHECK_THROWS_AS(CController{missing}, std::invalid_argument);
+    missing = f;
+    missing.state_size = 0;
+    CHECK_THROWS_AS(CController{missing}, std::invalid_argument);
+}

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'Kanayama', 'LinearPID', 'MembershipFunction', 'PopulationCost', 'RobotParams', 'Rule', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'wrap_angle']
+__all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'Kanayama', 'LinearPID', 'MembershipFunction', 'PopulationCost', 'RobotParams', 'Rule', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'wrap_angle']
 class MembershipFunction:
     name: str
     type: str
@@ -272,6 +272,9 @@ class LinearPID(Controller):
 class Kanayama(Controller):
     def __init__(self, kx: typing.SupportsFloat | typing.SupportsIndex = 10.0, ky: typing.SupportsFloat | typing.SupportsIndex = 64.0, ktheta: typing.SupportsFloat | typing.SupportsIndex = 16.0) -> None:
         ...
+class CController(Controller):
+    def __init__(self, init: typing.SupportsInt | typing.SupportsIndex, step: typing.SupportsInt | typing.SupportsIndex, state_size: typing.SupportsInt | typing.SupportsIndex, single_precision: bool = False) -> None:
+        ...
 class PopulationCost:
     def __call__(self, gains: typing.Any, threads: typing.SupportsInt | typing.SupportsIndex = -1) -> numpy.typing.NDArray[numpy.float64]:
         ...
@@ -314,4 +317,4 @@ def simulate(reference: typing.Any, controller: Controller, robot: RobotParams, 
     ...
 def wrap_angle(angle: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     ...
-__version__: str = '0.1.0'
+__version__: str = '0.2.0'

@@ -200,4 +200,47 @@ WheelSpeeds Kanayama::step(const ControlInput& in) {
     return wheels_from_body(v, omega, ctx_.half_track, ctx_.wheel_sign);
 }
 
+// ---------------------------------------------------------------------------------------------------------
+namespace {
+template <class Real>
+using InitFn = int (*)(void*, Real, Real, int);
+template <class Real>
+using StepFn = void (*)(void*, const Real*, const Real*, Real*);
+
+template <class Real>
+WheelSpeeds c_step(std::uintptr_t fn, void* state, const ControlInput& in) {
+    const Real pose[3] = {static_cast<Real>(in.pose.x), static_cast<Real>(in.pose.y), static_cast<Real>(in.pose.theta)};
+    const Real ref[5] = {static_cast<Real>(in.reference.x), static_cast<Real>(in.reference.y),
+                         static_cast<Real>(in.reference.theta), static_cast<Real>(in.v_r), static_cast<Real>(in.omega_r)};
+    Real w[2] = {0, 0};
+    reinterpret_cast<StepFn<Real>>(fn)(state, pose, ref, w);
+    return {static_cast<double>(w[0]), static_cast<double>(w[1])};
+}
+}  // namespace
+
+CController::CController(const CControllerFunctions& functions) : f_(functions) {
+    if (f_.init == 0 || f_.step == 0) fail("CController: init and step must not be null");
+    if (f_.state_size == 0) fail("CController: state_size must be > 0");
+    state_.assign((f_.state_size + sizeof(double) - 1) / sizeof(double), 0.0);
+}
+
+void CController::set_gains(const double*, std::size_t n) {
+    if (n != 0) fail("CController: the gains are compiled into the C code; got " + std::to_string(n) + " gains");
+}
+
+void CController::reset() {
+    const int sign = ctx_.wheel_sign == WheelSign::paper ? 1 : -1;
+    const int rc = f_.single_precision
+                       ? reinterpret_cast<InitFn<float>>(f_.init)(state_.data(), static_cast<float>(ctx_.dt),
+                                                                  static_cast<float>(ctx_.half_track), sign)
+                       : reinterpret_cast<InitFn<double>>(f_.init)(state_.data(), ctx_.dt, ctx_.half_track, sign);
+    if (rc != 0)
+        fail("CController: the C init refused dt = " + num(ctx_.dt) + ", half_track = " + num(ctx_.half_track) +
+             ", wheel_sign = " + std::to_string(sign) + " (returned " + std::to_string(rc) + ")");
+}
+
+WheelSpeeds CController::step(const ControlInput& in) {
+    return f_.single_precision ? c_step<float>(f_.step, state_.data(), in) : c_step<double>(f_.step, state_.data(), in);
+}
+
 }  // namespace fpid

@@ -7,11 +7,11 @@ import sys
 from collections.abc import Sequence
 
 from .._version import __version__
-from . import bound, plot, print_config, reproduce, simulate, surface, tune, verify
+from . import bound, export_c, plot, print_config, reproduce, simulate, surface, tune, verify
 from ._common import EXIT_ERROR, EXIT_INTERRUPTED, CommandError
 
 # The order `fpid --help` lists them in.
-COMMANDS = (reproduce, print_config, simulate, tune, plot, verify, surface, bound)
+COMMANDS = (reproduce, print_config, simulate, tune, plot, verify, surface, bound, export_c)
 
 
 def build_parser() -> argparse.ArgumentParser:

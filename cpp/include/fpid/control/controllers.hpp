@@ -8,8 +8,10 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "fpid/fuzzy/engine.hpp"
 #include "fpid/plant/robot.hpp"
@@ -178,6 +180,42 @@ public:
 
 private:
     double kx_ = 0.0, ky_ = 0.0, ktheta_ = 0.0;
+};
+
+
+// A controller written in C and called through function pointers: the code fpid_core.codegen generates
+// (NAME_init, NAME_step), or any C code with the same signatures. The state is an opaque block of
+// state_size bytes owned by this object and copied by clone(), so the C code must keep all of its state in that
+// block (no pointers into it, no globals): then clones are independent and may run on different threads.
+// pose = (x [m], y [m], theta [rad]), ref = (x_r, y_r, theta_r, v_r [m/s], omega_r [rad/s]), wheels = (vL, vR)
+// [m/s]; wheel_sign is +1 for WheelSign::paper (turning with vL - vR), -1 for the standard sign. init returns
+// 0 when it accepts (dt, half_track, wheel_sign). With single_precision every real argument is a float.
+struct CControllerFunctions {
+    // Addresses of the C functions (0 = missing); init also clears the state, so no separate reset is needed.
+    std::uintptr_t init = 0;  // int (*)(void* state, real dt, real half_track, int wheel_sign)
+    std::uintptr_t step = 0;  // void (*)(void* state, const real pose[3], const real ref[5], real wheels[2])
+    std::size_t state_size = 0;  // bytes, > 0
+    bool single_precision = false;
+};
+
+class CController final : public Controller {
+public:
+    // Throws std::invalid_argument on a null function or state_size 0.
+    explicit CController(const CControllerFunctions& functions);
+
+    const char* name() const override { return "CController"; }
+    std::size_t n_gains() const override { return 0; }
+    void set_gains(const double* gains, std::size_t n) override;  // only n = 0: the gains are compiled in
+    void get_gains(double*) const override {}
+    // Calls init with the context bound by setup() (which clears the state too). Throws std::invalid_argument
+    // when init refuses the context.
+    void reset() override;
+    WheelSpeeds step(const ControlInput& in) override;
+    std::unique_ptr<Controller> clone() const override { return std::make_unique<CController>(*this); }
+
+private:
+    CControllerFunctions f_;
+    std::vector<double> state_;  // doubles, so the block is aligned for any C struct of doubles, floats and ints
 };
 
 }  // namespace fpid

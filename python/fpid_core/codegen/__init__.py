@@ -1,0 +1,83 @@
+"""C code from fpid's fuzzy systems and tracking controllers, to run them without Python (issue 13).
+
+:func:`export_fis` turns a :class:`fpid_core.FIS` into ``NAME.h`` / ``NAME.c`` with
+``int NAME_eval(const double in[N_IN], double out[N_OUT])``; :func:`export_controller` (and
+:func:`export_result`, from a tuning result file) turns a FuzzyPID, PID or Kanayama controller into a state struct
+with ``NAME_init``, ``NAME_reset`` and ``NAME_step``. The code is C99, allocates nothing, has no mutable globals
+and needs only ``<math.h>``; in double precision it computes what fpid's core computes, to the bit on the same
+machine (docs/codegen.md). :func:`compile_and_load` compiles it with the system's C compiler and loads it, so the
+generated controller can run in :func:`fpid_core.simulate`.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from ..control.base import Controller
+from ..fuzzy import FIS
+from ..tuning.result import TuneResult, load_result
+from .build import (DEFAULT_FLAGS, STRICT_FLAGS, CSource, GeneratedController, GeneratedFIS, compile_and_load,
+                    find_compiler)
+from .controller import export_controller_sources
+from .fis import export_fis_sources
+
+__all__ = ["CSource", "GeneratedController", "GeneratedFIS", "compile_and_load", "export_controller", "export_fis",
+           "export_result", "find_compiler", "DEFAULT_FLAGS", "STRICT_FLAGS"]
+
+
+def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 101, sampling: str = "linspace") -> CSource:
+    """C code of one fuzzy inference system.
+
+    Parameters
+    ----------
+    fis : FIS
+        Any system the engine evaluates: every membership function, operator, implication, aggregation and
+        defuzzifier, NOT, rule weights, several inputs and outputs, clamped inputs, the no-fire value.
+    name : str
+        Prefix of every public C symbol (``NAME_eval``, ``NAME_N_IN``): a C identifier.
+    precision : {"double", "single"}, optional
+        ``double``: the engine's numbers, to the bit with the same libm; ``single``: float throughout.
+    samples, sampling : optional
+        The output sampling of :meth:`FIS.evaluate` (101 linspace samples, MATLAB's).
+
+    Returns
+    -------
+    CSource
+        ``.files`` holds ``NAME.h`` and ``NAME.c``; ``.write(folder)`` writes them.
+    """
+    files = export_fis_sources(fis, name, precision, samples, sampling)
+    return CSource(name, "fis", precision, files, fis.n_inputs, fis.n_outputs)
+
+
+def export_controller(controller: Controller, name: str, precision: str = "double") -> CSource:
+    """C code of a tracking controller: ``NAME_state``, ``NAME_init``, ``NAME_reset``, ``NAME_step``.
+
+    Parameters
+    ----------
+    controller : FuzzyPID, PID or Kanayama
+        With its gains, error frame, feed-forward and (FuzzyPID) its FLCs and output sampling.
+    name : str
+        Prefix of every public C symbol: a C identifier.
+    precision : {"double", "single"}, optional
+
+    Returns
+    -------
+    CSource
+    """
+    return CSource(name, "controller", precision, export_controller_sources(controller, name, precision))
+
+
+def export_result(result: TuneResult | str | os.PathLike, name: str, precision: str = "double") -> CSource:
+    """:func:`export_controller` of a tuning result's controller (a :class:`TuneResult` or a saved result.json).
+
+    The header also names the robot the gains were tuned on (its dt, half track and wheel sign are what
+    ``NAME_init`` should be given) and the result's seed and cost.
+    """
+    res = result if isinstance(result, TuneResult) else load_result(result)
+    rob = res.robot()
+    sign = {"left_minus_right": "+1", "paper": "+1"}.get(str(rob.wheel_sign), "-1")
+    about = [f"Tuned by fpid {res.version} (seed {res.seed}, cost {res.fun!r}) on a robot with dt = {rob.dt!r} s, "
+             f"half track L = {rob.half_track!r} m, wheel sign {rob.wheel_sign} ({sign} for NAME_init)."]
+    return CSource(name, "controller", precision,
+                   export_controller_sources(res.controller(), name, precision, about=about))

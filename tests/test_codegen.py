@@ -1,0 +1,383 @@
+"""Generated C (fpid_core.codegen) against the core it was generated from: the fuzzy systems point by point, the
+tracking controllers in the closed loop, compiled warning-free by gcc and clang; and what export refuses."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import codegen
+from fpid_core.fuzzy import FIS, MembershipFunction as MF, Rule, Variable
+from fpid_core.trajectories import infinity, star
+
+CC = codegen.find_compiler()
+pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc, clang or $CC)")
+COMPILERS = [pytest.param(c, marks=pytest.mark.skipif(shutil.which(c) is None, reason=f"{c} is not installed"))
+             for c in ("gcc", "clang")]
+# The strict warning set, optimised, and without contraction (what DEFAULT_FLAGS also says).
+STRICT = codegen.STRICT_FLAGS + ("-O2", "-ffp-contract=off")
+
+# Single precision: every number is a float (unit roundoff 6e-8). A centroid is a ratio of two sums of ~100
+# products of values in [0, 1] with sample points of the output range, each rounded a few times, so its error is
+# a few hundred units of roundoff of the range's scale: 1e-5 of the output range's magnitude bounds it with margin
+# (2.9e-7 measured on the paper FLC, whose range is [-1, 1]).
+SINGLE_REL = 1e-5
+
+
+def _scale(fis: FIS) -> float:
+    return max(max(abs(v.range[0]), abs(v.range[1])) for v in fis.outputs)
+
+
+def _points(fis: FIS, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lo = np.array([v.range[0] for v in fis.inputs])
+    hi = np.array([v.range[1] for v in fis.inputs])
+    span = hi - lo
+    return rng.uniform(lo - 0.2 * span, hi + 0.2 * span, (n, fis.n_inputs))  # also outside the ranges
+
+
+# ------------------------------------------------------------------------------------------------- the paper FLC
+@pytest.mark.parametrize("cc", COMPILERS)
+def test_paper_flc_is_bit_identical_on_1e5_points(cc):
+    flc = fpid_core.paper_flc()
+    gen = codegen.compile_and_load(codegen.export_fis(flc, "flc"), compiler=cc, flags=STRICT)
+    X = _points(flc, 100_000, 0)
+    np.testing.assert_array_equal(gen(X), flc.evaluate(X))
+    assert gen([0.3, -0.2]) == flc.evaluate([0.3, -0.2])
+
+
+@pytest.mark.parametrize("cc", COMPILERS)
+def test_paper_flc_single_precision_within_its_bound(cc):
+    flc = fpid_core.paper_flc()
+    gen = codegen.compile_and_load(codegen.export_fis(flc, "flc", "single"), compiler=cc, flags=STRICT)
+    X = _points(flc, 100_000, 1)
+    err = np.max(np.abs(gen(X) - flc.evaluate(X)))
+    assert 0 < err <= SINGLE_REL * _scale(flc)  # > 0: it really is float arithmetic
+
+
+@pytest.mark.parametrize("samples, sampling", [(101, "linspace"), (100, "midpoint"), (2, "linspace"), (33, "midpoint")])
+def test_output_sampling_follows_the_engine(samples, sampling):
+    flc = fpid_core.paper_flc(clamp_inputs=False)
+    gen = codegen.compile_and_load(codegen.export_fis(flc, "flc", samples=samples, sampling=sampling), flags=STRICT)
+    X = _points(flc, 20_000, 2)
+    np.testing.assert_array_equal(gen(X), flc.evaluate(X, samples=samples, sampling=sampling))
+
+
+# ------------------------------------------------------------------------------------- systems covering the engine
+_KINDS = ("gaussmf", "gauss2mf", "trimf", "trapmf", "gbellmf", "sigmf", "dsigmf", "psigmf", "smf", "zmf", "pimf")
+
+
+def _mf(rng, kind: str, lo: float, hi: float, n_in: int, tag: str) -> MF:
+    span = hi - lo
+
+    def loc():
+        return float(rng.uniform(lo - 0.2 * span, hi + 0.2 * span))
+
+    def width():
+        return float(rng.uniform(0.05 * span, 0.6 * span))
+
+    def slope():
+        return float(rng.uniform(-15, 15) / span)
+
+    p = {
+        "gaussmf": lambda: (width(), loc()),
+        "gauss2mf": lambda: (width(), loc(), width(), loc()),
+        "trimf": lambda: tuple(sorted(loc() for _ in range(3))),
+        "trapmf": lambda: tuple(sorted(loc() for _ in range(4))),
+        "pimf": lambda: tuple(sorted(loc() for _ in range(4))),
+        "gbellmf": lambda: (width(), float(rng.uniform(0.3, 4)), loc()),
+        "sigmf": lambda: (slope(), loc()),
+        "dsigmf": lambda: (slope(), loc(), slope(), loc()),
+        "psigmf": lambda: (slope(), loc(), slope(), loc()),
+        "smf": lambda: (loc(), loc()),
+        "zmf": lambda: (loc(), loc()),
+        "constant": lambda: (float(rng.uniform(-10, 10)),),
+        "linear": lambda: tuple(float(v) for v in rng.uniform(-3, 3, n_in + 1)),
+    }[kind]()
+    return MF(tag, kind, p)
+
+
+def _system(seed: int, type: str, agg: str, defuzz: str, and_method: str, or_method: str, imp: str) -> FIS:
+    """A system with 2-3 inputs and 1-2 outputs whose sets cycle through every membership function type."""
+    rng = np.random.default_rng(seed)
+    n_in, n_out = 2 + seed % 2, 1 + (seed // 2) % 2
+    kinds = iter(np.roll(_KINDS, seed).tolist() * 4)
+
+    def var(name, n, out_kinds=None):
+        lo = float(rng.uniform(-5, 5))
+        hi = lo + float(rng.uniform(0.5, 10))
+        ks = [next(kinds) if out_kinds is None else out_kinds[j % len(out_kinds)] for j in range(n)]
+        return Variable(name, (lo, hi), tuple(_mf(rng, k, lo, hi, n_in, f"{name}{j}") for j, k in enumerate(ks)))
+
+    inputs = [var(f"x{i}", 4) for i in range(n_in)]
+    outputs = [var(f"y{o}", 3, ("constant", "linear") if type == "sugeno" else None) for o in range(n_out)]
+    rules = []
+    for r in range(10):
+        ant = [int(rng.integers(-4, 5)) for _ in inputs]  # negative = NOT, 0 = not used
+        if not any(ant):
+            ant[0] = 1
+        cons = [int(rng.integers(0 if type == "sugeno" else -3, 4)) for _ in outputs]
+        rules.append(Rule(tuple(ant), tuple(cons), float(rng.choice([1.0, 0.5, rng.uniform(0, 1)])),
+                          "or" if r % 3 == 0 else "and"))
+    kw = dict(and_method=and_method, or_method=or_method, defuzz=defuzz, inputs=inputs, outputs=outputs, rules=rules,
+              clamp_inputs=bool(seed % 2), no_fire_value=None if seed % 3 else 0.25)
+    if type == "mamdani":
+        kw.update(imp_method=imp, agg_method=agg)
+    return FIS(f"random{seed}", type, **kw)
+
+
+SYSTEMS = [
+    ("mamdani", "max", "centroid", "min", "max", "min"),
+    ("mamdani", "max", "bisector", "prod", "probor", "prod"),
+    ("mamdani", "max", "mom", "min", "probor", "min"),
+    ("mamdani", "max", "som", "prod", "max", "prod"),
+    ("mamdani", "max", "lom", "min", "max", "prod"),
+    ("mamdani", "sum", "centroid", "prod", "probor", "min"),
+    ("mamdani", "sum", "bisector", "min", "max", "prod"),
+    ("mamdani", "probor", "centroid", "min", "probor", "prod"),
+    ("mamdani", "probor", "bisector", "prod", "max", "min"),
+    ("sugeno", "max", "wtaver", "min", "max", "min"),
+    ("sugeno", "max", "wtsum", "prod", "probor", "min"),
+]
+
+
+def test_the_systems_cover_every_feature():
+    systems = [_system(s, *m) for s, m in enumerate(SYSTEMS)]
+    mfs = {mf.type for f in systems for v in f.inputs + f.outputs for mf in v.mfs}
+    assert mfs == set(fpid_core.fuzzy.fis.MF_TYPES)
+    assert {f.defuzz for f in systems} == set(fpid_core.fuzzy.fis.DEFUZZ_METHODS)
+    assert {f.agg_method for f in systems if f.type == "mamdani"} == {"max", "sum", "probor"}
+    for attr in ("and_method", "or_method", "imp_method", "clamp_inputs"):
+        assert len({getattr(f, attr) for f in systems if f.type == "mamdani"}) == 2
+    rules = [r for f in systems for r in f.rules]
+    assert any(a < 0 for r in rules for a in r.antecedent) and any(a == 0 for r in rules for a in r.antecedent)
+    assert {r.connective for r in rules} == {"and", "or"} and any(r.weight < 1 for r in rules)
+    assert any(c < 0 for f in systems if f.type == "mamdani" for r in f.rules for c in r.consequent)
+
+
+@pytest.mark.parametrize("seed, methods", list(enumerate(SYSTEMS)), ids=["-".join(m) for m in SYSTEMS])
+def test_random_system_double_is_the_engine_and_single_within_its_bound(seed, methods):
+    fis = _system(seed, *methods)
+    X = _points(fis, 100_000, seed)
+    ref = np.asarray(fis.evaluate(X))
+    assert np.all(np.isfinite(ref))
+    gen = codegen.compile_and_load(codegen.export_fis(fis, f"sys{seed}"), flags=STRICT)
+    np.testing.assert_array_equal(np.asarray(gen(X)), ref)  # within 1e-12 is the requirement; it is the same bits
+    single = codegen.compile_and_load(codegen.export_fis(fis, f"sys{seed}", "single"), flags=STRICT)
+    Xs = X[:10_000]
+    err = np.abs(np.asarray(single(Xs)) - ref[:10_000])
+    if fis.defuzz in ("centroid", "wtaver", "wtsum"):
+        # Continuous in the memberships: rounding moves the output by rounding.
+        scale = _scale(fis) if fis.defuzz != "wtsum" else _scale(fis) + np.max(np.abs(ref))
+        assert np.max(err) <= SINGLE_REL * scale * (10 if fis.type == "sugeno" else 1)
+    else:
+        # bisector, mom, som, lom pick a sample point: float rounding can move the pick to a neighbouring sample
+        # (ties at the maximum), which is a jump, not an error of the arithmetic. Most points agree to rounding.
+        close = err <= SINGLE_REL * _scale(fis)
+        assert np.mean(close) >= 0.98
+
+
+# ------------------------------------------------------------------------------------------------ closed loop
+# Stable hand gains (robot frame, feed-forward): the paper FLC's output has the opposite sign of its inputs.
+FPID_GAINS = np.array([[2, 0.1, -0.2, -0.5], [2, 0.1, -0.2, -0.5], [4, 0.1, 0, -0.4], [4, 0.1, 0, 0.4],
+                       [2, 0.05, 0, -0.3], [2, 0.05, 0, 0.3]], float)
+PID_GAINS = np.array([[1, 0.1, 0.05]] * 2 + [[3, 0, 0.05], [-3, 0, -0.05], [0.5, 0, 0], [-0.5, 0, 0]], float)
+
+
+def _controllers():
+    return {
+        "fuzzy_pid": fpid_core.FuzzyPID(FPID_GAINS, feedforward=True),
+        "fuzzy_pid_midpoint": fpid_core.FuzzyPID(FPID_GAINS, feedforward=True, samples=60, sampling="midpoint"),
+        "pid": fpid_core.PID(PID_GAINS, feedforward=True),
+        "kanayama": fpid_core.Kanayama(2, 20, 5),
+    }
+
+
+CELLS = ("mse_x", "mse_y", "mse_theta")
+
+
+@pytest.mark.parametrize("kind", list(_controllers()))
+@pytest.mark.parametrize("path", ["infinity", "star"])
+def test_generated_controller_in_the_closed_loop_is_the_core_controller(kind, path):
+    ref = {"infinity": infinity, "star": star}[path]()
+    ctl = _controllers()[kind]
+    gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl"), flags=STRICT)
+    for start, dist in ((None, None), (fpid_core.trajectories.ROBUST_START[path], "wheel_sine")):
+        a = fpid_core.simulate(ref, ctl, initial_pose=start, disturbance=dist)
+        b = fpid_core.simulate(ref, gen, initial_pose=start, disturbance=dist)
+        assert not a.diverged
+        np.testing.assert_array_equal(b.pose, a.pose)  # 1e-9 is the requirement; it is the same bits
+        np.testing.assert_array_equal(b.commanded, a.commanded)
+        assert b.metrics == a.metrics
+        if start is None:
+            assert a.metrics["after_first_update"]["mse_x"] < 1e-3  # a run worth comparing
+
+
+@pytest.mark.parametrize("kind", ["fuzzy_pid", "pid", "kanayama"])
+@pytest.mark.parametrize("path", ["infinity", "star"])
+def test_single_precision_controller_mse_cells_within_tolerance(kind, path):
+    # float poses (x, y up to ~2 m: spacing 1.2e-7 m) and float arithmetic perturb every step by ~1e-7
+    # relative; the loop is stable, so the tracking errors differ by about that in absolute terms, which on
+    # MSE cells of 1e-6..1e-3 m^2 (errors of 1e-3..3e-2 m) is a relative change of ~1e-4. 1e-2 is the
+    # stated tolerance.
+    ref = {"infinity": infinity, "star": star}[path]()
+    ctl = _controllers()[kind]
+    gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl", "single"), flags=STRICT)
+    a, b = fpid_core.simulate(ref, ctl), fpid_core.simulate(ref, gen)
+    assert not b.diverged
+    for cell in CELLS:
+        x, y = a.metrics["after_first_update"][cell], b.metrics["after_first_update"][cell]
+        assert abs(y - x) <= 1e-2 * x, (cell, x, y)
+
+
+def test_global_frame_and_per_block_systems():
+    flc = fpid_core.paper_flc()
+    other = fpid_core.paper_flc(sigma=0.2)
+    ctl = fpid_core.FuzzyPID(FPID_GAINS, fis=[flc, other, flc, other, other, flc], error_frame="global")
+    gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl"), flags=STRICT)
+    ref = fpid_core.trajectories.circle(1.0, 0.3, duration=5.0)
+    a, b = fpid_core.simulate(ref, ctl), fpid_core.simulate(ref, gen)
+    np.testing.assert_array_equal(b.pose, a.pose)
+    assert gen.source.source.count("static int ctl_flc") == 2  # one function per distinct system
+
+
+@pytest.mark.parametrize("sign", ["left_minus_right", "standard"])
+def test_robot_binding_and_reuse(sign):
+    robot = fpid_core.Robot(dt=0.05, half_track=0.15, wheel_sign=sign, wheel_speed_limit=1.0)
+    ref = fpid_core.trajectories.circle(1.0, 0.3, dt=0.05, duration=5.0)
+    gains = FPID_GAINS if sign == "left_minus_right" else FPID_GAINS.reshape(3, 2, 4)[:, ::-1].reshape(6, 4)
+    ctl = fpid_core.FuzzyPID(gains, feedforward=True)
+    gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl"), flags=STRICT)
+    a = fpid_core.simulate(ref, ctl, robot)
+    for _ in range(2):  # a second rollout starts from a clean state
+        np.testing.assert_array_equal(fpid_core.simulate(ref, gen, robot).pose, a.pose)
+    cost = fpid_core.PopulationCost(ref, controller=gen, robot=robot)
+    assert gen.n_gains == 0 and cost(np.zeros((3, 0)), threads=2).shape == (3,)  # copies of the C state per thread
+
+
+def test_step_from_python_matches_the_core():
+    ctl = fpid_core.FuzzyPID(FPID_GAINS, feedforward=True)
+    gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl"), flags=STRICT)
+    ctl.reset(fpid_core.Robot())
+    gen.reset(fpid_core.Robot())
+    for k in range(5):
+        args = ([0.1 * k, -0.05, 0.2], [0.12 * k, 0.0, 0.25], 0.3, 0.1)
+        assert gen.step(*args) == ctl.step(*args)
+
+
+def test_export_from_a_tuning_result(tmp_path):
+    ref = fpid_core.trajectories.circle(1.0, 0.5, duration=3.0)
+    res = fpid_core.tune(ref, "kanayama", seed=0, n=4, generations=2, threads=1, progress=False,
+                         compare_baseline=False)
+    path = res.save(tmp_path / "result.json")
+    src = codegen.export_result(path, "tuned")
+    assert "Tuned by fpid" in src.header and "dt = 0.1 s" in src.header
+    gen = codegen.compile_and_load(src, flags=STRICT)
+    np.testing.assert_array_equal(fpid_core.simulate(ref, gen).pose, fpid_core.simulate(ref, res.controller()).pose)
+
+
+# ------------------------------------------------------------------------------------- what the files promise
+def test_the_files_are_self_contained_c99():
+    src = codegen.export_controller(fpid_core.FuzzyPID(FPID_GAINS), "robot_ctl")
+    assert set(src.files) == {"robot_ctl.h", "robot_ctl.c"}
+    c, h = src.source, src.header
+    includes = {ln.split()[1] for ln in (c + h).splitlines() if ln.startswith("#include")}
+    assert includes == {"<math.h>", '"robot_ctl.h"'}
+    for banned in ("malloc", "calloc", "free(", "printf"):
+        assert banned not in c
+    # every file-scope variable is a static const table
+    for ln in c.splitlines():
+        if ln.startswith("static ") and "=" in ln and "(" not in ln.split("=")[0]:
+            assert ln.startswith("static const "), ln
+    assert f"fpid {fpid_core.__version__}" in h and "paper_flc" in h and "101 linspace samples" in h
+    assert "bundled exp" in h
+
+
+@pytest.mark.parametrize("cc", COMPILERS)
+@pytest.mark.parametrize("precision", ["double", "single"])
+def test_compiles_warning_free_with_every_compiler(cc, precision, tmp_path):
+    fis = _system(1, *SYSTEMS[1])
+    for src in (codegen.export_fis(fis, "sys", precision),
+                codegen.export_controller(fpid_core.FuzzyPID(FPID_GAINS, feedforward=True), "ctl", precision),
+                codegen.export_controller(fpid_core.PID(PID_GAINS), "pid", precision),
+                codegen.export_controller(fpid_core.Kanayama(), "kan", precision)):
+        src.write(tmp_path)
+        cmd = [cc, *codegen.STRICT_FLAGS, "-c", str(tmp_path / f"{src.name}.c"), "-o", str(tmp_path / "x.o")]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+
+
+def test_templates_ship_in_the_package():
+    from importlib import resources
+
+    names = {p.name for p in resources.files("fpid_core.codegen").joinpath("templates").iterdir()}
+    assert {"header.h.in", "source.c.in", "membership.c.in", "exp_double.c.in"} <= names
+
+
+def test_init_refuses_a_bad_context():
+    import ctypes
+
+    gen = codegen.compile_and_load(codegen.export_controller(fpid_core.Kanayama(), "k"), flags=STRICT)
+    init = gen._lib.k_init
+    init.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    state = ctypes.create_string_buffer(256)
+    assert init(state, 0.1, 0.1, 1) == 0 and init(state, 0.1, 0.1, -1) == 0
+    assert [init(state, -0.1, 0.1, 1), init(state, float("nan"), 0.1, 1), init(state, 0.1, 0.0, 1),
+            init(state, 0.1, float("inf"), 1), init(state, 0.1, 0.1, 0)] == [1, 1, 2, 2, 3]
+    with pytest.raises(TypeError, match="compiled in"):
+        gen.with_gains([1, 2, 3])
+
+
+# ---------------------------------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("name", ["1abc", "a-b", "", "int", "exp", "__x", "_Foo", "fpid_x", "a b"])
+def test_invalid_names_are_refused(name):
+    with pytest.raises(ValueError, match="name"):
+        codegen.export_fis(fpid_core.paper_flc(), name)
+
+
+def test_bad_arguments_name_the_parameter():
+    with pytest.raises(TypeError, match="name must be a string"):
+        codegen.export_fis(fpid_core.paper_flc(), 3)
+    with pytest.raises(ValueError, match="precision"):
+        codegen.export_fis(fpid_core.paper_flc(), "f", "half")
+    with pytest.raises(ValueError, match="samples"):
+        codegen.export_fis(fpid_core.paper_flc(), "f", samples=1)
+    with pytest.raises(ValueError, match="sampling"):
+        codegen.export_fis(fpid_core.paper_flc(), "f", sampling="random")
+    with pytest.raises(TypeError, match="fis must be a fpid_core.FIS"):
+        codegen.export_fis("paper.fis", "f")
+    with pytest.raises(TypeError, match="controller must be a FuzzyPID, PID or Kanayama"):
+        codegen.export_controller(fpid_core.paper_flc(), "c")
+    with pytest.raises(TypeError, match="src must be a CSource"):
+        codegen.compile_and_load("flc.c")
+
+
+def test_single_precision_refuses_values_beyond_float():
+    fis = FIS("wide", inputs=[Variable("x", (-1e300, 1e300), (MF("a", "trimf", (-1e300, 0, 1e300)),))],
+              outputs=[Variable("y", (0, 1), (MF("b", "trimf", (0, 0.5, 1)),))], rules=[Rule((1,), (1,))])
+    with pytest.raises(ValueError, match="no finite float representation"):
+        codegen.export_fis(fis, "wide", "single")
+    codegen.export_fis(fis, "wide", "double")
+
+
+def test_write_refuses_existing_files_without_force(tmp_path):
+    src = codegen.export_fis(fpid_core.paper_flc(), "flc")
+    written = src.write(tmp_path / "out")
+    assert sorted(p.name for p in written) == ["flc.c", "flc.h"]
+    with pytest.raises(FileExistsError, match="already exist.*force"):
+        src.write(tmp_path / "out")
+    (tmp_path / "out" / "flc.c").write_text("old")
+    src.write(tmp_path / "out", force=True)
+    assert (tmp_path / "out" / "flc.c").read_text() == src.source
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(NotADirectoryError, match="not a folder"):
+        src.write(tmp_path / "file")
+
+
+def test_a_failing_compiler_is_reported():
+    with pytest.raises(RuntimeError, match="failed"):
+        codegen.compile_and_load(codegen.export_fis(fpid_core.paper_flc(), "flc"), flags=("-std=c99", "-Wbogus-flag-x", "-Werror"))
