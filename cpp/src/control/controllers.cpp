@@ -229,7 +229,7 @@ void CController::set_gains(const double*, std::size_t n) {
 }
 
 void CController::reset() {
-    const int sign = ctx_.wheel_sign == WheelSign::paper ? 1 : -1;
+    const int sign = ctx_.wheel_sign == WheelSign::left_minus_right ? 1 : -1;
     const int rc = f_.single_precision
                        ? reinterpret_cast<InitFn<float>>(f_.init)(state_.data(), static_cast<float>(ctx_.dt),
                                                                   static_cast<float>(ctx_.half_track), sign)

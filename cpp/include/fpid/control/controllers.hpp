@@ -22,7 +22,7 @@ namespace fpid {
 struct ControlContext {
     double dt = 0.1;          // [s], > 0
     double half_track = 0.1;  // L [m], > 0
-    WheelSign wheel_sign = WheelSign::paper;
+    WheelSign wheel_sign = WheelSign::left_minus_right;
 };
 
 // One sample k: the pose the controller sees (possibly noisy) and the reference at t_k.
@@ -188,7 +188,7 @@ private:
 // state_size bytes owned by this object and copied by clone(), so the C code must keep all of its state in that
 // block (no pointers into it, no globals): then clones are independent and may run on different threads.
 // pose = (x [m], y [m], theta [rad]), ref = (x_r, y_r, theta_r, v_r [m/s], omega_r [rad/s]), wheels = (vL, vR)
-// [m/s]; wheel_sign is +1 for WheelSign::paper (turning with vL - vR), -1 for the standard sign. init returns
+// [m/s]; wheel_sign is +1 for WheelSign::left_minus_right (turning with vL - vR), -1 for the standard one. init returns
 // 0 when it accepts (dt, half_track, wheel_sign). With single_precision every real argument is a float.
 struct CControllerFunctions {
     // Addresses of the C functions (0 = missing); init also clears the state, so no separate reset is needed.
