@@ -191,3 +191,23 @@ def test_export_c_refuses_to_overwrite_and_unwritable_folders(tmp_path, capsys):
     (tmp_path / "bad.json").write_text("{}")
     assert main(["export-c", str(tmp_path / "bad.json"), "--out", str(out)]) == 1
     assert "bad.json" in capsys.readouterr().err
+
+
+def test_export_c_table_form_reports_its_deviation(tmp_path, capsys):
+    import fpid_core
+    from fpid_core import codegen
+
+    fis_path = tmp_path / "flc.fis"
+    fpid_core.write_fis(fpid_core.paper_flc(), fis_path)
+    assert main(["export-c", str(fis_path), "--out", str(tmp_path / "c"), "--form", "table", "--grid", "17"]) == 0
+    dev = codegen.export_fis(fpid_core.read_fis(fis_path), "flc", form="table", grid=17).deviation
+    assert f"max deviation from the exact FLC over a dense grid of its input ranges: {dev:.3g}" in capsys.readouterr().out
+    ref = fpid_core.trajectories.circle(1.0, 0.5, duration=2.0)
+    res = fpid_core.tune(ref, "fuzzy_pid", seed=0, n=4, generations=1, threads=1, progress=False, compare_baseline=False)
+    result = res.save(tmp_path / "result.json")
+    assert main(["export-c", str(result), "--out", str(tmp_path / "d"), "--form", "table"]) == 0
+    out = capsys.readouterr().out
+    assert "lookup table: max deviation" in out
+    assert ("closed loop, scenario 0: mse_x" in out) == (codegen.find_compiler() is not None)
+    assert main(["export-c", str(fis_path), "--out", str(tmp_path / "e"), "--grid", "17"]) == 1
+    assert "grid is an option of form 'table'" in capsys.readouterr().err

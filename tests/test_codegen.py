@@ -221,9 +221,8 @@ def test_generated_controller_in_the_closed_loop_is_the_core_controller(kind, pa
 @pytest.mark.parametrize("path", ["infinity", "star"])
 def test_single_precision_controller_mse_cells_within_tolerance(kind, path):
     # float poses (x, y up to ~2 m: spacing 1.2e-7 m) and float arithmetic perturb every step by ~1e-7
-    # relative; the loop is stable, so the tracking errors differ by about that in absolute terms, which on
-    # MSE cells of 1e-6..1e-3 m^2 (errors of 1e-3..3e-2 m) is a relative change of ~1e-4. 1e-2 is the
-    # stated tolerance.
+    # relative; the loop is stable and does not amplify them, so the MSE cells move by ~1e-6 relative (3e-6
+    # measured by tools/codegen_tolerances.py). 1e-4 is the stated tolerance.
     ref = {"infinity": infinity, "star": star}[path]()
     ctl = _controllers()[kind]
     gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl", "single"), flags=STRICT)
@@ -231,7 +230,7 @@ def test_single_precision_controller_mse_cells_within_tolerance(kind, path):
     assert not b.diverged
     for cell in CELLS:
         x, y = a.metrics["after_first_update"][cell], b.metrics["after_first_update"][cell]
-        assert abs(y - x) <= 1e-2 * x, (cell, x, y)
+        assert abs(y - x) <= 1e-4 * x, (cell, x, y)
 
 
 def test_global_frame_and_per_block_systems():
@@ -304,7 +303,9 @@ def test_compiles_warning_free_with_every_compiler(cc, precision, tmp_path):
     for src in (codegen.export_fis(fis, "sys", precision),
                 codegen.export_controller(fpid_core.FuzzyPID(FPID_GAINS, feedforward=True), "ctl", precision),
                 codegen.export_controller(fpid_core.PID(PID_GAINS), "pid", precision),
-                codegen.export_controller(fpid_core.Kanayama(), "kan", precision)):
+                codegen.export_controller(fpid_core.Kanayama(), "kan", precision),
+                codegen.export_fis(fpid_core.paper_flc(), "tab", precision, form="table", grid=(9, 5)),
+                codegen.export_controller(fpid_core.FuzzyPID(FPID_GAINS), "ctab", precision, form="table")):
         src.write(tmp_path)
         cmd = [cc, *codegen.STRICT_FLAGS, "-c", str(tmp_path / f"{src.name}.c"), "-o", str(tmp_path / "x.o")]
         proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -330,6 +331,71 @@ def test_init_refuses_a_bad_context():
             init(state, 0.1, float("inf"), 1), init(state, 0.1, 0.1, 0)] == [1, 1, 2, 2, 3]
     with pytest.raises(TypeError, match="compiled in"):
         gen.with_gains([1, 2, 3])
+
+
+# ------------------------------------------------------------------------------------------------- table form
+def test_table_form_is_what_the_exporter_measured():
+    flc = fpid_core.paper_flc()
+    src = codegen.export_fis(flc, "tab", form="table", grid=(41, 23))
+    gen = codegen.compile_and_load(src, flags=STRICT)
+    table = codegen.table.Table.of(flc, codegen.fis.FisSettings(), (41, 23))
+    X = _points(flc, 100_000, 5)  # also outside the ranges: clipped
+    X[:3] = [[np.nan, 0.0], [0.0, np.nan], [1.0, 1.0]]
+    y = gen(X)
+    np.testing.assert_allclose(y, table.interpolate(X), rtol=0, atol=1e-12, equal_nan=True)
+    assert np.isnan(y[:2]).all() and y[2] == flc.evaluate([1.0, 1.0])  # a node is the engine's value
+    inside = np.clip(X[3:], -1, 1)
+    worst = np.max(np.abs(gen(inside) - flc.evaluate(inside)))
+    # The deviation is measured on a grid 8x finer than the table's: the true maximum lies within a few percent.
+    assert src.deviation == table.deviation and 0.9 * src.deviation <= worst <= 1.05 * src.deviation
+    assert f"{src.deviation:.3g}" in src.header and "41 x 23 nodes" in src.header
+
+
+def test_table_deviation_shrinks_with_the_grid():
+    flc = fpid_core.paper_flc()
+    devs = [codegen.export_fis(flc, "t", form="table", grid=n).deviation for n in (17, 33, 65)]
+    assert devs[0] > devs[1] > devs[2] > 0
+    assert devs[2] < 0.01  # the default grid (65): under 1 % of the output range [-1, 1] (0.0096 measured)
+
+
+@pytest.mark.parametrize("path, tolerance", [("infinity", 0.02), ("star", 0.15)])
+def test_table_form_in_the_closed_loop(path, tolerance):
+    # Measured with the default 65 x 65 grid: infinity MSE cells within 0.5 %, star within 9.5 % (its corners
+    # excite the FLC where the narrow sets bend most). Stated tolerances: 2 % and 15 %.
+    ref = {"infinity": infinity, "star": star}[path]()
+    ctl = fpid_core.FuzzyPID(FPID_GAINS, feedforward=True)
+    for precision in ("double", "single"):
+        gen = codegen.compile_and_load(codegen.export_controller(ctl, "ctl", precision, form="table"), flags=STRICT)
+        a, b = fpid_core.simulate(ref, ctl), fpid_core.simulate(ref, gen)
+        for cell in CELLS:
+            x, y = a.metrics["after_first_update"][cell], b.metrics["after_first_update"][cell]
+            assert abs(y - x) <= tolerance * x, (precision, cell, x, y)
+
+
+def test_closed_loop_check_on_a_result(tmp_path):
+    ref = fpid_core.trajectories.circle(1.0, 0.5, duration=3.0)
+    res = fpid_core.tune(ref, "fuzzy_pid", seed=0, n=4, generations=1, threads=1, progress=False,
+                         compare_baseline=False)
+    exact = codegen.closed_loop_check(res, codegen.export_result(res, "c"))
+    assert len(exact) == 1 and exact[0]["max_pose_difference"] == 0.0
+    assert all(exact[0][c] == exact[0][f"generated_{c}"] for c in CELLS)
+    table = codegen.closed_loop_check(res, codegen.export_result(res, "c", form="table", grid=9))
+    assert table[0]["max_pose_difference"] > 0
+
+
+def test_table_form_refusals():
+    fis3 = _system(1, *SYSTEMS[0])
+    with pytest.raises(ValueError, match="form 'table' needs a FIS with 2 inputs and 1 output; 'random1' has 3"):
+        codegen.export_fis(fis3, "t", form="table")
+    with pytest.raises(ValueError, match="a PID has none"):
+        codegen.export_controller(fpid_core.PID(PID_GAINS), "t", form="table")
+    with pytest.raises(ValueError, match="grid is an option of form 'table'"):
+        codegen.export_fis(fpid_core.paper_flc(), "t", grid=9)
+    with pytest.raises(ValueError, match="form"):
+        codegen.export_fis(fpid_core.paper_flc(), "t", form="lut")
+    for bad, match in ((1, "grid must be"), ((9,), "pair"), ((9, 1), r"grid\[1\]"), (2.5, "grid")):
+        with pytest.raises((ValueError, TypeError), match=match):
+            codegen.export_fis(fpid_core.paper_flc(), "t", form="table", grid=bad)
 
 
 # ---------------------------------------------------------------------------------------------------- bad input

@@ -15,6 +15,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
         ("01_paper_flc.py", []),
         ("02_simulate.py", []),
         ("03_tune_infinity.py", ["--generations", "3", "--fireflies", "4"]),
+        ("05_export_c.py", ["--generations", "2"]),
     ],
 )
 def test_example_runs(script, args, tmp_path):

@@ -20,6 +20,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--samples", type=int, default=101, help="output samples of a .fis system (MATLAB: 101)")
     p.add_argument("--sampling", choices=("linspace", "midpoint"), default="linspace",
                    help="output sample placement of a .fis system")
+    p.add_argument("--form", choices=("exact", "table"), default="exact",
+                   help="exact: the inference as the core runs it; table: each FLC as a bilinear lookup table")
+    p.add_argument("--grid", type=int, default=None, help="table nodes per input (form table; default 65)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.set_defaults(func=run)
 
@@ -37,14 +40,31 @@ def run(args: argparse.Namespace) -> int:
     if not src_path.is_file():
         raise CommandError(f"{args.source}: no such file")
     name = args.name if args.name is not None else _default_name(src_path)
-    if src_path.suffix.lower() == ".fis":
-        src = codegen.export_fis(read_fis(src_path), name, args.precision, args.samples, args.sampling)
+    is_fis = src_path.suffix.lower() == ".fis"
+    if is_fis:
+        src = codegen.export_fis(read_fis(src_path), name, args.precision, args.samples, args.sampling, args.form, args.grid)
     else:
-        src = codegen.export_result(src_path, name, args.precision)
+        src = codegen.export_result(src_path, name, args.precision, args.form, args.grid)
     try:
         written = src.write(args.out, force=args.force)
     except FileExistsError as e:
         raise CommandError(str(e).replace("force=True (--force)", "--force")) from None
     for p in written:
         print(f"wrote {p}")
+    if src.deviation is not None:
+        print(f"lookup table: max deviation from the exact FLC over a dense grid of its input ranges: {src.deviation:.3g}")
+    if not is_fis and (args.form == "table" or args.precision == "single"):
+        _report_closed_loop(src_path, src)
     return EXIT_OK
+
+
+def _report_closed_loop(result: Path, src: Any) -> None:
+    """The approximate forms change the controller: how much, on the result's own scenarios."""
+    from .. import codegen
+
+    if codegen.find_compiler() is None:
+        print("closed loop: not checked (no C compiler found)")
+        return
+    for k, row in enumerate(codegen.closed_loop_check(result, src)):
+        cells = ", ".join(f"{c} {row[c]:.4g} -> {row['generated_' + c]:.4g}" for c in ("mse_x", "mse_y", "mse_theta"))
+        print(f"closed loop, scenario {k}: {cells}; max pose difference {row['max_pose_difference']:.3g}")

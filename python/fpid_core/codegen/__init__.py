@@ -22,11 +22,12 @@ from .build import (DEFAULT_FLAGS, STRICT_FLAGS, CSource, GeneratedController, G
 from .controller import export_controller_sources
 from .fis import export_fis_sources
 
-__all__ = ["CSource", "GeneratedController", "GeneratedFIS", "compile_and_load", "export_controller", "export_fis",
-           "export_result", "find_compiler", "DEFAULT_FLAGS", "STRICT_FLAGS"]
+__all__ = ["CSource", "GeneratedController", "GeneratedFIS", "closed_loop_check", "compile_and_load",
+           "export_controller", "export_fis", "export_result", "find_compiler", "DEFAULT_FLAGS", "STRICT_FLAGS"]
 
 
-def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 101, sampling: str = "linspace") -> CSource:
+def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 101, sampling: str = "linspace",
+               form: str = "exact", grid: int | tuple[int, int] | None = None) -> CSource:
     """C code of one fuzzy inference system.
 
     Parameters
@@ -40,17 +41,24 @@ def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 10
         ``double``: the engine's numbers, to the bit with the same libm; ``single``: float throughout.
     samples, sampling : optional
         The output sampling of :meth:`FIS.evaluate` (101 linspace samples, MATLAB's).
+    form : {"exact", "table"}, optional
+        ``table`` (a system with 2 inputs and 1 output): the outputs at a grid of nodes over the input ranges,
+        interpolated bilinearly, the inputs clipped to the ranges; ``.deviation`` is its measured largest
+        deviation from the exact system.
+    grid : int or (int, int), optional
+        Nodes per input of the table (default 33 x 33).
 
     Returns
     -------
     CSource
         ``.files`` holds ``NAME.h`` and ``NAME.c``; ``.write(folder)`` writes them.
     """
-    files = export_fis_sources(fis, name, precision, samples, sampling)
-    return CSource(name, "fis", precision, files, fis.n_inputs, fis.n_outputs)
+    files, deviation = export_fis_sources(fis, name, precision, samples, sampling, form, grid)
+    return CSource(name, "fis", precision, files, fis.n_inputs, fis.n_outputs, deviation)
 
 
-def export_controller(controller: Controller, name: str, precision: str = "double") -> CSource:
+def export_controller(controller: Controller, name: str, precision: str = "double", form: str = "exact",
+                      grid: int | tuple[int, int] | None = None) -> CSource:
     """C code of a tracking controller: ``NAME_state``, ``NAME_init``, ``NAME_reset``, ``NAME_step``.
 
     Parameters
@@ -60,15 +68,19 @@ def export_controller(controller: Controller, name: str, precision: str = "doubl
     name : str
         Prefix of every public C symbol: a C identifier.
     precision : {"double", "single"}, optional
+    form, grid : optional
+        ``form="table"`` replaces each FLC of a FuzzyPID by a lookup table (see :func:`export_fis`).
 
     Returns
     -------
     CSource
     """
-    return CSource(name, "controller", precision, export_controller_sources(controller, name, precision))
+    files, deviation = export_controller_sources(controller, name, precision, form=form, grid=grid)
+    return CSource(name, "controller", precision, files, deviation=deviation)
 
 
-def export_result(result: TuneResult | str | os.PathLike, name: str, precision: str = "double") -> CSource:
+def export_result(result: TuneResult | str | os.PathLike, name: str, precision: str = "double", form: str = "exact",
+                  grid: int | tuple[int, int] | None = None) -> CSource:
     """:func:`export_controller` of a tuning result's controller (a :class:`TuneResult` or a saved result.json).
 
     The header also names the robot the gains were tuned on (its dt, half track and wheel sign are what
@@ -78,6 +90,31 @@ def export_result(result: TuneResult | str | os.PathLike, name: str, precision: 
     rob = res.robot()
     sign = {"left_minus_right": "+1", "paper": "+1"}.get(str(rob.wheel_sign), "-1")
     about = [f"Tuned by fpid {res.version} (seed {res.seed}, cost {res.fun!r}) on a robot with dt = {rob.dt!r} s, "
-             f"half track L = {rob.half_track!r} m, wheel sign {rob.wheel_sign} ({sign} for NAME_init)."]
-    return CSource(name, "controller", precision,
-                   export_controller_sources(res.controller(), name, precision, about=about))
+             f"half track L = {rob.half_track!r} m, wheel sign {rob.wheel_sign} ({sign} for {name}_init)."]
+    files, deviation = export_controller_sources(res.controller(), name, precision, about=about, form=form, grid=grid)
+    return CSource(name, "controller", precision, files, deviation=deviation)
+
+
+def closed_loop_check(result: TuneResult | str | os.PathLike, src: CSource, window: str = "after_first_update",
+                      compiler: str | None = None) -> list[dict[str, Any]]:
+    """The generated controller against the tuned one on the result's own scenarios and robot.
+
+    Compiles and loads ``src`` (see :func:`compile_and_load`) and runs both in :func:`fpid_core.simulate` on every
+    tuning scenario. Returns one dict per scenario: ``mse_x``, ``mse_y``, ``mse_theta`` of the tuned controller,
+    the same of the generated one (``generated_mse_x``, ...), and ``max_pose_difference`` (largest
+    ``|x - x'|, |y - y'|, |theta - theta'|`` over the run).
+    """
+    from ..rollout import simulate
+
+    res = result if isinstance(result, TuneResult) else load_result(result)
+    gen = compile_and_load(src, compiler)
+    rows = []
+    for s in res.scenarios():
+        a = simulate(s.reference, res.controller(), res.robot(), s.initial_pose, s.disturbance)
+        b = simulate(s.reference, gen, res.robot(), s.initial_pose, s.disturbance)
+        n = min(len(a.pose), len(b.pose))
+        row: dict[str, Any] = {c: a.metrics[window][c] for c in ("mse_x", "mse_y", "mse_theta")}
+        row.update({f"generated_{c}": b.metrics[window][c] for c in ("mse_x", "mse_y", "mse_theta")})
+        row["max_pose_difference"] = float(abs(a.pose[:n] - b.pose[:n]).max()) if len(a.pose) == len(b.pose) else float("inf")
+        rows.append(row)
+    return rows

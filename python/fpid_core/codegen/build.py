@@ -41,6 +41,9 @@ class CSource:
         File name -> text.
     n_inputs, n_outputs : int
         Of a fuzzy system (0 for a controller).
+    deviation : float or None
+        Form "table": the largest deviation of the lookup table(s) from the exact FLC, measured over a dense
+        grid of the input ranges at export time; None for the exact form.
     """
 
     name: str
@@ -49,6 +52,7 @@ class CSource:
     files: dict[str, str] = field(repr=False)
     n_inputs: int = 0
     n_outputs: int = 0
+    deviation: float | None = None
 
     @property
     def header(self) -> str:

@@ -14,6 +14,7 @@ from ..control.base import BLOCKS, Controller
 from ..fuzzy import FIS
 from . import _c
 from .fis import FisSettings, chunk, describe, support
+from .table import DEFAULT_GRID, Table, checked_form, checked_grid, table_chunk
 
 # pi as the core spells it (cpp/src/plant/robot.cpp); a double literal rounds it to the same number.
 _PI = "3.14159265358979323846"
@@ -50,8 +51,16 @@ def _feedforward(real: _c.Real) -> str:
 
 
 def export_controller_sources(controller: Controller, name: str, precision: str = "double",
-                              about: list[str] | None = None) -> dict[str, str]:
-    """``{NAME.h: text, NAME.c: text}`` for ``controller`` (see :func:`fpid_core.codegen.export_controller`)."""
+                              about: list[str] | None = None, form: str = "exact",
+                              grid: object = None) -> tuple[dict[str, str], float | None]:
+    """``{NAME.h: text, NAME.c: text}`` for ``controller`` and, for a FuzzyPID in the table form, the largest
+    measured deviation of its tables from the exact FLCs (see :func:`fpid_core.codegen.export_controller`)."""
+    form = checked_form(form)
+    if form == "table" and not isinstance(controller, FuzzyPID):
+        raise ValueError(f"form 'table' tabulates a FuzzyPID's FLCs; a {type(controller).__name__} has none")
+    if form == "exact" and grid is not None:
+        raise ValueError("grid is an option of form 'table'")
+    deviation = None
     if not isinstance(controller, (FuzzyPID, PID, Kanayama)):
         raise TypeError(f"controller must be a FuzzyPID, PID or Kanayama, got {type(controller).__name__}")
     name = _c.checked_name(name)
@@ -72,10 +81,17 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
                 distinct.append(s)
         settings = FisSettings(controller.samples, controller.sampling)
         for k, fis in enumerate(distinct):
-            text, u = chunk(fis, f"{name}_flc{k}", real, settings, public=False)
-            used |= u
-            code.append(text)
-            lines.append(f"FLC {k}" + (" (all blocks)" if len(distinct) == 1 else "") + ": " + " ".join(describe(fis, settings)))
+            line = f"FLC {k}" + (" (all blocks)" if len(distinct) == 1 else "") + ": " + " ".join(describe(fis, settings))
+            if form == "table":
+                table = Table.of(fis, settings, checked_grid(DEFAULT_GRID if grid is None else grid))
+                code.append(table_chunk(table, f"{name}_flc{k}", real, public=False))
+                deviation = max(deviation or 0.0, table.deviation)
+                line += " " + table.describe()
+            else:
+                text, u = chunk(fis, f"{name}_flc{k}", real, settings, public=False)
+                used |= u
+                code.append(text)
+            lines.append(line)
         block_fis = [next(k for k, d in enumerate(distinct) if d == systems[0 if len(systems) == 1 else b])
                      for b in range(6)]
         gains = [g[4 * b : 4 * b + 4] for b in range(6)]
@@ -192,7 +208,7 @@ void {name}_step({name}_state *s, const {R} pose[3], const {R} ref[5], {R} wheel
 
 /* sizeof({name}_state) in bytes, for hosts that allocate the state without this header (fpid's loader). */
 unsigned long {name}_state_size(void);"""
-    return _c.files(name, lines, real, decls, body)
+    return _c.files(name, lines, real, decls, body), deviation
 
 
 def _settings(c: Controller) -> str:

@@ -359,14 +359,27 @@ def support(used: set[str], real: _c.Real) -> str:
 
 
 def export_fis_sources(fis: FIS, name: str, precision: str = "double", samples: int = 101,
-                       sampling: str = "linspace") -> dict[str, str]:
-    """``{NAME.h: text, NAME.c: text}`` for ``fis`` (see :func:`fpid_core.codegen.export_fis`)."""
+                       sampling: str = "linspace", form: str = "exact",
+                       grid: object = None) -> tuple[dict[str, str], float | None]:
+    """``{NAME.h: text, NAME.c: text}`` for ``fis`` and, for the table form, its measured deviation from the
+    exact FLC (see :func:`fpid_core.codegen.export_fis`)."""
+    from .table import DEFAULT_GRID, Table, checked_form, checked_grid, table_chunk  # table.py imports this module
+
     if not isinstance(fis, FIS):
         raise TypeError(f"fis must be a fpid_core.FIS, got {type(fis).__name__}")
     name = _c.checked_name(name)
     real = _c.Real(_c.checked_precision(precision))
     settings = FisSettings(samples, sampling)
-    code, used = chunk(fis, name, real, settings, public=True)
+    about = describe(fis, settings)
+    deviation = None
+    if checked_form(form) == "table":
+        table = Table.of(fis, settings, checked_grid(DEFAULT_GRID if grid is None else grid))
+        code, used, deviation = table_chunk(table, name, real, public=True), set(), table.deviation
+        about.append(table.describe())
+    else:
+        if grid is not None:
+            raise ValueError("grid is an option of form 'table'")
+        code, used = chunk(fis, name, real, settings, public=True)
     R = real.type
     n_in, n_out = fis.n_inputs, fis.n_outputs
     decls = f"""#define {name.upper()}_N_IN {n_in}
@@ -376,4 +389,4 @@ def export_fis_sources(fis: FIS, name: str, precision: str = "double", samples: 
  * outputs ({", ".join(v.name for v in fis.outputs)}). Returns the number of outputs for which no rule fired
  * (they hold the no-fire value), 0 otherwise. Reentrant: no state. */
 int {name}_eval(const {R} in[{name.upper()}_N_IN], {R} out[{name.upper()}_N_OUT]);"""
-    return _c.files(name, describe(fis, settings), real, decls, support(used, real) + "\n" + code)
+    return _c.files(name, about, real, decls, support(used, real) + "\n" + code), deviation
