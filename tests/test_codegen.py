@@ -333,6 +333,63 @@ def test_init_refuses_a_bad_context():
         gen.with_gains([1, 2, 3])
 
 
+# ------------------------------------------------------------------------------------------------- another ISA
+# The closed loop on 32-bit ARM: the generated controller and the robot (Eq. 19-21, heading first, no limits,
+# as robot.cpp integrates it) in a small C program, cross-compiled with Debian's gcc-arm-linux-gnueabihf and run
+# under qemu-arm (.ci/run installs both). Numbers cross as C99 hex floats, so nothing is lost on the way.
+_ARM_DRIVER = r"""
+#include <math.h>
+#include <stdio.h>
+#include "ctl.h"
+int main(void)
+{
+    ctl_state s;
+    double dt, L, pose[3], ref[5], w[2];
+    int n, k, j;
+    if (scanf("%d %la %la %la %la %la", &n, &dt, &L, &pose[0], &pose[1], &pose[2]) != 6) return 2;
+    if (ctl_init(&s, dt, L, 1) != 0) return 3;
+    for (k = 0; k < n; ++k) {
+        double v, theta;
+        for (j = 0; j < 5; ++j)
+            if (scanf("%la", &ref[j]) != 1) return 4;
+        ctl_step(&s, pose, ref, w);
+        printf("%a %a %a %a %a\n", pose[0], pose[1], pose[2], w[0], w[1]);
+        v = 0.5 * (w[0] + w[1]);
+        theta = pose[2] + 1.0 * (w[0] - w[1]) * dt / (2.0 * L);
+        pose[0] = pose[0] + v * cos(theta) * dt;
+        pose[1] = pose[1] + v * sin(theta) * dt;
+        pose[2] = theta;
+    }
+    return 0;
+}
+"""
+ARM_CC, QEMU = shutil.which("arm-linux-gnueabihf-gcc"), shutil.which("qemu-arm")
+
+
+@pytest.mark.skipif(ARM_CC is None or QEMU is None, reason="needs gcc-arm-linux-gnueabihf and qemu-user (qemu-arm)")
+@pytest.mark.parametrize("path", ["infinity", "star"])
+def test_closed_loop_on_arm_under_qemu(path, tmp_path):
+    ref = {"infinity": infinity, "star": star}[path]()
+    ctl = fpid_core.FuzzyPID(FPID_GAINS, feedforward=True)
+    core = fpid_core.simulate(ref, ctl)
+    codegen.export_controller(ctl, "ctl").write(tmp_path)
+    (tmp_path / "driver.c").write_text(_ARM_DRIVER)
+    exe = tmp_path / "driver"
+    build = subprocess.run([ARM_CC, *codegen.STRICT_FLAGS, "-O2", "-static", str(tmp_path / "driver.c"),
+                            str(tmp_path / "ctl.c"), "-lm", "-o", str(exe)], capture_output=True, text=True)
+    assert build.returncode == 0, build.stderr
+    n = len(ref.t)
+    lines = [f"{n} {(0.1).hex()} {(0.1).hex()} " + " ".join(float(v).hex() for v in core.pose[0])]
+    lines += [" ".join(float(v).hex() for v in (ref.x[k], ref.y[k], ref.theta[k], ref.v[k], ref.omega[k]))
+              for k in range(n)]
+    run = subprocess.run([QEMU, str(exe)], input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    out = np.array([[float.fromhex(v) for v in ln.split()] for ln in run.stdout.splitlines()])
+    assert out.shape == (n, 5)
+    np.testing.assert_allclose(out[:, :3], core.pose, rtol=0, atol=1e-9)  # the issue's requirement
+    np.testing.assert_allclose(out[:, 3:], core.commanded, rtol=0, atol=1e-9)
+
+
 # ------------------------------------------------------------------------------------------------- table form
 def test_table_form_is_what_the_exporter_measured():
     flc = fpid_core.paper_flc()
