@@ -390,6 +390,23 @@ def test_closed_loop_on_arm_under_qemu(path, tmp_path):
     np.testing.assert_allclose(out[:, 3:], core.commanded, rtol=0, atol=1e-9)
 
 
+M4_CC = shutil.which("arm-none-eabi-gcc")
+
+
+@pytest.mark.skipif(M4_CC is None, reason="needs gcc-arm-none-eabi and libnewlib-dev")
+@pytest.mark.parametrize("form, precision", [("exact", "double"), ("exact", "single"), ("table", "single")])
+def test_cortex_m4_build_is_warning_free_with_bounded_stack(form, precision, tmp_path):
+    src = codegen.export_controller(fpid_core.FuzzyPID(FPID_GAINS, feedforward=True), "ctl", precision, form=form)
+    src.write(tmp_path)
+    flags = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-Os", "-fstack-usage"]
+    proc = subprocess.run([M4_CC, *flags, *codegen.STRICT_FLAGS, "-c", "ctl.c", "-o", "ctl.o"], cwd=tmp_path,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    usage = [ln.split("\t") for ln in (tmp_path / "ctl.su").read_text().splitlines()]
+    assert usage and all(kind == "static" for _, _, kind in usage)  # no VLAs, no alloca: a fixed worst case
+    assert max(int(n) for _, n, _ in usage) < 4096
+
+
 # ------------------------------------------------------------------------------------------------- table form
 def test_table_form_is_what_the_exporter_measured():
     flc = fpid_core.paper_flc()
