@@ -473,10 +473,17 @@ def test_table_form_refusals():
 
 
 # ---------------------------------------------------------------------------------------------------- bad input
-@pytest.mark.parametrize("name", ["1abc", "a-b", "", "int", "exp", "__x", "_Foo", "fpid_x", "a b"])
+@pytest.mark.parametrize("name", ["1abc", "a-b", "", "int", "exp", "__x", "_Foo", "a b", "é"])
 def test_invalid_names_are_refused(name):
     with pytest.raises(ValueError, match="name"):
         codegen.export_fis(fpid_core.paper_flc(), name)
+
+
+def test_fpid_prefixed_names_do_not_collide_with_the_helpers():
+    fis = _system(3, *SYSTEMS[3])  # gaussmf and friends: fpid_* helpers in the file
+    gen = codegen.compile_and_load(codegen.export_fis(fis, "fpid_gauss"), flags=STRICT)
+    X = _points(fis, 1000, 3)
+    np.testing.assert_array_equal(gen(X), fis.evaluate(X))
 
 
 def test_bad_arguments_name_the_parameter():

@@ -88,7 +88,7 @@ def export_result(result: TuneResult | str | os.PathLike, name: str, precision: 
     """
     res = result if isinstance(result, TuneResult) else load_result(result)
     rob = res.robot()
-    sign = {"left_minus_right": "+1", "paper": "+1"}.get(str(rob.wheel_sign), "-1")
+    sign = "+1" if rob.wheel_sign == "left_minus_right" else "-1"
     about = [f"Tuned by fpid {res.version} (seed {res.seed}, cost {res.fun!r}) on a robot with dt = {rob.dt!r} s, "
              f"half track L = {rob.half_track!r} m, wheel sign {rob.wheel_sign} ({sign} for {name}_init)."]
     files, deviation = export_controller_sources(res.controller(), name, precision, about=about, form=form, grid=grid)

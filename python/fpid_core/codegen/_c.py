@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import string
+import textwrap
 from dataclasses import dataclass
 from importlib import resources
 
@@ -30,8 +31,9 @@ def checked_name(name: object) -> str:
         raise TypeError(f"name must be a string, got {_checks.shown(name)}")
     if not _IDENTIFIER.match(name):
         raise ValueError(f"name must be a C identifier (letters, digits, _; not starting with a digit), got {name!r}")
-    if name in _C_RESERVED or name.startswith("__") or re.match(r"_[A-Z]", name) or name.startswith("fpid_"):
-        raise ValueError(f"name {name!r} is reserved in C (a keyword, a <math.h> name, __ or _X) or by fpid (fpid_)")
+    # Every generated symbol is NAME_<fixed suffix>, which cannot meet the static fpid_* helpers' names.
+    if name in _C_RESERVED or name.startswith("__") or re.match(r"_[A-Z]", name):
+        raise ValueError(f"name {name!r} is reserved in C (a keyword, a <math.h> name, or starting with __ or _X)")
     return name
 
 
@@ -123,8 +125,6 @@ def files(name: str, about: list[str], real: Real, declarations: str, body: str)
 
 def _wrap_comment(text: str) -> str:
     """Wrap the header's long comment lines at 110 columns."""
-    import textwrap
-
     out = []
     for ln in text.splitlines():
         if ln.startswith(" * ") and len(ln) > 110:
