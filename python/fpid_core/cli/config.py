@@ -42,7 +42,6 @@ import inspect
 import json
 import math
 import re
-import sys
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -50,12 +49,8 @@ from typing import Any
 
 import numpy as np
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised on Python < 3.11 only
-    import tomli as tomllib
 
-from .. import _names, trajectories
+from .. import _io, _names, trajectories
 from ..control import PID, FuzzyPID, Kanayama
 from ..plant.robot import Robot
 
@@ -561,33 +556,14 @@ def _floats(cfg: Config, key: str, value: Any) -> list[float]:
 
 def _read_csv(cfg: Config, path: Path) -> list[np.ndarray]:
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise cfg.error("reference", "file", f"cannot read {path}: {exc}") from None
-    rows = []
-    for lineno, line in enumerate(text.splitlines(), 1):
-        line = line.split("#", 1)[0].strip()
-        if not line:
-            continue
-        try:
-            rows.append([float(v) for v in line.replace(";", ",").split(",")])
-        except ValueError:
-            if not rows:  # a header line
-                continue
-            raise cfg.error("reference", "file", f"{path}, line {lineno}: not a row of numbers: {toml_value(line)}") from None
-    widths = {len(r) for r in rows}
-    if not rows or len(widths) != 1 or not 3 <= widths.pop() <= 6:
-        raise cfg.error("reference", "file", f"{path}: expected rows of 3 to 6 numbers (t, x, y[, theta, v, omega])")
-    return list(np.asarray(rows, dtype=float).T)
+        return trajectories.read_sample_columns(path)
+    except ValueError as exc:
+        raise cfg.error("reference", "file", str(exc)) from None
 
 
 def loads(text: str, source: str = "<config>") -> Config:
     """Parse a configuration from TOML text."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: {exc}") from None
-    return Config(data, source)
+    return Config(_io.parse_toml(text, source, ConfigError), source)
 
 
 def load(path: str | Path) -> Config:

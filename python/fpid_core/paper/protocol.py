@@ -34,14 +34,11 @@ from typing import Any
 import numpy as np
 
 from . import experiments as _exp
-from .. import _names
+from .. import _io, _names
 from . import published as _paper
 from ..plant.robot import Robot
+from ..tuning.staged import derived_seed
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-    import tomli as tomllib
 
 __all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "upgrade", "verify"]
 
@@ -74,10 +71,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     """
     if text is None:
         text = resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8")
-    try:
-        proto = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"protocol: {e}") from None
+    proto = _io.parse_toml(text, "protocol")
     for key in proto:
         if key not in _TOP_KEYS:
             _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")
@@ -271,11 +265,6 @@ def reference_commands(config: Mapping[str, Any], case_name: str, robot: Robot) 
     }
 
 
-def _stage_seed(seed: int, robot: int, path: int, variant: int, stage: int) -> int:
-    # Distinct, stable seeds per tuning run and stage, derived from the one user seed.
-    return (int(seed) * 1_000_003 + robot * 100_003 + path * 10_007 + variant * 101 + stage) % 2**64
-
-
 def _case_record(res: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for w in _exp.WINDOWS:
@@ -317,7 +306,7 @@ def run_seed(
             for vi, (cname, training) in enumerate(_variants(proto, path, rspec["name"])):
                 spec = config["controllers"][cname]
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
-                seeds = [_stage_seed(seed, ri, pi, vi, k) for k in range(len(stages))]
+                seeds = [derived_seed(seed, robot=ri, path=pi, run=vi, stage=k) for k in range(len(stages))]
                 tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
                                        cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
                 cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))

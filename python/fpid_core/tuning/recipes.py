@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _names
+from .. import _checks, _io, _names
 from ..rollout.simulate import CELL_SCALES, WINDOWS
 from . import options as _options
 # Re-exported: 0.1 had the parametrisation here (fpid_core.recipes.expand_gains, .SearchBox).
@@ -200,11 +200,7 @@ class Recipe:
         for field in ("offset_weight", "smoothness", "effort"):
             _checks.real(f"recipe {field}", getattr(self, field), minimum=0.0)
         for field, positive in (("divergence_cost", False), ("runaway_bound", True)):
-            v = getattr(self, field)
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or math.isnan(v) or v < 0 or (positive and not v > 0):
-                raise ValueError(f"recipe {field} must be a number {'> 0' if positive else '>= 0'} (inf allowed), "
-                                 f"got {_checks.shown(v)}")
+            _checks.magnitude(f"recipe {field}", getattr(self, field), positive=positive, why=" (inf allowed)")
 
     def to_record(self) -> dict[str, Any]:
         """A JSON-ready dict; :meth:`from_record` reads it back."""
@@ -240,12 +236,8 @@ def _protocol_recipe() -> Recipe:
     # Read from protocol.toml, so the recipe is whatever `fpid reproduce` runs, never a copy of it.
     from importlib import resources
 
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-        import tomli as tomllib
-
-    proto = tomllib.loads(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"))
+    proto = _io.parse_toml(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
+                           "protocol.toml")
     cost, tuning = proto["cost"], proto["tuning"]
     return Recipe(
         name="protocol",
