@@ -15,7 +15,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
         ("01_paper_flc.py", []),
         ("02_simulate.py", []),
         ("03_tune_infinity.py", ["--generations", "3", "--fireflies", "4"]),
-        ("05_export_c.py", ["--generations", "2"]),
+        ("05_fit_fis.py", []),
+        ("06_export_c.py", ["--generations", "2"]),
     ],
 )
 def test_example_runs(script, args, tmp_path):

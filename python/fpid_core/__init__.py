@@ -10,13 +10,14 @@ robot), :mod:`.control` (controllers), :mod:`.rollout` (closed loop, costs), :mo
 import sys as _sys
 
 from . import _compat, fuzzy, optimize, trajectories
+from ._limits import Limits, current_limits, override_limits
 from ._version import __version__
 from .control import PID, FuzzyPID, Kanayama
 from .fuzzy import FIS, MembershipFunction, Rule, Variable, paper_flc, read_fis, write_fis
 from .plant import Robot, paper_disturbance
 from .rollout import PopulationCost, Scenario, SimulationResult, evaluate_population, simulate
 from .trajectories import Reference
-from .tuning import RECIPES, Recipe, TuneResult, load_result, recipes, tune
+from .tuning import RECIPES, FitResult, Recipe, TuneResult, fit, load_result, recipes, tune
 
 # `fpid_core.recipes` is public (the recipe catalogue); its module lives in the tuning stage.
 _sys.modules.setdefault(__name__ + ".recipes", recipes)
@@ -24,8 +25,10 @@ _compat.install()
 
 __all__ = [
     "FIS",
+    "FitResult",
     "FuzzyPID",
     "Kanayama",
+    "Limits",
     "MembershipFunction",
     "PID",
     "PopulationCost",
@@ -39,10 +42,13 @@ __all__ = [
     "TuneResult",
     "Variable",
     "__version__",
+    "current_limits",
     "evaluate_population",
+    "fit",
     "fuzzy",
     "load_result",
     "optimize",
+    "override_limits",
     "paper_disturbance",
     "paper_flc",
     "read_fis",

@@ -1,11 +1,11 @@
-"""Example 5: a tuned controller as C code, and the proof that it is the same controller.
+"""Example 6: a tuned controller as C code, and the proof that it is the same controller.
 
 Tunes the paper's fuzzy PID on the infinity path (a small budget; raise --generations for a good controller),
 writes it as C99 (tracker.h, tracker.c: tracker_init / tracker_reset / tracker_step, only <math.h>) into
 ./fpid-export, compiles it with the system's C compiler, runs the compiled code in fpid's own closed loop and
 compares; then the lookup-table form for small targets, with its measured deviation.
 
-Run: ``python examples/05_export_c.py [--generations 20]``
+Run: ``python examples/06_export_c.py [--generations 20]``
 """
 
 import argparse
