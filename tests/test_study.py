@@ -229,7 +229,7 @@ def test_a_user_path_from_a_samples_file_is_carried_by_content(tmp_path):
 
     ref = trajectories.circle(1.0, 0.2, duration=6.0)
     csv = tmp_path / "my_path.csv"
-    csv.write_text("t,x,y\n" + "".join(f"{t!r},{x!r},{y!r}\n" for t, x, y in zip(ref.t, ref.x, ref.y)))
+    csv.write_text("t,x,y\n" + "".join(f"{t!r},{x!r},{y!r}\n" for t, x, y in zip(ref.t.tolist(), ref.x.tolist(), ref.y.tolist())))
     text = SMALL.replace('{ path = "infinity", duration = 10.0 }', '{ path = "samples", file = "my_path.csv" }')
     (tmp_path / "s.toml").write_text(text)
     spec = study.load(tmp_path / "s.toml")
