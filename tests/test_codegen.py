@@ -217,6 +217,37 @@ def test_generated_controller_in_the_closed_loop_is_the_core_controller(kind, pa
             assert a.metrics["after_first_update"]["mse_x"] < 1e-3  # a run worth comparing
 
 
+def test_the_published_tuned_controllers_run_the_same_as_c():
+    # The gains fpid reproduce published (docs/results.json), on the robot each was tuned on (the limited
+    # robot: wheel speed and acceleration limits), in the paper's four cases: the generated C gives the
+    # core's poses and cells bit for bit.
+    import json
+    from pathlib import Path
+
+    from fpid_core.paper import experiments, protocol
+
+    results = protocol.upgrade(json.loads((Path(__file__).parents[1] / "docs" / "results.json").read_text()))
+    proto = results["protocol"]
+    config = protocol.tuner_config(proto)
+    seed = next(iter(results["runs"]))
+    robot_spec = proto["robot"][0]
+    robot = protocol.robot_of(robot_spec, config["dt"])
+    checked = 0
+    for path, per_variant in results["runs"][seed][robot_spec["name"]].items():
+        rec = per_variant[next(k for k in per_variant if k.startswith("fuzzy_pid"))]
+        core = experiments.build_controller(config["controllers"][rec["controller"]], rec["gains"])
+        gen = codegen.compile_and_load(codegen.export_controller(core, f"published_{path}"))
+        for role in ("nominal", "robust"):
+            case = config["cases"][config["paths"][path][role]]
+            kw = {"initial_pose": case["initial_pose"], "disturbance": experiments.case_disturbance(case["disturbance"])}
+            ref = experiments.path_reference(config, path)
+            a, b = fpid_core.simulate(ref, core, robot, **kw), fpid_core.simulate(ref, gen, robot, **kw)
+            assert np.array_equal(a.pose, b.pose) and np.array_equal(a.commanded, b.commanded)
+            assert a.metrics["after_first_update"] == b.metrics["after_first_update"]
+            checked += 1
+    assert checked == 4
+
+
 @pytest.mark.parametrize("kind", ["fuzzy_pid", "pid", "kanayama"])
 @pytest.mark.parametrize("path", ["infinity", "star"])
 def test_single_precision_controller_mse_cells_within_tolerance(kind, path):
