@@ -131,8 +131,14 @@ def _error(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
-def perturbed_run(spec: StudySpec, t: TuneTask, tuned: dict[str, Any], p: dict[str, Any], noise_seed: int) -> Any:
-    """One rollout of the tuned controller under the drawn perturbations ``p`` (``{}``: the tuning's own case)."""
+def tuned_controller(tuned: dict[str, Any]) -> Any:
+    """The tuned controller of a tuning record (built once per task: rollouts run on private copies of it)."""
+    return build_controller(tuned["controller"], np.asarray(tuned["x"], dtype=float))
+
+
+def perturbed_run(spec: StudySpec, t: TuneTask, controller: Any, ref: Any, p: dict[str, Any], noise_seed: int) -> Any:
+    """One rollout of the tuned controller on ``ref`` (the task's path at the robot's dt) under the drawn
+    perturbations ``p`` (``{}``: the tuning's own case)."""
     robot = spec.make_robot()
     changes: dict[str, Any] = {k: tuple(p[k]) for k in PER_WHEEL if k in p}
     if "pose_noise_std" in p:
@@ -141,14 +147,12 @@ def perturbed_run(spec: StudySpec, t: TuneTask, tuned: dict[str, Any], p: dict[s
         changes["delay_steps"] = int(p["delay_steps"])
     if changes:
         robot = dataclasses.replace(robot, noise_seed=noise_seed, **changes)
-    ref = t.path.reference(robot.dt)
     x0, y0, th0 = (ref.initial_pose if ref.initial_pose is not None else (ref.x[0], ref.y[0], ref.theta[0]))
     lat = float(p.get("start_lateral", 0.0))
     start = (x0 - math.sin(th0) * lat, y0 + math.cos(th0) * lat, th0 + float(p.get("start_heading", 0.0)))
     a = float(p.get("disturbance_amplitude", 0.0))
     w = float(p.get("disturbance_frequency", PERTURBATIONS["disturbance_frequency"]))
     disturbance = None if a == 0.0 else np.repeat((a * np.sin(w * np.asarray(ref.t)))[:, None], 2, axis=1)
-    controller = build_controller(tuned["controller"], np.asarray(tuned["x"], dtype=float))
     return simulate(ref, controller, robot, initial_pose=start, disturbance=disturbance)
 
 
@@ -162,7 +166,7 @@ def run_tuning(spec: StudySpec, t: TuneTask) -> dict[str, Any]:
                    compare_baseline=False, **t.optimizer.tune_keywords())
         tuned = {"x": [float(v) for v in res.x], "controller": res.settings["controller"], "fun": float(res.fun),
                  "nfev": int(res.nfev), "message": res.message, "gain_names": list(res.gain_names)}
-        metrics = _metrics(perturbed_run(spec, t, tuned, nominal, 0))
+        metrics = _metrics(perturbed_run(spec, t, tuned_controller(tuned), ref, nominal, 0))
         error = None
     except Exception as exc:  # a failed tuning is a row of the study, not the end of it
         tuned, metrics, error = None, _empty_metrics(), _error(exc) + "\n" + traceback.format_exc(limit=3)
@@ -173,14 +177,21 @@ def run_tuning(spec: StudySpec, t: TuneTask) -> dict[str, Any]:
 def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | None) -> dict[str, Any]:
     """The batch's perturbed evaluations: one row each (a failed tuning's batch: rows with its error)."""
     rows = []
+    failed = None if tuned is not None else "the tuning of this controller failed (see its nominal row)"
+    if failed is None:
+        try:
+            controller, ref = tuned_controller(tuned), m.tuning.path.reference(spec.make_robot().dt)
+        except Exception as exc:  # a task never raises: every row says what went wrong
+            failed = _error(exc)
     for i in range(m.first, m.first + m.count):
         t0 = time.perf_counter()
         p = draw(spec, i)
-        if tuned is None:
-            metrics, error = _empty_metrics(), "the tuning of this controller failed (see its nominal row)"
+        if failed is not None:
+            metrics, error = _empty_metrics(), failed
         else:
             try:
-                metrics, error = _metrics(perturbed_run(spec, m.tuning, tuned, p, spec.mc_seed * 1_000_003 + i)), None
+                metrics = _metrics(perturbed_run(spec, m.tuning, controller, ref, p, spec.mc_seed * 1_000_003 + i))
+                error = None
             except Exception as exc:  # a perturbation the robot refuses, say
                 metrics, error = _empty_metrics(), _error(exc)
         rows.append(_row(spec, m.key, m.tuning, "monte_carlo", i, p, metrics, time.perf_counter() - t0, error))

@@ -1,0 +1,114 @@
+"""Throughput of `fpid study`: the same study serially in this process and on a local Dask cluster of 1 and 2
+worker processes, in the same run; Dask's cost per task as a share of the task time.
+
+The study is Monte Carlo-heavy, as real ones are: the paper fuzzy PID is tuned briefly (PSO 10 x 5) on the
+infinity path for 2 seeds, then each tuned controller runs ``--runs`` perturbed rollouts (1001 steps each) in
+tasks of 50. Rows are checked to be the same in all three runs. Writes bench/raw/study.json and prints a
+markdown table. Needs the study extra (dask[distributed], pyarrow).
+
+Run from the repository root: ``python bench/compare_study.py [--runs 400] [--out bench/raw]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import fpid_core
+from fpid_core import study
+
+SPEC = """
+name = "bench"
+[axes]
+paths = ["infinity"]
+controllers = ["fuzzy_pid"]
+optimizers = [{{ optimizer = "pso", n = 10, generations = 5 }}]
+seeds = [0, 1]
+[monte_carlo]
+n = {runs}
+seed = 1
+batch = 50
+[monte_carlo.perturb]
+start_lateral = {{ normal = [0.0, 0.05] }}
+disturbance_amplitude = {{ uniform = [0.0, 0.1] }}
+radius_scale = {{ normal = [1.0, 0.01] }}
+"""
+
+
+def _rows(folder: Path) -> list:
+    import pyarrow.parquet as pq
+
+    rows = pq.read_table(folder / "rows").drop(["wall_time_s"]).to_pylist()
+    return sorted(rows, key=lambda r: (r["task"], r["evaluation"]))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=400)
+    ap.add_argument("--out", default="bench/raw")
+    args = ap.parse_args()
+    from distributed import Client, LocalCluster
+
+    spec = study.loads(SPEC.format(runs=args.runs))
+    load = os.getloadavg()
+    tmp = Path(tempfile.mkdtemp(prefix="fpid-bench-study-"))
+    timings, task_time = {}, None
+    try:
+        study.run(study.loads(SPEC.format(runs=1)), tmp / "warm-up")  # imports, first engine builds
+        t0 = time.perf_counter()
+        study.run(spec, tmp / "serial")
+        timings["serial, in this process"] = time.perf_counter() - t0
+        reference = _rows(tmp / "serial")
+        # Work per task, from the rows: the tasks' own time, without any scheduling.
+        import pyarrow.parquet as pq
+
+        walls = pq.read_table(tmp / "serial" / "rows").column("wall_time_s").to_pylist()
+        n_tasks = len(list((tmp / "serial" / "rows").glob("*.parquet")))
+        task_time = sum(walls) / n_tasks
+        for workers in (1, 2):
+            with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                              dashboard_address=":0") as cluster, Client(cluster) as client:
+                # Workers up and fpid imported before the clock starts, as this process already is.
+                client.run(__import__, "fpid_core.study.tasks")
+                t0 = time.perf_counter()
+                study.run(spec, tmp / f"dask{workers}", client=client)
+                timings[f"LocalCluster, {workers} worker process(es)"] = time.perf_counter() - t0
+            if _rows(tmp / f"dask{workers}") != reference:
+                raise SystemExit(f"rows differ between the serial run and {workers} worker(s)")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    rollouts = 2 * (1 + args.runs)
+    serial = timings["serial, in this process"]
+    one = timings["LocalCluster, 1 worker process(es)"]
+    record = {
+        "machine": {"processor": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+                    "python": platform.python_version(), "fpid": fpid_core.__version__,
+                    "dask": __import__("dask").__version__, "load_average_before": load},
+        "study": {"tunings": 2, "rollouts_judged": rollouts, "tasks": n_tasks, "mean_task_s": task_time},
+        "wall_s": timings,
+        "rollouts_per_s": {k: rollouts / v for k, v in timings.items()},
+        "dask_overhead_per_task_s": (one - serial) / n_tasks,
+        "dask_overhead_share": (one - serial) / n_tasks / task_time,
+    }
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "study.json").write_text(json.dumps(record, indent=1) + "\n")
+    print(f"load average before: {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f}; {n_tasks} tasks, mean task "
+          f"{task_time * 1e3:.0f} ms; the tunings' rollouts are not counted as judged rollouts")
+    print("| run | wall | judged rollouts / s | vs serial |")
+    print("|---|---:|---:|---:|")
+    for k, v in timings.items():
+        print(f"| {k} | {v:.2f} s | {rollouts / v:.0f} | {serial / v:.2f}x |")
+    print(f"Dask's cost per task (1 worker vs serial): {record['dask_overhead_per_task_s'] * 1e3:.1f} ms, "
+          f"{100 * record['dask_overhead_share']:.1f} % of the mean task")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
