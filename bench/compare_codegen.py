@@ -28,6 +28,7 @@ from fpid_core.trajectories import infinity
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compare_tuning import tuned_gains  # noqa: E402  (the one reader of tuned_gains.inc)
+from report import md_table  # noqa: E402  (the benchmarks' one markdown table)
 
 
 def per_step(ref, controller, repeats: int) -> float:
@@ -73,10 +74,8 @@ def main() -> int:
     (out / "codegen.json").write_text(json.dumps(record, indent=1) + "\n")
     print(f"load average before: {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f}; compiler {record['machine']['compiler']} "
           f"{' '.join(codegen.DEFAULT_FLAGS)}")
-    print("| controller in fpid's C++ rollout | per step | vs the core |")
-    print("|---|---:|---:|")
-    for name, v in results.items():
-        print(f"| {name} | {v * 1e6:.2f} us | {v / base:.2f}x |")
+    print(md_table(["controller in fpid's C++ rollout", "per step", "vs the core"],
+                   [[name, f"{v * 1e6:.2f} us", f"{v / base:.2f}x"] for name, v in results.items()]))
     return 0
 
 

@@ -16,12 +16,16 @@ import json
 import os
 import platform
 import shutil
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import fpid_core
 from fpid_core import study
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import md_table  # noqa: E402  (the benchmarks' one markdown table)
 
 SPEC = """
 name = "bench"
@@ -101,10 +105,8 @@ def main() -> int:
     (out / "study.json").write_text(json.dumps(record, indent=1) + "\n")
     print(f"load average before: {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f}; {n_tasks} tasks, mean task "
           f"{task_time * 1e3:.0f} ms; the tunings' rollouts are not counted as judged rollouts")
-    print("| run | wall | judged rollouts / s | vs serial |")
-    print("|---|---:|---:|---:|")
-    for k, v in timings.items():
-        print(f"| {k} | {v:.2f} s | {rollouts / v:.0f} | {serial / v:.2f}x |")
+    print(md_table(["run", "wall", "judged rollouts / s", "vs serial"],
+                   [[k, f"{v:.2f} s", f"{rollouts / v:.0f}", f"{serial / v:.2f}x"] for k, v in timings.items()]))
     print(f"Dask's cost per task (1 worker vs serial): {record['dask_overhead_per_task_s'] * 1e3:.1f} ms, "
           f"{100 * record['dask_overhead_share']:.1f} % of the mean task")
     return 0
