@@ -235,8 +235,8 @@ def _rebuild(fis: FIS, where: list[tuple], values: list[float], order_centres: b
         cons = tuple(0 if c == 0 else int(math.copysign(min(max(round(consequents[(r, j)]), 1),
                                                             len(fis.outputs[j].mfs)), c))
                      for j, c in enumerate(rule.consequent))
-        w = min(max(weights[r], 0.0), 1.0)
-        rules.append(Rule(rule.antecedent, cons, w if math.isfinite(w) else rule.weight, rule.connective))
+        # apply() refuses non-finite coordinates, so the clipped weight is always a number in [0, 1].
+        rules.append(Rule(rule.antecedent, cons, min(max(weights[r], 0.0), 1.0), rule.connective))
     return FIS(fis.name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
                agg_method=fis.agg_method, defuzz=fis.defuzz, inputs=variables("input", fis.inputs),
                outputs=variables("output", fis.outputs), rules=rules, clamp_inputs=fis.clamp_inputs,

@@ -55,6 +55,8 @@ from ..tuning import recipes as _recipes
 from .. import _io, _names, trajectories
 from . import published as _paper
 from ..tuning.cost import scenario_costs
+# The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
+from ..tuning.options import CONTROLLERS as _KINDS
 from ..tuning.recipes import expand_gains
 from ..tuning.records import build_controller
 from ..tuning.staged import derived_seed, search_stages
@@ -86,11 +88,7 @@ PAPER_TABLES: dict[str, list[float]] = {
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
 #: The tuning settings shipped as ``settings/<name>.toml`` in this package.
 SETTINGS = ("literal", "best")
-_KINDS = _recipes.KINDS
 _COST_WEIGHTS = ("unit", "paper_ratio")
-_LOOPS = _recipes.LOOPS
-_FUZZY_GAINS = _recipes.FUZZY_GAINS
-_PID_GAINS = _recipes.PID_GAINS
 
 
 def _read_toml(name: str) -> dict[str, Any]:

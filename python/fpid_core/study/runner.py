@@ -56,12 +56,11 @@ def run(
     store = Store.open(out, spec, resume, total)
     t0 = time.perf_counter()
     done = sum(store.done(t.key) + sum(store.done(m.key) for m in batches) for t, batches in work)
-    state = {"done": done, "ran": 0, "failed": 0}
+    state = {"done": done, "failed": 0}
 
     def committed(key: str, rows: list[dict[str, Any]], tuned: Any = False) -> None:
         store.commit(key, rows, tuned)
         state["done"] += 1
-        state["ran"] += 1
         state["failed"] += sum(r["error"] is not None for r in rows)
         if progress is not None:
             progress(state["done"], total, key)
@@ -79,7 +78,7 @@ def run(
                     committed(m.key, run_monte_carlo(spec, m, tuned)["rows"])
     else:
         _run_distributed(client, spec, store, work, committed)
-    return {"out": str(Path(out)), "tasks": total, "ran": state["ran"], "skipped": done,
+    return {"out": str(Path(out)), "tasks": total, "ran": state["done"] - done, "skipped": done,
             "failed_rows": state["failed"], "elapsed_s": time.perf_counter() - t0}
 
 

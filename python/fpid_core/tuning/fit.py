@@ -61,9 +61,13 @@ def _data(name: str, X: Any, y: Any, fis: FIS) -> tuple[np.ndarray, np.ndarray]:
     return X, y
 
 
+def _residuals(fis: FIS, X: np.ndarray, y: np.ndarray, samples: int, sampling: str) -> np.ndarray:
+    pred = np.asarray(fis.evaluate(X, samples=samples, sampling=sampling, threads=1), dtype=float)
+    return (pred.reshape(y.shape) - y).ravel()
+
+
 def _rmse(fis: FIS, X: np.ndarray, y: np.ndarray, samples: int, sampling: str) -> float:
-    pred = np.asarray(fis.evaluate(X, samples=samples, sampling=sampling, threads=1), dtype=float).reshape(y.shape)
-    return float(np.sqrt(np.mean((pred - y) ** 2)))
+    return float(np.sqrt(np.mean(_residuals(fis, X, y, samples, sampling) ** 2)))
 
 
 def fit(
@@ -138,8 +142,7 @@ def fit(
 
     def residuals(z: np.ndarray) -> np.ndarray:
         nfev[0] += 1
-        pred = np.asarray(tun.apply(z, fis).evaluate(X, samples=samples, sampling=sampling, threads=1))
-        return (pred.reshape(y.shape) - y).ravel()
+        return _residuals(tun.apply(z, fis), X, y, samples, sampling)
 
     def local(z0: np.ndarray, max_nfev: int) -> tuple[np.ndarray, str]:
         from scipy.optimize import least_squares

@@ -24,6 +24,8 @@ import numpy as np
 from .. import _checks, optimize
 
 OPTIMIZERS = ("firefly", "pso")
+#: The controller kinds a search tunes.
+CONTROLLERS = ("fuzzy_pid", "pid", "kanayama")
 
 #: Option name -> kind, for the options a stage passes to its optimizer; defaults are the optimizer's.
 OPTION_KINDS = {
@@ -132,8 +134,7 @@ def check_bound(where: str, bound: Any) -> None:
         raise ValueError(f"{where}: a bound must be [lo, hi] or [lo, hi, 'log'], got {_checks.shown(bound)}")
     lo, hi = bound[0], bound[1]
     for v in (lo, hi):
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(v):
+        if not _checks.is_real(v) or not math.isfinite(v):
             raise ValueError(f"{where}: bound values must be finite numbers, got {_checks.shown(bound)}")
     if not lo < hi:
         raise ValueError(f"{where}: bound must satisfy lo < hi, got {_checks.shown(bound)}")

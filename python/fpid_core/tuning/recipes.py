@@ -86,7 +86,6 @@ def _default_bounds() -> dict[str, Any]:
 BOUNDS = ("default", "mirrored")
 SMOOTHNESS_UNITS = ("reference_tv", "raw")
 LIMITS = ("simulated",)
-KINDS = ("fuzzy_pid", "pid", "kanayama")
 
 
 def _checked_bounds(bounds: Any, parametrization: str) -> Any:
@@ -100,8 +99,8 @@ def _checked_bounds(bounds: Any, parametrization: str) -> Any:
         return bounds
     if isinstance(bounds, Mapping):
         for kind, per_kind in bounds.items():
-            if kind not in KINDS:
-                raise ValueError(f"recipe bounds: unknown controller kind {kind!r}; use {', '.join(KINDS)}")
+            if kind not in _options.CONTROLLERS:
+                raise ValueError(f"recipe bounds: unknown controller kind {kind!r}; use {', '.join(_options.CONTROLLERS)}")
             for name, bound in flat_bounds(kind, parametrization, per_kind, f"recipe bounds.{kind}"):
                 _options.check_bound(f"recipe bounds.{kind}.{name}", bound)
         return copy.deepcopy(dict(bounds))

@@ -16,11 +16,8 @@ import numpy as np
 
 from .. import _checks
 from . import recipes as _recipes
-from .options import OPTIMIZERS, OPTION_KINDS, choice, optimizer_options
+from .options import CONTROLLERS, OPTIMIZERS, OPTION_KINDS, choice, optimizer_options  # noqa: F401 (CONTROLLERS)
 from .recipes import RECIPES, Recipe
-
-CONTROLLERS = ("fuzzy_pid", "pid", "kanayama")
-
 
 def effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, checkpoint: Any, resume: Any,
                      cost: dict) -> Recipe:
