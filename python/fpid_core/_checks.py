@@ -50,6 +50,14 @@ def positive(name: str, value: Any) -> float:
     return v
 
 
+def closest(value: Any, known: Any) -> str:
+    """``"did you mean 'x'?"`` with the known name closest to ``value``, or ``"use a, b, ..."`` when none is."""
+    import difflib
+
+    close = difflib.get_close_matches(str(value), list(known), n=1)
+    return f"did you mean {close[0]!r}?" if close else f"use {', '.join(known)}"
+
+
 def choice(name: str, value: Any, options: tuple[str, ...]) -> str:
     if not isinstance(value, str):
         raise TypeError(f"{name} must be a string, one of {', '.join(options)}; got {value!r}")

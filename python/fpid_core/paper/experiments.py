@@ -41,7 +41,6 @@ A bound is ``[lo, hi]`` (linear) or ``[lo, hi, "log"]`` (searched in log10, ``lo
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -52,7 +51,7 @@ import numpy as np
 
 
 from ..tuning import recipes as _recipes
-from .. import _io, _names, trajectories
+from .. import _checks, _io, _names, trajectories
 from . import published as _paper
 from ..tuning.cost import scenario_costs
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
@@ -156,9 +155,7 @@ SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights", "window", "cell_sca
 def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
     for key in table:
         if key not in keys:
-            close = difflib.get_close_matches(key, keys, n=1)
-            hint = f"did you mean {close[0]!r}?" if close else f"use {', '.join(keys)}"
-            _fail(f"{where}.{key}", f"unknown key; {hint}")
+            _fail(f"{where}.{key}", f"unknown key; {_checks.closest(key, keys)}")
 
 
 def validate_config(config: Mapping[str, Any]) -> None:

@@ -35,7 +35,6 @@ Every table refuses unknown keys with the closest known one; every error names t
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import dataclasses
 import json
@@ -88,9 +87,7 @@ def _known(where: str, table: Any, keys: Sequence[str]) -> Mapping[str, Any]:
         _fail(where, f"must be a table, got {_checks.shown(table)}")
     for key in table:
         if key not in keys:
-            close = difflib.get_close_matches(str(key), keys, n=1)
-            _fail(f"{where}.{key}" if where else key,
-                  f"unknown key; {'did you mean ' + repr(close[0]) + '?' if close else 'use ' + ', '.join(keys)}")
+            _fail(f"{where}.{key}" if where else key, f"unknown key; {_checks.closest(key, keys)}")
     return table
 
 
@@ -199,8 +196,7 @@ def _path(where: str, value: Any, base: Path, dt: float) -> PathSpec:
         _fail(where, f"must be a path name or a table with `path`, got {_checks.shown(value)}")
     name = value["path"]
     if name not in PATHS:
-        close = difflib.get_close_matches(str(name), PATHS, n=1)
-        _fail(f"{where}.path", f"unknown path {name!r}; {'did you mean ' + repr(close[0]) + '?' if close else 'use ' + ', '.join(PATHS)}")
+        _fail(f"{where}.path", f"unknown path {name!r}; {_checks.closest(name, PATHS)}")
     if "dt" in value:
         _fail(f"{where}.dt", "the time step is the robot's: set it in [robot] dt")
     if name == "samples":
