@@ -355,7 +355,7 @@ def test_argument_validation():
         tune(SHORT, checkpoint=3)
     with pytest.raises(ValueError, match="'kanayama' takes no options"):
         tune(SHORT, controller="kanayama", feedforward=True)
-    with pytest.raises(ValueError, match="'pid' takes error_frame and feedforward only"):
+    with pytest.raises(ValueError, match="'pid' takes error_frame, feedforward, anti_windup"):
         tune(SHORT, controller="pid", fis=fpid_core.paper_flc())
     with pytest.raises(ValueError, match="error_frame must be one of"):
         tune(SHORT, error_frame="world")

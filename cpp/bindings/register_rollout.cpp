@@ -280,13 +280,14 @@ void register_rollout(py::module_& m) {
                      c->tuning = FlcTuning{std::make_shared<const fpid::fuzzy::Engine>(*flc), *flc_map};
                  }
                  for (const py::tuple& t : scenarios) {
-                     if (t.size() != 4)
-                         throw py::value_error("scenario must be (reference, initial_pose, disturbance, weight)");
+                     if (t.size() != 4 && t.size() != 5)
+                         throw py::value_error("scenario must be (reference, initial_pose, disturbance, weight[, robot])");
                      Scenario x;
                      x.reference = reference_from(t[0]);
                      x.initial_pose = fpid_py::pose_from(t[1], "initial_pose");
                      x.disturbance = disturbance_from(t[2], x.reference.size());
                      x.weight = t[3].cast<double>();
+                     if (t.size() == 5 && !t[4].is_none()) x.robot = t[4].cast<RobotParams>();
                      c->scenarios.push_back(std::move(x));
                  }
                  c->prototype = controller.clone();

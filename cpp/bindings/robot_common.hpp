@@ -13,10 +13,23 @@ inline const std::pair<const char*, fpid::WheelSign> kWheelSign[] = {{"left_minu
                                                                       {"standard", fpid::WheelSign::standard}};
 inline const std::pair<const char*, fpid::Integration> kIntegration[] = {{"heading_first", fpid::Integration::heading_first},
                                                                          {"euler", fpid::Integration::euler}};
+inline const std::pair<const char*, fpid::AntiWindup> kAntiWindup[] = {{"none", fpid::AntiWindup::none},
+                                                                        {"clamping", fpid::AntiWindup::clamping},
+                                                                        {"back_calculation", fpid::AntiWindup::back_calculation}};
 inline const std::pair<const char*, fpid::ErrorFrame> kErrorFrame[] = {{"robot", fpid::ErrorFrame::robot},
                                                                         {"global", fpid::ErrorFrame::global}};
 
 // A finite (x, y, theta) from any 3-element sequence; ValueError naming `name` otherwise.
 fpid::Pose pose_from(const py::handle& obj, const char* name);
+
+// The LoopOptions of the keywords anti_windup, tracking_time, lateral_gain; ValueError naming the bad one.
+inline fpid::LoopOptions loop_options(const std::string& anti_windup, double tracking_time, double lateral_gain) {
+    fpid::LoopOptions o;
+    o.anti_windup = parse_enum(anti_windup, kAntiWindup, "anti_windup");
+    o.tracking_time = tracking_time;
+    o.lateral_gain = lateral_gain;
+    fpid::validate(o);
+    return o;
+}
 
 }  // namespace fpid_py

@@ -48,8 +48,68 @@ void Controller::setup(const ControlContext& ctx) {
     if (!(std::isfinite(ctx.dt) && ctx.dt > 0)) fail("dt must be finite and > 0, got " + num(ctx.dt));
     if (!(std::isfinite(ctx.half_track) && ctx.half_track > 0))
         fail("half_track must be finite and > 0, got " + num(ctx.half_track));
+    if (!(ctx.wheel_speed_limit > 0)) fail("wheel_speed_limit must be > 0 (inf: none), got " + num(ctx.wheel_speed_limit));
+    if (!(ctx.wheel_accel_limit > 0)) fail("wheel_accel_limit must be > 0 (inf: none), got " + num(ctx.wheel_accel_limit));
     ctx_ = ctx;
 }
+
+const char* to_string(AntiWindup a) {
+    switch (a) {
+        case AntiWindup::clamping: return "clamping";
+        case AntiWindup::back_calculation: return "back_calculation";
+        default: return "none";
+    }
+}
+
+void validate(const LoopOptions& o) {
+    if (o.anti_windup != AntiWindup::none && o.anti_windup != AntiWindup::clamping &&
+        o.anti_windup != AntiWindup::back_calculation)
+        fail("anti_windup must be none, clamping or back_calculation");
+    if (!(std::isfinite(o.tracking_time) && o.tracking_time > 0))
+        fail("tracking_time must be finite and > 0, got " + num(o.tracking_time));
+    if (!(std::isfinite(o.lateral_gain) && o.lateral_gain >= 0))
+        fail("lateral_gain must be finite and >= 0, got " + num(o.lateral_gain));
+}
+
+namespace detail {
+
+void WheelGuard::reachable(const ControlContext& c, int w, double& lo, double& hi) const {
+    const double step = c.wheel_accel_limit * c.dt;
+    lo = std::fmax(-c.wheel_speed_limit, motor[w] - step);
+    hi = std::fmin(c.wheel_speed_limit, motor[w] + step);
+}
+
+double WheelGuard::send(const ControlContext& c, int w, double u) {
+    const double v = c.wheel_speed_limit, step = c.wheel_accel_limit * c.dt;
+    const double sent = clip(u, -v, v);
+    motor[w] = clip(motor[w] + clip(sent - motor[w], -step, step), -v, v);
+    return sent;
+}
+
+}  // namespace detail
+
+namespace {
+
+// The heading error the heading loops track: wrap(theta_r + atan(k e2) - theta), e2 the robot-frame lateral
+// error, so a robot beside the path turns towards it (LoopOptions::lateral_gain).
+void couple_lateral(const ControlInput& in, ErrorFrame frame, double k, double e[3]) {
+    if (k == 0.0) return;
+    double e2 = e[1];
+    if (frame != ErrorFrame::robot) {
+        const double c = std::cos(in.pose.theta), s = std::sin(in.pose.theta);
+        e2 = -s * (in.reference.x - in.pose.x) + c * (in.reference.y - in.pose.y);
+    }
+    e[2] = wrap_angle(e[2] + std::atan(k * e2));
+}
+
+// Back-calculation: the integral terms acting on a wheel move by (sat(u) - u) dt / Tt in all, shared equally.
+template <class Correct>
+void back_calculate(double excess, double dt, double tt, int n_active, Correct correct) {
+    if (excess == 0.0 || n_active == 0) return;
+    correct(excess * dt / (tt * n_active));
+}
+
+}  // namespace
 
 void Controller::use_flc(std::shared_ptr<const fuzzy::Engine>) {
     fail(std::string(name()) + " has no fuzzy system to replace");
@@ -88,15 +148,15 @@ FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Type2Engine> flc, PIPDGains ga
     bind_flc<fuzzy::Type2Engine>(flc2_.get(), [](const fuzzy::Type2Engine& e) { return &e.spec().upper; }, lo_, hi_);
 }
 
-double FuzzyPIPD::step(double e, double dt) {
+double FuzzyPIPD::propose(double e, double dt) {
     const double de = first_ ? 0.0 : (e - e_prev_) / dt;
     first_ = false;
     e_prev_ = e;
     const double x[2] = {clip(g_.Ke * e, lo_[0], hi_[0]), clip(g_.Kd * de, lo_[1], hi_[1])};
     if (flc_) flc_->evaluate(x, &uf_);
     else flc2_->evaluate(x, &uf_);
-    integral_ += uf_ * dt;
-    return g_.alpha * integral_ + g_.beta * uf_;
+    pending_ = integral_ + uf_ * dt;
+    return g_.alpha * pending_ + g_.beta * uf_;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -114,16 +174,21 @@ std::array<FuzzyPIPD, FuzzyPID::kBlocks> pid_blocks(const std::array<std::shared
 }  // namespace
 
 FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
-                   ErrorFrame frame, bool feedforward)
-    : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward) {}
+                   ErrorFrame frame, bool feedforward, const LoopOptions& options)
+    : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward), opt_(options) {
+    validate(opt_);
+}
 
-FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame, bool feedforward)
+FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame, bool feedforward,
+                   const LoopOptions& options)
     : FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks>{flc, flc, flc, flc, flc, flc}, gains, frame,
-               feedforward) {}
+               feedforward, options) {}
 
 FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Type2Engine>, kBlocks> flc, const double* gains,
-                   ErrorFrame frame, bool feedforward)
-    : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward) {}
+                   ErrorFrame frame, bool feedforward, const LoopOptions& options)
+    : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward), opt_(options) {
+    validate(opt_);
+}
 
 void FuzzyPID::use_flc(std::shared_ptr<const fuzzy::Engine> flc) {
     for (FuzzyPIPD& b : blocks_) b = FuzzyPIPD(flc, b.gains());
@@ -147,26 +212,66 @@ void FuzzyPID::get_gains(double* out) const {
 
 void FuzzyPID::reset() {
     for (auto& b : blocks_) b.reset();
+    guard_.reset();
 }
 
 WheelSpeeds FuzzyPID::step(const ControlInput& in) {
     double e[3];
     tracking_errors(in, frame_, e);
-    WheelSpeeds w;
-    for (std::size_t j = 0; j < 3; ++j) {
-        w.left += blocks_[2 * j].step(e[j], ctx_.dt);
-        w.right += blocks_[2 * j + 1].step(e[j], ctx_.dt);
-    }
+    couple_lateral(in, frame_, opt_.lateral_gain, e);
+    double u[kBlocks];
+    for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose(e[b / 2], ctx_.dt);
+    double ff[2] = {0.0, 0.0};
     if (feedforward_) {
-        const WheelSpeeds ff = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
-        w.left += ff.left;
-        w.right += ff.right;
+        const WheelSpeeds f = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
+        ff[0] = f.left;
+        ff[1] = f.right;
     }
-    return w;
+    double out[2];
+    for (int w = 0; w < 2; ++w) {
+        // Summed in block order, then the feed-forward: the bits of the paper's controller when nothing holds.
+        double sum = 0.0;
+        for (std::size_t j = 0; j < 3; ++j) sum += u[2 * j + w];
+        if (feedforward_) sum += ff[w];
+        if (opt_.anti_windup == AntiWindup::none) {
+            for (std::size_t j = 0; j < 3; ++j) blocks_[2 * j + w].commit();
+            out[w] = sum;
+            continue;
+        }
+        double lo, hi;
+        guard_.reachable(ctx_, w, lo, hi);
+        const double dir = sum > hi ? 1.0 : sum < lo ? -1.0 : 0.0;
+        if (opt_.anti_windup == AntiWindup::clamping && dir != 0.0) {
+            sum = 0.0;
+            for (std::size_t j = 0; j < 3; ++j) {
+                FuzzyPIPD& blk = blocks_[2 * j + w];
+                if (blk.increment() * dir > 0.0) {
+                    sum += blk.integral_term() + blk.proportional_term();
+                } else {
+                    blk.commit();
+                    sum += u[2 * j + w];
+                }
+            }
+            if (feedforward_) sum += ff[w];
+        } else {
+            for (std::size_t j = 0; j < 3; ++j) blocks_[2 * j + w].commit();
+            if (opt_.anti_windup == AntiWindup::back_calculation && dir != 0.0) {
+                int n = 0;
+                for (std::size_t j = 0; j < 3; ++j) n += blocks_[2 * j + w].gains().alpha != 0.0;
+                back_calculate(clip(sum, lo, hi) - sum, ctx_.dt, opt_.tracking_time, n, [&](double du) {
+                    for (std::size_t j = 0; j < 3; ++j) blocks_[2 * j + w].correct_integral_term(du);
+                });
+            }
+        }
+        out[w] = guard_.send(ctx_, w, sum);
+    }
+    return {out[0], out[1]};
 }
 
 // ---------------------------------------------------------------------------------------------------------
-LinearPID::LinearPID(const double* gains, ErrorFrame frame, bool feedforward) : frame_(frame), feedforward_(feedforward) {
+LinearPID::LinearPID(const double* gains, ErrorFrame frame, bool feedforward, const LoopOptions& options)
+    : frame_(frame), feedforward_(feedforward), opt_(options) {
+    validate(opt_);
     set_gains(gains, kGains);
 }
 
@@ -182,29 +287,73 @@ void LinearPID::get_gains(double* out) const {
 void LinearPID::reset() {
     for (int j = 0; j < 3; ++j) e_prev_[j] = integral_[j] = 0.0;
     first_ = true;
+    guard_.reset();
 }
 
 WheelSpeeds LinearPID::step(const ControlInput& in) {
     double e[3];
     tracking_errors(in, frame_, e);
+    couple_lateral(in, frame_, opt_.lateral_gain, e);
     const double dt = ctx_.dt;
-    WheelSpeeds w;
+    double de[3], pending[3];
     for (std::size_t j = 0; j < 3; ++j) {
-        const double de = first_ ? 0.0 : (e[j] - e_prev_[j]) / dt;
-        integral_[j] += e[j] * dt;
+        de[j] = first_ ? 0.0 : (e[j] - e_prev_[j]) / dt;
+        pending[j] = integral_[j] + e[j] * dt;
         e_prev_[j] = e[j];
-        const double* kl = k_ + 3 * (2 * j);
-        const double* kr = k_ + 3 * (2 * j + 1);
-        w.left += kl[0] * e[j] + kl[1] * integral_[j] + kl[2] * de;
-        w.right += kr[0] * e[j] + kr[1] * integral_[j] + kr[2] * de;
     }
     first_ = false;
+    double ff[2] = {0.0, 0.0};
     if (feedforward_) {
-        const WheelSpeeds ff = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
-        w.left += ff.left;
-        w.right += ff.right;
+        const WheelSpeeds f = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
+        ff[0] = f.left;
+        ff[1] = f.right;
     }
-    return w;
+    // The wheel sums with each loop's integral either advanced (pending) or held (integral_).
+    const auto wheel_sums = [&](const bool held[3], double sum[2]) {
+        for (int w = 0; w < 2; ++w) {
+            sum[w] = 0.0;
+            for (std::size_t j = 0; j < 3; ++j) {
+                const double* k = k_ + 3 * (2 * j + w);
+                sum[w] += k[0] * e[j] + k[1] * (held[j] ? integral_[j] : pending[j]) + k[2] * de[j];
+            }
+            if (feedforward_) sum[w] += ff[w];
+        }
+    };
+    bool held[3] = {false, false, false};
+    double sum[2];
+    wheel_sums(held, sum);
+    if (opt_.anti_windup != AntiWindup::none) {
+        double lo[2], hi[2], dir[2];
+        for (int w = 0; w < 2; ++w) {
+            guard_.reachable(ctx_, w, lo[w], hi[w]);
+            dir[w] = sum[w] > hi[w] ? 1.0 : sum[w] < lo[w] ? -1.0 : 0.0;
+        }
+        if (opt_.anti_windup == AntiWindup::clamping && (dir[0] != 0.0 || dir[1] != 0.0)) {
+            // One integral per loop feeds both wheels: it holds when its increment pushes either saturated wheel out.
+            for (std::size_t j = 0; j < 3; ++j)
+                for (int w = 0; w < 2; ++w) held[j] = held[j] || k_[3 * (2 * j + w) + 1] * e[j] * dir[w] > 0.0;
+            wheel_sums(held, sum);
+        }
+        for (std::size_t j = 0; j < 3; ++j)
+            if (!held[j]) integral_[j] = pending[j];
+        if (opt_.anti_windup == AntiWindup::back_calculation) {
+            for (int w = 0; w < 2; ++w) {
+                if (dir[w] == 0.0) continue;
+                int n = 0;
+                for (std::size_t j = 0; j < 3; ++j) n += k_[3 * (2 * j + w) + 1] != 0.0;
+                back_calculate(clip(sum[w], lo[w], hi[w]) - sum[w], dt, opt_.tracking_time, n, [&](double du) {
+                    for (std::size_t j = 0; j < 3; ++j) {
+                        const double ki = k_[3 * (2 * j + w) + 1];
+                        if (ki != 0.0) integral_[j] += du / ki;
+                    }
+                });
+            }
+        }
+        for (int w = 0; w < 2; ++w) sum[w] = guard_.send(ctx_, w, sum[w]);
+    } else {
+        for (std::size_t j = 0; j < 3; ++j) integral_[j] = pending[j];
+    }
+    return {sum[0], sum[1]};
 }
 
 // ---------------------------------------------------------------------------------------------------------

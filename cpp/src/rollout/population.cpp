@@ -57,6 +57,12 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
     for (std::size_t s = 0; s < scenarios.size(); ++s) {
         const Scenario& sc = scenarios[s];
         validate(sc.reference, robot.dt);
+        if (sc.robot) {
+            validate(*sc.robot);
+            if (sc.robot->dt != robot.dt)
+                fail("a scenario's robot must have the population robot's dt = " + num(robot.dt) + ", got " +
+                     num(sc.robot->dt));
+        }
         validate(sc.disturbance, sc.reference.size());
         validate_pose(sc.initial_pose, "initial_pose");
         if (!(std::isfinite(sc.weight) && sc.weight >= 0))
@@ -99,7 +105,8 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
             double total = 0.0;
             for (const Scenario& sc : scenarios) {
                 if (sc.weight == 0) continue;
-                const SimResult r = detail::run_rollout(sc.reference, *ctrl, robot, sc.initial_pose, sc.disturbance, sim);
+                const SimResult r = detail::run_rollout(sc.reference, *ctrl, sc.robot ? *sc.robot : robot, sc.initial_pose,
+                                                        sc.disturbance, sim);
                 total += sc.weight * scenario_cost(r, options);
             }
             costs[i] = total;

@@ -102,7 +102,7 @@ namespace detail {
 // The loop shared by simulate() and the population evaluator; inputs already validated.
 SimResult run_rollout(const Reference& ref, Controller& ctrl, const RobotParams& robot, const Pose& initial,
               const Disturbance& dist, const SimOptions& opt) {
-    ctrl.setup({robot.dt, robot.half_track, robot.wheel_sign});
+    ctrl.setup({robot.dt, robot.half_track, robot.wheel_sign, robot.wheel_speed_limit, robot.wheel_accel_limit});
     ctrl.reset();
 
     const std::size_t n = ref.size(), N = n - 1;

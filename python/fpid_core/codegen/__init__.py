@@ -16,6 +16,7 @@ from typing import Any
 
 from ..control.base import Controller
 from ..fuzzy import FIS
+from ..plant.robot import Robot
 from ..tuning.result import TuneResult, load_result
 from .build import (DEFAULT_FLAGS, STRICT_FLAGS, CSource, GeneratedController, GeneratedFIS, compile_and_load,
                     find_compiler)
@@ -58,7 +59,7 @@ def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 10
 
 
 def export_controller(controller: Controller, name: str, precision: str = "double", form: str = "exact",
-                      grid: int | tuple[int, int] | None = None) -> CSource:
+                      grid: int | tuple[int, int] | None = None, robot: Robot | None = None) -> CSource:
     """C code of a tracking controller: ``NAME_state``, ``NAME_init``, ``NAME_reset``, ``NAME_step``.
 
     Parameters
@@ -70,12 +71,15 @@ def export_controller(controller: Controller, name: str, precision: str = "doubl
     precision : {"double", "single"}, optional
     form, grid : optional
         ``form="table"`` replaces each FLC of a FuzzyPID by a lookup table (see :func:`export_fis`).
+    robot : Robot, optional
+        The robot whose wheel speed and acceleration limits the controller's anti-windup holds against: they
+        are compiled in. Required when the controller has ``anti_windup`` other than "none" (ValueError).
 
     Returns
     -------
     CSource
     """
-    files, deviation = export_controller_sources(controller, name, precision, form=form, grid=grid)
+    files, deviation = export_controller_sources(controller, name, precision, form=form, grid=grid, robot=robot)
     return CSource(name, "controller", precision, files, deviation=deviation)
 
 
@@ -84,14 +88,16 @@ def export_result(result: TuneResult | str | os.PathLike, name: str, precision: 
     """:func:`export_controller` of a tuning result's controller (a :class:`TuneResult` or a saved result.json).
 
     The header also names the robot the gains were tuned on (its dt, half track and wheel sign are what
-    ``NAME_init`` should be given) and the result's seed and cost.
+    ``NAME_init`` should be given) and the result's seed and cost; an anti-windup holds against that robot's
+    wheel limits.
     """
     res = result if isinstance(result, TuneResult) else load_result(result)
     rob = res.robot()
     sign = "+1" if rob.wheel_sign == "left_minus_right" else "-1"
     about = [f"Tuned by fpid {res.version} (seed {res.seed}, cost {res.fun!r}) on a robot with dt = {rob.dt!r} s, "
              f"half track L = {rob.half_track!r} m, wheel sign {rob.wheel_sign} ({sign} for {name}_init)."]
-    files, deviation = export_controller_sources(res.controller(), name, precision, about=about, form=form, grid=grid)
+    files, deviation = export_controller_sources(res.controller(), name, precision, about=about, form=form, grid=grid,
+                                                 robot=rob)
     return CSource(name, "controller", precision, files, deviation=deviation)
 
 
@@ -110,8 +116,9 @@ def closed_loop_check(result: TuneResult | str | os.PathLike, src: CSource, wind
     gen = compile_and_load(src, compiler)
     rows = []
     for s in res.scenarios():
-        a = simulate(s.reference, res.controller(), res.robot(), s.initial_pose, s.disturbance)
-        b = simulate(s.reference, gen, res.robot(), s.initial_pose, s.disturbance)
+        rob = res.robot() if s.robot is None else s.robot
+        a = simulate(s.reference, res.controller(), rob, s.initial_pose, s.disturbance)
+        b = simulate(s.reference, gen, rob, s.initial_pose, s.disturbance)
         n = min(len(a.pose), len(b.pose))
         row: dict[str, Any] = {c: a.metrics[window][c] for c in ("mse_x", "mse_y", "mse_theta")}
         row.update({f"generated_{c}": b.metrics[window][c] for c in ("mse_x", "mse_y", "mse_theta")})

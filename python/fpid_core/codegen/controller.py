@@ -10,7 +10,8 @@ feed-forward of the reference speeds through the wheel sign.
 from __future__ import annotations
 
 from ..control import FuzzyPID, Kanayama, PID
-from ..control.base import BLOCKS, Controller
+from ..control.base import BLOCKS, Controller, LoopController
+from ..plant.robot import Robot
 from ..fuzzy import FIS
 from . import _c
 from .fis import FisSettings, chunk, describe, support
@@ -52,9 +53,10 @@ def _feedforward(real: _c.Real) -> str:
 
 def export_controller_sources(controller: Controller, name: str, precision: str = "double",
                               about: list[str] | None = None, form: str = "exact",
-                              grid: object = None) -> tuple[dict[str, str], float | None]:
+                              grid: object = None, robot: Robot | None = None) -> tuple[dict[str, str], float | None]:
     """``{NAME.h: text, NAME.c: text}`` for ``controller`` and, for a FuzzyPID in the table form, the largest
-    measured deviation of its tables from the exact FLCs (see :func:`fpid_core.codegen.export_controller`)."""
+    measured deviation of its tables from the exact FLCs (see :func:`fpid_core.codegen.export_controller`).
+    ``robot``: whose wheel limits an anti-windup holds against (compiled in); required with anti-windup."""
     form = checked_form(form)
     if form == "table" and not isinstance(controller, FuzzyPID):
         raise ValueError(f"form 'table' tabulates a FuzzyPID's FLCs; a {type(controller).__name__} has none")
@@ -67,6 +69,7 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
     real = _c.Real(_c.checked_precision(precision))
     R, F = real.type, real.fn
     zero, one = real.lit(0.0), real.lit(1.0)
+    guard = _Guard.of(controller, robot, name, real)
     g = [float(v) for v in controller.gains]
     lines = [f"Tracking controller {type(controller).__name__}{_settings(controller)}: {', '.join(f'{n} = {v!r}' for n, v in zip(controller.gain_names, g))}."]
     used: set[str] = set()
@@ -103,44 +106,41 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
                     + ", ".join(f"{name}_flc{f}_eval" for f in block_fis) + "};")
         state += [f"{R} e_prev[6];   /* previous error per block */", f"{R} integral[6]; /* sum of uf dt per block */",
                   f"{R} uf[6];       /* FLC output per block at the last step */",
-                  "int first;       /* no step since reset: CE = 0 */"]
-        reset = "for (b = 0; b < 6; ++b) s->e_prev[b] = s->integral[b] = s->uf[b] = ZERO;\n    s->first = 1;"
+                  "int first;       /* no step since reset: CE = 0 */"] + guard.state
+        reset = "for (b = 0; b < 6; ++b) s->e_prev[b] = s->integral[b] = s->uf[b] = ZERO;\n    s->first = 1;" + guard.reset
         reset_decl = "int b;\n    "
         step = f"""    for (b = 0; b < 6; ++b) {{
         const {R} *k = {name}_gain[b], *lim = {name}_range[b];
         const {R} eb = e[b / 2];
         const {R} de = s->first ? {zero} : (eb - s->e_prev[b]) / s->dt;
-        {R} x[2], u;
+        {R} x[2];
         s->e_prev[b] = eb;
         x[0] = fmin{F}(fmax{F}(k[0] * eb, lim[0]), lim[1]);
         x[1] = fmin{F}(fmax{F}(k[1] * de, lim[2]), lim[3]);
         (void){name}_flc[b](x, &s->uf[b]);
-        s->integral[b] += s->uf[b] * s->dt;
-        u = k[2] * s->integral[b] + k[3] * s->uf[b];
-        if (b % 2 == 0) left += u;
-        else right += u;
+        pending[b] = s->integral[b] + s->uf[b] * s->dt;
+        u[b] = k[2] * pending[b] + k[3] * s->uf[b];
     }}
-    s->first = 0;"""
-        step_decl = f"{R} e[3], left = {zero}, right = {zero};\n    int b;"
-        frame, ff = controller.error_frame, controller.feedforward
+    s->first = 0;
+{guard.fuzzy_wheels(controller.feedforward)}"""
+        step_decl = f"{R} e[3], u[6], pending[6], left = {zero}, right = {zero};\n    int b;"
+        frame, ff = controller.error_frame, False
     elif isinstance(controller, PID):
         code.append(f"/* Per block {', '.join(BLOCKS)}: kp, ki, kd. */")
         code.append(f"static const {R} {name}_gain[6][3] = {{\n    " + ",\n    ".join("{" + real.array(g[3 * b : 3 * b + 3]) + "}" for b in range(6)) + "\n};")
         state += [f"{R} e_prev[3];   /* previous error per loop */", f"{R} integral[3]; /* sum of e dt per loop */",
-                  "int first;       /* no step since reset: derivative 0 */"]
-        reset = "for (j = 0; j < 3; ++j) s->e_prev[j] = s->integral[j] = ZERO;\n    s->first = 1;"
+                  "int first;       /* no step since reset: derivative 0 */"] + guard.state
+        reset = "for (j = 0; j < 3; ++j) s->e_prev[j] = s->integral[j] = ZERO;\n    s->first = 1;" + guard.reset
         reset_decl = "int j;\n    "
         step = f"""    for (j = 0; j < 3; ++j) {{
-        const {R} *kl = {name}_gain[2 * j], *kr = {name}_gain[2 * j + 1];
-        const {R} de = s->first ? {zero} : (e[j] - s->e_prev[j]) / s->dt;
-        s->integral[j] += e[j] * s->dt;
+        de[j] = s->first ? {zero} : (e[j] - s->e_prev[j]) / s->dt;
+        pending[j] = s->integral[j] + e[j] * s->dt;
         s->e_prev[j] = e[j];
-        left += kl[0] * e[j] + kl[1] * s->integral[j] + kl[2] * de;
-        right += kr[0] * e[j] + kr[1] * s->integral[j] + kr[2] * de;
     }}
-    s->first = 0;"""
-        step_decl = f"{R} e[3], left = {zero}, right = {zero};\n    int j;"
-        frame, ff = controller.error_frame, controller.feedforward
+    s->first = 0;
+{guard.pid_wheels(controller.feedforward)}"""
+        step_decl = f"{R} e[3], de[3], pending[3], sum[2], left = {zero}, right = {zero};\n    int j, w, held[3] = {{0, 0, 0}};"
+        frame, ff = controller.error_frame, False
     else:
         kx, ky, kt = (real.lit(v) for v in g)
         state.append("int unused;      /* Kanayama's controller has no state of its own */")
@@ -157,6 +157,7 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
     if about:
         lines += about
     reset = reset.replace("ZERO", zero)
+    code += guard.code
     body = support(used, real) + "\n" + "\n\n".join(code) + f"""
 
 void {name}_reset({name}_state *s)
@@ -182,6 +183,7 @@ void {name}_step({name}_state *s, const {R} pose[3], const {R} ref[5], {R} wheel
 {{
     {step_decl}
 {_errors(frame, R, F, real)}
+{guard.lateral(frame)}
 {step}
 {_feedforward(real) if ff else ""}
     wheels[0] = left;
@@ -212,6 +214,218 @@ unsigned long {name}_state_size(void);"""
 
 
 def _settings(c: Controller) -> str:
-    if isinstance(c, (FuzzyPID, PID)):
-        return f" (error frame {c.error_frame}, feed-forward {'on' if c.feedforward else 'off'})"
+    if isinstance(c, LoopController):
+        extra = "" if c.anti_windup == "none" else f", anti-windup {c.anti_windup}"
+        extra += f", lateral gain {c.lateral_gain!r} 1/m" if c.lateral_gain else ""
+        return f" (error frame {c.error_frame}, feed-forward {'on' if c.feedforward else 'off'}{extra})"
     return ""
+
+
+class _Guard:
+    """The C of a six-loop controller's wheel sums, anti-windup and lateral coupling, operation by operation
+    as cpp/src/control/controllers.cpp does them (so the generated controller gives the same bits)."""
+
+    def __init__(self, controller: Controller, limits: tuple[float, float], name: str, real: _c.Real) -> None:
+        self.c, self.name, self.real = controller, name, real
+        self.mode = controller.anti_windup if isinstance(controller, LoopController) else "none"
+        self.k = controller.lateral_gain if isinstance(controller, LoopController) else 0.0
+        R = real.type
+        self.state = [f"{R} motor[2];    /* modelled motor speeds [m/s] (anti-windup) */"] if self.mode != "none" else []
+        self.reset = "\n    s->motor[0] = s->motor[1] = ZERO;" if self.mode != "none" else ""
+        self.code: list[str] = []
+        if self.mode != "none":
+            speed, accel = (real.lit(v) if v != float("inf") else ("INFINITY" if real.precision == "double" else "(float)INFINITY")
+                            for v in limits)
+            self.code.append(f"/* The robot's wheel limits the anti-windup holds against: speed [m/s], acceleration [m/s^2]. */\n"
+                             f"static const {R} {name}_limit[2] = {{{speed}, {accel}}};")
+
+    @classmethod
+    def of(cls, controller: Controller, robot: Robot | None, name: str, real: _c.Real) -> _Guard:
+        if isinstance(controller, LoopController) and controller.anti_windup != "none":
+            if robot is None:
+                raise ValueError(f"the controller's anti_windup = {controller.anti_windup!r} holds against a robot's "
+                                 "wheel limits: pass robot= (export_result takes the tuning robot's)")
+            if not isinstance(robot, Robot):
+                raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
+        inf = float("inf")
+        limits = (inf, inf) if robot is None else (
+            inf if robot.wheel_speed_limit is None else float(robot.wheel_speed_limit),
+            inf if robot.wheel_accel_limit is None else float(robot.wheel_accel_limit))
+        return cls(controller, limits, name, real)
+
+    def lateral(self, frame: str) -> str:
+        if not self.k:
+            return ""
+        R, F, real = self.real.type, self.real.fn, self.real
+        two = real.lit(2.0)
+        pi = _PI + ("" if real.precision == "double" else "f")
+        e2 = "e[1]" if frame == "robot" else (f"(-sin{F}(pose[2]) * (ref[0] - pose[0]) + cos{F}(pose[2]) * (ref[1] - pose[1]))")
+        return f"""    {{
+        /* lateral convergence: the heading loops track theta_r + atan(k e2), e2 the robot-frame lateral error */
+        const {R} r = remainder{F}(e[2] + atan{F}({real.lit(self.k)} * {e2}), {two} * {pi});
+        e[2] = r <= -{pi} ? r + {two} * {pi} : r;
+    }}"""
+
+    def _feedforward(self, ff: bool) -> str:
+        if not ff:
+            return ""
+        R = self.real.type
+        return f"""    {{
+        /* the reference body speeds (v_r, omega_r) as wheel speeds, through the wheel sign */
+        const {R} d = s->sign * s->half_track * ref[4];
+        ff[0] = ref[3] + d;
+        ff[1] = ref[3] - d;
+    }}
+"""
+
+    def _reach(self) -> str:
+        # lo, hi: the command range the modelled motor reaches this step; dir: +1 / -1 when sum is beyond it.
+        R, F = self.real.type, self.real.fn
+        n = self.name
+        return f"""const {R} stp = {n}_limit[1] * s->dt;
+            lo = fmax{F}(-{n}_limit[0], s->motor[w] - stp);
+            hi = fmin{F}({n}_limit[0], s->motor[w] + stp);
+            dir = sum[w] > hi ? ONE : sum[w] < lo ? -ONE : ZERO;""".replace("ONE", self.real.lit(1.0)).replace("ZERO", self.real.lit(0.0))
+
+    def _send(self, indent: str) -> str:
+        R, F = self.real.type, self.real.fn
+        n = self.name
+        return f"""{indent}{{
+{indent}    /* sent clipped to the speed limit; the motor model follows it as the robot's motor would */
+{indent}    const {R} v = {n}_limit[0], stp = {n}_limit[1] * s->dt;
+{indent}    const {R} sent = fmin{F}(fmax{F}(sum[w], -v), v);
+{indent}    s->motor[w] = fmin{F}(fmax{F}(s->motor[w] + fmin{F}(fmax{F}(sent - s->motor[w], -stp), stp), -v), v);
+{indent}    sum[w] = sent;
+{indent}}}"""
+
+    def fuzzy_wheels(self, ff: bool) -> str:
+        R = self.real.type
+        zero = self.real.lit(0.0)
+        tt = self.real.lit(self.c.tracking_time) if self.mode != "none" else ""
+        n = self.name
+        ffd = f", ff[2] = {{{zero}, {zero}}}" if ff else ""
+        head = f"""    {{
+        {R} sum[2]{ffd};
+        int w, j;
+{self._feedforward(ff)}        for (w = 0; w < 2; ++w) {{
+            sum[w] = {zero};
+            for (j = 0; j < 3; ++j) sum[w] += u[2 * j + w];
+            {"sum[w] += ff[w];" if ff else ""}"""
+        if self.mode == "none":
+            body = """
+            for (j = 0; j < 3; ++j) s->integral[2 * j + w] = pending[2 * j + w];
+        }"""
+        elif self.mode == "clamping":
+            body = f"""
+            {{
+                {R} lo, hi, dir;
+                {self._reach()}
+                if (dir != {zero}) {{
+                    sum[w] = {zero};
+                    for (j = 0; j < 3; ++j) {{
+                        const int b = 2 * j + w;
+                        const {R} *k = {n}_gain[b];
+                        if (k[2] * (pending[b] - s->integral[b]) * dir > {zero}) {{
+                            sum[w] += k[2] * s->integral[b] + k[3] * s->uf[b];  /* held: it would push the wheel out */
+                        }} else {{
+                            s->integral[b] = pending[b];
+                            sum[w] += u[b];
+                        }}
+                    }}
+                    {"sum[w] += ff[w];" if ff else ""}
+                }} else {{
+                    for (j = 0; j < 3; ++j) s->integral[2 * j + w] = pending[2 * j + w];
+                }}
+            }}
+{self._send("            ")}
+        }}"""
+        else:
+            body = f"""
+            {{
+                {R} lo, hi, dir;
+                int n_active = 0;
+                {self._reach()}
+                for (j = 0; j < 3; ++j) s->integral[2 * j + w] = pending[2 * j + w];
+                for (j = 0; j < 3; ++j) n_active += {n}_gain[2 * j + w][2] != {zero};
+                if (dir != {zero} && n_active > 0) {{
+                    const {R} excess = fmin{self.real.fn}(fmax{self.real.fn}(sum[w], lo), hi) - sum[w];
+                    if (excess != {zero}) {{
+                        /* back-calculation: the integral terms move by (sat(u) - u) dt / Tt in all, shared equally */
+                        const {R} du = excess * s->dt / ({tt} * ({R})n_active);
+                        for (j = 0; j < 3; ++j)
+                            if ({n}_gain[2 * j + w][2] != {zero}) s->integral[2 * j + w] += du / {n}_gain[2 * j + w][2];
+                    }}
+                }}
+            }}
+{self._send("            ")}
+        }}"""
+        return head + body + """
+        left = sum[0];
+        right = sum[1];
+    }"""
+
+    def pid_wheels(self, ff: bool) -> str:
+        R, F = self.real.type, self.real.fn
+        zero = self.real.lit(0.0)
+        n = self.name
+        sums = f"""        for (w = 0; w < 2; ++w) {{
+            sum[w] = {zero};
+            for (j = 0; j < 3; ++j) {{
+                const {R} *k = {n}_gain[2 * j + w];
+                sum[w] += k[0] * e[j] + k[1] * (held[j] ? s->integral[j] : pending[j]) + k[2] * de[j];
+            }}
+            {"sum[w] += ff[w];" if ff else ""}
+        }}"""
+        head = f"""    {{
+        {f"{R} ff[2] = {{{zero}, {zero}}};" if ff else ""}
+{self._feedforward(ff)}{sums}"""
+        if self.mode == "none":
+            return head + """
+        for (j = 0; j < 3; ++j) s->integral[j] = pending[j];
+        left = sum[0];
+        right = sum[1];
+    }"""
+        tt = self.real.lit(self.c.tracking_time)
+        hold = ""
+        if self.mode == "clamping":
+            hold = f"""
+        if (dirs[0] != {zero} || dirs[1] != {zero}) {{
+            /* one integral per loop feeds both wheels: it holds when its increment pushes either saturated wheel out */
+            for (j = 0; j < 3; ++j)
+                for (w = 0; w < 2; ++w) held[j] = held[j] || {n}_gain[2 * j + w][1] * e[j] * dirs[w] > {zero};
+{sums.replace(chr(10) + "        ", chr(10) + "            ").replace("        for (w", "            for (w", 1)}
+        }}"""
+        back = ""
+        if self.mode == "back_calculation":
+            back = f"""
+        for (w = 0; w < 2; ++w) {{
+            int n_active = 0;
+            if (dirs[w] == {zero}) continue;
+            for (j = 0; j < 3; ++j) n_active += {n}_gain[2 * j + w][1] != {zero};
+            if (n_active > 0) {{
+                const {R} excess = fmin{F}(fmax{F}(sum[w], los[w]), his[w]) - sum[w];
+                if (excess != {zero}) {{
+                    const {R} du = excess * s->dt / ({tt} * ({R})n_active);
+                    for (j = 0; j < 3; ++j)
+                        if ({n}_gain[2 * j + w][1] != {zero}) s->integral[j] += du / {n}_gain[2 * j + w][1];
+                }}
+            }}
+        }}"""
+        return head + f"""
+        {{
+            {R} los[2], his[2], dirs[2];
+            for (w = 0; w < 2; ++w) {{
+                {R} lo, hi, dir;
+                {self._reach()}
+                los[w] = lo;
+                his[w] = hi;
+                dirs[w] = dir;
+            }}{hold}
+            for (j = 0; j < 3; ++j)
+                if (!held[j]) s->integral[j] = pending[j];{back}
+        }}
+        for (w = 0; w < 2; ++w)
+{self._send("        ")}
+        left = sum[0];
+        right = sum[1];
+    }}"""

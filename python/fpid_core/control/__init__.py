@@ -3,12 +3,13 @@
 See :mod:`.base` for the error frames and the block layout every controller shares.
 """
 
-from .base import BLOCKS, ERROR_FRAMES, FUZZY_PID_GAIN_NAMES, PID_GAIN_NAMES, Controller
+from .base import ANTI_WINDUP, BLOCKS, ERROR_FRAMES, FUZZY_PID_GAIN_NAMES, PID_GAIN_NAMES, Controller, LoopController
 from .fuzzy_pid import FuzzyPID
 from .kanayama import Kanayama
 from .pid import PID
 
 __all__ = [
+    "ANTI_WINDUP",
     "BLOCKS",
     "ERROR_FRAMES",
     "FUZZY_PID_GAIN_NAMES",
@@ -16,5 +17,6 @@ __all__ = [
     "Controller",
     "FuzzyPID",
     "Kanayama",
+    "LoopController",
     "PID",
 ]

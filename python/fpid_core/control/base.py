@@ -26,6 +26,8 @@ from .. import _checks
 from ..plant.robot import Robot
 
 ERROR_FRAMES = ("robot", "global")
+#: How an integrating controller holds its integrators against the wheel limits (see :class:`LoopController`).
+ANTI_WINDUP = ("none", "clamping", "back_calculation")
 BLOCKS = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
 #: Names of the 24 FuzzyPID gains in order (block-major: Ke, Kd, alpha, beta of each block).
 FUZZY_PID_GAIN_NAMES = tuple(f"{g}_{b}" for b in BLOCKS for g in ("Ke", "Kd", "alpha", "beta"))
@@ -72,14 +74,17 @@ class Controller:
         raise NotImplementedError
 
     def reset(self, robot: Robot | None = None) -> None:
-        """Clear the state; with ``robot``, also bind its ``dt``, ``half_track`` and ``wheel_sign``.
+        """Clear the state; with ``robot``, also bind its ``dt``, ``half_track``, ``wheel_sign`` and wheel limits.
 
         A new controller is bound to ``Robot()`` (dt 0.1 s, L 0.1 m, paper sign).
         """
         if robot is not None:
             if not isinstance(robot, Robot):
                 raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
-            self._core.setup(robot.dt, robot.half_track, robot.wheel_sign)
+            inf = float("inf")
+            self._core.setup(robot.dt, robot.half_track, robot.wheel_sign,
+                             inf if robot.wheel_speed_limit is None else robot.wheel_speed_limit,
+                             inf if robot.wheel_accel_limit is None else robot.wheel_accel_limit)
         self._core.reset()
 
     def step(
@@ -110,3 +115,57 @@ class Controller:
 
     def _describe(self) -> str:
         return ""
+
+
+def checked_loop_options(anti_windup: Any, tracking_time: Any, lateral_gain: Any) -> dict:
+    """The structure options of the six-loop controllers, checked: ValueError / TypeError naming the key."""
+    if not isinstance(anti_windup, str) or anti_windup not in ANTI_WINDUP:
+        raise ValueError(f"anti_windup must be one of {', '.join(ANTI_WINDUP)}; got {_checks.shown(anti_windup)}")
+    return {
+        "anti_windup": anti_windup,
+        "tracking_time": _checks.real("tracking_time", tracking_time, positive=True),
+        "lateral_gain": _checks.real("lateral_gain", lateral_gain, minimum=0.0),
+    }
+
+
+class LoopController(Controller):
+    """What the six-loop controllers (:class:`~fpid_core.FuzzyPID`, :class:`~fpid_core.PID`) share beyond the
+    paper's structure: the error frame, feed-forward, anti-windup and lateral convergence.
+
+    Anti-windup (``anti_windup``) acts against the wheel limits of the robot the controller runs on (its
+    ``wheel_speed_limit`` and ``wheel_accel_limit``, bound by :meth:`reset` and by every rollout): the
+    controller models the motors as the robot does and calls a wheel saturated when its command is outside what
+    the motor can reach this step. ``"clamping"`` (conditional integration) holds each integrator whose
+    increment would push a saturated wheel further out; ``"back_calculation"`` integrates and then pulls the
+    wheel's integral terms back towards the reachable command with time constant ``tracking_time`` [s]. With
+    either, the command is clipped to the speed limit. On a robot without limits neither does anything.
+
+    Lateral convergence (``lateral_gain`` k [1/m]): the heading loops track ``theta_r + atan(k e2)``, ``e2``
+    the robot-frame lateral error, so a robot beside the path turns towards it (``1 / k`` is the look-ahead
+    distance). 0 is the paper's controller, where nothing turns a lateral error into a heading command.
+    """
+
+    def _set_structure(self, error_frame: Any, feedforward: Any, anti_windup: Any, tracking_time: Any,
+                       lateral_gain: Any) -> dict:
+        self._error_frame = checked_error_frame(error_frame)
+        self._feedforward = bool(feedforward)
+        self._loop = checked_loop_options(anti_windup, tracking_time, lateral_gain)
+        return {"error_frame": self._error_frame, "feedforward": self._feedforward, **self._loop}
+
+    error_frame = property(lambda self: self._error_frame, doc='"robot" or "global".')
+    feedforward = property(lambda self: self._feedforward, doc="Whether the reference speeds are fed forward.")
+    anti_windup = property(lambda self: self._loop["anti_windup"], doc="One of :data:`ANTI_WINDUP`.")
+    tracking_time = property(lambda self: self._loop["tracking_time"], doc="Back-calculation's Tt [s].")
+    lateral_gain = property(lambda self: self._loop["lateral_gain"], doc="k [1/m] of theta_r + atan(k e2).")
+
+    @property
+    def structure(self) -> dict:
+        """Every structure option as keywords of the constructor: ``error_frame``, ``feedforward``,
+        ``anti_windup``, ``tracking_time``, ``lateral_gain``."""
+        return {"error_frame": self._error_frame, "feedforward": self._feedforward, **self._loop}
+
+    def _describe(self) -> str:
+        extra = "" if self._loop["anti_windup"] == "none" else f" anti_windup={self._loop['anti_windup']!r}"
+        if self._loop["lateral_gain"]:
+            extra += f" lateral_gain={self._loop['lateral_gain']!r}"
+        return f"error_frame={self._error_frame!r} feedforward={self._feedforward}{extra}"

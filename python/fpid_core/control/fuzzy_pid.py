@@ -9,10 +9,10 @@ import numpy as np
 
 from .. import _core
 from ..fuzzy import FIS, Type2FIS, paper_flc
-from .base import FUZZY_PID_GAIN_NAMES, Controller, checked_error_frame, _gains
+from .base import FUZZY_PID_GAIN_NAMES, LoopController, _gains
 
 
-class FuzzyPID(Controller):
+class FuzzyPID(LoopController):
     """The paper's tracking controller: six fuzzy PI+PD blocks, one per (error, wheel) pair.
 
     Each block computes ``E = sat(Ke e)``, ``CE = sat(Kd (e_k - e_{k-1}) / dt)`` (clipped to the FLC input
@@ -37,6 +37,13 @@ class FuzzyPID(Controller):
         Output samples for centroid defuzzification (MATLAB: 101).
     sampling : {"linspace", "midpoint"}, optional
         Output sample placement: MATLAB's (endpoints included) or fuzzylite's (cell midpoints).
+    anti_windup : {"none", "clamping", "back_calculation"}, optional
+        How the blocks' integrators are held against the robot's wheel limits (:class:`LoopController`).
+        Default "none", the paper's controller.
+    tracking_time : float, optional
+        Back-calculation's time constant [s], > 0.
+    lateral_gain : float, optional
+        k [1/m], >= 0: the heading blocks track ``theta_r + atan(k e2)``. 0 (default) = the paper's.
 
     Notes
     -----
@@ -56,6 +63,9 @@ class FuzzyPID(Controller):
         *,
         samples: int = 101,
         sampling: str = "linspace",
+        anti_windup: str = "none",
+        tracking_time: float = 1.0,
+        lateral_gain: float = 0.0,
     ) -> None:
         g = _gains(gains, 24, (6, 4), "FuzzyPID")
         if fis is None:
@@ -74,15 +84,11 @@ class FuzzyPID(Controller):
                 )
         self._fis = tuple(systems)
         self._samples, self._sampling = samples, sampling
-        self._error_frame = checked_error_frame(error_frame)
-        self._feedforward = bool(feedforward)
+        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain)
         engines = [s._engine(samples, sampling) for s in systems]
         if all(type2) and len(engines) == 1:
             engines *= 6  # the type-2 constructor takes one engine per block
-        self._core = _core.FuzzyPID(engines, g, self._error_frame, self._feedforward)
-
-    error_frame = property(lambda self: self._error_frame)
-    feedforward = property(lambda self: self._feedforward)
+        self._core = _core.FuzzyPID(engines, g, **structure)
     samples = property(lambda self: self._samples, doc="Output samples of each FLC's defuzzification.")
     sampling = property(lambda self: self._sampling, doc='"linspace" (MATLAB) or "midpoint" (fuzzylite).')
 
@@ -97,8 +103,4 @@ class FuzzyPID(Controller):
         return np.array(self._core.last_uf)
 
     def with_gains(self, gains: Any) -> FuzzyPID:
-        return FuzzyPID(gains, self.fis, self._error_frame, self._feedforward, samples=self._samples,
-                        sampling=self._sampling)
-
-    def _describe(self) -> str:
-        return f"error_frame={self._error_frame!r} feedforward={self._feedforward}"
+        return FuzzyPID(gains, self.fis, samples=self._samples, sampling=self._sampling, **self.structure)

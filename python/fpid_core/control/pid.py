@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 from .. import _core
-from .base import PID_GAIN_NAMES, Controller, checked_error_frame, _gains
+from .base import PID_GAIN_NAMES, LoopController, _gains
 
 
-class PID(Controller):
+class PID(LoopController):
     """Linear PID with the FuzzyPID's six loops (the baseline tuned with the same budget).
 
     ``u = kp e + ki sum_{i<=k} e_i dt + kd (e_k - e_{k-1}) / dt`` per block, derivative 0 at the first step.
@@ -21,21 +21,22 @@ class PID(Controller):
     error_frame : {"robot", "global"}, optional
     feedforward : bool, optional
         Add the reference speeds mapped to wheels.
+    anti_windup : {"none", "clamping", "back_calculation"}, optional
+        How each loop's integrator is held against the robot's wheel limits (:class:`LoopController`;
+        one integral per loop feeds both wheels, so it holds when either saturated wheel would be pushed out).
+    tracking_time : float, optional
+        Back-calculation's time constant [s], > 0.
+    lateral_gain : float, optional
+        k [1/m], >= 0: the heading loop tracks ``theta_r + atan(k e2)``. 0 = off.
     """
 
     gain_names = PID_GAIN_NAMES
 
-    def __init__(self, gains: Any, error_frame: str = "robot", feedforward: bool = False) -> None:
+    def __init__(self, gains: Any, error_frame: str = "robot", feedforward: bool = False, *,
+                 anti_windup: str = "none", tracking_time: float = 1.0, lateral_gain: float = 0.0) -> None:
         g = _gains(gains, 18, (6, 3), "PID")
-        self._error_frame = checked_error_frame(error_frame)
-        self._feedforward = bool(feedforward)
-        self._core = _core.LinearPID(g, self._error_frame, self._feedforward)
-
-    error_frame = property(lambda self: self._error_frame)
-    feedforward = property(lambda self: self._feedforward)
+        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain)
+        self._core = _core.LinearPID(g, **structure)
 
     def with_gains(self, gains: Any) -> PID:
-        return PID(gains, self._error_frame, self._feedforward)
-
-    def _describe(self) -> str:
-        return f"error_frame={self._error_frame!r} feedforward={self._feedforward}"
+        return PID(gains, **self.structure)

@@ -275,12 +275,24 @@ class Scenario:
         As for :func:`simulate`.
     weight : float, optional
         Multiplies this scenario's cost. Default 1.
+    robot : Robot, optional
+        The robot this scenario runs on, e.g. one with a delay or a radius mismatch a tuning should survive
+        (same ``dt`` as the cost's robot). None (default): the cost's robot.
     """
 
     reference: Any
     initial_pose: Any = None
     disturbance: Any = None
     weight: float = 1.0
+    robot: Any = None
+
+    def __post_init__(self) -> None:
+        if self.robot is not None and not isinstance(self.robot, Robot):
+            raise TypeError(f"scenario robot must be a fpid_core.Robot or None, got {type(self.robot).__name__}")
+
+    def core(self) -> tuple:
+        """What the core's population cost takes: :meth:`sampled`, plus this scenario's robot if it has one."""
+        return self.sampled() + (() if self.robot is None else (self.robot.to_core(),))
 
     def sampled(self) -> tuple:
         """``(reference array, start pose, disturbance samples or None, weight)``, each checked: what the core runs."""
@@ -387,7 +399,7 @@ class PopulationCost:
             raise ValueError(f"cell_scale must be one of {', '.join(CELL_SCALES)}, got {cell_scale!r}")
         self.cell_scale = cell_scale
         self.scenarios = tuple(as_scenarios(reference, initial_pose, disturbance))
-        core_scenarios = [s.sampled() for s in self.scenarios]
+        core_scenarios = [s.core() for s in self.scenarios]
         self.robot = robot_for(robot, core_scenarios[0][0])
         self.controller = FuzzyPID(np.zeros(24)) if controller is None else controller
         try:

@@ -33,6 +33,10 @@ SATURATION_SHARE = 0.05
 CHATTER_K = 5.0
 
 
+def _robot(scenario: Any, robot: Any) -> Any:
+    return robot if scenario.robot is None else scenario.robot
+
+
 def _mse_path(scenarios: list, sims: list, window: str) -> float:
     # The paper's metric, mse_x + mse_y + mse_theta, summed over the scenarios with their weights: the cost
     # the baseline is tuned on, whatever the recipe's own cost is.
@@ -46,7 +50,7 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
     rob, scenarios, ctrl = result.robot(), result.scenarios(), result.controller()
     window = rec.window
     name = result.settings["controller"]["name"]
-    sims = [simulate(s.reference, ctrl, rob, s.initial_pose, s.disturbance) for s in scenarios]
+    sims = [simulate(s.reference, ctrl, _robot(s, rob), s.initial_pose, s.disturbance) for s in scenarios]
     out = []
     for s, sim in zip(scenarios, sims):
         label = s.reference.name
@@ -70,7 +74,7 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
         base = tune(scenarios, "kanayama", recipe=BASELINE_RECIPE.replace(window=window), seed=result.seed,
                     robot=rob, threads=threads, progress=False, compare_baseline=False)
         bctrl = base.controller()
-        bsims = [simulate(s.reference, bctrl, rob, s.initial_pose, s.disturbance) for s in scenarios]
+        bsims = [simulate(s.reference, bctrl, _robot(s, rob), s.initial_pose, s.disturbance) for s in scenarios]
         mine, theirs = _mse_path(scenarios, sims, window), _mse_path(scenarios, bsims, window)
         if not mine <= WORSE_FACTOR * theirs + WORSE_FLOOR:
             out.append(

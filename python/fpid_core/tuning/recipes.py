@@ -36,6 +36,8 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _io, _names
+from ..control.base import checked_loop_options
+from .conditions import Conditions
 from ..rollout.simulate import CELL_SCALES, WINDOWS
 from . import options as _options
 # Re-exported: 0.1 had the parametrisation here (fpid_core.recipes.expand_gains, .SearchBox).
@@ -135,6 +137,9 @@ class Recipe:
         gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
+    anti_windup, tracking_time, lateral_gain
+        The fuzzy PID's and PID's anti-windup against the robot's wheel limits and lateral coupling
+        (:class:`~fpid_core.control.LoopController`); Kanayama has neither integrators nor need of them.
     stages : sequence of dict
         Optimizer runs one after the other (see :func:`run_stages`): ``optimizer``, an optional ``shrink``,
         and that optimizer's options (``n``, ``generations``, ...; the optimizer's defaults otherwise).
@@ -144,6 +149,11 @@ class Recipe:
         the path. Only added when ``tune`` gets a single plain reference. None: the nominal start only.
     offset_weight : float
         Weight of the offset-start scenario's cost relative to the nominal one's.
+    conditions : Conditions, mapping or None
+        Randomised training conditions (:class:`~fpid_core.tuning.conditions.Conditions`): scenarios drawn
+        from this family with the tuning seed are added to the cost (offset starts, wheel disturbances, delay,
+        mismatch, slip), so the gains must hold under conditions besides the nominal one. Only added when
+        ``tune`` gets a single plain reference. None: none.
     window, weights, cell_scale, effort, divergence_cost, runaway_bound
         Cost options of :class:`~fpid_core.PopulationCost`.
     smoothness : float
@@ -163,9 +173,13 @@ class Recipe:
     parametrization: str = "full"
     bounds: Any = "default"
     feedforward: bool = False
+    anti_windup: str = "none"
+    tracking_time: float = 1.0
+    lateral_gain: float = 0.0
     stages: Any = ({"optimizer": "firefly"},)
     offset_start: Any = None
     offset_weight: float = 1.0
+    conditions: Any = None
     window: str = "after_first_update"
     weights: Any = (1.0, 1.0, 1.0)
     cell_scale: str = "linear"
@@ -186,7 +200,10 @@ class Recipe:
                 raise ValueError(f"recipe {field} must be one of {', '.join(options)}, got {_checks.shown(value)}")
         object.__setattr__(self, "bounds", _checked_bounds(self.bounds, self.parametrization))
         _options.flag("recipe feedforward", self.feedforward)
+        for k, v in checked_loop_options(self.anti_windup, self.tracking_time, self.lateral_gain).items():
+            object.__setattr__(self, k, v)
         object.__setattr__(self, "stages", _options.check_stages(self.stages, "recipe stages"))
+        object.__setattr__(self, "conditions", Conditions.of(self.conditions))
         if self.offset_start is not None:
             off = tuple(_checks.real("recipe offset_start", v) for v in self.offset_start)
             if len(off) != 2:
@@ -205,6 +222,7 @@ class Recipe:
         """A JSON-ready dict; :meth:`from_record` reads it back."""
         rec = dataclasses.asdict(self)
         rec["stages"] = [dict(s) for s in self.stages]
+        rec["conditions"] = None if self.conditions is None else self.conditions.to_record()
         return rec
 
     @classmethod

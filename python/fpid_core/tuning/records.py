@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import _names
 from ..control import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama
-from ..control.base import checked_error_frame
+from ..control.base import checked_error_frame, checked_loop_options
 from ..fuzzy import FIS, Type2FIS, dumps_fis, loads_fis
 from ..plant.robot import Robot
 from ..rollout.simulate import Scenario, as_scenarios
@@ -28,6 +28,9 @@ from .settings import CONTROLLERS
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 #: The gain names of each controller, in the order of its gain vector.
 GAIN_NAMES = {"fuzzy_pid": FUZZY_PID_GAIN_NAMES, "pid": PID_GAIN_NAMES, "kanayama": KANAYAMA_GAIN_NAMES}
+#: The six-loop controllers' structure options beyond the paper's, with the paper controller's values (a
+#: record written before they existed reads as that controller).
+LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0}
 #: The columns of a reference record.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
 
@@ -46,7 +49,8 @@ def fis_from_record(rec: dict) -> FIS:
 def controller_settings(controller: Any, options: dict) -> dict:
     """The record of the controller ``tune`` was asked for: a name with structure options, or an object.
 
-    ``options``: ``error_frame``, ``feedforward``, ``fis``, ``samples``, ``sampling`` (None: not given).
+    ``options``: ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``,
+    ``fis``, ``samples``, ``sampling`` (None: not given).
     """
     given = {k: v for k, v in options.items() if v is not None}
     if isinstance(controller, Controller):
@@ -59,14 +63,13 @@ def controller_settings(controller: Any, options: dict) -> dict:
             systems = [fis] if isinstance(fis, (FIS, Type2FIS)) else list(fis)
             return {
                 "name": "fuzzy_pid",
-                "error_frame": controller.error_frame,
-                "feedforward": controller.feedforward,
+                **controller.structure,
                 "fis": [fis_record(s) for s in systems],
                 "samples": controller.samples,
                 "sampling": controller.sampling,
             }
         if isinstance(controller, PID):
-            return {"name": "pid", "error_frame": controller.error_frame, "feedforward": controller.feedforward}
+            return {"name": "pid", **controller.structure}
         if isinstance(controller, Kanayama):
             return {"name": "kanayama"}
         raise TypeError(
@@ -78,11 +81,13 @@ def controller_settings(controller: Any, options: dict) -> dict:
             raise ValueError(f"controller 'kanayama' takes no options; got {', '.join(sorted(given))}")
         return {"name": name}
     feedforward = flag("feedforward", given.get("feedforward", False))
-    out = {"name": name, "error_frame": checked_error_frame(given.get("error_frame", "robot")), "feedforward": feedforward}
+    out = {"name": name, "error_frame": checked_error_frame(given.get("error_frame", "robot")), "feedforward": feedforward,
+           **checked_loop_options(*(given.get(k, d) for k, d in LOOP_DEFAULTS.items()))}
     if name == "pid":
-        extra = sorted(set(given) - {"error_frame", "feedforward"})
+        extra = sorted(set(given) - {"error_frame", "feedforward", *LOOP_DEFAULTS})
         if extra:
-            raise ValueError(f"controller 'pid' takes error_frame and feedforward only; got {', '.join(extra)}")
+            raise ValueError(f"controller 'pid' takes error_frame, feedforward, {', '.join(LOOP_DEFAULTS)} only; "
+                             f"got {', '.join(extra)}")
         return out
     fis = given.get("fis")
     if fis is None:
@@ -108,13 +113,15 @@ def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Controller:
     ----------
     spec : mapping
         A controller record (``result.settings["controller"]``: ``name``, ``error_frame``, ``feedforward``,
-        for "fuzzy_pid" ``fis`` records, ``samples``, ``sampling``) or a ``controllers`` entry of the paper's
-        experiments (``kind`` in place of ``name``). Missing entries take the controller's defaults: robot
-        frame, no feed-forward, the paper FLC, 101 linspace samples.
+        ``anti_windup``, ``tracking_time``, ``lateral_gain``, for "fuzzy_pid" ``fis`` records, ``samples``,
+        ``sampling``) or a ``controllers`` entry of the paper's experiments (``kind`` in place of ``name``).
+        Missing entries take the controller's defaults: robot frame, no feed-forward, no anti-windup, no
+        lateral coupling, the paper FLC, 101 linspace samples.
     gains : array_like, optional
     """
     name = spec["name"] if "name" in spec else spec["kind"]
     error_frame, feedforward = spec.get("error_frame", "robot"), bool(spec.get("feedforward", False))
+    loop = {k: spec.get(k, d) for k, d in LOOP_DEFAULTS.items()}
     if name == "fuzzy_pid":
         systems = None if spec.get("fis") is None else [fis_from_record(r) for r in spec["fis"]]
         return FuzzyPID(
@@ -124,9 +131,10 @@ def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Controller:
             feedforward,
             samples=spec.get("samples", 101),
             sampling=spec.get("sampling", "linspace"),
+            **loop,
         )
     if name == "pid":
-        return PID(np.zeros(18) if gains is None else gains, error_frame, feedforward)
+        return PID(np.zeros(18) if gains is None else gains, error_frame, feedforward, **loop)
     if name == "kanayama":
         return Kanayama() if gains is None else Kanayama(*np.asarray(gains, dtype=float))
     raise ValueError(f"controller kind must be one of {', '.join(CONTROLLERS)}, got {name!r}")
@@ -170,6 +178,7 @@ def scenario_records(reference: Any, initial_pose: Any, disturbance: Any) -> lis
                 "initial_pose": pose,
                 "disturbance": dist,
                 "weight": weight,
+                "robot": None if s.robot is None else robot_record(s.robot),
             }
         )
     return out
@@ -184,9 +193,16 @@ def reference_array(record: dict) -> np.ndarray:
     return np.column_stack(_columns(record))
 
 
+def _scenario_robot(record: dict) -> Robot | None:
+    # A record written before scenarios could have a robot of their own runs on the run's robot.
+    rec = record.get("robot")
+    return None if rec is None else robot_from_record(rec)
+
+
 def core_scenario(record: dict) -> Scenario:
     """The scenario of a record, on the reference array (what the cost of a run is built on)."""
-    return Scenario(reference_array(record), record["initial_pose"], record["disturbance"], record["weight"])
+    return Scenario(reference_array(record), record["initial_pose"], record["disturbance"], record["weight"],
+                    _scenario_robot(record))
 
 
 def scenarios_from_records(records: list) -> list[Scenario]:
@@ -197,7 +213,8 @@ def scenarios_from_records(records: list) -> list[Scenario]:
     for r in records:
         ref = Reference(*_columns(r), initial_pose=r["initial_pose"], name=r["name"] or "reference")
         dist = None if r["disturbance"] is None else np.asarray(r["disturbance"], dtype=float)
-        out.append(Scenario(ref, np.asarray(r["initial_pose"], dtype=float), dist, float(r["weight"])))
+        out.append(Scenario(ref, np.asarray(r["initial_pose"], dtype=float), dist, float(r["weight"]),
+                            _scenario_robot(r)))
     return out
 
 

@@ -41,6 +41,7 @@ from .recipes import Recipe
 from .records import (
     GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
 )
+from .conditions import draw_records
 from .result import TuneResult
 from .options import flag
 from .settings import effective_recipe, run_options
@@ -63,6 +64,9 @@ def tune(
     disturbance: Any = None,
     error_frame: str | None = None,
     feedforward: bool | None = None,
+    anti_windup: str | None = None,
+    tracking_time: float | None = None,
+    lateral_gain: float | None = None,
     fis: Any = None,
     samples: int | None = None,
     sampling: str | None = None,
@@ -128,9 +132,10 @@ def tune(
         Default ``Robot(dt=<step of the first reference>)``.
     initial_pose, disturbance : optional
         For a single plain ``reference``, as for :func:`fpid_core.simulate`.
-    error_frame, feedforward, fis, samples, sampling : optional
-        Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes ``error_frame`` and
-        ``feedforward``). Defaults: robot frame, no feed-forward, the paper FLC, 101 linspace samples.
+    error_frame, feedforward, anti_windup, tracking_time, lateral_gain, fis, samples, sampling : optional
+        Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes all but the last three).
+        Defaults: robot frame, the paper FLC, 101 linspace samples, and the recipe's feed-forward,
+        anti-windup and lateral coupling.
     window, weights, smoothness, effort, divergence_cost, runaway_bound : optional
         Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
         + mse_theta`` on the paper window, +inf for a diverged rollout).
@@ -200,11 +205,12 @@ def tune(
          "divergence_cost": divergence_cost, "runaway_bound": runaway_bound},
     )
     flag("compare_baseline", compare_baseline)
-    if feedforward is None and isinstance(controller, str) and controller != "kanayama":
-        feedforward = rec.feedforward
+    structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
+                 "lateral_gain": lateral_gain}
+    if isinstance(controller, str) and controller != "kanayama":
+        structure = {k: getattr(rec, k) if v is None else v for k, v in structure.items()}
     ctrl = controller_settings(
-        controller,
-        {"error_frame": error_frame, "feedforward": feedforward, "fis": fis, "samples": samples, "sampling": sampling},
+        controller, {"error_frame": error_frame, **structure, "fis": fis, "samples": samples, "sampling": sampling},
     )
     seed = _checks.seed(seed)
     plain = not isinstance(reference, (Scenario, list, tuple))
@@ -229,6 +235,8 @@ def tune(
         refuse_staged(rec, checkpoint, resume)
         if plain and rec.offset_start is not None:
             records.append(offset_record(records[0], rec.offset_start, rec.offset_weight))
+        if plain and rec.conditions is not None:
+            records += draw_records(rec.conditions, records[0], rob, seed)
         result = tune_staged(rec, records, rob, template, common, threads, show, callback, t_start, flc)
     if flc is not None:
         result = fis_tuning.with_tuned_fis(result, flc, template.fis)

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,11 +20,14 @@
 
 namespace fpid {
 
-// What a controller needs to know about the plant.
+// What a controller needs to know about the plant. The wheel limits are the robot's specification (what its
+// motors can do), which an integrating controller's anti-windup holds its integrators against; inf = none.
 struct ControlContext {
     double dt = 0.1;          // [s], > 0
     double half_track = 0.1;  // L [m], > 0
     WheelSign wheel_sign = WheelSign::left_minus_right;
+    double wheel_speed_limit = std::numeric_limits<double>::infinity();  // [m/s], > 0
+    double wheel_accel_limit = std::numeric_limits<double>::infinity();  // [m/s^2], > 0
 };
 
 // One sample k: the pose the controller sees (possibly noisy) and the reference at t_k.
@@ -58,13 +62,39 @@ public:
     // controller without a fuzzy system, or a system of another shape.
     virtual void use_flc(std::shared_ptr<const fuzzy::Engine> flc);
 
-    // Throws std::invalid_argument on dt <= 0 or half_track <= 0.
+    // Throws std::invalid_argument on dt <= 0, half_track <= 0 or a wheel limit that is not > 0 (inf allowed).
     void setup(const ControlContext& ctx);
     const ControlContext& context() const { return ctx_; }
 
 protected:
     ControlContext ctx_;
 };
+
+// How an integrating controller (FuzzyPID, LinearPID) keeps its integrators from winding up while a wheel
+// command is beyond what the motor can reach this step. The controller runs its own copy of the motor model of
+// fpid/plant/robot.hpp with the context's known limits (from rest: m_k = clip(m_{k-1} + clip(u_k - m_{k-1},
+// +-accel dt), +-speed)), so "beyond" means outside [m_{k-1} - accel dt, m_{k-1} + accel dt] clipped to
+// +-speed. With either mode on, the command sent is clipped to +-wheel_speed_limit.
+//   none              the integrators always integrate (the paper's controller);
+//   clamping          conditional integration: an integrator whose increment would push a saturated wheel
+//                     further out holds its value this step;
+//   back_calculation  every integrator integrates, then the wheel's integral terms are pulled back towards
+//                     the reachable command with time constant tracking_time: d(I term)/dt += (sat(u) - u) / Tt,
+//                     shared equally by the integral terms acting on that wheel.
+enum class AntiWindup { none, clamping, back_calculation };
+const char* to_string(AntiWindup a);
+
+// Options of the six-loop controllers beyond the paper's structure; the defaults are the paper's controller.
+struct LoopOptions {
+    AntiWindup anti_windup = AntiWindup::none;
+    double tracking_time = 1.0;  // Tt [s] of back_calculation, > 0
+    // Lateral convergence: the heading loops track theta_r + atan(lateral_gain e2) instead of theta_r, with e2
+    // the lateral error in the robot frame (whatever the error frame of the position loops). A robot beside the
+    // path then turns towards it; 1 / lateral_gain is the look-ahead distance [m]. 0 = off (the paper's).
+    double lateral_gain = 0.0;  // [1/m], >= 0
+};
+// Throws std::invalid_argument naming the field ("lateral_gain must be finite and >= 0, got -1").
+void validate(const LoopOptions& o);
 
 // The paper FLC (Table 1) compiled with inputs clamped to their range, 101 linspace samples: shared, immutable.
 std::shared_ptr<const fuzzy::Engine> paper_flc_engine();
@@ -93,7 +123,23 @@ public:
         integral_ = 0.0;
         first_ = true;
     }
-    double step(double e, double dt);
+    double step(double e, double dt) {
+        const double u = propose(e, dt);
+        commit();
+        return u;
+    }
+    // step() in two halves, so a controller can hold the integrator back: propose() evaluates the FLC and
+    // returns the output with this step's increment integrated, without keeping it; commit() keeps the
+    // increment. Without commit() the step's output is integral_term() + proportional_term().
+    double propose(double e, double dt);
+    void commit() { integral_ = pending_; }
+    double integral_term() const { return g_.alpha * integral_; }  // alpha sum uf dt, committed part
+    double proportional_term() const { return g_.beta * uf_; }
+    double increment() const { return g_.alpha * (pending_ - integral_); }  // what commit() adds to the output
+    // Moves the committed integral term by du (back-calculation); no effect when alpha = 0.
+    void correct_integral_term(double du) {
+        if (g_.alpha != 0.0) integral_ += du / g_.alpha;
+    }
 
     const PIPDGains& gains() const { return g_; }
     void set_gains(const PIPDGains& g) { g_ = g; }
@@ -108,9 +154,22 @@ private:
     std::shared_ptr<const fuzzy::Type2Engine> flc2_;
     PIPDGains g_;
     double lo_[2] = {-1, -1}, hi_[2] = {1, 1};
-    double e_prev_ = 0.0, integral_ = 0.0, uf_ = 0.0;
+    double e_prev_ = 0.0, integral_ = 0.0, pending_ = 0.0, uf_ = 0.0;
     bool first_ = true;
 };
+
+namespace detail {
+// The controllers' copy of the motor model and the limits it knows (ControlContext), per wheel.
+struct WheelGuard {
+    double motor[2] = {0.0, 0.0};  // modelled motor speeds [m/s], from rest
+
+    void reset() { motor[0] = motor[1] = 0.0; }
+    // The command range the motor can reach this step: [lo, hi] for wheel w.
+    void reachable(const ControlContext& c, int w, double& lo, double& hi) const;
+    // Clips u to +-speed limit and advances the motor model with it.
+    double send(const ControlContext& c, int w, double u);
+};
+}  // namespace detail
 
 // Six-block tracking controller. Block b = 2 j + w for error j in (e_x, e_y, e_theta) = (e1, e2, e3) and wheel
 // w in (L, R): blocks are (x,L), (x,R), (y,L), (y,R), (theta,L), (theta,R). The 24 gains are block-major:
@@ -122,13 +181,14 @@ class FuzzyPID final : public Controller {
 public:
     static constexpr std::size_t kBlocks = 6, kGains = 24;
     // flc: one engine per block (all may be the same object).
+    // options: anti-windup and lateral convergence (LoopOptions); throws std::invalid_argument on bad ones.
     FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
-             ErrorFrame frame = ErrorFrame::robot, bool feedforward = false);
+             ErrorFrame frame = ErrorFrame::robot, bool feedforward = false, const LoopOptions& options = {});
     FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame = ErrorFrame::robot,
-             bool feedforward = false);
+             bool feedforward = false, const LoopOptions& options = {});
     // Interval type-2 FLCs, one per block (all may be the same object).
     FuzzyPID(std::array<std::shared_ptr<const fuzzy::Type2Engine>, kBlocks> flc, const double* gains,
-             ErrorFrame frame = ErrorFrame::robot, bool feedforward = false);
+             ErrorFrame frame = ErrorFrame::robot, bool feedforward = false, const LoopOptions& options = {});
 
     const char* name() const override { return "FuzzyPID"; }
     std::size_t n_gains() const override { return kGains; }
@@ -141,12 +201,15 @@ public:
 
     ErrorFrame error_frame() const { return frame_; }
     bool feedforward() const { return feedforward_; }
+    const LoopOptions& options() const { return opt_; }
     const FuzzyPIPD& block(std::size_t b) const { return blocks_[b]; }
 
 private:
     std::array<FuzzyPIPD, kBlocks> blocks_;
     ErrorFrame frame_;
     bool feedforward_;
+    LoopOptions opt_;
+    detail::WheelGuard guard_;
 };
 
 // Linear PID with the same six loops: u = kp e + ki sum_{i<=k} e_i dt + kd (e_k - e_{k-1}) / dt, with the
@@ -155,7 +218,8 @@ private:
 class LinearPID final : public Controller {
 public:
     static constexpr std::size_t kBlocks = 6, kGains = 18;
-    explicit LinearPID(const double* gains, ErrorFrame frame = ErrorFrame::robot, bool feedforward = false);
+    explicit LinearPID(const double* gains, ErrorFrame frame = ErrorFrame::robot, bool feedforward = false,
+                       const LoopOptions& options = {});
 
     const char* name() const override { return "LinearPID"; }
     std::size_t n_gains() const override { return kGains; }
@@ -167,6 +231,7 @@ public:
 
     ErrorFrame error_frame() const { return frame_; }
     bool feedforward() const { return feedforward_; }
+    const LoopOptions& options() const { return opt_; }
 
 private:
     double k_[kGains];
@@ -174,6 +239,8 @@ private:
     bool first_ = true;
     ErrorFrame frame_;
     bool feedforward_;
+    LoopOptions opt_;
+    detail::WheelGuard guard_;
 };
 
 // Kanayama et al. (1990), robot-frame errors:

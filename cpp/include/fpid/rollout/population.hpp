@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,12 +17,15 @@
 
 namespace fpid {
 
-// One case of a tuning cost: a reference, where the robot starts and what disturbs it.
+// One case of a tuning cost: a reference, where the robot starts and what disturbs it, and optionally a robot
+// of its own (e.g. one with a delay or a radius mismatch the tuning should survive); the controller is set up
+// on that robot too, so it sees the limits the robot has.
 struct Scenario {
     Reference reference;
     Pose initial_pose;
     Disturbance disturbance;
     double weight = 1.0;  // >= 0
+    std::optional<RobotParams> robot;  // none: the population's robot; same dt
 };
 
 struct CostOptions {
