@@ -68,7 +68,8 @@ def test_config_holds_the_paper_cases_and_tables():
     fa = paper["stages"][0]
     assert (fa["n"], fa["generations"], fa["alpha"], fa["beta_min"], fa["gamma"]) == (20, 1000, 0.5, 0.2, 1.0)
     assert fa["normalized_distance"] is False and paper["cost"]["scenarios"] == ["nominal"]
-    assert set(DEFAULT["controllers"]) == {"fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid"}
+    assert set(DEFAULT["controllers"]) == {"fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "kanayama", "pid",
+                                           "pid_coupled"}
     assert DEFAULT["controllers"]["fuzzy_pid"]["feedforward"] is False
     assert DEFAULT["controllers"]["fuzzy_pid_ff"]["feedforward"] is True
 
@@ -144,7 +145,8 @@ def test_quick_run_has_the_documented_shape(quick):
             assert len(quick["beats"][case][ctl]) == 3
     for path in ("infinity", "star"):
         for ctl, t in quick["tuning"][path].items():
-            n_gains = {"fuzzy_pid": 24, "fuzzy_pid_ff": 24, "kanayama": 3, "pid": 18}[ctl]
+            n_gains = {"fuzzy_pid": 24, "fuzzy_pid_ff": 24, "fuzzy_pid_coupled": 24, "kanayama": 3, "pid": 18,
+                       "pid_coupled": 18}[ctl]
             assert len(t["gains"]) == n_gains and all(math.isfinite(v) for v in t["gains"])
             h = np.asarray(t["history"])
             assert h.size > 0 and np.all(np.diff(h) <= 0) and h[-1] == pytest.approx(t["cost"])
@@ -174,7 +176,7 @@ def test_quick_run_evaluations_match_an_independent_simulation(quick):
         if cell["diverged"]:
             return quick["setting"]["cost"]["divergence_cost"]
         w = extra.get(case, [1.0, 1.0, 1.0])
-        return sum(e * cell["paper"][k] / p for k, p, e in zip(MSE_KEYS, PAPER_TABLES[case], w))
+        return sum(e * cell["after_first_update"][k] / p for k, p, e in zip(MSE_KEYS, PAPER_TABLES[case], w))
 
     expected = term("star") + term("star_robust")
     assert quick["tuning"]["star"]["pid"]["cost"] == pytest.approx(expected, rel=1e-9)

@@ -46,8 +46,12 @@ def test_bad_seed_ranges_name_the_value(text, match):
         ("wheel_accel_limit = 2.5    #", "wheel_accel_limit = 0.15    #", "holding still"),
         ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.08    #", "holding still"),
         ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.5    #", "peak reference wheel"),
-        ('infinity = "fuzzy_pid_ff"', 'infinity = "fuzzy"', "controllers.infinity"),
-        ('primary = "nominal"', 'primary = "both"', "training.primary"),
+        ('infinity = "fuzzy_pid_coupled"', 'infinity = "fuzzy"', "controllers.infinity"),
+        ('primary = "randomised"', 'primary = "both"', "training.primary"),
+        ("n = 4\nweight = 0.5", "n = 4\nweight = -0.5", r"conditions: conditions.weight must be >= 0.0, got -0.5"),
+        ("slip = [0.0, 0.05]", "slip = [0.05, 0.0]", r"conditions: conditions.slip is empty"),
+        ("disturbance_amplitude = [0.0, 0.1]", "disturbance_amplitude = [0.0, 2.0]",
+         r"robot\[0\] \(limited\): conditions.disturbance_amplitude must stay below the robot's wheel_speed_limit"),
         ("[cost]", "[costs]", "unknown section"),
         ("heldout_start = 100", "heldout_start = 3", "overlaps the held-out seeds"),
         ('robust_on = ["limited"]', 'robust_on = ["fast"]', "training.robust_on"),
@@ -64,7 +68,8 @@ def test_the_shipped_protocol_freezes_one_controller_per_path_and_limits_the_pri
     primary = proto["robot"][0]
     assert primary["integration"] == "heading_first" and primary["wheel_speed_limit"] and primary["wheel_accel_limit"]
     assert {r["integration"] for r in proto["robot"]} == {"heading_first", "euler"}
-    assert proto["training"]["primary"] == "nominal"
+    assert proto["training"]["primary"] == "randomised"
+    assert proto["conditions"]["n"] > 0
     assert not set(proto["seeds"]["design"]) & set(range(proto["seeds"]["heldout_start"], 10_000))
 
 
@@ -74,11 +79,11 @@ def test_every_variant_is_tuned_and_judged_on_both_cases_of_its_path(quick):
     assert set(run) == {r["name"] for r in proto["robot"]}
     for robot, per_path in run.items():
         for path, per_variant in per_path.items():
-            want = {"fuzzy_pid_ff/nominal", "kanayama/nominal"}
+            want = {"fuzzy_pid_coupled/randomised", "kanayama/randomised", "pid_coupled/randomised"}
             if robot in proto["training"]["robust_on"]:
-                want.add("fuzzy_pid_ff/robust")
+                want.add("fuzzy_pid_coupled/nominal")
             assert set(per_variant) == want
-            assert next(iter(per_variant)) == "fuzzy_pid_ff/nominal"  # the primary variant leads every table
+            assert next(iter(per_variant)) == "fuzzy_pid_coupled/randomised"  # the primary variant leads every table
             for rec in per_variant.values():
                 assert set(rec["cases"]) == {path, f"{path}_robust"}
     h = quick["summary"]["headline"]["limited"]
@@ -102,8 +107,8 @@ def test_stored_gains_resimulate_to_the_stored_cells_bit_for_bit(quick):
     loaded = decode_nonfinite(json.loads(json.dumps(jsonable(quick))))
     P.verify(loaded)
     edited = copy.deepcopy(loaded)
-    edited["runs"]["0"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["gains"][0] *= 1.0 + 1e-9
-    with pytest.raises(ValueError, match="seed 0, robot limited, star fuzzy_pid_ff/nominal, case star"):
+    edited["runs"]["0"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["gains"][0] *= 1.0 + 1e-9
+    with pytest.raises(ValueError, match="seed 0, robot limited, star fuzzy_pid_coupled/randomised, case star"):
         P.verify(edited)
     other = copy.deepcopy(loaded)
     other["schema"] = "fpid-results/1"
@@ -134,9 +139,9 @@ def test_summary_statistics_over_seeds(quick):
     paper = res["paper"]["star"]["mse_x"]
     for seed, factor in (("0", 0.5), ("1", 2.0), ("2", 0.25)):
         run = copy.deepcopy(quick["runs"]["0"])
-        run["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]["after_first_update"]["mse_x"] = factor * paper
+        run["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]["after_first_update"]["mse_x"] = factor * paper
         res["runs"][seed] = run
-    cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["mse_x"]
+    cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["mse_x"]
     assert cell["seeds"] == 3
     assert cell["median_ratio"] == pytest.approx(0.5, rel=1e-15)
     assert cell["share_beat"] == pytest.approx(2 / 3)
@@ -198,19 +203,19 @@ def test_fpid_verify_accepts_a_true_file_and_names_an_edited_cell(tmp_path, quic
     assert main(["verify", str(good)]) == 0
     assert "re-simulates bit for bit" in capsys.readouterr().out
     edited = decode_nonfinite(json.loads(good.read_text()))
-    edited["runs"]["0"]["ideal"]["infinity"]["kanayama/nominal"]["cases"]["infinity"]["after_first_update"]["mse_y"] *= 0.5
+    edited["runs"]["0"]["ideal"]["infinity"]["kanayama/randomised"]["cases"]["infinity"]["after_first_update"]["mse_y"] *= 0.5
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(jsonable(edited)))
     assert main(["verify", str(bad)]) == 1
     err = capsys.readouterr().err
-    assert "seed 0, robot ideal, infinity kanayama/nominal, case infinity, after_first_update mse_y" in err
+    assert "seed 0, robot ideal, infinity kanayama/randomised, case infinity, after_first_update mse_y" in err
     (tmp_path / "junk.json").write_text("{")
     assert main(["verify", str(tmp_path / "junk.json")]) == 1
 
 
 def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
     res = copy.deepcopy(quick)
-    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_ff/nominal"]["cases"]["infinity"]["after_first_update"]
+    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["cases"]["infinity"]["after_first_update"]
     paper = res["paper"]["infinity"]
     res["bounds"] = {"limited": {"infinity": {
         "mse_theta": max(paper["mse_theta"], rec["mse_theta"] / 1.5),  # not below the paper: out of reach
@@ -219,7 +224,7 @@ def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
     s = P.summarize(res)
     head = s["headline"]["limited"]
     assert head["out_of_reach"] == 1
-    cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_ff/nominal"]["mse_theta"]
+    cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["mse_theta"]
     assert cell["bound_ratio"] == pytest.approx(rec["mse_theta"] / res["bounds"]["limited"]["infinity"]["mse_theta"])
     assert head["within_2x_bound"] == int(cell["bound_ratio"] <= 2.0)
     md = report.protocol_markdown({**res, "summary": s, "metadata": {}})

@@ -148,7 +148,8 @@ def test_unknown_recipe_names_the_known_ones():
 
 def test_no_search_options_means_the_default_recipe_and_explicit_ones_the_paper_run():
     r = tune(SHORT, recipe=TINY, threads=1, progress=False, compare_baseline=False)
-    assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16 and len(r.scenarios()) == 2
+    assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16
+    assert len(r.scenarios()) == 2 + RECIPES["default"].conditions.n  # nominal, offset start, drawn conditions
     legacy = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
     assert legacy.recipe.name == "literal" and legacy.settings["optimizer"]["name"] == "firefly"
     assert legacy.x.shape == (24,) and len(legacy.scenarios()) == 1

@@ -26,7 +26,8 @@ Sections
     order of the controller's gain names) or ``gains_from`` = a file: what ``fpid tune`` writes (a
     :meth:`~fpid_core.TuneResult.save` file) or the ``results.json`` of ``fpid reproduce``, which holds gains
     per path and controller, chosen with ``gains_path`` and ``gains_controller``. The structure keywords
-    ``error_frame``, ``feedforward`` (fuzzy_pid and pid), ``fis`` = a MATLAB ``.fis`` file, ``samples``,
+    ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain`` (fuzzy_pid and
+    pid), ``fis`` = a MATLAB ``.fis`` file, ``samples``,
     ``sampling`` (fuzzy_pid). Kanayama's controller works on robot-frame errors with feed-forward, so it
     takes ``error_frame = "robot"`` and ``feedforward = true`` (or neither) and nothing else.
 ``[cost]``, ``[optimizer]``, ``[[scenario]]``
@@ -74,8 +75,9 @@ DISTURBANCES = ("none", "wheel_sine")
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).
-_STRUCTURE = {"fuzzy_pid": ("error_frame", "feedforward", "fis", "samples", "sampling"),
-              "pid": ("error_frame", "feedforward"), "kanayama": ()}
+_LOOP = ("anti_windup", "tracking_time", "lateral_gain")
+_STRUCTURE = {"fuzzy_pid": ("error_frame", "feedforward", *_LOOP, "fis", "samples", "sampling"),
+              "pid": ("error_frame", "feedforward", *_LOOP), "kanayama": ()}
 # Kanayama's law is fixed to these: a file that states them is consistent, any other value is refused.
 _KANAYAMA_FIXED = {"error_frame": "robot", "feedforward": True}
 

@@ -57,8 +57,10 @@ from ..tuning.cost import scenario_costs
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
 from ..tuning.options import CONTROLLERS as _KINDS
 from ..tuning.recipes import expand_gains
-from ..tuning.records import build_controller
+from ..tuning.conditions import draw_records
+from ..tuning.records import build_controller, core_scenario, scenario_records
 from ..tuning.staged import derived_seed, search_stages
+from ..plant.robot import Robot
 from ..rollout.simulate import WINDOWS, Scenario, simulate
 
 __all__ = [
@@ -84,7 +86,7 @@ PAPER_TABLES: dict[str, list[float]] = {
     for case in ("infinity", "star", "infinity_robust", "star_robust")
 }
 
-CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
+CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "kanayama", "pid", "pid_coupled")
 #: The tuning settings shipped as ``settings/<name>.toml`` in this package.
 SETTINGS = ("literal", "best")
 _COST_WEIGHTS = ("unit", "paper_ratio")
@@ -192,6 +194,10 @@ def validate_config(config: Mapping[str, Any]) -> None:
     for name, c in config["controllers"].items():
         if c.get("kind") not in _KINDS:
             _fail(f"controllers.{name}.kind", f"must be one of {', '.join(_KINDS)}, got {c.get('kind')!r}")
+        try:
+            build_controller(c)
+        except (TypeError, ValueError) as e:
+            _fail(f"controllers.{name}", str(e))
     if config["setting"] not in config["settings"]:
         _fail("setting", f"{config['setting']!r} is not in settings ({', '.join(config['settings'])})")
     for sname, s in config["settings"].items():
@@ -288,6 +294,7 @@ def tune_path(
     cost: Mapping[str, Any] | None = None,
     smoothness: Mapping[str, float] | None = None,
     tunable: Any = None,
+    conditions: tuple[Any, int] | None = None,
 ) -> dict[str, Any]:
     """Tune one controller (``spec``) on one path of ``config`` with ``setting``'s parametrisation, box and
     cost, by the tuning stage's staged search (:func:`fpid_core.tuning.cost.scenario_costs`,
@@ -295,7 +302,9 @@ def tune_path(
 
     ``robot``: the Robot the cost runs on (default the ideal one); ``cost``: keys overriding the setting's
     cost block; ``smoothness``: the raw total-variation weight per case, overriding the cost block's one;
-    ``tunable``: the controller's fuzzy system searched with the gains (:mod:`fpid_core.tuning.fis_tuning`).
+    ``tunable``: the controller's fuzzy system searched with the gains (:mod:`fpid_core.tuning.fis_tuning`);
+    ``conditions``: ``(family, seed)``, scenarios drawn from a :class:`~fpid_core.tuning.conditions.Conditions`
+    family around the path's nominal case and added to the cost with its cell weights and smoothness.
     Returns ``{gains, params, cost, history, nfev, stages, time_s}``, and with ``tunable`` ``fis``, the tuned
     system.
     """
@@ -311,12 +320,23 @@ def tune_path(
     reference = path_reference(config, path)
     case_names = [config["paths"][path][role] for role in cost_spec["scenarios"]]
     cases = [config["cases"][c] for c in case_names]
+    scenarios = [Scenario(reference, case["initial_pose"], case_disturbance(case["disturbance"])) for case in cases]
+    weights = [_cell_weights(config, cost_spec, c) for c in case_names]
+    smooth = [float((smoothness or {}).get(c, recipe.smoothness)) for c in case_names]
+    if conditions is not None:
+        family, draw_seed = conditions
+        nominal = config["paths"][path]["nominal"]
+        base = scenario_records(Scenario(reference, config["cases"][nominal]["initial_pose"]), None, None)[0]
+        drawn = draw_records(family, base, robot if robot is not None else Robot(dt=config["dt"]), draw_seed)
+        scenarios += [core_scenario(r) for r in drawn]
+        weights += [_cell_weights(config, cost_spec, nominal)] * len(drawn)
+        smooth += [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(drawn)
     total = scenario_costs(
-        [Scenario(reference, case["initial_pose"], case_disturbance(case["disturbance"])) for case in cases],
+        scenarios,
         robot,
         controller,
-        weights=[_cell_weights(config, cost_spec, c) for c in case_names],
-        smoothness=[float((smoothness or {}).get(c, recipe.smoothness)) for c in case_names],
+        weights=weights,
+        smoothness=smooth,
         threads=threads,
         window=recipe.window,
         divergence_cost=float(recipe.divergence_cost),

@@ -37,6 +37,7 @@ from . import experiments as _exp
 from .. import _io, _names
 from . import published as _paper
 from ..plant.robot import Robot
+from ..tuning.conditions import Conditions
 from ..tuning.staged import derived_seed
 
 
@@ -49,9 +50,13 @@ BOUNDS_SCHEMA = "fpid-bounds/1"
 CELLS = ("mse_x", "mse_y", "mse_theta")
 PAPER_CASES = _paper.CASES
 _COMMAND_METRICS = ("max_wheel_speed", "max_wheel_accel", "total_variation")
-_TRAININGS = {"nominal": ["nominal"], "robust": ["nominal", "robust"]}
+# The cases each training tunes on; "randomised" adds the scenarios drawn from the [conditions] family.
+_TRAININGS = {"nominal": ["nominal"], "robust": ["nominal", "robust"], "randomised": ["nominal"]}
+_DRAWN = {"randomised"}
+# The run index of derived_seed that seeds the conditions' draws (no variant has this many runs).
+_DRAW_RUN = 99
 _ROBOT_KEYS = {"name", "label", "integration", "wheel_speed_limit", "wheel_accel_limit"}
-_TOP_KEYS = {"seeds", "robot", "controllers", "training", "cost", "tuning"}
+_TOP_KEYS = {"seeds", "robot", "controllers", "training", "cost", "tuning", "conditions"}
 
 
 # ---------------------------------------------------------------------------------------------- protocol
@@ -75,9 +80,13 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     for key in proto:
         if key not in _TOP_KEYS:
             _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")
-    for key in _TOP_KEYS:
+    for key in _TOP_KEYS - {"conditions"}:
         if key not in proto:
             _fail(key, "missing")
+    try:
+        family = Conditions.of(proto.get("conditions"))
+    except (TypeError, ValueError) as e:
+        _fail("conditions", str(e))
     robots = proto["robot"]
     if not isinstance(robots, list) or not robots:
         _fail("robot", "needs at least one [[robot]]")
@@ -92,6 +101,11 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         except (TypeError, ValueError) as e:
             _fail(f"robot[{i}] ({r['name']})", str(e))
         _check_limits(f"robot[{i}]", r)
+        if family is not None:
+            try:
+                family.check_robot(robot_of(r))
+            except ValueError as e:
+                _fail(f"robot[{i}] ({r['name']})", str(e))
     for path in _exp.DEFAULT["paths"]:
         c = proto["controllers"].get(path)
         if c not in _exp.DEFAULT["controllers"]:
@@ -105,6 +119,8 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
             _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {v!r}")
     if tr.get("primary") not in tr.get("variants", []):
         _fail("training.primary", f"must be one of training.variants, got {tr.get('primary')!r}")
+    if family is None and set(tr.get("variants", [])) & _DRAWN:
+        _fail("conditions", "missing: training 'randomised' draws its scenarios from the [conditions] family")
     names = [r.get("name") for r in robots]
     for name in tr.get("robust_on", []):
         if name not in names:
@@ -307,8 +323,12 @@ def run_seed(
                 spec = config["controllers"][cname]
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
                 seeds = [derived_seed(seed, robot=ri, path=pi, run=vi, stage=k) for k in range(len(stages))]
+                # Every controller of a robot and path draws the same conditions: one seed per (seed, robot, path).
+                drawn = (Conditions.of(proto["conditions"]), derived_seed(seed, robot=ri, path=pi, run=_DRAW_RUN)) \
+                    if training in _DRAWN else None
                 tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
-                                       cost={"scenarios": _TRAININGS[training]}, smoothness=smooth)
+                                       cost={"scenarios": _TRAININGS[training]}, smoothness=smooth,
+                                       conditions=drawn)
                 cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))
                          for r in ("nominal", "robust")}
                 runs[rspec["name"]][path][variant_key(cname, training)] = {

@@ -12,8 +12,10 @@ from __future__ import annotations
 CONTROLLER_NAMES: dict[str, str] = {
     "fuzzy_pid": "fuzzy PID",
     "fuzzy_pid_ff": "fuzzy PID + feed-forward",
+    "fuzzy_pid_coupled": "coupled fuzzy PID",  # + feed-forward, anti-windup, lateral coupling (docs/holds.md)
     "kanayama": "Kanayama",
     "pid": "PID",
+    "pid_coupled": "coupled PID",
 }
 #: Display names of the paper's cases.
 CASE_NAMES: dict[str, str] = {
@@ -27,7 +29,7 @@ WINDOW_TEXT: dict[str, str] = {
     "after_first_update": "k = 1..N, the samples after the first control update",
     "all_samples": "k = 0..N, every sample including the start",
 }
-_TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained"}
+_TRAINING_TEXT = {"nominal": "nominal-trained", "robust": "robust-trained", "randomised": "randomised-trained"}
 
 
 def controller_name(key: str) -> str:

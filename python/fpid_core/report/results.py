@@ -30,7 +30,7 @@ from ..rollout import WINDOWS
 SCHEMA = "fpid-results/2"
 METRICS = _paper.METRICS
 #: The order controllers are shown and chosen in; others follow in their own order.
-CONTROLLER_ORDER = ("fuzzy_pid", "fuzzy_pid_ff", "kanayama", "pid")
+CONTROLLER_ORDER = ("fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "kanayama", "pid", "pid_coupled")
 
 
 def ordered(keys: Any, order: Sequence[str]) -> list[str]:

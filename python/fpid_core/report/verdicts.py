@@ -17,7 +17,7 @@ from ..paper import published as _paper
 from .results import CONTROLLER_ORDER, METRICS, WINDOWS, normalised, ordered
 
 #: The fuzzy PID variants the verdict picks its best controller from (baselines are shown, not counted).
-CONTENDERS = ("fuzzy_pid", "fuzzy_pid_ff")
+CONTENDERS = ("fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled")
 _CONTENDER_PREFIX = "fuzzy"
 
 

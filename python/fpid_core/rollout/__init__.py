@@ -5,6 +5,7 @@ Stage 3 of the data flow: reference + robot + controller in, trajectories and me
 """
 
 from .batch import BatchResult, simulate_batch
+from .convergence import halving_time
 from .simulate import WINDOWS, PopulationCost, Scenario, SimulationResult, evaluate_population, reference_array, simulate
 
-__all__ = ["WINDOWS", "BatchResult", "simulate_batch", "PopulationCost", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]
+__all__ = ["WINDOWS", "BatchResult", "halving_time", "simulate_batch", "PopulationCost", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]

@@ -28,7 +28,16 @@ import numpy as np
 from .. import _checks, _libm
 from ..plant.robot import Robot
 
-__all__ = ["Conditions", "draw_records"]
+__all__ = ["Conditions", "draw_records", "is_drawn"]
+
+#: What a drawn scenario's name ends with: "<reference> (drawn condition 3)".
+_DRAWN = " (drawn condition "
+
+
+def is_drawn(name: Any) -> bool:
+    """Whether a scenario name is one :func:`draw_records` gave (the quality check judges those for divergence
+    only: a disturbance or a start offset on a short reference legitimately varies the commands more)."""
+    return isinstance(name, str) and _DRAWN in name
 
 #: Actuation delays above this many samples are refused: a rollout keeps one pending command per sample.
 MAX_DELAY_STEPS = 50
@@ -176,7 +185,7 @@ def draw_records(family: Conditions, record: dict, robot: Robot, seed: int) -> l
         rob = dataclasses.replace(robot, delay_steps=delay, radius_scale=tuple(radius), half_track_scale=track,
                                   slip=tuple(slip))
         out.append({
-            "name": f"{record['name'] or 'reference'} (drawn condition {k + 1})",
+            "name": f"{record['name'] or 'reference'}{_DRAWN}{k + 1})",
             "reference": {c_: np.asarray(v, dtype=float)[:n_samples] for c_, v in ref.items()},
             "initial_pose": pose,
             "disturbance": dist if any(amp) else None,

@@ -8,8 +8,10 @@ import dataclasses
 import warnings as _warnings
 from typing import Any
 
+from ..rollout.convergence import halving_time
 from ..rollout.simulate import simulate
 from . import recipes as _recipes
+from .conditions import is_drawn
 from .recipes import Recipe
 from .result import TuneResult
 
@@ -31,6 +33,11 @@ SATURATION_SHARE = 0.05
 #: reference wheel speeds' own: a start off the path legitimately adds a few times the reference's on a slow
 #: path (3.4 x on the paper's infinity from its 1.2 rad heading error), a badly tuned controller 100-200 x.
 CHATTER_K = 5.0
+#: The offset of the convergence check: a start this far beside the path [m] ...
+CONVERGENCE_OFFSET = 0.05
+#: ... must lose half its effect within this share of the reference's duration (and at most
+#: ``CONVERGENCE_LIMIT_S``); Kanayama's law and the coupled fuzzy PID take 1-2 s on the paper's paths.
+CONVERGENCE_SHARE, CONVERGENCE_LIMIT_S = 0.25, 10.0
 
 
 def _robot(scenario: Any, robot: Any) -> Any:
@@ -44,7 +51,8 @@ def _mse_path(scenarios: list, sims: list, window: str) -> float:
 
 
 def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]:
-    """The result's problems, one sentence each: divergence, saturation, chatter, worse than the baseline."""
+    """The result's problems, one sentence each: divergence, saturation, chatter, slow convergence from a start
+    beside the path (:func:`~fpid_core.rollout.halving_time` on the first scenario), worse than the baseline."""
     from .tuner import tune
 
     rob, scenarios, ctrl = result.robot(), result.scenarios(), result.controller()
@@ -56,6 +64,8 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
         label = s.reference.name
         if sim.diverged:
             out.append(f"{name} diverged on {label!r} at sample {sim.diverged_at}")
+            continue
+        if is_drawn(label):
             continue
         m = sim.metrics[window]
         if rob.wheel_speed_limit is not None and m["saturated_fraction"] > SATURATION_SHARE:
@@ -69,6 +79,17 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
             out.append(
                 f"{name} chatters on {label!r}: the commands' total variation is "
                 f"{tv / tv_ref:.3g} x the reference wheel speeds' own (> {CHATTER_K:g} x)"
+            )
+    first = scenarios[0]
+    if not sims[0].diverged:
+        limit = min(CONVERGENCE_LIMIT_S, CONVERGENCE_SHARE * float(first.reference.t[-1] - first.reference.t[0]))
+        t_half = halving_time(first.reference, ctrl, _robot(first, rob), lateral=CONVERGENCE_OFFSET)
+        if not t_half <= limit:
+            how = "does not converge" if t_half == float("inf") else f"converges slowly ({t_half:.3g} s)"
+            out.append(
+                f"{name} {how} from a start {100 * CONVERGENCE_OFFSET:g} cm beside {first.reference.name!r}: "
+                f"the offset's effect should halve within {limit:.3g} s; try anti_windup='clamping' and a "
+                f"lateral_gain > 0 (recipe='default')"
             )
     if name != "kanayama":
         base = tune(scenarios, "kanayama", recipe=BASELINE_RECIPE.replace(window=window), seed=result.seed,

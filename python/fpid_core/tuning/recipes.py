@@ -249,20 +249,28 @@ def reference_total_variation(v_left: Any, v_right: Any) -> float:
     return float(np.sum(np.abs(u[0])) + np.sum(np.abs(np.diff(u, axis=0))))
 
 
-def _protocol_recipe() -> Recipe:
-    # Read from protocol.toml, so the recipe is whatever `fpid reproduce` runs, never a copy of it.
+def _shipped_protocol() -> dict[str, Any]:
     from importlib import resources
 
-    proto = _io.parse_toml(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
-                           "protocol.toml")
+    return _io.parse_toml(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
+                          "protocol.toml")
+
+
+def _protocol_recipe() -> Recipe:
+    # Read from protocol.toml, so the recipe is whatever `fpid reproduce` runs, never a copy of it.
+    proto = _shipped_protocol()
     cost, tuning = proto["cost"], proto["tuning"]
+    structure = _coupled(proto["controllers"]["infinity"])
     return Recipe(
         name="protocol",
         description=f"fpid reproduce: setting {tuning['setting']!r} (mirrored, log bounds), feed-forward, "
                     "firefly then a PSO polish, smoothness in units of the reference's total variation",
         parametrization="mirrored",
         bounds="mirrored",
-        feedforward=all(proto["controllers"][p].endswith("_ff") for p in ("infinity", "star")),
+        feedforward=all(_shipped_controllers()[proto["controllers"][p]].get("feedforward", False)
+                        for p in ("infinity", "star")),
+        **structure,
+        conditions=proto.get("conditions"),
         stages=tuple(tuning["stages"]),
         window=cost["window"],
         smoothness=float(cost["smoothness"]),
@@ -271,12 +279,26 @@ def _protocol_recipe() -> Recipe:
     )
 
 
+def _shipped_controllers() -> dict[str, Any]:
+    from importlib import resources
+
+    return _io.parse_toml(resources.files("fpid_core.paper").joinpath("experiments.toml").read_text(encoding="utf-8"),
+                          "experiments.toml")["controllers"]
+
+
+def _coupled(name: str) -> dict[str, Any]:
+    # The anti-windup and lateral coupling of one of the paper experiments' controllers.
+    spec = _shipped_controllers()[name]
+    return {k: spec[k] for k in ("anti_windup", "tracking_time", "lateral_gain") if k in spec}
+
+
 #: The named recipes (see the module notes).
 RECIPES: dict[str, Recipe] = {
     "default": Recipe(
         name="default",
-        description="good by default on any path: mirrored loops, log bounds, feed-forward, firefly then a "
-                    "PSO polish, nominal + offset start, smoothness in units of the reference's own",
+        description="good by default on any path: mirrored loops, log bounds, feed-forward, anti-windup, "
+                    "lateral coupling, firefly then a PSO polish, nominal + offset start + randomised conditions, "
+                    "smoothness in units of the reference's own",
         parametrization="mirrored",
         bounds=_default_bounds(),
         feedforward=True,
@@ -291,6 +313,12 @@ RECIPES: dict[str, Recipe] = {
         # start; at weight 1 its transient outweighs the tracking afterwards, 0.25 balances them.
         offset_start=(0.1, 0.2),
         offset_weight=0.25,
+        # What the paper's structure lacks (docs/holds.md): integrators held against the robot's wheel limits,
+        # a heading reference that turns a lateral error into a heading command, and training conditions
+        # drawn per seed (offset starts, wheel disturbances, delay, mismatch, slip): the protocol's controller
+        # structure and family, read from the files `fpid reproduce` runs.
+        **_coupled("fuzzy_pid_coupled"),
+        conditions=_shipped_protocol()["conditions"],
         # 1e-3 per reference total variation: at it the design paths end at 1.0-4.2 x the reference's own
         # variation; 3e-3 left the infinity path's mse_path (its 1.2 rad start heading error) above twice the
         # Kanayama baseline's, 1e-2 traded 2.3 cm of tracking on it for smoothness (960 evaluations).

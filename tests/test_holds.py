@@ -1,0 +1,212 @@
+"""A controller that holds: anti-windup, lateral coupling, randomised training conditions and the convergence
+diagnostic, through the Python API, the records, the TOML configuration and the generated C.
+
+The closed-loop checks tune on a path of the hidden-from-design set of tests/test_recipe.py (a Lissajous
+curve) and judge on perturbations the randomised family does not contain exactly (a start 12 cm to the right
+turned 0.4 rad, one sample of delay with a radius mismatch, a wheel disturbance of 0.06 m/s at 1.1 rad/s),
+against Kanayama's law tuned by the same recipe on the same robot.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import codegen
+from fpid_core import FuzzyPID, PID, Robot, load_result, tune
+from fpid_core.recipes import RECIPES
+from fpid_core.rollout import halving_time
+from fpid_core.trajectories import line, lissajous
+from fpid_core.tuning.conditions import Conditions, draw_records
+from fpid_core.tuning.records import scenario_records
+
+ROBOT = Robot(wheel_speed_limit=1.0, wheel_accel_limit=2.0)
+PATH = lissajous(1.0, 0.8, 1.0 / 30.0, 1.0 / 20.0, phase=math.pi / 4, duration=30.0)
+
+
+# -- options, checked ----------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("cls, n", [(FuzzyPID, 24), (PID, 18)])
+def test_bad_loop_options_are_refused_naming_the_key(cls, n):
+    with pytest.raises(ValueError, match="anti_windup must be one of none, clamping, back_calculation; got 'clip'"):
+        cls(np.zeros(n), anti_windup="clip")
+    with pytest.raises(ValueError, match="lateral_gain must be >= 0.0, got -1.0"):
+        cls(np.zeros(n), lateral_gain=-1.0)
+    with pytest.raises(ValueError, match="tracking_time must be > 0, got 0.0"):
+        cls(np.zeros(n), tracking_time=0.0)
+    with pytest.raises(ValueError, match="lateral_gain must be finite"):
+        cls(np.zeros(n), lateral_gain=math.inf)
+    c = cls(np.zeros(n), anti_windup="back_calculation", tracking_time=0.5, lateral_gain=2.0)
+    assert (c.anti_windup, c.tracking_time, c.lateral_gain) == ("back_calculation", 0.5, 2.0)
+    assert c.with_gains(np.ones(n)).structure == c.structure
+    assert "anti_windup='back_calculation' lateral_gain=2.0" in repr(c)
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"lateral": [0.1, -0.1]}, r"conditions.lateral is empty: low 0.1 > high -0.1"),
+    ({"disturbance_amplitude": [-0.1, 0.1]}, r"conditions.disturbance_amplitude must lie at or above 0.0"),
+    ({"disturbance_frequency": [0.0, 1.0]}, r"conditions.disturbance_frequency must lie above 0.0"),
+    ({"slip": [0.0, 1.0]}, r"conditions.slip must lie below 1.0"),
+    ({"delay_steps": [0, 1.5]}, r"conditions.delay_steps must be whole numbers"),
+    ({"delay_steps": [0, 10**6]}, r"conditions.delay_steps must lie at or below 50"),
+    ({"heading": [-4.0, 0.0]}, r"conditions.heading must lie at or above -3.14"),
+    ({"radius_scale": [0.0, 1.0]}, r"conditions.radius_scale must lie above 0.0"),
+    ({"n": -1}, r"conditions.n must be a whole number >= 0, got -1"),
+    ({"weight": -0.5}, r"conditions.weight must be >= 0.0, got -0.5"),
+    ({"duration": 0.0}, r"conditions.duration must be > 0"),
+    ({"lateral": "wide"}, r"conditions.lateral must be a range \[low, high\], got 'wide'"),
+    ({"offsets": [0, 1]}, r"conditions: unknown key 'offsets'"),
+])
+def test_a_bad_family_is_refused_naming_the_key_and_the_value(changes, message):
+    with pytest.raises(ValueError, match=message):
+        Conditions.of({"n": 2, **changes})
+
+
+def test_a_family_beyond_the_robots_limit_is_refused():
+    family = Conditions(n=1, disturbance_amplitude=(0.0, 1.5))
+    with pytest.raises(ValueError, match=r"disturbance_amplitude must stay below the robot's wheel_speed_limit 1.0"):
+        tune(PATH, recipe=RECIPES["default"].replace(conditions=family), robot=ROBOT, progress=False)
+
+
+def test_draws_are_seeded_and_stay_in_their_ranges():
+    family = RECIPES["default"].conditions
+    base = scenario_records(PATH, None, None)[0]
+    a, b = draw_records(family, base, ROBOT, 7), draw_records(family, base, ROBOT, 7)
+    c = draw_records(family, base, ROBOT, 8)
+    assert len(a) == family.n
+    for ra, rb in zip(a, b):
+        assert np.array_equal(ra["initial_pose"], rb["initial_pose"]) and ra["robot"] == rb["robot"]
+        assert np.array_equal(ra["disturbance"], rb["disturbance"])
+    assert not np.array_equal(a[0]["initial_pose"], c[0]["initial_pose"])
+    for r in a:
+        assert r["reference"]["t"].size == round(family.duration / ROBOT.dt) + 1
+        assert r["weight"] == family.weight
+        rob = r["robot"]
+        assert family.delay_steps[0] <= rob["delay_steps"] <= family.delay_steps[1]
+        assert rob["wheel_speed_limit"] == ROBOT.wheel_speed_limit  # the limits stay the robot's
+        assert np.max(np.abs(r["disturbance"])) <= family.disturbance_amplitude[1]
+        # The start is within the lateral and along ranges of the path's first pose.
+        x0, y0, th0 = base["initial_pose"]
+        dx, dy = r["initial_pose"][0] - x0, r["initial_pose"][1] - y0
+        assert abs(-math.sin(th0) * dx + math.cos(th0) * dy) <= family.lateral[1] + 1e-12
+        assert abs(math.cos(th0) * dx + math.sin(th0) * dy) <= family.along[1] + 1e-12
+
+
+def test_a_scenario_runs_on_its_own_robot_in_the_population_cost():
+    delayed = Robot(delay_steps=2, radius_scale=(1.03, 0.98))
+    g = fpid_core.Kanayama(5.0, 40.0, 10.0)
+    cost = fpid_core.PopulationCost([fpid_core.Scenario(PATH, robot=delayed)], Robot(), controller=g)
+    sim = fpid_core.simulate(PATH, g, delayed)
+    assert cost(g.gains[None], threads=1)[0] == sim.metrics["after_first_update"]["mse_path"]
+    with pytest.raises(TypeError, match="scenario robot must be a fpid_core.Robot or None, got dict"):
+        fpid_core.Scenario(PATH, robot={"delay_steps": 1})
+    with pytest.raises(ValueError, match="a scenario's robot must have the population robot's dt"):
+        fpid_core.PopulationCost([fpid_core.Scenario(PATH, robot=Robot(dt=0.05))], Robot(), controller=g)(g.gains[None])
+
+
+# -- the convergence diagnostic -------------------------------------------------------------------------------------
+
+
+def test_halving_time_tells_an_open_lateral_loop_from_a_closed_one():
+    ref = line((0.0, 0.0), 0.0, 0.2, duration=30.0)
+    heading_only = np.zeros(18)
+    heading_only[12], heading_only[15] = 0.2, -0.2  # omega = 2 e3 through the theta blocks
+    assert halving_time(ref, PID(heading_only, feedforward=True), lateral=0.1) == math.inf
+    coupled = halving_time(ref, PID(heading_only, feedforward=True, lateral_gain=5.0), lateral=0.1)
+    # Once the heading has turned, e2' = -v sin(atan(k e2)) ~ -k v e2: a time constant of 1 s, half in ~0.7 s,
+    # plus the heading loop's own lag (0.5 s).
+    assert 0.5 < coupled < 2.5
+    assert halving_time(ref, fpid_core.Kanayama(), lateral=0.1) < 2.5
+    with pytest.raises(ValueError, match="lateral must be != 0"):
+        halving_time(ref, fpid_core.Kanayama(), lateral=0.0)
+
+
+# -- the default recipe holds --------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def default_pair():
+    fuzzy = tune(PATH, robot=ROBOT, seed=0, threads=1, progress=False)
+    kanayama = tune(PATH, "kanayama", robot=ROBOT, seed=0, threads=1, progress=False, compare_baseline=False)
+    return fuzzy, kanayama
+
+
+def _late_rmse(result, robot, initial_pose=None, disturbance=None, settle=8.0):
+    sim = fpid_core.simulate(PATH, result.controller(), robot, initial_pose=initial_pose, disturbance=disturbance)
+    keep = sim.t >= sim.t[0] + settle
+    return float(np.sqrt(np.mean(sim.error[keep, 0] ** 2 + sim.error[keep, 1] ** 2))), sim
+
+
+def test_the_default_recipe_is_the_coupled_structure_trained_on_drawn_conditions(default_pair):
+    fuzzy, _ = default_pair
+    c = fuzzy.settings["controller"]
+    assert (c["anti_windup"], c["lateral_gain"], c["feedforward"]) == ("clamping", 3.0, True)
+    drawn = [s for s in fuzzy.scenarios() if s.robot is not None]
+    assert len(drawn) == RECIPES["default"].conditions.n
+    assert fuzzy.warnings == ()  # no saturation, chatter, slow convergence or worse-than-Kanayama warning
+
+
+def test_the_default_controller_survives_perturbations_it_was_not_tuned_on(default_pair):
+    fuzzy, kanayama = default_pair
+    x0, y0, th0 = PATH.x[0], PATH.y[0], PATH.theta[0]
+    right = (x0 + 0.12 * math.sin(th0), y0 - 0.12 * math.cos(th0), th0 + 0.4)
+    t = PATH.t
+    wobble = np.column_stack([0.06 * np.sin(1.1 * t), 0.06 * np.sin(1.1 * t + 2.0)])
+    cases = {
+        "offset start": (ROBOT, right, None),
+        "one sample of delay, radius mismatch": (Robot(wheel_speed_limit=1.0, wheel_accel_limit=2.0, delay_steps=1,
+                                                       radius_scale=(1.03, 0.98)), None, None),
+        "wheel disturbance": (ROBOT, None, wobble),
+    }
+    for name, (robot, pose, dist) in cases.items():
+        mine, sim = _late_rmse(fuzzy, robot, pose, dist)
+        theirs, _ = _late_rmse(kanayama, robot, pose, dist)
+        print(f"{name}: fuzzy PID {100 * mine:.2f} cm, Kanayama {100 * theirs:.2f} cm")
+        assert not sim.diverged
+        assert np.max(np.hypot(sim.error[:, 0], sim.error[:, 1])) < 0.2, name  # never lost
+        assert mine <= 1.1 * theirs + 1e-3, name  # at least as good, within 10 % or a millimetre
+
+
+def test_the_coupled_result_saves_loads_and_exports_with_its_structure(default_pair, tmp_path):
+    fuzzy, _ = default_pair
+    back = load_result(fuzzy.save(tmp_path / "r.json"))
+    assert back.controller().structure == fuzzy.controller().structure
+    assert back.cost(threads=1)(back.x[None])[0] == fuzzy.fun  # the drawn scenarios and their robots came back
+    src = codegen.export_result(back, "holds")
+    text = "".join(src.files.values())
+    assert "anti-windup clamping, lateral gain" in text
+    assert "holds_limit[2] = {1.0, 2.0}" in text
+    with pytest.raises(ValueError, match="anti_windup = 'clamping' holds against a robot's wheel limits: pass robot="):
+        codegen.export_controller(back.controller(), "holds")
+
+
+@pytest.mark.parametrize("mode", ["clamping", "back_calculation"])
+@pytest.mark.parametrize("kind", ["fuzzy_pid", "pid"])
+def test_generated_c_with_anti_windup_and_coupling_gives_the_same_bits(mode, kind):
+    robot = Robot(wheel_speed_limit=0.35, wheel_accel_limit=1.0, delay_steps=1)
+    gains = (np.tile([1.5, 0.1, 20.0, 0.5, 1.5, 0.1, 20.0, 0.5], 3) * np.repeat([1, 1, -1], 8) if kind == "fuzzy_pid"
+             else np.array([1.0, 0.5, 0.0, 1.0, 0.5, 0.0, 2, 1, 0, -2, -1, 0, 1, 0.2, 0, -1, -0.2, 0]))
+    cls = FuzzyPID if kind == "fuzzy_pid" else PID
+    ctrl = cls(gains, feedforward=True, anti_windup=mode, tracking_time=0.5, lateral_gain=3.0)
+    gen = codegen.compile_and_load(codegen.export_controller(ctrl, "aw", robot=robot))
+    a = fpid_core.simulate(PATH, ctrl, robot, initial_pose=(PATH.x[0], PATH.y[0] + 0.2, PATH.theta[0] + 0.5))
+    b = fpid_core.simulate(PATH, gen, robot, initial_pose=(PATH.x[0], PATH.y[0] + 0.2, PATH.theta[0] + 0.5))
+    assert a.saturated.mean() > 0.0  # the anti-windup was exercised
+    assert np.array_equal(a.pose, b.pose) and np.array_equal(a.commanded, b.commanded)
+
+
+def test_toml_configuration_takes_the_structure_keys(tmp_path):
+    from fpid_core.cli.config import ConfigError, load as load_config
+
+    path = tmp_path / "c.toml"
+    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "pid"\nanti_windup = "clamping"\nlateral_gain = 2.0\n'
+                    f'gains = {[0.0] * 18}\n', encoding="utf-8")
+    c = load_config(path).controller()
+    assert (c.anti_windup, c.lateral_gain) == ("clamping", 2.0)
+    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "kanayama"\nlateral_gain = 2.0\n', encoding="utf-8")
+    with pytest.raises(ConfigError, match="lateral_gain"):
+        load_config(path).controller()

@@ -1,0 +1,108 @@
+"""The choices of docs/holds.md, made on the design seeds only: the randomised family's weight and size and the
+lateral gain of the coupled controllers, each compared on the limited robot of the protocol.
+
+For each candidate setting the protocol (``fpid_core.paper.protocol``) is run on the design seeds with the
+primary robot only, the fuzzy PID and the Kanayama baseline both in the randomised training, and the table
+gives, over the seeds: the cells (of 12) where the fuzzy PID's median is at most Kanayama's, the worst ratio
+of any cell and seed to the larger of the paper's value and the open-loop bound (the bound is above the
+paper's value in the cells no controller can reach on this robot), and the runs whose position MSE passes
+0.01 m^2 (a 10 cm RMS error: the path is lost). Run it as ``python tools/holds_design.py`` (about 15 s per setting and seed on 2 cores), or
+``--quick`` for a smoke run; ``--out FILE`` writes the rows as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import statistics
+import sys
+import time
+
+from fpid_core.paper import protocol
+
+CELLS = ("mse_x", "mse_y", "mse_theta")
+WINDOW = "after_first_update"
+FUZZY, BASELINE = "fuzzy_pid_coupled/randomised", "kanayama/randomised"
+# (label, changes to the protocol's [conditions], lateral gain of the coupled controllers)
+CANDIDATES = [
+    ("nominal only", {"n": 0}, 3.0),
+    ("n=4 w=0.1", {"n": 4, "weight": 0.1}, 3.0),
+    ("n=4 w=0.25", {"n": 4, "weight": 0.25}, 3.0),
+    ("n=4 w=0.5", {"n": 4, "weight": 0.5}, 3.0),
+    ("n=2 w=0.5", {"n": 2, "weight": 0.5}, 3.0),
+    ("n=4 w=0.25 k=1.5", {"n": 4, "weight": 0.25}, 1.5),
+    ("n=4 w=0.25 k=6", {"n": 4, "weight": 0.25}, 6.0),
+]
+
+
+def _proto(changes: dict, lateral_gain: float) -> dict:
+    proto = copy.deepcopy(protocol.load_protocol())
+    proto["robot"] = proto["robot"][:1]
+    proto["controllers"]["baselines"] = ["kanayama"]
+    proto["training"]["variants"] = ["randomised"]
+    proto["conditions"] = {**proto["conditions"], **changes}
+    proto["_lateral_gain"] = lateral_gain
+    return proto
+
+
+def _run(proto: dict, seed: int, quick: bool) -> dict:
+    # The coupled controllers' lateral gain lives in experiments.toml; the candidate replaces it in the
+    # configuration tuner_config builds, for this run only.
+    k = proto.pop("_lateral_gain")
+    original = protocol.tuner_config
+
+    def config(p):
+        cfg = original(p)
+        for name in ("fuzzy_pid_coupled", "pid_coupled"):
+            cfg["controllers"][name] = {**cfg["controllers"][name], "lateral_gain": k}
+        return cfg
+
+    protocol.tuner_config = config
+    try:
+        return protocol.run_seed(proto, seed, quick=quick, threads=None)["limited"]
+    finally:
+        protocol.tuner_config = original
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out")
+    args = ap.parse_args()
+    proto0 = protocol.load_protocol()
+    seeds = proto0["seeds"]["design"][:3]
+    paper = protocol.tuner_config(proto0)["paper_tables"]
+    bounds = protocol.shipped_bounds(proto0).get("limited", {})
+    rows = []
+    print(f"design seeds {seeds}, limited robot; cells where fuzzy <= Kanayama (median), worst ratio, lost runs")
+    for label, changes, k in CANDIDATES:
+        t0 = time.perf_counter()
+        runs = [_run(_proto(changes, k), s, args.quick) for s in seeds]
+        not_worse, worst, lost, cells = 0, 0.0, 0, {}
+        for path in ("infinity", "star"):
+            for case in runs[0][path][FUZZY]["cases"]:
+                for ci, c in enumerate(CELLS):
+                    fz = [r[path][FUZZY]["cases"][case][WINDOW][c] for r in runs]
+                    kn = [r[path][BASELINE]["cases"][case][WINDOW][c] for r in runs]
+                    not_worse += statistics.median(fz) <= statistics.median(kn)
+                    reach = max(paper[case][ci], bounds.get(case, {}).get(c, 0.0))
+                    worst = max(worst, max(fz) / reach)
+                    cells[f"{case}/{c}"] = {"fuzzy_median": statistics.median(fz),
+                                            "kanayama_median": statistics.median(kn), "reach": reach}
+                for r in runs:
+                    m = r[path][FUZZY]["cases"][case][WINDOW]
+                    lost += (m["mse_x"] + m["mse_y"]) > 0.01
+        row = {"setting": label, "conditions": changes, "lateral_gain": k, "not_worse_than_kanayama": not_worse,
+               "worst_ratio": worst, "lost": lost, "cells": cells, "seconds": time.perf_counter() - t0}
+        rows.append(row)
+        print(f"{label:20s} not worse in {not_worse:2d}/12  worst {worst:10.3g}x  lost {lost}  "
+              f"({row['seconds']:.0f} s)", flush=True)
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as f:
+            json.dump({"seeds": seeds, "rows": rows}, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
