@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from fpid_core import PID, FuzzyPID, Kanayama, Robot, Scenario, evaluate_population, paper_disturbance, simulate
+from fpid_core.rollout import LOST_COMMAND_FACTOR
 
 METRIC_KEYS = {
     "samples", "mse_x", "mse_y", "mse_theta", "mse_path", "rmse_x", "rmse_y", "rmse_theta", "max_abs_x",
     "max_abs_y", "max_abs_theta", "iae_x", "iae_y", "iae_theta", "ise_x", "ise_y", "ise_theta", "itae_x",
     "itae_y", "itae_theta", "effort", "total_variation", "max_wheel_speed", "max_wheel_accel",
-    "saturated_fraction",
+    "saturated_fraction", "max_position_error", "over_limit_commands",
 }  # fmt: skip
 
 
@@ -59,7 +60,7 @@ _S = (1.0, 0.2, 0.2, 0.5)
 GOOD = np.array([_B, _B, _B, _S, _B, _S])
 
 
-def numpy_metrics(res, window):
+def numpy_metrics(res, window, factor=LOST_COMMAND_FACTOR):
     k0 = 1 if window == "after_first_update" else 0
     dt = res.robot.dt
     e, u, t = res.error[k0:], res.commanded, res.t
@@ -79,6 +80,8 @@ def numpy_metrics(res, window):
     m["max_wheel_speed"] = np.max(np.abs(u[k0:]))
     m["max_wheel_accel"] = np.max(np.abs(du)) / dt
     m["saturated_fraction"] = np.mean(res.saturated[k0:])
+    m["max_position_error"] = np.max(np.hypot(e[:, 0], e[:, 1]))
+    m["over_limit_commands"] = int(np.sum(np.max(np.abs(u[k0:]), axis=1) > factor * res.robot.wheel_speed_limit))
     return m
 
 
@@ -137,7 +140,7 @@ def test_divergence_is_reported_and_never_nan():
     for w in ("after_first_update", "all_samples"):
         for key, v in r.metrics[w].items():
             assert not math.isnan(v), key
-            if key not in ("samples", "saturated_fraction"):
+            if key not in ("samples", "saturated_fraction", "over_limit_commands"):
                 assert v == math.inf, key
     ref = infinity()
     costs = evaluate_population(ref, g.reshape(1, 18), controller=PID(g))

@@ -82,14 +82,30 @@ constexpr std::pair<const char*, double WindowMetrics::*> kMetricFields[] = {
     {"max_wheel_speed", &WindowMetrics::max_wheel_speed},
     {"max_wheel_accel", &WindowMetrics::max_wheel_accel},
     {"saturated_fraction", &WindowMetrics::saturated_fraction},
+    {"max_position_error", &WindowMetrics::max_position_error},
+};
+// The counts of a window, integers in Python.
+constexpr std::pair<const char*, std::size_t WindowMetrics::*> kCountFields[] = {
+    {"samples", &WindowMetrics::samples},
+    {"over_limit_commands", &WindowMetrics::over_limit_commands},
 };
 
 py::dict metrics_dict(const WindowMetrics& m) {
     py::dict d;
-    d["samples"] = m.samples;
+    for (const auto& [name, field] : kCountFields) d[name] = m.*field;
     for (const auto& [name, field] : kMetricFields) d[name] = m.*field;
     return d;
 }
+
+// The lost-path thresholds as the Python keywords give them; checked by fpid::validate.
+LostPath lost_from(double distance, double command_factor, double command_share) {
+    LostPath l;
+    l.distance = distance;
+    l.command_factor = command_factor;
+    l.command_share = command_share;
+    return l;
+}
+const LostPath kLost{};
 
 // {"after_first_update": {name: (n,) array}, "all_samples": ...} over the results of a batch.
 py::dict batch_metrics(const std::vector<SimResult>& results) {
@@ -97,10 +113,12 @@ py::dict batch_metrics(const std::vector<SimResult>& results) {
     py::dict out;
     for (const auto& [wname, window] : kWindow) {
         py::dict d;
-        py::array_t<std::int64_t> samples(n);
-        for (py::ssize_t i = 0; i < n; ++i)
-            samples.mutable_data()[i] = static_cast<std::int64_t>(results[i].metrics.window(window).samples);
-        d["samples"] = samples;
+        for (const auto& [name, field] : kCountFields) {
+            py::array_t<std::int64_t> counts(n);
+            for (py::ssize_t i = 0; i < n; ++i)
+                counts.mutable_data()[i] = static_cast<std::int64_t>(results[i].metrics.window(window).*field);
+            d[name] = counts;
+        }
         for (const auto& [name, field] : kMetricFields) {
             Array a(n);
             for (py::ssize_t i = 0; i < n; ++i) a.mutable_data()[i] = results[i].metrics.window(window).*field;
@@ -128,6 +146,7 @@ py::dict result_dict(const SimResult& r) {
     d["saturated"] = sat;
     d["diverged"] = r.diverged;
     d["diverged_at"] = r.diverged ? py::object(py::int_(r.diverged_at)) : py::object(py::none());
+    d["lost"] = r.lost;
     py::dict m;
     m["after_first_update"] = metrics_dict(r.metrics.after_first_update);
     m["all_samples"] = metrics_dict(r.metrics.all_samples);
@@ -160,13 +179,16 @@ struct PreparedCost {
                 throw py::value_error("scenario weight must be finite and >= 0, got " + std::to_string(s.weight));
         }
     }
-    // threads < 0: the value given at construction.
-    void evaluate(const double* X, std::size_t n, std::size_t d, double* f, int threads) const {
+    // threads < 0: the value given at construction. With `outcomes`: n x scenarios.size() of them written there.
+    void evaluate(const double* X, std::size_t n, std::size_t d, double* f, int threads,
+                  RolloutOutcome* outcomes = nullptr) const {
         CostOptions o = options;
         if (threads >= 0) o.threads = threads;
-        const std::vector<double> c =
-            evaluate_population(scenarios, *prototype, X, n, d, robot, o, tuning ? &*tuning : nullptr);
+        std::vector<RolloutOutcome> out;
+        const std::vector<double> c = evaluate_population(scenarios, *prototype, X, n, d, robot, o,
+                                                          tuning ? &*tuning : nullptr, outcomes ? &out : nullptr);
         std::copy(c.begin(), c.end(), f);
+        if (outcomes) std::copy(out.begin(), out.end(), outcomes);
     }
 };
 
@@ -177,10 +199,11 @@ struct PreparedCost {
 constexpr std::size_t kInterruptBlock = 256;
 
 std::size_t evaluate_in_blocks(const PreparedCost& cost, const double* X, std::size_t n, std::size_t d, double* f,
-                               int threads) {
+                               int threads, RolloutOutcome* outcomes = nullptr) {
     for (std::size_t done = 0; done < n;) {
         const std::size_t m = std::min(kInterruptBlock, n - done);
-        cost.evaluate(X + done * d, m, d, f + done, threads);
+        cost.evaluate(X + done * d, m, d, f + done, threads,
+                      outcomes ? outcomes + done * cost.scenarios.size() : nullptr);
         done += m;
         if (done == n) break;
         py::gil_scoped_acquire gil;
@@ -202,6 +225,17 @@ void evaluate_for_optimizer(const PreparedCost& cost, const double* X, std::size
     throw fpid::opt::StopRequest(done);
 }
 
+// A population's gain matrix, checked against the cost's columns, and the per-call thread count (-1: the cost's).
+Array gain_rows(const PreparedCost& c, const py::handle& gains, int threads) {
+    Array g = fpid_py::finite_array(gains, "gains");
+    const std::size_t d = c.n_columns();
+    if (g.ndim() != 2 || static_cast<std::size_t>(g.shape(1)) != d)
+        throw py::value_error("gains must have shape (n, " + std::to_string(d) + ") for " + c.prototype->name() +
+                              (c.tuning ? " and its fuzzy system's parameters" : "") + ", got " + fpid_py::shape_str(g));
+    if (threads < -1) throw py::value_error("threads must be >= 0, got " + std::to_string(threads));
+    return g;
+}
+
 void check_threads(int threads) {
     if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
 }
@@ -209,15 +243,24 @@ void check_threads(int threads) {
 }  // namespace
 
 void register_rollout(py::module_& m) {
+    // The defaults of fpid::LostPath, so the Python signatures take them from the one place they are set.
+    py::dict lost_defaults;
+    lost_defaults["lost_distance"] = kLost.distance;
+    lost_defaults["lost_command_factor"] = kLost.command_factor;
+    lost_defaults["lost_command_share"] = kLost.command_share;
+    m.attr("lost_path_defaults") = lost_defaults;
+
     m.def(
         "simulate",
         [](const py::handle& reference, const Controller& controller, const RobotParams& robot,
-           const py::handle& initial_pose, const py::handle& disturbance, double runaway_bound) {
+           const py::handle& initial_pose, const py::handle& disturbance, double runaway_bound,
+           double lost_distance, double lost_command_factor, double lost_command_share) {
             const Reference ref = reference_from(reference);
             const Pose p0 = fpid_py::pose_from(initial_pose, "initial_pose");
             const Disturbance dist = disturbance_from(disturbance, ref.size());
             SimOptions opt;
             opt.runaway_bound = runaway_bound;
+            opt.lost = lost_from(lost_distance, lost_command_factor, lost_command_share);
             // A private copy: the caller's controller keeps its state, and no other thread can touch this one.
             std::unique_ptr<Controller> ctrl = controller.clone();
             SimResult r;
@@ -228,13 +271,15 @@ void register_rollout(py::module_& m) {
             return result_dict(r);
         },
         py::arg("reference"), py::arg("controller"), py::arg("robot"), py::arg("initial_pose"),
-        py::arg("disturbance") = py::none(), py::arg("runaway_bound") = 1e6);
+        py::arg("disturbance") = py::none(), py::arg("runaway_bound") = 1e6,
+        py::arg("lost_distance") = kLost.distance, py::arg("lost_command_factor") = kLost.command_factor,
+        py::arg("lost_command_share") = kLost.command_share);
 
     m.def(
         "simulate_runs",
         [](const py::handle& reference, const Controller& controller, const std::vector<RobotParams>& robots,
            const py::handle& initial_poses, const std::vector<py::object>& disturbances, double runaway_bound,
-           int threads) {
+           int threads, double lost_distance, double lost_command_factor, double lost_command_share) {
             const Reference ref = reference_from(reference);
             Array poses = fpid_py::finite_array(initial_poses, "initial_poses");
             const std::size_t n = robots.size();
@@ -251,26 +296,37 @@ void register_rollout(py::module_& m) {
                 runs[i].initial_pose = {poses.data()[3 * i], poses.data()[3 * i + 1], poses.data()[3 * i + 2]};
                 runs[i].disturbance = disturbance_from(disturbances[i], ref.size());
             }
+            SimOptions opt;
+            opt.runaway_bound = runaway_bound;
+            opt.lost = lost_from(lost_distance, lost_command_factor, lost_command_share);
             std::vector<SimResult> results;
             {
                 py::gil_scoped_release release;
-                results = simulate_runs(ref, controller, runs, runaway_bound, threads);
+                results = simulate_runs(ref, controller, runs, opt, threads);
             }
-            py::array_t<bool> diverged(static_cast<py::ssize_t>(n));
-            for (std::size_t i = 0; i < n; ++i) diverged.mutable_data()[i] = results[i].diverged;
+            py::array_t<bool> diverged(static_cast<py::ssize_t>(n)), lost(static_cast<py::ssize_t>(n));
+            for (std::size_t i = 0; i < n; ++i) {
+                diverged.mutable_data()[i] = results[i].diverged;
+                lost.mutable_data()[i] = results[i].lost;
+            }
             py::dict d;
             d["diverged"] = diverged;
+            d["lost"] = lost;
             d["metrics"] = batch_metrics(results);
             return d;
         },
         py::arg("reference"), py::arg("controller"), py::arg("robots"), py::arg("initial_poses"),
-        py::arg("disturbances"), py::arg("runaway_bound") = 1e6, py::arg("threads") = 0);
+        py::arg("disturbances"), py::arg("runaway_bound") = 1e6, py::arg("threads") = 0,
+        py::arg("lost_distance") = kLost.distance, py::arg("lost_command_factor") = kLost.command_factor,
+        py::arg("lost_command_share") = kLost.command_share);
 
     py::class_<PreparedCost, std::shared_ptr<PreparedCost>>(m, "PopulationCost")
         .def(py::init([](const std::vector<py::tuple>& scenarios, const Controller& controller, const RobotParams& robot,
                          const std::string& window, const std::vector<double>& weights, double smoothness,
                          double effort, double divergence_cost, double runaway_bound, int threads, bool log_cells,
-                         const fpid::fuzzy::Engine* flc, const fpid::fuzzy::ParameterMap* flc_map) {
+                         const fpid::fuzzy::Engine* flc, const fpid::fuzzy::ParameterMap* flc_map,
+                         std::optional<double> lost_cost, double lost_distance, double lost_command_factor,
+                         double lost_command_share) {
                  auto c = std::make_shared<PreparedCost>();
                  if ((flc == nullptr) != (flc_map == nullptr)) throw py::value_error("flc and flc_map go together");
                  if (flc) {
@@ -306,6 +362,8 @@ void register_rollout(py::module_& m) {
                  o.runaway_bound = runaway_bound;
                  o.threads = threads;
                  o.log_cells = log_cells;
+                 o.lost_cost = lost_cost;
+                 o.lost = lost_from(lost_distance, lost_command_factor, lost_command_share);
                  c->validate();
                  return c;
              }),
@@ -313,20 +371,16 @@ void register_rollout(py::module_& m) {
              py::arg("weights") = std::vector<double>{1.0, 1.0, 1.0}, py::arg("smoothness") = 0.0,
              py::arg("effort") = 0.0, py::arg("divergence_cost") = std::numeric_limits<double>::infinity(),
              py::arg("runaway_bound") = 1e6, py::arg("threads") = 0, py::arg("log_cells") = false,
-             py::arg("flc") = nullptr, py::arg("flc_map") = nullptr)
+             py::arg("flc") = nullptr, py::arg("flc_map") = nullptr, py::arg("lost_cost") = py::none(),
+             py::arg("lost_distance") = kLost.distance, py::arg("lost_command_factor") = kLost.command_factor,
+             py::arg("lost_command_share") = kLost.command_share)
         .def_property_readonly("n_gains", [](const PreparedCost& c) { return c.prototype->n_gains(); })
         .def_property_readonly("n_columns", &PreparedCost::n_columns)
         .def(
             "__call__",
             [](const PreparedCost& c, const py::handle& gains, int threads) {
-                Array g = fpid_py::finite_array(gains, "gains");
-                const std::size_t d = c.n_columns();
-                if (g.ndim() != 2 || static_cast<std::size_t>(g.shape(1)) != d)
-                    throw py::value_error("gains must have shape (n, " + std::to_string(d) + ") for " +
-                                          c.prototype->name() + (c.tuning ? " and its fuzzy system's parameters" : "") +
-                                          ", got " + fpid_py::shape_str(g));
-                if (threads < -1) throw py::value_error("threads must be >= 0, got " + std::to_string(threads));
-                const std::size_t n = static_cast<std::size_t>(g.shape(0));
+                const Array g = gain_rows(c, gains, threads);
+                const std::size_t n = static_cast<std::size_t>(g.shape(0)), d = c.n_columns();
                 Array out(static_cast<py::ssize_t>(n));
                 double* f = out.mutable_data();
                 const double* x = g.data();
@@ -337,6 +391,38 @@ void register_rollout(py::module_& m) {
                 }
                 if (done < n) throw py::error_already_set();  // Ctrl-C: KeyboardInterrupt
                 return out;
+            },
+            py::arg("gains"), py::arg("threads") = -1)
+        .def(
+            "outcomes",
+            [](const PreparedCost& c, const py::handle& gains, int threads) {
+                const Array g = gain_rows(c, gains, threads);
+                const std::size_t n = static_cast<std::size_t>(g.shape(0)), d = c.n_columns(), s = c.scenarios.size();
+                Array cost(static_cast<py::ssize_t>(n));
+                std::vector<RolloutOutcome> out(n * s);
+                std::size_t done;
+                {
+                    py::gil_scoped_release release;
+                    done = evaluate_in_blocks(c, g.data(), n, d, cost.mutable_data(), threads, out.data());
+                }
+                if (done < n) throw py::error_already_set();  // Ctrl-C: KeyboardInterrupt
+                const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(s)};
+                py::array_t<bool> diverged(shape), lost(shape);
+                py::array_t<std::int64_t> over(shape);
+                Array peak(shape);
+                for (std::size_t i = 0; i < n * s; ++i) {
+                    diverged.mutable_data()[i] = out[i].diverged;
+                    lost.mutable_data()[i] = out[i].lost;
+                    peak.mutable_data()[i] = out[i].max_position_error;
+                    over.mutable_data()[i] = static_cast<std::int64_t>(out[i].over_limit_commands);
+                }
+                py::dict r;
+                r["cost"] = cost;
+                r["diverged"] = diverged;
+                r["lost"] = lost;
+                r["max_position_error"] = peak;
+                r["over_limit_commands"] = over;
+                return r;
             },
             py::arg("gains"), py::arg("threads") = -1)
         // The optimizers' native-objective protocol: a capsule owning a BatchObjective that keeps this cost

@@ -1,5 +1,6 @@
 // Robot, controllers and rollouts against closed forms and self-consistency (determinism, divergence).
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -8,6 +9,7 @@
 #include "fpid/rollout/batch.hpp"
 #include "fpid/rollout/population.hpp"
 #include "fpid/rollout/rollout.hpp"
+#include "throws_with.hpp"
 
 using namespace fpid;
 
@@ -294,4 +296,77 @@ TEST_CASE("a controller in C through function pointers is stepped like a core co
     missing = f;
     missing.state_size = 0;
     CHECK_THROWS_AS(CController{missing}, std::invalid_argument);
+}
+
+TEST_CASE("the accumulator's lost-path quantities: peak position error, runaway commands, the verdict") {
+    MetricsAccumulator acc(0.1, 0.0, 3.0);  // a command above 3 m/s on either wheel counts
+    const double e0[3] = {0.3, 0.4, 1.0}, e1[3] = {0.6, 0.8, 0.0}, e2[3] = {0.0, -0.1, 0.0};
+    const double calm[2] = {1.0, -1.0}, wild[2] = {0.5, -3.5};
+    acc.add(0, 0.0, e0, wild, false);  // k = 0: in all_samples only
+    acc.add(1, 0.1, e1, calm, false);
+    acc.add(2, 0.2, e2, wild, false);
+    const Metrics m = acc.finish(false);
+    CHECK(m.initial_position_error == doctest::Approx(0.5).epsilon(1e-15));
+    CHECK(m.all_samples.max_position_error == doctest::Approx(1.0).epsilon(1e-15));
+    CHECK(m.after_first_update.max_position_error == doctest::Approx(1.0).epsilon(1e-15));
+    CHECK(m.all_samples.over_limit_commands == 2);
+    CHECK(m.after_first_update.over_limit_commands == 1);
+
+    LostPath l;  // grown by 0.5 m: not more than lost_distance
+    l.distance = 0.5;
+    l.command_share = 1.0;
+    CHECK_FALSE(lost(m, false, l));
+    CHECK(lost(m, true, l));  // diverged is lost
+    l.distance = 0.49;
+    CHECK(lost(m, false, l));
+    l.distance = 0.5;
+    l.command_share = 0.5;  // 2 of 3 samples over the limit: more than half
+    CHECK(lost(m, false, l));
+    l.command_share = 0.7;
+    CHECK_FALSE(lost(m, false, l));
+
+    // No speed limit, nothing counts; a diverged run's peak error is +inf, its counts stay counts.
+    MetricsAccumulator free_robot(0.1, 0.0, lost_command_limit(LostPath{}, std::numeric_limits<double>::infinity()));
+    const double huge[2] = {1e300, -1e300};
+    free_robot.add(0, 0.0, e0, huge, false);
+    const Metrics f = free_robot.finish(true);
+    CHECK(f.all_samples.over_limit_commands == 0);
+    CHECK(std::isinf(f.all_samples.max_position_error));
+    CHECK(f.all_samples.samples == 1);
+}
+
+TEST_CASE("a rollout that loses the path is flagged, a tracking one is not, and lost_cost applies") {
+    RobotParams robot;
+    robot.wheel_speed_limit = 1.5;
+    const Reference ref = infinity_reference(0.1, 30.0);
+    Kanayama good;
+    const SimResult ok = simulate(ref, good, robot, {0.75, 0.0, 0.0});
+    CHECK_FALSE(ok.lost);
+    CHECK(ok.metrics.all_samples.max_position_error < 0.1);
+    LinearPID idle(kZero18, ErrorFrame::robot, false);  // no feedback, no feed-forward: stays at the start
+    const SimResult r = simulate(ref, idle, robot, {0.75, 0.0, 0.0});
+    CHECK_FALSE(r.diverged);
+    CHECK(r.lost);
+    CHECK(r.metrics.all_samples.max_position_error > 1.0);
+
+    Scenario s{ref, {0.75, 0.0, 0.0}, {}, 2.0};
+    CostOptions o;
+    std::vector<RolloutOutcome> out;
+    const std::vector<double> plain = evaluate_population({s}, idle, kZero18, 1, 18, robot, o, nullptr, &out);
+    CHECK(plain[0] == 2.0 * r.metrics.after_first_update.mse_path);  // unset lost_cost: today's cost
+    REQUIRE(out.size() == 1);
+    CHECK(out[0].lost);
+    CHECK_FALSE(out[0].diverged);
+    CHECK(out[0].max_position_error == r.metrics.all_samples.max_position_error);
+    o.lost_cost = 1e3;
+    CHECK(evaluate_population({s}, idle, kZero18, 1, 18, robot, o)[0] == 2e3);
+
+    SimOptions bad;
+    bad.lost.distance = -1;
+    CHECK(throws_with([&] { simulate(ref, good, robot, {}, {}, bad); }, "lost_distance must be finite and > 0, got -1"));
+    bad = {};
+    bad.lost.command_share = 1.5;
+    CHECK(throws_with([&] { simulate_runs(ref, good, {Run{robot, {}, {}}}, bad); }, "lost_command_share must be at most 1"));
+    o.lost.command_factor = std::numeric_limits<double>::infinity();
+    CHECK(throws_with([&] { evaluate_population({s}, idle, kZero18, 1, 18, robot, o); }, "lost_command_factor"));
 }

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'Kanayama', 'LinearPID', 'LowerMF', 'MembershipFunction', 'ParameterMap', 'PopulationCost', 'RobotParams', 'Rule', 'Type2Engine', 'Type2Spec', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'lower_membership', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'simulate_runs', 'snorm', 'tnorm', 'wrap_angle']
+__all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'Kanayama', 'LinearPID', 'LowerMF', 'MembershipFunction', 'ParameterMap', 'PopulationCost', 'RobotParams', 'Rule', 'Type2Engine', 'Type2Spec', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'lost_path_defaults', 'lower_membership', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'simulate_runs', 'snorm', 'tnorm', 'wrap_angle']
 class MembershipFunction:
     name: str
     type: str
@@ -310,9 +310,11 @@ class CController(Controller):
 class PopulationCost:
     def __call__(self, gains: typing.Any, threads: typing.SupportsInt | typing.SupportsIndex = -1) -> numpy.typing.NDArray[numpy.float64]:
         ...
-    def __init__(self, scenarios: collections.abc.Sequence[tuple], controller: Controller, robot: RobotParams, window: str = 'after_first_update', weights: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [1.0, 1.0, 1.0], smoothness: typing.SupportsFloat | typing.SupportsIndex = 0.0, effort: typing.SupportsFloat | typing.SupportsIndex = 0.0, divergence_cost: typing.SupportsFloat | typing.SupportsIndex = ..., runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, threads: typing.SupportsInt | typing.SupportsIndex = 0, log_cells: bool = False, flc: FuzzyEngine = None, flc_map: ParameterMap = None) -> None:
+    def __init__(self, scenarios: collections.abc.Sequence[tuple], controller: Controller, robot: RobotParams, window: str = 'after_first_update', weights: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [1.0, 1.0, 1.0], smoothness: typing.SupportsFloat | typing.SupportsIndex = 0.0, effort: typing.SupportsFloat | typing.SupportsIndex = 0.0, divergence_cost: typing.SupportsFloat | typing.SupportsIndex = ..., runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, threads: typing.SupportsInt | typing.SupportsIndex = 0, log_cells: bool = False, flc: FuzzyEngine = None, flc_map: ParameterMap = None, lost_cost: typing.SupportsFloat | typing.SupportsIndex | None = None, lost_distance: typing.SupportsFloat | typing.SupportsIndex = 0.5, lost_command_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, lost_command_share: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
         ...
     def _batch_objective(self) -> typing.Any:
+        ...
+    def outcomes(self, gains: typing.Any, threads: typing.SupportsInt | typing.SupportsIndex = -1) -> dict:
         ...
     @property
     def n_columns(self) -> int:
@@ -402,9 +404,9 @@ def pso(fun: typing.Any, lo: typing.Any, hi: typing.Any, *, vectorized: bool, n:
     ...
 def robot_step(params: RobotParams, pose: typing.Any, v_left: typing.SupportsFloat | typing.SupportsIndex, v_right: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     ...
-def simulate(reference: typing.Any, controller: Controller, robot: RobotParams, initial_pose: typing.Any, disturbance: typing.Any = None, runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0) -> dict:
+def simulate(reference: typing.Any, controller: Controller, robot: RobotParams, initial_pose: typing.Any, disturbance: typing.Any = None, runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, lost_distance: typing.SupportsFloat | typing.SupportsIndex = 0.5, lost_command_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, lost_command_share: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> dict:
     ...
-def simulate_runs(reference: typing.Any, controller: Controller, robots: collections.abc.Sequence[RobotParams], initial_poses: typing.Any, disturbances: collections.abc.Sequence[typing.Any], runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def simulate_runs(reference: typing.Any, controller: Controller, robots: collections.abc.Sequence[RobotParams], initial_poses: typing.Any, disturbances: collections.abc.Sequence[typing.Any], runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, threads: typing.SupportsInt | typing.SupportsIndex = 0, lost_distance: typing.SupportsFloat | typing.SupportsIndex = 0.5, lost_command_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, lost_command_share: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> dict:
     ...
 def snorm(name: str, a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
     ...
@@ -413,3 +415,4 @@ def tnorm(name: str, a: typing.SupportsFloat | typing.SupportsIndex, b: typing.S
 def wrap_angle(angle: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     ...
 __version__: str = '0.2.0'
+lost_path_defaults: dict

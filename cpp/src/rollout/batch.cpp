@@ -2,7 +2,6 @@
 #include "fpid/rollout/batch.hpp"
 
 #include <atomic>
-#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -14,11 +13,17 @@
 namespace fpid {
 
 using detail::fail;
-using detail::num;
 
 std::vector<SimResult> simulate_runs(const Reference& reference, const Controller& prototype,
                                      const std::vector<Run>& runs, double runaway_bound, int threads) {
-    if (!(runaway_bound > 0) || std::isnan(runaway_bound)) fail("runaway_bound must be > 0, got " + num(runaway_bound));
+    SimOptions options;
+    options.runaway_bound = runaway_bound;
+    return simulate_runs(reference, prototype, runs, options, threads);
+}
+
+std::vector<SimResult> simulate_runs(const Reference& reference, const Controller& prototype,
+                                     const std::vector<Run>& runs, const SimOptions& options, int threads) {
+    validate(options);
     for (std::size_t i = 0; i < runs.size(); ++i) {
         // Each run names itself: a batch of hundreds must say which one is wrong.
         try {
@@ -31,9 +36,8 @@ std::vector<SimResult> simulate_runs(const Reference& reference, const Controlle
         }
     }
     std::vector<SimResult> results(runs.size());
-    SimOptions sim;
+    SimOptions sim = options;
     sim.record = false;
-    sim.runaway_bound = runaway_bound;
     const int workers = resolve_threads(threads, runs.size());
     std::atomic<std::size_t> next{0};
     parallel_for(static_cast<std::size_t>(workers), workers, [&](std::size_t, std::size_t) {

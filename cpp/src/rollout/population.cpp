@@ -26,12 +26,15 @@ void validate(const CostOptions& o) {
     for (const auto& [name, v] : w)
         if (!(std::isfinite(v) && v >= 0)) fail(std::string(name) + " must be finite and >= 0, got " + num(v));
     if (std::isnan(o.divergence_cost)) fail("divergence_cost must not be NaN");
+    if (o.lost_cost && std::isnan(*o.lost_cost)) fail("lost_cost must not be NaN");
     if (!(o.runaway_bound > 0) || std::isnan(o.runaway_bound))
         fail("runaway_bound must be > 0, got " + num(o.runaway_bound));
+    validate(o.lost);
 }
 
 double scenario_cost(const SimResult& r, const CostOptions& o) {
     if (r.diverged) return o.divergence_cost;
+    if (r.lost && o.lost_cost) return *o.lost_cost;
     const WindowMetrics& m = r.metrics.window(o.window);
     double c = 0.0;
     if (o.log_cells) {
@@ -50,7 +53,7 @@ double scenario_cost(const SimResult& r, const CostOptions& o) {
 std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
                                         const double* gains, std::size_t n, std::size_t n_gains,
                                         const RobotParams& robot, const CostOptions& options,
-                                        const FlcTuning* tuning) {
+                                        const FlcTuning* tuning, std::vector<RolloutOutcome>* outcomes) {
     validate(robot);
     validate(options);
     if (scenarios.empty()) fail("scenarios must not be empty");
@@ -77,9 +80,12 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
                 "] is " + num(gains[i]));
 
     std::vector<double> costs(n, 0.0);
+    const std::size_t n_sc = scenarios.size();
+    if (outcomes) outcomes->assign(n * n_sc, RolloutOutcome{});
     SimOptions sim;
     sim.record = false;
     sim.runaway_bound = options.runaway_bound;
+    sim.lost = options.lost;
     // Rows are handed out one at a time to whichever worker is free: on a shared machine a static split
     // waits for the slowest core. Each row's cost depends on that row alone (own clone, reset per rollout),
     // so the result does not depend on which worker ran it, nor on the thread count.
@@ -97,10 +103,16 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
             if (flc) flc->set_parameters(tuning->map, gains + i * n_gains + n_ctrl);
             ctrl->set_gains(gains + i * n_gains, n_ctrl);
             double total = 0.0;
-            for (const Scenario& sc : scenarios) {
-                if (sc.weight == 0) continue;
+            for (std::size_t s = 0; s < n_sc; ++s) {
+                const Scenario& sc = scenarios[s];
+                if (sc.weight == 0 && !outcomes) continue;
                 const SimResult r = detail::run_rollout(sc.reference, *ctrl, robot, sc.initial_pose, sc.disturbance, sim);
-                total += sc.weight * scenario_cost(r, options);
+                if (outcomes) {
+                    const WindowMetrics& m = r.metrics.all_samples;
+                    (*outcomes)[i * n_sc + s] = {r.diverged, r.lost, m.max_position_error, m.over_limit_commands};
+                }
+                // A weight-0 scenario adds nothing, not even 0 x an infinite divergence cost (NaN).
+                if (sc.weight != 0) total += sc.weight * scenario_cost(r, options);
             }
             costs[i] = total;
         }

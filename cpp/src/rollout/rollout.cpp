@@ -87,15 +87,11 @@ void validate_pose(const Pose& p, const char* name) {
         fail(std::string(name) + " must be finite, got (" + num(p.x) + ", " + num(p.y) + ", " + num(p.theta) + ")");
 }
 
-namespace {
-
-void validate_options(const SimOptions& o) {
+void validate(const SimOptions& o) {
     if (!(o.runaway_bound > 0) || std::isnan(o.runaway_bound))
         fail("runaway_bound must be > 0, got " + num(o.runaway_bound));
+    validate(o.lost);
 }
-
-
-}  // namespace
 
 namespace detail {
 
@@ -121,7 +117,7 @@ SimResult run_rollout(const Reference& ref, Controller& ctrl, const RobotParams&
     const bool noisy = robot.has_noise();
     NormalRng rng(robot.noise_seed);
     const bool dl = !dist.left.empty(), dr = !dist.right.empty();
-    MetricsAccumulator acc(robot.dt, ref.t[0]);
+    MetricsAccumulator acc(robot.dt, ref.t[0], lost_command_limit(opt.lost, robot.wheel_speed_limit));
 
     Pose pose = initial;
     bool diverged = runaway(pose, opt.runaway_bound);
@@ -180,6 +176,7 @@ SimResult run_rollout(const Reference& ref, Controller& ctrl, const RobotParams&
     res.n_samples = diverged ? k : n;
     res.diverged_at = diverged ? k : 0;
     res.metrics = acc.finish(diverged);
+    res.lost = lost(res.metrics, diverged, opt.lost);
     return res;
 }
 
@@ -191,7 +188,7 @@ SimResult simulate(const Reference& reference, Controller& controller, const Rob
     validate(reference, robot.dt);
     validate(disturbance, reference.size());
     validate_pose(initial_pose, "initial_pose");
-    validate_options(options);
+    validate(options);
     return detail::run_rollout(reference, controller, robot, initial_pose, disturbance, options);
 }
 

@@ -5,6 +5,9 @@ Stage 3 of the data flow: reference + robot + controller in, trajectories and me
 """
 
 from .batch import BatchResult, simulate_batch
-from .simulate import WINDOWS, PopulationCost, Scenario, SimulationResult, evaluate_population, reference_array, simulate
+from .simulate import (LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE, WINDOWS, PopulationCost, PopulationOutcome,
+                       Scenario, SimulationResult, evaluate_population, reference_array, simulate)
 
-__all__ = ["WINDOWS", "BatchResult", "simulate_batch", "PopulationCost", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]
+__all__ = ["LOST_COMMAND_FACTOR", "LOST_COMMAND_SHARE", "LOST_DISTANCE", "WINDOWS", "BatchResult", "simulate_batch",
+           "PopulationCost", "PopulationOutcome", "Scenario", "SimulationResult", "evaluate_population",
+           "reference_array", "simulate"]

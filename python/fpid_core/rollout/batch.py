@@ -16,7 +16,8 @@ import numpy as np
 
 from .. import _checks, _core, _limits, _names
 from ..plant.robot import Robot
-from .simulate import WINDOWS, _core_controller, _disturbance, _initial_pose, reference_array
+from .simulate import (LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE, WINDOWS, _core_controller, _disturbance,
+                       _initial_pose, lost_thresholds, reference_array)
 
 
 @dataclass(frozen=True)
@@ -26,14 +27,18 @@ class BatchResult:
     Attributes
     ----------
     diverged : ndarray of bool, shape (n,)
+    lost : ndarray of bool, shape (n,)
+        Each run lost the path (as :attr:`SimulationResult.lost <fpid_core.SimulationResult>`).
     metrics : dict
         ``{"after_first_update": {name: ndarray (n,)}, "all_samples": {...}}`` with the names of
         :attr:`SimulationResult.metrics <fpid_core.SimulationResult>` (``mse_x`` ... ``saturated_fraction``,
-        ``samples``); a diverged run's error and command metrics are ``+inf``.
+        ``samples``, ``max_position_error``, ``over_limit_commands``); a diverged run's error and command
+        metrics are ``+inf``.
     robots : tuple of Robot
     """
 
     diverged: np.ndarray
+    lost: np.ndarray
     metrics: dict[str, dict[str, np.ndarray]]
     robots: tuple[Robot, ...]
 
@@ -49,6 +54,9 @@ def simulate_batch(
     disturbances: Sequence[Any] | None = None,
     *,
     runaway_bound: float = 1e6,
+    lost_distance: float = LOST_DISTANCE,
+    lost_command_factor: float = LOST_COMMAND_FACTOR,
+    lost_command_share: float = LOST_COMMAND_SHARE,
     threads: int | None = None,
 ) -> BatchResult:
     """Roll ``controller`` out on ``reference`` once per robot, in one call into the core.
@@ -66,8 +74,8 @@ def simulate_batch(
     disturbances : sequence, optional
         One entry per run, each anything :func:`fpid_core.simulate` takes as ``disturbance`` (None: none).
         Default: no run is disturbed.
-    runaway_bound : float, optional
-        As for :func:`fpid_core.simulate`. Default 1e6.
+    runaway_bound, lost_distance, lost_command_factor, lost_command_share : float, optional
+        As for :func:`fpid_core.simulate`; each run's command limit is its own robot's.
     threads : int, optional
         Worker threads; None (default) uses every core. The results do not depend on it.
 
@@ -105,6 +113,7 @@ def simulate_batch(
         dist = [_disturbance(d, ref[:, 0]) for d in disturbances]
     d = _core.simulate_runs(ref, _core_controller(controller), [r.to_core() for r in robots],
                             np.ascontiguousarray(p0), dist, _checks.magnitude("runaway_bound", runaway_bound),
-                            _checks.threads(threads))
+                            _checks.threads(threads),
+                            **lost_thresholds(lost_distance, lost_command_factor, lost_command_share))
     metrics = _names.WindowMetrics({w: dict(d["metrics"][w]) for w in WINDOWS})
-    return BatchResult(diverged=d["diverged"], metrics=metrics, robots=robots)
+    return BatchResult(diverged=d["diverged"], lost=d["lost"], metrics=metrics, robots=robots)

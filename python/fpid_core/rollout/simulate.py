@@ -16,6 +16,14 @@ wheel speeds, ``saturated_fraction`` (share of samples where a delayed command h
 Divergence: a non-finite command or pose, or ``|x|``, ``|y|`` or ``|theta|`` above ``runaway_bound``
 (default 1e6 m / rad), stops the rollout. The result then holds the samples before the bad one,
 ``diverged`` is True, ``diverged_at`` is that sample's index, and every error/command metric is ``+inf``.
+
+Lost path (docs/protocol.md, "Lost runs"): a run is ``lost`` when it diverged, when its position error
+``|(x_r - x, y_r - y)|`` at any sample exceeds its error at ``k = 0`` by more than ``lost_distance`` (default
+0.5 m), or when more than ``lost_command_share`` (default 5 %) of its samples command a wheel speed above
+``lost_command_factor`` (default 5) times the robot's wheel-speed limit (robots with a limit only). Per window,
+``max_position_error`` [m] and ``over_limit_commands`` (a count) are the two quantities it reads; the verdict
+uses the whole run (``all_samples``). A run far from the path that never diverges used to count as tracked:
+its MSEs are finite, and only this flag says it is not a tracking result.
 """
 
 from __future__ import annotations
@@ -39,6 +47,23 @@ from ..plant.robot import Robot, paper_disturbance
 _REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
 WINDOWS = ("after_first_update", "all_samples")
 CELL_SCALES = ("linear", "log")
+#: The lost-path thresholds' defaults (set, with why, in the core's ``fpid::LostPath``): [m], x the wheel-speed
+#: limit, share of the samples.
+LOST_DISTANCE = float(_core.lost_path_defaults["lost_distance"])
+LOST_COMMAND_FACTOR = float(_core.lost_path_defaults["lost_command_factor"])
+LOST_COMMAND_SHARE = float(_core.lost_path_defaults["lost_command_share"])
+
+
+def lost_thresholds(lost_distance: Any, lost_command_factor: Any, lost_command_share: Any) -> dict[str, float]:
+    """The core's lost-path keywords, each a real number (bool refused); the core checks their ranges (finite,
+    > 0, a share at most 1) and names the key and the value."""
+    out = {}
+    for name, v in (("lost_distance", lost_distance), ("lost_command_factor", lost_command_factor),
+                    ("lost_command_share", lost_command_share)):
+        if not _checks.is_real(v):
+            raise TypeError(f"{name} must be a number, got {_checks.shown(v)}")
+        out[name] = float(v)
+    return out
 
 
 def reference_array(reference: Any) -> np.ndarray:
@@ -159,6 +184,8 @@ class SimulationResult:
     diverged : bool
     diverged_at : int or None
         Index of the first bad sample.
+    lost : bool
+        The run lost the path (see the module notes); a diverged run is lost.
     metrics : dict
         ``{"after_first_update": {...}, "all_samples": {...}}``, see the module notes.
     robot : Robot
@@ -174,6 +201,7 @@ class SimulationResult:
     saturated: np.ndarray
     diverged: bool
     diverged_at: int | None
+    lost: bool
     metrics: dict[str, dict[str, float]]
     robot: Robot
 
@@ -208,6 +236,9 @@ def simulate(
     disturbance: Any = None,
     *,
     runaway_bound: float = 1e6,
+    lost_distance: float = LOST_DISTANCE,
+    lost_command_factor: float = LOST_COMMAND_FACTOR,
+    lost_command_share: float = LOST_COMMAND_SHARE,
 ) -> SimulationResult:
     """Run one closed-loop rollout (C++; the GIL is released).
 
@@ -229,6 +260,12 @@ def simulate(
         ``"wheel_sine"`` for the paper's ``0.1 sin(2 t)`` on both wheels (0.1 spelled it ``"paper"``).
     runaway_bound : float, optional
         ``|x|``, ``|y|`` or ``|theta|`` above it counts as divergence. Default 1e6.
+    lost_distance : float, optional
+        [m] How far the position error may grow above its value at the start before the run is lost. Default 0.5.
+    lost_command_factor : float, optional
+        A command above this many times ``robot.wheel_speed_limit`` counts as runaway. Default 5.
+    lost_command_share : float, optional
+        The run is lost when more than this share of its samples command a runaway speed. Default 0.05.
 
     Returns
     -------
@@ -238,13 +275,15 @@ def simulate(
     ------
     ValueError
         Non-finite or mismatched reference arrays, non-monotone time, a time step other than ``robot.dt``,
-        a bad initial pose or disturbance shape.
+        a bad initial pose or disturbance shape, a lost-path threshold not finite and > 0 (a share above 1).
     """
     ref = reference_array(reference)
     rob = robot_for(robot, ref)
     p0 = _initial_pose(reference, ref, initial_pose)
     dist = _disturbance(disturbance, ref[:, 0])
-    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, _checks.magnitude("runaway_bound", runaway_bound))
+    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist,
+                       _checks.magnitude("runaway_bound", runaway_bound),
+                       **lost_thresholds(lost_distance, lost_command_factor, lost_command_share))
     return SimulationResult(
         t=d["t"],
         pose=d["pose"],
@@ -256,6 +295,7 @@ def simulate(
         saturated=d["saturated"],
         diverged=bool(d["diverged"]),
         diverged_at=d["diverged_at"],
+        lost=bool(d["lost"]),
         metrics=_names.WindowMetrics({w: dict(d["metrics"][w]) for w in WINDOWS}),
         robot=rob,
     )
@@ -317,11 +357,33 @@ def _weight(name: str, v: Any) -> float:
     return float(v)
 
 
+@dataclass(frozen=True)
+class PopulationOutcome:
+    """What a population's rows did: their costs and, per row and scenario (in the cost's order), the lost-path
+    quantities of :func:`simulate` (window all_samples).
+
+    Attributes
+    ----------
+    cost : ndarray, shape (n,)
+    diverged, lost : ndarray of bool, shape (n, n_scenarios)
+    max_position_error : ndarray, shape (n, n_scenarios)
+        [m]; ``inf`` for a diverged rollout.
+    over_limit_commands : ndarray of int, shape (n, n_scenarios)
+    """
+
+    cost: np.ndarray
+    diverged: np.ndarray
+    lost: np.ndarray
+    max_position_error: np.ndarray
+    over_limit_commands: np.ndarray
+
+
 class PopulationCost:
     """A prepared population cost: scenarios converted once, then called with one gain matrix per generation.
 
     ``cost = sum_s weight_s (w_x mse_x + w_y mse_y + w_theta mse_theta + smoothness TV + effort E)`` on
-    ``window``; a diverged scenario contributes ``weight_s * divergence_cost``. Every candidate runs in C++
+    ``window``; a diverged scenario contributes ``weight_s * divergence_cost``, and one that lost the path
+    ``weight_s * lost_cost`` when that is given. Every candidate runs in C++
     on its own controller copy, rows split statically over threads (GIL released): the costs are
     bit-identical for any thread count and equal to :func:`simulate` run row by row.
 
@@ -349,7 +411,10 @@ class PopulationCost:
     divergence_cost : float, optional
         Cost of a diverged scenario (times its weight). Default ``+inf``; a large finite value suits
         optimizers that average costs.
-    runaway_bound : float, optional
+    lost_cost : float or None, optional
+        Cost of a scenario whose rollout lost the path without diverging (times its weight; >= 0, ``inf``
+        allowed). Default None: its ordinary cost, so costs are those of fpid before lost paths were detected.
+    runaway_bound, lost_distance, lost_command_factor, lost_command_share : float, optional
         As for :func:`simulate`.
     threads : int or None, optional
         Worker threads; None uses all cores.
@@ -378,7 +443,11 @@ class PopulationCost:
         smoothness: float = 0.0,
         effort: float = 0.0,
         divergence_cost: float = math.inf,
+        lost_cost: float | None = None,
         runaway_bound: float = 1e6,
+        lost_distance: float = LOST_DISTANCE,
+        lost_command_factor: float = LOST_COMMAND_FACTOR,
+        lost_command_share: float = LOST_COMMAND_SHARE,
         threads: int | None = None,
         cell_scale: str = "linear",
         tunable: Tunable | None = None,
@@ -403,7 +472,9 @@ class PopulationCost:
         # A negative cost would make the tuner prefer controllers that diverge.
         self.divergence_cost = _checks.magnitude("divergence_cost", divergence_cost,
                                                  why=" (inf: a diverged candidate is never chosen)")
+        self.lost_cost = None if lost_cost is None else _checks.magnitude("lost_cost", lost_cost)
         self.runaway_bound = _checks.magnitude("runaway_bound", runaway_bound)
+        self.lost = lost_thresholds(lost_distance, lost_command_factor, lost_command_share)
         self.threads = _threads(threads)
         self.tunable = tunable
         flc = _flc_tuning(self.controller, tunable)
@@ -419,6 +490,8 @@ class PopulationCost:
             runaway_bound=self.runaway_bound,
             threads=self.threads,
             log_cells=self.cell_scale == "log",
+            lost_cost=self.lost_cost,
+            **self.lost,
             **flc,
         )
 
@@ -437,12 +510,26 @@ class PopulationCost:
 
         ``threads`` overrides the value given at construction.
         """
+        return self._core(self._rows(gains), -1 if threads is None else _threads(threads))
+
+    def _rows(self, gains: Any) -> np.ndarray:
         g = _checks.float_array("gains", gains)
         if g.ndim == 1 and g.shape[0] == self.n_columns:
             raise ValueError(
                 f"gains must have shape (n, {self.n_columns}); got a single row of shape {g.shape} (use gains[None, :])"
             )
-        return self._core(g, -1 if threads is None else _threads(threads))
+        return g
+
+    def outcomes(self, gains: Any, threads: int | None = None) -> PopulationOutcome:
+        """The costs of the rows of ``gains``, as :meth:`__call__` gives them, and what each row did on each
+        scenario: diverged, lost, peak position error, runaway commands (:class:`PopulationOutcome`).
+
+        A scenario of weight 0 is rolled out here too: its outcome is reported, its cost still adds nothing.
+        """
+        d = self._core.outcomes(self._rows(gains), -1 if threads is None else _threads(threads))
+        return PopulationOutcome(cost=d["cost"], diverged=d["diverged"], lost=d["lost"],
+                                 max_position_error=d["max_position_error"],
+                                 over_limit_commands=d["over_limit_commands"])
 
     def _batch_objective(self) -> Any:
         """Native-objective protocol of :mod:`fpid_core.optimize`: the optimizers evaluate this cost in C++
@@ -478,10 +565,15 @@ def evaluate_population(
     smoothness: float = 0.0,
     effort: float = 0.0,
     divergence_cost: float = math.inf,
+    lost_cost: float | None = None,
     runaway_bound: float = 1e6,
+    lost_distance: float = LOST_DISTANCE,
+    lost_command_factor: float = LOST_COMMAND_FACTOR,
+    lost_command_share: float = LOST_COMMAND_SHARE,
     threads: int | None = None,
     cell_scale: str = "linear",
-) -> np.ndarray:
+    outcomes: bool = False,
+) -> np.ndarray | PopulationOutcome:
     """Costs of many gain vectors (an optimizer's population), each a full closed-loop rollout per scenario.
 
     A one-shot :class:`PopulationCost`; build one of those instead when calling repeatedly (it converts the
@@ -498,12 +590,15 @@ def evaluate_population(
         Default ``Robot(dt=<step of the first reference>)``.
     **options
         ``controller``, ``initial_pose``, ``disturbance``, ``window``, ``weights``, ``smoothness``, ``effort``,
-        ``divergence_cost``, ``runaway_bound``, ``threads``, ``cell_scale``: see :class:`PopulationCost`. The default cost is
+        ``divergence_cost``, ``lost_cost``, ``runaway_bound``, ``lost_distance``, ``lost_command_factor``,
+        ``lost_command_share``, ``threads``, ``cell_scale``: see :class:`PopulationCost`. The default cost is
         ``mse_x + mse_y + mse_theta`` on the paper window.
+    outcomes : bool, optional
+        True: return a :class:`PopulationOutcome` (the costs and, per row and scenario, whether it was lost).
 
     Returns
     -------
-    ndarray, shape (n,)
+    ndarray, shape (n,), or PopulationOutcome
     """
     cost = PopulationCost(
         reference,
@@ -516,11 +611,15 @@ def evaluate_population(
         smoothness=smoothness,
         effort=effort,
         divergence_cost=divergence_cost,
+        lost_cost=lost_cost,
         runaway_bound=runaway_bound,
+        lost_distance=lost_distance,
+        lost_command_factor=lost_command_factor,
+        lost_command_share=lost_command_share,
         threads=threads,
         cell_scale=cell_scale,
     )
-    return cost(gains)
+    return cost.outcomes(gains) if outcomes else cost(gains)
 
 
 def _window(window: Any) -> str:
@@ -530,4 +629,4 @@ def _window(window: Any) -> str:
     return window
 
 
-__all__ = ["WINDOWS", "PopulationCost", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]
+__all__ = ["LOST_COMMAND_FACTOR", "LOST_COMMAND_SHARE", "LOST_DISTANCE", "WINDOWS", "PopulationCost", "PopulationOutcome", "Scenario", "SimulationResult", "evaluate_population", "reference_array", "simulate"]

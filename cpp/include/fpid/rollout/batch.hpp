@@ -19,9 +19,14 @@ struct Run {
 };
 
 // results[i] = simulate(reference, a copy of prototype (its gains as set), runs[i].robot, runs[i].initial_pose,
-// runs[i].disturbance, {record = false, runaway_bound}) : metrics only, bit for bit what simulate() gives, for any
-// thread count (runs go to whichever worker is free, each worker with its own clone; a run's result depends on
-// that run alone). Validates every run first (std::invalid_argument naming "runs[i]").
+// runs[i].disturbance, options with record = false) : metrics and the lost verdict only, bit for bit what
+// simulate() gives, for any thread count (runs go to whichever worker is free, each worker with its own clone; a
+// run's result depends on that run alone). Validates the options and every run first (std::invalid_argument
+// naming "runs[i]").
+std::vector<SimResult> simulate_runs(const Reference& reference, const Controller& prototype,
+                                     const std::vector<Run>& runs, const SimOptions& options, int threads = 0);
+
+// The same with the default SimOptions but runaway_bound.
 std::vector<SimResult> simulate_runs(const Reference& reference, const Controller& prototype,
                                      const std::vector<Run>& runs, double runaway_bound = 1e6, int threads = 0);
 

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,16 +37,29 @@ struct CostOptions {
     // Cost of a scenario whose rollout diverged (times its weight). +inf by default; a large finite value
     // suits optimizers that average costs.
     double divergence_cost = std::numeric_limits<double>::infinity();
+    // Cost of a scenario whose rollout lost the path but did not diverge (times its weight), by `lost`; unset:
+    // its ordinary cost, as before lost paths were detected.
+    std::optional<double> lost_cost;
     double runaway_bound = 1e6;
+    LostPath lost;
     int threads = 0;  // <= 0: all hardware threads
 };
 
-// Throws std::invalid_argument on non-finite or negative weights.
+// Throws std::invalid_argument on non-finite or negative weights, a NaN divergence or lost cost, or a LostPath
+// threshold out of range.
 void validate(const CostOptions& o);
 
 // weight_x mse_x + weight_y mse_y + weight_theta mse_theta (or the sum of log(weight mse) with log_cells)
-// + smoothness TV + effort * effort, on o.window.
+// + smoothness TV + effort * effort, on o.window; divergence_cost if it diverged, else lost_cost (when set) if it
+// lost the path.
 double scenario_cost(const SimResult& r, const CostOptions& o);
+
+// What one row's rollout on one scenario did, for a report of the population beside its costs.
+struct RolloutOutcome {
+    bool diverged = false, lost = false;
+    double max_position_error = 0;         // [m], window all_samples
+    std::size_t over_limit_commands = 0;   // window all_samples
+};
 
 // A fuzzy system tuned with the gains: each row of a population is [gains (n_gains), x (map.size())], and
 // the row's controller runs `flc` with x set by `map` (Engine::set_parameters), in every block.
@@ -60,10 +74,13 @@ struct FlcTuning {
 // equal to simulate() run row by row. With `tuning`, rows carry the fuzzy system's parameters too (n_gains is
 // then the row length, prototype.n_gains() + tuning->map.size()), and each worker changes its own copy of the
 // system in place per row, so a row's cost is the same as that of a controller built on the changed system.
+// With `outcomes`, it is resized to n x scenarios.size() and (*outcomes)[i * scenarios.size() + s] says what row i
+// did on scenario s; a scenario of weight 0 is then rolled out too (its outcome reported, nothing added to the cost).
 std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, const Controller& prototype,
                                         const double* gains, std::size_t n, std::size_t n_gains,
                                         const RobotParams& robot, const CostOptions& options = {},
-                                        const FlcTuning* tuning = nullptr);
+                                        const FlcTuning* tuning = nullptr,
+                                        std::vector<RolloutOutcome>* outcomes = nullptr);
 
 // The same on an Eigen matrix (one row per candidate, any outer stride), without a copy: e.g. a numpy array
 // mapped by pybind11, or a block of a larger population.

@@ -7,6 +7,9 @@
 // Divergence: a non-finite command, a non-finite pose or |x|, |y| or |theta| beyond SimOptions::runaway_bound
 // (default 1e6, in m and rad) stops the rollout at that sample. The records then hold the samples before it,
 // `diverged` is true, `diverged_at` is the first bad sample, and every metric is +inf (never NaN).
+//
+// Lost: `lost` says whether the run lost the path by SimOptions::lost (metrics.hpp: a diverged run, a position
+// error grown more than lost_distance above the start's, or commands many times the wheel-speed limit).
 #pragma once
 
 #include <cstddef>
@@ -49,12 +52,17 @@ void validate_pose(const Pose& p, const char* name);
 struct SimOptions {
     bool record = true;           // false: metrics only (what the population evaluator uses)
     double runaway_bound = 1e6;   // [m] and [rad]
+    LostPath lost;                // when the run counts as lost (metrics.hpp, with why the defaults)
 };
+
+// Throws std::invalid_argument: runaway_bound not > 0, or a LostPath threshold out of range (naming it).
+void validate(const SimOptions& o);
 
 struct SimResult {
     std::size_t n_samples = 0;      // recorded samples: N + 1, or diverged_at
     bool diverged = false;
     std::size_t diverged_at = 0;    // first bad sample when diverged
+    bool lost = false;              // the run lost the path (SimOptions::lost); a diverged run is lost
     // Row-major records, n_samples rows each (empty when SimOptions::record is false).
     std::vector<double> t;
     std::vector<double> pose;            // [x y theta], true pose
