@@ -109,6 +109,23 @@ def test_stored_gains_resimulate_to_the_stored_cells_bit_for_bit(quick):
     other["schema"] = "fpid-results/1"
     with pytest.raises(ValueError, match="schema"):
         P.verify(other)
+    # Each case records whether it lost the path; verify checks that too, and a file without it still verifies.
+    case = loaded["runs"]["0"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]
+    assert isinstance(case["lost"], bool)
+    flipped = copy.deepcopy(loaded)
+    flipped["runs"]["0"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]["lost"] = not case["lost"]
+    with pytest.raises(ValueError, match=f"case star: stored lost = {not case['lost']}"):
+        P.verify(flipped)
+    unrecorded = copy.deepcopy(loaded)
+    for per_path in unrecorded["runs"]["0"].values():
+        for per_variant in per_path.values():
+            for rec in per_variant.values():
+                for c in rec["cases"].values():
+                    del c["lost"]
+    P.verify(unrecorded)
+    assert P.summarize(unrecorded)["headline"]["limited"]["lost"] is None
+    recorded = P.record_lost(unrecorded)
+    assert recorded["runs"] == loaded["runs"] and recorded["summary"] == P.summarize(loaded)
 
 
 def _untimed(obj):

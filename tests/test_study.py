@@ -217,7 +217,8 @@ def test_a_zero_perturbation_reproduces_the_nominal_cells_exactly(tmp_path, pert
     head, _ = SMALL.split("[monte_carlo.perturb]")
     study.run(study.loads(head + "[monte_carlo.perturb]\n" + perturb), tmp_path / "out")
     rows = _rows(tmp_path / "out")
-    cells = [c for c in study.COLUMNS if c.startswith("mse_")] + ["diverged", "max_wheel_speed"]
+    cells = [c for c in study.COLUMNS if c.startswith("mse_")] + ["diverged", "lost", "max_wheel_speed",
+                                                                   "max_position_error"]
     for r in rows:
         nominal = next(n for n in rows if n["kind"] == "nominal" and (n["path"], n["seed"]) == (r["path"], r["seed"]))
         assert [r[c] for c in cells] == [nominal[c] for c in cells]
@@ -321,7 +322,7 @@ def test_the_report_gives_every_cell_s_distribution_and_a_figure_per_cell(serial
     assert len(summary) == 2
     for s in summary:
         mine = [r for r in rows if r["path"] == s["path"] and r["kind"] == "monte_carlo"]
-        ok = [r for r in mine if r["error"] is None and not r["diverged"]]
+        ok = [r for r in mine if r["error"] is None and not r["diverged"] and not r["lost"]]
         assert s["mc_runs"] == len(mine) == 10 and s["mc_success"] == len(ok) / len(mine)
         for cell in ("mse_x", "mse_y", "mse_theta", "mse_path"):
             values = np.sort([r[f"{cell}_after_first_update"] for r in ok])

@@ -10,7 +10,8 @@ What a run measures (``protocol.toml`` in the package, :func:`load_protocol`):
   out of sample, as the paper's Table 3 says: "gains not re-tuned") and ``robust`` (nominal + robust in the
   cost, reported apart and labelled robust-trained);
 - per variant both cases of its path, both MSE windows and the commands' peak speed, peak acceleration and
-  total variation next to the reference wheel speeds' own.
+  total variation next to the reference wheel speeds' own, and whether the run lost the path
+  (:attr:`fpid_core.SimulationResult.lost`; results of fpid before 0.3 do not record it).
 
 The results dict (``schema = "fpid-protocol/1"``) holds every seed's gains and cells, so
 :func:`verify` can re-simulate them and :func:`summarize` can compute, per cell, the median ratio to the paper
@@ -40,7 +41,8 @@ from ..plant.robot import Robot
 from ..tuning.staged import derived_seed
 
 
-__all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "run", "run_seed", "summarize", "upgrade", "verify"]
+__all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "record_lost", "run", "run_seed", "summarize",
+           "upgrade", "verify"]
 
 SCHEMA = "fpid-protocol/2"
 #: The schemas :func:`upgrade` reads: /1 (fpid 0.1) named the MSE windows "paper" and "strict".
@@ -271,6 +273,7 @@ def _case_record(res: Any) -> dict[str, Any]:
         m = res.metrics[w]
         out[w] = {k: float(m[k]) for k in (*CELLS, "mse_path", *_COMMAND_METRICS)}
     out["diverged"] = bool(res.diverged)
+    out["lost"] = bool(res.lost)
     return out
 
 
@@ -288,7 +291,7 @@ def run_seed(
     -------
     dict
         ``runs[robot][path][variant] -> {"controller", "training", "gains", "tuning": {cost, nfev, stages,
-        time_s, history}, "cases": {case: {window: {mse_x, ..., max_wheel_speed, ...}, "diverged"}}}``.
+        time_s, history}, "cases": {case: {window: {mse_x, ..., max_wheel_speed, ...}, "diverged", "lost"}}}``.
     """
     config = tuner_config(proto)
     setting = config["settings"][config["setting"]]
@@ -433,11 +436,14 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     -------
     dict
         ``cells[robot][case][variant][cell] -> {median, median_ratio, share_beat, worst_ratio, seeds,
-        bound_ratio}`` (ratios are ours / paper; ``bound_ratio`` is median / bound when a bound is given),
+        bound_ratio, lost}`` (ratios are ours / paper; ``bound_ratio`` is median / bound when a bound is given;
+        ``lost``: how many seeds lost the path in that case, None when the results do not record it; a lost
+        seed never counts as beating the paper, and the median is over every seed, lost ones included),
         ``commands[robot][case][variant] -> {metric: median}``, and ``headline[robot]`` for the primary
-        variants: ``{cells: 12, median_beats, all_seeds_beat, out_of_reach, within_2x_bound}``
+        variants: ``{cells: 12, median_beats, all_seeds_beat, out_of_reach, within_2x_bound, lost}``
         (``out_of_reach``: cells whose open-loop bound is not below the paper's value; ``within_2x_bound``:
-        how many of those the median comes within twice the bound of).
+        how many of those the median comes within twice the bound of; ``lost``: ``{case: seeds lost}`` for the
+        cases where any seed lost the path, None when not recorded).
     """
     proto = results["protocol"]
     paper = results["paper"]
@@ -449,13 +455,18 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     for rspec in proto["robot"]:
         rname = rspec["name"]
         cells[rname], commands[rname] = {}, {}
-        counted = {"cells": 0, "median_beats": 0, "all_seeds_beat": 0, "out_of_reach": 0, "within_2x_bound": 0}
+        counted: dict[str, Any] = {"cells": 0, "median_beats": 0, "all_seeds_beat": 0, "out_of_reach": 0,
+                                   "within_2x_bound": 0, "lost": {}}
         for path, roles in _exp.DEFAULT["paths"].items():
             for case in (roles["nominal"], roles["robust"]):
                 cells[rname][case], commands[rname][case] = {}, {}
                 for cname, training in _variants(proto, path, rname):
                     key = variant_key(cname, training)
-                    recs = [results["runs"][s][rname][path][key]["cases"][case]["after_first_update"] for s in seeds]
+                    stored = [results["runs"][s][rname][path][key]["cases"][case] for s in seeds]
+                    recs = [c["after_first_update"] for c in stored]
+                    # Files of fpid before lost paths were detected have no "lost": unknown, never 0.
+                    lost = [c.get("lost") for c in stored]
+                    n_lost = None if any(v is None for v in lost) else sum(lost)
                     per: dict[str, Any] = {}
                     for cell in CELLS:
                         vals = [r[cell] for r in recs]
@@ -465,10 +476,12 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                         per[cell] = {
                             "median": _median(vals),
                             "median_ratio": _median(ratios),
-                            "share_beat": float(np.mean([v < ref for v in vals])) if vals else math.nan,
+                            "share_beat": float(np.mean([v < ref and not gone for v, gone in zip(vals, lost)]))
+                            if vals else math.nan,
                             "worst_ratio": float(max(ratios)) if ratios else math.nan,
                             "seeds": len(vals),
                             "bound_ratio": (_median(vals) / bound) if bound else None,
+                            "lost": n_lost,
                         }
                         if cname == proto["controllers"][path] and training == primary and vals:
                             counted["cells"] += 1
@@ -480,6 +493,11 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                                 counted["out_of_reach"] += 1
                                 counted["within_2x_bound"] += per[cell]["bound_ratio"] <= 2.0
                     cells[rname][case][key] = per
+                    if cname == proto["controllers"][path] and training == primary and counted["lost"] is not None:
+                        if n_lost is None:
+                            counted["lost"] = None
+                        elif n_lost:
+                            counted["lost"][case] = n_lost
                     commands[rname][case][key] = {m: _median([r[m] for r in recs]) for m in _COMMAND_METRICS}
         headline[rname] = counted
     return {"cells": cells, "commands": commands, "headline": headline, "seeds": len(seeds)}
@@ -504,16 +522,9 @@ def upgrade(results: Mapping[str, Any]) -> dict[str, Any]:
     return {**_names.upgrade_windows(dict(results)), "schema": SCHEMA}
 
 
-def verify(results: Mapping[str, Any]) -> None:
-    """Re-simulate every stored gain vector and check its cells bit for bit.
-
-    Raises
-    ------
-    ValueError
-        Naming the seed, robot, path, variant, case and cell whose stored value the gains do not give (an
-        edited file, or one written by another version of fpid).
-    """
-    results = upgrade(results)
+def _resimulated(results: Mapping[str, Any]) -> Any:
+    """``(where, stored, got)`` for every case of every stored gain vector: its stored record and what the gains
+    give now, each cell checked bit for bit (a ValueError names the first that differs)."""
     proto = results["protocol"]
     config = tuner_config(proto)
     robots = {r["name"]: robot_of(r, config["dt"]) for r in proto["robot"]}
@@ -524,10 +535,37 @@ def verify(results: Mapping[str, Any]) -> None:
                     spec = config["controllers"][rec["controller"]]
                     for case, stored in rec["cases"].items():
                         got = _case_record(_exp.simulate_case(config, spec, rec["gains"], case, robots[rname]))
+                        where = f"seed {seed}, robot {rname}, {path} {key}, case {case}"
                         for w in _exp.WINDOWS:
                             for cell, value in stored[w].items():
                                 if got[w][cell] != value:
                                     raise ValueError(
-                                        f"results do not re-simulate: seed {seed}, robot {rname}, {path} {key}, "
-                                        f"case {case}, {w} {cell}: stored {value!r}, the gains give "
-                                        f"{got[w][cell]!r}")
+                                        f"results do not re-simulate: {where}, {w} {cell}: stored {value!r}, the "
+                                        f"gains give {got[w][cell]!r}")
+                        yield where, stored, got
+
+
+def verify(results: Mapping[str, Any]) -> None:
+    """Re-simulate every stored gain vector and check its cells (and its lost verdict, when stored) bit for bit.
+
+    Raises
+    ------
+    ValueError
+        Naming the seed, robot, path, variant, case and cell whose stored value the gains do not give (an
+        edited file, or one written by another version of fpid).
+    """
+    for where, stored, got in _resimulated(upgrade(results)):
+        if "lost" in stored and got["lost"] != stored["lost"]:
+            raise ValueError(f"results do not re-simulate: {where}: stored lost = {stored['lost']!r}, the gains "
+                             f"give {got['lost']!r}")
+
+
+def record_lost(results: Mapping[str, Any]) -> dict[str, Any]:
+    """``results`` (of an fpid that did not record lost paths) with each case's ``lost`` verdict re-simulated from
+    its gains and the summary recomputed; every stored cell is checked on the way, as :func:`verify` does."""
+    out = copy.deepcopy(upgrade(results))
+    for _, stored, got in _resimulated(out):
+        stored["lost"] = got["lost"]
+    out["summary"] = summarize(out)
+    out.setdefault("metadata", {})["lost"] = "recorded afterwards from the stored gains by protocol.record_lost"
+    return out

@@ -8,21 +8,22 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from ..study.report import GROUP, WINDOW
+from ..study.report import GROUP, WINDOW, succeeded
 from ..study.tasks import CELLS
 from .theme import COLORS, finish, new_figure, style
 
 
 def _ok(r: dict[str, Any], column: str) -> bool:
-    return r["error"] is None and not r["diverged"] and math.isfinite(r[column]) and r[column] > 0
+    # Drawn: a run that tracked (or one of an older fpid that did not record lost), with a value a log axis shows.
+    return succeeded(r) is not False and math.isfinite(r[column]) and r[column] > 0
 
 
 def study_figure(rows: Sequence[dict[str, Any]], title: str = "", path: str | os.PathLike | None = None,
                  dpi: float | None = None) -> Any:
     """One panel per MSE cell (window after_first_update, log scale): box plots of the Monte Carlo runs per
     path, controller and optimizer, the unperturbed run of each seed as a dot (the seed spread); a last panel
-    gives the Monte Carlo success rate (no error, no divergence), and the groups are named beside it. Failed
-    and diverged runs are counted there, not drawn."""
+    gives the Monte Carlo success rate (no error, no divergence, the path not lost), and the groups are named
+    beside it. Failed, diverged and lost runs are counted there, not drawn."""
     groups: dict[tuple, list[dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault(tuple(r[k] for k in GROUP), []).append(r)
@@ -48,7 +49,7 @@ def study_figure(rows: Sequence[dict[str, Any]], title: str = "", path: str | os
         rates = []
         for k in keys:
             mc = [r for r in groups[k] if r["kind"] == "monte_carlo"]
-            rates.append(100.0 * sum(r["error"] is None and not r["diverged"] for r in mc) / len(mc) if mc else 0.0)
+            rates.append(100.0 * sum(succeeded(r) is True for r in mc) / len(mc) if mc else 0.0)
         ax.bar(range(1, len(keys) + 1), rates, color=COLORS[1])
         ax.set_xticks(range(1, len(keys) + 1), ticks)
         ax.set_ylim(0, 105)

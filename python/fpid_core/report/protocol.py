@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+from ..rollout.simulate import LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE
 from .formatting import md_table, num, published, ratio
 from .labels import case_name, variant_label
+
+#: The lost-path rule in one sentence, with the thresholds the results were judged by.
+LOST_RULE = (f"A run is lost when it diverges, when its position error grows more than {LOST_DISTANCE:g} m above the "
+             f"start's, or when more than {LOST_COMMAND_SHARE:.0%} of its commands exceed {LOST_COMMAND_FACTOR:g}x "
+             "the wheel-speed limit (docs/protocol.md, \"Lost runs\")")
 
 _CELL_HEADS = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
 #: The paper's two paths and the cases run on each: (nominal, robustness).
@@ -52,10 +58,14 @@ def protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys: 
     for k in keys:
         c = s[k][cell]
         text = f"{num(c['median'])} ({ratio(c['median_ratio'])})"
+        # Lost seeds are named next to the median they are part of, never left to the median to hide.
+        lost = c.get("lost")
         if c["seeds"] > 1:
+            text += f", {lost}/{c['seeds']} lost" if lost else ""
             text += f", {c['share_beat']:.0%} beat, worst {ratio(c['worst_ratio'])}"
         else:
             text += " ✓" if c["share_beat"] == 1.0 else " ✗"
+            text += ", lost" if lost else ""
         row.append(text)
     return row
 
@@ -76,7 +86,17 @@ def headline_line(results: Mapping, robot: Mapping) -> str:
         text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot (open-loop "
                  f"bound above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
                  "the bound")
-    return text + "."
+    return text + "; " + lost_text(h.get("lost"), n) + "."
+
+
+def lost_text(lost: Mapping | None, seeds: int) -> str:
+    """The lost runs of a robot's primary controller, in words: per case the seeds that lost the path."""
+    if lost is None:
+        return "lost runs not recorded (results written before fpid detected them)"
+    if not lost:
+        return "no run of fpid's controller lost the path"
+    return "fpid's controller lost the path in " + " and ".join(
+        f"{n} of {seeds} seed{'s' if seeds > 1 else ''} ({case_name(c)})" for c, n in lost.items())
 
 
 def protocol_markdown(results: Mapping) -> str:
@@ -86,7 +106,7 @@ def protocol_markdown(results: Mapping) -> str:
     out = ["# fpid: the experiments of Mohamed & Abbas under a held-out protocol", ""]
     out.append(f"From {seed_text(results)}; written by `{meta.get('command', 'fpid reproduce')}` "
                f"(fpid {meta.get('version', '?')}, numpy {meta.get('numpy', '?')}, {meta.get('machine', '?')}, "
-               f"{results['timings']['total_s']:.0f} s wall).")
+               f"{results['timings']['total_s']:.0f} s wall)." + (f" Lost runs {meta['lost']}." if "lost" in meta else ""))
     if results.get("partial"):
         out += ["", f"**PARTIAL**: interrupted; seeds not run: {results.get('missing_seeds')}."]
     if results.get("quick"):
@@ -94,7 +114,8 @@ def protocol_markdown(results: Mapping) -> str:
     out += ["", "Cells are MSEs over k = 1..N (the paper window); ratios are ours / paper; one fpid controller "
             "per path, fixed before evaluation; the robustness cases are out of sample for nominal-trained "
             "controllers (gains not re-tuned); robust-trained controllers saw the robustness case in their "
-            "tuning cost and are reported apart.", "", "## Headline", ""]
+            f"tuning cost and are reported apart. {LOST_RULE}; each cell says how many seeds were lost, and the "
+            "median is over every seed, lost ones included.", "", "## Headline", ""]
     out += [f"- {headline_line(results, r)}" for r in proto["robot"]]
     out += ["", differences(proto), ""]
     for robot in proto["robot"]:

@@ -1,5 +1,9 @@
 """A study's results summarised: per path, controller and optimizer, the nominal ``mse_path`` over the seeds and
-the Monte Carlo distribution of every cell (success rate, 10th / 50th / 90th percentiles)."""
+the Monte Carlo distribution of every cell (success rate, lost runs, 10th / 50th / 90th percentiles).
+
+A run succeeds when it tracked: no error, no divergence, and it did not lose the path (``lost``: its position
+error grew more than 0.5 m above the start's, or its commands ran away; :func:`fpid_core.simulate`). Rows of a
+study written before fpid recorded ``lost`` have it null: their success and lost counts are "not recorded"."""
 
 from __future__ import annotations
 
@@ -35,15 +39,37 @@ def _q(values: list[float], q: float) -> float:
     return float(np.quantile(values, q)) if values else math.nan
 
 
+def succeeded(r: dict[str, Any]) -> bool | None:
+    """Whether a row's run tracked: no error, not diverged, not lost; None when it may have and ``lost`` was not
+    recorded (a row of an older fpid)."""
+    if r["error"] is not None or r["diverged"]:
+        return False
+    lost = r.get("lost")
+    return None if lost is None else not lost
+
+
 def _ok(r: dict[str, Any]) -> bool:
-    return r["error"] is None and not r["diverged"]
+    # The rows the percentiles are over: those not known to have failed (an older row's lost is unknown).
+    return succeeded(r) is not False
+
+
+def _share(rows: list[dict[str, Any]]) -> tuple[float | None, int | None]:
+    # (success rate, lost runs); None where any row did not record lost.
+    if not rows:
+        return math.nan, 0
+    verdicts = [succeeded(r) for r in rows]
+    if any(v is None for v in verdicts):
+        return None, None
+    return sum(verdicts) / len(rows), sum(r["error"] is None and bool(r.get("lost")) for r in rows)
 
 
 def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One record per (path, controller, optimizer): seeds, failed tunings, the nominal ``mse_path`` over the
-    seeds (median, min, max: the seed spread), and over the Monte Carlo rows the success rate (no error, not
-    diverged) with the 10th, 50th and 90th percentile of every cell (``mc_<cell>_p10`` ...) among the
-    successful ones; ``mc_median`` / ``mc_p90`` are those of ``mse_path``."""
+    """One record per (path, controller, optimizer): seeds, failed tunings, lost nominal runs, the nominal
+    ``mse_path`` over the seeds that tracked (median, min, max: the seed spread), and over the Monte Carlo rows
+    the success rate (:func:`succeeded`) and the lost runs (``mc_lost``, diverged ones included) with the
+    10th, 50th and 90th percentile of every cell (``mc_<cell>_p10`` ...) among the successful ones;
+    ``mc_median`` / ``mc_p90`` are those of ``mse_path``. ``mc_success``, ``mc_lost`` and ``nominal_lost`` are
+    None when the rows did not record ``lost``."""
     groups: dict[tuple, dict[str, list]] = {}
     for r in rows:
         g = groups.setdefault(tuple(r[k] for k in GROUP), {"nominal": [], "mc": []})
@@ -53,14 +79,17 @@ def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
         g = groups[key]
         ok_nom = [r[METRIC] for r in g["nominal"] if _ok(r)]
         ok_mc = [r for r in g["mc"] if _ok(r)]
+        mc_success, mc_lost = _share(g["mc"])
         record = {
             **dict(zip(GROUP, key)),
             "seeds": len(g["nominal"]),
             "failed_tunings": sum(r["error"] is not None for r in g["nominal"]),
+            "nominal_lost": _share(g["nominal"])[1],
             "nominal_median": _q(ok_nom, 0.5), "nominal_min": min(ok_nom, default=math.nan),
             "nominal_max": max(ok_nom, default=math.nan),
             "mc_runs": len(g["mc"]),
-            "mc_success": (len(ok_mc) / len(g["mc"])) if g["mc"] else math.nan,
+            "mc_success": mc_success,
+            "mc_lost": mc_lost,
         }
         for cell in CELLS:
             values = [r[f"{cell}_{WINDOW}"] for r in ok_mc]
@@ -75,20 +104,30 @@ def _f(v: float) -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3g}"
 
 
+def _count(lost: int | None, runs: int) -> str:
+    return "not recorded" if lost is None else "-" if not runs else f"{lost}/{runs}"
+
+
+def _rate(success: float | None) -> str:
+    return "not recorded" if success is None else "-" if math.isnan(success) else f"{100 * success:.0f} %"
+
+
 def markdown(summary: list[dict[str, Any]], name: str) -> str:
     """The summary as markdown: ``mse_path`` nominal and under the perturbations, then every cell's Monte Carlo
     distribution (window after_first_update; [m^2], [rad^2], and their sum for ``mse_path``)."""
     lines = [f"# Study {name}", "",
-             "`mse_path` (window after_first_update) of each tuned controller: unperturbed over the seeds, and "
-             "over the Monte Carlo perturbations (success: no error and no divergence; percentiles among the "
-             "successful runs).", "",
-             "| path | controller | optimizer | seeds | failed tunings | nominal median [min, max] | MC runs | "
-             "MC success | MC median | MC p90 |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "`mse_path` (window after_first_update) of each tuned controller: unperturbed over the seeds that "
+             "tracked, and over the Monte Carlo perturbations (success: no error, no divergence and the path not "
+             "lost, i.e. the position error never grew more than 0.5 m above the start's and the commands did not "
+             "run away; lost runs are counted, and the percentiles are among the successful runs).", "",
+             "| path | controller | optimizer | seeds | failed tunings | nominal lost | nominal median [min, max] | "
+             "MC runs | MC lost | MC success | MC median | MC p90 |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in summary:
-        success = "-" if math.isnan(s["mc_success"]) else f"{100 * s['mc_success']:.0f} %"
         lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {s['seeds']} | {s['failed_tunings']} | "
+                     f"{_count(s['nominal_lost'], s['seeds'])} | "
                      f"{_f(s['nominal_median'])} [{_f(s['nominal_min'])}, {_f(s['nominal_max'])}] | {s['mc_runs']} | "
-                     f"{success} | {_f(s['mc_median'])} | {_f(s['mc_p90'])} |")
+                     f"{_count(s['mc_lost'], s['mc_runs'])} | {_rate(s['mc_success'])} | {_f(s['mc_median'])} | "
+                     f"{_f(s['mc_p90'])} |")
     if any(s["mc_runs"] for s in summary):
         lines += ["", "Every cell under the Monte Carlo perturbations: median [10th, 90th percentile] of the "
                   "successful runs.", "",

@@ -36,8 +36,8 @@ COLUMNS: dict[str, str] = {
     "optimizer": "string", "seed": "int64", "evaluation": "int64", "mc_seed": "int64",
     **{name: ("int64" if name == "delay_steps" else "float64")
        for p in PERTURBATIONS for name in ((f"{p}_left", f"{p}_right") if p in PER_WHEEL else (p,))},
-    "diverged": "bool", **{f"{c}_{w}": "float64" for w in WINDOWS for c in CELLS}, "max_wheel_speed": "float64",
-    "wall_time_s": "float64", "fpid_version": "string", "error": "string",
+    "diverged": "bool", "lost": "bool", **{f"{c}_{w}": "float64" for w in WINDOWS for c in CELLS},
+    "max_wheel_speed": "float64", "max_position_error": "float64", "wall_time_s": "float64", "fpid_version": "string", "error": "string",
 }
 
 
@@ -96,21 +96,24 @@ def plan(spec: StudySpec) -> list[tuple[TuneTask, list[MonteCarloTask]]]:
     return out
 
 
-def _metrics_of(diverged: Any, metrics: Any) -> dict[str, Any]:
-    row: dict[str, Any] = {"diverged": bool(diverged)}
+def _metrics_of(diverged: Any, lost: Any, metrics: Any) -> dict[str, Any]:
+    row: dict[str, Any] = {"diverged": bool(diverged), "lost": bool(lost)}
     for w in WINDOWS:
         for c in CELLS:
             row[f"{c}_{w}"] = float(metrics[w][c])
     row["max_wheel_speed"] = float(metrics["after_first_update"]["max_wheel_speed"])
+    # The whole run's peak, as the lost verdict reads it.
+    row["max_position_error"] = float(metrics["all_samples"]["max_position_error"])
     return row
 
 
 def _metrics(res: Any) -> dict[str, Any]:
-    return _metrics_of(res.diverged, res.metrics)
+    return _metrics_of(res.diverged, res.lost, res.metrics)
 
 
 def _empty_metrics() -> dict[str, Any]:
-    return {"diverged": None, **{f"{c}_{w}": math.nan for w in WINDOWS for c in CELLS}, "max_wheel_speed": math.nan}
+    return {"diverged": None, "lost": None, **{f"{c}_{w}": math.nan for w in WINDOWS for c in CELLS},
+            "max_wheel_speed": math.nan, "max_position_error": math.nan}
 
 
 def _perturbation_columns(p: dict[str, Any]) -> dict[str, Any]:
@@ -217,8 +220,8 @@ def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | 
             batch = simulate_batch(ref, controller, [cases[i][0] for i in runs], [cases[i][1] for i in runs],
                                    [cases[i][2] for i in runs], threads=spec.threads)
             for j, i in enumerate(runs):
-                metrics[i] = _metrics_of(batch.diverged[j], {w: {k: v[j] for k, v in batch.metrics[w].items()}
-                                                             for w in WINDOWS})
+                metrics[i] = _metrics_of(batch.diverged[j], batch.lost[j],
+                                         {w: {k: v[j] for k, v in batch.metrics[w].items()} for w in WINDOWS})
         except Exception as exc:  # the core refused the batch as a whole
             errors.update((i, _error(exc)) for i in runs)
     share = (time.perf_counter() - t0) / max(1, m.count)

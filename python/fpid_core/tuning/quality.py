@@ -1,5 +1,5 @@
-"""The quality check after tuning: does the result diverge, saturate, chatter, or track clearly worse than
-a small Kanayama baseline tuned on the same scenarios? Each finding is one sentence, issued as a
+"""The quality check after tuning: does the result diverge, lose the path, saturate, chatter, or track clearly
+worse than a small Kanayama baseline tuned on the same scenarios? Each finding is one sentence, issued as a
 ``UserWarning`` and kept in ``result.warnings``."""
 
 from __future__ import annotations
@@ -8,7 +8,9 @@ import dataclasses
 import warnings as _warnings
 from typing import Any
 
-from ..rollout.simulate import simulate
+import math
+
+from ..rollout.simulate import LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE, simulate
 from . import recipes as _recipes
 from .recipes import Recipe
 from .result import TuneResult
@@ -39,8 +41,24 @@ def _mse_path(scenarios: list, sims: list, window: str) -> float:
     return float(sum(sc.weight * sim.metrics[window]["mse_path"] for sc, sim in zip(scenarios, sims)))
 
 
+def lost_reason(sim: Any) -> str:
+    """Why a lost, not diverged rollout (of :func:`~fpid_core.simulate` with the default thresholds) is lost: how far
+    its position error grew, and its runaway commands, whichever count."""
+    m = sim.metrics["all_samples"]
+    grown = m["max_position_error"] - math.hypot(sim.error[0, 0], sim.error[0, 1])
+    why = []
+    if grown > LOST_DISTANCE:
+        why.append(f"its position error reaches {m['max_position_error']:.3g} m, {grown:.3g} m above the start's "
+                   f"(> {LOST_DISTANCE:g} m)")
+    if m["over_limit_commands"] > LOST_COMMAND_SHARE * m["samples"]:
+        why.append(f"{m['over_limit_commands'] / m['samples']:.0%} of its commands exceed {LOST_COMMAND_FACTOR:g} x "
+                   f"the wheel-speed limit (peak {m['max_wheel_speed']:.3g} m/s)")
+    return " and ".join(why)
+
+
 def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]:
-    """The result's problems, one sentence each: divergence, saturation, chatter, worse than the baseline."""
+    """The result's problems, one sentence each: divergence, a lost path, saturation, chatter, worse than the
+    baseline."""
     from .tuner import tune
 
     rob, scenarios, ctrl = result.robot(), result.scenarios(), result.controller()
@@ -53,6 +71,8 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
         if sim.diverged:
             out.append(f"{name} diverged on {label!r} at sample {sim.diverged_at}")
             continue
+        if sim.lost:
+            out.append(f"{name} loses the path on {label!r}: {lost_reason(sim)}")
         m = sim.metrics[window]
         if rob.wheel_speed_limit is not None and m["saturated_fraction"] > SATURATION_SHARE:
             out.append(

@@ -56,8 +56,8 @@ struct Metrics {
 // Why these defaults, measured on the 560 rollouts of docs/results.json (20 held-out seeds, 3 robots, both paths
 // and cases; docs/protocol.md has the table): the runs that track grow their position error by at most 0.29 m
 // above the start's (one that spun in place for 40 s and came back: 0.47 m), those that lose the path by 1.4 m
-// or more; on the limited robots a tracking run commands more than 5x the limit in at most 1 sample, and 35 of
-// the 36 lost ones in more than 5 % of theirs. The error is counted from the start's own and no transient is
+// or more; on the limited robots a tracking run commands more than 5x the limit in at most 1 sample, and each
+// of the 36 lost ones in 5.5 % of its samples or more. The error is counted from the start's own and no transient is
 // skipped: a start 1 m off the path is not lost for starting there, and a run that swings 1.6 m away in its
 // first 3 s and comes back has lost the path. The command test catches a run winding up before its position
 // has drifted (a short run); the share lets a start's few-sample spike pass.
