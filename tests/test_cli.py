@@ -39,6 +39,7 @@ def test_simulate_from_a_configuration(tmp_path, capsys):
     assert "MSE x" in capsys.readouterr().out
     data = json.loads((tmp_path / "o" / "simulation.json").read_text())
     assert set(data["runs"]["infinity"]["metrics"]) == {"after_first_update", "all_samples"}
+    assert isinstance(data["runs"]["infinity"]["lost"], bool)
     assert (tmp_path / "o" / "infinity_path.png").stat().st_size > 0
 
 

@@ -46,6 +46,9 @@ def print_metrics(title: str, result: Any) -> None:
     print(title)
     if result.diverged:
         print(f"  diverged at sample {result.diverged_at}")
+    elif result.lost:
+        print(f"  LOST the path: position error up to {result.metrics['all_samples']['max_position_error']:.3g} m "
+              f"(docs/protocol.md, \"Lost runs\")")
     for window in WINDOWS:
         m = result.metrics[window]
         print(

@@ -45,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
         "runs": {name: {"initial_pose": sc.reference.initial_pose if sc.initial_pose is None else sc.initial_pose,
                         "disturbance": sc.disturbance or "none", "weight": sc.weight,
                         "diverged": runs[name].diverged, "diverged_at": runs[name].diverged_at,
+                        "lost": runs[name].lost,
                         "metrics": runs[name].metrics}
                  for name, sc in scenarios},
     }
