@@ -60,6 +60,12 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
     for (std::size_t s = 0; s < scenarios.size(); ++s) {
         const Scenario& sc = scenarios[s];
         validate(sc.reference, robot.dt);
+        if (sc.robot) {
+            validate(*sc.robot);
+            if (sc.robot->dt != robot.dt)
+                fail("a scenario's robot must have the population robot's dt = " + num(robot.dt) + ", got " +
+                     num(sc.robot->dt));
+        }
         validate(sc.disturbance, sc.reference.size());
         validate_pose(sc.initial_pose, "initial_pose");
         if (!(std::isfinite(sc.weight) && sc.weight >= 0))
@@ -106,7 +112,8 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
             for (std::size_t s = 0; s < n_sc; ++s) {
                 const Scenario& sc = scenarios[s];
                 if (sc.weight == 0 && !outcomes) continue;
-                const SimResult r = detail::run_rollout(sc.reference, *ctrl, robot, sc.initial_pose, sc.disturbance, sim);
+                const SimResult r = detail::run_rollout(sc.reference, *ctrl, sc.robot ? *sc.robot : robot, sc.initial_pose,
+                                                        sc.disturbance, sim);
                 if (outcomes) {
                     const WindowMetrics& m = r.metrics.all_samples;
                     (*outcomes)[i * n_sc + s] = {r.diverged, r.lost, m.max_position_error, m.over_limit_commands};
