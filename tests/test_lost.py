@@ -144,7 +144,8 @@ def _committed_results():
     from fpid_core._io import decode_nonfinite
     from fpid_core.paper import protocol as P
 
-    path = Path(__file__).resolve().parents[1] / "docs" / "results.json"
+    # fpid 0.2's held-out run (the nominal-trained fuzzy PID of issue 24), kept as it was written.
+    path = Path(__file__).resolve().parents[1] / "docs" / "archive" / "results-0.2.json"
     return P.upgrade(decode_nonfinite(json.loads(path.read_text())))
 
 

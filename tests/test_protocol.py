@@ -48,7 +48,7 @@ def test_bad_seed_ranges_name_the_value(text, match):
         ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.5    #", "peak reference wheel"),
         ('infinity = "fuzzy_pid_coupled"', 'infinity = "fuzzy"', "controllers.infinity"),
         ('primary = "randomised"', 'primary = "both"', "training.primary"),
-        ("n = 4\nweight = 0.5", "n = 4\nweight = -0.5", r"conditions: conditions.weight must be >= 0.0, got -0.5"),
+        ("n = 4\nweight = 0.25", "n = 4\nweight = -0.5", r"conditions: conditions.weight must be >= 0.0, got -0.5"),
         ("slip = [0.0, 0.05]", "slip = [0.05, 0.0]", r"conditions: conditions.slip is empty"),
         ("disturbance_amplitude = [0.0, 0.1]", "disturbance_amplitude = [0.0, 2.0]",
          r"robot\[0\] \(limited\): conditions.disturbance_amplitude must stay below the robot's wheel_speed_limit"),
@@ -115,10 +115,10 @@ def test_stored_gains_resimulate_to_the_stored_cells_bit_for_bit(quick):
     with pytest.raises(ValueError, match="schema"):
         P.verify(other)
     # Each case records whether it lost the path; verify checks that too, and a file without it still verifies.
-    case = loaded["runs"]["0"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]
+    case = loaded["runs"]["0"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]
     assert isinstance(case["lost"], bool)
     flipped = copy.deepcopy(loaded)
-    flipped["runs"]["0"]["limited"]["star"]["fuzzy_pid_ff/nominal"]["cases"]["star"]["lost"] = not case["lost"]
+    flipped["runs"]["0"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]["lost"] = not case["lost"]
     with pytest.raises(ValueError, match=f"case star: stored lost = {not case['lost']}"):
         P.verify(flipped)
     unrecorded = copy.deepcopy(loaded)
@@ -156,7 +156,9 @@ def test_summary_statistics_over_seeds(quick):
     paper = res["paper"]["star"]["mse_x"]
     for seed, factor in (("0", 0.5), ("1", 2.0), ("2", 0.25)):
         run = copy.deepcopy(quick["runs"]["0"])
-        run["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]["after_first_update"]["mse_x"] = factor * paper
+        case = run["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]
+        case["after_first_update"]["mse_x"] = factor * paper
+        case["lost"] = False  # a quick run's controller may lose the path; a lost seed never beats the paper
         res["runs"][seed] = run
     cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["mse_x"]
     assert cell["seeds"] == 3

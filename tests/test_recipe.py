@@ -110,7 +110,7 @@ SHORT = circle(1.0, 0.2, duration=10.0)
 
 def test_warning_fires_on_a_bad_setup_and_is_saved(tmp_path):
     # The paper recipe at a tiny budget: no feed-forward, 24 free gains, 8 evaluations.
-    with pytest.warns(UserWarning, match="chatters|clearly worse|loses the path") as caught:
+    with pytest.warns(UserWarning, match="chatters|clearly worse|loses the path|converge") as caught:
         bad = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False)
     assert bad.warnings and [str(w.message) for w in caught] == list(bad.warnings)
     assert any("Kanayama baseline" in w for w in bad.warnings)
