@@ -47,6 +47,11 @@ void register_robot(py::module_& m) {
         .def_readwrite("noise_seed", &RobotParams::noise_seed)
         .def("validate", [](const RobotParams& p) { fpid::validate(p); });
 
+    // The readings' names in the core's order: the Python layer checks and lists them from here.
+    py::list integrations;
+    for (const auto& e : fpid_py::kIntegration) integrations.append(e.first);
+    m.attr("INTEGRATIONS") = py::tuple(integrations);
+
     m.def(
         "robot_step",
         [](const RobotParams& p, const py::handle& pose, double v_left, double v_right) {

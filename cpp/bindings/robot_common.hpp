@@ -12,7 +12,8 @@ namespace fpid_py {
 inline const std::pair<const char*, fpid::WheelSign> kWheelSign[] = {{"left_minus_right", fpid::WheelSign::left_minus_right},
                                                                       {"standard", fpid::WheelSign::standard}};
 inline const std::pair<const char*, fpid::Integration> kIntegration[] = {{"heading_first", fpid::Integration::heading_first},
-                                                                         {"euler", fpid::Integration::euler}};
+                                                                         {"euler", fpid::Integration::euler},
+                                                                         {"exact", fpid::Integration::exact}};
 inline const std::pair<const char*, fpid::ErrorFrame> kErrorFrame[] = {{"robot", fpid::ErrorFrame::robot},
                                                                         {"global", fpid::ErrorFrame::global}};
 

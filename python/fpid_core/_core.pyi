@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'Kanayama', 'LinearPID', 'LowerMF', 'MembershipFunction', 'ParameterMap', 'PopulationCost', 'RobotParams', 'Rule', 'Type2Engine', 'Type2Spec', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'lower_membership', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'simulate_runs', 'snorm', 'tnorm', 'wrap_angle']
+__all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'INTEGRATIONS', 'Kanayama', 'LinearPID', 'LowerMF', 'MembershipFunction', 'ParameterMap', 'PopulationCost', 'RobotParams', 'Rule', 'Type2Engine', 'Type2Spec', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'lower_membership', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'simulate_runs', 'snorm', 'tnorm', 'wrap_angle']
 class MembershipFunction:
     name: str
     type: str
@@ -412,4 +412,5 @@ def tnorm(name: str, a: typing.SupportsFloat | typing.SupportsIndex, b: typing.S
     ...
 def wrap_angle(angle: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     ...
+INTEGRATIONS: tuple = ('heading_first', 'euler', 'exact')
 __version__: str = '0.2.0'

@@ -28,7 +28,14 @@ double sign_of(WheelSign s) { return s == WheelSign::left_minus_right ? 1.0 : -1
 }  // namespace
 
 const char* to_string(WheelSign s) { return s == WheelSign::left_minus_right ? "left_minus_right" : "standard"; }
-const char* to_string(Integration i) { return i == Integration::heading_first ? "heading_first" : "euler"; }
+const char* to_string(Integration i) {
+    switch (i) {
+        case Integration::heading_first: return "heading_first";
+        case Integration::euler: return "euler";
+        case Integration::exact: return "exact";
+    }
+    return "?";
+}
 
 WheelSpeeds wheels_from_body(double v, double omega, double half_track, WheelSign sign) {
     const double d = sign_of(sign) * half_track * omega;
@@ -70,8 +77,21 @@ Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
     const double dtheta = sign_of(params.wheel_sign) * (w.left - w.right) * params.dt /
                           (2.0 * params.half_track * params.half_track_scale);
     const double theta = p.theta + dtheta;
-    const double along = params.integration == Integration::heading_first ? theta : p.theta;
-    return {p.x + v * std::cos(along) * params.dt, p.y + v * std::sin(along) * params.dt, theta};
+    // `speed` is the speed along the chord; heading_first and euler keep the operations of 0.2 bit for bit.
+    double along = p.theta, speed = v;
+    switch (params.integration) {
+        case Integration::heading_first: along = theta; break;
+        case Integration::euler: break;
+        case Integration::exact: {
+            // The chord of the arc points half the turn ahead and is sin(h) / h of the arc's length. sin(h) / h
+            // has no cancellation at small h (sin(h) rounds to h below 1e-8), so only h = 0 needs its own value.
+            const double h = 0.5 * dtheta;
+            along = p.theta + h;
+            if (h != 0.0) speed *= std::sin(h) / h;
+            break;
+        }
+    }
+    return {p.x + speed * std::cos(along) * params.dt, p.y + speed * std::sin(along) * params.dt, theta};
 }
 
 namespace {

@@ -11,7 +11,8 @@ import numpy as np
 from .. import _checks, _core, _libm, _names
 
 WHEEL_SIGNS = ("left_minus_right", "standard")
-INTEGRATIONS = ("heading_first", "euler")
+#: The readings of Eq. 19-21 (docs/conventions.md), as the core names them.
+INTEGRATIONS: tuple[str, ...] = tuple(_core.INTEGRATIONS)
 
 
 def _number(name: str, value: Any) -> float:
@@ -56,7 +57,8 @@ class Robot:
 
     ``theta += s (vL - vR) dt / (2 L)``, then ``x += (vL + vR)/2 cos(theta) dt`` and
     ``y += (vL + vR)/2 sin(theta) dt`` with the new heading (``integration="heading_first"``; ``"euler"`` uses
-    the old one), ``s = +1`` for ``wheel_sign="left_minus_right"`` and ``s = -1`` for ``"standard"``.
+    the old one; ``"exact"`` drives the arc), ``s = +1`` for ``wheel_sign="left_minus_right"`` and ``s = -1``
+    for ``"standard"``.
 
     Parameters
     ----------
@@ -70,11 +72,14 @@ class Robot:
         ``"left_minus_right"`` (default) turns with ``vL - vR`` as the paper writes it (Eq. 10, 21);
         ``"standard"`` with ``vR - vL``. (0.1 spelled the first ``"paper"``; still accepted, with a warning.)
         Controllers that think in (v, omega) map to wheels through the same convention.
-    integration : {"heading_first", "euler"}, optional
-        Order of the updates in one step. ``"heading_first"`` (default; 0.1: ``"paper"``) reads Eq. 19-21 as printed: the heading
+    integration : {"heading_first", "euler", "exact"}, optional
+        How one step is integrated. ``"heading_first"`` (default; 0.1: ``"paper"``) reads Eq. 19-21 as printed: the heading
         ``theta(k)`` is updated first and ``x(k)``, ``y(k)`` move along it (semi-implicit Euler); only then can
         a robot follow the chord headings of Eq. 36/39 and the positions at once, as Table 2's MSEs require.
-        ``"euler"`` is explicit forward Euler, moving along the heading at the start of the step.
+        ``"euler"`` is explicit forward Euler, moving along the heading at the start of the step. ``"exact"``
+        (not the paper's) is the arc a robot drives holding its wheel speeds over the step (zero-order hold):
+        the position moves ``v dt sin(h)/h`` along ``theta + h``, ``h = omega dt / 2``. A path's references are
+        consistent with one reading (:meth:`fpid_core.trajectories.Reference.consistent`).
     wheel_speed_limit : float or None, optional
         Saturation of each wheel's speed [m/s]; None (default) = no limit.
     wheel_accel_limit : float or None, optional

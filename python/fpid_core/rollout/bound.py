@@ -118,6 +118,10 @@ def _limit(name: str, value: Any) -> float:
 
 
 def _plant(robot: Robot) -> _Plant:
+    if robot.integration not in ("heading_first", "euler"):
+        # The closed-form Jacobian below is that of the two Euler readings; the arc's would need its own.
+        raise ValueError(f"open_loop_bound models integration heading_first and euler; got robot.integration="
+                         f"{robot.integration!r}")
     return _Plant(
         dt=robot.dt,
         half_track=robot.half_track * robot.half_track_scale,  # the plant's true track

@@ -1,12 +1,14 @@
 // Differential-drive kinematics (Mohamed & Abbas, Eq. 19-21) and the actuation/sensing options around it.
 // Units: positions [m], headings [rad], wheel linear speeds [m/s], dt [s].
 //
-// One step of integrate() on the wheel speeds vL, vR actually applied:
-//   theta' = theta + s (vL - vR) dt / (2 L),  x' = x + 0.5 (vL + vR) cos(phi) dt,  y' = y + 0.5 (vL + vR) sin(phi) dt
+// One step of integrate() on the wheel speeds vL, vR actually applied, v = 0.5 (vL + vR):
+//   theta' = theta + s (vL - vR) dt / (2 L),  x' = x + v c cos(phi) dt,  y' = y + v c sin(phi) dt
 // with s = +1 for WheelSign::left_minus_right (the paper's sign: the robot turns with vL - vR) and s = -1 for the standard one. The
-// heading phi the robot moves along is set by RobotParams::integration:
-//   Integration::heading_first  phi = theta'  heading first, Eq. 19-21 in the order printed (the default);
-//   Integration::euler  phi = theta   explicit forward Euler, the heading at the start of the step.
+// heading phi the robot moves along, and the factor c, are set by RobotParams::integration:
+//   Integration::heading_first  phi = theta', c = 1  heading first, Eq. 19-21 in the order printed (the default);
+//   Integration::euler  phi = theta, c = 1   explicit forward Euler, the heading at the start of the step;
+//   Integration::exact  phi = (theta + theta') / 2, c = sin(h) / h with h = (theta' - theta) / 2: the chord of the
+//                       arc a robot drives holding vL, vR constant over dt (zero-order hold), exact for the model.
 // Before integration the commanded speeds pass the actuation chain of RobotParams (delay, wheel acceleration
 // and speed limits, slip, radius mismatch, additive disturbance); the controller may see a noisy pose.
 #pragma once
@@ -24,7 +26,9 @@ enum class WheelSign { left_minus_right, standard };
 //        (semi-implicit Euler). Only under this reading can a robot follow the chord headings of Eq. 36/39 and
 //        the positions at once, which Table 2's 1e-6 MSEs need.
 // euler: explicit forward Euler, position along theta(k-1), the heading at the start of the step.
-enum class Integration { heading_first, euler };
+// exact: not the paper's; the continuous-time model integrated exactly under a zero-order hold of the wheel
+//        speeds, so a constant command drives the circle of radius v / omega it stands for.
+enum class Integration { heading_first, euler, exact };
 
 const char* to_string(WheelSign s);
 const char* to_string(Integration i);
@@ -86,7 +90,8 @@ struct RobotParams {
 void validate(const RobotParams& p);
 
 // One step of Eq. 19-21 over params.dt [s] with the wheel speeds actually applied [m/s] (after the actuation
-// chain), in params.integration's order: heading first (paper) or explicit Euler (euler); see the top of this file.
+// chain), in params.integration's reading: heading first (paper), explicit Euler or the exact arc; see the top of
+// this file.
 Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
 
 // The actuation chain before the disturbance: delay is handled by the caller, this does the rate limit
