@@ -157,7 +157,8 @@ def test_omega_closed_form_values():
 @pytest.mark.parametrize("clockwise", [False, True])
 def test_circle_closed_form(clockwise):
     radius, speed, dt = 0.8, 0.4, 0.1
-    ref = tr.circle(radius, speed, dt, duration=40.0, center=(1.0, -2.0), start_angle=0.3, clockwise=clockwise)
+    ref = tr.circle(radius, speed, dt, duration=40.0, center=(1.0, -2.0), start_angle=0.3, clockwise=clockwise,
+                    integration=None)
     sign = -1.0 if clockwise else 1.0
     rate = sign * speed / radius
     np.testing.assert_allclose(ref.v, speed, rtol=1e-13)
@@ -168,7 +169,8 @@ def test_circle_closed_form(clockwise):
     # 40 s at 0.5 rad/s is 20 rad: the heading crosses +-pi three times and must stay the straight line
     # phi +- pi/2.
     np.testing.assert_allclose(ref.theta, phi + sign * math.pi / 2, atol=1e-12)
-    chord = tr.circle(radius, speed, dt, 40.0, (1.0, -2.0), start_angle=0.3, clockwise=clockwise, heading="chord")
+    chord = tr.circle(radius, speed, dt, 40.0, (1.0, -2.0), start_angle=0.3, clockwise=clockwise, heading="chord",
+                      integration=None)
     # The chord of a circle lags the tangent by exactly half the swept angle.
     np.testing.assert_allclose(chord.theta[1:], ref.theta[1:] - rate * dt / 2, atol=1e-12)
 
@@ -189,10 +191,10 @@ def test_line_closed_form():
 
 
 def test_lissajous_is_the_paper_path():
-    ours = tr.lissajous(0.75, 1.0, 0.01, 0.02, 0.0, 0.1, 100.0, (0.75, 0.0), heading="chord")
+    ours = tr.lissajous(0.75, 1.0, 0.01, 0.02, 0.0, 0.1, 100.0, (0.75, 0.0), heading="chord", integration=None)
     paper = tr.infinity()
     np.testing.assert_array_equal(ours.as_array(), paper.as_array())
-    shifted = tr.lissajous(1.0, 1.0, 0.1, 0.2, phase=0.5, dt=0.1, duration=10.0)
+    shifted = tr.lissajous(1.0, 1.0, 0.1, 0.2, phase=0.5, dt=0.1, duration=10.0, integration=None)
     np.testing.assert_allclose(shifted.x, np.sin(TWO_PI * 0.1 * shifted.t + 0.5), atol=1e-14)
     assert -math.pi < shifted.theta[0] <= math.pi
 
@@ -200,8 +202,8 @@ def test_lissajous_is_the_paper_path():
 # -- user paths --------------------------------------------------------------------------------------------
 def test_from_samples_recovers_circle():
     radius, speed, dt = 1.0, 0.5, 0.1
-    exact = tr.circle(radius, speed, dt, duration=30.0)
-    ref = tr.from_samples(exact.t, exact.x, exact.y)
+    exact = tr.circle(radius, speed, dt, duration=30.0, integration=None)
+    ref = tr.from_samples(exact.t, exact.x, exact.y, integration=None)
     # np.gradient: the central difference of a sinusoid of angular rate w shrinks it by sin(wh)/(wh),
     # about (wh)^2/6; the one-sided second-order end formula errs by up to (wh)^2/3.
     wh = speed / radius * dt
@@ -223,7 +225,7 @@ def test_from_samples_uneven_times_recovers_infinity():
     d2 = np.column_stack([-0.75 * w**2 * np.sin(w * t), -4 * w**2 * np.sin(2 * w * t)])
     v = np.hypot(*d1.T)
     omega = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / v**2
-    ref = tr.from_samples(t, p[:, 0], p[:, 1])
+    ref = tr.from_samples(t, p[:, 0], p[:, 1], integration=None)
     assert ref.dt is None
     # The uneven 3-point derivative errs by h_left h_right / 6 * p''' at each interior sample.
     h = np.diff(t)
@@ -270,7 +272,7 @@ WAYPOINTS = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0], [3.5, 2.5]
 @pytest.mark.parametrize("bc", ["natural", "not-a-knot"])
 def test_from_waypoints_passes_through_and_keeps_speed(bc):
     speed, dt = 0.2, 0.1
-    ref = tr.from_waypoints(WAYPOINTS, speed, dt, bc=bc)
+    ref = tr.from_waypoints(WAYPOINTS, speed, dt, bc=bc, integration=None)
     ds = speed * dt
     np.testing.assert_array_equal(ref.v, speed)
     assert ref.dt == pytest.approx(dt)
@@ -299,7 +301,7 @@ def test_from_waypoints_on_a_circle_recovers_curvature():
     radius, speed = 2.0, 0.3
     ang = np.linspace(0.0, 1.5 * math.pi, 40)
     pts = np.column_stack([radius * np.cos(ang), radius * np.sin(ang)])
-    ref = tr.from_waypoints(pts, speed, dt=0.1)
+    ref = tr.from_waypoints(pts, speed, dt=0.1, integration=None)
     middle = slice(len(ref) // 4, 3 * len(ref) // 4)
     # Spline curvature converges as O(h^2) in the waypoint spacing h (here h / r = 0.12).
     h = radius * (ang[1] - ang[0])
@@ -313,7 +315,8 @@ def test_from_waypoints_two_points_is_a_line():
     ref = tr.from_waypoints([[0.0, 0.0], [3.0, 4.0]], speed=0.5, dt=0.1)
     assert len(ref) == 101  # 5 m at 0.05 m per step
     np.testing.assert_allclose(ref.theta, math.atan2(4.0, 3.0), atol=1e-14)
-    np.testing.assert_allclose(ref.omega, 0.0, atol=1e-14)
+    # The heading is each chord's angle, rounded: omega is that rounding over dt.
+    np.testing.assert_allclose(ref.omega, 0.0, atol=1e-12)
     np.testing.assert_allclose(ref.x, 0.6 * 0.5 * ref.t, atol=1e-13)
 
 
@@ -474,7 +477,7 @@ def test_from_array_validation():
         (lambda: tr.lissajous(0.0, 0.0, 0.1, 0.1), ValueError, r"speed vanishes at t\[0\]"),
         # 10 Hz sampled at 10 Hz: every sample is the same point.
         (
-            lambda: tr.lissajous(1.0, 1.0, 10.0, 10.0, phase=1.0, heading="chord"),
+            lambda: tr.lissajous(1.0, 1.0, 10.0, 10.0, phase=1.0, heading="chord", integration=None),
             ValueError,
             "samples 0 and 1 coincide",
         ),

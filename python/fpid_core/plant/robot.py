@@ -73,9 +73,10 @@ class Robot:
         ``"standard"`` with ``vR - vL``. (0.1 spelled the first ``"paper"``; still accepted, with a warning.)
         Controllers that think in (v, omega) map to wheels through the same convention.
     integration : {"heading_first", "euler", "exact"}, optional
-        How one step is integrated. ``"heading_first"`` (default; 0.1: ``"paper"``) reads Eq. 19-21 as printed: the heading
-        ``theta(k)`` is updated first and ``x(k)``, ``y(k)`` move along it (semi-implicit Euler); only then can
-        a robot follow the chord headings of Eq. 36/39 and the positions at once, as Table 2's MSEs require.
+        How one step is integrated. ``"heading_first"`` (default; 0.1: ``"paper"``) reads Eq. 19-21 as printed:
+        the heading ``theta(k)`` is updated first and ``x(k)``, ``y(k)`` move along it (semi-implicit Euler);
+        only then can a robot follow the chord headings of Eq. 36/39 and the positions at once, as Table 2's
+        MSEs require.
         ``"euler"`` is explicit forward Euler, moving along the heading at the start of the step. ``"exact"``
         (not the paper's) is the arc a robot drives holding its wheel speeds over the step (zero-order hold):
         the position moves ``v dt sin(h)/h`` along ``theta + h``, ``h = omega dt / 2``. A path's references are

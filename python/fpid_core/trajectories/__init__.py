@@ -8,11 +8,16 @@ Conventions
 - Time grids are ``t = k dt`` for ``k = 0..floor(duration / dt)``: the paper's infinity at dt = 0.1 has
   1001 samples.
 - Headings are unwrapped (continuous). ``heading="chord"`` is the paper's Eq. 36/39, the angle of the
-  chord from the previous sample, with sample 0 taking the chord to sample 1; ``heading="tangent"`` is
-  the analytic ``atan2(y', x')``. The paper's paths default to ``"chord"``, the generic ones to
-  ``"tangent"``. Heading errors must be wrapped to (-pi, pi] by whoever compares headings.
-- ``v`` and ``omega`` are analytic for built-in paths and the spline of :func:`from_waypoints`, finite
-  differences for :func:`from_samples`.
+  chord from the previous sample, with sample 0 taking the chord to sample 1 (the heading-first consistent
+  heading); ``heading="tangent"`` is the analytic ``atan2(y', x')``. With ``integration=None`` the paper's
+  paths default to ``"chord"``, the generic ones to ``"tangent"``. Heading errors must be wrapped to
+  (-pi, pi] by whoever compares headings.
+- ``integration=`` (every builder) and :meth:`Reference.consistent`: headings, ``v`` and ``omega`` a robot of
+  that integration reading follows exactly by pure feed-forward (docs/conventions.md, "Three readings, and
+  consistent references"). Circle, line, Lissajous, waypoints and samples default to ``"heading_first"``,
+  the default robot's; the paper's infinity and star to None, their published samples.
+- With ``integration=None``, ``v`` and ``omega`` are analytic for built-in paths and the spline of
+  :func:`from_waypoints`, finite differences for :func:`from_samples`.
 - Start poses: :data:`PAPER_START` (nominal runs) and :data:`ROBUST_START` (robustness runs), e.g.
   ``star(initial_pose=ROBUST_START["star"])``.
 """

@@ -1,7 +1,10 @@
 """Built-in reference paths: the paper's infinity and star (Eq. 34-39), Lissajous curves, circles, lines.
 
-All of them are analytic: ``v`` and ``omega`` come from exact first and second derivatives,
-``v = sqrt(x'^2 + y'^2)`` and ``omega = (x' y'' - y' x'') / v^2``.
+Positions are the curves' own samples. With ``integration=None`` so are the rest: ``v`` and ``omega`` come from
+exact first and second derivatives, ``v = sqrt(x'^2 + y'^2)`` and ``omega = (x' y'' - y' x'') / v^2``, and the
+heading is the tangent or the chord (``heading=``). With a reading (``integration="heading_first"``, the
+default of the generic paths) headings, ``v`` and ``omega`` are those a robot of that reading follows exactly
+(:meth:`Reference.consistent`). The paper's paths keep their published samples unless asked.
 """
 
 from __future__ import annotations
@@ -13,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _libm
-from .reference import Reference
+from .consistency import heading_branch, headings, integration_reading
+from .reference import Reference, made_for
 
 HEADINGS = ("chord", "tangent")
 
@@ -29,25 +33,27 @@ ROBUST_START = MappingProxyType({"infinity": (0.69, -0.02, math.pi / 2), "star":
 _STANDSTILL = 1e-10
 
 
-def _heading_branch(theta: np.ndarray, near: float | None) -> np.ndarray:
-    """Shift an unwrapped heading by the multiple of 2 pi that puts ``theta[0]`` closest to ``near``."""
-    if near is None:
-        return theta
-    return theta + 2.0 * math.pi * round((near - theta[0]) / (2.0 * math.pi))
-
-
 def _from_derivatives(
     where: str,
     t: np.ndarray,
     pos: tuple[np.ndarray, np.ndarray],
     vel: tuple[np.ndarray, np.ndarray],
     acc: tuple[np.ndarray, np.ndarray],
-    heading: str,
+    heading: str | None,
+    default_heading: str,
+    integration: str | None,
     branch: float | None,
     initial_pose: Any,
     name: str,
 ) -> Reference:
-    _checks.choice("heading", heading, HEADINGS)
+    integration = integration_reading(integration, optional=True)
+    # Eq. 36/39's chord is the heading-first heading, so asking for both is consistent.
+    if integration is not None and heading is not None and (heading, integration) != ("chord", "heading_first"):
+        raise ValueError(
+            f"{where}: heading={heading!r} chooses the heading of the curve's own samples, with integration=None; "
+            f"integration={integration!r} derives the headings itself"
+        )
+    heading = _checks.choice("heading", default_heading if heading is None else heading, HEADINGS)
     (x, y), (dx, dy), (ddx, ddy) = pos, vel, acc
     v = _libm.hypot(dx, dy)
     top = float(np.max(v))
@@ -59,25 +65,24 @@ def _from_derivatives(
             "are undefined there; change the parameters or the time grid"
         )
     omega = (dx * ddy - dy * ddx) / v**2
-    if heading == "tangent":
-        theta = np.unwrap(_libm.arctan2(dy, dx))
-    else:
-        # Eq. 36/39: theta[n] = atan2(y[n] - y[n-1], x[n] - x[n-1]), a backward chord. Sample 0 has no
-        # predecessor and takes the chord to sample 1, so theta[0] == theta[1].
-        ddx_, ddy_ = np.diff(x), np.diff(y)
+    if heading == "chord" or integration is not None:
         # A chord far shorter than the top speed times the step (e.g. a period equal to dt) is rounding
         # noise, and its angle would be arbitrary.
-        flat = np.flatnonzero(_libm.hypot(ddx_, ddy_) <= _STANDSTILL * top * np.diff(t))
+        flat = np.flatnonzero(_libm.hypot(np.diff(x), np.diff(y)) <= _STANDSTILL * top * np.diff(t))
         if flat.size:
             k = int(flat[0])
             raise ValueError(
                 f"{where}: samples {k} and {k + 1} coincide (to rounding), so the chord heading is undefined; "
                 "the path may be aliased by the time step"
             )
-        chord = _libm.arctan2(ddy_, ddx_)
-        theta = np.unwrap(np.concatenate([chord[:1], chord]))
-    theta = _heading_branch(theta, branch)
-    return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name)
+    if heading == "tangent" or integration is not None:
+        theta = heading_branch(np.unwrap(_libm.arctan2(dy, dx)), branch)
+    else:
+        # Eq. 36/39: theta[n] = atan2(y[n] - y[n-1], x[n] - x[n-1]), a backward chord; sample 0 takes the chord
+        # to sample 1. It is the heading a robot integrating heading first follows (consistency.py).
+        theta = headings(t, x, y, "heading_first", branch)
+    # With a reading, the tangent heading only carries the branch.
+    return made_for(Reference(t, x, y, theta, v, omega, name=name), integration, initial_pose)
 
 
 def _lissajous(
@@ -90,7 +95,9 @@ def _lissajous(
     dt: Any,
     duration: Any,
     center: Any,
-    heading: str,
+    heading: str | None,
+    default_heading: str,
+    integration: str | None,
     branch: float | None,
     initial_pose: Any,
     name: str,
@@ -109,6 +116,8 @@ def _lissajous(
         (ax * wx * cxs, ay * wy * cys),
         (-ax * wx**2 * sx, -ay * wy**2 * sy),
         heading,
+        default_heading,
+        integration,
         branch,
         initial_pose,
         name,
@@ -125,7 +134,8 @@ def lissajous(
     duration: float = 100.0,
     center: Any = (0.0, 0.0),
     *,
-    heading: str = "tangent",
+    heading: str | None = None,
+    integration: str | None = "heading_first",
     initial_pose: Any = None,
     name: str = "lissajous",
 ) -> Reference:
@@ -145,10 +155,17 @@ def lissajous(
         In [s]; the grid is ``t = k dt``, ``k = 0..floor(duration / dt)``.
     center : (float, float)
         ``(cx, cy)`` in [m].
-    heading : {"tangent", "chord"}
-        ``"tangent"``: the analytic ``atan2(y', x')``. ``"chord"``: the paper's Eq. 36, the angle of the
-        chord from the previous sample (sample 0 takes the chord to sample 1). Either way unwrapped,
+    heading : {"tangent", "chord"}, optional
+        With ``integration=None`` (``"chord"`` also with ``"heading_first"``, whose heading it is).
+        ``"tangent"`` (default): the analytic ``atan2(y', x')``. ``"chord"``: the paper's Eq. 36, the angle of
+        the chord from the previous sample (sample 0 takes the chord to sample 1). Either way unwrapped,
         starting on the principal branch ``theta[0]`` in (-pi, pi].
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        The reading of the robot (:class:`~fpid_core.Robot`) the reference is made for: headings, ``v`` and
+        ``omega`` are those its ideal robot follows exactly by pure feed-forward, landing on every sample
+        (:meth:`Reference.consistent`). Default ``"heading_first"``, the default robot's. None (``"none"`` in
+        a TOML file): the curve's own heading (``heading=``) and analytic ``v``, ``omega`` (the columns of
+        fpid 0.2), which only the tangent circle under ``"exact"`` follows exactly.
     initial_pose : (float, float, float), optional
         Suggested start pose; default the first reference pose.
     name : str
@@ -160,11 +177,17 @@ def lissajous(
         If the speed vanishes at a sample (e.g. the turning points of ``fx == fy, phase == 0``), where
         heading and omega are undefined.
     """
-    return _lissajous("lissajous", ax, ay, fx, fy, phase, dt, duration, center, heading, None, initial_pose, name)
+    return _lissajous("lissajous", ax, ay, fx, fy, phase, dt, duration, center, heading, "tangent", integration,
+                      None, initial_pose, name)
 
 
 def infinity(
-    dt: float = 0.1, duration: float = 100.0, heading: str = "chord", *, initial_pose: Any = None
+    dt: float = 0.1,
+    duration: float = 100.0,
+    heading: str | None = None,
+    *,
+    integration: str | None = None,
+    initial_pose: Any = None,
 ) -> Reference:
     """The paper's infinity path, Eq. 34-36: ``x = 0.75 + 0.75 sin(2 pi t/100)``, ``y = sin(4 pi t/100)``.
 
@@ -174,22 +197,32 @@ def infinity(
         Time step in [s]; the paper's is 0.1 (1001 samples over 100 s).
     duration : float
         In [s]; one lap is 100 s.
-    heading : {"chord", "tangent"}
+    heading : {"chord", "tangent"}, optional
         ``"chord"`` (default) is Eq. 36; see :func:`lissajous`. The unwrapped heading starts near the
         paper's start heading 0: ``theta[0]`` is about 1.21 rad, so the paper's start pose has a 1.21 rad
         heading error, which its Table 2 includes.
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        See :func:`lissajous`; default None, the paper's samples (chord heading, analytic ``v`` and
+        ``omega``). ``"heading_first"`` keeps these headings and replaces ``v``, ``omega``.
     initial_pose : (float, float, float), optional
         Default ``PAPER_START["infinity"] = (0.75, 0, 0)``; ``ROBUST_START["infinity"]`` is the
         robustness test's.
     """
     start = PAPER_START["infinity"] if initial_pose is None else initial_pose
     return _lissajous(
-        "infinity", 0.75, 1.0, 1.0 / 100.0, 2.0 / 100.0, 0.0, dt, duration, (0.75, 0.0), heading,
-        PAPER_START["infinity"][2], start, "infinity",
+        "infinity", 0.75, 1.0, 1.0 / 100.0, 2.0 / 100.0, 0.0, dt, duration, (0.75, 0.0), heading, "chord",
+        integration, PAPER_START["infinity"][2], start, "infinity",
     )  # fmt: skip
 
 
-def star(dt: float = 0.1, duration: float = 60.0, heading: str = "chord", *, initial_pose: Any = None) -> Reference:
+def star(
+    dt: float = 0.1,
+    duration: float = 60.0,
+    heading: str | None = None,
+    *,
+    integration: str | None = None,
+    initial_pose: Any = None,
+) -> Reference:
     """The paper's star path, Eq. 37-39: ``x = -2.5 sin(2 pi t/30)``, ``y = 2.5 sin(2 pi t/20)``.
 
     Parameters
@@ -198,8 +231,10 @@ def star(dt: float = 0.1, duration: float = 60.0, heading: str = "chord", *, ini
         Time step in [s]; the paper's is 0.1.
     duration : float
         In [s]; the curve closes after 60 s.
-    heading : {"chord", "tangent"}
+    heading : {"chord", "tangent"}, optional
         ``"chord"`` (default) is Eq. 39; see :func:`lissajous`.
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        See :func:`infinity`.
     initial_pose : (float, float, float), optional
         Default ``PAPER_START["star"] = (0, 0, -4.1243)``; ``ROBUST_START["star"]`` is the robustness
         test's.
@@ -213,8 +248,8 @@ def star(dt: float = 0.1, duration: float = 60.0, heading: str = "chord", *, ini
     """
     start = PAPER_START["star"] if initial_pose is None else initial_pose
     return _lissajous(
-        "star", -2.5, 2.5, 1.0 / 30.0, 1.0 / 20.0, 0.0, dt, duration, (0.0, 0.0), heading,
-        PAPER_START["star"][2], start, "star",
+        "star", -2.5, 2.5, 1.0 / 30.0, 1.0 / 20.0, 0.0, dt, duration, (0.0, 0.0), heading, "chord",
+        integration, PAPER_START["star"][2], start, "star",
     )  # fmt: skip
 
 
@@ -227,11 +262,17 @@ def circle(
     *,
     start_angle: float = 0.0,
     clockwise: bool = False,
-    heading: str = "tangent",
+    heading: str | None = None,
+    integration: str | None = "heading_first",
     initial_pose: Any = None,
     name: str = "circle",
 ) -> Reference:
-    """A circle driven forwards at constant ``speed``: ``v = speed``, ``omega = +-speed / radius``.
+    """A circle driven forwards at constant ``speed``, turning at ``omega = +-speed / radius``.
+
+    With ``integration=None``, ``v = speed``, ``omega = +-speed / radius`` and the tangent heading: these are
+    consistent with ``integration="exact"`` as they are. The default, ``"heading_first"``, gives the heading of
+    the chord (half a step behind the tangent), ``v`` the chord's length per step (``2 radius sin(omega dt / 2)
+    / dt``) and the same ``omega`` (but 0 at sample 0, whose heading is the first chord's too).
 
     Parameters
     ----------
@@ -249,8 +290,11 @@ def circle(
         Polar angle of the start point about the centre in [rad]; 0 starts at ``center + (radius, 0)``.
     clockwise : bool
         Direction of travel; counter-clockwise (positive omega) by default.
-    heading : {"tangent", "chord"}
-        See :func:`lissajous`. The chord heading lags the tangent by ``omega dt / 2``.
+    heading : {"tangent", "chord"}, optional
+        With ``integration=None`` only; see :func:`lissajous`. The chord heading lags the tangent by
+        ``omega dt / 2``.
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        See :func:`lissajous`.
     initial_pose, name
         See :func:`lissajous`.
     """
@@ -273,6 +317,8 @@ def circle(
         (-radius * rate * s, radius * rate * c),
         (-radius * rate**2 * c, -radius * rate**2 * s),
         heading,
+        "tangent",
+        integration,
         None,
         initial_pose,
         name,
@@ -286,6 +332,7 @@ def line(
     dt: float = 0.1,
     duration: float = 10.0,
     *,
+    integration: str | None = "heading_first",
     initial_pose: Any = None,
     name: str = "line",
 ) -> Reference:
@@ -301,9 +348,13 @@ def line(
         In [m/s], > 0.
     dt, duration : float
         Time step and duration in [s].
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        Accepted for every path alike (see :func:`lissajous`): a line that never turns is consistent with
+        every reading as it is, so the columns do not depend on it.
     initial_pose, name
         See :func:`lissajous`.
     """
+    integration_reading(integration, optional=True)
     x0, y0 = _checks.pose("start", start, size=2)
     angle = _checks.number("heading", heading)
     speed = _checks.positive("speed", speed)

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _limits
+from . import consistency
 from .spline import CubicSpline
 
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
@@ -20,6 +21,13 @@ def _frozen(arr: np.ndarray) -> np.ndarray:
 
 def _rebuild(t, x, y, theta, v, omega, initial_pose, name, waypoints=None):  # type: ignore[no-untyped-def]
     return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name, waypoints=waypoints)
+
+
+def made_for(ref: Reference, integration: str | None, initial_pose: Any) -> Reference:
+    """A builder's result: ``ref`` consistent with ``integration`` (as it is for None), then its start pose."""
+    if integration is not None:
+        ref = ref.consistent(integration)
+    return ref if initial_pose is None else ref.with_initial_pose(initial_pose)
 
 
 class Reference:
@@ -220,6 +228,51 @@ class Reference:
             self._t, self._x, self._y, self._theta, self._v, self._omega, initial_pose=pose, name=self._name,
             waypoints=self._waypoints,
         )
+
+    def consistent(self, integration: str = "heading_first") -> Reference:
+        """A copy whose headings, ``v`` and ``omega`` a robot integrating by ``integration`` follows exactly.
+
+        Pure feed-forward of the copy's ``(v_k, omega_k)`` on the ideal :class:`~fpid_core.Robot` of that
+        reading, from the first reference pose, lands on every later sample (x, y and heading) up to rounding.
+        The positions and times are kept; the headings are derived from the positions (docs/conventions.md,
+        "Consistent references"), on the branch of this reference's ``theta[0]``:
+
+        - ``"heading_first"``: ``theta[k+1]`` is the direction of the chord from sample k to k+1 (the paper's
+          Eq. 36/39; ``theta[0] = theta[1]``), ``v[k]`` the chord's length over the step;
+        - ``"euler"``: ``theta[k]`` is that chord's direction (``theta[N] = theta[N-1]``), ``v[k]`` its length
+          over the step;
+        - ``"exact"``: ``theta[k+1] = 2 phi_k - theta[k]`` (``phi_k`` the chord's direction), so the arc tangent to
+          ``theta[k]`` passes through both samples; ``theta[0]`` is the tangent of the circle through the first
+          three samples and ``v[k]`` the arc's length over the step.
+
+        In each, ``omega[k] = (theta[k+1] - theta[k]) / (t[k+1] - t[k])``; the last sample repeats the last
+        step's speeds. A start pose set apart from the path is kept; one on the first sample (the default)
+        moves with that sample's new heading.
+
+        Parameters
+        ----------
+        integration : {"heading_first", "euler", "exact"}
+            The reading of the robot that will follow the reference (:class:`~fpid_core.Robot`).
+
+        Raises
+        ------
+        ValueError
+            If ``integration`` is not a reading, or the path never moves (no chord has a direction).
+
+        Notes
+        -----
+        Under ``"exact"`` each heading is fixed by the one before it and the two positions, and an error in a
+        heading comes back with the opposite sign one step later without dying out: on noisy samples the
+        headings zig-zag. Smooth such samples first, or use one of the Euler readings, whose headings are
+        those of single chords.
+        """
+        integration = consistency.integration_reading(integration)
+        theta = consistency.headings(self._t, self._x, self._y, integration, near=float(self._theta[0]))
+        v, omega = consistency.speeds(self._t, self._x, self._y, theta, integration)
+        start = (self._x[0], self._y[0], self._theta[0])
+        pose = None if tuple(self._initial_pose) == start else self._initial_pose
+        return Reference(self._t, self._x, self._y, theta, v, omega, initial_pose=pose, name=self._name,
+                         waypoints=self._waypoints)
 
     def resample(self, dt: Any) -> Reference:
         """Resample onto the even grid ``t[0] + k dt``, ``k = 0..floor(duration / dt)``.

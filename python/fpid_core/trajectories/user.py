@@ -9,21 +9,12 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _io, _libm
-from .reference import Reference
+from .consistency import fill_standstill, headings, integration_reading, speeds
+from .reference import Reference, made_for
 from .spline import BOUNDARY_CONDITIONS, CubicSpline
 
 # Below this fraction of the top speed a sample counts as a standstill (see from_samples).
 _STANDSTILL = 1e-10
-
-
-def _fill_standstill(theta: np.ndarray, moving: np.ndarray) -> np.ndarray:
-    """Give every standing sample the heading of the nearest earlier moving sample (the first moving one
-    for a standstill at the start)."""
-    idx = np.where(moving, np.arange(theta.size), -1)
-    idx = np.maximum.accumulate(idx)
-    first = int(np.flatnonzero(moving)[0])
-    idx[idx < 0] = first
-    return theta[idx]
 
 
 def from_samples(
@@ -34,27 +25,37 @@ def from_samples(
     v: Any = None,
     omega: Any = None,
     *,
+    integration: str | None = "heading_first",
     initial_pose: Any = None,
     name: str = "samples",
 ) -> Reference:
-    """A reference from sampled positions, deriving the missing columns by finite differences.
+    """A reference from sampled positions, deriving the missing columns.
 
-    Derivatives are ``np.gradient`` with second-order central differences inside and second-order
-    one-sided ones at the ends (first order when there are only 2 samples); ``t`` may be uneven.
+    By default the derived columns are those the robot of ``integration`` follows exactly
+    (:meth:`Reference.consistent`); with ``integration=None`` they are finite differences, ``np.gradient``
+    with second-order central differences inside and second-order one-sided ones at the ends (first order
+    when there are only 2 samples). ``t`` may be uneven.
 
     Parameters
     ----------
     t, x, y : array_like, shape (N+1,)
         Times in [s] (strictly increasing) and positions in [m].
     theta : array_like, optional
-        Heading in [rad]; unwrapped if given. Default ``atan2(y', x')``, unwrapped; where the path stands
-        still (speed below 1e-10 of its top speed) the heading is held from the previous moving sample
-        (the first moving sample's, at the start).
+        Heading in [rad]; unwrapped if given. Default: the consistent heading, which drives forwards (with
+        ``integration=None``: ``atan2(y', x')``, unwrapped). Where the path stands still (a chord, or with
+        None a speed, below 1e-10 of the largest) the heading is held from the previous moving sample (the
+        first moving sample's, at the start).
     v : array_like, optional
-        Linear speed in [m/s]. Default the velocity along the heading, ``x' cos(theta) + y' sin(theta)``:
-        the speed when theta is derived, negative where a given heading points backwards.
+        Linear speed in [m/s]. Default the velocity along the direction each step moves in: the chord's
+        component along it per step (with None, ``x' cos(theta) + y' sin(theta)``); the speed when theta is
+        derived, negative where a given heading points backwards.
     omega : array_like, optional
-        Angular speed in [rad/s]. Default ``d theta / dt`` of the (unwrapped) heading.
+        Angular speed in [rad/s]. Default the heading's change over each step (with None, ``d theta / dt``
+        of the unwrapped heading).
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        The reading of the robot the derived columns are for; see :func:`~fpid_core.trajectories.lissajous`.
+        Given columns are kept: with a given theta the derived ``v``, ``omega`` follow it exactly and the positions as closely
+        as that heading allows.
     initial_pose, name
         See :class:`Reference`.
 
@@ -63,6 +64,7 @@ def from_samples(
     ValueError
         As :class:`Reference`, and if theta has to be derived from a path that never moves.
     """
+    integration = integration_reading(integration, optional=True)
     t_arr = _checks.column("t", t)
     if t_arr.size < 2:
         raise ValueError(f"t needs at least 2 samples, got {t_arr.size}")
@@ -75,6 +77,8 @@ def from_samples(
         if arr.size != t_arr.size:
             raise ValueError(f"{field} has length {arr.size}, expected {t_arr.size} (the length of t)")
         cols[field] = arr
+    if integration is not None:
+        return _consistent_samples(t_arr, cols, integration, initial_pose, name)
     order = 2 if t_arr.size >= 3 else 1
     dx = np.gradient(cols["x"], t_arr, edge_order=order)
     dy = np.gradient(cols["y"], t_arr, edge_order=order)
@@ -86,12 +90,27 @@ def from_samples(
         moving = speed > _STANDSTILL * top
         if top == 0.0 or not moving.any():
             raise ValueError("cannot derive theta: the path never moves; pass theta explicitly")
-        heading = np.unwrap(_fill_standstill(_libm.arctan2(dy, dx), moving))
+        heading = np.unwrap(fill_standstill(_libm.arctan2(dy, dx), moving))
     speed_along = cols["v"] if "v" in cols else dx * _libm.cos(heading) + dy * _libm.sin(heading)
     rate = cols["omega"] if "omega" in cols else np.gradient(heading, t_arr, edge_order=order)
     return Reference(
         t_arr, cols["x"], cols["y"], heading, speed_along, rate, initial_pose=initial_pose, name=name
     )
+
+
+def _consistent_samples(t: np.ndarray, cols: dict[str, np.ndarray], integration: str, initial_pose: Any,
+                        name: str) -> Reference:
+    x, y = cols["x"], cols["y"]
+    if "theta" in cols:
+        heading = np.unwrap(cols["theta"])
+    else:
+        try:
+            heading = headings(t, x, y, integration, near=None)
+        except ValueError:  # the only refusal of finite positions
+            raise ValueError("cannot derive theta: the path never moves; pass theta explicitly") from None
+    v, omega = speeds(t, x, y, heading, integration)
+    return Reference(t, x, y, heading, cols.get("v", v), cols.get("omega", omega), initial_pose=initial_pose,
+                     name=name)
 
 
 # Gauss-Legendre rule for the arc-length integrals: exact for polynomials of degree 9, and |p'(u)| of a
@@ -114,14 +133,16 @@ def from_waypoints(
     dt: float = 0.1,
     *,
     bc: str = "natural",
+    integration: str | None = "heading_first",
     initial_pose: Any = None,
     name: str = "waypoints",
 ) -> Reference:
     """A smooth (C2) path through waypoints, driven at constant ``speed``.
 
     The path is a cubic spline in ``x(u), y(u)`` with ``u`` the cumulative chord length between
-    waypoints. It is sampled at equal arc-length steps ``speed * dt``, so ``t = s / speed`` and
-    ``v = speed``; heading and omega come from the spline's analytic derivatives,
+    waypoints. It is sampled at equal arc-length steps ``speed * dt``, so ``t = s / speed``. By default
+    heading, ``v`` and ``omega`` are those the robot of ``integration`` follows exactly
+    (:meth:`Reference.consistent`); with ``integration=None`` they are the spline's own: ``v = speed``,
     ``theta = atan2(y_u, x_u)`` (unwrapped) and ``omega = speed * (x_u y_uu - y_u x_uu) / |p_u|^3``.
 
     Parameters
@@ -135,6 +156,8 @@ def from_waypoints(
     bc : {"natural", "not-a-knot"}
         Spline end conditions (see :class:`CubicSpline`). ``"natural"`` makes the curvature, so omega,
         zero at both ends.
+    integration : {"heading_first", "euler", "exact"} or None, optional
+        See :func:`~fpid_core.trajectories.lissajous`.
     initial_pose : (float, float, float), optional
         Default the first reference pose: the first waypoint, facing along the path.
     name : str
@@ -152,6 +175,7 @@ def from_waypoints(
         If ``points`` is not (M, 2) with M >= 2 and finite, two consecutive waypoints coincide, the path
         is shorter than one step, or the spline has a cusp (zero tangent), where heading is undefined.
     """
+    integration = integration_reading(integration, optional=True)
     pts = _checks.float_array("points", points)
     if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
         raise ValueError(f"points must have shape (M, 2) with M >= 2, got {pts.shape}")
@@ -197,10 +221,8 @@ def from_waypoints(
     theta = np.unwrap(_libm.arctan2(d1[:, 1], d1[:, 0]))
     omega = speed * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / norm**3
     t = np.arange(steps + 1) * dt
-    return Reference(
-        t, p[:, 0], p[:, 1], theta, np.full(t.size, speed), omega, initial_pose=initial_pose, name=name,
-        waypoints=pts,
-    )
+    ref = Reference(t, p[:, 0], p[:, 1], theta, np.full(t.size, speed), omega, name=name, waypoints=pts)
+    return made_for(ref, integration, initial_pose)
 
 
 def read_sample_columns(path: str | os.PathLike) -> list[np.ndarray]:
