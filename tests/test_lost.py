@@ -14,7 +14,9 @@ import pytest
 from fpid_core import PID, Kanayama, PopulationCost, Robot, Scenario, evaluate_population, simulate, simulate_batch
 from fpid_core.trajectories import circle
 
-CIRCLE = circle(1.0, 0.2, duration=20.0)
+# The analytic columns (integration=None) drift a few mm from the path under feed-forward: enough error for
+# wrong-signed gains to amplify into a lost path (the consistent circle would keep them exactly on it).
+CIRCLE = circle(1.0, 0.2, duration=20.0, integration=None)
 IDLE = PID(np.zeros(18))  # no feedback, no feed-forward: the robot stays where it starts while the reference moves
 LIMITED = Robot(wheel_speed_limit=1.5)
 

@@ -91,15 +91,10 @@ def test_default_recipe_tracks_every_hidden_path(tuned):
     assert result.recipe.name == "default" and result.settings["controller"]["feedforward"]
 
 
-def test_the_offset_start_is_recovered_too(tuned, request):
+def test_the_offset_start_is_recovered_too(tuned):
+    # fpid 0.2's default (no lateral coupling, nominal and one offset start only) left the lemniscate at 2.22 cm
+    # from this start at seed 0 once the user paths were made consistent; the coupled structure recovers it.
     name, ref, result = tuned
-    if name == "lemniscate":
-        # Since the user paths are consistent with the robot (issue 24) the nominal start tracks to 0.00 cm on
-        # every hidden path (0.57-0.92 cm before), but seed 0's search on the lemniscate ends in a worse optimum
-        # (cost 1.13e-3; seeds 1-3: 1.01e-3 - 1.02e-3) whose lateral loop recovers the offset start to 2.22 cm
-        # (seeds 1-3: 1.05, 0.57, 0.50; before: 0.86, 1.09, 0.71, 1.53 for seeds 0-3). The fuzzy PID's weak
-        # lateral loop is issue 24's lateral-convergence item; strict, so fixing it shows here.
-        request.applymarker(pytest.mark.xfail(strict=True, reason="seed 0's weak lateral loop (issue 24)"))
     offset = result.scenarios()[1]
     assert "offset start" in offset.reference.name
     sim = fpid_core.simulate(offset.reference, result.controller(), result.robot(), initial_pose=offset.initial_pose)

@@ -2,12 +2,14 @@
 lateral gain of the coupled controllers, each compared on the limited robot of the protocol.
 
 For each candidate setting the protocol (``fpid_core.paper.protocol``) is run on the design seeds with the
-primary robot only, the fuzzy PID and the Kanayama baseline both in the randomised training, and the table
+primary robot only on every design seed, the fuzzy PID and the Kanayama baseline both in the randomised
+training, and the table
 gives, over the seeds: the cells (of 12) where the fuzzy PID's median is at most Kanayama's, the worst ratio
 of any cell and seed to the larger of the paper's value and the open-loop bound (the bound is above the
 paper's value in the cells no controller can reach on this robot), and the runs whose position MSE passes
 0.01 m^2 (a 10 cm RMS error: the path is lost). Run it as ``python tools/holds_design.py`` (about 15 s per setting and seed on 2 cores), or
-``--quick`` for a smoke run; ``--out FILE`` writes the rows as JSON.
+``--quick`` for a smoke run (about 3 minutes in all on 2 quiet cores); it writes ``docs/holds_design.json`` (``--out`` elsewhere), which
+``tools/render_readme.py`` renders into docs/holds.md.
 """
 
 from __future__ import annotations
@@ -18,8 +20,15 @@ import json
 import statistics
 import sys
 import time
+from pathlib import Path
 
+import numpy as np
+
+import fpid_core
 from fpid_core.paper import protocol
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from report import machine_info  # noqa: E402  (what every measurement records of the machine)
 
 CELLS = ("mse_x", "mse_y", "mse_theta")
 WINDOW = "after_first_update"
@@ -27,12 +36,12 @@ FUZZY, BASELINE = "fuzzy_pid_coupled/randomised", "kanayama/randomised"
 # (label, changes to the protocol's [conditions], lateral gain of the coupled controllers)
 CANDIDATES = [
     ("nominal only", {"n": 0}, 3.0),
+    ("n=4 w=0.05", {"n": 4, "weight": 0.05}, 3.0),
     ("n=4 w=0.1", {"n": 4, "weight": 0.1}, 3.0),
     ("n=4 w=0.25", {"n": 4, "weight": 0.25}, 3.0),
-    ("n=4 w=0.5", {"n": 4, "weight": 0.5}, 3.0),
-    ("n=2 w=0.5", {"n": 2, "weight": 0.5}, 3.0),
-    ("n=4 w=0.25 k=1.5", {"n": 4, "weight": 0.25}, 1.5),
-    ("n=4 w=0.25 k=6", {"n": 4, "weight": 0.25}, 6.0),
+    ("n=8 w=0.05", {"n": 8, "weight": 0.05}, 3.0),
+    ("n=4 w=0.1 k=1.5", {"n": 4, "weight": 0.1}, 1.5),
+    ("n=4 w=0.1 k=6", {"n": 4, "weight": 0.1}, 6.0),
 ]
 
 
@@ -68,10 +77,12 @@ def _run(proto: dict, seed: int, quick: bool) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--out")
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "docs" / "holds_design.json"))
     args = ap.parse_args()
+    machine = machine_info()  # before any work: the load it starts under
+    t_start = time.perf_counter()
     proto0 = protocol.load_protocol()
-    seeds = proto0["seeds"]["design"][:3]
+    seeds = proto0["seeds"]["design"]
     paper = protocol.tuner_config(proto0)["paper_tables"]
     bounds = protocol.shipped_bounds(proto0).get("limited", {})
     rows = []
@@ -98,9 +109,13 @@ def main() -> int:
         rows.append(row)
         print(f"{label:20s} not worse in {not_worse:2d}/12  worst {worst:10.3g}x  lost {lost}  "
               f"({row['seconds']:.0f} s)", flush=True)
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as f:
-            json.dump({"seeds": seeds, "rows": rows}, f, indent=1)
+    if args.quick:
+        return 0
+    record = {"seeds": seeds, "rows": rows, "machine": {**machine, "fpid": fpid_core.__version__,
+                                                        "numpy": np.__version__,
+                                                        "total_seconds": time.perf_counter() - t_start}}
+    Path(args.out).write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {args.out}")
     return 0
 
 

@@ -29,6 +29,10 @@ Regions:
     In ``docs/type2.md``: type-1 against interval type-2 fuzzy PID on the paper's robustness cases, held-out
     seeds only, from ``docs/type2_compare.json`` (written by ``tools/type2_compare.py``).
 
+``holds-design``
+    In ``docs/holds.md``: the randomised family's weight and size and the lateral gain compared on the design
+    seeds, from ``docs/holds_design.json`` (written by ``tools/holds_design.py``).
+
 ``fis-tuning``
     In ``docs/fis_tuning.md``: closed-loop tuning of the gains alone against the gains with the FLC's sets, per
     cell and seed, from ``docs/fis_tuning.json`` (written by ``tools/fis_tuning_study.py``).
@@ -253,6 +257,23 @@ def render_type2_compare(record: dict[str, Any], rep: ModuleType) -> str:
             + "\n")
 
 
+# -- a controller that holds: the design choices ------------------------------------------------------------
+def render_holds_design(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``holds-design`` region of docs/holds.md from ``docs/holds_design.json`` (tools/holds_design.py)."""
+    m = record["machine"]
+    load = m.get("load_average_start")
+    rows = [[r["setting"], f"{r['not_worse_than_kanayama']} of 12", f"{r['worst_ratio']:.3g}x", str(r["lost"])]
+            for r in record["rows"]]
+    return (f"Design seeds {record['seeds']}, the limited robot, the protocol's stages; run {m['date_utc']} on "
+            f"{m.get('cpu', NOT_RECORDED)}, load average {rep.fmt_load(load) if load else NOT_RECORDED} at the start, "
+            f"{m['total_seconds'] / 60:.1f} min in all; fpid {m['fpid']}, numpy {m['numpy']}. "
+            "Source: `docs/holds_design.json`.\n\n"
+            + rep.md_table(["setting (conditions, lateral gain k [1/m] = 3 unless named)",
+                            "cells where the coupled fuzzy PID's median <= Kanayama's", "worst cell / max(paper, bound)",
+                            "runs with position MSE > 0.01 m^2"], rows)
+            + "\n")
+
+
 # -- closed-loop tuning of the fuzzy system ------------------------------------------------------------------
 _CELL_LABEL = {"mse_x": "x", "mse_y": "y", "mse_theta": "θ"}
 
@@ -355,7 +376,8 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "fit-quality": from_json("docs/fit_quality.json", render_fit_quality),
             "fis-tuning": from_json("docs/fis_tuning.json", render_fis_tuning),
             "engine-speed": from_json("bench/raw/engine.json", lambda r, rep: render_engine_speed(r, rep, root)),
-            "type2-compare": from_json("docs/type2_compare.json", render_type2_compare)}
+            "type2-compare": from_json("docs/type2_compare.json", render_type2_compare),
+            "holds-design": from_json("docs/holds_design.json", render_holds_design)}
 
 
 def render(text: str, regions: dict[str, Callable[[], str | None]]) -> str:

@@ -116,6 +116,7 @@ def _shipped() -> dict[str, Any]:
         "name": exp["name"],
         "dt": exp["dt"],
         "heading": exp["heading"],
+        "integration": exp.get("integration"),
         "windows": list(exp["windows"]),
         "paper_tables": copy.deepcopy(PAPER_TABLES),
         "cases": cases,
@@ -151,7 +152,7 @@ def _fail(where: str, msg: str) -> None:
 #: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table.
 SETTING_KEYS = ("description", "parametrization", "bounds", "cost", "stages", "quick_stages")
 SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights", "window", "cell_scale", "smoothness", "divergence_cost",
-                     "runaway_bound")
+                     "runaway_bound", "lost_cost")
 
 
 def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
@@ -246,6 +247,7 @@ def setting_recipe(name: str, setting: Mapping[str, Any], quick: bool = False) -
         smoothness=cost.get("smoothness", 0.0),
         divergence_cost=cost.get("divergence_cost", math.inf),
         runaway_bound=cost.get("runaway_bound", 1e6),
+        lost_cost=cost.get("lost_cost"),
     )
 
 
@@ -260,9 +262,10 @@ def _setting_message(message: str, quick: bool) -> str:
 
 
 def path_reference(config: Mapping[str, Any], path: str) -> Any:
-    """The reference of ``path`` ("infinity" or "star") at the configuration's ``dt`` and ``heading``."""
+    """The reference of ``path`` ("infinity" or "star") at the configuration's ``dt``, ``heading`` and
+    ``integration`` (the reading its v, omega are made consistent with; None: the analytic derivatives)."""
     builder = {"infinity": trajectories.infinity, "star": trajectories.star}[path]
-    return builder(dt=config["dt"], heading=config.get("heading", "chord"))
+    return builder(dt=config["dt"], heading=config.get("heading", "chord"), integration=config.get("integration"))
 
 
 def case_disturbance(d: Any) -> Any:
@@ -341,6 +344,7 @@ def tune_path(
         window=recipe.window,
         divergence_cost=float(recipe.divergence_cost),
         runaway_bound=float(recipe.runaway_bound),
+        lost_cost=recipe.lost_cost,
         cell_scale=recipe.cell_scale,
         tunable=tunable,
     )

@@ -37,7 +37,7 @@ import numpy as np
 from . import experiments as _exp
 from .. import _io, _names
 from . import published as _paper
-from ..plant.robot import Robot
+from ..plant.robot import INTEGRATIONS, Robot
 from ..tuning.conditions import Conditions
 from ..tuning.staged import derived_seed
 
@@ -58,7 +58,9 @@ _DRAWN = {"randomised"}
 # The run index of derived_seed that seeds the conditions' draws (no variant has this many runs).
 _DRAW_RUN = 99
 _ROBOT_KEYS = {"name", "label", "integration", "wheel_speed_limit", "wheel_accel_limit"}
-_TOP_KEYS = {"seeds", "robot", "controllers", "training", "cost", "tuning", "conditions"}
+_TOP_KEYS = {"seeds", "robot", "controllers", "training", "cost", "tuning", "conditions", "reference"}
+# Sections a protocol may leave out: a results file written before they existed ran without them.
+_OPTIONAL_KEYS = {"conditions", "reference"}
 
 
 # ---------------------------------------------------------------------------------------------- protocol
@@ -82,9 +84,14 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     for key in proto:
         if key not in _TOP_KEYS:
             _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")
-    for key in _TOP_KEYS - {"conditions"}:
+    for key in _TOP_KEYS - _OPTIONAL_KEYS:
         if key not in proto:
             _fail(key, "missing")
+    ref = proto.get("reference", {})
+    if set(ref) - {"integration"}:
+        _fail(f"reference.{sorted(set(ref) - {'integration'})[0]}", "unknown key; use integration")
+    if ref.get("integration") not in (None, *INTEGRATIONS):
+        _fail("reference.integration", f"must be one of {', '.join(INTEGRATIONS)}, got {ref.get('integration')!r}")
     try:
         family = Conditions.of(proto.get("conditions"))
     except (TypeError, ValueError) as e:
@@ -215,6 +222,8 @@ def tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
     # The smoothness is in units of each case's reference total variation: run_seed passes it per case.
     setting["cost"].update(proto["cost"])
     cfg["setting"] = name
+    # The reading the paths' v, omega are consistent with; None (a protocol of fpid 0.2): the analytic ones.
+    cfg["integration"] = proto.get("reference", {}).get("integration")
     return cfg
 
 
@@ -460,10 +469,12 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         ``lost``: how many seeds lost the path in that case, None when the results do not record it; a lost
         seed never counts as beating the paper, and the median is over every seed, lost ones included),
         ``commands[robot][case][variant] -> {metric: median}``, and ``headline[robot]`` for the primary
-        variants: ``{cells: 12, median_beats, all_seeds_beat, out_of_reach, within_2x_bound, lost}``
+        variants: ``{cells: 12, median_beats, all_seeds_beat, out_of_reach, within_2x_bound, lost, versus}``
         (``out_of_reach``: cells whose open-loop bound is not below the paper's value; ``within_2x_bound``:
         how many of those the median comes within twice the bound of; ``lost``: ``{case: seeds lost}`` for the
-        cases where any seed lost the path, None when not recorded).
+        cases where any seed lost the path, None when not recorded; ``versus``: per baseline variant
+        ``{not_worse, worse: [[case, cell, median / baseline's median], ...]}``, the primary controller's medians
+        next to the baseline's of the same training).
     """
     proto = results["protocol"]
     paper = results["paper"]
@@ -519,8 +530,30 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                         elif n_lost:
                             counted["lost"][case] = n_lost
                     commands[rname][case][key] = {m: _median([r[m] for r in recs]) for m in _COMMAND_METRICS}
+        counted["versus"] = _versus_baselines(proto, rname, cells[rname])
         headline[rname] = counted
     return {"cells": cells, "commands": commands, "headline": headline, "seeds": len(seeds)}
+
+
+def _versus_baselines(proto: Mapping[str, Any], robot: str, cells: Mapping[str, Any]) -> dict[str, Any]:
+    # The primary fpid controller next to each baseline of the same training, robot, cost and budget, cell by
+    # cell at the median: how many cells it is at least as good in, and every cell where it is worse.
+    primary = proto["training"]["primary"]
+    out: dict[str, Any] = {}
+    for base in proto["controllers"].get("baselines", []):
+        bkey = variant_key(base, primary)
+        not_worse, worse = 0, []
+        for path, roles in _exp.DEFAULT["paths"].items():
+            mine = variant_key(proto["controllers"][path], primary)
+            for case in (roles["nominal"], roles["robust"]):
+                for cell in CELLS:
+                    a, b = cells[case][mine][cell]["median"], cells[case][bkey][cell]["median"]
+                    if a <= b:
+                        not_worse += 1
+                    else:
+                        worse.append([case, cell, a / b if b > 0 else math.inf])
+        out[bkey] = {"not_worse": not_worse, "worse": worse}
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- verify

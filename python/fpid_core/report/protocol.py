@@ -26,14 +26,28 @@ def differences(proto: Mapping) -> str:
     plan = " then ".join(f"{st['optimizer']} {st['n']} x {st['generations']}" for st in stages)
     scale = "the sum of the log ratios of the MSE cells to the paper's" if proto["cost"].get("cell_scale") == "log" \
         else "the sum of the MSE cells in units of the paper's"
+    from ..paper import experiments as _exp  # the controllers' structure: experiments.toml
+
+    spec = _exp.DEFAULT["controllers"].get(proto["controllers"]["infinity"], {})
+    structure = ""
+    if spec.get("anti_windup", "none") != "none":
+        structure += f"anti-windup ({spec['anti_windup']}) against the robot's wheel limits; "
+    if spec.get("lateral_gain"):
+        structure += f"a heading reference theta_r + atan({spec['lateral_gain']:g} e2) that steers a lateral error out; "
+    conditions = proto.get("conditions") or {}
+    training = ""
+    if proto["training"]["primary"] == "randomised" and conditions.get("n"):
+        training = (f", over the nominal case and {conditions['n']} scenarios drawn per seed (offset starts, wheel "
+                    f"disturbances, delay, mismatch, slip; weight {conditions.get('weight', 1.0):g} each), a lost "
+                    "run costing as much as a diverged one")
     return f"""\
 > **How fpid's tuned controller differs from the paper's.** Same FLC (Table 1, 7 Gaussian sets, min/max/
 > centroid on 101 points) and the same six PI+PD blocks, but: errors in the robot frame (the paper's global
 > ex, ey cannot steer once the heading sweeps all directions); feed-forward of the reference wheel speeds;
-> the gains of the L and R blocks of each loop mirrored (12 searched instead of 24) in log-scaled bounds
+> {structure}the gains of the L and R blocks of each loop mirrored (12 searched instead of 24) in log-scaled bounds
 > from the linearised gains; {plan} ({budget:,} evaluations, firefly on bound-normalised distances, PSO in a
 > box shrunk around the firefly's best) instead of the paper's firefly 20 x 1000; a cost of {scale} plus
-> {proto['cost']['smoothness']:g} x the commands' total variation over the reference's. The paper-literal setting
+> {proto['cost']['smoothness']:g} x the commands' total variation over the reference's{training}. The paper-literal setting
 > (`fpid reproduce --setting literal`) keeps the paper's choices."""
 
 
@@ -86,7 +100,21 @@ def headline_line(results: Mapping, robot: Mapping) -> str:
         text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot (open-loop "
                  f"bound above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
                  "the bound")
-    return text + "; " + lost_text(h.get("lost"), n) + "."
+    return text + "; " + lost_text(h.get("lost"), n) + "." + versus_text(h.get("versus"), h["cells"])
+
+
+def versus_text(versus: Mapping | None, cells: int) -> str:
+    """The primary controller next to each baseline, in words, naming every cell where it is worse."""
+    if not versus:
+        return ""
+    parts = []
+    for key, v in versus.items():
+        worse = "; worse in " + ", ".join(
+            f"{case_name(case)} {_CELL_HEADS[cell]} ({ratio(r)} the baseline's)" for case, cell, r in v["worse"]
+        ) if v["worse"] else ""
+        parts.append(f"at least as good as {variant_label(key)} at the median in {v['not_worse']} of {cells} "
+                     f"cells{worse}")
+    return " Next to its baselines (same robot, cost and budget): " + "; ".join(parts) + "."
 
 
 def lost_text(lost: Mapping | None, seeds: int) -> str:

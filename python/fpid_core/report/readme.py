@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from .formatting import md_table
+from .labels import variant_label
 from .protocol import CELLS, PATH_CASES, differences, headline_line, primary_keys, protocol_cell_row, seed_text
 
 
@@ -21,12 +22,16 @@ def readme_results(results: Mapping) -> str:
     out += [""]
     head = ["case", "cell", "paper", "open-loop bound"]
     rows = []
+    training = proto["training"]["primary"]
+    baselines = [f"{b}/{training}" for b in proto["controllers"].get("baselines", [])]
     for path, cases in PATH_CASES:
-        key = primary_keys(results, path, primary)[0]
+        # fpid's controller, then the baselines tuned with the same training, cost and budget.
+        keys = primary_keys(results, path, primary)[:1] + [k for k in baselines if k in primary_keys(results, path, primary)]
         for case in cases:
             for cell in CELLS:
-                rows.append(protocol_cell_row(case, cell, results, primary, [key]))
+                rows.append(protocol_cell_row(case, cell, results, primary, keys))
     head.append(f"fpid, {proto['robot'][0].get('label', primary)}")
+    head += [variant_label(k) for k in baselines]
     out += md_table(head, rows) + ["", differences(proto)]
     return "\n".join(out)
 

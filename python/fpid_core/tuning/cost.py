@@ -54,7 +54,7 @@ def scenario_costs(scenarios: Sequence[Scenario], robot: Robot | None, controlle
 
 def _recipe_options(rec: Recipe) -> dict:
     return {"window": rec.window, "effort": rec.effort, "divergence_cost": rec.divergence_cost,
-            "runaway_bound": rec.runaway_bound}
+            "runaway_bound": rec.runaway_bound, "lost_cost": rec.lost_cost}
 
 
 def single_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None,
@@ -94,6 +94,7 @@ def cost_record(cost: PopulationCost, smoothness: Any) -> dict:
         "effort": cost.effort,
         "divergence_cost": cost.divergence_cost,
         "runaway_bound": cost.runaway_bound,
+        "lost_cost": cost.lost_cost,
     }
 
 
@@ -108,6 +109,8 @@ def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | 
         effort=c["effort"],
         divergence_cost=real_of(c["divergence_cost"], "divergence_cost"),
         runaway_bound=c["runaway_bound"],
+        # A result saved before lost paths were costed gave them their ordinary cost.
+        lost_cost=None if c.get("lost_cost") is None else real_of(c["lost_cost"], "lost_cost"),
     )
     if isinstance(c["smoothness"], list):  # a staged run: one part per scenario, each its own smoothness
         return scenario_costs(scenarios, robot, template, weights=[c["weights"]] * len(scenarios),

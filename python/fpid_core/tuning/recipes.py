@@ -154,8 +154,9 @@ class Recipe:
         from this family with the tuning seed are added to the cost (offset starts, wheel disturbances, delay,
         mismatch, slip), so the gains must hold under conditions besides the nominal one. Only added when
         ``tune`` gets a single plain reference. None: none.
-    window, weights, cell_scale, effort, divergence_cost, runaway_bound
-        Cost options of :class:`~fpid_core.PopulationCost`.
+    window, weights, cell_scale, effort, divergence_cost, runaway_bound, lost_cost
+        Cost options of :class:`~fpid_core.PopulationCost` (``lost_cost``: the cost of a rollout that loses the
+        path; None: its ordinary cost).
     smoothness : float
         Weight on the total variation of the commands.
     smoothness_units : {"reference_tv", "raw"}
@@ -188,6 +189,7 @@ class Recipe:
     effort: float = 0.0
     divergence_cost: float = math.inf
     runaway_bound: float = 1e6
+    lost_cost: float | None = None
     limits: str = "simulated"
 
     def __post_init__(self) -> None:
@@ -217,6 +219,9 @@ class Recipe:
             _checks.real(f"recipe {field}", getattr(self, field), minimum=0.0)
         for field, positive in (("divergence_cost", False), ("runaway_bound", True)):
             _checks.magnitude(f"recipe {field}", getattr(self, field), positive=positive, why=" (inf allowed)")
+        if self.lost_cost is not None:
+            object.__setattr__(self, "lost_cost", _checks.magnitude("recipe lost_cost", self.lost_cost,
+                                                                    why=" (inf allowed)"))
 
     def to_record(self) -> dict[str, Any]:
         """A JSON-ready dict; :meth:`from_record` reads it back."""
@@ -229,7 +234,7 @@ class Recipe:
     def from_record(cls, record: Mapping[str, Any]) -> Recipe:
         """The recipe a :meth:`to_record` dict (e.g. ``result.settings["recipe"]``) describes."""
         rec = dict(record)
-        for key in ("divergence_cost", "runaway_bound"):
+        for key in ("divergence_cost", "runaway_bound", "lost_cost"):
             if isinstance(rec.get(key), str):  # a saved +inf
                 rec[key] = float(rec[key])
         return cls(**rec)
@@ -276,6 +281,7 @@ def _protocol_recipe() -> Recipe:
         smoothness=float(cost["smoothness"]),
         divergence_cost=float(cost["divergence_cost"]),
         runaway_bound=float(cost["runaway_bound"]),
+        lost_cost=cost.get("lost_cost"),
     )
 
 
@@ -325,6 +331,9 @@ RECIPES: dict[str, Recipe] = {
         smoothness=1e-3,
         divergence_cost=1e9,
         runaway_bound=1e3,
+        # A candidate that loses the path in any scenario (a drawn condition included) costs as much as one
+        # that diverges: it is never chosen while one that holds exists.
+        lost_cost=1e9,
     ),
     "literal": Recipe(
         name="literal",

@@ -76,6 +76,7 @@ def tune(
     effort: float | None = None,
     divergence_cost: float | None = None,
     runaway_bound: float | None = None,
+    lost_cost: float | None = None,
     threads: int | None = None,
     progress: bool | None = None,
     callback: Callable | None = None,
@@ -136,7 +137,7 @@ def tune(
         Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes all but the last three).
         Defaults: robot frame, the paper FLC, 101 linspace samples, and the recipe's feed-forward,
         anti-windup and lateral coupling.
-    window, weights, smoothness, effort, divergence_cost, runaway_bound : optional
+    window, weights, smoothness, effort, divergence_cost, runaway_bound, lost_cost : optional
         Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
         + mse_theta`` on the paper window, +inf for a diverged rollout).
     threads : int or None, optional
@@ -202,7 +203,7 @@ def tune(
     rec = effective_recipe(
         recipe, optimizer, bounds, optimizer_options, checkpoint, resume,
         {"window": window, "weights": weights, "smoothness": smoothness, "effort": effort,
-         "divergence_cost": divergence_cost, "runaway_bound": runaway_bound},
+         "divergence_cost": divergence_cost, "runaway_bound": runaway_bound, "lost_cost": lost_cost},
     )
     flag("compare_baseline", compare_baseline)
     structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
