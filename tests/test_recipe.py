@@ -86,6 +86,8 @@ def test_default_recipe_tracks_every_hidden_path(tuned):
           f"cost {result.fun:.3g}, {result.elapsed:.1f} s")
     assert not sim.diverged
     assert rmse < RMSE_BOUND, f"{name}: position RMSE {rmse:.4f} m"
+    if name == "circle":  # a consistent reference leaves no floor: issue 24 asks for mse_path <= 1e-6 here
+        assert sim.metrics["after_first_update"]["mse_path"] <= 1e-6
     assert tv_ratio < CHATTER_K, f"{name}: total variation {tv_ratio:.2f} x the reference's"
     assert result.warnings == ()  # the check ran and found nothing (and pytest turns a warning into an error)
     assert result.recipe.name == "default" and result.settings["controller"]["feedforward"]

@@ -33,7 +33,7 @@ from report import machine_info  # noqa: E402  (what every measurement records o
 CELLS = ("mse_x", "mse_y", "mse_theta")
 WINDOW = "after_first_update"
 FUZZY, BASELINE = "fuzzy_pid_coupled/randomised", "kanayama/randomised"
-# (label, changes to the protocol's [conditions], lateral gain of the coupled controllers)
+# (label, changes to the protocol's [conditions], lateral gain of the coupled controllers[, budget factor])
 CANDIDATES = [
     ("nominal only", {"n": 0}, 3.0),
     ("n=4 w=0.05", {"n": 4, "weight": 0.05}, 3.0),
@@ -42,11 +42,14 @@ CANDIDATES = [
     ("n=8 w=0.05", {"n": 8, "weight": 0.05}, 3.0),
     ("n=4 w=0.1 k=1.5", {"n": 4, "weight": 0.1}, 1.5),
     ("n=4 w=0.1 k=6", {"n": 4, "weight": 0.1}, 6.0),
+    ("n=4 w=0.1, 2x budget", {"n": 4, "weight": 0.1}, 3.0, 2),
 ]
 
 
-def _proto(changes: dict, lateral_gain: float) -> dict:
+def _proto(changes: dict, lateral_gain: float, budget: int = 1) -> dict:
     proto = copy.deepcopy(protocol.load_protocol())
+    for st in proto["tuning"]["stages"]:  # more generations, the same population
+        st["generations"] *= budget
     proto["robot"] = proto["robot"][:1]
     proto["controllers"]["baselines"] = ["kanayama"]
     proto["training"]["variants"] = ["randomised"]
@@ -77,6 +80,8 @@ def _run(proto: dict, seed: int, quick: bool) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", action="append", help="run this candidate only (repeatable); its row replaces the "
+                    "one of the same label in the existing output")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "docs" / "holds_design.json"))
     args = ap.parse_args()
     machine = machine_info()  # before any work: the load it starts under
@@ -87,9 +92,11 @@ def main() -> int:
     bounds = protocol.shipped_bounds(proto0).get("limited", {})
     rows = []
     print(f"design seeds {seeds}, limited robot; cells where fuzzy <= Kanayama (median), worst ratio, lost runs")
-    for label, changes, k in CANDIDATES:
+    for label, changes, k, *budget in CANDIDATES:
+        if args.only and label not in args.only:
+            continue
         t0 = time.perf_counter()
-        runs = [_run(_proto(changes, k), s, args.quick) for s in seeds]
+        runs = [_run(_proto(changes, k, *budget), s, args.quick) for s in seeds]
         not_worse, worst, lost, cells = 0, 0.0, 0, {}
         for path in ("infinity", "star"):
             for case in runs[0][path][FUZZY]["cases"]:
@@ -104,16 +111,25 @@ def main() -> int:
                 for r in runs:
                     m = r[path][FUZZY]["cases"][case][WINDOW]
                     lost += (m["mse_x"] + m["mse_y"]) > 0.01
-        row = {"setting": label, "conditions": changes, "lateral_gain": k, "not_worse_than_kanayama": not_worse,
+        row = {"setting": label, "conditions": changes, "lateral_gain": k, "budget": (budget or [1])[0],
+               "not_worse_than_kanayama": not_worse,
                "worst_ratio": worst, "lost": lost, "cells": cells, "seconds": time.perf_counter() - t0}
         rows.append(row)
         print(f"{label:20s} not worse in {not_worse:2d}/12  worst {worst:10.3g}x  lost {lost}  "
               f"({row['seconds']:.0f} s)", flush=True)
     if args.quick:
         return 0
-    record = {"seeds": seeds, "rows": rows, "machine": {**machine, "fpid": fpid_core.__version__,
-                                                        "numpy": np.__version__,
-                                                        "total_seconds": time.perf_counter() - t_start}}
+    if args.only and Path(args.out).is_file():  # the other candidates' rows stay as they were measured
+        kept = json.loads(Path(args.out).read_text(encoding="utf-8"))
+        rows = [r for r in kept["rows"] if r["setting"] not in args.only] + rows
+        order = [c[0] for c in CANDIDATES]
+        rows.sort(key=lambda r: order.index(r["setting"]) if r["setting"] in order else len(order))
+        added = {"setting": args.only, **machine, "total_seconds": time.perf_counter() - t_start}
+        machine = {**kept["machine"], "added": kept["machine"].get("added", []) + [added]}
+    else:
+        machine = {**machine, "fpid": fpid_core.__version__, "numpy": np.__version__,
+                   "total_seconds": time.perf_counter() - t_start}
+    record = {"seeds": seeds, "rows": rows, "machine": machine}
     Path(args.out).write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")
     return 0

@@ -266,8 +266,10 @@ def render_holds_design(record: dict[str, Any], rep: ModuleType) -> str:
             for r in record["rows"]]
     return (f"Design seeds {record['seeds']}, the limited robot, the protocol's stages; run {m['date_utc']} on "
             f"{m.get('cpu', NOT_RECORDED)}, load average {rep.fmt_load(load) if load else NOT_RECORDED} at the start, "
-            f"{m['total_seconds'] / 60:.1f} min in all; fpid {m['fpid']}, numpy {m['numpy']}. "
-            "Source: `docs/holds_design.json`.\n\n"
+            f"{m['total_seconds'] / 60:.1f} min in all; fpid {m['fpid']}, numpy {m['numpy']}"
+            + "".join(f"; {', '.join(a['setting'])} added {a['date_utc']}, load average "
+                      f"{rep.fmt_load(a.get('load_average_start'))}" for a in m.get("added", []))
+            + ". Source: `docs/holds_design.json`.\n\n"
             + rep.md_table(["setting (conditions, lateral gain k [1/m] = 3 unless named)",
                             "cells where the coupled fuzzy PID's median <= Kanayama's", "worst cell / max(paper, bound)",
                             "runs with position MSE > 0.01 m^2"], rows)
