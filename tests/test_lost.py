@@ -70,7 +70,7 @@ def test_the_population_reports_lost_rows_and_lost_cost_is_opt_in():
     assert out.over_limit_commands.dtype == np.int64
     assert [r.lost for r in rows] == [False, True] and not out.diverged.any()
     priced = evaluate_population(scenarios, gains, controller=ff, lost_cost=1e3)
-    assert priced[0] == out.cost[0] and priced[1] == 1e3
+    assert priced[0] == out.cost[0] and priced[1] == out.cost[1] + 1e3  # added: lost rows stay ranked
     report = evaluate_population(scenarios, gains, controller=ff, outcomes=True)
     np.testing.assert_array_equal(report.lost, out.lost)
 

@@ -359,7 +359,8 @@ TEST_CASE("a rollout that loses the path is flagged, a tracking one is not, and 
     CHECK_FALSE(out[0].diverged);
     CHECK(out[0].max_position_error == r.metrics.all_samples.max_position_error);
     o.lost_cost = 1e3;
-    CHECK(evaluate_population({s}, idle, kZero18, 1, 18, robot, o)[0] == 2e3);
+    // A penalty on top of the ordinary cost, which still ranks rows that all lose the path.
+    CHECK(evaluate_population({s}, idle, kZero18, 1, 18, robot, o)[0] == 2.0 * (r.metrics.after_first_update.mse_path + 1e3));
 
     SimOptions bad;
     bad.lost.distance = -1;

@@ -34,7 +34,6 @@ void validate(const CostOptions& o) {
 
 double scenario_cost(const SimResult& r, const CostOptions& o) {
     if (r.diverged) return o.divergence_cost;
-    if (r.lost && o.lost_cost) return *o.lost_cost;
     const WindowMetrics& m = r.metrics.window(o.window);
     double c = 0.0;
     if (o.log_cells) {
@@ -47,6 +46,11 @@ double scenario_cost(const SimResult& r, const CostOptions& o) {
     }
     if (o.smoothness != 0) c += o.smoothness * m.total_variation;
     if (o.effort != 0) c += o.effort * m.effort;
+    // A penalty on top of the ordinary cost, not in its place: when every candidate of a population loses the
+    // path somewhere (a hard drawn condition, an early generation), a constant would leave the optimizer blind,
+    // while the ordinary cost still ranks them (measured: the protocol's star on the Euler robot stayed at one
+    // cost for all 2,000 evaluations with lost_cost replacing it).
+    if (r.lost && o.lost_cost) c += *o.lost_cost;
     return c;
 }
 

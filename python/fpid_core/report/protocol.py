@@ -39,7 +39,7 @@ def differences(proto: Mapping) -> str:
     if proto["training"]["primary"] == "randomised" and conditions.get("n"):
         training = (f", over the nominal case and {conditions['n']} scenarios drawn per seed (offset starts, wheel "
                     f"disturbances, delay, mismatch, slip; weight {conditions.get('weight', 1.0):g} each), a lost "
-                    "run costing as much as a diverged one")
+                    "run paying a penalty on top of its cost")
     return f"""\
 > **How fpid's tuned controller differs from the paper's.** Same FLC (Table 1, 7 Gaussian sets, min/max/
 > centroid on 101 points) and the same six PI+PD blocks, but: errors in the robot frame (the paper's global

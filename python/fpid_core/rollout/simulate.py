@@ -395,7 +395,7 @@ class PopulationCost:
 
     ``cost = sum_s weight_s (w_x mse_x + w_y mse_y + w_theta mse_theta + smoothness TV + effort E)`` on
     ``window``; a diverged scenario contributes ``weight_s * divergence_cost``, and one that lost the path
-    ``weight_s * lost_cost`` when that is given. Every candidate runs in C++
+    ``weight_s * lost_cost`` on top of its ordinary cost when that is given. Every candidate runs in C++
     on its own controller copy, rows split statically over threads (GIL released): the costs are
     bit-identical for any thread count and equal to :func:`simulate` run row by row.
 
@@ -424,8 +424,10 @@ class PopulationCost:
         Cost of a diverged scenario (times its weight). Default ``+inf``; a large finite value suits
         optimizers that average costs.
     lost_cost : float or None, optional
-        Cost of a scenario whose rollout lost the path without diverging (times its weight; >= 0, ``inf``
-        allowed). Default None: its ordinary cost, so costs are those of fpid before lost paths were detected.
+        Added to the cost of a scenario whose rollout lost the path without diverging (times its weight;
+        >= 0, ``inf`` allowed): a penalty, not a replacement, so candidates that all lose the path somewhere
+        stay ranked by their ordinary costs. Default None: nothing added, the costs of fpid before lost paths
+        were detected.
     runaway_bound, lost_distance, lost_command_factor, lost_command_share : float, optional
         As for :func:`simulate`.
     threads : int or None, optional

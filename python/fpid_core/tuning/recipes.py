@@ -331,8 +331,8 @@ RECIPES: dict[str, Recipe] = {
         smoothness=1e-3,
         divergence_cost=1e9,
         runaway_bound=1e3,
-        # A candidate that loses the path in any scenario (a drawn condition included) costs as much as one
-        # that diverges: it is never chosen while one that holds exists.
+        # A candidate that loses the path in any scenario (a drawn condition included) pays 1e9 on top of its
+        # cost: it is never chosen while one that holds exists, and candidates that all lose stay ranked.
         lost_cost=1e9,
     ),
     "literal": Recipe(

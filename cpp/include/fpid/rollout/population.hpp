@@ -40,8 +40,8 @@ struct CostOptions {
     // Cost of a scenario whose rollout diverged (times its weight). +inf by default; a large finite value
     // suits optimizers that average costs.
     double divergence_cost = std::numeric_limits<double>::infinity();
-    // Cost of a scenario whose rollout lost the path but did not diverge (times its weight), by `lost`; unset:
-    // its ordinary cost, as before lost paths were detected.
+    // Added to the ordinary cost of a scenario whose rollout lost the path but did not diverge (times its
+    // weight), by `lost`; unset: nothing added, as before lost paths were detected.
     std::optional<double> lost_cost;
     double runaway_bound = 1e6;
     LostPath lost;
@@ -53,8 +53,8 @@ struct CostOptions {
 void validate(const CostOptions& o);
 
 // weight_x mse_x + weight_y mse_y + weight_theta mse_theta (or the sum of log(weight mse) with log_cells)
-// + smoothness TV + effort * effort, on o.window; divergence_cost if it diverged, else lost_cost (when set) if it
-// lost the path.
+// + smoothness TV + effort * effort, on o.window, plus lost_cost (when set) if it lost the path; divergence_cost
+// if it diverged.
 double scenario_cost(const SimResult& r, const CostOptions& o);
 
 // What one row's rollout on one scenario did, for a report of the population beside its costs.
