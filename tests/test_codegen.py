@@ -237,7 +237,8 @@ def test_the_published_tuned_controllers_run_the_same_as_c():
     for path, per_variant in results["runs"][seed][robot_spec["name"]].items():
         rec = per_variant[next(k for k in per_variant if k.startswith("fuzzy_pid"))]
         core = experiments.build_controller(config["controllers"][rec["controller"]], rec["gains"])
-        gen = codegen.compile_and_load(codegen.export_controller(core, f"published_{path}"))
+        # The coupled controller's anti-windup holds against the limits of the robot it was tuned on.
+        gen = codegen.compile_and_load(codegen.export_controller(core, f"published_{path}", robot=robot))
         for role in ("nominal", "robust"):
             case = config["cases"][config["paths"][path][role]]
             kw = {"initial_pose": case["initial_pose"], "disturbance": experiments.case_disturbance(case["disturbance"])}

@@ -334,7 +334,8 @@ def test_ctrl_c_acts_inside_one_large_generation_of_a_builtin_cost():
     # for Ctrl-C between blocks of rows, so the run stops inside the first generation with what it evaluated.
     from fpid_core import PopulationCost, trajectories
 
-    cost = PopulationCost(trajectories.circle(1.0, 0.2, duration=20.0))
+    # 60 s of circle: a generation of 3000 rollouts must outlast the 0.3 s timer even on a fast, quiet machine.
+    cost = PopulationCost(trajectories.circle(1.0, 0.2, duration=60.0))
     n = 3000
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
@@ -475,7 +476,8 @@ def test_a_box_whose_width_overflows_is_refused_in_python_and_in_the_core():
 def test_ctrl_c_inside_a_large_population_cost_call_raises_keyboard_interrupt():
     from fpid_core import PopulationCost, trajectories
 
-    cost = PopulationCost(trajectories.circle(1.0, 0.2, duration=20.0))
+    # 60 s of circle: a generation of 3000 rollouts must outlast the 0.3 s timer even on a fast, quiet machine.
+    cost = PopulationCost(trajectories.circle(1.0, 0.2, duration=60.0))
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     try:

@@ -48,7 +48,7 @@ def test_bad_seed_ranges_name_the_value(text, match):
         ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.5    #", "peak reference wheel"),
         ('infinity = "fuzzy_pid_coupled"', 'infinity = "fuzzy"', "controllers.infinity"),
         ('primary = "randomised"', 'primary = "both"', "training.primary"),
-        ("n = 4\nweight = 0.25", "n = 4\nweight = -0.5", r"conditions: conditions.weight must be >= 0.0, got -0.5"),
+        ("n = 4\nweight = 0.05", "n = 4\nweight = -0.5", r"conditions: conditions.weight must be >= 0.0, got -0.5"),
         ("slip = [0.0, 0.05]", "slip = [0.05, 0.0]", r"conditions: conditions.slip is empty"),
         ("disturbance_amplitude = [0.0, 0.1]", "disturbance_amplitude = [0.0, 2.0]",
          r"robot\[0\] \(limited\): conditions.disturbance_amplitude must stay below the robot's wheel_speed_limit"),

@@ -33,6 +33,15 @@ Regions:
     In ``docs/holds.md``: the randomised family's weight and size and the lateral gain compared on the design
     seeds, from ``docs/holds_design.json`` (written by ``tools/holds_design.py``).
 
+``holds-heldout``
+    In ``docs/holds.md``: fpid 0.2's held-out run beside the current one, lost runs and the cells where the
+    primary controller is at least as good as each baseline, from ``docs/archive/results-0.2.json`` and
+    ``docs/results.json``.
+
+``recipe-design``
+    In ``docs/holds.md``: the default recipe's weight of the drawn conditions on its design paths, from
+    ``docs/recipe_design.json`` (written by ``tools/recipe_design.py``).
+
 ``fis-tuning``
     In ``docs/fis_tuning.md``: closed-loop tuning of the gains alone against the gains with the FLC's sets, per
     cell and seed, from ``docs/fis_tuning.json`` (written by ``tools/fis_tuning_study.py``).
@@ -276,6 +285,64 @@ def render_holds_design(record: dict[str, Any], rep: ModuleType) -> str:
             + "\n")
 
 
+def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
+    m = record["machine"]
+    load = m.get("load_average_start")
+    rows = [[f"{r['weight']:g}", f"{r['held']} of {r['of']}",
+             ", ".join(f"{c['path']} {c['case']}" for c in r["cases"]
+                       if c["lost"] or c["fuzzy_rmse"] > 1.1 * c["kanayama_rmse"] + 1e-3) or "none"] for r in record["rows"]]
+    return (f"Run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, load average "
+            f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min; fpid "
+            f"{m['fpid']}. Source: `docs/recipe_design.json`.\n\n"
+            + rep.md_table(["weight of each drawn scenario", "cases where the fuzzy PID holds at least as well as Kanayama",
+                            "cases where it does not"], rows)
+            + "\n")
+
+
+def render_holds_heldout(root: Path = ROOT) -> str | None:
+    """The ``holds-heldout`` region of docs/holds.md: fpid 0.2's held-out run next to the current one, per robot:
+    lost runs of the primary controller and the cells where it is at least as good as each baseline."""
+    from fpid_core._io import decode_nonfinite
+    from fpid_core.paper import protocol
+    from fpid_core.report.labels import variant_label
+
+    runs = {}
+    for name, rel in (("fpid 0.2 (nominal-trained fuzzy PID + feed-forward)", "docs/archive/results-0.2.json"),
+                      ("now (coupled fuzzy PID, randomised-trained)", "docs/results.json")):
+        path = root / rel
+        if not path.is_file():
+            return None
+        res = protocol.upgrade(decode_nonfinite(json.loads(path.read_text())))
+        if any("lost" not in c for c in _first_cases(res)):
+            res = protocol.record_lost(res)  # fpid 0.2 did not store the verdicts: recomputed from its gains
+        runs[name] = (rel, res, protocol.summarize(res))
+    rows = []
+    for name, (rel, res, summary) in runs.items():
+        for robot in res["protocol"]["robot"]:
+            h = summary["headline"][robot["name"]]
+            lost = ", ".join(f"{n}/{summary['seeds']} {case}" for case, n in (h["lost"] or {}).items()) or "none"
+            versus = "; ".join(f"{variant_label(k)}: {v['not_worse']} of {h['cells']}" for k, v in h["versus"].items())
+            rows.append([name, robot["name"], str(h["median_beats"]), lost, versus])
+    return ("Rendered from `docs/archive/results-0.2.json` and `docs/results.json` (20 held-out seeds each; the "
+            "verdicts of the first are recomputed from its stored gains). Cells are counted at the median over the "
+            "seeds.\n\n"
+            + "\n".join(_md_rows(["run", "robot", "paper's cells beaten (of 12)", "seeds that lost the path",
+                                  "cells at least as good as the baseline"], rows)) + "\n")
+
+
+def _first_cases(res: dict[str, Any]) -> list[dict[str, Any]]:
+    first = next(iter(res["runs"].values()))
+    return [case for per_path in first.values() for per_variant in per_path.values()
+            for rec in per_variant.values() for case in rec["cases"].values()]
+
+
+def _md_rows(head: list[str], rows: list[list[str]]) -> list[str]:
+    from fpid_core.report.formatting import md_table
+
+    return md_table(head, rows)
+
+
 # -- closed-loop tuning of the fuzzy system ------------------------------------------------------------------
 _CELL_LABEL = {"mse_x": "x", "mse_y": "y", "mse_theta": "θ"}
 
@@ -379,7 +446,9 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "fis-tuning": from_json("docs/fis_tuning.json", render_fis_tuning),
             "engine-speed": from_json("bench/raw/engine.json", lambda r, rep: render_engine_speed(r, rep, root)),
             "type2-compare": from_json("docs/type2_compare.json", render_type2_compare),
-            "holds-design": from_json("docs/holds_design.json", render_holds_design)}
+            "holds-design": from_json("docs/holds_design.json", render_holds_design),
+            "holds-heldout": lambda: render_holds_heldout(root),
+            "recipe-design": from_json("docs/recipe_design.json", render_recipe_design)}
 
 
 def render(text: str, regions: dict[str, Callable[[], str | None]]) -> str:

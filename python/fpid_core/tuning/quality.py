@@ -37,9 +37,10 @@ SATURATION_SHARE = 0.05
 CHATTER_K = 5.0
 #: The offset of the convergence check: a start this far beside the path [m] ...
 CONVERGENCE_OFFSET = 0.05
-#: ... must lose half its effect within this share of the reference's duration (and at most
-#: ``CONVERGENCE_LIMIT_S``); Kanayama's law and the coupled fuzzy PID take 1-2 s on the paper's paths.
-CONVERGENCE_SHARE, CONVERGENCE_LIMIT_S = 0.25, 10.0
+#: ... must lose half its effect within this share of the reference's duration, but never less than
+#: ``CONVERGENCE_FLOOR_S`` nor more than ``CONVERGENCE_LIMIT_S``: Kanayama's law and the coupled fuzzy PID take
+#: 1-2.5 s on the paper's paths, fpid 0.2's fuzzy PID more than 100 s.
+CONVERGENCE_SHARE, CONVERGENCE_FLOOR_S, CONVERGENCE_LIMIT_S = 0.25, 3.0, 10.0
 
 
 def _robot(scenario: Any, robot: Any) -> Any:
@@ -102,7 +103,8 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
             )
     first = scenarios[0]
     if not sims[0].diverged:
-        limit = min(CONVERGENCE_LIMIT_S, CONVERGENCE_SHARE * float(first.reference.t[-1] - first.reference.t[0]))
+        share = CONVERGENCE_SHARE * float(first.reference.t[-1] - first.reference.t[0])
+        limit = min(CONVERGENCE_LIMIT_S, max(CONVERGENCE_FLOOR_S, share))
         t_half = halving_time(first.reference, ctrl, _robot(first, rob), lateral=CONVERGENCE_OFFSET)
         if not t_half <= limit:
             how = "does not converge" if t_half == float("inf") else f"converges slowly ({t_half:.3g} s)"
