@@ -140,10 +140,11 @@ def protocol_markdown(results: Mapping) -> str:
     if results.get("quick"):
         out += ["", "**QUICK**: a smoke run with a reduced budget; these numbers are not results."]
     out += ["", "Cells are MSEs over k = 1..N (the paper window); ratios are ours / paper; one fpid controller "
-            "per path, fixed before evaluation; the robustness cases are out of sample for nominal-trained "
-            "controllers (gains not re-tuned); robust-trained controllers saw the robustness case in their "
-            f"tuning cost and are reported apart. {LOST_RULE}; each cell says how many seeds were lost, and the "
-            "median is over every seed, lost ones included.", "", "## Headline", ""]
+            "per path, fixed before evaluation; the robustness cases are out of sample for nominal-trained and "
+            "randomised-trained controllers (gains not re-tuned: the randomised family does not contain them, "
+            "docs/holds.md); robust-trained controllers saw the robustness case in their tuning cost and are "
+            f"reported apart. {LOST_RULE}; each cell says how many seeds were lost, and the median is over every "
+            "seed, lost ones included.", "", "## Headline", ""]
     out += [f"- {headline_line(results, r)}" for r in proto["robot"]]
     out += ["", differences(proto), ""]
     for robot in proto["robot"]:
