@@ -102,6 +102,15 @@ void couple_lateral(const ControlInput& in, ErrorFrame frame, double k, double e
     e[2] = wrap_angle(e[2] + std::atan(k * e2));
 }
 
+// The reference body speeds as wheel speeds (L, R) when feed-forward is on, zeros otherwise.
+void feedforward_wheels(const ControlInput& in, const ControlContext& ctx, bool on, double ff[2]) {
+    ff[0] = ff[1] = 0.0;
+    if (!on) return;
+    const WheelSpeeds f = wheels_from_body(in.v_r, in.omega_r, ctx.half_track, ctx.wheel_sign);
+    ff[0] = f.left;
+    ff[1] = f.right;
+}
+
 // Back-calculation: the integral terms acting on a wheel move by (sat(u) - u) dt / Tt in all, shared equally.
 template <class Correct>
 void back_calculate(double excess, double dt, double tt, int n_active, Correct correct) {
@@ -221,12 +230,8 @@ WheelSpeeds FuzzyPID::step(const ControlInput& in) {
     couple_lateral(in, frame_, opt_.lateral_gain, e);
     double u[kBlocks];
     for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose(e[b / 2], ctx_.dt);
-    double ff[2] = {0.0, 0.0};
-    if (feedforward_) {
-        const WheelSpeeds f = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
-        ff[0] = f.left;
-        ff[1] = f.right;
-    }
+    double ff[2];
+    feedforward_wheels(in, ctx_, feedforward_, ff);
     double out[2];
     for (int w = 0; w < 2; ++w) {
         // Summed in block order, then the feed-forward: the bits of the paper's controller when nothing holds.
@@ -302,12 +307,8 @@ WheelSpeeds LinearPID::step(const ControlInput& in) {
         e_prev_[j] = e[j];
     }
     first_ = false;
-    double ff[2] = {0.0, 0.0};
-    if (feedforward_) {
-        const WheelSpeeds f = wheels_from_body(in.v_r, in.omega_r, ctx_.half_track, ctx_.wheel_sign);
-        ff[0] = f.left;
-        ff[1] = f.right;
-    }
+    double ff[2];
+    feedforward_wheels(in, ctx_, feedforward_, ff);
     // The wheel sums with each loop's integral either advanced (pending) or held (integral_).
     const auto wheel_sums = [&](const bool held[3], double sum[2]) {
         for (int w = 0; w < 2; ++w) {

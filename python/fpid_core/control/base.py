@@ -28,6 +28,9 @@ from ..plant.robot import Robot
 ERROR_FRAMES = ("robot", "global")
 #: How an integrating controller holds its integrators against the wheel limits (see :class:`LoopController`).
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
+#: The six-loop controllers' structure options beyond the paper's, with the paper controller's values: the
+#: constructors' defaults, a recipe's, and what a record written before the options existed reads as.
+LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0}
 BLOCKS = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
 #: Names of the 24 FuzzyPID gains in order (block-major: Ke, Kd, alpha, beta of each block).
 FUZZY_PID_GAIN_NAMES = tuple(f"{g}_{b}" for b in BLOCKS for g in ("Ke", "Kd", "alpha", "beta"))

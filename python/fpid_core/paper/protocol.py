@@ -321,6 +321,7 @@ def run_seed(
     config = tuner_config(proto)
     setting = config["settings"][config["setting"]]
     stages = setting["quick_stages" if quick else "stages"]
+    family = Conditions.of(proto.get("conditions"))
     runs: dict[str, Any] = {}
     total = sum(len(_variants(proto, p, r["name"])) for p in config["paths"] for r in proto["robot"])
     done = 0
@@ -336,8 +337,7 @@ def run_seed(
                 smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
                 seeds = [derived_seed(seed, robot=ri, path=pi, run=vi, stage=k) for k in range(len(stages))]
                 # Every controller of a robot and path draws the same conditions: one seed per (seed, robot, path).
-                drawn = (Conditions.of(proto["conditions"]), derived_seed(seed, robot=ri, path=pi, run=_DRAW_RUN)) \
-                    if training in _DRAWN else None
+                drawn = (family, derived_seed(seed, robot=ri, path=pi, run=_DRAW_RUN)) if training in _DRAWN else None
                 tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
                                        cost={"scenarios": _TRAININGS[training]}, smoothness=smooth,
                                        conditions=drawn)

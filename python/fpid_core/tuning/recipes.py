@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -36,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _io, _names
-from ..control.base import checked_loop_options
+from ..control.base import LOOP_DEFAULTS, checked_loop_options
 from .conditions import Conditions
 from ..rollout.simulate import CELL_SCALES, WINDOWS
 from . import options as _options
@@ -174,9 +175,9 @@ class Recipe:
     parametrization: str = "full"
     bounds: Any = "default"
     feedforward: bool = False
-    anti_windup: str = "none"
-    tracking_time: float = 1.0
-    lateral_gain: float = 0.0
+    anti_windup: str = LOOP_DEFAULTS["anti_windup"]
+    tracking_time: float = LOOP_DEFAULTS["tracking_time"]
+    lateral_gain: float = LOOP_DEFAULTS["lateral_gain"]
     stages: Any = ({"optimizer": "firefly"},)
     offset_start: Any = None
     offset_weight: float = 1.0
@@ -254,7 +255,9 @@ def reference_total_variation(v_left: Any, v_right: Any) -> float:
     return float(np.sum(np.abs(u[0])) + np.sum(np.abs(np.diff(u, axis=0))))
 
 
+@functools.cache
 def _shipped_protocol() -> dict[str, Any]:
+    # Parsed once: the protocol and default recipes both read it at import (callers do not change it).
     from importlib import resources
 
     return _io.parse_toml(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
@@ -285,6 +288,7 @@ def _protocol_recipe() -> Recipe:
     )
 
 
+@functools.cache
 def _shipped_controllers() -> dict[str, Any]:
     from importlib import resources
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import _names
 from ..control import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama
-from ..control.base import checked_error_frame, checked_loop_options
+from ..control.base import LOOP_DEFAULTS, checked_error_frame, checked_loop_options
 from ..fuzzy import FIS, Type2FIS, dumps_fis, loads_fis
 from ..plant.robot import Robot
 from ..rollout.simulate import Scenario, as_scenarios
@@ -28,9 +28,6 @@ from .settings import CONTROLLERS
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 #: The gain names of each controller, in the order of its gain vector.
 GAIN_NAMES = {"fuzzy_pid": FUZZY_PID_GAIN_NAMES, "pid": PID_GAIN_NAMES, "kanayama": KANAYAMA_GAIN_NAMES}
-#: The six-loop controllers' structure options beyond the paper's, with the paper controller's values (a
-#: record written before they existed reads as that controller).
-LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0}
 #: The columns of a reference record.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
 
