@@ -161,10 +161,14 @@ def test_theta_alone_with_an_accel_limit_matches_the_convex_program():
     per_wheel = DT / (2 * L) * ones @ ones
     A = np.hstack([per_wheel, -per_wheel])  # columns: delta_L, delta_R
     b = np.full(n, e0)  # e_k = e0 - (theta_k - theta_0)
-    ls = lsq_linear(A, b, bounds=(-a * DT, a * DT), method="bvls")  # active set: exact
+    # BVLS's default n iterations stop before its active set settles here (an earlier version of this test
+    # took that unconverged point, 3e-4 above the optimum, for the minimum).
+    ls = lsq_linear(A, b, bounds=(-a * DT, a * DT), method="bvls", max_iter=100 * A.shape[1])
+    assert ls.status > 0
     want = np.mean((b - A @ ls.x) ** 2)
     res = open_loop_bound(ref, initial_pose=p0, robot=robot, cells=["mse_theta"], starts=3)
-    assert res.cells["mse_theta"] == pytest.approx(want, rel=1e-4, abs=1e-14)
+    # The search is local: it ends a little above the optimum (3.3e-4 relative on this case).
+    assert want <= res.cells["mse_theta"] <= want * (1 + 1e-3)
 
 
 # ---------------------------------------------------------------------------------------------------- properties
@@ -300,9 +304,12 @@ def test_cli_writes_the_table_and_json(tmp_path, capsys):
             "--wheel-accel-limit", "2.5", "--starts", "1", "--max-nfev", "2", "--out", str(out)]
     assert main(argv) == 0
     table = capsys.readouterr().out
-    assert "bound/paper" in table and table.count("star_robust") == 3
+    assert "upper/paper" in table and table.count("star_robust") == 3
+    # The certified lower end puts star_robust x out of reach on this robot whatever the search's budget.
+    assert [line.split()[1] for line in table.splitlines() if "out of reach (proved)" in line] == ["mse_x"]
     data = json.loads(out.read_text())
     case = data["cases"]["star_robust"]
+    assert case["lower"]["mse_x"] > case["paper"]["mse_x"] and case["lower_method"]["mse_x"] == "relaxation"
     assert case["settings"]["robot"]["wheel_accel_limit"] == 2.5
     assert case["settings"]["robot"]["integration"] == "euler"
     assert case["ratio"]["mse_x"] == pytest.approx(case["cells"]["mse_x"] / case["paper"]["mse_x"])

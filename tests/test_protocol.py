@@ -9,6 +9,7 @@ import pytest
 
 from fpid_core.paper import protocol as P
 from fpid_core import report
+from fpid_core.report.formatting import num
 from fpid_core._io import decode_nonfinite, jsonable
 from fpid_core.cli import main
 
@@ -240,14 +241,27 @@ def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
         "mse_theta": max(paper["mse_theta"], rec["mse_theta"] / 1.5),  # not below the paper: out of reach
         "mse_x": 0.0,                                                    # reachable: judged against the paper
     }}}
-    s = P.summarize(res)
+    # A file of fpid before lower ends: judged on the search's result.
+    old = {k: v for k, v in res.items() if k != "lower_bounds"}
+    s = P.summarize(old)
     head = s["headline"]["limited"]
     assert head["out_of_reach"] == 1
     cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["mse_theta"]
     assert cell["bound_ratio"] == pytest.approx(rec["mse_theta"] / res["bounds"]["limited"]["infinity"]["mse_theta"])
     assert head["within_2x_bound"] == int(cell["bound_ratio"] <= 2.0)
-    md = report.protocol_markdown({**res, "summary": s, "metadata": {}})
+    md = report.protocol_markdown({**old, "summary": s, "metadata": {}})
     assert "(out of reach)" in md and "out of reach of any command sequence" in md
+    # With lower ends, only a lower end at or above the paper's value puts a cell out of reach.
+    upper = res["bounds"]["limited"]["infinity"]["mse_theta"]
+    for lower, out in ((paper["mse_theta"] * 0.5, 0), (upper / 1.2, 1)):
+        res["lower_bounds"] = {"limited": {"infinity": {"mse_theta": lower, "mse_x": 0.0}}}
+        s = P.summarize(res)
+        assert s["headline"]["limited"]["out_of_reach"] == out
+        cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["mse_theta"]
+        assert cell["bound_ratio"] == pytest.approx(rec["mse_theta"] / lower)
+        md = report.protocol_markdown({**res, "summary": s, "metadata": {}})
+        assert (f"{num(lower)} – {num(upper)}" + " (out of reach)" * out) in md
+        assert ("(certified lower end of the open-loop bound above" in md) == bool(out)
 
 
 def test_shipped_bounds_cover_every_robot_of_the_protocol_and_match_by_settings():

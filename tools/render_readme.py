@@ -42,6 +42,11 @@ Regions:
     In ``docs/holds.md``: the default recipe's weight of the drawn conditions on its design paths, from
     ``docs/recipe_design.json`` (written by ``tools/recipe_design.py``).
 
+``bound-bracket``
+    In ``docs/experiments.md``: the open-loop bound of the protocol's limited robots as brackets (certified lower
+    end, the search's upper end) beside the paper's values, from ``python/fpid_core/paper/bounds.json``
+    (written by ``tools/protocol_bounds.py``).
+
 ``fis-tuning``
     In ``docs/fis_tuning.md``: closed-loop tuning of the gains alone against the gains with the FLC's sets, per
     cell and seed, from ``docs/fis_tuning.json`` (written by ``tools/fis_tuning_study.py``).
@@ -285,6 +290,33 @@ def render_holds_design(record: dict[str, Any], rep: ModuleType) -> str:
             + "\n")
 
 
+def render_bound_bracket(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``bound-bracket`` region of docs/experiments.md from the package's ``bounds.json``."""
+    from fpid_core.paper import experiments
+
+    limited = [e for e in record["robots"] if e["robot"].get("wheel_accel_limit") is not None]
+    heads = ["case", "cell", "paper"] + [
+        f"{'Eq. 19-21 as printed' if e['robot']['integration'] == 'heading_first' else 'explicit Euler'}, vmax "
+        f"{e['robot']['wheel_speed_limit']:g}, a {e['robot']['wheel_accel_limit']:g}" for e in limited]
+    rows = []
+    for case, published in experiments.PAPER_TABLES.items():
+        for cell, paper in zip(("mse_x", "mse_y", "mse_theta"), published):
+            row = [case, cell.removeprefix("mse_"), f"{paper:.3g}"]
+            for e in limited:
+                c = e["cases"][case]
+                lower, upper = c["lower"][cell], c["cells"][cell]
+                verdict = " **out of reach**" if lower >= paper else ""
+                method = " (exact)" if c["lower_method"][cell] == "exact" else ""
+                row.append(f"{lower:.3g}{method} – {upper:.3g}{'' if c['converged'][cell] else ' *'}{verdict}")
+            rows.append(row)
+    meta = record["metadata"]
+    lower_meta = meta.get("lower", meta)
+    return (f"Upper ends: `{meta['command']}` (fpid {meta['fpid']}, {meta['starts']} starts, {meta['time_s']:.0f} s); "
+            f"lower ends: `{lower_meta['command']}` (fpid {lower_meta['fpid']}, {lower_meta['time_s']:.1f} s). "
+            "`*`: the search's best two starts did not agree to 0.1 %. Source: `python/fpid_core/paper/bounds.json`."
+            "\n\n" + rep.md_table(heads, rows) + "\n")
+
+
 def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
     """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
     m = record["machine"]
@@ -444,6 +476,7 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "study-speed": from_json("bench/raw/study.json", render_study_speed),
             "fit-quality": from_json("docs/fit_quality.json", render_fit_quality),
             "fis-tuning": from_json("docs/fis_tuning.json", render_fis_tuning),
+            "bound-bracket": from_json("python/fpid_core/paper/bounds.json", render_bound_bracket),
             "engine-speed": from_json("bench/raw/engine.json", lambda r, rep: render_engine_speed(r, rep, root)),
             "type2-compare": from_json("docs/type2_compare.json", render_type2_compare),
             "holds-design": from_json("docs/holds_design.json", render_holds_design),

@@ -30,6 +30,15 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
+def reach_verdict(lower: float, upper: float, paper: float) -> str:
+    """Whether the paper's value is provably out of reach, provably reachable, or in the bracket."""
+    if lower >= paper:
+        return "out of reach (proved)"
+    if upper < paper:
+        return "reachable"
+    return "undecided"
+
+
 def run(args: argparse.Namespace) -> int:
     """The open-loop bound of the paper's cases: the lowest MSE per cell any wheel-command sequence reaches."""
     import math
@@ -57,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"fpid {__version__}: open-loop bound, integration '{args.integration}', {described}, window "
           f"'{args.window}', {args.starts} starts, seed {args.seed}", file=sys.stderr)
     results: dict[str, Any] = {}
-    print(f"{'case':16s} {'cell':9s} {'bound':>11s} {'paper':>11s} {'bound/paper':>11s}  converged")
+    print(f"{'case':16s} {'cell':9s} {'lower':>11s} {'upper':>11s} {'paper':>11s} {'upper/paper':>11s}  converged  "
+          "verdict")
     for name in names:
         case = config["cases"][name]
         res = open_loop_bound(
@@ -72,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"  note: {note}", file=sys.stderr)
         for c, v in res.cells.items():
             mark = "yes" if res.converged[c] else "NO"
-            print(f"{name:16s} {c:9s} {v:11.4e} {paper[c]:11.4e} {ratio[c]:11.4g}  {mark}")
+            print(f"{name:16s} {c:9s} {res.lower[c]:11.4e} {v:11.4e} {paper[c]:11.4e} {ratio[c]:11.4g}  {mark:9s}  "
+                  f"{reach_verdict(res.lower[c], v, paper[c])}")
         print(f"  {name}: {res.time_s:.1f} s, {sum(res.nfev.values())} evaluations", file=sys.stderr)
     if args.out:
         payload = {"version": __version__, "command": "fpid bound", "options": {

@@ -189,23 +189,28 @@ def robot_signature(spec: Mapping[str, Any]) -> dict[str, Any]:
             "wheel_accel_limit": spec.get("wheel_accel_limit")}
 
 
-def shipped_bounds(proto: Mapping[str, Any]) -> dict[str, Any]:
+def shipped_bounds(proto: Mapping[str, Any], end: str = "upper") -> dict[str, Any]:
     """``bounds[robot][case][cell]`` from the package's ``bounds.json`` for the robots it covers.
 
-    A robot whose settings ``bounds.json`` does not hold (e.g. a protocol edited since
-    ``tools/protocol_bounds.py`` last ran) gets no bound rather than another robot's.
+    ``end="upper"``: the best sequence the search found (achievable); ``end="lower"``: the certified lower
+    end (no sequence goes below it; :mod:`fpid_core.rollout.lower_bound`). A robot whose settings
+    ``bounds.json`` does not hold (e.g. a protocol edited since ``tools/protocol_bounds.py`` last ran) gets no
+    bound rather than another robot's.
     """
+    if end not in ("upper", "lower"):
+        raise ValueError(f"end must be 'upper' or 'lower', got {end!r}")
     f = resources.files("fpid_core.paper").joinpath("bounds.json")
     if not f.is_file():
         return {}
     data = json.loads(f.read_text(encoding="utf-8"))
     if data.get("schema") != BOUNDS_SCHEMA:
         return {}
+    key = "cells" if end == "upper" else "lower"
     out: dict[str, Any] = {}
     for spec in proto["robot"]:
         for entry in data["robots"]:
             if entry["robot"] == robot_signature(spec):
-                out[spec["name"]] = {case: dict(v["cells"]) for case, v in entry["cases"].items()}
+                out[spec["name"]] = {case: dict(v[key]) for case, v in entry["cases"].items() if key in v}
     return out
 
 
@@ -371,6 +376,7 @@ def run(
     threads: int | None = None,
     progress: Callable[[str], Any] | None = None,
     bounds: Mapping[str, Any] | None = None,
+    lower_bounds: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Run the protocol on ``seeds`` and summarize; Ctrl-C returns what finished, marked partial.
 
@@ -389,13 +395,16 @@ def run(
         Called with one line per finished tuning (``workers == 1``) or per finished seed.
     bounds : mapping, optional
         ``bounds[robot][case][cell]``: open-loop bounds to report ratios against; default the package's
-        (:func:`shipped_bounds`), ``{}`` for none.
+        (:func:`shipped_bounds`), ``{}`` for none. These are the upper ends: achieved by a command sequence.
+    lower_bounds : mapping, optional
+        The certified lower ends, same layout; default the package's when ``bounds`` is None, else none.
+        "Out of reach" is decided on these.
 
     Returns
     -------
     dict
         ``schema``, ``protocol``, ``seeds`` (``{seed: role}``), ``runs`` (``{seed: run_seed(...)}``),
-        ``reference_commands``, ``paper``, ``bounds``, ``summary`` (:func:`summarize`), ``partial``,
+        ``reference_commands``, ``paper``, ``bounds``, ``lower_bounds``, ``summary`` (:func:`summarize`), ``partial``,
         ``quick``, ``timings``.
     """
     proto = load_protocol() if proto is None else proto
@@ -442,6 +451,8 @@ def run(
         "paper": {case: dict(zip(CELLS, _exp.PAPER_TABLES[case])) for case in _exp.PAPER_TABLES},
         "ref3": {m: _paper.REF3["star_robust"][m] for m in CELLS},
         "bounds": shipped_bounds(proto) if bounds is None else copy.deepcopy(dict(bounds)),
+        "lower_bounds": (shipped_bounds(proto, "lower") if bounds is None else {}) if lower_bounds is None
+        else copy.deepcopy(dict(lower_bounds)),
         "partial": partial,
         "missing_seeds": [s for s in seeds if s not in runs],
         "quick": bool(quick),
@@ -465,13 +476,14 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     -------
     dict
         ``cells[robot][case][variant][cell] -> {median, median_ratio, share_beat, worst_ratio, seeds,
-        bound_ratio, lost}`` (ratios are ours / paper; ``bound_ratio`` is median / bound when a bound is given;
+        bound_ratio, lost}`` (ratios are ours / paper; ``bound_ratio`` is median / the bound's lower end, or / its
+        upper end in files written before fpid had lower ends;
         ``lost``: how many seeds lost the path in that case, None when the results do not record it; a lost
         seed never counts as beating the paper, and the median is over every seed, lost ones included),
         ``commands[robot][case][variant] -> {metric: median}``, and ``headline[robot]`` for the primary
         variants: ``{cells: 12, median_beats, all_seeds_beat, out_of_reach, within_2x_bound, lost, versus}``
-        (``out_of_reach``: cells whose open-loop bound is not below the paper's value; ``within_2x_bound``:
-        how many of those the median comes within twice the bound of; ``lost``: ``{case: seeds lost}`` for the
+        (``out_of_reach``: cells whose certified lower end is not below the paper's value (files without lower
+        ends: the upper end); ``within_2x_bound``: how many of those the median comes within twice that end of; ``lost``: ``{case: seeds lost}`` for the
         cases where any seed lost the path, None when not recorded; ``versus``: per baseline variant
         ``{not_worse, worse: [[case, cell, median / baseline's median], ...]}``, the primary controller's medians
         next to the baseline's of the same training).
@@ -503,7 +515,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                         vals = [r[cell] for r in recs]
                         ref = paper[case][cell]
                         ratios = [v / ref for v in vals]
-                        bound = results.get("bounds", {}).get(rname, {}).get(case, {}).get(cell)
+                        bound = _bound_end(results, rname, case, cell)
                         per[cell] = {
                             "median": _median(vals),
                             "median_ratio": _median(ratios),
@@ -518,8 +530,8 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                             counted["cells"] += 1
                             counted["median_beats"] += per[cell]["median_ratio"] < 1
                             counted["all_seeds_beat"] += per[cell]["share_beat"] == 1.0
-                            # Where even the bound stays above the paper's value, no controller can beat the
-                            # paper on this robot: there the bound is the target, and within 2x of it counts.
+                            # Where even the lower end stays above the paper's value, no controller can beat
+                            # the paper on this robot: there the bound is the target, and within 2x of it counts.
                             if bound is not None and bound >= ref:
                                 counted["out_of_reach"] += 1
                                 counted["within_2x_bound"] += per[cell]["bound_ratio"] <= 2.0
@@ -533,6 +545,13 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         counted["versus"] = _versus_baselines(proto, rname, cells[rname])
         headline[rname] = counted
     return {"cells": cells, "commands": commands, "headline": headline, "seeds": len(seeds)}
+
+
+def _bound_end(results: Mapping[str, Any], robot: str, case: str, cell: str) -> float | None:
+    """The bound a cell is judged against: its certified lower end, else (older files) its upper end."""
+    if "lower_bounds" in results:
+        return results["lower_bounds"].get(robot, {}).get(case, {}).get(cell)
+    return results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
 
 
 def _versus_baselines(proto: Mapping[str, Any], robot: str, cells: Mapping[str, Any]) -> dict[str, Any]:

@@ -65,10 +65,8 @@ def seed_text(results: Mapping) -> str:
 def protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys: Sequence[str]) -> list[str]:
     """One table row: the case and cell, the paper's value, the open-loop bound, then each variant's median."""
     s = results["summary"]["cells"][robot][case]
-    bound = results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
     paper = results["paper"][case][cell]
-    shown = num(bound) + (" (out of reach)" if bound is not None and bound >= paper else "")
-    row = [case_name(case), _CELL_HEADS[cell], published(paper), shown]
+    row = [case_name(case), _CELL_HEADS[cell], published(paper), bound_text(results, robot, case, cell)]
     for k in keys:
         c = s[k][cell]
         text = f"{num(c['median'])} ({ratio(c['median_ratio'])})"
@@ -84,6 +82,23 @@ def protocol_cell_row(case: str, cell: str, results: Mapping, robot: str, keys: 
     return row
 
 
+BOUND_RULE = (" The open-loop bound brackets the lowest MSE any wheel-command sequence reaches on the robot: a "
+              "certified lower end (no sequence goes below it) and the best sequence found (achieved); a cell is out "
+              "of reach when the lower end is above the paper's value (docs/protocol.md, \"The open-loop bound\").")
+
+
+def bound_text(results: Mapping, robot: str, case: str, cell: str) -> str:
+    """The open-loop bound of a cell as shown: ``lower – upper`` (certified, achieved), out of reach if proved."""
+    upper = results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
+    paper = results["paper"][case][cell]
+    if "lower_bounds" not in results:  # a file of fpid before lower ends: the search's result alone
+        return num(upper) + (" (out of reach)" if upper is not None and upper >= paper else "")
+    lower = results["lower_bounds"].get(robot, {}).get(case, {}).get(cell)
+    if lower is None:
+        return num(upper)
+    return f"{num(lower)} – {num(upper)}" + (" (out of reach)" if lower >= paper else "")
+
+
 def primary_keys(results: Mapping, path: str, robot: str) -> list[str]:
     """The variants run for one path and robot, the primary fpid controller first."""
     per_variant = next(iter(results["runs"].values()))[robot][path]
@@ -97,8 +112,9 @@ def headline_line(results: Mapping, robot: Mapping) -> str:
     text = (f"**{robot.get('label', robot['name'])}**: {h['median_beats']} of the paper's {h['cells']} cells beaten "
             f"at the median over {n} seed{'s' if n > 1 else ''}, {h['all_seeds_beat']} at every seed")
     if h["out_of_reach"]:
-        text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot (open-loop "
-                 f"bound above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
+        proved = "certified lower end of the open-loop bound" if "lower_bounds" in results else "open-loop bound"
+        text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot ({proved} "
+                 f"above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
                  "the bound")
     return text + "; " + lost_text(h.get("lost"), n) + "." + versus_text(h.get("versus"), h["cells"])
 
@@ -144,7 +160,7 @@ def protocol_markdown(results: Mapping) -> str:
             "randomised-trained controllers (gains not re-tuned: the randomised family does not contain them, "
             "docs/holds.md); robust-trained controllers saw the robustness case in their tuning cost and are "
             f"reported apart. {LOST_RULE}; each cell says how many seeds were lost, and the median is over every "
-            "seed, lost ones included.", "", "## Headline", ""]
+            "seed, lost ones included." + (BOUND_RULE if "lower_bounds" in results else ""), "", "## Headline", ""]
     out += [f"- {headline_line(results, r)}" for r in proto["robot"]]
     out += ["", differences(proto), ""]
     for robot in proto["robot"]:

@@ -45,8 +45,15 @@ the gradient, and the feasibility of the returned sequences (each is passed thro
 actuation chain, the identity on feasible sequences up to rounding, and its MSE re-evaluated from the
 rollout). Local: the minimisation. The problem is not convex (the heading enters through ``cos``/``sin``),
 so each start ends in a local minimum at best, and the reported cell is the best found over the starts:
-an upper estimate of the true infimum, not a proof. ``converged`` says whether the best two starts agree
+an achievable upper end of the true minimum, not a proof. ``converged`` says whether the best two starts agree
 (with one start: whether the optimizer stopped on a tolerance rather than on its evaluation budget).
+
+Lower end
+---------
+:mod:`fpid_core.rollout.lower_bound` brackets each cell from below with a convex programme that contains
+every feasible sequence, solved exactly and certified: the true minimum lies in ``[lower, cells]``. For the
+heading cell the programme is often the exact problem (``lower_method = "exact"``); for the position cells it
+is a relaxation (speed and heading boxed separately), tight where the reach from rest decides, loose elsewhere.
 """
 
 from __future__ import annotations
@@ -63,6 +70,7 @@ import numpy as np
 from .. import _checks
 from .._io import jsonable
 from ..plant.robot import Robot
+from .lower_bound import lower_ends
 from .simulate import _disturbance, _initial_pose, robot_for, _window, reference_array
 
 CELLS = ("mse_x", "mse_y", "mse_theta")
@@ -353,7 +361,13 @@ class BoundResult:
     ----------
     cells : dict of str to float
         Per requested cell, the lowest MSE found over the starts [m^2 or rad^2], re-evaluated on the
-        projected (exactly feasible) sequence. An upper estimate of the true infimum (a local method).
+        projected (exactly feasible) sequence: the upper end, achieved by :attr:`commands`.
+    lower : dict of str to float
+        Per requested cell, a certified lower end [m^2 or rad^2]: no feasible sequence goes below it
+        (:mod:`fpid_core.rollout.lower_bound`). The true minimum lies in ``[lower, cells]``.
+    lower_method : dict of str to str
+        ``"exact"`` (the lower end is the cell's minimum), ``"relaxation"`` (the minimum of a convex superset)
+        or ``"none"`` (a robot without limits: 0).
     per_start : dict of str to list of float
         The same for every start, in start order (start 0: the reference's wheel speeds).
     converged : dict of str to bool
@@ -382,11 +396,21 @@ class BoundResult:
     nfev: dict[str, int]
     time_s: float
     settings: dict[str, Any]
+    lower: dict[str, float] = field(default_factory=dict)
+    lower_method: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def gap(self) -> dict[str, float]:
+        """Per cell, ``(upper - lower) / upper``: 0 when the bracket is closed, 1 when the lower end is 0."""
+        return {c: (self.cells[c] - self.lower[c]) / self.cells[c] if self.cells[c] > 0 else 0.0
+                for c in self.lower}
 
     def to_dict(self, commands: bool = False) -> dict[str, Any]:
         """JSON-ready contents; the command arrays only with ``commands=True`` (as nested lists)."""
         out: dict[str, Any] = {
             "cells": self.cells,
+            "lower": self.lower,
+            "lower_method": self.lower_method,
             "per_start": self.per_start,
             "converged": self.converged,
             "status": self.status,
@@ -501,9 +525,9 @@ def open_loop_bound(
 
     Notes
     -----
-    The minimisation is local: each cell is the best of ``starts`` local optima, an upper estimate of the
-    infimum over all sequences. The model, the gradients and the feasibility of the returned sequences are
-    exact (see the module notes).
+    The minimisation is local: each cell is the best of ``starts`` local optima, an upper end of the minimum
+    over all sequences. The model, the gradients and the feasibility of the returned sequences are exact (see
+    the module notes). ``lower`` brackets the minimum from below, certified.
     """
     from scipy.optimize import least_squares
 
@@ -582,6 +606,7 @@ def open_loop_bound(
             converged[name] = bool(values[int(order[1])] - values[i] <= AGREE_RTOL * values[i] + AGREE_ATOL)
         commands[name] = np.vstack([sequences[i], sequences[i][-1:]])
 
+    lower = lower_ends(plant, ref, p0, dist, problem.k0, names)
     settings = {
         "reference": {"name": getattr(reference, "name", None), "samples": int(ref.shape[0]), "dt": rob.dt},
         "initial_pose": p0.tolist(),
@@ -611,6 +636,7 @@ def open_loop_bound(
         ),
         "convergence": (f"best two starts within {AGREE_RTOL} relative + {AGREE_ATOL} absolute"
                         if starts > 1 else "least_squares status > 0 (one start)"),
+        "lower": "certified convex programme per cell (fpid_core.rollout.lower_bound)",
         "notes": notes,
     }
     return BoundResult(
@@ -622,6 +648,8 @@ def open_loop_bound(
         nfev=nfev,
         time_s=time.perf_counter() - t_start,
         settings=jsonable(settings),
+        lower={c: lower[c].value for c in names},
+        lower_method={c: lower[c].method for c in names},
     )
 
 
