@@ -238,7 +238,11 @@ def test_starts_agree_on_an_easy_case_and_result_is_json_ready():
     ref, p0 = line_case(0.5, 1.0)
     res = open_loop_bound(ref, initial_pose=p0, robot=Robot(wheel_speed_limit=0.2), starts=3, seed=5, max_nfev=25)
     assert all(res.converged.values())
-    assert all(len(v) == 3 for v in res.per_start.values())
+    # The heading cell has one start more: the lower end's programme, which closes its bracket here.
+    assert {c: len(v) for c, v in res.per_start.items()} == {"mse_x": 3, "mse_y": 3, "mse_theta": 4}
+    assert res.per_start["mse_theta"][-1] == res.cells["mse_theta"]
+    assert res.lower_method["mse_theta"] == "exact"
+    assert res.cells["mse_theta"] == pytest.approx(res.lower["mse_theta"], rel=1e-8)
     d = res.to_dict()
     assert "commands" not in d
     text = json.dumps(d, allow_nan=False)

@@ -153,3 +153,15 @@ def test_the_paper_cells_out_of_reach_on_the_limited_robot_are_proved():
     assert paper_lower("star")["mse_y"].value > 5 * star["mse_y"]
     robust = dict(zip(CELLS, experiments.PAPER_TABLES["star_robust"]))
     assert paper_lower("star_robust")["mse_x"].value > 1.3 * robust["mse_x"]
+
+
+def test_the_infinity_heading_bracket_closes_with_the_default_budget():
+    # The out-of-reach cell that matters most: the search started from the lower end's own solution must reach
+    # it (to the agreement tolerance), so the cell is known, not only bracketed.
+    config = experiments.DEFAULT
+    spec = config["cases"]["infinity"]
+    robot = Robot(dt=config["dt"], wheel_speed_limit=1.5, wheel_accel_limit=2.5)
+    res = open_loop_bound(experiments.path_reference(config, spec["path"]), initial_pose=spec["initial_pose"],
+                          robot=robot, cells=["mse_theta"], starts=1)
+    assert res.converged["mse_theta"]
+    assert res.lower["mse_theta"] <= res.cells["mse_theta"] <= res.lower["mse_theta"] * (1 + B.AGREE_RTOL)

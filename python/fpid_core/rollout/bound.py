@@ -369,10 +369,12 @@ class BoundResult:
         ``"exact"`` (the lower end is the cell's minimum), ``"relaxation"`` (the minimum of a convex superset)
         or ``"none"`` (a robot without limits: 0).
     per_start : dict of str to list of float
-        The same for every start, in start order (start 0: the reference's wheel speeds).
+        The same for every start, in start order (start 0: the reference's wheel speeds; for ``mse_theta`` on a
+        robot with limits, one more at the end: the solution of the lower end's programme).
     converged : dict of str to bool
-        The best two starts agree to ``AGREE_RTOL`` relative plus ``AGREE_ATOL`` absolute; with one start,
-        whether the optimizer stopped on a tolerance rather than on its budget. Agreement of local optima
+        The best two starts agree to ``AGREE_RTOL`` relative plus ``AGREE_ATOL`` absolute (with one start,
+        whether the optimizer stopped on a tolerance rather than on its budget), or the best is that close to
+        the certified lower end (then it is the minimum to that tolerance). Agreement of local optima
         from different starts is evidence, not a proof, that the best is global.
     status : dict of str to list of int
         :func:`scipy.optimize.least_squares` status per start (0: evaluation budget exhausted).
@@ -573,6 +575,8 @@ def open_loop_bound(
     if problem.rate:
         phases = [("targets", 0.3), ("increments", 0.2), ("targets", 0.2), ("increments", 0.3)]
 
+    # The lower ends first: the heading programme's solution is one more start for that cell.
+    lower = lower_ends(plant, ref, p0, dist, problem.k0, names)
     best: dict[str, float] = {}
     per_start: dict[str, list[float]] = {}
     status: dict[str, list[int]] = {}
@@ -582,7 +586,8 @@ def open_loop_bound(
     for name in names:
         cell = _CELL_INDEX[name]
         values, codes, used, sequences = [], [], 0, []
-        for start in feasible:
+        extra = [] if lower[name].motor is None else [problem.project(lower[name].motor)]
+        for start in feasible + extra:
             m = start
             for mode, share in phases:
                 problem.mode = mode
@@ -600,13 +605,14 @@ def open_loop_bound(
         order = np.argsort(values, kind="stable")
         i = int(order[0])
         best[name], per_start[name], status[name], nfev[name] = values[i], values, codes, used
-        if starts == 1:
+        if starts == 1 and not extra:
             converged[name] = codes[i] > 0
         else:
             converged[name] = bool(values[int(order[1])] - values[i] <= AGREE_RTOL * values[i] + AGREE_ATOL)
+        # A bracket closed to the agreement tolerance is converged whatever the starts did.
+        converged[name] = converged[name] or values[i] - lower[name].value <= AGREE_RTOL * values[i] + AGREE_ATOL
         commands[name] = np.vstack([sequences[i], sequences[i][-1:]])
 
-    lower = lower_ends(plant, ref, p0, dist, problem.k0, names)
     settings = {
         "reference": {"name": getattr(reference, "name", None), "samples": int(ref.shape[0]), "dt": rob.dt},
         "initial_pose": p0.tolist(),

@@ -40,7 +40,7 @@ robot) gives the trivial lower end 0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -59,6 +59,9 @@ class LowerEnd:
 
     value: float  # [m^2 or rad^2], the MSE over the window no feasible sequence goes below
     method: str  # "exact" (the cell's minimum), "relaxation" (a convex superset) or "none" (no limit: 0)
+    # Motor speeds (N, 2) [m/s] of the programme's solution where it has one (the heading cell): feasible once
+    # passed through the robot's actuation chain, and a start for the search of the upper end.
+    motor: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 def _stepped_least_squares(b: np.ndarray, w: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -195,7 +198,7 @@ def _wrap(a: np.ndarray) -> np.ndarray:
 
 
 def _theta_lower(base: np.ndarray, weight: np.ndarray, reach: np.ndarray, spread: np.ndarray, scale: float,
-                 rate: float, top: float, moving: np.ndarray) -> tuple[float, bool]:
+                 rate: float, top: float, moving: np.ndarray) -> tuple[float, bool, np.ndarray]:
     """Lower end of ``sum_k weight_k wrap(base_k - scale sum_{j<k} s_j)^2`` over the feasible turns ``s``.
 
     ``|s_k| <= reach_k`` (the reach from rest), ``|s_k - s_{k-1}| <= rate`` where ``moving``, ``|s_k| <= top``;
@@ -208,10 +211,11 @@ def _theta_lower(base: np.ndarray, weight: np.ndarray, reach: np.ndarray, spread
       every sample); one that leaves it has, at the first sample outside, an error at least ``pi - delta``
       from every multiple of 2 pi, ``delta`` the largest change of the error in one step.
 
-    Returns the lower end (a sum, not yet a mean) and whether it is the exact minimum.
+    Returns the lower end (a sum, not yet a mean), whether it is the exact minimum, and the turns ``s`` of the
+    programme it came from (a good start for a search of the upper end).
     """
 
-    def programme(w: np.ndarray) -> tuple[float, bool]:
+    def programme(w: np.ndarray) -> tuple[float, bool, np.ndarray]:
         total, s = _certified(base, w, -reach, reach, scale)
         exact = not math.isfinite(rate) or bool(np.all(np.abs(np.diff(s, prepend=0.0)) <= rate * (1 + 1e-12)))
         if not exact:
@@ -221,24 +225,24 @@ def _theta_lower(base: np.ndarray, weight: np.ndarray, reach: np.ndarray, spread
             if by_rate > total:
                 total = by_rate
                 exact = bool(np.all(head == w)) and bool(np.all(np.abs(s) <= top * (1 + 1e-12)))
-        return total, exact
+        return total, exact, s
 
     affine = (base - spread > -math.pi + _CUT_MARGIN) & (base + spread < math.pi - _CUT_MARGIN)
     fixed = float(np.sum(weight * ~affine * _branch_distance(base - spread, base + spread) ** 2))
-    by_sample, exact = programme(weight * affine)
+    by_sample, exact, turns = programme(weight * affine)
     by_sample += fixed
     exact = exact and not np.any(weight * ~affine)
     delta = float(np.max(np.abs(np.diff(base)) + scale * reach[: base.size - 1], initial=0.0))
     if exact or abs(base[0]) >= math.pi - delta or delta >= math.pi:
-        return by_sample, exact
-    unwrapped, solved = programme(weight)
+        return by_sample, exact, turns
+    unwrapped, solved, all_turns = programme(weight)
     crossing = (math.pi - delta) ** 2 * (1.0 - ROUNDING_MARGIN)
     # When the unwrapped programme's solution is feasible (and below the crossing bound), its wrapped cost is at
     # most its unwrapped one: that lower end is reached, exact.
     by_crossing, exact_crossing = min(unwrapped, crossing), solved and unwrapped <= crossing
     if exact_crossing and by_crossing >= by_sample * (1.0 - ROUNDING_MARGIN):
-        return by_crossing, True
-    return max(by_sample, by_crossing), False
+        return by_crossing, True, all_turns
+    return max(by_sample, by_crossing), False, all_turns if by_crossing > by_sample else turns
 
 
 def lower_ends(plant, ref: np.ndarray, p0: np.ndarray, dist: np.ndarray, k0: int,
@@ -269,9 +273,11 @@ def lower_ends(plant, ref: np.ndarray, p0: np.ndarray, dist: np.ndarray, k0: int
         base = ref[:, 3] - p0[2] - turned  # the heading error with s = 0, on a continuous branch
         base = base[0] - 2.0 * math.pi * round(base[0] / (2.0 * math.pi)) + np.concatenate(
             ([0.0], np.cumsum(_wrap(np.diff(base)))))
-        value, exact = _theta_lower(base, weight, reach, spread, abs(beta), gain * plant.step_limit,
-                                    gain * plant.vmax, np.where(steps < delay, 0.0, 1.0))
-        out["mse_theta"] = LowerEnd(value / rows, "exact" if exact else "relaxation")
+        value, exact, turns = _theta_lower(base, weight, reach, spread, abs(beta), gain * plant.step_limit,
+                                           gain * plant.vmax, np.where(steps < delay, 0.0, 1.0))
+        # Motor speeds giving those turns (the programme's |beta| s is the heading's beta s): mL = -mR = s / G.
+        turn = math.copysign(1.0, beta) * turns / gain
+        out["mse_theta"] = LowerEnd(value / rows, "exact" if exact else "relaxation", np.column_stack([turn, -turn]))
     speed = 0.5 * reach  # |v - v_d| <= reach / 2
     v_d = 0.5 * (d[:, 0] + d[:, 1])
     # The heading the position moves along at step j: theta_{j+1} (Eq. 19-21 as printed) or theta_j (Euler).
