@@ -33,6 +33,10 @@ Regions:
     In ``docs/holds.md``: the randomised family's weight and size and the lateral gain compared on the design
     seeds, from ``docs/holds_design.json`` (written by ``tools/holds_design.py``).
 
+``holds-tail``
+    In ``docs/holds.md``: the single bad seeds, and four changes to the training that did not remove them, on the
+    design seeds, from ``docs/holds_tail.json`` (written by ``tools/holds_tail.py``).
+
 ``holds-heldout``
     In ``docs/holds.md``: fpid 0.2's held-out run beside the current one, lost runs and the cells where the
     primary controller is at least as good as each baseline, from ``docs/archive/results-0.2.json`` and
@@ -317,6 +321,23 @@ def render_bound_bracket(record: dict[str, Any], rep: ModuleType) -> str:
             "\n\n" + rep.md_table(heads, rows) + "\n")
 
 
+def render_holds_tail(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``holds-tail`` region of docs/holds.md from ``docs/holds_tail.json`` (tools/holds_tail.py)."""
+    m = record["machine"]
+    load = m.get("load_average_start")
+    rows = [[r["variant"], f"{r['not_worse_than_kanayama']} of 12", f"{r['worst_reachable']:.3g}x",
+             f"{r['worst_reachable_kanayama']:.3g}x", f"{r['seeds_above_100x']} of {len(record['seeds'])}",
+             f"{r['seconds']:.0f} s"] for r in record["rows"]]
+    return (f"Design seeds {record['seeds']}, the limited robot; run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, "
+            f"load average {rep.fmt_load(load) if load else NOT_RECORDED} at the start (other work beside it), "
+            f"{m['total_seconds'] / 60:.1f} min in all; fpid {m['fpid']}, numpy {m['numpy']}. Worst: the largest "
+            "ratio to the paper of any seed in the cells the certified bound leaves reachable. Source: "
+            "`docs/holds_tail.json`.\n\n"
+            + rep.md_table(["variant", "cells where the fuzzy PID's median <= Kanayama's", "worst, fuzzy PID",
+                            "worst, Kanayama", "seeds with a cell above 100x", "time"], rows)
+            + "\n")
+
+
 def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
     """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
     m = record["machine"]
@@ -481,6 +502,7 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "type2-compare": from_json("docs/type2_compare.json", render_type2_compare),
             "holds-design": from_json("docs/holds_design.json", render_holds_design),
             "holds-heldout": lambda: render_holds_heldout(root),
+            "holds-tail": from_json("docs/holds_tail.json", render_holds_tail),
             "recipe-design": from_json("docs/recipe_design.json", render_recipe_design)}
 
 
