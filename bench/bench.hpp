@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <random>
@@ -23,6 +24,27 @@ inline std::vector<double> uniform_points(std::size_t n, std::size_t dims, doubl
     std::vector<double> x(n * dims);
     for (double& v : x) v = u(rng);
     return x;
+}
+
+// Each iteration runs work(1) and then work(threads), timed apart, so a change of load falls on both; sets the
+// counters t1_ms and tT_ms (mean wall times per iteration [ms]) and scaling = t1 / tT.
+template <class Work>
+void time_scaling(benchmark::State& state, Work&& work, int threads) {
+    using clock = std::chrono::steady_clock;
+    double t1 = 0, tn = 0;  // [s]
+    for (auto _ : state) {
+        const auto a = clock::now();
+        work(1);
+        const auto b = clock::now();
+        work(threads);
+        const auto c = clock::now();
+        t1 += std::chrono::duration<double>(b - a).count();
+        tn += std::chrono::duration<double>(c - b).count();
+    }
+    const double n = static_cast<double>(std::max<std::int64_t>(1, static_cast<std::int64_t>(state.iterations())));
+    state.counters["t1_ms"] = 1e3 * t1 / n;
+    state.counters["tT_ms"] = 1e3 * tn / n;
+    state.counters["scaling"] = tn > 0 ? t1 / tn : 0.0;
 }
 
 }  // namespace fpid_bench

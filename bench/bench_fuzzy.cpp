@@ -69,6 +69,20 @@ void BM_paper_flc_batch(benchmark::State& state) {
 }
 FPID_BENCHMARK(BM_paper_flc_batch)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+// BM_paper_flc_batch on 1 thread and on T in each iteration (fpid_bench::time_scaling): counters t1_ms, tT_ms and
+// scaling = t1 / tT measured in one run. Arg: T.
+void BM_paper_flc_batch_scaling(benchmark::State& state) {
+    const Engine engine = paper_engine(101, Sampling::linspace);
+    const std::vector<double> x = fpid_bench::uniform_points(kBatchPoints, 2, -1.0, 1.0);
+    std::vector<double> y(kBatchPoints);
+    fpid_bench::time_scaling(state, [&](int t) {
+        engine.evaluate_batch(x.data(), kBatchPoints, y.data(), t);
+        benchmark::DoNotOptimize(y.data());
+        benchmark::ClobberMemory();
+    }, static_cast<int>(state.range(0)));
+}
+FPID_BENCHMARK(BM_paper_flc_batch_scaling)->ArgName("threads")->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 // The vector kernels against plain loops in one run: the single inference of BM_paper_flc_single
 // (101 samples, linspace) with kernel 0 = plain scalar loops, 1 = SSE2 (2 lanes), 2 = AVX2 (4 lanes). All three
 // give the same bits; only the ratios between them mean anything (cpp/README.md records them).

@@ -117,24 +117,46 @@ std::vector<double> population(std::size_t n) {
     return g;
 }
 
-// evaluate_population of 20 gain vectors on the infinity path (cost = MSE x + y + theta, paper window).
-// Arg: threads. Wall time.
+// The population cost of the closed-loop benchmarks: 20 gain vectors on the infinity path (cost = MSE x + y +
+// theta, paper window), checked not to diverge.
+struct PopulationCase {
+    std::vector<fpid::Scenario> scenarios = {paper_scenario(false)};
+    std::unique_ptr<fpid::Controller> proto = fuzzy_pid();
+    std::vector<double> gains = population(20);
+    fpid::RobotParams robot;
+    PopulationCase() {
+        for (double c : run(1)) require(std::isfinite(c), "benchmark population has a diverging member");
+    }
+    std::vector<double> run(int threads) const {
+        fpid::CostOptions o;
+        o.threads = threads;
+        return fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
+    }
+};
+
+// evaluate_population of PopulationCase. Arg: threads. Wall time.
 void BM_population(benchmark::State& state) {
-    const std::vector<fpid::Scenario> scenarios = {paper_scenario(false)};
-    const std::unique_ptr<fpid::Controller> proto = fuzzy_pid();
-    const std::vector<double> gains = population(20);
-    fpid::CostOptions o;
-    o.threads = static_cast<int>(state.range(0));
-    const fpid::RobotParams robot;
-    const std::vector<double> check = fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
-    for (double c : check) require(std::isfinite(c), "benchmark population has a diverging member");
+    const PopulationCase pc;
     for (auto _ : state) {
-        std::vector<double> f = fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
+        std::vector<double> f = pc.run(static_cast<int>(state.range(0)));
         benchmark::DoNotOptimize(f.data());
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 20);  // rollouts
 }
 FPID_BENCHMARK(BM_population)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Thread scaling measured in one run: each iteration times PopulationCase on 1 thread, then on T threads, so a
+// change of load on a shared machine falls on both. Counters: t1_ms and tT_ms (the mean wall time of each per
+// iteration) and scaling = t1 / tT (the target: >= 1.9 at T = 2 on 2 idle cores). Arg: T.
+void BM_population_scaling(benchmark::State& state) {
+    const PopulationCase pc;
+    const int threads = static_cast<int>(state.range(0));
+    fpid_bench::time_scaling(state, [&](int t) {
+        std::vector<double> f = pc.run(t);
+        benchmark::DoNotOptimize(f.data());
+    }, threads);
+}
+FPID_BENCHMARK(BM_population_scaling)->ArgName("threads")->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // BM_population with each candidate's own fuzzy system: the 20 rows carry the paper FLC's 12 set parameters
 // after the gains (fpid::fuzzy::paper_flc_parameters, the paper's sigma and centres scaled by up to +-10 %, fixed

@@ -1,4 +1,4 @@
-// Batch evaluation: rows split over threads, one workspace per chunk.
+// Batch evaluation: rows in fixed blocks over threads, one workspace per block.
 #include <string>
 
 #include "../util/errors.hpp"
@@ -9,7 +9,10 @@ namespace fpid::fuzzy {
 
 void Engine::evaluate_rows(const double* X, std::size_t x_stride, std::size_t n, double* Y, std::size_t y_stride,
                            int threads) const {
-    parallel_for(n, threads, [&](std::size_t b, std::size_t e) {
+    // About 50 us of the paper FLC per block: short enough that a thread slowed by other processes holds back
+    // little of the batch, long enough that handing out blocks costs nothing.
+    constexpr std::size_t kBlock = 256;
+    parallel_blocks(n, kBlock, threads, [&](std::size_t b, std::size_t e) {
         Workspace ws;
         for (std::size_t k = b; k < e; ++k) run(X + k * x_stride, Y + k * y_stride, ws, nullptr);
     });

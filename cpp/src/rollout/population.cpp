@@ -96,9 +96,11 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
     sim.record = false;
     sim.runaway_bound = options.runaway_bound;
     sim.lost = options.lost;
-    // Rows are handed out one at a time to whichever worker is free: on a shared machine a static split
-    // waits for the slowest core. Each row's cost depends on that row alone (own clone, reset per rollout),
-    // so the result does not depend on which worker ran it, nor on the thread count.
+    // One block per worker, each with its own clone, taking rows one at a time (a row is thousands of
+    // inferences: the counter costs nothing) from whichever is free: on a shared machine, or when some rows
+    // diverge early, a static split of rows waits for the slowest worker. Each row's cost depends on that row
+    // alone (own clone, reset per rollout), so the result does not depend on which worker ran it, nor on the
+    // thread count. The workers are the process's pool (util/parallel.hpp): no thread is created per call.
     const int workers = resolve_threads(options.threads, n);
     std::atomic<std::size_t> next{0};
     parallel_for(static_cast<std::size_t>(workers), workers, [&](std::size_t, std::size_t) {

@@ -396,8 +396,8 @@ class PopulationCost:
     ``cost = sum_s weight_s (w_x mse_x + w_y mse_y + w_theta mse_theta + smoothness TV + effort E)`` on
     ``window``; a diverged scenario contributes ``weight_s * divergence_cost``, and one that lost the path
     ``weight_s * lost_cost`` on top of its ordinary cost when that is given. Every candidate runs in C++
-    on its own controller copy, rows split statically over threads (GIL released): the costs are
-    bit-identical for any thread count and equal to :func:`simulate` run row by row.
+    on its own controller copy, rows handed out one at a time to the core's persistent worker threads (GIL
+    released): the costs are bit-identical for any thread count and equal to :func:`simulate` run row by row.
 
     Parameters
     ----------

@@ -1,5 +1,7 @@
-// Static partition of an index range over threads. Each index is handled by exactly one thread and the
-// split does not depend on timing, so results written per index are identical for any thread count.
+// Work split over threads in fixed blocks. Each index is handled by exactly one thread and the split depends on
+// the index count and the block size alone, never on timing, so results written per index are identical for
+// any thread count. The threads come from one pool that lives as long as the process: a call creates no thread
+// (a cost of ~50 us per thread per call, and a cold workspace and allocator arena in each new thread).
 // No physical units: indices and thread counts.
 #pragma once
 
@@ -7,6 +9,7 @@
 #include <cstddef>
 #include <exception>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace fpid {
@@ -16,44 +19,53 @@ inline int resolve_threads(int threads, std::size_t work_items) {
     return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, work_items)));
 }
 
-// fn(begin, end) over contiguous chunks; the first exception thrown by any chunk is rethrown here.
-// A worker that cannot be started (std::system_error under RLIMIT_NPROC or an address-space limit, bad_alloc)
-// is not an error: its chunk runs on the calling thread instead. The chunks, and so every result written per
-// index, are the same whoever runs them; what fails is reported only when fn itself throws.
+namespace detail {
+// run(ctx, b) for every block b < blocks, each exactly once, on the calling thread and at most threads - 1 pool
+// workers, whichever is free first; returns when all are done. run must not throw. Workers the pool cannot
+// start (std::system_error under RLIMIT_NPROC, bad_alloc) are not an error: the calling thread then runs more
+// blocks. A block may itself call run_blocks (the nested call's blocks run on its caller if no worker is free).
+void run_blocks(std::size_t blocks, int threads, void (*run)(void* ctx, std::size_t block), void* ctx);
+// Workers the pool holds now (for tests).
+std::size_t pool_workers();
+}  // namespace detail
+
+// fn(begin, end) over the blocks [k block, min(n, (k + 1) block)), handed out in order to up to `threads` threads
+// (<= 0: all hardware threads), the calling thread among them. The first exception thrown by any block, in block
+// order, is rethrown here once every block has run.
 template <class Fn>
-void parallel_for(std::size_t n, int threads, Fn&& fn) {
-    const int t = resolve_threads(threads, n);
-    if (t <= 1 || n < 2) {
+void parallel_blocks(std::size_t n, std::size_t block, int threads, Fn&& fn) {
+    block = std::max<std::size_t>(1, block);
+    const std::size_t blocks = (n + block - 1) / block;
+    const int t = resolve_threads(threads, blocks);
+    if (t <= 1 || blocks < 2) {
         fn(std::size_t{0}, n);
         return;
     }
-    const std::size_t chunk = (n + static_cast<std::size_t>(t) - 1) / static_cast<std::size_t>(t);
-    const std::size_t chunks = (n + chunk - 1) / chunk;
-    // Allocated before any thread starts: once one runs, nothing here may throw before every worker is joined
-    // (a joinable std::thread destroyed by unwinding calls std::terminate).
-    std::vector<std::exception_ptr> errors(chunks);
-    std::vector<std::thread> pool;
-    pool.reserve(chunks);
-    auto run = [&](std::size_t i) {
-        const std::size_t b = i * chunk, e = std::min(n, b + chunk);
+    // Allocated before any worker sees the job: nothing below may throw while blocks run elsewhere.
+    std::vector<std::exception_ptr> errors(blocks);
+    struct Ctx {
+        std::remove_reference_t<Fn>* fn;
+        std::size_t n, block;
+        std::exception_ptr* errors;
+    } ctx{&fn, n, block, errors.data()};
+    detail::run_blocks(blocks, t, [](void* p, std::size_t k) {
+        Ctx& c = *static_cast<Ctx*>(p);
+        const std::size_t b = k * c.block, e = std::min(c.n, b + c.block);
         try {
-            fn(b, e);
+            (*c.fn)(b, e);
         } catch (...) {
-            errors[i] = std::current_exception();
+            c.errors[k] = std::current_exception();
         }
-    };
-    std::size_t started = 0;
-    for (; started < chunks; ++started) {
-        try {
-            pool.emplace_back(run, started);
-        } catch (...) {
-            break;  // no more threads: the rest run here
-        }
-    }
-    for (std::size_t i = started; i < chunks; ++i) run(i);
-    for (auto& th : pool) th.join();
+    }, &ctx);
     for (auto& err : errors)
         if (err) std::rethrow_exception(err);
+}
+
+// fn(begin, end) over min(threads, n) contiguous chunks of equal size (the last one shorter), one per thread.
+template <class Fn>
+void parallel_for(std::size_t n, int threads, Fn&& fn) {
+    const std::size_t t = static_cast<std::size_t>(resolve_threads(threads, n));
+    parallel_blocks(n, (n + t - 1) / t, static_cast<int>(t), fn);
 }
 
 }  // namespace fpid
