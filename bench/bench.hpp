@@ -11,6 +11,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "../cpp/src/fuzzy/kernels.hpp"  // private: the kernel switch, to time each vector width in one run
+
 namespace fpid_bench {
 
 inline double stat_min(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
@@ -25,6 +27,25 @@ inline std::vector<double> uniform_points(std::size_t n, std::size_t dims, doubl
     for (double& v : x) v = u(rng);
     return x;
 }
+
+// Holds the kernel set of a benchmark argument (0 plain, 1 SSE2, 2 AVX2, 3 AVX-512; every set gives the same bits)
+// while alive, and names it in the benchmark's label; `ok` is false, and the benchmark is skipped, where this CPU
+// or build has none.
+class KernelScope {
+public:
+    KernelScope(benchmark::State& state, std::int64_t arg) {
+        using fpid::fuzzy::detail::KernelChoice;
+        const KernelChoice choice[] = {KernelChoice::plain, KernelChoice::sse2, KernelChoice::avx2, KernelChoice::avx512};
+        const char* const names[] = {"plain", "sse2", "avx2", "avx512"};
+        ok = arg >= 0 && arg < 4 && fpid::fuzzy::detail::use_kernels(choice[arg]);
+        if (ok) state.SetLabel(names[arg]);
+        else state.SkipWithError("this kernel set is not available on this CPU or build");
+    }
+    ~KernelScope() { fpid::fuzzy::detail::use_kernels(fpid::fuzzy::detail::KernelChoice::best); }
+    KernelScope(const KernelScope&) = delete;
+    KernelScope& operator=(const KernelScope&) = delete;
+    bool ok = false;
+};
 
 // Each iteration runs work(1) and then work(threads), timed apart, so a change of load falls on both; sets the
 // counters t1_ms and tT_ms (mean wall times per iteration [ms]) and scaling = t1 / tT.

@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <vector>
 
-#include "../cpp/src/fuzzy/kernels.hpp"  // private: the kernel switch, for the SIMD-vs-plain measurement
 #include "bench.hpp"
 #include "fpid/fuzzy/engine.hpp"
 #include "fpid/fuzzy/presets.hpp"
@@ -84,21 +83,17 @@ void BM_paper_flc_batch_scaling(benchmark::State& state) {
 FPID_BENCHMARK(BM_paper_flc_batch_scaling)->ArgName("threads")->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // The vector kernels against plain loops in one run: the single inference of BM_paper_flc_single
-// (101 samples, linspace) with kernel 0 = plain scalar loops, 1 = SSE2 (2 lanes), 2 = AVX2 (4 lanes). All three
-// give the same bits; only the ratios between them mean anything (cpp/README.md records them).
+// (101 samples, linspace) with kernel 0 = plain scalar loops, 1 = SSE2 (2 lanes), 2 = AVX2 (4 lanes), 3 = AVX-512
+// (8 lanes; skipped where the CPU has none). All give the same bits; only the ratios between them mean anything
+// (cpp/README.md records them).
 void BM_paper_flc_kernels(benchmark::State& state) {
-    using fpid::fuzzy::detail::KernelChoice;
-    const KernelChoice choice[] = {KernelChoice::plain, KernelChoice::sse2, KernelChoice::avx2};
-    if (!fpid::fuzzy::detail::use_kernels(choice[state.range(0)])) {
-        state.SkipWithError("AVX2 is not available here");
-        return;
-    }
+    const fpid_bench::KernelScope kernel(state, state.range(0));
+    if (!kernel.ok) return;
     const Engine engine = paper_engine(101, Sampling::linspace);
     time_single(state, engine);
-    fpid::fuzzy::detail::use_kernels(KernelChoice::best);
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
-FPID_BENCHMARK(BM_paper_flc_kernels)->ArgName("kernel")->Arg(0)->Arg(1)->Arg(2);
+FPID_BENCHMARK(BM_paper_flc_kernels)->ArgName("kernel")->DenseRange(0, 3);
 
 // The paper controller with other operator families and hedges, in one run with the paper's own: variant 0 =
 // the paper FLC (min/max, the fused grid path), 1 = the same sets and rules with Einstein AND and implication

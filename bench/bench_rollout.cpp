@@ -5,7 +5,9 @@
 // fpid_core.trajectories.infinity() / star() sample them (dt = 0.1, chord heading of Eq. 36/39, analytic
 // speeds), so these benchmarks need no Python. The fuzzy PID gains are one fixed stable vector (kTunedGains):
 // a rollout that diverged would stop early and time less work, so every benchmark checks it ran to the end.
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -144,6 +146,30 @@ void BM_population(benchmark::State& state) {
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 20);  // rollouts
 }
 FPID_BENCHMARK(BM_population)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// PopulationCase with a chosen kernel set and thread count. Args: kernel (0 plain, 1 SSE2, 2 AVX2, 3 AVX-512;
+// skipped where the CPU has none), threads. Wall time; counter ns_per_inference = wall time / the 20 x 1001 x 6
+// FLC inferences of the population (the plant and the linear parts of the controller included).
+void BM_population_kernels(benchmark::State& state) {
+    const fpid_bench::KernelScope kernel(state, state.range(0));
+    if (!kernel.ok) return;
+    const PopulationCase pc;
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) {
+        std::vector<double> f = pc.run(static_cast<int>(state.range(1)));
+        benchmark::DoNotOptimize(f.data());
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double inferences = 20.0 * static_cast<double>(pc.scenarios[0].reference.size()) * 6.0;
+    state.counters["ns_per_inference"] =
+        1e9 * wall / (inferences * static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations())));
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 20);  // rollouts
+}
+FPID_BENCHMARK(BM_population_kernels)
+    ->ArgNames({"kernel", "threads"})
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // Thread scaling measured in one run: each iteration times PopulationCase on 1 thread, then on T threads, so a
 // change of load on a shared machine falls on both. Counters: t1_ms and tT_ms (the mean wall time of each per

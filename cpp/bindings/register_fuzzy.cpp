@@ -227,6 +227,7 @@ void register_fuzzy(py::module_& m) {
             py::arg("x"));
 
     m.def("paper_flc_spec", &paper_flc, py::arg("sigma") = 0.1416);
+    m.def("simd_kernel", &simd_kernel);
     // The operator families the engine uses, one pair of values at a time (for tests and users checking them).
     m.def("tnorm", [](const std::string& name, double a, double b) {
         return tnorm(fpid_py::parse_enum(name, kTNorm, "tnorm"), a, b);

@@ -18,13 +18,22 @@ struct Kernels {
     void (*exp_array)(const double* in, double* out, std::size_t n);
 };
 
-// The kernels inference uses: AVX2 when the CPU has it (and FPID_NO_AVX2 is not defined), else SSE2.
+// The kernels inference uses: the widest set this build and CPU run (AVX-512F, AVX2, else SSE2; FPID_NO_AVX2 and
+// FPID_NO_AVX512 leave sets out of the build), or the one the environment variable FPID_KERNEL names (plain,
+// sse2, avx2, avx512; best or a set this CPU cannot run: the widest), read at the first inference. Every set
+// gives the same bits.
 const Kernels& kernels();
 
-// For measuring the vector kernels against plain loops (bench/bench_fuzzy.cpp): plain = scalar C++ loops with
-// the same arithmetic and summation order (the same bits), left to the compiler; sse2 = 2-lane vectors;
-// avx2 = 4-lane vectors (false if this CPU or build has none). Not thread-safe: call before any evaluation.
-enum class KernelChoice { plain, sse2, avx2, best };
+// For tests and benchmarks of each set in one process: plain = scalar C++ loops with the same arithmetic and
+// summation order, left to the compiler; sse2 / avx2 / avx512 = 2 / 4 / 8-lane vectors (false, and nothing
+// changed, if this CPU or build has none); best = back to the start-up choice. Not thread-safe: call before any
+// evaluation.
+enum class KernelChoice { plain, sse2, avx2, avx512, best };
 bool use_kernels(KernelChoice choice);
+bool kernels_available(KernelChoice choice);
+// name -> choice ("plain", "sse2", "avx2", "avx512", "best"); false for any other name.
+bool parse_kernel(const char* name, KernelChoice& choice);
+// The set kernels() returns now: "plain", "sse2", "avx2" or "avx512".
+const char* kernel_name();
 
 }  // namespace fpid::fuzzy::detail

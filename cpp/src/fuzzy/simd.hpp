@@ -1,9 +1,10 @@
 // Private helpers for the engine's hot loops: short double vectors (GCC/Clang vector extensions) and an exp for
 // non-positive arguments that gives bit-identical results as a scalar and lane by lane.
 //
-// Every kernel is written once over a type T (double, v2d or v4d) and compiled for 2-lane vectors on any machine
-// and, on x86-64, for 4-lane vectors inside target("avx2") functions picked at run time. No FMA contraction and no
-// reassociation, so every variant rounds the same way.
+// Every kernel is written once over a type T (double, v2d, v4d or v8d) and compiled for 2-lane vectors on any
+// machine and, on x86-64, for 4-lane vectors inside target("avx2") functions and 8-lane vectors inside
+// target("avx512f") ones, picked at run time. No FMA contraction (AVX-512F brings FMA with it: kernels.cpp turns
+// contraction off) and no reassociation, so every variant rounds the same way.
 #pragma once
 
 #include <cmath>
@@ -11,7 +12,7 @@
 #include <cstring>
 
 #pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"  // 4-lane helpers are only ever inlined into AVX2 functions
+#pragma GCC diagnostic ignored "-Wpsabi"  // 4- and 8-lane helpers are only ever inlined into AVX2 / AVX-512 functions
 
 namespace fpid::simd {
 
@@ -19,6 +20,8 @@ typedef double v2d __attribute__((vector_size(16)));
 typedef double v4d __attribute__((vector_size(32)));
 typedef std::int64_t v2i __attribute__((vector_size(16)));
 typedef std::int64_t v4i __attribute__((vector_size(32)));
+typedef double v8d __attribute__((vector_size(64)));
+typedef std::int64_t v8i __attribute__((vector_size(64)));
 
 template <class V>
 struct lanes {
@@ -35,11 +38,18 @@ template <class V>
 __attribute__((always_inline)) inline void store(double* p, V v) {
     std::memcpy(p, &v, sizeof v);
 }
+// As a shuffle of lane 0 for GCC, which compiles a lane-by-lane fill (or {x, x, ...}) of 8 lanes into 8 masked
+// broadcasts instead of one broadcast (GCC 12); Clang makes one broadcast of either.
 template <class V>
 __attribute__((always_inline)) inline V splat(double x) {
+#if defined(__clang__)
     V v;
     for (std::size_t j = 0; j < lanes<V>::value; ++j) v[j] = x;
     return v;
+#else
+    typedef std::int64_t Lane0 __attribute__((vector_size(sizeof(V))));
+    return __builtin_shuffle(V{x}, Lane0{});
+#endif
 }
 template <>
 __attribute__((always_inline)) inline double splat<double>(double x) {
@@ -119,8 +129,11 @@ __attribute__((always_inline)) inline V exp_nonpositive(V x) {
     V y = p * from_bits<V, I>(e);
     // One test for the whole vector (NaN counts as low): the per-lane fallback is rare.
     const I low = !(x >= splat<V>(kExpLow));
+    // OR of the lanes through memory: GCC turns a loop over low[j] into one compare and branch per lane.
+    std::int64_t l[lanes<V>::value];
+    std::memcpy(l, &low, sizeof l);
     std::int64_t any = 0;
-    for (std::size_t j = 0; j < lanes<V>::value; ++j) any |= low[j];
+    for (std::size_t j = 0; j < lanes<V>::value; ++j) any |= l[j];
     if (any)
         for (std::size_t j = 0; j < lanes<V>::value; ++j)
             if (!(x[j] >= kExpLow)) y[j] = std::exp(x[j]);

@@ -37,6 +37,12 @@ struct Trace {
     std::vector<double> outputs;
 };
 
+// The vector kernels inference runs on: "avx512" (8 doubles per instruction), "avx2" (4), "sse2" (2) or "plain"
+// (scalar loops): the widest this build and CPU run, unless the environment variable FPID_KERNEL names another
+// (plain, sse2, avx2, avx512 or best; read once, at the first inference; a set the CPU cannot run is ignored).
+// Every choice gives the same bits.
+const char* simd_kernel();
+
 class Engine {
 public:
     Engine(FisSpec spec, EngineOptions options = {});
