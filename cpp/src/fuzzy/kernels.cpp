@@ -81,7 +81,10 @@ __attribute__((always_inline)) inline void aggregate_blocks(double* __restrict a
             acc[j] = vmax(acc[j], ImpMin ? (x < lv ? x : lv) : x * lv);
         }
     }
-    std::memcpy(a + k, acc, sizeof acc);
+    // One vector store each: GCC copies a memcpy of the whole array through the stack in 16-byte pieces, whose
+    // loads wait on the 32- or 64-byte stores they overlap (a store-forwarding stall per block, about a third of
+    // the aggregation's time on the paper FLC), and it then keeps the sums in memory too.
+    for (std::size_t j = 0; j < M * B; ++j) simd::store(a + k + j * L, acc[j]);
     for (std::size_t m = 0; m < M; ++m)
         for (std::size_t b = 0; b < B; ++b) {
             t_sum[b] += acc[m * B + b];
