@@ -109,6 +109,22 @@ std::vector<double> outputs_with(KernelChoice k, const fpid::fuzzy::Engine& engi
     return y;
 }
 
+// evaluate_many over the points in groups of 1 to 13 gives evaluate()'s bits, under kernel set `k`.
+void many_equals_single(KernelChoice k, const fpid::fuzzy::Engine& engine, const std::vector<double>& x) {
+    const std::vector<double> ref = outputs_with(k, engine, x);
+    REQUIRE(fpid::fuzzy::detail::use_kernels(k));
+    const std::size_t ni = engine.n_inputs(), no = engine.n_outputs(), n = x.size() / ni;
+    std::vector<double> y(n * no);
+    for (std::size_t i = 0, group = 1; i < n; i += group, group = group % 13 + 1) {
+        const std::size_t m = std::min(group, n - i);
+        engine.evaluate_many(&x[i * ni], m, &y[i * no]);
+    }
+    fpid::fuzzy::detail::use_kernels(KernelChoice::best);
+    bool same = true;
+    for (std::size_t i = 0; same && i < y.size(); ++i) same = bits(y[i]) == bits(ref[i]);
+    CHECK(same);
+}
+
 // Every kernel set this CPU runs gives the plain loops' bits (compared as integers: NaN payloads and -0 too).
 void same_bits_every_kernel(const fpid::fuzzy::Engine& engine, const std::vector<double>& x) {
     const std::vector<double> ref = outputs_with(KernelChoice::plain, engine, x);
@@ -121,6 +137,7 @@ void same_bits_every_kernel(const fpid::fuzzy::Engine& engine, const std::vector
         bool same = y.size() == ref.size();
         for (std::size_t i = 0; same && i < y.size(); ++i) same = bits(y[i]) == bits(ref[i]);
         CHECK(same);
+        many_equals_single(k, engine, x);
     }
 }
 }  // namespace

@@ -157,15 +157,26 @@ FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Type2Engine> flc, PIPDGains ga
     bind_flc<fuzzy::Type2Engine>(flc2_.get(), [](const fuzzy::Type2Engine& e) { return &e.spec().upper; }, lo_, hi_);
 }
 
-double FuzzyPIPD::propose(double e, double dt) {
+void FuzzyPIPD::flc_input(double e, double dt, double x[2]) {
     const double de = first_ ? 0.0 : (e - e_prev_) / dt;
     first_ = false;
     e_prev_ = e;
-    const double x[2] = {clip(g_.Ke * e, lo_[0], hi_[0]), clip(g_.Kd * de, lo_[1], hi_[1])};
-    if (flc_) flc_->evaluate(x, &uf_);
-    else flc2_->evaluate(x, &uf_);
+    x[0] = clip(g_.Ke * e, lo_[0], hi_[0]);
+    x[1] = clip(g_.Kd * de, lo_[1], hi_[1]);
+}
+
+double FuzzyPIPD::propose_output(double uf, double dt) {
+    uf_ = uf;
     pending_ = integral_ + uf_ * dt;
     return g_.alpha * pending_ + g_.beta * uf_;
+}
+
+double FuzzyPIPD::propose(double e, double dt) {
+    double x[2], uf;
+    flc_input(e, dt, x);
+    if (flc_) flc_->evaluate(x, &uf);
+    else flc2_->evaluate(x, &uf);
+    return propose_output(uf, dt);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -229,7 +240,18 @@ WheelSpeeds FuzzyPID::step(const ControlInput& in) {
     tracking_errors(in, frame_, e);
     couple_lateral(in, frame_, opt_.lateral_gain, e);
     double u[kBlocks];
-    for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose(e[b / 2], ctx_.dt);
+    const fuzzy::Engine* shared = blocks_[0].flc_ptr().get();
+    for (std::size_t b = 1; b < kBlocks && shared; ++b)
+        if (blocks_[b].flc_ptr().get() != shared) shared = nullptr;
+    if (shared) {
+        // One FLC for all six blocks (the paper's controller): its six inferences in one call.
+        double x[2 * kBlocks], uf[kBlocks];
+        for (std::size_t b = 0; b < kBlocks; ++b) blocks_[b].flc_input(e[b / 2], ctx_.dt, x + 2 * b);
+        shared->evaluate_many(x, kBlocks, uf);
+        for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose_output(uf[b], ctx_.dt);
+    } else {
+        for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose(e[b / 2], ctx_.dt);
+    }
     double ff[2];
     feedforward_wheels(in, ctx_, feedforward_, ff);
     double out[2];

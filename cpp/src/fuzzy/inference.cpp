@@ -123,7 +123,7 @@ double Engine::input(const double* x, std::size_t i) const {
     return options_.clamp_inputs ? std::min(std::max(x[i], v.lo), v.hi) : x[i];
 }
 
-void Engine::fuzzify(const double* x, double* mu) const {
+void Engine::fuzzify_arguments(const double* x, double* mu) const {
     const std::size_t n_in = spec_.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const Variable& v = spec_.inputs[i];
@@ -132,18 +132,18 @@ void Engine::fuzzify(const double* x, double* mu) const {
         if (all_gauss_) {
             for (std::size_t j = 0; j < n; ++j) {
                 const double d = xi - gauss_c_[b + j];
-                mu[b + j] = -(d * d) / gauss_den_[b + j];  // exponentiated below, all inputs at once
+                mu[b + j] = -(d * d) / gauss_den_[b + j];  // exponentiated by the caller, all inputs at once
             }
         } else {
             for (std::size_t j = 0; j < n; ++j) mu[b + j] = membership(v.mfs[j], xi);
         }
     }
-    if (all_gauss_) {
-        // Whole vectors only: a scalar tail would cost as much as a vector. The padding is overwritten below.
-        const std::size_t padded = (n_memberships_ + 3) / 4 * 4;
-        std::fill(mu + n_memberships_, mu + padded, 0.0);
-        kernels().exp_array(mu, mu, padded);
-    }
+    // Whole vectors only: a scalar tail would cost as much as a vector. The padding is overwritten by
+    // fuzzify_finish.
+    if (all_gauss_) std::fill(mu + n_memberships_, mu + mu_stride(), 0.0);
+}
+
+void Engine::fuzzify_finish(double* mu) const {
     if (any_not_)
         for (std::size_t j = 0; j < n_memberships_; ++j) mu[n_memberships_ + j] = 1.0 - mu[j];
     for (std::size_t h = 0; h < hedged_.size(); ++h) {
@@ -154,14 +154,24 @@ void Engine::fuzzify(const double* x, double* mu) const {
     mu[n_mu_ - 1] = 0.0;
 }
 
+void Engine::fuzzify(const double* x, double* mu) const {
+    fuzzify_arguments(x, mu);
+    if (all_gauss_) kernels().exp_array(mu, mu, (n_memberships_ + 3) / 4 * 4);
+    fuzzify_finish(mu);
+}
+
 // The same arithmetic as run() for the grid controller, with rule firing and the strongest-rule levels fused:
 // min (or prod) then the weight per rule, max per term, so the result is the same to the bit.
 template <bool AndMin>
 void Engine::run_grid(const double* x, double* y, Workspace& ws) const {
-    ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
+    ws.mu.resize(mu_stride());
+    fuzzify(x, ws.mu.data());
+    grid_from_memberships<AndMin>(ws.mu.data(), y, ws);
+}
+
+template <bool AndMin>
+void Engine::grid_from_memberships(const double* mu, double* y, Workspace& ws) const {
     ws.agg.resize(stride_);
-    double* mu = ws.mu.data();
-    fuzzify(x, mu);
     const std::vector<int>& terms = output_terms_[0];
     ws.active_level.resize(terms.size());
     ws.active_table.resize(terms.size());
@@ -190,7 +200,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         return;
     }
     const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
-    ws.mu.resize(std::max(n_mu_, (n_memberships_ + 3) / 4 * 4));
+    ws.mu.resize(mu_stride());
     ws.w.resize(n_rules);
     double* mu = ws.mu.data();
     fuzzify(x, mu);
@@ -292,6 +302,28 @@ W& local_workspace() {
 }  // namespace
 
 void Engine::evaluate(const double* x, double* y) const { run(x, y, local_workspace<Workspace>(), nullptr); }
+
+void Engine::evaluate_many(const double* X, std::size_t n, double* Y) const {
+    Workspace& ws = local_workspace<Workspace>();
+    const std::size_t ni = n_inputs(), no = n_outputs();
+    if (!grid_path_) {
+        for (std::size_t i = 0; i < n; ++i) run(X + i * ni, Y + i * no, ws, nullptr);
+        return;
+    }
+    // Element by element the exp rounds the same in any lane and in the scalar tail, so one call over all points
+    // gives each membership the bits fuzzify() gives it.
+    const std::size_t s = mu_stride();
+    ws.many.resize(n * s);
+    double* mu = ws.many.data();
+    for (std::size_t i = 0; i < n; ++i) fuzzify_arguments(X + i * ni, mu + i * s);
+    if (all_gauss_) kernels().exp_array(mu, mu, n * s);
+    const bool and_min = spec_.and_method == AndMethod::min;
+    for (std::size_t i = 0; i < n; ++i) {
+        fuzzify_finish(mu + i * s);
+        if (and_min) grid_from_memberships<true>(mu + i * s, Y + i, ws);
+        else grid_from_memberships<false>(mu + i * s, Y + i, ws);
+    }
+}
 
 double Engine::evaluate1(const double* x) const {
     if (n_outputs() != 1) fail("evaluate1: the FIS has " + std::to_string(n_outputs()) + " outputs");

@@ -9,6 +9,7 @@ namespace fpid::fuzzy {
 
 struct Engine::Workspace {
     std::vector<double> mu, w, agg, active_level;
+    std::vector<double> many;  // evaluate_many's memberships, mu_stride() per point
     std::vector<const double*> active_table;
 };
 

@@ -132,6 +132,10 @@ public:
     // returns the output with this step's increment integrated, without keeping it; commit() keeps the
     // increment. Without commit() the step's output is integral_term() + proportional_term().
     double propose(double e, double dt);
+    // propose() in two halves around the FLC, for a caller that evaluates several blocks' FLC inputs in one call:
+    // flc_input() takes the error and writes the FLC's two inputs, propose_output() takes the FLC's output.
+    void flc_input(double e, double dt, double x[2]);
+    double propose_output(double uf, double dt);
     void commit() { integral_ = pending_; }
     double integral_term() const { return g_.alpha * integral_; }  // alpha sum uf dt, committed part
     double proportional_term() const { return g_.beta * uf_; }

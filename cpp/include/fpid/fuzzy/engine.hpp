@@ -4,6 +4,7 @@
 // of the spec's variables (dimensionless for the paper's controller).
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <utility>
@@ -55,6 +56,11 @@ public:
     // x: n_inputs values, y: n_outputs values. Thread-safe; allocates nothing after the first call on a thread.
     void evaluate(const double* x, double* y) const;
     double evaluate1(const double* x) const;  // single-output shortcut
+    // n independent inferences on this thread, X row-major n x n_inputs -> Y n x n_outputs: the same bits as n
+    // calls of evaluate(). The grid controller fuzzifies all n points first, their Gaussian exps in one vector
+    // call (a first step toward stepping a population's inferences in lockstep). Allocates nothing after the
+    // first call of a size on a thread.
+    void evaluate_many(const double* X, std::size_t n, double* Y) const;
     Trace trace(const double* x) const;
 
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
@@ -81,6 +87,14 @@ private:
     void fire(const double* mu, double* w) const;
     void fire_general(const double* mu, double* w) const;  // any T-norm / S-norm, through and_fn_ / or_fn_
     void fuzzify(const double* x, double* mu) const;
+    // fuzzify() in two halves around the exp of the Gaussian sets (memberships [0, n_memberships_), padded with
+    // zeros to mu_stride()): the exp arguments, or the memberships themselves when a set is not Gaussian; then
+    // the complements, hedges and the neutral 1 and 0.
+    void fuzzify_arguments(const double* x, double* mu) const;
+    void fuzzify_finish(double* mu) const;
+    std::size_t mu_stride() const { return std::max(n_mu_, (n_memberships_ + 3) / 4 * 4); }
+    template <bool AndMin>
+    void grid_from_memberships(const double* mu, double* y, Workspace& ws) const;
     double input(const double* x, std::size_t i) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     template <bool AndMin>
