@@ -3,12 +3,15 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
+
+#include "../cpp/src/fuzzy/kernels.hpp"  // private: the kernel switch, to time each vector width in one run
 
 namespace fpid_bench {
 
@@ -23,6 +26,46 @@ inline std::vector<double> uniform_points(std::size_t n, std::size_t dims, doubl
     std::vector<double> x(n * dims);
     for (double& v : x) v = u(rng);
     return x;
+}
+
+// Holds the kernel set of a benchmark argument (0 plain, 1 SSE2, 2 AVX2, 3 AVX-512; every set gives the same bits)
+// while alive, and names it in the benchmark's label; `ok` is false, and the benchmark is skipped, where this CPU
+// or build has none.
+class KernelScope {
+public:
+    KernelScope(benchmark::State& state, std::int64_t arg) {
+        using fpid::fuzzy::detail::KernelChoice;
+        const KernelChoice choice[] = {KernelChoice::plain, KernelChoice::sse2, KernelChoice::avx2, KernelChoice::avx512};
+        const char* const names[] = {"plain", "sse2", "avx2", "avx512"};
+        ok = arg >= 0 && arg < 4 && fpid::fuzzy::detail::use_kernels(choice[arg]);
+        if (ok) state.SetLabel(names[arg]);
+        else state.SkipWithError("this kernel set is not available on this CPU or build");
+    }
+    ~KernelScope() { fpid::fuzzy::detail::use_kernels(fpid::fuzzy::detail::KernelChoice::best); }
+    KernelScope(const KernelScope&) = delete;
+    KernelScope& operator=(const KernelScope&) = delete;
+    bool ok = false;
+};
+
+// Each iteration runs work(1) and then work(threads), timed apart, so a change of load falls on both; sets the
+// counters t1_ms and tT_ms (mean wall times per iteration [ms]) and scaling = t1 / tT.
+template <class Work>
+void time_scaling(benchmark::State& state, Work&& work, int threads) {
+    using clock = std::chrono::steady_clock;
+    double t1 = 0, tn = 0;  // [s]
+    for (auto _ : state) {
+        const auto a = clock::now();
+        work(1);
+        const auto b = clock::now();
+        work(threads);
+        const auto c = clock::now();
+        t1 += std::chrono::duration<double>(b - a).count();
+        tn += std::chrono::duration<double>(c - b).count();
+    }
+    const double n = static_cast<double>(std::max<std::int64_t>(1, static_cast<std::int64_t>(state.iterations())));
+    state.counters["t1_ms"] = 1e3 * t1 / n;
+    state.counters["tT_ms"] = 1e3 * tn / n;
+    state.counters["scaling"] = tn > 0 ? t1 / tn : 0.0;
 }
 
 }  // namespace fpid_bench

@@ -5,7 +5,9 @@
 // fpid_core.trajectories.infinity() / star() sample them (dt = 0.1, chord heading of Eq. 36/39, analytic
 // speeds), so these benchmarks need no Python. The fuzzy PID gains are one fixed stable vector (kTunedGains):
 // a rollout that diverged would stop early and time less work, so every benchmark checks it ran to the end.
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -117,24 +119,70 @@ std::vector<double> population(std::size_t n) {
     return g;
 }
 
-// evaluate_population of 20 gain vectors on the infinity path (cost = MSE x + y + theta, paper window).
-// Arg: threads. Wall time.
+// The population cost of the closed-loop benchmarks: 20 gain vectors on the infinity path (cost = MSE x + y +
+// theta, paper window), checked not to diverge.
+struct PopulationCase {
+    std::vector<fpid::Scenario> scenarios = {paper_scenario(false)};
+    std::unique_ptr<fpid::Controller> proto = fuzzy_pid();
+    std::vector<double> gains = population(20);
+    fpid::RobotParams robot;
+    PopulationCase() {
+        for (double c : run(1)) require(std::isfinite(c), "benchmark population has a diverging member");
+    }
+    std::vector<double> run(int threads) const {
+        fpid::CostOptions o;
+        o.threads = threads;
+        return fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
+    }
+};
+
+// evaluate_population of PopulationCase. Arg: threads. Wall time.
 void BM_population(benchmark::State& state) {
-    const std::vector<fpid::Scenario> scenarios = {paper_scenario(false)};
-    const std::unique_ptr<fpid::Controller> proto = fuzzy_pid();
-    const std::vector<double> gains = population(20);
-    fpid::CostOptions o;
-    o.threads = static_cast<int>(state.range(0));
-    const fpid::RobotParams robot;
-    const std::vector<double> check = fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
-    for (double c : check) require(std::isfinite(c), "benchmark population has a diverging member");
+    const PopulationCase pc;
     for (auto _ : state) {
-        std::vector<double> f = fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
+        std::vector<double> f = pc.run(static_cast<int>(state.range(0)));
         benchmark::DoNotOptimize(f.data());
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 20);  // rollouts
 }
 FPID_BENCHMARK(BM_population)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// PopulationCase with a chosen kernel set and thread count. Args: kernel (0 plain, 1 SSE2, 2 AVX2, 3 AVX-512;
+// skipped where the CPU has none), threads. Wall time; counter ns_per_inference = wall time / the 20 x 1001 x 6
+// FLC inferences of the population (the plant and the linear parts of the controller included).
+void BM_population_kernels(benchmark::State& state) {
+    const fpid_bench::KernelScope kernel(state, state.range(0));
+    if (!kernel.ok) return;
+    const PopulationCase pc;
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) {
+        std::vector<double> f = pc.run(static_cast<int>(state.range(1)));
+        benchmark::DoNotOptimize(f.data());
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double inferences = 20.0 * static_cast<double>(pc.scenarios[0].reference.size()) * 6.0;
+    state.counters["ns_per_inference"] =
+        1e9 * wall / (inferences * static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations())));
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 20);  // rollouts
+}
+FPID_BENCHMARK(BM_population_kernels)
+    ->ArgNames({"kernel", "threads"})
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Thread scaling measured in one run: each iteration times PopulationCase on 1 thread, then on T threads, so a
+// change of load on a shared machine falls on both. Counters: t1_ms and tT_ms (the mean wall time of each per
+// iteration) and scaling = t1 / tT (the target: >= 1.9 at T = 2 on 2 idle cores). Arg: T.
+void BM_population_scaling(benchmark::State& state) {
+    const PopulationCase pc;
+    const int threads = static_cast<int>(state.range(0));
+    fpid_bench::time_scaling(state, [&](int t) {
+        std::vector<double> f = pc.run(t);
+        benchmark::DoNotOptimize(f.data());
+    }, threads);
+}
+FPID_BENCHMARK(BM_population_scaling)->ArgName("threads")->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // BM_population with each candidate's own fuzzy system: the 20 rows carry the paper FLC's 12 set parameters
 // after the gains (fpid::fuzzy::paper_flc_parameters, the paper's sigma and centres scaled by up to +-10 %, fixed
