@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import fpid_core
 from fpid_core import load_result, tune
 from fpid_core._io import dumps_json, folder_lock
 from fpid_core.cli.main import main
@@ -172,3 +173,90 @@ def test_every_json_written_is_strict(tmp_path):
     doc = strict_json((tmp_path / "sim" / "simulation.json").read_text())
     run = next(iter(doc["runs"].values()))
     assert run["diverged"] is True and run["metrics"]["all_samples"]["mse_x"] == "inf"
+
+
+# -- what an output may replace -----------------------------------------------------------------------------
+
+
+def _special_outputs(tmp_path: Path) -> dict[str, Path]:
+    """A FIFO, a symbolic link to a file and a dangling one: each must survive a write that names it."""
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)
+    target = tmp_path / "target.json"
+    target.write_text("keep\n")
+    link = tmp_path / "link.json"
+    link.symlink_to(target)
+    dangling = tmp_path / "dangling.json"
+    dangling.symlink_to(tmp_path / "nowhere.json")
+    return {"FIFO": fifo, "symbolic link": link, "dangling link": dangling}
+
+
+def _unchanged(tmp_path: Path, paths: dict[str, Path]) -> None:
+    import stat
+
+    assert stat.S_ISFIFO(os.lstat(paths["FIFO"]).st_mode)
+    assert paths["symbolic link"].is_symlink() and (tmp_path / "target.json").read_text() == "keep\n"
+    assert paths["dangling link"].is_symlink() and not (tmp_path / "nowhere.json").exists()
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_atomic_write_replaces_only_regular_files(tmp_path):
+    from fpid_core._io import atomic_write_text
+
+    paths = _special_outputs(tmp_path)
+    for kind, path in paths.items():
+        expected = "is a FIFO, not a regular file" if kind == "FIFO" else "is a symbolic link"
+        with pytest.raises(ValueError, match=expected) as err:
+            atomic_write_text(path, "new\n")
+        assert repr(str(path)) in str(err.value)
+    _unchanged(tmp_path, paths)
+    with pytest.raises(ValueError, match="is a folder"):
+        atomic_write_text(tmp_path, "new\n")
+
+
+@pytest.mark.skipif(not os.access("/dev/null", os.W_OK), reason="/dev/null is not writable here")
+def test_a_device_is_refused_and_stays_a_device(monkeypatch):
+    import stat
+
+    from fpid_core._io import atomic_write_text
+
+    real_replace = os.replace
+
+    def guarded(src, dst):  # a regression must fail the test, not turn the machine's /dev/null into a file
+        if os.path.realpath(dst).startswith("/dev/"):
+            raise AssertionError(f"about to rename over {dst}")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", guarded)
+    with pytest.raises(ValueError, match=r"'/dev/null' is a character device, not a regular file"):
+        atomic_write_text("/dev/null", "new\n")
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+    assert main(["convert", str(Path(__file__).parent / "data" / "paper_flc.fis"), "/dev/null", "--to", "fll",
+                 "--force"]) == 1
+    assert stat.S_ISCHR(os.lstat("/dev/null").st_mode)
+
+
+def test_commands_refuse_special_outputs_before_any_work(tmp_path, capsys):
+    paths = _special_outputs(tmp_path)
+    fis = Path(__file__).parent / "data" / "paper_flc.fis"
+    for path in paths.values():
+        assert main(["convert", str(fis), str(path), "--to", "fll", "--force"]) == 1
+        assert str(path) in capsys.readouterr().err
+        # Refused from the arguments: no bound is computed first.
+        assert main(["bound", "--case", "infinity", "--starts", "1", "--max-nfev", "3", "--out", str(path)]) == 1
+        err = capsys.readouterr().err
+        assert str(path) in err and ("not a regular file" in err or "symbolic link" in err)
+    _unchanged(tmp_path, paths)
+
+
+def test_figures_are_written_whole_and_refuse_special_paths(tmp_path):
+    from fpid_core.plotting import plot_surface
+
+    flc = fpid_core.paper_flc()
+    paths = _special_outputs(tmp_path)
+    for path in paths.values():
+        with pytest.raises(ValueError, match=str(path)):
+            plot_surface(flc, path=path)
+    _unchanged(tmp_path, paths)
+    plot_surface(flc, path=tmp_path / "surface")  # no extension: matplotlib's default format, appended
+    assert (tmp_path / "surface.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

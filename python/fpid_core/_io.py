@@ -72,6 +72,42 @@ def decode_nonfinite(obj: Any) -> Any:
     return obj
 
 
+def _kind(mode: int) -> str:
+    return ("folder" if stat.S_ISDIR(mode) else "FIFO" if stat.S_ISFIFO(mode) else "socket" if stat.S_ISSOCK(mode)
+            else "character device" if stat.S_ISCHR(mode) else "block device" if stat.S_ISBLK(mode)
+            else "symbolic link" if stat.S_ISLNK(mode) else "special file")
+
+
+def output_target(path: str | os.PathLike, what: str = "output file") -> Path:
+    """``path`` as a file fpid may write: missing, or an existing regular file (``what`` names it in messages).
+
+    An output is written whole beside its target and renamed over it, which would put a regular file in place
+    of a device (``/dev/null`` included), a FIFO or a socket, and in place of a symbolic link rather than
+    through it. None of these is what the user asked for, so each is refused before anything is written.
+
+    Raises
+    ------
+    ValueError
+        Naming the path and what it is.
+    """
+    p = Path(path)
+    try:
+        mode = os.lstat(p).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return p  # a missing parent is created, or reported by the write itself
+    if stat.S_ISREG(mode):
+        return p
+    if stat.S_ISLNK(mode):
+        raise ValueError(
+            f"{what} {os.fspath(p)!r} is a symbolic link (to {os.readlink(p)!r}); fpid writes a new file and "
+            "renames it into place, which would replace the link, not its target: give the target's path"
+        )
+    raise ValueError(
+        f"{what} {os.fspath(p)!r} is a {_kind(mode)}, not a regular file; fpid writes its outputs only to "
+        "regular files (written whole, then renamed into place)"
+    )
+
+
 def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
     """Write ``data`` to ``path`` so that a reader sees either the old file or the whole new one.
 
@@ -79,13 +115,14 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
     atomic), are flushed and fsync'ed, and the file then replaces ``path`` with :func:`os.replace`. On any
     failure, including KeyboardInterrupt, the temporary file is removed and a previous ``path`` is left
     untouched; after the rename the folder is fsync'ed too. Missing folders are created. The new file gets the usual permissions of a new file (0o666 minus the umask).
+    Only a regular file is ever replaced: anything else at ``path`` is refused by :func:`output_target`.
 
     Returns
     -------
     pathlib.Path
         ``path``.
     """
-    target = Path(path)
+    target = output_target(path)
     folder = target.resolve().parent
     folder.mkdir(parents=True, exist_ok=True)
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
@@ -161,8 +198,7 @@ def read_regular(path: str | os.PathLike, what: str, size_limit: str | None = No
     mode = os.fstat(fd).st_mode
     if not stat.S_ISREG(mode):
         os.close(fd)
-        kind = "folder" if stat.S_ISDIR(mode) else "FIFO" if stat.S_ISFIFO(mode) else "special file"
-        raise ValueError(f"{what} {p!r} is a {kind}, not a regular file")
+        raise ValueError(f"{what} {p!r} is a {_kind(mode)}, not a regular file")
     with os.fdopen(fd, "rb") as f:
         if size_limit is None:
             return f.read()

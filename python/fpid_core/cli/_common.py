@@ -22,10 +22,12 @@ class CommandError(Exception):
 def output_file(value: str, what: str) -> Path:
     """The ``--out`` of a command that writes one file (``surface``, ``bound``). Every other command's ``--out`` is a
     folder; here an existing folder is refused rather than written beside (``<folder>.png``)."""
+    from .._io import output_target
+
     out = Path(value)
     if out.is_dir():
         raise CommandError(f"--out {value!r} is a folder; this command writes one {what}: give the file's path")
-    return out
+    return output_target(out, "--out")
 
 
 def default_config_text() -> str:

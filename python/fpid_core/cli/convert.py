@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 from typing import Any
 
@@ -22,12 +23,13 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._io import output_target
     from ..fuzzy.formats import format_of, read_system, write_system
 
-    src, dst = Path(args.input), Path(args.output)
+    src, dst = Path(args.input), output_target(args.output, "the output")  # --force replaces regular files only
     to = format_of(dst, args.to_format)  # refuses an unknown format before anything is read
     fis = read_system(src, args.from_format)
-    if dst.exists() and not args.force:
+    if os.path.lexists(dst) and not args.force:
         raise CommandError(f"{dst} already exists; pass --force to overwrite")
     write_system(fis, dst, to)
     print(f"wrote {dst} ({to}, {fis.type}, {fis.n_inputs} inputs, {fis.n_outputs} outputs, {len(fis.rules)} rules)")

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from .._io import output_target
 from .runs import as_runs, figure_title, longest, run_label
 from .theme import DEFAULT_SAMPLING, REFERENCE_STYLE, label_plane, load_matplotlib, new_figure, run_color, style
 
@@ -132,6 +133,7 @@ def animate(
         )
         label_plane(ax, figure_title("robot following the path", case, [k for k, _ in items], sampling, title,
                                      figsize[0]))
+        output_target(path, "the animation's path")  # the GIF writer opens the path itself
         writer = PillowWriter(fps=fps)
         with writer.saving(fig, os.fspath(path), dpi):
             for i in idx:

@@ -6,6 +6,7 @@ matplotlib is imported at the first figure, choosing the Agg backend when there 
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -87,11 +88,17 @@ def new_figure(figsize: tuple[float, float], **kw: Any) -> Any:
 
 def finish(fig: Any, path: str | os.PathLike | None, dpi: float | None) -> Any:
     if path is not None:
-        path = os.fspath(path)
-        folder = os.path.dirname(path)
-        if folder:
-            os.makedirs(folder, exist_ok=True)
-        fig.savefig(path, dpi=DEFAULT_DPI if dpi is None else dpi)
+        from .._io import atomic_write, output_target
+
+        path = os.fspath(output_target(path, "the figure's path"))  # before the rendering, which takes a while
+        fmt = os.path.splitext(path)[1][1:].lower()
+        if not fmt:  # what matplotlib does with a name without an extension
+            fmt = load_matplotlib().rcParams["savefig.format"]
+            path = f"{path}.{fmt}"
+        # Rendered in memory and written as every other output is: never half a figure, never through a link.
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=DEFAULT_DPI if dpi is None else dpi)
+        atomic_write(path, buf.getvalue())
     return fig
 
 
