@@ -505,6 +505,59 @@ def test_table_form_refusals():
             codegen.export_fis(fpid_core.paper_flc(), "t", form="table", grid=bad)
 
 
+# -------------------------------------------------------------------------------------------- hostile names
+# Names a system may carry (any string) that would end a comment, start a nested one, splice lines or form a
+# trigraph if they reached the C text as they are.
+HOSTILE = ("*/ int x; /*", "a\nb */ int y = 1;\n/* c", "??/", "tail\\", "// line", "???/ ??=", "é → \u202e", "*/*")
+
+
+def _hostile(fis: FIS) -> FIS:
+    import dataclasses
+
+    names = iter(HOSTILE * 20)
+
+    def rename(v):
+        return dataclasses.replace(v, name=next(names), mfs=tuple(dataclasses.replace(m, name=next(names))
+                                                                for m in v.mfs))
+
+    kw = dict(inputs=[rename(v) for v in fis.inputs], outputs=[rename(v) for v in fis.outputs], rules=fis.rules,
+              and_method=fis.and_method, or_method=fis.or_method, defuzz=fis.defuzz, clamp_inputs=fis.clamp_inputs,
+              no_fire_value=fis.no_fire_value)
+    if fis.type == "mamdani":
+        kw.update(imp_method=fis.imp_method, agg_method=fis.agg_method)
+    return FIS(HOSTILE[1], fis.type, **kw)
+
+
+def _comments_hold(src) -> None:
+    import re
+
+    for text in src.files.values():
+        assert text.isascii()
+        code = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)  # what a compiler reads once comments are gone
+        code = re.sub(r"//[^\n]*", " ", code)
+        assert "int x" not in code and "int y" not in code and "/*" not in code and "*/" not in code
+        assert "??" not in text
+
+
+@pytest.mark.parametrize("system", [0, 9])
+def test_hostile_names_stay_in_their_comments(system):
+    fis = _hostile(_system(system, *SYSTEMS[system]))
+    src = codegen.export_fis(fis, "hostile")
+    _comments_hold(src)
+    gen = codegen.compile_and_load(src, flags=STRICT + ("-Wtrigraphs", "-Wcomment"))
+    X = _points(fis, 5000, 7)
+    np.testing.assert_array_equal(gen(X), fis.evaluate(X))
+
+
+def test_a_controller_with_hostile_names_compiles_to_the_same_loop():
+    ctl = fpid_core.FuzzyPID(FPID_GAINS, fis=_hostile(fpid_core.paper_flc()))
+    src = codegen.export_controller(ctl, "ctl")
+    _comments_hold(src)
+    gen = codegen.compile_and_load(src, flags=STRICT)
+    ref = fpid_core.trajectories.circle(1.0, 0.3, duration=5.0)
+    np.testing.assert_array_equal(fpid_core.simulate(ref, gen).pose, fpid_core.simulate(ref, ctl).pose)
+
+
 # ---------------------------------------------------------------------------------------------------- bad input
 @pytest.mark.parametrize("name", ["1abc", "a-b", "", "int", "exp", "__x", "_Foo", "a b", "é"])
 def test_invalid_names_are_refused(name):

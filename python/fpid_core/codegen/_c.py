@@ -107,9 +107,22 @@ def sections(name: str) -> dict[str, str]:
     return {parts[i]: parts[i + 1] for i in range(1, len(parts), 2)}
 
 
+# Names are the user's text. In a comment, "*/" ends it (what follows is compiled), "/*" is a -Wcomment error
+# under -Werror, "??" may start a trigraph (-std=c99 reads "??/" as a backslash), and a backslash at a line's end
+# splices the next line into a // comment. Each is broken by a space; a backslash, a control character (a newline
+# would end a // comment) and anything beyond ASCII are spelled out, so the files stay plain ASCII.
+_COMMENT_BREAKS = re.compile(r"\*(?=/)|/(?=\*)|\?(?=\?)")
+
+
+def comment_text(text: object) -> str:
+    """``text`` as it may stand inside any C comment, block or line: see :data:`_COMMENT_BREAKS`."""
+    plain = "".join(ch if " " <= ch <= "~" and ch != "\\" else f"<U+{ord(ch):04X}>" for ch in str(text))
+    return _COMMENT_BREAKS.sub(lambda m: m.group() + " ", plain)
+
+
 def comment(lines: list[str]) -> str:
-    """Lines of a block comment's body (` * ` prefixed), with ``*/`` defused."""
-    return "\n".join(f" * {ln}".rstrip().replace("*/", "* /") for ln in lines)
+    """Lines of a block comment's body (` * ` prefixed), each made safe by :func:`comment_text`."""
+    return "\n".join(f" * {comment_text(ln)}".rstrip() for ln in lines)
 
 
 def files(name: str, about: list[str], real: Real, declarations: str, body: str) -> dict[str, str]:

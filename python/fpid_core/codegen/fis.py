@@ -214,7 +214,8 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
                                  "piecewise-linear set) yet; export it with form='table'")
             used.add(mf.type)
             args = ", ".join(real.lit(p) for p in mf.params)  # MATLAB's order, as the helpers take them
-            body.append(f"mu[{k.mf_offset[i] + j}] = fpid_{mf.type}(x[{i}], {args}); /* {v.name}: {mf.name} */")
+            body.append(f"mu[{k.mf_offset[i] + j}] = fpid_{mf.type}(x[{i}], {args}); "
+                        f"/* {_c.comment_text(f'{v.name}: {mf.name}')} */")
     if k.any_not:
         body.append(f"for (q = 0; q < {k.n_base}; ++q) mu[{k.n_base} + q] = {one} - mu[q];")
     body.append(f"mu[{k.one}] = {one}; /* neutral for AND */")
@@ -409,8 +410,8 @@ def export_fis_sources(fis: FIS, name: str, precision: str = "double", samples: 
     decls = f"""#define {name.upper()}_N_IN {n_in}
 #define {name.upper()}_N_OUT {n_out}
 
-/* One inference: in[{n_in}] in the units of the inputs ({", ".join(v.name for v in fis.inputs)}), out[{n_out}] of the
- * outputs ({", ".join(v.name for v in fis.outputs)}). Returns the number of outputs for which no rule fired
+/* One inference: in[{n_in}] in the units of the inputs ({_c.comment_text(", ".join(v.name for v in fis.inputs))}), out[{n_out}] of the
+ * outputs ({_c.comment_text(", ".join(v.name for v in fis.outputs))}). Returns the number of outputs for which no rule fired
  * (they hold the no-fire value), 0 otherwise. Reentrant: no state. */
 int {name}_eval(const {R} in[{name.upper()}_N_IN], {R} out[{name.upper()}_N_OUT]);"""
     return _c.files(name, about, real, decls, support(used, real) + "\n" + code), deviation
