@@ -21,6 +21,7 @@ distributed = pytest.importorskip("distributed")
 from fpid_core import study  # noqa: E402
 from fpid_core.cli.main import main  # noqa: E402
 from fpid_core.study import tasks  # noqa: E402
+from fpid_core.study.report import read_rows  # noqa: E402
 
 SMALL = """
 name = "small"
@@ -134,6 +135,47 @@ def test_an_interrupted_study_resumes_without_losing_or_duplicating_a_row(serial
     summary = study.run(study.loads(SMALL), out, resume=True)
     assert summary["skipped"] == 5 and summary["ran"] == summary["tasks"] - 5
     assert _rows(out) == _rows(serial)
+
+
+def test_resume_checks_every_rows_file_and_runs_a_damaged_task_again(serial, tmp_path, capsys):
+    out = tmp_path / "out"
+    shutil.copytree(serial, out)
+    files = sorted((out / "rows").glob("*.parquet"))
+    tuning = next(f for f in files if f.name.startswith("t-"))
+    batches = [f for f in files if f.name.startswith("m-")]
+    tuning.write_bytes(tuning.read_bytes()[: tuning.stat().st_size // 2])  # truncated
+    batches[0].write_bytes(b"")  # emptied
+    batches[1].write_bytes(batches[2].read_bytes())  # overwritten by another task's rows
+    damaged = {tuning, batches[0], batches[1]}
+    spec = tmp_path / "small.toml"
+    spec.write_text(SMALL)
+    assert main(["study", str(spec), "--out", str(out), "--workers", "0", "--resume"]) == 0
+    captured = capsys.readouterr()
+    assert "3 task(s) run, 13 already done" in captured.out
+    for f in damaged:
+        assert f"{f} " in captured.err and "its task runs again" in captured.err
+    assert "is not a readable Parquet file" in captured.err and "holds the rows of another task" in captured.err
+    assert len(list((out / "damaged").iterdir())) == 3
+    assert _rows(out) == _rows(serial)
+    # A tuning whose gains record is gone is redone too (its batches need the gains).
+    (out / "tuned" / f"{tuning.stem}.json").unlink()
+    summary = study.run(study.loads(SMALL), out, resume=True)
+    assert summary["ran"] == 1 and "no readable gains record" in summary["damaged"][0]
+    assert _rows(out) == _rows(serial)
+
+
+def test_a_copied_rows_file_is_refused_not_counted(serial, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(serial, out)
+    first = sorted((out / "rows").glob("m-*.parquet"))[0]
+    copy = out / "rows" / "backup.parquet"
+    shutil.copy(first, copy)
+    with pytest.raises(ValueError, match=f"{copy} is not the rows file of any task of this study"):
+        study.run(study.loads(SMALL), out, resume=True)
+    with pytest.raises(ValueError, match=f"{copy} holds rows of another task"):
+        read_rows(out)
+    copy.unlink()
+    assert study.run(study.loads(SMALL), out, resume=True)["ran"] == 0
 
 
 def _row_files(out: Path) -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from typing import Any
 
 from ._common import EXIT_INTERRUPTED, EXIT_OK, CommandError
@@ -73,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
+    for note in summary["damaged"]:
+        print(f"fpid study: {note}", file=sys.stderr)
     print(f"{summary['ran']} task(s) run, {summary['skipped']} already done, {summary['failed_rows']} failed row(s); "
           f"rows in {os.path.join(out, 'rows')} (pandas.read_parquet reads the folder), "
           f"{summary['elapsed_s']:.1f} s")

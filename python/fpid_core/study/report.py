@@ -29,10 +29,17 @@ def read_rows(folder: str | os.PathLike) -> list[dict[str, Any]]:
     if not rows.is_dir():
         raise ValueError(f"{folder}: not a study results folder (no rows/ in it)")
     pa = _pyarrow()
-    files = sorted(rows.glob("*.parquet"))
-    if not files:
-        return []
-    return [r for f in files for r in pa.parquet.read_table(f).to_pylist()]
+    out = []
+    for f in sorted(rows.glob("*.parquet")):
+        try:
+            table = pa.parquet.read_table(f).to_pylist()
+        except (OSError, ValueError, pa.lib.ArrowException) as e:
+            raise ValueError(f"{f} is not a readable rows file ({e}); `fpid study --resume` runs its task again") from None
+        # A rows file is named after its task: a copy under another name would count that task twice.
+        if any(r.get("task") != f.stem for r in table):
+            raise ValueError(f"{f} holds rows of another task than {f.stem}; move it out of rows/ (a copy?)")
+        out.extend(table)
+    return out
 
 
 def _q(values: list[float], q: float) -> float:

@@ -40,14 +40,16 @@ def run(
     client : distributed.Client, optional
         Where the tasks run; None runs them serially in this process.
     resume : bool
-        Continue a study in ``out``: finished tasks are skipped.
+        Continue a study in ``out``: finished tasks are skipped, once their rows files are checked
+        (:meth:`.store.Store.verify`).
     progress : callable, optional
         ``progress(done, total, message)`` after each committed task.
 
     Returns
     -------
     dict
-        ``{"out", "tasks", "ran", "skipped", "failed_rows", "elapsed_s"}``.
+        ``{"out", "tasks", "ran", "skipped", "failed_rows", "damaged", "elapsed_s"}``; ``damaged`` says, for each
+        rows file a resume found damaged, what was wrong and where it was moved (its task ran again).
     """
     if not isinstance(spec, StudySpec):
         spec = load(spec)
@@ -64,7 +66,8 @@ def run(
 def _run(spec: StudySpec, work: list, total: int, store: Store, client: Any,
          progress: Callable[[int, int, str], Any] | None) -> dict[str, Any]:
     t0 = time.perf_counter()
-    done = sum(store.done(t.key) + sum(store.done(m.key) for m in batches) for t, batches in work)
+    finished, damaged = store.verify(work)
+    done = len(finished)
     state = {"done": done, "failed": 0}
 
     def committed(key: str, rows: list[dict[str, Any]], tuned: Any = False) -> None:
@@ -76,38 +79,39 @@ def _run(spec: StudySpec, work: list, total: int, store: Store, client: Any,
 
     if client is None:
         for t, batches in work:
-            if store.done(t.key):
+            if t.key in finished:
                 tuned = store.tuned(t.key)
             else:
                 result = run_tuning(spec, t)
                 tuned = result["tuned"]
                 committed(t.key, result["rows"], tuned)
             for m in batches:
-                if not store.done(m.key):
+                if m.key not in finished:
                     committed(m.key, run_monte_carlo(spec, m, tuned)["rows"])
     else:
-        _run_distributed(client, spec, store, work, committed)
+        _run_distributed(client, spec, store, work, finished, committed)
     return {"out": str(store.root), "tasks": total, "ran": state["done"] - done, "skipped": done,
-            "failed_rows": state["failed"], "elapsed_s": time.perf_counter() - t0}
+            "failed_rows": state["failed"], "damaged": damaged, "elapsed_s": time.perf_counter() - t0}
 
 
 def _tuned_of(result: dict[str, Any]) -> Any:
     return result["tuned"]
 
 
-def _run_distributed(client: Any, spec: StudySpec, store: Store, work: list, committed: Callable) -> None:
+def _run_distributed(client: Any, spec: StudySpec, store: Store, work: list, finished: set[str],
+                     committed: Callable) -> None:
     from distributed import as_completed
 
     futures = {}
     # pure=False: a task's key is ours (its spec's digest); Dask must not deduplicate or cache across studies.
     for t, batches in work:
-        if store.done(t.key):
+        if t.key in finished:
             tuned: Any = store.tuned(t.key)
         else:
             ft = client.submit(run_tuning, spec, t, key=f"{spec.name}-{t.key}", pure=False)
             futures[ft] = ("tune", t)
             tuned = client.submit(_tuned_of, ft, key=f"{spec.name}-{t.key}-gains", pure=False)
-        for m in (m for m in batches if not store.done(m.key)):
+        for m in (m for m in batches if m.key not in finished):
             fm = client.submit(run_monte_carlo, spec, m, tuned, key=f"{spec.name}-{m.key}", pure=False)
             futures[fm] = ("mc", m)
     try:
