@@ -237,6 +237,47 @@ def test_population_limit(optimizer):
         assert optimizer("sphere", [(-1, 1)] * 2, n=3, generations=1, seed=0).nfev > 0
 
 
+def test_a_tuning_refuses_a_huge_population_before_any_work():
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match=r"n \(the pso population per generation\) is 1000000000, more than the limit"):
+        fpid_core.tune(infinity(duration=3.0), "kanayama", optimizer="pso", n=10**9, generations=1, progress=False)
+    assert time.perf_counter() - t0 < 5
+
+
+# -- delays -------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("delay", [10**9, 10**12, np.int64(10**9)])
+def test_a_huge_delay_is_refused_by_the_robot(delay):
+    with pytest.raises(ValueError, match=f"delay_steps is {int(delay)}, more than the limit of 1000000 \\(delay_steps\\)"):
+        fpid_core.Robot(delay_steps=delay)
+    with override_limits(delay_steps=10**13), pytest.raises(ValueError, match="delay_steps must be < 2\\*\\*31"):
+        fpid_core.Robot(delay_steps=10**12)  # beyond the core's int, whatever the limit
+
+
+def test_a_delay_as_long_as_the_run_is_refused_by_every_rollout():
+    from fpid_core import _core
+    from fpid_core.rollout import PopulationCost, Scenario, simulate_batch
+    from fpid_core.rollout.simulate import reference_array
+
+    ref = infinity(duration=3.0)  # 31 samples, 30 steps
+    long, ok = fpid_core.Robot(delay_steps=30), fpid_core.Robot(delay_steps=29)
+    ctl = fpid_core.Kanayama()
+    message = "delay_steps = 30 is not shorter than the run's 30 steps: no command would reach the wheels"
+    with pytest.raises(ValueError, match=f"robot.{message}"):
+        simulate(ref, ctl, long)
+    with pytest.raises(ValueError, match=f"robots\\[1\\].{message}"):
+        simulate_batch(ref, ctl, [ok, long])
+    with pytest.raises(ValueError, match=f"scenario 1's robot.{message}"):
+        PopulationCost([Scenario(ref), Scenario(ref, robot=long)], controller=ctl)
+    assert not simulate(ref, ctl, ok).diverged
+    # The core's own boundary, for callers of the private module.
+    params = ok.to_core()
+    params.delay_steps = 10**9
+    with pytest.raises(ValueError, match="robot.delay_steps = 1000000000 is not shorter than the run's 30 steps"):
+        _core.simulate(reference_array(ref), ctl._core, params, [0.0, 0.0, 0.0])
+
+
 # -- non-real inputs ----------------------------------------------------------------------------------------
 
 

@@ -302,6 +302,23 @@ def test_a_half_track_mismatch_reaches_the_plant_and_not_the_controller(tmp_path
         (("{ uniform = [0.0, 0.2] }", "{ uniform = [0.2, 0.0] }"), r"disturbance_amplitude.uniform: needs lo <= hi"),
         (("{ choice = [0, 1] }", "{ uniform = [0, 1] }"), r"delay_steps is a whole number of samples"),
         (("start_lateral", "start_lateal"), r"monte_carlo.perturb.start_lateal: unknown key; did you mean 'start_lateral'\?"),
+        (("n = 5", "n = 1000000000000"), r"the number of tasks of the study .* is 2000000000004, more than the limit "
+                                         r"of 100000 \(study_tasks\)"),
+        (("n = 5\nseed = 3\nbatch = 2", "n = 1000000\nseed = 3\nbatch = 1000000"), r"monte_carlo.batch \(the runs of one batch\) is 1000000, more than the limit"),
+        (("{ choice = [0, 1] }", "{ choice = [0, 1000000000] }"),
+         r"delay_steps.choice: 1000000000 cannot be run \(delay_steps is 1000000000, more than the limit"),
+        (("{ choice = [0, 1] }", "{ choice = [1, 80] }"),
+         r"delay_steps.choice: 80 cannot be run \(robot.delay_steps = 80 is not shorter than the run's 80 steps"),
+        (("n = 4, generations = 2", "n = 1000000000, generations = 2"),
+         r"axes.optimizers\[0\].n \(the pso population per generation\) is 1000000000, more than the limit"),
+        (("delay_steps = { choice = [0, 1] }", "pose_noise_std = { fixed = -1.0 }"),
+         r"pose_noise_std.fixed: -1.0 cannot be run: pose_noise_std must be finite and >= 0"),
+        (("delay_steps = { choice = [0, 1] }", "slip = { uniform = [0.0, 1.5] }"), r"slip.uniform: 1.5 cannot be run"),
+        (("radius_scale = { normal = [1.0, 0.02] }", "radius_scale = { uniform = [-1.0, 1.0] }"),
+         r"radius_scale.uniform: -1.0 cannot be run: radius_scale must be finite and > 0"),
+        (('name = "small"', 'name = "../escape"'), r"study name: must be a folder name .*, got '../escape'"),
+        (('name = "small"', 'name = "/tmp/abs"'), r"study name: must be a folder name .*, got '/tmp/abs'"),
+        (('name = "small"', 'name = ".."'), r"study name: must be a folder name"),
     ],
 )
 def test_a_bad_spec_is_refused_before_any_work_naming_the_key(change, message):
@@ -331,6 +348,18 @@ def test_the_cli_runs_resumes_reports_and_refuses_an_unreachable_scheduler(tmp_p
     bad.write_text(SMALL.replace("[axes]", "[axis]"))
     assert main(["study", str(bad), "--workers", "0"]) == 1
     assert "unknown key; did you mean 'axes'?" in capsys.readouterr().err
+
+
+def test_too_many_workers_are_refused_before_any_starts(tmp_path, capsys, monkeypatch):
+    def no_cluster(*args, **kwargs):  # a regression must fail here, not fork 100000 processes
+        raise AssertionError(f"a LocalCluster was started with {kwargs}")
+
+    monkeypatch.setattr(distributed, "LocalCluster", no_cluster)
+    spec = tmp_path / "small.toml"
+    spec.write_text(SMALL)
+    assert main(["study", str(spec), "--out", str(tmp_path / "y"), "--workers", "100000"]) == 1
+    assert "--workers 100000 is more than 4 per core" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists()
 
 
 def test_a_user_path_from_a_samples_file_is_carried_by_content(tmp_path):

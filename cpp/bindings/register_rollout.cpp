@@ -174,6 +174,7 @@ struct PreparedCost {
         if (scenarios.empty()) throw py::value_error("scenarios must not be empty");
         for (const Scenario& s : scenarios) {
             fpid::validate(s.reference, robot.dt);
+            fpid_py::check_delay(s.robot ? *s.robot : robot, s.reference.size(), "robot");
             fpid::validate(s.disturbance, s.reference.size());
             if (!(std::isfinite(s.weight) && s.weight >= 0))
                 throw py::value_error("scenario weight must be finite and >= 0, got " + std::to_string(s.weight));
@@ -258,6 +259,7 @@ void register_rollout(py::module_& m) {
             const Reference ref = reference_from(reference);
             const Pose p0 = fpid_py::pose_from(initial_pose, "initial_pose");
             const Disturbance dist = disturbance_from(disturbance, ref.size());
+            fpid_py::check_delay(robot, ref.size(), "robot");
             SimOptions opt;
             opt.runaway_bound = runaway_bound;
             opt.lost = lost_from(lost_distance, lost_command_factor, lost_command_share);
@@ -292,6 +294,7 @@ void register_rollout(py::module_& m) {
                                       " disturbances");
             std::vector<Run> runs(n);
             for (std::size_t i = 0; i < n; ++i) {
+                fpid_py::check_delay(robots[i], ref.size(), "robots[" + std::to_string(i) + "]");
                 runs[i].robot = robots[i];
                 runs[i].initial_pose = {poses.data()[3 * i], poses.data()[3 * i + 1], poses.data()[3 * i + 2]};
                 runs[i].disturbance = disturbance_from(disturbances[i], ref.size());

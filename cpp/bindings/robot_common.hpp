@@ -20,6 +20,16 @@ inline const std::pair<const char*, fpid::AntiWindup> kAntiWindup[] = {{"none", 
 inline const std::pair<const char*, fpid::ErrorFrame> kErrorFrame[] = {{"robot", fpid::ErrorFrame::robot},
                                                                         {"global", fpid::ErrorFrame::global}};
 
+// The rollout holds delay_steps commands in flight, and with a delay of the run's N steps or more no command ever
+// reaches the wheels: such a delay is refused where the run's length is known (10^9 was a std::bad_alloc).
+inline void check_delay(const fpid::RobotParams& robot, std::size_t samples, const std::string& where) {
+    const std::size_t steps = samples > 0 ? samples - 1 : 0;
+    if (robot.delay_steps > 0 && static_cast<std::size_t>(robot.delay_steps) >= steps)
+        throw py::value_error(where + ".delay_steps = " + std::to_string(robot.delay_steps) +
+                              " is not shorter than the run's " + std::to_string(steps) +
+                              " steps: no command would reach the wheels");
+}
+
 // A finite (x, y, theta) from any 3-element sequence; ValueError naming `name` otherwise.
 fpid::Pose pose_from(const py::handle& obj, const char* name);
 

@@ -44,6 +44,12 @@ class Limits:
         Candidates per generation of an optimizer.
     json_depth : int
         Nesting depth of a JSON file fpid reads (results, checkpoints); fpid writes at most about 8.
+    delay_steps : int
+        A robot's actuation delay in samples (the rollout holds that many commands in flight); a run also
+        refuses a delay that is not shorter than its own steps.
+    study_tasks : int
+        Tasks of one study (tunings plus Monte Carlo batches): each is an object before anything runs, and a
+        file when it has.
     """
 
     samples: int = 10_000_000
@@ -55,6 +61,8 @@ class Limits:
     config_bytes: int = 16 * 2**20
     population: int = 100_000
     json_depth: int = 100
+    delay_steps: int = 1_000_000
+    study_tasks: int = 100_000
 
 
 _NAMES = tuple(f.name for f in dataclasses.fields(Limits))

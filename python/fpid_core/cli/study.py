@@ -10,6 +10,10 @@ from typing import Any
 from ._common import EXIT_INTERRUPTED, EXIT_OK, CommandError
 
 
+#: How many local worker processes per core ``--workers`` may start.
+MAX_WORKERS_PER_CORE = 4
+
+
 def add_parser(sub: Any) -> None:
     p = sub.add_parser("study", help="run a study (paths x controllers x optimizers x seeds, Monte Carlo) on Dask")
     p.add_argument("spec", help="the study's TOML file (docs/study.md)")
@@ -49,6 +53,13 @@ def run(args: argparse.Namespace) -> int:
     spec = study.load(args.spec)  # refused before any worker starts
     if args.workers is not None and args.workers < 0:
         raise CommandError(f"--workers must be >= 0, got {args.workers}")
+    cores = os.cpu_count() or 1
+    # Each local worker is a process running one task at a time in C++: beyond a few per core they only compete
+    # for memory (100000 were accepted, and forked until the machine gave out). More machines: --scheduler.
+    if args.workers is not None and args.workers > MAX_WORKERS_PER_CORE * cores:
+        raise CommandError(f"--workers {args.workers} is more than {MAX_WORKERS_PER_CORE} per core of this machine "
+                           f"({cores} cores: at most {MAX_WORKERS_PER_CORE * cores}); for more workers, start a Dask "
+                           "cluster and pass --scheduler")
     out = args.out if args.out is not None else spec.name
     client = cluster = None
     if args.scheduler is not None or args.workers != 0:

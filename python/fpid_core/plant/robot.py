@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _core, _libm, _names
+from .. import _checks, _core, _libm, _limits, _names
 
 WHEEL_SIGNS = ("left_minus_right", "standard")
 #: The readings of Eq. 19-21 (docs/conventions.md), as the core names them.
@@ -151,6 +151,9 @@ class Robot:
             if not 0 <= v < 2**64:
                 raise ValueError(f"{name} must be >= 0 (and < 2**64), got {v}")
             object.__setattr__(self, name, int(v))
+        _limits.check("delay_steps", self.delay_steps, "delay_steps")
+        if self.delay_steps >= 2**31:  # the core's int, whatever the limit was raised to
+            raise ValueError(f"delay_steps must be < 2**31, got {self.delay_steps}")
         slip = _pair("slip", self.slip, 2)
         for s in slip:
             if not (math.isfinite(s) and 0.0 <= s < 1.0):
@@ -168,6 +171,13 @@ class Robot:
         object.__setattr__(self, "pose_noise_std", noise)
 
         self.to_core().validate()
+
+    def check_delay(self, samples: int, where: str = "robot") -> None:
+        """ValueError unless the delay is shorter than a run of ``samples`` samples (``where`` names the robot):
+        with a delay of the run's steps or more no command reaches the wheels."""
+        if self.delay_steps and self.delay_steps >= samples - 1:
+            raise ValueError(f"{where}.delay_steps = {self.delay_steps} is not shorter than the run's "
+                             f"{samples - 1} steps: no command would reach the wheels")
 
     def to_core(self) -> _core.RobotParams:
         """The C++ parameter block for these options."""

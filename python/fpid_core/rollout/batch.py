@@ -93,6 +93,7 @@ def simulate_batch(
     for i, r in enumerate(robots):
         if not isinstance(r, Robot):
             raise TypeError(f"robots[{i}] must be a fpid_core.Robot, got {type(r).__name__}")
+        r.check_delay(ref.shape[0], f"robots[{i}]")
     n = len(robots)
     if initial_poses is None or np.ndim(initial_poses) == 1:
         p0 = np.tile(_initial_pose(reference, ref, initial_poses), (n, 1))

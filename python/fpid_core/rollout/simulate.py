@@ -148,6 +148,7 @@ def robot_for(robot: Robot | None, ref: np.ndarray) -> Robot:
         return Robot(dt=float((ref[-1, 0] - ref[0, 0]) / (ref.shape[0] - 1)))
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
+    robot.check_delay(ref.shape[0])
     return robot
 
 
@@ -472,6 +473,8 @@ class PopulationCost:
         self.scenarios = tuple(as_scenarios(reference, initial_pose, disturbance))
         core_scenarios = [s.core() for s in self.scenarios]
         self.robot = robot_for(robot, core_scenarios[0][0])
+        for k, (s, c) in enumerate(zip(self.scenarios, core_scenarios)):
+            (s.robot or self.robot).check_delay(c[0].shape[0], f"scenario {k}'s robot")
         self.controller = FuzzyPID(np.zeros(24)) if controller is None else controller
         try:
             w = tuple(weights)

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _io, trajectories
+from .. import _checks, _io, _limits, trajectories
 from ..plant.robot import Robot
 from ..tuning.options import OPTION_KINDS, check_stage
 from ..tuning.recipes import RECIPES
@@ -186,7 +186,8 @@ class StudySpec:
         return hashlib.sha256(self.canonical().encode()).hexdigest()
 
 
-def _path(where: str, value: Any, base: Path, dt: float) -> PathSpec:
+def _path(where: str, value: Any, base: Path, dt: float) -> tuple[PathSpec, int]:
+    """The checked path and its number of samples at the robot's ``dt``."""
     if isinstance(value, str):
         value = {"path": value}
     if not isinstance(value, Mapping) or "path" not in value:
@@ -201,10 +202,10 @@ def _path(where: str, value: Any, base: Path, dt: float) -> PathSpec:
     else:
         spec = PathSpec(name, tuple(sorted((k, _plain(v)) for k, v in value.items() if k != "path")))
     try:
-        spec.reference(dt)
+        samples = spec.reference(dt).t.size
     except (TypeError, ValueError) as e:
         _fail(where, f"{spec.label}: {e}")
-    return spec
+    return spec, samples
 
 
 def _samples(where: str, value: Mapping[str, Any], base: Path, dt: float) -> PathSpec:
@@ -278,12 +279,39 @@ def _distribution(where: str, name: str, value: Any) -> Distribution:
     return Distribution(kind, tuple(checked))
 
 
+def robot_changes(p: Mapping[str, Any]) -> dict[str, Any]:
+    """The :class:`~fpid_core.Robot` fields a drawn perturbation ``p`` sets (per-wheel ones as pairs)."""
+    changes: dict[str, Any] = {k: tuple(p[k]) for k in PER_WHEEL if k in p}
+    for name, kind in (("half_track_scale", float), ("pose_noise_std", float), ("delay_steps", int)):
+        if name in p:
+            changes[name] = kind(p[name])
+    return changes
+
+
+def _check_reachable(where: str, name: str, dist: Distribution, robot: Mapping[str, Any], samples: int) -> None:
+    """Refuse a distribution with a value the robot refuses (a fixed value, a choice, an end of a uniform range),
+    naming the key and the value. A normal's draws are unbounded: those the robot refuses are rows with the error."""
+    for v in () if dist.kind == "normal" else dist.args:
+        changes = robot_changes({name: (v, v) if name in PER_WHEEL else v})
+        if not changes:
+            continue
+        try:
+            perturbed = Robot(**{**robot, **changes})
+            perturbed.check_delay(samples)
+        except (TypeError, ValueError) as e:
+            _fail(f"{where}.{dist.kind}", f"{v!r} cannot be run ({e}; the shortest path has {samples} samples)"
+                  if name == "delay_steps" else f"{v!r} cannot be run: {e}")
+
+
 def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     """A checked :class:`StudySpec` from a parsed study table; :class:`SpecError` names the first bad key."""
     _known("", data, _TOP)
     name = data.get("name", Path(source).stem if source != "<study>" else "study")
     if not isinstance(name, str) or not name:
         _fail("name", f"must be a non-empty string, got {_checks.shown(name)}")
+    # The name is the default results folder, made in the working folder: it must not lead out of it.
+    if name in (".", "..") or any(c in name for c in "/\\") or not name.isprintable():
+        _fail("name", f"must be a folder name (no '/', '\\', control characters, '.' or '..'), got {name!r}")
     axes = _known("axes", data.get("axes"), _AXES) if "axes" in data else _fail("axes", "missing")
     for key in _AXES:
         if key not in axes:
@@ -296,7 +324,8 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     except (TypeError, ValueError) as e:
         _fail("robot", str(e))
     base = Path(source).parent if source != "<study>" else Path.cwd()
-    paths = tuple(_path(f"axes.paths[{i}]", v, base, dt) for i, v in enumerate(_list("axes.paths", axes["paths"])))
+    built = [_path(f"axes.paths[{i}]", v, base, dt) for i, v in enumerate(_list("axes.paths", axes["paths"]))]
+    paths = tuple(p for p, _ in built)
     controllers = tuple(_list("axes.controllers", axes["controllers"]))
     for i, c in enumerate(controllers):
         if c not in CONTROLLERS:
@@ -315,6 +344,19 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     mc_batch = _integer("monte_carlo.batch", mc.get("batch", 200), 1)
     perturb = _known("monte_carlo.perturb", mc.get("perturb", {}), tuple(PERTURBATIONS))
     dists = tuple((k, _distribution(f"monte_carlo.perturb.{k}", k, v)) for k, v in sorted(perturb.items()))
+    shortest = min(samples for _, samples in built)
+    for k, dist in dists:
+        _check_reachable(f"monte_carlo.perturb.{k}", k, dist, robot, shortest)
+    # Counted before the plan is made: a task is an object before it runs (n = 10^12 built 5e9 of them).
+    tunings = len(paths) * len(controllers) * len(optimizers) * len(seeds)
+    tasks = tunings * (1 + -(-mc_n // mc_batch))
+    try:
+        _limits.check("study_tasks", tasks, f"the number of tasks of the study ({tunings} tuning(s), each with "
+                                            f"{-(-mc_n // mc_batch)} batch(es) of monte_carlo.batch = {mc_batch} of "
+                                            f"monte_carlo.n = {mc_n} runs)")
+        _limits.check("population", min(mc_batch, mc_n), "monte_carlo.batch (the runs of one batch)")
+    except ValueError as e:
+        raise SpecError(f"study {e}") from None
     # The canonical spec names each path as parsed: a samples file by its content, so editing it changes the study.
     source = {**data, "axes": {**axes, "paths": [{"path": p.path, **dict(p.options)} for p in paths]}}
     return StudySpec(name=name, paths=paths, controllers=controllers, optimizers=optimizers, seeds=seeds,

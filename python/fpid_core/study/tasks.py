@@ -26,7 +26,7 @@ from ..rollout.batch import simulate_batch
 from ..rollout.simulate import WINDOWS, simulate
 from ..tuning.records import build_controller
 from ..tuning.tuner import tune
-from .spec import PER_WHEEL, PERTURBATIONS, OptimizerSpec, PathSpec, StudySpec, draw
+from .spec import PER_WHEEL, PERTURBATIONS, OptimizerSpec, PathSpec, StudySpec, draw, robot_changes
 
 CELLS = ("mse_x", "mse_y", "mse_theta", "mse_path")
 
@@ -148,13 +148,7 @@ def perturbed_case(spec: StudySpec, ref: Any, p: dict[str, Any], noise_seed: int
     """The robot, start pose and disturbance of one run on ``ref`` (the task's path at the robot's dt) under the
     drawn perturbations ``p`` (``{}``: the tuning's own case). Raises what the robot refuses."""
     robot = spec.make_robot()
-    changes: dict[str, Any] = {k: tuple(p[k]) for k in PER_WHEEL if k in p}
-    if "half_track_scale" in p:
-        changes["half_track_scale"] = float(p["half_track_scale"])
-    if "pose_noise_std" in p:
-        changes["pose_noise_std"] = float(p["pose_noise_std"])
-    if "delay_steps" in p:
-        changes["delay_steps"] = int(p["delay_steps"])
+    changes = robot_changes(p)
     if changes:
         robot = dataclasses.replace(robot, noise_seed=noise_seed, **changes)
     x0, y0, th0 = (ref.initial_pose if ref.initial_pose is not None else (ref.x[0], ref.y[0], ref.theta[0]))

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, optimize
+from .. import _checks, _limits, optimize
 
 OPTIMIZERS = ("firefly", "pso")
 #: The controller kinds a search tunes.
@@ -101,7 +101,10 @@ def optimizer_options(optimizer: str, given: Mapping[str, Any], where: str = "")
             f"its options are {', '.join(kinds)}"
         )
     sig = inspect.signature(OPTIMIZER_FUNCTIONS[optimizer]).parameters
-    return {k: _option(f"{where}{k}", given.get(k, sig[k].default), kind) for k, kind in kinds.items()}
+    options = {k: _option(f"{where}{k}", given.get(k, sig[k].default), kind) for k, kind in kinds.items()}
+    # The optimizer checks it too, but only when its stage starts: after the stages before it, in every task.
+    _limits.check("population", options["n"], f"{where}n (the {optimizer} population per generation)")
+    return options
 
 
 def check_stage(stage: Any, where: str) -> dict[str, Any]:
