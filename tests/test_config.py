@@ -400,3 +400,59 @@ def test_every_alternative_value_the_default_mentions_works(old, new):
     name, options = cfg.tune_options()
     fpid_core.tune(fpid_core.trajectories.infinity(duration=2.0), cfg.controller_kind(), name, **{**options, "n": 2,
                    "generations": 1}, **cfg.controller_options(), progress=False, compare_baseline=False)
+
+
+# -- gains_from reads as load_result does --------------------------------------------------------------------
+
+GAINS_FROM = """\
+import sys
+from fpid_core.cli import config
+try:
+    config.load(sys.argv[1]).controller()
+except config.ConfigError as e:
+    print("refused:", e)
+"""
+
+
+def test_gains_from_refuses_a_fifo_and_deep_json_as_load_result_does(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    os.mkfifo(tmp_path / "fifo.json")
+    (tmp_path / "deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    for name, expected in (("fifo.json", "is a FIFO, not a regular file"), ("deep.json", "nested deeper than 100")):
+        (tmp_path / "c.toml").write_text(f"[controller]\ngains_from = '{name}'\n")
+        # A child, so that a regression blocks (the FIFO) or recurses there, within a timeout, not in the suite.
+        out = subprocess.run([sys.executable, "-c", GAINS_FROM, str(tmp_path / "c.toml")], capture_output=True,
+                             text=True, timeout=120)
+        assert out.stdout.startswith("refused: ") and expected in out.stdout, (out.stdout, out.stderr[-2000:])
+        assert "gains_from" in out.stdout and name in out.stdout
+
+
+def test_result_files_are_bounded_and_of_fpid_s_own_format(tmp_path):
+    import json
+
+    from fpid_core import load_result, override_limits
+    from fpid_core.report import read_results
+
+    _, file = _tuned(tmp_path, "kanayama")
+    with override_limits(json_bytes=100):
+        with pytest.raises(ValueError, match=r"the size of result file .* in bytes is \d+, more than the limit of 100 "
+                                             r"\(json_bytes\)"):
+            load_result(file)
+    sparse = tmp_path / "huge.json"
+    with open(sparse, "wb") as f:
+        f.truncate(3 * 2**30)  # 3 GiB of nothing: refused from its size, never read
+    with pytest.raises(ValueError, match=r"more than the limit of \d+ \(json_bytes\)"):
+        load_result(sparse)
+    doc = json.loads(file.read_text())
+    file.write_text(json.dumps({**doc, "schema": "fpid-other/9"}))
+    with pytest.raises(ValueError, match=r"it has the key\(s\) 'schema', which fpid does not write"):
+        load_result(file)
+    (tmp_path / "c.toml").write_text("[controller]\ntype = 'kanayama'\ngains_from = 'result.json'\n")
+    with pytest.raises(config.ConfigError, match=r"gains_from: .*'schema', which fpid does not write"):
+        config.load(tmp_path / "c.toml").controller()
+    (tmp_path / "results.json").write_text(json.dumps({"schema": "fpid-other/9", "runs": {}}))
+    with pytest.raises(ValueError, match=r"has schema 'fpid-other/9'; this fpid reads 'fpid-results/1'"):
+        read_results(tmp_path / "results.json")

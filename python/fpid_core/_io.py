@@ -249,16 +249,18 @@ def read_number_rows(path: str | os.PathLike, what: str, size_limit: str) -> np.
 
 
 def read_json(path: str | os.PathLike, what: str) -> Any:
-    """The JSON document in the regular file ``path`` (see :func:`read_regular`), non-finite strings kept.
+    """The JSON document in the regular file ``path`` (see :func:`read_regular`), non-finite strings kept: the one
+    reader of every JSON file fpid reads.
 
     Raises
     ------
     ValueError
+        If it is not a regular file or larger than the ``json_bytes`` limit (a 3 GiB file was a MemoryError);
         ``"<what> '<path>' is corrupt: ..."`` if it is not UTF-8 JSON or nests deeper than the ``json_depth``
         limit (the readers that walk it recurse: a deep document was a RecursionError traceback).
     """
     p = os.fspath(path)
-    raw = read_regular(p, what)
+    raw = read_regular(p, what, "json_bytes")
     try:
         doc = json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:

@@ -44,6 +44,8 @@ class Limits:
         Candidates per generation of an optimizer.
     json_depth : int
         Nesting depth of a JSON file fpid reads (results, checkpoints); fpid writes at most about 8.
+    json_bytes : int
+        Size of a JSON file fpid reads (results, checkpoints, a study's records) in bytes.
     delay_steps : int
         A robot's actuation delay in samples (the rollout holds that many commands in flight); a run also
         refuses a delay that is not shorter than its own steps.
@@ -61,6 +63,7 @@ class Limits:
     config_bytes: int = 16 * 2**20
     population: int = 100_000
     json_depth: int = 100
+    json_bytes: int = 1024 * 2**20
     delay_steps: int = 1_000_000
     study_tasks: int = 100_000
 

@@ -549,18 +549,12 @@ def _name_range(names: tuple[str, ...]) -> str:
 
 def _reproduce_results(path: Path) -> dict | None:
     """The results of ``fpid reproduce`` in ``path``, or None if it is not such a file."""
-    from .._io import decode_nonfinite
     from ..paper.protocol import SCHEMAS, upgrade
     from ..report import SCHEMA, read_results
 
     try:
         results = read_results(path)
     except (OSError, ValueError):
-        try:  # the held-out protocol's results (fpid reproduce's default), which read_results may refuse
-            results = decode_nonfinite(json.loads(path.read_text(encoding="utf-8")))
-        except (OSError, ValueError):
-            return None
-    if not isinstance(results, dict):
         return None
     if results.get("schema") in SCHEMAS:
         return upgrade(results)

@@ -45,9 +45,16 @@ def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool
 
 def read_results(path: str | os.PathLike) -> dict:
     """Read a ``results.json`` written by :func:`write_results` (non-finite floats restored)."""
+    from ..paper.protocol import SCHEMAS as PROTOCOL_SCHEMAS  # the protocol imports this module
+
     results = decode_nonfinite(read_json(path, "results file"))
+    known = ("fpid-results/1", SCHEMA, *PROTOCOL_SCHEMAS)
+    schema = results.get("schema") if isinstance(results, dict) else None
+    if schema not in known:
+        raise ValueError(f"results file {os.fspath(path)!r} has schema {schema!r}; this fpid reads "
+                         f"{', '.join(map(repr, known))}")
     # fpid 0.1 (schema fpid-results/1) named the MSE windows "paper" and "strict".
-    if isinstance(results, dict) and results.get("schema") == "fpid-results/1":
+    if schema == "fpid-results/1":
         results = {**_names.upgrade_windows(results), "schema": SCHEMA}
     return results
 

@@ -54,6 +54,9 @@ def reals_of(v: Any, what: str) -> np.ndarray:
     return np.array(conv(v), dtype=float)
 
 
+_CONTAINER_KEYS = ("format", "format_version", "sha256", "content")
+
+
 def write_container(path: Any, fmt: str, content: dict) -> Path:
     """Write ``content`` as a container of format ``fmt``, atomically."""
     body = jsonable(content)
@@ -74,6 +77,11 @@ def read_container(path: Any, fmt: str, what: str) -> dict:
     doc = read_json(path, what)
     if not isinstance(doc, dict) or doc.get("format") not in (RESULT_FORMAT, CHECKPOINT_FORMAT):
         raise ValueError(f"{what} {os.fspath(path)!r} is not an fpid tuning file")
+    # A key fpid does not write (a "schema" naming another format, say) means another writer: not ours to trust.
+    extra = sorted(set(doc) - set(_CONTAINER_KEYS))
+    if extra:
+        raise ValueError(f"{what} {os.fspath(path)!r} is not an fpid tuning file: it has the key(s) "
+                         f"{', '.join(map(repr, extra))}, which fpid does not write")
     if doc["format"] != fmt:
         kind = "a saved result" if doc["format"] == RESULT_FORMAT else "a checkpoint"
         raise ValueError(f"{what} {os.fspath(path)!r} is {kind}, not a {fmt.split('_')[-1]}")
