@@ -74,6 +74,7 @@ def test_thread_creation_failure_falls_back(margin):
 BAD_ALLOC = textwrap.dedent(
     """
     import resource
+    from fpid_core import override_limits
     from fpid_core.fuzzy import paper_flc
 
     fis = paper_flc()
@@ -82,7 +83,9 @@ BAD_ALLOC = textwrap.dedent(
         vm = next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmSize:"))
     resource.setrlimit(resource.RLIMIT_AS, (vm + (256 << 20), resource.RLIM_INFINITY))
     try:
-        fis.evaluate([0.1, 0.2], samples=10**9)  # 8 GB of output samples in the core
+        # 8 GB of output samples in the core: past the output_samples limit, which is what this test gets past
+        with override_limits(output_samples=10**9):
+            fis.evaluate([0.1, 0.2], samples=10**9)
     except MemoryError:
         print("MemoryError")
     """

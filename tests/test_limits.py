@@ -307,3 +307,58 @@ def test_controllers_and_simulate_refuse_non_real_inputs():
         simulate(ref, FuzzyPID(np.zeros(24)), disturbance=np.zeros(len(ref)) * 1j)
     with pytest.raises(TypeError, match="reference must be an array of real numbers, got dtype bool"):
         simulate(np.ones((5, 6), dtype=bool), FuzzyPID(np.zeros(24)))
+
+
+# -- output samples, rule nesting, the limits themselves ----------------------------------------------------
+
+
+def test_output_samples_are_bounded_everywhere_an_engine_is_made():
+    from fpid_core.fuzzy import Type2FIS
+    from fpid_core.tuning.fit import fit
+
+    flc = fpid_core.paper_flc()
+    message = r"samples \(the output's sample points\) is 1000000000, more than the limit of 100000 \(output_samples\)"
+    with pytest.raises(ValueError, match=message):
+        flc.evaluate([0.1, 0.2], samples=10**9)
+    with pytest.raises(ValueError, match=message):
+        Type2FIS.from_type1(flc, lag=0.1).evaluate([0.1, 0.2], samples=10**9)
+    X = np.random.default_rng(0).uniform(-1, 1, (100, 2))
+    with pytest.raises(ValueError, match=message):
+        fit(flc, X, flc.evaluate(X), samples=10**9)
+    with override_limits(output_samples=50):
+        with pytest.raises(ValueError, match="limit of 50"):
+            flc.evaluate([0.1, 0.2])  # the default 101
+        assert np.isfinite(flc.evaluate([0.1, 0.2], samples=50))
+
+
+@pytest.mark.parametrize("language", ["fll", "fcl"])
+def test_deeply_nested_rule_parentheses_name_the_file_and_line(tmp_path, language):
+    from fpid_core.fuzzy import formats
+
+    path = tmp_path / f"flc.{language}"
+    formats.write_system(fpid_core.paper_flc(), path)
+    text = path.read_text()
+    rule = "if E is NB and CE is NB then u is PB"
+    nested = "if " + "(" * 5000 + "E is NB" + ")" * 5000 + " and CE is NB then u is PB"
+    assert rule in text
+    lines = text.splitlines()
+    lineno = next(i for i, ln in enumerate(lines, 1) if rule in ln)
+    path.write_text(text.replace(rule, nested, 1))
+    with pytest.raises(FisParseError, match=r"the nesting of parentheses is 101, more than the limit of 100 "
+                                            r"\(nesting\)") as err:
+        formats.read_system(path)
+    assert err.value.line == lineno and str(path) in str(err.value)
+    path.write_text(text.replace(rule, "if " + "(" * 3 + "E is NB" + ")" * 3 + " and CE is NB then u is PB", 1))
+    assert formats.read_system(path).rules == fpid_core.paper_flc().rules
+
+
+def test_every_limit_is_checked_when_made_and_numpy_integers_count():
+    with pytest.raises(ValueError, match=r"Limits: limit samples must be a positive integer, got int -1"):
+        Limits(samples=-1)
+    with pytest.raises(ValueError, match=r"limit rules must be a positive integer, got float 2.5"):
+        Limits(rules=2.5)
+    with pytest.raises(ValueError, match=r"limit mfs must be a positive integer, got '10'"):
+        Limits(mfs="10")
+    with override_limits(samples=np.int64(20_000_000)) as limits:
+        assert limits.samples == 20_000_000 and type(limits.samples) is int
+    assert Limits(samples=np.int32(5)).samples == 5

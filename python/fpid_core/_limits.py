@@ -17,6 +17,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Limits:
@@ -52,6 +54,13 @@ class Limits:
     study_tasks : int
         Tasks of one study (tunings plus Monte Carlo batches): each is an object before anything runs, and a
         file when it has.
+    output_samples : int
+        Sample points of a Mamdani output (``samples=`` of an evaluation, a controller, a fit): an engine holds
+        every consequent set on them.
+    nesting : int
+        Parentheses nested in one rule of an FLL or FCL file (the rule reader recurses).
+
+    Every field must be a positive integer (numpy's too), checked when the limits are made.
     """
 
     samples: int = 10_000_000
@@ -66,6 +75,12 @@ class Limits:
     json_bytes: int = 1024 * 2**20
     delay_steps: int = 1_000_000
     study_tasks: int = 100_000
+    output_samples: int = 100_000
+    nesting: int = 100
+
+    def __post_init__(self) -> None:
+        for name, value in _checked(dataclasses.asdict(self), "Limits").items():
+            object.__setattr__(self, name, value)
 
 
 _NAMES = tuple(f.name for f in dataclasses.fields(Limits))
@@ -76,9 +91,11 @@ def _checked(overrides: dict[str, Any], source: str) -> dict[str, int]:
     for name, value in overrides.items():
         if name not in _NAMES:
             raise ValueError(f"{source}: unknown limit {name!r}; the limits are {', '.join(_NAMES)}")
-        if (isinstance(value, bool) or not isinstance(value, (int, float)) or not 1 <= value < 2**63
-                or value != int(value)):
-            raise ValueError(f"{source}: limit {name} must be a positive integer, got {value!r}")
+        # numpy's integers and floats too: a limit is often computed (np.int64 was "not a positive integer").
+        real = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+        if not real or not 1 <= value < 2**63 or value != int(value):
+            shown = f"{type(value).__name__} {value!r}" if real else repr(value)
+            raise ValueError(f"{source}: limit {name} must be a positive integer, got {shown}")
         out[name] = int(value)
     return out
 

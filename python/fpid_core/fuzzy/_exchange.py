@@ -161,11 +161,15 @@ class _RuleReader:
             raise self.fail(f"the hedges on '{name}' multiply to the exponent {power:g}, which fpid writes no word for")
         return index, var.mf_names.index(term) + 1, negated, power
 
-    def expression(self, connectives: set[str], props: list) -> None:
+    def expression(self, connectives: set[str], props: list, depth: int = 1) -> None:
         while True:
             if self.peek() == "(":
+                try:  # each level is a Python frame: 5000 of them were a RecursionError without file or line
+                    _limits.check("nesting", depth, "the nesting of parentheses")
+                except ValueError as e:
+                    raise self.fail(str(e)) from None
                 self.k += 1
-                self.expression(connectives, props)
+                self.expression(connectives, props, depth + 1)
                 if self.next("')'") != ")":
                     raise self.fail("missing ')'")
             else:

@@ -341,6 +341,7 @@ def sampling_key(samples: Any, sampling: Any) -> tuple[int, str]:
         raise TypeError(f"samples must be an integer, got {samples!r}")
     if samples < 2:
         raise ValueError(f"samples must be >= 2, got {samples}")
+    _limits.check("output_samples", int(samples), "samples (the output's sample points)")
     _choice("sampling", sampling, SAMPLINGS)
     return int(samples), sampling
 
@@ -594,6 +595,7 @@ class FIS:
 
     def _new_engine(self, samples: int, sampling: str) -> _core.FuzzyEngine:
         """An engine of its own (not the cached one), for a caller that changes it in place."""
+        samples, sampling = sampling_key(samples, sampling)  # such callers (a fit) pass theirs unchecked
         return _core.FuzzyEngine(self._to_spec(), samples, sampling, self._clamp, self._no_fire)
 
     # The core's types are not part of the public API; these names stay for one release.
