@@ -17,6 +17,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Limits:
@@ -44,6 +46,21 @@ class Limits:
         Candidates per generation of an optimizer.
     json_depth : int
         Nesting depth of a JSON file fpid reads (results, checkpoints); fpid writes at most about 8.
+    json_bytes : int
+        Size of a JSON file fpid reads (results, checkpoints, a study's records) in bytes.
+    delay_steps : int
+        A robot's actuation delay in samples (the rollout holds that many commands in flight); a run also
+        refuses a delay that is not shorter than its own steps.
+    study_tasks : int
+        Tasks of one study (tunings plus Monte Carlo batches): each is an object before anything runs, and a
+        file when it has.
+    output_samples : int
+        Sample points of a Mamdani output (``samples=`` of an evaluation, a controller, a fit): an engine holds
+        every consequent set on them.
+    nesting : int
+        Parentheses nested in one rule of an FLL or FCL file (the rule reader recurses).
+
+    Every field must be a positive integer (numpy's too), checked when the limits are made.
     """
 
     samples: int = 10_000_000
@@ -55,6 +72,15 @@ class Limits:
     config_bytes: int = 16 * 2**20
     population: int = 100_000
     json_depth: int = 100
+    json_bytes: int = 1024 * 2**20
+    delay_steps: int = 1_000_000
+    study_tasks: int = 100_000
+    output_samples: int = 100_000
+    nesting: int = 100
+
+    def __post_init__(self) -> None:
+        for name, value in _checked(dataclasses.asdict(self), "Limits").items():
+            object.__setattr__(self, name, value)
 
 
 _NAMES = tuple(f.name for f in dataclasses.fields(Limits))
@@ -65,9 +91,11 @@ def _checked(overrides: dict[str, Any], source: str) -> dict[str, int]:
     for name, value in overrides.items():
         if name not in _NAMES:
             raise ValueError(f"{source}: unknown limit {name!r}; the limits are {', '.join(_NAMES)}")
-        if (isinstance(value, bool) or not isinstance(value, (int, float)) or not 1 <= value < 2**63
-                or value != int(value)):
-            raise ValueError(f"{source}: limit {name} must be a positive integer, got {value!r}")
+        # numpy's integers and floats too: a limit is often computed (np.int64 was "not a positive integer").
+        real = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+        if not real or not 1 <= value < 2**63 or value != int(value):
+            shown = f"{type(value).__name__} {value!r}" if real else repr(value)
+            raise ValueError(f"{source}: limit {name} must be a positive integer, got {shown}")
         out[name] = int(value)
     return out
 
