@@ -210,3 +210,11 @@ def test_a_tuned_system_exports_to_c_and_runs_the_same_bits(tmp_path):
     src = codegen.export_result(r.save(tmp_path / "r.json"), "tuned")
     rows = codegen.closed_loop_check(r, src)
     assert rows and all(row["max_pose_difference"] == 0.0 for row in rows)
+
+
+def test_a_tunable_with_nothing_searched_says_so():
+    t = tunable(paper_flc()).fix("")  # every name starts with ""
+    with pytest.raises(ValueError, match=r"bounds: no parameter is searched \(every one is fixed or tied\)"):
+        t.bounds()
+    with pytest.raises(TypeError, match=r"fix\(\) takes name prefixes \(strings\), got int 3"):
+        tunable(paper_flc()).fix(3)

@@ -271,3 +271,18 @@ def test_the_committed_held_out_results_resimulate_bit_for_bit():
     assert set(results["seeds"].values()) == {"heldout"} and len(results["seeds"]) == 20
     assert not results["partial"] and not results["quick"]
     P.verify(results)
+
+
+def test_ctrl_c_before_the_only_seed_ends_exits_130_with_a_partial_report(tmp_path, monkeypatch, capsys):
+    def interrupted(proto, seed, **kw):  # the default run: one seed, stopped before it finishes
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(P, "run_seed", interrupted)
+    out = tmp_path / "r"
+    assert main(["reproduce", "--quick", "--no-plots", "--out", str(out)]) == 130
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err and "nothing to report yet" in captured.out
+    res = json.loads((out / "results.json").read_text())
+    assert res["partial"] is True and res["runs"] == {} and res["missing_seeds"] == [100]
+    md = (out / "results.md").read_text()
+    assert "From no finished seed" in md and "**PARTIAL**" in md and "nothing to report yet" in md

@@ -362,6 +362,16 @@ def test_too_many_workers_are_refused_before_any_starts(tmp_path, capsys, monkey
     assert not (tmp_path / "y").exists()
 
 
+@pytest.mark.parametrize("scheme", ["ucx", "tls", "inproc"])
+def test_a_scheduler_scheme_fpid_does_not_configure_is_refused_in_a_line(tmp_path, capsys, scheme):
+    spec = tmp_path / "small.toml"
+    spec.write_text(SMALL)
+    assert main(["study", str(spec), "--out", str(tmp_path / "y"), "--scheduler", f"{scheme}://127.0.0.1:1"]) == 1
+    err = capsys.readouterr().err
+    assert f"fpid study connects over tcp:// only (not {scheme}://); give tcp://HOST:PORT" in err
+    assert not (tmp_path / "y").exists()
+
+
 def test_a_user_path_from_a_samples_file_is_carried_by_content(tmp_path):
     from fpid_core import trajectories
 

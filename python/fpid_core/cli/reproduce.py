@@ -73,7 +73,9 @@ def run(args: argparse.Namespace) -> int:
             results["metadata"]["figures"] = "interrupted"
     results["timings"]["total_s"] = time.perf_counter() - t0
     written = _write_protocol_results(results, out)
-    print(report.protocol_markdown(results).split("## Headline", 1)[1].split("> **How", 1)[0].strip())
+    text = report.protocol_markdown(results)
+    print(text.split("## Headline", 1)[1].split("> **How", 1)[0].strip() if "## Headline" in text
+          else text.rsplit("\n\n", 1)[-1])
     print(f"wrote {written[0]}, {written[1]}" + (f", {out / 'figures'}" if figures_done else "")
           + f" in {results['timings']['total_s']:.1f} s" + (" (PARTIAL: interrupted)" if interrupted else ""))
     return EXIT_INTERRUPTED if interrupted else EXIT_OK

@@ -32,9 +32,15 @@ def _client(args: argparse.Namespace) -> tuple[Any, Any]:
     except ImportError as e:
         raise CommandError(f"fpid study needs dask[distributed]: `pip install fpid[study]` ({e})") from None
     if args.scheduler is not None:
+        scheme = args.scheduler.split("://", 1)[0] if "://" in args.scheduler else "tcp"
+        if scheme != "tcp":
+            # Dask knows more schemes, but tls:// needs certificates and ucx:// a UCX install, which this command
+            # does not configure: its errors were Dask's internals (an abstract class, a missing ssl_context).
+            raise CommandError(f"--scheduler {args.scheduler!r}: fpid study connects over tcp:// only "
+                               f"(not {scheme}://); give tcp://HOST:PORT")
         try:
             client = Client(args.scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as e:
+        except (OSError, TimeoutError, TypeError, ValueError) as e:
             raise CommandError(f"--scheduler {args.scheduler!r}: cannot reach it ({e})") from None
         return client, None
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)

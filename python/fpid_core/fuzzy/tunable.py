@@ -80,6 +80,10 @@ class Tunable:
         return self._set_free(patterns, False)
 
     def _set_free(self, patterns: Sequence[str], free: bool) -> Tunable:
+        what = "free" if free else "fix"
+        for pat in patterns:
+            if not isinstance(pat, str):
+                raise TypeError(f"{what}() takes name prefixes (strings), got {type(pat).__name__} {pat!r}")
         hits = [p for p in self.parameters if any(p.name.startswith(pat) for pat in patterns)]
         if not hits:
             raise KeyError(f"no tunable parameter starts with {', '.join(map(repr, patterns))}")
@@ -165,7 +169,10 @@ class Tunable:
             When a bound is not finite, a lower bound is not below its upper one, or a corner of the box gives
             an invalid system (e.g. a sigma bound at or below 0): the message names the parameter or the set.
         """
-        box = np.array([[self.parameters[i].lower, self.parameters[i].upper] for i in self._searched()], dtype=float)
+        searched = self._searched()
+        if not searched:
+            raise ValueError("bounds: no parameter is searched (every one is fixed or tied); free some with .free(...)")
+        box = np.array([[self.parameters[i].lower, self.parameters[i].upper] for i in searched], dtype=float)
         for (lo, hi), name in zip(box, self.names):
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
                 raise ValueError(f"bounds of {name}: must be finite with lower < upper, got [{lo!r}, {hi!r}]")

@@ -55,6 +55,8 @@ def seed_text(results: Mapping) -> str:
     """``"5 held-out seeds (10-14)"``: how many seeds of which roles the run used."""
     roles = list(results["seeds"].values())
     seeds = sorted(int(s) for s in results["seeds"])
+    if not seeds:
+        return "no finished seed"
     kinds = sorted(set(roles))
     span = f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}-{seeds[-1]}" if seeds == list(
         range(seeds[0], seeds[-1] + 1)) else ", ".join(map(str, seeds))
@@ -137,6 +139,8 @@ def protocol_markdown(results: Mapping) -> str:
                f"{results['timings']['total_s']:.0f} s wall)." + (f" Lost runs {meta['lost']}." if "lost" in meta else ""))
     if results.get("partial"):
         out += ["", f"**PARTIAL**: interrupted; seeds not run: {results.get('missing_seeds')}."]
+    if not results["seeds"]:  # Ctrl-C before the first seed ended: a report that says so, not a traceback
+        return "\n".join(out + ["", "No seed finished, so there is nothing to report yet: run the command again."])
     if results.get("quick"):
         out += ["", "**QUICK**: a smoke run with a reduced budget; these numbers are not results."]
     out += ["", "Cells are MSEs over k = 1..N (the paper window); ratios are ours / paper; one fpid controller "
