@@ -15,6 +15,25 @@ from fpid_core import _core, optimize
 from fpid_core.optimize import OptimizeResult, benchmark_function, firefly, pso
 
 
+def interrupted(run, delay=0.3, attempts=3):
+    """``run()`` with Ctrl-C (``interrupt_main``, what a real SIGINT does) ``delay`` seconds after it starts.
+
+    On a loaded machine the timer can fire while the call is still in its Python prelude, before the core runs:
+    the KeyboardInterrupt then leaves from Python, which says nothing about the core's handling. Such an attempt
+    is repeated; one that never reaches the core fails the test.
+    """
+    for _ in range(attempts):
+        timer = threading.Timer(delay, _thread.interrupt_main)
+        timer.start()
+        try:
+            return run()
+        except KeyboardInterrupt:
+            continue
+        finally:
+            timer.cancel()
+    pytest.fail(f"Ctrl-C never reached the run in {attempts} attempts")
+
+
 def shifted_rastrigin(x):
     z = np.asarray(x) - 0.3
     return float(10 * z.size + np.sum(z * z - 10 * np.cos(2 * np.pi * z)))
@@ -317,14 +336,10 @@ def test_ctrl_c_stops_a_long_run(kind):
     # interrupt_main() is what a real SIGINT does: it trips the signal flag; the run must notice it
     # while in C++ (builtin, GIL released) or in Python (the objective).
     fun = "sphere" if kind == "builtin" else (lambda X: np.sum(X**2, axis=1))
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    try:
-        # Long enough for the 0.3 s timer on a loaded machine, short enough (seconds) that a lost interrupt
-        # fails the test instead of hanging the suite.
-        res = firefly(fun, [(-1, 1)] * 2, n=2, generations=2 * 10**6, vectorized=True, max_evals=10**8, seed=0)
-    finally:
-        timer.cancel()
+    # Long enough for the 0.3 s timer on a loaded machine, short enough (seconds) that a lost interrupt
+    # fails the test instead of hanging the suite.
+    res = interrupted(lambda: firefly(fun, [(-1, 1)] * 2, n=2, generations=2 * 10**6, vectorized=True,
+                                      max_evals=10**8, seed=0))
     assert res.message == "interrupted"
     assert 0 < res.nfev < 4 * 10**6 and len(res.history) == res.nit
 
@@ -337,12 +352,7 @@ def test_ctrl_c_acts_inside_one_large_generation_of_a_builtin_cost():
     # 60 s of circle: a generation of 3000 rollouts must outlast the 0.3 s timer even on a fast, quiet machine.
     cost = PopulationCost(trajectories.circle(1.0, 0.2, duration=60.0))
     n = 3000
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    try:
-        res = firefly(cost, [(-1.0, 1.0)] * 24, n=n, generations=1, seed=0)
-    finally:
-        timer.cancel()
+    res = interrupted(lambda: firefly(cost, [(-1.0, 1.0)] * 24, n=n, generations=1, seed=0))
     assert res.message == "interrupted" and not res.success
     assert 0 < res.nfev < n and res.nfev % 256 == 0  # whole blocks of rows, fewer than the generation
     assert res.nit == 1 and np.isfinite(res.fun) and res.population.shape == (res.nfev, 24)  # the partial generation
