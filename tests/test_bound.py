@@ -297,6 +297,21 @@ def test_bad_accel_limit_is_refused(a):
         Robot(wheel_accel_limit=a)
 
 
+@pytest.mark.parametrize("limit", ["wheel_speed_limit", "wheel_accel_limit"])
+def test_a_limit_too_wide_for_the_search_is_refused_naming_it(limit, capsys):
+    # 1e308 m/s was accepted and ended in SciPy's "array must not contain infs or NaNs" from overflowed sums.
+    from fpid_core.cli import main
+
+    ref, p0 = line_case(0.5, 1.0)
+    with pytest.raises(ValueError, match=rf"robot.{limit} = 1e\+308 is above 1e\+06; pass None or inf"):
+        open_loop_bound(ref, initial_pose=p0, robot=Robot(**{limit: 1e308}), starts=1)
+    res = open_loop_bound(ref, initial_pose=p0, robot=Robot(**{limit: math.inf}), starts=1, max_nfev=2)
+    assert res.settings["robot"][limit] == "inf"  # JSON-ready
+    option = "--" + limit.replace("_", "-")
+    assert main(["bound", "--case", "infinity", option, "1e308", "--starts", "1", "--max-nfev", "1"]) == 1
+    assert f"robot.{limit} = 1e+308 is above" in capsys.readouterr().err
+
+
 # ----------------------------------------------------------------------------------------------------- fpid bound
 
 

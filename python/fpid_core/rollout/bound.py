@@ -89,6 +89,8 @@ DEFAULT_MAX_NFEV = 60
 _TOL = 1e-10
 # Gradient tolerance (the scaled first-order optimality in MSE units).
 _GTOL = 1e-15
+# Largest finite wheel-speed [m/s] or acceleration [m/s^2] limit the bound takes (1000 km/s); beyond it, "no limit".
+_LARGEST_LIMIT = 1e6
 # Standard deviation of the random start perturbations, as a fraction of the reference's top wheel speed.
 _START_SPREAD = 0.2
 
@@ -122,6 +124,9 @@ def _limit(name: str, value: Any) -> float:
     v = float(value)
     if math.isnan(v) or not v > 0:
         raise ValueError(f"robot.{name} must be > 0 (or None / inf for no limit), got {v!r}")
+    if math.isfinite(v) and v > _LARGEST_LIMIT:
+        # The search works with the limit as a box: a finite one this wide overflows its arithmetic.
+        raise ValueError(f"robot.{name} = {v!r} is above {_LARGEST_LIMIT:g}; pass None or inf for no limit")
     return v
 
 
