@@ -102,13 +102,15 @@ __attribute__((always_inline)) inline T exp_core(T x, T& t_out) {
     // e^r = 1 + r (1 + r (1/2 + r h(r))): Horner for the three leading terms keeps the rounding of a plain Horner
     // scheme; h, the small tail 1/3! + ... + r^10/13!, by Estrin's scheme shortens the dependency chain.
     const T r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
-    auto c = [](double v) { return splat<T>(v); };
-    const T p34 = c(1.0 / 6.0) + c(1.0 / 24.0) * r, p56 = c(1.0 / 120.0) + c(1.0 / 720.0) * r,
-            p78 = c(1.0 / 5040.0) + c(1.0 / 40320.0) * r, p910 = c(1.0 / 362880.0) + c(1.0 / 3628800.0) * r,
-            p1112 = c(1.0 / 39916800.0) + c(1.0 / 479001600.0) * r;
-    const T q0 = p34 + p56 * r2, q1 = p78 + p910 * r2, q2 = p1112 + c(1.0 / 6227020800.0) * r2;
+    // splat<T> written out: through a lambda, GCC 12 builds each 8-lane constant with 8 masked broadcasts.
+    const T p34 = splat<T>(1.0 / 6.0) + splat<T>(1.0 / 24.0) * r,
+            p56 = splat<T>(1.0 / 120.0) + splat<T>(1.0 / 720.0) * r,
+            p78 = splat<T>(1.0 / 5040.0) + splat<T>(1.0 / 40320.0) * r,
+            p910 = splat<T>(1.0 / 362880.0) + splat<T>(1.0 / 3628800.0) * r,
+            p1112 = splat<T>(1.0 / 39916800.0) + splat<T>(1.0 / 479001600.0) * r;
+    const T q0 = p34 + p56 * r2, q1 = p78 + p910 * r2, q2 = p1112 + splat<T>(1.0 / 6227020800.0) * r2;
     const T h = (q0 + q1 * r4) + q2 * r8;
-    const T p = c(1.0) + r * (c(1.0) + r * (c(0.5) + r * h));
+    const T p = splat<T>(1.0) + r * (splat<T>(1.0) + r * (splat<T>(0.5) + r * h));
     t_out = t;
     return p;
 }

@@ -1,7 +1,7 @@
 // Work split over threads in fixed blocks. Each index is handled by exactly one thread and the split depends on
 // the index count and the block size alone, never on timing, so results written per index are identical for
 // any thread count. The threads come from one pool that lives as long as the process: a call creates no thread
-// (a cost of ~50 us per thread per call, and a cold workspace and allocator arena in each new thread).
+// (a thread start per worker per call, each with a cold workspace and allocator arena, is what it replaces).
 // No physical units: indices and thread counts.
 #pragma once
 
