@@ -320,13 +320,15 @@ def test_ctrl_c_stops_a_long_run(kind):
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     try:
-        # Long enough for the 0.3 s timer on a loaded machine, short enough (seconds) that a lost interrupt
-        # fails the test instead of hanging the suite.
-        res = firefly(fun, [(-1, 1)] * 2, n=2, generations=2 * 10**6, vectorized=True, max_evals=10**8, seed=0)
+        # Long enough for the 0.3 s timer on a loaded machine, and on a quiet one too (2 x 10^6 generations of the
+        # builtin sphere took 0.4 s there, and the timer lost the race about one run in three), short enough
+        # (seconds) that a lost interrupt fails the test instead of hanging the suite.
+        generations = 2 * 10**7 if kind == "builtin" else 2 * 10**6
+        res = firefly(fun, [(-1, 1)] * 2, n=2, generations=generations, vectorized=True, max_evals=10**8, seed=0)
     finally:
         timer.cancel()
     assert res.message == "interrupted"
-    assert 0 < res.nfev < 4 * 10**6 and len(res.history) == res.nit
+    assert 0 < res.nfev < 2 * generations and len(res.history) == res.nit
 
 
 def test_ctrl_c_acts_inside_one_large_generation_of_a_builtin_cost():
