@@ -20,7 +20,8 @@ def interrupted(run, delay=0.3, attempts=3):
 
     On a loaded machine the timer can fire while the call is still in its Python prelude, before the core runs:
     the KeyboardInterrupt then leaves from Python, which says nothing about the core's handling. Such an attempt
-    is repeated; one that never reaches the core fails the test.
+    is repeated; one that never reaches the core fails the test. (A run that ends before its timer fails the
+    test's own assertions; the timer is cancelled, so its interrupt cannot land in the next test.)
     """
     for _ in range(attempts):
         timer = threading.Timer(delay, _thread.interrupt_main)
@@ -336,12 +337,14 @@ def test_ctrl_c_stops_a_long_run(kind):
     # interrupt_main() is what a real SIGINT does: it trips the signal flag; the run must notice it
     # while in C++ (builtin, GIL released) or in Python (the objective).
     fun = "sphere" if kind == "builtin" else (lambda X: np.sum(X**2, axis=1))
-    # Long enough for the 0.3 s timer on a loaded machine, short enough (seconds) that a lost interrupt
-    # fails the test instead of hanging the suite.
-    res = interrupted(lambda: firefly(fun, [(-1, 1)] * 2, n=2, generations=2 * 10**6, vectorized=True,
+    # Long enough for the 0.3 s timer on a loaded machine, and on a quiet one too (2 x 10^6 generations of the
+    # builtin sphere took 0.4 s there, and the timer lost the race about one run in three), short enough
+    # (seconds) that a lost interrupt fails the test instead of hanging the suite.
+    generations = 2 * 10**7 if kind == "builtin" else 2 * 10**6
+    res = interrupted(lambda: firefly(fun, [(-1, 1)] * 2, n=2, generations=generations, vectorized=True,
                                       max_evals=10**8, seed=0))
     assert res.message == "interrupted"
-    assert 0 < res.nfev < 4 * 10**6 and len(res.history) == res.nit
+    assert 0 < res.nfev < 2 * generations and len(res.history) == res.nit
 
 
 def test_ctrl_c_acts_inside_one_large_generation_of_a_builtin_cost():
