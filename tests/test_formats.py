@@ -440,6 +440,13 @@ def test_hedges_fpid_cannot_say_in_text_are_refused():
         dumps_fll(cube)
 
 
+def test_fll_none_operators_are_fine_where_no_rule_needs_them():
+    text = (_IN + "InputVariable: z\n  range: 0 1\n  term: c Triangle 0 0.5 1\n" + _OUT
+            + "RuleBlock: r\n  conjunction: none\n  disjunction: none\n  rule: if x is a then y is b\n")
+    fis = loads_fll(text)
+    assert len(fis.rules) == 1
+
+
 # -- malformed files: every one a line-numbered error ---------------------------------------------------------
 
 FLL_BROKEN = [
@@ -482,6 +489,15 @@ FLL_BROKEN += [
     (_IN + _OUT + "  lock-range: true\n  default: 2\n", 9, "lock-range: true clips the default 2 into [0, 1]"),
     (_IN + _OUT.replace("Triangle 0 0.5 1", "Constant 1"), 7, "constant and linear need a Sugeno FIS"),
     (_IN, 3, "no OutputVariable"),
+    ("InputVariable: Geschwindigkeit_ü\n  range: 0 1\n", 1, "InputVariable name 'Geschwindigkeit_ü' is not an FLL name"),
+    ("InputVariable: x\n  range: 0 1\n  term: schnell€ Triangle 0 0.5 1\n", 3, "term name 'schnell€' is not an FLL name"),
+    # fuzzylite cannot evaluate "and" without a conjunction; fpid used to read it as min without a word
+    (_IN + "InputVariable: z\n  range: 0 1\n  term: c Triangle 0 0.5 1\n" + _OUT
+     + "RuleBlock: r\n  conjunction: none\n  rule: if x is a and z is c then y is b\n", 13,
+     "joins terms with 'and' but its rule block's conjunction is none (line 12)"),
+    (_IN + "InputVariable: z\n  range: 0 1\n  term: c Triangle 0 0.5 1\n" + _OUT
+     + "RuleBlock: r\n  disjunction: none\n  rule: if x is a or z is c then y is b\n", 13,
+     "joins terms with 'or' but its rule block's disjunction is none"),
 ]
 
 FCL_BROKEN = [

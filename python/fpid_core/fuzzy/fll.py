@@ -31,6 +31,8 @@ What changes meaning, documented rather than refused:
 
 from __future__ import annotations
 
+import re
+
 import math
 import os
 from dataclasses import dataclass, field
@@ -145,10 +147,21 @@ def _enabled(b: _Block) -> None:
                             b.keys["enabled"][1])
 
 
+# The characters fuzzylite keeps in a name (its validName); fpid's FLL writer refuses the others, so the reader
+# does too rather than read a file it could not write back.
+_NAME_CHARS = re.compile(r"[A-Za-z0-9_.]+", re.ASCII)
+
+
+def _valid_name(name: str, what: str, line: int) -> str:
+    if not _NAME_CHARS.fullmatch(name):
+        raise FllParseError(f"{what} {name!r} is not an FLL name: letters, digits, '_' and '.' only (ASCII)", line)
+    return name
+
+
 def _name(b: _Block) -> str:
     if not b.name:
         raise FllParseError(f"{b.kind} needs a name", b.line)
-    return b.name
+    return _valid_name(b.name, f"{b.kind} name", b.line)
 
 
 def _variable(b: _Block, n_inputs: int) -> Variable:
@@ -168,6 +181,7 @@ def _variable(b: _Block, n_inputs: int) -> Variable:
         parts = text.split()
         if len(parts) < 2:
             raise FllParseError(f"expected 'term: name Class parameters', got {text!r}", tn)
+        _valid_name(parts[0], "term name", tn)
         if parts[1] in ex.REFUSED:  # before its parameters, which need not be numbers (Function)
             ex.term(parts[0], parts[1], [], n_inputs, tn, FllParseError)
         params = [ex.number(t, tn, f"parameter of term '{parts[0]}'", FllParseError) for t in parts[2:]]
@@ -295,6 +309,7 @@ def _parse(text: str) -> FIS:
     if agg is not None:
         methods["agg_method"] = (agg, n_agg)
     rules = [ex.parse_rule(t, n, inputs, outputs, FllParseError) for b in rbs for t, n in b.rules]
+    _operators_in_use(rbs, rules)
     try:
         fis = FIS(name, "sugeno" if sugeno else "mamdani", inputs=inputs, outputs=outputs, rules=rules,
                   clamp_inputs=clamp, no_fire_value=no_fire, defuzz=method, **{k: v for k, (v, _) in methods.items()})
@@ -305,6 +320,19 @@ def _parse(text: str) -> FIS:
     lines_of = {"inputs": [(b.line, [n for _, n in b.terms]) for b in ins],
                 "outputs": [(b.line, [n for _, n in b.terms]) for b in outs]}
     return ex.validated(fis, lines_of, [n for b in rbs for _, n in b.rules], FllParseError)
+
+
+def _operators_in_use(rbs: list[_Block], rules: list) -> None:
+    """Refuse a rule joining terms with "and" ("or") in a block whose conjunction (disjunction) is "none":
+    fuzzylite cannot evaluate it, and reading it with fpid's default operator would be a silent guess."""
+    it = iter(rules)
+    for b in rbs:
+        for (_, n), rule in zip(b.rules, it):
+            for key, word in (("conjunction", "and"), ("disjunction", "or")):
+                value, at = b.keys.get(key, ("", b.line))
+                if value == "none" and rule.connective == word and sum(1 for a in rule.antecedent if a != 0) > 1:
+                    raise FllParseError(f"the rule joins terms with '{word}' but its rule block's {key} is none "
+                                        f"(line {at}): name a {key} to evaluate it", n)
 
 
 def loads_fll(text: str) -> FIS:
