@@ -214,8 +214,11 @@ def test_the_fit_command_fits_writes_and_refuses_by_key(tmp_path, capsys):
         ('fis = "paper"\ndata = "data.csv"\n[tunable]\nsymmetric = ["input"]\n', "tunable.symmetric: must be a list of lists of 2"),
         ('fis = "paper"\ndata = "data.csv"\n[fit]\nmethod = "ga"\n', "method must be one of"),
         ('fis = "paper"\ndata = "short.csv"\n', "short.csv has 2 columns; the system needs 2 inputs + 1 outputs = 3"),
+        # One header line is allowed; a second non-numeric line was skipped as a header too, with the data after it.
+        ('fis = "paper"\ndata = "two_headers.csv"\n', "line 2: not a row of numbers (line 1 was taken for the header)"),
     ]:
         (tmp_path / "short.csv").write_text("1,2\n3,4\n")
+        (tmp_path / "two_headers.csv").write_text("e,ce,u\nerror;change;output\n0,0,0\n")
         spec.write_text(text)
         assert main(["fit", str(spec), "--out", str(tmp_path / "bad")]) == 1
         assert message in capsys.readouterr().err

@@ -212,8 +212,8 @@ def read_regular(path: str | os.PathLike, what: str, size_limit: str | None = No
 def read_number_rows(path: str | os.PathLike, what: str, size_limit: str) -> np.ndarray:
     """The rows of numbers of a text file (``what`` names it): an ``(n, width)`` array.
 
-    Commas or semicolons separate the numbers, ``#`` starts a comment, lines before the first row of numbers may
-    be a header. The file is read as :func:`read_regular` does (``size_limit`` a name of the limits), and its
+    Commas or semicolons separate the numbers, ``#`` starts a comment, and the first line that is not a comment
+    may be a header (one line: a second would more likely be data fpid cannot read than a header). The file is read as :func:`read_regular` does (``size_limit`` a name of the limits), and its
     line count is checked against the ``samples`` limit before anything is parsed.
 
     Raises
@@ -230,6 +230,7 @@ def read_number_rows(path: str | os.PathLike, what: str, size_limit: str) -> np.
     # Counted before parsing: a row of floats takes ~25x its text in Python objects.
     _limits.check("samples", text.count("\n"), f"the number of lines of {what} {p!r}")
     rows: list[list[float]] = []
+    header = None  # the line number of the header, once one was skipped
     for lineno, line in enumerate(text.splitlines(), 1):
         line = line.split("#", 1)[0].strip()
         if not line:
@@ -237,9 +238,11 @@ def read_number_rows(path: str | os.PathLike, what: str, size_limit: str) -> np.
         try:
             row = [float(v) for v in line.replace(";", ",").split(",")]
         except ValueError:
-            if not rows:  # a header line
+            if not rows and header is None:
+                header = lineno
                 continue
-            raise ValueError(f"{p}, line {lineno}: not a row of numbers: {json.dumps(line)}") from None
+            after = f" (line {header} was taken for the header)" if not rows else ""
+            raise ValueError(f"{p}, line {lineno}: not a row of numbers{after}: {json.dumps(line)}") from None
         if rows and len(row) != len(rows[0]):
             raise ValueError(f"{p}, line {lineno}: {len(row)} numbers, where the first row has {len(rows[0])}")
         rows.append(row)
