@@ -26,9 +26,15 @@ def test_config_default_is_deprecated_but_accepted(capsys):
 def test_config_keys_lists_every_section(capsys):
     assert main(["config", "--keys"]) == 0
     text = capsys.readouterr().out
-    for section in ("[reference]", "[robot]", "[disturbance]", "[controller]", "[cost]", "[optimizer]", "[[scenario]]"):
-        assert section in text
+    from fpid_core.cli.config import SECTIONS
+    from fpid_core.tuning.recipes import RECIPES
+
+    # Every section the reader accepts is listed (the [tune] section was missing).
+    for section in SECTIONS:
+        assert (f"[{section}]" if section != "scenario" else "[[scenario]]") in text, section
     assert "circle: start, radius, speed" in text and "kanayama: none" in text
+    # ... and the optimizer's recipe key, with every recipe.
+    assert "recipe = one of " + ", ".join(RECIPES) in text and "[tune] what = a list of gains" in text
 
 
 def test_simulate_from_a_configuration(tmp_path, capsys):

@@ -616,9 +616,15 @@ def keys_text() -> str:
         fixed = ", ".join(f"{k} = {toml_value(v)}" for k, v in _KANAYAMA_FIXED.items())
         lines.append(f"  {kind}: {', '.join(keys)}" if keys else f"  {kind}: none (it always has {fixed})")
     lines.append(f"[cost] {', '.join(COST_KEYS)}  (fpid_core.tune)")
-    lines.append("[optimizer] name = one of " + ", ".join(_OPTION_KINDS) + "; bounds, checkpoint_every; and")
+    from ..tuning.fis_tuning import WHAT
+    from ..tuning.recipes import RECIPES
+
+    lines.append("[optimizer] recipe = one of " + ", ".join(RECIPES) + " (\"default\" when the section and [cost] "
+                 "are absent: the recipe chooses the search); name = one of " + ", ".join(_OPTION_KINDS)
+                 + "; bounds, checkpoint_every; and")
     for name, kinds in _OPTION_KINDS.items():
         lines.append(f"  {name}: {', '.join(kinds)}  (fpid_core.optimize.{name})")
+    lines.append(f"[tune] what = a list of {', '.join(WHAT)}  (the tune= keyword of fpid_core.tune)")
     lines.append("[[scenario]] start = [x, y, theta] or a preset, disturbance = one of "
                  f"{', '.join(DISTURBANCES)}, weight  (fpid_core.Scenario)")
     return "\n".join(lines) + "\n"
