@@ -156,3 +156,22 @@ def test_the_default_configuration_tunes_with_the_default_recipe(tmp_path, monke
     assert not (tmp_path / "fpid-tune" / "checkpoint.json").exists()  # staged recipes keep no checkpoint
     assert main(["tune", "my.toml", "--resume"]) == 1
     assert "--resume needs a single-stage run" in capsys.readouterr().err
+
+
+def test_the_tune_hint_works_from_the_configuration_folder_and_gains_from_is_noted(tmp_path, monkeypatch, capsys):
+    # gains_from is read relative to the TOML file: the hint `fpid tune` prints is too, so pasting it into a
+    # configuration that sits in another folder than the one fpid runs in finds the result.
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "cfg").mkdir()
+    text = edited_config(tmp_path / "cfg", "circle", "pid")
+    (tmp_path / "cfg" / "my.toml").write_text(text)
+    assert main(["tune", "cfg/my.toml"]) == 0
+    out = capsys.readouterr().out
+    hint = out.split("next: set [controller] ", 1)[1].split(" and run", 1)[0]
+    assert hint == 'gains_from = "../fpid-tune/result.json"'
+    (tmp_path / "cfg" / "my.toml").write_text(use_tuned_gains(text, "../fpid-tune/result.json"))
+    assert main(["simulate", "cfg/my.toml", "--no-plots"]) == 0
+    # The same configuration tuned again: the gains it names are not used, and fpid says so.
+    capsys.readouterr()
+    assert main(["tune", "cfg/my.toml", "--out", "again"]) == 0
+    assert "note: [controller] gains_from not used: fpid tune searches the gains" in capsys.readouterr().err

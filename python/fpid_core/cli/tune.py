@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -25,6 +26,10 @@ def run(args: argparse.Namespace) -> int:
     from .._io import FolderInUse, clean_temporaries, folder_lock
 
     cfg = cfgmod.load(args.config)
+    given = [k for k in cfgmod._GAIN_KEYS if k in cfg.section("controller")]
+    if given:
+        # One configuration serves `fpid tune` and then `fpid simulate`: say so rather than ignore the keys.
+        print(f"note: [controller] {', '.join(given)} not used: fpid tune searches the gains", file=sys.stderr)
     ref = cfg.reference()
     robot = cfg.robot(ref)
     scenarios = [sc for _, sc in cfg.scenarios(ref)]
@@ -42,6 +47,14 @@ def run(args: argparse.Namespace) -> int:
             return _tune(args, cfg, scenarios, name, options, kwargs, out)
     except FolderInUse as exc:
         raise CommandError(str(exc)) from None
+
+
+def _relative(path: Path, base: Path) -> str:
+    """``path`` as seen from the folder ``base`` (absolute where no relative path leads there, e.g. another drive)."""
+    try:
+        return Path(os.path.relpath(path.resolve(), base)).as_posix()
+    except ValueError:
+        return path.resolve().as_posix()
 
 
 def _tune(args: argparse.Namespace, cfg: Any, scenarios: list, name: Any, options: dict, kwargs: dict,
@@ -70,12 +83,14 @@ def _tune(args: argparse.Namespace, cfg: Any, scenarios: list, name: Any, option
         print(f"warning: {w.message}", file=sys.stderr)
     result.save(out / "result.json")
     print(f"{result.message}: cost {result.fun:.6g} after {result.nfev} evaluations; wrote {out / 'result.json'}")
-    hint = f"gains_from = \"{(out / 'result.json').as_posix()}\""
+    # gains_from and fis are read relative to the configuration's folder, so the hint is too.
+    here = Path(args.config).resolve().parent
+    hint = f"gains_from = \"{_relative(out / 'result.json', here)}\""
     if "fis_tuning" in result.settings:  # the tuned FLC, for other tools and for `fpid simulate`
         from ..fuzzy import write_fis
 
         write_fis(result.fis, out / "tuned.fis")
         print(f"wrote the tuned fuzzy system to {out / 'tuned.fis'}")
-        hint += f" and fis = \"{(out / 'tuned.fis').as_posix()}\""
+        hint += f" and fis = \"{_relative(out / 'tuned.fis', here)}\""
     print(f"next: set [controller] {hint} and run `fpid simulate`")
     return EXIT_INTERRUPTED if result.message == "interrupted" else EXIT_OK
