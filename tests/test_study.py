@@ -427,3 +427,30 @@ def test_the_report_gives_every_cell_s_distribution_and_a_figure_per_cell(serial
     assert all(len([ln for ln in ax.lines if ln.get_marker() == "o"]) == 2 for ax in visible[:4])
     assert [round(b.get_height(), 9) for b in visible[4].patches] == [round(100 * s["mc_success"], 9) for s in summary]
     assert (tmp_path / "r.png").stat().st_size > 10_000
+
+
+def test_ctrl_c_of_a_study_on_a_local_cluster_says_one_thing(tmp_path):
+    # A terminal's Ctrl-C reaches the whole process group: the command and every worker. It printed about 70
+    # lines of Dask tracebacks around its message; now the workers ignore it and the command closes the cluster.
+    spec = tmp_path / "slow.toml"
+    spec.write_text('name = "slow"\n[axes]\npaths = [{ path = "infinity" }]\ncontrollers = ["fuzzy_pid"]\n'
+                    'optimizers = ["default"]\nseeds = [0, 1, 2, 3, 4, 5]\n[monte_carlo]\nn = 10\nseed = 1\n')
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "fpid_core", "study", str(spec), "--out", str(out), "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / "rows").glob("*.parquet")) and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.2)
+        assert proc.poll() is None, "the study ended before it could be interrupted"
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == 130, stderr
+    assert "interrupted: finished tasks are kept in" in stdout
+    # Only the progress bar may write to stderr.
+    others = [line for line in stderr.splitlines() if line.strip() and not line.lstrip("\r").startswith("slow:")]
+    assert not others, stderr

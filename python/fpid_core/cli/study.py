@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
+import signal
 import sys
 from typing import Any
 
@@ -44,9 +46,31 @@ def _client(args: argparse.Namespace) -> tuple[Any, Any]:
             raise CommandError(f"--scheduler {args.scheduler!r}: cannot reach it ({e})") from None
         return client, None
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    # One thread per worker process: each task's rollouts run in C++, so processes are the parallelism.
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+    # One thread per worker process: each task's rollouts run in C++, so processes are the parallelism. The
+    # workers start with Ctrl-C ignored (a disposition a child inherits): a terminal's Ctrl-C reaches the whole
+    # process group, and this process, not each worker, should answer it, by closing the cluster.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
+
+
+def _silence() -> None:
+    for name in ("distributed", "asyncio", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+def _quiet_shutdown(client: Any) -> None:
+    """After Ctrl-C: the complaints of the scheduler, the client and the workers about the work cancelled are not
+    the user's news; the workers of a local cluster are told too (a remote cluster's logs are its own)."""
+    _silence()
+    if client is not None:
+        try:
+            client.run(_silence, wait=True)
+        except Exception:  # a worker already gone: nothing of its left to say
+            pass
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         summary = study.run(spec, out, client=client, resume=args.resume, progress=progress)
     except KeyboardInterrupt:
+        _quiet_shutdown(client if cluster is not None else None)
         print(f"interrupted: finished tasks are kept in {out}; continue with --resume")
         return EXIT_INTERRUPTED
     except FolderInUse as e:
