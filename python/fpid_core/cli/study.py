@@ -58,8 +58,14 @@ def _client(args: argparse.Namespace) -> tuple[Any, Any]:
 
 
 def _silence() -> None:
-    for name in ("distributed", "asyncio", "tornado"):
-        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    # Every logger of the process: Dask configures its own with explicit levels (distributed.client among them),
+    # which a level on "distributed" would not reach. The process is shutting down; nothing else logs.
+    logging.disable(logging.CRITICAL)
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    _silence()
+    raise KeyboardInterrupt
 
 
 def _quiet_shutdown(client: Any) -> None:
@@ -102,6 +108,11 @@ def run(args: argparse.Namespace) -> int:
         bar.n = done
         bar.refresh()
 
+    # Silenced the moment Ctrl-C arrives, before the KeyboardInterrupt unwinds: the client's event-loop thread
+    # starts complaining about the cancelled calls at once (a race the test lost now and then).
+    previous = signal.getsignal(signal.SIGINT)
+    if cluster is not None and previous is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _interrupt)
     try:
         summary = study.run(spec, out, client=client, resume=args.resume, progress=progress)
     except KeyboardInterrupt:
@@ -111,11 +122,14 @@ def run(args: argparse.Namespace) -> int:
     except FolderInUse as e:
         raise CommandError(str(e)) from None
     finally:
+        if signal.getsignal(signal.SIGINT) is _interrupt:
+            signal.signal(signal.SIGINT, previous)
         bar.close()
         if client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
+        logging.disable(logging.NOTSET)  # closed: a caller in the same process (a test) logs again
     for note in summary["damaged"]:
         print(f"fpid study: {note}", file=sys.stderr)
     print(f"{summary['ran']} task(s) run, {summary['skipped']} already done, {summary['failed_rows']} failed row(s); "
