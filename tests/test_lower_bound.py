@@ -137,12 +137,9 @@ def test_no_limit_gives_the_trivial_lower_end():
 def paper_lower(case):
     config = experiments.DEFAULT
     spec = config["cases"][case]
-    ref = B.reference_array(experiments.path_reference(config, spec["path"]))
     robot = Robot(dt=config["dt"], wheel_speed_limit=1.5, wheel_accel_limit=2.5)
-    p0 = np.asarray(spec["initial_pose"], dtype=float)
-    dist = robot.paper_disturbance(ref[:, 0]) if spec["disturbance"] == "wheel_sine" else np.zeros((ref.shape[0], 2))
-    from fpid_core.rollout.lower_bound import lower_ends
-    return lower_ends(B._plant(robot), ref, p0, dist, 1, CELLS)
+    return B.certified_lower_ends(experiments.path_reference(config, spec["path"]), initial_pose=spec["initial_pose"],
+                                  disturbance=experiments.case_disturbance(spec["disturbance"]), robot=robot)
 
 
 def test_the_paper_cells_out_of_reach_on_the_limited_robot_are_proved():

@@ -61,12 +61,17 @@ def _tune(changes: dict, stages: list | None, seed: int) -> dict:
     return H._run(proto, seed, False)
 
 
+def _reachable(key: str, lower: dict, paper: dict) -> bool:
+    """Whether the cell ``"case/cell"`` has a certified lower end below the paper's value."""
+    case, cell = key.split("/")
+    return lower.get(case, {}).get(cell, 0.0) < paper[case][H.CELLS.index(cell)]
+
+
 def _validation_cost(config: dict, robot, family: Conditions, path: str, rec: dict, seed: int) -> float:
     """Mean over the validation draws of the sum of log(cell / paper); a lost run costs 1000."""
     ctrl = records.build_controller(config["controllers"][rec["controller"]], rec["gains"])
-    nominal = experiments.path_reference(config, path)
-    base = {"name": path, "reference": {k: getattr(nominal, k) for k in ("t", "x", "y", "theta", "v", "omega")},
-            "initial_pose": config["cases"][path]["initial_pose"], "weight": 1.0}
+    base, = records.scenario_records(experiments.path_reference(config, path), config["cases"][path]["initial_pose"],
+                                     None)
     paper = config["paper_tables"][path]
     total = 0.0
     for r in draw_records(family, base, robot, seed):
@@ -109,8 +114,7 @@ def main() -> int:
                     for key in KEYS:
                         ratios[key][f"{case}/{cell}"] = [runs[s][path][key]["cases"][case][H.WINDOW][cell]
                                                          / paper[case][ci] for s in seeds]
-        reachable = [c for c in ratios[H.FUZZY] if lower.get(c.split("/")[0], {}).get(c.split("/")[1], 0.0)
-                     < paper[c.split("/")[0]][H.CELLS.index(c.split("/")[1])]]
+        reachable = [key for key in ratios[H.FUZZY] if _reachable(key, lower, paper)]
         fz, kn = ratios[H.FUZZY], ratios[H.BASELINE]
         row = {"variant": label, "ratios": ratios,
                "not_worse_than_kanayama": int(sum(np.median(fz[c]) <= np.median(kn[c]) for c in fz)),

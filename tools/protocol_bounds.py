@@ -19,22 +19,12 @@ from pathlib import Path
 from fpid_core import __version__
 from fpid_core.paper import experiments, protocol
 from fpid_core._io import atomic_write_text, jsonable
-from fpid_core.rollout.bound import open_loop_bound
+from fpid_core.rollout.bound import certified_lower_ends, open_loop_bound
 
 
 def lower_only(ref, case, robot) -> dict:
-    """The certified lower ends of one case, without the search (the model of open_loop_bound)."""
-    import numpy as np
-
-    from fpid_core.rollout import bound
-    from fpid_core.rollout.lower_bound import lower_ends
-    from fpid_core.rollout.simulate import _disturbance, _initial_pose, reference_array, robot_for
-
-    arr = reference_array(ref)
-    p0 = _initial_pose(ref, arr, case["initial_pose"])
-    dist = _disturbance(case["disturbance"], arr[:, 0])
-    dist = np.zeros((arr.shape[0], 2)) if dist is None else dist
-    ends = lower_ends(bound._plant(robot_for(robot, arr)), arr, p0, dist, 1, bound.CELLS)
+    """The certified lower ends of one case, without the search."""
+    ends = certified_lower_ends(ref, initial_pose=case["initial_pose"], disturbance=case["disturbance"], robot=robot)
     return {"lower": {c: e.value for c, e in ends.items()}, "lower_method": {c: e.method for c, e in ends.items()}}
 
 

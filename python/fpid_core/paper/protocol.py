@@ -515,7 +515,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                         vals = [r[cell] for r in recs]
                         ref = paper[case][cell]
                         ratios = [v / ref for v in vals]
-                        bound = _bound_end(results, rname, case, cell)
+                        bound = judged_bound(results, rname, case, cell)
                         per[cell] = {
                             "median": _median(vals),
                             "median_ratio": _median(ratios),
@@ -547,7 +547,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     return {"cells": cells, "commands": commands, "headline": headline, "seeds": len(seeds)}
 
 
-def _bound_end(results: Mapping[str, Any], robot: str, case: str, cell: str) -> float | None:
+def judged_bound(results: Mapping[str, Any], robot: str, case: str, cell: str) -> float | None:
     """The bound a cell is judged against: its certified lower end, else (older files) its upper end."""
     if "lower_bounds" in results:
         return results["lower_bounds"].get(robot, {}).get(case, {}).get(cell)

@@ -91,14 +91,13 @@ BOUND_RULE = (" The open-loop bound brackets the lowest MSE any wheel-command se
 
 def bound_text(results: Mapping, robot: str, case: str, cell: str) -> str:
     """The open-loop bound of a cell as shown: ``lower – upper`` (certified, achieved), out of reach if proved."""
+    from ..paper.protocol import judged_bound
+
     upper = results.get("bounds", {}).get(robot, {}).get(case, {}).get(cell)
-    paper = results["paper"][case][cell]
-    if "lower_bounds" not in results:  # a file of fpid before lower ends: the search's result alone
-        return num(upper) + (" (out of reach)" if upper is not None and upper >= paper else "")
-    lower = results["lower_bounds"].get(robot, {}).get(case, {}).get(cell)
-    if lower is None:
-        return num(upper)
-    return f"{num(lower)} – {num(upper)}" + (" (out of reach)" if lower >= paper else "")
+    judged = judged_bound(results, robot, case, cell)
+    # A file of fpid before lower ends shows the search's result alone (and is judged on it).
+    shown = num(upper) if "lower_bounds" not in results or judged is None else f"{num(judged)} – {num(upper)}"
+    return shown + (" (out of reach)" if judged is not None and judged >= results["paper"][case][cell] else "")
 
 
 def primary_keys(results: Mapping, path: str, robot: str) -> list[str]:

@@ -472,6 +472,41 @@ def _describe(value: Any) -> Any:
     return "array" if not callable(value) else "callable"
 
 
+def _case(reference: Any, initial_pose: Any, disturbance: Any, robot: Robot | None):
+    """The checked arrays of one case: reference ``(N+1, 6)``, robot, start pose, disturbance ``(N+1, 2)``, plant."""
+    ref = reference_array(reference)
+    rob = robot_for(robot, ref)
+    _check_reference(ref, rob.dt)
+    p0 = _initial_pose(reference, ref, initial_pose)
+    dist = _disturbance(disturbance, ref[:, 0])
+    dist = np.zeros((ref.shape[0], 2)) if dist is None else dist
+    _checks.finite("disturbance", dist)
+    plant = _plant(rob)
+    if plant.delay >= ref.shape[0] - 1:
+        raise ValueError(f"robot.delay_steps = {plant.delay} leaves no command of the {ref.shape[0] - 1} steps free")
+    return ref, rob, p0, dist, plant
+
+
+def certified_lower_ends(
+    reference: Any,
+    *,
+    initial_pose: Any = None,
+    disturbance: Any = None,
+    robot: Robot | None = None,
+    window: str = "after_first_update",
+    cells: Any = CELLS,
+) -> dict[str, Any]:
+    """The lower ends of :func:`open_loop_bound` alone, without its search (milliseconds, not minutes).
+
+    Arguments as for :func:`open_loop_bound`. Returns ``{cell: LowerEnd(value, method)}``
+    (:class:`fpid_core.rollout.lower_bound.LowerEnd`).
+    """
+    names = _cells(cells)
+    k0 = 1 if _window(window) == "after_first_update" else 0
+    ref, _, p0, dist, plant = _case(reference, initial_pose, disturbance, robot)
+    return lower_ends(plant, ref, p0, dist, k0, names)
+
+
 def open_loop_bound(
     reference: Any,
     *,
@@ -544,16 +579,7 @@ def open_loop_bound(
     seed = _count("seed", seed, 0)
     budget = DEFAULT_MAX_NFEV if max_nfev is None else _count("max_nfev", max_nfev, 1)
     win = _window(window)
-    ref = reference_array(reference)
-    rob = robot_for(robot, ref)
-    _check_reference(ref, rob.dt)
-    p0 = _initial_pose(reference, ref, initial_pose)
-    dist = _disturbance(disturbance, ref[:, 0])
-    dist = np.zeros((ref.shape[0], 2)) if dist is None else dist
-    _checks.finite("disturbance", dist)
-    plant = _plant(rob)
-    if plant.delay >= ref.shape[0] - 1:
-        raise ValueError(f"robot.delay_steps = {plant.delay} leaves no command of the {ref.shape[0] - 1} steps free")
+    ref, rob, p0, dist, plant = _case(reference, initial_pose, disturbance, robot)
     problem = _Problem(plant, ref, p0, dist, k0=1 if win == "after_first_update" else 0)
 
     notes = []
@@ -665,5 +691,5 @@ def open_loop_bound(
 
 
 __all__ = [
-    "AGREE_ATOL", "AGREE_RTOL", "CELLS", "DEFAULT_MAX_NFEV", "BoundResult", "open_loop_bound",
+    "AGREE_ATOL", "AGREE_RTOL", "CELLS", "DEFAULT_MAX_NFEV", "BoundResult", "certified_lower_ends", "open_loop_bound",
 ]

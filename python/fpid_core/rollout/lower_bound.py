@@ -119,6 +119,14 @@ def _shift(xs: np.ndarray, sl: np.ndarray, ic: np.ndarray, lo: float, hi: float)
     return q, np.concatenate((lx, rx[1:])), np.concatenate((ls, rs)), np.concatenate((li, ri))
 
 
+def _certificate(f: float, grad: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """A lower end of a convex objective's minimum over the box ``[lo, hi]``, from its value ``f`` and gradient
+    ``grad`` at a feasible ``z``: ``f`` plus the linearisation's minimum over the box (<= 0), less the rounding
+    margin."""
+    gap = float(np.sum(np.minimum(grad * (lo - z), grad * (hi - z))))
+    return max(0.0, f + gap - ROUNDING_MARGIN * f)
+
+
 def _certified(b: np.ndarray, w: np.ndarray, lo: np.ndarray, hi: np.ndarray, scale: float) -> tuple[float, np.ndarray]:
     """Lower end of ``min sum_k w_k (b_k - p_k)^2`` over the steps ``p_k - p_{k-1} = scale * u_{k-1}``, u in [lo, hi].
 
@@ -132,8 +140,7 @@ def _certified(b: np.ndarray, w: np.ndarray, lo: np.ndarray, hi: np.ndarray, sca
     f = float(np.sum(r * (b - p)))
     # d f / d u_j = -2 scale sum_{k > j} w_k (b_k - p_k)
     grad = -2.0 * scale * np.cumsum(r[::-1])[::-1][1:]
-    gap = float(np.sum(np.minimum(grad * (lo - u), grad * (hi - u))))  # <= 0
-    return max(0.0, f + gap - ROUNDING_MARGIN * f), u
+    return _certificate(f, grad, u, lo, hi), u
 
 
 def _rate_relaxation(b: np.ndarray, w: np.ndarray, step: np.ndarray, scale: float) -> tuple[float, np.ndarray]:
@@ -164,12 +171,11 @@ def _rate_relaxation(b: np.ndarray, w: np.ndarray, step: np.ndarray, scale: floa
                              max_iter=50 * cols).x
     z = np.clip(z, lo, hi)
     r = target - a @ z
-    f = float(r @ r) + float(np.sum(np.delete(w * b * b, rows)))
+    f = float(r @ r)  # the samples outside ``rows`` have no weight
     grad = -2.0 * (a.T @ r)
-    gap = float(np.sum(np.minimum(grad * (lo - z), grad * (hi - z))))
     s = np.zeros(step.size)
     s[:cols] = np.cumsum(z)
-    return max(0.0, f + gap - ROUNDING_MARGIN * f), s
+    return _certificate(f, grad, z, lo, hi), s
 
 
 def _branch_distance(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
