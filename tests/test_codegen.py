@@ -236,7 +236,7 @@ def test_the_published_tuned_controllers_run_the_same_as_c():
     checked = 0
     for path, per_variant in results["runs"][seed][robot_spec["name"]].items():
         rec = per_variant[next(k for k in per_variant if k.startswith("fuzzy_pid"))]
-        core = experiments.build_controller(config["controllers"][rec["controller"]], rec["gains"])
+        core = experiments.build_controller(protocol.variant_spec(config, rec), rec["gains"])
         # The coupled controller's anti-windup holds against the limits of the robot it was tuned on.
         gen = codegen.compile_and_load(codegen.export_controller(core, f"published_{path}", robot=robot))
         for role in ("nominal", "robust"):

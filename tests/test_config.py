@@ -104,7 +104,10 @@ def test_gains_from_a_saved_tuning_result(tmp_path, controller):
 
 def test_gains_from_a_result_of_another_structure_says_what_to_set(tmp_path):
     _tuned(tmp_path, "fuzzy_pid", feedforward=True)
+    # A key the file leaves out takes the tuned value; one it states otherwise is refused.
     (tmp_path / "c.toml").write_text("[controller]\ngains_from = 'result.json'\n")
+    assert config.load(tmp_path / "c.toml").controller().feedforward is True
+    (tmp_path / "c.toml").write_text("[controller]\nfeedforward = false\ngains_from = 'result.json'\n")
     with pytest.raises(config.ConfigError, match=r"\[controller\] feedforward: .* tuned with another feedforward: "
                        "set feedforward = true"):
         config.load(tmp_path / "c.toml").controller()
@@ -180,7 +183,8 @@ def test_gains_from_the_results_of_fpid_reproduce(tmp_path, keys, expect):
         ("gains_path = 'star'", r'more than one controller: set gains_controller = one of "fuzzy_pid", '
          r'"fuzzy_pid_ff", "kanayama"'),
         ("gains_path = 'heart'\ngains_controller = 'pid'", r'gains_path: .* has no path "heart"; choose one of'),
-        ("gains_path = 'star'\ngains_controller = 'fuzzy_pid_ff'", r"feedforward: .* set feedforward = true"),
+        ("feedforward = false\ngains_path = 'star'\ngains_controller = 'fuzzy_pid_ff'",
+         r"feedforward: .* set feedforward = true"),
         ("gains_path = 'star'\ngains_controller = 'kanayama'", r'type: .* set type = "kanayama"'),
     ],
 )

@@ -68,7 +68,7 @@ def test_config_holds_the_paper_cases_and_tables():
     fa = paper["stages"][0]
     assert (fa["n"], fa["generations"], fa["alpha"], fa["beta_min"], fa["gamma"]) == (20, 1000, 0.5, 0.2, 1.0)
     assert fa["normalized_distance"] is False and paper["cost"]["scenarios"] == ["nominal"]
-    assert set(DEFAULT["controllers"]) == {"fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "kanayama", "pid",
+    assert set(DEFAULT["controllers"]) == {"fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "fuzzy_pid_kanayama", "kanayama", "pid",
                                            "pid_coupled"}
     assert DEFAULT["controllers"]["fuzzy_pid"]["feedforward"] is False
     assert DEFAULT["controllers"]["fuzzy_pid_ff"]["feedforward"] is True
@@ -145,13 +145,16 @@ def test_quick_run_has_the_documented_shape(quick):
             assert len(quick["beats"][case][ctl]) == 3
     for path in ("infinity", "star"):
         for ctl, t in quick["tuning"][path].items():
-            n_gains = {"fuzzy_pid": 24, "fuzzy_pid_ff": 24, "fuzzy_pid_coupled": 24, "kanayama": 3, "pid": 18,
-                       "pid_coupled": 18}[ctl]
+            n_gains = {"fuzzy_pid": 24, "fuzzy_pid_ff": 24, "fuzzy_pid_coupled": 24, "fuzzy_pid_kanayama": 24,
+                       "kanayama": 3, "pid": 18, "pid_coupled": 18}[ctl]
             assert len(t["gains"]) == n_gains and all(math.isfinite(v) for v in t["gains"])
             h = np.asarray(t["history"])
             assert h.size > 0 and np.all(np.diff(h) <= 0) and h[-1] == pytest.approx(t["cost"])
             stages = DEFAULT["settings"]["best"]["quick_stages"]
-            assert t["nfev"] <= sum(s["n"] * s["generations"] for s in stages)
+            # A Kanayama base is tuned with the same budget first; the base alone is one more evaluation.
+            based = "kanayama_base" in t
+            assert t["nfev"] <= (2 if based else 1) * sum(s["n"] * s["generations"] for s in stages) + based
+            assert based == (ctl == "fuzzy_pid_kanayama")
     assert quick["setting"]["name"] == "best" and quick["quick"] is True
     assert quick["timings"]["total_s"] >= 0
     json.dumps(quick)

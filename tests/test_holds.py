@@ -9,6 +9,7 @@ against Kanayama's law tuned by the same recipe on the same robot.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -16,11 +17,12 @@ import pytest
 
 import fpid_core
 from fpid_core import codegen
-from fpid_core import FuzzyPID, PID, Robot, load_result, tune
+from fpid_core import FuzzyPID, Kanayama, PID, Robot, load_result, tune
 from fpid_core.recipes import RECIPES
 from fpid_core.rollout import halving_time
 from fpid_core.trajectories import line, lissajous
 from fpid_core.tuning.conditions import Conditions, draw_records
+from fpid_core.tuning import records
 from fpid_core.tuning.records import scenario_records
 
 ROBOT = Robot(wheel_speed_limit=1.0, wheel_accel_limit=2.0)
@@ -44,6 +46,39 @@ def test_bad_loop_options_are_refused_naming_the_key(cls, n):
     assert (c.anti_windup, c.tracking_time, c.lateral_gain) == ("back_calculation", 0.5, 2.0)
     assert c.with_gains(np.ones(n)).structure == c.structure
     assert "anti_windup='back_calculation' lateral_gain=2.0" in repr(c)
+
+
+@pytest.mark.parametrize("cls, n", [(FuzzyPID, 24), (PID, 18)])
+def test_a_kanayama_base_with_the_blocks_at_zero_is_kanayamas_law(cls, n):
+    start = (PATH.x[0], PATH.y[0] - 0.1, PATH.theta[0] + 0.4)
+    law = fpid_core.simulate(PATH, Kanayama(1.5, 30.0, 4.0), ROBOT, initial_pose=start)
+    based = cls(np.zeros(n), feedforward=True, anti_windup="clamping", kanayama_base=(1.5, 30.0, 4.0))
+    assert based.kanayama_base == (1.5, 30.0, 4.0) and based.with_gains(np.ones(n)).structure == based.structure
+    assert "kanayama_base=(1.5, 30.0, 4.0)" in repr(based)
+    got = fpid_core.simulate(PATH, based, ROBOT, initial_pose=start)
+    assert np.array_equal(got.pose, law.pose) and np.array_equal(got.commanded, law.commanded)
+    # The record a result saves carries the base, and builds the same controller back.
+    rec = records.controller_settings(based, {})
+    assert rec["kanayama_base"] == (1.5, 30.0, 4.0)
+    again = records.build_controller(json.loads(json.dumps(rec)), np.zeros(n))
+    assert again.structure == based.structure
+
+
+@pytest.mark.parametrize("value, error, message", [
+    ((1.0, 2.0), ValueError, r"kanayama_base must be None or 3 gains \(kx, ky, ktheta\); got \(1.0, 2.0\)"),
+    ("tuned", ValueError, r"kanayama_base must be None or 3 gains"),
+    ((1.0, -2.0, 3.0), ValueError, r"kanayama_base ky must be >= 0.0, got -2.0"),
+    ((1.0, math.nan, 3.0), ValueError, r"kanayama_base ky must be finite, got nan"),
+    ((1.0, "2", 3.0), TypeError, r"kanayama_base ky must be a real number, got str '2'"),
+])
+def test_bad_kanayama_bases_are_refused_naming_the_gain(value, error, message):
+    with pytest.raises(error, match=message):
+        FuzzyPID(np.zeros(24), feedforward=True, kanayama_base=value)
+
+
+def test_a_kanayama_base_needs_feedforward():
+    with pytest.raises(ValueError, match=r"kanayama_base needs feedforward=True"):
+        PID(np.zeros(18), kanayama_base=(1.0, 2.0, 3.0))
 
 
 @pytest.mark.parametrize("changes, message", [
@@ -142,9 +177,14 @@ def _late_rmse(result, robot, initial_pose=None, disturbance=None, settle=8.0):
 
 
 def test_the_default_recipe_is_the_coupled_structure_trained_on_drawn_conditions(default_pair):
-    fuzzy, _ = default_pair
+    fuzzy, kanayama = default_pair
     c = fuzzy.settings["controller"]
     assert (c["anti_windup"], c["lateral_gain"], c["feedforward"]) == ("clamping", 3.0, True)
+    # The base is the Kanayama law the same recipe, path, robot and seed tune: the baseline itself.
+    assert np.array_equal(c["kanayama_base"], kanayama.x)
+    base = fuzzy.settings["kanayama_base_tuning"]
+    assert base["fun"] == kanayama.fun and base["correction"] in ("kept", "dropped")
+    assert fuzzy.fun <= base["alone"]  # never a correction that costs more than the law alone
     drawn = [s for s in fuzzy.scenarios() if s.robot is not None]
     assert len(drawn) == RECIPES["default"].conditions.n
     assert fuzzy.warnings == ()  # no saturation, chatter, slow convergence or worse-than-Kanayama warning
@@ -162,12 +202,13 @@ def _perturbations():
 
 
 @pytest.mark.parametrize("case", [
-    # Measured on the first run of this test, after the family's weight was chosen on design paths and seeds
+    # Measured after the family's weight and the Kanayama base were chosen on design paths and seeds
     # (tools/holds_design.py, tools/recipe_design.py), never on this path: the default recipe holds (never lost,
-    # never 20 cm off) but is not as good as Kanayama's law here in two of the three cases. Strict, so a fix shows.
-    pytest.param("offset start", marks=pytest.mark.xfail(strict=True, reason="0.65 cm against Kanayama's 0.27 cm")),
-    "one sample of delay, radius mismatch",  # 1.58 cm against 2.66 cm
-    pytest.param("wheel disturbance", marks=pytest.mark.xfail(strict=True, reason="4.86 cm against Kanayama's 2.98 cm")),
+    # never 20 cm off) and is at least as good as Kanayama's law here in two of the three cases (without the
+    # base, in one: 0.65, 1.58 and 4.86 cm). Strict, so a fix shows.
+    pytest.param("offset start", marks=pytest.mark.xfail(strict=True, reason="0.78 cm against Kanayama's 0.27 cm")),
+    "one sample of delay, radius mismatch",  # 1.72 cm against 2.66 cm
+    "wheel disturbance",  # 2.39 cm against 2.98 cm
 ])
 def test_the_default_controller_survives_perturbations_it_was_not_tuned_on(default_pair, case):
     fuzzy, kanayama = default_pair
@@ -193,14 +234,15 @@ def test_the_coupled_result_saves_loads_and_exports_with_its_structure(default_p
         codegen.export_controller(back.controller(), "holds")
 
 
+@pytest.mark.parametrize("base", [None, (1.5, 30.0, 4.0)])
 @pytest.mark.parametrize("mode", ["clamping", "back_calculation"])
 @pytest.mark.parametrize("kind", ["fuzzy_pid", "pid"])
-def test_generated_c_with_anti_windup_and_coupling_gives_the_same_bits(mode, kind):
+def test_generated_c_with_anti_windup_and_coupling_gives_the_same_bits(mode, kind, base):
     robot = Robot(wheel_speed_limit=0.35, wheel_accel_limit=1.0, delay_steps=1)
     gains = (np.tile([1.5, 0.1, 20.0, 0.5, 1.5, 0.1, 20.0, 0.5], 3) * np.repeat([1, 1, -1], 8) if kind == "fuzzy_pid"
              else np.array([1.0, 0.5, 0.0, 1.0, 0.5, 0.0, 2, 1, 0, -2, -1, 0, 1, 0.2, 0, -1, -0.2, 0]))
     cls = FuzzyPID if kind == "fuzzy_pid" else PID
-    ctrl = cls(gains, feedforward=True, anti_windup=mode, tracking_time=0.5, lateral_gain=3.0)
+    ctrl = cls(gains, feedforward=True, anti_windup=mode, tracking_time=0.5, lateral_gain=3.0, kanayama_base=base)
     gen = codegen.compile_and_load(codegen.export_controller(ctrl, "aw", robot=robot))
     a = fpid_core.simulate(PATH, ctrl, robot, initial_pose=(PATH.x[0], PATH.y[0] + 0.2, PATH.theta[0] + 0.5))
     b = fpid_core.simulate(PATH, gen, robot, initial_pose=(PATH.x[0], PATH.y[0] + 0.2, PATH.theta[0] + 0.5))

@@ -47,7 +47,7 @@ def test_bad_seed_ranges_name_the_value(text, match):
         ("wheel_accel_limit = 2.5    #", "wheel_accel_limit = 0.15    #", "holding still"),
         ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.08    #", "holding still"),
         ("wheel_speed_limit = 1.5    #", "wheel_speed_limit = 0.5    #", "peak reference wheel"),
-        ('infinity = "fuzzy_pid_coupled"', 'infinity = "fuzzy"', "controllers.infinity"),
+        ('infinity = "fuzzy_pid_kanayama"', 'infinity = "fuzzy"', "controllers.infinity"),
         ('primary = "randomised"', 'primary = "both"', "training.primary"),
         ("n = 4\nweight = 0.05", "n = 4\nweight = -0.5", r"conditions: conditions.weight must be >= 0.0, got -0.5"),
         ("slip = [0.0, 0.05]", "slip = [0.05, 0.0]", r"conditions: conditions.slip is empty"),
@@ -80,11 +80,11 @@ def test_every_variant_is_tuned_and_judged_on_both_cases_of_its_path(quick):
     assert set(run) == {r["name"] for r in proto["robot"]}
     for robot, per_path in run.items():
         for path, per_variant in per_path.items():
-            want = {"fuzzy_pid_coupled/randomised", "kanayama/randomised", "pid_coupled/randomised"}
+            want = {"fuzzy_pid_kanayama/randomised", "kanayama/randomised", "pid_coupled/randomised"}
             if robot in proto["training"]["robust_on"]:
-                want.add("fuzzy_pid_coupled/nominal")
+                want.add("fuzzy_pid_kanayama/nominal")
             assert set(per_variant) == want
-            assert next(iter(per_variant)) == "fuzzy_pid_coupled/randomised"  # the primary variant leads every table
+            assert next(iter(per_variant)) == "fuzzy_pid_kanayama/randomised"  # the primary variant leads every table
             for rec in per_variant.values():
                 assert set(rec["cases"]) == {path, f"{path}_robust"}
     h = quick["summary"]["headline"]["limited"]
@@ -108,18 +108,19 @@ def test_stored_gains_resimulate_to_the_stored_cells_bit_for_bit(quick):
     loaded = decode_nonfinite(json.loads(json.dumps(jsonable(quick))))
     P.verify(loaded)
     edited = copy.deepcopy(loaded)
-    edited["runs"]["0"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["gains"][0] *= 1.0 + 1e-9
-    with pytest.raises(ValueError, match="seed 0, robot limited, star fuzzy_pid_coupled/randomised, case star"):
+    # The base the run tuned, which verify re-simulates with (the quick run may have dropped the correction).
+    edited["runs"]["0"]["limited"]["star"]["fuzzy_pid_kanayama/randomised"]["kanayama_base"][0] *= 1.0 + 1e-9
+    with pytest.raises(ValueError, match="seed 0, robot limited, star fuzzy_pid_kanayama/randomised, case star"):
         P.verify(edited)
     other = copy.deepcopy(loaded)
     other["schema"] = "fpid-results/1"
     with pytest.raises(ValueError, match="schema"):
         P.verify(other)
     # Each case records whether it lost the path; verify checks that too, and a file without it still verifies.
-    case = loaded["runs"]["0"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]
+    case = loaded["runs"]["0"]["limited"]["star"]["fuzzy_pid_kanayama/randomised"]["cases"]["star"]
     assert isinstance(case["lost"], bool)
     flipped = copy.deepcopy(loaded)
-    flipped["runs"]["0"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]["lost"] = not case["lost"]
+    flipped["runs"]["0"]["limited"]["star"]["fuzzy_pid_kanayama/randomised"]["cases"]["star"]["lost"] = not case["lost"]
     with pytest.raises(ValueError, match=f"case star: stored lost = {not case['lost']}"):
         P.verify(flipped)
     unrecorded = copy.deepcopy(loaded)
@@ -157,11 +158,11 @@ def test_summary_statistics_over_seeds(quick):
     paper = res["paper"]["star"]["mse_x"]
     for seed, factor in (("0", 0.5), ("1", 2.0), ("2", 0.25)):
         run = copy.deepcopy(quick["runs"]["0"])
-        case = run["limited"]["star"]["fuzzy_pid_coupled/randomised"]["cases"]["star"]
+        case = run["limited"]["star"]["fuzzy_pid_kanayama/randomised"]["cases"]["star"]
         case["after_first_update"]["mse_x"] = factor * paper
         case["lost"] = False  # a quick run's controller may lose the path; a lost seed never beats the paper
         res["runs"][seed] = run
-    cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_coupled/randomised"]["mse_x"]
+    cell = P.summarize(res)["cells"]["limited"]["star"]["fuzzy_pid_kanayama/randomised"]["mse_x"]
     assert cell["seeds"] == 3
     assert cell["median_ratio"] == pytest.approx(0.5, rel=1e-15)
     assert cell["share_beat"] == pytest.approx(2 / 3)
@@ -235,7 +236,7 @@ def test_fpid_verify_accepts_a_true_file_and_names_an_edited_cell(tmp_path, quic
 
 def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
     res = copy.deepcopy(quick)
-    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["cases"]["infinity"]["after_first_update"]
+    rec = res["runs"]["0"]["limited"]["infinity"]["fuzzy_pid_kanayama/randomised"]["cases"]["infinity"]["after_first_update"]
     paper = res["paper"]["infinity"]
     res["bounds"] = {"limited": {"infinity": {
         "mse_theta": max(paper["mse_theta"], rec["mse_theta"] / 1.5),  # not below the paper: out of reach
@@ -246,7 +247,7 @@ def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
     s = P.summarize(old)
     head = s["headline"]["limited"]
     assert head["out_of_reach"] == 1
-    cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["mse_theta"]
+    cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_kanayama/randomised"]["mse_theta"]
     assert cell["bound_ratio"] == pytest.approx(rec["mse_theta"] / res["bounds"]["limited"]["infinity"]["mse_theta"])
     assert head["within_2x_bound"] == int(cell["bound_ratio"] <= 2.0)
     md = report.protocol_markdown({**old, "summary": s, "metadata": {}})
@@ -257,7 +258,7 @@ def test_cells_the_bound_puts_out_of_reach_are_judged_against_the_bound(quick):
         res["lower_bounds"] = {"limited": {"infinity": {"mse_theta": lower, "mse_x": 0.0}}}
         s = P.summarize(res)
         assert s["headline"]["limited"]["out_of_reach"] == out
-        cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_coupled/randomised"]["mse_theta"]
+        cell = s["cells"]["limited"]["infinity"]["fuzzy_pid_kanayama/randomised"]["mse_theta"]
         assert cell["bound_ratio"] == pytest.approx(rec["mse_theta"] / lower)
         md = report.protocol_markdown({**res, "summary": s, "metadata": {}})
         assert (f"{num(lower)} – {num(upper)}" + " (out of reach)" * out) in md

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -104,7 +105,9 @@ def test_check_also_catches_a_hand_edited_results_page(tmp_path):
     (root / "docs").mkdir()
     (root / "docs" / "results.json").write_text((ROOT / "docs" / "results.json").read_text())
     page = (ROOT / "docs" / "results.md").read_text()
-    (root / "docs" / "results.md").write_text(page.replace("5 of the paper's 12", "12 of the paper's 12", 1))
+    edited = re.sub(r"\d+ of the paper's 12", "13 of the paper's 12", page, count=1)
+    assert edited != page
+    (root / "docs" / "results.md").write_text(edited)
     done = subprocess.run([sys.executable, str(TOOL), "--check", "--root", str(root)], capture_output=True,
                           text=True, timeout=120)  # fmt: skip
     assert done.returncode == 1 and "docs/results.md is out of date" in done.stderr

@@ -152,7 +152,9 @@ def test_unknown_recipe_names_the_known_ones():
 
 def test_no_search_options_means_the_default_recipe_and_explicit_ones_the_paper_run():
     r = tune(SHORT, recipe=TINY, threads=1, progress=False, compare_baseline=False)
-    assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16
+    # Kanayama's law first (16 evaluations), then the correction (16), then the law alone once more.
+    assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16 + 16 + 1
+    assert r.settings["kanayama_base_tuning"]["nfev"] == 16
     assert len(r.scenarios()) == 2 + RECIPES["default"].conditions.n  # nominal, offset start, drawn conditions
     legacy = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
     assert legacy.recipe.name == "literal" and legacy.settings["optimizer"]["name"] == "firefly"
@@ -166,7 +168,7 @@ def test_explicit_arguments_override_the_recipe():
     assert not r.settings["controller"]["feedforward"]
     one = tune(SHORT, recipe=TINY, optimizer="pso", n=4, generations=2, threads=1, progress=False,
                compare_baseline=False)
-    assert [s["optimizer"] for s in one.recipe.stages] == ["pso"] and one.nfev == 8
+    assert [s["optimizer"] for s in one.recipe.stages] == ["pso"] and one.nfev == 8 + 8 + 1  # base, correction, law
     # An option goes only to the stages whose optimizer takes it.
     routed = tune(SHORT, recipe=TINY, normalized_distance=False, threads=1, progress=False, compare_baseline=False)
     assert [s.get("normalized_distance") for s in routed.recipe.stages] == [False, None]
@@ -178,7 +180,11 @@ def test_explicit_arguments_override_the_recipe():
 def test_every_controller_follows_a_mirrored_recipe(controller, n_gains):
     r = tune(SHORT, controller, recipe=TINY, threads=1, progress=False, compare_baseline=False)
     assert r.x.shape == (n_gains,) and r.bounds.shape == (n_gains, 2)
-    assert np.all(r.x >= r.bounds[:, 0]) and np.all(r.x <= r.bounds[:, 1])
+    if r.settings.get("kanayama_base_tuning", {}).get("correction") == "dropped":
+        assert not r.x.any()  # the correction cost more than the Kanayama law alone: all gains zero
+    else:
+        assert np.all(r.x >= r.bounds[:, 0]) and np.all(r.x <= r.bounds[:, 1])
+    assert ("kanayama_base_tuning" in r.settings) == (controller == "pid")
 
 
 def test_staged_result_saves_loads_and_reruns_bit_identically(tmp_path):

@@ -32,8 +32,9 @@ from report import machine_info  # noqa: E402  (what every measurement records o
 
 CELLS = ("mse_x", "mse_y", "mse_theta")
 WINDOW = "after_first_update"
-FUZZY, BASELINE = "fuzzy_pid_coupled/randomised", "kanayama/randomised"
-# (label, changes to the protocol's [conditions], lateral gain of the coupled controllers[, budget factor])
+BASELINE = "kanayama/randomised"
+# (label, changes to the protocol's [conditions], lateral gain of the coupled controllers[, budget factor[,
+# controller]])
 CANDIDATES = [
     ("nominal only", {"n": 0}, 3.0),
     ("n=4 w=0.05", {"n": 4, "weight": 0.05}, 3.0),
@@ -43,11 +44,16 @@ CANDIDATES = [
     ("n=4 w=0.1 k=1.5", {"n": 4, "weight": 0.1}, 1.5),
     ("n=4 w=0.1 k=6", {"n": 4, "weight": 0.1}, 6.0),
     ("n=4 w=0.1, 2x budget", {"n": 4, "weight": 0.1}, 3.0, 2),
+    # The fuzzy PID as a correction on the Kanayama law the same training tunes (experiments.toml's
+    # fuzzy_pid_kanayama), the correction dropped when the law alone costs less.
+    ("Kanayama base, n=4 w=0.05", {"n": 4, "weight": 0.05}, 3.0, 1, "fuzzy_pid_kanayama"),
+    ("Kanayama base, n=4 w=0.05 k=0", {"n": 4, "weight": 0.05}, 0.0, 1, "fuzzy_pid_kanayama"),
 ]
 
 
-def _proto(changes: dict, lateral_gain: float, budget: int = 1) -> dict:
+def _proto(changes: dict, lateral_gain: float, budget: int = 1, controller: str = "fuzzy_pid_coupled") -> dict:
     proto = copy.deepcopy(protocol.load_protocol())
+    proto["controllers"].update({"infinity": controller, "star": controller})
     for st in proto["tuning"]["stages"]:  # more generations, the same population
         st["generations"] *= budget
     proto["robot"] = proto["robot"][:1]
@@ -66,7 +72,7 @@ def _run(proto: dict, seed: int, quick: bool) -> dict:
 
     def config(p):
         cfg = original(p)
-        for name in ("fuzzy_pid_coupled", "pid_coupled"):
+        for name in ("fuzzy_pid_coupled", "fuzzy_pid_kanayama", "pid_coupled"):
             cfg["controllers"][name] = {**cfg["controllers"][name], "lateral_gain": k}
         return cfg
 
@@ -92,16 +98,18 @@ def main() -> int:
     bounds = protocol.shipped_bounds(proto0).get("limited", {})
     rows = []
     print(f"design seeds {seeds}, limited robot; cells where fuzzy <= Kanayama (median), worst ratio, lost runs")
-    for label, changes, k, *budget in CANDIDATES:
+    for label, changes, k, *rest in CANDIDATES:
         if args.only and label not in args.only:
             continue
         t0 = time.perf_counter()
-        runs = [_run(_proto(changes, k, *budget), s, args.quick) for s in seeds]
+        runs = [_run(_proto(changes, k, *rest), s, args.quick) for s in seeds]
+        budget = rest[:1]
+        fuzzy = f"{rest[1] if len(rest) > 1 else 'fuzzy_pid_coupled'}/randomised"
         not_worse, worst, lost, cells = 0, 0.0, 0, {}
         for path in ("infinity", "star"):
-            for case in runs[0][path][FUZZY]["cases"]:
+            for case in runs[0][path][fuzzy]["cases"]:
                 for ci, c in enumerate(CELLS):
-                    fz = [r[path][FUZZY]["cases"][case][WINDOW][c] for r in runs]
+                    fz = [r[path][fuzzy]["cases"][case][WINDOW][c] for r in runs]
                     kn = [r[path][BASELINE]["cases"][case][WINDOW][c] for r in runs]
                     not_worse += statistics.median(fz) <= statistics.median(kn)
                     reach = max(paper[case][ci], bounds.get(case, {}).get(c, 0.0))
@@ -109,7 +117,7 @@ def main() -> int:
                     cells[f"{case}/{c}"] = {"fuzzy_median": statistics.median(fz),
                                             "kanayama_median": statistics.median(kn), "reach": reach}
                 for r in runs:
-                    m = r[path][FUZZY]["cases"][case][WINDOW]
+                    m = r[path][fuzzy]["cases"][case][WINDOW]
                     lost += (m["mse_x"] + m["mse_y"]) > 0.01
         row = {"setting": label, "conditions": changes, "lateral_gain": k, "budget": (budget or [1])[0],
                "not_worse_than_kanayama": not_worse,

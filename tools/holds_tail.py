@@ -69,7 +69,7 @@ def _reachable(key: str, lower: dict, paper: dict) -> bool:
 
 def _validation_cost(config: dict, robot, family: Conditions, path: str, rec: dict, seed: int) -> float:
     """Mean over the validation draws of the sum of log(cell / paper); a lost run costs 1000."""
-    ctrl = records.build_controller(config["controllers"][rec["controller"]], rec["gains"])
+    ctrl = records.build_controller(protocol.variant_spec(config, rec), rec["gains"])
     base, = records.scenario_records(experiments.path_reference(config, path), config["cases"][path]["initial_pose"],
                                      None)
     paper = config["paper_tables"][path]

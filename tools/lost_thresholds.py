@@ -31,7 +31,7 @@ def runs(results: dict) -> list[dict]:
             for per_variant in per_path.values():
                 for key, rec in per_variant.items():
                     for case in rec["cases"]:
-                        sim = experiments.simulate_case(config, config["controllers"][rec["controller"]], rec["gains"],
+                        sim = experiments.simulate_case(config, protocol.variant_spec(config, rec), rec["gains"],
                                                         case, robots[rname])
                         m = sim.metrics["all_samples"]
                         start = math.hypot(sim.error[0, 0], sim.error[0, 1]) if len(sim.t) else 0.0

@@ -1,4 +1,5 @@
-"""The weight of the randomised conditions in the ``default`` recipe, chosen on its design paths only.
+"""The weight of the randomised conditions in the ``default`` recipe, and whether it tunes the fuzzy PID on a
+Kanayama base, chosen on its design paths only.
 
 The protocol's family and weight were chosen on the paper's paths (tools/holds_design.py); the ``default``
 recipe tunes user paths, so its weight is chosen here, on the recipe's design paths (``recipes.DESIGN_PATHS``:
@@ -57,8 +58,10 @@ def main() -> int:
     machine = machine_info()
     t0 = time.perf_counter()
     rows = []
-    for w in WEIGHTS:
-        rec = RECIPES["default"].replace(conditions=RECIPES["default"].conditions.to_record() | {"weight": w})
+    # Each weight with the coupled fuzzy PID, then the chosen weight with the fuzzy PID on a tuned Kanayama base.
+    for w, base in [(w, None) for w in WEIGHTS] + [(0.05, "tuned")]:
+        rec = RECIPES["default"].replace(conditions=RECIPES["default"].conditions.to_record() | {"weight": w},
+                                         kanayama_base=base)
         held, cases = 0, []
         for pname, make in PATHS.items():
             ref = make()
@@ -71,8 +74,8 @@ def main() -> int:
                 ok = not lost and mine <= 1.1 * theirs + 1e-3
                 held += ok
                 cases.append({"path": pname, "case": name, "fuzzy_rmse": mine, "kanayama_rmse": theirs, "lost": lost})
-        rows.append({"weight": w, "held": held, "of": len(cases), "cases": cases})
-        print(f"weight {w:g}: fuzzy PID at least as good as Kanayama in {held} of {len(cases)} cases", flush=True)
+        rows.append({"weight": w, "kanayama_base": base, "held": held, "of": len(cases), "cases": cases})
+        print(f"weight {w:g}{', Kanayama base' if base else ''}: fuzzy PID at least as good as Kanayama in {held} of {len(cases)} cases", flush=True)
     record = {"rows": rows, "machine": {**machine, "fpid": fpid_core.__version__, "numpy": np.__version__,
                                         "total_seconds": time.perf_counter() - t0}}
     out = ROOT / "docs" / "recipe_design.json"

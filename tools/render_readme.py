@@ -342,13 +342,13 @@ def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
     """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
     m = record["machine"]
     load = m.get("load_average_start")
-    rows = [[f"{r['weight']:g}", f"{r['held']} of {r['of']}",
+    rows = [[f"{r['weight']:g}" + (", on a tuned Kanayama base" if r.get("kanayama_base") else ""), f"{r['held']} of {r['of']}",
              ", ".join(f"{c['path']} {c['case']}" for c in r["cases"]
                        if c["lost"] or c["fuzzy_rmse"] > 1.1 * c["kanayama_rmse"] + 1e-3) or "none"] for r in record["rows"]]
     return (f"Run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, load average "
             f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min; fpid "
             f"{m['fpid']}. Source: `docs/recipe_design.json`.\n\n"
-            + rep.md_table(["weight of each drawn scenario", "cases where the fuzzy PID holds at least as well as Kanayama",
+            + rep.md_table(["weight of each drawn scenario (coupled fuzzy PID unless named)", "cases where the fuzzy PID holds at least as well as Kanayama",
                             "cases where it does not"], rows)
             + "\n")
 

@@ -1,7 +1,9 @@
 // Conversions shared by the robot, control and rollout bindings.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "fpid/control/controllers.hpp"
@@ -33,14 +35,29 @@ inline void check_delay(const fpid::RobotParams& robot, std::size_t samples, con
 // A finite (x, y, theta) from any 3-element sequence; ValueError naming `name` otherwise.
 fpid::Pose pose_from(const py::handle& obj, const char* name);
 
-// The LoopOptions of the keywords anti_windup, tracking_time, lateral_gain; ValueError naming the bad one.
-inline fpid::LoopOptions loop_options(const std::string& anti_windup, double tracking_time, double lateral_gain) {
+// The LoopOptions of the keywords anti_windup, tracking_time, lateral_gain, kanayama_base (None or the three
+// gains kx, ky, ktheta); ValueError naming the bad one.
+inline fpid::LoopOptions loop_options(const std::string& anti_windup, double tracking_time, double lateral_gain,
+                                      const std::optional<std::vector<double>>& kanayama_base) {
     fpid::LoopOptions o;
     o.anti_windup = parse_enum(anti_windup, kAntiWindup, "anti_windup");
     o.tracking_time = tracking_time;
     o.lateral_gain = lateral_gain;
+    if (kanayama_base) {
+        if (kanayama_base->size() != 3)
+            throw pybind11::value_error("kanayama_base must be None or 3 gains (kx, ky, ktheta), got " +
+                                        std::to_string(kanayama_base->size()));
+        o.kanayama_base = true;
+        for (int i = 0; i < 3; ++i) o.base_gains[i] = (*kanayama_base)[i];
+    }
     fpid::validate(o);
     return o;
+}
+
+// The kanayama_base keyword of a controller's options: None or (kx, ky, ktheta).
+inline pybind11::object kanayama_base_of(const fpid::LoopOptions& o) {
+    if (!o.kanayama_base) return pybind11::none();
+    return pybind11::make_tuple(o.base_gains[0], o.base_gains[1], o.base_gains[2]);
 }
 
 }  // namespace fpid_py

@@ -166,3 +166,48 @@ TEST_CASE("bad loop options and limits are refused, naming the field") {
     ctx.wheel_accel_limit = -1.0;
     CHECK(throws_with([&] { k.setup(ctx); }, "wheel_accel_limit must be > 0"));
 }
+
+TEST_CASE("a Kanayama base with every block at zero is Kanayama's law, bit for bit; blocks add on top") {
+    // An arc at 0.2 m/s and 0.1 rad/s, started 5 cm off to the side and 0.3 rad off in heading.
+    Reference ref;
+    const double dt = 0.1;
+    for (int k = 0; k <= 300; ++k) {
+        const double t = k * dt;
+        ref.t.push_back(t);
+        ref.x.push_back(2.0 * std::sin(0.1 * t));
+        ref.y.push_back(2.0 * (1.0 - std::cos(0.1 * t)));
+        ref.theta.push_back(0.1 * t);
+        ref.v.push_back(0.2);
+        ref.omega.push_back(0.1);
+    }
+    RobotParams robot;
+    robot.wheel_speed_limit = 0.5;
+    robot.wheel_accel_limit = 1.0;
+    const Pose start{0.0, -0.05, 0.3};
+    LoopOptions o;
+    o.kanayama_base = true;
+    o.base_gains = {1.5, 30.0, 4.0};
+    o.anti_windup = AntiWindup::clamping;
+    double zero[FuzzyPID::kGains] = {};
+    FuzzyPID fuzzy(paper_flc_engine(), zero, ErrorFrame::robot, true, o);
+    Kanayama law(1.5, 30.0, 4.0);
+    const SimResult a = simulate(ref, fuzzy, robot, start), b = simulate(ref, law, robot, start);
+    REQUIRE(a.n_samples == b.n_samples);
+    bool same = true;
+    for (std::size_t i = 0; i < a.pose.size(); ++i) same = same && a.pose[i] == b.pose[i];
+    CHECK(same);
+    // A block that acts moves the trajectory away from the law's.
+    double g[FuzzyPID::kGains] = {};
+    g[0] = 1.0;   // Ke of (x, L)
+    g[3] = -0.5;  // beta of (x, L)
+    FuzzyPID corrected(paper_flc_engine(), g, ErrorFrame::robot, true, o);
+    const SimResult c = simulate(ref, corrected, robot, start);
+    double moved = 0.0;
+    for (std::size_t i = 0; i < c.pose.size(); ++i) moved = std::fmax(moved, std::fabs(c.pose[i] - b.pose[i]));
+    CHECK(moved > 1e-3);
+    // Without feed-forward there is nothing to replace: refused.
+    CHECK(throws_with([&] { FuzzyPID(paper_flc_engine(), zero, ErrorFrame::robot, false, o); },
+                      "kanayama_base needs feedforward on"));
+    o.base_gains[1] = -1.0;
+    CHECK(throws_with([&] { validate(o); }, "kanayama_base ky must be finite and >= 0, got -1"));
+}

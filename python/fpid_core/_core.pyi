@@ -278,13 +278,16 @@ class Controller:
         ...
 class FuzzyPID(Controller):
     @typing.overload
-    def __init__(self, engines: collections.abc.Sequence[FuzzyEngine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, engines: collections.abc.Sequence[FuzzyEngine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> None:
         ...
     @typing.overload
-    def __init__(self, engines: collections.abc.Sequence[Type2Engine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, engines: collections.abc.Sequence[Type2Engine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> None:
         ...
     @property
     def anti_windup(self) -> str:
+        ...
+    @property
+    def kanayama_base(self) -> tuple[float, float, float] | None:
         ...
     @property
     def lateral_gain(self) -> float:
@@ -302,10 +305,13 @@ class FuzzyPID(Controller):
     def last_uf(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
 class LinearPID(Controller):
-    def __init__(self, gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> None:
         ...
     @property
     def anti_windup(self) -> str:
+        ...
+    @property
+    def kanayama_base(self) -> tuple[float, float, float] | None:
         ...
     @property
     def lateral_gain(self) -> float:

@@ -69,7 +69,27 @@ void validate(const LoopOptions& o) {
         fail("tracking_time must be finite and > 0, got " + num(o.tracking_time));
     if (!(std::isfinite(o.lateral_gain) && o.lateral_gain >= 0))
         fail("lateral_gain must be finite and >= 0, got " + num(o.lateral_gain));
+    static const char* const base_names[3] = {"kx", "ky", "ktheta"};
+    for (int i = 0; i < 3; ++i)
+        if (!(std::isfinite(o.base_gains[i]) && o.base_gains[i] >= 0))
+            fail(std::string("kanayama_base ") + base_names[i] + " must be finite and >= 0, got " + num(o.base_gains[i]));
 }
+
+WheelSpeeds kanayama_law(const ControlInput& in, const ControlContext& ctx, double kx, double ky, double ktheta) {
+    double e[3];
+    tracking_errors(in, ErrorFrame::robot, e);
+    const double v = in.v_r * std::cos(e[2]) + kx * e[0];
+    const double omega = in.omega_r + in.v_r * (ky * e[1] + ktheta * std::sin(e[2]));
+    return wheels_from_body(v, omega, ctx.half_track, ctx.wheel_sign);
+}
+
+namespace {
+// The options a six-loop controller is built with, checked against its feed-forward switch.
+void validate_structure(const LoopOptions& o, bool feedforward) {
+    validate(o);
+    if (o.kanayama_base && !feedforward) fail("kanayama_base needs feedforward on: it replaces the fed-forward reference speeds");
+}
+}  // namespace
 
 namespace detail {
 
@@ -102,11 +122,15 @@ void couple_lateral(const ControlInput& in, ErrorFrame frame, double k, double e
     e[2] = wrap_angle(e[2] + std::atan(k * e2));
 }
 
-// The reference body speeds as wheel speeds (L, R) when feed-forward is on, zeros otherwise.
-void feedforward_wheels(const ControlInput& in, const ControlContext& ctx, bool on, double ff[2]) {
+// The feed-forward as wheel speeds (L, R): the reference body speeds, or Kanayama's law with a Kanayama base;
+// zeros when feed-forward is off.
+void feedforward_wheels(const ControlInput& in, const ControlContext& ctx, bool on, const LoopOptions& o,
+                        double ff[2]) {
     ff[0] = ff[1] = 0.0;
     if (!on) return;
-    const WheelSpeeds f = wheels_from_body(in.v_r, in.omega_r, ctx.half_track, ctx.wheel_sign);
+    const WheelSpeeds f = o.kanayama_base
+                              ? kanayama_law(in, ctx, o.base_gains[0], o.base_gains[1], o.base_gains[2])
+                              : wheels_from_body(in.v_r, in.omega_r, ctx.half_track, ctx.wheel_sign);
     ff[0] = f.left;
     ff[1] = f.right;
 }
@@ -196,7 +220,7 @@ std::array<FuzzyPIPD, FuzzyPID::kBlocks> pid_blocks(const std::array<std::shared
 FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
                    ErrorFrame frame, bool feedforward, const LoopOptions& options)
     : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward), opt_(options) {
-    validate(opt_);
+    validate_structure(opt_, feedforward_);
 }
 
 FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame, bool feedforward,
@@ -207,7 +231,7 @@ FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains
 FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Type2Engine>, kBlocks> flc, const double* gains,
                    ErrorFrame frame, bool feedforward, const LoopOptions& options)
     : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward), opt_(options) {
-    validate(opt_);
+    validate_structure(opt_, feedforward_);
 }
 
 void FuzzyPID::use_flc(std::shared_ptr<const fuzzy::Engine> flc) {
@@ -253,7 +277,7 @@ WheelSpeeds FuzzyPID::step(const ControlInput& in) {
         for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose(e[b / 2], ctx_.dt);
     }
     double ff[2];
-    feedforward_wheels(in, ctx_, feedforward_, ff);
+    feedforward_wheels(in, ctx_, feedforward_, opt_, ff);
     double out[2];
     for (int w = 0; w < 2; ++w) {
         // Summed in block order, then the feed-forward: the bits of the paper's controller when nothing holds.
@@ -298,7 +322,7 @@ WheelSpeeds FuzzyPID::step(const ControlInput& in) {
 // ---------------------------------------------------------------------------------------------------------
 LinearPID::LinearPID(const double* gains, ErrorFrame frame, bool feedforward, const LoopOptions& options)
     : frame_(frame), feedforward_(feedforward), opt_(options) {
-    validate(opt_);
+    validate_structure(opt_, feedforward_);
     set_gains(gains, kGains);
 }
 
@@ -330,7 +354,7 @@ WheelSpeeds LinearPID::step(const ControlInput& in) {
     }
     first_ = false;
     double ff[2];
-    feedforward_wheels(in, ctx_, feedforward_, ff);
+    feedforward_wheels(in, ctx_, feedforward_, opt_, ff);
     // The wheel sums with each loop's integral either advanced (pending) or held (integral_).
     const auto wheel_sums = [&](const bool held[3], double sum[2]) {
         for (int w = 0; w < 2; ++w) {
@@ -398,13 +422,7 @@ void Kanayama::get_gains(double* out) const {
     out[2] = ktheta_;
 }
 
-WheelSpeeds Kanayama::step(const ControlInput& in) {
-    double e[3];
-    tracking_errors(in, ErrorFrame::robot, e);
-    const double v = in.v_r * std::cos(e[2]) + kx_ * e[0];
-    const double omega = in.omega_r + in.v_r * (ky_ * e[1] + ktheta_ * std::sin(e[2]));
-    return wheels_from_body(v, omega, ctx_.half_track, ctx_.wheel_sign);
-}
+WheelSpeeds Kanayama::step(const ControlInput& in) { return kanayama_law(in, ctx_, kx_, ky_, ktheta_); }
 
 // ---------------------------------------------------------------------------------------------------------
 namespace {

@@ -26,9 +26,9 @@ Sections
     order of the controller's gain names) or ``gains_from`` = a file: what ``fpid tune`` writes (a
     :meth:`~fpid_core.TuneResult.save` file) or the ``results.json`` of ``fpid reproduce``, which holds gains
     per path and controller, chosen with ``gains_path`` and ``gains_controller``. The structure keywords
-    ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain`` (fuzzy_pid and
-    pid), ``fis`` = a MATLAB ``.fis`` file, ``samples``,
-    ``sampling`` (fuzzy_pid). Kanayama's controller works on robot-frame errors with feed-forward, so it
+    ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``, ``kanayama_base``
+    (3 gains, or ``"tuned"`` for ``fpid tune``) (fuzzy_pid and pid), ``fis`` = a MATLAB ``.fis`` file,
+    ``samples``, ``sampling`` (fuzzy_pid). Kanayama's controller works on robot-frame errors with feed-forward, so it
     takes ``error_frame = "robot"`` and ``feedforward = true`` (or neither) and nothing else.
 ``[cost]``, ``[optimizer]``, ``[[scenario]]``
     Tuning: keywords of :class:`fpid_core.PopulationCost` and of the optimizer (``name = "firefly" | "pso"``,
@@ -75,7 +75,7 @@ DISTURBANCES = ("none", "wheel_sine")
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).
-_LOOP = ("anti_windup", "tracking_time", "lateral_gain")
+_LOOP = ("anti_windup", "tracking_time", "lateral_gain", "kanayama_base")
 _STRUCTURE = {"fuzzy_pid": ("error_frame", "feedforward", *_LOOP, "fis", "samples", "sampling"),
               "pid": ("error_frame", "feedforward", *_LOOP), "kanayama": ()}
 # Kanayama's law is fixed to these: a file that states them is consistent, any other value is refused.
@@ -341,6 +341,10 @@ class Config:
 
     def gains(self) -> list[float]:
         """The gains of ``[controller]``: ``gains`` or what ``gains_from`` names, length-checked for its type."""
+        return self._gains_and_structure()[0]
+
+    def _gains_and_structure(self) -> tuple[list[float], dict[str, Any]]:
+        # The gains, and with gains_from the structure keys they were tuned with (the FIS aside: a file names it).
         sec = self.section("controller")
         kind = self.controller_kind()
         for key in ("gains_path", "gains_controller"):
@@ -350,7 +354,7 @@ class Config:
         if "gains" in sec and "gains_from" in sec:
             raise self.error("controller", "gains_from", "gains and gains_from are both set: keep one")
         if "gains" in sec:
-            return self.gain_list("gains", sec["gains"])
+            return self.gain_list("gains", sec["gains"]), {}
         if "gains_from" in sec:
             return self._gains_from(sec["gains_from"])
         names = _gain_names(kind)
@@ -371,8 +375,14 @@ class Config:
     def controller(self, gains: Any = None) -> Any:
         """The controller of ``[controller]`` with ``gains`` (else ``gains`` or ``gains_from`` from the file)."""
         kind = self.controller_kind()
-        options = self.controller_options()
-        gains = self.gains() if gains is None else self.gain_list("gains", list(np.ravel(gains)))
+        self.controller_options()  # the structure keys are checked before the gains
+        adopted: dict[str, Any] = {}
+        if gains is None:
+            gains, adopted = self._gains_and_structure()
+        else:
+            gains = self.gain_list("gains", list(np.ravel(gains)))
+        # Structure keys the file leaves out take the values the gains were tuned with.
+        options = {**adopted, **self.controller_options()}
         if kind == "kanayama":
             return self.call("controller", Kanayama, {}, *gains)
         return self.call("controller", _CONTROLLERS[kind], options, gains)
@@ -445,7 +455,7 @@ class Config:
                     return self.error(section, key, toml_spelling(message, values))
         return self.error(None, None, toml_spelling(message, {s: self.section(s) for s in sections}))
 
-    def _gains_from(self, file: Any) -> list[float]:
+    def _gains_from(self, file: Any) -> tuple[list[float], dict[str, Any]]:
         from ..tuning import load_result
 
         if not isinstance(file, str):
@@ -469,27 +479,33 @@ class Config:
         self._same_kind(path, kind)
         if kind != "kanayama":
             self._same_structure(path, tuned)
-        return self.gain_list("gains_from", result.x.tolist(), f"{path}: ")
+        return self.gain_list("gains_from", result.x.tolist(), f"{path}: "), self._adoptable(tuned)
 
     def _same_kind(self, path: Path, kind: str) -> None:
         if kind != self.controller_kind():
             raise self.error("controller", "type", f"gains_from = {toml_value(str(path))} holds gains of a "
                              f"{toml_value(kind)} controller: set type = {toml_value(kind)}")
 
+    def _adoptable(self, tuned: Mapping[str, Any]) -> dict[str, Any]:
+        # The structure keys of a tuned controller that this file's type takes (its FIS is named by the file).
+        kind = self.controller_kind()
+        return {k: v for k, v in tuned.items() if k in _STRUCTURE.get(kind, ()) and k != "fis"}
+
     def _same_structure(self, path: Path, tuned: Mapping[str, Any]) -> None:
-        """Refuse gains tuned for another structure (frame, feed-forward, FIS) than this file's controller."""
+        """Refuse gains tuned for another structure (frame, feed-forward, FIS) than the one this file's
+        controller states; the keys it leaves out take the tuned values (see :meth:`controller`)."""
         from ..tuning.container import normalized as _normalized
         from ..tuning.records import controller_settings as _controller_settings
 
         options = self.controller_options()
-        ours = _normalized(_controller_settings(self.controller_kind(), options))
+        ours = _normalized(_controller_settings(self.controller_kind(), {**self._adoptable(tuned), **options}))
         for key, value in sorted(ours.items()):
             if key in tuned and tuned[key] != value:
                 fix = "point fis at the FIS it was tuned with" if key == "fis" else f"set {key} = {toml_value(tuned[key])}"
                 raise self.error("controller", key, f"gains_from = {toml_value(str(path))} was tuned with another "
                                  f"{key}: {fix}, or tune again")
 
-    def _gains_of_results(self, path: Path, results: Mapping[str, Any]) -> list[float]:
+    def _gains_of_results(self, path: Path, results: Mapping[str, Any]) -> tuple[list[float], dict[str, Any]]:
         """Gains from the ``results.json`` of ``fpid reproduce``: per path, then per controller."""
         from ..paper.experiments import DEFAULT
 
@@ -503,20 +519,24 @@ class Config:
             runs = next(iter(results["runs"].values()), {}).get(robot, {})
             table = {p: {v: rec["gains"] for v, rec in per.items()} for p, per in runs.items()}
             controllers = {v: rec["controller"] for per in runs.values() for v, rec in per.items()}
+            bases = {p: {v: rec["kanayama_base"] for v, rec in per.items() if "kanayama_base" in rec}
+                     for p, per in runs.items()}
         else:
             table = results.get("metadata", {}).get("gains")
-            controllers = {}
+            controllers, bases = {}, {}
         if not isinstance(table, Mapping) or not table:
             raise self.error("controller", "gains_from", f"{path} holds no gains (metadata.gains)")
         path_name = self._pick(path, "gains_path", sec.get("gains_path"), table, "path")
         per = table[path_name]
         name = self._pick(path, "gains_controller", sec.get("gains_controller"), per, "controller")
         spec = dict(DEFAULT["controllers"].get(controllers.get(name, name), {}))
+        if name in bases.get(path_name, {}):  # the Kanayama base this run tuned, in place of "tuned"
+            spec["kanayama_base"] = bases[path_name][name]
         kind = spec.pop("kind", self.controller_kind())
         self._same_kind(path, kind)
         if kind != "kanayama":
             self._same_structure(path, spec)
-        return self.gain_list("gains_from", per[name], f"{path} [{path_name}][{name}]: ")
+        return self.gain_list("gains_from", per[name], f"{path} [{path_name}][{name}]: "), self._adoptable(spec)
 
     def _pick(self, path: Path, key: str, value: Any, choices: Mapping[str, Any], what: str) -> str:
         listed = ", ".join(map(toml_value, choices))

@@ -109,7 +109,7 @@ def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Pa
         for role in ("nominal", "robust"):
             case = roles[role]
             print(f"  figures: {case}", file=sys.stderr)
-            runs = {labels[k]: experiments.simulate_case(config, config["controllers"][r["controller"]], r["gains"],
+            runs = {labels[k]: experiments.simulate_case(config, protocol.variant_spec(config, r), r["gains"],
                                                          case, robot) for k, r in per_variant.items()}
             # The tuning history belongs to the path, not the case: drawn once, with the nominal case.
             histories = {labels[k]: r["tuning"]["history"] for k, r in per_variant.items()} if role == "nominal" \

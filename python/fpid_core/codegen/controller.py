@@ -9,8 +9,10 @@ feed-forward of the reference speeds through the wheel sign.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from ..control import FuzzyPID, Kanayama, PID
-from ..control.base import BLOCKS, Controller, LoopController
+from ..control.base import BLOCKS, KANAYAMA_GAIN_NAMES, Controller, LoopController
 from ..plant.robot import Robot
 from ..fuzzy import FIS
 from . import _c
@@ -21,25 +23,39 @@ from .table import DEFAULT_GRID, Table, checked_form, checked_grid, table_chunk
 _PI = "3.14159265358979323846"
 
 
-def _errors(frame: str, R: str, F: str, real: _c.Real) -> str:
+def _errors(frame: str, R: str, F: str, real: _c.Real, e: str = "e") -> str:
     two = real.lit(2.0)
     pi = _PI + ("" if real.precision == "double" else "f")
     wrap = f"""    {{
         /* wrap(theta_r - theta) to (-pi, pi]: remainder is exact and lands in [-pi, pi] */
         const {R} r = remainder{F}(ref[2] - pose[2], {two} * {pi});
-        e[2] = r <= -{pi} ? r + {two} * {pi} : r;
+        {e}[2] = r <= -{pi} ? r + {two} * {pi} : r;
     }}"""
     if frame == "global":
-        return f"""    e[0] = ref[0] - pose[0];
-    e[1] = ref[1] - pose[1];
+        return f"""    {e}[0] = ref[0] - pose[0];
+    {e}[1] = ref[1] - pose[1];
 {wrap}"""
     return f"""    {{
         const {R} dx = ref[0] - pose[0], dy = ref[1] - pose[1];
         const {R} c = cos{F}(pose[2]), sn = sin{F}(pose[2]);
-        e[0] = c * dx + sn * dy;
-        e[1] = -sn * dx + c * dy;
+        {e}[0] = c * dx + sn * dy;
+        {e}[1] = -sn * dx + c * dy;
     }}
 {wrap}"""
+
+
+def _kanayama_law(gains: Sequence[float], real: _c.Real, e: str, out: tuple[str, str]) -> str:
+    # Kanayama's law on the robot-frame errors `e`, as wheel speeds into out = (left, right), operation by
+    # operation as fpid::kanayama_law.
+    R, F = real.type, real.fn
+    kx, ky, kt = (real.lit(float(v)) for v in gains)
+    return f"""    {{
+        const {R} v = ref[3] * cos{F}({e}[2]) + {kx} * {e}[0];
+        const {R} omega = ref[4] + ref[3] * ({ky} * {e}[1] + {kt} * sin{F}({e}[2]));
+        const {R} d = s->sign * s->half_track * omega;
+        {out[0]} = v + d;
+        {out[1]} = v - d;
+    }}"""
 
 
 def _feedforward(real: _c.Real) -> str:
@@ -142,16 +158,9 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
         step_decl = f"{R} e[3], de[3], pending[3], sum[2], left = {zero}, right = {zero};\n    int j, w, held[3] = {{0, 0, 0}};"
         frame, ff = controller.error_frame, False
     else:
-        kx, ky, kt = (real.lit(v) for v in g)
         state.append("int unused;      /* Kanayama's controller has no state of its own */")
         reset, reset_decl = "s->unused = 0;", ""
-        step = f"""    {{
-        const {R} v = ref[3] * cos{F}(e[2]) + {kx} * e[0];
-        const {R} omega = ref[4] + ref[3] * ({ky} * e[1] + {kt} * sin{F}(e[2]));
-        const {R} d = s->sign * s->half_track * omega;
-        left = v + d;
-        right = v - d;
-    }}"""
+        step = _kanayama_law(g, real, "e", ("left", "right"))
         step_decl = f"{R} e[3], left, right;"
         frame, ff = "robot", False
     if about:
@@ -217,6 +226,9 @@ def _settings(c: Controller) -> str:
     if isinstance(c, LoopController):
         extra = "" if c.anti_windup == "none" else f", anti-windup {c.anti_windup}"
         extra += f", lateral gain {c.lateral_gain!r} 1/m" if c.lateral_gain else ""
+        if c.kanayama_base is not None:
+            extra += ", on Kanayama's law with " + ", ".join(f"{n} = {v!r}" for n, v in zip(KANAYAMA_GAIN_NAMES,
+                                                                                         c.kanayama_base))
         return f" (error frame {c.error_frame}, feed-forward {'on' if c.feedforward else 'off'}{extra})"
     return ""
 
@@ -270,6 +282,15 @@ class _Guard:
         if not ff:
             return ""
         R = self.real.type
+        base = self.c.kanayama_base if isinstance(self.c, LoopController) else None
+        if base is not None:
+            return f"""    {{
+        /* Kanayama's law on the robot-frame errors, fed forward: the blocks add their correction to it */
+        {R} eb[3];
+{_errors("robot", R, self.real.fn, self.real, "eb")}
+{_kanayama_law(base, self.real, "eb", ("ff[0]", "ff[1]"))}
+    }}
+"""
         return f"""    {{
         /* the reference body speeds (v_r, omega_r) as wheel speeds, through the wheel sign */
         const {R} d = s->sign * s->half_track * ref[4];

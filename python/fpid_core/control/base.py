@@ -30,7 +30,9 @@ ERROR_FRAMES = ("robot", "global")
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 #: The six-loop controllers' structure options beyond the paper's, with the paper controller's values: the
 #: constructors' defaults, a recipe's, and what a record written before the options existed reads as.
-LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0}
+LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0, "kanayama_base": None}
+#: The gains of a Kanayama base (``kanayama_base``), in order.
+KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 BLOCKS = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
 #: Names of the 24 FuzzyPID gains in order (block-major: Ke, Kd, alpha, beta of each block).
 FUZZY_PID_GAIN_NAMES = tuple(f"{g}_{b}" for b in BLOCKS for g in ("Ke", "Kd", "alpha", "beta"))
@@ -120,7 +122,17 @@ class Controller:
         return ""
 
 
-def checked_loop_options(anti_windup: Any, tracking_time: Any, lateral_gain: Any) -> dict:
+def checked_kanayama_base(value: Any) -> tuple[float, float, float] | None:
+    """None, or the three gains (kx, ky, ktheta) of a Kanayama base, finite and >= 0."""
+    if value is None:
+        return None
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
+        raise ValueError(f"kanayama_base must be None or 3 gains (kx, ky, ktheta); got {_checks.shown(value)}")
+    return tuple(_checks.real(f"kanayama_base {n}", v, minimum=0.0)
+                 for n, v in zip(KANAYAMA_GAIN_NAMES, value))  # type: ignore[return-value]
+
+
+def checked_loop_options(anti_windup: Any, tracking_time: Any, lateral_gain: Any, kanayama_base: Any = None) -> dict:
     """The structure options of the six-loop controllers, checked: ValueError / TypeError naming the key."""
     if not isinstance(anti_windup, str) or anti_windup not in ANTI_WINDUP:
         raise ValueError(f"anti_windup must be one of {', '.join(ANTI_WINDUP)}; got {_checks.shown(anti_windup)}")
@@ -128,6 +140,7 @@ def checked_loop_options(anti_windup: Any, tracking_time: Any, lateral_gain: Any
         "anti_windup": anti_windup,
         "tracking_time": _checks.real("tracking_time", tracking_time, positive=True),
         "lateral_gain": _checks.real("lateral_gain", lateral_gain, minimum=0.0),
+        "kanayama_base": checked_kanayama_base(kanayama_base),
     }
 
 
@@ -146,13 +159,20 @@ class LoopController(Controller):
     Lateral convergence (``lateral_gain`` k [1/m]): the heading loops track ``theta_r + atan(k e2)``, ``e2``
     the robot-frame lateral error, so a robot beside the path turns towards it (``1 / k`` is the look-ahead
     distance). 0 is the paper's controller, where nothing turns a lateral error into a heading command.
+
+    Kanayama base (``kanayama_base`` = ``(kx, ky, ktheta)``, with ``feedforward=True``): the fed-forward term
+    is Kanayama's law ``v = v_r cos e3 + kx e1``, ``omega = omega_r + v_r (ky e2 + ktheta sin e3)`` (robot-frame
+    errors) instead of the bare reference speeds, and the blocks add their correction on top of it: with
+    every block at zero the controller is :class:`~fpid_core.Kanayama`. None (default) = off.
     """
 
     def _set_structure(self, error_frame: Any, feedforward: Any, anti_windup: Any, tracking_time: Any,
-                       lateral_gain: Any) -> dict:
+                       lateral_gain: Any, kanayama_base: Any = None) -> dict:
         self._error_frame = checked_error_frame(error_frame)
         self._feedforward = bool(feedforward)
-        self._loop = checked_loop_options(anti_windup, tracking_time, lateral_gain)
+        self._loop = checked_loop_options(anti_windup, tracking_time, lateral_gain, kanayama_base)
+        if self._loop["kanayama_base"] is not None and not self._feedforward:
+            raise ValueError("kanayama_base needs feedforward=True: it replaces the fed-forward reference speeds")
         return {"error_frame": self._error_frame, "feedforward": self._feedforward, **self._loop}
 
     error_frame = property(lambda self: self._error_frame, doc='"robot" or "global".')
@@ -160,15 +180,19 @@ class LoopController(Controller):
     anti_windup = property(lambda self: self._loop["anti_windup"], doc="One of :data:`ANTI_WINDUP`.")
     tracking_time = property(lambda self: self._loop["tracking_time"], doc="Back-calculation's Tt [s].")
     lateral_gain = property(lambda self: self._loop["lateral_gain"], doc="k [1/m] of theta_r + atan(k e2).")
+    kanayama_base = property(lambda self: self._loop["kanayama_base"],
+                             doc="(kx, ky, ktheta) of the Kanayama law fed forward, or None.")
 
     @property
     def structure(self) -> dict:
         """Every structure option as keywords of the constructor: ``error_frame``, ``feedforward``,
-        ``anti_windup``, ``tracking_time``, ``lateral_gain``."""
+        ``anti_windup``, ``tracking_time``, ``lateral_gain``, ``kanayama_base``."""
         return {"error_frame": self._error_frame, "feedforward": self._feedforward, **self._loop}
 
     def _describe(self) -> str:
         extra = "" if self._loop["anti_windup"] == "none" else f" anti_windup={self._loop['anti_windup']!r}"
         if self._loop["lateral_gain"]:
             extra += f" lateral_gain={self._loop['lateral_gain']!r}"
+        if self._loop["kanayama_base"] is not None:
+            extra += f" kanayama_base={self._loop['kanayama_base']!r}"
         return f"error_frame={self._error_frame!r} feedforward={self._feedforward}{extra}"

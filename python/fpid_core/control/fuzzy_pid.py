@@ -44,6 +44,9 @@ class FuzzyPID(LoopController):
         Back-calculation's time constant [s], > 0.
     lateral_gain : float, optional
         k [1/m], >= 0: the heading blocks track ``theta_r + atan(k e2)``. 0 (default) = the paper's.
+    kanayama_base : sequence of 3 floats, optional
+        ``(kx, ky, ktheta)``, >= 0, with ``feedforward=True``: Kanayama's law is fed forward and the
+        controller adds its correction to it (:class:`LoopController`). None (default) = off.
 
     Notes
     -----
@@ -66,6 +69,7 @@ class FuzzyPID(LoopController):
         anti_windup: str = "none",
         tracking_time: float = 1.0,
         lateral_gain: float = 0.0,
+        kanayama_base: Any = None,
     ) -> None:
         g = _gains(gains, 24, (6, 4), "FuzzyPID")
         if fis is None:
@@ -84,7 +88,8 @@ class FuzzyPID(LoopController):
                 )
         self._fis = tuple(systems)
         self._samples, self._sampling = samples, sampling
-        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain)
+        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain,
+                                         kanayama_base)
         engines = [s._engine(samples, sampling) for s in systems]
         if all(type2) and len(engines) == 1:
             engines *= 6  # the type-2 constructor takes one engine per block

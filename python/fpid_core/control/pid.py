@@ -28,14 +28,19 @@ class PID(LoopController):
         Back-calculation's time constant [s], > 0.
     lateral_gain : float, optional
         k [1/m], >= 0: the heading loop tracks ``theta_r + atan(k e2)``. 0 = off.
+    kanayama_base : sequence of 3 floats, optional
+        ``(kx, ky, ktheta)``, >= 0, with ``feedforward=True``: Kanayama's law is fed forward and the
+        controller adds its correction to it (:class:`LoopController`). None (default) = off.
     """
 
     gain_names = PID_GAIN_NAMES
 
     def __init__(self, gains: Any, error_frame: str = "robot", feedforward: bool = False, *,
-                 anti_windup: str = "none", tracking_time: float = 1.0, lateral_gain: float = 0.0) -> None:
+                 anti_windup: str = "none", tracking_time: float = 1.0, lateral_gain: float = 0.0,
+                 kanayama_base: Any = None) -> None:
         g = _gains(gains, 18, (6, 3), "PID")
-        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain)
+        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain,
+                                         kanayama_base)
         self._core = _core.LinearPID(g, **structure)
 
     def with_gains(self, gains: Any) -> PID:

@@ -195,8 +195,10 @@ def validate_config(config: Mapping[str, Any]) -> None:
     for name, c in config["controllers"].items():
         if c.get("kind") not in _KINDS:
             _fail(f"controllers.{name}.kind", f"must be one of {', '.join(_KINDS)}, got {c.get('kind')!r}")
+        if isinstance(c.get("kanayama_base"), str) and c["kanayama_base"] != "tuned":
+            _fail(f"controllers.{name}.kanayama_base", f"must be 'tuned' or 3 gains, got {c['kanayama_base']!r}")
         try:
-            build_controller(c)
+            build_controller({**c, "kanayama_base": [0.0] * 3} if c.get("kanayama_base") == "tuned" else c)
         except (TypeError, ValueError) as e:
             _fail(f"controllers.{name}", str(e))
     if config["setting"] not in config["settings"]:
@@ -298,6 +300,7 @@ def tune_path(
     smoothness: Mapping[str, float] | None = None,
     tunable: Any = None,
     conditions: tuple[Any, int] | None = None,
+    base: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Tune one controller (``spec``) on one path of ``config`` with ``setting``'s parametrisation, box and
     cost, by the tuning stage's staged search (:func:`fpid_core.tuning.cost.scenario_costs`,
@@ -308,9 +311,23 @@ def tune_path(
     ``tunable``: the controller's fuzzy system searched with the gains (:mod:`fpid_core.tuning.fis_tuning`);
     ``conditions``: ``(family, seed)``, scenarios drawn from a :class:`~fpid_core.tuning.conditions.Conditions`
     family around the path's nominal case and added to the cost with its cell weights and smoothness.
-    Returns ``{gains, params, cost, history, nfev, stages, time_s}``, and with ``tunable`` ``fis``, the tuned
-    system.
+    A spec with ``kanayama_base = "tuned"`` tunes Kanayama's law first (or takes ``base``, the result of that
+    tuning) and then the fuzzy correction on top of it; the correction is dropped (all gains zero: the base
+    alone) when the base alone has the lower cost.
+    Returns ``{gains, params, cost, history, nfev, stages, time_s}``, with ``tunable`` ``fis``, the tuned
+    system, and with a tuned base ``kanayama_base`` (its gains), ``base`` (its cost, nfev, time_s) and
+    ``correction`` ("kept" or "dropped").
     """
+    if isinstance(spec.get("kanayama_base"), str):
+        # "tuned": Kanayama's law is tuned first, on the same cost and stages (or taken from `base`, such a
+        # tuning already run), then the correction on top of it.
+        if base is None:
+            base = tune_path(config, setting, path, {"kind": "kanayama"}, stages, seeds, threads, robot=robot,
+                             cost=cost, smoothness=smoothness, conditions=conditions)
+        out = tune_path(config, setting, path, {**spec, "kanayama_base": base["gains"]}, stages, seeds, threads,
+                        robot=robot, cost=cost, smoothness=smoothness, tunable=tunable, conditions=conditions)
+        return {**out, "kanayama_base": base["gains"], "nfev": out["nfev"] + base["nfev"],
+                "time_s": out["time_s"] + base["time_s"], "base": {k: base[k] for k in ("cost", "nfev", "time_s")}}
     kind = spec["kind"]
     cost_spec = {**setting["cost"], **(cost or {})}
     recipe = setting_recipe("setting", {**setting, "cost": cost_spec, "stages": stages})
@@ -352,6 +369,14 @@ def tune_path(
     run = search_stages(total, kind, recipe.parametrization, box, recipe.stages, seeds, n_fis=n_fis)
     n_gains = len(run["gains"]) - n_fis
     extra = {} if tunable is None else {"fis": tunable.apply(run["gains"][n_gains:], controller.fis)}
+    if spec.get("kanayama_base") is not None and tunable is None:
+        # The structure contains its base (every block at zero): never return a correction that costs more.
+        alone = float(total(np.zeros((1, n_gains)))[0])
+        extra["correction"] = "dropped" if alone < run["best_f"] else "kept"
+        history = np.append(run["best_history"], min(alone, run["best_f"]))
+        run = {**run, "nfev": run["nfev"] + 1, "best_history": history}
+        if alone < run["best_f"]:
+            run = {**run, "gains": np.zeros(n_gains), "best_f": alone}
     return {
         **extra,
         "gains": run["gains"][:n_gains].tolist(),
@@ -362,6 +387,12 @@ def tune_path(
         "stages": run["stages"],
         "time_s": time.perf_counter() - t0,
     }
+
+
+def with_base(spec: Mapping[str, Any], tuned: Mapping[str, Any]) -> dict[str, Any]:
+    """``spec`` as it was tuned: with the Kanayama base gains of ``tuned`` (a :func:`tune_path` result or a
+    record that stores them) in place of ``kanayama_base = "tuned"``."""
+    return {**spec, "kanayama_base": tuned["kanayama_base"]} if "kanayama_base" in tuned else dict(spec)
 
 
 def simulate_case(
@@ -435,7 +466,8 @@ def run_paper_experiments(
             timings[f"{path}/{cname}"] = tuned["time_s"]
             for role in ("nominal", "robust"):
                 case_name = cfg["paths"][path][role]
-                cases.setdefault(case_name, {})[cname] = _evaluate(cfg, spec, tuned["gains"], case_name)
+                cases.setdefault(case_name, {})[cname] = _evaluate(cfg, with_base(spec, tuned), tuned["gains"],
+                                                                   case_name)
             if progress is not None:
                 nom = cases[cfg["paths"][path]["nominal"]][cname]["after_first_update"]
                 progress(f"{path} {cname}: cost {tuned['cost']:.4g}, {tuned['nfev']} evals, "

@@ -57,6 +57,8 @@ _TRAININGS = {"nominal": ["nominal"], "robust": ["nominal", "robust"], "randomis
 _DRAWN = {"randomised"}
 # The run index of derived_seed that seeds the conditions' draws (no variant has this many runs).
 _DRAW_RUN = 99
+# The run index of a Kanayama base's seeds where no baseline variant tunes it.
+_BASE_RUN = 98
 _ROBOT_KEYS = {"name", "label", "integration", "wheel_speed_limit", "wheel_accel_limit"}
 _TOP_KEYS = {"seeds", "robot", "controllers", "training", "cost", "tuning", "conditions", "reference"}
 # Sections a protocol may leave out: a results file written before they existed ran without them.
@@ -307,6 +309,12 @@ def _case_record(res: Any) -> dict[str, Any]:
     return out
 
 
+def variant_spec(config: Mapping[str, Any], rec: Mapping[str, Any]) -> dict[str, Any]:
+    """The controller a run record was tuned and evaluated as: its ``controllers`` entry, with the Kanayama
+    base gains the run tuned (``rec["kanayama_base"]``) in place of ``"tuned"``."""
+    return _exp.with_base(config["controllers"][rec["controller"]], rec)
+
+
 def run_seed(
     proto: Mapping[str, Any],
     seed: int,
@@ -337,19 +345,38 @@ def run_seed(
             roles = config["paths"][path]
             tv_ref = {roles[r]: reference_commands(config, roles[r], robot)["total_variation"] for r in roles}
             runs[rspec["name"]][path] = {}
-            for vi, (cname, training) in enumerate(_variants(proto, path, rspec["name"])):
+            variants = _variants(proto, path, rspec["name"])
+            smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
+            kanayama: dict[str, Any] = {}  # training -> its Kanayama tuning, run once for a base and the baseline
+
+            def tune(cname: str, training: str, run: int) -> dict[str, Any]:
                 spec = config["controllers"][cname]
-                smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
-                seeds = [derived_seed(seed, robot=ri, path=pi, run=vi, stage=k) for k in range(len(stages))]
+                base = None
+                if spec.get("kanayama_base") == "tuned":
+                    # The base is the Kanayama law this training tunes: the baseline itself where it is one.
+                    pair = ("kanayama", training)
+                    base = kanayama.get(training) or tune("kanayama", training, variants.index(pair)
+                                                          if pair in variants else _BASE_RUN)
+                if cname == "kanayama" and training in kanayama:
+                    return kanayama[training]
+                seeds = [derived_seed(seed, robot=ri, path=pi, run=run, stage=k) for k in range(len(stages))]
                 # Every controller of a robot and path draws the same conditions: one seed per (seed, robot, path).
                 drawn = (family, derived_seed(seed, robot=ri, path=pi, run=_DRAW_RUN)) if training in _DRAWN else None
-                tuned = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
-                                       cost={"scenarios": _TRAININGS[training]}, smoothness=smooth,
-                                       conditions=drawn)
-                cases = {roles[r]: _case_record(_exp.simulate_case(config, spec, tuned["gains"], roles[r], robot))
+                out = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
+                                     cost={"scenarios": _TRAININGS[training]}, smoothness=smooth, conditions=drawn,
+                                     base=base)
+                if cname == "kanayama":
+                    kanayama[training] = out
+                return out
+
+            for vi, (cname, training) in enumerate(variants):
+                tuned = tune(cname, training, vi)
+                base = {"kanayama_base": tuned["kanayama_base"]} if "kanayama_base" in tuned else {}
+                run_spec = variant_spec(config, {"controller": cname, **base})
+                cases = {roles[r]: _case_record(_exp.simulate_case(config, run_spec, tuned["gains"], roles[r], robot))
                          for r in ("nominal", "robust")}
                 runs[rspec["name"]][path][variant_key(cname, training)] = {
-                    "controller": cname, "training": training, "gains": tuned["gains"], "cases": cases,
+                    "controller": cname, "training": training, "gains": tuned["gains"], **base, "cases": cases,
                     "tuning": {k: tuned[k] for k in ("cost", "nfev", "stages", "time_s", "history")},
                 }
                 done += 1
@@ -604,7 +631,7 @@ def _resimulated(results: Mapping[str, Any]) -> Any:
         for rname, per_path in per_robot.items():
             for path, per_variant in per_path.items():
                 for key, rec in per_variant.items():
-                    spec = config["controllers"][rec["controller"]]
+                    spec = variant_spec(config, rec)
                     for case, stored in rec["cases"].items():
                         got = _case_record(_exp.simulate_case(config, spec, rec["gains"], case, robots[rname]))
                         where = f"seed {seed}, robot {rname}, {path} {key}, case {case}"

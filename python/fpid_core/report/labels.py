@@ -13,6 +13,7 @@ CONTROLLER_NAMES: dict[str, str] = {
     "fuzzy_pid": "fuzzy PID",
     "fuzzy_pid_ff": "fuzzy PID + feed-forward",
     "fuzzy_pid_coupled": "coupled fuzzy PID",  # + feed-forward, anti-windup, lateral coupling (docs/holds.md)
+    "fuzzy_pid_kanayama": "fuzzy PID on Kanayama",  # the coupled fuzzy PID as a correction on Kanayama's law
     "kanayama": "Kanayama",
     "pid": "PID",
     "pid_coupled": "coupled PID",

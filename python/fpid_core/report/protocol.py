@@ -34,6 +34,11 @@ def differences(proto: Mapping) -> str:
         structure += f"anti-windup ({spec['anti_windup']}) against the robot's wheel limits; "
     if spec.get("lateral_gain"):
         structure += f"a heading reference theta_r + atan({spec['lateral_gain']:g} e2) that steers a lateral error out; "
+    feed = "feed-forward of the reference wheel speeds"
+    if spec.get("kanayama_base") is not None:
+        feed = ("the six blocks as a correction on Kanayama's law (fed forward in place of the reference speeds, its "
+                "3 gains tuned first by the same training and budget; the correction dropped when the law alone "
+                "costs less)")
     conditions = proto.get("conditions") or {}
     training = ""
     if proto["training"]["primary"] == "randomised" and conditions.get("n"):
@@ -43,7 +48,7 @@ def differences(proto: Mapping) -> str:
     return f"""\
 > **How fpid's tuned controller differs from the paper's.** Same FLC (Table 1, 7 Gaussian sets, min/max/
 > centroid on 101 points) and the same six PI+PD blocks, but: errors in the robot frame (the paper's global
-> ex, ey cannot steer once the heading sweeps all directions); feed-forward of the reference wheel speeds;
+> ex, ey cannot steer once the heading sweeps all directions); {feed};
 > {structure}the gains of the L and R blocks of each loop mirrored (12 searched instead of 24) in log-scaled bounds
 > from the linearised gains; {plan} ({budget:,} evaluations, firefly on bound-normalised distances, PSO in a
 > box shrunk around the firefly's best) instead of the paper's firefly 20 x 1000; a cost of {scale} plus

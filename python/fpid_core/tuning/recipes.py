@@ -7,8 +7,10 @@ robot's limits are respected. :data:`RECIPES` holds the named ones:
 - ``"default"``: good by default on any path (what ``tune(reference)`` uses when no bounds or optimizer
   options are given). Gains mirrored between the wheels with the signs each loop needs, log-scaled bounds
   from the linearised gains, feed-forward of the reference wheel speeds, a firefly search on the normalised
-  box then a PSO polish in a box shrunk around the firefly's best, and a cost over the nominal start and an
-  offset start with a smoothness term in units of the reference wheel speeds' own total variation.
+  box then a PSO polish in a box shrunk around the firefly's best, and a cost over the nominal start, an
+  offset start and randomised conditions with a smoothness term in units of the reference wheel speeds' own
+  total variation. The fuzzy PID and PID are tuned as a correction on Kanayama's law, which the same recipe
+  tunes first (``kanayama_base="tuned"``), with anti-windup and lateral coupling (docs/holds.md).
   Designed on the paper's infinity and star paths, a slow circle of radius 2 m and a two-segment waypoint
   spline (``DESIGN_PATHS``); never tuned on the test paths of ``tests/test_recipe.py``.
 - ``"literal"``: the paper-literal run (0.1 called it ``"paper"``), what ``tune()`` always did: 24 free gains in :func:`default_bounds`,
@@ -138,9 +140,11 @@ class Recipe:
         gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
-    anti_windup, tracking_time, lateral_gain
-        The fuzzy PID's and PID's anti-windup against the robot's wheel limits and lateral coupling
-        (:class:`~fpid_core.control.LoopController`); Kanayama has neither integrators nor need of them.
+    anti_windup, tracking_time, lateral_gain, kanayama_base
+        The fuzzy PID's and PID's anti-windup against the robot's wheel limits, lateral coupling and Kanayama
+        base (:class:`~fpid_core.control.LoopController`; ``"tuned"``: Kanayama's law is tuned first with this
+        recipe, then the controller on top of it, see :func:`~fpid_core.tune`); Kanayama has neither
+        integrators nor need of them.
     stages : sequence of dict
         Optimizer runs one after the other (see :func:`run_stages`): ``optimizer``, an optional ``shrink``,
         and that optimizer's options (``n``, ``generations``, ...; the optimizer's defaults otherwise).
@@ -178,6 +182,7 @@ class Recipe:
     anti_windup: str = LOOP_DEFAULTS["anti_windup"]
     tracking_time: float = LOOP_DEFAULTS["tracking_time"]
     lateral_gain: float = LOOP_DEFAULTS["lateral_gain"]
+    kanayama_base: Any = LOOP_DEFAULTS["kanayama_base"]
     stages: Any = ({"optimizer": "firefly"},)
     offset_start: Any = None
     offset_weight: float = 1.0
@@ -203,8 +208,12 @@ class Recipe:
                 raise ValueError(f"recipe {field} must be one of {', '.join(options)}, got {_checks.shown(value)}")
         object.__setattr__(self, "bounds", _checked_bounds(self.bounds, self.parametrization))
         _options.flag("recipe feedforward", self.feedforward)
-        for k, v in checked_loop_options(self.anti_windup, self.tracking_time, self.lateral_gain).items():
-            object.__setattr__(self, k, v)
+        tuned = self.kanayama_base == "tuned"
+        for k, v in checked_loop_options(self.anti_windup, self.tracking_time, self.lateral_gain,
+                                         None if tuned else self.kanayama_base).items():
+            object.__setattr__(self, k, "tuned" if tuned and k == "kanayama_base" else v)
+        if self.kanayama_base is not None and not self.feedforward:
+            raise ValueError("recipe kanayama_base needs feedforward=True: it replaces the fed-forward reference speeds")
         object.__setattr__(self, "stages", _options.check_stages(self.stages, "recipe stages"))
         object.__setattr__(self, "conditions", Conditions.of(self.conditions))
         if self.offset_start is not None:
@@ -299,15 +308,15 @@ def _shipped_controllers() -> dict[str, Any]:
 def _coupled(name: str) -> dict[str, Any]:
     # The anti-windup and lateral coupling of one of the paper experiments' controllers.
     spec = _shipped_controllers()[name]
-    return {k: spec[k] for k in ("anti_windup", "tracking_time", "lateral_gain") if k in spec}
+    return {k: spec[k] for k in LOOP_DEFAULTS if k in spec}
 
 
 #: The named recipes (see the module notes).
 RECIPES: dict[str, Recipe] = {
     "default": Recipe(
         name="default",
-        description="good by default on any path: mirrored loops, log bounds, feed-forward, anti-windup, "
-                    "lateral coupling, firefly then a PSO polish, nominal + offset start + randomised conditions, "
+        description="good by default on any path: mirrored loops, log bounds, a tuned Kanayama base, "
+                    "anti-windup, lateral coupling, firefly then a PSO polish, nominal + offset start + randomised conditions, "
                     "smoothness in units of the reference's own",
         parametrization="mirrored",
         bounds=_default_bounds(),
@@ -324,10 +333,12 @@ RECIPES: dict[str, Recipe] = {
         offset_start=(0.1, 0.2),
         offset_weight=0.25,
         # What the paper's structure lacks (docs/holds.md): integrators held against the robot's wheel limits,
-        # a heading reference that turns a lateral error into a heading command, and training conditions
-        # drawn per seed (offset starts, wheel disturbances, delay, mismatch, slip): the protocol's controller
-        # structure and family, read from the files `fpid reproduce` runs.
-        **_coupled("fuzzy_pid_coupled"),
+        # a heading reference that turns a lateral error into a heading command, Kanayama's law tuned first
+        # as the base the fuzzy blocks correct, and training conditions drawn per seed (offset starts, wheel
+        # disturbances, delay, mismatch, slip): the protocol's controller structure and family, read from the
+        # files `fpid reproduce` runs. On the design paths the base took the cases where the fuzzy PID holds at
+        # least as well as Kanayama from 6 to 8 of 8 (tools/recipe_design.py).
+        **_coupled("fuzzy_pid_kanayama"),
         conditions=_shipped_protocol()["conditions"],
         # 1e-3 per reference total variation: at it the design paths end at 1.0-4.2 x the reference's own
         # variation; 3e-3 left the infinity path's mse_path (its 1.2 rad start heading error) above twice the

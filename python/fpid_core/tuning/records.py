@@ -46,7 +46,7 @@ def fis_from_record(rec: dict) -> FIS:
 def controller_settings(controller: Any, options: dict) -> dict:
     """The record of the controller ``tune`` was asked for: a name with structure options, or an object.
 
-    ``options``: ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``,
+    ``options``: ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``, ``kanayama_base``,
     ``fis``, ``samples``, ``sampling`` (None: not given).
     """
     given = {k: v for k, v in options.items() if v is not None}

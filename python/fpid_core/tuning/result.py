@@ -140,6 +140,8 @@ class TuneResult:
             compare_baseline=self.warnings is not None,
             **controller_options(s["controller"]),
         )
+        if "fun" in s.get("kanayama_base_tuning", {}):  # the base was tuned by the run: tune it again
+            args["kanayama_base"] = "tuned"
         if "recipe" in s:  # the effective recipe holds the stages, bounds and cost options
             args["recipe"] = self.recipe
         else:  # a result saved before recipes existed

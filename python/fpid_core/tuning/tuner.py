@@ -24,6 +24,7 @@ The search boxes: :mod:`.bounds`; each job of a run has its module (:mod:`.setti
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Sequence
@@ -67,6 +68,7 @@ def tune(
     anti_windup: str | None = None,
     tracking_time: float | None = None,
     lateral_gain: float | None = None,
+    kanayama_base: Any = None,
     fis: Any = None,
     samples: int | None = None,
     sampling: str | None = None,
@@ -133,10 +135,14 @@ def tune(
         Default ``Robot(dt=<step of the first reference>)``.
     initial_pose, disturbance : optional
         For a single plain ``reference``, as for :func:`fpid_core.simulate`.
-    error_frame, feedforward, anti_windup, tracking_time, lateral_gain, fis, samples, sampling : optional
+    error_frame, feedforward, anti_windup, tracking_time, lateral_gain, kanayama_base, fis, samples, sampling : optional
         Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes all but the last three).
         Defaults: robot frame, the paper FLC, 101 linspace samples, and the recipe's feed-forward,
-        anti-windup and lateral coupling.
+        anti-windup, lateral coupling and Kanayama base. ``kanayama_base="tuned"`` tunes Kanayama's law first
+        (the same scenarios, recipe, robot and seed; ``result.settings["kanayama_base_tuning"]`` keeps its
+        cost and evaluations), then the controller as a correction on top of it; the correction is dropped
+        (all gains zero: the law alone) when the law alone has the lower cost. A Ctrl-C while the law is
+        tuned returns the law's own interrupted result.
     window, weights, smoothness, effort, divergence_cost, runaway_bound, lost_cost : optional
         Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
         + mse_theta`` on the paper window, +inf for a diverged rollout).
@@ -207,13 +213,27 @@ def tune(
     )
     flag("compare_baseline", compare_baseline)
     structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
-                 "lateral_gain": lateral_gain}
+                 "lateral_gain": lateral_gain, "kanayama_base": kanayama_base}
     if isinstance(controller, str) and controller != "kanayama":
         structure = {k: getattr(rec, k) if v is None else v for k, v in structure.items()}
+        if not structure["feedforward"] and kanayama_base is None:
+            structure["kanayama_base"] = None  # nothing fed forward, so no law to correct
+    seed = _checks.seed(seed)
+    base = None
+    if isinstance(controller, str) and controller != "kanayama" and structure["kanayama_base"] == "tuned":
+        if checkpoint is not None or resume is not None:
+            refuse_staged(rec, checkpoint, resume)  # a staged recipe's own refusal first
+            raise ValueError("kanayama_base = 'tuned' runs two searches and checkpoint/resume follow one: pass the "
+                             "base as 3 gains (kx, ky, ktheta), e.g. a tuned Kanayama result's x")
+        base = _tune(reference, "kanayama", seed=seed, recipe=rec, robot=robot, initial_pose=initial_pose,
+                    disturbance=disturbance, threads=threads, progress=progress, callback=callback,
+                    compare_baseline=False)
+        if base.message == "interrupted":
+            return base  # the best so far: the law alone, which the correction would have started from
+        structure["kanayama_base"] = tuple(float(v) for v in base.x)
     ctrl = controller_settings(
         controller, {"error_frame": error_frame, **structure, "fis": fis, "samples": samples, "sampling": sampling},
     )
-    seed = _checks.seed(seed)
     plain = not isinstance(reference, (Scenario, list, tuple))
     records = scenario_records(reference, initial_pose, disturbance)
     rob = robot_for(robot, reference_array(records[0]))
@@ -241,7 +261,29 @@ def tune(
         result = tune_staged(rec, records, rob, template, common, threads, show, callback, t_start, flc)
     if flc is not None:
         result = fis_tuning.with_tuned_fis(result, flc, template.fis)
+    if ctrl.get("kanayama_base") is not None and result.message != "interrupted":
+        result = _without_a_costlier_correction(result, base, threads)
     if compare_baseline and result.message != "interrupted":
         result = quality.checked(result, rec, threads, stacklevel=2)
     return result
 
+
+
+# tune() itself, for the Kanayama base: inside it the name is its `tune` parameter (what to tune).
+_tune = tune
+
+
+def _without_a_costlier_correction(result: TuneResult, base: TuneResult | None, threads: int | None) -> TuneResult:
+    # The structure contains its Kanayama base (every gain zero): never return a correction that costs more than
+    # the law alone. `base`: the law's own tuning when tune() ran it (None for a base given as gains).
+    zeros = np.zeros_like(result.x)
+    alone = float(result.cost(threads)(zeros[None])[0])
+    dropped = alone < result.fun
+    tuned = {} if base is None else {"fun": base.fun, "nfev": base.nfev}
+    settings = {**result.settings, "kanayama_base_tuning": {
+        **tuned, "alone": alone, "correction": "dropped" if dropped else "kept"}}
+    changes: dict[str, Any] = {"settings": settings, "nfev": result.nfev + (0 if base is None else base.nfev) + 1,
+                               "elapsed": result.elapsed + (0.0 if base is None else base.elapsed)}
+    if dropped:
+        changes.update(x=zeros, fun=alone, history=np.append(result.history, alone))
+    return dataclasses.replace(result, **changes)

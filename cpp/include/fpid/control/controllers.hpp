@@ -92,9 +92,19 @@ struct LoopOptions {
     // the lateral error in the robot frame (whatever the error frame of the position loops). A robot beside the
     // path then turns towards it; 1 / lateral_gain is the look-ahead distance [m]. 0 = off (the paper's).
     double lateral_gain = 0.0;  // [1/m], >= 0
+    // Kanayama base: the feed-forward term becomes Kanayama's law (class Kanayama below) with base_gains =
+    // (kx [1/s], ky [1/m^2], ktheta [1/m]) on the robot-frame errors, and the blocks add their correction on
+    // top of it, so with every block at zero the controller is Kanayama's. Needs feed-forward on. Off = the
+    // reference speeds (v_r, omega_r) are fed forward as they are.
+    bool kanayama_base = false;
+    std::array<double, 3> base_gains = {0.0, 0.0, 0.0};  // finite, >= 0
 };
 // Throws std::invalid_argument naming the field ("lateral_gain must be finite and >= 0, got -1").
 void validate(const LoopOptions& o);
+
+// Kanayama et al. (1990), robot-frame errors e = (e1, e2, e3):
+//   v = v_r cos(e3) + kx e1,  omega = omega_r + v_r (ky e2 + ktheta sin(e3)), mapped to wheels (L, R).
+WheelSpeeds kanayama_law(const ControlInput& in, const ControlContext& ctx, double kx, double ky, double ktheta);
 
 // The paper FLC (Table 1) compiled with inputs clamped to their range, 101 linspace samples: shared, immutable.
 std::shared_ptr<const fuzzy::Engine> paper_flc_engine();
@@ -247,9 +257,7 @@ private:
     detail::WheelGuard guard_;
 };
 
-// Kanayama et al. (1990), robot-frame errors:
-//   v = v_r cos(e3) + kx e1,  omega = omega_r + v_r (ky e2 + ktheta sin(e3)), mapped to wheels.
-// Gains [kx, ky, ktheta] in [1/s], [1/m^2], [1/m]. Stateless.
+// Kanayama's kinematic controller (kanayama_law). Gains [kx, ky, ktheta] in [1/s], [1/m^2], [1/m]. Stateless.
 class Kanayama final : public Controller {
 public:
     static constexpr std::size_t kGains = 3;
