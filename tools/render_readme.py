@@ -362,7 +362,7 @@ def render_holds_heldout(root: Path = ROOT) -> str | None:
 
     runs = {}
     for name, rel in (("fpid 0.2 (nominal-trained fuzzy PID + feed-forward)", "docs/archive/results-0.2.json"),
-                      ("now (coupled fuzzy PID, randomised-trained)", "docs/results.json")):
+                      ("now (fuzzy PID on a tuned Kanayama base, randomised-trained)", "docs/results.json")):
         path = root / rel
         if not path.is_file():
             return None

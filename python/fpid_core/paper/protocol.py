@@ -513,7 +513,8 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         ends: the upper end); ``within_2x_bound``: how many of those the median comes within twice that end of; ``lost``: ``{case: seeds lost}`` for the
         cases where any seed lost the path, None when not recorded; ``versus``: per baseline variant
         ``{not_worse, worse: [[case, cell, median / baseline's median], ...]}``, the primary controller's medians
-        next to the baseline's of the same training).
+        next to the baseline's of the same training; ``corrections_kept``: ``{path: seeds}`` that kept the fuzzy
+        correction on its Kanayama base, for the paths whose primary controller has one).
     """
     proto = results["protocol"]
     paper = results["paper"]
@@ -570,8 +571,22 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
                             counted["lost"][case] = n_lost
                     commands[rname][case][key] = {m: _median([r[m] for r in recs]) for m in _COMMAND_METRICS}
         counted["versus"] = _versus_baselines(proto, rname, cells[rname])
+        counted["corrections_kept"] = _corrections_kept(results, rname)
         headline[rname] = counted
     return {"cells": cells, "commands": commands, "headline": headline, "seeds": len(seeds)}
+
+
+def _corrections_kept(results: Mapping[str, Any], robot: str) -> dict[str, int]:
+    """Per path whose primary controller has a tuned Kanayama base: the seeds that kept the fuzzy correction
+    (gains not all zero); in the others the law alone cost less, and the controller is Kanayama's law."""
+    proto = results["protocol"]
+    key = {path: variant_key(proto["controllers"][path], proto["training"]["primary"]) for path in _exp.DEFAULT["paths"]}
+    out: dict[str, int] = {}
+    for path, k in key.items():
+        recs = [results["runs"][s][robot][path][k] for s in results["runs"]]
+        if recs and all("kanayama_base" in r for r in recs):
+            out[path] = sum(any(g != 0.0 for g in r["gains"]) for r in recs)
+    return out
 
 
 def judged_bound(results: Mapping[str, Any], robot: str, case: str, cell: str) -> float | None:

@@ -122,7 +122,17 @@ def headline_line(results: Mapping, robot: Mapping) -> str:
         text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot ({proved} "
                  f"above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
                  "the bound")
-    return text + "; " + lost_text(h.get("lost"), n) + "." + versus_text(h.get("versus"), h["cells"])
+    return (text + "; " + lost_text(h.get("lost"), n) + "." + kept_text(h.get("corrections_kept"), n)
+            + versus_text(h.get("versus"), h["cells"]))
+
+
+def kept_text(kept: Mapping | None, seeds: int) -> str:
+    """How often the fuzzy correction on a Kanayama base was kept, per path, in words."""
+    if not kept:
+        return ""
+    per = " and ".join(f"{n} of {seeds} seeds on the {path} path" for path, n in kept.items())
+    return (f" The fuzzy correction on the Kanayama law was kept in {per}; in the other seeds the law alone cost less "
+            "in training, and the controller is that law.")
 
 
 def versus_text(versus: Mapping | None, cells: int) -> str:
