@@ -33,7 +33,7 @@ from fpid_core.fuzzy import (
     read_fis,
     write_fis,
 )
-from fpid_core.fuzzy.fis import AGG_METHODS, AND_METHODS, IMP_METHODS, OR_METHODS, split_code
+from fpid_core.fuzzy.fis import AGG_METHODS, AND_METHODS, FUZZYLITE_DEFUZZ, IMP_METHODS, OR_METHODS, split_code
 
 DATA = Path(__file__).parent / "data"
 SAMPLES = ["paper_flc", "tipper", "sugeno", "all_mfs", "fuzzylite_style"]
@@ -806,7 +806,7 @@ def random_fis(draw):
         cons = [hedged(draw(st.integers(0 if no_not else -len(v.mfs), len(v.mfs)))) for v in outputs]
         weight = draw(st.one_of(st.just(1.0), st.floats(0.0, 1.0)))
         rules.append(Rule(tuple(ant), tuple(cons), weight, draw(st.sampled_from(("and", "or")))))
-    defuzz = ("wtaver", "wtsum") if sugeno else ("centroid", "bisector", "mom", "som", "lom")
+    defuzz = ("wtaver", "wtsum") if sugeno else ("centroid", "bisector", "mom", "som", "lom", *FUZZYLITE_DEFUZZ)
     # an unbounded OR fires Mamdani rules above 1: only min implication is then defined
     imp = "min" if or_method in UNBOUNDED_OR else draw(st.sampled_from(IMP_METHODS))
     try:

@@ -668,7 +668,7 @@ def random_fis(draw):
     if not sugeno:
         kw |= dict(imp_method=draw(st.sampled_from(["min", "prod"])), agg_method=draw(st.sampled_from(["max", "sum",
                                                                                                        "probor"])),
-                   defuzz=draw(st.sampled_from(["centroid", "bisector", "mom", "som", "lom"])))
+                   defuzz=draw(st.sampled_from(["centroid", "fl_bisector", "fl_mom", "fl_som", "fl_lom"])))
     else:
         kw["defuzz"] = draw(st.sampled_from(["wtaver", "wtsum"]))
     return FIS(draw(_name), "sugeno" if sugeno else "mamdani", inputs=inputs, outputs=outputs, rules=rules,

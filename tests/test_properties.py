@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 
 import fpid_core
 from fpid_core.fuzzy import FIS, FisParseError, MembershipFunction, Rule, Variable, dumps_fis, loads_fis
+from fpid_core.fuzzy.fis import FUZZYLITE_DEFUZZ
 from fpid_core.trajectories import Reference, from_samples, infinity
 
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -229,7 +230,7 @@ def test_non_finite_parameters_are_refused(kind: str, data: st.DataObject, bad: 
     assert e.value.line == line + 1
 
 
-@pytest.mark.parametrize("defuzz", ["centroid", "bisector", "mom", "som", "lom"])
+@pytest.mark.parametrize("defuzz", ["centroid", "bisector", "mom", "som", "lom", *FUZZYLITE_DEFUZZ])
 @pytest.mark.parametrize("sampling", ["linspace", "midpoint"])
 def test_extreme_output_ranges_stay_finite(defuzz: str, sampling: str) -> None:
     """Output ranges near the double limit, where hi - lo or the centroid moment overflows (they gave NaN),

@@ -30,10 +30,6 @@ const std::pair<const char*, SNorm> kSNorm[] = {
     {"nilpotent_maximum", SNorm::nilpotent_maximum},
     {"normalized_sum", SNorm::normalized_sum},
     {"unbounded_sum", SNorm::unbounded_sum}};
-const std::pair<const char*, Defuzz> kDefuzz[] = {{"centroid", Defuzz::centroid}, {"bisector", Defuzz::bisector},
-                                                   {"mom", Defuzz::mom},           {"som", Defuzz::som},
-                                                   {"lom", Defuzz::lom},           {"wtaver", Defuzz::wtaver},
-                                                   {"wtsum", Defuzz::wtsum}};
 const std::pair<const char*, Sampling> kSampling[] = {{"linspace", Sampling::linspace},
                                                        {"midpoint", Sampling::midpoint}};
 const std::pair<const char*, Connective> kConnective[] = {{"and", Connective::and_}, {"or", Connective::or_}};
@@ -119,7 +115,7 @@ void register_fuzzy(py::module_& m) {
     string_field(spec, "or_method", &FisSpec::or_method, kSNorm);
     string_field(spec, "imp_method", &FisSpec::imp_method, kTNorm);
     string_field(spec, "agg_method", &FisSpec::agg_method, kSNorm);
-    string_field(spec, "defuzz", &FisSpec::defuzz, kDefuzz);
+    string_field(spec, "defuzz", &FisSpec::defuzz, kDefuzzNames);
 
     py::class_<ParameterMap>(m, "ParameterMap")
         .def(py::init([](const std::vector<py::tuple>& links, std::size_t size, const FisSpec& spec, bool order_centres) {

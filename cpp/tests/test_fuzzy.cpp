@@ -424,6 +424,48 @@ TEST_CASE("mom, som, lom: som and lom choose by absolute value, as MATLAB's defu
     CHECK(std::fabs(Engine(one_rule(s, -1.0, 1.0, Defuzz::som)).evaluate1(&x)) <= 1e-15);
 }
 
+TEST_CASE("fuzzylite's fl_bisector, fl_mom, fl_som, fl_lom, by hand") {
+    EngineOptions o;
+    o.samples = 10;
+    o.sampling = Sampling::midpoint;  // z_k = (k + 1/2)/10 on [0, 1], as fuzzylite samples
+    const double x = 0.5;
+    // 1 on [0, 0.5], 0 after: a = 1 at z = .05 ... .45 and 0 at .55 ... .95. Left takes .05 (A_l = 1); right
+    // takes .95 ... .45 while A_l > A_r (A_r = 1 at .45); on the tie left takes .15, right .35, left .25: the last
+    // two are x_l = .25 (A_l = 3) and x_r = .35 (A_r = 2), so (3 * .35 + 2 * .25) / 5 = 0.31.
+    const MembershipFunction half{"H", MFType::trapmf, {-1.0, -0.5, 0.5, 0.5}};
+    CHECK(std::fabs(Engine(one_rule(half, 0.0, 1.0, Defuzz::fl_bisector), o).evaluate1(&x) - 0.31) <= 1e-15);
+    CHECK(std::fabs(Engine(one_rule(half, 0.0, 1.0, Defuzz::bisector), o).evaluate1(&x) - 0.25) <= 1e-15);
+    // Two plateaus at the same height on a negative range, [-0.9, -0.7] and [-0.4, -0.2], sampled every 0.1 on
+    // [-1, 0]: fuzzylite's smallest and largest are by value (-0.85, -0.25), MATLAB's by |value| the other way;
+    // fl_mom is the middle of the first plateau (-0.8), MATLAB's mom the mean of all four maxima (-0.55).
+    FisSpec two = one_rule({"A", MFType::trapmf, {-1.2, -0.9, -0.7, -0.65}}, -1.0, 0.0, Defuzz::fl_som);
+    two.outputs[0].mfs.push_back({"B", MFType::trapmf, {-0.45, -0.4, -0.2, 0.1}});
+    two.rules.push_back({{1}, {2}, 1.0, Connective::and_});
+    const std::pair<Defuzz, double> expected[] = {{Defuzz::fl_som, -0.85}, {Defuzz::fl_lom, -0.25},
+                                                  {Defuzz::fl_mom, -0.8},  {Defuzz::som, -0.25},
+                                                  {Defuzz::lom, -0.85},    {Defuzz::mom, -0.55}};
+    for (const auto& [d, want] : expected) {
+        two.defuzz = d;
+        CHECK(std::fabs(Engine(two, o).evaluate1(&x) - want) <= 1e-15);
+    }
+    // Rules fire but the set is 0 at every sample (its term lies outside the range): fuzzylite's loops give
+    // NaN (0/0), the middle of the first and last samples, the first, the last; MATLAB's methods the no-fire value.
+    FisSpec out = one_rule({"T", MFType::trimf, {2.0, 3.0, 4.0}}, 0.0, 1.0, Defuzz::fl_bisector);
+    CHECK(std::isnan(Engine(out, o).evaluate1(&x)));
+    const std::pair<Defuzz, double> empty[] = {{Defuzz::fl_mom, 0.5}, {Defuzz::fl_som, 0.05}, {Defuzz::fl_lom, 0.95},
+                                               {Defuzz::mom, 0.5},    {Defuzz::som, 0.5},     {Defuzz::bisector, 0.5}};
+    for (const auto& [d, want] : empty) {
+        out.defuzz = d;
+        CHECK(std::fabs(Engine(out, o).evaluate1(&x) - want) <= 1e-15);
+    }
+    out.defuzz = Defuzz::fl_som;
+    o.no_fire_value = -3.0;
+    CHECK(std::fabs(Engine(out, o).evaluate1(&x) - 0.05) <= 1e-15);  // rules fired: not the no-fire value
+    out.inputs[0].mfs[0] = {"A", MFType::trimf, {0.0, 0.1, 0.2}};    // now none fires at x = 0.5
+    CHECK(Engine(out, o).evaluate1(&x) == -3.0);
+    CHECK(std::string(to_string(Defuzz::fl_mom)) == "fl_mom");
+}
+
 TEST_CASE("no rule fired: the middle of the range, or no_fire_value") {
     FisSpec s = one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 4.0, Defuzz::centroid);
     s.inputs[0].mfs[0] = {"A", MFType::trimf, {0.0, 0.1, 0.2}};

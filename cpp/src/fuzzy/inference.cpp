@@ -13,7 +13,49 @@ namespace fpid::fuzzy {
 using fpid::detail::fail;
 using detail::kernels;
 
-double Engine::defuzzify(std::size_t o, const double* a) const {
+namespace {
+// fuzzylite 6's integral defuzzifiers (spec.hpp) on the samples z[0 .. n) of [lo, hi], with exact comparisons
+// (fuzzylite's macheps 0): each loop runs as fuzzylite's does, so an all-zero set gives fuzzylite's answer.
+double fuzzylite_defuzz(Defuzz d, const double* a, const double* z, std::size_t n, double lo, double hi) {
+    if (d == Defuzz::fl_bisector) {
+        std::size_t left = 0, right = 0;
+        double area_left = 0.0, area_right = 0.0, x_left = lo, x_right = hi;
+        for (std::size_t taken = 0; taken < n; ++taken) {
+            if (area_left <= area_right) {
+                x_left = z[left];
+                area_left += a[left++];
+            } else {
+                x_right = z[n - 1 - right];
+                area_right += a[n - 1 - right++];
+            }
+        }
+        const double area = area_left + area_right, mix = (area_left * x_right + area_right * x_left) / area;
+        // The products overflowed (ranges near 1e308): the same mix with the weights divided first.
+        return std::isfinite(mix) || !(area > 0.0) ? mix : x_right * (area_left / area) + x_left * (area_right / area);
+    }
+    // a[k] >= 0, so the first sample always beats the starting height -1.
+    double top = -1.0, first = lo, last = hi;
+    bool on_first_run = false;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double y = a[k];
+        if (y > top) {
+            top = y;
+            first = last = z[k];
+            on_first_run = true;
+        } else if (y == top) {
+            if (d == Defuzz::fl_lom || on_first_run) last = z[k];
+        } else {
+            on_first_run = false;
+        }
+    }
+    if (d == Defuzz::fl_som) return first;
+    if (d == Defuzz::fl_lom) return last;
+    const double middle = 0.5 * (last + first);
+    return std::isfinite(middle) ? middle : 0.5 * last + 0.5 * first;  // last + first overflows near 1e308
+}
+}  // namespace
+
+double Engine::defuzzify(std::size_t o, const double* a, bool fired) const {
     const double* z = grid_[o].data();
     const std::size_t ns = samples_;
     if (spec_.defuzz == Defuzz::centroid) {
@@ -26,6 +68,10 @@ double Engine::defuzzify(std::size_t o, const double* a) const {
         moment = 0.0;
         for (std::size_t k = 0; k < ns; ++k) moment += std::ldexp(z[k], -64) * a[k];
         return std::ldexp(moment / total, 64);
+    }
+    if (spec_.defuzz >= Defuzz::fl_bisector) {
+        const Variable& v = spec_.outputs[o];
+        return fired ? fuzzylite_defuzz(spec_.defuzz, a, z, ns, v.lo, v.hi) : no_fire(o);
     }
     double total = 0.0;
     for (std::size_t k = 0; k < ns; ++k) total += a[k];
@@ -244,6 +290,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     ws.agg.resize(stride_);
     double* a = ws.agg.data();
     for (std::size_t o = 0; o < n_out; ++o) {
+        bool fired = false;  // some rule concluding o fired: the fuzzylite methods tell this from a zero set
         if (clip_terms_) {
             // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
             // so each consequent term is clipped once, at the strongest rule that concludes it.
@@ -260,6 +307,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
                     ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
                 }
             }
+            fired = n_active > 0;
             double total, moment;
             (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
                 a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[o].data(), total, moment);
@@ -279,11 +327,12 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             for (const auto& [r, t] : output_rules_[o]) {
                 const double lv = w[r];
                 if (!(lv > 0.0)) continue;
+                fired = true;
                 const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;
                 for (std::size_t k = 0; k < ns; ++k) a[k] = agg_fn_(a[k], imp_fn_(lv, tab[k]));
             }
         }
-        y[o] = defuzzify(o, a);
+        y[o] = defuzzify(o, a, fired);
         if (trace) {
             trace->aggregated.emplace_back(a, a + ns);
             trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));

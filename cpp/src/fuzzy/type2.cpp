@@ -147,8 +147,7 @@ void validate(const Type2Spec& spec) {
     const bool sugeno = s.type == FisType::sugeno;
     if (!sugeno && s.defuzz != Defuzz::centroid)
         fail(std::string("defuzz: a type-2 Mamdani system takes centroid (its type reduction), got ") +
-             (s.defuzz == Defuzz::bisector ? "bisector" : s.defuzz == Defuzz::mom ? "mom"
-                                                      : s.defuzz == Defuzz::som ? "som" : "lom"));
+             to_string(s.defuzz));
     if (!type_reduction_from_string(to_string(spec.type_reduction)))
         fail("type_reduction: unknown method " + std::to_string(static_cast<int>(spec.type_reduction)));
     validate_table(spec.input_lower, s.inputs, "input");

@@ -140,6 +140,12 @@ void check_linear_bound(const FisSpec& spec, const double* p, LazyText at) {
              std::to_string(spec.rules.size()) + " rules can add up in double precision (coefficients too large)");
 }
 
+const char* to_string(Defuzz d) {
+    for (const auto& [name, value] : kDefuzzNames)
+        if (value == d) return name;
+    return "?";
+}
+
 void validate(const FisSpec& spec) {
     const bool sugeno = spec.type == FisType::sugeno;
     if (spec.inputs.empty()) fail("inputs: a FIS needs at least one input");
@@ -147,7 +153,8 @@ void validate(const FisSpec& spec) {
     const bool sugeno_defuzz = spec.defuzz == Defuzz::wtaver || spec.defuzz == Defuzz::wtsum;
     if (sugeno != sugeno_defuzz)
         fail(sugeno ? "defuzz: a Sugeno FIS takes wtaver or wtsum"
-                    : "defuzz: a Mamdani FIS takes centroid, bisector, mom, som or lom");
+                    : "defuzz: a Mamdani FIS takes centroid, bisector, mom, som, lom, fl_bisector, fl_mom, "
+                      "fl_som or fl_lom");
     const std::size_t n_in = spec.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const auto& v = spec.inputs[i];

@@ -1,9 +1,17 @@
-"""`fpid convert IN OUT [--from F] [--to F]`: a fuzzy system from one file format to another (.fis, .fll, .fcl)."""
+"""`fpid convert IN OUT [--from F] [--to F] [--defuzz M]`: a fuzzy system from one file format to another (.fis,
+.fll, .fcl).
+
+MATLAB's bisector / mom / som / lom and fuzzylite's (fl_bisector, ...) compute different values, and no format
+holds the other tool's: FLL and FCL cannot say MATLAB's, and a .fis for MATLAB cannot hold fuzzylite's. Such a
+conversion is refused, naming the method, unless ``--defuzz`` names the method to write; the change is stated on
+stderr.
+"""
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -19,16 +27,24 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--from", dest="from_format", choices=_FORMATS, help="the input's format (default: its extension)")
     p.add_argument("--to", dest="to_format", choices=_FORMATS, help="the output's format (default: its extension)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
+    p.add_argument("--defuzz", metavar="METHOD",
+                   help="write the system with this defuzzification method (e.g. mom for fuzzylite's fl_mom, whose "
+                        "values differ; said on stderr); needed where the output format cannot hold the input's")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from .._io import output_target
-    from ..fuzzy.formats import format_of, read_system, write_system
+    from ..fuzzy.formats import defuzz_change, format_of, matlab_refusal, read_system, with_defuzz, write_system
 
     src, dst = Path(args.input), output_target(args.output, "the output")  # --force replaces regular files only
     to = format_of(dst, args.to_format)  # refuses an unknown format before anything is read
     fis = read_system(src, args.from_format)
+    if args.defuzz is not None and args.defuzz != fis.defuzz:
+        old, fis = fis.defuzz, with_defuzz(fis, args.defuzz)
+        print(f"fpid convert: {defuzz_change(old, fis.defuzz)}", file=sys.stderr)
+    if to == "fis" and (reason := matlab_refusal(fis)) is not None:
+        raise CommandError(f"{src}: {reason}")
     if os.path.lexists(dst) and not args.force:
         raise CommandError(f"{dst} already exists; pass --force to overwrite")
     write_system(fis, dst, to)

@@ -6,7 +6,7 @@ from .fis import FIS, MembershipFunction, Rule, Trace, Variable
 from .fcl import FclParseError, dumps_fcl, loads_fcl, read_fcl, write_fcl
 from .fis_io import FisParseError, dumps_fis, loads_fis, read_fis, write_fis
 from .fll import FllParseError, dumps_fll, loads_fll, read_fll, write_fll
-from .formats import read_system, write_system
+from .formats import read_system, with_defuzz, write_system
 from .presets import paper_flc
 from .tunable import Tunable, TunableParameter, tunable
 from .type2 import LowerMF, Type2FIS, Type2Trace
@@ -37,6 +37,7 @@ __all__ = [
     "read_fll",
     "read_system",
     "tunable",
+    "with_defuzz",
     "write_fcl",
     "write_fis",
     "write_fll",

@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 
 from .. import _limits
 from .._io import read_regular
-from .fis import FIS, MembershipFunction, Rule, Variable, encode, split_code
+from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, MembershipFunction, Rule, Variable, encode, split_code
 from .fis_io import FisParseError, _lines, _parse_number
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*", re.ASCII)
@@ -388,3 +388,15 @@ def validated(fis: FIS, variable_lines: dict[str, list[tuple[int, list[int]]]], 
             line = header if m.group(3) is None else terms[int(m.group(3))]
         raise error(msg, line) from None
     return fis
+
+
+def defuzz_keyword(fis: FIS, keywords: dict[str, str], language: str) -> str:
+    """The FLL class / FCL keyword of ``fis.defuzz``; a MATLAB bisector, mom, som or lom is refused (the file
+    would read back as fuzzylite's method of that name, which computes another value)."""
+    d = fis.defuzz
+    if d in keywords:
+        return keywords[d]
+    other = DEFUZZ_COUNTERPART[d]
+    raise ValueError(f"defuzz {d!r} ({DEFUZZ_MEANINGS[d]}) cannot be written to {language}: {language}'s "
+                     f"{keywords[other]} is fpid's {other!r} ({DEFUZZ_MEANINGS[other]}); convert explicitly: fpid convert --defuzz {other}, or "
+                     f"fpid_core.fuzzy.with_defuzz(fis, {other!r})")

@@ -22,7 +22,10 @@ no way to clip inputs; FLL has, ``lock-range``): the reader takes it as an argum
 
 Meaning, as in FLL (:mod:`fpid_core.fuzzy.fll`): ``DEFAULT := nan`` and a missing DEFAULT read as fpid's
 no-fire value (the middle of the range), ``NC`` (keep the previous value) is refused; fuzzylite's COG samples
-100 cell midpoints (``evaluate(X, samples=100, sampling="midpoint")``).
+100 cell midpoints (``evaluate(X, samples=100, sampling="midpoint")``). ``COA``, ``MM``, ``LM`` and ``RM`` are
+fuzzylite's Bisector, MeanOfMaximum, SmallestOfMaximum and LargestOfMaximum (left- and right-most maximum, as
+the standard names them): fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``; the writer refuses
+MATLAB's ``bisector``, ``mom``, ``som``, ``lom``, which FCL cannot say (docs/fuzzy.md, "Defuzzification").
 """
 
 from __future__ import annotations
@@ -72,7 +75,7 @@ OPERATORS = {
 _OPERATOR_KEYWORD = {v: k for k, v in reversed(OPERATORS.items())} | {"unbounded_sum": "UnboundedSum"}
 _OPERATOR_UPPER = {k.upper(): v for k, v in OPERATORS.items()}
 _TNORMS = ("MIN", "PROD", "BDIF", "DPROD", "EPROD", "HPROD", "NMIN")
-METHODS = {"COG": "centroid", "COA": "bisector", "LM": "som", "RM": "lom", "MM": "mom", "COGS": "wtaver",
+METHODS = {"COG": "centroid", "COA": "fl_bisector", "LM": "fl_som", "RM": "fl_lom", "MM": "fl_mom", "COGS": "wtaver",
            "COGSS": "wtsum"}
 _METHOD_KEYWORD = {v: k for k, v in METHODS.items()}
 # jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES).
@@ -467,6 +470,7 @@ def dumps_fcl(fis: FIS) -> str:
     fis.validate()
     if not re.fullmatch(r"[^\s;#]*", fis.name) or "(*" in fis.name or "//" in fis.name:
         raise ValueError(f"FIS name {fis.name!r} cannot be written to FCL: it holds a space, ';', '#' or a comment")
+    method = ex.defuzz_keyword(fis, _METHOD_KEYWORD, "FCL")
     out = [f"FUNCTION_BLOCK {fis.name}".rstrip(), ""]
     for kind, vars_ in (("VAR_INPUT", fis.inputs), ("VAR_OUTPUT", fis.outputs)):
         out.append(kind)
@@ -484,7 +488,7 @@ def dumps_fcl(fis: FIS) -> str:
     for v, default in zip(fis.outputs, ex.defaults(fis)):
         out.append(f"DEFUZZIFY {v.name}")
         terms(v)
-        out.append(f"    METHOD : {_METHOD_KEYWORD[fis.defuzz]};")
+        out.append(f"    METHOD : {method};")
         out.append(f"    ACCU : {_OPERATOR_KEYWORD[fis.agg_method]};")
         out += [f"    DEFAULT := {ex.fmt(default)};", "END_DEFUZZIFY", ""]
     out += ["RULEBLOCK rules", f"    AND : {_OPERATOR_KEYWORD[fis.and_method]};",

@@ -64,7 +64,26 @@ OR_METHODS = AGG_METHODS = S_NORMS
 # Other writers' names for the same operators (GNU Octave's toolkit, fuzzylite's class names once snake_cased).
 _T_ALIASES = {"algebraic_product": "prod", "minimum": "min"}
 _S_ALIASES = {"algebraic_sum": "probor", "maximum": "max"}
-DEFUZZ_METHODS = ("centroid", "bisector", "mom", "som", "lom", "wtaver", "wtsum")
+# The defuzzification methods (the engine's list is spec.hpp's kDefuzzNames) and what each computes on the output's
+# samples. MATLAB's (as its defuzz) and fuzzylite 6's (what a system read from FLL or FCL takes) differ for
+# the bisector and the maxima: docs/fuzzy.md, "Defuzzification".
+DEFUZZ_MEANINGS = {
+    "centroid": "the centroid",
+    "bisector": "MATLAB's bisector, the first sample where the running area reaches half",
+    "mom": "MATLAB's mean of maximum, the mean of all samples at the maximum",
+    "som": "MATLAB's smallest of maximum, the sample of smallest |x| at the maximum",
+    "lom": "MATLAB's largest of maximum, the sample of largest |x| at the maximum",
+    "wtaver": "the weighted average of the rule outputs",
+    "wtsum": "the weighted sum of the rule outputs",
+    "fl_bisector": "fuzzylite's Bisector, the balance of the areas taken from both ends",
+    "fl_mom": "fuzzylite's MeanOfMaximum, the middle of the first run of samples at the maximum",
+    "fl_som": "fuzzylite's SmallestOfMaximum, the smallest x at the maximum",
+    "fl_lom": "fuzzylite's LargestOfMaximum, the largest x at the maximum",
+}
+DEFUZZ_METHODS = tuple(DEFUZZ_MEANINGS)
+FUZZYLITE_DEFUZZ = tuple(m for m in DEFUZZ_METHODS if m.startswith("fl_"))
+# Each fuzzylite method and the MATLAB method of the same name, both ways.
+DEFUZZ_COUNTERPART = {m: m[3:] for m in FUZZYLITE_DEFUZZ} | {m[3:]: m for m in FUZZYLITE_DEFUZZ}
 SAMPLINGS = ("linspace", "midpoint")
 CONNECTIVES = ("and", "or")
 
@@ -383,8 +402,9 @@ class FIS:
     agg_method : str, optional
         Aggregation (Mamdani only): an S-norm, as ``or_method``.
     defuzz : str, optional
-        centroid, bisector, mom, som, lom (Mamdani) or wtaver, wtsum (Sugeno). Default: centroid for
-        Mamdani, wtaver for Sugeno.
+        centroid, bisector, mom, som, lom (MATLAB's), fl_bisector, fl_mom, fl_som, fl_lom (fuzzylite 6's, as a
+        system read from FLL or FCL has them; docs/fuzzy.md) for Mamdani, or wtaver, wtsum (Sugeno). Default:
+        centroid for Mamdani, wtaver for Sugeno.
     inputs, outputs : sequence of Variable, optional
     rules : sequence of Rule, optional
     clamp_inputs : bool, optional

@@ -23,6 +23,10 @@ What changes meaning, documented rather than refused:
   ``evaluate(X, samples=R, sampling="midpoint")``; the writer writes ``samples`` (default 100, fuzzylite's);
 - fuzzylite compares with a tolerance (``fuzzylite::macheps``, 1e-6): within it of a set's breakpoint the
   two engines can differ by up to that tolerance over the set's slope width;
+- ``Bisector``, ``MeanOfMaximum``, ``SmallestOfMaximum`` and ``LargestOfMaximum`` read as fpid's
+  ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``: fuzzylite 6's definitions, which are not MATLAB's
+  ``bisector``, ``mom``, ``som``, ``lom`` (docs/fuzzy.md, "Defuzzification"); the writer refuses the MATLAB
+  ones, which FLL cannot say;
 - a Sugeno system's implication and aggregation, which fuzzylite's weighted defuzzifiers ignore (as fpid's),
   are written and read so that a round trip keeps them;
 - ``Discrete`` and ``Ramp`` read as fpid's ``pwlmf`` (a Discrete that is exactly a triangle or trapezoid as
@@ -75,10 +79,10 @@ _OPERATOR_CLASS = {v: k for k, v in OPERATORS.items()} | {"unbounded_sum": "Unbo
 _TNORMS = tuple(OPERATORS)[:7]
 DEFUZZIFIERS = {
     "Centroid": "centroid",
-    "Bisector": "bisector",
-    "MeanOfMaximum": "mom",
-    "SmallestOfMaximum": "som",
-    "LargestOfMaximum": "lom",
+    "Bisector": "fl_bisector",
+    "MeanOfMaximum": "fl_mom",
+    "SmallestOfMaximum": "fl_som",
+    "LargestOfMaximum": "fl_lom",
     "WeightedAverage": "wtaver",
     "WeightedSum": "wtsum",
 }
@@ -381,6 +385,7 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
     fis.validate()
     if "\n" in fis.name or "#" in fis.name:
         raise ValueError(f"FIS name {fis.name!r} cannot be written to FLL: it holds a line break or '#'")
+    ex.defuzz_keyword(fis, _DEFUZZIFIER_CLASS, "FLL")  # before anything is written
     out = [f"Engine: {fis.name}".rstrip()]
 
     def variable(kind: str, v: Variable) -> None:
@@ -401,7 +406,7 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
     for v, default in zip(fis.outputs, ex.defaults(fis)):
         variable("OutputVariable", v)
         out.append(f"  aggregation: {_OPERATOR_CLASS[fis.agg_method]}")
-        cls = _DEFUZZIFIER_CLASS[fis.defuzz]
+        cls = ex.defuzz_keyword(fis, _DEFUZZIFIER_CLASS, "FLL")
         out.append(f"  defuzzifier: {cls} {'TakagiSugeno' if sugeno else samples}")
         out += [f"  default: {ex.fmt(default)}", "  lock-previous: false"]
         terms(v)

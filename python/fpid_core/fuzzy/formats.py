@@ -9,11 +9,11 @@ from pathlib import Path
 from typing import Any
 
 from .fcl import read_fcl, write_fcl
-from .fis import FIS
+from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS
 from .fis_io import read_fis, write_fis
 from .fll import read_fll, write_fll
 
-__all__ = ["FORMATS", "format_of", "read_system", "write_system"]
+__all__ = ["FORMATS", "format_of", "read_system", "with_defuzz", "write_system"]
 
 FORMATS = ("fis", "fll", "fcl")
 _READERS: dict[str, Callable[[Any], FIS]] = {"fis": read_fis, "fll": read_fll, "fcl": read_fcl}
@@ -57,3 +57,35 @@ def write_system(fis: FIS, path: str | os.PathLike, format: str | None = None) -
     :func:`fpid_core.fuzzy.fll.dumps_fll`).
     """
     return _WRITERS[format_of(path, format)](fis, path)
+
+
+def with_defuzz(fis: FIS, defuzz: str) -> FIS:
+    """``fis`` with another defuzzification method, all else the same: the explicit step between MATLAB's
+    ``bisector`` / ``mom`` / ``som`` / ``lom`` and fuzzylite's ``fl_bisector`` / ``fl_mom`` / ``fl_som`` /
+    ``fl_lom`` (their values differ; docs/fuzzy.md, "Defuzzification").
+
+    Raises
+    ------
+    ValueError
+        If ``defuzz`` is not a method for the system's type.
+    """
+    if not isinstance(fis, FIS):
+        raise TypeError(f"fis must be a FIS, got {type(fis).__name__}")
+    return FIS(fis.name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
+               agg_method=fis.agg_method, defuzz=defuzz, inputs=fis.inputs, outputs=fis.outputs, rules=fis.rules,
+               clamp_inputs=fis.clamp_inputs, no_fire_value=fis.no_fire_value)
+
+
+def defuzz_change(old: str, new: str) -> str:
+    """One line saying what replacing the method ``old`` by ``new`` changes (for ``fpid convert --defuzz``)."""
+    return f"defuzz {old} -> {new} ({DEFUZZ_MEANINGS[old]} -> {DEFUZZ_MEANINGS[new]}): the outputs can change"
+
+
+def matlab_refusal(fis: FIS) -> str | None:
+    """Why a ``.fis`` for MATLAB cannot hold ``fis`` (a fuzzylite method, which MATLAB's defuzz lacks), or None."""
+    d = fis.defuzz
+    if d not in DEFUZZ_COUNTERPART or not d.startswith("fl_"):
+        return None
+    return (f"defuzz {d!r} ({DEFUZZ_MEANINGS[d]}) has no MATLAB equivalent: MATLAB's nearest is "
+            f"{DEFUZZ_COUNTERPART[d]!r} ({DEFUZZ_MEANINGS[DEFUZZ_COUNTERPART[d]]}); pass --defuzz "
+            f"{DEFUZZ_COUNTERPART[d]} to convert to it")

@@ -99,7 +99,8 @@ private:
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     template <bool AndMin>
     void run_grid(const double* x, double* y, Workspace& ws) const;
-    double defuzzify(std::size_t output, const double* agg) const;
+    // fired: some rule concluding the output fired (the fuzzylite methods need it where agg is 0 everywhere).
+    double defuzzify(std::size_t output, const double* agg, bool fired = true) const;
     // Rows k < n at X + k * x_stride -> Y + k * y_stride, over threads.
     void evaluate_rows(const double* X, std::size_t x_stride, std::size_t n, double* Y, std::size_t y_stride,
                        int threads) const;

@@ -82,7 +82,30 @@ using AggMethod = SNorm;
 
 double tnorm(TNorm op, double a, double b);
 double snorm(SNorm op, double a, double b);
-enum class Defuzz { centroid, bisector, mom, som, lom, wtaver, wtsum };
+// Defuzzification. Mamdani, on the output's samples z_k with the aggregated set a_k (k = 0 .. N-1):
+//   centroid     sum a_k z_k / sum a_k
+//   bisector     the first z_k where the running sum of a reaches half its total          (MATLAB's defuzz)
+//   mom          the mean of all z_k where a_k is largest                                 (MATLAB's defuzz)
+//   som, lom     the z_k of smallest, largest |z_k| where a_k is largest                  (MATLAB's defuzz)
+//   fl_bisector  fuzzylite 6's Bisector: samples are added from both ends, each time to the side whose area is
+//                not larger (left on a tie), until all are taken; the result interpolates the last two samples
+//                taken, x_l and x_r, as (A_l x_r + A_r x_l) / (A_l + A_r)
+//   fl_mom       fuzzylite 6's MeanOfMaximum: the middle of the first run of samples at the largest a_k
+//   fl_som       fuzzylite 6's SmallestOfMaximum: the smallest z_k (first sample) where a_k is largest
+//   fl_lom       fuzzylite 6's LargestOfMaximum: the largest z_k (last sample) where a_k is largest
+// When no rule fires every method gives the no-fire value. When rules fire but a_k = 0 at every sample, the
+// MATLAB methods give the no-fire value too, the fuzzylite ones what fuzzylite computes: fl_bisector NaN (0/0),
+// fl_mom the middle of the first and last sample, fl_som the first sample, fl_lom the last.
+// Sugeno: wtaver (weighted average of the rule outputs), wtsum (weighted sum).
+// The fuzzylite methods come last: inference tells them apart by d >= fl_bisector.
+enum class Defuzz { centroid, bisector, mom, som, lom, wtaver, wtsum, fl_bisector, fl_mom, fl_som, fl_lom };
+// The names of the methods, as FisSpec.defuzz reads and writes them in Python and in files.
+inline constexpr std::pair<const char*, Defuzz> kDefuzzNames[] = {
+    {"centroid", Defuzz::centroid}, {"bisector", Defuzz::bisector},       {"mom", Defuzz::mom},
+    {"som", Defuzz::som},           {"lom", Defuzz::lom},                 {"wtaver", Defuzz::wtaver},
+    {"wtsum", Defuzz::wtsum},       {"fl_bisector", Defuzz::fl_bisector}, {"fl_mom", Defuzz::fl_mom},
+    {"fl_som", Defuzz::fl_som},     {"fl_lom", Defuzz::fl_lom}};
+const char* to_string(Defuzz d);
 
 struct FisSpec {
     std::string name = "fis";
