@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import _core
 from ..fuzzy import FIS
-from ..fuzzy.fis import SAMPLINGS
+from ..fuzzy.fis import FUZZYLITE_DEFUZZ, SAMPLINGS
 from ..fuzzy.type2 import refuse_type2
 from .._checks import choice, integer
 from . import _c
@@ -161,6 +161,9 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
                          ",\n    ".join("{" + real.array(g) + "}" for g in k.grid), k.n_out))
         src.append(_decl(R, f"{P}_term", f"[{len(k.terms)}][{ns}]",
                          ",\n    ".join("{" + real.array(t) + "}" for t in k.table), len(k.terms)))
+        if fis.defuzz in FUZZYLITE_DEFUZZ:
+            src.append(_decl(R, f"{P}_range", f"[{k.n_out}][2]",
+                             ",\n    ".join("{" + real.array(v.range) + "}" for v in fis.outputs), k.n_out))
     if fis.type == "mamdani" and fis.agg_method == "max":
         src.append(_decl("int", f"{P}_term_rule_begin", f"[{len(k.terms) + 1}]",
                          _c.int_array(np.cumsum([0] + [len(r) for r in k.term_rules])), len(k.terms) + 1))
@@ -198,7 +201,8 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
     decl = [f"{R} x[{k.n_in}], mu[{k.n_mu}], w[{max(n_rules, 1)}];", "int r, q, o, no_fire = 0;"]
     if fis.type == "mamdani":
         decl.insert(1, f"{R} a[{settings.samples}];")
-        decl[-1] = f"int r, q, o, {'t, ' if fis.agg_method == 'max' else ''}s, no_fire = 0;"
+        decl[-1] = (f"int r, q, o, {'t, ' if fis.agg_method == 'max' else ''}s, no_fire = 0"
+                    + (", fired;" if fis.defuzz in FUZZYLITE_DEFUZZ else ";"))
     for i, v in enumerate(fis.inputs):
         if fis.clamp_inputs:
             lo, hi = real.lit(v.range[0]), real.lit(v.range[1])
@@ -255,6 +259,9 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
     else:
         ns = settings.samples
         imp = "(tab[s] < lv ? tab[s] : lv)" if fis.imp_method == "min" else "tab[s] * lv"
+        # fuzzylite's methods tell a rule firing onto an all-zero set from no rule firing
+        mark = "\n        fired = 1;" if fis.defuzz in FUZZYLITE_DEFUZZ else ""
+        reset = "\n    fired = 0;" if mark else ""
         if fis.agg_method == "max":
             agg = f"""    for (t = {P}_out_term_begin[o]; t < {P}_out_term_begin[o + 1]; ++t) {{
         /* max aggregation with a monotone implication: each set is cut once, at its strongest rule */
@@ -262,7 +269,7 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
         {R} lv = {zero};
         for (q = {P}_term_rule_begin[t]; q < {P}_term_rule_begin[t + 1]; ++q)
             lv = lv < w[{P}_term_rule[q]] ? w[{P}_term_rule[q]] : lv;
-        if (!(lv > {zero})) continue;
+        if (!(lv > {zero})) continue;{mark}
         for (s = 0; s < {ns}; ++s) {{
             const {R} v = {imp};
             a[s] = a[s] < v ? v : a[s];
@@ -273,7 +280,7 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
             agg = f"""    for (q = {P}_out_pair_begin[o]; q < {P}_out_pair_begin[o + 1]; ++q) {{
         const {R} lv = w[{P}_pair_rule[q]];
         const {R} *tab = {P}_term[{P}_pair_term[q]];
-        if (!(lv > {zero})) continue;
+        if (!(lv > {zero})) continue;{mark}
         for (s = 0; s < {ns}; ++s) {{
             const {R} v = {imp};
             a[s] = {acc};
@@ -281,7 +288,7 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
     }}"""
         body.append(f"""for (o = 0; o < {k.n_out}; ++o) {{
     const {R} *z = {P}_grid[o];
-    for (s = 0; s < {ns}; ++s) a[s] = {zero};
+    for (s = 0; s < {ns}; ++s) a[s] = {zero};{reset}
 {agg}
 {_defuzz(fis.defuzz, R, L, F, ns, P, zero, half)}
 }}""")
@@ -295,6 +302,8 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
 
 def _defuzz(method: str, R: str, L: str, F: str, ns: int, P: str, zero: str, half: str) -> str:
     nofire = f"out[o] = {P}_no_fire[o];\n            ++no_fire;"
+    if method in FUZZYLITE_DEFUZZ:
+        return _defuzz_fuzzylite(method, R, F, ns, P, zero, half)
     if method == "centroid":
         return f"""    {{
         /* the engine's eight interleaved sums, reduced in its fixed order */
@@ -360,6 +369,60 @@ def _defuzz(method: str, R: str, L: str, F: str, ns: int, P: str, zero: str, hal
                 sum += z[s];
                 ++count;
             }}
+            {pick}
+        }}
+    }}"""
+
+
+def _defuzz_fuzzylite(method: str, R: str, F: str, ns: int, P: str, zero: str, half: str) -> str:
+    """fuzzylite 6's loops, as the engine runs them (cpp/src/fuzzy/inference.cpp, fuzzylite_defuzz)."""
+    if method == "fl_bisector":
+        pick = f"""int left = 0, right = 0;
+            {R} area_left = {zero}, area_right = {zero}, x_left = {P}_range[o][0], x_right = {P}_range[o][1], area, mix;
+            for (s = 0; s < {ns}; ++s) {{
+                if (area_left <= area_right) {{
+                    x_left = z[left];
+                    area_left += a[left++];
+                }} else {{
+                    x_right = z[{ns - 1} - right];
+                    area_right += a[{ns - 1} - right++];
+                }}
+            }}
+            area = area_left + area_right;
+            mix = (area_left * x_right + area_right * x_left) / area;
+            /* the products overflowed (ranges near the largest number): the weights divided first */
+            out[o] = isfinite(mix) || !(area > {zero}) ? mix : x_right * (area_left / area) + x_left * (area_right / area);"""
+    elif method == "fl_mom":
+        pick = f"""{R} top = -1, first = {P}_range[o][0], last = {P}_range[o][1];
+            int first_run = 0;
+            for (s = 0; s < {ns}; ++s) {{
+                if (a[s] > top) {{
+                    top = a[s];
+                    first = last = z[s];
+                    first_run = 1;
+                }} else if (a[s] == top) {{
+                    if (first_run) last = z[s];
+                }} else {{
+                    first_run = 0;
+                }}
+            }}
+            out[o] = {half} * (last + first);
+            if (!isfinite(out[o])) out[o] = {half} * last + {half} * first; /* last + first overflowed */"""
+    else:  # the first sample above all before it (som), the last at least as high as all before it (lom)
+        som = method == "fl_som"
+        pick = f"""{R} top = -1, x = {P}_range[o][{0 if som else 1}];
+            for (s = 0; s < {ns}; ++s) {{
+                if (a[s] {'>' if som else '>='} top) {{
+                    top = a[s];
+                    x = z[s];
+                }}
+            }}
+            out[o] = x;"""
+    return f"""    if (!fired) {{
+        out[o] = {P}_no_fire[o];
+        ++no_fire;
+    }} else {{
+        {{
             {pick}
         }}
     }}"""
