@@ -180,8 +180,9 @@ def test_random_system_double_is_the_engine_and_single_within_its_bound(seed, me
         scale = _scale(fis) if fis.defuzz != "wtsum" else _scale(fis) + np.max(np.abs(ref))
         assert np.max(err) <= SINGLE_REL * scale * (10 if fis.type == "sugeno" else 1)
     else:
-        # bisector, mom, som, lom (and fuzzylite's) pick a sample point: float rounding can move the pick to a neighbouring sample
-        # (ties at the maximum), which is a jump, not an error of the arithmetic. Most points agree to rounding.
+        # bisector, mom, som, lom (and fuzzylite's) pick a sample point: float rounding can move the pick to a
+        # neighbouring sample (ties at the maximum), which is a jump, not an error of the arithmetic. Most points
+        # agree to rounding.
         close = err <= SINGLE_REL * _scale(fis)
         assert np.mean(close) >= 0.98
 

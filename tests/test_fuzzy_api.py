@@ -389,7 +389,8 @@ def test_bad_systems_named():
         ValueError, match=r"outputs\[0\].mfs\[0\] 'NB' \(gaussmf\): a Sugeno output takes constant or linear"
     ):
         FIS(type="sugeno", inputs=inputs, outputs=outputs).validate()
-    with pytest.raises(ValueError, match=r"defuzz: a Mamdani FIS takes centroid, bisector, mom, som or lom"):
+    with pytest.raises(ValueError, match=r"defuzz: a Mamdani FIS takes centroid, bisector, mom, som, lom, "
+                                         r"fl_bisector, fl_mom, fl_som or fl_lom"):
         FIS(defuzz="wtaver", inputs=inputs, outputs=outputs).validate()
     with pytest.raises(ValueError, match=r"defuzz: a Sugeno FIS takes wtaver or wtsum"):
         FIS(type="sugeno", defuzz="centroid", inputs=inputs, outputs=sugeno().outputs).validate()

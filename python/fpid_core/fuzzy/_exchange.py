@@ -398,5 +398,5 @@ def defuzz_keyword(fis: FIS, keywords: dict[str, str], language: str) -> str:
         return keywords[d]
     other = DEFUZZ_COUNTERPART[d]
     raise ValueError(f"defuzz {d!r} ({DEFUZZ_MEANINGS[d]}) cannot be written to {language}: {language}'s "
-                     f"{keywords[other]} is fpid's {other!r} ({DEFUZZ_MEANINGS[other]}); convert explicitly: fpid convert --defuzz {other}, or "
-                     f"fpid_core.fuzzy.with_defuzz(fis, {other!r})")
+                     f"{keywords[other]} is fpid's {other!r} ({DEFUZZ_MEANINGS[other]}); convert explicitly: "
+                     f"fpid convert --defuzz {other}, or fpid_core.fuzzy.with_defuzz(fis, {other!r})")
