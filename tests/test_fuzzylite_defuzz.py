@@ -26,7 +26,7 @@ from fpid_core.cli.main import main
 from fpid_core.fuzzy import FIS, FisParseError, Rule, Type2FIS, Variable, read_system, with_defuzz
 from fpid_core.fuzzy import MembershipFunction as MF
 from fpid_core.fuzzy.fcl import dumps_fcl, loads_fcl
-from fpid_core.fuzzy.fis_io import dumps_fis, loads_fis
+from fpid_core.fuzzy.fis_io import dumps_fis, loads_fis, write_fis
 from fpid_core.fuzzy.fll import dumps_fll, loads_fll
 from fpid_core.fuzzy.fis import DEFUZZ_COUNTERPART, FUZZYLITE_DEFUZZ
 
@@ -264,3 +264,7 @@ def test_convert_refuses_a_fuzzylite_method_for_matlab_unless_told(tmp_path, cap
     assert read_system(tmp_path / "h.fll") == read_system(src)
     assert main(["convert", str(src), str(tmp_path / "k.fll"), "--defuzz", "fl_nope"]) == 1
     assert "defuzz must be one of" in capsys.readouterr().err
+    # a type-2 system (its reduction is a centroid) converts as before
+    write_fis(Type2FIS(generated(5, "centroid")), tmp_path / "t2.fis")
+    assert main(["convert", str(tmp_path / "t2.fis"), str(tmp_path / "t2b.fis")]) == 0
+    assert read_system(tmp_path / "t2b.fis") == read_system(tmp_path / "t2.fis")

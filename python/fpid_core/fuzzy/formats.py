@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .fcl import read_fcl, write_fcl
-from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS
+from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_DEFUZZ
 from .fis_io import read_fis, write_fis
 from .fll import read_fll, write_fll
 
@@ -83,8 +83,8 @@ def defuzz_change(old: str, new: str) -> str:
 
 def matlab_refusal(fis: FIS) -> str | None:
     """Why a ``.fis`` for MATLAB cannot hold ``fis`` (a fuzzylite method, which MATLAB's defuzz lacks), or None."""
-    d = fis.defuzz
-    if d not in DEFUZZ_COUNTERPART or not d.startswith("fl_"):
+    d = getattr(fis, "defuzz", "centroid")  # a Type2FIS reduces by a centroid
+    if d not in FUZZYLITE_DEFUZZ:
         return None
     return (f"defuzz {d!r} ({DEFUZZ_MEANINGS[d]}) has no MATLAB equivalent: MATLAB's nearest is "
             f"{DEFUZZ_COUNTERPART[d]!r} ({DEFUZZ_MEANINGS[DEFUZZ_COUNTERPART[d]]}); pass --defuzz "
