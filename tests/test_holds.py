@@ -76,6 +76,30 @@ def test_bad_kanayama_bases_are_refused_naming_the_gain(value, error, message):
         FuzzyPID(np.zeros(24), feedforward=True, kanayama_base=value)
 
 
+def test_the_correction_gate_keeps_only_what_beats_the_law_on_training_and_fresh_conditions():
+    from fpid_core.tuning.correction import gated, validation_records
+
+    # Costs of gain rows: the law alone (zeros) costs 1 in training and 1 on validation.
+    def cost_of(at_gains):
+        return lambda rows: np.array([1.0 if not np.any(r) else at_gains for r in rows])
+
+    gains = np.full(24, 0.5)
+    kept = gated(cost_of(0.5), gains, 0.5, cost_of(0.8))
+    assert np.array_equal(kept[0], gains) and kept[1] == 0.5 and kept[2]["correction"] == "kept"
+    learned = gated(cost_of(0.5), gains, 0.5, cost_of(1.2))  # better in training, worse on fresh scenarios
+    assert not learned[0].any() and learned[1] == 1.0 and learned[2] == {
+        "alone": 1.0, "validation_alone": 1.0, "validation": 1.2, "correction": "dropped"}
+    failed = gated(cost_of(1.5), gains, 1.5)  # a search that did not even match its base
+    assert not failed[0].any() and failed[2] == {"alone": 1.0, "correction": "dropped"}
+    # The fresh scenarios are the family's, drawn apart from the training ones.
+    family = Conditions.of({**RECIPES["default"].conditions.to_record(), "validation": 3})
+    nominal = scenario_records(PATH, None, None)[0]
+    fresh = validation_records(family, nominal, ROBOT, 0)
+    trained = draw_records(family, nominal, ROBOT, 0)
+    assert len(fresh) == 3 and len(trained) == family.n
+    assert not any(np.array_equal(f["initial_pose"], t["initial_pose"]) for f in fresh for t in trained)
+
+
 def test_a_kanayama_base_needs_feedforward():
     with pytest.raises(ValueError, match=r"kanayama_base needs feedforward=True"):
         PID(np.zeros(18), kanayama_base=(1.0, 2.0, 3.0))
@@ -91,6 +115,7 @@ def test_a_kanayama_base_needs_feedforward():
     ({"heading": [-4.0, 0.0]}, r"conditions.heading must lie at or above -3.14"),
     ({"radius_scale": [0.0, 1.0]}, r"conditions.radius_scale must lie above 0.0"),
     ({"n": -1}, r"conditions.n must be a whole number >= 0, got -1"),
+    ({"validation": 2.5}, r"conditions.validation must be a whole number >= 0, got 2.5"),
     ({"weight": -0.5}, r"conditions.weight must be >= 0.0, got -0.5"),
     ({"duration": 0.0}, r"conditions.duration must be > 0"),
     ({"lateral": "wide"}, r"conditions.lateral must be a range \[low, high\], got 'wide'"),

@@ -37,6 +37,10 @@ Regions:
     In ``docs/holds.md``: the single bad seeds, and four changes to the training that did not remove them, on the
     design seeds, from ``docs/holds_tail.json`` (written by ``tools/holds_tail.py``).
 
+``holds-gate``
+    In ``docs/holds.md``: the fuzzy correction's validation gate on and off, on seeds 0-24 (none held out), from
+    ``docs/holds_gate.json`` (written by ``tools/holds_gate.py``).
+
 ``holds-heldout``
     In ``docs/holds.md``: fpid 0.2's held-out run beside the current one, lost runs and the cells where the
     primary controller is at least as good as each baseline, from ``docs/archive/results-0.2.json`` and
@@ -338,6 +342,24 @@ def render_holds_tail(record: dict[str, Any], rep: ModuleType) -> str:
             + "\n")
 
 
+def render_holds_gate(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``holds-gate`` region of docs/holds.md from ``docs/holds_gate.json`` (tools/holds_gate.py)."""
+    m = record["machine"]
+    load = m.get("load_average_start")
+    n = len(record["seeds"])
+    rows = [[f"training cost and {r['validation']} fresh scenarios" if r["validation"] else "training cost alone",
+             f"{r['not_worse_than_kanayama']} of 12", f"{r['worst_ratio']:.3g}x", str(r["cell_seeds_above_100x"]),
+             str(r["lost"]), ", ".join(f"{p} {k} of {n}" for p, k in r["kept"].items())] for r in record["rows"]]
+    return (f"Seeds {record['seeds'][0]}-{record['seeds'][-1]} (none held out), the limited robot, the protocol's "
+            f"training; run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, load average "
+            f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min in all; "
+            f"fpid {m['fpid']}, numpy {m['numpy']}. Worst: the largest ratio of any seed and cell to the larger of the "
+            "paper's value and the certified lower end of the bound. Source: `docs/holds_gate.json`.\n\n"
+            + rep.md_table(["the correction is judged on", "cells where the fuzzy PID's median <= Kanayama's",
+                            "worst", "cell-seeds above 100x", "lost runs", "seeds that kept the correction"], rows)
+            + "\n")
+
+
 def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
     """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
     m = record["machine"]
@@ -503,6 +525,7 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "holds-design": from_json("docs/holds_design.json", render_holds_design),
             "holds-heldout": lambda: render_holds_heldout(root),
             "holds-tail": from_json("docs/holds_tail.json", render_holds_tail),
+            "holds-gate": from_json("docs/holds_gate.json", render_holds_gate),
             "recipe-design": from_json("docs/recipe_design.json", render_recipe_design)}
 
 

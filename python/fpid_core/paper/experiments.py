@@ -58,6 +58,7 @@ from ..tuning.cost import scenario_costs
 from ..tuning.options import CONTROLLERS as _KINDS
 from ..tuning.recipes import expand_gains
 from ..tuning.conditions import draw_records
+from ..tuning.correction import gated, validation_records
 from ..tuning.records import build_controller, core_scenario, scenario_records
 from ..tuning.staged import derived_seed, search_stages
 from ..plant.robot import Robot
@@ -313,10 +314,11 @@ def tune_path(
     family around the path's nominal case and added to the cost with its cell weights and smoothness.
     A spec with ``kanayama_base = "tuned"`` tunes Kanayama's law first (or takes ``base``, the result of that
     tuning) and then the fuzzy correction on top of it; the correction is dropped (all gains zero: the base
-    alone) when the base alone has the lower cost.
+    alone) unless it beats the base alone in training and on the family's validation scenarios.
     Returns ``{gains, params, cost, history, nfev, stages, time_s}``, with ``tunable`` ``fis``, the tuned
     system, and with a tuned base ``kanayama_base`` (its gains), ``base`` (its cost, nfev, time_s) and
-    ``correction`` ("kept" or "dropped").
+    ``correction`` (the verdict of :func:`fpid_core.tuning.correction.gated`, on the family's validation
+    scenarios too when it draws some).
     """
     if isinstance(spec.get("kanayama_base"), str):
         # "tuned": Kanayama's law is tuned first, on the same cost and stages (or taken from `base`, such a
@@ -346,37 +348,35 @@ def tune_path(
     if conditions is not None:
         family, draw_seed = conditions
         nominal = config["paths"][path]["nominal"]
-        base = scenario_records(Scenario(reference, config["cases"][nominal]["initial_pose"]), None, None)[0]
-        drawn = draw_records(family, base, robot if robot is not None else Robot(dt=config["dt"]), draw_seed)
+        nominal_record = scenario_records(Scenario(reference, config["cases"][nominal]["initial_pose"]), None, None)[0]
+        drawn = draw_records(family, nominal_record, robot if robot is not None else Robot(dt=config["dt"]), draw_seed)
         scenarios += [core_scenario(r) for r in drawn]
         weights += [_cell_weights(config, cost_spec, nominal)] * len(drawn)
         smooth += [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(drawn)
-    total = scenario_costs(
-        scenarios,
-        robot,
-        controller,
-        weights=weights,
-        smoothness=smooth,
-        threads=threads,
-        window=recipe.window,
-        divergence_cost=float(recipe.divergence_cost),
-        runaway_bound=float(recipe.runaway_bound),
-        lost_cost=recipe.lost_cost,
-        cell_scale=recipe.cell_scale,
-        tunable=tunable,
-    )
+
+    def costs(scenarios: list, weights: list, smooth: list, tunable: Any = None) -> Any:
+        return scenario_costs(scenarios, robot, controller, weights=weights, smoothness=smooth, threads=threads,
+                              window=recipe.window, divergence_cost=float(recipe.divergence_cost),
+                              runaway_bound=float(recipe.runaway_bound), lost_cost=recipe.lost_cost,
+                              cell_scale=recipe.cell_scale, tunable=tunable)
+
+    total = costs(scenarios, weights, smooth, tunable)
     t0 = time.perf_counter()
     run = search_stages(total, kind, recipe.parametrization, box, recipe.stages, seeds, n_fis=n_fis)
     n_gains = len(run["gains"]) - n_fis
     extra = {} if tunable is None else {"fis": tunable.apply(run["gains"][n_gains:], controller.fis)}
     if spec.get("kanayama_base") is not None and tunable is None:
-        # The structure contains its base (every block at zero): never return a correction that costs more.
-        alone = float(total(np.zeros((1, n_gains)))[0])
-        extra["correction"] = "dropped" if alone < run["best_f"] else "kept"
-        history = np.append(run["best_history"], min(alone, run["best_f"]))
-        run = {**run, "nfev": run["nfev"] + 1, "best_history": history}
-        if alone < run["best_f"]:
-            run = {**run, "gains": np.zeros(n_gains), "best_f": alone}
+        # The structure contains its base (every block at zero): the correction passes the gate or is dropped.
+        validation = None
+        if conditions is not None and family.validation:
+            fresh = validation_records(family, nominal_record, robot if robot is not None else Robot(dt=config["dt"]),
+                                       draw_seed)
+            validation = costs([core_scenario(r) for r in fresh], [_cell_weights(config, cost_spec, nominal)] * len(fresh),
+                               [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(fresh))
+        gains, cost, verdict = gated(total, run["gains"], run["best_f"], validation)
+        extra["correction"] = verdict
+        run = {**run, "gains": gains, "best_f": cost, "nfev": run["nfev"] + 1,
+               "best_history": np.append(run["best_history"], cost)}
     return {
         **extra,
         "gains": run["gains"][:n_gains].tolist(),

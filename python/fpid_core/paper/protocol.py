@@ -377,7 +377,8 @@ def run_seed(
                          for r in ("nominal", "robust")}
                 runs[rspec["name"]][path][variant_key(cname, training)] = {
                     "controller": cname, "training": training, "gains": tuned["gains"], **base, "cases": cases,
-                    "tuning": {k: tuned[k] for k in ("cost", "nfev", "stages", "time_s", "history")},
+                    "tuning": {k: tuned[k] for k in ("cost", "nfev", "stages", "time_s", "history", "correction")
+                               if k in tuned},
                 }
                 done += 1
                 if progress is not None:

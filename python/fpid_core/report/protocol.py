@@ -131,8 +131,8 @@ def kept_text(kept: Mapping | None, seeds: int) -> str:
     if not kept:
         return ""
     per = " and ".join(f"{n} of {seeds} seeds on the {path} path" for path, n in kept.items())
-    return (f" The fuzzy correction on the Kanayama law was kept in {per}; in the other seeds the law alone cost less "
-            "in training, and the controller is that law.")
+    return (f" The fuzzy correction on the Kanayama law was kept in {per}; in the other seeds it did not beat the "
+            "law alone in training and on fresh conditions of the family, and the controller is that law.")
 
 
 def versus_text(versus: Mapping | None, cells: int) -> str:

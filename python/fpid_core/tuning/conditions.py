@@ -92,6 +92,10 @@ class Conditions:
         True / nominal half track, > 0.
     slip : [low, high]
         Fraction of wheel speed lost to slip, per wheel, in [0, 1).
+    validation : int
+        Fresh scenarios drawn from the family with a seed of their own (not trained on), >= 0: a correction on a
+        Kanayama base is kept only when it also beats the law alone on them (:mod:`~fpid_core.tuning.correction`).
+        0: the training cost alone decides.
     """
 
     n: int = 0
@@ -106,11 +110,14 @@ class Conditions:
     radius_scale: Any = (1.0, 1.0)
     half_track_scale: Any = (1.0, 1.0)
     slip: Any = (0.0, 0.0)
+    validation: int = 0
 
     def __post_init__(self) -> None:
-        if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 0:
-            raise ValueError(f"conditions.n must be a whole number >= 0, got {_checks.shown(self.n)}")
-        object.__setattr__(self, "n", int(self.n))
+        for field in ("n", "validation"):
+            value = getattr(self, field)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+                raise ValueError(f"conditions.{field} must be a whole number >= 0, got {_checks.shown(value)}")
+            object.__setattr__(self, field, int(value))
         object.__setattr__(self, "weight", _checks.real("conditions.weight", self.weight, minimum=0.0))
         if self.duration is not None:
             object.__setattr__(self, "duration", _checks.real("conditions.duration", self.duration, positive=True))

@@ -42,7 +42,9 @@ from .recipes import Recipe
 from .records import (
     GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
 )
-from .conditions import draw_records
+from .conditions import draw_records, is_drawn
+from .correction import gated, validation_records
+from .cost import staged_cost, staged_smoothness
 from .result import TuneResult
 from .options import flag
 from .settings import effective_recipe, run_options
@@ -141,8 +143,10 @@ def tune(
         anti-windup, lateral coupling and Kanayama base. ``kanayama_base="tuned"`` tunes Kanayama's law first
         (the same scenarios, recipe, robot and seed; ``result.settings["kanayama_base_tuning"]`` keeps its
         cost and evaluations), then the controller as a correction on top of it; the correction is dropped
-        (all gains zero: the law alone) when the law alone has the lower cost. A Ctrl-C while the law is
-        tuned returns the law's own interrupted result.
+        (all gains zero: the law alone) unless it costs less than the law alone in training and, when the
+        recipe's conditions ask for it (``validation``), on fresh scenarios of the family
+        (:mod:`fpid_core.tuning.correction`). A Ctrl-C while the law is tuned returns the law's own
+        interrupted result.
     window, weights, smoothness, effort, divergence_cost, runaway_bound, lost_cost : optional
         Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
         + mse_theta`` on the paper window, +inf for a diverged rollout).
@@ -262,7 +266,13 @@ def tune(
     if flc is not None:
         result = fis_tuning.with_tuned_fis(result, flc, template.fis)
     if ctrl.get("kanayama_base") is not None and result.message != "interrupted":
-        result = _without_a_costlier_correction(result, base, threads)
+        validation = None
+        # Judged on the family when the family was trained on: drawn here, or drawn by the run a rerun repeats.
+        trained = plain or any(is_drawn(r["name"]) for r in records)
+        if trained and rec.conditions is not None and rec.conditions.validation:
+            fresh = validation_records(rec.conditions, records[0], rob, seed)
+            validation = staged_cost(rec, fresh, rob, template, threads, staged_smoothness(rec, fresh, rob), None)
+        result = _gated(result, base, threads, validation)
     if compare_baseline and result.message != "interrupted":
         result = quality.checked(result, rec, threads, stacklevel=2)
     return result
@@ -273,17 +283,14 @@ def tune(
 _tune = tune
 
 
-def _without_a_costlier_correction(result: TuneResult, base: TuneResult | None, threads: int | None) -> TuneResult:
-    # The structure contains its Kanayama base (every gain zero): never return a correction that costs more than
-    # the law alone. `base`: the law's own tuning when tune() ran it (None for a base given as gains).
-    zeros = np.zeros_like(result.x)
-    alone = float(result.cost(threads)(zeros[None])[0])
-    dropped = alone < result.fun
+def _gated(result: TuneResult, base: TuneResult | None, threads: int | None, validation: Any) -> TuneResult:
+    # The structure contains its Kanayama base (every gain zero): the correction passes the gate
+    # (tuning.correction) or is dropped. `base`: the law's own tuning when tune() ran it (None for given gains).
+    x, fun, verdict = gated(result.cost(threads), result.x, result.fun, validation)
     tuned = {} if base is None else {"fun": base.fun, "nfev": base.nfev}
-    settings = {**result.settings, "kanayama_base_tuning": {
-        **tuned, "alone": alone, "correction": "dropped" if dropped else "kept"}}
-    changes: dict[str, Any] = {"settings": settings, "nfev": result.nfev + (0 if base is None else base.nfev) + 1,
+    changes: dict[str, Any] = {"settings": {**result.settings, "kanayama_base_tuning": {**tuned, **verdict}},
+                               "nfev": result.nfev + (0 if base is None else base.nfev) + 1,
                                "elapsed": result.elapsed + (0.0 if base is None else base.elapsed)}
-    if dropped:
-        changes.update(x=zeros, fun=alone, history=np.append(result.history, alone))
+    if verdict["correction"] == "dropped":
+        changes.update(x=x, fun=fun, history=np.append(result.history, fun))
     return dataclasses.replace(result, **changes)

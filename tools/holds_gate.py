@@ -1,0 +1,84 @@
+"""The validation gate of the fuzzy correction (docs/holds.md), chosen on seeds 0-24, none of them held out.
+
+The protocol's primary robot and training, the fuzzy PID on its Kanayama base next to the Kanayama baseline,
+with the correction gated on the training cost alone (``validation = 0``) and on the training cost and
+``validation`` fresh scenarios of the family. Per setting, over the seeds: the cells (of 12) where the fuzzy
+PID's median is at most Kanayama's, the worst ratio of any seed and cell to the larger of the paper's value and
+the certified lower end of the open-loop bound, the cell-seeds above 100x, the lost runs, and on how many seeds
+the correction was kept per path. Run it as ``python tools/holds_gate.py`` (about 3-4 minutes on 2 quiet
+cores); it writes ``docs/holds_gate.json``, which ``tools/render_readme.py`` renders into docs/holds.md.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import fpid_core
+from fpid_core.paper import protocol
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from report import machine_info  # noqa: E402  (what every measurement records of the machine)
+
+SEEDS = list(range(25))
+SETTINGS = (0, 8)  # conditions.validation
+CELLS = ("mse_x", "mse_y", "mse_theta")
+WINDOW = "after_first_update"
+BASELINE = "kanayama/randomised"
+
+
+def _row(validation: int, proto0: dict) -> dict:
+    proto = copy.deepcopy(proto0)
+    proto["robot"] = proto["robot"][:1]
+    proto["controllers"]["baselines"] = ["kanayama"]
+    proto["training"]["variants"] = ["randomised"]
+    proto["conditions"] = {**proto["conditions"], "validation": validation}
+    paper = protocol.tuner_config(proto)["paper_tables"]
+    lower = protocol.shipped_bounds(proto, "lower").get("limited", {})
+    t0 = time.perf_counter()
+    runs = [protocol.run_seed(proto, s)["limited"] for s in SEEDS]
+    not_worse, worst, over, lost, kept = 0, 0.0, 0, 0, {}
+    for path in ("infinity", "star"):
+        fuzzy = protocol.variant_key(proto["controllers"][path], "randomised")
+        kept[path] = sum(any(r[path][fuzzy]["gains"]) for r in runs)
+        for case in runs[0][path][fuzzy]["cases"]:
+            for i, cell in enumerate(CELLS):
+                fz = [r[path][fuzzy]["cases"][case][WINDOW][cell] for r in runs]
+                kn = [r[path][BASELINE]["cases"][case][WINDOW][cell] for r in runs]
+                not_worse += statistics.median(fz) <= statistics.median(kn)
+                reach = max(paper[case][i], lower.get(case, {}).get(cell, 0.0))
+                worst = max(worst, max(fz) / reach)
+                over += sum(v / reach > 100 for v in fz)
+            lost += sum(r[path][fuzzy]["cases"][case]["lost"] for r in runs)
+    return {"validation": validation, "not_worse_than_kanayama": not_worse, "worst_ratio": worst,
+            "cell_seeds_above_100x": over, "lost": lost, "kept": kept, "seconds": time.perf_counter() - t0}
+
+
+def main() -> int:
+    machine = machine_info()  # before any work: the load it starts under
+    t0 = time.perf_counter()
+    proto0 = protocol.load_protocol()
+    rows = []
+    for validation in SETTINGS:
+        row = _row(validation, proto0)
+        rows.append(row)
+        print(f"validation {validation}: not worse in {row['not_worse_than_kanayama']}/12, worst {row['worst_ratio']:.3g}x, "
+              f"{row['cell_seeds_above_100x']} cell-seeds above 100x, {row['lost']} lost, kept {row['kept']} "
+              f"({row['seconds']:.0f} s)", flush=True)
+    record = {"seeds": SEEDS, "rows": rows, "machine": {**machine, "fpid": fpid_core.__version__,
+                                                          "numpy": np.__version__,
+                                                          "total_seconds": time.perf_counter() - t0}}
+    out = Path(__file__).resolve().parents[1] / "docs" / "holds_gate.json"
+    out.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
