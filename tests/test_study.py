@@ -454,3 +454,21 @@ def test_ctrl_c_of_a_study_on_a_local_cluster_says_one_thing(tmp_path):
     # Only the progress bar may write to stderr.
     others = [line for line in stderr.splitlines() if line.strip() and not line.lstrip("\r").startswith("slow:")]
     assert not others, stderr
+
+
+def test_every_path_kind_a_configuration_names_a_study_names_too(tmp_path):
+    # One registry (trajectories.PATH_BUILDERS): a waypoint path, which the study's own list once lacked, loads
+    # and builds the reference the CLI builds from the same keys.
+    from fpid_core import trajectories
+    from fpid_core.cli import config
+
+    assert config.PATHS == study.spec.PATHS == trajectories.PATH_KINDS
+    text = SMALL.replace('{ path = "infinity", duration = 10.0 }',
+                         '{ path = "waypoints", points = [[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]], speed = 0.2 }')
+    (tmp_path / "s.toml").write_text(text)
+    spec = study.load(tmp_path / "s.toml")
+    ref = spec.paths[1].reference(0.1)
+    (tmp_path / "c.toml").write_text('[reference]\npath = "waypoints"\npoints = [[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]]\n'
+                                     'speed = 0.2\n')
+    same = config.load(tmp_path / "c.toml").reference()
+    assert np.array_equal(ref.x, same.x) and np.array_equal(ref.theta, same.theta)

@@ -61,15 +61,8 @@ SCENARIO_KEYS = ("start", "disturbance", "weight")
 # The keywords of tune() that [cost] holds; [optimizer] holds `name`, `bounds` and the optimizer's options.
 COST_KEYS = ("window", "weights", "smoothness", "effort", "divergence_cost", "runaway_bound")
 
-_PATHS: dict[str, Callable[..., trajectories.Reference]] = {
-    "infinity": trajectories.infinity,
-    "star": trajectories.star,
-    "circle": trajectories.circle,
-    "line": trajectories.line,
-    "lissajous": trajectories.lissajous,
-    "waypoints": trajectories.from_waypoints,
-}
-PATHS = (*_PATHS, "samples")
+_PATHS = trajectories.PATH_BUILDERS
+PATHS = trajectories.PATH_KINDS
 _CONTROLLERS: dict[str, type] = {"fuzzy_pid": FuzzyPID, "pid": PID, "kanayama": Kanayama}
 DISTURBANCES = ("none", "wheel_sine")
 # [controller] keys that choose the gains rather than configure the controller.

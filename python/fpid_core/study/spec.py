@@ -54,7 +54,7 @@ from ..tuning.settings import CONTROLLERS
 
 
 #: The path builders a study names (keywords of each are its own: ``fpid_core.trajectories``).
-PATHS = ("infinity", "star", "circle", "line", "lissajous", "waypoints", "samples")
+PATHS = trajectories.PATH_KINDS
 #: The perturbations a Monte Carlo block may draw, and the nominal value of each.
 PERTURBATIONS = {
     "start_lateral": 0.0,
@@ -119,7 +119,7 @@ class PathSpec:
     def reference(self, dt: float) -> trajectories.Reference:
         if self.columns is not None:
             return trajectories.from_samples(*self.columns, name=dict(self.options)["file"])
-        return getattr(trajectories, self.path)(dt=dt, **dict(self.options))
+        return trajectories.PATH_BUILDERS[self.path](dt=dt, **dict(self.options))
 
 
 @dataclass(frozen=True)

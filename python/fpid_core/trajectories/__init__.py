@@ -22,15 +22,33 @@ Conventions
   ``star(initial_pose=ROBUST_START["star"])``.
 """
 
+from collections.abc import Callable
+
 from .paths import HEADINGS, PAPER_START, ROBUST_START, circle, infinity, line, lissajous, star
 from .reference import COLUMNS, Reference
 from .spline import CubicSpline
 from .user import from_samples, from_waypoints, read_sample_columns
 
+#: Every path kind a configuration or a study names, and the builder that makes it from keywords; the one list
+#: the CLI, the study specs and their help read. "samples" (a file of samples) is built by
+#: :func:`from_samples` from the file's columns, so it is listed apart in :data:`PATH_KINDS`.
+PATH_BUILDERS: dict[str, Callable[..., Reference]] = {
+    "infinity": infinity,
+    "star": star,
+    "circle": circle,
+    "line": line,
+    "lissajous": lissajous,
+    "waypoints": from_waypoints,
+}
+#: The path kinds by name: the builders' and "samples".
+PATH_KINDS = (*PATH_BUILDERS, "samples")
+
 __all__ = [
     "COLUMNS",
     "HEADINGS",
     "PAPER_START",
+    "PATH_BUILDERS",
+    "PATH_KINDS",
     "ROBUST_START",
     "CubicSpline",
     "Reference",
