@@ -310,3 +310,25 @@ def test_step_and_reset_validate():
         c.step((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), v_r=math.inf)
     with pytest.raises(TypeError, match="robot must be a fpid_core.Robot"):
         c.reset(robot="robot")
+
+
+def test_the_controller_registry_matches_the_classes_and_refuses_unknown_kinds():
+    import inspect
+
+    from fpid_core.control import KINDS, kind_of
+    from fpid_core.tuning import parametrization
+
+    for name, kind in KINDS.items():
+        c = kind.cls(np.zeros(kind.n_gains)) if kind.loop_gains else kind.cls()
+        assert len(c.gains) == kind.n_gains and tuple(c.gain_names) == kind.gain_names
+        # The structure a record carries is exactly the constructor's keywords beyond the gains.
+        params = [p for p in inspect.signature(kind.cls).parameters if p != "gains"]
+        assert set(kind.structure) == (set(params) if kind.loop_gains else set()), name
+        assert len(kind.loop_signs) == len(kind.loop_gains)
+    # A kind no one registered is refused by name, not searched as a PID.
+    with pytest.raises(ValueError, match="controller kind must be one of fuzzy_pid, pid, kanayama, got 'lqr'"):
+        kind_of("lqr")
+    with pytest.raises(ValueError, match="got 'lqr'"):
+        parametrization.expand_gains("lqr", "mirrored", np.zeros(9))
+    with pytest.raises(ValueError, match="got 'lqr'"):
+        parametrization.flat_bounds("lqr", "mirrored", {}, "bounds")

@@ -52,7 +52,7 @@ import numpy as np
 
 
 from .. import _io, _names, trajectories
-from ..control import PID, FuzzyPID, Kanayama
+from ..control import KINDS, Kanayama
 from ..plant.robot import Robot
 
 SECTIONS = ("reference", "robot", "disturbance", "controller", "cost", "optimizer", "tune", "scenario")
@@ -63,14 +63,12 @@ COST_KEYS = ("window", "weights", "smoothness", "effort", "divergence_cost", "ru
 
 _PATHS = trajectories.PATH_BUILDERS
 PATHS = trajectories.PATH_KINDS
-_CONTROLLERS: dict[str, type] = {"fuzzy_pid": FuzzyPID, "pid": PID, "kanayama": Kanayama}
+_CONTROLLERS: dict[str, type] = {name: kind.cls for name, kind in KINDS.items()}
 DISTURBANCES = ("none", "wheel_sine")
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).
-_LOOP = ("anti_windup", "tracking_time", "lateral_gain", "kanayama_base")
-_STRUCTURE = {"fuzzy_pid": ("error_frame", "feedforward", *_LOOP, "fis", "samples", "sampling"),
-              "pid": ("error_frame", "feedforward", *_LOOP), "kanayama": ()}
+_STRUCTURE = {name: kind.structure for name, kind in KINDS.items()}
 # Kanayama's law is fixed to these: a file that states them is consistent, any other value is refused.
 _KANAYAMA_FIXED = {"error_frame": "robot", "feedforward": True}
 

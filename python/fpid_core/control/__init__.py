@@ -7,16 +7,20 @@ from .base import ANTI_WINDUP, BLOCKS, ERROR_FRAMES, FUZZY_PID_GAIN_NAMES, PID_G
 from .fuzzy_pid import FuzzyPID
 from .kanayama import Kanayama
 from .pid import PID
+from .kinds import KINDS, ControllerKind, kind_of
 
 __all__ = [
     "ANTI_WINDUP",
     "BLOCKS",
     "ERROR_FRAMES",
     "FUZZY_PID_GAIN_NAMES",
+    "KINDS",
     "PID_GAIN_NAMES",
     "Controller",
+    "ControllerKind",
     "FuzzyPID",
     "Kanayama",
     "LoopController",
     "PID",
+    "kind_of",
 ]

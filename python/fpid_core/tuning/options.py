@@ -22,10 +22,11 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _limits, optimize
+from ..control.kinds import KINDS
 
 OPTIMIZERS = ("firefly", "pso")
 #: The controller kinds a search tunes.
-CONTROLLERS = ("fuzzy_pid", "pid", "kanayama")
+CONTROLLERS = tuple(KINDS)
 
 #: Option name -> kind, for the options a stage passes to its optimizer; defaults are the optimizer's.
 OPTION_KINDS = {

@@ -17,17 +17,18 @@ from typing import Any
 import numpy as np
 
 from .. import _libm
+from ..control.kinds import KINDS, kind_of
 
 PARAMETRIZATIONS = ("full", "mirrored")
 LOOPS = ("x", "y", "theta")
-FUZZY_GAINS = ("Ke", "Kd", "alpha", "beta")
-PID_GAINS = ("kp", "ki", "kd")
+FUZZY_GAINS = KINDS["fuzzy_pid"].loop_gains
+PID_GAINS = KINDS["pid"].loop_gains
 # Sign of each block's output needed for a positive error, blocks (x,L),(x,R),(y,L),(y,R),(theta,L),(theta,R)
 # under the paper wheel sign: x pushes both wheels forward, y and theta turn left with vL > vR.
 BLOCK_SIGN = (1.0, 1.0, 1.0, -1.0, 1.0, -1.0)
 # The paper FLC's output falls with E and CE (slope about -1 at the origin), so its alpha and beta carry
-# the opposite sign.
-FLC_SLOPE_SIGN = -1.0
+# the opposite sign (the fuzzy kind's loop_signs).
+FLC_SLOPE_SIGN = KINDS["fuzzy_pid"].loop_signs[2]
 
 
 def flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], where: str) -> list[tuple[str, Any]]:
@@ -38,9 +39,10 @@ def flat_bounds(kind: str, parametrization: str, bounds: Mapping[str, Any], wher
     ValueError
         ``"<where>: must give every gain ..."`` when ``bounds`` misses one.
     """
-    if kind == "kanayama":
-        return [(g, bounds[g]) for g in ("kx", "ky", "ktheta")]
-    names = FUZZY_GAINS if kind == "fuzzy_pid" else PID_GAINS
+    registered = kind_of(kind)
+    if not registered.loop_gains:  # no loops to mirror: its own gains
+        return [(g, bounds[g]) for g in registered.gain_names]
+    names = registered.loop_gains
     try:
         if parametrization == "mirrored":
             return [(f"{g}_{loop}", bounds[loop][g]) for loop in LOOPS for g in names]
@@ -67,9 +69,10 @@ def expand_gains(kind: str, parametrization: str, params: Any) -> np.ndarray:
     ndarray, shape (m, n_gains)
     """
     p = np.atleast_2d(np.asarray(params, dtype=float))
-    if parametrization == "full" or kind == "kanayama":
+    registered = kind_of(kind)
+    if parametrization == "full" or not registered.loop_gains:
         return p
-    per = 4 if kind == "fuzzy_pid" else 3
+    per = len(registered.loop_gains)
     if p.shape[1] != 3 * per:
         raise ValueError(f"params must have {3 * per} columns for mirrored {kind}, got {p.shape[1]}")
     out = np.empty((p.shape[0], 6 * per))
@@ -78,10 +81,9 @@ def expand_gains(kind: str, parametrization: str, params: Any) -> np.ndarray:
             b = 2 * j + w
             s = BLOCK_SIGN[b]
             blk = p[:, per * j: per * (j + 1)].copy()
-            if kind == "fuzzy_pid":
-                blk[:, 2:4] *= s * FLC_SLOPE_SIGN  # alpha, beta carry the sign; Ke, Kd stay >= 0
-            else:
-                blk *= s
+            for i, f in enumerate(registered.loop_signs):
+                if f is not None:
+                    blk[:, i] *= s * f
             out[:, per * b: per * (b + 1)] = blk
     return out
 

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import _names
-from ..control import FUZZY_PID_GAIN_NAMES, PID, PID_GAIN_NAMES, Controller, FuzzyPID, Kanayama
+from ..control import KINDS, PID, Controller, FuzzyPID, Kanayama
 from ..control.base import LOOP_DEFAULTS, checked_error_frame, checked_loop_options
 from ..fuzzy import FIS, Type2FIS, dumps_fis, loads_fis
 from ..plant.robot import Robot
@@ -25,9 +25,8 @@ from ..rollout.simulate import Scenario, as_scenarios
 from .options import choice, flag
 from .settings import CONTROLLERS
 
-KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 #: The gain names of each controller, in the order of its gain vector.
-GAIN_NAMES = {"fuzzy_pid": FUZZY_PID_GAIN_NAMES, "pid": PID_GAIN_NAMES, "kanayama": KANAYAMA_GAIN_NAMES}
+GAIN_NAMES = {name: kind.gain_names for name, kind in KINDS.items()}
 #: The columns of a reference record.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
 
