@@ -206,6 +206,11 @@ def test_reproduce_quick_writes_results_markdown_and_figures(tmp_path, capsys):
     assert "infinity_robust_convergence.png" not in figures
     assert "of the paper's 12 cells" in capsys.readouterr().out
     assert report.readme_results(res).count("\n") > 10
+    # Results written again without figures do not sit beside the old ones; a file of the user's stays.
+    (out / "figures" / "notes.png").write_bytes(b"mine")
+    assert main(["reproduce", "--quick", "--seed", "1", "--no-plots", "--out", str(out)]) == 0
+    assert {p.name for p in (out / "figures").iterdir()} == {"notes.png"} | ({"flc_surface.png"} & figures)
+    assert "figure(s) of an earlier run" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

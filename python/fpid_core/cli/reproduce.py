@@ -71,6 +71,11 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             interrupted = results["partial"] = True
             results["metadata"]["figures"] = "interrupted"
+    if not figures_done:
+        removed = _remove_earlier_figures(out / "figures", protocol.tuner_config(proto)["cases"])
+        if removed:
+            print(f"removed {removed} figure(s) of an earlier run from {out / 'figures'}: they showed other results",
+                  file=sys.stderr)
     results["timings"]["total_s"] = time.perf_counter() - t0
     written = _write_protocol_results(results, out)
     text = report.protocol_markdown(results)
@@ -89,6 +94,22 @@ def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, P
     js = atomic_write_text(out / "results.json", dumps_json(results, indent=1))
     md = atomic_write_text(out / "results.md", report.protocol_markdown(results) + "\n")
     return js, md
+
+
+def _remove_earlier_figures(folder: Path, cases: Any) -> int:
+    """Deletes the figures an earlier run of this command wrote into ``folder`` (``<case>_<figure>.png`` /
+    ``.gif`` of the protocol's cases, :data:`fpid_core.plotting.figures.FIGURES`), which results written
+    without figures would otherwise sit beside; any other file is left alone. Returns how many were removed."""
+    from ..plotting.figures import FIGURES
+
+    names = {f"{case}_{fig}{ext}" for case in cases for fig in FIGURES for ext in (".png", ".gif")}
+    removed = 0
+    for name in sorted(names):
+        f = folder / name
+        if f.is_file() and not f.is_symlink():
+            f.unlink()
+            removed += 1
+    return removed
 
 
 def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Path, gif_frames: int | None) -> None:

@@ -117,7 +117,7 @@ def figure_set(
     out: dict[str, str] = {}
     runs, histories, stages = (_relabel(x, labels) for x in (runs, histories, stages))
 
-    def name(what: str) -> str:
+    def name(what: str) -> str:  # one of FIGURES
         out[what] = os.path.join(folder, f"{case}_{what}.{fmt}")
         return out[what]
 
@@ -134,4 +134,7 @@ def figure_set(
     return out
 
 
-__all__ = ["distinct_histories", "figure_set"]
+#: The figures of :func:`figure_set`, as ``<case>_<figure>.png`` (the robot animation as ``.gif``).
+FIGURES = ("path", "states", "wheels", "errors", "convergence", "robot")
+
+__all__ = ["FIGURES", "distinct_histories", "figure_set"]
