@@ -250,10 +250,14 @@ def test_convergence_median_of_seeds_on_request(tmp_path):
     np.testing.assert_array_equal(lines["median of 4 runs"], np.median(hist, axis=0))
     assert "Star path" in ax.get_title() and "fuzzy PID" in ax.get_title()
     assert "median of 4 runs" not in {lab for lab, _, _ in _lines(P.plot_convergence(hist).axes[0])}
-    # Non-positive or infinite costs (a diverged start) are left out of the log axis, not plotted as 0.
-    fig = P.plot_convergence({"seed 1": [math.inf, 1.0, 0.5, 0.0]})
+    # Infinite costs (a diverged start) are left out; a cost that reaches zero or goes negative (a sum of log
+    # ratios) turns the axis linear instead of vanishing from a log one.
+    fig = P.plot_convergence({"seed 1": [math.inf, 1.0, 0.5, 0.25]})
     y = _lines(fig.axes[0])[0][2]
-    assert np.isnan(y[0]) and np.isnan(y[3]) and list(y[1:3]) == [1.0, 0.5]
+    assert fig.axes[0].get_yscale() == "log" and np.isnan(y[0]) and list(y[1:]) == [1.0, 0.5, 0.25]
+    fig = P.plot_convergence({"seed 1": [math.inf, 1.0, 0.0, -0.5]})
+    y = _lines(fig.axes[0])[0][2]
+    assert fig.axes[0].get_yscale() == "linear" and np.isnan(y[0]) and list(y[1:]) == [1.0, 0.0, -0.5]
     # An OptimizeResult-like mapping with a history works as one run.
     fig = P.plot_convergence({"history": np.array([3.0, 2.0, 1.0])})
     assert len(_lines(fig.axes[0])) == 1
@@ -449,3 +453,15 @@ def test_labels_are_the_reports():
     from fpid_core.report import labels
 
     assert P.CONTROLLER_NAMES is labels.CONTROLLER_NAMES and P.CASE_NAMES is labels.CASE_NAMES
+
+
+def test_the_main_controller_is_drawn_on_top_of_a_baseline_that_tracks_the_same_path():
+    # The first run (the main controller) above the others, all below the reference: a baseline that follows
+    # the same path (e.g. the fuzzy PID whose correction was dropped, and the Kanayama law) cannot hide it.
+    from fpid_core.trajectories import circle
+
+    ref = circle(1.0, 0.2, duration=5.0)
+    run = simulate(ref, Kanayama())
+    fig = P.plot_path({"fuzzy_pid": run, "kanayama": run}, dpi=40)
+    lines = {ln.get_label(): ln.get_zorder() for ln in fig.axes[0].get_lines()}
+    assert lines["fuzzy PID"] > lines["Kanayama"] and lines["reference"] > lines["fuzzy PID"]

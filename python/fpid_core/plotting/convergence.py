@@ -86,7 +86,7 @@ def plot_convergence(
     xaxis: str = "generation",
     stages: Any = None,
 ) -> Any:
-    """Best cost so far on a log scale, one line per run (the paper's Fig. 10, 15).
+    """Best cost so far, on a log scale where it stays positive, one line per run (the paper's Fig. 10, 15).
 
     Parameters
     ----------
@@ -120,7 +120,9 @@ def plot_convergence(
 
     Notes
     -----
-    Non-positive and non-finite costs cannot be shown on a log axis; they are left out of the lines.
+    The axis is logarithmic while every finite cost is positive. A cost that reaches zero or below (a cost
+    of log ratios does, once a run beats the reference values) is drawn on a linear axis instead, so its
+    curve does not vanish; non-finite costs are left out of the lines.
     """
     if xaxis not in ("generation", "evaluations"):
         raise ValueError(f"xaxis must be 'generation' or 'evaluations', got {xaxis!r}")
@@ -131,9 +133,11 @@ def plot_convergence(
     with style():
         fig = new_figure(figsize)
         ax = fig.add_subplot()
+        finite = [h[np.isfinite(h)] for _, h in items]
+        log = all(np.all(f > 0) for f in finite)
         for k, (label, h) in enumerate(items):
             g = np.arange(1, h.size + 1)
-            shown = np.where(np.isfinite(h) & (h > 0), h, np.nan)
+            shown = np.where(np.isfinite(h) & ((h > 0) | (not log)), h, np.nan)
             kw = {"color": run_color(k), "linewidth": 0.9 if many else 1.3, "alpha": 0.75 if many else 1.0}
             ax.plot(g, shown, label=None if many else controller_name(label), drawstyle="steps-post", **kw)
         lengths = {h.size for _, h in items}
@@ -141,7 +145,7 @@ def plot_convergence(
             stack = np.vstack([h for _, h in items])
             with np.errstate(invalid="ignore"):
                 med = np.median(stack, axis=0)
-            med = np.where(np.isfinite(med) & (med > 0), med, np.nan)
+            med = np.where(np.isfinite(med) & ((med > 0) | (not log)), med, np.nan)
             ax.plot(
                 np.arange(1, med.size + 1),
                 med,
@@ -153,7 +157,7 @@ def plot_convergence(
         if many:
             ax.plot([], [], color="0.5", linewidth=0.9, label=f"{len(items)} runs")
         _draw_switches(ax, switches, labels, xaxis)
-        ax.set_yscale("log")
+        ax.set_yscale("log" if log else "linear")
         ax.set_xlabel(xaxis)
         ax.set_ylabel(ylabel if ylabel is not None else cost if cost else "tuning cost (as configured)")
         ax.set_xlim(1, max(lengths))

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .runs import figure_title, longest, run_label, time_span
-from .theme import REFERENCE_STYLE, STYLE, figure_legend, finish, new_figure, run_color, style
+from .theme import REFERENCE_STYLE, STYLE, figure_legend, finish, new_figure, run_color, run_zorder, style
 
 @dataclass(frozen=True)
 class Row:
@@ -79,7 +79,8 @@ def stacked(
                     y = np.asarray(row.value(r), dtype=float)
                     if col and mode == "log":
                         y = np.abs(y)
-                    ax.plot(t, y, color=run_color(k), label=lab, zorder=3, **({"linewidth": 0.9} if col else {}))
+                    ax.plot(t, y, color=run_color(k), label=lab, zorder=run_zorder(k, len(items)),
+                            **({"linewidth": 0.9} if col else {}))
                     shown.append(y[t >= t0] if col else y)
                 if row.ref is not None and not (col and mode == "log"):
                     r0 = longest(items)

@@ -140,6 +140,12 @@ def run_color(k: int) -> str:
     return COLORS[k % len(COLORS)]
 
 
+def run_zorder(k: int, n: int) -> float:
+    """The drawing order of run ``k`` of ``n``: the first on top (the main controller is listed first, and a
+    baseline that tracks the same path must not hide it), all of them below the reference (4)."""
+    return 3.0 + (n - k) / (n + 1)
+
+
 __all__ = [
     "COLORS",
     "DEFAULT_DPI",
@@ -152,6 +158,7 @@ __all__ = [
     "load_matplotlib",
     "new_figure",
     "run_color",
+    "run_zorder",
     "style",
     "ticker",
 ]

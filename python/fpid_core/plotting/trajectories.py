@@ -12,7 +12,7 @@ import numpy as np
 from ..report.labels import controller_name
 from .runs import as_runs, figure_title, longest, run_label
 from .stacked import Row, detail_column, stacked
-from .theme import DEFAULT_SAMPLING, REFERENCE_STYLE, label_plane, finish, new_figure, run_color, style
+from .theme import DEFAULT_SAMPLING, REFERENCE_STYLE, label_plane, finish, new_figure, run_color, run_zorder, style
 
 def plot_path(
     runs: Any,
@@ -76,7 +76,7 @@ def plot_path(
         span = max(float(np.ptp(rx)), float(np.ptp(ry)), 1e-9)
         for k, (label, r) in enumerate(items):
             pose = np.asarray(r.pose)
-            ax.plot(pose[:, 0], pose[:, 1], color=run_color(k), label=run_label(label, r), zorder=3)
+            ax.plot(pose[:, 0], pose[:, 1], color=run_color(k), label=run_label(label, r), zorder=run_zorder(k, len(items)))
         # The reference on top, thin and dashed, so that it stays visible where a run tracks it closely.
         ax.plot(rx, ry, **{**REFERENCE_STYLE, "linewidth": 0.9}, zorder=4)
         if waypoints is not None:
