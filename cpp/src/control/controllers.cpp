@@ -100,9 +100,10 @@ void WheelGuard::reachable(const ControlContext& c, int w, double& lo, double& h
 }
 
 double WheelGuard::send(const ControlContext& c, int w, double u) {
-    const double v = c.wheel_speed_limit, step = c.wheel_accel_limit * c.dt;
+    const double v = c.wheel_speed_limit;
     const double sent = clip(u, -v, v);
-    motor[w] = clip(motor[w] + clip(sent - motor[w], -step, step), -v, v);
+    bool saturated = false;
+    motor_step(sent, motor[w], c.wheel_accel_limit * c.dt, v, saturated);  // the plant's own motor model
     return sent;
 }
 

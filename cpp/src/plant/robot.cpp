@@ -94,8 +94,6 @@ Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
     return {p.x + speed * std::cos(along) * params.dt, p.y + speed * std::sin(along) * params.dt, theta};
 }
 
-namespace {
-// One motor: rate limit towards the command, then the speed limit.
 double motor_step(double command, double& motor, double max_step, double lim, bool& saturated) {
     double m = command;
     const double dv = command - motor;
@@ -110,7 +108,6 @@ double motor_step(double command, double& motor, double max_step, double lim, bo
     motor = m;
     return m;
 }
-}  // namespace
 
 WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated) {
     // inf * dt stays inf, so an unlimited rate never clips.

@@ -310,12 +310,16 @@ class _Guard:
 
     def _send(self, indent: str) -> str:
         R, F = self.real.type, self.real.fn
-        n = self.name
+        n, zero = self.name, self.real.lit(0.0)
         return f"""{indent}{{
-{indent}    /* sent clipped to the speed limit; the motor model follows it as the robot's motor would */
+{indent}    /* sent clipped to the speed limit; the motor model follows it as the robot's motor does (fpid::motor_step) */
 {indent}    const {R} v = {n}_limit[0], stp = {n}_limit[1] * s->dt;
 {indent}    const {R} sent = fmin{F}(fmax{F}(sum[w], -v), v);
-{indent}    s->motor[w] = fmin{F}(fmax{F}(s->motor[w] + fmin{F}(fmax{F}(sent - s->motor[w], -stp), stp), -v), v);
+{indent}    const {R} dv = sent - s->motor[w];
+{indent}    {R} m = sent;
+{indent}    if (fabs{F}(dv) > stp) m = s->motor[w] + (dv > {zero} ? stp : -stp);
+{indent}    if (fabs{F}(m) > v) m = m > {zero} ? v : -v;
+{indent}    s->motor[w] = m;
 {indent}    sum[w] = sent;
 {indent}}}"""
 

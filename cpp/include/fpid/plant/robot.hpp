@@ -94,6 +94,12 @@ void validate(const RobotParams& p);
 // this file.
 Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
 
+// One motor of the actuation chain: from `motor` [m/s] (the previous step's speed, updated in place) towards
+// `command` [m/s] by at most max_step = wheel_accel_limit dt [m/s], then clipped to +-lim = wheel_speed_limit.
+// Returns the new speed; sets `saturated` when either limit acted. The controllers' anti-windup runs the same
+// function as its model of the motors, so its model and the plant agree to the bit.
+double motor_step(double command, double& motor, double max_step, double lim, bool& saturated);
+
 // The actuation chain before the disturbance: delay is handled by the caller, this does the rate limit
 // (|m_k - m_{k-1}| <= wheel_accel_limit dt), then the speed limit (|m_k| <= wheel_speed_limit) on the motor
 // speeds `motor` [m/s] (in: the previous step's, out: this step's), then the slip/radius scaling.
