@@ -323,6 +323,44 @@ void register_rollout(py::module_& m) {
         py::arg("lost_distance") = kLost.distance, py::arg("lost_command_factor") = kLost.command_factor,
         py::arg("lost_command_share") = kLost.command_share);
 
+    // For a plant stepped outside the core (fpid_core.plant.mujoco): the reference checks simulate() makes, and the
+    // metrics and lost verdict of its records, by the same accumulator, so a dynamic rollout is scored as a
+    // kinematic one is.
+    m.def(
+        "check_reference",
+        [](const py::handle& reference, double dt) { validate(reference_from(reference), dt); },
+        py::arg("reference"), py::arg("dt"));
+
+    m.def(
+        "rollout_metrics",
+        [](double t0, double dt, const py::handle& t, const py::handle& error, const py::handle& commanded,
+           const py::array_t<bool, py::array::c_style | py::array::forcecast>& saturated, bool diverged,
+           double wheel_speed_limit, double lost_distance, double lost_command_factor, double lost_command_share) {
+            const Array tt = fpid_py::finite_array(t, "t"), e = Array::ensure(error), u = Array::ensure(commanded);
+            if (!e || !u) throw py::type_error("error and commanded must be arrays of numbers");
+            const auto n = tt.ndim() == 1 ? tt.shape(0) : -1;
+            if (n < 0 || e.ndim() != 2 || e.shape(0) != n || e.shape(1) != 3 || u.ndim() != 2 || u.shape(0) != n ||
+                u.shape(1) != 2 || saturated.ndim() != 1 || saturated.shape(0) != n)
+                throw py::value_error("rollout_metrics: t (n,), error (n, 3), commanded (n, 2) and saturated (n,) must "
+                                      "agree; got " + fpid_py::shape_str(tt) + ", " + fpid_py::shape_str(e) + ", " +
+                                      fpid_py::shape_str(u));
+            const LostPath l = lost_from(lost_distance, lost_command_factor, lost_command_share);
+            validate(l);
+            MetricsAccumulator acc(dt, t0, lost_command_limit(l, wheel_speed_limit));
+            for (py::ssize_t k = 0; k < n; ++k)
+                acc.add(static_cast<std::size_t>(k), tt.data()[k], e.data() + 3 * k, u.data() + 2 * k, saturated.data()[k]);
+            const Metrics metrics = acc.finish(diverged);
+            py::dict d, windows;
+            windows["after_first_update"] = metrics_dict(metrics.after_first_update);
+            windows["all_samples"] = metrics_dict(metrics.all_samples);
+            d["metrics"] = windows;
+            d["lost"] = lost(metrics, diverged, l);
+            return d;
+        },
+        py::arg("t0"), py::arg("dt"), py::arg("t"), py::arg("error"), py::arg("commanded"), py::arg("saturated"),
+        py::arg("diverged"), py::arg("wheel_speed_limit"), py::arg("lost_distance") = kLost.distance,
+        py::arg("lost_command_factor") = kLost.command_factor, py::arg("lost_command_share") = kLost.command_share);
+
     py::class_<PreparedCost, std::shared_ptr<PreparedCost>>(m, "PopulationCost")
         .def(py::init([](const std::vector<py::tuple>& scenarios, const Controller& controller, const RobotParams& robot,
                          const std::string& window, const std::vector<double>& weights, double smoothness,

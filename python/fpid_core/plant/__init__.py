@@ -1,5 +1,7 @@
-"""The plant: the differential-drive robot's kinematics, wheel limits and disturbance (stage 2 of the data flow)."""
+"""The plant: the differential-drive robot's kinematics, wheel limits and disturbance (stage 2 of the data flow), and
+a dynamic robot simulated by MuJoCo (:mod:`.mujoco`, the ``[physics]`` extra)."""
 
+from .mujoco import MujocoRobot
 from .robot import WHEEL_SIGNS, Robot, paper_disturbance
 
-__all__ = ["WHEEL_SIGNS", "Robot", "paper_disturbance"]
+__all__ = ["WHEEL_SIGNS", "MujocoRobot", "Robot", "paper_disturbance"]

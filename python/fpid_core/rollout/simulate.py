@@ -42,6 +42,7 @@ from ..control import Controller, FuzzyPID
 from ..fuzzy import FIS
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.type2 import refuse_type2
+from ..plant.mujoco import MujocoRobot
 from ..plant.robot import Robot, paper_disturbance
 
 _REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
@@ -251,8 +252,9 @@ def simulate(
         robot's ``dt``.
     controller : FuzzyPID, PID or Kanayama
         Not modified: the rollout runs on a private copy, reset at the start.
-    robot : Robot, optional
-        Default ``Robot(dt=<reference step>)``.
+    robot : Robot or MujocoRobot, optional
+        Default ``Robot(dt=<reference step>)``. A :class:`~fpid_core.plant.MujocoRobot` (the ``[physics]``
+        extra) runs the loop on its dynamic model instead (:mod:`fpid_core.rollout.dynamic`), in Python.
     initial_pose : array_like, shape (3,), optional
         Start pose; default ``reference.initial_pose`` if the reference has one, else its first sample.
     disturbance : None, "wheel_sine", callable or array_like, optional
@@ -279,12 +281,17 @@ def simulate(
         a bad initial pose or disturbance shape, a lost-path threshold not finite and > 0 (a share above 1).
     """
     ref = reference_array(reference)
-    rob = robot_for(robot, ref)
+    dynamic = isinstance(robot, MujocoRobot)
+    rob = robot if dynamic else robot_for(robot, ref)
     p0 = _initial_pose(reference, ref, initial_pose)
     dist = _disturbance(disturbance, ref[:, 0])
-    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist,
-                       _checks.magnitude("runaway_bound", runaway_bound),
-                       **lost_thresholds(lost_distance, lost_command_factor, lost_command_share))
+    bound = _checks.magnitude("runaway_bound", runaway_bound)
+    lost = lost_thresholds(lost_distance, lost_command_factor, lost_command_share)
+    if dynamic:
+        from .dynamic import rollout
+
+        return rollout(ref, controller, robot, p0, dist, bound, lost)
+    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, bound, **lost)
     return SimulationResult(
         t=d["t"],
         pose=d["pose"],
