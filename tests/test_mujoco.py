@@ -153,3 +153,27 @@ def test_wheel_sign_standard_turns_the_same_way(path):
     kin = simulate(ref, _kanayama(), std, initial_pose=p0)
     dyn = simulate(ref, _kanayama(), MujocoRobot(wheel_sign="standard"), initial_pose=p0)
     assert _gap(dyn, kin) < CLOSED_LOOP_MM * 1e-3
+
+
+def test_a_configuration_runs_fpid_simulate_on_the_mujoco_robot_and_fpid_tune_refuses_it(tmp_path, capsys):
+    import json
+
+    from fpid_core.cli.main import main
+
+    cfg = tmp_path / "m.toml"
+    text = ('[reference]\npath = "circle"\nradius = 1.0\nspeed = 0.2\nduration = 6.0\n[robot]\nmodel = "mujoco"\n'
+            'motor_torque = 1.0\n[controller]\ntype = "kanayama"\ngains = [2.0, 30.0, 6.0]\n')
+    cfg.write_text(text)
+    assert main(["simulate", str(cfg), "--out", str(tmp_path / "s"), "--no-plots"]) == 0
+    run = json.loads((tmp_path / "s" / "simulation.json").read_text())["runs"]["circle"]
+    same = simulate(fpid_core.trajectories.circle(1.0, 0.2, duration=6.0), Kanayama(2.0, 30.0, 6.0),
+                    MujocoRobot(motor_torque=1.0))
+    assert run["metrics"]["after_first_update"]["mse_path"] == same.metrics["after_first_update"]["mse_path"]
+    assert main(["tune", str(cfg), "--out", str(tmp_path / "t")]) != 0
+    assert "fpid tune tunes on the kinematic robot" in capsys.readouterr().err
+    cfg.write_text(text.replace('model = "mujoco"', 'model = "rigid"'))
+    assert main(["simulate", str(cfg), "--out", str(tmp_path / "s2")]) != 0
+    assert 'unknown model "rigid" (expected one of kinematic, mujoco)' in capsys.readouterr().err
+    cfg.write_text(text.replace("motor_torque = 1.0", "mass = 3.0"))
+    assert main(["simulate", str(cfg), "--out", str(tmp_path / "s3")]) != 0
+    assert 'mass: unknown key for model = "mujoco"' in capsys.readouterr().err

@@ -65,6 +65,8 @@ _PATHS = trajectories.PATH_BUILDERS
 PATHS = trajectories.PATH_KINDS
 _CONTROLLERS: dict[str, type] = {name: kind.cls for name, kind in KINDS.items()}
 DISTURBANCES = ("none", "wheel_sine")
+#: The robot models of ``[robot] model``: the kinematic robot of Eq. 13-21 and MuJoCo's dynamic one.
+ROBOT_MODELS = ("kinematic", "mujoco")
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).
@@ -252,10 +254,19 @@ class Config:
             raise self.error(section, key, f"must be three finite numbers [x, y, theta], got {toml_value(value)}")
         return p
 
-    def robot(self, reference: trajectories.Reference | None = None) -> Robot:
+    def robot(self, reference: trajectories.Reference | None = None) -> Any:
+        """The robot of ``[robot]``: ``model = "kinematic"`` (default, :class:`fpid_core.Robot`) or
+        ``"mujoco"`` (:class:`fpid_core.plant.MujocoRobot`, the ``[physics]`` extra), with the model's keywords."""
         sec = self.section("robot")
+        model = sec.pop("model", "kinematic")
+        if model not in ROBOT_MODELS:
+            raise self.error("robot", "model", f"unknown model {toml_value(model)}", list(ROBOT_MODELS))
         if "dt" not in sec and reference is not None and reference.dt is not None:
             sec["dt"] = reference.dt
+        if model == "mujoco":
+            from ..plant.mujoco import MujocoRobot
+
+            return self.call("robot", MujocoRobot, sec, what='model = "mujoco"')
         return self.call("robot", Robot, sec)
 
     def disturbance(self, section: str = "disturbance", value: Any = None) -> str | None:
@@ -620,7 +631,10 @@ def keys_text() -> str:
         lines.append(f"  {name}: {own}{keywords(fn)}  (fpid_core.trajectories.{fn.__name__})")
     lines.append(f"  samples: start, file, {keywords(trajectories.from_samples, 6)}  (a CSV file of t, x, y[, theta, "
                  "v, omega] read into fpid_core.trajectories.from_samples)")
-    lines.append(f"[robot] {keywords(Robot)}  (fpid_core.Robot)")
+    lines.append(f"[robot] model = one of {', '.join(ROBOT_MODELS)}; kinematic: {keywords(Robot)}  (fpid_core.Robot)")
+    from ..plant.mujoco import MujocoRobot
+
+    lines.append(f"  mujoco: {keywords(MujocoRobot)}  (fpid_core.plant.MujocoRobot, the [physics] extra)")
     lines.append(f"[disturbance] type = one of {', '.join(DISTURBANCES)}")
     lines.append(f"[controller] type = one of {', '.join(_CONTROLLERS)}; {', '.join(_GAIN_KEYS)}; and")
     for kind, keys in _STRUCTURE.items():
