@@ -1252,13 +1252,21 @@ def test_random_systems_match_reference(fis, seed, samples, sampling):
         # the no-fire value as the last bit of a membership rounds to 0 or not (a dsigmf of slope 6e-17 gives
         # 5.6e-17 in one exp and 0 in another); the no-fire value itself is tested on its own. A NOT consequent
         # weighs 1 - w, so a rule that fires fully (w within an ulp of 1) barely weighs too: a probor of
-        # 0.2 and 1 - 1e-42 is 1 in one order of operations and 1 - 1e-16 in another.
+        # 0.2 and 1 - 1e-42 is 1 in one order of operations and 1 - 1e-16 in another. The drastic norms jump at
+        # exactly 1 (drastic_product(w, mu) is mu at w = 1 and 0 just below), so with any of them a strength or
+        # membership within an ulp of 1 is such an edge too.
+        drastic = any(str(m).startswith("drastic") for m in (fis.and_method, fis.or_method, fis.imp_method,
+                                                             fis.agg_method))
+
         def barely_weighs(x: np.ndarray) -> bool:
-            w = fis.trace(x, samples=samples, sampling=sampling).firing_strengths
+            tr = fis.trace(x, samples=samples, sampling=sampling)
+            w = tr.firing_strengths
             if sum(w) < 1e-12:
                 return True
-            negated = [wi for wi, r in zip(w, fis.rules) for c in r.consequent if c < 0]
-            return any(abs(1.0 - wi) < 1e-12 for wi in negated)
+            near_one = [wi for wi, r in zip(w, fis.rules) for c in r.consequent if c < 0]
+            if drastic:
+                near_one += [*w, *np.concatenate([np.ravel(m) for m in tr.input_memberships])]
+            return any(abs(1.0 - v) < 1e-12 for v in near_one)
 
         barely = np.array([barely_weighs(x) for x in X])
         np.testing.assert_allclose(got[~barely], want[~barely], rtol=0, atol=TOL * scale)
