@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import fpid_core
+
+# The property tests draw the same examples on every run (derived from each test's own source), so CI repeats
+# what the last run checked and a red CI is a change, not a draw; HYPOTHESIS_PROFILE=explore draws anew
+# (to look for more edges, locally).
+settings.register_profile("deterministic", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 
 @pytest.fixture
