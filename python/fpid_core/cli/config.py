@@ -377,14 +377,14 @@ class Config:
     def controller(self, gains: Any = None) -> Any:
         """The controller of ``[controller]`` with ``gains`` (else ``gains`` or ``gains_from`` from the file)."""
         kind = self.controller_kind()
-        self.controller_options()  # the structure keys are checked before the gains
+        given = self.controller_options()  # the structure keys are checked (and a fis file read) before the gains
         adopted: dict[str, Any] = {}
         if gains is None:
             gains, adopted = self._gains_and_structure()
         else:
             gains = self.gain_list("gains", list(np.ravel(gains)))
         # Structure keys the file leaves out take the values the gains were tuned with.
-        options = {**adopted, **self.controller_options()}
+        options = {**adopted, **given}
         if kind == "kanayama":
             return self.call("controller", Kanayama, {}, *gains)
         return self.call("controller", _CONTROLLERS[kind], options, gains)
