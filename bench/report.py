@@ -81,6 +81,21 @@ def machine_info() -> dict[str, Any]:
     }
 
 
+def write_design_record(out: Path, record: dict[str, Any], machine: dict[str, Any], t0: float,
+                        **extra: Any) -> None:
+    """Writes a design or measurement script's ``record`` to ``out`` (JSON) with ``machine`` (its
+    :func:`machine_info` at the start), the versions it ran under and its wall time since ``t0``
+    (``time.perf_counter``)."""
+    import numpy as np
+
+    import fpid_core
+
+    record = {**record, "machine": {**machine, "fpid": fpid_core.__version__, "numpy": np.__version__, **extra,
+                                    "total_seconds": time.perf_counter() - t0}}
+    out.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {out} ({record['machine']['total_seconds']:.0f} s)")
+
+
 def fmt_load(la: Any) -> str:
     return "-" if la is None else "(" + ", ".join(f"{v:.2f}" for v in la) + ")"
 

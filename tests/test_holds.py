@@ -20,7 +20,7 @@ from fpid_core import codegen
 from fpid_core import FuzzyPID, Kanayama, PID, Robot, load_result, tune
 from fpid_core.recipes import RECIPES
 from fpid_core.rollout import halving_time
-from fpid_core.trajectories import line, lissajous
+from fpid_core.trajectories import from_waypoints, line, lissajous
 from fpid_core.tuning.conditions import Conditions, draw_records
 from fpid_core.tuning import records
 from fpid_core.tuning.records import scenario_records
@@ -100,6 +100,61 @@ def test_the_correction_gate_keeps_only_what_beats_the_law_on_training_and_fresh
     assert not any(np.array_equal(f["initial_pose"], t["initial_pose"]) for f in fresh for t in trained)
 
 
+def test_the_holding_scenarios_draw_one_kind_of_condition_each_over_the_whole_path():
+    from fpid_core.tuning.conditions import FACTORS
+    from fpid_core.tuning.correction import holding_records
+
+    family = Conditions.of({**RECIPES["default"].conditions.to_record(), "holding": 2})
+    nominal = scenario_records(PATH, None, None)[0]
+    drawn = holding_records(family, nominal, ROBOT, 0)
+    assert list(drawn) == list(FACTORS) and all(len(recs) == 2 for recs in drawn.values())
+    for kind, recs in drawn.items():
+        for r in recs:
+            rob = r["robot"]
+            assert len(r["reference"]["t"]) == len(PATH.t)  # the whole path: a drift shows after the transient
+            assert (r["initial_pose"] != np.asarray(nominal["initial_pose"])).any() == (kind == "start offset")
+            assert (r["disturbance"] is not None) == (kind == "wheel disturbance")
+            assert rob["delay_steps"] == 0 or kind == "delay"  # (a delay drawn in [0, 2] may be 0 too)
+            assert (tuple(rob["radius_scale"]) != (1.0, 1.0)) == (kind == "mismatch and slip")
+    assert max(r["robot"]["delay_steps"] for r in drawn["delay"]) > 0
+    again = holding_records(family, nominal, ROBOT, 0)["start offset"][0]["initial_pose"]
+    assert np.array_equal(drawn["start offset"][0]["initial_pose"], again)  # seeded
+    with pytest.raises(ValueError, match=r"kind must be one of start offset, .*, got 'noise'"):
+        family.factor("noise")
+
+
+def test_the_gate_drops_a_correction_that_holds_worse_after_any_kind_of_condition():
+    from fpid_core.tuning.correction import HOLD_RATIO, HOLD_SLACK, gated
+
+    def cost_of(at_gains):
+        return lambda rows: np.array([1.0 if not np.any(r) else at_gains for r in rows])
+
+    def hold_of(worse):  # the law holds to 2 mm after every kind; the correction to 1 mm, except `worse`
+        return lambda g: {k: (0.002 if not np.any(g) else (HOLD_RATIO * 0.002 + HOLD_SLACK) * (1 + 1e-9)
+                              if k == worse else 0.001) for k in ("start offset", "delay")}
+
+    gains = np.full(24, 0.5)
+    kept = gated(cost_of(0.5), gains, 0.5, cost_of(0.8), hold_of(None))
+    assert kept[2]["correction"] == "kept"
+    assert kept[2]["holding"] == {"start offset": {"alone": 0.002, "correction": 0.001},
+                                  "delay": {"alone": 0.002, "correction": 0.001}}
+    drifting = gated(cost_of(0.5), gains, 0.5, cost_of(0.8), hold_of("start offset"))
+    assert drifting[2]["correction"] == "dropped" and not drifting[0].any() and drifting[1] == 1.0
+    # A correction already dropped by its costs is not simulated.
+    assert "holding" not in gated(cost_of(0.5), gains, 0.5, cost_of(1.2), hold_of(None))[2]
+
+
+def test_a_lost_run_never_holds():
+    from fpid_core.tuning.correction import late_position_error
+
+    sim = fpid_core.simulate(PATH, fpid_core.Kanayama(), ROBOT)
+    assert late_position_error(sim) == pytest.approx(
+        math.sqrt(np.mean(np.sum(sim.error[len(sim.t) // 2:, :2] ** 2, axis=1))), rel=1e-15)
+    far = (PATH.x[0] + 2.0, PATH.y[0], PATH.theta[0])
+    lost = fpid_core.simulate(PATH, fpid_core.Kanayama(), ROBOT, initial_pose=far)
+    assert lost.lost and late_position_error(lost) == math.inf
+
+
 def test_a_kanayama_base_needs_feedforward():
     with pytest.raises(ValueError, match=r"kanayama_base needs feedforward=True"):
         PID(np.zeros(18), kanayama_base=(1.0, 2.0, 3.0))
@@ -116,6 +171,7 @@ def test_a_kanayama_base_needs_feedforward():
     ({"radius_scale": [0.0, 1.0]}, r"conditions.radius_scale must lie above 0.0"),
     ({"n": -1}, r"conditions.n must be a whole number >= 0, got -1"),
     ({"validation": 2.5}, r"conditions.validation must be a whole number >= 0, got 2.5"),
+    ({"holding": -1}, r"conditions.holding must be a whole number >= 0, got -1"),
     ({"weight": -0.5}, r"conditions.weight must be >= 0.0, got -0.5"),
     ({"duration": 0.0}, r"conditions.duration must be > 0"),
     ({"lateral": "wide"}, r"conditions.lateral must be a range \[low, high\], got 'wide'"),
@@ -188,15 +244,29 @@ def test_halving_time_tells_an_open_lateral_loop_from_a_closed_one():
 # -- the default recipe holds --------------------------------------------------------------------------------------
 
 
+# Paths the default recipe was never designed on. The Lissajous curve's offset start showed the drift the
+# correction's holding judgement was then made for (docs/holds.md), so it is no longer an independent check of
+# that judgement; the S-curve and its perturbations were written down before anything was run on them.
+HELD_BACK = {"lissajous": PATH, "s-curve": from_waypoints([(0, 0), (1.5, 0.8), (3.0, 0.0), (4.5, -0.8)], 0.2)}
+_PAIRS: dict = {}
+
+
+def _default_pair(name):
+    if name not in _PAIRS:
+        ref = HELD_BACK[name]
+        fuzzy = tune(ref, robot=ROBOT, seed=0, threads=1, progress=False)
+        kanayama = tune(ref, "kanayama", robot=ROBOT, seed=0, threads=1, progress=False, compare_baseline=False)
+        _PAIRS[name] = fuzzy, kanayama
+    return _PAIRS[name]
+
+
 @pytest.fixture(scope="module")
 def default_pair():
-    fuzzy = tune(PATH, robot=ROBOT, seed=0, threads=1, progress=False)
-    kanayama = tune(PATH, "kanayama", robot=ROBOT, seed=0, threads=1, progress=False, compare_baseline=False)
-    return fuzzy, kanayama
+    return _default_pair("lissajous")
 
 
-def _late_rmse(result, robot, initial_pose=None, disturbance=None, settle=8.0):
-    sim = fpid_core.simulate(PATH, result.controller(), robot, initial_pose=initial_pose, disturbance=disturbance)
+def _late_rmse(result, robot, initial_pose=None, disturbance=None, settle=8.0, path=PATH):
+    sim = fpid_core.simulate(path, result.controller(), robot, initial_pose=initial_pose, disturbance=disturbance)
     keep = sim.t >= sim.t[0] + settle
     return float(np.sqrt(np.mean(sim.error[keep, 0] ** 2 + sim.error[keep, 1] ** 2))), sim
 
@@ -215,35 +285,53 @@ def test_the_default_recipe_is_the_coupled_structure_trained_on_drawn_conditions
     assert fuzzy.warnings == ()  # no saturation, chatter, slow convergence or worse-than-Kanayama warning
 
 
-def _perturbations():
-    x0, y0, th0 = PATH.x[0], PATH.y[0], PATH.theta[0]
-    t = PATH.t
+def _perturbations(name):
+    path = HELD_BACK[name]
+    x0, y0, th0 = path.x[0], path.y[0], path.theta[0]
+    t = path.t
+    limited = {"wheel_speed_limit": 1.0, "wheel_accel_limit": 2.0}
+    if name == "lissajous":
+        return {
+            "offset start": (ROBOT, (x0 + 0.12 * math.sin(th0), y0 - 0.12 * math.cos(th0), th0 + 0.4), None),
+            "delay and mismatch": (Robot(**limited, delay_steps=1, radius_scale=(1.03, 0.98)),
+                                                     None, None),
+            "wheel disturbance": (ROBOT, None, np.column_stack([0.06 * np.sin(1.1 * t), 0.06 * np.sin(1.1 * t + 2.0)])),
+        }
     return {
-        "offset start": (ROBOT, (x0 + 0.12 * math.sin(th0), y0 - 0.12 * math.cos(th0), th0 + 0.4), None),
-        "one sample of delay, radius mismatch": (Robot(wheel_speed_limit=1.0, wheel_accel_limit=2.0, delay_steps=1,
-                                                       radius_scale=(1.03, 0.98)), None, None),
-        "wheel disturbance": (ROBOT, None, np.column_stack([0.06 * np.sin(1.1 * t), 0.06 * np.sin(1.1 * t + 2.0)])),
+        "offset start": (ROBOT, (x0 + 0.09 * math.sin(th0), y0 - 0.09 * math.cos(th0), th0 + 0.35), None),
+        "delay and mismatch": (Robot(**limited, delay_steps=2, half_track_scale=0.96), None, None),
+        "wheel disturbance": (ROBOT, None, np.column_stack([0.05 * np.sin(1.7 * t)] * 2)),
     }
 
 
-@pytest.mark.parametrize("case", [
-    # Measured after the family's weight and the Kanayama base were chosen on design paths and seeds
-    # (tools/holds_design.py, tools/recipe_design.py), never on this path: the default recipe holds (never lost,
-    # never 20 cm off) and is at least as good as Kanayama's law here in two of the three cases (without the
-    # base, in one: 0.65, 1.58 and 4.86 cm). Strict, so a fix shows.
-    pytest.param("offset start", marks=pytest.mark.xfail(strict=True, reason="0.78 cm against Kanayama's 0.27 cm")),
-    "one sample of delay, radius mismatch",  # 1.72 cm against 2.66 cm
-    "wheel disturbance",  # 2.39 cm against 2.98 cm
+@pytest.mark.parametrize("path, case", [
+    # The Lissajous curve was measured after the family's weight and the Kanayama base were chosen on design
+    # paths and seeds (tools/holds_design.py, tools/recipe_design.py): the default recipe held (never lost,
+    # never 20 cm off) and was at least as good as Kanayama's law in two of the three cases (0.78 cm against
+    # 0.27 cm from the offset start; without the base, in one). The correction's holding judgement was made
+    # for that offset start: it drops this path's correction, so its cases are the law's own now.
+    ("lissajous", "offset start"),
+    ("lissajous", "delay and mismatch"),
+    ("lissajous", "wheel disturbance"),
+    # Kept back until the holding judgement was in the recipe (two samples of delay and a track mismatch; a
+    # disturbance in phase on both wheels). First run: 0.70 against 1.26 cm, 0.13 against 0.11 cm, 1.95 against
+    # 1.92 cm, the correction kept.
+    ("s-curve", "offset start"),
+    ("s-curve", "delay and mismatch"),
+    ("s-curve", "wheel disturbance"),
 ])
-def test_the_default_controller_survives_perturbations_it_was_not_tuned_on(default_pair, case):
-    fuzzy, kanayama = default_pair
-    robot, pose, dist = _perturbations()[case]
-    mine, sim = _late_rmse(fuzzy, robot, pose, dist)
-    theirs, _ = _late_rmse(kanayama, robot, pose, dist)
-    print(f"{case}: fuzzy PID {100 * mine:.2f} cm, Kanayama {100 * theirs:.2f} cm")
+def test_the_default_controller_survives_perturbations_it_was_not_tuned_on(path, case):
+    from fpid_core.tuning.correction import HOLD_RATIO, HOLD_SLACK
+
+    fuzzy, kanayama = _default_pair(path)
+    robot, pose, dist = _perturbations(path)[case]
+    mine, sim = _late_rmse(fuzzy, robot, pose, dist, path=HELD_BACK[path])
+    theirs, _ = _late_rmse(kanayama, robot, pose, dist, path=HELD_BACK[path])
+    print(f"{path}, {case}: fuzzy PID {100 * mine:.2f} cm, Kanayama {100 * theirs:.2f} cm "
+          f"(correction {fuzzy.settings['kanayama_base_tuning']['correction']})")
     assert not sim.diverged and not sim.lost
     assert np.max(np.hypot(sim.error[:, 0], sim.error[:, 1])) < 0.2, case  # never far from the path
-    assert mine <= 1.1 * theirs + 1e-3, case  # at least as good, within 10 % or a millimetre
+    assert mine <= HOLD_RATIO * theirs + HOLD_SLACK, case  # at least as good, within 10 % or a millimetre
 
 
 def test_the_coupled_result_saves_loads_and_exports_with_its_structure(default_pair, tmp_path):

@@ -56,6 +56,9 @@ def test_bad_seed_ranges_name_the_value(text, match):
         ("[cost]", "[costs]", "unknown section"),
         ("heldout_start = 100", "heldout_start = 3", "overlaps the held-out seeds"),
         ('robust_on = ["limited"]', 'robust_on = ["fast"]', "training.robust_on"),
+        ('validated = ["nominal"]', 'validated = ["robust"]', r"training.validated: must name trainings of training.variants, got 'robust'"),
+        ('validated = ["nominal"]', 'validated = "nominal"', r"training.validated: must be a list of trainings, got 'nominal'"),
+        ("validation = 8", "validation = 0", r"training.validated: 'nominal' is judged on the family's fresh scenarios: \[conditions\] needs validation > 0"),
     ],
 )
 def test_bad_protocols_name_the_key(old, new, match):

@@ -46,6 +46,11 @@ Regions:
     primary controller is at least as good as each baseline, from ``docs/archive/results-0.2.json`` and
     ``docs/results.json``.
 
+``observer-prototype``
+    In ``docs/holds.md``: a wheel-speed disturbance observer on Kanayama's law, prototyped on the design seeds
+    with and without unknown actuation delay, from ``docs/observer_prototype.json`` (written by
+    ``tools/observer_prototype.py``).
+
 ``recipe-design``
     In ``docs/holds.md``: the default recipe's weight of the drawn conditions on its design paths, from
     ``docs/recipe_design.json`` (written by ``tools/recipe_design.py``).
@@ -347,16 +352,60 @@ def render_holds_gate(record: dict[str, Any], rep: ModuleType) -> str:
     m = record["machine"]
     load = m.get("load_average_start")
     n = len(record["seeds"])
-    rows = [[f"training cost and {r['validation']} fresh scenarios" if r["validation"] else "training cost alone",
-             f"{r['not_worse_than_kanayama']} of 12", f"{r['worst_ratio']:.3g}x", str(r["cell_seeds_above_100x"]),
+    def judged(r: dict) -> str:
+        on = f"training cost and {r['validation']} fresh scenarios" if r["validation"] else "training cost alone"
+        if r.get("training", "randomised") == "nominal":
+            # Kanayama beside it is nominal-trained too.
+            on = "nominal training (Kanayama too); " + (on if r.get("validated") else "training cost alone")
+        return on + (f", {r['holding']} holding scenarios per kind" if r.get("holding") else "")
+
+    # Rows added by later runs, grouped by the run (each records the machine it started on).
+    runs: dict[str, list[int]] = {}
+    for i, r in enumerate(record["rows"], 1):
+        if "machine" in r:
+            runs.setdefault(r["machine"]["date_utc"], []).append(i)
+    added = []
+    for date, idx in runs.items():
+        first = record["rows"][idx[0] - 1]
+        minutes = sum(record["rows"][i - 1]["seconds"] for i in idx) / 60
+        added.append(f"; rows {idx[0]}-{idx[-1]} added {date}, load average "
+                     f"{rep.fmt_load(first['machine']['load_average_start'])} at the start, {minutes:.1f} min")
+    rows = [[judged(r), f"{r['not_worse_than_kanayama']} of 12", f"{r['worst_ratio']:.3g}x", str(r["cell_seeds_above_100x"]),
              str(r["lost"]), ", ".join(f"{p} {k} of {n}" for p, k in r["kept"].items())] for r in record["rows"]]
     return (f"Seeds {record['seeds'][0]}-{record['seeds'][-1]} (none held out), the limited robot, the protocol's "
             f"training; run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, load average "
             f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min in all; "
-            f"fpid {m['fpid']}, numpy {m['numpy']}. Worst: the largest ratio of any seed and cell to the larger of the "
-            "paper's value and the certified lower end of the bound. Source: `docs/holds_gate.json`.\n\n"
+            f"fpid {m['fpid']}, numpy {m['numpy']}" + "".join(added)
+            + ". Worst: the largest ratio of any seed and cell to the larger of the paper's value and the certified "
+            "lower end of the bound. Source: `docs/holds_gate.json`.\n\n"
             + rep.md_table(["the correction is judged on", "cells where the fuzzy PID's median <= Kanayama's",
                             "worst", "cell-seeds above 100x", "lost runs", "seeds that kept the correction"], rows)
+            + "\n")
+
+
+def render_observer_prototype(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``observer-prototype`` region of docs/holds.md from ``docs/observer_prototype.json``
+    (tools/observer_prototype.py): median ratios to the paper per case, observer and unknown delay."""
+    m = record["machine"]
+    load = m.get("load_average_start")
+    delays = record["delays"]
+    by: dict[tuple[str, str], dict[int, dict]] = {}
+    for r in record["rows"]:
+        by.setdefault((r["case"], r["observer"]), {})[r["delay"]] = r
+
+    def cell(r: dict) -> str:
+        lost = f" ({r['lost']} lost)" if r["lost"] else ""
+        return ", ".join(f"{v:.3g}" for v in r["median_ratios"]) + lost
+
+    rows = [[case, obs] + [cell(per[d]) for d in delays] for (case, obs), per in by.items()]
+    seeds = record["seeds"]
+    return (f"Design seeds {seeds[0]}-{seeds[-1]}, the limited robot, the protocol's Kanayama tunings; run "
+            f"{m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, load average "
+            f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min; fpid "
+            f"{m['fpid']}, numpy {m['numpy']}. Each cell: the median over the seeds of MSE x, y, θ over the paper's "
+            "value. Source: `docs/observer_prototype.json`.\n\n"
+            + rep.md_table(["case", "Kanayama's law with"] + [f"{d} samples of unknown delay" if d != 1 else
+                                                            "1 sample of unknown delay" for d in delays], rows)
             + "\n")
 
 
@@ -364,9 +413,18 @@ def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
     """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
     m = record["machine"]
     load = m.get("load_average_start")
-    rows = [[f"{r['weight']:g}" + (", on a tuned Kanayama base" if r.get("kanayama_base") else ""), f"{r['held']} of {r['of']}",
+    from fpid_core.tuning.correction import HOLD_RATIO, HOLD_SLACK
+
+    def setting(r: dict) -> str:
+        if not r.get("kanayama_base"):
+            return f"{r['weight']:g}"
+        judged = f", holding {r['holding']} per kind" if r.get("holding") else ""
+        return f"{r['weight']:g}, on a tuned Kanayama base{judged} (correction kept: {', '.join(r['kept']) or 'none'})"
+
+    rows = [[setting(r), f"{r['held']} of {r['of']}",
              ", ".join(f"{c['path']} {c['case']}" for c in r["cases"]
-                       if c["lost"] or c["fuzzy_rmse"] > 1.1 * c["kanayama_rmse"] + 1e-3) or "none"] for r in record["rows"]]
+                       if c["lost"] or c["fuzzy_rmse"] > HOLD_RATIO * c["kanayama_rmse"] + HOLD_SLACK) or "none"]
+            for r in record["rows"]]
     return (f"Run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, load average "
             f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min; fpid "
             f"{m['fpid']}. Source: `docs/recipe_design.json`.\n\n"
@@ -526,6 +584,7 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "holds-heldout": lambda: render_holds_heldout(root),
             "holds-tail": from_json("docs/holds_tail.json", render_holds_tail),
             "holds-gate": from_json("docs/holds_gate.json", render_holds_gate),
+            "observer-prototype": from_json("docs/observer_prototype.json", render_observer_prototype),
             "recipe-design": from_json("docs/recipe_design.json", render_recipe_design)}
 
 

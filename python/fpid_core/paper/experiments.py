@@ -58,7 +58,7 @@ from ..tuning.cost import scenario_costs
 from ..tuning.options import CONTROLLERS as _KINDS
 from ..tuning.recipes import expand_gains
 from ..tuning.conditions import draw_records
-from ..tuning.correction import gated, validation_records
+from ..tuning.correction import gated, holding, holding_records, validation_records
 from ..tuning.records import build_controller, core_scenario, scenario_records
 from ..tuning.staged import derived_seed, search_stages
 from ..plant.robot import Robot
@@ -302,6 +302,7 @@ def tune_path(
     tunable: Any = None,
     conditions: tuple[Any, int] | None = None,
     base: Mapping[str, Any] | None = None,
+    gate: tuple[Any, int] | None = None,
 ) -> dict[str, Any]:
     """Tune one controller (``spec``) on one path of ``config`` with ``setting``'s parametrisation, box and
     cost, by the tuning stage's staged search (:func:`fpid_core.tuning.cost.scenario_costs`,
@@ -314,7 +315,9 @@ def tune_path(
     family around the path's nominal case and added to the cost with its cell weights and smoothness.
     A spec with ``kanayama_base = "tuned"`` tunes Kanayama's law first (or takes ``base``, the result of that
     tuning) and then the fuzzy correction on top of it; the correction is dropped (all gains zero: the base
-    alone) unless it beats the base alone in training and on the family's validation scenarios.
+    alone) unless it beats the base alone in training and on the family's validation scenarios; ``gate``:
+    ``(family, seed)`` whose validation scenarios judge the correction of a training that draws none
+    (``conditions`` None), as they would judge it had it drawn them.
     Returns ``{gains, params, cost, history, nfev, stages, time_s}``, with ``tunable`` ``fis``, the tuned
     system, and with a tuned base ``kanayama_base`` (its gains), ``base`` (its cost, nfev, time_s) and
     ``correction`` (the verdict of :func:`fpid_core.tuning.correction.gated`, on the family's validation
@@ -327,7 +330,8 @@ def tune_path(
             base = tune_path(config, setting, path, {"kind": "kanayama"}, stages, seeds, threads, robot=robot,
                              cost=cost, smoothness=smoothness, conditions=conditions)
         out = tune_path(config, setting, path, {**spec, "kanayama_base": base["gains"]}, stages, seeds, threads,
-                        robot=robot, cost=cost, smoothness=smoothness, tunable=tunable, conditions=conditions)
+                        robot=robot, cost=cost, smoothness=smoothness, tunable=tunable, conditions=conditions,
+                        gate=gate)
         return {**out, "kanayama_base": base["gains"], "nfev": out["nfev"] + base["nfev"],
                 "time_s": out["time_s"] + base["time_s"], "base": {k: base[k] for k in ("cost", "nfev", "time_s")}}
     kind = spec["kind"]
@@ -345,11 +349,12 @@ def tune_path(
     scenarios = [Scenario(reference, case["initial_pose"], case_disturbance(case["disturbance"])) for case in cases]
     weights = [_cell_weights(config, cost_spec, c) for c in case_names]
     smooth = [float((smoothness or {}).get(c, recipe.smoothness)) for c in case_names]
+    nominal = config["paths"][path]["nominal"]
+    nominal_record = scenario_records(Scenario(reference, config["cases"][nominal]["initial_pose"]), None, None)[0]
+    family_robot = robot if robot is not None else Robot(dt=config["dt"])
     if conditions is not None:
         family, draw_seed = conditions
-        nominal = config["paths"][path]["nominal"]
-        nominal_record = scenario_records(Scenario(reference, config["cases"][nominal]["initial_pose"]), None, None)[0]
-        drawn = draw_records(family, nominal_record, robot if robot is not None else Robot(dt=config["dt"]), draw_seed)
+        drawn = draw_records(family, nominal_record, family_robot, draw_seed)
         scenarios += [core_scenario(r) for r in drawn]
         weights += [_cell_weights(config, cost_spec, nominal)] * len(drawn)
         smooth += [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(drawn)
@@ -368,12 +373,16 @@ def tune_path(
     if spec.get("kanayama_base") is not None and tunable is None:
         # The structure contains its base (every block at zero): the correction passes the gate or is dropped.
         validation = None
-        if conditions is not None and family.validation:
-            fresh = validation_records(family, nominal_record, robot if robot is not None else Robot(dt=config["dt"]),
-                                       draw_seed)
+        judge = conditions if conditions is not None else gate
+        if judge is not None and judge[0].validation:
+            fresh = validation_records(judge[0], nominal_record, family_robot, judge[1])
             validation = costs([core_scenario(r) for r in fresh], [_cell_weights(config, cost_spec, nominal)] * len(fresh),
                                [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(fresh))
-        gains, cost, verdict = gated(total, run["gains"], run["best_f"], validation)
+        hold = None
+        if judge is not None and judge[0].holding:
+            hold = holding(holding_records(judge[0], nominal_record, family_robot, judge[1]), family_robot,
+                           lambda g: build_controller(spec, g))
+        gains, cost, verdict = gated(total, run["gains"], run["best_f"], validation, hold)
         extra["correction"] = verdict
         run = {**run, "gains": gains, "best_f": cost, "nfev": run["nfev"] + 1,
                "best_history": np.append(run["best_history"], cost)}

@@ -132,6 +132,15 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         _fail("training.primary", f"must be one of training.variants, got {tr.get('primary')!r}")
     if family is None and set(tr.get("variants", [])) & _DRAWN:
         _fail("conditions", "missing: training 'randomised' draws its scenarios from the [conditions] family")
+    validated = tr.get("validated", sorted(_DRAWN))
+    if not isinstance(validated, list):
+        _fail("training.validated", f"must be a list of trainings, got {validated!r}")
+    for v in validated:
+        if v not in tr.get("variants", []):
+            _fail("training.validated", f"must name trainings of training.variants, got {v!r}")
+        if family is None or not family.validation:
+            _fail("training.validated", f"{v!r} is judged on the family's fresh scenarios: [conditions] needs "
+                                        "validation > 0")
     names = [r.get("name") for r in robots]
     for name in tr.get("robust_on", []):
         if name not in names:
@@ -335,6 +344,9 @@ def run_seed(
     setting = config["settings"][config["setting"]]
     stages = setting["quick_stages" if quick else "stages"]
     family = Conditions.of(proto.get("conditions"))
+    # The trainings whose correction is judged on the family's fresh scenarios (protocol files without the key:
+    # the drawn one alone).
+    validated = proto["training"].get("validated", sorted(_DRAWN))
     runs: dict[str, Any] = {}
     total = sum(len(_variants(proto, p, r["name"])) for p in config["paths"] for r in proto["robot"])
     done = 0
@@ -361,10 +373,14 @@ def run_seed(
                     return kanayama[training]
                 seeds = [derived_seed(seed, robot=ri, path=pi, run=run, stage=k) for k in range(len(stages))]
                 # Every controller of a robot and path draws the same conditions: one seed per (seed, robot, path).
-                drawn = (family, derived_seed(seed, robot=ri, path=pi, run=_DRAW_RUN)) if training in _DRAWN else None
+                # A training that draws none but is validated has its correction judged on the fresh scenarios
+                # the drawn training's would be judged on.
+                family_seed = (family, derived_seed(seed, robot=ri, path=pi, run=_DRAW_RUN))
+                drawn = family_seed if training in _DRAWN else None
+                gate = family_seed if training in validated and drawn is None else None
                 out = _exp.tune_path(config, setting, path, spec, stages, seeds, threads, robot=robot,
                                      cost={"scenarios": _TRAININGS[training]}, smoothness=smooth, conditions=drawn,
-                                     base=base)
+                                     base=base, gate=gate)
                 if cname == "kanayama":
                     kanayama[training] = out
                 return out

@@ -122,17 +122,20 @@ def headline_line(results: Mapping, robot: Mapping) -> str:
         text += (f"; {h['out_of_reach']} cells are out of reach of any command sequence on this robot ({proved} "
                  f"above the paper's value), and in {h['within_2x_bound']} of those fpid comes within 2x of "
                  "the bound")
-    return (text + "; " + lost_text(h.get("lost"), n) + "." + kept_text(h.get("corrections_kept"), n)
+    holding = bool(results.get("protocol", {}).get("conditions", {}).get("holding"))
+    return (text + "; " + lost_text(h.get("lost"), n) + "." + kept_text(h.get("corrections_kept"), n, holding)
             + versus_text(h.get("versus"), h["cells"]))
 
 
-def kept_text(kept: Mapping | None, seeds: int) -> str:
-    """How often the fuzzy correction on a Kanayama base was kept, per path, in words."""
+def kept_text(kept: Mapping | None, seeds: int, holding: bool = False) -> str:
+    """How often the fuzzy correction on a Kanayama base was kept, per path, in words; ``holding``: the gate
+    also judged how it held the path after each kind of condition alone."""
     if not kept:
         return ""
     per = " and ".join(f"{n} of {seeds} seeds on the {path} path" for path, n in kept.items())
+    held = ", or it held the path worse than the law after one kind of condition alone" if holding else ""
     return (f" The fuzzy correction on the Kanayama law was kept in {per}; in the other seeds it did not beat the "
-            "law alone in training and on fresh conditions of the family, and the controller is that law.")
+            f"law alone in training and on fresh conditions of the family{held}, and the controller is that law.")
 
 
 def versus_text(versus: Mapping | None, cells: int) -> str:

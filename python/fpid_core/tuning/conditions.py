@@ -96,6 +96,11 @@ class Conditions:
         Fresh scenarios drawn from the family with a seed of their own (not trained on), >= 0: a correction on a
         Kanayama base is kept only when it also beats the law alone on them (:mod:`~fpid_core.tuning.correction`).
         0: the training cost alone decides.
+    holding : int
+        Scenarios per kind of condition (:data:`FACTORS`: a start offset, a wheel disturbance, a delay, a
+        mismatch; each drawn alone, the others nominal, over the whole reference), >= 0: a correction on a
+        Kanayama base is kept only when, on each kind, it holds the path in the second half of those scenarios
+        at least about as well as the law alone (:mod:`~fpid_core.tuning.correction`). 0: not judged so.
     """
 
     n: int = 0
@@ -111,9 +116,10 @@ class Conditions:
     half_track_scale: Any = (1.0, 1.0)
     slip: Any = (0.0, 0.0)
     validation: int = 0
+    holding: int = 0
 
     def __post_init__(self) -> None:
-        for field in ("n", "validation"):
+        for field in ("n", "validation", "holding"):
             value = getattr(self, field)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
                 raise ValueError(f"conditions.{field} must be a whole number >= 0, got {_checks.shown(value)}")
@@ -144,6 +150,15 @@ class Conditions:
             raise ValueError(f"conditions: unknown key {unknown[0]!r}; known: {', '.join(sorted(known))}")
         return cls(**dict(value))
 
+    def factor(self, kind: str) -> Conditions:
+        """The family with only ``kind``'s quantities (a key of :data:`FACTORS`) drawn, every other one at its
+        nominal value, over the whole reference; nothing drawn for training or judged."""
+        if kind not in FACTORS:
+            raise ValueError(f"kind must be one of {', '.join(FACTORS)}, got {kind!r}")
+        nominal = Conditions()
+        kept = {f: getattr(self, f) for f in FACTORS[kind]}
+        return dataclasses.replace(nominal, weight=self.weight, **kept)
+
     def to_record(self) -> dict[str, Any]:
         return {f.name: (list(v) if isinstance(v, tuple) else v)
                 for f in dataclasses.fields(self) for v in (getattr(self, f.name),)}
@@ -153,6 +168,15 @@ class Conditions:
         if robot.wheel_speed_limit is not None and self.disturbance_amplitude[1] >= robot.wheel_speed_limit:
             raise ValueError(f"conditions.disturbance_amplitude must stay below the robot's wheel_speed_limit "
                              f"{robot.wheel_speed_limit!r}, got {list(self.disturbance_amplitude)}")
+
+
+# The kinds of condition a family mixes, each judged alone by `holding`: the fields each one draws.
+FACTORS: dict[str, tuple[str, ...]] = {
+    "start offset": ("lateral", "along", "heading"),
+    "wheel disturbance": ("disturbance_amplitude", "disturbance_frequency"),
+    "delay": ("delay_steps",),
+    "mismatch and slip": ("radius_scale", "half_track_scale", "slip"),
+}
 
 
 def _uniform(rng: random.Random, bounds: tuple[float, float]) -> float:

@@ -43,7 +43,7 @@ from .records import (
     GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
 )
 from .conditions import draw_records, is_drawn
-from .correction import gated, validation_records
+from .correction import gated, holding, holding_records, validation_records
 from .cost import staged_cost, staged_smoothness
 from .result import TuneResult
 from .options import flag
@@ -272,7 +272,12 @@ def tune(
         if trained and rec.conditions is not None and rec.conditions.validation:
             fresh = validation_records(rec.conditions, records[0], rob, seed)
             validation = staged_cost(rec, fresh, rob, template, threads, staged_smoothness(rec, fresh, rob), None)
-        result = _gated(result, base, threads, validation)
+        hold = None
+        if trained and rec.conditions is not None and rec.conditions.holding:
+            spec = result.settings["controller"]
+            hold = holding(holding_records(rec.conditions, records[0], rob, seed), rob,
+                           lambda g: build_controller(spec, g))
+        result = _gated(result, base, threads, validation, hold)
     if compare_baseline and result.message != "interrupted":
         result = quality.checked(result, rec, threads, stacklevel=2)
     return result
@@ -283,10 +288,10 @@ def tune(
 _tune = tune
 
 
-def _gated(result: TuneResult, base: TuneResult | None, threads: int | None, validation: Any) -> TuneResult:
+def _gated(result: TuneResult, base: TuneResult | None, threads: int | None, validation: Any, hold: Any) -> TuneResult:
     # The structure contains its Kanayama base (every gain zero): the correction passes the gate
     # (tuning.correction) or is dropped. `base`: the law's own tuning when tune() ran it (None for given gains).
-    x, fun, verdict = gated(result.cost(threads), result.x, result.fun, validation)
+    x, fun, verdict = gated(result.cost(threads), result.x, result.fun, validation, hold)
     tuned = {} if base is None else {"fun": base.fun, "nfev": base.nfev}
     changes: dict[str, Any] = {"settings": {**result.settings, "kanayama_base_tuning": {**tuned, **verdict}},
                                "nfev": result.nfev + (0 if base is None else base.nfev) + 1,
