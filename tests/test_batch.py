@@ -73,7 +73,7 @@ def test_the_controller_passed_in_is_not_modified():
     [
         ({"robots": []}, ValueError, "robots must name at least one robot"),
         ({"robots": Robot()}, TypeError, "robots must be a sequence of fpid_core.Robot"),
-        ({"robots": [Robot(), "fast"]}, TypeError, r"robots\[1\] must be a fpid_core.Robot, got str"),
+        ({"robots": [Robot(), "fast"]}, TypeError, r"robots\[1\] must be a fpid_core.Robot or MujocoRobot, got str"),
         ({"robots": [Robot(), Robot(dt=0.05)]}, ValueError, r"runs\[1\]: .*dt"),
         ({"initial_poses": np.zeros((3, 3))}, ValueError, r"initial_poses must have shape \(3,\) or \(2, 3\)"),
         ({"initial_poses": [[0, 0, 0], [0, math.nan, 0]]}, ValueError, "initial_poses must be finite; row 1"),
