@@ -177,3 +177,31 @@ def test_a_configuration_runs_fpid_simulate_on_the_mujoco_robot_and_fpid_tune_re
     cfg.write_text(text.replace("motor_torque = 1.0", "mass = 3.0"))
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "s3")]) != 0
     assert 'mass: unknown key for model = "mujoco"' in capsys.readouterr().err
+
+
+def test_the_dynamic_robot_that_stands_for_a_kinematic_one():
+    limited = Robot(wheel_speed_limit=1.5, wheel_accel_limit=2.5, half_track=0.12, wheel_sign="standard")
+    plant = MujocoRobot.matching(limited, friction=0.5)
+    assert (plant.dt, plant.half_track, plant.wheel_radius, plant.wheel_sign, plant.wheel_speed_limit) == \
+        (0.1, 0.12, 0.1, "standard", 1.5)
+    assert plant.friction == 0.5
+    # the torque that accelerates chassis and wheels (4 + 2 x 0.3 kg, spin inertia 0.0015 kg m^2) at 2.5 m/s^2
+    assert plant.motor_torque == pytest.approx(2.5 * (4.6 * 0.1 / 2 + 0.0015 / 0.1))
+    assert MujocoRobot.matching(limited, motor_torque=1.0).motor_torque == 1.0
+    assert MujocoRobot.matching(Robot()).motor_torque == MujocoRobot().motor_torque
+    # heavier chassis, more torque for the same acceleration
+    assert MujocoRobot.matching(limited, body_mass=8.0).motor_torque > plant.motor_torque
+
+
+@pytest.mark.parametrize("robot, keywords, error, match", [
+    (Robot(delay_steps=1), {}, ValueError, r"does not model the kinematic robot's delay_steps \(robot.delay_steps = 1\)"),
+    (Robot(slip=(0.1, 0.0)), {}, ValueError, "slip"),
+    (Robot(pose_noise_std=0.01), {}, ValueError, "pose_noise_std"),
+    (Robot(), {"half_track": 0.2}, TypeError, r"half_track is the kinematic robot's .*: set it there"),
+    (Robot(), {"fricton": 1.0}, TypeError, r"no parameter 'fricton'; did you mean 'friction'\?"),
+    (Robot(), {"friction": 0.0}, ValueError, "friction must be > 0, got 0.0"),
+    (MujocoRobot(), {}, TypeError, "robot must be a fpid_core.Robot"),
+])
+def test_a_kinematic_robot_the_dynamic_plant_cannot_stand_for_is_refused(robot, keywords, error, match):
+    with pytest.raises(error, match=match):
+        MujocoRobot.matching(robot, **keywords)

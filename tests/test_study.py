@@ -338,7 +338,7 @@ def test_the_cli_runs_resumes_reports_and_refuses_an_unreachable_scheduler(tmp_p
     assert "0 task(s) run, 16 already done" in capsys.readouterr().out
     assert main(["study-report", str(out), "--no-plot"]) == 0
     text = capsys.readouterr().out
-    assert "| infinity(duration=10.0) | kanayama | pso(n=4, generations=2) | 2 | 0 |" in text
+    assert "| infinity(duration=10.0) | kanayama | pso(n=4, generations=2) | kinematic | 2 | 0 |" in text
     assert (out / "report.md").read_text() == text
     t0 = time.perf_counter()
     assert main(["study", str(spec), "--out", str(tmp_path / "x"), "--scheduler", f"tcp://127.0.0.1:{_free_port()}"]) == 1
@@ -415,7 +415,7 @@ def test_the_report_gives_every_cell_s_distribution_and_a_figure_per_cell(serial
         nominal = [r["mse_path_after_first_update"] for r in rows if r["path"] == s["path"] and r["kind"] == "nominal"]
         assert (s["nominal_min"], s["nominal_max"]) == (min(nominal), max(nominal))
     text = report.markdown(summary, "small")
-    assert "| path | controller | optimizer | mse_x | mse_y | mse_theta | mse_path |" in text
+    assert "| path | controller | optimizer | plant | mse_x | mse_y | mse_theta | mse_path |" in text
     pytest.importorskip("matplotlib")
     from fpid_core.plotting.study import study_figure
 

@@ -53,6 +53,7 @@ import numpy as np
 
 from .. import _io, _names, trajectories
 from ..control import KINDS, Kanayama
+from ..plant import PLANT_MODELS
 from ..plant.robot import Robot
 
 SECTIONS = ("reference", "robot", "disturbance", "controller", "cost", "optimizer", "tune", "scenario")
@@ -65,8 +66,8 @@ _PATHS = trajectories.PATH_BUILDERS
 PATHS = trajectories.PATH_KINDS
 _CONTROLLERS: dict[str, type] = {name: kind.cls for name, kind in KINDS.items()}
 DISTURBANCES = ("none", "wheel_sine")
-#: The robot models of ``[robot] model``: the kinematic robot of Eq. 13-21 and MuJoCo's dynamic one.
-ROBOT_MODELS = ("kinematic", "mujoco")
+#: The robot models of ``[robot] model``.
+ROBOT_MODELS = PLANT_MODELS
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).

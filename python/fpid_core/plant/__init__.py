@@ -4,4 +4,7 @@ a dynamic robot simulated by MuJoCo (:mod:`.mujoco`, the ``[physics]`` extra).""
 from .mujoco import MujocoRobot
 from .robot import WHEEL_SIGNS, Robot, paper_disturbance
 
-__all__ = ["WHEEL_SIGNS", "MujocoRobot", "Robot", "paper_disturbance"]
+#: The plant models a robot is simulated with: the kinematic robot of Eq. 13-21 and MuJoCo's dynamic one.
+PLANT_MODELS = ("kinematic", "mujoco")
+
+__all__ = ["PLANT_MODELS", "WHEEL_SIGNS", "MujocoRobot", "Robot", "paper_disturbance"]

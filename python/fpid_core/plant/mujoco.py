@@ -24,6 +24,10 @@ from .robot import WHEEL_SIGNS, Robot
 WHEEL_WIDTH = 0.02
 #: Tilt of the body's vertical axis beyond which the robot counts as flipped: cos 60 deg.
 FLIPPED_COS = 0.5
+#: What a dynamic robot takes from the kinematic robot it stands for (:meth:`MujocoRobot.matching`).
+SHARED = ("dt", "half_track", "wheel_radius", "wheel_sign", "wheel_speed_limit")
+#: The kinematic robot's actuation and sensing faults that the dynamic plant does not model.
+UNMODELLED = ("delay_steps", "slip", "radius_scale", "half_track_scale", "pose_noise_std")
 
 
 def _mujoco() -> Any:
@@ -140,6 +144,62 @@ class MujocoRobot:
         ratio = self.dt / self.timestep
         if abs(ratio - round(ratio)) > 1e-9 * ratio:
             raise ValueError(f"timestep must divide dt = {self.dt}: got timestep = {self.timestep} ({ratio:g} steps)")
+
+    @classmethod
+    def matching(cls, robot: Robot, **keywords: Any) -> MujocoRobot:
+        """The dynamic robot that stands for a kinematic ``robot``: its geometry and limits, the other parameters
+        from ``keywords`` (MujocoRobot's own defaults otherwise).
+
+        Copied: ``dt``, ``half_track``, ``wheel_radius``, ``wheel_sign``, ``wheel_speed_limit`` (the limit of the
+        wheel set point). ``wheel_accel_limit`` ``a`` becomes the torque limit that accelerates the whole robot in
+        a straight line at ``a`` on flat ground, ``motor_torque = a (M R / 2 + I_w / R)`` with ``M`` the chassis
+        and both wheels' mass, ``R`` the wheel radius and ``I_w = m_w R^2 / 2`` a wheel's spin inertia (unless
+        ``keywords`` set ``motor_torque``): where the kinematic motor moves its speed by at most ``a dt`` per step,
+        the dynamic one pushes with at most that torque, so a turn, a heavier load or a slipping wheel changes
+        what it reaches. ``integration`` has no counterpart (the physics integrates itself) and is not read.
+
+        Parameters
+        ----------
+        robot : Robot
+            The kinematic robot.
+        **keywords
+            Any parameter of MujocoRobot but the five copied from ``robot``.
+
+        Returns
+        -------
+        MujocoRobot
+
+        Raises
+        ------
+        TypeError
+            ``robot`` not a Robot, or a keyword that the robot sets or MujocoRobot does not have.
+        ValueError
+            A robot with an actuation delay, slip, radius or track mismatch or pose noise, none of which the
+            dynamic plant models (naming the parameter and the value), or a parameter MujocoRobot refuses.
+        """
+        if not isinstance(robot, Robot):
+            raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
+        nominal = Robot()
+        for name in UNMODELLED:
+            if getattr(robot, name) != getattr(nominal, name):
+                raise ValueError(f"MujocoRobot does not model the kinematic robot's {name} "
+                                 f"(robot.{name} = {_checks.shown(getattr(robot, name))}): use {name} = "
+                                 f"{_checks.shown(getattr(nominal, name))}, or perturb the dynamic plant's own "
+                                 "parameters")
+        fields = [f for f in cls.__dataclass_fields__ if not f.startswith("_")]
+        for key in keywords:
+            if key in SHARED:
+                raise TypeError(f"{key} is the kinematic robot's (robot.{key} = {getattr(robot, key)!r}): set it there")
+            if key not in fields:
+                raise TypeError(f"MujocoRobot has no parameter {key!r}; {_checks.closest(key, fields)}")
+        shared = {k: getattr(robot, k) for k in SHARED}
+        if robot.wheel_accel_limit is not None and "motor_torque" not in keywords:
+            sized = cls(**shared, **keywords)  # the masses and radius the torque is sized for, checked
+            mass = sized.body_mass + 2.0 * sized.wheel_mass
+            spin = sized.wheel_mass * sized.wheel_radius ** 2 / 2.0
+            keywords["motor_torque"] = robot.wheel_accel_limit * (mass * sized.wheel_radius / 2.0
+                                                                  + spin / sized.wheel_radius)
+        return cls(**shared, **keywords)
 
     @property
     def substeps(self) -> int:
@@ -300,4 +360,4 @@ class MujocoRun:
         return R * v[self._m.jnt_dofadr[self._m.joint("left").id]], R * v[self._m.jnt_dofadr[self._m.joint("right").id]]
 
 
-__all__ = ["MujocoRobot", "MujocoRun"]
+__all__ = ["SHARED", "UNMODELLED", "MujocoRobot", "MujocoRun"]

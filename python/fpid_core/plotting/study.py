@@ -8,7 +8,7 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from ..study.report import GROUP, WINDOW, succeeded
+from ..study.report import WINDOW, group_of, succeeded
 from ..study.tasks import CELLS
 from .theme import COLORS, finish, new_figure, style
 
@@ -21,12 +21,12 @@ def _ok(r: dict[str, Any], column: str) -> bool:
 def study_figure(rows: Sequence[dict[str, Any]], title: str = "", path: str | os.PathLike | None = None,
                  dpi: float | None = None) -> Any:
     """One panel per MSE cell (window after_first_update, log scale): box plots of the Monte Carlo runs per
-    path, controller and optimizer, the unperturbed run of each seed as a dot (the seed spread); a last panel
+    path, controller, optimizer and plant, the unperturbed run of each seed as a dot (the seed spread); a last panel
     gives the Monte Carlo success rate (no error, no divergence, the path not lost), and the groups are named
     beside it. Failed, diverged and lost runs are counted there, not drawn."""
     groups: dict[tuple, list[dict[str, Any]]] = {}
     for r in rows:
-        groups.setdefault(tuple(r[k] for k in GROUP), []).append(r)
+        groups.setdefault(group_of(r), []).append(r)
     keys = sorted(groups)
     # Groups are numbered on the axes and named in the last panel: their labels are too long for ticks.
     ticks = [str(i) for i in range(1, len(keys) + 1)]
@@ -57,7 +57,7 @@ def study_figure(rows: Sequence[dict[str, Any]], title: str = "", path: str | os
         ax.set_title("Monte Carlo success")
         key = axes[len(CELLS) + 1]
         key.set_axis_off()
-        key.text(0.0, 1.0, "\n".join(f"{i}: {p} / {c} / {o}" for i, (p, c, o) in enumerate(keys, start=1)),
+        key.text(0.0, 1.0, "\n".join(f"{i}: {' / '.join(k)}" for i, k in enumerate(keys, start=1)),
                  va="top", ha="left", fontsize=7, transform=key.transAxes, wrap=True)
         fig.suptitle(title or "study")
     return finish(fig, path, dpi)

@@ -17,7 +17,9 @@ import numpy as np
 from .store import _pyarrow
 from .tasks import CELLS
 
-GROUP = ("path", "controller", "optimizer")
+GROUP = ("path", "controller", "optimizer", "plant")
+#: The plant of a row written before studies had plants: the kinematic robot, the only one then.
+DEFAULT_PLANT = "kinematic"
 WINDOW = "after_first_update"
 METRIC = f"mse_path_{WINDOW}"
 QUANTILES = (0.1, 0.5, 0.9)
@@ -40,6 +42,11 @@ def read_rows(folder: str | os.PathLike) -> list[dict[str, Any]]:
             raise ValueError(f"{f} holds rows of another task than {f.stem}; move it out of rows/ (a copy?)")
         out.extend(table)
     return out
+
+
+def group_of(r: dict[str, Any]) -> tuple:
+    """The (path, controller, optimizer, plant) a row belongs to."""
+    return tuple(r.get(k) or DEFAULT_PLANT if k == "plant" else r[k] for k in GROUP)
 
 
 def _q(values: list[float], q: float) -> float:
@@ -71,7 +78,7 @@ def _share(rows: list[dict[str, Any]]) -> tuple[float | None, int | None]:
 
 
 def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One record per (path, controller, optimizer): seeds, failed tunings, lost nominal runs, the nominal
+    """One record per (path, controller, optimizer, plant): seeds, failed tunings, lost nominal runs, the nominal
     ``mse_path`` over the seeds that tracked (median, min, max: the seed spread), and over the Monte Carlo rows
     the success rate (:func:`succeeded`) and the lost runs (``mc_lost``, diverged ones included) with the
     10th, 50th and 90th percentile of every cell (``mc_<cell>_p10`` ...) among the successful ones;
@@ -79,7 +86,7 @@ def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     None when the rows did not record ``lost``."""
     groups: dict[tuple, dict[str, list]] = {}
     for r in rows:
-        g = groups.setdefault(tuple(r[k] for k in GROUP), {"nominal": [], "mc": []})
+        g = groups.setdefault(group_of(r), {"nominal": [], "mc": []})
         g["nominal" if r["kind"] == "nominal" else "mc"].append(r)
     out = []
     for key in sorted(groups):
@@ -127,10 +134,11 @@ def markdown(summary: list[dict[str, Any]], name: str) -> str:
              "tracked, and over the Monte Carlo perturbations (success: no error, no divergence and the path not "
              "lost, i.e. the position error never grew more than 0.5 m above the start's and the commands did not "
              "run away; lost runs are counted, and the percentiles are among the successful runs).", "",
-             "| path | controller | optimizer | seeds | failed tunings | nominal lost | nominal median [min, max] | "
-             "MC runs | MC lost | MC success | MC median | MC p90 |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| path | controller | optimizer | plant | seeds | failed tunings | nominal lost | nominal median [min, max] | "
+             "MC runs | MC lost | MC success | MC median | MC p90 |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in summary:
-        lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {s['seeds']} | {s['failed_tunings']} | "
+        lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {s['plant']} | {s['seeds']} | "
+                     f"{s['failed_tunings']} | "
                      f"{_count(s['nominal_lost'], s['seeds'])} | "
                      f"{_f(s['nominal_median'])} [{_f(s['nominal_min'])}, {_f(s['nominal_max'])}] | {s['mc_runs']} | "
                      f"{_count(s['mc_lost'], s['mc_runs'])} | {_rate(s['mc_success'])} | {_f(s['mc_median'])} | "
@@ -138,10 +146,10 @@ def markdown(summary: list[dict[str, Any]], name: str) -> str:
     if any(s["mc_runs"] for s in summary):
         lines += ["", "Every cell under the Monte Carlo perturbations: median [10th, 90th percentile] of the "
                   "successful runs.", "",
-                  "| path | controller | optimizer | " + " | ".join(CELLS) + " |",
-                  "|---|---|---|" + "---|" * len(CELLS)]
+                  "| path | controller | optimizer | plant | " + " | ".join(CELLS) + " |",
+                  "|---|---|---|---|" + "---|" * len(CELLS)]
         for s in summary:
             cells = " | ".join(f"{_f(s[f'mc_{c}_p50'])} [{_f(s[f'mc_{c}_p10'])}, {_f(s[f'mc_{c}_p90'])}]"
                                for c in CELLS)
-            lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {cells} |")
+            lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {s['plant']} | {cells} |")
     return "\n".join(lines) + "\n"

@@ -9,6 +9,7 @@ A study file::
     controllers = ["fuzzy_pid", "kanayama"]
     optimizers = ["default", { optimizer = "pso", n = 10, generations = 20 }]
     seeds = [0, 1, 2]
+    plants = ["kinematic", "mujoco", { plant = "mujoco", friction = 0.3 }]   # optional; default ["kinematic"]
 
     [robot]                      # keywords of fpid_core.Robot; default Robot()
     wheel_speed_limit = 1.5
@@ -30,6 +31,15 @@ A study file::
     slip = { uniform = [0.0, 0.05] }              # per wheel
     pose_noise_std = { uniform = [0.0, 0.01] }    # [m] and [rad]
     delay_steps = { choice = [0, 1, 2] }
+    body_mass = { uniform = [3.0, 6.0] }          # [kg], the dynamic plant's chassis
+    friction = { uniform = [0.3, 1.0] }           # wheel-ground friction coefficient, the dynamic plant's
+    motor_torque = { uniform = [0.3, 2.0] }       # [N m], the dynamic plant's torque limit
+
+Tuning runs on the kinematic robot of ``[robot]``; the plants axis says where each tuned controller is judged:
+the kinematic robot, or a dynamic one (:class:`~fpid_core.plant.MujocoRobot`, the ``[physics]`` extra) that
+stands for it (:meth:`~fpid_core.plant.MujocoRobot.matching`), with its own keywords. A perturbation applies to
+the plants that have it: the start and the disturbance to both, the kinematic robot's faults (radius, track,
+slip, noise, delay) to the kinematic one, ``body_mass``, ``friction`` and ``motor_torque`` to the dynamic one.
 
 Every table refuses unknown keys with the closest known one; every error names the key.
 """
@@ -47,6 +57,8 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _io, _limits, trajectories
+from ..plant import PLANT_MODELS
+from ..plant.mujoco import SHARED, MujocoRobot
 from ..plant.robot import Robot
 from ..tuning.options import OPTION_KINDS, check_stage
 from ..tuning.recipes import RECIPES
@@ -55,7 +67,7 @@ from ..tuning.settings import CONTROLLERS
 
 #: The path builders a study names (keywords of each are its own: ``fpid_core.trajectories``).
 PATHS = trajectories.PATH_KINDS
-#: The perturbations a Monte Carlo block may draw, and the nominal value of each.
+#: The perturbations a Monte Carlo block may draw, and the nominal value of each (None: the plant's own).
 PERTURBATIONS = {
     "start_lateral": 0.0,
     "start_heading": 0.0,
@@ -66,12 +78,20 @@ PERTURBATIONS = {
     "slip": 0.0,
     "pose_noise_std": 0.0,
     "delay_steps": 0,
+    "body_mass": None,
+    "friction": None,
+    "motor_torque": None,
 }
 #: Perturbations drawn once per wheel (left, right).
 PER_WHEEL = ("radius_scale", "slip")
+#: The perturbations of the kinematic robot's faults, which only that plant has.
+KINEMATIC_ONLY = ("radius_scale", "half_track_scale", "slip", "pose_noise_std", "delay_steps")
+#: The perturbations of the dynamic plant's parameters (absolute values, keywords of MujocoRobot).
+DYNAMIC_ONLY = ("body_mass", "friction", "motor_torque")
 DISTRIBUTIONS = ("fixed", "uniform", "normal", "choice")
 _TOP = ("name", "axes", "robot", "tuning", "monte_carlo")
-_AXES = ("paths", "controllers", "optimizers", "seeds")
+_AXES = ("paths", "controllers", "optimizers", "seeds", "plants")
+_REQUIRED_AXES = ("paths", "controllers", "optimizers", "seeds")
 _TUNING = ("threads",)
 _MONTE_CARLO = ("n", "seed", "batch", "perturb")
 
@@ -144,6 +164,41 @@ class OptimizerSpec:
 
 
 @dataclass(frozen=True)
+class PlantSpec:
+    """One plant the tuned controllers are judged on: the kinematic robot of ``[robot]``, or a MuJoCo robot that
+    stands for it with the keywords ``options``."""
+
+    model: str = "kinematic"
+    options: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def dynamic(self) -> bool:
+        return self.model != "kinematic"
+
+    @property
+    def label(self) -> str:
+        if not self.options:
+            return self.model
+        return self.model + "(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
+
+    def applies(self, name: str) -> bool:
+        """Whether this plant has the perturbation ``name``."""
+        return name not in (KINEMATIC_ONLY if self.dynamic else DYNAMIC_ONLY)
+
+    def make(self, robot: Robot, changes: Mapping[str, Any] | None = None) -> Any:
+        """This plant for the kinematic ``robot`` (itself, or the MuJoCo robot that stands for it), with the
+        dynamic plant's parameters ``changes`` set (the robot's are the caller's)."""
+        if not self.dynamic:
+            return robot
+        plant = MujocoRobot.matching(robot, **dict(self.options))
+        return dataclasses.replace(plant, **changes) if changes else plant
+
+
+#: The plant of a study without a plants axis.
+KINEMATIC = PlantSpec()
+
+
+@dataclass(frozen=True)
 class Distribution:
     kind: str
     args: tuple[Any, ...]
@@ -174,6 +229,7 @@ class StudySpec:
     mc_batch: int = 200
     perturb: tuple[tuple[str, Distribution], ...] = ()
     source: Mapping[str, Any] | None = None
+    plants: tuple[PlantSpec, ...] = (KINEMATIC,)
 
     def make_robot(self) -> Robot:
         return Robot(**dict(self.robot))
@@ -249,6 +305,38 @@ def _optimizer(where: str, value: Any) -> OptimizerSpec:
     return OptimizerSpec(stage=tuple(sorted(value.items(), key=lambda kv: order.index(kv[0]))))
 
 
+def _plant(where: str, value: Any, robot: Mapping[str, Any]) -> PlantSpec:
+    """The checked plant of an ``axes.plants`` entry: a model name or a table ``{plant = ..., keywords}``, its
+    robot built once from ``[robot]`` so that every refusal comes before any work."""
+    if isinstance(value, str):
+        value = {"plant": value}
+    if not isinstance(value, Mapping) or "plant" not in value:
+        _fail(where, f"must be a plant name ({', '.join(PLANT_MODELS)}) or a table with `plant`, got "
+                     f"{_checks.shown(value)}")
+    model = value["plant"]
+    if model not in PLANT_MODELS:
+        _fail(f"{where}.plant", f"unknown plant {_checks.shown(model)}; {_checks.closest(model, PLANT_MODELS)}")
+    options = {k: _plain(v) for k, v in value.items() if k != "plant"}
+    if model == "kinematic" and options:
+        _fail(f"{where}.{next(iter(options))}", "the kinematic plant is the robot of [robot]: set its keywords there")
+    if model == "mujoco":
+        for k in options:
+            if k in SHARED:
+                _fail(f"{where}.{k}", "the dynamic plant takes it from the robot it stands for: set it in [robot]")
+        _known(where, {k: v for k, v in value.items()},
+               ("plant", *(f for f in MujocoRobot.__dataclass_fields__ if not f.startswith("_") and f not in SHARED)))
+        try:
+            import mujoco  # noqa: F401 - refused here, not in every task
+        except ImportError:
+            _fail(f"{where}.plant", "the mujoco plant needs MuJoCo: pip install 'fpid[physics]' (on every worker)")
+    spec = PlantSpec(model, tuple(sorted(options.items())))
+    try:
+        spec.make(Robot(**robot))
+    except (TypeError, ValueError) as e:
+        _fail(where, f"{spec.label}: {e}")
+    return spec
+
+
 def _distribution(where: str, name: str, value: Any) -> Distribution:
     table = _known(where, value, DISTRIBUTIONS)
     if len(table) != 1:
@@ -288,16 +376,25 @@ def robot_changes(p: Mapping[str, Any]) -> dict[str, Any]:
     return changes
 
 
-def _check_reachable(where: str, name: str, dist: Distribution, robot: Mapping[str, Any], samples: int) -> None:
-    """Refuse a distribution with a value the robot refuses (a fixed value, a choice, an end of a uniform range),
-    naming the key and the value. A normal's draws are unbounded: those the robot refuses are rows with the error."""
+def plant_changes(p: Mapping[str, Any]) -> dict[str, float]:
+    """The :class:`~fpid_core.plant.MujocoRobot` fields a drawn perturbation ``p`` sets."""
+    return {name: float(p[name]) for name in DYNAMIC_ONLY if name in p}
+
+
+def _check_reachable(where: str, name: str, dist: Distribution, robot: Mapping[str, Any], samples: int,
+                     plants: Sequence[PlantSpec]) -> None:
+    """Refuse a distribution with a value the robot or a dynamic plant refuses (a fixed value, a choice, an end of
+    a uniform range), naming the key and the value. A normal's draws are unbounded: those refused are rows with
+    the error."""
     for v in () if dist.kind == "normal" else dist.args:
-        changes = robot_changes({name: (v, v) if name in PER_WHEEL else v})
-        if not changes:
-            continue
+        drawn = {name: (v, v) if name in PER_WHEEL else v}
         try:
-            perturbed = Robot(**{**robot, **changes})
-            perturbed.check_delay(samples)
+            if robot_changes(drawn):
+                perturbed = Robot(**{**robot, **robot_changes(drawn)})
+                perturbed.check_delay(samples)
+            for plant in plants:
+                if plant.dynamic and plant_changes(drawn):
+                    plant.make(Robot(**robot), plant_changes(drawn))
         except (TypeError, ValueError) as e:
             _fail(f"{where}.{dist.kind}", f"{v!r} cannot be run ({e}; the shortest path has {samples} samples)"
                   if name == "delay_steps" else f"{v!r} cannot be run: {e}")
@@ -313,7 +410,7 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     if name in (".", "..") or any(c in name for c in "/\\") or not name.isprintable():
         _fail("name", f"must be a folder name (no '/', '\\', control characters, '.' or '..'), got {name!r}")
     axes = _known("axes", data.get("axes"), _AXES) if "axes" in data else _fail("axes", "missing")
-    for key in _AXES:
+    for key in _REQUIRED_AXES:
         if key not in axes:
             _fail(f"axes.{key}", "missing")
     robot = data.get("robot", {})
@@ -333,7 +430,10 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     optimizers = tuple(_optimizer(f"axes.optimizers[{i}]", v)
                        for i, v in enumerate(_list("axes.optimizers", axes["optimizers"])))
     seeds = tuple(_integer(f"axes.seeds[{i}]", s, 0) for i, s in enumerate(_list("axes.seeds", axes["seeds"])))
-    for what, values in (("paths", paths), ("controllers", controllers), ("optimizers", optimizers), ("seeds", seeds)):
+    plants = tuple(_plant(f"axes.plants[{i}]", v, robot)
+                   for i, v in enumerate(_list("axes.plants", axes["plants"]))) if "plants" in axes else (KINEMATIC,)
+    for what, values in (("paths", paths), ("controllers", controllers), ("optimizers", optimizers), ("seeds", seeds),
+                         ("plants", plants)):
         if len(set(values)) != len(values):
             _fail(f"axes.{what}", "names the same value twice")
     tuning = _known("tuning", data.get("tuning", {}), _TUNING)
@@ -346,14 +446,21 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     dists = tuple((k, _distribution(f"monte_carlo.perturb.{k}", k, v)) for k, v in sorted(perturb.items()))
     shortest = min(samples for _, samples in built)
     for k, dist in dists:
-        _check_reachable(f"monte_carlo.perturb.{k}", k, dist, robot, shortest)
+        # A perturbation no plant of the study has would be drawn, recorded and never applied.
+        if not any(plant.applies(k) for plant in plants):
+            _fail(f"monte_carlo.perturb.{k}", f"no plant of axes.plants ({', '.join(p.label for p in plants)}) has it: "
+                                              + ("it perturbs the dynamic plant (add \"mujoco\" to axes.plants)"
+                                                 if k in DYNAMIC_ONLY else "it perturbs the kinematic robot"))
+        _check_reachable(f"monte_carlo.perturb.{k}", k, dist, robot, shortest, plants)
     # Counted before the plan is made: a task is an object before it runs (n = 10^12 built 5e9 of them).
     tunings = len(paths) * len(controllers) * len(optimizers) * len(seeds)
-    tasks = tunings * (1 + -(-mc_n // mc_batch))
+    batches = -(-mc_n // mc_batch)
+    dynamic = sum(plant.dynamic for plant in plants)
+    tasks = tunings * (1 + batches * len(plants) + dynamic)
     try:
         _limits.check("study_tasks", tasks, f"the number of tasks of the study ({tunings} tuning(s), each with "
-                                            f"{-(-mc_n // mc_batch)} batch(es) of monte_carlo.batch = {mc_batch} of "
-                                            f"monte_carlo.n = {mc_n} runs)")
+                                            f"{batches} batch(es) of monte_carlo.batch = {mc_batch} of "
+                                            f"monte_carlo.n = {mc_n} runs on {len(plants)} plant(s))")
         _limits.check("population", min(mc_batch, mc_n), "monte_carlo.batch (the runs of one batch)")
     except ValueError as e:
         raise SpecError(f"study {e}") from None
@@ -361,7 +468,7 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     source = {**data, "axes": {**axes, "paths": [{"path": p.path, **dict(p.options)} for p in paths]}}
     return StudySpec(name=name, paths=paths, controllers=controllers, optimizers=optimizers, seeds=seeds,
                      robot=tuple(sorted((k, _plain(v)) for k, v in robot.items())), threads=threads, mc_n=mc_n,
-                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=source)
+                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=source, plants=plants)
 
 
 def loads(text: str, source: str = "<study>") -> StudySpec:

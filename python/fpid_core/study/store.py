@@ -98,10 +98,12 @@ class Store:
             Naming a file of ``rows/`` that belongs to no task of this study.
         """
         expected: dict[str, tuple[str, list[int]]] = {}
+        tunings = set()
         for t, batches in work:
             expected[t.key] = ("nominal", [-1])
+            tunings.add(t.key)
             for m in batches:
-                expected[m.key] = ("monte_carlo", list(range(m.first, m.first + m.count)))
+                expected[m.key] = (m.kind, list(m.evaluations))
         # Parquet readers skip names starting with "." or "_" (and so do the temporaries of atomic_write).
         listed = sorted(p for p in self.rows_dir.iterdir() if not p.name.startswith((".", "_")))
         foreign = [p for p in listed if p.suffix != ".parquet" or p.stem not in expected]
@@ -117,7 +119,7 @@ class Store:
         for path in listed:
             kind, evaluations = expected[path.stem]
             problem = self._rows_problem(path, kind, evaluations)
-            if problem is None and kind == "nominal":
+            if problem is None and path.stem in tunings:
                 problem = self._tuned_problem(path.stem)
             if problem is None:
                 done.add(path.stem)

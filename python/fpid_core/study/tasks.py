@@ -26,14 +26,15 @@ from ..rollout.batch import simulate_batch
 from ..rollout.simulate import WINDOWS, simulate
 from ..tuning.records import build_controller
 from ..tuning.tuner import tune
-from .spec import PER_WHEEL, PERTURBATIONS, OptimizerSpec, PathSpec, StudySpec, draw, robot_changes
+from .spec import (KINEMATIC, PER_WHEEL, PERTURBATIONS, OptimizerSpec, PathSpec, PlantSpec, StudySpec, draw,
+                   plant_changes, robot_changes)
 
 CELLS = ("mse_x", "mse_y", "mse_theta", "mse_path")
 
 #: Every column of a study's rows and its type; a perturbation the study does not draw is null.
 COLUMNS: dict[str, str] = {
     "study": "string", "task": "string", "kind": "string", "path": "string", "controller": "string",
-    "optimizer": "string", "seed": "int64", "evaluation": "int64", "mc_seed": "int64",
+    "optimizer": "string", "seed": "int64", "plant": "string", "evaluation": "int64", "mc_seed": "int64",
     **{name: ("int64" if name == "delay_steps" else "float64")
        for p in PERTURBATIONS for name in ((f"{p}_left", f"{p}_right") if p in PER_WHEEL else (p,))},
     "diverged": "bool", "lost": "bool", **{f"{c}_{w}": "float64" for w in WINDOWS for c in CELLS},
@@ -68,30 +69,47 @@ class TuneTask:
 
 @dataclass(frozen=True)
 class MonteCarloTask:
-    """Evaluations ``first .. first + count - 1`` of the tuned controller of ``tuning``."""
+    """Evaluations ``first .. first + count - 1`` of the tuned controller of ``tuning`` on ``plant``; ``first = -1``
+    (with ``count = 1``) is its unperturbed run on a dynamic plant (the tuning's own is on the kinematic robot)."""
 
     tuning: TuneTask
     first: int
     count: int
     mc_seed: int
     perturb: tuple[Any, ...]
+    plant: PlantSpec = KINEMATIC
 
     @property
     def key(self) -> str:
+        # A kinematic task keeps the key it had before studies had plants: its rows are the same.
+        on = () if not self.plant.dynamic else (("plant", self.plant.model, self.plant.options),)
         return "m-" + _key("mc", self.tuning.key, self.first, self.count, self.mc_seed,
-                           [(k, d.kind, d.args) for k, d in self.perturb])
+                           [(k, d.kind, d.args) for k, d in self.perturb], *on)
+
+    @property
+    def kind(self) -> str:
+        return "nominal" if self.first < 0 else "monte_carlo"
+
+    @property
+    def evaluations(self) -> range:
+        return range(self.first, self.first + self.count)
 
 
 def plan(spec: StudySpec) -> list[tuple[TuneTask, list[MonteCarloTask]]]:
-    """Every tuning of the study (the axes crossed, in file order) with its Monte Carlo batches."""
+    """Every tuning of the study (the axes crossed, in file order) with its evaluations: per plant of the plants
+    axis (in file order), the unperturbed run on a dynamic plant, then the Monte Carlo batches."""
     out = []
     for path in spec.paths:
         for controller in spec.controllers:
             for optimizer in spec.optimizers:
                 for seed in spec.seeds:
                     t = TuneTask(path, controller, optimizer, seed, spec.robot)
-                    batches = [MonteCarloTask(t, first, min(spec.mc_batch, spec.mc_n - first), spec.mc_seed,
-                                              spec.perturb) for first in range(0, spec.mc_n, spec.mc_batch)]
+                    batches = []
+                    for plant in spec.plants:
+                        if plant.dynamic:
+                            batches.append(MonteCarloTask(t, -1, 1, spec.mc_seed, spec.perturb, plant))
+                        batches += [MonteCarloTask(t, first, min(spec.mc_batch, spec.mc_n - first), spec.mc_seed,
+                                                   spec.perturb, plant) for first in range(0, spec.mc_n, spec.mc_batch)]
                     out.append((t, batches))
     return out
 
@@ -129,8 +147,9 @@ def _perturbation_columns(p: dict[str, Any]) -> dict[str, Any]:
 
 
 def _row(spec: StudySpec, task_key: str, t: TuneTask, kind: str, evaluation: int, p: dict[str, Any],
-         metrics: dict[str, Any], wall: float, error: str | None) -> dict[str, Any]:
-    return {"study": spec.name, "task": task_key, "kind": kind, **t.axes(), "evaluation": evaluation,
+         metrics: dict[str, Any], wall: float, error: str | None, plant: PlantSpec = KINEMATIC) -> dict[str, Any]:
+    return {"study": spec.name, "task": task_key, "kind": kind, **t.axes(), "plant": plant.label,
+            "evaluation": evaluation,
             "mc_seed": spec.mc_seed if kind == "monte_carlo" else None, **_perturbation_columns(p), **metrics,
             "wall_time_s": wall, "fpid_version": __version__, "error": error}
 
@@ -144,13 +163,21 @@ def tuned_controller(tuned: dict[str, Any]) -> Any:
     return build_controller(tuned["controller"], np.asarray(tuned["x"], dtype=float))
 
 
-def perturbed_case(spec: StudySpec, ref: Any, p: dict[str, Any], noise_seed: int) -> tuple[Any, tuple, Any]:
-    """The robot, start pose and disturbance of one run on ``ref`` (the task's path at the robot's dt) under the
-    drawn perturbations ``p`` (``{}``: the tuning's own case). Raises what the robot refuses."""
+def applied(p: dict[str, Any], plant: PlantSpec) -> dict[str, Any]:
+    """The drawn perturbations ``p`` that ``plant`` has (the others are not applied, and their columns are null)."""
+    return {name: v for name, v in p.items() if plant.applies(name)}
+
+
+def perturbed_case(spec: StudySpec, ref: Any, p: dict[str, Any], noise_seed: int,
+                   plant: PlantSpec = KINEMATIC) -> tuple[Any, tuple, Any]:
+    """The robot (or dynamic plant), start pose and disturbance of one run on ``ref`` (the task's path at the
+    robot's dt) under the drawn perturbations ``p`` (``{}``: the tuning's own case), each one the plant has
+    (:func:`applied`). Raises what the robot or the plant refuses."""
     robot = spec.make_robot()
-    changes = robot_changes(p)
+    changes = robot_changes(p) if not plant.dynamic else {}
     if changes:
         robot = dataclasses.replace(robot, noise_seed=noise_seed, **changes)
+    robot = plant.make(robot, plant_changes(p))
     x0, y0, th0 = (ref.initial_pose if ref.initial_pose is not None else (ref.x[0], ref.y[0], ref.theta[0]))
     lat = float(p.get("start_lateral", 0.0))
     start = (x0 - math.sin(th0) * lat, y0 + math.cos(th0) * lat, th0 + float(p.get("start_heading", 0.0)))
@@ -185,12 +212,13 @@ def run_tuning(spec: StudySpec, t: TuneTask) -> dict[str, Any]:
 
 
 def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | None) -> dict[str, Any]:
-    """The batch's perturbed evaluations, rolled out in one call into the core: one row each (a failed tuning's
-    batch, or a run whose perturbation the robot refuses: rows with the error). ``wall_time_s`` of a row is
-    the batch's rollout time shared equally among its runs."""
+    """The batch's perturbed evaluations, rolled out in one call into the core (on a dynamic plant, one after the
+    other: :func:`~fpid_core.simulate_batch`): one row each (a failed tuning's batch, or a run whose perturbation
+    the robot refuses: rows with the error). ``wall_time_s`` of a row is the batch's rollout time shared equally
+    among its runs."""
     t0 = time.perf_counter()
-    indices = range(m.first, m.first + m.count)
-    draws = {i: draw(spec, i) for i in indices}
+    indices = m.evaluations
+    draws = {i: applied(draw(spec, i), m.plant) if i >= 0 else {} for i in indices}
     errors: dict[int, str] = {}
     cases: dict[int, tuple] = {}
     failed = None if tuned is not None else "the tuning of this controller failed (see its nominal row)"
@@ -204,7 +232,7 @@ def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | 
             errors[i] = failed
             continue
         try:
-            cases[i] = perturbed_case(spec, ref, draws[i], spec.mc_seed * 1_000_003 + i)
+            cases[i] = perturbed_case(spec, ref, draws[i], spec.mc_seed * 1_000_003 + i, m.plant)
         except Exception as exc:  # a perturbation the robot refuses, say
             errors[i] = _error(exc)
     metrics: dict[int, dict[str, Any]] = {}
@@ -219,6 +247,6 @@ def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | 
         except Exception as exc:  # the core refused the batch as a whole
             errors.update((i, _error(exc)) for i in runs)
     share = (time.perf_counter() - t0) / max(1, m.count)
-    rows = [_row(spec, m.key, m.tuning, "monte_carlo", i, draws[i], metrics.get(i) or _empty_metrics(), share,
-                 errors.get(i)) for i in indices]
+    rows = [_row(spec, m.key, m.tuning, m.kind, i, draws[i], metrics.get(i) or _empty_metrics(), share,
+                 errors.get(i), m.plant) for i in indices]
     return {"rows": rows}
