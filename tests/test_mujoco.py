@@ -205,3 +205,17 @@ def test_the_dynamic_robot_that_stands_for_a_kinematic_one():
 def test_a_kinematic_robot_the_dynamic_plant_cannot_stand_for_is_refused(robot, keywords, error, match):
     with pytest.raises(error, match=match):
         MujocoRobot.matching(robot, **keywords)
+
+
+def test_a_robot_that_flips_is_a_diverged_run_not_a_result(path):
+    ref, p0 = path
+    # a light chassis on strong, stiff motors told to jump to 3 m/s: it rears up about its axle and goes over
+    wild = MujocoRobot(body_mass=0.2, motor_torque=20.0, motor_gain=200.0, friction=2.0)
+    res = simulate(ref, _kanayama(), wild, initial_pose=p0, disturbance=np.full(len(ref.t), 3.0))
+    assert res.diverged and res.lost and res.diverged_at is not None and res.diverged_at < len(ref.t) - 1
+    assert res.pose.shape[0] == res.diverged_at
+    assert all(np.isinf(res.metrics[w]["mse_path"]) for w in ("after_first_update", "all_samples"))
+    # the same in a batch, beside a run that tracks
+    batch = fpid_core.simulate_batch(ref, _kanayama(), [MujocoRobot(), wild], initial_poses=p0,
+                                     disturbances=[None, np.full(len(ref.t), 3.0)])
+    assert batch.diverged.tolist() == [False, True] and batch.lost.tolist() == [False, True]

@@ -147,6 +147,8 @@ def test_a_kinematic_study_keeps_its_task_keys():
          r"body_mass.choice: 0.0 cannot be run: body_mass must be > 0, got 0.0"),
         (("[monte_carlo]", "[robot]\ndelay_steps = 1\n[monte_carlo]"),
          r"axes.plants\[1\]: mujoco: MujocoRobot does not model the kinematic robot's delay_steps"),
+        (("friction = 0.3 }", "timestep = 0.003 }"),
+         r"axes.plants\[2\]: mujoco\(timestep=0.003\): timestep must divide dt = 0.1"),
         (("n = 3\n", "n = 100000\n"), r"the number of tasks of the study .* on 3 plant\(s\)\) is 150003, more than"),
     ],
 )
@@ -161,3 +163,14 @@ def test_a_mujoco_plant_without_mujoco_is_refused_before_any_work(monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)
     with pytest.raises(study.SpecError, match=r"axes.plants\[1\].plant: the mujoco plant needs MuJoCo: pip install"):
         study.loads(PLANTS)
+
+
+def test_a_drawn_value_the_dynamic_plant_refuses_is_a_row_with_the_error(tmp_path):
+    text = (PLANTS.replace('"kinematic", "mujoco", { plant = "mujoco", friction = 0.3 }', '"kinematic", "mujoco"')
+            .replace("body_mass = { uniform = [3.0, 6.0] }", "body_mass = { normal = [-1.0, 0.1] }"))
+    summary = study.run(study.loads(text), tmp_path / "out")
+    rows = _rows(tmp_path / "out")
+    refused = [r for r in rows if r["plant"] == "mujoco" and r["kind"] == "monte_carlo"]
+    assert summary["failed_rows"] == len(refused) == 3
+    assert all(r["error"].startswith("ValueError: body_mass must be > 0") and r["lost"] is None for r in refused)
+    assert all(r["error"] is None for r in rows if r not in refused)
