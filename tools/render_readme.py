@@ -59,6 +59,11 @@ Regions:
     In ``docs/fis_tuning.md``: closed-loop tuning of the gains alone against the gains with the FLC's sets, per
     cell and seed, from ``docs/fis_tuning.json`` (written by ``tools/fis_tuning_study.py``).
 
+``sim2sim``
+    In ``docs/physics.md``: the held-out run's controllers of the limited robot re-simulated on a MuJoCo robot
+    that stands for it, per cell next to their kinematic numbers, from ``docs/sim2sim.json`` (written by
+    ``tools/sim2sim.py``).
+
 ``engine-speed``
     The engine's speed targets of the fuzzy-system work (in-place parameters, per-row systems, operator
     families, type-2), from ``bench/raw/engine.json`` (written by ``bench/compare_engine.py``).
@@ -464,6 +469,73 @@ def render_fis_tuning(record: dict[str, Any], rep: ModuleType) -> str:
     return "\n".join(parts) + "\n"
 
 
+# -- the protocol on a dynamic plant -------------------------------------------------------------------------
+def _ratio(v: float | None) -> str:
+    if v is None:
+        return "-"
+    return f"{v:,.0f}×" if v >= 1000 else f"{v:.3g}×"
+
+
+#: Column names of the sim2sim table's controllers (its prose names them in full).
+_SIM2SIM_SHORT = {"primary": "fpid", "baseline": "Kanayama"}
+
+
+def render_sim2sim(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``sim2sim`` region of docs/physics.md from ``docs/sim2sim.json`` (tools/sim2sim.py)."""
+    from fpid_core._io import decode_nonfinite
+    from fpid_core.report.labels import case_name, variant_label
+
+    record = decode_nonfinite(record)
+    m, plant, seeds = record["machine"], record["plant"], record["seeds"]
+    roles = list(record["controllers"])
+    names = {role: variant_label(key) for role, key in record["controllers"].items()}
+    short = {role: _SIM2SIM_SHORT.get(role, role) for role in roles}
+    cell_label = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
+    rows, worse = [], {role: 0 for role in roles}
+    for c in record["cells"]:
+        row = [case_name(c["case"]), cell_label[c["cell"]]]
+        for role in roles:
+            v = c[role]
+            row += [f"{v['kinematic']:.3g}", f"{v['dynamic']:.3g}", _ratio(v["ratio"])]
+            worse[role] += v["dynamic"] > v["kinematic"]
+        rows.append(row)
+    lost_rows = []
+    for c in record["cells"]:
+        if c["cell"] != "mse_x":
+            continue
+        lost_rows.append([case_name(c["case"])]
+                         + [f"{c[role]['lost_kinematic']} / {c[role]['lost_dynamic']}" for role in roles]
+                         + [f"{100 * c[role]['saturated_dynamic']:.0f} %" for role in roles])
+    # One tuning per (seed, path): counted on its nominal case, whose name is the path's.
+    tunings = [r for r in record["runs"] if r["controller"] == record["controllers"][roles[0]] and r["case"] == r["path"]]
+    law, pairs = sum(r["correction"] == "dropped" for r in tunings), len(tunings)
+    la, le = m.get("load_average_start"), m.get("load_average_end")
+    head = [f"{short[role]}: {what}" for role in roles for what in ("kinematic", "dynamic", "ratio")]
+    lost = [f"seed {r['seed']} ({case_name(r['case'])}, {short[role]})" for r in record["runs"]
+            for role in roles if r["controller"] == record["controllers"][role] and r["dynamic"]["lost"]]
+    return (f"Held-out seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} seeds) of `{record['source']}`, robot "
+            f"`{record['robot']['name']}`; window {record['window']}; medians over every seed, lost runs included. "
+            f"The dynamic plant: `MujocoRobot.matching` of that robot, motor torque limit "
+            f"{plant['motor_torque']:.4g} N m (its {record['robot']['wheel_accel_limit']:g} m/s² acceleration limit), "
+            f"set-point limit {plant['wheel_speed_limit']:g} m/s, chassis {plant['body_mass']:g} kg, wheels "
+            f"{plant['wheel_mass']:g} kg, friction {plant['friction']:g}, servo gain {plant['motor_gain']:g} N m s/rad. "
+            f"The fpid controller is Kanayama's law alone (its correction dropped) in {law} of {pairs} (seed, path) "
+            f"tunings, where its columns equal the baseline's. "
+            + ", ".join(f"{short[role]}: {names[role]}" for role in roles) + f". Run {m['date_utc']} on {m.get('cpu', NOT_RECORDED)}, "
+            f"{m.get('cores')} cores, load average {rep.fmt_load(la) if la else NOT_RECORDED} at the start and "
+            f"{rep.fmt_load(le) if le else NOT_RECORDED} at the end, one process, {m['wall_s'] / 60:.1f} min in all, "
+            f"{m['dynamic_rollouts']} dynamic rollouts (median {m['dynamic_rollout_median_s']:.2f} s each; times are "
+            f"not benchmarks); fpid {m['fpid']}, numpy {m['numpy']}, MuJoCo {m['mujoco']}. Source: `docs/sim2sim.json`."
+            "\n\n" + rep.md_table(["case", "cell", *head], rows) + "\n\n"
+            + "The dynamic median is above the kinematic one in "
+            + " and ".join(f"{worse[role]} of {len(rows)} cells for {short[role]}" for role in roles) + ". Runs that "
+            f"lost the path on the dynamic plant: {', '.join(lost) if lost else 'none'}.\n\n"
+            + rep.md_table(["case", *[f"{short[role]}: lost runs, kinematic / dynamic" for role in roles],
+                            *[f"{short[role]}: median share of periods torque-saturated (dynamic)" for role in roles]],
+                           lost_rows)
+            + "\n")
+
+
 # -- the engine's speed targets ------------------------------------------------------------------------------
 def render_engine_speed(record: dict[str, Any], rep: ModuleType, root: Path = ROOT) -> str:
     """The ``engine-speed`` region from ``bench/raw/engine.json`` (written by ``bench/compare_engine.py``)."""
@@ -526,7 +598,8 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "holds-heldout": lambda: render_holds_heldout(root),
             "holds-tail": from_json("docs/holds_tail.json", render_holds_tail),
             "holds-gate": from_json("docs/holds_gate.json", render_holds_gate),
-            "recipe-design": from_json("docs/recipe_design.json", render_recipe_design)}
+            "recipe-design": from_json("docs/recipe_design.json", render_recipe_design),
+            "sim2sim": from_json("docs/sim2sim.json", render_sim2sim)}
 
 
 def render(text: str, regions: dict[str, Callable[[], str | None]]) -> str:
