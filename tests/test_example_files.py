@@ -35,3 +35,15 @@ def test_the_study_example_runs_and_reports(tmp_path, capsys):
     assert main(["study-report", str(out)]) == 0
     report = capsys.readouterr().out
     assert "fuzzy_pid" in report and "kanayama" in report
+
+
+def test_the_plants_study_example_runs_and_reports_both_plants(tmp_path, capsys):
+    pytest.importorskip("dask")
+    pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'fpid[physics]')")
+    out = tmp_path / "plants"
+    assert main(["study", str(EXAMPLES / "study" / "plants.toml"), "--out", str(out), "--workers", "0"]) == 0
+    assert main(["study-report", str(out), "--no-plot"]) == 0
+    report = capsys.readouterr().out
+    for controller in ("fuzzy_pid", "kanayama"):
+        for plant in ("kinematic", "mujoco"):
+            assert f"| {controller} | default | {plant} | 1 | 0 |" in report, (controller, plant)

@@ -323,7 +323,7 @@ def _plant(where: str, value: Any, robot: Mapping[str, Any]) -> PlantSpec:
         for k in options:
             if k in SHARED:
                 _fail(f"{where}.{k}", "the dynamic plant takes it from the robot it stands for: set it in [robot]")
-        _known(where, {k: v for k, v in value.items()},
+        _known(where, value,
                ("plant", *(f for f in MujocoRobot.__dataclass_fields__ if not f.startswith("_") and f not in SHARED)))
         try:
             import mujoco  # noqa: F401 - refused here, not in every task
