@@ -99,6 +99,18 @@ def test_a_dynamic_row_is_the_run_of_its_plant_bit_for_bit(run):
     assert r["lost"] == direct.lost
 
 
+def test_the_dynamic_plant_s_monte_carlo_runs_in_dask_workers_with_the_same_rows(run, tmp_path):
+    import distributed
+
+    spec, out = run
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
+            distributed.Client(cluster) as client:
+        study.run(study.loads(PLANTS), tmp_path / "out", client=client)
+    drop = ("wall_time_s",)
+    assert [{k: v for k, v in r.items() if k not in drop} for r in _rows(tmp_path / "out")] == \
+        [{k: v for k, v in r.items() if k not in drop} for r in _rows(out)]
+
+
 def test_the_report_shows_the_plant_and_a_resume_runs_nothing(run, tmp_path):
     spec, out = run
     summary = report.summarize(report.read_rows(out))
