@@ -68,3 +68,16 @@ def test_physics_md_renders_the_table_from_the_record():
     assert body and body in text
     rows = [line for line in body.splitlines() if line.startswith("| ") and "MSE" in line]
     assert len(rows) == 12
+
+
+def test_results_md_says_how_the_controllers_fare_on_the_dynamic_plant():
+    from fpid_core.report.protocol import sim2sim_text
+
+    record = _load(RECORD)
+    lines = sim2sim_text(record, len(record["seeds"]))
+    assert lines[0] == "## On a physical robot model"
+    for role, key in record["controllers"].items():
+        worse = sum(c[role]["dynamic"] > c[role]["kinematic"] for c in record["cells"])
+        lost = sum(r["dynamic"]["lost"] for r in record["runs"] if r["controller"] == key)
+        assert f"worse at the median in {worse} of 12 cells, {lost} lost run" in lines[2]
+    assert "\n".join(lines) in (ROOT / "docs" / "results.md").read_text()

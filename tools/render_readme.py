@@ -688,7 +688,12 @@ def _results_markdown(root: Path) -> str | None:
     results = decode_nonfinite(json.loads(path.read_text()))
     if results.get("schema") not in protocol.SCHEMAS:
         return None
-    return report.protocol_markdown(protocol.upgrade(results)) + "\n"
+    # The dynamic plant's section, when tools/sim2sim.py re-simulated these very results.
+    sim_path = root / "docs" / "sim2sim.json"
+    sim2sim = decode_nonfinite(json.loads(sim_path.read_text())) if sim_path.is_file() else None
+    if sim2sim is not None and sim2sim["seeds"] != sorted(int(s) for s in results["seeds"]):
+        sim2sim = None
+    return report.protocol_markdown(protocol.upgrade(results), sim2sim) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:

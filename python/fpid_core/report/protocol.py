@@ -162,8 +162,26 @@ def lost_text(lost: Mapping | None, seeds: int) -> str:
         f"{n} of {seeds} seed{'s' if seeds > 1 else ''} ({case_name(c)})" for c, n in lost.items())
 
 
-def protocol_markdown(results: Mapping) -> str:
-    """``results.md`` of a :func:`fpid_core.paper.protocol.run` result: headline, per-robot tables, commands."""
+def sim2sim_text(sim2sim: Mapping, seeds: int) -> list[str]:
+    """A section on the same controllers on the dynamic plant, from a ``tools/sim2sim.py`` record."""
+    roles = list(sim2sim["controllers"])
+    cells = sim2sim["cells"]
+    per = []
+    for role in roles:
+        worse = sum(c[role]["dynamic"] > c[role]["kinematic"] for c in cells)
+        # Lost runs are per (seed, case): counted once per case, on its first cell.
+        lost = sum(c[role]["lost_dynamic"] for c in cells if c["cell"] == "mse_x")
+        per.append(f"{variant_label(sim2sim['controllers'][role])}: worse at the median in {worse} of {len(cells)} "
+                   f"cells, {lost} lost run{'s' if lost != 1 else ''}")
+    return ["## On a physical robot model", "",
+            f"The same controllers of the {sim2sim['robot']['name']} robot, re-simulated on the MuJoCo robot standing "
+            f"for it over the same {seeds} seeds (`tools/sim2sim.py`; the plant, the mapping of the limits and "
+            "every cell: docs/physics.md): " + "; ".join(per) + ".", ""]
+
+
+def protocol_markdown(results: Mapping, sim2sim: Mapping | None = None) -> str:
+    """``results.md`` of a :func:`fpid_core.paper.protocol.run` result: headline, per-robot tables, commands;
+    with ``sim2sim`` (a ``tools/sim2sim.py`` record of these results), the same controllers on the dynamic plant."""
     proto = results["protocol"]
     meta = results.get("metadata", {})
     out = ["# fpid: the experiments of Mohamed & Abbas under a held-out protocol", ""]
@@ -209,6 +227,8 @@ def protocol_markdown(results: Mapping) -> str:
             f"Neural PID tuned by PSO, star robustness case: MSE x {published(ref3['mse_x'])}, y "
             f"{published(ref3['mse_y'])}, θ {published(ref3['mse_theta'])} (the θ value is likely a 2π wrapping "
             "slip). Every controller above beats it; it is not counted.", ""]
+    if sim2sim is not None:
+        out += sim2sim_text(sim2sim, len(results["seeds"]))
     return "\n".join(out)
 
 
