@@ -315,7 +315,7 @@ def test_step_and_reset_validate():
 def test_the_controller_registry_matches_the_classes_and_refuses_unknown_kinds():
     import inspect
 
-    from fpid_core.control import KINDS, kind_of
+    from fpid_core.control import KINDS, kind_for, kind_of
     from fpid_core.tuning import parametrization
 
     for name, kind in KINDS.items():
@@ -325,6 +325,12 @@ def test_the_controller_registry_matches_the_classes_and_refuses_unknown_kinds()
         params = [p for p in inspect.signature(kind.cls).parameters if p != "gains"]
         assert set(kind.structure) == (set(params) if kind.loop_gains else set()), name
         assert len(kind.loop_signs) == len(kind.loop_gains)
+        # build() and structure_of() go both ways: a controller made from another's structure is the same.
+        gains = np.linspace(0.1, 2.0, kind.n_gains)
+        built = kind.build(gains, **kind.structure_of(c))
+        assert np.array_equal(built.gains, gains) and kind_for(built) is kind
+        assert kind.structure_of(built) == kind.structure_of(c)
+    assert kind_for(object()) is None
     # A kind no one registered is refused by name, not searched as a PID.
     with pytest.raises(ValueError, match="controller kind must be one of fuzzy_pid, pid, kanayama, got 'lqr'"):
         kind_of("lqr")

@@ -7,7 +7,7 @@ from .base import ANTI_WINDUP, BLOCKS, ERROR_FRAMES, FUZZY_PID_GAIN_NAMES, PID_G
 from .fuzzy_pid import FuzzyPID
 from .kanayama import Kanayama
 from .pid import PID
-from .kinds import KINDS, ControllerKind, kind_of
+from .kinds import KINDS, ControllerKind, kind_for, kind_of
 
 __all__ = [
     "ANTI_WINDUP",
@@ -22,5 +22,6 @@ __all__ = [
     "Kanayama",
     "LoopController",
     "PID",
+    "kind_for",
     "kind_of",
 ]

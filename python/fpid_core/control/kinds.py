@@ -4,6 +4,9 @@ configurations, studies) reads this table instead of keeping its own list."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from .base import FUZZY_PID_GAIN_NAMES, KANAYAMA_GAIN_NAMES, LOOP_DEFAULTS, PID_GAIN_NAMES
 from .fuzzy_pid import FuzzyPID
@@ -45,6 +48,18 @@ class ControllerKind:
     def n_gains(self) -> int:
         return len(self.gain_names)
 
+    def build(self, gains: Any = None, **structure: Any) -> Any:
+        """A new controller of this kind with ``gains`` (None: zeros for a kind with loops, the textbook
+        gains otherwise) and the structure keywords given (the constructor's defaults for the others)."""
+        if not self.loop_gains:  # a kind without loops takes its few gains as arguments
+            return self.cls(**structure) if gains is None else self.cls(*np.asarray(gains, dtype=float), **structure)
+        return self.cls(np.zeros(self.n_gains) if gains is None else gains, **structure)
+
+    def structure_of(self, controller: Any) -> dict[str, Any]:
+        """The structure keywords of ``controller`` (one of this kind), in :attr:`structure` order."""
+        loop = getattr(controller, "structure", {})
+        return {k: loop[k] if k in loop else getattr(controller, k) for k in self.structure}
+
 
 _LOOP = ("error_frame", "feedforward", *LOOP_DEFAULTS)
 
@@ -55,6 +70,11 @@ KINDS: dict[str, ControllerKind] = {k.name: k for k in (
     ControllerKind("pid", PID, PID_GAIN_NAMES, ("kp", "ki", "kd"), _LOOP, (1.0, 1.0, 1.0)),
     ControllerKind("kanayama", Kanayama, KANAYAMA_GAIN_NAMES, (), ()),
 )}
+
+
+def kind_for(controller: Any) -> ControllerKind | None:
+    """The registered kind of a controller object; None for a controller of no registered kind."""
+    return next((k for k in KINDS.values() if isinstance(controller, k.cls)), None)
 
 
 def kind_of(name: str) -> ControllerKind:

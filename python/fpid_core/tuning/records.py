@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import _names
-from ..control import KINDS, PID, Controller, FuzzyPID, Kanayama
+from ..control import KINDS, Controller, kind_for, kind_of
 from ..control.base import LOOP_DEFAULTS, checked_error_frame, checked_loop_options
 from ..fuzzy import FIS, Type2FIS, dumps_fis, loads_fis
 from ..plant.robot import Robot
@@ -42,11 +42,36 @@ def fis_from_record(rec: dict) -> FIS:
     return loads_fis(rec["text"], clamp_inputs=rec["clamp_inputs"], no_fire_value=rec["no_fire_value"])
 
 
+def _systems(fis: Any) -> list | None:
+    # A FIS, a Type2FIS or a sequence of them, as a list; None for anything else.
+    if isinstance(fis, (FIS, Type2FIS)):
+        return [fis]
+    if isinstance(fis, Sequence) and not isinstance(fis, str) and all(isinstance(s, (FIS, Type2FIS)) for s in fis):
+        return list(fis)
+    return None
+
+
+# A structure key whose value a record holds in another form than the controller: (to record, from record).
+_ENCODED = {
+    "fis": (lambda fis: [fis_record(s) for s in _systems(fis)],
+            lambda recs: (lambda systems: systems[0] if len(systems) == 1 else systems)([fis_from_record(r) for r in recs])),
+}
+
+
+def _encoded(structure: Mapping[str, Any]) -> dict:
+    return {k: _ENCODED[k][0](v) if k in _ENCODED else v for k, v in structure.items()}
+
+
+def _decoded(record: Mapping[str, Any]) -> dict:
+    return {k: _ENCODED[k][1](v) if k in _ENCODED and v is not None else v for k, v in record.items()}
+
+
 def controller_settings(controller: Any, options: dict) -> dict:
     """The record of the controller ``tune`` was asked for: a name with structure options, or an object.
 
     ``options``: ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``, ``kanayama_base``,
-    ``fis``, ``samples``, ``sampling`` (None: not given).
+    ``fis``, ``samples``, ``sampling`` (None: not given). A kind takes the options its registered structure names
+    (:data:`fpid_core.control.KINDS`).
     """
     given = {k: v for k, v in options.items() if v is not None}
     if isinstance(controller, Controller):
@@ -54,51 +79,35 @@ def controller_settings(controller: Any, options: dict) -> dict:
             raise ValueError(
                 f"{', '.join(sorted(given))} cannot be combined with a controller object; set them on the object"
             )
-        if isinstance(controller, FuzzyPID):
-            fis = controller.fis
-            systems = [fis] if isinstance(fis, (FIS, Type2FIS)) else list(fis)
-            return {
-                "name": "fuzzy_pid",
-                **controller.structure,
-                "fis": [fis_record(s) for s in systems],
-                "samples": controller.samples,
-                "sampling": controller.sampling,
-            }
-        if isinstance(controller, PID):
-            return {"name": "pid", **controller.structure}
-        if isinstance(controller, Kanayama):
-            return {"name": "kanayama"}
-        raise TypeError(
-            f"controller must be one of {CONTROLLERS} or a FuzzyPID, PID or Kanayama, got {type(controller).__name__}"
-        )
+        kind = kind_for(controller)
+        if kind is None:
+            classes = [k.cls.__name__ for k in KINDS.values()]
+            raise TypeError(f"controller must be one of {CONTROLLERS} or a {', '.join(classes[:-1])} or "
+                            f"{classes[-1]}, got {type(controller).__name__}")
+        return {"name": kind.name, **_encoded(kind.structure_of(controller))}
     name = choice("controller", controller, CONTROLLERS)
-    if name == "kanayama":
-        if given:
-            raise ValueError(f"controller 'kanayama' takes no options; got {', '.join(sorted(given))}")
-        return {"name": name}
-    feedforward = flag("feedforward", given.get("feedforward", False))
-    out = {"name": name, "error_frame": checked_error_frame(given.get("error_frame", "robot")), "feedforward": feedforward,
-           **checked_loop_options(*(given.get(k, d) for k, d in LOOP_DEFAULTS.items()))}
-    if name == "pid":
-        extra = sorted(set(given) - {"error_frame", "feedforward", *LOOP_DEFAULTS})
-        if extra:
-            raise ValueError(f"controller 'pid' takes error_frame, feedforward, {', '.join(LOOP_DEFAULTS)} only; "
-                             f"got {', '.join(extra)}")
+    kind = kind_of(name)
+    extra = sorted(set(given) - set(kind.structure))
+    if extra:
+        takes = f"{', '.join(kind.structure)} only" if kind.structure else "no options"
+        raise ValueError(f"controller {name!r} takes {takes}; got {', '.join(extra)}")
+    out: dict[str, Any] = {"name": name}
+    if not kind.structure:
         return out
-    fis = given.get("fis")
-    if fis is None:
-        from ..fuzzy import paper_flc
+    out.update(error_frame=checked_error_frame(given.get("error_frame", "robot")),
+               feedforward=flag("feedforward", given.get("feedforward", False)),
+               **checked_loop_options(*(given.get(k, d) for k, d in LOOP_DEFAULTS.items())))
+    if "fis" in kind.structure:
+        fis = given.get("fis")
+        if fis is None:
+            from ..fuzzy import paper_flc
 
-        fis = paper_flc()
-    systems = (
-        [fis] if isinstance(fis, (FIS, Type2FIS)) else list(fis) if isinstance(fis, Sequence) and not isinstance(fis, str)
-        else None
-    )
-    if systems is None or not all(isinstance(s, (FIS, Type2FIS)) for s in systems):
-        raise TypeError(f"fis must be a FIS or Type2FIS, or a sequence of 6 of them, got {type(fis).__name__}")
-    out["fis"] = [fis_record(s) for s in systems]
-    out["samples"] = given.get("samples", 101)
-    out["sampling"] = given.get("sampling", "linspace")
+            fis = paper_flc()
+        if _systems(fis) is None:
+            raise TypeError(f"fis must be a FIS or Type2FIS, or a sequence of 6 of them, got {type(fis).__name__}")
+        out["fis"] = _ENCODED["fis"][0](fis)
+        out["samples"] = given.get("samples", 101)
+        out["sampling"] = given.get("sampling", "linspace")
     return out
 
 
@@ -115,37 +124,17 @@ def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Controller:
         lateral coupling, the paper FLC, 101 linspace samples.
     gains : array_like, optional
     """
-    name = spec["name"] if "name" in spec else spec["kind"]
-    error_frame, feedforward = spec.get("error_frame", "robot"), bool(spec.get("feedforward", False))
-    loop = {k: spec.get(k, d) for k, d in LOOP_DEFAULTS.items()}
-    if name == "fuzzy_pid":
-        systems = None if spec.get("fis") is None else [fis_from_record(r) for r in spec["fis"]]
-        return FuzzyPID(
-            np.zeros(24) if gains is None else gains,
-            systems[0] if systems is not None and len(systems) == 1 else systems,
-            error_frame,
-            feedforward,
-            samples=spec.get("samples", 101),
-            sampling=spec.get("sampling", "linspace"),
-            **loop,
-        )
-    if name == "pid":
-        return PID(np.zeros(18) if gains is None else gains, error_frame, feedforward, **loop)
-    if name == "kanayama":
-        return Kanayama() if gains is None else Kanayama(*np.asarray(gains, dtype=float))
-    raise ValueError(f"controller kind must be one of {', '.join(CONTROLLERS)}, got {name!r}")
+    kind = kind_of(spec["name"] if "name" in spec else spec["kind"])
+    structure = {k: v for k, v in _decoded({k: spec[k] for k in kind.structure if k in spec}).items() if v is not None}
+    if "feedforward" in structure:  # a record may spell it 0 or 1
+        structure["feedforward"] = bool(structure["feedforward"])
+    return kind.build(gains, **structure)
 
 
 def controller_options(record: Mapping[str, Any]) -> dict:
     """``tune``'s keyword arguments that make the controller of a record again (``controller`` included)."""
     c = dict(record)
-    name = c.pop("name")
-    if name == "kanayama":
-        return {"controller": name}
-    if name == "fuzzy_pid":
-        systems = [fis_from_record(r) for r in c["fis"]]
-        c["fis"] = systems[0] if len(systems) == 1 else systems
-    return {"controller": name, **c}
+    return {"controller": c.pop("name"), **_decoded(c)}
 
 
 # -- robot and scenarios -----------------------------------------------------------------------------------------
