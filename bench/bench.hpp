@@ -47,25 +47,31 @@ public:
     bool ok = false;
 };
 
-// Each iteration runs work(1) and then work(threads), timed apart, so a change of load falls on both; sets the
-// counters t1_ms and tT_ms (mean wall times per iteration [ms]) and scaling = t1 / tT.
-template <class Work>
-void time_scaling(benchmark::State& state, Work&& work, int threads) {
+// Each iteration runs a() and then b(), timed apart, so a change of load falls on both; sets the counters
+// <a_name> and <b_name> (mean wall times per iteration [ms]) and <ratio> = time of a / time of b.
+template <class A, class B>
+void time_pair(benchmark::State& state, A&& a, B&& b, const char* a_name, const char* b_name, const char* ratio) {
     using clock = std::chrono::steady_clock;
-    double t1 = 0, tn = 0;  // [s]
+    double ta = 0, tb = 0;  // [s]
     for (auto _ : state) {
-        const auto a = clock::now();
-        work(1);
-        const auto b = clock::now();
-        work(threads);
-        const auto c = clock::now();
-        t1 += std::chrono::duration<double>(b - a).count();
-        tn += std::chrono::duration<double>(c - b).count();
+        const auto t0 = clock::now();
+        a();
+        const auto t1 = clock::now();
+        b();
+        const auto t2 = clock::now();
+        ta += std::chrono::duration<double>(t1 - t0).count();
+        tb += std::chrono::duration<double>(t2 - t1).count();
     }
     const double n = static_cast<double>(std::max<std::int64_t>(1, static_cast<std::int64_t>(state.iterations())));
-    state.counters["t1_ms"] = 1e3 * t1 / n;
-    state.counters["tT_ms"] = 1e3 * tn / n;
-    state.counters["scaling"] = tn > 0 ? t1 / tn : 0.0;
+    state.counters[a_name] = 1e3 * ta / n;
+    state.counters[b_name] = 1e3 * tb / n;
+    state.counters[ratio] = tb > 0 ? ta / tb : 0.0;
+}
+
+// time_pair of work(1) and work(threads): counters t1_ms, tT_ms and scaling = t1 / tT.
+template <class Work>
+void time_scaling(benchmark::State& state, Work&& work, int threads) {
+    time_pair(state, [&] { work(1); }, [&] { work(threads); }, "t1_ms", "tT_ms", "scaling");
 }
 
 }  // namespace fpid_bench

@@ -95,6 +95,26 @@ void BM_paper_flc_kernels(benchmark::State& state) {
 }
 FPID_BENCHMARK(BM_paper_flc_kernels)->ArgName("kernel")->DenseRange(0, 3);
 
+// Engine::evaluate_many of m points per call, cycling through kSinglePoints inputs: m = 6 is one fuzzy PID step
+// (the per-point path), m >= 8 the lane path a lockstep population takes (6 x the rollouts stepping together,
+// 120 for a population of 20). Args: m, kernel set (as BM_paper_flc_kernels). items_per_second: inferences.
+void BM_paper_flc_many(benchmark::State& state) {
+    const fpid_bench::KernelScope kernel(state, state.range(1));
+    if (!kernel.ok) return;
+    const Engine engine = paper_engine(101, Sampling::linspace);
+    const std::size_t m = static_cast<std::size_t>(state.range(0));
+    const std::vector<double> x = fpid_bench::uniform_points(kSinglePoints + m, 2, -1.0, 1.0);
+    std::vector<double> y(m);
+    std::size_t i = 0;
+    for (auto _ : state) {
+        engine.evaluate_many(&x[2 * i], m, y.data());
+        benchmark::DoNotOptimize(y.data());
+        i = (i + m) & (kSinglePoints - 1);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
+}
+FPID_BENCHMARK(BM_paper_flc_many)->ArgNames({"m", "kernel"})->ArgsProduct({{6, 8, 24, 60, 120}, {2, 3}});
+
 // The paper controller with other operator families and hedges, in one run with the paper's own: variant 0 =
 // the paper FLC (min/max, the fused grid path), 1 = the same sets and rules with Einstein AND and implication
 // and Hamacher aggregation (the general, rule-by-rule path), 2 = 1 plus "very" on every first antecedent and

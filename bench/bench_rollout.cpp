@@ -129,11 +129,14 @@ struct PopulationCase {
     PopulationCase() {
         for (double c : run(1)) require(std::isfinite(c), "benchmark population has a diverging member");
     }
-    std::vector<double> run(int threads) const {
+    // lockstep = false: one candidate at a time per worker, the path before lockstep rollouts.
+    std::vector<double> run(int threads, bool lockstep = true) const {
         fpid::CostOptions o;
         o.threads = threads;
+        o.lockstep = lockstep;
         return fpid::evaluate_population(scenarios, *proto, gains.data(), 20, 24, robot, o);
     }
+    double inferences() const { return 20.0 * static_cast<double>(scenarios[0].reference.size()) * 6.0; }
 };
 
 // evaluate_population of PopulationCase. Arg: threads. Wall time.
@@ -160,9 +163,8 @@ void BM_population_kernels(benchmark::State& state) {
         benchmark::DoNotOptimize(f.data());
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double inferences = 20.0 * static_cast<double>(pc.scenarios[0].reference.size()) * 6.0;
     state.counters["ns_per_inference"] =
-        1e9 * wall / (inferences * static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations())));
+        1e9 * wall / (pc.inferences() * static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations())));
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 20);  // rollouts
 }
 FPID_BENCHMARK(BM_population_kernels)
@@ -183,6 +185,29 @@ void BM_population_scaling(benchmark::State& state) {
     }, threads);
 }
 FPID_BENCHMARK(BM_population_scaling)->ArgName("threads")->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Lockstep rollouts against one candidate at a time, in one run: each iteration times PopulationCase one by one,
+// then in lockstep, on T threads, so a change of load falls on both. Counters: one_ms and lockstep_ms (mean wall
+// times per iteration), speedup = one / lockstep, and ns_per_inference of each (wall time / the 20 x 1001 x 6 FLC
+// inferences, the rest of the loop included). Args: kernel set (as BM_population_kernels), T.
+void BM_population_lockstep(benchmark::State& state) {
+    const fpid_bench::KernelScope kernel(state, state.range(0));
+    if (!kernel.ok) return;
+    const PopulationCase pc;
+    for (bool lockstep : {false, true})
+        require(pc.run(1, lockstep) == pc.run(1), "lockstep and one-by-one costs differ");
+    const int threads = static_cast<int>(state.range(1));
+    fpid_bench::time_pair(
+        state, [&] { benchmark::DoNotOptimize(pc.run(threads, false).data()); },
+        [&] { benchmark::DoNotOptimize(pc.run(threads, true).data()); }, "one_ms", "lockstep_ms", "speedup");
+    state.counters["one_ns_per_inference"] = 1e6 * state.counters["one_ms"] / pc.inferences();
+    state.counters["lockstep_ns_per_inference"] = 1e6 * state.counters["lockstep_ms"] / pc.inferences();
+}
+FPID_BENCHMARK(BM_population_lockstep)
+    ->ArgNames({"kernel", "threads"})
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // BM_population with each candidate's own fuzzy system: the 20 rows carry the paper FLC's 12 set parameters
 // after the gains (fpid::fuzzy::paper_flc_parameters, the paper's sigma and centres scaled by up to +-10 %, fixed

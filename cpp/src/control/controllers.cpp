@@ -196,12 +196,17 @@ double FuzzyPIPD::propose_output(double uf, double dt) {
     return g_.alpha * pending_ + g_.beta * uf_;
 }
 
-double FuzzyPIPD::propose(double e, double dt) {
-    double x[2], uf;
-    flc_input(e, dt, x);
+double FuzzyPIPD::evaluate_flc(const double x[2]) const {
+    double uf;
     if (flc_) flc_->evaluate(x, &uf);
     else flc2_->evaluate(x, &uf);
-    return propose_output(uf, dt);
+    return uf;
+}
+
+double FuzzyPIPD::propose(double e, double dt) {
+    double x[2];
+    flc_input(e, dt, x);
+    return propose_output(evaluate_flc(x), dt);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -260,23 +265,33 @@ void FuzzyPID::reset() {
     guard_.reset();
 }
 
-WheelSpeeds FuzzyPID::step(const ControlInput& in) {
-    double e[3];
-    tracking_errors(in, frame_, e);
-    couple_lateral(in, frame_, opt_.lateral_gain, e);
-    double u[kBlocks];
+const fuzzy::Engine* FuzzyPID::shared_flc() const {
     const fuzzy::Engine* shared = blocks_[0].flc_ptr().get();
     for (std::size_t b = 1; b < kBlocks && shared; ++b)
         if (blocks_[b].flc_ptr().get() != shared) shared = nullptr;
-    if (shared) {
-        // One FLC for all six blocks (the paper's controller): its six inferences in one call.
-        double x[2 * kBlocks], uf[kBlocks];
-        for (std::size_t b = 0; b < kBlocks; ++b) blocks_[b].flc_input(e[b / 2], ctx_.dt, x + 2 * b);
-        shared->evaluate_many(x, kBlocks, uf);
-        for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose_output(uf[b], ctx_.dt);
-    } else {
-        for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose(e[b / 2], ctx_.dt);
-    }
+    return shared;
+}
+
+void FuzzyPID::flc_inputs(const ControlInput& in, double x[2 * kBlocks]) {
+    double e[3];
+    tracking_errors(in, frame_, e);
+    couple_lateral(in, frame_, opt_.lateral_gain, e);
+    for (std::size_t b = 0; b < kBlocks; ++b) blocks_[b].flc_input(e[b / 2], ctx_.dt, x + 2 * b);
+}
+
+WheelSpeeds FuzzyPID::step(const ControlInput& in) {
+    double x[2 * kBlocks], uf[kBlocks];
+    flc_inputs(in, x);
+    // One FLC for all six blocks (the paper's controller): its six inferences in one call.
+    if (const fuzzy::Engine* shared = shared_flc()) shared->evaluate_many(x, kBlocks, uf);
+    else
+        for (std::size_t b = 0; b < kBlocks; ++b) uf[b] = blocks_[b].evaluate_flc(x + 2 * b);
+    return finish_step(in, uf);
+}
+
+WheelSpeeds FuzzyPID::finish_step(const ControlInput& in, const double uf[kBlocks]) {
+    double u[kBlocks];
+    for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose_output(uf[b], ctx_.dt);
     double ff[2];
     feedforward_wheels(in, ctx_, feedforward_, opt_, ff);
     double out[2];

@@ -223,10 +223,13 @@ void Engine::tabulate(std::size_t t) {
 void Engine::refresh_weights() {
     for (std::size_t r = 0; r < spec_.rules.size(); ++r) rule_weight_[r] = spec_.rules[r].weight;
     if (!grid_path_) return;
-    pair_rules_.clear();
+    pair_idx_.clear();
+    pair_weight_.clear();
     for (int r : term_rules_) {
         const std::size_t q = static_cast<std::size_t>(r);
-        pair_rules_.push_back({rule_idx_[2 * q], rule_idx_[2 * q + 1], rule_weight_[q]});
+        pair_idx_.push_back(rule_idx_[2 * q]);
+        pair_idx_.push_back(rule_idx_[2 * q + 1]);
+        pair_weight_.push_back(rule_weight_[q]);
     }
 }
 

@@ -222,10 +222,11 @@ void Engine::grid_from_memberships(const double* mu, double* y, Workspace& ws) c
     ws.active_level.resize(terms.size());
     ws.active_table.resize(terms.size());
     std::size_t n_active = 0;
-    const PairRule* pr = pair_rules_.data();
+    const int* pi = pair_idx_.data();
+    const double* pw = pair_weight_.data();
     for (int t : terms) {
         const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1], [&](std::size_t q) {
-            return and_op<AndMin>(mu[pr[q].a], mu[pr[q].b]) * pr[q].weight;
+            return and_op<AndMin>(mu[pi[2 * q]], mu[pi[2 * q + 1]]) * pw[q];
         });
         if (lv > 0.0) {
             ws.active_level[n_active] = lv;
@@ -352,11 +353,86 @@ W& local_workspace() {
 
 void Engine::evaluate(const double* x, double* y) const { run(x, y, local_workspace<Workspace>(), nullptr); }
 
+// Below this many points the lanes are mostly padding, and the per-point path is as fast (measured: bench_fuzzy's
+// BM_paper_flc_many).
+constexpr std::size_t kLanesFrom = 8;
+
+bool Engine::lanes_fit(std::size_t n) const {
+    return n >= kLanesFrom && output_terms_[0].size() <= detail::kMaxLaneTerms;
+}
+
+// The memberships of all n points row by row (row m: membership m of each point, padded to a multiple of 8 with
+// the memberships of x = 0), with the arithmetic of fuzzify(), element by element; then the lane kernel, and the
+// centroid of each point as grid_from_memberships takes it. A point whose moment overflowed is evaluated again
+// on its own, whose scaled fallback needs the aggregate this path never stores.
+void Engine::grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws) const {
+    const std::size_t ni = n_inputs(), np = (n + 7) / 8 * 8, nm = n_memberships_;
+    ws.lanes.resize(n_mu_ * np + 3 * np);
+    double* mu = ws.lanes.data();
+    double* total = mu + n_mu_ * np;
+    double* moment = total + np;
+    double* xi = moment + np;
+    for (std::size_t i = 0; i < ni; ++i) {
+        const Variable& v = spec_.inputs[i];
+        const bool clamp = options_.clamp_inputs;
+        for (std::size_t p = 0; p < n; ++p) {
+            const double x = X[p * ni + i];
+            xi[p] = clamp ? std::min(std::max(x, v.lo), v.hi) : x;  // input(), inlined
+        }
+        std::fill(xi + n, xi + np, 0.0);
+        const std::size_t b = mf_offset_[i], m = v.mfs.size();
+        if (all_gauss_) {
+            kernels().gauss_lanes(xi, np, gauss_c_.data() + b, gauss_den_.data() + b, m, mu + b * np);
+            continue;
+        }
+        for (std::size_t j = 0; j < m; ++j)
+            for (std::size_t p = 0; p < np; ++p) mu[(b + j) * np + p] = membership(v.mfs[j], xi[p]);
+    }
+    if (any_not_)
+        for (std::size_t k = 0; k < nm * np; ++k) mu[nm * np + k] = 1.0 - mu[k];
+    for (std::size_t h = 0; h < hedged_.size(); ++h) {
+        const double* src = mu + static_cast<std::size_t>(hedged_[h].source) * np;
+        double* row = mu + (hedged_begin_ + h) * np;
+        for (std::size_t p = 0; p < np; ++p) {
+            const double v = std::pow(src[p], hedged_[h].power);
+            row[p] = hedged_[h].negate ? 1.0 - v : v;
+        }
+    }
+    std::fill(mu + (n_mu_ - 2) * np, mu + (n_mu_ - 1) * np, 1.0);
+    std::fill(mu + (n_mu_ - 1) * np, mu + n_mu_ * np, 0.0);
+    const std::vector<int>& terms = output_terms_[0];
+    detail::GridLanes g{mu,
+                        np,
+                        pair_idx_.data(),
+                        pair_weight_.data(),
+                        terms.data(),
+                        terms.size(),
+                        term_rule_begin_.data(),
+                        term_table_.data(),
+                        stride_,
+                        samples_,
+                        grid_[0].data(),
+                        spec_.and_method == AndMethod::min,
+                        spec_.imp_method == ImpMethod::min,
+                        total,
+                        moment};
+    kernels().grid_lanes(g);
+    for (std::size_t p = 0; p < n; ++p) {
+        if (!(total[p] > 0.0)) Y[p] = no_fire(0);
+        else if (std::isfinite(moment[p])) Y[p] = moment[p] / total[p];
+        else run(X + p * ni, Y + p, ws, nullptr);
+    }
+}
+
 void Engine::evaluate_many(const double* X, std::size_t n, double* Y) const {
     Workspace& ws = local_workspace<Workspace>();
     const std::size_t ni = n_inputs(), no = n_outputs();
     if (!grid_path_) {
         for (std::size_t i = 0; i < n; ++i) run(X + i * ni, Y + i * no, ws, nullptr);
+        return;
+    }
+    if (lanes_fit(n)) {
+        grid_lanes(X, n, Y, ws);
         return;
     }
     // Element by element the exp rounds the same in any lane and in the scalar tail, so one call over all points

@@ -18,6 +18,7 @@
 #include <initializer_list>
 
 #include "fpid/fuzzy/engine.hpp"
+#include "lanes.hpp"
 #include "simd.hpp"
 
 namespace fpid::fuzzy::detail {
@@ -135,6 +136,11 @@ __attribute__((always_inline)) inline void exp_array_impl(const double* in, doub
         ATTR static void exps(const double* in, double* out, std::size_t n) {                          \
             exp_array_impl<V, I>(in, out, n);                                                          \
         }                                                                                              \
+        ATTR static void grid(const GridLanes& g) { grid_lanes_dispatch<V>(g); }                       \
+        ATTR static void gauss(const double* x, std::size_t n, const double* c, const double* den,     \
+                               std::size_t m, double* out) {                                           \
+            gauss_lanes_impl<V, I>(x, n, c, den, m, out);                                              \
+        }                                                                                              \
     };
 FPID_KERNEL_SET(Sse2, , v2d, v2i)
 
@@ -179,8 +185,14 @@ void exps_plain(const double* in, double* out, std::size_t n) {
     for (std::size_t k = 0; k < n; ++k) out[k] = simd::exp_nonpositive(in[k]);
 }
 
-const Kernels kPlain{agg_plain<true>, agg_plain<false>, sums_plain, exps_plain};
-#define FPID_KERNELS_OF(NAME) Kernels{NAME::agg_min, NAME::agg_prod, NAME::sums, NAME::exps}
+void grid_plain(const GridLanes& g) { grid_lanes_dispatch<double>(g); }
+void gauss_plain(const double* x, std::size_t n, const double* c, const double* den, std::size_t m, double* out) {
+    gauss_lanes_impl<double, std::int64_t>(x, n, c, den, m, out);
+}
+
+const Kernels kPlain{agg_plain<true>, agg_plain<false>, sums_plain, exps_plain, grid_plain, gauss_plain};
+#define FPID_KERNELS_OF(NAME) \
+    Kernels { NAME::agg_min, NAME::agg_prod, NAME::sums, NAME::exps, NAME::grid, NAME::gauss }
 const Kernels kSse2 = FPID_KERNELS_OF(Sse2);
 #ifdef FPID_AVX2
 const Kernels kAvx2 = FPID_KERNELS_OF(Avx2);

@@ -9,6 +9,24 @@ namespace fpid::fuzzy::detail {
 // imp = min or prod; also returns the centroid's sums total = sum a[k] and moment = sum a[k] z[k].
 using AggregateFn = void (*)(double* a, const double* const* tables, const double* levels, std::size_t n_terms,
                              std::size_t n, const double* z, double& total, double& moment);
+// The grid controller's rule firing, aggregation and centroid sums of n inferences at once (lanes.hpp).
+constexpr std::size_t kMaxLaneTerms = 16;  // consequent terms the lane kernels hold; more go one at a time
+struct GridLanes {
+    const double* mu;  // mu[m * n + i]: membership m of inference i (memberships, NOT, hedges, neutral 1 and 0)
+    std::size_t n;     // inferences, a multiple of 8
+    const int* pair;        // rule q reads memberships pair[2 q], pair[2 q + 1] ...
+    const double* weight;   // ... and has weight[q]; rules grouped by term
+    const int* terms;       // the output's terms, n_terms <= kMaxLaneTerms
+    std::size_t n_terms;
+    const std::size_t* term_begin;  // term t's rules: [term_begin[t], term_begin[t + 1])
+    const double* tables;           // term t's table: tables + t * stride, samples values
+    std::size_t stride, samples;
+    const double* z;  // the output's samples
+    bool and_min, imp_min;
+    double* total;   // per inference: sum of the aggregate ...
+    double* moment;  // ... and of aggregate x z
+};
+
 struct Kernels {
     AggregateFn aggregate_min;
     AggregateFn aggregate_prod;
@@ -16,6 +34,11 @@ struct Kernels {
     void (*centroid_sums)(const double* a, const double* z, std::size_t n, double& total, double& moment);
     // out[k] = exp(in[k]) for in[k] <= 0.
     void (*exp_array)(const double* in, double* out, std::size_t n);
+    void (*grid_lanes)(const GridLanes& g);
+    // out[j n + p] = exp(-(x[p] - c[j])^2 / den[j]) for j < m, p < n (a multiple of 8): Gaussian memberships, a row
+    // per set.
+    void (*gauss_lanes)(const double* x, std::size_t n, const double* c, const double* den, std::size_t m,
+                        double* out);
 };
 
 // The kernels inference uses: the widest set this build and CPU run (AVX-512F, AVX2, else SSE2; FPID_NO_AVX2 and

@@ -1,6 +1,7 @@
 // The population cost: scenario costs from the metrics, rows of gains rolled out on worker threads.
 #include "fpid/rollout/population.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <initializer_list>
@@ -10,6 +11,7 @@
 
 #include "../util/errors.hpp"
 #include "fpid/util/parallel.hpp"
+#include "lockstep.hpp"
 #include "loop.hpp"
 
 namespace fpid {
@@ -96,6 +98,18 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
     sim.record = false;
     sim.runaway_bound = options.runaway_bound;
     sim.lost = options.lost;
+    if (const FuzzyPID* pid = detail::lockstep_prototype(prototype, tuning, options)) {
+        // Lockstep blocks of rows, handed to whichever worker is free: a row's cost does not depend on the rows
+        // it steps with (each rollout is its own arithmetic), so neither the block size nor the thread count
+        // changes a bit. About two blocks per worker: enough inferences per sample to fill the vector lanes, and
+        // a worker that finishes early (a shared core, rows that diverge) takes over a block.
+        const int workers = resolve_threads(options.threads, n);
+        const std::size_t per_block = std::max<std::size_t>(1, (n + 2 * workers - 1) / (2 * workers));
+        parallel_blocks(n, per_block, workers, [&](std::size_t b, std::size_t e) {
+            detail::lockstep_rows(scenarios, *pid, gains, n_gains, b, e, robot, options, sim, costs.data(), outcomes);
+        });
+        return costs;
+    }
     // One block per worker, each with its own clone, taking rows one at a time (a row is thousands of
     // inferences: the counter costs nothing) from whichever is free: on a shared machine, or when some rows
     // diverge early, a static split of rows waits for the slowest worker. Each row's cost depends on that row
@@ -120,12 +134,7 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
                 if (sc.weight == 0 && !outcomes) continue;
                 const SimResult r = detail::run_rollout(sc.reference, *ctrl, sc.robot ? *sc.robot : robot, sc.initial_pose,
                                                         sc.disturbance, sim);
-                if (outcomes) {
-                    const WindowMetrics& m = r.metrics.all_samples;
-                    (*outcomes)[i * n_sc + s] = {r.diverged, r.lost, m.max_position_error, m.over_limit_commands};
-                }
-                // A weight-0 scenario adds nothing, not even 0 x an infinite divergence cost (NaN).
-                if (sc.weight != 0) total += sc.weight * scenario_cost(r, options);
+                detail::account(r, sc, options, outcomes ? &(*outcomes)[i * n_sc + s] : nullptr, total);
             }
             costs[i] = total;
         }

@@ -95,89 +95,105 @@ void validate(const SimOptions& o) {
 
 namespace detail {
 
-// The loop shared by simulate() and the population evaluator; inputs already validated.
-SimResult run_rollout(const Reference& ref, Controller& ctrl, const RobotParams& robot, const Pose& initial,
-              const Disturbance& dist, const SimOptions& opt) {
+Rollout::Rollout(const Reference& ref, const RobotParams& robot, const Pose& initial, const Disturbance& dist,
+                 const SimOptions& opt)
+    : ref_(&ref), robot_(&robot), dist_(&dist), opt_(&opt), N_(ref.size() - 1),
+      delay_(static_cast<std::size_t>(robot.delay_steps)), pending_(delay_), rng_(robot.noise_seed),
+      acc_(robot.dt, ref.t[0], lost_command_limit(opt.lost, robot.wheel_speed_limit)), pose_(initial),
+      diverged_(runaway(initial, opt.runaway_bound)), done_(diverged_) {
+    if (opt.record) {
+        const std::size_t n = ref.size();
+        res_.t.reserve(n);
+        for (auto* v : {&res_.pose, &res_.measured_pose, &res_.reference_pose, &res_.error}) v->reserve(3 * n);
+        res_.commanded.reserve(2 * n);
+        res_.applied.reserve(2 * n);
+        res_.saturated.reserve(n);
+    }
+}
+
+const ControlInput& Rollout::measure() {
+    const Reference& ref = *ref_;
+    const RobotParams& robot = *robot_;
+    const std::size_t k = k_;
+    in_.t = ref.t[k];
+    in_.pose = pose_;
+    if (robot.has_noise()) {
+        // Fixed draw order x, y, theta each step, so a seed gives the same noise for any controller.
+        in_.pose.x += robot.noise_std_x * rng_.normal();
+        in_.pose.y += robot.noise_std_y * rng_.normal();
+        in_.pose.theta += robot.noise_std_theta * rng_.normal();
+    }
+    in_.reference = {ref.x[k], ref.y[k], ref.theta[k]};
+    in_.v_r = ref.v[k];
+    in_.omega_r = ref.omega[k];
+    return in_;
+}
+
+void Rollout::apply(const WheelSpeeds& cmd) {
+    const Reference& ref = *ref_;
+    const RobotParams& robot = *robot_;
+    const std::size_t k = k_;
+    if (!(std::isfinite(cmd.left) && std::isfinite(cmd.right))) {
+        diverged_ = done_ = true;
+        return;
+    }
+    WheelSpeeds delayed = cmd;
+    if (delay_ > 0) {
+        WheelSpeeds& slot = pending_[k % delay_];
+        delayed = slot;
+        slot = cmd;
+    }
+    bool sat = false;
+    WheelSpeeds applied = actuate(delayed, robot, motor_, sat);
+    if (!dist_->left.empty()) applied.left += dist_->left[k];
+    if (!dist_->right.empty()) applied.right += dist_->right[k];
+
+    const Pose& pose = pose_;
+    const double e[3] = {in_.reference.x - pose.x, in_.reference.y - pose.y, wrap_angle(in_.reference.theta - pose.theta)};
+    const double u[2] = {cmd.left, cmd.right};
+    acc_.add(k, ref.t[k], e, u, sat);
+    if (opt_->record) {
+        res_.t.push_back(ref.t[k]);
+        for (double v : {pose.x, pose.y, pose.theta}) res_.pose.push_back(v);
+        for (double v : {in_.pose.x, in_.pose.y, in_.pose.theta}) res_.measured_pose.push_back(v);
+        for (double v : {in_.reference.x, in_.reference.y, in_.reference.theta}) res_.reference_pose.push_back(v);
+        for (double v : e) res_.error.push_back(v);
+        res_.commanded.push_back(cmd.left);
+        res_.commanded.push_back(cmd.right);
+        res_.applied.push_back(applied.left);
+        res_.applied.push_back(applied.right);
+        res_.saturated.push_back(sat ? 1 : 0);
+    }
+    if (k == N_) {
+        done_ = true;
+        return;
+    }
+    pose_ = integrate(pose_, applied, robot);
+    ++k_;
+    diverged_ = done_ = runaway(pose_, opt_->runaway_bound);
+}
+
+SimResult Rollout::finish() {
+    res_.diverged = diverged_;
+    res_.n_samples = diverged_ ? k_ : N_ + 1;
+    res_.diverged_at = diverged_ ? k_ : 0;
+    res_.metrics = acc_.finish(diverged_);
+    res_.lost = lost(res_.metrics, diverged_, opt_->lost);
+    return std::move(res_);
+}
+
+void prepare(Controller& ctrl, const RobotParams& robot) {
     ctrl.setup({robot.dt, robot.half_track, robot.wheel_sign, robot.wheel_speed_limit, robot.wheel_accel_limit});
     ctrl.reset();
+}
 
-    const std::size_t n = ref.size(), N = n - 1;
-    SimResult res;
-    if (opt.record) {
-        res.t.reserve(n);
-        for (auto* v : {&res.pose, &res.measured_pose, &res.reference_pose, &res.error}) v->reserve(3 * n);
-        res.commanded.reserve(2 * n);
-        res.applied.reserve(2 * n);
-        res.saturated.reserve(n);
-    }
-
-    const std::size_t delay = static_cast<std::size_t>(robot.delay_steps);
-    std::vector<WheelSpeeds> pending(delay);  // ring buffer of commands not yet applied; zeros = at rest
-    WheelSpeeds motor;                        // the speeds the motors hold; the robot starts at rest
-    const bool noisy = robot.has_noise();
-    NormalRng rng(robot.noise_seed);
-    const bool dl = !dist.left.empty(), dr = !dist.right.empty();
-    MetricsAccumulator acc(robot.dt, ref.t[0], lost_command_limit(opt.lost, robot.wheel_speed_limit));
-
-    Pose pose = initial;
-    bool diverged = runaway(pose, opt.runaway_bound);
-    std::size_t k = 0;
-    while (!diverged) {
-        ControlInput in;
-        in.t = ref.t[k];
-        in.pose = pose;
-        if (noisy) {
-            // Fixed draw order x, y, theta each step, so a seed gives the same noise for any controller.
-            in.pose.x += robot.noise_std_x * rng.normal();
-            in.pose.y += robot.noise_std_y * rng.normal();
-            in.pose.theta += robot.noise_std_theta * rng.normal();
-        }
-        in.reference = {ref.x[k], ref.y[k], ref.theta[k]};
-        in.v_r = ref.v[k];
-        in.omega_r = ref.omega[k];
-
-        const WheelSpeeds cmd = ctrl.step(in);
-        if (!(std::isfinite(cmd.left) && std::isfinite(cmd.right))) {
-            diverged = true;
-            break;
-        }
-        WheelSpeeds delayed = cmd;
-        if (delay > 0) {
-            WheelSpeeds& slot = pending[k % delay];
-            delayed = slot;
-            slot = cmd;
-        }
-        bool sat = false;
-        WheelSpeeds applied = actuate(delayed, robot, motor, sat);
-        if (dl) applied.left += dist.left[k];
-        if (dr) applied.right += dist.right[k];
-
-        const double e[3] = {in.reference.x - pose.x, in.reference.y - pose.y, wrap_angle(in.reference.theta - pose.theta)};
-        const double u[2] = {cmd.left, cmd.right};
-        acc.add(k, ref.t[k], e, u, sat);
-        if (opt.record) {
-            res.t.push_back(ref.t[k]);
-            for (double v : {pose.x, pose.y, pose.theta}) res.pose.push_back(v);
-            for (double v : {in.pose.x, in.pose.y, in.pose.theta}) res.measured_pose.push_back(v);
-            for (double v : {in.reference.x, in.reference.y, in.reference.theta}) res.reference_pose.push_back(v);
-            for (double v : e) res.error.push_back(v);
-            res.commanded.push_back(cmd.left);
-            res.commanded.push_back(cmd.right);
-            res.applied.push_back(applied.left);
-            res.applied.push_back(applied.right);
-            res.saturated.push_back(sat ? 1 : 0);
-        }
-        if (k == N) break;
-        pose = integrate(pose, applied, robot);
-        ++k;
-        diverged = runaway(pose, opt.runaway_bound);
-    }
-    res.diverged = diverged;
-    res.n_samples = diverged ? k : n;
-    res.diverged_at = diverged ? k : 0;
-    res.metrics = acc.finish(diverged);
-    res.lost = lost(res.metrics, diverged, opt.lost);
-    return res;
+// The loop shared by simulate() and the population evaluator; inputs already validated.
+SimResult run_rollout(const Reference& ref, Controller& ctrl, const RobotParams& robot, const Pose& initial,
+                      const Disturbance& dist, const SimOptions& opt) {
+    prepare(ctrl, robot);
+    Rollout r(ref, robot, initial, dist, opt);
+    while (!r.done()) r.apply(ctrl.step(r.measure()));
+    return r.finish();
 }
 
 }  // namespace detail

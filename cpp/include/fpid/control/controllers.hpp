@@ -146,6 +146,7 @@ public:
     // flc_input() takes the error and writes the FLC's two inputs, propose_output() takes the FLC's output.
     void flc_input(double e, double dt, double x[2]);
     double propose_output(double uf, double dt);
+    double evaluate_flc(const double x[2]) const;  // the block's FLC (either kind) on its two inputs
     void commit() { integral_ = pending_; }
     double integral_term() const { return g_.alpha * integral_; }  // alpha sum uf dt, committed part
     double proportional_term() const { return g_.beta * uf_; }
@@ -217,6 +218,14 @@ public:
     bool feedforward() const { return feedforward_; }
     const LoopOptions& options() const { return opt_; }
     const FuzzyPIPD& block(std::size_t b) const { return blocks_[b]; }
+
+    // step() in two halves around the six FLC inferences, for a caller that evaluates the inferences of many
+    // controllers in one call (rollout/lockstep.cpp): flc_inputs() writes block b's FLC inputs to x[2b], x[2b + 1];
+    // finish_step() takes uf[b] = that FLC's output and returns what step() returns.
+    void flc_inputs(const ControlInput& in, double x[2 * kBlocks]);
+    WheelSpeeds finish_step(const ControlInput& in, const double uf[kBlocks]);
+    // The type-1 FLC all six blocks run, or null when they run different ones or type-2 ones.
+    const fuzzy::Engine* shared_flc() const;
 
 private:
     std::array<FuzzyPIPD, kBlocks> blocks_;

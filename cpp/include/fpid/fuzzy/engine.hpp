@@ -61,6 +61,8 @@ public:
     // call (a first step toward stepping a population's inferences in lockstep). Allocates nothing after the
     // first call of a size on a thread.
     void evaluate_many(const double* X, std::size_t n, double* Y) const;
+    // Whether evaluate_many evaluates its points together (the grid controller) rather than one by one.
+    bool batches_many() const { return grid_path_; }
     Trace trace(const double* x) const;
 
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
@@ -95,6 +97,9 @@ private:
     std::size_t mu_stride() const { return std::max(n_mu_, (n_memberships_ + 3) / 4 * 4); }
     template <bool AndMin>
     void grid_from_memberships(const double* mu, double* y, Workspace& ws) const;
+    // evaluate_many's path for many points: one inference per vector lane (fuzzy/lanes.hpp).
+    bool lanes_fit(std::size_t n) const;
+    void grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws) const;
     double input(const double* x, std::size_t i) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     template <bool AndMin>
@@ -151,12 +156,10 @@ private:
     std::vector<int> term_rules_;                  // rules grouped by consequent term ...
     std::vector<std::size_t> term_rule_begin_;     // ... term t's are term_rules_[begin[t] .. begin[t + 1])
     // The common grid controller (one output, two-input AND rules, max aggregation, centroid) fires its rules
-    // straight into the term levels: the two membership indices and the weight of each rule, in term_rules_ order.
-    struct PairRule {
-        int a, b;
-        double weight;
-    };
-    std::vector<PairRule> pair_rules_;
+    // straight into the term levels: the two membership indices (pair_idx_[2 q], pair_idx_[2 q + 1]) and the
+    // weight of each rule q, in term_rules_ order.
+    std::vector<int> pair_idx_;
+    std::vector<double> pair_weight_;
     bool grid_path_ = false;
     std::vector<double> term_table_;       // [term * stride_ + k]
     std::vector<std::vector<double>> grid_;  // [output][k < stride_]

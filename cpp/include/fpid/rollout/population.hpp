@@ -46,6 +46,11 @@ struct CostOptions {
     double runaway_bound = 1e6;
     LostPath lost;
     int threads = 0;  // <= 0: all hardware threads
+    // A fuzzy PID whose six blocks share one grid FLC (the paper's controller) without FlcTuning is rolled out
+    // in lockstep: the rollouts of a block of rows advance one sample together, their inferences batched. The
+    // same bits as one by one; false (or the environment variable FPID_LOCKSTEP=off) forces one by one, the
+    // reference the tests compare it with. Other controllers always run one by one.
+    bool lockstep = true;
 };
 
 // Throws std::invalid_argument on non-finite or negative weights, a NaN divergence or lost cost, or a LostPath
