@@ -228,3 +228,10 @@ TEST_CASE("a tuned FLC (FlcTuning) runs one by one: each row its own system, the
     const Run ref = run(sc, proto, x, CostOptions{}, false, 1, &tuning);
     for (int threads : {1, 2}) same(run(sc, proto, x, CostOptions{}, true, threads, &tuning), ref);
 }
+
+TEST_CASE("lockstep over many blocks of rows: a population larger than one block") {
+    const std::vector<Scenario> sc = scenarios();
+    const std::vector<double> x = rows(41, 8);  // blocks of at most 16 rows: 16 + 16 + 9 on one thread
+    const FuzzyPID proto(paper_flc_engine(), x.data(), ErrorFrame::robot, true, loop_options(2));
+    lockstep_matches(sc, proto, x, CostOptions{});
+}
