@@ -217,7 +217,7 @@ TEST_CASE("population costs with per-row fuzzy systems equal rollouts of control
         ref.v.push_back(std::hypot(0.1, 0.06 * std::cos(0.3 * t)));
         ref.omega.push_back(0.0);
     }
-    const Scenario s{ref, {0.0, -0.05, 0.0}, {}, 1.0};
+    const Scenario s{ref, {0.0, -0.05, 0.0}, {}, 1.0, std::nullopt};
     const FisSpec spec = paper_flc();
     const ParameterMap map = paper_map(spec, true);
     const auto base = std::make_shared<const Engine>(spec, clamped());

@@ -99,7 +99,7 @@ TEST_CASE("an unstable gain set diverges, is reported and costs +inf") {
 
 TEST_CASE("population costs equal single rollouts and do not depend on threads") {
     RobotParams robot;
-    Scenario s{infinity_reference(0.1, 20.0), {0.75, 0.0, 0.0}, {}, 1.0};
+    Scenario s{infinity_reference(0.1, 20.0), {0.75, 0.0, 0.0}, {}, 1.0, std::nullopt};
     std::vector<double> gains(5 * 24);
     for (std::size_t i = 0; i < gains.size(); ++i) gains[i] = std::sin(0.7 * static_cast<double>(i) + 1.0);
     const FuzzyPID proto(paper_flc_engine(), gains.data());
@@ -147,7 +147,7 @@ TEST_CASE("a batch of runs on perturbed robots equals simulate() run by run, for
 
 TEST_CASE("the Eigen population overload equals the pointer one, also on a strided block") {
     RobotParams robot;
-    Scenario s{infinity_reference(0.1, 10.0), {0.75, 0.0, 0.0}, {}, 1.0};
+    Scenario s{infinity_reference(0.1, 10.0), {0.75, 0.0, 0.0}, {}, 1.0, std::nullopt};
     // Rows of 26 columns: 24 gains framed by a padding column on each side, so the block has outer stride 26.
     GainRows wide(4, 26);
     for (Eigen::Index i = 0; i < wide.size(); ++i) wide.data()[i] = std::cos(0.3 * static_cast<double>(i));
@@ -330,7 +330,7 @@ TEST_CASE("a rollout that loses the path is flagged, a tracking one is not, and 
     CHECK(r.lost);
     CHECK(r.metrics.all_samples.max_position_error > 1.0);
 
-    Scenario s{ref, {0.75, 0.0, 0.0}, {}, 2.0};
+    Scenario s{ref, {0.75, 0.0, 0.0}, {}, 2.0, std::nullopt};
     CostOptions o;
     std::vector<RolloutOutcome> out;
     const std::vector<double> plain = evaluate_population({s}, idle, kZero18, 1, 18, robot, o, nullptr, &out);
