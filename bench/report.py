@@ -119,12 +119,22 @@ def cpp_table(data: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
         t = float(b[key]) * SCALE[b.get("time_unit", "ns")]
         if name.startswith("BM_firefly_generation"):
             t /= FIREFLY_GENERATIONS
-        out.setdefault(name, {"runs_s": [], "iterations": int(b.get("iterations", 0))})["runs_s"].append(t)
+        entry = out.setdefault(name, {"runs_s": [], "iterations": int(b.get("iterations", 0)), "counters": {}})
+        entry["runs_s"].append(t)
+        # A benchmark's own numbers (ratios measured inside one iteration, ns per inference, its kernel's name).
+        for k, v in b.items():
+            if k in _COUNTERS:
+                entry["counters"].setdefault(k, []).append(v)
     for e in out.values():
         r = e["runs_s"]
         e["median_s"], e["min_s"], e["max_s"] = statistics.median(r), min(r), max(r)
         e["spread"] = (e["max_s"] - e["min_s"]) / e["median_s"]
+        e["counters"] = {k: statistics.median(v) if k != "label" else v[0] for k, v in e["counters"].items()}
     return out
+
+
+# The counters of the lockstep benchmark that the report reads.
+_COUNTERS = ("label", "speedup", "lockstep_ns_per_inference", "one_ns_per_inference")
 
 
 def med(cpp: dict[str, Any], name: str) -> float | None:
@@ -200,6 +210,19 @@ def target_rows(cpp: dict, peers: dict | None, opt: dict | None, tun: dict | Non
     for what, label in ((0, "input sets"), (1, "every set")):
         sp_ = med(cpp, f"BM_set_parameters/what:{what}")
         add(f"applying a parameter vector to the paper FLC ({label}) <= 1 us", fmt_t(sp_), 1e-6, sp_, False)
+    # Lockstep against one rollout at a time, in the same iteration, with the widest kernel set this CPU ran.
+    lock = [e["counters"] for n, e in cpp.items()
+            if n.startswith("BM_population_lockstep/") and "/threads:1/" in n and "speedup" in e["counters"]]
+    order = ("avx512", "avx2", "sse2", "plain")
+    lock.sort(key=lambda c: order.index(c["label"]) if c.get("label") in order else len(order))
+    if lock:
+        c = lock[0]
+        add(f"FLC inference inside a population rollout <= 50 ns (lockstep, 1 thread, {c.get('label', '?')} kernels)",
+            f"{c['lockstep_ns_per_inference']:.3g} ns; one rollout at a time in the same iteration "
+            f"{c['one_ns_per_inference']:.3g} ns (lockstep x{c['speedup']:.3g})",
+            50e-9, c["lockstep_ns_per_inference"] * 1e-9, False)
+    else:
+        add("FLC inference inside a population rollout <= 50 ns (lockstep, 1 thread)", "-", 50e-9, None, False)
     pf1 = med(cpp, "BM_population_flc/threads:1/real_time")
     rel = pf1 / p1 if pf1 and p1 else None
     add("population of 20 with per-candidate FLC sets within 1.3x of a fixed FLC (1 thread)",
