@@ -8,7 +8,11 @@ set -eu
 PY=${PY:-.venv-bench/bin/python}
 BENCH=${BENCH:-build/bench/bench/fpid_bench}
 RAW=bench/raw
-rm -rf "$RAW" && mkdir -p "$RAW"
+# Only this session's own outputs are cleared: raw/ also holds what compare_study.py, compare_codegen.py and
+# compare_engine.py wrote, which other pages quote.
+mkdir -p "$RAW"
+rm -rf "$RAW/machine.json" "$RAW/cpp_start.json" "$RAW/cpp_end.json" "$RAW/peers" "$RAW/peers_end" \
+  "$RAW/optimizers.json" "$RAW/optimizers_end.json" "$RAW/tuning.json"
 
 "$PY" bench/report.py --record-load load_average_start
 "$PY" bench/report.py --record-load load_average_cpp_start
