@@ -465,3 +465,30 @@ def test_the_main_controller_is_drawn_on_top_of_a_baseline_that_tracks_the_same_
     fig = P.plot_path({"fuzzy_pid": run, "kanayama": run}, dpi=40)
     lines = {ln.get_label(): ln.get_zorder() for ln in fig.axes[0].get_lines()}
     assert lines["fuzzy PID"] > lines["Kanayama"] and lines["reference"] > lines["fuzzy PID"]
+
+
+def test_every_figure_of_a_set_names_the_robot_and_its_legend_fits(runs, tmp_path, monkeypatch):
+    titles = {}
+    for name in ("plot_path", "plot_states", "plot_wheels", "plot_errors", "plot_convergence"):
+        real = getattr(P, name)
+
+        def spy(*a, _real=real, _name=name, **k):
+            fig = _real(*a, **k)
+            titles[_name] = (fig.axes[0].get_title() + _suptitle(fig), fig)
+            return fig
+
+        monkeypatch.setattr(P.figures, name, spy)
+    robot = "limited robot (1.5 m/s, 2.5 m/s²)"
+    # The protocol's long names: two columns of them are wider than the figure.
+    labels = {k: f"{k} on Kanayama (randomised-trained)" for k in runs}
+    P.figure_set(runs, tmp_path, case="star_robust", histories={"kanayama": [2.0, 1.0]}, dpi=20, robot_name=robot,
+                 labels=labels)
+    assert set(titles) == {"plot_path", "plot_states", "plot_wheels", "plot_errors", "plot_convergence"}
+    for name, (title, _) in titles.items():
+        assert f"Star path, robustness test, {robot}: " in title.replace("\n", " "), name
+    # The path figure's legend (long controller names, two columns at most) stays inside the figure.
+    fig = titles["plot_path"][1]
+    fig.canvas.draw()
+    box = (fig.legends or [fig.axes[0].get_legend()])[0].get_window_extent()
+    width = fig.get_figwidth() * fig.dpi
+    assert box.x0 >= -1 and box.x1 <= width + 1

@@ -138,6 +138,7 @@ def _protocol_figures(proto: dict[str, Any], results: dict[str, Any], folder: Pa
             stages = {labels[k]: _stage_switches(r["tuning"]["stages"]) for k, r in per_variant.items()}
             plotting.figure_set(runs, folder, case=case, histories=histories, gif_frames=gif_frames, stages=stages,
                                 limits=(robot.wheel_speed_limit, robot.wheel_accel_limit), xaxis="generation",
+                                robot_name=rspec.get("label", rspec["name"]),
                                 cost="tuning cost (log cells + smoothness)"
                                 if proto["cost"].get("cell_scale") == "log" else None)
     plotting.plot_surface(paper_flc(), path=folder / "flc_surface.png")

@@ -53,6 +53,7 @@ def animate(
     title: str | None = None,
     figsize: tuple[float, float] = (4.8, 4.6),
     dpi: float = 80,
+    robot_name: str | None = None,
 ) -> Any:
     """A GIF of the robot(s) following the path: the reference, each robot's trail and its body.
 
@@ -74,7 +75,7 @@ def animate(
         Size of the drawn robot relative to the paper's dimensions. Default: 1, or smaller on a path
         less than 4 m across, so that the body is at most 10 % of the path's extent (0.5 on the infinity
         path).
-    case, sampling, title, figsize
+    case, sampling, title, figsize, robot_name
         As for :func:`plot_path`.
     dpi : float, optional
         Resolution of the frames. Default 80.
@@ -132,7 +133,7 @@ def animate(
             bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.5},
         )
         label_plane(ax, figure_title("robot following the path", case, [k for k, _ in items], sampling, title,
-                                     figsize[0]))
+                                     figsize[0], robot_name))
         output_target(path, "the animation's path")  # the GIF writer opens the path itself
         writer = PillowWriter(fps=fps)
         with writer.saving(fig, os.fspath(path), dpi):

@@ -85,6 +85,7 @@ def plot_convergence(
     cost: str | None = None,
     xaxis: str = "generation",
     stages: Any = None,
+    robot_name: str | None = None,
 ) -> Any:
     """Best cost so far, on a log scale where it stays positive, one line per run (the paper's Fig. 10, 15).
 
@@ -94,7 +95,7 @@ def plot_convergence(
         One history (best cost so far after each generation, e.g. ``OptimizeResult.history``), a sequence
         or ``(runs, generations)`` array of them, or a mapping ``{label: history or OptimizeResult}``, e.g.
         one per controller. Entry ``k`` is drawn at ``x = k + 1``.
-    case, controller : str, optional
+    case, controller, robot_name : str, optional
         Named in the title.
     ylabel : str, optional
         Replaces the y label (default: ``cost``, else "tuning cost (as configured)": the tuning cost is
@@ -164,7 +165,7 @@ def plot_convergence(
         figure_legend(fig, [ax])
         who = [controller] if controller else []
         what = "convergence of the tuning cost (best so far)"
-        ax.set_title(figure_title(what, case, who, sampling, title, figsize[0]))
+        ax.set_title(figure_title(what, case, who, sampling, title, figsize[0], robot_name))
         return finish(fig, path, dpi)
 
 

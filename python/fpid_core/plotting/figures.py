@@ -73,6 +73,7 @@ def figure_set(
     reference: Any = None,
     cost: str | None = None,
     xaxis: str = "generation",
+    robot_name: str | None = None,
 ) -> dict[str, str]:
     """Write the paper's figure set for one case: path, responses, wheel speeds, errors (and convergence).
 
@@ -106,6 +107,8 @@ def figure_set(
         Drawn on the path figure instead of the runs' reference, with its waypoints if it has them.
     cost, xaxis : optional
         What the tuning cost is and what one history entry is; see :func:`plot_convergence`.
+    robot_name : str, optional
+        The robot the runs ran on, named in every title after the case.
 
     Returns
     -------
@@ -121,16 +124,17 @@ def figure_set(
         out[what] = os.path.join(folder, f"{case}_{what}.{fmt}")
         return out[what]
 
-    plot_path(runs, case=case, sampling=sampling, reference=reference, path=name("path"), dpi=dpi)
-    plot_states(runs, case=case, sampling=sampling, path=name("states"), dpi=dpi)
-    plot_wheels(runs, case=case, sampling=sampling, limits=limits, path=name("wheels"), dpi=dpi)
-    plot_errors(runs, case=case, sampling=sampling, window=window, path=name("errors"), dpi=dpi)
+    named = {"case": case, "sampling": sampling, "robot_name": robot_name}
+    plot_path(runs, **named, reference=reference, path=name("path"), dpi=dpi)
+    plot_states(runs, **named, path=name("states"), dpi=dpi)
+    plot_wheels(runs, **named, limits=limits, path=name("wheels"), dpi=dpi)
+    plot_errors(runs, **named, window=window, path=name("errors"), dpi=dpi)
     if histories is not None:
-        plot_convergence(histories, case=case, sampling=sampling, stages=stages, cost=cost, xaxis=xaxis,
-                         path=name("convergence"), dpi=dpi)  # fmt: skip
+        plot_convergence(histories, **named, stages=stages, cost=cost, xaxis=xaxis, path=name("convergence"),
+                         dpi=dpi)  # fmt: skip
     if gif_frames is not None:
         out["robot"] = os.path.join(folder, f"{case}_robot.gif")
-        animate(runs, out["robot"], frames=gif_frames, case=case, sampling=sampling)
+        animate(runs, out["robot"], frames=gif_frames, **named)
     return out
 
 

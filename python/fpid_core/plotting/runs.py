@@ -57,14 +57,15 @@ def time_span(items: list[tuple[str, Any]]) -> tuple[float, float]:
 
 
 def figure_title(
-    what: str, case: str | None, labels: Sequence[str], sampling: str | None, title: str | None, width_in: float = 6.0
+    what: str, case: str | None, labels: Sequence[str], sampling: str | None, title: str | None, width_in: float = 6.0,
+    robot_name: str | None = None,
 ) -> str:
-    """``<Case>: <what>`` then the controllers and the centroid sampling, wrapped to the figure width."""
+    """``<Case>, <robot>: <what>`` then the controllers and the centroid sampling, wrapped to the figure width."""
     if title is not None:
         return title
     import textwrap
 
-    head = case_name(case) if case else None
+    head = ", ".join(p for p in (case_name(case) if case else None, robot_name) if p) or None
     line = f"{head}: {what}" if head else what[:1].upper() + what[1:]
     who = ", ".join(controller_name(k) for k in labels if k not in ("actual",))
     samp = f"centroid sampling: {sampling}" if sampling else ""

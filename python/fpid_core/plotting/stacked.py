@@ -56,6 +56,7 @@ def stacked(
     dpi: Any,
     label_of: Any = None,
     detail: tuple[str, float] | None = None,
+    robot_name: str | None = None,
 ) -> Any:
     """Rows of time plots sharing one legend below them.
 
@@ -113,7 +114,7 @@ def stacked(
         for col in range(ncols):
             grid[-1, col].set_xlabel("time [s]")
         figure_legend(fig, list(grid.ravel()), ncol=1 if label_of else None)
-        fig.suptitle(figure_title(what, case, [k for k, _ in items], sampling, title, figsize[0]))
+        fig.suptitle(figure_title(what, case, [k for k, _ in items], sampling, title, figsize[0], robot_name))
         return finish(fig, path, dpi)
 
 

@@ -113,20 +113,27 @@ def figure_legend(fig: Any, axes: Sequence[Any], ncol: int | None = None) -> Non
             seen.setdefault(lab, h)
     handles, labels = list(seen.values()), list(seen)
     if ncol is None:
-        # About 0.075 in per character at the legend's 8 pt, plus the handle and the gap.
-        entry = 0.6 + 0.075 * max((len(lab) for lab in labels), default=1)
-        ncol = max(1, min(len(labels), int(fig.get_figwidth() // entry)))
+        ncol = legend_columns(fig, labels)
     try:
         fig.legend(handles, labels, loc="outside lower center", ncol=ncol, frameon=False)
     except (ValueError, TypeError, KeyError):  # pragma: no cover - matplotlib < 3.7
         axes[0].legend(handles, labels, loc="best", ncol=ncol)
 
 
+def legend_columns(fig: Any, labels: Sequence[str], most: int | None = None) -> int:
+    """As many legend columns (at most ``most``) as the figure's width holds for the longest of ``labels``."""
+    # About 0.075 in per character at the legend's 8 pt, plus the handle and the gap.
+    entry = 0.6 + 0.075 * max((len(lab) for lab in labels), default=1)
+    return max(1, min(len(labels), most or len(labels), int(fig.get_figwidth() // entry)))
+
+
 def label_plane(ax: Any, title: str) -> None:
-    """An axes of the plane: x and y in metres, the legend below it in two columns, and its title."""
+    """An axes of the plane: x and y in metres, the legend below it in as many columns as fit (at most two),
+    and its title."""
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
+    labels = ax.get_legend_handles_labels()[1]
+    figure_legend(ax.figure, [ax], ncol=legend_columns(ax.figure, labels, 2))
     ax.set_title(title)
 
 

@@ -26,6 +26,7 @@ def plot_path(
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
     waypoints: Any = None,
+    robot_name: str | None = None,
 ) -> Any:
     """Reference and actual path in the plane (the paper's Fig. 6, 11, 16).
 
@@ -39,6 +40,8 @@ def plot_path(
         Centroid sampling named in the title. Default "linspace 101".
     title : str, optional
         Replaces the generated title.
+    robot_name : str, optional
+        The robot the runs ran on, named in the title after the case (e.g. a protocol robot's label).
     reference : object, optional
         Anything with ``x`` and ``y`` arrays (e.g. a :class:`fpid_core.Reference`) drawn instead of the
         first run's reference; its ``waypoints``, when it has them (:func:`fpid_core.trajectories.from_waypoints`),
@@ -132,7 +135,7 @@ def plot_path(
         else:
             ax.set_aspect("equal", adjustable="datalim")
         label_plane(ax, figure_title("reference and actual path", case, [k for k, _ in items], sampling, title,
-                                     figsize[0]))
+                                     figsize[0], robot_name))
         return finish(fig, path, dpi)
 
 
@@ -145,6 +148,7 @@ def plot_states(
     figsize: tuple[float, float] = (6.0, 6.2),
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
+    robot_name: str | None = None,
 ) -> Any:
     """x, y and theta against their references over time (the paper's Fig. 7, 12).
 
@@ -165,7 +169,8 @@ def plot_states(
 
     rows = [Row(f"response of {name}", unit, pose(j), reference(j))
             for j, (name, unit) in enumerate((("x", "x [m]"), ("y", "y [m]"), (r"$\theta$", r"$\theta$ [rad]")))]  # fmt: skip
-    return stacked(items, rows, "x, y and heading responses", case, sampling, title, figsize, path, dpi)
+    return stacked(items, rows, "x, y and heading responses", case, sampling, title, figsize, path, dpi,
+                   robot_name=robot_name)
 
 
 def _limits(items: list[tuple[str, Any]], limits: Any) -> tuple[float | None, float | None]:
@@ -202,6 +207,7 @@ def plot_wheels(
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
     limits: Any = None,
+    robot_name: str | None = None,
 ) -> Any:
     """Right and left wheel linear speeds ``vR``, ``vL`` over time (the paper's Fig. 8, 13; right first).
 
@@ -215,7 +221,7 @@ def plot_wheels(
         dashed lines at plus and minus the limit. Without a speed limit, the ``wheel_speed_limit`` of the
         runs' robots is drawn (the largest, if they differ). An acceleration limit adds two rows with
         each wheel's acceleration, the forward difference ``(v[k+1] - v[k]) / dt`` drawn at ``t[k+1]``.
-    runs, case, sampling, title, path, dpi
+    runs, case, sampling, title, path, dpi, robot_name
         As for :func:`plot_path`.
     figsize : (float, float), optional
         Inches. Default (6.0, 4.4), or (6.0, 7.6) with the acceleration rows.
@@ -251,7 +257,8 @@ def plot_wheels(
                       bounds_label=a_label)]  # fmt: skip
     if figsize is None:
         figsize = (6.0, 4.4) if accel is None else (6.0, 7.6)
-    return stacked(items, rows, f"{which} wheel speeds", case, sampling, title, figsize, path, dpi)
+    return stacked(items, rows, f"{which} wheel speeds", case, sampling, title, figsize, path, dpi,
+                   robot_name=robot_name)
 
 
 def plot_errors(
@@ -265,6 +272,7 @@ def plot_errors(
     path: str | os.PathLike | None = None,
     dpi: float | None = None,
     detail: float | str | None = "log",
+    robot_name: str | None = None,
 ) -> Any:
     """Tracking errors ``x_r - x``, ``y_r - y``, ``wrap(theta_r - theta)`` over time (the paper's Fig. 9, 14).
 
@@ -277,7 +285,7 @@ def plot_errors(
         radian from the paper's start poses) hides on a linear axis: "log" (default) draws ``|e|`` on a log
         axis (six decades below the largest error), a time [s] repeats the errors from then on with the y
         axis scaled to that part, None draws only the whole run.
-    runs, case, sampling, title, path, dpi
+    runs, case, sampling, title, path, dpi, robot_name
         As for :func:`plot_path`.
     figsize : (float, float), optional
         Inches. Default (8.6, 6.4) with the zoomed column, (6.0, 6.2) without.
@@ -307,7 +315,7 @@ def plot_errors(
     rows = [Row(panel, lab, column(j)) for j, (panel, lab, _) in enumerate(names)]
     what = "tracking errors" + (f", MSE on window '{window}'" if window else "")
     return stacked(items, rows, what, case, sampling, title, figsize, path, dpi, label_of if window else None,
-                    detail=second)  # fmt: skip
+                    detail=second, robot_name=robot_name)  # fmt: skip
 
 
 __all__ = ["plot_errors", "plot_path", "plot_states", "plot_wheels"]
