@@ -136,6 +136,22 @@ def test_convert_between_the_three_formats(tmp_path, capsys):
     assert (tmp_path / "back.fll").read_text() == (tmp_path / "flc.fll").read_text()
 
 
+def test_convert_says_what_the_output_format_cannot_hold(tmp_path, capsys):
+    import fpid_core
+    from fpid_core.fuzzy import read_fcl, write_fll
+
+    write_fll(fpid_core.paper_flc(), tmp_path / "flc.fll")  # FLL holds the clamp (lock-range)
+    assert main(["convert", str(tmp_path / "flc.fll"), str(tmp_path / "flc.fcl")]) == 0
+    err = capsys.readouterr().err
+    assert "a .fcl file cannot hold the input clamp (clamp_inputs=True" in err and "no-fire" not in err
+    back = read_fcl(tmp_path / "flc.fcl")
+    assert not back.clamp_inputs and abs(back.evaluate([2.0, 0.0])) < 1e-12  # unclamped, as it says
+    assert main(["convert", str(tmp_path / "flc.fll"), str(tmp_path / "flc.fis")]) == 0
+    assert "a .fis file cannot hold the input clamp" in capsys.readouterr().err
+    assert main(["convert", str(tmp_path / "flc.fll"), str(tmp_path / "again.fll")]) == 0
+    assert capsys.readouterr().err == ""  # FLL to FLL loses nothing
+
+
 def test_convert_refusals(tmp_path, capsys):
     import fpid_core
 

@@ -4,7 +4,8 @@
 MATLAB's bisector / mom / som / lom and fuzzylite's (fl_bisector, ...) compute different values, and no format
 holds the other tool's: FLL and FCL cannot say MATLAB's, and a .fis for MATLAB cannot hold fuzzylite's. Such a
 conversion is refused, naming the method, unless ``--defuzz`` names the method to write; the change is stated on
-stderr.
+stderr. So is a setting the output format cannot hold (a .fis has no input clamp or no-fire value, FCL no input
+clamp: ``formats.dropped_settings``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .._io import output_target
-    from ..fuzzy.formats import defuzz_change, format_of, matlab_refusal, read_system, with_defuzz, write_system
+    from ..fuzzy.formats import (defuzz_change, dropped_settings, format_of, matlab_refusal, read_system,
+                                 with_defuzz, write_system)
 
     src, dst = Path(args.input), output_target(args.output, "the output")  # --force replaces regular files only
     to = format_of(dst, args.to_format)  # refuses an unknown format before anything is read
@@ -48,5 +50,8 @@ def run(args: argparse.Namespace) -> int:
     if os.path.lexists(dst) and not args.force:
         raise CommandError(f"{dst} already exists; pass --force to overwrite")
     write_system(fis, dst, to)
+    for lost in dropped_settings(fis, to):
+        print(f"fpid convert: a .{to} file cannot hold {lost}; reading {dst.name} back evaluates without it",
+              file=sys.stderr)
     print(f"wrote {dst} ({to}, {fis.type}, {fis.n_inputs} inputs, {fis.n_outputs} outputs, {len(fis.rules)} rules)")
     return EXIT_OK

@@ -13,7 +13,7 @@ from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_DEFUZZ
 from .fis_io import read_fis, write_fis
 from .fll import read_fll, write_fll
 
-__all__ = ["FORMATS", "format_of", "read_system", "with_defuzz", "write_system"]
+__all__ = ["FORMATS", "dropped_settings", "format_of", "read_system", "with_defuzz", "write_system"]
 
 FORMATS = ("fis", "fll", "fcl")
 _READERS: dict[str, Callable[[Any], FIS]] = {"fis": read_fis, "fll": read_fll, "fcl": read_fcl}
@@ -54,9 +54,26 @@ def write_system(fis: FIS, path: str | os.PathLike, format: str | None = None) -
     """Write ``fis`` atomically as ``.fis``, ``.fll`` or ``.fcl`` (see :func:`format_of`); returns the path.
 
     FLL is written with fuzzylite's default resolution (100 midpoint samples, see
-    :func:`fpid_core.fuzzy.fll.dumps_fll`).
+    :func:`fpid_core.fuzzy.fll.dumps_fll`). What the format cannot hold is left out: :func:`dropped_settings`
+    names it (``fpid convert`` says so on stderr); pass it to the reader again (e.g. ``clamp_inputs=True``).
     """
     return _WRITERS[format_of(path, format)](fis, path)
+
+
+# What a format's files cannot hold of a system, and so what reading one back loses: format -> settings.
+_UNHELD = {"fis": ("clamp_inputs", "no_fire_value"), "fcl": ("clamp_inputs",), "fll": ()}
+
+
+def dropped_settings(fis: Any, format: str) -> list[str]:
+    """The settings of ``fis`` a file of ``format`` ("fis", "fll", "fcl") cannot hold, in words; empty when
+    reading the file back gives the same system. A .fis has no field for the input clamp or a no-fire value,
+    FCL none for the clamp; FLL holds both (``lock-range``, ``default``)."""
+    out = []
+    if "clamp_inputs" in _UNHELD[format] and getattr(fis, "clamp_inputs", False):
+        out.append("the input clamp (clamp_inputs=True: inputs outside their ranges are clipped to them)")
+    if "no_fire_value" in _UNHELD[format] and getattr(fis, "no_fire_value", None) is not None:
+        out.append(f"the no-fire value ({fis.no_fire_value!r}, the output when no rule fires)")
+    return out
 
 
 def with_defuzz(fis: FIS, defuzz: str) -> FIS:
