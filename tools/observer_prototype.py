@@ -5,8 +5,9 @@ next step of the controller-holds work. Each step, the observer turns the change
 last period into wheel speeds (projecting the displacement on the mid-step heading, which is exact for Eq. 19-21
 read heading-first and for explicit Euler), subtracts the motor speeds its own copy of the motor model says were
 sent, low-passes the difference with gain ``lam`` (1: none), optionally extrapolates it one step (``order`` 1),
-and subtracts the estimate from the next command. The copy of the motor model knows the wheel limits but not the
-actuation delay, as fpid's anti-windup does.
+and subtracts the estimate from the next command. The copy of the motor model knows the wheel limits; in the
+first rows it does not know the actuation delay, as fpid's anti-windup does not; in the last ones it applies the
+plant's delay ("delay known") or one sample whatever the plant's.
 
 The Kanayama gains are the protocol's own Kanayama tunings (randomised training, limited robot) of design seeds
 0-2, none held out. Every case is run as the protocol runs it, plus one and two samples of actuation delay the
@@ -36,9 +37,13 @@ from report import machine_info, write_design_record  # noqa: E402  (what every 
 
 SEEDS = (0, 1, 2)
 DELAYS = (0, 1, 2)
-# (label, lam, order): no observer, then the observer raw and extrapolated, raw, and low-passed.
-OBSERVERS = (("law alone", 0.0, 0), ("observer, extrapolated", 1.0, 1), ("observer", 1.0, 0),
-             ("observer, low-pass 0.3", 0.3, 0), ("observer, low-pass 0.1", 0.1, 0))
+# (label, lam, order, assumed delay): no observer, then the observer raw and extrapolated, raw, and low-passed,
+# all with a motor model that assumes no delay; then with the plant's delay known, and assuming one sample.
+OBSERVERS = (("law alone", 0.0, 0, 0), ("observer, extrapolated", 1.0, 1, 0), ("observer", 1.0, 0, 0),
+             ("observer, low-pass 0.3", 0.3, 0, 0), ("observer, low-pass 0.1", 0.1, 0, 0),
+             ("observer, extrapolated, delay known", 1.0, 1, "true"),
+             ("observer, low-pass 0.3, delay known", 0.3, 0, "true"),
+             ("observer, low-pass 0.3, 1 sample assumed", 0.3, 0, 1))
 CELLS = ("mse_x", "mse_y", "mse_theta")
 
 
@@ -47,13 +52,16 @@ def _wrap(a: float) -> float:
 
 
 def rollout(robot, ref: np.ndarray, pose0, gains, dist: np.ndarray | None, *, delay: int = 0, lam: float = 0.0,
-            order: int = 0) -> tuple[np.ndarray, bool]:
-    """MSE of (x, y, theta) over k = 1..N of Kanayama's law with the observer (lam = 0: none), and lost."""
+            order: int = 0, assumed: int | str = 0) -> tuple[np.ndarray, bool]:
+    """MSE of (x, y, theta) over k = 1..N of Kanayama's law with the observer (lam = 0: none), and lost.
+    ``assumed``: the delay [samples] the observer's motor model applies to its commands ("true": the plant's)."""
+    assumed = delay if assumed == "true" else int(assumed)
     kx, ky, kt = gains
     dt, step_max, vmax = robot.dt, robot.wheel_accel_limit * robot.dt, robot.wheel_speed_limit
     p = np.array(pose0, dtype=float)
     motor, model = np.zeros(2), np.zeros(2)  # the plant's motors; the controller's copy (no delay)
     pending = [np.zeros(2)] * delay
+    modelled = [np.zeros(2)] * assumed  # the commands the model has not applied yet
     last, est, est_prev = None, np.zeros(2), np.zeros(2)
     errors = []
     for k in range(len(ref)):
@@ -73,7 +81,11 @@ def rollout(robot, ref: np.ndarray, pose0, gains, dist: np.ndarray | None, *, de
                                                               wr + vr * (ky * e2 + kt * math.sin(e3)))])
         if lam and last is not None:
             cmd = cmd - (est + order * (est - est_prev))
-        model = np.clip(np.clip(cmd, model - step_max, model + step_max), -vmax, vmax)
+        sent = cmd
+        if assumed:
+            modelled.append(cmd)
+            sent = modelled.pop(0)
+        model = np.clip(np.clip(sent, model - step_max, model + step_max), -vmax, vmax)
         last = (p.copy(), model.copy())
         if delay:
             pending.append(cmd)
@@ -111,19 +123,20 @@ def main() -> int:
             spec = config["cases"][case]
             wheel_sine = ex.case_disturbance(spec["disturbance"]) is not None  # the protocol's one disturbance
             dist = fpid_core.paper_disturbance(ref_obj.t) if wheel_sine else None
-            for label, lam, order in OBSERVERS:
+            for label, lam, order, assumed in OBSERVERS:
                 for delay in DELAYS:
                     per_seed = []
                     for s in SEEDS:
                         gains = tuned[s][path]["kanayama/randomised"]["gains"]
                         mse, lost = rollout(robot, ref, spec["initial_pose"], gains, dist, delay=delay, lam=lam,
-                                            order=order)
+                                            order=order, assumed=assumed)
                         if lam == 0 and delay == 0:  # the loop is the core's rollout
                             core = tuned[s][path]["kanayama/randomised"]["cases"][case]["after_first_update"]
                             want = np.array([core[c] for c in CELLS])
                             assert np.allclose(mse, want, rtol=1e-9, atol=0), (path, case, s, mse, want)
                         per_seed.append({"ratios": (mse / np.array(paper[case])).tolist(), "lost": lost})
-                    rows.append({"case": case, "observer": label, "lam": lam, "order": order, "delay": delay,
+                    rows.append({"case": case, "observer": label, "lam": lam, "order": order,
+                                 "assumed_delay": assumed, "delay": delay,
                                  "median_ratios": [statistics.median(r["ratios"][i] for r in per_seed) for i in range(3)],
                                  "lost": sum(r["lost"] for r in per_seed), "seeds": per_seed})
     write_design_record(ROOT / "docs" / "observer_prototype.json",

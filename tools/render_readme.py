@@ -48,7 +48,7 @@ Regions:
 
 ``observer-prototype``
     In ``docs/holds.md``: a wheel-speed disturbance observer on Kanayama's law, prototyped on the design seeds
-    with and without unknown actuation delay, from ``docs/observer_prototype.json`` (written by
+    with and without actuation delay (known to it or not), from ``docs/observer_prototype.json`` (written by
     ``tools/observer_prototype.py``).
 
 ``recipe-design``
@@ -409,8 +409,8 @@ def render_observer_prototype(record: dict[str, Any], rep: ModuleType) -> str:
             f"{rep.fmt_load(load) if load else NOT_RECORDED} at the start, {m['total_seconds'] / 60:.1f} min; fpid "
             f"{m['fpid']}, numpy {m['numpy']}. Each cell: the median over the seeds of MSE x, y, θ over the paper's "
             "value. Source: `docs/observer_prototype.json`.\n\n"
-            + rep.md_table(["case", "Kanayama's law with"] + [f"{d} samples of unknown delay" if d != 1 else
-                                                            "1 sample of unknown delay" for d in delays], rows)
+            + rep.md_table(["case", "Kanayama's law with"] + [f"{d} samples of actuation delay" if d != 1 else
+                                                            "1 sample of actuation delay" for d in delays], rows)
             + "\n")
 
 
