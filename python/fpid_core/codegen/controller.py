@@ -10,8 +10,9 @@ feed-forward of the reference speeds through the wheel sign.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 
-from ..control import FuzzyPID, Kanayama, PID
+from ..control import FuzzyPID, kind_for
 from ..control.base import BLOCKS, KANAYAMA_GAIN_NAMES, Controller, LoopController
 from ..plant.robot import Robot
 from ..fuzzy import FIS
@@ -67,65 +68,66 @@ def _feedforward(real: _c.Real) -> str:
     }""".replace("REAL", real.type)
 
 
-def export_controller_sources(controller: Controller, name: str, precision: str = "double",
-                              about: list[str] | None = None, form: str = "exact",
-                              grid: object = None, robot: Robot | None = None) -> tuple[dict[str, str], float | None]:
-    """``{NAME.h: text, NAME.c: text}`` for ``controller`` and, for a FuzzyPID in the table form, the largest
-    measured deviation of its tables from the exact FLCs (see :func:`fpid_core.codegen.export_controller`).
-    ``robot``: whose wheel limits an anti-windup holds against (compiled in); required with anti-windup."""
-    form = checked_form(form)
-    if form == "table" and not isinstance(controller, FuzzyPID):
-        raise ValueError(f"form 'table' tabulates a FuzzyPID's FLCs; a {type(controller).__name__} has none")
-    if form == "exact" and grid is not None:
-        raise ValueError("grid is an option of form 'table'")
-    deviation = None
-    if not isinstance(controller, (FuzzyPID, PID, Kanayama)):
-        raise TypeError(f"controller must be a FuzzyPID, PID or Kanayama, got {type(controller).__name__}")
-    name = _c.checked_name(name)
-    real = _c.Real(_c.checked_precision(precision))
-    R, F = real.type, real.fn
-    zero, one = real.lit(0.0), real.lit(1.0)
-    guard = _Guard.of(controller, robot, name, real)
-    g = [float(v) for v in controller.gains]
-    lines = [f"Tracking controller {type(controller).__name__}{_settings(controller)}: {', '.join(f'{n} = {v!r}' for n, v in zip(controller.gain_names, g))}."]
-    used: set[str] = set()
-    code: list[str] = []
-    state = [f"{R} dt;         /* sampling interval [s] */", f"{R} half_track; /* L [m] */",
-             f"{R} sign;       /* +1: turning with vL - vR (the paper), -1: the standard sign */"]
-    if isinstance(controller, FuzzyPID):
-        systems = controller._fis
-        distinct: list[FIS] = []
-        for s in systems:
-            if not any(s == d for d in distinct):
-                distinct.append(s)
-        settings = FisSettings(controller.samples, controller.sampling)
-        for k, fis in enumerate(distinct):
-            line = f"FLC {k}" + (" (all blocks)" if len(distinct) == 1 else "") + ": " + " ".join(describe(fis, settings))
-            if form == "table":
-                table = Table.of(fis, settings, checked_grid(DEFAULT_GRID if grid is None else grid))
-                code.append(table_chunk(table, f"{name}_flc{k}", real, public=False))
-                deviation = max(deviation or 0.0, table.deviation)
-                line += " " + table.describe()
-            else:
-                text, u = chunk(fis, f"{name}_flc{k}", real, settings, public=False)
-                used |= u
-                code.append(text)
-            lines.append(line)
-        block_fis = [next(k for k, d in enumerate(distinct) if d == systems[0 if len(systems) == 1 else b])
-                     for b in range(6)]
-        gains = [g[4 * b : 4 * b + 4] for b in range(6)]
-        ranges = [distinct[f].inputs[0].range + distinct[f].inputs[1].range for f in block_fis]
-        code.append(f"/* Per block {', '.join(BLOCKS)}: Ke, Kd, alpha, beta; the FLC's input ranges E lo, hi, CE lo, hi. */")
-        code.append(f"static const {R} {name}_gain[6][4] = {{\n    " + ",\n    ".join("{" + real.array(x) + "}" for x in gains) + "\n};")
-        code.append(f"static const {R} {name}_range[6][4] = {{\n    " + ",\n    ".join("{" + real.array(x) + "}" for x in ranges) + "\n};")
-        code.append(f"static int (*const {name}_flc[6])(const {R} in[2], {R} out[1]) = {{"
-                    + ", ".join(f"{name}_flc{f}_eval" for f in block_fis) + "};")
-        state += [f"{R} e_prev[6];   /* previous error per block */", f"{R} integral[6]; /* sum of uf dt per block */",
-                  f"{R} uf[6];       /* FLC output per block at the last step */",
-                  "int first;       /* no step since reset: CE = 0 */"] + guard.state
-        reset = "for (b = 0; b < 6; ++b) s->e_prev[b] = s->integral[b] = s->uf[b] = ZERO;\n    s->first = 1;" + guard.reset
-        reset_decl = "int b;\n    "
-        step = f"""    for (b = 0; b < 6; ++b) {{
+@dataclass
+class _Parts:
+    """What one kind of controller puts into the generated C: arrays and FLCs (``code``), state fields, the
+    bodies of reset and step with their declarations, its error frame, and a table form's deviation."""
+    controller: Controller
+    name: str
+    real: _c.Real
+    guard: _Guard
+    gains: list[float]
+    form: str
+    grid: object
+    lines: list[str]
+    code: list[str]
+    state: list[str]
+    used: set[str] = field(default_factory=set)
+    deviation: float | None = None
+    reset: str = ""
+    reset_decl: str = ""
+    step: str = ""
+    step_decl: str = ""
+    frame: str = "robot"
+
+
+def _fuzzy_pid_parts(p: _Parts) -> None:
+    """The six fuzzy PI+PD blocks: their FLCs (exact or tabulated), gains and input ranges."""
+    controller, name, real, guard, g, form, grid = p.controller, p.name, p.real, p.guard, p.gains, p.form, p.grid
+    R, F, zero = real.type, real.fn, real.lit(0.0)
+    systems = controller._fis
+    distinct: list[FIS] = []
+    for s in systems:
+        if not any(s == d for d in distinct):
+            distinct.append(s)
+    settings = FisSettings(controller.samples, controller.sampling)
+    for k, fis in enumerate(distinct):
+        line = f"FLC {k}" + (" (all blocks)" if len(distinct) == 1 else "") + ": " + " ".join(describe(fis, settings))
+        if form == "table":
+            table = Table.of(fis, settings, checked_grid(DEFAULT_GRID if grid is None else grid))
+            p.code.append(table_chunk(table, f"{name}_flc{k}", real, public=False))
+            p.deviation = max(p.deviation or 0.0, table.deviation)
+            line += " " + table.describe()
+        else:
+            text, u = chunk(fis, f"{name}_flc{k}", real, settings, public=False)
+            p.used |= u
+            p.code.append(text)
+        p.lines.append(line)
+    block_fis = [next(k for k, d in enumerate(distinct) if d == systems[0 if len(systems) == 1 else b])
+                 for b in range(6)]
+    gains = [g[4 * b : 4 * b + 4] for b in range(6)]
+    ranges = [distinct[f].inputs[0].range + distinct[f].inputs[1].range for f in block_fis]
+    p.code.append(f"/* Per block {', '.join(BLOCKS)}: Ke, Kd, alpha, beta; the FLC's input ranges E lo, hi, CE lo, hi. */")
+    p.code.append(f"static const {R} {name}_gain[6][4] = {{\n    " + ",\n    ".join("{" + real.array(x) + "}" for x in gains) + "\n};")
+    p.code.append(f"static const {R} {name}_range[6][4] = {{\n    " + ",\n    ".join("{" + real.array(x) + "}" for x in ranges) + "\n};")
+    p.code.append(f"static int (*const {name}_flc[6])(const {R} in[2], {R} out[1]) = {{"
+                + ", ".join(f"{name}_flc{f}_eval" for f in block_fis) + "};")
+    p.state += [f"{R} e_prev[6];   /* previous error per block */", f"{R} integral[6]; /* sum of uf dt per block */",
+              f"{R} uf[6];       /* FLC output per block at the last step */",
+              "int first;       /* no step since reset: CE = 0 */"] + guard.state
+    p.reset = "for (b = 0; b < 6; ++b) s->e_prev[b] = s->integral[b] = s->uf[b] = ZERO;\n    s->first = 1;" + guard.reset
+    p.reset_decl = "int b;\n    "
+    p.step = f"""    for (b = 0; b < 6; ++b) {{
         const {R} *k = {name}_gain[b], *lim = {name}_range[b];
         const {R} eb = e[b / 2];
         const {R} de = s->first ? {zero} : (eb - s->e_prev[b]) / s->dt;
@@ -139,30 +141,73 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
     }}
     s->first = 0;
 {guard.fuzzy_wheels(controller.feedforward)}"""
-        step_decl = f"{R} e[3], u[6], pending[6], left = {zero}, right = {zero};\n    int b;"
-        frame, ff = controller.error_frame, False
-    elif isinstance(controller, PID):
-        code.append(f"/* Per block {', '.join(BLOCKS)}: kp, ki, kd. */")
-        code.append(f"static const {R} {name}_gain[6][3] = {{\n    " + ",\n    ".join("{" + real.array(g[3 * b : 3 * b + 3]) + "}" for b in range(6)) + "\n};")
-        state += [f"{R} e_prev[3];   /* previous error per loop */", f"{R} integral[3]; /* sum of e dt per loop */",
-                  "int first;       /* no step since reset: derivative 0 */"] + guard.state
-        reset = "for (j = 0; j < 3; ++j) s->e_prev[j] = s->integral[j] = ZERO;\n    s->first = 1;" + guard.reset
-        reset_decl = "int j;\n    "
-        step = f"""    for (j = 0; j < 3; ++j) {{
+    p.step_decl = f"{R} e[3], u[6], pending[6], left = {zero}, right = {zero};\n    int b;"
+    p.frame = controller.error_frame
+
+
+def _pid_parts(p: _Parts) -> None:
+    """The six linear PID blocks: one integral and one derivative per loop."""
+    controller, name, real, guard, g = p.controller, p.name, p.real, p.guard, p.gains
+    R, zero = real.type, real.lit(0.0)
+    p.code.append(f"/* Per block {', '.join(BLOCKS)}: kp, ki, kd. */")
+    p.code.append(f"static const {R} {name}_gain[6][3] = {{\n    " + ",\n    ".join("{" + real.array(g[3 * b : 3 * b + 3]) + "}" for b in range(6)) + "\n};")
+    p.state += [f"{R} e_prev[3];   /* previous error per loop */", f"{R} integral[3]; /* sum of e dt per loop */",
+              "int first;       /* no step since reset: derivative 0 */"] + guard.state
+    p.reset = "for (j = 0; j < 3; ++j) s->e_prev[j] = s->integral[j] = ZERO;\n    s->first = 1;" + guard.reset
+    p.reset_decl = "int j;\n    "
+    p.step = f"""    for (j = 0; j < 3; ++j) {{
         de[j] = s->first ? {zero} : (e[j] - s->e_prev[j]) / s->dt;
         pending[j] = s->integral[j] + e[j] * s->dt;
         s->e_prev[j] = e[j];
     }}
     s->first = 0;
 {guard.pid_wheels(controller.feedforward)}"""
-        step_decl = f"{R} e[3], de[3], pending[3], sum[2], left = {zero}, right = {zero};\n    int j, w, held[3] = {{0, 0, 0}};"
-        frame, ff = controller.error_frame, False
-    else:
-        state.append("int unused;      /* Kanayama's controller has no state of its own */")
-        reset, reset_decl = "s->unused = 0;", ""
-        step = _kanayama_law(g, real, "e", ("left", "right"))
-        step_decl = f"{R} e[3], left, right;"
-        frame, ff = "robot", False
+    p.step_decl = f"{R} e[3], de[3], pending[3], sum[2], left = {zero}, right = {zero};\n    int j, w, held[3] = {{0, 0, 0}};"
+    p.frame = controller.error_frame
+
+
+def _kanayama_parts(p: _Parts) -> None:
+    """Kanayama's law: no state of its own."""
+    real, g = p.real, p.gains
+    R = real.type
+    p.state.append("int unused;      /* Kanayama's controller has no state of its own */")
+    p.reset, p.reset_decl = "s->unused = 0;", ""
+    p.step = _kanayama_law(g, real, "e", ("left", "right"))
+    p.step_decl = f"{R} e[3], left, right;"
+    p.frame = "robot"
+
+
+# The C of each registered controller kind (fpid_core.control.KINDS), by kind name.
+_PARTS = {"fuzzy_pid": _fuzzy_pid_parts, "pid": _pid_parts, "kanayama": _kanayama_parts}
+
+
+def export_controller_sources(controller: Controller, name: str, precision: str = "double",
+                              about: list[str] | None = None, form: str = "exact",
+                              grid: object = None, robot: Robot | None = None) -> tuple[dict[str, str], float | None]:
+    """``{NAME.h: text, NAME.c: text}`` for ``controller`` and, for a FuzzyPID in the table form, the largest
+    measured deviation of its tables from the exact FLCs (see :func:`fpid_core.codegen.export_controller`).
+    ``robot``: whose wheel limits an anti-windup holds against (compiled in); required with anti-windup."""
+    form = checked_form(form)
+    if form == "table" and not isinstance(controller, FuzzyPID):
+        raise ValueError(f"form 'table' tabulates a FuzzyPID's FLCs; a {type(controller).__name__} has none")
+    if form == "exact" and grid is not None:
+        raise ValueError("grid is an option of form 'table'")
+    if kind_for(controller) is None or kind_for(controller).name not in _PARTS:
+        raise TypeError(f"controller must be a FuzzyPID, PID or Kanayama, got {type(controller).__name__}")
+    name = _c.checked_name(name)
+    real = _c.Real(_c.checked_precision(precision))
+    R, F = real.type, real.fn
+    zero, one = real.lit(0.0), real.lit(1.0)
+    guard = _Guard.of(controller, robot, name, real)
+    g = [float(v) for v in controller.gains]
+    lines = [f"Tracking controller {type(controller).__name__}{_settings(controller)}: {', '.join(f'{n} = {v!r}' for n, v in zip(controller.gain_names, g))}."]
+    code: list[str] = []
+    state = [f"{R} dt;         /* sampling interval [s] */", f"{R} half_track; /* L [m] */",
+             f"{R} sign;       /* +1: turning with vL - vR (the paper), -1: the standard sign */"]
+    p = _Parts(controller, name, real, guard, g, form, grid, lines, code, state)
+    _PARTS[kind_for(controller).name](p)
+    reset, reset_decl, step, step_decl, frame, ff = p.reset, p.reset_decl, p.step, p.step_decl, p.frame, False
+    used, deviation = p.used, p.deviation
     if about:
         lines += about
     reset = reset.replace("ZERO", zero)
