@@ -173,10 +173,17 @@ def sim2sim_text(sim2sim: Mapping, seeds: int) -> list[str]:
         lost = sum(c[role]["lost_dynamic"] for c in cells if c["cell"] == "mse_x")
         per.append(f"{variant_label(sim2sim['controllers'][role])}: worse at the median in {worse} of {len(cells)} "
                    f"cells, {lost} lost run{'s' if lost != 1 else ''}")
+    labels = {"mse_x": "MSE x", "mse_y": "MSE y", "mse_theta": "MSE θ"}
+    head = ["case", "cell"] + [f"{variant_label(sim2sim['controllers'][r])}: {w}" for r in roles
+                               for w in ("kinematic", "dynamic", "dynamic / kinematic")]
+    rows = [[case_name(c["case"]), labels.get(c["cell"], c["cell"])]
+            + [x for r in roles for x in (num(c[r]["kinematic"]), num(c[r]["dynamic"]), f"{c[r]['ratio']:.3g}")]
+            for c in cells]
     return ["## On a physical robot model", "",
             f"The same controllers of the {sim2sim['robot']['name']} robot, re-simulated on the MuJoCo robot standing "
-            f"for it over the same {seeds} seeds (`tools/sim2sim.py`; the plant, the mapping of the limits and "
-            "every cell: docs/physics.md): " + "; ".join(per) + ".", ""]
+            f"for it over the same {seeds} seeds (`tools/sim2sim.py`; the plant, the mapping of the limits, lost runs "
+            "and torque saturation: docs/physics.md): " + "; ".join(per) + ". Medians over the seeds, lost runs "
+            "included:", "", *md_table(head, rows), ""]
 
 
 def protocol_markdown(results: Mapping, sim2sim: Mapping | None = None) -> str:
