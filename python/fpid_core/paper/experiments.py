@@ -58,7 +58,7 @@ from ..tuning.cost import scenario_costs
 from ..tuning.options import CONTROLLERS as _KINDS
 from ..tuning.recipes import expand_gains
 from ..tuning.conditions import draw_records
-from ..tuning.correction import gated, holding, holding_records, validation_records
+from ..tuning.correction import gated, holding, validation_records
 from ..tuning.records import build_controller, core_scenario, scenario_records
 from ..tuning.staged import derived_seed, search_stages
 from ..plant.robot import Robot
@@ -378,10 +378,7 @@ def tune_path(
             fresh = validation_records(judge[0], nominal_record, family_robot, judge[1])
             validation = costs([core_scenario(r) for r in fresh], [_cell_weights(config, cost_spec, nominal)] * len(fresh),
                                [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(fresh))
-        hold = None
-        if judge is not None and judge[0].holding:
-            hold = holding(holding_records(judge[0], nominal_record, family_robot, judge[1]), family_robot,
-                           lambda g: build_controller(spec, g))
+        hold = None if judge is None else holding(judge[0], nominal_record, family_robot, judge[1], spec)
         gains, cost, verdict = gated(total, run["gains"], run["best_f"], validation, hold)
         extra["correction"] = verdict
         run = {**run, "gains": gains, "best_f": cost, "nfev": run["nfev"] + 1,

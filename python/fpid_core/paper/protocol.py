@@ -132,7 +132,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         _fail("training.primary", f"must be one of training.variants, got {tr.get('primary')!r}")
     if family is None and set(tr.get("variants", [])) & _DRAWN:
         _fail("conditions", "missing: training 'randomised' draws its scenarios from the [conditions] family")
-    validated = tr.get("validated", sorted(_DRAWN))
+    validated = _validated(tr)
     if not isinstance(validated, list):
         _fail("training.validated", f"must be a list of trainings, got {validated!r}")
     for v in validated:
@@ -157,6 +157,12 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         msg = re.sub(r"^config settings\.\w+: ", "", str(e))
         raise ValueError("protocol " + re.sub(r"^(quick_stages|stages)", r"tuning.\1", msg)) from None
     return proto
+
+
+def _validated(training: Mapping[str, Any]) -> Any:
+    # The trainings whose correction is judged on the family's fresh scenarios (protocol files without the key:
+    # the drawn one alone).
+    return training.get("validated", sorted(_DRAWN))
 
 
 def _check_limits(where: str, spec: Mapping[str, Any]) -> None:
@@ -344,9 +350,7 @@ def run_seed(
     setting = config["settings"][config["setting"]]
     stages = setting["quick_stages" if quick else "stages"]
     family = Conditions.of(proto.get("conditions"))
-    # The trainings whose correction is judged on the family's fresh scenarios (protocol files without the key:
-    # the drawn one alone).
-    validated = proto["training"].get("validated", sorted(_DRAWN))
+    validated = _validated(proto["training"])
     runs: dict[str, Any] = {}
     total = sum(len(_variants(proto, p, r["name"])) for p in config["paths"] for r in proto["robot"])
     done = 0

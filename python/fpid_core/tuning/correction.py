@@ -26,7 +26,7 @@ import numpy as np
 
 from ..plant.robot import Robot
 from .conditions import FACTORS, Conditions, draw_records
-from .records import scenarios_from_records
+from .records import build_controller, scenarios_from_records
 
 # A seed for the validation draws that no tuning seed's training draws share (a fixed odd multiplier and offset:
 # distinct for every seed, the same on every platform); the holding draws add their kind's index to the offset.
@@ -63,19 +63,23 @@ def late_position_error(sim: Any) -> float:
     return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
 
 
-def holding(records: dict[str, list[dict]], robot: Robot,
-            controller_of: Callable[[np.ndarray], Any]) -> Callable[[np.ndarray], dict[str, float]]:
-    """A function of controller gains: ``{kind: late RMS position error [m]}`` over the kind's ``records``
-    (:func:`holding_records`), each run by :func:`fpid_core.simulate` with the controller ``controller_of(gains)``
-    builds; the scenarios' own robots, else ``robot``."""
+def holding(family: Conditions, record: dict, robot: Robot, seed: int,
+            spec: dict) -> Callable[[np.ndarray], dict[str, float]] | None:
+    """A function of controller gains: ``{kind: late RMS position error [m]}`` over the kind's
+    :func:`holding_records` (drawn from ``family`` around the nominal ``record`` on ``robot`` with ``seed``), each
+    run by :func:`fpid_core.simulate` with the controller record ``spec`` and those gains; the scenarios' own
+    robots, else ``robot``. None when the family asks for no holding scenarios."""
     from ..rollout.simulate import simulate  # rollout -> tuning at import time; needed only when judged
 
-    scenarios = {kind: scenarios_from_records(recs) for kind, recs in records.items()}
+    if not family.holding:
+        return None
+    scenarios = {kind: scenarios_from_records(recs)
+                 for kind, recs in holding_records(family, record, robot, seed).items()}
 
     def late(gains: np.ndarray) -> dict[str, float]:
         out = {}
         for kind, scs in scenarios.items():
-            errs = [late_position_error(simulate(s.reference, controller_of(gains), s.robot or robot,
+            errs = [late_position_error(simulate(s.reference, build_controller(spec, gains), s.robot or robot,
                                                  initial_pose=s.initial_pose, disturbance=s.disturbance))
                     for s in scs]
             out[kind] = float(np.sqrt(np.mean(np.square(errs))))

@@ -51,11 +51,18 @@ def _systems(fis: Any) -> list | None:
     return None
 
 
+def _fis_records(fis: Any) -> list[dict]:
+    return [fis_record(s) for s in _systems(fis)]
+
+
+def _fis_of(records: list[dict]) -> Any:
+    # One system for all blocks, or one per block, as the controller takes them.
+    systems = [fis_from_record(r) for r in records]
+    return systems[0] if len(systems) == 1 else systems
+
+
 # A structure key whose value a record holds in another form than the controller: (to record, from record).
-_ENCODED = {
-    "fis": (lambda fis: [fis_record(s) for s in _systems(fis)],
-            lambda recs: (lambda systems: systems[0] if len(systems) == 1 else systems)([fis_from_record(r) for r in recs])),
-}
+_ENCODED = {"fis": (_fis_records, _fis_of)}
 
 
 def _encoded(structure: Mapping[str, Any]) -> dict:
@@ -105,7 +112,7 @@ def controller_settings(controller: Any, options: dict) -> dict:
             fis = paper_flc()
         if _systems(fis) is None:
             raise TypeError(f"fis must be a FIS or Type2FIS, or a sequence of 6 of them, got {type(fis).__name__}")
-        out["fis"] = _ENCODED["fis"][0](fis)
+        out["fis"] = _fis_records(fis)
         out["samples"] = given.get("samples", 101)
         out["sampling"] = given.get("sampling", "linspace")
     return out

@@ -43,7 +43,7 @@ from .records import (
     GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
 )
 from .conditions import draw_records, is_drawn
-from .correction import gated, holding, holding_records, validation_records
+from .correction import gated, holding, validation_records
 from .cost import staged_cost, staged_smoothness
 from .result import TuneResult
 from .options import flag
@@ -273,10 +273,8 @@ def tune(
             fresh = validation_records(rec.conditions, records[0], rob, seed)
             validation = staged_cost(rec, fresh, rob, template, threads, staged_smoothness(rec, fresh, rob), None)
         hold = None
-        if trained and rec.conditions is not None and rec.conditions.holding:
-            spec = result.settings["controller"]
-            hold = holding(holding_records(rec.conditions, records[0], rob, seed), rob,
-                           lambda g: build_controller(spec, g))
+        if trained and rec.conditions is not None:
+            hold = holding(rec.conditions, records[0], rob, seed, result.settings["controller"])
         result = _gated(result, base, threads, validation, hold)
     if compare_baseline and result.message != "interrupted":
         result = quality.checked(result, rec, threads, stacklevel=2)
