@@ -36,10 +36,13 @@ inline void check_delay(const fpid::RobotParams& robot, std::size_t samples, con
 fpid::Pose pose_from(const py::handle& obj, const char* name);
 
 // The LoopOptions of the keywords anti_windup, tracking_time, lateral_gain, kanayama_base (None or the three
-// gains kx, ky, ktheta); ValueError naming the bad one.
+// gains kx, ky, ktheta), observer_gain, observer_lead; ValueError naming the bad one.
 inline fpid::LoopOptions loop_options(const std::string& anti_windup, double tracking_time, double lateral_gain,
-                                      const std::optional<std::vector<double>>& kanayama_base) {
+                                      const std::optional<std::vector<double>>& kanayama_base, double observer_gain,
+                                      bool observer_lead) {
     fpid::LoopOptions o;
+    o.observer_gain = observer_gain;
+    o.observer_lead = observer_lead;
     o.anti_windup = parse_enum(anti_windup, kAntiWindup, "anti_windup");
     o.tracking_time = tracking_time;
     o.lateral_gain = lateral_gain;

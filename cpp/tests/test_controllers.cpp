@@ -211,3 +211,129 @@ TEST_CASE("a Kanayama base with every block at zero is Kanayama's law, bit for b
     o.base_gains[1] = -1.0;
     CHECK(throws_with([&] { validate(o); }, "kanayama_base ky must be finite and >= 0, got -1"));
 }
+
+namespace {
+
+// A straight line at 0.2 m/s along +x for 20 s.
+Reference straight_line(double dt = 0.1) {
+    Reference ref;
+    for (int k = 0; k <= 200; ++k) {
+        ref.t.push_back(k * dt);
+        ref.x.push_back(0.2 * dt * k);
+        ref.y.push_back(0.0);
+        ref.theta.push_back(0.0);
+        ref.v.push_back(0.2);
+        ref.omega.push_back(0.0);
+    }
+    return ref;
+}
+
+// How far ahead of the reference the robot ends [m]: the feed-forward alone (a PID with every gain zero), with
+// the observer (lambda = 1), under a constant wheel disturbance d [m/s] on both wheels and the given actuation
+// delay, of which the controller is told known_delay. The loop is written out (rollouts tell the controller
+// the robot's own delay) so that the two can differ.
+double final_lead(double d, int delay_steps, int known_delay, bool lead) {
+    const Reference ref = straight_line();
+    const double g[LinearPID::kGains] = {};
+    LoopOptions o;
+    o.observer_gain = 1.0;
+    o.observer_lead = lead;
+    LinearPID c(g, ErrorFrame::robot, true, o);
+    RobotParams robot;
+    c.setup({robot.dt, robot.half_track, robot.wheel_sign, kInf, kInf, known_delay, robot.integration});
+    c.reset();
+    std::vector<WheelSpeeds> in_flight(static_cast<std::size_t>(delay_steps));  // zeros before the first
+    Pose p;
+    for (std::size_t k = 0; k + 1 < ref.size(); ++k) {
+        ControlInput in;
+        in.pose = p;
+        in.reference = {ref.x[k], ref.y[k], ref.theta[k]};
+        in.v_r = ref.v[k];
+        WheelSpeeds u = c.step(in);
+        if (delay_steps > 0) {
+            in_flight.push_back(u);
+            u = in_flight.front();
+            in_flight.erase(in_flight.begin());
+        }
+        p = integrate(p, {u.left + d, u.right + d}, robot);
+    }
+    return p.x - ref.x.back();
+}
+
+}  // namespace
+
+TEST_CASE("the disturbance observer cancels a constant wheel disturbance after (delay + 1) steps") {
+    // lambda = 1: the first change of pose measured gives the disturbance exactly, and from then on every
+    // command gives it back; what was driven before the first compensated command reached the wheels stays:
+    // (delay + 1) d dt, or one step less with the lead (its first estimate is extrapolated to 2 d).
+    const double d = 0.05, dt = 0.1;
+    for (int delay = 0; delay <= 3; ++delay) {
+        const double undisturbed = final_lead(0.0, delay, delay, false);
+        CHECK(final_lead(d, delay, delay, false) - undisturbed == doctest::Approx((delay + 1) * d * dt).epsilon(1e-9));
+        CHECK(final_lead(d, delay, delay, true) - undisturbed == doctest::Approx(delay * d * dt).epsilon(1e-9));
+    }
+    // Without the observer the disturbance drives the robot ahead all the way: 20 s x 0.05 m/s.
+    const Reference ref = straight_line();
+    const double g[LinearPID::kGains] = {};
+    LinearPID plain(g, ErrorFrame::robot, true);
+    Disturbance dist;
+    dist.left.assign(ref.size(), d);
+    dist.right.assign(ref.size(), d);
+    SimResult r = simulate(ref, plain, RobotParams{}, Pose{}, dist);
+    CHECK(r.pose[3 * (r.n_samples - 1)] - ref.x.back() == doctest::Approx(20.0 * d).epsilon(1e-9));
+    // simulate() tells the controller the robot's delay: the same as the loop above with the delay known.
+    LoopOptions o;
+    o.observer_gain = 1.0;
+    LinearPID observed(g, ErrorFrame::robot, true, o);
+    RobotParams delayed;
+    delayed.delay_steps = 2;
+    r = simulate(ref, observed, delayed, Pose{}, dist);
+    CHECK(r.pose[3 * (r.n_samples - 1)] - ref.x.back() ==
+          doctest::Approx(final_lead(d, 2, 2, false)).epsilon(1e-9));
+}
+
+TEST_CASE("the observer inverts every integration reading exactly while the robot turns") {
+    // One wheel disturbed by d on a robot turning at 0.5 rad/s: the observer's estimate (what it subtracts) is d
+    // on that wheel and 0 on the other, to rounding, in each reading, once it has seen one step.
+    for (Integration reading : {Integration::heading_first, Integration::euler, Integration::exact}) {
+        RobotParams robot;
+        robot.integration = reading;
+        ControlContext ctx{robot.dt, robot.half_track, robot.wheel_sign, kInf, kInf, 0, reading};
+        detail::WheelObserver obs;
+        obs.reset(ctx);
+        const WheelSpeeds cmd = wheels_from_body(0.2, 0.5, robot.half_track, robot.wheel_sign);
+        const double u[2] = {cmd.left, cmd.right};
+        Pose p{0.3, -0.1, 0.7};
+        for (int k = 0; k < 5; ++k) {
+            obs.observe(ctx, p, 1.0);
+            if (k > 0) {
+                CHECK(obs.compensation(0, false) == doctest::Approx(0.03).epsilon(1e-12));
+                CHECK(std::fabs(obs.compensation(1, false)) < 1e-13);
+            }
+            obs.sent(ctx, u);
+            p = integrate(p, {cmd.left + 0.03, cmd.right}, robot);
+        }
+    }
+}
+
+TEST_CASE("an observer whose motor model misses the delay feeds it back; knowing it, it holds") {
+    // The delay is the robot's to declare (ControlContext::delay_steps): declared, the disturbance is cancelled
+    // as above; undeclared, the observer reads the commands still in flight as a disturbance. With two samples
+    // missed the estimate obeys d_k = d + d_(k-1) - d_(k-3), whose roots z^3 - z^2 + 1 = 0 include a pair of
+    // modulus 1.15: it grows without bound.
+    const double d = 0.05, dt = 0.1;
+    CHECK(final_lead(d, 2, 2, false) - final_lead(0.0, 2, 2, false) == doctest::Approx(3 * d * dt).epsilon(1e-9));
+    CHECK(std::fabs(final_lead(d, 2, 0, false) - final_lead(0.0, 2, 2, false)) > 10 * d * dt);
+}
+
+TEST_CASE("bad observer options and a negative delay are refused, naming the field") {
+    LoopOptions o;
+    o.observer_gain = 1.5;
+    CHECK(throws_with([&] { validate(o); }, "observer_gain must lie in [0, 1], got 1.5"));
+    o.observer_gain = std::nan("");
+    CHECK(throws_with([&] { validate(o); }, "observer_gain must lie in [0, 1]"));
+    Kanayama k;
+    ControlContext ctx;
+    ctx.delay_steps = -1;
+    CHECK(throws_with([&] { k.setup(ctx); }, "delay_steps must be >= 0, got -1"));
+}

@@ -169,8 +169,9 @@ def integer(name: str, value: Any, minimum: int) -> int:
     return v
 
 
-def real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bool = False) -> float:
-    """A finite real, optionally >= ``minimum`` or > 0 (bool refused)."""
+def real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bool = False,
+         maximum: Optional[float] = None) -> float:
+    """A finite real, optionally >= ``minimum``, <= ``maximum`` or > 0 (bool refused)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
     v = float(value)
@@ -180,6 +181,8 @@ def real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bo
         raise ValueError(f"{name} must be > 0, got {v}")
     if minimum is not None and v < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {v}")
+    if maximum is not None and v > maximum:
+        raise ValueError(f"{name} must be <= {maximum}, got {v}")
     return v
 
 

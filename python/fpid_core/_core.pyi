@@ -251,7 +251,7 @@ class Controller:
         ...
     def reset(self) -> None:
         ...
-    def setup(self, dt: typing.SupportsFloat | typing.SupportsIndex, half_track: typing.SupportsFloat | typing.SupportsIndex, wheel_sign: str, wheel_speed_limit: typing.SupportsFloat | typing.SupportsIndex = float('inf'), wheel_accel_limit: typing.SupportsFloat | typing.SupportsIndex = float('inf')) -> None:
+    def setup(self, dt: typing.SupportsFloat | typing.SupportsIndex, half_track: typing.SupportsFloat | typing.SupportsIndex, wheel_sign: str, wheel_speed_limit: typing.SupportsFloat | typing.SupportsIndex = float('inf'), wheel_accel_limit: typing.SupportsFloat | typing.SupportsIndex = float('inf'), delay_steps: typing.SupportsInt | typing.SupportsIndex = 0, integration: str = 'heading_first') -> None:
         ...
     def step(self, pose: typing.Any, reference_pose: typing.Any, v_r: typing.SupportsFloat | typing.SupportsIndex = 0.0, omega_r: typing.SupportsFloat | typing.SupportsIndex = 0.0, t: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[float, float]:
         ...
@@ -278,10 +278,10 @@ class Controller:
         ...
 class FuzzyPID(Controller):
     @typing.overload
-    def __init__(self, engines: collections.abc.Sequence[FuzzyEngine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> None:
+    def __init__(self, engines: collections.abc.Sequence[FuzzyEngine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, observer_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, observer_lead: bool = False) -> None:
         ...
     @typing.overload
-    def __init__(self, engines: collections.abc.Sequence[Type2Engine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> None:
+    def __init__(self, engines: collections.abc.Sequence[Type2Engine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, observer_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, observer_lead: bool = False) -> None:
         ...
     @property
     def anti_windup(self) -> str:
@@ -291,6 +291,12 @@ class FuzzyPID(Controller):
         ...
     @property
     def lateral_gain(self) -> float:
+        ...
+    @property
+    def observer_gain(self) -> float:
+        ...
+    @property
+    def observer_lead(self) -> bool:
         ...
     @property
     def tracking_time(self) -> float:
@@ -305,7 +311,7 @@ class FuzzyPID(Controller):
     def last_uf(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
 class LinearPID(Controller):
-    def __init__(self, gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> None:
+    def __init__(self, gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, observer_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, observer_lead: bool = False) -> None:
         ...
     @property
     def anti_windup(self) -> str:
@@ -315,6 +321,12 @@ class LinearPID(Controller):
         ...
     @property
     def lateral_gain(self) -> float:
+        ...
+    @property
+    def observer_gain(self) -> float:
+        ...
+    @property
+    def observer_lead(self) -> bool:
         ...
     @property
     def tracking_time(self) -> float:

@@ -50,6 +50,7 @@ void Controller::setup(const ControlContext& ctx) {
         fail("half_track must be finite and > 0, got " + num(ctx.half_track));
     if (!(ctx.wheel_speed_limit > 0)) fail("wheel_speed_limit must be > 0 (inf: none), got " + num(ctx.wheel_speed_limit));
     if (!(ctx.wheel_accel_limit > 0)) fail("wheel_accel_limit must be > 0 (inf: none), got " + num(ctx.wheel_accel_limit));
+    if (ctx.delay_steps < 0) fail("delay_steps must be >= 0, got " + std::to_string(ctx.delay_steps));
     ctx_ = ctx;
 }
 
@@ -73,6 +74,8 @@ void validate(const LoopOptions& o) {
     for (int i = 0; i < 3; ++i)
         if (!(std::isfinite(o.base_gains[i]) && o.base_gains[i] >= 0))
             fail(std::string("kanayama_base ") + base_names[i] + " must be finite and >= 0, got " + num(o.base_gains[i]));
+    if (!(o.observer_gain >= 0 && o.observer_gain <= 1))
+        fail("observer_gain must lie in [0, 1], got " + num(o.observer_gain));
 }
 
 WheelSpeeds kanayama_law(const ControlInput& in, const ControlContext& ctx, double kx, double ky, double ktheta) {
@@ -107,6 +110,46 @@ double WheelGuard::send(const ControlContext& c, int w, double u) {
     return sent;
 }
 
+void WheelObserver::reset(const ControlContext& c) {
+    has_last_ = false;
+    motor_[0] = motor_[1] = est_[0] = est_[1] = prev_[0] = prev_[1] = 0.0;
+    line_.assign(2 * static_cast<std::size_t>(c.delay_steps), 0.0);  // commands before the first are zero
+    head_ = 0;
+}
+
+void WheelObserver::observe(const ControlContext& c, const Pose& p, double gain) {
+    if (has_last_) {
+        // The body speeds that move last_ to p in one step of the context's reading: every reading turns by
+        // omega dt and moves along a chord at the mid-step heading, of length v dt cos(h) (heading first, Euler)
+        // or v dt sin(h) / h (the exact arc), h = omega dt / 2.
+        const double turn = wrap_angle(p.theta - last_.theta), h = 0.5 * turn, mid = last_.theta + h;
+        const double chord = (p.x - last_.x) * std::cos(mid) + (p.y - last_.y) * std::sin(mid);
+        const double shape = c.integration != Integration::exact ? std::cos(h) : h == 0.0 ? 1.0 : std::sin(h) / h;
+        const WheelSpeeds w = wheels_from_body(chord / (c.dt * shape), turn / c.dt, c.half_track, c.wheel_sign);
+        const double seen[2] = {w.left, w.right};
+        for (int i = 0; i < 2; ++i) {
+            prev_[i] = est_[i];
+            est_[i] += gain * ((seen[i] - motor_[i]) - est_[i]);
+        }
+    }
+    last_ = p;
+    has_last_ = true;
+}
+
+void WheelObserver::sent(const ControlContext& c, const double u[2]) {
+    double applied[2] = {u[0], u[1]};
+    if (!line_.empty()) {  // the oldest command leaves the delay line, this one takes its place
+        for (int i = 0; i < 2; ++i) {
+            applied[i] = line_[head_ + i];
+            line_[head_ + i] = u[i];
+        }
+        head_ = (head_ + 2) % line_.size();
+    }
+    bool saturated = false;
+    for (int i = 0; i < 2; ++i)
+        motor_step(applied[i], motor_[i], c.wheel_accel_limit * c.dt, c.wheel_speed_limit, saturated);
+}
+
 }  // namespace detail
 
 namespace {
@@ -134,6 +177,13 @@ void feedforward_wheels(const ControlInput& in, const ControlContext& ctx, bool 
                               : wheels_from_body(in.v_r, in.omega_r, ctx.half_track, ctx.wheel_sign);
     ff[0] = f.left;
     ff[1] = f.right;
+}
+
+// The observer's update from the measured pose, and what each wheel's command gives up to it.
+void observe(detail::WheelObserver& obs, const ControlContext& ctx, const Pose& measured, const LoopOptions& o,
+             double comp[2]) {
+    obs.observe(ctx, measured, o.observer_gain);
+    for (int w = 0; w < 2; ++w) comp[w] = obs.compensation(w, o.observer_lead);
 }
 
 // Back-calculation: the integral terms acting on a wheel move by (sat(u) - u) dt / Tt in all, shared equally.
@@ -263,6 +313,7 @@ void FuzzyPID::get_gains(double* out) const {
 void FuzzyPID::reset() {
     for (auto& b : blocks_) b.reset();
     guard_.reset();
+    if (opt_.observer_gain > 0.0) observer_.reset(ctx_);
 }
 
 const fuzzy::Engine* FuzzyPID::shared_flc() const {
@@ -294,12 +345,16 @@ WheelSpeeds FuzzyPID::finish_step(const ControlInput& in, const double uf[kBlock
     for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose_output(uf[b], ctx_.dt);
     double ff[2];
     feedforward_wheels(in, ctx_, feedforward_, opt_, ff);
+    const bool observed = opt_.observer_gain > 0.0;
+    double comp[2] = {0.0, 0.0};
+    if (observed) observe(observer_, ctx_, in.pose, opt_, comp);
     double out[2];
     for (int w = 0; w < 2; ++w) {
         // Summed in block order, then the feed-forward: the bits of the paper's controller when nothing holds.
         double sum = 0.0;
         for (std::size_t j = 0; j < 3; ++j) sum += u[2 * j + w];
         if (feedforward_) sum += ff[w];
+        if (observed) sum -= comp[w];
         if (opt_.anti_windup == AntiWindup::none) {
             for (std::size_t j = 0; j < 3; ++j) blocks_[2 * j + w].commit();
             out[w] = sum;
@@ -320,6 +375,7 @@ WheelSpeeds FuzzyPID::finish_step(const ControlInput& in, const double uf[kBlock
                 }
             }
             if (feedforward_) sum += ff[w];
+            if (observed) sum -= comp[w];
         } else {
             for (std::size_t j = 0; j < 3; ++j) blocks_[2 * j + w].commit();
             if (opt_.anti_windup == AntiWindup::back_calculation && dir != 0.0) {
@@ -332,6 +388,7 @@ WheelSpeeds FuzzyPID::finish_step(const ControlInput& in, const double uf[kBlock
         }
         out[w] = guard_.send(ctx_, w, sum);
     }
+    if (observed) observer_.sent(ctx_, out);
     return {out[0], out[1]};
 }
 
@@ -355,6 +412,7 @@ void LinearPID::reset() {
     for (int j = 0; j < 3; ++j) e_prev_[j] = integral_[j] = 0.0;
     first_ = true;
     guard_.reset();
+    if (opt_.observer_gain > 0.0) observer_.reset(ctx_);
 }
 
 WheelSpeeds LinearPID::step(const ControlInput& in) {
@@ -371,6 +429,9 @@ WheelSpeeds LinearPID::step(const ControlInput& in) {
     first_ = false;
     double ff[2];
     feedforward_wheels(in, ctx_, feedforward_, opt_, ff);
+    const bool observed = opt_.observer_gain > 0.0;
+    double comp[2] = {0.0, 0.0};
+    if (observed) observe(observer_, ctx_, in.pose, opt_, comp);
     // The wheel sums with each loop's integral either advanced (pending) or held (integral_).
     const auto wheel_sums = [&](const bool held[3], double sum[2]) {
         for (int w = 0; w < 2; ++w) {
@@ -380,6 +441,7 @@ WheelSpeeds LinearPID::step(const ControlInput& in) {
                 sum[w] += k[0] * e[j] + k[1] * (held[j] ? integral_[j] : pending[j]) + k[2] * de[j];
             }
             if (feedforward_) sum[w] += ff[w];
+            if (observed) sum[w] -= comp[w];
         }
     };
     bool held[3] = {false, false, false};
@@ -416,6 +478,7 @@ WheelSpeeds LinearPID::step(const ControlInput& in) {
     } else {
         for (std::size_t j = 0; j < 3; ++j) integral_[j] = pending[j];
     }
+    if (observed) observer_.sent(ctx_, sum);
     return {sum[0], sum[1]};
 }
 

@@ -183,7 +183,8 @@ SimResult Rollout::finish() {
 }
 
 void prepare(Controller& ctrl, const RobotParams& robot) {
-    ctrl.setup({robot.dt, robot.half_track, robot.wheel_sign, robot.wheel_speed_limit, robot.wheel_accel_limit});
+    ctrl.setup({robot.dt, robot.half_track, robot.wheel_sign, robot.wheel_speed_limit, robot.wheel_accel_limit,
+                robot.delay_steps, robot.integration});
     ctrl.reset();
 }
 

@@ -238,8 +238,10 @@ void {name}_step({name}_state *s, const {R} pose[3], const {R} ref[5], {R} wheel
     {step_decl}
 {_errors(frame, R, F, real)}
 {guard.lateral(frame)}
+{guard.observe()}
 {step}
 {_feedforward(real) if ff else ""}
+{guard.observed()}
     wheels[0] = left;
     wheels[1] = right;
 }}
@@ -271,6 +273,8 @@ def _settings(c: Controller) -> str:
     if isinstance(c, LoopController):
         extra = "" if c.anti_windup == "none" else f", anti-windup {c.anti_windup}"
         extra += f", lateral gain {c.lateral_gain!r} 1/m" if c.lateral_gain else ""
+        if c.observer_gain:
+            extra += f", disturbance observer lambda {c.observer_gain!r}" + (" with lead" if c.observer_lead else "")
         if c.kanayama_base is not None:
             extra += ", on Kanayama's law with " + ", ".join(f"{n} = {v!r}" for n, v in zip(KANAYAMA_GAIN_NAMES,
                                                                                          c.kanayama_base))
@@ -282,33 +286,42 @@ class _Guard:
     """The C of a six-loop controller's wheel sums, anti-windup and lateral coupling, operation by operation
     as cpp/src/control/controllers.cpp does them (so the generated controller gives the same bits)."""
 
-    def __init__(self, controller: Controller, limits: tuple[float, float], name: str, real: _c.Real) -> None:
+    def __init__(self, controller: Controller, limits: tuple[float, float], name: str, real: _c.Real,
+                 robot: Robot | None = None) -> None:
         self.c, self.name, self.real = controller, name, real
-        self.mode = controller.anti_windup if isinstance(controller, LoopController) else "none"
-        self.k = controller.lateral_gain if isinstance(controller, LoopController) else 0.0
+        loop = isinstance(controller, LoopController)
+        self.mode = controller.anti_windup if loop else "none"
+        self.k = controller.lateral_gain if loop else 0.0
         R = real.type
         self.state = [f"{R} motor[2];    /* modelled motor speeds [m/s] (anti-windup) */"] if self.mode != "none" else []
         self.reset = "\n    s->motor[0] = s->motor[1] = ZERO;" if self.mode != "none" else ""
         self.code: list[str] = []
-        if self.mode != "none":
+        self.observer = _Observer(controller, robot, name, real) if loop and controller.observer_gain else None
+        if self.mode != "none" or self.observer:
             speed, accel = (real.lit(v) if v != float("inf") else ("INFINITY" if real.precision == "double" else "(float)INFINITY")
                             for v in limits)
-            self.code.append(f"/* The robot's wheel limits the anti-windup holds against: speed [m/s], acceleration [m/s^2]. */\n"
+            self.code.append(f"/* The robot's wheel limits the anti-windup holds against and the observer's motors obey: speed [m/s], acceleration [m/s^2]. */\n"
                              f"static const {R} {name}_limit[2] = {{{speed}, {accel}}};")
+        if self.observer:
+            self.state += self.observer.state
+            self.reset += self.observer.reset
+            self.code.append(self.observer.code)
 
     @classmethod
     def of(cls, controller: Controller, robot: Robot | None, name: str, real: _c.Real) -> _Guard:
-        if isinstance(controller, LoopController) and controller.anti_windup != "none":
+        if isinstance(controller, LoopController) and (controller.anti_windup != "none" or controller.observer_gain):
             if robot is None:
-                raise ValueError(f"the controller's anti_windup = {controller.anti_windup!r} holds against a robot's "
-                                 "wheel limits: pass robot= (export_result takes the tuning robot's)")
+                what = (f"anti_windup = {controller.anti_windup!r} holds against a robot's wheel limits"
+                        if controller.anti_windup != "none" else
+                        "disturbance observer models a robot's motors (wheel limits, actuation delay, integration)")
+                raise ValueError(f"the controller's {what}: pass robot= (export_result takes the tuning robot's)")
             if not isinstance(robot, Robot):
                 raise TypeError(f"robot must be a fpid_core.Robot, got {type(robot).__name__}")
         inf = float("inf")
         limits = (inf, inf) if robot is None else (
             inf if robot.wheel_speed_limit is None else float(robot.wheel_speed_limit),
             inf if robot.wheel_accel_limit is None else float(robot.wheel_accel_limit))
-        return cls(controller, limits, name, real)
+        return cls(controller, limits, name, real, robot)
 
     def lateral(self, frame: str) -> str:
         if not self.k:
@@ -343,6 +356,27 @@ class _Guard:
         ff[1] = ref[3] - d;
     }}
 """
+
+    def _compensate(self) -> str:
+        return "\n            sum[w] -= comp[w];" if self.observer else ""
+
+    def observe(self) -> str:
+        """The observer's update from the measured pose, into comp[2] (nothing without an observer)."""
+        if not self.observer:
+            return ""
+        R = self.real.type
+        return f"""    {R} comp[2];
+    {self.name}_observe(s, pose, comp);"""
+
+    def observed(self) -> str:
+        """The commands sent enter the observer's motors (nothing without an observer)."""
+        if not self.observer:
+            return ""
+        R = self.real.type
+        return f"""    {{
+        const {R} sent[2] = {{left, right}};
+        {self.name}_sent(s, sent);
+    }}"""
 
     def _reach(self) -> str:
         # lo, hi: the command range the modelled motor reaches this step; dir: +1 / -1 when sum is beyond it.
@@ -380,7 +414,7 @@ class _Guard:
 {self._feedforward(ff)}        for (w = 0; w < 2; ++w) {{
             sum[w] = {zero};
             for (j = 0; j < 3; ++j) sum[w] += u[2 * j + w];
-            {"sum[w] += ff[w];" if ff else ""}"""
+            {"sum[w] += ff[w];" if ff else ""}{self._compensate()}"""
         if self.mode == "none":
             body = """
             for (j = 0; j < 3; ++j) s->integral[2 * j + w] = pending[2 * j + w];
@@ -402,7 +436,7 @@ class _Guard:
                             sum[w] += u[b];
                         }}
                     }}
-                    {"sum[w] += ff[w];" if ff else ""}
+                    {"sum[w] += ff[w];" if ff else ""}{self._compensate()}
                 }} else {{
                     for (j = 0; j < 3; ++j) s->integral[2 * j + w] = pending[2 * j + w];
                 }}
@@ -444,7 +478,7 @@ class _Guard:
                 const {R} *k = {n}_gain[2 * j + w];
                 sum[w] += k[0] * e[j] + k[1] * (held[j] ? s->integral[j] : pending[j]) + k[2] * de[j];
             }}
-            {"sum[w] += ff[w];" if ff else ""}
+            {"sum[w] += ff[w];" if ff else ""}{self._compensate()}
         }}"""
         head = f"""    {{
         {f"{R} ff[2] = {{{zero}, {zero}}};" if ff else ""}
@@ -499,3 +533,77 @@ class _Guard:
         left = sum[0];
         right = sum[1];
     }}"""
+
+
+class _Observer:
+    """The C of LoopOptions' disturbance observer (cpp/src/control/controllers.cpp, detail::WheelObserver),
+    operation by operation: its motors run the commands sent through the robot's delay and wheel limits
+    (compiled in), and the measured change of pose is inverted under the robot's integration reading."""
+
+    def __init__(self, controller: LoopController, robot: Robot, name: str, real: _c.Real) -> None:
+        R, F = real.type, real.fn
+        zero, half, one, two = real.lit(0.0), real.lit(0.5), real.lit(1.0), real.lit(2.0)
+        pi = _PI + ("" if real.precision == "double" else "f")
+        delay = int(robot.delay_steps)
+        lam = real.lit(float(controller.observer_gain))
+        self.state = [f"{R} obs_last[3];  /* the pose measured at the last step */",
+                      "int obs_seen;     /* a pose has been measured since reset */",
+                      f"{R} obs_motor[2]; /* the observer's modelled motor speeds over the step under way [m/s] */",
+                      f"{R} obs_est[2];   /* the disturbance estimate per wheel [m/s] */",
+                      f"{R} obs_prev[2];  /* the estimate one step before */"]
+        self.reset = ("\n    s->obs_seen = 0;\n    s->obs_motor[0] = s->obs_motor[1] = s->obs_est[0] = s->obs_est[1] = ZERO;"
+                      "\n    s->obs_prev[0] = s->obs_prev[1] = ZERO;")
+        line = ""
+        if delay:
+            self.state += [f"{R} obs_line[{2 * delay}]; /* commands not yet applied ({delay} samples), a ring */",
+                           "int obs_head;"]
+            self.reset += f"\n    {{\n        int i;\n        for (i = 0; i < {2 * delay}; ++i) s->obs_line[i] = ZERO;\n    }}\n    s->obs_head = 0;"
+            line = f"""
+    for (w = 0; w < 2; ++w) {{
+        const {R} oldest = s->obs_line[s->obs_head + w];
+        s->obs_line[s->obs_head + w] = applied[w];
+        applied[w] = oldest;
+    }}
+    s->obs_head = (s->obs_head + 2) % {2 * delay};"""
+        shape = (f"cos{F}(h)" if robot.integration != "exact" else f"h == {zero} ? {one} : sin{F}(h) / h")
+        comp = ("lead" if controller.observer_lead else "plain")
+        give = (f"{two} * s->obs_est[w] - s->obs_prev[w]" if comp == "lead" else "s->obs_est[w]")
+        self.code = f"""/* The disturbance observer: the wheel speeds that moved the robot over the last step, from the measured
+ * poses, less what its motors applied; lambda = {controller.observer_gain!r}. */
+static void {name}_observe({name}_state *s, const {R} pose[3], {R} comp[2])
+{{
+    int w;
+    if (s->obs_seen) {{
+        const {R} r = remainder{F}(pose[2] - s->obs_last[2], {two} * {pi});
+        const {R} turn = r <= -{pi} ? r + {two} * {pi} : r;
+        const {R} h = {half} * turn, mid = s->obs_last[2] + h;
+        const {R} chord = (pose[0] - s->obs_last[0]) * cos{F}(mid) + (pose[1] - s->obs_last[1]) * sin{F}(mid);
+        const {R} shape = {shape};
+        const {R} v = chord / (s->dt * shape), d = s->sign * s->half_track * (turn / s->dt);
+        const {R} seen[2] = {{v + d, v - d}};
+        for (w = 0; w < 2; ++w) {{
+            s->obs_prev[w] = s->obs_est[w];
+            s->obs_est[w] += {lam} * ((seen[w] - s->obs_motor[w]) - s->obs_est[w]);
+        }}
+    }}
+    for (w = 0; w < 3; ++w) s->obs_last[w] = pose[w];
+    s->obs_seen = 1;
+    for (w = 0; w < 2; ++w) comp[w] = {give};
+}}
+
+/* The commands sent [m/s] pass the robot's delay and motors (fpid::motor_step) in the observer's model. */
+static void {name}_sent({name}_state *s, const {R} sent[2])
+{{
+    const {R} v = {name}_limit[0], stp = {name}_limit[1] * s->dt;
+    {R} applied[2];
+    int w;
+    applied[0] = sent[0];
+    applied[1] = sent[1];{line}
+    for (w = 0; w < 2; ++w) {{
+        const {R} dv = applied[w] - s->obs_motor[w];
+        {R} m = applied[w];
+        if (fabs{F}(dv) > stp) m = s->obs_motor[w] + (dv > {zero} ? stp : -stp);
+        if (fabs{F}(m) > v) m = m > {zero} ? v : -v;
+        s->obs_motor[w] = m;
+    }}
+}}"""

@@ -30,7 +30,8 @@ ERROR_FRAMES = ("robot", "global")
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 #: The six-loop controllers' structure options beyond the paper's, with the paper controller's values: the
 #: constructors' defaults, a recipe's, and what a record written before the options existed reads as.
-LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0, "kanayama_base": None}
+LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0, "kanayama_base": None,
+                 "observer_gain": 0.0, "observer_lead": False}
 #: The gains of a Kanayama base (``kanayama_base``), in order.
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 BLOCKS = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
@@ -79,7 +80,8 @@ class Controller:
         raise NotImplementedError
 
     def reset(self, robot: Robot | None = None) -> None:
-        """Clear the state; with ``robot``, also bind its ``dt``, ``half_track``, ``wheel_sign`` and wheel limits.
+        """Clear the state; with ``robot``, also bind its ``dt``, ``half_track``, ``wheel_sign``, wheel limits,
+        actuation delay and integration reading.
 
         A new controller is bound to ``Robot()`` (dt 0.1 s, L 0.1 m, paper sign).
         """
@@ -89,7 +91,8 @@ class Controller:
             inf = float("inf")
             self._core.setup(robot.dt, robot.half_track, robot.wheel_sign,
                              inf if robot.wheel_speed_limit is None else robot.wheel_speed_limit,
-                             inf if robot.wheel_accel_limit is None else robot.wheel_accel_limit)
+                             inf if robot.wheel_accel_limit is None else robot.wheel_accel_limit,
+                             robot.delay_steps, robot.integration)
         self._core.reset()
 
     def step(
@@ -132,15 +135,21 @@ def checked_kanayama_base(value: Any) -> tuple[float, float, float] | None:
                  for n, v in zip(KANAYAMA_GAIN_NAMES, value))  # type: ignore[return-value]
 
 
-def checked_loop_options(anti_windup: Any, tracking_time: Any, lateral_gain: Any, kanayama_base: Any = None) -> dict:
-    """The structure options of the six-loop controllers, checked: ValueError / TypeError naming the key."""
+def checked_loop_options(anti_windup: Any = "none", tracking_time: Any = 1.0, lateral_gain: Any = 0.0,
+                         kanayama_base: Any = None, observer_gain: Any = 0.0, observer_lead: Any = False) -> dict:
+    """The structure options of the six-loop controllers (the keys of :data:`LOOP_DEFAULTS`, in order), checked:
+    ValueError / TypeError naming the key."""
     if not isinstance(anti_windup, str) or anti_windup not in ANTI_WINDUP:
         raise ValueError(f"anti_windup must be one of {', '.join(ANTI_WINDUP)}; got {_checks.shown(anti_windup)}")
+    if not isinstance(observer_lead, (bool, np.bool_)):
+        raise TypeError(f"observer_lead must be a bool; got {_checks.shown(observer_lead)}")
     return {
         "anti_windup": anti_windup,
         "tracking_time": _checks.real("tracking_time", tracking_time, positive=True),
         "lateral_gain": _checks.real("lateral_gain", lateral_gain, minimum=0.0),
         "kanayama_base": checked_kanayama_base(kanayama_base),
+        "observer_gain": _checks.real("observer_gain", observer_gain, minimum=0.0, maximum=1.0),
+        "observer_lead": bool(observer_lead),
     }
 
 
@@ -164,13 +173,22 @@ class LoopController(Controller):
     is Kanayama's law ``v = v_r cos e3 + kx e1``, ``omega = omega_r + v_r (ky e2 + ktheta sin e3)`` (robot-frame
     errors) instead of the bare reference speeds, and the blocks add their correction on top of it: with
     every block at zero the controller is :class:`~fpid_core.Kanayama`. None (default) = off.
+
+    Disturbance observer (``observer_gain`` lambda in [0, 1], 0 = off): each step the controller turns the
+    change of the measured pose over the last period into the wheel speeds that moved it, subtracts the speeds
+    its own copy of the motors says were applied (the robot's wheel limits and its ``delay_steps``, bound by
+    :meth:`reset` and by every rollout), low-passes the difference, ``d += lambda (difference - d)``, and
+    subtracts ``d`` from the next command. A wheel disturbance, slip or a radius or track mismatch is then
+    cancelled within a step or two. ``observer_lead=True`` extrapolates ``d`` one step (``2 d - d_prev``),
+    since the estimate is one period old when it acts. The copy of the motors must know the robot's actuation
+    delay: on a robot whose delay is longer than its ``delay_steps`` says, the observer feeds the delay back
+    and can lose the path (docs/holds.md).
     """
 
-    def _set_structure(self, error_frame: Any, feedforward: Any, anti_windup: Any, tracking_time: Any,
-                       lateral_gain: Any, kanayama_base: Any = None) -> dict:
+    def _set_structure(self, error_frame: Any, feedforward: Any, **loop: Any) -> dict:
         self._error_frame = checked_error_frame(error_frame)
         self._feedforward = bool(feedforward)
-        self._loop = checked_loop_options(anti_windup, tracking_time, lateral_gain, kanayama_base)
+        self._loop = checked_loop_options(**loop)
         if self._loop["kanayama_base"] is not None and not self._feedforward:
             raise ValueError("kanayama_base needs feedforward=True: it replaces the fed-forward reference speeds")
         return {"error_frame": self._error_frame, "feedforward": self._feedforward, **self._loop}
@@ -182,11 +200,15 @@ class LoopController(Controller):
     lateral_gain = property(lambda self: self._loop["lateral_gain"], doc="k [1/m] of theta_r + atan(k e2).")
     kanayama_base = property(lambda self: self._loop["kanayama_base"],
                              doc="(kx, ky, ktheta) of the Kanayama law fed forward, or None.")
+    observer_gain = property(lambda self: self._loop["observer_gain"],
+                             doc="lambda in [0, 1] of the disturbance observer; 0 = off.")
+    observer_lead = property(lambda self: self._loop["observer_lead"],
+                             doc="Whether the observer's estimate is extrapolated one step.")
 
     @property
     def structure(self) -> dict:
-        """Every structure option as keywords of the constructor: ``error_frame``, ``feedforward``,
-        ``anti_windup``, ``tracking_time``, ``lateral_gain``, ``kanayama_base``."""
+        """Every structure option as keywords of the constructor: ``error_frame``, ``feedforward`` and the keys
+        of :data:`LOOP_DEFAULTS`."""
         return {"error_frame": self._error_frame, "feedforward": self._feedforward, **self._loop}
 
     def _describe(self) -> str:
@@ -195,4 +217,6 @@ class LoopController(Controller):
             extra += f" lateral_gain={self._loop['lateral_gain']!r}"
         if self._loop["kanayama_base"] is not None:
             extra += f" kanayama_base={self._loop['kanayama_base']!r}"
+        if self._loop["observer_gain"]:
+            extra += f" observer_gain={self._loop['observer_gain']!r} observer_lead={self._loop['observer_lead']}"
         return f"error_frame={self._error_frame!r} feedforward={self._feedforward}{extra}"

@@ -47,6 +47,10 @@ class FuzzyPID(LoopController):
     kanayama_base : sequence of 3 floats, optional
         ``(kx, ky, ktheta)``, >= 0, with ``feedforward=True``: Kanayama's law is fed forward and the
         controller adds its correction to it (:class:`LoopController`). None (default) = off.
+    observer_gain : float, optional
+        lambda in [0, 1] of the wheel-speed disturbance observer (:class:`LoopController`); 0 (default) = off.
+    observer_lead : bool, optional
+        Extrapolate the observer's estimate one step. Default False.
 
     Notes
     -----
@@ -70,6 +74,8 @@ class FuzzyPID(LoopController):
         tracking_time: float = 1.0,
         lateral_gain: float = 0.0,
         kanayama_base: Any = None,
+        observer_gain: float = 0.0,
+        observer_lead: bool = False,
     ) -> None:
         g = _gains(gains, 24, (6, 4), "FuzzyPID")
         if fis is None:
@@ -88,8 +94,10 @@ class FuzzyPID(LoopController):
                 )
         self._fis = tuple(systems)
         self._samples, self._sampling = samples, sampling
-        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain,
-                                         kanayama_base)
+        structure = self._set_structure(error_frame, feedforward, anti_windup=anti_windup,
+                                        tracking_time=tracking_time, lateral_gain=lateral_gain,
+                                        kanayama_base=kanayama_base, observer_gain=observer_gain,
+                                        observer_lead=observer_lead)
         engines = [s._engine(samples, sampling) for s in systems]
         if all(type2) and len(engines) == 1:
             engines *= 6  # the type-2 constructor takes one engine per block

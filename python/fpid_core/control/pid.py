@@ -31,16 +31,22 @@ class PID(LoopController):
     kanayama_base : sequence of 3 floats, optional
         ``(kx, ky, ktheta)``, >= 0, with ``feedforward=True``: Kanayama's law is fed forward and the
         controller adds its correction to it (:class:`LoopController`). None (default) = off.
+    observer_gain : float, optional
+        lambda in [0, 1] of the wheel-speed disturbance observer (:class:`LoopController`); 0 (default) = off.
+    observer_lead : bool, optional
+        Extrapolate the observer's estimate one step. Default False.
     """
 
     gain_names = PID_GAIN_NAMES
 
     def __init__(self, gains: Any, error_frame: str = "robot", feedforward: bool = False, *,
                  anti_windup: str = "none", tracking_time: float = 1.0, lateral_gain: float = 0.0,
-                 kanayama_base: Any = None) -> None:
+                 kanayama_base: Any = None, observer_gain: float = 0.0, observer_lead: bool = False) -> None:
         g = _gains(gains, 18, (6, 3), "PID")
-        structure = self._set_structure(error_frame, feedforward, anti_windup, tracking_time, lateral_gain,
-                                         kanayama_base)
+        structure = self._set_structure(error_frame, feedforward, anti_windup=anti_windup,
+                                        tracking_time=tracking_time, lateral_gain=lateral_gain,
+                                        kanayama_base=kanayama_base, observer_gain=observer_gain,
+                                        observer_lead=observer_lead)
         self._core = _core.LinearPID(g, **structure)
 
     def with_gains(self, gains: Any) -> PID:

@@ -140,9 +140,9 @@ class Recipe:
         gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
-    anti_windup, tracking_time, lateral_gain, kanayama_base
-        The fuzzy PID's and PID's anti-windup against the robot's wheel limits, lateral coupling and Kanayama
-        base (:class:`~fpid_core.control.LoopController`; ``"tuned"``: Kanayama's law is tuned first with this
+    anti_windup, tracking_time, lateral_gain, kanayama_base, observer_gain, observer_lead
+        The fuzzy PID's and PID's anti-windup against the robot's wheel limits, lateral coupling, Kanayama
+        base and disturbance observer (:class:`~fpid_core.control.LoopController`; ``"tuned"``: Kanayama's law is tuned first with this
         recipe, then the controller on top of it, see :func:`~fpid_core.tune`); Kanayama has neither
         integrators nor need of them.
     stages : sequence of dict
@@ -183,6 +183,8 @@ class Recipe:
     tracking_time: float = LOOP_DEFAULTS["tracking_time"]
     lateral_gain: float = LOOP_DEFAULTS["lateral_gain"]
     kanayama_base: Any = LOOP_DEFAULTS["kanayama_base"]
+    observer_gain: float = LOOP_DEFAULTS["observer_gain"]
+    observer_lead: bool = LOOP_DEFAULTS["observer_lead"]
     stages: Any = ({"optimizer": "firefly"},)
     offset_start: Any = None
     offset_weight: float = 1.0
@@ -210,7 +212,8 @@ class Recipe:
         _options.flag("recipe feedforward", self.feedforward)
         tuned = self.kanayama_base == "tuned"
         for k, v in checked_loop_options(self.anti_windup, self.tracking_time, self.lateral_gain,
-                                         None if tuned else self.kanayama_base).items():
+                                         None if tuned else self.kanayama_base, self.observer_gain,
+                                         self.observer_lead).items():
             object.__setattr__(self, k, "tuned" if tuned and k == "kanayama_base" else v)
         if self.kanayama_base is not None and not self.feedforward:
             raise ValueError("recipe kanayama_base needs feedforward=True: it replaces the fed-forward reference speeds")

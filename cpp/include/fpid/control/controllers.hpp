@@ -22,12 +22,17 @@ namespace fpid {
 
 // What a controller needs to know about the plant. The wheel limits are the robot's specification (what its
 // motors can do), which an integrating controller's anti-windup holds its integrators against; inf = none.
+// The actuation delay and the integration reading are the robot's too: a disturbance observer (LoopOptions)
+// models the motors with that delay and turns a measured change of pose into wheel speeds under that reading.
+// Slip, radius and track mismatch are not in it: they are what an observer sees as disturbance.
 struct ControlContext {
     double dt = 0.1;          // [s], > 0
     double half_track = 0.1;  // L [m], > 0
     WheelSign wheel_sign = WheelSign::left_minus_right;
     double wheel_speed_limit = std::numeric_limits<double>::infinity();  // [m/s], > 0
     double wheel_accel_limit = std::numeric_limits<double>::infinity();  // [m/s^2], > 0
+    int delay_steps = 0;  // known actuation delay [samples], >= 0
+    Integration integration = Integration::heading_first;
 };
 
 // One sample k: the pose the controller sees (possibly noisy) and the reference at t_k.
@@ -62,7 +67,8 @@ public:
     // controller without a fuzzy system, or a system of another shape.
     virtual void use_flc(std::shared_ptr<const fuzzy::Engine> flc);
 
-    // Throws std::invalid_argument on dt <= 0, half_track <= 0 or a wheel limit that is not > 0 (inf allowed).
+    // Throws std::invalid_argument on dt <= 0, half_track <= 0, a wheel limit that is not > 0 (inf allowed) or a
+    // negative delay.
     void setup(const ControlContext& ctx);
     const ControlContext& context() const { return ctx_; }
 
@@ -98,6 +104,15 @@ struct LoopOptions {
     // reference speeds (v_r, omega_r) are fed forward as they are.
     bool kanayama_base = false;
     std::array<double, 3> base_gains = {0.0, 0.0, 0.0};  // finite, >= 0
+    // Wheel-speed disturbance observer (detail::WheelObserver): each step the change of the measured pose over
+    // the last period is turned into the wheel speeds that moved it, the speeds the controller's copy of the
+    // motors (with the context's limits and delay) says were applied are subtracted, and the difference, low-
+    // passed as d += observer_gain (difference - d), is subtracted from the next command. What the robot does
+    // that its model does not (a wheel disturbance, slip, a radius or track mismatch) is then cancelled within
+    // a step or two instead of being left to the integrators. observer_lead extrapolates the estimate one step
+    // (d + (d - d_prev)), since it is one period old when it acts. 0 = off (the paper's).
+    double observer_gain = 0.0;  // in [0, 1]
+    bool observer_lead = false;
 };
 // Throws std::invalid_argument naming the field ("lateral_gain must be finite and >= 0, got -1").
 void validate(const LoopOptions& o);
@@ -184,6 +199,28 @@ struct WheelGuard {
     // Clips u to +-speed limit and advances the motor model with it.
     double send(const ControlContext& c, int w, double u);
 };
+
+// The disturbance observer of LoopOptions::observer_gain. Its copy of the motors runs the commands sent through
+// the context's delay, rate and speed limits, as fpid/plant/robot.hpp's actuation chain does before slip and
+// disturbance. reset() sizes the delay line (the only allocation); the other calls do not allocate.
+class WheelObserver {
+public:
+    void reset(const ControlContext& c);
+    // Updates the estimate from the pose measured now (the first call after reset() only keeps it).
+    void observe(const ControlContext& c, const Pose& measured, double gain);
+    // What to subtract from wheel w's command [m/s].
+    double compensation(int w, bool lead) const { return lead ? 2.0 * est_[w] - prev_[w] : est_[w]; }
+    // The commands [m/s] sent this step enter the motor copy.
+    void sent(const ControlContext& c, const double u[2]);
+
+private:
+    Pose last_;
+    bool has_last_ = false;
+    double motor_[2] = {0.0, 0.0};  // modelled motor speeds over the step now under way [m/s]
+    double est_[2] = {0.0, 0.0}, prev_[2] = {0.0, 0.0};
+    std::vector<double> line_;  // commands not yet applied, 2 per sample of delay, oldest first (ring)
+    std::size_t head_ = 0;
+};
 }  // namespace detail
 
 // Six-block tracking controller. Block b = 2 j + w for error j in (e_x, e_y, e_theta) = (e1, e2, e3) and wheel
@@ -233,6 +270,7 @@ private:
     bool feedforward_;
     LoopOptions opt_;
     detail::WheelGuard guard_;
+    detail::WheelObserver observer_;
 };
 
 // Linear PID with the same six loops: u = kp e + ki sum_{i<=k} e_i dt + kd (e_k - e_{k-1}) / dt, with the
@@ -264,6 +302,7 @@ private:
     bool feedforward_;
     LoopOptions opt_;
     detail::WheelGuard guard_;
+    detail::WheelObserver observer_;
 };
 
 // Kanayama's kinematic controller (kanayama_law). Gains [kx, ky, ktheta] in [1/s], [1/m^2], [1/m]. Stateless.

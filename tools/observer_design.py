@@ -1,0 +1,224 @@
+"""The disturbance observer's gain, chosen on seeds 0-24 (none of them held out), on three plants (docs/holds.md).
+
+Each candidate is the protocol's fuzzy PID on its Kanayama base with a wheel-speed disturbance observer of
+gain lambda (``observer_gain``; "lead": the estimate extrapolated one step), the protocol's primary robot and
+both of its trainings (randomised, and nominal with its correction judged on the family), tuned as
+``fpid reproduce`` tunes; "none" is the protocol's controller itself. Every candidate is judged
+
+1. on the kinematic limited robot, as ``tools/holds_gate.py`` judges: the cells (of 12) where the fuzzy PID's
+   median is at most the Kanayama baseline's (randomised-trained, as results.md compares them; strictly, and
+   within a relative 1e-9, since an observer on a run without
+   disturbance estimates rounding and changes the last bits of a run the law alone drives), the worst ratio of
+   a seed and cell to max(paper, the certified lower end of the open-loop bound), the cell-seeds above 100x and
+   the lost runs;
+2. on the MuJoCo robot standing for it (``MujocoRobot.matching``; a dynamic plant whose motors lag their set
+   point, which the observer's motor model does not know), the first ``MUJOCO_SEEDS`` seeds of the randomised
+   training: the runs lost where the Kanayama baseline holds;
+3. with one sample of actuation delay the controller is not told of (its motor copy assumes none): the runs
+   lost where Kanayama holds, every seed and training.
+
+The rule, fixed before the run: a candidate qualifies when it loses no run on the kinematic robot, and none
+that Kanayama holds on the MuJoCo robot or under the undeclared delay. Among those, the most cells within the
+tolerance of Kanayama's median (randomised training), then the lower worst ratio; "none" is a candidate, so an
+observer is adopted only if it does better. Run it as ``python tools/observer_design.py`` (about 5 minutes a
+candidate on 2 quiet cores, most of it the tunings; candidates already in the JSON are kept unless
+``--redo``); it writes ``docs/observer_design.json``, which ``tools/render_readme.py`` renders into
+docs/holds.md.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import math
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import fpid_core
+from fpid_core.paper import experiments as ex
+from fpid_core.paper import protocol
+from fpid_core.plant import MujocoRobot
+from fpid_core.tuning.records import build_controller
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+from report import machine_info, write_design_record  # noqa: E402  (what every measurement records of the machine)
+
+SEEDS = list(range(25))
+MUJOCO_SEEDS = 8
+# (label, observer_gain, observer_lead); "none" is the protocol's fuzzy_pid_kanayama.
+CANDIDATES = (("none", 0.0, False), ("0.1", 0.1, False), ("0.2", 0.2, False), ("0.3", 0.3, False),
+              ("0.5", 0.5, False), ("1 lead", 1.0, True))
+TRAININGS = ("randomised", "nominal")
+CELLS = ("mse_x", "mse_y", "mse_theta")
+WINDOW = "after_first_update"
+TOLERANCE = 1e-9  # relative: below it two medians differ by rounding only
+# Where the tunings of a candidate are kept between runs of the script (FPID_DESIGN_CACHE; unset: not kept).
+CACHE = Path(os.environ["FPID_DESIGN_CACHE"]) if os.environ.get("FPID_DESIGN_CACHE") else None
+
+
+def _spec_name(label: str) -> str:
+    return "fuzzy_pid_kanayama" if label == "none" else f"fuzzy_pid_kanayama_observer_{label.replace(' ', '_')}"
+
+
+def _undeclared(config: dict, spec: dict, gains, case: str, robot: fpid_core.Robot, delay: int) -> tuple[np.ndarray, bool]:
+    """MSE (x, y, theta) over k = 1..N and lost, with ``delay`` samples of actuation delay the controller is not
+    told of: the loop written out (a rollout tells the controller its robot's delay), the protocol's lost-path
+    distance rule. With the delay told (checked against the core's rollout in ``main``) it is the core's loop."""
+    c = config["cases"][case]
+    ref = ex.path_reference(config, c["path"])
+    dist = fpid_core.paper_disturbance(ref.t) if ex.case_disturbance(c["disturbance"]) is not None else None
+    ctrl = build_controller(spec, gains)
+    ctrl.reset(robot if delay < 0 else dataclasses.replace(robot, delay_steps=0))
+    delay = abs(delay)
+    step_max, vmax = robot.wheel_accel_limit * robot.dt, robot.wheel_speed_limit
+    p = np.array(c["initial_pose"], dtype=float)
+    motor = np.zeros(2)
+    pending = [np.zeros(2)] * delay
+    errors = []
+    for k in range(len(ref.t)):
+        errors.append((ref.x[k] - p[0], ref.y[k] - p[1], math.remainder(ref.theta[k] - p[2], 2 * math.pi)))
+        cmd = np.array(ctrl.step(p, (ref.x[k], ref.y[k], ref.theta[k]), ref.v[k], ref.omega[k]))
+        if delay:
+            pending.append(cmd)
+            cmd = pending.pop(0)
+        # The core's motor model (fpid::motor_step): rate limit, then speed limit.
+        dv = cmd - motor
+        m = np.where(np.abs(dv) > step_max, motor + np.sign(dv) * step_max, cmd)
+        motor = np.where(np.abs(m) > vmax, np.sign(m) * vmax, m)
+        applied = motor + (dist[k] if dist is not None else 0.0)
+        p = robot.step(p, applied[0], applied[1])
+        if not np.all(np.isfinite(p)) or math.hypot(p[0] - ref.x[k], p[1] - ref.y[k]) > 1e3:
+            return np.full(3, np.inf), True
+    e = np.array(errors)[1:]
+    lost = bool(np.max(np.hypot(e[:, 0], e[:, 1])) > math.hypot(*errors[0][:2]) + 0.5)
+    return np.mean(e * e, axis=0), lost
+
+
+def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: MujocoRobot) -> dict:
+    proto = copy.deepcopy(proto0)
+    proto["robot"] = proto["robot"][:1]
+    name = _spec_name(label)
+    if label != "none":
+        ex.DEFAULT["controllers"][name] = {**ex.DEFAULT["controllers"]["fuzzy_pid_kanayama"],
+                                          "observer_gain": gain, "observer_lead": lead}
+    proto["controllers"] = {"infinity": name, "star": name, "baselines": ["kanayama"]}
+    proto["training"] = {**proto["training"], "primary": "randomised", "variants": list(TRAININGS)}
+    config = protocol.tuner_config(proto)
+    robot = protocol.robot_of(proto["robot"][0], config["dt"])
+    paper = config["paper_tables"]
+    lower = protocol.shipped_bounds(proto, "lower").get("limited", {})
+    t0 = time.perf_counter()
+    cache = CACHE / f"{name}.json" if CACHE else None
+    if cache is not None and cache.exists():  # the tunings of an interrupted run of this script
+        runs = json.loads(cache.read_text(encoding="utf-8"))
+    else:
+        runs = [protocol.run_seed(proto, s)["limited"] for s in SEEDS]
+        if cache is not None:
+            cache.parent.mkdir(parents=True, exist_ok=True)
+            cache.write_text(json.dumps(runs), encoding="utf-8")
+    tuned_s = time.perf_counter() - t0
+    out: dict = {"label": label, "observer_gain": gain, "observer_lead": lead, "trainings": {}}
+    for training in TRAININGS:
+        strict, within, worst, over, lost, kept, medians = 0, 0, 0.0, 0, 0, {}, {}
+        undeclared_lost, undeclared_law_lost = 0, 0
+        for path in ("infinity", "star"):
+            # Both trainings next to the protocol's baseline, Kanayama randomised-trained (as results.md shows them).
+            fuzzy, law = protocol.variant_key(name, training), protocol.variant_key("kanayama", "randomised")
+            kept[path] = sum(any(r[path][fuzzy]["gains"]) for r in runs)
+            for case in runs[0][path][fuzzy]["cases"]:
+                for i, cell in enumerate(CELLS):
+                    fz = [r[path][fuzzy]["cases"][case][WINDOW][cell] for r in runs]
+                    kn = [r[path][law]["cases"][case][WINDOW][cell] for r in runs]
+                    mf, mk = statistics.median(fz), statistics.median(kn)
+                    strict += mf <= mk
+                    within += mf <= mk * (1 + TOLERANCE)
+                    medians.setdefault(case, {})[cell] = [mf, mk]
+                    reach = max(paper[case][i], lower.get(case, {}).get(cell, 0.0))
+                    worst = max(worst, max(fz) / reach)
+                    over += sum(v / reach > 100 for v in fz)
+                lost += sum(r[path][fuzzy]["cases"][case]["lost"] for r in runs)
+                for r in runs:
+                    rec = r[path][fuzzy]
+                    _, f_lost = _undeclared(config, protocol.variant_spec(config, rec), rec["gains"], case, robot, 1)
+                    lrec = r[path][law]  # the same Kanayama run for both trainings: counted once below
+                    _, k_lost = _undeclared(config, protocol.variant_spec(config, lrec), lrec["gains"], case, robot, 1)
+                    undeclared_lost += f_lost and not k_lost
+                    undeclared_law_lost += k_lost
+        out["trainings"][training] = {
+            "not_worse_than_kanayama": strict, "within_tolerance_of_kanayama": within, "worst_ratio": worst,
+            "cell_seeds_above_100x": over, "lost": lost, "kept": kept, "medians": medians,
+            "undeclared_delay_lost_where_kanayama_holds": undeclared_lost,
+            "undeclared_delay_kanayama_lost": undeclared_law_lost}
+    # The MuJoCo robot: the randomised training's controllers of the first seeds, and Kanayama's.
+    dyn_lost, dyn_law_lost, dyn_ratio = 0, 0, []
+    for r in runs[:MUJOCO_SEEDS]:
+        for path in ("infinity", "star"):
+            rec = r[path][protocol.variant_key(name, "randomised")]
+            lrec = r[path][protocol.variant_key("kanayama", "randomised")]
+            for case in rec["cases"]:
+                a = ex.simulate_case(config, protocol.variant_spec(config, rec), rec["gains"], case, mujoco)
+                b = ex.simulate_case(config, protocol.variant_spec(config, lrec), lrec["gains"], case, mujoco)
+                dyn_lost += a.lost and not b.lost
+                dyn_law_lost += b.lost
+                if not (a.lost or b.lost):
+                    dyn_ratio.append(a.metrics[WINDOW]["mse_path"] / b.metrics[WINDOW]["mse_path"])
+    out["mujoco"] = {"seeds": MUJOCO_SEEDS, "lost_where_kanayama_holds": dyn_lost, "kanayama_lost": dyn_law_lost,
+                     "median_mse_path_ratio_to_kanayama": statistics.median(dyn_ratio) if dyn_ratio else None}
+    out["qualifies"] = bool(all(t["lost"] == 0 and t["undeclared_delay_lost_where_kanayama_holds"] == 0
+                                for t in out["trainings"].values()) and dyn_lost == 0)
+    out["seconds"] = {"tuning": tuned_s, "total": time.perf_counter() - t0}
+    return out
+
+
+def _check_loop(proto0: dict) -> None:
+    # The written-out loop with the delay told is the core's rollout (relative 1e-9), on an observed controller.
+    config = protocol.tuner_config(proto0)
+    robot = dataclasses.replace(protocol.robot_of(proto0["robot"][0], config["dt"]), delay_steps=1)
+    spec = {**ex.DEFAULT["controllers"]["fuzzy_pid_kanayama"], "kanayama_base": [2.0, 30.0, 6.0],
+            "observer_gain": 0.3}
+    gains = np.full(24, 0.05)
+    for case in ("infinity_robust", "star"):
+        mine, _ = _undeclared(config, spec, gains, case, robot, -1)
+        core = ex.simulate_case(config, spec, gains, case, robot).metrics[WINDOW]
+        assert np.allclose(mine, [core[c] for c in CELLS], rtol=1e-9, atol=0), (case, mine, core)
+
+
+def main() -> int:
+    machine = machine_info()  # before any work: the load it starts under
+    t0 = time.perf_counter()
+    proto0 = protocol.load_protocol()
+    _check_loop(proto0)
+    out = ROOT / "docs" / "observer_design.json"
+    old = {} if "--redo" in sys.argv or not out.exists() else json.loads(out.read_text(encoding="utf-8"))
+    done = {r["label"]: r for r in old.get("candidates", [])}
+    mujoco = MujocoRobot.matching(protocol.robot_of(proto0["robot"][0], 0.1))
+    rows = []
+    for label, gain, lead in CANDIDATES:
+        row = done.get(label) or {**_candidate(label, gain, lead, proto0, mujoco), "machine": machine}
+        rows.append(row)
+        t = row["trainings"]
+        print(f"{label}: randomised {t['randomised']['within_tolerance_of_kanayama']}/12 "
+              f"(strict {t['randomised']['not_worse_than_kanayama']}), worst {t['randomised']['worst_ratio']:.3g}x, "
+              f"lost {t['randomised']['lost']}; nominal {t['nominal']['within_tolerance_of_kanayama']}/12, worst "
+              f"{t['nominal']['worst_ratio']:.3g}x, lost {t['nominal']['lost']}; undeclared delay lost "
+              f"{t['randomised']['undeclared_delay_lost_where_kanayama_holds']}+"
+              f"{t['nominal']['undeclared_delay_lost_where_kanayama_holds']}; MuJoCo lost "
+              f"{row['mujoco']['lost_where_kanayama_holds']}; qualifies {row['qualifies']}", flush=True)
+        write_design_record(out, {"seeds": SEEDS, "mujoco_seeds": MUJOCO_SEEDS, "tolerance": TOLERANCE,
+                                  "candidates": rows}, machine, t0)
+    qualified = [r for r in rows if r["qualifies"]]
+    best = max(qualified, key=lambda r: (r["trainings"]["randomised"]["within_tolerance_of_kanayama"],
+                                         -r["trainings"]["randomised"]["worst_ratio"])) if qualified else None
+    print("chosen:", best["label"] if best else "none qualifies")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
