@@ -36,9 +36,7 @@ const std::pair<const char*, Connective> kConnective[] = {{"and", Connective::an
 
 MFType mf_type(const std::string& name) {
     if (auto t = mf_type_from_string(name)) return *t;
-    throw py::value_error("unknown membership function type '" + name +
-                          "'; expected gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, "
-                          "pimf, pwlmf, constant or linear");
+    throw py::value_error("unknown membership function type '" + name + "'; expected " + mf_type_names());
 }
 
 // Enum-valued fields appear in Python as strings.
@@ -237,7 +235,7 @@ void register_fuzzy(py::module_& m) {
     m.def(
         "membership",
         [](const MembershipFunction& mf, const py::handle& x) {
-            if (mf.type == MFType::constant || mf.type == MFType::linear)
+            if (is_output_term(mf.type))
                 throw py::value_error("membership: " + std::string(to_string(mf.type)) + " is a Sugeno output term");
             validate_mf(mf, "membership '" + mf.name + "' (" + to_string(mf.type) + ")", 1);
             Array a = fpid_py::finite_array(x, "x");

@@ -110,7 +110,7 @@ void register_type2(py::module_& m) {
             py::arg("x"));
 
     m.def("lower_membership", [](const MembershipFunction& mf, const LowerMF& lower, const py::handle& x) {
-        if (mf.type == MFType::constant || mf.type == MFType::linear)
+        if (is_output_term(mf.type))
             throw py::value_error("lower_membership: " + std::string(to_string(mf.type)) + " is a Sugeno output term");
         const std::string at = "membership '" + mf.name + "' (" + to_string(mf.type) + ")";
         validate_mf(mf, at, 1);

@@ -191,9 +191,9 @@ TEST_CASE("constant and linear have no membership") {
 }
 
 TEST_CASE("MF names and parameter counts") {
-    for (MFType t : {MFType::gaussmf, MFType::gauss2mf, MFType::trimf, MFType::trapmf, MFType::gbellmf, MFType::sigmf,
-                     MFType::dsigmf, MFType::psigmf, MFType::smf, MFType::zmf, MFType::pimf, MFType::pwlmf,
-                     MFType::constant, MFType::linear}) {
+    for (const MFTypeInfo& info : kMFTypes) {
+        const MFType t = info.type;
+        CHECK(&mf_info(t) == &info);  // the table is in the enum's order
         auto back = mf_type_from_string(to_string(t));
         REQUIRE(back);
         CHECK(*back == t);

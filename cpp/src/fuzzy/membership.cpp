@@ -1,27 +1,24 @@
-// Membership functions: names, parameter counts and the degree of membership (fpid/fuzzy/membership.hpp).
+// Membership functions: the degree of membership and the shape checks of each type in FPID_MF_TYPES
+// (fpid/fuzzy/membership.hpp), dispatched through one table generated from that list.
 #include "fpid/fuzzy/membership.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <stdexcept>
 
+#include "../util/errors.hpp"
 #include "simd.hpp"
+#include "validate.hpp"
 
 namespace fpid::fuzzy {
 
 namespace {
 
-struct MFName {
-    MFType type;
-    const char* name;
-};
-constexpr MFName kMFNames[] = {
-    {MFType::gaussmf, "gaussmf"}, {MFType::gauss2mf, "gauss2mf"}, {MFType::trimf, "trimf"},
-    {MFType::trapmf, "trapmf"},   {MFType::gbellmf, "gbellmf"},   {MFType::sigmf, "sigmf"},
-    {MFType::dsigmf, "dsigmf"},   {MFType::psigmf, "psigmf"},     {MFType::smf, "smf"},
-    {MFType::zmf, "zmf"},         {MFType::pimf, "pimf"},         {MFType::pwlmf, "pwlmf"},
-    {MFType::constant, "constant"}, {MFType::linear, "linear"},
-};
+using fpid::detail::fail;
+using fpid::detail::LazyText;
+using fpid::detail::num;
 
 // MATLAB's expression exp(-(x - c)^2 / (2 sigma^2)). The engine's vectorised fuzzification computes the same
 // argument and the same exp lane by lane, so both agree to the last bit.
@@ -62,8 +59,8 @@ double zmf(double x, double a, double b) {
 
 // Points are (p[2k], p[2k+1]), validated: x non-decreasing. The slope form is fuzzylite's Op::scale, so both
 // engines give the same bits between points.
-double pwl(const std::vector<double>& p, double x) {
-    const std::size_t n = p.size() / 2;
+double pwl(const double* p, std::size_t size, double x) {
+    const std::size_t n = size / 2;
     if (x <= p[0]) return p[1];
     if (x >= p[2 * (n - 1)]) return p[2 * n - 1];
     std::size_t k = 1;  // the first point with x_k >= x; exists, since x < x_{n-1}
@@ -73,93 +70,136 @@ double pwl(const std::vector<double>& p, double x) {
     return (y1 - y0) / (x1 - x0) * (x - x0) + y0;
 }
 
+// -- each type's degree and its checks (beyond count and finiteness), named after it ---------------------------
+// p holds n validated parameters.
+
+double eval_gaussmf(const double* p, std::size_t, double x) { return gauss(x, p[0], p[1]); }
+double eval_gauss2mf(const double* p, std::size_t, double x) {
+    const double left = x <= p[1] ? gauss(x, p[0], p[1]) : 1.0;
+    const double right = x >= p[3] ? gauss(x, p[2], p[3]) : 1.0;
+    return left * right;
+}
+double eval_trimf(const double* p, std::size_t, double x) {
+    const double a = p[0], b = p[1], c = p[2];
+    if (x == b) return 1.0;  // checked first: MATLAB's centre assignment wins over the shoulders
+    if (x <= a || x >= c) return 0.0;
+    if (x < b) return (x - a) / (b - a);
+    return (c - x) / (c - b);
+}
+double eval_trapmf(const double* p, std::size_t, double x) {
+    const double a = p[0], b = p[1], c = p[2], d = p[3];
+    double y1 = 1.0, y2 = 1.0;
+    if (x < a) y1 = 0.0;
+    else if (x < b) y1 = (x - a) / (b - a);
+    if (x > d) y2 = 0.0;
+    else if (x > c) y2 = (d - x) / (d - c);
+    return std::min(y1, y2);
+}
+double eval_gbellmf(const double* p, std::size_t, double x) {
+    return 1.0 / (1.0 + std::pow(std::fabs((x - p[2]) / p[0]), 2.0 * p[1]));
+}
+double eval_sigmf(const double* p, std::size_t, double x) { return sigmoid(x, p[0], p[1]); }
+double eval_dsigmf(const double* p, std::size_t, double x) {
+    return std::fabs(sigmoid(x, p[0], p[1]) - sigmoid(x, p[2], p[3]));
+}
+double eval_psigmf(const double* p, std::size_t, double x) { return sigmoid(x, p[0], p[1]) * sigmoid(x, p[2], p[3]); }
+double eval_smf(const double* p, std::size_t, double x) { return smf(x, p[0], p[1]); }
+double eval_zmf(const double* p, std::size_t, double x) { return zmf(x, p[0], p[1]); }
+double eval_pimf(const double* p, std::size_t, double x) { return smf(x, p[0], p[1]) * zmf(x, p[2], p[3]); }
+double eval_pwlmf(const double* p, std::size_t n, double x) { return pwl(p, n, x); }
+[[noreturn]] double output_term(const char* name) {
+    throw std::invalid_argument(std::string("membership: ") + name + " is a Sugeno output term");
+}
+double eval_constant(const double*, std::size_t, double) { output_term("constant"); }
+double eval_linear(const double*, std::size_t, double) { output_term("linear"); }
+
+std::string nums(const double* p, std::size_t n) {
+    std::string s = "[";
+    for (std::size_t k = 0; k < n; ++k) s += (k ? ", " : "") + num(p[k]);
+    return s + "]";
+}
+
+// gauss() divides by 2 sigma^2: if that underflows to 0 (sigma < ~1.05e-154) the centre is 0/0 = NaN, if it
+// overflows (sigma > ~9.48e153) far points are inf/inf = NaN. Both are refused, naming the parameter.
+void check_sigma(LazyText at, const char* name, double sigma) {
+    if (!(sigma > 0)) fail(at() + ": " + name + " must be > 0, got " + num(sigma));
+    const double den = 2.0 * sigma * sigma;
+    if (!(den >= std::numeric_limits<double>::min()) || !std::isfinite(den))
+        fail(at() + ": " + name + " = " + num(sigma) + " is out of range: 2 " + name +
+             "^2 must be a normal finite double (" + name + " in [1.06e-154, 9.48e153])");
+}
+void no_check(const double*, std::size_t, LazyText) {}
+void check_gaussmf(const double* p, std::size_t, LazyText at) { check_sigma(at, "sigma", p[0]); }
+void check_gauss2mf(const double* p, std::size_t n, LazyText at) {
+    if (!(p[0] > 0) || !(p[2] > 0)) fail(at() + ": sigma1 and sigma2 must be > 0, got " + nums(p, n));
+    check_sigma(at, "sigma1", p[0]);
+    check_sigma(at, "sigma2", p[2]);
+}
+void check_trimf(const double* p, std::size_t n, LazyText at) {
+    if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at() + ": parameters must satisfy a <= b <= c, got " + nums(p, n));
+}
+void check_trapmf(const double* p, std::size_t n, LazyText at) {
+    if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
+        fail(at() + ": parameters must satisfy a <= b <= c <= d, got " + nums(p, n));
+}
+void check_gbellmf(const double* p, std::size_t, LazyText at) {
+    if (p[0] == 0) fail(at() + ": width a must be non-zero");
+}
+constexpr auto check_sigmf = no_check, check_dsigmf = no_check, check_psigmf = no_check, check_smf = no_check,
+               check_zmf = no_check, check_pimf = check_trapmf, check_constant = no_check, check_linear = no_check;
+void check_pwlmf(const double* p, std::size_t n, LazyText at) {
+    for (std::size_t k = 0; k < n; k += 2) {
+        const std::string point = "point " + std::to_string(k / 2 + 1);
+        if (k > 0 && !(p[k - 2] <= p[k]))
+            fail(at() + ": " + point + ": x must not decrease, got " + num(p[k]) + " after " + num(p[k - 2]));
+        if (!(p[k + 1] >= 0 && p[k + 1] <= 1))
+            fail(at() + ": " + point + ": membership must be in [0, 1], got " + num(p[k + 1]));
+    }
+}
+
+struct Kernel {
+    double (*eval)(const double*, std::size_t, double);
+    void (*check)(const double*, std::size_t, LazyText);
+};
+constexpr Kernel kKernels[] = {
+#define FPID_MF_KERNEL(name, count, term) {eval_##name, check_##name},
+    FPID_MF_TYPES(FPID_MF_KERNEL)
+#undef FPID_MF_KERNEL
+};
+static_assert(std::size(kKernels) == std::size(kMFTypes), "one kernel per membership-function type");
+
 }  // namespace
 
 const char* to_string(MFType t) {
-    for (const auto& e : kMFNames)
-        if (e.type == t) return e.name;
-    return "?";
+    const auto k = static_cast<std::size_t>(t);
+    return k < std::size(kMFTypes) ? kMFTypes[k].name : "?";
 }
 
 std::optional<MFType> mf_type_from_string(const std::string& name) {
-    for (const auto& e : kMFNames)
+    for (const auto& e : kMFTypes)
         if (name == e.name) return e.type;
     return std::nullopt;
 }
 
+std::string mf_type_names() {
+    std::string s;
+    const std::size_t n = std::size(kMFTypes);
+    for (std::size_t k = 0; k < n; ++k) s += (k == 0 ? "" : k + 1 == n ? " or " : ", ") + std::string(kMFTypes[k].name);
+    return s;
+}
+
 std::size_t mf_param_count(MFType t, std::size_t n_inputs) {
-    switch (t) {
-        case MFType::gaussmf:
-        case MFType::sigmf:
-        case MFType::smf:
-        case MFType::zmf:
-            return 2;
-        case MFType::trimf:
-        case MFType::gbellmf:
-            return 3;
-        case MFType::gauss2mf:
-        case MFType::trapmf:
-        case MFType::dsigmf:
-        case MFType::psigmf:
-        case MFType::pimf:
-            return 4;
-        case MFType::pwlmf:
-            return 0;
-        case MFType::constant:
-            return 1;
-        case MFType::linear:
-            return n_inputs + 1;
-    }
-    return 0;
+    const int count = mf_info(t).params;
+    if (count == kPerInput) return n_inputs + 1;
+    return count == kAnyEven ? 0 : static_cast<std::size_t>(count);
+}
+
+void check_mf_shape(MFType t, const double* p, std::size_t n, LazyText at) {
+    kKernels[static_cast<std::size_t>(t)].check(p, n, at);
 }
 
 double membership(const MembershipFunction& mf, double x) {
-    const auto& p = mf.params;
-    switch (mf.type) {
-        case MFType::gaussmf:
-            return gauss(x, p[0], p[1]);
-        case MFType::gauss2mf: {
-            const double left = x <= p[1] ? gauss(x, p[0], p[1]) : 1.0;
-            const double right = x >= p[3] ? gauss(x, p[2], p[3]) : 1.0;
-            return left * right;
-        }
-        case MFType::trimf: {
-            const double a = p[0], b = p[1], c = p[2];
-            if (x == b) return 1.0;  // checked first: MATLAB's centre assignment wins over the shoulders
-            if (x <= a || x >= c) return 0.0;
-            if (x < b) return (x - a) / (b - a);
-            return (c - x) / (c - b);
-        }
-        case MFType::trapmf: {
-            const double a = p[0], b = p[1], c = p[2], d = p[3];
-            double y1 = 1.0, y2 = 1.0;
-            if (x < a) y1 = 0.0;
-            else if (x < b) y1 = (x - a) / (b - a);
-            if (x > d) y2 = 0.0;
-            else if (x > c) y2 = (d - x) / (d - c);
-            return std::min(y1, y2);
-        }
-        case MFType::gbellmf:
-            return 1.0 / (1.0 + std::pow(std::fabs((x - p[2]) / p[0]), 2.0 * p[1]));
-        case MFType::sigmf:
-            return sigmoid(x, p[0], p[1]);
-        case MFType::dsigmf:
-            return std::fabs(sigmoid(x, p[0], p[1]) - sigmoid(x, p[2], p[3]));
-        case MFType::psigmf:
-            return sigmoid(x, p[0], p[1]) * sigmoid(x, p[2], p[3]);
-        case MFType::smf:
-            return smf(x, p[0], p[1]);
-        case MFType::zmf:
-            return zmf(x, p[0], p[1]);
-        case MFType::pimf:
-            return smf(x, p[0], p[1]) * zmf(x, p[2], p[3]);
-        case MFType::pwlmf:
-            return pwl(p, x);
-        case MFType::constant:
-        case MFType::linear:
-            break;
-    }
-    throw std::invalid_argument(std::string("membership: ") + to_string(mf.type) + " is a Sugeno output term");
+    return kKernels[static_cast<std::size_t>(mf.type)].eval(mf.params.data(), mf.params.size(), x);
 }
 
 }  // namespace fpid::fuzzy

@@ -17,22 +17,6 @@ using fpid::detail::fail;
 using fpid::detail::LazyText;
 using fpid::detail::num;
 
-std::string nums(const double* p, std::size_t n) {
-    std::string s = "[";
-    for (std::size_t k = 0; k < n; ++k) s += (k ? ", " : "") + num(p[k]);
-    return s + "]";
-}
-
-// gauss() divides by 2 sigma^2: if that underflows to 0 (sigma < ~1.05e-154) the centre is 0/0 = NaN, if it
-// overflows (sigma > ~9.48e153) far points are inf/inf = NaN. Both are refused, naming the parameter.
-void check_sigma(LazyText at, const char* name, double sigma) {
-    if (!(sigma > 0)) fail(at() + ": " + name + " must be > 0, got " + num(sigma));
-    const double den = 2.0 * sigma * sigma;
-    if (!(den >= std::numeric_limits<double>::min()) || !std::isfinite(den))
-        fail(at() + ": " + name + " = " + num(sigma) + " is out of range: 2 " + name +
-             "^2 must be a normal finite double (" + name + " in [1.06e-154, 9.48e153])");
-}
-
 void validate_variable(const Variable& v, const char* kind, std::size_t i) {
     std::ostringstream os;
     os << kind << "[" << i << "] '" << v.name << "'";
@@ -78,7 +62,7 @@ void check_mf(MFType type, const double* p, std::size_t n, LazyText at, std::siz
         if (den >= std::numeric_limits<double>::min() && std::isfinite(den)) return;
     }
     const std::size_t want = mf_param_count(type, n_inputs);
-    if (type == MFType::pwlmf) {
+    if (mf_info(type).params == kAnyEven) {
         if (n < 4 || n % 2 != 0)
             fail(at() + ": expected points [x1 mu1 x2 mu2 ...]: an even number >= 4 of parameters, got " +
                  std::to_string(n));
@@ -89,38 +73,7 @@ void check_mf(MFType type, const double* p, std::size_t n, LazyText at, std::siz
     }
     for (std::size_t k = 0; k < n; ++k)
         if (!std::isfinite(p[k])) fail(at() + ": parameter " + std::to_string(k + 1) + " is not finite, got " + num(p[k]));
-    switch (type) {
-        case MFType::gaussmf:
-            check_sigma(at, "sigma", p[0]);
-            break;
-        case MFType::gauss2mf:
-            if (!(p[0] > 0) || !(p[2] > 0)) fail(at() + ": sigma1 and sigma2 must be > 0, got " + nums(p, n));
-            check_sigma(at, "sigma1", p[0]);
-            check_sigma(at, "sigma2", p[2]);
-            break;
-        case MFType::trimf:
-            if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at() + ": parameters must satisfy a <= b <= c, got " + nums(p, n));
-            break;
-        case MFType::trapmf:
-        case MFType::pimf:
-            if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
-                fail(at() + ": parameters must satisfy a <= b <= c <= d, got " + nums(p, n));
-            break;
-        case MFType::gbellmf:
-            if (p[0] == 0) fail(at() + ": width a must be non-zero");
-            break;
-        case MFType::pwlmf:
-            for (std::size_t k = 0; k < n; k += 2) {
-                const std::string point = "point " + std::to_string(k / 2 + 1);
-                if (k > 0 && !(p[k - 2] <= p[k]))
-                    fail(at() + ": " + point + ": x must not decrease, got " + num(p[k]) + " after " + num(p[k - 2]));
-                if (!(p[k + 1] >= 0 && p[k + 1] <= 1))
-                    fail(at() + ": " + point + ": membership must be in [0, 1], got " + num(p[k + 1]));
-            }
-            break;
-        default:
-            break;
-    }
+    check_mf_shape(type, p, n, at);
 }
 
 void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_t n_inputs) {
@@ -161,7 +114,7 @@ void validate(const FisSpec& spec) {
         validate_variable(v, "inputs", i);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
-            if (mf.type == MFType::constant || mf.type == MFType::linear)
+            if (is_output_term(mf.type))
                 fail(set_where("inputs", i, m, mf) + ": constant and linear are output terms of a Sugeno FIS");
             validate_mf(mf, set_where("inputs", i, m, mf), n_in);
         }
@@ -171,7 +124,7 @@ void validate(const FisSpec& spec) {
         validate_variable(v, "outputs", o);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
-            const bool term = mf.type == MFType::constant || mf.type == MFType::linear;
+            const bool term = is_output_term(mf.type);
             if (sugeno && !term) fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear");
             if (!sugeno && term) fail(set_where("outputs", o, m, mf) + ": constant and linear need a Sugeno FIS");
             validate_mf(mf, set_where("outputs", o, m, mf), n_in);

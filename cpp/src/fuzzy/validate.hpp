@@ -13,6 +13,8 @@ namespace fpid::fuzzy {
 std::string set_where(const char* kind, std::size_t i, std::size_t m, const MembershipFunction& mf);
 // validate_mf on n parameters p of a set of this type; `at` is built only on failure.
 void check_mf(MFType type, const double* p, std::size_t n, detail::LazyText at, std::size_t n_inputs);
+// The type's own shape constraints (membership.cpp's table), after check_mf has checked count and finiteness.
+void check_mf_shape(MFType type, const double* p, std::size_t n, detail::LazyText at);
 // A Sugeno linear term [p1 .. pm k] whose value over the input ranges, summed over every rule, overflows.
 void check_linear_bound(const FisSpec& spec, const double* p, detail::LazyText at);
 

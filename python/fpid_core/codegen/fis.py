@@ -18,15 +18,10 @@ import numpy as np
 from .. import _core
 from ..fuzzy import FIS
 from ..fuzzy.fis import FUZZYLITE_DEFUZZ, SAMPLINGS
+from ..fuzzy.membership import MF_KINDS
 from ..fuzzy.type2 import refuse_type2
 from .._checks import choice, integer
 from . import _c
-
-_MF_DEPENDS = {"gaussmf": ("gauss",), "gauss2mf": ("gauss",), "sigmf": ("sigmoid",), "dsigmf": ("sigmoid",),
-               "psigmf": ("sigmoid",), "pimf": ("smf", "zmf")}
-_MF_ORDER = ("gauss", "sigmoid", "smf", "zmf", "gaussmf", "gauss2mf", "trimf", "trapmf", "gbellmf", "sigmf",
-             "dsigmf", "psigmf", "pimf")
-
 
 @dataclass(frozen=True)
 class FisSettings:
@@ -213,9 +208,9 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
             body.append(f"x[{i}] = in[{i}];")
     for i, v in enumerate(fis.inputs):
         for j, mf in enumerate(v.mfs):
-            if mf.type == "pwlmf":
-                raise ValueError(f"input '{v.name}' set '{mf.name}': the exact C form has no pwlmf (fpid's "
-                                 "piecewise-linear set) yet; export it with form='table'")
+            if MF_KINDS[mf.type].c_helpers is None:
+                raise ValueError(f"input '{v.name}' set '{mf.name}': the exact C form has no {mf.type} yet; export "
+                                 "it with form='table'")
             used.add(mf.type)
             args = ", ".join(real.lit(p) for p in mf.params)  # MATLAB's order, as the helpers take them
             body.append(f"mu[{k.mf_offset[i] + j}] = fpid_{mf.type}(x[{i}], {args}); "
@@ -296,7 +291,7 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
     sig = f"{'' if public else 'static '}int {P}_eval(const {R} in[{k.n_in}], {R} out[{k.n_out}])"
     fn = sig + "\n{\n" + _indent("\n".join(decl + body)) + "\n}\n"
     for mf_type in list(used):
-        used.update(_MF_DEPENDS.get(mf_type, ()))
+        used.update(MF_KINDS[mf_type].c_helpers or ())
     return "\n".join(src) + "\n" + fn, used
 
 
@@ -439,7 +434,7 @@ def support(used: set[str], real: _c.Real) -> str:
     out = []
     if real.precision == "double" and "gauss" in used:
         out.append(_c.template("exp_double.c.in").template)
-    for key in _MF_ORDER:
+    for key in secs:  # the template's order: each helper before the sets that call it
         if key in used:
             out.append(string.Template(secs[key]).substitute(R=real.type, L=lit, F=real.fn, exp=real.exp))
     return "\n".join(out)

@@ -18,6 +18,7 @@ from .. import _limits
 from .._io import read_regular
 from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, MembershipFunction, Rule, Variable, encode, split_code
 from .fis_io import FisParseError, _lines, _parse_number
+from .membership import by_column
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*", re.ASCII)
 RULE_KEYWORDS = ("if", "then", "is", "and", "or", "with")
@@ -250,24 +251,11 @@ def rule_text(fis: FIS, rule: Rule) -> str:
 
 # -- terms: fuzzylite's classes (FLL, and FCL as fuzzylite writes it) --------------------------------------
 
-# fuzzylite class -> (fpid type, permutation: fpid parameter k is fuzzylite parameter perm[k]). Rectangle,
-# Ramp and Discrete are rebuilt in `term`; classes not here are refused by name.
-TERM_CLASSES = {
-    "Triangle": ("trimf", (0, 1, 2)),
-    "Trapezoid": ("trapmf", (0, 1, 2, 3)),
-    "Gaussian": ("gaussmf", (1, 0)),
-    "GaussianProduct": ("gauss2mf", (1, 0, 3, 2)),
-    "Bell": ("gbellmf", (1, 2, 0)),
-    "Sigmoid": ("sigmf", (1, 0)),
-    "SigmoidDifference": ("dsigmf", (1, 0, 2, 3)),
-    "SigmoidProduct": ("psigmf", (1, 0, 2, 3)),
-    "SShape": ("smf", (0, 1)),
-    "ZShape": ("zmf", (0, 1)),
-    "PiShape": ("pimf", (0, 1, 2, 3)),
-    "Constant": ("constant", (0,)),
-}
-_FPID_CLASSES = {t: (c, perm) for c, (t, perm) in TERM_CLASSES.items()}
-_FPID_CLASSES["pwlmf"] = ("Discrete", None)
+# fuzzylite class -> (fpid type, permutation: fpid parameter k is fuzzylite parameter perm[k]), from the
+# registry's fuzzylite column. Rectangle, Ramp, Discrete and Linear are rebuilt in `term`; classes not here are
+# refused by name.
+TERM_CLASSES = {c: kp for c, kp in by_column("fuzzylite").items() if kp[1] is not None}
+_FPID_CLASSES = {t: (c, perm) for c, (t, perm) in by_column("fuzzylite").items()}
 REFUSED = ("Activated", "Aggregated", "Binary", "Concave", "Cosine", "Function", "Spike")
 
 
@@ -332,7 +320,7 @@ def term(name: str, cls: str, params: Sequence[float], n_inputs: int, line: int,
 
 def term_text(mf: MembershipFunction) -> tuple[str, list[float]]:
     """(fuzzylite class, its parameters) for an fpid MF, or ValueError naming what fuzzylite lacks."""
-    cls, perm = _FPID_CLASSES[mf.type] if mf.type in _FPID_CLASSES else ("Linear", None)
+    cls, perm = _FPID_CLASSES[mf.type]
     p = mf.params
     if mf.type in ("smf", "zmf") and not p[0] < p[1] or mf.type == "pimf" and not (p[0] < p[1] and p[2] < p[3]):
         raise ValueError(f"set '{mf.name}': a {mf.type} with a zero-width edge differs from fuzzylite's {cls}; "

@@ -39,6 +39,7 @@ from .._io import atomic_write
 from . import _exchange as ex
 from .fis import FIS, MembershipFunction, Variable
 from .fis_io import FisParseError
+from .membership import by_column
 from .type2 import refuse_type2
 
 __all__ = ["FclParseError", "dumps_fcl", "loads_fcl", "read_fcl", "write_fcl"]
@@ -78,9 +79,8 @@ _TNORMS = ("MIN", "PROD", "BDIF", "DPROD", "EPROD", "HPROD", "NMIN")
 METHODS = {"COG": "centroid", "COA": "fl_bisector", "LM": "fl_som", "RM": "fl_lom", "MM": "fl_mom", "COGS": "wtaver",
            "COGSS": "wtsum"}
 _METHOD_KEYWORD = {v: k for k, v in METHODS.items()}
-# jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES).
-SHAPES = {"trian": ("trimf", (0, 1, 2)), "trape": ("trapmf", (0, 1, 2, 3)), "gauss": ("gaussmf", (1, 0)),
-          "gbell": ("gbellmf", (0, 1, 2)), "sigm": ("sigmf", (0, 1))}
+# jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES): the registry's column.
+SHAPES = by_column("jfuzzylogic")
 _FUZZYLITE_CLASSES = set(ex.TERM_CLASSES) | {"Rectangle", "Ramp", "Linear", "Discrete", "Activated", "Aggregated",
                                              "Binary", "Concave", "Cosine", "Function", "Spike"}
 _BLOCKS = {"VAR_INPUT": "END_VAR", "VAR_OUTPUT": "END_VAR", "FUZZIFY": "END_FUZZIFY",

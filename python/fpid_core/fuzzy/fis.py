@@ -17,23 +17,8 @@ from .._checks import closest as _closest
 from .._checks import float_array as _float_array
 from .._checks import number as _number
 from .._checks import threads as _threads
+from .membership import MF_TYPES, OUTPUT_TERMS
 
-MF_TYPES = (
-    "gaussmf",
-    "gauss2mf",
-    "trimf",
-    "trapmf",
-    "gbellmf",
-    "sigmf",
-    "dsigmf",
-    "psigmf",
-    "smf",
-    "zmf",
-    "pimf",
-    "pwlmf",
-    "constant",
-    "linear",
-)
 FIS_TYPES = ("mamdani", "sugeno")
 # The operator families (formulas in docs/fuzzy.md and cpp/include/fpid/fuzzy/spec.hpp): T-norms for AND and
 # implication, S-norms for OR and aggregation. 'sum' is MATLAB's aggregation sum, 'unbounded_sum' fuzzylite's
@@ -192,9 +177,10 @@ class MembershipFunction:
     name : str
         Linguistic label, e.g. ``"NB"``.
     type : str
-        MATLAB name: gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf,
-        or for Sugeno outputs constant and linear; or ``pwlmf``, fpid's piecewise-linear set (MATLAB has
-        none; FCL point lists and fuzzylite's Discrete read as it).
+        One of ``MF_TYPES`` (the registry: fpid_core/fuzzy/membership.py). MATLAB's name: gaussmf, gauss2mf,
+        trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf, or for Sugeno outputs constant and
+        linear; or ``pwlmf``, fpid's piecewise-linear set (MATLAB has none; FCL point lists and fuzzylite's
+        Discrete read as it).
     params : sequence of float
         Parameters in MATLAB's order, e.g. gaussmf ``[sigma, c]``, trimf ``[a, b, c]``; pwlmf takes points
         ``[x1, mu1, x2, mu2, ...]`` (two or more, x non-decreasing, mu in [0, 1]), holding mu1 left of x1 and
@@ -215,7 +201,7 @@ class MembershipFunction:
             raise TypeError(f"params of '{self.name}' must be a sequence of numbers, got {self.params!r}") from None
         params = tuple(_number(f"params[{k}]", p) for k, p in enumerate(raw))
         object.__setattr__(self, "params", params)
-        if self.type not in ("constant", "linear"):
+        if self.type not in OUTPUT_TERMS:
             _core.membership(self._to_core(), np.zeros(0))  # validates count and shape constraints
 
     def _to_core(self) -> _core.MembershipFunction:

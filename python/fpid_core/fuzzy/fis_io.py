@@ -59,7 +59,6 @@ from .fis import (
     FIS,
     FIS_TYPES,
     IMP_METHODS,
-    MF_TYPES,
     OR_METHODS,
     MembershipFunction,
     Rule,
@@ -68,27 +67,11 @@ from .fis import (
     norm_name,
     rule_code,
 )
+from .membership import MF_KINDS, MF_TYPES, OUTPUT_TERMS
 from .type2 import TYPE_REDUCTION_METHODS, LowerMF, Type2FIS
 
 __all__ = ["FisParseError", "dumps_fis", "loads_fis", "read_fis", "write_fis"]
 
-# MATLAB's parameter order, shown in error messages so a user can fix a file by hand.
-_MF_PARAMS = {
-    "gaussmf": "[sigma c]",
-    "gauss2mf": "[sigma1 c1 sigma2 c2]",
-    "trimf": "[a b c]",
-    "trapmf": "[a b c d]",
-    "gbellmf": "[a b c]",
-    "sigmf": "[a c]",
-    "dsigmf": "[a1 c1 a2 c2]",
-    "psigmf": "[a1 c1 a2 c2]",
-    "smf": "[a b]",
-    "zmf": "[a b]",
-    "pimf": "[a b c d]",
-    "pwlmf": "[x1 mu1 x2 mu2 ...]",
-    "constant": "[k]",
-}
-_SUGENO_TERMS = ("constant", "linear")
 # re.ASCII: Python's \d also matches other scripts' digits ("١"), which float() and int() would accept.
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _NONFINITE = re.compile(r"[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
@@ -303,12 +286,12 @@ def _mf(entry: _Entry, kind: str, n_inputs: int, type2: bool = False) -> tuple[M
         raise FisParseError(
             f"{at} '{name}': unknown membership function type {mf_type!r}; supported: {', '.join(MF_TYPES)}", n
         )
-    if kind == "input" and mf_type in _SUGENO_TERMS:
+    if kind == "input" and mf_type in OUTPUT_TERMS:
         raise FisParseError(f"{at} '{name}': {mf_type} is a Sugeno output term, not an input set", n)
     params, rest = _bracket(rest[1:], n, f"{at} parameter")
     lower = None
     rest = rest.strip()
-    if type2 and mf_type not in _SUGENO_TERMS:
+    if type2 and mf_type not in OUTPUT_TERMS:
         if not rest.startswith(","):
             raise FisParseError(
                 f"{at} '{name}': a set of a type-2 system needs its lower MF [LowerScale LowerLag] after the "
@@ -329,14 +312,15 @@ def _mf(entry: _Entry, kind: str, n_inputs: int, type2: bool = False) -> tuple[M
             "'sugenotype2'; a Sugeno system's outputs stay type-1)", n)
     if rest:
         raise FisParseError(f"{at}: unexpected text after the parameter list: {rest!r}", n)
-    want = n_inputs + 1 if mf_type == "linear" else len(_MF_PARAMS[mf_type].split())
-    if mf_type == "pwlmf":
+    kind = MF_KINDS[mf_type]
+    want = n_inputs + 1 if mf_type == "linear" else kind.count
+    if want is None:
         if len(params) < 4 or len(params) % 2:
             raise FisParseError(
-                f"{at} '{name}': pwlmf takes points {_MF_PARAMS[mf_type]}, an even number >= 4, got {len(params)}", n
+                f"{at} '{name}': {mf_type} takes points {kind.signature}, an even number >= 4, got {len(params)}", n
             )
     elif len(params) != want:
-        order = f"[p1 .. p{n_inputs} k]" if mf_type == "linear" else _MF_PARAMS[mf_type]
+        order = f"[p1 .. p{n_inputs} k]" if mf_type == "linear" else kind.signature
         raise FisParseError(f"{at} '{name}': {mf_type} takes {want} parameters {order}, got {len(params)}", n)
     try:
         return MembershipFunction(name, mf_type, tuple(params)), lower

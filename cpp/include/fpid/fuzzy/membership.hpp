@@ -10,18 +10,51 @@
 
 namespace fpid::fuzzy {
 
+// Every membership-function type, once: X(name, parameter count, Sugeno output term). The enum, the names,
+// the counts and (membership.cpp) the evaluation and validation tables are generated from this list, so a new
+// type is one line here and its two functions there (docs/architecture.md). Counts: kAnyEven for any even
+// number >= 4, kPerInput for one per input plus one.
+//
 // Parameter order is MATLAB's (gaussmf [sigma c], trimf [a b c], ...). constant and linear are Sugeno
 // output terms: constant [k], linear [p1 .. pm k] for m inputs.
 // pwlmf is fpid's own (MATLAB has no such type): a piecewise-linear set through points
 // [x1 mu1 x2 mu2 .. xn mun], n >= 2, x non-decreasing, constant mu1 left of x1 and mun right of xn; IEC 61131-7
 // FCL point lists and fuzzylite's Discrete term. Where points share an x (a step), the first point's mu holds
 // at that x, as fuzzylite evaluates it.
+#define FPID_MF_TYPES(X)                                                                                        \
+    X(gaussmf, 2, false) X(gauss2mf, 4, false) X(trimf, 3, false) X(trapmf, 4, false) X(gbellmf, 3, false)     \
+    X(sigmf, 2, false) X(dsigmf, 4, false) X(psigmf, 4, false) X(smf, 2, false) X(zmf, 2, false)               \
+    X(pimf, 4, false) X(pwlmf, kAnyEven, false) X(constant, 1, true) X(linear, kPerInput, true)
+
+inline constexpr int kAnyEven = -1;
+inline constexpr int kPerInput = -2;
+
 enum class MFType {
-    gaussmf, gauss2mf, trimf, trapmf, gbellmf, sigmf, dsigmf, psigmf, smf, zmf, pimf, pwlmf, constant, linear
+#define FPID_MF_ENUM(name, count, term) name,
+    FPID_MF_TYPES(FPID_MF_ENUM)
+#undef FPID_MF_ENUM
 };
+
+// One row of the list: the type's name (as files and Python spell it), its parameter count (or kAnyEven,
+// kPerInput) and whether it is a Sugeno output term rather than a fuzzy set.
+struct MFTypeInfo {
+    MFType type;
+    const char* name;
+    int params;
+    bool output_term;
+};
+inline constexpr MFTypeInfo kMFTypes[] = {
+#define FPID_MF_INFO(name, count, term) {MFType::name, #name, count, term},
+    FPID_MF_TYPES(FPID_MF_INFO)
+#undef FPID_MF_INFO
+};
+inline constexpr const MFTypeInfo& mf_info(MFType t) { return kMFTypes[static_cast<std::size_t>(t)]; }
+inline constexpr bool is_output_term(MFType t) { return mf_info(t).output_term; }
 
 const char* to_string(MFType t);
 std::optional<MFType> mf_type_from_string(const std::string& name);
+// "gaussmf, gauss2mf, ..., constant or linear": every name, for messages.
+std::string mf_type_names();
 // Number of parameters an MF of this type takes; n_inputs matters only for linear; 0 for pwlmf, whose count
 // is any even number >= 4.
 std::size_t mf_param_count(MFType t, std::size_t n_inputs);
