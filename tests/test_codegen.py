@@ -152,8 +152,10 @@ SYSTEMS = [
 def test_the_systems_cover_every_feature():
     systems = [_system(s, *m) for s, m in enumerate(SYSTEMS)]
     mfs = {mf.type for f in systems for v in f.inputs + f.outputs for mf in v.mfs}
-    # pwlmf (fpid's point lists, read from FCL and FLL) the exact C form refuses: tests/test_formats.py
-    assert mfs == set(fpid_core.fuzzy.fis.MF_TYPES) - {"pwlmf"}
+    # the types the exact C form has (pwlmf and fuzzylite's shapes it refuses: tests/test_formats.py)
+    from fpid_core.fuzzy.membership import MF_KINDS
+
+    assert mfs == {t for t, k in MF_KINDS.items() if k.c_helpers is not None}
     assert {f.defuzz for f in systems} == set(fpid_core.fuzzy.fis.DEFUZZ_METHODS)
     assert {f.agg_method for f in systems if f.type == "mamdani"} == {"max", "sum", "probor"}
     for attr in ("and_method", "or_method", "imp_method", "clamp_inputs"):

@@ -462,16 +462,7 @@ ERRORS = {
         34,
         "[Output1] MF2 'average': constant and linear need a Sugeno FIS",
     ),
-    "core_variable_without_mfs": (
-        lambda t: re.sub(
-            r"^(\d) [-\d]+,",
-            r"\1 0,",
-            replace(t, t[t.index("NumMFs=2") : t.index("\n\n[Output1]")], "NumMFs=0"),
-            flags=re.M,
-        ),
-        22,
-        "[Input2]: needs at least one membership function",
-    ),
+    # An input without sets (NumMFs=0) is valid, as in MATLAB and fuzzylite: a Sugeno linear term may read it.
 }
 
 SUGENO_ERRORS = {

@@ -418,13 +418,162 @@ def test_power_hedges_read_as_rule_codes_and_evaluate_as_fuzzylite(words, code, 
     assert loads_fcl(dumps_fcl(g)) == g
 
 
-@pytest.mark.parametrize("hedge", ["extremely", "seldom", "any"])
-def test_hedges_that_are_not_powers_are_refused_by_name(hedge):
-    text = POINTS_FLL.replace("if x is high then", f"if x is {hedge} high then")
-    with pytest.raises(FllParseError, match=rf"line 38: hedge '{hedge}' is not supported"):
-        loads_fll(text)
-    with pytest.raises(FclParseError, match=rf"hedge '{hedge}'"):
-        loads_fcl(HAND_FCL.replace("THEN tip IS average", f"THEN tip IS {hedge} average"))
+# fuzzylite's own shapes and hedges (issue 27): Concave, Cosine, Spike, Binary; extremely, seldom, any (after
+# not too); in the Sugeno system an input without terms read by a linear term, and an output range 0 .. 0.
+SHAPES_FLL = """\
+Engine: shapes
+InputVariable: x
+  enabled: true
+  range: 0.000 10.000
+  lock-range: false
+  term: rising Concave 2.000 6.000
+  term: falling Concave 8.000 4.000
+  term: bump Cosine 5.000 4.000
+  term: spike Spike 3.000 2.000
+  term: above Binary 7.000 10.000
+InputVariable: y
+  enabled: true
+  range: -1.000 1.000
+  lock-range: false
+  term: neg Triangle -1.000 -1.000 0.500
+  term: pos Cosine 0.500 1.500
+OutputVariable: z
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 300
+  default: nan
+  lock-previous: false
+  term: small Triangle 0.000 0.200 0.500
+  term: medium Cosine 0.500 0.600
+  term: large Concave 0.700 0.950
+RuleBlock: rules
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if x is extremely rising and y is neg then z is small
+  rule: if x is not extremely falling or y is seldom pos then z is medium with 0.75
+  rule: if x is seldom bump then z is large
+  rule: if x is spike and y is any then z is medium
+  rule: if x is above then z is large with 0.5
+  rule: if x is not seldom spike and y is not any then z is small
+"""
+SUGENO_SHAPES_FLL = """\
+Engine: sugeno_shapes
+InputVariable: a
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  term: lo Concave 0.600 0.200
+  term: hi Cosine 0.700 0.800
+InputVariable: b
+  enabled: true
+  range: -2.000 2.000
+  lock-range: false
+OutputVariable: out
+  enabled: true
+  range: 0.000 0.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: nan
+  lock-previous: false
+  term: line Linear 1.500 -0.500 0.250
+  term: k Constant 2.000
+RuleBlock: rules
+  enabled: true
+  conjunction: none
+  disjunction: none
+  implication: none
+  activation: General
+  rule: if a is extremely lo then out is line
+  rule: if a is seldom hi then out is k
+"""
+
+
+@pytest.mark.parametrize("text", [SHAPES_FLL, SUGENO_SHAPES_FLL], ids=["mamdani", "sugeno"])
+def test_fuzzylite_shapes_and_hedges_evaluate_as_fuzzylite(text, fuzzylite):
+    fis = loads_fll(text)
+    assert loads_fll(dumps_fll(fis)) == fis and loads_fcl(dumps_fcl(fis)) == fis
+    X = grid(fis, 41)
+    ours = as_fuzzylite(fis, X, samples=300)
+    for frm, written in (("fll", text), ("fll", dumps_fll(fis, samples=300)), ("fcl", dumps_fcl(fis))):
+        theirs = fuzzylite(frm, "eval", written, X)
+        fired = ~np.isnan(theirs)  # the hand-written file's default is NaN where no rule fires
+        assert fired.mean() > 0.8 if written is text else fired.all()
+        if frm == "fcl" and fis.type == "mamdani":  # fuzzylite reads no resolution from FCL: its 100
+            theirs, ours_here = theirs, as_fuzzylite(fis, X, samples=100)
+        else:
+            ours_here = ours
+        np.testing.assert_allclose(ours_here[fired], theirs[fired], rtol=0, atol=1e-12)
+
+
+def test_fuzzylite_shapes_and_hedges_in_fpid_terms():
+    fis = loads_fll(SHAPES_FLL)
+    assert [mf.type for mf in fis.inputs[0].mfs] == ["concavemf", "concavemf", "cosinemf", "spikemf", "binarymf"]
+    assert fis.rules[0].hedges == ("fl_extremely", "") and fis.rules[1].antecedent == (-2, 2)
+    assert fis.rules[3].hedges == ("", "fl_any") and fis.rules[3].antecedent == (4, 1)  # 'y is any': the first
+    e = Rule((1,), (1,), hedges=("fl_extremely",))
+    assert e.hedged and Rule._from_core(e._to_core()) == e
+    cos = MembershipFunction("c", "cosinemf", (5.0, 4.0))
+    np.testing.assert_allclose(cos([2.9, 3.0, 5.0, 6.0]), [0.0, 0.0, 1.0, 0.5], atol=1e-15)
+    cav = MembershipFunction("c", "concavemf", (2.0, 6.0))
+    assert list(cav([6.0, 9.0, 2.0])) == [1.0, 1.0, 0.5]  # (e - i) / (2e - i - x) below the end
+    for kind, params, message in [("cosinemf", (0.0, 0.0), "width w must be > 0"),
+                                  ("spikemf", (0.0, 0.0), "width w must be non-zero"),
+                                  ("concavemf", (0.0,), "expected 2 parameters, got 1")]:
+        with pytest.raises(ValueError, match=message):
+            MembershipFunction("c", kind, params)
+    for bad, message in [(("fl_extremely",), "one per input"), (("very", ""), "hedges\\[0\\] must be one of"),
+                         (("", "fl_seldom"), "needs a plain membership-function index at antecedent\\[1\\]")]:
+        with pytest.raises(ValueError, match=message):
+            Rule((1, 0), (1,), hedges=bad)
+    with pytest.raises(ValueError, match="plain membership-function index"):
+        Rule((1.2,), (1,), hedges=("fl_seldom",))
+
+
+def test_fuzzylite_shapes_and_hedges_that_other_targets_cannot_hold(tmp_path, capsys):
+    from fpid_core import codegen
+    from fpid_core.cli.main import main
+    from fpid_core.fuzzy import Type2FIS
+
+    fis = loads_fll(SHAPES_FLL)
+    with pytest.raises(ValueError, match="set 'rising' of 'x' \\(concavemf, fuzzylite's shape\\) cannot be written to a .fis"):
+        dumps_fis(fis)
+    no_shapes = loads_fll(SHAPES_FLL.replace("Concave 2.000 6.000", "Triangle 2 6 8").replace(
+        "Concave 8.000 4.000", "Triangle 2 6 8").replace("Cosine 5.000 4.000", "Triangle 2 6 8").replace(
+        "Spike 3.000 2.000", "Triangle 2 6 8").replace("Binary 7.000 10.000", "Triangle 2 6 8").replace(
+        "Cosine 0.500 1.500", "Triangle 2 6 8").replace("Cosine 0.500 0.600", "Triangle 0 1 1").replace(
+        "Concave 0.700 0.950", "Triangle 0 1 1"))
+    with pytest.raises(ValueError, match="rule 1: fuzzylite's hedge 'fl_extremely' cannot be written to a .fis"):
+        dumps_fis(no_shapes)
+    plain = FIS("c", inputs=fis.inputs, outputs=fis.outputs, rules=[Rule((1, 2), (1,))])
+    with pytest.raises(ValueError, match="set 'rising': the exact C form has no concavemf"):
+        codegen.export_fis(plain, "shapes")
+    assert codegen.export_fis(plain, "shapes", form="table").deviation is not None
+    with pytest.raises(ValueError, match="the hedge in rule 1"):
+        codegen.export_fis(no_shapes, "shapes")
+    with pytest.raises(ValueError, match="fuzzylite's hedges .* not supported in a type-2 system"):
+        Type2FIS(no_shapes).validate()
+    (tmp_path / "s.fll").write_text(SHAPES_FLL)
+    assert main(["convert", str(tmp_path / "s.fll"), str(tmp_path / "s.fis")]) == 1
+    assert "set 'rising' of 'x' (concavemf, fuzzylite's shape) cannot be written" in capsys.readouterr().err
+    assert not (tmp_path / "s.fis").exists()
+    assert main(["convert", str(tmp_path / "s.fll"), str(tmp_path / "s.fcl")]) == 0
+    assert loads_fcl((tmp_path / "s.fcl").read_text()) == fis
+
+
+@pytest.mark.parametrize("new, message", [
+    ("x is seldom bump then z is extremely large", "'extremely' on output 'z': fuzzylite applies a consequent's hedge"),
+    ("x is extremely seldom bump then z is large", "'seldom' after 'extremely'"),
+    ("x is very seldom bump then z is large", "'seldom' after 'very' or 'somewhat'"),
+])
+def test_fuzzylite_hedges_fpid_cannot_evaluate_are_refused_at_their_line(new, message):
+    with pytest.raises(FllParseError, match=f"line 36: .*{message}"):
+        loads_fll(SHAPES_FLL.replace("x is seldom bump then z is large", new))
 
 
 def test_hedges_fpid_cannot_say_in_text_are_refused():
@@ -456,7 +605,6 @@ FLL_BROKEN = [
     ("InputVariable: x\n  range: 0\n", 2, "range must be two numbers"),
     ("InputVariable: x\n  range: 1 0\n", 2, "range must be increasing"),
     ("InputVariable: x\n  range: 0 1\n  range: 0 2\n", 3, "duplicate key 'range'"),
-    ("InputVariable: x\n  range: 0 1\n  term: a Spike 0 1\n", 3, "Spike has no fpid membership"),
     ("InputVariable: x\n  range: 0 1\n  term: f Function sin(x)/x\n", 3, "Function has no fpid membership"),
     ("InputVariable: x\n  range: 0 1\n  term: a Wobble 0 1\n", 3, "unknown term type 'Wobble'"),
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 1\n", 3, "Triangle takes 3 parameters, got 2"),

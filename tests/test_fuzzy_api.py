@@ -304,8 +304,9 @@ def test_bad_membership_functions(kind, params, error, message):
 
 
 def test_bad_variables_and_rules():
-    with pytest.raises(ValueError, match=r"range of 'v' must be increasing, got \[1.0, 1.0\]"):
-        Variable("v", (1, 1))
+    point = Variable("v", (1, 1), (MF("a", "trimf", (0, 1, 2)),))  # a Sugeno output may have it, nothing else
+    with pytest.raises(ValueError, match=r"inputs\[0\] 'v': range must be finite and increasing, got \[1, 1\]"):
+        FIS(inputs=[point], outputs=[Variable("o", (0, 1), (MF("a", "trimf", (0, 1, 2)),))]).validate()
     with pytest.raises(ValueError, match=r"range of 'v' must be increasing, got \[2.0, 1.0\]"):
         Variable("v", (2.0, 1.0))
     with pytest.raises(ValueError, match=r"range\[1\] of 'v' must be finite"):
@@ -383,8 +384,9 @@ def test_bad_systems_named():
         FIS().evaluate([0.0])
     with pytest.raises(ValueError, match=r"outputs: a FIS needs at least one output"):
         FIS(inputs=inputs).validate()
-    with pytest.raises(ValueError, match=r"inputs\[0\] 'e': needs at least one membership function"):
-        FIS(inputs=[Variable("e", (0.0, 1.0))], outputs=outputs).validate()
+    with pytest.raises(ValueError, match=r"outputs\[0\] 'u': needs at least one membership function"):
+        FIS(inputs=inputs, outputs=[Variable("u", (0.0, 1.0))]).validate()
+    FIS(inputs=[Variable("e", (0.0, 1.0))], outputs=outputs).validate()  # an input without sets (a linear term's)
     with pytest.raises(
         ValueError, match=r"outputs\[0\].mfs\[0\] 'NB' \(gaussmf\): a Sugeno output takes constant or linear"
     ):

@@ -5,8 +5,9 @@ Usage: ``python tools/fuzzylite_examples.py FOLDER`` with FOLDER holding fuzzyli
 examples, e.g. ``fuzzylite/examples`` of a checkout of fuzzylite 6.0 (they are not part of fpid). Needs a C++
 compiler and fuzzylite 6 C++ (Debian ``libfuzzylite-dev``). Each file fpid reads is evaluated on a grid of 7
 points per input (at most 3000 points) by fpid (integral defuzzifiers on the file's resolution, midpoint
-sampling) and by fuzzylite (its importer, macheps 0); prints the files read, the reasons of the refusals and
-the largest difference where fuzzylite's output is a number (it is NaN where no rule fires: docs/formats.md).
+sampling) and by fuzzylite (its importer, macheps 0); prints the files read, the reasons of the refusals with
+the files refused for each, and the largest difference where fuzzylite's output is a number (it is NaN where
+no rule fires: docs/formats.md quotes the result).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ def main(folder: Path) -> None:
         exe = Path(tmp) / "fl"
         subprocess.run(["c++", "-std=c++11", "-O1", str(HARNESS), "-lfuzzylite", "-o", str(exe)], check=True)
         refused: Counter[str] = Counter()
+        refused_files: dict[str, list[str]] = {}
         rows, worst, nan_points = 0, 0.0, 0
         for path in files:
             try:
@@ -41,6 +43,7 @@ def main(folder: Path) -> None:
             except ValueError as e:
                 reason = re.sub(r"'[^' ]*'|\(line \d+\)|\(the inputs are .*\)", "...", str(e).split(": ", 2)[-1])
                 refused[reason[:100]] += 1
+                refused_files.setdefault(reason[:100], []).append(str(path.relative_to(folder)))
                 continue
             m = _RESOLUTION.findall(path.read_text())
             samples = int(m[0]) if m else 100
@@ -60,7 +63,8 @@ def main(folder: Path) -> None:
             rows += 1
     print(f"{len(files)} files, {rows} read; largest |fpid - fuzzylite| {worst:.2g}; {nan_points} grid points "
           "where fuzzylite gives NaN (no rule fires)\n")
-    print("\n".join(md_table(["refused because", "files"], [[k, str(v)] for k, v in refused.most_common()])))
+    print("\n".join(md_table(["refused because", "files", "which"],
+                             [[k, str(v), ", ".join(refused_files[k])] for k, v in refused.most_common()])))
 
 
 if __name__ == "__main__":

@@ -185,6 +185,21 @@ TEST_CASE("pwlmf interpolates its points and holds the end values") {
     CHECK(mf_param_count(MFType::pwlmf, 3) == 0);
 }
 
+TEST_CASE("fuzzylite's shapes and hedges") {
+    CHECK(mu(MFType::concavemf, {2.0, 6.0}, 2.0) == 0.5);
+    CHECK(mu(MFType::concavemf, {8.0, 4.0}, 8.0) == 0.5);  // (i - e) / (i - 2e + x), mirrored
+    CHECK(mu(MFType::cosinemf, {5.0, 4.0}, 5.0) == 1.0);
+    CHECK(mu(MFType::cosinemf, {5.0, 4.0}, 7.5) == 0.0);
+    CHECK(mu(MFType::spikemf, {3.0, 2.0}, 3.0) == 1.0);
+    CHECK(mu(MFType::binarymf, {7.0, 10.0}, 7.0) == 1.0);
+    CHECK(mu(MFType::binarymf, {7.0, 10.0}, 6.0) == 0.0);
+    CHECK(hedge(0.25, kHedgeExtremely) == 0.125);
+    CHECK(hedge(0.75, kHedgeExtremely) == 0.875);
+    CHECK(hedge(0.5, kHedgeSeldom) == 0.5);
+    CHECK(hedge(0.3, kHedgeAny) == 1.0);
+    CHECK(hedge(0.25, 2.0) == 0.0625);
+}
+
 TEST_CASE("constant and linear have no membership") {
     CHECK(throws_with([] { mu(MFType::constant, {1.0}, 0.0); }, "Sugeno output term"));
     CHECK(throws_with([] { mu(MFType::linear, {1.0, 2.0}, 0.0); }, "Sugeno output term"));
@@ -294,8 +309,8 @@ TEST_CASE("validate names the part of the FIS at fault") {
                       "outputs[0] 'u': range must be finite"));
     CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].hi = std::numeric_limits<double>::infinity(); }),
                       "range must be finite"));
-    CHECK(throws_with(broken([](FisSpec& s) { s.inputs[0].mfs.clear(); }),
-                      "inputs[0] 'E': needs at least one membership function"));
+    CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs.clear(); }),
+                      "needs at least one membership function"));  // an input may have none (a linear term's)
     CHECK(throws_with(broken([](FisSpec& s) { s.inputs[1].mfs[4].params[0] = 0.0; }),
                       "inputs[1].mfs[4] 'PS' (gaussmf): sigma must be > 0"));
     CHECK(throws_with(broken([](FisSpec& s) { s.outputs[0].mfs[2].params.pop_back(); }),

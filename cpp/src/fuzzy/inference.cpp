@@ -193,7 +193,7 @@ void Engine::fuzzify_finish(double* mu) const {
     if (any_not_)
         for (std::size_t j = 0; j < n_memberships_; ++j) mu[n_memberships_ + j] = 1.0 - mu[j];
     for (std::size_t h = 0; h < hedged_.size(); ++h) {
-        const double v = std::pow(mu[hedged_[h].source], hedged_[h].power);
+        const double v = hedge(mu[hedged_[h].source], hedged_[h].power);
         mu[hedged_begin_ + h] = hedged_[h].negate ? 1.0 - v : v;
     }
     mu[n_mu_ - 2] = 1.0;
@@ -394,7 +394,7 @@ void Engine::grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws
         const double* src = mu + static_cast<std::size_t>(hedged_[h].source) * np;
         double* row = mu + (hedged_begin_ + h) * np;
         for (std::size_t p = 0; p < np; ++p) {
-            const double v = std::pow(src[p], hedged_[h].power);
+            const double v = hedge(src[p], hedged_[h].power);
             row[p] = hedged_[h].negate ? 1.0 - v : v;
         }
     }

@@ -107,6 +107,23 @@ double eval_smf(const double* p, std::size_t, double x) { return smf(x, p[0], p[
 double eval_zmf(const double* p, std::size_t, double x) { return zmf(x, p[0], p[1]); }
 double eval_pimf(const double* p, std::size_t, double x) { return smf(x, p[0], p[1]) * zmf(x, p[2], p[3]); }
 double eval_pwlmf(const double* p, std::size_t n, double x) { return pwl(p, n, x); }
+// fuzzylite 6's Concave and Cosine, term for term (its comparisons with macheps 0), so both give the same bits.
+double eval_concavemf(const double* p, std::size_t, double x) {
+    const double i = p[0], e = p[1];
+    if (i <= e) return x < e ? (e - i) / (2.0 * e - i - x) : 1.0;
+    return x > e ? (i - e) / (i - 2.0 * e + x) : 1.0;
+}
+double eval_cosinemf(const double* p, std::size_t, double x) {
+    const double c = p[0], w = p[1];
+    if (x < c - 0.5 * w || x > c + 0.5 * w) return 0.0;
+    const double pi = 4.0 * std::atan(1.0);
+    return 0.5 * (1.0 + std::cos(2.0 / w * pi * (x - c)));
+}
+double eval_spikemf(const double* p, std::size_t, double x) { return std::exp(-std::fabs(10.0 / p[1] * (x - p[0]))); }
+double eval_binarymf(const double* p, std::size_t, double x) {
+    const double s = p[0], d = p[1];
+    return (d > s && x >= s) || (d < s && x <= s) ? 1.0 : 0.0;
+}
 [[noreturn]] double output_term(const char* name) {
     throw std::invalid_argument(std::string("membership: ") + name + " is a Sugeno output term");
 }
@@ -147,6 +164,14 @@ void check_gbellmf(const double* p, std::size_t, LazyText at) {
 }
 constexpr auto check_sigmf = no_check, check_dsigmf = no_check, check_psigmf = no_check, check_smf = no_check,
                check_zmf = no_check, check_pimf = check_trapmf, check_constant = no_check, check_linear = no_check;
+constexpr auto check_concavemf = no_check;
+void check_cosinemf(const double* p, std::size_t, LazyText at) {
+    if (!(p[1] > 0)) fail(at() + ": width w must be > 0, got " + num(p[1]));
+}
+constexpr auto check_binarymf = no_check;
+void check_spikemf(const double* p, std::size_t, LazyText at) {
+    if (p[1] == 0) fail(at() + ": width w must be non-zero");
+}
 void check_pwlmf(const double* p, std::size_t n, LazyText at) {
     for (std::size_t k = 0; k < n; k += 2) {
         const std::string point = "point " + std::to_string(k / 2 + 1);

@@ -17,27 +17,30 @@ using fpid::detail::fail;
 using fpid::detail::LazyText;
 using fpid::detail::num;
 
-void validate_variable(const Variable& v, const char* kind, std::size_t i) {
+// An input may have no sets (a Sugeno linear term still reads it, as in MATLAB and fuzzylite), and a Sugeno
+// output a single-point range lo = hi (its value is the rules' average; the range gives only the no-fire value).
+void validate_variable(const Variable& v, const char* kind, std::size_t i, bool point_range) {
     std::ostringstream os;
     os << kind << "[" << i << "] '" << v.name << "'";
-    if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi)) {
+    if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi || (point_range && v.lo == v.hi))) {
         std::ostringstream e;
         e << os.str() << ": range must be finite and increasing, got [" << v.lo << ", " << v.hi << "]";
         fail(e.str());
     }
-    if (v.mfs.empty()) fail(os.str() + ": needs at least one membership function");
+    if (v.mfs.empty() && std::string(kind) == "outputs") fail(os.str() + ": needs at least one membership function");
 }
 
 
 // A hedge is an exponent of an entry that names a set: finite and > 0.
 void check_hedges(const std::vector<double>& hedge, const std::vector<int>& index, const std::string& at,
-                  const char* kind) {
+                  const char* kind, bool named) {
     if (hedge.empty()) return;
     if (hedge.size() != index.size())
         fail(at + ": " + kind + " hedges have " + std::to_string(hedge.size()) + " entries, expected " +
              std::to_string(index.size()));
     for (std::size_t k = 0; k < hedge.size(); ++k) {
-        if (!std::isfinite(hedge[k]) || !(hedge[k] > 0))
+        const bool fuzzylite = named && (hedge[k] == kHedgeExtremely || hedge[k] == kHedgeSeldom || hedge[k] == kHedgeAny);
+        if (!fuzzylite && (!std::isfinite(hedge[k]) || !(hedge[k] > 0)))
             fail(at + ": " + kind + " " + std::to_string(k + 1) + " hedge exponent must be finite and > 0, got " +
                  num(hedge[k]));
         if (hedge[k] != 1.0 && index[k] == 0)
@@ -93,6 +96,13 @@ void check_linear_bound(const FisSpec& spec, const double* p, LazyText at) {
              std::to_string(spec.rules.size()) + " rules can add up in double precision (coefficients too large)");
 }
 
+double hedge(double mu, double code) {
+    if (code > 0) return std::pow(mu, code);
+    if (code == kHedgeAny) return 1.0;
+    if (code == kHedgeExtremely) return mu <= 0.5 ? 2.0 * mu * mu : 1.0 - 2.0 * (1.0 - mu) * (1.0 - mu);
+    return mu <= 0.5 ? std::sqrt(0.5 * mu) : 1.0 - std::sqrt(0.5 * (1.0 - mu));  // kHedgeSeldom
+}
+
 const char* to_string(Defuzz d) {
     for (const auto& [name, value] : kDefuzzNames)
         if (value == d) return name;
@@ -111,7 +121,7 @@ void validate(const FisSpec& spec) {
     const std::size_t n_in = spec.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const auto& v = spec.inputs[i];
-        validate_variable(v, "inputs", i);
+        validate_variable(v, "inputs", i, false);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
             if (is_output_term(mf.type))
@@ -121,7 +131,7 @@ void validate(const FisSpec& spec) {
     }
     for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
         const auto& v = spec.outputs[o];
-        validate_variable(v, "outputs", o);
+        validate_variable(v, "outputs", o, sugeno);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
             const bool term = is_output_term(mf.type);
@@ -162,8 +172,8 @@ void validate(const FisSpec& spec) {
         }
         if (!std::isfinite(rule.weight) || rule.weight < 0 || rule.weight > 1)
             fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
-        check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input");
-        check_hedges(rule.consequent_hedge, rule.consequent, at, "output");
+        check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input", true);
+        check_hedges(rule.consequent_hedge, rule.consequent, at, "output", false);
         const bool wide_or = rule.connective == Connective::or_ &&
                              std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1;
         used_or = used_or || wide_or;

@@ -16,7 +16,8 @@ from collections.abc import Callable, Sequence
 
 from .. import _limits
 from .._io import read_regular
-from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, MembershipFunction, Rule, Variable, encode, split_code
+from .fis import (DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_HEDGES, MembershipFunction, Rule, Variable,
+                  encode, split_code)
 from .fis_io import FisParseError, _lines, _parse_number
 from .membership import by_column
 
@@ -83,16 +84,14 @@ def fmt(x: float) -> str:
 
 #: Hedge words with the exponent they mean in both engines (fuzzylite's Very is mu^2, Somewhat sqrt(mu)); a
 #: word applied twice multiplies. fuzzylite's Extremely, Seldom and Any are not powers of mu (Extremely is
-#: piecewise, not the toolkit's cube): they have no fpid rule code.
+#: piecewise, not the toolkit's cube): they read as a Rule's named hedges (NAMED), one per proposition.
 POWERS = {"very": 2.0, "somewhat": 0.5}
 #: The exponents written back as words (one or two of them), in the order fuzzylite reads them.
 WORDS = {2.0: "very", 0.5: "somewhat", 4.0: "very very"}  # sqrt(sqrt(mu)), .025, has no rule code
-
-
-def hedge(word: str, line: int, error: type[FisParseError]) -> None:
-    """The one place where a hedge fpid cannot evaluate as fuzzylite does is refused."""
-    raise error(f"hedge {word!r} is not supported (fpid's rules take not, very and somewhat, the hedges that are "
-                "powers of the membership in both engines; extremely, seldom and any are not)", line)
+#: fuzzylite's words for the Rule hedges FUZZYLITE_HEDGES names.
+NAMED = {"extremely": "fl_extremely", "seldom": "fl_seldom", "any": "fl_any"}
+_NAMED_WORD = {v: k for k, v in NAMED.items()}
+assert set(_NAMED_WORD) == set(FUZZYLITE_HEDGES)
 
 
 # -- rules -------------------------------------------------------------------------------------------------
@@ -128,9 +127,11 @@ class _RuleReader:
         if t.lower() != word:
             raise self.fail(f"expected '{word}', got {t!r}")
 
-    def proposition(self, table: dict, kind: str) -> tuple[int, int, bool, float]:
-        """(variable index, 1-based term index, negated, hedge exponent). fuzzylite applies hedges right to left, so
-        ``not very A`` is 1 - mu^2, fpid's code -m.2; ``very not A`` has no code and is refused."""
+    def proposition(self, table: dict, kind: str) -> tuple[int, int, bool, float, str]:
+        """(variable index, 1-based term index, negated, hedge exponent, named hedge). fuzzylite applies hedges
+        right to left, so ``not very A`` is 1 - mu^2, fpid's code -m.2; ``very not A`` has no code and is refused;
+        ``extremely``, ``seldom``, ``any`` are a named hedge, alone or after ``not``; ``x is any`` needs no term
+        (it is 1 whatever the term), and reads as the first."""
         name = self.next(f"an {kind} variable")
         if kind == "input" and name in self.outputs:
             raise self.fail(f"'{name}' is an output; fpid's antecedents take inputs (rules that chain outputs are "
@@ -140,10 +141,13 @@ class _RuleReader:
             raise self.fail(f"unknown {kind} variable {name!r} (the {kind}s are {known})")
         index, var = table[name]
         self.keyword("is")
-        negated, power = False, 1.0
+        negated, power, named = False, 1.0, ""
         term = self.next(f"a term of '{name}'")
         while term.lower() in HEDGES:
             word = term.lower()
+            if named:
+                raise self.fail(f"'{word}' after '{_NAMED_WORD[named]}' on '{name}': fpid takes fuzzylite's "
+                                "extremely, seldom and any alone on a proposition (after 'not' at most)")
             if word == "not":
                 if negated:
                     raise self.fail(f"'not not' on '{name}' (write the proposition without both)")
@@ -154,13 +158,24 @@ class _RuleReader:
             elif word in POWERS:
                 power *= POWERS[word]
             else:
-                hedge(word, self.line, self.error)
+                if kind == "output":
+                    raise self.fail(f"'{word}' on output '{name}': fuzzylite applies a consequent's hedge to the "
+                                    "rule's activation degree, which fpid does not evaluate")
+                if power != 1.0:
+                    raise self.fail(f"'{word}' after 'very' or 'somewhat' on '{name}': fpid takes fuzzylite's "
+                                    "extremely, seldom and any alone on a proposition (after 'not' at most)")
+                named = NAMED[word]
+            nxt = self.peek()
+            if named == "fl_any" and (nxt is None or nxt == ")" or nxt.lower() in ("and", "or", "then", "with")):
+                if not var.mfs:
+                    raise self.fail(f"'{name} is any': '{name}' has no terms")
+                return index, 1, negated, power, named
             term = self.next(f"a term of '{name}'")
         if term not in var.mf_names:
             raise self.fail(f"'{name}' has no term {term!r} (its terms are {', '.join(var.mf_names)})")
         if power not in WORDS and power != 1.0:
             raise self.fail(f"the hedges on '{name}' multiply to the exponent {power:g}, which fpid writes no word for")
-        return index, var.mf_names.index(term) + 1, negated, power
+        return index, var.mf_names.index(term) + 1, negated, power, named
 
     def expression(self, connectives: set[str], props: list, depth: int = 1) -> None:
         while True:
@@ -190,13 +205,15 @@ class _RuleReader:
             raise self.fail("mixes 'and' and 'or'; an fpid rule joins its propositions with one connective")
         self.keyword("then")
         antecedent = [0] * len(self.inputs)
-        for i, m, neg, power in props:
+        hedges = [""] * len(self.inputs)
+        for i, m, neg, power, named in props:
             if antecedent[i]:
                 raise self.fail(f"names input '{list(self.inputs)[i]}' twice")
             antecedent[i] = encode(-m if neg else m, power)
+            hedges[i] = named
         consequent = [0] * len(self.outputs)
         while True:
-            o, m, neg, power = self.proposition(self.outputs, "output")
+            o, m, neg, power, _ = self.proposition(self.outputs, "output")
             if neg or power != 1.0:
                 raise self.fail("a hedge or 'not' on a consequent: fuzzylite applies it to the rule's activation "
                                 "degree, fpid (as MATLAB) to the output set, so it is refused rather than changed")
@@ -216,7 +233,8 @@ class _RuleReader:
                 raise self.fail(f"weight must be in [0, 1], got {weight!r}")
         if self.peek() is not None:
             raise self.fail(f"unexpected {self.peek()!r} after the consequent")
-        return Rule(tuple(antecedent), tuple(consequent), weight, connectives.pop() if connectives else "and")
+        return Rule(tuple(antecedent), tuple(consequent), weight, connectives.pop() if connectives else "and",
+                    tuple(hedges))
 
 
 def parse_rule(text: str, line: int, inputs: Sequence[Variable], outputs: Sequence[Variable],
@@ -228,10 +246,14 @@ def parse_rule(text: str, line: int, inputs: Sequence[Variable], outputs: Sequen
 def rule_text(fis: FIS, rule: Rule) -> str:
     """The rule as text both languages read (lower-case keywords, as fuzzylite requires)."""
     props = []
-    for v, a in zip(fis.inputs, rule.antecedent):
+    for v, a, named in zip(fis.inputs, rule.antecedent, rule.hedges or ("",) * len(rule.antecedent)):
         if not a:
             continue
         signed, power = split_code(a)
+        if named:
+            words = ("not " if signed < 0 else "") + _NAMED_WORD[named]
+            props.append(f"{v.name} is {words}" + ("" if named == "fl_any" else f" {v.mfs[abs(signed) - 1].name}"))
+            continue
         if power != 1.0 and power not in WORDS:
             raise ValueError(f"input '{v.name}' is hedged with the exponent {power:g}, which fuzzylite has no hedge "
                              f"for ({', '.join(f'{w}: {p:g}' for p, w in WORDS.items())})")
@@ -256,7 +278,7 @@ def rule_text(fis: FIS, rule: Rule) -> str:
 # refused by name.
 TERM_CLASSES = {c: kp for c, kp in by_column("fuzzylite").items() if kp[1] is not None}
 _FPID_CLASSES = {t: (c, perm) for c, (t, perm) in by_column("fuzzylite").items()}
-REFUSED = ("Activated", "Aggregated", "Binary", "Concave", "Cosine", "Function", "Spike")
+REFUSED = ("Activated", "Aggregated", "Function")
 
 
 def points_mf(name: str, xy: Sequence[float]) -> MembershipFunction:

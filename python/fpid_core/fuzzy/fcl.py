@@ -322,7 +322,7 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
                     if m is None:
                         raise FclParseError(f"expected 'RANGE := (lo .. hi)', got RANGE {rest!r}", n)
                     lo, hi = (ex.number(t, n, "RANGE bound", FclParseError) for t in m.groups())
-                    if not lo < hi:
+                    if not lo <= hi:  # lo = hi: as in FLL
                         raise FclParseError(f"RANGE must be increasing, got ({m.group(1)} .. {m.group(2)})", n)
                     v.range = (lo, hi)
                 elif key == "ENABLED":
@@ -343,7 +343,7 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
                 raise FclParseError(f"variable '{v.name}' has no {kind} block", v.line)
             if v.range is None:
                 raise FclParseError(f"{kind} '{v.name}' has no RANGE := (lo .. hi)", v.block)
-            if not v.mfs:
+            if not v.mfs and kind == "DEFUZZIFY":  # an input without terms feeds only Sugeno linear terms
                 raise FclParseError(f"{kind} '{v.name}' has no TERM", v.block)
 
     methods: list[tuple[str, int]] = []

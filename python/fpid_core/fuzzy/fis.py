@@ -105,6 +105,11 @@ def norm_name(param: str, value: Any, options: tuple[str, ...]) -> str:
 # files write it (GNU Octave's fuzzy-logic-toolkit reads the .xy of a code as the power xy / 10): 2.2 = "very
 # MF 2" (mu^2), -1.05 = "not somewhat MF 1" (1 - mu^0.5), 3.3 = extremely (mu^3), 1.4 = very very (mu^4).
 HEDGES = {5: "somewhat", 20: "very", 30: "extremely", 40: "very very"}
+# fuzzylite 6's hedges that are not powers of mu, by name (a Rule's ``hedges``) and the core's code for each:
+# fl_extremely 2 mu^2 up to mu = 0.5, 1 - 2 (1 - mu)^2 above (not the toolkit's cube, code .3); fl_seldom
+# sqrt(mu / 2) up to 0.5, 1 - sqrt((1 - mu) / 2) above; fl_any 1 whatever mu.
+FUZZYLITE_HEDGES = {"fl_extremely": -1.0, "fl_seldom": -2.0, "fl_any": -3.0}
+_HEDGE_NAMES = {v: k for k, v in FUZZYLITE_HEDGES.items()}
 
 
 def rule_code(name: str, value: Any) -> int | float:
@@ -220,7 +225,8 @@ class Variable:
     ----------
     name : str
     range : (float, float)
-        Universe of discourse ``(lo, hi)`` with ``lo < hi``.
+        Universe of discourse ``(lo, hi)`` with ``lo < hi``; a Sugeno output may have ``lo == hi`` (its range
+        gives only the no-fire value; fuzzylite's examples have such outputs), which the FIS checks.
     mfs : sequence of MembershipFunction
     """
 
@@ -236,7 +242,7 @@ class Variable:
         except (TypeError, ValueError):
             raise ValueError(f"range of '{self.name}' must be a pair (lo, hi), got {self.range!r}") from None
         lo, hi = _number(f"range[0] of '{self.name}'", lo), _number(f"range[1] of '{self.name}'", hi)
-        if not lo < hi:
+        if not lo <= hi:
             raise ValueError(f"range of '{self.name}' must be increasing, got [{lo}, {hi}]")
         object.__setattr__(self, "range", (lo, hi))
         mfs = tuple(self.mfs)
@@ -271,12 +277,18 @@ class Rule:
     weight : float, optional
         In ``[0, 1]``; multiplies the firing strength.
     connective : {"and", "or"}, optional
+    hedges : sequence of str, optional
+        Empty, or one entry per input: ``""`` (the code's own hedge, if any) or one of fuzzylite's hedges that
+        are not powers, ``"fl_extremely"``, ``"fl_seldom"``, ``"fl_any"`` (``FUZZYLITE_HEDGES``), on an entry
+        whose code is a plain index; NOT (a negative index) applies after it. A ``.fis`` file cannot hold
+        them (no rule code means them); FLL and FCL write them as ``extremely``, ``seldom``, ``any``.
     """
 
     antecedent: tuple[int, ...]
     consequent: tuple[int, ...]
     weight: float = 1.0
     connective: str = "and"
+    hedges: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("antecedent", "consequent"):
@@ -287,14 +299,28 @@ class Rule:
             raise ValueError(f"weight must be in [0, 1], got {w}")
         object.__setattr__(self, "weight", w)
         _choice("connective", self.connective, CONNECTIVES)
+        if isinstance(self.hedges, str):
+            raise TypeError(f"hedges must be a sequence of hedge names, one per input, got {self.hedges!r}")
+        hedges = tuple(self.hedges)
+        if hedges and len(hedges) != len(self.antecedent):
+            raise ValueError(f"hedges has {len(hedges)} entries, expected one per input ({len(self.antecedent)})")
+        for k, (h, code) in enumerate(zip(hedges, self.antecedent)):
+            _choice(f"hedges[{k}]", h, ("",) + tuple(FUZZYLITE_HEDGES))
+            if h and (not isinstance(code, int) or code == 0):
+                raise ValueError(f"hedges[{k}] = {h!r} needs a plain membership-function index at antecedent[{k}] "
+                                 f"(not 0, no hedge code), got {code!r}")
+        object.__setattr__(self, "hedges", hedges if any(hedges) else ())
 
     @property
     def hedged(self) -> bool:
         """True if some entry carries a hedge."""
-        return any(isinstance(c, float) for c in self.antecedent + self.consequent)
+        return bool(self.hedges) or any(isinstance(c, float) for c in self.antecedent + self.consequent)
 
     def _to_core(self) -> _core.Rule:
         ant = [split_code(c) for c in self.antecedent]
+        for k, h in enumerate(self.hedges):
+            if h:
+                ant[k] = (ant[k][0], FUZZYLITE_HEDGES[h])
         cons = [split_code(c) for c in self.consequent]
         hedged = self.hedged
         return _core.Rule(
@@ -309,10 +335,11 @@ class Rule:
     @classmethod
     def _from_core(cls, r: _core.Rule) -> Rule:
         def codes(index: list[int], hedge: list[float]) -> tuple[int | float, ...]:
-            return tuple(index) if not hedge else tuple(encode(i, p) for i, p in zip(index, hedge))
+            return tuple(index) if not hedge else tuple(i if p < 0 else encode(i, p) for i, p in zip(index, hedge))
 
+        hedges = tuple(_HEDGE_NAMES.get(p, "") for p in r.antecedent_hedge)
         return cls(codes(r.antecedent, r.antecedent_hedge), codes(r.consequent, r.consequent_hedge), r.weight,
-                   r.connective)
+                   r.connective, hedges)
 
 
 @dataclass(frozen=True)

@@ -72,6 +72,8 @@ from .type2 import TYPE_REDUCTION_METHODS, LowerMF, Type2FIS
 
 __all__ = ["FisParseError", "dumps_fis", "loads_fis", "read_fis", "write_fis"]
 
+# The types a .fis file holds (MATLAB's, and fpid's pwlmf).
+_FIS_TYPES = tuple(t for t in MF_TYPES if MF_KINDS[t].fis)
 # re.ASCII: Python's \d also matches other scripts' digits ("١"), which float() and int() would accept.
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _NONFINITE = re.compile(r"[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
@@ -282,9 +284,9 @@ def _mf(entry: _Entry, kind: str, n_inputs: int, type2: bool = False) -> tuple[M
     rest = rest.lstrip()
     if not rest.startswith(","):
         raise FisParseError(f"{at} must look like 'name':'type',[params], got {entry.value!r}", n)
-    if mf_type not in MF_TYPES:
+    if mf_type not in MF_TYPES or not MF_KINDS[mf_type].fis:
         raise FisParseError(
-            f"{at} '{name}': unknown membership function type {mf_type!r}; supported: {', '.join(MF_TYPES)}", n
+            f"{at} '{name}': unknown membership function type {mf_type!r}; supported: {', '.join(_FIS_TYPES)}", n
         )
     if kind == "input" and mf_type in OUTPUT_TERMS:
         raise FisParseError(f"{at} '{name}': {mf_type} is a Sugeno output term, not an input set", n)
@@ -722,8 +724,18 @@ def dumps_fis(fis: FIS | Type2FIS) -> str:
                     lo = lowers[kind][i - 1][k - 1]
                     line += f",[{' '.join(_fmt(p) for p in (lo.scale, *lo.lag))}]"
                 out.append(line)
+    for v in fis.inputs + fis.outputs:
+        for mf in v.mfs:
+            if not MF_KINDS[mf.type].fis:
+                raise ValueError(f"set '{mf.name}' of '{v.name}' ({mf.type}, fuzzylite's shape) cannot be written to a "
+                                 ".fis file: MATLAB has no such type (FLL and FCL hold it)")
     out += ["", "[Rules]"]
-    for r in fis.rules:
+    for k, r in enumerate(fis.rules, start=1):
+        if r.hedges:
+            h = next(h for h in r.hedges if h)
+            raise ValueError(f"rule {k}: fuzzylite's hedge {h!r} cannot be written to a .fis file: no rule code means "
+                             "it (the toolkit reads .3 as mu^3, fuzzylite's importer as its Extremely; FLL and FCL "
+                             "hold it)")
         # A hedged code is a float with two decimals ("2.2", "-1.05"); _fmt writes it as its shortest decimal.
         ant = " ".join(_fmt(a) if isinstance(a, float) else str(a) for a in r.antecedent)
         cons = " ".join(_fmt(c) if isinstance(c, float) else str(c) for c in r.consequent)

@@ -4,14 +4,15 @@ An FLL file is ``key: value`` lines under ``Engine:``, ``InputVariable:``, ``Out
 ``RuleBlock:`` headers, ``#`` comments. The reader maps fuzzylite's terms, operators and defuzzifiers to
 fpid's (tables below) and refuses, naming the line, what fpid cannot evaluate as fuzzylite does:
 
-- terms with a height other than 1, and the classes Spike, Concave, Cosine, Binary, Function; SShape, ZShape
+- terms with a height other than 1, and the class Function (Concave, Cosine, Spike and Binary read as fpid's
+  concavemf, cosinemf, spikemf, binarymf: the registry, fuzzy/membership.py); SShape, ZShape
   and PiShape with a zero-width edge (fuzzylite's step differs from MATLAB's there); a Ramp with start = end;
 - ``enabled: false``, ``lock-previous: true`` (fpid is stateless), ``lock-range: true`` on a Sugeno output
   or with a default outside the range (fpid does not clip outputs; a Mamdani output's defuzzified value is
   inside its range anyway), inputs that disagree on ``lock-range`` (fpid clamps all inputs or none);
 - activations other than General; several rule blocks with different operators; outputs with different
-  defuzzifiers, aggregations or resolutions; hedges other than ``not`` (one place: ``_exchange.hedge``),
-  ``not`` on a consequent (fuzzylite negates the activation degree, MATLAB and fpid the set);
+  defuzzifiers, aggregations or resolutions; hedges on a consequent, a named hedge (extremely, seldom,
+  any) combined with another (_exchange's rule reader); ``not`` on a consequent (fuzzylite negates the activation degree, MATLAB and fpid the set);
 - operators fpid's engine does not evaluate: the name maps to fpid's (table), and :class:`FIS` refuses it.
 
 What changes meaning, documented rather than refused:
@@ -178,7 +179,7 @@ def _variable(b: _Block, n_inputs: int) -> Variable:
     if len(bounds) != 2:
         raise FllParseError(f"range must be two numbers 'lo hi', got {value!r}", n)
     lo, hi = (ex.number(t, n, "range bound", FllParseError) for t in bounds)
-    if not lo < hi:
+    if not lo <= hi:  # lo = hi: a Sugeno output may have it (the core refuses it elsewhere, at this line)
         raise FllParseError(f"range must be increasing, got {value!r}", n)
     mfs = []
     for text, tn in b.terms:
@@ -190,7 +191,7 @@ def _variable(b: _Block, n_inputs: int) -> Variable:
             ex.term(parts[0], parts[1], [], n_inputs, tn, FllParseError)
         params = [ex.number(t, tn, f"parameter of term '{parts[0]}'", FllParseError) for t in parts[2:]]
         mfs.append(ex.term(parts[0], parts[1], params, n_inputs, tn, FllParseError))
-    if not mfs:
+    if not mfs and b.kind == "OutputVariable":  # an input without terms feeds only Sugeno linear terms
         raise FllParseError(f"{b.kind} '{name}' has no terms", b.line)
     return Variable(name, (lo, hi), tuple(mfs))
 

@@ -36,6 +36,9 @@ class MFKind:
     c_helpers : tuple of str or None
         The exact C form (``fpid export-c``): the helper sections of codegen/templates/membership.c.in this
         type's own section calls; None when the exact C form has no such type.
+    fis : bool
+        A ``.fis`` file holds it: MATLAB's types, and fpid's pwlmf (which fpid has always written there);
+        fuzzylite's own shapes are refused by the ``.fis`` writer, naming the set.
     """
 
     name: str
@@ -47,6 +50,7 @@ class MFKind:
     jfuzzylogic: str | None = None
     jfuzzylogic_order: tuple[int, ...] | None = None
     c_helpers: tuple[str, ...] | None = ()
+    fis: bool = True
 
 
 _KINDS = (
@@ -72,6 +76,10 @@ _KINDS = (
     MFKind("pwlmf", "[x1 mu1 x2 mu2 ...]", None, fuzzylite="Discrete", c_helpers=None),
     MFKind("constant", "[k]", 1, output_term=True, fuzzylite="Constant", fuzzylite_order=(0,)),
     MFKind("linear", "[p1 .. pm k]", None, output_term=True, fuzzylite="Linear"),
+    MFKind("concavemf", "[i e]", 2, fuzzylite="Concave", fuzzylite_order=(0, 1), c_helpers=None, fis=False),
+    MFKind("cosinemf", "[c w]", 2, fuzzylite="Cosine", fuzzylite_order=(0, 1), c_helpers=None, fis=False),
+    MFKind("spikemf", "[c w]", 2, fuzzylite="Spike", fuzzylite_order=(0, 1), c_helpers=None, fis=False),
+    MFKind("binarymf", "[s d]", 2, fuzzylite="Binary", fuzzylite_order=(0, 1), c_helpers=None, fis=False),
 )
 #: Every type by its fpid name, in the core's order.
 MF_KINDS: dict[str, MFKind] = {k.name: k for k in _KINDS}

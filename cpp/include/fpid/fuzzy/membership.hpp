@@ -21,10 +21,16 @@ namespace fpid::fuzzy {
 // [x1 mu1 x2 mu2 .. xn mun], n >= 2, x non-decreasing, constant mu1 left of x1 and mun right of xn; IEC 61131-7
 // FCL point lists and fuzzylite's Discrete term. Where points share an x (a step), the first point's mu holds
 // at that x, as fuzzylite evaluates it.
+// concavemf [i e] and cosinemf [c w] are fuzzylite's Concave (inflection i, end e) and Cosine (centre c, width
+// w > 0), with fuzzylite's expressions: concave e - i over 2e - i - x while x < e (i <= e; mirrored for i > e),
+// 1 beyond; cosine (1 + cos(2 pi (x - c) / w)) / 2 on [c - w/2, c + w/2], 0 outside. spikemf [c w] is
+// fuzzylite's Spike, exp(-|10 (x - c) / w|), w != 0; binarymf [s d] its Binary: 1 at x >= s when d > s, at
+// x <= s when d < s, else 0. MATLAB has none of the four.
 #define FPID_MF_TYPES(X)                                                                                        \
     X(gaussmf, 2, false) X(gauss2mf, 4, false) X(trimf, 3, false) X(trapmf, 4, false) X(gbellmf, 3, false)     \
     X(sigmf, 2, false) X(dsigmf, 4, false) X(psigmf, 4, false) X(smf, 2, false) X(zmf, 2, false)               \
-    X(pimf, 4, false) X(pwlmf, kAnyEven, false) X(constant, 1, true) X(linear, kPerInput, true)
+    X(pimf, 4, false) X(pwlmf, kAnyEven, false) X(constant, 1, true) X(linear, kPerInput, true)               \
+    X(concavemf, 2, false) X(cosinemf, 2, false) X(spikemf, 2, false) X(binarymf, 2, false)
 
 inline constexpr int kAnyEven = -1;
 inline constexpr int kPerInput = -2;

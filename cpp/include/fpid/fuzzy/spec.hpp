@@ -31,6 +31,8 @@ enum class Connective { and_, or_ };
 // very). On an antecedent and on a Mamdani consequent the set is raised to p before NOT: mu^p, or 1 - mu^p.
 // On a Sugeno consequent the rule's height is w^(1/p), then 1 - w^(1/p) under NOT; a rule that does not fire
 // (w = 0) adds nothing either way.
+// fuzzylite's hedges that are not powers have negative codes, on antecedents only (kHedgeExtremely,
+// kHedgeSeldom, kHedgeAny below); NOT still applies after them.
 struct Rule {
     // A constructor rather than an aggregate, so that Rule{antecedent, consequent, weight, connective} leaves
     // the hedges empty without a missing-initializer warning.
@@ -47,6 +49,14 @@ struct Rule {
     std::vector<double> antecedent_hedge;  // empty, or one exponent per input
     std::vector<double> consequent_hedge;  // empty, or one exponent per output
 };
+
+// fuzzylite 6's Extremely (2 mu^2 up to mu = 0.5, 1 - 2 (1 - mu)^2 above), Seldom (sqrt(mu / 2) up to 0.5,
+// 1 - sqrt((1 - mu) / 2) above) and Any (1 whatever mu), as antecedent hedge codes.
+inline constexpr double kHedgeExtremely = -1.0;
+inline constexpr double kHedgeSeldom = -2.0;
+inline constexpr double kHedgeAny = -3.0;
+// mu hedged by an antecedent code: mu^p for p > 0, else the fuzzylite hedge the code names.
+double hedge(double mu, double code);
 
 enum class FisType { mamdani, sugeno };
 
