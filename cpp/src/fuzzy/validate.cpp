@@ -17,43 +17,30 @@ using fpid::detail::fail;
 using fpid::detail::LazyText;
 using fpid::detail::num;
 
-std::string nums(const double* p, std::size_t n) {
-    std::string s = "[";
-    for (std::size_t k = 0; k < n; ++k) s += (k ? ", " : "") + num(p[k]);
-    return s + "]";
-}
-
-// gauss() divides by 2 sigma^2: if that underflows to 0 (sigma < ~1.05e-154) the centre is 0/0 = NaN, if it
-// overflows (sigma > ~9.48e153) far points are inf/inf = NaN. Both are refused, naming the parameter.
-void check_sigma(LazyText at, const char* name, double sigma) {
-    if (!(sigma > 0)) fail(at() + ": " + name + " must be > 0, got " + num(sigma));
-    const double den = 2.0 * sigma * sigma;
-    if (!(den >= std::numeric_limits<double>::min()) || !std::isfinite(den))
-        fail(at() + ": " + name + " = " + num(sigma) + " is out of range: 2 " + name +
-             "^2 must be a normal finite double (" + name + " in [1.06e-154, 9.48e153])");
-}
-
-void validate_variable(const Variable& v, const char* kind, std::size_t i) {
+// An input may have no sets (a Sugeno linear term still reads it, as in MATLAB and fuzzylite), and a Sugeno
+// output a single-point range lo = hi (its value is the rules' average; the range gives only the no-fire value).
+void validate_variable(const Variable& v, const char* kind, std::size_t i, bool point_range) {
     std::ostringstream os;
     os << kind << "[" << i << "] '" << v.name << "'";
-    if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi)) {
+    if (!std::isfinite(v.lo) || !std::isfinite(v.hi) || !(v.lo < v.hi || (point_range && v.lo == v.hi))) {
         std::ostringstream e;
         e << os.str() << ": range must be finite and increasing, got [" << v.lo << ", " << v.hi << "]";
         fail(e.str());
     }
-    if (v.mfs.empty()) fail(os.str() + ": needs at least one membership function");
+    if (v.mfs.empty() && std::string(kind) == "outputs") fail(os.str() + ": needs at least one membership function");
 }
 
 
 // A hedge is an exponent of an entry that names a set: finite and > 0.
 void check_hedges(const std::vector<double>& hedge, const std::vector<int>& index, const std::string& at,
-                  const char* kind) {
+                  const char* kind, bool named) {
     if (hedge.empty()) return;
     if (hedge.size() != index.size())
         fail(at + ": " + kind + " hedges have " + std::to_string(hedge.size()) + " entries, expected " +
              std::to_string(index.size()));
     for (std::size_t k = 0; k < hedge.size(); ++k) {
-        if (!std::isfinite(hedge[k]) || !(hedge[k] > 0))
+        const bool fuzzylite = named && (hedge[k] == kHedgeExtremely || hedge[k] == kHedgeSeldom || hedge[k] == kHedgeAny);
+        if (!fuzzylite && (!std::isfinite(hedge[k]) || !(hedge[k] > 0)))
             fail(at + ": " + kind + " " + std::to_string(k + 1) + " hedge exponent must be finite and > 0, got " +
                  num(hedge[k]));
         if (hedge[k] != 1.0 && index[k] == 0)
@@ -78,7 +65,7 @@ void check_mf(MFType type, const double* p, std::size_t n, LazyText at, std::siz
         if (den >= std::numeric_limits<double>::min() && std::isfinite(den)) return;
     }
     const std::size_t want = mf_param_count(type, n_inputs);
-    if (type == MFType::pwlmf) {
+    if (mf_info(type).params == kAnyEven) {
         if (n < 4 || n % 2 != 0)
             fail(at() + ": expected points [x1 mu1 x2 mu2 ...]: an even number >= 4 of parameters, got " +
                  std::to_string(n));
@@ -89,38 +76,7 @@ void check_mf(MFType type, const double* p, std::size_t n, LazyText at, std::siz
     }
     for (std::size_t k = 0; k < n; ++k)
         if (!std::isfinite(p[k])) fail(at() + ": parameter " + std::to_string(k + 1) + " is not finite, got " + num(p[k]));
-    switch (type) {
-        case MFType::gaussmf:
-            check_sigma(at, "sigma", p[0]);
-            break;
-        case MFType::gauss2mf:
-            if (!(p[0] > 0) || !(p[2] > 0)) fail(at() + ": sigma1 and sigma2 must be > 0, got " + nums(p, n));
-            check_sigma(at, "sigma1", p[0]);
-            check_sigma(at, "sigma2", p[2]);
-            break;
-        case MFType::trimf:
-            if (!(p[0] <= p[1] && p[1] <= p[2])) fail(at() + ": parameters must satisfy a <= b <= c, got " + nums(p, n));
-            break;
-        case MFType::trapmf:
-        case MFType::pimf:
-            if (!(p[0] <= p[1] && p[1] <= p[2] && p[2] <= p[3]))
-                fail(at() + ": parameters must satisfy a <= b <= c <= d, got " + nums(p, n));
-            break;
-        case MFType::gbellmf:
-            if (p[0] == 0) fail(at() + ": width a must be non-zero");
-            break;
-        case MFType::pwlmf:
-            for (std::size_t k = 0; k < n; k += 2) {
-                const std::string point = "point " + std::to_string(k / 2 + 1);
-                if (k > 0 && !(p[k - 2] <= p[k]))
-                    fail(at() + ": " + point + ": x must not decrease, got " + num(p[k]) + " after " + num(p[k - 2]));
-                if (!(p[k + 1] >= 0 && p[k + 1] <= 1))
-                    fail(at() + ": " + point + ": membership must be in [0, 1], got " + num(p[k + 1]));
-            }
-            break;
-        default:
-            break;
-    }
+    check_mf_shape(type, p, n, at);
 }
 
 void validate_mf(const MembershipFunction& mf, const std::string& at, std::size_t n_inputs) {
@@ -138,6 +94,13 @@ void check_linear_bound(const FisSpec& spec, const double* p, LazyText at) {
     if (!(bound <= std::numeric_limits<double>::max() / rules))
         fail(at() + ": the linear term reaches " + num(bound) + " over the input ranges, beyond what " +
              std::to_string(spec.rules.size()) + " rules can add up in double precision (coefficients too large)");
+}
+
+double hedge(double mu, double code) {
+    if (code > 0) return std::pow(mu, code);
+    if (code == kHedgeAny) return 1.0;
+    if (code == kHedgeExtremely) return mu <= 0.5 ? 2.0 * mu * mu : 1.0 - 2.0 * (1.0 - mu) * (1.0 - mu);
+    return mu <= 0.5 ? std::sqrt(0.5 * mu) : 1.0 - std::sqrt(0.5 * (1.0 - mu));  // kHedgeSeldom
 }
 
 const char* to_string(Defuzz d) {
@@ -158,20 +121,20 @@ void validate(const FisSpec& spec) {
     const std::size_t n_in = spec.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const auto& v = spec.inputs[i];
-        validate_variable(v, "inputs", i);
+        validate_variable(v, "inputs", i, false);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
-            if (mf.type == MFType::constant || mf.type == MFType::linear)
+            if (is_output_term(mf.type))
                 fail(set_where("inputs", i, m, mf) + ": constant and linear are output terms of a Sugeno FIS");
             validate_mf(mf, set_where("inputs", i, m, mf), n_in);
         }
     }
     for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
         const auto& v = spec.outputs[o];
-        validate_variable(v, "outputs", o);
+        validate_variable(v, "outputs", o, sugeno);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
-            const bool term = mf.type == MFType::constant || mf.type == MFType::linear;
+            const bool term = is_output_term(mf.type);
             if (sugeno && !term) fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear");
             if (!sugeno && term) fail(set_where("outputs", o, m, mf) + ": constant and linear need a Sugeno FIS");
             validate_mf(mf, set_where("outputs", o, m, mf), n_in);
@@ -209,8 +172,8 @@ void validate(const FisSpec& spec) {
         }
         if (!std::isfinite(rule.weight) || rule.weight < 0 || rule.weight > 1)
             fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
-        check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input");
-        check_hedges(rule.consequent_hedge, rule.consequent, at, "output");
+        check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input", true);
+        check_hedges(rule.consequent_hedge, rule.consequent, at, "output", false);
         const bool wide_or = rule.connective == Connective::or_ &&
                              std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1;
         used_or = used_or || wide_or;

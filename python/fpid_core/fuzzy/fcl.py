@@ -39,6 +39,7 @@ from .._io import atomic_write
 from . import _exchange as ex
 from .fis import FIS, MembershipFunction, Variable
 from .fis_io import FisParseError
+from .membership import by_column
 from .type2 import refuse_type2
 
 __all__ = ["FclParseError", "dumps_fcl", "loads_fcl", "read_fcl", "write_fcl"]
@@ -78,9 +79,8 @@ _TNORMS = ("MIN", "PROD", "BDIF", "DPROD", "EPROD", "HPROD", "NMIN")
 METHODS = {"COG": "centroid", "COA": "fl_bisector", "LM": "fl_som", "RM": "fl_lom", "MM": "fl_mom", "COGS": "wtaver",
            "COGSS": "wtsum"}
 _METHOD_KEYWORD = {v: k for k, v in METHODS.items()}
-# jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES).
-SHAPES = {"trian": ("trimf", (0, 1, 2)), "trape": ("trapmf", (0, 1, 2, 3)), "gauss": ("gaussmf", (1, 0)),
-          "gbell": ("gbellmf", (0, 1, 2)), "sigm": ("sigmf", (0, 1))}
+# jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES): the registry's column.
+SHAPES = by_column("jfuzzylogic")
 _FUZZYLITE_CLASSES = set(ex.TERM_CLASSES) | {"Rectangle", "Ramp", "Linear", "Discrete", "Activated", "Aggregated",
                                              "Binary", "Concave", "Cosine", "Function", "Spike"}
 _BLOCKS = {"VAR_INPUT": "END_VAR", "VAR_OUTPUT": "END_VAR", "FUZZIFY": "END_FUZZIFY",
@@ -322,7 +322,7 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
                     if m is None:
                         raise FclParseError(f"expected 'RANGE := (lo .. hi)', got RANGE {rest!r}", n)
                     lo, hi = (ex.number(t, n, "RANGE bound", FclParseError) for t in m.groups())
-                    if not lo < hi:
+                    if not lo <= hi:  # lo = hi: as in FLL
                         raise FclParseError(f"RANGE must be increasing, got ({m.group(1)} .. {m.group(2)})", n)
                     v.range = (lo, hi)
                 elif key == "ENABLED":
@@ -343,7 +343,7 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
                 raise FclParseError(f"variable '{v.name}' has no {kind} block", v.line)
             if v.range is None:
                 raise FclParseError(f"{kind} '{v.name}' has no RANGE := (lo .. hi)", v.block)
-            if not v.mfs:
+            if not v.mfs and kind == "DEFUZZIFY":  # an input without terms feeds only Sugeno linear terms
                 raise FclParseError(f"{kind} '{v.name}' has no TERM", v.block)
 
     methods: list[tuple[str, int]] = []
