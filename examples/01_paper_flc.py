@@ -1,4 +1,5 @@
-"""Example 1: the paper's fuzzy logic controller (Table 1, Fig. 5).
+"""Example 1: the paper's fuzzy logic controller (Table 1, Fig. 5)
+===============================================================
 
 Builds the 49-rule Mamdani controller, evaluates one point and a whole grid in one batch call, looks inside one
 inference, and saves its control surface (with matplotlib, installed with fpid).

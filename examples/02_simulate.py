@@ -1,4 +1,5 @@
-"""Example 2: one closed-loop rollout on the paper's infinity path, and what the result holds.
+"""Example 2: one closed-loop rollout on the paper's infinity path, and what the result holds
+==========================================================================================
 
 The robot is the paper's (half track 0.1 m, Eq. 19-21, dt = 0.1 s), the controller the Kanayama baseline with
 feed-forward; swap in ``fpid_core.FuzzyPID(gains)`` for the paper's controller (24 gains, see example 3).

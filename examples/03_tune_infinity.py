@@ -1,4 +1,5 @@
-"""Example 3: tune the fuzzy PID on the infinity path and compare with the paper's Table 2.
+"""Example 3: tune the fuzzy PID on the infinity path and compare with the paper's Table 2
+=======================================================================================
 
 The paper's setting: 24 gains, firefly algorithm with 20 fireflies x 1000 generations (20,000 closed-loop
 runs), alpha 0.5, beta_min 0.2, gamma 1, dt = 0.1 s, cost MSE_x + MSE_y + MSE_theta. Everything runs in C++
@@ -9,6 +10,9 @@ Run: ``python examples/03_tune_infinity.py`` (the paper's budget; ~15 s to a few
 machine), ``--generations 100`` for a quick look, ``--normalized`` for distances on the bound-normalised box
 (a throwaway prototype found it better; compare over several ``--seed``), ``--feedforward`` for the reference
 speeds fed forward.
+
+On the documentation site this example runs with ``--generations 100`` (the paper's 1000 by hand; the site's budget is set in
+docs/_ext/fpid_sphinx.py), so the numbers printed there come from that smaller search.
 """
 
 import argparse
@@ -16,7 +20,7 @@ import argparse
 import fpid_core
 from fpid_core.trajectories import infinity
 
-parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
 parser.add_argument("--generations", type=int, default=1000)
 parser.add_argument("--fireflies", type=int, default=20)
 parser.add_argument("--seed", type=int, default=0)

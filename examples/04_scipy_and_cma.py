@@ -1,4 +1,5 @@
-"""Example 4: the closed-loop cost in other optimizers - SciPy's differential evolution and, if installed, CMA-ES.
+"""Example 4: the closed-loop cost in other optimizers - SciPy's differential evolution and, if installed, CMA-ES
+==============================================================================================================
 
 A :class:`fpid_core.PopulationCost` is a plain callable ``cost(G) -> costs`` for a gain matrix ``G`` of shape
 ``(n, n_gains)``: one C++ rollout per row and scenario, rows spread over threads, the GIL released. Any
@@ -24,7 +25,7 @@ import fpid_core
 from fpid_core.trajectories import infinity
 from fpid_core.tuning import default_bounds
 
-parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
 parser.add_argument("--budget", type=int, default=2000, help="closed-loop evaluations per optimizer")
 parser.add_argument("--seed", type=int, default=1)
 args = parser.parse_args()

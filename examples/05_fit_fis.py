@@ -1,4 +1,5 @@
-"""Example 5: tune the fuzzy system itself, fitted to input-output data.
+"""Example 5: tune the fuzzy system itself, fitted to input-output data
+====================================================================
 
 A "measured" system: the paper's FLC with other set widths and centres (still symmetric). We sample it on a
 grid, then fit the paper FLC to those samples: `fuzzy.tunable` says what may change (here each variable's

@@ -1,4 +1,5 @@
-"""Example 6: a tuned controller as C code, and the proof that it is the same controller.
+"""Example 6: a tuned controller as C code, and the proof that it is the same controller
+=====================================================================================
 
 Tunes the paper's fuzzy PID on the infinity path (a small budget; raise --generations for a good controller),
 writes it as C99 (tracker.h, tracker.c: tracker_init / tracker_reset / tracker_step, only <math.h>) into

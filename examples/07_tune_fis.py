@@ -1,4 +1,5 @@
-"""Example 7: tune the FLC's sets with the gains, in closed loop, on the paper's robustness case.
+"""Example 7: tune the FLC's sets with the gains, in closed loop, on the paper's robustness case
+=============================================================================================
 
 The same search as example 3 on the nominal infinity path plus its robustness case (start pose off the path,
 wheel-sine disturbance), run twice at the same budget: on the 24 gains alone, and on the gains with the FLC's
@@ -9,6 +10,9 @@ has the comparison over several seeds.
 
 Run: ``python examples/07_tune_fis.py`` (the default recipe's budget; a few minutes), ``--generations 20`` for a
 quick look.
+
+On the documentation site this example runs with ``--generations 20`` (the default recipe's by hand; the site's budget is set in
+docs/_ext/fpid_sphinx.py), so the numbers printed there come from that smaller search.
 """
 
 import argparse
@@ -19,7 +23,7 @@ import fpid_core
 from fpid_core import Scenario
 from fpid_core.trajectories import infinity
 
-parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
 parser.add_argument("--generations", type=int, default=None, help="per optimizer stage (default: the recipe's)")
 parser.add_argument("--seed", type=int, default=0)
 args = parser.parse_args()
