@@ -116,6 +116,10 @@ html_theme_options = {
     "navigation_with_keys": False,
     "show_toc_level": 2,
     "header_links_before_dropdown": 6,
+    "secondary_sidebar_items": ["page-toc"],
 }
+# The theme's colour mode on a first visit (left empty, its script logs an error in the console).
+html_context = {"default_mode": "auto"}
+html_favicon = "figures/flc_surface.png"
 html_static_path: list[str] = []
 html_show_sourcelink = False

@@ -18,9 +18,14 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
         ("05_fit_fis.py", []),
         ("06_export_c.py", ["--generations", "2"]),
         ("07_tune_fis.py", ["--generations", "2"]),
+        ("08_robustness_baselines.py", ["--generations", "2"]),
+        ("09_study.py", ["--runs", "3"]),
+        ("10_formats.py", []),
     ],
 )
 def test_example_runs(script, args, tmp_path):
+    if script == "09_study.py":
+        pytest.importorskip("pyarrow", reason="the study example writes its rows with pyarrow (the study extra)")
     done = subprocess.run(
         [sys.executable, str(EXAMPLES / script), *args], cwd=tmp_path, capture_output=True, text=True, timeout=300
     )
