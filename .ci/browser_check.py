@@ -154,7 +154,7 @@ def check_page(tools: DevTools, url: str, png: Path) -> list[str]:
     share = blank_share(png)
     if share > BLANK_SHARE:
         problems.append(f"blank screenshot: {100 * share:.1f} % of the pixels are one colour")
-    print(f"{url}: {'ok' if not problems else 'FAILED'} (h1 {page['heading'].strip()[:50]!r}, {page['images']} images, "
+    print(f"{url}: {'ok' if not problems else 'FAILED'} (h1 {page['heading'].strip().rstrip('#¶')[:50]!r}, {page['images']} images, "
           f"{100 * (1 - share):.0f} % of the screenshot off the background) -> {png}")
     return problems
 

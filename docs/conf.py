@@ -121,5 +121,7 @@ html_theme_options = {
 # The theme's colour mode on a first visit (left empty, its script logs an error in the console).
 html_context = {"default_mode": "auto"}
 html_favicon = "figures/flc_surface.png"
+# Pages without a section of their own: no empty navigation column beside their wide tables.
+html_sidebars = {page: [] for page in ("index", "tables", "building")}
 html_static_path: list[str] = []
 html_show_sourcelink = False
