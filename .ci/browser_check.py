@@ -120,7 +120,8 @@ def _errors(events: list[dict]) -> list[str]:
             details = params["exceptionDetails"]
             found.append("uncaught: " + details.get("exception", {}).get("description", details.get("text", "")))
         elif method == "Runtime.consoleAPICalled" and params.get("type") in ("error", "assert"):
-            found.append("console.error: " + " ".join(str(a.get("value", a.get("description", ""))) for a in params["args"]))
+            args = (str(a.get("value", a.get("description", ""))) for a in params["args"])
+            found.append("console.error: " + " ".join(args))
         elif method == "Log.entryAdded" and params["entry"]["level"] == "error":
             entry = params["entry"]
             found.append(f"{entry['source']}: {entry['text']} {entry.get('url', '')}".strip())
@@ -154,7 +155,8 @@ def check_page(tools: DevTools, url: str, png: Path) -> list[str]:
     share = blank_share(png)
     if share > BLANK_SHARE:
         problems.append(f"blank screenshot: {100 * share:.1f} % of the pixels are one colour")
-    print(f"{url}: {'ok' if not problems else 'FAILED'} (h1 {page['heading'].strip().rstrip('#¶')[:50]!r}, {page['images']} images, "
+    heading = page["heading"].strip().rstrip("#¶")[:50]
+    print(f"{url}: {'ok' if not problems else 'FAILED'} (h1 {heading!r}, {page['images']} images, "
           f"{100 * (1 - share):.0f} % of the screenshot off the background) -> {png}")
     return problems
 

@@ -1,4 +1,6 @@
-"""Sphinx configuration of fpid's documentation site (built by ``python -m sphinx -W --keep-going docs docs/_build/html``).
+"""Sphinx configuration of fpid's documentation site.
+
+Built by ``python -m sphinx -W --keep-going -b html docs docs/_build/html`` from the repository's root.
 
 Read docs/building.md for what the build runs, what it needs and how long it takes.
 """
@@ -37,7 +39,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "_templates", "_ext", "_tools", "_intersphinx", "archive", "**/README.md.txt"]
+exclude_patterns = ["_build", "_templates", "_ext", "_tools", "_intersphinx", "archive"]
 templates_path = ["_templates"]
 
 # -- The generated pages: the Python API from each public module's __all__, the C++ page from the headers ------

@@ -10,9 +10,6 @@ Run: ``python examples/03_tune_infinity.py`` (the paper's budget; ~15 s to a few
 machine), ``--generations 100`` for a quick look, ``--normalized`` for distances on the bound-normalised box
 (a throwaway prototype found it better; compare over several ``--seed``), ``--feedforward`` for the reference
 speeds fed forward.
-
-On the documentation site this example runs with ``--generations 100`` (the paper's 1000 by hand; the site's budget is set in
-docs/_ext/fpid_sphinx.py), so the numbers printed there come from that smaller search.
 """
 
 import argparse

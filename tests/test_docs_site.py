@@ -66,7 +66,9 @@ def test_a_page_without_a_name_fails_the_check(apipages, pages):
 def test_every_public_subpackage_has_a_page(apipages):
     root = Path(fpid_core.__file__).parent
     subpackages = {
-        f"fpid_core.{info.name}" for info in pkgutil.iter_modules([str(root)]) if info.ispkg and not info.name.startswith("_")
+        f"fpid_core.{info.name}"
+        for info in pkgutil.iter_modules([str(root)])
+        if info.ispkg and not info.name.startswith("_")
     }
     assert subpackages - NOT_AN_API <= set(apipages.PUBLIC_MODULES), sorted(subpackages - set(apipages.PUBLIC_MODULES))
     # ... and so does every module a public __all__ names (fpid_core.recipes is fpid_core.tuning.recipes).

@@ -3,7 +3,7 @@
 The headers document themselves in ``//`` comments: a block at the top of each file says what it holds, and a
 block above each declaration what that one does. This module keeps exactly that: per header, the file's
 comment, then every declaration at namespace scope (types, functions, constants; bodies left out) with the
-comment above it. Members inside a class are not listed; the header itself, linked from the page, has them.
+comment above it. Members inside a class are not listed: the header has them.
 """
 
 from __future__ import annotations

@@ -1,10 +1,12 @@
-"""fpid's own Sphinx glue: the API pages' problems as build warnings, and the gallery's hooks.
+"""fpid's own Sphinx glue: the API pages' problems as build warnings, links to included repository files,
+and the gallery's hooks.
 
 The gallery hooks are named in ``sphinx_gallery_conf`` by their dotted names (docs/conf.py):
 
 - :func:`gallery_argv` gives an example its command line on the site (a smaller budget for long tunings);
-- :func:`png_files_scraper` puts the PNGs a code block wrote into the example's folder on the page. The examples save their figures
-  with fpid's plotting functions, which close them, so matplotlib's own scraper would see nothing.
+- :func:`png_files_scraper` puts the PNGs a code block wrote into the example's folder on the page. The
+  examples save their figures with fpid's plotting functions, which close them, so matplotlib's own scraper
+  would see nothing.
 """
 
 from __future__ import annotations
@@ -20,17 +22,10 @@ from sphinx.util import logging
 
 logger = logging.getLogger(__name__)
 
-_seen: dict[str, dict[Path, float]] = {}
-
-
-def _pngs(folder: Path) -> dict[Path, float]:
-    return {p: p.stat().st_mtime for p in folder.glob("*.png")}
-
-
 # The long tunings run with a smaller budget on the site (each example's page says so); run by hand, an example
-# keeps its own defaults. tests/test_examples.py runs them smaller still.
+# keeps its own defaults. tests/test_examples.py runs them smaller still. 03 keeps the paper's budget (20,000
+# rollouts, about 20 s on 2 cores): smaller, the paper-literal search loses the path, which is not what it shows.
 GALLERY_ARGS = {
-    "03_tune_infinity.py": ["--generations", "100"],
     "07_tune_fis.py": ["--generations", "20"],
 }
 
@@ -40,8 +35,17 @@ def gallery_argv(gallery_conf: dict[str, Any], script_vars: dict[str, Any]) -> l
     return list(GALLERY_ARGS.get(Path(script_vars["src_file"]).name, []))
 
 
+# Per example folder, the PNGs (and their modification times) the scraper saw last.
+_seen: dict[str, dict[Path, float]] = {}
+
+
+def _pngs(folder: Path) -> dict[Path, float]:
+    return {p: p.stat().st_mtime for p in folder.glob("*.png")}
+
+
 def png_files_scraper(block: Any, block_vars: dict[str, Any], gallery_conf: dict[str, Any]) -> str:
     """The PNG files the last code block wrote into the example's folder, as images of the page."""
+    import matplotlib.pyplot as plt
     from sphinx_gallery.scrapers import figure_rst
 
     folder = Path(block_vars["src_file"]).parent
@@ -50,8 +54,6 @@ def png_files_scraper(block: Any, block_vars: dict[str, Any], gallery_conf: dict
     now = _pngs(folder)
     new = sorted(p for p, t in now.items() if before.get(p) != t)
     _seen[str(folder)] = now
-    import matplotlib.pyplot as plt
-
     if plt.get_fignums():  # the figure is still open: matplotlib's scraper shows it, once
         return ""
     paths = []

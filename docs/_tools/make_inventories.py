@@ -124,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
             continue
         shutil.copyfile(found[-1], args.out / name)
         print(f"{name}: copied from {found[-1]}")
-    for name, (project, rows_of) in {"numpy.inv": ("NumPy", numpy_rows), "matplotlib.inv": ("Matplotlib", matplotlib_rows)}.items():
+    generated = {"numpy.inv": ("NumPy", numpy_rows), "matplotlib.inv": ("Matplotlib", matplotlib_rows)}
+    for name, (project, rows_of) in generated.items():
         version, rows = rows_of()
         (args.out / name).write_bytes(_inventory(project, version, rows))
         print(f"{name}: generated, {len(rows)} names from {project} {version}")
