@@ -1,4 +1,5 @@
-"""Example 3: tune the fuzzy PID on the infinity path and compare with the paper's Table 2.
+"""Example 3: tune the fuzzy PID on the infinity path and compare with the paper's Table 2
+=======================================================================================
 
 The paper's setting: 24 gains, firefly algorithm with 20 fireflies x 1000 generations (20,000 closed-loop
 runs), alpha 0.5, beta_min 0.2, gamma 1, dt = 0.1 s, cost MSE_x + MSE_y + MSE_theta. Everything runs in C++
@@ -16,7 +17,7 @@ import argparse
 import fpid_core
 from fpid_core.trajectories import infinity
 
-parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
 parser.add_argument("--generations", type=int, default=1000)
 parser.add_argument("--fireflies", type=int, default=20)
 parser.add_argument("--seed", type=int, default=0)
