@@ -52,9 +52,13 @@ from report import machine_info, write_design_record  # noqa: E402  (what every 
 
 SEEDS = list(range(25))
 MUJOCO_SEEDS = 8
-# (label, observer_gain, observer_lead); "none" is the protocol's fuzzy_pid_kanayama.
+# (label, observer_gain, observer_lead[, conditions.holding]); "none" is the protocol's fuzzy_pid_kanayama. The
+# run fixed beforehand went on to 0.5 and 1 with the lead; it was stopped after 0.3, since the runs lost under
+# the undeclared delay grew with the gain (9, 17, 52 from 0.1 to 0.3) and no larger gain could qualify. The last
+# candidate was added then (nothing had qualified, "none" included): the holding gate of the default recipe
+# (each kind of condition alone over the whole path, docs/holds.md), without an observer.
 CANDIDATES = (("none", 0.0, False), ("0.1", 0.1, False), ("0.2", 0.2, False), ("0.3", 0.3, False),
-              ("0.5", 0.5, False), ("1 lead", 1.0, True))
+              ("none, holding 2", 0.0, False, 2))
 TRAININGS = ("randomised", "nominal")
 CELLS = ("mse_x", "mse_y", "mse_theta")
 WINDOW = "after_first_update"
@@ -63,8 +67,8 @@ TOLERANCE = 1e-9  # relative: below it two medians differ by rounding only
 CACHE = Path(os.environ["FPID_DESIGN_CACHE"]) if os.environ.get("FPID_DESIGN_CACHE") else None
 
 
-def _spec_name(label: str) -> str:
-    return "fuzzy_pid_kanayama" if label == "none" else f"fuzzy_pid_kanayama_observer_{label.replace(' ', '_')}"
+def _spec_name(gain: float, lead: bool) -> str:
+    return "fuzzy_pid_kanayama" if gain == 0 else f"fuzzy_pid_kanayama_observer_{gain:g}" + ("_lead" if lead else "")
 
 
 def _undeclared(config: dict, spec: dict, gains, case: str, robot: fpid_core.Robot, delay: int) -> tuple[np.ndarray, bool]:
@@ -101,11 +105,12 @@ def _undeclared(config: dict, spec: dict, gains, case: str, robot: fpid_core.Rob
     return np.mean(e * e, axis=0), lost
 
 
-def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: MujocoRobot) -> dict:
+def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: MujocoRobot, holding: int = 0) -> dict:
     proto = copy.deepcopy(proto0)
     proto["robot"] = proto["robot"][:1]
-    name = _spec_name(label)
-    if label != "none":
+    proto["conditions"] = {**proto["conditions"], "holding": holding}
+    name = _spec_name(gain, lead)
+    if gain:
         ex.DEFAULT["controllers"][name] = {**ex.DEFAULT["controllers"]["fuzzy_pid_kanayama"],
                                           "observer_gain": gain, "observer_lead": lead}
     proto["controllers"] = {"infinity": name, "star": name, "baselines": ["kanayama"]}
@@ -115,7 +120,7 @@ def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: Mujoco
     paper = config["paper_tables"]
     lower = protocol.shipped_bounds(proto, "lower").get("limited", {})
     t0 = time.perf_counter()
-    cache = CACHE / f"{name}.json" if CACHE else None
+    cache = CACHE / (f"{name}.json" if not holding else f"{name}_holding_{holding}.json") if CACHE else None
     if cache is not None and cache.exists():  # the tunings of an interrupted run of this script
         runs = json.loads(cache.read_text(encoding="utf-8"))
     else:
@@ -124,7 +129,7 @@ def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: Mujoco
             cache.parent.mkdir(parents=True, exist_ok=True)
             cache.write_text(json.dumps(runs), encoding="utf-8")
     tuned_s = time.perf_counter() - t0
-    out: dict = {"label": label, "observer_gain": gain, "observer_lead": lead, "trainings": {}}
+    out: dict = {"label": label, "observer_gain": gain, "observer_lead": lead, "holding": holding, "trainings": {}}
     for training in TRAININGS:
         strict, within, worst, over, lost, kept, medians = 0, 0, 0.0, 0, 0, {}, {}
         undeclared_lost, undeclared_law_lost = 0, 0
@@ -200,8 +205,8 @@ def main() -> int:
     done = {r["label"]: r for r in old.get("candidates", [])}
     mujoco = MujocoRobot.matching(protocol.robot_of(proto0["robot"][0], 0.1))
     rows = []
-    for label, gain, lead in CANDIDATES:
-        row = done.get(label) or {**_candidate(label, gain, lead, proto0, mujoco), "machine": machine}
+    for label, gain, lead, *holding in CANDIDATES:
+        row = done.get(label) or {**_candidate(label, gain, lead, proto0, mujoco, *holding), "machine": machine}
         rows.append(row)
         t = row["trainings"]
         print(f"{label}: randomised {t['randomised']['within_tolerance_of_kanayama']}/12 "

@@ -51,6 +51,10 @@ Regions:
     with and without actuation delay (known to it or not), from ``docs/observer_prototype.json`` (written by
     ``tools/observer_prototype.py``).
 
+``observer-design``
+    In ``docs/holds.md``: the disturbance observer's gain chosen on seeds 0-24 over the kinematic robot, the MuJoCo
+    robot and an undeclared delay, from ``docs/observer_design.json`` (written by ``tools/observer_design.py``).
+
 ``recipe-design``
     In ``docs/holds.md``: the default recipe's weight of the drawn conditions on its design paths, from
     ``docs/recipe_design.json`` (written by ``tools/recipe_design.py``).
@@ -414,6 +418,38 @@ def render_observer_prototype(record: dict[str, Any], rep: ModuleType) -> str:
             + "\n")
 
 
+def render_observer_design(record: dict[str, Any], rep: ModuleType) -> str:
+    """The ``observer-design`` region of docs/holds.md from ``docs/observer_design.json``
+    (tools/observer_design.py): per candidate gain, the kinematic cells and tail of both trainings, the runs lost
+    on the MuJoCo robot and under an undeclared delay where Kanayama holds, and whether it qualifies. The machine
+    is the first candidate's (later runs of the script keep the rows they find)."""
+    m = record["candidates"][0]["machine"]
+    load = m.get("load_average_start")
+    rows = []
+    for c in record["candidates"]:
+        r, n = c["trainings"]["randomised"], c["trainings"]["nominal"]
+        strict = r["not_worse_than_kanayama"]
+        cells = f"{r['within_tolerance_of_kanayama']} of 12" + (f" ({strict} strictly)" if strict != r["within_tolerance_of_kanayama"] else "")
+        rows.append([c["label"], cells, f"{r['worst_ratio']:.3g}x", str(r["cell_seeds_above_100x"]), str(r["lost"]),
+                     f"{n['within_tolerance_of_kanayama']} of 12", f"{n['worst_ratio']:.3g}x", str(n["lost"]),
+                     f"{c['mujoco']['lost_where_kanayama_holds']} (Kanayama: {c['mujoco']['kanayama_lost']})",
+                     f"{r['undeclared_delay_lost_where_kanayama_holds']} + {n['undeclared_delay_lost_where_kanayama_holds']}",
+                     "yes" if c["qualifies"] else "no"])
+    seeds = record["seeds"]
+    return (f"Seeds {seeds[0]}-{seeds[-1]} (none held out), the limited robot, the protocol's trainings and budget; "
+            f"the MuJoCo robot on the first {record['mujoco_seeds']} seeds; run {m['date_utc']} on "
+            f"{m.get('cpu', NOT_RECORDED)}, load average {rep.fmt_load(load) if load else NOT_RECORDED} at the start, "
+            f"{sum(c['seconds']['total'] for c in record['candidates']) / 60:.1f} min in all; fpid "
+            f"{record['machine']['fpid']}, numpy {record['machine']['numpy']}. Cells: where the fuzzy "
+            f"PID's median is at most the Kanayama baseline's within a relative {record['tolerance']:g}. Worst: the "
+            "largest ratio of any seed and cell to the larger of the paper's value and the certified lower end of the "
+            "bound. Source: `docs/observer_design.json`.\n\n"
+            + rep.md_table(["observer gain", "randomised: cells", "worst", "cell-seeds above 100x", "lost",
+                            "nominal: cells", "worst", "lost", "MuJoCo: lost where Kanayama holds",
+                            "undeclared 1-sample delay: lost where Kanayama holds", "qualifies"], rows)
+            + "\n")
+
+
 def render_recipe_design(record: dict[str, Any], rep: ModuleType) -> str:
     """The ``recipe-design`` region of docs/holds.md from ``docs/recipe_design.json`` (tools/recipe_design.py)."""
     m = record["machine"]
@@ -657,6 +693,7 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "holds-tail": from_json("docs/holds_tail.json", render_holds_tail),
             "holds-gate": from_json("docs/holds_gate.json", render_holds_gate),
             "observer-prototype": from_json("docs/observer_prototype.json", render_observer_prototype),
+            "observer-design": from_json("docs/observer_design.json", render_observer_design),
             "recipe-design": from_json("docs/recipe_design.json", render_recipe_design),
             "sim2sim": from_json("docs/sim2sim.json", render_sim2sim)}
 

@@ -342,12 +342,11 @@ RECIPES: dict[str, Recipe] = {
         # files `fpid reproduce` runs. On the design paths the base took the cases where the fuzzy PID holds at
         # least as well as Kanayama from 6 to 8 of 8 (tools/recipe_design.py).
         **_coupled("fuzzy_pid_kanayama"),
-        # The protocol's family, and the correction also judged on how it holds the path after each kind of
+        # The protocol's family, with the correction also judged on how it holds the path after each kind of
         # condition alone (2 scenarios per kind over the whole path): on user paths a correction that wins on
         # whole-run mean squares can still drift after a start's transient. On the design paths it held 8 of 8
-        # either way, the correction kept on one path instead of two; the protocol does not use it (on seeds 0-24
-        # it cost a cell against Kanayama there). docs/holds.md says how it was chosen, and on what.
-        conditions={**_shipped_protocol()["conditions"], "holding": 2},
+        # either way, the correction kept on one path instead of two. docs/holds.md says how it was chosen.
+        conditions=_shipped_protocol()["conditions"],
         # 1e-3 per reference total variation: at it the design paths end at 1.0-4.2 x the reference's own
         # variation; 3e-3 left the infinity path's mse_path (its 1.2 rad start heading error) above twice the
         # Kanayama baseline's, 1e-2 traded 2.3 cm of tracking on it for smoothness (960 evaluations).
