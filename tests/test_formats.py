@@ -535,10 +535,27 @@ def test_fuzzylite_shapes_and_hedges_in_fpid_terms():
         Rule((1.2,), (1,), hedges=("fl_seldom",))
 
 
-def test_fuzzylite_shapes_and_hedges_that_other_targets_cannot_hold(tmp_path, capsys):
+def refused_by_c_type2_and_convert(fis: FIS, type2_message: str, fll_text: str, convert_message: str, tmp_path,
+                                   capsys) -> None:
+    """The exact C form refuses ``fis``'s hedge in rule 1, type-2 says ``type2_message``, and ``fpid convert``
+    of ``fll_text`` to .fis fails with ``convert_message`` on stderr, writing nothing."""
     from fpid_core import codegen
     from fpid_core.cli.main import main
     from fpid_core.fuzzy import Type2FIS
+
+    with pytest.raises(ValueError, match="the hedge in rule 1"):
+        codegen.export_fis(fis, "hedged")
+    with pytest.raises(ValueError, match=type2_message):
+        Type2FIS(fis).validate()
+    (tmp_path / "s.fll").write_text(fll_text)
+    assert main(["convert", str(tmp_path / "s.fll"), str(tmp_path / "s.fis")]) == 1
+    assert convert_message in capsys.readouterr().err
+    assert not (tmp_path / "s.fis").exists()
+
+
+def test_fuzzylite_shapes_and_hedges_that_other_targets_cannot_hold(tmp_path, capsys):
+    from fpid_core import codegen
+    from fpid_core.cli.main import main
 
     fis = loads_fll(SHAPES_FLL)
     with pytest.raises(ValueError, match="set 'rising' of 'x' \\(concavemf, fuzzylite's shape\\) cannot be written to a .fis"):
@@ -554,20 +571,14 @@ def test_fuzzylite_shapes_and_hedges_that_other_targets_cannot_hold(tmp_path, ca
     with pytest.raises(ValueError, match="set 'rising': the exact C form has no concavemf"):
         codegen.export_fis(plain, "shapes")
     assert codegen.export_fis(plain, "shapes", form="table").deviation is not None
-    with pytest.raises(ValueError, match="the hedge in rule 1"):
-        codegen.export_fis(no_shapes, "shapes")
-    with pytest.raises(ValueError, match="fuzzylite's hedges .* not supported in a type-2 system"):
-        Type2FIS(no_shapes).validate()
-    (tmp_path / "s.fll").write_text(SHAPES_FLL)
-    assert main(["convert", str(tmp_path / "s.fll"), str(tmp_path / "s.fis")]) == 1
-    assert "set 'rising' of 'x' (concavemf, fuzzylite's shape) cannot be written" in capsys.readouterr().err
-    assert not (tmp_path / "s.fis").exists()
+    refused_by_c_type2_and_convert(no_shapes, "fuzzylite's hedges .* not supported in a type-2 system", SHAPES_FLL,
+                                   "set 'rising' of 'x' (concavemf, fuzzylite's shape) cannot be written", tmp_path,
+                                   capsys)
     assert main(["convert", str(tmp_path / "s.fll"), str(tmp_path / "s.fcl")]) == 0
     assert loads_fcl((tmp_path / "s.fcl").read_text()) == fis
 
 
 @pytest.mark.parametrize("new, message", [
-    ("x is seldom bump then z is extremely large", "'extremely' on output 'z': fuzzylite applies a consequent's hedge"),
     ("x is extremely seldom bump then z is large", "'seldom' after 'extremely'"),
     ("x is very seldom bump then z is large", "'seldom' after 'very' or 'somewhat'"),
 ])
@@ -579,14 +590,82 @@ def test_fuzzylite_hedges_fpid_cannot_evaluate_are_refused_at_their_line(new, me
 def test_hedges_fpid_cannot_say_in_text_are_refused():
     with pytest.raises(FllParseError, match="'not' after a hedge"):
         loads_fll(POINTS_FLL.replace("if x is high then", "if x is very not high then"))
-    with pytest.raises(FllParseError, match="a hedge or 'not' on a consequent"):
-        loads_fll(POINTS_FLL.replace("then z is large", "then z is very large"))
     fis = loads_fll(POINTS_FLL)
     cube = FIS(fis.name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
                agg_method=fis.agg_method, defuzz=fis.defuzz, inputs=fis.inputs, outputs=fis.outputs,
                rules=[Rule((2.3, 0), fis.rules[0].consequent)])  # the toolkit's "extremely", mu^3
     with pytest.raises(ValueError, match="exponent 3, which fuzzylite has no hedge for"):
         dumps_fll(cube)
+
+
+# fuzzylite's hedges on consequents (issue 27): on the activation degree, carried from a conclusion to the
+# ones after it (fuzzylite 6 hedges the degree in place), on Mamdani and Takagi-Sugeno outputs.
+def consequent_hedged(kind: str) -> FIS:
+    x = Variable("x", (0.0, 10.0), [MembershipFunction("low", "trimf", (0.0, 0.0, 6.0)),
+                                    MembershipFunction("high", "trimf", (4.0, 10.0, 10.0))])
+    y = Variable("y", (-1.0, 1.0), [MembershipFunction("neg", "trimf", (-1.0, -1.0, 0.5)),
+                                    MembershipFunction("pos", "trimf", (-0.5, 1.0, 1.0))])
+    if kind == "sugeno":
+        outs = [Variable("a", (0.0, 1.0), [MembershipFunction("one", "constant", (1.0,)),
+                                           MembershipFunction("line", "linear", (0.5, 0.0, -1.0))]),
+                Variable("b", (0.0, 1.0), [MembershipFunction("two", "constant", (2.0,)),
+                                           MembershipFunction("line", "linear", (-0.25, 0.5, 3.0))])]
+    else:
+        outs = [Variable("u", (0.0, 1.0), [MembershipFunction("small", "trimf", (0.0, 0.2, 0.5)),
+                                           MembershipFunction("large", "trimf", (0.4, 0.8, 1.0))]),
+                Variable("v", (-1.0, 1.0), [MembershipFunction("down", "trimf", (-1.0, -0.5, 0.2)),
+                                            MembershipFunction("up", "trimf", (-0.2, 0.5, 1.0))])]
+    rules = [Rule((1, 1), (1, 2), consequent_hedges=("very very", "very very")),
+             Rule((2, 2), (2, 1), 0.8, "or", consequent_hedges=("extremely", "somewhat extremely")),
+             Rule((1, 2), (1, 2), consequent_hedges=("not seldom", "seldom")),
+             Rule((2, 1), (1, 0), consequent_hedges=("any", ""))]
+    return FIS(kind, kind, imp_method="prod" if kind == "mamdani" else "min", defuzz="centroid" if kind == "mamdani"
+               else "wtaver", inputs=[x, y], outputs=outs, rules=rules)
+
+
+@pytest.mark.parametrize("kind", ["mamdani", "sugeno"])
+def test_consequent_hedges_evaluate_as_fuzzylite(kind, fuzzylite):
+    fis = consequent_hedged(kind)
+    text = dumps_fll(fis, samples=300)
+    assert loads_fll(text) == fis and loads_fcl(dumps_fcl(fis)) == fis
+    X = grid(fis, 41)
+    theirs = fuzzylite("fll", "eval", text, X)
+    assert np.isfinite(theirs).all()
+    np.testing.assert_allclose(as_fuzzylite(fis, X, samples=300), theirs, rtol=0, atol=1e-12)
+
+def test_consequent_hedges_in_fpid_terms(tmp_path, capsys):
+    fis = consequent_hedged("mamdani")
+    text = dumps_fll(fis)
+    # Each conclusion carries the hedges of the ones before it: written shortest chain first, new words only.
+    assert "then u is very very small and v is up\n" in text
+    assert "then u is extremely large and v is somewhat down with 0.8\n" in text
+    assert "then v is seldom up and u is not small\n" in text
+    r = fis.rules[1]
+    assert r.hedged and Rule._from_core(r._to_core()) == r
+    assert r._to_core().degree_hedge == [[-1.0], [-1.0, 0.5]]  # applied right to left
+    # A hedged height: "very very" is w^4, on both outputs.
+    w = min(1 - 3.0 / 6.0, 1 - (-0.8 + 1) / 1.5)
+    assert fis.trace([3.0, -0.8]).firing_strengths[0] == pytest.approx(w)
+    for bad, message in [(("very",), "one per output"), (("", "quite"), "'quite' is not one of fuzzylite's hedges"),
+                         (("very", ""), "needs a plain membership-function index at consequent\\[0\\]")]:
+        with pytest.raises(ValueError, match=message):
+            Rule((1, 0), (0, 1), consequent_hedges=bad)
+    with pytest.raises(ValueError, match="more than 16"):
+        Rule((1,), (1,), consequent_hedges=("very " * 17,))
+    # fuzzylite's text cannot say two chains neither of which ends with the other.
+    odd = FIS("c", inputs=fis.inputs, outputs=fis.outputs,
+              rules=[Rule((1, 1), (1, 1), consequent_hedges=("very", "somewhat"))])
+    with pytest.raises(ValueError, match="output 'v' is hedged 'somewhat' after 'u' is hedged 'very'"):
+        dumps_fll(odd)
+    ordered = FIS("c", inputs=fis.inputs, outputs=fis.outputs,
+                  rules=[Rule((1, 1), (1, 1), consequent_hedges=("not very", "very"))])
+    assert "then v is very down and u is not small" in dumps_fll(ordered) and loads_fll(dumps_fll(ordered)) == ordered
+    with pytest.raises(ValueError, match="rule 1: fuzzylite's consequent hedge 'very very' .* cannot be written to a .fis"):
+        dumps_fis(fis)
+    refused_by_c_type2_and_convert(fis, "rules\\[0\\]: fuzzylite's hedges on a consequent .* not supported in a type-2",
+                                   text, "fuzzylite's consequent hedge 'very very'", tmp_path, capsys)
+    with pytest.raises(FllParseError, match="line 43: .*no term 'quite'"):
+        loads_fll(text.replace("u is any small", "u is any quite"))
 
 
 def test_fll_none_operators_are_fine_where_no_rule_needs_them():
@@ -626,7 +705,7 @@ FLL_BROKEN += [
     (_IN + _OUT + "RuleBlock: r\n  rule: x is a then y is b\n", 9, "expected 'if', got 'x'"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if x is a\n", 9, "ends where 'then' was expected"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if (x is a then y is b\n", 9, "missing ')'"),
-    (_IN + _OUT + "RuleBlock: r\n  rule: if x is a then y is not b\n", 9, "'not' on a consequent"),
+    (_IN + _OUT + "RuleBlock: r\n  rule: if x is a then y is not\n", 9, "ends where a term of 'y' was expected"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if x is a and x is a then y is b\n", 9, "names input 'x' twice"),
     (_IN + _OUT + "RuleBlock: r\n  activation: Highest 2\n", 9, "activation 'Highest 2'"),
     (_IN + _OUT + "RuleBlock: r\n  conjunction: Maximum\n", 9, "conjunction must be none or a T-norm"),

@@ -88,17 +88,20 @@ void register_fuzzy(py::module_& m) {
 
     py::class_<Rule> rule(m, "Rule");
     rule.def(py::init([](std::vector<int> ant, std::vector<int> cons, double w, const std::string& conn,
-                         std::vector<double> ant_hedge, std::vector<double> cons_hedge) {
+                         std::vector<double> ant_hedge, std::vector<double> cons_hedge,
+                         std::vector<std::vector<double>> degree_hedge) {
                  return Rule{std::move(ant), std::move(cons), w, fpid_py::parse_enum(conn, kConnective, "connective"),
-                             std::move(ant_hedge), std::move(cons_hedge)};
+                             std::move(ant_hedge), std::move(cons_hedge), std::move(degree_hedge)};
              }),
              py::arg("antecedent"), py::arg("consequent"), py::arg("weight") = 1.0, py::arg("connective") = "and",
-             py::arg("antecedent_hedge") = std::vector<double>{}, py::arg("consequent_hedge") = std::vector<double>{})
+             py::arg("antecedent_hedge") = std::vector<double>{}, py::arg("consequent_hedge") = std::vector<double>{},
+             py::arg("degree_hedge") = std::vector<std::vector<double>>{})
         .def_readwrite("antecedent", &Rule::antecedent)
         .def_readwrite("consequent", &Rule::consequent)
         .def_readwrite("weight", &Rule::weight)
         .def_readwrite("antecedent_hedge", &Rule::antecedent_hedge)
-        .def_readwrite("consequent_hedge", &Rule::consequent_hedge);
+        .def_readwrite("consequent_hedge", &Rule::consequent_hedge)
+        .def_readwrite("degree_hedge", &Rule::degree_hedge);
     string_field(rule, "connective", &Rule::connective, kConnective);
 
     py::class_<FisSpec> spec(m, "FisSpec");

@@ -200,6 +200,22 @@ TEST_CASE("fuzzylite's shapes and hedges") {
     CHECK(hedge(0.25, 2.0) == 0.0625);
 }
 
+TEST_CASE("fuzzylite's consequent hedges weigh the rule by the hedged activation degree") {
+    // x = 2: A fires 0.5, B 0.5 (weight 0.5: 0.25); "very very" on rule 1 weighs it 0.5^4, "not" on rule 2 0.75.
+    FisSpec s = small_sugeno(Defuzz::wtaver);
+    s.rules[0].degree_hedge = {{2.0, 2.0}};
+    s.rules[1].degree_hedge = {{kHedgeNot}};
+    const double x = 2.0, w1 = 0.0625, w2 = 0.75, z2 = 3.0 * x - 1.0;
+    CHECK(std::fabs(Engine(s).evaluate1(&x) - (w1 * 2.0 + w2 * z2) / (w1 + w2)) < kExact);
+    // A rule that does not fire concludes nothing, whatever its hedges: at x = 0.5 only A fires.
+    const double x0 = 0.5;
+    CHECK(Engine(s).evaluate1(&x0) == 2.0);
+    s.rules[1].degree_hedge = {{-5.0}};
+    CHECK(throws_with([&] { Engine{s}; }, "rules[1]: output 1 degree hedges: code -5"));
+    s.rules[1].degree_hedge = {{}, {}};
+    CHECK(throws_with([&] { Engine{s}; }, "degree hedges have 2 lists, expected 1"));
+}
+
 TEST_CASE("constant and linear have no membership") {
     CHECK(throws_with([] { mu(MFType::constant, {1.0}, 0.0); }, "Sugeno output term"));
     CHECK(throws_with([] { mu(MFType::linear, {1.0, 2.0}, 0.0); }, "Sugeno output term"));

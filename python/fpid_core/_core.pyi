@@ -42,7 +42,7 @@ class Variable:
         ...
 class Rule:
     connective: str
-    def __init__(self, antecedent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], consequent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], weight: typing.SupportsFloat | typing.SupportsIndex = 1.0, connective: str = 'and', antecedent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], consequent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = []) -> None:
+    def __init__(self, antecedent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], consequent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], weight: typing.SupportsFloat | typing.SupportsIndex = 1.0, connective: str = 'and', antecedent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], consequent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], degree_hedge: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]] = []) -> None:
         ...
     @property
     def antecedent(self) -> list[int]:
@@ -67,6 +67,12 @@ class Rule:
         ...
     @consequent_hedge.setter
     def consequent_hedge(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def degree_hedge(self) -> list[list[float]]:
+        ...
+    @degree_hedge.setter
+    def degree_hedge(self, arg0: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]]) -> None:
         ...
     @property
     def weight(self) -> float:

@@ -126,8 +126,13 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     or_fn_ = snorm_fn(spec_.or_method);
     imp_fn_ = tnorm_fn(spec_.imp_method);
     agg_fn_ = snorm_fn(spec_.agg_method);
+    degree_hedged_.assign(n_out, 0);
+    for (const Rule& rule : spec_.rules)
+        for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)
+            if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
+    const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
     grid_path_ = spec_.type == FisType::mamdani && clip_terms_ && mp(spec_.and_method) &&
-                 spec_.defuzz == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2;
+                 spec_.defuzz == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge;
     build_terms();
     refresh_weights();
 }

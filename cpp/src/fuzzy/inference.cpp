@@ -240,6 +240,21 @@ void Engine::grid_from_memberships(const double* mu, double* y, Workspace& ws) c
     y[0] = !(total > 0.0) ? no_fire(0) : std::isfinite(moment) ? moment / total : defuzzify(0, a);
 }
 
+const double* Engine::heights(std::size_t o, const double* w, Workspace& ws) const {
+    if (!degree_hedged_[o]) return w;
+    const std::size_t n_rules = rule_weight_.size();
+    ws.wh.resize(n_rules);
+    for (std::size_t r = 0; r < n_rules; ++r) {
+        double h = w[r];
+        const auto& dh = spec_.rules[r].degree_hedge;
+        // fuzzylite triggers a rule only above 0, so its hedges (Not, Any) never lift a rule that did not fire.
+        if (h > 0.0 && !dh.empty())
+            for (double code : dh[o]) h = hedge(h, code);
+        ws.wh[r] = w[r] > 0.0 ? h : 0.0;
+    }
+    return ws.wh.data();
+}
+
 void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
     if (grid_path_ && trace == nullptr) {
         if (spec_.and_method == AndMethod::min) run_grid<true>(x, y, ws);
@@ -262,13 +277,14 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     if (spec_.type == FisType::sugeno) {
         for (std::size_t o = 0; o < n_out; ++o) {
             double num = 0.0, den = 0.0;
+            const double* wo = heights(o, w, ws);
             for (std::size_t r = 0; r < n_rules; ++r) {
                 const Rule& rule = spec_.rules[r];
                 const int c = rule.consequent[o];
                 // A rule that does not fire adds nothing, even when its linear term overflows (0 * inf is NaN),
                 // and even under NOT (the toolkit's Sugeno rules skip a zero strength before the hedge and NOT).
                 if (c == 0 || !(w[r] > 0.0)) continue;
-                double h = w[r];
+                double h = wo[r];
                 if (!rule.consequent_hedge.empty() && rule.consequent_hedge[o] != 1.0)
                     h = std::pow(h, 1.0 / rule.consequent_hedge[o]);
                 if (c < 0) h = 1.0 - h;
@@ -292,6 +308,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     double* a = ws.agg.data();
     for (std::size_t o = 0; o < n_out; ++o) {
         bool fired = false;  // some rule concluding o fired: the fuzzylite methods tell this from a zero set
+        const double* wo = heights(o, w, ws);
         if (clip_terms_) {
             // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
             // so each consequent term is clipped once, at the strongest rule that concludes it.
@@ -302,7 +319,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             ws.active_table.resize(output_terms_[o].size());
             for (int t : output_terms_[o]) {
                 const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1],
-                                            [&](std::size_t q) { return w[term_rules_[q]]; });
+                                            [&](std::size_t q) { return wo[term_rules_[q]]; });
                 if (lv > 0.0) {
                     ws.active_level[n_active] = lv;
                     ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
@@ -326,7 +343,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             // implies the empty set (0 annihilates every T-norm) and leaves the aggregate as it is.
             std::fill(a, a + stride_, 0.0);
             for (const auto& [r, t] : output_rules_[o]) {
-                const double lv = w[r];
+                const double lv = wo[r];
                 if (!(lv > 0.0)) continue;
                 fired = true;
                 const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;

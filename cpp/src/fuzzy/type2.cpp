@@ -163,11 +163,16 @@ void validate(const Type2Spec& spec) {
                      "within [-1e300, 1e300] (type reduction sums the moment unscaled), got [" + num(v.lo) + ", " +
                      num(v.hi) + "]");
         }
-    for (std::size_t r = 0; r < s.rules.size(); ++r)
+    for (std::size_t r = 0; r < s.rules.size(); ++r) {
         for (double h : s.rules[r].antecedent_hedge)
             if (h < 0)
                 fail("rules[" + std::to_string(r) + "]: fuzzylite's hedges (extremely, seldom, any) are not supported in "
                      "a type-2 system");
+        for (const auto& codes : s.rules[r].degree_hedge)
+            if (!codes.empty())
+                fail("rules[" + std::to_string(r) + "]: fuzzylite's hedges on a consequent (on the activation degree) "
+                     "are not supported in a type-2 system");
+    }
     if (sugeno)
         for (std::size_t r = 0; r < s.rules.size(); ++r) {
             const Rule& rule = s.rules[r];

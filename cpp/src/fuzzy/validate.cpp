@@ -49,6 +49,29 @@ void check_hedges(const std::vector<double>& hedge, const std::vector<int>& inde
     }
 }
 
+// fuzzylite's consequent hedges: lists of codes on entries that name a set plainly (no NOT, no exponent).
+void check_degree_hedges(const Rule& rule, const std::string& at) {
+    if (rule.degree_hedge.empty()) return;
+    if (rule.degree_hedge.size() != rule.consequent.size())
+        fail(at + ": degree hedges have " + std::to_string(rule.degree_hedge.size()) + " lists, expected " +
+             std::to_string(rule.consequent.size()) + " (one per output)");
+    for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o) {
+        const auto& codes = rule.degree_hedge[o];
+        if (codes.empty()) continue;
+        const std::string where = at + ": output " + std::to_string(o + 1) + " degree hedges";
+        if (codes.size() > kMaxDegreeHedges)
+            fail(where + ": " + std::to_string(codes.size()) + " codes, more than " + std::to_string(kMaxDegreeHedges));
+        if (rule.consequent[o] <= 0)
+            fail(where + " need a (non-negated) membership function, got index " + std::to_string(rule.consequent[o]));
+        if (!rule.consequent_hedge.empty() && rule.consequent_hedge[o] != 1.0)
+            fail(where + " do not combine with a hedge exponent on the same entry (" + num(rule.consequent_hedge[o]) + ")");
+        for (double c : codes)
+            if (!(c == kHedgeExtremely || c == kHedgeSeldom || c == kHedgeAny || c == kHedgeNot ||
+                  (std::isfinite(c) && c > 0)))
+                fail(where + ": code " + num(c) + " is neither an exponent > 0 nor a fuzzylite hedge code (-1 .. -4)");
+    }
+}
+
 }  // namespace
 
 std::string set_where(const char* kind, std::size_t i, std::size_t m, const MembershipFunction& mf) {
@@ -100,6 +123,7 @@ double hedge(double mu, double code) {
     if (code > 0) return std::pow(mu, code);
     if (code == kHedgeAny) return 1.0;
     if (code == kHedgeExtremely) return mu <= 0.5 ? 2.0 * mu * mu : 1.0 - 2.0 * (1.0 - mu) * (1.0 - mu);
+    if (code == kHedgeNot) return 1.0 - mu;
     return mu <= 0.5 ? std::sqrt(0.5 * mu) : 1.0 - std::sqrt(0.5 * (1.0 - mu));  // kHedgeSeldom
 }
 
@@ -174,6 +198,7 @@ void validate(const FisSpec& spec) {
             fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
         check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input", true);
         check_hedges(rule.consequent_hedge, rule.consequent, at, "output", false);
+        check_degree_hedges(rule, at);
         const bool wide_or = rule.connective == Connective::or_ &&
                              std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1;
         used_or = used_or || wide_or;

@@ -143,6 +143,15 @@ class _RuleReader:
         self.keyword("is")
         negated, power, named = False, 1.0, ""
         term = self.next(f"a term of '{name}'")
+        if kind == "output":
+            # fuzzylite hedges a conclusion's activation degree, any of its words in any order: kept as words.
+            words = []
+            while term.lower() in HEDGES:
+                words.append(term.lower())
+                term = self.next(f"a term of '{name}'")
+            if term not in var.mf_names:
+                raise self.fail(f"'{name}' has no term {term!r} (its terms are {', '.join(var.mf_names)})")
+            return index, var.mf_names.index(term) + 1, False, 1.0, " ".join(words)
         while term.lower() in HEDGES:
             word = term.lower()
             if named:
@@ -158,9 +167,6 @@ class _RuleReader:
             elif word in POWERS:
                 power *= POWERS[word]
             else:
-                if kind == "output":
-                    raise self.fail(f"'{word}' on output '{name}': fuzzylite applies a consequent's hedge to the "
-                                    "rule's activation degree, which fpid does not evaluate")
                 if power != 1.0:
                     raise self.fail(f"'{word}' after 'very' or 'somewhat' on '{name}': fpid takes fuzzylite's "
                                     "extremely, seldom and any alone on a proposition (after 'not' at most)")
@@ -212,14 +218,17 @@ class _RuleReader:
             antecedent[i] = encode(-m if neg else m, power)
             hedges[i] = named
         consequent = [0] * len(self.outputs)
+        chains = [""] * len(self.outputs)
+        # fuzzylite 6 hedges the activation degree in place, conclusion after conclusion, so a conclusion's
+        # hedges also apply to every conclusion after it: each output's chain ends with its predecessor's.
+        carried = ""
         while True:
-            o, m, neg, power, _ = self.proposition(self.outputs, "output")
-            if neg or power != 1.0:
-                raise self.fail("a hedge or 'not' on a consequent: fuzzylite applies it to the rule's activation "
-                                "degree, fpid (as MATLAB) to the output set, so it is refused rather than changed")
+            o, m, _, _, words = self.proposition(self.outputs, "output")
             if consequent[o]:
                 raise self.fail(f"names output '{list(self.outputs)[o]}' twice")
             consequent[o] = m
+            carried = f"{words} {carried}".strip()
+            chains[o] = carried
             t = self.peek()
             if t is None or t.lower() != "and":
                 break
@@ -233,8 +242,11 @@ class _RuleReader:
                 raise self.fail(f"weight must be in [0, 1], got {weight!r}")
         if self.peek() is not None:
             raise self.fail(f"unexpected {self.peek()!r} after the consequent")
-        return Rule(tuple(antecedent), tuple(consequent), weight, connectives.pop() if connectives else "and",
-                    tuple(hedges))
+        try:
+            return Rule(tuple(antecedent), tuple(consequent), weight, connectives.pop() if connectives else "and",
+                        tuple(hedges), tuple(chains))
+        except ValueError as e:
+            raise self.fail(str(e)) from None
 
 
 def parse_rule(text: str, line: int, inputs: Sequence[Variable], outputs: Sequence[Variable],
@@ -262,9 +274,24 @@ def rule_text(fis: FIS, rule: Rule) -> str:
     for o, c in zip(fis.outputs, rule.consequent):
         signed, power = split_code(c)
         if signed < 0 or power != 1.0:
-            raise ValueError(f"a rule negates or hedges output '{o.name}': fuzzylite applies 'not' and hedges on a "
-                             "consequent to the activation degree, not the set, so it cannot be written")
-    cons = [f"{o.name} is {o.mfs[c - 1].name}" for o, c in zip(fis.outputs, rule.consequent) if c]
+            raise ValueError(f"a rule negates or hedges output '{o.name}' in the set (MATLAB's meaning): fuzzylite "
+                             "applies 'not' and hedges on a consequent to the activation degree, so it cannot be "
+                             "written (consequent_hedges hold fuzzylite's meaning)")
+    chains = rule.consequent_hedges or ("",) * len(rule.consequent)
+    cons, carried, before = [], [], ""
+    # fuzzylite carries each conclusion's hedges on to the next (parse_rule): the conclusions go shortest chain
+    # first (output order among equals), each writing only the words its predecessor's chain lacks.
+    concluded = sorted(((o, c, chain) for o, c, chain in zip(fis.outputs, rule.consequent, chains) if c),
+                       key=lambda t: len(t[2].split()))
+    for o, c, chain in concluded:
+        words = chain.split()
+        if len(words) < len(carried) or words[len(words) - len(carried):] != carried:
+            raise ValueError(f"output '{o.name}' is hedged {chain!r} after '{before}' is hedged "
+                             f"{' '.join(carried)!r}: fuzzylite applies a conclusion's hedges to every conclusion "
+                             "after it, so of two outputs' hedges one must end with the other")
+        own = words[:len(words) - len(carried)]
+        cons.append(f"{o.name} is {' '.join(own + [o.mfs[c - 1].name])}")
+        carried, before = words, o.name
     if not cons:
         raise ValueError("a rule with no consequent (all output indices 0) cannot be written as text")
     text = f"if {f' {rule.connective} '.join(props)} then {' and '.join(cons)}"

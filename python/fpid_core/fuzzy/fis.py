@@ -110,6 +110,11 @@ HEDGES = {5: "somewhat", 20: "very", 30: "extremely", 40: "very very"}
 # sqrt(mu / 2) up to 0.5, 1 - sqrt((1 - mu) / 2) above; fl_any 1 whatever mu.
 FUZZYLITE_HEDGES = {"fl_extremely": -1.0, "fl_seldom": -2.0, "fl_any": -3.0}
 _HEDGE_NAMES = {v: k for k, v in FUZZYLITE_HEDGES.items()}
+# fuzzylite's hedge words on a consequent (a Rule's ``consequent_hedges``), which apply to the rule's activation
+# degree w: the core's code for each (very w^2, somewhat sqrt(w), the others as above; not 1 - w).
+DEGREE_HEDGES = {"very": 2.0, "somewhat": 0.5, "extremely": -1.0, "seldom": -2.0, "any": -3.0, "not": -4.0}
+_DEGREE_WORDS = {v: k for k, v in DEGREE_HEDGES.items()}
+_MAX_DEGREE_HEDGES = 16  # the core's kMaxDegreeHedges (spec.hpp)
 
 
 def rule_code(name: str, value: Any) -> int | float:
@@ -282,6 +287,14 @@ class Rule:
         are not powers, ``"fl_extremely"``, ``"fl_seldom"``, ``"fl_any"`` (``FUZZYLITE_HEDGES``), on an entry
         whose code is a plain index; NOT (a negative index) applies after it. A ``.fis`` file cannot hold
         them (no rule code means them); FLL and FCL write them as ``extremely``, ``seldom``, ``any``.
+    consequent_hedges : sequence of str, optional
+        Empty, or one entry per output: ``""`` or fuzzylite's hedge words as its rule text writes them before
+        the term, e.g. ``"very very"`` or ``"not extremely"`` (``DEGREE_HEDGES``: very, somewhat, extremely,
+        seldom, any, not), on an entry whose code is a plain positive index. As in fuzzylite they apply right
+        to left to the rule's activation degree w (after the weight), not to the output set: ``"very very"``
+        makes the rule's height on that output w^4 (Mamdani: the level its set is implied at; Sugeno: its
+        term's weight). A rule that does not fire (w = 0) concludes nothing whatever its hedges. ``.fis``
+        files, the C export and type-2 systems cannot hold them; FLL and FCL can.
     """
 
     antecedent: tuple[int, ...]
@@ -289,6 +302,7 @@ class Rule:
     weight: float = 1.0
     connective: str = "and"
     hedges: tuple[str, ...] = ()
+    consequent_hedges: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("antecedent", "consequent"):
@@ -310,11 +324,35 @@ class Rule:
                 raise ValueError(f"hedges[{k}] = {h!r} needs a plain membership-function index at antecedent[{k}] "
                                  f"(not 0, no hedge code), got {code!r}")
         object.__setattr__(self, "hedges", hedges if any(hedges) else ())
+        if isinstance(self.consequent_hedges, str):
+            raise TypeError("consequent_hedges must be a sequence of hedge words, one entry per output, got "
+                            f"{self.consequent_hedges!r}")
+        chains = tuple(self.consequent_hedges)
+        if chains and len(chains) != len(self.consequent):
+            raise ValueError(f"consequent_hedges has {len(chains)} entries, expected one per output "
+                             f"({len(self.consequent)})")
+        for k, (words, code) in enumerate(zip(chains, self.consequent)):
+            if not isinstance(words, str):
+                raise TypeError(f"consequent_hedges[{k}] must be a string of hedge words, got {words!r}")
+            split = words.split()
+            for w in split:
+                if w not in DEGREE_HEDGES:
+                    raise ValueError(f"consequent_hedges[{k}] = {words!r}: {w!r} is not one of fuzzylite's hedges "
+                                     f"({', '.join(DEGREE_HEDGES)})")
+            if len(split) > _MAX_DEGREE_HEDGES:
+                raise ValueError(f"consequent_hedges[{k}] = {words!r} has {len(split)} hedges, more than "
+                                 f"{_MAX_DEGREE_HEDGES}")
+            if split and (not isinstance(code, int) or code <= 0):
+                raise ValueError(f"consequent_hedges[{k}] = {words!r} needs a plain membership-function index at "
+                                 f"consequent[{k}] (not 0, not negated, no hedge code), got {code!r}")
+        chains = tuple(" ".join(w.split()) for w in chains)
+        object.__setattr__(self, "consequent_hedges", chains if any(chains) else ())
 
     @property
     def hedged(self) -> bool:
         """True if some entry carries a hedge."""
-        return bool(self.hedges) or any(isinstance(c, float) for c in self.antecedent + self.consequent)
+        return (bool(self.hedges) or bool(self.consequent_hedges)
+                or any(isinstance(c, float) for c in self.antecedent + self.consequent))
 
     def _to_core(self) -> _core.Rule:
         ant = [split_code(c) for c in self.antecedent]
@@ -330,6 +368,8 @@ class Rule:
             self.connective,
             [p for _, p in ant] if hedged else [],
             [p for _, p in cons] if hedged else [],
+            # Applied right to left, as fuzzylite reads the words: the core applies its list first to last.
+            [[DEGREE_HEDGES[w] for w in reversed(c.split())] for c in self.consequent_hedges],
         )
 
     @classmethod
@@ -338,8 +378,9 @@ class Rule:
             return tuple(index) if not hedge else tuple(i if p < 0 else encode(i, p) for i, p in zip(index, hedge))
 
         hedges = tuple(_HEDGE_NAMES.get(p, "") for p in r.antecedent_hedge)
+        chains = tuple(" ".join(_DEGREE_WORDS[c] for c in reversed(list(codes_))) for codes_ in r.degree_hedge)
         return cls(codes(r.antecedent, r.antecedent_hedge), codes(r.consequent, r.consequent_hedge), r.weight,
-                   r.connective, hedges)
+                   r.connective, hedges, chains)
 
 
 @dataclass(frozen=True)

@@ -731,6 +731,11 @@ def dumps_fis(fis: FIS | Type2FIS) -> str:
                                  ".fis file: MATLAB has no such type (FLL and FCL hold it)")
     out += ["", "[Rules]"]
     for k, r in enumerate(fis.rules, start=1):
+        if r.consequent_hedges:
+            h = next(h for h in r.consequent_hedges if h)
+            raise ValueError(f"rule {k}: fuzzylite's consequent hedge {h!r} (on the activation degree) cannot be "
+                             "written to a .fis file: a .fis consequent's hedge code hedges the output set (FLL and "
+                             "FCL hold it)")
         if r.hedges:
             h = next(h for h in r.hedges if h)
             raise ValueError(f"rule {k}: fuzzylite's hedge {h!r} cannot be written to a .fis file: no rule code means "

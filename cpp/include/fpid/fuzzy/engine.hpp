@@ -131,6 +131,11 @@ private:
     };
     std::vector<HedgedMembership> hedged_;
     std::size_t hedged_begin_ = 0;
+    // [output]: some rule hedges its activation degree there (Rule::degree_hedge); that output then reads
+    // per-rule heights the hedges make, and the system never takes the grid path.
+    std::vector<char> degree_hedged_;
+    // The heights of the rules on output o: w itself, or their hedged copy in ws.wh.
+    const double* heights(std::size_t o, const double* w, Workspace& ws) const;
     // Operator families. MATLAB's min/prod AND with max/probor OR fire through the fire<> templates, and
     // min/prod implication with max aggregation clips each term once (clip_terms_); any other family goes
     // through these functions, chosen here, at compile time, never per sample.

@@ -31,31 +31,43 @@ enum class Connective { and_, or_ };
 // very). On an antecedent and on a Mamdani consequent the set is raised to p before NOT: mu^p, or 1 - mu^p.
 // On a Sugeno consequent the rule's height is w^(1/p), then 1 - w^(1/p) under NOT; a rule that does not fire
 // (w = 0) adds nothing either way.
-// fuzzylite's hedges that are not powers have negative codes, on antecedents only (kHedgeExtremely,
-// kHedgeSeldom, kHedgeAny below); NOT still applies after them.
+// fuzzylite's hedges that are not powers have negative codes, on antecedents (kHedgeExtremely, kHedgeSeldom,
+// kHedgeAny below); NOT still applies after them.
+//
+// degree_hedge: fuzzylite's hedges on a consequent, which apply to the rule's activation degree w (after the
+// weight) rather than to the output set: empty, or one list of codes per output (empty where none), applied
+// first to last, only when w > 0 (a rule that does not fire concludes nothing, as in fuzzylite). Codes are
+// those of hedge(): p > 0 is w^p (fuzzylite's very 2, somewhat 0.5), the negative ones fuzzylite's other
+// hedges, kHedgeNot 1 - w. The hedged degree is the rule's height on that output: the level at which a
+// Mamdani set is implied, the weight of a Sugeno term. A list does not mix with consequent_hedge on one entry.
 struct Rule {
     // A constructor rather than an aggregate, so that Rule{antecedent, consequent, weight, connective} leaves
     // the hedges empty without a missing-initializer warning.
     Rule(std::vector<int> antecedent_ = {}, std::vector<int> consequent_ = {}, double weight_ = 1.0,
          Connective connective_ = Connective::and_, std::vector<double> antecedent_hedge_ = {},
-         std::vector<double> consequent_hedge_ = {})
+         std::vector<double> consequent_hedge_ = {}, std::vector<std::vector<double>> degree_hedge_ = {})
         : antecedent(std::move(antecedent_)), consequent(std::move(consequent_)), weight(weight_),
           connective(connective_), antecedent_hedge(std::move(antecedent_hedge_)),
-          consequent_hedge(std::move(consequent_hedge_)) {}
+          consequent_hedge(std::move(consequent_hedge_)), degree_hedge(std::move(degree_hedge_)) {}
     std::vector<int> antecedent;
     std::vector<int> consequent;
     double weight = 1.0;  // in [0, 1]; multiplies the firing strength
     Connective connective = Connective::and_;
     std::vector<double> antecedent_hedge;  // empty, or one exponent per input
     std::vector<double> consequent_hedge;  // empty, or one exponent per output
+    std::vector<std::vector<double>> degree_hedge;  // empty, or one list of hedge codes per output
 };
 
 // fuzzylite 6's Extremely (2 mu^2 up to mu = 0.5, 1 - 2 (1 - mu)^2 above), Seldom (sqrt(mu / 2) up to 0.5,
-// 1 - sqrt((1 - mu) / 2) above) and Any (1 whatever mu), as antecedent hedge codes.
+// 1 - sqrt((1 - mu) / 2) above) and Any (1 whatever mu), as hedge codes; Not (1 - mu) for degree_hedge only
+// (an antecedent negates by its index's sign).
 inline constexpr double kHedgeExtremely = -1.0;
 inline constexpr double kHedgeSeldom = -2.0;
 inline constexpr double kHedgeAny = -3.0;
-// mu hedged by an antecedent code: mu^p for p > 0, else the fuzzylite hedge the code names.
+inline constexpr double kHedgeNot = -4.0;
+// The most codes one degree_hedge list holds (fuzzylite's longest chains in its examples have 2).
+inline constexpr std::size_t kMaxDegreeHedges = 16;
+// mu hedged by a code: mu^p for p > 0, else the fuzzylite hedge the code names.
 double hedge(double mu, double code);
 
 enum class FisType { mamdani, sugeno };
