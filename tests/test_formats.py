@@ -668,6 +668,90 @@ def test_consequent_hedges_in_fpid_terms(tmp_path, capsys):
         loads_fll(text.replace("u is any small", "u is any quite"))
 
 
+# fuzzylite's Function terms (issue 27): on inputs (x, an earlier input), as Takagi-Sugeno terms (the inputs,
+# x the activation degree) and as Mamdani sets of x; fuzzylite's operators, precedence and functions.
+FUNCTION_INPUTS = [
+    ("a", (-3.0, 3.0), [MembershipFunction("wave", "functionmf", (), "(1 + sin(x * 2)) / 2"),
+                        MembershipFunction("tri", "trimf", (-3.0, 0.0, 3.0)),
+                        MembershipFunction("cmp", "functionmf", (), "max(0, min(1, ~x / 3 + gt(x, 1) * 0.5))")]),
+    ("b", (0.0, 2.0), [MembershipFunction("lo", "trimf", (0.0, 0.0, 2.0)),
+                       MembershipFunction("hi", "functionmf", (), "x ^ 2 / 4 + a * 0.01 - 2 ^ 3 ^ 0.5 % 1")]),
+]
+FUNCTION_OUTPUTS = {
+    "sugeno": [MembershipFunction("f", "functionmf", (), "fabs(a) % 2 + sqrt(b) * x"),
+               MembershipFunction("k", "constant", (1.5,)),
+               MembershipFunction("g", "functionmf", (), "pow(b, 2) - atan2(a, 1) and 1 or eq(a, a) + round(~2.5)")],
+    "mamdani": [MembershipFunction("f", "functionmf", (), "exp(~((x - 0.3) ^ 2) * 20)"),
+                MembershipFunction("k", "trimf", (0.2, 0.5, 0.8)),
+                MembershipFunction("g", "functionmf", (), "max(0, 1 - fabs(x - 0.7) * 4) * le(x, 0.9)")],
+}
+
+
+def function_system(kind: str) -> FIS:
+    inputs = [Variable(n, r, mfs) for n, r, mfs in FUNCTION_INPUTS]
+    out = Variable("y", (0.0, 1.0), FUNCTION_OUTPUTS[kind])
+    rules = [Rule((1, 1), (1,)), Rule((3, 2), (2,), connective="or"), Rule((2, 0), (3,), 0.5)]
+    return FIS(kind, kind, defuzz="wtaver" if kind == "sugeno" else "centroid", inputs=inputs, outputs=[out],
+               rules=rules)
+
+
+@pytest.mark.parametrize("kind", ["mamdani", "sugeno"])
+def test_function_terms_evaluate_as_fuzzylite(kind, fuzzylite):
+    fis = function_system(kind)
+    text = dumps_fll(fis, samples=200)
+    assert loads_fll(text) == fis
+    X = grid(fis, 31)
+    theirs = fuzzylite("fll", "eval", text, X)
+    assert np.isfinite(theirs).all()
+    np.testing.assert_allclose(as_fuzzylite(fis, X, samples=200), theirs, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("formula, message", [
+    ("", "the formula is empty"),
+    ("sin(x", "mismatched parentheses"),
+    ("x)", "mismatched parentheses"),
+    ("-x", "operator '-' takes 2 operands, found 1 .*write ~ to negate"),
+    ("max(x)", "function 'max' takes 2 operands, found 1"),
+    ("x x", "ill-formed, 2 values left"),
+    ("q + 1", "unknown variable 'q' \\(it may use x, a, b\\)"),
+    ("__import__", "unknown variable '__import__'"),
+    ("sin(" * 40 + "x" + ")" * 40, "nested deeper than 32"),
+    ("x + " * 300 + "x", "the formula of 'hi' \\(characters\\) is 1201, more than the limit of 1000"),
+])
+def test_bad_function_terms_are_refused_at_their_line(formula, message):
+    text = dumps_fll(function_system("sugeno")).replace("term: hi Function x ^ 2 / 4 + a * 0.01 - 2 ^ 3 ^ 0.5 % 1",
+                                                        f"term: hi Function {formula}")
+    with pytest.raises(FllParseError, match=f"line 14: .*{message}"):
+        loads_fll(text)
+
+
+def test_function_terms_in_fpid_terms(tmp_path, capsys):
+    from fpid_core import codegen
+    from fpid_core.cli.main import main
+
+    wave = FUNCTION_INPUTS[0][2][0]
+    np.testing.assert_allclose(wave([0.0, np.pi / 4]), [0.5, 1.0], rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="only a functionmf takes one"):
+        MembershipFunction("t", "trimf", (0.0, 1.0, 2.0), "x")
+    with override_limits(function_depth=100):  # the core's own bound
+        with pytest.raises(ValueError, match="nested deeper than 64"):
+            MembershipFunction("f", "functionmf", (), "sin(" * 70 + "x" + ")" * 70)
+    with pytest.raises(ValueError, match="outputs\\[0\\].mfs\\[0\\] 'f' .*unknown variable 'a'.*may read x only"):
+        FIS("m", inputs=function_system("mamdani").inputs,
+            outputs=[Variable("y", (0.0, 1.0), [MembershipFunction("f", "functionmf", (), "x * a")])],
+            rules=[Rule((1, 1), (1,))]).validate()
+    fis = function_system("sugeno")
+    with pytest.raises(ValueError, match="set 'wave' of 'a' \\(functionmf, fuzzylite's shape\\) cannot be written"):
+        dumps_fis(fis)
+    with pytest.raises(ValueError, match="set 'wave' \\(functionmf, fuzzylite's Function .*\\) cannot be written to FCL"):
+        dumps_fcl(fis)
+    with pytest.raises(ValueError, match="does not generate fuzzylite's Function term 'wave' of 'a'"):
+        codegen.export_fis(fis, "fn")
+    (tmp_path / "f.fll").write_text(dumps_fll(fis))
+    assert main(["convert", str(tmp_path / "f.fll"), str(tmp_path / "f.fcl")]) == 1
+    assert "set 'wave' (functionmf, fuzzylite's Function" in capsys.readouterr().err
+
+
 def test_fll_none_operators_are_fine_where_no_rule_needs_them():
     text = (_IN + "InputVariable: z\n  range: 0 1\n  term: c Triangle 0 0.5 1\n" + _OUT
             + "RuleBlock: r\n  conjunction: none\n  disjunction: none\n  rule: if x is a then y is b\n")
@@ -684,7 +768,7 @@ FLL_BROKEN = [
     ("InputVariable: x\n  range: 0\n", 2, "range must be two numbers"),
     ("InputVariable: x\n  range: 1 0\n", 2, "range must be increasing"),
     ("InputVariable: x\n  range: 0 1\n  range: 0 2\n", 3, "duplicate key 'range'"),
-    ("InputVariable: x\n  range: 0 1\n  term: f Function sin(x)/x\n", 3, "Function has no fpid membership"),
+    ("InputVariable: x\n  range: 0 1\n  term: f Function sin(x\n", 3, "Function 'sin(x': mismatched parentheses"),
     ("InputVariable: x\n  range: 0 1\n  term: a Wobble 0 1\n", 3, "unknown term type 'Wobble'"),
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 1\n", 3, "Triangle takes 3 parameters, got 2"),
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1 0.8\n", 3, "a height (0.8)"),
@@ -747,7 +831,7 @@ FCL_BROKEN += [
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(1, 0) (0, 1)") + _DF + _RB, 10, "x must not decrease"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(0, 0) (1, 2)") + _DF + _RB, 10, "membership must be in [0, 1]"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "cosine 0 1") + _DF + _RB, 10, "unknown shape 'cosine'"),
-    (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "Function 2*x") + _DF + _RB, 10, "Function has no fpid membership"),
+    (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "Function 2*x") + _DF + _RB, 10, "Function is read from FLL only"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "trian 0 1") + _DF + _RB, 10, "trian takes 3 parameters"),
     (_FCL_HEAD + _FZ.replace("RANGE := (0 .. 1);\n", "") + _DF + _RB, 8, "FUZZIFY 'x' has no RANGE"),
     (_FCL_HEAD + _FZ.replace("FUZZIFY x", "FUZZIFY z") + _DF + _RB, 8, "FUZZIFY 'z': no such variable"),

@@ -1,6 +1,7 @@
 #include <pybind11/stl.h>
 
 #include "common.hpp"
+#include "fpid/fuzzy/expression.hpp"
 #include "fpid/fuzzy/engine.hpp"
 #include "fpid/fuzzy/presets.hpp"
 
@@ -66,15 +67,25 @@ Array parameter_vector(const ParameterMap& map, const py::handle& x) {
 
 void register_fuzzy(py::module_& m) {
     py::class_<MembershipFunction>(m, "MembershipFunction")
-        .def(py::init([](std::string name, const std::string& type, std::vector<double> params) {
-                 return MembershipFunction{std::move(name), mf_type(type), std::move(params)};
+        .def(py::init([](std::string name, const std::string& type, std::vector<double> params, std::string expression) {
+                 return MembershipFunction{std::move(name), mf_type(type), std::move(params), std::move(expression)};
              }),
-             py::arg("name"), py::arg("type"), py::arg("params"))
+             py::arg("name"), py::arg("type"), py::arg("params"), py::arg("expression") = std::string())
         .def_readwrite("name", &MembershipFunction::name)
         .def_property(
             "type", [](const MembershipFunction& f) { return std::string(to_string(f.type)); },
             [](MembershipFunction& f, const std::string& t) { f.type = mf_type(t); })
-        .def_readwrite("params", &MembershipFunction::params);
+        .def_readwrite("params", &MembershipFunction::params)
+        .def_readwrite("expression", &MembershipFunction::expression);
+
+    m.def(
+        "check_function",
+        [](const std::string& text, std::size_t max_depth) {
+            Expression::parse(text, {}, max_depth, true);
+        },
+        py::arg("text"), py::arg("max_depth"),
+        "Checks the syntax of a Function formula (fpid/fuzzy/expression.hpp), any name taken as a variable; "
+        "ValueError says what is wrong.");
 
     py::class_<Variable>(m, "Variable")
         .def(py::init([](std::string name, double lo, double hi, std::vector<MembershipFunction> mfs) {

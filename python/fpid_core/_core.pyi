@@ -10,7 +10,8 @@ __all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'Fu
 class MembershipFunction:
     name: str
     type: str
-    def __init__(self, name: str, type: str, params: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+    expression: str
+    def __init__(self, name: str, type: str, params: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], expression: str = '') -> None:
         ...
     @property
     def params(self) -> list[float]:
@@ -416,6 +417,11 @@ class Type2Engine:
     @property
     def spec(self) -> Type2Spec:
         ...
+def check_function(text: str, max_depth: typing.SupportsInt | typing.SupportsIndex) -> None:
+    """
+    Checks the syntax of a Function formula (fpid/fuzzy/expression.hpp), any name taken as a variable; ValueError says what is wrong.
+    """
+
 def _uniform_stream(seed: typing.SupportsInt | typing.SupportsIndex, count: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def check_reference(reference: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:

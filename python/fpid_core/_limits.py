@@ -59,6 +59,11 @@ class Limits:
         every consequent set on them.
     nesting : int
         Parentheses nested in one rule of an FLL or FCL file (the rule reader recurses).
+    function_chars : int
+        Characters of one Function term's formula (``functionmf``).
+    function_depth : int
+        Depth of one Function formula's expression tree (its evaluation stack); the core evaluates at most
+        64 deep whatever this says.
 
     Every field must be a positive integer (numpy's too), checked when the limits are made.
     """
@@ -77,6 +82,8 @@ class Limits:
     study_tasks: int = 100_000
     output_samples: int = 100_000
     nesting: int = 100
+    function_chars: int = 1000
+    function_depth: int = 32
 
     def __post_init__(self) -> None:
         for name, value in _checked(dataclasses.asdict(self), "Limits").items():

@@ -13,6 +13,7 @@
 #include "fpid/fuzzy/engine.hpp"
 #include "kernels.hpp"
 #include "norms.hpp"
+#include "validate.hpp"
 
 namespace fpid::fuzzy {
 
@@ -126,13 +127,30 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     or_fn_ = snorm_fn(spec_.or_method);
     imp_fn_ = tnorm_fn(spec_.imp_method);
     agg_fn_ = snorm_fn(spec_.agg_method);
+    in_program_.resize(n_memberships_);
+    for (std::size_t i = 0; i < spec_.inputs.size(); ++i)
+        for (std::size_t j = 0; j < spec_.inputs[i].mfs.size(); ++j)
+            if (spec_.inputs[i].mfs[j].type == MFType::functionmf) {
+                in_program_[mf_offset_[i] + j] = compile_function(spec_, spec_.inputs[i].mfs[j], "", false);
+                any_function_ = true;
+            }
+    out_program_.resize(n_out);
+    for (std::size_t o = 0; o < n_out; ++o) {
+        out_program_[o].resize(spec_.outputs[o].mfs.size());
+        for (std::size_t m = 0; m < spec_.outputs[o].mfs.size(); ++m)
+            if (spec_.outputs[o].mfs[m].type == MFType::functionmf) {
+                out_program_[o][m] = compile_function(spec_, spec_.outputs[o].mfs[m], "", spec_.type == FisType::mamdani);
+                any_function_ = true;
+            }
+    }
     degree_hedged_.assign(n_out, 0);
     for (const Rule& rule : spec_.rules)
         for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)
             if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
     const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
     grid_path_ = spec_.type == FisType::mamdani && clip_terms_ && mp(spec_.and_method) &&
-                 spec_.defuzz == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge;
+                 spec_.defuzz == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
+                 !any_function_;
     build_terms();
     refresh_weights();
 }
@@ -215,6 +233,9 @@ void Engine::tabulate(std::size_t t) {
         }
         std::fill(row + samples_, row + stride_, 0.0);
         detail::kernels().exp_array(row, row, stride_);
+    } else if (mf.type == MFType::functionmf) {
+        const Expression& f = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)];
+        for (std::size_t k = 0; k < samples_; ++k) row[k] = f.evaluate(z + k);  // x only (validated)
     } else {
         for (std::size_t k = 0; k < samples_; ++k) row[k] = membership(mf, z[k]);
     }

@@ -169,8 +169,17 @@ double Engine::input(const double* x, std::size_t i) const {
     return options_.clamp_inputs ? std::min(std::max(x[i], v.lo), v.hi) : x[i];
 }
 
+double* Engine::function_values(const double* x) const {
+    thread_local std::vector<double> values;
+    const std::size_t n_in = spec_.inputs.size();
+    values.resize(n_in + 1);
+    for (std::size_t i = 0; i < n_in; ++i) values[i + 1] = input(x, i);
+    return values.data();
+}
+
 void Engine::fuzzify_arguments(const double* x, double* mu) const {
     const std::size_t n_in = spec_.inputs.size();
+    double* values = any_function_ ? function_values(x) : nullptr;
     for (std::size_t i = 0; i < n_in; ++i) {
         const Variable& v = spec_.inputs[i];
         const double xi = input(x, i);
@@ -181,7 +190,14 @@ void Engine::fuzzify_arguments(const double* x, double* mu) const {
                 mu[b + j] = -(d * d) / gauss_den_[b + j];  // exponentiated by the caller, all inputs at once
             }
         } else {
-            for (std::size_t j = 0; j < n; ++j) mu[b + j] = membership(v.mfs[j], xi);
+            for (std::size_t j = 0; j < n; ++j) {
+                if (v.mfs[j].type == MFType::functionmf) {
+                    values[0] = xi;  // on an input, x is the input's value
+                    mu[b + j] = in_program_[b + j].evaluate(values);
+                } else {
+                    mu[b + j] = membership(v.mfs[j], xi);
+                }
+            }
         }
     }
     // Whole vectors only: a scalar tail would cost as much as a vector. The padding is overwritten by
@@ -289,6 +305,15 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
                     h = std::pow(h, 1.0 / rule.consequent_hedge[o]);
                 if (c < 0) h = 1.0 - h;
                 const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(std::abs(c) - 1)];
+                if (mf.type == MFType::functionmf) {
+                    // fuzzylite's Takagi-Sugeno term: the formula at x = the rule's height.
+                    double* values = function_values(x);
+                    values[0] = h;
+                    const double z = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)].evaluate(values);
+                    num += h * z;
+                    den += h;
+                    continue;
+                }
                 double z = mf.params.back();
                 if (mf.type == MFType::linear)
                     for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);

@@ -2,6 +2,8 @@
 // (fpid/fuzzy/membership.hpp), dispatched through one table generated from that list.
 #include "fpid/fuzzy/membership.hpp"
 
+#include "fpid/fuzzy/expression.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -128,6 +130,8 @@ double eval_binarymf(const double* p, std::size_t, double x) {
     throw std::invalid_argument(std::string("membership: ") + name + " is a Sugeno output term");
 }
 double eval_constant(const double*, std::size_t, double) { output_term("constant"); }
+// membership() evaluates functionmf itself: its formula is not among the parameters.
+double eval_functionmf(const double*, std::size_t, double) { return std::numeric_limits<double>::quiet_NaN(); }
 double eval_linear(const double*, std::size_t, double) { output_term("linear"); }
 
 std::string nums(const double* p, std::size_t n) {
@@ -169,6 +173,7 @@ void check_cosinemf(const double* p, std::size_t, LazyText at) {
     if (!(p[1] > 0)) fail(at() + ": width w must be > 0, got " + num(p[1]));
 }
 constexpr auto check_binarymf = no_check;
+constexpr auto check_functionmf = no_check;  // validate() parses the formula against the inputs' names
 void check_spikemf(const double* p, std::size_t, LazyText at) {
     if (p[1] == 0) fail(at() + ": width w must be non-zero");
 }
@@ -224,6 +229,7 @@ void check_mf_shape(MFType t, const double* p, std::size_t n, LazyText at) {
 }
 
 double membership(const MembershipFunction& mf, double x) {
+    if (mf.type == MFType::functionmf) return Expression::parse(mf.expression, {"x"}).evaluate(&x);
     return kKernels[static_cast<std::size_t>(mf.type)].eval(mf.params.data(), mf.params.size(), x);
 }
 

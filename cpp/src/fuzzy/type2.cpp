@@ -163,6 +163,11 @@ void validate(const Type2Spec& spec) {
                      "within [-1e300, 1e300] (type reduction sums the moment unscaled), got [" + num(v.lo) + ", " +
                      num(v.hi) + "]");
         }
+    for (const auto* vars : {&s.inputs, &s.outputs})
+        for (const auto& v : *vars)
+            for (const auto& mf : v.mfs)
+                if (mf.type == MFType::functionmf)
+                    fail("'" + v.name + "': the Function term '" + mf.name + "' is not supported in a type-2 system");
     for (std::size_t r = 0; r < s.rules.size(); ++r) {
         for (double h : s.rules[r].antecedent_hedge)
             if (h < 0)

@@ -133,6 +133,27 @@ const char* to_string(Defuzz d) {
     return "?";
 }
 
+Expression compile_function(const FisSpec& spec, const MembershipFunction& mf, const std::string& at, bool x_only) {
+    std::vector<std::string> names{"x"};
+    for (const auto& v : spec.inputs) names.push_back(v.name);
+    Expression e;
+    try {
+        e = Expression::parse(mf.expression, x_only ? std::vector<std::string>{"x"} : names);
+    } catch (const std::invalid_argument& err) {
+        std::string msg = err.what();
+        if (x_only) {
+            // Name the cause when the formula reads an input: tabulated output sets cannot follow the inputs.
+            try {
+                Expression::parse(mf.expression, names);
+                msg += "; a Mamdani output's Function may read x only (fpid tabulates output sets once)";
+            } catch (const std::invalid_argument&) {
+            }
+        }
+        fail(at + ": " + msg);
+    }
+    return e;
+}
+
 void validate(const FisSpec& spec) {
     const bool sugeno = spec.type == FisType::sugeno;
     if (spec.inputs.empty()) fail("inputs: a FIS needs at least one input");
@@ -151,6 +172,7 @@ void validate(const FisSpec& spec) {
             if (is_output_term(mf.type))
                 fail(set_where("inputs", i, m, mf) + ": constant and linear are output terms of a Sugeno FIS");
             validate_mf(mf, set_where("inputs", i, m, mf), n_in);
+            if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("inputs", i, m, mf), false);
         }
     }
     for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
@@ -158,8 +180,10 @@ void validate(const FisSpec& spec) {
         validate_variable(v, "outputs", o, sugeno);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
-            const bool term = is_output_term(mf.type);
-            if (sugeno && !term) fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear");
+            const bool term = is_output_term(mf.type) || (sugeno && mf.type == MFType::functionmf);
+            if (sugeno && !term)
+                fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear (or a functionmf)");
+            if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("outputs", o, m, mf), !sugeno);
             if (!sugeno && term) fail(set_where("outputs", o, m, mf) + ": constant and linear need a Sugeno FIS");
             validate_mf(mf, set_where("outputs", o, m, mf), n_in);
             if (mf.type == MFType::linear)

@@ -127,6 +127,10 @@ def unsupported(fis: FIS) -> str | None:
                               ("aggregation", fis.agg_method, ("max", "sum", "probor"))):
         if name not in known and (what in ("AND", "OR") or fis.type == "mamdani"):
             return f"the {what} operator '{name}' (the exact C form has {', '.join(known)})"
+    for v in fis.inputs + fis.outputs:
+        for mf in v.mfs:
+            if mf.type == "functionmf":
+                return f"fuzzylite's Function term '{mf.name}' of '{v.name}' ({mf.expression!r})"
     for r, rule in enumerate(fis.rules):
         if rule.hedged:
             return f"the hedge in rule {r + 1} ({rule.antecedent}, {rule.consequent})"

@@ -305,7 +305,7 @@ def rule_text(fis: FIS, rule: Rule) -> str:
 # refused by name.
 TERM_CLASSES = {c: kp for c, kp in by_column("fuzzylite").items() if kp[1] is not None}
 _FPID_CLASSES = {t: (c, perm) for c, (t, perm) in by_column("fuzzylite").items()}
-REFUSED = ("Activated", "Aggregated", "Function")
+REFUSED = ("Activated", "Aggregated")
 
 
 def points_mf(name: str, xy: Sequence[float]) -> MembershipFunction:

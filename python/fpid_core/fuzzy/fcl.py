@@ -224,7 +224,10 @@ def _term(text: str, n: int, n_inputs: int) -> MembershipFunction:
         raise FclParseError(f"term '{name}' has no value", n)
     if len(parts) == 1 and not parts[0][0].isalpha():
         return MembershipFunction(name, "constant", (ex.number(parts[0], n, f"value of term '{name}'", FclParseError),))
-    if parts[0] in ex.REFUSED:  # before its parameters, which need not be numbers (Function)
+    if parts[0] == "Function":  # before its parameters, which are a formula
+        raise FclParseError(f"term '{name}': fuzzylite's Function is read from FLL only (fpid's FCL has no formula "
+                            "terms)", n)
+    if parts[0] in ex.REFUSED:
         ex.term(name, parts[0], [], n_inputs, n, FclParseError)
     shape, args = parts[0], [ex.number(t, n, f"parameter of term '{name}'", FclParseError) for t in parts[1:]]
     if shape.lower() in SHAPES:
@@ -443,6 +446,9 @@ def read_fcl(path: str | os.PathLike, *, clamp_inputs: bool = False) -> FIS:
 
 
 def _term_text(mf: MembershipFunction) -> str:
+    if mf.type == "functionmf":
+        raise ValueError(f"set '{mf.name}' (functionmf, fuzzylite's Function {mf.expression!r}) cannot be written to "
+                         "FCL: the standard has no formula terms (FLL holds it)")
     p = mf.params
     if mf.type == "trimf" and p[0] < p[1] < p[2]:
         return f"({ex.fmt(p[0])}, 0) ({ex.fmt(p[1])}, 1) ({ex.fmt(p[2])}, 0)"

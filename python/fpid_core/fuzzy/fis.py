@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core, _limits
+from .._limits import current_limits
 from .._checks import choice as _choice
 from .._checks import closest as _closest
 from .._checks import float_array as _float_array
@@ -194,12 +195,21 @@ class MembershipFunction:
     params : sequence of float
         Parameters in MATLAB's order, e.g. gaussmf ``[sigma, c]``, trimf ``[a, b, c]``; pwlmf takes points
         ``[x1, mu1, x2, mu2, ...]`` (two or more, x non-decreasing, mu in [0, 1]), holding mu1 left of x1 and
-        the last mu right of the last x.
+        the last mu right of the last x. ``functionmf`` takes none.
+    expression : str, optional
+        ``functionmf`` only (fuzzylite's Function): a formula of ``x`` and the system's inputs by name in
+        fuzzylite's grammar (numbers, ``+ - * / % ^``, ``~`` to negate, ``!``, ``and``, ``or``, parentheses,
+        and its functions: sin, cos, exp, log, sqrt, fabs, pow, min, max, gt, eq, ... ; docs/fuzzy.md). On an
+        input ``x`` is the input's value; on a Mamdani output the sample point (and the formula may read
+        ``x`` only); as a Sugeno output term ``x`` is the rule's activation degree and the value the term's
+        output. Not clipped to [0, 1], as fuzzylite does not clip it. Parsed in the core, bounded by the limits
+        ``function_chars`` and ``function_depth``; names are checked when the system is.
     """
 
     name: str
     type: str
     params: tuple[float, ...]
+    expression: str = ""
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -211,11 +221,18 @@ class MembershipFunction:
             raise TypeError(f"params of '{self.name}' must be a sequence of numbers, got {self.params!r}") from None
         params = tuple(_number(f"params[{k}]", p) for k, p in enumerate(raw))
         object.__setattr__(self, "params", params)
+        if not isinstance(self.expression, str):
+            raise TypeError(f"expression of '{self.name}' must be a string, got {self.expression!r}")
+        if self.type == "functionmf":
+            _limits.check("function_chars", len(self.expression), f"the formula of '{self.name}' (characters)")
+            _core.check_function(self.expression, current_limits().function_depth)  # syntax; names: the FIS
+        elif self.expression:
+            raise ValueError(f"expression of '{self.name}': only a functionmf takes one, this is a {self.type}")
         if self.type not in OUTPUT_TERMS:
             _core.membership(self._to_core(), np.zeros(0))  # validates count and shape constraints
 
     def _to_core(self) -> _core.MembershipFunction:
-        return _core.MembershipFunction(self.name, self.type, list(self.params))
+        return _core.MembershipFunction(self.name, self.type, list(self.params), self.expression)
 
     def __call__(self, x: Any) -> np.ndarray:
         """Membership degree of each element of ``x`` (an array of the same shape)."""

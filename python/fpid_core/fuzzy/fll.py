@@ -4,8 +4,8 @@ An FLL file is ``key: value`` lines under ``Engine:``, ``InputVariable:``, ``Out
 ``RuleBlock:`` headers, ``#`` comments. The reader maps fuzzylite's terms, operators and defuzzifiers to
 fpid's (tables below) and refuses, naming the line, what fpid cannot evaluate as fuzzylite does:
 
-- terms with a height other than 1, and the class Function (Concave, Cosine, Spike and Binary read as fpid's
-  concavemf, cosinemf, spikemf, binarymf: the registry, fuzzy/membership.py); SShape, ZShape
+- terms with a height other than 1 (Concave, Cosine, Spike, Binary and Function read as fpid's concavemf,
+  cosinemf, spikemf, binarymf, functionmf: the registry, fuzzy/membership.py); SShape, ZShape
   and PiShape with a zero-width edge (fuzzylite's step differs from MATLAB's there); a Ramp with start = end;
 - ``enabled: false``, ``lock-previous: true`` (fpid is stateless), ``lock-range: true`` on a Sugeno output
   or with a default outside the range (fpid does not clip outputs; a Mamdani output's defuzzified value is
@@ -45,7 +45,7 @@ from pathlib import Path
 
 from .._io import atomic_write
 from . import _exchange as ex
-from .fis import FIS, Variable
+from .fis import FIS, MembershipFunction, Variable
 from .fis_io import FisParseError
 from .type2 import refuse_type2
 
@@ -187,6 +187,13 @@ def _variable(b: _Block, n_inputs: int) -> Variable:
         if len(parts) < 2:
             raise FllParseError(f"expected 'term: name Class parameters', got {text!r}", tn)
         _valid_name(parts[0], "term name", tn)
+        if parts[1] == "Function":  # a formula, spaces and all, checked against the inputs with the system
+            formula = text.split(None, 2)[2] if len(parts) > 2 else ""
+            try:
+                mfs.append(MembershipFunction(parts[0], "functionmf", (), formula))
+            except ValueError as e:
+                raise FllParseError(f"term '{parts[0]}' (Function): {e}", tn) from None
+            continue
         if parts[1] in ex.REFUSED:  # before its parameters, which need not be numbers (Function)
             ex.term(parts[0], parts[1], [], n_inputs, tn, FllParseError)
         params = [ex.number(t, tn, f"parameter of term '{parts[0]}'", FllParseError) for t in parts[2:]]
@@ -396,6 +403,9 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
 
     def terms(v: Variable) -> None:
         for mf in v.mfs:
+            if mf.type == "functionmf":
+                out.append(f"  term: {ex.writable_name(mf.name, 'term name', 'FLL')} Function {mf.expression}")
+                continue
             cls, params = ex.term_text(mf)
             out.append(f"  term: {ex.writable_name(mf.name, 'term name', 'FLL')} {cls} "
                        + " ".join(ex.fmt(p) for p in params))

@@ -76,6 +76,7 @@ _KINDS = (
     MFKind("pwlmf", "[x1 mu1 x2 mu2 ...]", None, fuzzylite="Discrete", c_helpers=None),
     MFKind("constant", "[k]", 1, output_term=True, fuzzylite="Constant", fuzzylite_order=(0,)),
     MFKind("linear", "[p1 .. pm k]", None, output_term=True, fuzzylite="Linear"),
+    MFKind("functionmf", "(a formula)", 0, fuzzylite="Function", c_helpers=None, fis=False),
     MFKind("concavemf", "[i e]", 2, fuzzylite="Concave", fuzzylite_order=(0, 1), c_helpers=None, fis=False),
     MFKind("cosinemf", "[c w]", 2, fuzzylite="Cosine", fuzzylite_order=(0, 1), c_helpers=None, fis=False),
     MFKind("spikemf", "[c w]", 2, fuzzylite="Spike", fuzzylite_order=(0, 1), c_helpers=None, fis=False),

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "fpid/fuzzy/expression.hpp"
 #include "fpid/fuzzy/parameters.hpp"
 #include "fpid/fuzzy/spec.hpp"
 
@@ -134,6 +135,13 @@ private:
     // [output]: some rule hedges its activation degree there (Rule::degree_hedge); that output then reads
     // per-rule heights the hedges make, and the system never takes the grid path.
     std::vector<char> degree_hedged_;
+    // fuzzylite's Function terms, compiled (empty where a set is of another type): per flat input membership
+    // and per output set. Their variables are x then the inputs (as input() sees them), in function_values.
+    std::vector<Expression> in_program_;
+    std::vector<std::vector<Expression>> out_program_;
+    bool any_function_ = false;
+    // [x, the inputs]: the values a Function reads, in a per-thread buffer (allocated on a thread's first call).
+    double* function_values(const double* x) const;
     // The heights of the rules on output o: w itself, or their hedged copy in ws.wh.
     const double* heights(std::size_t o, const double* w, Workspace& ws) const;
     // Operator families. MATLAB's min/prod AND with max/probor OR fire through the fire<> templates, and

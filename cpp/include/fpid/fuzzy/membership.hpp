@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fpid::fuzzy {
@@ -26,11 +27,17 @@ namespace fpid::fuzzy {
 // 1 beyond; cosine (1 + cos(2 pi (x - c) / w)) / 2 on [c - w/2, c + w/2], 0 outside. spikemf [c w] is
 // fuzzylite's Spike, exp(-|10 (x - c) / w|), w != 0; binarymf [s d] its Binary: 1 at x >= s when d > s, at
 // x <= s when d < s, else 0. MATLAB has none of the four.
+// functionmf is fuzzylite's Function: no parameters, its `expression` (fpid/fuzzy/expression.hpp) of x and the
+// system's inputs by name, not clipped to [0, 1] (fuzzylite does not clip it). On an input x is the input's
+// value; on a Mamdani output the sample point, and there it may read x only (the engine tabulates output sets
+// once); as a Sugeno output term x is the rule's activation degree, as in fuzzylite, and the value is the
+// term's output. The Engine compiles it against the spec's inputs; membership() evaluates one of x alone.
 #define FPID_MF_TYPES(X)                                                                                        \
     X(gaussmf, 2, false) X(gauss2mf, 4, false) X(trimf, 3, false) X(trapmf, 4, false) X(gbellmf, 3, false)     \
     X(sigmf, 2, false) X(dsigmf, 4, false) X(psigmf, 4, false) X(smf, 2, false) X(zmf, 2, false)               \
     X(pimf, 4, false) X(pwlmf, kAnyEven, false) X(constant, 1, true) X(linear, kPerInput, true)               \
-    X(concavemf, 2, false) X(cosinemf, 2, false) X(spikemf, 2, false) X(binarymf, 2, false)
+    X(concavemf, 2, false) X(cosinemf, 2, false) X(spikemf, 2, false) X(binarymf, 2, false)                   \
+    X(functionmf, 0, false)
 
 inline constexpr int kAnyEven = -1;
 inline constexpr int kPerInput = -2;
@@ -66,9 +73,15 @@ std::string mf_type_names();
 std::size_t mf_param_count(MFType t, std::size_t n_inputs);
 
 struct MembershipFunction {
+    // A constructor rather than an aggregate, so that {name, type, params} leaves the expression empty
+    // without a missing-initializer warning.
+    MembershipFunction(std::string name_ = {}, MFType type_ = MFType::gaussmf, std::vector<double> params_ = {},
+                       std::string expression_ = {})
+        : name(std::move(name_)), type(type_), params(std::move(params_)), expression(std::move(expression_)) {}
     std::string name;
     MFType type = MFType::gaussmf;
     std::vector<double> params;
+    std::string expression;  // functionmf only: fuzzylite's formula
 };
 
 // Membership degree of x. Not defined for the Sugeno output terms constant and linear (std::invalid_argument):
