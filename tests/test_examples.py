@@ -21,6 +21,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
         ("08_robustness_baselines.py", ["--generations", "2"]),
         ("09_study.py", ["--runs", "3"]),
         ("10_formats.py", []),
+        ("11_your_path.py", ["--generations", "2"]),
     ],
 )
 def test_example_runs(script, args, tmp_path):
