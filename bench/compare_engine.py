@@ -111,7 +111,8 @@ def build_type(binary: Path) -> str | None:
         if cache.is_file():
             for line in cache.read_text().splitlines():
                 if line.startswith("CMAKE_BUILD_TYPE:"):
-                    return line.split("=", 1)[1] or None
+                    # Empty in the cache: the top-level CMakeLists.txt builds Release then.
+                    return line.split("=", 1)[1] or "Release"
             return None
     return None
 
