@@ -53,12 +53,12 @@ from report import machine_info, write_design_record  # noqa: E402  (what every 
 SEEDS = list(range(25))
 MUJOCO_SEEDS = 8
 # (label, observer_gain, observer_lead[, conditions.holding]); "none" is the protocol's fuzzy_pid_kanayama. The
-# run fixed beforehand went on to 0.5 and 1 with the lead; it was stopped after 0.3, since the runs lost under
-# the undeclared delay grew with the gain (9, 17, 52 from 0.1 to 0.3) and no larger gain could qualify. The last
-# candidate was added then (nothing had qualified, "none" included): the holding gate of the default recipe
-# (each kind of condition alone over the whole path, docs/holds.md), without an observer.
+# first run stopped after 0.3, since the runs lost under the undeclared delay grew with the gain (9, 17, 52 from
+# 0.1 to 0.3); "none, holding 2" was added then (nothing had qualified, "none" included): the holding gate of the
+# default recipe (each kind of condition alone over the whole path, docs/holds.md), without an observer. 0.5 and
+# 1 with the lead, the rest of the list fixed beforehand, ran afterwards.
 CANDIDATES = (("none", 0.0, False), ("0.1", 0.1, False), ("0.2", 0.2, False), ("0.3", 0.3, False),
-              ("none, holding 2", 0.0, False, 2))
+              ("none, holding 2", 0.0, False, 2), ("0.5", 0.5, False), ("1 lead", 1.0, True))
 TRAININGS = ("randomised", "nominal")
 CELLS = ("mse_x", "mse_y", "mse_theta")
 WINDOW = "after_first_update"

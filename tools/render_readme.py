@@ -430,12 +430,16 @@ def render_observer_design(record: dict[str, Any], rep: ModuleType) -> str:
         r, n = c["trainings"]["randomised"], c["trainings"]["nominal"]
         strict = r["not_worse_than_kanayama"]
         cells = f"{r['within_tolerance_of_kanayama']} of 12" + (f" ({strict} strictly)" if strict != r["within_tolerance_of_kanayama"] else "")
-        rows.append([c["label"], cells, f"{r['worst_ratio']:.3g}x", str(r["cell_seeds_above_100x"]), str(r["lost"]),
+        ix, iy = r["medians"]["infinity_robust"]["mse_x"][0], r["medians"]["infinity_robust"]["mse_y"][0]
+        rows.append([c["label"], cells, f"{ix:.2g} / {iy:.2g}", f"{r['worst_ratio']:.3g}x",
+                     str(r["cell_seeds_above_100x"]), str(r["lost"]),
                      f"{n['within_tolerance_of_kanayama']} of 12", f"{n['worst_ratio']:.3g}x", str(n["lost"]),
                      f"{c['mujoco']['lost_where_kanayama_holds']} (Kanayama: {c['mujoco']['kanayama_lost']})",
                      f"{r['undeclared_delay_lost_where_kanayama_holds']} + {n['undeclared_delay_lost_where_kanayama_holds']}",
                      "yes" if c["qualifies"] else "no"])
     seeds = record["seeds"]
+    law = record["candidates"][0]["trainings"]["randomised"]["medians"]["infinity_robust"]
+    kx, ky = law["mse_x"][1], law["mse_y"][1]
     return (f"Seeds {seeds[0]}-{seeds[-1]} (none held out), the limited robot, the protocol's trainings and budget; "
             f"the MuJoCo robot on the first {record['mujoco_seeds']} seeds; run {m['date_utc']} on "
             f"{m.get('cpu', NOT_RECORDED)}, load average {rep.fmt_load(load) if load else NOT_RECORDED} at the start, "
@@ -444,7 +448,9 @@ def render_observer_design(record: dict[str, Any], rep: ModuleType) -> str:
             f"PID's median is at most the Kanayama baseline's within a relative {record['tolerance']:g}. Worst: the "
             "largest ratio of any seed and cell to the larger of the paper's value and the certified lower end of the "
             "bound. Source: `docs/observer_design.json`.\n\n"
-            + rep.md_table(["observer gain", "randomised: cells", "worst", "cell-seeds above 100x", "lost",
+            + f"Kanayama's infinity robustness medians: {kx:.2g} / {ky:.2g}.\n\n"
+            + rep.md_table(["observer gain", "randomised: cells", "infinity robustness MSE x / y", "worst",
+                            "cell-seeds above 100x", "lost",
                             "nominal: cells", "worst", "lost", "MuJoCo: lost where Kanayama holds",
                             "undeclared 1-sample delay: lost where Kanayama holds", "qualifies"], rows)
             + "\n")
