@@ -44,6 +44,30 @@ def _name(training: str, validation: int, validated: list, hold: int = 0) -> str
             + (f", holding {hold}" if hold else ""))
 
 
+def cell_verdicts(runs: list, fuzzy: dict, law: str, paper: dict, lower: dict, tolerance: float = 0.0) -> dict:
+    """Over the seeds' ``runs`` (one ``run_seed(...)["limited"]`` each), the fuzzy PID (``fuzzy[path]``, its variant
+    key per path) next to the baseline ``law``: the cells where its median is at most the law's (``not_worse``;
+    ``within``: within a relative ``tolerance``), each cell's two medians, the worst ratio of a seed and cell to
+    max(paper, the lower end), the cell-seeds above 100x it, the lost runs and the seeds that kept the correction
+    per path. Shared with tools/observer_design.py."""
+    out = {"not_worse": 0, "within": 0, "worst": 0.0, "over_100x": 0, "lost": 0, "kept": {}, "medians": {}}
+    for path, key in fuzzy.items():
+        out["kept"][path] = sum(any(r[path][key]["gains"]) for r in runs)
+        for case in runs[0][path][key]["cases"]:
+            for i, cell in enumerate(CELLS):
+                fz = [r[path][key]["cases"][case][WINDOW][cell] for r in runs]
+                mf = statistics.median(fz)
+                mk = statistics.median(r[path][law]["cases"][case][WINDOW][cell] for r in runs)
+                out["not_worse"] += mf <= mk
+                out["within"] += mf <= mk * (1 + tolerance)
+                out["medians"].setdefault(case, {})[cell] = [mf, mk]
+                reach = max(paper[case][i], lower.get(case, {}).get(cell, 0.0))
+                out["worst"] = max(out["worst"], max(fz) / reach)
+                out["over_100x"] += sum(x / reach > 100 for x in fz)
+            out["lost"] += sum(r[path][key]["cases"][case]["lost"] for r in runs)
+    return out
+
+
 def _row(setting: tuple, proto0: dict) -> dict:
     training, validation, validated, hold = setting
     proto = copy.deepcopy(proto0)
@@ -56,23 +80,13 @@ def _row(setting: tuple, proto0: dict) -> dict:
     lower = protocol.shipped_bounds(proto, "lower").get("limited", {})
     t0 = time.perf_counter()
     runs = [protocol.run_seed(proto, s)["limited"] for s in SEEDS]
-    not_worse, worst, over, lost, kept = 0, 0.0, 0, 0, {}
-    for path in ("infinity", "star"):
-        fuzzy = protocol.variant_key(proto["controllers"][path], training)
-        kept[path] = sum(any(r[path][fuzzy]["gains"]) for r in runs)
-        for case in runs[0][path][fuzzy]["cases"]:
-            for i, cell in enumerate(CELLS):
-                fz = [r[path][fuzzy]["cases"][case][WINDOW][cell] for r in runs]
-                kn = [r[path][baseline]["cases"][case][WINDOW][cell] for r in runs]
-                not_worse += statistics.median(fz) <= statistics.median(kn)
-                reach = max(paper[case][i], lower.get(case, {}).get(cell, 0.0))
-                worst = max(worst, max(fz) / reach)
-                over += sum(v / reach > 100 for v in fz)
-            lost += sum(r[path][fuzzy]["cases"][case]["lost"] for r in runs)
+    v = cell_verdicts(runs, {path: protocol.variant_key(proto["controllers"][path], training)
+                             for path in ("infinity", "star")}, baseline, paper, lower)
     return {"name": _name(*setting), "training": training, "validation": validation, "validated": validated,
             "holding": hold,
-            "not_worse_than_kanayama": not_worse, "worst_ratio": worst,
-            "cell_seeds_above_100x": over, "lost": lost, "kept": kept, "seconds": time.perf_counter() - t0}
+            "not_worse_than_kanayama": v["not_worse"], "worst_ratio": v["worst"],
+            "cell_seeds_above_100x": v["over_100x"], "lost": v["lost"], "kept": v["kept"],
+            "seconds": time.perf_counter() - t0}
 
 
 def main() -> int:

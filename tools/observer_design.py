@@ -50,6 +50,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 from report import machine_info, write_design_record  # noqa: E402  (what every measurement records of the machine)
 
+sys.path.insert(0, str(ROOT / "tools"))
+from holds_gate import cell_verdicts  # noqa: E402  (the kinematic verdicts, as the gate's rows count them)
+
 SEEDS = list(range(25))
 MUJOCO_SEEDS = 8
 # (label, observer_gain, observer_lead[, conditions.holding]); "none" is the protocol's fuzzy_pid_kanayama. The
@@ -130,37 +133,26 @@ def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: Mujoco
             cache.write_text(json.dumps(runs), encoding="utf-8")
     tuned_s = time.perf_counter() - t0
     out: dict = {"label": label, "observer_gain": gain, "observer_lead": lead, "holding": holding, "trainings": {}}
+    law = protocol.variant_key("kanayama", "randomised")  # both trainings next to the protocol's baseline
+    # Kanayama's runs under the undeclared delay (the same for both trainings): (path, case, seed) -> lost.
+    law_lost = {(path, case, s): _undeclared(config, protocol.variant_spec(config, r[path][law]),
+                                             r[path][law]["gains"], case, robot, 1)[1]
+                for path in ("infinity", "star") for case in runs[0][path][law]["cases"]
+                for s, r in enumerate(runs)}
     for training in TRAININGS:
-        strict, within, worst, over, lost, kept, medians = 0, 0, 0.0, 0, 0, {}, {}
-        undeclared_lost, undeclared_law_lost = 0, 0
-        for path in ("infinity", "star"):
-            # Both trainings next to the protocol's baseline, Kanayama randomised-trained (as results.md shows them).
-            fuzzy, law = protocol.variant_key(name, training), protocol.variant_key("kanayama", "randomised")
-            kept[path] = sum(any(r[path][fuzzy]["gains"]) for r in runs)
-            for case in runs[0][path][fuzzy]["cases"]:
-                for i, cell in enumerate(CELLS):
-                    fz = [r[path][fuzzy]["cases"][case][WINDOW][cell] for r in runs]
-                    kn = [r[path][law]["cases"][case][WINDOW][cell] for r in runs]
-                    mf, mk = statistics.median(fz), statistics.median(kn)
-                    strict += mf <= mk
-                    within += mf <= mk * (1 + TOLERANCE)
-                    medians.setdefault(case, {})[cell] = [mf, mk]
-                    reach = max(paper[case][i], lower.get(case, {}).get(cell, 0.0))
-                    worst = max(worst, max(fz) / reach)
-                    over += sum(v / reach > 100 for v in fz)
-                lost += sum(r[path][fuzzy]["cases"][case]["lost"] for r in runs)
-                for r in runs:
-                    rec = r[path][fuzzy]
-                    _, f_lost = _undeclared(config, protocol.variant_spec(config, rec), rec["gains"], case, robot, 1)
-                    lrec = r[path][law]  # the same Kanayama run for both trainings: counted once below
-                    _, k_lost = _undeclared(config, protocol.variant_spec(config, lrec), lrec["gains"], case, robot, 1)
-                    undeclared_lost += f_lost and not k_lost
-                    undeclared_law_lost += k_lost
+        fuzzy = {path: protocol.variant_key(name, training) for path in ("infinity", "star")}
+        v = cell_verdicts(runs, fuzzy, law, paper, lower, TOLERANCE)
+        undeclared_lost = 0
+        for (path, case, s), k_lost in law_lost.items():
+            rec = runs[s][path][fuzzy[path]]
+            undeclared_lost += _undeclared(config, protocol.variant_spec(config, rec), rec["gains"], case, robot,
+                                           1)[1] and not k_lost
         out["trainings"][training] = {
-            "not_worse_than_kanayama": strict, "within_tolerance_of_kanayama": within, "worst_ratio": worst,
-            "cell_seeds_above_100x": over, "lost": lost, "kept": kept, "medians": medians,
+            "not_worse_than_kanayama": v["not_worse"], "within_tolerance_of_kanayama": v["within"],
+            "worst_ratio": v["worst"], "cell_seeds_above_100x": v["over_100x"], "lost": v["lost"],
+            "kept": v["kept"], "medians": v["medians"],
             "undeclared_delay_lost_where_kanayama_holds": undeclared_lost,
-            "undeclared_delay_kanayama_lost": undeclared_law_lost}
+            "undeclared_delay_kanayama_lost": sum(law_lost.values())}
     # The MuJoCo robot: the randomised training's controllers of the first seeds, and Kanayama's.
     dyn_lost, dyn_law_lost, dyn_ratio = 0, 0, []
     for r in runs[:MUJOCO_SEEDS]:

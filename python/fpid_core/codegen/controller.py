@@ -282,6 +282,17 @@ def _settings(c: Controller) -> str:
     return ""
 
 
+def _motor_step(real: _c.Real, command: str, motor: str, indent: str) -> str:
+    # The C of fpid::motor_step: `motor` moves towards `command` by at most stp, then is clipped to +-v (both
+    # declared by the caller), operation by operation so the bits are the core's.
+    R, F, zero = real.type, real.fn, real.lit(0.0)
+    return f"""{indent}const {R} dv = {command} - {motor};
+{indent}{R} m = {command};
+{indent}if (fabs{F}(dv) > stp) m = {motor} + (dv > {zero} ? stp : -stp);
+{indent}if (fabs{F}(m) > v) m = m > {zero} ? v : -v;
+{indent}{motor} = m;"""
+
+
 class _Guard:
     """The C of a six-loop controller's wheel sums, anti-windup and lateral coupling, operation by operation
     as cpp/src/control/controllers.cpp does them (so the generated controller gives the same bits)."""
@@ -389,16 +400,12 @@ class _Guard:
 
     def _send(self, indent: str) -> str:
         R, F = self.real.type, self.real.fn
-        n, zero = self.name, self.real.lit(0.0)
+        n = self.name
         return f"""{indent}{{
 {indent}    /* sent clipped to the speed limit; the motor model follows it as the robot's motor does (fpid::motor_step) */
 {indent}    const {R} v = {n}_limit[0], stp = {n}_limit[1] * s->dt;
 {indent}    const {R} sent = fmin{F}(fmax{F}(sum[w], -v), v);
-{indent}    const {R} dv = sent - s->motor[w];
-{indent}    {R} m = sent;
-{indent}    if (fabs{F}(dv) > stp) m = s->motor[w] + (dv > {zero} ? stp : -stp);
-{indent}    if (fabs{F}(m) > v) m = m > {zero} ? v : -v;
-{indent}    s->motor[w] = m;
+{_motor_step(self.real, "sent", "s->motor[w]", indent + "    ")}
 {indent}    sum[w] = sent;
 {indent}}}"""
 
@@ -566,8 +573,7 @@ class _Observer:
     }}
     s->obs_head = (s->obs_head + 2) % {2 * delay};"""
         shape = (f"cos{F}(h)" if robot.integration != "exact" else f"h == {zero} ? {one} : sin{F}(h) / h")
-        comp = ("lead" if controller.observer_lead else "plain")
-        give = (f"{two} * s->obs_est[w] - s->obs_prev[w]" if comp == "lead" else "s->obs_est[w]")
+        give = f"{two} * s->obs_est[w] - s->obs_prev[w]" if controller.observer_lead else "s->obs_est[w]"
         self.code = f"""/* The disturbance observer: the wheel speeds that moved the robot over the last step, from the measured
  * poses, less what its motors applied; lambda = {controller.observer_gain!r}. */
 static void {name}_observe({name}_state *s, const {R} pose[3], {R} comp[2])
@@ -600,10 +606,6 @@ static void {name}_sent({name}_state *s, const {R} sent[2])
     applied[0] = sent[0];
     applied[1] = sent[1];{line}
     for (w = 0; w < 2; ++w) {{
-        const {R} dv = applied[w] - s->obs_motor[w];
-        {R} m = applied[w];
-        if (fabs{F}(dv) > stp) m = s->obs_motor[w] + (dv > {zero} ? stp : -stp);
-        if (fabs{F}(m) > v) m = m > {zero} ? v : -v;
-        s->obs_motor[w] = m;
+{_motor_step(real, "applied[w]", "s->obs_motor[w]", "        ")}
     }}
 }}"""
