@@ -36,7 +36,7 @@ def test_bad_observer_options_are_refused_naming_the_key(cls, n):
         cls(np.zeros(n), observer_gain=-0.1)
     with pytest.raises(ValueError, match="observer_gain must be finite"):
         cls(np.zeros(n), observer_gain=math.nan)
-    with pytest.raises(TypeError, match="observer_lead must be a bool; got 'yes'"):
+    with pytest.raises(TypeError, match="observer_lead must be True or False, got 'yes'"):
         cls(np.zeros(n), observer_lead="yes")
     c = cls(np.zeros(n), observer_gain=0.5, observer_lead=True)
     assert (c.observer_gain, c.observer_lead) == (0.5, True)

@@ -169,6 +169,13 @@ def integer(name: str, value: Any, minimum: int) -> int:
     return v
 
 
+def flag(name: str, value: Any) -> bool:
+    """``value`` if it is True or False (numpy's too); TypeError naming ``name`` otherwise."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 def real(name: str, value: Any, *, minimum: Optional[float] = None, positive: bool = False,
          maximum: Optional[float] = None) -> float:
     """A finite real, optionally >= ``minimum``, <= ``maximum`` or > 0 (bool refused)."""

@@ -141,15 +141,13 @@ def checked_loop_options(anti_windup: Any = "none", tracking_time: Any = 1.0, la
     ValueError / TypeError naming the key."""
     if not isinstance(anti_windup, str) or anti_windup not in ANTI_WINDUP:
         raise ValueError(f"anti_windup must be one of {', '.join(ANTI_WINDUP)}; got {_checks.shown(anti_windup)}")
-    if not isinstance(observer_lead, (bool, np.bool_)):
-        raise TypeError(f"observer_lead must be a bool; got {_checks.shown(observer_lead)}")
     return {
         "anti_windup": anti_windup,
         "tracking_time": _checks.real("tracking_time", tracking_time, positive=True),
         "lateral_gain": _checks.real("lateral_gain", lateral_gain, minimum=0.0),
         "kanayama_base": checked_kanayama_base(kanayama_base),
         "observer_gain": _checks.real("observer_gain", observer_gain, minimum=0.0, maximum=1.0),
-        "observer_lead": bool(observer_lead),
+        "observer_lead": _checks.flag("observer_lead", observer_lead),
     }
 
 

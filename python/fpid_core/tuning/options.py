@@ -19,9 +19,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import numpy as np
-
 from .. import _checks, _limits, optimize
+from .._checks import flag
 from ..control.kinds import KINDS
 
 OPTIMIZERS = ("firefly", "pso")
@@ -62,13 +61,6 @@ def choice(kind: str, value: Any, options: Sequence[str]) -> str:
     if value not in options:
         raise ValueError(f"{kind} must be one of {', '.join(map(repr, options))}, got {value!r}")
     return value
-
-
-def flag(name: str, value: Any) -> bool:
-    """``value`` if it is True or False (numpy's too); TypeError naming ``name`` otherwise."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
 
 
 def _option(name: str, value: Any, kind: str) -> Any:
