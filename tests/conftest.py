@@ -46,3 +46,28 @@ def build_fuzzylite_program(tmp_path_factory, name: str, source: str) -> Path:
     if build.returncode != 0:
         pytest.skip("fuzzylite C++ (libfuzzylite-dev) is not installed: " + build.stderr[-200:])
     return exe
+
+
+#: Gains of the six-loop controllers that exercise every block (x, y, theta loops, both wheels) without losing
+#: the path, for bit comparisons of the generated C with the core.
+LOOP_TEST_GAINS = {
+    "fuzzy_pid": np.tile([1.5, 0.1, 2.0, 0.5, 1.5, 0.1, 2.0, 0.5], 3) * np.repeat([1, 1, -1], 8),
+    "pid": np.array([1.0, 0.5, 0.0, 1.0, 0.5, 0.0, 2, 1, 0, -2, -1, 0, 1, 0.2, 0, -1, -0.2, 0]),
+}
+
+
+def assert_generated_c_same_bits(ctrl, robot, path, name: str, off: dict) -> None:
+    """The generated C of ``ctrl`` gives the core's poses and commands bit for bit on ``path`` from an offset
+    start under a wheel disturbance, and the options ``off`` switches off do act (the same controller with them
+    gives other commands)."""
+    from fpid_core import codegen
+
+    gen = codegen.compile_and_load(codegen.export_controller(ctrl, name, robot=robot))
+    start = (path.x[0], path.y[0] + 0.1, path.theta[0] + 0.3)
+    dist = 0.05 * np.sin(np.column_stack([path.t, 1.3 * path.t]))
+    a = fpid_core.simulate(path, ctrl, robot, initial_pose=start, disturbance=dist)
+    b = fpid_core.simulate(path, gen, robot, initial_pose=start, disturbance=dist)
+    assert np.array_equal(a.pose, b.pose) and np.array_equal(a.commanded, b.commanded)
+    plain = fpid_core.simulate(path, type(ctrl)(ctrl.gains, **{**ctrl.structure, **off}), robot, initial_pose=start,
+                               disturbance=dist)
+    assert not np.array_equal(a.commanded, plain.commanded)  # the options acted

@@ -19,6 +19,8 @@ from fpid_core import codegen
 from fpid_core.trajectories import ROBUST_START, infinity, lissajous
 from fpid_core.tuning import records
 
+from conftest import LOOP_TEST_GAINS, assert_generated_c_same_bits
+
 ROBOT = Robot(wheel_speed_limit=1.5, wheel_accel_limit=2.5)
 LAW = (2.0, 30.0, 6.0)  # Kanayama gains that hold the infinity path on ROBOT
 PATH = lissajous(1.0, 0.8, 1.0 / 30.0, 1.0 / 20.0, phase=math.pi / 4, duration=30.0)
@@ -40,7 +42,7 @@ def test_bad_observer_options_are_refused_naming_the_key(cls, n):
         cls(np.zeros(n), observer_lead="yes")
     c = cls(np.zeros(n), observer_gain=0.5, observer_lead=True)
     assert (c.observer_gain, c.observer_lead) == (0.5, True)
-    assert c._core.observer_gain == 0.5 and c._core.observer_lead
+    assert c._core.loop["observer_gain"] == 0.5 and c._core.loop["observer_lead"]
     assert c.with_gains(np.ones(n)).structure == c.structure
     assert "observer_gain=0.5 observer_lead=True" in repr(c)
 
@@ -114,20 +116,10 @@ def test_records_and_configurations_carry_the_observer(tmp_path):
                          ids=["limits-delay", "exact-mismatch", "euler-delay"])
 @pytest.mark.parametrize("kind, mode", [("fuzzy_pid", "clamping"), ("fuzzy_pid", "none"), ("pid", "clamping")])
 def test_generated_c_with_the_observer_gives_the_same_bits(kind, mode, robot, lead):
-    gains = (np.tile([1.5, 0.1, 2.0, 0.5, 1.5, 0.1, 2.0, 0.5], 3) * np.repeat([1, 1, -1], 8) if kind == "fuzzy_pid"
-             else np.array([1.0, 0.5, 0.0, 1.0, 0.5, 0.0, 2, 1, 0, -2, -1, 0, 1, 0.2, 0, -1, -0.2, 0]))
     cls = FuzzyPID if kind == "fuzzy_pid" else PID
-    ctrl = cls(gains * 0.1, feedforward=True, anti_windup=mode, lateral_gain=3.0, kanayama_base=LAW,
+    ctrl = cls(LOOP_TEST_GAINS[kind] * 0.1, feedforward=True, anti_windup=mode, lateral_gain=3.0, kanayama_base=LAW,
                observer_gain=0.6, observer_lead=lead)
-    gen = codegen.compile_and_load(codegen.export_controller(ctrl, "obs", robot=robot))
-    start = (PATH.x[0], PATH.y[0] + 0.1, PATH.theta[0] + 0.3)
-    dist = 0.05 * np.sin(np.column_stack([PATH.t, 1.3 * PATH.t]))
-    a = fpid_core.simulate(PATH, ctrl, robot, initial_pose=start, disturbance=dist)
-    b = fpid_core.simulate(PATH, gen, robot, initial_pose=start, disturbance=dist)
-    assert np.array_equal(a.pose, b.pose) and np.array_equal(a.commanded, b.commanded)
-    off = fpid_core.simulate(PATH, ctrl.__class__(ctrl.gains, **{**ctrl.structure, "observer_gain": 0.0}), robot,
-                             initial_pose=start, disturbance=dist)
-    assert not np.array_equal(a.commanded, off.commanded)  # the observer acted
+    assert_generated_c_same_bits(ctrl, robot, PATH, "obs", {"observer_gain": 0.0})
 
 
 def test_export_needs_the_robot_the_observer_models():

@@ -49,7 +49,7 @@ def cell_verdicts(runs: list, fuzzy: dict, law: str, paper: dict, lower: dict, t
     key per path) next to the baseline ``law``: the cells where its median is at most the law's (``not_worse``;
     ``within``: within a relative ``tolerance``), each cell's two medians, the worst ratio of a seed and cell to
     max(paper, the lower end), the cell-seeds above 100x it, the lost runs and the seeds that kept the correction
-    per path. Shared with tools/observer_design.py."""
+    per path. Shared with tools/loop_design.py."""
     out = {"not_worse": 0, "within": 0, "worst": 0.0, "over_100x": 0, "lost": 0, "kept": {}, "medians": {}}
     for path, key in fuzzy.items():
         out["kept"][path] = sum(any(r[path][key]["gains"]) for r in runs)

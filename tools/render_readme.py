@@ -53,7 +53,7 @@ Regions:
 
 ``observer-design``
     In ``docs/holds.md``: the disturbance observer's gain chosen on seeds 0-24 over the kinematic robot, the MuJoCo
-    robot and an undeclared delay, from ``docs/observer_design.json`` (written by ``tools/observer_design.py``).
+    robot and an undeclared delay, from ``docs/observer_design.json`` (written by ``tools/loop_design.py observer``).
 
 ``recipe-design``
     In ``docs/holds.md``: the default recipe's weight of the drawn conditions on its design paths, from
@@ -418,11 +418,12 @@ def render_observer_prototype(record: dict[str, Any], rep: ModuleType) -> str:
             + "\n")
 
 
-def render_observer_design(record: dict[str, Any], rep: ModuleType) -> str:
-    """The ``observer-design`` region of docs/holds.md from ``docs/observer_design.json``
-    (tools/observer_design.py): per candidate gain, the kinematic cells and tail of both trainings, the runs lost
-    on the MuJoCo robot and under an undeclared delay where Kanayama holds, and whether it qualifies. The machine
-    is the first candidate's (later runs of the script keep the rows they find)."""
+def render_loop_design(record: dict[str, Any], rep: ModuleType, which: str, column: str) -> str:
+    """The ``<which>-design`` region of docs/holds.md from ``docs/<which>_design.json`` (tools/loop_design.py
+    <which>): per candidate (``column`` names them), the kinematic cells and tail of both trainings, the tunings
+    that kept their correction, the runs lost on the MuJoCo robot and under an undeclared delay where Kanayama
+    holds, and whether it qualifies. The machine is the first candidate's (later runs of the script keep the
+    rows they find)."""
     m = record["candidates"][0]["machine"]
     load = m.get("load_average_start")
     rows = []
@@ -431,8 +432,9 @@ def render_observer_design(record: dict[str, Any], rep: ModuleType) -> str:
         strict = r["not_worse_than_kanayama"]
         cells = f"{r['within_tolerance_of_kanayama']} of 12" + (f" ({strict} strictly)" if strict != r["within_tolerance_of_kanayama"] else "")
         ix, iy = r["medians"]["infinity_robust"]["mse_x"][0], r["medians"]["infinity_robust"]["mse_y"][0]
+        kept = sum(r["kept"].values()) + sum(n["kept"].values())
         rows.append([c["label"], cells, f"{ix:.2g} / {iy:.2g}", f"{r['worst_ratio']:.3g}x",
-                     str(r["cell_seeds_above_100x"]), str(r["lost"]),
+                     str(r["cell_seeds_above_100x"]), str(r["lost"]), f"{kept} of {4 * len(record['seeds'])}",
                      f"{n['within_tolerance_of_kanayama']} of 12", f"{n['worst_ratio']:.3g}x", str(n["lost"]),
                      f"{c['mujoco']['lost_where_kanayama_holds']} (Kanayama: {c['mujoco']['kanayama_lost']})",
                      f"{r['undeclared_delay_lost_where_kanayama_holds']} + {n['undeclared_delay_lost_where_kanayama_holds']}",
@@ -447,10 +449,11 @@ def render_observer_design(record: dict[str, Any], rep: ModuleType) -> str:
             f"{record['machine']['fpid']}, numpy {record['machine']['numpy']}. Cells: where the fuzzy "
             f"PID's median is at most the Kanayama baseline's within a relative {record['tolerance']:g}. Worst: the "
             "largest ratio of any seed and cell to the larger of the paper's value and the certified lower end of the "
-            "bound. Source: `docs/observer_design.json`.\n\n"
+            f"bound. Kept: the tunings (both paths and trainings) whose fuzzy correction survived its gate. Source: "
+            f"`docs/{which}_design.json`.\n\n"
             + f"Kanayama's infinity robustness medians: {kx:.2g} / {ky:.2g}.\n\n"
-            + rep.md_table(["observer gain", "randomised: cells", "infinity robustness MSE x / y", "worst",
-                            "cell-seeds above 100x", "lost",
+            + rep.md_table([column, "randomised: cells", "infinity robustness MSE x / y", "worst",
+                            "cell-seeds above 100x", "lost", "corrections kept",
                             "nominal: cells", "worst", "lost", "MuJoCo: lost where Kanayama holds",
                             "undeclared 1-sample delay: lost where Kanayama holds", "qualifies"], rows)
             + "\n")
@@ -699,7 +702,10 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
             "holds-tail": from_json("docs/holds_tail.json", render_holds_tail),
             "holds-gate": from_json("docs/holds_gate.json", render_holds_gate),
             "observer-prototype": from_json("docs/observer_prototype.json", render_observer_prototype),
-            "observer-design": from_json("docs/observer_design.json", render_observer_design),
+            "observer-design": from_json("docs/observer_design.json",
+                                         lambda r, rep: render_loop_design(r, rep, "observer", "observer gain")),
+            "forgetting-design": from_json("docs/forgetting_design.json",
+                                           lambda r, rep: render_loop_design(r, rep, "forgetting", "integrators")),
             "recipe-design": from_json("docs/recipe_design.json", render_recipe_design),
             "sim2sim": from_json("docs/sim2sim.json", render_sim2sim)}
 

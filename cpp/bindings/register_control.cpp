@@ -82,12 +82,8 @@ void register_control(py::module_& m) {
 
     py::class_<FuzzyPID, Controller>(m, "FuzzyPID")
         .def(py::init([](const std::vector<const fuzzy::Engine*>& engines, const py::handle& gains,
-                         const std::string& frame, bool feedforward, const std::string& anti_windup,
-                         double tracking_time, double lateral_gain,
-                         const std::optional<std::vector<double>>& kanayama_base, double observer_gain,
-                         bool observer_lead) {
-                 const LoopOptions opt = fpid_py::loop_options(anti_windup, tracking_time, lateral_gain, kanayama_base,
-                                                                       observer_gain, observer_lead);
+                         const std::string& frame, bool feedforward, const py::kwargs& loop) {
+                 const LoopOptions opt = fpid_py::loop_options(loop);
                  if (engines.size() != 1 && engines.size() != FuzzyPID::kBlocks)
                      throw py::value_error("fis must be one engine or 6 (one per block), got " +
                                            std::to_string(engines.size()));
@@ -102,17 +98,10 @@ void register_control(py::module_& m) {
                                                    fpid_py::parse_enum(frame, fpid_py::kErrorFrame, "error_frame"),
                                                    feedforward, opt);
              }),
-             py::arg("engines"), py::arg("gains"), py::arg("error_frame") = "robot", py::arg("feedforward") = false,
-             py::arg("anti_windup") = "none", py::arg("tracking_time") = 1.0, py::arg("lateral_gain") = 0.0,
-             py::arg("kanayama_base") = py::none(), py::arg("observer_gain") = 0.0, py::arg("observer_lead") = false)
+             py::arg("engines"), py::arg("gains"), py::arg("error_frame") = "robot", py::arg("feedforward") = false)
         .def_property_readonly("error_frame", [](const FuzzyPID& c) { return std::string(to_string(c.error_frame())); })
         .def_property_readonly("feedforward", &FuzzyPID::feedforward)
-        .def_property_readonly("anti_windup", [](const FuzzyPID& c) { return std::string(to_string(c.options().anti_windup)); })
-        .def_property_readonly("tracking_time", [](const FuzzyPID& c) { return c.options().tracking_time; })
-        .def_property_readonly("lateral_gain", [](const FuzzyPID& c) { return c.options().lateral_gain; })
-        .def_property_readonly("kanayama_base", [](const FuzzyPID& c) { return fpid_py::kanayama_base_of(c.options()); })
-        .def_property_readonly("observer_gain", [](const FuzzyPID& c) { return c.options().observer_gain; })
-        .def_property_readonly("observer_lead", [](const FuzzyPID& c) { return c.options().observer_lead; })
+        .def_property_readonly("loop", [](const FuzzyPID& c) { return fpid_py::loop_dict(c.options()); })
         .def_property_readonly("last_uf", [](const FuzzyPID& c) {
             Array out(static_cast<py::ssize_t>(FuzzyPID::kBlocks));
             for (std::size_t b = 0; b < FuzzyPID::kBlocks; ++b) out.mutable_data()[b] = c.block(b).last_uf();
@@ -120,27 +109,16 @@ void register_control(py::module_& m) {
         });
 
     py::class_<LinearPID, Controller>(m, "LinearPID")
-        .def(py::init([](const py::handle& gains, const std::string& frame, bool feedforward,
-                         const std::string& anti_windup, double tracking_time, double lateral_gain,
-                         const std::optional<std::vector<double>>& kanayama_base, double observer_gain,
-                         bool observer_lead) {
-                 const LoopOptions opt = fpid_py::loop_options(anti_windup, tracking_time, lateral_gain, kanayama_base,
-                                                                       observer_gain, observer_lead);
+        .def(py::init([](const py::handle& gains, const std::string& frame, bool feedforward, const py::kwargs& loop) {
+                 const LoopOptions opt = fpid_py::loop_options(loop);
                  Array g = gains_array(gains, LinearPID::kGains, "LinearPID");
                  return std::make_unique<LinearPID>(
                      g.data(), fpid_py::parse_enum(frame, fpid_py::kErrorFrame, "error_frame"), feedforward, opt);
              }),
-             py::arg("gains"), py::arg("error_frame") = "robot", py::arg("feedforward") = false,
-             py::arg("anti_windup") = "none", py::arg("tracking_time") = 1.0, py::arg("lateral_gain") = 0.0,
-             py::arg("kanayama_base") = py::none(), py::arg("observer_gain") = 0.0, py::arg("observer_lead") = false)
+             py::arg("gains"), py::arg("error_frame") = "robot", py::arg("feedforward") = false)
         .def_property_readonly("error_frame", [](const LinearPID& c) { return std::string(to_string(c.error_frame())); })
         .def_property_readonly("feedforward", &LinearPID::feedforward)
-        .def_property_readonly("anti_windup", [](const LinearPID& c) { return std::string(to_string(c.options().anti_windup)); })
-        .def_property_readonly("tracking_time", [](const LinearPID& c) { return c.options().tracking_time; })
-        .def_property_readonly("lateral_gain", [](const LinearPID& c) { return c.options().lateral_gain; })
-        .def_property_readonly("kanayama_base", [](const LinearPID& c) { return fpid_py::kanayama_base_of(c.options()); })
-        .def_property_readonly("observer_gain", [](const LinearPID& c) { return c.options().observer_gain; })
-        .def_property_readonly("observer_lead", [](const LinearPID& c) { return c.options().observer_lead; });
+        .def_property_readonly("loop", [](const LinearPID& c) { return fpid_py::loop_dict(c.options()); });
 
     py::class_<Kanayama, Controller>(m, "Kanayama")
         .def(py::init<double, double, double>(), py::arg("kx") = 10.0, py::arg("ky") = 64.0, py::arg("ktheta") = 16.0);

@@ -130,12 +130,8 @@ void register_type2(py::module_& m) {
     // FuzzyPID (bound in register_control) with six type-2 FLCs: an overload tried after the type-1 one.
     auto pid = py::reinterpret_borrow<py::class_<fpid::FuzzyPID, fpid::Controller>>(m.attr("FuzzyPID"));
     pid.def(py::init([](const std::vector<std::shared_ptr<Type2Engine>>& engines, const py::handle& gains,
-                        const std::string& frame, bool feedforward, const std::string& anti_windup,
-                        double tracking_time, double lateral_gain,
-                        const std::optional<std::vector<double>>& kanayama_base, double observer_gain,
-                        bool observer_lead) {
-                const fpid::LoopOptions opt = fpid_py::loop_options(anti_windup, tracking_time, lateral_gain,
-                                                                    kanayama_base, observer_gain, observer_lead);
+                        const std::string& frame, bool feedforward, const py::kwargs& loop) {
+                const fpid::LoopOptions opt = fpid_py::loop_options(loop);
                 if (engines.size() != fpid::FuzzyPID::kBlocks)
                     throw py::value_error("fis must be 6 type-2 engines (one per block), got " + std::to_string(engines.size()));
                 std::array<std::shared_ptr<const Type2Engine>, fpid::FuzzyPID::kBlocks> flc;
@@ -150,7 +146,5 @@ void register_type2(py::module_& m) {
                                                         fpid_py::parse_enum(frame, fpid_py::kErrorFrame, "error_frame"),
                                                         feedforward, opt);
             }),
-            py::arg("engines"), py::arg("gains"), py::arg("error_frame") = "robot", py::arg("feedforward") = false,
-            py::arg("anti_windup") = "none", py::arg("tracking_time") = 1.0, py::arg("lateral_gain") = 0.0,
-            py::arg("kanayama_base") = py::none(), py::arg("observer_gain") = 0.0, py::arg("observer_lead") = false);
+            py::arg("engines"), py::arg("gains"), py::arg("error_frame") = "robot", py::arg("feedforward") = false);
 }

@@ -35,32 +35,57 @@ inline void check_delay(const fpid::RobotParams& robot, std::size_t samples, con
 // A finite (x, y, theta) from any 3-element sequence; ValueError naming `name` otherwise.
 fpid::Pose pose_from(const py::handle& obj, const char* name);
 
-// The LoopOptions of the keywords anti_windup, tracking_time, lateral_gain, kanayama_base (None or the three
-// gains kx, ky, ktheta), observer_gain, observer_lead; ValueError naming the bad one.
-inline fpid::LoopOptions loop_options(const std::string& anti_windup, double tracking_time, double lateral_gain,
-                                      const std::optional<std::vector<double>>& kanayama_base, double observer_gain,
-                                      bool observer_lead) {
+// The LoopOptions of a six-loop controller's keywords (the keys of Python's control.base.LOOP_DEFAULTS):
+// anti_windup, tracking_time, lateral_gain, kanayama_base (None or the gains kx, ky, ktheta), observer_gain,
+// observer_lead, integral_leak, integral_band. Missing keys keep the paper's values; TypeError for an unknown
+// key or a value of the wrong type, ValueError naming a bad value. One list of keys, here and in loop_dict.
+inline fpid::LoopOptions loop_options(const pybind11::kwargs& kw) {
+    namespace py = pybind11;
     fpid::LoopOptions o;
-    o.observer_gain = observer_gain;
-    o.observer_lead = observer_lead;
-    o.anti_windup = parse_enum(anti_windup, kAntiWindup, "anti_windup");
-    o.tracking_time = tracking_time;
-    o.lateral_gain = lateral_gain;
-    if (kanayama_base) {
-        if (kanayama_base->size() != 3)
-            throw pybind11::value_error("kanayama_base must be None or 3 gains (kx, ky, ktheta), got " +
-                                        std::to_string(kanayama_base->size()));
-        o.kanayama_base = true;
-        for (int i = 0; i < 3; ++i) o.base_gains[i] = (*kanayama_base)[i];
+    for (const auto& item : kw) {
+        const std::string key = py::cast<std::string>(item.first);
+        const py::handle v = item.second;
+        try {
+            if (key == "anti_windup") o.anti_windup = parse_enum(py::cast<std::string>(v), kAntiWindup, "anti_windup");
+            else if (key == "tracking_time") o.tracking_time = py::cast<double>(v);
+            else if (key == "lateral_gain") o.lateral_gain = py::cast<double>(v);
+            else if (key == "observer_gain") o.observer_gain = py::cast<double>(v);
+            else if (key == "observer_lead") o.observer_lead = py::cast<bool>(v);
+            else if (key == "integral_leak") o.integral_leak = py::cast<double>(v);
+            else if (key == "integral_band") o.integral_band = py::cast<double>(v);
+            else if (key == "kanayama_base") {
+                if (v.is_none()) continue;
+                const auto g = py::cast<std::vector<double>>(v);
+                if (g.size() != 3)
+                    throw py::value_error("kanayama_base must be None or 3 gains (kx, ky, ktheta), got " +
+                                          std::to_string(g.size()));
+                o.kanayama_base = true;
+                for (int i = 0; i < 3; ++i) o.base_gains[i] = g[i];
+            } else {
+                throw py::type_error("unexpected keyword argument '" + key + "'");
+            }
+        } catch (const py::cast_error&) {
+            throw py::type_error(key + " has the wrong type: " + py::str(py::type::of(v)).cast<std::string>());
+        }
     }
     fpid::validate(o);
     return o;
 }
 
-// The kanayama_base keyword of a controller's options: None or (kx, ky, ktheta).
-inline pybind11::object kanayama_base_of(const fpid::LoopOptions& o) {
-    if (!o.kanayama_base) return pybind11::none();
-    return pybind11::make_tuple(o.base_gains[0], o.base_gains[1], o.base_gains[2]);
+// A controller's LoopOptions as the keywords loop_options reads.
+inline pybind11::dict loop_dict(const fpid::LoopOptions& o) {
+    namespace py = pybind11;
+    py::dict d;
+    d["anti_windup"] = std::string(fpid::to_string(o.anti_windup));
+    d["tracking_time"] = o.tracking_time;
+    d["lateral_gain"] = o.lateral_gain;
+    d["kanayama_base"] = o.kanayama_base ? py::object(py::make_tuple(o.base_gains[0], o.base_gains[1], o.base_gains[2]))
+                                         : py::object(py::none());
+    d["observer_gain"] = o.observer_gain;
+    d["observer_lead"] = o.observer_lead;
+    d["integral_leak"] = o.integral_leak;
+    d["integral_band"] = o.integral_band;
+    return d;
 }
 
 }  // namespace fpid_py

@@ -15,21 +15,26 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A PID whose only gain is ki = 1 on the x loop of both wheels: its command is the integral of e1.
-LinearPID integrator(AntiWindup mode, double tracking_time = 1.0) {
+// A PID whose only gain is ki = 1 on the x loop of both wheels: its command is the integral of e1. dt = 0.1 s.
+LinearPID integrator_with(const LoopOptions& o, double wheel_speed_limit) {
     double g[LinearPID::kGains] = {};
     g[1] = 1.0;  // ki of (x, L)
     g[4] = 1.0;  // ki of (x, R)
-    LoopOptions o;
-    o.anti_windup = mode;
-    o.tracking_time = tracking_time;
     LinearPID c(g, ErrorFrame::robot, false, o);
     ControlContext ctx;
     ctx.dt = 0.1;
-    ctx.wheel_speed_limit = 0.5;
+    ctx.wheel_speed_limit = wheel_speed_limit;
     c.setup(ctx);
     c.reset();
     return c;
+}
+
+// integrator_with() against a 0.5 m/s limit.
+LinearPID integrator(AntiWindup mode, double tracking_time = 1.0) {
+    LoopOptions o;
+    o.anti_windup = mode;
+    o.tracking_time = tracking_time;
+    return integrator_with(o, 0.5);
 }
 
 // A constant along-track error e1 = e (the reference e metres ahead of a robot at the origin facing +x).
@@ -336,4 +341,47 @@ TEST_CASE("bad observer options and a negative delay are refused, naming the fie
     ControlContext ctx;
     ctx.delay_steps = -1;
     CHECK(throws_with([&] { k.setup(ctx); }, "delay_steps must be >= 0, got -1"));
+}
+
+namespace {
+// The integrator with forgetting integrators and no limits.
+LinearPID forgetting_integrator(double leak, double band) {
+    LoopOptions o;
+    o.integral_leak = leak;
+    o.integral_band = band;
+    return integrator_with(o, kInf);
+}
+}  // namespace
+
+TEST_CASE("a leaking integral is the backward-Euler geometric sum and levels off at e / leak") {
+    // I_k = q I_(k-1) + e dt, q = 1 / (1 + leak dt): I_k = e dt (1 - q^k) / (1 - q) -> e (1 + leak dt) / leak.
+    const double leak = 0.5, e = 0.3, q = 1.0 / (1.0 + leak * 0.1);
+    LinearPID c = forgetting_integrator(leak, 0.0);
+    double u = 0.0;
+    for (int k = 1; k <= 400; ++k) {
+        u = step_with_error(c, e).left;
+        CHECK(u == doctest::Approx(e * 0.1 * (1.0 - std::pow(q, k)) / (1.0 - q)).epsilon(1e-12));
+    }
+    CHECK(u == doctest::Approx(e * (1.0 + leak * 0.1) / leak).epsilon(1e-8));
+}
+
+TEST_CASE("a band holds every integrator while the robot is farther than it from the reference point") {
+    LinearPID held = forgetting_integrator(0.0, 0.2), free = forgetting_integrator(0.0, 0.5);
+    for (int k = 1; k <= 10; ++k) {
+        CHECK(step_with_error(held, 0.3).left == 0.0);  // 0.3 m away, outside 0.2: nothing integrated
+        CHECK(step_with_error(free, 0.3).left == doctest::Approx(0.03 * k).epsilon(1e-12));
+    }
+    // Back inside the band, the held integrator starts from where it stopped (zero), not from a lost transient.
+    CHECK(step_with_error(held, 0.1).left == doctest::Approx(0.01).epsilon(1e-12));
+}
+
+TEST_CASE("bad forgetting options are refused, naming the field") {
+    LoopOptions o;
+    o.integral_leak = -1.0;
+    CHECK(throws_with([&] { validate(o); }, "integral_leak must be finite and >= 0, got -1"));
+    o.integral_leak = kInf;
+    CHECK(throws_with([&] { validate(o); }, "integral_leak must be finite and >= 0"));
+    o.integral_leak = 0.0;
+    o.integral_band = std::nan("");
+    CHECK(throws_with([&] { validate(o); }, "integral_band must be finite and >= 0"));
 }

@@ -285,28 +285,13 @@ class Controller:
         ...
 class FuzzyPID(Controller):
     @typing.overload
-    def __init__(self, engines: collections.abc.Sequence[FuzzyEngine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, observer_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, observer_lead: bool = False) -> None:
+    def __init__(self, engines: collections.abc.Sequence[FuzzyEngine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, **loop: typing.Any) -> None:
         ...
     @typing.overload
-    def __init__(self, engines: collections.abc.Sequence[Type2Engine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, observer_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, observer_lead: bool = False) -> None:
+    def __init__(self, engines: collections.abc.Sequence[Type2Engine], gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, **loop: typing.Any) -> None:
         ...
     @property
-    def anti_windup(self) -> str:
-        ...
-    @property
-    def kanayama_base(self) -> tuple[float, float, float] | None:
-        ...
-    @property
-    def lateral_gain(self) -> float:
-        ...
-    @property
-    def observer_gain(self) -> float:
-        ...
-    @property
-    def observer_lead(self) -> bool:
-        ...
-    @property
-    def tracking_time(self) -> float:
+    def loop(self) -> dict[str, typing.Any]:
         ...
     @property
     def error_frame(self) -> str:
@@ -318,25 +303,10 @@ class FuzzyPID(Controller):
     def last_uf(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
 class LinearPID(Controller):
-    def __init__(self, gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, anti_windup: str = 'none', tracking_time: typing.SupportsFloat | typing.SupportsIndex = 1.0, lateral_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, kanayama_base: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, observer_gain: typing.SupportsFloat | typing.SupportsIndex = 0.0, observer_lead: bool = False) -> None:
+    def __init__(self, gains: typing.Any, error_frame: str = 'robot', feedforward: bool = False, **loop: typing.Any) -> None:
         ...
     @property
-    def anti_windup(self) -> str:
-        ...
-    @property
-    def kanayama_base(self) -> tuple[float, float, float] | None:
-        ...
-    @property
-    def lateral_gain(self) -> float:
-        ...
-    @property
-    def observer_gain(self) -> float:
-        ...
-    @property
-    def observer_lead(self) -> bool:
-        ...
-    @property
-    def tracking_time(self) -> float:
+    def loop(self) -> dict[str, typing.Any]:
         ...
     @property
     def error_frame(self) -> str:

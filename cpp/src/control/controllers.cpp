@@ -76,7 +76,24 @@ void validate(const LoopOptions& o) {
             fail(std::string("kanayama_base ") + base_names[i] + " must be finite and >= 0, got " + num(o.base_gains[i]));
     if (!(o.observer_gain >= 0 && o.observer_gain <= 1))
         fail("observer_gain must lie in [0, 1], got " + num(o.observer_gain));
+    if (!(std::isfinite(o.integral_leak) && o.integral_leak >= 0))
+        fail("integral_leak must be finite and >= 0, got " + num(o.integral_leak));
+    if (!(std::isfinite(o.integral_band) && o.integral_band >= 0))
+        fail("integral_band must be finite and >= 0, got " + num(o.integral_band));
 }
+
+namespace {
+// What the integrators do this step (LoopOptions::integral_leak, integral_band): the factor the committed
+// integrals are multiplied by, and whether they hold. Squared distances, so the generated C can give the same bits.
+void forgetting(const ControlInput& in, const LoopOptions& o, double dt, double& keep, bool& hold) {
+    keep = o.integral_leak > 0.0 ? 1.0 / (1.0 + o.integral_leak * dt) : 1.0;
+    hold = false;
+    if (o.integral_band > 0.0) {
+        const double dx = in.reference.x - in.pose.x, dy = in.reference.y - in.pose.y;
+        hold = dx * dx + dy * dy > o.integral_band * o.integral_band;
+    }
+}
+}  // namespace
 
 WheelSpeeds kanayama_law(const ControlInput& in, const ControlContext& ctx, double kx, double ky, double ktheta) {
     double e[3];
@@ -240,9 +257,9 @@ void FuzzyPIPD::flc_input(double e, double dt, double x[2]) {
     x[1] = clip(g_.Kd * de, lo_[1], hi_[1]);
 }
 
-double FuzzyPIPD::propose_output(double uf, double dt) {
+double FuzzyPIPD::propose_output(double uf, double dt, double keep, bool hold) {
     uf_ = uf;
-    pending_ = integral_ + uf_ * dt;
+    pending_ = hold ? integral_ : integral_ * keep + uf_ * dt;
     return g_.alpha * pending_ + g_.beta * uf_;
 }
 
@@ -342,7 +359,10 @@ WheelSpeeds FuzzyPID::step(const ControlInput& in) {
 
 WheelSpeeds FuzzyPID::finish_step(const ControlInput& in, const double uf[kBlocks]) {
     double u[kBlocks];
-    for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose_output(uf[b], ctx_.dt);
+    double keep;
+    bool hold;
+    forgetting(in, opt_, ctx_.dt, keep, hold);
+    for (std::size_t b = 0; b < kBlocks; ++b) u[b] = blocks_[b].propose_output(uf[b], ctx_.dt, keep, hold);
     double ff[2];
     feedforward_wheels(in, ctx_, feedforward_, opt_, ff);
     const bool observed = opt_.observer_gain > 0.0;
@@ -420,10 +440,12 @@ WheelSpeeds LinearPID::step(const ControlInput& in) {
     tracking_errors(in, frame_, e);
     couple_lateral(in, frame_, opt_.lateral_gain, e);
     const double dt = ctx_.dt;
-    double de[3], pending[3];
+    double de[3], pending[3], keep;
+    bool hold;
+    forgetting(in, opt_, dt, keep, hold);
     for (std::size_t j = 0; j < 3; ++j) {
         de[j] = first_ ? 0.0 : (e[j] - e_prev_[j]) / dt;
-        pending[j] = integral_[j] + e[j] * dt;
+        pending[j] = hold ? integral_[j] : integral_[j] * keep + e[j] * dt;
         e_prev_[j] = e[j];
     }
     first_ = false;

@@ -27,7 +27,8 @@ Sections
     :meth:`~fpid_core.TuneResult.save` file) or the ``results.json`` of ``fpid reproduce``, which holds gains
     per path and controller, chosen with ``gains_path`` and ``gains_controller``. The structure keywords
     ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``, ``kanayama_base``
-    (3 gains, or ``"tuned"`` for ``fpid tune``) (fuzzy_pid and pid), ``fis`` = a MATLAB ``.fis`` file,
+    (3 gains, or ``"tuned"`` for ``fpid tune``), ``observer_gain``, ``observer_lead``, ``integral_leak``,
+    ``integral_band`` (fuzzy_pid and pid), ``fis`` = a MATLAB ``.fis`` file,
     ``samples``, ``sampling`` (fuzzy_pid). Kanayama's controller works on robot-frame errors with feed-forward, so it
     takes ``error_frame = "robot"`` and ``feedforward = true`` (or neither) and nothing else.
 ``[cost]``, ``[optimizer]``, ``[[scenario]]``

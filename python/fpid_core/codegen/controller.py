@@ -136,7 +136,7 @@ def _fuzzy_pid_parts(p: _Parts) -> None:
         x[0] = fmin{F}(fmax{F}(k[0] * eb, lim[0]), lim[1]);
         x[1] = fmin{F}(fmax{F}(k[1] * de, lim[2]), lim[3]);
         (void){name}_flc[b](x, &s->uf[b]);
-        pending[b] = s->integral[b] + s->uf[b] * s->dt;
+        pending[b] = {guard.pending("s->integral[b]", "s->uf[b] * s->dt")};
         u[b] = k[2] * pending[b] + k[3] * s->uf[b];
     }}
     s->first = 0;
@@ -157,7 +157,7 @@ def _pid_parts(p: _Parts) -> None:
     p.reset_decl = "int j;\n    "
     p.step = f"""    for (j = 0; j < 3; ++j) {{
         de[j] = s->first ? {zero} : (e[j] - s->e_prev[j]) / s->dt;
-        pending[j] = s->integral[j] + e[j] * s->dt;
+        pending[j] = {guard.pending("s->integral[j]", "e[j] * s->dt")};
         s->e_prev[j] = e[j];
     }}
     s->first = 0;
@@ -239,7 +239,7 @@ void {name}_step({name}_state *s, const {R} pose[3], const {R} ref[5], {R} wheel
 {_errors(frame, R, F, real)}
 {guard.lateral(frame)}
 {guard.observe()}
-{step}
+{guard.forgetting()}{step}
 {_feedforward(real) if ff else ""}
 {guard.observed()}
     wheels[0] = left;
@@ -275,6 +275,8 @@ def _settings(c: Controller) -> str:
         extra += f", lateral gain {c.lateral_gain!r} 1/m" if c.lateral_gain else ""
         if c.observer_gain:
             extra += f", disturbance observer lambda {c.observer_gain!r}" + (" with lead" if c.observer_lead else "")
+        extra += f", integral leak {c.integral_leak!r} 1/s" if c.integral_leak else ""
+        extra += f", integral band {c.integral_band!r} m" if c.integral_band else ""
         if c.kanayama_base is not None:
             extra += ", on Kanayama's law with " + ", ".join(f"{n} = {v!r}" for n, v in zip(KANAYAMA_GAIN_NAMES,
                                                                                          c.kanayama_base))
@@ -303,6 +305,8 @@ class _Guard:
         loop = isinstance(controller, LoopController)
         self.mode = controller.anti_windup if loop else "none"
         self.k = controller.lateral_gain if loop else 0.0
+        self.leak = controller.integral_leak if loop else 0.0
+        self.band = controller.integral_band if loop else 0.0
         R = real.type
         self.state = [f"{R} motor[2];    /* modelled motor speeds [m/s] (anti-windup) */"] if self.mode != "none" else []
         self.reset = "\n    s->motor[0] = s->motor[1] = ZERO;" if self.mode != "none" else ""
@@ -346,6 +350,32 @@ class _Guard:
         const {R} r = remainder{F}(e[2] + atan{F}({real.lit(self.k)} * {e2}), {two} * {pi});
         e[2] = r <= -{pi} ? r + {two} * {pi} : r;
     }}"""
+
+    def forgetting(self) -> str:
+        """This step's ``keep`` (the integrals' leak factor) and ``hold`` (conditional integration), as the
+        core's LoopOptions::integral_leak and integral_band compute them (nothing when both are off)."""
+        R, real = self.real.type, self.real
+        one = real.lit(1.0)
+        out = ""
+        if self.leak:
+            out += f"""    /* integrators that forget: the integrals leak with time constant 1 / integral_leak */
+    const {R} keep = {one} / ({one} + {real.lit(self.leak)} * s->dt);
+"""
+        if self.band:
+            b = real.lit(self.band)
+            out += f"""    /* conditional integration: the integrators hold while the robot is farther than {self.band!r} m from its reference point */
+    int hold;
+    {{
+        const {R} dx = ref[0] - pose[0], dy = ref[1] - pose[1];
+        hold = dx * dx + dy * dy > {b} * {b};
+    }}
+"""
+        return out
+
+    def pending(self, integral: str, increment: str) -> str:
+        """The C of an integral advanced by ``increment`` this step, with the leak and the band."""
+        advanced = f"{integral} * keep + {increment}" if self.leak else f"{integral} + {increment}"
+        return f"hold ? {integral} : {advanced}" if self.band else advanced
 
     def _feedforward(self, ff: bool) -> str:
         if not ff:

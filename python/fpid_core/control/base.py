@@ -31,7 +31,7 @@ ANTI_WINDUP = ("none", "clamping", "back_calculation")
 #: The six-loop controllers' structure options beyond the paper's, with the paper controller's values: the
 #: constructors' defaults, a recipe's, and what a record written before the options existed reads as.
 LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0, "kanayama_base": None,
-                 "observer_gain": 0.0, "observer_lead": False}
+                 "observer_gain": 0.0, "observer_lead": False, "integral_leak": 0.0, "integral_band": 0.0}
 #: The gains of a Kanayama base (``kanayama_base``), in order.
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")
 BLOCKS = ("x_L", "x_R", "y_L", "y_R", "theta_L", "theta_R")
@@ -136,7 +136,8 @@ def checked_kanayama_base(value: Any) -> tuple[float, float, float] | None:
 
 
 def checked_loop_options(anti_windup: Any = "none", tracking_time: Any = 1.0, lateral_gain: Any = 0.0,
-                         kanayama_base: Any = None, observer_gain: Any = 0.0, observer_lead: Any = False) -> dict:
+                         kanayama_base: Any = None, observer_gain: Any = 0.0, observer_lead: Any = False,
+                         integral_leak: Any = 0.0, integral_band: Any = 0.0) -> dict:
     """The structure options of the six-loop controllers (the keys of :data:`LOOP_DEFAULTS`, in order), checked:
     ValueError / TypeError naming the key."""
     if not isinstance(anti_windup, str) or anti_windup not in ANTI_WINDUP:
@@ -148,6 +149,8 @@ def checked_loop_options(anti_windup: Any = "none", tracking_time: Any = 1.0, la
         "kanayama_base": checked_kanayama_base(kanayama_base),
         "observer_gain": _checks.real("observer_gain", observer_gain, minimum=0.0, maximum=1.0),
         "observer_lead": _checks.flag("observer_lead", observer_lead),
+        "integral_leak": _checks.real("integral_leak", integral_leak, minimum=0.0),
+        "integral_band": _checks.real("integral_band", integral_band, minimum=0.0),
     }
 
 
@@ -181,6 +184,11 @@ class LoopController(Controller):
     since the estimate is one period old when it acts. The copy of the motors must know the robot's actuation
     delay: on a robot whose delay is longer than its ``delay_steps`` says, the observer feeds the delay back
     and can lose the path (docs/holds.md).
+
+    Integrators that forget (0 = off for both): ``integral_leak`` [1/s] multiplies each integral by
+    ``1 / (1 + integral_leak dt)`` before the step's increment (time constant ``1 / integral_leak``), and
+    ``integral_band`` [m] holds every integrator while the robot is farther than that from its reference
+    point, so what a start offset or a transient put into the PI branches does not stay there.
     """
 
     def _set_structure(self, error_frame: Any, feedforward: Any, **loop: Any) -> dict:
@@ -202,6 +210,10 @@ class LoopController(Controller):
                              doc="lambda in [0, 1] of the disturbance observer; 0 = off.")
     observer_lead = property(lambda self: self._loop["observer_lead"],
                              doc="Whether the observer's estimate is extrapolated one step.")
+    integral_leak = property(lambda self: self._loop["integral_leak"],
+                             doc="Leak [1/s] of the integrators; 0 = off.")
+    integral_band = property(lambda self: self._loop["integral_band"],
+                             doc="Distance [m] from the reference point beyond which the integrators hold; 0 = off.")
 
     @property
     def structure(self) -> dict:
@@ -217,4 +229,7 @@ class LoopController(Controller):
             extra += f" kanayama_base={self._loop['kanayama_base']!r}"
         if self._loop["observer_gain"]:
             extra += f" observer_gain={self._loop['observer_gain']!r} observer_lead={self._loop['observer_lead']}"
+        for key in ("integral_leak", "integral_band"):
+            if self._loop[key]:
+                extra += f" {key}={self._loop[key]!r}"
         return f"error_frame={self._error_frame!r} feedforward={self._feedforward}{extra}"

@@ -51,6 +51,10 @@ class FuzzyPID(LoopController):
         lambda in [0, 1] of the wheel-speed disturbance observer (:class:`LoopController`); 0 (default) = off.
     observer_lead : bool, optional
         Extrapolate the observer's estimate one step. Default False.
+    integral_leak : float, optional
+        Leak [1/s], >= 0, of the integrators (:class:`LoopController`); 0 (default) = off.
+    integral_band : float, optional
+        Distance [m], >= 0, from the reference point beyond which the integrators hold; 0 (default) = off.
 
     Notes
     -----
@@ -76,6 +80,8 @@ class FuzzyPID(LoopController):
         kanayama_base: Any = None,
         observer_gain: float = 0.0,
         observer_lead: bool = False,
+        integral_leak: float = 0.0,
+        integral_band: float = 0.0,
     ) -> None:
         g = _gains(gains, 24, (6, 4), "FuzzyPID")
         if fis is None:
@@ -97,7 +103,8 @@ class FuzzyPID(LoopController):
         structure = self._set_structure(error_frame, feedforward, anti_windup=anti_windup,
                                         tracking_time=tracking_time, lateral_gain=lateral_gain,
                                         kanayama_base=kanayama_base, observer_gain=observer_gain,
-                                        observer_lead=observer_lead)
+                                        observer_lead=observer_lead, integral_leak=integral_leak,
+                                        integral_band=integral_band)
         engines = [s._engine(samples, sampling) for s in systems]
         if all(type2) and len(engines) == 1:
             engines *= 6  # the type-2 constructor takes one engine per block

@@ -35,18 +35,24 @@ class PID(LoopController):
         lambda in [0, 1] of the wheel-speed disturbance observer (:class:`LoopController`); 0 (default) = off.
     observer_lead : bool, optional
         Extrapolate the observer's estimate one step. Default False.
+    integral_leak : float, optional
+        Leak [1/s], >= 0, of the integrators (:class:`LoopController`); 0 (default) = off.
+    integral_band : float, optional
+        Distance [m], >= 0, from the reference point beyond which the integrators hold; 0 (default) = off.
     """
 
     gain_names = PID_GAIN_NAMES
 
     def __init__(self, gains: Any, error_frame: str = "robot", feedforward: bool = False, *,
                  anti_windup: str = "none", tracking_time: float = 1.0, lateral_gain: float = 0.0,
-                 kanayama_base: Any = None, observer_gain: float = 0.0, observer_lead: bool = False) -> None:
+                 kanayama_base: Any = None, observer_gain: float = 0.0, observer_lead: bool = False,
+                 integral_leak: float = 0.0, integral_band: float = 0.0) -> None:
         g = _gains(gains, 18, (6, 3), "PID")
         structure = self._set_structure(error_frame, feedforward, anti_windup=anti_windup,
                                         tracking_time=tracking_time, lateral_gain=lateral_gain,
                                         kanayama_base=kanayama_base, observer_gain=observer_gain,
-                                        observer_lead=observer_lead)
+                                        observer_lead=observer_lead, integral_leak=integral_leak,
+                                        integral_band=integral_band)
         self._core = _core.LinearPID(g, **structure)
 
     def with_gains(self, gains: Any) -> PID:

@@ -140,9 +140,9 @@ class Recipe:
         gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
-    anti_windup, tracking_time, lateral_gain, kanayama_base, observer_gain, observer_lead
+    anti_windup, tracking_time, lateral_gain, kanayama_base, observer_gain, observer_lead, integral_leak, integral_band
         The fuzzy PID's and PID's anti-windup against the robot's wheel limits, lateral coupling, Kanayama
-        base and disturbance observer (:class:`~fpid_core.control.LoopController`; ``"tuned"``: Kanayama's law is tuned first with this
+        base, disturbance observer and forgetting integrators (:class:`~fpid_core.control.LoopController`; ``"tuned"``: Kanayama's law is tuned first with this
         recipe, then the controller on top of it, see :func:`~fpid_core.tune`); Kanayama has neither
         integrators nor need of them.
     stages : sequence of dict
@@ -185,6 +185,8 @@ class Recipe:
     kanayama_base: Any = LOOP_DEFAULTS["kanayama_base"]
     observer_gain: float = LOOP_DEFAULTS["observer_gain"]
     observer_lead: bool = LOOP_DEFAULTS["observer_lead"]
+    integral_leak: float = LOOP_DEFAULTS["integral_leak"]
+    integral_band: float = LOOP_DEFAULTS["integral_band"]
     stages: Any = ({"optimizer": "firefly"},)
     offset_start: Any = None
     offset_weight: float = 1.0
@@ -211,9 +213,10 @@ class Recipe:
         object.__setattr__(self, "bounds", _checked_bounds(self.bounds, self.parametrization))
         _options.flag("recipe feedforward", self.feedforward)
         tuned = self.kanayama_base == "tuned"
-        for k, v in checked_loop_options(self.anti_windup, self.tracking_time, self.lateral_gain,
-                                         None if tuned else self.kanayama_base, self.observer_gain,
-                                         self.observer_lead).items():
+        loop = {k: getattr(self, k) for k in LOOP_DEFAULTS}
+        if tuned:
+            loop["kanayama_base"] = None
+        for k, v in checked_loop_options(**loop).items():
             object.__setattr__(self, k, "tuned" if tuned and k == "kanayama_base" else v)
         if self.kanayama_base is not None and not self.feedforward:
             raise ValueError("recipe kanayama_base needs feedforward=True: it replaces the fed-forward reference speeds")

@@ -73,6 +73,8 @@ def tune(
     kanayama_base: Any = None,
     observer_gain: float | None = None,
     observer_lead: bool | None = None,
+    integral_leak: float | None = None,
+    integral_band: float | None = None,
     fis: Any = None,
     samples: int | None = None,
     sampling: str | None = None,
@@ -140,7 +142,7 @@ def tune(
     initial_pose, disturbance : optional
         For a single plain ``reference``, as for :func:`fpid_core.simulate`.
     error_frame, feedforward, anti_windup, tracking_time, lateral_gain, kanayama_base, observer_gain, \
-    observer_lead, fis, samples, sampling : optional
+    observer_lead, integral_leak, integral_band, fis, samples, sampling : optional
         Controller structure (see :class:`~fpid_core.FuzzyPID`; "pid" takes all but the last three).
         Defaults: robot frame, the paper FLC, 101 linspace samples, and the recipe's feed-forward,
         anti-windup, lateral coupling and Kanayama base. ``kanayama_base="tuned"`` tunes Kanayama's law first
@@ -221,7 +223,7 @@ def tune(
     flag("compare_baseline", compare_baseline)
     structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
                  "lateral_gain": lateral_gain, "kanayama_base": kanayama_base, "observer_gain": observer_gain,
-                 "observer_lead": observer_lead}
+                 "observer_lead": observer_lead, "integral_leak": integral_leak, "integral_band": integral_band}
     if isinstance(controller, str) and controller != "kanayama":
         structure = {k: getattr(rec, k) if v is None else v for k, v in structure.items()}
         if not structure["feedforward"] and kanayama_base is None:

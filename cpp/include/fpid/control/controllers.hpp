@@ -113,6 +113,14 @@ struct LoopOptions {
     // (d + (d - d_prev)), since it is one period old when it acts. 0 = off (the paper's).
     double observer_gain = 0.0;  // in [0, 1]
     bool observer_lead = false;
+    // Integrators that forget a transient, so that what the PI branches learnt from a start offset does not stay
+    // in them for the rest of the run. integral_leak: each step the integral is first multiplied by
+    // 1 / (1 + integral_leak dt) (a backward-Euler leak, time constant 1 / integral_leak [s]; always in (0, 1],
+    // exact arithmetic, so the generated C gives the same bits). integral_band: conditional integration, every
+    // integrator holds its value while the robot is farther than integral_band from its reference point
+    // (|(x_r - x, y_r - y)| > integral_band). 0 = off for both (the paper's integrators).
+    double integral_leak = 0.0;  // [1/s], finite, >= 0
+    double integral_band = 0.0;  // [m], finite, >= 0
 };
 // Throws std::invalid_argument naming the field ("lateral_gain must be finite and >= 0, got -1").
 void validate(const LoopOptions& o);
@@ -160,7 +168,9 @@ public:
     // propose() in two halves around the FLC, for a caller that evaluates several blocks' FLC inputs in one call:
     // flc_input() takes the error and writes the FLC's two inputs, propose_output() takes the FLC's output.
     void flc_input(double e, double dt, double x[2]);
-    double propose_output(double uf, double dt);
+    // keep: the factor the committed integral is multiplied by first (LoopOptions::integral_leak; 1 = no leak);
+    // hold: this step does not integrate at all (LoopOptions::integral_band), so commit() changes nothing.
+    double propose_output(double uf, double dt, double keep = 1.0, bool hold = false);
     double evaluate_flc(const double x[2]) const;  // the block's FLC (either kind) on its two inputs
     void commit() { integral_ = pending_; }
     double integral_term() const { return g_.alpha * integral_; }  // alpha sum uf dt, committed part

@@ -1,29 +1,33 @@
-"""The disturbance observer's gain, chosen on seeds 0-24 (none of them held out), on three plants (docs/holds.md).
+"""Options of the six-loop controllers, chosen on seeds 0-24 (none of them held out), on three plants
+(docs/holds.md).
 
-Each candidate is the protocol's fuzzy PID on its Kanayama base with a wheel-speed disturbance observer of
-gain lambda (``observer_gain``; "lead": the estimate extrapolated one step), the protocol's primary robot and
-both of its trainings (randomised, and nominal with its correction judged on the family), tuned as
+A candidate set is a list of structure options added to the protocol's fuzzy PID on its Kanayama base: "observer"
+(the wheel-speed disturbance observer's gain lambda, ``observer_gain``; "lead": the estimate extrapolated one
+step; docs/observer_design.json) and "forgetting" (integrators that forget a transient: ``integral_leak``
+[1/s] and ``integral_band`` [m]; docs/forgetting_design.json). Each candidate runs on the protocol's primary
+robot with both of its trainings (randomised, and nominal with its correction judged on the family), tuned as
 ``fpid reproduce`` tunes; "none" is the protocol's controller itself. Every candidate is judged
 
 1. on the kinematic limited robot, as ``tools/holds_gate.py`` judges: the cells (of 12) where the fuzzy PID's
    median is at most the Kanayama baseline's (randomised-trained, as results.md compares them; strictly, and
-   within a relative 1e-9, since an observer on a run without
-   disturbance estimates rounding and changes the last bits of a run the law alone drives), the worst ratio of
-   a seed and cell to max(paper, the certified lower end of the open-loop bound), the cell-seeds above 100x and
-   the lost runs;
+   within a relative 1e-9, since an option that touches a run only by rounding changes its last bits), the
+   worst ratio of a seed and cell to max(paper, the certified lower end of the open-loop bound), the cell-seeds
+   above 100x, the lost runs and how many tunings kept their fuzzy correction;
 2. on the MuJoCo robot standing for it (``MujocoRobot.matching``; a dynamic plant whose motors lag their set
-   point, which the observer's motor model does not know), the first ``MUJOCO_SEEDS`` seeds of the randomised
-   training: the runs lost where the Kanayama baseline holds;
-3. with one sample of actuation delay the controller is not told of (its motor copy assumes none): the runs
-   lost where Kanayama holds, every seed and training.
+   point), the first ``MUJOCO_SEEDS`` seeds of the randomised training: the runs lost where the Kanayama
+   baseline holds;
+3. with one sample of actuation delay the controller is not told of: the runs lost where Kanayama holds, every
+   seed and training.
 
-The rule, fixed before the run: a candidate qualifies when it loses no run on the kinematic robot, and none
-that Kanayama holds on the MuJoCo robot or under the undeclared delay. Among those, the most cells within the
-tolerance of Kanayama's median (randomised training), then the lower worst ratio; "none" is a candidate, so an
-observer is adopted only if it does better. Run it as ``python tools/observer_design.py`` (about 5 minutes a
+The rule, fixed before each set ran: a candidate qualifies when it loses no run on the kinematic robot, and
+none that Kanayama holds on the MuJoCo robot or under the undeclared delay. Among those, the most cells within
+the tolerance of Kanayama's median (randomised training), then the lower worst ratio; "none" is a candidate,
+so an option is adopted only if it does better. For the forgetting set, fixed before it ran: when nothing
+qualifies, a candidate is adopted only if it is Pareto-better than "none" (no more kinematic, MuJoCo or
+undeclared-delay losses, no fewer cells; strictly better in one), the rule by which the observer set's
+"holding 2" was adopted. Run it as ``python tools/loop_design.py observer|forgetting`` (about 5 minutes a
 candidate on 2 quiet cores, most of it the tunings; candidates already in the JSON are kept unless
-``--redo``); it writes ``docs/observer_design.json``, which ``tools/render_readme.py`` renders into
-docs/holds.md.
+``--redo``); ``tools/render_readme.py`` renders the JSON into docs/holds.md.
 """
 
 from __future__ import annotations
@@ -55,13 +59,21 @@ from holds_gate import cell_verdicts  # noqa: E402  (the kinematic verdicts, as 
 
 SEEDS = list(range(25))
 MUJOCO_SEEDS = 8
-# (label, observer_gain, observer_lead[, conditions.holding]); "none" is the protocol's fuzzy_pid_kanayama. The
-# first run stopped after 0.3, since the runs lost under the undeclared delay grew with the gain (9, 17, 52 from
-# 0.1 to 0.3); "none, holding 2" was added then (nothing had qualified, "none" included): the holding gate of the
-# default recipe (each kind of condition alone over the whole path, docs/holds.md), without an observer. 0.5 and
-# 1 with the lead, the rest of the list fixed beforehand, ran afterwards.
-CANDIDATES = (("none", 0.0, False), ("0.1", 0.1, False), ("0.2", 0.2, False), ("0.3", 0.3, False),
-              ("none, holding 2", 0.0, False, 2), ("0.5", 0.5, False), ("1 lead", 1.0, True))
+# Per set: (label, structure options, conditions.holding); "none" is the protocol's fuzzy_pid_kanayama.
+# observer: the first run stopped after 0.3, since the runs lost under the undeclared delay grew with the gain
+# (9, 17, 52 from 0.1 to 0.3); "none, holding 2" was added then (nothing had qualified, "none" included): the
+# holding gate of the default recipe (each kind of condition alone over the whole path, docs/holds.md), without an
+# observer. 0.5 and 1 with the lead, the rest of the list fixed beforehand, ran afterwards; the protocol then
+# adopted holding 2. forgetting: on today's protocol (holding 2), the list fixed before it ran. A leak of 0.1 /
+# 0.5 1/s forgets in 10 s / 2 s; a band of 5 cm / 2 cm keeps the transient of the family's start offsets (up to
+# 15 cm) out of the integrators.
+CANDIDATE_SETS = {
+    "observer": (("none", {}, 0), ("0.1", {"observer_gain": 0.1}, 0), ("0.2", {"observer_gain": 0.2}, 0),
+                 ("0.3", {"observer_gain": 0.3}, 0), ("none, holding 2", {}, 2), ("0.5", {"observer_gain": 0.5}, 0),
+                 ("1 lead", {"observer_gain": 1.0, "observer_lead": True}, 0)),
+    "forgetting": (("none", {}, 2), ("leak 0.1", {"integral_leak": 0.1}, 2), ("leak 0.5", {"integral_leak": 0.5}, 2),
+                   ("band 0.05", {"integral_band": 0.05}, 2), ("band 0.02", {"integral_band": 0.02}, 2)),
+}
 TRAININGS = ("randomised", "nominal")
 CELLS = ("mse_x", "mse_y", "mse_theta")
 WINDOW = "after_first_update"
@@ -70,8 +82,14 @@ TOLERANCE = 1e-9  # relative: below it two medians differ by rounding only
 CACHE = Path(os.environ["FPID_DESIGN_CACHE"]) if os.environ.get("FPID_DESIGN_CACHE") else None
 
 
-def _spec_name(gain: float, lead: bool) -> str:
-    return "fuzzy_pid_kanayama" if gain == 0 else f"fuzzy_pid_kanayama_observer_{gain:g}" + ("_lead" if lead else "")
+def _spec_name(options: dict) -> str:
+    name = "fuzzy_pid_kanayama"
+    if options.get("observer_gain"):
+        name += f"_observer_{options['observer_gain']:g}" + ("_lead" if options.get("observer_lead") else "")
+    for key, word in (("integral_leak", "leak"), ("integral_band", "band")):
+        if options.get(key):
+            name += f"_{word}_{options[key]:g}"
+    return name
 
 
 def _undeclared(config: dict, spec: dict, gains, case: str, robot: fpid_core.Robot, delay: int) -> tuple[np.ndarray, bool]:
@@ -108,14 +126,13 @@ def _undeclared(config: dict, spec: dict, gains, case: str, robot: fpid_core.Rob
     return np.mean(e * e, axis=0), lost
 
 
-def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: MujocoRobot, holding: int = 0) -> dict:
+def _candidate(label: str, options: dict, holding: int, proto0: dict, mujoco: MujocoRobot) -> dict:
     proto = copy.deepcopy(proto0)
     proto["robot"] = proto["robot"][:1]
     proto["conditions"] = {**proto["conditions"], "holding": holding}
-    name = _spec_name(gain, lead)
-    if gain:
-        ex.DEFAULT["controllers"][name] = {**ex.DEFAULT["controllers"]["fuzzy_pid_kanayama"],
-                                          "observer_gain": gain, "observer_lead": lead}
+    name = _spec_name(options)
+    if options:
+        ex.DEFAULT["controllers"][name] = {**ex.DEFAULT["controllers"]["fuzzy_pid_kanayama"], **options}
     proto["controllers"] = {"infinity": name, "star": name, "baselines": ["kanayama"]}
     proto["training"] = {**proto["training"], "primary": "randomised", "variants": list(TRAININGS)}
     config = protocol.tuner_config(proto)
@@ -132,7 +149,7 @@ def _candidate(label: str, gain: float, lead: bool, proto0: dict, mujoco: Mujoco
             cache.parent.mkdir(parents=True, exist_ok=True)
             cache.write_text(json.dumps(runs), encoding="utf-8")
     tuned_s = time.perf_counter() - t0
-    out: dict = {"label": label, "observer_gain": gain, "observer_lead": lead, "holding": holding, "trainings": {}}
+    out: dict = {"label": label, "options": options, "holding": holding, "trainings": {}}
     law = protocol.variant_key("kanayama", "randomised")  # both trainings next to the protocol's baseline
     # Kanayama's runs under the undeclared delay (the same for both trainings): (path, case, seed) -> lost.
     law_lost = {(path, case, s): _undeclared(config, protocol.variant_spec(config, r[path][law]),
@@ -192,13 +209,17 @@ def main() -> int:
     t0 = time.perf_counter()
     proto0 = protocol.load_protocol()
     _check_loop(proto0)
-    out = ROOT / "docs" / "observer_design.json"
+    which = next((a for a in sys.argv[1:] if not a.startswith("--")), "")
+    if which not in CANDIDATE_SETS:
+        print(f"usage: python tools/loop_design.py {'|'.join(CANDIDATE_SETS)} [--redo]", file=sys.stderr)
+        return 2
+    out = ROOT / "docs" / f"{which}_design.json"
     old = {} if "--redo" in sys.argv or not out.exists() else json.loads(out.read_text(encoding="utf-8"))
     done = {r["label"]: r for r in old.get("candidates", [])}
     mujoco = MujocoRobot.matching(protocol.robot_of(proto0["robot"][0], 0.1))
     rows = []
-    for label, gain, lead, *holding in CANDIDATES:
-        row = done.get(label) or {**_candidate(label, gain, lead, proto0, mujoco, *holding), "machine": machine}
+    for label, options, holding in CANDIDATE_SETS[which]:
+        row = done.get(label) or {**_candidate(label, options, holding, proto0, mujoco), "machine": machine}
         rows.append(row)
         t = row["trainings"]
         print(f"{label}: randomised {t['randomised']['within_tolerance_of_kanayama']}/12 "
@@ -213,8 +234,24 @@ def main() -> int:
     qualified = [r for r in rows if r["qualifies"]]
     best = max(qualified, key=lambda r: (r["trainings"]["randomised"]["within_tolerance_of_kanayama"],
                                          -r["trainings"]["randomised"]["worst_ratio"])) if qualified else None
-    print("chosen:", best["label"] if best else "none qualifies")
+    if best is None and which == "forgetting":
+        better = [r for r in rows if _pareto_better(r, rows[0])]
+        best = better[0] if len(better) == 1 else None
+        print("nothing qualifies; Pareto-better than none:", [r["label"] for r in better])
+    print("chosen:", best["label"] if best else "none")
     return 0
+
+
+def _pareto_better(row: dict, none: dict) -> bool:
+    """No more losses (kinematic, MuJoCo, undeclared delay: both trainings) and no fewer cells than "none",
+    and strictly better in one."""
+    def score(r: dict) -> tuple:
+        t = r["trainings"]
+        return (-sum(x["lost"] for x in t.values()), -r["mujoco"]["lost_where_kanayama_holds"],
+                -sum(x["undeclared_delay_lost_where_kanayama_holds"] for x in t.values()),
+                t["randomised"]["within_tolerance_of_kanayama"])
+    a, b = score(row), score(none)
+    return all(x >= y for x, y in zip(a, b)) and a != b
 
 
 if __name__ == "__main__":
