@@ -29,24 +29,16 @@ if(FPID_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Sources live in one folder per data-flow stage (cpp/src/<stage>/), mirroring cpp/include/fpid/<stage>/.
-file(GLOB_RECURSE FPID_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
-add_library(fpid STATIC ${FPID_SOURCES})
-add_library(fpid::fpid ALIAS fpid)
-target_include_directories(fpid PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>)
-target_link_libraries(fpid PUBLIC Eigen3::Eigen Threads::Threads)
-# Consumers compile the headers too, and they need C++17 (std::optional).
-target_compile_features(fpid PUBLIC cxx_std_17)
-target_compile_options(fpid PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
-
 if(DEFINED SKBUILD)
-  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
-  find_package(pybind11 CONFIG REQUIRED)
-  file(GLOB FPID_BINDINGS CONFIGURE_DEPENDS cpp/bindings/*.cpp)
-  pybind11_add_module(_core ${FPID_BINDINGS})
-  target_link_libraries(_core PRIVATE fpid)
-  target_compile_definitions(_core PRIVATE FPID_VERSION="${SKBUILD_PROJECT_VERSION}")
-  install(TARGETS _core LIBRARY DESTINATION fpid_core)
+  include(cmake/fpidStableIncludes.cmake)
+  fpid_use_stable_includes(Eigen3::Eigen eigen3)
+endif()
+
+# The library (cpp/src) and the Python module (cpp/bindings) are defined in their folders: see
+# cmake/fpidStableIncludes.cmake for why that keeps a second `pip install .` from rebuilding them.
+add_subdirectory(cpp/src)
+if(DEFINED SKBUILD)
+  add_subdirectory(cpp/bindings)
 else()
   # The wheel carries the _core module alone: the library, its headers and CMake package install only outside it.
   include(cmake/fpidInstall.cmake)
