@@ -34,6 +34,7 @@ ref = infinity(dt=0.1)
 result = fpid_core.tune(
     ref,
     controller="fuzzy_pid",
+    recipe="literal",  # the paper's run: 24 free gains, one firefly search, the paper's cost
     feedforward=args.feedforward,
     optimizer="firefly",
     seed=args.seed,

@@ -87,11 +87,13 @@ else:
 
 # -- the package's firefly, same budget ------------------------------------------------------------------------------
 res = fpid_core.tune(
-    ref, n=popsize, generations=max(1, args.budget // popsize), seed=args.seed, progress=False, divergence_cost=1e3
+    ref, recipe="literal", n=popsize, generations=max(1, args.budget // popsize), seed=args.seed, progress=False,
+    divergence_cost=1e3,
 )
 rows.append(("fpid firefly (paper settings)", res.fun, res.nfev, res.elapsed))
 res = fpid_core.tune(
     ref,
+    recipe="literal",
     n=popsize,
     generations=max(1, args.budget // popsize),
     seed=args.seed,

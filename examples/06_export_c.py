@@ -22,8 +22,8 @@ parser.add_argument("--generations", type=int, default=5)
 args = parser.parse_args()
 
 ref = infinity()
-result = fpid_core.tune(ref, "fuzzy_pid", seed=0, generations=args.generations, threads=1, progress=False,
-                        compare_baseline=False)
+result = fpid_core.tune(ref, "fuzzy_pid", seed=0, recipe="literal", generations=args.generations, threads=1,
+                        progress=False, compare_baseline=False)
 src = codegen.export_result(result, "tracker")  # or codegen.export_controller(controller, "tracker")
 for path in src.write("fpid-export", force=True):
     print("wrote", path)

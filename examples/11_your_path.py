@@ -12,31 +12,27 @@ Run: ``python examples/11_your_path.py`` (``--generations`` to change the budget
 """
 
 import argparse
-import dataclasses
 
 import numpy as np
 
 import fpid_core
-from fpid_core import RECIPES, plotting
+from fpid_core import plotting
 from fpid_core.trajectories import from_waypoints
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
 parser.add_argument("--generations", type=int, default=None, help="per optimizer stage (default: the recipe's)")
 parser.add_argument("--seed", type=int, default=0)
 args = parser.parse_args()
-# The default recipe, with its stages shortened when asked (the optimizer keywords of tune() would run a single
-# search instead of the recipe's staged one).
-recipe = RECIPES["default"]
-if args.generations is not None:
-    recipe = dataclasses.replace(recipe, stages=tuple({**s, "generations": args.generations} for s in recipe.stages))
+# The default recipe; an optimizer keyword of tune() changes every stage of it that takes the keyword.
+budget = {} if args.generations is None else {"generations": args.generations}
 
 ref = from_waypoints([(0, 0), (1.5, 0.8), (3, 0), (4.5, 0.8)], speed=0.25)  # your path, dt = 0.1 s
 robot = fpid_core.Robot(wheel_speed_limit=1.0, wheel_accel_limit=2.0)      # your robot's limits
 
 # %%
 # Tune the fuzzy PID with the default recipe, and Kanayama's law with the same recipe, robot and seed.
-fuzzy = fpid_core.tune(ref, robot=robot, seed=args.seed, recipe=recipe, progress=False)
-law = fpid_core.tune(ref, "kanayama", robot=robot, seed=args.seed, recipe=recipe, progress=False, compare_baseline=False)
+fuzzy = fpid_core.tune(ref, robot=robot, seed=args.seed, progress=False, **budget)
+law = fpid_core.tune(ref, "kanayama", robot=robot, seed=args.seed, progress=False, compare_baseline=False, **budget)
 print(fuzzy)
 # With the default recipe the fuzzy correction is kept only where it beats the law alone (docs/holds.md).
 verdict = fuzzy.settings.get("kanayama_base_tuning", {}).get("correction", "no Kanayama base in this recipe")

@@ -488,8 +488,8 @@ def test_table_form_in_the_closed_loop(path, tolerance):
 
 def test_closed_loop_check_on_a_result(tmp_path):
     ref = fpid_core.trajectories.circle(1.0, 0.5, duration=3.0)
-    res = fpid_core.tune(ref, "fuzzy_pid", seed=0, n=4, generations=1, threads=1, progress=False,
-                         compare_baseline=False)
+    res = fpid_core.tune(ref, "fuzzy_pid", seed=0, recipe="literal", n=4, generations=1, threads=1, progress=False,
+                         compare_baseline=False)  # one scenario: the nominal start
     exact = codegen.closed_loop_check(res, codegen.export_result(res, "c"))
     assert len(exact) == 1 and exact[0]["max_pose_difference"] == 0.0
     assert all(exact[0][c] == exact[0][f"generated_{c}"] for c in CELLS)

@@ -72,7 +72,7 @@ def wait_for_checkpoint(proc: subprocess.Popen, path: Path, generation: int) -> 
 
 def reference_run(generations: int) -> fpid_core.TuneResult:
     """The uninterrupted run, in this process, with what the configuration above asks for."""
-    return tune([Scenario(infinity(duration=10.0))], "fuzzy_pid", "firefly", seed=3, threads=1, n=6,
+    return tune([Scenario(infinity(duration=10.0))], "fuzzy_pid", "firefly", seed=3, recipe="literal", threads=1, n=6,
                 generations=generations, progress=False, compare_baseline=False)
 
 
@@ -139,7 +139,7 @@ def test_sigint_saves_the_best_so_far(tmp_path):
 # -- failing checkpoint writes ----------------------------------------------------------------------------------
 
 SHORT = infinity(duration=4.0)
-FAST = dict(n=6, generations=8, progress=False, seed=5, compare_baseline=False)
+FAST = dict(recipe="literal", n=6, generations=8, progress=False, seed=5, compare_baseline=False)
 
 
 @pytest.fixture()

@@ -54,7 +54,8 @@ def test_a_fifo_is_refused_without_blocking(tmp_path, reader):
     call = {
         "load_result": "fpid_core.load_result(p)",
         "read_results": "read_results(p)",
-        "resume": "fpid_core.tune(infinity(duration=3.0), n=4, generations=2, resume=p, progress=False)",
+        "resume": "fpid_core.tune(infinity(duration=3.0), recipe='literal', n=4, generations=2, resume=p, "
+                  "progress=False)",
     }[reader]
     code = (
         "import sys, fpid_core\nfrom fpid_core.report.files import read_results\n"
@@ -137,7 +138,7 @@ def test_checkpoint_stores_a_large_reference_by_hash(tmp_path):
 
     t = np.arange(20_001) * 0.01
     ref = from_samples(t, 0.05 * t, 0.2 * np.sin(0.05 * t))
-    fast = dict(n=2, generations=2, progress=False, compare_baseline=False, seed=5, threads=1)
+    fast = dict(recipe="literal", n=2, generations=2, progress=False, compare_baseline=False, seed=5, threads=1)
     ck = tmp_path / "checkpoint.json"
     full = tune(ref, checkpoint=ck, **fast)
     full.save(tmp_path / "result.json")
@@ -155,7 +156,8 @@ def test_checkpoint_stores_a_large_reference_by_hash(tmp_path):
 
 def test_small_references_stay_inline(tmp_path):
     ck = tmp_path / "checkpoint.json"
-    tune(infinity(duration=3.0), checkpoint=ck, n=2, generations=1, progress=False, compare_baseline=False, seed=1)
+    tune(infinity(duration=3.0), recipe="literal", checkpoint=ck, n=2, generations=1, progress=False,
+         compare_baseline=False, seed=1)
     stored = json.loads(ck.read_text())["content"]["settings"]["scenarios"][0]
     assert len(stored["reference"]["t"]) == 31
 

@@ -150,16 +150,28 @@ def test_unknown_recipe_names_the_known_ones():
         Recipe("mine", parametrization="twisted")
 
 
-def test_no_search_options_means_the_default_recipe_and_explicit_ones_the_paper_run():
+def test_no_recipe_is_the_default_recipe_whatever_else_is_given():
     r = tune(SHORT, recipe=TINY, threads=1, progress=False, compare_baseline=False)
     # Kanayama's law first (16 evaluations), then the correction (16), then the law alone once more.
     assert r.recipe.name == "default" and r.nit == 4 and r.nfev == 16 + 16 + 1
     assert r.settings["kanayama_base_tuning"]["nfev"] == 16
     assert len(r.scenarios()) == 2 + RECIPES["default"].conditions.n  # nominal, offset start, drawn conditions
-    legacy = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
-    assert legacy.recipe.name == "literal" and legacy.settings["optimizer"]["name"] == "firefly"
-    assert legacy.x.shape == (24,) and len(legacy.scenarios()) == 1
-    assert not legacy.settings["controller"]["feedforward"]
+    # Search options change the default recipe's stages; they do not switch to another recipe (fpid 0.2 did).
+    budget = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert budget.recipe == TINY.replace(stages=budget.recipe.stages)
+    stages = [(s["optimizer"], s["n"], s["generations"]) for s in budget.recipe.stages]
+    assert stages == [("firefly", 4, 2), ("pso", 4, 2)]
+    assert np.array_equal(budget.x, r.x) and budget.fun == r.fun
+    one = tune(SHORT, optimizer="pso", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert one.recipe.name == "default" and [s["optimizer"] for s in one.recipe.stages] == ["pso"]
+    assert one.settings["controller"]["feedforward"] and "kanayama_base_tuning" in one.settings
+    boxed = tune(SHORT, bounds={"Ke": (0, 2)}, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert boxed.recipe.name == "default" and boxed.recipe.parametrization == "full"
+    assert len(boxed.scenarios()) == len(r.scenarios())  # the offset start and the drawn conditions stay
+    literal = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert literal.recipe.name == "literal" and literal.settings["optimizer"]["name"] == "firefly"
+    assert literal.x.shape == (24,) and len(literal.scenarios()) == 1
+    assert not literal.settings["controller"]["feedforward"]
 
 
 def test_explicit_arguments_override_the_recipe():
@@ -172,8 +184,6 @@ def test_explicit_arguments_override_the_recipe():
     # An option goes only to the stages whose optimizer takes it.
     routed = tune(SHORT, recipe=TINY, normalized_distance=False, threads=1, progress=False, compare_baseline=False)
     assert [s.get("normalized_distance") for s in routed.recipe.stages] == [False, None]
-    with pytest.raises(ValueError, match="checkpoint needs a single-stage recipe"):
-        tune(SHORT, recipe=TINY, checkpoint="x.json", progress=False)
 
 
 @pytest.mark.parametrize("controller, n_gains", [("pid", 18), ("kanayama", 3)])
@@ -209,7 +219,7 @@ def test_protocol_recipe_is_what_fpid_reproduce_runs():
 
 
 def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
-    r = tune(SHORT, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    r = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
     old = dataclasses.replace(r, settings={k: v for k, v in r.settings.items() if k != "recipe"})
     again = old.rerun(threads=1)
     assert np.array_equal(again.x, r.x) and again.fun == r.fun

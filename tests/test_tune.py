@@ -21,7 +21,8 @@ from fpid_core.tuning import container, default_bounds
 from fpid_core.tuning.bounds import resolve_bounds
 
 SHORT = infinity(duration=4.0)  # 41 samples: fast rollouts
-FAST = dict(n=6, generations=8, progress=False, compare_baseline=False)  # the quality check has its own tests
+# The paper-literal single run, whose budget these tests count; the quality check has its own tests.
+FAST = dict(recipe="literal", n=6, generations=8, progress=False, compare_baseline=False)
 
 
 def same(a: TuneResult, b: TuneResult) -> None:
@@ -65,7 +66,7 @@ def test_first_generation_is_the_seeded_uniform_box_and_tuning_improves_on_it():
     initial = box[:, 0] + (box[:, 1] - box[:, 0]) * u
     cost = PopulationCost(SHORT)
     initial_best = float(np.min(cost(initial)))
-    r = tune(SHORT, seed=seed, n=n, generations=gens, progress=False, compare_baseline=False)
+    r = tune(SHORT, seed=seed, recipe="literal", n=n, generations=gens, progress=False, compare_baseline=False)
     assert r.history[0] == initial_best
     assert r.fun < initial_best
     # The reported cost is the cost of the reported gains, recomputed independently.
@@ -212,6 +213,106 @@ def test_internally_inconsistent_state_is_refused(tmp_path):
         tune(SHORT, seed=7, resume=path, **FAST)
 
 
+# -- checkpoints of staged recipes -------------------------------------------------------------------------------
+
+# The default recipe with 3 generations per stage: the fuzzy PID's run is Kanayama's law (firefly, then PSO), then
+# the correction (firefly, then PSO): 12 generations, the callback's calls 1-3, 4-6, 7-9 and 10-12.
+STAGED = dict(n=4, generations=3, seed=3, threads=1, progress=False, compare_baseline=False)
+
+
+@pytest.fixture(scope="module")
+def staged_full() -> TuneResult:
+    return tune(SHORT, **STAGED)
+
+
+def identical(a: TuneResult, b: TuneResult) -> None:
+    same(a, b)
+    assert a.settings == b.settings and a.message == b.message
+
+
+def interrupt_at(call: int):
+    calls = []
+
+    def callback(intermediate):
+        calls.append(intermediate.nit)
+        if len(calls) == call:
+            raise KeyboardInterrupt  # what a Ctrl-C during the generation does
+
+    return callback
+
+
+@pytest.mark.parametrize("call, search, finished", [
+    (2, "law", 0), (5, "law", 1),                # the Kanayama base's firefly, then its PSO polish
+    (8, "correction", 0), (11, "correction", 1),  # the fuzzy correction's firefly, then its PSO polish
+])
+def test_default_recipe_interrupted_in_any_stage_resumes_bit_identically(staged_full, tmp_path, call, search,
+                                                                          finished):
+    assert staged_full.recipe.name == "default" and staged_full.nit == 6 and "kanayama_base_tuning" in staged_full.settings
+    path = tmp_path / "run.json"
+    head = tune(SHORT, checkpoint=path, checkpoint_every=100, callback=interrupt_at(call), **STAGED)
+    assert head.message == "interrupted"
+    content = json.loads(path.read_text())["content"]
+    # The checkpoint says which search and stage was running, and where that stage's optimizer stood.
+    assert ("kanayama_base" in content) == (search == "correction")
+    assert len(content["state"]["finished"]) == finished
+    assert content["state"]["running"]["generation"] == 2
+    identical(tune(SHORT, resume=path, checkpoint=path, **STAGED), staged_full)
+    # The finished run's checkpoint holds every stage: resuming it searches nothing and returns the same.
+    assert json.loads(path.read_text())["content"]["state"]["running"] is None
+    identical(tune(SHORT, resume=path, **STAGED), staged_full)
+
+
+def test_staged_run_resumes_from_the_last_periodic_checkpoint_and_after_a_callback_stop(tmp_path):
+    # Kanayama's law on the default recipe: one search of two stages, 3 generations each.
+    full = tune(SHORT, "kanayama", **STAGED)
+    path = tmp_path / "run.json"
+
+    calls = []
+
+    def crash(intermediate):
+        calls.append(intermediate.nit)
+        if len(calls) == 5:  # the PSO polish's second generation
+            raise RuntimeError("power cut")
+
+    with pytest.raises(RuntimeError, match="power cut"):
+        tune(SHORT, "kanayama", checkpoint=path, checkpoint_every=1, callback=crash, **STAGED)
+    state = json.loads(path.read_text())["content"]["state"]
+    assert len(state["finished"]) == 1 and state["running"]["generation"] == 2  # written before the callback ran
+    identical(tune(SHORT, "kanayama", resume=path, **STAGED), full)
+
+    stopped = tune(SHORT, "kanayama", checkpoint=path, callback=lambda r: r.nit == 2, **STAGED)
+    assert stopped.message == "stopped by callback" and stopped.nit == 2
+    identical(tune(SHORT, "kanayama", resume=path, **STAGED), full)
+
+
+def test_a_callback_stop_while_the_law_is_tuned_stops_the_run(staged_full, tmp_path):
+    path = tmp_path / "run.json"
+    law = tune(SHORT, checkpoint=path, callback=lambda r: r.nit == 2, **STAGED)
+    # The law's own result, as for a Ctrl-C: the correction would have started from it.
+    assert law.message == "stopped by callback" and law.settings["controller"]["name"] == "kanayama"
+    identical(tune(SHORT, resume=path, **STAGED), staged_full)
+
+
+def test_staged_checkpoints_of_another_run_are_refused(tmp_path, monkeypatch):
+    path = tmp_path / "run.json"
+    tune(SHORT, checkpoint=path, callback=interrupt_at(8), **STAGED)  # in the correction's firefly
+    with pytest.raises(ValueError, match="other settings: .*seed: checkpoint 3, now 4"):  # and its drawn scenarios
+        tune(SHORT, resume=path, **{**STAGED, "seed": 4})
+    with pytest.raises(ValueError, match=r"other settings: .*recipe\.stages differs"):
+        tune(SHORT, resume=path, **{**STAGED, "generations": 4})
+    with pytest.raises(ValueError, match=r"other settings: .*recipe\.name: checkpoint 'default', now 'protocol'"):
+        tune(SHORT, resume=path, recipe="protocol", **STAGED)
+    with pytest.raises(ValueError, match="scenarios"):
+        tune(infinity(duration=5.0), resume=path, **STAGED)
+    literal = tmp_path / "literal.json"
+    tune(SHORT, checkpoint=literal, **{**STAGED, "recipe": "literal"})
+    with pytest.raises(ValueError, match="other settings"):
+        tune(SHORT, resume=literal, **STAGED)
+    monkeypatch.setattr("fpid_core._version.__version__", "99.0")
+    with pytest.raises(ValueError, match=r"written by fpid .*; this is fpid 99\.0"):
+        tune(SHORT, resume=path, **STAGED)
+
+
 # -- saved results ------------------------------------------------------------------------------------------------
 
 
@@ -267,14 +368,14 @@ def test_save_is_atomic(full, tmp_path, monkeypatch):
 
 
 def test_progress_bar_on_stderr(capsys):
-    r = tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=True)
+    r = tune(SHORT, seed=1, recipe="literal", n=4, generations=3, compare_baseline=False, progress=True)
     err = capsys.readouterr().err
     last = err.rsplit("\r", 1)[-1]  # the line as the run left it
     assert last.startswith("tune 100%|") and "| 3/3 gen [" in last
     assert f"12 evals, best {r.fun:.4g} (maximum number of generations reached)]" in last
     assert err.endswith("]\n") and err.count("\n") == 1
-    tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False, progress=False)
-    tune(SHORT, seed=1, n=4, generations=3, compare_baseline=False)  # stderr is not a terminal under pytest
+    tune(SHORT, seed=1, recipe="literal", n=4, generations=3, compare_baseline=False, progress=False)
+    tune(SHORT, seed=1, recipe="literal", n=4, generations=3, compare_baseline=False)  # stderr is no terminal here
     assert capsys.readouterr().err == ""
 
 

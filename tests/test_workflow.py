@@ -153,9 +153,10 @@ def test_the_default_configuration_tunes_with_the_default_recipe(tmp_path, monke
     assert main(["tune", "my.toml"]) == 0, capsys.readouterr().err
     result = load_result(tmp_path / "fpid-tune" / "result.json")
     assert result.recipe.name == "default" and result.warnings == ()
-    assert not (tmp_path / "fpid-tune" / "checkpoint.json").exists()  # staged recipes keep no checkpoint
-    assert main(["tune", "my.toml", "--resume"]) == 1
-    assert "--resume needs a single-stage run" in capsys.readouterr().err
+    # A staged recipe checkpoints too: resuming the finished run reads its stages back, to the same result.
+    assert main(["tune", "my.toml", "--resume"]) == 0, capsys.readouterr().err
+    again = load_result(tmp_path / "fpid-tune" / "result.json")
+    assert np.array_equal(again.x, result.x) and again.fun == result.fun and again.settings == result.settings
 
 
 def test_the_tune_hint_works_from_the_configuration_folder_and_gains_from_is_noted(tmp_path, monkeypatch, capsys):

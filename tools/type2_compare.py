@@ -53,7 +53,7 @@ def flc(footprint: tuple[float, float] | None):
 
 def tuned(path: str, footprint: tuple[float, float] | None, seed: int) -> dict:
     t0 = time.perf_counter()
-    r = fpid_core.tune(scenarios(path), FuzzyPID(np.ones(24), fis=flc(footprint)), "pso", seed=seed,
+    r = fpid_core.tune(scenarios(path), FuzzyPID(np.ones(24), fis=flc(footprint)), "pso", seed=seed, recipe="literal",
                        compare_baseline=False, threads=2, **PSO)
     seconds = time.perf_counter() - t0
     robust = simulate(PATHS[path](), FuzzyPID(r.x, fis=flc(footprint)), initial_pose=ROBUST_START[path],

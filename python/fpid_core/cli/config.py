@@ -394,7 +394,10 @@ class Config:
         """The optimizer's name and the keywords of :func:`~fpid_core.tune` from ``[cost]`` and ``[optimizer]``.
 
         With neither section (or ``[optimizer]`` holding only ``recipe``) the name is None and the recipe
-        (``"default"`` unless named) chooses optimizer, bounds and cost, as ``tune(reference)`` does.
+        (``"default"`` unless named) chooses optimizer, bounds and cost, as ``tune(reference)`` does. A
+        section that names the search (an optimizer, its options, bounds, a cost) without a ``recipe`` is the
+        paper-literal recipe's run with those changes: ``recipe = "literal"`` is passed to ``tune``, which would
+        otherwise take them as changes of ``"default"``.
         """
         from ..tuning.recipes import RECIPES
         from ..tuning.options import OPTIMIZERS, OPTION_KINDS as _OPTION_KINDS
@@ -413,8 +416,7 @@ class Config:
         name = options.pop("name", "firefly")
         if not isinstance(name, str) or name not in OPTIMIZERS:
             raise self.error("optimizer", "name", f"unknown optimizer {toml_value(name)}", list(OPTIMIZERS))
-        if recipe is not None:
-            options["recipe"] = recipe
+        options["recipe"] = "literal" if recipe is None else recipe
         known = ["recipe", "bounds", "checkpoint_every", *_OPTION_KINDS[name]]
         for key in options:
             others = [toml_value(n) for n, kinds in _OPTION_KINDS.items() if key in kinds]
@@ -646,8 +648,8 @@ def keys_text() -> str:
     from ..tuning.recipes import RECIPES
 
     lines.append("[optimizer] recipe = one of " + ", ".join(RECIPES) + " (\"default\" when the section and [cost] "
-                 "are absent: the recipe chooses the search); name = one of " + ", ".join(_OPTION_KINDS)
-                 + "; bounds, checkpoint_every; and")
+                 "are absent: the recipe chooses the search; \"literal\" when they name the search without it); "
+                 "name = one of " + ", ".join(_OPTION_KINDS) + "; bounds, checkpoint_every; and")
     for name, kinds in _OPTION_KINDS.items():
         lines.append(f"  {name}: {', '.join(kinds)}  (fpid_core.optimize.{name})")
     lines.append(f"[tune] what = a list of {', '.join(WHAT)}  (the tune= keyword of fpid_core.tune)")

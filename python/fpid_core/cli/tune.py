@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
             # Holding the lock, no writer of ours is alive: what a killed one left behind can go.
             for written in ("checkpoint.json", "result.json"):
                 clean_temporaries(out, written)
-            return _tune(args, cfg, scenarios, name, options, kwargs, out)
+            return _tune(args, cfg, scenarios, name, kwargs, out)
     except FolderInUse as exc:
         raise CommandError(str(exc)) from None
 
@@ -60,20 +60,14 @@ def _relative(path: Path, base: Path) -> str:
         return path.resolve().as_posix()
 
 
-def _tune(args: argparse.Namespace, cfg: Any, scenarios: list, name: Any, options: dict, kwargs: dict,
-          out: Path) -> int:
+def _tune(args: argparse.Namespace, cfg: Any, scenarios: list, name: Any, kwargs: dict, out: Path) -> int:
     """The run itself, holding the folder's lock."""
     from ..tuning import tune
 
-    staged = name is None or options.get("recipe") not in (None, "literal")
-    if staged and args.resume:
-        raise CommandError("--resume needs a single-stage run: set [optimizer] name = \"firefly\" (or \"pso\") "
-                           "to tune with one optimizer and checkpoints")
-    if not staged:
-        # Checkpoints hold one optimizer's state: only single-stage runs write them.
-        kwargs["checkpoint"] = out / "checkpoint.json"
-        if args.resume:
-            kwargs["resume"] = out / "checkpoint.json"
+    # Every run checkpoints, a staged recipe's too: --resume continues wherever it stopped.
+    kwargs["checkpoint"] = out / "checkpoint.json"
+    if args.resume:
+        kwargs["resume"] = out / "checkpoint.json"
     try:
         # The quality check's warnings (worse than Kanayama, saturating, chattering) are the user's to read,
         # in the result file and here, not an exception.

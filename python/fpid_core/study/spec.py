@@ -160,7 +160,8 @@ class OptimizerSpec:
         if self.recipe is not None:
             return {"recipe": self.recipe}
         st = dict(self.stage)
-        return {"optimizer": st.pop("optimizer"), **st}
+        # One stage on the full gains is a change of the paper-literal recipe, not of "default".
+        return {"recipe": "literal", "optimizer": st.pop("optimizer"), **st}
 
 
 @dataclass(frozen=True)

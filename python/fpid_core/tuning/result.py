@@ -144,9 +144,10 @@ class TuneResult:
             args["kanayama_base"] = "tuned"
         if "recipe" in s:  # the effective recipe holds the stages, bounds and cost options
             args["recipe"] = self.recipe
-        else:  # a result saved before recipes existed
+        else:  # a result saved before recipes existed: the paper-literal run, with its stored box and options
             opt = dict(s["optimizer"])
             args.update(
+                recipe="literal",
                 optimizer=opt.pop("name"),
                 bounds=self.bounds,
                 **{

@@ -17,21 +17,16 @@ import numpy as np
 from .. import _checks
 from . import recipes as _recipes
 from .options import CONTROLLERS, OPTIMIZERS, OPTION_KINDS, choice, optimizer_options  # noqa: F401 (CONTROLLERS)
-from .recipes import RECIPES, Recipe
+from .recipes import Recipe
 
-def effective_recipe(recipe: Any, optimizer: Any, bounds: Any, options: dict, checkpoint: Any, resume: Any,
-                     cost: dict) -> Recipe:
-    """The recipe a run follows: ``recipe`` (or the one ``tune``'s arguments imply) with every override.
+def effective_recipe(recipe: Any, optimizer: Any, options: dict, cost: dict) -> Recipe:
+    """The recipe a run follows: ``recipe`` (None: ``"default"``) with every override.
 
-    ``bounds`` only decides which recipe applies when none is named; :func:`tune` sets the box itself.
+    Nothing but ``recipe`` chooses the recipe: ``optimizer`` replaces its stages by one run, an optimizer option
+    goes to every stage whose optimizer takes it, a cost option replaces the recipe's. (:func:`tune` sets the
+    box of ``bounds`` itself, once it knows the controller and the robot.)
     """
-    # Explicit search arguments without a recipe mean what they always meant: the paper's single run.
-    if recipe is None:
-        explicit = (optimizer is not None or bounds is not None or bool(options) or checkpoint is not None
-                    or resume is not None)
-        rec = RECIPES["literal" if explicit else "default"]
-    else:
-        rec = _recipes.get_recipe(recipe)
+    rec = _recipes.get_recipe("default" if recipe is None else recipe)
     if optimizer is not None:
         stages: list[dict] = [{"optimizer": choice("optimizer", optimizer, OPTIMIZERS), **options}]
     else:

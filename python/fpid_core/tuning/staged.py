@@ -5,13 +5,15 @@
   evaluation); it writes checkpoints and resumes from them bit for bit.
 - The staged run (:func:`tune_staged`): the recipe's optimizer stages one after the other on its
   parametrisation (e.g. mirrored, log-scaled), on one cost per scenario (:func:`~.cost.scenario_costs`).
-  :func:`search_stages` is its search, shared with the paper's experiments.
+  :func:`search_stages` is its search, shared with the paper's experiments; its :class:`Ledger` (the stages
+  that ended, the running one's optimizer state) is what its checkpoints hold, so it resumes bit for bit too.
 
 Both keep the best point so far: Ctrl-C returns it as a result with ``message == "interrupted"``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -24,7 +26,7 @@ from .. import _version, optimize
 from ..optimize.optimizers import MESSAGES
 from ..plant.robot import Robot
 from .bounds import full_box, search_box
-from .checkpoint import checkpoint_settings, load_checkpoint, write_checkpoint
+from .checkpoint import Checkpoints, checkpoint_settings, load_checkpoint, load_staged_checkpoint
 from .container import normalized
 from .cost import CostSum, cost_record, single_cost, staged_cost, staged_smoothness
 from .progress import Progress
@@ -57,12 +59,38 @@ def gains_of(kind: str, parametrization: str, box: SearchBox, z: Any, n_fis: int
     return expand_rows(kind, parametrization, box.params(z), n_fis)[0]
 
 
+@dataclasses.dataclass
+class Ledger:
+    """Where a staged run stands, what its checkpoint records: the records of the stages that ended
+    (``finished``) and the optimizer state the next one continues from (``state``; None: it starts afresh).
+
+    :func:`run_stages` keeps it up to date; a run resumed from a checkpoint passes it in filled. ``current`` is
+    False while a stage's optimizer runs: then only its callback's state says where it stands.
+    """
+
+    finished: list[dict] = dataclasses.field(default_factory=list)
+    state: dict | None = None
+    current: bool = True
+
+    def record(self) -> dict[str, Any]:
+        """The ledger as a checkpoint stores it (:mod:`.checkpoint`), with ``state`` as the running stage's."""
+        return {"finished": self.finished, "running": self.state}
+
+
+def _stage_record(opt: str, res: Any, seed: int, time_s: float) -> dict[str, Any]:
+    # What a finished stage leaves for the stages after it and for the result: a resumed run reads it back.
+    return {"optimizer": opt, "x": np.asarray(res.x, dtype=float), "fun": float(res.fun),
+            "history": [float(h) for h in res.history], "nfev": int(res.nfev), "nit": int(res.nit),
+            "nan_count": int(res.get("nan_count", 0)), "message": res.message, "seed": int(seed), "time_s": time_s}
+
+
 def run_stages(
     cost: Callable[[np.ndarray], np.ndarray],
     box: SearchBox,
     stages: Sequence[Mapping[str, Any]],
     seeds: Sequence[int],
     callback: Callable[[Any], Any] | None = None,
+    ledger: Ledger | None = None,
 ) -> dict[str, Any]:
     """Run optimizer stages one after the other on ``cost`` (vectorised, on searched coordinates).
 
@@ -80,6 +108,10 @@ def run_stages(
         One per stage.
     callback : callable, optional
         Passed to every stage's optimizer.
+    ledger : Ledger, optional
+        Where the run stands, kept up to date as it goes (for checkpoints). Filled from a checkpoint, the run
+        continues from it: its finished stages are read back, not searched again, and the next one resumes
+        from its state, so the run ends exactly as the uninterrupted one.
 
     Returns
     -------
@@ -92,6 +124,7 @@ def run_stages(
     KeyboardInterrupt
         When Ctrl-C stopped a stage (the optimizer returns early): the whole run stops, not just the stage.
     """
+    ledger = Ledger() if ledger is None else ledger
     best_z, best_f = None, math.inf
     history: list[float] = []
     nfev = nit = nan_count = 0
@@ -101,26 +134,36 @@ def run_stages(
         st = dict(st)
         opt = st.pop("optimizer")
         shrink = st.pop("shrink", None)
-        if shrink is not None and best_z is not None:
-            w = float(shrink) * (box.hi - box.lo)
-            bounds = np.column_stack([np.maximum(box.lo, best_z - w), np.minimum(box.hi, best_z + w)])
+        if k < len(ledger.finished):
+            done = ledger.finished[k]  # ended before the run was resumed
         else:
-            bounds = np.column_stack([box.lo, box.hi])
-        run = optimize.firefly if opt == "firefly" else optimize.pso
-        ts = time.perf_counter()
-        res = run(cost, bounds, vectorized=True, seed=seeds[k], callback=callback, **st)
-        if res.message == "interrupted":
-            raise KeyboardInterrupt
-        nfev += int(res.nfev)
-        nit += int(res.nit)
-        nan_count += int(res.get("nan_count", 0))
-        message = res.message
-        history.extend(float(h) for h in res.history)
-        if best_z is None or res.fun < best_f:
-            best_z, best_f = np.asarray(res.x, dtype=float), float(res.fun)
-        stage_log.append({"optimizer": opt, "fun": float(res.fun), "nfev": int(res.nfev), "seed": int(seeds[k]),
-                          "generations": len(res.history), "time_s": time.perf_counter() - ts})
-        if message == "stopped by callback":
+            if shrink is not None and best_z is not None:
+                w = float(shrink) * (box.hi - box.lo)
+                bounds = np.column_stack([np.maximum(box.lo, best_z - w), np.minimum(box.hi, best_z + w)])
+            else:
+                bounds = np.column_stack([box.lo, box.hi])
+            run = optimize.firefly if opt == "firefly" else optimize.pso
+            resume, ledger.state, ledger.current = ledger.state, None, False
+            ts = time.perf_counter()
+            res = run(cost, bounds, vectorized=True, seed=seeds[k], callback=callback, resume=resume, **st)
+            done = _stage_record(opt, res, seeds[k], time.perf_counter() - ts)
+            if res.message in (MESSAGES["interrupted"], MESSAGES["callback"]):
+                ledger.state = res.state  # the stage goes on from here when the run is resumed
+            else:
+                ledger.finished.append(done)
+            ledger.current = True
+            if res.message == MESSAGES["interrupted"]:
+                raise KeyboardInterrupt
+        nfev += done["nfev"]
+        nit += done["nit"]
+        nan_count += done["nan_count"]
+        message = done["message"]
+        history.extend(done["history"])
+        if best_z is None or done["fun"] < best_f:
+            best_z, best_f = np.asarray(done["x"], dtype=float), done["fun"]
+        stage_log.append({"optimizer": opt, "fun": done["fun"], "nfev": done["nfev"], "seed": done["seed"],
+                          "generations": len(done["history"]), "time_s": done["time_s"]})
+        if message == MESSAGES["callback"]:
             break
     return {"best_z": best_z, "best_f": best_f, "history": history, "nfev": nfev, "nit": nit, "message": message,
             "nan_count": nan_count, "stages": stage_log}
@@ -128,17 +171,18 @@ def run_stages(
 
 def search_stages(cost: CostSum, kind: str, parametrization: str, box: SearchBox,
                   stages: Sequence[Mapping[str, Any]], seeds: Sequence[int],
-                  callback: Callable[[Any], Any] | None = None, n_fis: int = 0) -> dict[str, Any]:
-    """Run ``stages`` on ``cost`` searched in ``box`` (:func:`~fpid_core.recipes.run_stages`).
+                  callback: Callable[[Any], Any] | None = None, n_fis: int = 0,
+                  ledger: Ledger | None = None) -> dict[str, Any]:
+    """Run ``stages`` on ``cost`` searched in ``box`` (:func:`run_stages`, with its ``ledger``).
 
     Returns
     -------
     dict
-        What :func:`~fpid_core.recipes.run_stages` returns, plus ``params`` (the best point's parameters,
+        What :func:`run_stages` returns, plus ``params`` (the best point's parameters,
         one per name of ``box``), ``gains`` (the controller's gains there) and ``best_history`` (the best
         cost after each generation).
     """
-    run = run_stages(cost.searched(kind, parametrization, box, n_fis), box, stages, seeds, callback)
+    run = run_stages(cost.searched(kind, parametrization, box, n_fis), box, stages, seeds, callback, ledger)
     params = box.params(run["best_z"])[0]
     return {**run, "params": params, "gains": expand_rows(kind, parametrization, params, n_fis)[0],
             "best_history": np.minimum.accumulate(np.asarray(run["history"], dtype=float))}
@@ -181,9 +225,15 @@ def single_run(rec: Recipe, plain: bool) -> bool:
     )
 
 
+def _resume_error(e: ValueError, checkpoints: Checkpoints) -> ValueError:
+    # The optimizer's refusal of a state names the checkpoint it was read from.
+    if checkpoints.resume is not None and str(e).startswith("resume state"):
+        return ValueError(f"checkpoint {os.fspath(checkpoints.resume)!r}: {e}")
+    return e
+
+
 def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: dict, threads: Any, show: bool,
-                callback: Any, checkpoint: Any, checkpoint_every: int, resume: Any, t_start: float,
-                tunable: Any = None) -> TuneResult:
+                callback: Any, checkpoints: Checkpoints, t_start: float, tunable: Any = None) -> TuneResult:
     """One optimizer run on the full gains (``rec`` has one stage), with checkpoints and resume; with
     ``tunable``, on the gains and the fuzzy system's coordinates (``x`` holds both)."""
     options = dict(rec.stages[0])
@@ -197,10 +247,10 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
                               cost=cost_record(cost, cost.smoothness), scenarios=records,
                               threads=None if threads is None else cost.threads)
 
-    stored = None if checkpoint is None else checkpoint_settings(settings_json)
+    stored = None if checkpoints.path is None else checkpoint_settings(settings_json)
     state, elapsed_before = None, 0.0
-    if resume is not None:
-        state, elapsed_before = load_checkpoint(resume, settings_json)
+    if checkpoints.resume is not None:
+        state, elapsed_before = load_checkpoint(checkpoints.resume, settings_json)
     start_generation = 0 if state is None else int(state.get("generation", 0))
 
     bar = Progress(options["generations"], show, start_generation)
@@ -216,10 +266,10 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         )
         history.append(best["fun"])
         bar.update(intermediate.nit, intermediate.nfev, intermediate.fun)
-        if checkpoint is not None and intermediate.nit % checkpoint_every == 0:
+        if checkpoints.path is not None and intermediate.nit % checkpoints.every == 0:
             st = intermediate.state
             if st is not None:
-                write_checkpoint(checkpoint, stored, st, elapsed_before + time.perf_counter() - t_start, seed)
+                checkpoints.write(stored, st, elapsed_before + time.perf_counter() - t_start, seed)
         return _answer(callback, intermediate)
 
     run = OPTIMIZER_FUNCTIONS[optimizer]
@@ -227,9 +277,7 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         try:
             raw = run(cost, box, seed=seed, callback=hook, resume=state, **options)
         except ValueError as e:
-            if state is not None and str(e).startswith("resume state"):
-                raise ValueError(f"checkpoint {os.fspath(resume)!r}: {e}") from None
-            raise
+            raise _resume_error(e, checkpoints) from None
         result = _result(
             settings_json,
             x=np.array(raw.x),
@@ -250,18 +298,41 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         result = _interrupted(best, history, elapsed_before + time.perf_counter() - t_start, settings_json)
         final_state = None
     bar.close(result.nit, result.nfev, result.fun, result.message)
-    if checkpoint is not None and final_state is not None:
+    if checkpoints.path is not None and final_state is not None:
         try:
-            write_checkpoint(checkpoint, stored, final_state, result.elapsed, seed)
+            checkpoints.write(stored, final_state, result.elapsed, seed)
         except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid
             pass
     return result
 
 
+def _standing(ledger: Ledger) -> tuple[list[float], dict[str, Any], dict[str, int]]:
+    # What the staged run's callback had counted when the ledger was written: the best cost after each
+    # generation, the best point so far (searched coordinates), generations and evaluations (before the
+    # running stage and within it), so that a resumed run reports and counts as the uninterrupted one.
+    parts = [(st["history"], st["x"], st["fun"], st["nfev"]) for st in ledger.finished]
+    if ledger.state is not None and int(ledger.state.get("generation", 0)) > 0:
+        parts.append((list(ledger.state["history"]), ledger.state["best_x"], float(ledger.state["best_f"]), 0))
+    history: list[float] = []
+    best: dict[str, Any] = {}
+    for h, z, fun, _ in parts:
+        history.extend(h)
+        if not best or fun < best["fun"]:
+            best.update(z=np.array(z, dtype=float), fun=fun)
+    if history:
+        history = np.minimum.accumulate(np.asarray(history, dtype=float)).tolist()
+    count = {"nit": len(history), "nfev_before": sum(p[3] for p in parts),
+             "nfev_stage": 0 if ledger.state is None else int(ledger.state.get("nfev", 0))}
+    if best:
+        best.update(nit=count["nit"], nfev=count["nfev_before"] + count["nfev_stage"])
+    return history, best, count
+
+
 def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: dict, threads: Any, show: bool,
-                callback: Any, t_start: float, tunable: Any = None) -> TuneResult:
-    """The recipe's stages on its parametrisation, one cost per scenario record; with ``tunable``, the
-    fuzzy system's coordinates are searched after the gains' (linearly, in its bounds; ``x`` holds both)."""
+                callback: Any, checkpoints: Checkpoints, t_start: float, tunable: Any = None) -> TuneResult:
+    """The recipe's stages on its parametrisation, one cost per scenario record, with checkpoints and resume
+    (the :class:`Ledger` of the stages); with ``tunable``, the fuzzy system's coordinates are searched after
+    the gains' (linearly, in its bounds; ``x`` holds both)."""
     kind = common["controller"]["name"]
     box = search_box(rec, kind, rob)
     n_fis = 0
@@ -279,10 +350,16 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         search={"names": box.names}, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
         scenarios=records, threads=None if threads is None else first.threads,
     )
-    bar = Progress(sum(int(st["generations"]) for st in rec.stages), show)
-    best: dict[str, Any] = {}
-    history: list[float] = []
-    count = {"nit": 0, "nfev_before": 0, "nfev_stage": 0}
+    stored = None if checkpoints.path is None else checkpoint_settings(settings_json)
+    ledger, elapsed_before = Ledger(), 0.0
+    if checkpoints.resume is not None:
+        finished, state, elapsed_before = load_staged_checkpoint(checkpoints.resume, settings_json)
+        ledger = Ledger(finished, state)
+    history, best, count = _standing(ledger)
+    bar = Progress(sum(int(st["generations"]) for st in rec.stages), show, count["nit"])
+
+    def elapsed() -> float:
+        return elapsed_before + time.perf_counter() - t_start
 
     def hook(intermediate: optimize.OptimizeResult) -> bool:
         if intermediate.nit == 1:  # a new stage started: carry the previous stage's evaluations
@@ -295,11 +372,18 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         best.update(nit=count["nit"], nfev=nfev)
         history.append(best["fun"])
         bar.update(count["nit"], nfev, best["fun"])
+        if checkpoints.path is not None and intermediate.nit % checkpoints.every == 0:
+            st = intermediate.state
+            if st is not None:
+                checkpoints.write(stored, {"finished": ledger.finished, "running": st}, elapsed(), seed)
         return _answer(callback, intermediate)
 
     try:
-        run = search_stages(total, kind, rec.parametrization, box, rec.stages, stage_seeds(seed, len(rec.stages)), hook,
-                            n_fis)
+        try:
+            run = search_stages(total, kind, rec.parametrization, box, rec.stages, stage_seeds(seed, len(rec.stages)),
+                                hook, n_fis, ledger)
+        except ValueError as e:
+            raise _resume_error(e, checkpoints) from None
         result = _result(
             settings_json,
             x=run["gains"],
@@ -307,7 +391,7 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
             history=run["best_history"],
             nfev=run["nfev"],
             nit=run["nit"],
-            elapsed=time.perf_counter() - t_start,
+            elapsed=elapsed(),
             message=run["message"],
             success=run["message"] in (MESSAGES["generations"], MESSAGES["max_evals"]),
             nan_count=run["nan_count"],
@@ -316,6 +400,11 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         if not best:
             raise
         best["x"] = gains_of(kind, rec.parametrization, box, best["z"], n_fis)
-        result = _interrupted(best, history, time.perf_counter() - t_start, settings_json)
+        result = _interrupted(best, history, elapsed(), settings_json)
     bar.close(result.nit, result.nfev, result.fun, result.message)
+    if checkpoints.path is not None and ledger.current:
+        try:
+            checkpoints.write(stored, ledger.record(), result.elapsed, seed)
+        except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid
+            pass
     return result

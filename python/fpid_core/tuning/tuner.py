@@ -7,16 +7,17 @@ C++, on ``threads`` threads, the GIL released), runs the firefly algorithm or th
 time, why it stopped, and every setting needed to run it again.
 
 How it searches is a recipe (:mod:`fpid_core.recipes`): ``tune(reference)`` follows ``"default"`` (mirrored
-gains, log bounds, feed-forward, firefly then PSO, nominal plus offset start), explicit search arguments
-the paper-literal ``"literal"``. After tuning, a quality check (``compare_baseline``) warns when the result
-diverges, saturates, chatters or is clearly worse than a small Kanayama baseline.
+gains, log bounds, feed-forward, a tuned Kanayama base, firefly then PSO, nominal plus offset start and drawn
+conditions), whatever else is passed; ``recipe="literal"`` is the paper-literal run. After tuning, a quality
+check (``compare_baseline``) warns when the result diverges, saturates, chatters or is clearly worse than a
+small Kanayama baseline.
 
 Long runs: a progress bar on stderr (on by default when stderr is a terminal), Ctrl-C returns the best
-result so far (``message == "interrupted"``), ``checkpoint="run.json"`` writes the optimizer's complete state
-every ``checkpoint_every`` generations (atomically: a crash never leaves a half-written file), and
-``resume="run.json"`` continues such a run to a result identical bit for bit (``x``, ``fun``, ``history``) to
-the uninterrupted one. A checkpoint records the settings, seed and package version it belongs to; resuming
-with anything else raises ValueError.
+result so far (``message == "interrupted"``), ``checkpoint="run.json"`` writes where the search stands every
+``checkpoint_every`` generations (the stage running, its optimizer's complete state, the stages that ended;
+atomically: a crash never leaves a half-written file), and ``resume="run.json"`` continues such a run, of any
+recipe, to a result identical bit for bit (``x``, ``fun``, ``history``) to the uninterrupted one. A checkpoint
+records the settings, seed and package version it belongs to; resuming with anything else raises ValueError.
 
 The search boxes: :mod:`.bounds`; each job of a run has its module (:mod:`.settings`, :mod:`.records`,
 :mod:`.cost`, :mod:`.staged`, :mod:`.checkpoint`, :mod:`.progress`, :mod:`.result`, :mod:`.quality`).
@@ -37,7 +38,7 @@ from ..plant.robot import Robot
 from ..rollout.simulate import Scenario, robot_for
 from . import fis_tuning, quality
 from .bounds import resolve_bounds
-from .checkpoint import refuse_staged
+from .checkpoint import Checkpoints, carried_base
 from .recipes import Recipe
 from .records import (
     GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
@@ -108,21 +109,23 @@ def tune(
         (its gains are ignored).
     optimizer : {"firefly", "pso"} or None
         :func:`fpid_core.optimize.firefly` (the paper's) or :func:`fpid_core.optimize.pso`: one run of it
-        replaces the recipe's stages. None: the recipe's stages.
+        (with the optimizer options below, the optimizer's defaults otherwise) replaces the recipe's stages;
+        the rest of the recipe stays. None: the recipe's stages.
     bounds : None, array_like of shape (n_gains, 2), or dict
-        The search box, on the controller's own gains (it replaces the recipe's box and parametrisation).
-        None: the recipe's (for "literal", :func:`default_bounds`). A dict maps gain names (``"Ke_x_L"``, see
-        :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds applying to every block (``"Ke"``,
-        ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep their defaults.
+        The search box, on the controller's own gains (it replaces the recipe's box and parametrisation; the
+        rest of the recipe stays). None: the recipe's (for "literal", :func:`default_bounds`). A dict maps
+        gain names (``"Ke_x_L"``, see :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds
+        applying to every block (``"Ke"``, ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep
+        their defaults.
     recipe : {"default", "literal", "protocol"}, Recipe or None, optional
         How to search (:mod:`fpid_core.recipes`): parametrisation, bounds, feed-forward, optimizer stages,
-        cost. None (default): ``"default"``, unless ``optimizer``, ``bounds``, an optimizer option,
-        ``checkpoint`` or ``resume`` is given; then ``"literal"``, the single paper-literal run ``tune`` always
-        made, so such calls behave exactly as before. Explicit arguments override the recipe: ``optimizer``
-        replaces its stages by one run, optimizer options (``n``, ``generations``, ...) apply to every stage
-        whose optimizer takes them,
-        ``bounds`` sets the box on the full gains, ``feedforward`` and the cost options replace its own (an
-        explicit ``smoothness`` is the raw weight). ``result.recipe`` is the recipe with every override.
+        cost. None (default): ``"default"``, whatever else is given (fpid 0.2 switched to ``"literal"``
+        when an optimizer, bounds, an optimizer option, a checkpoint or a resume was given; pass
+        ``recipe="literal"`` for that run). Explicit arguments override the recipe: ``optimizer`` replaces
+        its stages by one run, optimizer options (``n``, ``generations``, ...) apply to every stage whose
+        optimizer takes them, ``bounds`` sets the box on the full gains, ``feedforward`` and the cost options
+        replace its own (an explicit ``smoothness`` is the raw weight). ``result.recipe`` is the recipe with
+        every override.
     compare_baseline : bool, optional
         After tuning, check the result (default True) and warn (``UserWarning``, and ``result.warnings``)
         when it diverges, when its commands sit at the wheel-speed limit in more than
@@ -148,8 +151,8 @@ def tune(
         cost and evaluations), then the controller as a correction on top of it; the correction is dropped
         (all gains zero: the law alone) unless it costs less than the law alone in training and, when the
         recipe's conditions ask for it (``validation``), on fresh scenarios of the family
-        (:mod:`fpid_core.tuning.correction`). A Ctrl-C while the law is tuned returns the law's own
-        interrupted result.
+        (:mod:`fpid_core.tuning.correction`). A Ctrl-C or a callback's stop while the law is tuned returns the
+        law's own result.
     window, weights, smoothness, effort, divergence_cost, runaway_bound, lost_cost : optional
         Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
         + mse_theta`` on the paper window, +inf for a diverged rollout).
@@ -163,15 +166,16 @@ def tune(
         intermediate is the current stage's (``x`` in its searched coordinates, ``nit`` and ``nfev`` counted
         within the stage).
     checkpoint : path, optional
-        Single-stage runs on the full gains only (e.g. ``recipe="literal"``). JSON file to write the
-        optimizer's complete state to every ``checkpoint_every`` generations and when
-        the run ends (also on Ctrl-C), atomically.
+        JSON file to write where the search stands to, every ``checkpoint_every`` generations of a stage and
+        when the run ends (also on Ctrl-C), atomically: for a single run the optimizer's complete state, for a
+        staged recipe the stage running with its optimizer's state and the stages that ended. With
+        ``kanayama_base="tuned"`` the file holds the law's search, then the correction's with the law's result.
     checkpoint_every : int, optional
         Generations between checkpoints (default 10).
     resume : path, optional
-        A checkpoint of a run with the same settings, seed and fpid version: the run continues from it and
-        ends exactly as the uninterrupted run (x, fun, history bit for bit). May be the same file as
-        ``checkpoint``.
+        A checkpoint of a run with the same settings, seed and fpid version: the run continues from it, in the
+        stage it was in (the stages before it are read back, not searched again), and ends exactly as the
+        uninterrupted run (x, fun, history bit for bit). May be the same file as ``checkpoint``.
     tune : sequence of {"gains", "mf", "rules"}, optional
         What to tune: the gains (always), and with ``"mf"`` / ``"rules"`` the FuzzyPID's fuzzy system too, in
         the same search (:mod:`fpid_core.tuning.fis_tuning`): every candidate is the gains plus the system's
@@ -181,9 +185,10 @@ def tune(
         ``"mf"``: every set, Gaussian variables symmetric with one sigma; for ``"rules"``: every consequent.
         ``result.fis`` is the tuned system, and the result's controller runs it.
     **optimizer_options
-        Passed to every stage of the recipe (with "literal", the one firefly run; missing options take the
-        optimizer's defaults): for "firefly" ``n`` (20), ``generations`` (1000),
-        ``alpha`` (0.5), ``beta_min`` (0.2), ``beta0`` (1), ``gamma`` (1), ``alpha_decay`` (1e-4 / 0.9),
+        Each goes to every stage of the recipe whose optimizer takes it, in place of the stage's own (with
+        ``optimizer``, to its one run); an option neither gives takes the optimizer's default: for "firefly"
+        ``n`` (20), ``generations`` (1000), ``alpha`` (0.5), ``beta_min`` (0.2), ``beta0`` (1), ``gamma`` (1),
+        ``alpha_decay`` (1e-4 / 0.9),
         ``normalized_distance`` (False, Yang's raw distances; True measures them on the bound-normalised box
         so that ``gamma`` means the same for every gain), ``max_evals`` (None); for "pso" ``n``,
         ``generations``, ``chi``, ``c1``, ``c2``, ``velocity_clamp``, ``max_evals``.
@@ -196,8 +201,8 @@ def tune(
     ------
     ValueError, TypeError
         For unknown controller / optimizer / recipe / option names, bounds of the wrong shape, non-finite or with
-        lower >= upper, bad option values or types (the message names the parameter), a checkpoint that
-        is corrupt or belongs to another run, or a checkpoint asked of a staged recipe.
+        lower >= upper, bad option values or types (the message names the parameter), or a checkpoint that
+        is corrupt or belongs to another run.
 
     Notes
     -----
@@ -209,16 +214,20 @@ def tune(
     >>> import fpid_core
     >>> from fpid_core.trajectories import infinity
     >>> res = fpid_core.tune(infinity(duration=10), n=6, generations=3, progress=False, compare_baseline=False)
-    >>> res.nfev, res.x.shape
-    (18, (24,))
+    >>> res.recipe.name, [st["generations"] for st in res.recipe.stages], res.x.shape
+    ('default', [3, 3], (24,))
+    >>> fpid_core.tune(infinity(duration=10), recipe="literal", n=6, generations=3, progress=False,
+    ...                compare_baseline=False).nfev
+    18
     """
     t_start = time.perf_counter()
     rec = effective_recipe(
-        recipe, optimizer, bounds, optimizer_options, checkpoint, resume,
+        recipe, optimizer, optimizer_options,
         {"window": window, "weights": weights, "smoothness": smoothness, "effort": effort,
          "divergence_cost": divergence_cost, "runaway_bound": runaway_bound, "lost_cost": lost_cost},
     )
     flag("compare_baseline", compare_baseline)
+    show, checkpoint_every = run_options(progress, callback, checkpoint_every, checkpoint, resume)
     structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
                  "lateral_gain": lateral_gain, "kanayama_base": kanayama_base, "observer_gain": observer_gain,
                  "observer_lead": observer_lead}
@@ -228,17 +237,24 @@ def tune(
             structure["kanayama_base"] = None  # nothing fed forward, so no law to correct
     seed = _checks.seed(seed)
     base = None
+    checkpoints = Checkpoints(checkpoint, checkpoint_every, resume)
     if isinstance(controller, str) and controller != "kanayama" and structure["kanayama_base"] == "tuned":
-        if checkpoint is not None or resume is not None:
-            refuse_staged(rec, checkpoint, resume)  # a staged recipe's own refusal first
-            raise ValueError("kanayama_base = 'tuned' runs two searches and checkpoint/resume follow one: pass the "
-                             "base as 3 gains (kx, ky, ktheta), e.g. a tuned Kanayama result's x")
-        base = _tune(reference, "kanayama", seed=seed, recipe=rec, robot=robot, initial_pose=initial_pose,
-                    disturbance=disturbance, threads=threads, progress=progress, callback=callback,
-                    compare_baseline=False)
-        if base.message == "interrupted":
-            return base  # the best so far: the law alone, which the correction would have started from
-        structure["kanayama_base"] = tuple(float(v) for v in base.x)
+        # Two searches, one checkpoint file: the law's checkpoints are a Kanayama run's; the correction's carry
+        # the law's result, so a resume in the correction takes it from there instead of tuning the law again.
+        base = None if resume is None else carried_base(resume)
+        if base is None:
+            law = _tune(reference, "kanayama", seed=seed, recipe=rec, robot=robot, initial_pose=initial_pose,
+                        disturbance=disturbance, threads=threads, progress=progress, callback=callback,
+                        compare_baseline=False, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                        resume=resume)
+            if law.message in ("interrupted", "stopped by callback"):
+                # The best so far, the law alone, which the correction would have started from; its checkpoint
+                # continues the law's search.
+                return law
+            base = {"x": [float(v) for v in law.x], "fun": law.fun, "nfev": law.nfev, "elapsed": law.elapsed}
+            checkpoints = Checkpoints(checkpoint, checkpoint_every)  # the correction starts afresh
+        checkpoints = dataclasses.replace(checkpoints, carried={"kanayama_base": base})
+        structure["kanayama_base"] = tuple(base["x"])
     ctrl = controller_settings(
         controller, {"error_frame": error_frame, **structure, "fis": fis, "samples": samples, "sampling": sampling},
     )
@@ -247,7 +263,6 @@ def tune(
     rob = robot_for(robot, reference_array(records[0]))
     if bounds is not None:
         rec = rec.replace(parametrization="full", bounds=resolve_bounds(bounds, ctrl["name"], rob).tolist())
-    show, checkpoint_every = run_options(progress, callback, checkpoint_every, checkpoint, resume)
 
     names = GAIN_NAMES[ctrl["name"]]
     template = build_controller(ctrl, np.zeros(len(names)))
@@ -258,15 +273,13 @@ def tune(
     if flc is not None:
         common["fis_tuning"] = fis_tuning.record(what, flc, template.fis)
     if single_run(rec, plain):
-        result = tune_single(rec, records, rob, template, common, threads, show, callback, checkpoint,
-                             checkpoint_every, resume, t_start, flc)
+        result = tune_single(rec, records, rob, template, common, threads, show, callback, checkpoints, t_start, flc)
     else:
-        refuse_staged(rec, checkpoint, resume)
         if plain and rec.offset_start is not None:
             records.append(offset_record(records[0], rec.offset_start, rec.offset_weight))
         if plain and rec.conditions is not None:
             records += draw_records(rec.conditions, records[0], rob, seed)
-        result = tune_staged(rec, records, rob, template, common, threads, show, callback, t_start, flc)
+        result = tune_staged(rec, records, rob, template, common, threads, show, callback, checkpoints, t_start, flc)
     if flc is not None:
         result = fis_tuning.with_tuned_fis(result, flc, template.fis)
     if ctrl.get("kanayama_base") is not None and result.message != "interrupted":
@@ -290,14 +303,14 @@ def tune(
 _tune = tune
 
 
-def _gated(result: TuneResult, base: TuneResult | None, threads: int | None, validation: Any, hold: Any) -> TuneResult:
+def _gated(result: TuneResult, base: dict | None, threads: int | None, validation: Any, hold: Any) -> TuneResult:
     # The structure contains its Kanayama base (every gain zero): the correction passes the gate
     # (tuning.correction) or is dropped. `base`: the law's own tuning when tune() ran it (None for given gains).
     x, fun, verdict = gated(result.cost(threads), result.x, result.fun, validation, hold)
-    tuned = {} if base is None else {"fun": base.fun, "nfev": base.nfev}
+    tuned = {} if base is None else {"fun": base["fun"], "nfev": base["nfev"]}
     changes: dict[str, Any] = {"settings": {**result.settings, "kanayama_base_tuning": {**tuned, **verdict}},
-                               "nfev": result.nfev + (0 if base is None else base.nfev) + 1,
-                               "elapsed": result.elapsed + (0.0 if base is None else base.elapsed)}
+                               "nfev": result.nfev + (0 if base is None else base["nfev"]) + 1,
+                               "elapsed": result.elapsed + (0.0 if base is None else base["elapsed"])}
     if verdict["correction"] == "dropped":
         changes.update(x=x, fun=fun, history=np.append(result.history, fun))
     return dataclasses.replace(result, **changes)
