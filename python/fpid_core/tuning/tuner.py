@@ -116,7 +116,8 @@ def tune(
         rest of the recipe stays). None: the recipe's (for "literal", :func:`default_bounds`). A dict maps
         gain names (``"Ke_x_L"``, see :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds
         applying to every block (``"Ke"``, ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep
-        their defaults.
+        their defaults. With a tuned Kanayama base it is the correction's box; the law is searched in the
+        recipe's.
     recipe : {"default", "literal", "protocol"}, Recipe or None, optional
         How to search (:mod:`fpid_core.recipes`): parametrisation, bounds, feed-forward, optimizer stages,
         cost. None (default): ``"default"``, whatever else is given (fpid 0.2 switched to ``"literal"``
