@@ -285,6 +285,19 @@ def test_staged_run_resumes_from_the_last_periodic_checkpoint_and_after_a_callba
     identical(tune(SHORT, "kanayama", resume=path, **STAGED), full)
 
 
+def test_a_resumed_staged_run_interrupted_again_reports_as_the_uninterrupted_one(tmp_path):
+    full = tune(SHORT, "kanayama", **STAGED)
+    path = tmp_path / "run.json"
+    tune(SHORT, "kanayama", checkpoint=path, checkpoint_every=1, callback=interrupt_at(2), **STAGED)
+    # Resumed in the firefly's third generation, interrupted in the PSO polish's second.
+    again = tune(SHORT, "kanayama", resume=path, checkpoint=path, checkpoint_every=1, callback=interrupt_at(3),
+                 **STAGED)
+    assert again.message == "interrupted" and (again.nit, again.nfev) == (5, 20)
+    assert np.array_equal(again.history, full.history[:5]) and again.fun == again.history[-1]
+    assert again.cost(threads=1)(again.x[None])[0] == again.fun
+    identical(tune(SHORT, "kanayama", resume=path, **STAGED), full)
+
+
 def test_a_callback_stop_while_the_law_is_tuned_stops_the_run(staged_full, tmp_path):
     path = tmp_path / "run.json"
     law = tune(SHORT, checkpoint=path, callback=lambda r: r.nit == 2, **STAGED)
