@@ -306,7 +306,8 @@ _tune = tune
 
 def _gated(result: TuneResult, base: dict | None, threads: int | None, validation: Any, hold: Any) -> TuneResult:
     # The structure contains its Kanayama base (every gain zero): the correction passes the gate
-    # (tuning.correction) or is dropped. `base`: the law's own tuning when tune() ran it (None for given gains).
+    # (tuning.correction) or is dropped. `base`: the law's tuning (x, fun, nfev, elapsed) when tune() ran it, None
+    # for given gains.
     x, fun, verdict = gated(result.cost(threads), result.x, result.fun, validation, hold)
     tuned = {} if base is None else {"fun": base["fun"], "nfev": base["nfev"]}
     changes: dict[str, Any] = {"settings": {**result.settings, "kanayama_base_tuning": {**tuned, **verdict}},
