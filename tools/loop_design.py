@@ -230,16 +230,26 @@ def main() -> int:
               f"{t['nominal']['undeclared_delay_lost_where_kanayama_holds']}; MuJoCo lost "
               f"{row['mujoco']['lost_where_kanayama_holds']}; qualifies {row['qualifies']}", flush=True)
         write_design_record(out, {"seeds": SEEDS, "mujoco_seeds": MUJOCO_SEEDS, "tolerance": TOLERANCE,
-                                  "candidates": rows}, machine, t0)
-    qualified = [r for r in rows if r["qualifies"]]
-    best = max(qualified, key=lambda r: (r["trainings"]["randomised"]["within_tolerance_of_kanayama"],
-                                         -r["trainings"]["randomised"]["worst_ratio"])) if qualified else None
-    if best is None and which == "forgetting":
-        better = [r for r in rows if _pareto_better(r, rows[0])]
-        best = better[0] if len(better) == 1 else None
-        print("nothing qualifies; Pareto-better than none:", [r["label"] for r in better])
-    print("chosen:", best["label"] if best else "none")
+                                  "candidates": rows, "chosen": _chosen(rows, which)}, machine, t0)
+    print("chosen:", _chosen(rows, which))
     return 0
+
+
+def _chosen(rows: list[dict], which: str) -> str:
+    """The candidate the set's rule adopts ("none" is rows[0]): the best that qualifies; for the forgetting set,
+    when none does, the best that is Pareto-better than "none". Best: the most cells within the tolerance of
+    Kanayama's median (randomised training), then the lower worst ratio. (The first version of this function
+    adopted a Pareto-better candidate only when it was the only one; two were, leak 0.5 and band 0.02, and the
+    docstring's rule does not say how to choose between them, so the order of the first rule was used.)"""
+    def best(rs: list[dict]) -> dict:
+        return max(rs, key=lambda r: (r["trainings"]["randomised"]["within_tolerance_of_kanayama"],
+                                      -r["trainings"]["randomised"]["worst_ratio"]))
+    qualified = [r for r in rows if r["qualifies"]]
+    if qualified:
+        return best(qualified)["label"]
+    better = [r for r in rows if which == "forgetting" and _pareto_better(r, rows[0])]
+    print("nothing qualifies; Pareto-better than none:", [r["label"] for r in better])
+    return best(better)["label"] if better else rows[0]["label"]
 
 
 def _pareto_better(row: dict, none: dict) -> bool:

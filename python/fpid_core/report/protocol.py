@@ -34,6 +34,9 @@ def differences(proto: Mapping) -> str:
         structure += f"anti-windup ({spec['anti_windup']}) against the robot's wheel limits; "
     if spec.get("lateral_gain"):
         structure += f"a heading reference theta_r + atan({spec['lateral_gain']:g} e2) that steers a lateral error out; "
+    if spec.get("integral_band"):
+        structure += (f"integrators that hold while the robot is more than {spec['integral_band']:g} m from its "
+                      "reference point; ")
     feed = "feed-forward of the reference wheel speeds"
     if spec.get("kanayama_base") is not None:
         feed = ("the six blocks as a correction on Kanayama's law (fed forward in place of the reference speeds, its "
