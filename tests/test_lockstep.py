@@ -3,8 +3,8 @@
 A PopulationCost of a fuzzy PID whose six blocks share one grid FLC steps the rollouts of a block of rows together
 (the core's rollout/lockstep.cpp); ``FPID_LOCKSTEP=off`` (read at every call) forces one row at a time, the path
 before lockstep. Compared as raw bytes, on every option of the loop, scenario robots, rows that diverge or lose
-the path early, threads 1, 2 and 4, and a tuned FLC (each row its own system: always one by one).
-cpp/tests/test_lockstep.cpp does the same in C++, on every kernel set.
+the path early, threads 1, 2 and 4, and tuned FLCs (each row its own fuzzy system, the rows' inferences still in
+one call per sample). cpp/tests/test_lockstep.cpp does the same in C++, on every kernel set.
 """
 
 from __future__ import annotations
@@ -90,16 +90,29 @@ def test_lockstep_at_the_population_of_an_optimizer_and_through_firefly(monkeypa
     assert a.x.tobytes() == b.x.tobytes() and np.float64(a.fun).tobytes() == np.float64(b.fun).tobytes()
 
 
-def test_a_tuned_flc_and_a_type2_or_per_block_system_run_one_by_one_with_the_same_costs(monkeypatch):
-    x = rows(10, 3)
-    t = default_tunable(("mf",), paper_flc())
+@pytest.mark.parametrize("what", [("mf",), ("mf", "rules")], ids=["sets", "sets-and-consequents"])
+def test_per_row_fuzzy_systems_step_in_lockstep_with_the_one_by_one_bits(what, monkeypatch):
+    """Each row tunes the sets (and the consequents): its rollouts run its own system in lockstep with the other
+    rows'; with and without outcomes (a weight-0 scenario is then not rolled out at all)."""
+    x = rows(11, 3)
+    t = default_tunable(what, paper_flc())
     rng = np.random.default_rng(4)
     box = t.bounds()
-    joint = np.hstack([x, rng.uniform(box[:, 0], box[:, 1], size=(10, len(box)))])
-    cost = PopulationCost(scenarios(), tunable=t)
-    for threads in (1, 2):
+    joint = np.hstack([x, rng.uniform(box[:, 0], box[:, 1], size=(11, len(box)))])
+    controller = FuzzyPID(x[0], feedforward=True, anti_windup="clamping", lateral_gain=1.5)
+    cost = PopulationCost(scenarios(), controller=controller, tunable=t, lost_cost=2.0)
+    monkeypatch.setenv("FPID_LOCKSTEP", "off")
+    one_costs = cost(joint, threads=1)
+    monkeypatch.delenv("FPID_LOCKSTEP")
+    for threads in THREADS:
         one, lock = both(cost, joint, monkeypatch, threads)
         assert_same(one, lock)
+        assert cost(joint, threads=threads).tobytes() == one_costs.tobytes()
+    assert one.diverged.any() and one.lost.any() and not one.lost.all()
+
+
+def test_a_type2_or_per_block_system_runs_one_by_one_with_the_same_costs(monkeypatch):
+    x = rows(10, 3)
     six = FuzzyPID(x[0], [paper_flc() for _ in range(6)])  # six systems, not one shared
     one, lock = both(PopulationCost(scenarios(), controller=six), x, monkeypatch, 2)
     assert_same(one, lock)

@@ -1,6 +1,7 @@
 // Lockstep population rollouts (rollout/lockstep.cpp) against the one-by-one path, bit for bit: every option of
 // the six-loop fuzzy PID, scenario robots, rows that diverge or lose the path early, every kernel set and thread
-// count; and the controllers that are not stepped in lockstep give the same costs either way.
+// count, rows that each run their own fuzzy system (FlcTuning); and the controllers that are not stepped in
+// lockstep give the same costs either way.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -73,13 +74,14 @@ struct Run {
     std::vector<RolloutOutcome> outcome;
 };
 
+// outcomes false: none asked for, so that a scenario of weight 0 is not rolled out at all.
 Run run(const std::vector<Scenario>& sc, const Controller& proto, const std::vector<double>& x, CostOptions o,
-        bool lockstep, int threads, const FlcTuning* tuning = nullptr) {
+        bool lockstep, int threads, const FlcTuning* tuning = nullptr, bool outcomes = true) {
     o.lockstep = lockstep;
     o.threads = threads;
     Run r;
     const std::size_t d = proto.n_gains() + (tuning ? tuning->map.size() : 0), n = x.size() / d;
-    r.cost = evaluate_population(sc, proto, x.data(), n, d, RobotParams{}, o, tuning, &r.outcome);
+    r.cost = evaluate_population(sc, proto, x.data(), n, d, RobotParams{}, o, tuning, outcomes ? &r.outcome : nullptr);
     return r;
 }
 
@@ -213,20 +215,115 @@ TEST_CASE("controllers lockstep does not apply to give the same costs with it on
     lockstep_matches(sc, Kanayama(), kan, CostOptions{});
 }
 
-TEST_CASE("a tuned FLC (FlcTuning) runs one by one: each row its own system, the same costs with lockstep on") {
-    const std::vector<Scenario> sc = scenarios();
-    const fuzzy::ParameterMap map = fuzzy::paper_flc_parameters();
-    const std::vector<double> g = rows(6, 6);
-    std::vector<double> x;
+// rows(n, seed)'s gains, each followed by the paper FLC's sets (paper_flc_parameters' 12 numbers, moved per row)
+// and, with `rules`, its 49 consequents (some rows on the paper's table, the others off it).
+std::vector<double> tuned_rows(std::size_t n, std::uint64_t seed, bool rules) {
+    const std::vector<double> g = rows(n, seed);
+    std::mt19937_64 r(seed);
+    std::uniform_real_distribution<double> u(0.8, 1.2), term(0.5, 7.5);
     const double paper[4] = {0.1416, -1.0, -2.0 / 3.0, -1.0 / 3.0};
-    for (std::size_t i = 0; i < 6; ++i) {
+    const fuzzy::FisSpec spec = fuzzy::paper_flc();
+    std::vector<double> x;
+    for (std::size_t i = 0; i < n; ++i) {
         x.insert(x.end(), g.begin() + static_cast<std::ptrdiff_t>(24 * i), g.begin() + static_cast<std::ptrdiff_t>(24 * (i + 1)));
-        for (std::size_t j = 0; j < 12; ++j) x.push_back(paper[j % 4] * (1.0 + 0.05 * std::sin(static_cast<double>(i + j))));
+        for (std::size_t j = 0; j < 12; ++j) x.push_back(paper[j % 4] * u(r));
+        if (rules)
+            for (std::size_t q = 0; q < 49; ++q) x.push_back(i % 3 == 0 ? spec.rules[q].consequent[0] : term(r));
     }
-    const FlcTuning tuning{paper_flc_engine(), map};
-    const FuzzyPID proto(paper_flc_engine(), g.data(), ErrorFrame::robot, true);
-    const Run ref = run(sc, proto, x, CostOptions{}, false, 1, &tuning);
-    for (int threads : {1, 2}) same(run(sc, proto, x, CostOptions{}, true, threads, &tuning), ref);
+    return x;
+}
+
+// One by one on one thread against lockstep on 1 to 4 threads, with and without outcomes.
+void tuned_lockstep_matches(const std::vector<Scenario>& sc, const Controller& proto, const std::vector<double>& x,
+                            const FlcTuning& tuning, const CostOptions& o) {
+    for (const bool outcomes : {true, false}) {
+        CAPTURE(outcomes);
+        const Run ref = run(sc, proto, x, o, false, 1, &tuning, outcomes);
+        for (int threads : {1, 2, 3, 4}) {
+            CAPTURE(threads);
+            same(run(sc, proto, x, o, true, threads, &tuning, outcomes), ref);
+        }
+    }
+}
+
+TEST_CASE("per-row fuzzy systems (FlcTuning) in lockstep give the one-by-one bits: sets, and sets with consequents") {
+    const std::vector<Scenario> sc = scenarios();
+    for (const bool rules : {false, true}) {
+        CAPTURE(rules);
+        const FlcTuning tuning{paper_flc_engine(), fuzzy::paper_flc_parameters(rules)};
+        const std::vector<double> x = tuned_rows(13, 6, rules);
+        const FuzzyPID proto(paper_flc_engine(), x.data(), ErrorFrame::robot, true, loop_options(1));
+        CostOptions o;
+        o.lost_cost = 3.0;
+        const Run ref = run(sc, proto, x, o, false, 1, &tuning);
+        std::size_t diverged = 0, lost = 0;
+        for (const RolloutOutcome& r : ref.outcome) {
+            diverged += r.diverged;
+            lost += r.lost && !r.diverged;
+        }
+        CHECK(diverged > 0);  // rows that drop out early, and rows lost, among the rows that run to the end
+        CHECK(lost > 0);
+        tuned_lockstep_matches(sc, proto, x, tuning, o);
+    }
+}
+
+TEST_CASE("per-row fuzzy systems in lockstep: every kernel set, one scenario, a prototype on other systems") {
+    const FlcTuning tuning{paper_flc_engine(), fuzzy::paper_flc_parameters()};
+    const std::vector<double> x = tuned_rows(9, 7, false);
+    // The prototype's own FLCs (six different objects here) are replaced by each row's system.
+    const auto p = paper_flc_engine();
+    const auto other = std::make_shared<const fuzzy::Engine>(*p);
+    const FuzzyPID proto({p, other, p, p, other, p}, x.data(), ErrorFrame::global, true, loop_options(4));
+    const std::vector<Scenario> one = {scenarios()[0]};
+    for (const KernelChoice k : {KernelChoice::plain, KernelChoice::sse2, KernelChoice::avx2, KernelChoice::avx512}) {
+        if (!fpid::fuzzy::detail::use_kernels(k)) continue;
+        CAPTURE(static_cast<int>(k));
+        tuned_lockstep_matches(scenarios(), proto, x, tuning, CostOptions{});
+        tuned_lockstep_matches(one, proto, x, tuning, CostOptions{});
+    }
+    fpid::fuzzy::detail::use_kernels(KernelChoice::best);
+}
+
+TEST_CASE("per-row fuzzy systems off the lanes (bisector) and of triangles step in lockstep with the same bits") {
+    const std::vector<Scenario> sc = scenarios();
+    const std::vector<double> x = tuned_rows(7, 8, false);
+    fuzzy::FisSpec bis = fuzzy::paper_flc();
+    bis.defuzz = fuzzy::Defuzz::bisector;
+    fuzzy::EngineOptions eo;
+    eo.clamp_inputs = true;
+    const auto b = std::make_shared<const fuzzy::Engine>(bis, eo);
+    REQUIRE(!b->batches_many());
+    const FlcTuning bisector{b, fuzzy::paper_flc_parameters()};
+    tuned_lockstep_matches(sc, FuzzyPID(b, x.data()), x, bisector, CostOptions{});
+    // Triangles: memberships point by point from each row's own sets; rows of 24 gains and 4 corners.
+    fuzzy::FisSpec tri = fuzzy::paper_flc();
+    for (fuzzy::Variable& v : tri.inputs)
+        for (fuzzy::MembershipFunction& mf : v.mfs) {
+            const double c = mf.params[1];
+            mf.type = fuzzy::MFType::trimf;
+            mf.params = {c - 0.4, c, c + 0.4};
+        }
+    std::vector<fuzzy::ParameterLink> links;
+    for (std::size_t v = 0; v < 2; ++v)
+        for (std::size_t m : {std::size_t{1}, std::size_t{5}}) {
+            fuzzy::ParameterLink l;
+            l.slot.variable = v;
+            l.slot.set = m;
+            l.slot.k = 1;
+            l.source = static_cast<long>(2 * v + m / 4);
+            links.push_back(l);
+        }
+    const auto t = std::make_shared<const fuzzy::Engine>(tri, eo);
+    REQUIRE(t->batches_many());
+    const FlcTuning triangles{t, fuzzy::ParameterMap(links, 4, tri)};
+    const std::vector<double> g = rows(7, 8);
+    std::vector<double> xt;
+    for (std::size_t i = 0; i < 7; ++i) {
+        xt.insert(xt.end(), g.begin() + static_cast<std::ptrdiff_t>(24 * i), g.begin() + static_cast<std::ptrdiff_t>(24 * (i + 1)));
+        for (std::size_t k = 0; k < 4; ++k)
+            xt.push_back((k % 2 ? 2.0 : -2.0) / 3.0 + 0.05 * std::sin(static_cast<double>(4 * i + k)));
+    }
+    tuned_lockstep_matches(sc, FuzzyPID(t, xt.data()), xt, triangles, CostOptions{});
 }
 
 TEST_CASE("lockstep over many blocks of rows: a population larger than one block") {

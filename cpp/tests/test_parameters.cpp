@@ -3,14 +3,18 @@
 // to rollouts of controllers built on those systems.
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <doctest/doctest.h>
 
+#include "../src/fuzzy/kernels.hpp"
 #include "fpid/control/controllers.hpp"
 #include "fpid/fuzzy/parameters.hpp"
 #include "fpid/fuzzy/presets.hpp"
@@ -118,6 +122,95 @@ TEST_CASE("an engine changed in place evaluates to the bits of one compiled from
             CHECK(same_outputs(inplace, fresh));
         }
     }
+}
+
+namespace {
+std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+// evaluate_systems on the points x (2 per point) split by counts over `systems`, against each system's
+// evaluate_many on its own points, bit for bit.
+bool systems_match(const std::vector<const Engine*>& systems, const std::vector<std::size_t>& counts,
+                   const std::vector<double>& x) {
+    std::size_t n = 0;
+    for (std::size_t c : counts) n += c;
+    REQUIRE(x.size() >= 2 * n);
+    std::vector<double> y(n), ref(n);
+    Engine::evaluate_systems(systems.data(), counts.data(), systems.size(), x.data(), y.data());
+    for (std::size_t s = 0, p = 0; s < systems.size(); p += counts[s++])
+        systems[s]->evaluate_many(x.data() + 2 * p, counts[s], ref.data() + p);
+    bool same = true;
+    for (std::size_t p = 0; p < n; ++p) same = same && bits(y[p]) == bits(ref[p]);
+    return same;
+}
+
+// The paper FLC with triangles for the input sets, and a map that moves some of their corners.
+std::pair<FisSpec, ParameterMap> triangle_flc() {
+    FisSpec spec = paper_flc();
+    for (Variable& v : spec.inputs)
+        for (MembershipFunction& mf : v.mfs) {
+            const double c = mf.params[1];
+            mf.type = MFType::trimf;
+            mf.params = {c - 0.4, c, c + 0.4};
+        }
+    std::vector<ParameterLink> links;
+    for (std::size_t v = 0; v < 2; ++v)
+        for (std::size_t m = 0; m < 7; m += 2) links.push_back(link(ParameterKind::input_mf, v, m, 1, static_cast<long>(4 * v + m / 2)));
+    return {spec, ParameterMap(links, 8, spec)};
+}
+}  // namespace
+
+TEST_CASE("evaluate_systems gives each system's evaluate_many bits, on every kernel set") {
+    using fpid::fuzzy::detail::KernelChoice;
+    std::mt19937_64 g(17);
+    std::uniform_real_distribution<double> u(-1.3, 1.3);
+    std::vector<double> x(2 * 400);
+    for (double& v : x) v = u(g);
+    const FisSpec spec = paper_flc();
+    const auto [tri_spec, tri_map] = triangle_flc();
+    for (const KernelChoice k : {KernelChoice::plain, KernelChoice::sse2, KernelChoice::avx2, KernelChoice::avx512}) {
+        if (!fpid::fuzzy::detail::use_kernels(k)) continue;
+        CAPTURE(static_cast<int>(k));
+        for (const bool rules : {false, true}) {
+            // Copies of one engine, their sets (and with `rules` their consequents and weights) set apart.
+            const ParameterMap map = paper_map(spec, rules);
+            const Engine base(spec, clamped());
+            std::vector<Engine> e(5, base);
+            for (Engine& s : e) s.set_parameters(map, random_x(g, rules).data());
+            CHECK(e[1].shares_rules(e[2]) == !rules);
+            CHECK(e[0].shares_rules(base) == !rules);
+            const std::vector<const Engine*> sys = {&e[0], &e[1], &e[2], &e[3], &e[4]};
+            for (const std::vector<std::size_t>& counts : std::vector<std::vector<std::size_t>>{
+                     {6, 6, 6, 6, 6}, {6, 0, 13, 1, 7}, {1, 1, 1, 1, 1}, {0, 0, 0, 0, 0}, {48, 30, 6, 12, 64}})
+                CHECK(systems_match(sys, counts, x));
+            // One system repeated, and the same systems again after one of them changed (the lanes keep the
+            // sets laid out per point between calls: the change must reach them).
+            CHECK(systems_match({&e[2], &e[2], &e[0]}, {12, 6, 18}, x));
+            CHECK(systems_match(sys, {6, 6, 6, 6, 6}, x));
+            e[3].set_parameters(map, random_x(g, rules).data());
+            CHECK(systems_match(sys, {6, 6, 6, 6, 6}, x));
+            CHECK(systems_match(sys, {6, 6, 6, 12, 6}, x));
+        }
+        // Sets of another type than Gaussian: memberships point by point, each from its own system.
+        const Engine tri(tri_spec, clamped());
+        REQUIRE(tri.batches_many());
+        std::vector<Engine> t(3, tri);
+        for (Engine& s : t) {
+            std::vector<double> c;
+            for (int j = 0; j < 8; ++j) c.push_back(-1.0 + (j % 4) * 2.0 / 3.0 + 0.1 * u(g));
+            s.set_parameters(tri_map, c.data());
+        }
+        CHECK(t[0].shares_rules(t[1]));
+        CHECK(systems_match({&t[0], &t[1], &t[2]}, {6, 13, 6}, x));
+        // Systems of different structures do not share their rules: each runs its points.
+        const Engine paper(spec, clamped());
+        CHECK(!t[0].shares_rules(paper));
+        CHECK(systems_match({&t[0], &paper, &t[1]}, {6, 10, 7}, x));
+    }
+    fpid::fuzzy::detail::use_kernels(KernelChoice::best);
 }
 
 TEST_CASE("apply keeps centres ordered, rounds consequents half to even, clips weights, keeps NOT") {

@@ -2,6 +2,7 @@
 // on the output sample grid, and the choice of the fused grid-controller path; and the in-place refresh of
 // the parts new parameters change.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -18,6 +19,13 @@
 namespace fpid::fuzzy {
 
 using fpid::detail::fail;
+
+namespace {
+std::uint64_t new_id() {
+    static std::atomic<std::uint64_t> next{1};
+    return next.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
 
 Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), options_(options) {
     validate(spec_);
@@ -153,6 +161,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
                  !any_function_;
     build_terms();
     refresh_weights();
+    rules_id_ = sets_id_ = new_id();
 }
 
 void Engine::refresh_memberships(std::size_t i) {
@@ -269,7 +278,11 @@ void Engine::set_parameters(const ParameterMap& map, const double* x) {
         for (std::size_t t = 0; t < term_output_.size(); ++t)
             if (map.changes_output(term_output_[t])) tabulate(t);
     }
-    if (map.changes_consequents() || map.changes_weights()) refresh_weights();
+    sets_id_ = new_id();
+    if (map.changes_consequents() || map.changes_weights()) {
+        refresh_weights();
+        rules_id_ = sets_id_;
+    }
 }
 
 double Engine::no_fire(std::size_t o) const {

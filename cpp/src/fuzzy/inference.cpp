@@ -231,22 +231,18 @@ void Engine::run_grid(const double* x, double* y, Workspace& ws) const {
     grid_from_memberships<AndMin>(ws.mu.data(), y, ws);
 }
 
-template <bool AndMin>
-void Engine::grid_from_memberships(const double* mu, double* y, Workspace& ws) const {
+template <class Level>
+void Engine::grid_aggregate(Level level, double* y, Workspace& ws) const {
     ws.agg.resize(stride_);
     const std::vector<int>& terms = output_terms_[0];
     ws.active_level.resize(terms.size());
     ws.active_table.resize(terms.size());
     std::size_t n_active = 0;
-    const int* pi = pair_idx_.data();
-    const double* pw = pair_weight_.data();
-    for (int t : terms) {
-        const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1], [&](std::size_t q) {
-            return and_op<AndMin>(mu[pi[2 * q]], mu[pi[2 * q + 1]]) * pw[q];
-        });
+    for (std::size_t j = 0; j < terms.size(); ++j) {
+        const double lv = level(j);
         if (lv > 0.0) {
             ws.active_level[n_active] = lv;
-            ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+            ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(terms[j]) * stride_;
         }
     }
     double total, moment;
@@ -254,6 +250,21 @@ void Engine::grid_from_memberships(const double* mu, double* y, Workspace& ws) c
     (spec_.imp_method == ImpMethod::min ? kernels().aggregate_min : kernels().aggregate_prod)(
         a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[0].data(), total, moment);
     y[0] = !(total > 0.0) ? no_fire(0) : std::isfinite(moment) ? moment / total : defuzzify(0, a);
+}
+
+template <bool AndMin>
+void Engine::grid_from_memberships(const double* mu, double* y, Workspace& ws) const {
+    const std::vector<int>& terms = output_terms_[0];
+    const int* pi = pair_idx_.data();
+    const double* pw = pair_weight_.data();
+    grid_aggregate(
+        [&](std::size_t j) {
+            const int t = terms[j];
+            return strongest(term_rule_begin_[t], term_rule_begin_[t + 1], [&](std::size_t q) {
+                return and_op<AndMin>(mu[pi[2 * q]], mu[pi[2 * q + 1]]) * pw[q];
+            });
+        },
+        y, ws);
 }
 
 const double* Engine::heights(std::size_t o, const double* w, Workspace& ws) const {
@@ -403,33 +414,33 @@ bool Engine::lanes_fit(std::size_t n) const {
     return n >= kLanesFrom && output_terms_[0].size() <= detail::kMaxLaneTerms;
 }
 
-// The memberships of all n points row by row (row m: membership m of each point, padded to a multiple of 8 with
-// the memberships of x = 0), with the arithmetic of fuzzify(), element by element; then the lane kernel, and the
-// centroid of each point as grid_from_memberships takes it. A point whose moment overflowed is evaluated again
-// on its own, whose scaled fallback needs the aggregate this path never stores.
-void Engine::grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws) const {
-    const std::size_t ni = n_inputs(), np = (n + 7) / 8 * 8, nm = n_memberships_;
-    ws.lanes.resize(n_mu_ * np + 3 * np);
-    double* mu = ws.lanes.data();
-    double* total = mu + n_mu_ * np;
-    double* moment = total + np;
-    double* xi = moment + np;
-    for (std::size_t i = 0; i < ni; ++i) {
-        const Variable& v = spec_.inputs[i];
-        const bool clamp = options_.clamp_inputs;
-        for (std::size_t p = 0; p < n; ++p) {
-            const double x = X[p * ni + i];
-            xi[p] = clamp ? std::min(std::max(x, v.lo), v.hi) : x;  // input(), inlined
-        }
-        std::fill(xi + n, xi + np, 0.0);
-        const std::size_t b = mf_offset_[i], m = v.mfs.size();
+void Engine::lane_inputs(const double* X, std::size_t n, std::size_t columns, std::size_t i, double* xi) const {
+    const std::size_t ni = n_inputs();
+    const Variable& v = spec_.inputs[i];
+    const bool clamp = options_.clamp_inputs;
+    for (std::size_t p = 0; p < n; ++p) {
+        const double x = X[p * ni + i];
+        xi[p] = clamp ? std::min(std::max(x, v.lo), v.hi) : x;  // input(), inlined
+    }
+    std::fill(xi + n, xi + columns, 0.0);
+}
+
+void Engine::lane_memberships(const double* X, std::size_t n, std::size_t columns, double* mu, std::size_t np,
+                              double* xi) const {
+    for (std::size_t i = 0; i < n_inputs(); ++i) {
+        lane_inputs(X, n, columns, i, xi);
+        const std::size_t b = mf_offset_[i], m = spec_.inputs[i].mfs.size();
         if (all_gauss_) {
-            kernels().gauss_lanes(xi, np, gauss_c_.data() + b, gauss_den_.data() + b, m, mu + b * np);
+            kernels().gauss_lanes(xi, columns, gauss_c_.data() + b, gauss_den_.data() + b, m, mu + b * np, np);
             continue;
         }
         for (std::size_t j = 0; j < m; ++j)
-            for (std::size_t p = 0; p < np; ++p) mu[(b + j) * np + p] = membership(v.mfs[j], xi[p]);
+            for (std::size_t p = 0; p < columns; ++p) mu[(b + j) * np + p] = membership(spec_.inputs[i].mfs[j], xi[p]);
     }
+}
+
+void Engine::lane_finish(double* mu, std::size_t np) const {
+    const std::size_t nm = n_memberships_;
     if (any_not_)
         for (std::size_t k = 0; k < nm * np; ++k) mu[nm * np + k] = 1.0 - mu[k];
     for (std::size_t h = 0; h < hedged_.size(); ++h) {
@@ -442,23 +453,41 @@ void Engine::grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws
     }
     std::fill(mu + (n_mu_ - 2) * np, mu + (n_mu_ - 1) * np, 1.0);
     std::fill(mu + (n_mu_ - 1) * np, mu + n_mu_ * np, 0.0);
+}
+
+detail::GridLanes Engine::lanes_view(const double* mu, std::size_t np, double* total, double* moment) const {
     const std::vector<int>& terms = output_terms_[0];
-    detail::GridLanes g{mu,
-                        np,
-                        pair_idx_.data(),
-                        pair_weight_.data(),
-                        terms.data(),
-                        terms.size(),
-                        term_rule_begin_.data(),
-                        term_table_.data(),
-                        stride_,
-                        samples_,
-                        grid_[0].data(),
-                        spec_.and_method == AndMethod::min,
-                        spec_.imp_method == ImpMethod::min,
-                        total,
-                        moment};
-    kernels().grid_lanes(g);
+    return {mu,
+            np,
+            pair_idx_.data(),
+            pair_weight_.data(),
+            terms.data(),
+            terms.size(),
+            term_rule_begin_.data(),
+            term_table_.data(),
+            stride_,
+            samples_,
+            grid_[0].data(),
+            spec_.and_method == AndMethod::min,
+            spec_.imp_method == ImpMethod::min,
+            total,
+            moment};
+}
+
+// The memberships of all n points row by row (row m: membership m of each point, padded to a multiple of 8 with
+// the memberships of x = 0), with the arithmetic of fuzzify(), element by element; then the lane kernel, and the
+// centroid of each point as grid_from_memberships takes it. A point whose moment overflowed is evaluated again
+// on its own, whose scaled fallback needs the aggregate this path never stores.
+void Engine::grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws) const {
+    const std::size_t ni = n_inputs(), np = (n + 7) / 8 * 8;
+    ws.lanes.resize(n_mu_ * np + 3 * np);
+    double* mu = ws.lanes.data();
+    double* total = mu + n_mu_ * np;
+    double* moment = total + np;
+    double* xi = moment + np;
+    lane_memberships(X, n, np, mu, np, xi);
+    lane_finish(mu, np);
+    kernels().grid_lanes(lanes_view(mu, np, total, moment));
     for (std::size_t p = 0; p < n; ++p) {
         if (!(total[p] > 0.0)) Y[p] = no_fire(0);
         else if (std::isfinite(moment[p])) Y[p] = moment[p] / total[p];
@@ -490,6 +519,80 @@ void Engine::evaluate_many(const double* X, std::size_t n, double* Y) const {
         if (and_min) grid_from_memberships<true>(mu + i * s, Y + i, ws);
         else grid_from_memberships<false>(mu + i * s, Y + i, ws);
     }
+}
+
+bool Engine::shares_rules(const Engine& o) const { return grid_path_ && rules_id_ == o.rules_id_; }
+
+// The memberships and rule firing of every point in lanes, as grid_lanes, each point's memberships from its own
+// system's sets; then each point's aggregation on its own system's tables, as grid_from_memberships does it (the
+// consequent sets differ from system to system, so the lanes of one vector cannot share a table value). The lane
+// levels are those grid_from_memberships computes (max is exact), so every point gets the one-at-a-time bits.
+// Gaussian sets are read per point, from a layout made again only when the systems, their numbers or their point
+// counts change (in a lockstep population: when a rollout drops out): with a vector per system instead, a row
+// of one scenario (six points) would fill six lanes of eight (measured: a quarter more time in the exp).
+void Engine::evaluate_systems(const Engine* const* systems, const std::size_t* counts, std::size_t n_systems,
+                              const double* X, double* Y) {
+    if (n_systems == 0) return;
+    const Engine& e = *systems[0];
+    const std::size_t ni = e.n_inputs(), no = e.n_outputs();
+    std::size_t n = 0;
+    bool one = true, shared = true;
+    for (std::size_t s = 0; s < n_systems; ++s) {
+        n += counts[s];
+        one = one && systems[s] == &e;
+        shared = shared && systems[s]->shares_rules(e);
+    }
+    if (one) return e.evaluate_many(X, n, Y);
+    if (!shared || !e.lanes_fit(n)) {
+        for (std::size_t s = 0, p = 0; s < n_systems; p += counts[s++])
+            systems[s]->evaluate_many(X + p * ni, counts[s], Y + p * no);
+        return;
+    }
+    Workspace& ws = local_workspace<Workspace>();
+    const std::size_t np = (n + 7) / 8 * 8, nt = e.output_terms_[0].size(), nm = e.n_memberships_;
+    ws.lanes.resize(e.n_mu_ * np + nt * np + np);
+    double* mu = ws.lanes.data();
+    double* levels = mu + e.n_mu_ * np;
+    double* xi = levels + nt * np;
+    if (e.all_gauss_) {
+        bool same = ws.lane_systems.size() == n_systems && ws.lane_c.size() == nm * np;
+        for (std::size_t s = 0; same && s < n_systems; ++s)
+            same = ws.lane_systems[s] == systems[s] && ws.lane_ids[s] == systems[s]->sets_id_ &&
+                   ws.lane_counts[s] == counts[s];
+        if (!same) {
+            ws.lane_systems.assign(systems, systems + n_systems);
+            ws.lane_counts.assign(counts, counts + n_systems);
+            ws.lane_ids.resize(n_systems);
+            ws.lane_c.resize(nm * np);
+            ws.lane_den.resize(nm * np);
+            for (std::size_t j = 0; j < nm; ++j) {
+                double* c = ws.lane_c.data() + j * np;
+                double* den = ws.lane_den.data() + j * np;
+                std::size_t p = 0;
+                for (std::size_t s = 0; s < n_systems; p += counts[s++]) {
+                    std::fill(c + p, c + p + counts[s], systems[s]->gauss_c_[j]);
+                    std::fill(den + p, den + p + counts[s], systems[s]->gauss_den_[j]);
+                }
+                std::fill(c + p, c + np, e.gauss_c_[j]);  // the padding: x = 0 on the first system's sets
+                std::fill(den + p, den + np, e.gauss_den_[j]);
+            }
+            for (std::size_t s = 0; s < n_systems; ++s) ws.lane_ids[s] = systems[s]->sets_id_;
+        }
+        for (std::size_t i = 0; i < ni; ++i) {
+            e.lane_inputs(X, n, np, i, xi);
+            const std::size_t b = e.mf_offset_[i], m = e.spec_.inputs[i].mfs.size();
+            kernels().gauss_columns(xi, np, ws.lane_c.data() + b * np, ws.lane_den.data() + b * np, m, mu + b * np, np);
+        }
+    } else {
+        for (std::size_t s = 0, p = 0; s < n_systems; p += counts[s++])
+            systems[s]->lane_memberships(X + p * ni, counts[s], counts[s], mu + p, np, xi + p);
+        e.lane_memberships(X, 0, np - n, mu + n, np, xi + n);
+    }
+    e.lane_finish(mu, np);
+    kernels().levels_lanes(e.lanes_view(mu, np, nullptr, nullptr), levels);
+    for (std::size_t s = 0, p = 0; s < n_systems; ++s)
+        for (const std::size_t end = p + counts[s]; p < end; ++p)
+            systems[s]->grid_aggregate([&](std::size_t j) { return levels[j * np + p]; }, Y + p, ws);
 }
 
 double Engine::evaluate1(const double* x) const {

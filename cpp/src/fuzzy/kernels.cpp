@@ -137,9 +137,15 @@ __attribute__((always_inline)) inline void exp_array_impl(const double* in, doub
             exp_array_impl<V, I>(in, out, n);                                                          \
         }                                                                                              \
         ATTR static void grid(const GridLanes& g) { grid_lanes_dispatch<V>(g); }                       \
+        ATTR static void levels(const GridLanes& g, double* lv) { levels_lanes_dispatch<V>(g, lv); }    \
         ATTR static void gauss(const double* x, std::size_t n, const double* c, const double* den,     \
-                               std::size_t m, double* out) {                                           \
-            gauss_lanes_impl<V, I>(x, n, c, den, m, out);                                              \
+                               std::size_t m, double* out, std::size_t stride) {                       \
+            gauss_lanes_impl<V, I, false>(x, n, c, den, m, out, stride);                               \
+        }                                                                                              \
+        ATTR static void gauss_columns(const double* x, std::size_t n, const double* c,                \
+                                       const double* den, std::size_t m, double* out,                  \
+                                       std::size_t stride) {                                           \
+            gauss_lanes_impl<V, I, true>(x, n, c, den, m, out, stride);                                \
         }                                                                                              \
     };
 FPID_KERNEL_SET(Sse2, , v2d, v2i)
@@ -186,13 +192,20 @@ void exps_plain(const double* in, double* out, std::size_t n) {
 }
 
 void grid_plain(const GridLanes& g) { grid_lanes_dispatch<double>(g); }
-void gauss_plain(const double* x, std::size_t n, const double* c, const double* den, std::size_t m, double* out) {
-    gauss_lanes_impl<double, std::int64_t>(x, n, c, den, m, out);
+void levels_plain(const GridLanes& g, double* lv) { levels_lanes_dispatch<double>(g, lv); }
+template <bool Column>
+void gauss_plain(const double* x, std::size_t n, const double* c, const double* den, std::size_t m, double* out,
+                 std::size_t stride) {
+    gauss_lanes_impl<double, std::int64_t, Column>(x, n, c, den, m, out, stride);
 }
 
-const Kernels kPlain{agg_plain<true>, agg_plain<false>, sums_plain, exps_plain, grid_plain, gauss_plain};
-#define FPID_KERNELS_OF(NAME) \
-    Kernels { NAME::agg_min, NAME::agg_prod, NAME::sums, NAME::exps, NAME::grid, NAME::gauss }
+const Kernels kPlain{agg_plain<true>, agg_plain<false>, sums_plain,        exps_plain,
+                     grid_plain,      levels_plain,     gauss_plain<false>, gauss_plain<true>};
+#define FPID_KERNELS_OF(NAME)                                                                                   \
+    Kernels {                                                                                                   \
+        NAME::agg_min, NAME::agg_prod, NAME::sums, NAME::exps, NAME::grid, NAME::levels, NAME::gauss,           \
+            NAME::gauss_columns                                                                                 \
+    }
 const Kernels kSse2 = FPID_KERNELS_OF(Sse2);
 #ifdef FPID_AVX2
 const Kernels kAvx2 = FPID_KERNELS_OF(Avx2);

@@ -35,10 +35,15 @@ struct Kernels {
     // out[k] = exp(in[k]) for in[k] <= 0.
     void (*exp_array)(const double* in, double* out, std::size_t n);
     void (*grid_lanes)(const GridLanes& g);
-    // out[j n + p] = exp(-(x[p] - c[j])^2 / den[j]) for j < m, p < n (a multiple of 8): Gaussian memberships, a row
-    // per set.
+    // Only the rule firing of grid_lanes: levels[t n + i] = the level of the output's term t (g.terms[t]) for
+    // inference i; g.tables, g.z, g.total and g.moment are not read.
+    void (*levels_lanes)(const GridLanes& g, double* levels);
+    // out[j stride + p] = exp(-(x[p] - c[j])^2 / den[j]) for j < m, p < n: Gaussian memberships, a row per set ...
     void (*gauss_lanes)(const double* x, std::size_t n, const double* c, const double* den, std::size_t m,
-                        double* out);
+                        double* out, std::size_t stride);
+    // ... and the same with a centre and width per point: c[j stride + p], den[j stride + p].
+    void (*gauss_columns)(const double* x, std::size_t n, const double* c, const double* den, std::size_t m,
+                          double* out, std::size_t stride);
 };
 
 // The kernels inference uses: the widest set this build and CPU run (AVX-512F, AVX2, else SSE2; FPID_NO_AVX2 and

@@ -19,47 +19,76 @@
 
 namespace fpid::fuzzy::detail {
 
-// out[j n + p] = exp(-(x[p] - c[j])^2 / den[j]): fuzzify()'s Gaussian memberships, element by element the same
-// arithmetic and the same exp, for m sets and n points (a multiple of 8).
-template <class V, class I>
+// out[j stride + p] = exp(-(x[p] - c_j)^2 / den_j): fuzzify()'s Gaussian memberships, element by element the same
+// arithmetic and the same exp (a lane and the scalar tail round alike), for m sets and n points. c_j, den_j are
+// c[j], den[j], or with Column (points of several systems, each with its own sets) c[j stride + p], den[j stride + p].
+template <class V, class I, bool Column>
 __attribute__((always_inline)) inline void gauss_lanes_impl(const double* x, std::size_t n, const double* c,
-                                                           const double* den, std::size_t m, double* out) {
+                                                           const double* den, std::size_t m, double* out,
+                                                           std::size_t stride) {
     using simd::load;
     using simd::splat;
     constexpr std::size_t L = simd::lanes<V>::value;
-    for (std::size_t j = 0; j < m; ++j)
-        for (std::size_t p = 0; p < n; p += L) {
-            const V d = load<V>(x + p) - splat<V>(c[j]);
-            const V a = -(d * d) / splat<V>(den[j]);
-            if constexpr (L == 1) simd::store(out + j * n + p, simd::exp_nonpositive(a));
-            else simd::store(out + j * n + p, simd::exp_nonpositive<V, I>(a));
+    for (std::size_t j = 0; j < m; ++j) {
+        const std::size_t row = j * stride;
+        std::size_t p = 0;
+        for (; p + L <= n; p += L) {
+            const V d = load<V>(x + p) - (Column ? load<V>(c + row + p) : splat<V>(c[j]));
+            const V a = -(d * d) / (Column ? load<V>(den + row + p) : splat<V>(den[j]));
+            if constexpr (L == 1) simd::store(out + row + p, simd::exp_nonpositive(a));
+            else simd::store(out + row + p, simd::exp_nonpositive<V, I>(a));
         }
+        for (; p < n; ++p) {
+            const double d = x[p] - (Column ? c[row + p] : c[j]);
+            out[row + p] = simd::exp_nonpositive(-(d * d) / (Column ? den[row + p] : den[j]));
+        }
+    }
+}
+
+// Term `term`'s level in lanes i .. i + L: its strongest rule, min (or prod) then the weight, as
+// grid_from_memberships. max is exact and order-free, so one accumulator gives the bits of its four.
+template <class V, bool AndMin>
+__attribute__((always_inline)) inline V term_level(const GridLanes& g, int term, std::size_t i) {
+    using simd::load;
+    using simd::splat;
+    const std::size_t n = g.n;
+    V l = splat<V>(0.0);
+    for (std::size_t q = g.term_begin[term]; q < g.term_begin[term + 1]; ++q) {
+        const V a = load<V>(g.mu + static_cast<std::size_t>(g.pair[2 * q]) * n + i);
+        const V b = load<V>(g.mu + static_cast<std::size_t>(g.pair[2 * q + 1]) * n + i);
+        const V v = (AndMin ? (b < a ? b : a) : a * b) * splat<V>(g.weight[q]);
+        l = l < v ? v : l;
+    }
+    return l;
+}
+
+// levels[t n + i] = term_level of the output's term t for inference i: the rules fired in lanes, for systems that
+// share them but not their consequent sets (each inference then aggregates on its own system's tables).
+template <class V, bool AndMin>
+__attribute__((always_inline)) inline void levels_lanes_impl(const GridLanes& g, double* levels) {
+    constexpr std::size_t L = simd::lanes<V>::value;
+    for (std::size_t i = 0; i < g.n; i += L)
+        for (std::size_t t = 0; t < g.n_terms; ++t)
+            simd::store(levels + t * g.n + i, term_level<V, AndMin>(g, g.terms[t], i));
+}
+
+template <class V>
+__attribute__((always_inline)) inline void levels_lanes_dispatch(const GridLanes& g, double* levels) {
+    if (g.and_min) levels_lanes_impl<V, true>(g, levels);
+    else levels_lanes_impl<V, false>(g, levels);
 }
 
 // NT: the number of terms when known at compile time (its loops unrolled, the levels in registers), else 0.
 template <class V, bool AndMin, bool ImpMin, std::size_t NT>
 __attribute__((always_inline)) inline void grid_lanes_impl(const GridLanes& g) {
-    using simd::load;
     using simd::splat;
     constexpr std::size_t L = simd::lanes<V>::value;
     const std::size_t n = g.n, nt = NT ? NT : g.n_terms, ns = g.samples;
     const double* tab[kMaxLaneTerms];
     for (std::size_t t = 0; t < nt; ++t) tab[t] = g.tables + static_cast<std::size_t>(g.terms[t]) * g.stride;
     for (std::size_t i = 0; i < n; i += L) {
-        // Each term's level: its strongest rule, min (or prod) then the weight, as grid_from_memberships. max is
-        // exact and order-free, so one accumulator gives the bits of its four.
         V lv[kMaxLaneTerms];
-        for (std::size_t t = 0; t < nt; ++t) {
-            const int term = g.terms[t];
-            V l = splat<V>(0.0);
-            for (std::size_t q = g.term_begin[term]; q < g.term_begin[term + 1]; ++q) {
-                const V a = load<V>(g.mu + static_cast<std::size_t>(g.pair[2 * q]) * n + i);
-                const V b = load<V>(g.mu + static_cast<std::size_t>(g.pair[2 * q + 1]) * n + i);
-                const V v = (AndMin ? (b < a ? b : a) : a * b) * splat<V>(g.weight[q]);
-                l = l < v ? v : l;
-            }
-            lv[t] = l;
-        }
+        for (std::size_t t = 0; t < nt; ++t) lv[t] = term_level<V, AndMin>(g, g.terms[t], i);
         // A term that no rule fires has level 0 and adds imp(0, table) = 0 to a max over values >= 0: nothing, as
         // if left out like the one-at-a-time path leaves it out. lv < x ? lv : x is x < lv ? x : lv but for the
         // sign of a zero, which a max starting from +0 never takes.

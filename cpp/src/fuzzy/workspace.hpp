@@ -1,6 +1,8 @@
 // Private: the per-thread scratch memory of an inference, shared by the inference and batch sources.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "fpid/fuzzy/engine.hpp"
@@ -13,6 +15,12 @@ struct Engine::Workspace {
     std::vector<double> many;  // evaluate_many's memberships, mu_stride() per point
     std::vector<double> lanes;  // grid_lanes: memberships by row, one lane per point, then the centroid sums
     std::vector<const double*> active_table;
+    // evaluate_systems: the Gaussian centres and widths of each point's system, laid out as the memberships, and
+    // what they were made for (each system, the id of its numbers and its point count).
+    std::vector<double> lane_c, lane_den;
+    std::vector<const Engine*> lane_systems;
+    std::vector<std::uint64_t> lane_ids;
+    std::vector<std::size_t> lane_counts;
 };
 
 }  // namespace fpid::fuzzy

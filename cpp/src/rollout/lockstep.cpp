@@ -1,12 +1,15 @@
 // Lockstep population rollouts: the rollouts of a block of rows advance one sample together, so that the six FLC
 // inferences of every rollout at that sample are one evaluate_many call (for the grid controller, inferences in
-// the vector lanes: fuzzy/lanes.hpp) instead of six calls per rollout. The plant, the controllers' linear parts
-// and the metrics stay per rollout, in the same step loop, and every rollout does exactly the arithmetic of
-// run_rollout: the same bits as the rows rolled out one by one.
+// the vector lanes: fuzzy/lanes.hpp) instead of six calls per rollout. With FlcTuning each row runs a system of
+// its own, and the call is one evaluate_systems over the rows' systems: the rules are the same in every row, so
+// they still fire in the lanes together. The plant, the controllers' linear parts and the metrics stay per
+// rollout, in the same step loop, and every rollout does exactly the arithmetic of run_rollout: the same bits as
+// the rows rolled out one by one.
 #include "lockstep.hpp"
 
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <numeric>
 
 #include "loop.hpp"
@@ -31,20 +34,29 @@ bool lockstep_allowed() {
 }  // namespace
 
 const FuzzyPID* lockstep_prototype(const Controller& prototype, const FlcTuning* tuning, const CostOptions& o) {
-    // With FlcTuning every row runs a fuzzy system of its own: there is no common inference to batch.
-    if (!o.lockstep || tuning || !lockstep_allowed()) return nullptr;
+    if (!o.lockstep || !lockstep_allowed()) return nullptr;
     const auto* pid = dynamic_cast<const FuzzyPID*>(&prototype);
     if (!pid) return nullptr;
-    const fuzzy::Engine* flc = pid->shared_flc();
+    // With FlcTuning all six blocks of every row run that row's copy of tuning->flc, whatever the prototype's are.
+    const fuzzy::Engine* flc = tuning ? tuning->flc.get() : pid->shared_flc();
     return flc && flc->batches_many() ? pid : nullptr;
 }
 
-void lockstep_rows(const std::vector<Scenario>& scenarios, const FuzzyPID& prototype, const double* gains,
-                   std::size_t n_gains, std::size_t begin, std::size_t end, const RobotParams& robot,
-                   const CostOptions& options, const SimOptions& sim, double* costs,
+void lockstep_rows(const std::vector<Scenario>& scenarios, const FuzzyPID& prototype, const FlcTuning* tuning,
+                   const double* gains, std::size_t n_gains, std::size_t begin, std::size_t end,
+                   const RobotParams& robot, const CostOptions& options, const SimOptions& sim, double* costs,
                    std::vector<RolloutOutcome>* outcomes) {
     constexpr std::size_t B = FuzzyPID::kBlocks;
-    const std::size_t n_sc = scenarios.size();
+    const std::size_t n_sc = scenarios.size(), n_ctrl = n_gains - (tuning ? tuning->map.size() : 0);
+    // A copy of the system per row, its numbers set from the row once: what the one-by-one path's worker sets its
+    // own copy to before the row's rollouts (set_parameters gives the bits of the changed system, whatever the
+    // copy held before).
+    std::vector<std::shared_ptr<fuzzy::Engine>> flc;
+    if (tuning)
+        for (std::size_t i = begin; i < end; ++i) {
+            flc.push_back(std::make_shared<fuzzy::Engine>(*tuning->flc));
+            flc.back()->set_parameters(tuning->map, gains + i * n_gains + n_ctrl);
+        }
     // One controller per rollout (a row's scenarios run at the same time, not one after the other on one
     // controller); reset() clears all a rollout leaves behind, so this changes nothing.
     std::vector<FuzzyPID> ctrl;
@@ -56,17 +68,20 @@ void lockstep_rows(const std::vector<Scenario>& scenarios, const FuzzyPID& proto
             if (sc.weight == 0 && !outcomes) continue;
             const RobotParams& rb = sc.robot ? *sc.robot : robot;
             ctrl.push_back(prototype);
-            ctrl.back().set_gains(gains + i * n_gains, n_gains);
+            if (tuning) ctrl.back().use_flc(flc[i - begin]);
+            ctrl.back().set_gains(gains + i * n_gains, n_ctrl);
             prepare(ctrl.back(), rb);
             runs.emplace_back(sc.reference, rb, sc.initial_pose, sc.disturbance, sim);
             row_of.push_back(i);
             scenario_of.push_back(s);
         }
-    const fuzzy::Engine& flc = *prototype.shared_flc();
     const std::size_t m = runs.size();
     std::vector<std::size_t> active(m);
     std::iota(active.begin(), active.end(), std::size_t{0});
     std::vector<double> x(2 * B * m), uf(B * m);
+    // With FlcTuning, the systems of the rows that still run, each with its rollouts' inferences, in row order.
+    std::vector<const fuzzy::Engine*> systems;
+    std::vector<std::size_t> counts;
     std::size_t kept = 0;
     for (std::size_t r = 0; r < m; ++r)  // a start beyond the runaway bound never steps
         if (!runs[r].done()) active[kept++] = r;
@@ -74,7 +89,22 @@ void lockstep_rows(const std::vector<Scenario>& scenarios, const FuzzyPID& proto
     while (!active.empty()) {
         const std::size_t a = active.size();
         for (std::size_t j = 0; j < a; ++j) ctrl[active[j]].flc_inputs(runs[active[j]].measure(), x.data() + 2 * B * j);
-        flc.evaluate_many(x.data(), B * a, uf.data());
+        if (tuning) {
+            // Rollouts are in row order, and a row's are contiguous among them.
+            systems.clear();
+            counts.clear();
+            for (std::size_t j = 0; j < a; ++j) {
+                const fuzzy::Engine* e = flc[row_of[active[j]] - begin].get();
+                if (systems.empty() || systems.back() != e) {
+                    systems.push_back(e);
+                    counts.push_back(0);
+                }
+                counts.back() += B;
+            }
+            fuzzy::Engine::evaluate_systems(systems.data(), counts.data(), systems.size(), x.data(), uf.data());
+        } else {
+            prototype.shared_flc()->evaluate_many(x.data(), B * a, uf.data());
+        }
         // A rollout that diverged, or passed its last sample, drops out; the others keep their order.
         kept = 0;
         for (std::size_t j = 0; j < a; ++j) {

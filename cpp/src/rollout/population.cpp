@@ -109,7 +109,8 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
         const std::size_t per_block =
             std::clamp<std::size_t>((n + 2 * workers - 1) / (2 * workers), 1, kMaxLockstepRows);
         parallel_blocks(n, per_block, workers, [&](std::size_t b, std::size_t e) {
-            detail::lockstep_rows(scenarios, *pid, gains, n_gains, b, e, robot, options, sim, costs.data(), outcomes);
+            detail::lockstep_rows(scenarios, *pid, tuning, gains, n_gains, b, e, robot, options, sim, costs.data(),
+                                  outcomes);
         });
         return costs;
     }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -17,6 +18,10 @@
 #include "fpid/fuzzy/spec.hpp"
 
 namespace fpid::fuzzy {
+
+namespace detail {
+struct GridLanes;  // the lane kernels' arguments (private: src/fuzzy/kernels.hpp)
+}
 
 // linspace: N points from lo to hi, endpoints included (MATLAB evalfis, N = 101 by default).
 // midpoint: N cell midpoints lo + (k + 1/2)(hi - lo)/N (fuzzylite).
@@ -64,6 +69,18 @@ public:
     void evaluate_many(const double* X, std::size_t n, double* Y) const;
     // Whether evaluate_many evaluates its points together (the grid controller) rather than one by one.
     bool batches_many() const { return grid_path_; }
+    // The inferences of several systems in one call: systems[s] evaluates the next counts[s] points of X (row-major,
+    // n_inputs values each) into Y, with the bits systems[s]->evaluate_many gives them. Systems that share their
+    // rules (shares_rules: e.g. copies of one Engine whose sets set_parameters moved differently, the rows of a
+    // population that tunes the sets) fuzzify their points and fire their rules in vector lanes together, and each
+    // point is then aggregated on its own system's output sets; other systems evaluate their points one system
+    // after the other. Allocates nothing after the first call of a size on a thread.
+    static void evaluate_systems(const Engine* const* systems, const std::size_t* counts, std::size_t n_systems,
+                                 const double* X, double* Y);
+    // Whether evaluate_systems fires this system's rules and other's in the same lanes: both on the grid path and
+    // copies of one Engine (the same variables, options and rules), neither of whose consequents or rule weights
+    // set_parameters has changed since; their sets may differ.
+    bool shares_rules(const Engine& other) const;
     Trace trace(const double* x) const;
 
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
@@ -101,6 +118,20 @@ private:
     // evaluate_many's path for many points: one inference per vector lane (fuzzy/lanes.hpp).
     bool lanes_fit(std::size_t n) const;
     void grid_lanes(const double* X, std::size_t n, double* Y, Workspace& ws) const;
+    // Input i of n points (X row-major) as the memberships see it, then 0 up to `columns`: xi[0 .. columns).
+    void lane_inputs(const double* X, std::size_t n, std::size_t columns, std::size_t i, double* xi) const;
+    // The lanes' memberships [0, n_memberships_) of n points (X row-major), then of x = 0 up to `columns`, into
+    // the first columns of mu's rows of np entries, with xi as scratch (`columns` entries); then, over all np
+    // columns, the complements, hedges and the neutral 1 and 0.
+    void lane_memberships(const double* X, std::size_t n, std::size_t columns, double* mu, std::size_t np,
+                          double* xi) const;
+    void lane_finish(double* mu, std::size_t np) const;
+    // The lane kernels' view of this system's rules on the memberships mu of np points.
+    detail::GridLanes lanes_view(const double* mu, std::size_t np, double* total, double* moment) const;
+    // grid_from_memberships after the rule firing: the aggregate of the output's terms at level(j) for term j of
+    // output_terms_[0], and its centroid.
+    template <class Level>
+    void grid_aggregate(Level level, double* y, Workspace& ws) const;
     double input(const double* x, std::size_t i) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     template <bool AndMin>
@@ -183,6 +214,12 @@ private:
     std::vector<std::size_t> term_fill_;  // build_terms' cursor per term
     std::size_t max_terms_ = 0;
     std::vector<double> scratch_;  // set_parameters' working memory
+    // Who made the rules (shares_rules): a number drawn at construction and again whenever set_parameters changes
+    // consequents or weights; a copy keeps it. Unequal for two systems does not say their rules differ.
+    std::uint64_t rules_id_ = 0;
+    // The same for all of the system's numbers, drawn again by every set_parameters: evaluate_systems keeps the
+    // systems' Gaussian centres and widths laid out per point while the systems keep theirs.
+    std::uint64_t sets_id_ = 0;
 };
 
 }  // namespace fpid::fuzzy

@@ -46,10 +46,11 @@ struct CostOptions {
     double runaway_bound = 1e6;
     LostPath lost;
     int threads = 0;  // <= 0: all hardware threads
-    // A fuzzy PID whose six blocks share one grid FLC (the paper's controller) without FlcTuning is rolled out
-    // in lockstep: the rollouts of a block of rows advance one sample together, their inferences batched. The
-    // same bits as one by one; false (or the environment variable FPID_LOCKSTEP=off) forces one by one, the
-    // reference the tests compare it with. Other controllers always run one by one.
+    // A fuzzy PID whose six blocks share one grid FLC (the paper's controller), or any fuzzy PID with FlcTuning of
+    // a grid FLC, is rolled out in lockstep: the rollouts of a block of rows advance one sample together, their
+    // inferences batched (with FlcTuning across the rows' systems: Engine::evaluate_systems). The same bits as
+    // one by one; false (or the environment variable FPID_LOCKSTEP=off) forces one by one, the reference the
+    // tests compare it with. Other controllers always run one by one.
     bool lockstep = true;
 };
 
