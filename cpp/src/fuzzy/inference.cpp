@@ -231,8 +231,10 @@ void Engine::run_grid(const double* x, double* y, Workspace& ws) const {
     grid_from_memberships<AndMin>(ws.mu.data(), y, ws);
 }
 
+// Inlined into its callers: a call between the rule firing and the aggregation cost the single inference 7 %
+// (measured: BM_paper_flc_single, 160 -> 171 ns).
 template <class Level>
-void Engine::grid_aggregate(Level level, double* y, Workspace& ws) const {
+__attribute__((always_inline)) inline void Engine::grid_aggregate(Level level, double* y, Workspace& ws) const {
     ws.agg.resize(stride_);
     const std::vector<int>& terms = output_terms_[0];
     ws.active_level.resize(terms.size());
