@@ -6,7 +6,6 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CController', 'Controller', 'FisSpec', 'FuzzyEngine', 'FuzzyPID', 'INTEGRATIONS', 'Kanayama', 'LinearPID', 'LowerMF', 'MembershipFunction', 'ParameterMap', 'PopulationCost', 'RobotParams', 'Rule', 'Type2Engine', 'Type2Spec', 'Variable', 'benchmark_function', 'firefly', 'libm_atan2', 'libm_cos', 'libm_exp10', 'libm_hypot', 'libm_log10', 'libm_sin', 'lost_path_defaults', 'lower_membership', 'membership', 'mf_param_count', 'paper_flc_spec', 'pso', 'robot_step', 'simulate', 'simulate_runs', 'snorm', 'tnorm', 'wrap_angle']
 class MembershipFunction:
     name: str
     type: str
@@ -323,7 +322,7 @@ class CController(Controller):
 class PopulationCost:
     def __call__(self, gains: typing.Any, threads: typing.SupportsInt | typing.SupportsIndex = -1) -> numpy.typing.NDArray[numpy.float64]:
         ...
-    def __init__(self, scenarios: collections.abc.Sequence[tuple], controller: Controller, robot: RobotParams, window: str = 'after_first_update', weights: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [1.0, 1.0, 1.0], smoothness: typing.SupportsFloat | typing.SupportsIndex = 0.0, effort: typing.SupportsFloat | typing.SupportsIndex = 0.0, divergence_cost: typing.SupportsFloat | typing.SupportsIndex = ..., runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, threads: typing.SupportsInt | typing.SupportsIndex = 0, log_cells: bool = False, flc: FuzzyEngine = None, flc_map: ParameterMap = None, lost_cost: typing.SupportsFloat | typing.SupportsIndex | None = None, lost_distance: typing.SupportsFloat | typing.SupportsIndex = 0.5, lost_command_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, lost_command_share: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+    def __init__(self, scenarios: collections.abc.Sequence[tuple], controller: Controller, robot: RobotParams, window: str = 'after_first_update', weights: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [1.0, 1.0, 1.0], smoothness: typing.SupportsFloat | typing.SupportsIndex = 0.0, effort: typing.SupportsFloat | typing.SupportsIndex = 0.0, divergence_cost: typing.SupportsFloat | typing.SupportsIndex = ..., runaway_bound: typing.SupportsFloat | typing.SupportsIndex = 1000000.0, threads: typing.SupportsInt | typing.SupportsIndex = 0, log_cells: bool = False, flc: FuzzyEngine | None = None, flc_map: ParameterMap | None = None, lost_cost: typing.SupportsFloat | typing.SupportsIndex | None = None, lost_distance: typing.SupportsFloat | typing.SupportsIndex = 0.5, lost_command_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, lost_command_share: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
         ...
     def _batch_objective(self) -> typing.Any:
         ...

@@ -34,7 +34,8 @@ def _default_name(path: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from .. import codegen
-    from ..fuzzy import read_fis
+    from ..fuzzy import FIS, read_fis
+    from ..fuzzy.type2 import refuse_type2
 
     src_path = Path(args.source)
     if not src_path.is_file():
@@ -42,7 +43,10 @@ def run(args: argparse.Namespace) -> int:
     name = args.name if args.name is not None else _default_name(src_path)
     is_fis = src_path.suffix.lower() == ".fis"
     if is_fis:
-        src = codegen.export_fis(read_fis(src_path), name, args.precision, args.samples, args.sampling, args.form, args.grid)
+        fis = read_fis(src_path)
+        refuse_type2(fis, "C code generation")  # a TypeError, which main() reports
+        assert isinstance(fis, FIS)
+        src = codegen.export_fis(fis, name, args.precision, args.samples, args.sampling, args.form, args.grid)
     else:
         src = codegen.export_result(src_path, name, args.precision, args.form, args.grid)
     try:

@@ -96,13 +96,21 @@ def int_array(values, per_line: int = 16) -> str:
     return ",\n    ".join(lines)
 
 
+def template_text(name: str) -> str:
+    """The text of ``templates/name``, found through the package's resources (so a zipped install works).
+
+    One name per ``joinpath``: Python < 3.11's ``Traversable.joinpath`` (a zip's included) takes one.
+    """
+    return resources.files(__package__).joinpath("templates").joinpath(name).read_text(encoding="utf-8")
+
+
 def template(name: str) -> string.Template:
-    return string.Template(resources.files(__package__).joinpath("templates", name).read_text(encoding="utf-8"))
+    return string.Template(template_text(name))
 
 
 def sections(name: str) -> dict[str, str]:
     """The ``/*@@ key */`` sections of a template file (text before the first is its preamble, dropped)."""
-    text = resources.files(__package__).joinpath("templates", name).read_text(encoding="utf-8")
+    text = template_text(name)
     parts = re.split(r"^/\*@@ (\w+) \*/\n", text, flags=re.M)
     return {parts[i]: parts[i + 1] for i in range(1, len(parts), 2)}
 

@@ -182,6 +182,14 @@ class GeneratedFIS:
     __call__ = evaluate
 
 
+def _address(lib: ctypes.CDLL, symbol: str) -> int:
+    """The address of the function ``symbol`` in ``lib`` (AttributeError if it has none)."""
+    address = ctypes.cast(getattr(lib, symbol), ctypes.c_void_p).value
+    if address is None:
+        raise OSError(f"{symbol} is at address 0 in the loaded library")
+    return address
+
+
 class GeneratedController(Controller):
     """A generated controller loaded with ctypes, stepped by the C++ rollout through function pointers.
 
@@ -194,8 +202,7 @@ class GeneratedController(Controller):
         self.source, self._lib = src, lib  # the library must stay loaded while the core holds its addresses
         size = getattr(lib, f"{src.name}_state_size")
         size.restype, size.argtypes = ctypes.c_ulong, []
-        init = ctypes.cast(getattr(lib, f"{src.name}_init"), ctypes.c_void_p).value
-        step = ctypes.cast(getattr(lib, f"{src.name}_step"), ctypes.c_void_p).value
+        init, step = (_address(lib, f"{src.name}_{fn}") for fn in ("init", "step"))
         self._core = _core.CController(init, step, int(size()), src.precision == "single")
 
     def with_gains(self, gains: Any) -> Controller:

@@ -16,6 +16,7 @@ from ..control import FuzzyPID, kind_for
 from ..control.base import BLOCKS, KANAYAMA_GAIN_NAMES, Controller, LoopController
 from ..plant.robot import Robot
 from ..fuzzy import FIS
+from ..fuzzy.type2 import refuse_type2
 from . import _c
 from .fis import FisSettings, chunk, describe, support
 from .table import DEFAULT_GRID, Table, checked_form, checked_grid, table_chunk
@@ -94,8 +95,13 @@ class _Parts:
 def _fuzzy_pid_parts(p: _Parts) -> None:
     """The six fuzzy PI+PD blocks: their FLCs (exact or tabulated), gains and input ranges."""
     controller, name, real, guard, g, form, grid = p.controller, p.name, p.real, p.guard, p.gains, p.form, p.grid
+    assert isinstance(controller, FuzzyPID)  # _PARTS is looked up by the controller's kind
     R, F, zero = real.type, real.fn, real.lit(0.0)
-    systems = controller._fis
+    systems: list[FIS] = []
+    for s in controller._fis:
+        refuse_type2(s, "C code generation")
+        assert isinstance(s, FIS)
+        systems.append(s)
     distinct: list[FIS] = []
     for s in systems:
         if not any(s == d for d in distinct):
@@ -148,6 +154,7 @@ def _fuzzy_pid_parts(p: _Parts) -> None:
 def _pid_parts(p: _Parts) -> None:
     """The six linear PID blocks: one integral and one derivative per loop."""
     controller, name, real, guard, g = p.controller, p.name, p.real, p.guard, p.gains
+    assert isinstance(controller, LoopController)  # _PARTS is looked up by the controller's kind
     R, zero = real.type, real.lit(0.0)
     p.code.append(f"/* Per block {', '.join(BLOCKS)}: kp, ki, kd. */")
     p.code.append(f"static const {R} {name}_gain[6][3] = {{\n    " + ",\n    ".join("{" + real.array(g[3 * b : 3 * b + 3]) + "}" for b in range(6)) + "\n};")
@@ -192,7 +199,8 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
         raise ValueError(f"form 'table' tabulates a FuzzyPID's FLCs; a {type(controller).__name__} has none")
     if form == "exact" and grid is not None:
         raise ValueError("grid is an option of form 'table'")
-    if kind_for(controller) is None or kind_for(controller).name not in _PARTS:
+    kind = kind_for(controller)
+    if kind is None or kind.name not in _PARTS:
         raise TypeError(f"controller must be a FuzzyPID, PID or Kanayama, got {type(controller).__name__}")
     name = _c.checked_name(name)
     real = _c.Real(_c.checked_precision(precision))
@@ -205,7 +213,7 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
     state = [f"{R} dt;         /* sampling interval [s] */", f"{R} half_track; /* L [m] */",
              f"{R} sign;       /* +1: turning with vL - vR (the paper), -1: the standard sign */"]
     p = _Parts(controller, name, real, guard, g, form, grid, lines, code, state)
-    _PARTS[kind_for(controller).name](p)
+    _PARTS[kind.name](p)
     reset, reset_decl, step, step_decl, frame, ff = p.reset, p.reset_decl, p.step, p.step_decl, p.frame, False
     used, deviation = p.used, p.deviation
     if about:
@@ -302,16 +310,20 @@ class _Guard:
     def __init__(self, controller: Controller, limits: tuple[float, float], name: str, real: _c.Real,
                  robot: Robot | None = None) -> None:
         self.c, self.name, self.real = controller, name, real
-        loop = isinstance(controller, LoopController)
-        self.mode = controller.anti_windup if loop else "none"
-        self.k = controller.lateral_gain if loop else 0.0
-        self.leak = controller.integral_leak if loop else 0.0
-        self.band = controller.integral_band if loop else 0.0
+        loop = controller if isinstance(controller, LoopController) else None
+        self.mode = loop.anti_windup if loop is not None else "none"
+        self.tracking_time = loop.tracking_time if loop is not None else 1.0  # read with anti-windup only
+        self.k = loop.lateral_gain if loop is not None else 0.0
+        self.leak = loop.integral_leak if loop is not None else 0.0
+        self.band = loop.integral_band if loop is not None else 0.0
         R = real.type
         self.state = [f"{R} motor[2];    /* modelled motor speeds [m/s] (anti-windup) */"] if self.mode != "none" else []
         self.reset = "\n    s->motor[0] = s->motor[1] = ZERO;" if self.mode != "none" else ""
         self.code: list[str] = []
-        self.observer = _Observer(controller, robot, name, real) if loop and controller.observer_gain else None
+        self.observer = None
+        if loop is not None and loop.observer_gain:
+            assert robot is not None  # of() requires one with an observer
+            self.observer = _Observer(loop, robot, name, real)
         if self.mode != "none" or self.observer:
             speed, accel = (real.lit(v) if v != float("inf") else ("INFINITY" if real.precision == "double" else "(float)INFINITY")
                             for v in limits)
@@ -442,7 +454,7 @@ class _Guard:
     def fuzzy_wheels(self, ff: bool) -> str:
         R = self.real.type
         zero = self.real.lit(0.0)
-        tt = self.real.lit(self.c.tracking_time) if self.mode != "none" else ""
+        tt = self.real.lit(self.tracking_time) if self.mode != "none" else ""
         n = self.name
         ffd = f", ff[2] = {{{zero}, {zero}}}" if ff else ""
         head = f"""    {{
@@ -526,7 +538,7 @@ class _Guard:
         left = sum[0];
         right = sum[1];
     }"""
-        tt = self.real.lit(self.c.tracking_time)
+        tt = self.real.lit(self.tracking_time)
         hold = ""
         if self.mode == "clamping":
             hold = f"""

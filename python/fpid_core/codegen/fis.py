@@ -74,15 +74,15 @@ class _Compiled:
         self.zero = self.one + 1
         self.n_mu = self.zero + 1
         self.rule_idx: list[int] = []
-        for r in fis.rules:
+        for rule in fis.rules:
             used = 0
-            for i, a in enumerate(r.antecedent):
+            for i, a in enumerate(rule.antecedent):
                 if a == 0:
                     continue
                 flat = self.mf_offset[i] + abs(a) - 1
                 self.rule_idx.append(flat if a > 0 else flat + self.n_base)
                 used += 1
-            self.rule_idx += [self.zero if r.connective == "or" else self.one] * (self.arity - used)
+            self.rule_idx += [self.zero if rule.connective == "or" else self.one] * (self.arity - used)
         self.rule_or = [r.connective == "or" for r in fis.rules]
         self.rule_w = [r.weight for r in fis.rules]
         # Consequent terms: one per distinct (output, signed set), numbered here output by output (the engine
@@ -93,7 +93,7 @@ class _Compiled:
         self.pairs: list[list[tuple[int, int]]] = []  # [output]: (rule, term) in rule order
         for o in range(self.n_out):
             ids: dict[int, int] = {}
-            pairs = []
+            pairs: list[tuple[int, int]] = []
             for r, rule in enumerate(fis.rules):
                 c = rule.consequent[o]
                 if c == 0:
@@ -461,7 +461,8 @@ def export_fis_sources(fis: FIS, name: str, precision: str = "double", samples: 
     deviation = None
     if checked_form(form) == "table":
         table = Table.of(fis, settings, checked_grid(DEFAULT_GRID if grid is None else grid))
-        code, used, deviation = table_chunk(table, name, real, public=True), set(), table.deviation
+        used: set[str] = set()
+        code, deviation = table_chunk(table, name, real, public=True), table.deviation
         about.append(table.describe())
     else:
         if grid is not None:

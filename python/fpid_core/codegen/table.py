@@ -67,7 +67,7 @@ class Table:
 
     @property
     def grid(self) -> tuple[int, int]:
-        return self.values.shape  # type: ignore[return-value]
+        return int(self.values.shape[0]), int(self.values.shape[1])
 
     def _steps(self, x: np.ndarray, i: int) -> np.ndarray:
         n = self.grid[i]

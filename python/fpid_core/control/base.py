@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .. import _checks
+from .. import _core as _native
 from ..plant.robot import Robot
 
 ERROR_FRAMES = ("robot", "global")
@@ -62,7 +63,7 @@ def checked_error_frame(value: Any) -> str:
 class Controller:
     """Common interface of the tracking controllers (not instantiated directly)."""
 
-    _core: _core.Controller
+    _core: _native.Controller
     gain_names: tuple[str, ...] = ()
 
     @property

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _core
+from .. import _core as _native
 from ..fuzzy import FIS, Type2FIS, paper_flc
 from .base import FUZZY_PID_GAIN_NAMES, LoopController, _gains
 
@@ -64,6 +64,7 @@ class FuzzyPID(LoopController):
     """
 
     gain_names = FUZZY_PID_GAIN_NAMES
+    _core: _native.FuzzyPID
 
     def __init__(
         self,
@@ -90,8 +91,9 @@ class FuzzyPID(LoopController):
         systems = [fis] if isinstance(fis, kinds) else list(fis) if isinstance(fis, Sequence) else None
         if systems is None or len(systems) not in (1, 6) or not all(isinstance(s, kinds) for s in systems):
             raise TypeError("fis must be a FIS or Type2FIS, or a sequence of 6 of them")
-        type2 = [isinstance(s, Type2FIS) for s in systems]
-        if any(type2) and not all(type2):
+        type1 = [s for s in systems if isinstance(s, FIS)]
+        type2 = [s for s in systems if isinstance(s, Type2FIS)]
+        if type1 and type2:
             raise TypeError("fis: the six blocks take FLCs of one kind, all FIS (type-1) or all Type2FIS (type-2)")
         for k, s in enumerate(systems):
             if s.n_inputs != 2 or s.n_outputs != 1:
@@ -105,10 +107,13 @@ class FuzzyPID(LoopController):
                                         kanayama_base=kanayama_base, observer_gain=observer_gain,
                                         observer_lead=observer_lead, integral_leak=integral_leak,
                                         integral_band=integral_band)
-        engines = [s._engine(samples, sampling) for s in systems]
-        if all(type2) and len(engines) == 1:
-            engines *= 6  # the type-2 constructor takes one engine per block
-        self._core = _core.FuzzyPID(engines, g, **structure)
+        if type2:
+            engines = [s._engine(samples, sampling) for s in type2]
+            if len(engines) == 1:
+                engines *= 6  # the type-2 constructor takes one engine per block
+            self._core = _native.FuzzyPID(engines, g, **structure)
+        else:
+            self._core = _native.FuzzyPID([s._engine(samples, sampling) for s in type1], g, **structure)
     samples = property(lambda self: self._samples, doc="Output samples of each FLC's defuzzification.")
     sampling = property(lambda self: self._sampling, doc='"linspace" (MATLAB) or "midpoint" (fuzzylite).')
 

@@ -24,7 +24,7 @@ Everything is computed with the C library's math (:mod:`fpid_core._libm`), so th
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -37,6 +37,10 @@ INTEGRATIONS: tuple[str, ...] = tuple(_core.INTEGRATIONS)
 _STANDSTILL = 1e-10
 
 
+@overload
+def integration_reading(value: Any, *, optional: Literal[False] = ...) -> str: ...
+@overload
+def integration_reading(value: Any, *, optional: bool) -> str | None: ...
 def integration_reading(value: Any, *, optional: bool = False) -> str | None:
     """``value`` checked as a reading (its 0.1 spelling accepted with a warning).
 

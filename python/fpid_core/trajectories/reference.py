@@ -19,7 +19,8 @@ def _frozen(arr: np.ndarray) -> np.ndarray:
     return arr
 
 
-def _rebuild(t, x, y, theta, v, omega, initial_pose, name, waypoints=None):  # type: ignore[no-untyped-def]
+def _rebuild(t: np.ndarray, x: np.ndarray, y: np.ndarray, theta: np.ndarray, v: np.ndarray, omega: np.ndarray,
+             initial_pose: np.ndarray, name: str, waypoints: np.ndarray | None = None) -> Reference:
     return Reference(t, x, y, theta, v, omega, initial_pose=initial_pose, name=name, waypoints=waypoints)
 
 
@@ -70,6 +71,17 @@ class Reference:
     """
 
     __slots__ = ("_t", "_x", "_y", "_theta", "_v", "_omega", "_dt", "_initial_pose", "_name", "_waypoints")
+    # The slots' types (annotations only: each is set once, in __init__, through object.__setattr__).
+    _t: np.ndarray
+    _x: np.ndarray
+    _y: np.ndarray
+    _theta: np.ndarray
+    _v: np.ndarray
+    _omega: np.ndarray
+    _dt: float | None
+    _initial_pose: np.ndarray
+    _name: str
+    _waypoints: np.ndarray | None
 
     def __init__(
         self,
@@ -138,7 +150,7 @@ class Reference:
     def __delattr__(self, key: str) -> None:
         raise AttributeError(f"Reference is immutable; cannot delete {key!r}")
 
-    def __reduce__(self):  # type: ignore[no-untyped-def]
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         cols = (self._t, self._x, self._y, self._theta, self._v, self._omega)
         return (_rebuild, (*cols, self._initial_pose, self._name, self._waypoints))
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -79,7 +79,7 @@ def from_samples(
         cols[field] = arr
     if integration is not None:
         return _consistent_samples(t_arr, cols, integration, initial_pose, name)
-    order = 2 if t_arr.size >= 3 else 1
+    order: Literal[1, 2] = 2 if t_arr.size >= 3 else 1
     dx = np.gradient(cols["x"], t_arr, edge_order=order)
     dy = np.gradient(cols["y"], t_arr, edge_order=order)
     if "theta" in cols:

@@ -1,0 +1,41 @@
+"""Bugs that `mypy -p fpid_core` found (issue 26): each test fails without its fix."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fpid_core
+from fpid_core import codegen
+from fpid_core.codegen import _c
+from fpid_core.fuzzy import Type2FIS
+
+
+class _OneStepTraversable:
+    """A Traversable as Python 3.9 and 3.10 define it (a zip import's among them): joinpath takes one name."""
+
+    def __init__(self, path: Path) -> None:
+        self._path = path
+
+    def joinpath(self, child: str) -> _OneStepTraversable:
+        return _OneStepTraversable(self._path / child)
+
+    def read_text(self, encoding: str | None = None) -> str:
+        return self._path.read_text(encoding=encoding)
+
+
+def test_code_templates_are_read_one_name_at_a_time(monkeypatch):
+    # codegen/_c.py called joinpath("templates", name), which Traversable takes from Python 3.11 on only.
+    package = Path(_c.__file__).parent
+    monkeypatch.setattr(_c.resources, "files", lambda _: _OneStepTraversable(package))
+    assert "$" in _c.template("source.c.in").template
+    assert _c.sections("membership.c.in")
+
+
+def test_a_type2_fuzzy_pid_is_refused_by_the_c_export_by_name():
+    # codegen/controller.py read the FISs of a FuzzyPID as type-1 ones: a type-2 one failed with AttributeError.
+    controller = fpid_core.FuzzyPID(np.ones(24), Type2FIS(fpid_core.paper_flc()))
+    with pytest.raises(TypeError, match="C code generation does not support interval type-2"):
+        codegen.export_controller(controller, "t2")
