@@ -39,3 +39,14 @@ def test_a_type2_fuzzy_pid_is_refused_by_the_c_export_by_name():
     controller = fpid_core.FuzzyPID(np.ones(24), Type2FIS(fpid_core.paper_flc()))
     with pytest.raises(TypeError, match="C code generation does not support interval type-2"):
         codegen.export_controller(controller, "t2")
+
+
+def test_convert_with_defuzz_refuses_a_type2_system_by_name(tmp_path, capsys):
+    # cli/convert.py read .defuzz of what read_system returned: a type-2 .fis ended in an AttributeError.
+    from fpid_core.cli import main
+    from fpid_core.fuzzy import write_fis
+
+    write_fis(Type2FIS(fpid_core.paper_flc()), tmp_path / "t2.fis")
+    assert main(["convert", str(tmp_path / "t2.fis"), str(tmp_path / "out.fis"), "--defuzz", "mom"]) == 1
+    assert "interval type-2 system (type reduction karnikmendel)" in capsys.readouterr().err
+    assert not (tmp_path / "out.fis").exists()

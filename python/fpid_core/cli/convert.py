@@ -36,15 +36,20 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .._io import output_target
+    from ..fuzzy import FIS
     from ..fuzzy.formats import (defuzz_change, dropped_settings, format_of, matlab_refusal, read_system,
                                  with_defuzz, write_system)
 
     src, dst = Path(args.input), output_target(args.output, "the output")  # --force replaces regular files only
     to = format_of(dst, args.to_format)  # refuses an unknown format before anything is read
     fis = read_system(src, args.from_format)
-    if args.defuzz is not None and args.defuzz != fis.defuzz:
-        old, fis = fis.defuzz, with_defuzz(fis, args.defuzz)
-        print(f"fpid convert: {defuzz_change(old, fis.defuzz)}", file=sys.stderr)
+    if args.defuzz is not None:
+        if not isinstance(fis, FIS):
+            raise CommandError(f"{src}: --defuzz sets a type-1 system's defuzzification; '{fis.name}' is an "
+                               f"interval type-2 system (type reduction {fis.type_reduction})")
+        if args.defuzz != fis.defuzz:
+            old, fis = fis.defuzz, with_defuzz(fis, args.defuzz)
+            print(f"fpid convert: {defuzz_change(old, fis.defuzz)}", file=sys.stderr)
     if to == "fis" and (reason := matlab_refusal(fis)) is not None:
         raise CommandError(f"{src}: {reason}")
     if os.path.lexists(dst) and not args.force:

@@ -84,9 +84,11 @@ def _tune(args: argparse.Namespace, cfg: Any, scenarios: list, name: Any, kwargs
     here = Path(args.config).resolve().parent
     hint = f"gains_from = \"{_relative(out / 'result.json', here)}\""
     if "fis_tuning" in result.settings:  # the tuned FLC, for other tools and for `fpid simulate`
-        from ..fuzzy import write_fis
+        from ..fuzzy import FIS, write_fis
 
-        write_fis(result.fis, out / "tuned.fis")
+        tuned = result.fis
+        assert isinstance(tuned, FIS)  # a fuzzy-system search tunes one type-1 system, shared by the blocks
+        write_fis(tuned, out / "tuned.fis")
         print(f"wrote the tuned fuzzy system to {out / 'tuned.fis'}")
         hint += f" and fis = \"{_relative(out / 'tuned.fis', here)}\""
     print(f"next: set [controller] {hint} and run `fpid simulate`")

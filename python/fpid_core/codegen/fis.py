@@ -95,7 +95,7 @@ class _Compiled:
             ids: dict[int, int] = {}
             pairs: list[tuple[int, int]] = []
             for r, rule in enumerate(fis.rules):
-                c = rule.consequent[o]
+                c = int(rule.consequent[o])  # a plain index: chunk() refuses hedged codes first
                 if c == 0:
                     continue
                 if c not in ids:

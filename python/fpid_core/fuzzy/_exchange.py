@@ -210,7 +210,7 @@ class _RuleReader:
         if len(connectives) > 1:
             raise self.fail("mixes 'and' and 'or'; an fpid rule joins its propositions with one connective")
         self.keyword("then")
-        antecedent = [0] * len(self.inputs)
+        antecedent: list[int | float] = [0] * len(self.inputs)
         hedges = [""] * len(self.inputs)
         for i, m, neg, power, named in props:
             if antecedent[i]:
@@ -278,20 +278,22 @@ def rule_text(fis: FIS, rule: Rule) -> str:
                              "applies 'not' and hedges on a consequent to the activation degree, so it cannot be "
                              "written (consequent_hedges hold fuzzylite's meaning)")
     chains = rule.consequent_hedges or ("",) * len(rule.consequent)
-    cons, carried, before = [], [], ""
+    cons: list[str] = []
+    carried: list[str] = []
+    before = ""
     # fuzzylite carries each conclusion's hedges on to the next (parse_rule): the conclusions go shortest chain
     # first (output order among equals), each writing only the words its predecessor's chain lacks.
     concluded = sorted(((o, c, chain) for o, c, chain in zip(fis.outputs, rule.consequent, chains) if c),
                        key=lambda t: len(t[2].split()))
     for o, c, chain in concluded:
-        words = chain.split()
-        if len(words) < len(carried) or words[len(words) - len(carried):] != carried:
+        chain_words = chain.split()
+        if len(chain_words) < len(carried) or chain_words[len(chain_words) - len(carried):] != carried:
             raise ValueError(f"output '{o.name}' is hedged {chain!r} after '{before}' is hedged "
                              f"{' '.join(carried)!r}: fuzzylite applies a conclusion's hedges to every conclusion "
                              "after it, so of two outputs' hedges one must end with the other")
-        own = words[:len(words) - len(carried)]
+        own = chain_words[:len(chain_words) - len(carried)]
         cons.append(f"{o.name} is {' '.join(own + [o.mfs[c - 1].name])}")
-        carried, before = words, o.name
+        carried, before = chain_words, o.name
     if not cons:
         raise ValueError("a rule with no consequent (all output indices 0) cannot be written as text")
     text = f"if {f' {rule.connective} '.join(props)} then {' and '.join(cons)}"
@@ -303,7 +305,7 @@ def rule_text(fis: FIS, rule: Rule) -> str:
 # fuzzylite class -> (fpid type, permutation: fpid parameter k is fuzzylite parameter perm[k]), from the
 # registry's fuzzylite column. Rectangle, Ramp, Discrete and Linear are rebuilt in `term`; classes not here are
 # refused by name.
-TERM_CLASSES = {c: kp for c, kp in by_column("fuzzylite").items() if kp[1] is not None}
+TERM_CLASSES = {c: (t, perm) for c, (t, perm) in by_column("fuzzylite").items() if perm is not None}
 _FPID_CLASSES = {t: (c, perm) for c, (t, perm) in by_column("fuzzylite").items()}
 REFUSED = ("Activated", "Aggregated")
 
@@ -339,6 +341,7 @@ def term(name: str, cls: str, params: Sequence[float], n_inputs: int, line: int,
         if len(p) < 4:
             raise error(f"term '{name}': Discrete needs two or more points (x y pairs), got {len(p)} numbers", line)
     else:
+        assert want is not None  # refused above unless Discrete
         if len(p) == want + 1 and cls not in ("Linear", "Constant"):
             if p[-1] != 1.0:
                 raise error(f"term '{name}': a height ({fmt(p[-1])}) other than 1 has no fpid equivalent", line)

@@ -80,7 +80,7 @@ METHODS = {"COG": "centroid", "COA": "fl_bisector", "LM": "fl_som", "RM": "fl_lo
            "COGSS": "wtsum"}
 _METHOD_KEYWORD = {v: k for k, v in METHODS.items()}
 # jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES): the registry's column.
-SHAPES = by_column("jfuzzylogic")
+SHAPES = {s: (t, perm) for s, (t, perm) in by_column("jfuzzylogic").items() if perm is not None}
 _FUZZYLITE_CLASSES = set(ex.TERM_CLASSES) | {"Rectangle", "Ramp", "Linear", "Discrete", "Activated", "Aggregated",
                                              "Binary", "Concave", "Cosine", "Function", "Spike"}
 _BLOCKS = {"VAR_INPUT": "END_VAR", "VAR_OUTPUT": "END_VAR", "FUZZIFY": "END_FUZZIFY",
@@ -139,7 +139,9 @@ def _statements(lines: list[str]) -> list[tuple[str, str, int, str]]:
         for part in line.split(";"):
             part = part.strip()
             while part:
-                key = re.match(r"[^\s:]*", part).group(0)
+                head = re.match(r"[^\s:]*", part)
+                assert head is not None  # the pattern matches the empty string too
+                key = head.group(0)
                 rest = part[len(key):].strip()
                 if key.upper() in _ALONE:
                     out.append((key.upper(), "", n, key))
@@ -392,8 +394,12 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
                                     f"one {what} for the whole system", n)
         return items[0] if items else None
 
-    inputs = [Variable(v.name, v.range, tuple(v.mfs)) for v in ins.values()]
-    outputs = [Variable(v.name, v.range, tuple(v.mfs)) for v in outs.values()]
+    def variable(v: _Var) -> Variable:
+        assert v.range is not None  # refused above
+        return Variable(v.name, v.range, tuple(v.mfs))
+
+    inputs = [variable(v) for v in ins.values()]
+    outputs = [variable(v) for v in outs.values()]
     method = same(methods, "METHOD")
     assert method is not None
     sugeno = method[0] in ("wtaver", "wtsum")

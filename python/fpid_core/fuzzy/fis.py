@@ -314,8 +314,8 @@ class Rule:
         files, the C export and type-2 systems cannot hold them; FLL and FCL can.
     """
 
-    antecedent: tuple[int, ...]
-    consequent: tuple[int, ...]
+    antecedent: tuple[int | float, ...]
+    consequent: tuple[int | float, ...]
     weight: float = 1.0
     connective: str = "and"
     hedges: tuple[str, ...] = ()
@@ -352,9 +352,9 @@ class Rule:
             if not isinstance(words, str):
                 raise TypeError(f"consequent_hedges[{k}] must be a string of hedge words, got {words!r}")
             split = words.split()
-            for w in split:
-                if w not in DEGREE_HEDGES:
-                    raise ValueError(f"consequent_hedges[{k}] = {words!r}: {w!r} is not one of fuzzylite's hedges "
+            for word in split:
+                if word not in DEGREE_HEDGES:
+                    raise ValueError(f"consequent_hedges[{k}] = {words!r}: {word!r} is not one of fuzzylite's hedges "
                                      f"({', '.join(DEGREE_HEDGES)})")
             if len(split) > _MAX_DEGREE_HEDGES:
                 raise ValueError(f"consequent_hedges[{k}] = {words!r} has {len(split)} hedges, more than "

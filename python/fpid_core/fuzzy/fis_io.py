@@ -314,15 +314,15 @@ def _mf(entry: _Entry, kind: str, n_inputs: int, type2: bool = False) -> tuple[M
             "'sugenotype2'; a Sugeno system's outputs stay type-1)", n)
     if rest:
         raise FisParseError(f"{at}: unexpected text after the parameter list: {rest!r}", n)
-    kind = MF_KINDS[mf_type]
-    want = n_inputs + 1 if mf_type == "linear" else kind.count
+    mf_kind = MF_KINDS[mf_type]
+    want = n_inputs + 1 if mf_type == "linear" else mf_kind.count
     if want is None:
         if len(params) < 4 or len(params) % 2:
             raise FisParseError(
-                f"{at} '{name}': {mf_type} takes points {kind.signature}, an even number >= 4, got {len(params)}", n
+                f"{at} '{name}': {mf_type} takes points {mf_kind.signature}, an even number >= 4, got {len(params)}", n
             )
     elif len(params) != want:
-        order = f"[p1 .. p{n_inputs} k]" if mf_type == "linear" else kind.signature
+        order = f"[p1 .. p{n_inputs} k]" if mf_type == "linear" else mf_kind.signature
         raise FisParseError(f"{at} '{name}': {mf_type} takes {want} parameters {order}, got {len(params)}", n)
     try:
         return MembershipFunction(name, mf_type, tuple(params)), lower
@@ -382,13 +382,13 @@ def _rule(text: str, n: int, inputs: Sequence[Variable], outputs: Sequence[Varia
     if m is None:
         raise FisParseError(f"expected a rule 'i1 .. im, o1 .. on (weight) : 1|2', got {text!r}", n)
 
-    def indices(part: str, vars_: Sequence[Variable], kind: str) -> tuple[int, ...]:
+    def indices(part: str, vars_: Sequence[Variable], kind: str) -> tuple[int | float, ...]:
         tokens = part.split()
         if len(tokens) != len(vars_):
             raise FisParseError(
                 f"rule has {len(tokens)} {kind} indices, expected {len(vars_)} (Num{kind.capitalize()}s)", n
             )
-        out = []
+        out: list[int | float] = []
         for k, (tok, var) in enumerate(zip(tokens, vars_), start=1):
             _parse_number(tok, n, f"{kind} {k} index")
             # The decimal text, not its binary value, says whether a code has two decimals ("1.30" from the

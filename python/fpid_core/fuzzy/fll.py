@@ -295,15 +295,15 @@ def _parse(text: str) -> FIS:
                                 "not clip outputs", b.keys["lock-range"][1])
         d = b.keys.get("default", ("nan", b.line))
         default_values.append((ex.number(d[0], d[1], "default", FllParseError, nan=True), d[1]))
-        value, (lo, hi) = default_values[-1][0], outputs[len(default_values) - 1].range
-        if _bool(b, "lock-range", False) and not (math.isnan(value) or lo <= value <= hi):
+        fallback, (lo, hi) = default_values[-1][0], outputs[len(default_values) - 1].range
+        if _bool(b, "lock-range", False) and not (math.isnan(fallback) or lo <= fallback <= hi):
             raise FllParseError(f"output '{b.name}': lock-range: true clips the default {d[0]} into "
                                 f"[{ex.fmt(lo)}, {ex.fmt(hi)}]; fpid does not clip its no-fire value", d[1])
-    method, n_method = _same(defuzz, "defuzzifier")
+    defuzz_method, n_method = _same(defuzz, "defuzzifier")
     _same(resolutions, "resolution")
-    agg, n_agg = _same(aggs, "aggregation")
+    agg_method, n_agg = _same(aggs, "aggregation")
     no_fire = ex.no_fire(default_values, outputs, FllParseError, "default")
-    sugeno = method in ("wtaver", "wtsum")
+    sugeno = defuzz_method in ("wtaver", "wtsum")
 
     ops: dict[str, list[tuple[str | None, int]]] = {"conjunction": [], "disjunction": [], "implication": []}
     for b in rbs:
@@ -313,18 +313,18 @@ def _parse(text: str) -> FIS:
             raise FllParseError(f"activation {act[0]!r}: fpid fires every rule (fuzzylite's General)", act[1])
         for key in ops:
             ops[key].append(_operator(b, key, tnorm=key != "disjunction"))
-    methods = {}
+    methods: dict[str, tuple[str, int]] = {}
     for key, arg in (("conjunction", "and_method"), ("disjunction", "or_method"), ("implication", "imp_method")):
-        value, n = _same(ops[key], key)
-        if value is not None:
-            methods[arg] = (value, n)
-    if agg is not None:
-        methods["agg_method"] = (agg, n_agg)
+        op, n_op = _same(ops[key], key)
+        if op is not None:
+            methods[arg] = (op, n_op)
+    if agg_method is not None:
+        methods["agg_method"] = (agg_method, n_agg)
     rules = [ex.parse_rule(t, n, inputs, outputs, FllParseError) for b in rbs for t, n in b.rules]
     _operators_in_use(rbs, rules)
     try:
         fis = FIS(name, "sugeno" if sugeno else "mamdani", inputs=inputs, outputs=outputs, rules=rules,
-                  clamp_inputs=clamp, no_fire_value=no_fire, defuzz=method, **{k: v for k, (v, _) in methods.items()})
+                  clamp_inputs=clamp, no_fire_value=no_fire, defuzz=defuzz_method, **{k: v for k, (v, _) in methods.items()})
     except ValueError as e:
         arg = str(e).split(" ", 1)[0]
         line = methods[arg][1] if arg in methods else n_method if arg == "defuzz" else 1

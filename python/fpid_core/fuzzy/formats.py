@@ -11,13 +11,15 @@ from typing import Any
 from .fcl import read_fcl, write_fcl
 from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_DEFUZZ
 from .fis_io import read_fis, write_fis
+from .type2 import Type2FIS
 from .fll import read_fll, write_fll
 
 __all__ = ["FORMATS", "dropped_settings", "format_of", "read_system", "with_defuzz", "write_system"]
 
 FORMATS = ("fis", "fll", "fcl")
-_READERS: dict[str, Callable[[Any], FIS]] = {"fis": read_fis, "fll": read_fll, "fcl": read_fcl}
-_WRITERS: dict[str, Callable[[FIS, Any], Path]] = {"fis": write_fis, "fll": write_fll, "fcl": write_fcl}
+_READERS: dict[str, Callable[[Any], FIS | Type2FIS]] = {"fis": read_fis, "fll": read_fll, "fcl": read_fcl}
+# write_fll and write_fcl take a Type2FIS too, to refuse it by name.
+_WRITERS: dict[str, Callable[[Any, Any], Path]] = {"fis": write_fis, "fll": write_fll, "fcl": write_fcl}
 
 
 def format_of(path: str | os.PathLike, format: str | None = None) -> str:
@@ -39,8 +41,9 @@ def format_of(path: str | os.PathLike, format: str | None = None) -> str:
     return ext
 
 
-def read_system(path: str | os.PathLike, format: str | None = None) -> FIS:
-    """Read a fuzzy system from a ``.fis``, ``.fll`` or ``.fcl`` file (see :func:`format_of`).
+def read_system(path: str | os.PathLike, format: str | None = None) -> FIS | Type2FIS:
+    """Read a fuzzy system from a ``.fis``, ``.fll`` or ``.fcl`` file (see :func:`format_of`): a :class:`FIS`,
+    or a :class:`~fpid_core.fuzzy.Type2FIS` from a type-2 ``.fis``.
 
     Raises
     ------
@@ -50,7 +53,7 @@ def read_system(path: str | os.PathLike, format: str | None = None) -> FIS:
     return _READERS[format_of(path, format)](path)
 
 
-def write_system(fis: FIS, path: str | os.PathLike, format: str | None = None) -> Path:
+def write_system(fis: FIS | Type2FIS, path: str | os.PathLike, format: str | None = None) -> Path:
     """Write ``fis`` atomically as ``.fis``, ``.fll`` or ``.fcl`` (see :func:`format_of`); returns the path.
 
     FLL is written with fuzzylite's default resolution (100 midpoint samples, see
@@ -98,7 +101,7 @@ def defuzz_change(old: str, new: str) -> str:
     return f"defuzz {old} -> {new} ({DEFUZZ_MEANINGS[old]} -> {DEFUZZ_MEANINGS[new]}): the outputs can change"
 
 
-def matlab_refusal(fis: FIS) -> str | None:
+def matlab_refusal(fis: FIS | Type2FIS) -> str | None:
     """Why a ``.fis`` for MATLAB cannot hold ``fis`` (a fuzzylite method, which MATLAB's defuzz lacks), or None."""
     d = getattr(fis, "defuzz", "centroid")  # a Type2FIS reduces by a centroid
     if d not in FUZZYLITE_DEFUZZ:

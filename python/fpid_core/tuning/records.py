@@ -34,15 +34,15 @@ COLUMNS = ("t", "x", "y", "theta", "v", "omega")
 # -- controllers -----------------------------------------------------------------------------------------------
 
 
-def fis_record(fis: FIS) -> dict:
+def fis_record(fis: FIS | Type2FIS) -> dict:
     return {"text": dumps_fis(fis), "clamp_inputs": fis.clamp_inputs, "no_fire_value": fis.no_fire_value}
 
 
-def fis_from_record(rec: dict) -> FIS:
+def fis_from_record(rec: dict) -> FIS | Type2FIS:
     return loads_fis(rec["text"], clamp_inputs=rec["clamp_inputs"], no_fire_value=rec["no_fire_value"])
 
 
-def _systems(fis: Any) -> list | None:
+def _systems(fis: Any) -> list[FIS | Type2FIS] | None:
     # A FIS, a Type2FIS or a sequence of them, as a list; None for anything else.
     if isinstance(fis, (FIS, Type2FIS)):
         return [fis]
@@ -52,7 +52,10 @@ def _systems(fis: Any) -> list | None:
 
 
 def _fis_records(fis: Any) -> list[dict]:
-    return [fis_record(s) for s in _systems(fis)]
+    systems = _systems(fis)
+    if systems is None:
+        raise TypeError(f"fis must be a FIS or Type2FIS, or a sequence of 6 of them, got {type(fis).__name__}")
+    return [fis_record(s) for s in systems]
 
 
 def _fis_of(records: list[dict]) -> Any:
@@ -110,8 +113,6 @@ def controller_settings(controller: Any, options: dict) -> dict:
             from ..fuzzy import paper_flc
 
             fis = paper_flc()
-        if _systems(fis) is None:
-            raise TypeError(f"fis must be a FIS or Type2FIS, or a sequence of 6 of them, got {type(fis).__name__}")
         out["fis"] = _fis_records(fis)
         out["samples"] = given.get("samples", 101)
         out["sampling"] = given.get("sampling", "linspace")

@@ -11,12 +11,12 @@ from typing import Any
 import numpy as np
 
 from ..control import Controller
-from ..fuzzy import FIS
+from ..fuzzy import FIS, Type2FIS
 from ..fuzzy.tunable import Tunable
 from ..plant.robot import Robot
 from ..rollout.simulate import PopulationCost, Scenario
 from .container import RESULT_FORMAT, read_container, real_of, reals_of, write_container
-from .cost import cost_from_settings
+from .cost import CostSum, cost_from_settings
 from .recipes import Recipe
 from .records import (
     build_controller, controller_options, fis_from_record, robot_from_record, scenarios_from_records,
@@ -99,7 +99,7 @@ class TuneResult:
         return Recipe.from_record(self.settings["recipe"])
 
     @property
-    def fis(self) -> FIS | tuple[FIS, ...] | None:
+    def fis(self) -> FIS | Type2FIS | tuple[FIS | Type2FIS, ...] | None:
         """The fuzzy system of the tuned controller (the tuned one when the run tuned it; six when its blocks
         have their own), None for PID and Kanayama."""
         systems = [fis_from_record(r) for r in self.settings["controller"].get("fis") or ()]
@@ -119,8 +119,9 @@ class TuneResult:
         """The tuning scenarios, rebuilt from the stored arrays."""
         return scenarios_from_records(self.settings["scenarios"])
 
-    def cost(self, threads: int | None = None) -> PopulationCost:
-        """The tuning cost, rebuilt: ``result.cost()(result.x[None])[0] == result.fun``."""
+    def cost(self, threads: int | None = None) -> PopulationCost | CostSum:
+        """The tuning cost, rebuilt: ``result.cost()(result.x[None])[0] == result.fun`` (a staged run's is a
+        :class:`~fpid_core.tuning.cost.CostSum`, one part per scenario)."""
         return cost_from_settings(self.settings, threads)
 
     def rerun(self, **overrides: Any) -> TuneResult:
@@ -159,6 +160,9 @@ class TuneResult:
         if "fis_tuning" in s:  # start from the system the run started from, searching what it searched
             ft = s["fis_tuning"]
             start = fis_from_record(ft["start"])
+            if not isinstance(start, FIS):
+                raise ValueError("the result's fuzzy-system search starts from a type-2 system; fpid searches type-1 "
+                                 "systems only")
             args.update(fis=start, tune=tuple(ft["what"]), tunable=Tunable.from_record(start, ft["tunable"]))
         args.update(overrides)
         return tune(**args)
