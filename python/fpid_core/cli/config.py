@@ -391,7 +391,7 @@ class Config:
             return self.call("controller", Kanayama, {}, *gains)
         return self.call("controller", _CONTROLLERS[kind], options, gains)
 
-    def tune_options(self) -> tuple[str, dict[str, Any]]:
+    def tune_options(self) -> tuple[str | None, dict[str, Any]]:
         """The optimizer's name and the keywords of :func:`~fpid_core.tune` from ``[cost]`` and ``[optimizer]``.
 
         With neither section (or ``[optimizer]`` holding only ``recipe``) the name is None and the recipe
@@ -522,7 +522,7 @@ class Config:
             # The held-out protocol: the first seed's gains on the primary robot, per path and variant
             # ("fuzzy_pid_ff/nominal", "kanayama/nominal", ...).
             robot = results["protocol"]["robot"][0]["name"]
-            runs = next(iter(results["runs"].values()), {}).get(robot, {})
+            runs: dict[str, Any] = next(iter(results["runs"].values()), {}).get(robot, {})
             table = {p: {v: rec["gains"] for v, rec in per.items()} for p, per in runs.items()}
             controllers = {v: rec["controller"] for per in runs.values() for v, rec in per.items()}
             bases = {p: {v: rec["kanayama_base"] for v, rec in per.items() if "kanayama_base" in rec}

@@ -31,7 +31,7 @@ ERROR_FRAMES = ("robot", "global")
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 #: The six-loop controllers' structure options beyond the paper's, with the paper controller's values: the
 #: constructors' defaults, a recipe's, and what a record written before the options existed reads as.
-LOOP_DEFAULTS = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0, "kanayama_base": None,
+LOOP_DEFAULTS: dict[str, Any] = {"anti_windup": "none", "tracking_time": 1.0, "lateral_gain": 0.0, "kanayama_base": None,
                  "observer_gain": 0.0, "observer_lead": False, "integral_leak": 0.0, "integral_band": 0.0}
 #: The gains of a Kanayama base (``kanayama_base``), in order.
 KANAYAMA_GAIN_NAMES = ("kx", "ky", "ktheta")

@@ -405,7 +405,7 @@ def _run(name: str, fun: Any, lo: Any, hi: Any, seed: int, vectorized: Any, call
     return _result(raw, seed, settings)
 
 
-def benchmark_function(name: str, X: Any) -> np.ndarray:
+def benchmark_function(name: str, X: Any) -> np.ndarray | float:
     """Evaluate a builtin test function (the C++ one the optimizers use) on the rows of ``X``.
 
     Parameters

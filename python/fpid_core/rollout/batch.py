@@ -23,8 +23,8 @@ import numpy as np
 from .. import _checks, _core, _limits, _names
 from ..plant.mujoco import MujocoRobot
 from ..plant.robot import Robot
-from .simulate import (LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE, WINDOWS, _core_controller, _disturbance,
-                       _initial_pose, lost_thresholds, reference_array)
+from .simulate import (LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE, WINDOWS, LostThresholds, _core_controller,
+                       _disturbance, _initial_pose, lost_thresholds, reference_array)
 
 
 @dataclass(frozen=True)
@@ -101,21 +101,26 @@ def simulate_batch(
     ref = reference_array(reference)
     if isinstance(robots, (Robot, MujocoRobot)) or not isinstance(robots, Sequence):
         raise TypeError(f"robots must be a sequence of fpid_core.Robot or of MujocoRobot, got {type(robots).__name__}")
-    robots = tuple(robots)
-    if not robots:
+    given = tuple(robots)
+    if not given:
         raise ValueError("robots must name at least one robot, got an empty sequence")
-    _limits.check("population", len(robots), "the number of runs in a batch")
-    dynamic = isinstance(robots[0], MujocoRobot)
+    _limits.check("population", len(given), "the number of runs in a batch")
+    dynamic = isinstance(given[0], MujocoRobot)
     kind, other = (MujocoRobot, Robot) if dynamic else (Robot, MujocoRobot)
-    for i, r in enumerate(robots):
+    kinematic: list[Robot] = []
+    mujoco: list[MujocoRobot] = []  # one of the two lists holds every robot, in order
+    for i, r in enumerate(given):
         if isinstance(r, other):
             raise TypeError(f"robots[{i}] is a {other.__name__} but robots[0] a {kind.__name__}: a batch runs on "
                             "kinematic robots or on dynamic ones, not both (run one batch per plant)")
-        if not isinstance(r, kind):
-            raise TypeError(f"robots[{i}] must be a fpid_core.Robot or MujocoRobot, got {type(r).__name__}")
-        if not dynamic:
+        if isinstance(r, Robot):
             r.check_delay(ref.shape[0], f"robots[{i}]")
-    n = len(robots)
+            kinematic.append(r)
+        elif isinstance(r, MujocoRobot):
+            mujoco.append(r)
+        else:
+            raise TypeError(f"robots[{i}] must be a fpid_core.Robot or MujocoRobot, got {type(r).__name__}")
+    n = len(given)
     if initial_poses is None or np.ndim(initial_poses) == 1:
         p0 = np.tile(_initial_pose(reference, ref, initial_poses), (n, 1))
     else:
@@ -136,15 +141,15 @@ def simulate_batch(
     bound = _checks.magnitude("runaway_bound", runaway_bound)
     lost = lost_thresholds(lost_distance, lost_command_factor, lost_command_share)
     if dynamic:
-        return _dynamic_batch(ref, controller, robots, p0, dist, bound, lost)
-    d = _core.simulate_runs(ref, _core_controller(controller), [r.to_core() for r in robots],
+        return _dynamic_batch(ref, controller, tuple(mujoco), p0, dist, bound, lost)
+    d = _core.simulate_runs(ref, _core_controller(controller), [r.to_core() for r in kinematic],
                             np.ascontiguousarray(p0), dist, bound, _checks.threads(threads), **lost)
     metrics = _names.WindowMetrics({w: dict(d["metrics"][w]) for w in WINDOWS})
-    return BatchResult(diverged=d["diverged"], lost=d["lost"], metrics=metrics, robots=robots)
+    return BatchResult(diverged=d["diverged"], lost=d["lost"], metrics=metrics, robots=tuple(kinematic))
 
 
 def _dynamic_batch(ref: np.ndarray, controller: Any, robots: tuple[MujocoRobot, ...], p0: np.ndarray,
-                   dist: list[Any], bound: float, lost: dict[str, float]) -> BatchResult:
+                   dist: list[Any], bound: float, lost: LostThresholds) -> BatchResult:
     # Each run is simulate()'s own rollout on its robot, so a run's metrics are simulate()'s bit for bit.
     from .dynamic import rollout
 

@@ -23,7 +23,7 @@ import numpy as np
 from .. import _core, _names
 from ..control import Controller
 from ..plant.mujoco import MujocoRobot
-from .simulate import WINDOWS, SimulationResult, _core_controller
+from .simulate import WINDOWS, LostThresholds, SimulationResult, _core_controller
 
 
 def _private(controller: Controller, robot: MujocoRobot) -> Controller:
@@ -36,7 +36,7 @@ def _private(controller: Controller, robot: MujocoRobot) -> Controller:
 
 
 def rollout(ref: np.ndarray, controller: Controller, robot: MujocoRobot, p0: np.ndarray, dist: np.ndarray | None,
-            bound: float, lost: dict[str, float]) -> SimulationResult:
+            bound: float, lost: LostThresholds) -> SimulationResult:
     """One closed-loop rollout on a MuJoCo robot, for :func:`fpid_core.simulate` (which checked the arguments
     but the reference's step, and returns this): the reference array, the start pose, the disturbance samples or
     None, the runaway bound and the lost-path thresholds."""
@@ -87,7 +87,7 @@ def rollout(ref: np.ndarray, controller: Controller, robot: MujocoRobot, p0: np.
         diverged_at=diverged_at,
         lost=bool(scored["lost"]),
         metrics=_names.WindowMetrics({w: dict(scored["metrics"][w]) for w in WINDOWS}),
-        robot=robot,  # type: ignore[arg-type]
+        robot=robot,
     )
 
 

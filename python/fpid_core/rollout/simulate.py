@@ -32,7 +32,7 @@ import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -55,16 +55,23 @@ LOST_COMMAND_FACTOR = float(_core.lost_path_defaults["lost_command_factor"])
 LOST_COMMAND_SHARE = float(_core.lost_path_defaults["lost_command_share"])
 
 
-def lost_thresholds(lost_distance: Any, lost_command_factor: Any, lost_command_share: Any) -> dict[str, float]:
+class LostThresholds(TypedDict):
+    """The core's lost-path keywords (see :func:`simulate`)."""
+
+    lost_distance: float
+    lost_command_factor: float
+    lost_command_share: float
+
+
+def lost_thresholds(lost_distance: Any, lost_command_factor: Any, lost_command_share: Any) -> LostThresholds:
     """The core's lost-path keywords, each a real number (bool refused); the core checks their ranges (finite,
     > 0, a share at most 1) and names the key and the value."""
-    out = {}
     for name, v in (("lost_distance", lost_distance), ("lost_command_factor", lost_command_factor),
                     ("lost_command_share", lost_command_share)):
         if not _checks.is_real(v):
             raise TypeError(f"{name} must be a number, got {_checks.shown(v)}")
-        out[name] = float(v)
-    return out
+    return LostThresholds(lost_distance=float(lost_distance), lost_command_factor=float(lost_command_factor),
+                          lost_command_share=float(lost_command_share))
 
 
 def reference_array(reference: Any) -> np.ndarray:
@@ -190,7 +197,7 @@ class SimulationResult:
         The run lost the path (see the module notes); a diverged run is lost.
     metrics : dict
         ``{"after_first_update": {...}, "all_samples": {...}}``, see the module notes.
-    robot : Robot
+    robot : Robot or MujocoRobot
     """
 
     t: np.ndarray
@@ -205,7 +212,7 @@ class SimulationResult:
     diverged_at: int | None
     lost: bool
     metrics: dict[str, dict[str, float]]
-    robot: Robot
+    robot: Robot | MujocoRobot
 
     @property
     def x(self) -> np.ndarray:
@@ -233,7 +240,7 @@ class SimulationResult:
 def simulate(
     reference: Any,
     controller: Controller,
-    robot: Robot | None = None,
+    robot: Robot | MujocoRobot | None = None,
     initial_pose: Any = None,
     disturbance: Any = None,
     *,
@@ -281,16 +288,15 @@ def simulate(
         a bad initial pose or disturbance shape, a lost-path threshold not finite and > 0 (a share above 1).
     """
     ref = reference_array(reference)
-    dynamic = isinstance(robot, MujocoRobot)
-    rob = robot if dynamic else robot_for(robot, ref)
+    rob = robot if isinstance(robot, MujocoRobot) else robot_for(robot, ref)
     p0 = _initial_pose(reference, ref, initial_pose)
     dist = _disturbance(disturbance, ref[:, 0])
     bound = _checks.magnitude("runaway_bound", runaway_bound)
     lost = lost_thresholds(lost_distance, lost_command_factor, lost_command_share)
-    if dynamic:
+    if isinstance(rob, MujocoRobot):
         from .dynamic import rollout
 
-        return rollout(ref, controller, robot, p0, dist, bound, lost)
+        return rollout(ref, controller, rob, p0, dist, bound, lost)
     d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, bound, **lost)
     return SimulationResult(
         t=d["t"],

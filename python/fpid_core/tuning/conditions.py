@@ -127,7 +127,7 @@ class Conditions:
         object.__setattr__(self, "weight", _checks.real("conditions.weight", self.weight, minimum=0.0))
         if self.duration is not None:
             object.__setattr__(self, "duration", _checks.real("conditions.duration", self.duration, positive=True))
-        checks = {
+        checks: dict[str, dict[str, Any]] = {
             "lateral": {}, "along": {}, "heading": {"lo": -math.pi, "hi": math.pi},
             "disturbance_amplitude": {"lo": 0.0}, "disturbance_frequency": {"lo": 0.0, "open_lo": True},
             "delay_steps": {"lo": 0, "hi": MAX_DELAY_STEPS, "integer": True},

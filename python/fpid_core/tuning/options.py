@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from .. import _checks, _limits, optimize
@@ -51,7 +51,7 @@ OPTION_KINDS = {
     },
 }
 #: The optimizer functions by name.
-OPTIMIZER_FUNCTIONS = {"firefly": optimize.firefly, "pso": optimize.pso}
+OPTIMIZER_FUNCTIONS: dict[str, Callable[..., Any]] = {"firefly": optimize.firefly, "pso": optimize.pso}
 
 
 def choice(kind: str, value: Any, options: Sequence[str]) -> str:
