@@ -6,7 +6,7 @@ import math
 import operator
 import secrets
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, Optional
+from typing import Any, NoReturn, Optional
 
 import numpy as np
 
@@ -59,7 +59,7 @@ def closest(value: Any, known: Any) -> str:
     return f"did you mean {close[0]!r}?" if close else f"use {', '.join(known)}"
 
 
-def known_keys(where: str, table: Any, keys: Sequence[str], fail: Callable[[str, str], Any]) -> Mapping[str, Any]:
+def known_keys(where: str, table: Any, keys: Sequence[str], fail: Callable[[str, str], NoReturn]) -> Mapping[str, Any]:
     """``table``, if it is a mapping whose keys are all in ``keys``; otherwise ``fail(location, message)``, which
     raises the caller's error, naming the table or its first unknown key with the closest known one."""
     if not isinstance(table, Mapping):

@@ -26,7 +26,7 @@ import argparse
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from ._common import EXIT_OK, CommandError, run_metadata
 
@@ -44,7 +44,7 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _fail(where: str, message: str) -> None:
+def _fail(where: str, message: str) -> NoReturn:
     raise CommandError(f"{where}: {message}")
 
 

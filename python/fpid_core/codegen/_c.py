@@ -7,6 +7,7 @@ import string
 import textwrap
 from dataclasses import dataclass
 from importlib import resources
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +75,7 @@ class Real:
             s += ".0"
         return s + ("" if self.precision == "double" else "f")
 
-    def array(self, values, per_line: int = 4) -> str:
+    def array(self, values: Any, per_line: int = 4) -> str:
         """The body of an array initializer, ``per_line`` values a line."""
         items = [self.lit(v) for v in np.asarray(values, dtype=float).reshape(-1)]
         lines = [", ".join(items[i : i + per_line]) for i in range(0, len(items), per_line)]
@@ -90,7 +91,7 @@ class Real:
                 "from fpid's double-precision core by rounding (the bound is stated in docs/codegen.md).")
 
 
-def int_array(values, per_line: int = 16) -> str:
+def int_array(values: Any, per_line: int = 16) -> str:
     items = [str(int(v)) for v in np.asarray(values).reshape(-1)]
     lines = [", ".join(items[i : i + per_line]) for i in range(0, len(items), per_line)]
     return ",\n    ".join(lines)

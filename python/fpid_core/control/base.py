@@ -132,8 +132,8 @@ def checked_kanayama_base(value: Any) -> tuple[float, float, float] | None:
         return None
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
         raise ValueError(f"kanayama_base must be None or 3 gains (kx, ky, ktheta); got {_checks.shown(value)}")
-    return tuple(_checks.real(f"kanayama_base {n}", v, minimum=0.0)
-                 for n, v in zip(KANAYAMA_GAIN_NAMES, value))  # type: ignore[return-value]
+    kx, ky, ktheta = (_checks.real(f"kanayama_base {n}", v, minimum=0.0) for n, v in zip(KANAYAMA_GAIN_NAMES, value))
+    return kx, ky, ktheta
 
 
 def checked_loop_options(anti_windup: Any = "none", tracking_time: Any = 1.0, lateral_gain: Any = 0.0,

@@ -767,6 +767,7 @@ class FIS:
     def __eq__(self, other: object) -> bool:
         return isinstance(other, FIS) and self._key() == other._key()
 
+    # Unhashable, as __eq__ compares values; typeshed declares object.__hash__ a method, so None is "wrong".
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:

@@ -45,7 +45,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from importlib import resources
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -61,6 +61,8 @@ from ..tuning.conditions import draw_records
 from ..tuning.correction import gated, holding, validation_records
 from ..tuning.records import build_controller, core_scenario, scenario_records
 from ..tuning.staged import derived_seed, search_stages
+from ..control import FuzzyPID
+from ..fuzzy import FIS
 from ..plant.robot import Robot
 from ..rollout.simulate import WINDOWS, Scenario, simulate
 
@@ -82,9 +84,19 @@ __all__ = [
 
 #: Table 2 (nominal) and Table 3 (robustness) of the paper: (mse_x, mse_y, mse_theta).
 # The published (x, y, theta) MSE of each case, from fpid_core.paper (the one place that quotes the paper).
+def _published_cells(case: str) -> list[float]:
+    mse = _paper.paper_mse(case)
+    cells = []
+    for m in ("mse_x", "mse_y", "mse_theta"):
+        value = mse[m]
+        if value is None:
+            raise ValueError(f"the paper prints no {m} for {case!r}")
+        cells.append(value)
+    return cells
+
+
 PAPER_TABLES: dict[str, list[float]] = {
-    case: [_paper.paper_mse(case)[m] for m in ("mse_x", "mse_y", "mse_theta")]
-    for case in ("infinity", "star", "infinity_robust", "star_robust")
+    case: _published_cells(case) for case in ("infinity", "star", "infinity_robust", "star_robust")
 }
 
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "kanayama", "pid", "pid_coupled")
@@ -146,7 +158,7 @@ PAPER: dict[str, Any] = _config("literal")
 # ---------------------------------------------------------------------------------------------- validation
 
 
-def _fail(where: str, msg: str) -> None:
+def _fail(where: str, msg: str) -> NoReturn:
     raise ValueError(f"config {where}: {msg}")
 
 
@@ -369,7 +381,11 @@ def tune_path(
     t0 = time.perf_counter()
     run = search_stages(total, kind, recipe.parametrization, box, recipe.stages, seeds, n_fis=n_fis)
     n_gains = len(run["gains"]) - n_fis
-    extra = {} if tunable is None else {"fis": tunable.apply(run["gains"][n_gains:], controller.fis)}
+    extra: dict[str, Any] = {}
+    if tunable is not None:
+        # PopulationCost(tunable=...) refused any controller but a FuzzyPID with one type-1 system.
+        assert isinstance(controller, FuzzyPID) and isinstance(controller.fis, FIS)
+        extra["fis"] = tunable.apply(run["gains"][n_gains:], controller.fis)
     if spec.get("kanayama_base") is not None and tunable is None:
         # The structure contains its base (every block at zero): the correction passes the gate or is dropped.
         validation = None
@@ -379,10 +395,10 @@ def tune_path(
             validation = costs([core_scenario(r) for r in fresh], [_cell_weights(config, cost_spec, nominal)] * len(fresh),
                                [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(fresh))
         hold = None if judge is None else holding(judge[0], nominal_record, family_robot, judge[1], spec)
-        gains, cost, verdict = gated(total, run["gains"], run["best_f"], validation, hold)
+        gains, gated_cost, verdict = gated(total, run["gains"], run["best_f"], validation, hold)
         extra["correction"] = verdict
-        run = {**run, "gains": gains, "best_f": cost, "nfev": run["nfev"] + 1,
-               "best_history": np.append(run["best_history"], cost)}
+        run = {**run, "gains": gains, "best_f": gated_cost, "nfev": run["nfev"] + 1,
+               "best_history": np.append(run["best_history"], gated_cost)}
     return {
         **extra,
         "gains": run["gains"][:n_gains].tolist(),

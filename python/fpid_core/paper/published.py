@@ -137,8 +137,9 @@ def paper_mse(case: str, *, derive_path: bool = True) -> dict[str, float | None]
     else:
         raise ValueError(f"case must be one of {', '.join(CASES)}, ref3; got {case!r}")
     out: dict[str, float | None] = {m: src.get(m) for m in METRICS}
-    if out["mse_path"] is None and derive_path:
-        out["mse_path"] = out["mse_x"] + out["mse_y"] + out["mse_theta"]  # type: ignore[operator]
+    x, y, theta = out["mse_x"], out["mse_y"], out["mse_theta"]
+    if out["mse_path"] is None and derive_path and x is not None and y is not None and theta is not None:
+        out["mse_path"] = x + y + theta
     return out
 
 

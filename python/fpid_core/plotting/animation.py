@@ -135,14 +135,16 @@ def animate(
         label_plane(ax, figure_title("robot following the path", case, [k for k, _ in items], sampling, title,
                                      figsize[0], robot_name))
         output_target(path, "the animation's path")  # the GIF writer opens the path itself
-        writer = PillowWriter(fps=fps)
+        # matplotlib's stub says fps is an int; PillowWriter only divides by it (frame duration 1000 / fps ms).
+        writer = PillowWriter(fps=fps)  # type: ignore[arg-type]
         with writer.saving(fig, os.fspath(path), dpi):
             for i in idx:
                 for (label, r), line, (parts, half_track) in zip(items, trails, robots):
                     pose = np.asarray(r.pose)
                     j = min(int(i), pose.shape[0] - 1)
                     line.set_data(pose[: j + 1, 0], pose[: j + 1, 1])
-                    _place(parts, *pose[j], ROBOT, half_track)
+                    x, y, th = pose[j]
+                    _place(parts, x, y, th, ROBOT, half_track)
                 t = np.asarray(r0.t)
                 clock.set_text(f"t = {t[min(int(i), t.size - 1)]:.1f} s")
                 writer.grab_frame()

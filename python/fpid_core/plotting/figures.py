@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -54,6 +54,14 @@ def _relabel(obj: Any, labels: Mapping[str, str] | None) -> Any:
     if not labels or not isinstance(obj, Mapping) or "history" in obj:
         return obj
     return {labels.get(str(k), k): v for k, v in obj.items()}
+
+
+class _Named(TypedDict):
+    """What every figure of a set names in its title."""
+
+    case: str
+    sampling: str | None
+    robot_name: str | None
 
 
 def figure_set(
@@ -124,7 +132,7 @@ def figure_set(
         out[what] = os.path.join(folder, f"{case}_{what}.{fmt}")
         return out[what]
 
-    named = {"case": case, "sampling": sampling, "robot_name": robot_name}
+    named = _Named(case=case, sampling=sampling, robot_name=robot_name)
     plot_path(runs, **named, reference=reference, path=name("path"), dpi=dpi)
     plot_states(runs, **named, path=name("states"), dpi=dpi)
     plot_wheels(runs, **named, limits=limits, path=name("wheels"), dpi=dpi)

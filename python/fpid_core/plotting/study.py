@@ -48,8 +48,8 @@ def study_figure(rows: Sequence[dict[str, Any]], title: str = "", path: str | os
         ax = axes[len(CELLS)]
         rates = []
         for k in keys:
-            mc = [r for r in groups[k] if r["kind"] == "monte_carlo"]
-            rates.append(100.0 * sum(succeeded(r) is True for r in mc) / len(mc) if mc else 0.0)
+            drawn = [r for r in groups[k] if r["kind"] == "monte_carlo"]
+            rates.append(100.0 * sum(succeeded(r) is True for r in drawn) / len(drawn) if drawn else 0.0)
         ax.bar(range(1, len(keys) + 1), rates, color=COLORS[1])
         ax.set_xticks(range(1, len(keys) + 1), ticks)
         ax.set_ylim(0, 105)

@@ -70,8 +70,8 @@ def surface_grid(
     base = np.array([0.5 * (lo + hi) for lo, hi in ranges]) if fixed is None else np.asarray(fixed, dtype=float)
     if base.shape != (n_in,):
         raise ValueError(f"fixed must hold one value per input ({n_in}), got shape {base.shape}")
-    ga = np.linspace(*ranges[a], resolution)
-    gb = np.linspace(*ranges[b], resolution)
+    ga = np.linspace(ranges[a][0], ranges[a][1], resolution)
+    gb = np.linspace(ranges[b][0], ranges[b][1], resolution)
     X, Y = np.meshgrid(ga, gb)
     pts = np.tile(base, (X.size, 1))
     pts[:, a] = X.ravel()

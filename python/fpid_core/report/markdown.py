@@ -87,6 +87,7 @@ def _gain_table(name: str, gains: Any) -> list[str]:
     if g is None:
         return [f"- {name}: " + ", ".join(f"{k} = {meta_text(v)}" for k, v in gains.items()), ""]
     blocks = ("x, L", "x, R", "y, L", "y, R", "θ, L", "θ, R")
+    cols: tuple[str, ...]
     if g.size == 24:
         cols = ("Ke", "Kd", "α", "β")
     elif g.size == 18:

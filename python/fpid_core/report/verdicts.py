@@ -28,9 +28,10 @@ def paper_refs(paper: Mapping, case: str) -> tuple[dict[str, float | None], bool
     reference, never counted).
     """
     refs = {m: None if (v := (paper.get(case) or {}).get(m)) is None else float(v) for m in METRICS}
-    derived = refs["mse_path"] is None and all(refs[k] is not None for k in ("mse_x", "mse_y", "mse_theta"))
-    if derived:
-        refs["mse_path"] = refs["mse_x"] + refs["mse_y"] + refs["mse_theta"]  # type: ignore[operator]
+    x, y, theta = refs["mse_x"], refs["mse_y"], refs["mse_theta"]
+    derived = False
+    if refs["mse_path"] is None and x is not None and y is not None and theta is not None:
+        refs["mse_path"], derived = x + y + theta, True
     return refs, derived
 
 

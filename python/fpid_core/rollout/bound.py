@@ -253,12 +253,13 @@ class _Problem:
         n = 2 * self.free
         return np.full(n, -lim), np.full(n, lim)
 
-    def motor(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    def motor(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Motor speeds (N, 2) of steps 0..N-1 for variables ``z``, and what their derivative needs: the
-        chain's source indices ("targets") or the unclipped mask of the running sum ("increments")."""
+        chain's source indices ("targets") or the unclipped mask of the running sum ("increments"); nothing
+        (an empty array) for plain speeds."""
         m = np.zeros((self.N, 2))
         free = z.reshape(self.free, 2)
-        aux = None
+        aux = np.empty((0, 2))
         if self.mode == "targets":
             free, aux = _chain_source(self.plant, free)
         elif self.mode == "increments":
@@ -472,7 +473,8 @@ def _describe(value: Any) -> Any:
     return "array" if not callable(value) else "callable"
 
 
-def _case(reference: Any, initial_pose: Any, disturbance: Any, robot: Robot | None):
+def _case(reference: Any, initial_pose: Any, disturbance: Any,
+          robot: Robot | None) -> tuple[np.ndarray, Robot, np.ndarray, np.ndarray, _Plant]:
     """The checked arrays of one case: reference ``(N+1, 6)``, robot, start pose, disturbance ``(N+1, 2)``, plant."""
     ref = reference_array(reference)
     rob = robot_for(robot, ref)
@@ -617,7 +619,8 @@ def open_loop_bound(
     for name in names:
         cell = _CELL_INDEX[name]
         values, codes, used, sequences = [], [], 0, []
-        extra = [] if lower[name].motor is None else [problem.project(lower[name].motor)]
+        lower_motor = lower[name].motor
+        extra = [] if lower_motor is None else [problem.project(lower_motor)]
         for start in feasible + extra:
             m = start
             for mode, share in phases:

@@ -41,8 +41,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .bound import _Plant  # bound.py imports this module
 
 # Relative margin taken off every lower end for the rounding of its own evaluation (sums of ~1e3 terms in
 # float64 are exact to ~1e-13 relative).
@@ -104,7 +108,8 @@ def _argmin(xs: np.ndarray, sl: np.ndarray, ic: np.ndarray) -> float:
     return float(min(max(-ic[i] / sl[i], xs[i]), xs[i + 1]))
 
 
-def _shift(xs: np.ndarray, sl: np.ndarray, ic: np.ndarray, lo: float, hi: float):
+def _shift(xs: np.ndarray, sl: np.ndarray, ic: np.ndarray, lo: float,
+           hi: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     """The derivative of ``min_{q in [p - hi, p - lo]} F(q)`` from that of ``F``, and F's minimiser ``q``."""
     q = _argmin(xs, sl, ic)
     j = int(np.searchsorted(xs, q, side="left"))  # breakpoints left of q: pieces 0..j-1 (the last cut at q)
@@ -251,7 +256,7 @@ def _theta_lower(base: np.ndarray, weight: np.ndarray, reach: np.ndarray, spread
     return max(by_sample, by_crossing), False, all_turns if by_crossing > by_sample else turns
 
 
-def lower_ends(plant, ref: np.ndarray, p0: np.ndarray, dist: np.ndarray, k0: int,
+def lower_ends(plant: _Plant, ref: np.ndarray, p0: np.ndarray, dist: np.ndarray, k0: int,
                cells: tuple[str, ...]) -> dict[str, LowerEnd]:
     """Certified lower ends of the requested cells (see the module notes).
 

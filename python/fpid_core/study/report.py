@@ -71,8 +71,8 @@ def _share(rows: list[dict[str, Any]]) -> tuple[float | None, int | None]:
     # (success rate, lost runs); None where any row did not record lost.
     if not rows:
         return math.nan, 0
-    verdicts = [succeeded(r) for r in rows]
-    if any(v is None for v in verdicts):
+    verdicts = [v for v in (succeeded(r) for r in rows) if v is not None]
+    if len(verdicts) < len(rows):
         return None, None
     return sum(verdicts) / len(rows), sum(r["error"] is None and bool(r.get("lost")) for r in rows)
 

@@ -48,11 +48,12 @@ from __future__ import annotations
 
 import hashlib
 import dataclasses
+import os
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -68,7 +69,7 @@ from ..tuning.settings import CONTROLLERS
 #: The path builders a study names (keywords of each are its own: ``fpid_core.trajectories``).
 PATHS = trajectories.PATH_KINDS
 #: The perturbations a Monte Carlo block may draw, and the nominal value of each (None: the plant's own).
-PERTURBATIONS = {
+PERTURBATIONS: dict[str, Any] = {
     "start_lateral": 0.0,
     "start_heading": 0.0,
     "disturbance_amplitude": 0.0,
@@ -100,7 +101,7 @@ class SpecError(ValueError):
     """A study specification that cannot run; the message names the key."""
 
 
-def _fail(where: str, msg: str) -> None:
+def _fail(where: str, msg: str) -> NoReturn:
     raise SpecError(f"study {where}: {msg}")
 
 
@@ -352,7 +353,7 @@ def _distribution(where: str, name: str, value: Any) -> Distribution:
         _fail(f"{where}.{kind}", f"must be [{'lo, hi' if kind == 'uniform' else 'mean, std'}], got {_checks.shown(args)}")
     if integer and kind not in ("fixed", "choice"):
         _fail(f"{where}.{kind}", "delay_steps is a whole number of samples: use fixed or choice")
-    checked = []
+    checked: list[float] = []  # whole numbers for delay_steps
     for k, a in enumerate(args):
         if integer:
             checked.append(_integer(f"{where}.{kind}[{k}]", a, 0))
@@ -466,10 +467,10 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
     except ValueError as e:
         raise SpecError(f"study {e}") from None
     # The canonical spec names each path as parsed: a samples file by its content, so editing it changes the study.
-    source = {**data, "axes": {**axes, "paths": [{"path": p.path, **dict(p.options)} for p in paths]}}
+    canonical = {**data, "axes": {**axes, "paths": [{"path": p.path, **dict(p.options)} for p in paths]}}
     return StudySpec(name=name, paths=paths, controllers=controllers, optimizers=optimizers, seeds=seeds,
                      robot=tuple(sorted((k, _plain(v)) for k, v in robot.items())), threads=threads, mc_n=mc_n,
-                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=source, plants=plants)
+                     mc_seed=mc_seed, mc_batch=mc_batch, perturb=dists, source=canonical, plants=plants)
 
 
 def loads(text: str, source: str = "<study>") -> StudySpec:
@@ -477,7 +478,7 @@ def loads(text: str, source: str = "<study>") -> StudySpec:
     return parse(_io.parse_toml(text, source, SpecError), source)
 
 
-def load(path: str | Path) -> StudySpec:
+def load(path: str | os.PathLike) -> StudySpec:
     """The study of a TOML file; :class:`SpecError` names the file and the key."""
     p = Path(path)
     data = _io.read_toml(p, "study file", SpecError)

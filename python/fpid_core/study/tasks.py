@@ -221,8 +221,10 @@ def run_monte_carlo(spec: StudySpec, m: MonteCarloTask, tuned: dict[str, Any] | 
     draws = {i: applied(draw(spec, i), m.plant) if i >= 0 else {} for i in indices}
     errors: dict[int, str] = {}
     cases: dict[int, tuple] = {}
-    failed = None if tuned is not None else "the tuning of this controller failed (see its nominal row)"
-    if failed is None:
+    failed = None
+    if tuned is None:
+        failed = "the tuning of this controller failed (see its nominal row)"
+    else:
         try:
             controller, ref = tuned_controller(tuned), m.tuning.path.reference(spec.make_robot().dt)
         except Exception as exc:  # a task never raises: every row says what went wrong

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from typing import Any, Callable
 
 import numpy as np
@@ -64,7 +65,7 @@ def late_position_error(sim: Any) -> float:
 
 
 def holding(family: Conditions, record: dict, robot: Robot, seed: int,
-            spec: dict) -> Callable[[np.ndarray], dict[str, float]] | None:
+            spec: Mapping[str, Any]) -> Callable[[np.ndarray], dict[str, float]] | None:
     """A function of controller gains: ``{kind: late RMS position error [m]}`` over the kind's
     :func:`holding_records` (drawn from ``family`` around the nominal ``record`` on ``robot`` with ``seed``), each
     run by :func:`fpid_core.simulate` with the controller record ``spec`` and those gains; the scenarios' own

@@ -59,24 +59,26 @@ def default_tunable(what: tuple[str, ...], fis: FIS) -> Tunable:
     return t
 
 
-def flc_tunable(what: tuple[str, ...], given: Tunable | None, controller: Any) -> Tunable | None:
-    """The Tunable a run searches (None: gains only), checked against the controller it tunes."""
+def flc_tunable(what: tuple[str, ...], given: Tunable | None, controller: Any) -> tuple[Tunable, FIS] | None:
+    """The Tunable a run searches and the controller's system it starts from (None: gains only), checked
+    against the controller it tunes."""
     if what == ("gains",):
         if given is not None:
             raise ValueError("tunable is given but tune=('gains',) tunes no fuzzy system; add 'mf' or 'rules'")
         return None
     if isinstance(controller, FuzzyPID):
         refuse_type2(controller.fis, f"tune={what} (searching the fuzzy system)")
-    if not isinstance(controller, FuzzyPID) or not isinstance(controller.fis, FIS):
+    fis = controller.fis if isinstance(controller, FuzzyPID) else None
+    if not isinstance(fis, FIS):
         raise ValueError(f"tune={what} needs the fuzzy_pid controller with one fuzzy system shared by its blocks")
     if given is not None and not isinstance(given, Tunable):
         raise TypeError(f"tunable must be a Tunable (fpid_core.fuzzy.tunable), got {type(given).__name__}")
-    t = default_tunable(what, controller.fis) if given is None else given
+    t = default_tunable(what, fis) if given is None else given
     if not t.names:
         raise ValueError(f"tune={what}: the tunable frees no parameter of the fuzzy system")
-    t._parameter_map(controller.fis)  # refuses a Tunable made for another structure
+    t._parameter_map(fis)  # refuses a Tunable made for another structure
     t.bounds()  # refuses bad bounds, naming the parameter
-    return t
+    return t, fis
 
 
 def record(what: tuple[str, ...], t: Tunable, start: FIS) -> dict:

@@ -25,6 +25,7 @@ import numpy as np
 from .. import _version, optimize
 from ..optimize.optimizers import MESSAGES
 from ..plant.robot import Robot
+from ..rollout.simulate import PopulationCost
 from .bounds import full_box, search_box
 from .checkpoint import Checkpoints, checkpoint_settings, load_checkpoint, load_staged_checkpoint
 from .container import normalized
@@ -266,7 +267,7 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         )
         history.append(best["fun"])
         bar.update(intermediate.nit, intermediate.nfev, intermediate.fun)
-        if checkpoints.path is not None and intermediate.nit % checkpoints.every == 0:
+        if stored is not None and intermediate.nit % checkpoints.every == 0:
             st = intermediate.state
             if st is not None:
                 checkpoints.write(stored, st, elapsed_before + time.perf_counter() - t_start, seed)
@@ -298,7 +299,7 @@ def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         result = _interrupted(best, history, elapsed_before + time.perf_counter() - t_start, settings_json)
         final_state = None
     bar.close(result.nit, result.nfev, result.fun, result.message)
-    if checkpoints.path is not None and final_state is not None:
+    if stored is not None and final_state is not None:
         try:
             checkpoints.write(stored, final_state, result.elapsed, seed)
         except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid
@@ -345,6 +346,7 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
     # The gain-space box the search covers (its corners; the mirroring flips signs, so sort each pair).
     corners = expand_rows(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])), n_fis)
     first = total.parts[0]
+    assert isinstance(first, PopulationCost)  # staged_cost sums one PopulationCost per scenario
     settings_json = _settings(
         common, bounds=np.sort(corners.T, axis=1), optimizer={"name": "+".join(st["optimizer"] for st in rec.stages)},
         search={"names": box.names}, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
@@ -372,7 +374,7 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         best.update(nit=count["nit"], nfev=nfev)
         history.append(best["fun"])
         bar.update(count["nit"], nfev, best["fun"])
-        if checkpoints.path is not None and intermediate.nit % checkpoints.every == 0:
+        if stored is not None and intermediate.nit % checkpoints.every == 0:
             st = intermediate.state
             if st is not None:
                 checkpoints.write(stored, {"finished": ledger.finished, "running": st}, elapsed(), seed)
@@ -402,7 +404,7 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
         best["x"] = gains_of(kind, rec.parametrization, box, best["z"], n_fis)
         result = _interrupted(best, history, elapsed(), settings_json)
     bar.close(result.nit, result.nfev, result.fun, result.message)
-    if checkpoints.path is not None and ledger.current:
+    if stored is not None and ledger.current:
         try:
             checkpoints.write(stored, ledger.record(), result.elapsed, seed)
         except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid

@@ -270,11 +270,12 @@ def tune(
     names = GAIN_NAMES[ctrl["name"]]
     template = build_controller(ctrl, np.zeros(len(names)))
     what = fis_tuning.what_to_tune(tune)
-    flc = fis_tuning.flc_tunable(what, tunable, template)
+    searched = fis_tuning.flc_tunable(what, tunable, template)
+    flc = None if searched is None else searched[0]
     common = {"controller": ctrl, "gain_names": list(names), "recipe": rec.to_record(), "robot": robot_record(rob),
               "seed": seed}
-    if flc is not None:
-        common["fis_tuning"] = fis_tuning.record(what, flc, template.fis)
+    if searched is not None:
+        common["fis_tuning"] = fis_tuning.record(what, *searched)
     if single_run(rec, plain):
         result = tune_single(rec, records, rob, template, common, threads, show, callback, checkpoints, t_start, flc)
     else:
@@ -283,8 +284,8 @@ def tune(
         if plain and rec.conditions is not None:
             records += draw_records(rec.conditions, records[0], rob, seed)
         result = tune_staged(rec, records, rob, template, common, threads, show, callback, checkpoints, t_start, flc)
-    if flc is not None:
-        result = fis_tuning.with_tuned_fis(result, flc, template.fis)
+    if searched is not None:
+        result = fis_tuning.with_tuned_fis(result, *searched)
     if ctrl.get("kanayama_base") is not None and result.message != "interrupted":
         validation = None
         # Judged on the family when the family was trained on: drawn here, or drawn by the run a rerun repeats.
