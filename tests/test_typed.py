@@ -1,7 +1,10 @@
-"""Bugs that `mypy -p fpid_core` found (issue 26): each test fails without its fix."""
+"""Bugs that `mypy -p fpid_core` found (issue 26): each test fails without its fix; and dir() of the public
+packages."""
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 from pathlib import Path
 
 import numpy as np
@@ -50,3 +53,15 @@ def test_convert_with_defuzz_refuses_a_type2_system_by_name(tmp_path, capsys):
     assert main(["convert", str(tmp_path / "t2.fis"), str(tmp_path / "out.fis"), "--defuzz", "mom"]) == 1
     assert "interval type-2 system (type reduction karnikmendel)" in capsys.readouterr().err
     assert not (tmp_path / "out.fis").exists()
+
+
+PUBLIC = ["fpid_core"] + sorted(f"fpid_core.{m.name}" for m in pkgutil.iter_modules(fpid_core.__path__)
+                                if m.ispkg and not m.name.startswith("_"))
+
+
+@pytest.mark.parametrize("name", PUBLIC)
+def test_dir_of_a_public_package_is_its_public_names(name):
+    package = importlib.import_module(name)
+    assert dir(package) == sorted(package.__all__)
+    assert all(hasattr(package, n) for n in dir(package))
+    assert "np" not in dir(package) and "annotations" not in dir(package)

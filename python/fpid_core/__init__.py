@@ -76,3 +76,8 @@ __all__ = [
     "write_fis",
     "write_system",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

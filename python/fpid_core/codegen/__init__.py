@@ -125,3 +125,8 @@ def closed_loop_check(result: TuneResult | str | os.PathLike, src: CSource, wind
         row["max_pose_difference"] = float(abs(a.pose[:n] - b.pose[:n]).max()) if len(a.pose) == len(b.pose) else float("inf")
         rows.append(row)
     return rows
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

@@ -25,3 +25,8 @@ __all__ = [
     "kind_for",
     "kind_of",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

@@ -43,3 +43,8 @@ __all__ = [
     "write_fll",
     "write_system",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

@@ -6,3 +6,8 @@ Stage 4 of the data flow; the functions know nothing of robots (any vectorised c
 from .optimizers import BUILTIN_FUNCTIONS, OptimizeResult, benchmark_function, firefly, pso
 
 __all__ = ["BUILTIN_FUNCTIONS", "OptimizeResult", "benchmark_function", "firefly", "pso"]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

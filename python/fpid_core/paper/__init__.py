@@ -8,3 +8,8 @@ from . import published
 from .published import *  # noqa: F403 - the published numbers are this package's face
 
 __all__ = list(published.__all__)
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

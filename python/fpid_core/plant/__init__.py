@@ -8,3 +8,8 @@ from .robot import WHEEL_SIGNS, Robot, paper_disturbance
 PLANT_MODELS = ("kinematic", "mujoco")
 
 __all__ = ["PLANT_MODELS", "WHEEL_SIGNS", "MujocoRobot", "Robot", "paper_disturbance"]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

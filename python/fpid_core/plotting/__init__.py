@@ -64,3 +64,8 @@ __all__ = [
     "style",
     "surface_grid",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

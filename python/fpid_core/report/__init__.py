@@ -50,3 +50,8 @@ __all__ = [
     "variant_label",
     "write_results",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

@@ -13,3 +13,8 @@ __all__ = ["LOST_COMMAND_FACTOR", "LOST_COMMAND_SHARE", "LOST_DISTANCE", "WINDOW
            "simulate_batch",
            "PopulationCost", "PopulationOutcome", "Scenario", "SimulationResult", "evaluate_population",
            "reference_array", "simulate"]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

@@ -12,3 +12,8 @@ from .spec import SpecError, StudySpec, load, loads, parse
 from .tasks import COLUMNS
 
 __all__ = ["COLUMNS", "SpecError", "StudySpec", "load", "loads", "parse", "run"]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

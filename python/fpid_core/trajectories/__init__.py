@@ -61,3 +61,8 @@ __all__ = [
     "read_sample_columns",
     "star",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)

@@ -30,3 +30,8 @@ __all__ = [
     "CONTROLLERS", "OPTIMIZERS", "RECIPES", "FitResult", "Recipe", "TuneResult", "default_bounds", "fit", "load_result",
     "recipes", "tune",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names, those of ``__all__`` (what tab completion offers)."""
+    return list(__all__)
