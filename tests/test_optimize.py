@@ -332,6 +332,19 @@ def test_keyboard_interrupt_in_callback_returns_best_so_far():
     assert res.message == "interrupted" and res.nit == 3 and res.nfev == 30
 
 
+def test_keyboard_interrupt_at_the_last_generation_is_not_lost():
+    # The run is complete, but the caller asked to stop: a staged tuning must not start its next stage.
+    def cb(r):
+        if r.nit == 5:
+            raise KeyboardInterrupt
+
+    for opt in (firefly, pso):
+        full = opt("sphere", [(-1, 1)] * 2, n=4, generations=5, seed=0)
+        res = opt("sphere", [(-1, 1)] * 2, n=4, generations=5, callback=cb, seed=0)
+        assert full.message != "interrupted" and res.message == "interrupted"
+        assert res.nit == 5 and np.array_equal(res.x, full.x) and res.fun == full.fun
+
+
 @pytest.mark.parametrize("kind", ["builtin", "vectorized"])
 def test_ctrl_c_stops_a_long_run(kind):
     # interrupt_main() is what a real SIGINT does: it trips the signal flag; the run must notice it

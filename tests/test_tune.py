@@ -262,6 +262,22 @@ def test_default_recipe_interrupted_in_any_stage_resumes_bit_identically(staged_
     identical(tune(SHORT, resume=path, **STAGED), staged_full)
 
 
+@pytest.mark.parametrize("call", [3, 9])  # the last generation of the law's firefly, of the correction's
+def test_a_ctrl_c_at_a_stages_last_generation_stops_the_run(staged_full, tmp_path, call):
+    # The stage is complete when the interrupt comes, but the run must still end there: not the next stage.
+    path = tmp_path / "run.json"
+    seen = []
+
+    def callback(intermediate):
+        seen.append(intermediate.nit)
+        if len(seen) == call:
+            raise KeyboardInterrupt
+
+    head = tune(SHORT, checkpoint=path, checkpoint_every=100, callback=callback, **STAGED)
+    assert head.message == "interrupted" and len(seen) == call
+    identical(tune(SHORT, resume=path, checkpoint=path, **STAGED), staged_full)
+
+
 def test_staged_run_resumes_from_the_last_periodic_checkpoint_and_after_a_callback_stop(tmp_path):
     # Kanayama's law on the default recipe: one search of two stages, 3 generations each.
     full = tune(SHORT, "kanayama", **STAGED)

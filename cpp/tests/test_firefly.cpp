@@ -180,6 +180,20 @@ TEST_CASE("firefly: callback sees every generation and can stop") {
     CHECK(r.reason == StopReason::callback);
 }
 
+TEST_CASE("firefly: a stop asked at the last generation is reported as a stop, with the complete result") {
+    FireflyOptions o;
+    o.n = 4;
+    o.generations = 5;
+    const Result full = firefly(testfn::batch(testfn::Name::sphere), filled(2, -1), filled(2, 1), o);
+    const Result r = firefly(testfn::batch(testfn::Name::sphere), filled(2, -1), filled(2, 1), o,
+                             [](const Progress& p) { return p.generation == 5; });
+    CHECK(full.reason == StopReason::generations);
+    CHECK(r.reason == StopReason::callback);
+    CHECK(r.nit == 5);
+    CHECK(r.x == full.x);
+    CHECK(r.fun == full.fun);
+}
+
 TEST_CASE("firefly: StopRequest from the objective keeps the completed evaluations") {
     std::size_t calls = 0;
     BatchObjective f = [&](const double* X, std::size_t n, std::size_t d, double* out) {

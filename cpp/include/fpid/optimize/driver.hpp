@@ -166,9 +166,11 @@ Result drive(Strategy& strategy, const BatchObjective& objective, const std::vec
         strategy.save(last);
         ledger.save(last);
         const bool stop = ledger.ask_callback(cb, snapshot);
+        // A stop asked at the last generation is still a stop: the caller's run must end with this optimizer (a
+        // staged recipe would otherwise start its next stage after a Ctrl-C). The result is the same either way.
+        if (stop) return finish(StopReason::callback, n);
         if (g == o.generations) return finish(StopReason::generations, n);
         if (ledger.remaining() == 0) return finish(StopReason::max_evals, n);
-        if (stop) return finish(StopReason::callback, n);
     }
     // Not reached: the loop returns at g == generations.
     return finish(StopReason::generations, n);
