@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from fpid_core.paper import experiments as _exp
 from fpid_core.paper import protocol as P
 from fpid_core import report
 from fpid_core.report.formatting import num
@@ -104,6 +105,20 @@ def test_limited_robot_commands_stay_within_what_the_motors_can_do(quick):
             for case, ref in quick["reference_commands"][r["name"]].items():
                 assert ref["max_wheel_speed"] < r["wheel_speed_limit"]
                 assert ref["max_wheel_accel"] < r["wheel_accel_limit"]
+
+
+def test_results_resimulate_with_the_controllers_they_were_run_with(quick, monkeypatch):
+    # The protocol's controllers may change after a run (experiments.toml); the file keeps the structure each
+    # controller ran with, and verify re-simulates with that one.
+    loaded = decode_nonfinite(json.loads(json.dumps(jsonable(quick))))
+    assert loaded["controllers"]["pid_coupled"] == _exp.DEFAULT["controllers"]["pid_coupled"]
+    monkeypatch.setitem(_exp.DEFAULT["controllers"], "pid_coupled",
+                        {**_exp.DEFAULT["controllers"]["pid_coupled"], "lateral_gain": 0.5})
+    P.verify(loaded)
+    older = copy.deepcopy(loaded)
+    del older["controllers"]  # a file of fpid 0.2: today's structure, which is no longer the one it ran with
+    with pytest.raises(ValueError, match="pid_coupled/randomised"):
+        P.verify(older)
 
 
 def test_stored_gains_resimulate_to_the_stored_cells_bit_for_bit(quick):

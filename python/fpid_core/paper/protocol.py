@@ -487,9 +487,14 @@ def run(
     except KeyboardInterrupt:
         partial = True
     config = tuner_config(proto)
+    used = {rec["controller"] for per_robot in runs.values() for per_path in per_robot.values()
+            for per_variant in per_path.values() for rec in per_variant.values()}
     results = {
         "schema": SCHEMA,
         "protocol": copy.deepcopy(dict(proto)),
+        # The structure each controller was tuned and judged with (experiments.toml's entry at run time), so that
+        # the file re-simulates after the protocol's controllers change.
+        "controllers": {name: copy.deepcopy(config["controllers"][name]) for name in sorted(used)},
         "seeds": {str(s): seed_role(proto, s) for s in seeds if s in runs},
         "runs": {str(s): runs[s] for s in seeds if s in runs},
         "reference_commands": {
@@ -662,6 +667,7 @@ def _resimulated(results: Mapping[str, Any]) -> Any:
     give now, each cell checked bit for bit (a ValueError names the first that differs)."""
     proto = results["protocol"]
     config = tuner_config(proto)
+    config["controllers"].update(copy.deepcopy(results.get("controllers", {})))  # as run (absent before fpid 0.3)
     robots = {r["name"]: robot_of(r, config["dt"]) for r in proto["robot"]}
     for seed, per_robot in results["runs"].items():
         for rname, per_path in per_robot.items():
