@@ -15,6 +15,7 @@ speeds fed forward.
 import argparse
 
 import fpid_core
+from fpid_core.paper.published import TABLE2
 from fpid_core.trajectories import infinity
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
@@ -54,11 +55,13 @@ if args.save:
     result.save(args.save)
 
 sim = fpid_core.simulate(ref, result.controller())
-paper = {"mse_x": 1.6529e-6, "mse_y": 6.22e-6, "mse_theta": 6.7944e-7, "mse_path": 8.55e-6}
-print(f"{'':10s} {'paper Table 2':>14s} {'window paper':>14s} {'window strict':>14s}")
+paper = TABLE2["infinity"]
+print(f"{'':10s} {'paper Table 2':>14s} {'k = 1..N':>14s} {'k = 0..N':>14s}")
 for key, value in paper.items():
-    print(f"{key:10s} {value:14.4g} {sim.metrics['paper'][key]:14.4g} {sim.metrics['strict'][key]:14.4g}")
-print("(window 'paper' = samples k = 1..N, the reading under which Table 2 is consistent; 'strict' = k = 0..N)")
+    print(f"{key:10s} {value:14.4g} {sim.metrics['after_first_update'][key]:14.4g} "
+          f"{sim.metrics['all_samples'][key]:14.4g}")
+print("(windows after_first_update = samples k = 1..N, the reading under which Table 2 is consistent, and "
+      "all_samples = k = 0..N)")
 print("gains:", ", ".join(f"{k}={v:.4g}" for k, v in result.gains.items()))
 
 try:

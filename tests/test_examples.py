@@ -27,8 +27,10 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 def test_example_runs(script, args, tmp_path):
     if script == "09_study.py":
         pytest.importorskip("pyarrow", reason="the study example writes its rows with pyarrow (the study extra)")
+    # A deprecated spelling in the tutorial is an error, as in the suite (a user copies what it teaches).
     done = subprocess.run(
-        [sys.executable, str(EXAMPLES / script), *args], cwd=tmp_path, capture_output=True, text=True, timeout=300
+        [sys.executable, "-W", "error::DeprecationWarning", str(EXAMPLES / script), *args], cwd=tmp_path,
+        capture_output=True, text=True, timeout=300,
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip()

@@ -132,3 +132,25 @@ def test_a_hand_built_case_with_the_old_disturbance_name_still_runs():
     cfg["cases"]["star_robust"]["disturbance"] = "wind"
     with pytest.raises(ValueError, match="must be null, 'none' or 'wheel_sine', got 'wind'"):
         experiments.validate_config(cfg)
+
+
+def test_docs_and_examples_teach_no_old_spelling():
+    # What a user copies (README, docs pages, examples) uses the current names; a page may name an old spelling
+    # only where it says it is old (a line mentioning "0.1", "old" or "still").
+    import re
+    from pathlib import Path
+
+    from fpid_core import _compat
+
+    root = Path(__file__).resolve().parents[1]
+    files = [root / "README.md", *sorted((root / "docs").glob("*.md")), *sorted((root / "examples").glob("*.py"))]
+    windows = "|".join(_names.RENAMED["window"])
+    patterns = [re.compile(rf'metrics\[["\']({windows})["\']\]'),
+                re.compile(r'\b(?:integration|wheel_sign|disturbance|start|setting|recipe)\s*=\s*["\']paper["\']'),
+                *(re.compile(rf"\b(?:import|from)\s+{re.escape(old)}\b") for old in _compat.MOVED)]
+    found = []
+    for path in files:
+        for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if any(p.search(line) for p in patterns) and not re.search(r"\b(0\.1|old|still)\b", line):
+                found.append(f"{path.relative_to(root)}:{i}: {line.strip()}")
+    assert found == []
