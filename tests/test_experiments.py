@@ -9,7 +9,7 @@ import pytest
 
 from fpid_core import FuzzyPID, PID, Robot, paper_disturbance, simulate, trajectories
 from fpid_core.control import FUZZY_PID_GAIN_NAMES
-from fpid_core.paper.experiments import DEFAULT, PAPER, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
+from fpid_core.paper.experiments import DEFAULT, LITERAL, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
 
 CASES = ("infinity", "star", "infinity_robust", "star_robust")
 MSE_KEYS = ("mse_x", "mse_y", "mse_theta", "mse_path")
@@ -21,12 +21,12 @@ def quick():
 
 
 def test_configs_validate_and_round_trip_through_json():
-    for cfg in (DEFAULT, PAPER):
+    for cfg in (DEFAULT, LITERAL):
         validate_config(cfg)
         again = json.loads(json.dumps(cfg))
         assert again == cfg
         validate_config(again)
-    assert DEFAULT["setting"] == "best" and PAPER["setting"] == "literal"
+    assert DEFAULT["setting"] == "best" and LITERAL["setting"] == "literal"
 
 
 def test_configs_round_trip_through_toml():
@@ -64,7 +64,7 @@ def test_config_holds_the_paper_cases_and_tables():
     assert cases["infinity"]["disturbance"] is None and cases["infinity_robust"]["disturbance"] == "wheel_sine"
     # Table 2's "MSE of path" is the sum of the three cells (docs/conventions.md, MSE of path).
     assert math.isclose(sum(PAPER_TABLES["infinity"]), 8.55e-6, rel_tol=2e-3)
-    paper = PAPER["settings"]["literal"]
+    paper = LITERAL["settings"]["literal"]
     fa = paper["stages"][0]
     assert (fa["n"], fa["generations"], fa["alpha"], fa["beta_min"], fa["gamma"]) == (20, 1000, 0.5, 0.2, 1.0)
     assert fa["normalized_distance"] is False and paper["cost"]["scenarios"] == ["nominal"]
@@ -197,7 +197,7 @@ def test_quick_run_is_deterministic_for_a_seed(quick):
 
 
 def test_paper_setting_runs_quick_with_full_gains():
-    res = run_paper_experiments(PAPER, quick=True, seed=0)
+    res = run_paper_experiments(LITERAL, quick=True, seed=0)
     assert res["setting"]["name"] == "literal"
     g = np.asarray(res["tuning"]["infinity"]["fuzzy_pid"]["gains"])
     lo = np.array([0.0, 0.0, -5.0, -5.0] * 6)

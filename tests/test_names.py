@@ -154,3 +154,14 @@ def test_docs_and_examples_teach_no_old_spelling():
             if any(p.search(line) for p in patterns) and not re.search(r"\b(0\.1|old|still)\b", line):
                 found.append(f"{path.relative_to(root)}:{i}: {line.strip()}")
     assert found == []
+
+
+def test_the_literal_settings_old_name_warns_and_is_the_same_object():
+    from fpid_core.paper import experiments
+
+    with pytest.warns(DeprecationWarning, match=r"experiments.PAPER is now fpid_core.paper.experiments.LITERAL; "
+                                                r"the old name will be removed in fpid 0.3"):
+        assert experiments.PAPER is experiments.LITERAL
+    assert experiments.LITERAL["setting"] == "literal"
+    with pytest.raises(AttributeError, match="has no attribute 'PAPERS'"):
+        experiments.PAPERS

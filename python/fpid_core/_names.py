@@ -11,7 +11,9 @@ The compiled core takes the current names only.
 
 from __future__ import annotations
 
+import sys
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 RENAMED: dict[str, dict[str, str]] = {
@@ -56,3 +58,17 @@ class WindowMetrics(dict):
         if new is key:
             raise KeyError(key)
         return self[new]
+
+
+def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "0.3") -> Callable[[str], Any]:
+    """A module ``__getattr__`` under which each old name of ``renamed`` (old -> new) still finds the new one, with
+    a DeprecationWarning that names it and the release that removes the old one."""
+
+    def __getattr__(name: str) -> Any:
+        if name in renamed:
+            warnings.warn(f"{module}.{name} is now {module}.{renamed[name]}; the old name will be removed in fpid "
+                          f"{removed_in}", DeprecationWarning, stacklevel=2)
+            return getattr(sys.modules[module], renamed[name])
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+    return __getattr__

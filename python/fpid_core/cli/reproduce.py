@@ -166,7 +166,7 @@ def _reproduce_literal_setting(args: argparse.Namespace) -> int:
     if args.seeds is not None:
         raise CommandError("--seeds belongs to the held-out protocol; the literal setting takes --seed")
     seed = 0 if args.seed is None else args.seed
-    config = experiments.PAPER
+    config = experiments.LITERAL
     out = Path(args.out)
     t0 = time.perf_counter()
     print(f"fpid {__version__}: the paper-literal setting, seed {seed}" + (" (quick)" if args.quick else ""),

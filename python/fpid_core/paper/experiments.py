@@ -2,7 +2,7 @@
 
 The data are TOML files of this package: ``experiments.toml`` (cases, paths, controllers, time step) and
 one file per tuning setting, ``settings/literal.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
-``"best"`` setting) and :data:`PAPER` (the ``"literal"`` setting) are those files read into plain nested dicts
+``"best"`` setting) and :data:`LITERAL` (the ``"literal"`` setting; ``PAPER`` before fpid 0.3) are those files read into plain nested dicts
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too).
 
@@ -66,7 +66,7 @@ from ..rollout.simulate import WINDOWS, Scenario, simulate
 
 __all__ = [
     "DEFAULT",
-    "PAPER",
+    "LITERAL",
     "PAPER_TABLES",
     "CONTROLLERS",
     "build_controller",
@@ -124,7 +124,7 @@ def _shipped() -> dict[str, Any]:
         "paths": exp["paths"],
         "controllers": exp["controllers"],
         "settings": settings,
-        "setting": None,  # chosen by DEFAULT / PAPER below
+        "setting": None,  # chosen by DEFAULT / LITERAL below
         "seeds": exp["seeds"],
     }
 
@@ -140,7 +140,8 @@ def _config(setting: str) -> dict[str, Any]:
 #: The recommended configuration (``setting = "best"``).
 DEFAULT: dict[str, Any] = _config("best")
 #: The faithful configuration (``setting = "literal"``).
-PAPER: dict[str, Any] = _config("literal")
+LITERAL: dict[str, Any] = _config("literal")
+__getattr__ = _names.renamed_attributes(__name__, {"PAPER": "LITERAL"})
 
 
 # ---------------------------------------------------------------------------------------------- validation
@@ -432,7 +433,7 @@ def run_paper_experiments(
     Parameters
     ----------
     config : mapping, optional
-        Shaped like :data:`DEFAULT` (the default); :data:`PAPER` is the faithful setting. Its ``setting``
+        Shaped like :data:`DEFAULT` (the default); :data:`LITERAL` is the faithful setting. Its ``setting``
         key picks the entry of ``settings`` to run.
     seed : int, optional
         The seed every tuning run's seeds derive from (distinct per path, controller and stage). Same seed,
