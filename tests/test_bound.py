@@ -60,7 +60,7 @@ def cross_check(robot, ref):
     res = simulate(ref, Kanayama(), robot, initial_pose=p0, disturbance="wheel_sine")
     assert not res.diverged
     plant = B._plant(robot)
-    dist = robot.paper_disturbance(ref.t)
+    dist = robot.wheel_sine_disturbance(ref.t)
     applied = B._applied(plant, B._motor_speeds(plant, res.commanded), dist)
     np.testing.assert_allclose(applied, res.applied, rtol=0, atol=1e-12)
     pose = B._rollout(plant, res.pose[0], applied[:-1])
@@ -79,7 +79,7 @@ def test_model_reproduces_simulate_with_accel_limit():
     for integration in ("heading_first", "euler"):
         robot = Robot(integration=integration, wheel_speed_limit=0.4, wheel_accel_limit=0.5)
         res = cross_check(robot, short_infinity())
-        step = np.abs(np.diff(res.applied - robot.paper_disturbance(res.t), axis=0))
+        step = np.abs(np.diff(res.applied - robot.wheel_sine_disturbance(res.t), axis=0))
         assert step.max() <= 0.5 * DT * (1 + 1e-12)
         assert (step > 0.5 * DT * (1 - 1e-9)).any(), "the acceleration limit must be active"
 
@@ -183,7 +183,7 @@ def robust_case(**robot):
 def test_bound_is_below_feasible_sequences(options):
     ref, p0, robot = robust_case(**options)
     res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", starts=2)
-    dist = robot.paper_disturbance(ref.t)
+    dist = robot.wheel_sine_disturbance(ref.t)
     plant = B._plant(robot)
     # The reference wheel speeds as they are (no disturbance compensation), through the robot's chain.
     vl, vr = robot.body_to_wheels(ref.v, ref.omega)
@@ -199,7 +199,7 @@ def test_bound_respects_the_reach_from_rest():
     # heading turns at most that over L: a lower limit on the heading error no sequence can beat.
     a, vmax, L, n = 2.5, 1.5, 0.1, 10
     ref = short_infinity(4.0)
-    p0 = trajectories.PAPER_START["infinity"]  # 1.21 rad off the path's heading
+    p0 = trajectories.NOMINAL_START["infinity"]  # 1.21 rad off the path's heading
     reach = np.cumsum(np.minimum(np.arange(1, n + 1) * a * DT, vmax)) * DT
     floor = np.sum(np.maximum(np.abs(wrap(ref.theta[1:n + 1] - p0[2])) - reach / L, 0.0) ** 2) / (len(ref.t) - 1)
     robot = Robot(wheel_accel_limit=a, wheel_speed_limit=vmax, half_track=L)
@@ -212,7 +212,7 @@ def test_commands_are_feasible_and_reproduce_the_cells():
     ref, p0, _ = robust_case()
     robot = Robot(wheel_accel_limit=0.8, wheel_speed_limit=0.3, integration="euler")
     res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", starts=1, max_nfev=20)
-    dist = robot.paper_disturbance(ref.t)
+    dist = robot.wheel_sine_disturbance(ref.t)
     for k, c in enumerate(CELLS):
         m = res.commands[c]
         assert m.shape == (len(ref.t), 2)
@@ -229,7 +229,7 @@ def test_delay_holds_the_robot_at_rest():
     res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", cells="mse_y", starts=1)
     np.testing.assert_array_equal(res.commands["mse_y"][:4], 0.0)
     # Poses 1..4 come from the four held steps, moved only by the disturbance: their error is fixed.
-    drift = replay(robot, ref, p0, np.zeros((len(ref.t), 2)), robot.paper_disturbance(ref.t))
+    drift = replay(robot, ref, p0, np.zeros((len(ref.t), 2)), robot.wheel_sine_disturbance(ref.t))
     fixed = np.sum((ref.y[1:5] - drift[1:5, 1]) ** 2) / (len(ref.t) - 1)
     assert fixed <= res.cells["mse_y"] <= fixed * (1 + 1e-3)
 

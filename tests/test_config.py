@@ -16,7 +16,7 @@ def test_default_config_builds_the_paper_infinity_case():
     cfg = config.loads(default_config_text(), "<default>")
     ref = cfg.reference()
     assert len(ref) == 1001 and ref.dt == pytest.approx(0.1)
-    np.testing.assert_array_equal(ref.initial_pose, fpid_core.trajectories.PAPER_START["infinity"])
+    np.testing.assert_array_equal(ref.initial_pose, fpid_core.trajectories.NOMINAL_START["infinity"])
     robot = cfg.robot(ref)
     assert robot == fpid_core.Robot(dt=0.1, half_track=0.1, wheel_radius=0.1, wheel_sign="left_minus_right")
     assert cfg.disturbance() is None

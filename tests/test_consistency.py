@@ -60,7 +60,7 @@ def test_consistent_is_the_builders_keyword_and_keeps_times_and_positions(integr
         np.testing.assert_array_equal(getattr(ref, col), getattr(analytic, col))
     # The branch of the source: the paper's start heading -4.1243, not the principal value 2.1588.
     assert abs(ref.theta[0] + 4.1243) < 1e-3
-    np.testing.assert_array_equal(ref.initial_pose, tr.PAPER_START["star"])  # set apart from the path: kept
+    np.testing.assert_array_equal(ref.initial_pose, tr.NOMINAL_START["star"])  # set apart from the path: kept
     assert np.max(np.abs(np.diff(ref.theta))) < 0.3  # unwrapped
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fpid_core import FuzzyPID, PID, Robot, paper_disturbance, simulate, trajectories
+from fpid_core import FuzzyPID, PID, Robot, wheel_sine_disturbance, simulate, trajectories
 from fpid_core.control import FUZZY_PID_GAIN_NAMES
 from fpid_core.paper.experiments import DEFAULT, LITERAL, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
 
@@ -59,7 +59,7 @@ def test_configs_round_trip_through_toml():
 
 def test_config_holds_the_paper_cases_and_tables():
     cases = DEFAULT["cases"]
-    assert cases["infinity"]["initial_pose"] == list(trajectories.PAPER_START["infinity"])
+    assert cases["infinity"]["initial_pose"] == list(trajectories.NOMINAL_START["infinity"])
     assert cases["star_robust"]["initial_pose"] == list(trajectories.ROBUST_START["star"])
     assert cases["infinity"]["disturbance"] is None and cases["infinity_robust"]["disturbance"] == "wheel_sine"
     # Table 2's "MSE of path" is the sum of the three cells (docs/conventions.md, MSE of path).
@@ -164,7 +164,7 @@ def test_quick_run_evaluations_match_an_independent_simulation(quick):
     # The reported cells are the MSEs of a plain simulate() with the tuned gains.
     g = quick["tuning"]["star"]["pid"]["gains"]
     ref = trajectories.star()
-    res = simulate(ref, PID(g), initial_pose=trajectories.ROBUST_START["star"], disturbance=paper_disturbance)
+    res = simulate(ref, PID(g), initial_pose=trajectories.ROBUST_START["star"], disturbance=wheel_sine_disturbance)
     got = quick["cases"]["star_robust"]["pid"]
     assert got["after_first_update"]["mse_x"] == res.metrics["after_first_update"]["mse_x"]
     assert got["all_samples"]["mse_theta"] == res.metrics["all_samples"]["mse_theta"]

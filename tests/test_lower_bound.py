@@ -113,7 +113,7 @@ def test_lower_end_is_below_every_realisable_sequence(options):
     robot = Robot(dt=DT, **options)
     res = open_loop_bound(ref, initial_pose=p0, robot=robot, disturbance="wheel_sine", starts=1, max_nfev=10)
     plant = B._plant(robot)
-    dist = robot.paper_disturbance(ref.t)
+    dist = robot.wheel_sine_disturbance(ref.t)
     problem = B._Problem(plant, B.reference_array(ref), np.asarray(p0, dtype=float), dist, k0=1)
     n = len(ref.t) - 1
     rng = np.random.default_rng(3)

@@ -165,3 +165,25 @@ def test_the_literal_settings_old_name_warns_and_is_the_same_object():
     assert experiments.LITERAL["setting"] == "literal"
     with pytest.raises(AttributeError, match="has no attribute 'PAPERS'"):
         experiments.PAPERS
+
+
+@pytest.mark.parametrize("module, old, new", [
+    ("fpid_core", "paper_disturbance", "wheel_sine_disturbance"),
+    ("fpid_core.plant", "paper_disturbance", "wheel_sine_disturbance"),
+    ("fpid_core.plant.robot", "paper_disturbance", "wheel_sine_disturbance"),
+    ("fpid_core.trajectories", "PAPER_START", "NOMINAL_START"),
+    ("fpid_core.trajectories.paths", "PAPER_START", "NOMINAL_START"),
+])
+def test_renamed_attributes_warn_and_are_the_new_objects(module, old, new):
+    import importlib
+
+    mod = importlib.import_module(module)
+    with pytest.warns(DeprecationWarning, match=rf"{module}.{old} is now {module}.{new}; the old name will be removed"):
+        assert getattr(mod, old) is getattr(mod, new)
+
+
+def test_robots_old_disturbance_method_warns_and_gives_the_same_values():
+    t = np.linspace(0.0, 3.0, 31)
+    with pytest.warns(DeprecationWarning, match="Robot.paper_disturbance is now Robot.wheel_sine_disturbance"):
+        old = fpid_core.Robot.paper_disturbance(t)
+    np.testing.assert_array_equal(old, fpid_core.Robot.wheel_sine_disturbance(t))

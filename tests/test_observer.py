@@ -50,7 +50,7 @@ def test_bad_observer_options_are_refused_naming_the_key(cls, n):
 def test_the_observer_off_changes_no_bit():
     ref = infinity()
     start = ROBUST_START["infinity"]
-    dist = fpid_core.paper_disturbance(ref.t)
+    dist = fpid_core.wheel_sine_disturbance(ref.t)
     a = fpid_core.simulate(ref, Kanayama(*LAW), ROBOT, initial_pose=start, disturbance=dist)
     b = fpid_core.simulate(ref, _observed(observer_gain=0.0, observer_lead=True), ROBOT, initial_pose=start,
                            disturbance=dist)
@@ -63,7 +63,7 @@ def test_the_observer_cancels_the_papers_wheel_disturbance():
     # moves the robot. Judged after the start's transient (the second half), where only the disturbance acts.
     ref = infinity()
     start = ROBUST_START["infinity"]
-    dist = fpid_core.paper_disturbance(ref.t)
+    dist = fpid_core.wheel_sine_disturbance(ref.t)
     half = len(ref.t) // 2
 
     def late(ctrl):

@@ -76,7 +76,7 @@ def test_table2_path_is_the_rounded_sum():
 
 
 def test_start_poses_agree_with_the_trajectories_module():
-    assert paper.START == dict(trajectories.PAPER_START)
+    assert paper.START == dict(trajectories.NOMINAL_START)
     assert paper.ROBUST_START == {f"{k}_robust": v for k, v in trajectories.ROBUST_START.items()}
 
 

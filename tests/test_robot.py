@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fpid_core
-from fpid_core import PID, Robot, paper_disturbance, simulate
+from fpid_core import PID, Robot, wheel_sine_disturbance, simulate
 from fpid_core.plant import Robot as RobotFromModule
 
 
@@ -220,16 +220,16 @@ def test_half_track_mismatch_turns_the_plant_with_the_true_track_and_the_control
 
 def test_paper_disturbance_is_added_to_both_wheels_after_the_controller():
     t = 0.1 * np.arange(201)
-    d = paper_disturbance(t)
+    d = wheel_sine_disturbance(t)
     assert d.shape == (201, 2)
     # The C library's sin, element by element: the disturbance must not depend on numpy's SIMD kernels.
     np.testing.assert_array_equal(d[:, 0], 0.1 * np.array([math.sin(2 * x) for x in t]))
     np.testing.assert_array_equal(d[:, 0], d[:, 1])
-    assert Robot.paper_disturbance is paper_disturbance
+    assert Robot.wheel_sine_disturbance is wheel_sine_disturbance
     ref = constant_speed_reference(0.3, 0.2)
     res = simulate(ref, feedforward_only(), Robot(), disturbance="wheel_sine")
     np.testing.assert_allclose(res.applied, res.commanded + d, rtol=0, atol=1e-15)
-    np.testing.assert_array_equal(simulate(ref, feedforward_only(), disturbance=paper_disturbance).pose, res.pose)
+    np.testing.assert_array_equal(simulate(ref, feedforward_only(), disturbance=wheel_sine_disturbance).pose, res.pose)
     # Equal on both wheels it leaves the heading alone.
     np.testing.assert_allclose(res.theta, simulate(ref, feedforward_only()).theta, rtol=0, atol=1e-12)
     # A per-wheel array is applied as given.

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from fpid_core import PID, FuzzyPID, Kanayama, Robot, Scenario, evaluate_population, paper_disturbance, simulate
+from fpid_core import PID, FuzzyPID, Kanayama, Robot, Scenario, evaluate_population, wheel_sine_disturbance, simulate
 from fpid_core.rollout import LOST_COMMAND_FACTOR
 
 METRIC_KEYS = {

@@ -74,7 +74,7 @@ def test_star_grid_equations_and_start_heading():
 
 
 def test_start_pose_constants():
-    assert tr.PAPER_START["infinity"] == (0.75, 0.0, 0.0)
+    assert tr.NOMINAL_START["infinity"] == (0.75, 0.0, 0.0)
     assert tr.ROBUST_START["infinity"] == (0.69, -0.02, math.pi / 2)
     assert tr.ROBUST_START["star"] == (0.2, 0.1, -4.1243)
     with pytest.raises(TypeError):

@@ -98,7 +98,7 @@ def _undeclared(config: dict, spec: dict, gains, case: str, robot: fpid_core.Rob
     distance rule. With the delay told (checked against the core's rollout in ``main``) it is the core's loop."""
     c = config["cases"][case]
     ref = ex.path_reference(config, c["path"])
-    dist = fpid_core.paper_disturbance(ref.t) if ex.case_disturbance(c["disturbance"]) is not None else None
+    dist = fpid_core.wheel_sine_disturbance(ref.t) if ex.case_disturbance(c["disturbance"]) is not None else None
     ctrl = build_controller(spec, gains)
     ctrl.reset(robot if delay < 0 else dataclasses.replace(robot, delay_steps=0))
     delay = abs(delay)

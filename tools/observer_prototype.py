@@ -122,7 +122,7 @@ def main() -> int:
             case = config["paths"][path][role]
             spec = config["cases"][case]
             wheel_sine = ex.case_disturbance(spec["disturbance"]) is not None  # the protocol's one disturbance
-            dist = fpid_core.paper_disturbance(ref_obj.t) if wheel_sine else None
+            dist = fpid_core.wheel_sine_disturbance(ref_obj.t) if wheel_sine else None
             for label, lam, order, assumed in OBSERVERS:
                 for delay in DELAYS:
                     per_seed = []

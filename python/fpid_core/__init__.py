@@ -9,7 +9,7 @@ robot), :mod:`.control` (controllers), :mod:`.rollout` (closed loop, costs), :mo
 
 import sys as _sys
 
-from . import _compat, fuzzy, optimize, trajectories
+from . import _compat, _names, fuzzy, optimize, trajectories
 from ._limits import Limits, current_limits, override_limits
 from ._version import __version__
 from .control import PID, FuzzyPID, Kanayama
@@ -26,7 +26,7 @@ from .fuzzy import (
     write_fis,
     write_system,
 )
-from .plant import Robot, paper_disturbance
+from .plant import Robot, wheel_sine_disturbance
 from .rollout import BatchResult, PopulationCost, Scenario, SimulationResult, evaluate_population, simulate, simulate_batch
 from .trajectories import Reference
 from .tuning import RECIPES, FitResult, Recipe, TuneResult, fit, load_result, recipes, tune
@@ -64,7 +64,6 @@ __all__ = [
     "load_result",
     "optimize",
     "override_limits",
-    "paper_disturbance",
     "paper_flc",
     "read_fis",
     "read_system",
@@ -73,6 +72,8 @@ __all__ = [
     "simulate_batch",
     "trajectories",
     "tune",
+    "wheel_sine_disturbance",
     "write_fis",
     "write_system",
 ]
+__getattr__ = _names.renamed_attributes(__name__, {"paper_disturbance": "wheel_sine_disturbance"})

@@ -66,9 +66,14 @@ def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "
 
     def __getattr__(name: str) -> Any:
         if name in renamed:
-            warnings.warn(f"{module}.{name} is now {module}.{renamed[name]}; the old name will be removed in fpid "
-                          f"{removed_in}", DeprecationWarning, stacklevel=2)
+            warn_renamed(f"{module}.{name}", f"{module}.{renamed[name]}", removed_in)
             return getattr(sys.modules[module], renamed[name])
         raise AttributeError(f"module {module!r} has no attribute {name!r}")
 
     return __getattr__
+
+
+def warn_renamed(old: str, new: str, removed_in: str = "0.3", stacklevel: int = 3) -> None:
+    """The DeprecationWarning of a renamed attribute: ``old`` is now ``new``, until fpid ``removed_in``."""
+    warnings.warn(f"{old} is now {new}; the old name will be removed in fpid {removed_in}", DeprecationWarning,
+                  stacklevel=stacklevel)

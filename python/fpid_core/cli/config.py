@@ -240,7 +240,7 @@ class Config:
     def pose(self, section: str, key: str, value: Any, path: str | None = None) -> np.ndarray:
         """A start pose: ``[x, y, theta]`` or a preset name of the paper's paths."""
         if isinstance(value, str):
-            presets = {"nominal": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+            presets = {"nominal": trajectories.NOMINAL_START, "robust": trajectories.ROBUST_START}
             value = self.renamed(section, key, "start", value)
             if value not in presets:
                 raise self.error(section, key, f"unknown preset {toml_value(value)}", list(presets))

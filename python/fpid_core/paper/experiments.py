@@ -101,7 +101,7 @@ def _shipped() -> dict[str, Any]:
     # experiments.toml names the start poses ("nominal", "robust"); the poses themselves are the published
     # ones (fpid_core.paper), so no number of the paper is written twice.
     exp = _read_toml("experiments.toml")
-    poses = {"nominal": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+    poses = {"nominal": trajectories.NOMINAL_START, "robust": trajectories.ROBUST_START}
     cases = {
         name: {"path": c["path"], "initial_pose": list(poses[c["start"]][c["path"]]),
                "disturbance": None if c["disturbance"] == "none" else c["disturbance"]}

@@ -33,7 +33,7 @@ def _pair(name: str, value: Any, n: int) -> tuple[float, ...]:
     return tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(items))
 
 
-def paper_disturbance(t: Any) -> np.ndarray:
+def wheel_sine_disturbance(t: Any) -> np.ndarray:
     """The paper's unmodelled disturbance: ``0.1 sin(2 t)`` m/s added to both wheel speeds.
 
     Parameters
@@ -124,7 +124,13 @@ class Robot:
     pose_noise_std: Any = (0.0, 0.0, 0.0)
     noise_seed: int = 0
 
-    paper_disturbance = staticmethod(paper_disturbance)
+    wheel_sine_disturbance = staticmethod(wheel_sine_disturbance)
+
+    @staticmethod
+    def paper_disturbance(t: Any) -> np.ndarray:
+        """fpid 0.2's name of :meth:`wheel_sine_disturbance` (removed in 0.3)."""
+        _names.warn_renamed("Robot.paper_disturbance", "Robot.wheel_sine_disturbance", stacklevel=3)
+        return wheel_sine_disturbance(t)
 
     def __post_init__(self) -> None:
         for name in ("dt", "half_track", "wheel_radius", "half_track_scale"):
@@ -225,4 +231,5 @@ class Robot:
         return v + d, v - d
 
 
-__all__ = ["WHEEL_SIGNS", "Robot", "paper_disturbance"]
+__all__ = ["WHEEL_SIGNS", "Robot", "wheel_sine_disturbance"]
+__getattr__ = _names.renamed_attributes(__name__, {"paper_disturbance": "wheel_sine_disturbance"})

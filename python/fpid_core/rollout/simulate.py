@@ -43,7 +43,7 @@ from ..fuzzy import FIS
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.type2 import refuse_type2
 from ..plant.mujoco import MujocoRobot
-from ..plant.robot import Robot, paper_disturbance
+from ..plant.robot import Robot, wheel_sine_disturbance
 
 _REFERENCE_FIELDS = ("t", "x", "y", "theta", "v", "omega")
 WINDOWS = ("after_first_update", "all_samples")
@@ -129,7 +129,7 @@ def _disturbance(disturbance: Any, t: np.ndarray) -> np.ndarray | None:
         disturbance = _names.current("disturbance", disturbance, stacklevel=5)
         if disturbance != "wheel_sine":
             raise ValueError(f"disturbance must be None, 'wheel_sine', a callable or an array; got {disturbance!r}")
-        disturbance = paper_disturbance
+        disturbance = wheel_sine_disturbance
     if callable(disturbance):
         disturbance = disturbance(t)
     d = _checks.float_array("disturbance", disturbance)

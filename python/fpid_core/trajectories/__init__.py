@@ -18,13 +18,15 @@ Conventions
   the default robot's; the paper's infinity and star to None, their published samples.
 - With ``integration=None``, ``v`` and ``omega`` are analytic for built-in paths and the spline of
   :func:`from_waypoints`, finite differences for :func:`from_samples`.
-- Start poses: :data:`PAPER_START` (nominal runs) and :data:`ROBUST_START` (robustness runs), e.g.
+- Start poses: :data:`NOMINAL_START` (nominal runs) and :data:`ROBUST_START` (robustness runs), e.g.
   ``star(initial_pose=ROBUST_START["star"])``.
 """
 
 from collections.abc import Callable
 
-from .paths import HEADINGS, PAPER_START, ROBUST_START, circle, infinity, line, lissajous, star
+from .. import _names
+
+from .paths import HEADINGS, NOMINAL_START, ROBUST_START, circle, infinity, line, lissajous, star
 from .reference import COLUMNS, Reference
 from .spline import CubicSpline
 from .user import from_samples, from_waypoints, read_sample_columns
@@ -46,7 +48,7 @@ PATH_KINDS = (*PATH_BUILDERS, "samples")
 __all__ = [
     "COLUMNS",
     "HEADINGS",
-    "PAPER_START",
+    "NOMINAL_START",
     "PATH_BUILDERS",
     "PATH_KINDS",
     "ROBUST_START",
@@ -61,3 +63,4 @@ __all__ = [
     "read_sample_columns",
     "star",
 ]
+__getattr__ = _names.renamed_attributes(__name__, {"PAPER_START": "NOMINAL_START"})

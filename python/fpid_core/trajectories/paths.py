@@ -15,14 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from .. import _checks, _libm
+from .. import _checks, _libm, _names
 from .consistency import heading_branch, headings, integration_reading
 from .reference import Reference, made_for
 
 HEADINGS = ("chord", "tangent")
 
-#: The paper's start poses ``(x, y, theta)`` for the nominal tracking runs (Section 4).
-PAPER_START = MappingProxyType({"infinity": (0.75, 0.0, 0.0), "star": (0.0, 0.0, -4.1243)})
+#: The paper's start poses ``(x, y, theta)`` for the nominal tracking runs (Section 4); ``PAPER_START`` before
+#: fpid 0.3.
+NOMINAL_START = MappingProxyType({"infinity": (0.75, 0.0, 0.0), "star": (0.0, 0.0, -4.1243)})
 
 #: The paper's start poses for the robustness runs (Section 4, Table 3): off the path, with the
 #: ``0.1 sin(2t)`` wheel disturbance (a robot option, not part of the reference).
@@ -205,13 +206,13 @@ def infinity(
         See :func:`lissajous`; default None, the paper's samples (chord heading, analytic ``v`` and
         ``omega``). ``"heading_first"`` keeps these headings and replaces ``v``, ``omega``.
     initial_pose : (float, float, float), optional
-        Default ``PAPER_START["infinity"] = (0.75, 0, 0)``; ``ROBUST_START["infinity"]`` is the
+        Default ``NOMINAL_START["infinity"] = (0.75, 0, 0)``; ``ROBUST_START["infinity"]`` is the
         robustness test's.
     """
-    start = PAPER_START["infinity"] if initial_pose is None else initial_pose
+    start = NOMINAL_START["infinity"] if initial_pose is None else initial_pose
     return _lissajous(
         "infinity", 0.75, 1.0, 1.0 / 100.0, 2.0 / 100.0, 0.0, dt, duration, (0.75, 0.0), heading, "chord",
-        integration, PAPER_START["infinity"][2], start, "infinity",
+        integration, NOMINAL_START["infinity"][2], start, "infinity",
     )  # fmt: skip
 
 
@@ -236,7 +237,7 @@ def star(
     integration : {"heading_first", "euler", "exact"} or None, optional
         See :func:`infinity`.
     initial_pose : (float, float, float), optional
-        Default ``PAPER_START["star"] = (0, 0, -4.1243)``; ``ROBUST_START["star"]`` is the robustness
+        Default ``NOMINAL_START["star"] = (0, 0, -4.1243)``; ``ROBUST_START["star"]`` is the robustness
         test's.
 
     Notes
@@ -246,10 +247,10 @@ def star(
     The unwrapped heading is put on the branch nearest -4.1243, so ``star().theta[0]`` rounds to
     -4.1243 and the paper's start pose has no heading error.
     """
-    start = PAPER_START["star"] if initial_pose is None else initial_pose
+    start = NOMINAL_START["star"] if initial_pose is None else initial_pose
     return _lissajous(
         "star", -2.5, 2.5, 1.0 / 30.0, 1.0 / 20.0, 0.0, dt, duration, (0.0, 0.0), heading, "chord",
-        integration, PAPER_START["star"][2], start, "star",
+        integration, NOMINAL_START["star"][2], start, "star",
     )  # fmt: skip
 
 
@@ -370,3 +371,5 @@ def line(
         initial_pose=initial_pose,
         name=name,
     )
+
+__getattr__ = _names.renamed_attributes(__name__, {"PAPER_START": "NOMINAL_START"})
