@@ -160,7 +160,7 @@ def test_the_literal_settings_old_name_warns_and_is_the_same_object():
     from fpid_core.paper import experiments
 
     with pytest.warns(DeprecationWarning, match=r"experiments.PAPER is now fpid_core.paper.experiments.LITERAL; "
-                                                r"the old name will be removed in fpid 0.3"):
+                                                r"the old name will be removed in fpid 0.4"):
         assert experiments.PAPER is experiments.LITERAL
     assert experiments.LITERAL["setting"] == "literal"
     with pytest.raises(AttributeError, match="has no attribute 'PAPERS'"):

@@ -60,7 +60,7 @@ class WindowMetrics(dict):
         return self[new]
 
 
-def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "0.3") -> Callable[[str], Any]:
+def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "0.4") -> Callable[[str], Any]:
     """A module ``__getattr__`` under which each old name of ``renamed`` (old -> new) still finds the new one, with
     a DeprecationWarning that names it and the release that removes the old one."""
 
@@ -73,7 +73,7 @@ def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "
     return __getattr__
 
 
-def warn_renamed(old: str, new: str, removed_in: str = "0.3", stacklevel: int = 3) -> None:
+def warn_renamed(old: str, new: str, removed_in: str = "0.4", stacklevel: int = 3) -> None:
     """The DeprecationWarning of a renamed attribute: ``old`` is now ``new``, until fpid ``removed_in``."""
     warnings.warn(f"{old} is now {new}; the old name will be removed in fpid {removed_in}", DeprecationWarning,
                   stacklevel=stacklevel)

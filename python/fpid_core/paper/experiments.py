@@ -2,7 +2,7 @@
 
 The data are TOML files of this package: ``experiments.toml`` (cases, paths, controllers, time step) and
 one file per tuning setting, ``settings/literal.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
-``"best"`` setting) and :data:`LITERAL` (the ``"literal"`` setting; ``PAPER`` before fpid 0.3) are those files read into plain nested dicts
+``"best"`` setting) and :data:`LITERAL` (the ``"literal"`` setting; ``PAPER`` in fpid 0.2) are those files read into plain nested dicts
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too).
 

@@ -128,7 +128,7 @@ class Robot:
 
     @staticmethod
     def paper_disturbance(t: Any) -> np.ndarray:
-        """fpid 0.2's name of :meth:`wheel_sine_disturbance` (removed in 0.3)."""
+        """fpid 0.2's name of :meth:`wheel_sine_disturbance` (removed in 0.4)."""
         _names.warn_renamed("Robot.paper_disturbance", "Robot.wheel_sine_disturbance", stacklevel=3)
         return wheel_sine_disturbance(t)
 

@@ -21,8 +21,8 @@ from .reference import Reference, made_for
 
 HEADINGS = ("chord", "tangent")
 
-#: The paper's start poses ``(x, y, theta)`` for the nominal tracking runs (Section 4); ``PAPER_START`` before
-#: fpid 0.3.
+#: The paper's start poses ``(x, y, theta)`` for the nominal tracking runs (Section 4); ``PAPER_START`` in fpid
+#: 0.2.
 NOMINAL_START = MappingProxyType({"infinity": (0.75, 0.0, 0.0), "star": (0.0, 0.0, -4.1243)})
 
 #: The paper's start poses for the robustness runs (Section 4, Table 3): off the path, with the
