@@ -116,9 +116,10 @@ struct LoopOptions {
     // Integrators that forget a transient, so that what the PI branches learnt from a start offset does not stay
     // in them for the rest of the run. integral_leak: each step the integral is first multiplied by
     // 1 / (1 + integral_leak dt) (a backward-Euler leak, time constant 1 / integral_leak [s]; always in (0, 1],
-    // exact arithmetic, so the generated C gives the same bits). integral_band: conditional integration, every
-    // integrator holds its value while the robot is farther than integral_band from its reference point
-    // (|(x_r - x, y_r - y)| > integral_band). 0 = off for both (the paper's integrators).
+    // exact arithmetic, so the generated C gives the same bits). integral_band: conditional integration, no
+    // integrator integrates while the robot is farther than integral_band from its reference point
+    // (|(x_r - x, y_r - y)| > integral_band; back-calculation still pulls them back from a saturated wheel).
+    // 0 = off for both (the paper's integrators).
     double integral_leak = 0.0;  // [1/s], finite, >= 0
     double integral_band = 0.0;  // [m], finite, >= 0
 };
