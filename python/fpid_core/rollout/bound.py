@@ -102,7 +102,7 @@ class _Plant:
     dt: float  # [s]
     half_track: float  # L [m], the true one (nominal half_track * half_track_scale)
     sign: float  # +1 paper wheel sign (theta += (vL - vR) dt / 2L), -1 standard
-    paper: bool  # integration "heading_first" (position along the new heading) vs "euler"
+    heading_first: bool  # integration "heading_first" (position along the new heading) vs "euler"
     keep: np.ndarray  # (1 - slip) per wheel, shape (2,)
     scale: np.ndarray  # radius_scale per wheel, shape (2,)
     vmax: float  # wheel-speed limit [m/s], inf = none
@@ -139,7 +139,7 @@ def _plant(robot: Robot) -> _Plant:
         dt=robot.dt,
         half_track=robot.half_track * robot.half_track_scale,  # the plant's true track
         sign=1.0 if robot.wheel_sign == "left_minus_right" else -1.0,
-        paper=robot.integration == "heading_first",
+        heading_first=robot.integration == "heading_first",
         keep=1.0 - np.asarray(robot.slip, dtype=float),
         scale=np.asarray(robot.radius_scale, dtype=float),
         vmax=_limit("wheel_speed_limit", robot.wheel_speed_limit),
@@ -205,7 +205,7 @@ def _rollout(plant: _Plant, p0: np.ndarray, applied: np.ndarray) -> np.ndarray:
     v = 0.5 * (applied[:, 0] + applied[:, 1])
     dtheta = plant.sign * (applied[:, 0] - applied[:, 1]) * dt / (2.0 * plant.half_track)
     theta = np.cumsum(np.concatenate(([p0[2]], dtheta)))
-    along = theta[1:] if plant.paper else theta[:-1]
+    along = theta[1:] if plant.heading_first else theta[:-1]
     x = np.cumsum(np.concatenate(([p0[0]], v * np.cos(along) * dt)))
     y = np.cumsum(np.concatenate(([p0[1]], v * np.sin(along) * dt)))
     return np.column_stack([x, y, theta])
@@ -305,10 +305,10 @@ class _Problem:
         m, aux = self.motor(z)
         pose = self.poses(m)
         dt = plant.dt
-        along = pose[1:, 2] if plant.paper else pose[:-1, 2]
+        along = pose[1:, 2] if plant.heading_first else pose[:-1, 2]
         c, s = np.cos(along), np.sin(along)
         # Where omega_j starts to move the position: x_j under Eq. 19-21 as printed, x_{j+1} under Euler.
-        xs, ys = (pose[:-1, 0], pose[:-1, 1]) if plant.paper else (pose[1:, 0], pose[1:, 1])
+        xs, ys = (pose[:-1, 0], pose[:-1, 1]) if plant.heading_first else (pose[1:, 0], pose[1:, 1])
         xk, yk = pose[1:, 0], pose[1:, 1]
         # d(residual)/d(pose) = -1 / sqrt(rows); the all_samples window's sample 0 is fixed by the start pose.
         scale = -dt / math.sqrt(self.rows)

@@ -287,7 +287,7 @@ def lower_ends(plant, ref: np.ndarray, p0: np.ndarray, dist: np.ndarray, k0: int
     speed = 0.5 * reach  # |v - v_d| <= reach / 2
     v_d = 0.5 * (d[:, 0] + d[:, 1])
     # The heading the position moves along at step j: theta_{j+1} (Eq. 19-21 as printed) or theta_j (Euler).
-    at = steps + 1 if plant.paper else steps
+    at = steps + 1 if plant.heading_first else steps
     centre, radius = p0[2] + turned[at], spread[at] + _CUT_MARGIN
     for cell, col, phase in (("mse_x", 1, 0.0), ("mse_y", 2, 0.5 * math.pi)):
         if cell not in cells:
