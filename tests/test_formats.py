@@ -398,7 +398,9 @@ def test_every_operator_family_reads_and_round_trips_in_both_languages(name):
     assert loads_fll(fll.dumps_fll(fis)) == fis
     word = {v: k for k, v in reversed(fcl.OPERATORS.items())}[name]
     fkey = "AND" if is_t else "ACCU"
-    g = loads_fcl(HAND_FCL.replace("AND : MIN;" if is_t else "ACCU : MAX;", f"{fkey} : {word};"))
+    # OR given too: an AND outside jFuzzyLogic's pairs (EPROD) leaves rule 1's OR without an operator.
+    g = loads_fcl(HAND_FCL.replace("AND : MIN;" if is_t else "ACCU : MAX;",
+                                   f"{fkey} : {word};" + ("\n    OR : MAX;" if is_t else "")))
     assert (g.and_method if is_t else g.agg_method) == name
     assert loads_fcl(fcl.dumps_fcl(g)) == g
 
@@ -812,7 +814,7 @@ FLL_BROKEN += [
 ]
 
 FCL_BROKEN = [
-    ("VAR_INPUT\nEND_VAR\n", 1, "VAR_INPUT before FUNCTION_BLOCK"),
+    ("VAR_INPUT\nEND_VAR\n", 1, "VAR_INPUT outside a FUNCTION_BLOCK"),
     ("FUNCTION_BLOCK f\nVAR_INPUT\n x : REAL;\n", 2, "VAR_INPUT '' is not closed by END_VAR"),
     ("FUNCTION_BLOCK f\nVAR_INPUT\n x : INT;\nEND_VAR\nEND_FUNCTION_BLOCK\n", 3, "fpid reads REAL variables"),
     ("FUNCTION_BLOCK f\n(* never closed\n", 2, "unterminated comment"),
@@ -830,13 +832,15 @@ FCL_BROKEN += [
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(0, 0)") + _DF + _RB, 10, "two or more points"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(1, 0) (0, 1)") + _DF + _RB, 10, "x must not decrease"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(0, 0) (1, 2)") + _DF + _RB, 10, "membership must be in [0, 1]"),
-    (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "cosine 0 1") + _DF + _RB, 10, "unknown shape 'cosine'"),
+    (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "wobble 0 1") + _DF + _RB, 10, "unknown shape 'wobble'"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "Function 2*x") + _DF + _RB, 10, "Function is read from FLL only"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "trian 0 1") + _DF + _RB, 10, "trian takes 3 parameters"),
-    (_FCL_HEAD + _FZ.replace("RANGE := (0 .. 1);\n", "") + _DF + _RB, 8, "FUZZIFY 'x' has no RANGE"),
+    (_FCL_HEAD + _FZ.replace("RANGE := (0 .. 1);\n", "").replace("(0, 0) (1, 1)", "Concave 0.5 1") + _DF + _RB, 9,
+     "FUZZIFY 'x' has no RANGE, and term 'a' (concavemf) is no jFuzzyLogic shape"),
     (_FCL_HEAD + _FZ.replace("FUZZIFY x", "FUZZIFY z") + _DF + _RB, 8, "FUZZIFY 'z': no such variable"),
-    (_FCL_HEAD + _DF + _RB, 3, "variable 'x' has no FUZZIFY block"),
-    (_FCL_HEAD + _FZ + _DF.replace(" METHOD : COG;\n", "") + _RB, 12, "DEFUZZIFY 'y' has no METHOD"),
+    (_FCL_HEAD + _DF + _RB, 3, "input 'x' has no terms and no RANGE"),
+    (_FCL_HEAD + _FZ + _DF.replace(" METHOD : COG;\n", "").replace("trian 0 0.5 1", "0.5") + _RB, 14,
+     "term 'b' is a singleton or FUNCTION, and METHOD is COG"),
     (_FCL_HEAD + _FZ + _DF.replace("COG", "XYZ") + _RB, 15, "METHOD must be one of COG"),
     (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "METHOD : COG;\n DEFAULT := 0 | NC;") + _RB, 16, "NC"),
     (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "LOCK : PREVIOUS;\n METHOD : COG;") + _RB, 15, "LOCK"),

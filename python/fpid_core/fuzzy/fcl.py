@@ -1,18 +1,47 @@
-"""IEC 61131-7 FCL (Fuzzy Control Language): read and write.
+"""IEC 61131-7 FCL (Fuzzy Control Language): read and write, in fuzzylite's and jFuzzyLogic's dialects.
 
-A ``FUNCTION_BLOCK`` declares its inputs and outputs (``VAR_INPUT`` / ``VAR_OUTPUT``, type ``REAL``), a
-``FUZZIFY`` block per input and a ``DEFUZZIFY`` block per output (``TERM name := ...;``, ``RANGE := (lo ..
-hi);``, and for outputs ``METHOD``, ``ACCU``, ``DEFAULT``) and ``RULEBLOCK`` s (``AND``, ``OR``, ``ACT``,
-``ACCU``, ``RULE n : IF ... THEN ... WITH w;``). Keywords in any letter case; ``(* *)`` comments, and ``//``
-and ``#`` line comments as jFuzzyLogic and fuzzylite write them; one or more statements per line, each ended
-by ``;`` or by the line's end (fuzzylite ends rules so).
+A ``FUNCTION_BLOCK`` declares its inputs and outputs (``VAR_INPUT`` / ``VAR_OUTPUT``, type ``REAL``, each
+optionally followed by ``RANGE := (lo .. hi);`` as jFuzzyLogic writes), a ``FUZZIFY`` block per input and a
+``DEFUZZIFY`` block per output (``TERM name := ...;``, ``RANGE``, and for outputs ``METHOD``, ``ACCU``,
+``DEFAULT``) and ``RULEBLOCK`` s (``AND``, ``OR``, ``ACT``, ``ACCU``, ``RULE n : IF ... THEN ... WITH w;``,
+conclusions joined by ``AND`` or, as jFuzzyLogic writes, by ``,``). Keywords in any letter case; ``(* *)`` and
+``/* */`` comments (across lines too), ``//`` and ``#`` line comments. A file may hold several function blocks:
+``block=`` names the one to read, and without it a file with several is refused naming them (as
+jFuzzyLogic's default block is). Statements end at ``;`` or at the line's end (fuzzylite ends rules so); in
+jFuzzyLogic's dialect at ``;`` only, so a rule may run over lines.
+
+What the file leaves out is read as jFuzzyLogic, the standard's reference implementation, reads it (fuzzylite
+cannot evaluate such a system, so this changes nothing it computes): no RANGE, the universe from the terms
+(:func:`_universe`, docs/formats.md); no METHOD, COG; no ACCU, SUM; no ACT, MIN; AND or OR alone, the other its
+pair (MIN/MAX, PROD/ASUM, BDIF/BSUM, DMIN/DMAX, NIPMIN/NIPMAX, HAMACHER/EINSTEIN; neither: MIN/MAX); a rule
+whose connective has neither an operator nor a pair is refused. An input without a FUZZIFY block has no terms
+(a Sugeno linear term may read it) and needs a RANGE.
 
 Terms: the standard's point lists ``(x, mu) (x, mu) ...`` (read as trimf / trapmf when exactly a triangle or
-a trapezoid, else as fpid's piecewise-linear ``pwlmf``); a number alone, a singleton: fpid's Sugeno
-``constant`` (with ``METHOD : COGS`` fuzzylite evaluates it as a Takagi-Sugeno term, rule by rule, and so does
-fpid; jFuzzyLogic accumulates singletons per term first, which differs when two rules conclude the same term);
-the shapes jFuzzyLogic names (``trian a b c``, ``trape a b c d``, ``gauss mean sigma``, ``gbell a b mean``,
-``sigm gain centre``) and fuzzylite's class names (``Triangle``, ``Gaussian``, ... as in FLL).
+a trapezoid, else as fpid's piecewise-linear ``pwlmf``); a number alone, a singleton: an output's Sugeno
+``constant``, an input's trimf [x x x] (1 at x, 0 elsewhere, as jFuzzyLogic's); jFuzzyLogic's shapes, with its
+formulas (checked against its Java code): ``TRIAN a b c``, ``TRAPE a b c d``, ``GAUSS mean sigma``, ``GAUSS2
+m1 s1 m2 s2``, ``GBELL a b mean``, ``SIGM gain centre``, ``COSINE half_width centre`` (fpid's cosinemf [c 2 hw]),
+``DSIGM a1 c1 a2 c2`` (jFuzzyLogic's max(s1 - s2, 0): read as dsigmf, |s1 - s2|, only where the two agree,
+equal gains with s1 >= s2, else refused), ``FUNCTION`` formulas that are linear in the inputs (a Takagi-Sugeno
+``linear`` term; others refused), a parameter given by a variable's name (its value from ``values=``, else
+refused); and fuzzylite's class names (``Triangle``, ``Gaussian``, ... as in FLL; ``Cosine`` and ``Function``
+in this letter case are fuzzylite's in its dialect). ``SINGLETONS`` lists are refused.
+
+The dialects differ where one text means two things (``dialect=``, default ``"fuzzylite"``):
+
+- ``AND`` and ``OR`` both given: fuzzylite takes each as written; jFuzzyLogic the last one's pair for both;
+- ``NSUM``: fuzzylite's normalized sum; jFuzzyLogic's (a + b) / max(1, a + b), the bounded sum;
+- ``COGS``: fuzzylite averages rule by rule (fpid's ``wtaver``); jFuzzyLogic accumulates the singletons at one
+  value by ACCU first: the same under SUM or when no two rules conclude one value, else refused in its dialect;
+- ``COA``, ``MM``, ``LM``, ``RM``: fuzzylite's Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
+  (fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``); jFuzzyLogic's mean, first and last sample at
+  the maximum (``mom``, ``som``, ``lom``), its COA refused (no fpid method walks the sums in from both ends);
+- ``COG`` samples: fuzzylite's 100 cell midpoints (``evaluate(X, samples=100, sampling="midpoint")``);
+  jFuzzyLogic's 1000 points lo + k (hi - lo)/1000, k < 1000 (``evaluate(X, samples=JFUZZYLOGIC_SAMPLES)``, 1001
+  linspace points, which add hi: the same value wherever the aggregated set is 0 at hi);
+- ``DEFAULT := NC``: refused in fuzzylite's (keeping the previous output needs state); jFuzzyLogic keeps its
+  previous output when no rule fires unless DEFAULT is a number, NC or not, and fpid gives its no-fire value.
 
 The writer writes trimf, trapmf and pwlmf as point lists, other shapes under fuzzylite's class names (the
 standard has no such shapes), ``ACCU`` inside ``DEFUZZIFY`` (where fuzzylite 6 reads it; the reader takes it
@@ -21,15 +50,14 @@ negated consequents, names that are not identifiers. ``clamp_inputs`` is not sto
 no way to clip inputs; FLL has, ``lock-range``): the reader takes it as an argument.
 
 Meaning, as in FLL (:mod:`fpid_core.fuzzy.fll`): ``DEFAULT := nan`` and a missing DEFAULT read as fpid's
-no-fire value (the middle of the range), ``NC`` (keep the previous value) is refused; fuzzylite's COG samples
-100 cell midpoints (``evaluate(X, samples=100, sampling="midpoint")``). ``COA``, ``MM``, ``LM`` and ``RM`` are
-fuzzylite's Bisector, MeanOfMaximum, SmallestOfMaximum and LargestOfMaximum (left- and right-most maximum, as
-the standard names them): fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``; the writer refuses
-MATLAB's ``bisector``, ``mom``, ``som``, ``lom``, which FCL cannot say (docs/fuzzy.md, "Defuzzification").
+no-fire value (the middle of the range), ``NC`` (keep the previous value) is refused in fuzzylite's dialect;
+the writer refuses MATLAB's ``bisector``, ``mom``, ``som``, ``lom``, which FCL cannot say (docs/fuzzy.md,
+"Defuzzification").
 """
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -39,20 +67,28 @@ from .._io import atomic_write
 from . import _exchange as ex
 from .fis import FIS, MembershipFunction, Variable
 from .fis_io import FisParseError
-from .membership import by_column
+from .membership import OUTPUT_TERMS, by_column
 from .type2 import refuse_type2
 
-__all__ = ["FclParseError", "dumps_fcl", "loads_fcl", "read_fcl", "write_fcl"]
+__all__ = ["DIALECTS", "JFUZZYLOGIC_SAMPLES", "FclParseError", "dumps_fcl", "function_blocks", "loads_fcl",
+           "read_fcl", "write_fcl"]
 
 
 class FclParseError(FisParseError):
     """A malformed or inexpressible FCL file; the message names the line (attributes as FisParseError)."""
 
 
-# FCL keywords <-> fpid's operator names (IEC 61131-7's MIN, PROD, BDIF, MAX, ASUM, BSUM, NSUM and fuzzylite's
-# further ones), read in any letter case; where two keywords name one operator the writer takes the first.
-# 'sum' (MATLAB's unbounded sum) has no keyword in the standard or in fuzzylite, which writes and reads its class
-# name UnboundedSum; jFuzzyLogic's SUM and PROBOR are read too.
+#: How the reader takes what fuzzylite and jFuzzyLogic read differently (the module notes).
+DIALECTS = ("fuzzylite", "jfuzzylogic")
+#: jFuzzyLogic's COG sums 1000 samples lo + k (hi - lo)/1000, k = 0 .. 999; ``evaluate(X, samples=1001)``
+#: (linspace) takes those and hi as well: the same centroid wherever the aggregated set is 0 at hi.
+JFUZZYLOGIC_SAMPLES = 1001
+
+# FCL keywords <-> fpid's operator names (IEC 61131-7's MIN, PROD, BDIF, MAX, ASUM, BSUM, NSUM, fuzzylite's
+# further ones and jFuzzyLogic's DMIN, NIPMIN, HAMACHER, DMAX, NIPMAX, EINSTEIN), read in any letter case; where
+# two keywords name one operator the writer takes the first. 'sum' (MATLAB's unbounded sum) has no keyword in
+# the standard or in fuzzylite, which writes and reads its class name UnboundedSum; jFuzzyLogic's SUM and PROBOR
+# are read too.
 OPERATORS = {
     "MIN": "min",
     "PROD": "prod",
@@ -61,6 +97,9 @@ OPERATORS = {
     "EPROD": "einstein_product",
     "HPROD": "hamacher_product",
     "NMIN": "nilpotent_minimum",
+    "DMIN": "drastic_product",
+    "NIPMIN": "nilpotent_minimum",
+    "HAMACHER": "hamacher_product",
     "MAX": "max",
     "ASUM": "probor",
     "PROBOR": "probor",
@@ -70,17 +109,37 @@ OPERATORS = {
     "HSUM": "hamacher_sum",
     "NMAX": "nilpotent_maximum",
     "NSUM": "normalized_sum",
+    "DMAX": "drastic_sum",
+    "NIPMAX": "nilpotent_maximum",
+    "EINSTEIN": "einstein_sum",
     "UnboundedSum": "sum",
     "SUM": "sum",
 }
 _OPERATOR_KEYWORD = {v: k for k, v in reversed(OPERATORS.items())} | {"unbounded_sum": "UnboundedSum"}
 _OPERATOR_UPPER = {k.upper(): v for k, v in OPERATORS.items()}
-_TNORMS = ("MIN", "PROD", "BDIF", "DPROD", "EPROD", "HPROD", "NMIN")
+_TNORMS = ("MIN", "PROD", "BDIF", "DPROD", "EPROD", "HPROD", "NMIN", "DMIN", "NIPMIN", "HAMACHER")
+# jFuzzyLogic's keywords (its grammar, Fcl.g): AND and OR come in these pairs, the last one given in a rule
+# block setting both (IEC 61131-7 pairs them so that De Morgan's law holds; jFuzzyLogic pairs HAMACHER with
+# EINSTEIN). Its NSUM is (a + b) / max(1, a + b), the bounded sum, not fuzzylite's normalized sum.
+_JFL_PAIRS = (("MIN", "MAX"), ("PROD", "ASUM"), ("BDIF", "BSUM"), ("DMIN", "DMAX"), ("NIPMIN", "NIPMAX"),
+              ("HAMACHER", "EINSTEIN"))
+_JFL_ACCU = {"MAX": "max", "BSUM": "bounded_sum", "NSUM": "bounded_sum", "PROBOR": "probor", "SUM": "sum"}
+_JFL_ACT = ("MIN", "PROD")
+# One of AND / OR given alone: the other is its pair (what jFuzzyLogic does; fuzzylite cannot evaluate a rule
+# whose connective has no operator, so reading it so changes nothing fuzzylite computes).
+_PAIR = {_OPERATOR_UPPER[a]: _OPERATOR_UPPER[o] for a, o in _JFL_PAIRS} | \
+        {_OPERATOR_UPPER[o]: _OPERATOR_UPPER[a] for a, o in _JFL_PAIRS}
 METHODS = {"COG": "centroid", "COA": "fl_bisector", "LM": "fl_som", "RM": "fl_lom", "MM": "fl_mom", "COGS": "wtaver",
-           "COGSS": "wtsum"}
-_METHOD_KEYWORD = {v: k for k, v in METHODS.items()}
-# jFuzzyLogic's shape names -> (fpid type, permutation as in _exchange.TERM_CLASSES): the registry's column.
+           "COGSS": "wtsum", "COGF": "wtaver"}
+_METHOD_KEYWORD = {fpid: word for word, fpid in reversed(METHODS.items())}
+# jFuzzyLogic's defuzzifiers on its grid: MM is the mean of every sample at the maximum (MATLAB's mom), LM the
+# first and RM the last of them (som, lom); its COA walks in from both ends, which no fpid method does.
+_JFL_METHODS = {"COG": "centroid", "COGS": "wtaver", "COGF": "wtaver", "MM": "mom", "LM": "som", "RM": "lom"}
+# jFuzzyLogic's shape keywords (any letter case) -> (fpid type, permutation as in _exchange.TERM_CLASSES).
 SHAPES = by_column("jfuzzylogic")
+# Read here, not through a permutation: COSINE's first parameter is a half width, SINGLETONS and FUNCTION are
+# no one set.
+_JFL_OTHER = ("cosine", "singletons", "function")
 _FUZZYLITE_CLASSES = set(ex.TERM_CLASSES) | {"Rectangle", "Ramp", "Linear", "Discrete", "Activated", "Aggregated",
                                              "Binary", "Concave", "Cosine", "Function", "Spike"}
 _BLOCKS = {"VAR_INPUT": "END_VAR", "VAR_OUTPUT": "END_VAR", "FUZZIFY": "END_FUZZIFY",
@@ -98,32 +157,37 @@ class _Block:
     raw: list[str] = field(default_factory=list)  # each statement as written
 
 
+_COMMENTS = {"(*": "*)", "/*": "*/", "//": None, "#": None}
+
+
 def _uncomment(lines: list[str]) -> list[str]:
-    """Lines with ``(* ... *)`` (across lines too), ``//`` and ``#`` comments blanked; numbering kept."""
+    """Lines with ``(* ... *)`` and ``/* ... */`` (across lines too), ``//`` and ``#`` comments blanked;
+    numbering kept."""
     out, open_at = [], 0
-    in_comment = False
+    closing: str | None = None
     for n, line in enumerate(lines, start=1):
         kept, k = [], 0
         while k < len(line):
-            if in_comment:
-                end = line.find("*)", k)
+            if closing is not None:
+                end = line.find(closing, k)
                 if end < 0:
                     k = len(line)
                     continue
-                in_comment, k = False, end + 2
+                k, closing = end + 2, None
                 continue
-            starts = [(i, t) for t in ("(*", "//", "#") if (i := line.find(t, k)) >= 0]
+            starts = [(i, t) for t in _COMMENTS if (i := line.find(t, k)) >= 0]
             if not starts:
                 kept.append(line[k:])
                 break
             i, t = min(starts)
             kept.append(line[k:i])
-            if t != "(*":
+            if _COMMENTS[t] is None:
                 break
-            in_comment, open_at, k = True, n, i + 2
+            closing, open_at, k = _COMMENTS[t], n, i + 2
         out.append(" ".join(kept))
-    if in_comment:
-        raise FclParseError("unterminated comment '(*'", open_at)
+    if closing is not None:
+        opening = next(t for t, c in _COMMENTS.items() if c == closing)
+        raise FclParseError(f"unterminated comment {opening!r}", open_at)
     return out
 
 
@@ -131,31 +195,54 @@ _ALONE = ("VAR_INPUT", "VAR_OUTPUT", "END_VAR", "END_FUZZIFY", "END_DEFUZZIFY", 
 _NAMED = ("FUNCTION_BLOCK", "FUZZIFY", "DEFUZZIFY", "RULEBLOCK")
 
 
-def _statements(lines: list[str]) -> list[tuple[str, str, int, str]]:
+def _statements(lines: list[str], at_semicolons: bool = False) -> list[tuple[str, str, int, str]]:
     """(KEYWORD, rest, line, statement) per statement: split at ';', at line ends and after the block keywords,
-    which take no ';' (``VAR_INPUT x : REAL; END_VAR`` on one line)."""
+    which take no ';' (``VAR_INPUT x : REAL; END_VAR`` on one line). A block's name is optional (jFuzzyLogic
+    reads ``RULEBLOCK`` alone), so a keyword statement is not taken for one. ``at_semicolons``: a statement
+    ends at its ';' only and may run on over lines (jFuzzyLogic's grammar); it keeps the line it starts on."""
     out = []
+    carry, carry_line = "", 0
     for n, line in enumerate(lines, start=1):
-        for part in line.split(";"):
+        pieces = line.split(";")
+        for i, part in enumerate(pieces):
+            start = n
+            if carry:
+                part, start, carry = f"{carry} {part}", carry_line, ""
             part = part.strip()
             while part:
                 key = re.match(r"[^\s:]*", part).group(0)
                 rest = part[len(key):].strip()
                 if key.upper() in _ALONE:
-                    out.append((key.upper(), "", n, key))
-                    part = rest
+                    out.append((key.upper(), "", start, key))
+                    part, start = rest, n
                 elif key.upper() in _NAMED:
-                    name, _, part = rest.partition(" ")
-                    out.append((key.upper(), name, n, f"{key} {name}"))
-                    part = part.strip()
+                    name, _, after = rest.partition(" ")
+                    if name.upper() in _ALONE + _NAMED or name.upper() in ("TERM", "RULE", "AND", "OR", "ACT",
+                                                                           "ACCU", "METHOD", "DEFAULT", "RANGE"):
+                        name, after = "", rest
+                    out.append((key.upper(), name, start, f"{key} {name}".strip()))
+                    part, start = after.strip(), n
+                elif at_semicolons and i == len(pieces) - 1:  # no ';' yet: the statement goes on
+                    carry, carry_line, part = part, start, ""
                 else:
-                    out.append((key.upper(), rest, n, part))
+                    out.append((key.upper(), rest, start, part))
                     part = ""
+    if carry:
+        key = re.match(r"[^\s:]*", carry).group(0)
+        out.append((key.upper(), carry[len(key):].strip(), carry_line, carry))
     return out
 
 
-def _blocks(statements: list[tuple[str, str, int, str]], last: int) -> tuple[str, list[_Block]]:
-    name, blocks, k = None, [], 0
+@dataclass
+class _FunctionBlock:
+    name: str
+    line: int
+    blocks: list[_Block] = field(default_factory=list)
+
+
+def _function_blocks(statements: list[tuple[str, str, int, str]], last: int) -> list[_FunctionBlock]:
+    fbs: list[_FunctionBlock] = []
+    fb: _FunctionBlock | None = None
     current: _Block | None = None
     for key, rest, n, raw in statements:
         if current is not None:
@@ -169,30 +256,45 @@ def _blocks(statements: list[tuple[str, str, int, str]], last: int) -> tuple[str
                 current.raw.append(raw)
             continue
         if key == "FUNCTION_BLOCK":
-            if name is not None:
-                raise FclParseError("a second FUNCTION_BLOCK; fpid reads one per file", n)
-            name = rest or "fis"
+            if fb is not None:
+                raise FclParseError(f"FUNCTION_BLOCK inside FUNCTION_BLOCK '{fb.name}' (line {fb.line}); expected "
+                                    "END_FUNCTION_BLOCK first", n)
+            fb = _FunctionBlock(rest or "fis", n)
+            fbs.append(fb)
         elif key == "END_FUNCTION_BLOCK":
-            if name is None:
+            if fb is None:
                 raise FclParseError("END_FUNCTION_BLOCK without FUNCTION_BLOCK", n)
-            k += 1
+            fb = None
         elif key in _BLOCKS:
-            if name is None:
-                raise FclParseError(f"{key} before FUNCTION_BLOCK", n)
-            if k:
-                raise FclParseError(f"{key} after END_FUNCTION_BLOCK", n)
+            if fb is None:
+                raise FclParseError(f"{key} outside a FUNCTION_BLOCK (before it or after END_FUNCTION_BLOCK)", n)
             current = _Block(key, rest, n)
-            blocks.append(current)
+            fb.blocks.append(current)
         else:
             raise FclParseError(f"unexpected {key!r} outside a block; expected FUNCTION_BLOCK, VAR_INPUT, "
                                 "VAR_OUTPUT, FUZZIFY, DEFUZZIFY or RULEBLOCK", n)
-    if name is None:
+    if not fbs:
         raise FclParseError("no FUNCTION_BLOCK", last)
     if current is not None:
         raise FclParseError(f"{current.kind} '{current.name}' is not closed by {_BLOCKS[current.kind]}", current.line)
-    if not k:
-        raise FclParseError("missing END_FUNCTION_BLOCK", last)
-    return name, blocks
+    if fb is not None:
+        raise FclParseError(f"missing END_FUNCTION_BLOCK (FUNCTION_BLOCK '{fb.name}', line {fb.line})", last)
+    return fbs
+
+
+def _chosen(fbs: list[_FunctionBlock], block: str | None, last: int) -> _FunctionBlock:
+    names = ", ".join(f"'{fb.name}' (line {fb.line})" for fb in fbs)
+    if block is None:
+        if len(fbs) > 1:
+            raise FclParseError(f"{len(fbs)} FUNCTION_BLOCKs: {names}; name the one to read (block=...)", fbs[1].line)
+        return fbs[0]
+    chosen = [fb for fb in fbs if fb.name == block]
+    if not chosen:
+        raise FclParseError(f"no FUNCTION_BLOCK {block!r}; the file has {names}", last)
+    if len(chosen) > 1:
+        raise FclParseError(f"two FUNCTION_BLOCKs {block!r} (lines {chosen[0].line} and {chosen[1].line})",
+                            chosen[1].line)
+    return chosen[0]
 
 
 def _assigned(rest: str, n: int, key: str, op: str) -> str:
@@ -202,46 +304,240 @@ def _assigned(rest: str, n: int, key: str, op: str) -> str:
     return rest[len(op):].strip()
 
 
-def _term(text: str, n: int, n_inputs: int) -> MembershipFunction:
-    name, _, value = text.partition(":=")
+# -- terms -------------------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Term:
+    """A term as read: its set, or (a FUNCTION) its linear form, resolved once the inputs are known."""
+
+    name: str
+    line: int
+    mf: MembershipFunction | None = None
+    linear: tuple[dict[str, float], float] | None = None
+
+    @property
+    def discrete(self) -> bool:
+        """A singleton or a FUNCTION (a Sugeno term): jFuzzyLogic's COGS / COGF terms."""
+        return self.linear is not None or self.mf is not None and self.mf.type in OUTPUT_TERMS
+
+
+class _Values:
+    """Numbers of a term: literals, or jFuzzyLogic's variable references, which take the value the caller
+    gives (``values``); a reference to a variable without one is refused, naming it."""
+
+    def __init__(self, values: dict[str, float], variables: set[str], reader: str) -> None:
+        self.values, self.variables, self.reader = values, variables, reader
+        self.used: dict[str, int] = {}
+
+    def __call__(self, token: str, n: int, what: str) -> float:
+        if ex.NAME.fullmatch(token) and token.lower() not in ("nan", "inf", "infinity"):
+            if token in self.values:
+                self.used.setdefault(token, n)
+                return self.values[token]
+            if token in self.variables:
+                raise FclParseError(f"{what} is variable '{token}', whose value jFuzzyLogic reads at run time; an fpid "
+                                    f"set is fixed: give it, {self.reader}(..., values={{'{token}': ...}})", n)
+            raise FclParseError(f"{what}: no variable {token!r}", n)
+        return ex.number(token, n, what, FclParseError)
+
+
+def _term(text: str, n: int, n_inputs: int, output: bool, value: _Values, dialect: str) -> _Term:
+    name, _, spec = text.partition(":=")
     name = name.strip()
     if not name or not _ or " " in name:
         raise FclParseError(f"expected 'TERM name := ...', got TERM {text!r}", n)
-    value = value.strip()
-    if value.startswith("("):
-        points = _POINT.findall(value)
-        if _POINT.sub("", value).strip():
-            raise FclParseError(f"term '{name}': expected points '(x, mu) (x, mu) ...', got {value!r}", n)
+    spec = spec.strip()
+    what = f"term '{name}'"
+    if spec.startswith("("):
+        points = _POINT.findall(spec)
+        if _POINT.sub("", spec).strip():
+            raise FclParseError(f"{what}: expected points '(x, mu) (x, mu) ...', got {spec!r}", n)
         if len(points) < 2:
-            raise FclParseError(f"term '{name}': a point list needs two or more points", n)
-        xy = [ex.number(t, n, f"point of term '{name}'", FclParseError) for p in points for t in p]
+            raise FclParseError(f"{what}: a point list needs two or more points (jFuzzyLogic's one point is its mu "
+                                "everywhere, which no fpid set is)", n)
+        xy = [value(t, n, f"point of {what}") for p in points for t in p]
         try:
-            return ex.points_mf(name, xy)
+            return _Term(name, n, ex.points_mf(name, xy))
         except ValueError as e:
-            raise FclParseError(f"term '{name}': {e}", n) from None
-    parts = value.split()
+            raise FclParseError(f"{what}: {e}", n) from None
+    parts = spec.split()
     if not parts:
-        raise FclParseError(f"term '{name}' has no value", n)
-    if len(parts) == 1 and not parts[0][0].isalpha():
-        return MembershipFunction(name, "constant", (ex.number(parts[0], n, f"value of term '{name}'", FclParseError),))
-    if parts[0] == "Function":  # before its parameters, which are a formula
-        raise FclParseError(f"term '{name}': fuzzylite's Function is read from FLL only (fpid's FCL has no formula "
-                            "terms)", n)
-    if parts[0] in ex.REFUSED:
-        ex.term(name, parts[0], [], n_inputs, n, FclParseError)
-    shape, args = parts[0], [ex.number(t, n, f"parameter of term '{name}'", FclParseError) for t in parts[1:]]
-    if shape.lower() in SHAPES:
-        kind, perm = SHAPES[shape.lower()]
-        if len(args) != len(perm):
-            raise FclParseError(f"term '{name}': {shape} takes {len(perm)} parameters, got {len(args)}", n)
-        try:
-            return MembershipFunction(name, kind, tuple(args[k] for k in perm))
-        except ValueError as e:
-            raise FclParseError(f"term '{name}' ({shape}): {e}", n) from None
-    if shape in _FUZZYLITE_CLASSES:
-        return ex.term(name, shape, args, n_inputs, n, FclParseError)
-    raise FclParseError(f"term '{name}': unknown shape {shape!r} (points, a number, {', '.join(SHAPES)} or "
-                        "fuzzylite's class names)", n)
+        raise FclParseError(f"{what} has no value", n)
+    shape = parts[0]
+    fuzzylite_class = shape in _FUZZYLITE_CLASSES and (dialect == "fuzzylite" or shape.lower() not in
+                                                       tuple(SHAPES) + _JFL_OTHER)
+    if len(parts) == 1 and not fuzzylite_class and shape.lower() not in tuple(SHAPES) + _JFL_OTHER:
+        x = value(shape, n, f"value of {what}")
+        if output:
+            return _Term(name, n, MembershipFunction(name, "constant", (x,)))
+        # jFuzzyLogic's singleton input set: 1 at x, 0 elsewhere, which is trimf [x x x] exactly.
+        return _Term(name, n, MembershipFunction(name, "trimf", (x, x, x)))
+    if fuzzylite_class:
+        if shape == "Function":  # before its parameters, which are a formula
+            raise FclParseError(f"{what}: fuzzylite's Function is read from FLL only (in FCL fpid reads "
+                                "jFuzzyLogic's FUNCTION, a Takagi-Sugeno consequent)", n)
+        if shape in ex.REFUSED:
+            ex.term(name, shape, [], n_inputs, n, FclParseError)
+        args = [ex.number(t, n, f"parameter of {what}", FclParseError) for t in parts[1:]]
+        return _Term(name, n, ex.term(name, shape, args, n_inputs, n, FclParseError))
+    key = shape.lower()
+    if key == "function":
+        if not output:
+            raise FclParseError(f"{what}: FUNCTION in FUZZIFY; jFuzzyLogic's FUNCTION is an output's "
+                                "Takagi-Sugeno consequent", n)
+        return _Term(name, n, linear=_Linear(spec[len(shape):], n, what, value).form())
+    if key == "singletons":
+        raise FclParseError(f"{what}: SINGLETONS (several weighted singletons in one term) has no fpid term; a "
+                            "Sugeno term is one value (write one term per singleton)", n)
+    if key not in tuple(SHAPES) + _JFL_OTHER:
+        raise FclParseError(f"{what}: unknown shape {shape!r} (points, a number, {', '.join(SHAPES)}, cosine, "
+                            "function, or fuzzylite's class names)", n)
+    args = [value(t, n, f"parameter of {what}") for t in parts[1:]]
+    want = 2 if key == "cosine" else len(SHAPES[key][1])
+    if len(args) != want:
+        raise FclParseError(f"{what}: {shape} takes {want} parameters, got {len(args)}", n)
+    if key == "cosine":  # jFuzzyLogic's (net_max, offset): (cos(pi (x - offset) / net_max) + 1) / 2 within net_max
+        kind, params = "cosinemf", (args[1], 2.0 * args[0])
+    else:
+        kind, perm = SHAPES[key]
+        params = tuple(args[k] for k in perm)
+    if kind == "dsigmf":
+        a1, c1, a2, c2 = params
+        if not (a1 == a2 and (a1 == 0 or (c1 - c2) * a1 <= 0)):
+            raise FclParseError(f"{what}: DSIGM {' '.join(parts[1:])}: jFuzzyLogic's DSIGM is max(s1 - s2, 0) and "
+                                "fpid's dsigmf |s1 - s2|; they agree only where s1 >= s2 everywhere (equal gains, "
+                                "the first centre on the rising side), not here", n)
+    try:
+        return _Term(name, n, MembershipFunction(name, kind, params))
+    except ValueError as e:
+        raise FclParseError(f"{what} ({shape}): {e}", n) from None
+
+
+class _Linear:
+    """jFuzzyLogic's FUNCTION formula (``+ - * / ^ %``, EXP LN LOG SIN COS TAN ABS, parentheses) read as a linear
+    form of the variables, ``({name: coefficient}, constant)``; a formula that is not linear is refused."""
+
+    _FUNCS = {"EXP": math.exp, "LN": math.log, "LOG": math.log10, "SIN": math.sin, "COS": math.cos, "TAN": math.tan,
+              "ABS": abs}
+
+    def __init__(self, text: str, n: int, what: str, value: _Values) -> None:
+        self.toks = re.findall(r"\d+(?:\.\d+)?(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\S", text)
+        self.k, self.n, self.what, self.value, self.text = 0, n, what, value, text.strip()
+
+    def fail(self, message: str) -> FclParseError:
+        return FclParseError(f"{self.what}: FUNCTION {self.text!r}: {message}", self.n)
+
+    def peek(self) -> str | None:
+        return self.toks[self.k] if self.k < len(self.toks) else None
+
+    def take(self) -> str:
+        t = self.peek()
+        if t is None:
+            raise self.fail("ends where a value was expected")
+        self.k += 1
+        return t
+
+    def form(self) -> tuple[dict[str, float], float]:
+        f = self.sum()
+        if self.peek() is not None:
+            raise self.fail(f"unexpected {self.peek()!r}")
+        return f
+
+    def sum(self) -> tuple[dict[str, float], float]:
+        f = self.product()
+        while self.peek() in ("+", "-"):
+            sign = 1.0 if self.take() == "+" else -1.0
+            g = self.product()
+            f = ({v: f[0].get(v, 0.0) + sign * g[0].get(v, 0.0) for v in f[0] | g[0]}, f[1] + sign * g[1])
+        return f
+
+    def product(self) -> tuple[dict[str, float], float]:
+        f = self.power()
+        while self.peek() in ("*", "/"):
+            op = self.take()
+            g = self.power()
+            if op == "*":
+                if f[0] and g[0]:
+                    raise self.fail("a product of two variables is not linear (fpid's Sugeno terms are linear)")
+                (c, lin) = (f[1], g) if not f[0] else (g[1], f)
+                f = ({v: c * a for v, a in lin[0].items()}, c * lin[1])
+            else:
+                if g[0] or g[1] == 0:
+                    raise self.fail("division by a variable or by 0 is not linear")
+                f = ({v: a / g[1] for v, a in f[0].items()}, f[1] / g[1])
+        return f
+
+    def power(self) -> tuple[dict[str, float], float]:
+        f = self.atom()
+        while self.peek() in ("^", "%"):
+            op = self.take()
+            g = self.atom()
+            if f[0] or g[0]:
+                raise self.fail(f"'{op}' of a variable is not linear")
+            try:
+                f = ({}, math.pow(f[1], g[1]) if op == "^" else math.fmod(f[1], g[1]))
+            except (ValueError, OverflowError) as e:
+                raise self.fail(f"'{op}': {e}") from None
+        return f
+
+    def atom(self) -> tuple[dict[str, float], float]:
+        t = self.take()
+        if t in ("+", "-"):  # a sign, which jFuzzyLogic's lexer joins to the number
+            f = self.atom()
+            s = -1.0 if t == "-" else 1.0
+            return {v: s * a for v, a in f[0].items()}, s * f[1]
+        if t == "(":
+            f = self.sum()
+            if self.take() != ")":
+                raise self.fail("missing ')'")
+            return f
+        if t.upper() in self._FUNCS and self.peek() == "(":
+            self.take()
+            f = self.sum()
+            if self.take() != ")":
+                raise self.fail("missing ')'")
+            if f[0]:
+                raise self.fail(f"{t.upper()} of a variable is not linear (fpid's Sugeno terms are linear)")
+            try:
+                return {}, float(self._FUNCS[t.upper()](f[1]))
+            except (ValueError, OverflowError) as e:
+                raise self.fail(f"{t.upper()}({ex.fmt(f[1])}): {e}") from None
+        if ex.NAME.fullmatch(t):
+            if t in self.value.values:
+                return {}, self.value(t, self.n, self.what)
+            if t not in self.value.variables:
+                raise self.fail(f"no variable {t!r}")
+            return {t: 1.0}, 0.0
+        return {}, ex.number(t, self.n, f"number in {self.what}", FclParseError)
+
+
+def _universe(mf: MembershipFunction) -> tuple[float, float] | None:
+    """Where jFuzzyLogic puts a set's universe (each MembershipFunction*.estimateUniverse): the support of the
+    linear shapes; mean +- 4 sigma (gaussians); where a bell falls to 1/1000; centre +- 9 / |gain| (sigmoids);
+    None for the shapes jFuzzyLogic does not have."""
+    p, t = mf.params, mf.type
+    if t in ("trimf", "trapmf"):
+        return p[0], p[-1]
+    if t == "pwlmf":
+        return p[0], p[-2]
+    if t == "constant":
+        return p[0], p[0]
+    if t == "gaussmf":
+        return p[1] - 4.0 * p[0], p[1] + 4.0 * p[0]
+    if t == "gauss2mf":
+        return p[1] - 4.0 * p[0], p[3] + 4.0 * p[2]
+    if t == "gbellmf":
+        d = math.pow(999.0, 1.0 / (2.0 * p[1])) * p[0]
+        return p[2] - d, p[2] + d
+    if t == "sigmf":
+        return p[1] - 9.0 / abs(p[0]), p[1] + 9.0 / abs(p[0])
+    if t == "dsigmf":
+        return (min(p[1] - 9.0 / abs(p[0]), p[3] - 9.0 / abs(p[2])),
+                max(p[1] + 9.0 / abs(p[0]), p[3] + 9.0 / abs(p[2])))
+    if t == "cosinemf":
+        return p[0] - 0.5 * p[1], p[0] + 0.5 * p[1]
+    return None
 
 
 def _keyword(rest: str, n: int, key: str, table: dict[str, str]) -> tuple[str, int]:
@@ -251,8 +547,14 @@ def _keyword(rest: str, n: int, key: str, table: dict[str, str]) -> tuple[str, i
     return table[word], n
 
 
-def _operator(rest: str, n: int, key: str, tnorm: bool) -> tuple[str, int]:
+def _operator(rest: str, n: int, key: str, tnorm: bool, dialect: str = "fuzzylite") -> tuple[str, int]:
     word = _assigned(rest, n, key, ":")
+    if dialect == "jfuzzylogic":
+        options = {"AND": [a for a, _ in _JFL_PAIRS], "OR": [o for _, o in _JFL_PAIRS], "ACT": list(_JFL_ACT),
+                   "ACCU": list(_JFL_ACCU)}[key]
+        if word.upper() not in options:
+            raise FclParseError(f"{key} must be one of {', '.join(options)} (jFuzzyLogic's grammar); got {word!r}", n)
+        return (_JFL_ACCU[word.upper()] if key == "ACCU" else _OPERATOR_UPPER[word.upper()]), n
     options = [k for k in OPERATORS if (k in _TNORMS) == tnorm]
     if word.upper() not in (k.upper() for k in options):
         raise FclParseError(f"{key} must be {'a T-norm' if tnorm else 'an S-norm'}: {', '.join(options)}; "
@@ -270,39 +572,64 @@ class _Var:
     name: str
     line: int
     range: tuple[float, float] | None = None
-    mfs: list[MembershipFunction] = field(default_factory=list)
-    term_lines: list[int] = field(default_factory=list)
+    terms: list[_Term] = field(default_factory=list)
     block: int = 0
     extra: dict[str, tuple[str, int]] = field(default_factory=dict)
 
 
-def _parse(text: str, clamp_inputs: bool) -> FIS:
-    lines = ex.lines_of(text, "FCL", FclParseError)
-    last = max(1, len(lines) - (lines[-1] == ""))
-    name, blocks = _blocks(_statements(_uncomment(lines)), last)
+def _range(rest: str, n: int) -> tuple[float, float]:
+    m = _RANGE.fullmatch(_assigned(rest, n, "RANGE", ":="))
+    if m is None:
+        raise FclParseError(f"expected 'RANGE := (lo .. hi)', got RANGE {rest!r}", n)
+    lo, hi = (ex.number(t, n, "RANGE bound", FclParseError) for t in m.groups())
+    if not lo <= hi:  # lo = hi: as in FLL
+        raise FclParseError(f"RANGE must be increasing, got ({m.group(1)} .. {m.group(2)})", n)
+    return lo, hi
+
+
+def _declarations(blocks: list[_Block]) -> dict[str, dict[str, _Var]]:
     declared: dict[str, dict[str, _Var]] = {"VAR_INPUT": {}, "VAR_OUTPUT": {}}
     for b in blocks:
-        if b.kind in declared:
-            for (_, _, n), raw in zip(b.statements, b.raw):
-                var_name, colon, kind = raw.partition(":")
-                var_name = var_name.strip()
-                if not colon or not ex.NAME.fullmatch(var_name):
-                    raise FclParseError(f"expected 'name : REAL', got {raw!r}", n)
-                if kind.strip().upper() != "REAL":
-                    raise FclParseError(f"variable '{var_name}' is {kind.strip()!r}; fpid reads REAL variables", n)
-                names = [v for d in declared.values() for v in d]
-                if var_name in names:
-                    raise FclParseError(f"variable '{var_name}' declared twice", n)
-                declared[b.kind][var_name] = _Var(var_name, n)
+        if b.kind not in declared:
+            continue
+        previous: _Var | None = None
+        for (key, rest, n), raw in zip(b.statements, b.raw):
+            if key == "RANGE":  # jFuzzyLogic's 'x : REAL; RANGE := (lo .. hi);'
+                if previous is None or previous.range is not None:
+                    raise FclParseError("RANGE in a VAR block must follow its variable's 'name : REAL;'", n)
+                previous.range = _range(rest, n)
+                continue
+            var_name, colon, kind = raw.partition(":")
+            var_name = var_name.strip()
+            if not colon or not ex.NAME.fullmatch(var_name):
+                raise FclParseError(f"expected 'name : REAL', got {raw!r}", n)
+            if kind.strip().upper() != "REAL":
+                raise FclParseError(f"variable '{var_name}' is {kind.strip()!r}; fpid reads REAL variables", n)
+            if var_name in {v for d in declared.values() for v in d}:
+                raise FclParseError(f"variable '{var_name}' declared twice", n)
+            previous = declared[b.kind][var_name] = _Var(var_name, n)
+    return declared
+
+
+def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str = "fuzzylite",
+           values: dict[str, float] | None = None, reader: str = "loads_fcl") -> FIS:
+    lines = ex.lines_of(text, "FCL", FclParseError)
+    last = max(1, len(lines) - (lines[-1] == ""))
+    jfl = dialect == "jfuzzylogic"
+    fb = _chosen(_function_blocks(_statements(_uncomment(lines), jfl), last), block, last)
+    name, blocks = fb.name, fb.blocks
+    declared = _declarations(blocks)
     ins, outs = declared["VAR_INPUT"], declared["VAR_OUTPUT"]
     if not ins:
-        raise FclParseError("no VAR_INPUT variables", last)
+        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT variables", fb.line)
     if not outs:
-        raise FclParseError("no VAR_OUTPUT variables", last)
+        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_OUTPUT variables: an fpid system needs an output",
+                            fb.line)
     n_terms = sum(1 for b in blocks for key, _, _ in b.statements if key == "TERM")
-    ex.check_count("mfs", n_terms, blocks[0].line, "the number of terms", FclParseError)
+    ex.check_count("mfs", n_terms, fb.line, "the number of terms", FclParseError)
     n_rules = sum(1 for b in blocks for key, _, _ in b.statements if key == "RULE")
-    ex.check_count("rules", n_rules, blocks[0].line, "the number of rules", FclParseError)
+    ex.check_count("rules", n_rules, fb.line, "the number of rules", FclParseError)
+    value = _Values(dict(values or {}), set(ins) | set(outs), reader)
 
     rule_blocks = []
     accu: list[tuple[str, int]] = []
@@ -318,16 +645,11 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
             v.block = b.line
             for key, rest, n in b.statements:
                 if key == "TERM":
-                    v.mfs.append(_term(rest, n, len(ins)))
-                    v.term_lines.append(n)
+                    v.terms.append(_term(rest, n, len(ins), b.kind == "DEFUZZIFY", value, dialect))
                 elif key == "RANGE":
-                    m = _RANGE.fullmatch(_assigned(rest, n, key, ":="))
-                    if m is None:
-                        raise FclParseError(f"expected 'RANGE := (lo .. hi)', got RANGE {rest!r}", n)
-                    lo, hi = (ex.number(t, n, "RANGE bound", FclParseError) for t in m.groups())
-                    if not lo <= hi:  # lo = hi: as in FLL
-                        raise FclParseError(f"RANGE must be increasing, got ({m.group(1)} .. {m.group(2)})", n)
-                    v.range = (lo, hi)
+                    if v.range is not None:
+                        raise FclParseError(f"a second RANGE for '{b.name}'", n)
+                    v.range = _range(rest, n)
                 elif key == "ENABLED":
                     _enabled(rest, n, f"{b.kind} '{b.name}'")
                 elif b.kind == "DEFUZZIFY" and key in ("METHOD", "DEFAULT", "LOCK"):
@@ -335,72 +657,169 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
                         raise FclParseError(f"a second {key} (the first at line {v.extra[key][1]})", n)
                     v.extra[key] = (rest, n)
                 elif b.kind == "DEFUZZIFY" and key == "ACCU":
-                    accu.append(_operator(rest, n, key, tnorm=False))
+                    accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
                 else:
                     raise FclParseError(f"unexpected {key!r} in {b.kind} '{b.name}'", n)
         elif b.kind == "RULEBLOCK":
             rule_blocks.append(b)
-    for table, kind in ((ins, "FUZZIFY"), (outs, "DEFUZZIFY")):
-        for v in table.values():
-            if not v.block:
-                raise FclParseError(f"variable '{v.name}' has no {kind} block", v.line)
-            if v.range is None:
-                raise FclParseError(f"{kind} '{v.name}' has no RANGE := (lo .. hi)", v.block)
-            if not v.mfs and kind == "DEFUZZIFY":  # an input without terms feeds only Sugeno linear terms
-                raise FclParseError(f"{kind} '{v.name}' has no TERM", v.block)
 
+    # Variables that only set parameters (given in `values`, no FUZZIFY, read by no rule or FUNCTION) are
+    # jFuzzyLogic inputs of the run, not of the fpid system; one a rule reads would need its sets to move.
+    rule_lines = [(rest.partition(":")[2], n) for b in rule_blocks for key, rest, n in b.statements if key == "RULE"]
+    for var_name in value.values:
+        if var_name not in value.used:
+            raise FclParseError(f"values names {var_name!r}, which no term of FUNCTION_BLOCK '{name}' reads", fb.line)
+        if var_name in outs:
+            raise FclParseError(f"values names output '{var_name}': jFuzzyLogic reads an output's previous result "
+                                "there, which a stateless fpid system has not", value.used[var_name])
+        v = ins[var_name]
+        reading = [n for body, n in rule_lines if re.search(rf"(?i)(?<![\w.]){re.escape(var_name)}\s+IS\b", body)]
+        if v.block or reading:
+            where = f"FUZZIFY at line {v.block}" if v.block else f"a rule at line {reading[0]}"
+            raise FclParseError(f"input '{var_name}' sets a term's parameter (line {value.used[var_name]}) and is also "
+                                f"read by {where}: an fpid set cannot follow an input", value.used[var_name])
+        del ins[var_name]
+    if not ins:
+        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT left once the values are set", fb.line)
+
+    order = list(ins)
+    for v in outs.values():
+        for t in v.terms:
+            if t.linear is not None:
+                coefs, k = t.linear
+                for var_name in coefs:
+                    if var_name not in ins:
+                        raise FclParseError(f"term '{t.name}': FUNCTION reads output '{var_name}' (jFuzzyLogic refuses "
+                                            "it as well)", t.line)
+                params = tuple(coefs.get(i, 0.0) for i in order) + (k,)
+                t.mf = MembershipFunction(t.name, "linear", params) if coefs else \
+                    MembershipFunction(t.name, "constant", (k,))
+
+    # Outputs: the method (jFuzzyLogic's default COG), then the range: RANGE, or jFuzzyLogic's universe from the
+    # terms.
     methods: list[tuple[str, int]] = []
     default_values = []
+    method_table = _JFL_METHODS if jfl else METHODS
     for v in outs.values():
-        if "METHOD" not in v.extra:
-            raise FclParseError(f"DEFUZZIFY '{v.name}' has no METHOD", v.block)
-        methods.append(_keyword(*v.extra["METHOD"], "METHOD", METHODS))
+        if not v.block:
+            raise FclParseError(f"variable '{v.name}' has no DEFUZZIFY block", v.line)
+        if not v.terms:
+            raise FclParseError(f"DEFUZZIFY '{v.name}' has no TERM", v.block)
+        if "METHOD" in v.extra:
+            rest, n = v.extra["METHOD"]
+            if jfl and _assigned(rest, n, "METHOD", ":").upper() == "COA":
+                raise FclParseError("METHOD : COA: jFuzzyLogic's centre of area (its two sums walking in from the "
+                                    "ends) is none of fpid's methods", n)
+            methods.append(_keyword(rest, n, "METHOD", method_table))
+        else:
+            methods.append(("centroid", v.block))  # jFuzzyLogic's default; fuzzylite has none
+        sugeno = methods[-1][0] in ("wtaver", "wtsum")
+        for t in v.terms:
+            if t.discrete != sugeno:
+                kind = "a singleton or FUNCTION" if t.discrete else "a set"
+                raise FclParseError(f"term '{t.name}' is {kind}, and METHOD is "
+                                    f"{_METHOD_KEYWORD.get(methods[-1][0], methods[-1][0])}: "
+                                    + ("COGS / COGF take singletons and FUNCTIONs" if sugeno else
+                                       "COG, COA, MM, LM, RM take sets; singletons need COGS (without METHOD, "
+                                       "jFuzzyLogic takes COG and cannot evaluate them either)"), t.line)
         if "LOCK" in v.extra:
             rest, n = v.extra["LOCK"]
             word = _assigned(rest, n, "LOCK", ":").upper()
-            if word != "RANGE" or methods[-1][0] in ("wtaver", "wtsum"):
+            if word != "RANGE" or sugeno:
                 raise FclParseError(f"LOCK : {word}: fpid neither keeps a previous output nor clips a Sugeno one", n)
         rest, n = v.extra.get("DEFAULT", ("nan", v.block))
-        value, _, nc = _assigned(rest, n, "DEFAULT", ":=").partition("|") if "DEFAULT" in v.extra else (rest, "", "")
-        if nc.strip():
-            raise FclParseError(f"DEFAULT ... | {nc.strip()}: keeping the previous output needs state; fpid's "
-                                "systems are stateless", n)
-        default_values.append((ex.number(value, n, "DEFAULT", FclParseError, nan=True), n))
+        raw_default = _assigned(rest, n, "DEFAULT", ":=") if "DEFAULT" in v.extra else rest
+        val, _, nc = raw_default.partition("|")
+        if jfl and val.strip().upper() == "NC":  # jFuzzyLogic keeps the previous output, as without DEFAULT
+            val = "nan"
+        if nc.strip() or val.strip().upper() == "NC":
+            raise FclParseError(f"DEFAULT := {raw_default}: keeping the previous output needs state; fpid's systems "
+                                "are stateless", n)
+        default_values.append((ex.number(val, n, "DEFAULT", FclParseError, nan=True), n))
+        if v.range is None:
+            if sugeno:
+                spans = [t.mf.params[0] for t in v.terms if t.mf.type == "constant"]
+                d = default_values[-1][0]
+                spans = spans or ([] if math.isnan(d) else [d]) or [0.0]
+                v.range = (min(spans), max(spans))
+            else:
+                v.range = _terms_universe(v, "DEFUZZIFY")
+
+    for v in ins.values():
+        if v.range is None:
+            if not v.terms:
+                raise FclParseError(f"input '{v.name}' has no terms and no RANGE: fpid needs its range (RANGE := "
+                                    "(lo .. hi) after its declaration or in a FUZZIFY block)", v.block or v.line)
+            v.range = _terms_universe(v, "FUZZIFY")
 
     ops: dict[str, list[tuple[str, int]]] = {"AND": [], "OR": [], "ACT": []}
     rules_text: list[tuple[str, int]] = []
     for b in rule_blocks:
+        block_ops: dict[str, tuple[str, int]] = {}
+        block_accu: list[tuple[str, int]] = []
+        first_rule = 0
         for key, rest, n in b.statements:
             if key in ops:
-                ops[key].append(_operator(rest, n, key, tnorm=key != "OR"))
+                if jfl and key != "ACT" and first_rule:
+                    raise FclParseError(f"{key} after a RULE (line {first_rule}): jFuzzyLogic takes AND and OR "
+                                        "before the rules only", n)
+                block_ops[key] = _operator(rest, n, key, tnorm=key != "OR", dialect=dialect)
+                if jfl and key != "ACT":  # the last of AND / OR sets both
+                    other = "OR" if key == "AND" else "AND"
+                    block_ops[other] = (_PAIR[block_ops[key][0]], n)
             elif key == "ACCU":
-                accu.append(_operator(rest, n, key, tnorm=False))
+                block_accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
             elif key == "ENABLED":
                 _enabled(rest, n, f"RULEBLOCK '{b.name}'")
             elif key == "RULE":
                 label, colon, body = rest.partition(":")
                 if not colon:
                     raise FclParseError(f"expected 'RULE n : IF ... THEN ...', got RULE {rest!r}", n)
+                then = re.search(r"(?i)\bTHEN\b", body)
+                if then:  # jFuzzyLogic joins conclusions with ',': 'THEN a IS x, b IS y'
+                    body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
                 rules_text.append((body, n))
+                first_rule = first_rule or n
             else:
                 raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
+        for key in ("AND", "OR"):  # one given alone: the other is its pair
+            other = "OR" if key == "AND" else "AND"
+            if key in block_ops and other not in block_ops and block_ops[key][0] in _PAIR:
+                block_ops[other] = (_PAIR[block_ops[key][0]], block_ops[key][1])
+        for key, item in block_ops.items():
+            ops[key].append(item)
+        if jfl and not block_accu and any(k == "RULE" for k, _, _ in b.statements):
+            block_accu.append(("sum", b.line))  # jFuzzyLogic's default, per rule block
+        accu += block_accu
 
     def same(items: list[tuple[str, int]], what: str) -> tuple[str, int] | None:
-        for value, n in items[1:]:
-            if value != items[0][0]:
-                raise FclParseError(f"{what} {value!r} differs from {items[0][0]!r} (line {items[0][1]}); fpid has "
+        for item, n in items[1:]:
+            if item != items[0][0]:
+                raise FclParseError(f"{what} {item!r} differs from {items[0][0]!r} (line {items[0][1]}); fpid has "
                                     f"one {what} for the whole system", n)
         return items[0] if items else None
 
-    inputs = [Variable(v.name, v.range, tuple(v.mfs)) for v in ins.values()]
-    outputs = [Variable(v.name, v.range, tuple(v.mfs)) for v in outs.values()]
+    inputs = [Variable(v.name, v.range, tuple(t.mf for t in v.terms)) for v in ins.values()]
+    outputs = [Variable(v.name, v.range, tuple(t.mf for t in v.terms)) for v in outs.values()]
     method = same(methods, "METHOD")
     assert method is not None
     sugeno = method[0] in ("wtaver", "wtsum")
     chosen = {"and_method": same(ops["AND"], "AND"), "or_method": same(ops["OR"], "OR"),
-              "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU")}
+              "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU") or ("sum", fb.line)}
     given = {k: v for k, v in chosen.items() if v is not None}
     rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError) for t, n in rules_text]
+    # Neither AND nor OR given: MIN and MAX, in both tools. One given without a pair: a rule with the other
+    # connective has no operator (fuzzylite cannot evaluate it), and fpid does not guess one.
+    unpaired = [] if not ops["AND"] and not ops["OR"] else [k for k in ("AND", "OR") if not ops[k]]
+    for rule, (_, n) in zip(rules, rules_text):
+        if rule.connective.upper() in unpaired and sum(1 for a in rule.antecedent if a) > 1:
+            key = rule.connective.upper()
+            other = "OR" if key == "AND" else "AND"
+            raise FclParseError(f"the rule joins terms with {key}, and no rule block gives {key}; {other} : "
+                                f"{_OPERATOR_KEYWORD[ops[other][0][0]]} (line {ops[other][0][1]}) has no pair in "
+                                f"jFuzzyLogic's table: name one ({key} : ...)", n)
+    if jfl and sugeno:
+        _check_singleton_accumulation(rules, rules_text, outputs, chosen["agg_method"])
     no_fire = ex.no_fire(default_values, outputs, FclParseError, "DEFAULT")
     try:
         fis = FIS(name, "sugeno" if sugeno else "mamdani", defuzz=method[0], inputs=inputs, outputs=outputs,
@@ -408,12 +827,81 @@ def _parse(text: str, clamp_inputs: bool) -> FIS:
     except ValueError as e:
         arg = str(e).split(" ", 1)[0]
         raise FclParseError(str(e), given[arg][1] if arg in given else method[1]) from None
-    lines_of = {"inputs": [(v.block, v.term_lines) for v in ins.values()],
-                "outputs": [(v.block, v.term_lines) for v in outs.values()]}
+    lines_of = {"inputs": [(v.block or v.line, [t.line for t in v.terms]) for v in ins.values()],
+                "outputs": [(v.block, [t.line for t in v.terms]) for v in outs.values()]}
     return ex.validated(fis, lines_of, [n for _, n in rules_text], FclParseError)
 
 
-def loads_fcl(text: str, *, clamp_inputs: bool = False) -> FIS:
+def _terms_universe(v: _Var, kind: str) -> tuple[float, float]:
+    """jFuzzyLogic's universe of a variable without RANGE: from the smallest to the largest of its terms'."""
+    spans = []
+    for t in v.terms:
+        u = _universe(t.mf)
+        if u is None:
+            raise FclParseError(f"{kind} '{v.name}' has no RANGE, and term '{t.name}' ({t.mf.type}) is no jFuzzyLogic "
+                                "shape to take a universe from: give RANGE := (lo .. hi)", t.line)
+        spans.append(u)
+    lo, hi = min(u[0] for u in spans), max(u[1] for u in spans)
+    if not lo < hi:
+        raise FclParseError(f"{kind} '{v.name}' has no RANGE, and its terms span only [{ex.fmt(lo)}, {ex.fmt(hi)}]: "
+                            "give RANGE := (lo .. hi)", v.block)
+    return lo, hi
+
+
+def _check_singleton_accumulation(rules: list, rules_text: list[tuple[str, int]], outputs: list[Variable],
+                                  agg: tuple[str, int] | None) -> None:
+    """jFuzzyLogic's COGS accumulates (ACCU) each singleton's activations before the average: the same as fpid's
+    rule-by-rule weighted average under SUM, or when no two rules conclude singletons at one value; otherwise
+    refused at the second rule. (FUNCTION terms that happen to take the same value are merged too, on a set of
+    inputs of measure zero: left as it is.)"""
+    if agg is None or agg[0] == "sum":
+        return
+    seen: dict[tuple[int, object], int] = {}
+    for rule, (_, n) in zip(rules, rules_text):
+        for o, c in enumerate(rule.consequent):
+            if not c:
+                continue
+            mf = outputs[o].mfs[c - 1]
+            where = (o, mf.params[0] if mf.type == "constant" else mf.name)
+            if where in seen:
+                raise FclParseError(f"the rule concludes '{outputs[o].name}' is {mf.name}, at the value another rule "
+                                    f"concludes (line {seen[where]}): jFuzzyLogic accumulates them by ACCU "
+                                    f"({_OPERATOR_KEYWORD.get(agg[0], agg[0])}, line {agg[1]}) before COGS, which "
+                                    "fpid's weighted average does only under SUM", n)
+            seen[where] = n
+
+
+def function_blocks(text: str, dialect: str = "fuzzylite") -> tuple[str, ...]:
+    """The names of the ``FUNCTION_BLOCK`` s in FCL ``text``, in file order (pass one to ``block=``)."""
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, got {type(text).__name__}")
+    _options(False, None, dialect, None)
+    lines = ex.lines_of(text, "FCL", FclParseError)
+    last = max(1, len(lines) - (lines[-1] == ""))
+    return tuple(fb.name for fb in _function_blocks(_statements(_uncomment(lines), dialect == "jfuzzylogic"), last))
+
+
+def _options(clamp_inputs: object, block: object, dialect: object, values: object) -> tuple:
+    if not isinstance(clamp_inputs, bool):
+        raise TypeError(f"clamp_inputs must be True or False, got {clamp_inputs!r}")
+    if block is not None and not isinstance(block, str):
+        raise TypeError(f"block must be a FUNCTION_BLOCK name or None, got {block!r}")
+    if dialect not in DIALECTS:
+        raise ValueError(f"dialect must be one of {', '.join(DIALECTS)}; got {dialect!r}")
+    if values is None:
+        return clamp_inputs, block, dialect, {}
+    if not isinstance(values, dict):
+        raise TypeError(f"values must be a dict of variable name -> number, got {type(values).__name__}")
+    out = {}
+    for k, v in values.items():
+        if not isinstance(k, str) or isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"values must map variable names to finite numbers, got {k!r}: {v!r}")
+        out[k] = float(v)
+    return clamp_inputs, block, dialect, out
+
+
+def loads_fcl(text: str, *, clamp_inputs: bool = False, block: str | None = None, dialect: str = "fuzzylite",
+              values: dict[str, float] | None = None) -> FIS:
     """Parse the text of an FCL file (see the module notes).
 
     Parameters
@@ -421,6 +909,15 @@ def loads_fcl(text: str, *, clamp_inputs: bool = False) -> FIS:
     text : str
     clamp_inputs : bool, optional
         Passed to :class:`FIS` (FCL cannot say it). Default False.
+    block : str, optional
+        The ``FUNCTION_BLOCK`` to read; None (default) reads the only one and refuses a file with several,
+        naming them (as jFuzzyLogic's default block does).
+    dialect : {"fuzzylite", "jfuzzylogic"}, optional
+        Whose meaning to take where fuzzylite 6 and jFuzzyLogic read the same text differently (the module
+        notes): ``"fuzzylite"`` (default) or ``"jfuzzylogic"``.
+    values : dict, optional
+        The values of the variables that jFuzzyLogic terms take as parameters (``TERM good := (lo, 0)
+        (mid, 1) (hi, 0);``); an input that only sets parameters is then no input of the system.
 
     Raises
     ------
@@ -429,20 +926,15 @@ def loads_fcl(text: str, *, clamp_inputs: bool = False) -> FIS:
     """
     if not isinstance(text, str):
         raise TypeError(f"text must be a str, got {type(text).__name__}")
-    return _parse(text, _clamp(clamp_inputs))
+    return _parse(text, *_options(clamp_inputs, block, dialect, values), reader="loads_fcl")
 
 
-def _clamp(clamp_inputs: object) -> bool:
-    if not isinstance(clamp_inputs, bool):
-        raise TypeError(f"clamp_inputs must be True or False, got {clamp_inputs!r}")
-    return clamp_inputs
-
-
-def read_fcl(path: str | os.PathLike, *, clamp_inputs: bool = False) -> FIS:
+def read_fcl(path: str | os.PathLike, *, clamp_inputs: bool = False, block: str | None = None,
+             dialect: str = "fuzzylite", values: dict[str, float] | None = None) -> FIS:
     """Read an FCL file (a regular file, at most the ``fis_bytes`` limit); errors name the file and line.
-    ``clamp_inputs`` as in :func:`loads_fcl`."""
-    clamp = _clamp(clamp_inputs)
-    return ex.read_file(path, "FCL file", lambda text: _parse(text, clamp), FclParseError)
+    The options as in :func:`loads_fcl`."""
+    options = _options(clamp_inputs, block, dialect, values)
+    return ex.read_file(path, "FCL file", lambda text: _parse(text, *options, reader="read_fcl"), FclParseError)
 
 
 def _term_text(mf: MembershipFunction) -> str:

@@ -32,7 +32,10 @@ class MFKind:
     fuzzylite_order : tuple of int or None
         fpid parameter k is fuzzylite parameter ``fuzzylite_order[k]``; None: the same order, any count.
     jfuzzylogic : str or None
-        jFuzzyLogic's FCL shape keyword (read only), with ``jfuzzylogic_order`` as ``fuzzylite_order``.
+        jFuzzyLogic's FCL shape keyword (read only), with ``jfuzzylogic_order`` as ``fuzzylite_order``, where
+        jFuzzyLogic's formula is fpid's (its DSIGM is max(s1 - s2, 0), fpid's dsigmf |s1 - s2|: the FCL reader
+        takes only the parameters where the two agree; its COSINE takes a half width, not a permutation, and is
+        read in fuzzy/fcl.py).
     c_helpers : tuple of str or None
         The exact C form (``fpid export-c``): the helper sections of codegen/templates/membership.c.in this
         type's own section calls; None when the exact C form has no such type.
@@ -57,7 +60,7 @@ _KINDS = (
     MFKind("gaussmf", "[sigma c]", 2, fuzzylite="Gaussian", fuzzylite_order=(1, 0), jfuzzylogic="gauss",
            jfuzzylogic_order=(1, 0), c_helpers=("gauss",)),
     MFKind("gauss2mf", "[sigma1 c1 sigma2 c2]", 4, fuzzylite="GaussianProduct", fuzzylite_order=(1, 0, 3, 2),
-           c_helpers=("gauss",)),
+           jfuzzylogic="gauss2", jfuzzylogic_order=(1, 0, 3, 2), c_helpers=("gauss",)),
     MFKind("trimf", "[a b c]", 3, fuzzylite="Triangle", fuzzylite_order=(0, 1, 2), jfuzzylogic="trian",
            jfuzzylogic_order=(0, 1, 2)),
     MFKind("trapmf", "[a b c d]", 4, fuzzylite="Trapezoid", fuzzylite_order=(0, 1, 2, 3), jfuzzylogic="trape",
@@ -67,7 +70,7 @@ _KINDS = (
     MFKind("sigmf", "[a c]", 2, fuzzylite="Sigmoid", fuzzylite_order=(1, 0), jfuzzylogic="sigm",
            jfuzzylogic_order=(0, 1), c_helpers=("sigmoid",)),
     MFKind("dsigmf", "[a1 c1 a2 c2]", 4, fuzzylite="SigmoidDifference", fuzzylite_order=(1, 0, 2, 3),
-           c_helpers=("sigmoid",)),
+           jfuzzylogic="dsigm", jfuzzylogic_order=(0, 1, 2, 3), c_helpers=("sigmoid",)),
     MFKind("psigmf", "[a1 c1 a2 c2]", 4, fuzzylite="SigmoidProduct", fuzzylite_order=(1, 0, 2, 3),
            c_helpers=("sigmoid",)),
     MFKind("smf", "[a b]", 2, fuzzylite="SShape", fuzzylite_order=(0, 1)),
