@@ -871,6 +871,30 @@ def _check_singleton_accumulation(rules: list, rules_text: list[tuple[str, int]]
             seen[where] = n
 
 
+def _sets(text: str, block: str | None = None, dialect: str = "jfuzzylogic",
+          values: dict[str, float] | None = None) -> dict[str, list[tuple[str, MembershipFunction | str]]]:
+    """Each FUZZIFY / DEFUZZIFY variable's terms as read, (name, set or the refusal's message), also of a block
+    that is no fpid system (jFuzzyLogic's membership demos have no output): for tools/jfuzzylogic_corpus.py,
+    which checks them against jFuzzyLogic's membership tables."""
+    clamp, block, dialect, values = _options(False, block, dialect, values)
+    lines = ex.lines_of(text, "FCL", FclParseError)
+    last = max(1, len(lines) - (lines[-1] == ""))
+    fb = _chosen(_function_blocks(_statements(_uncomment(lines), dialect == "jfuzzylogic"), last), block, last)
+    declared = _declarations(fb.blocks)
+    value = _Values(values, {v for d in declared.values() for v in d}, "loads_fcl")
+    out: dict[str, list[tuple[str, MembershipFunction | str]]] = {}
+    for b in fb.blocks:
+        if b.kind in ("FUZZIFY", "DEFUZZIFY"):
+            for key, rest, n in b.statements:
+                if key == "TERM":
+                    try:
+                        t = _term(rest, n, len(declared["VAR_INPUT"]), b.kind == "DEFUZZIFY", value, dialect)
+                        out.setdefault(b.name, []).append((t.name, t.mf if t.mf is not None else "a FUNCTION"))
+                    except FclParseError as e:
+                        out.setdefault(b.name, []).append((rest.partition(":=")[0].strip(), str(e)))
+    return out
+
+
 def function_blocks(text: str, dialect: str = "fuzzylite") -> tuple[str, ...]:
     """The names of the ``FUNCTION_BLOCK`` s in FCL ``text``, in file order (pass one to ``block=``)."""
     if not isinstance(text, str):

@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""jFuzzyLogic's own FCL files, read by fpid in jFuzzyLogic's dialect and checked against its test tables
+(docs/formats.md quotes the result; docs/jfuzzylogic_corpus.json holds it).
+
+Usage: ``python tools/jfuzzylogic_corpus.py [GIT_DIR] [--out docs/jfuzzylogic_corpus.json]`` with GIT_DIR a
+clone (or bare mirror) of github.com/pcingola/jFuzzyLogic, read at its HEAD with ``git ls-tree`` / ``git
+show`` (default: the mirror under /work/.mirror); its files are not part of fpid. Every ``.fcl`` is read with
+``read_fcl(..., dialect="jfuzzylogic")``, every FUNCTION_BLOCK of it (``block=``); a refusal is recorded with
+its reason. The files that come with expected values in jFuzzyLogic's JUnit tests are then compared at the
+tests' own rounding:
+
+- ``tests/tipper.txt`` (TestCaseTipper.test: service, food, tip; tolerance 0.001), ``tests/junit_tipper.txt``
+  (testTipper: values x 100 rounded to integers) and ``tests/junit_functions.txt`` (testFunctions): the
+  system's output, evaluated as docs/formats.md says jFuzzyLogic evaluates (``samples=JFUZZYLOGIC_SAMPLES``);
+- the membership tables ``tests/junit_<shape>.txt`` and ``tests/on_line_variable_<i>.txt``
+  (checkMembershipFunction: inVar, poor, good, excellent, x 100 rounded): fpid's sets of the file's terms, also
+  where the file itself is no fpid system (it has no output);
+- testNAmembership (``tests/junit_shashankrao.fcl`` at ra = 0.5, ad = 0 gives 0.5, tolerance 1e-6) and
+  testMembershipWithVariables (the output's universe [0, 3] for low, mid, high = 1, 2, 3 and [0, 6] for
+  2, 4, 6), from the test's code.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fpid_core.fuzzy import FclParseError, fcl
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+from report import machine_info, write_design_record  # noqa: E402  (what every measurement records)
+
+MIRROR = Path("/work/.mirror/pcingola+jFuzzyLogic/repo")
+OUT = ROOT / "docs" / "jfuzzylogic_corpus.json"
+
+# A refusal's message -> its reason, as docs/formats.md counts them (the first that matches).
+REASONS = (
+    ("no VAR_OUTPUT", "no output: a membership-function demo (inputs only, no rules)"),
+    ("no VAR_INPUT", "no input"),
+    ("has no DEFUZZIFY block", "an output without a DEFUZZIFY block (no rules either)"),
+    ("mixes 'and' and 'or'", "a rule mixes AND and OR"),
+    ("names input '.*' twice", "a rule names one input twice (x IS a OR x IS b)"),
+    ("accumulates them by ACCU", "COGS under ACCU MAX with two rules concluding one singleton"),
+    ("whose value jFuzzyLogic reads at run time", "a term parameter given by a variable, without values="),
+    ("its terms span only", "an output whose terms span one point (the De Morgan tests)"),
+    ("is a singleton or FUNCTION, and METHOD is COG", "singletons without COGS (jFuzzyLogic cannot evaluate them)"),
+    ("is not linear", "a FUNCTION that is not linear in the inputs"),
+)
+SHAPE_TABLES = ("cosine", "dsigm", "gauss", "gbell", "piecewise_linear", "sigmoid", "singletons", "trape", "triang")
+
+
+def git(git_dir: Path, *args: str) -> str:
+    return subprocess.run(["git", f"--git-dir={git_dir}", *args], capture_output=True, text=True, check=True).stdout
+
+
+def reason_of(message: str) -> str:
+    return next((r for pattern, r in REASONS if re.search(pattern, message)), message)
+
+
+def table(text: str) -> np.ndarray:
+    """A tab-separated table of numbers; a first line of names is skipped."""
+    rows = [line.split("\t") for line in text.strip().splitlines() if line.strip()]
+    if not re.fullmatch(r"[-+0-9.eE]+", rows[0][0].strip()):
+        rows = rows[1:]
+    return np.array([[float(v) for v in r] for r in rows])
+
+
+def check_outputs(name: str, fis: Any, X: np.ndarray, expected: np.ndarray, scale: float, tolerance: float) -> dict:
+    """fpid's outputs at X against ``expected`` (x ``scale``): the deviation, and the rows the test fails."""
+    ours = np.asarray(fis.evaluate(X, samples=fcl.JFUZZYLOGIC_SAMPLES), dtype=float).reshape(len(X))
+    dev = np.abs(ours - expected / scale)
+    fails = np.round(ours * scale) != expected if scale != 1 else dev > tolerance
+    return {"check": name, "points": len(X), "max_deviation": float(dev.max()), "failing_points": int(fails.sum()),
+            "rule": f"round(x * {scale:g}) equal" if scale != 1 else f"|difference| <= {tolerance:g}"}
+
+
+def check_sets(name: str, sets: dict, expected: np.ndarray) -> dict:
+    """Each term's membership at inVar against the table (x 100, rounded): deviation and failing points."""
+    terms = dict(sets["inVar"])
+    out: dict[str, Any] = {"check": name, "points": len(expected), "rule": "round(mu * 100) equal", "terms": {}}
+    x = expected[:, 0] / 100.0
+    for k, term in enumerate(("poor", "good", "excellent"), start=1):
+        mf = terms[term]
+        if isinstance(mf, str):
+            out["terms"][term] = {"refused": mf}
+            continue
+        mu = np.asarray(mf(x), dtype=float)
+        out["terms"][term] = {"type": mf.type, "max_deviation": float(np.abs(mu - expected[:, k] / 100.0).max()),
+                              "failing_points": int((np.round(mu * 100) != expected[:, k]).sum())}
+    return out
+
+
+def main(git_dir: Path, out: Path) -> None:
+    machine, t0 = machine_info(), time.perf_counter()
+    show = lambda path: git(git_dir, "show", f"HEAD:{path}")  # noqa: E731
+    paths = sorted(p for p in git(git_dir, "ls-tree", "-r", "--name-only", "HEAD").splitlines() if p.endswith(".fcl"))
+    files: dict[str, Any] = {}
+    systems: dict[tuple[str, str], Any] = {}
+    for path in paths:
+        text = show(path)
+        try:
+            names = fcl.function_blocks(text, "jfuzzylogic")
+        except FclParseError as e:
+            files[path] = {"refused": reason_of(e.message), "message": str(e)}
+            continue
+        blocks = {}
+        for name in names:
+            try:
+                fis = fcl.loads_fcl(text, block=name, dialect="jfuzzylogic")
+            except FclParseError as e:
+                blocks[name] = {"refused": reason_of(e.message), "message": str(e)}
+                continue
+            systems[path, name] = fis
+            blocks[name] = {"read": True, "type": fis.type, "inputs": fis.n_inputs, "outputs": fis.n_outputs,
+                            "rules": len(fis.rules), "defuzz": fis.defuzz}
+        files[path] = {"blocks": blocks, "read": all(b.get("read") for b in blocks.values())}
+
+    checks = []
+    tipper = systems.get(("tests/tipper.fcl", "tipper"))
+    t = table(show("tests/tipper.txt"))
+    checks.append(check_outputs("tests/tipper.txt", tipper, t[:, :2], t[:, 2], 1, 0.001))
+    t = table(show("tests/junit_tipper.txt"))
+    checks.append(check_outputs("tests/junit_tipper.txt", systems[("tests/junit_tipper.fcl", "tipper")],
+                                t[:, :2] / 100.0, t[:, 2], 100, 0))
+    if ("tests/junit_functions.fcl", "testVariables") in systems:
+        t = table(show("tests/junit_functions.txt"))
+        checks.append(check_outputs("tests/junit_functions.txt", systems["tests/junit_functions.fcl", "testVariables"],
+                                    t[:, :1] / 100.0, t[:, 4], 100, 0))
+    else:
+        checks.append({"check": "tests/junit_functions.txt", "not_run": files["tests/junit_functions.fcl"]
+                       ["blocks"]["testVariables"]["refused"]})
+    for shape in SHAPE_TABLES:
+        checks.append(check_sets(f"tests/junit_{shape}.txt", fcl._sets(show(f"tests/junit_{shape}.fcl")),
+                                 table(show(f"tests/junit_{shape}.txt"))))
+    for i in (4, 5, 6):
+        values = {"inputZeroMin": i - 1.0, "inputZeroMed": float(i), "inputZeroMax": i + 1.0}
+        checks.append({**check_sets(f"tests/on_line_variable_{i}.txt",
+                                    fcl._sets(show("tests/on_line_variable.fcl"), values=values),
+                                    table(show(f"tests/on_line_variable_{i}.txt"))), "values": values})
+    chase = systems[("tests/junit_shashankrao.fcl", "chase")]
+    ta = float(chase.evaluate([0.0, 0.5], samples=fcl.JFUZZYLOGIC_SAMPLES))  # inputs in file order: ad, ra
+    checks.append({"check": "testNAmembership (junit_shashankrao.fcl, ra = 0.5, ad = 0: 0.5)", "points": 1,
+                   "max_deviation": abs(ta - 0.5), "failing_points": int(abs(ta - 0.5) > 1e-6),
+                   "rule": "|difference| <= 1e-06"})
+    text = show("tests/membershipWithVariables.fcl")
+    universes = []
+    for low, mid, high in ((1.0, 2.0, 3.0), (2.0, 4.0, 6.0)):
+        terms = fcl._sets(text, values={"low": low, "mid": mid, "high": high})["out"]
+        spans = [fcl._universe(mf) for _, mf in terms]
+        universes.append([min(s[0] for s in spans), max(s[1] for s in spans)])
+    dev = max(abs(universes[0][0]), abs(universes[0][1] - 3.0), abs(universes[1][0]), abs(universes[1][1] - 6.0))
+    checks.append({"check": "testMembershipWithVariables (the universe of 'out': [0, 3], then [0, 6])", "points": 2,
+                   "universes": universes, "max_deviation": dev, "failing_points": int(dev > 1e-6),
+                   "rule": "|difference| <= 1e-06"})
+
+    blocks = [b for f in files.values() for b in f.get("blocks", {}).values()]
+    refused = Counter(b["refused"] for b in blocks if "refused" in b)
+    refused_files = Counter(reason_of(next(b["message"] for b in f["blocks"].values() if "refused" in b))
+                            for f in files.values() if not f.get("read"))
+    record = {
+        "source": {"repository": "github.com/pcingola/jFuzzyLogic", "commit": git(git_dir, "rev-parse", "HEAD").strip()},
+        "reader": 'fpid_core.fuzzy.read_fcl(path, block=..., dialect="jfuzzylogic"); outputs evaluated with '
+                  f"samples={fcl.JFUZZYLOGIC_SAMPLES} (linspace)",
+        "counts": {"files": len(files), "files_read": sum(1 for f in files.values() if f.get("read")),
+                   "function_blocks": len(blocks), "function_blocks_read": sum(1 for b in blocks if b.get("read")),
+                   "files_refused_by_first_reason": dict(refused_files.most_common()),
+                   "function_blocks_refused_by_reason": dict(refused.most_common())},
+        "checks": checks,
+        "files": files,
+    }
+    write_design_record(out, record, machine, t0, git=git(git_dir, "--version").strip())
+    c = record["counts"]
+    print(f"{c['files']} files, {c['files_read']} read ({c['function_blocks_read']} of {c['function_blocks']} "
+          "function blocks)")
+    for reason, n in refused_files.most_common():
+        print(f"  refused, {n}: {reason}")
+    for ch in checks:
+        print(f"  {ch['check']}: " + (f"not run ({ch['not_run']})" if "not_run" in ch else
+              ", ".join(f"{k} {v.get('max_deviation', v.get('refused', ''))!s:.60}" for k, v in ch["terms"].items())
+              if "terms" in ch else f"max deviation {ch['max_deviation']:.3g}, {ch['failing_points']} failing"))
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:]
+    out = OUT
+    if "--out" in args:
+        k = args.index("--out")
+        out = Path(args[k + 1])
+        del args[k:k + 2]
+    if len(args) > 1:
+        sys.exit(__doc__)
+    main(Path(args[0]) if args else MIRROR, out)
