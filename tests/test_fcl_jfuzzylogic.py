@@ -82,6 +82,17 @@ def test_comments_no_range_multiline_rules_and_defaults_read_as_jfuzzylogic():
     assert fis == built
 
 
+def test_what_a_file_leaves_out_reads_so_in_both_dialects():
+    # fuzzylite cannot evaluate a system without ACCU or METHOD, or an OR rule without OR: jFuzzyLogic's reading
+    # changes nothing it computes.
+    assert loads_fcl(ONE_LINE) == jfl(MAMDANI)
+    alone = ONE_LINE.replace("AND : PROD;", "AND : EPROD;")
+    with pytest.raises(FclParseError, match=r"the rule joins terms with OR, and no rule block gives OR; AND : EPROD "
+                                            rf"\(line {line_of(alone, 'EPROD')}\) has no pair") as e:
+        loads_fcl(alone)
+    assert e.value.line == line_of(alone, "RULE 1")
+
+
 def jfl_cog(fis, x, n=1000):
     """jFuzzyLogic's COG (DefuzzifierCenterOfGravity): sum over lo + k (hi - lo)/n, k < n, of x mu / sum mu,
     mu the rules' implications accumulated; written from its Java code, for this test's systems."""
