@@ -270,6 +270,13 @@ def test_what_the_two_dialects_read_differently():
         loads_fcl(MAMDANI)
 
 
+def test_not_before_a_proposition_is_its_negation():
+    for words in ("NOT y IS low", "NOT (y IS low)", "NOT(y IS low)"):
+        assert jfl(MAMDANI.replace("y IS NOT low", words)) == jfl(MAMDANI)
+    with pytest.raises(FclParseError, match="NOT of a parenthesis of several propositions has no fpid rule"):
+        jfl(MAMDANI.replace("x IS high AND y IS NOT low", "NOT (x IS high OR y IS low)"))
+
+
 def test_conclusions_joined_by_comma_and_outputs_of_several_rules():
     text = MAMDANI.replace("    z : REAL;\n", "    z : REAL;\n    w : REAL;\n").replace(
         "END_DEFUZZIFY\n", "END_DEFUZZIFY\nDEFUZZIFY w\n    TERM one := TRIAN 0 1 2;\n    DEFAULT := 0;\nEND_DEFUZZIFY\n"

@@ -144,6 +144,8 @@ _FUZZYLITE_CLASSES = set(ex.TERM_CLASSES) | {"Rectangle", "Ramp", "Linear", "Dis
                                              "Binary", "Concave", "Cosine", "Function", "Spike"}
 _BLOCKS = {"VAR_INPUT": "END_VAR", "VAR_OUTPUT": "END_VAR", "FUZZIFY": "END_FUZZIFY",
            "DEFUZZIFY": "END_DEFUZZIFY", "RULEBLOCK": "END_RULEBLOCK"}
+_NOT_BEFORE = re.compile(r"(?i)\bNOT\s*(?:\(\s*(?P<var>[A-Za-z_][\w.]*)\s+IS\s+(?P<term>[A-Za-z_][\w.]*)\s*\)|"
+                         r"(?P<var2>[A-Za-z_][\w.]*)\s+IS\s+(?P<term2>[A-Za-z_][\w.]*)\b)")
 _POINT = re.compile(r"\(\s*([^,()\s]+)\s*,\s*([^,()\s]+)\s*\)")
 _RANGE = re.compile(r"\(\s*(\S+?)\s*\.\.\s*(\S+?)\s*\)")
 
@@ -778,6 +780,11 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                 then = re.search(r"(?i)\bTHEN\b", body)
                 if then:  # jFuzzyLogic joins conclusions with ',': 'THEN a IS x, b IS y'
                     body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
+                # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
+                body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
+                if re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
+                    raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
+                                        "fpid rule (fpid negates one proposition: x IS NOT a)", n)
                 rules_text.append((body, n))
                 first_rule = first_rule or n
             else:
