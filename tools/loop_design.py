@@ -4,7 +4,8 @@
 A candidate set is a list of structure options added to the protocol's fuzzy PID on its Kanayama base: "observer"
 (the wheel-speed disturbance observer's gain lambda, ``observer_gain``; "lead": the estimate extrapolated one
 step; docs/observer_design.json) and "forgetting" (integrators that forget a transient: ``integral_leak``
-[1/s] and ``integral_band`` [m]; docs/forgetting_design.json). Each candidate runs on the protocol's primary
+[1/s] and ``integral_band`` [m]; docs/forgetting_design.json) and "structure" (the protocol's controller next to a
+linear PID correction on the same base, a comparison; docs/structure_design.json). Each candidate runs on the protocol's primary
 robot with both of its trainings (randomised, and nominal with its correction judged on the family), tuned as
 ``fpid reproduce`` tunes; "none" is the protocol's controller itself. Every candidate is judged
 
@@ -25,7 +26,7 @@ the tolerance of Kanayama's median (randomised training), then the lower worst r
 so an option is adopted only if it does better. For the forgetting set, fixed before it ran: when nothing
 qualifies, a candidate is adopted only if it is Pareto-better than "none" (no more kinematic, MuJoCo or
 undeclared-delay losses, no fewer cells; strictly better in one), the rule by which the observer set's
-"holding 2" was adopted. Run it as ``python tools/loop_design.py observer|forgetting`` (about 5 minutes a
+"holding 2" was adopted. Run it as ``python tools/loop_design.py observer|forgetting|structure`` (about 5 minutes a
 candidate on 2 quiet cores, most of it the tunings; candidates already in the JSON are kept unless
 ``--redo``); ``tools/render_readme.py`` renders the JSON into docs/holds.md.
 """
@@ -33,6 +34,7 @@ candidate on 2 quiet cores, most of it the tunings; candidates already in the JS
 from __future__ import annotations
 
 import copy
+import hashlib
 import dataclasses
 import json
 import math
@@ -73,6 +75,10 @@ CANDIDATE_SETS = {
                  ("1 lead", {"observer_gain": 1.0, "observer_lead": True}, 0)),
     "forgetting": (("none", {}, 2), ("leak 0.1", {"integral_leak": 0.1}, 2), ("leak 0.5", {"integral_leak": 0.5}, 2),
                    ("band 0.05", {"integral_band": 0.05}, 2), ("band 0.02", {"integral_band": 0.02}, 2)),
+    # Whether the correction's structure is what does not generalise: the protocol's controller (its fuzzy PID
+    # on Kanayama, with the 2 cm band) next to a linear PID correction on the same base, with everything else
+    # the same (the band, clamping, the coupling, the gate). A comparison, not a choice: nothing is adopted.
+    "structure": (("fuzzy PID on Kanayama", {}, 2), ("PID on Kanayama", {"kind": "pid"}, 2)),
 }
 TRAININGS = ("randomised", "nominal")
 CELLS = ("mse_x", "mse_y", "mse_theta")
@@ -83,7 +89,7 @@ CACHE = Path(os.environ["FPID_DESIGN_CACHE"]) if os.environ.get("FPID_DESIGN_CAC
 
 
 def _spec_name(options: dict) -> str:
-    name = "fuzzy_pid_kanayama"
+    name = "fuzzy_pid_kanayama" if options.get("kind", "fuzzy_pid") == "fuzzy_pid" else f"{options['kind']}_kanayama"
     if options.get("observer_gain"):
         name += f"_observer_{options['observer_gain']:g}" + ("_lead" if options.get("observer_lead") else "")
     for key, word in (("integral_leak", "leak"), ("integral_band", "band")):
@@ -140,7 +146,10 @@ def _candidate(label: str, options: dict, holding: int, proto0: dict, mujoco: Mu
     paper = config["paper_tables"]
     lower = protocol.shipped_bounds(proto, "lower").get("limited", {})
     t0 = time.perf_counter()
-    cache = CACHE / (f"{name}.json" if not holding else f"{name}_holding_{holding}.json") if CACHE else None
+    # Keyed by everything the tunings depend on here (the controller as run, the protocol), not by the name: the
+    # protocol's own controller changes between runs of this script (it gained integral_band = 0.02).
+    key = json.dumps({"controller": ex.DEFAULT["controllers"][name], "protocol": proto}, sort_keys=True, default=str)
+    cache = CACHE / f"{name}_{hashlib.sha256(key.encode()).hexdigest()[:16]}.json" if CACHE else None
     if cache is not None and cache.exists():  # the tunings of an interrupted run of this script
         runs = json.loads(cache.read_text(encoding="utf-8"))
     else:

@@ -55,6 +55,11 @@ Regions:
     In ``docs/holds.md``: the disturbance observer's gain chosen on seeds 0-24 over the kinematic robot, the MuJoCo
     robot and an undeclared delay, from ``docs/observer_design.json`` (written by ``tools/loop_design.py observer``).
 
+``forgetting-design``, ``structure-design``
+    In ``docs/holds.md``: the forgetting integrators judged the same way, and the protocol's fuzzy correction next
+    to a linear PID correction on the same base, from ``docs/forgetting_design.json`` and
+    ``docs/structure_design.json`` (``tools/loop_design.py forgetting`` / ``structure``).
+
 ``recipe-design``
     In ``docs/holds.md``: the default recipe's weight of the drawn conditions on its design paths, from
     ``docs/recipe_design.json`` (written by ``tools/recipe_design.py``).
@@ -706,6 +711,8 @@ def renderers(root: Path) -> dict[str, Callable[[], str | None]]:
                                          lambda r, rep: render_loop_design(r, rep, "observer", "observer gain")),
             "forgetting-design": from_json("docs/forgetting_design.json",
                                            lambda r, rep: render_loop_design(r, rep, "forgetting", "integrators")),
+            "structure-design": from_json("docs/structure_design.json",
+                                          lambda r, rep: render_loop_design(r, rep, "structure", "correction")),
             "recipe-design": from_json("docs/recipe_design.json", render_recipe_design),
             "sim2sim": from_json("docs/sim2sim.json", render_sim2sim)}
 
