@@ -132,3 +132,58 @@ def test_a_hand_built_case_with_the_old_disturbance_name_still_runs():
     cfg["cases"]["star_robust"]["disturbance"] = "wind"
     with pytest.raises(ValueError, match="must be null, 'none' or 'wheel_sine', got 'wind'"):
         experiments.validate_config(cfg)
+
+
+def test_docs_and_examples_teach_no_old_spelling():
+    # What a user copies (README, docs pages, examples) uses the current names; a page may name an old spelling
+    # only where it says it is old (a line mentioning "0.1", "old" or "still").
+    import re
+    from pathlib import Path
+
+    from fpid_core import _compat
+
+    root = Path(__file__).resolve().parents[1]
+    files = [root / "README.md", *sorted((root / "docs").glob("*.md")), *sorted((root / "examples").glob("*.py"))]
+    windows = "|".join(_names.RENAMED["window"])
+    patterns = [re.compile(rf'metrics\[["\']({windows})["\']\]'),
+                re.compile(r'\b(?:integration|wheel_sign|disturbance|start|setting|recipe)\s*=\s*["\']paper["\']'),
+                *(re.compile(rf"\b(?:import|from)\s+{re.escape(old)}\b") for old in _compat.MOVED)]
+    found = []
+    for path in files:
+        for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if any(p.search(line) for p in patterns) and not re.search(r"\b(0\.1|old|still)\b", line):
+                found.append(f"{path.relative_to(root)}:{i}: {line.strip()}")
+    assert found == []
+
+
+def test_the_literal_settings_old_name_warns_and_is_the_same_object():
+    from fpid_core.paper import experiments
+
+    with pytest.warns(DeprecationWarning, match=r"experiments.PAPER is now fpid_core.paper.experiments.LITERAL; "
+                                                r"the old name will be removed in fpid 0.4"):
+        assert experiments.PAPER is experiments.LITERAL
+    assert experiments.LITERAL["setting"] == "literal"
+    with pytest.raises(AttributeError, match="has no attribute 'PAPERS'"):
+        experiments.PAPERS
+
+
+@pytest.mark.parametrize("module, old, new", [
+    ("fpid_core", "paper_disturbance", "wheel_sine_disturbance"),
+    ("fpid_core.plant", "paper_disturbance", "wheel_sine_disturbance"),
+    ("fpid_core.plant.robot", "paper_disturbance", "wheel_sine_disturbance"),
+    ("fpid_core.trajectories", "PAPER_START", "NOMINAL_START"),
+    ("fpid_core.trajectories.paths", "PAPER_START", "NOMINAL_START"),
+])
+def test_renamed_attributes_warn_and_are_the_new_objects(module, old, new):
+    import importlib
+
+    mod = importlib.import_module(module)
+    with pytest.warns(DeprecationWarning, match=rf"{module}.{old} is now {module}.{new}; the old name will be removed"):
+        assert getattr(mod, old) is getattr(mod, new)
+
+
+def test_robots_old_disturbance_method_warns_and_gives_the_same_values():
+    t = np.linspace(0.0, 3.0, 31)
+    with pytest.warns(DeprecationWarning, match="Robot.paper_disturbance is now Robot.wheel_sine_disturbance"):
+        old = fpid_core.Robot.paper_disturbance(t)
+    np.testing.assert_array_equal(old, fpid_core.Robot.wheel_sine_disturbance(t))

@@ -11,7 +11,9 @@ The compiled core takes the current names only.
 
 from __future__ import annotations
 
+import sys
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 RENAMED: dict[str, dict[str, str]] = {
@@ -56,3 +58,22 @@ class WindowMetrics(dict):
         if new is key:
             raise KeyError(key)
         return self[new]
+
+
+def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "0.4") -> Callable[[str], Any]:
+    """A module ``__getattr__`` under which each old name of ``renamed`` (old -> new) still finds the new one, with
+    a DeprecationWarning that names it and the release that removes the old one."""
+
+    def __getattr__(name: str) -> Any:
+        if name in renamed:
+            warn_renamed(f"{module}.{name}", f"{module}.{renamed[name]}", removed_in)
+            return getattr(sys.modules[module], renamed[name])
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+    return __getattr__
+
+
+def warn_renamed(old: str, new: str, removed_in: str = "0.4", stacklevel: int = 3) -> None:
+    """The DeprecationWarning of a renamed attribute: ``old`` is now ``new``, until fpid ``removed_in``."""
+    warnings.warn(f"{old} is now {new}; the old name will be removed in fpid {removed_in}", DeprecationWarning,
+                  stacklevel=stacklevel)

@@ -2,7 +2,7 @@
 
 The data are TOML files of this package: ``experiments.toml`` (cases, paths, controllers, time step) and
 one file per tuning setting, ``settings/literal.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
-``"best"`` setting) and :data:`PAPER` (the ``"literal"`` setting) are those files read into plain nested dicts
+``"best"`` setting) and :data:`LITERAL` (the ``"literal"`` setting; ``PAPER`` in fpid 0.2) are those files read into plain nested dicts
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too).
 
@@ -68,7 +68,7 @@ from ..rollout.simulate import WINDOWS, Scenario, simulate
 
 __all__ = [
     "DEFAULT",
-    "PAPER",
+    "LITERAL",
     "PAPER_TABLES",
     "CONTROLLERS",
     "build_controller",
@@ -113,7 +113,7 @@ def _shipped() -> dict[str, Any]:
     # experiments.toml names the start poses ("nominal", "robust"); the poses themselves are the published
     # ones (fpid_core.paper), so no number of the paper is written twice.
     exp = _read_toml("experiments.toml")
-    poses = {"nominal": trajectories.PAPER_START, "robust": trajectories.ROBUST_START}
+    poses = {"nominal": trajectories.NOMINAL_START, "robust": trajectories.ROBUST_START}
     cases = {
         name: {"path": c["path"], "initial_pose": list(poses[c["start"]][c["path"]]),
                "disturbance": None if c["disturbance"] == "none" else c["disturbance"]}
@@ -136,7 +136,7 @@ def _shipped() -> dict[str, Any]:
         "paths": exp["paths"],
         "controllers": exp["controllers"],
         "settings": settings,
-        "setting": None,  # chosen by DEFAULT / PAPER below
+        "setting": None,  # chosen by DEFAULT / LITERAL below
         "seeds": exp["seeds"],
     }
 
@@ -152,7 +152,8 @@ def _config(setting: str) -> dict[str, Any]:
 #: The recommended configuration (``setting = "best"``).
 DEFAULT: dict[str, Any] = _config("best")
 #: The faithful configuration (``setting = "literal"``).
-PAPER: dict[str, Any] = _config("literal")
+LITERAL: dict[str, Any] = _config("literal")
+__getattr__ = _names.renamed_attributes(__name__, {"PAPER": "LITERAL"})
 
 
 # ---------------------------------------------------------------------------------------------- validation
@@ -448,7 +449,7 @@ def run_paper_experiments(
     Parameters
     ----------
     config : mapping, optional
-        Shaped like :data:`DEFAULT` (the default); :data:`PAPER` is the faithful setting. Its ``setting``
+        Shaped like :data:`DEFAULT` (the default); :data:`LITERAL` is the faithful setting. Its ``setting``
         key picks the entry of ``settings`` to run.
     seed : int, optional
         The seed every tuning run's seeds derive from (distinct per path, controller and stage). Same seed,
