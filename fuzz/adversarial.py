@@ -228,6 +228,51 @@ ATTACKS: list[Attack] = [
 
     A("cli study empty axis", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = []\ncontrollers = ['kanayama']\n"
       "optimizers = ['default']\nseeds = [0]\n;study {tmp}/s.toml --workers 0", r"paths", cli=True),
+    # -- the third pass's surfaces: outputs that are not regular files, hostile names, huge or escaping specs,
+    # -- result files that are not what they say, sizes and nesting (each refused before any work) ------------
+    A("cli bound out onto a device", "bound --case infinity --starts 1 --max-nfev 3 --out /dev/null",
+      r"/dev/null", cli=True),
+    A("cli convert onto a FIFO", "!python os.mkfifo(os.path.join(tmp, 'x.fll')); "
+      "fpid_core.write_fis(FLC, os.path.join(tmp, 'a.fis'))\n;convert {tmp}/a.fis {tmp}/x.fll --force",
+      r"FIFO|x.fll", cli=True),
+    A("cli convert onto a symlink", "!python fpid_core.write_fis(FLC, os.path.join(tmp, 'a.fis')); "
+      "os.symlink(os.path.join(tmp, 'elsewhere'), os.path.join(tmp, 'x.fll'))\n;convert {tmp}/a.fis {tmp}/x.fll --force",
+      r"link|x.fll", cli=True),
+    A("export-c hostile names stay in their comments",
+      "import dataclasses; from fpid_core import codegen; f = paper_flc(); "
+      "f = FIS('t', 'mamdani', inputs=[dataclasses.replace(f.inputs[0], name='*/ int x; /*'), f.inputs[1]], "
+      "outputs=list(f.outputs), rules=f.rules, and_method=f.and_method, or_method=f.or_method, defuzz=f.defuzz, "
+      "imp_method=f.imp_method, agg_method=f.agg_method); text = codegen.export_fis(f, 'flc').files['flc.c']; "
+      "assert '*/ int x; /*' not in text, 'the name reached the C unescaped'", None),
+    A("cli study monte carlo 1e12 runs", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
+      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n[monte_carlo]\nn = 1000000000000\n"
+      ";study {tmp}/s.toml --workers 0", r"n|monte_carlo|limit", cli=True),
+    A("cli study a huge delay", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
+      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n[monte_carlo]\nn = 2\n"
+      "[monte_carlo.perturb]\ndelay_steps = { choice = [1000000000] }\n;study {tmp}/s.toml --workers 0",
+      r"delay", cli=True),
+    A("cli study 100000 workers", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
+      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n;study {tmp}/s.toml --workers 100000",
+      r"workers", cli=True),
+    A("cli study name leaves the folder", "!file {tmp}/s.toml\nname = '../escape'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
+      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n;study {tmp}/s.toml --workers 0",
+      r"name", cli=True),
+    A("gains_from a FIFO", "!python os.mkfifo(os.path.join(tmp, 'g.json'))\n"
+      ";simulate {tmp}/c.toml --out {tmp}/o --no-plots".replace("!python ", "!python open(os.path.join(tmp, "
+      "'c.toml'), 'w').write(\"[reference]\\npath = 'circle'\\nradius = 1.0\\nspeed = 0.2\\n[controller]\\ntype = 'kanayama'\\n"
+      "gains_from = 'g.json'\\n\"); "), r"FIFO|g.json", cli=True),
+    A("load_result deeply nested JSON", "p = os.path.join(tmp, 'r.json'); open(p, 'w').write('[' * 100000 + ']' * 100000); "
+      "fpid_core.load_result(p)", r"r.json|JSON|deep|nest"),
+    A("load_result of another schema", "import json; p = os.path.join(tmp, 'r.json'); "
+      "json.dump({'schema': 'fpid-other/9', 'content': {}}, open(p, 'w')); fpid_core.load_result(p)",
+      r"schema|not an fpid"),
+    A("evaluate 1e9 output samples", "FLC.evaluate(np.zeros((1, 2)), samples=10**9)", r"samples"),
+    A("simulate a 1e9-sample delay", "simulate(REF, Kanayama(), Robot(delay_steps=10**9))", r"delay_steps"),
+    A("fll rule nested 5000 deep", "from fpid_core.fuzzy.fll import loads_fll; loads_fll('Engine: e\\nInputVariable: x\\n"
+      "  range: 0 1\\n  term: a Triangle 0 0.5 1\\nOutputVariable: y\\n  range: 0 1\\n  defuzzifier: Centroid 100\\n"
+      "  term: b Triangle 0 0.5 1\\nRuleBlock: r\\n  rule: if ' + '(' * 5000 + 'x is a' + ')' * 5000 + ' then y is b\\n')",
+      r"line 10"),
+    A("limits negative samples", "fpid_core.Limits(samples=-1)", r"samples"),
 ]
 
 CHILD = r"""
