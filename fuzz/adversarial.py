@@ -79,6 +79,14 @@ def _paper_fis() -> str:
 
 
 PAPER_FIS = _paper_fis()
+
+
+def _study(extra: str = "", *, name: str = "s", workers: int = 0) -> str:
+    """An ``fpid study`` attack: a one-task spec (Kanayama on a short circle) with ``extra`` appended."""
+    return (f"!file {{tmp}}/s.toml\nname = '{name}'\n[axes]\n"
+            "paths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
+            f"controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n{extra};study {{tmp}}/s.toml "
+            f"--workers {workers}")
 A = Attack
 ATTACKS: list[Attack] = [
     # -- the fuzzy engine from Python -----------------------------------------------------------------------
@@ -244,19 +252,12 @@ ATTACKS: list[Attack] = [
       "outputs=list(f.outputs), rules=f.rules, and_method=f.and_method, or_method=f.or_method, defuzz=f.defuzz, "
       "imp_method=f.imp_method, agg_method=f.agg_method); text = codegen.export_fis(f, 'flc').files['flc.c']; "
       "assert '*/ int x; /*' not in text, 'the name reached the C unescaped'", None),
-    A("cli study monte carlo 1e12 runs", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
-      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n[monte_carlo]\nn = 1000000000000\n"
-      ";study {tmp}/s.toml --workers 0", r"n|monte_carlo|limit", cli=True),
-    A("cli study a huge delay", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
-      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n[monte_carlo]\nn = 2\n"
-      "[monte_carlo.perturb]\ndelay_steps = { choice = [1000000000] }\n;study {tmp}/s.toml --workers 0",
-      r"delay", cli=True),
-    A("cli study 100000 workers", "!file {tmp}/s.toml\nname = 's'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
-      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n;study {tmp}/s.toml --workers 100000",
-      r"workers", cli=True),
-    A("cli study name leaves the folder", "!file {tmp}/s.toml\nname = '../escape'\n[axes]\npaths = [{ path = 'circle', radius = 1.0, speed = 0.2, duration = 4.0 }]\n"
-      "controllers = ['kanayama']\noptimizers = ['default']\nseeds = [0]\n;study {tmp}/s.toml --workers 0",
-      r"name", cli=True),
+    A("cli study monte carlo 1e12 runs", _study("[monte_carlo]\nn = 1000000000000\n"), r"n|monte_carlo|limit",
+      cli=True),
+    A("cli study a huge delay", _study("[monte_carlo]\nn = 2\n[monte_carlo.perturb]\n"
+                                       "delay_steps = { choice = [1000000000] }\n"), r"delay", cli=True),
+    A("cli study 100000 workers", _study(workers=100000), r"workers", cli=True),
+    A("cli study name leaves the folder", _study(name="../escape"), r"name", cli=True),
     A("gains_from a FIFO", "!python os.mkfifo(os.path.join(tmp, 'g.json'))\n"
       ";simulate {tmp}/c.toml --out {tmp}/o --no-plots".replace("!python ", "!python open(os.path.join(tmp, "
       "'c.toml'), 'w').write(\"[reference]\\npath = 'circle'\\nradius = 1.0\\nspeed = 0.2\\n[controller]\\ntype = 'kanayama'\\n"
