@@ -106,3 +106,24 @@ def test_no_stage_imports_a_private_name_of_another():
         if target in RANK and target != stage:
             private = [n for n in names if n.startswith("_")]
             assert not private, f"{where} imports {private} from {target}"
+
+
+# The private attributes a stage keeps of its objects, by the stage that owns them: another stage reaches them
+# only through the stage's named crossings (fuzzy/compiled.py, control/compiled.py; docs/architecture.md).
+PRIVATE = {"_engine": "fuzzy", "_new_engine": "fuzzy", "_parameter_map": "fuzzy", "_core": "control",
+           "_fis": "control"}
+
+
+def test_no_stage_reaches_into_another_stages_private_attributes():
+    import ast
+    from pathlib import Path
+
+    root = Path(fpid_core.__file__).parent
+    found = []
+    for f in sorted(root.rglob("*.py")):
+        stage = f.relative_to(root).parts[0] if len(f.relative_to(root).parts) > 1 else ""
+        for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+            if (isinstance(node, ast.Attribute) and node.attr in PRIVATE and stage != PRIVATE[node.attr]
+                    and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))):
+                found.append(f"{f.relative_to(root)}:{node.lineno}: .{node.attr}")
+    assert found == []

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from ..control import FuzzyPID, kind_for
 from ..control.base import BLOCKS, KANAYAMA_GAIN_NAMES, Controller, LoopController
+from ..control.compiled import systems_of
 from ..plant.robot import Robot
 from ..fuzzy import FIS
 from ..fuzzy.type2 import refuse_type2
@@ -98,7 +99,7 @@ def _fuzzy_pid_parts(p: _Parts) -> None:
     assert isinstance(controller, FuzzyPID)  # _PARTS is looked up by the controller's kind
     R, F, zero = real.type, real.fn, real.lit(0.0)
     systems: list[FIS] = []
-    for s in controller._fis:
+    for s in systems_of(controller):
         refuse_type2(s, "C code generation")
         assert isinstance(s, FIS)
         systems.append(s)

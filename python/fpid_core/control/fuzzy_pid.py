@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import _core as _native
 from ..fuzzy import FIS, Type2FIS, paper_flc
+from ..fuzzy.compiled import engine_of
 from .base import FUZZY_PID_GAIN_NAMES, LoopController, _gains
 
 
@@ -108,12 +109,12 @@ class FuzzyPID(LoopController):
                                         observer_lead=observer_lead, integral_leak=integral_leak,
                                         integral_band=integral_band)
         if type2:
-            engines = [s._engine(samples, sampling) for s in type2]
+            engines = [engine_of(s, samples, sampling) for s in type2]
             if len(engines) == 1:
                 engines *= 6  # the type-2 constructor takes one engine per block
             self._core = _native.FuzzyPID(engines, g, **structure)
         else:
-            self._core = _native.FuzzyPID([s._engine(samples, sampling) for s in type1], g, **structure)
+            self._core = _native.FuzzyPID([engine_of(s, samples, sampling) for s in type1], g, **structure)
     samples = property(lambda self: self._samples, doc="Output samples of each FLC's defuzzification.")
     sampling = property(lambda self: self._sampling, doc='"linspace" (MATLAB) or "midpoint" (fuzzylite).')
 

@@ -15,22 +15,20 @@ chassis tilting past 60 degrees stop the run there, as a diverged rollout of the
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
 
 from .. import _core, _names
 from ..control import Controller
+from ..control.compiled import with_core
 from ..plant.mujoco import MujocoRobot
 from .simulate import WINDOWS, LostThresholds, SimulationResult, _core_controller
 
 
 def _private(controller: Controller, robot: MujocoRobot) -> Controller:
     # A copy bound to the kinematic twin (dt, half track, sign, speed limit), so the caller's controller is untouched.
-    core = _core_controller(controller).clone()
-    ctrl = copy.copy(controller)
-    ctrl._core = core
+    ctrl = with_core(controller, _core_controller(controller).clone())
     ctrl.reset(robot.kinematic)
     return ctrl
 

@@ -39,7 +39,9 @@ import numpy as np
 from .. import _checks, _core, _limits, _names
 from .._checks import threads as _threads
 from ..control import Controller, FuzzyPID
+from ..control.compiled import core_of
 from ..fuzzy import FIS
+from ..fuzzy.compiled import engine_of, parameter_map_of
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.type2 import refuse_type2
 from ..plant.mujoco import MujocoRobot
@@ -162,7 +164,7 @@ def robot_for(robot: Robot | None, ref: np.ndarray) -> Robot:
 
 def _core_controller(controller: Any) -> _core.Controller:
     if isinstance(controller, Controller):
-        return controller._core
+        return core_of(controller)
     if isinstance(controller, _core.Controller):
         warnings.warn("passing a compiled core controller is deprecated and will be refused in fpid 0.3; pass "
                       "FuzzyPID, PID or Kanayama", DeprecationWarning, stacklevel=3)
@@ -579,7 +581,7 @@ def _flc_tuning(controller: Any, tunable: Tunable | None) -> dict[str, Any]:
     refuse_type2(fis, "PopulationCost(tunable=...)")
     if not isinstance(fis, FIS):
         raise ValueError("tunable needs a FuzzyPID whose six blocks share one fuzzy system; this one has six")
-    return {"flc": fis._engine(controller.samples, controller.sampling), "flc_map": tunable._parameter_map(fis)}
+    return {"flc": engine_of(fis, controller.samples, controller.sampling), "flc_map": parameter_map_of(tunable, fis)}
 
 
 def evaluate_population(

@@ -23,6 +23,7 @@ from typing import Any
 
 from ..control import FuzzyPID
 from ..fuzzy import FIS
+from ..fuzzy.compiled import parameter_map_of
 from ..fuzzy.type2 import refuse_type2
 from ..fuzzy.tunable import Tunable, tunable as _tunable
 from .records import fis_record
@@ -76,7 +77,7 @@ def flc_tunable(what: tuple[str, ...], given: Tunable | None, controller: Any) -
     t = default_tunable(what, fis) if given is None else given
     if not t.names:
         raise ValueError(f"tune={what}: the tunable frees no parameter of the fuzzy system")
-    t._parameter_map(fis)  # refuses a Tunable made for another structure
+    parameter_map_of(t, fis)  # refuses a Tunable made for another structure
     t.bounds()  # refuses bad bounds, naming the parameter
     return t, fis
 

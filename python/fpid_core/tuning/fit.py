@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, optimize
+from ..fuzzy.compiled import engine_of, own_engine, parameter_map_of
 from ..fuzzy.fis import FIS
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.tunable import tunable as _tunable
@@ -135,8 +136,8 @@ def fit(
                          f"({X.shape[0] * y.shape[1]} output values); give at least as many values as parameters")
     nfev = [0]
     # One engine changed in place per candidate: no system is built or compiled per evaluation.
-    engine = fis._new_engine(samples, sampling)
-    pmap = tun._parameter_map(fis)
+    engine = own_engine(fis, samples, sampling)
+    pmap = parameter_map_of(tun, fis)
 
     def one(z: np.ndarray) -> float:
         nfev[0] += 1
@@ -184,5 +185,5 @@ def fit(
                 best_x, best_f = z, fz
             message = f"{message}; polished by least squares ({how})"
     fitted = tun.apply(best_x, fis)
-    rmse_val = None if val is None else _rmse(fitted._engine(samples, sampling), *val)
+    rmse_val = None if val is None else _rmse(engine_of(fitted, samples, sampling), *val)
     return FitResult(fitted, best_x, best_f, rmse_val, nfev[0], history, time.perf_counter() - t0, message)
