@@ -127,3 +127,13 @@ def test_no_stage_reaches_into_another_stages_private_attributes():
                     and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))):
                 found.append(f"{f.relative_to(root)}:{node.lineno}: .{node.attr}")
     assert found == []
+
+
+def test_importing_the_package_loads_no_later_stage_than_it_needs():
+    # The recipes read the protocol's data files (protocol.toml, experiments.toml) as files of the package, which
+    # does not import fpid_core.paper: `import fpid_core` loads none of the paper's experiments, report or CLI code.
+    code = ("import sys, fpid_core; fpid_core.RECIPES['protocol']; "
+            "print(sorted({m.split('.')[1] for m in sys.modules if m.startswith('fpid_core.')} & "
+            "{'paper', 'report', 'plotting', 'cli', 'study'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "[]"

@@ -275,7 +275,7 @@ def _shipped_protocol() -> dict[str, Any]:
     # Parsed once: the protocol and default recipes both read it at import (callers do not change it).
     from importlib import resources
 
-    return _io.parse_toml(resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
+    return _io.parse_toml(resources.files("fpid_core").joinpath("paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
                           "protocol.toml")
 
 
@@ -307,7 +307,7 @@ def _protocol_recipe() -> Recipe:
 def _shipped_controllers() -> dict[str, Any]:
     from importlib import resources
 
-    return _io.parse_toml(resources.files("fpid_core.paper").joinpath("experiments.toml").read_text(encoding="utf-8"),
+    return _io.parse_toml(resources.files("fpid_core").joinpath("paper").joinpath("experiments.toml").read_text(encoding="utf-8"),
                           "experiments.toml")["controllers"]
 
 
