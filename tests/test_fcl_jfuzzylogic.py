@@ -7,10 +7,12 @@ same system built in Python. tools/jfuzzylogic_corpus.py checks jFuzzyLogic's ow
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
+import fpid_core
 from fpid_core.fuzzy import FIS, FclParseError, MembershipFunction, Rule, Variable, fcl, loads_fcl, read_fcl
 
 HEAD = """\
@@ -360,3 +362,23 @@ def test_input_singletons_and_the_fuzzylite_letter_case():
     assert loads_fcl(text).inputs[1].mfs[1].params == (6.0, 4.0)
     assert jfl(text).inputs[1].mfs[1].params == (4.0, 12.0)
     assert jfl(MAMDANI.replace("TRIAN 0 2 4;", "2;")).inputs[0].mfs[0] == MembershipFunction("low", "trimf", (2, 2, 2))
+
+
+def test_read_system_and_convert_pass_the_fcl_options(tmp_path, capsys):
+    from fpid_core.cli import main
+    from fpid_core.fuzzy import read_system
+
+    two = tmp_path / "two.fcl"
+    one = fcl.dumps_fcl(fpid_core.paper_flc())
+    named = [re.sub(r"FUNCTION_BLOCK \S+", f"FUNCTION_BLOCK {name}", one, count=1) for name in ("first", "second")]
+    two.write_text("\n".join(named), encoding="utf-8")
+    with pytest.raises(ValueError, match="first|second"):
+        read_system(two)  # several blocks and none named
+    got = read_system(two, block="second", dialect="fuzzylite")
+    assert got.n_inputs == 2
+    with pytest.raises(TypeError, match="block is not an option of fis files"):
+        read_system(tmp_path / "x.fis", block="a")
+    assert main(["convert", str(two), str(tmp_path / "second.fis"), "--block", "second"]) == 0
+    assert read_system(tmp_path / "second.fis").n_inputs == 2
+    assert main(["convert", str(tmp_path / "second.fis"), str(tmp_path / "y.fll"), "--dialect", "jfuzzylogic"]) == 1
+    assert "read an FCL input" in capsys.readouterr().err

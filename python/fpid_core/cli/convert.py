@@ -28,6 +28,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--from", dest="from_format", choices=_FORMATS, help="the input's format (default: its extension)")
     p.add_argument("--to", dest="to_format", choices=_FORMATS, help="the output's format (default: its extension)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
+    p.add_argument("--block", help="an FCL input's FUNCTION_BLOCK to read (needed when the file has several)")
+    p.add_argument("--dialect", choices=("fuzzylite", "jfuzzylogic"),
+                   help="how an FCL input is read where fuzzylite and jFuzzyLogic read one text differently "
+                        "(default: fuzzylite)")
     p.add_argument("--defuzz", metavar="METHOD",
                    help="write the system with this defuzzification method (e.g. mom for fuzzylite's fl_mom, whose "
                         "values differ; said on stderr); needed where the output format cannot hold the input's")
@@ -42,7 +46,10 @@ def run(args: argparse.Namespace) -> int:
 
     src, dst = Path(args.input), output_target(args.output, "the output")  # --force replaces regular files only
     to = format_of(dst, args.to_format)  # refuses an unknown format before anything is read
-    fis = read_system(src, args.from_format)
+    fcl_options = {k: v for k, v in (("block", args.block), ("dialect", args.dialect)) if v is not None}
+    if fcl_options and format_of(src, args.from_format) != "fcl":
+        raise CommandError(f"--{' and --'.join(fcl_options)} read an FCL input; {src} is not one")
+    fis = read_system(src, args.from_format, **fcl_options)
     if args.defuzz is not None:
         if not isinstance(fis, FIS):
             raise CommandError(f"{src}: --defuzz sets a type-1 system's defuzzification; '{fis.name}' is an "

@@ -17,7 +17,10 @@ from .fll import read_fll, write_fll
 __all__ = ["FORMATS", "dropped_settings", "format_of", "read_system", "with_defuzz", "write_system"]
 
 FORMATS = ("fis", "fll", "fcl")
-_READERS: dict[str, Callable[[Any], FIS | Type2FIS]] = {"fis": read_fis, "fll": read_fll, "fcl": read_fcl}
+_READERS: dict[str, Callable[..., FIS | Type2FIS]] = {"fis": read_fis, "fll": read_fll, "fcl": read_fcl}
+# The keyword options each reader takes (read_system passes them on; another format's option is refused by name).
+_READER_OPTIONS = {"fis": ("clamp_inputs", "no_fire_value"), "fll": (),
+                   "fcl": ("clamp_inputs", "block", "dialect", "values")}
 # write_fll and write_fcl take a Type2FIS too, to refuse it by name.
 _WRITERS: dict[str, Callable[[Any, Any], Path]] = {"fis": write_fis, "fll": write_fll, "fcl": write_fcl}
 
@@ -41,16 +44,27 @@ def format_of(path: str | os.PathLike, format: str | None = None) -> str:
     return ext
 
 
-def read_system(path: str | os.PathLike, format: str | None = None) -> FIS | Type2FIS:
+def read_system(path: str | os.PathLike, format: str | None = None, **options: Any) -> FIS | Type2FIS:
     """Read a fuzzy system from a ``.fis``, ``.fll`` or ``.fcl`` file (see :func:`format_of`): a :class:`FIS`,
     or a :class:`~fpid_core.fuzzy.Type2FIS` from a type-2 ``.fis``.
+
+    ``options`` go to the format's reader: ``clamp_inputs`` and ``no_fire_value`` for ``.fis``
+    (:func:`~fpid_core.fuzzy.read_fis`); ``clamp_inputs``, ``block``, ``dialect`` and ``values`` for FCL
+    (:func:`~fpid_core.fuzzy.fcl.read_fcl`, e.g. ``dialect="jfuzzylogic"``); none for FLL.
 
     Raises
     ------
     FisParseError
         (or its FllParseError / FclParseError) naming the file and line, if the file is malformed.
+    TypeError
+        For an option the format's reader does not take, naming it and the format.
     """
-    return _READERS[format_of(path, format)](path)
+    fmt = format_of(path, format)
+    unknown = sorted(set(options) - set(_READER_OPTIONS[fmt]))
+    if unknown:
+        takes = ", ".join(_READER_OPTIONS[fmt]) or "none"
+        raise TypeError(f"read_system: {', '.join(unknown)} is not an option of {fmt} files (they take: {takes})")
+    return _READERS[fmt](path, **options)
 
 
 def write_system(fis: FIS | Type2FIS, path: str | os.PathLike, format: str | None = None) -> Path:
