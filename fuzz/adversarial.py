@@ -258,10 +258,10 @@ ATTACKS: list[Attack] = [
                                        "delay_steps = { choice = [1000000000] }\n"), r"delay", cli=True),
     A("cli study 100000 workers", _study(workers=100000), r"workers", cli=True),
     A("cli study name leaves the folder", _study(name="../escape"), r"name", cli=True),
-    A("gains_from a FIFO", "!python os.mkfifo(os.path.join(tmp, 'g.json'))\n"
-      ";simulate {tmp}/c.toml --out {tmp}/o --no-plots".replace("!python ", "!python open(os.path.join(tmp, "
-      "'c.toml'), 'w').write(\"[reference]\\npath = 'circle'\\nradius = 1.0\\nspeed = 0.2\\n[controller]\\ntype = 'kanayama'\\n"
-      "gains_from = 'g.json'\\n\"); "), r"FIFO|g.json", cli=True),
+    A("gains_from a FIFO", "!python open(os.path.join(tmp, 'c.toml'), 'w').write(\"[reference]\\npath = 'circle'\\n"
+      "radius = 1.0\\nspeed = 0.2\\n[controller]\\ntype = 'kanayama'\\ngains_from = 'g.json'\\n\"); "
+      "os.mkfifo(os.path.join(tmp, 'g.json'))\n;simulate {tmp}/c.toml --out {tmp}/o --no-plots", r"FIFO|g.json",
+      cli=True),
     A("load_result deeply nested JSON", "p = os.path.join(tmp, 'r.json'); open(p, 'w').write('[' * 100000 + ']' * 100000); "
       "fpid_core.load_result(p)", r"r.json|JSON|deep|nest"),
     A("load_result of another schema", "import json; p = os.path.join(tmp, 'r.json'); "

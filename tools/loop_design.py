@@ -240,6 +240,8 @@ def main() -> int:
               f"{row['mujoco']['lost_where_kanayama_holds']}; qualifies {row['qualifies']}", flush=True)
         write_design_record(out, {"seeds": SEEDS, "mujoco_seeds": MUJOCO_SEEDS, "tolerance": TOLERANCE,
                                   "candidates": rows, "chosen": _chosen(rows, which)}, machine, t0)
+    if which == "forgetting" and not any(r["qualifies"] for r in rows):
+        print("nothing qualifies; Pareto-better than none:", [r["label"] for r in rows if _pareto_better(r, rows[0])])
     print("chosen:", _chosen(rows, which))
     return 0
 
@@ -257,7 +259,6 @@ def _chosen(rows: list[dict], which: str) -> str:
     if qualified:
         return best(qualified)["label"]
     better = [r for r in rows if which == "forgetting" and _pareto_better(r, rows[0])]
-    print("nothing qualifies; Pareto-better than none:", [r["label"] for r in better])
     return best(better)["label"] if better else rows[0]["label"]
 
 
