@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from fpid_core import FuzzyPID, PID, Robot, wheel_sine_disturbance, simulate, trajectories
+from fpid_core._io import decode_nonfinite, jsonable
+from fpid_core.cli import main
 from fpid_core.control import FUZZY_PID_GAIN_NAMES
 from fpid_core.paper.experiments import DEFAULT, LITERAL, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
 
@@ -239,3 +241,32 @@ def test_an_unknown_setting_key_is_named_with_the_closest_known_one():
     cfg["settings"]["literal"]["stage"] = []
     with pytest.raises(ValueError, match=r"settings\.literal\.stage: unknown key; did you mean 'stages'\?"):
         validate_config(cfg)
+
+
+def test_fpid_reproduce_literal_writes_figures_and_fpid_verify_reads_it(tmp_path, capsys):
+    # The literal setting tunes a Kanayama base for its correction; the figures and verify re-simulate on it
+    # (they once took the spec's "tuned" as gains and failed after the tuning).
+    out = tmp_path / "lit"
+    assert main(["reproduce", "--setting", "literal", "--quick", "--out", str(out)]) == 0
+    assert (out / "figures" / "infinity_path.png").is_file() and (out / "figures" / "star_robust_path.png").is_file()
+    capsys.readouterr()
+    assert main(["verify", str(out / "results.json")]) == 0
+    assert "re-simulates bit for bit (the literal setting, 14 tunings)" in capsys.readouterr().out
+    stored = decode_nonfinite(json.loads((out / "results.json").read_text()))
+    assert set(stored["metadata"]["kanayama_base"]["star"]) == {"fuzzy_pid_kanayama"}
+
+    def verdict(edit):
+        data = copy.deepcopy(stored)
+        edit(data)
+        path = tmp_path / "edited.json"
+        path.write_text(json.dumps(jsonable(data)))
+        assert main(["verify", str(path)]) == 1
+        return capsys.readouterr().err
+
+    def halve(data):
+        data["cases"]["star_robust"]["kanayama"]["after_first_update"]["mse_y"] *= 0.5
+
+    assert "star kanayama, case star_robust, after_first_update mse_y" in verdict(halve)
+    assert "no Kanayama base for infinity fuzzy_pid_kanayama" in verdict(
+        lambda d: d["metadata"]["kanayama_base"].pop("infinity"))
+    assert "no metadata.gains" in verdict(lambda d: d["metadata"].pop("gains"))

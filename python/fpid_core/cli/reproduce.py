@@ -176,8 +176,12 @@ def _reproduce_literal_setting(args: argparse.Namespace) -> int:
         progress=lambda msg: print(f"  tuned {msg}", file=sys.stderr),
     )
     gains = {path: {c: t["gains"] for c, t in per.items()} for path, per in res["tuning"].items()}
+    # What `fpid verify` needs to re-simulate every cell: the controllers as run and each tuned Kanayama base.
+    bases = {path: {c: t["kanayama_base"] for c, t in per.items() if "kanayama_base" in t}
+             for path, per in res["tuning"].items()}
     metadata = {**run_metadata(f"fpid reproduce --setting literal --seed {seed}"), "seed": seed, "quick": args.quick,
-                "setting": res["setting"], "gains": gains, "timings": res["timings"]}
+                "setting": res["setting"], "controllers": config["controllers"], "gains": gains,
+                "kanayama_base": bases, "timings": res["timings"]}
     cases = {case: {c: {w: r[w] for w in report.WINDOWS} for c, r in per.items()} for case, per in res["cases"].items()}
     metadata["diverged"] = {case: [c for c, r in per.items() if r["diverged"]] for case, per in res["cases"].items()}
     results = report.make_results(cases, metadata=metadata)
@@ -186,8 +190,9 @@ def _reproduce_literal_setting(args: argparse.Namespace) -> int:
         figures = out / "figures"
         for case, spec in config["cases"].items():
             path = spec["path"]
-            runs = {c: experiments.simulate_case(config, config["controllers"][c], gains[path][c], case)
-                    for c in config["controllers"]}
+            runs = {c: experiments.simulate_case(config, experiments.with_base(spec, res["tuning"][path][c]),
+                                                 gains[path][c], case)
+                    for c, spec in config["controllers"].items()}
             histories = {c: res["tuning"][path][c]["history"] for c in config["controllers"]}
             plotting.figure_set(runs, figures, case=case, histories=histories if "robust" not in case else None,
                                 gif_frames=args.gif_frames if args.gif else None)

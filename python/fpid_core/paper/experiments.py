@@ -80,6 +80,7 @@ __all__ = [
     "simulate_case",
     "tune_path",
     "validate_config",
+    "verify",
 ]
 
 #: Table 2 (nominal) and Table 3 (robustness) of the paper: (mse_x, mse_y, mse_theta).
@@ -514,3 +515,49 @@ def run_paper_experiments(
         "quick": bool(quick),
         "timings": timings,
     }
+
+
+def verify(results: Mapping[str, Any]) -> None:
+    """Re-simulate the gains stored by ``fpid reproduce --setting literal`` and check every cell bit for bit.
+
+    ``results`` is what :func:`fpid_core.report.read_results` returns for such a file: its ``metadata`` holds
+    the gains per path and controller (``gains``), the Kanayama base each correction was tuned on
+    (``kanayama_base``) and the controllers as they ran (``controllers``; today's :data:`LITERAL` ones for a
+    file of fpid 0.2, which did not store them).
+
+    Raises
+    ------
+    ValueError
+        A file without stored gains, or the first case, controller, window and cell (or divergence verdict)
+        whose stored value the gains do not give now.
+    """
+    meta = results.get("metadata")
+    if not isinstance(meta, Mapping) or not isinstance(meta.get("gains"), Mapping):
+        raise ValueError("results have no metadata.gains: not written by fpid reproduce --setting literal")
+    config = {**LITERAL, "controllers": {**LITERAL["controllers"], **copy.deepcopy(meta.get("controllers", {}))}}
+    bases = meta.get("kanayama_base", {})
+    diverged = meta.get("diverged", {})
+    for path, per_controller in meta["gains"].items():
+        if path not in config["paths"]:
+            raise ValueError(f"results name a path {path!r} the literal setting does not have")
+        for cname, gains in per_controller.items():
+            if cname not in config["controllers"]:
+                raise ValueError(f"results name a controller {cname!r} the literal setting does not have")
+            spec = config["controllers"][cname]
+            if spec.get("kanayama_base") == "tuned":
+                if cname not in bases.get(path, {}):
+                    raise ValueError(f"results store no Kanayama base for {path} {cname} (a file of fpid 0.2): "
+                                     "its correction cannot be re-simulated")
+                spec = with_base(spec, {"kanayama_base": bases[path][cname]})
+            for role in ("nominal", "robust"):
+                case = config["paths"][path][role]
+                stored = results["cases"][case][cname]
+                got = _evaluate(config, spec, gains, case)
+                for w, cells in stored.items():
+                    for cell, value in cells.items():
+                        if got[w][cell] != value:
+                            raise ValueError(f"results do not re-simulate: {path} {cname}, case {case}, {w} "
+                                             f"{cell}: stored {value!r}, the gains give {got[w][cell]!r}")
+                if case in diverged and got["diverged"] != (cname in diverged[case]):
+                    raise ValueError(f"results do not re-simulate: {path} {cname}, case {case}: stored diverged = "
+                                     f"{cname in diverged[case]}, the gains give {got['diverged']}")
