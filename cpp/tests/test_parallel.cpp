@@ -101,6 +101,19 @@ TEST_CASE("a population cost without threads equals the one-thread answer bit fo
     for (std::size_t i = 0; i < want.size(); ++i) CHECK(got[i] == want[i]);
 }
 
+TEST_CASE("one thread runs the same blocks as several, every one, and rethrows the first error") {
+    std::vector<std::pair<std::size_t, std::size_t>> seen;
+    parallel_blocks(41, 16, 1, [&](std::size_t b, std::size_t e) { seen.emplace_back(b, e); });
+    const std::vector<std::pair<std::size_t, std::size_t>> want{{0, 16}, {16, 32}, {32, 41}};
+    CHECK(seen == want);
+    std::size_t ran = 0;
+    CHECK_THROWS_WITH(parallel_blocks(41, 16, 1, [&](std::size_t b, std::size_t) {
+        ++ran;
+        if (b >= 16) throw std::runtime_error("block " + std::to_string(b));
+    }), "block 16");
+    CHECK(ran == 3);
+}
+
 TEST_CASE("the pool runs every block once and starts no thread per call") {
     std::vector<int> hits(10007, 0);
     for (int threads : {2, 3, 4}) {

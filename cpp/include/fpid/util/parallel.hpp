@@ -38,7 +38,20 @@ void parallel_blocks(std::size_t n, std::size_t block, int threads, Fn&& fn) {
     const std::size_t blocks = (n + block - 1) / block;
     const int t = resolve_threads(threads, blocks);
     if (t <= 1 || blocks < 2) {
-        fn(std::size_t{0}, n);
+        // The same blocks on one thread: a caller's block size may be a cache budget (lockstep rows), not a
+        // share of the work. Every block runs, as on several threads, and the first exception is rethrown.
+        // n = 0 is one empty block, as it always was.
+        std::exception_ptr first;
+        std::size_t b = 0;
+        do {
+            try {
+                fn(b, std::min(n, b + block));
+            } catch (...) {
+                if (!first) first = std::current_exception();
+            }
+            b += block;
+        } while (b < n);
+        if (first) std::rethrow_exception(first);
         return;
     }
     // Allocated before any worker sees the job: nothing below may throw while blocks run elsewhere.
