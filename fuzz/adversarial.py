@@ -222,11 +222,10 @@ ATTACKS: list[Attack] = [
       r"exists|force", cli=True),
     A("cli plot result with a field missing",
       "!python r = tune(REF, 'kanayama', optimizer='pso', n=4, generations=1, progress=False, compare_baseline=False)\n"
-      "p = r.save(os.path.join(tmp, 'r.json')); import json, hashlib\n"
-      "from fpid_core.tuning.container import canonical\n"
-      "doc = json.load(open(p)); del doc['content']['settings']['controller']\n"
-      "doc['sha256'] = hashlib.sha256(canonical(doc['content']).encode()).hexdigest()\n"
-      "json.dump(doc, open(p, 'w'))\n;plot {tmp}/r.json --out {tmp}/plots", r"controller", cli=True),
+      "p = r.save(os.path.join(tmp, 'r.json'))\n"
+      "from fpid_core.tuning.container import RESULT_FORMAT, read_container, write_container\n"
+      "doc = read_container(p, RESULT_FORMAT, 'r'); del doc['settings']['controller']\n"
+      "write_container(p, RESULT_FORMAT, doc)\n;plot {tmp}/r.json --out {tmp}/plots", r"controller", cli=True),
     A("simulate diverging writes strict JSON",
       "cfg = os.path.join(tmp, 'c.toml'); open(cfg, 'w').write(\"[reference]\\npath = 'circle'\\nradius = 1.0\\n"
       "speed = 0.2\\nduration = 4.0\\n[controller]\\ntype = 'pid'\\ngains = [\" + ', '.join(['-50.0'] * 18) + \"]\\n\"); "

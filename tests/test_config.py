@@ -437,7 +437,7 @@ def test_gains_from_refuses_a_fifo_and_deep_json_as_load_result_does(tmp_path):
 def test_result_files_are_bounded_and_of_fpid_s_own_format(tmp_path):
     import json
 
-    from fpid_core import load_result, override_limits
+    from fpid_core import _io, load_result, override_limits
     from fpid_core.report import read_results
 
     _, file = _tuned(tmp_path, "kanayama")
@@ -451,11 +451,16 @@ def test_result_files_are_bounded_and_of_fpid_s_own_format(tmp_path):
     with pytest.raises(ValueError, match=r"more than the limit of \d+ \(json_bytes\)"):
         load_result(sparse)
     doc = json.loads(file.read_text())
+    del doc["sha256"]
     file.write_text(json.dumps({**doc, "schema": "fpid-other/9"}))
-    with pytest.raises(ValueError, match=r"it has the key\(s\) 'schema', which fpid does not write"):
+    with pytest.raises(ValueError, match=r"result.json' is not an fpid tuning file"):
+        load_result(file)
+    # Sealed, but with a key fpid does not write: another writer's file.
+    file.write_text(_io.dumps_envelope("fpid-tune-result/2", {**doc, "origin": "elsewhere"}))
+    with pytest.raises(ValueError, match=r"it has the key\(s\) 'origin', which fpid does not write"):
         load_result(file)
     (tmp_path / "c.toml").write_text("[controller]\ntype = 'kanayama'\ngains_from = 'result.json'\n")
-    with pytest.raises(config.ConfigError, match=r"gains_from: .*'schema', which fpid does not write"):
+    with pytest.raises(config.ConfigError, match=r"gains_from: .*'origin', which fpid does not write"):
         config.load(tmp_path / "c.toml").controller()
     (tmp_path / "results.json").write_text(json.dumps({"schema": "fpid-other/9", "runs": {}}))
     with pytest.raises(ValueError, match=r"has schema 'fpid-other/9'; this fpid reads 'fpid-results/1'"):

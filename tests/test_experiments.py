@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fpid_core import FuzzyPID, PID, Robot, wheel_sine_disturbance, simulate, trajectories
-from fpid_core._io import decode_nonfinite, jsonable
+from fpid_core._io import decode_nonfinite, dumps_envelope
 from fpid_core.cli import main
 from fpid_core.control import FUZZY_PID_GAIN_NAMES
 from fpid_core.paper.experiments import DEFAULT, LITERAL, PAPER_TABLES, expand_gains, run_paper_experiments, validate_config
@@ -259,7 +259,7 @@ def test_fpid_reproduce_literal_writes_figures_and_fpid_verify_reads_it(tmp_path
         data = copy.deepcopy(stored)
         edit(data)
         path = tmp_path / "edited.json"
-        path.write_text(json.dumps(jsonable(data)))
+        path.write_text(dumps_envelope(data["schema"], data))  # sealed again: re-simulation finds it
         assert main(["verify", str(path)]) == 1
         return capsys.readouterr().err
 
@@ -269,4 +269,9 @@ def test_fpid_reproduce_literal_writes_figures_and_fpid_verify_reads_it(tmp_path
     assert "star kanayama, case star_robust, after_first_update mse_y" in verdict(halve)
     assert "no Kanayama base for infinity fuzzy_pid_kanayama" in verdict(
         lambda d: d["metadata"]["kanayama_base"].pop("infinity"))
-    assert "no metadata.gains" in verdict(lambda d: d["metadata"].pop("gains"))
+    # Results without stored gains (report.write_results of one's own cases) have only their checksum to check.
+    bare = copy.deepcopy(stored)
+    bare["metadata"].pop("gains")
+    (tmp_path / "bare.json").write_text(dumps_envelope(bare["schema"], bare))
+    assert main(["verify", str(tmp_path / "bare.json")]) == 0
+    assert "a fpid-results/2 file, intact (its checksum)" in capsys.readouterr().out

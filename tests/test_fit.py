@@ -199,6 +199,7 @@ def test_the_fit_command_fits_writes_and_refuses_by_key(tmp_path, capsys):
     assert np.max(np.abs(fitted.evaluate(GRID) - truth.evaluate(GRID))) <= 1e-6
     record = json.loads((tmp_path / "out" / "fit.json").read_text())
     assert record["names"] == t.names and record["rmse"] <= 1e-6
+    assert record["schema"] == "fpid-fit/1" and len(record["sha256"]) == 64  # fpid's envelope
     # Any format in and out: the fitted system as FLL, started from the paper FLC written as FCL.
     from fpid_core.fuzzy import read_system, write_system
 

@@ -4,6 +4,7 @@ resume after an interruption, failed tasks as rows, and a zero perturbation that
 from __future__ import annotations
 
 import os
+import json
 import shutil
 import signal
 import socket
@@ -218,6 +219,24 @@ def test_a_second_client_on_the_same_folder_is_refused_naming_the_first(serial, 
         with pytest.raises(_io.FolderInUse, match=r"in use by fpid study \(pid \d+"):
             study.run(study.loads(SMALL), out, resume=True)
     assert study.run(study.loads(SMALL), out, resume=True)["skipped"] == 16
+
+
+def test_the_study_files_are_in_the_envelope_and_an_edited_one_is_refused(serial, tmp_path, capsys):
+    from fpid_core.cli import main
+
+    manifest = json.loads((serial / "manifest.json").read_text())
+    assert manifest["schema"] == "fpid-study/1" and len(manifest["sha256"]) == 64
+    records = sorted((serial / "tuned").glob("*.json"))
+    assert records and all(json.loads(p.read_text())["schema"] == "fpid-study-tuning/1" for p in records)
+    assert main(["verify", str(records[0])]) == 0
+    assert "a fpid-study-tuning/1 file, intact (its checksum)" in capsys.readouterr().out
+    out = tmp_path / "out"
+    shutil.copytree(serial, out)
+    doc = json.loads((out / "manifest.json").read_text())
+    doc["tasks"] += 1
+    (out / "manifest.json").write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="study manifest .* is corrupt: its content does not match its checksum"):
+        study.run(study.loads(SMALL), out, resume=True)
 
 
 def test_a_folder_of_another_study_is_refused(serial, tmp_path):

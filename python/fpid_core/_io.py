@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import math
 import os
@@ -59,6 +60,28 @@ def dumps_json(obj: Any, indent: int | None = None, where: str = "value") -> str
     """The one way fpid writes a JSON file: strict JSON (no ``NaN`` / ``Infinity``, which most JSON readers
     refuse), non-finite floats as the strings of :data:`NONFINITE`, and a final newline."""
     return json.dumps(jsonable(obj, where), indent=indent, allow_nan=False) + "\n"
+
+
+#: The keys of fpid's envelope, which every JSON file fpid writes carries at its top level: ``schema`` names
+#: the kind of file and its version (``"fpid-results/2"``), ``fpid_version`` the writer, ``sha256`` the
+#: checksum of everything else (its canonical JSON: sorted keys, no spaces), so an edit is found on reading.
+ENVELOPE_KEYS = ("schema", "fpid_version", "sha256")
+
+
+def _checksum(doc: Mapping[str, Any]) -> str:
+    body = {k: v for k, v in doc.items() if k != "sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()).hexdigest()
+
+
+def dumps_envelope(schema: str, payload: Mapping[str, Any], indent: int | None = None, where: str = "value") -> str:
+    """``payload`` as a JSON file of kind ``schema`` in fpid's envelope (:data:`ENVELOPE_KEYS`), written as
+    :func:`dumps_json` writes; envelope keys already in ``payload`` (a file read back) are replaced."""
+    from ._version import __version__
+
+    doc = {"schema": schema, "fpid_version": __version__,
+           **jsonable({k: v for k, v in payload.items() if k not in ENVELOPE_KEYS}, where)}
+    doc["sha256"] = _checksum(doc)
+    return json.dumps(doc, indent=indent, allow_nan=False) + "\n"
 
 
 def decode_nonfinite(obj: Any) -> Any:
@@ -251,16 +274,19 @@ def read_number_rows(path: str | os.PathLike, what: str, size_limit: str) -> np.
     return np.asarray(rows, dtype=float)
 
 
-def read_json(path: str | os.PathLike, what: str) -> Any:
+def read_json(path: str | os.PathLike, what: str, require_checksum: tuple[str, ...] = ()) -> Any:
     """The JSON document in the regular file ``path`` (see :func:`read_regular`), non-finite strings kept: the one
-    reader of every JSON file fpid reads.
+    reader of every JSON file fpid reads. A document in fpid's envelope (:data:`ENVELOPE_KEYS`) has its checksum
+    checked and removed; ``require_checksum`` names the schemas whose files must carry one (those that always
+    have), and such a file without one is refused.
 
     Raises
     ------
     ValueError
         If it is not a regular file or larger than the ``json_bytes`` limit (a 3 GiB file was a MemoryError);
-        ``"<what> '<path>' is corrupt: ..."`` if it is not UTF-8 JSON or nests deeper than the ``json_depth``
-        limit (the readers that walk it recurse: a deep document was a RecursionError traceback).
+        ``"<what> '<path>' is corrupt: ..."`` if it is not UTF-8 JSON, nests deeper than the ``json_depth``
+        limit (the readers that walk it recurse: a deep document was a RecursionError traceback) or does not
+        match its checksum.
     """
     p = os.fspath(path)
     raw = read_regular(p, what, "json_bytes")
@@ -276,6 +302,14 @@ def read_json(path: str | os.PathLike, what: str) -> Any:
     limit = _limits.current_limits().json_depth
     if depth > limit:
         raise ValueError(f"{what} {p!r} is corrupt: nested deeper than {limit} levels (json_depth)")
+    if isinstance(doc, dict) and "schema" in doc:
+        # fpid's envelope: the checksum is checked here, once for every reader, and not passed on.
+        if "sha256" in doc:
+            if doc["sha256"] != _checksum(doc):
+                raise ValueError(f"{what} {p!r} is corrupt: its content does not match its checksum (sha256)")
+            del doc["sha256"]
+        elif doc["schema"] in require_checksum:
+            raise ValueError(f"{what} {p!r} is corrupt: it has no checksum (sha256)")
     return doc
 
 

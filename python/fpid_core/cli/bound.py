@@ -9,6 +9,8 @@ from typing import Any
 from .._version import __version__
 from ._common import EXIT_OK, CommandError, current_option, output_file
 
+SCHEMA = "fpid-bound/1"  # the --out file (the protocol's bounds.json is fpid-bounds/1, tools/protocol_bounds.py)
+
 
 def add_parser(sub: Any) -> None:
     p = sub.add_parser("bound", help="open-loop bound of the paper's cases: lowest MSE any command sequence reaches")
@@ -44,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     import math
 
     from ..paper import experiments
-    from .._io import atomic_write_text, dumps_json
+    from .._io import atomic_write_text, dumps_envelope
     from ..rollout.bound import open_loop_bound
     from ..plant.robot import Robot
 
@@ -86,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
                   f"{reach_verdict(res.lower[c], v, paper[c])}")
         print(f"  {name}: {res.time_s:.1f} s, {sum(res.nfev.values())} evaluations", file=sys.stderr)
     if args.out:
-        payload = {"version": __version__, "command": "fpid bound", "options": {
+        payload = {"command": "fpid bound", "options": {
             k: getattr(args, k) for k in ("case", "integration", "wheel_speed_limit", "wheel_accel_limit", "window",
                                           "starts", "seed", "max_nfev")}, "cases": results}
-        atomic_write_text(args.out, dumps_json(payload, indent=2))
+        atomic_write_text(args.out, dumps_envelope(SCHEMA, payload, indent=2))
         print(f"wrote {args.out}", file=sys.stderr)
     return EXIT_OK

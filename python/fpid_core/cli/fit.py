@@ -32,6 +32,7 @@ from ._common import EXIT_OK, CommandError, run_metadata
 
 TOP = ("fis", "data", "validation", "tunable", "fit")
 TUNABLE = ("free", "fix", "symmetric", "share")
+FIT_SCHEMA = "fpid-fit/1"  # fit.json
 FIT = ("method", "n", "generations", "seed", "polish", "max_polish_evals", "tol", "samples", "sampling")
 
 
@@ -139,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
               "rmse_validation": res.rmse_validation, "nfev": res.nfev, "elapsed_s": res.elapsed,
               "message": res.message, "samples": int(X.shape[0]), "fit": options, "spec": str(path),
               **run_metadata("fpid fit")}
-    _io.atomic_write_text(out / "fit.json", _io.dumps_json(record, indent=1))
+    _io.atomic_write_text(out / "fit.json", _io.dumps_envelope(FIT_SCHEMA, record, indent=1))
     val = "" if res.rmse_validation is None else f", validation RMSE {res.rmse_validation:.4g}"
     print(f"fitted {len(tun.names)} parameter(s) on {X.shape[0]} samples: RMSE {res.rmse:.4g}{val}, "
           f"{res.nfev} evaluations, {res.elapsed:.1f} s ({res.message})")

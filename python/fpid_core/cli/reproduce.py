@@ -88,10 +88,10 @@ def run(args: argparse.Namespace) -> int:
 
 def _write_protocol_results(results: dict[str, Any], out: Path) -> tuple[Path, Path]:
     from .. import report
-    from .._io import atomic_write_text, dumps_json
+    from .._io import atomic_write_text, dumps_envelope
 
     out.mkdir(parents=True, exist_ok=True)
-    js = atomic_write_text(out / "results.json", dumps_json(results, indent=1))
+    js = atomic_write_text(out / "results.json", dumps_envelope(results["schema"], results, indent=1))
     md = atomic_write_text(out / "results.md", report.protocol_markdown(results) + "\n")
     return js, md
 

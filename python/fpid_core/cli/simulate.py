@@ -6,8 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from .._version import __version__
 from ._common import EXIT_OK, close_figures, print_metrics
+
+SCHEMA = "fpid-simulation/1"  # simulation.json
 
 
 def add_parser(sub: Any) -> None:
@@ -22,7 +23,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Simulate the nominal case and every [[scenario]] of a configuration; write simulation.json and figures."""
     from . import config as cfgmod
-    from .._io import atomic_write_text, dumps_json
+    from .._io import atomic_write_text, dumps_envelope
     from ..rollout.simulate import simulate
 
     cfg = cfgmod.load(args.config)
@@ -38,7 +39,6 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     payload = {
-        "version": __version__,
         "config": str(args.config),
         "controller": cfg.controller_kind(),
         "gains": cfg.gains(),
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
                         "metrics": runs[name].metrics}
                  for name, sc in scenarios},
     }
-    atomic_write_text(out / "simulation.json", dumps_json(payload, indent=2))
+    atomic_write_text(out / "simulation.json", dumps_envelope(SCHEMA, payload, indent=2))
     if not args.no_plots:
         from .. import plotting
 

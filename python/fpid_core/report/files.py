@@ -11,14 +11,15 @@ import os
 from collections.abc import Mapping
 
 from .. import _names
-from .._io import atomic_write_text, decode_nonfinite, dumps_json, read_json
+from .._io import atomic_write_text, decode_nonfinite, dumps_envelope, read_json
 from .markdown import results_markdown
 from .results import SCHEMA, normalised
 
 
 def results_json(results: Mapping) -> str:
     """The text of ``results.json`` (strict JSON, sorted keys not imposed: the dict's order is kept)."""
-    return dumps_json(normalised(results), indent=2, where="results")
+    doc = normalised(results)
+    return dumps_envelope(doc["schema"], doc, indent=2, where="results")
 
 
 def write_results(results: Mapping, folder: str | os.PathLike, *, markdown: bool = True) -> dict[str, str]:

@@ -26,6 +26,7 @@ from .spec import StudySpec
 from .tasks import COLUMNS
 
 MANIFEST = "fpid-study/1"
+TUNING = "fpid-study-tuning/1"  # a tuning's gains record, {"tuned": record or null}
 
 
 def _pyarrow() -> Any:
@@ -79,9 +80,9 @@ class Store:
         store.rows_dir.mkdir(parents=True, exist_ok=True)
         store.tuned_dir.mkdir(exist_ok=True)
         if not manifest.exists():
-            record = {"schema": MANIFEST, "name": spec.name, "digest": spec.digest(), "fpid_version": __version__,
-                      "tasks": n_tasks, "spec": json.loads(spec.canonical())}
-            _io.atomic_write_text(manifest, _io.dumps_json(record, indent=1))
+            record = {"name": spec.name, "digest": spec.digest(), "tasks": n_tasks,
+                      "spec": json.loads(spec.canonical())}
+            _io.atomic_write_text(manifest, _io.dumps_envelope(MANIFEST, record, indent=1))
         return store
 
     def verify(self, work: list) -> tuple[set[str], list[str]]:
@@ -164,13 +165,16 @@ class Store:
 
     def tuned(self, key: str) -> dict[str, Any] | None:
         """The stored gains of a finished tuning (None: it failed)."""
-        return _io.decode_nonfinite(_io.read_json(self.tuned_dir / f"{key}.json", "study tuning record"))
+        doc = _io.read_json(self.tuned_dir / f"{key}.json", "study tuning record")
+        if isinstance(doc, dict) and doc.get("schema") == TUNING:
+            doc = doc.get("tuned")
+        return _io.decode_nonfinite(doc)  # a bare record: fpid 0.2
 
     def commit(self, key: str, rows: list[dict[str, Any]], tuned: Any = False) -> None:
         """Write a task's rows (and a tuning's gains first: a rows file means everything of it is there)."""
         pa = _pyarrow()
         if tuned is not False:
-            _io.atomic_write_text(self.tuned_dir / f"{key}.json", _io.dumps_json(tuned))
+            _io.atomic_write_text(self.tuned_dir / f"{key}.json", _io.dumps_envelope(TUNING, {"tuned": tuned}))
         buf = io.BytesIO()
         pa.parquet.write_table(pa.Table.from_pylist(rows, schema=_schema(pa)), buf)
         _io.atomic_write(self.rows_dir / f"{key}.parquet", buf.getvalue())
