@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from .._markdown import md_table
+
 
 def num(v: float | None) -> str:
     """A result: 3 significant digits, "diverged" for +inf, "—" when missing."""
@@ -35,14 +37,6 @@ def ratio(r: float | None, *, ascii: bool = False) -> str:
     if plain <= r < 1e5:
         return f"{r:.0f}{times}"
     return (f"{r:.0e}" if ascii else f"{r:.1e}") + times
-
-
-def md_table(head: list[str], rows: list[list[str]]) -> list[str]:
-    """A markdown table: text columns left (the first, or the first two after a "controller" head), numbers right."""
-    left = 2 if len(head) > 2 and head[1] == "controller" else 1
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---"] * left + ["---:"] * (len(head) - left)) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return lines
 
 
 def meta_text(v: Any) -> str:

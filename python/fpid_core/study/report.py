@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .._markdown import md_table
 from .store import _pyarrow
 from .tasks import CELLS
 
@@ -133,23 +134,20 @@ def markdown(summary: list[dict[str, Any]], name: str) -> str:
              "`mse_path` (window after_first_update) of each tuned controller: unperturbed over the seeds that "
              "tracked, and over the Monte Carlo perturbations (success: no error, no divergence and the path not "
              "lost, i.e. the position error never grew more than 0.5 m above the start's and the commands did not "
-             "run away; lost runs are counted, and the percentiles are among the successful runs).", "",
-             "| path | controller | optimizer | plant | seeds | failed tunings | nominal lost | nominal median [min, max] | "
-             "MC runs | MC lost | MC success | MC median | MC p90 |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for s in summary:
-        lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {s['plant']} | {s['seeds']} | "
-                     f"{s['failed_tunings']} | "
-                     f"{_count(s['nominal_lost'], s['seeds'])} | "
-                     f"{_f(s['nominal_median'])} [{_f(s['nominal_min'])}, {_f(s['nominal_max'])}] | {s['mc_runs']} | "
-                     f"{_count(s['mc_lost'], s['mc_runs'])} | {_rate(s['mc_success'])} | {_f(s['mc_median'])} | "
-                     f"{_f(s['mc_p90'])} |")
+             "run away; lost runs are counted, and the percentiles are among the successful runs).", ""]
+    axes = ["path", "controller", "optimizer", "plant"]
+    lines += md_table([*axes, "seeds", "failed tunings", "nominal lost", "nominal median [min, max]", "MC runs",
+                       "MC lost", "MC success", "MC median", "MC p90"],
+                      [[*(str(s[a]) for a in axes), str(s["seeds"]), str(s["failed_tunings"]),
+                        _count(s["nominal_lost"], s["seeds"]),
+                        f"{_f(s['nominal_median'])} [{_f(s['nominal_min'])}, {_f(s['nominal_max'])}]", str(s["mc_runs"]),
+                        _count(s["mc_lost"], s["mc_runs"]), _rate(s["mc_success"]), _f(s["mc_median"]),
+                        _f(s["mc_p90"])] for s in summary], left=len(axes))
     if any(s["mc_runs"] for s in summary):
         lines += ["", "Every cell under the Monte Carlo perturbations: median [10th, 90th percentile] of the "
-                  "successful runs.", "",
-                  "| path | controller | optimizer | plant | " + " | ".join(CELLS) + " |",
-                  "|---|---|---|---|" + "---|" * len(CELLS)]
-        for s in summary:
-            cells = " | ".join(f"{_f(s[f'mc_{c}_p50'])} [{_f(s[f'mc_{c}_p10'])}, {_f(s[f'mc_{c}_p90'])}]"
-                               for c in CELLS)
-            lines.append(f"| {s['path']} | {s['controller']} | {s['optimizer']} | {s['plant']} | {cells} |")
+                  "successful runs.", ""]
+        lines += md_table([*axes, *CELLS],
+                          [[*(str(s[a]) for a in axes),
+                            *(f"{_f(s[f'mc_{c}_p50'])} [{_f(s[f'mc_{c}_p10'])}, {_f(s[f'mc_{c}_p90'])}]" for c in CELLS)]
+                           for s in summary], left=len(axes))
     return "\n".join(lines) + "\n"
