@@ -214,7 +214,7 @@ def test_protocol_recipe_is_what_fpid_reproduce_runs():
     rec = RECIPES["protocol"]
     assert list(rec.stages) == proto["tuning"]["stages"] and rec.smoothness == proto["cost"]["smoothness"]
     assert rec.parametrization == experiments.DEFAULT["settings"]["best"]["parametrization"] == "mirrored"
-    assert experiments.DEFAULT["settings"]["best"]["bounds"] == recipes.MIRRORED_BOUNDS
+    assert experiments.DEFAULT["settings"]["best"]["bounds"] == recipes.mirrored_bounds() == recipes.MIRRORED_BOUNDS
     assert rec.feedforward
 
 

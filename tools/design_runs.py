@@ -20,9 +20,15 @@ from fpid_core.report.formatting import md_table
 DESIGN = Path(__file__).resolve().parents[1] / "docs" / "design"
 
 # Each variant: (section, key) -> value, applied to the shipped protocol.
+_FIREFLY = {"optimizer": "firefly", "n": 20, "alpha": 0.5, "beta_min": 0.2, "gamma": 1.0, "normalized_distance": True}
 VARIANTS = {
     "linear": {("cost", "cell_scale"): "linear", ("cost", "smoothness"): 0.1},
     "log": {("cost", "cell_scale"): "log", ("cost", "smoothness"): 0.01},
+    # The tuning budget (issue 25): the shipped 2,000 evaluations per tuning against four times as many, the
+    # same two stages with four times the generations (the paper's firefly is 20 x 1000 = 20,000).
+    "budget_2000": {},
+    "budget_8000": {("tuning", "stages"): [{**_FIREFLY, "generations": 320},
+                                           {"optimizer": "pso", "n": 20, "generations": 80, "shrink": 0.05}]},
 }
 
 

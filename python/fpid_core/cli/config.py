@@ -53,7 +53,8 @@ import numpy as np
 
 
 from .. import _io, _names, trajectories
-from ..control import KINDS, Kanayama
+from ..control import KINDS
+from ..control.kinds import KIND_NAMES
 from ..plant import PLANT_MODELS
 from ..plant.robot import Robot
 
@@ -65,16 +66,18 @@ COST_KEYS = ("window", "weights", "smoothness", "effort", "divergence_cost", "ru
 
 _PATHS = trajectories.PATH_BUILDERS
 PATHS = trajectories.PATH_KINDS
-_CONTROLLERS: dict[str, type] = {name: kind.cls for name, kind in KINDS.items()}
+_CONTROLLERS = KIND_NAMES  # the registered kinds, always current
 DISTURBANCES = ("none", "wheel_sine")
 #: The robot models of ``[robot] model``.
 ROBOT_MODELS = PLANT_MODELS
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
 # The structure keywords each controller type takes (its class's keywords other than the gains).
-_STRUCTURE = {name: kind.structure for name, kind in KINDS.items()}
-# Kanayama's law is fixed to these: a file that states them is consistent, any other value is refused.
-_KANAYAMA_FIXED = {"error_frame": "robot", "feedforward": True}
+
+
+def _structure() -> dict[str, tuple[str, ...]]:
+    """The structure keys of each registered kind."""
+    return {name: kind.structure for name, kind in KINDS.items()}
 
 
 class ConfigError(ValueError):
@@ -314,20 +317,23 @@ class Config:
         kind = self.controller_kind()
         for key in ("type", *_GAIN_KEYS):
             sec.pop(key, None)
-        every = sorted({k for keys in _STRUCTURE.values() for k in keys})
+        structure = _structure()
+        always = KINDS[kind].fixed  # what the kind always has: a file that states it is consistent
+        every = sorted({k for keys in structure.values() for k in keys})
         for key in list(sec):
-            if key in _STRUCTURE[kind]:
+            if key in structure[kind]:
                 continue
             if key not in every:
-                raise self.error("controller", key, "unknown key", [*_STRUCTURE[kind], "type", *_GAIN_KEYS])
-            if kind == "kanayama" and key in _KANAYAMA_FIXED:
-                fixed = toml_value(_KANAYAMA_FIXED[key])
-                if sec[key] == _KANAYAMA_FIXED[key] and type(sec[key]) is type(_KANAYAMA_FIXED[key]):
-                    del sec[key]  # what Kanayama does anyway
+                raise self.error("controller", key, "unknown key", [*structure[kind], "type", *_GAIN_KEYS])
+            if key in always:
+                fixed = toml_value(always[key])
+                if sec[key] == always[key] and type(sec[key]) is type(always[key]):
+                    del sec[key]  # what the kind does anyway
                     continue
-                raise self.error("controller", key, f"type = \"kanayama\" always has {key} = {fixed}: remove "
-                                 f"{key} (or set it to {fixed}), or choose type = \"fuzzy_pid\" or \"pid\"")
-            takers = " or ".join(f'"{k}"' for k, keys in _STRUCTURE.items() if key in keys)
+                others = " or ".join(f'"{k}"' for k, keys in structure.items() if key in keys)
+                raise self.error("controller", key, f"type = {toml_value(kind)} always has {key} = {fixed}: remove "
+                                 f"{key} (or set it to {fixed}), or choose type = {others}")
+            takers = " or ".join(f'"{k}"' for k, keys in structure.items() if key in keys)
             raise self.error("controller", key, f"applies to type = {takers} only, not {toml_value(kind)}: remove it")
         if "feedforward" in sec and not isinstance(sec["feedforward"], bool):
             # The classes take any truthy value; a file's "no" must not mean yes.
@@ -387,9 +393,10 @@ class Config:
             gains = self.gain_list("gains", list(np.ravel(gains)))
         # Structure keys the file leaves out take the values the gains were tuned with.
         options = {**adopted, **given}
-        if kind == "kanayama":
-            return self.call("controller", Kanayama, {}, *gains)
-        return self.call("controller", _CONTROLLERS[kind], options, gains)
+        registered = KINDS[kind]
+        if not registered.loop_gains:  # a kind without loops takes its few gains as arguments
+            return self.call("controller", registered.cls, {}, *gains)
+        return self.call("controller", registered.cls, options, gains)
 
     def tune_options(self) -> tuple[str | None, dict[str, Any]]:
         """The optimizer's name and the keywords of :func:`~fpid_core.tune` from ``[cost]`` and ``[optimizer]``.
@@ -483,7 +490,7 @@ class Config:
         tuned = dict(result.settings["controller"])
         kind = tuned.pop("name")
         self._same_kind(path, kind)
-        if kind != "kanayama":
+        if KINDS[kind].structure:
             self._same_structure(path, tuned)
         return self.gain_list("gains_from", result.x.tolist(), f"{path}: "), self._adoptable(tuned)
 
@@ -495,7 +502,7 @@ class Config:
     def _adoptable(self, tuned: Mapping[str, Any]) -> dict[str, Any]:
         # The structure keys of a tuned controller that this file's type takes (its FIS is named by the file).
         kind = self.controller_kind()
-        return {k: v for k, v in tuned.items() if k in _STRUCTURE.get(kind, ()) and k != "fis"}
+        return {k: v for k, v in tuned.items() if k in _structure().get(kind, ()) and k != "fis"}
 
     def _same_structure(self, path: Path, tuned: Mapping[str, Any]) -> None:
         """Refuse gains tuned for another structure (frame, feed-forward, FIS) than the one this file's
@@ -529,7 +536,8 @@ class Config:
                      for p, per in runs.items()}
         else:
             table = results.get("metadata", {}).get("gains")
-            controllers, bases = {}, {}
+            # The literal setting's file stores each tuned Kanayama base beside the gains (fpid 0.3 on).
+            controllers, bases = {}, results.get("metadata", {}).get("kanayama_base", {})
         if not isinstance(table, Mapping) or not table:
             raise self.error("controller", "gains_from", f"{path} holds no gains (metadata.gains)")
         path_name = self._pick(path, "gains_path", sec.get("gains_path"), table, "path")
@@ -540,7 +548,7 @@ class Config:
             spec["kanayama_base"] = bases[path_name][name]
         kind = spec.pop("kind", self.controller_kind())
         self._same_kind(path, kind)
-        if kind != "kanayama":
+        if KINDS[kind].structure:
             self._same_structure(path, spec)
         return self.gain_list("gains_from", per[name], f"{path} [{path_name}][{name}]: "), self._adoptable(spec)
 
@@ -641,8 +649,8 @@ def keys_text() -> str:
     lines.append(f"  mujoco: {keywords(MujocoRobot)}  (fpid_core.plant.MujocoRobot, the [physics] extra)")
     lines.append(f"[disturbance] type = one of {', '.join(DISTURBANCES)}")
     lines.append(f"[controller] type = one of {', '.join(_CONTROLLERS)}; {', '.join(_GAIN_KEYS)}; and")
-    for kind, keys in _STRUCTURE.items():
-        fixed = ", ".join(f"{k} = {toml_value(v)}" for k, v in _KANAYAMA_FIXED.items())
+    for kind, keys in _structure().items():
+        fixed = ", ".join(f"{k} = {toml_value(v)}" for k, v in KINDS[kind].fixed.items())
         lines.append(f"  {kind}: {', '.join(keys)}" if keys else f"  {kind}: none (it always has {fixed})")
     lines.append(f"[cost] {', '.join(COST_KEYS)}  (fpid_core.tune)")
     from ..tuning.fis_tuning import WHAT

@@ -9,10 +9,10 @@ feed-forward of the reference speeds through the wheel sign.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-from ..control import FuzzyPID, kind_for
+from ..control import PID, FuzzyPID, Kanayama
 from ..control.base import BLOCKS, KANAYAMA_GAIN_NAMES, Controller, LoopController
 from ..control.compiled import systems_of
 from ..plant.robot import Robot
@@ -96,7 +96,7 @@ class _Parts:
 def _fuzzy_pid_parts(p: _Parts) -> None:
     """The six fuzzy PI+PD blocks: their FLCs (exact or tabulated), gains and input ranges."""
     controller, name, real, guard, g, form, grid = p.controller, p.name, p.real, p.guard, p.gains, p.form, p.grid
-    assert isinstance(controller, FuzzyPID)  # _PARTS is looked up by the controller's kind
+    assert isinstance(controller, FuzzyPID)  # _PARTS is looked up by the controller's class
     R, F, zero = real.type, real.fn, real.lit(0.0)
     systems: list[FIS] = []
     for s in systems_of(controller):
@@ -155,7 +155,7 @@ def _fuzzy_pid_parts(p: _Parts) -> None:
 def _pid_parts(p: _Parts) -> None:
     """The six linear PID blocks: one integral and one derivative per loop."""
     controller, name, real, guard, g = p.controller, p.name, p.real, p.guard, p.gains
-    assert isinstance(controller, LoopController)  # _PARTS is looked up by the controller's kind
+    assert isinstance(controller, LoopController)  # _PARTS is looked up by the controller's class
     R, zero = real.type, real.lit(0.0)
     p.code.append(f"/* Per block {', '.join(BLOCKS)}: kp, ki, kd. */")
     p.code.append(f"static const {R} {name}_gain[6][3] = {{\n    " + ",\n    ".join("{" + real.array(g[3 * b : 3 * b + 3]) + "}" for b in range(6)) + "\n};")
@@ -185,8 +185,9 @@ def _kanayama_parts(p: _Parts) -> None:
     p.frame = "robot"
 
 
-# The C of each registered controller kind (fpid_core.control.KINDS), by kind name.
-_PARTS = {"fuzzy_pid": _fuzzy_pid_parts, "pid": _pid_parts, "kanayama": _kanayama_parts}
+# The C of each controller class the core runs; a registered kind built on one of them (fpid_core.control.KINDS,
+# its class derived from it) is written as that class is.
+_PARTS: dict[type, Callable[[_Parts], None]] = {FuzzyPID: _fuzzy_pid_parts, PID: _pid_parts, Kanayama: _kanayama_parts}
 
 
 def export_controller_sources(controller: Controller, name: str, precision: str = "double",
@@ -200,9 +201,10 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
         raise ValueError(f"form 'table' tabulates a FuzzyPID's FLCs; a {type(controller).__name__} has none")
     if form == "exact" and grid is not None:
         raise ValueError("grid is an option of form 'table'")
-    kind = kind_for(controller)
-    if kind is None or kind.name not in _PARTS:
-        raise TypeError(f"controller must be a FuzzyPID, PID or Kanayama, got {type(controller).__name__}")
+    parts = next((_PARTS[c] for c in type(controller).__mro__ if c in _PARTS), None)
+    if parts is None:
+        raise TypeError(f"controller must be a FuzzyPID, PID or Kanayama (or of a kind built on one), got "
+                        f"{type(controller).__name__}")
     name = _c.checked_name(name)
     real = _c.Real(_c.checked_precision(precision))
     R, F = real.type, real.fn
@@ -214,7 +216,7 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
     state = [f"{R} dt;         /* sampling interval [s] */", f"{R} half_track; /* L [m] */",
              f"{R} sign;       /* +1: turning with vL - vR (the paper), -1: the standard sign */"]
     p = _Parts(controller, name, real, guard, g, form, grid, lines, code, state)
-    _PARTS[kind.name](p)
+    parts(p)
     reset, reset_decl, step, step_decl, frame, ff = p.reset, p.reset_decl, p.step, p.step_decl, p.frame, False
     used, deviation = p.used, p.deviation
     if about:

@@ -7,13 +7,14 @@ from .base import ANTI_WINDUP, BLOCKS, ERROR_FRAMES, FUZZY_PID_GAIN_NAMES, PID_G
 from .fuzzy_pid import FuzzyPID
 from .kanayama import Kanayama
 from .pid import PID
-from .kinds import KINDS, ControllerKind, kind_for, kind_of
+from .kinds import KIND_NAMES, KINDS, ControllerKind, kind_for, kind_of, register_kind
 
 __all__ = [
     "ANTI_WINDUP",
     "BLOCKS",
     "ERROR_FRAMES",
     "FUZZY_PID_GAIN_NAMES",
+    "KIND_NAMES",
     "KINDS",
     "PID_GAIN_NAMES",
     "Controller",
@@ -24,6 +25,7 @@ __all__ = [
     "PID",
     "kind_for",
     "kind_of",
+    "register_kind",
 ]
 
 

@@ -124,7 +124,7 @@ def _shipped() -> dict[str, Any]:
     for name in SETTINGS:
         st = _read_toml(f"settings/{name}.toml")
         if st.get("bounds") == "mirrored":
-            st["bounds"] = copy.deepcopy(_recipes.MIRRORED_BOUNDS)
+            st["bounds"] = _recipes.mirrored_bounds()
         settings[name] = st
     return {
         "name": exp["name"],

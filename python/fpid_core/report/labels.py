@@ -8,16 +8,37 @@ The plain-text summary (:func:`fpid_core.report.summary_text`) shows the keys th
 
 from __future__ import annotations
 
-#: Display names of the controllers the experiments run.
-CONTROLLER_NAMES: dict[str, str] = {
-    "fuzzy_pid": "fuzzy PID",
+from collections.abc import Iterator, Mapping
+
+from ..control.kinds import KINDS
+
+# The experiments' variants of the registered kinds (each kind's own name is its label, control.KINDS).
+_VARIANT_NAMES = {
     "fuzzy_pid_ff": "fuzzy PID + feed-forward",
     "fuzzy_pid_coupled": "coupled fuzzy PID",  # + feed-forward, anti-windup, lateral coupling (docs/holds.md)
     "fuzzy_pid_kanayama": "fuzzy PID on Kanayama",  # the coupled fuzzy PID as a correction on Kanayama's law
-    "kanayama": "Kanayama",
-    "pid": "PID",
     "pid_coupled": "coupled PID",
 }
+
+
+class _ControllerNames(Mapping[str, str]):
+    """Every registered kind's label, then the experiments' variants, read when used."""
+
+    def _all(self) -> dict[str, str]:
+        return {**{name: kind.display_name for name, kind in KINDS.items()}, **_VARIANT_NAMES}
+
+    def __getitem__(self, key: str) -> str:
+        return self._all()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._all())
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+
+#: Display names of the controllers: the registered kinds' and the experiments' variants.
+CONTROLLER_NAMES: Mapping[str, str] = _ControllerNames()
 #: Display names of the paper's cases.
 CASE_NAMES: dict[str, str] = {
     "infinity": "Infinity path",

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from ..control.kinds import kind_of
 from ..plant.robot import Robot
 from . import recipes as _recipes
 from .parametrization import SearchBox, flat_bounds
@@ -42,9 +43,10 @@ def default_bounds(controller: str = "fuzzy_pid", robot: Robot | None = None) ->
 
     Parameters
     ----------
-    controller : {"fuzzy_pid", "pid", "kanayama"}
+    controller : str
+        A registered kind (:data:`fpid_core.control.KINDS`; its ``box``): "fuzzy_pid", "pid", "kanayama", ...
     robot : Robot, optional
-        Only used by "kanayama" (``kx <= 2 / dt``). Default ``Robot()`` (dt = 0.1 s).
+        Its ``dt``, which "kanayama" uses (``kx <= 2 / dt``). Default ``Robot()`` (dt = 0.1 s).
 
     Returns
     -------
@@ -52,13 +54,7 @@ def default_bounds(controller: str = "fuzzy_pid", robot: Robot | None = None) ->
         ``(lower, upper)`` per gain, in the order of the controller's gain names.
     """
     name = choice("controller", controller, CONTROLLERS)
-    if name == "fuzzy_pid":
-        block = [(0.0, 5.0), (0.0, 1.0), (-5.0, 5.0), (-5.0, 5.0)]  # Ke, Kd, alpha, beta
-        return np.array(block * 6)
-    if name == "pid":
-        return np.array([(-30.0, 30.0), (-25.0, 25.0), (-5.0, 5.0)] * 6)  # kp, ki, kd
-    dt = (robot or Robot()).dt
-    return np.array([(0.0, 2.0 / dt), (0.0, 256.0), (0.0, 64.0)])
+    return np.array(kind_of(name).box((robot or Robot()).dt), dtype=float).reshape(-1, 2)
 
 
 def resolve_bounds(bounds: Any, controller: str, robot: Robot) -> np.ndarray:
@@ -119,9 +115,12 @@ def search_box(rec: Recipe, kind: str, rob: Robot) -> SearchBox:
     """The box a recipe searches for controller ``kind``, in its parametrisation."""
     names = GAIN_NAMES[kind]
     if rec.bounds == "mirrored" or isinstance(rec.bounds, Mapping):
-        spec = _recipes.MIRRORED_BOUNDS if rec.bounds == "mirrored" else rec.bounds
-        if kind not in spec:
+        spec = _recipes.mirrored_bounds() if rec.bounds == "mirrored" else rec.bounds
+        if kind in spec:
+            per_kind = spec[kind]
+        elif rec.parametrization == "mirrored":
+            per_kind = kind_of(kind).mirrored  # a kind the recipe does not name keeps its registered box
+        else:
             raise ValueError(f"recipe {rec.name!r} has no bounds for controller {kind!r}")
-        return SearchBox(flat_bounds(kind, rec.parametrization, spec[kind],
-                                                       f"recipe {rec.name!r} bounds for {kind}"))
+        return SearchBox(flat_bounds(kind, rec.parametrization, per_kind, f"recipe {rec.name!r} bounds for {kind}"))
     return SearchBox(list(zip(names, full_box(rec, kind, rob).tolist())))

@@ -21,11 +21,11 @@ from typing import Any
 
 from .. import _checks, _limits, optimize
 from .._checks import flag
-from ..control.kinds import KINDS
+from ..control.kinds import KIND_NAMES
 
 OPTIMIZERS = ("firefly", "pso")
-#: The controller kinds a search tunes.
-CONTROLLERS = tuple(KINDS)
+#: The controller kinds a search tunes (the registered ones, always current).
+CONTROLLERS = KIND_NAMES
 
 #: Option name -> kind, for the options a stage passes to its optimizer; defaults are the optimizer's.
 OPTION_KINDS = {

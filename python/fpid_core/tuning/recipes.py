@@ -40,6 +40,7 @@ import numpy as np
 
 from .. import _checks, _io, _names
 from ..control.base import LOOP_DEFAULTS, checked_loop_options
+from ..control.kinds import KINDS
 from .conditions import Conditions
 from ..rollout.simulate import CELL_SCALES, WINDOWS
 from . import options as _options
@@ -53,34 +54,17 @@ __all__ = ["DESIGN_PATHS", "RECIPES", "Recipe", "expand_gains", "get_recipe"]
 DESIGN_PATHS = ("infinity (paper)", "star (paper)", "circle r = 2 m at 0.3 m/s", "waypoints (0,0) (2,1) (4,0)")
 
 
-def _loops(gains: tuple[str, ...], ranges: list[list[Any]]) -> dict[str, dict[str, list[Any]]]:
-    return {loop: dict(zip(gains, copy.deepcopy(r))) for loop, r in zip(LOOPS, ranges)}
-
-
-#: Magnitudes per loop of the mirrored parametrisation (signs come from the mirroring), the ``"best"``
-#: setting's box: x and theta are near a velocity-form PI (beta small, Kd ~ Ke dt, alpha Ke ~ 1/dt^2 for x
-#: and ~ L/dt^2 for theta); y is wide open.
-MIRRORED_BOUNDS: dict[str, Any] = {
-    "fuzzy_pid": _loops(FUZZY_GAINS, [
-        [[0.1, 10.0, "log"], [1e-3, 1.0, "log"], [1.0, 1000.0, "log"], [1e-3, 10.0, "log"]],
-        [[1e-2, 100.0, "log"], [1e-4, 10.0, "log"], [1e-3, 1000.0, "log"], [1e-3, 100.0, "log"]],
-        [[0.05, 5.0, "log"], [1e-3, 1.0, "log"], [1.0, 1000.0, "log"], [1e-3, 10.0, "log"]],
-    ]),
-    "pid": _loops(PID_GAINS, [
-        [[1e-2, 100.0, "log"], [1e-3, 1000.0, "log"], [1e-4, 10.0, "log"]],
-        [[1e-2, 100.0, "log"], [1e-3, 1000.0, "log"], [1e-4, 10.0, "log"]],
-        [[1e-2, 10.0, "log"], [1e-3, 100.0, "log"], [1e-4, 1.0, "log"]],
-    ]),
-    "kanayama": {"kx": [0.0, 20.0], "ky": [0.0, 200.0], "ktheta": [0.0, 30.0]},
-}
-
+def mirrored_bounds() -> dict[str, Any]:
+    """The box of every registered kind in the mirrored parametrisation (its ``mirrored``; the ``"best"``
+    setting's box, log-scaled magnitudes per loop), a fresh copy."""
+    return {name: copy.deepcopy(dict(kind.mirrored)) for name, kind in KINDS.items()}
 
 
 def _default_bounds() -> dict[str, Any]:
     # With the reference wheel speeds fed forward, the x and theta loops need far less integral action than
     # without (the "best" box's alpha floor of 1 was where the tuning stopped on the star): alpha opens
     # down to 1e-3; everything else is the "best" box.
-    b = copy.deepcopy(MIRRORED_BOUNDS)
+    b = mirrored_bounds()
     for loop in ("x", "theta"):
         b["fuzzy_pid"][loop]["alpha"] = [1e-3, 1000.0, "log"]
     return b
@@ -94,7 +78,7 @@ LIMITS = ("simulated",)
 
 
 def _checked_bounds(bounds: Any, parametrization: str) -> Any:
-    # "default" / "mirrored", a dict per controller kind shaped like MIRRORED_BOUNDS, or one [lo, hi] per gain.
+    # "default" / "mirrored", a dict per controller kind shaped like mirrored_bounds(), or one [lo, hi] per gain.
     if isinstance(bounds, str):
         if bounds not in BOUNDS:
             raise ValueError(f"recipe bounds must be one of {', '.join(BOUNDS)}, a dict per controller kind or a "
@@ -135,8 +119,8 @@ class Recipe:
         the L and R blocks with the sign each loop needs (:func:`expand_gains`): 12 fuzzy gains, 9 PID.
     bounds : {"default", "mirrored"}, dict or list of [lo, hi]
         ``"default"``: :func:`fpid_core.tuning.default_bounds` (full parametrisation). ``"mirrored"``:
-        :data:`MIRRORED_BOUNDS` (log-scaled magnitudes per loop). A dict: per controller kind, bounds shaped
-        like :data:`MIRRORED_BOUNDS`' (``[lo, hi]`` or ``[lo, hi, "log"]``). A list: one ``[lo, hi]`` per
+        :func:`mirrored_bounds` (log-scaled magnitudes per loop). A dict: per controller kind, bounds shaped
+        like :func:`mirrored_bounds`' (``[lo, hi]`` or ``[lo, hi, "log"]``). A list: one ``[lo, hi]`` per
         gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
@@ -388,6 +372,9 @@ def get_recipe(recipe: Any) -> Recipe:
 
 
 def __getattr__(name: str) -> Any:
+    # MIRRORED_BOUNDS is read when used, so a kind registered later has its box in it.
+    if name == "MIRRORED_BOUNDS":
+        return mirrored_bounds()
     # 0.1 found the staged search here; it lives in the modules of its job now.
     if name == "run_stages":
         from .staged import run_stages

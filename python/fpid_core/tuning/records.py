@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -25,8 +25,21 @@ from ..rollout.simulate import Scenario, as_scenarios
 from .options import choice, flag
 from .settings import CONTROLLERS
 
+class _GainNames(Mapping[str, tuple[str, ...]]):
+    """Each registered kind's gain names, read when used."""
+
+    def __getitem__(self, name: str) -> tuple[str, ...]:
+        return KINDS[name].gain_names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(tuple(KINDS))
+
+    def __len__(self) -> int:
+        return len(KINDS)
+
+
 #: The gain names of each controller, in the order of its gain vector.
-GAIN_NAMES = {name: kind.gain_names for name, kind in KINDS.items()}
+GAIN_NAMES: Mapping[str, tuple[str, ...]] = _GainNames()
 #: The columns of a reference record.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
 

@@ -34,6 +34,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import _checks
+from ..control.kinds import KINDS
 from ..plant.robot import Robot
 from ..rollout.simulate import Scenario, robot_for
 from . import fis_tuning, quality
@@ -105,8 +106,9 @@ def tune(
         whose weighted costs are summed, e.g. the nominal and the robustness case of the paper at once::
 
             [Scenario(infinity()), Scenario(infinity(), ROBUST_START["infinity"], "wheel_sine")]
-    controller : {"fuzzy_pid", "pid", "kanayama"} or a controller object
-        The structure to tune: the paper's 24-gain fuzzy PI+PD (:class:`~fpid_core.FuzzyPID`), the 18-gain
+    controller : str or a controller object
+        A registered kind (:data:`fpid_core.control.KINDS`: "fuzzy_pid", "pid", "kanayama", ...) or a controller
+        object of one. The structure to tune: the paper's 24-gain fuzzy PI+PD (:class:`~fpid_core.FuzzyPID`), the 18-gain
         linear PID with the same loops, or Kanayama's 3 gains. A controller object gives the structure
         (its gains are ignored).
     optimizer : {"firefly", "pso"} or None
@@ -234,14 +236,16 @@ def tune(
     structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
                  "lateral_gain": lateral_gain, "kanayama_base": kanayama_base, "observer_gain": observer_gain,
                  "observer_lead": observer_lead, "integral_leak": integral_leak, "integral_band": integral_band}
-    if isinstance(controller, str) and controller != "kanayama":
+    # A kind with the loop structure (a correction on Kanayama's law among it) takes the recipe's choices.
+    loops = isinstance(controller, str) and "kanayama_base" in getattr(KINDS.get(controller), "structure", ())
+    if loops:
         structure = {k: getattr(rec, k) if v is None else v for k, v in structure.items()}
         if not structure["feedforward"] and kanayama_base is None:
             structure["kanayama_base"] = None  # nothing fed forward, so no law to correct
     seed = _checks.seed(seed)
     base = None
     checkpoints = Checkpoints(checkpoint, checkpoint_every, resume)
-    if isinstance(controller, str) and controller != "kanayama" and structure["kanayama_base"] == "tuned":
+    if loops and structure["kanayama_base"] == "tuned":
         # Two searches, one checkpoint file: the law's checkpoints are a Kanayama run's; the correction's carry
         # the law's result, so a resume in the correction takes it from there instead of tuning the law again.
         base = None if resume is None else carried_base(resume)
