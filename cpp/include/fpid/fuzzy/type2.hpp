@@ -61,6 +61,10 @@ struct Type2Trace {
     std::vector<double> outputs;                     // [output]: (y_l + y_r) / 2
 };
 
+namespace detail {
+struct Interval;  // a type-reduced interval [l, r] (private: src/fuzzy/type2_reduction.hpp)
+}
+
 // A compiled type-2 system, immutable; evaluate() may be called from any number of threads at once and allocates
 // nothing after the first call on a thread. Options as for Engine (samples: the Mamdani output grid).
 class Type2Engine {
@@ -83,9 +87,21 @@ public:
     struct Workspace;  // per-thread scratch memory (private)
 
 private:
+    // Construction (type2_compile.cpp), in this order.
+    void compile_inputs();   // the flat membership tables and the lower MFs' constants
+    void compile_rules();    // rule entries (derived slots for NOT and hedges), operators
+    void compile_outputs();  // Mamdani grids and the consequent terms tabulated on them
+    // One inference (type2_inference.cpp).
     void run(const double* x, double* y, Workspace& ws, Type2Trace* trace) const;
     void fuzzify(const double* x, double* lo, double* up) const;
     void fire(const double* mu, double* w) const;
+    // Output o's type-reduced interval from the rules' firing intervals [wl, wu]. fired: whether the output has
+    // support (a rule concluding it fires; for Mamdani, its upper aggregate is not 0 everywhere); the interval
+    // is then the caller's no-fire value instead.
+    detail::Interval sugeno_interval(std::size_t o, const double* x, const double* wl, const double* wu,
+                                     Workspace& ws, bool& fired) const;
+    detail::Interval mamdani_interval(std::size_t o, const double* wl, const double* wu, Workspace& ws,
+                                      bool& fired) const;
     double input(const double* x, std::size_t i) const;
     double no_fire(std::size_t o) const;
 
