@@ -386,6 +386,24 @@ def test_fuzzy_pid_with_a_type2_flc_equals_type1_when_upper_is_lower_and_differs
         FuzzyPID(gains, fis=[paper_flc()] * 5 + [Type2FIS.from_type1(paper_flc())])
 
 
+def test_the_core_controller_takes_either_kind_as_one_flc_for_all_blocks_or_one_per_block():
+    from fpid_core import _core
+    from fpid_core.fuzzy.compiled import engine_of
+
+    t1, t2 = engine_of(paper_flc()), engine_of(Type2FIS.from_type1(paper_flc(), 0.6, 0.2))
+    assert isinstance(t1, _core.Flc) and isinstance(t2, _core.Flc)
+    gains = np.tile([1.0, 0.2, 0.5, 0.5], 6)
+    one, six = _core.FuzzyPID([t2], gains), _core.FuzzyPID([t2] * 6, gains)
+    for c in (one, six):
+        c.setup(0.1, 0.1, "left_minus_right")
+        c.reset()
+    for k in range(30):
+        ref = (0.3 * np.cos(0.1 * k), 0.2 * np.sin(0.2 * k), 0.05 * k)
+        assert one.step((0.0, 0.0, 0.0), ref, 0.2) == six.step((0.0, 0.0, 0.0), ref, 0.2)
+    with pytest.raises(ValueError, match=r"fis must be one engine or 6 \(one per block\), got 2"):
+        _core.FuzzyPID([t1, t2], gains)
+
+
 def test_tune_tunes_a_type2_fuzzy_pid_and_refuses_to_search_its_sets():
     from fpid_core import Scenario, tune
 

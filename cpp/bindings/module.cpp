@@ -19,5 +19,5 @@ PYBIND11_MODULE(_core, m) {
     register_control(m);
     register_rollout(m);
     register_math(m);
-    register_type2(m);  // after register_control: it adds the type-2 FuzzyPID constructor
+    register_type2(m);
 }

@@ -22,9 +22,12 @@ Array gains_array(const py::handle& obj, std::size_t expected, const char* who) 
     return a;
 }
 
-// An independent engine with the same system and options (Engine is bound with a unique holder).
-std::shared_ptr<const fuzzy::Engine> share(const fuzzy::Engine& e) {
-    return std::make_shared<const fuzzy::Engine>(e.spec(), e.options());
+// What a block runs of an FLC from Python. A type-1 engine can change in place there (set_parameters) while
+// the controller runs: the controller gets an independent engine with the same system and options. A type-2
+// engine cannot change, and is shared.
+std::shared_ptr<const fuzzy::Flc> own(const std::shared_ptr<fuzzy::Flc>& flc) {
+    if (const fuzzy::Engine* e = flc->as_type1()) return std::make_shared<const fuzzy::Engine>(e->spec(), e->options());
+    return flc;
 }
 
 Array gains_of(const Controller& c) {
@@ -81,17 +84,18 @@ void register_control(py::module_& m) {
         .def("clone", [](const Controller& c) { return c.clone(); });
 
     py::class_<FuzzyPID, Controller>(m, "FuzzyPID")
-        .def(py::init([](const std::vector<const fuzzy::Engine*>& engines, const py::handle& gains,
+        // engines: FuzzyEngine or Type2Engine objects (any Flc), one for all blocks or one per block.
+        .def(py::init([](const std::vector<std::shared_ptr<fuzzy::Flc>>& engines, const py::handle& gains,
                          const std::string& frame, bool feedforward, const py::kwargs& loop) {
                  const LoopOptions opt = fpid_py::loop_options(loop);
                  if (engines.size() != 1 && engines.size() != FuzzyPID::kBlocks)
                      throw py::value_error("fis must be one engine or 6 (one per block), got " +
                                            std::to_string(engines.size()));
-                 std::array<std::shared_ptr<const fuzzy::Engine>, FuzzyPID::kBlocks> flc;
+                 std::array<std::shared_ptr<const fuzzy::Flc>, FuzzyPID::kBlocks> flc;
                  for (std::size_t b = 0; b < FuzzyPID::kBlocks; ++b) {
-                     const fuzzy::Engine* e = engines[engines.size() == 1 ? 0 : b];
+                     const std::shared_ptr<fuzzy::Flc>& e = engines[engines.size() == 1 ? 0 : b];
                      if (!e) throw py::type_error("fis engines must not be None");
-                     flc[b] = (engines.size() == 1 && b > 0) ? flc[0] : share(*e);
+                     flc[b] = (engines.size() == 1 && b > 0) ? flc[0] : own(e);
                  }
                  Array g = gains_array(gains, FuzzyPID::kGains, "FuzzyPID");
                  return std::make_unique<FuzzyPID>(flc, g.data(),

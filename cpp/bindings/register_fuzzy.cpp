@@ -4,6 +4,7 @@
 #include "fpid/fuzzy/expression.hpp"
 #include "fpid/fuzzy/engine.hpp"
 #include "fpid/fuzzy/presets.hpp"
+#include "fuzzy_common.hpp"
 
 namespace py = pybind11;
 using namespace fpid::fuzzy;
@@ -31,8 +32,6 @@ const std::pair<const char*, SNorm> kSNorm[] = {
     {"nilpotent_maximum", SNorm::nilpotent_maximum},
     {"normalized_sum", SNorm::normalized_sum},
     {"unbounded_sum", SNorm::unbounded_sum}};
-const std::pair<const char*, Sampling> kSampling[] = {{"linspace", Sampling::linspace},
-                                                       {"midpoint", Sampling::midpoint}};
 const std::pair<const char*, Connective> kConnective[] = {{"and", Connective::and_}, {"or", Connective::or_}};
 
 MFType mf_type(const std::string& name) {
@@ -46,14 +45,6 @@ void string_field(py::class_<C>& cls, const char* name, E C::*field, const std::
     cls.def_property(
         name, [field, &table](const C& c) { return std::string(fpid_py::enum_name(c.*field, table)); },
         [field, &table, name](C& c, const std::string& v) { c.*field = fpid_py::parse_enum(v, table, name); });
-}
-
-Array input_row(const Engine& e, const py::handle& x) {
-    Array a = fpid_py::finite_array(x, "x");
-    if (a.ndim() != 1 || static_cast<std::size_t>(a.shape(0)) != e.n_inputs())
-        throw py::value_error("x must have shape (" + std::to_string(e.n_inputs()) + ",), got " +
-                              std::to_string(a.ndim()) + "-d array of size " + std::to_string(a.size()));
-    return a;
 }
 
 Array parameter_vector(const ParameterMap& map, const py::handle& x) {
@@ -164,54 +155,47 @@ void register_fuzzy(py::module_& m) {
             },
             py::arg("x"), py::arg("spec"));
 
-    py::class_<Engine>(m, "FuzzyEngine")
-        .def(py::init([](FisSpec s, int samples, const std::string& sampling, bool clamp,
-                         std::optional<double> no_fire) {
-                 EngineOptions o;
-                 o.samples = samples;
-                 o.sampling = fpid_py::parse_enum(sampling, kSampling, "sampling");
-                 o.clamp_inputs = clamp;
-                 o.no_fire_value = no_fire;
-                 return Engine(std::move(s), o);
-             }),
-             py::arg("spec"), py::arg("samples") = 101, py::arg("sampling") = "linspace",
-             py::arg("clamp_inputs") = false, py::arg("no_fire_value") = py::none())
-        .def_property_readonly("n_inputs", &Engine::n_inputs)
-        .def_property_readonly("n_outputs", &Engine::n_outputs)
-        .def_property_readonly("spec", &Engine::spec)
-        .def_property_readonly("samples", [](const Engine& e) { return e.options().samples; })
-        .def_property_readonly("sampling",
-                               [](const Engine& e) { return std::string(fpid_py::enum_name(e.options().sampling, kSampling)); })
-        .def_property_readonly("clamp_inputs", [](const Engine& e) { return e.options().clamp_inputs; })
-        .def_property_readonly("no_fire_value", [](const Engine& e) { return e.options().no_fire_value; })
+    // What a controller runs, of any kind (fpid/fuzzy/flc.hpp): the methods every kind has are bound here once.
+    py::class_<Flc, std::shared_ptr<Flc>>(m, "Flc")
+        .def_property_readonly("n_inputs", &Flc::n_inputs)
+        .def_property_readonly("n_outputs", &Flc::n_outputs)
         .def(
             "evaluate",
-            [](const Engine& e, const py::handle& x) {
-                Array a = input_row(e, x);
-                Array y(static_cast<py::ssize_t>(e.n_outputs()));
-                e.evaluate(a.data(), y.mutable_data());
+            [](const Flc& f, const py::handle& x) {
+                Array a = fpid_py::flc_point(f, x);
+                Array y(static_cast<py::ssize_t>(f.n_outputs()));
+                f.evaluate(a.data(), y.mutable_data());
                 return y;
             },
             py::arg("x"))
         .def(
             "evaluate_batch",
-            [](const Engine& e, const py::handle& X, int threads) {
+            [](const Flc& f, const py::handle& X, int threads) {
                 Array a = fpid_py::finite_array(X, "X");
-                if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(1)) != e.n_inputs())
-                    throw py::value_error("X must have shape (n, " + std::to_string(e.n_inputs()) + ")");
-                // Checked and C-contiguous, so Eigen maps numpy's own buffers: no copy in, none out.
-                const Eigen::Index n = static_cast<Eigen::Index>(a.shape(0));
-                const Eigen::Index k = static_cast<Eigen::Index>(e.n_outputs());
-                Array y({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(k)});
-                const Eigen::Map<const Engine::RowMatrix> in(a.data(), n, static_cast<Eigen::Index>(e.n_inputs()));
-                Eigen::Map<Engine::RowMatrix> out(y.mutable_data(), n, k);
+                if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(1)) != f.n_inputs())
+                    throw py::value_error("X must have shape (n, " + std::to_string(f.n_inputs()) + "), got " +
+                                          fpid_py::shape_str(a));
+                // Checked and C-contiguous: the engine reads numpy's own buffer and writes the result's.
+                const std::size_t n = static_cast<std::size_t>(a.shape(0));
+                Array y({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(f.n_outputs())});
+                const double* in = a.data();
+                double* out = y.mutable_data();
                 {
                     py::gil_scoped_release release;
-                    e.evaluate_batch(in, out, threads);
+                    f.evaluate_batch(in, n, out, threads);
                 }
                 return y;
             },
-            py::arg("X"), py::arg("threads") = 0)
+            py::arg("X"), py::arg("threads") = 0);
+
+    py::class_<Engine, Flc, std::shared_ptr<Engine>> engine(m, "FuzzyEngine");
+    fpid_py::def_engine_init<Engine, FisSpec>(engine);
+    engine.def_property_readonly("spec", &Engine::spec)
+        .def_property_readonly("samples", [](const Engine& e) { return e.options().samples; })
+        .def_property_readonly("sampling",
+                               [](const Engine& e) { return std::string(fpid_py::enum_name(e.options().sampling, fpid_py::kSampling)); })
+        .def_property_readonly("clamp_inputs", [](const Engine& e) { return e.options().clamp_inputs; })
+        .def_property_readonly("no_fire_value", [](const Engine& e) { return e.options().no_fire_value; })
         .def(
             "set_parameters",
             [](Engine& e, const ParameterMap& map, const py::handle& x) {
@@ -222,7 +206,7 @@ void register_fuzzy(py::module_& m) {
         .def(
             "trace",
             [](const Engine& e, const py::handle& x) {
-                Array a = input_row(e, x);
+                Array a = fpid_py::flc_point(e, x);
                 Trace t = e.trace(a.data());
                 py::dict d;
                 d["input_memberships"] = t.input_memberships;

@@ -1,9 +1,11 @@
 // Unit tests of the interval type-2 engine: the lower MF against values worked by hand, the reduction to the
 // type-1 engine when upper = lower (to the bit), Karnik-Mendel against an exhaustive search over switch points,
-// the four type-reduction methods against each other, validation messages, batch == single.
+// the four type-reduction methods against each other, validation messages, batch == single; the fuzzy PID on
+// either kind through the one FLC interface (fpid/fuzzy/flc.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include "throws_with.hpp"
 
+#include "fpid/control/controllers.hpp"
 #include "fpid/fuzzy/presets.hpp"
 #include "fpid/fuzzy/type2.hpp"
 
@@ -190,4 +193,47 @@ TEST_CASE("batch equals single, and a footprint widens the interval") {
         const Type2Trace tr = e.trace(&X[2 * static_cast<std::size_t>(k)]);
         CHECK(tr.y_lower[0] < tr.y_upper[0]);
     }
+}
+
+TEST_CASE("the fuzzy PID runs either kind through Flc; only a shared type-1 FLC takes the batched path") {
+    EngineOptions opt;
+    opt.clamp_inputs = true;
+    const auto t1 = std::make_shared<const Engine>(paper_flc(), opt);
+    const auto same = std::make_shared<const Type2Engine>(type2_from(paper_flc(), LowerMF{}), opt);
+    const auto wide = std::make_shared<const Type2Engine>(type2_from(paper_flc(), LowerMF{0.6, {0.2}}), opt);
+    CHECK(t1->as_type1() == t1.get());
+    CHECK(same->as_type1() == nullptr);
+    double gains[fpid::FuzzyPID::kGains];
+    for (std::size_t k = 0; k < fpid::FuzzyPID::kGains; ++k) gains[k] = 0.3 + 0.1 * static_cast<double>(k % 4);
+    fpid::FuzzyPID a(t1, gains, fpid::ErrorFrame::robot, true), b(same, gains, fpid::ErrorFrame::robot, true);
+    fpid::FuzzyPID mixed({t1, t1, wide, t1, t1, t1}, gains, fpid::ErrorFrame::robot, true);
+    CHECK(a.shared_flc() == t1.get());
+    CHECK(b.shared_flc() == nullptr);
+    CHECK(mixed.shared_flc() == nullptr);
+    for (fpid::FuzzyPID* c : {&a, &b, &mixed}) {
+        c->setup({});
+        c->reset();
+    }
+    // upper = lower: the type-2 controller is the type-1 one to the bit, one inference per block against the
+    // type-1 controller's six in one evaluate_many call.
+    bool differs = false;
+    for (int k = 0; k < 50; ++k) {
+        fpid::ControlInput in;
+        in.t = 0.1 * k;
+        in.reference = {0.4 * std::cos(0.1 * k), 0.3 * std::sin(0.2 * k), 0.1 * k};
+        in.v_r = 0.2;
+        const fpid::WheelSpeeds wa = a.step(in), wb = b.step(in), wm = mixed.step(in);
+        CHECK(wa.left == wb.left);
+        CHECK(wa.right == wb.right);
+        differs = differs || wm.left != wa.left;
+    }
+    CHECK(differs);  // block (y, L) runs the wider type-2 FLC
+    // use_flc swaps every block's FLC, whatever kind it held, and the batched path follows.
+    b.use_flc(t1);
+    CHECK(b.shared_flc() == t1.get());
+    a.use_flc(same);
+    CHECK(a.shared_flc() == nullptr);
+    CHECK(throws_with([&] { fpid::FuzzyPIPD(nullptr, {}); }, "fis must not be null"));
+    const auto sugeno = std::make_shared<const Type2Engine>(type2_from(small_sugeno(), LowerMF{}));
+    CHECK(throws_with([&] { fpid::FuzzyPID(sugeno, gains); }, "fis must have 2 inputs (E, CE) and 1 output, got 1"));
 }

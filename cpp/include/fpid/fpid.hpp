@@ -1,5 +1,5 @@
 // The whole fpid C++ library in one include, in data-flow order:
-//   fuzzy/     fuzzy sets, specs, the compiled inference engine, ready-made systems
+//   fuzzy/     fuzzy sets, specs, the compiled inference engines (type-1, interval type-2), ready-made systems
 //   plant/     the differential-drive robot (kinematics, actuation chain, noise)
 //   control/   tracking controllers (fuzzy PI+PD, linear PID, Kanayama)
 //   rollout/   closed-loop simulation, tracking metrics, the population cost of a tuning
@@ -9,7 +9,9 @@
 
 #include "fpid/fuzzy/membership.hpp"
 #include "fpid/fuzzy/spec.hpp"
+#include "fpid/fuzzy/flc.hpp"
 #include "fpid/fuzzy/engine.hpp"
+#include "fpid/fuzzy/type2.hpp"
 #include "fpid/fuzzy/presets.hpp"
 #include "fpid/plant/robot.hpp"
 #include "fpid/control/controllers.hpp"

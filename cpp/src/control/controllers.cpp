@@ -212,7 +212,7 @@ void back_calculate(double excess, double dt, double tt, int n_active, Correct c
 
 }  // namespace
 
-void Controller::use_flc(std::shared_ptr<const fuzzy::Engine>) {
+void Controller::use_flc(std::shared_ptr<const fuzzy::Flc>) {
     fail(std::string(name()) + " has no fuzzy system to replace");
 }
 
@@ -226,27 +226,16 @@ std::shared_ptr<const fuzzy::Engine> paper_flc_engine() {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-namespace {
-// Either FLC kind: 2 inputs, 1 output; the input ranges E and CE are clipped to.
-template <class FLC>
-void bind_flc(const FLC* flc, const fuzzy::FisSpec* (*spec)(const FLC&), double lo[2], double hi[2]) {
-    if (!flc) fail("fis must not be null");
-    if (flc->n_inputs() != 2 || flc->n_outputs() != 1)
-        fail("fis must have 2 inputs (E, CE) and 1 output, got " + std::to_string(flc->n_inputs()) + " inputs and " +
-            std::to_string(flc->n_outputs()) + " outputs");
+// 2 inputs, 1 output; the input ranges are what E and CE are clipped to.
+FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Flc> flc, PIPDGains gains) : flc_(std::move(flc)), g_(gains) {
+    if (!flc_) fail("fis must not be null");
+    if (flc_->n_inputs() != 2 || flc_->n_outputs() != 1)
+        fail("fis must have 2 inputs (E, CE) and 1 output, got " + std::to_string(flc_->n_inputs()) + " inputs and " +
+             std::to_string(flc_->n_outputs()) + " outputs");
     for (std::size_t i = 0; i < 2; ++i) {
-        lo[i] = spec(*flc)->inputs[i].lo;
-        hi[i] = spec(*flc)->inputs[i].hi;
+        lo_[i] = flc_->inputs()[i].lo;
+        hi_[i] = flc_->inputs()[i].hi;
     }
-}
-}  // namespace
-
-FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Engine> flc, PIPDGains gains) : flc_(std::move(flc)), g_(gains) {
-    bind_flc<fuzzy::Engine>(flc_.get(), [](const fuzzy::Engine& e) { return &e.spec(); }, lo_, hi_);
-}
-
-FuzzyPIPD::FuzzyPIPD(std::shared_ptr<const fuzzy::Type2Engine> flc, PIPDGains gains) : flc2_(std::move(flc)), g_(gains) {
-    bind_flc<fuzzy::Type2Engine>(flc2_.get(), [](const fuzzy::Type2Engine& e) { return &e.spec().upper; }, lo_, hi_);
 }
 
 void FuzzyPIPD::flc_input(double e, double dt, double x[2]) {
@@ -265,8 +254,7 @@ double FuzzyPIPD::propose_output(double uf, double dt, double keep, bool hold) {
 
 double FuzzyPIPD::evaluate_flc(const double x[2]) const {
     double uf;
-    if (flc_) flc_->evaluate(x, &uf);
-    else flc2_->evaluate(x, &uf);
+    flc_->evaluate(x, &uf);
     return uf;
 }
 
@@ -278,10 +266,8 @@ double FuzzyPIPD::propose(double e, double dt) {
 
 // ---------------------------------------------------------------------------------------------------------
 namespace {
-// The six blocks of a FuzzyPID over one FLC kind (type-1 or type-2).
-template <class FLC>
-std::array<FuzzyPIPD, FuzzyPID::kBlocks> pid_blocks(const std::array<std::shared_ptr<const FLC>, FuzzyPID::kBlocks>& flc,
-                                                   const double* gains) {
+std::array<FuzzyPIPD, FuzzyPID::kBlocks> pid_blocks(
+    const std::array<std::shared_ptr<const fuzzy::Flc>, FuzzyPID::kBlocks>& flc, const double* gains) {
     check_gains("FuzzyPID", gains, FuzzyPID::kGains, FuzzyPID::kGains);
     std::array<FuzzyPIPD, FuzzyPID::kBlocks> blocks;
     for (std::size_t b = 0; b < FuzzyPID::kBlocks; ++b)
@@ -290,25 +276,28 @@ std::array<FuzzyPIPD, FuzzyPID::kBlocks> pid_blocks(const std::array<std::shared
 }
 }  // namespace
 
-FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
-                   ErrorFrame frame, bool feedforward, const LoopOptions& options)
+FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Flc>, kBlocks> flc, const double* gains, ErrorFrame frame,
+                   bool feedforward, const LoopOptions& options)
     : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward), opt_(options) {
     validate_structure(opt_, feedforward_);
+    find_shared();
 }
 
-FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame, bool feedforward,
+FuzzyPID::FuzzyPID(std::shared_ptr<const fuzzy::Flc> flc, const double* gains, ErrorFrame frame, bool feedforward,
                    const LoopOptions& options)
-    : FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks>{flc, flc, flc, flc, flc, flc}, gains, frame,
+    : FuzzyPID(std::array<std::shared_ptr<const fuzzy::Flc>, kBlocks>{flc, flc, flc, flc, flc, flc}, gains, frame,
                feedforward, options) {}
 
-FuzzyPID::FuzzyPID(std::array<std::shared_ptr<const fuzzy::Type2Engine>, kBlocks> flc, const double* gains,
-                   ErrorFrame frame, bool feedforward, const LoopOptions& options)
-    : blocks_(pid_blocks(flc, gains)), frame_(frame), feedforward_(feedforward), opt_(options) {
-    validate_structure(opt_, feedforward_);
+void FuzzyPID::use_flc(std::shared_ptr<const fuzzy::Flc> flc) {
+    for (FuzzyPIPD& b : blocks_) b = FuzzyPIPD(flc, b.gains());
+    find_shared();
 }
 
-void FuzzyPID::use_flc(std::shared_ptr<const fuzzy::Engine> flc) {
-    for (FuzzyPIPD& b : blocks_) b = FuzzyPIPD(flc, b.gains());
+void FuzzyPID::find_shared() {
+    const fuzzy::Flc* first = &blocks_[0].flc();
+    shared_ = first->as_type1();
+    for (std::size_t b = 1; b < kBlocks && shared_; ++b)
+        if (&blocks_[b].flc() != first) shared_ = nullptr;
 }
 
 void FuzzyPID::set_gains(const double* gains, std::size_t n) {
@@ -333,13 +322,6 @@ void FuzzyPID::reset() {
     if (opt_.observer_gain > 0.0) observer_.reset(ctx_);
 }
 
-const fuzzy::Engine* FuzzyPID::shared_flc() const {
-    const fuzzy::Engine* shared = blocks_[0].flc_ptr().get();
-    for (std::size_t b = 1; b < kBlocks && shared; ++b)
-        if (blocks_[b].flc_ptr().get() != shared) shared = nullptr;
-    return shared;
-}
-
 void FuzzyPID::flc_inputs(const ControlInput& in, double x[2 * kBlocks]) {
     double e[3];
     tracking_errors(in, frame_, e);
@@ -351,7 +333,7 @@ WheelSpeeds FuzzyPID::step(const ControlInput& in) {
     double x[2 * kBlocks], uf[kBlocks];
     flc_inputs(in, x);
     // One FLC for all six blocks (the paper's controller): its six inferences in one call.
-    if (const fuzzy::Engine* shared = shared_flc()) shared->evaluate_many(x, kBlocks, uf);
+    if (shared_) shared_->evaluate_many(x, kBlocks, uf);
     else
         for (std::size_t b = 0; b < kBlocks; ++b) uf[b] = blocks_[b].evaluate_flc(x + 2 * b);
     return finish_step(in, uf);

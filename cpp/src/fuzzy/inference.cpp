@@ -597,13 +597,6 @@ void Engine::evaluate_systems(const Engine* const* systems, const std::size_t* c
             systems[s]->grid_aggregate([&](std::size_t j) { return levels[j * np + p]; }, Y + p, ws);
 }
 
-double Engine::evaluate1(const double* x) const {
-    if (n_outputs() != 1) fail("evaluate1: the FIS has " + std::to_string(n_outputs()) + " outputs");
-    double y;
-    run(x, &y, local_workspace<Workspace>(), nullptr);
-    return y;
-}
-
 Trace Engine::trace(const double* x) const {
     Trace tr;
     Workspace ws;

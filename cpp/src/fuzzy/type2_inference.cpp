@@ -238,13 +238,6 @@ void Type2Engine::run(const double* x, double* y, Workspace& ws, Type2Trace* tra
 
 void Type2Engine::evaluate(const double* x, double* y) const { run(x, y, local_workspace<Workspace>(), nullptr); }
 
-double Type2Engine::evaluate1(const double* x) const {
-    if (n_outputs() != 1) fail("evaluate1: the FIS has " + std::to_string(n_outputs()) + " outputs");
-    double y;
-    run(x, &y, local_workspace<Workspace>(), nullptr);
-    return y;
-}
-
 Type2Trace Type2Engine::trace(const double* x) const {
     Type2Trace tr;
     Workspace ws;

@@ -108,13 +108,7 @@ class FuzzyPID(LoopController):
                                         kanayama_base=kanayama_base, observer_gain=observer_gain,
                                         observer_lead=observer_lead, integral_leak=integral_leak,
                                         integral_band=integral_band)
-        if type2:
-            engines = [engine_of(s, samples, sampling) for s in type2]
-            if len(engines) == 1:
-                engines *= 6  # the type-2 constructor takes one engine per block
-            self._core = _native.FuzzyPID(engines, g, **structure)
-        else:
-            self._core = _native.FuzzyPID([engine_of(s, samples, sampling) for s in type1], g, **structure)
+        self._core = _native.FuzzyPID([engine_of(s, samples, sampling) for s in systems], g, **structure)
     samples = property(lambda self: self._samples, doc="Output samples of each FLC's defuzzification.")
     sampling = property(lambda self: self._sampling, doc='"linspace" (MATLAB) or "midpoint" (fuzzylite).')
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "fpid/fuzzy/engine.hpp"
-#include "fpid/fuzzy/type2.hpp"
+#include "fpid/fuzzy/flc.hpp"
 #include "fpid/plant/robot.hpp"
 
 namespace fpid {
@@ -65,7 +65,7 @@ public:
     // A controller built on a fuzzy system runs `flc` instead, in every block (e.g. a system a search changes in
     // place between rollouts); call reset() before the next rollout. Throws std::invalid_argument for a
     // controller without a fuzzy system, or a system of another shape.
-    virtual void use_flc(std::shared_ptr<const fuzzy::Engine> flc);
+    virtual void use_flc(std::shared_ptr<const fuzzy::Flc> flc);
 
     // Throws std::invalid_argument on dt <= 0, half_track <= 0, a wheel limit that is not > 0 (inf allowed) or a
     // negative delay.
@@ -147,10 +147,8 @@ struct PIPDGains {
 class FuzzyPIPD {
 public:
     FuzzyPIPD() = default;
-    // flc: 2 inputs (E, CE), 1 output; throws std::invalid_argument otherwise.
-    FuzzyPIPD(std::shared_ptr<const fuzzy::Engine> flc, PIPDGains gains);
-    // The same block with an interval type-2 FLC (fpid/fuzzy/type2.hpp); same requirements.
-    FuzzyPIPD(std::shared_ptr<const fuzzy::Type2Engine> flc, PIPDGains gains);
+    // flc: any kind (fpid/fuzzy/flc.hpp), 2 inputs (E, CE), 1 output; throws std::invalid_argument otherwise.
+    FuzzyPIPD(std::shared_ptr<const fuzzy::Flc> flc, PIPDGains gains);
 
     void reset() {
         e_prev_ = 0.0;
@@ -172,7 +170,7 @@ public:
     // keep: the factor the committed integral is multiplied by first (LoopOptions::integral_leak; 1 = no leak);
     // hold: this step does not integrate at all (LoopOptions::integral_band), so commit() changes nothing.
     double propose_output(double uf, double dt, double keep = 1.0, bool hold = false);
-    double evaluate_flc(const double x[2]) const;  // the block's FLC (either kind) on its two inputs
+    double evaluate_flc(const double x[2]) const;  // the block's FLC on its two inputs
     void commit() { integral_ = pending_; }
     double integral_term() const { return g_.alpha * integral_; }  // alpha sum uf dt, committed part
     double proportional_term() const { return g_.beta * uf_; }
@@ -184,15 +182,11 @@ public:
 
     const PIPDGains& gains() const { return g_; }
     void set_gains(const PIPDGains& g) { g_ = g; }
-    const fuzzy::Engine& flc() const { return *flc_; }  // a type-1 block's FLC
-    // The type-1 FLC (null when the block holds a type-2 one) and the type-2 FLC (null otherwise).
-    const std::shared_ptr<const fuzzy::Engine>& flc_ptr() const { return flc_; }
-    const std::shared_ptr<const fuzzy::Type2Engine>& flc2_ptr() const { return flc2_; }
+    const fuzzy::Flc& flc() const { return *flc_; }
     double last_uf() const { return uf_; }
 
 private:
-    std::shared_ptr<const fuzzy::Engine> flc_;
-    std::shared_ptr<const fuzzy::Type2Engine> flc2_;
+    std::shared_ptr<const fuzzy::Flc> flc_;
     PIPDGains g_;
     double lo_[2] = {-1, -1}, hi_[2] = {1, 1};
     double e_prev_ = 0.0, integral_ = 0.0, pending_ = 0.0, uf_ = 0.0;
@@ -243,15 +237,13 @@ private:
 class FuzzyPID final : public Controller {
 public:
     static constexpr std::size_t kBlocks = 6, kGains = 24;
-    // flc: one engine per block (all may be the same object).
+    // flc: one FLC per block, of any kind (fpid/fuzzy/flc.hpp; all may be the same object); the second form runs
+    // one FLC in all six.
     // options: anti-windup and lateral convergence (LoopOptions); throws std::invalid_argument on bad ones.
-    FuzzyPID(std::array<std::shared_ptr<const fuzzy::Engine>, kBlocks> flc, const double* gains,
+    FuzzyPID(std::array<std::shared_ptr<const fuzzy::Flc>, kBlocks> flc, const double* gains,
              ErrorFrame frame = ErrorFrame::robot, bool feedforward = false, const LoopOptions& options = {});
-    FuzzyPID(std::shared_ptr<const fuzzy::Engine> flc, const double* gains, ErrorFrame frame = ErrorFrame::robot,
+    FuzzyPID(std::shared_ptr<const fuzzy::Flc> flc, const double* gains, ErrorFrame frame = ErrorFrame::robot,
              bool feedforward = false, const LoopOptions& options = {});
-    // Interval type-2 FLCs, one per block (all may be the same object).
-    FuzzyPID(std::array<std::shared_ptr<const fuzzy::Type2Engine>, kBlocks> flc, const double* gains,
-             ErrorFrame frame = ErrorFrame::robot, bool feedforward = false, const LoopOptions& options = {});
 
     const char* name() const override { return "FuzzyPID"; }
     std::size_t n_gains() const override { return kGains; }
@@ -260,7 +252,7 @@ public:
     void reset() override;
     WheelSpeeds step(const ControlInput& in) override;
     std::unique_ptr<Controller> clone() const override { return std::make_unique<FuzzyPID>(*this); }
-    void use_flc(std::shared_ptr<const fuzzy::Engine> flc) override;
+    void use_flc(std::shared_ptr<const fuzzy::Flc> flc) override;
 
     ErrorFrame error_frame() const { return frame_; }
     bool feedforward() const { return feedforward_; }
@@ -272,11 +264,15 @@ public:
     // finish_step() takes uf[b] = that FLC's output and returns what step() returns.
     void flc_inputs(const ControlInput& in, double x[2 * kBlocks]);
     WheelSpeeds finish_step(const ControlInput& in, const double uf[kBlocks]);
-    // The type-1 FLC all six blocks run, or null when they run different ones or type-2 ones.
-    const fuzzy::Engine* shared_flc() const;
+    // The type-1 FLC all six blocks run (step() then makes their six inferences one Engine::evaluate_many call),
+    // or null when they run different ones or another kind.
+    const fuzzy::Engine* shared_flc() const { return shared_; }
 
 private:
+    void find_shared();  // shared_ from the blocks, whenever their FLCs change
+
     std::array<FuzzyPIPD, kBlocks> blocks_;
+    const fuzzy::Engine* shared_ = nullptr;  // owned by the blocks' FLC pointers, which a copy shares
     ErrorFrame frame_;
     bool feedforward_;
     LoopOptions opt_;

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "fpid/fuzzy/expression.hpp"
+#include "fpid/fuzzy/flc.hpp"
 #include "fpid/fuzzy/parameters.hpp"
 #include "fpid/fuzzy/spec.hpp"
 
@@ -50,18 +51,20 @@ struct Trace {
 // Every choice gives the same bits.
 const char* simd_kernel();
 
-class Engine {
+// A type-1 Flc; final, so that a call on an Engine itself (the hot paths hold one) is direct, not virtual.
+class Engine final : public Flc {
 public:
     Engine(FisSpec spec, EngineOptions options = {});
 
     const FisSpec& spec() const { return spec_; }
     const EngineOptions& options() const { return options_; }
-    std::size_t n_inputs() const { return spec_.inputs.size(); }
-    std::size_t n_outputs() const { return spec_.outputs.size(); }
+    std::size_t n_inputs() const override { return spec_.inputs.size(); }
+    std::size_t n_outputs() const override { return spec_.outputs.size(); }
+    const std::vector<Variable>& inputs() const override { return spec_.inputs; }
+    const Engine* as_type1() const override { return this; }
 
     // x: n_inputs values, y: n_outputs values. Thread-safe; allocates nothing after the first call on a thread.
-    void evaluate(const double* x, double* y) const;
-    double evaluate1(const double* x) const;  // single-output shortcut
+    void evaluate(const double* x, double* y) const override;
     // n independent inferences on this thread, X row-major n x n_inputs -> Y n x n_outputs: the same bits as n
     // calls of evaluate(). The grid controller fuzzifies all n points first, their Gaussian exps in one vector
     // call (a first step toward stepping a population's inferences in lockstep). Allocates nothing after the
@@ -84,7 +87,7 @@ public:
     Trace trace(const double* x) const;
 
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
-    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const;
+    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const override;
     // The same on Eigen matrices, without a copy: X is n x n_inputs, Y n x n_outputs, both row-major with any
     // row stride (e.g. a block of a larger matrix). Throws std::invalid_argument on mismatched shapes.
     using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;

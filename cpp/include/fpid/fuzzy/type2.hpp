@@ -65,22 +65,22 @@ namespace detail {
 struct Interval;  // a type-reduced interval [l, r] (private: src/fuzzy/type2_reduction.hpp)
 }
 
-// A compiled type-2 system, immutable; evaluate() may be called from any number of threads at once and allocates
-// nothing after the first call on a thread. Options as for Engine (samples: the Mamdani output grid).
-class Type2Engine {
+// A compiled type-2 system, immutable, an Flc; evaluate() may be called from any number of threads at once and
+// allocates nothing after the first call on a thread. Options as for Engine (samples: the Mamdani output grid).
+class Type2Engine final : public Flc {
 public:
     Type2Engine(Type2Spec spec, EngineOptions options = {});
 
     const Type2Spec& spec() const { return spec_; }
     const EngineOptions& options() const { return options_; }
-    std::size_t n_inputs() const { return spec_.upper.inputs.size(); }
-    std::size_t n_outputs() const { return spec_.upper.outputs.size(); }
+    std::size_t n_inputs() const override { return spec_.upper.inputs.size(); }
+    std::size_t n_outputs() const override { return spec_.upper.outputs.size(); }
+    const std::vector<Variable>& inputs() const override { return spec_.upper.inputs; }
 
-    void evaluate(const double* x, double* y) const;
-    double evaluate1(const double* x) const;  // single-output shortcut
+    void evaluate(const double* x, double* y) const override;
     Type2Trace trace(const double* x) const;
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
-    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const;
+    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const override;
     using RowMatrix = Engine::RowMatrix;
     void evaluate_batch(const Eigen::Ref<const RowMatrix>& X, Eigen::Ref<RowMatrix> Y, int threads = 0) const;
 
