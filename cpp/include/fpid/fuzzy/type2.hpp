@@ -61,31 +61,47 @@ struct Type2Trace {
     std::vector<double> outputs;                     // [output]: (y_l + y_r) / 2
 };
 
-// A compiled type-2 system, immutable; evaluate() may be called from any number of threads at once and allocates
-// nothing after the first call on a thread. Options as for Engine (samples: the Mamdani output grid).
-class Type2Engine {
+namespace detail {
+struct Interval;  // a type-reduced interval [l, r] (private: src/fuzzy/type2_reduction.hpp)
+}
+
+// A compiled type-2 system, immutable, an Flc; evaluate() may be called from any number of threads at once and
+// allocates nothing after the first call on a thread. Options as for Engine (samples: the Mamdani output grid).
+class Type2Engine final : public Flc {
 public:
     Type2Engine(Type2Spec spec, EngineOptions options = {});
 
     const Type2Spec& spec() const { return spec_; }
     const EngineOptions& options() const { return options_; }
-    std::size_t n_inputs() const { return spec_.upper.inputs.size(); }
-    std::size_t n_outputs() const { return spec_.upper.outputs.size(); }
+    std::size_t n_inputs() const override { return spec_.upper.inputs.size(); }
+    std::size_t n_outputs() const override { return spec_.upper.outputs.size(); }
+    const std::vector<Variable>& inputs() const override { return spec_.upper.inputs; }
 
-    void evaluate(const double* x, double* y) const;
-    double evaluate1(const double* x) const;  // single-output shortcut
+    void evaluate(const double* x, double* y) const override;
     Type2Trace trace(const double* x) const;
     // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
-    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const;
+    void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const override;
     using RowMatrix = Engine::RowMatrix;
     void evaluate_batch(const Eigen::Ref<const RowMatrix>& X, Eigen::Ref<RowMatrix> Y, int threads = 0) const;
 
     struct Workspace;  // per-thread scratch memory (private)
 
 private:
+    // Construction (type2_compile.cpp), in this order.
+    void compile_inputs();   // the flat membership tables and the lower MFs' constants
+    void compile_rules();    // rule entries (derived slots for NOT and hedges), operators
+    void compile_outputs();  // Mamdani grids and the consequent terms tabulated on them
+    // One inference (type2_inference.cpp).
     void run(const double* x, double* y, Workspace& ws, Type2Trace* trace) const;
     void fuzzify(const double* x, double* lo, double* up) const;
     void fire(const double* mu, double* w) const;
+    // Output o's type-reduced interval from the rules' firing intervals [wl, wu]. fired: whether the output has
+    // support (a rule concluding it fires; for Mamdani, its upper aggregate is not 0 everywhere); the interval
+    // is then the caller's no-fire value instead.
+    detail::Interval sugeno_interval(std::size_t o, const double* x, const double* wl, const double* wu,
+                                     Workspace& ws, bool& fired) const;
+    detail::Interval mamdani_interval(std::size_t o, const double* wl, const double* wu, Workspace& ws,
+                                      bool& fired) const;
     double input(const double* x, std::size_t i) const;
     double no_fire(std::size_t o) const;
 
