@@ -99,7 +99,7 @@ def jfl_cog(fis, x, n=1000):
     """jFuzzyLogic's COG (DefuzzifierCenterOfGravity): sum over lo + k (hi - lo)/n, k < n, of x mu / sum mu,
     mu the rules' implications accumulated; written from its Java code, for this test's systems."""
     lo, hi = fis.outputs[0].range
-    z = lo + (hi - lo) / n * np.arange(n)
+    z = np.cumsum(np.r_[lo, np.full(n - 1, (hi - lo) / n)])  # x += stepSize, sample by sample
     tr = fis.trace(x)
     mu = np.zeros(n)
     for r, w in zip(fis.rules, tr.firing_strengths):
@@ -108,11 +108,16 @@ def jfl_cog(fis, x, n=1000):
     return float((z * mu).sum() / mu.sum())
 
 
-def test_cog_on_jfuzzylogic_grid_is_fpid_linspace_1001_where_the_set_ends_at_zero():
+def test_cog_on_jfuzzylogic_grid_is_fpid_stepped_sampling():
     fis = jfl(MAMDANI)
+    lo, hi = fis.outputs[0].range
+    z = fis.trace([1.0, 3.0], samples=fcl.JFUZZYLOGIC_SAMPLES, sampling=fcl.JFUZZYLOGIC_SAMPLING).sample_points[0]
+    assert z.tolist() == np.cumsum(np.r_[lo, np.full(999, (hi - lo) / 1000)]).tolist()  # its points, to the bit
     for x in ([1.0, 3.0], [3.5, 7.0], [6.0, 1.0], [9.0, 9.0]):
-        got = fis.evaluate(x, samples=fcl.JFUZZYLOGIC_SAMPLES)
+        got = fis.evaluate(x, samples=fcl.JFUZZYLOGIC_SAMPLES, sampling=fcl.JFUZZYLOGIC_SAMPLING)
         assert got == pytest.approx(jfl_cog(fis, x), abs=1e-12)
+        # The earlier stand-in, 1001 linspace samples (its 1000 and hi), where the set ends at 0 before hi.
+        assert fis.evaluate(x, samples=1001) == pytest.approx(got, abs=1e-9)
 
 
 def one_input(inputs: str, terms: str) -> str:

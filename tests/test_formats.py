@@ -1054,3 +1054,119 @@ def test_damaged_files_give_a_located_error_or_a_system(fmt, name, edits):
         assert e.line is not None and 1 <= e.line <= text.count("\n") + 1, str(e)
     else:
         fis.validate()
+
+
+# Outputs of their own defuzzifier and resolution, Mamdani and Takagi-Sugeno ones in one system (fuzzylite's
+# hybrid examples): integral outputs at three resolutions, a weighted average and a weighted sum.
+MIXED_FLL = """\
+Engine: mixed
+InputVariable: x
+  enabled: true
+  range: 0.000 10.000
+  lock-range: false
+  term: low Triangle 0.000 0.000 6.000
+  term: mid Trapezoid 2.000 4.000 6.000 8.000
+  term: high Gaussian 8.000 1.500
+InputVariable: y
+  enabled: true
+  range: -1.000 1.000
+  lock-range: false
+  term: neg Ramp 0.500 -1.000
+  term: pos Bell 0.600 0.400 2.000
+OutputVariable: a
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 37
+  default: nan
+  lock-previous: false
+  term: s Triangle 0.000 0.200 0.600
+  term: b Triangle 0.400 0.800 1.000
+OutputVariable: b
+  enabled: true
+  range: -1.000 1.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Bisector 250
+  default: nan
+  lock-previous: false
+  term: n Gaussian -0.500 0.300
+  term: p Trapezoid -0.200 0.300 0.600 1.000
+OutputVariable: c
+  enabled: true
+  range: 0.000 5.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: LargestOfMaximum 81
+  default: nan
+  lock-previous: false
+  term: lo Triangle 0.000 1.000 3.000
+  term: hi Trapezoid 2.000 3.500 4.000 5.000
+OutputVariable: d
+  enabled: true
+  range: 0.000 10.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: nan
+  lock-previous: false
+  term: k Constant 2.000
+  term: l Linear 0.300 2.000 1.000
+OutputVariable: e
+  enabled: true
+  range: 0.000 10.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedSum TakagiSugeno
+  default: nan
+  lock-previous: false
+  term: k Constant 3.000
+  term: l Linear -0.200 1.000 4.000
+RuleBlock: rules
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: AlgebraicProduct
+  activation: General
+  rule: if x is low and y is neg then a is s and b is n and c is lo and d is k and e is l
+  rule: if x is mid then a is b and b is p and c is hi and d is l and e is k with 0.8
+  rule: if x is high or y is pos then a is b and b is n and c is hi and d is l and e is l with 0.6
+  rule: if x is not mid and y is pos then a is s and b is p and c is lo and d is k and e is k
+"""
+
+
+def test_outputs_of_their_own_defuzzifier_and_resolution_evaluate_as_fuzzylite(fuzzylite):
+    fis = loads_fll(MIXED_FLL)
+    assert fis.type == "mamdani"
+    assert fis.output_defuzz == ("centroid", "fl_bisector", "fl_lom", "wtaver", "wtsum")
+    assert fis.output_samples == (37, 250, 81, None, None)
+    X = grid(fis, 13)
+    theirs = fuzzylite("fll", "eval", MIXED_FLL, X)
+    ours = np.asarray(fis.evaluate(X, sampling="midpoint"))  # each output at its own resolution
+    fired = ~np.isnan(theirs)
+    assert fired.sum() > 0.9 * theirs.size
+    np.testing.assert_allclose(ours[fired], theirs[fired], rtol=0, atol=1e-12)
+    # Written back, fuzzylite reads the same system, and fpid too.
+    text = dumps_fll(fis)
+    assert loads_fll(text) == fis
+    np.testing.assert_allclose(ours[fired], fuzzylite("fll", "eval", text, X)[fired], rtol=0, atol=1e-12)
+
+
+def test_hybrid_outputs_of_one_resolution_evaluate_as_fuzzylite_in_fll_and_fcl(fuzzylite):
+    # One resolution is not part of the system, as before (samples=R when evaluating); FCL holds the methods.
+    text = MIXED_FLL.replace("Centroid 37", "Centroid 64").replace("Bisector 250", "Bisector 64")
+    text = text.replace("LargestOfMaximum 81", "LargestOfMaximum 64")
+    fis = loads_fll(text)
+    assert fis.output_samples == (None,) * 5
+    X = grid(fis, 9)
+    ours = np.asarray(fis.evaluate(X, samples=64, sampling="midpoint"))
+    theirs = fuzzylite("fll", "eval", text, X)
+    fired = ~np.isnan(theirs)
+    np.testing.assert_allclose(ours[fired], theirs[fired], rtol=0, atol=1e-12)
+    fcl = dumps_fcl(fis)
+    assert "METHOD : COG;" in fcl and "METHOD : RM;" in fcl and "METHOD : COGS;" in fcl
+    assert loads_fcl(fcl).output_defuzz == fis.output_defuzz
+    # fuzzylite reads an FCL COG at its default 100 samples.
+    np.testing.assert_allclose(np.asarray(fis.evaluate(X, samples=100, sampling="midpoint"))[fired],
+                               fuzzylite("fcl", "eval", fcl, X)[fired], rtol=0, atol=1e-12)

@@ -270,7 +270,7 @@ def test_bad_sampling_options(paper):
         paper.evaluate([0.0, 0.0], samples=2.5)
     with pytest.raises(TypeError, match=r"samples must be an integer"):
         paper._engine(samples=True)
-    with pytest.raises(ValueError, match=r"sampling must be one of linspace, midpoint; got 'foo'"):
+    with pytest.raises(ValueError, match=r"sampling must be one of linspace, midpoint, stepped; got 'foo'"):
         paper.evaluate([0.0, 0.0], sampling="foo")
     with pytest.raises(TypeError, match=r"sampling must be a string"):
         paper.trace([0.0, 0.0], sampling=3)

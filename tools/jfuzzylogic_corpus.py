@@ -11,7 +11,9 @@ tests' own rounding:
 
 - ``tests/tipper.txt`` (TestCaseTipper.test: service, food, tip; tolerance 0.001), ``tests/junit_tipper.txt``
   (testTipper: values x 100 rounded to integers) and ``tests/junit_functions.txt`` (testFunctions): the
-  system's output, evaluated as docs/formats.md says jFuzzyLogic evaluates (``samples=JFUZZYLOGIC_SAMPLES``);
+  system's output, evaluated as docs/formats.md says jFuzzyLogic evaluates (``samples=JFUZZYLOGIC_SAMPLES,
+  sampling=JFUZZYLOGIC_SAMPLING``), with the earlier stand-in of 1001 linspace samples, and with its sums taken
+  sample after sample as jFuzzyLogic's COG takes them (``sequential_cog``);
 - the membership tables ``tests/junit_<shape>.txt`` and ``tests/on_line_variable_<i>.txt``
   (checkMembershipFunction: inVar, poor, good, excellent, x 100 rounded): fpid's sets of the file's terms, also
   where the file itself is no fpid system (it has no output);
@@ -75,11 +77,34 @@ def table(text: str) -> np.ndarray:
 
 def check_outputs(name: str, fis: Any, X: np.ndarray, expected: np.ndarray, scale: float, tolerance: float) -> dict:
     """fpid's outputs at X against ``expected`` (x ``scale``): the deviation, and the rows the test fails."""
-    ours = np.asarray(fis.evaluate(X, samples=fcl.JFUZZYLOGIC_SAMPLES), dtype=float).reshape(len(X))
+    ours = np.asarray(jfuzzylogic_grid(fis, X), dtype=float).reshape(len(X))
     dev = np.abs(ours - expected / scale)
     fails = np.round(ours * scale) != expected if scale != 1 else dev > tolerance
+    # The earlier stand-in for jFuzzyLogic's grid: 1001 MATLAB points, its 1000 and hi.
+    linspace = np.asarray(fis.evaluate(X, samples=1001), dtype=float).reshape(len(X))
     return {"check": name, "points": len(X), "max_deviation": float(dev.max()), "failing_points": int(fails.sum()),
+            "max_deviation_linspace_1001": float(np.abs(linspace - expected / scale).max()),
+            "max_deviation_sequential_sums": float(np.abs(sequential_cog(fis, X) - expected / scale).max()),
             "rule": f"round(x * {scale:g}) equal" if scale != 1 else f"|difference| <= {tolerance:g}"}
+
+
+def sequential_cog(fis: Any, X: np.ndarray) -> np.ndarray:
+    """The centroid of fpid's aggregated set on jFuzzyLogic's grid with jFuzzyLogic's sums, sample after sample
+    (fpid's engine sums in eight interleaved lanes): what is left of the deviation is the summation order."""
+    out = []
+    for x in X:
+        tr = fis.trace(x, samples=fcl.JFUZZYLOGIC_SAMPLES, sampling=fcl.JFUZZYLOGIC_SAMPLING)
+        total = moment = 0.0
+        for z, a in zip(tr.sample_points[0].tolist(), tr.aggregated[0].tolist()):
+            total += a
+            moment += z * a
+        out.append(moment / total if total > 0 else float(tr.outputs[0]))
+    return np.array(out)
+
+
+def jfuzzylogic_grid(fis: Any, X: Any) -> Any:
+    """``fis`` at X as jFuzzyLogic samples its outputs (docs/formats.md)."""
+    return fis.evaluate(X, samples=fcl.JFUZZYLOGIC_SAMPLES, sampling=fcl.JFUZZYLOGIC_SAMPLING)
 
 
 def check_sets(name: str, sets: dict, expected: np.ndarray) -> dict:
@@ -120,7 +145,8 @@ def main(git_dir: Path, out: Path) -> None:
                 continue
             systems[path, name] = fis
             blocks[name] = {"read": True, "type": fis.type, "inputs": fis.n_inputs, "outputs": fis.n_outputs,
-                            "rules": len(fis.rules), "defuzz": fis.defuzz}
+                            "rules": len(fis.rules),
+                            "defuzz": fis.output_defuzz[0] if len(set(fis.output_defuzz)) == 1 else list(fis.output_defuzz)}
         files[path] = {"blocks": blocks, "read": all(b.get("read") for b in blocks.values())}
 
     checks = []
@@ -146,7 +172,7 @@ def main(git_dir: Path, out: Path) -> None:
                                     fcl._sets(show("tests/on_line_variable.fcl"), values=values),
                                     table(show(f"tests/on_line_variable_{i}.txt"))), "values": values})
     chase = systems[("tests/junit_shashankrao.fcl", "chase")]
-    ta = float(chase.evaluate([0.0, 0.5], samples=fcl.JFUZZYLOGIC_SAMPLES))  # inputs in file order: ad, ra
+    ta = float(jfuzzylogic_grid(chase, [0.0, 0.5]))  # inputs in file order: ad, ra
     checks.append({"check": "testNAmembership (junit_shashankrao.fcl, ra = 0.5, ad = 0: 0.5)", "points": 1,
                    "max_deviation": abs(ta - 0.5), "failing_points": int(abs(ta - 0.5) > 1e-6),
                    "rule": "|difference| <= 1e-06"})
@@ -168,7 +194,8 @@ def main(git_dir: Path, out: Path) -> None:
     record = {
         "source": {"repository": "github.com/pcingola/jFuzzyLogic", "commit": git(git_dir, "rev-parse", "HEAD").strip()},
         "reader": 'fpid_core.fuzzy.read_fcl(path, block=..., dialect="jfuzzylogic"); outputs evaluated with '
-                  f"samples={fcl.JFUZZYLOGIC_SAMPLES} (linspace)",
+                  f"samples={fcl.JFUZZYLOGIC_SAMPLES}, sampling={fcl.JFUZZYLOGIC_SAMPLING!r} (jFuzzyLogic's COG grid; "
+                  "max_deviation_linspace_1001: with the earlier 1001 linspace samples)",
         "counts": {"files": len(files), "files_read": sum(1 for f in files.values() if f.get("read")),
                    "function_blocks": len(blocks), "function_blocks_read": sum(1 for b in blocks if b.get("read")),
                    "files_refused_by_first_reason": dict(refused_files.most_common()),

@@ -32,7 +32,8 @@ const std::pair<const char*, SNorm> kSNorm[] = {
     {"normalized_sum", SNorm::normalized_sum},
     {"unbounded_sum", SNorm::unbounded_sum}};
 const std::pair<const char*, Sampling> kSampling[] = {{"linspace", Sampling::linspace},
-                                                       {"midpoint", Sampling::midpoint}};
+                                                       {"midpoint", Sampling::midpoint},
+                                                       {"stepped", Sampling::stepped}};
 const std::pair<const char*, Connective> kConnective[] = {{"and", Connective::and_}, {"or", Connective::or_}};
 
 MFType mf_type(const std::string& name) {
@@ -121,6 +122,19 @@ void register_fuzzy(py::module_& m) {
         .def_readwrite("inputs", &FisSpec::inputs)
         .def_readwrite("outputs", &FisSpec::outputs)
         .def_readwrite("rules", &FisSpec::rules)
+        .def_readwrite("output_samples", &FisSpec::output_samples)
+        .def_property(
+            "output_defuzz",
+            [](const FisSpec& s) {
+                std::vector<std::string> names;
+                for (Defuzz d : s.output_defuzz) names.emplace_back(to_string(d));
+                return names;
+            },
+            [](FisSpec& s, const std::vector<std::string>& names) {
+                std::vector<Defuzz> methods;
+                for (const auto& n : names) methods.push_back(fpid_py::parse_enum(n, kDefuzzNames, "output_defuzz"));
+                s.output_defuzz = std::move(methods);
+            })
         .def("validate", [](const FisSpec& s) { validate(s); });
     string_field(spec, "type", &FisSpec::type, kFisType);
     string_field(spec, "and_method", &FisSpec::and_method, kTNorm);

@@ -20,7 +20,8 @@ const std::pair<const char*, TypeReduction> kTypeReduction[] = {{"karnikmendel",
                                                                  {"iasc", TypeReduction::iasc},
                                                                  {"eiasc", TypeReduction::eiasc}};
 const std::pair<const char*, Sampling> kSampling[] = {{"linspace", Sampling::linspace},
-                                                       {"midpoint", Sampling::midpoint}};
+                                                       {"midpoint", Sampling::midpoint},
+                                                       {"stepped", Sampling::stepped}};
 
 Array row(const Type2Engine& e, const py::handle& x) {
     Array a = fpid_py::finite_array(x, "x");

@@ -598,6 +598,72 @@ TEST_CASE("sample grids: MATLAB linspace and fuzzylite midpoints") {
     o.sampling = Sampling::midpoint;
     Trace mid = Engine(one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 2.0, Defuzz::centroid), o).trace(&x);
     for (int k = 0; k < 7; ++k) CHECK(std::fabs(mid.sample_points[0][k] - (-1.0 + 3.0 * (k + 0.5) / 7.0)) <= 1e-15);
+    // jFuzzyLogic's: from lo, each the last plus (hi - lo)/N, summed as it sums them (the bits of the running sum).
+    o.sampling = Sampling::stepped;
+    o.samples = 1000;
+    Trace step = Engine(one_rule({"T", MFType::trimf, {0.0, 1.0, 2.0}}, -1.0, 2.3, Defuzz::centroid), o).trace(&x);
+    REQUIRE(step.sample_points[0].size() == 1000);
+    double z = -1.0;
+    for (int k = 0; k < 1000; ++k, z += 3.3 / 1000) CHECK(step.sample_points[0][k] == z);
+}
+
+TEST_CASE("outputs of their own method and samples: each as a system of that output alone") {
+    // Two Mamdani outputs and a Takagi-Sugeno one, in one system (fuzzylite's hybrid systems).
+    FisSpec s;
+    s.inputs.push_back({"x", 0.0, 1.0, {{"lo", MFType::trimf, {-1.0, 0.0, 1.0}}, {"hi", MFType::trimf, {0.0, 1.0, 2.0}}}});
+    s.outputs.push_back({"a", 0.0, 1.0, {{"s", MFType::trimf, {0.0, 0.2, 0.6}}, {"b", MFType::trimf, {0.4, 0.8, 1.0}}}});
+    s.outputs.push_back({"b", -1.0, 1.0, {{"n", MFType::gaussmf, {0.3, -0.5}}, {"p", MFType::gaussmf, {0.4, 0.6}}}});
+    s.outputs.push_back({"c", 0.0, 0.0, {{"k", MFType::constant, {2.0}}, {"l", MFType::linear, {3.0, 1.0}}}});
+    s.rules = {Rule{{1}, {1, 2, 1}}, Rule{{2}, {2, 1, 2}, 0.7}};
+    s.output_defuzz = {Defuzz::centroid, Defuzz::fl_bisector, Defuzz::wtaver};
+    s.output_samples = {0, 37, 0};
+    EngineOptions o;
+    o.samples = 64;
+    o.sampling = Sampling::midpoint;
+    const Engine e(s, o);
+    auto alone = [&](std::size_t k, Defuzz d, int samples) {
+        FisSpec one = s;
+        one.outputs = {s.outputs[k]};
+        one.output_defuzz.clear();
+        one.output_samples.clear();
+        one.defuzz = d;
+        one.type = weighted(d) ? FisType::sugeno : FisType::mamdani;
+        for (Rule& r : one.rules) r.consequent = {r.consequent[k]};
+        EngineOptions ok = o;
+        ok.samples = samples;
+        return Engine(one, ok);
+    };
+    const Engine a = alone(0, Defuzz::centroid, 64), b = alone(1, Defuzz::fl_bisector, 37), c = alone(2, Defuzz::wtaver, 64);
+    for (double x = 0.0; x <= 1.0; x += 0.0625) {
+        double y[3];
+        e.evaluate(&x, y);
+        CHECK(y[0] == a.evaluate1(&x));
+        CHECK(y[1] == b.evaluate1(&x));
+        CHECK(y[2] == c.evaluate1(&x));
+    }
+    const double x = 0.3;
+    const Trace tr = e.trace(&x);
+    CHECK(tr.sample_points[0].size() == 64);
+    CHECK(tr.sample_points[1].size() == 37);
+    CHECK(tr.sample_points[2].empty());
+    // Named errors: a method or a count for each output, a count on an output that samples nothing, and a
+    // Sugeno system's outputs all weighted.
+    FisSpec bad = s;
+    bad.output_samples = {0, 1, 0};
+    CHECK(throws_with([&] { Engine{bad}; }, "outputs[1] 'b': samples must be >= 2 (or 0: the engine's), got 1"));
+    bad.output_samples = {0, 0, 50};
+    CHECK(throws_with([&] { Engine{bad}; }, "outputs[2] 'c': samples 50 on a wtaver output, which samples nothing"));
+    bad.output_samples = {0, 0};
+    CHECK(throws_with([&] { Engine{bad}; }, "output_samples: 2 counts for 3 outputs (give one per output, or none)"));
+    bad = s;
+    bad.output_samples.clear();
+    bad.output_defuzz = {Defuzz::centroid, Defuzz::wtaver, Defuzz::wtaver};
+    CHECK(throws_with([&] { Engine{bad}; },
+                      "outputs[1].mfs[0] 'n' (gaussmf): a Sugeno output takes constant or linear (or a functionmf)"));
+    bad.type = FisType::sugeno;
+    bad.defuzz = Defuzz::wtaver;
+    bad.output_defuzz = {Defuzz::centroid, Defuzz::wtaver, Defuzz::wtaver};
+    CHECK(throws_with([&] { Engine{bad}; }, "outputs[0] 'a': defuzz centroid in a Sugeno FIS, whose outputs take wtaver or wtsum"));
 }
 
 TEST_CASE("paper FLC: Table 1 rules, trace, symmetry") {

@@ -172,6 +172,27 @@ TEST_CASE("the kernels give the same inference bits: random systems") {
     }
 }
 
+TEST_CASE("the kernels give the same inference bits: stepped sampling, outputs of their own samples and methods") {
+    using namespace fpid::fuzzy;
+    std::mt19937_64 g(2027);
+    const Defuzz methods[] = {Defuzz::centroid, Defuzz::fl_bisector, Defuzz::fl_mom, Defuzz::bisector, Defuzz::lom};
+    for (int sys = 0; sys < 40; ++sys) {
+        FisSpec spec = random_system(g);
+        for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
+            spec.output_samples.push_back(g() % 3 == 0 ? 0 : 9 + static_cast<int>(g() % 150));
+            spec.output_defuzz.push_back(methods[g() % 5]);
+        }
+        EngineOptions opt;
+        opt.samples = 17 + static_cast<int>(g() % 100);
+        opt.sampling = sys % 2 ? Sampling::stepped : Sampling::midpoint;
+        const Engine engine(spec, opt);
+        std::uniform_real_distribution<double> u(-2.5, 2.5);
+        std::vector<double> x(spec.inputs.size() * 300);
+        for (double& v : x) v = u(g);
+        same_bits_every_kernel(engine, x);
+    }
+}
+
 TEST_CASE("FPID_KERNEL names a kernel set; use_kernels switches and comes back") {
     using fpid::fuzzy::detail::kernel_name;
     using fpid::fuzzy::detail::parse_kernel;

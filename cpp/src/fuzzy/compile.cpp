@@ -27,12 +27,45 @@ std::uint64_t new_id() {
 }
 }  // namespace
 
+void sample_points(double lo, double hi, std::size_t n, Sampling sampling, double* z) {
+    const double span = hi - lo;
+    if (sampling == Sampling::stepped) {
+        // jFuzzyLogic's running sum; its step overflows with the span (ranges near 1e308), hi/N - lo/N does not.
+        const double nd = static_cast<double>(n);
+        const double step = std::isfinite(span) ? span / nd : hi / nd - lo / nd;
+        double x = lo;
+        for (std::size_t k = 0; k < n; ++k, x += step) z[k] = x;
+        return;
+    }
+    const bool lin = sampling == Sampling::linspace;
+    const double den = static_cast<double>(lin ? n - 1 : n);
+    // MATLAB's lo + span k / den overflows when span k does (ranges near 1e308); a convex mix does not.
+    const bool wide = !std::isfinite(span * den);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double num = static_cast<double>(k) + (lin ? 0.0 : 0.5);
+        if (lin && k + 1 == n) z[k] = hi;
+        else if (wide) z[k] = lo * (1.0 - num / den) + hi * (num / den);
+        else z[k] = lo + span * num / den;
+    }
+}
+
 Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), options_(options) {
     validate(spec_);
     if (options_.samples < 2) fail("samples must be >= 2, got " + std::to_string(options_.samples));
     if (options_.no_fire_value && !std::isfinite(*options_.no_fire_value)) fail("no_fire_value must be finite");
     samples_ = static_cast<std::size_t>(options_.samples);
     stride_ = (samples_ + 7) / 8 * 8;
+    for (std::size_t o = 0; o < spec_.outputs.size(); ++o) {
+        const Defuzz d = spec_.defuzz_of(o);
+        const int own = spec_.output_samples.empty() ? 0 : spec_.output_samples[o];
+        const std::size_t n = weighted(d) ? 0 : own != 0 ? static_cast<std::size_t>(own) : samples_;
+        defuzz_.push_back(d);
+        weighted_.push_back(weighted(d));
+        out_samples_.push_back(n);
+        out_stride_.push_back((n + 7) / 8 * 8);
+        stride_ = std::max(stride_, out_stride_.back());
+    }
+    const bool any_sets = std::find(weighted_.begin(), weighted_.end(), 0) != weighted_.end();
 
     for (const auto& v : spec_.inputs) {
         mf_offset_.push_back(n_memberships_);
@@ -89,22 +122,10 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     rule_weight_.resize(spec_.rules.size());
     all_and_ = or_rules_.empty();
 
-    if (spec_.type == FisType::mamdani) {
-        for (const auto& v : spec_.outputs) {
-            std::vector<double> g(stride_, 0.0);
-            const double span = v.hi - v.lo;
-            const bool lin = options_.sampling == Sampling::linspace;
-            const double den = static_cast<double>(lin ? samples_ - 1 : samples_);
-            // MATLAB's lo + span k / den overflows when span k does (ranges near 1e308); a convex mix does not.
-            const bool wide = !std::isfinite(span * den);
-            for (std::size_t k = 0; k < samples_; ++k) {
-                const double num = static_cast<double>(k) + (lin ? 0.0 : 0.5);
-                if (lin && k + 1 == samples_) g[k] = v.hi;
-                else if (wide) g[k] = v.lo * (1.0 - num / den) + v.hi * (num / den);
-                else g[k] = v.lo + span * num / den;
-            }
-            grid_.push_back(std::move(g));
-        }
+    for (std::size_t o = 0; o < spec_.outputs.size(); ++o) {
+        std::vector<double> g(weighted_[o] ? 0 : stride_, 0.0);
+        sample_points(spec_.outputs[o].lo, spec_.outputs[o].hi, out_samples_[o], options_.sampling, g.data());
+        grid_.push_back(std::move(g));
     }
     // Room for every term new consequents can make: each set of an output, once per (NOT, hedge) its rules use.
     output_rules_.resize(n_out);
@@ -127,7 +148,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     term_power_.reserve(max_terms_);
     term_fill_.reserve(max_terms_);
     term_rule_begin_.reserve(max_terms_ + 1);
-    if (spec_.type == FisType::mamdani) term_table_.reserve(max_terms_ * stride_);
+    if (any_sets) term_table_.reserve(max_terms_ * stride_);
     const auto mp = [](TNorm t) { return t == TNorm::min || t == TNorm::prod; };
     template_fire_ = mp(spec_.and_method) && (spec_.or_method == SNorm::max || spec_.or_method == SNorm::probor);
     clip_terms_ = mp(spec_.imp_method) && spec_.agg_method == SNorm::max;
@@ -147,7 +168,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         out_program_[o].resize(spec_.outputs[o].mfs.size());
         for (std::size_t m = 0; m < spec_.outputs[o].mfs.size(); ++m)
             if (spec_.outputs[o].mfs[m].type == MFType::functionmf) {
-                out_program_[o][m] = compile_function(spec_, spec_.outputs[o].mfs[m], "", spec_.type == FisType::mamdani);
+                out_program_[o][m] = compile_function(spec_, spec_.outputs[o].mfs[m], "", !weighted_[o]);
                 any_function_ = true;
             }
     }
@@ -157,7 +178,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
             if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
     const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
     grid_path_ = spec_.type == FisType::mamdani && clip_terms_ && mp(spec_.and_method) &&
-                 spec_.defuzz == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
+                 defuzz_[0] == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
                  !any_function_;
     build_terms();
     refresh_weights();
@@ -210,9 +231,10 @@ void Engine::build_terms() {
         }
     }
     const std::size_t n_terms = term_output_.size();
-    if (spec_.type == FisType::mamdani) {
+    if (std::find(weighted_.begin(), weighted_.end(), 0) != weighted_.end()) {  // some output has sets
         term_table_.resize(n_terms * stride_);
-        for (std::size_t t = 0; t < n_terms; ++t) tabulate(t);
+        for (std::size_t t = 0; t < n_terms; ++t)
+            if (!weighted_[term_output_[t]]) tabulate(t);
     }
     // Rules by term, each term's in rule order (a counting sort).
     term_rule_begin_.assign(n_terms + 1, 0);
@@ -234,25 +256,26 @@ void Engine::tabulate(std::size_t t) {
     const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(std::abs(c) - 1)];
     double* row = term_table_.data() + t * stride_;
     const double* z = grid_[o].data();
+    const std::size_t ns = out_samples_[o];
     if (mf.type == MFType::gaussmf) {
         const double sigma = mf.params[0], centre = mf.params[1];
-        for (std::size_t k = 0; k < samples_; ++k) {
+        for (std::size_t k = 0; k < ns; ++k) {
             const double d = z[k] - centre;
             row[k] = -(d * d) / (2.0 * sigma * sigma);
         }
-        std::fill(row + samples_, row + stride_, 0.0);
+        std::fill(row + ns, row + stride_, 0.0);
         detail::kernels().exp_array(row, row, stride_);
     } else if (mf.type == MFType::functionmf) {
         const Expression& f = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)];
-        for (std::size_t k = 0; k < samples_; ++k) row[k] = f.evaluate(z + k);  // x only (validated)
+        for (std::size_t k = 0; k < ns; ++k) row[k] = f.evaluate(z + k);  // x only (validated)
     } else {
-        for (std::size_t k = 0; k < samples_; ++k) row[k] = membership(mf, z[k]);
+        for (std::size_t k = 0; k < ns; ++k) row[k] = membership(mf, z[k]);
     }
     if (p != 1.0)
-        for (std::size_t k = 0; k < samples_; ++k) row[k] = std::pow(row[k], p);
+        for (std::size_t k = 0; k < ns; ++k) row[k] = std::pow(row[k], p);
     if (c < 0)
-        for (std::size_t k = 0; k < samples_; ++k) row[k] = 1.0 - row[k];
-    std::fill(row + samples_, row + stride_, 0.0);
+        for (std::size_t k = 0; k < ns; ++k) row[k] = 1.0 - row[k];
+    std::fill(row + ns, row + stride_, 0.0);
 }
 
 void Engine::refresh_weights() {
@@ -274,9 +297,9 @@ void Engine::set_parameters(const ParameterMap& map, const double* x) {
         if (map.changes_input(i)) refresh_memberships(i);
     if (map.changes_consequents()) {
         build_terms();
-    } else if (spec_.type == FisType::mamdani) {
+    } else {
         for (std::size_t t = 0; t < term_output_.size(); ++t)
-            if (map.changes_output(term_output_[t])) tabulate(t);
+            if (!weighted_[term_output_[t]] && map.changes_output(term_output_[t])) tabulate(t);
     }
     sets_id_ = new_id();
     if (map.changes_consequents() || map.changes_weights()) {

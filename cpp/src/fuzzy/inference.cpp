@@ -57,10 +57,11 @@ double fuzzylite_defuzz(Defuzz d, const double* a, const double* z, std::size_t 
 
 double Engine::defuzzify(std::size_t o, const double* a, bool fired) const {
     const double* z = grid_[o].data();
-    const std::size_t ns = samples_;
-    if (spec_.defuzz == Defuzz::centroid) {
+    const std::size_t ns = out_samples_[o];
+    const Defuzz method = defuzz_[o];
+    if (method == Defuzz::centroid) {
         double total, moment;
-        kernels().centroid_sums(a, z, stride_, total, moment);
+        kernels().centroid_sums(a, z, out_stride_[o], total, moment);
         if (!(total > 0.0)) return no_fire(o);
         if (std::isfinite(moment)) return moment / total;
         // The moment overflowed (range magnitudes near 1e308): redo it on z scaled by 2^-64, which is exact, and
@@ -69,14 +70,14 @@ double Engine::defuzzify(std::size_t o, const double* a, bool fired) const {
         for (std::size_t k = 0; k < ns; ++k) moment += std::ldexp(z[k], -64) * a[k];
         return std::ldexp(moment / total, 64);
     }
-    if (spec_.defuzz >= Defuzz::fl_bisector) {
+    if (method >= Defuzz::fl_bisector) {
         const Variable& v = spec_.outputs[o];
-        return fired ? fuzzylite_defuzz(spec_.defuzz, a, z, ns, v.lo, v.hi) : no_fire(o);
+        return fired ? fuzzylite_defuzz(method, a, z, ns, v.lo, v.hi) : no_fire(o);
     }
     double total = 0.0;
     for (std::size_t k = 0; k < ns; ++k) total += a[k];
     if (!(total > 0.0)) return no_fire(o);
-    if (spec_.defuzz == Defuzz::bisector) {
+    if (method == Defuzz::bisector) {
         double run = 0.0;
         for (std::size_t k = 0; k < ns; ++k) {
             run += a[k];
@@ -95,8 +96,8 @@ double Engine::defuzzify(std::size_t o, const double* a, bool fired) const {
         sum += z[k];
         ++count;
     }
-    if (spec_.defuzz == Defuzz::som) return small;
-    if (spec_.defuzz == Defuzz::lom) return large;
+    if (method == Defuzz::som) return small;
+    if (method == Defuzz::lom) return large;
     if (!std::isfinite(sum)) {  // as for the centroid: the sum overflowed, the mean does not
         sum = 0.0;
         for (std::size_t k = 0; k < ns; ++k)
@@ -235,7 +236,7 @@ void Engine::run_grid(const double* x, double* y, Workspace& ws) const {
 // (measured: BM_paper_flc_single, 160 -> 171 ns).
 template <class Level>
 __attribute__((always_inline)) inline void Engine::grid_aggregate(Level level, double* y, Workspace& ws) const {
-    ws.agg.resize(stride_);
+    ws.agg.resize(out_stride_[0]);
     const std::vector<int>& terms = output_terms_[0];
     ws.active_level.resize(terms.size());
     ws.active_table.resize(terms.size());
@@ -250,7 +251,7 @@ __attribute__((always_inline)) inline void Engine::grid_aggregate(Level level, d
     double total, moment;
     double* a = ws.agg.data();
     (spec_.imp_method == ImpMethod::min ? kernels().aggregate_min : kernels().aggregate_prod)(
-        a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[0].data(), total, moment);
+        a, ws.active_table.data(), ws.active_level.data(), n_active, out_stride_[0], grid_[0].data(), total, moment);
     y[0] = !(total > 0.0) ? no_fire(0) : std::isfinite(moment) ? moment / total : defuzzify(0, a);
 }
 
@@ -284,13 +285,48 @@ const double* Engine::heights(std::size_t o, const double* w, Workspace& ws) con
     return ws.wh.data();
 }
 
+// A Takagi-Sugeno output: the weighted average (or sum) of its rules' terms at their heights.
+double Engine::weighted_output(std::size_t o, const double* x, const double* w, Workspace& ws) const {
+    const std::size_t n_in = spec_.inputs.size(), n_rules = rule_weight_.size();
+    double num = 0.0, den = 0.0;
+    const double* wo = heights(o, w, ws);
+    for (std::size_t r = 0; r < n_rules; ++r) {
+        const Rule& rule = spec_.rules[r];
+        const int c = rule.consequent[o];
+        // A rule that does not fire adds nothing, even when its linear term overflows (0 * inf is NaN),
+        // and even under NOT (the toolkit's Sugeno rules skip a zero strength before the hedge and NOT).
+        if (c == 0 || !(w[r] > 0.0)) continue;
+        double h = wo[r];
+        if (!rule.consequent_hedge.empty() && rule.consequent_hedge[o] != 1.0)
+            h = std::pow(h, 1.0 / rule.consequent_hedge[o]);
+        if (c < 0) h = 1.0 - h;
+        const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(std::abs(c) - 1)];
+        if (mf.type == MFType::functionmf) {
+            // fuzzylite's Takagi-Sugeno term: the formula at x = the rule's height.
+            double* values = function_values(x);
+            values[0] = h;
+            const double z = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)].evaluate(values);
+            num += h * z;
+            den += h;
+            continue;
+        }
+        double z = mf.params.back();
+        if (mf.type == MFType::linear)
+            for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);
+        num += h * z;
+        den += h;
+    }
+    if (!(den > 0.0)) return no_fire(o);
+    return defuzz_[o] == Defuzz::wtaver ? num / den : num;
+}
+
 void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
     if (grid_path_ && trace == nullptr) {
         if (spec_.and_method == AndMethod::min) run_grid<true>(x, y, ws);
         else run_grid<false>(x, y, ws);
         return;
     }
-    const std::size_t n_in = spec_.inputs.size(), n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
+    const std::size_t n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
     ws.mu.resize(mu_stride());
     ws.w.resize(n_rules);
     double* mu = ws.mu.data();
@@ -304,47 +340,24 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     const double* w = ws.w.data();
 
     if (spec_.type == FisType::sugeno) {
-        for (std::size_t o = 0; o < n_out; ++o) {
-            double num = 0.0, den = 0.0;
-            const double* wo = heights(o, w, ws);
-            for (std::size_t r = 0; r < n_rules; ++r) {
-                const Rule& rule = spec_.rules[r];
-                const int c = rule.consequent[o];
-                // A rule that does not fire adds nothing, even when its linear term overflows (0 * inf is NaN),
-                // and even under NOT (the toolkit's Sugeno rules skip a zero strength before the hedge and NOT).
-                if (c == 0 || !(w[r] > 0.0)) continue;
-                double h = wo[r];
-                if (!rule.consequent_hedge.empty() && rule.consequent_hedge[o] != 1.0)
-                    h = std::pow(h, 1.0 / rule.consequent_hedge[o]);
-                if (c < 0) h = 1.0 - h;
-                const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(std::abs(c) - 1)];
-                if (mf.type == MFType::functionmf) {
-                    // fuzzylite's Takagi-Sugeno term: the formula at x = the rule's height.
-                    double* values = function_values(x);
-                    values[0] = h;
-                    const double z = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)].evaluate(values);
-                    num += h * z;
-                    den += h;
-                    continue;
-                }
-                double z = mf.params.back();
-                if (mf.type == MFType::linear)
-                    for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);
-                num += h * z;
-                den += h;
-            }
-            if (!(den > 0.0)) y[o] = no_fire(o);
-            else y[o] = spec_.defuzz == Defuzz::wtaver ? num / den : num;
-        }
+        for (std::size_t o = 0; o < n_out; ++o) y[o] = weighted_output(o, x, w, ws);
         if (trace) trace->outputs.assign(y, y + n_out);
         return;
     }
 
-    const std::size_t ns = samples_;
     const bool imp_min = spec_.imp_method == ImpMethod::min;  // on the clip_terms_ path: min, else prod
     ws.agg.resize(stride_);
     double* a = ws.agg.data();
     for (std::size_t o = 0; o < n_out; ++o) {
+        if (weighted_[o]) {  // a Takagi-Sugeno output of a hybrid system
+            y[o] = weighted_output(o, x, w, ws);
+            if (trace) {
+                trace->aggregated.emplace_back();
+                trace->sample_points.emplace_back();
+            }
+            continue;
+        }
+        const std::size_t ns = out_samples_[o], stride = out_stride_[o];
         bool fired = false;  // some rule concluding o fired: the fuzzylite methods tell this from a zero set
         const double* wo = heights(o, w, ws);
         if (clip_terms_) {
@@ -366,8 +379,8 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
             fired = n_active > 0;
             double total, moment;
             (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
-                a, ws.active_table.data(), ws.active_level.data(), n_active, stride_, grid_[o].data(), total, moment);
-            if (spec_.defuzz == Defuzz::centroid) {
+                a, ws.active_table.data(), ws.active_level.data(), n_active, stride, grid_[o].data(), total, moment);
+            if (defuzz_[o] == Defuzz::centroid) {
                 // An overflowing moment (ranges near 1e308) is redone by defuzzify's scaled fallback.
                 y[o] = !(total > 0.0) ? no_fire(o) : std::isfinite(moment) ? moment / total : defuzzify(o, a);
                 if (trace) {
@@ -379,7 +392,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         } else {
             // Rule by rule, in rule order, from 0 (the identity of every S-norm): a rule that does not fire
             // implies the empty set (0 annihilates every T-norm) and leaves the aggregate as it is.
-            std::fill(a, a + stride_, 0.0);
+            std::fill(a, a + stride, 0.0);
             for (const auto& [r, t] : output_rules_[o]) {
                 const double lv = wo[r];
                 if (!(lv > 0.0)) continue;
@@ -468,7 +481,7 @@ detail::GridLanes Engine::lanes_view(const double* mu, std::size_t np, double* t
             term_rule_begin_.data(),
             term_table_.data(),
             stride_,
-            samples_,
+            out_samples_[0],
             grid_[0].data(),
             spec_.and_method == AndMethod::min,
             spec_.imp_method == ImpMethod::min,

@@ -148,6 +148,8 @@ void validate(const Type2Spec& spec) {
     if (!sugeno && s.defuzz != Defuzz::centroid)
         fail(std::string("defuzz: a type-2 Mamdani system takes centroid (its type reduction), got ") +
              to_string(s.defuzz));
+    if (!s.output_defuzz.empty() || !s.output_samples.empty())
+        fail("output_defuzz, output_samples: a type-2 system has one defuzzification and one sampling for all outputs");
     if (!type_reduction_from_string(to_string(spec.type_reduction)))
         fail("type_reduction: unknown method " + std::to_string(static_cast<int>(spec.type_reduction)));
     validate_table(spec.input_lower, s.inputs, "input");
@@ -270,12 +272,8 @@ Type2Engine::Type2Engine(Type2Spec spec, EngineOptions options) : spec_(std::mov
     stride_ = (samples_ + 7) / 8 * 8;
     if (mamdani)
         for (const auto& v : s.outputs) {
-            // The type-1 engine's grid, to the bit: lo + span k / den, the last point exactly hi.
-            std::vector<double> g(stride_, 0.0);
-            const bool lin = options_.sampling == Sampling::linspace;
-            const double span = v.hi - v.lo, den = static_cast<double>(lin ? samples_ - 1 : samples_);
-            for (std::size_t k = 0; k < samples_; ++k)
-                g[k] = lin && k + 1 == samples_ ? v.hi : v.lo + span * (static_cast<double>(k) + (lin ? 0.0 : 0.5)) / den;
+            std::vector<double> g(stride_, 0.0);  // the type-1 engine's grid
+            sample_points(v.lo, v.hi, samples_, options_.sampling, g.data());
             grid_.push_back(std::move(g));
         }
     std::map<std::tuple<std::size_t, int, double>, int> term_of;

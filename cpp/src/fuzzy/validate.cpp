@@ -163,7 +163,23 @@ void validate(const FisSpec& spec) {
         fail(sugeno ? "defuzz: a Sugeno FIS takes wtaver or wtsum"
                     : "defuzz: a Mamdani FIS takes centroid, bisector, mom, som, lom, fl_bisector, fl_mom, "
                       "fl_som or fl_lom");
-    const std::size_t n_in = spec.inputs.size();
+    const std::size_t n_in = spec.inputs.size(), n_out = spec.outputs.size();
+    if (!spec.output_defuzz.empty() && spec.output_defuzz.size() != n_out)
+        fail("output_defuzz: " + std::to_string(spec.output_defuzz.size()) + " methods for " + std::to_string(n_out) +
+             " outputs (give one per output, or none)");
+    if (!spec.output_samples.empty() && spec.output_samples.size() != n_out)
+        fail("output_samples: " + std::to_string(spec.output_samples.size()) + " counts for " + std::to_string(n_out) +
+             " outputs (give one per output, or none)");
+    for (std::size_t o = 0; o < n_out; ++o) {
+        const std::string at = "outputs[" + std::to_string(o) + "] '" + spec.outputs[o].name + "'";
+        const Defuzz d = spec.defuzz_of(o);
+        if (sugeno && !weighted(d))
+            fail(at + ": defuzz " + to_string(d) + " in a Sugeno FIS, whose outputs take wtaver or wtsum");
+        const int n = spec.output_samples.empty() ? 0 : spec.output_samples[o];
+        if (n != 0 && weighted(d))
+            fail(at + ": samples " + std::to_string(n) + " on a " + to_string(d) + " output, which samples nothing");
+        if (n != 0 && n < 2) fail(at + ": samples must be >= 2 (or 0: the engine's), got " + std::to_string(n));
+    }
     for (std::size_t i = 0; i < n_in; ++i) {
         const auto& v = spec.inputs[i];
         validate_variable(v, "inputs", i, false);
@@ -177,14 +193,18 @@ void validate(const FisSpec& spec) {
     }
     for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
         const auto& v = spec.outputs[o];
-        validate_variable(v, "outputs", o, sugeno);
+        const bool ts = weighted(spec.defuzz_of(o));  // a Takagi-Sugeno output (all of a Sugeno system's)
+        validate_variable(v, "outputs", o, ts);
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
-            const bool term = is_output_term(mf.type) || (sugeno && mf.type == MFType::functionmf);
-            if (sugeno && !term)
+            const bool term = is_output_term(mf.type) || (ts && mf.type == MFType::functionmf);
+            if (ts && !term)
                 fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear (or a functionmf)");
-            if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("outputs", o, m, mf), !sugeno);
-            if (!sugeno && term) fail(set_where("outputs", o, m, mf) + ": constant and linear need a Sugeno FIS");
+            if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("outputs", o, m, mf), !ts);
+            if (!ts && term)
+                fail(set_where("outputs", o, m, mf) + (sugeno ? ": constant and linear need a Sugeno FIS"
+                                                              : ": constant and linear need a Sugeno FIS, or an output "
+                                                                "of defuzz wtaver or wtsum"));
             validate_mf(mf, set_where("outputs", o, m, mf), n_in);
             if (mf.type == MFType::linear)
                 check_linear_bound(spec, mf.params.data(), [&] { return set_where("outputs", o, m, mf); });
@@ -227,8 +247,10 @@ void validate(const FisSpec& spec) {
                              std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1;
         used_or = used_or || wide_or;
         // NOT on a Sugeno consequent weighs the rule 1 - w, which is negative above w = 1.
-        if (sugeno && unbounded_or && wide_or &&
-            std::any_of(rule.consequent.begin(), rule.consequent.end(), [](int c) { return c < 0; }))
+        bool negated_ts = false;
+        for (std::size_t o = 0; o < rule.consequent.size(); ++o)
+            negated_ts = negated_ts || (rule.consequent[o] < 0 && weighted(spec.defuzz_of(o)));
+        if (unbounded_or && wide_or && negated_ts)
             fail(at + ": NOT on a Sugeno consequent weighs the rule 1 - w, defined for w <= 1; this OR rule can fire "
                       "above 1 under an unbounded or_method ('sum', 'unbounded_sum')");
     }

@@ -54,9 +54,10 @@ def run(args: argparse.Namespace) -> int:
         if not isinstance(fis, FIS):
             raise CommandError(f"{src}: --defuzz sets a type-1 system's defuzzification; '{fis.name}' is an "
                                f"interval type-2 system (type reduction {fis.type_reduction})")
-        if args.defuzz != fis.defuzz:
-            old, fis = fis.defuzz, with_defuzz(fis, args.defuzz)
-            print(f"fpid convert: {defuzz_change(old, fis.defuzz)}", file=sys.stderr)
+        old = fis.output_defuzz
+        fis = with_defuzz(fis, args.defuzz)
+        for was in dict.fromkeys(m for m, now in zip(old, fis.output_defuzz) if m != now):
+            print(f"fpid convert: {defuzz_change(was, args.defuzz)}", file=sys.stderr)
     if to == "fis" and (reason := matlab_refusal(fis)) is not None:
         raise CommandError(f"{src}: {reason}")
     if os.path.lexists(dst) and not args.force:

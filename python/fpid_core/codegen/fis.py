@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import _core
 from ..fuzzy import FIS
-from ..fuzzy.fis import FUZZYLITE_DEFUZZ, SAMPLINGS
+from ..fuzzy.fis import FUZZYLITE_DEFUZZ, SAMPLINGS, own_output_settings
 from ..fuzzy.membership import MF_KINDS
 from ..fuzzy.type2 import refuse_type2
 from .._checks import choice, integer
@@ -35,6 +35,10 @@ class FisSettings:
         choice("sampling", self.sampling, SAMPLINGS)
 
 
+_SAMPLING_WORDS = {"linspace": " (MATLAB: endpoints included).", "midpoint": " (cell midpoints, fuzzylite).",
+                   "stepped": " (cell starts by a running sum of the step, jFuzzyLogic)."}
+
+
 def describe(fis: FIS, settings: FisSettings) -> list[str]:
     """Header lines naming the system and every setting the generated code was built with."""
     ins = ", ".join(f"{v.name} [{v.range[0]:g}, {v.range[1]:g}] ({len(v.mfs)} sets)" for v in fis.inputs)
@@ -42,12 +46,13 @@ def describe(fis: FIS, settings: FisSettings) -> list[str]:
     lines = [f"FIS '{fis.name}': {fis.type}, {len(fis.rules)} rules; inputs {ins}; outputs {outs}.",
              f"and {fis.and_method}, or {fis.or_method}, "
              + (f"implication {fis.imp_method}, aggregation {fis.agg_method}, " if fis.type == "mamdani" else "")
-             + f"defuzzification {fis.defuzz}; inputs {'clamped to their ranges' if fis.clamp_inputs else 'not clamped'}; "
+             + f"defuzzification {', '.join(dict.fromkeys(fis.output_defuzz)) or fis.defuzz}; inputs {'clamped to their ranges' if fis.clamp_inputs else 'not clamped'}; "
              + ("no rule fired: the middle of the output range (MATLAB)" if fis.no_fire_value is None
                 else f"no rule fired: {fis.no_fire_value!r}") + "."]
     if fis.type == "mamdani":
+        own = ", ".join(f"'{v.name}' {v.samples}" for v in fis.outputs if v.samples is not None)
         lines.append(f"Output sampling: {settings.samples} {settings.sampling} samples"
-                     + (" (MATLAB: endpoints included)." if settings.sampling == "linspace" else " (cell midpoints, fuzzylite)."))
+                     + (f" (outputs of their own: {own})" if own else "") + _SAMPLING_WORDS[settings.sampling])
     return lines
 
 
@@ -122,6 +127,9 @@ class _Compiled:
 
 def unsupported(fis: FIS) -> str | None:
     """The first feature of ``fis`` the exact C form does not generate, named, or None."""
+    own = own_output_settings(fis)
+    if own:
+        return f"outputs with their own defuzzification or samples ({', '.join(own)})"
     for what, name, known in (("AND", fis.and_method, ("min", "prod")), ("OR", fis.or_method, ("max", "probor")),
                               ("implication", fis.imp_method, ("min", "prod")),
                               ("aggregation", fis.agg_method, ("max", "sum", "probor"))):

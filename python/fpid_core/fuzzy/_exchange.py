@@ -16,8 +16,8 @@ from collections.abc import Callable, Sequence
 
 from .. import _limits
 from .._io import read_regular
-from .fis import (DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_HEDGES, MembershipFunction, Rule, Variable,
-                  encode, split_code)
+from .fis import (DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_HEDGES, WEIGHTED_DEFUZZ, MembershipFunction, Rule,
+                  Variable, encode, split_code)
 from .fis_io import FisParseError, _lines, _parse_number
 from .membership import by_column
 
@@ -430,10 +430,18 @@ def validated(fis: FIS, variable_lines: dict[str, list[tuple[int, list[int]]]], 
     return fis
 
 
-def defuzz_keyword(fis: FIS, keywords: dict[str, str], language: str) -> str:
-    """The FLL class / FCL keyword of ``fis.defuzz``; a MATLAB bisector, mom, som or lom is refused (the file
+def output_methods(methods: Sequence[str]) -> tuple[str, str, list[str | None]]:
+    """The type, the system's ``defuzz`` and each output's own method (None: the system's) of a file whose outputs
+    each name their method: Mamdani, with the first sampled output's method, when some output samples (a
+    hybrid system when others are weighted); else Sugeno, with the first output's."""
+    sampled = [m for m in methods if m not in WEIGHTED_DEFUZZ]
+    default = sampled[0] if sampled else methods[0]
+    return ("mamdani" if sampled else "sugeno"), default, [None if m == default else m for m in methods]
+
+
+def defuzz_keyword(d: str, keywords: dict[str, str], language: str) -> str:
+    """The FLL class / FCL keyword of the method ``d``; a MATLAB bisector, mom, som or lom is refused (the file
     would read back as fuzzylite's method of that name, which computes another value)."""
-    d = fis.defuzz
     if d in keywords:
         return keywords[d]
     other = DEFUZZ_COUNTERPART[d]

@@ -38,8 +38,8 @@ The dialects differ where one text means two things (``dialect=``, default ``"fu
   (fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``); jFuzzyLogic's mean, first and last sample at
   the maximum (``mom``, ``som``, ``lom``), its COA refused (no fpid method walks the sums in from both ends);
 - ``COG`` samples: fuzzylite's 100 cell midpoints (``evaluate(X, samples=100, sampling="midpoint")``);
-  jFuzzyLogic's 1000 points lo + k (hi - lo)/1000, k < 1000 (``evaluate(X, samples=JFUZZYLOGIC_SAMPLES)``, 1001
-  linspace points, which add hi: the same value wherever the aggregated set is 0 at hi);
+  jFuzzyLogic's 1000 points from lo, each the last plus (hi - lo)/1000 (``evaluate(X,
+  samples=JFUZZYLOGIC_SAMPLES, sampling=JFUZZYLOGIC_SAMPLING)``: 1000 ``stepped`` samples);
 - ``DEFAULT := NC``: refused in fuzzylite's (keeping the previous output needs state); jFuzzyLogic keeps its
   previous output when no rule fires unless DEFAULT is a number, NC or not, and fpid gives its no-fire value.
 
@@ -66,12 +66,12 @@ from typing import Callable, ClassVar
 
 from .._io import atomic_write
 from . import _exchange as ex
-from .fis import FIS, MembershipFunction, Variable
+from .fis import FIS, WEIGHTED_DEFUZZ, MembershipFunction, Variable
 from .fis_io import FisParseError
 from .membership import OUTPUT_TERMS, by_column
 from .type2 import refuse_type2
 
-__all__ = ["DIALECTS", "JFUZZYLOGIC_SAMPLES", "FclParseError", "dumps_fcl", "function_blocks", "loads_fcl",
+__all__ = ["DIALECTS", "JFUZZYLOGIC_SAMPLES", "JFUZZYLOGIC_SAMPLING", "FclParseError", "dumps_fcl", "function_blocks", "loads_fcl",
            "read_fcl", "write_fcl"]
 
 
@@ -81,9 +81,10 @@ class FclParseError(FisParseError):
 
 #: How the reader takes what fuzzylite and jFuzzyLogic read differently (the module notes).
 DIALECTS = ("fuzzylite", "jfuzzylogic")
-#: jFuzzyLogic's COG sums 1000 samples lo + k (hi - lo)/1000, k = 0 .. 999; ``evaluate(X, samples=1001)``
-#: (linspace) takes those and hi as well: the same centroid wherever the aggregated set is 0 at hi.
-JFUZZYLOGIC_SAMPLES = 1001
+#: jFuzzyLogic's COG grid: 1000 samples from lo, each the last plus the step (hi - lo)/1000 (its
+#: DefuzzifierContinuous): ``evaluate(X, samples=JFUZZYLOGIC_SAMPLES, sampling=JFUZZYLOGIC_SAMPLING)``.
+JFUZZYLOGIC_SAMPLES = 1000
+JFUZZYLOGIC_SAMPLING = "stepped"
 
 # FCL keywords <-> fpid's operator names (IEC 61131-7's MIN, PROD, BDIF, MAX, ASUM, BSUM, NSUM, fuzzylite's
 # further ones and jFuzzyLogic's DMIN, NIPMIN, HAMACHER, DMAX, NIPMAX, EINSTEIN), read in any letter case; where
@@ -820,15 +821,14 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                                     f"one {what} for the whole system", n)
         return items[0] if items else None
 
-    def variable(v: _Var) -> Variable:
+    def variable(v: _Var, defuzz: str | None = None) -> Variable:
         assert v.range is not None  # given, or the universe of the terms
-        return Variable(v.name, v.range, tuple(t.resolved for t in v.terms))
+        return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz)
 
+    kind, default_method, own = ex.output_methods([m for m, _ in methods])
     inputs = [variable(v) for v in ins.values()]
-    outputs = [variable(v) for v in outs.values()]
-    method = same(methods, "METHOD")
-    assert method is not None
-    sugeno = method[0] in ("wtaver", "wtsum")
+    outputs = [variable(v, d) for v, d in zip(outs.values(), own)]
+    method = (default_method, methods[[m for m, _ in methods].index(default_method)][1])
     chosen = {"and_method": same(ops["AND"], "AND"), "or_method": same(ops["OR"], "OR"),
               "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU") or ("sum", fb.line)}
     given = {k: v for k, v in chosen.items() if v is not None}
@@ -843,11 +843,11 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
             raise FclParseError(f"the rule joins terms with {key}, and no rule block gives {key}; {other} : "
                                 f"{_OPERATOR_KEYWORD[ops[other][0][0]]} (line {ops[other][0][1]}) has no pair in "
                                 f"jFuzzyLogic's table: name one ({key} : ...)", n)
-    if jfl and sugeno:
+    if jfl and any(m in WEIGHTED_DEFUZZ for m, _ in methods):
         _check_singleton_accumulation(rules, rules_text, outputs, chosen["agg_method"])
     no_fire = ex.no_fire(default_values, outputs, FclParseError, "DEFAULT")
     try:
-        fis = FIS(name, "sugeno" if sugeno else "mamdani", defuzz=method[0], inputs=inputs, outputs=outputs,
+        fis = FIS(name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
                   rules=rules, no_fire_value=no_fire, clamp_inputs=clamp_inputs, **{k: v for k, (v, _) in given.items()})
     except ValueError as e:
         arg = str(e).split(" ", 1)[0]
@@ -1018,7 +1018,11 @@ def dumps_fcl(fis: FIS) -> str:
     fis.validate()
     if not re.fullmatch(r"[^\s;#]*", fis.name) or "(*" in fis.name or "//" in fis.name:
         raise ValueError(f"FIS name {fis.name!r} cannot be written to FCL: it holds a space, ';', '#' or a comment")
-    method = ex.defuzz_keyword(fis, _METHOD_KEYWORD, "FCL")
+    keywords = [ex.defuzz_keyword(d, _METHOD_KEYWORD, "FCL") for d in fis.output_defuzz]
+    for v in fis.outputs:
+        if v.samples is not None:
+            raise ValueError(f"output '{v.name}' has its own samples ({v.samples}), which FCL cannot say (fuzzylite "
+                             "reads every COG at 100 samples): write FLL, which holds a resolution per output")
     out = [f"FUNCTION_BLOCK {fis.name}".rstrip(), ""]
     for kind, vars_ in (("VAR_INPUT", fis.inputs), ("VAR_OUTPUT", fis.outputs)):
         out.append(kind)
@@ -1033,7 +1037,7 @@ def dumps_fcl(fis: FIS) -> str:
         out.append(f"FUZZIFY {v.name}")
         terms(v)
         out += ["END_FUZZIFY", ""]
-    for v, default in zip(fis.outputs, ex.defaults(fis)):
+    for v, default, method in zip(fis.outputs, ex.defaults(fis), keywords):
         out.append(f"DEFUZZIFY {v.name}")
         terms(v)
         out.append(f"    METHOD : {method};")

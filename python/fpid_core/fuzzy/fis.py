@@ -70,7 +70,10 @@ DEFUZZ_METHODS = tuple(DEFUZZ_MEANINGS)
 FUZZYLITE_DEFUZZ = tuple(m for m in DEFUZZ_METHODS if m.startswith("fl_"))
 # Each fuzzylite method and the MATLAB method of the same name, both ways.
 DEFUZZ_COUNTERPART = {m: m[3:] for m in FUZZYLITE_DEFUZZ} | {m[3:]: m for m in FUZZYLITE_DEFUZZ}
-SAMPLINGS = ("linspace", "midpoint")
+# Where an output is sampled (engine.hpp): MATLAB's endpoints-included grid, fuzzylite's cell midpoints, and
+# jFuzzyLogic's cell starts, stepped by a running sum of (hi - lo) / samples from lo.
+SAMPLINGS = ("linspace", "midpoint", "stepped")
+WEIGHTED_DEFUZZ = ("wtaver", "wtsum")
 CONNECTIVES = ("and", "or")
 
 
@@ -250,11 +253,21 @@ class Variable:
         Universe of discourse ``(lo, hi)`` with ``lo < hi``; a Sugeno output may have ``lo == hi`` (its range
         gives only the no-fire value; fuzzylite's examples have such outputs), which the FIS checks.
     mfs : sequence of MembershipFunction
+    defuzz : str or None, optional
+        An output's own defuzzification method (one of ``DEFUZZ_METHODS``), as each of fuzzylite's outputs has
+        its defuzzifier; None (default): the system's ``defuzz``. In a Mamdani system an output of ``wtaver``
+        or ``wtsum`` is a Takagi-Sugeno output (constant, linear or functionmf terms), as in fuzzylite's hybrid
+        systems; a Sugeno system's outputs take ``wtaver`` or ``wtsum``. Inputs take None.
+    samples : int or None, optional
+        An output's own sample count (>= 2), as each fuzzylite output has its resolution; None (default): the
+        ``samples`` of the evaluation. Only on an output that samples (not ``wtaver``, ``wtsum``).
     """
 
     name: str
     range: tuple[float, float]
     mfs: tuple[MembershipFunction, ...] = ()
+    defuzz: str | None = None
+    samples: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -272,6 +285,15 @@ class Variable:
             if not isinstance(mf, MembershipFunction):
                 raise TypeError(f"mfs of '{self.name}' must be MembershipFunction objects, got {mf!r}")
         object.__setattr__(self, "mfs", mfs)
+        if self.defuzz is not None:
+            _choice(f"defuzz of '{self.name}'", self.defuzz, DEFUZZ_METHODS)
+        if self.samples is not None:
+            if isinstance(self.samples, bool) or not isinstance(self.samples, (int, np.integer)):
+                raise TypeError(f"samples of '{self.name}' must be an integer or None, got {self.samples!r}")
+            if self.samples < 2:
+                raise ValueError(f"samples of '{self.name}' must be >= 2, got {self.samples}")
+            _limits.check("output_samples", int(self.samples), f"samples of '{self.name}' (its sample points)")
+            object.__setattr__(self, "samples", int(self.samples))
 
     @property
     def mf_names(self) -> tuple[str, ...]:
@@ -425,6 +447,12 @@ class Trace:
     outputs: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
+def own_output_settings(fis: FIS) -> list[str]:
+    """The outputs of ``fis`` with their own defuzzification method or sample count, each in words."""
+    return [f"'{v.name}' {m}" + (f" at {v.samples} samples" if v.samples else "")
+            for v, m in zip(fis.outputs, fis.output_defuzz) if v.defuzz is not None or v.samples is not None]
+
+
 def sampling_key(samples: Any, sampling: Any) -> tuple[int, str]:
     """``(samples, sampling)`` checked: an engine cache key (shared with :class:`~fpid_core.fuzzy.Type2FIS`)."""
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)):
@@ -475,7 +503,8 @@ class FIS:
     defuzz : str, optional
         centroid, bisector, mom, som, lom (MATLAB's), fl_bisector, fl_mom, fl_som, fl_lom (fuzzylite 6's, as a
         system read from FLL or FCL has them; docs/fuzzy.md) for Mamdani, or wtaver, wtsum (Sugeno). Default:
-        centroid for Mamdani, wtaver for Sugeno.
+        centroid for Mamdani, wtaver for Sugeno. The method of every output that does not name its own
+        (:class:`Variable` ``defuzz``; ``output_defuzz`` lists each output's).
     inputs, outputs : sequence of Variable, optional
     rules : sequence of Rule, optional
     clamp_inputs : bool, optional
@@ -541,7 +570,39 @@ class FIS:
     or_method = property(lambda self: self._or)
     imp_method = property(lambda self: self._imp)
     agg_method = property(lambda self: self._agg)
-    defuzz = property(lambda self: self._defuzz)
+
+    @property
+    def defuzz(self) -> str:
+        """The defuzzification method of every output.
+
+        Raises
+        ------
+        ValueError
+            If the outputs have different methods (``output_defuzz`` lists them).
+        """
+        methods = self.output_defuzz
+        if len(set(methods)) > 1:
+            raise ValueError(f"FIS '{self._name}' has no one defuzz: its outputs differ ("
+                             + ", ".join(f"'{v.name}' {m}" for v, m in zip(self._outputs, methods))
+                             + "); read output_defuzz")
+        return methods[0] if methods else self._defuzz
+
+    @property
+    def output_defuzz(self) -> tuple[str, ...]:
+        """Each output's defuzzification method: its own, else the system's."""
+        return tuple(v.defuzz or self._defuzz for v in self._outputs)
+
+    @property
+    def output_samples(self) -> tuple[int | None, ...]:
+        """Each output's own sample count, None where it takes the evaluation's ``samples``."""
+        return tuple(v.samples for v in self._outputs)
+
+    @property
+    def mixed(self) -> bool:
+        """True if some output has its own defuzzification method or sample count (a file format with one method
+        and one resolution per system cannot hold it)."""
+        return any(v.defuzz is not None or v.samples is not None for v in self._outputs)
+
     inputs = property(lambda self: self._inputs, doc="Input variables (a tuple; use add_input to extend).")
     outputs = property(lambda self: self._outputs, doc="Output variables (a tuple; use add_output to extend).")
     clamp_inputs = property(lambda self: self._clamp)
@@ -582,6 +643,9 @@ class FIS:
     ) -> FIS:
         """Append an input, given as a :class:`Variable` or as ``name, range, mfs``. Returns self."""
         v = self._variable(var, range, mfs)
+        if v.defuzz is not None or v.samples is not None:
+            raise ValueError(f"input '{v.name}': defuzz and samples are an output's (got defuzz={v.defuzz!r}, "
+                             f"samples={v.samples!r})")
         self._count_mfs(len(v.mfs))
         self._inputs += (v,)
         self._changed()
@@ -607,7 +671,7 @@ class FIS:
             raise ValueError(f"index must be in [0, {len(vars_)}) for an {kind}, got {index!r}")
         v = vars_[index]
         self._count_mfs(1)
-        vars_[index] = Variable(v.name, v.range, v.mfs + (mf,))
+        vars_[index] = Variable(v.name, v.range, v.mfs + (mf,), v.defuzz, v.samples)
         if kind == "input":
             self._inputs = tuple(vars_)
         else:
@@ -644,6 +708,10 @@ class FIS:
         s.defuzz = self._defuzz
         s.inputs = [v._to_core() for v in self._inputs]
         s.outputs = [v._to_core() for v in self._outputs]
+        if any(v.defuzz is not None for v in self._outputs):
+            s.output_defuzz = list(self.output_defuzz)
+        if any(v.samples is not None for v in self._outputs):
+            s.output_samples = [v.samples or 0 for v in self._outputs]
         s.rules = [r._to_core() for r in self._rule_list]
         return s
 
@@ -651,8 +719,13 @@ class FIS:
     def _from_spec(cls, spec: _core.FisSpec, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
         """Build a FIS from a :class:`fpid_core._core.FisSpec`."""
 
-        def var(v: _core.Variable) -> Variable:
-            return Variable(v.name, (v.lo, v.hi), tuple(MembershipFunction(f.name, f.type, tuple(f.params)) for f in v.mfs))
+        def var(v: _core.Variable, defuzz: str | None = None, samples: int | None = None) -> Variable:
+            mfs = tuple(MembershipFunction(f.name, f.type, tuple(f.params)) for f in v.mfs)
+            return Variable(v.name, (v.lo, v.hi), mfs, defuzz, samples)
+
+        n_out = len(spec.outputs)
+        own = [None if d == spec.defuzz else d for d in spec.output_defuzz] or [None] * n_out
+        counts = [n or None for n in spec.output_samples] or [None] * n_out
 
         return cls(
             spec.name,
@@ -663,7 +736,7 @@ class FIS:
             agg_method=spec.agg_method,
             defuzz=spec.defuzz,
             inputs=[var(v) for v in spec.inputs],
-            outputs=[var(v) for v in spec.outputs],
+            outputs=[var(v, d, n) for v, d, n in zip(spec.outputs, own, counts)],
             rules=[Rule._from_core(r) for r in spec.rules],
             clamp_inputs=clamp_inputs,
             no_fire_value=no_fire_value,
@@ -719,10 +792,12 @@ class FIS:
         X : array_like
             Shape ``(n_inputs,)`` for one evaluation or ``(n, n_inputs)`` for a batch.
         samples : int, optional
-            Output sample count for Mamdani defuzzification (MATLAB's NumSamplePoints; default 101).
-        sampling : {"linspace", "midpoint"}, optional
+            Output sample count for Mamdani defuzzification (MATLAB's NumSamplePoints; default 101), of every
+            output without its own (:class:`Variable` ``samples``).
+        sampling : {"linspace", "midpoint", "stepped"}, optional
             ``linspace``: ``samples`` points from lo to hi, endpoints included (MATLAB). ``midpoint``:
-            cell midpoints ``lo + (k + 1/2)(hi - lo)/samples`` (fuzzylite).
+            cell midpoints ``lo + (k + 1/2)(hi - lo)/samples`` (fuzzylite). ``stepped``: cell starts from lo,
+            each the last plus the step ``(hi - lo)/samples`` (jFuzzyLogic's running sum).
         threads : int or None, optional
             Threads for a batch; None uses all cores. The result does not depend on it.
 
@@ -773,7 +848,9 @@ class FIS:
     def __repr__(self) -> str:
         def vars_(vs: tuple[Variable, ...]) -> str:
             return "\n".join(
-                f"    {v.name} [{v.range[0]:g}, {v.range[1]:g}]: {len(v.mfs)} MFs ({', '.join(v.mf_names)})" for v in vs
+                f"    {v.name} [{v.range[0]:g}, {v.range[1]:g}]: {len(v.mfs)} MFs ({', '.join(v.mf_names)})"
+                + (f", defuzz={v.defuzz}" if v.defuzz else "") + (f", samples={v.samples}" if v.samples else "")
+                for v in vs
             )
 
         methods = (

@@ -65,6 +65,7 @@ from .fis import (
     Variable,
     _number,
     norm_name,
+    own_output_settings,
     rule_code,
 )
 from .membership import MF_KINDS, MF_TYPES, OUTPUT_TERMS
@@ -671,6 +672,15 @@ def _quoted(name: str, what: str) -> str:
     return f"'{name}'"
 
 
+def own_settings_refusal(fis: FIS, what: str) -> str:
+    """Why ``what`` (a format with one method and one sample count per system) cannot hold ``fis``, whose outputs
+    have their own: the outputs and their settings named."""
+    own = own_output_settings(fis)
+    return (f"FIS '{fis.name}': outputs with their own defuzzification or samples ({', '.join(own)}) cannot be "
+            f"written to {what}, which has one DefuzzMethod per system and no sample count: write FLL, which holds "
+            "both per output")
+
+
 def dumps_fis(fis: FIS | Type2FIS) -> str:
     """The text of a MATLAB ``.fis`` file describing ``fis``.
 
@@ -691,6 +701,8 @@ def dumps_fis(fis: FIS | Type2FIS) -> str:
     if not isinstance(fis, FIS):
         raise TypeError(f"fis must be a FIS or Type2FIS, got {type(fis).__name__}")
     fis.validate()
+    if fis.mixed:
+        raise ValueError(own_settings_refusal(fis, ".fis"))
     out = [
         "[System]",
         f"Name={_quoted(fis.name, 'FIS name')}",

@@ -11,7 +11,7 @@ fpid's (tables below) and refuses, naming the line, what fpid cannot evaluate as
   or with a default outside the range (fpid does not clip outputs; a Mamdani output's defuzzified value is
   inside its range anyway), inputs that disagree on ``lock-range`` (fpid clamps all inputs or none);
 - activations other than General; several rule blocks with different operators; outputs with different
-  defuzzifiers, aggregations or resolutions; hedges on a consequent, a named hedge (extremely, seldom,
+  aggregations; hedges on a consequent, a named hedge (extremely, seldom,
   any) combined with another (_exchange's rule reader); ``not`` on a consequent (fuzzylite negates the activation degree, MATLAB and fpid the set);
 - operators fpid's engine does not evaluate: the name maps to fpid's (table), and :class:`FIS` refuses it.
 
@@ -20,8 +20,14 @@ What changes meaning, documented rather than refused:
 - ``default: nan`` (fuzzylite's output when no rule fires) reads as fpid's default, the middle of the output
   range; any other default must be the same for all outputs and becomes ``no_fire_value``. The writer writes
   fpid's actual no-fire value, so fuzzylite then agrees with fpid;
-- an integral defuzzifier's ``resolution`` R is not part of an fpid system: fuzzylite's result is fpid's
-  ``evaluate(X, samples=R, sampling="midpoint")``; the writer writes ``samples`` (default 100, fuzzylite's);
+- an integral defuzzifier's ``resolution`` R, when the outputs share it, is not part of an fpid system:
+  fuzzylite's result is fpid's ``evaluate(X, samples=R, sampling="midpoint")``; outputs with different
+  resolutions each keep theirs (:class:`Variable` ``samples``; one without a resolution, fuzzylite's 100), and
+  ``evaluate(X, sampling="midpoint")`` is fuzzylite's. The writer writes each output's own ``samples``, else
+  its ``samples`` argument (default 100, fuzzylite's);
+- each output's defuzzifier is its own (:class:`Variable` ``defuzz`` where it differs from the system's): a
+  file mixing integral and weighted defuzzifiers (fuzzylite's hybrid systems) reads as a Mamdani system whose
+  weighted outputs are Takagi-Sugeno ones;
 - fuzzylite compares with a tolerance (``fuzzylite::macheps``, 1e-6): within it of a set's breakpoint the
   two engines can differ by up to that tolerance over the set's slope width;
 - ``Bisector``, ``MeanOfMaximum``, ``SmallestOfMaximum`` and ``LargestOfMaximum`` read as fpid's
@@ -40,12 +46,12 @@ import re
 
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .._io import atomic_write
 from . import _exchange as ex
-from .fis import FIS, MembershipFunction, Variable
+from .fis import FIS, WEIGHTED_DEFUZZ, MembershipFunction, Variable
 from .fis_io import FisParseError
 from .type2 import refuse_type2
 
@@ -88,6 +94,7 @@ DEFUZZIFIERS = {
     "WeightedSum": "wtsum",
 }
 _DEFUZZIFIER_CLASS = {v: k for k, v in DEFUZZIFIERS.items()}
+RESOLUTION = 100  # fuzzylite's IntegralDefuzzifier default resolution
 _SECTIONS = ("Engine", "InputVariable", "OutputVariable", "RuleBlock")
 _KEYS = {
     "Engine": ("description",),
@@ -259,8 +266,8 @@ def _parse(text: str) -> FIS:
                             "inputs or none", b.keys.get("lock-range", ("", b.line))[1])
     clamp = locks[0][0]
 
-    defuzz: list[tuple[str | None, int]] = []
-    resolutions: list[tuple[str | None, int]] = []
+    defuzz: list[tuple[str, int]] = []
+    resolutions: list[int | None] = []  # per output: its resolution; None for a weighted one
     aggs: list[tuple[str | None, int]] = []
     default_values = []
     for b in outs:
@@ -278,14 +285,16 @@ def _parse(text: str) -> FIS:
             if parts[1:] not in ([], ["Automatic"], ["TakagiSugeno"]):
                 raise FllParseError(f"{parts[0]} of type {' '.join(parts[1:])!r}: fpid evaluates Takagi-Sugeno "
                                     "only (Automatic or TakagiSugeno)", n)
+            resolutions.append(None)
         else:
             if len(parts) > 2:
                 raise FllParseError(f"expected '{parts[0]} resolution', got {value!r}", n)
+            resolutions.append(RESOLUTION)
             if len(parts) == 2:
                 r = ex.number(parts[1], n, "resolution", FllParseError)
                 if not (r.is_integer() and r >= 2):
                     raise FllParseError(f"resolution must be an integer >= 2, got {parts[1]!r}", n)
-                resolutions.append((parts[1], n))
+                resolutions[-1] = int(r)
         defuzz.append((method, n))
         agg = b.keys.get("aggregation")
         if agg is not None and agg[0] != "none":
@@ -299,11 +308,14 @@ def _parse(text: str) -> FIS:
         if _bool(b, "lock-range", False) and not (math.isnan(fallback) or lo <= fallback <= hi):
             raise FllParseError(f"output '{b.name}': lock-range: true clips the default {d[0]} into "
                                 f"[{ex.fmt(lo)}, {ex.fmt(hi)}]; fpid does not clip its no-fire value", d[1])
-    defuzz_method, n_method = _same(defuzz, "defuzzifier")
-    _same(resolutions, "resolution")
+    kind, defuzz_method, own = ex.output_methods([m for m, _ in defuzz])
+    n_method = defuzz[0][1]
+    # One resolution (or none given): not part of the system, as before; several: each output's own.
+    counts = [r for r in resolutions if r is not None]
+    samples = resolutions if len(set(counts)) > 1 else [None] * len(outputs)
+    outputs = [replace(v, defuzz=d, samples=r) for v, d, r in zip(outputs, own, samples)]
     agg_method, n_agg = _same(aggs, "aggregation")
     no_fire = ex.no_fire(default_values, outputs, FllParseError, "default")
-    sugeno = defuzz_method in ("wtaver", "wtsum")
 
     ops: dict[str, list[tuple[str | None, int]]] = {"conjunction": [], "disjunction": [], "implication": []}
     for b in rbs:
@@ -323,7 +335,7 @@ def _parse(text: str) -> FIS:
     rules = [ex.parse_rule(t, n, inputs, outputs, FllParseError) for b in rbs for t, n in b.rules]
     _operators_in_use(rbs, rules)
     try:
-        fis = FIS(name, "sugeno" if sugeno else "mamdani", inputs=inputs, outputs=outputs, rules=rules,
+        fis = FIS(name, kind, inputs=inputs, outputs=outputs, rules=rules,
                   clamp_inputs=clamp, no_fire_value=no_fire, defuzz=defuzz_method, **{k: v for k, (v, _) in methods.items()})
     except ValueError as e:
         arg = str(e).split(" ", 1)[0]
@@ -376,8 +388,8 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
     ----------
     fis : FIS
     samples : int, optional
-        The integral defuzzifiers' resolution (Mamdani): fuzzylite then computes what
-        ``fis.evaluate(X, samples=samples, sampling="midpoint")`` does. Default 100, fuzzylite's.
+        The integral defuzzifiers' resolution of every output without its own ``samples``: fuzzylite then
+        computes what ``fis.evaluate(X, samples=samples, sampling="midpoint")`` does. Default 100, fuzzylite's.
 
     Raises
     ------
@@ -393,7 +405,7 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
     fis.validate()
     if "\n" in fis.name or "#" in fis.name:
         raise ValueError(f"FIS name {fis.name!r} cannot be written to FLL: it holds a line break or '#'")
-    ex.defuzz_keyword(fis, _DEFUZZIFIER_CLASS, "FLL")  # before anything is written
+    classes = [ex.defuzz_keyword(d, _DEFUZZIFIER_CLASS, "FLL") for d in fis.output_defuzz]  # before any output
     out = [f"Engine: {fis.name}".rstrip()]
 
     def variable(kind: str, v: Variable) -> None:
@@ -413,12 +425,10 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
     for v in fis.inputs:
         variable("InputVariable", v)
         terms(v)
-    sugeno = fis.type == "sugeno"
-    for v, default in zip(fis.outputs, ex.defaults(fis)):
+    for v, default, d, cls in zip(fis.outputs, ex.defaults(fis), fis.output_defuzz, classes):
         variable("OutputVariable", v)
         out.append(f"  aggregation: {_OPERATOR_CLASS[fis.agg_method]}")
-        cls = ex.defuzz_keyword(fis, _DEFUZZIFIER_CLASS, "FLL")
-        out.append(f"  defuzzifier: {cls} {'TakagiSugeno' if sugeno else samples}")
+        out.append(f"  defuzzifier: {cls} {'TakagiSugeno' if d in WEIGHTED_DEFUZZ else v.samples or samples}")
         out += [f"  default: {ex.fmt(default)}", "  lock-previous: false"]
         terms(v)
     out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_OPERATOR_CLASS[fis.and_method]}",

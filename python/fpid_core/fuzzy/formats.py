@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from .fcl import read_fcl, write_fcl
-from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_DEFUZZ
-from .fis_io import read_fis, write_fis
+from .fis import DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_DEFUZZ, WEIGHTED_DEFUZZ
+from .fis_io import own_settings_refusal, read_fis, write_fis
 from .type2 import Type2FIS
 from .fll import read_fll, write_fll
 
@@ -96,7 +97,8 @@ def dropped_settings(fis: Any, format: str) -> list[str]:
 def with_defuzz(fis: FIS, defuzz: str) -> FIS:
     """``fis`` with another defuzzification method, all else the same: the explicit step between MATLAB's
     ``bisector`` / ``mom`` / ``som`` / ``lom`` and fuzzylite's ``fl_bisector`` / ``fl_mom`` / ``fl_som`` /
-    ``fl_lom`` (their values differ; docs/fuzzy.md, "Defuzzification").
+    ``fl_lom`` (their values differ; docs/fuzzy.md, "Defuzzification"). Every output of the method's kind takes
+    it (a sampled method: the outputs that sample; a hybrid system's weighted outputs keep theirs).
 
     Raises
     ------
@@ -105,8 +107,11 @@ def with_defuzz(fis: FIS, defuzz: str) -> FIS:
     """
     if not isinstance(fis, FIS):
         raise TypeError(f"fis must be a FIS, got {type(fis).__name__}")
+    kind = defuzz in WEIGHTED_DEFUZZ
+    outputs = [v if v.defuzz is not None and (v.defuzz in WEIGHTED_DEFUZZ) != kind else replace(v, defuzz=None)
+               for v in fis.outputs]
     return FIS(fis.name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
-               agg_method=fis.agg_method, defuzz=defuzz, inputs=fis.inputs, outputs=fis.outputs, rules=fis.rules,
+               agg_method=fis.agg_method, defuzz=defuzz, inputs=fis.inputs, outputs=outputs, rules=fis.rules,
                clamp_inputs=fis.clamp_inputs, no_fire_value=fis.no_fire_value)
 
 
@@ -116,7 +121,10 @@ def defuzz_change(old: str, new: str) -> str:
 
 
 def matlab_refusal(fis: FIS | Type2FIS) -> str | None:
-    """Why a ``.fis`` for MATLAB cannot hold ``fis`` (a fuzzylite method, which MATLAB's defuzz lacks), or None."""
+    """Why a ``.fis`` for MATLAB cannot hold ``fis`` (a fuzzylite method, which MATLAB's defuzz lacks; outputs with
+    their own methods or sample counts, where a .fis has one DefuzzMethod), or None."""
+    if isinstance(fis, FIS) and fis.mixed:
+        return own_settings_refusal(fis, ".fis")
     d = getattr(fis, "defuzz", "centroid")  # a Type2FIS reduces by a centroid
     if d not in FUZZYLITE_DEFUZZ:
         return None

@@ -25,10 +25,14 @@ struct GridLanes;  // the lane kernels' arguments (private: src/fuzzy/kernels.hp
 
 // linspace: N points from lo to hi, endpoints included (MATLAB evalfis, N = 101 by default).
 // midpoint: N cell midpoints lo + (k + 1/2)(hi - lo)/N (fuzzylite).
-enum class Sampling { linspace, midpoint };
+// stepped: N cell starts, x_0 = lo and x_k = x_(k-1) + s with the step s = (hi - lo)/N, summed sample by sample
+//          as jFuzzyLogic's continuous defuzzifiers step (their points differ from lo + k s in the last bits).
+enum class Sampling { linspace, midpoint, stepped };
+// The n samples z[0 .. n) of an output range [lo, hi] under a sampling (n >= 2).
+void sample_points(double lo, double hi, std::size_t n, Sampling sampling, double* z);
 
 struct EngineOptions {
-    int samples = 101;  // output sample count for Mamdani defuzzification, >= 2
+    int samples = 101;  // output sample count for Mamdani defuzzification, >= 2 (FisSpec::output_samples: per output)
     Sampling sampling = Sampling::linspace;
     bool clamp_inputs = false;  // clip each input to its range first (memberships and Sugeno linear terms)
     // Output when no rule fires (all strengths 0). Empty: the middle of the output range, as MATLAB.
@@ -39,8 +43,8 @@ struct EngineOptions {
 struct Trace {
     std::vector<std::vector<double>> input_memberships;  // [input][mf]
     std::vector<double> firing_strengths;               // [rule], after the rule weight
-    std::vector<std::vector<double>> aggregated;         // [output][sample], Mamdani only
-    std::vector<std::vector<double>> sample_points;      // [output][sample], Mamdani only
+    std::vector<std::vector<double>> aggregated;         // [output][sample], Mamdani only (empty: weighted output)
+    std::vector<std::vector<double>> sample_points;      // [output][sample], Mamdani only (empty: weighted output)
     std::vector<double> outputs;
 };
 
@@ -136,6 +140,8 @@ private:
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
     template <bool AndMin>
     void run_grid(const double* x, double* y, Workspace& ws) const;
+    // A weighted (Takagi-Sugeno) output from the rules' strengths w.
+    double weighted_output(std::size_t output, const double* x, const double* w, Workspace& ws) const;
     // fired: some rule concluding the output fired (the fuzzylite methods need it where agg is 0 everywhere).
     double defuzzify(std::size_t output, const double* agg, bool fired = true) const;
     // Rows k < n at X + k * x_stride -> Y + k * y_stride, over threads.
@@ -145,8 +151,13 @@ private:
 
     FisSpec spec_;
     EngineOptions options_;
-    std::size_t samples_ = 0;
-    std::size_t stride_ = 0;  // samples_ rounded up to a multiple of 8; the padding holds zeros
+    std::size_t samples_ = 0;  // options_.samples
+    // [output]: its method (FisSpec::defuzz_of), whether it is a weighted (Takagi-Sugeno) output, its sample count
+    // and that rounded up to a multiple of 8 (the padding holds zeros); 0 samples on a weighted output.
+    std::vector<Defuzz> defuzz_;
+    std::vector<char> weighted_;
+    std::vector<std::size_t> out_samples_, out_stride_;
+    std::size_t stride_ = 0;  // the term tables' row length: the largest out_stride_ (at least samples_ rounded up)
     // Fuzzification, flattened over all input MFs; Gaussians get a branch-free path.
     std::vector<std::size_t> mf_offset_;   // first flat membership index of each input
     std::size_t n_memberships_ = 0;

@@ -128,6 +128,8 @@ inline constexpr std::pair<const char*, Defuzz> kDefuzzNames[] = {
     {"wtsum", Defuzz::wtsum},       {"fl_bisector", Defuzz::fl_bisector}, {"fl_mom", Defuzz::fl_mom},
     {"fl_som", Defuzz::fl_som},     {"fl_lom", Defuzz::fl_lom}};
 const char* to_string(Defuzz d);
+// The weighted methods, whose output is a Takagi-Sugeno one: no sets, no samples.
+inline bool weighted(Defuzz d) { return d == Defuzz::wtaver || d == Defuzz::wtsum; }
 
 struct FisSpec {
     std::string name = "fis";
@@ -140,6 +142,15 @@ struct FisSpec {
     std::vector<Variable> inputs;
     std::vector<Variable> outputs;
     std::vector<Rule> rules;
+    // Per output, as fuzzylite's outputs each have a defuzzifier and a resolution. output_defuzz: empty (every
+    // output takes `defuzz`) or one method per output. A Sugeno system's outputs all take wtaver or wtsum; a
+    // Mamdani system's may mix them with the others (fuzzylite's hybrid systems): an output taking wtaver or
+    // wtsum is then a Takagi-Sugeno output (constant, linear or functionmf terms; implication and aggregation do
+    // not apply to it). output_samples: empty, or per output its sample count (>= 2; 0: the engine's
+    // EngineOptions::samples; 0 on a weighted output, which samples nothing).
+    std::vector<Defuzz> output_defuzz;
+    std::vector<int> output_samples;
+    Defuzz defuzz_of(std::size_t output) const { return output_defuzz.empty() ? defuzz : output_defuzz[output]; }
 };
 
 // Checks parameter count, finiteness and shape constraints (sigma > 0, a <= b <= c, ...); `at` prefixes the
