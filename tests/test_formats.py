@@ -14,6 +14,7 @@ deviation with fuzzylite's default is tested on its own.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 from pathlib import Path
 
@@ -1170,3 +1171,118 @@ def test_hybrid_outputs_of_one_resolution_evaluate_as_fuzzylite_in_fll_and_fcl(f
     # fuzzylite reads an FCL COG at its default 100 samples.
     np.testing.assert_allclose(np.asarray(fis.evaluate(X, samples=100, sampling="midpoint"))[fired],
                                fuzzylite("fcl", "eval", fcl, X)[fired], rtol=0, atol=1e-12)
+
+
+# fuzzylite's Tsukamoto outputs: each rule's value is the inverse of its monotonic term at its activation degree
+# (Ramp, Sigmoid, SShape, ZShape, Concave), weighted as its defuzzifier weighs; beside a Mamdani output.
+TSUKAMOTO_FLL = """\
+Engine: tsukamoto
+InputVariable: x
+  enabled: true
+  range: -10.000 10.000
+  lock-range: false
+  term: small Bell -10.000 5.000 3.000
+  term: medium Bell 0.000 5.000 3.000
+  term: large Bell 10.000 5.000 3.000
+InputVariable: y
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  term: low Ramp 1.000 0.000
+  term: high Triangle 0.200 1.000 1.800
+OutputVariable: ramps
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage Tsukamoto
+  default: nan
+  lock-previous: false
+  term: b Ramp 0.600 0.400
+  term: a Ramp 0.000 0.250
+  term: c Ramp 0.700 1.000
+OutputVariable: sigmoids
+  enabled: true
+  range: 0.020 1.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedSum Automatic
+  default: nan
+  lock-previous: false
+  term: b Sigmoid 0.500 -30.000
+  term: a Sigmoid 0.130 30.000
+  term: c Sigmoid 0.830 12.000
+OutputVariable: shapes
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage Automatic
+  default: nan
+  lock-previous: false
+  term: b ZShape 0.300 0.600
+  term: a SShape 0.000 0.250
+  term: c SShape 0.700 1.000
+OutputVariable: concaves
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage Tsukamoto
+  default: nan
+  lock-previous: false
+  term: b Concave 0.500 0.400
+  term: a Concave 0.240 0.250
+  term: c Concave 0.900 1.000
+OutputVariable: tip
+  enabled: true
+  range: 0.000 30.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 80
+  default: nan
+  lock-previous: false
+  term: cheap Triangle 0.000 5.000 10.000
+  term: generous Triangle 10.000 20.000 30.000
+RuleBlock: rules
+  enabled: true
+  conjunction: AlgebraicProduct
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if x is small then ramps is a and sigmoids is a and shapes is a and concaves is a and tip is cheap
+  rule: if x is medium and y is low then ramps is b and sigmoids is b and shapes is b and concaves is b and tip is cheap
+  rule: if x is large or y is high then ramps is c and sigmoids is c and shapes is c and concaves is c and tip is generous with 0.7
+"""
+
+
+def test_tsukamoto_outputs_evaluate_as_fuzzylite(fuzzylite):
+    fis = loads_fll(TSUKAMOTO_FLL)
+    assert fis.type == "mamdani"  # the Centroid output; the others are weighted ones
+    assert fis.output_defuzz == ("wtaver", "wtsum", "wtaver", "wtaver", "centroid")
+    X = grid(fis, 15)
+    theirs = fuzzylite("fll", "eval", TSUKAMOTO_FLL, X)
+    ours = np.asarray(fis.evaluate(X, samples=80, sampling="midpoint"))
+    fired = ~np.isnan(theirs)
+    assert fired.all()
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+    # Written back as FLL and FCL (Tsukamoto ramps as Ramp, not Discrete), fuzzylite and fpid read the same.
+    for fmt, text in (("fll", dumps_fll(fis, samples=80)), ("fcl", dumps_fcl(fis))):
+        assert "Ramp 0.6 0.4" in text
+        assert LOADS[fmt](text).output_defuzz == fis.output_defuzz
+        samples = 80 if fmt == "fll" else 100
+        np.testing.assert_allclose(np.asarray(fis.evaluate(X, samples=samples, sampling="midpoint")),
+                                   fuzzylite(fmt, "eval", text, X), rtol=0, atol=1e-12)
+    assert loads_fll(dumps_fll(fis, samples=80)) == fis
+
+
+@pytest.mark.parametrize(("old", "new", "message"), [
+    ("defuzzifier: WeightedAverage Tsukamoto", "defuzzifier: WeightedAverage TakagiSugeno",
+     "WeightedAverage TakagiSugeno: output 'ramps' has Tsukamoto terms"),
+    ("term: a Ramp 0.000 0.250", "term: a Constant 0.250", "a Takagi-Sugeno term beside outputs[0].mfs[0] 'b'"),
+    ("term: a Ramp 0.000 0.250", "term: a Triangle 0.000 0.250 0.500",
+     "a Sugeno output takes constant or linear (or a functionmf), or fuzzylite's Tsukamoto sets"),
+])
+def test_tsukamoto_outputs_fpid_cannot_evaluate_as_fuzzylite_are_refused_at_their_line(old, new, message):
+    with pytest.raises(FllParseError, match=re.escape(message)):
+        loads_fll(TSUKAMOTO_FLL.replace(old, new))

@@ -71,6 +71,7 @@ def test_the_system_method_where_outputs_agree_and_a_named_error_where_not():
     assert fis.output_defuzz == ("centroid", "fl_bisector", "wtaver")
     assert fis.output_samples == (None, 37, None)
     assert fis.type == "mamdani" and fis.mixed
+    assert FIS._from_spec(fis._to_spec()) == fis  # the core's spec carries them (tuning rebuilds systems from it)
     with pytest.raises(ValueError, match=r"FIS 'hy' has no one defuzz: its outputs differ \('a' centroid, "
                                          r"'b' fl_bisector, 'c' wtaver\); read output_defuzz"):
         fis.defuzz
@@ -150,3 +151,41 @@ def test_stepped_sampling_is_a_running_sum_of_the_step():
     for x in (0.1, 0.4, 0.9):
         assert t2.evaluate([x], samples=1000, sampling="stepped") == pytest.approx(
             fis.evaluate([x], samples=1000, sampling="stepped"), abs=1e-12)
+
+
+def tsukamoto_system(*terms: MembershipFunction, defuzz: str = "wtaver") -> FIS:
+    out = Variable("z", (0.0, 1.0), terms)
+    return FIS("ts", "sugeno", defuzz=defuzz, inputs=[X_IN], outputs=[out],
+               rules=[Rule((k % 2 + 1,), (k + 1,)) for k in range(len(terms))])
+
+
+def test_tsukamoto_terms_are_fuzzylites_inverses_at_the_rule_heights():
+    ramp_up = MembershipFunction("u", "pwlmf", (0.2, 0.0, 0.7, 1.0))
+    ramp_down = MembershipFunction("d", "pwlmf", (0.1, 1.0, 0.9, 0.0))
+    fis = tsukamoto_system(ramp_up, ramp_down, defuzz="wtsum")
+    for x in (0.0, 0.3, 0.8):
+        w = fis.trace([x]).firing_strengths
+        expected = w[0] * ((0.7 - 0.2) * w[0] + 0.2) + w[1] * ((0.1 - 0.9) * w[1] + 0.9)
+        assert fis.evaluate([x]) == expected
+    # A sigmoid at height 1 is the range's end its slope points to (fuzzylite's special case).
+    sig = tsukamoto_system(MembershipFunction("s", "sigmf", (12.0, 0.5)), MembershipFunction("t", "sigmf", (-8.0, 0.4)))
+    w = sig.trace([0.0]).firing_strengths
+    assert w[0] == 1.0
+    assert sig.evaluate([0.0]) == (1.0 * 1.0 + w[1] * (0.4 + np.log(1.0 / w[1] - 1.0) / 8.0)) / (1.0 + w[1])
+
+
+def test_what_cannot_hold_a_tsukamoto_output_refuses_it_by_name():
+    fis = tsukamoto_system(MembershipFunction("u", "smf", (0.2, 0.7)), MembershipFunction("d", "zmf", (0.1, 0.9)))
+    with pytest.raises(ValueError, match=r"output 'z' holds fuzzylite's Tsukamoto sets \('u' smf\)"):
+        dumps_fis(fis)
+    with pytest.raises(ValueError, match=r"the C export does not generate the Tsukamoto output 'z'"):
+        codegen.export_fis(fis, "ts")
+    with pytest.raises(ValueError, match=r"the Tsukamoto term 'u' \(smf\) is not supported in a type-2 system"):
+        Type2FIS.from_type1(fis).evaluate([0.5])
+    with pytest.raises(ValueError, match=r"a Sugeno output takes constant or linear \(or a functionmf\), or "
+                                         r"fuzzylite's Tsukamoto sets"):
+        tsukamoto_system(MembershipFunction("g", "gaussmf", (0.2, 0.5))).validate()
+    # jFuzzyLogic cannot evaluate sets under COGS: its dialect still refuses them.
+    with pytest.raises(ValueError, match=r"term 'u' is a set, and METHOD is COGS"):
+        loads_fcl(dumps_fcl(fis), dialect="jfuzzylogic")
+    assert loads_fcl(dumps_fcl(fis)) == fis

@@ -607,6 +607,27 @@ TEST_CASE("sample grids: MATLAB linspace and fuzzylite midpoints") {
     for (int k = 0; k < 1000; ++k, z += 3.3 / 1000) CHECK(step.sample_points[0][k] == z);
 }
 
+TEST_CASE("Tsukamoto terms: fuzzylite's monotonic sets and their values at a rule's height") {
+    const MembershipFunction up{"u", MFType::pwlmf, {0.2, 0.0, 0.7, 1.0}}, down{"d", MFType::pwlmf, {0.1, 1.0, 0.9, 0.0}};
+    const MembershipFunction sig{"s", MFType::sigmf, {-30.0, 0.5}}, s{"S", MFType::smf, {0.0, 0.25}};
+    const MembershipFunction z{"Z", MFType::zmf, {0.3, 0.6}}, cave{"c", MFType::concavemf, {0.24, 0.25}};
+    for (const auto* mf : {&up, &down, &sig, &s, &z, &cave}) CHECK(tsukamoto_term(*mf));
+    CHECK_FALSE(tsukamoto_term({"t", MFType::trimf, {0.0, 0.5, 1.0}}));
+    CHECK_FALSE(tsukamoto_term({"p", MFType::pwlmf, {0.0, 0.0, 0.5, 1.0, 1.0, 0.0}}));  // no ramp
+    CHECK_FALSE(tsukamoto_term({"h", MFType::pwlmf, {0.0, 0.0, 0.5, 0.5}}));            // not up to 1
+    for (double w : {0.0, 0.1, 0.5, 0.93, 1.0}) {
+        CHECK(tsukamoto(up, w, 0.0, 1.0) == (0.7 - 0.2) * w + 0.2);
+        CHECK(tsukamoto(down, w, 0.0, 1.0) == (0.1 - 0.9) * w + 0.9);
+        // Between the ends a sigmoid's value is the inverse of its set, up to rounding; fuzzylite's SShape is that
+        // only up to w = 1/2 (above, both of its roots miss: the second lies beyond the set's end).
+        if (w > 0.0 && w < 1.0) CHECK(std::fabs(membership(sig, tsukamoto(sig, w, 0.02, 1.0)) - w) <= 1e-12);
+        if (w > 0.0 && w <= 0.5) CHECK(std::fabs(membership(s, tsukamoto(s, w, 0.0, 1.0)) - w) <= 1e-12);
+    }
+    CHECK(tsukamoto(sig, 1.0, 0.02, 1.0) == 0.02);  // falling: height 1 at the range's start
+    CHECK(tsukamoto(sig, 0.0, 0.02, 1.0) == 1.0);
+    CHECK(tsukamoto(cave, 0.5, 0.0, 1.0) == (0.24 - 0.25) / membership(cave, 0.5) + 2.0 * 0.25 - 0.24);
+}
+
 TEST_CASE("outputs of their own method and samples: each as a system of that output alone") {
     // Two Mamdani outputs and a Takagi-Sugeno one, in one system (fuzzylite's hybrid systems).
     FisSpec s;

@@ -61,6 +61,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         const std::size_t n = weighted(d) ? 0 : own != 0 ? static_cast<std::size_t>(own) : samples_;
         defuzz_.push_back(d);
         weighted_.push_back(weighted(d));
+        tsukamoto_.push_back(weighted(d) && tsukamoto_term(spec_.outputs[o].mfs[0]));  // validated: all its terms
         out_samples_.push_back(n);
         out_stride_.push_back((n + 7) / 8 * 8);
         stride_ = std::max(stride_, out_stride_.back());

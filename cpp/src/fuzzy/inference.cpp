@@ -285,7 +285,7 @@ const double* Engine::heights(std::size_t o, const double* w, Workspace& ws) con
     return ws.wh.data();
 }
 
-// A Takagi-Sugeno output: the weighted average (or sum) of its rules' terms at their heights.
+// A Takagi-Sugeno (or Tsukamoto) output: the weighted average (or sum) of its rules' terms at their heights.
 double Engine::weighted_output(std::size_t o, const double* x, const double* w, Workspace& ws) const {
     const std::size_t n_in = spec_.inputs.size(), n_rules = rule_weight_.size();
     double num = 0.0, den = 0.0;
@@ -306,6 +306,12 @@ double Engine::weighted_output(std::size_t o, const double* x, const double* w, 
             double* values = function_values(x);
             values[0] = h;
             const double z = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)].evaluate(values);
+            num += h * z;
+            den += h;
+            continue;
+        }
+        if (tsukamoto_[o]) {
+            const double z = tsukamoto(mf, h, spec_.outputs[o].lo, spec_.outputs[o].hi);
             num += h * z;
             den += h;
             continue;

@@ -233,4 +233,46 @@ double membership(const MembershipFunction& mf, double x) {
     return kKernels[static_cast<std::size_t>(mf.type)].eval(mf.params.data(), mf.params.size(), x);
 }
 
+bool tsukamoto_term(const MembershipFunction& mf) {
+    switch (mf.type) {
+        case MFType::smf:
+        case MFType::zmf:
+        case MFType::sigmf:
+        case MFType::concavemf: return true;
+        case MFType::pwlmf: {
+            const auto& p = mf.params;
+            return p.size() == 4 && p[0] < p[2] && ((p[1] == 0.0 && p[3] == 1.0) || (p[1] == 1.0 && p[3] == 0.0));
+        }
+        default: return false;
+    }
+}
+
+double tsukamoto(const MembershipFunction& mf, double w, double lo, double hi) {
+    const auto& p = mf.params;
+    switch (mf.type) {
+        case MFType::pwlmf: {
+            const bool up = p[1] == 0.0;  // fuzzylite's Ramp start is where mu = 0
+            const double start = up ? p[0] : p[2], end = up ? p[2] : p[0];
+            return (end - start) / (1.0 - 0.0) * (w - 0.0) + start;  // Op::scale(w, 0, 1, start, end)
+        }
+        case MFType::sigmf: {
+            const double a = p[0], c = p[1];
+            if (w == 1.0) return a >= 0.0 ? hi : lo;
+            if (w == 0.0) return a >= 0.0 ? lo : hi;
+            return c + (std::log(1.0 / w - 1.0) / -a);
+        }
+        case MFType::smf:
+        case MFType::zmf: {
+            const double s = p[0], e = p[1], d = e - s;
+            const bool rising = mf.type == MFType::smf;
+            const double z1 = s + std::sqrt((rising ? 0.5 * w : -0.5 * (w - 1.0)) * d * d);
+            const double z2 = e + std::sqrt((rising ? -0.5 * (w - 1.0) : 0.5 * w) * d * d);
+            const double m1 = rising ? smf(z1, s, e) : zmf(z1, s, e), m2 = rising ? smf(z2, s, e) : zmf(z2, s, e);
+            return std::fabs(w - m1) < std::fabs(w - m2) ? z1 : z2;
+        }
+        case MFType::concavemf: return (p[0] - p[1]) / eval_concavemf(p.data(), p.size(), w) + 2.0 * p[1] - p[0];
+        default: fail(std::string("tsukamoto: ") + to_string(mf.type) + " '" + mf.name + "' is no Tsukamoto term");
+    }
+}
+
 }  // namespace fpid::fuzzy

@@ -170,6 +170,12 @@ void validate(const Type2Spec& spec) {
             for (const auto& mf : v.mfs)
                 if (mf.type == MFType::functionmf)
                     fail("'" + v.name + "': the Function term '" + mf.name + "' is not supported in a type-2 system");
+    if (sugeno)
+        for (const auto& v : s.outputs)
+            for (const auto& mf : v.mfs)
+                if (!is_output_term(mf.type))
+                    fail("'" + v.name + "': the Tsukamoto term '" + mf.name + "' (" + to_string(mf.type) +
+                         ") is not supported in a type-2 system (its Sugeno outputs take constant or linear)");
     for (std::size_t r = 0; r < s.rules.size(); ++r) {
         for (double h : s.rules[r].antecedent_hedge)
             if (h < 0)

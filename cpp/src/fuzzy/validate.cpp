@@ -198,8 +198,17 @@ void validate(const FisSpec& spec) {
         for (std::size_t m = 0; m < v.mfs.size(); ++m) {
             const auto& mf = v.mfs[m];
             const bool term = is_output_term(mf.type) || (ts && mf.type == MFType::functionmf);
-            if (ts && !term)
-                fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear (or a functionmf)");
+            const bool tsukamoto = ts && !term && tsukamoto_term(mf);
+            if (ts && !term && !tsukamoto)
+                fail(set_where("outputs", o, m, mf) + ": a Sugeno output takes constant or linear (or a functionmf), "
+                     "or fuzzylite's Tsukamoto sets (smf, zmf, sigmf, concavemf, a two-point pwlmf ramp from 0 to 1)");
+            // fuzzylite infers Takagi-Sugeno or Tsukamoto from an output's first term and evaluates all its terms so
+            // (validate_variable: an output has terms).
+            const MembershipFunction& first = v.mfs[0];
+            if (ts && tsukamoto != (!is_output_term(first.type) && first.type != MFType::functionmf))
+                fail(set_where("outputs", o, m, mf) + (tsukamoto ? ": a Tsukamoto set" : ": a Takagi-Sugeno term") +
+                     " beside " + set_where("outputs", o, 0, first) + "; an output's terms are all "
+                     "Takagi-Sugeno terms (constant, linear, functionmf) or all Tsukamoto sets");
             if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("outputs", o, m, mf), !ts);
             if (!ts && term)
                 fail(set_where("outputs", o, m, mf) + (sugeno ? ": constant and linear need a Sugeno FIS"

@@ -130,6 +130,10 @@ def unsupported(fis: FIS) -> str | None:
     own = own_output_settings(fis)
     if own:
         return f"outputs with their own defuzzification or samples ({', '.join(own)})"
+    if fis.type == "sugeno":
+        for v in fis.outputs:
+            if v.mfs[0].type not in ("constant", "linear", "functionmf"):
+                return f"the Tsukamoto output '{v.name}' (its sets '{v.mfs[0].name}' {v.mfs[0].type}, ...)"
     for what, name, known in (("AND", fis.and_method, ("min", "prod")), ("OR", fis.or_method, ("max", "probor")),
                               ("implication", fis.imp_method, ("min", "prod")),
                               ("aggregation", fis.agg_method, ("max", "sum", "probor"))):

@@ -19,7 +19,7 @@ from .._io import read_regular
 from .fis import (DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_HEDGES, WEIGHTED_DEFUZZ, MembershipFunction, Rule,
                   Variable, encode, split_code)
 from .fis_io import FisParseError, _lines, _parse_number
-from .membership import by_column
+from .membership import OUTPUT_TERMS, by_column
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*", re.ASCII)
 RULE_KEYWORDS = ("if", "then", "is", "and", "or", "with")
@@ -370,10 +370,19 @@ def term(name: str, cls: str, params: Sequence[float], n_inputs: int, line: int,
         raise error(f"term '{name}' ({cls}): {e}", line) from None
 
 
-def term_text(mf: MembershipFunction) -> tuple[str, list[float]]:
-    """(fuzzylite class, its parameters) for an fpid MF, or ValueError naming what fuzzylite lacks."""
-    cls, perm = _FPID_CLASSES[mf.type]
+def weighted_kind(v: Variable) -> str:
+    """fuzzylite's type of a weighted output, from its first term as fuzzylite infers it: "TakagiSugeno"
+    (constant, linear, Function) or "Tsukamoto" (monotonic sets)."""
+    return "TakagiSugeno" if not v.mfs or v.mfs[0].type in OUTPUT_TERMS + ("functionmf",) else "Tsukamoto"
+
+
+def term_text(mf: MembershipFunction, ramp: bool = False) -> tuple[str, list[float]]:
+    """(fuzzylite class, its parameters) for an fpid MF, or ValueError naming what fuzzylite lacks. ``ramp``: a
+    two-point pwlmf from 0 to 1 is fuzzylite's Ramp (start at mu 0), as a Tsukamoto output needs it."""
     p = mf.params
+    if ramp and mf.type == "pwlmf" and len(p) == 4:
+        return "Ramp", [p[0], p[2]] if p[1] == 0.0 else [p[2], p[0]]
+    cls, perm = _FPID_CLASSES[mf.type]
     if mf.type in ("smf", "zmf") and not p[0] < p[1] or mf.type == "pimf" and not (p[0] < p[1] and p[2] < p[3]):
         raise ValueError(f"set '{mf.name}': a {mf.type} with a zero-width edge differs from fuzzylite's {cls}; "
                          "it cannot be written")

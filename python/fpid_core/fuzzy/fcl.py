@@ -32,8 +32,9 @@ The dialects differ where one text means two things (``dialect=``, default ``"fu
 
 - ``AND`` and ``OR`` both given: fuzzylite takes each as written; jFuzzyLogic the last one's pair for both;
 - ``NSUM``: fuzzylite's normalized sum; jFuzzyLogic's (a + b) / max(1, a + b), the bounded sum;
-- ``COGS``: fuzzylite averages rule by rule (fpid's ``wtaver``); jFuzzyLogic accumulates the singletons at one
-  value by ACCU first: the same under SUM or when no two rules conclude one value, else refused in its dialect;
+- ``COGS``: fuzzylite averages rule by rule (fpid's ``wtaver``), and takes monotonic sets under it as Tsukamoto
+  terms (docs/fuzzy.md); jFuzzyLogic accumulates the singletons at one value by ACCU first: the same under SUM
+  or when no two rules conclude one value, else refused in its dialect, as are sets under it;
 - ``COA``, ``MM``, ``LM``, ``RM``: fuzzylite's Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
   (fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``); jFuzzyLogic's mean, first and last sample at
   the maximum (``mom``, ``som``, ``lom``), its COA refused (no fpid method walks the sums in from both ends);
@@ -732,7 +733,8 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
             methods.append(("centroid", v.block))  # jFuzzyLogic's default; fuzzylite has none
         sugeno = methods[-1][0] in ("wtaver", "wtsum")
         for t in v.terms:
-            if t.discrete != sugeno:
+            # fuzzylite reads sets under COGS as Tsukamoto terms (the core checks they are monotonic ones).
+            if t.discrete != sugeno and (jfl or t.discrete):
                 kind = "a singleton or FUNCTION" if t.discrete else "a set"
                 raise FclParseError(f"term '{t.name}' is {kind}, and METHOD is "
                                     f"{_METHOD_KEYWORD.get(methods[-1][0], methods[-1][0])}: "
@@ -987,7 +989,7 @@ def read_fcl(path: str | os.PathLike, *, clamp_inputs: bool = False, block: str 
     return ex.read_file(path, "FCL file", lambda text: _parse(text, *options, reader="read_fcl"), FclParseError)
 
 
-def _term_text(mf: MembershipFunction) -> str:
+def _term_text(mf: MembershipFunction, ramp: bool = False) -> str:
     if mf.type == "functionmf":
         raise ValueError(f"set '{mf.name}' (functionmf, fuzzylite's Function {mf.expression!r}) cannot be written to "
                          "FCL: the standard has no formula terms (FLL holds it)")
@@ -996,11 +998,11 @@ def _term_text(mf: MembershipFunction) -> str:
         return f"({ex.fmt(p[0])}, 0) ({ex.fmt(p[1])}, 1) ({ex.fmt(p[2])}, 0)"
     if mf.type == "trapmf" and p[0] < p[1] <= p[2] < p[3]:
         return f"({ex.fmt(p[0])}, 0) ({ex.fmt(p[1])}, 1) ({ex.fmt(p[2])}, 1) ({ex.fmt(p[3])}, 0)"
-    if mf.type == "pwlmf":
+    if mf.type == "pwlmf" and not ramp:
         return " ".join(f"({ex.fmt(x)}, {ex.fmt(y)})" for x, y in zip(p[0::2], p[1::2]))
     if mf.type == "constant":
         return ex.fmt(p[0])
-    cls, params = ex.term_text(mf)
+    cls, params = ex.term_text(mf, ramp)
     return f"{cls} {' '.join(ex.fmt(x) for x in params)}"
 
 
@@ -1029,17 +1031,17 @@ def dumps_fcl(fis: FIS) -> str:
         out += [f"    {ex.writable_name(v.name, 'variable name', 'FCL')} : REAL;" for v in vars_]
         out += ["END_VAR", ""]
 
-    def terms(v: Variable) -> None:
+    def terms(v: Variable, ramp: bool = False) -> None:
         out.append(f"    RANGE := ({ex.fmt(v.range[0])} .. {ex.fmt(v.range[1])});")
-        out.extend(f"    TERM {ex.writable_name(mf.name, 'term name', 'FCL')} := {_term_text(mf)};" for mf in v.mfs)
+        out.extend(f"    TERM {ex.writable_name(mf.name, 'term name', 'FCL')} := {_term_text(mf, ramp)};" for mf in v.mfs)
 
     for v in fis.inputs:
         out.append(f"FUZZIFY {v.name}")
         terms(v)
         out += ["END_FUZZIFY", ""]
-    for v, default, method in zip(fis.outputs, ex.defaults(fis), keywords):
+    for v, default, method, d in zip(fis.outputs, ex.defaults(fis), keywords, fis.output_defuzz):
         out.append(f"DEFUZZIFY {v.name}")
-        terms(v)
+        terms(v, ramp=d in WEIGHTED_DEFUZZ and ex.weighted_kind(v) == "Tsukamoto")
         out.append(f"    METHOD : {method};")
         out.append(f"    ACCU : {_OPERATOR_KEYWORD[fis.agg_method]};")
         out += [f"    DEFAULT := {ex.fmt(default)};", "END_DEFUZZIFY", ""]

@@ -256,8 +256,9 @@ class Variable:
     defuzz : str or None, optional
         An output's own defuzzification method (one of ``DEFUZZ_METHODS``), as each of fuzzylite's outputs has
         its defuzzifier; None (default): the system's ``defuzz``. In a Mamdani system an output of ``wtaver``
-        or ``wtsum`` is a Takagi-Sugeno output (constant, linear or functionmf terms), as in fuzzylite's hybrid
-        systems; a Sugeno system's outputs take ``wtaver`` or ``wtsum``. Inputs take None.
+        or ``wtsum`` is a Takagi-Sugeno output (constant, linear or functionmf terms, or fuzzylite's Tsukamoto
+        sets: docs/fuzzy.md), as in fuzzylite's hybrid systems; a Sugeno system's outputs take ``wtaver`` or
+        ``wtsum``. Inputs take None.
     samples : int or None, optional
         An output's own sample count (>= 2), as each fuzzylite output has its resolution; None (default): the
         ``samples`` of the evaluation. Only on an output that samples (not ``wtaver``, ``wtsum``).

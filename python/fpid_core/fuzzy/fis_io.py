@@ -703,6 +703,10 @@ def dumps_fis(fis: FIS | Type2FIS) -> str:
     fis.validate()
     if fis.mixed:
         raise ValueError(own_settings_refusal(fis, ".fis"))
+    for v in fis.outputs:
+        if fis.type == "sugeno" and v.mfs[0].type not in OUTPUT_TERMS + ("functionmf",):
+            raise ValueError(f"output '{v.name}' holds fuzzylite's Tsukamoto sets ('{v.mfs[0].name}' {v.mfs[0].type}), "
+                             "which a .fis Sugeno output cannot (constant or linear): write FLL or FCL")
     out = [
         "[System]",
         f"Name={_quoted(fis.name, 'FIS name')}",

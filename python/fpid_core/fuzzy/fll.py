@@ -27,7 +27,9 @@ What changes meaning, documented rather than refused:
   its ``samples`` argument (default 100, fuzzylite's);
 - each output's defuzzifier is its own (:class:`Variable` ``defuzz`` where it differs from the system's): a
   file mixing integral and weighted defuzzifiers (fuzzylite's hybrid systems) reads as a Mamdani system whose
-  weighted outputs are Takagi-Sugeno ones;
+  weighted outputs are Takagi-Sugeno ones; a weighted output of monotonic sets (``Tsukamoto``, or
+  ``Automatic`` with such a first term, as fuzzylite infers it) is a Tsukamoto one (docs/fuzzy.md), whose
+  ramps the writer writes as ``Ramp``;
 - fuzzylite compares with a tolerance (``fuzzylite::macheps``, 1e-6): within it of a set's breakpoint the
   two engines can differ by up to that tolerance over the set's slope width;
 - ``Bisector``, ``MeanOfMaximum``, ``SmallestOfMaximum`` and ``LargestOfMaximum`` read as fpid's
@@ -282,9 +284,14 @@ def _parse(text: str) -> FIS:
             raise FllParseError(f"defuzzifier must be one of {', '.join(DEFUZZIFIERS)}; got {value!r}", n)
         method = DEFUZZIFIERS[parts[0]]
         if method in ("wtaver", "wtsum"):
-            if parts[1:] not in ([], ["Automatic"], ["TakagiSugeno"]):
-                raise FllParseError(f"{parts[0]} of type {' '.join(parts[1:])!r}: fpid evaluates Takagi-Sugeno "
-                                    "only (Automatic or TakagiSugeno)", n)
+            if parts[1:] not in ([], ["Automatic"], ["TakagiSugeno"], ["Tsukamoto"]):
+                raise FllParseError(f"{parts[0]} of type {' '.join(parts[1:])!r}: fpid evaluates Automatic, "
+                                    "TakagiSugeno and Tsukamoto", n)
+            # fuzzylite takes the type from the first term unless the file names it; the core checks the rest.
+            kind = ex.weighted_kind(outputs[len(defuzz)])
+            if parts[1:] and parts[1] != "Automatic" and parts[1] != kind:
+                raise FllParseError(f"{parts[0]} {parts[1]}: output '{b.name}' has {kind} terms (its first, "
+                                    f"'{outputs[len(defuzz)].mfs[0].name}')", n)
             resolutions.append(None)
         else:
             if len(parts) > 2:
@@ -418,17 +425,19 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
             if mf.type == "functionmf":
                 out.append(f"  term: {ex.writable_name(mf.name, 'term name', 'FLL')} Function {mf.expression}")
                 continue
-            cls, params = ex.term_text(mf)
+            cls, params = ex.term_text(mf, ramp=v in tsukamoto)
             out.append(f"  term: {ex.writable_name(mf.name, 'term name', 'FLL')} {cls} "
                        + " ".join(ex.fmt(p) for p in params))
 
+    tsukamoto = [v for v, d in zip(fis.outputs, fis.output_defuzz) if d in WEIGHTED_DEFUZZ
+                 and ex.weighted_kind(v) == "Tsukamoto"]
     for v in fis.inputs:
         variable("InputVariable", v)
         terms(v)
     for v, default, d, cls in zip(fis.outputs, ex.defaults(fis), fis.output_defuzz, classes):
         variable("OutputVariable", v)
         out.append(f"  aggregation: {_OPERATOR_CLASS[fis.agg_method]}")
-        out.append(f"  defuzzifier: {cls} {'TakagiSugeno' if d in WEIGHTED_DEFUZZ else v.samples or samples}")
+        out.append(f"  defuzzifier: {cls} {ex.weighted_kind(v) if d in WEIGHTED_DEFUZZ else v.samples or samples}")
         out += [f"  default: {ex.fmt(default)}", "  lock-previous: false"]
         terms(v)
     out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_OPERATOR_CLASS[fis.and_method]}",

@@ -156,6 +156,7 @@ private:
     // and that rounded up to a multiple of 8 (the padding holds zeros); 0 samples on a weighted output.
     std::vector<Defuzz> defuzz_;
     std::vector<char> weighted_;
+    std::vector<char> tsukamoto_;  // [output]: a weighted output of Tsukamoto terms (membership.hpp)
     std::vector<std::size_t> out_samples_, out_stride_;
     std::size_t stride_ = 0;  // the term tables' row length: the largest out_stride_ (at least samples_ rounded up)
     // Fuzzification, flattened over all input MFs; Gaussians get a branch-free path.

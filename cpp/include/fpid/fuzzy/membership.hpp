@@ -88,4 +88,20 @@ struct MembershipFunction {
 // the Engine evaluates those as the rule's output value.
 double membership(const MembershipFunction& mf, double x);
 
+// fuzzylite 6's Tsukamoto terms, the monotonic sets a weighted (wtaver, wtsum) output may take instead of
+// constant or linear terms: smf (SShape), zmf (ZShape), sigmf (Sigmoid), concavemf (Concave) and a two-point
+// pwlmf from mu 0 to mu 1 (Ramp).
+bool tsukamoto_term(const MembershipFunction& mf);
+// A rule's output value on a Tsukamoto term at its height w in [0, 1], as fuzzylite 6 computes it (each class's
+// tsukamoto(), with exact comparisons), on an output of range [lo, hi]:
+//   Ramp (start s at mu 0, end e at mu 1)  (e - s) w + s
+//   Sigmoid [slope a, inflection c]          c + log(1/w - 1) / -a; w = 1: hi for a >= 0, else lo; w = 0: the other
+//   SShape [s e]                           of z1 = s + sqrt(w d^2 / 2) and z2 = e + sqrt((1 - w) d^2 / 2), d = e - s,
+//                                          the one whose membership is nearer w (z2 on a tie)
+//   ZShape [s e]                           the same of z1 = s + sqrt((1 - w) d^2 / 2), z2 = e + sqrt(w d^2 / 2)
+//   Concave [i e]                          (i - e) / mu(w) + 2 e - i, mu the set's own membership at x = w
+// fuzzylite's SShape, ZShape and Concave formulas are kept as fuzzylite writes them, though they are no exact
+// inverse of the set (z2 lies beyond e; Concave reads its membership at w).
+double tsukamoto(const MembershipFunction& mf, double w, double lo, double hi);
+
 }  // namespace fpid::fuzzy
