@@ -288,9 +288,9 @@ def _parse(text: str) -> FIS:
                 raise FllParseError(f"{parts[0]} of type {' '.join(parts[1:])!r}: fpid evaluates Automatic, "
                                     "TakagiSugeno and Tsukamoto", n)
             # fuzzylite takes the type from the first term unless the file names it; the core checks the rest.
-            kind = ex.weighted_kind(outputs[len(defuzz)])
-            if parts[1:] and parts[1] != "Automatic" and parts[1] != kind:
-                raise FllParseError(f"{parts[0]} {parts[1]}: output '{b.name}' has {kind} terms (its first, "
+            terms_kind = ex.weighted_kind(outputs[len(defuzz)])
+            if parts[1:] and parts[1] != "Automatic" and parts[1] != terms_kind:
+                raise FllParseError(f"{parts[0]} {parts[1]}: output '{b.name}' has {terms_kind} terms (its first, "
                                     f"'{outputs[len(defuzz)].mfs[0].name}')", n)
             resolutions.append(None)
         else:

@@ -123,8 +123,9 @@ def plot_surface(
         figsize = (9.6, 4.2) if kind == "both" else (5.2, 4.4)
     if title is None:
         title = f"{_FIS_TITLES.get(fis.name, fis.name)}: output {out.name} vs {xa.name}, {xb.name}"
-        if fis.type == "mamdani":
-            title += f"\n{fis.defuzz} on {sampling} {samples}"
+        method = fis.output_defuzz[output]  # the plotted output's own (a hybrid system's outputs differ)
+        if method not in ("wtaver", "wtsum"):
+            title += f"\n{method} on {sampling} {out.samples or samples}"
         others = [v.name for k, v in enumerate(fis.inputs) if k not in (a, b)]
         if others:
             title += "; " + ", ".join(others) + " held fixed"
