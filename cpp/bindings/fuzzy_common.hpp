@@ -16,7 +16,8 @@
 namespace fpid_py {
 
 inline const std::pair<const char*, fpid::fuzzy::Sampling> kSampling[] = {{"linspace", fpid::fuzzy::Sampling::linspace},
-                                                                           {"midpoint", fpid::fuzzy::Sampling::midpoint}};
+                                                                           {"midpoint", fpid::fuzzy::Sampling::midpoint},
+                                                                           {"stepped", fpid::fuzzy::Sampling::stepped}};
 
 // x as one input point of `flc`: finite, of shape (n_inputs,).
 inline Array flc_point(const fpid::fuzzy::Flc& flc, const py::handle& x) {

@@ -124,12 +124,8 @@ void Type2Engine::compile_outputs() {
     stride_ = (samples_ + 7) / 8 * 8;
     if (mamdani)
         for (const auto& v : s.outputs) {
-            // The type-1 engine's grid, to the bit: lo + span k / den, the last point exactly hi.
-            std::vector<double> g(stride_, 0.0);
-            const bool lin = options_.sampling == Sampling::linspace;
-            const double span = v.hi - v.lo, den = static_cast<double>(lin ? samples_ - 1 : samples_);
-            for (std::size_t k = 0; k < samples_; ++k)
-                g[k] = lin && k + 1 == samples_ ? v.hi : v.lo + span * (static_cast<double>(k) + (lin ? 0.0 : 0.5)) / den;
+            std::vector<double> g(stride_, 0.0);  // the type-1 engine's grid
+            sample_points(v.lo, v.hi, samples_, options_.sampling, g.data());
             grid_.push_back(std::move(g));
         }
     // One term per distinct (output, signed set, hedge), its rules grouped.

@@ -65,6 +65,12 @@ void validate_unsupported(const FisSpec& s) {
             for (const auto& mf : v.mfs)
                 if (mf.type == MFType::functionmf)
                     fail("'" + v.name + "': the Function term '" + mf.name + "' is not supported in a type-2 system");
+    if (s.type == FisType::sugeno)
+        for (const auto& v : s.outputs)
+            for (const auto& mf : v.mfs)
+                if (!is_output_term(mf.type))
+                    fail("'" + v.name + "': the Tsukamoto term '" + mf.name + "' (" + to_string(mf.type) +
+                         ") is not supported in a type-2 system (its Sugeno outputs take constant or linear)");
     for (std::size_t r = 0; r < s.rules.size(); ++r) {
         for (double h : s.rules[r].antecedent_hedge)
             if (h < 0)
@@ -108,6 +114,8 @@ void validate(const Type2Spec& spec) {
     if (!sugeno && s.defuzz != Defuzz::centroid)
         fail(std::string("defuzz: a type-2 Mamdani system takes centroid (its type reduction), got ") +
              to_string(s.defuzz));
+    if (!s.output_defuzz.empty() || !s.output_samples.empty())
+        fail("output_defuzz, output_samples: a type-2 system has one defuzzification and one sampling for all outputs");
     if (!type_reduction_from_string(to_string(spec.type_reduction)))
         fail("type_reduction: unknown method " + std::to_string(static_cast<int>(spec.type_reduction)));
     validate_table(spec.input_lower, s.inputs, "input");
