@@ -328,7 +328,7 @@ TEST_CASE("per-row fuzzy systems off the lanes (bisector) and of triangles step 
 
 TEST_CASE("lockstep over many blocks of rows: a population larger than one block") {
     const std::vector<Scenario> sc = scenarios();
-    const std::vector<double> x = rows(41, 8);  // blocks of at most 16 rows: 16 + 16 + 9 on one thread, 11 x 3 + 8 on two
+    const std::vector<double> x = rows(41, 8);  // two threads: blocks of 11 x 3 + 8 rows; one thread: all 41 in one block
     const FuzzyPID proto(paper_flc_engine(), x.data(), ErrorFrame::robot, true, loop_options(2));
     lockstep_matches(sc, proto, x, CostOptions{});
 }

@@ -102,12 +102,14 @@ std::vector<double> evaluate_population(const std::vector<Scenario>& scenarios, 
         // Lockstep blocks of rows, handed to whichever worker is free: a row's cost does not depend on the rows
         // it steps with (each rollout is its own arithmetic), so neither the block size nor the thread count
         // changes a bit. About two blocks per worker: enough inferences per sample to fill the vector lanes, and
-        // a worker that finishes early (a shared core, rows that diverge) takes over a block. At most 16 rows:
-        // their memberships by row (16 x 96 points) stay in the L1 cache.
+        // a worker that finishes early (a shared core, rows that diverge) takes over a block. At most 16 rows
+        // a block: their memberships by row (16 x 96 points) stay in the L1 cache.
         constexpr std::size_t kMaxLockstepRows = 16;
+        // One worker has no one to share with and takes every row in one block: for 20 rows that measured 2-3 %
+        // faster than the cap's 16 + 4 or two blocks of 10, so at that size the cache is not what limits it.
         const int workers = resolve_threads(options.threads, n);
         const std::size_t per_block =
-            std::clamp<std::size_t>((n + 2 * workers - 1) / (2 * workers), 1, kMaxLockstepRows);
+            workers == 1 ? n : std::clamp<std::size_t>((n + 2 * workers - 1) / (2 * workers), 1, kMaxLockstepRows);
         parallel_blocks(n, per_block, workers, [&](std::size_t b, std::size_t e) {
             detail::lockstep_rows(scenarios, *pid, tuning, gains, n_gains, b, e, robot, options, sim, costs.data(),
                                   outcomes);
