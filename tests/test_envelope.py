@@ -38,6 +38,10 @@ def test_the_envelope_round_trips_and_finds_an_edit(tmp_path):
                  lambda d: d.pop("rows")):
         with pytest.raises(ValueError, match="corrupt: its content does not match its checksum"):
             _io.read_json(_edited(path, edit), "test file")
+    nan = path.with_name("nan.json")
+    nan.write_text(path.read_text().replace('"x": 0.1', '"x": NaN'))  # not strict JSON: never fpid's
+    with pytest.raises(ValueError, match="corrupt: its content does not match its checksum"):
+        _io.read_json(nan, "test file")
     unsealed = _edited(path, lambda d: d.pop("sha256"))
     assert _io.read_json(unsealed, "test file")["x"] == 0.1  # a file without one (fpid 0.2's results) reads
     with pytest.raises(ValueError, match="corrupt: it has no checksum"):

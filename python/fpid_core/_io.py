@@ -305,7 +305,11 @@ def read_json(path: str | os.PathLike, what: str, require_checksum: tuple[str, .
     if isinstance(doc, dict) and "schema" in doc:
         # fpid's envelope: the checksum is checked here, once for every reader, and not passed on.
         if "sha256" in doc:
-            if doc["sha256"] != _checksum(doc):
+            try:
+                sealed = doc["sha256"] == _checksum(doc)
+            except ValueError:  # NaN or Infinity, which fpid never writes
+                sealed = False
+            if not sealed:
                 raise ValueError(f"{what} {p!r} is corrupt: its content does not match its checksum (sha256)")
             del doc["sha256"]
         elif doc["schema"] in require_checksum:
