@@ -416,15 +416,6 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     if (trace) trace->outputs.assign(y, y + n_out);
 }
 
-namespace {
-// One workspace per thread: after the first call on a thread, evaluate() allocates nothing.
-template <class W>
-W& local_workspace() {
-    thread_local W ws;
-    return ws;
-}
-}  // namespace
-
 void Engine::evaluate(const double* x, double* y) const { run(x, y, local_workspace<Workspace>(), nullptr); }
 
 // Below this many points the lanes are mostly padding, and the per-point path is as fast (measured: bench_fuzzy's

@@ -12,6 +12,7 @@
 #include "kernels.hpp"
 #include "type2_lower.hpp"
 #include "type2_reduction.hpp"
+#include "workspace.hpp"
 
 namespace fpid::fuzzy {
 
@@ -22,14 +23,6 @@ struct Type2Engine::Workspace {
     std::vector<const double*> tab_lo, tab_up;
     std::vector<std::size_t> perm;
 };
-
-namespace {
-template <class W>
-W& local_workspace() {
-    thread_local W ws;
-    return ws;
-}
-}  // namespace
 
 double Type2Engine::no_fire(std::size_t o) const {
     const Variable& v = spec_.upper.outputs[o];

@@ -9,6 +9,14 @@
 
 namespace fpid::fuzzy {
 
+// One workspace of type W per thread (an engine's Workspace): after the first call on a thread, an inference
+// allocates nothing.
+template <class W>
+W& local_workspace() {
+    thread_local W ws;
+    return ws;
+}
+
 struct Engine::Workspace {
     std::vector<double> mu, w, agg, active_level;
     std::vector<double> wh;  // the rules' heights on one output under degree hedges
