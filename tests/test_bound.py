@@ -61,10 +61,12 @@ def cross_check(robot, ref):
     assert not res.diverged
     plant = B._plant(robot)
     dist = robot.wheel_sine_disturbance(ref.t)
-    applied = B._applied(plant, B._motor_speeds(plant, res.commanded), dist)
-    np.testing.assert_allclose(applied, res.applied, rtol=0, atol=1e-12)
-    pose = B._rollout(plant, res.pose[0], applied[:-1])
-    np.testing.assert_allclose(pose, res.pose, rtol=0, atol=1e-12)
+    motor = B._motor_speeds(plant, res.commanded)
+    # The bound runs the core's own chain and kinematics: the same bits as the closed-loop run.
+    pose = robot.drive(res.pose[0], motor[:-1], dist[:-1])
+    np.testing.assert_array_equal(pose, res.pose)
+    gain = (1.0 - np.asarray(robot.slip)) * np.asarray(robot.radius_scale)
+    np.testing.assert_allclose(motor * gain + dist, res.applied, rtol=0, atol=1e-15)
     return res
 
 
@@ -91,6 +93,23 @@ def test_chain_is_the_rate_and_speed_clip():
     np.testing.assert_allclose(B._chain(plant, u), want, atol=1e-15)
     # Feasible sequences pass unchanged: the chain is a projection.
     np.testing.assert_array_equal(B._chain(plant, want), want)
+    # The derivative's sources: reached (its own step), ramping (the ramp's start: none from rest), pinned (none).
+    _, source = B._chain_source(plant, u)
+    np.testing.assert_array_equal(source, [[-1, -1], [-1, -1], [-1, -1], [-1, -1], [4, -1]])
+    np.testing.assert_array_equal(Robot(wheel_accel_limit=2.0, wheel_speed_limit=0.5).motor_speeds(u)[1],
+                                  [[1, 1], [1, 1], [2, 2], [1, 1], [0, 1]])
+
+
+def test_motor_speeds_and_drive_refuse_bad_shapes_by_name():
+    robot = Robot()
+    with pytest.raises(ValueError, match=r"delayed must have shape \(n, 2\)"):
+        robot.motor_speeds(np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="motor must be finite|motor.*finite"):
+        robot.drive([0.0, 0.0, 0.0], [[0.1, float("nan")]])
+    with pytest.raises(ValueError, match="disturbance must have one row per motor row"):
+        robot.drive([0.0, 0.0, 0.0], np.zeros((3, 2)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="start"):
+        robot.drive([0.0, 0.0], np.zeros((3, 2)))
 
 
 # ------------------------------------------------------------------------------------------------ known answers

@@ -275,3 +275,27 @@ def test_fpid_reproduce_literal_writes_figures_and_fpid_verify_reads_it(tmp_path
     (tmp_path / "bare.json").write_text(dumps_envelope(bare["schema"], bare))
     assert main(["verify", str(tmp_path / "bare.json")]) == 0
     assert "a fpid-results/2 file, intact (its checksum)" in capsys.readouterr().out
+
+
+def test_tune_path_is_a_tuning_of_the_tuning_stage_and_its_result_reevaluates():
+    # One tuning path: the paper's runner returns the TuneResult tune() returns, whose stored settings rebuild
+    # its cost (each case weighed by its own cells) to the bit, and which says why tune() cannot repeat it.
+    from fpid_core import TuneResult
+    from fpid_core.paper.experiments import tune_path, tuning_record
+
+    setting = DEFAULT["settings"][DEFAULT["setting"]]
+    stages = setting["quick_stages"]
+    res = tune_path(DEFAULT, setting, "star", DEFAULT["controllers"]["fuzzy_pid_kanayama"], stages,
+                    [11, 12][: len(stages)], 1)
+    assert isinstance(res, TuneResult)
+    assert res.cost(1)(res.x[None])[0] == res.fun
+    weights = [tuple(r["cell_weights"]) for r in res.settings["scenarios"]]
+    assert weights[0] == tuple(1.0 / v for v in PAPER_TABLES["star"])  # paper_ratio: the nominal case's cells
+    assert weights[1] == tuple(w / v for w, v in zip((1.0, 1.0, 2.0), PAPER_TABLES["star_robust"]))
+    assert [st["seed"] for st in res.stages] == [11, 12][: len(stages)]
+    record = tuning_record(res)
+    assert record["correction"]["correction"] in ("kept", "dropped")
+    assert record["nfev"] == res.nfev and len(record["kanayama_base"]) == 3
+    assert set(record["params"]) == set(res.settings["search"]["names"])
+    with pytest.raises(ValueError, match="own cell_weights and smoothness and seeds per stage .*fpid reproduce"):
+        res.rerun()

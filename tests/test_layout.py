@@ -53,6 +53,10 @@ def test_the_core_types_are_private_and_their_old_public_spellings_warn():
         spec = flc.to_spec()
     with pytest.warns(DeprecationWarning, match=r"FIS\.from_spec\(\)"):
         assert fpid_core.FIS.from_spec(spec, clamp_inputs=True) == flc
+    robot = fpid_core.Robot(wheel_speed_limit=0.4, delay_steps=2)
+    with pytest.warns(DeprecationWarning, match=r"Robot\.to_core\(\) is deprecated and will be removed in fpid 0\.4"):
+        params = robot.to_core()
+    assert (params.wheel_speed_limit, params.delay_steps) == (0.4, 2)
 
 
 def test_simulate_with_a_core_controller_warns_and_gives_the_same_run():
@@ -109,9 +113,10 @@ def test_no_stage_imports_a_private_name_of_another():
 
 
 # The private attributes a stage keeps of its objects, by the stage that owns them: another stage reaches them
-# only through the stage's named crossings (fuzzy/compiled.py, control/compiled.py; docs/architecture.md).
+# only through the stage's named crossings (fuzzy/compiled.py, control/compiled.py, plant/compiled.py;
+# docs/architecture.md).
 PRIVATE = {"_engine": "fuzzy", "_new_engine": "fuzzy", "_parameter_map": "fuzzy", "_core": "control",
-           "_fis": "control"}
+           "_fis": "control", "_core_params": "plant"}
 
 
 def test_no_stage_reaches_into_another_stages_private_attributes():

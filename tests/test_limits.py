@@ -14,6 +14,7 @@ import pytest
 
 import fpid_core
 from fpid_core import FIS, FuzzyPID, Rule, Variable, MembershipFunction, simulate
+from fpid_core.plant.compiled import core_params
 from fpid_core import Limits, current_limits, override_limits
 from fpid_core.fuzzy import FisParseError, loads_fis, read_fis
 from fpid_core.fuzzy.fis_io import dumps_fis
@@ -272,7 +273,7 @@ def test_a_delay_as_long_as_the_run_is_refused_by_every_rollout():
         PopulationCost([Scenario(ref), Scenario(ref, robot=long)], controller=ctl)
     assert not simulate(ref, ctl, ok).diverged
     # The core's own boundary, for callers of the private module.
-    params = ok.to_core()
+    params = core_params(ok)
     params.delay_steps = 10**9
     with pytest.raises(ValueError, match="robot.delay_steps = 1000000000 is not shorter than the run's 30 steps"):
         _core.simulate(reference_array(ref), ctl._core, params, [0.0, 0.0, 0.0])

@@ -67,8 +67,9 @@ def main(argv: list[str]) -> int:
             stage_seeds = [derived_seed(seed, robot=0, path=path_index, run=0, stage=k) for k in range(len(stages))]
             for name, what in VARIANTS.items():
                 tun = None if what == ("gains",) else default_tunable(what, paper_flc())
-                tuned = exp.tune_path(config, setting, PATH, spec, stages, stage_seeds, None, robot=robot,
-                                      cost={"scenarios": ["nominal"]}, smoothness=smooth, tunable=tun)
+                tuned = exp.tuning_record(exp.tune_path(config, setting, PATH, spec, stages, stage_seeds, None,
+                                                        robot=robot, cost={"scenarios": ["nominal"]}, smoothness=smooth,
+                                                        tunable=tun))
                 run_spec = dict(spec)
                 if "fis" in tuned:
                     run_spec["fis"] = [fis_record(tuned["fis"])]

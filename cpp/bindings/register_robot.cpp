@@ -16,6 +16,17 @@ fpid::Pose pose_from(const py::handle& obj, const char* name) {
 
 }  // namespace fpid_py
 
+namespace {
+// An (n, 2) array of finite wheel speeds [m/s] (left, right per row), named `name` in the error.
+Array wheel_rows(const py::handle& obj, const char* name) {
+    Array a = fpid_py::finite_array(obj, name);
+    if (a.ndim() != 2 || a.shape(1) != 2)
+        throw py::value_error(std::string(name) + " must have shape (n, 2) (left, right per step), got " +
+                              fpid_py::shape_str(a));
+    return a;
+}
+}  // namespace
+
 void register_robot(py::module_& m) {
     using fpid::RobotParams;
     py::class_<RobotParams> rp(m, "RobotParams");
@@ -68,6 +79,49 @@ void register_robot(py::module_& m) {
             return out;
         },
         py::arg("params"), py::arg("pose"), py::arg("v_left"), py::arg("v_right"));
+
+    // The open-loop bound chooses every command itself: the plant's chain and kinematics over whole sequences.
+    m.def(
+        "motor_sequence",
+        [](const RobotParams& p, const py::handle& delayed) {
+            fpid::validate(p);
+            const Array u = wheel_rows(delayed, "delayed");
+            const auto n = static_cast<std::size_t>(u.shape(0));
+            Array motor({u.shape(0), py::ssize_t{2}});
+            py::array_t<std::uint8_t> acted({u.shape(0), py::ssize_t{2}});
+            static_assert(sizeof(fpid::MotorLimit) == sizeof(std::uint8_t));
+            {
+                py::gil_scoped_release release;
+                fpid::motor_sequence(p, u.data(), n, motor.mutable_data(),
+                                     reinterpret_cast<fpid::MotorLimit*>(acted.mutable_data()));
+            }
+            return py::make_tuple(motor, acted);
+        },
+        py::arg("params"), py::arg("delayed"));
+
+    m.def(
+        "drive_sequence",
+        [](const RobotParams& p, const py::handle& start, const py::handle& motor, const py::handle& disturbance) {
+            fpid::validate(p);
+            const fpid::Pose p0 = fpid_py::pose_from(start, "start");
+            const Array mo = wheel_rows(motor, "motor");
+            Array dist;
+            if (!disturbance.is_none()) {
+                dist = wheel_rows(disturbance, "disturbance");
+                if (dist.shape(0) != mo.shape(0))
+                    throw py::value_error("disturbance must have one row per motor row (" + std::to_string(mo.shape(0)) +
+                                          "), got " + std::to_string(dist.shape(0)));
+            }
+            const auto n = static_cast<std::size_t>(mo.shape(0));
+            Array poses({mo.shape(0) + 1, py::ssize_t{3}});
+            {
+                py::gil_scoped_release release;
+                fpid::drive_sequence(p, p0, mo.data(), disturbance.is_none() ? nullptr : dist.data(), n,
+                                     poses.mutable_data());
+            }
+            return poses;
+        },
+        py::arg("params"), py::arg("start"), py::arg("motor"), py::arg("disturbance") = py::none());
 
     m.def(
         "wrap_angle",

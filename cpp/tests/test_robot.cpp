@@ -122,3 +122,43 @@ TEST_CASE("heading_first and euler are the two Euler steps the exact arc lies be
     CHECK(std::fabs(std::atan2(c.y, c.x) - 0.05) <= 1e-15);
     CHECK(std::fabs(std::hypot(c.x, c.y) - 0.02 * std::sin(0.05) / 0.05) <= 1e-16);
 }
+
+TEST_CASE("the sequence functions are the step-by-step chain and kinematics, to the bit") {
+    RobotParams p;
+    p.wheel_speed_limit = 0.5;
+    p.wheel_accel_limit = 2.0;  // 0.2 m/s per step
+    p.slip_left = 0.1;
+    p.radius_scale_right = 0.97;
+    p.half_track_scale = 1.2;
+    const double u[] = {1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 0.0, 0.0, 0.45, 0.0, 0.1, 0.3};
+    constexpr std::size_t n = 6;
+    double motor[2 * n];
+    MotorLimit acted[2 * n];
+    motor_sequence(p, u, n, motor, acted);
+    const double dist[2 * n] = {0.01, -0.02, 0.0, 0.0, 0.03, 0.0, -0.01, 0.01, 0.0, 0.02, 0.005, 0.0};
+    double poses[3 * (n + 1)];
+    const Pose start{0.5, -0.2, 0.3};
+    drive_sequence(p, start, motor, dist, n, poses);
+
+    WheelSpeeds m{0.0, 0.0};
+    Pose q = start;
+    const MotorLimit want[2 * n] = {MotorLimit::rate,  MotorLimit::rate,  MotorLimit::rate, MotorLimit::rate,
+                                    MotorLimit::speed, MotorLimit::speed, MotorLimit::rate, MotorLimit::rate,
+                                    MotorLimit::none,  MotorLimit::rate,  MotorLimit::rate, MotorLimit::rate};
+    for (std::size_t k = 0; k < n; ++k) {
+        bool sat = false;
+        WheelSpeeds applied = actuate({u[2 * k], u[2 * k + 1]}, p, m, sat);
+        CHECK(motor[2 * k] == m.left);
+        CHECK(motor[2 * k + 1] == m.right);
+        CHECK(acted[2 * k] == want[2 * k]);
+        CHECK(acted[2 * k + 1] == want[2 * k + 1]);
+        CHECK(sat == (acted[2 * k] != MotorLimit::none || acted[2 * k + 1] != MotorLimit::none));
+        applied.left += dist[2 * k];
+        applied.right += dist[2 * k + 1];
+        q = integrate(q, applied, p);
+        CHECK(poses[3 * k + 3] == q.x);
+        CHECK(poses[3 * k + 4] == q.y);
+        CHECK(poses[3 * k + 5] == q.theta);
+    }
+    CHECK(poses[0] == start.x);
+}

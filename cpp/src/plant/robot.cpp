@@ -94,29 +94,59 @@ Pose integrate(const Pose& p, const WheelSpeeds& w, const RobotParams& params) {
     return {p.x + speed * std::cos(along) * params.dt, p.y + speed * std::sin(along) * params.dt, theta};
 }
 
-double motor_step(double command, double& motor, double max_step, double lim, bool& saturated) {
+double motor_step(double command, double& motor, double max_step, double lim, MotorLimit& acted) {
     double m = command;
+    acted = MotorLimit::none;
     const double dv = command - motor;
     if (std::fabs(dv) > max_step) {
         m = motor + (dv > 0 ? max_step : -max_step);
-        saturated = true;
+        acted = MotorLimit::rate;
     }
     if (std::fabs(m) > lim) {
         m = m > 0 ? lim : -lim;
-        saturated = true;
+        acted = MotorLimit::speed;
     }
     motor = m;
     return m;
+}
+
+double motor_step(double command, double& motor, double max_step, double lim, bool& saturated) {
+    MotorLimit acted;
+    const double m = motor_step(command, motor, max_step, lim, acted);
+    if (acted != MotorLimit::none) saturated = true;
+    return m;
+}
+
+WheelSpeeds wheel_speeds_of(const WheelSpeeds& motor, const RobotParams& params) {
+    return {motor.left * (1.0 - params.slip_left) * params.radius_scale_left,
+            motor.right * (1.0 - params.slip_right) * params.radius_scale_right};
 }
 
 WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated) {
     // inf * dt stays inf, so an unlimited rate never clips.
     const double max_step = params.wheel_accel_limit * params.dt, lim = params.wheel_speed_limit;
     saturated = false;
-    const double l = motor_step(delayed.left, motor.left, max_step, lim, saturated);
-    const double r = motor_step(delayed.right, motor.right, max_step, lim, saturated);
-    return {l * (1.0 - params.slip_left) * params.radius_scale_left,
-            r * (1.0 - params.slip_right) * params.radius_scale_right};
+    motor_step(delayed.left, motor.left, max_step, lim, saturated);
+    motor_step(delayed.right, motor.right, max_step, lim, saturated);
+    return wheel_speeds_of(motor, params);
+}
+
+void motor_sequence(const RobotParams& params, const double* delayed, std::size_t n, double* motor, MotorLimit* acted) {
+    const double max_step = params.wheel_accel_limit * params.dt, lim = params.wheel_speed_limit;
+    double m[2] = {0.0, 0.0};  // a robot starts at rest
+    for (std::size_t k = 0; k < 2 * n; ++k) motor[k] = motor_step(delayed[k], m[k % 2], max_step, lim, acted[k]);
+}
+
+void drive_sequence(const RobotParams& params, const Pose& start, const double* motor, const double* disturbance,
+                    std::size_t n, double* poses) {
+    Pose p = start;
+    poses[0] = p.x, poses[1] = p.y, poses[2] = p.theta;
+    for (std::size_t k = 0; k < n; ++k) {
+        WheelSpeeds applied = wheel_speeds_of({motor[2 * k], motor[2 * k + 1]}, params);
+        if (disturbance != nullptr) applied.left += disturbance[2 * k], applied.right += disturbance[2 * k + 1];
+        p = integrate(p, applied, params);
+        poses[3 * k + 3] = p.x, poses[3 * k + 4] = p.y, poses[3 * k + 5] = p.theta;
+    }
 }
 
 namespace {

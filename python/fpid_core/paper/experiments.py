@@ -53,16 +53,14 @@ import numpy as np
 from ..tuning import recipes as _recipes
 from .. import _checks, _io, _names, trajectories
 from . import published as _paper
-from ..tuning.cost import scenario_costs
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
 from ..tuning.options import CONTROLLERS as _KINDS
 from ..tuning.recipes import expand_gains
 from ..tuning.conditions import draw_records
-from ..tuning.correction import gated, holding, validation_records
-from ..tuning.records import build_controller, core_scenario, scenario_records
-from ..tuning.staged import derived_seed, search_stages
-from ..control import FuzzyPID
-from ..fuzzy import FIS
+from ..tuning.records import build_controller, controller_settings, scenario_records
+from ..tuning.result import TuneResult
+from ..tuning.run import Tuning
+from ..tuning.staged import derived_seed
 from ..plant.robot import Robot
 from ..rollout.simulate import WINDOWS, Scenario, simulate
 
@@ -79,6 +77,7 @@ __all__ = [
     "setting_recipe",
     "simulate_case",
     "tune_path",
+    "tuning_record",
     "validate_config",
     "verify",
 ]
@@ -315,12 +314,12 @@ def tune_path(
     smoothness: Mapping[str, float] | None = None,
     tunable: Any = None,
     conditions: tuple[Any, int] | None = None,
-    base: Mapping[str, Any] | None = None,
+    base: TuneResult | None = None,
     gate: tuple[Any, int] | None = None,
-) -> dict[str, Any]:
+) -> TuneResult:
     """Tune one controller (``spec``) on one path of ``config`` with ``setting``'s parametrisation, box and
-    cost, by the tuning stage's staged search (:func:`fpid_core.tuning.cost.scenario_costs`,
-    :func:`fpid_core.tuning.staged.search_stages`): one stage per entry of ``stages``, seeded by ``seeds``.
+    cost: a :class:`~fpid_core.tuning.run.Tuning` of the tuning stage, one stage per entry of ``stages``,
+    seeded by ``seeds``, on one scenario record per case the cost sums, each weighed by its own cells.
 
     ``robot``: the Robot the cost runs on (default the ideal one); ``cost``: keys overriding the setting's
     cost block; ``smoothness``: the raw total-variation weight per case, overriding the cost block's one;
@@ -332,89 +331,90 @@ def tune_path(
     alone) unless it beats the base alone in training and on the family's validation scenarios; ``gate``:
     ``(family, seed)`` whose validation scenarios judge the correction of a training that draws none
     (``conditions`` None), as they would judge it had it drawn them.
-    Returns ``{gains, params, cost, history, nfev, stages, time_s}``, with ``tunable`` ``fis``, the tuned
-    system, and with a tuned base ``kanayama_base`` (its gains), ``base`` (its cost, nfev, time_s) and
-    ``correction`` (the verdict of :func:`fpid_core.tuning.correction.gated`, on the family's validation
-    scenarios too when it draws some).
+
+    Returns
+    -------
+    TuneResult
+        As :func:`fpid_core.tune` returns it (with a tuned base, its cost and evaluations in
+        ``settings["kanayama_base_tuning"]`` beside the gate's verdict); :func:`tuning_record` is what the
+        paper's results store of it.
     """
+    law = None
     if isinstance(spec.get("kanayama_base"), str):
         # "tuned": Kanayama's law is tuned first, on the same cost and stages (or taken from `base`, such a
         # tuning already run), then the correction on top of it.
         if base is None:
             base = tune_path(config, setting, path, {"kind": "kanayama"}, stages, seeds, threads, robot=robot,
                              cost=cost, smoothness=smoothness, conditions=conditions)
-        out = tune_path(config, setting, path, {**spec, "kanayama_base": base["gains"]}, stages, seeds, threads,
-                        robot=robot, cost=cost, smoothness=smoothness, tunable=tunable, conditions=conditions,
-                        gate=gate)
-        return {**out, "kanayama_base": base["gains"], "nfev": out["nfev"] + base["nfev"],
-                "time_s": out["time_s"] + base["time_s"], "base": {k: base[k] for k in ("cost", "nfev", "time_s")}}
-    kind = spec["kind"]
+        law = {"x": base.x, "fun": base.fun, "nfev": base.nfev, "elapsed": base.elapsed}
+        spec = {**spec, "kanayama_base": [float(v) for v in base.x]}
     cost_spec = {**setting["cost"], **(cost or {})}
     recipe = setting_recipe("setting", {**setting, "cost": cost_spec, "stages": stages})
-    flat = _recipes.flat_bounds(kind, recipe.parametrization, recipe.bounds[kind], f"bounds.{kind}")
-    n_fis = 0 if tunable is None else len(tunable.names)
-    if tunable is not None:
-        flat += list(zip(tunable.names, tunable.bounds().tolist()))
-    box = _recipes.SearchBox(flat)
-    controller = build_controller(spec)
+    rob = robot if robot is not None else Robot(dt=config["dt"])
     reference = path_reference(config, path)
+
+    def case_record(case_name: str, start: Any, disturbance: Any) -> dict[str, Any]:
+        # The case's scenario, weighed by its own cells and smoothness.
+        record = scenario_records(Scenario(reference, start, case_disturbance(disturbance)), None, None)[0]
+        return {**record, "cell_weights": _cell_weights(config, cost_spec, case_name),
+                "smoothness": float((smoothness or {}).get(case_name, recipe.smoothness))}
+
     case_names = [config["paths"][path][role] for role in cost_spec["scenarios"]]
-    cases = [config["cases"][c] for c in case_names]
-    scenarios = [Scenario(reference, case["initial_pose"], case_disturbance(case["disturbance"])) for case in cases]
-    weights = [_cell_weights(config, cost_spec, c) for c in case_names]
-    smooth = [float((smoothness or {}).get(c, recipe.smoothness)) for c in case_names]
-    nominal = config["paths"][path]["nominal"]
-    nominal_record = scenario_records(Scenario(reference, config["cases"][nominal]["initial_pose"]), None, None)[0]
-    family_robot = robot if robot is not None else Robot(dt=config["dt"])
+    records = [case_record(c, config["cases"][c]["initial_pose"], config["cases"][c]["disturbance"])
+               for c in case_names]
+    nominal_name = config["paths"][path]["nominal"]
+    nominal = case_record(nominal_name, config["cases"][nominal_name]["initial_pose"], None)
+    own = {k: nominal[k] for k in ("cell_weights", "smoothness")}
     if conditions is not None:
         family, draw_seed = conditions
-        drawn = draw_records(family, nominal_record, family_robot, draw_seed)
-        scenarios += [core_scenario(r) for r in drawn]
-        weights += [_cell_weights(config, cost_spec, nominal)] * len(drawn)
-        smooth += [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(drawn)
+        records += [{**r, **own} for r in draw_records(family, nominal, rob, draw_seed)]
+    judge = conditions if conditions is not None else gate
+    kind = spec["kind"]
+    controller = controller_settings(kind, {k: v for k, v in spec.items() if k != "kind"})
+    run = Tuning(recipe, records, rob, controller, int(seeds[0]), stage_seeds=seeds,
+                 what=_what(tunable), tunable=tunable,
+                 judge=None if judge is None else (judge[0], nominal, judge[1]))
+    return run.run(threads=threads, base=law)
 
-    def costs(scenarios: list, weights: list, smooth: list, tunable: Any = None) -> Any:
-        return scenario_costs(scenarios, robot, controller, weights=weights, smoothness=smooth, threads=threads,
-                              window=recipe.window, divergence_cost=float(recipe.divergence_cost),
-                              runaway_bound=float(recipe.runaway_bound), lost_cost=recipe.lost_cost,
-                              cell_scale=recipe.cell_scale, tunable=tunable)
 
-    total = costs(scenarios, weights, smooth, tunable)
-    t0 = time.perf_counter()
-    run = search_stages(total, kind, recipe.parametrization, box, recipe.stages, seeds, n_fis=n_fis)
-    n_gains = len(run["gains"]) - n_fis
-    extra: dict[str, Any] = {}
-    if tunable is not None:
-        # PopulationCost(tunable=...) refused any controller but a FuzzyPID with one type-1 system.
-        assert isinstance(controller, FuzzyPID) and isinstance(controller.fis, FIS)
-        extra["fis"] = tunable.apply(run["gains"][n_gains:], controller.fis)
-    if spec.get("kanayama_base") is not None and tunable is None:
-        # The structure contains its base (every block at zero): the correction passes the gate or is dropped.
-        validation = None
-        judge = conditions if conditions is not None else gate
-        if judge is not None and judge[0].validation:
-            fresh = validation_records(judge[0], nominal_record, family_robot, judge[1])
-            validation = costs([core_scenario(r) for r in fresh], [_cell_weights(config, cost_spec, nominal)] * len(fresh),
-                               [float((smoothness or {}).get(nominal, recipe.smoothness))] * len(fresh))
-        hold = None if judge is None else holding(judge[0], nominal_record, family_robot, judge[1], spec)
-        gains, gated_cost, verdict = gated(total, run["gains"], run["best_f"], validation, hold)
-        extra["correction"] = verdict
-        run = {**run, "gains": gains, "best_f": gated_cost, "nfev": run["nfev"] + 1,
-               "best_history": np.append(run["best_history"], gated_cost)}
-    return {
-        **extra,
-        "gains": run["gains"][:n_gains].tolist(),
-        "params": dict(zip(box.names, run["params"].tolist())),
-        "cost": run["best_f"],
-        "history": run["best_history"].tolist(),
-        "nfev": run["nfev"],
-        "stages": run["stages"],
-        "time_s": time.perf_counter() - t0,
-    }
+def _what(tunable: Any) -> tuple[str, ...]:
+    # What a Tunable frees, as tune()'s `tune` argument says it: sets ("mf") and consequents ("rules").
+    if tunable is None:
+        return ("gains",)
+    rules = [n.startswith("rule.") for n in tunable.names]
+    return ("gains",) + (("mf",) if not all(rules) else ()) + (("rules",) if any(rules) else ())
+
+
+def tuning_record(result: TuneResult) -> dict[str, Any]:
+    """What the paper's results store of a :func:`tune_path` result: ``gains``, ``params`` (the best point in
+    the setting's searched coordinates), ``cost``, ``history``, ``nfev``, ``stages``, ``time_s``; with a
+    searched fuzzy system ``fis``; for a correction on Kanayama's law ``correction`` (the gate's verdict) and,
+    when the law was tuned for it, ``kanayama_base`` (its gains) and ``base`` (its cost and evaluations)."""
+    s = result.settings
+    out: dict[str, Any] = {}
+    if "fis_tuning" in s:
+        out["fis"] = result.fis
+    gate = dict(s.get("kanayama_base_tuning", {}))
+    tuned = {k: gate.pop(k) for k in ("fun", "nfev") if k in gate}
+    if gate:
+        out["correction"] = gate
+    out.update({
+        "gains": [float(v) for v in result.x],
+        "params": dict(zip(s["search"]["names"], s["search"]["best"])),
+        "cost": float(result.fun),
+        "history": [float(v) for v in result.history],
+        "nfev": int(result.nfev),
+        "stages": [dict(st) for st in result.stages],
+        "time_s": float(result.elapsed),
+    })
+    if tuned:
+        out.update(kanayama_base=[float(v) for v in s["controller"]["kanayama_base"]],
+                   base={"cost": tuned["fun"], "nfev": tuned["nfev"]})
+    return out
 
 
 def with_base(spec: Mapping[str, Any], tuned: Mapping[str, Any]) -> dict[str, Any]:
-    """``spec`` as it was tuned: with the Kanayama base gains of ``tuned`` (a :func:`tune_path` result or a
+    """``spec`` as it was tuned: with the Kanayama base gains of ``tuned`` (a :func:`tuning_record` or a
     record that stores them) in place of ``kanayama_base = "tuned"``."""
     return {**spec, "kanayama_base": tuned["kanayama_base"]} if "kanayama_base" in tuned else dict(spec)
 
@@ -485,7 +485,7 @@ def run_paper_experiments(
         tuning[path] = {}
         for ci, (cname, spec) in enumerate(cfg["controllers"].items()):
             seeds = [derived_seed(seed, path=pi, run=ci, stage=k) for k in range(len(stages))]
-            tuned = tune_path(cfg, setting, path, spec, stages, seeds, threads)
+            tuned = tuning_record(tune_path(cfg, setting, path, spec, stages, seeds, threads))
             tuning[path][cname] = tuned
             timings[f"{path}/{cname}"] = tuned["time_s"]
             for role in ("nominal", "robust"):

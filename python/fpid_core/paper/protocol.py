@@ -40,6 +40,7 @@ from . import published as _paper
 from ..plant.robot import INTEGRATIONS, Robot
 from ..tuning.conditions import Conditions
 from ..tuning.staged import derived_seed
+from ..tuning.result import TuneResult
 
 
 __all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "record_lost", "run", "run_seed", "summarize",
@@ -365,7 +366,7 @@ def run_seed(
             smooth = {case: float(proto["cost"]["smoothness"]) / tv for case, tv in tv_ref.items()}
             kanayama: dict[str, Any] = {}  # training -> its Kanayama tuning, run once for a base and the baseline
 
-            def tune(cname: str, training: str, run: int) -> dict[str, Any]:
+            def tune(cname: str, training: str, run: int) -> TuneResult:
                 spec = config["controllers"][cname]
                 base = None
                 if spec.get("kanayama_base") == "tuned":
@@ -390,7 +391,7 @@ def run_seed(
                 return out
 
             for vi, (cname, training) in enumerate(variants):
-                tuned = tune(cname, training, vi)
+                tuned = _exp.tuning_record(tune(cname, training, vi))
                 base = {"kanayama_base": tuned["kanayama_base"]} if "kanayama_base" in tuned else {}
                 run_spec = variant_spec(config, {"controller": cname, **base})
                 cases = {roles[r]: _case_record(_exp.simulate_case(config, run_spec, tuned["gains"], roles[r], robot))

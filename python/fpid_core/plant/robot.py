@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -176,7 +177,7 @@ class Robot:
         object.__setattr__(self, "radius_scale", scale)
         object.__setattr__(self, "pose_noise_std", noise)
 
-        self.to_core().validate()
+        self._core_params().validate()
 
     def check_delay(self, samples: int, where: str = "robot") -> None:
         """ValueError unless the delay is shorter than a run of ``samples`` samples (``where`` names the robot):
@@ -186,7 +187,14 @@ class Robot:
                              f"{samples - 1} steps: no command would reach the wheels")
 
     def to_core(self) -> _core.RobotParams:
-        """The C++ parameter block for these options."""
+        """The C++ parameter block (deprecated: the core types are private; :meth:`motor_speeds`,
+        :meth:`drive` and :meth:`step` run the core's plant)."""
+        warnings.warn("Robot.to_core() is deprecated and will be removed in fpid 0.4: the core's types are "
+                      "private; use Robot.motor_speeds, Robot.drive or Robot.step", DeprecationWarning, stacklevel=2)
+        return self._core_params()
+
+    def _core_params(self) -> _core.RobotParams:
+        # The C++ parameter block for these options (plant/compiled.py is the later stages' way to it).
         p = _core.RobotParams()
         p.dt, p.half_track, p.wheel_radius = self.dt, self.half_track, self.wheel_radius
         p.wheel_sign = self.wheel_sign
@@ -200,6 +208,47 @@ class Robot:
         p.noise_std_x, p.noise_std_y, p.noise_std_theta = self.pose_noise_std
         p.noise_seed = self.noise_seed
         return p
+
+    def motor_speeds(self, delayed: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The motor speeds the actuation chain makes of a command sequence, from rest, as a rollout does.
+
+        Parameters
+        ----------
+        delayed : array_like, shape (n, 2)
+            Wheel-speed commands [m/s] (left, right) per step, as they reach the motors: after the actuation
+            delay (``delay_steps`` zeros first, for commands as a controller sends them).
+
+        Returns
+        -------
+        motor : ndarray, shape (n, 2)
+            Motor speeds [m/s]: ``m_k = clip(m_{k-1} + clip(u_k - m_{k-1}, +-a dt), +-vmax)``, ``m_{-1} = 0``.
+        limit : ndarray of uint8, shape (n, 2)
+            Which limit set each: 0 none (the motor reached its command), 1 the acceleration limit alone (it
+            ramped), 2 the speed limit (it is pinned).
+        """
+        motor, limit = _core.motor_sequence(self._core_params(), delayed)
+        return motor, limit
+
+    def drive(self, start: Any, motor: Any, disturbance: Any = None) -> np.ndarray:
+        """The poses the robot drives through when its motors run at ``motor``, as a rollout integrates them.
+
+        Parameters
+        ----------
+        start : array_like, shape (3,)
+            ``(x [m], y [m], theta [rad])`` at the first sample.
+        motor : array_like, shape (n, 2)
+            Motor speeds [m/s] (left, right) of steps 0 .. n-1 (e.g. :meth:`motor_speeds`).
+        disturbance : array_like, shape (n, 2), optional
+            Added to the wheel speeds after slip and radius mismatch [m/s].
+
+        Returns
+        -------
+        ndarray, shape (n + 1, 3)
+            The poses at samples 0 .. n: each step's wheel speeds ``m (1 - slip) radius_scale + d`` integrated
+            by Eq. 19-21 with the true half track, in :attr:`integration`'s reading.
+        """
+        poses: np.ndarray = _core.drive_sequence(self._core_params(), start, motor, disturbance)
+        return poses
 
     def step(self, pose: Any, v_left: float, v_right: float) -> np.ndarray:
         """One step of Eq. 19-21 with the given (already actuated) wheel speeds.
@@ -216,7 +265,7 @@ class Robot:
         ndarray, shape (3,)
             The pose at ``t_k + dt``.
         """
-        return _core.robot_step(self.to_core(), np.asarray(pose, dtype=float), _number("v_left", v_left),
+        return _core.robot_step(self._core_params(), np.asarray(pose, dtype=float), _number("v_left", v_left),
                                 _number("v_right", v_right))
 
     def wheel_angular_speed(self, v: Any) -> np.ndarray:

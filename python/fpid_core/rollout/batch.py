@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _core, _limits, _names
+from ..plant.compiled import core_params
 from ..plant.mujoco import MujocoRobot
 from ..plant.robot import Robot
 from .simulate import (LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DISTANCE, WINDOWS, LostThresholds, _core_controller,
@@ -142,7 +143,7 @@ def simulate_batch(
     lost = lost_thresholds(lost_distance, lost_command_factor, lost_command_share)
     if dynamic:
         return _dynamic_batch(ref, controller, tuple(mujoco), p0, dist, bound, lost)
-    d = _core.simulate_runs(ref, _core_controller(controller), [r.to_core() for r in kinematic],
+    d = _core.simulate_runs(ref, _core_controller(controller), [core_params(r) for r in kinematic],
                             np.ascontiguousarray(p0), dist, bound, _checks.threads(threads), **lost)
     metrics = _names.WindowMetrics({w: dict(d["metrics"][w]) for w in WINDOWS})
     return BatchResult(diverged=d["diverged"], lost=d["lost"], metrics=metrics, robots=tuple(kinematic))

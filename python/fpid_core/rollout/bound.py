@@ -8,7 +8,8 @@ controllers are reported as a ratio to it.
 
 Model
 -----
-The robot of :class:`fpid_core.Robot`, step by step as ``cpp/src/plant/robot.cpp`` runs it: the motor speed of
+The robot of :class:`fpid_core.Robot`, run by the core's own plant (:meth:`~fpid_core.Robot.motor_speeds`,
+:meth:`~fpid_core.Robot.drive`: the functions a rollout steps through): the motor speed of
 each wheel follows ``m_k = clip(m_{k-1} + clip(u_k - m_{k-1}, -a dt, a dt), -vmax, vmax)`` from rest
 (``m_{-1} = 0``), ``u_k`` the command delayed by ``delay_steps`` (zeros before the first), ``a`` the
 wheel-acceleration limit and ``vmax`` the wheel-speed limit; the applied wheel speed is ``m_k (1 - slip)
@@ -40,7 +41,7 @@ minimised on its own by :func:`scipy.optimize.least_squares` (``trf`` with LSMR 
     point is feasible and every feasible ``m`` is reached. An active rate limit is a bound here (trf's home
     ground), but the double running sum conditions the steps badly.
 
-Exact: the model (the same floating-point steps as the core; tested against :func:`fpid_core.simulate`),
+Exact: the model (the core's plant itself; tested against :func:`fpid_core.simulate` to the bit),
 the gradient, and the feasibility of the returned sequences (each is passed through the robot's own
 actuation chain, the identity on feasible sequences up to rounding, and its MSE re-evaluated from the
 rollout). Local: the minimisation. The problem is not convex (the heading enters through ``cos``/``sin``),
@@ -108,6 +109,7 @@ class _Plant:
     vmax: float  # wheel-speed limit [m/s], inf = none
     accel: float  # wheel-acceleration limit [m/s^2], inf = none
     delay: int  # actuation delay [samples]
+    robot: Robot  # its motors and kinematics, run by the core (Robot.motor_speeds, Robot.drive)
 
     @property
     def step_limit(self) -> float:
@@ -145,38 +147,25 @@ def _plant(robot: Robot) -> _Plant:
         vmax=_limit("wheel_speed_limit", robot.wheel_speed_limit),
         accel=_limit("wheel_accel_limit", robot.wheel_accel_limit),
         delay=robot.delay_steps,
+        robot=robot,
     )
 
 
-def _applied(plant: _Plant, m: np.ndarray, dist: np.ndarray) -> np.ndarray:
-    """Wheel speeds integrated [m/s]: motor speeds through slip and radius scale, plus the disturbance."""
-    return m * plant.keep * plant.scale + dist
-
-
 def _chain_source(plant: _Plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Motor speeds (n, 2) [m/s] from already-delayed commands ``u`` (n, 2): the robot's rate and speed clip.
+    """Motor speeds (n, 2) [m/s] from already-delayed commands ``u`` (n, 2): the robot's rate and speed clip
+    (:meth:`Robot.motor_speeds <fpid_core.Robot.motor_speeds>`, the core's own chain).
 
     Also returns, per sample and wheel, the index ``j`` of the command the motor speed moves with (``m_k =
     u_j + const``: ``j = k`` where the command is reached, the ramp's start while the rate is clipped), or -1
     where it is pinned at the speed limit (or ramping from rest): the derivative of the chain.
     """
-    out = np.empty_like(u)
-    source = np.empty(u.shape, dtype=np.intp)
-    step, vmax = plant.step_limit, plant.vmax
-    for w in range(2):
-        prev, src = 0.0, -1  # the robot starts at rest
-        col, cols = u[:, w].tolist(), [0] * u.shape[0]
-        for k, target in enumerate(col):
-            change = target - prev
-            if -step <= change <= step:
-                prev, src = prev + change, k
-            else:
-                prev += step if change > 0 else -step
-            if not -vmax <= prev <= vmax:
-                prev, src = (vmax if prev > 0 else -vmax), -1
-            col[k], cols[k] = prev, src
-        out[:, w], source[:, w] = col, cols
-    return out, source
+    motor, limit = plant.robot.motor_speeds(u)
+    k = np.arange(u.shape[0])[:, None]
+    own = np.where(limit == 0, k, -1)  # reached: moves with its own command; pinned: with none
+    # While the rate limit alone acts, the motor keeps the source of the last step it did not ramp in.
+    last = np.maximum.accumulate(np.where(limit != 1, k, -1), axis=0)
+    source = np.where(last >= 0, own[np.maximum(last, 0), np.arange(2)[None, :]], -1)
+    return motor, source.astype(np.intp)
 
 
 def _chain(plant: _Plant, u: np.ndarray) -> np.ndarray:
@@ -193,22 +182,6 @@ def _motor_speeds(plant: _Plant, commanded: np.ndarray) -> np.ndarray:
     delayed = np.zeros_like(commanded)
     delayed[plant.delay:] = commanded[: commanded.shape[0] - plant.delay]
     return _chain(plant, delayed)
-
-
-def _rollout(plant: _Plant, p0: np.ndarray, applied: np.ndarray) -> np.ndarray:
-    """Poses (N+1, 3) from ``p0`` under the applied wheel speeds (N, 2) [m/s] of steps 0..N-1.
-
-    The same floating-point operations in the same order as ``fpid::integrate`` (running sums are
-    sequential), so the poses match the core's to the last bits.
-    """
-    dt = plant.dt
-    v = 0.5 * (applied[:, 0] + applied[:, 1])
-    dtheta = plant.sign * (applied[:, 0] - applied[:, 1]) * dt / (2.0 * plant.half_track)
-    theta = np.cumsum(np.concatenate(([p0[2]], dtheta)))
-    along = theta[1:] if plant.heading_first else theta[:-1]
-    x = np.cumsum(np.concatenate(([p0[0]], v * np.cos(along) * dt)))
-    y = np.cumsum(np.concatenate(([p0[1]], v * np.sin(along) * dt)))
-    return np.column_stack([x, y, theta])
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -287,7 +260,7 @@ class _Problem:
     # -- evaluation ----------------------------------------------------------------------------------------
 
     def poses(self, m: np.ndarray) -> np.ndarray:
-        return _rollout(self.plant, self.p0, _applied(self.plant, m, self.dist))
+        return self.plant.robot.drive(self.p0, m, self.dist)
 
     def mse(self, m: np.ndarray) -> np.ndarray:
         """``(mse_x, mse_y, mse_theta)`` on the window for motor speeds ``m`` (N, 2)."""

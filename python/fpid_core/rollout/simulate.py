@@ -44,6 +44,7 @@ from ..fuzzy import FIS
 from ..fuzzy.compiled import engine_of, parameter_map_of
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.type2 import refuse_type2
+from ..plant.compiled import core_params
 from ..plant.mujoco import MujocoRobot
 from ..plant.robot import Robot, wheel_sine_disturbance
 
@@ -299,7 +300,7 @@ def simulate(
         from .dynamic import rollout
 
         return rollout(ref, controller, rob, p0, dist, bound, lost)
-    d = _core.simulate(ref, _core_controller(controller), rob.to_core(), p0, dist, bound, **lost)
+    d = _core.simulate(ref, _core_controller(controller), core_params(rob), p0, dist, bound, **lost)
     return SimulationResult(
         t=d["t"],
         pose=d["pose"],
@@ -348,7 +349,7 @@ class Scenario:
 
     def core(self) -> tuple:
         """What the core's population cost takes: :meth:`sampled`, plus this scenario's robot if it has one."""
-        return self.sampled() + (() if self.robot is None else (self.robot.to_core(),))
+        return self.sampled() + (() if self.robot is None else (core_params(self.robot),))
 
     def sampled(self) -> tuple:
         """``(reference array, start pose, disturbance samples or None, weight)``, each checked: what the core runs."""
@@ -513,7 +514,7 @@ class PopulationCost:
         self._core = _core.PopulationCost(
             core_scenarios,
             _core_controller(self.controller),
-            self.robot.to_core(),
+            core_params(self.robot),
             window=self.window,
             weights=list(self.weights),
             smoothness=self.smoothness,

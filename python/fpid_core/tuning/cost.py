@@ -66,21 +66,32 @@ def single_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads
 
 
 def staged_smoothness(rec: Recipe, records: list, robot: Robot) -> list[float]:
-    """Each scenario's raw smoothness weight: the recipe's, in units of the scenario's reference total
-    variation (counted from rest) when its ``smoothness_units`` say so."""
-    if rec.smoothness_units != "reference_tv":
-        return [rec.smoothness for _ in records]
+    """Each scenario's raw smoothness weight: the record's own ``smoothness`` where it has one (the paper's
+    runner gives each case its own), else the recipe's, in units of the scenario's reference total variation
+    (counted from rest) when its ``smoothness_units`` say so."""
     out = []
     for r in records:
-        ref = r["reference"]
-        out.append(rec.smoothness / _recipes.reference_total_variation(*robot.body_to_wheels(ref["v"], ref["omega"])))
+        if r.get("smoothness") is not None:
+            out.append(float(r["smoothness"]))
+        elif rec.smoothness_units != "reference_tv":
+            out.append(rec.smoothness)
+        else:
+            ref = r["reference"]
+            tv = _recipes.reference_total_variation(*robot.body_to_wheels(ref["v"], ref["omega"]))
+            out.append(rec.smoothness / tv)
     return out
+
+
+def cell_weights(weights: Sequence[float], records: list) -> list[tuple[float, ...]]:
+    """Each scenario's (w_x, w_y, w_theta): the record's own ``cell_weights`` where it has them (the paper's
+    runner weighs each case by its published cells), else ``weights`` (the recipe's)."""
+    return [tuple(weights if r.get("cell_weights") is None else r["cell_weights"]) for r in records]
 
 
 def staged_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None,
                 smoothness: Sequence[float], tunable: Any = None) -> CostSum:
-    """The cost of a staged run: one part per scenario record, with the recipe's cell weights."""
-    return scenario_costs([core_scenario(r) for r in records], robot, template, weights=[rec.weights] * len(records),
+    """The cost of a staged run: one part per scenario record, with its cell weights."""
+    return scenario_costs([core_scenario(r) for r in records], robot, template, weights=cell_weights(rec.weights, records),
                           smoothness=smoothness, threads=threads, cell_scale=rec.cell_scale, tunable=tunable,
                           **_recipe_options(rec))
 
@@ -113,7 +124,7 @@ def cost_from_settings(settings: dict, threads: int | None) -> PopulationCost | 
         lost_cost=None if c.get("lost_cost") is None else real_of(c["lost_cost"], "lost_cost"),
     )
     if isinstance(c["smoothness"], list):  # a staged run: one part per scenario, each its own smoothness
-        return scenario_costs(scenarios, robot, template, weights=[c["weights"]] * len(scenarios),
+        return scenario_costs(scenarios, robot, template, weights=cell_weights(c["weights"], settings["scenarios"]),
                               smoothness=c["smoothness"], threads=threads, cell_scale=c["cell_scale"], **options)
     return PopulationCost(scenarios, robot, controller=template, weights=tuple(c["weights"]),
                           smoothness=c["smoothness"], threads=threads, **options)

@@ -63,6 +63,9 @@ class TuneResult:
         chatter, or a result clearly worse than a Kanayama baseline; each was also issued as a
         ``UserWarning``. Empty when the check found nothing, None when it was off (``compare_baseline=False``)
         or the run was interrupted.
+    stages : tuple of dict
+        What each stage of a staged run did: ``optimizer``, ``fun``, ``nfev``, ``seed``, ``generations``,
+        ``time_s`` (empty for a single run and an interrupted one).
     """
 
     x: np.ndarray
@@ -78,6 +81,7 @@ class TuneResult:
     version: str
     nan_count: int = 0
     warnings: tuple[str, ...] | None = None
+    stages: tuple[dict, ...] = ()
 
     @property
     def gain_names(self) -> tuple[str, ...]:
@@ -133,6 +137,12 @@ class TuneResult:
         from .tuner import tune
 
         s = self.settings
+        own = sorted({k for r in s["scenarios"] for k in ("cell_weights", "smoothness") if r.get(k) is not None})
+        if own or "seeds" in s.get("search", {}):
+            # tune() weighs every scenario by the recipe and derives the stages' seeds from one seed.
+            what = " and ".join([*own, *(["seeds per stage"] if "seeds" in s.get("search", {}) else [])])
+            raise ValueError(f"this result's run gave its scenarios their own {what} (the paper's runner, "
+                             "fpid reproduce): tune() cannot repeat it; run fpid reproduce again")
         args: dict[str, Any] = dict(
             reference=self.scenarios(),
             seed=s["seed"],
@@ -188,6 +198,7 @@ class TuneResult:
             "version": self.version,
             "nan_count": self.nan_count,
             "warnings": None if self.warnings is None else list(self.warnings),
+            "stages": list(self.stages),
             "gains": self.gains,
             "settings": self.settings,
         }
@@ -248,6 +259,7 @@ def load_result(path: str | os.PathLike) -> TuneResult:
             version=str(c["version"]),
             nan_count=int(c["nan_count"]),
             warnings=None if c.get("warnings") is None else tuple(str(w) for w in c["warnings"]),
+            stages=tuple(dict(st) for st in c.get("stages") or ()),
         )
     except (KeyError, TypeError) as e:
         raise ValueError(f"result file {os.fspath(path)!r} is corrupt: missing or bad field {e}") from None

@@ -330,10 +330,15 @@ def _standing(ledger: Ledger) -> tuple[list[float], dict[str, Any], dict[str, in
 
 
 def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: dict, threads: Any, show: bool,
-                callback: Any, checkpoints: Checkpoints, t_start: float, tunable: Any = None) -> TuneResult:
+                callback: Any, checkpoints: Checkpoints, t_start: float, tunable: Any = None,
+                seeds: Sequence[int] | None = None) -> TuneResult:
     """The recipe's stages on its parametrisation, one cost per scenario record, with checkpoints and resume
     (the :class:`Ledger` of the stages); with ``tunable``, the fuzzy system's coordinates are searched after
-    the gains' (linearly, in its bounds; ``x`` holds both)."""
+    the gains' (linearly, in its bounds; ``x`` holds both).
+
+    ``seeds``: one per stage (None: :func:`stage_seeds` of the run's seed), recorded in
+    ``settings["search"]["seeds"]`` when given. The result's ``settings["search"]["best"]`` is the best point in
+    the searched coordinates (one per name), its ``stages`` what each stage did."""
     kind = common["controller"]["name"]
     box = search_box(rec, kind, rob)
     n_fis = 0
@@ -347,9 +352,15 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
     corners = expand_rows(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])), n_fis)
     first = total.parts[0]
     assert isinstance(first, PopulationCost)  # staged_cost sums one PopulationCost per scenario
+    search: dict[str, Any] = {"names": box.names}
+    if seeds is not None:
+        seeds = [int(v) for v in seeds]
+        if len(seeds) != len(rec.stages):
+            raise ValueError(f"seeds must give one seed per stage ({len(rec.stages)}), got {len(seeds)}")
+        search["seeds"] = seeds
     settings_json = _settings(
         common, bounds=np.sort(corners.T, axis=1), optimizer={"name": "+".join(st["optimizer"] for st in rec.stages)},
-        search={"names": box.names}, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
+        search=search, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
         scenarios=records, threads=None if threads is None else first.threads,
     )
     stored = None if checkpoints.path is None else checkpoint_settings(settings_json)
@@ -382,12 +393,13 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
 
     try:
         try:
-            run = search_stages(total, kind, rec.parametrization, box, rec.stages, stage_seeds(seed, len(rec.stages)),
-                                hook, n_fis, ledger)
+            run = search_stages(total, kind, rec.parametrization, box, rec.stages,
+                                stage_seeds(seed, len(rec.stages)) if seeds is None else seeds, hook, n_fis, ledger)
         except ValueError as e:
             raise _resume_error(e, checkpoints) from None
         result = _result(
-            settings_json,
+            {**settings_json, "search": {**settings_json["search"], "best": [float(v) for v in run["params"]]}},
+            stages=tuple(run["stages"]),
             x=run["gains"],
             fun=run["best_f"],
             history=run["best_history"],

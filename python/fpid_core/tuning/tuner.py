@@ -19,7 +19,8 @@ atomically: a crash never leaves a half-written file), and ``resume="run.json"``
 recipe, to a result identical bit for bit (``x``, ``fun``, ``history``) to the uninterrupted one. A checkpoint
 records the settings, seed and package version it belongs to; resuming with anything else raises ValueError.
 
-The search boxes: :mod:`.bounds`; each job of a run has its module (:mod:`.settings`, :mod:`.records`,
+The run itself is a :class:`~.run.Tuning` (the paper's runner builds one too). The search boxes: :mod:`.bounds`;
+each job of a run has its module (:mod:`.settings`, :mod:`.records`,
 :mod:`.cost`, :mod:`.staged`, :mod:`.checkpoint`, :mod:`.progress`, :mod:`.result`, :mod:`.quality`).
 """
 
@@ -31,8 +32,6 @@ import time
 from collections.abc import Sequence
 from typing import Any, Callable
 
-import numpy as np
-
 from .. import _checks
 from ..control.kinds import KINDS
 from ..plant.robot import Robot
@@ -40,17 +39,14 @@ from ..rollout.simulate import Scenario, robot_for
 from . import fis_tuning, quality
 from .bounds import resolve_bounds
 from .checkpoint import Checkpoints, carried_base
-from .recipes import Recipe
-from .records import (
-    GAIN_NAMES, build_controller, controller_settings, offset_record, reference_array, robot_record, scenario_records,
-)
 from .conditions import draw_records, is_drawn
-from .correction import gated, holding, validation_records
-from .cost import staged_cost, staged_smoothness
-from .result import TuneResult
 from .options import flag
+from .recipes import Recipe
+from .records import controller_settings, offset_record, reference_array, scenario_records
+from .result import TuneResult
+from .run import Tuning
 from .settings import effective_recipe, run_options
-from .staged import single_run, tune_single, tune_staged
+from .staged import single_run
 
 __all__ = ["tune"]
 
@@ -270,37 +266,20 @@ def tune(
     rob = robot_for(robot, reference_array(records[0]))
     if bounds is not None:
         rec = rec.replace(parametrization="full", bounds=resolve_bounds(bounds, ctrl["name"], rob).tolist())
-
-    names = GAIN_NAMES[ctrl["name"]]
-    template = build_controller(ctrl, np.zeros(len(names)))
-    what = fis_tuning.what_to_tune(tune)
-    searched = fis_tuning.flc_tunable(what, tunable, template)
-    flc = None if searched is None else searched[0]
-    common = {"controller": ctrl, "gain_names": list(names), "recipe": rec.to_record(), "robot": robot_record(rob),
-              "seed": seed}
-    if searched is not None:
-        common["fis_tuning"] = fis_tuning.record(what, *searched)
-    if single_run(rec, plain):
-        result = tune_single(rec, records, rob, template, common, threads, show, callback, checkpoints, t_start, flc)
-    else:
+    single = single_run(rec, plain)
+    if not single:
         if plain and rec.offset_start is not None:
             records.append(offset_record(records[0], rec.offset_start, rec.offset_weight))
         if plain and rec.conditions is not None:
             records += draw_records(rec.conditions, records[0], rob, seed)
-        result = tune_staged(rec, records, rob, template, common, threads, show, callback, checkpoints, t_start, flc)
-    if searched is not None:
-        result = fis_tuning.with_tuned_fis(result, *searched)
-    if ctrl.get("kanayama_base") is not None and result.message != "interrupted":
-        validation = None
-        # Judged on the family when the family was trained on: drawn here, or drawn by the run a rerun repeats.
-        trained = plain or any(is_drawn(r["name"]) for r in records)
-        if trained and rec.conditions is not None and rec.conditions.validation:
-            fresh = validation_records(rec.conditions, records[0], rob, seed)
-            validation = staged_cost(rec, fresh, rob, template, threads, staged_smoothness(rec, fresh, rob), None)
-        hold = None
-        if trained and rec.conditions is not None:
-            hold = holding(rec.conditions, records[0], rob, seed, result.settings["controller"])
-        result = _gated(result, base, threads, validation, hold)
+    # A correction is judged on the family when the family was trained on: drawn here, or drawn by the run a
+    # rerun repeats.
+    trained = plain or any(is_drawn(r["name"]) for r in records)
+    judge = (rec.conditions, records[0], seed) if trained and rec.conditions is not None else None
+    run = Tuning(rec, records, rob, ctrl, seed, what=fis_tuning.what_to_tune(tune), tunable=tunable, judge=judge,
+                 single=single)
+    result = run.run(threads=threads, show=show, callback=callback, checkpoints=checkpoints, base=base,
+                     t_start=t_start)
     if compare_baseline and result.message != "interrupted":
         result = quality.checked(result, rec, threads, stacklevel=2)
     return result
@@ -309,17 +288,3 @@ def tune(
 
 # tune() itself, for the Kanayama base: inside it the name is its `tune` parameter (what to tune).
 _tune = tune
-
-
-def _gated(result: TuneResult, base: dict | None, threads: int | None, validation: Any, hold: Any) -> TuneResult:
-    # The structure contains its Kanayama base (every gain zero): the correction passes the gate
-    # (tuning.correction) or is dropped. `base`: the law's tuning (x, fun, nfev, elapsed) when tune() ran it, None
-    # for given gains.
-    x, fun, verdict = gated(result.cost(threads), result.x, result.fun, validation, hold)
-    tuned = {} if base is None else {"fun": base["fun"], "nfev": base["nfev"]}
-    changes: dict[str, Any] = {"settings": {**result.settings, "kanayama_base_tuning": {**tuned, **verdict}},
-                               "nfev": result.nfev + (0 if base is None else base["nfev"]) + 1,
-                               "elapsed": result.elapsed + (0.0 if base is None else base["elapsed"])}
-    if verdict["correction"] == "dropped":
-        changes.update(x=x, fun=fun, history=np.append(result.history, fun))
-    return dataclasses.replace(result, **changes)

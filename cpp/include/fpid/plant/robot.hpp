@@ -13,6 +13,7 @@
 // and speed limits, slip, radius mismatch, additive disturbance); the controller may see a noisy pose.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 
@@ -94,17 +95,38 @@ void validate(const RobotParams& p);
 // this file.
 Pose integrate(const Pose& p, const WheelSpeeds& applied, const RobotParams& params);
 
+// Which limit set a motor's speed in one step: none (the motor reached its command), the rate limit alone (it
+// ramped by max_step towards the command) or the speed limit (it is pinned at +-wheel_speed_limit).
+enum class MotorLimit : std::uint8_t { none = 0, rate = 1, speed = 2 };
+
 // One motor of the actuation chain: from `motor` [m/s] (the previous step's speed, updated in place) towards
 // `command` [m/s] by at most max_step = wheel_accel_limit dt [m/s], then clipped to +-lim = wheel_speed_limit.
-// Returns the new speed; sets `saturated` when either limit acted. The controllers' anti-windup runs the same
-// function as its model of the motors, so its model and the plant agree to the bit.
+// Returns the new speed and says which limit acted. The controllers' anti-windup runs the same function as its
+// model of the motors, so its model and the plant agree to the bit.
+double motor_step(double command, double& motor, double max_step, double lim, MotorLimit& acted);
+// As above; sets `saturated` when either limit acted (and leaves it as it was otherwise).
 double motor_step(double command, double& motor, double max_step, double lim, bool& saturated);
+
+// The wheel speeds [m/s] the motors' speeds `motor` [m/s] give after slip and radius mismatch, before the
+// disturbance: m (1 - slip) radius_scale per wheel.
+WheelSpeeds wheel_speeds_of(const WheelSpeeds& motor, const RobotParams& params);
 
 // The actuation chain before the disturbance: delay is handled by the caller, this does the rate limit
 // (|m_k - m_{k-1}| <= wheel_accel_limit dt), then the speed limit (|m_k| <= wheel_speed_limit) on the motor
 // speeds `motor` [m/s] (in: the previous step's, out: this step's), then the slip/radius scaling.
 // `saturated` is set when either wheel hit either limit.
 WheelSpeeds actuate(const WheelSpeeds& delayed, const RobotParams& params, WheelSpeeds& motor, bool& saturated);
+
+// The actuation chain and Eq. 19-21 over whole sequences, exactly as a rollout runs them step by step, for a
+// caller that chooses every command itself (the open-loop bound). Arrays are row-major, one row per step.
+// motor_sequence: the motor speeds `motor` (n x 2: left, right) [m/s] from rest under the already-delayed
+// commands `delayed` (n x 2) [m/s], and the limit that acted on each (n x 2). params is validated by the caller.
+void motor_sequence(const RobotParams& params, const double* delayed, std::size_t n, double* motor, MotorLimit* acted);
+// drive_sequence: the poses (n + 1 x 3: x [m], y [m], theta [rad]) from `start` when the motors run at `motor`
+// (n x 2) [m/s]: each step wheel_speeds_of(motor), plus `disturbance` (n x 2 [m/s], or nullptr for none), then
+// integrate().
+void drive_sequence(const RobotParams& params, const Pose& start, const double* motor, const double* disturbance,
+                    std::size_t n, double* poses);
 
 // Deterministic standard normal draws (xoshiro256** + Box-Muller), identical on every platform.
 class NormalRng {
