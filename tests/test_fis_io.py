@@ -480,7 +480,13 @@ SUGENO_ERRORS = {
     "mamdani_set_in_sugeno_output": (
         lambda t: replace(t, "'constant',[0]", "'gaussmf',[1 0]"),
         32,
-        "a Sugeno output takes constant or linear",
+        "output 'z' MF 'zero' is gaussmf: a Sugeno output's MFs are constant or linear",
+    ),
+    # A monotonic set reads from FLL and FCL as fuzzylite's Tsukamoto output; MATLAB has no such output.
+    "tsukamoto_set_in_sugeno_output": (
+        lambda t: replace(t, "'constant',[0]", "'sigmf',[1 0]"),
+        32,
+        "output 'z' MF 'zero' is sigmf: a Sugeno output's MFs are constant or linear in a .fis file",
     ),
 }
 

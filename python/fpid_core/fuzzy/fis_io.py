@@ -548,6 +548,13 @@ def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS | 
 
     inputs = [v.variable for v in infos["input"]]
     outputs = [v.variable for v in infos["output"]]
+    if fis_type in ("sugeno", "sugenotype2"):
+        for info in infos["output"]:
+            for mf, line in zip(info.variable.mfs, info.mf_lines):
+                if mf.type not in OUTPUT_TERMS + ("functionmf",):
+                    # fpid reads such sets from FLL and FCL as fuzzylite's Tsukamoto outputs; MATLAB has none.
+                    raise FisParseError(f"output '{info.variable.name}' MF '{mf.name}' is {mf.type}: a Sugeno output's "
+                                        "MFs are constant or linear in a .fis file", line)
     rs = rules_sec[0]
     try:
         _limits.check("rules", len(rs.rows), "the number of rules")

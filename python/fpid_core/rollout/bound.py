@@ -482,6 +482,81 @@ def certified_lower_ends(
     return lower_ends(plant, ref, p0, dist, k0, names)
 
 
+def _starts(problem: _Problem, rob: Robot, ref: np.ndarray, starts: int, seed: int) -> list[np.ndarray]:
+    """The feasible motor-speed sequences the search starts from: the reference's own wheel speeds,
+    compensated for the known disturbance and wheel gain, then ``starts - 1`` random perturbations of them."""
+    plant = problem.plant
+    v_l, v_r = rob.body_to_wheels(ref[:-1, 4], ref[:-1, 5])
+    wheels = np.column_stack([v_l, v_r])
+    target = (wheels - problem.dist) / (plant.keep * plant.scale)
+    rng = np.random.default_rng(seed)
+    spread = _START_SPREAD * max(float(np.max(np.abs(wheels))), 1e-3)
+    seeds = [target] + [target + spread * rng.standard_normal(target.shape) for _ in range(starts - 1)]
+    return [problem.project(s) for s in seeds]
+
+
+def _minimise(problem: _Problem, cell: int, start: np.ndarray, budget: int) -> tuple[np.ndarray, int, int]:
+    """One start of one cell: the feasible sequence reached, least_squares' last status and the evaluations."""
+    from scipy.optimize import least_squares
+
+    # Under a rate limit: most of the budget on the chain's targets (well conditioned, but a command beyond
+    # reach has no gradient), then a polish on the increments (smooth where the targets have kinks).
+    phases = [("speeds", 1.0)]
+    if problem.rate:
+        phases = [("targets", 0.3), ("increments", 0.2), ("targets", 0.2), ("increments", 0.3)]
+    m, used, status = start, 0, 0
+    for mode, share in phases:
+        problem.mode = mode
+        lo, hi = problem.bounds()
+        fit = least_squares(
+            problem.residuals, problem.variables(m), jac=problem.jacobian, bounds=(lo, hi), method="trf",
+            tr_solver="lsmr", x_scale=1.0, ftol=_TOL, xtol=_TOL, gtol=_GTOL,
+            max_nfev=max(1, round(share * budget)), args=(cell,),
+        )
+        m = problem.project(problem.motor(fit.x)[0])
+        used += int(fit.nfev)
+        status = int(fit.status)
+    return m, status, used
+
+
+def _settings(reference: Any, ref: np.ndarray, rob: Robot, p0: np.ndarray, disturbance: Any, plant: _Plant,
+              problem: _Problem, win: str, names: tuple[str, ...], starts: int, seed: int, budget: int,
+              notes: list[str]) -> dict[str, Any]:
+    # What a bound depended on, as its result stores it.
+    return {
+        "reference": {"name": getattr(reference, "name", None), "samples": int(ref.shape[0]), "dt": rob.dt},
+        "initial_pose": p0.tolist(),
+        "disturbance": _describe(disturbance),
+        "robot": {
+            "integration": rob.integration,
+            "wheel_sign": rob.wheel_sign,
+            "half_track": rob.half_track,
+            "half_track_scale": rob.half_track_scale,
+            "wheel_speed_limit": plant.vmax,
+            "wheel_accel_limit": plant.accel,
+            "delay_steps": plant.delay,
+            "slip": list(rob.slip),
+            "radius_scale": list(rob.radius_scale),
+            "pose_noise_std": list(rob.pose_noise_std),
+        },
+        "window": win,
+        "cells": list(names),
+        "starts": starts,
+        "seed": seed,
+        "max_nfev": budget,
+        "method": (
+            "scipy least_squares trf + LSMR on the O(N) Jacobian operator, each cell alone; variables: "
+            + ("commands through the actuation chain, alternated with motor-speed increments in |delta| <= a dt"
+               if problem.rate else "motor speeds in |m| <= vmax")
+            + "; result projected through the actuation chain and re-evaluated; local: best of the starts"
+        ),
+        "convergence": (f"best two starts within {AGREE_RTOL} relative + {AGREE_ATOL} absolute"
+                        if starts > 1 else "least_squares status > 0 (one start)"),
+        "lower": "certified convex programme per cell (fpid_core.rollout.lower_bound)",
+        "notes": notes,
+    }
+
+
 def open_loop_bound(
     reference: Any,
     *,
@@ -546,8 +621,6 @@ def open_loop_bound(
     over all sequences. The model, the gradients and the feasibility of the returned sequences are exact (see
     the module notes). ``lower`` brackets the minimum from below, certified.
     """
-    from scipy.optimize import least_squares
-
     t_start = time.perf_counter()
     names = _cells(cells)
     starts = _count("starts", starts, 1)
@@ -567,19 +640,7 @@ def open_loop_bound(
         )
         warnings.warn(notes[-1], UserWarning, stacklevel=2)
 
-    # Start 0: the reference's own wheel speeds, compensated for the known disturbance and wheel gain.
-    v_l, v_r = rob.body_to_wheels(ref[:-1, 4], ref[:-1, 5])
-    wheels = np.column_stack([v_l, v_r])
-    target = (wheels - problem.dist) / (plant.keep * plant.scale)
-    rng = np.random.default_rng(seed)
-    spread = _START_SPREAD * max(float(np.max(np.abs(wheels))), 1e-3)
-    seeds = [target] + [target + spread * rng.standard_normal(target.shape) for _ in range(starts - 1)]
-    feasible = [problem.project(s) for s in seeds]
-    # Under a rate limit: most of the budget on the chain's targets (well conditioned, but a command beyond
-    # reach has no gradient), then a polish on the increments (smooth where the targets have kinks).
-    phases = [("speeds", 1.0)]
-    if problem.rate:
-        phases = [("targets", 0.3), ("increments", 0.2), ("targets", 0.2), ("increments", 0.3)]
+    feasible = _starts(problem, rob, ref, starts, seed)
 
     # The lower ends first: the heading programme's solution is one more start for that cell.
     lower = lower_ends(plant, ref, p0, dist, problem.k0, names)
@@ -595,20 +656,11 @@ def open_loop_bound(
         lower_motor = lower[name].motor
         extra = [] if lower_motor is None else [problem.project(lower_motor)]
         for start in feasible + extra:
-            m = start
-            for mode, share in phases:
-                problem.mode = mode
-                lo, hi = problem.bounds()
-                fit = least_squares(
-                    problem.residuals, problem.variables(m), jac=problem.jacobian, bounds=(lo, hi), method="trf",
-                    tr_solver="lsmr", x_scale=1.0, ftol=_TOL, xtol=_TOL, gtol=_GTOL,
-                    max_nfev=max(1, round(share * budget)), args=(cell,),
-                )
-                m = problem.project(problem.motor(fit.x)[0])
-                used += int(fit.nfev)
+            m, code, n = _minimise(problem, cell, start, budget)
             values.append(float(problem.mse(m)[cell]))
-            codes.append(int(fit.status))
+            codes.append(code)
             sequences.append(m)
+            used += n
         order = np.argsort(values, kind="stable")
         i = int(order[0])
         best[name], per_start[name], status[name], nfev[name] = values[i], values, codes, used
@@ -620,38 +672,8 @@ def open_loop_bound(
         converged[name] = converged[name] or values[i] - lower[name].value <= AGREE_RTOL * values[i] + AGREE_ATOL
         commands[name] = np.vstack([sequences[i], sequences[i][-1:]])
 
-    settings = {
-        "reference": {"name": getattr(reference, "name", None), "samples": int(ref.shape[0]), "dt": rob.dt},
-        "initial_pose": p0.tolist(),
-        "disturbance": _describe(disturbance),
-        "robot": {
-            "integration": rob.integration,
-            "wheel_sign": rob.wheel_sign,
-            "half_track": rob.half_track,
-            "half_track_scale": rob.half_track_scale,
-            "wheel_speed_limit": plant.vmax,
-            "wheel_accel_limit": plant.accel,
-            "delay_steps": plant.delay,
-            "slip": list(rob.slip),
-            "radius_scale": list(rob.radius_scale),
-            "pose_noise_std": list(rob.pose_noise_std),
-        },
-        "window": win,
-        "cells": list(names),
-        "starts": starts,
-        "seed": seed,
-        "max_nfev": budget,
-        "method": (
-            "scipy least_squares trf + LSMR on the O(N) Jacobian operator, each cell alone; variables: "
-            + ("commands through the actuation chain, alternated with motor-speed increments in |delta| <= a dt"
-               if problem.rate else "motor speeds in |m| <= vmax")
-            + "; result projected through the actuation chain and re-evaluated; local: best of the starts"
-        ),
-        "convergence": (f"best two starts within {AGREE_RTOL} relative + {AGREE_ATOL} absolute"
-                        if starts > 1 else "least_squares status > 0 (one start)"),
-        "lower": "certified convex programme per cell (fpid_core.rollout.lower_bound)",
-        "notes": notes,
-    }
+    settings = _settings(reference, ref, rob, p0, disturbance, plant, problem, win, names, starts, seed, budget,
+                         notes)
     return BoundResult(
         cells=best,
         per_start=per_start,

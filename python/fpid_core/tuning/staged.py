@@ -329,6 +329,24 @@ def _standing(ledger: Ledger) -> tuple[list[float], dict[str, Any], dict[str, in
     return history, best, count
 
 
+def _staged_settings(rec: Recipe, records: list, common: dict, box: SearchBox, n_fis: int, total: CostSum,
+                     smooth: list[float], threads: Any, seeds: list[int] | None) -> dict:
+    # Everything a staged run depends on: the gain-space box it covers (its corners; the mirroring flips signs,
+    # so each pair is sorted), its stages, cost, scenarios and, when given, the seed of each stage.
+    kind = common["controller"]["name"]
+    corners = expand_rows(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])), n_fis)
+    first = total.parts[0]
+    assert isinstance(first, PopulationCost)  # staged_cost sums one PopulationCost per scenario
+    search: dict[str, Any] = {"names": box.names}
+    if seeds is not None:
+        search["seeds"] = seeds
+    return _settings(
+        common, bounds=np.sort(corners.T, axis=1), optimizer={"name": "+".join(st["optimizer"] for st in rec.stages)},
+        search=search, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
+        scenarios=records, threads=None if threads is None else first.threads,
+    )
+
+
 def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: dict, threads: Any, show: bool,
                 callback: Any, checkpoints: Checkpoints, t_start: float, tunable: Any = None,
                 seeds: Sequence[int] | None = None) -> TuneResult:
@@ -348,21 +366,11 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
     smooth = staged_smoothness(rec, records, rob)
     total = staged_cost(rec, records, rob, template, threads, smooth, tunable)
     seed = common["seed"]
-    # The gain-space box the search covers (its corners; the mirroring flips signs, so sort each pair).
-    corners = expand_rows(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])), n_fis)
-    first = total.parts[0]
-    assert isinstance(first, PopulationCost)  # staged_cost sums one PopulationCost per scenario
-    search: dict[str, Any] = {"names": box.names}
     if seeds is not None:
         seeds = [int(v) for v in seeds]
         if len(seeds) != len(rec.stages):
             raise ValueError(f"seeds must give one seed per stage ({len(rec.stages)}), got {len(seeds)}")
-        search["seeds"] = seeds
-    settings_json = _settings(
-        common, bounds=np.sort(corners.T, axis=1), optimizer={"name": "+".join(st["optimizer"] for st in rec.stages)},
-        search=search, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
-        scenarios=records, threads=None if threads is None else first.threads,
-    )
+    settings_json = _staged_settings(rec, records, common, box, n_fis, total, smooth, threads, seeds)
     stored = None if checkpoints.path is None else checkpoint_settings(settings_json)
     ledger, elapsed_before = Ledger(), 0.0
     if checkpoints.resume is not None:
