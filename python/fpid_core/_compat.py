@@ -11,8 +11,12 @@ import importlib.abc
 import importlib.machinery
 import importlib.util
 import sys
-import warnings
 from types import ModuleType
+
+from ._schema import deprecated
+
+#: The release that removes the old paths.
+REMOVED_IN = "0.3"
 
 MOVED = {
     "fpid_core.robot": "fpid_core.plant.robot",
@@ -33,8 +37,7 @@ class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
         new = MOVED[spec.name]
-        warnings.warn(f"{spec.name} moved to {new}; the old path will be removed in fpid 0.3",
-                      DeprecationWarning, stacklevel=2)
+        deprecated(f"{spec.name} moved to {new}; the old path will be removed in fpid {{removed_in}}", REMOVED_IN)
         # The module at its new path is returned as it is: one module object under two names.
         return importlib.import_module(new)
 

@@ -12,9 +12,13 @@ The compiled core takes the current names only.
 from __future__ import annotations
 
 import sys
-import warnings
 from collections.abc import Callable
 from typing import Any
+
+from ._schema import deprecated
+
+#: The release that refuses the 0.1 spellings of :data:`RENAMED`.
+REMOVED_IN = "0.3"
 
 RENAMED: dict[str, dict[str, str]] = {
     "integration": {"paper": "heading_first"},
@@ -34,8 +38,8 @@ def current(kind: str, value: Any, *, warn: bool = True, stacklevel: int = 3) ->
     if new is None:
         return value
     if warn:
-        warnings.warn(f'{kind}="{value}" is now {kind}="{new}"; the old spelling will be refused in fpid 0.3',
-                      DeprecationWarning, stacklevel=stacklevel)
+        deprecated(f'{kind}="{value}" is now {kind}="{new}"; the old spelling will be refused in fpid {{removed_in}}',
+                   REMOVED_IN, stacklevel=stacklevel)
     return new
 
 
@@ -75,5 +79,5 @@ def renamed_attributes(module: str, renamed: dict[str, str], removed_in: str = "
 
 def warn_renamed(old: str, new: str, removed_in: str = "0.4", stacklevel: int = 3) -> None:
     """The DeprecationWarning of a renamed attribute: ``old`` is now ``new``, until fpid ``removed_in``."""
-    warnings.warn(f"{old} is now {new}; the old name will be removed in fpid {removed_in}", DeprecationWarning,
-                  stacklevel=stacklevel)
+    deprecated(f"{old} is now {new}; the old name will be removed in fpid {{removed_in}}", removed_in,
+               stacklevel=stacklevel)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import re
-import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -13,6 +12,7 @@ import numpy as np
 
 from .. import _core, _limits
 from .._limits import current_limits
+from .._schema import deprecated
 from .._checks import choice as _choice
 from .._checks import closest as _closest
 from .._checks import float_array as _float_array
@@ -478,8 +478,8 @@ def evaluate_rows(eng: Any, X: Any, threads: int | None) -> Any:
 
 
 def _deprecated(what: str) -> None:
-    warnings.warn(f"{what} exposes the compiled core and will be removed in fpid 0.3; FIS.evaluate, FIS.trace "
-                  "and read_fis/write_fis cover what it was used for", DeprecationWarning, stacklevel=3)
+    deprecated(f"{what} exposes the compiled core and will be removed in fpid {{removed_in}}; FIS.evaluate, FIS.trace "
+               "and read_fis/write_fis cover what it was used for", "0.3", stacklevel=3)
 
 
 class FIS:

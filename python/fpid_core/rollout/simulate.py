@@ -29,7 +29,6 @@ its MSEs are finite, and only this flag says it is not a tracking result.
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, TypedDict
@@ -38,6 +37,7 @@ import numpy as np
 
 from .. import _checks, _core, _limits, _names
 from .._checks import threads as _threads
+from .._schema import deprecated
 from ..control import Controller, FuzzyPID
 from ..control.compiled import core_of
 from ..fuzzy import FIS
@@ -166,8 +166,8 @@ def _core_controller(controller: Any) -> _core.Controller:
     if isinstance(controller, Controller):
         return core_of(controller)
     if isinstance(controller, _core.Controller):
-        warnings.warn("passing a compiled core controller is deprecated and will be refused in fpid 0.3; pass "
-                      "FuzzyPID, PID or Kanayama", DeprecationWarning, stacklevel=3)
+        deprecated("passing a compiled core controller is deprecated and will be refused in fpid {removed_in}; pass "
+                   "FuzzyPID, PID or Kanayama", "0.3", stacklevel=3)
         return controller
     raise TypeError(f"controller must be a fpid_core controller (FuzzyPID, PID, Kanayama), got {type(controller).__name__}")
 

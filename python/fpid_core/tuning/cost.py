@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import _names
+from .._schema import CostOptions
 from ..plant.robot import Robot
 from ..rollout.simulate import PopulationCost, Scenario
 from . import recipes as _recipes
@@ -53,8 +54,8 @@ def scenario_costs(scenarios: Sequence[Scenario], robot: Robot | None, controlle
 
 
 def _recipe_options(rec: Recipe) -> dict:
-    return {"window": rec.window, "effort": rec.effort, "divergence_cost": rec.divergence_cost,
-            "runaway_bound": rec.runaway_bound, "lost_cost": rec.lost_cost}
+    # The cost options every scenario of a run shares, as the one schema lists them.
+    return CostOptions.of(rec).keywords(CostOptions.PER_RUN)
 
 
 def single_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None,
