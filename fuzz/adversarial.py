@@ -228,7 +228,7 @@ ATTACKS: list[Attack] = [
       "write_container(p, RESULT_FORMAT, doc)\n;plot {tmp}/r.json --out {tmp}/plots", r"controller", cli=True),
     A("simulate diverging writes strict JSON",
       "cfg = os.path.join(tmp, 'c.toml'); open(cfg, 'w').write(\"[reference]\\npath = 'circle'\\nradius = 1.0\\n"
-      "speed = 0.2\\nduration = 4.0\\n[controller]\\ntype = 'pid'\\ngains = [\" + ', '.join(['-50.0'] * 18) + \"]\\n\"); "
+      "speed = 0.2\\nduration = 4.0\\n[controller]\\nkind = 'pid'\\ngains = [\" + ', '.join(['-50.0'] * 18) + \"]\\n\"); "
       "from fpid_core.cli.main import main; main(['simulate', cfg, '--out', os.path.join(tmp, 'o'), '--no-plots']); "
       "import json; text = open(os.path.join(tmp, 'o', 'simulation.json')).read(); "
       "json.loads(text, parse_constant=lambda c: (_ for _ in ()).throw(ValueError('non-strict JSON: ' + c)))", None),
@@ -258,7 +258,7 @@ ATTACKS: list[Attack] = [
     A("cli study 100000 workers", _study(workers=100000), r"workers", cli=True),
     A("cli study name leaves the folder", _study(name="../escape"), r"name", cli=True),
     A("gains_from a FIFO", "!python open(os.path.join(tmp, 'c.toml'), 'w').write(\"[reference]\\npath = 'circle'\\n"
-      "radius = 1.0\\nspeed = 0.2\\n[controller]\\ntype = 'kanayama'\\ngains_from = 'g.json'\\n\"); "
+      "radius = 1.0\\nspeed = 0.2\\n[controller]\\nkind = 'kanayama'\\ngains_from = 'g.json'\\n\"); "
       "os.mkfifo(os.path.join(tmp, 'g.json'))\n;simulate {tmp}/c.toml --out {tmp}/o --no-plots", r"FIFO|g.json",
       cli=True),
     A("load_result deeply nested JSON", "p = os.path.join(tmp, 'r.json'); open(p, 'w').write('[' * 100000 + ']' * 100000); "

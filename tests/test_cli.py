@@ -40,7 +40,7 @@ def test_config_keys_lists_every_section(capsys):
 def test_simulate_from_a_configuration(tmp_path, capsys):
     gains = [1.0, 0.1, 0.0, 0.5] * 6
     cfg = tmp_path / "c.toml"
-    cfg.write_text(f"[reference]\npath = 'infinity'\n[controller]\ntype = 'fuzzy_pid'\ngains = {gains}\n")
+    cfg.write_text(f"[reference]\npath = 'infinity'\n[controller]\nkind = 'fuzzy_pid'\ngains = {gains}\n")
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "o")]) == 0
     assert "MSE x" in capsys.readouterr().out
     data = json.loads((tmp_path / "o" / "simulation.json").read_text())
@@ -91,7 +91,7 @@ def test_module_entry_point_runs():
 def test_tune_then_plot_then_resume(tmp_path, capsys):
     cfg = tmp_path / "t.toml"
     cfg.write_text(
-        "seed = 1\n[reference]\npath = 'star'\n[controller]\ntype = 'fuzzy_pid'\nfeedforward = true\n"
+        "seed = 1\n[reference]\npath = 'star'\n[controller]\nkind = 'fuzzy_pid'\nfeedforward = true\n"
         "[optimizer]\nname = 'firefly'\nn = 6\ngenerations = 4\n"
         "[[scenario]]\nstart = 'robust'\ndisturbance = 'wheel_sine'\nweight = 0.5\n"
     )

@@ -26,11 +26,11 @@ def test_default_config_builds_the_paper_infinity_case():
 
 def test_controller_gains_reach_the_controller():
     gains = np.linspace(-1, 1, 24)
-    cfg = config.loads(f"[controller]\ntype = 'fuzzy_pid'\nfeedforward = true\ngains = {gains.tolist()}\n")
+    cfg = config.loads(f"[controller]\nkind = 'fuzzy_pid'\nfeedforward = true\ngains = {gains.tolist()}\n")
     c = cfg.controller()
     assert isinstance(c, fpid_core.FuzzyPID) and c.feedforward
     np.testing.assert_array_equal(np.ravel(c.gains), gains)
-    k = config.loads("[controller]\ntype = 'kanayama'\ngains = [1, 2, 3]\n").controller()
+    k = config.loads("[controller]\nkind = 'kanayama'\ngains = [1, 2, 3]\n").controller()
     assert isinstance(k, fpid_core.Kanayama)
 
 
@@ -63,8 +63,8 @@ def test_samples_file_relative_to_the_config(tmp_path):
         ("[reference]\npath = 'star'\nspeed = 2\n", r'\[reference\] speed: unknown key for path = "star"'),
         ("[reference]\nstart = [1, 2]\n", r"\[reference\] start: must be three finite numbers"),
         ("[reference]\npath = 'circle'\nradius = 1\nspeed = 1\nstart = 'robust'\n", r'preset "robust" exists for path = "infinity" or "star" only'),
-        ("[controller]\ntype = 'lqr'\n", r'\[controller\] type: unknown controller "lqr"'),
-        ("[controller]\ngains = [1, 2]\n", r'\[controller\] gains: type = "fuzzy_pid" takes 24 gains \(Ke_x_L, Kd_x_L, ..., beta_theta_R\), got 2'),
+        ("[controller]\nkind = 'lqr'\n", r'\[controller\] kind: unknown controller "lqr"'),
+        ("[controller]\ngains = [1, 2]\n", r'\[controller\] gains: kind = "fuzzy_pid" takes 24 gains \(Ke_x_L, Kd_x_L, ..., beta_theta_R\), got 2'),
         ("[controller]\ngains = ['a']\n", r"\[controller\] gains: must be a list of numbers"),
         ("[disturbance]\ntype = 'wind'\n", r'\[disturbance\] type: must be one of "none", "wheel_sine", got "wind"'),
         ("seed = -1\n", r"seed: must be a non-negative integer"),
@@ -97,7 +97,7 @@ def _tuned(tmp_path, controller="fuzzy_pid", **options):
 @pytest.mark.parametrize("controller", ["fuzzy_pid", "pid", "kanayama"])
 def test_gains_from_a_saved_tuning_result(tmp_path, controller):
     res, file = _tuned(tmp_path, controller)
-    (tmp_path / "c.toml").write_text(f"[controller]\ntype = '{controller}'\ngains_from = 'result.json'\n")
+    (tmp_path / "c.toml").write_text(f"[controller]\nkind = '{controller}'\ngains_from = 'result.json'\n")
     c = config.load(tmp_path / "c.toml").controller()
     np.testing.assert_array_equal(np.ravel(c.gains), res.x)
 
@@ -111,9 +111,9 @@ def test_gains_from_a_result_of_another_structure_says_what_to_set(tmp_path):
     with pytest.raises(config.ConfigError, match=r"\[controller\] feedforward: .* tuned with another feedforward: "
                        "set feedforward = true"):
         config.load(tmp_path / "c.toml").controller()
-    (tmp_path / "c.toml").write_text("[controller]\ntype = 'pid'\ngains_from = 'result.json'\n")
-    with pytest.raises(config.ConfigError, match=r'\[controller\] type: .* holds gains of a "fuzzy_pid" controller: '
-                       'set type = "fuzzy_pid"'):
+    (tmp_path / "c.toml").write_text("[controller]\nkind = 'pid'\ngains_from = 'result.json'\n")
+    with pytest.raises(config.ConfigError, match=r'\[controller\] kind: .* holds gains of a "fuzzy_pid" controller: '
+                       'set kind = "fuzzy_pid"'):
         config.load(tmp_path / "c.toml").controller()
     (tmp_path / "c.toml").write_text("[controller]\nfeedforward = true\ngains_from = 'result.json'\ngains_path = 'x'\n")
     with pytest.raises(config.ConfigError, match=r"gains_path: .* a tuning result with one set of gains"):
@@ -150,7 +150,7 @@ def _protocol_results(tmp_path):
 @pytest.mark.parametrize(
     ("keys", "expect"),
     [
-        ("type = 'kanayama'\ngains_path = 'star'\ngains_controller = 'kanayama/nominal'", [4.0, 5.0, 6.0]),
+        ("kind = 'kanayama'\ngains_path = 'star'\ngains_controller = 'kanayama/nominal'", [4.0, 5.0, 6.0]),
         ("feedforward = true\ngains_path = 'star'\ngains_controller = 'fuzzy_pid_ff/nominal'", [0.75] * 24),
     ],
 )
@@ -163,7 +163,7 @@ def test_gains_from_the_protocol_results_of_fpid_reproduce(tmp_path, keys, expec
 @pytest.mark.parametrize(
     ("keys", "expect"),
     [
-        ("type = 'kanayama'\ngains_path = 'star'\ngains_controller = 'kanayama'", [4.0, 5.0, 6.0]),
+        ("kind = 'kanayama'\ngains_path = 'star'\ngains_controller = 'kanayama'", [4.0, 5.0, 6.0]),
         ("gains_path = 'infinity'\ngains_controller = 'fuzzy_pid'", [0.5] * 24),
         ("feedforward = true\ngains_path = 'infinity'\ngains_controller = 'fuzzy_pid_ff'", [0.25] * 24),
     ],
@@ -185,7 +185,7 @@ def test_gains_from_the_results_of_fpid_reproduce(tmp_path, keys, expect):
         ("gains_path = 'heart'\ngains_controller = 'pid'", r'gains_path: .* has no path "heart"; choose one of'),
         ("feedforward = false\ngains_path = 'star'\ngains_controller = 'fuzzy_pid_ff'",
          r"feedforward: .* set feedforward = true"),
-        ("gains_path = 'star'\ngains_controller = 'kanayama'", r'type: .* set type = "kanayama"'),
+        ("gains_path = 'star'\ngains_controller = 'kanayama'", r'kind: .* set kind = "kanayama"'),
     ],
 )
 def test_gains_from_reproduce_results_must_choose(tmp_path, keys, message):
@@ -208,18 +208,18 @@ def test_gains_from_another_file_names_what_it_reads(tmp_path):
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("type = 'kanayama'\ngains = [1, 16]", r'\[controller\] gains: type = "kanayama" takes 3 gains \(kx, ky, '
+        ("kind = 'kanayama'\ngains = [1, 16]", r'\[controller\] gains: kind = "kanayama" takes 3 gains \(kx, ky, '
          r"ktheta\), got 2"),
-        ("type = 'kanayama'\ngains = [1, 16, 4, 4]", r"takes 3 gains \(kx, ky, ktheta\), got 4"),
-        ("type = 'pid'\ngains = [1, 2, 3]", r'type = "pid" takes 18 gains \(kp_x_L, ki_x_L, ..., kd_theta_R\), got 3'),
-        ("type = 'kanayama'", r'type = "kanayama" needs gains = \[...\] \(3 numbers: kx, ky, ktheta\) or gains_from'),
-        ("type = 'kanayama'\nerror_frame = 'global'\ngains = [1, 2, 3]", r'\[controller\] error_frame: type = '
+        ("kind = 'kanayama'\ngains = [1, 16, 4, 4]", r"takes 3 gains \(kx, ky, ktheta\), got 4"),
+        ("kind = 'pid'\ngains = [1, 2, 3]", r'kind = "pid" takes 18 gains \(kp_x_L, ki_x_L, ..., kd_theta_R\), got 3'),
+        ("kind = 'kanayama'", r'kind = "kanayama" needs gains = \[...\] \(3 numbers: kx, ky, ktheta\) or gains_from'),
+        ("kind = 'kanayama'\nerror_frame = 'global'\ngains = [1, 2, 3]", r'\[controller\] error_frame: kind = '
          r'"kanayama" always has error_frame = "robot": remove error_frame \(or set it to "robot"\)'),
-        ("type = 'kanayama'\nfeedforward = false\ngains = [1, 2, 3]", r"always has feedforward = true"),
-        ("type = 'kanayama'\nkx = 3\ngains = [1, 2, 3]", r"\[controller\] kx: unknown key"),
-        ("type = 'pid'\nfis = 'a.fis'\ngains = []", r'\[controller\] fis: applies to type = "fuzzy_pid" only, not "pid": '
+        ("kind = 'kanayama'\nfeedforward = false\ngains = [1, 2, 3]", r"always has feedforward = true"),
+        ("kind = 'kanayama'\nkx = 3\ngains = [1, 2, 3]", r"\[controller\] kx: unknown key"),
+        ("kind = 'pid'\nfis = 'a.fis'\ngains = []", r'\[controller\] fis: applies to kind = "fuzzy_pid" only, not "pid": '
          "remove it"),
-        ("type = 'pid'\nfeedforward = 'no'", r'feedforward: must be true or false, got "no"'),
+        ("kind = 'pid'\nfeedforward = 'no'", r'feedforward: must be true or false, got "no"'),
         ("gains = [1, 2]\ngains_from = 'r.json'", r"gains_from: gains and gains_from are both set: keep one"),
         ("gains = [1, 2]\ngains_path = 'star'", r"gains_path: only applies with gains_from"),
     ],
@@ -230,10 +230,10 @@ def test_controller_keys_that_do_not_apply_say_what_to_change(text, message):
 
 
 def test_kanayama_takes_the_keys_it_agrees_with():
-    k = config.loads("[controller]\ntype = 'kanayama'\nerror_frame = 'robot'\nfeedforward = true\n"
+    k = config.loads("[controller]\nkind = 'kanayama'\nerror_frame = 'robot'\nfeedforward = true\n"
                      "gains = [1, 2, 3]\n").controller()
     assert isinstance(k, fpid_core.Kanayama)
-    assert config.loads("[controller]\ntype = 'kanayama'\nerror_frame = 'robot'\n").controller_options() == {}
+    assert config.loads("[controller]\nkind = 'kanayama'\nerror_frame = 'robot'\n").controller_options() == {}
 
 
 @pytest.mark.parametrize(
@@ -364,7 +364,7 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
     if group[0].startswith('# gains_from = "fpid-results'):  # the comment: fuzzy_pid_ff needs feedforward
         text = text.replace("\n# feedforward = true", "\nfeedforward = true", 1)
     if "[10.0, 64.0, 16.0]" in group[0]:  # the comment gives these as kanayama's
-        text = text.replace('type = "fuzzy_pid"', 'type = "kanayama"')
+        text = text.replace('kind = "fuzzy_pid"', 'kind = "kanayama"')
     (tmp_path / "c.toml").write_text(text)
     cfg = config.load(tmp_path / "c.toml")
     ref = cfg.reference()
@@ -384,8 +384,8 @@ def test_every_commented_setting_of_the_default_works(tmp_path, group):
         ('# start = "robust"', "start = [0.7, -0.1, 1.5]"),
         ('wheel_sign = "left_minus_right"', 'wheel_sign = "standard"'),
         ('type = "none"', 'type = "wheel_sine"'),
-        ('type = "fuzzy_pid"', 'type = "pid"'),
-        ('type = "fuzzy_pid"', 'type = "kanayama"'),
+        ('kind = "fuzzy_pid"', 'kind = "pid"'),
+        ('kind = "fuzzy_pid"', 'kind = "kanayama"'),
         ('error_frame = "robot"', 'error_frame = "global"'),
         ('# [cost]\n# window = "after_first_update"', '[cost]\nwindow = "all_samples"'),
         ('# name = "firefly"', 'name = "pso"\nchi = 0.7298'),
@@ -459,7 +459,7 @@ def test_result_files_are_bounded_and_of_fpid_s_own_format(tmp_path):
     file.write_text(_io.dumps_envelope("fpid-tune-result/2", {**doc, "origin": "elsewhere"}))
     with pytest.raises(ValueError, match=r"it has the key\(s\) 'origin', which fpid does not write"):
         load_result(file)
-    (tmp_path / "c.toml").write_text("[controller]\ntype = 'kanayama'\ngains_from = 'result.json'\n")
+    (tmp_path / "c.toml").write_text("[controller]\nkind = 'kanayama'\ngains_from = 'result.json'\n")
     with pytest.raises(config.ConfigError, match=r"gains_from: .*'origin', which fpid does not write"):
         config.load(tmp_path / "c.toml").controller()
     (tmp_path / "results.json").write_text(json.dumps({"schema": "fpid-other/9", "runs": {}}))

@@ -24,7 +24,7 @@ KEYS = {
     "robot": ["dt", "half_track", "wheel_radius", "wheel_sign", "integration", "wheel_speed_limit", "delay_steps",
               "slip", "radius_scale", "half_track_scale", "pose_noise_std", "noise_seed"],
     "disturbance": ["type"],
-    "controller": ["type", "gains", "gains_from", "error_frame", "feedforward", "fis", "samples", "sampling"],
+    "controller": ["kind", "gains", "gains_from", "error_frame", "feedforward", "fis", "samples", "sampling"],
     "cost": ["window", "weights"],
     "optimizer": ["name", "n"],
 }
@@ -89,7 +89,7 @@ def plausible(key: str) -> st.SearchStrategy:
     """Values of the type the key takes, so that most documents get past the first check."""
     if key in ("seed", "threads", "samples", "delay_steps", "noise_seed", "n"):
         return st.sampled_from(INTS)
-    if key in ("path", "type", "name", "wheel_sign", "integration", "error_frame", "sampling", "bc", "window",
+    if key in ("path", "type", "kind", "name", "wheel_sign", "integration", "error_frame", "sampling", "bc", "window",
                "file", "fis", "gains_from"):
         return st.sampled_from(NAMES)
     if key in ("start", "initial_pose", "center", "points", "gains", "weights", "slip"):
@@ -178,7 +178,7 @@ def test_random_text_raises_only_config_error(text):
     [
         "[reference]\nduration = 1e308\n",  # int(duration / dt) raised OverflowError
         "[reference]\npath = []\n",  # unhashable path name: TypeError
-        "[controller]\ntype = {x = 1}\n",
+        "[controller]\nkind = {x = 1}\n",
         "[disturbance]\ntype = []\n",
         "[controller]\nfis = 3\n",
         "[controller]\ngains_from = [1]\n",
@@ -195,4 +195,4 @@ def test_found_bad_values_are_config_errors(text):
 def test_gains_as_a_string_are_refused():
     # "123" used to read as the gains [1, 2, 3] (a string iterates as its characters).
     with pytest.raises(ConfigError, match=r"\[controller\] gains: must be a list of numbers"):
-        loads('[controller]\ntype = "kanayama"\ngains = "123"\n').controller()
+        loads('[controller]\nkind = "kanayama"\ngains = "123"\n').controller()

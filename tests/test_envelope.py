@@ -53,7 +53,7 @@ def test_every_file_fpid_writes_is_in_the_envelope_and_fpid_verify_reads_it(tmp_
     saved = res.save(tmp_path / "result.json")
     cfg = tmp_path / "c.toml"
     cfg.write_text("[reference]\npath = 'circle'\nradius = 0.8\nspeed = 0.15\nduration = 3.0\n"
-                   "[controller]\ntype = 'kanayama'\ngains = [10.0, 64.0, 16.0]\n")
+                   "[controller]\nkind = 'kanayama'\ngains = [10.0, 64.0, 16.0]\n")
     assert main(["simulate", str(cfg), "--no-plots", "--out", str(tmp_path / "sim")]) == 0
     assert main(["bound", "--case", "star", "--starts", "1", "--max-nfev", "2", "--out",
                  str(tmp_path / "bound.json")]) == 0

@@ -169,7 +169,7 @@ def test_every_json_written_is_strict(tmp_path):
     text = dumps_json({"a": float("inf"), "b": [np.float64("nan"), -np.inf], "c": np.arange(2)}, indent=1)
     assert strict_json(text) == {"a": "inf", "b": ["nan", "-inf"], "c": [0, 1]} and text.endswith("}\n")
     cfg = tmp_path / "sim.toml"
-    cfg.write_text('[reference]\npath = "infinity"\nduration = 3.0\n\n[controller]\ntype = "kanayama"\n'
+    cfg.write_text('[reference]\npath = "infinity"\nduration = 3.0\n\n[controller]\nkind = "kanayama"\n'
                    "gains = [1e9, 1e9, 1e9]\n")
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "sim"), "--no-plots"]) == 0
     doc = strict_json((tmp_path / "sim" / "simulation.json").read_text())

@@ -194,7 +194,7 @@ def test_the_tune_section_of_a_configuration(tmp_path, capsys):
     for text, says in (('[tune]\nwhat = ["gains", "mff"]\n', "[tune] what: unknown 'mff'"),
                        ('[tune]\nwat = ["gains"]\n', "[tune] wat: unknown key (did you mean 'what'?)"),
                        ('[tune]\nwhat = "mf"\n', "[tune] what: must be a list"),
-                       ('[controller]\ntype = "pid"\n[tune]\nwhat = ["gains", "mf"]\n', "needs [controller] type")):
+                       ('[controller]\nkind = "pid"\n[tune]\nwhat = ["gains", "mf"]\n', "needs [controller] kind")):
         cfg.write_text(base + text)
         assert main(["tune", str(cfg), "--out", str(tmp_path / "o2")]) != 0
         assert says in capsys.readouterr().err

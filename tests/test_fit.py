@@ -209,10 +209,10 @@ def test_the_fit_command_fits_writes_and_refuses_by_key(tmp_path, capsys):
     capsys.readouterr()
     assert read_system(tmp_path / "out2" / "fitted.fll") == read_system(tmp_path / "out" / "fitted.fis")
     for text, message in [
-        ('fis = "paper"\ndata = "data.csv"\n[fitt]\n', "fitt: unknown key; did you mean 'fit'?"),
+        ('fis = "paper"\ndata = "data.csv"\n[fitt]\n', "fitt: unknown key (did you mean 'fit'?)"),
         ('fis = "paper"\n', "data: missing"),
-        ('fis = "paper"\ndata = "data.csv"\n[tunable]\nfix = ["input.X"]\n', "tunable: no tunable parameter starts with"),
-        ('fis = "paper"\ndata = "data.csv"\n[tunable]\nsymmetric = ["input"]\n', "tunable.symmetric: must be a list of lists of 2"),
+        ('fis = "paper"\ndata = "data.csv"\n[tunable]\nfix = ["input.X"]\n', "[tunable] no tunable parameter starts with"),
+        ('fis = "paper"\ndata = "data.csv"\n[tunable]\nsymmetric = ["input"]\n', "[tunable] symmetric: must be a list of lists of 2"),
         ('fis = "paper"\ndata = "data.csv"\n[fit]\nmethod = "ga"\n', "method must be one of"),
         ('fis = "paper"\ndata = "short.csv"\n', "short.csv has 2 columns; the system needs 2 inputs + 1 outputs = 3"),
         # One header line is allowed; a second non-numeric line was skipped as a header too, with the data after it.

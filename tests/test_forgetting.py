@@ -119,7 +119,7 @@ def test_records_recipes_and_configurations_carry_them(tmp_path):
     with pytest.raises(ValueError, match="integral_band must be >= 0.0"):
         dataclasses.replace(RECIPES["default"], integral_band=-1.0)
     path = tmp_path / "c.toml"
-    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "pid"\nintegral_leak = 0.5\n'
+    path.write_text('[reference]\npath = "infinity"\n[controller]\nkind = "pid"\nintegral_leak = 0.5\n'
                     f'integral_band = 0.1\ngains = {[0.0] * 18}\n', encoding="utf-8")
     c = load_config(path).controller()
     assert (c.integral_leak, c.integral_band) == (0.5, 0.1)

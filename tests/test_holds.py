@@ -367,10 +367,10 @@ def test_toml_configuration_takes_the_structure_keys(tmp_path):
     from fpid_core.cli.config import ConfigError, load as load_config
 
     path = tmp_path / "c.toml"
-    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "pid"\nanti_windup = "clamping"\nlateral_gain = 2.0\n'
+    path.write_text('[reference]\npath = "infinity"\n[controller]\nkind = "pid"\nanti_windup = "clamping"\nlateral_gain = 2.0\n'
                     f'gains = {[0.0] * 18}\n', encoding="utf-8")
     c = load_config(path).controller()
     assert (c.anti_windup, c.lateral_gain) == ("clamping", 2.0)
-    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "kanayama"\nlateral_gain = 2.0\n', encoding="utf-8")
+    path.write_text('[reference]\npath = "infinity"\n[controller]\nkind = "kanayama"\nlateral_gain = 2.0\n', encoding="utf-8")
     with pytest.raises(ConfigError, match="lateral_gain"):
         load_config(path).controller()

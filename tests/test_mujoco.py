@@ -162,7 +162,7 @@ def test_a_configuration_runs_fpid_simulate_on_the_mujoco_robot_and_fpid_tune_re
 
     cfg = tmp_path / "m.toml"
     text = ('[reference]\npath = "circle"\nradius = 1.0\nspeed = 0.2\nduration = 6.0\n[robot]\nmodel = "mujoco"\n'
-            'motor_torque = 1.0\n[controller]\ntype = "kanayama"\ngains = [2.0, 30.0, 6.0]\n')
+            'motor_torque = 1.0\n[controller]\nkind = "kanayama"\ngains = [2.0, 30.0, 6.0]\n')
     cfg.write_text(text)
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "s"), "--no-plots"]) == 0
     run = json.loads((tmp_path / "s" / "simulation.json").read_text())["runs"]["circle"]

@@ -138,29 +138,29 @@ def test_a_kinematic_study_keeps_its_task_keys():
     "change, message",
     [
         (('"kinematic", "mujoco",', '"kinematic", "mujoko",'),
-         r"study axes.plants\[1\].plant: unknown plant 'mujoko'; did you mean 'mujoco'\?"),
-        (("friction = 0.3 }", "friction = -1.0 }"), r"study axes.plants\[2\]: mujoco\(friction=-1.0\): friction must be > 0"),
+         r"\[axes\] plants\[1\].plant: unknown plant \"mujoko\" \(did you mean 'mujoco'\?\)"),
+        (("friction = 0.3 }", "friction = -1.0 }"), r"\[axes\] plants\[2\]: mujoco\(friction=-1.0\): friction must be > 0"),
         (("friction = 0.3 }", "half_track = 0.2 }"),
-         r"axes.plants\[2\].half_track: the dynamic plant takes it from the robot it stands for: set it in \[robot\]"),
-        (("friction = 0.3 }", "fricton = 0.3 }"), r"axes.plants\[2\].fricton: unknown key; did you mean 'friction'\?"),
+         r"\[axes\] plants\[2\].half_track: the dynamic plant takes it from the robot it stands for: set it in \[robot\]"),
+        (("friction = 0.3 }", "fricton = 0.3 }"), r"\[axes\] plants\[2\].fricton: unknown key \(did you mean 'friction'\?\)"),
         (('"kinematic", "mujoco",', '{ plant = "kinematic", friction = 1.0 }, "mujoco",'),
-         r"axes.plants\[0\].friction: the kinematic plant is the robot of \[robot\]"),
-        (('"kinematic", "mujoco",', '"mujoco", "mujoco",'), r"study axes.plants: names the same value twice"),
-        (('"kinematic", "mujoco",', '"mujoco", 3,'), r"axes.plants\[1\]: must be a plant name"),
+         r"\[axes\] plants\[0\].friction: the kinematic plant is the robot of \[robot\]"),
+        (('"kinematic", "mujoco",', '"mujoco", "mujoco",'), r"\[axes\] plants: names the same value twice"),
+        (('"kinematic", "mujoco",', '"mujoco", 3,'), r"\[axes\] plants\[1\]: must be a plant name"),
         (('plants = ["kinematic", "mujoco", { plant = "mujoco", friction = 0.3 }]', 'plants = ["kinematic"]'),
-         r"monte_carlo.perturb.body_mass: no plant of axes.plants \(kinematic\) has it: it perturbs the dynamic plant"),
+         r"\[monte_carlo.perturb\] body_mass: no plant of axes.plants \(kinematic\) has it: it perturbs the dynamic plant"),
         (('plants = ["kinematic", "mujoco", { plant = "mujoco", friction = 0.3 }]', 'plants = ["mujoco"]'),
-         r"monte_carlo.perturb.delay_steps: no plant of axes.plants \(mujoco\) has it: it perturbs the kinematic robot"),
+         r"\[monte_carlo.perturb\] delay_steps: no plant of axes.plants \(mujoco\) has it: it perturbs the kinematic robot"),
         (('plants = ["kinematic", "mujoco", { plant = "mujoco", friction = 0.3 }]', "plants = []"),
-         r"axes.plants: must be a non-empty list"),
+         r"\[axes\] plants: must be a non-empty list"),
         (("motor_torque = { uniform = [0.3, 2.0] }", "motor_torque = { uniform = [-1.0, 2.0] }"),
          r"motor_torque.uniform: -1.0 cannot be run: motor_torque must be > 0, got -1.0"),
         (("body_mass = { uniform = [3.0, 6.0] }", "body_mass = { choice = [3.0, 0.0] }"),
          r"body_mass.choice: 0.0 cannot be run: body_mass must be > 0, got 0.0"),
         (("[monte_carlo]", "[robot]\ndelay_steps = 1\n[monte_carlo]"),
-         r"axes.plants\[1\]: mujoco: MujocoRobot does not model the kinematic robot's delay_steps"),
+         r"\[axes\] plants\[1\]: mujoco: MujocoRobot does not model the kinematic robot's delay_steps"),
         (("friction = 0.3 }", "timestep = 0.003 }"),
-         r"axes.plants\[2\]: mujoco\(timestep=0.003\): timestep must divide dt = 0.1"),
+         r"\[axes\] plants\[2\]: mujoco\(timestep=0.003\): timestep must divide dt = 0.1"),
         (("n = 3\n", "n = 100000\n"), r"the number of tasks of the study .* on 3 plant\(s\)\) is 150003, more than"),
     ],
 )
@@ -173,7 +173,7 @@ def test_a_bad_plant_or_plant_perturbation_is_refused_before_any_work(change, me
 
 def test_a_mujoco_plant_without_mujoco_is_refused_before_any_work(monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)
-    with pytest.raises(study.SpecError, match=r"axes.plants\[1\].plant: the mujoco plant needs MuJoCo: pip install"):
+    with pytest.raises(study.SpecError, match=r"\[axes\] plants\[1\].plant: the mujoco plant needs MuJoCo: pip install"):
         study.loads(PLANTS)
 
 

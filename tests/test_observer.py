@@ -103,7 +103,7 @@ def test_records_and_configurations_carry_the_observer(tmp_path):
     old = {k: v for k, v in rec.items() if not k.startswith("observer")}
     assert records.build_controller(old, ctrl.gains).observer_gain == 0.0
     path = tmp_path / "c.toml"
-    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "pid"\nobserver_gain = 0.5\n'
+    path.write_text('[reference]\npath = "infinity"\n[controller]\nkind = "pid"\nobserver_gain = 0.5\n'
                     f'observer_lead = true\ngains = {[0.0] * 18}\n', encoding="utf-8")
     c = load_config(path).controller()
     assert (c.observer_gain, c.observer_lead) == (0.5, True)

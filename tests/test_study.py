@@ -310,17 +310,17 @@ def test_a_half_track_mismatch_reaches_the_plant_and_not_the_controller(tmp_path
 @pytest.mark.parametrize(
     "change, message",
     [
-        (("[axes]", "[axis]"), r"study axis: unknown key; did you mean 'axes'\?"),
-        (("controllers = [\"kanayama\"]", "controllers = []"), r"study axes.controllers: must be a non-empty list"),
-        (("controllers = [\"kanayama\"]", "controllers = [\"fuzzy\"]"), r"study axes.controllers\[0\]: unknown controller 'fuzzy'"),
-        (("path = \"circle\"", "path = \"cirle\""), r"study axes.paths\[0\].path: unknown path 'cirle'; did you mean 'circle'\?"),
-        (("radius = 1.0", "radius = -1.0"), r"study axes.paths\[0\]: circle\(.*\): radius must be > 0"),
-        (("n = 5", "n = -5"), r"study monte_carlo.n must be >= 0, got -5"),
-        (("n = 4, generations = 2", "n = 1, generations = 2"), r"study axes.optimizers\[0\]\.n must be >= 2, got 1"),
-        (("seeds = [0, 1]", "seeds = [0, 0]"), r"study axes.seeds: names the same value twice"),
+        (("[axes]", "[axis]"), r"<study>: axis: unknown key \(did you mean 'axes'\?\)"),
+        (("controllers = [\"kanayama\"]", "controllers = []"), r"<study>: \[axes\] controllers: must be a non-empty list"),
+        (("controllers = [\"kanayama\"]", "controllers = [\"fuzzy\"]"), r"\[axes\] controllers\[0\]: unknown controller \"fuzzy\" \(did you mean 'fuzzy_pid'\?\)"),
+        (("path = \"circle\"", "path = \"cirle\""), r"\[axes\] paths\[0\].path: unknown path \"cirle\" \(did you mean 'circle'\?\)"),
+        (("radius = 1.0", "radius = -1.0"), r"\[axes\] paths\[0\]: circle\(.*\): radius must be > 0"),
+        (("n = 5", "n = -5"), r"\[monte_carlo\] n: must be >= 0, got -5"),
+        (("n = 4, generations = 2", "n = 1, generations = 2"), r"\[axes\] optimizers\[0\]\.n must be >= 2, got 1"),
+        (("seeds = [0, 1]", "seeds = [0, 0]"), r"\[axes\] seeds: names the same value twice"),
         (("{ uniform = [0.0, 0.2] }", "{ uniform = [0.2, 0.0] }"), r"disturbance_amplitude.uniform: needs lo <= hi"),
         (("{ choice = [0, 1] }", "{ uniform = [0, 1] }"), r"delay_steps is a whole number of samples"),
-        (("start_lateral", "start_lateal"), r"monte_carlo.perturb.start_lateal: unknown key; did you mean 'start_lateral'\?"),
+        (("start_lateral", "start_lateal"), r"\[monte_carlo.perturb\] start_lateal: unknown key \(did you mean 'start_lateral'\?\)"),
         (("n = 5", "n = 1000000000000"), r"the number of tasks of the study .* is 2000000000004, more than the limit "
                                          r"of 100000 \(study_tasks\)"),
         (("n = 5\nseed = 3\nbatch = 2", "n = 1000000\nseed = 3\nbatch = 1000000"), r"monte_carlo.batch \(the runs of one batch\) is 1000000, more than the limit"),
@@ -329,15 +329,15 @@ def test_a_half_track_mismatch_reaches_the_plant_and_not_the_controller(tmp_path
         (("{ choice = [0, 1] }", "{ choice = [1, 80] }"),
          r"delay_steps.choice: 80 cannot be run \(robot.delay_steps = 80 is not shorter than the run's 80 steps"),
         (("n = 4, generations = 2", "n = 1000000000, generations = 2"),
-         r"axes.optimizers\[0\].n \(the pso population per generation\) is 1000000000, more than the limit"),
+         r"\[axes\] optimizers\[0\].n \(the pso population per generation\) is 1000000000, more than the limit"),
         (("delay_steps = { choice = [0, 1] }", "pose_noise_std = { fixed = -1.0 }"),
          r"pose_noise_std.fixed: -1.0 cannot be run: pose_noise_std must be finite and >= 0"),
         (("delay_steps = { choice = [0, 1] }", "slip = { uniform = [0.0, 1.5] }"), r"slip.uniform: 1.5 cannot be run"),
         (("radius_scale = { normal = [1.0, 0.02] }", "radius_scale = { uniform = [-1.0, 1.0] }"),
          r"radius_scale.uniform: -1.0 cannot be run: radius_scale must be finite and > 0"),
-        (('name = "small"', 'name = "../escape"'), r"study name: must be a folder name .*, got '../escape'"),
-        (('name = "small"', 'name = "/tmp/abs"'), r"study name: must be a folder name .*, got '/tmp/abs'"),
-        (('name = "small"', 'name = ".."'), r"study name: must be a folder name"),
+        (('name = "small"', 'name = "../escape"'), r"<study>: name: must be a folder name .*, got \"../escape\""),
+        (('name = "small"', 'name = "/tmp/abs"'), r"<study>: name: must be a folder name .*, got \"/tmp/abs\""),
+        (('name = "small"', 'name = ".."'), r"<study>: name: must be a folder name"),
     ],
 )
 def test_a_bad_spec_is_refused_before_any_work_naming_the_key(change, message):
@@ -366,7 +366,7 @@ def test_the_cli_runs_resumes_reports_and_refuses_an_unreachable_scheduler(tmp_p
     bad = tmp_path / "bad.toml"
     bad.write_text(SMALL.replace("[axes]", "[axis]"))
     assert main(["study", str(bad), "--workers", "0"]) == 1
-    assert "unknown key; did you mean 'axes'?" in capsys.readouterr().err
+    assert "axis: unknown key (did you mean 'axes'?)" in capsys.readouterr().err
 
 
 def test_too_many_workers_are_refused_before_any_starts(tmp_path, capsys, monkeypatch):
@@ -410,7 +410,7 @@ def test_a_user_path_from_a_samples_file_is_carried_by_content(tmp_path):
     with pytest.raises(ValueError, match="holds the results of another study"):
         study.run(study.load(tmp_path / "s.toml"), tmp_path / "out", resume=True)
     (tmp_path / "s.toml").write_text(text.replace("[axes]", "[robot]\ndt = 0.2\n[axes]"))
-    with pytest.raises(study.SpecError, match=r"axes.paths\[1\].file: my_path.csv is sampled every 0.1 s, not at the robot's dt = 0.2 s"):
+    with pytest.raises(study.SpecError, match=r"\[axes\] paths\[1\].file: my_path.csv is sampled every 0.1 s, not at the robot's dt = 0.2 s"):
         study.load(tmp_path / "s.toml")
 
 

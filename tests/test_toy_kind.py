@@ -56,7 +56,7 @@ def test_a_registered_kind_is_tuned_saved_configured_labelled_and_exported(cauti
     assert type(best.controller()) is CautiousPID
     # A configuration file names it as type, with gains or with the result it was tuned into.
     cfg = tmp_path / "c.toml"
-    cfg.write_text("[reference]\npath = 'infinity'\nduration = 4.0\n[controller]\ntype = 'cautious_pid'\n"
+    cfg.write_text("[reference]\npath = 'infinity'\nduration = 4.0\n[controller]\nkind = 'cautious_pid'\n"
                    "gains_from = 'result.json'\n")
     loaded = config.load(cfg).controller()
     assert type(loaded) is CautiousPID and np.array_equal(loaded.gains, res.x)

@@ -47,7 +47,7 @@ def edited_config(folder: Path, path: str, controller: str) -> str:
     # One optimizer with a tiny budget and the unit cost (the commented block of the default), so a chain
     # takes a second and the tuned cost is the simulated mse_path.
     return (
-        text.replace('type = "fuzzy_pid"', f'type = "{controller}"')
+        text.replace('kind = "fuzzy_pid"', f'kind = "{controller}"')
         .replace('recipe = "default"', 'recipe = "literal"')
         .replace('# name = "firefly"', 'name = "firefly"')
         .replace("# n = 20", "n = 2")

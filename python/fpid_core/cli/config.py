@@ -22,7 +22,8 @@ Sections
 ``[disturbance]``
     ``type = "none" | "wheel_sine"`` (the paper's ``0.1 sin(2t)`` on both wheels).
 ``[controller]``
-    ``type = "fuzzy_pid" | "pid" | "kanayama"``; the gains as ``gains = [...]`` (24, 18 or 3 numbers in the
+    ``kind = "fuzzy_pid" | "pid" | "kanayama"`` (``type``, fpid 0.2's spelling, is read until 0.4 with a
+    DeprecationWarning); the gains as ``gains = [...]`` (24, 18 or 3 numbers in the
     order of the controller's gain names) or ``gains_from`` = a file: what ``fpid tune`` writes (a
     :meth:`~fpid_core.TuneResult.save` file) or the ``results.json`` of ``fpid reproduce``, which holds gains
     per path and controller, chosen with ``gains_path`` and ``gains_controller``. The structure keywords
@@ -39,12 +40,9 @@ Sections
 
 from __future__ import annotations
 
-import difflib
 import inspect
-import json
 import math
 import re
-import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -53,6 +51,8 @@ import numpy as np
 
 
 from .. import _io, _names, trajectories
+from .._schema import ConfigError, ControllerTable, CostOptions, PathTable, RobotTable, ScenarioTable, Where
+from .._schema import deprecated, toml_spelling, toml_value
 from ..control import KINDS
 from ..control.kinds import KIND_NAMES
 from ..plant import PLANT_MODELS
@@ -60,9 +60,10 @@ from ..plant.robot import Robot
 
 SECTIONS = ("reference", "robot", "disturbance", "controller", "cost", "optimizer", "tune", "scenario")
 TOP_LEVEL = ("seed", "threads")
-SCENARIO_KEYS = ("start", "disturbance", "weight")
-# The keywords of tune() that [cost] holds; [optimizer] holds `name`, `bounds` and the optimizer's options.
-COST_KEYS = ("window", "weights", "smoothness", "effort", "divergence_cost", "runaway_bound")
+SCENARIO_KEYS = ScenarioTable.KEYS
+# The cost keywords of tune() that [cost] holds (a cell scale is a recipe's); [optimizer] holds `name`, `bounds`
+# and the optimizer's options.
+COST_KEYS = tuple(k for k in CostOptions.KEYS if k != "cell_scale")
 
 _PATHS = trajectories.PATH_BUILDERS
 PATHS = trajectories.PATH_KINDS
@@ -72,57 +73,12 @@ DISTURBANCES = ("none", "wheel_sine")
 ROBOT_MODELS = PLANT_MODELS
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
-# The structure keywords each controller type takes (its class's keywords other than the gains).
+# The structure keywords each controller kind takes (its class's keywords other than the gains).
 
 
 def _structure() -> dict[str, tuple[str, ...]]:
     """The structure keys of each registered kind."""
     return {name: kind.structure for name, kind in KINDS.items()}
-
-
-class ConfigError(ValueError):
-    """A configuration that cannot be used; the message names the file, section and key."""
-
-
-def toml_value(value: Any) -> str:
-    """``value`` spelled as TOML writes it (``true``, ``"text"``, ``[1.0, 2]``), for messages."""
-    if isinstance(value, (bool, np.bool_)):
-        return "true" if value else "false"
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        v = float(value)
-        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
-    if isinstance(value, str):
-        # A JSON string is a TOML basic string (same escapes).
-        import json
-
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    if isinstance(value, Mapping):
-        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
-    if value is None:
-        return "(unset)"
-    return str(value)  # dates and times: TOML writes them as ISO 8601, as str() does
-
-
-def _leaves(value: Any) -> list[Any]:
-    """``value`` and, for a list or table, everything inside it."""
-    if isinstance(value, Mapping):
-        return [value, *(x for v in value.values() for x in _leaves(v))]
-    if isinstance(value, list):
-        return [value, *(x for v in value for x in _leaves(v))]
-    return [value]
-
-
-def toml_spelling(message: str, values: Any) -> str:
-    """An API message about ``values`` with their Python spelling replaced by TOML's."""
-    for v in sorted(_leaves(values), key=lambda v: -len(repr(v))):
-        if isinstance(v, (str, list, Mapping, float)) and repr(v) != toml_value(v):
-            message = message.replace(repr(v), toml_value(v))
-    message = re.sub(r"\bTrue\b", "true", re.sub(r"\bFalse\b", "false", message))
-    return re.sub(r"\bor None\b", "or left out", message)
 
 
 class Config:
@@ -149,16 +105,14 @@ class Config:
             expect = list if name == "scenario" else dict
             if not isinstance(value, expect):
                 raise self.error(None, name, f"must be a {'[[scenario]] array of tables' if expect is list else 'table'}")
+        if "controller" in self.data:
+            # fpid 0.2's `type` is read as `kind`, with the one warning, here: every later read sees `kind`.
+            self.data["controller"] = ControllerTable.spelled(self.data["controller"], Where(source, "controller"))
 
     # -- messages --------------------------------------------------------------------------------------
     def error(self, section: str | None, key: str | None, message: str, known: Any = None) -> ConfigError:
         """A :class:`ConfigError` located at ``[section] key`` of this file, with the closest known key."""
-        where = f"{self.source}: " + (f"[{section}] " if section else "") + (f"{key}: " if key else "")
-        hint = ""
-        if key is not None and known:
-            close = difflib.get_close_matches(key, list(known), n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else f" (expected one of {', '.join(known)})"
-        return ConfigError(where + message + hint)
+        return Where(self.source, section).error(key, message, None if known is None else list(known))
 
     def section(self, name: str) -> dict[str, Any]:
         return dict(self.data.get(name, {}))
@@ -204,16 +158,14 @@ class Config:
         """``value`` with a 0.1 spelling replaced by its current name, the file's location in the warning."""
         new = _names.current(kind, value, warn=False)
         if new is not value:
-            warnings.warn(f"{self.source}: [{section}] {key} = {toml_value(value)} is now {toml_value(new)}; the "
-                          "old spelling will be refused in fpid 0.3", DeprecationWarning, stacklevel=3)
+            deprecated(f"{self.source}: [{section}] {key} = {toml_value(value)} is now {toml_value(new)}; the old "
+                       "spelling will be refused in fpid {removed_in}", _names.REMOVED_IN, stacklevel=3)
         return new
 
     # -- builders --------------------------------------------------------------------------------------
     def path_name(self) -> str:
-        path = self.section("reference").get("path", "infinity")
-        if not isinstance(path, str) or path not in PATHS:
-            raise self.error("reference", "path", f"unknown path {toml_value(path)}", list(PATHS))
-        return path
+        return PathTable.from_toml(self.section("reference"), Where(self.source, "reference"), PATHS,
+                                   default="infinity").path
 
     def reference(self) -> trajectories.Reference:
         """The reference path of ``[reference]`` with its start pose applied."""
@@ -263,9 +215,8 @@ class Config:
         """The robot of ``[robot]``: ``model = "kinematic"`` (default, :class:`fpid_core.Robot`) or
         ``"mujoco"`` (:class:`fpid_core.plant.MujocoRobot`, the ``[physics]`` extra), with the model's keywords."""
         sec = self.section("robot")
-        model = sec.pop("model", "kinematic")
-        if model not in ROBOT_MODELS:
-            raise self.error("robot", "model", f"unknown model {toml_value(model)}", list(ROBOT_MODELS))
+        model = RobotTable.from_toml(sec, Where(self.source, "robot"), list(ROBOT_MODELS)).model
+        sec.pop("model", None)
         if "dt" not in sec and reference is not None and reference.dt is not None:
             sec["dt"] = reference.dt
         if model == "mujoco":
@@ -296,26 +247,22 @@ class Config:
         out = [(path, Scenario(ref, disturbance=self.disturbance()))]
         for k, sc in enumerate(self.data.get("scenario", [])):
             where = f"scenario[{k}]"
-            unknown = sorted(set(sc) - set(SCENARIO_KEYS))
-            if unknown:
-                raise self.error(where, unknown[0], "unknown key", list(SCENARIO_KEYS))
-            pose = self.pose(where, "start", sc["start"], path) if "start" in sc else ref.initial_pose
-            kwargs = {"initial_pose": pose, "weight": sc.get("weight", 1.0),
-                      "disturbance": self.disturbance(where, sc.get("disturbance", "none"))}
+            table = ScenarioTable.from_toml(sc, Where(self.source, where))
+            pose = ref.initial_pose if table.start is None else self.pose(where, "start", sc["start"], path)
+            kwargs = {"initial_pose": pose, "weight": 1.0 if table.weight is None else table.weight,
+                      "disturbance": self.disturbance(where, "none" if table.disturbance is None else table.disturbance)}
             out.append((f"{path}_scenario{k + 1}", self.call(where, Scenario, kwargs, ref)))
         return out
 
     def controller_kind(self) -> str:
-        kind = self.section("controller").get("type", "fuzzy_pid")
-        if not isinstance(kind, str) or kind not in _CONTROLLERS:
-            raise self.error("controller", "type", f"unknown controller {toml_value(kind)}", list(_CONTROLLERS))
-        return kind
+        return ControllerTable.from_toml(self.section("controller"), Where(self.source, "controller"), _CONTROLLERS,
+                                         warn=False).kind
 
     def controller_options(self) -> dict[str, Any]:
-        """The controller's structure keywords (a ``fis`` file is read here), checked against its type."""
+        """The controller's structure keywords (a ``fis`` file is read here), checked against its kind."""
         sec = self.section("controller")
         kind = self.controller_kind()
-        for key in ("type", *_GAIN_KEYS):
+        for key in ("kind", *_GAIN_KEYS):
             sec.pop(key, None)
         structure = _structure()
         always = KINDS[kind].fixed  # what the kind always has: a file that states it is consistent
@@ -324,17 +271,17 @@ class Config:
             if key in structure[kind]:
                 continue
             if key not in every:
-                raise self.error("controller", key, "unknown key", [*structure[kind], "type", *_GAIN_KEYS])
+                raise self.error("controller", key, "unknown key", [*structure[kind], "kind", *_GAIN_KEYS])
             if key in always:
                 fixed = toml_value(always[key])
                 if sec[key] == always[key] and type(sec[key]) is type(always[key]):
                     del sec[key]  # what the kind does anyway
                     continue
                 others = " or ".join(f'"{k}"' for k, keys in structure.items() if key in keys)
-                raise self.error("controller", key, f"type = {toml_value(kind)} always has {key} = {fixed}: remove "
-                                 f"{key} (or set it to {fixed}), or choose type = {others}")
+                raise self.error("controller", key, f"kind = {toml_value(kind)} always has {key} = {fixed}: remove "
+                                 f"{key} (or set it to {fixed}), or choose kind = {others}")
             takers = " or ".join(f'"{k}"' for k, keys in structure.items() if key in keys)
-            raise self.error("controller", key, f"applies to type = {takers} only, not {toml_value(kind)}: remove it")
+            raise self.error("controller", key, f"applies to kind = {takers} only, not {toml_value(kind)}: remove it")
         if "feedforward" in sec and not isinstance(sec["feedforward"], bool):
             # The classes take any truthy value; a file's "no" must not mean yes.
             raise self.error("controller", "feedforward", f"must be true or false, got {toml_value(sec['feedforward'])}")
@@ -350,7 +297,7 @@ class Config:
         return sec
 
     def gains(self) -> list[float]:
-        """The gains of ``[controller]``: ``gains`` or what ``gains_from`` names, length-checked for its type."""
+        """The gains of ``[controller]``: ``gains`` or what ``gains_from`` names, length-checked for its kind."""
         return self._gains_and_structure()[0]
 
     def _gains_and_structure(self) -> tuple[list[float], dict[str, Any]]:
@@ -368,17 +315,17 @@ class Config:
         if "gains_from" in sec:
             return self._gains_from(sec["gains_from"])
         names = _gain_names(kind)
-        raise self.error("controller", None, f"type = {toml_value(kind)} needs gains = [...] ({len(names)} numbers: "
+        raise self.error("controller", None, f"kind = {toml_value(kind)} needs gains = [...] ({len(names)} numbers: "
                          f"{_name_range(names)}) or gains_from = a file `fpid tune` wrote (e.g. "
                          "\"fpid-tune/result.json\")")
 
     def gain_list(self, key: str, value: Any, source: str = "") -> list[float]:
-        """``value`` as a list of floats of the length ``[controller] type`` takes."""
+        """``value`` as a list of floats of the length ``[controller] kind`` takes."""
         out = _floats(self, key, value)
         kind = self.controller_kind()
         names = _gain_names(kind)
         if len(out) != len(names):
-            raise self.error("controller", key, f"{source}type = {toml_value(kind)} takes {len(names)} gains "
+            raise self.error("controller", key, f"{source}kind = {toml_value(kind)} takes {len(names)} gains "
                              f"({_name_range(names)}), got {len(out)}")
         return out
 
@@ -410,10 +357,7 @@ class Config:
         from ..tuning.recipes import RECIPES
         from ..tuning.options import OPTIMIZERS, OPTION_KINDS as _OPTION_KINDS
 
-        cost = self.section("cost")
-        for key in cost:
-            if key not in COST_KEYS:
-                raise self.error("cost", key, "unknown key", list(COST_KEYS))
+        cost = CostOptions.from_toml(self.section("cost"), Where(self.source, "cost"), COST_KEYS)[0].given()
         options = self.section("optimizer")
         recipe = self.renamed("optimizer", "recipe", "recipe", options.pop("recipe", None))
         if recipe is not None and (not isinstance(recipe, str) or recipe not in RECIPES):
@@ -455,7 +399,7 @@ class Config:
         except (TypeError, ValueError) as exc:
             raise self.error("tune", "what", str(exc).replace("tune must", "must").replace("tune: ", "")) from None
         if chosen != ("gains",) and self.controller_kind() != "fuzzy_pid":
-            raise self.error("tune", "what", f"{toml_value(list(chosen))} needs [controller] type = \"fuzzy_pid\"")
+            raise self.error("tune", "what", f"{toml_value(list(chosen))} needs [controller] kind = \"fuzzy_pid\"")
         return {"tune": chosen}
 
     def api_error(self, exc: Exception, sections: tuple[str, ...]) -> ConfigError:
@@ -496,11 +440,11 @@ class Config:
 
     def _same_kind(self, path: Path, kind: str) -> None:
         if kind != self.controller_kind():
-            raise self.error("controller", "type", f"gains_from = {toml_value(str(path))} holds gains of a "
-                             f"{toml_value(kind)} controller: set type = {toml_value(kind)}")
+            raise self.error("controller", "kind", f"gains_from = {toml_value(str(path))} holds gains of a "
+                             f"{toml_value(kind)} controller: set kind = {toml_value(kind)}")
 
     def _adoptable(self, tuned: Mapping[str, Any]) -> dict[str, Any]:
-        # The structure keys of a tuned controller that this file's type takes (its FIS is named by the file).
+        # The structure keys of a tuned controller that this file's kind takes (its FIS is named by the file).
         kind = self.controller_kind()
         return {k: v for k, v in tuned.items() if k in _structure().get(kind, ()) and k != "fis"}
 
@@ -648,7 +592,8 @@ def keys_text() -> str:
 
     lines.append(f"  mujoco: {keywords(MujocoRobot)}  (fpid_core.plant.MujocoRobot, the [physics] extra)")
     lines.append(f"[disturbance] type = one of {', '.join(DISTURBANCES)}")
-    lines.append(f"[controller] type = one of {', '.join(_CONTROLLERS)}; {', '.join(_GAIN_KEYS)}; and")
+    lines.append(f"[controller] kind = one of {', '.join(_CONTROLLERS)} (type until fpid 0.4); {', '.join(_GAIN_KEYS)}; "
+                 "and")
     for kind, keys in _structure().items():
         fixed = ", ".join(f"{k} = {toml_value(v)}" for k, v in KINDS[kind].fixed.items())
         lines.append(f"  {kind}: {', '.join(keys)}" if keys else f"  {kind}: none (it always has {fixed})")

@@ -28,6 +28,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NoReturn
 
+from .._schema import ConfigError, Where, known_keys, toml_value
 from ._common import EXIT_OK, CommandError, run_metadata
 
 TOP = ("fis", "data", "validation", "tunable", "fit")
@@ -45,69 +46,75 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _fail(where: str, message: str) -> NoReturn:
-    raise CommandError(f"{where}: {message}")
+class FitError(CommandError, ConfigError):
+    """A fit file that cannot be used; the message names the file, the table and the key. A ``CommandError`` (the
+    command reports it in one line) and a ``ConfigError`` (as every configuration's refusal is)."""
 
 
-def _table(where: str, value: Any, keys: tuple[str, ...]) -> Mapping[str, Any]:
-    from .. import _checks
-
-    return _checks.known_keys(where, value, keys, _fail)
+def _fail(where: Where, key: str | None, message: str) -> NoReturn:
+    raise FitError(where.text(key) + message)
 
 
-def _strings(where: str, value: Any) -> list[str]:
+def _table(where: Where, value: Any, keys: tuple[str, ...]) -> Mapping[str, Any]:
+    try:
+        return known_keys(where, value, keys)
+    except ConfigError as e:
+        raise FitError(str(e)) from None
+
+
+def _strings(where: Where, key: str, value: Any) -> list[str]:
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise CommandError(f"{where}: must be a list of strings, got {value!r}")
+        _fail(where, key, f"must be a list of strings, got {toml_value(value)}")
     return value
 
 
-def _groups(where: str, value: Any, size: int | None) -> list[list[str]]:
+def _groups(where: Where, key: str, value: Any, size: int | None) -> list[list[str]]:
     """A list of lists of strings, each of ``size`` (None: two or more)."""
     ok = isinstance(value, list) and all(
         isinstance(g, list) and all(isinstance(v, str) for v in g) and (len(g) == size if size else len(g) >= 2)
         for g in value)
     if not ok:
         what = f"lists of {size} strings" if size else "lists of two or more strings"
-        raise CommandError(f"{where}: must be a list of {what}, got {value!r}")
+        _fail(where, key, f"must be a list of {what}, got {toml_value(value)}")
     return value
 
 
-def _system(value: Any, base: Path) -> Any:
+def _system(where: Where, value: Any, base: Path) -> Any:
     from ..fuzzy import paper_flc, read_system
 
     if not isinstance(value, str):
-        raise CommandError(f"fis: must be a .fis, .fll or .fcl path or \"paper\", got {value!r}")
+        _fail(where, "fis", f"must be a .fis, .fll or .fcl path or \"paper\", got {toml_value(value)}")
     return paper_flc() if value == "paper" else read_system(base / value)
 
 
-def _data(key: str, value: Any, base: Path, fis: Any) -> tuple[Any, Any]:
+def _data(where: Where, key: str, value: Any, base: Path, fis: Any) -> tuple[Any, Any]:
     from .. import _io
 
     if not isinstance(value, str):
-        raise CommandError(f"{key}: must name a CSV file (rows: inputs then outputs), got {value!r}")
+        _fail(where, key, f"must name a CSV file (rows: inputs then outputs), got {toml_value(value)}")
     rows = _io.read_number_rows(base / value, f"{key} file", "samples_file_bytes")
     width = fis.n_inputs + fis.n_outputs
     if rows.shape[1] != width:
-        raise CommandError(f"{key}: {value} has {rows.shape[1]} columns; the system needs {fis.n_inputs} inputs + "
-                           f"{fis.n_outputs} outputs = {width}")
+        _fail(where, key, f"{value} has {rows.shape[1]} columns; the system needs {fis.n_inputs} inputs + "
+                          f"{fis.n_outputs} outputs = {width}")
     return rows[:, :fis.n_inputs], rows[:, fis.n_inputs:]
 
 
-def _tunable(spec: Mapping[str, Any], fis: Any) -> Any:
+def _tunable(where: Where, spec: Mapping[str, Any], fis: Any) -> Any:
     from ..fuzzy import tunable
 
     t = tunable(fis)
     try:
         if "free" in spec:
-            t.free(*_strings("tunable.free", spec["free"]))
+            t.free(*_strings(where, "free", spec["free"]))
         if "fix" in spec:
-            t.fix(*_strings("tunable.fix", spec["fix"]))
-        for kind, variable in _groups("tunable.symmetric", spec.get("symmetric", []), 2):
+            t.fix(*_strings(where, "fix", spec["fix"]))
+        for kind, variable in _groups(where, "symmetric", spec.get("symmetric", []), 2):
             t.symmetric(kind, variable)
-        for names in _groups("tunable.share", spec.get("share", []), None):
+        for names in _groups(where, "share", spec.get("share", []), None):
             t.share(*names)
     except KeyError as e:  # a parameter name the system does not have: the message suggests the closest
-        raise CommandError(f"tunable: {e.args[0]}") from None
+        _fail(where, None, e.args[0])
     return t
 
 
@@ -118,18 +125,19 @@ def run(args: argparse.Namespace) -> int:
     from ..tuning.fit import fit
 
     path = Path(args.spec)
-    spec = _table("", _io.read_toml(path, "fit file", CommandError), TOP)
+    top = Where(str(path))
+    spec = _table(top, _io.read_toml(path, "fit file", FitError), TOP)
     base = path.parent
     for key in ("fis", "data"):
         if key not in spec:
-            raise CommandError(f"{key}: missing (the system to start from and the data to fit)")
-    fis = _system(spec["fis"], base)
-    X, y = _data("data", spec["data"], base, fis)
+            _fail(top, key, "missing (the system to start from and the data to fit)")
+    fis = _system(top, spec["fis"], base)
+    X, y = _data(top, "data", spec["data"], base, fis)
     X_val = y_val = None
     if "validation" in spec:
-        X_val, y_val = _data("validation", spec["validation"], base, fis)
-    tun = _tunable(_table("tunable", spec.get("tunable", {}), TUNABLE), fis)
-    options = dict(_table("fit", spec.get("fit", {}), FIT))
+        X_val, y_val = _data(top, "validation", spec["validation"], base, fis)
+    tun = _tunable(top.sub("tunable"), _table(top.sub("tunable"), spec.get("tunable", {}), TUNABLE), fis)
+    options = dict(_table(top.sub("fit"), spec.get("fit", {}), FIT))
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise CommandError(f"--out {args.out!r} is a file; fpid fit writes a folder")

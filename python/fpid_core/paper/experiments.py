@@ -52,6 +52,7 @@ import numpy as np
 
 from ..tuning import recipes as _recipes
 from .. import _checks, _io, _names, trajectories
+from .._schema import ConfigError, CostOptions
 from . import published as _paper
 from ..tuning.cost import scenario_costs
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
@@ -161,13 +162,15 @@ __getattr__ = _names.renamed_attributes(__name__, {"PAPER": "LITERAL"})
 
 
 def _fail(where: str, msg: str) -> NoReturn:
-    raise ValueError(f"config {where}: {msg}")
+    raise ConfigError(f"config {where}: {msg}")
 
 
-#: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table.
+#: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table: the paper's own (which cases a
+#: path's cost sums, the paper-ratio weights, extra weights per cell), then the cost options a recipe takes (its
+#: effort weight aside; a setting's ``weights`` names a weighting, the cell weights are ``cell_weights``).
 SETTING_KEYS = ("description", "parametrization", "bounds", "cost", "stages", "quick_stages")
-SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights", "window", "cell_scale", "smoothness", "divergence_cost",
-                     "runaway_bound", "lost_cost")
+SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights",
+                     *(k for k in CostOptions.KEYS if k not in ("weights", "effort")))
 
 
 def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
@@ -177,7 +180,8 @@ def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
 
 
 def validate_config(config: Mapping[str, Any]) -> None:
-    """Check a configuration; raise ``ValueError`` naming the first bad entry.
+    """Check a configuration; raise :class:`~fpid_core._schema.ConfigError` (a ``ValueError``) naming the first bad
+    entry.
 
     Parameters
     ----------

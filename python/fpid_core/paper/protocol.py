@@ -36,6 +36,7 @@ import numpy as np
 
 from . import experiments as _exp
 from .. import _io, _names
+from .._schema import ConfigError
 from . import published as _paper
 from ..plant.robot import INTEGRATIONS, Robot
 from ..tuning.conditions import Conditions
@@ -69,7 +70,7 @@ _OPTIONAL_KEYS = {"conditions", "reference"}
 
 
 def _fail(where: str, msg: str) -> NoReturn:
-    raise ValueError(f"protocol {where}: {msg}")
+    raise ConfigError(f"protocol {where}: {msg}")
 
 
 def load_protocol(text: str | None = None) -> dict[str, Any]:
@@ -77,12 +78,12 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
 
     Raises
     ------
-    ValueError
-        Naming the key, for an unknown key, a missing one or a value out of range.
+    ConfigError
+        (a ``ValueError``) Naming the key, for an unknown key, a missing one or a value out of range.
     """
     if text is None:
         text = resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8")
-    proto = _io.parse_toml(text, "protocol")
+    proto = _io.parse_toml(text, "protocol", ConfigError)
     for key in proto:
         if key not in _TOP_KEYS:
             _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")
@@ -155,7 +156,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
         _exp.validate_config(tuner_config(proto))
     except ValueError as e:
         msg = re.sub(r"^config settings\.\w+: ", "", str(e))
-        raise ValueError("protocol " + re.sub(r"^(quick_stages|stages)", r"tuning.\1", msg)) from None
+        raise ConfigError("protocol " + re.sub(r"^(quick_stages|stages)", r"tuning.\1", msg)) from None
     return proto
 
 

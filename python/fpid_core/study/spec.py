@@ -41,7 +41,10 @@ stands for it (:meth:`~fpid_core.plant.MujocoRobot.matching`), with its own keyw
 the plants that have it: the start and the disturbance to both, the kinematic robot's faults (radius, track,
 slip, noise, delay) to the kinematic one, ``body_mass``, ``friction`` and ``motor_torque`` to the dynamic one.
 
-Every table refuses unknown keys with the closest known one; every error names the key.
+The file is read with the package's one configuration schema (``fpid_core._schema``): the paths axis holds
+path tables, ``[robot]`` a robot table, ``[monte_carlo]`` a Monte Carlo block. Every table refuses unknown keys
+with the closest known one; every error is a :class:`SpecError` (a ``ConfigError``) naming the file, the table
+and the key, with values spelled as TOML spells them.
 """
 
 from __future__ import annotations
@@ -57,7 +60,9 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .. import _checks, _io, _limits, trajectories
+from .. import _io, _limits, trajectories
+from .._schema import ConfigError, MonteCarlo, PathTable, Where, integer, known_keys, toml_spelling
+from .._schema import toml_value
 from ..plant import PLANT_MODELS
 from ..plant.mujoco import SHARED, MujocoRobot
 from ..plant.robot import Robot
@@ -94,31 +99,56 @@ _TOP = ("name", "axes", "robot", "tuning", "monte_carlo")
 _AXES = ("paths", "controllers", "optimizers", "seeds", "plants")
 _REQUIRED_AXES = ("paths", "controllers", "optimizers", "seeds")
 _TUNING = ("threads",)
-_MONTE_CARLO = ("n", "seed", "batch", "perturb")
+#: The tables of a study file, as their headers spell them (longest first: a location is split at the longest).
+_TABLES = ("monte_carlo.perturb", "monte_carlo", "axes", "robot", "tuning")
 
 
-class SpecError(ValueError):
-    """A study specification that cannot run; the message names the key."""
+class SpecError(ConfigError):
+    """A study specification that cannot run; the message names the file, the table and the key."""
 
 
-def _fail(where: str, msg: str) -> NoReturn:
-    raise SpecError(f"study {where}: {msg}")
+def _where(at: str) -> tuple[Where, str | None]:
+    """The table and the key of a dotted location ``at`` (``monte_carlo.perturb.slip.uniform``). The source is
+    the study's: :func:`parse` puts it in front of every message."""
+    for table in _TABLES:
+        if at == table or at.startswith(table + "."):
+            return Where("", table), at[len(table) + 1:] or None
+    return Where(""), at or None
 
 
-def _known(where: str, table: Any, keys: Sequence[str]) -> Mapping[str, Any]:
-    return _checks.known_keys(where, table, keys, _fail)
+def _fail(at: str, msg: str) -> NoReturn:
+    where, key = _where(at)
+    raise SpecError(where.text(key)[2:] + msg)
 
 
-def _integer(where: str, value: Any, minimum: int) -> int:
+def _known(at: str, table: Any, keys: Sequence[str]) -> Mapping[str, Any]:
+    where, key = _where(at)
     try:
-        return _checks.integer(f"study {where}", value, minimum)
-    except (TypeError, ValueError) as e:
-        raise SpecError(str(e)) from None
+        if key is not None:  # a table inside a table's key (a path's, a distribution's): its keys are key.sub
+            if not isinstance(table, Mapping):
+                _fail(at, f"must be a table, got {toml_value(table)}")
+            for k in table:
+                if k not in keys:
+                    raise where.error(f"{key}.{k}", "unknown key", keys)
+            return table
+        return known_keys(where, table, keys)
+    except SpecError:
+        raise
+    except ConfigError as e:
+        raise SpecError(str(e)[2:]) from None
+
+
+def _integer(at: str, value: Any, minimum: int) -> int:
+    where, key = _where(at)
+    try:
+        return integer(where, key or "", value, minimum)
+    except ConfigError as e:
+        raise SpecError(str(e)[2:]) from None
 
 
 def _list(where: str, value: Any) -> list[Any]:
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence) or not value:
-        _fail(where, f"must be a non-empty list, got {_checks.shown(value)}")
+        _fail(where, f"must be a non-empty list, got {toml_value(value)}")
     return list(value)
 
 
@@ -246,13 +276,13 @@ class StudySpec:
 
 def _path(where: str, value: Any, base: Path, dt: float) -> tuple[PathSpec, int]:
     """The checked path and its number of samples at the robot's ``dt``."""
+    at, key = _where(where)
+    try:
+        name = PathTable.from_toml(value, at, PATHS, key=key).path
+    except ConfigError as e:
+        raise SpecError(str(e)[2:]) from None
     if isinstance(value, str):
         value = {"path": value}
-    if not isinstance(value, Mapping) or "path" not in value:
-        _fail(where, f"must be a path name or a table with `path`, got {_checks.shown(value)}")
-    name = value["path"]
-    if name not in PATHS:
-        _fail(f"{where}.path", f"unknown path {name!r}; {_checks.closest(name, PATHS)}")
     if "dt" in value:
         _fail(f"{where}.dt", "the time step is the robot's: set it in [robot] dt")
     if name == "samples":
@@ -262,7 +292,7 @@ def _path(where: str, value: Any, base: Path, dt: float) -> tuple[PathSpec, int]
     try:
         samples = spec.reference(dt).t.size
     except (TypeError, ValueError) as e:
-        _fail(where, f"{spec.label}: {e}")
+        _fail(where, f"{spec.label}: {toml_spelling(str(e), dict(value))}")
     return spec, samples
 
 
@@ -270,7 +300,7 @@ def _samples(where: str, value: Mapping[str, Any], base: Path, dt: float) -> Pat
     _known(where, value, ("path", "file"))
     file = value.get("file")
     if not isinstance(file, str):
-        _fail(f"{where}.file", f"must name a samples file (rows t, x, y[, theta, v, omega]), got {_checks.shown(file)}")
+        _fail(f"{where}.file", f"must name a samples file (rows t, x, y[, theta, v, omega]), got {toml_value(file)}")
     try:
         columns = trajectories.read_sample_columns(base / file)
     except ValueError as e:
@@ -293,16 +323,17 @@ def _plain(v: Any) -> Any:
 def _optimizer(where: str, value: Any) -> OptimizerSpec:
     if isinstance(value, str):
         if value not in RECIPES:
-            _fail(where, f"unknown recipe {value!r}; use {', '.join(RECIPES)} or a table with `optimizer`")
+            _fail(where, f"unknown recipe {toml_value(value)}; use {', '.join(RECIPES)} or a table with `optimizer`")
         return OptimizerSpec(recipe=value)
     if not isinstance(value, Mapping):
-        _fail(where, f"must be a recipe name or a table with `optimizer`, got {_checks.shown(value)}")
+        _fail(where, f"must be a recipe name or a table with `optimizer`, got {toml_value(value)}")
     if "shrink" in value:
         _fail(f"{where}.shrink", "a study's single optimizer searches the whole box")
+    at, key = _where(where)
     try:
-        check_stage(value, where)
+        check_stage(value, key or where)
     except (TypeError, ValueError) as e:
-        raise SpecError(f"study {e}") from None
+        raise SpecError(at.text()[2:] + toml_spelling(str(e), dict(value))) from None
     order = ["optimizer", *OPTION_KINDS[value["optimizer"]]]
     return OptimizerSpec(stage=tuple(sorted(value.items(), key=lambda kv: order.index(kv[0]))))
 
@@ -314,10 +345,12 @@ def _plant(where: str, value: Any, robot: Mapping[str, Any]) -> PlantSpec:
         value = {"plant": value}
     if not isinstance(value, Mapping) or "plant" not in value:
         _fail(where, f"must be a plant name ({', '.join(PLANT_MODELS)}) or a table with `plant`, got "
-                     f"{_checks.shown(value)}")
+                     f"{toml_value(value)}")
     model = value["plant"]
-    if model not in PLANT_MODELS:
-        _fail(f"{where}.plant", f"unknown plant {_checks.shown(model)}; {_checks.closest(model, PLANT_MODELS)}")
+    if not isinstance(model, str) or model not in PLANT_MODELS:
+        at, key = _where(f"{where}.plant")
+        raise SpecError(at.error(key, f"unknown plant {toml_value(model)}", list(PLANT_MODELS),
+                                 near=str(model)).args[0][2:])
     options = {k: _plain(v) for k, v in value.items() if k != "plant"}
     if model == "kinematic" and options:
         _fail(f"{where}.{next(iter(options))}", "the kinematic plant is the robot of [robot]: set its keywords there")
@@ -335,14 +368,14 @@ def _plant(where: str, value: Any, robot: Mapping[str, Any]) -> PlantSpec:
     try:
         spec.make(Robot(**robot))
     except (TypeError, ValueError) as e:
-        _fail(where, f"{spec.label}: {e}")
+        _fail(where, f"{spec.label}: {toml_spelling(str(e), options)}")
     return spec
 
 
 def _distribution(where: str, name: str, value: Any) -> Distribution:
     table = _known(where, value, DISTRIBUTIONS)
     if len(table) != 1:
-        _fail(where, f"must name exactly one distribution ({', '.join(DISTRIBUTIONS)}), got {_checks.shown(value)}")
+        _fail(where, f"must name exactly one distribution ({', '.join(DISTRIBUTIONS)}), got {toml_value(value)}")
     (kind, args), = table.items()
     integer = name == "delay_steps"
     if kind == "fixed":
@@ -350,7 +383,7 @@ def _distribution(where: str, name: str, value: Any) -> Distribution:
     elif kind == "choice":
         args = _list(f"{where}.choice", args)
     elif not isinstance(args, (list, tuple)) or len(args) != 2:
-        _fail(f"{where}.{kind}", f"must be [{'lo, hi' if kind == 'uniform' else 'mean, std'}], got {_checks.shown(args)}")
+        _fail(f"{where}.{kind}", f"must be [{'lo, hi' if kind == 'uniform' else 'mean, std'}], got {toml_value(args)}")
     if integer and kind not in ("fixed", "choice"):
         _fail(f"{where}.{kind}", "delay_steps is a whole number of samples: use fixed or choice")
     checked: list[float] = []  # whole numbers for delay_steps
@@ -358,14 +391,13 @@ def _distribution(where: str, name: str, value: Any) -> Distribution:
         if integer:
             checked.append(_integer(f"{where}.{kind}[{k}]", a, 0))
         else:
-            try:
-                checked.append(_checks.number(f"study {where}.{kind}[{k}]", a))
-            except (TypeError, ValueError) as e:
-                raise SpecError(str(e)) from None
+            if isinstance(a, bool) or not isinstance(a, (int, float)) or not np.isfinite(a):
+                _fail(f"{where}.{kind}[{k}]", f"must be a finite number, got {toml_value(a)}")
+            checked.append(float(a))
     if kind == "uniform" and not checked[0] <= checked[1]:
-        _fail(f"{where}.uniform", f"needs lo <= hi, got {checked}")
+        _fail(f"{where}.uniform", f"needs lo <= hi, got {toml_value(checked)}")
     if kind == "normal" and checked[1] < 0:
-        _fail(f"{where}.normal", f"needs std >= 0, got {checked[1]}")
+        _fail(f"{where}.normal", f"needs std >= 0, got {toml_value(checked[1])}")
     return Distribution(kind, tuple(checked))
 
 
@@ -398,37 +430,46 @@ def _check_reachable(where: str, name: str, dist: Distribution, robot: Mapping[s
                 if plant.dynamic and plant_changes(drawn):
                     plant.make(Robot(**robot), plant_changes(drawn))
         except (TypeError, ValueError) as e:
-            _fail(f"{where}.{dist.kind}", f"{v!r} cannot be run ({e}; the shortest path has {samples} samples)"
-                  if name == "delay_steps" else f"{v!r} cannot be run: {e}")
+            _fail(f"{where}.{dist.kind}", f"{toml_value(v)} cannot be run ({e}; the shortest path has {samples} "
+                  "samples)" if name == "delay_steps" else f"{toml_value(v)} cannot be run: {e}")
 
 
 def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
-    """A checked :class:`StudySpec` from a parsed study table; :class:`SpecError` names the first bad key."""
+    """A checked :class:`StudySpec` from a parsed study table; :class:`SpecError` names the source (the file),
+    the table and the first bad key."""
+    try:
+        return _parse(data, source)
+    except SpecError as e:
+        raise SpecError(f"{source}: {e}") from None
+
+
+def _parse(data: Mapping[str, Any], source: str) -> StudySpec:
     _known("", data, _TOP)
     name = data.get("name", Path(source).stem if source != "<study>" else "study")
     if not isinstance(name, str) or not name:
-        _fail("name", f"must be a non-empty string, got {_checks.shown(name)}")
+        _fail("name", f"must be a non-empty string, got {toml_value(name)}")
     # The name is the default results folder, made in the working folder: it must not lead out of it.
     if name in (".", "..") or any(c in name for c in "/\\") or not name.isprintable():
-        _fail("name", f"must be a folder name (no '/', '\\', control characters, '.' or '..'), got {name!r}")
+        _fail("name", f"must be a folder name (no '/', '\\', control characters, '.' or '..'), got {toml_value(name)}")
     axes = _known("axes", data.get("axes"), _AXES) if "axes" in data else _fail("axes", "missing")
     for key in _REQUIRED_AXES:
         if key not in axes:
             _fail(f"axes.{key}", "missing")
     robot = data.get("robot", {})
     if not isinstance(robot, Mapping):
-        _fail("robot", f"must be a table of Robot keywords, got {_checks.shown(robot)}")
+        _fail("robot", f"must be a table of Robot keywords, got {toml_value(robot)}")
     try:
         dt = Robot(**robot).dt
     except (TypeError, ValueError) as e:
-        _fail("robot", str(e))
+        _fail("robot", toml_spelling(str(e), dict(robot)))
     base = Path(source).parent if source != "<study>" else Path.cwd()
     built = [_path(f"axes.paths[{i}]", v, base, dt) for i, v in enumerate(_list("axes.paths", axes["paths"]))]
     paths = tuple(p for p, _ in built)
     controllers = tuple(_list("axes.controllers", axes["controllers"]))
     for i, c in enumerate(controllers):
-        if c not in CONTROLLERS:
-            _fail(f"axes.controllers[{i}]", f"unknown controller {c!r}; use {', '.join(CONTROLLERS)}")
+        if not isinstance(c, str) or c not in CONTROLLERS:
+            raise SpecError(Where("", "axes").error(f"controllers[{i}]", f"unknown controller {toml_value(c)}",
+                                                    list(CONTROLLERS), near=str(c)).args[0][2:])
     optimizers = tuple(_optimizer(f"axes.optimizers[{i}]", v)
                        for i, v in enumerate(_list("axes.optimizers", axes["optimizers"])))
     seeds = tuple(_integer(f"axes.seeds[{i}]", s, 0) for i, s in enumerate(_list("axes.seeds", axes["seeds"])))
@@ -440,11 +481,11 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
             _fail(f"axes.{what}", "names the same value twice")
     tuning = _known("tuning", data.get("tuning", {}), _TUNING)
     threads = _integer("tuning.threads", tuning.get("threads", 1), 1)
-    mc = _known("monte_carlo", data.get("monte_carlo", {}), _MONTE_CARLO)
-    mc_n = _integer("monte_carlo.n", mc.get("n", 0), 0)
-    mc_seed = _integer("monte_carlo.seed", mc.get("seed", 0), 0)
-    mc_batch = _integer("monte_carlo.batch", mc.get("batch", 200), 1)
-    perturb = _known("monte_carlo.perturb", mc.get("perturb", {}), tuple(PERTURBATIONS))
+    try:
+        mc = MonteCarlo.from_toml(data.get("monte_carlo", {}), Where("", "monte_carlo"), tuple(PERTURBATIONS))
+    except ConfigError as e:
+        raise SpecError(str(e)[2:]) from None
+    mc_n, mc_seed, mc_batch, perturb = mc.n, mc.seed, mc.batch, mc.perturb
     dists = tuple((k, _distribution(f"monte_carlo.perturb.{k}", k, v)) for k, v in sorted(perturb.items()))
     shortest = min(samples for _, samples in built)
     for k, dist in dists:
@@ -465,7 +506,7 @@ def parse(data: Mapping[str, Any], source: str = "<study>") -> StudySpec:
                                             f"monte_carlo.n = {mc_n} runs on {len(plants)} plant(s))")
         _limits.check("population", min(mc_batch, mc_n), "monte_carlo.batch (the runs of one batch)")
     except ValueError as e:
-        raise SpecError(f"study {e}") from None
+        raise SpecError(str(e)) from None
     # The canonical spec names each path as parsed: a samples file by its content, so editing it changes the study.
     canonical = {**data, "axes": {**axes, "paths": [{"path": p.path, **dict(p.options)} for p in paths]}}
     return StudySpec(name=name, paths=paths, controllers=controllers, optimizers=optimizers, seeds=seeds,
@@ -481,11 +522,7 @@ def loads(text: str, source: str = "<study>") -> StudySpec:
 def load(path: str | os.PathLike) -> StudySpec:
     """The study of a TOML file; :class:`SpecError` names the file and the key."""
     p = Path(path)
-    data = _io.read_toml(p, "study file", SpecError)
-    try:
-        return parse(data, str(p))
-    except SpecError as e:
-        raise SpecError(f"{p}: {e}") from None
+    return parse(_io.read_toml(p, "study file", SpecError), str(p))
 
 
 def draw(spec: StudySpec, index: int) -> dict[str, Any]:
