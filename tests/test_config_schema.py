@@ -60,8 +60,15 @@ def test_every_file_kind_refuses_with_one_error_type():
 
     assert config.ConfigError is ConfigError
     assert issubclass(SpecError, ConfigError) and issubclass(FitError, ConfigError) and issubclass(FitError, CommandError)
-    with pytest.raises(ConfigError, match="protocol costs: unknown section"):
+    with pytest.raises(ConfigError, match=r"^<protocol>: costs: unknown section \(did you mean 'cost'\?\)$"):
         protocol.load_protocol("[costs]\n")
+    with pytest.raises(ConfigError, match=r"^<protocol>: \[cost\] windw: unknown key \(did you mean 'window'\?\)$"):
+        protocol.load_protocol(protocol.load_protocol.__globals__["resources"].files("fpid_core.paper").joinpath(
+            "protocol.toml").read_text().replace('window = "after', 'windw = "after', 1))
+    # An unknown [tuning] key was ignored, and an unknown [cost] key named the setting the protocol names.
+    with pytest.raises(ConfigError, match=r"^<protocol>: \[tuning\] sting: unknown key \(did you mean 'setting'\?\)$"):
+        protocol.load_protocol(protocol.load_protocol.__globals__["resources"].files("fpid_core.paper").joinpath(
+            "protocol.toml").read_text().replace("[tuning]\n", "[tuning]\nsting = 1\n", 1))
 
 
 def test_a_controller_kind_is_kind_and_type_still_reads_until_0_4():

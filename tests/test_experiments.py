@@ -235,11 +235,11 @@ def test_the_settings_are_the_shipped_toml_files():
 def test_an_unknown_setting_key_is_named_with_the_closest_known_one():
     cfg = copy.deepcopy(DEFAULT)
     cfg["settings"]["best"]["cost"]["windw"] = "paper"
-    with pytest.raises(ValueError, match=r"settings\.best\.cost\.windw: unknown key; did you mean 'window'\?"):
+    with pytest.raises(ValueError, match=r"^config: \[settings\.best\.cost\] windw: unknown key \(did you mean 'window'\?\)$"):
         validate_config(cfg)
     cfg = copy.deepcopy(DEFAULT)
     cfg["settings"]["literal"]["stage"] = []
-    with pytest.raises(ValueError, match=r"settings\.literal\.stage: unknown key; did you mean 'stages'\?"):
+    with pytest.raises(ValueError, match=r"^config: \[settings\.literal\] stage: unknown key \(did you mean 'stages'\?\)$"):
         validate_config(cfg)
 
 

@@ -32,11 +32,11 @@ def test_a_bad_stage_is_refused_the_same_way_everywhere(stage, message):
 
     cfg = copy.deepcopy(experiments.DEFAULT)
     cfg["settings"]["best"]["stages"] = [stage]
-    with pytest.raises((TypeError, ValueError), match=r"config settings\.best: " + message):
+    with pytest.raises((TypeError, ValueError), match=r"config: \[settings\.best\] " + message):
         experiments.validate_config(cfg)
     cfg = copy.deepcopy(experiments.DEFAULT)
     cfg["settings"]["literal"]["quick_stages"] = [stage]
-    with pytest.raises((TypeError, ValueError), match=r"config settings\.literal: quick_" + message):
+    with pytest.raises((TypeError, ValueError), match=r"config: \[settings\.literal\] quick_" + message):
         experiments.validate_config(cfg)
 
 
@@ -50,17 +50,17 @@ def _protocol_text(old: str, new: str) -> str:
 
 def test_the_protocol_names_its_own_keys():
     text = _protocol_text("n = 20, generations = 80", "n = 1, generations = 80")
-    with pytest.raises(ValueError, match=r"^protocol tuning\.stages\[0\]\.n must be >= 2, got 1$"):
+    with pytest.raises(ValueError, match=r"^<protocol>: \[tuning\] stages\[0\]\.n must be >= 2, got 1$"):
         protocol.load_protocol(text)
     text = _protocol_text("{ optimizer = \"pso\", n = 4, generations = 2, shrink = 0.05 }",
                           "{ optimizer = \"pso\", n = 4, generations = 2, shrink = 2.0 }")
-    with pytest.raises(ValueError, match=r"^protocol tuning\.quick_stages\[1\]\.shrink must be in \(0, 1\]"):
+    with pytest.raises(ValueError, match=r"^<protocol>: \[tuning\] quick_stages\[1\]\.shrink must be in \(0, 1\]"):
         protocol.load_protocol(text)
     text = _protocol_text('cell_scale = "log"', 'cell_scale = "cubic"')
-    with pytest.raises(ValueError, match=r"^protocol cost\.cell_scale must be one of linear, log, got 'cubic'"):
+    with pytest.raises(ValueError, match=r"^<protocol>: \[cost\] cell_scale must be one of linear, log, got \"cubic\""):
         protocol.load_protocol(text)
     text = _protocol_text("smoothness = 0.01", "smoothness = -0.01")
-    with pytest.raises(ValueError, match=r"^protocol cost\.smoothness must be >= 0"):
+    with pytest.raises(ValueError, match=r"^<protocol>: \[cost\] smoothness must be >= 0"):
         protocol.load_protocol(text)
 
 

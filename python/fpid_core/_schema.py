@@ -102,6 +102,19 @@ class Where:
     source: str
     table: str | None = None
 
+    @classmethod
+    def split(cls, source: str, at: str, tables: Sequence[str]) -> tuple[Where, str | None]:
+        """The table and the key of a dotted location ``at`` (``monte_carlo.perturb.slip.uniform``,
+        ``robot[0].name``) in a file whose tables are ``tables``: the longest table ``at`` starts with (an entry
+        of an array of tables with its index), the rest as the key (None: the table itself)."""
+        for table in sorted(tables, key=len, reverse=True):
+            if at == table or at.startswith(table + "."):
+                return cls(source, table), at[len(table) + 1:] or None
+            if at.startswith(table + "["):
+                end = at.index("]") + 1
+                return cls(source, at[:end]), at[end + 1:] or None
+        return cls(source), at or None
+
     def sub(self, table: str) -> Where:
         """The table ``table`` inside this one."""
         return Where(self.source, table if self.table is None else f"{self.table}.{table}")

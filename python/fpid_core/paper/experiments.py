@@ -51,8 +51,8 @@ import numpy as np
 
 
 from ..tuning import recipes as _recipes
-from .. import _checks, _io, _names, trajectories
-from .._schema import ConfigError, CostOptions
+from .. import _io, _names, trajectories
+from .._schema import CostOptions, Where, toml_value
 from . import published as _paper
 from ..tuning.cost import scenario_costs
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
@@ -161,8 +161,14 @@ __getattr__ = _names.renamed_attributes(__name__, {"PAPER": "LITERAL"})
 # ---------------------------------------------------------------------------------------------- validation
 
 
-def _fail(where: str, msg: str) -> NoReturn:
-    raise ConfigError(f"config {where}: {msg}")
+def _fail(where: str, msg: str, known: tuple[str, ...] | None = None) -> NoReturn:
+    # A dotted location as its table and key: a case, path or controller is a table of its own, and so are a
+    # setting and its cost and bounds.
+    parts = where.split(".")
+    n = 3 if parts[0] == "settings" and len(parts) > 2 and parts[2] in ("cost", "bounds") else (
+        2 if parts[0] in ("cases", "paths", "controllers", "settings") and len(parts) > 1 else 0)
+    table, key = ".".join(parts[:n]) or None, ".".join(parts[n:]) or None
+    raise Where("config", table).error(key, msg, known)
 
 
 #: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table: the paper's own (which cases a
@@ -176,7 +182,7 @@ SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights",
 def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
     for key in table:
         if key not in keys:
-            _fail(f"{where}.{key}", f"unknown key; {_checks.closest(key, keys)}")
+            _fail(f"{where}.{key}", "unknown key", keys)
 
 
 def validate_config(config: Mapping[str, Any]) -> None:
@@ -193,35 +199,35 @@ def validate_config(config: Mapping[str, Any]) -> None:
             _fail(key, "missing")
     dt = config["dt"]
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0:
-        _fail("dt", f"must be > 0, got {dt!r}")
+        _fail("dt", f"must be > 0, got {toml_value(dt)}")
     for w in config["windows"]:
         if w not in WINDOWS:
-            _fail("windows", f"unknown window {w!r}; use {', '.join(WINDOWS)}")
+            _fail("windows", f"unknown window {toml_value(w)}; use {', '.join(WINDOWS)}")
     for name, case in config["cases"].items():
         if case.get("path") not in ("infinity", "star"):
-            _fail(f"cases.{name}.path", f"must be 'infinity' or 'star', got {case.get('path')!r}")
+            _fail(f"cases.{name}.path", f"must be \"infinity\" or \"star\", got {toml_value(case.get('path'))}")
         p = case.get("initial_pose")
         if p is not None and (len(p) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p)):
-            _fail(f"cases.{name}.initial_pose", f"must be 3 finite numbers, got {p!r}")
+            _fail(f"cases.{name}.initial_pose", f"must be 3 finite numbers, got {toml_value(p)}")
         # A 0.1 spelling ("paper") passes here; simulate() warns about it when the case runs.
         if _names.current("disturbance", case.get("disturbance"), warn=False) not in (None, "none", "wheel_sine"):
             _fail(f"cases.{name}.disturbance",
-                  f"must be null, 'none' or 'wheel_sine', got {case.get('disturbance')!r}")
+                  f"must be left out, \"none\" or \"wheel_sine\", got {toml_value(case.get('disturbance'))}")
     for path, roles in config["paths"].items():
         for role in ("nominal", "robust"):
             if roles.get(role) not in config["cases"]:
-                _fail(f"paths.{path}.{role}", f"names no case: {roles.get(role)!r}")
+                _fail(f"paths.{path}.{role}", f"names no case: {toml_value(roles.get(role))}")
     for name, c in config["controllers"].items():
         if c.get("kind") not in _KINDS:
-            _fail(f"controllers.{name}.kind", f"must be one of {', '.join(_KINDS)}, got {c.get('kind')!r}")
+            _fail(f"controllers.{name}.kind", f"must be one of {', '.join(_KINDS)}, got {toml_value(c.get('kind'))}")
         if isinstance(c.get("kanayama_base"), str) and c["kanayama_base"] != "tuned":
-            _fail(f"controllers.{name}.kanayama_base", f"must be 'tuned' or 3 gains, got {c['kanayama_base']!r}")
+            _fail(f"controllers.{name}.kanayama_base", f"must be \"tuned\" or 3 gains, got {toml_value(c['kanayama_base'])}")
         try:
             build_controller({**c, "kanayama_base": [0.0] * 3} if c.get("kanayama_base") == "tuned" else c)
         except (TypeError, ValueError) as e:
             _fail(f"controllers.{name}", str(e))
     if config["setting"] not in config["settings"]:
-        _fail("setting", f"{config['setting']!r} is not in settings ({', '.join(config['settings'])})")
+        _fail("setting", f"{toml_value(config['setting'])} is not in settings ({', '.join(config['settings'])})")
     for sname, s in config["settings"].items():
         where = f"settings.{sname}"
         _known(where, s, SETTING_KEYS)
@@ -230,11 +236,15 @@ def validate_config(config: Mapping[str, Any]) -> None:
             try:
                 setting_recipe(sname, s, quick=quick)
             except (TypeError, ValueError) as e:
-                _fail(where, _setting_message(str(e), quick))
+                # The recipe's own words (a setting is a Python mapping here, as a Recipe's arguments are).
+                message = _setting_message(str(e), quick)
+                if message.startswith("cost."):
+                    _fail(f"{where}.cost", message[len("cost."):])
+                _fail(where, message)
         cost = s.get("cost", {})
         if not cost.get("scenarios") or any(r not in ("nominal", "robust") for r in cost["scenarios"]):
             _fail(f"{where}.cost.scenarios",
-                  f"must be a non-empty list of 'nominal'/'robust', got {cost.get('scenarios')!r}")
+                  f"must be a non-empty list of \"nominal\" / \"robust\", got {toml_value(cost.get('scenarios'))}")
         if cost.get("weights") not in _COST_WEIGHTS:
             _fail(f"{where}.cost.weights", f"must be one of {', '.join(_COST_WEIGHTS)}")
         for case_name, cw in (cost.get("cell_weights") or {}).items():
@@ -242,7 +252,7 @@ def validate_config(config: Mapping[str, Any]) -> None:
                     not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and v >= 0
                     for v in cw):
                 _fail(f"{where}.cost.cell_weights.{case_name}",
-                      f"must map a case to 3 finite weights >= 0 (x, y, theta), got {cw!r}")
+                      f"must map a case to 3 finite weights >= 0 (x, y, theta), got {toml_value(cw)}")
         for kind in {c["kind"] for c in config["controllers"].values()}:
             if not isinstance(s.get("bounds"), Mapping) or kind not in s["bounds"]:
                 _fail(f"{where}.bounds.{kind}", "missing")

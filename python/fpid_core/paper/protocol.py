@@ -36,7 +36,7 @@ import numpy as np
 
 from . import experiments as _exp
 from .. import _io, _names
-from .._schema import ConfigError
+from .._schema import ConfigError, Where, known_keys, toml_spelling, toml_value
 from . import published as _paper
 from ..plant.robot import INTEGRATIONS, Robot
 from ..tuning.conditions import Conditions
@@ -69,32 +69,58 @@ _OPTIONAL_KEYS = {"conditions", "reference"}
 # ---------------------------------------------------------------------------------------------- protocol
 
 
+_TUNING_KEYS = ("setting", "stages", "quick_stages")
+
+
 def _fail(where: str, msg: str) -> NoReturn:
-    raise ConfigError(f"protocol {where}: {msg}")
+    # The table and key of a dotted location; load_protocol puts the file in front.
+    at, key = Where.split("", where, sorted(_TOP_KEYS))
+    raise ConfigError(at.text(key)[2:] + msg)
 
 
-def load_protocol(text: str | None = None) -> dict[str, Any]:
+def _known(where: str, table: Any, keys: Any) -> None:
+    try:
+        known_keys(Where("", where), table, sorted(keys))
+    except ConfigError as e:
+        raise ConfigError(str(e)[2:]) from None
+
+
+def load_protocol(text: str | None = None, source: str | None = None) -> dict[str, Any]:
     """The protocol: ``text`` (TOML) or the one shipped in the package; validated.
+
+    ``source`` names it in messages (default ``protocol.toml`` for the shipped one, ``<protocol>`` for ``text``).
 
     Raises
     ------
     ConfigError
-        (a ``ValueError``) Naming the key, for an unknown key, a missing one or a value out of range.
+        (a ``ValueError``) Naming the file, the table and the key, for an unknown key, a missing one or a value
+        out of range.
     """
+    if source is None:
+        source = "protocol.toml" if text is None else "<protocol>"
     if text is None:
         text = resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8")
-    proto = _io.parse_toml(text, "protocol", ConfigError)
+    proto = _io.parse_toml(text, source, ConfigError)
+    try:
+        _check_protocol(proto)
+    except ConfigError as e:
+        raise ConfigError(f"{source}: {e}") from None
+    return proto
+
+
+def _check_protocol(proto: Mapping[str, Any]) -> None:
     for key in proto:
         if key not in _TOP_KEYS:
-            _fail(key, f"unknown section; use {', '.join(sorted(_TOP_KEYS))}")
+            what = "section" if isinstance(proto[key], (dict, list)) else "key"
+            raise ConfigError(Where("").error(key, f"unknown {what}", sorted(_TOP_KEYS)).args[0][2:])
     for key in _TOP_KEYS - _OPTIONAL_KEYS:
         if key not in proto:
             _fail(key, "missing")
     ref = proto.get("reference", {})
-    if set(ref) - {"integration"}:
-        _fail(f"reference.{sorted(set(ref) - {'integration'})[0]}", "unknown key; use integration")
+    _known("reference", ref, {"integration"})
     if ref.get("integration") not in (None, *INTEGRATIONS):
-        _fail("reference.integration", f"must be one of {', '.join(INTEGRATIONS)}, got {ref.get('integration')!r}")
+        _fail("reference.integration", f"must be one of {', '.join(INTEGRATIONS)}, got "
+                                       f"{toml_value(ref.get('integration'))}")
     try:
         family = Conditions.of(proto.get("conditions"))
     except (TypeError, ValueError) as e:
@@ -103,9 +129,7 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     if not isinstance(robots, list) or not robots:
         _fail("robot", "needs at least one [[robot]]")
     for i, r in enumerate(robots):
-        unknown = set(r) - _ROBOT_KEYS
-        if unknown:
-            _fail(f"robot[{i}]", f"unknown key {sorted(unknown)[0]!r}; use {', '.join(sorted(_ROBOT_KEYS))}")
+        _known(f"robot[{i}]", r, _ROBOT_KEYS)
         if not isinstance(r.get("name"), str):
             _fail(f"robot[{i}].name", "must be a string")
         try:
@@ -121,43 +145,47 @@ def load_protocol(text: str | None = None) -> dict[str, Any]:
     for path in _exp.DEFAULT["paths"]:
         c = proto["controllers"].get(path)
         if c not in _exp.DEFAULT["controllers"]:
-            _fail(f"controllers.{path}", f"must name one of {', '.join(_exp.DEFAULT['controllers'])}, got {c!r}")
+            _fail(f"controllers.{path}", f"must name one of {', '.join(_exp.DEFAULT['controllers'])}, got {toml_value(c)}")
     for b in proto["controllers"].get("baselines", []):
         if b not in _exp.DEFAULT["controllers"]:
-            _fail("controllers.baselines", f"unknown controller {b!r}")
+            _fail("controllers.baselines", f"unknown controller {toml_value(b)}")
     tr = proto["training"]
     for v in tr.get("variants", []):
         if v not in _TRAININGS:
-            _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {v!r}")
+            _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {toml_value(v)}")
     if tr.get("primary") not in tr.get("variants", []):
-        _fail("training.primary", f"must be one of training.variants, got {tr.get('primary')!r}")
+        _fail("training.primary", f"must be one of training.variants, got {toml_value(tr.get('primary'))}")
     if family is None and set(tr.get("variants", [])) & _DRAWN:
         _fail("conditions", "missing: training 'randomised' draws its scenarios from the [conditions] family")
     validated = _validated(tr)
     if not isinstance(validated, list):
-        _fail("training.validated", f"must be a list of trainings, got {validated!r}")
+        _fail("training.validated", f"must be a list of trainings, got {toml_value(validated)}")
     for v in validated:
         if v not in tr.get("variants", []):
-            _fail("training.validated", f"must name trainings of training.variants, got {v!r}")
+            _fail("training.validated", f"must name trainings of training.variants, got {toml_value(v)}")
         if family is None or not family.validation:
-            _fail("training.validated", f"{v!r} is judged on the family's fresh scenarios: [conditions] needs "
+            _fail("training.validated", f"{toml_value(v)} is judged on the family's fresh scenarios: [conditions] needs "
                                         "validation > 0")
     names = [r.get("name") for r in robots]
     for name in tr.get("robust_on", []):
         if name not in names:
-            _fail("training.robust_on", f"names no robot: {name!r} (robots: {', '.join(map(str, names))})")
+            _fail("training.robust_on", f"names no robot: {toml_value(name)} (robots: {', '.join(map(str, names))})")
     seeds = proto["seeds"]
     if not seeds.get("design") or not isinstance(seeds.get("heldout_start"), int):
         _fail("seeds", "needs design = [...] and heldout_start = N")
     if set(seeds["design"]) & set(range(seeds["heldout_start"], seeds["heldout_start"] + 10_000)):
         _fail("seeds.design", "overlaps the held-out seeds")
+    # The keys of [tuning] and [cost] are the protocol's own: a setting's would be named as the setting's.
+    _known("tuning", proto["tuning"], _TUNING_KEYS)
+    _known("cost", proto["cost"], _exp.SETTING_COST_KEYS)
     # The tuner's own validation (a Recipe) checks the stages and the cost, on the setting that carries them.
     try:
         _exp.validate_config(tuner_config(proto))
     except ValueError as e:
-        msg = re.sub(r"^config settings\.\w+: ", "", str(e))
-        raise ConfigError("protocol " + re.sub(r"^(quick_stages|stages)", r"tuning.\1", msg)) from None
-    return proto
+        # The setting's location is the protocol's: its [cost] or its [tuning] stages.
+        m = re.match(r"^config: \[settings\.\w+(\.cost)?\] (.*)$", str(e), re.S)
+        table, msg = ("cost" if m.group(1) else "tuning", m.group(2)) if m else ("tuning", str(e))
+        raise ConfigError(Where("", table).text()[2:] + toml_spelling(msg, proto[table])) from None
 
 
 def _validated(training: Mapping[str, Any]) -> Any:
@@ -237,7 +265,7 @@ def tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
     cfg = copy.deepcopy(_exp.DEFAULT)
     name = proto["tuning"]["setting"]
     if name not in cfg["settings"]:
-        _fail("tuning.setting", f"must be one of {', '.join(cfg['settings'])}, got {name!r}")
+        _fail("tuning.setting", f"must be one of {', '.join(cfg['settings'])}, got {toml_value(name)}")
     setting = cfg["settings"][name]
     setting["stages"] = copy.deepcopy(proto["tuning"]["stages"])
     setting["quick_stages"] = copy.deepcopy(proto["tuning"]["quick_stages"])

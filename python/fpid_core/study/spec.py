@@ -99,7 +99,7 @@ _TOP = ("name", "axes", "robot", "tuning", "monte_carlo")
 _AXES = ("paths", "controllers", "optimizers", "seeds", "plants")
 _REQUIRED_AXES = ("paths", "controllers", "optimizers", "seeds")
 _TUNING = ("threads",)
-#: The tables of a study file, as their headers spell them (longest first: a location is split at the longest).
+#: The tables of a study file, as their headers spell them.
 _TABLES = ("monte_carlo.perturb", "monte_carlo", "axes", "robot", "tuning")
 
 
@@ -110,10 +110,7 @@ class SpecError(ConfigError):
 def _where(at: str) -> tuple[Where, str | None]:
     """The table and the key of a dotted location ``at`` (``monte_carlo.perturb.slip.uniform``). The source is
     the study's: :func:`parse` puts it in front of every message."""
-    for table in _TABLES:
-        if at == table or at.startswith(table + "."):
-            return Where("", table), at[len(table) + 1:] or None
-    return Where(""), at or None
+    return Where.split("", at, _TABLES)
 
 
 def _fail(at: str, msg: str) -> NoReturn:
