@@ -5,8 +5,7 @@ from __future__ import annotations
 import math
 import operator
 import secrets
-from collections.abc import Callable, Mapping, Sequence
-from typing import Any, NoReturn, Optional
+from typing import Any, Optional
 
 import numpy as np
 
@@ -57,17 +56,6 @@ def closest(value: Any, known: Any) -> str:
 
     close = difflib.get_close_matches(str(value), list(known), n=1)
     return f"did you mean {close[0]!r}?" if close else f"use {', '.join(known)}"
-
-
-def known_keys(where: str, table: Any, keys: Sequence[str], fail: Callable[[str, str], NoReturn]) -> Mapping[str, Any]:
-    """``table``, if it is a mapping whose keys are all in ``keys``; otherwise ``fail(location, message)``, which
-    raises the caller's error, naming the table or its first unknown key with the closest known one."""
-    if not isinstance(table, Mapping):
-        fail(where, f"must be a table, got {shown(table)}")
-    for key in table:
-        if key not in keys:
-            fail(f"{where}.{key}" if where else key, f"unknown key; {closest(key, keys)}")
-    return table
 
 
 def choice(name: str, value: Any, options: tuple[str, ...]) -> str:

@@ -125,8 +125,9 @@ class Where:
     def error(self, key: str | None, message: str, known: Sequence[str] | None = None,
               near: str | None = None) -> ConfigError:
         """A :class:`ConfigError` at ``key`` of this table (None: the table itself), with the name of ``known``
-        closest to ``near`` (an unknown name given as a value), or to ``key`` itself."""
-        near = key if near is None else near
+        closest to ``near`` (an unknown name given as a value), or to ``key`` itself (its last part: ``paths[0].x``
+        is matched as ``x``)."""
+        near = key.rsplit(".", 1)[-1] if near is None and key is not None else near
         return ConfigError(self.text(key) + message + (hint(near, known) if near is not None and known else ""))
 
     def fail(self, key: str | None, message: str, known: Sequence[str] | None = None,

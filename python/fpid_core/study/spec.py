@@ -61,7 +61,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from .. import _io, _limits, trajectories
-from .._schema import ConfigError, MonteCarlo, PathTable, Where, integer, known_keys, toml_spelling
+from .._schema import ConfigError, MonteCarlo, PathTable, RobotTable, Where, integer, known_keys, toml_spelling
 from .._schema import toml_value
 from ..plant import PLANT_MODELS
 from ..plant.mujoco import SHARED, MujocoRobot
@@ -150,11 +150,10 @@ def _list(where: str, value: Any) -> list[Any]:
 
 
 @dataclass(frozen=True)
-class PathSpec:
-    """One path of the study: a builder of :mod:`fpid_core.trajectories` and its keywords."""
+class PathSpec(PathTable):
+    """One path of the study: a builder of :mod:`fpid_core.trajectories` and its keywords (the schema's path
+    table), checked by building it."""
 
-    path: str
-    options: tuple[tuple[str, Any], ...] = ()
     # "samples": the file's columns, carried in the spec so that workers on other machines need no file.
     columns: tuple[tuple[float, ...], ...] | None = dataclasses.field(default=None, compare=False, repr=False)
 
@@ -193,12 +192,9 @@ class OptimizerSpec:
 
 
 @dataclass(frozen=True)
-class PlantSpec:
-    """One plant the tuned controllers are judged on: the kinematic robot of ``[robot]``, or a MuJoCo robot that
-    stands for it with the keywords ``options``."""
-
-    model: str = "kinematic"
-    options: tuple[tuple[str, Any], ...] = ()
+class PlantSpec(RobotTable):
+    """One plant the tuned controllers are judged on (the schema's robot table): the kinematic robot of
+    ``[robot]``, or a MuJoCo robot that stands for it with the keywords ``options``."""
 
     @property
     def dynamic(self) -> bool:
