@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from fpid_core import _schema
+from fpid_core import _names, _schema
 from fpid_core._schema import ConfigError, ControllerTable, CostOptions, MonteCarlo, PathTable, Where
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -107,10 +107,13 @@ def test_the_cost_keywords_are_listed_once():
         config.loads("[cost]\nwindw = 'all_samples'\n").tune_options()
 
 
-# The spellings a file of fpid 0.2 used that have a new name: (pattern, what to write instead).
+# The spellings of fpid 0.1 and 0.2 that have a new name: (pattern, what to write instead).
 OLD_SPELLINGS = [
     (re.compile(r"""(?<![\w.])type\s*=\s*\\?["'](fuzzy_pid|pid|kanayama)\\?["']"""), 'kind = "..." for a controller'),
     (re.compile(r"\[controller\]\s*`?\s*type\b"), "[controller] kind"),
+    *((re.compile(rf"""\b{kind}\s*=\s*\\?["']{old}\\?["']"""), f'{kind} = "{new}"')
+      for kind, renamed in _names.RENAMED.items() for old, new in renamed.items()),
+    (re.compile(r"--setting[ =]paper\b"), "--setting literal"),
 ]
 
 
@@ -128,6 +131,7 @@ def test_docs_and_examples_use_no_old_spelling():
     for f in _documents():
         for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
             for pattern, instead in OLD_SPELLINGS:
-                if pattern.search(line) and "until fpid" not in line and "0.2" not in line:
+                # A line that names the release of the old spelling documents it.
+                if pattern.search(line) and not re.search(r"fpid 0\.[12]\b|until fpid", line):
                     found.append(f"{f.relative_to(ROOT)}:{n}: {line.strip()}  (write {instead})")
     assert found == []
