@@ -175,7 +175,7 @@ def test_a_kanayama_base_needs_feedforward():
     ({"weight": -0.5}, r"conditions.weight must be >= 0.0, got -0.5"),
     ({"duration": 0.0}, r"conditions.duration must be > 0"),
     ({"lateral": "wide"}, r"conditions.lateral must be a range \[low, high\], got 'wide'"),
-    ({"offsets": [0, 1]}, r"conditions: unknown key 'offsets'"),
+    ({"latral": [0, 1]}, r"conditions\.latral: unknown key \(did you mean 'lateral'\?\)"),
 ])
 def test_a_bad_family_is_refused_naming_the_key_and_the_value(changes, message):
     with pytest.raises(ValueError, match=message):

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from .. import _checks, _libm
+from .._schema import hint
 from ..plant.robot import Robot
 
 __all__ = ["Conditions", "draw_records", "is_drawn"]
@@ -147,7 +148,7 @@ class Conditions:
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(value) - known)
         if unknown:
-            raise ValueError(f"conditions: unknown key {unknown[0]!r}; known: {', '.join(sorted(known))}")
+            raise ValueError(f"conditions.{unknown[0]}: unknown key{hint(unknown[0], sorted(known))}")
         return cls(**dict(value))
 
     def factor(self, kind: str) -> Conditions:
