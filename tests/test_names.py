@@ -130,7 +130,7 @@ def test_a_hand_built_case_with_the_old_disturbance_name_still_runs():
     new = experiments.simulate_case(experiments.DEFAULT, spec, gains, "star_robust")
     assert old.metrics["after_first_update"] == new.metrics["after_first_update"]
     cfg["cases"]["star_robust"]["disturbance"] = "wind"
-    with pytest.raises(ValueError, match="must be null, 'none' or 'wheel_sine', got 'wind'"):
+    with pytest.raises(ValueError, match=r'\[cases\.star_robust\] disturbance: must be left out, "none" or "wheel_sine", got "wind"'):
         experiments.validate_config(cfg)
 
 
