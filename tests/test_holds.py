@@ -175,7 +175,7 @@ def test_a_kanayama_base_needs_feedforward():
     ({"weight": -0.5}, r"conditions.weight must be >= 0.0, got -0.5"),
     ({"duration": 0.0}, r"conditions.duration must be > 0"),
     ({"lateral": "wide"}, r"conditions.lateral must be a range \[low, high\], got 'wide'"),
-    ({"offsets": [0, 1]}, r"conditions: unknown key 'offsets'"),
+    ({"latral": [0, 1]}, r"conditions\.latral: unknown key \(did you mean 'lateral'\?\)"),
 ])
 def test_a_bad_family_is_refused_naming_the_key_and_the_value(changes, message):
     with pytest.raises(ValueError, match=message):
@@ -367,10 +367,10 @@ def test_toml_configuration_takes_the_structure_keys(tmp_path):
     from fpid_core.cli.config import ConfigError, load as load_config
 
     path = tmp_path / "c.toml"
-    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "pid"\nanti_windup = "clamping"\nlateral_gain = 2.0\n'
+    path.write_text('[reference]\npath = "infinity"\n[controller]\nkind = "pid"\nanti_windup = "clamping"\nlateral_gain = 2.0\n'
                     f'gains = {[0.0] * 18}\n', encoding="utf-8")
     c = load_config(path).controller()
     assert (c.anti_windup, c.lateral_gain) == ("clamping", 2.0)
-    path.write_text('[reference]\npath = "infinity"\n[controller]\ntype = "kanayama"\nlateral_gain = 2.0\n', encoding="utf-8")
+    path.write_text('[reference]\npath = "infinity"\n[controller]\nkind = "kanayama"\nlateral_gain = 2.0\n', encoding="utf-8")
     with pytest.raises(ConfigError, match="lateral_gain"):
         load_config(path).controller()
