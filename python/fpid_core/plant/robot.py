@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .. import _checks, _core, _libm, _limits, _names
+from .. import _checks, _core, _libm, _limits, _names, _schema
 
 WHEEL_SIGNS = ("left_minus_right", "standard")
 #: The readings of Eq. 19-21 (docs/conventions.md), as the core names them.
@@ -189,8 +188,8 @@ class Robot:
     def to_core(self) -> _core.RobotParams:
         """The C++ parameter block (deprecated: the core types are private; :meth:`motor_speeds`,
         :meth:`drive` and :meth:`step` run the core's plant)."""
-        warnings.warn("Robot.to_core() is deprecated and will be removed in fpid 0.4: the core's types are "
-                      "private; use Robot.motor_speeds, Robot.drive or Robot.step", DeprecationWarning, stacklevel=2)
+        _schema.deprecated("Robot.to_core() is deprecated and will be removed in fpid {removed_in}: the core's types "
+                           "are private; use Robot.motor_speeds, Robot.drive or Robot.step", "0.4")
         return self._core_params()
 
     def _core_params(self) -> _core.RobotParams:
