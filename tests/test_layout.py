@@ -135,10 +135,34 @@ def test_no_stage_reaches_into_another_stages_private_attributes():
 
 
 def test_importing_the_package_loads_no_later_stage_than_it_needs():
-    # The recipes read the protocol's data files (protocol.toml, experiments.toml) as files of the package, which
-    # does not import fpid_core.paper: `import fpid_core` loads none of the paper's experiments, report or CLI code.
-    code = ("import sys, fpid_core; fpid_core.RECIPES['protocol']; "
-            "print(sorted({m.split('.')[1] for m in sys.modules if m.startswith('fpid_core.')} & "
-            "{'paper', 'report', 'plotting', 'cli', 'study'}))")
+    # The tuning stage's recipes are its own; the protocol's is registered by fpid_core.paper.protocol, which a
+    # lookup of its name loads: `import fpid_core` loads none of the paper's experiments, report or CLI code.
+    later = "{'paper', 'report', 'plotting', 'cli', 'study'}"
+    code = ("import sys, fpid_core; fpid_core.RECIPES['default']; fpid_core.tune; list(fpid_core.RECIPES); "
+            f"print(sorted({{m.split('.')[1] for m in sys.modules if m.startswith('fpid_core.')}} & {later}))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "[]"
+    code = "import sys, fpid_core; r = fpid_core.RECIPES['protocol']; print(r.name, 'fpid_core.paper.protocol' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "protocol True"
+
+
+def test_no_stage_reads_another_stages_files():
+    # A stage reads only its own package data (resources.files of its own package); what another stage needs of
+    # it goes through a Python name, as imports do.
+    import re
+    from pathlib import Path
+
+    root = Path(fpid_core.__file__).parent
+    found = []
+    for f in sorted(root.rglob("*.py")):
+        rel = f.relative_to(root)
+        stage = rel.parts[0] if len(rel.parts) > 1 else ""
+        text = f.read_text(encoding="utf-8")
+        for m in re.finditer(r"resources\.files\(([^)]*)\)((?:\.joinpath\([^)]*\))*)", text):
+            arg, joins = m.group(1).strip(), re.findall(r'joinpath\("([^"]+)"\)', m.group(2))
+            owner = stage if arg == "__package__" else arg.strip("\"'").removeprefix("fpid_core").lstrip(".")
+            owner = owner.split(".")[0] if owner else (joins[0] if joins else "")
+            if owner in RANK and owner != stage:
+                found.append(f"{rel}:{text[:m.start()].count(chr(10)) + 1}: {m.group(0)}")
+    assert found == []

@@ -218,6 +218,23 @@ def test_protocol_recipe_is_what_fpid_reproduce_runs():
     assert rec.feedforward
 
 
+def test_the_default_recipe_is_the_protocols_primary_structure_and_family():
+    # The tuning stage keeps its own defaults (tuning/defaults.toml) and the protocol its frozen choices
+    # (paper/protocol.toml, experiments.toml); the default recipe is documented as the protocol's design, so the
+    # two must stay equal, and changing one is a deliberate change to both.
+    from fpid_core.control.base import LOOP_DEFAULTS
+    from fpid_core.paper import experiments, protocol
+
+    proto = protocol.load_protocol()
+    primary = experiments.DEFAULT["controllers"][proto["controllers"]["infinity"]]
+    default = RECIPES["default"]
+    assert {k: getattr(default, k) for k in LOOP_DEFAULTS if k in primary} == {k: primary[k] for k in LOOP_DEFAULTS
+                                                                             if k in primary}
+    assert default.conditions == RECIPES["protocol"].conditions
+    assert default.conditions.to_record() == {**default.conditions.to_record(), **proto["conditions"]}
+    assert {"anti_windup", "lateral_gain", "kanayama_base", "integral_band"} <= set(primary)
+
+
 def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
     r = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
     old = dataclasses.replace(r, settings={k: v for k, v in r.settings.items() if k != "recipe"})

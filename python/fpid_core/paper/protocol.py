@@ -41,6 +41,8 @@ from . import published as _paper
 from ..plant.robot import INTEGRATIONS, Robot
 from ..tuning.conditions import Conditions
 from ..tuning.staged import derived_seed
+from ..control.base import LOOP_DEFAULTS
+from ..tuning.recipes import Recipe, register_recipe
 from ..tuning.result import TuneResult
 
 
@@ -740,3 +742,35 @@ def record_lost(results: Mapping[str, Any]) -> dict[str, Any]:
     out["summary"] = summarize(out)
     out.setdefault("metadata", {})["lost"] = "recorded afterwards from the stored gains by protocol.record_lost"
     return out
+
+
+# ---------------------------------------------------------------------------------------------- the recipe
+
+
+def protocol_recipe(proto: Mapping[str, Any] | None = None) -> Recipe:
+    """The recipe ``fpid reproduce`` tunes with, for any path (``recipe="protocol"`` of :func:`fpid_core.tune`):
+    the protocol's setting (mirrored loops, log bounds), its primary controller's structure and training family,
+    its stages and cost; ``proto`` defaults to the shipped protocol."""
+    proto = load_protocol() if proto is None else proto
+    cost, tuning = proto["cost"], proto["tuning"]
+    controllers = _exp.DEFAULT["controllers"]
+    primary = controllers[proto["controllers"]["infinity"]]
+    return Recipe(
+        name="protocol",
+        description=f"fpid reproduce: setting {tuning['setting']!r} (mirrored, log bounds), feed-forward, "
+                    "firefly then a PSO polish, smoothness in units of the reference's total variation",
+        parametrization="mirrored",
+        bounds="mirrored",
+        feedforward=all(controllers[proto["controllers"][p]].get("feedforward", False) for p in ("infinity", "star")),
+        **{k: primary[k] for k in LOOP_DEFAULTS if k in primary},
+        conditions=proto.get("conditions"),
+        stages=tuple(tuning["stages"]),
+        window=cost["window"],
+        smoothness=float(cost["smoothness"]),
+        divergence_cost=float(cost["divergence_cost"]),
+        runaway_bound=float(cost["runaway_bound"]),
+        lost_cost=cost.get("lost_cost"),
+    )
+
+
+register_recipe(protocol_recipe())

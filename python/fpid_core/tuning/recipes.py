@@ -15,7 +15,8 @@ robot's limits are respected. :data:`RECIPES` holds the named ones:
   spline (``DESIGN_PATHS``); never tuned on the test paths of ``tests/test_recipe.py``.
 - ``"literal"``: the paper-literal run (0.1 called it ``"paper"``), what ``tune()`` always did: 24 free gains in :func:`default_bounds`,
   Yang's firefly (20 x 1000, raw distances), raw ``mse_x + mse_y + mse_theta``, no feed-forward.
-- ``"protocol"``: what ``fpid reproduce`` tunes with (``protocol.toml``: the ``"best"`` setting of
+- ``"protocol"``: registered by :mod:`fpid_core.paper.protocol` (loaded the first time the name is looked up):
+  what ``fpid reproduce`` tunes with (``protocol.toml``: the ``"best"`` setting of
   :mod:`fpid_core.experiments` with the protocol's stages and smoothness), applied to the user's path: the
   cell weights are unit ones, since ``paper_ratio`` needs the paper's tables, which only exist for its two
   paths. So on a user path its smoothness term (0.1 per reference total variation) outweighs MSE cells of
@@ -33,7 +34,7 @@ import copy
 import dataclasses
 import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -255,55 +256,56 @@ def reference_total_variation(v_left: Any, v_right: Any) -> float:
 
 
 @functools.cache
-def _shipped_protocol() -> dict[str, Any]:
-    # Parsed once: the protocol and default recipes both read it at import (callers do not change it).
+def _defaults() -> dict[str, Any]:
+    # The default recipe's structure and training family (defaults.toml, beside this module).
     from importlib import resources
 
-    return _io.parse_toml(resources.files("fpid_core").joinpath("paper").joinpath("protocol.toml").read_text(encoding="utf-8"),
-                          "protocol.toml")
+    return _io.parse_toml(resources.files(__package__).joinpath("defaults.toml").read_text(encoding="utf-8"),
+                          "defaults.toml")
 
 
-def _protocol_recipe() -> Recipe:
-    # Read from protocol.toml, so the recipe is whatever `fpid reproduce` runs, never a copy of it.
-    proto = _shipped_protocol()
-    cost, tuning = proto["cost"], proto["tuning"]
-    structure = _coupled(proto["controllers"]["infinity"])
-    return Recipe(
-        name="protocol",
-        description=f"fpid reproduce: setting {tuning['setting']!r} (mirrored, log bounds), feed-forward, "
-                    "firefly then a PSO polish, smoothness in units of the reference's total variation",
-        parametrization="mirrored",
-        bounds="mirrored",
-        feedforward=all(_shipped_controllers()[proto["controllers"][p]].get("feedforward", False)
-                        for p in ("infinity", "star")),
-        **structure,
-        conditions=proto.get("conditions"),
-        stages=tuple(tuning["stages"]),
-        window=cost["window"],
-        smoothness=float(cost["smoothness"]),
-        divergence_cost=float(cost["divergence_cost"]),
-        runaway_bound=float(cost["runaway_bound"]),
-        lost_cost=cost.get("lost_cost"),
-    )
+class RecipeRegistry(Mapping[str, "Recipe"]):
+    """The named recipes: those of this stage, and those a later stage registers (:func:`register_recipe`).
+
+    A recipe a later stage provides (``"protocol"``, by :mod:`fpid_core.paper.protocol`) is listed by name
+    from the start and loaded the first time it is looked up, so ``import fpid_core`` imports none of it.
+    """
+
+    #: Recipe name -> the module that registers it when imported.
+    PROVIDERS = {"protocol": "fpid_core.paper.protocol"}
+
+    def __init__(self, recipes: Sequence[Recipe]) -> None:
+        self._own = {r.name: r for r in recipes}
+
+    def register(self, recipe: Recipe) -> None:
+        """Add (or replace) a named recipe."""
+        if not isinstance(recipe, Recipe):
+            raise TypeError(f"recipe must be a Recipe, got {type(recipe).__name__}")
+        self._own[recipe.name] = recipe
+
+    def __getitem__(self, name: str) -> Recipe:
+        if name not in self._own and name in self.PROVIDERS:
+            import importlib
+
+            importlib.import_module(self.PROVIDERS[name])  # registers it
+        return self._own[name]
+
+    def __iter__(self) -> Iterator[str]:
+        yield from self._own
+        yield from (n for n in self.PROVIDERS if n not in self._own)
+
+    def __len__(self) -> int:
+        return len(set(self._own) | set(self.PROVIDERS))
 
 
-@functools.cache
-def _shipped_controllers() -> dict[str, Any]:
-    from importlib import resources
-
-    return _io.parse_toml(resources.files("fpid_core").joinpath("paper").joinpath("experiments.toml").read_text(encoding="utf-8"),
-                          "experiments.toml")["controllers"]
-
-
-def _coupled(name: str) -> dict[str, Any]:
-    # The anti-windup and lateral coupling of one of the paper experiments' controllers.
-    spec = _shipped_controllers()[name]
-    return {k: spec[k] for k in LOOP_DEFAULTS if k in spec}
+def register_recipe(recipe: Recipe) -> None:
+    """Add a named recipe to :data:`RECIPES` (a stage after this one registers its own, e.g. the protocol's)."""
+    RECIPES.register(recipe)
 
 
 #: The named recipes (see the module notes).
-RECIPES: dict[str, Recipe] = {
-    "default": Recipe(
+RECIPES = RecipeRegistry([
+    Recipe(
         name="default",
         description="good by default on any path: mirrored loops, log bounds, a tuned Kanayama base, "
                     "anti-windup, lateral coupling, firefly then a PSO polish, nominal + offset start + randomised conditions, "
@@ -328,12 +330,12 @@ RECIPES: dict[str, Recipe] = {
         # disturbances, delay, mismatch, slip): the protocol's controller structure and family, read from the
         # files `fpid reproduce` runs. On the design paths the base took the cases where the fuzzy PID holds at
         # least as well as Kanayama from 6 to 8 of 8 (tools/recipe_design.py).
-        **_coupled("fuzzy_pid_kanayama"),
+        **_defaults()["structure"],
         # The protocol's family, with the correction also judged on how it holds the path after each kind of
         # condition alone (2 scenarios per kind over the whole path): on user paths a correction that wins on
         # whole-run mean squares can still drift after a start's transient. On the design paths it held 8 of 8
         # either way, the correction kept on one path instead of two. docs/holds.md says how it was chosen.
-        conditions=_shipped_protocol()["conditions"],
+        conditions=_defaults()["conditions"],
         # 1e-3 per reference total variation: at it the design paths end at 1.0-4.2 x the reference's own
         # variation; 3e-3 left the infinity path's mse_path (its 1.2 rad start heading error) above twice the
         # Kanayama baseline's, 1e-2 traded 2.3 cm of tracking on it for smoothness (960 evaluations).
@@ -344,13 +346,12 @@ RECIPES: dict[str, Recipe] = {
         # cost: it is never chosen while one that holds exists, and candidates that all lose stay ranked.
         lost_cost=1e9,
     ),
-    "literal": Recipe(
+    Recipe(
         name="literal",
         description="paper-literal: 24 free gains in default_bounds, Yang's firefly 20 x 1000 on raw "
                     "distances, raw mse_x + mse_y + mse_theta, no feed-forward",
     ),
-    "protocol": _protocol_recipe(),
-}
+])
 
 
 def get_recipe(recipe: Any) -> Recipe:
