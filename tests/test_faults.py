@@ -53,9 +53,13 @@ def start_tune(tmp_path: Path, out: Path, generations: int, resume: bool = False
 def checkpoint_generation(path: Path) -> int | None:
     """The generation of the checkpoint at ``path``, None while there is none (writes are atomic)."""
     try:
-        return int(json.loads(path.read_text())["content"]["state"]["generation"])
+        state = json.loads(path.read_text())["content"]["state"]
     except FileNotFoundError:
         return None
+    # The literal run is one stage: running, or ended (the ledger then holds its record, every generation in it).
+    if state["running"] is not None:
+        return int(state["running"]["generation"])
+    return sum(len(stage["history"]) for stage in state["finished"])
 
 
 def wait_for_checkpoint(proc: subprocess.Popen, path: Path, generation: int) -> int:

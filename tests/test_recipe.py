@@ -237,7 +237,11 @@ def test_the_default_recipe_is_the_protocols_primary_structure_and_family():
 
 def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
     r = tune(SHORT, recipe="literal", n=4, generations=2, threads=1, progress=False, compare_baseline=False)
-    old = dataclasses.replace(r, settings={k: v for k, v in r.settings.items() if k != "recipe"})
+    # Such a result recorded a single run's cost: one smoothness number, no cell scale.
+    cost = {k: v for k, v in r.settings["cost"].items() if k != "cell_scale"}
+    cost["smoothness"] = cost["smoothness"][0]
+    old = dataclasses.replace(r, settings={**{k: v for k, v in r.settings.items() if k not in ("recipe", "search")},
+                                           "cost": cost})
     again = old.rerun(threads=1)
     assert np.array_equal(again.x, r.x) and again.fun == r.fun
     # It passes its stored box explicitly, so the recipe records it instead of "default".

@@ -114,7 +114,8 @@ def test_resume_after_callback_stop_is_bit_identical(full, tmp_path):
     path = tmp_path / "run.json"
     head = tune(SHORT, seed=7, checkpoint=path, checkpoint_every=2, callback=lambda r: r.nit == 5, **FAST)
     assert head.message == "stopped by callback" and head.nit == 5
-    assert json.loads(path.read_text())["content"]["state"]["generation"] == 5  # the final checkpoint
+    # The final checkpoint: the run's one stage, stopped at generation 5.
+    assert json.loads(path.read_text())["content"]["state"]["running"]["generation"] == 5
     same(tune(SHORT, seed=7, resume=path, **FAST), full)
     # Resuming the finished run returns the same result again.
     done = tmp_path / "done.json"
@@ -131,7 +132,7 @@ def test_resume_after_a_crash_from_the_last_periodic_checkpoint(full, tmp_path):
 
     with pytest.raises(RuntimeError, match="power cut"):
         tune(SHORT, seed=7, checkpoint=path, checkpoint_every=2, callback=crash, **FAST)
-    assert json.loads(path.read_text())["content"]["state"]["generation"] == 4
+    assert json.loads(path.read_text())["content"]["state"]["running"]["generation"] == 4
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.json"]  # no temporary file left
     resumed = tune(SHORT, seed=7, resume=path, checkpoint=path, threads=1, **FAST)
     same(resumed, full)
@@ -172,7 +173,8 @@ def test_bad_checkpoints_raise_clear_errors(full, tmp_path):
 
     edited = tmp_path / "edited.json"
     doc = json.loads(text)
-    doc["content"]["state"]["x"][0][0] = 0.5 * doc["content"]["state"]["x"][0][0]
+    running = doc["content"]["state"]["running"]  # the one stage, stopped at generation 4
+    running["x"][0][0] = 0.5 * running["x"][0][0]
     edited.write_text(json.dumps(doc))
     with pytest.raises(ValueError, match="does not match its checksum"):
         tune(SHORT, seed=7, resume=edited, **FAST)
@@ -207,7 +209,8 @@ def test_internally_inconsistent_state_is_refused(tmp_path):
     path = tmp_path / "run.json"
     tune(SHORT, seed=7, checkpoint=path, callback=lambda r: r.nit == 4, **FAST)
     doc = json.loads(path.read_text())
-    doc["content"]["state"]["history"] = doc["content"]["state"]["history"][:-1]
+    running = doc["content"]["state"]["running"]
+    running["history"] = running["history"][:-1]
     container.write_container(path, container.CHECKPOINT_FORMAT, doc["content"])
     with pytest.raises(ValueError, match="resume state: 'history' has 3 values, expected 4"):
         tune(SHORT, seed=7, resume=path, **FAST)

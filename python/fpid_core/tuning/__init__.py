@@ -7,8 +7,9 @@ Stage 5 of the data flow: a rollout cost (:mod:`fpid_core.rollout`) searched by 
 - :mod:`.settings`: checks of ``tune``'s arguments, the optimizers' option kinds, the effective recipe.
 - :mod:`.records`: controller, robot and scenario records (what a result stores) and the controller builder.
 - :mod:`.bounds`: the default boxes, ``tune``'s ``bounds`` argument, the box a recipe searches.
-- :mod:`.cost`: the cost of a single or staged run, and the same cost rebuilt from saved settings.
-- :mod:`.staged`: the single run (checkpoints, resume) and the staged run (the recipe's stages).
+- :mod:`.cost`: the cost of a run (one part per scenario), and the same cost rebuilt from saved settings.
+- :mod:`.run`: :class:`~.run.Tuning`, one run fully specified, what ``tune`` and the paper's runner both run.
+- :mod:`.staged`: the search: the recipe's stages one after the other (checkpoints, resume).
 - :mod:`.checkpoint`, :mod:`.container`: checkpoints; the checksummed JSON files results and checkpoints are.
 - :mod:`.progress`: the progress bar (tqdm).
 - :mod:`.result`: :class:`TuneResult` and :func:`load_result`.

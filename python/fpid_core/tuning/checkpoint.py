@@ -1,12 +1,10 @@
 """Checkpoints of a tuning run: where its search stands, with the settings, seed and fpid version it belongs
 to, written atomically; resuming checks all three and continues bit for bit.
 
-What a checkpoint's ``state`` holds depends on the run (:mod:`.staged`):
-
-- a single run: the optimizer's complete state;
-- a staged run: ``{"finished": [...], "running": ...}``, the record of every stage that ended (its best point,
-  cost, history, evaluations) and the optimizer state of the stage running (None: it starts afresh), so that a
-  run stopped in any stage resumes there, the stages before it read back instead of searched again.
+A checkpoint's ``state`` (:mod:`.staged`) is ``{"finished": [...], "running": ...}``: the record of every stage
+that ended (its best point, cost, history, evaluations) and the optimizer's complete state in the stage running
+(None: it starts afresh), so that a run stopped in any stage resumes there, the stages before it read back
+instead of searched again. A single optimizer run is a one-stage recipe.
 
 A ``kanayama_base="tuned"`` run is two searches in one file: the law's, whose checkpoints are those of a
 Kanayama run, then the correction's, whose checkpoints also carry the law's result (``kanayama_base``), which a
@@ -131,16 +129,10 @@ def _elapsed(c: dict) -> float:
     return float(elapsed) if isinstance(elapsed, (int, float)) else 0.0
 
 
-def load_checkpoint(path: Any, settings: dict) -> tuple[dict, float]:
-    """The optimizer state and elapsed time a single run's checkpoint holds; ValueError if it belongs to
-    another run (other settings, seed or fpid version; the thread count may differ) or is corrupt."""
-    c, where = _read(path, settings)
-    return _state_from_json(c.get("state"), where), _elapsed(c)
-
-
 def load_staged_checkpoint(path: Any, settings: dict) -> tuple[list[dict], dict | None, float]:
     """The finished stages' records, the running stage's optimizer state (None: it starts afresh) and the
-    elapsed time a staged run's checkpoint holds; ValueError as for :func:`load_checkpoint`."""
+    elapsed time a run's checkpoint holds; ValueError if it belongs to another run (other settings, seed or fpid
+    version; the thread count may differ) or is corrupt."""
     c, where = _read(path, settings)
     state = c.get("state")
     if not isinstance(state, dict) or not isinstance(state.get("finished"), list):

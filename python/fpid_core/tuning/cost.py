@@ -1,6 +1,6 @@
-"""The cost a tuning run minimises: one :class:`~fpid_core.PopulationCost` over every scenario for a single
-run, one per scenario summed in a :class:`CostSum` for a staged one, and the same cost
-rebuilt from a saved result's settings.
+"""The cost a tuning run minimises: one :class:`~fpid_core.PopulationCost` per scenario summed in a
+:class:`CostSum`, and the same cost rebuilt from a saved result's settings (a result saved before every run was
+staged holds one population cost over every scenario).
 
 :func:`scenario_costs` is the staged cost of :func:`~fpid_core.tuning.tune` and of the paper's experiments
 alike: each scenario its own cell weights and smoothness, the parts summed in the order given.
@@ -56,14 +56,6 @@ def scenario_costs(scenarios: Sequence[Scenario], robot: Robot | None, controlle
 def _recipe_options(rec: Recipe) -> dict:
     # The cost options every scenario of a run shares, as the one schema lists them.
     return CostOptions.of(rec).keywords(CostOptions.PER_RUN)
-
-
-def single_cost(rec: Recipe, records: list, robot: Robot, template: Any, threads: int | None,
-                tunable: Any = None) -> PopulationCost:
-    """The cost of a single run: every scenario in one population cost, the recipe's raw smoothness
-    (``tunable``: the controller's fuzzy system searched too, :mod:`.fis_tuning`)."""
-    return PopulationCost([core_scenario(r) for r in records], robot, controller=template, weights=rec.weights,
-                          smoothness=rec.smoothness, threads=threads, tunable=tunable, **_recipe_options(rec))
 
 
 def staged_smoothness(rec: Recipe, records: list, robot: Robot) -> list[float]:

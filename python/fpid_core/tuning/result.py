@@ -65,7 +65,7 @@ class TuneResult:
         or the run was interrupted.
     stages : tuple of dict
         What each stage of a staged run did: ``optimizer``, ``fun``, ``nfev``, ``seed``, ``generations``,
-        ``time_s`` (empty for a single run and an interrupted one).
+        ``time_s`` (empty for an interrupted run and a result saved before fpid recorded them).
     """
 
     x: np.ndarray

@@ -27,7 +27,7 @@ from .cost import staged_cost, staged_smoothness
 from .recipes import Recipe
 from .records import GAIN_NAMES, build_controller, robot_record
 from .result import TuneResult
-from .staged import tune_single, tune_staged
+from .staged import tune_staged
 
 __all__ = ["Tuning"]
 
@@ -55,9 +55,6 @@ class Tuning:
         For a correction on Kanayama's law: the family, the nominal record and the seed whose fresh
         scenarios validate it and whose conditions it must hold after (:mod:`.correction`). None: training
         alone decides.
-    single : bool
-        The one-stage run on the full gains through the native objective (:func:`.staged.tune_single`);
-        False: the staged driver.
     """
 
     recipe: Recipe
@@ -69,12 +66,12 @@ class Tuning:
     what: tuple[str, ...] = ("gains",)
     tunable: Any = None
     judge: tuple[Conditions, dict, int] | None = None
-    single: bool = False
 
     def run(self, *, threads: int | None = None, show: bool = False, callback: Callable | None = None,
             checkpoints: Checkpoints | None = None, base: Mapping[str, Any] | None = None,
             t_start: float | None = None) -> TuneResult:
-        """Search, then (for a correction on Kanayama's law) gate the correction.
+        """Search (the recipe's stages, one after the other: a single optimizer run is a one-stage recipe),
+        then, for a correction on Kanayama's law, gate the correction.
 
         ``base``: the law's own tuning (``x``, ``fun``, ``nfev``, ``elapsed``) when it was tuned for this run,
         counted into the result; ``t_start``: when the caller's work began (default now), for ``elapsed``.
@@ -91,12 +88,7 @@ class Tuning:
         if searched is not None:
             common["fis_tuning"] = fis_tuning.record(self.what, *searched)
         args = (rec, self.records, self.robot, template, common, threads, show, callback, checkpoints, t_start, flc)
-        if self.single:
-            if self.stage_seeds is not None:
-                raise ValueError("stage_seeds apply to the staged driver; a single run has the one seed")
-            result = tune_single(*args)
-        else:
-            result = tune_staged(*args, seeds=self.stage_seeds)
+        result = tune_staged(*args, seeds=self.stage_seeds)
         if searched is not None:
             result = fis_tuning.with_tuned_fis(result, *searched)
         if ctrl.get("kanayama_base") is not None and result.message != "interrupted":

@@ -1,14 +1,10 @@
-"""Running a tuning search, in the two shapes a recipe can take.
+"""Running a tuning search: the recipe's optimizer stages one after the other.
 
-- The single run (:func:`tune_single`): one optimizer on the controller's own gains and one
-  :class:`~fpid_core.PopulationCost` over every scenario, on the native-objective path (no Python per
-  evaluation); it writes checkpoints and resumes from them bit for bit.
-- The staged run (:func:`tune_staged`): the recipe's optimizer stages one after the other on its
-  parametrisation (e.g. mirrored, log-scaled), on one cost per scenario (:func:`~.cost.scenario_costs`).
-  :func:`search_stages` is its search, shared with the paper's experiments; its :class:`Ledger` (the stages
-  that ended, the running one's optimizer state) is what its checkpoints hold, so it resumes bit for bit too.
-
-Both keep the best point so far: Ctrl-C returns it as a result with ``message == "interrupted"``.
+:func:`tune_staged` runs a recipe's stages (a single optimizer run is a one-stage recipe) on its
+parametrisation (e.g. full, mirrored, log-scaled), on one cost per scenario (:func:`~.cost.scenario_costs`).
+:func:`search_stages` is its search, shared with the paper's experiments; its :class:`Ledger` (the stages that
+ended, the running one's optimizer state) is what its checkpoints hold, so it resumes bit for bit. Ctrl-C
+returns the best point so far as a result with ``message == "interrupted"``.
 """
 
 from __future__ import annotations
@@ -26,14 +22,13 @@ from .. import _version, optimize
 from ..optimize.optimizers import MESSAGES
 from ..plant.robot import Robot
 from ..rollout.simulate import PopulationCost
-from .bounds import full_box, search_box
-from .checkpoint import Checkpoints, checkpoint_settings, load_checkpoint, load_staged_checkpoint
+from .bounds import search_box
+from .checkpoint import Checkpoints, checkpoint_settings, load_staged_checkpoint
 from .container import normalized
-from .cost import CostSum, cost_record, single_cost, staged_cost, staged_smoothness
+from .cost import CostSum, cost_record, staged_cost, staged_smoothness
 from .progress import Progress
 from .recipes import Recipe
 from .result import TuneResult
-from .options import OPTIMIZER_FUNCTIONS
 from .parametrization import SearchBox, expand_rows
 
 
@@ -213,98 +208,11 @@ def _answer(callback: Callable | None, intermediate: Any) -> bool:
     return bool(callback(intermediate)) if callback is not None else False
 
 
-def single_run(rec: Recipe, plain: bool) -> bool:
-    """Whether ``rec`` is what tune() always ran: one optimizer on the controller's own gains, one
-    PopulationCost (native objective, checkpoints)."""
-    return (
-        rec.parametrization == "full"
-        and len(rec.stages) == 1
-        and "shrink" not in rec.stages[0]
-        and (rec.offset_start is None or not plain)
-        and rec.cell_scale == "linear"
-        and (rec.smoothness == 0 or rec.smoothness_units == "raw")
-    )
-
-
 def _resume_error(e: ValueError, checkpoints: Checkpoints) -> ValueError:
     # The optimizer's refusal of a state names the checkpoint it was read from.
     if checkpoints.resume is not None and str(e).startswith("resume state"):
         return ValueError(f"checkpoint {os.fspath(checkpoints.resume)!r}: {e}")
     return e
-
-
-def tune_single(rec: Recipe, records: list, rob: Robot, template: Any, common: dict, threads: Any, show: bool,
-                callback: Any, checkpoints: Checkpoints, t_start: float, tunable: Any = None) -> TuneResult:
-    """One optimizer run on the full gains (``rec`` has one stage), with checkpoints and resume; with
-    ``tunable``, on the gains and the fuzzy system's coordinates (``x`` holds both)."""
-    options = dict(rec.stages[0])
-    optimizer = options.pop("optimizer")
-    box = full_box(rec, common["controller"]["name"], rob)
-    if tunable is not None:
-        box = np.vstack([box, tunable.bounds()])
-    cost = single_cost(rec, records, rob, template, threads, tunable)
-    seed = common["seed"]
-    settings_json = _settings(common, bounds=box, optimizer={"name": optimizer, **options},
-                              cost=cost_record(cost, cost.smoothness), scenarios=records,
-                              threads=None if threads is None else cost.threads)
-
-    stored = None if checkpoints.path is None else checkpoint_settings(settings_json)
-    state, elapsed_before = None, 0.0
-    if checkpoints.resume is not None:
-        state, elapsed_before = load_checkpoint(checkpoints.resume, settings_json)
-    start_generation = 0 if state is None else int(state.get("generation", 0))
-
-    bar = Progress(options["generations"], show, start_generation)
-    best: dict[str, Any] = {}
-    history: list[float] = [] if state is None else list(state["history"])
-
-    def hook(intermediate: optimize.OptimizeResult) -> bool:
-        best.update(
-            x=np.array(intermediate.x),
-            fun=float(intermediate.fun),
-            nit=int(intermediate.nit),
-            nfev=int(intermediate.nfev),
-        )
-        history.append(best["fun"])
-        bar.update(intermediate.nit, intermediate.nfev, intermediate.fun)
-        if stored is not None and intermediate.nit % checkpoints.every == 0:
-            st = intermediate.state
-            if st is not None:
-                checkpoints.write(stored, st, elapsed_before + time.perf_counter() - t_start, seed)
-        return _answer(callback, intermediate)
-
-    run = OPTIMIZER_FUNCTIONS[optimizer]
-    try:
-        try:
-            raw = run(cost, box, seed=seed, callback=hook, resume=state, **options)
-        except ValueError as e:
-            raise _resume_error(e, checkpoints) from None
-        result = _result(
-            settings_json,
-            x=np.array(raw.x),
-            fun=float(raw.fun),
-            history=np.array(raw.history),
-            nfev=int(raw.nfev),
-            nit=int(raw.nit),
-            elapsed=elapsed_before + time.perf_counter() - t_start,
-            message=raw.message,
-            success=bool(raw.success),
-            nan_count=int(raw.nan_count),
-        )
-        final_state = raw.state
-    except KeyboardInterrupt:
-        # Only reached if Ctrl-C landed outside the optimizer's own handling (which returns "interrupted").
-        if not best:
-            raise
-        result = _interrupted(best, history, elapsed_before + time.perf_counter() - t_start, settings_json)
-        final_state = None
-    bar.close(result.nit, result.nfev, result.fun, result.message)
-    if stored is not None and final_state is not None:
-        try:
-            checkpoints.write(stored, final_state, result.elapsed, seed)
-        except KeyboardInterrupt:  # a second Ctrl-C: the last periodic checkpoint stays valid
-            pass
-    return result
 
 
 def _standing(ledger: Ledger) -> tuple[list[float], dict[str, Any], dict[str, int]]:
@@ -340,8 +248,13 @@ def _staged_settings(rec: Recipe, records: list, common: dict, box: SearchBox, n
     search: dict[str, Any] = {"names": box.names}
     if seeds is not None:
         search["seeds"] = seeds
+    if len(rec.stages) == 1:  # one optimizer run: its options, as a single run always recorded them
+        optimizer = {"name": rec.stages[0]["optimizer"],
+                     **{k: v for k, v in rec.stages[0].items() if k not in ("optimizer", "shrink")}}
+    else:
+        optimizer = {"name": "+".join(st["optimizer"] for st in rec.stages)}
     return _settings(
-        common, bounds=np.sort(corners.T, axis=1), optimizer={"name": "+".join(st["optimizer"] for st in rec.stages)},
+        common, bounds=np.sort(corners.T, axis=1), optimizer=optimizer,
         search=search, cost={**cost_record(first, smooth), "cell_scale": rec.cell_scale},
         scenarios=records, threads=None if threads is None else first.threads,
     )

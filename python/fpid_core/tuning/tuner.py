@@ -1,8 +1,8 @@
 """Closed-loop tuning of a tracking controller: one call from a reference (or several scenarios) to tuned gains.
 
-:func:`tune` builds a :class:`~fpid_core.PopulationCost` (every candidate is a full rollout per scenario, in
-C++, on ``threads`` threads, the GIL released), runs the firefly algorithm or the PSO of
-:mod:`fpid_core.optimize` on it through the native-objective path (no Python per evaluation), and returns a
+:func:`tune` builds one :class:`~fpid_core.PopulationCost` per scenario (every candidate is a full rollout, in
+C++, on ``threads`` threads, the GIL released, a whole generation per call), runs the recipe's stages of the
+firefly algorithm or the PSO of :mod:`fpid_core.optimize` on their sum, and returns a
 :class:`TuneResult`: the best gains, their cost, the best cost per generation, the evaluation count, the
 time, why it stopped, and every setting needed to run it again.
 
@@ -46,7 +46,6 @@ from .records import controller_settings, offset_record, reference_array, scenar
 from .result import TuneResult
 from .run import Tuning
 from .settings import effective_recipe, run_options
-from .staged import single_run
 
 __all__ = ["tune"]
 
@@ -168,8 +167,8 @@ def tune(
         within the stage).
     checkpoint : path, optional
         JSON file to write where the search stands to, every ``checkpoint_every`` generations of a stage and
-        when the run ends (also on Ctrl-C), atomically: for a single run the optimizer's complete state, for a
-        staged recipe the stage running with its optimizer's state and the stages that ended. With
+        when the run ends (also on Ctrl-C), atomically: the stage running with its optimizer's complete state and
+        the stages that ended (a single optimizer run is a one-stage recipe). With
         ``kanayama_base="tuned"`` the file holds the law's search, then the correction's with the law's result.
     checkpoint_every : int, optional
         Generations between checkpoints (default 10).
@@ -266,18 +265,15 @@ def tune(
     rob = robot_for(robot, reference_array(records[0]))
     if bounds is not None:
         rec = rec.replace(parametrization="full", bounds=resolve_bounds(bounds, ctrl["name"], rob).tolist())
-    single = single_run(rec, plain)
-    if not single:
-        if plain and rec.offset_start is not None:
-            records.append(offset_record(records[0], rec.offset_start, rec.offset_weight))
-        if plain and rec.conditions is not None:
-            records += draw_records(rec.conditions, records[0], rob, seed)
+    if plain and rec.offset_start is not None:
+        records.append(offset_record(records[0], rec.offset_start, rec.offset_weight))
+    if plain and rec.conditions is not None:
+        records += draw_records(rec.conditions, records[0], rob, seed)
     # A correction is judged on the family when the family was trained on: drawn here, or drawn by the run a
     # rerun repeats.
     trained = plain or any(is_drawn(r["name"]) for r in records)
     judge = (rec.conditions, records[0], seed) if trained and rec.conditions is not None else None
-    run = Tuning(rec, records, rob, ctrl, seed, what=fis_tuning.what_to_tune(tune), tunable=tunable, judge=judge,
-                 single=single)
+    run = Tuning(rec, records, rob, ctrl, seed, what=fis_tuning.what_to_tune(tune), tunable=tunable, judge=judge)
     result = run.run(threads=threads, show=show, callback=callback, checkpoints=checkpoints, base=base,
                      t_start=t_start)
     if compare_baseline and result.message != "interrupted":
