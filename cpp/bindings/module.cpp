@@ -9,6 +9,7 @@ void register_control(py::module_& m);
 void register_rollout(py::module_& m);
 void register_math(py::module_& m);
 void register_type2(py::module_& m);
+void register_tree(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "fpid C++ core (private): use the fpid_core package instead.";
@@ -20,4 +21,5 @@ PYBIND11_MODULE(_core, m) {
     register_rollout(m);
     register_math(m);
     register_type2(m);
+    register_tree(m);
 }

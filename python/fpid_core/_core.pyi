@@ -385,6 +385,18 @@ class Type2Engine(Flc):
     @property
     def spec(self) -> Type2Spec:
         ...
+class FisTree(Flc):
+    def __init__(self, members: collections.abc.Sequence[tuple[str, Flc]], connections: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], outputs: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]] = []) -> None:
+        ...
+    @property
+    def input_ports(self) -> list[tuple[int, int]]:
+        ...
+    @property
+    def order(self) -> list[int]:
+        ...
+    @property
+    def output_ports(self) -> list[tuple[int, int]]:
+        ...
 def check_function(text: str, max_depth: typing.SupportsInt | typing.SupportsIndex) -> None:
     """
     Checks the syntax of a Function formula (fpid/fuzzy/expression.hpp), any name taken as a variable; ValueError says what is wrong.
