@@ -15,6 +15,7 @@ from ._version import __version__
 from .control import PID, FuzzyPID, Kanayama
 from .fuzzy import (
     FIS,
+    FISTree,
     LowerMF,
     MembershipFunction,
     Rule,
@@ -38,6 +39,7 @@ _compat.install()
 __all__ = [
     "BatchResult",
     "FIS",
+    "FISTree",
     "FitResult",
     "FuzzyPID",
     "Kanayama",

@@ -1,4 +1,5 @@
-"""`fpid export-c RESULT.json|FILE.fis --out DIR`: C code of a tuned controller or of a fuzzy system."""
+"""`fpid export-c RESULT.json|FILE.fis|FILE.fistree --out DIR`: C code of a tuned controller, of a fuzzy system or of
+a FIS tree."""
 
 from __future__ import annotations
 
@@ -11,15 +12,18 @@ from ._common import EXIT_OK, CommandError
 
 
 def add_parser(sub: Any) -> None:
-    p = sub.add_parser("export-c", help="write C code (NAME.h, NAME.c) of a tuned controller or a .fis system")
-    p.add_argument("source", help="a result.json of `fpid tune` (the controller) or a MATLAB .fis file (the system)")
+    p = sub.add_parser("export-c", help="write C code (NAME.h, NAME.c) of a tuned controller, a .fis system or a "
+                       ".fistree tree")
+    p.add_argument("source", help="a result.json of `fpid tune` (the controller), a MATLAB .fis file (the system) or "
+                   "a .fistree file (a FIS tree, docs/fis_trees.md)")
     p.add_argument("--out", required=True, help="folder for NAME.h and NAME.c (created if missing)")
     p.add_argument("--name", help="C prefix of every symbol (default: from the file name)")
     p.add_argument("--precision", choices=("double", "single"), default="double",
                    help="double: the core's numbers; single: float throughout")
-    p.add_argument("--samples", type=int, default=101, help="output samples of a .fis system (MATLAB: 101)")
+    p.add_argument("--samples", type=int, default=101,
+                   help="output samples of a .fis system or of a tree's members (MATLAB: 101)")
     p.add_argument("--sampling", choices=("linspace", "midpoint"), default="linspace",
-                   help="output sample placement of a .fis system")
+                   help="output sample placement of a .fis system or of a tree's members")
     p.add_argument("--form", choices=("exact", "table"), default="exact",
                    help="exact: the inference as the core runs it; table: each FLC as a bilinear lookup table")
     p.add_argument("--grid", type=int, default=None, help="table nodes per input (form table; default 65)")
@@ -34,15 +38,18 @@ def _default_name(path: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from .. import codegen
-    from ..fuzzy import FIS, read_fis
+    from ..fuzzy import FIS, read_fis, read_fistree
     from ..fuzzy.type2 import refuse_type2
 
     src_path = Path(args.source)
     if not src_path.is_file():
         raise CommandError(f"{args.source}: no such file")
     name = args.name if args.name is not None else _default_name(src_path)
-    is_fis = src_path.suffix.lower() == ".fis"
-    if is_fis:
+    is_fis = src_path.suffix.lower() in (".fis", ".fistree")
+    if src_path.suffix.lower() == ".fistree":
+        src = codegen.export_fis(read_fistree(src_path), name, args.precision, args.samples, args.sampling, args.form,
+                                 args.grid)
+    elif is_fis:
         fis = read_fis(src_path)
         refuse_type2(fis, "C code generation")  # a TypeError, which main() reports
         assert isinstance(fis, FIS)

@@ -121,7 +121,7 @@ def _tunable(where: Where, spec: Mapping[str, Any], fis: Any) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Fit, then write the fitted system and the record."""
     from .. import _io
-    from ..fuzzy import write_system
+    from ..fuzzy import FIS, write_system
     from ..tuning.fit import fit
 
     path = Path(args.spec)
@@ -142,6 +142,7 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise CommandError(f"--out {args.out!r} is a file; fpid fit writes a folder")
     res = fit(fis, X, y, tunable=tun, X_validation=X_val, y_validation=y_val, **options)
+    assert isinstance(res.fis, FIS)  # a fit file starts from one system
     out.mkdir(parents=True, exist_ok=True)
     fitted = write_system(res.fis, out / f"fitted.{args.format}")
     record = {"names": list(tun.names), "x": [float(v) for v in res.x], "rmse": res.rmse,

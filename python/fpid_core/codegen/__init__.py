@@ -15,27 +15,30 @@ import os
 from typing import Any
 
 from ..control.base import Controller
-from ..fuzzy import FIS
+from ..fuzzy import FIS, FISTree
 from ..plant.robot import Robot
 from ..tuning.result import TuneResult, load_result
 from .build import (DEFAULT_FLAGS, STRICT_FLAGS, CSource, GeneratedController, GeneratedFIS, compile_and_load,
                     find_compiler)
 from .controller import export_controller_sources
 from .fis import export_fis_sources
+from .tree import export_tree_sources
 
 __all__ = ["CSource", "GeneratedController", "GeneratedFIS", "closed_loop_check", "compile_and_load",
            "export_controller", "export_fis", "export_result", "find_compiler", "DEFAULT_FLAGS", "STRICT_FLAGS"]
 
 
-def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 101, sampling: str = "linspace",
+def export_fis(fis: FIS | FISTree, name: str, precision: str = "double", samples: int = 101, sampling: str = "linspace",
                form: str = "exact", grid: int | tuple[int, int] | None = None) -> CSource:
     """C code of one fuzzy inference system.
 
     Parameters
     ----------
-    fis : FIS
+    fis : FIS or FISTree
         Any system the engine evaluates: every membership function, operator, implication, aggregation and
-        defuzzifier, NOT, rule weights, several inputs and outputs, clamped inputs, the no-fire value.
+        defuzzifier, NOT, rule weights, several inputs and outputs, clamped inputs, the no-fire value. A tree
+        (form "exact" only): one static function per member and the wiring in ``NAME_eval``; a member the
+        exact form does not generate is refused, naming it.
     name : str
         Prefix of every public C symbol (``NAME_eval``, ``NAME_N_IN``): a C identifier.
     precision : {"double", "single"}, optional
@@ -54,6 +57,11 @@ def export_fis(fis: FIS, name: str, precision: str = "double", samples: int = 10
     CSource
         ``.files`` holds ``NAME.h`` and ``NAME.c``; ``.write(folder)`` writes them.
     """
+    if isinstance(fis, FISTree):
+        if form != "exact" or grid is not None:
+            raise ValueError(f"a FIS tree is exported in form 'exact' only (got form={form!r}, grid={grid!r})")
+        files = export_tree_sources(fis, name, precision, samples, sampling)
+        return CSource(name, "fis", precision, files, fis.n_inputs, fis.n_outputs, None)
     files, deviation = export_fis_sources(fis, name, precision, samples, sampling, form, grid)
     return CSource(name, "fis", precision, files, fis.n_inputs, fis.n_outputs, deviation)
 

@@ -8,18 +8,28 @@ and these functions are the one named way they reach it across the stage boundar
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .. import _core
 from .fis import FIS
 from .tunable import Tunable
 from .type2 import Type2FIS
 
+if TYPE_CHECKING:  # tree.py imports this module
+    from .tree import FISTree
 
-def engine_of(system: FIS | Type2FIS, samples: int = 101, sampling: str = "linspace") -> Any:
-    """The system's cached engine for this output sampling (a ``FuzzyEngine``, or a ``Type2Engine``); ValueError
-    names the part at fault of a system that cannot be evaluated."""
+
+def engine_of(system: FIS | Type2FIS | FISTree, samples: int = 101, sampling: str = "linspace") -> Any:
+    """The system's cached engine for this output sampling (a ``FuzzyEngine``, a ``Type2Engine``, or a tree's
+    ``FisTree``); ValueError names the part at fault of a system that cannot be evaluated."""
     return system._engine(samples, sampling)
+
+
+def tree_with_engines(tree: FISTree, engines: list[Any]) -> _core.FisTree:
+    """The core tree of ``tree``'s wiring over the given member engines (one per member, in member order), which
+    it shares: a fit changes them in place and evaluates the tree."""
+    return _core.FisTree([(m.name, e) for m, e in zip(tree.members, engines)], list(tree.wires),
+                         list(tree.output_ports))
 
 
 def own_engine(fis: FIS, samples: int, sampling: str) -> _core.FuzzyEngine:

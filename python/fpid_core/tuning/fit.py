@@ -11,6 +11,10 @@ consequents and weights when freed) and minimises the mean squared error of the 
 
 Each candidate is one C++ engine changed in place (the core's parameter map of the Tunable; nothing is compiled per
 evaluation), evaluated on the whole data set at once.
+
+A :class:`~fpid_core.fuzzy.FISTree` is fitted the same way on all its members' coordinates at once: one vector,
+the members' searched coordinates one member after the other in member order, each member its own engine changed
+in place, the tree evaluated on the whole data set in one core call.
 """
 
 from __future__ import annotations
@@ -18,13 +22,15 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from .. import _checks, optimize
-from ..fuzzy.compiled import engine_of, own_engine, parameter_map_of
+from ..fuzzy.compiled import engine_of, own_engine, parameter_map_of, tree_with_engines
 from ..fuzzy.fis import FIS
+from ..fuzzy.tree import FISTree
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.tunable import tunable as _tunable
 
@@ -35,7 +41,7 @@ METHODS = ("least_squares", "firefly", "pso")
 class FitResult:
     """What :func:`fit` found: the fitted system, its coordinates and its errors."""
 
-    fis: FIS
+    fis: FIS | FISTree
     x: np.ndarray
     rmse: float
     rmse_validation: float | None
@@ -45,7 +51,7 @@ class FitResult:
     message: str
 
 
-def _data(name: str, X: Any, y: Any, fis: FIS) -> tuple[np.ndarray, np.ndarray]:
+def _data(name: str, X: Any, y: Any, fis: FIS | FISTree) -> tuple[np.ndarray, np.ndarray]:
     X = _checks.float_array(f"{name} X", X)
     y = _checks.float_array(f"{name} y", y)
     if y.ndim == 1:
@@ -69,12 +75,73 @@ def _rmse(engine: Any, X: np.ndarray, y: np.ndarray) -> float:
     return float(np.sqrt(np.mean(_residuals(engine, X, y) ** 2)))
 
 
+class _Search:
+    """What a fit searches: the box, the start, and an engine the coordinates set in place.
+
+    One system: its own engine and the Tunable's parameter map. A tree: one engine of its own per member with
+    searched coordinates, the tree evaluated over them; the vector is those members' coordinates in member order.
+    """
+
+    def __init__(self, fis: FIS | FISTree, tunable: Any, samples: int, sampling: str) -> None:
+        self.fis = fis
+        self.engine: Any
+        if isinstance(fis, FIS):
+            tun = _tunable(fis) if tunable is None else tunable
+            if not isinstance(tun, Tunable):
+                raise TypeError(f"tunable must be a Tunable (fpid_core.fuzzy.tunable), got {type(tun).__name__}")
+            self.parts = [(0, tun, own_engine(fis, samples, sampling), parameter_map_of(tun, fis))]
+            self.box = tun.bounds()
+            self.engine = self.parts[0][2]
+        else:
+            if tunable is not None and not isinstance(tunable, Mapping):
+                raise TypeError("tunable of a FISTree must map member names to Tunables, got "
+                                f"{type(tunable).__name__}")
+            given = dict(tunable or {})
+            unknown = sorted(set(given) - {m.name for m in fis.members})
+            if unknown:
+                raise ValueError(f"tunable names no member {', '.join(map(repr, unknown))} (members: "
+                                 f"{', '.join(m.name for m in fis.members)})")
+            self.parts, engines, boxes = [], [], []
+            for k, m in enumerate(fis.members):
+                tun = given.get(m.name)
+                tun = _tunable(m) if tun is None else tun
+                if not isinstance(tun, Tunable):
+                    raise TypeError(f"tunable[{m.name!r}] must be a Tunable, got {type(tun).__name__}")
+                engine = own_engine(m, samples, sampling)
+                engines.append(engine)
+                if tun.names:  # a member with nothing searched keeps its system
+                    self.parts.append((k, tun, engine, parameter_map_of(tun, m)))
+                    boxes.append(tun.bounds())
+            if not boxes:
+                raise ValueError("tunable frees nothing to fit in any member")
+            self.box = np.vstack(boxes)
+            self.engine = tree_with_engines(fis, engines)
+        self.sizes = [len(t.names) for _, t, _, _ in self.parts]
+        self.start = np.clip(np.concatenate([t.vector() for _, t, _, _ in self.parts]), self.box[:, 0],
+                             self.box[:, 1])
+
+    def _slices(self, z: np.ndarray) -> list[np.ndarray]:
+        return np.split(np.asarray(z, dtype=float), np.cumsum(self.sizes)[:-1])
+
+    def set(self, z: np.ndarray) -> None:
+        for (_, _, engine, pmap), zk in zip(self.parts, self._slices(z)):
+            engine.set_parameters(pmap, zk)
+
+    def fitted(self, z: np.ndarray) -> FIS | FISTree:
+        if isinstance(self.fis, FIS):
+            return self.parts[0][1].apply(z, self.fis)
+        members = list(self.fis.members)
+        for (k, tun, _, _), zk in zip(self.parts, self._slices(z)):
+            members[k] = tun.apply(zk, members[k])
+        return self.fis.with_members(members)
+
+
 def fit(
-    fis: FIS,
+    fis: FIS | FISTree,
     X: Any,
     y: Any,
     *,
-    tunable: Tunable | None = None,
+    tunable: Tunable | Mapping[str, Tunable] | None = None,
     method: str = "least_squares",
     n: int = 20,
     generations: int = 100,
@@ -92,11 +159,13 @@ def fit(
 
     Parameters
     ----------
-    fis : FIS
-        The starting system (also the structure: variables, sets, rule antecedents).
+    fis : FIS or FISTree
+        The starting system (also the structure: variables, sets, rule antecedents), or a tree of them (its
+        wiring stays; the columns of X and y are its inputs and outputs).
     X, y : array_like, shapes (n, n_inputs) and (n,) or (n, n_outputs)
-    tunable : Tunable, optional
-        What may change (:func:`fpid_core.fuzzy.tunable`); default every MF parameter, rules fixed.
+    tunable : Tunable, or mapping of str to Tunable, optional
+        What may change (:func:`fpid_core.fuzzy.tunable`); default every MF parameter, rules fixed. For a tree:
+        a Tunable per member name; a member not named gets the default, and one with nothing searched is kept.
     method : {"least_squares", "firefly", "pso"}
         See the module notes.
     n, generations, seed, **options
@@ -113,19 +182,18 @@ def fit(
     Returns
     -------
     FitResult
+        ``.fis`` is the fitted system (a FISTree for a tree), ``.x`` the searched coordinates.
     """
-    if not isinstance(fis, FIS):
-        raise TypeError(f"fis must be a fpid_core.fuzzy.FIS, got {type(fis).__name__}")
+    if not isinstance(fis, (FIS, FISTree)):
+        raise TypeError(f"fis must be a fpid_core.fuzzy.FIS or FISTree, got {type(fis).__name__}")
     X, y = _data("training", X, y, fis)
     val = None
     if (X_validation is None) != (y_validation is None):
         raise ValueError("X_validation and y_validation go together")
     if X_validation is not None:
         val = _data("validation", X_validation, y_validation, fis)
-    tun = _tunable(fis) if tunable is None else tunable
-    if not isinstance(tun, Tunable):
-        raise TypeError(f"tunable must be a Tunable (fpid_core.fuzzy.tunable), got {type(tun).__name__}")
-    box = tun.bounds()
+    search = _Search(fis, tunable, samples, sampling)
+    box = search.box
     if box.shape[0] == 0:
         raise ValueError("tunable_parameters frees nothing to fit")
     method = _checks.choice("method", method, METHODS)
@@ -135,21 +203,20 @@ def fit(
         raise ValueError(f"training data has {X.shape[0]} samples for {box.shape[0]} free parameters "
                          f"({X.shape[0] * y.shape[1]} output values); give at least as many values as parameters")
     nfev = [0]
-    # One engine changed in place per candidate: no system is built or compiled per evaluation.
-    engine = own_engine(fis, samples, sampling)
-    pmap = parameter_map_of(tun, fis)
+    # The engines changed in place per candidate: no system is built or compiled per evaluation.
+    engine = search.engine
 
     def one(z: np.ndarray) -> float:
         nfev[0] += 1
         try:
-            engine.set_parameters(pmap, z)
+            search.set(z)
         except ValueError:  # a candidate the engine refuses costs the most
             return math.inf
         return _rmse(engine, X, y)
 
     def residuals(z: np.ndarray) -> np.ndarray:
         nfev[0] += 1
-        engine.set_parameters(pmap, z)
+        search.set(z)
         return _residuals(engine, X, y)
 
     def local(z0: np.ndarray, max_nfev: int) -> tuple[np.ndarray, str]:
@@ -160,7 +227,7 @@ def fit(
         return np.clip(r.x, box[:, 0], box[:, 1]), r.message
 
     t0 = time.perf_counter()
-    start = np.clip(tun.vector(), box[:, 0], box[:, 1])
+    start = search.start
     history = np.zeros(0)
     if method == "least_squares":
         best_x, message = local(start, max_polish_evals)
@@ -184,6 +251,6 @@ def fit(
             if fz < best_f:
                 best_x, best_f = z, fz
             message = f"{message}; polished by least squares ({how})"
-    fitted = tun.apply(best_x, fis)
+    fitted = search.fitted(best_x)
     rmse_val = None if val is None else _rmse(engine_of(fitted, samples, sampling), *val)
     return FitResult(fitted, best_x, best_f, rmse_val, nfev[0], history, time.perf_counter() - t0, message)
