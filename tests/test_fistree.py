@@ -262,3 +262,54 @@ def test_fpid_export_c_writes_a_tree_file_as_c(tmp_path, capsys):
     assert (tmp_path / "c" / "two_stage.c").read_text() == codegen.export_fis(tree, "two_stage").source
     assert main(["export-c", str(path), "--out", str(tmp_path / "d"), "--form", "table"]) == 1
     assert "form 'exact' only" in capsys.readouterr().err
+
+
+def two_out(name: str) -> FIS:
+    """A Mamdani system with two outputs (tipper's sets), so one member feeds two others and keeps a tree output."""
+    base = tipper(name)
+    t2 = Variable("t2", (0.0, 10.0), (MF("lo", "trimf", (0.0, 2.0, 5.0)), MF("hi", "trimf", (5.0, 8.0, 10.0))))
+    rules = [Rule(r.antecedent, r.consequent + (1 + k % 2,), r.weight, r.connective) for k, r in enumerate(base.rules)]
+    return FIS(name, inputs=base.inputs, outputs=[*base.outputs, t2], rules=rules)
+
+
+def test_random_wirings_are_their_members_stage_by_stage():
+    # Members in a random order, each input fed by an earlier member's output or left a tree input.
+    rng = np.random.default_rng(13)
+    for trial in range(6):
+        kinds = [two_out, tipper, two_out, tipper, tipper]
+        members = [kinds[k](f"m{k}") for k in range(5)]
+        conns, fed_by = [], {}
+        for k in range(1, 5):
+            for v, var in enumerate(members[k].inputs):
+                if rng.random() < 0.6:
+                    src = int(rng.integers(0, k))
+                    o = int(rng.integers(0, members[src].n_outputs))
+                    conns.append((f"m{src}/{members[src].outputs[o].name}", f"m{k}/{var.name}"))
+                    fed_by[(k, v)] = (src, o)
+        perm = rng.permutation(5)
+        tree = FISTree([members[p] for p in perm], conns)
+        X = np.c_[[rng.uniform(-1, 11, 300) if name.endswith("/q") else rng.uniform(-0.2, 1.2, 300)
+                   for name in tree.inputs]].T
+        col = {name: X[:, j] for j, name in enumerate(tree.inputs)}
+        out: dict[tuple[int, int], np.ndarray] = {}
+        for k in range(5):  # members[k] is fed only by members with a smaller k: this order is a valid one
+            cols = [out[fed_by[(k, v)]] if (k, v) in fed_by else col[f"m{k}/{var.name}"]
+                    for v, var in enumerate(members[k].inputs)]
+            y = np.asarray(members[k].evaluate(np.c_[cols].T if len(cols) > 1 else np.c_[cols[0]]))
+            for o in range(members[k].n_outputs):
+                out[(k, o)] = y if y.ndim == 1 else y[:, o]
+        Y = np.asarray(tree.evaluate(X)).reshape(300, -1)
+        for j, name in enumerate(tree.outputs):
+            m, v = name.split("/")
+            k = int(m[1:])
+            np.testing.assert_array_equal(Y[:, j], out[(k, [o.name for o in members[k].outputs].index(v))],
+                                          err_msg=f"trial {trial}, output {name}")
+
+
+@needs_cc
+def test_export_c_of_sugeno_and_two_output_members_is_the_core():
+    tree = FISTree([two_out("w"), ramp("a", 1.0, 3.0), plane("b", (0.5, -3.0, 2.0)), tipper("t")],
+                   [("w/t2", "t/q"), ("a/u", "b/u"), ("w/t", "b/z")], outputs=["b/y", "t/t", "w/t"], name="mixed")
+    gen = codegen.compile_and_load(codegen.export_fis(tree, "mixed"), flags=STRICT)
+    X = np.random.default_rng(14).uniform(-0.5, 10.5, (5000, tree.n_inputs))
+    np.testing.assert_array_equal(gen(X), tree.evaluate(X))
