@@ -313,3 +313,9 @@ def test_export_c_of_sugeno_and_two_output_members_is_the_core():
     gen = codegen.compile_and_load(codegen.export_fis(tree, "mixed"), flags=STRICT)
     X = np.random.default_rng(14).uniform(-0.5, 10.5, (5000, tree.n_inputs))
     np.testing.assert_array_equal(gen(X), tree.evaluate(X))
+
+
+def test_a_tree_file_given_where_one_system_is_read_says_what_it_is(tmp_path):
+    path = write_fistree(aggregated(), tmp_path / "agg.fistree")
+    with pytest.raises(ValueError, match="is a FIS tree, not one system: read it with fpid_core.fuzzy.read_fistree"):
+        fpid_core.read_system(path)

@@ -39,6 +39,9 @@ def format_of(path: str | os.PathLike, format: str | None = None) -> str:
             raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {format!r}")
         return format.lower().lstrip(".")
     ext = Path(os.fspath(path)).suffix.lower().lstrip(".")
+    if ext == "fistree":
+        raise ValueError(f"{os.fspath(path)!r} is a FIS tree, not one system: read it with "
+                         "fpid_core.fuzzy.read_fistree (docs/fis_trees.md)")
     if ext not in FORMATS:
         raise ValueError(f"cannot tell the format of {os.fspath(path)!r} from its extension {ext or '(none)'!r}; "
                          f"name it .fis, .fll or .fcl, or give the format explicitly ({', '.join(FORMATS)})")
