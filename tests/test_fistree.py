@@ -319,3 +319,20 @@ def test_a_tree_file_given_where_one_system_is_read_says_what_it_is(tmp_path):
     path = write_fistree(aggregated(), tmp_path / "agg.fistree")
     with pytest.raises(ValueError, match="is a FIS tree, not one system: read it with fpid_core.fuzzy.read_fistree"):
         fpid_core.read_system(path)
+
+
+def test_a_type2_member_is_evaluated_written_and_read_and_refused_by_fit_and_c(tmp_path):
+    from fpid_core.fuzzy import Type2FIS
+
+    t2 = Type2FIS.from_type1(tipper("t2"), 0.8, 0.1)
+    tree = FISTree([tipper("food"), t2], [("food/t", "t2/w")])
+    X = np.c_[points(300, 1, 15, 0, 10), points(300, 1, 16, 0, 1), points(300, 1, 17, 0, 10)]
+    food = tree.member("food").evaluate(X[:, :2])
+    np.testing.assert_array_equal(tree.evaluate(X), t2.evaluate(np.c_[X[:, 2], food]))
+    back = read_fistree(write_fistree(tree, tmp_path / "t2.fistree"))
+    assert back == tree
+    assert isinstance(renamed(t2, "other"), Type2FIS) and renamed(t2, "other").name == "other"
+    with pytest.raises(TypeError, match="fitting FIS tree 'fistree' \\(member 't2'\\) does not support interval type-2"):
+        fpid_core.fit(tree, X, tree.evaluate(X))
+    with pytest.raises(ValueError, match="member 't2': C code generation does not support interval type-2"):
+        codegen.export_fis(tree, "t")

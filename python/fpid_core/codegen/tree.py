@@ -4,6 +4,7 @@ as the core's tree does (cpp/src/fuzzy/tree.cpp)."""
 
 from __future__ import annotations
 
+from ..fuzzy import FIS
 from ..fuzzy.tree import FISTree
 from . import _c
 from .fis import FisSettings, chunk, describe, support
@@ -33,6 +34,9 @@ def export_tree_sources(tree: FISTree, name: str, precision: str = "double", sam
              + (", ".join(f"{a} -> {b}" for a, b in tree.connections) or "none") + "."]
     code, used = [], set()
     for k, m in enumerate(tree.members):
+        if not isinstance(m, FIS):
+            raise ValueError(f"FIS tree '{tree.name}', member {m.name!r}: C code generation does not support "
+                             f"interval type-2 systems ({type(m).__name__})")
         try:
             text, u = chunk(m, _member_prefix(name, k), real, settings, public=False)
         except ValueError as e:
@@ -43,19 +47,19 @@ def export_tree_sources(tree: FISTree, name: str, precision: str = "double", sam
 
     # Each member's inputs come from the tree's inputs or from an output of a member evaluated before it.
     source: dict[tuple[int, int], str] = {}
-    for j, (m, v) in enumerate(tree.input_ports):
-        source[(m, v)] = f"in[{j}]"
+    for j, (pm, pv) in enumerate(tree.input_ports):
+        source[(pm, pv)] = f"in[{j}]"
     for fm, fv, tm, tv in tree.wires:
         source[(tm, tv)] = f"y{fm}[{fv}]"
     body = [f"{R} x{k}[{m.n_inputs}], y{k}[{m.n_outputs}];" for k, m in enumerate(tree.members)]
     body.append("int no_fire = 0;")
-    for k in (tree.members.index(tree.member(n)) for n in tree.order):
-        m = tree.members[k]
-        for v in range(m.n_inputs):
+    index = {m.name: k for k, m in enumerate(tree.members)}
+    for k in (index[n] for n in tree.order):
+        for v in range(tree.members[k].n_inputs):
             body.append(f"x{k}[{v}] = {source[(k, v)]};")
         body.append(f"no_fire += {_member_prefix(name, k)}_eval(x{k}, y{k});")
-    for j, (m, v) in enumerate(tree.output_ports):
-        body.append(f"out[{j}] = y{m}[{v}];")
+    for j, (pm, pv) in enumerate(tree.output_ports):
+        body.append(f"out[{j}] = y{pm}[{pv}];")
     body.append("return no_fire;")
     n_in, n_out = tree.n_inputs, tree.n_outputs
     fn = (f"int {name}_eval(const {R} in[{n_in}], {R} out[{n_out}])\n{{\n"

@@ -1,6 +1,7 @@
 """FIS trees (MATLAB's ``fistree``): named fuzzy systems wired output-to-input, evaluated in one core call.
 
-A :class:`FISTree` holds member :class:`~fpid_core.fuzzy.FIS` objects, each named by its ``name``, and
+A :class:`FISTree` holds member :class:`~fpid_core.fuzzy.FIS` objects (or interval type-2
+:class:`~fpid_core.fuzzy.Type2FIS`, which fit and the C export refuse), each named by its ``name``, and
 connections ``("member/output", "member/input")``. Its inputs are the member inputs no connection feeds, member by
 member in the order given and each member's in its own order, named ``"member/input"``; its outputs are the member
 outputs no connection reads, in the same order, unless ``outputs`` lists them (an output that feeds another member
@@ -16,6 +17,7 @@ from typing import Any
 from .. import _core
 from .compiled import engine_of
 from .fis import FIS, evaluate_rows, sampling_key
+from .type2 import Type2FIS
 
 __all__ = ["FISTree"]
 
@@ -35,9 +37,9 @@ class FISTree:
 
     Parameters
     ----------
-    members : sequence of FIS
+    members : sequence of FIS or Type2FIS
         The systems, each with at least one input and one output, named uniquely by their ``name`` (which may not
-        hold ``/``).
+        hold ``/``). A type-2 member is evaluated; :func:`fpid_core.fit` and the C export refuse it.
     connections : iterable of (str, str)
         ``("from_member/output", "to_member/input")``: the output's value is the input's. An input takes at most
         one connection; an output may feed several inputs. The connections may not form a cycle.
@@ -58,7 +60,7 @@ class FISTree:
     immutable; :meth:`with_members` gives one of the same wiring with other members (a fit does).
     """
 
-    def __init__(self, members: Sequence[FIS], connections: Iterable[tuple[str, str]] = (),
+    def __init__(self, members: Sequence[FIS | Type2FIS], connections: Iterable[tuple[str, str]] = (),
                  outputs: Sequence[str] | None = None, name: str = "fistree") -> None:
         if not isinstance(name, str):
             raise TypeError(f"name must be a string, got {name!r}")
@@ -68,8 +70,8 @@ class FISTree:
             raise ValueError("members: a FIS tree needs at least one member")
         index: dict[str, int] = {}
         for k, m in enumerate(ms):
-            if not isinstance(m, FIS):
-                raise TypeError(f"members[{k}] must be a fpid_core.FIS, got {type(m).__name__}")
+            if not isinstance(m, (FIS, Type2FIS)):
+                raise TypeError(f"members[{k}] must be a fpid_core.FIS or Type2FIS, got {type(m).__name__}")
             if not m.name or "/" in m.name:
                 raise ValueError(f"members[{k}]: the name {m.name!r} must be non-empty and hold no '/' "
                                  "(ports are written member/variable)")
@@ -145,10 +147,13 @@ class FISTree:
 
     # -- structure -------------------------------------------------------------------------------------
     name = property(lambda self: self._name)
-    members = property(lambda self: self._members, doc="The member systems (a tuple), in the order given.")
+    @property
+    def members(self) -> tuple[FIS | Type2FIS, ...]:
+        """The member systems (a tuple), in the order given."""
+        return self._members
     connections = property(lambda self: self._connections, doc="The connections, ('from', 'to') pairs.")
 
-    def member(self, name: str) -> FIS:
+    def member(self, name: str) -> FIS | Type2FIS:
         """The member named ``name`` (KeyError naming the members if none is)."""
         if name not in self._index:
             raise KeyError(f"no member named {name!r} (members: {', '.join(self._index)})")
@@ -204,7 +209,7 @@ class FISTree:
     def n_outputs(self) -> int:
         return len(self._output_ports)
 
-    def with_members(self, members: Sequence[FIS]) -> FISTree:
+    def with_members(self, members: Sequence[FIS | Type2FIS]) -> FISTree:
         """A tree of the same wiring, name and outputs with ``members`` in place of the current ones (the same
         names and variables; ValueError otherwise, as the constructor)."""
         return FISTree(members, self._connections, self.outputs if self._outputs_given else None, self._name)
@@ -245,8 +250,12 @@ class FISTree:
                 f"  connections:{conns or ' none'}>")
 
 
-def renamed(fis: FIS, name: str) -> FIS:
+def renamed(fis: FIS | Type2FIS, name: str) -> FIS | Type2FIS:
     """``fis`` under another name, all else the same (a tree names its members by their systems' names)."""
+    if isinstance(fis, Type2FIS):
+        upper = renamed(fis.upper, name)
+        assert isinstance(upper, FIS)
+        return Type2FIS(upper, fis.input_lower, fis.output_lower or None, type_reduction=fis.type_reduction)
     return FIS(name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
                agg_method=fis.agg_method, defuzz=fis._defuzz, inputs=fis.inputs, outputs=fis.outputs,
                rules=fis.rules, clamp_inputs=fis.clamp_inputs, no_fire_value=fis.no_fire_value)

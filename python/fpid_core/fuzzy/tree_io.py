@@ -48,6 +48,7 @@ from .fis_io import FisParseError, dumps_fis, loads_fis
 from .fll import dumps_fll, loads_fll
 from .formats import dropped_settings, matlab_refusal, read_system
 from .tree import FISTree, renamed, split_port
+from .type2 import Type2FIS
 
 __all__ = ["FisTreeParseError", "dumps_fistree", "loads_fistree", "read_fistree", "write_fistree"]
 
@@ -192,7 +193,7 @@ def _parse(text: str, source: str | None) -> _Parsed:
     return out
 
 
-def _system(m: _Member, base: Path | None, source: str | None) -> FIS:
+def _system(m: _Member, base: Path | None, source: str | None) -> FIS | Type2FIS:
     if m.file is not None:
         if base is None:
             raise FisTreeParseError(f"member {m.name!r}: File= needs the tree read from a file (a path relative to it)",
@@ -210,9 +211,6 @@ def _system(m: _Member, base: Path | None, source: str | None) -> FIS:
             raise FisTreeParseError(f"member {m.name!r}: {e.message}", line, source) from None
     else:
         raise FisTreeParseError(f"member {m.name!r}: neither embedded (Format=, Begin ... End) nor File=",
-                                m.line, source)
-    if not isinstance(system, FIS):
-        raise FisTreeParseError(f"member {m.name!r}: a {type(system).__name__} (a FIS tree holds type-1 systems)",
                                 m.line, source)
     return system if system.name == m.name else renamed(system, m.name)
 
@@ -291,10 +289,13 @@ def read_fistree(path: str | os.PathLike) -> FISTree:
     return _build(_parse(text, os.fspath(p)), p.parent, os.fspath(p))
 
 
-def _member_text(m: FIS) -> tuple[str, str]:
+def _member_text(m: FIS | Type2FIS) -> tuple[str, str]:
     """The format and text a member is embedded in: .fis when it holds the system, else .fll if that does."""
     if matlab_refusal(m) is None and not dropped_settings(m, "fis"):
         return "fis", dumps_fis(m)
+    if isinstance(m, Type2FIS):  # only a .fis holds a type-2 system
+        raise ValueError(f"member {m.name!r}: a .fis cannot hold it exactly "
+                         f"({matlab_refusal(m) or '; '.join(dropped_settings(m, 'fis'))})")
     text = dumps_fll(m)
     if not dropped_settings(m, "fll") and loads_fll(text) == m:
         return "fll", text

@@ -33,6 +33,7 @@ from ..fuzzy.fis import FIS
 from ..fuzzy.tree import FISTree
 from ..fuzzy.tunable import Tunable
 from ..fuzzy.tunable import tunable as _tunable
+from ..fuzzy.type2 import refuse_type2
 
 METHODS = ("least_squares", "firefly", "pso")
 
@@ -103,6 +104,8 @@ class _Search:
                                  f"{', '.join(m.name for m in fis.members)})")
             self.parts, engines, boxes = [], [], []
             for k, m in enumerate(fis.members):
+                refuse_type2(m, f"fitting FIS tree '{fis.name}' (member '{m.name}')")
+                assert isinstance(m, FIS)
                 tun = given.get(m.name)
                 tun = _tunable(m) if tun is None else tun
                 if not isinstance(tun, Tunable):
@@ -132,7 +135,9 @@ class _Search:
             return self.parts[0][1].apply(z, self.fis)
         members = list(self.fis.members)
         for (k, tun, _, _), zk in zip(self.parts, self._slices(z)):
-            members[k] = tun.apply(zk, members[k])
+            member = members[k]
+            assert isinstance(member, FIS)  # __init__ refused the others
+            members[k] = tun.apply(zk, member)
         return self.fis.with_members(members)
 
 
