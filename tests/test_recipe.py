@@ -259,3 +259,20 @@ def test_ctrl_c_in_a_staged_run_returns_the_best_so_far():
     r = tune(SHORT, recipe=TINY, threads=1, progress=False, callback=press_ctrl_c)
     assert r.message == "interrupted" and not r.success and r.warnings is None
     assert r.nit == 3 and r.fun == min(r.history) and r.cost(threads=1)(r.x[None])[0] == r.fun
+
+
+def test_a_later_stage_registers_a_recipe_by_name():
+    from fpid_core.tuning.recipes import register_recipe
+
+    assert list(RECIPES)[:2] == ["default", "literal"] and "protocol" in RECIPES and len(RECIPES) == 3
+    mine = RECIPES["literal"].replace(name="test-only", description="a registered copy of the literal recipe")
+    register_recipe(mine)
+    try:
+        assert RECIPES["test-only"] is mine and "test-only" in list(RECIPES)
+        assert fpid_core.tuning.recipes.get_recipe("test-only") is mine
+    finally:
+        RECIPES._own.pop("test-only")
+    with pytest.raises(TypeError, match="recipe must be a Recipe, got dict"):
+        register_recipe({"name": "x"})
+    with pytest.raises(ValueError, match="recipe must be one of default, literal, protocol; got 'nope'"):
+        fpid_core.tuning.recipes.get_recipe("nope")
