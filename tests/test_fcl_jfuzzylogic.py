@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import fpid_core
-from fpid_core.fuzzy import FIS, FclParseError, MembershipFunction, Rule, Variable, fcl, loads_fcl, read_fcl
+from fpid_core.fuzzy import FIS, FclParseError, MembershipFunction, Negation, Rule, Variable, fcl, loads_fcl, read_fcl
 
 HEAD = """\
 /* A block comment before the block,
@@ -280,8 +280,9 @@ def test_what_the_two_dialects_read_differently():
 def test_not_before_a_proposition_is_its_negation():
     for words in ("NOT y IS low", "NOT (y IS low)", "NOT(y IS low)"):
         assert jfl(MAMDANI.replace("y IS NOT low", words)) == jfl(MAMDANI)
-    with pytest.raises(FclParseError, match="NOT of a parenthesis of several propositions has no fpid rule"):
-        jfl(MAMDANI.replace("x IS high AND y IS NOT low", "NOT (x IS high OR y IS low)"))
+    # Of several propositions: an expression (1 - the OR), which fuzzylite's dialect cannot say.
+    negated = MAMDANI.replace("x IS high AND y IS NOT low", "NOT (x IS high OR y IS low)")
+    assert isinstance(jfl(negated).rules[1].expression, Negation)
 
 
 def test_conclusions_joined_by_comma_and_outputs_of_several_rules():

@@ -31,7 +31,11 @@ from fpid_core.fuzzy import (
     FisParseError,
     FllParseError,
     MembershipFunction,
+    Negation,
+    Operator,
+    Proposition,
     Rule,
+    Type2FIS,
     Variable,
     dumps_fcl,
     dumps_fis,
@@ -581,24 +585,161 @@ def test_fuzzylite_shapes_and_hedges_that_other_targets_cannot_hold(tmp_path, ca
     assert loads_fcl((tmp_path / "s.fcl").read_text()) == fis
 
 
-@pytest.mark.parametrize("new, message", [
-    ("x is extremely seldom bump then z is large", "'seldom' after 'extremely'"),
-    ("x is very seldom bump then z is large", "'seldom' after 'very' or 'somewhat'"),
-])
-def test_fuzzylite_hedges_fpid_cannot_evaluate_are_refused_at_their_line(new, message):
-    with pytest.raises(FllParseError, match=f"line 36: .*{message}"):
-        loads_fll(SHAPES_FLL.replace("x is seldom bump then z is large", new))
+@pytest.mark.parametrize("new", ["x is extremely seldom bump then z is large", "x is very seldom bump then z is large",
+                                 "x is very not bump then z is large", "x is not not bump then z is large"])
+def test_hedge_chains_no_rule_code_holds_read_as_expressions_and_evaluate_as_fuzzylite(new, fuzzylite):
+    text = SHAPES_FLL.replace("x is seldom bump then z is large", new)
+    fis = loads_fll(text)
+    assert fis.rules[2].expression is not None and loads_fll(dumps_fll(fis)) == fis
+    X = grid(fis, 41)
+    theirs = fuzzylite("fll", "eval", dumps_fll(fis, samples=300), X)
+    np.testing.assert_allclose(as_fuzzylite(fis, X, samples=300), theirs, rtol=0, atol=1e-12)
 
 
 def test_hedges_fpid_cannot_say_in_text_are_refused():
-    with pytest.raises(FllParseError, match="'not' after a hedge"):
-        loads_fll(POINTS_FLL.replace("if x is high then", "if x is very not high then"))
     fis = loads_fll(POINTS_FLL)
     cube = FIS(fis.name, fis.type, and_method=fis.and_method, or_method=fis.or_method, imp_method=fis.imp_method,
                agg_method=fis.agg_method, defuzz=fis.defuzz, inputs=fis.inputs, outputs=fis.outputs,
                rules=[Rule((2.3, 0), fis.rules[0].consequent)])  # the toolkit's "extremely", mu^3
     with pytest.raises(ValueError, match="exponent 3, which fuzzylite has no hedge for"):
         dumps_fll(cube)
+
+
+# Antecedents as expressions (and / or mixed, nested, a variable twice, hedges per proposition) and fuzzylite's
+# chained rules (an output's term in an antecedent: its activation degree so far), on generated systems.
+_TNORMS = {"min": "Minimum", "prod": "AlgebraicProduct", "bounded_difference": "BoundedDifference",
+           "einstein_product": "EinsteinProduct", "hamacher_product": "HamacherProduct"}
+_SNORMS = {"max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSum", "einstein_sum": "EinsteinSum",
+           "hamacher_sum": "HamacherSum", "normalized_sum": "NormalizedSum"}
+
+
+def expression_system(seed: int) -> FIS:
+    """Two inputs, two Mamdani outputs (the second's rules read the first's terms), random expression rules."""
+    rng = np.random.default_rng(seed)
+    def tri(name, a, b, c):
+        return MembershipFunction(name, "trimf", (a, b, c))
+    x = Variable("x", (0.0, 1.0), [tri("lo", -0.5, 0.0, 0.6), tri("mid", 0.1, 0.5, 0.9), tri("hi", 0.4, 1.0, 1.5)])
+    y = Variable("y", (-1.0, 1.0), [tri("neg", -2.0, -1.0, 0.3), tri("pos", -0.3, 1.0, 2.0)])
+    a = Variable("a", (0.0, 10.0), [tri("small", -5.0, 0.0, 6.0), tri("big", 4.0, 10.0, 15.0)])
+    b = Variable("b", (-5.0, 5.0), [tri("down", -10.0, -5.0, 2.0), tri("up", -2.0, 5.0, 10.0),
+                                    tri("flat", -3.0, 0.0, 3.0)])
+    words = ["very", "somewhat", "not", "extremely", "seldom"]
+
+    def prop(chained: bool) -> Proposition:
+        hedges = tuple(rng.choice(words, size=int(rng.integers(0, 3))))
+        if chained and rng.random() < 0.5:
+            return Proposition(0, int(rng.integers(1, 3)), hedges, output=True)
+        v = int(rng.integers(0, 2))
+        return Proposition(v, int(rng.integers(1, len((x, y)[v].mfs) + 1)), hedges)
+
+    def tree(depth: int, chained: bool):
+        if depth == 0 or rng.random() < 0.3:
+            return prop(chained)
+        return Operator(str(rng.choice(["and", "or"])), tree(depth - 1, chained), tree(depth - 1, chained))
+
+    rules = []
+    for k in range(9):
+        chained = k >= 4  # the rules after the first four may read output a
+        cons = (int(rng.integers(1, 3)), 0) if k < 4 or rng.random() < 0.3 else (0, int(rng.integers(1, 4)))
+        rules.append(Rule((0, 0), cons, float(rng.choice([1.0, 0.75])), expression=tree(3, chained)))
+    rules.append(Rule((1, 0), (0, 3)))  # a flat rule among them
+    return FIS("expressions", "mamdani", inputs=[x, y], outputs=[a, b], rules=rules,
+               and_method=str(rng.choice(list(_TNORMS))), or_method=str(rng.choice(list(_SNORMS))),
+               agg_method=str(rng.choice(["max", "probor", "bounded_sum"])), imp_method=str(rng.choice(["min", "prod"])))
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_expression_and_chained_rules_evaluate_as_fuzzylite(seed, fuzzylite):
+    fis = expression_system(seed)
+    assert any(r.chained for r in fis.rules)
+    text = dumps_fll(fis, samples=200)
+    X = grid(fis, 15)
+    # Read back, a rule one connective joins on distinct inputs is a flat rule again (evaluated in input order).
+    for back in (loads_fll(text), loads_fcl(dumps_fcl(fis))):
+        assert dumps_fll(back, samples=200) == dumps_fll(loads_fll(dumps_fll(back, samples=200)), samples=200)
+        np.testing.assert_allclose(back.evaluate(X), fis.evaluate(X), rtol=0, atol=1e-12)
+    theirs = fuzzylite("fll", "eval", text, X)
+    np.testing.assert_allclose(as_fuzzylite(fis, X, samples=200), theirs, rtol=0, atol=1e-12)
+    # fuzzylite reads FCL at 100 samples; its FCL import of seeds 2 and 3 differs from its own FLL import of the
+    # same system (at 100) by up to 9e-9 at a few points, where fpid agrees with the FLL one within 1e-14.
+    theirs_fcl = fuzzylite("fcl", "eval", dumps_fcl(fis), X)
+    np.testing.assert_allclose(as_fuzzylite(fis, X, samples=100), theirs_fcl, rtol=0, atol=1e-7)
+
+
+def test_chained_rules_follow_rule_order():
+    fis = expression_system(0)
+    chained = next(k for k, r in enumerate(fis.rules) if r.chained)
+    reordered = fis.rules[chained:] + fis.rules[:chained]  # the chained rule first: it sees no activation yet
+    other = FIS(fis.name, fis.type, inputs=fis.inputs, outputs=fis.outputs, rules=reordered,
+                and_method=fis.and_method, or_method=fis.or_method, agg_method=fis.agg_method,
+                imp_method=fis.imp_method)
+    X = grid(fis, 15)
+    assert not np.array_equal(fis.evaluate(X), other.evaluate(X))
+
+
+@pytest.mark.parametrize("text, precedence", [
+    ("if x is lo or x is mid and y is neg then a is small", "and first"),
+    ("if (x is lo or x is mid) and y is neg then a is small", "parentheses"),
+])
+def test_fuzzylite_reads_and_before_or(text, precedence):
+    fis = expression_system(0)
+    base = dumps_fll(FIS(fis.name, inputs=fis.inputs, outputs=fis.outputs[:1], rules=[Rule((1, 0), (1,))]))
+    rule = loads_fll(base.replace("if x is lo then a is small", text)).rules[0]
+    lo, mid, neg = Proposition(0, 1), Proposition(0, 2), Proposition(1, 1)
+    want = (Operator("or", lo, Operator("and", mid, neg)) if precedence == "and first"
+            else Operator("and", Operator("or", lo, mid), neg))
+    assert rule.expression == want
+
+
+def test_jfuzzylogic_reads_and_or_from_the_left_and_not_of_a_parenthesis():
+    fis = expression_system(0)
+    one = FIS(fis.name, inputs=fis.inputs, outputs=fis.outputs[:1], rules=[Rule((1, 0), (1,))])
+    # jFuzzyLogic accumulates per rule block (SUM where the block names none).
+    text = dumps_fcl(one).replace("RULEBLOCK rules", "RULEBLOCK rules\n    ACCU : MAX;")
+    lo, mid, neg = Proposition(0, 1), Proposition(0, 2), Proposition(1, 1)
+    jfl = loads_fcl(text.replace("IF x IS lo THEN", "IF x IS lo OR x IS mid AND y IS neg THEN")
+                    .replace("if x is lo then", "if x is lo or x is mid and y is neg then"), dialect="jfuzzylogic")
+    assert jfl.rules[0].expression == Operator("and", Operator("or", lo, mid), neg)
+    neg_text = text.replace("if x is lo then", "if NOT (x is lo or y is neg) then")
+    rule = loads_fcl(neg_text, dialect="jfuzzylogic").rules[0]
+    assert rule.expression == Negation(Operator("or", lo, neg))
+    assert "not (x is lo or y is neg)" in dumps_fcl(loads_fcl(neg_text, dialect="jfuzzylogic"))
+    with pytest.raises(FclParseError, match="NOT of a parenthesis"):
+        loads_fcl(neg_text)
+    with pytest.raises(ValueError, match="fuzzylite cannot say"):
+        dumps_fll(loads_fcl(neg_text, dialect="jfuzzylogic"))
+
+
+@pytest.mark.parametrize("rule, message", [
+    ("if (x is lo or y is neg then a is small", "missing '\\)'|ends where"),
+    ("if x is lo or y is neg) then a is small", "unbalanced '\\)'"),
+    ("if x is lo or z is neg then a is small", "unknown variable 'z'"),
+    ("if x is lo or y is wide then a is small", "'y' has no term 'wide'"),
+    ("if " + "(" * 3 + "x is lo and y is neg" + ")" * 3 + " or " + " or ".join(["x is mid and y is pos"] * 70)
+     + " then a is small", "nests .* deep, more than 64"),
+])
+def test_bad_expressions_are_refused_naming_the_line_and_the_rule(rule, message):
+    fis = expression_system(0)
+    base = dumps_fll(FIS(fis.name, inputs=fis.inputs, outputs=fis.outputs[:1], rules=[Rule((1, 0), (1,))]))
+    line = base.split("\n").index("  rule: if x is lo then a is small") + 1
+    with pytest.raises(FllParseError, match=f"line {line}: rule 'if .*{message}"):
+        loads_fll(base.replace("if x is lo then a is small", rule))
+
+
+def test_expression_rules_other_targets_refuse_by_name(tmp_path, capsys):
+    from fpid_core import codegen
+    from fpid_core.cli.main import main
+    e = expression_system(1)
+    fis = FIS(e.name, inputs=e.inputs, outputs=e.outputs, rules=e.rules)  # min, max: what the exact C form has
+    with pytest.raises(ValueError, match="rule 1: its antecedent is an expression"):
+        dumps_fis(fis)
+    (tmp_path / "e.fll").write_text(dumps_fll(fis))
+    assert main(["convert", str(tmp_path / "e.fll"), str(tmp_path / "e.fis")]) != 0
+    assert "rule 1: its antecedent is an expression" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="rule 1's antecedent expression"):
+        codegen.export_fis(fis, "ex")
+    with pytest.raises(ValueError, match="antecedent expression .* not supported in a type-2 system"):
+        Type2FIS.from_type1(fis, 0.1).evaluate([[0.5, 0.0]])
 
 
 # fuzzylite's hedges on consequents (issue 27): on the activation degree, carried from a conclusion to the
@@ -786,14 +927,12 @@ _OUT = "OutputVariable: y\n  range: 0 1\n  defuzzifier: Centroid 100\n  term: b 
 _IN = "InputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1\n"
 FLL_BROKEN += [
     (_IN + _OUT + "RuleBlock: r\n  rule: if x is c then y is b\n", 9, "'x' has no term 'c'"),
-    (_IN + _OUT + "RuleBlock: r\n  rule: if z is a then y is b\n", 9, "unknown input variable 'z'"),
-    (_IN + _OUT + "RuleBlock: r\n  rule: if y is b then y is b\n", 9, "'y' is an output; fpid's antecedents"),
+    (_IN + _OUT + "RuleBlock: r\n  rule: if z is a then y is b\n", 9, "unknown variable 'z'"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if x is a then y is b with 2\n", 9, "weight must be in [0, 1]"),
     (_IN + _OUT + "RuleBlock: r\n  rule: x is a then y is b\n", 9, "expected 'if', got 'x'"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if x is a\n", 9, "ends where 'then' was expected"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if (x is a then y is b\n", 9, "missing ')'"),
     (_IN + _OUT + "RuleBlock: r\n  rule: if x is a then y is not\n", 9, "ends where a term of 'y' was expected"),
-    (_IN + _OUT + "RuleBlock: r\n  rule: if x is a and x is a then y is b\n", 9, "names input 'x' twice"),
     (_IN + _OUT + "RuleBlock: r\n  activation: Highest 2\n", 9, "activation 'Highest 2'"),
     (_IN + _OUT + "RuleBlock: r\n  conjunction: Maximum\n", 9, "conjunction must be none or a T-norm"),
     (_IN + _OUT.replace("Centroid 100", "Centroid 1.5"), 6, "resolution must be an integer >= 2"),
@@ -846,7 +985,6 @@ FCL_BROKEN += [
     (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "METHOD : COG;\n DEFAULT := 0 | NC;") + _RB, 16, "NC"),
     (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "LOCK : PREVIOUS;\n METHOD : COG;") + _RB, 15, "LOCK"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace("IF x IS a", "IF x IS q"), 18, "'x' has no term 'q'"),
-    (_FCL_HEAD + _FZ + _DF + _RB.replace("IF x IS a", "IF x IS a OR x IS a AND x IS a"), 18, "mixes 'and' and 'or'"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace("RULE 1 :", "RULE 1"), 18, "expected 'RULE n : IF"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace(" RULE", " ACT : MAX;\n RULE"), 18, "ACT must be a T-norm"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace("END_FUNCTION_BLOCK\n", ""), 19, "missing END_FUNCTION_BLOCK"),
@@ -1286,3 +1424,14 @@ def test_tsukamoto_outputs_evaluate_as_fuzzylite(fuzzylite):
 def test_tsukamoto_outputs_fpid_cannot_evaluate_as_fuzzylite_are_refused_at_their_line(old, new, message):
     with pytest.raises(FllParseError, match=re.escape(message)):
         loads_fll(TSUKAMOTO_FLL.replace(old, new))
+
+
+def test_expression_rules_survive_the_core_and_tuning():
+    from fpid_core.fuzzy import tunable
+    fis = expression_system(4)
+    assert FIS._from_spec(fis._to_spec()) == fis
+    t = tunable(fis)
+    again = t.apply(t.vector())
+    assert again.rules == fis.rules
+    X = grid(fis, 9)
+    np.testing.assert_array_equal(again.evaluate(X), fis.evaluate(X))

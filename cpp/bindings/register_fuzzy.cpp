@@ -33,6 +33,10 @@ const std::pair<const char*, SNorm> kSNorm[] = {
     {"normalized_sum", SNorm::normalized_sum},
     {"unbounded_sum", SNorm::unbounded_sum}};
 const std::pair<const char*, Connective> kConnective[] = {{"and", Connective::and_}, {"or", Connective::or_}};
+const std::pair<const char*, AntecedentNode::Kind> kNodeKind[] = {{"is", AntecedentNode::Kind::proposition},
+                                                                  {"and", AntecedentNode::Kind::and_},
+                                                                  {"or", AntecedentNode::Kind::or_},
+                                                                  {"not", AntecedentNode::Kind::not_}};
 
 MFType mf_type(const std::string& name) {
     if (auto t = mf_type_from_string(name)) return *t;
@@ -88,16 +92,31 @@ void register_fuzzy(py::module_& m) {
         .def_readwrite("hi", &Variable::hi)
         .def_readwrite("mfs", &Variable::mfs);
 
+    py::class_<AntecedentNode> node(m, "AntecedentNode");
+    node.def(py::init([](const std::string& kind, bool output, int variable, int term, std::vector<double> hedges) {
+                 return AntecedentNode{fpid_py::parse_enum(kind, kNodeKind, "kind"), output, variable, term,
+                                       std::move(hedges)};
+             }),
+             py::arg("kind"), py::arg("output") = false, py::arg("variable") = 0, py::arg("term") = 1,
+             py::arg("hedges") = std::vector<double>{})
+        .def_readwrite("output", &AntecedentNode::output)
+        .def_readwrite("variable", &AntecedentNode::variable)
+        .def_readwrite("term", &AntecedentNode::term)
+        .def_readwrite("hedges", &AntecedentNode::hedges);
+    string_field(node, "kind", &AntecedentNode::kind, kNodeKind);
+
     py::class_<Rule> rule(m, "Rule");
     rule.def(py::init([](std::vector<int> ant, std::vector<int> cons, double w, const std::string& conn,
                          std::vector<double> ant_hedge, std::vector<double> cons_hedge,
-                         std::vector<std::vector<double>> degree_hedge) {
+                         std::vector<std::vector<double>> degree_hedge, std::vector<AntecedentNode> expression) {
                  return Rule{std::move(ant), std::move(cons), w, fpid_py::parse_enum(conn, kConnective, "connective"),
-                             std::move(ant_hedge), std::move(cons_hedge), std::move(degree_hedge)};
+                             std::move(ant_hedge), std::move(cons_hedge), std::move(degree_hedge), std::move(expression)};
              }),
              py::arg("antecedent"), py::arg("consequent"), py::arg("weight") = 1.0, py::arg("connective") = "and",
              py::arg("antecedent_hedge") = std::vector<double>{}, py::arg("consequent_hedge") = std::vector<double>{},
-             py::arg("degree_hedge") = std::vector<std::vector<double>>{})
+             py::arg("degree_hedge") = std::vector<std::vector<double>>{},
+             py::arg("expression") = std::vector<AntecedentNode>{})
+        .def_readwrite("expression", &Rule::expression)
         .def_readwrite("antecedent", &Rule::antecedent)
         .def_readwrite("consequent", &Rule::consequent)
         .def_readwrite("weight", &Rule::weight)

@@ -916,3 +916,87 @@ TEST_CASE("hedges: mu^p before NOT on antecedents and Mamdani consequents, w^(1/
     const Trace two = Engine(m, o).trace(&x);
     CHECK(two.aggregated[0] == (std::vector<double>{0.0, 0.125, 0.25}));  // max(0.25 z^2, 0.25 z)
 }
+
+// -- antecedent expressions ------------------------------------------------------------------------------
+
+namespace {
+using Kind = AntecedentNode::Kind;
+AntecedentNode is(int input, int term, std::vector<double> hedges = {}) {
+    return {Kind::proposition, false, input, term, std::move(hedges)};
+}
+AntecedentNode is_output(int output, int term) { return {Kind::proposition, true, output, term, {}}; }
+AntecedentNode op(Kind k) { return {k, false, 0, 1, {}}; }
+
+// Two inputs of two triangles, two outputs; rule 0 is given, rule 1 concludes output 1 from output 0.
+FisSpec two_by_two(Rule first) {
+    FisSpec s;
+    s.inputs = {{"x", 0.0, 1.0, {{"lo", MFType::trimf, {-1.0, 0.0, 1.0}}, {"hi", MFType::trimf, {0.0, 1.0, 2.0}}}},
+                {"y", 0.0, 1.0, {{"lo", MFType::trimf, {-1.0, 0.0, 1.0}}, {"hi", MFType::trimf, {0.0, 1.0, 2.0}}}}};
+    for (const char* name : {"a", "b"})
+        s.outputs.push_back({name, 0.0, 1.0, {{"s", MFType::trimf, {-1.0, 0.0, 1.0}}, {"l", MFType::trimf, {0.0, 1.0, 2.0}}}});
+    s.rules = {std::move(first)};
+    return s;
+}
+Rule expression_rule(std::vector<AntecedentNode> e, std::vector<int> consequent = {1, 0}, double weight = 1.0) {
+    return Rule{{0, 0}, std::move(consequent), weight, Connective::and_, {}, {}, {}, std::move(e)};
+}
+}  // namespace
+
+TEST_CASE("an expression of one connective gives the flat rule's bits") {
+    for (Connective c : {Connective::and_, Connective::or_}) {
+        const Kind k = c == Connective::and_ ? Kind::and_ : Kind::or_;
+        const Engine flat(two_by_two(Rule{{1, -2}, {1, 0}, 0.5, c}));
+        const Engine expr(two_by_two(expression_rule({is(0, 1), is(1, 2, {kHedgeNot}), op(k)}, {1, 0}, 0.5)));
+        for (double x : {0.1, 0.35, 0.8})
+            for (double y : {0.2, 0.6, 0.9}) {
+                const double in[2] = {x, y};
+                CHECK(flat.trace(in).firing_strengths == expr.trace(in).firing_strengths);
+                double a[2], b[2];
+                flat.evaluate(in, a);
+                expr.evaluate(in, b);
+                CHECK(a[0] == b[0]);
+            }
+    }
+}
+
+TEST_CASE("mixed and / or, not of a sub-expression, a variable twice") {
+    // (x is lo or x is hi) and not (y is hi): under min / max, max(mu_lo, mu_hi) then min with 1 - mu_hi(y).
+    const Engine e(two_by_two(expression_rule({is(0, 1), is(0, 2), op(Kind::or_), is(1, 2), op(Kind::not_),
+                                               op(Kind::and_)})));
+    const double in[2] = {0.3, 0.6};
+    CHECK(e.trace(in).firing_strengths[0] == std::min(std::max(0.7, 0.3), 1.0 - 0.6));
+}
+
+TEST_CASE("a chained proposition reads the output's term as the rules before it concluded it") {
+    FisSpec s = two_by_two(Rule{{1, 0}, {2, 0}, 0.5, Connective::and_});  // a is l at 0.5 mu_lo(x)
+    s.rules.push_back(Rule{{0, 2}, {2, 0}, 1.0, Connective::and_});         // a is l at mu_hi(y)
+    s.rules.push_back(expression_rule({is_output(0, 2)}, {0, 1}));          // b is s at a's l so far
+    s.rules.insert(s.rules.begin(), expression_rule({is_output(0, 2)}, {0, 2}));  // first: nothing concluded yet
+    s.agg_method = SNorm::probor;
+    const Engine e(s);
+    const double in[2] = {0.4, 0.3};
+    const auto w = e.trace(in).firing_strengths;
+    CHECK(w[0] == 0.0);
+    CHECK(w[3] == snorm(SNorm::probor, snorm(SNorm::probor, 0.0, 0.5 * 0.6), 0.3));
+}
+
+TEST_CASE("expression validation names the rule and the node") {
+    const auto bad = [](std::vector<AntecedentNode> e) { return Engine(two_by_two(expression_rule(std::move(e)))); };
+    CHECK(throws_with([&] { bad({is(2, 1)}); }, "rules[0]: expression[0]: input index 2 out of range"));
+    CHECK(throws_with([&] { bad({is(0, 3)}); }, "rules[0]: expression[0]: input 1 set index 3 out of range"));
+    CHECK(throws_with([&] { bad({is_output(0, 0)}); }, "output 1 set index 0 out of range"));
+    CHECK(throws_with([&] { bad({is(0, 1), op(Kind::and_)}); }, "and / or without two operands"));
+    CHECK(throws_with([&] { bad({is(0, 1), is(0, 2)}); }, "leaves 2 values, expected 1"));
+    CHECK(throws_with([&] { bad({is(0, 1, {0.0})}); }, "hedge code 0 is neither"));
+    std::vector<AntecedentNode> deep(kMaxAntecedentDepth + 1, is(0, 1));
+    CHECK(throws_with([&] { bad(deep); }, "nests deeper than 64"));
+    std::vector<AntecedentNode> big{is(0, 1)};
+    while (big.size() <= kMaxAntecedentNodes) {
+        big.push_back(is(0, 1));
+        big.push_back(op(Kind::or_));
+    }
+    CHECK(throws_with([&] { bad(big); }, "nodes, more than 4096"));
+    Rule mixed = expression_rule({is(0, 1)});
+    mixed.antecedent = {1, 0};
+    CHECK(throws_with([&] { Engine(two_by_two(mixed)); }, "has all antecedent indices 0"));
+}

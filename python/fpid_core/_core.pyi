@@ -40,9 +40,43 @@ class Variable:
     @mfs.setter
     def mfs(self, arg0: collections.abc.Sequence[MembershipFunction]) -> None:
         ...
+class AntecedentNode:
+    kind: str
+    def __init__(self, kind: str, output: bool = False, variable: typing.SupportsInt | typing.SupportsIndex = 0, term: typing.SupportsInt | typing.SupportsIndex = 1, hedges: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = []) -> None:
+        ...
+    @property
+    def hedges(self) -> list[float]:
+        ...
+    @hedges.setter
+    def hedges(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def output(self) -> bool:
+        ...
+    @output.setter
+    def output(self, arg0: bool) -> None:
+        ...
+    @property
+    def term(self) -> int:
+        ...
+    @term.setter
+    def term(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def variable(self) -> int:
+        ...
+    @variable.setter
+    def variable(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class Rule:
     connective: str
-    def __init__(self, antecedent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], consequent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], weight: typing.SupportsFloat | typing.SupportsIndex = 1.0, connective: str = 'and', antecedent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], consequent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], degree_hedge: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]] = []) -> None:
+    def __init__(self, antecedent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], consequent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], weight: typing.SupportsFloat | typing.SupportsIndex = 1.0, connective: str = 'and', antecedent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], consequent_hedge: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [], degree_hedge: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]] = [], expression: collections.abc.Sequence[AntecedentNode] = []) -> None:
+        ...
+    @property
+    def expression(self) -> list[AntecedentNode]:
+        ...
+    @expression.setter
+    def expression(self, arg0: collections.abc.Sequence[AntecedentNode]) -> None:
         ...
     @property
     def antecedent(self) -> list[int]:

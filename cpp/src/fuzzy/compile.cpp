@@ -118,8 +118,13 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         const bool is_or = rule.connective == Connective::or_;
         rule_used_.push_back(used);
         for (; used < arity_; ++used) rule_idx_.push_back(is_or ? zero : one);
+        if (!rule.expression.empty()) {
+            compile_expression(r);
+            continue;
+        }
         (is_or ? or_rules_ : and_rules_).push_back(r);
     }
+    expression_begin_.push_back(expression_steps_.size());
     rule_weight_.resize(spec_.rules.size());
     all_and_ = or_rules_.empty();
 
@@ -178,12 +183,30 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)
             if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
     const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
-    grid_path_ = spec_.type == FisType::mamdani && clip_terms_ && mp(spec_.and_method) &&
+    grid_path_ = expression_rules_.empty() && spec_.type == FisType::mamdani && clip_terms_ && mp(spec_.and_method) &&
                  defuzz_[0] == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
                  !any_function_;
     build_terms();
     refresh_weights();
     rules_id_ = sets_id_ = new_id();
+}
+
+// A rule's postfix expression as steps; an input proposition reads its set's plain membership, and applies its
+// hedges itself (NOT included, as a code), so the flat rules' complement and hedged tables are not needed.
+void Engine::compile_expression(std::size_t r) {
+    expression_rules_.push_back(r);
+    expression_begin_.push_back(expression_steps_.size());
+    for (const AntecedentNode& node : spec_.rules[r].expression) {
+        ExpressionStep step{node.kind, node.output, 0, 0, expression_hedges_.size(), expression_hedges_.size()};
+        if (node.kind == AntecedentNode::Kind::proposition) {
+            const auto v = static_cast<std::size_t>(node.variable);
+            step.output_index = v;
+            step.source = node.output ? node.term : static_cast<int>(mf_offset_[v]) + node.term - 1;
+            expression_hedges_.insert(expression_hedges_.end(), node.hedges.begin(), node.hedges.end());
+            step.hedge_end = expression_hedges_.size();
+        }
+        expression_steps_.push_back(step);
+    }
 }
 
 void Engine::refresh_memberships(std::size_t i) {

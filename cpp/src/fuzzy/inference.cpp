@@ -164,6 +164,54 @@ void Engine::fire_general(const double* mu, double* w) const {
     for (std::size_t r : or_rules_) w[r] = fold(mu, idx + r * A, rule_used_[r], or_fn_) * rule_weight_[r];
 }
 
+// fuzzylite's chained degree (spec.hpp, AntecedentNode): over the rules before `rule`, as fuzzylite's output
+// accumulates its activated terms rule after rule.
+double Engine::chained_degree(std::size_t o, int term, std::size_t rule, const double* w) const {
+    double degree = 0.0;
+    for (std::size_t q = 0; q < rule; ++q) {
+        const Rule& earlier = spec_.rules[q];
+        if (earlier.consequent[o] != term || !(w[q] > 0.0)) continue;
+        double h = w[q];
+        if (!earlier.degree_hedge.empty())
+            for (double code : earlier.degree_hedge[o]) h = hedge(h, code);
+        degree = agg_fn_(degree, h);
+    }
+    return degree;
+}
+
+// The expression rules, in rule order after the flat ones (which read no output), on a stack of fixed size.
+void Engine::fire_expressions(const double* mu, double* w) const {
+    double stack[kMaxAntecedentDepth];
+    for (std::size_t k = 0; k < expression_rules_.size(); ++k) {
+        const std::size_t r = expression_rules_[k];
+        std::size_t top = 0;
+        for (std::size_t s = expression_begin_[k]; s < expression_begin_[k + 1]; ++s) {
+            const ExpressionStep& step = expression_steps_[s];
+            switch (step.kind) {
+            case AntecedentNode::Kind::proposition: {
+                double v = step.output ? chained_degree(step.output_index, step.source, r, w)
+                                       : mu[static_cast<std::size_t>(step.source)];
+                for (std::size_t h = step.hedge_begin; h < step.hedge_end; ++h) v = hedge(v, expression_hedges_[h]);
+                stack[top++] = v;
+                break;
+            }
+            case AntecedentNode::Kind::not_:
+                stack[top - 1] = 1.0 - stack[top - 1];
+                break;
+            case AntecedentNode::Kind::and_:
+                --top;
+                stack[top - 1] = and_fn_(stack[top - 1], stack[top]);
+                break;
+            case AntecedentNode::Kind::or_:
+                --top;
+                stack[top - 1] = or_fn_(stack[top - 1], stack[top]);
+                break;
+            }
+        }
+        w[r] = stack[0] * rule_weight_[r];
+    }
+}
+
 // With clamp_inputs the system sees the clipped value everywhere: memberships and Sugeno linear terms alike.
 double Engine::input(const double* x, std::size_t i) const {
     const Variable& v = spec_.inputs[i];
@@ -343,6 +391,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     else if (and_min) fire<true, false>(mu, ws.w.data());
     else if (or_max) fire<false, true>(mu, ws.w.data());
     else fire<false, false>(mu, ws.w.data());
+    if (!expression_rules_.empty()) fire_expressions(mu, ws.w.data());
     const double* w = ws.w.data();
 
     if (spec_.type == FisType::sugeno) {

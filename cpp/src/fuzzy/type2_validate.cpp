@@ -72,6 +72,9 @@ void validate_unsupported(const FisSpec& s) {
                     fail("'" + v.name + "': the Tsukamoto term '" + mf.name + "' (" + to_string(mf.type) +
                          ") is not supported in a type-2 system (its Sugeno outputs take constant or linear)");
     for (std::size_t r = 0; r < s.rules.size(); ++r) {
+        if (!s.rules[r].expression.empty())
+            fail("rules[" + std::to_string(r) + "]: an antecedent expression (a mix of and / or, parentheses, not, a "
+                 "variable named twice, or an output) is not supported in a type-2 system");
         for (double h : s.rules[r].antecedent_hedge)
             if (h < 0)
                 fail("rules[" + std::to_string(r) + "]: fuzzylite's hedges (extremely, seldom, any) are not supported in "

@@ -49,6 +49,10 @@ void check_hedges(const std::vector<double>& hedge, const std::vector<int>& inde
     }
 }
 
+bool hedge_code(double c) {
+    return c == kHedgeExtremely || c == kHedgeSeldom || c == kHedgeAny || c == kHedgeNot || (std::isfinite(c) && c > 0);
+}
+
 // fuzzylite's consequent hedges: lists of codes on entries that name a set plainly (no NOT, no exponent).
 void check_degree_hedges(const Rule& rule, const std::string& at) {
     if (rule.degree_hedge.empty()) return;
@@ -66,10 +70,70 @@ void check_degree_hedges(const Rule& rule, const std::string& at) {
         if (!rule.consequent_hedge.empty() && rule.consequent_hedge[o] != 1.0)
             fail(where + " do not combine with a hedge exponent on the same entry (" + num(rule.consequent_hedge[o]) + ")");
         for (double c : codes)
-            if (!(c == kHedgeExtremely || c == kHedgeSeldom || c == kHedgeAny || c == kHedgeNot ||
-                  (std::isfinite(c) && c > 0)))
+            if (!hedge_code(c))
                 fail(where + ": code " + num(c) + " is neither an exponent > 0 nor a fuzzylite hedge code (-1 .. -4)");
     }
+}
+
+// An antecedent expression: postfix and well formed, within the size and depth limits, every proposition's
+// variable and set in range, its hedges known codes.
+void check_expression(const FisSpec& spec, const Rule& rule, const std::string& at) {
+    const auto& e = rule.expression;
+    if (e.size() > kMaxAntecedentNodes)
+        fail(at + ": the antecedent expression has " + std::to_string(e.size()) + " nodes, more than " +
+             std::to_string(kMaxAntecedentNodes));
+    for (int a : rule.antecedent)
+        if (a != 0) fail(at + ": a rule with an antecedent expression has all antecedent indices 0");
+    if (!rule.antecedent_hedge.empty()) fail(at + ": a rule with an antecedent expression has no antecedent_hedge");
+    std::size_t height = 0;
+    for (std::size_t k = 0; k < e.size(); ++k) {
+        const AntecedentNode& node = e[k];
+        const std::string where = at + ": expression[" + std::to_string(k) + "]";
+        switch (node.kind) {
+        case AntecedentNode::Kind::proposition: {
+            const auto& vars = node.output ? spec.outputs : spec.inputs;
+            const char* kind = node.output ? "output" : "input";
+            if (node.variable < 0 || static_cast<std::size_t>(node.variable) >= vars.size())
+                fail(where + ": " + kind + " index " + std::to_string(node.variable) + " out of range (" +
+                     std::to_string(vars.size()) + " " + kind + "s)");
+            const auto n = static_cast<int>(vars[static_cast<std::size_t>(node.variable)].mfs.size());
+            if (node.term < 1 || node.term > n)
+                fail(where + ": " + kind + " " + std::to_string(node.variable + 1) + " set index " +
+                     std::to_string(node.term) + " out of range (" + std::to_string(n) + " MFs)");
+            if (node.hedges.size() > kMaxDegreeHedges)
+                fail(where + ": " + std::to_string(node.hedges.size()) + " hedges, more than " +
+                     std::to_string(kMaxDegreeHedges));
+            for (double c : node.hedges)
+                if (!hedge_code(c))
+                    fail(where + ": hedge code " + num(c) + " is neither an exponent > 0 nor a fuzzylite hedge code "
+                                 "(-1 .. -4)");
+            if (++height > kMaxAntecedentDepth)
+                fail(where + ": the expression nests deeper than " + std::to_string(kMaxAntecedentDepth));
+            break;
+        }
+        case AntecedentNode::Kind::not_:
+            if (height < 1) fail(where + ": not without an operand");
+            break;
+        case AntecedentNode::Kind::and_:
+        case AntecedentNode::Kind::or_:
+            if (height < 2) fail(where + ": and / or without two operands");
+            --height;
+            break;
+        }
+        if (!node.hedges.empty() && node.kind != AntecedentNode::Kind::proposition)
+            fail(where + ": hedges on an operator (they apply to propositions)");
+    }
+    if (height != 1)
+        fail(at + ": the antecedent expression leaves " + std::to_string(height) + " values, expected 1 (not postfix?)");
+    // An unbounded OR can exceed 1, where 1 - x is no longer a degree.
+    const auto has = [&](AntecedentNode::Kind k) {
+        return std::any_of(e.begin(), e.end(), [k](const AntecedentNode& n) { return n.kind == k; });
+    };
+    if ((spec.or_method == SNorm::sum || spec.or_method == SNorm::unbounded_sum) && has(AntecedentNode::Kind::or_) &&
+        (has(AntecedentNode::Kind::not_) ||
+         std::any_of(e.begin(), e.end(), [](const AntecedentNode& n) { return !n.hedges.empty(); })))
+        fail(at + ": not and hedges in an expression apply to degrees in [0, 1], which an unbounded or_method ('sum', "
+                  "'unbounded_sum') can exceed");
 }
 
 }  // namespace
@@ -239,7 +303,8 @@ void validate(const FisSpec& spec) {
                      std::to_string(n) + " MFs)");
             any = any || a != 0;
         }
-        if (!any) fail(at + ": uses no input");
+        if (!rule.expression.empty()) check_expression(spec, rule, at);
+        else if (!any) fail(at + ": uses no input");
         for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
             const int c = rule.consequent[o];
             const int n = static_cast<int>(spec.outputs[o].mfs.size());
@@ -252,8 +317,12 @@ void validate(const FisSpec& spec) {
         check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input", true);
         check_hedges(rule.consequent_hedge, rule.consequent, at, "output", false);
         check_degree_hedges(rule, at);
-        const bool wide_or = rule.connective == Connective::or_ &&
-                             std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1;
+        const bool wide_or =
+            rule.expression.empty()
+                ? rule.connective == Connective::or_ &&
+                      std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1
+                : std::any_of(rule.expression.begin(), rule.expression.end(),
+                              [](const AntecedentNode& n) { return n.kind == AntecedentNode::Kind::or_; });
         used_or = used_or || wide_or;
         // NOT on a Sugeno consequent weighs the rule 1 - w, which is negative above w = 1.
         bool negated_ts = false;

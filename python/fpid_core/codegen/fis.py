@@ -144,6 +144,9 @@ def unsupported(fis: FIS) -> str | None:
             if mf.type == "functionmf":
                 return f"fuzzylite's Function term '{mf.name}' of '{v.name}' ({mf.expression!r})"
     for r, rule in enumerate(fis.rules):
+        if rule.expression is not None:
+            return (f"rule {r + 1}'s antecedent expression (and / or mixed, not (...), a variable named twice or "
+                    "an output: the exact form fires flat rules only)")
         if rule.hedged:
             return f"the hedge in rule {r + 1} ({rule.antecedent}, {rule.consequent})"
         if fis.type == "sugeno" and any(c < 0 for c in rule.consequent):

@@ -2,7 +2,7 @@
 IEC 61131-7 ``.fcl`` files (:func:`read_system` / :func:`write_system` choose by extension), and say which of
 their numbers a search may change (:func:`tunable`; :func:`fpid_core.fit` fits a system to data)."""
 
-from .fis import FIS, MembershipFunction, Rule, Trace, Variable
+from .fis import FIS, MembershipFunction, Negation, Operator, Proposition, Rule, Trace, Variable
 from .fcl import FclParseError, dumps_fcl, loads_fcl, read_fcl, write_fcl
 from .fis_io import FisParseError, dumps_fis, loads_fis, read_fis, write_fis
 from .fll import FllParseError, dumps_fll, loads_fll, read_fll, write_fll
@@ -18,6 +18,9 @@ __all__ = [
     "FllParseError",
     "LowerMF",
     "MembershipFunction",
+    "Negation",
+    "Operator",
+    "Proposition",
     "Rule",
     "Trace",
     "Tunable",

@@ -3,8 +3,10 @@ the rule text both languages use (``if e is NB and de is not Z then u is PB with
 term classes, point lists and the no-fire value.
 
 Rule text: keywords in any letter case (FCL's are upper case, fuzzylite writes lower case), parentheses
-allowed; an fpid rule joins its propositions with one connective, so a rule mixing ``and`` and ``or``, or
-naming a variable twice, is refused. Consequents are joined by ``and``.
+allowed. A rule whose propositions one connective joins, on distinct inputs, with hedges a rule code holds, is
+a flat rule; any other (``and`` and ``or`` mixed, a variable named twice, an output read, jFuzzyLogic's ``NOT
+(...)``, hedges such as ``very not``) is a rule with an antecedent expression (:class:`Rule`). Consequents are
+joined by ``and``.
 """
 
 from __future__ import annotations
@@ -16,8 +18,9 @@ from collections.abc import Callable, Sequence
 
 from .. import _limits
 from .._io import read_regular
-from .fis import (DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_HEDGES, WEIGHTED_DEFUZZ, MembershipFunction, Rule,
-                  Variable, encode, split_code)
+from .fis import (DEFUZZ_COUNTERPART, DEFUZZ_MEANINGS, FIS, FUZZYLITE_HEDGES, WEIGHTED_DEFUZZ, Expression,
+                  MAX_EXPRESSION_DEPTH, MembershipFunction, Negation, Operator, Proposition, Rule, Variable, _postfix, encode,
+                  expression_depth, propositions, split_code)
 from .fis_io import FisParseError, _lines, _parse_number
 from .membership import OUTPUT_TERMS, by_column
 
@@ -101,10 +104,15 @@ def _tokens(text: str) -> list[str]:
     return re.findall(r"\(|\)|[^\s()]+", text)
 
 
+class _NoCode(Exception):
+    """A proposition's hedges that no flat rule code holds."""
+
+
 class _RuleReader:
     def __init__(self, text: str, line: int, inputs: Sequence[Variable], outputs: Sequence[Variable],
-                 error: type[FisParseError]) -> None:
+                 error: type[FisParseError], precedence: str = "fuzzylite") -> None:
         self.toks, self.k, self.line, self.error = _tokens(text), 0, line, error
+        self.precedence = precedence
         self.text = text.strip()
         self.inputs = {v.name: (i, v) for i, v in enumerate(inputs)}
         self.outputs = {v.name: (i, v) for i, v in enumerate(outputs)}
@@ -128,93 +136,121 @@ class _RuleReader:
             raise self.fail(f"expected '{word}', got {t!r}")
 
     def proposition(self, table: dict, kind: str) -> tuple[int, int, bool, float, str]:
-        """(variable index, 1-based term index, negated, hedge exponent, named hedge). fuzzylite applies hedges
-        right to left, so ``not very A`` is 1 - mu^2, fpid's code -m.2; ``very not A`` has no code and is refused;
-        ``extremely``, ``seldom``, ``any`` are a named hedge, alone or after ``not``; ``x is any`` needs no term
-        (it is 1 whatever the term), and reads as the first."""
+        """A conclusion: (output index, 1-based term index, False, 1.0, its hedge words)."""
         name = self.next(f"an {kind} variable")
-        if kind == "input" and name in self.outputs:
-            raise self.fail(f"'{name}' is an output; fpid's antecedents take inputs (rules that chain outputs are "
-                            "not supported)")
         if name not in table:
             known = ", ".join(table) or "none"
             raise self.fail(f"unknown {kind} variable {name!r} (the {kind}s are {known})")
         index, var = table[name]
         self.keyword("is")
-        negated, power, named = False, 1.0, ""
         term = self.next(f"a term of '{name}'")
-        if kind == "output":
-            # fuzzylite hedges a conclusion's activation degree, any of its words in any order: kept as words.
-            words = []
-            while term.lower() in HEDGES:
-                words.append(term.lower())
-                term = self.next(f"a term of '{name}'")
-            if term not in var.mf_names:
-                raise self.fail(f"'{name}' has no term {term!r} (its terms are {', '.join(var.mf_names)})")
-            return index, var.mf_names.index(term) + 1, False, 1.0, " ".join(words)
+        # fuzzylite hedges a conclusion's activation degree, any of its words in any order: kept as words.
+        words = []
         while term.lower() in HEDGES:
-            word = term.lower()
-            if named:
-                raise self.fail(f"'{word}' after '{_NAMED_WORD[named]}' on '{name}': fpid takes fuzzylite's "
-                                "extremely, seldom and any alone on a proposition (after 'not' at most)")
+            words.append(term.lower())
+            term = self.next(f"a term of '{name}'")
+        if term not in var.mf_names:
+            raise self.fail(f"'{name}' has no term {term!r} (its terms are {', '.join(var.mf_names)})")
+        return index, var.mf_names.index(term) + 1, False, 1.0, " ".join(words)
+
+    def premise(self) -> Proposition:
+        """``x is [hedges] term`` in the antecedent, on an input or (fuzzylite's chained rules) an output; ``x is
+        any`` needs no term (it is 1 whatever the term) and reads as the first."""
+        name = self.next("an input variable")
+        if name in self.inputs:
+            (index, var), output = self.inputs[name], False
+        elif name in self.outputs:
+            (index, var), output = self.outputs[name], True
+        else:
+            known = ", ".join(list(self.inputs) + list(self.outputs)) or "none"
+            raise self.fail(f"unknown variable {name!r} (the inputs and outputs are {known})")
+        self.keyword("is")
+        words: list[str] = []
+        term = self.next(f"a term of '{name}'")
+        while term.lower() in HEDGES:
+            words.append(term.lower())
+            nxt = self.peek()
+            if words[-1] == "any" and (nxt is None or nxt == ")" or nxt.lower() in ("and", "or", "then", "with")):
+                if not var.mfs:
+                    raise self.fail(f"'{name} is any': '{name}' has no terms")
+                return Proposition(index, 1, tuple(words), output)
+            term = self.next(f"a term of '{name}'")
+        if term not in var.mf_names:
+            raise self.fail(f"'{name}' has no term {term!r} (its terms are {', '.join(var.mf_names)})")
+        return Proposition(index, var.mf_names.index(term) + 1, tuple(words), output)
+
+    def flat(self, p: Proposition) -> tuple[int, int, bool, float, str]:
+        """An input proposition as a flat rule's entry: (input index, term, negated, hedge exponent, named hedge).
+        fuzzylite applies hedges right to left, so ``not very A`` is 1 - mu^2, fpid's code -m.2; ``extremely``,
+        ``seldom``, ``any`` are a named hedge, alone or after ``not``. Raises _NoCode for the hedges a rule code
+        cannot hold (such a rule becomes an expression)."""
+        name = list(self.inputs)[p.variable]
+        negated, power, named = False, 1.0, ""
+        for word in p.hedges:
+            if named or (word == "not" and (negated or power != 1.0)) or (word in NAMED and power != 1.0):
+                raise _NoCode
             if word == "not":
-                if negated:
-                    raise self.fail(f"'not not' on '{name}' (write the proposition without both)")
-                if power != 1.0:
-                    raise self.fail(f"'not' after a hedge on '{name}' ({word} of a negation has no fpid rule code; "
-                                    "write 'not' first)")
                 negated = True
             elif word in POWERS:
                 power *= POWERS[word]
             else:
-                if power != 1.0:
-                    raise self.fail(f"'{word}' after 'very' or 'somewhat' on '{name}': fpid takes fuzzylite's "
-                                    "extremely, seldom and any alone on a proposition (after 'not' at most)")
                 named = NAMED[word]
-            nxt = self.peek()
-            if named == "fl_any" and (nxt is None or nxt == ")" or nxt.lower() in ("and", "or", "then", "with")):
-                if not var.mfs:
-                    raise self.fail(f"'{name} is any': '{name}' has no terms")
-                return index, 1, negated, power, named
-            term = self.next(f"a term of '{name}'")
-        if term not in var.mf_names:
-            raise self.fail(f"'{name}' has no term {term!r} (its terms are {', '.join(var.mf_names)})")
         if power not in WORDS and power != 1.0:
             raise self.fail(f"the hedges on '{name}' multiply to the exponent {power:g}, which fpid writes no word for")
-        return index, var.mf_names.index(term) + 1, negated, power, named
+        return p.variable, p.term, negated, power, named
 
-    def expression(self, connectives: set[str], props: list, depth: int = 1) -> None:
-        while True:
-            if self.peek() == "(":
-                try:  # each level is a Python frame: 5000 of them were a RecursionError without file or line
-                    _limits.check("nesting", depth, "the nesting of parentheses")
-                except ValueError as e:
-                    raise self.fail(str(e)) from None
+    def atom(self, depth: int) -> Expression:
+        t = self.peek()
+        if t is not None and t.lower() == "not" and self.precedence == "left" and self.toks[self.k + 1:self.k + 2] == ["("]:
+            self.k += 1  # jFuzzyLogic's NOT before a parenthesis
+            return Negation(self.atom(depth))
+        if t != "(":
+            return self.premise()
+        try:  # each level is a Python frame: 5000 of them were a RecursionError without file or line
+            _limits.check("nesting", depth, "the nesting of parentheses")
+        except ValueError as e:
+            raise self.fail(str(e)) from None
+        self.k += 1
+        inner = self.condition(depth + 1)
+        if self.next("')'") != ")":
+            raise self.fail("missing ')'")
+        return inner
+
+    def condition(self, depth: int = 1) -> Expression:
+        """fuzzylite's precedence (``and`` before ``or``, each from the left), or jFuzzyLogic's (``precedence``
+        "left": both alike, from the left)."""
+        def joined(operand: Callable[[], Expression], words: tuple[str, ...]) -> Expression:
+            e = operand()
+            while (t := self.peek()) is not None and t.lower() in words:
                 self.k += 1
-                self.expression(connectives, props, depth + 1)
-                if self.next("')'") != ")":
-                    raise self.fail("missing ')'")
-            else:
-                props.append(self.proposition(self.inputs, "input"))
-            t = self.peek()
-            if t is None or t.lower() not in ("and", "or"):
-                return
-            connectives.add(t.lower())
-            self.k += 1
+                e = Operator(t.lower(), e, operand())
+            return e
+
+        if self.precedence == "left":
+            return joined(lambda: self.atom(depth), ("and", "or"))
+        return joined(lambda: joined(lambda: self.atom(depth), ("and",)), ("or",))
 
     def rule(self) -> Rule:
         self.keyword("if")
-        connectives: set[str] = set()
-        props: list = []
-        self.expression(connectives, props)
-        if len(connectives) > 1:
-            raise self.fail("mixes 'and' and 'or'; an fpid rule joins its propositions with one connective")
+        tree = self.condition()
+        if self.peek() == ")":
+            raise self.fail("unbalanced ')'")
+        props = propositions(tree)
+        operators = {n.name for n in _postfix(tree) if isinstance(n, Operator)}
+        expression: Expression | None = None
+        flat = []
+        if (len(operators) > 1 or any(isinstance(n, Negation) for n in _postfix(tree)) or any(p.output for p in props)
+                or len({p.variable for p in props}) < len(props)):
+            expression = tree
+        else:
+            try:
+                flat = [self.flat(p) for p in props]
+            except _NoCode:
+                expression = tree
         self.keyword("then")
         antecedent: list[int | float] = [0] * len(self.inputs)
         hedges = [""] * len(self.inputs)
-        for i, m, neg, power, named in props:
-            if antecedent[i]:
-                raise self.fail(f"names input '{list(self.inputs)[i]}' twice")
+        for i, m, neg, power, named in flat:
             antecedent[i] = encode(-m if neg else m, power)
             hedges[i] = named
         consequent = [0] * len(self.outputs)
@@ -243,20 +279,57 @@ class _RuleReader:
         if self.peek() is not None:
             raise self.fail(f"unexpected {self.peek()!r} after the consequent")
         try:
-            return Rule(tuple(antecedent), tuple(consequent), weight, connectives.pop() if connectives else "and",
-                        tuple(hedges), tuple(chains))
+            return Rule(tuple(antecedent), tuple(consequent), weight,
+                        operators.pop() if operators and expression is None else "and", tuple(hedges), tuple(chains),
+                        expression)
         except ValueError as e:
             raise self.fail(str(e)) from None
 
 
+def joins(rule: Rule, word: str) -> bool:
+    """Whether the rule joins degrees with ``word`` ("and" or "or"), so that its rule block needs that operator."""
+    if rule.expression is not None:
+        return any(isinstance(n, Operator) and n.name == word for n in _postfix(rule.expression))
+    return rule.connective == word and sum(1 for a in rule.antecedent if a != 0) > 1
+
+
 def parse_rule(text: str, line: int, inputs: Sequence[Variable], outputs: Sequence[Variable],
-               error: type[FisParseError]) -> Rule:
-    """One rule's text as an fpid :class:`Rule` (``error`` at ``line`` naming the token at fault)."""
-    return _RuleReader(text, line, inputs, outputs, error).rule()
+               error: type[FisParseError], precedence: str = "fuzzylite") -> Rule:
+    """One rule's text as an fpid :class:`Rule` (``error`` at ``line`` naming the token at fault): a flat rule
+    where one connective joins distinct inputs with hedges a rule code holds, else one with an expression.
+    ``precedence``: "fuzzylite" (``and`` binds before ``or``) or "left" (jFuzzyLogic: both alike, from the
+    left; and ``not (...)``)."""
+    return _RuleReader(text, line, inputs, outputs, error, precedence).rule()
 
 
-def rule_text(fis: FIS, rule: Rule) -> str:
-    """The rule as text both languages read (lower-case keywords, as fuzzylite requires)."""
+def expression_text(fis: FIS, e: Expression, negation: bool) -> str:
+    """An antecedent expression as text that fuzzylite's precedence (``and`` before ``or``) and jFuzzyLogic's
+    (both alike, from the left) read as the same tree: an operand is parenthesized unless it is a proposition,
+    or the left operand of its own connective. ``negation``: the language says ``not (...)`` (FCL)."""
+    def text(node: Expression, parent: Operator | None, left: bool) -> str:
+        if isinstance(node, Proposition):
+            v = (fis.outputs if node.output else fis.inputs)[node.variable]
+            words = list(node.hedges)
+            if words and words[-1] == "any":  # fuzzylite reads no term after 'any'
+                return f"{v.name} is {' '.join(words)}"
+            return f"{v.name} is {' '.join(words + [v.mfs[node.term - 1].name])}"
+        if isinstance(node, Negation):
+            if not negation:
+                raise ValueError("a rule negates a sub-expression (not (...)), which fuzzylite cannot say (its 'not' "
+                                 "is a hedge on one proposition)")
+            inner = text(node.operand, None, False)
+            return f"not {inner}" if isinstance(node.operand, Negation) else f"not ({inner})"
+        inner = f"{text(node.left, node, True)} {node.name} {text(node.right, node, False)}"
+        return inner if parent is None or (left and parent.name == node.name) else f"({inner})"
+
+    if expression_depth(e) > MAX_EXPRESSION_DEPTH:
+        raise ValueError(f"the expression nests deeper than {MAX_EXPRESSION_DEPTH}")
+    return text(e, None, False)
+
+
+def rule_text(fis: FIS, rule: Rule, negation: bool = False) -> str:
+    """The rule as text both languages read (lower-case keywords, as fuzzylite requires); ``negation``: the
+    language says ``not (...)`` of a sub-expression (FCL; FLL cannot)."""
     props = []
     for v, a, named in zip(fis.inputs, rule.antecedent, rule.hedges or ("",) * len(rule.antecedent)):
         if not a:
@@ -296,6 +369,8 @@ def rule_text(fis: FIS, rule: Rule) -> str:
         carried, before = chain_words, o.name
     if not cons:
         raise ValueError("a rule with no consequent (all output indices 0) cannot be written as text")
+    if rule.expression is not None:
+        props = [expression_text(fis, rule.expression, negation)]
     text = f"if {f' {rule.connective} '.join(props)} then {' and '.join(cons)}"
     return text if rule.weight == 1.0 else f"{text} with {fmt(rule.weight)}"
 

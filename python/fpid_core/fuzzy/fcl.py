@@ -17,6 +17,12 @@ pair (MIN/MAX, PROD/ASUM, BDIF/BSUM, DMIN/DMAX, NIPMIN/NIPMAX, HAMACHER/EINSTEIN
 whose connective has neither an operator nor a pair is refused. An input without a FUZZIFY block has no terms
 (a Sugeno linear term may read it) and needs a RANGE.
 
+Rules as in FLL (:mod:`fpid_core.fuzzy.fll`: a rule mixing AND and OR, naming a variable twice or reading an
+output has an antecedent expression), with each dialect's precedence: fuzzylite's AND before OR, jFuzzyLogic's
+(its grammar, Fcl.g) AND and OR alike, from the left, so ``a OR b AND c`` is ``(a OR b) AND c`` there; and
+jFuzzyLogic's ``NOT (...)`` of several propositions, 1 - their degree, which fuzzylite's dialect refuses. The
+writer parenthesizes so that both dialects read the same tree.
+
 Terms: the standard's point lists ``(x, mu) (x, mu) ...`` (read as trimf / trapmf when exactly a triangle or
 a trapezoid, else as fpid's piecewise-linear ``pwlmf``); a number alone, a singleton: an output's Sugeno
 ``constant``, an input's trimf [x x x] (1 at x, 0 elsewhere, as jFuzzyLogic's); jFuzzyLogic's shapes, with its
@@ -799,9 +805,9 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                     body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
                 # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
                 body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
-                if re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
+                if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
                     raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
-                                        "fpid rule (fpid negates one proposition: x IS NOT a)", n)
+                                        "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
                 rules_text.append((body, n))
                 first_rule = first_rule or n
             else:
@@ -834,13 +840,12 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
     chosen = {"and_method": same(ops["AND"], "AND"), "or_method": same(ops["OR"], "OR"),
               "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU") or ("sum", fb.line)}
     given = {k: v for k, v in chosen.items() if v is not None}
-    rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError) for t, n in rules_text]
+    rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError, "left" if jfl else "fuzzylite") for t, n in rules_text]
     # Neither AND nor OR given: MIN and MAX, in both tools. One given without a pair: a rule with the other
     # connective has no operator (fuzzylite cannot evaluate it), and fpid does not guess one.
     unpaired = [] if not ops["AND"] and not ops["OR"] else [k for k in ("AND", "OR") if not ops[k]]
     for rule, (_, n) in zip(rules, rules_text):
-        if rule.connective.upper() in unpaired and sum(1 for a in rule.antecedent if a) > 1:
-            key = rule.connective.upper()
+        for key in (k for k in unpaired if ex.joins(rule, k.lower())):
             other = "OR" if key == "AND" else "AND"
             raise FclParseError(f"the rule joins terms with {key}, and no rule block gives {key}; {other} : "
                                 f"{_OPERATOR_KEYWORD[ops[other][0][0]]} (line {ops[other][0][1]}) has no pair in "
@@ -1047,7 +1052,7 @@ def dumps_fcl(fis: FIS) -> str:
         out += [f"    DEFAULT := {ex.fmt(default)};", "END_DEFUZZIFY", ""]
     out += ["RULEBLOCK rules", f"    AND : {_OPERATOR_KEYWORD[fis.and_method]};",
             f"    OR : {_OPERATOR_KEYWORD[fis.or_method]};", f"    ACT : {_OPERATOR_KEYWORD[fis.imp_method]};"]
-    out += [f"    RULE {k} : {ex.rule_text(fis, r)};" for k, r in enumerate(fis.rules, start=1)]
+    out += [f"    RULE {k} : {ex.rule_text(fis, r, negation=True)};" for k, r in enumerate(fis.rules, start=1)]
     out += ["END_RULEBLOCK", "", "END_FUNCTION_BLOCK"]
     return "\n".join(out) + "\n"
 

@@ -304,6 +304,135 @@ class Variable:
         return _core.Variable(self.name, self.range[0], self.range[1], [mf._to_core() for mf in self.mfs])
 
 
+#: The most nodes and the deepest nesting of one antecedent expression (the core's kMaxAntecedentNodes and
+#: kMaxAntecedentDepth, spec.hpp).
+MAX_EXPRESSION_NODES = 4096
+MAX_EXPRESSION_DEPTH = 64
+
+
+@dataclass(frozen=True)
+class Proposition:
+    """``variable is [hedges] term`` in a rule's antecedent expression (:attr:`Rule.expression`).
+
+    Parameters
+    ----------
+    variable : int
+        0-based index of an input, or of an output when ``output`` is true.
+    term : int
+        1-based index of the variable's membership function.
+    hedges : sequence of str, optional
+        fuzzylite's hedge words as the rule text writes them before the term, e.g. ``("not", "very")``
+        (``DEGREE_HEDGES``: very, somewhat, extremely, seldom, any, not); they apply right to left, so
+        ``not very`` is 1 - mu^2.
+    output : bool, optional
+        The proposition reads an output (fuzzylite's chained rules): its degree is the activation degree of the
+        term in that output as the rules *before* this one concluded it, the system's ``agg_method`` over the
+        heights (after their ``consequent_hedges``) of the earlier rules that fired with that term there; 0 when
+        none did. Rule order therefore matters.
+    """
+
+    variable: int
+    term: int
+    hedges: tuple[str, ...] = ()
+    output: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("variable", "term"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise TypeError(f"{name} must be an int, got {v!r}")
+            object.__setattr__(self, name, int(v))
+        if self.variable < 0:
+            raise ValueError(f"variable must be >= 0 (a 0-based index), got {self.variable}")
+        if self.term < 1:
+            raise ValueError(f"term must be >= 1 (a 1-based index), got {self.term}")
+        if isinstance(self.hedges, str):
+            raise TypeError(f"hedges must be a sequence of hedge words, got {self.hedges!r}")
+        hedges = tuple(self.hedges)
+        for word in hedges:
+            if word not in DEGREE_HEDGES:
+                raise ValueError(f"hedges: {word!r} is not one of fuzzylite's hedges ({', '.join(DEGREE_HEDGES)})")
+        if len(hedges) > _MAX_DEGREE_HEDGES:
+            raise ValueError(f"hedges has {len(hedges)} words, more than {_MAX_DEGREE_HEDGES}")
+        object.__setattr__(self, "hedges", hedges)
+        object.__setattr__(self, "output", bool(self.output))
+
+
+@dataclass(frozen=True)
+class Operator:
+    """``left and right`` or ``left or right`` in a rule's antecedent expression: the system's ``and_method``
+    (T-norm) or ``or_method`` (S-norm) of the two degrees.
+
+    Parameters
+    ----------
+    name : {"and", "or"}
+    left, right : Proposition, Operator or Negation
+    """
+
+    name: str
+    left: Expression
+    right: Expression
+
+    def __post_init__(self) -> None:
+        _choice("name", self.name, CONNECTIVES)
+        for side in ("left", "right"):
+            if not isinstance(getattr(self, side), (Proposition, Operator, Negation)):
+                raise TypeError(f"{side} must be a Proposition, Operator or Negation, got {getattr(self, side)!r}")
+
+
+@dataclass(frozen=True)
+class Negation:
+    """``not (operand)`` in a rule's antecedent expression (jFuzzyLogic's NOT before a condition): 1 - its
+    degree. fuzzylite has no such node (its ``not`` is a hedge on one proposition).
+
+    Parameters
+    ----------
+    operand : Proposition, Operator or Negation
+    """
+
+    operand: Expression
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.operand, (Proposition, Operator, Negation)):
+            raise TypeError(f"operand must be a Proposition, Operator or Negation, got {self.operand!r}")
+
+
+Expression = Proposition | Operator | Negation
+
+
+def _postfix(e: Expression) -> list[Expression]:
+    """The nodes of ``e`` in postfix order, without recursion (a deep expression is refused by its caller)."""
+    out: list[Expression] = []
+    stack: list[tuple[Expression, bool]] = [(e, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if isinstance(node, Proposition) or expanded:
+            out.append(node)
+        elif isinstance(node, Operator):
+            stack += [(node, True), (node.right, False), (node.left, False)]
+        else:
+            stack += [(node, True), (node.operand, False)]
+    return out
+
+
+def expression_depth(e: Expression) -> int:
+    """The nesting depth of ``e`` (a proposition: 1), without recursion."""
+    deepest, stack = 0, [(e, 1)]
+    while stack:
+        node, d = stack.pop()
+        deepest = max(deepest, d)
+        if isinstance(node, Operator):
+            stack += [(node.left, d + 1), (node.right, d + 1)]
+        elif isinstance(node, Negation):
+            stack.append((node.operand, d + 1))
+    return deepest
+
+
+def propositions(e: Expression) -> list[Proposition]:
+    """The propositions of ``e``, left to right."""
+    return [n for n in _postfix(e) if isinstance(n, Proposition)]
+
+
 @dataclass(frozen=True)
 class Rule:
     """One rule: 1-based MF index per input and per output, 0 = not used, negative = NOT.
@@ -335,6 +464,13 @@ class Rule:
         makes the rule's height on that output w^4 (Mamdani: the level its set is implied at; Sugeno: its
         term's weight). A rule that does not fire (w = 0) concludes nothing whatever its hedges. ``.fis``
         files, the C export and type-2 systems cannot hold them; FLL and FCL can.
+    expression : Proposition, Operator or Negation, optional
+        The antecedent as an expression rather than one index per input: ``and`` / ``or`` mixed (the system's
+        T-norm and S-norm), nested, ``not`` of a sub-expression, hedges per proposition, an input named more
+        than once, propositions on outputs (fuzzylite's chained rules, :class:`Proposition`). With it,
+        ``antecedent`` is all zeros (one per input), ``connective`` is ``"and"`` and ``hedges`` is empty. At most
+        ``MAX_EXPRESSION_NODES`` nodes, nested at most ``MAX_EXPRESSION_DEPTH`` deep. ``.fis`` files, the C
+        export and type-2 systems cannot hold it; FLL and FCL can (FLL no :class:`Negation`).
     """
 
     antecedent: tuple[int | float, ...]
@@ -343,6 +479,7 @@ class Rule:
     connective: str = "and"
     hedges: tuple[str, ...] = ()
     consequent_hedges: tuple[str, ...] = ()
+    expression: Expression | None = None
 
     def __post_init__(self) -> None:
         for name in ("antecedent", "consequent"):
@@ -387,12 +524,30 @@ class Rule:
                                  f"consequent[{k}] (not 0, not negated, no hedge code), got {code!r}")
         chains = tuple(" ".join(w.split()) for w in chains)
         object.__setattr__(self, "consequent_hedges", chains if any(chains) else ())
+        if self.expression is not None:
+            e = self.expression
+            if not isinstance(e, (Proposition, Operator, Negation)):
+                raise TypeError(f"expression must be a Proposition, Operator or Negation, got {e!r}")
+            if any(self.antecedent) or self.hedges or self.connective != "and":
+                raise ValueError("a rule with an expression has an antecedent of zeros, connective 'and' and no "
+                                 f"hedges; got antecedent {self.antecedent!r}, connective {self.connective!r}, "
+                                 f"hedges {self.hedges!r}")
+            if (depth := expression_depth(e)) > MAX_EXPRESSION_DEPTH:
+                raise ValueError(f"expression nests {depth} deep, more than {MAX_EXPRESSION_DEPTH}")
+            if (n := len(_postfix(e))) > MAX_EXPRESSION_NODES:
+                raise ValueError(f"expression has {n} nodes, more than {MAX_EXPRESSION_NODES}")
 
     @property
     def hedged(self) -> bool:
         """True if some entry carries a hedge."""
         return (bool(self.hedges) or bool(self.consequent_hedges)
-                or any(isinstance(c, float) for c in self.antecedent + self.consequent))
+                or any(isinstance(c, float) for c in self.antecedent + self.consequent)
+                or (self.expression is not None and any(p.hedges for p in propositions(self.expression))))
+
+    @property
+    def chained(self) -> bool:
+        """True if the antecedent reads an output (fuzzylite's chained rules)."""
+        return self.expression is not None and any(p.output for p in propositions(self.expression))
 
     def _to_core(self) -> _core.Rule:
         ant = [split_code(c) for c in self.antecedent]
@@ -406,10 +561,11 @@ class Rule:
             [i for i, _ in cons],
             self.weight,
             self.connective,
-            [p for _, p in ant] if hedged else [],
+            [p for _, p in ant] if hedged and self.expression is None else [],
             [p for _, p in cons] if hedged else [],
             # Applied right to left, as fuzzylite reads the words: the core applies its list first to last.
             [[DEGREE_HEDGES[w] for w in reversed(c.split())] for c in self.consequent_hedges],
+            [] if self.expression is None else [_node_to_core(n) for n in _postfix(self.expression)],
         )
 
     @classmethod
@@ -419,8 +575,25 @@ class Rule:
 
         hedges = tuple(_HEDGE_NAMES.get(p, "") for p in r.antecedent_hedge)
         chains = tuple(" ".join(_DEGREE_WORDS[c] for c in reversed(list(codes_))) for codes_ in r.degree_hedge)
+        stack: list[Expression] = []
+        for n in r.expression:
+            if n.kind == "is":
+                words = tuple(_DEGREE_WORDS[c] for c in reversed(list(n.hedges)))
+                stack.append(Proposition(n.variable, n.term, words, n.output))
+            elif n.kind == "not":
+                stack.append(Negation(stack.pop()))
+            else:
+                right = stack.pop()
+                stack.append(Operator(n.kind, stack.pop(), right))
         return cls(codes(r.antecedent, r.antecedent_hedge), codes(r.consequent, r.consequent_hedge), r.weight,
-                   r.connective, hedges, chains)
+                   r.connective, hedges, chains, stack[0] if stack else None)
+
+
+def _node_to_core(n: Expression) -> _core.AntecedentNode:
+    if isinstance(n, Proposition):
+        # Applied right to left, as fuzzylite reads the words: the core applies its list first to last.
+        return _core.AntecedentNode("is", n.output, n.variable, n.term, [DEGREE_HEDGES[w] for w in reversed(n.hedges)])
+    return _core.AntecedentNode("not" if isinstance(n, Negation) else n.name)
 
 
 @dataclass(frozen=True)

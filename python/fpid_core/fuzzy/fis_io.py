@@ -747,6 +747,10 @@ def dumps_fis(fis: FIS | Type2FIS) -> str:
                                  ".fis file: MATLAB has no such type (FLL and FCL hold it)")
     out += ["", "[Rules]"]
     for k, r in enumerate(fis.rules, start=1):
+        if r.expression is not None:
+            raise ValueError(f"rule {k}: its antecedent is an expression (and / or mixed, not (...), a variable named "
+                             "twice or an output read by the rule), which a .fis rule row cannot say: one index per "
+                             "input and one connective (FLL and FCL hold it)")
         if r.consequent_hedges:
             h = next(h for h in r.consequent_hedges if h)
             raise ValueError(f"rule {k}: fuzzylite's consequent hedge {h!r} (on the activation degree) cannot be "

@@ -11,9 +11,15 @@ fpid's (tables below) and refuses, naming the line, what fpid cannot evaluate as
   or with a default outside the range (fpid does not clip outputs; a Mamdani output's defuzzified value is
   inside its range anyway), inputs that disagree on ``lock-range`` (fpid clamps all inputs or none);
 - activations other than General; several rule blocks with different operators; outputs with different
-  aggregations; hedges on a consequent, a named hedge (extremely, seldom,
-  any) combined with another (_exchange's rule reader); ``not`` on a consequent (fuzzylite negates the activation degree, MATLAB and fpid the set);
+  aggregations; a rule reading an output without an aggregation (fuzzylite sums its degrees there);
 - operators fpid's engine does not evaluate: the name maps to fpid's (table), and :class:`FIS` refuses it.
+
+Rules: ``and`` binds before ``or`` (fuzzylite's precedence), each from the left. A rule that mixes them, names
+a variable twice, reads an output (fuzzylite's chained rules) or hedges a proposition in a way no rule code
+holds (``very not``) has an antecedent expression (:class:`Rule`); a chained proposition's degree is the
+term's activation degree in that output from the rules before it, rule blocks in file order, so that rule
+order counts as in fuzzylite. The writer writes such a rule with the parentheses that keep its tree, and
+refuses a ``not (...)`` of several propositions (FCL's jFuzzyLogic dialect holds it).
 
 What changes meaning, documented rather than refused:
 
@@ -341,6 +347,7 @@ def _parse(text: str) -> FIS:
         methods["agg_method"] = (agg_method, n_agg)
     rules = [ex.parse_rule(t, n, inputs, outputs, FllParseError) for b in rbs for t, n in b.rules]
     _operators_in_use(rbs, rules)
+    _chained_aggregations(rbs, rules, outs)
     try:
         fis = FIS(name, kind, inputs=inputs, outputs=outputs, rules=rules,
                   clamp_inputs=clamp, no_fire_value=no_fire, defuzz=defuzz_method, **{k: v for k, (v, _) in methods.items()})
@@ -361,9 +368,23 @@ def _operators_in_use(rbs: list[_Block], rules: list) -> None:
         for (_, n), rule in zip(b.rules, it):
             for key, word in (("conjunction", "and"), ("disjunction", "or")):
                 value, at = b.keys.get(key, ("", b.line))
-                if value == "none" and rule.connective == word and sum(1 for a in rule.antecedent if a != 0) > 1:
+                if value == "none" and ex.joins(rule, word):
                     raise FllParseError(f"the rule joins terms with '{word}' but its rule block's {key} is none "
                                         f"(line {at}): name a {key} to evaluate it", n)
+
+
+def _chained_aggregations(rbs: list[_Block], rules: list, outs: list[_Block]) -> None:
+    """Refuse a rule reading an output without an aggregation: fuzzylite then adds its activated degrees up,
+    fpid takes the system's agg_method."""
+    lines = [n for b in rbs for _, n in b.rules]
+    for rule, n in zip(rules, lines):
+        if rule.expression is None:
+            continue
+        for p in ex.propositions(rule.expression):
+            b = outs[p.variable] if p.output else None
+            if b is not None and b.keys.get("aggregation", ("none", b.line))[0] == "none":
+                raise FllParseError(f"the rule reads output '{b.name}', which has no aggregation (fuzzylite then "
+                                    "sums its activated degrees): name one", n)
 
 
 def loads_fll(text: str) -> FIS:

@@ -206,7 +206,26 @@ private:
     std::size_t n_mu_ = 0;  // workspace length: memberships, complements, then the neutral 1 and 0
     std::vector<int> rule_idx_;
     std::vector<std::size_t> rule_used_;  // entries of rule r before its padding
-    std::vector<std::size_t> and_rules_, or_rules_;
+    std::vector<std::size_t> and_rules_, or_rules_;  // the flat rules of each connective
+    // Rules whose antecedent is an expression (Rule::expression), fired after the flat rules, in rule order: rule
+    // expression_rules_[k] runs expression_steps_[expression_begin_[k] .. expression_begin_[k + 1]) on a fixed
+    // stack. A proposition step reads membership `source` (an input's; hedged by its codes
+    // expression_hedges_[hedge_begin .. hedge_end)) or, on an output, the chained degree of set `source` of
+    // output `output_index` from the rules before it.
+    struct ExpressionStep {
+        AntecedentNode::Kind kind;
+        bool output;
+        int source;
+        std::size_t output_index;
+        std::size_t hedge_begin, hedge_end;
+    };
+    std::vector<std::size_t> expression_rules_;
+    std::vector<std::size_t> expression_begin_;
+    std::vector<ExpressionStep> expression_steps_;
+    std::vector<double> expression_hedges_;
+    void compile_expression(std::size_t rule);
+    void fire_expressions(const double* mu, double* w) const;
+    double chained_degree(std::size_t output, int term, std::size_t rule, const double* w) const;
     std::vector<double> rule_weight_;
     std::vector<std::vector<std::pair<int, int>>> output_rules_;  // [output]: (rule, term) pairs that conclude it
     // Consequent terms: one per distinct (output, signed MF index, hedge), tabulated on that output's sample grid.

@@ -23,6 +23,27 @@ struct Variable {
 
 enum class Connective { and_, or_ };
 
+// One node of a rule antecedent written as an expression (Rule::expression), in postfix order: a proposition
+// pushes its degree, and / or pop two degrees and push their T-norm / S-norm (the system's and_method /
+// or_method, left operand first), not pops one and pushes 1 - it.
+// A proposition on an input is the membership of the input in its set `term` (1-based); on an output (output
+// = true) it is fuzzylite's chained-rule degree: the output's term as the rules before this one concluded it,
+// the agg_method fold, from 0, of their heights on that output (after Rule::degree_hedge) over the rules that
+// fired (height > 0) with consequent `term` there, in rule order. hedges: codes as Rule::degree_hedge's
+// (exponents > 0, kHedgeExtremely .. kHedgeNot), applied first to last to the degree.
+struct AntecedentNode {
+    enum class Kind { proposition, and_, or_, not_ };
+    Kind kind = Kind::proposition;
+    bool output = false;
+    int variable = 0;  // 0-based input (or output) index
+    int term = 1;      // 1-based set index
+    std::vector<double> hedges;
+};
+// Limits on one expression: its node count, and its postfix stack height (at most the tree's depth + 1),
+// which bounds the evaluation's fixed stack.
+inline constexpr std::size_t kMaxAntecedentNodes = 4096;
+inline constexpr std::size_t kMaxAntecedentDepth = 64;
+
 // One row of a .fis [Rules] section. Indices are 1-based MF numbers, 0 = variable not used,
 // negative = NOT (1 - mu). consequent has one entry per output.
 //
@@ -31,6 +52,9 @@ enum class Connective { and_, or_ };
 // very). On an antecedent and on a Mamdani consequent the set is raised to p before NOT: mu^p, or 1 - mu^p.
 // On a Sugeno consequent the rule's height is w^(1/p), then 1 - w^(1/p) under NOT; a rule that does not fire
 // (w = 0) adds nothing either way.
+// expression: empty for such a flat rule; else the antecedent as an expression (AntecedentNode), which makes
+// antecedent all zeros (one per input), antecedent_hedge empty and connective irrelevant; rules are then fired
+// in order, so that a chained proposition sees the rules before it.
 // fuzzylite's hedges that are not powers have negative codes, on antecedents (kHedgeExtremely, kHedgeSeldom,
 // kHedgeAny below); NOT still applies after them.
 //
@@ -45,10 +69,12 @@ struct Rule {
     // the hedges empty without a missing-initializer warning.
     Rule(std::vector<int> antecedent_ = {}, std::vector<int> consequent_ = {}, double weight_ = 1.0,
          Connective connective_ = Connective::and_, std::vector<double> antecedent_hedge_ = {},
-         std::vector<double> consequent_hedge_ = {}, std::vector<std::vector<double>> degree_hedge_ = {})
+         std::vector<double> consequent_hedge_ = {}, std::vector<std::vector<double>> degree_hedge_ = {},
+         std::vector<AntecedentNode> expression_ = {})
         : antecedent(std::move(antecedent_)), consequent(std::move(consequent_)), weight(weight_),
           connective(connective_), antecedent_hedge(std::move(antecedent_hedge_)),
-          consequent_hedge(std::move(consequent_hedge_)), degree_hedge(std::move(degree_hedge_)) {}
+          consequent_hedge(std::move(consequent_hedge_)), degree_hedge(std::move(degree_hedge_)),
+          expression(std::move(expression_)) {}
     std::vector<int> antecedent;
     std::vector<int> consequent;
     double weight = 1.0;  // in [0, 1]; multiplies the firing strength
@@ -56,6 +82,7 @@ struct Rule {
     std::vector<double> antecedent_hedge;  // empty, or one exponent per input
     std::vector<double> consequent_hedge;  // empty, or one exponent per output
     std::vector<std::vector<double>> degree_hedge;  // empty, or one list of hedge codes per output
+    std::vector<AntecedentNode> expression;         // empty: a flat rule
 };
 
 // fuzzylite 6's Extremely (2 mu^2 up to mu = 0.5, 1 - 2 (1 - mu)^2 above), Seldom (sqrt(mu / 2) up to 0.5,
