@@ -1435,3 +1435,22 @@ def test_expression_rules_survive_the_core_and_tuning():
     assert again.rules == fis.rules
     X = grid(fis, 9)
     np.testing.assert_array_equal(again.evaluate(X), fis.evaluate(X))
+
+
+@pytest.mark.parametrize("and_method, or_method", [("min", "max"), ("prod", "probor"),
+                                                    ("bounded_difference", "bounded_sum")])
+def test_jfuzzylogic_not_of_a_parenthesis_keeps_de_morgans_laws(and_method, or_method):
+    # jFuzzyLogic's testDeMorgan, on sets that are not 1 everywhere (its files' are): under a dual pair,
+    # NOT (a OR b) fires as NOT a AND NOT b, NOT (a AND b) as NOT a OR NOT b.
+    base = expression_system(0)
+    one = FIS(base.name, inputs=base.inputs, outputs=base.outputs[:1], rules=[Rule((1, 0), (1,))],
+              and_method=and_method, or_method=or_method)
+    text = dumps_fcl(one).replace("RULEBLOCK rules", "RULEBLOCK rules\n    ACCU : MAX;")
+    rules = ["if NOT (x is mid OR y is pos) then a is small", "if NOT x is mid AND NOT y is pos then a is small",
+             "if NOT (x is mid AND y is pos) then a is small", "if NOT x is mid OR NOT y is pos then a is small"]
+    text = text.replace("RULE 1 : if x is lo then a is small;",
+                        "\n".join(f"    RULE {k} : {r};" for k, r in enumerate(rules, start=1)))
+    fis = loads_fcl(text, dialect="jfuzzylogic")
+    for x in grid(fis, 41):
+        w = fis.trace(x).firing_strengths
+        assert abs(w[0] - w[1]) <= 1e-15 and abs(w[2] - w[3]) <= 1e-15

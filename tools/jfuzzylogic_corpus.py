@@ -19,7 +19,9 @@ tests' own rounding:
   where the file itself is no fpid system (it has no output);
 - testNAmembership (``tests/junit_shashankrao.fcl`` at ra = 0.5, ad = 0 gives 0.5, tolerance 1e-6) and
   testMembershipWithVariables (the output's universe [0, 3] for low, mid, high = 1, 2, 3 and [0, 6] for
-  2, 4, 6), from the test's code.
+  2, 4, 6), from the test's code;
+- testDeMorgan (``fcl/testDeMorgan_<i>.fcl``: ``NOT (a OR b)`` fires as ``NOT a AND NOT b``, ``NOT (a AND b)``
+  as ``NOT a OR NOT b``, within 1e-6 on a 101 x 101 grid), each file given RANGE := (0 .. 1) (check_de_morgan).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -122,6 +125,27 @@ def check_sets(name: str, sets: dict, expected: np.ndarray) -> dict:
     return out
 
 
+def check_de_morgan(show: Callable[[str], str]) -> dict[str, Any]:
+    """TestCaseJfuzzy.testDeMorgan: in each of fcl/testDeMorgan_1..4.fcl, rules 1 and 2 (``NOT (a OR b)``, ``NOT a
+    AND NOT b``) and rules 3 and 4 (``NOT (a AND b)``, ``NOT a OR NOT b``) fire alike within 1e-6 on x1, x2 in
+    0, 0.01, .., 1. Their variables span one point (fpid refuses such a universe), so each gets RANGE := (0 .. 1)
+    here; their sets are 1 everywhere, so the degrees are all 0 (files 5 and 6, not in the test, likewise)."""
+    grid = np.linspace(0.0, 1.0, 101)
+    X = np.array(np.meshgrid(grid, grid)).reshape(2, -1).T
+    worst, operators = 0.0, []
+    for i in range(1, 7):
+        text = show(f"fcl/testDeMorgan_{i}.fcl")
+        text = re.sub(r"(?m)^((?:DEFUZZIFY|FUZZIFY)[ \t]+\w+)", r"\1\n\tRANGE := (0 .. 1);", text)
+        fis = fcl.loads_fcl(text, dialect="jfuzzylogic")
+        operators.append(f"{fis.and_method}/{fis.or_method}")
+        for x in X:
+            w = fis.trace(x).firing_strengths
+            worst = max(worst, abs(w[0] - w[1]), abs(w[2] - w[3]))
+    return {"check": "testDeMorgan (fcl/testDeMorgan_1..6.fcl, RANGE := (0 .. 1) given)", "points": len(X) * 6,
+            "operators": operators, "max_deviation": worst, "failing_points": int(worst > 1e-6),
+            "rule": "|r1 - r2|, |r3 - r4| <= 1e-06"}
+
+
 def main(git_dir: Path, out: Path) -> None:
     machine, t0 = machine_info(), time.perf_counter()
     show = lambda path: git(git_dir, "show", f"HEAD:{path}")  # noqa: E731
@@ -185,6 +209,8 @@ def main(git_dir: Path, out: Path) -> None:
     checks.append({"check": "testMembershipWithVariables (the universe of 'out': [0, 3], then [0, 6])", "points": 2,
                    "universes": universes, "max_deviation": dev, "failing_points": int(dev > 1e-6),
                    "rule": "|difference| <= 1e-06"})
+
+    checks.append(check_de_morgan(show))
 
     blocks = [b for f in files.values() for b in f.get("blocks", {}).values()]
     refused = Counter(b["refused"] for b in blocks if "refused" in b)
