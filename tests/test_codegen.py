@@ -156,7 +156,8 @@ def test_the_systems_cover_every_feature():
     from fpid_core.fuzzy.membership import MF_KINDS
 
     assert mfs == {t for t, k in MF_KINDS.items() if k.c_helpers is not None}
-    assert {f.defuzz for f in systems} == set(fpid_core.fuzzy.fis.DEFUZZ_METHODS)
+    # jfl_cogs (jFuzzyLogic's COGS under MAX) is refused by the exact form: tests/test_fcl_jfuzzylogic.py
+    assert {f.defuzz for f in systems} == set(fpid_core.fuzzy.fis.DEFUZZ_METHODS) - {"jfl_cogs"}
     assert {f.agg_method for f in systems if f.type == "mamdani"} == {"max", "sum", "probor"}
     for attr in ("and_method", "or_method", "imp_method", "clamp_inputs"):
         assert len({getattr(f, attr) for f in systems if f.type == "mamdani"}) == 2

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import fpid_core
-from fpid_core.fuzzy import FIS, FclParseError, MembershipFunction, Negation, Rule, Variable, fcl, loads_fcl, read_fcl
+from fpid_core.fuzzy import (FIS, FclParseError, MembershipFunction, Negation, Rule, Variable, dumps_fcl, dumps_fll, fcl,
+                             loads_fcl, read_fcl)
 
 HEAD = """\
 /* A block comment before the block,
@@ -244,13 +245,24 @@ def test_functions_that_are_not_linear_are_refused_at_their_line(formula, messag
     assert e.value.line == line_of(text, "TERM slope")
 
 
-def test_cogs_accumulation_refused_where_it_differs_from_the_weighted_average():
+def test_cogs_accumulates_each_singleton_by_accu_where_two_rules_conclude_it():
     twice = SUGENO.replace("THEN z IS other WITH 0.25", "THEN z IS flat WITH 0.25")
-    first, accu = line_of(twice, "RULE 1"), line_of(twice, "ACCU : MAX")
-    with pytest.raises(FclParseError, match=rf"concludes 'z' is flat, at the value another rule concludes \(line "
-                                            rf"{first}\): jFuzzyLogic accumulates them by ACCU \(MAX, line {accu}\)") as e:
-        jfl(twice)
-    assert e.value.line == line_of(twice, "RULE 3")
+    fis = jfl(twice)
+    assert fis.output_defuzz == ("jfl_cogs",) and fis.agg_method == "max"
+    for x in (0.0, 4.0, 9.5):
+        flat, slope = max(1 - x / 10, 0.25), x / 10  # flat: the MAX of rules 1 and 3, not their sum
+        want = (flat * 3 + slope * (2 * x + 0.5 - 1)) / (flat + slope)
+        assert fis.evaluate([x, 1.0]) == pytest.approx(want, abs=1e-12)
+    # Two terms at one value are one singleton to jFuzzyLogic: the rules name the first.
+    same = SUGENO.replace("TERM other := FUNCTION (x / 4) + EXP(0);", "TERM other := 3;")
+    assert [r.consequent for r in jfl(same).rules] == [(1,), (2,), (1,)]
+    with pytest.raises(ValueError, match="jfl_cogs.* cannot be written to FLL"):
+        dumps_fll(fis)
+    with pytest.raises(ValueError, match="jfl_cogs.* cannot be written to FCL"):
+        dumps_fcl(fis)
+    from fpid_core import codegen
+    with pytest.raises(ValueError, match="does not generate jfl_cogs"):
+        codegen.export_fis(fis, "cogs")
     # Under SUM (jFuzzyLogic's default) per-value accumulation is the rule-by-rule average: read.
     fis = jfl(twice.replace("    ACCU : MAX;\n", ""))
     x = 4.0

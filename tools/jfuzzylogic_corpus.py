@@ -20,6 +20,8 @@ tests' own rounding:
 - testNAmembership (``tests/junit_shashankrao.fcl`` at ra = 0.5, ad = 0 gives 0.5, tolerance 1e-6) and
   testMembershipWithVariables (the output's universe [0, 3] for low, mid, high = 1, 2, 3 and [0, 6] for
   2, 4, 6), from the test's code;
+- every system fpid reads, against jFuzzyLogic itself: built from the repository's sources (``javac``; the
+  check is left out without it) with ``tools/jfuzzylogic_harness.java``, on a grid of each system's inputs;
 - testDeMorgan (``fcl/testDeMorgan_<i>.fcl``: ``NOT (a OR b)`` fires as ``NOT a AND NOT b``, ``NOT (a AND b)``
   as ``NOT a OR NOT b``, within 1e-6 on a 101 x 101 grid), each file given RANGE := (0 .. 1) (check_de_morgan).
 """
@@ -27,8 +29,11 @@ tests' own rounding:
 from __future__ import annotations
 
 import re
+import os
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from collections import Counter
 from pathlib import Path
@@ -52,7 +57,6 @@ REASONS = (
     ("no VAR_INPUT", "no input"),
     ("has no DEFUZZIFY block", "an output without a DEFUZZIFY block (no rules either)"),
     ("names output '.*' twice", "a rule concludes one output twice (THEN v IS a AND v IS b)"),
-    ("accumulates them by ACCU", "COGS under ACCU MAX with two rules concluding one singleton"),
     ("whose value jFuzzyLogic reads at run time", "a term parameter given by a variable, without values="),
     ("its terms span only", "an output whose terms span one point (the De Morgan tests)"),
     ("is a singleton or FUNCTION, and METHOD is COG", "singletons without COGS (jFuzzyLogic cannot evaluate them)"),
@@ -123,6 +127,58 @@ def check_sets(name: str, sets: dict, expected: np.ndarray) -> dict:
         out["terms"][term] = {"type": mf.type, "max_deviation": float(np.abs(mu - expected[:, k] / 100.0).max()),
                               "failing_points": int((np.round(mu * 100) != expected[:, k]).sum())}
     return out
+
+
+def build_jfuzzylogic(git_dir: Path, folder: Path) -> str | None:
+    """jFuzzyLogic compiled from the repository's sources (its library without the demos, GUI and tests, which
+    need more than its lib/ jars) with tools/jfuzzylogic_harness.java: the class path, or None without javac."""
+    if shutil.which("javac") is None or shutil.which("java") is None:
+        return None
+    archive = subprocess.run(["git", f"--git-dir={git_dir}", "archive", "HEAD", "src", "lib"], capture_output=True,
+                             check=True).stdout
+    subprocess.run(["tar", "x", "-C", str(folder)], input=archive, check=True)
+    sources = [p for p in (folder / "src").rglob("*.java")
+               if not any(part in ("demo", "testCases", "gui", "optimization") for part in p.parts)
+               and p.name != "JFuzzyLogic.java"]  # its main() opens the demos; FIS reads only its VERSION
+    stub = folder / "stub" / "JFuzzyLogic.java"
+    stub.parent.mkdir()
+    stub.write_text('package net.sourceforge.jFuzzyLogic;\npublic class JFuzzyLogic { public static final String '
+                    'VERSION = "HEAD"; }\n')
+    harness = folder / "stub" / "Eval.java"
+    harness.write_text((ROOT / "tools" / "jfuzzylogic_harness.java").read_text())
+    classes = folder / "classes"
+    lib = str(folder / "lib" / "*")
+    subprocess.run(["javac", "-nowarn", "-encoding", "UTF-8", "-cp", lib, "-d", str(classes),
+                    *map(str, sources), str(stub), str(harness)], check=True, capture_output=True)
+    return f"{classes}{os.pathsep}{lib}"
+
+
+def check_against_jfuzzylogic(classpath: str, systems: dict, show: Callable[[str], str], folder: Path) -> dict:
+    """Every system fpid reads, evaluated by jFuzzyLogic itself on a grid of its inputs (9 points each, at most
+    2000 points; files of one function block, the harness's), as fpid evaluates jFuzzyLogic's way."""
+    rows, worst = [], 0.0
+    for (path, name), fis in sorted(systems.items()):
+        text = show(path)
+        if len(fcl.function_blocks(text, "jfuzzylogic")) > 1:
+            continue
+        n = min(9, max(2, int(2000 ** (1 / fis.n_inputs))))
+        axes = [np.linspace(lo, hi, n) for lo, hi in (v.range for v in fis.inputs)]
+        X = np.array(np.meshgrid(*axes)).reshape(len(axes), -1).T[:2000]
+        file = folder / "system.fcl"
+        file.write_text(text)
+        r = subprocess.run(["java", "-cp", classpath, "Eval", str(file), ",".join(v.name for v in fis.inputs),
+                            ",".join(v.name for v in fis.outputs)], capture_output=True, text=True, check=True,
+                           input="".join(" ".join(repr(float(v)) for v in x) + "\n" for x in X))
+        theirs = np.array([[float(t) for t in line.split()] for line in r.stdout.strip().split("\n")])
+        ours = np.asarray(jfuzzylogic_grid(fis, X), dtype=float).reshape(len(X), -1)
+        dev = float(np.max(np.abs(ours - theirs)))
+        worst = max(worst, dev)
+        rows.append({"file": path, "block": name, "points": len(X), "outputs": list(fis.output_defuzz),
+                     "expression_rules": sum(r.expression is not None for r in fis.rules), "max_deviation": dev})
+    return {"check": f"jFuzzyLogic itself (built from the sources at HEAD) on {len(rows)} systems", "points":
+            sum(r["points"] for r in rows), "max_deviation": worst, "failing_points": 0 if worst <= 1e-12 else
+            sum(1 for r in rows if r["max_deviation"] > 1e-12), "rule": "|difference| <= 1e-12 per system",
+            "systems": rows}
 
 
 def check_de_morgan(show: Callable[[str], str]) -> dict[str, Any]:
@@ -211,6 +267,12 @@ def main(git_dir: Path, out: Path) -> None:
                    "rule": "|difference| <= 1e-06"})
 
     checks.append(check_de_morgan(show))
+    with tempfile.TemporaryDirectory() as tmp:
+        classpath = build_jfuzzylogic(git_dir, Path(tmp))
+        if classpath is None:
+            checks.append({"check": "jFuzzyLogic itself", "not_run": "no java / javac"})
+        else:
+            checks.append(check_against_jfuzzylogic(classpath, systems, show, Path(tmp)))
 
     blocks = [b for f in files.values() for b in f.get("blocks", {}).values()]
     refused = Counter(b["refused"] for b in blocks if "refused" in b)

@@ -1000,3 +1000,19 @@ TEST_CASE("expression validation names the rule and the node") {
     mixed.antecedent = {1, 0};
     CHECK(throws_with([&] { Engine(two_by_two(mixed)); }, "has all antecedent indices 0"));
 }
+
+TEST_CASE("jfl_cogs: each term's degree is the agg_method fold of its rules' heights") {
+    FisSpec s = small_sugeno(Defuzz::jfl_cogs);
+    s.rules.push_back(Rule{{2}, {1}, 1.0, Connective::and_});  // B concludes k too
+    s.agg_method = SNorm::max;
+    const Engine e(s);
+    const double x = 2.0;  // mu_A = 0.5, mu_B = 0.5
+    double y;
+    e.evaluate(&x, &y);
+    const double k = std::max(0.5, 0.5), l = 0.5 * 0.5;  // k: MAX of rules 1 and 3, l: rule 2 at weight 0.5
+    CHECK(std::fabs(y - (k * 2.0 + l * (3.0 * x - 1.0)) / (k + l)) <= kExact);
+    s.defuzz = Defuzz::wtaver;  // rule by rule: k counted twice
+    const Engine avg(s);
+    avg.evaluate(&x, &y);
+    CHECK(std::fabs(y - (0.5 * 2.0 + l * (3.0 * x - 1.0) + 0.5 * 2.0) / (1.0 + l)) <= kExact);
+}

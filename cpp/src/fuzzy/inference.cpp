@@ -333,11 +333,21 @@ const double* Engine::heights(std::size_t o, const double* w, Workspace& ws) con
     return ws.wh.data();
 }
 
+// A constant or linear term's value at x.
+double Engine::term_value(const MembershipFunction& mf, const double* x) const {
+    double z = mf.params.back();
+    if (mf.type == MFType::linear)
+        for (std::size_t i = 0; i < spec_.inputs.size(); ++i) z += mf.params[i] * input(x, i);
+    return z;
+}
+
 // A Takagi-Sugeno (or Tsukamoto) output: the weighted average (or sum) of its rules' terms at their heights.
 double Engine::weighted_output(std::size_t o, const double* x, const double* w, Workspace& ws) const {
-    const std::size_t n_in = spec_.inputs.size(), n_rules = rule_weight_.size();
+    const std::size_t n_rules = rule_weight_.size();
     double num = 0.0, den = 0.0;
     const double* wo = heights(o, w, ws);
+    const bool accumulate = defuzz_[o] == Defuzz::jfl_cogs;
+    if (accumulate) ws.term_degree.assign(spec_.outputs[o].mfs.size(), 0.0);
     for (std::size_t r = 0; r < n_rules; ++r) {
         const Rule& rule = spec_.rules[r];
         const int c = rule.consequent[o];
@@ -364,14 +374,24 @@ double Engine::weighted_output(std::size_t o, const double* x, const double* w, 
             den += h;
             continue;
         }
-        double z = mf.params.back();
-        if (mf.type == MFType::linear)
-            for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);
+        if (accumulate) {  // the term's value comes once, at its accumulated degree (below)
+            double& degree = ws.term_degree[static_cast<std::size_t>(std::abs(c) - 1)];
+            degree = agg_fn_(degree, h);
+            continue;
+        }
+        const double z = term_value(mf, x);
         num += h * z;
         den += h;
     }
+    if (accumulate)
+        for (std::size_t m = 0; m < ws.term_degree.size(); ++m) {
+            const double degree = ws.term_degree[m];
+            if (!(degree > 0.0)) continue;
+            num += degree * term_value(spec_.outputs[o].mfs[m], x);
+            den += degree;
+        }
     if (!(den > 0.0)) return no_fire(o);
-    return defuzz_[o] == Defuzz::wtaver ? num / den : num;
+    return defuzz_[o] == Defuzz::wtsum ? num : num / den;
 }
 
 void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {

@@ -117,6 +117,8 @@ void validate(const Type2Spec& spec) {
     if (!sugeno && s.defuzz != Defuzz::centroid)
         fail(std::string("defuzz: a type-2 Mamdani system takes centroid (its type reduction), got ") +
              to_string(s.defuzz));
+    if (s.defuzz == Defuzz::jfl_cogs)
+        fail("defuzz: jfl_cogs (jFuzzyLogic's COGS, each term accumulated) is not supported in a type-2 system");
     if (!s.output_defuzz.empty() || !s.output_samples.empty())
         fail("output_defuzz, output_samples: a type-2 system has one defuzzification and one sampling for all outputs");
     if (!type_reduction_from_string(to_string(spec.type_reduction)))

@@ -222,9 +222,9 @@ void validate(const FisSpec& spec) {
     const bool sugeno = spec.type == FisType::sugeno;
     if (spec.inputs.empty()) fail("inputs: a FIS needs at least one input");
     if (spec.outputs.empty()) fail("outputs: a FIS needs at least one output");
-    const bool sugeno_defuzz = spec.defuzz == Defuzz::wtaver || spec.defuzz == Defuzz::wtsum;
+    const bool sugeno_defuzz = weighted(spec.defuzz);
     if (sugeno != sugeno_defuzz)
-        fail(sugeno ? "defuzz: a Sugeno FIS takes wtaver or wtsum"
+        fail(sugeno ? "defuzz: a Sugeno FIS takes wtaver or wtsum (or jfl_cogs)"
                     : "defuzz: a Mamdani FIS takes centroid, bisector, mom, som, lom, fl_bisector, fl_mom, "
                       "fl_som or fl_lom");
     const std::size_t n_in = spec.inputs.size(), n_out = spec.outputs.size();
@@ -238,7 +238,7 @@ void validate(const FisSpec& spec) {
         const std::string at = "outputs[" + std::to_string(o) + "] '" + spec.outputs[o].name + "'";
         const Defuzz d = spec.defuzz_of(o);
         if (sugeno && !weighted(d))
-            fail(at + ": defuzz " + to_string(d) + " in a Sugeno FIS, whose outputs take wtaver or wtsum");
+            fail(at + ": defuzz " + to_string(d) + " in a Sugeno FIS, whose outputs take wtaver or wtsum (or jfl_cogs)");
         const int n = spec.output_samples.empty() ? 0 : spec.output_samples[o];
         if (n != 0 && weighted(d))
             fail(at + ": samples " + std::to_string(n) + " on a " + to_string(d) + " output, which samples nothing");
@@ -274,6 +274,8 @@ void validate(const FisSpec& spec) {
                      " beside " + set_where("outputs", o, 0, first) + "; an output's terms are all "
                      "Takagi-Sugeno terms (constant, linear, functionmf) or all Tsukamoto sets");
             if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("outputs", o, m, mf), !ts);
+            if (spec.defuzz_of(o) == Defuzz::jfl_cogs && !is_output_term(mf.type))
+                fail(set_where("outputs", o, m, mf) + ": jfl_cogs (jFuzzyLogic's COGS) takes constant and linear terms");
             if (!ts && term)
                 fail(set_where("outputs", o, m, mf) + (sugeno ? ": constant and linear need a Sugeno FIS"
                                                               : ": constant and linear need a Sugeno FIS, or an output "

@@ -20,6 +20,7 @@ W& local_workspace() {
 struct Engine::Workspace {
     std::vector<double> mu, w, agg, active_level;
     std::vector<double> wh;  // the rules' heights on one output under degree hedges
+    std::vector<double> term_degree;  // jfl_cogs: each term's accumulated degree on one output
     std::vector<double> many;  // evaluate_many's memberships, mu_stride() per point
     std::vector<double> lanes;  // grid_lanes: memberships by row, one lane per point, then the centroid sums
     std::vector<const double*> active_table;

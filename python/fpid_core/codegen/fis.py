@@ -127,6 +127,8 @@ class _Compiled:
 
 def unsupported(fis: FIS) -> str | None:
     """The first feature of ``fis`` the exact C form does not generate, named, or None."""
+    if "jfl_cogs" in fis.output_defuzz:
+        return "jfl_cogs (jFuzzyLogic's COGS, each term accumulated before the average)"
     own = own_output_settings(fis)
     if own:
         return f"outputs with their own defuzzification or samples ({', '.join(own)})"

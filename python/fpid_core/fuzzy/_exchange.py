@@ -528,6 +528,9 @@ def defuzz_keyword(d: str, keywords: dict[str, str], language: str) -> str:
     would read back as fuzzylite's method of that name, which computes another value)."""
     if d in keywords:
         return keywords[d]
+    if d not in DEFUZZ_COUNTERPART:
+        raise ValueError(f"defuzz {d!r} ({DEFUZZ_MEANINGS[d]}) cannot be written to {language}: fuzzylite has no "
+                         "such method (its WeightedAverage, FCL's COGS, is fpid's 'wtaver', the average rule by rule)")
     other = DEFUZZ_COUNTERPART[d]
     raise ValueError(f"defuzz {d!r} ({DEFUZZ_MEANINGS[d]}) cannot be written to {language}: {language}'s "
                      f"{keywords[other]} is fpid's {other!r} ({DEFUZZ_MEANINGS[other]}); convert explicitly: "

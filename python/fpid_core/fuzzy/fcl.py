@@ -40,7 +40,8 @@ The dialects differ where one text means two things (``dialect=``, default ``"fu
 - ``NSUM``: fuzzylite's normalized sum; jFuzzyLogic's (a + b) / max(1, a + b), the bounded sum;
 - ``COGS``: fuzzylite averages rule by rule (fpid's ``wtaver``), and takes monotonic sets under it as Tsukamoto
   terms (docs/fuzzy.md); jFuzzyLogic accumulates the singletons at one value by ACCU first: the same under SUM
-  or when no two rules conclude one value, else refused in its dialect, as are sets under it;
+  or when no two rules conclude one value (``wtaver``), else fpid's ``jfl_cogs`` (each value's degree the
+  ACCU of its rules'; the writers refuse it), and sets under it are refused in its dialect;
 - ``COA``, ``MM``, ``LM``, ``RM``: fuzzylite's Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
   (fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``); jFuzzyLogic's mean, first and last sample at
   the maximum (``mom``, ``som``, ``lom``), its COA refused (no fpid method walks the sums in from both ends);
@@ -67,7 +68,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, ClassVar
 
@@ -851,7 +852,9 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                                 f"{_OPERATOR_KEYWORD[ops[other][0][0]]} (line {ops[other][0][1]}) has no pair in "
                                 f"jFuzzyLogic's table: name one ({key} : ...)", n)
     if jfl and any(m in WEIGHTED_DEFUZZ for m, _ in methods):
-        _check_singleton_accumulation(rules, rules_text, outputs, chosen["agg_method"])
+        rules, outputs = _accumulated_singletons(rules, outputs, default_method, chosen["agg_method"])
+        if all(v.defuzz == "jfl_cogs" for v in outputs):  # the system's method, as one method for all is
+            outputs, method = [replace(v, defuzz=None) for v in outputs], ("jfl_cogs", method[1])
     no_fire = ex.no_fire(default_values, outputs, FclParseError, "DEFAULT")
     try:
         fis = FIS(name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
@@ -880,27 +883,43 @@ def _terms_universe(v: _Var, kind: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _check_singleton_accumulation(rules: list, rules_text: list[tuple[str, int]], outputs: list[Variable],
-                                  agg: tuple[str, int] | None) -> None:
-    """jFuzzyLogic's COGS accumulates (ACCU) each singleton's activations before the average: the same as fpid's
-    rule-by-rule weighted average under SUM, or when no two rules conclude singletons at one value; otherwise
-    refused at the second rule. (FUNCTION terms that happen to take the same value are merged too, on a set of
-    inputs of measure zero: left as it is.)"""
+def _value_key(mf: MembershipFunction) -> object:
+    """What a Takagi-Sugeno term computes, so that terms of equal values compare equal: a constant (or a linear
+    term without coefficients) by its value, a linear term by its coefficients, anything else by its name."""
+    if mf.type == "constant" or (mf.type == "linear" and not any(mf.params[:-1])):
+        return ("value", mf.params[-1])
+    if mf.type == "linear":
+        return ("linear", tuple(mf.params))
+    return ("name", mf.name)
+
+
+def _accumulated_singletons(rules: list, outputs: list[Variable], default: str,
+                            agg: tuple[str, int] | None) -> tuple[list, list[Variable]]:
+    """jFuzzyLogic's COGS accumulates (ACCU) each singleton value's activations before the average: the same as
+    fpid's rule-by-rule weighted average under SUM, or when no two rules conclude singletons at one value (read
+    as ``wtaver``); otherwise the output takes ``jfl_cogs`` (each term accumulated by agg_method), the rules
+    concluding one value (one constant, or one linear FUNCTION: jFuzzyLogic merges them at every input) naming
+    its first term. (Different linear FUNCTIONs that happen to take one value are merged by jFuzzyLogic too, on
+    a set of inputs of measure zero: left as it is.)"""
     if agg is None or agg[0] == "sum":
-        return
-    seen: dict[tuple[int, object], int] = {}
-    for rule, (_, n) in zip(rules, rules_text):
-        for o, c in enumerate(rule.consequent):
-            if not c:
-                continue
-            mf = outputs[o].mfs[c - 1]
-            where = (o, mf.params[0] if mf.type == "constant" else mf.name)
-            if where in seen:
-                raise FclParseError(f"the rule concludes '{outputs[o].name}' is {mf.name}, at the value another rule "
-                                    f"concludes (line {seen[where]}): jFuzzyLogic accumulates them by ACCU "
-                                    f"({_OPERATOR_KEYWORD.get(agg[0], agg[0])}, line {agg[1]}) before COGS, which "
-                                    "fpid's weighted average does only under SUM", n)
-            seen[where] = n
+        return rules, outputs
+    for o, v in enumerate(outputs):
+        if (v.defuzz or default) not in WEIGHTED_DEFUZZ:
+            continue
+        first: dict[object, int] = {}  # what a term computes -> the first term computing it
+        keys = [_value_key(mf) for mf in v.mfs]
+        for m, key in enumerate(keys, start=1):
+            first.setdefault(key, m)
+        at = [first[key] for key in keys]
+        concluded = [at[abs(int(r.consequent[o])) - 1] for r in rules if r.consequent[o]]
+        if len(set(concluded)) == len(concluded):
+            continue
+        outputs[o] = replace(v, defuzz="jfl_cogs")
+        rules = [r if not r.consequent[o] else
+                 replace(r, consequent=tuple(c if k != o else (1 if c > 0 else -1) * at[abs(int(c)) - 1]
+                                             for k, c in enumerate(r.consequent)))
+                 for r in rules]
+    return rules, outputs
 
 
 def _sets(text: str, block: str | None = None, dialect: str = "jfuzzylogic",

@@ -61,6 +61,7 @@ DEFUZZ_MEANINGS = {
     "lom": "MATLAB's largest of maximum, the sample of largest |x| at the maximum",
     "wtaver": "the weighted average of the rule outputs",
     "wtsum": "the weighted sum of the rule outputs",
+    "jfl_cogs": "jFuzzyLogic's COGS, the weighted average of the terms, each at the agg_method of its rules' heights",
     "fl_bisector": "fuzzylite's Bisector, the balance of the areas taken from both ends",
     "fl_mom": "fuzzylite's MeanOfMaximum, the middle of the first run of samples at the maximum",
     "fl_som": "fuzzylite's SmallestOfMaximum, the smallest x at the maximum",
@@ -73,7 +74,7 @@ DEFUZZ_COUNTERPART = {m: m[3:] for m in FUZZYLITE_DEFUZZ} | {m[3:]: m for m in F
 # Where an output is sampled (engine.hpp): MATLAB's endpoints-included grid, fuzzylite's cell midpoints, and
 # jFuzzyLogic's cell starts, stepped by a running sum of (hi - lo) / samples from lo.
 SAMPLINGS = ("linspace", "midpoint", "stepped")
-WEIGHTED_DEFUZZ = ("wtaver", "wtsum")
+WEIGHTED_DEFUZZ = ("wtaver", "wtsum", "jfl_cogs")
 CONNECTIVES = ("and", "or")
 
 

@@ -145,6 +145,7 @@ private:
     void run_grid(const double* x, double* y, Workspace& ws) const;
     // A weighted (Takagi-Sugeno) output from the rules' strengths w.
     double weighted_output(std::size_t output, const double* x, const double* w, Workspace& ws) const;
+    double term_value(const MembershipFunction& term, const double* x) const;
     // fired: some rule concluding the output fired (the fuzzylite methods need it where agg is 0 everywhere).
     double defuzzify(std::size_t output, const double* agg, bool fired = true) const;
     // Rows k < n at X + k * x_stride -> Y + k * y_stride, over threads.

@@ -145,18 +145,21 @@ double snorm(SNorm op, double a, double b);
 // When no rule fires every method gives the no-fire value. When rules fire but a_k = 0 at every sample, the
 // MATLAB methods give the no-fire value too, the fuzzylite ones what fuzzylite computes: fl_bisector NaN (0/0),
 // fl_mom the middle of the first and last sample, fl_som the first sample, fl_lom the last.
-// Sugeno: wtaver (weighted average of the rule outputs), wtsum (weighted sum).
+// Sugeno: wtaver (weighted average of the rule outputs), wtsum (weighted sum); jfl_cogs, jFuzzyLogic's COGS
+// under an accumulation other than SUM: each term's degree is the agg_method fold, from 0 in rule order, of the
+// heights of the rules concluding it, and the output the average of the terms' values weighted by those
+// degrees (constant and linear terms only).
 // The fuzzylite methods come last: inference tells them apart by d >= fl_bisector.
-enum class Defuzz { centroid, bisector, mom, som, lom, wtaver, wtsum, fl_bisector, fl_mom, fl_som, fl_lom };
+enum class Defuzz { centroid, bisector, mom, som, lom, wtaver, wtsum, jfl_cogs, fl_bisector, fl_mom, fl_som, fl_lom };
 // The names of the methods, as FisSpec.defuzz reads and writes them in Python and in files.
 inline constexpr std::pair<const char*, Defuzz> kDefuzzNames[] = {
     {"centroid", Defuzz::centroid}, {"bisector", Defuzz::bisector},       {"mom", Defuzz::mom},
     {"som", Defuzz::som},           {"lom", Defuzz::lom},                 {"wtaver", Defuzz::wtaver},
-    {"wtsum", Defuzz::wtsum},       {"fl_bisector", Defuzz::fl_bisector}, {"fl_mom", Defuzz::fl_mom},
-    {"fl_som", Defuzz::fl_som},     {"fl_lom", Defuzz::fl_lom}};
+    {"wtsum", Defuzz::wtsum},       {"jfl_cogs", Defuzz::jfl_cogs},       {"fl_bisector", Defuzz::fl_bisector},
+    {"fl_mom", Defuzz::fl_mom},     {"fl_som", Defuzz::fl_som},           {"fl_lom", Defuzz::fl_lom}};
 const char* to_string(Defuzz d);
 // The weighted methods, whose output is a Takagi-Sugeno one: no sets, no samples.
-inline bool weighted(Defuzz d) { return d == Defuzz::wtaver || d == Defuzz::wtsum; }
+inline bool weighted(Defuzz d) { return d == Defuzz::wtaver || d == Defuzz::wtsum || d == Defuzz::jfl_cogs; }
 
 struct FisSpec {
     std::string name = "fis";
