@@ -400,3 +400,16 @@ def test_read_system_and_convert_pass_the_fcl_options(tmp_path, capsys):
     assert read_system(tmp_path / "second.fis").n_inputs == 2
     assert main(["convert", str(tmp_path / "second.fis"), str(tmp_path / "y.fll"), "--dialect", "jfuzzylogic"]) == 1
     assert "read an FCL input" in capsys.readouterr().err
+
+
+def test_a_rule_concluding_one_output_twice_reads_as_consecutive_rules():
+    twice = SUGENO.replace("THEN z IS other WITH 0.25", "THEN z IS flat, z IS other WITH 0.25")
+    fis = jfl(twice)
+    assert [(r.consequent, r.weight) for r in fis.rules[2:]] == [((1,), 0.25), ((3,), 0.25)]
+    assert fis.rules[2].antecedent == fis.rules[3].antecedent
+    x = 4.0  # under MAX, flat is the MAX of rules 1 and 3; other comes from the second conclusion
+    flat, slope, other = max(1 - x / 10, 0.25), x / 10, 0.25
+    want = (flat * 3 + slope * (2 * x + 0.5 - 1) + other * (x / 4 + 1)) / (flat + slope + other)
+    assert fis.evaluate([x, 1.0]) == pytest.approx(want, abs=1e-12)
+    with pytest.raises(FclParseError, match="names output 'z' twice"):
+        loads_fcl(twice.replace("\n    ", " ").replace("THEN z IS flat, z IS other", "THEN z IS flat and z IS other"))

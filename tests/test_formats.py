@@ -1454,3 +1454,14 @@ def test_jfuzzylogic_not_of_a_parenthesis_keeps_de_morgans_laws(and_method, or_m
     for x in grid(fis, 41):
         w = fis.trace(x).firing_strengths
         assert abs(w[0] - w[1]) <= 1e-15 and abs(w[2] - w[3]) <= 1e-15
+
+
+def test_a_rule_reading_an_output_without_aggregation_is_refused_at_its_line():
+    fis = expression_system(0)
+    text = dumps_fll(fis).replace("  aggregation: AlgebraicSum\n  defuzzifier: Centroid 100\n  default: 5",
+                                  "  aggregation: none\n  defuzzifier: Centroid 100\n  default: 5", 1)
+    assert "aggregation: none" in text
+    chained = next(k for k, r in enumerate(fis.rules) if r.chained)
+    line = text.split("\n").index(f"  rule: {text.split('  rule: ')[chained + 1].splitlines()[0]}") + 1
+    with pytest.raises(FllParseError, match=f"line {line}: the rule reads output 'a', which has no aggregation"):
+        loads_fll(text)

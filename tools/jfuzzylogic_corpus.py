@@ -56,7 +56,6 @@ REASONS = (
     ("no VAR_OUTPUT", "no output: a membership-function demo (inputs only, no rules)"),
     ("no VAR_INPUT", "no input"),
     ("has no DEFUZZIFY block", "an output without a DEFUZZIFY block (no rules either)"),
-    ("names output '.*' twice", "a rule concludes one output twice (THEN v IS a AND v IS b)"),
     ("whose value jFuzzyLogic reads at run time", "a term parameter given by a variable, without values="),
     ("its terms span only", "an output whose terms span one point (the De Morgan tests)"),
     ("is a singleton or FUNCTION, and METHOD is COG", "singletons without COGS (jFuzzyLogic cannot evaluate them)"),

@@ -809,7 +809,7 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                 if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
                     raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
                                         "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
-                rules_text.append((body, n))
+                rules_text += [(part, n) for part in (_conclusions_apart(body) if jfl else [body])]
                 first_rule = first_rule or n
             else:
                 raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
@@ -881,6 +881,28 @@ def _terms_universe(v: _Var, kind: str) -> tuple[float, float]:
         raise FclParseError(f"{kind} '{v.name}' has no RANGE, and its terms span only [{ex.fmt(lo)}, {ex.fmt(hi)}]: "
                             "give RANGE := (lo .. hi)", v.block)
     return lo, hi
+
+
+def _conclusions_apart(body: str) -> list[str]:
+    """A jFuzzyLogic rule concluding one output more than once (``THEN v IS a, v IS b``) implies each of those
+    sets, in order; an fpid rule has one set per output, so such a rule reads as several with its antecedent and
+    weight: the k-th concludes each output's k-th conclusion (the aggregation meets them in jFuzzyLogic's order)."""
+    m = re.fullmatch(r"(?is)(.*?\bTHEN\s+)(.*?)(\s+WITH\s+\S+\s*)?", body.strip())
+    if m is None:
+        return [body]
+    conclusions = re.split(r"(?i)\s+AND\s+", m[2].strip())
+    layers: list[list[str]] = []
+    seen: dict[str, int] = {}
+    for c in conclusions:
+        var = c.split()[0] if c.split() else ""
+        k = seen.get(var, 0)
+        seen[var] = k + 1
+        if k == len(layers):
+            layers.append([])
+        layers[k].append(c)
+    if len(layers) == 1:
+        return [body]
+    return [f"{m[1]}{' and '.join(layer)}{m[3] or ''}" for layer in layers]
 
 
 def _value_key(mf: MembershipFunction) -> object:
