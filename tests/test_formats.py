@@ -609,18 +609,24 @@ def test_hedges_fpid_cannot_say_in_text_are_refused():
 # chained rules (an output's term in an antecedent: its activation degree so far), on generated systems.
 _TNORMS = {"min": "Minimum", "prod": "AlgebraicProduct", "bounded_difference": "BoundedDifference",
            "einstein_product": "EinsteinProduct", "hamacher_product": "HamacherProduct"}
+# Not hamacher_sum: fpid evaluates it without fuzzylite's cancellation near a b = 1 (docs/fuzzy.md), which an
+# OR of two degrees near 1 meets (fuzzylite's S(1 - 2^-53, 1) is 2).
 _SNORMS = {"max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSum", "einstein_sum": "EinsteinSum",
-           "hamacher_sum": "HamacherSum", "normalized_sum": "NormalizedSum"}
+           "normalized_sum": "NormalizedSum"}
 
 
-def expression_system(seed: int) -> FIS:
-    """Two inputs, two Mamdani outputs (the second's rules read the first's terms), random expression rules."""
+def expression_system(seed: int, weighted_first: bool = False) -> FIS:
+    """Two inputs, two Mamdani outputs (the second's rules read the first's terms), random expression rules;
+    ``weighted_first``: the first output is a Takagi-Sugeno one (constants, wtaver) of a hybrid system."""
     rng = np.random.default_rng(seed)
     def tri(name, a, b, c):
         return MembershipFunction(name, "trimf", (a, b, c))
     x = Variable("x", (0.0, 1.0), [tri("lo", -0.5, 0.0, 0.6), tri("mid", 0.1, 0.5, 0.9), tri("hi", 0.4, 1.0, 1.5)])
     y = Variable("y", (-1.0, 1.0), [tri("neg", -2.0, -1.0, 0.3), tri("pos", -0.3, 1.0, 2.0)])
     a = Variable("a", (0.0, 10.0), [tri("small", -5.0, 0.0, 6.0), tri("big", 4.0, 10.0, 15.0)])
+    if weighted_first:
+        a = Variable("a", (0.0, 10.0), [MembershipFunction("small", "constant", (2.0,)),
+                                        MembershipFunction("big", "constant", (8.0,))], defuzz="wtaver")
     b = Variable("b", (-5.0, 5.0), [tri("down", -10.0, -5.0, 2.0), tri("up", -2.0, 5.0, 10.0),
                                     tri("flat", -3.0, 0.0, 3.0)])
     words = ["very", "somewhat", "not", "extremely", "seldom"]
@@ -648,9 +654,9 @@ def expression_system(seed: int) -> FIS:
                agg_method=str(rng.choice(["max", "probor", "bounded_sum"])), imp_method=str(rng.choice(["min", "prod"])))
 
 
-@pytest.mark.parametrize("seed", range(8))
-def test_expression_and_chained_rules_evaluate_as_fuzzylite(seed, fuzzylite):
-    fis = expression_system(seed)
+@pytest.mark.parametrize("seed, weighted_first", [(seed, False) for seed in range(8)] + [(8, True), (9, True)])
+def test_expression_and_chained_rules_evaluate_as_fuzzylite(seed, weighted_first, fuzzylite):
+    fis = expression_system(seed, weighted_first)
     assert any(r.chained for r in fis.rules)
     text = dumps_fll(fis, samples=200)
     X = grid(fis, 15)
@@ -660,8 +666,9 @@ def test_expression_and_chained_rules_evaluate_as_fuzzylite(seed, fuzzylite):
         np.testing.assert_allclose(back.evaluate(X), fis.evaluate(X), rtol=0, atol=1e-12)
     theirs = fuzzylite("fll", "eval", text, X)
     np.testing.assert_allclose(as_fuzzylite(fis, X, samples=200), theirs, rtol=0, atol=1e-12)
-    # fuzzylite reads FCL at 100 samples; its FCL import of seeds 2 and 3 differs from its own FLL import of the
-    # same system (at 100) by up to 9e-9 at a few points, where fpid agrees with the FLL one within 1e-14.
+    # fuzzylite reads FCL at 100 samples, and reads the point lists fpid's FCL writer makes of triangles as
+    # Discrete terms, whose interpolation rounds otherwise: up to 9e-9 apart (seeds 2 and 3), where fpid agrees
+    # with fuzzylite's FLL import of the same system within 1e-14.
     theirs_fcl = fuzzylite("fcl", "eval", dumps_fcl(fis), X)
     np.testing.assert_allclose(as_fuzzylite(fis, X, samples=100), theirs_fcl, rtol=0, atol=1e-7)
 
