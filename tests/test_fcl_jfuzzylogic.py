@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import fpid_core
-from fpid_core.fuzzy import FIS, FclParseError, MembershipFunction, Rule, Variable, fcl, loads_fcl, read_fcl
+from fpid_core.fuzzy import (FIS, FclParseError, MembershipFunction, Negation, Rule, Variable, dumps_fcl, dumps_fll, fcl,
+                             loads_fcl, read_fcl)
 
 HEAD = """\
 /* A block comment before the block,
@@ -244,13 +245,24 @@ def test_functions_that_are_not_linear_are_refused_at_their_line(formula, messag
     assert e.value.line == line_of(text, "TERM slope")
 
 
-def test_cogs_accumulation_refused_where_it_differs_from_the_weighted_average():
+def test_cogs_accumulates_each_singleton_by_accu_where_two_rules_conclude_it():
     twice = SUGENO.replace("THEN z IS other WITH 0.25", "THEN z IS flat WITH 0.25")
-    first, accu = line_of(twice, "RULE 1"), line_of(twice, "ACCU : MAX")
-    with pytest.raises(FclParseError, match=rf"concludes 'z' is flat, at the value another rule concludes \(line "
-                                            rf"{first}\): jFuzzyLogic accumulates them by ACCU \(MAX, line {accu}\)") as e:
-        jfl(twice)
-    assert e.value.line == line_of(twice, "RULE 3")
+    fis = jfl(twice)
+    assert fis.output_defuzz == ("jfl_cogs",) and fis.agg_method == "max"
+    for x in (0.0, 4.0, 9.5):
+        flat, slope = max(1 - x / 10, 0.25), x / 10  # flat: the MAX of rules 1 and 3, not their sum
+        want = (flat * 3 + slope * (2 * x + 0.5 - 1)) / (flat + slope)
+        assert fis.evaluate([x, 1.0]) == pytest.approx(want, abs=1e-12)
+    # Two terms at one value are one singleton to jFuzzyLogic: the rules name the first.
+    same = SUGENO.replace("TERM other := FUNCTION (x / 4) + EXP(0);", "TERM other := 3;")
+    assert [r.consequent for r in jfl(same).rules] == [(1,), (2,), (1,)]
+    with pytest.raises(ValueError, match="jfl_cogs.* cannot be written to FLL"):
+        dumps_fll(fis)
+    with pytest.raises(ValueError, match="jfl_cogs.* cannot be written to FCL"):
+        dumps_fcl(fis)
+    from fpid_core import codegen
+    with pytest.raises(ValueError, match="does not generate jfl_cogs"):
+        codegen.export_fis(fis, "cogs")
     # Under SUM (jFuzzyLogic's default) per-value accumulation is the rule-by-rule average: read.
     fis = jfl(twice.replace("    ACCU : MAX;\n", ""))
     x = 4.0
@@ -280,8 +292,9 @@ def test_what_the_two_dialects_read_differently():
 def test_not_before_a_proposition_is_its_negation():
     for words in ("NOT y IS low", "NOT (y IS low)", "NOT(y IS low)"):
         assert jfl(MAMDANI.replace("y IS NOT low", words)) == jfl(MAMDANI)
-    with pytest.raises(FclParseError, match="NOT of a parenthesis of several propositions has no fpid rule"):
-        jfl(MAMDANI.replace("x IS high AND y IS NOT low", "NOT (x IS high OR y IS low)"))
+    # Of several propositions: an expression (1 - the OR), which fuzzylite's dialect cannot say.
+    negated = MAMDANI.replace("x IS high AND y IS NOT low", "NOT (x IS high OR y IS low)")
+    assert isinstance(jfl(negated).rules[1].expression, Negation)
 
 
 def test_conclusions_joined_by_comma_and_outputs_of_several_rules():
@@ -387,3 +400,16 @@ def test_read_system_and_convert_pass_the_fcl_options(tmp_path, capsys):
     assert read_system(tmp_path / "second.fis").n_inputs == 2
     assert main(["convert", str(tmp_path / "second.fis"), str(tmp_path / "y.fll"), "--dialect", "jfuzzylogic"]) == 1
     assert "read an FCL input" in capsys.readouterr().err
+
+
+def test_a_rule_concluding_one_output_twice_reads_as_consecutive_rules():
+    twice = SUGENO.replace("THEN z IS other WITH 0.25", "THEN z IS flat, z IS other WITH 0.25")
+    fis = jfl(twice)
+    assert [(r.consequent, r.weight) for r in fis.rules[2:]] == [((1,), 0.25), ((3,), 0.25)]
+    assert fis.rules[2].antecedent == fis.rules[3].antecedent
+    x = 4.0  # under MAX, flat is the MAX of rules 1 and 3; other comes from the second conclusion
+    flat, slope, other = max(1 - x / 10, 0.25), x / 10, 0.25
+    want = (flat * 3 + slope * (2 * x + 0.5 - 1) + other * (x / 4 + 1)) / (flat + slope + other)
+    assert fis.evaluate([x, 1.0]) == pytest.approx(want, abs=1e-12)
+    with pytest.raises(FclParseError, match="names output 'z' twice"):
+        loads_fcl(twice.replace("\n    ", " ").replace("THEN z IS flat, z IS other", "THEN z IS flat and z IS other"))

@@ -19,17 +19,25 @@ tests' own rounding:
   where the file itself is no fpid system (it has no output);
 - testNAmembership (``tests/junit_shashankrao.fcl`` at ra = 0.5, ad = 0 gives 0.5, tolerance 1e-6) and
   testMembershipWithVariables (the output's universe [0, 3] for low, mid, high = 1, 2, 3 and [0, 6] for
-  2, 4, 6), from the test's code.
+  2, 4, 6), from the test's code;
+- every system fpid reads, against jFuzzyLogic itself: built from the repository's sources (``javac``; the
+  check is left out without it) with ``tools/jfuzzylogic_harness.java``, on a grid of each system's inputs;
+- testDeMorgan (``fcl/testDeMorgan_<i>.fcl``: ``NOT (a OR b)`` fires as ``NOT a AND NOT b``, ``NOT (a AND b)``
+  as ``NOT a OR NOT b``, within 1e-6 on a 101 x 101 grid), each file given RANGE := (0 .. 1) (check_de_morgan).
 """
 
 from __future__ import annotations
 
 import re
+import os
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from collections import Counter
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -48,9 +56,6 @@ REASONS = (
     ("no VAR_OUTPUT", "no output: a membership-function demo (inputs only, no rules)"),
     ("no VAR_INPUT", "no input"),
     ("has no DEFUZZIFY block", "an output without a DEFUZZIFY block (no rules either)"),
-    ("mixes 'and' and 'or'", "a rule mixes AND and OR"),
-    ("names input '.*' twice", "a rule names one input twice (x IS a OR x IS b)"),
-    ("accumulates them by ACCU", "COGS under ACCU MAX with two rules concluding one singleton"),
     ("whose value jFuzzyLogic reads at run time", "a term parameter given by a variable, without values="),
     ("its terms span only", "an output whose terms span one point (the De Morgan tests)"),
     ("is a singleton or FUNCTION, and METHOD is COG", "singletons without COGS (jFuzzyLogic cannot evaluate them)"),
@@ -123,6 +128,79 @@ def check_sets(name: str, sets: dict, expected: np.ndarray) -> dict:
     return out
 
 
+def build_jfuzzylogic(git_dir: Path, folder: Path) -> str | None:
+    """jFuzzyLogic compiled from the repository's sources (its library without the demos, GUI and tests, which
+    need more than its lib/ jars) with tools/jfuzzylogic_harness.java: the class path, or None without javac."""
+    if shutil.which("javac") is None or shutil.which("java") is None:
+        return None
+    archive = subprocess.run(["git", f"--git-dir={git_dir}", "archive", "HEAD", "src", "lib"], capture_output=True,
+                             check=True).stdout
+    subprocess.run(["tar", "x", "-C", str(folder)], input=archive, check=True)
+    sources = [p for p in (folder / "src").rglob("*.java")
+               if not any(part in ("demo", "testCases", "gui", "optimization") for part in p.parts)
+               and p.name != "JFuzzyLogic.java"]  # its main() opens the demos; FIS reads only its VERSION
+    stub = folder / "stub" / "JFuzzyLogic.java"
+    stub.parent.mkdir()
+    stub.write_text('package net.sourceforge.jFuzzyLogic;\npublic class JFuzzyLogic { public static final String '
+                    'VERSION = "HEAD"; }\n')
+    harness = folder / "stub" / "Eval.java"
+    harness.write_text((ROOT / "tools" / "jfuzzylogic_harness.java").read_text())
+    classes = folder / "classes"
+    lib = str(folder / "lib" / "*")
+    subprocess.run(["javac", "-nowarn", "-encoding", "UTF-8", "-cp", lib, "-d", str(classes),
+                    *map(str, sources), str(stub), str(harness)], check=True, capture_output=True)
+    return f"{classes}{os.pathsep}{lib}"
+
+
+def check_against_jfuzzylogic(classpath: str, systems: dict, show: Callable[[str], str], folder: Path) -> dict:
+    """Every system fpid reads, evaluated by jFuzzyLogic itself on a grid of its inputs (9 points each, at most
+    2000 points; files of one function block, the harness's), as fpid evaluates jFuzzyLogic's way."""
+    rows, worst = [], 0.0
+    for (path, name), fis in sorted(systems.items()):
+        text = show(path)
+        if len(fcl.function_blocks(text, "jfuzzylogic")) > 1:
+            continue
+        n = min(9, max(2, int(2000 ** (1 / fis.n_inputs))))
+        axes = [np.linspace(lo, hi, n) for lo, hi in (v.range for v in fis.inputs)]
+        X = np.array(np.meshgrid(*axes)).reshape(len(axes), -1).T[:2000]
+        file = folder / "system.fcl"
+        file.write_text(text)
+        r = subprocess.run(["java", "-cp", classpath, "Eval", str(file), ",".join(v.name for v in fis.inputs),
+                            ",".join(v.name for v in fis.outputs)], capture_output=True, text=True, check=True,
+                           input="".join(" ".join(repr(float(v)) for v in x) + "\n" for x in X))
+        theirs = np.array([[float(t) for t in line.split()] for line in r.stdout.strip().split("\n")])
+        ours = np.asarray(jfuzzylogic_grid(fis, X), dtype=float).reshape(len(X), -1)
+        dev = float(np.max(np.abs(ours - theirs)))
+        worst = max(worst, dev)
+        rows.append({"file": path, "block": name, "points": len(X), "outputs": list(fis.output_defuzz),
+                     "expression_rules": sum(r.expression is not None for r in fis.rules), "max_deviation": dev})
+    return {"check": f"jFuzzyLogic itself (built from the sources at HEAD) on {len(rows)} systems", "points":
+            sum(r["points"] for r in rows), "max_deviation": worst, "failing_points": 0 if worst <= 1e-12 else
+            sum(1 for r in rows if r["max_deviation"] > 1e-12), "rule": "|difference| <= 1e-12 per system",
+            "systems": rows}
+
+
+def check_de_morgan(show: Callable[[str], str]) -> dict[str, Any]:
+    """TestCaseJfuzzy.testDeMorgan: in each of fcl/testDeMorgan_1..4.fcl, rules 1 and 2 (``NOT (a OR b)``, ``NOT a
+    AND NOT b``) and rules 3 and 4 (``NOT (a AND b)``, ``NOT a OR NOT b``) fire alike within 1e-6 on x1, x2 in
+    0, 0.01, .., 1. Their variables span one point (fpid refuses such a universe), so each gets RANGE := (0 .. 1)
+    here; their sets are 1 everywhere, so the degrees are all 0 (files 5 and 6, not in the test, likewise)."""
+    grid = np.linspace(0.0, 1.0, 101)
+    X = np.array(np.meshgrid(grid, grid)).reshape(2, -1).T
+    worst, operators = 0.0, []
+    for i in range(1, 7):
+        text = show(f"fcl/testDeMorgan_{i}.fcl")
+        text = re.sub(r"(?m)^((?:DEFUZZIFY|FUZZIFY)[ \t]+\w+)", r"\1\n\tRANGE := (0 .. 1);", text)
+        fis = fcl.loads_fcl(text, dialect="jfuzzylogic")
+        operators.append(f"{fis.and_method}/{fis.or_method}")
+        for x in X:
+            w = fis.trace(x).firing_strengths
+            worst = max(worst, abs(w[0] - w[1]), abs(w[2] - w[3]))
+    return {"check": "testDeMorgan (fcl/testDeMorgan_1..6.fcl, RANGE := (0 .. 1) given)", "points": len(X) * 6,
+            "operators": operators, "max_deviation": worst, "failing_points": int(worst > 1e-6),
+            "rule": "|r1 - r2|, |r3 - r4| <= 1e-06"}
+
+
 def main(git_dir: Path, out: Path) -> None:
     machine, t0 = machine_info(), time.perf_counter()
     show = lambda path: git(git_dir, "show", f"HEAD:{path}")  # noqa: E731
@@ -186,6 +264,14 @@ def main(git_dir: Path, out: Path) -> None:
     checks.append({"check": "testMembershipWithVariables (the universe of 'out': [0, 3], then [0, 6])", "points": 2,
                    "universes": universes, "max_deviation": dev, "failing_points": int(dev > 1e-6),
                    "rule": "|difference| <= 1e-06"})
+
+    checks.append(check_de_morgan(show))
+    with tempfile.TemporaryDirectory() as tmp:
+        classpath = build_jfuzzylogic(git_dir, Path(tmp))
+        if classpath is None:
+            checks.append({"check": "jFuzzyLogic itself", "not_run": "no java / javac"})
+        else:
+            checks.append(check_against_jfuzzylogic(classpath, systems, show, Path(tmp)))
 
     blocks = [b for f in files.values() for b in f.get("blocks", {}).values()]
     refused = Counter(b["refused"] for b in blocks if "refused" in b)

@@ -164,6 +164,54 @@ void Engine::fire_general(const double* mu, double* w) const {
     for (std::size_t r : or_rules_) w[r] = fold(mu, idx + r * A, rule_used_[r], or_fn_) * rule_weight_[r];
 }
 
+// fuzzylite's chained degree (spec.hpp, AntecedentNode): over the rules before `rule`, as fuzzylite's output
+// accumulates its activated terms rule after rule.
+double Engine::chained_degree(std::size_t o, int term, std::size_t rule, const double* w) const {
+    double degree = 0.0;
+    for (std::size_t q = 0; q < rule; ++q) {
+        const Rule& earlier = spec_.rules[q];
+        if (earlier.consequent[o] != term || !(w[q] > 0.0)) continue;
+        double h = w[q];
+        if (!earlier.degree_hedge.empty())
+            for (double code : earlier.degree_hedge[o]) h = hedge(h, code);
+        degree = agg_fn_(degree, h);
+    }
+    return degree;
+}
+
+// The expression rules, in rule order after the flat ones (which read no output), on a stack of fixed size.
+void Engine::fire_expressions(const double* mu, double* w) const {
+    double stack[kMaxAntecedentDepth];
+    for (std::size_t k = 0; k < expression_rules_.size(); ++k) {
+        const std::size_t r = expression_rules_[k];
+        std::size_t top = 0;
+        for (std::size_t s = expression_begin_[k]; s < expression_begin_[k + 1]; ++s) {
+            const ExpressionStep& step = expression_steps_[s];
+            switch (step.kind) {
+            case AntecedentNode::Kind::proposition: {
+                double v = step.output ? chained_degree(step.output_index, step.source, r, w)
+                                       : mu[static_cast<std::size_t>(step.source)];
+                for (std::size_t h = step.hedge_begin; h < step.hedge_end; ++h) v = hedge(v, expression_hedges_[h]);
+                stack[top++] = v;
+                break;
+            }
+            case AntecedentNode::Kind::not_:
+                stack[top - 1] = 1.0 - stack[top - 1];
+                break;
+            case AntecedentNode::Kind::and_:
+                --top;
+                stack[top - 1] = and_fn_(stack[top - 1], stack[top]);
+                break;
+            case AntecedentNode::Kind::or_:
+                --top;
+                stack[top - 1] = or_fn_(stack[top - 1], stack[top]);
+                break;
+            }
+        }
+        w[r] = stack[0] * rule_weight_[r];
+    }
+}
+
 // With clamp_inputs the system sees the clipped value everywhere: memberships and Sugeno linear terms alike.
 double Engine::input(const double* x, std::size_t i) const {
     const Variable& v = spec_.inputs[i];
@@ -285,11 +333,21 @@ const double* Engine::heights(std::size_t o, const double* w, Workspace& ws) con
     return ws.wh.data();
 }
 
+// A constant or linear term's value at x.
+double Engine::term_value(const MembershipFunction& mf, const double* x) const {
+    double z = mf.params.back();
+    if (mf.type == MFType::linear)
+        for (std::size_t i = 0; i < spec_.inputs.size(); ++i) z += mf.params[i] * input(x, i);
+    return z;
+}
+
 // A Takagi-Sugeno (or Tsukamoto) output: the weighted average (or sum) of its rules' terms at their heights.
 double Engine::weighted_output(std::size_t o, const double* x, const double* w, Workspace& ws) const {
-    const std::size_t n_in = spec_.inputs.size(), n_rules = rule_weight_.size();
+    const std::size_t n_rules = rule_weight_.size();
     double num = 0.0, den = 0.0;
     const double* wo = heights(o, w, ws);
+    const bool accumulate = defuzz_[o] == Defuzz::jfl_cogs;
+    if (accumulate) ws.term_degree.assign(spec_.outputs[o].mfs.size(), 0.0);
     for (std::size_t r = 0; r < n_rules; ++r) {
         const Rule& rule = spec_.rules[r];
         const int c = rule.consequent[o];
@@ -316,14 +374,24 @@ double Engine::weighted_output(std::size_t o, const double* x, const double* w, 
             den += h;
             continue;
         }
-        double z = mf.params.back();
-        if (mf.type == MFType::linear)
-            for (std::size_t i = 0; i < n_in; ++i) z += mf.params[i] * input(x, i);
+        if (accumulate) {  // the term's value comes once, at its accumulated degree (below)
+            double& degree = ws.term_degree[static_cast<std::size_t>(std::abs(c) - 1)];
+            degree = agg_fn_(degree, h);
+            continue;
+        }
+        const double z = term_value(mf, x);
         num += h * z;
         den += h;
     }
+    if (accumulate)
+        for (std::size_t m = 0; m < ws.term_degree.size(); ++m) {
+            const double degree = ws.term_degree[m];
+            if (!(degree > 0.0)) continue;
+            num += degree * term_value(spec_.outputs[o].mfs[m], x);
+            den += degree;
+        }
     if (!(den > 0.0)) return no_fire(o);
-    return defuzz_[o] == Defuzz::wtaver ? num / den : num;
+    return defuzz_[o] == Defuzz::wtsum ? num : num / den;
 }
 
 void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
@@ -343,6 +411,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     else if (and_min) fire<true, false>(mu, ws.w.data());
     else if (or_max) fire<false, true>(mu, ws.w.data());
     else fire<false, false>(mu, ws.w.data());
+    if (!expression_rules_.empty()) fire_expressions(mu, ws.w.data());
     const double* w = ws.w.data();
 
     if (spec_.type == FisType::sugeno) {

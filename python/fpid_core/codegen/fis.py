@@ -127,6 +127,8 @@ class _Compiled:
 
 def unsupported(fis: FIS) -> str | None:
     """The first feature of ``fis`` the exact C form does not generate, named, or None."""
+    if "jfl_cogs" in fis.output_defuzz:
+        return "jfl_cogs (jFuzzyLogic's COGS, each term accumulated before the average)"
     own = own_output_settings(fis)
     if own:
         return f"outputs with their own defuzzification or samples ({', '.join(own)})"
@@ -144,6 +146,9 @@ def unsupported(fis: FIS) -> str | None:
             if mf.type == "functionmf":
                 return f"fuzzylite's Function term '{mf.name}' of '{v.name}' ({mf.expression!r})"
     for r, rule in enumerate(fis.rules):
+        if rule.expression is not None:
+            return (f"rule {r + 1}'s antecedent expression (and / or mixed, not (...), a variable named twice or "
+                    "an output: the exact form fires flat rules only)")
         if rule.hedged:
             return f"the hedge in rule {r + 1} ({rule.antecedent}, {rule.consequent})"
         if fis.type == "sugeno" and any(c < 0 for c in rule.consequent):

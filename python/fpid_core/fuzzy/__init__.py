@@ -4,7 +4,7 @@ their numbers a search may change (:func:`tunable`; :func:`fpid_core.fit` fits a
 :class:`FISTree` wires systems output-to-input (MATLAB's ``fistree``), read and written as ``.fistree`` files
 (:func:`read_fistree` / :func:`write_fistree`)."""
 
-from .fis import FIS, MembershipFunction, Rule, Trace, Variable
+from .fis import FIS, MembershipFunction, Negation, Operator, Proposition, Rule, Trace, Variable
 from .fcl import FclParseError, dumps_fcl, loads_fcl, read_fcl, write_fcl
 from .fis_io import FisParseError, dumps_fis, loads_fis, read_fis, write_fis
 from .fll import FllParseError, dumps_fll, loads_fll, read_fll, write_fll
@@ -24,6 +24,9 @@ __all__ = [
     "FllParseError",
     "LowerMF",
     "MembershipFunction",
+    "Negation",
+    "Operator",
+    "Proposition",
     "Rule",
     "Trace",
     "Tunable",

@@ -17,6 +17,12 @@ pair (MIN/MAX, PROD/ASUM, BDIF/BSUM, DMIN/DMAX, NIPMIN/NIPMAX, HAMACHER/EINSTEIN
 whose connective has neither an operator nor a pair is refused. An input without a FUZZIFY block has no terms
 (a Sugeno linear term may read it) and needs a RANGE.
 
+Rules as in FLL (:mod:`fpid_core.fuzzy.fll`: a rule mixing AND and OR, naming a variable twice or reading an
+output has an antecedent expression), with each dialect's precedence: fuzzylite's AND before OR, jFuzzyLogic's
+(its grammar, Fcl.g) AND and OR alike, from the left, so ``a OR b AND c`` is ``(a OR b) AND c`` there; and
+jFuzzyLogic's ``NOT (...)`` of several propositions, 1 - their degree, which fuzzylite's dialect refuses. The
+writer parenthesizes so that both dialects read the same tree.
+
 Terms: the standard's point lists ``(x, mu) (x, mu) ...`` (read as trimf / trapmf when exactly a triangle or
 a trapezoid, else as fpid's piecewise-linear ``pwlmf``); a number alone, a singleton: an output's Sugeno
 ``constant``, an input's trimf [x x x] (1 at x, 0 elsewhere, as jFuzzyLogic's); jFuzzyLogic's shapes, with its
@@ -34,7 +40,8 @@ The dialects differ where one text means two things (``dialect=``, default ``"fu
 - ``NSUM``: fuzzylite's normalized sum; jFuzzyLogic's (a + b) / max(1, a + b), the bounded sum;
 - ``COGS``: fuzzylite averages rule by rule (fpid's ``wtaver``), and takes monotonic sets under it as Tsukamoto
   terms (docs/fuzzy.md); jFuzzyLogic accumulates the singletons at one value by ACCU first: the same under SUM
-  or when no two rules conclude one value, else refused in its dialect, as are sets under it;
+  or when no two rules conclude one value (``wtaver``), else fpid's ``jfl_cogs`` (each value's degree the
+  ACCU of its rules'; the writers refuse it), and sets under it are refused in its dialect;
 - ``COA``, ``MM``, ``LM``, ``RM``: fuzzylite's Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
   (fpid's ``fl_bisector``, ``fl_mom``, ``fl_som``, ``fl_lom``); jFuzzyLogic's mean, first and last sample at
   the maximum (``mom``, ``som``, ``lom``), its COA refused (no fpid method walks the sums in from both ends);
@@ -61,7 +68,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, ClassVar
 
@@ -799,10 +806,10 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                     body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
                 # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
                 body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
-                if re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
+                if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
                     raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
-                                        "fpid rule (fpid negates one proposition: x IS NOT a)", n)
-                rules_text.append((body, n))
+                                        "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
+                rules_text += [(part, n) for part in (_conclusions_apart(body) if jfl else [body])]
                 first_rule = first_rule or n
             else:
                 raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
@@ -834,19 +841,20 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
     chosen = {"and_method": same(ops["AND"], "AND"), "or_method": same(ops["OR"], "OR"),
               "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU") or ("sum", fb.line)}
     given = {k: v for k, v in chosen.items() if v is not None}
-    rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError) for t, n in rules_text]
+    rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError, "left" if jfl else "fuzzylite") for t, n in rules_text]
     # Neither AND nor OR given: MIN and MAX, in both tools. One given without a pair: a rule with the other
     # connective has no operator (fuzzylite cannot evaluate it), and fpid does not guess one.
     unpaired = [] if not ops["AND"] and not ops["OR"] else [k for k in ("AND", "OR") if not ops[k]]
     for rule, (_, n) in zip(rules, rules_text):
-        if rule.connective.upper() in unpaired and sum(1 for a in rule.antecedent if a) > 1:
-            key = rule.connective.upper()
+        for key in (k for k in unpaired if ex.joins(rule, k.lower())):
             other = "OR" if key == "AND" else "AND"
             raise FclParseError(f"the rule joins terms with {key}, and no rule block gives {key}; {other} : "
                                 f"{_OPERATOR_KEYWORD[ops[other][0][0]]} (line {ops[other][0][1]}) has no pair in "
                                 f"jFuzzyLogic's table: name one ({key} : ...)", n)
     if jfl and any(m in WEIGHTED_DEFUZZ for m, _ in methods):
-        _check_singleton_accumulation(rules, rules_text, outputs, chosen["agg_method"])
+        rules, outputs = _accumulated_singletons(rules, outputs, default_method, chosen["agg_method"])
+        if all(v.defuzz == "jfl_cogs" for v in outputs):  # the system's method, as one method for all is
+            outputs, method = [replace(v, defuzz=None) for v in outputs], ("jfl_cogs", method[1])
     no_fire = ex.no_fire(default_values, outputs, FclParseError, "DEFAULT")
     try:
         fis = FIS(name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
@@ -875,27 +883,65 @@ def _terms_universe(v: _Var, kind: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _check_singleton_accumulation(rules: list, rules_text: list[tuple[str, int]], outputs: list[Variable],
-                                  agg: tuple[str, int] | None) -> None:
-    """jFuzzyLogic's COGS accumulates (ACCU) each singleton's activations before the average: the same as fpid's
-    rule-by-rule weighted average under SUM, or when no two rules conclude singletons at one value; otherwise
-    refused at the second rule. (FUNCTION terms that happen to take the same value are merged too, on a set of
-    inputs of measure zero: left as it is.)"""
+def _conclusions_apart(body: str) -> list[str]:
+    """A jFuzzyLogic rule concluding one output more than once (``THEN v IS a, v IS b``) implies each of those
+    sets, in order; an fpid rule has one set per output, so such a rule reads as several with its antecedent and
+    weight: the k-th concludes each output's k-th conclusion (the aggregation meets them in jFuzzyLogic's order)."""
+    m = re.fullmatch(r"(?is)(.*?\bTHEN\s+)(.*?)(\s+WITH\s+\S+\s*)?", body.strip())
+    if m is None:
+        return [body]
+    conclusions = re.split(r"(?i)\s+AND\s+", m[2].strip())
+    layers: list[list[str]] = []
+    seen: dict[str, int] = {}
+    for c in conclusions:
+        var = c.split()[0] if c.split() else ""
+        k = seen.get(var, 0)
+        seen[var] = k + 1
+        if k == len(layers):
+            layers.append([])
+        layers[k].append(c)
+    if len(layers) == 1:
+        return [body]
+    return [f"{m[1]}{' and '.join(layer)}{m[3] or ''}" for layer in layers]
+
+
+def _value_key(mf: MembershipFunction) -> object:
+    """What a Takagi-Sugeno term computes, so that terms of equal values compare equal: a constant (or a linear
+    term without coefficients) by its value, a linear term by its coefficients, anything else by its name."""
+    if mf.type == "constant" or (mf.type == "linear" and not any(mf.params[:-1])):
+        return ("value", mf.params[-1])
+    if mf.type == "linear":
+        return ("linear", tuple(mf.params))
+    return ("name", mf.name)
+
+
+def _accumulated_singletons(rules: list, outputs: list[Variable], default: str,
+                            agg: tuple[str, int] | None) -> tuple[list, list[Variable]]:
+    """jFuzzyLogic's COGS accumulates (ACCU) each singleton value's activations before the average: the same as
+    fpid's rule-by-rule weighted average under SUM, or when no two rules conclude singletons at one value (read
+    as ``wtaver``); otherwise the output takes ``jfl_cogs`` (each term accumulated by agg_method), the rules
+    concluding one value (one constant, or one linear FUNCTION: jFuzzyLogic merges them at every input) naming
+    its first term. (Different linear FUNCTIONs that happen to take one value are merged by jFuzzyLogic too, on
+    a set of inputs of measure zero: left as it is.)"""
     if agg is None or agg[0] == "sum":
-        return
-    seen: dict[tuple[int, object], int] = {}
-    for rule, (_, n) in zip(rules, rules_text):
-        for o, c in enumerate(rule.consequent):
-            if not c:
-                continue
-            mf = outputs[o].mfs[c - 1]
-            where = (o, mf.params[0] if mf.type == "constant" else mf.name)
-            if where in seen:
-                raise FclParseError(f"the rule concludes '{outputs[o].name}' is {mf.name}, at the value another rule "
-                                    f"concludes (line {seen[where]}): jFuzzyLogic accumulates them by ACCU "
-                                    f"({_OPERATOR_KEYWORD.get(agg[0], agg[0])}, line {agg[1]}) before COGS, which "
-                                    "fpid's weighted average does only under SUM", n)
-            seen[where] = n
+        return rules, outputs
+    for o, v in enumerate(outputs):
+        if (v.defuzz or default) not in WEIGHTED_DEFUZZ:
+            continue
+        first: dict[object, int] = {}  # what a term computes -> the first term computing it
+        keys = [_value_key(mf) for mf in v.mfs]
+        for m, key in enumerate(keys, start=1):
+            first.setdefault(key, m)
+        at = [first[key] for key in keys]
+        concluded = [at[abs(int(r.consequent[o])) - 1] for r in rules if r.consequent[o]]
+        if len(set(concluded)) == len(concluded):
+            continue
+        outputs[o] = replace(v, defuzz="jfl_cogs")
+        rules = [r if not r.consequent[o] else
+                 replace(r, consequent=tuple(c if k != o else (1 if c > 0 else -1) * at[abs(int(c)) - 1]
+                                             for k, c in enumerate(r.consequent)))
+                 for r in rules]
+    return rules, outputs
 
 
 def _sets(text: str, block: str | None = None, dialect: str = "jfuzzylogic",
@@ -1047,7 +1093,7 @@ def dumps_fcl(fis: FIS) -> str:
         out += [f"    DEFAULT := {ex.fmt(default)};", "END_DEFUZZIFY", ""]
     out += ["RULEBLOCK rules", f"    AND : {_OPERATOR_KEYWORD[fis.and_method]};",
             f"    OR : {_OPERATOR_KEYWORD[fis.or_method]};", f"    ACT : {_OPERATOR_KEYWORD[fis.imp_method]};"]
-    out += [f"    RULE {k} : {ex.rule_text(fis, r)};" for k, r in enumerate(fis.rules, start=1)]
+    out += [f"    RULE {k} : {ex.rule_text(fis, r, negation=True)};" for k, r in enumerate(fis.rules, start=1)]
     out += ["END_RULEBLOCK", "", "END_FUNCTION_BLOCK"]
     return "\n".join(out) + "\n"
 
