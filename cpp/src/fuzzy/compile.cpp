@@ -155,13 +155,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     term_fill_.reserve(max_terms_);
     term_rule_begin_.reserve(max_terms_ + 1);
     if (any_sets) term_table_.reserve(max_terms_ * stride_);
-    const auto mp = [](TNorm t) { return t == TNorm::min || t == TNorm::prod; };
-    template_fire_ = mp(spec_.and_method) && (spec_.or_method == SNorm::max || spec_.or_method == SNorm::probor);
-    clip_terms_ = mp(spec_.imp_method) && spec_.agg_method == SNorm::max;
-    and_fn_ = tnorm_fn(spec_.and_method);
-    or_fn_ = snorm_fn(spec_.or_method);
-    imp_fn_ = tnorm_fn(spec_.imp_method);
-    agg_fn_ = snorm_fn(spec_.agg_method);
+    ops_ = operators_of(spec_);
     in_program_.resize(n_memberships_);
     for (std::size_t i = 0; i < spec_.inputs.size(); ++i)
         for (std::size_t j = 0; j < spec_.inputs[i].mfs.size(); ++j)
@@ -183,7 +177,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)
             if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
     const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
-    grid_path_ = expression_rules_.empty() && spec_.type == FisType::mamdani && clip_terms_ && mp(spec_.and_method) &&
+    grid_path_ = expression_rules_.empty() && spec_.type == FisType::mamdani && ops_.clip_terms && min_or_prod(spec_.and_method) &&
                  defuzz_[0] == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
                  !any_function_;
     build_terms();

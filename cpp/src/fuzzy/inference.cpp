@@ -160,8 +160,8 @@ void Engine::fire_general(const double* mu, double* w) const {
     const std::size_t A = arity_;
     // Over the entries a rule uses, not the padding: x + 1 - 1 is not x in floating point, so 1 is not an exact
     // identity of the bounded, Einstein, Hamacher and nilpotent formulas.
-    for (std::size_t r : and_rules_) w[r] = fold(mu, idx + r * A, rule_used_[r], and_fn_) * rule_weight_[r];
-    for (std::size_t r : or_rules_) w[r] = fold(mu, idx + r * A, rule_used_[r], or_fn_) * rule_weight_[r];
+    for (std::size_t r : and_rules_) w[r] = fold(mu, idx + r * A, rule_used_[r], ops_.and_fn) * rule_weight_[r];
+    for (std::size_t r : or_rules_) w[r] = fold(mu, idx + r * A, rule_used_[r], ops_.or_fn) * rule_weight_[r];
 }
 
 // fuzzylite's chained degree (spec.hpp, AntecedentNode): over the rules before `rule`, as fuzzylite's output
@@ -174,7 +174,7 @@ double Engine::chained_degree(std::size_t o, int term, std::size_t rule, const d
         double h = w[q];
         if (!earlier.degree_hedge.empty())
             for (double code : earlier.degree_hedge[o]) h = hedge(h, code);
-        degree = agg_fn_(degree, h);
+        degree = ops_.agg_fn(degree, h);
     }
     return degree;
 }
@@ -200,11 +200,11 @@ void Engine::fire_expressions(const double* mu, double* w) const {
                 break;
             case AntecedentNode::Kind::and_:
                 --top;
-                stack[top - 1] = and_fn_(stack[top - 1], stack[top]);
+                stack[top - 1] = ops_.and_fn(stack[top - 1], stack[top]);
                 break;
             case AntecedentNode::Kind::or_:
                 --top;
-                stack[top - 1] = or_fn_(stack[top - 1], stack[top]);
+                stack[top - 1] = ops_.or_fn(stack[top - 1], stack[top]);
                 break;
             }
         }
@@ -376,7 +376,7 @@ double Engine::weighted_output(std::size_t o, const double* x, const double* w, 
         }
         if (accumulate) {  // the term's value comes once, at its accumulated degree (below)
             double& degree = ws.term_degree[static_cast<std::size_t>(std::abs(c) - 1)];
-            degree = agg_fn_(degree, h);
+            degree = ops_.agg_fn(degree, h);
             continue;
         }
         const double z = term_value(mf, x);
@@ -406,7 +406,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     double* mu = ws.mu.data();
     fuzzify(x, mu);
     const bool and_min = spec_.and_method == AndMethod::min, or_max = spec_.or_method == OrMethod::max;
-    if (!template_fire_) fire_general(mu, ws.w.data());
+    if (!ops_.fast_fire) fire_general(mu, ws.w.data());
     else if (and_min && or_max) fire<true, true>(mu, ws.w.data());
     else if (and_min) fire<true, false>(mu, ws.w.data());
     else if (or_max) fire<false, true>(mu, ws.w.data());
@@ -420,7 +420,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         return;
     }
 
-    const bool imp_min = spec_.imp_method == ImpMethod::min;  // on the clip_terms_ path: min, else prod
+    const bool imp_min = spec_.imp_method == ImpMethod::min;  // on the ops_.clip_terms path: min, else prod
     ws.agg.resize(stride_);
     double* a = ws.agg.data();
     for (std::size_t o = 0; o < n_out; ++o) {
@@ -435,7 +435,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
         const std::size_t ns = out_samples_[o], stride = out_stride_[o];
         bool fired = false;  // some rule concluding o fired: the fuzzylite methods tell this from a zero set
         const double* wo = heights(o, w, ws);
-        if (clip_terms_) {
+        if (ops_.clip_terms) {
             // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
             // so each consequent term is clipped once, at the strongest rule that concludes it.
             // Accumulated in a register per term: a read-modify-write of level[t] per rule would chain through
@@ -473,7 +473,7 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
                 if (!(lv > 0.0)) continue;
                 fired = true;
                 const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;
-                for (std::size_t k = 0; k < ns; ++k) a[k] = agg_fn_(a[k], imp_fn_(lv, tab[k]));
+                for (std::size_t k = 0; k < ns; ++k) a[k] = ops_.agg_fn(a[k], ops_.imp_fn(lv, tab[k]));
             }
         }
         y[o] = defuzzify(o, a, fired);

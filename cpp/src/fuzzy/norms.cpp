@@ -67,4 +67,15 @@ NormFn snorm_fn(SNorm op) {
 double tnorm(TNorm op, double a, double b) { return tnorm_fn(op)(a, b); }
 double snorm(SNorm op, double a, double b) { return snorm_fn(op)(a, b); }
 
+detail::Operators operators_of(const FisSpec& spec) {
+    detail::Operators ops;
+    ops.fast_fire = min_or_prod(spec.and_method) && (spec.or_method == SNorm::max || spec.or_method == SNorm::probor);
+    ops.clip_terms = min_or_prod(spec.imp_method) && spec.agg_method == SNorm::max;
+    ops.and_fn = tnorm_fn(spec.and_method);
+    ops.or_fn = snorm_fn(spec.or_method);
+    ops.imp_fn = tnorm_fn(spec.imp_method);
+    ops.agg_fn = snorm_fn(spec.agg_method);
+    return ops;
+}
+
 }  // namespace fpid::fuzzy

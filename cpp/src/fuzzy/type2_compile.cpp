@@ -81,13 +81,7 @@ void Type2Engine::compile_rules() {
         rule_or_.push_back(is_or);
         rule_weight_.push_back(s.rules[r].weight);
     }
-    const auto mp = [](TNorm t) { return t == TNorm::min || t == TNorm::prod; };
-    fast_fire_ = mp(s.and_method) && (s.or_method == SNorm::max || s.or_method == SNorm::probor);
-    clip_terms_ = mp(s.imp_method) && s.agg_method == SNorm::max;
-    and_fn_ = tnorm_fn(s.and_method);
-    or_fn_ = snorm_fn(s.or_method);
-    imp_fn_ = tnorm_fn(s.imp_method);
-    agg_fn_ = snorm_fn(s.agg_method);
+    ops_ = operators_of(s);
 }
 
 namespace {

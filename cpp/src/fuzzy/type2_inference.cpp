@@ -78,7 +78,7 @@ void Type2Engine::fire(const double* mu, double* w) const {
     for (std::size_t r = 0; r < n; ++r) {
         const int* p = idx + r * A;
         double s = mu[p[0]];
-        if (fast_fire_) {
+        if (ops_.fast_fire) {
             // min / prod / max / probor: the neutral padding is exact, so fold over the full arity.
             if (!rule_or_[r]) {
                 for (std::size_t q = 1; q < A; ++q) s = and_min ? std::min(s, mu[p[q]]) : s * mu[p[q]];
@@ -86,7 +86,7 @@ void Type2Engine::fire(const double* mu, double* w) const {
                 for (std::size_t q = 1; q < A; ++q) s = or_max ? std::max(s, mu[p[q]]) : s + mu[p[q]] - s * mu[p[q]];
             }
         } else {
-            const auto op = rule_or_[r] ? or_fn_ : and_fn_;
+            const auto op = rule_or_[r] ? ops_.or_fn : ops_.and_fn;
             for (std::size_t q = 1; q < rule_used_[r]; ++q) s = op(s, mu[p[q]]);
         }
         w[r] = s * rule_weight_[r];
@@ -151,7 +151,7 @@ detail::Interval Type2Engine::mamdani_interval(std::size_t o, const double* wl, 
     double *al = ws.agg_lo.data(), *au = ws.agg_up.data();
     const double* z = grid_[o].data();
     double total_up = 0.0;
-    if (clip_terms_) {
+    if (ops_.clip_terms) {
         // max aggregation of a monotone implication: each term clipped once per bound, at its strongest rule.
         const std::size_t nt = output_terms_[o].size();
         ws.lv_lo.resize(nt);
@@ -187,9 +187,9 @@ detail::Interval Type2Engine::mamdani_interval(std::size_t o, const double* wl, 
             const double *tl = table_lo_.data() + static_cast<std::size_t>(t) * stride_,
                          *tu = table_up_.data() + static_cast<std::size_t>(t) * stride_;
             if (wl[r] > 0.0)
-                for (std::size_t k = 0; k < samples_; ++k) al[k] = agg_fn_(al[k], imp_fn_(wl[r], tl[k]));
+                for (std::size_t k = 0; k < samples_; ++k) al[k] = ops_.agg_fn(al[k], ops_.imp_fn(wl[r], tl[k]));
             if (wu[r] > 0.0)
-                for (std::size_t k = 0; k < samples_; ++k) au[k] = agg_fn_(au[k], imp_fn_(wu[r], tu[k]));
+                for (std::size_t k = 0; k < samples_; ++k) au[k] = ops_.agg_fn(au[k], ops_.imp_fn(wu[r], tu[k]));
         }
         for (std::size_t k = 0; k < samples_; ++k) total_up += au[k];
     }

@@ -22,7 +22,20 @@ namespace fpid::fuzzy {
 
 namespace detail {
 struct GridLanes;  // the lane kernels' arguments (private: src/fuzzy/kernels.hpp)
-}
+
+// A system's operator families as an engine (type-1 or type-2) calls them, chosen once when it is compiled
+// (src/fuzzy/norms.cpp, operators_of), never per sample. MATLAB's min/prod AND with max/probor OR fire through
+// a fold over each rule's padded slots (fast_fire), and min/prod implication with max aggregation clips each
+// term once (clip_terms); any other family goes through the functions.
+struct Operators {
+    double (*and_fn)(double, double) = nullptr;
+    double (*or_fn)(double, double) = nullptr;
+    double (*imp_fn)(double, double) = nullptr;
+    double (*agg_fn)(double, double) = nullptr;
+    bool fast_fire = true;
+    bool clip_terms = true;
+};
+}  // namespace detail
 
 // linspace: N points from lo to hi, endpoints included (MATLAB evalfis, N = 101 by default).
 // midpoint: N cell midpoints lo + (k + 1/2)(hi - lo)/N (fuzzylite).
@@ -112,7 +125,7 @@ private:
     void refresh_memberships(std::size_t input);  // the Gaussian tables of one input's sets
     template <bool AndMin, bool OrMax>
     void fire(const double* mu, double* w) const;
-    void fire_general(const double* mu, double* w) const;  // any T-norm / S-norm, through and_fn_ / or_fn_
+    void fire_general(const double* mu, double* w) const;  // any T-norm / S-norm, through ops_
     void fuzzify(const double* x, double* mu) const;
     // fuzzify() in two halves around the exp of the Gaussian sets (memberships [0, n_memberships_), padded with
     // zeros to mu_stride()): the exp arguments, or the memberships themselves when a set is not Gaussian; then
@@ -191,15 +204,8 @@ private:
     double* function_values(const double* x) const;
     // The heights of the rules on output o: w itself, or their hedged copy in ws.wh.
     const double* heights(std::size_t o, const double* w, Workspace& ws) const;
-    // Operator families. MATLAB's min/prod AND with max/probor OR fire through the fire<> templates, and
-    // min/prod implication with max aggregation clips each term once (clip_terms_); any other family goes
-    // through these functions, chosen here, at compile time, never per sample.
-    bool template_fire_ = true;
-    bool clip_terms_ = true;
-    double (*and_fn_)(double, double) = nullptr;
-    double (*or_fn_)(double, double) = nullptr;
-    double (*imp_fn_)(double, double) = nullptr;
-    double (*agg_fn_)(double, double) = nullptr;
+    // Operator families (fast_fire: the fire<> templates).
+    detail::Operators ops_;
     // Rules, flattened to a fixed arity: rule r reads membership indices rule_idx_[r * arity_ ..], padded with an
     // index whose value is neutral for the rule's connective (1 for AND, 0 for OR), which leaves min/prod/max/probor
     // exact. and_rules_ / or_rules_ list the rules of each connective.

@@ -126,11 +126,7 @@ private:
     std::vector<std::size_t> rule_used_;  // entries of each rule before the padding
     std::vector<unsigned char> rule_or_;
     std::vector<double> rule_weight_;
-    bool fast_fire_ = false;  // AND min/prod, OR max/probor: padding is exact, fold over arity_
-    double (*and_fn_)(double, double) = nullptr;
-    double (*or_fn_)(double, double) = nullptr;
-    double (*imp_fn_)(double, double) = nullptr;
-    double (*agg_fn_)(double, double) = nullptr;
+    detail::Operators ops_;  // fast_fire: padding is exact, fold over arity_; clip_terms: each term clipped once per bound
     // Mamdani: output grids and consequent terms tabulated twice (upper, lower) on them.
     std::size_t samples_ = 0, stride_ = 0;
     std::vector<std::vector<double>> grid_;
@@ -139,7 +135,6 @@ private:
     std::vector<int> term_rules_;
     std::vector<std::size_t> term_rule_begin_;
     std::vector<double> table_up_, table_lo_;  // [term * stride_ + k]
-    bool clip_terms_ = true;                    // imp min/prod with agg max: each term clipped once per bound
 };
 
 }  // namespace fpid::fuzzy
