@@ -474,23 +474,8 @@ def _lines(text: str, what: str = ".fis") -> list[str]:
     return lines
 
 
-def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS | Type2FIS:
-    lines = _lines(text)
-    sections = _lex(lines)
-    mf_keys = [e.line for s in sections if s.kind in ("input", "output") for k, e in s.entries.items() if _MF_KEY.fullmatch(k)]
-    try:
-        _limits.check("mfs", len(mf_keys), "the number of membership functions")
-    except ValueError as e:
-        raise FisParseError(str(e), mf_keys[0]) from None
-    last_line = max(1, len(lines) - (lines[-1] == ""))
-    system = [s for s in sections if s.kind == "system"]
-    if not system:
-        raise FisParseError("the file has no [System] section", 1)
-    sys_ = system[0]
-    rules_sec = [s for s in sections if s.kind == "rules"]
-    if not rules_sec:
-        raise FisParseError("the file has no [Rules] section", last_line)
-
+def _system_type(sys_: _Section) -> tuple[str, bool, str]:
+    # [System] Type (type-1 or type-2 Mamdani / Sugeno) and a type-2 system's TypeReductionMethod.
     type_entry = _required(sys_, "Type")
     fis_type = _whole_string(type_entry, "Type").lower()
     type2 = fis_type in ("mamdanitype2", "sugenotype2")
@@ -507,8 +492,11 @@ def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS | 
             raise FisParseError(f"TypeReductionMethod belongs to a type-2 system; Type='{fis_type}' is type-1",
                                 tr_entry.line)
         reduction = _choice(tr_entry, TYPE_REDUCTION_METHODS)
-    name_entry = sys_.entries.get("name")
-    name = _whole_string(name_entry, "Name") if name_entry else "fis"
+    return fis_type, type2, reduction
+
+
+def _methods(sys_: _Section) -> dict[str, Any]:
+    # The operator and defuzzification methods [System] names (FIS's keywords; absent ones keep its defaults).
     methods: dict[str, Any] = {}
     for key, arg, options in (
         ("AndMethod", "and_method", AND_METHODS),
@@ -526,7 +514,11 @@ def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS | 
                 methods[arg] = norm_name(entry.key, _whole_string(entry, entry.key), options)
             except ValueError as e:
                 raise FisParseError(str(e), entry.line) from None
+    return methods
 
+
+def _variables(sys_: _Section, sections: list[_Section], type2: bool) -> tuple[dict[str, list[_VarInfo]], dict[str, int]]:
+    # The [InputN] and [OutputN] sections NumInputs / NumOutputs announce, and the line of each count.
     infos: dict[str, list[_VarInfo]] = {}
     count_line: dict[str, int] = {}
     for kind in ("input", "output"):
@@ -545,16 +537,44 @@ def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS | 
                 raise FisParseError(f"{key}={want} but there is no [{kind.capitalize()}{idx}] section", entry.line)
         n_in = _count(sys_.entries["numinputs"])
         infos[kind] = [_variable(secs[idx], n_in, type2) for idx in range(1, want + 1)]
+    return infos, count_line
 
+
+def _check_sugeno_sets(outputs: list[_VarInfo]) -> None:
+    # fpid reads other sets on a weighted output from FLL and FCL as fuzzylite's Tsukamoto outputs; MATLAB has none.
+    for info in outputs:
+        for mf, line in zip(info.variable.mfs, info.mf_lines):
+            if mf.type not in OUTPUT_TERMS + ("functionmf",):
+                raise FisParseError(f"output '{info.variable.name}' MF '{mf.name}' is {mf.type}: a Sugeno output's "
+                                    "MFs are constant or linear in a .fis file", line)
+
+
+def _parse(text: str, clamp_inputs: bool, no_fire_value: float | None) -> FIS | Type2FIS:
+    lines = _lines(text)
+    sections = _lex(lines)
+    mf_keys = [e.line for s in sections if s.kind in ("input", "output") for k, e in s.entries.items() if _MF_KEY.fullmatch(k)]
+    try:
+        _limits.check("mfs", len(mf_keys), "the number of membership functions")
+    except ValueError as e:
+        raise FisParseError(str(e), mf_keys[0]) from None
+    last_line = max(1, len(lines) - (lines[-1] == ""))
+    system = [s for s in sections if s.kind == "system"]
+    if not system:
+        raise FisParseError("the file has no [System] section", 1)
+    sys_ = system[0]
+    rules_sec = [s for s in sections if s.kind == "rules"]
+    if not rules_sec:
+        raise FisParseError("the file has no [Rules] section", last_line)
+
+    fis_type, type2, reduction = _system_type(sys_)
+    name_entry = sys_.entries.get("name")
+    name = _whole_string(name_entry, "Name") if name_entry else "fis"
+    methods = _methods(sys_)
+    infos, count_line = _variables(sys_, sections, type2)
+    if fis_type == "sugeno":
+        _check_sugeno_sets(infos["output"])
     inputs = [v.variable for v in infos["input"]]
     outputs = [v.variable for v in infos["output"]]
-    if fis_type in ("sugeno", "sugenotype2"):
-        for info in infos["output"]:
-            for mf, line in zip(info.variable.mfs, info.mf_lines):
-                if mf.type not in OUTPUT_TERMS + ("functionmf",):
-                    # fpid reads such sets from FLL and FCL as fuzzylite's Tsukamoto outputs; MATLAB has none.
-                    raise FisParseError(f"output '{info.variable.name}' MF '{mf.name}' is {mf.type}: a Sugeno output's "
-                                        "MFs are constant or linear in a .fis file", line)
     rs = rules_sec[0]
     try:
         _limits.check("rules", len(rs.rows), "the number of rules")
