@@ -378,10 +378,9 @@ def tune_path(
                for c in case_names]
     nominal_name = config["paths"][path]["nominal"]
     nominal = case_record(nominal_name, config["cases"][nominal_name]["initial_pose"], None)
-    own = {k: nominal[k] for k in ("cell_weights", "smoothness")}
     if conditions is not None:
         family, draw_seed = conditions
-        records += [{**r, **own} for r in draw_records(family, nominal, rob, draw_seed)]
+        records += draw_records(family, nominal, rob, draw_seed)  # weighed as the nominal case is
     judge = conditions if conditions is not None else gate
     kind = spec["kind"]
     controller = controller_settings(kind, {k: v for k, v in spec.items() if k != "kind"})

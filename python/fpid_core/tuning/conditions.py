@@ -188,7 +188,8 @@ def _uniform(rng: random.Random, bounds: tuple[float, float]) -> float:
 def draw_records(family: Conditions, record: dict, robot: Robot, seed: int) -> list[dict]:
     """The ``family.n`` scenario records drawn for one tuning from the scenario record ``record`` (its
     nominal case) on ``robot``, with ``seed``: each a truncated reference, an offset start, a disturbance
-    and a robot of its own, weighted ``family.weight`` times the nominal record's weight."""
+    and a robot of its own, weighted ``family.weight`` times the nominal record's weight (and with its
+    ``cell_weights`` and ``smoothness``, where it has them)."""
     from .records import robot_record  # records -> settings -> recipes -> here: imported when drawn
 
     family.check_robot(robot)
@@ -223,5 +224,7 @@ def draw_records(family: Conditions, record: dict, robot: Robot, seed: int) -> l
             "disturbance": dist if any(amp) else None,
             "weight": float(record["weight"]) * family.weight,
             "robot": robot_record(rob),
+            # Weighed as the nominal case is, where it has weights of its own (the paper's runner: its cells).
+            **{key: record[key] for key in ("cell_weights", "smoothness") if record.get(key) is not None},
         })
     return out

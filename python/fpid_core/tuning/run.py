@@ -92,20 +92,18 @@ class Tuning:
         if searched is not None:
             result = fis_tuning.with_tuned_fis(result, *searched)
         if ctrl.get("kanayama_base") is not None and result.message != "interrupted":
-            result = self._gated(result, threads, base)
+            result = self._gated(result, template, threads, base)
         return result
 
-    def _gated(self, result: TuneResult, threads: int | None, base: Mapping[str, Any] | None) -> TuneResult:
+    def _gated(self, result: TuneResult, template: Any, threads: int | None,
+               base: Mapping[str, Any] | None) -> TuneResult:
         # The structure contains its Kanayama base (every gain zero): the correction passes the gate
         # (tuning.correction) or is dropped.
         validation = hold = None
         if self.judge is not None:
             family, nominal, seed = self.judge
             if family.validation:
-                # Fresh scenarios weighed as the nominal record is (its cell weights and smoothness, if its own).
-                own = {k: nominal[k] for k in ("cell_weights", "smoothness") if nominal.get(k) is not None}
-                fresh = [{**r, **own} for r in validation_records(family, nominal, self.robot, seed)]
-                template = build_controller(self.controller, np.zeros(len(GAIN_NAMES[self.controller["name"]])))
+                fresh = validation_records(family, nominal, self.robot, seed)  # weighed as the nominal record is
                 validation = staged_cost(self.recipe, fresh, self.robot, template, threads,
                                          staged_smoothness(self.recipe, fresh, self.robot))
             hold = holding(family, nominal, self.robot, seed, result.settings["controller"])
