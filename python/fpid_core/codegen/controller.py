@@ -61,15 +61,6 @@ def _kanayama_law(gains: Sequence[float], real: _c.Real, e: str, out: tuple[str,
     }}"""
 
 
-def _feedforward(real: _c.Real) -> str:
-    return """    {
-        /* the reference body speeds (v_r, omega_r) as wheel speeds, through the wheel sign */
-        const REAL d = s->sign * s->half_track * ref[4];
-        left += ref[3] + d;
-        right += ref[3] - d;
-    }""".replace("REAL", real.type)
-
-
 @dataclass
 class _Parts:
     """What one kind of controller puts into the generated C: arrays and FLCs (``code``), state fields, the
@@ -207,27 +198,29 @@ def export_controller_sources(controller: Controller, name: str, precision: str 
                         f"{type(controller).__name__}")
     name = _c.checked_name(name)
     real = _c.Real(_c.checked_precision(precision))
-    R, F = real.type, real.fn
-    zero, one = real.lit(0.0), real.lit(1.0)
     guard = _Guard.of(controller, robot, name, real)
     g = [float(v) for v in controller.gains]
     lines = [f"Tracking controller {type(controller).__name__}{_settings(controller)}: {', '.join(f'{n} = {v!r}' for n, v in zip(controller.gain_names, g))}."]
-    code: list[str] = []
-    state = [f"{R} dt;         /* sampling interval [s] */", f"{R} half_track; /* L [m] */",
-             f"{R} sign;       /* +1: turning with vL - vR (the paper), -1: the standard sign */"]
-    p = _Parts(controller, name, real, guard, g, form, grid, lines, code, state)
+    state = [f"{real.type} dt;         /* sampling interval [s] */", f"{real.type} half_track; /* L [m] */",
+             f"{real.type} sign;       /* +1: turning with vL - vR (the paper), -1: the standard sign */"]
+    p = _Parts(controller, name, real, guard, g, form, grid, lines, [], state)
     parts(p)
-    reset, reset_decl, step, step_decl, frame, ff = p.reset, p.reset_decl, p.step, p.step_decl, p.frame, False
-    used, deviation = p.used, p.deviation
     if about:
         lines += about
-    reset = reset.replace("ZERO", zero)
-    code += guard.code
-    body = support(used, real) + "\n" + "\n\n".join(code) + f"""
+    p.code += guard.code
+    body = support(p.used, real) + "\n" + "\n\n".join(p.code) + _functions(p)
+    return _c.files(name, lines, real, _declarations(name, real.type, state), body), p.deviation
+
+
+def _functions(p: _Parts) -> str:
+    """The C of NAME_reset, NAME_init, NAME_state_size and NAME_step around the controller's own parts."""
+    name, real, guard = p.name, p.real, p.guard
+    R, zero, one = real.type, real.lit(0.0), real.lit(1.0)
+    return f"""
 
 void {name}_reset({name}_state *s)
 {{
-    {reset_decl}{reset}
+    {p.reset_decl}{p.reset.replace("ZERO", zero)}
 }}
 
 int {name}_init({name}_state *s, {R} dt, {R} half_track, int wheel_sign)
@@ -246,19 +239,23 @@ unsigned long {name}_state_size(void) {{ return (unsigned long)sizeof({name}_sta
 
 void {name}_step({name}_state *s, const {R} pose[3], const {R} ref[5], {R} wheels[2])
 {{
-    {step_decl}
-{_errors(frame, R, F, real)}
-{guard.lateral(frame)}
+    {p.step_decl}
+{_errors(p.frame, R, real.fn, real)}
+{guard.lateral(p.frame)}
 {guard.observe()}
-{guard.forgetting()}{step}
-{_feedforward(real) if ff else ""}
+{guard.forgetting()}{p.step}
+
 {guard.observed()}
     wheels[0] = left;
     wheels[1] = right;
 }}
 """
+
+
+def _declarations(name: str, R: str, state: list[str]) -> str:
+    """The header's state struct and prototypes, each with what it takes and returns."""
     st = "\n    ".join(state)
-    decls = f"""/* Everything the controller remembers between steps; plain data (no pointers), so it may be copied. */
+    return f"""/* Everything the controller remembers between steps; plain data (no pointers), so it may be copied. */
 typedef struct {{
     {st}
 }} {name}_state;
@@ -277,7 +274,6 @@ void {name}_step({name}_state *s, const {R} pose[3], const {R} ref[5], {R} wheel
 
 /* sizeof({name}_state) in bytes, for hosts that allocate the state without this header (fpid's loader). */
 unsigned long {name}_state_size(void);"""
-    return _c.files(name, lines, real, decls, body), deviation
 
 
 def _settings(c: Controller) -> str:

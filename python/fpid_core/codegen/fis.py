@@ -157,22 +157,33 @@ def unsupported(fis: FIS) -> str | None:
 
 
 def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: bool) -> tuple[str, set[str]]:
-    missing = unsupported(fis)
-    if missing is not None:
-        raise ValueError(f"FIS '{fis.name}': the C export does not generate {missing}; form='table' tabulates any "
-                         "system the engine evaluates")
     """C source of the tables and of ``int PREFIX_eval(const R in[], R out[])`` (static unless ``public``).
 
     Returns the source and the names of the membership sections it uses.
     """
+    missing = unsupported(fis)
+    if missing is not None:
+        raise ValueError(f"FIS '{fis.name}': the C export does not generate {missing}; form='table' tabulates any "
+                         "system the engine evaluates")
     k = _Compiled(fis, settings)
-    R, L, F = real.type, ("" if real.precision == "double" else "f"), real.fn
-    zero, one, half = real.lit(0.0), real.lit(1.0), real.lit(0.5)
-    P = prefix
-    used: set[str] = set()
+    fuzzify, used = _fuzzify(k, real)
+    body = fuzzify + [_fire_rules(k, real, prefix)]
+    body.append(_sugeno_outputs(k, real, prefix) if fis.type == "sugeno" else _mamdani_outputs(k, real, prefix))
+    body.append("return no_fire;")
+    sig = f"{'' if public else 'static '}int {prefix}_eval(const {real.type} in[{k.n_in}], {real.type} out[{k.n_out}])"
+    fn = sig + "\n{\n" + _indent("\n".join(_locals(k, real) + body)) + "\n}\n"
+    for mf_type in list(used):
+        used.update(MF_KINDS[mf_type].c_helpers or ())
+    return "\n".join(_tables(k, real, prefix)) + "\n" + fn, used
+
+
+def _tables(k: _Compiled, real: _c.Real, P: str) -> list[str]:
+    """The static tables the evaluation function reads: sample grids and tabulated sets, the rules' terms and
+    pairs, Sugeno coefficients, the rules' flat antecedents and weights, the no-fire values."""
+    fis, R = k.fis, real.type
     src: list[str] = []
     if fis.type == "mamdani":
-        ns = settings.samples
+        ns = k.settings.samples
         src.append(_decl(R, f"{P}_grid", f"[{k.n_out}][{ns}]",
                          ",\n    ".join("{" + real.array(g) + "}" for g in k.grid), k.n_out))
         src.append(_decl(R, f"{P}_term", f"[{len(k.terms)}][{ns}]",
@@ -208,17 +219,28 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
     n_rules = len(fis.rules)
     src.append(_decl("int", f"{P}_rule_mu", f"[{n_rules * k.arity}]", _c.int_array(k.rule_idx), n_rules * k.arity))
     src.append(_decl(R, f"{P}_rule_w", f"[{n_rules}]", real.array(k.rule_w), n_rules))
-    mixed = any(k.rule_or) and not all(k.rule_or)
-    if mixed:
+    if any(k.rule_or) and not all(k.rule_or):
         src.append(_decl("int", f"{P}_rule_or", f"[{n_rules}]", _c.int_array(k.rule_or), n_rules))
     src.append(_decl(R, f"{P}_no_fire", f"[{k.n_out}]", real.array(k.no_fire), k.n_out))
+    return src
 
-    body: list[str] = []
-    decl = [f"{R} x[{k.n_in}], mu[{k.n_mu}], w[{max(n_rules, 1)}];", "int r, q, o, no_fire = 0;"]
+
+def _locals(k: _Compiled, real: _c.Real) -> list[str]:
+    """The evaluation function's local declarations (C89: before the first statement)."""
+    fis, R = k.fis, real.type
+    decl = [f"{R} x[{k.n_in}], mu[{k.n_mu}], w[{max(len(fis.rules), 1)}];", "int r, q, o, no_fire = 0;"]
     if fis.type == "mamdani":
-        decl.insert(1, f"{R} a[{settings.samples}];")
+        decl.insert(1, f"{R} a[{k.settings.samples}];")
         decl[-1] = (f"int r, q, o, {'t, ' if fis.agg_method == 'max' else ''}s, no_fire = 0"
                     + (", fired;" if fis.defuzz in FUZZYLITE_DEFUZZ else ";"))
+    return decl
+
+
+def _fuzzify(k: _Compiled, real: _c.Real) -> tuple[list[str], set[str]]:
+    """Statements that (clamp and) fuzzify the inputs into ``mu``, with the membership sections they use."""
+    fis, one, zero = k.fis, real.lit(1.0), real.lit(0.0)
+    used: set[str] = set()
+    body: list[str] = []
     for i, v in enumerate(fis.inputs):
         if fis.clamp_inputs:
             lo, hi = real.lit(v.range[0]), real.lit(v.range[1])
@@ -240,10 +262,16 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
         body.append(f"for (q = 0; q < {k.n_base}; ++q) mu[{k.n_base} + q] = {one} - mu[q];")
     body.append(f"mu[{k.one}] = {one}; /* neutral for AND */")
     body.append(f"mu[{k.zero}] = {zero}; /* neutral for OR */")
+    return body, used
+
+
+def _fire_rules(k: _Compiled, real: _c.Real, P: str) -> str:
+    """The loop that folds each rule's antecedent and weighs it into ``w``."""
+    fis, R = k.fis, real.type
     and_op = "(m < v ? m : v)" if fis.and_method == "min" else "v * m"
     or_op = "(v < m ? m : v)" if fis.or_method == "max" else "v + m - v * m"
     fold = and_op if not any(k.rule_or) else or_op if all(k.rule_or) else f"{P}_rule_or[r] ? {or_op} : {and_op}"
-    body.append(f"""for (r = 0; r < {n_rules}; ++r) {{
+    return f"""for (r = 0; r < {len(fis.rules)}; ++r) {{
     const int *p = {P}_rule_mu + r * {k.arity};
     {R} v = mu[p[0]];
     for (q = 1; q < {k.arity}; ++q) {{
@@ -251,10 +279,14 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
         v = {fold};
     }}
     w[r] = v * {P}_rule_w[r];
-}}""")
-    if fis.type == "sugeno":
-        ret = "num / den" if fis.defuzz == "wtaver" else "num"
-        body.append(f"""for (o = 0; o < {k.n_out}; ++o) {{
+}}"""
+
+
+def _sugeno_outputs(k: _Compiled, real: _c.Real, P: str) -> str:
+    """The weighted average (or sum) of each Sugeno output over the rules that conclude it."""
+    R, zero = real.type, real.lit(0.0)
+    ret = "num / den" if k.fis.defuzz == "wtaver" else "num"
+    return f"""for (o = 0; o < {k.n_out}; ++o) {{
     {R} num = {zero}, den = {zero};
     for (q = {P}_out_pair_begin[o]; q < {P}_out_pair_begin[o + 1]; ++q) {{
         const int rr = {P}_pair_rule[q], tt = {P}_pair_term[q];
@@ -271,15 +303,20 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
     }} else {{
         out[o] = {ret};
     }}
-}}""")
-    else:
-        ns = settings.samples
-        imp = "(tab[s] < lv ? tab[s] : lv)" if fis.imp_method == "min" else "tab[s] * lv"
-        # fuzzylite's methods tell a rule firing onto an all-zero set from no rule firing
-        mark = "\n        fired = 1;" if fis.defuzz in FUZZYLITE_DEFUZZ else ""
-        reset = "\n    fired = 0;" if mark else ""
-        if fis.agg_method == "max":
-            agg = f"""    for (t = {P}_out_term_begin[o]; t < {P}_out_term_begin[o + 1]; ++t) {{
+}}"""
+
+
+def _mamdani_outputs(k: _Compiled, real: _c.Real, P: str) -> str:
+    """Implication and aggregation of each Mamdani output on its samples, then its defuzzification."""
+    fis, R, zero = k.fis, real.type, real.lit(0.0)
+    L = "" if real.precision == "double" else "f"
+    ns = k.settings.samples
+    imp = "(tab[s] < lv ? tab[s] : lv)" if fis.imp_method == "min" else "tab[s] * lv"
+    # fuzzylite's methods tell a rule firing onto an all-zero set from no rule firing
+    mark = "\n        fired = 1;" if fis.defuzz in FUZZYLITE_DEFUZZ else ""
+    reset = "\n    fired = 0;" if mark else ""
+    if fis.agg_method == "max":
+        agg = f"""    for (t = {P}_out_term_begin[o]; t < {P}_out_term_begin[o + 1]; ++t) {{
         /* max aggregation with a monotone implication: each set is cut once, at its strongest rule */
         const {R} *tab = {P}_term[t];
         {R} lv = {zero};
@@ -291,9 +328,9 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
             a[s] = a[s] < v ? v : a[s];
         }}
     }}"""
-        else:
-            acc = "a[s] + v" if fis.agg_method == "sum" else "a[s] + v - a[s] * v"
-            agg = f"""    for (q = {P}_out_pair_begin[o]; q < {P}_out_pair_begin[o + 1]; ++q) {{
+    else:
+        acc = "a[s] + v" if fis.agg_method == "sum" else "a[s] + v - a[s] * v"
+        agg = f"""    for (q = {P}_out_pair_begin[o]; q < {P}_out_pair_begin[o + 1]; ++q) {{
         const {R} lv = w[{P}_pair_rule[q]];
         const {R} *tab = {P}_term[{P}_pair_term[q]];
         if (!(lv > {zero})) continue;{mark}
@@ -302,18 +339,12 @@ def chunk(fis: FIS, prefix: str, real: _c.Real, settings: FisSettings, public: b
             a[s] = {acc};
         }}
     }}"""
-        body.append(f"""for (o = 0; o < {k.n_out}; ++o) {{
+    return f"""for (o = 0; o < {k.n_out}; ++o) {{
     const {R} *z = {P}_grid[o];
     for (s = 0; s < {ns}; ++s) a[s] = {zero};{reset}
 {agg}
-{_defuzz(fis.defuzz, R, L, F, ns, P, zero, half)}
-}}""")
-    body.append("return no_fire;")
-    sig = f"{'' if public else 'static '}int {P}_eval(const {R} in[{k.n_in}], {R} out[{k.n_out}])"
-    fn = sig + "\n{\n" + _indent("\n".join(decl + body)) + "\n}\n"
-    for mf_type in list(used):
-        used.update(MF_KINDS[mf_type].c_helpers or ())
-    return "\n".join(src) + "\n" + fn, used
+{_defuzz(fis.defuzz, R, L, real.fn, ns, P, zero, real.lit(0.5))}
+}}"""
 
 
 def _defuzz(method: str, R: str, L: str, F: str, ns: int, P: str, zero: str, half: str) -> str:
