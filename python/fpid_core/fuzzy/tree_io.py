@@ -92,105 +92,129 @@ def _quoted(value: str, line: int, source: str | None) -> str:
 
 
 def _parse(text: str, source: str | None) -> _Parsed:
-    out = _Parsed()
-    section: str | None = None
-    member: _Member | None = None
-    seen: set[str] = set()
-    lines = text.splitlines()
-    k = 0
-    while k < len(lines):
-        n, raw = k + 1, lines[k]
-        k += 1
-        s = raw.strip()
+    r = _Reader(text.splitlines(), source)
+    while r.k < len(r.lines):
+        n, s = r.k + 1, r.lines[r.k].strip()
+        r.k += 1
         if not s or s[0] in "#%":
             continue
         if s.startswith("["):
-            m = _MEMBER.match(s)
-            if m:
-                section = "Member"
-                if not m.group(1) or "/" in m.group(1):
-                    raise FisTreeParseError(f"member name {m.group(1)!r}: must be non-empty and hold no '/'", n, source)
-                if any(x.name == m.group(1) for x in out.members):
-                    first = next(x.line for x in out.members if x.name == m.group(1))
-                    raise FisTreeParseError(f"member {m.group(1)!r} is defined twice (first on line {first})", n, source)
-                member = _Member(m.group(1), n)
-                out.members.append(member)
-                continue
-            name = s[1:-1] if s.endswith("]") else s
-            if name not in _SECTIONS or name == "Member":
-                raise FisTreeParseError(f"unknown section {s!r}; expected [Tree], [Connections], [Inputs], "
-                                        "[Outputs] or [Member 'name']", n, source)
-            if name in seen:
-                raise FisTreeParseError(f"section [{name}] appears twice", n, source)
-            seen.add(name)
-            section, member = name, None
-            if name == "Inputs":
-                out.inputs = []
-            elif name == "Outputs":
-                out.outputs = []
-            continue
-        if section is None:
+            r.header(s, n)
+        elif r.section is None:
             raise FisTreeParseError(f"{s!r} is outside any section (the file starts with [Tree])", n, source)
-        if section == "Tree":
-            m = _KEY.match(s)
-            if not m or m.group(1) not in ("Name", "Version"):
-                raise FisTreeParseError(f"[Tree] holds Name= and Version=; got {s!r}", n, source)
-            if m.group(1) == "Name":
-                out.name = _quoted(m.group(2), n, source)
-            elif m.group(2).strip() != "1":
-                raise FisTreeParseError(f"Version {m.group(2).strip()!r} is not one this reader knows (1)", n, source)
-        elif section == "Connections":
-            parts = s.split("->")
-            if len(parts) != 2:
-                raise FisTreeParseError(f"a connection is 'member/output -> member/input'; got {s!r}", n, source)
-            a, b = (p.strip() for p in parts)
-            for port in (a, b):
-                try:
-                    split_port(port, "connection")
-                except ValueError:
-                    raise FisTreeParseError(f"{port!r} is not of the form member/variable", n, source) from None
-            out.connections.append((a, b, n))
-        elif section in ("Inputs", "Outputs"):
-            try:
-                split_port(s, section)
-            except ValueError:
-                raise FisTreeParseError(f"[{section}]: {s!r} is not of the form member/variable", n, source) from None
-            target = out.inputs if section == "Inputs" else out.outputs
-            assert target is not None
-            target.append((s, n))
         else:
-            assert member is not None
-            if s == "Begin":
-                if member.format is None:
-                    raise FisTreeParseError(f"member {member.name!r}: Format= (fis, fll or fcl) comes before Begin",
-                                            n, source)
-                if member.file is not None or member.text_line:
-                    raise FisTreeParseError(f"member {member.name!r}: a member is embedded once, or read from File",
-                                            n, source)
-                member.text_line = n
-                while k < len(lines) and lines[k].strip() != "End":
-                    member.text.append(lines[k])
-                    k += 1
-                if k == len(lines):
-                    raise FisTreeParseError(f"member {member.name!r}: Begin without End", n, source)
-                k += 1
-                continue
-            m = _KEY.match(s)
-            if not m or m.group(1) not in ("Format", "File"):
-                raise FisTreeParseError(f"member {member.name!r}: expected Format=, File= or Begin; got {s!r}",
-                                        n, source)
-            if m.group(1) == "Format":
-                fmt = m.group(2).strip().lower()
-                if fmt not in _LOADS:
-                    raise FisTreeParseError(f"member {member.name!r}: Format must be fis, fll or fcl; got {fmt!r}",
-                                            n, source)
-                member.format = fmt
-            else:
-                if member.text_line:
-                    raise FisTreeParseError(f"member {member.name!r}: a member is embedded once, or read from File",
-                                            n, source)
-                member.file = _quoted(m.group(2), n, source)
-    return out
+            _SECTION_LINE[r.section](r, s, n)
+    return r.out
+
+
+@dataclass
+class _Reader:
+    """The file's lines, the next one to read (``k``), and the section and member being read."""
+
+    lines: list[str]
+    source: str | None
+    out: _Parsed = field(default_factory=_Parsed)
+    k: int = 0
+    section: str | None = None
+    member: _Member | None = None
+    seen: set[str] = field(default_factory=set)
+
+    def error(self, message: str, line: int) -> FisTreeParseError:
+        return FisTreeParseError(message, line, self.source)
+
+    def header(self, s: str, n: int) -> None:
+        m = _MEMBER.match(s)
+        if m:
+            name = m.group(1)
+            if not name or "/" in name:
+                raise self.error(f"member name {name!r}: must be non-empty and hold no '/'", n)
+            first = next((x.line for x in self.out.members if x.name == name), None)
+            if first is not None:
+                raise self.error(f"member {name!r} is defined twice (first on line {first})", n)
+            self.section, self.member = "Member", _Member(name, n)
+            self.out.members.append(self.member)
+            return
+        name = s[1:-1] if s.endswith("]") else s
+        if name not in _SECTIONS or name == "Member":
+            raise self.error(f"unknown section {s!r}; expected [Tree], [Connections], [Inputs], [Outputs] or "
+                             "[Member 'name']", n)
+        if name in self.seen:
+            raise self.error(f"section [{name}] appears twice", n)
+        self.seen.add(name)
+        self.section, self.member = name, None
+        if name == "Inputs":
+            self.out.inputs = []
+        elif name == "Outputs":
+            self.out.outputs = []
+
+
+def _tree_line(r: _Reader, s: str, n: int) -> None:
+    m = _KEY.match(s)
+    if not m or m.group(1) not in ("Name", "Version"):
+        raise r.error(f"[Tree] holds Name= and Version=; got {s!r}", n)
+    if m.group(1) == "Name":
+        r.out.name = _quoted(m.group(2), n, r.source)
+    elif m.group(2).strip() != "1":
+        raise r.error(f"Version {m.group(2).strip()!r} is not one this reader knows (1)", n)
+
+
+def _connection_line(r: _Reader, s: str, n: int) -> None:
+    parts = s.split("->")
+    if len(parts) != 2:
+        raise r.error(f"a connection is 'member/output -> member/input'; got {s!r}", n)
+    a, b = (p.strip() for p in parts)
+    for port in (a, b):
+        try:
+            split_port(port, "connection")
+        except ValueError:
+            raise r.error(f"{port!r} is not of the form member/variable", n) from None
+    r.out.connections.append((a, b, n))
+
+
+def _port_line(r: _Reader, s: str, n: int) -> None:
+    section = str(r.section)
+    try:
+        split_port(s, section)
+    except ValueError:
+        raise r.error(f"[{section}]: {s!r} is not of the form member/variable", n) from None
+    target = r.out.inputs if section == "Inputs" else r.out.outputs
+    assert target is not None
+    target.append((s, n))
+
+
+def _member_line(r: _Reader, s: str, n: int) -> None:
+    member = r.member
+    assert member is not None
+    if s == "Begin":
+        if member.format is None:
+            raise r.error(f"member {member.name!r}: Format= (fis, fll or fcl) comes before Begin", n)
+        if member.file is not None or member.text_line:
+            raise r.error(f"member {member.name!r}: a member is embedded once, or read from File", n)
+        member.text_line = n
+        while r.k < len(r.lines) and r.lines[r.k].strip() != "End":
+            member.text.append(r.lines[r.k])
+            r.k += 1
+        if r.k == len(r.lines):
+            raise r.error(f"member {member.name!r}: Begin without End", n)
+        r.k += 1
+        return
+    m = _KEY.match(s)
+    if not m or m.group(1) not in ("Format", "File"):
+        raise r.error(f"member {member.name!r}: expected Format=, File= or Begin; got {s!r}", n)
+    if m.group(1) == "Format":
+        fmt = m.group(2).strip().lower()
+        if fmt not in _LOADS:
+            raise r.error(f"member {member.name!r}: Format must be fis, fll or fcl; got {fmt!r}", n)
+        member.format = fmt
+    else:
+        if member.text_line:
+            raise r.error(f"member {member.name!r}: a member is embedded once, or read from File", n)
+        member.file = _quoted(m.group(2), n, r.source)
+
+
+_SECTION_LINE: dict[str, Callable[[_Reader, str, int], None]] = {
+    "Tree": _tree_line, "Connections": _connection_line, "Inputs": _port_line, "Outputs": _port_line,
+    "Member": _member_line}
 
 
 def _system(m: _Member, base: Path | None, source: str | None) -> FIS | Type2FIS:
