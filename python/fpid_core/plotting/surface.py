@@ -122,13 +122,7 @@ def plot_surface(
     if figsize is None:
         figsize = (9.6, 4.2) if kind == "both" else (5.2, 4.4)
     if title is None:
-        title = f"{_FIS_TITLES.get(fis.name, fis.name)}: output {out.name} vs {xa.name}, {xb.name}"
-        method = fis.output_defuzz[output]  # the plotted output's own (a hybrid system's outputs differ)
-        if method not in ("wtaver", "wtsum"):
-            title += f"\n{method} on {sampling} {out.samples or samples}"
-        others = [v.name for k, v in enumerate(fis.inputs) if k not in (a, b)]
-        if others:
-            title += "; " + ", ".join(others) + " held fixed"
+        title = _title(fis, inputs, output, samples, sampling)
     names = _FIS_AXES.get(fis.name, {})
 
     def axis_name(variable: str) -> str:
@@ -178,6 +172,19 @@ def plot_surface(
             ax.set_ylabel(axis_name(xb.name) if flat else xb.name)
         fig.suptitle(title)
         return finish(fig, path, dpi)
+
+
+def _title(fis: Any, inputs: tuple[int, int], output: int, samples: int, sampling: str) -> str:
+    """The system, the output against the two inputs, the defuzzification and what is held fixed."""
+    (a, b), out = inputs, fis.outputs[output]
+    title = f"{_FIS_TITLES.get(fis.name, fis.name)}: output {out.name} vs {fis.inputs[a].name}, {fis.inputs[b].name}"
+    method = fis.output_defuzz[output]  # the plotted output's own (a hybrid system's outputs differ)
+    if method not in ("wtaver", "wtsum"):
+        title += f"\n{method} on {sampling} {out.samples or samples}"
+    others = [v.name for k, v in enumerate(fis.inputs) if k not in (a, b)]
+    if others:
+        title += "; " + ", ".join(others) + " held fixed"
+    return title
 
 
 __all__ = ["plot_surface", "surface_grid"]

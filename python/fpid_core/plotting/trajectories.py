@@ -87,45 +87,7 @@ def plot_path(
                     markerfacecolor="white", markeredgecolor=REFERENCE_STYLE["color"], markeredgewidth=1.0,
                     label=f"waypoints ({len(waypoints)})", zorder=5)  # fmt: skip
         if show_start:
-            starts = [np.asarray(r.pose)[0] for _, r in items if np.asarray(r.pose).shape[0]]
-            same = all(np.allclose(p, starts[0]) for p in starts)
-            for k, p0 in enumerate(starts[:1] if same else starts):
-                c = "black" if same else run_color(k)
-                x0, y0, th0 = p0
-                ax.annotate(
-                    "",
-                    xy=(x0 + 0.09 * span * math.cos(th0), y0 + 0.09 * span * math.sin(th0)),
-                    xytext=(x0, y0),
-                    arrowprops={"arrowstyle": "-|>", "color": c, "lw": 1.3, "shrinkA": 0, "shrinkB": 0},
-                    zorder=6,
-                )
-                ax.plot(
-                    [x0],
-                    [y0],
-                    "o",
-                    color=c,
-                    markersize=5.5,
-                    markeredgecolor="white",
-                    zorder=7,
-                    label=(
-                        f"start ({x0:.4g} m, {y0:.4g} m, {th0:.5g} rad)"
-                        if same
-                        else "start of each run"
-                        if k == 0
-                        else None
-                    ),
-                )
-            ax.plot(
-                [rx[0]],
-                [ry[0]],
-                marker="s",
-                color=REFERENCE_STYLE["color"],
-                markersize=4.5,
-                linestyle="none",
-                markerfacecolor="white",
-                label="reference at t = 0",
-                zorder=5,
-            )
+            _mark_starts(ax, items, rx, ry, span)
         if any(getattr(r, "diverged", False) for _, r in items):
             # A run that ran away would shrink the reference to a dot: keep the view on the reference.
             cx, cy = 0.5 * (rx.min() + rx.max()), 0.5 * (ry.min() + ry.max())
@@ -137,6 +99,50 @@ def plot_path(
         label_plane(ax, figure_title("reference and actual path", case, [k for k, _ in items], sampling, title,
                                      figsize[0], robot_name))
         return finish(fig, path, dpi)
+
+
+def _mark_starts(ax: Any, items: list[tuple[str, Any]], rx: np.ndarray, ry: np.ndarray, span: float) -> None:
+    """Each run's start pose as a dot with a heading arrow (one for all when they share it), and the reference's
+    first point."""
+    starts = [np.asarray(r.pose)[0] for _, r in items if np.asarray(r.pose).shape[0]]
+    same = all(np.allclose(p, starts[0]) for p in starts)
+    for k, p0 in enumerate(starts[:1] if same else starts):
+        c = "black" if same else run_color(k)
+        x0, y0, th0 = p0
+        ax.annotate(
+            "",
+            xy=(x0 + 0.09 * span * math.cos(th0), y0 + 0.09 * span * math.sin(th0)),
+            xytext=(x0, y0),
+            arrowprops={"arrowstyle": "-|>", "color": c, "lw": 1.3, "shrinkA": 0, "shrinkB": 0},
+            zorder=6,
+        )
+        ax.plot(
+            [x0],
+            [y0],
+            "o",
+            color=c,
+            markersize=5.5,
+            markeredgecolor="white",
+            zorder=7,
+            label=(
+                f"start ({x0:.4g} m, {y0:.4g} m, {th0:.5g} rad)"
+                if same
+                else "start of each run"
+                if k == 0
+                else None
+            ),
+        )
+    ax.plot(
+        [rx[0]],
+        [ry[0]],
+        marker="s",
+        color=REFERENCE_STYLE["color"],
+        markersize=4.5,
+        linestyle="none",
+        markerfacecolor="white",
+        label="reference at t = 0",
+        zorder=5,
+    )
 
 
 def plot_states(
