@@ -207,55 +207,72 @@ def fit(
         # Fewer equations than unknowns: any fit is one of infinitely many, whatever its RMSE says.
         raise ValueError(f"training data has {X.shape[0]} samples for {box.shape[0]} free parameters "
                          f"({X.shape[0] * y.shape[1]} output values); give at least as many values as parameters")
-    nfev = [0]
-    # The engines changed in place per candidate: no system is built or compiled per evaluation.
-    engine = search.engine
+    t0 = time.perf_counter()
+    obj = _Objective(search, X, y)
+    if method == "least_squares":
+        best_x, message = obj.least_squares(search.start, max_polish_evals)
+        best_f, history = obj.rmse(best_x), np.zeros(0)
+    else:
+        best_x, best_f, message, history = _global_search(obj, method, n, generations, seed, tol, polish,
+                                                          max_polish_evals, options)
+    fitted = search.fitted(best_x)
+    rmse_val = None if val is None else _rmse(engine_of(fitted, samples, sampling), *val)
+    return FitResult(fitted, best_x, best_f, rmse_val, obj.nfev, history, time.perf_counter() - t0, message)
 
-    def one(z: np.ndarray) -> float:
-        nfev[0] += 1
+
+@dataclasses.dataclass
+class _Objective:
+    """The training RMSE and residuals of a coordinate vector, counting evaluations. The engines change in place
+    per candidate: no system is built or compiled per evaluation."""
+
+    search: _Search
+    X: np.ndarray
+    y: np.ndarray
+    nfev: int = 0
+
+    def rmse(self, z: np.ndarray) -> float:
+        self.nfev += 1
         try:
-            search.set(z)
+            self.search.set(z)
         except ValueError:  # a candidate the engine refuses costs the most
             return math.inf
-        return _rmse(engine, X, y)
+        return _rmse(self.search.engine, self.X, self.y)
 
-    def residuals(z: np.ndarray) -> np.ndarray:
-        nfev[0] += 1
-        search.set(z)
-        return _residuals(engine, X, y)
+    def residuals(self, z: np.ndarray) -> np.ndarray:
+        self.nfev += 1
+        self.search.set(z)
+        return _residuals(self.search.engine, self.X, self.y)
 
-    def local(z0: np.ndarray, max_nfev: int) -> tuple[np.ndarray, str]:
+    def least_squares(self, z0: np.ndarray, max_nfev: int) -> tuple[np.ndarray, str]:
         from scipy.optimize import least_squares
 
-        r = least_squares(residuals, z0, bounds=(box[:, 0], box[:, 1]), method="trf", x_scale="jac",
+        box = self.search.box
+        r = least_squares(self.residuals, z0, bounds=(box[:, 0], box[:, 1]), method="trf", x_scale="jac",
                           xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=int(max_nfev))
         return np.clip(r.x, box[:, 0], box[:, 1]), r.message
 
-    t0 = time.perf_counter()
-    start = search.start
-    history = np.zeros(0)
-    if method == "least_squares":
-        best_x, message = local(start, max_polish_evals)
-        best_f = one(best_x)
-    else:
-        run = optimize.firefly if method == "firefly" else optimize.pso
 
-        def stop(state: Any) -> bool:
-            return bool(state.fun <= tol)
+def _global_search(obj: _Objective, method: str, n: int, generations: int, seed: Any, tol: float, polish: bool,
+                   max_polish_evals: int, options: Mapping[str, Any]) -> tuple[np.ndarray, float, str, np.ndarray]:
+    """Firefly or PSO over the box, never worse than the start, then polished by least squares unless told not
+    to: ``(x, rmse, message, history)``."""
+    run = optimize.firefly if method == "firefly" else optimize.pso
 
-        res = run(lambda Z: np.array([one(z) for z in np.atleast_2d(Z)]), box, n=n, generations=generations,
-                  seed=seed, vectorized=True, callback=stop if tol > 0 else None, **options)
-        best_x, best_f, message = np.asarray(res.x, dtype=float), float(res.fun), res.message
-        history = np.asarray(res.history, dtype=float)
-        f0 = one(start)
-        if f0 < best_f:  # never worse than where it started
-            best_x, best_f = start, f0
-        if polish and math.isfinite(best_f) and best_f > tol and res.message != "interrupted":
-            z, how = local(best_x, max_polish_evals)
-            fz = one(z)
-            if fz < best_f:
-                best_x, best_f = z, fz
-            message = f"{message}; polished by least squares ({how})"
-    fitted = search.fitted(best_x)
-    rmse_val = None if val is None else _rmse(engine_of(fitted, samples, sampling), *val)
-    return FitResult(fitted, best_x, best_f, rmse_val, nfev[0], history, time.perf_counter() - t0, message)
+    def stop(state: Any) -> bool:
+        return bool(state.fun <= tol)
+
+    res = run(lambda Z: np.array([obj.rmse(z) for z in np.atleast_2d(Z)]), obj.search.box, n=n,
+              generations=generations, seed=seed, vectorized=True, callback=stop if tol > 0 else None, **options)
+    best_x, best_f, message = np.asarray(res.x, dtype=float), float(res.fun), res.message
+    history = np.asarray(res.history, dtype=float)
+    start = obj.search.start
+    f0 = obj.rmse(start)
+    if f0 < best_f:  # never worse than where it started
+        best_x, best_f = start, f0
+    if polish and math.isfinite(best_f) and best_f > tol and res.message != "interrupted":
+        z, how = obj.least_squares(best_x, max_polish_evals)
+        fz = obj.rmse(z)
+        if fz < best_f:
+            best_x, best_f = z, fz
+        message = f"{message}; polished by least squares ({how})"
+    return best_x, best_f, message, history
