@@ -36,9 +36,8 @@ Array gains_of(const Controller& c) {
     return out;
 }
 
-}  // namespace
-
-void register_control(py::module_& m) {
+// The interface every controller shares: gains, reset, one step.
+void def_controller_base(py::module_& m) {
     py::class_<Controller>(m, "Controller")
         .def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); })
         .def_property_readonly("n_gains", &Controller::n_gains)
@@ -82,7 +81,10 @@ void register_control(py::module_& m) {
             py::arg("pose"), py::arg("reference_pose"), py::arg("v_r") = 0.0, py::arg("omega_r") = 0.0,
             py::arg("t") = 0.0)
         .def("clone", [](const Controller& c) { return c.clone(); });
+}
 
+// The controllers the core runs, and a generated C controller loaded by address.
+void def_controllers(py::module_& m) {
     py::class_<FuzzyPID, Controller>(m, "FuzzyPID")
         // engines: FuzzyEngine or Type2Engine objects (any Flc), one for all blocks or one per block.
         .def(py::init([](const std::vector<std::shared_ptr<fuzzy::Flc>>& engines, const py::handle& gains,
@@ -137,4 +139,11 @@ void register_control(py::module_& m) {
                  return std::make_unique<CController>(f);
              }),
              py::arg("init"), py::arg("step"), py::arg("state_size"), py::arg("single_precision") = false);
+}
+
+}  // namespace
+
+void register_control(py::module_& m) {
+    def_controller_base(m);
+    def_controllers(m);
 }

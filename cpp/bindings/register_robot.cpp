@@ -4,6 +4,7 @@
 
 namespace py = pybind11;
 using fpid_py::Array;
+using fpid::RobotParams;
 
 namespace fpid_py {
 
@@ -25,10 +26,9 @@ Array wheel_rows(const py::handle& obj, const char* name) {
                               fpid_py::shape_str(a));
     return a;
 }
-}  // namespace
 
-void register_robot(py::module_& m) {
-    using fpid::RobotParams;
+// fpid::RobotParams field by field, its enums by name.
+void def_robot_params(py::module_& m) {
     py::class_<RobotParams> rp(m, "RobotParams");
     rp.def(py::init<>())
         .def_readwrite("dt", &RobotParams::dt)
@@ -57,7 +57,11 @@ void register_robot(py::module_& m) {
         .def_readwrite("noise_std_theta", &RobotParams::noise_std_theta)
         .def_readwrite("noise_seed", &RobotParams::noise_seed)
         .def("validate", [](const RobotParams& p) { fpid::validate(p); });
+}
 
+// One step, the actuation chain and the kinematics over whole sequences: what the Python plant and the
+// open-loop bound call.
+void def_robot_functions(py::module_& m) {
     // The readings' names in the core's order: the Python layer checks and lists them from here.
     py::list integrations;
     for (const auto& e : fpid_py::kIntegration) integrations.append(e.first);
@@ -133,4 +137,11 @@ void register_robot(py::module_& m) {
             return y;
         },
         py::arg("angle"));
+}
+
+}  // namespace
+
+void register_robot(py::module_& m) {
+    def_robot_params(m);
+    def_robot_functions(m);
 }

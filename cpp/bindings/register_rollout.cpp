@@ -241,16 +241,59 @@ void check_threads(int threads) {
     if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
 }
 
-}  // namespace
+// fpid_core.tuning's PopulationCost: the scenarios and options checked and bound once, evaluated per population.
+std::shared_ptr<PreparedCost> prepared_cost(const std::vector<py::tuple>& scenarios, const Controller& controller,
+                                            const RobotParams& robot, const std::string& window,
+                                            const std::vector<double>& weights, double smoothness, double effort,
+                                            double divergence_cost, double runaway_bound, int threads,
+                                            bool log_cells, const fpid::fuzzy::Engine* flc,
+                                            const fpid::fuzzy::ParameterMap* flc_map,
+                                            std::optional<double> lost_cost, double lost_distance,
+                                            double lost_command_factor, double lost_command_share) {
+    auto c = std::make_shared<PreparedCost>();
+    if ((flc == nullptr) != (flc_map == nullptr)) throw py::value_error("flc and flc_map go together");
+    if (flc) {
+        if (!flc_map->fits(flc->spec()))
+            throw py::value_error("flc_map was made for a system of another structure than flc");
+        controller.clone()->use_flc(std::make_shared<const fpid::fuzzy::Engine>(*flc));
+        c->tuning = FlcTuning{std::make_shared<const fpid::fuzzy::Engine>(*flc), *flc_map};
+    }
+    for (const py::tuple& t : scenarios) {
+        if (t.size() != 4 && t.size() != 5)
+            throw py::value_error("scenario must be (reference, initial_pose, disturbance, weight[, robot])");
+        Scenario x;
+        x.reference = reference_from(t[0]);
+        x.initial_pose = fpid_py::pose_from(t[1], "initial_pose");
+        x.disturbance = disturbance_from(t[2], x.reference.size());
+        x.weight = t[3].cast<double>();
+        if (t.size() == 5 && !t[4].is_none()) x.robot = t[4].cast<RobotParams>();
+        c->scenarios.push_back(std::move(x));
+    }
+    c->prototype = controller.clone();
+    c->robot = robot;
+    if (weights.size() != 3)
+        throw py::value_error("weights must be (w_x, w_y, w_theta), got " + std::to_string(weights.size()) +
+                              " values");
+    check_threads(threads);
+    CostOptions& o = c->options;
+    o.window = fpid_py::parse_enum(window, kWindow, "window");
+    o.weight_x = weights[0];
+    o.weight_y = weights[1];
+    o.weight_theta = weights[2];
+    o.smoothness = smoothness;
+    o.effort = effort;
+    o.divergence_cost = divergence_cost;
+    o.runaway_bound = runaway_bound;
+    o.threads = threads;
+    o.log_cells = log_cells;
+    o.lost_cost = lost_cost;
+    o.lost = lost_from(lost_distance, lost_command_factor, lost_command_share);
+    c->validate();
+    return c;
+}
 
-void register_rollout(py::module_& m) {
-    // The defaults of fpid::LostPath, so the Python signatures take them from the one place they are set.
-    py::dict lost_defaults;
-    lost_defaults["lost_distance"] = kLost.distance;
-    lost_defaults["lost_command_factor"] = kLost.command_factor;
-    lost_defaults["lost_command_share"] = kLost.command_share;
-    m.attr("lost_path_defaults") = lost_defaults;
-
+// simulate (one rollout) and simulate_runs (a batch over robots, starts and disturbances).
+void def_simulate(py::module_& m) {
     m.def(
         "simulate",
         [](const py::handle& reference, const Controller& controller, const RobotParams& robot,
@@ -322,7 +365,9 @@ void register_rollout(py::module_& m) {
         py::arg("disturbances"), py::arg("runaway_bound") = 1e6, py::arg("threads") = 0,
         py::arg("lost_distance") = kLost.distance, py::arg("lost_command_factor") = kLost.command_factor,
         py::arg("lost_command_share") = kLost.command_share);
+}
 
+void def_external_plant(py::module_& m) {
     // For a plant stepped outside the core (fpid_core.plant.mujoco): the reference checks simulate() makes, and the
     // metrics and lost verdict of its records, by the same accumulator, so a dynamic rollout is scored as a
     // kinematic one is.
@@ -360,55 +405,13 @@ void register_rollout(py::module_& m) {
         py::arg("t0"), py::arg("dt"), py::arg("t"), py::arg("error"), py::arg("commanded"), py::arg("saturated"),
         py::arg("diverged"), py::arg("wheel_speed_limit"), py::arg("lost_distance") = kLost.distance,
         py::arg("lost_command_factor") = kLost.command_factor, py::arg("lost_command_share") = kLost.command_share);
+}
 
+// A population's costs (and its per-scenario outcomes) in one call without the GIL, and the optimizers'
+// native objective.
+void def_population_cost(py::module_& m) {
     py::class_<PreparedCost, std::shared_ptr<PreparedCost>>(m, "PopulationCost")
-        .def(py::init([](const std::vector<py::tuple>& scenarios, const Controller& controller, const RobotParams& robot,
-                         const std::string& window, const std::vector<double>& weights, double smoothness,
-                         double effort, double divergence_cost, double runaway_bound, int threads, bool log_cells,
-                         const fpid::fuzzy::Engine* flc, const fpid::fuzzy::ParameterMap* flc_map,
-                         std::optional<double> lost_cost, double lost_distance, double lost_command_factor,
-                         double lost_command_share) {
-                 auto c = std::make_shared<PreparedCost>();
-                 if ((flc == nullptr) != (flc_map == nullptr)) throw py::value_error("flc and flc_map go together");
-                 if (flc) {
-                     if (!flc_map->fits(flc->spec()))
-                         throw py::value_error("flc_map was made for a system of another structure than flc");
-                     controller.clone()->use_flc(std::make_shared<const fpid::fuzzy::Engine>(*flc));
-                     c->tuning = FlcTuning{std::make_shared<const fpid::fuzzy::Engine>(*flc), *flc_map};
-                 }
-                 for (const py::tuple& t : scenarios) {
-                     if (t.size() != 4 && t.size() != 5)
-                         throw py::value_error("scenario must be (reference, initial_pose, disturbance, weight[, robot])");
-                     Scenario x;
-                     x.reference = reference_from(t[0]);
-                     x.initial_pose = fpid_py::pose_from(t[1], "initial_pose");
-                     x.disturbance = disturbance_from(t[2], x.reference.size());
-                     x.weight = t[3].cast<double>();
-                     if (t.size() == 5 && !t[4].is_none()) x.robot = t[4].cast<RobotParams>();
-                     c->scenarios.push_back(std::move(x));
-                 }
-                 c->prototype = controller.clone();
-                 c->robot = robot;
-                 if (weights.size() != 3)
-                     throw py::value_error("weights must be (w_x, w_y, w_theta), got " + std::to_string(weights.size()) +
-                                           " values");
-                 check_threads(threads);
-                 CostOptions& o = c->options;
-                 o.window = fpid_py::parse_enum(window, kWindow, "window");
-                 o.weight_x = weights[0];
-                 o.weight_y = weights[1];
-                 o.weight_theta = weights[2];
-                 o.smoothness = smoothness;
-                 o.effort = effort;
-                 o.divergence_cost = divergence_cost;
-                 o.runaway_bound = runaway_bound;
-                 o.threads = threads;
-                 o.log_cells = log_cells;
-                 o.lost_cost = lost_cost;
-                 o.lost = lost_from(lost_distance, lost_command_factor, lost_command_share);
-                 c->validate();
-                 return c;
-             }),
+        .def(py::init(&prepared_cost),
              py::arg("scenarios"), py::arg("controller"), py::arg("robot"), py::arg("window") = "after_first_update",
              py::arg("weights") = std::vector<double>{1.0, 1.0, 1.0}, py::arg("smoothness") = 0.0,
              py::arg("effort") = 0.0, py::arg("divergence_cost") = std::numeric_limits<double>::infinity(),
@@ -475,4 +478,19 @@ void register_rollout(py::module_& m) {
             });
             return py::capsule(f, kBatchCapsule, [](void* p) { delete static_cast<BatchObjective*>(p); });
         });
+}
+
+}  // namespace
+
+void register_rollout(py::module_& m) {
+    // The defaults of fpid::LostPath, so the Python signatures take them from the one place they are set.
+    py::dict lost_defaults;
+    lost_defaults["lost_distance"] = kLost.distance;
+    lost_defaults["lost_command_factor"] = kLost.command_factor;
+    lost_defaults["lost_command_share"] = kLost.command_share;
+    m.attr("lost_path_defaults") = lost_defaults;
+
+    def_simulate(m);
+    def_external_plant(m);
+    def_population_cost(m);
 }
