@@ -161,7 +161,7 @@ def test_a_configuration_runs_fpid_simulate_on_the_mujoco_robot_and_fpid_tune_re
     from fpid_core.cli.main import main
 
     cfg = tmp_path / "m.toml"
-    text = ('[reference]\npath = "circle"\nradius = 1.0\nspeed = 0.2\nduration = 6.0\n[robot]\nmodel = "mujoco"\n'
+    text = ('[reference]\npath = "circle"\nradius = 1.0\nspeed = 0.2\nduration = 6.0\n[robot]\nplant = "mujoco"\n'
             'motor_torque = 1.0\n[controller]\nkind = "kanayama"\ngains = [2.0, 30.0, 6.0]\n')
     cfg.write_text(text)
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "s"), "--no-plots"]) == 0
@@ -171,12 +171,12 @@ def test_a_configuration_runs_fpid_simulate_on_the_mujoco_robot_and_fpid_tune_re
     assert run["metrics"]["after_first_update"]["mse_path"] == same.metrics["after_first_update"]["mse_path"]
     assert main(["tune", str(cfg), "--out", str(tmp_path / "t")]) != 0
     assert "fpid tune tunes on the kinematic robot" in capsys.readouterr().err
-    cfg.write_text(text.replace('model = "mujoco"', 'model = "rigid"'))
+    cfg.write_text(text.replace('plant = "mujoco"', 'plant = "rigid"'))
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "s2")]) != 0
-    assert 'unknown model "rigid" (expected one of kinematic, mujoco)' in capsys.readouterr().err
+    assert 'unknown plant "rigid" (expected one of kinematic, mujoco)' in capsys.readouterr().err
     cfg.write_text(text.replace("motor_torque = 1.0", "mass = 3.0"))
     assert main(["simulate", str(cfg), "--out", str(tmp_path / "s3")]) != 0
-    assert 'mass: unknown key for model = "mujoco"' in capsys.readouterr().err
+    assert 'mass: unknown key for plant = "mujoco"' in capsys.readouterr().err
 
 
 def test_the_dynamic_robot_that_stands_for_a_kinematic_one():

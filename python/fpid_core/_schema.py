@@ -29,7 +29,7 @@ from typing import Any, ClassVar, NoReturn
 import numpy as np
 
 __all__ = ["ConfigError", "ControllerTable", "CostOptions", "MonteCarlo", "PathTable", "RobotTable",
-           "ScenarioTable", "Where", "deprecated", "known_keys", "toml_spelling", "toml_value"]
+           "ScenarioTable", "Where", "deprecated", "known_keys", "respelled", "toml_spelling", "toml_value"]
 
 
 class ConfigError(ValueError):
@@ -193,25 +193,52 @@ class PathTable:
         return cls(name, _options(table, (cls.KEY,)))
 
 
+def respelled(table: Mapping[str, Any], where: Where, renamed: Mapping[str, tuple[str, str]], *,
+              warn: bool = True) -> dict[str, Any]:
+    """``table`` with each old key spelling of ``renamed`` (old -> (new, the release that stops reading it))
+    renamed to the current one, warning once per old key (``warn=False``: a file fpid wrote itself, right when
+    it was written); both spellings at once are refused."""
+    out = dict(table)
+    for old, (new, removed_in) in renamed.items():
+        if old not in out:
+            continue
+        if new in out:
+            where.fail(old, f"{old} is the old spelling of {new}, which is set too: keep {new} only")
+        if warn:
+            value = toml_value(out[old])
+            deprecated(f"{where.text()}{old} = {value} is now {new} = {value}; the old spelling will be refused "
+                       "in fpid {removed_in}", removed_in, stacklevel=5)
+        out = {(new if k == old else k): v for k, v in out.items()}
+    return out
+
+
 @dataclass(frozen=True)
 class RobotTable:
-    """A robot: its plant model (a name of ``plant.PLANT_MODELS``; ``"kinematic"`` unless given) and its
-    keywords (``Robot``'s, or ``MujocoRobot``'s)."""
+    """A robot: its plant (a name of ``plant.PLANT_MODELS``; ``"kinematic"`` unless given) and its keywords
+    (``Robot``'s, or ``MujocoRobot``'s).
 
-    KEY: ClassVar[str] = "model"
-    model: str = "kinematic"
+    The plant is ``plant = "mujoco"``, as a study's ``axes.plants`` names it; fpid 0.2's ``[robot] model`` is
+    still read, with a DeprecationWarning naming the file and the release that stops reading it.
+    """
+
+    KEY: ClassVar[str] = "plant"
+    #: Old spellings of the table's keys: old -> (new, the release that stops reading it).
+    RENAMED: ClassVar[Mapping[str, tuple[str, str]]] = {"model": ("plant", "0.4")}
+    plant: str = "kinematic"
     options: tuple[tuple[str, Any], ...] = ()
 
     @classmethod
-    def from_toml(cls, table: Any, where: Where, models: Sequence[str]) -> RobotTable:
+    def spelled(cls, table: Mapping[str, Any], where: Where, *, warn: bool = True) -> dict[str, Any]:
+        """``table`` with an old key spelling (``model``) renamed to the current one, warning once."""
+        return respelled(table, where, cls.RENAMED, warn=warn)
+
+    @classmethod
+    def from_toml(cls, table: Any, where: Where, models: Sequence[str], *, warn: bool = True) -> RobotTable:
         if not isinstance(table, Mapping):
             where.fail(None, f"must be a table of Robot keywords, got {toml_value(table)}")
-        model = choice(where, cls.KEY, table.get(cls.KEY, "kinematic"), models, "model")
-        return cls(model, _options(table, (cls.KEY,)))
-
-
-#: Releases in which the old spellings of a configuration's keys stop being read.
-KEY_RENAMED: dict[str, tuple[str, str]] = {"type": ("kind", "0.4")}
+        table = cls.spelled(table, where, warn=warn)
+        plant = choice(where, cls.KEY, table.get(cls.KEY, "kinematic"), models, "plant")
+        return cls(plant, _options(table, (cls.KEY,)))
 
 
 @dataclass(frozen=True)
@@ -223,24 +250,15 @@ class ControllerTable:
     """
 
     KEY: ClassVar[str] = "kind"
+    #: Old spellings of the table's keys: old -> (new, the release that stops reading it).
+    RENAMED: ClassVar[Mapping[str, tuple[str, str]]] = {"type": ("kind", "0.4")}
     kind: str = "fuzzy_pid"
     options: tuple[tuple[str, Any], ...] = ()
 
-    @staticmethod
-    def spelled(table: Mapping[str, Any], where: Where, *, warn: bool = True) -> dict[str, Any]:
+    @classmethod
+    def spelled(cls, table: Mapping[str, Any], where: Where, *, warn: bool = True) -> dict[str, Any]:
         """``table`` with an old key spelling (``type``) renamed to the current one, warning once."""
-        out = dict(table)
-        for old, (new, removed_in) in KEY_RENAMED.items():
-            if old not in out:
-                continue
-            if new in out:
-                where.fail(old, f"{old} is the old spelling of {new}, which is set too: keep {new} only")
-            if warn:
-                value = toml_value(out[old])
-                deprecated(f"{where.text()}{old} = {value} is now {new} = {value}; the old spelling will be refused "
-                           "in fpid {removed_in}", removed_in, stacklevel=4)
-            out = {(new if k == old else k): v for k, v in out.items()}
-        return out
+        return respelled(table, where, cls.RENAMED, warn=warn)
 
     @classmethod
     def from_toml(cls, table: Any, where: Where, kinds: Sequence[str], *, warn: bool = True) -> ControllerTable:

@@ -18,7 +18,9 @@ Sections
     robustness test; infinity and star only). For ``path = "line"``, ``start`` is the line's first point
     ``[x, y]`` as in :func:`~fpid_core.trajectories.line`; give the pose as ``initial_pose`` there.
 ``[robot]``
-    Keywords of :class:`fpid_core.Robot` (``dt`` defaults to the reference's step).
+    ``plant = "kinematic" | "mujoco"`` (default ``"kinematic"``; ``model``, fpid 0.2's spelling, is read until 0.4
+    with a DeprecationWarning) and the keywords of that plant: :class:`fpid_core.Robot`'s (``dt`` defaults to the
+    reference's step) or :class:`fpid_core.plant.MujocoRobot`'s.
 ``[disturbance]``
     ``type = "none" | "wheel_sine"`` (the paper's ``0.1 sin(2t)`` on both wheels).
 ``[controller]``
@@ -69,7 +71,7 @@ _PATHS = trajectories.PATH_BUILDERS
 PATHS = trajectories.PATH_KINDS
 _CONTROLLERS = KIND_NAMES  # the registered kinds, always current
 DISTURBANCES = ("none", "wheel_sine")
-#: The robot models of ``[robot] model``.
+#: The plants of ``[robot] plant``.
 ROBOT_MODELS = PLANT_MODELS
 # [controller] keys that choose the gains rather than configure the controller.
 _GAIN_KEYS = ("gains", "gains_from", "gains_path", "gains_controller")
@@ -108,6 +110,9 @@ class Config:
         if "controller" in self.data:
             # fpid 0.2's `type` is read as `kind`, with the one warning, here: every later read sees `kind`.
             self.data["controller"] = ControllerTable.spelled(self.data["controller"], Where(source, "controller"))
+        if "robot" in self.data:
+            # And fpid 0.2's [robot] model as plant.
+            self.data["robot"] = RobotTable.spelled(self.data["robot"], Where(source, "robot"))
 
     # -- messages --------------------------------------------------------------------------------------
     def error(self, section: str | None, key: str | None, message: str, known: Any = None) -> ConfigError:
@@ -212,17 +217,17 @@ class Config:
         return p
 
     def robot(self, reference: trajectories.Reference | None = None) -> Any:
-        """The robot of ``[robot]``: ``model = "kinematic"`` (default, :class:`fpid_core.Robot`) or
-        ``"mujoco"`` (:class:`fpid_core.plant.MujocoRobot`, the ``[physics]`` extra), with the model's keywords."""
+        """The robot of ``[robot]``: ``plant = "kinematic"`` (default, :class:`fpid_core.Robot`) or
+        ``"mujoco"`` (:class:`fpid_core.plant.MujocoRobot`, the ``[physics]`` extra), with the plant's keywords."""
         sec = self.section("robot")
-        model = RobotTable.from_toml(sec, Where(self.source, "robot"), list(ROBOT_MODELS)).model
-        sec.pop("model", None)
+        plant = RobotTable.from_toml(sec, Where(self.source, "robot"), list(ROBOT_MODELS)).plant
+        sec.pop(RobotTable.KEY, None)
         if "dt" not in sec and reference is not None and reference.dt is not None:
             sec["dt"] = reference.dt
-        if model == "mujoco":
+        if plant == "mujoco":
             from ..plant.mujoco import MujocoRobot
 
-            return self.call("robot", MujocoRobot, sec, what='model = "mujoco"')
+            return self.call("robot", MujocoRobot, sec, what='plant = "mujoco"')
         return self.call("robot", Robot, sec)
 
     def disturbance(self, section: str = "disturbance", value: Any = None) -> str | None:
@@ -587,7 +592,7 @@ def keys_text() -> str:
         lines.append(f"  {name}: {own}{keywords(fn)}  (fpid_core.trajectories.{fn.__name__})")
     lines.append(f"  samples: start, file, {keywords(trajectories.from_samples, 6)}  (a CSV file of t, x, y[, theta, "
                  "v, omega] read into fpid_core.trajectories.from_samples)")
-    lines.append(f"[robot] model = one of {', '.join(ROBOT_MODELS)}; kinematic: {keywords(Robot)}  (fpid_core.Robot)")
+    lines.append(f"[robot] plant = one of {', '.join(ROBOT_MODELS)}; kinematic: {keywords(Robot)}  (fpid_core.Robot)")
     from ..plant.mujoco import MujocoRobot
 
     lines.append(f"  mujoco: {keywords(MujocoRobot)}  (fpid_core.plant.MujocoRobot, the [physics] extra)")

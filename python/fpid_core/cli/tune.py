@@ -32,8 +32,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"note: [controller] {', '.join(given)} not used: fpid tune searches the gains", file=sys.stderr)
     ref = cfg.reference()
     robot = cfg.robot(ref)
-    if cfg.section("robot").get("model", "kinematic") != "kinematic":
-        raise cfg.error("robot", "model", "fpid tune tunes on the kinematic robot (model = \"kinematic\"); a MuJoCo "
+    if cfg.section("robot").get("plant", "kinematic") != "kinematic":
+        raise cfg.error("robot", "plant", "fpid tune tunes on the kinematic robot (plant = \"kinematic\"); a MuJoCo "
                         "robot judges a tuned controller in fpid simulate")
     scenarios = [sc for _, sc in cfg.scenarios(ref)]
     name, options = cfg.tune_options()

@@ -198,13 +198,13 @@ class PlantSpec(RobotTable):
 
     @property
     def dynamic(self) -> bool:
-        return self.model != "kinematic"
+        return self.plant != "kinematic"
 
     @property
     def label(self) -> str:
         if not self.options:
-            return self.model
-        return self.model + "(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
+            return self.plant
+        return self.plant + "(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
 
     def applies(self, name: str) -> bool:
         """Whether this plant has the perturbation ``name``."""
@@ -332,22 +332,22 @@ def _optimizer(where: str, value: Any) -> OptimizerSpec:
 
 
 def _plant(where: str, value: Any, robot: Mapping[str, Any]) -> PlantSpec:
-    """The checked plant of an ``axes.plants`` entry: a model name or a table ``{plant = ..., keywords}``, its
+    """The checked plant of an ``axes.plants`` entry: a plant name or a table ``{plant = ..., keywords}``, its
     robot built once from ``[robot]`` so that every refusal comes before any work."""
     if isinstance(value, str):
         value = {"plant": value}
     if not isinstance(value, Mapping) or "plant" not in value:
         _fail(where, f"must be a plant name ({', '.join(PLANT_MODELS)}) or a table with `plant`, got "
                      f"{toml_value(value)}")
-    model = value["plant"]
-    if not isinstance(model, str) or model not in PLANT_MODELS:
+    plant = value["plant"]
+    if not isinstance(plant, str) or plant not in PLANT_MODELS:
         at, key = _where(f"{where}.plant")
-        raise SpecError(at.error(key, f"unknown plant {toml_value(model)}", list(PLANT_MODELS),
-                                 near=str(model)).args[0][2:])
+        raise SpecError(at.error(key, f"unknown plant {toml_value(plant)}", list(PLANT_MODELS),
+                                 near=str(plant)).args[0][2:])
     options = {k: _plain(v) for k, v in value.items() if k != "plant"}
-    if model == "kinematic" and options:
+    if plant == "kinematic" and options:
         _fail(f"{where}.{next(iter(options))}", "the kinematic plant is the robot of [robot]: set its keywords there")
-    if model == "mujoco":
+    if plant == "mujoco":
         for k in options:
             if k in SHARED:
                 _fail(f"{where}.{k}", "the dynamic plant takes it from the robot it stands for: set it in [robot]")
@@ -357,7 +357,7 @@ def _plant(where: str, value: Any, robot: Mapping[str, Any]) -> PlantSpec:
             import mujoco  # noqa: F401 - refused here, not in every task
         except ImportError:
             _fail(f"{where}.plant", "the mujoco plant needs MuJoCo: pip install 'fpid[physics]' (on every worker)")
-    spec = PlantSpec(model, tuple(sorted(options.items())))
+    spec = PlantSpec(plant, tuple(sorted(options.items())))
     try:
         spec.make(Robot(**robot))
     except (TypeError, ValueError) as e:

@@ -82,7 +82,7 @@ class MonteCarloTask:
     @property
     def key(self) -> str:
         # A kinematic task keeps the key it had before studies had plants: its rows are the same.
-        on = () if not self.plant.dynamic else (("plant", self.plant.model, self.plant.options),)
+        on = () if not self.plant.dynamic else (("plant", self.plant.plant, self.plant.options),)
         return "m-" + _key("mc", self.tuning.key, self.first, self.count, self.mc_seed,
                            [(k, d.kind, d.args) for k, d in self.perturb], *on)
 
