@@ -46,7 +46,7 @@ def test_a_registered_kind_is_tuned_saved_configured_labelled_and_exported(cauti
     assert np.array_equal(default_bounds("cautious_pid"), np.array([(-3.0, 3.0), (-2.0, 2.0), (-0.5, 0.5)] * 6))
     res = tune(SHORT, "cautious_pid", seed=3, **FAST)
     ctrl = res.controller()
-    assert type(ctrl) is CautiousPID and res.settings["controller"]["name"] == "cautious_pid"
+    assert type(ctrl) is CautiousPID and res.settings["controller"]["kind"] == "cautious_pid"
     assert np.all(np.abs(res.x) <= np.tile([3.0, 2.0, 0.5], 6))  # its own box, not the PID's
     again = load_result(res.save(tmp_path / "result.json"))
     assert type(again.controller()) is CautiousPID and np.array_equal(again.x, res.x)

@@ -321,7 +321,7 @@ def test_a_callback_stop_while_the_law_is_tuned_stops_the_run(staged_full, tmp_p
     path = tmp_path / "run.json"
     law = tune(SHORT, checkpoint=path, callback=lambda r: r.nit == 2, **STAGED)
     # The law's own result, as for a Ctrl-C: the correction would have started from it.
-    assert law.message == "stopped by callback" and law.settings["controller"]["name"] == "kanayama"
+    assert law.message == "stopped by callback" and law.settings["controller"]["kind"] == "kanayama"
     identical(tune(SHORT, resume=path, **STAGED), staged_full)
 
 

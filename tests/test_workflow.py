@@ -75,7 +75,7 @@ def test_config_tune_simulate_plot(tmp_path, monkeypatch, capsys, controller, pa
     capsys.readouterr()
     assert main(["tune", "my.toml"]) == 0, capsys.readouterr().err
     result = load_result(tmp_path / "fpid-tune" / "result.json")
-    assert result.settings["controller"]["name"] == controller
+    assert result.settings["controller"]["kind"] == controller
     cfg.write_text(use_tuned_gains(cfg.read_text(), "fpid-tune/result.json"))
     assert main(["simulate", "my.toml", "--no-plots"]) == 0, capsys.readouterr().err
     # A diverged run's MSEs are +inf, written as "inf" (strict JSON has no Infinity).

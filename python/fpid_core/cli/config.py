@@ -419,6 +419,7 @@ class Config:
 
     def _gains_from(self, file: Any) -> tuple[list[float], dict[str, Any]]:
         from ..tuning import load_result
+        from ..tuning.records import KIND_KEY, record_kind
 
         if not isinstance(file, str):
             raise self.error("controller", "gains_from", f"must be a result file path, got {toml_value(file)}")
@@ -437,7 +438,8 @@ class Config:
             if key in self.section("controller"):
                 raise self.error("controller", key, f"{path} is a tuning result with one set of gains: remove {key}")
         tuned = dict(result.settings["controller"])
-        kind = tuned.pop("name")
+        kind = record_kind(tuned)
+        tuned = {k: v for k, v in tuned.items() if k not in (KIND_KEY, "name")}
         self._same_kind(path, kind)
         if KINDS[kind].structure:
             self._same_structure(path, tuned)

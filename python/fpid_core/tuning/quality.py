@@ -15,6 +15,7 @@ from ..rollout.simulate import LOST_COMMAND_FACTOR, LOST_COMMAND_SHARE, LOST_DIS
 from . import recipes as _recipes
 from .conditions import is_drawn
 from .recipes import Recipe
+from .records import record_kind
 from .result import TuneResult
 
 #: The baseline's budget: a few hundred cheap Kanayama rollouts, enough for its 3 gains.
@@ -76,7 +77,7 @@ def quality_warnings(result: TuneResult, rec: Recipe, threads: Any) -> list[str]
 
     rob, scenarios, ctrl = result.robot(), result.scenarios(), result.controller()
     window = rec.window
-    name = result.settings["controller"]["name"]
+    name = record_kind(result.settings["controller"])
     sims = [simulate(s.reference, ctrl, _robot(s, rob), s.initial_pose, s.disturbance) for s in scenarios]
     out = []
     for s, sim in zip(scenarios, sims):

@@ -1,7 +1,7 @@
 """What a tuning run depended on, as JSON-ready records, and back: controller, robot and scenarios.
 
 A record is what :attr:`TuneResult.settings <fpid_core.tuning.TuneResult.settings>` stores: a controller
-by its structure (name, error frame, feed-forward, its FIS as ``.fis`` text), the robot by its fields, a
+by its structure (kind, error frame, feed-forward, its FIS as ``.fis`` text; :func:`record_kind` reads the kind), the robot by its fields, a
 scenario by its reference arrays, start pose, disturbance and weight. :func:`build_controller` is the one
 place a controller is made from such a description, for :func:`~fpid_core.tuning.tune` and for the
 paper's experiments alike.
@@ -89,6 +89,20 @@ def _decoded(record: Mapping[str, Any]) -> dict:
     return {k: _ENCODED[k][1](v) if k in _ENCODED and v is not None else v for k, v in record.items()}
 
 
+#: The key of a controller record that names its kind, as ``[controller] kind`` and the paper's ``controllers``
+#: name it; records of fpid 0.2 and before call it ``name`` (:func:`record_kind` reads both).
+KIND_KEY = "kind"
+
+
+def record_kind(record: Mapping[str, Any]) -> str:
+    """The kind of a controller record: its ``kind``, or in a record of fpid 0.2 and before its ``name``.
+
+    The old spelling is read without a warning: it sits inside checksummed files (saved results, study rows)
+    that were right when written, and a reader can do nothing about it but tune again.
+    """
+    return record[KIND_KEY] if KIND_KEY in record else record["name"]
+
+
 def controller_settings(controller: Any, options: dict) -> dict:
     """The record of the controller ``tune`` was asked for: a name with structure options, or an object.
 
@@ -107,14 +121,14 @@ def controller_settings(controller: Any, options: dict) -> dict:
             classes = [k.cls.__name__ for k in KINDS.values()]
             raise TypeError(f"controller must be one of {CONTROLLERS} or a {', '.join(classes[:-1])} or "
                             f"{classes[-1]}, got {type(controller).__name__}")
-        return {"name": kind.name, **_encoded(kind.structure_of(controller))}
+        return {KIND_KEY: kind.name, **_encoded(kind.structure_of(controller))}
     name = choice("controller", controller, CONTROLLERS)
     kind = kind_of(name)
     extra = sorted(set(given) - set(kind.structure))
     if extra:
         takes = f"{', '.join(kind.structure)} only" if kind.structure else "no options"
         raise ValueError(f"controller {name!r} takes {takes}; got {', '.join(extra)}")
-    out: dict[str, Any] = {"name": name}
+    out: dict[str, Any] = {KIND_KEY: name}
     if not kind.structure:
         return out
     out.update(error_frame=checked_error_frame(given.get("error_frame", "robot")),
@@ -138,14 +152,14 @@ def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Controller:
     Parameters
     ----------
     spec : mapping
-        A controller record (``result.settings["controller"]``: ``name``, ``error_frame``, ``feedforward``,
-        ``anti_windup``, ``tracking_time``, ``lateral_gain``, for "fuzzy_pid" ``fis`` records, ``samples``,
-        ``sampling``) or a ``controllers`` entry of the paper's experiments (``kind`` in place of ``name``).
+        A controller record (``result.settings["controller"]``: ``kind`` (``name`` in a record of fpid 0.2),
+        ``error_frame``, ``feedforward``, ``anti_windup``, ``tracking_time``, ``lateral_gain``, for "fuzzy_pid"
+        ``fis`` records, ``samples``, ``sampling``) or a ``controllers`` entry of the paper's experiments.
         Missing entries take the controller's defaults: robot frame, no feed-forward, no anti-windup, no
         lateral coupling, the paper FLC, 101 linspace samples.
     gains : array_like, optional
     """
-    kind = kind_of(spec["name"] if "name" in spec else spec["kind"])
+    kind = kind_of(record_kind(spec))
     structure = {k: v for k, v in _decoded({k: spec[k] for k in kind.structure if k in spec}).items() if v is not None}
     if "feedforward" in structure:  # a record may spell it 0 or 1
         structure["feedforward"] = bool(structure["feedforward"])
@@ -154,8 +168,8 @@ def build_controller(spec: Mapping[str, Any], gains: Any = None) -> Controller:
 
 def controller_options(record: Mapping[str, Any]) -> dict:
     """``tune``'s keyword arguments that make the controller of a record again (``controller`` included)."""
-    c = dict(record)
-    return {"controller": c.pop("name"), **_decoded(c)}
+    c = {k: v for k, v in record.items() if k not in (KIND_KEY, "name")}
+    return {"controller": record_kind(record), **_decoded(c)}
 
 
 # -- robot and scenarios -----------------------------------------------------------------------------------------

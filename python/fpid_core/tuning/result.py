@@ -19,7 +19,7 @@ from .container import RESULT_FORMAT, read_container, real_of, reals_of, write_c
 from .cost import CostSum, cost_from_settings
 from .recipes import Recipe
 from .records import (
-    build_controller, controller_options, fis_from_record, robot_from_record, scenarios_from_records,
+    build_controller, controller_options, fis_from_record, record_kind, robot_from_record, scenarios_from_records,
 )
 
 __all__ = ["TuneResult", "load_result"]
@@ -207,7 +207,7 @@ class TuneResult:
     def __repr__(self) -> str:
         s = self.settings
         return (
-            f"<TuneResult {s['controller']['name']} by {s['optimizer']['name']}: fun={self.fun:.6g} "
+            f"<TuneResult {record_kind(s['controller'])} by {s['optimizer']['name']}: fun={self.fun:.6g} "
             f"nit={self.nit} nfev={self.nfev} elapsed={self.elapsed:.3g}s message={self.message!r}>"
         )
 
@@ -228,9 +228,10 @@ def _check_settings(settings: Any, corrupt: str) -> None:
         if not isinstance(settings[key], kind):
             raise ValueError(f"{corrupt}: settings.{key} must be {'a list' if kind is list else 'an object'}, "
                              f"got {type(settings[key]).__name__}")
-    for key in ("controller", "optimizer"):
-        if not isinstance(settings[key].get("name"), str):
-            raise ValueError(f"{corrupt}: settings.{key}.name is missing")
+    # A controller record names its kind (`name` in a result of fpid 0.2), an optimizer record its name.
+    for key, field in (("controller", "kind" if "kind" in settings["controller"] else "name"), ("optimizer", "name")):
+        if not isinstance(settings[key].get(field), str):
+            raise ValueError(f"{corrupt}: settings.{key}.{field} is missing")
 
 
 def load_result(path: str | os.PathLike) -> TuneResult:

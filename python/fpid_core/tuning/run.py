@@ -25,7 +25,7 @@ from .conditions import Conditions
 from .correction import gated, holding, validation_records
 from .cost import staged_cost, staged_smoothness
 from .recipes import Recipe
-from .records import GAIN_NAMES, build_controller, robot_record
+from .records import GAIN_NAMES, build_controller, record_kind, robot_record
 from .result import TuneResult
 from .staged import tune_staged
 
@@ -79,7 +79,7 @@ class Tuning:
         t_start = time.perf_counter() if t_start is None else t_start
         checkpoints = Checkpoints() if checkpoints is None else checkpoints
         rec, ctrl = self.recipe, self.controller
-        names = GAIN_NAMES[ctrl["name"]]
+        names = GAIN_NAMES[record_kind(ctrl)]
         template = build_controller(ctrl, np.zeros(len(names)))
         searched = fis_tuning.flc_tunable(self.what, self.tunable, template)
         flc = None if searched is None else searched[0]

@@ -28,6 +28,7 @@ from .container import normalized
 from .cost import CostSum, cost_record, staged_cost, staged_smoothness
 from .progress import Progress
 from .recipes import Recipe
+from .records import record_kind
 from .result import TuneResult
 from .parametrization import SearchBox, expand_rows
 
@@ -241,7 +242,7 @@ def _staged_settings(rec: Recipe, records: list, common: dict, box: SearchBox, n
                      smooth: list[float], threads: Any, seeds: list[int] | None) -> dict:
     # Everything a staged run depends on: the gain-space box it covers (its corners; the mirroring flips signs,
     # so each pair is sorted), its stages, cost, scenarios and, when given, the seed of each stage.
-    kind = common["controller"]["name"]
+    kind = record_kind(common["controller"])
     corners = expand_rows(kind, rec.parametrization, box.params(np.vstack([box.lo, box.hi])), n_fis)
     first = total.parts[0]
     assert isinstance(first, PopulationCost)  # staged_cost sums one PopulationCost per scenario
@@ -270,7 +271,7 @@ def tune_staged(rec: Recipe, records: list, rob: Robot, template: Any, common: d
     ``seeds``: one per stage (None: :func:`stage_seeds` of the run's seed), recorded in
     ``settings["search"]["seeds"]`` when given. The result's ``settings["search"]["best"]`` is the best point in
     the searched coordinates (one per name), its ``stages`` what each stage did."""
-    kind = common["controller"]["name"]
+    kind = record_kind(common["controller"])
     box = search_box(rec, kind, rob)
     n_fis = 0
     if tunable is not None:

@@ -42,7 +42,7 @@ from .checkpoint import Checkpoints, carried_base
 from .conditions import draw_records, is_drawn
 from .options import flag
 from .recipes import Recipe
-from .records import controller_settings, offset_record, reference_array, scenario_records
+from .records import controller_settings, offset_record, record_kind, reference_array, scenario_records
 from .result import TuneResult
 from .run import Tuning
 from .settings import effective_recipe, run_options
@@ -264,7 +264,7 @@ def tune(
     records = scenario_records(reference, initial_pose, disturbance)
     rob = robot_for(robot, reference_array(records[0]))
     if bounds is not None:
-        rec = rec.replace(parametrization="full", bounds=resolve_bounds(bounds, ctrl["name"], rob).tolist())
+        rec = rec.replace(parametrization="full", bounds=resolve_bounds(bounds, record_kind(ctrl), rob).tolist())
     if plain and rec.offset_start is not None:
         records.append(offset_record(records[0], rec.offset_start, rec.offset_weight))
     if plain and rec.conditions is not None:
