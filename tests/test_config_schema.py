@@ -99,12 +99,87 @@ def test_the_cost_keywords_are_listed_once():
     assert set(CostOptions.KEYS) <= fields  # a recipe holds every cost option
     assert set(config.COST_KEYS) <= set(inspect.signature(tune).parameters)  # [cost] reaches tune()'s keywords
     assert set(CostOptions.KEYS) - set(config.COST_KEYS) == {"cell_scale"}
-    assert set(experiments.SETTING_COST_KEYS) - set(CostOptions.KEYS) == {"scenarios", "cell_weights"}
+    assert set(experiments.SETTING_COST_KEYS) - set(CostOptions.KEYS) == {"scenarios", "cell_weighting", "cell_weights"}
+    # A setting's cell weighting is not the cost's three cell weights: the names differ.
+    assert "weights" not in experiments.SETTING_COST_KEYS
     # [cost] lost_cost reached tune() in no configuration before the keys were listed once.
     name, kwargs = config.loads("[cost]\nlost_cost = 5.0\n").tune_options()
     assert kwargs["lost_cost"] == 5.0
     with pytest.raises(ConfigError, match=r"\[cost\] windw: unknown key \(did you mean 'window'\?\)"):
         config.loads("[cost]\nwindw = 'all_samples'\n").tune_options()
+
+
+def test_a_robot_plant_is_plant_and_model_still_reads_until_0_4():
+    from fpid_core.cli import config
+    from fpid_core._schema import RobotTable
+
+    with pytest.warns(DeprecationWarning, match=r'^x\.toml: \[robot\] model = "kinematic" is now plant = "kinematic"; '
+                                                r"the old spelling will be refused in fpid 0\.4$"):
+        cfg = config.loads("[robot]\nmodel = 'kinematic'\nhalf_track = 0.2\n", "x.toml")
+    assert cfg.robot().half_track == 0.2 and cfg.section("robot") == {"plant": "kinematic", "half_track": 0.2}
+    with pytest.raises(ConfigError, match=r"\[robot\] model: model is the old spelling of plant, which is set too"):
+        config.loads("[robot]\nmodel = 'kinematic'\nplant = 'kinematic'\n")
+    with pytest.raises(ConfigError, match=r'^s: \[robot\] plant: unknown plant "rigid" \(expected one of kinematic\)$'):
+        RobotTable.from_toml({"plant": "rigid"}, Where("s", "robot"), ("kinematic",))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert config.loads("[robot]\nplant = 'kinematic'\n").robot().dt == 0.1
+        assert RobotTable.from_toml({}, Where("s", "robot"), ("kinematic",)) == RobotTable("kinematic")
+
+
+def test_a_setting_weighs_its_cells_by_cell_weighting_and_weights_still_reads_until_0_4():
+    import copy
+
+    from fpid_core.paper import experiments, protocol
+
+    cfg = copy.deepcopy(experiments.DEFAULT)
+    cost = cfg["settings"]["best"]["cost"]
+    cfg["settings"]["best"]["cost"] = {("weights" if k == "cell_weighting" else k): v for k, v in cost.items()}
+    with pytest.warns(DeprecationWarning, match=r'^config: \[settings\.best\.cost\] weights = "paper_ratio" is now '
+                                                r'cell_weighting = "paper_ratio"; the old spelling will be refused in '
+                                                r"fpid 0\.4$"):
+        read = experiments.read_settings(cfg)
+    assert read["best"] == experiments.read_settings(experiments.DEFAULT)["best"]
+    assert read["best"].cost.cell_weighting == "paper_ratio"
+    cfg["settings"]["best"]["cost"]["cell_weighting"] = "unit"
+    with pytest.raises(ConfigError, match=r"\[settings\.best\.cost\] weights: weights is the old spelling of "
+                                          r"cell_weighting, which is set too"):
+        experiments.validate_config(cfg)
+    text = protocol.load_protocol.__globals__["resources"].files("fpid_core.paper").joinpath(
+        "protocol.toml").read_text().replace('cell_weighting = "paper_ratio"', 'weights = "paper_ratio"', 1)
+    with pytest.warns(DeprecationWarning, match=r'^<protocol>: \[cost\] weights = "paper_ratio" is now cell_weighting'):
+        old = protocol.load_protocol(text)
+    assert old == protocol.load_protocol()
+    # A protocol stored in a results file of fpid 0.2 (docs/results.json's) is read as it was written, silently.
+    stored = {**old, "cost": {("weights" if k == "cell_weighting" else k): v for k, v in old["cost"].items()}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert protocol.tuner_config(stored) == protocol.tuner_config(old)
+
+
+def test_a_controller_record_names_its_kind_and_one_of_fpid_0_2_still_loads(tmp_path):
+    import fpid_core
+    from fpid_core.tuning import records
+
+    rec = records.controller_settings("pid", {})
+    assert rec["kind"] == "pid" and "name" not in rec
+    old = {("name" if k == "kind" else k): v for k, v in rec.items()}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a stored record is read as it was written
+        assert records.record_kind(old) == "pid"
+        assert records.controller_options(old) == records.controller_options(rec) == {"controller": "pid", **{
+            k: v for k, v in rec.items() if k != "kind"}}
+        assert type(records.build_controller(old)) is type(records.build_controller(rec))
+    # A saved result of fpid 0.2 (its controller record says name) loads and reports its kind.
+    ref = fpid_core.trajectories.circle(1.0, 0.2, duration=2.0)
+    result = fpid_core.tune(ref, controller="kanayama", optimizer="pso", n=4, generations=1, seed=1)
+    assert result.settings["controller"]["kind"] == "kanayama"
+    result.settings["controller"] = {("name" if k == "kind" else k): v for k, v in result.settings["controller"].items()}
+    result.save(tmp_path / "old.json")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        back = fpid_core.load_result(tmp_path / "old.json")
+    assert repr(back).startswith("<TuneResult kanayama by pso") and type(back.controller()) is fpid_core.Kanayama
 
 
 # The spellings of fpid 0.1 and 0.2 that have a new name: (pattern, what to write instead).
@@ -114,6 +189,10 @@ OLD_SPELLINGS = [
     *((re.compile(rf"""\b{kind}\s*=\s*\\?["']{old}\\?["']"""), f'{kind} = "{new}"')
       for kind, renamed in _names.RENAMED.items() for old, new in renamed.items()),
     (re.compile(r"--setting[ =]paper\b"), "--setting literal"),
+    (re.compile(r"""(?<![\w.])model\s*=\s*\\?["'](kinematic|mujoco)\\?["']"""), 'plant = "..." for a robot'),
+    (re.compile(r"\[robot\]\s*`?\s*model\b"), "[robot] plant"),
+    (re.compile(r"""(?<![\w.])weights\s*=\s*\\?["'](unit|paper_ratio)\\?["']"""), 'cell_weighting = "..." for a setting'),
+    (re.compile(r"cost\.weights\b"), "cost.cell_weighting (a setting's)"),
 ]
 
 

@@ -82,7 +82,7 @@ def test_config_holds_the_paper_cases_and_tables():
         (("setting",), "nope", "setting"),
         (("settings", "best", "stages", 0, "optimizer"), "cmaes", "optimizer"),
         (("settings", "best", "stages", 0, "n"), 0, ".n"),
-        (("settings", "best", "cost", "weights"), "max", "weights"),
+        (("settings", "best", "cost", "cell_weighting"), "max", "cell_weighting"),
         (("settings", "best", "bounds", "fuzzy_pid", "x", "Ke"), [0.0, 1.0, "log"], "log bound"),
         (("settings", "literal", "bounds", "fuzzy_pid", "Ke"), [5.0, 0.0], "lo < hi"),
         (("cases", "star", "disturbance"), "wind", "disturbance"),

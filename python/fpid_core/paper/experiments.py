@@ -4,7 +4,9 @@ The data are TOML files of this package: ``experiments.toml`` (cases, paths, con
 one file per tuning setting, ``settings/literal.toml`` and ``settings/best.toml``. :data:`DEFAULT` (the
 ``"best"`` setting) and :data:`LITERAL` (the ``"literal"`` setting; ``PAPER`` in fpid 0.2) are those files read into plain nested dicts
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
-``None`` disturbance is written as the string ``"none"``, which is accepted too).
+``None`` disturbance is written as the string ``"none"``, which is accepted too). A setting of them is read into
+a frozen :class:`Setting` (its recipe's fields and a :class:`SettingCost`, composed from the schema's
+:class:`~fpid_core._schema.CostOptions`) by :func:`read_settings`, the check :func:`validate_config` makes.
 
 Cases (docs/conventions.md): ``infinity`` and ``star`` from the paper's start poses, ``infinity_robust`` and
 ``star_robust`` from the robustness start poses with the ``0.1 sin(2t)`` wheel disturbance. Each path is
@@ -45,14 +47,15 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from importlib import resources
-from typing import Any, NoReturn
+from dataclasses import dataclass
+from typing import Any, ClassVar, NoReturn
 
 import numpy as np
 
 
 from ..tuning import recipes as _recipes
 from .. import _io, _names, trajectories
-from .._schema import CostOptions, Where, toml_value
+from .._schema import CostOptions, Where, known_keys, respelled, toml_value
 from . import published as _paper
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
 from ..tuning.options import CONTROLLERS as _KINDS
@@ -69,11 +72,14 @@ __all__ = [
     "DEFAULT",
     "LITERAL",
     "PAPER_TABLES",
+    "Setting",
+    "SettingCost",
     "CONTROLLERS",
     "build_controller",
     "case_disturbance",
     "expand_gains",
     "path_reference",
+    "read_settings",
     "run_paper_experiments",
     "setting_recipe",
     "simulate_case",
@@ -103,7 +109,9 @@ PAPER_TABLES: dict[str, list[float]] = {
 CONTROLLERS = ("fuzzy_pid", "fuzzy_pid_ff", "fuzzy_pid_coupled", "kanayama", "pid", "pid_coupled")
 #: The tuning settings shipped as ``settings/<name>.toml`` in this package.
 SETTINGS = ("literal", "best")
-_COST_WEIGHTS = ("unit", "paper_ratio")
+#: How a setting's cost weighs the cells of a case (``cost.cell_weighting``): ``"unit"`` alike, ``"paper_ratio"``
+#: each in units of the paper's value of that cell.
+CELL_WEIGHTINGS = ("unit", "paper_ratio")
 
 
 def _read_toml(name: str) -> dict[str, Any]:
@@ -171,17 +179,131 @@ def _fail(where: str, msg: str, known: tuple[str, ...] | None = None) -> NoRetur
 
 
 #: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table: the paper's own (which cases a
-#: path's cost sums, the paper-ratio weights, extra weights per cell), then the cost options a recipe takes (its
-#: effort weight aside; a setting's ``weights`` names a weighting, the cell weights are ``cell_weights``).
+#: path's cost sums, how its cells are weighed, extra weights per cell), then the cost options a recipe takes (its
+#: effort weight aside; the cell weights of a recipe are the setting's ``cell_weighting`` and ``cell_weights``).
 SETTING_KEYS = ("description", "parametrization", "bounds", "cost", "stages", "quick_stages")
-SETTING_COST_KEYS = ("scenarios", "weights", "cell_weights",
+SETTING_COST_KEYS = ("scenarios", "cell_weighting", "cell_weights",
                      *(k for k in CostOptions.KEYS if k not in ("weights", "effort")))
 
 
-def _known(where: str, table: Mapping[str, Any], keys: tuple[str, ...]) -> None:
-    for key in table:
-        if key not in keys:
-            _fail(f"{where}.{key}", "unknown key", keys)
+@dataclass(frozen=True)
+class SettingCost:
+    """A setting's ``[cost]``: which cases of a path it sums (``scenarios``: ``"nominal"``, ``"robust"``), how it
+    weighs their cells (``cell_weighting``, one of :data:`CELL_WEIGHTINGS`, times ``cell_weights``: per case 3
+    extra weights x, y, theta, default 1) and the recipe's cost options (:class:`~fpid_core._schema.CostOptions`,
+    None where not given).
+
+    fpid 0.2 called ``cell_weighting`` ``weights`` (the name of a configuration's three cell weights); it is
+    read until 0.4 with a DeprecationWarning.
+    """
+
+    KEYS: ClassVar[tuple[str, ...]] = SETTING_COST_KEYS
+    #: The keys only a setting's cost has (the others are the recipe's :class:`~fpid_core._schema.CostOptions`).
+    OWN: ClassVar[tuple[str, ...]] = ("scenarios", "cell_weighting", "cell_weights")
+    #: Old spellings of the table's keys: old -> (new, the release that stops reading it).
+    RENAMED: ClassVar[Mapping[str, tuple[str, str]]] = {"weights": ("cell_weighting", "0.4")}
+    scenarios: tuple[str, ...] = ("nominal",)
+    cell_weighting: str = "unit"
+    cell_weights: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    options: CostOptions = CostOptions()
+
+    @classmethod
+    def spelled(cls, table: Mapping[str, Any], where: Where, *, warn: bool = True) -> dict[str, Any]:
+        """``table`` with fpid 0.2's ``weights`` read as ``cell_weighting`` (warning once, unless ``warn`` is
+        False: a setting that fpid stored itself, in a results file)."""
+        return respelled(table, where, cls.RENAMED, warn=warn)
+
+    @classmethod
+    def from_toml(cls, table: Any, where: Where, cases: Any = None, *, warn: bool = True) -> SettingCost:
+        """The cost of ``table``, with the case names of ``cell_weights`` checked against ``cases`` (None: not
+        checked). The recipe's options are checked by the recipe (:meth:`Setting.recipe`)."""
+        table = cls.spelled(known_keys(where, table, [*cls.KEYS, *cls.RENAMED]), where, warn=warn)
+        options, own = CostOptions.from_toml(table, where, cls.KEYS, extra=cls.OWN)
+        scenarios = own.get("scenarios")
+        if not scenarios or not isinstance(scenarios, (list, tuple)) or any(r not in ("nominal", "robust")
+                                                                             for r in scenarios):
+            where.fail("scenarios", f"must be a non-empty list of \"nominal\" / \"robust\", got {toml_value(scenarios)}")
+        if own.get("cell_weighting") not in CELL_WEIGHTINGS:
+            where.fail("cell_weighting", f"must be one of {', '.join(CELL_WEIGHTINGS)}")
+        extra = own.get("cell_weights") or {}
+        for case_name, cw in extra.items():
+            if (cases is not None and case_name not in cases) or not isinstance(cw, (list, tuple)) or len(cw) != 3 \
+                    or not all(not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and v >= 0
+                               for v in cw):
+                where.fail(f"cell_weights.{case_name}",
+                           f"must map a case to 3 finite weights >= 0 (x, y, theta), got {toml_value(cw)}")
+        return cls(tuple(scenarios), own["cell_weighting"],
+                   tuple((name, tuple(float(v) for v in cw)) for name, cw in extra.items()), options)
+
+    def case_weights(self, case_name: str, paper_cells: Any) -> tuple[float, ...]:
+        """The (x, y, theta) weights of a case whose paper cells are ``paper_cells``: ``"paper_ratio"``, every MSE
+        in units of the paper's value of that cell; times the case's extra weights (``cell_weights``), the
+        linear cost's lever on which cell a trade-off favours."""
+        if self.cell_weighting == "paper_ratio":
+            weights = tuple(1.0 / v for v in paper_cells)
+        else:
+            weights = (1.0, 1.0, 1.0)
+        extra = dict(self.cell_weights).get(case_name, (1.0, 1.0, 1.0))
+        return tuple(w * float(e) for w, e in zip(weights, extra))
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A tuning setting of the paper's experiments (``settings/<name>.toml``): a recipe (parametrisation, box,
+    stages, the cost options) plus what only the paper's cases have (:class:`SettingCost`); ``quick_stages``
+    replace ``stages`` in a smoke run. ``stages``, ``quick_stages`` and ``bounds`` are as given (None: the
+    recipe's default)."""
+
+    KEYS: ClassVar[tuple[str, ...]] = SETTING_KEYS
+    name: str
+    cost: SettingCost
+    description: str = ""
+    parametrization: str = "full"
+    bounds: Any = "default"
+    stages: Any = None
+    quick_stages: Any = None
+
+    @classmethod
+    def from_toml(cls, name: str, table: Any, where: Where, cases: Any = None, kinds: Any = (), *,
+                  warn: bool = True) -> Setting:
+        """The setting ``name`` of ``table`` (a TOML table, or a setting of :data:`DEFAULT`), checked: its keys,
+        both recipes (stages and quick stages) it makes, its cost, and a box for each controller kind of
+        ``kinds``; ``cases``: the case names its ``cell_weights`` may name."""
+        known_keys(where, table, cls.KEYS)
+        cost_where = where.sub("cost")
+        cost_table = SettingCost.spelled(known_keys(cost_where, table.get("cost", {}),
+                                                    [*SettingCost.KEYS, *SettingCost.RENAMED]), cost_where, warn=warn)
+        for quick in (False, True):
+            try:
+                _recipe(name, table, cost_table, quick)
+            except (TypeError, ValueError) as e:
+                # The recipe's own words (a setting is a Python mapping here, as a Recipe's arguments are).
+                message = _setting_message(str(e), quick)
+                if message.startswith("cost."):
+                    cost_where.fail(None, message[len("cost."):])
+                where.fail(None, message)
+        cost = SettingCost.from_toml(cost_table, cost_where, cases, warn=False)
+        for kind in kinds:
+            if not isinstance(table.get("bounds"), Mapping) or kind not in table["bounds"]:
+                where.sub("bounds").fail(kind, "missing")
+        return cls(name, cost, **_fields(table))
+
+    def recipe(self, quick: bool = False, stages: Any = None) -> _recipes.Recipe:
+        """The :class:`~fpid_core.recipes.Recipe` of this setting (``stages``: in place of its own)."""
+        o = self.cost.options
+        return _recipes.Recipe(
+            name=self.name,
+            description=self.description,
+            parametrization=self.parametrization,
+            bounds=self.bounds,
+            stages=stages if stages is not None else self.quick_stages if quick else self.stages,
+            window="after_first_update" if o.window is None else o.window,
+            cell_scale="linear" if o.cell_scale is None else o.cell_scale,
+            smoothness=0.0 if o.smoothness is None else o.smoothness,
+            divergence_cost=math.inf if o.divergence_cost is None else o.divergence_cost,
+            runaway_bound=1e6 if o.runaway_bound is None else o.runaway_bound,
+            lost_cost=o.lost_cost,
+        )
 
 
 def validate_config(config: Mapping[str, Any]) -> None:
@@ -193,6 +315,12 @@ def validate_config(config: Mapping[str, Any]) -> None:
     config : mapping
         Shaped like :data:`DEFAULT`.
     """
+    read_settings(config)
+
+
+def read_settings(config: Mapping[str, Any], *, warn: bool = True) -> dict[str, Setting]:
+    """The :class:`Setting` of each entry of ``config["settings"]``, with the whole configuration checked as
+    :func:`validate_config` does (``warn=False``: an old spelling is read without a warning)."""
     for key in ("dt", "cases", "paths", "controllers", "settings", "setting", "windows"):
         if key not in config:
             _fail(key, "missing")
@@ -227,58 +355,33 @@ def validate_config(config: Mapping[str, Any]) -> None:
             _fail(f"controllers.{name}", str(e))
     if config["setting"] not in config["settings"]:
         _fail("setting", f"{toml_value(config['setting'])} is not in settings ({', '.join(config['settings'])})")
-    for sname, s in config["settings"].items():
-        where = f"settings.{sname}"
-        _known(where, s, SETTING_KEYS)
-        _known(f"{where}.cost", s.get("cost", {}), SETTING_COST_KEYS)
-        for quick in (False, True):
-            try:
-                setting_recipe(sname, s, quick=quick)
-            except (TypeError, ValueError) as e:
-                # The recipe's own words (a setting is a Python mapping here, as a Recipe's arguments are).
-                message = _setting_message(str(e), quick)
-                if message.startswith("cost."):
-                    _fail(f"{where}.cost", message[len("cost."):])
-                _fail(where, message)
-        cost = s.get("cost", {})
-        if not cost.get("scenarios") or any(r not in ("nominal", "robust") for r in cost["scenarios"]):
-            _fail(f"{where}.cost.scenarios",
-                  f"must be a non-empty list of \"nominal\" / \"robust\", got {toml_value(cost.get('scenarios'))}")
-        if cost.get("weights") not in _COST_WEIGHTS:
-            _fail(f"{where}.cost.weights", f"must be one of {', '.join(_COST_WEIGHTS)}")
-        for case_name, cw in (cost.get("cell_weights") or {}).items():
-            if case_name not in config["cases"] or not isinstance(cw, (list, tuple)) or len(cw) != 3 or not all(
-                    not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and v >= 0
-                    for v in cw):
-                _fail(f"{where}.cost.cell_weights.{case_name}",
-                      f"must map a case to 3 finite weights >= 0 (x, y, theta), got {toml_value(cw)}")
-        for kind in {c["kind"] for c in config["controllers"].values()}:
-            if not isinstance(s.get("bounds"), Mapping) or kind not in s["bounds"]:
-                _fail(f"{where}.bounds.{kind}", "missing")
+    kinds = sorted({c["kind"] for c in config["controllers"].values()})
+    return {name: Setting.from_toml(name, s, Where("config", f"settings.{name}"), config["cases"], kinds, warn=warn)
+            for name, s in config["settings"].items()}
 
 
 def setting_recipe(name: str, setting: Mapping[str, Any], quick: bool = False) -> _recipes.Recipe:
     """The :class:`~fpid_core.recipes.Recipe` a setting describes, which checks it.
 
     A setting is a recipe (parametrisation, box, stages, window, cell scale, smoothness, divergence cost,
-    runaway bound) plus what only the paper's cases have: ``cost.scenarios`` (which cases of a path the cost
-    sums), ``cost.weights`` (``"paper_ratio"``: every MSE in units of the paper's cell) and
-    ``cost.cell_weights``; ``quick_stages`` replace ``stages`` when ``quick``.
+    runaway bound) plus what only the paper's cases have (:class:`SettingCost`: ``cost.scenarios``,
+    ``cost.cell_weighting``, ``cost.cell_weights``); ``quick_stages`` replace ``stages`` when ``quick``.
     """
     cost = setting.get("cost") or {}
-    return _recipes.Recipe(
-        name=name,
-        description=setting.get("description", ""),
-        parametrization=setting.get("parametrization", "full"),
-        bounds=setting.get("bounds", "default"),
-        stages=setting.get("quick_stages" if quick else "stages"),
-        window=cost.get("window", "after_first_update"),
-        cell_scale=cost.get("cell_scale", "linear"),
-        smoothness=cost.get("smoothness", 0.0),
-        divergence_cost=cost.get("divergence_cost", math.inf),
-        runaway_bound=cost.get("runaway_bound", 1e6),
-        lost_cost=cost.get("lost_cost"),
-    )
+    return _recipe(name, setting, SettingCost.spelled(cost, Where("config", f"settings.{name}.cost"), warn=False),
+                   quick)
+
+
+def _recipe(name: str, setting: Mapping[str, Any], cost: Mapping[str, Any], quick: bool) -> _recipes.Recipe:
+    # The recipe of a setting's table as given: what checks its stages, box and cost options.
+    options = CostOptions.from_toml(cost, Where("config"), SettingCost.KEYS, extra=SettingCost.OWN)[0]
+    return Setting(name, SettingCost(options=options), **_fields(setting)).recipe(quick)
+
+
+def _fields(setting: Mapping[str, Any]) -> dict[str, Any]:
+    # The recipe fields a setting's table gives, as they are given.
+    return {k: setting[k] for k in ("description", "parametrization", "bounds", "stages", "quick_stages")
+            if k in setting}
 
 
 def _setting_message(message: str, quick: bool) -> str:
@@ -301,17 +404,6 @@ def path_reference(config: Mapping[str, Any], path: str) -> Any:
 def case_disturbance(d: Any) -> Any:
     """A case's ``disturbance`` entry as :func:`~fpid_core.simulate` takes it (``"none"`` is None)."""
     return None if d in (None, "none") else d
-
-
-def _cell_weights(config: Mapping[str, Any], cost_spec: Mapping[str, Any], case_name: str) -> tuple[float, ...]:
-    # "paper_ratio": every MSE in units of the paper's value of that cell; times an extra weight per cell of
-    # a case ("cell_weights", default 1): the linear cost's lever on which cell a trade-off favours.
-    if cost_spec["weights"] == "paper_ratio":
-        weights = tuple(1.0 / v for v in config["paper_tables"][case_name])
-    else:
-        weights = (1.0, 1.0, 1.0)
-    extra = cost_spec.get("cell_weights", {}).get(case_name, (1.0, 1.0, 1.0))
-    return tuple(w * float(e) for w, e in zip(weights, extra))
 
 
 def tune_path(
@@ -362,18 +454,20 @@ def tune_path(
                              cost=cost, smoothness=smoothness, conditions=conditions)
         law = {"x": base.x, "fun": base.fun, "nfev": base.nfev, "elapsed": base.elapsed}
         spec = {**spec, "kanayama_base": [float(v) for v in base.x]}
-    cost_spec = {**setting["cost"], **(cost or {})}
-    recipe = setting_recipe("setting", {**setting, "cost": cost_spec, "stages": stages})
+    # The setting as this run overrides it, read without a warning (validate_config gave any).
+    st = Setting.from_toml("setting", {**setting, "cost": {**setting["cost"], **(cost or {})}},
+                           Where("config", "setting"), warn=False)
+    recipe = st.recipe(stages=stages)
     rob = robot if robot is not None else Robot(dt=config["dt"])
     reference = path_reference(config, path)
 
     def case_record(case_name: str, start: Any, disturbance: Any) -> dict[str, Any]:
         # The case's scenario, weighed by its own cells and smoothness.
         record = scenario_records(Scenario(reference, start, case_disturbance(disturbance)), None, None)[0]
-        return {**record, "cell_weights": _cell_weights(config, cost_spec, case_name),
+        return {**record, "cell_weights": st.cost.case_weights(case_name, config["paper_tables"].get(case_name)),
                 "smoothness": float((smoothness or {}).get(case_name, recipe.smoothness))}
 
-    case_names = [config["paths"][path][role] for role in cost_spec["scenarios"]]
+    case_names = [config["paths"][path][role] for role in st.cost.scenarios]
     records = [case_record(c, config["cases"][c]["initial_pose"], config["cases"][c]["disturbance"])
                for c in case_names]
     nominal_name = config["paths"][path]["nominal"]

@@ -104,6 +104,9 @@ def load_protocol(text: str | None = None, source: str | None = None) -> dict[st
     if text is None:
         text = resources.files("fpid_core.paper").joinpath("protocol.toml").read_text(encoding="utf-8")
     proto = _io.parse_toml(text, source, ConfigError)
+    if isinstance(proto.get("cost"), Mapping):
+        # fpid 0.2's [cost] weights is cell_weighting, with the one warning here: every later read sees the new key.
+        proto["cost"] = _exp.SettingCost.spelled(proto["cost"], Where(source, "cost"))
     try:
         _check_protocol(proto)
     except ConfigError as e:
@@ -180,7 +183,7 @@ def _check_protocol(proto: Mapping[str, Any]) -> None:
         _fail("seeds.design", "overlaps the held-out seeds")
     # The keys of [tuning] and [cost] are the protocol's own: a setting's would be named as the setting's.
     _known("tuning", proto["tuning"], _TUNING_KEYS)
-    _known("cost", proto["cost"], _exp.SETTING_COST_KEYS)
+    _known("cost", proto["cost"], [*_exp.SETTING_COST_KEYS, *_exp.SettingCost.RENAMED])
     # The tuner's own validation (a Recipe) checks the stages and the cost, on the setting that carries them.
     try:
         _exp.validate_config(tuner_config(proto))
@@ -273,8 +276,9 @@ def tuner_config(proto: Mapping[str, Any]) -> dict[str, Any]:
     setting["stages"] = copy.deepcopy(proto["tuning"]["stages"])
     setting["quick_stages"] = copy.deepcopy(proto["tuning"]["quick_stages"])
     setting["cost"].pop("cell_weights", None)  # the protocol weighs every cell alike
-    # The smoothness is in units of each case's reference total variation: run_seed passes it per case.
-    setting["cost"].update(proto["cost"])
+    # The smoothness is in units of each case's reference total variation: run_seed passes it per case. A
+    # protocol stored in a results file of fpid 0.2 says weights for cell_weighting: read as it was written.
+    setting["cost"].update(_exp.SettingCost.spelled(proto["cost"], Where("protocol", "cost"), warn=False))
     cfg["setting"] = name
     # The reading the paths' v, omega are consistent with; None (a protocol of fpid 0.2): the analytic ones.
     cfg["integration"] = proto.get("reference", {}).get("integration")
