@@ -138,9 +138,9 @@ def test_a_setting_weighs_its_cells_by_cell_weighting_and_weights_still_reads_un
     with pytest.warns(DeprecationWarning, match=r'^config: \[settings\.best\.cost\] weights = "paper_ratio" is now '
                                                 r'cell_weighting = "paper_ratio"; the old spelling will be refused in '
                                                 r"fpid 0\.4$"):
-        read = experiments.read_settings(cfg)
-    assert read["best"] == experiments.read_settings(experiments.DEFAULT)["best"]
-    assert read["best"].cost.cell_weighting == "paper_ratio"
+        read = experiments.read_config(cfg)
+    assert read == experiments.read_config(experiments.DEFAULT)
+    assert read.settings["best"].cost.cell_weighting == "paper_ratio"
     cfg["settings"]["best"]["cost"]["cell_weighting"] = "unit"
     with pytest.raises(ConfigError, match=r"\[settings\.best\.cost\] weights: weights is the old spelling of "
                                           r"cell_weighting, which is set too"):
@@ -155,6 +155,25 @@ def test_a_setting_weighs_its_cells_by_cell_weighting_and_weights_still_reads_un
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert protocol.tuner_config(stored) == protocol.tuner_config(old)
+
+
+def test_the_paper_configuration_is_read_into_the_schema_tables():
+    from fpid_core.paper import experiments
+    from fpid_core._schema import ScenarioTable
+
+    cfg = experiments.read_config(experiments.DEFAULT)
+    assert cfg.setting == "best" and cfg.dt == experiments.DEFAULT["dt"]
+    assert cfg.cases["star_robust"] == experiments.Case(PathTable("star"), ScenarioTable(
+        tuple(experiments.DEFAULT["cases"]["star_robust"]["initial_pose"]), "wheel_sine"))
+    assert cfg.paths["star"] == ("star", "star_robust")
+    assert isinstance(cfg.controllers["pid"], ControllerTable) and cfg.controllers["pid"].kind == "pid"
+    best = cfg.settings["best"]
+    assert best.cost.scenarios == ("nominal", "robust") and best.cost.options.runaway_bound == 1e3
+    assert best.cost.case_weights("star_robust", experiments.PAPER_TABLES["star_robust"]) == tuple(
+        w / p for w, p in zip((1.0, 1.0, 2.0), experiments.PAPER_TABLES["star_robust"]))
+    assert best.recipe(quick=True) == experiments.setting_recipe("best", experiments.DEFAULT["settings"]["best"], True)
+    with pytest.raises(ConfigError, match=r'^config: \[cases\.star\] path: must be "infinity" or "star", got "moon"$'):
+        experiments.read_config({**experiments.DEFAULT, "cases": {**experiments.DEFAULT["cases"], "star": {"path": "moon"}}})
 
 
 def test_a_controller_record_names_its_kind_and_one_of_fpid_0_2_still_loads(tmp_path):

@@ -6,7 +6,8 @@ one file per tuning setting, ``settings/literal.toml`` and ``settings/best.toml`
 of str / float / int / bool / None / list, so they round-trip through JSON and TOML (TOML has no null: a
 ``None`` disturbance is written as the string ``"none"``, which is accepted too). A setting of them is read into
 a frozen :class:`Setting` (its recipe's fields and a :class:`SettingCost`, composed from the schema's
-:class:`~fpid_core._schema.CostOptions`) by :func:`read_settings`, the check :func:`validate_config` makes.
+:class:`~fpid_core._schema.CostOptions`), within a :class:`PaperConfig` of its cases and controllers (the schema's
+path, scenario and controller tables), by :func:`read_config`, the check :func:`validate_config` makes.
 
 Cases (docs/conventions.md): ``infinity`` and ``star`` from the paper's start poses, ``infinity_robust`` and
 ``star_robust`` from the robustness start poses with the ``0.1 sin(2t)`` wheel disturbance. Each path is
@@ -48,14 +49,15 @@ import time
 from collections.abc import Callable, Mapping
 from importlib import resources
 from dataclasses import dataclass
-from typing import Any, ClassVar, NoReturn
+from typing import Any, ClassVar
 
 import numpy as np
 
 
 from ..tuning import recipes as _recipes
 from .. import _io, _names, trajectories
-from .._schema import CostOptions, Where, known_keys, respelled, toml_value
+from .._schema import (ControllerTable, CostOptions, PathTable, ScenarioTable, Where, known_keys, respelled,
+                       toml_value)
 from . import published as _paper
 # The controller kinds a setting bounds (this module's CONTROLLERS are the paper's variants of them).
 from ..tuning.options import CONTROLLERS as _KINDS
@@ -72,6 +74,8 @@ __all__ = [
     "DEFAULT",
     "LITERAL",
     "PAPER_TABLES",
+    "Case",
+    "PaperConfig",
     "Setting",
     "SettingCost",
     "CONTROLLERS",
@@ -79,7 +83,7 @@ __all__ = [
     "case_disturbance",
     "expand_gains",
     "path_reference",
-    "read_settings",
+    "read_config",
     "run_paper_experiments",
     "setting_recipe",
     "simulate_case",
@@ -166,16 +170,6 @@ __getattr__ = _names.renamed_attributes(__name__, {"PAPER": "LITERAL"})
 
 
 # ---------------------------------------------------------------------------------------------- validation
-
-
-def _fail(where: str, msg: str, known: tuple[str, ...] | None = None) -> NoReturn:
-    # A dotted location as its table and key: a case, path or controller is a table of its own, and so are a
-    # setting and its cost and bounds.
-    parts = where.split(".")
-    n = 3 if parts[0] == "settings" and len(parts) > 2 and parts[2] in ("cost", "bounds") else (
-        2 if parts[0] in ("cases", "paths", "controllers", "settings") and len(parts) > 1 else 0)
-    table, key = ".".join(parts[:n]) or None, ".".join(parts[n:]) or None
-    raise Where("config", table).error(key, msg, known)
 
 
 #: The keys of a setting (``settings/<name>.toml``) and of its ``[cost]`` table: the paper's own (which cases a
@@ -306,58 +300,102 @@ class Setting:
         )
 
 
+@dataclass(frozen=True)
+class Case:
+    """A case of the paper's experiments: one of its paths (``"infinity"``, ``"star"``) and the scenario run on it
+    (its start pose, None: the path's first pose, and its disturbance, None or ``"wheel_sine"``; no weight)."""
+
+    path: PathTable
+    scenario: ScenarioTable
+
+
+@dataclass(frozen=True)
+class PaperConfig:
+    """A configuration of the paper's experiments (shaped like :data:`DEFAULT`), read and checked: the time step,
+    the reference's heading and integration, the MSE windows, the cases, per path its ``(nominal, robust)`` cases,
+    the controllers (the schema's :class:`~fpid_core._schema.ControllerTable`), the settings and the one chosen."""
+
+    dt: float
+    windows: tuple[str, ...]
+    cases: Mapping[str, Case]
+    paths: Mapping[str, tuple[str, str]]
+    controllers: Mapping[str, ControllerTable]
+    settings: Mapping[str, Setting]
+    setting: str
+    heading: str = "chord"
+    integration: str | None = None
+
+    @classmethod
+    def from_toml(cls, config: Mapping[str, Any], where: Where = Where("config"), *,
+                  warn: bool = True) -> PaperConfig:
+        """``config`` checked, the first bad entry refused with its table and key (``warn=False``: an old
+        spelling is read without a warning)."""
+        for key in ("dt", "cases", "paths", "controllers", "settings", "setting", "windows"):
+            if key not in config:
+                where.fail(key, "missing")
+        dt = config["dt"]
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0:
+            where.fail("dt", f"must be > 0, got {toml_value(dt)}")
+        for w in config["windows"]:
+            if w not in WINDOWS:
+                where.fail("windows", f"unknown window {toml_value(w)}; use {', '.join(WINDOWS)}")
+        cases = {}
+        for name, case in config["cases"].items():
+            at = where.sub(f"cases.{name}")
+            if case.get("path") not in ("infinity", "star"):
+                at.fail("path", f"must be \"infinity\" or \"star\", got {toml_value(case.get('path'))}")
+            p = case.get("initial_pose")
+            if p is not None and (len(p) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p)):
+                at.fail("initial_pose", f"must be 3 finite numbers, got {toml_value(p)}")
+            # A 0.1 spelling ("paper") passes here; simulate() warns about it when the case runs.
+            if _names.current("disturbance", case.get("disturbance"), warn=False) not in (None, "none", "wheel_sine"):
+                at.fail("disturbance",
+                        f"must be left out, \"none\" or \"wheel_sine\", got {toml_value(case.get('disturbance'))}")
+            cases[name] = Case(PathTable(case["path"]), ScenarioTable(
+                None if p is None else tuple(p), case_disturbance(case.get("disturbance"))))
+        for path, roles in config["paths"].items():
+            for role in ("nominal", "robust"):
+                if roles.get(role) not in config["cases"]:
+                    where.sub(f"paths.{path}").fail(role, f"names no case: {toml_value(roles.get(role))}")
+        controllers = {}
+        for name, c in config["controllers"].items():
+            at = where.sub(f"controllers.{name}")
+            if c.get("kind") not in _KINDS:
+                at.fail("kind", f"must be one of {', '.join(_KINDS)}, got {toml_value(c.get('kind'))}")
+            if isinstance(c.get("kanayama_base"), str) and c["kanayama_base"] != "tuned":
+                at.fail("kanayama_base", f"must be \"tuned\" or 3 gains, got {toml_value(c['kanayama_base'])}")
+            try:
+                build_controller({**c, "kanayama_base": [0.0] * 3} if c.get("kanayama_base") == "tuned" else c)
+            except (TypeError, ValueError) as e:
+                at.fail(None, str(e))
+            controllers[name] = ControllerTable.from_toml(c, at, _KINDS, warn=False)
+        if config["setting"] not in config["settings"]:
+            where.fail("setting", f"{toml_value(config['setting'])} is not in settings "
+                                  f"({', '.join(config['settings'])})")
+        kinds = sorted({c.kind for c in controllers.values()})
+        settings = {name: Setting.from_toml(name, s, where.sub(f"settings.{name}"), config["cases"], kinds, warn=warn)
+                    for name, s in config["settings"].items()}
+        return cls(float(dt), tuple(config["windows"]), cases,
+                   {path: (roles["nominal"], roles["robust"]) for path, roles in config["paths"].items()},
+                   controllers, settings, config["setting"], config.get("heading", "chord"), config.get("integration"))
+
+
 def validate_config(config: Mapping[str, Any]) -> None:
     """Check a configuration; raise :class:`~fpid_core._schema.ConfigError` (a ``ValueError``) naming the first bad
-    entry.
+    entry (:func:`read_config` is the same check, returning what it read).
 
     Parameters
     ----------
     config : mapping
         Shaped like :data:`DEFAULT`.
     """
-    read_settings(config)
+    read_config(config)
 
 
-def read_settings(config: Mapping[str, Any], *, warn: bool = True) -> dict[str, Setting]:
-    """The :class:`Setting` of each entry of ``config["settings"]``, with the whole configuration checked as
-    :func:`validate_config` does (``warn=False``: an old spelling is read without a warning)."""
-    for key in ("dt", "cases", "paths", "controllers", "settings", "setting", "windows"):
-        if key not in config:
-            _fail(key, "missing")
-    dt = config["dt"]
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0:
-        _fail("dt", f"must be > 0, got {toml_value(dt)}")
-    for w in config["windows"]:
-        if w not in WINDOWS:
-            _fail("windows", f"unknown window {toml_value(w)}; use {', '.join(WINDOWS)}")
-    for name, case in config["cases"].items():
-        if case.get("path") not in ("infinity", "star"):
-            _fail(f"cases.{name}.path", f"must be \"infinity\" or \"star\", got {toml_value(case.get('path'))}")
-        p = case.get("initial_pose")
-        if p is not None and (len(p) != 3 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p)):
-            _fail(f"cases.{name}.initial_pose", f"must be 3 finite numbers, got {toml_value(p)}")
-        # A 0.1 spelling ("paper") passes here; simulate() warns about it when the case runs.
-        if _names.current("disturbance", case.get("disturbance"), warn=False) not in (None, "none", "wheel_sine"):
-            _fail(f"cases.{name}.disturbance",
-                  f"must be left out, \"none\" or \"wheel_sine\", got {toml_value(case.get('disturbance'))}")
-    for path, roles in config["paths"].items():
-        for role in ("nominal", "robust"):
-            if roles.get(role) not in config["cases"]:
-                _fail(f"paths.{path}.{role}", f"names no case: {toml_value(roles.get(role))}")
-    for name, c in config["controllers"].items():
-        if c.get("kind") not in _KINDS:
-            _fail(f"controllers.{name}.kind", f"must be one of {', '.join(_KINDS)}, got {toml_value(c.get('kind'))}")
-        if isinstance(c.get("kanayama_base"), str) and c["kanayama_base"] != "tuned":
-            _fail(f"controllers.{name}.kanayama_base", f"must be \"tuned\" or 3 gains, got {toml_value(c['kanayama_base'])}")
-        try:
-            build_controller({**c, "kanayama_base": [0.0] * 3} if c.get("kanayama_base") == "tuned" else c)
-        except (TypeError, ValueError) as e:
-            _fail(f"controllers.{name}", str(e))
-    if config["setting"] not in config["settings"]:
-        _fail("setting", f"{toml_value(config['setting'])} is not in settings ({', '.join(config['settings'])})")
-    kinds = sorted({c["kind"] for c in config["controllers"].values()})
-    return {name: Setting.from_toml(name, s, Where("config", f"settings.{name}"), config["cases"], kinds, warn=warn)
-            for name, s in config["settings"].items()}
+def read_config(config: Mapping[str, Any], *, warn: bool = True) -> PaperConfig:
+    """``config`` (shaped like :data:`DEFAULT`) read into a :class:`PaperConfig`, checked as :func:`validate_config`
+    checks it (``warn=False``: an old spelling is read without a warning)."""
+    return PaperConfig.from_toml(config, warn=warn)
 
 
 def setting_recipe(name: str, setting: Mapping[str, Any], quick: bool = False) -> _recipes.Recipe:
