@@ -176,6 +176,24 @@ def test_the_paper_configuration_is_read_into_the_schema_tables():
         experiments.read_config({**experiments.DEFAULT, "cases": {**experiments.DEFAULT["cases"], "star": {"path": "moon"}}})
 
 
+def test_the_protocol_is_read_into_the_schema_tables():
+    from fpid_core.paper import experiments, protocol
+    from fpid_core._schema import RobotTable
+
+    raw = protocol.load_protocol()
+    proto = protocol.read_protocol(raw)
+    first = raw["robot"][0]
+    assert proto.robots[0] == protocol.ProtocolRobot(first["name"], first["label"], RobotTable("kinematic", tuple(
+        (k, v) for k, v in first.items() if k not in ("name", "label"))))
+    assert proto.training.primary == raw["training"]["primary"] and proto.heldout_start == raw["seeds"]["heldout_start"]
+    assert proto.cost.cell_scale == raw["cost"]["cell_scale"] and proto.setting.cost.cell_weighting == "paper_ratio"
+    # The setting it tunes with is the one tune_path is given: the protocol's stages and cost on the named setting.
+    config = protocol.tuner_config(raw)
+    assert proto.setting == experiments.read_config(config).settings[raw["tuning"]["setting"]]
+    with pytest.raises(ConfigError, match=r"^p\.toml: \[robot\[0\]\] name: must be a string$"):
+        protocol.read_protocol({**raw, "robot": [{**first, "name": 3}]}, "p.toml")
+
+
 def test_a_controller_record_names_its_kind_and_one_of_fpid_0_2_still_loads(tmp_path):
     import fpid_core
     from fpid_core.tuning import records

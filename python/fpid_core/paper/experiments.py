@@ -205,13 +205,15 @@ class SettingCost:
     def spelled(cls, table: Mapping[str, Any], where: Where, *, warn: bool = True) -> dict[str, Any]:
         """``table`` with fpid 0.2's ``weights`` read as ``cell_weighting`` (warning once, unless ``warn`` is
         False: a setting that fpid stored itself, in a results file)."""
+        if not isinstance(table, Mapping):
+            where.fail(None, f"must be a table, got {toml_value(table)}")
         return respelled(table, where, cls.RENAMED, warn=warn)
 
     @classmethod
     def from_toml(cls, table: Any, where: Where, cases: Any = None, *, warn: bool = True) -> SettingCost:
         """The cost of ``table``, with the case names of ``cell_weights`` checked against ``cases`` (None: not
         checked). The recipe's options are checked by the recipe (:meth:`Setting.recipe`)."""
-        table = cls.spelled(known_keys(where, table, [*cls.KEYS, *cls.RENAMED]), where, warn=warn)
+        table = known_keys(where, cls.spelled(table, where, warn=warn), cls.KEYS)
         options, own = CostOptions.from_toml(table, where, cls.KEYS, extra=cls.OWN)
         scenarios = own.get("scenarios")
         if not scenarios or not isinstance(scenarios, (list, tuple)) or any(r not in ("nominal", "robust")
@@ -265,8 +267,8 @@ class Setting:
         ``kinds``; ``cases``: the case names its ``cell_weights`` may name."""
         known_keys(where, table, cls.KEYS)
         cost_where = where.sub("cost")
-        cost_table = SettingCost.spelled(known_keys(cost_where, table.get("cost", {}),
-                                                    [*SettingCost.KEYS, *SettingCost.RENAMED]), cost_where, warn=warn)
+        cost_table = known_keys(cost_where, SettingCost.spelled(table.get("cost", {}), cost_where, warn=warn),
+                                SettingCost.KEYS)
         for quick in (False, True):
             try:
                 _recipe(name, table, cost_table, quick)

@@ -29,6 +29,7 @@ import re
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 from importlib import resources
 from typing import Any, NoReturn
 
@@ -36,7 +37,7 @@ import numpy as np
 
 from . import experiments as _exp
 from .. import _io, _names
-from .._schema import ConfigError, Where, known_keys, toml_spelling, toml_value
+from .._schema import ConfigError, CostOptions, RobotTable, Where, known_keys, toml_spelling, toml_value
 from . import published as _paper
 from ..plant.robot import INTEGRATIONS, Robot
 from ..tuning.conditions import Conditions
@@ -46,8 +47,8 @@ from ..tuning.recipes import Recipe, register_recipe
 from ..tuning.result import TuneResult
 
 
-__all__ = ["CELLS", "SCHEMA", "SCHEMAS", "load_protocol", "parse_seeds", "record_lost", "run", "run_seed", "summarize",
-           "upgrade", "verify"]
+__all__ = ["CELLS", "SCHEMA", "SCHEMAS", "Protocol", "ProtocolRobot", "Training", "load_protocol", "parse_seeds",
+           "read_protocol", "record_lost", "run", "run_seed", "summarize", "upgrade", "verify"]
 
 SCHEMA = "fpid-protocol/2"
 #: The schemas :func:`upgrade` reads: /1 (fpid 0.1) named the MSE windows "paper" and "strict".
@@ -107,14 +108,66 @@ def load_protocol(text: str | None = None, source: str | None = None) -> dict[st
     if isinstance(proto.get("cost"), Mapping):
         # fpid 0.2's [cost] weights is cell_weighting, with the one warning here: every later read sees the new key.
         proto["cost"] = _exp.SettingCost.spelled(proto["cost"], Where(source, "cost"))
-    try:
-        _check_protocol(proto)
-    except ConfigError as e:
-        raise ConfigError(f"{source}: {e}") from None
+    read_protocol(proto, source)
     return proto
 
 
-def _check_protocol(proto: Mapping[str, Any]) -> None:
+@dataclass(frozen=True)
+class ProtocolRobot:
+    """A ``[[robot]]`` of the protocol: its name, its label (None: the name) and the kinematic robot it is (the
+    schema's robot table: ``integration``, ``wheel_speed_limit``, ``wheel_accel_limit``)."""
+
+    name: str
+    label: str | None
+    robot: RobotTable
+
+
+@dataclass(frozen=True)
+class Training:
+    """The protocol's ``[training]``: the trainings run (``variants``), the primary one, those whose correction is
+    judged on the family's fresh scenarios (``validated``) and the robots the non-primary ones also run on."""
+
+    primary: str
+    variants: tuple[str, ...]
+    validated: tuple[str, ...]
+    robust_on: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """A protocol (``protocol.toml``) read and checked: the design seeds and the first held-out one, the robots
+    (the first the primary one), per path its fpid controller and the baselines, the trainings, the conditions
+    family (None: none), the reference's integration (None: the analytic derivatives), the protocol's own cost
+    options and the tuning :class:`~fpid_core.paper.experiments.Setting` they make with its stages."""
+
+    design_seeds: tuple[int, ...]
+    heldout_start: int
+    robots: tuple[ProtocolRobot, ...]
+    controllers: Mapping[str, str]
+    baselines: tuple[str, ...]
+    training: Training
+    cost: CostOptions
+    setting: _exp.Setting
+    conditions: Conditions | None = None
+    integration: str | None = None
+
+
+def read_protocol(proto: Mapping[str, Any], source: str = "<protocol>") -> Protocol:
+    """The :class:`Protocol` of a parsed protocol file (``source`` names it in messages); what
+    :func:`load_protocol` checks.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_protocol` does.
+    """
+    try:
+        return _read(proto)
+    except ConfigError as e:
+        raise ConfigError(f"{source}: {e}") from None
+
+
+def _read(proto: Mapping[str, Any]) -> Protocol:
     for key in proto:
         if key not in _TOP_KEYS:
             what = "section" if isinstance(proto[key], (dict, list)) else "key"
@@ -183,15 +236,25 @@ def _check_protocol(proto: Mapping[str, Any]) -> None:
         _fail("seeds.design", "overlaps the held-out seeds")
     # The keys of [tuning] and [cost] are the protocol's own: a setting's would be named as the setting's.
     _known("tuning", proto["tuning"], _TUNING_KEYS)
-    _known("cost", proto["cost"], [*_exp.SETTING_COST_KEYS, *_exp.SettingCost.RENAMED])
+    _known("cost", proto["cost"], _exp.SETTING_COST_KEYS)
     # The tuner's own validation (a Recipe) checks the stages and the cost, on the setting that carries them.
     try:
-        _exp.validate_config(tuner_config(proto))
+        config = _exp.read_config(tuner_config(proto))
     except ValueError as e:
         # The setting's location is the protocol's: its [cost] or its [tuning] stages.
         m = re.match(r"^config: \[settings\.\w+(\.cost)?\] (.*)$", str(e), re.S)
         table, msg = ("cost" if m.group(1) else "tuning", m.group(2)) if m else ("tuning", str(e))
         raise ConfigError(Where("", table).text()[2:] + toml_spelling(msg, proto[table])) from None
+    cost, _ = CostOptions.from_toml(proto["cost"], Where("", "cost"), _exp.SettingCost.KEYS, extra=_exp.SettingCost.OWN)
+    return Protocol(
+        tuple(seeds["design"]), seeds["heldout_start"],
+        tuple(ProtocolRobot(r["name"], r.get("label"), RobotTable.from_toml(
+            {k: v for k, v in r.items() if k not in ("name", "label")}, Where("", f"robot[{i}]"), ("kinematic",)))
+            for i, r in enumerate(robots)),
+        {path: proto["controllers"][path] for path in _exp.DEFAULT["paths"]},
+        tuple(proto["controllers"].get("baselines", [])),
+        Training(tr["primary"], tuple(tr.get("variants", [])), tuple(validated), tuple(tr.get("robust_on", []))),
+        cost, config.settings[config.setting], family, ref.get("integration"))
 
 
 def _validated(training: Mapping[str, Any]) -> Any:
