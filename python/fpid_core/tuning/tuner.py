@@ -228,15 +228,10 @@ def tune(
     )
     flag("compare_baseline", compare_baseline)
     show, checkpoint_every = run_options(progress, callback, checkpoint_every, checkpoint, resume)
-    structure = {"feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
-                 "lateral_gain": lateral_gain, "kanayama_base": kanayama_base, "observer_gain": observer_gain,
-                 "observer_lead": observer_lead, "integral_leak": integral_leak, "integral_band": integral_band}
-    # A kind with the loop structure (a correction on Kanayama's law among it) takes the recipe's choices.
-    loops = isinstance(controller, str) and "kanayama_base" in getattr(KINDS.get(controller), "structure", ())
-    if loops:
-        structure = {k: getattr(rec, k) if v is None else v for k, v in structure.items()}
-        if not structure["feedforward"] and kanayama_base is None:
-            structure["kanayama_base"] = None  # nothing fed forward, so no law to correct
+    loops, structure = _loop_structure(controller, rec, {
+        "feedforward": feedforward, "anti_windup": anti_windup, "tracking_time": tracking_time,
+        "lateral_gain": lateral_gain, "kanayama_base": kanayama_base, "observer_gain": observer_gain,
+        "observer_lead": observer_lead, "integral_leak": integral_leak, "integral_band": integral_band})
     seed = _checks.seed(seed)
     base = None
     checkpoints = Checkpoints(checkpoint, checkpoint_every, resume)
@@ -258,8 +253,35 @@ def tune(
         checkpoints = dataclasses.replace(checkpoints, carried={"kanayama_base": base})
         structure["kanayama_base"] = tuple(base["x"])
     ctrl = controller_settings(
-        controller, {"error_frame": error_frame, **structure, "fis": fis, "samples": samples, "sampling": sampling},
+        controller, {"error_frame": error_frame, **structure, "fis": fis, "samples": samples,
+                     "sampling": sampling},
     )
+    rec, records, rob, judge = _scenarios(reference, initial_pose, disturbance, robot, rec, bounds, ctrl, seed)
+    run = Tuning(rec, records, rob, ctrl, seed, what=fis_tuning.what_to_tune(tune), tunable=tunable, judge=judge)
+    result = run.run(threads=threads, show=show, callback=callback, checkpoints=checkpoints, base=base,
+                     t_start=t_start)
+    if compare_baseline and result.message != "interrupted":
+        result = quality.checked(result, rec, threads, stacklevel=2)
+    return result
+
+
+
+def _loop_structure(controller: Any, rec: Recipe, given: dict[str, Any]) -> tuple[bool, dict[str, Any]]:
+    """Whether ``controller`` is a kind with the loop structure (a correction on Kanayama's law among it), and
+    its structure: such a kind takes the recipe's choices where ``given`` (tune's arguments) leaves them None."""
+    loops = isinstance(controller, str) and "kanayama_base" in getattr(KINDS.get(controller), "structure", ())
+    if not loops:
+        return False, given
+    structure = {k: getattr(rec, k) if v is None else v for k, v in given.items()}
+    if not structure["feedforward"] and given["kanayama_base"] is None:
+        structure["kanayama_base"] = None  # nothing fed forward, so no law to correct
+    return True, structure
+
+
+def _scenarios(reference: Any, initial_pose: Any, disturbance: Any, robot: Any, rec: Recipe, bounds: Any,
+               ctrl: dict[str, Any], seed: Any) -> tuple[Recipe, list[dict[str, Any]], Any, Any]:
+    """The scenario records a run trains on (the given ones; for a plain reference also the recipe's offset start
+    and drawn family), the robot, the recipe with ``bounds`` applied, and the family a correction is judged on."""
     plain = not isinstance(reference, (Scenario, list, tuple))
     records = scenario_records(reference, initial_pose, disturbance)
     rob = robot_for(robot, reference_array(records[0]))
@@ -273,13 +295,7 @@ def tune(
     # rerun repeats.
     trained = plain or any(is_drawn(r["name"]) for r in records)
     judge = (rec.conditions, records[0], seed) if trained and rec.conditions is not None else None
-    run = Tuning(rec, records, rob, ctrl, seed, what=fis_tuning.what_to_tune(tune), tunable=tunable, judge=judge)
-    result = run.run(threads=threads, show=show, callback=callback, checkpoints=checkpoints, base=base,
-                     t_start=t_start)
-    if compare_baseline and result.message != "interrupted":
-        result = quality.checked(result, rec, threads, stacklevel=2)
-    return result
-
+    return rec, records, rob, judge
 
 
 # tune() itself, for the Kanayama base: inside it the name is its `tune` parameter (what to tune).
