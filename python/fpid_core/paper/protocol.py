@@ -184,23 +184,7 @@ def _read(proto: Mapping[str, Any]) -> Protocol:
         family = Conditions.of(proto.get("conditions"))
     except (TypeError, ValueError) as e:
         _fail("conditions", str(e))
-    robots = proto["robot"]
-    if not isinstance(robots, list) or not robots:
-        _fail("robot", "needs at least one [[robot]]")
-    for i, r in enumerate(robots):
-        _known(f"robot[{i}]", r, _ROBOT_KEYS)
-        if not isinstance(r.get("name"), str):
-            _fail(f"robot[{i}].name", "must be a string")
-        try:
-            robot_of(r)
-        except (TypeError, ValueError) as e:
-            _fail(f"robot[{i}] ({r['name']})", str(e))
-        _check_limits(f"robot[{i}]", r)
-        if family is not None:
-            try:
-                family.check_robot(robot_of(r))
-            except ValueError as e:
-                _fail(f"robot[{i}] ({r['name']})", str(e))
+    robots = _checked_robots(proto["robot"], family)
     for path in _exp.DEFAULT["paths"]:
         c = proto["controllers"].get(path)
         if c not in _exp.DEFAULT["controllers"]:
@@ -209,26 +193,7 @@ def _read(proto: Mapping[str, Any]) -> Protocol:
         if b not in _exp.DEFAULT["controllers"]:
             _fail("controllers.baselines", f"unknown controller {toml_value(b)}")
     tr = proto["training"]
-    for v in tr.get("variants", []):
-        if v not in _TRAININGS:
-            _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {toml_value(v)}")
-    if tr.get("primary") not in tr.get("variants", []):
-        _fail("training.primary", f"must be one of training.variants, got {toml_value(tr.get('primary'))}")
-    if family is None and set(tr.get("variants", [])) & _DRAWN:
-        _fail("conditions", "missing: training 'randomised' draws its scenarios from the [conditions] family")
-    validated = _validated(tr)
-    if not isinstance(validated, list):
-        _fail("training.validated", f"must be a list of trainings, got {toml_value(validated)}")
-    for v in validated:
-        if v not in tr.get("variants", []):
-            _fail("training.validated", f"must name trainings of training.variants, got {toml_value(v)}")
-        if family is None or not family.validation:
-            _fail("training.validated", f"{toml_value(v)} is judged on the family's fresh scenarios: [conditions] needs "
-                                        "validation > 0")
-    names = [r.get("name") for r in robots]
-    for name in tr.get("robust_on", []):
-        if name not in names:
-            _fail("training.robust_on", f"names no robot: {toml_value(name)} (robots: {', '.join(map(str, names))})")
+    validated = _checked_training(tr, family, robots)
     seeds = proto["seeds"]
     if not seeds.get("design") or not isinstance(seeds.get("heldout_start"), int):
         _fail("seeds", "needs design = [...] and heldout_start = N")
@@ -255,6 +220,52 @@ def _read(proto: Mapping[str, Any]) -> Protocol:
         tuple(proto["controllers"].get("baselines", [])),
         Training(tr["primary"], tuple(tr.get("variants", [])), tuple(validated), tuple(tr.get("robust_on", []))),
         cost, config.settings[config.setting], family, ref.get("integration"))
+
+
+def _checked_robots(robots: Any, family: Conditions | None) -> list[Mapping[str, Any]]:
+    """The [[robot]] tables, each checked as a robot and against the drawn family's ranges."""
+    if not isinstance(robots, list) or not robots:
+        _fail("robot", "needs at least one [[robot]]")
+    for i, r in enumerate(robots):
+        _known(f"robot[{i}]", r, _ROBOT_KEYS)
+        if not isinstance(r.get("name"), str):
+            _fail(f"robot[{i}].name", "must be a string")
+        try:
+            robot_of(r)
+        except (TypeError, ValueError) as e:
+            _fail(f"robot[{i}] ({r['name']})", str(e))
+        _check_limits(f"robot[{i}]", r)
+        if family is not None:
+            try:
+                family.check_robot(robot_of(r))
+            except ValueError as e:
+                _fail(f"robot[{i}] ({r['name']})", str(e))
+    return robots
+
+
+def _checked_training(tr: Mapping[str, Any], family: Conditions | None, robots: list[Mapping[str, Any]]) -> list[str]:
+    """[training] checked against the family and the robots; returns the trainings judged on fresh scenarios."""
+    for v in tr.get("variants", []):
+        if v not in _TRAININGS:
+            _fail("training.variants", f"must be among {', '.join(_TRAININGS)}, got {toml_value(v)}")
+    if tr.get("primary") not in tr.get("variants", []):
+        _fail("training.primary", f"must be one of training.variants, got {toml_value(tr.get('primary'))}")
+    if family is None and set(tr.get("variants", [])) & _DRAWN:
+        _fail("conditions", "missing: training 'randomised' draws its scenarios from the [conditions] family")
+    validated = _validated(tr)
+    if not isinstance(validated, list):
+        _fail("training.validated", f"must be a list of trainings, got {toml_value(validated)}")
+    for v in validated:
+        if v not in tr.get("variants", []):
+            _fail("training.validated", f"must name trainings of training.variants, got {toml_value(v)}")
+        if family is None or not family.validation:
+            _fail("training.validated", f"{toml_value(v)} is judged on the family's fresh scenarios: [conditions] needs "
+                                        "validation > 0")
+    names = [r.get("name") for r in robots]
+    for name in tr.get("robust_on", []):
+        if name not in names:
+            _fail("training.robust_on", f"names no robot: {toml_value(name)} (robots: {', '.join(map(str, names))})")
+    return validated
 
 
 def _validated(training: Mapping[str, Any]) -> Any:
