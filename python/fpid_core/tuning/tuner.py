@@ -265,7 +265,6 @@ def tune(
     return result
 
 
-
 def _loop_structure(controller: Any, rec: Recipe, given: dict[str, Any]) -> tuple[bool, dict[str, Any]]:
     """Whether ``controller`` is a kind with the loop structure (a correction on Kanayama's law among it), and
     its structure: such a kind takes the recipe's choices where ``given`` (tune's arguments) leaves them None."""
