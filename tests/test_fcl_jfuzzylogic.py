@@ -231,14 +231,15 @@ def test_takagi_sugeno_linear_functions():
 
 
 @pytest.mark.parametrize("formula, message", [
-    ("x * y", "a product of two variables is not linear"),
-    ("SIN(x) + 1", "SIN of a variable is not linear"),
-    ("x ^ 2", "'\\^' of a variable is not linear"),
-    ("1 / x", "division by a variable or by 0 is not linear"),
-    ("(x + 1", "ends where a value was expected"),
+    ("x * y", "reads input 'x', and fpid's functionmf .*takes x for the rule's activation degree"),
+    ("SIN(y) + x ^ 2", "reads input 'x'"),
+    ("(x + 1", "missing '\\)'"),
     ("x + w", "no variable 'w'"),
+    ("x -1", "'-1' where the end was expected"),
+    ("- x", "no unary minus"),
 ])
-def test_functions_that_are_not_linear_are_refused_at_their_line(formula, message):
+def test_functions_fpid_cannot_read_are_refused_at_their_line(formula, message):
+    # Formulas that are not linear read as functionmf (tests/test_fcl_jfl_functions.py), but not of an input 'x'.
     text = SUGENO.replace("2 * x + (y * 0.5) - 1", formula)
     with pytest.raises(FclParseError, match=f"term 'slope': FUNCTION .*{message}") as e:
         jfl(text)

@@ -13,7 +13,9 @@ tests' own rounding:
   (testTipper: values x 100 rounded to integers) and ``tests/junit_functions.txt`` (testFunctions): the
   system's output, evaluated as docs/formats.md says jFuzzyLogic evaluates (``samples=JFUZZYLOGIC_SAMPLES,
   sampling=JFUZZYLOGIC_SAMPLING``), with the earlier stand-in of 1001 linspace samples, and with its sums taken
-  sample after sample as jFuzzyLogic's COG takes them (``sequential_cog``);
+  sample after sample as jFuzzyLogic's COG takes them (``sequential_cog``); x 100 rounded as Java's Math.round.
+  junit_functions.fcl has a syntax error (``DEFAULT = 0`` without ``:=`` and ``;``) that fpid refuses and
+  jFuzzyLogic reports and reads on from: it is checked as jFuzzyLogic reads it (REPAIRS), and stays refused;
 - the membership tables ``tests/junit_<shape>.txt`` and ``tests/on_line_variable_<i>.txt``
   (checkMembershipFunction: inVar, poor, good, excellent, x 100 rounded): fpid's sets of the file's terms, also
   where the file itself is no fpid system (it has no output);
@@ -59,13 +61,25 @@ REASONS = (
     ("whose value jFuzzyLogic reads at run time", "a term parameter given by a variable, without values="),
     ("its terms span only", "an output whose terms span one point (the De Morgan tests)"),
     ("is a singleton or FUNCTION, and METHOD is COG", "singletons without COGS (jFuzzyLogic cannot evaluate them)"),
-    ("is not linear", "a FUNCTION that is not linear in the inputs"),
+    ("expected 'DEFAULT := ...'", "a syntax error jFuzzyLogic reports and reads on from (DEFAULT = 0: no := and no ;)"),
 )
+# Files read here as jFuzzyLogic's parser reads them on after the syntax errors it reports (ANTLR's recovery: a
+# missing token inserted): (pattern, replacement, what jFuzzyLogic reports). The file itself stays refused.
+REPAIRS = {
+    "tests/junit_functions.fcl": (r"DEFAULT = 0\n", "DEFAULT := 0;\n",
+                                  "line 26:9 no viable alternative at character '='; line 26:11 missing "
+                                  "ASSIGN_OPERATOR at '0'; line 27:4 missing SEMICOLON at 'TERM'"),
+}
 SHAPE_TABLES = ("cosine", "dsigm", "gauss", "gbell", "piecewise_linear", "sigmoid", "singletons", "trape", "triang")
 
 
 def git(git_dir: Path, *args: str) -> str:
     return subprocess.run(["git", f"--git-dir={git_dir}", *args], capture_output=True, text=True, check=True).stdout
+
+
+def java_round(values: np.ndarray) -> np.ndarray:
+    """Java's Math.round, as the tests round (doubleToInt100): floor(v + 0.5), halves up, not to even."""
+    return np.floor(np.asarray(values, dtype=float) + 0.5)
 
 
 def reason_of(message: str) -> str:
@@ -84,13 +98,15 @@ def check_outputs(name: str, fis: Any, X: np.ndarray, expected: np.ndarray, scal
     """fpid's outputs at X against ``expected`` (x ``scale``): the deviation, and the rows the test fails."""
     ours = np.asarray(jfuzzylogic_grid(fis, X), dtype=float).reshape(len(X))
     dev = np.abs(ours - expected / scale)
-    fails = np.round(ours * scale) != expected if scale != 1 else dev > tolerance
+    fails = java_round(ours * scale) != expected if scale != 1 else dev > tolerance
+    out = {"check": name, "points": len(X), "max_deviation": float(dev.max()), "failing_points": int(fails.sum()),
+           "rule": f"round(x * {scale:g}) equal" if scale != 1 else f"|difference| <= {tolerance:g}"}
+    if fis.type != "mamdani":  # no grid: a weighted average of the rules' values
+        return out
     # The earlier stand-in for jFuzzyLogic's grid: 1001 MATLAB points, its 1000 and hi.
     linspace = np.asarray(fis.evaluate(X, samples=1001), dtype=float).reshape(len(X))
-    return {"check": name, "points": len(X), "max_deviation": float(dev.max()), "failing_points": int(fails.sum()),
-            "max_deviation_linspace_1001": float(np.abs(linspace - expected / scale).max()),
-            "max_deviation_sequential_sums": float(np.abs(sequential_cog(fis, X) - expected / scale).max()),
-            "rule": f"round(x * {scale:g}) equal" if scale != 1 else f"|difference| <= {tolerance:g}"}
+    return out | {"max_deviation_linspace_1001": float(np.abs(linspace - expected / scale).max()),
+                  "max_deviation_sequential_sums": float(np.abs(sequential_cog(fis, X) - expected / scale).max())}
 
 
 def sequential_cog(fis: Any, X: np.ndarray) -> np.ndarray:
@@ -124,7 +140,7 @@ def check_sets(name: str, sets: dict, expected: np.ndarray) -> dict:
             continue
         mu = np.asarray(mf(x), dtype=float)
         out["terms"][term] = {"type": mf.type, "max_deviation": float(np.abs(mu - expected[:, k] / 100.0).max()),
-                              "failing_points": int((np.round(mu * 100) != expected[:, k]).sum())}
+                              "failing_points": int((java_round(mu * 100) != expected[:, k]).sum())}
     return out
 
 
@@ -152,11 +168,13 @@ def build_jfuzzylogic(git_dir: Path, folder: Path) -> str | None:
     return f"{classes}{os.pathsep}{lib}"
 
 
-def check_against_jfuzzylogic(classpath: str, systems: dict, show: Callable[[str], str], folder: Path) -> dict:
+def check_against_jfuzzylogic(classpath: str, systems: dict, show: Callable[[str], str], folder: Path,
+                              repaired: dict) -> dict:
     """Every system fpid reads, evaluated by jFuzzyLogic itself on a grid of its inputs (9 points each, at most
-    2000 points; files of one function block, the harness's), as fpid evaluates jFuzzyLogic's way."""
+    2000 points; files of one function block, the harness's), as fpid evaluates jFuzzyLogic's way; and the
+    ``repaired`` ones (REPAIRS), jFuzzyLogic reading the file as it is."""
     rows, worst = [], 0.0
-    for (path, name), fis in sorted(systems.items()):
+    for (path, name), fis in sorted({**systems, **repaired}.items()):
         text = show(path)
         if len(fcl.function_blocks(text, "jfuzzylogic")) > 1:
             continue
@@ -173,7 +191,10 @@ def check_against_jfuzzylogic(classpath: str, systems: dict, show: Callable[[str
         dev = float(np.max(np.abs(ours - theirs)))
         worst = max(worst, dev)
         rows.append({"file": path, "block": name, "points": len(X), "outputs": list(fis.output_defuzz),
-                     "expression_rules": sum(r.expression is not None for r in fis.rules), "max_deviation": dev})
+                     "expression_rules": sum(r.expression is not None for r in fis.rules),
+                     "function_terms": sum(m.type == "functionmf" for v in fis.outputs for m in v.mfs),
+                     "max_deviation": dev}
+                    | ({"read_as_jfuzzylogic_recovers": True} if (path, name) in repaired else {}))
     return {"check": f"jFuzzyLogic itself (built from the sources at HEAD) on {len(rows)} systems", "points":
             sum(r["points"] for r in rows), "max_deviation": worst, "failing_points": 0 if worst <= 1e-12 else
             sum(1 for r in rows if r["max_deviation"] > 1e-12), "rule": "|difference| <= 1e-12 per system",
@@ -207,6 +228,7 @@ def main(git_dir: Path, out: Path) -> None:
     paths = sorted(p for p in git(git_dir, "ls-tree", "-r", "--name-only", "HEAD").splitlines() if p.endswith(".fcl"))
     files: dict[str, Any] = {}
     systems: dict[tuple[str, str], Any] = {}
+    repaired: dict[tuple[str, str], Any] = {}  # REPAIRS: refused files, read as jFuzzyLogic reads on
     for path in paths:
         text = show(path)
         try:
@@ -226,6 +248,13 @@ def main(git_dir: Path, out: Path) -> None:
                             "rules": len(fis.rules),
                             "defuzz": fis.output_defuzz[0] if len(set(fis.output_defuzz)) == 1 else list(fis.output_defuzz)}
         files[path] = {"blocks": blocks, "read": all(b.get("read") for b in blocks.values())}
+        if path in REPAIRS and not files[path]["read"]:
+            pattern, replacement, reported = REPAIRS[path]
+            text = re.sub(pattern, replacement, text)
+            for name in names:
+                repaired[path, name] = fcl.loads_fcl(text, block=name, dialect="jfuzzylogic")
+            files[path]["read_as_jfuzzylogic_recovers"] = {"replaced": [pattern, replacement], "jfuzzylogic_reports":
+                                                           reported}
 
     checks = []
     tipper = systems.get(("tests/tipper.fcl", "tipper"))
@@ -234,13 +263,10 @@ def main(git_dir: Path, out: Path) -> None:
     t = table(show("tests/junit_tipper.txt"))
     checks.append(check_outputs("tests/junit_tipper.txt", systems[("tests/junit_tipper.fcl", "tipper")],
                                 t[:, :2] / 100.0, t[:, 2], 100, 0))
-    if ("tests/junit_functions.fcl", "testVariables") in systems:
-        t = table(show("tests/junit_functions.txt"))
-        checks.append(check_outputs("tests/junit_functions.txt", systems["tests/junit_functions.fcl", "testVariables"],
-                                    t[:, :1] / 100.0, t[:, 4], 100, 0))
-    else:
-        checks.append({"check": "tests/junit_functions.txt", "not_run": files["tests/junit_functions.fcl"]
-                       ["blocks"]["testVariables"]["refused"]})
+    t = table(show("tests/junit_functions.txt"))
+    checks.append({**check_outputs("tests/junit_functions.txt", repaired["tests/junit_functions.fcl", "testVariables"],
+                                   t[:, :1] / 100.0, t[:, 4], 100, 0),
+                   "read_as": REPAIRS["tests/junit_functions.fcl"][2]})
     for shape in SHAPE_TABLES:
         checks.append(check_sets(f"tests/junit_{shape}.txt", fcl._sets(show(f"tests/junit_{shape}.fcl")),
                                  table(show(f"tests/junit_{shape}.txt"))))
@@ -271,7 +297,7 @@ def main(git_dir: Path, out: Path) -> None:
         if classpath is None:
             checks.append({"check": "jFuzzyLogic itself", "not_run": "no java / javac"})
         else:
-            checks.append(check_against_jfuzzylogic(classpath, systems, show, Path(tmp)))
+            checks.append(check_against_jfuzzylogic(classpath, systems, show, Path(tmp), repaired))
 
     blocks = [b for f in files.values() for b in f.get("blocks", {}).values()]
     refused = Counter(b["refused"] for b in blocks if "refused" in b)

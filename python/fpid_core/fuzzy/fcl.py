@@ -29,10 +29,11 @@ a trapezoid, else as fpid's piecewise-linear ``pwlmf``); a number alone, a singl
 formulas (checked against its Java code): ``TRIAN a b c``, ``TRAPE a b c d``, ``GAUSS mean sigma``, ``GAUSS2
 m1 s1 m2 s2``, ``GBELL a b mean``, ``SIGM gain centre``, ``COSINE half_width centre`` (fpid's cosinemf [c 2 hw]),
 ``DSIGM a1 c1 a2 c2`` (jFuzzyLogic's max(s1 - s2, 0): read as dsigmf, |s1 - s2|, only where the two agree,
-equal gains with s1 >= s2, else refused), ``FUNCTION`` formulas that are linear in the inputs (a Takagi-Sugeno
-``linear`` term; others refused), a parameter given by a variable's name (its value from ``values=``, else
-refused); and fuzzylite's class names (``Triangle``, ``Gaussian``, ... as in FLL; ``Cosine`` and ``Function``
-in this letter case are fuzzylite's in its dialect). ``SINGLETONS`` lists are refused.
+equal gains with s1 >= s2, else refused), ``FUNCTION`` formulas, Takagi-Sugeno terms (``linear`` where linear in
+the inputs, else ``functionmf``: :class:`_Formula`, :func:`_function_mf`), a parameter given by a variable's
+name (its value from ``values=``, else refused); and fuzzylite's class names (``Triangle``, ``Gaussian``, ... as
+in FLL; ``Cosine`` and ``Function`` in this letter case are fuzzylite's in its dialect). ``SINGLETONS`` lists are
+refused.
 
 The dialects differ where one text means two things (``dialect=``, default ``"fuzzylite"``):
 
@@ -69,9 +70,13 @@ import math
 import os
 import re
 from dataclasses import dataclass, field, replace
+from decimal import Decimal
 from pathlib import Path
-from typing import Callable, ClassVar
+from typing import Callable
 
+import numpy as np
+
+from .. import _core
 from .._io import atomic_write
 from . import _exchange as ex
 from .fis import FIS, WEIGHTED_DEFUZZ, MembershipFunction, Variable
@@ -317,7 +322,10 @@ def _chosen(fbs: list[_FunctionBlock], block: str | None, last: int) -> _Functio
 def _assigned(rest: str, n: int, key: str, op: str) -> str:
     rest = rest.strip()
     if not rest.startswith(op):
-        raise FclParseError(f"expected '{key} {op} ...', got {key} {rest!r}", n)
+        # jFuzzyLogic reports such a statement and reads on as if ':=' and ';' were there: fpid refuses it.
+        run_on = re.search(r"(?i)\b(TERM|METHOD|DEFAULT|RANGE|ACCU|ACT|RULE|ENABLED|LOCK)\b", rest)
+        hint = f" (and no ';' before {run_on[1]})" if run_on else ""
+        raise FclParseError(f"expected '{key} {op} ...', got {key} {rest!r}{hint}", n)
     return rest[len(op):].strip()
 
 
@@ -326,17 +334,17 @@ def _assigned(rest: str, n: int, key: str, op: str) -> str:
 
 @dataclass
 class _Term:
-    """A term as read: its set, or (a FUNCTION) its linear form, resolved once the inputs are known."""
+    """A term as read: its set, or (a FUNCTION) its formula, resolved once the inputs are known."""
 
     name: str
     line: int
     mf: MembershipFunction | None = None
-    linear: tuple[dict[str, float], float] | None = None
+    function: _Formula | None = None
 
     @property
     def discrete(self) -> bool:
         """A singleton or a FUNCTION (a Sugeno term): jFuzzyLogic's COGS / COGF terms."""
-        return self.linear is not None or self.mf is not None and self.mf.type in OUTPUT_TERMS
+        return self.function is not None or self.mf is not None and self.mf.type in OUTPUT_TERMS
 
     @property
     def resolved(self) -> MembershipFunction:
@@ -410,7 +418,7 @@ def _term(text: str, n: int, n_inputs: int, output: bool, value: _Values, dialec
         if not output:
             raise FclParseError(f"{what}: FUNCTION in FUZZIFY; jFuzzyLogic's FUNCTION is an output's "
                                 "Takagi-Sugeno consequent", n)
-        return _Term(name, n, linear=_Linear(spec[len(shape):], n, what, value).form())
+        return _Term(name, n, function=_Formula(spec[len(shape):], n, what, value))
     if key == "singletons":
         raise FclParseError(f"{what}: SINGLETONS (several weighted singletons in one term) has no fpid term; a "
                             "Sugeno term is one value (write one term per singleton)", n)
@@ -439,19 +447,51 @@ def _term(text: str, n: int, n_inputs: int, output: bool, value: _Values, dialec
         raise FclParseError(f"{what} ({shape}): {e}", n) from None
 
 
-class _Linear:
-    """jFuzzyLogic's FUNCTION formula (``+ - * / ^ %``, EXP LN LOG SIN COS TAN ABS, parentheses) read as a linear
-    form of the variables, ``({name: coefficient}, constant)``; a formula that is not linear is refused."""
+# jFuzzyLogic's FUNCTION functions (Fcl.g's fun_atom; its Mff* classes call java.lang.Math) -> their names in
+# fpid's formula grammar (cpp/include/fpid/fuzzy/expression.hpp) and in Python, for the parts without variables.
+_JFL_FUNCTIONS: dict[str, tuple[str, Callable[[float], float]]] = {
+    "EXP": ("exp", math.exp), "LN": ("log", math.log), "LOG": ("log10", math.log10), "SIN": ("sin", math.sin),
+    "COS": ("cos", math.cos), "TAN": ("tan", math.tan), "ABS": ("abs", abs)}
+_NUMPY_FUNCTIONS: dict[str, Callable[..., float]] = {
+    "EXP": np.exp, "LN": np.log, "LOG": np.log10, "SIN": np.sin, "COS": np.cos, "TAN": np.tan, "ABS": np.abs,
+    "^": np.power, "%": np.fmod, "/": np.divide}
+_ARITHMETIC: dict[str, Callable[[float, float], float]] = {
+    "+": lambda a, b: a + b, "-": lambda a, b: a - b, "*": lambda a, b: a * b, "/": lambda a, b: a / b,
+    "^": math.pow, "%": math.fmod}
+# A FUNCTION's tree: ("num", value), ("var", name), ("fn", NAME, argument), ("op", symbol, left, right).
+_Node = tuple
 
-    _FUNCS: ClassVar[dict[str, Callable[[float], float]]] = {
-        "EXP": math.exp, "LN": math.log, "LOG": math.log10, "SIN": math.sin, "COS": math.cos, "TAN": math.tan, "ABS": abs}
+
+class _Formula:
+    """jFuzzyLogic's FUNCTION formula read as its grammar reads it (Fcl.g's fun_pm, fun_md, fun_mp, fun_atom): +
+    and -, then * and /, then ^ and % (fmod, as Java's % of doubles), each from the left (2 ^ 3 ^ 2 is 64), the
+    functions EXP LN LOG SIN COS TAN ABS of a parenthesis (in any letter case), numbers and variable names. Its
+    lexer joins a sign to the digits after it, so ``x -3`` is two values side by side and ``-x`` an operator
+    without its left operand: jFuzzyLogic reports both as syntax errors (and drops the rest), fpid refuses them.
+    A part without variables whose value is NaN (``LN(-1)``, ``0 / 0``) is refused too: jFuzzyLogic's + - * /
+    skip a NaN operand (``LN(-1) + 3`` is 3 there, ``LN(-1) - 3`` is 3 as well), fpid's give NaN."""
+
+    _TOKENS = re.compile(r"[+-]?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\S")
 
     def __init__(self, text: str, n: int, what: str, value: _Values) -> None:
-        self.toks = re.findall(r"\d+(?:\.\d+)?(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\S", text)
+        self.toks = self._TOKENS.findall(text)
         self.k, self.n, self.what, self.value, self.text = 0, n, what, value, text.strip()
+        self.tree = self.sum()
+        if self.peek() is not None:
+            raise self.unexpected("the end")
+        nan = _nan_part(self.tree)
+        if nan is not None:
+            raise self.fail(f"{_jfl_text(nan)} is NaN, and jFuzzyLogic's + - * / skip a NaN operand (LN(-1) + 3 is 3 "
+                            "there), fpid's do not")
 
     def fail(self, message: str) -> FclParseError:
         return FclParseError(f"{self.what}: FUNCTION {self.text!r}: {message}", self.n)
+
+    def unexpected(self, wanted: str) -> FclParseError:
+        t = self.peek() or ""
+        signed = " (jFuzzyLogic's lexer reads a sign before digits as the number's sign: put a space after it, " \
+            f"'{t[0]} {t[1:]}')" if t[:1] in ("+", "-") and len(t) > 1 else ""
+        return self.fail(f"{t!r} where {wanted} was expected{signed}")
 
     def peek(self) -> str | None:
         return self.toks[self.k] if self.k < len(self.toks) else None
@@ -463,78 +503,184 @@ class _Linear:
         self.k += 1
         return t
 
-    def form(self) -> tuple[dict[str, float], float]:
-        f = self.sum()
-        if self.peek() is not None:
-            raise self.fail(f"unexpected {self.peek()!r}")
-        return f
-
-    def sum(self) -> tuple[dict[str, float], float]:
-        f = self.product()
-        while self.peek() in ("+", "-"):
-            sign = 1.0 if self.take() == "+" else -1.0
-            g = self.product()
-            f = ({v: f[0].get(v, 0.0) + sign * g[0].get(v, 0.0) for v in f[0] | g[0]}, f[1] + sign * g[1])
-        return f
-
-    def product(self) -> tuple[dict[str, float], float]:
-        f = self.power()
-        while self.peek() in ("*", "/"):
-            op = self.take()
-            g = self.power()
-            if op == "*":
-                if f[0] and g[0]:
-                    raise self.fail("a product of two variables is not linear (fpid's Sugeno terms are linear)")
-                (c, lin) = (f[1], g) if not f[0] else (g[1], f)
-                f = ({v: c * a for v, a in lin[0].items()}, c * lin[1])
-            else:
-                if g[0] or g[1] == 0:
-                    raise self.fail("division by a variable or by 0 is not linear")
-                f = ({v: a / g[1] for v, a in f[0].items()}, f[1] / g[1])
-        return f
-
-    def power(self) -> tuple[dict[str, float], float]:
-        f = self.atom()
-        while self.peek() in ("^", "%"):
-            op = self.take()
-            g = self.atom()
-            if f[0] or g[0]:
-                raise self.fail(f"'{op}' of a variable is not linear")
-            try:
-                f = ({}, math.pow(f[1], g[1]) if op == "^" else math.fmod(f[1], g[1]))
-            except (ValueError, OverflowError) as e:
-                raise self.fail(f"'{op}': {e}") from None
-        return f
-
-    def atom(self) -> tuple[dict[str, float], float]:
-        t = self.take()
-        if t in ("+", "-"):  # a sign, which jFuzzyLogic's lexer joins to the number
-            f = self.atom()
-            s = -1.0 if t == "-" else 1.0
-            return {v: s * a for v, a in f[0].items()}, s * f[1]
-        if t == "(":
-            f = self.sum()
-            if self.take() != ")":
-                raise self.fail("missing ')'")
-            return f
-        if t.upper() in self._FUNCS and self.peek() == "(":
+    def chain(self, symbols: str, operand: Callable[[], _Node]) -> _Node:
+        f = operand()
+        while (t := self.peek()) is not None and t in symbols:
             self.take()
+            f = ("op", t, f, operand())
+        return f
+
+    def sum(self) -> _Node:
+        return self.chain("+-", self.product)
+
+    def product(self) -> _Node:
+        return self.chain("*/", self.power)
+
+    def power(self) -> _Node:
+        return self.chain("^%", self.atom)
+
+    def atom(self) -> _Node:
+        t = self.take()
+        if t in ("+", "-"):
+            unary = "minus" if t == "-" else "plus"
+            raise self.fail(f"'{t}' where a value was expected: jFuzzyLogic has no unary {unary} (a sign belongs to "
+                            "the digits after it): write -1 * ... or (0 - ...)")
+        if t == "(" or t.upper() in _JFL_FUNCTIONS:
+            if t != "(" and self.take() != "(":
+                raise self.fail(f"{t.upper()} takes a parenthesis, {t.upper()}(...)")
             f = self.sum()
-            if self.take() != ")":
-                raise self.fail("missing ')'")
-            if f[0]:
-                raise self.fail(f"{t.upper()} of a variable is not linear (fpid's Sugeno terms are linear)")
-            try:
-                return {}, float(self._FUNCS[t.upper()](f[1]))
-            except (ValueError, OverflowError) as e:
-                raise self.fail(f"{t.upper()}({ex.fmt(f[1])}): {e}") from None
+            if self.peek() != ")":
+                raise self.fail("missing ')'") if self.peek() is None else self.unexpected("')'")
+            self.take()
+            return f if t == "(" else ("fn", t.upper(), f)
         if ex.NAME.fullmatch(t):
             if t in self.value.values:
-                return {}, self.value(t, self.n, self.what)
+                return ("num", self.value(t, self.n, self.what))
             if t not in self.value.variables:
                 raise self.fail(f"no variable {t!r}")
-            return {t: 1.0}, 0.0
-        return {}, ex.number(t, self.n, f"number in {self.what}", FclParseError)
+            return ("var", t)
+        return ("num", ex.number(t, self.n, f"number in {self.what}", FclParseError))
+
+
+def _ieee(symbol: str, *args: float) -> float:
+    """A function or operator of numbers as Java computes it: Python's, or where Python raises (a domain error,
+    an overflow) numpy's IEEE value (NaN, an infinity)."""
+    python: Callable[..., float] = _JFL_FUNCTIONS[symbol][1] if symbol in _JFL_FUNCTIONS else _ARITHMETIC[symbol]
+    try:
+        return float(python(*args))
+    except (ValueError, OverflowError, ZeroDivisionError):
+        with np.errstate(all="ignore"):
+            return float(_NUMPY_FUNCTIONS[symbol](*args))
+
+
+def _constant(node: _Node) -> float | None:
+    """The value of a part without variables (None where it reads one)."""
+    if node[0] == "num":
+        return float(node[1])
+    if node[0] == "var":
+        return None
+    args = [_constant(a) for a in node[2:]]
+    return None if any(a is None for a in args) else _ieee(node[1], *args)  # type: ignore[arg-type]
+
+
+def _nan_part(node: _Node) -> _Node | None:
+    """The innermost part without variables whose value is NaN, or None."""
+    for a in node[2:] if node[0] in ("fn", "op") else ():
+        if (inner := _nan_part(a)) is not None:
+            return inner
+    c = _constant(node)
+    return node if c is not None and math.isnan(c) else None
+
+
+def _jfl_text(node: _Node) -> str:
+    if node[0] == "num":
+        return ex.fmt(node[1])
+    if node[0] == "var":
+        return str(node[1])
+    if node[0] == "fn":
+        return f"{node[1]}({_jfl_text(node[2])})"
+    return f"({_jfl_text(node[2])} {node[1]} {_jfl_text(node[3])})"
+
+
+def _variables(node: _Node) -> list[str]:
+    if node[0] == "var":
+        return [node[1]]
+    return [v for a in node[2:] if node[0] in ("fn", "op") for v in _variables(a)]
+
+
+def _linear(node: _Node) -> tuple[dict[str, float], float] | None:
+    """The formula as a linear form of the variables, ``({name: coefficient}, constant)``, or None where it is not
+    one (a product of variables, a function, power or division of one)."""
+    kind = node[0]
+    if kind == "num":
+        return {}, float(node[1])
+    if kind == "var":
+        return {node[1]: 1.0}, 0.0
+    if kind == "fn" or node[1] in "^%":
+        c = _constant(node)
+        return None if c is None else ({}, c)
+    f, g = _linear(node[2]), _linear(node[3])
+    if f is None or g is None:
+        return None
+    op = node[1]
+    if op in "+-":
+        sign = 1.0 if op == "+" else -1.0
+        return {v: f[0].get(v, 0.0) + sign * g[0].get(v, 0.0) for v in f[0] | g[0]}, f[1] + sign * g[1]
+    if op == "*":
+        if f[0] and g[0]:
+            return None
+        c, lin = (f[1], g) if not f[0] else (g[1], f)
+        return {v: c * a for v, a in lin[0].items()}, c * lin[1]
+    if g[0] or g[1] == 0:
+        return None
+    return {v: a / g[1] for v, a in f[0].items()}, f[1] / g[1]
+
+
+def _fl_number(v: float) -> str:
+    """``v`` in fpid's formula grammar, fuzzylite's: digits, a point and an exponent without a sign (fuzzylite
+    splits '1e-3' at its '-'), '~' to negate."""
+    if v < 0 or (v == 0 and math.copysign(1.0, v) < 0):
+        return f"(~{_fl_number(-v)})"
+    if math.isinf(v):
+        return "inf"
+    s = repr(v)
+    if "e" in s:
+        exponent = int(s.split("e")[1])
+        s = f"{s.split('e')[0]}e{exponent}" if exponent > 0 else format(Decimal(s), "f")
+    return s
+
+
+def _fl_text(node: _Node) -> str:
+    """The formula in fpid's grammar, every operation in parentheses (its ^ is right-associative, and binds
+    tighter than its '~')."""
+    if node[0] == "num":
+        return _fl_number(float(node[1]))
+    if node[0] == "var":
+        return str(node[1])
+    if node[0] == "fn":
+        return f"{_JFL_FUNCTIONS[node[1]][0]}({_fl_text(node[2])})"
+    return f"({_fl_text(node[2])} {node[1]} {_fl_text(node[3])})"
+
+
+def _unreadable(name: str) -> str | None:
+    """Why fpid's formula grammar cannot read input ``name`` as that input (None: it can)."""
+    if name == "x":
+        return "fpid's functionmf (fuzzylite's Function) takes x for the rule's activation degree"
+    if name in ("nan", "inf"):
+        return f"'{name}' is a number in fpid's formulas"
+    try:
+        _core.check_function(name, 1)
+    except ValueError:
+        return f"'{name}' is a function or operator in fpid's formulas (fuzzylite's)"
+    return None
+
+
+def _function_mf(t: _Term, inputs: list[str]) -> MembershipFunction:
+    """A FUNCTION term as fpid's Takagi-Sugeno term: ``constant`` or ``linear`` where it is linear in the inputs,
+    else ``functionmf`` with the formula in fpid's grammar (as a Sugeno term its value; its x, the rule's
+    degree, is not read: jFuzzyLogic's FUNCTION is a singleton at the formula's value, implied at the rule's
+    degree). Refused: a formula reading an output, or an input fpid's grammar reads as something else."""
+    assert t.function is not None
+    f = t.function
+    for name in _variables(f.tree):
+        if name not in inputs:
+            raise FclParseError(f"term '{t.name}': FUNCTION reads output '{name}': jFuzzyLogic reads its previous "
+                                "value there, which a stateless fpid system has not", t.line)
+    form = _linear(f.tree)
+    if form is not None:
+        coefs, k = form
+        return MembershipFunction(t.name, "linear", tuple(coefs.get(i, 0.0) for i in inputs) + (k,)) if coefs else \
+            MembershipFunction(t.name, "constant", (k,))
+    for name in dict.fromkeys(_variables(f.tree)):
+        if (why := _unreadable(name)) is not None:
+            raise FclParseError(f"term '{t.name}': FUNCTION {f.text!r} reads input '{name}', and {why}: rename the "
+                                "input", t.line)
+    expression = _fl_text(f.tree)
+    try:
+        return MembershipFunction(t.name, "functionmf", (), expression)
+    except ValueError as e:
+        raise FclParseError(f"term '{t.name}': FUNCTION {f.text!r}, as fpid's formula {expression!r}: {e}",
+                            t.line) from None
 
 
 def _universe(mf: MembershipFunction) -> tuple[float, float] | None:
@@ -707,18 +853,10 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
     if not ins:
         raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT left once the values are set", fb.line)
 
-    order = list(ins)
     for v in outs.values():
         for t in v.terms:
-            if t.linear is not None:
-                coefs, k = t.linear
-                for var_name in coefs:
-                    if var_name not in ins:
-                        raise FclParseError(f"term '{t.name}': FUNCTION reads output '{var_name}' (jFuzzyLogic refuses "
-                                            "it as well)", t.line)
-                params = tuple(coefs.get(i, 0.0) for i in order) + (k,)
-                t.mf = MembershipFunction(t.name, "linear", params) if coefs else \
-                    MembershipFunction(t.name, "constant", (k,))
+            if t.function is not None:
+                t.mf = _function_mf(t, list(ins))
 
     # Outputs: the method (jFuzzyLogic's default COG), then the range: RANGE, or jFuzzyLogic's universe from the
     # terms.
@@ -934,6 +1072,13 @@ def _accumulated_singletons(rules: list, outputs: list[Variable], default: str,
             first.setdefault(key, m)
         at = [first[key] for key in keys]
         concluded = [at[abs(int(r.consequent[o])) - 1] for r in rules if r.consequent[o]]
+        formulas = [mf.name for mf in v.mfs if mf.type == "functionmf"]
+        if formulas and len(concluded) > 1:
+            accu = _OPERATOR_KEYWORD.get(agg[0], agg[0]).upper()
+            raise FclParseError(f"output '{v.name}': FUNCTION '{formulas[0]}' is not linear, and ACCU is {accu}, not "
+                                "SUM: jFuzzyLogic's COGS accumulates the terms that take one value at the inputs, which fpid cannot tell for a formula "
+                                "(ABS(a) and a meet wherever a >= 0); under SUM (jFuzzyLogic's default) it reads",
+                                agg[1])
         if len(set(concluded)) == len(concluded):
             continue
         outputs[o] = replace(v, defuzz="jfl_cogs")
