@@ -782,64 +782,115 @@ def _declarations(blocks: list[_Block]) -> dict[str, dict[str, _Var]]:
     return declared
 
 
+_VAR_OF_BLOCK = {"FUZZIFY": "VAR_INPUT", "DEFUZZIFY": "VAR_OUTPUT"}
+# What each block may say (anything else is refused at its line); an output's METHOD, DEFAULT and LOCK are kept
+# until its terms are resolved (_output_method, _default, _lock).
+_STATEMENTS = {"FUZZIFY": ("TERM", "RANGE", "ENABLED"),
+               "DEFUZZIFY": ("TERM", "RANGE", "ENABLED", "METHOD", "DEFAULT", "LOCK", "ACCU"),
+               "RULEBLOCK": ("AND", "OR", "ACT", "ACCU", "ENABLED", "RULE")}
+_KEPT = ("METHOD", "DEFAULT", "LOCK")
+
+
 def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str = "fuzzylite",
            values: dict[str, float] | None = None, reader: str = "loads_fcl") -> FIS:
+    jfl = dialect == "jfuzzylogic"
     lines = ex.lines_of(text, "FCL", FclParseError)
     last = max(1, len(lines) - (lines[-1] == ""))
-    jfl = dialect == "jfuzzylogic"
     fb = _chosen(_function_blocks(_statements(_uncomment(lines), jfl), last), block, last)
-    name, blocks = fb.name, fb.blocks
-    declared = _declarations(blocks)
+    ins, outs = _variables_declared(fb)
+    value = _Values(dict(values or {}), set(ins) | set(outs), reader)
+    rule_blocks, accu = _variable_blocks(fb.blocks, ins, outs, value, dialect)
+    _parameter_inputs(fb, value, ins, outs, rule_blocks)
+    for v in outs.values():
+        for t in v.terms:
+            if t.function is not None:
+                t.mf = _function_mf(t, list(ins))
+    methods, defaults = [], []
+    for v in outs.values():  # the method (jFuzzyLogic's default COG), DEFAULT, then the range
+        methods.append(_output_method(v, jfl))
+        defaults.append(_default(v, jfl))
+        if v.range is None:
+            v.range = _output_universe(v, methods[-1][0], defaults[-1][0])
+    for v in ins.values():
+        if v.range is None:
+            if not v.terms:
+                raise FclParseError(f"input '{v.name}' has no terms and no RANGE: fpid needs its range (RANGE := "
+                                    "(lo .. hi) after its declaration or in a FUZZIFY block)", v.block or v.line)
+            v.range = _terms_universe(v, "FUZZIFY")
+    ops: dict[str, list[tuple[str, int]]] = {"AND": [], "OR": [], "ACT": []}
+    rules_text: list[tuple[str, int]] = []
+    for b in rule_blocks:
+        block_ops, block_accu, block_rules = _rule_block(b, dialect)
+        for key, item in block_ops.items():
+            ops[key].append(item)
+        accu += block_accu
+        rules_text += block_rules
+    return _system(fb, ins, outs, methods, defaults, ops, accu, rules_text, clamp_inputs, jfl)
+
+
+def _variables_declared(fb: _FunctionBlock) -> tuple[dict[str, _Var], dict[str, _Var]]:
+    """The inputs and outputs the VAR blocks declare; a block without either, or with more terms or rules than
+    the limits, is refused."""
+    declared = _declarations(fb.blocks)
     ins, outs = declared["VAR_INPUT"], declared["VAR_OUTPUT"]
     if not ins:
-        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT variables", fb.line)
+        raise FclParseError(f"FUNCTION_BLOCK '{fb.name}' has no VAR_INPUT variables", fb.line)
     if not outs:
-        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_OUTPUT variables: an fpid system needs an output",
+        raise FclParseError(f"FUNCTION_BLOCK '{fb.name}' has no VAR_OUTPUT variables: an fpid system needs an output",
                             fb.line)
-    n_terms = sum(1 for b in blocks for key, _, _ in b.statements if key == "TERM")
-    ex.check_count("mfs", n_terms, fb.line, "the number of terms", FclParseError)
-    n_rules = sum(1 for b in blocks for key, _, _ in b.statements if key == "RULE")
-    ex.check_count("rules", n_rules, fb.line, "the number of rules", FclParseError)
-    value = _Values(dict(values or {}), set(ins) | set(outs), reader)
+    for key, limit, what in (("TERM", "mfs", "the number of terms"), ("RULE", "rules", "the number of rules")):
+        count = sum(1 for b in fb.blocks for k, _, _ in b.statements if k == key)
+        ex.check_count(limit, count, fb.line, what, FclParseError)
+    return ins, outs
 
-    rule_blocks = []
-    accu: list[tuple[str, int]] = []
+
+def _variable_blocks(blocks: list[_Block], ins: dict[str, _Var], outs: dict[str, _Var], value: _Values,
+                     dialect: str) -> tuple[list[_Block], list[tuple[str, int]]]:
+    """Each FUZZIFY / DEFUZZIFY block's statements onto its variable; the RULEBLOCKs (for _rule_block) and the
+    ACCUs given in DEFUZZIFY blocks."""
+    rule_blocks, accu = [], []
     for b in blocks:
-        if b.kind in ("FUZZIFY", "DEFUZZIFY"):
-            table = ins if b.kind == "FUZZIFY" else outs
-            if b.name not in table:
-                kind = "VAR_INPUT" if b.kind == "FUZZIFY" else "VAR_OUTPUT"
-                raise FclParseError(f"{b.kind} '{b.name}': no such variable in {kind}", b.line)
-            v = table[b.name]
-            if v.block:
-                raise FclParseError(f"a second {b.kind} '{b.name}' (the first at line {v.block})", b.line)
-            v.block = b.line
-            for key, rest, n in b.statements:
-                if key == "TERM":
-                    v.terms.append(_term(rest, n, len(ins), b.kind == "DEFUZZIFY", value, dialect))
-                elif key == "RANGE":
-                    if v.range is not None:
-                        raise FclParseError(f"a second RANGE for '{b.name}'", n)
-                    v.range = _range(rest, n)
-                elif key == "ENABLED":
-                    _enabled(rest, n, f"{b.kind} '{b.name}'")
-                elif b.kind == "DEFUZZIFY" and key in ("METHOD", "DEFAULT", "LOCK"):
-                    if key in v.extra:
-                        raise FclParseError(f"a second {key} (the first at line {v.extra[key][1]})", n)
-                    v.extra[key] = (rest, n)
-                elif b.kind == "DEFUZZIFY" and key == "ACCU":
-                    accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
-                else:
-                    raise FclParseError(f"unexpected {key!r} in {b.kind} '{b.name}'", n)
-        elif b.kind == "RULEBLOCK":
+        if b.kind == "RULEBLOCK":
             rule_blocks.append(b)
+        if b.kind not in _VAR_OF_BLOCK:
+            continue
+        table = ins if b.kind == "FUZZIFY" else outs
+        if b.name not in table:
+            raise FclParseError(f"{b.kind} '{b.name}': no such variable in {_VAR_OF_BLOCK[b.kind]}", b.line)
+        v = table[b.name]
+        if v.block:
+            raise FclParseError(f"a second {b.kind} '{b.name}' (the first at line {v.block})", b.line)
+        v.block = b.line
+        for key, rest, n in b.statements:
+            if key not in _STATEMENTS[b.kind]:
+                raise FclParseError(f"unexpected {key!r} in {b.kind} '{b.name}'", n)
+            if key == "TERM":
+                v.terms.append(_term(rest, n, len(ins), b.kind == "DEFUZZIFY", value, dialect))
+            elif key == "RANGE":
+                if v.range is not None:
+                    raise FclParseError(f"a second RANGE for '{b.name}'", n)
+                v.range = _range(rest, n)
+            elif key == "ENABLED":
+                _enabled(rest, n, f"{b.kind} '{b.name}'")
+            elif key in _KEPT:
+                if key in v.extra:
+                    raise FclParseError(f"a second {key} (the first at line {v.extra[key][1]})", n)
+                v.extra[key] = (rest, n)
+            else:  # ACCU
+                accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
+    return rule_blocks, accu
 
-    # Variables that only set parameters (given in `values`, no FUZZIFY, read by no rule or FUNCTION) are
-    # jFuzzyLogic inputs of the run, not of the fpid system; one a rule reads would need its sets to move.
+
+def _parameter_inputs(fb: _FunctionBlock, value: _Values, ins: dict[str, _Var], outs: dict[str, _Var],
+                      rule_blocks: list[_Block]) -> None:
+    """Variables that only set parameters (given in ``values``, no FUZZIFY, read by no rule or FUNCTION) are
+    jFuzzyLogic inputs of the run, not of the fpid system: taken out of ``ins``. One a rule reads would need its
+    sets to move: refused."""
     rule_lines = [(rest.partition(":")[2], n) for b in rule_blocks for key, rest, n in b.statements if key == "RULE"]
     for var_name in value.values:
         if var_name not in value.used:
-            raise FclParseError(f"values names {var_name!r}, which no term of FUNCTION_BLOCK '{name}' reads", fb.line)
+            raise FclParseError(f"values names {var_name!r}, which no term of FUNCTION_BLOCK '{fb.name}' reads",
+                                fb.line)
         if var_name in outs:
             raise FclParseError(f"values names output '{var_name}': jFuzzyLogic reads an output's previous result "
                                 "there, which a stateless fpid system has not", value.used[var_name])
@@ -851,133 +902,144 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                                 f"read by {where}: an fpid set cannot follow an input", value.used[var_name])
         del ins[var_name]
     if not ins:
-        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT left once the values are set", fb.line)
+        raise FclParseError(f"FUNCTION_BLOCK '{fb.name}' has no VAR_INPUT left once the values are set", fb.line)
 
-    for v in outs.values():
-        for t in v.terms:
-            if t.function is not None:
-                t.mf = _function_mf(t, list(ins))
 
-    # Outputs: the method (jFuzzyLogic's default COG), then the range: RANGE, or jFuzzyLogic's universe from the
-    # terms.
-    methods: list[tuple[str, int]] = []
-    default_values = []
-    method_table = _JFL_METHODS if jfl else METHODS
-    for v in outs.values():
-        if not v.block:
-            raise FclParseError(f"variable '{v.name}' has no DEFUZZIFY block", v.line)
-        if not v.terms:
-            raise FclParseError(f"DEFUZZIFY '{v.name}' has no TERM", v.block)
-        if "METHOD" in v.extra:
-            rest, n = v.extra["METHOD"]
-            if jfl and _assigned(rest, n, "METHOD", ":").upper() == "COA":
-                raise FclParseError("METHOD : COA: jFuzzyLogic's centre of area (its two sums walking in from the "
-                                    "ends) is none of fpid's methods", n)
-            methods.append(_keyword(rest, n, "METHOD", method_table))
-        else:
-            methods.append(("centroid", v.block))  # jFuzzyLogic's default; fuzzylite has none
-        sugeno = methods[-1][0] in ("wtaver", "wtsum")
-        for t in v.terms:
-            # fuzzylite reads sets under COGS as Tsukamoto terms (the core checks they are monotonic ones).
-            if t.discrete != sugeno and (jfl or t.discrete):
-                kind = "a singleton or FUNCTION" if t.discrete else "a set"
-                raise FclParseError(f"term '{t.name}' is {kind}, and METHOD is "
-                                    f"{_METHOD_KEYWORD.get(methods[-1][0], methods[-1][0])}: "
-                                    + ("COGS / COGF take singletons and FUNCTIONs" if sugeno else
-                                       "COG, COA, MM, LM, RM take sets; singletons need COGS (without METHOD, "
-                                       "jFuzzyLogic takes COG and cannot evaluate them either)"), t.line)
-        if "LOCK" in v.extra:
-            rest, n = v.extra["LOCK"]
-            word = _assigned(rest, n, "LOCK", ":").upper()
-            if word != "RANGE" or sugeno:
-                raise FclParseError(f"LOCK : {word}: fpid neither keeps a previous output nor clips a Sugeno one", n)
-        rest, n = v.extra.get("DEFAULT", ("nan", v.block))
-        raw_default = _assigned(rest, n, "DEFAULT", ":=") if "DEFAULT" in v.extra else rest
-        val, _, nc = raw_default.partition("|")
-        if jfl and val.strip().upper() == "NC":  # jFuzzyLogic keeps the previous output, as without DEFAULT
-            val = "nan"
-        if nc.strip() or val.strip().upper() == "NC":
-            raise FclParseError(f"DEFAULT := {raw_default}: keeping the previous output needs state; fpid's systems "
-                                "are stateless", n)
-        default_values.append((ex.number(val, n, "DEFAULT", FclParseError, nan=True), n))
-        if v.range is None:
-            if sugeno:
-                spans = [t.resolved.params[0] for t in v.terms if t.resolved.type == "constant"]
-                d = default_values[-1][0]
-                spans = spans or ([] if math.isnan(d) else [d]) or [0.0]
-                v.range = (min(spans), max(spans))
-            else:
-                v.range = _terms_universe(v, "DEFUZZIFY")
+def _output_method(v: _Var, jfl: bool) -> tuple[str, int]:
+    """An output's METHOD (without one, jFuzzyLogic's COG; fuzzylite has none), checked against its terms and
+    its LOCK."""
+    if not v.block:
+        raise FclParseError(f"variable '{v.name}' has no DEFUZZIFY block", v.line)
+    if not v.terms:
+        raise FclParseError(f"DEFUZZIFY '{v.name}' has no TERM", v.block)
+    method = ("centroid", v.block)
+    if "METHOD" in v.extra:
+        rest, n = v.extra["METHOD"]
+        if jfl and _assigned(rest, n, "METHOD", ":").upper() == "COA":
+            raise FclParseError("METHOD : COA: jFuzzyLogic's centre of area (its two sums walking in from the "
+                                "ends) is none of fpid's methods", n)
+        method = _keyword(rest, n, "METHOD", _JFL_METHODS if jfl else METHODS)
+    sugeno = method[0] in ("wtaver", "wtsum")
+    for t in v.terms:
+        # fuzzylite reads sets under COGS as Tsukamoto terms (the core checks they are monotonic ones).
+        if t.discrete != sugeno and (jfl or t.discrete):
+            kind = "a singleton or FUNCTION" if t.discrete else "a set"
+            raise FclParseError(f"term '{t.name}' is {kind}, and METHOD is "
+                                f"{_METHOD_KEYWORD.get(method[0], method[0])}: "
+                                + ("COGS / COGF take singletons and FUNCTIONs" if sugeno else
+                                   "COG, COA, MM, LM, RM take sets; singletons need COGS (without METHOD, "
+                                   "jFuzzyLogic takes COG and cannot evaluate them either)"), t.line)
+    if "LOCK" in v.extra:
+        rest, n = v.extra["LOCK"]
+        word = _assigned(rest, n, "LOCK", ":").upper()
+        if word != "RANGE" or sugeno:
+            raise FclParseError(f"LOCK : {word}: fpid neither keeps a previous output nor clips a Sugeno one", n)
+    return method
 
-    for v in ins.values():
-        if v.range is None:
-            if not v.terms:
-                raise FclParseError(f"input '{v.name}' has no terms and no RANGE: fpid needs its range (RANGE := "
-                                    "(lo .. hi) after its declaration or in a FUZZIFY block)", v.block or v.line)
-            v.range = _terms_universe(v, "FUZZIFY")
 
-    ops: dict[str, list[tuple[str, int]]] = {"AND": [], "OR": [], "ACT": []}
+def _default(v: _Var, jfl: bool) -> tuple[float, int]:
+    """An output's DEFAULT (NaN without one); NC, keeping the previous output, is refused in fuzzylite's dialect
+    and read as no DEFAULT in jFuzzyLogic's."""
+    rest, n = v.extra.get("DEFAULT", ("nan", v.block))
+    raw_default = _assigned(rest, n, "DEFAULT", ":=") if "DEFAULT" in v.extra else rest
+    val, _, nc = raw_default.partition("|")
+    if jfl and val.strip().upper() == "NC":  # jFuzzyLogic keeps the previous output, as without DEFAULT
+        val = "nan"
+    if nc.strip() or val.strip().upper() == "NC":
+        raise FclParseError(f"DEFAULT := {raw_default}: keeping the previous output needs state; fpid's systems "
+                            "are stateless", n)
+    return ex.number(val, n, "DEFAULT", FclParseError, nan=True), n
+
+
+def _output_universe(v: _Var, method: str, default: float) -> tuple[float, float]:
+    """jFuzzyLogic's universe of an output without RANGE: its constants' span under COGS (else the DEFAULT, else
+    0), its sets' otherwise."""
+    if method not in ("wtaver", "wtsum"):
+        return _terms_universe(v, "DEFUZZIFY")
+    spans = [t.resolved.params[0] for t in v.terms if t.resolved.type == "constant"]
+    spans = spans or ([] if math.isnan(default) else [default]) or [0.0]
+    return min(spans), max(spans)
+
+
+def _rule_block(b: _Block, dialect: str) -> tuple[dict[str, tuple[str, int]], list[tuple[str, int]],
+                                                  list[tuple[str, int]]]:
+    """A RULEBLOCK's operators (AND, OR, ACT; one of AND / OR given alone, its pair for the other), its ACCUs
+    (jFuzzyLogic's default SUM where it has rules) and its rules' texts, as fpid's rule parser reads them."""
+    jfl = dialect == "jfuzzylogic"
+    block_ops: dict[str, tuple[str, int]] = {}
+    block_accu: list[tuple[str, int]] = []
     rules_text: list[tuple[str, int]] = []
-    for b in rule_blocks:
-        block_ops: dict[str, tuple[str, int]] = {}
-        block_accu: list[tuple[str, int]] = []
-        first_rule = 0
-        for key, rest, n in b.statements:
-            if key in ops:
-                if jfl and key != "ACT" and first_rule:
-                    raise FclParseError(f"{key} after a RULE (line {first_rule}): jFuzzyLogic takes AND and OR "
-                                        "before the rules only", n)
-                block_ops[key] = _operator(rest, n, key, tnorm=key != "OR", dialect=dialect)
-                if jfl and key != "ACT":  # the last of AND / OR sets both
-                    other = "OR" if key == "AND" else "AND"
-                    block_ops[other] = (_PAIR[block_ops[key][0]], n)
-            elif key == "ACCU":
-                block_accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
-            elif key == "ENABLED":
-                _enabled(rest, n, f"RULEBLOCK '{b.name}'")
-            elif key == "RULE":
-                label, colon, body = rest.partition(":")
-                if not colon:
-                    raise FclParseError(f"expected 'RULE n : IF ... THEN ...', got RULE {rest!r}", n)
-                then = re.search(r"(?i)\bTHEN\b", body)
-                if then:  # jFuzzyLogic joins conclusions with ',': 'THEN a IS x, b IS y'
-                    body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
-                # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
-                body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
-                if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
-                    raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
-                                        "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
-                rules_text += [(part, n) for part in (_conclusions_apart(body) if jfl else [body])]
-                first_rule = first_rule or n
-            else:
-                raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
-        for key in ("AND", "OR"):  # one given alone: the other is its pair
-            other = "OR" if key == "AND" else "AND"
-            if key in block_ops and other not in block_ops and block_ops[key][0] in _PAIR:
-                block_ops[other] = (_PAIR[block_ops[key][0]], block_ops[key][1])
-        for key, item in block_ops.items():
-            ops[key].append(item)
-        if jfl and not block_accu and any(k == "RULE" for k, _, _ in b.statements):
-            block_accu.append(("sum", b.line))  # jFuzzyLogic's default, per rule block
-        accu += block_accu
+    first_rule = 0
+    for key, rest, n in b.statements:
+        if key not in _STATEMENTS["RULEBLOCK"]:
+            raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
+        if key in ("AND", "OR", "ACT"):
+            if jfl and key != "ACT" and first_rule:
+                raise FclParseError(f"{key} after a RULE (line {first_rule}): jFuzzyLogic takes AND and OR "
+                                    "before the rules only", n)
+            block_ops[key] = _operator(rest, n, key, tnorm=key != "OR", dialect=dialect)
+            if jfl and key != "ACT":  # the last of AND / OR sets both
+                other = "OR" if key == "AND" else "AND"
+                block_ops[other] = (_PAIR[block_ops[key][0]], n)
+        elif key == "ACCU":
+            block_accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
+        elif key == "ENABLED":
+            _enabled(rest, n, f"RULEBLOCK '{b.name}'")
+        else:  # RULE
+            rules_text += [(part, n) for part in _rule_text(rest, n, jfl)]
+            first_rule = first_rule or n
+    for key in ("AND", "OR"):  # one given alone: the other is its pair
+        other = "OR" if key == "AND" else "AND"
+        if key in block_ops and other not in block_ops and block_ops[key][0] in _PAIR:
+            block_ops[other] = (_PAIR[block_ops[key][0]], block_ops[key][1])
+    if jfl and not block_accu and any(k == "RULE" for k, _, _ in b.statements):
+        block_accu.append(("sum", b.line))  # jFuzzyLogic's default, per rule block
+    return block_ops, block_accu, rules_text
 
-    def same(items: list[tuple[str, int]], what: str) -> tuple[str, int] | None:
-        for item, n in items[1:]:
-            if item != items[0][0]:
-                raise FclParseError(f"{what} {item!r} differs from {items[0][0]!r} (line {items[0][1]}); fpid has "
-                                    f"one {what} for the whole system", n)
-        return items[0] if items else None
 
-    def variable(v: _Var, defuzz: str | None = None) -> Variable:
-        assert v.range is not None  # given, or the universe of the terms
-        return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz)
+def _rule_text(rest: str, n: int, jfl: bool) -> list[str]:
+    """A RULE statement's body as fpid's rule parser reads it: jFuzzyLogic's ',' between conclusions as 'and',
+    its NOT before one proposition as the proposition's NOT, and (its dialect) a rule concluding one output
+    twice as several (_conclusions_apart)."""
+    label, colon, body = rest.partition(":")
+    if not colon:
+        raise FclParseError(f"expected 'RULE n : IF ... THEN ...', got RULE {rest!r}", n)
+    then = re.search(r"(?i)\bTHEN\b", body)
+    if then:  # jFuzzyLogic joins conclusions with ',': 'THEN a IS x, b IS y'
+        body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
+    # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
+    body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
+    if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
+        raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
+                            "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
+    return _conclusions_apart(body) if jfl else [body]
 
+
+def _one(items: list[tuple[str, int]], what: str) -> tuple[str, int] | None:
+    """The one operator ``items`` give (with its line), or None; two that differ are refused."""
+    for item, n in items[1:]:
+        if item != items[0][0]:
+            raise FclParseError(f"{what} {item!r} differs from {items[0][0]!r} (line {items[0][1]}); fpid has "
+                                f"one {what} for the whole system", n)
+    return items[0] if items else None
+
+
+def _variable(v: _Var, defuzz: str | None = None) -> Variable:
+    assert v.range is not None  # given, or the universe of the terms
+    return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz)
+
+
+def _system(fb: _FunctionBlock, ins: dict[str, _Var], outs: dict[str, _Var], methods: list[tuple[str, int]],
+            defaults: list[tuple[float, int]], ops: dict[str, list[tuple[str, int]]], accu: list[tuple[str, int]],
+            rules_text: list[tuple[str, int]], clamp_inputs: bool, jfl: bool) -> FIS:
+    """The FIS of what was read: one operator of each kind for the system, the rules parsed, jFuzzyLogic's COGS
+    accumulation where it differs (_accumulated_singletons), validated with each part's line."""
     kind, default_method, own = ex.output_methods([m for m, _ in methods])
-    inputs = [variable(v) for v in ins.values()]
-    outputs = [variable(v, d) for v, d in zip(outs.values(), own)]
+    inputs = [_variable(v) for v in ins.values()]
+    outputs = [_variable(v, d) for v, d in zip(outs.values(), own)]
     method = (default_method, methods[[m for m, _ in methods].index(default_method)][1])
-    chosen = {"and_method": same(ops["AND"], "AND"), "or_method": same(ops["OR"], "OR"),
-              "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU") or ("sum", fb.line)}
+    chosen = {"and_method": _one(ops["AND"], "AND"), "or_method": _one(ops["OR"], "OR"),
+              "imp_method": _one(ops["ACT"], "ACT"), "agg_method": _one(accu, "ACCU") or ("sum", fb.line)}
     given = {k: v for k, v in chosen.items() if v is not None}
     rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError, "left" if jfl else "fuzzylite") for t, n in rules_text]
     # Neither AND nor OR given: MIN and MAX, in both tools. One given without a pair: a rule with the other
@@ -993,9 +1055,9 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
         rules, outputs = _accumulated_singletons(rules, outputs, default_method, chosen["agg_method"])
         if all(v.defuzz == "jfl_cogs" for v in outputs):  # the system's method, as one method for all is
             outputs, method = [replace(v, defuzz=None) for v in outputs], ("jfl_cogs", method[1])
-    no_fire = ex.no_fire(default_values, outputs, FclParseError, "DEFAULT")
+    no_fire = ex.no_fire(defaults, outputs, FclParseError, "DEFAULT")
     try:
-        fis = FIS(name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
+        fis = FIS(fb.name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
                   rules=rules, no_fire_value=no_fire, clamp_inputs=clamp_inputs, **{k: v for k, (v, _) in given.items()})
     except ValueError as e:
         arg = str(e).split(" ", 1)[0]
