@@ -116,3 +116,18 @@ def test_default_without_assignment_names_the_missing_semicolon():
                                             "before TERM\\)") as e:
         jfl(text)
     assert e.value.line == line_of(text, "DEFAULT = 0")
+
+
+@pytest.mark.parametrize("formula, message", [
+    ("(" * 60 + "speed" + ")" * 60, "parentheses nested more than 50 deep"),
+    (" + ".join(["speed"] * 250), "more than 200 operations nested"),
+    ("SIN(" * 40 + "speed" + ")" * 40, "nested deeper than 32"),  # fpid's function_depth limit
+])
+def test_deep_formulas_are_refused_at_their_line_not_by_python(formula, message):
+    text = PUMP.read_text().replace("2 ^ 3 ^ load * 1.5e-2 + ABS(speed - 6.5) % 1.5", formula)
+    with pytest.raises(FclParseError, match=message) as e:
+        jfl(text)
+    assert e.value.line == line_of(text, "TERM surge")
+    # A long linear sum within the bounds is one linear term.
+    assert jfl(PUMP.read_text().replace("2 ^ 3 ^ load * 1.5e-2 + ABS(speed - 6.5) % 1.5",
+                                        " + ".join(["speed"] * 150))).outputs[0].mfs[1].params == (150.0, 0.0, 0.0)

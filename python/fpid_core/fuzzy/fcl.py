@@ -472,10 +472,15 @@ class _Formula:
     skip a NaN operand (``LN(-1) + 3`` is 3 there, ``LN(-1) - 3`` is 3 as well), fpid's give NaN."""
 
     _TOKENS = re.compile(r"[+-]?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\S")
+    # Bounds that keep the reader's recursion (and the walks of the tree) well inside Python's: parentheses and
+    # functions nested, and operations in a chain (fpid's formulas hold 32 at most; linear ones any depth).
+    MAX_NESTING, MAX_DEPTH = 50, 200
 
     def __init__(self, text: str, n: int, what: str, value: _Values) -> None:
         self.toks = self._TOKENS.findall(text)
         self.k, self.n, self.what, self.value, self.text = 0, n, what, value, text.strip()
+        self.nesting = 0
+        self.depth: dict[int, int] = {}  # id(node) -> its depth
         self.tree = self.sum()
         if self.peek() is not None:
             raise self.unexpected("the end")
@@ -507,8 +512,16 @@ class _Formula:
         f = operand()
         while (t := self.peek()) is not None and t in symbols:
             self.take()
-            f = ("op", t, f, operand())
+            f = self.node("op", t, f, operand())
         return f
+
+    def node(self, kind: str, name: str, *children: _Node) -> _Node:
+        depth = 1 + max((self.depth.get(id(c), 0) for c in children), default=0)
+        if depth > self.MAX_DEPTH:
+            raise self.fail(f"more than {self.MAX_DEPTH} operations nested")
+        made = (kind, name, *children)
+        self.depth[id(made)] = depth
+        return made
 
     def sum(self) -> _Node:
         return self.chain("+-", self.product)
@@ -528,11 +541,15 @@ class _Formula:
         if t == "(" or t.upper() in _JFL_FUNCTIONS:
             if t != "(" and self.take() != "(":
                 raise self.fail(f"{t.upper()} takes a parenthesis, {t.upper()}(...)")
+            self.nesting += 1
+            if self.nesting > self.MAX_NESTING:
+                raise self.fail(f"parentheses nested more than {self.MAX_NESTING} deep")
             f = self.sum()
             if self.peek() != ")":
                 raise self.fail("missing ')'") if self.peek() is None else self.unexpected("')'")
             self.take()
-            return f if t == "(" else ("fn", t.upper(), f)
+            self.nesting -= 1
+            return f if t == "(" else self.node("fn", t.upper(), f)
         if ex.NAME.fullmatch(t):
             if t in self.value.values:
                 return ("num", self.value(t, self.n, self.what))
@@ -1122,7 +1139,8 @@ def _accumulated_singletons(rules: list, outputs: list[Variable], default: str,
     as ``wtaver``); otherwise the output takes ``jfl_cogs`` (each term accumulated by agg_method), the rules
     concluding one value (one constant, or one linear FUNCTION: jFuzzyLogic merges them at every input) naming
     its first term. (Different linear FUNCTIONs that happen to take one value are merged by jFuzzyLogic too, on
-    a set of inputs of measure zero: left as it is.)"""
+    a set of inputs of measure zero: left as it is.) A formula that is not linear may meet another on a whole
+    region: such an output concluded by two rules or more is refused."""
     if agg is None or agg[0] == "sum":
         return rules, outputs
     for o, v in enumerate(outputs):
