@@ -50,6 +50,10 @@ def test_non_linear_functions_read_as_formulas_and_evaluate_as_their_closed_form
     ours = np.asarray(fis.evaluate(np.array(grid)), dtype=float).reshape(-1)
     want = np.array([pump_closed_form(s, ld) for s, ld in grid])
     assert np.abs(ours - want).max() < 1e-12
+    # A linear formula with an infinite part is a formula (a linear term holds finite numbers): inf, as in Java.
+    inf = jfl(PUMP.read_text().replace("2 ^ 3 ^ load * 1.5e-2 + ABS(speed - 6.5) % 1.5", "speed + EXP(1000)"))
+    assert inf.outputs[0].mfs[1].expression == "(speed + exp(1000.0))"
+    assert float(inf.evaluate([10.0, 4.0])) == math.inf
     # Not 2 ^ (3 ^ load): the grouping is checked, not only the value somewhere.
     assert abs(float(fis.evaluate([10.0, 4.0])) - pump_closed_form(10.0, 4.0)) < 1e-12
     assert pump_closed_form(10.0, 4.0) == pytest.approx(61.94, abs=1e-9)  # jFuzzyLogic 1f421d1 gives 61.94 there

@@ -684,7 +684,7 @@ def _function_mf(t: _Term, inputs: list[str]) -> MembershipFunction:
             raise FclParseError(f"term '{t.name}': FUNCTION reads output '{name}': jFuzzyLogic reads its previous "
                                 "value there, which a stateless fpid system has not", t.line)
     form = _linear(f.tree)
-    if form is not None:
+    if form is not None and all(math.isfinite(c) for c in (*form[0].values(), form[1])):  # else a formula's inf
         coefs, k = form
         return MembershipFunction(t.name, "linear", tuple(coefs.get(i, 0.0) for i in inputs) + (k,)) if coefs else \
             MembershipFunction(t.name, "constant", (k,))
