@@ -29,10 +29,11 @@ a trapezoid, else as fpid's piecewise-linear ``pwlmf``); a number alone, a singl
 formulas (checked against its Java code): ``TRIAN a b c``, ``TRAPE a b c d``, ``GAUSS mean sigma``, ``GAUSS2
 m1 s1 m2 s2``, ``GBELL a b mean``, ``SIGM gain centre``, ``COSINE half_width centre`` (fpid's cosinemf [c 2 hw]),
 ``DSIGM a1 c1 a2 c2`` (jFuzzyLogic's max(s1 - s2, 0): read as dsigmf, |s1 - s2|, only where the two agree,
-equal gains with s1 >= s2, else refused), ``FUNCTION`` formulas that are linear in the inputs (a Takagi-Sugeno
-``linear`` term; others refused), a parameter given by a variable's name (its value from ``values=``, else
-refused); and fuzzylite's class names (``Triangle``, ``Gaussian``, ... as in FLL; ``Cosine`` and ``Function``
-in this letter case are fuzzylite's in its dialect). ``SINGLETONS`` lists are refused.
+equal gains with s1 >= s2, else refused), ``FUNCTION`` formulas, Takagi-Sugeno terms (``linear`` where linear in
+the inputs, else ``functionmf``: :class:`_Formula`, :func:`_function_mf`), a parameter given by a variable's
+name (its value from ``values=``, else refused); and fuzzylite's class names (``Triangle``, ``Gaussian``, ... as
+in FLL; ``Cosine`` and ``Function`` in this letter case are fuzzylite's in its dialect). ``SINGLETONS`` lists are
+refused.
 
 The dialects differ where one text means two things (``dialect=``, default ``"fuzzylite"``):
 
@@ -69,9 +70,13 @@ import math
 import os
 import re
 from dataclasses import dataclass, field, replace
+from decimal import Decimal
 from pathlib import Path
-from typing import Callable, ClassVar
+from typing import Callable
 
+import numpy as np
+
+from .. import _core
 from .._io import atomic_write
 from . import _exchange as ex
 from .fis import FIS, WEIGHTED_DEFUZZ, MembershipFunction, Variable
@@ -317,7 +322,10 @@ def _chosen(fbs: list[_FunctionBlock], block: str | None, last: int) -> _Functio
 def _assigned(rest: str, n: int, key: str, op: str) -> str:
     rest = rest.strip()
     if not rest.startswith(op):
-        raise FclParseError(f"expected '{key} {op} ...', got {key} {rest!r}", n)
+        # jFuzzyLogic reports such a statement and reads on as if ':=' and ';' were there: fpid refuses it.
+        run_on = re.search(r"(?i)\b(TERM|METHOD|DEFAULT|RANGE|ACCU|ACT|RULE|ENABLED|LOCK)\b", rest)
+        hint = f" (and no ';' before {run_on[1]})" if run_on else ""
+        raise FclParseError(f"expected '{key} {op} ...', got {key} {rest!r}{hint}", n)
     return rest[len(op):].strip()
 
 
@@ -326,17 +334,17 @@ def _assigned(rest: str, n: int, key: str, op: str) -> str:
 
 @dataclass
 class _Term:
-    """A term as read: its set, or (a FUNCTION) its linear form, resolved once the inputs are known."""
+    """A term as read: its set, or (a FUNCTION) its formula, resolved once the inputs are known."""
 
     name: str
     line: int
     mf: MembershipFunction | None = None
-    linear: tuple[dict[str, float], float] | None = None
+    function: _Formula | None = None
 
     @property
     def discrete(self) -> bool:
         """A singleton or a FUNCTION (a Sugeno term): jFuzzyLogic's COGS / COGF terms."""
-        return self.linear is not None or self.mf is not None and self.mf.type in OUTPUT_TERMS
+        return self.function is not None or self.mf is not None and self.mf.type in OUTPUT_TERMS
 
     @property
     def resolved(self) -> MembershipFunction:
@@ -410,7 +418,7 @@ def _term(text: str, n: int, n_inputs: int, output: bool, value: _Values, dialec
         if not output:
             raise FclParseError(f"{what}: FUNCTION in FUZZIFY; jFuzzyLogic's FUNCTION is an output's "
                                 "Takagi-Sugeno consequent", n)
-        return _Term(name, n, linear=_Linear(spec[len(shape):], n, what, value).form())
+        return _Term(name, n, function=_Formula(spec[len(shape):], n, what, value))
     if key == "singletons":
         raise FclParseError(f"{what}: SINGLETONS (several weighted singletons in one term) has no fpid term; a "
                             "Sugeno term is one value (write one term per singleton)", n)
@@ -439,19 +447,56 @@ def _term(text: str, n: int, n_inputs: int, output: bool, value: _Values, dialec
         raise FclParseError(f"{what} ({shape}): {e}", n) from None
 
 
-class _Linear:
-    """jFuzzyLogic's FUNCTION formula (``+ - * / ^ %``, EXP LN LOG SIN COS TAN ABS, parentheses) read as a linear
-    form of the variables, ``({name: coefficient}, constant)``; a formula that is not linear is refused."""
+# jFuzzyLogic's FUNCTION functions (Fcl.g's fun_atom; its Mff* classes call java.lang.Math) -> their names in
+# fpid's formula grammar (cpp/include/fpid/fuzzy/expression.hpp) and in Python, for the parts without variables.
+_JFL_FUNCTIONS: dict[str, tuple[str, Callable[[float], float]]] = {
+    "EXP": ("exp", math.exp), "LN": ("log", math.log), "LOG": ("log10", math.log10), "SIN": ("sin", math.sin),
+    "COS": ("cos", math.cos), "TAN": ("tan", math.tan), "ABS": ("abs", abs)}
+_NUMPY_FUNCTIONS: dict[str, Callable[..., float]] = {
+    "EXP": np.exp, "LN": np.log, "LOG": np.log10, "SIN": np.sin, "COS": np.cos, "TAN": np.tan, "ABS": np.abs,
+    "^": np.power, "%": np.fmod, "/": np.divide}
+_ARITHMETIC: dict[str, Callable[[float, float], float]] = {
+    "+": lambda a, b: a + b, "-": lambda a, b: a - b, "*": lambda a, b: a * b, "/": lambda a, b: a / b,
+    "^": math.pow, "%": math.fmod}
+# A FUNCTION's tree: ("num", value), ("var", name), ("fn", NAME, argument), ("op", symbol, left, right).
+_Node = tuple
 
-    _FUNCS: ClassVar[dict[str, Callable[[float], float]]] = {
-        "EXP": math.exp, "LN": math.log, "LOG": math.log10, "SIN": math.sin, "COS": math.cos, "TAN": math.tan, "ABS": abs}
+
+class _Formula:
+    """jFuzzyLogic's FUNCTION formula read as its grammar reads it (Fcl.g's fun_pm, fun_md, fun_mp, fun_atom): +
+    and -, then * and /, then ^ and % (fmod, as Java's % of doubles), each from the left (2 ^ 3 ^ 2 is 64), the
+    functions EXP LN LOG SIN COS TAN ABS of a parenthesis (in any letter case), numbers and variable names. Its
+    lexer joins a sign to the digits after it, so ``x -3`` is two values side by side and ``-x`` an operator
+    without its left operand: jFuzzyLogic reports both as syntax errors (and drops the rest), fpid refuses them.
+    A part without variables whose value is NaN (``LN(-1)``, ``0 / 0``) is refused too: jFuzzyLogic's + - * /
+    skip a NaN operand (``LN(-1) + 3`` is 3 there, ``LN(-1) - 3`` is 3 as well), fpid's give NaN."""
+
+    _TOKENS = re.compile(r"[+-]?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\S")
+    # Bounds that keep the reader's recursion (and the walks of the tree) well inside Python's: parentheses and
+    # functions nested, and operations in a chain (fpid's formulas hold 32 at most; linear ones any depth).
+    MAX_NESTING, MAX_DEPTH = 50, 200
 
     def __init__(self, text: str, n: int, what: str, value: _Values) -> None:
-        self.toks = re.findall(r"\d+(?:\.\d+)?(?:[eE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\S", text)
+        self.toks = self._TOKENS.findall(text)
         self.k, self.n, self.what, self.value, self.text = 0, n, what, value, text.strip()
+        self.nesting = 0
+        self.depth: dict[int, int] = {}  # id(node) -> its depth
+        self.tree = self.sum()
+        if self.peek() is not None:
+            raise self.unexpected("the end")
+        nan = _nan_part(self.tree)
+        if nan is not None:
+            raise self.fail(f"{_jfl_text(nan)} is NaN, and jFuzzyLogic's + - * / skip a NaN operand (LN(-1) + 3 is 3 "
+                            "there), fpid's do not")
 
     def fail(self, message: str) -> FclParseError:
         return FclParseError(f"{self.what}: FUNCTION {self.text!r}: {message}", self.n)
+
+    def unexpected(self, wanted: str) -> FclParseError:
+        t = self.peek() or ""
+        signed = " (jFuzzyLogic's lexer reads a sign before digits as the number's sign: put a space after it, " \
+            f"'{t[0]} {t[1:]}')" if t[:1] in ("+", "-") and len(t) > 1 else ""
+        return self.fail(f"{t!r} where {wanted} was expected{signed}")
 
     def peek(self) -> str | None:
         return self.toks[self.k] if self.k < len(self.toks) else None
@@ -463,78 +508,196 @@ class _Linear:
         self.k += 1
         return t
 
-    def form(self) -> tuple[dict[str, float], float]:
-        f = self.sum()
-        if self.peek() is not None:
-            raise self.fail(f"unexpected {self.peek()!r}")
-        return f
-
-    def sum(self) -> tuple[dict[str, float], float]:
-        f = self.product()
-        while self.peek() in ("+", "-"):
-            sign = 1.0 if self.take() == "+" else -1.0
-            g = self.product()
-            f = ({v: f[0].get(v, 0.0) + sign * g[0].get(v, 0.0) for v in f[0] | g[0]}, f[1] + sign * g[1])
-        return f
-
-    def product(self) -> tuple[dict[str, float], float]:
-        f = self.power()
-        while self.peek() in ("*", "/"):
-            op = self.take()
-            g = self.power()
-            if op == "*":
-                if f[0] and g[0]:
-                    raise self.fail("a product of two variables is not linear (fpid's Sugeno terms are linear)")
-                (c, lin) = (f[1], g) if not f[0] else (g[1], f)
-                f = ({v: c * a for v, a in lin[0].items()}, c * lin[1])
-            else:
-                if g[0] or g[1] == 0:
-                    raise self.fail("division by a variable or by 0 is not linear")
-                f = ({v: a / g[1] for v, a in f[0].items()}, f[1] / g[1])
-        return f
-
-    def power(self) -> tuple[dict[str, float], float]:
-        f = self.atom()
-        while self.peek() in ("^", "%"):
-            op = self.take()
-            g = self.atom()
-            if f[0] or g[0]:
-                raise self.fail(f"'{op}' of a variable is not linear")
-            try:
-                f = ({}, math.pow(f[1], g[1]) if op == "^" else math.fmod(f[1], g[1]))
-            except (ValueError, OverflowError) as e:
-                raise self.fail(f"'{op}': {e}") from None
-        return f
-
-    def atom(self) -> tuple[dict[str, float], float]:
-        t = self.take()
-        if t in ("+", "-"):  # a sign, which jFuzzyLogic's lexer joins to the number
-            f = self.atom()
-            s = -1.0 if t == "-" else 1.0
-            return {v: s * a for v, a in f[0].items()}, s * f[1]
-        if t == "(":
-            f = self.sum()
-            if self.take() != ")":
-                raise self.fail("missing ')'")
-            return f
-        if t.upper() in self._FUNCS and self.peek() == "(":
+    def chain(self, symbols: str, operand: Callable[[], _Node]) -> _Node:
+        f = operand()
+        while (t := self.peek()) is not None and t in symbols:
             self.take()
+            f = self.node("op", t, f, operand())
+        return f
+
+    def node(self, kind: str, name: str, *children: _Node) -> _Node:
+        depth = 1 + max((self.depth.get(id(c), 0) for c in children), default=0)
+        if depth > self.MAX_DEPTH:
+            raise self.fail(f"more than {self.MAX_DEPTH} operations nested")
+        made = (kind, name, *children)
+        self.depth[id(made)] = depth
+        return made
+
+    def sum(self) -> _Node:
+        return self.chain("+-", self.product)
+
+    def product(self) -> _Node:
+        return self.chain("*/", self.power)
+
+    def power(self) -> _Node:
+        return self.chain("^%", self.atom)
+
+    def atom(self) -> _Node:
+        t = self.take()
+        if t in ("+", "-"):
+            unary = "minus" if t == "-" else "plus"
+            raise self.fail(f"'{t}' where a value was expected: jFuzzyLogic has no unary {unary} (a sign belongs to "
+                            "the digits after it): write -1 * ... or (0 - ...)")
+        if t == "(" or t.upper() in _JFL_FUNCTIONS:
+            if t != "(" and self.take() != "(":
+                raise self.fail(f"{t.upper()} takes a parenthesis, {t.upper()}(...)")
+            self.nesting += 1
+            if self.nesting > self.MAX_NESTING:
+                raise self.fail(f"parentheses nested more than {self.MAX_NESTING} deep")
             f = self.sum()
-            if self.take() != ")":
-                raise self.fail("missing ')'")
-            if f[0]:
-                raise self.fail(f"{t.upper()} of a variable is not linear (fpid's Sugeno terms are linear)")
-            try:
-                return {}, float(self._FUNCS[t.upper()](f[1]))
-            except (ValueError, OverflowError) as e:
-                raise self.fail(f"{t.upper()}({ex.fmt(f[1])}): {e}") from None
+            if self.peek() != ")":
+                raise self.fail("missing ')'") if self.peek() is None else self.unexpected("')'")
+            self.take()
+            self.nesting -= 1
+            return f if t == "(" else self.node("fn", t.upper(), f)
         if ex.NAME.fullmatch(t):
             if t in self.value.values:
-                return {}, self.value(t, self.n, self.what)
+                return ("num", self.value(t, self.n, self.what))
             if t not in self.value.variables:
                 raise self.fail(f"no variable {t!r}")
-            return {t: 1.0}, 0.0
-        return {}, ex.number(t, self.n, f"number in {self.what}", FclParseError)
+            return ("var", t)
+        return ("num", ex.number(t, self.n, f"number in {self.what}", FclParseError))
+
+
+def _ieee(symbol: str, *args: float) -> float:
+    """A function or operator of numbers as Java computes it: Python's, or where Python raises (a domain error,
+    an overflow) numpy's IEEE value (NaN, an infinity)."""
+    python: Callable[..., float] = _JFL_FUNCTIONS[symbol][1] if symbol in _JFL_FUNCTIONS else _ARITHMETIC[symbol]
+    try:
+        return float(python(*args))
+    except (ValueError, OverflowError, ZeroDivisionError):
+        with np.errstate(all="ignore"):
+            return float(_NUMPY_FUNCTIONS[symbol](*args))
+
+
+def _constant(node: _Node) -> float | None:
+    """The value of a part without variables (None where it reads one)."""
+    if node[0] == "num":
+        return float(node[1])
+    if node[0] == "var":
+        return None
+    args = [_constant(a) for a in node[2:]]
+    return None if any(a is None for a in args) else _ieee(node[1], *args)  # type: ignore[arg-type]
+
+
+def _nan_part(node: _Node) -> _Node | None:
+    """The innermost part without variables whose value is NaN, or None."""
+    for a in node[2:] if node[0] in ("fn", "op") else ():
+        if (inner := _nan_part(a)) is not None:
+            return inner
+    c = _constant(node)
+    return node if c is not None and math.isnan(c) else None
+
+
+def _jfl_text(node: _Node) -> str:
+    if node[0] == "num":
+        return ex.fmt(node[1])
+    if node[0] == "var":
+        return str(node[1])
+    if node[0] == "fn":
+        return f"{node[1]}({_jfl_text(node[2])})"
+    return f"({_jfl_text(node[2])} {node[1]} {_jfl_text(node[3])})"
+
+
+def _variables(node: _Node) -> list[str]:
+    if node[0] == "var":
+        return [node[1]]
+    return [v for a in node[2:] if node[0] in ("fn", "op") for v in _variables(a)]
+
+
+def _linear(node: _Node) -> tuple[dict[str, float], float] | None:
+    """The formula as a linear form of the variables, ``({name: coefficient}, constant)``, or None where it is not
+    one (a product of variables, a function, power or division of one)."""
+    kind = node[0]
+    if kind == "num":
+        return {}, float(node[1])
+    if kind == "var":
+        return {node[1]: 1.0}, 0.0
+    if kind == "fn" or node[1] in "^%":
+        c = _constant(node)
+        return None if c is None else ({}, c)
+    f, g = _linear(node[2]), _linear(node[3])
+    if f is None or g is None:
+        return None
+    op = node[1]
+    if op in "+-":
+        sign = 1.0 if op == "+" else -1.0
+        return {v: f[0].get(v, 0.0) + sign * g[0].get(v, 0.0) for v in f[0] | g[0]}, f[1] + sign * g[1]
+    if op == "*":
+        if f[0] and g[0]:
+            return None
+        c, lin = (f[1], g) if not f[0] else (g[1], f)
+        return {v: c * a for v, a in lin[0].items()}, c * lin[1]
+    if g[0] or g[1] == 0:
+        return None
+    return {v: a / g[1] for v, a in f[0].items()}, f[1] / g[1]
+
+
+def _fl_number(v: float) -> str:
+    """``v`` in fpid's formula grammar, fuzzylite's: digits, a point and an exponent without a sign (fuzzylite
+    splits '1e-3' at its '-'), '~' to negate."""
+    if v < 0 or (v == 0 and math.copysign(1.0, v) < 0):
+        return f"(~{_fl_number(-v)})"
+    if math.isinf(v):
+        return "inf"
+    s = repr(v)
+    if "e" in s:
+        exponent = int(s.split("e")[1])
+        s = f"{s.split('e')[0]}e{exponent}" if exponent > 0 else format(Decimal(s), "f")
+    return s
+
+
+def _fl_text(node: _Node) -> str:
+    """The formula in fpid's grammar, every operation in parentheses (its ^ is right-associative, and binds
+    tighter than its '~')."""
+    if node[0] == "num":
+        return _fl_number(float(node[1]))
+    if node[0] == "var":
+        return str(node[1])
+    if node[0] == "fn":
+        return f"{_JFL_FUNCTIONS[node[1]][0]}({_fl_text(node[2])})"
+    return f"({_fl_text(node[2])} {node[1]} {_fl_text(node[3])})"
+
+
+def _unreadable(name: str) -> str | None:
+    """Why fpid's formula grammar cannot read input ``name`` as that input (None: it can)."""
+    if name == "x":
+        return "fpid's functionmf (fuzzylite's Function) takes x for the rule's activation degree"
+    if name in ("nan", "inf"):
+        return f"'{name}' is a number in fpid's formulas"
+    try:
+        _core.check_function(name, 1)
+    except ValueError:
+        return f"'{name}' is a function or operator in fpid's formulas (fuzzylite's)"
+    return None
+
+
+def _function_mf(t: _Term, inputs: list[str]) -> MembershipFunction:
+    """A FUNCTION term as fpid's Takagi-Sugeno term: ``constant`` or ``linear`` where it is linear in the inputs,
+    else ``functionmf`` with the formula in fpid's grammar (as a Sugeno term its value; its x, the rule's
+    degree, is not read: jFuzzyLogic's FUNCTION is a singleton at the formula's value, implied at the rule's
+    degree). Refused: a formula reading an output, or an input fpid's grammar reads as something else."""
+    assert t.function is not None
+    f = t.function
+    for name in _variables(f.tree):
+        if name not in inputs:
+            raise FclParseError(f"term '{t.name}': FUNCTION reads output '{name}': jFuzzyLogic reads its previous "
+                                "value there, which a stateless fpid system has not", t.line)
+    form = _linear(f.tree)
+    if form is not None and all(math.isfinite(c) for c in (*form[0].values(), form[1])):  # else a formula's inf
+        coefs, k = form
+        return MembershipFunction(t.name, "linear", tuple(coefs.get(i, 0.0) for i in inputs) + (k,)) if coefs else \
+            MembershipFunction(t.name, "constant", (k,))
+    for name in dict.fromkeys(_variables(f.tree)):
+        if (why := _unreadable(name)) is not None:
+            raise FclParseError(f"term '{t.name}': FUNCTION {f.text!r} reads input '{name}', and {why}: rename the "
+                                "input", t.line)
+    expression = _fl_text(f.tree)
+    try:
+        return MembershipFunction(t.name, "functionmf", (), expression)
+    except ValueError as e:
+        raise FclParseError(f"term '{t.name}': FUNCTION {f.text!r}, as fpid's formula {expression!r}: {e}",
+                            t.line) from None
 
 
 def _universe(mf: MembershipFunction) -> tuple[float, float] | None:
@@ -636,64 +799,115 @@ def _declarations(blocks: list[_Block]) -> dict[str, dict[str, _Var]]:
     return declared
 
 
+_VAR_OF_BLOCK = {"FUZZIFY": "VAR_INPUT", "DEFUZZIFY": "VAR_OUTPUT"}
+# What each block may say (anything else is refused at its line); an output's METHOD, DEFAULT and LOCK are kept
+# until its terms are resolved (_output_method, _default, _lock).
+_STATEMENTS = {"FUZZIFY": ("TERM", "RANGE", "ENABLED"),
+               "DEFUZZIFY": ("TERM", "RANGE", "ENABLED", "METHOD", "DEFAULT", "LOCK", "ACCU"),
+               "RULEBLOCK": ("AND", "OR", "ACT", "ACCU", "ENABLED", "RULE")}
+_KEPT = ("METHOD", "DEFAULT", "LOCK")
+
+
 def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str = "fuzzylite",
            values: dict[str, float] | None = None, reader: str = "loads_fcl") -> FIS:
+    jfl = dialect == "jfuzzylogic"
     lines = ex.lines_of(text, "FCL", FclParseError)
     last = max(1, len(lines) - (lines[-1] == ""))
-    jfl = dialect == "jfuzzylogic"
     fb = _chosen(_function_blocks(_statements(_uncomment(lines), jfl), last), block, last)
-    name, blocks = fb.name, fb.blocks
-    declared = _declarations(blocks)
+    ins, outs = _variables_declared(fb)
+    value = _Values(dict(values or {}), set(ins) | set(outs), reader)
+    rule_blocks, accu = _variable_blocks(fb.blocks, ins, outs, value, dialect)
+    _parameter_inputs(fb, value, ins, outs, rule_blocks)
+    for v in outs.values():
+        for t in v.terms:
+            if t.function is not None:
+                t.mf = _function_mf(t, list(ins))
+    methods, defaults = [], []
+    for v in outs.values():  # the method (jFuzzyLogic's default COG), DEFAULT, then the range
+        methods.append(_output_method(v, jfl))
+        defaults.append(_default(v, jfl))
+        if v.range is None:
+            v.range = _output_universe(v, methods[-1][0], defaults[-1][0])
+    for v in ins.values():
+        if v.range is None:
+            if not v.terms:
+                raise FclParseError(f"input '{v.name}' has no terms and no RANGE: fpid needs its range (RANGE := "
+                                    "(lo .. hi) after its declaration or in a FUZZIFY block)", v.block or v.line)
+            v.range = _terms_universe(v, "FUZZIFY")
+    ops: dict[str, list[tuple[str, int]]] = {"AND": [], "OR": [], "ACT": []}
+    rules_text: list[tuple[str, int]] = []
+    for b in rule_blocks:
+        block_ops, block_accu, block_rules = _rule_block(b, dialect)
+        for key, item in block_ops.items():
+            ops[key].append(item)
+        accu += block_accu
+        rules_text += block_rules
+    return _system(fb, ins, outs, methods, defaults, ops, accu, rules_text, clamp_inputs, jfl)
+
+
+def _variables_declared(fb: _FunctionBlock) -> tuple[dict[str, _Var], dict[str, _Var]]:
+    """The inputs and outputs the VAR blocks declare; a block without either, or with more terms or rules than
+    the limits, is refused."""
+    declared = _declarations(fb.blocks)
     ins, outs = declared["VAR_INPUT"], declared["VAR_OUTPUT"]
     if not ins:
-        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT variables", fb.line)
+        raise FclParseError(f"FUNCTION_BLOCK '{fb.name}' has no VAR_INPUT variables", fb.line)
     if not outs:
-        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_OUTPUT variables: an fpid system needs an output",
+        raise FclParseError(f"FUNCTION_BLOCK '{fb.name}' has no VAR_OUTPUT variables: an fpid system needs an output",
                             fb.line)
-    n_terms = sum(1 for b in blocks for key, _, _ in b.statements if key == "TERM")
-    ex.check_count("mfs", n_terms, fb.line, "the number of terms", FclParseError)
-    n_rules = sum(1 for b in blocks for key, _, _ in b.statements if key == "RULE")
-    ex.check_count("rules", n_rules, fb.line, "the number of rules", FclParseError)
-    value = _Values(dict(values or {}), set(ins) | set(outs), reader)
+    for key, limit, what in (("TERM", "mfs", "the number of terms"), ("RULE", "rules", "the number of rules")):
+        count = sum(1 for b in fb.blocks for k, _, _ in b.statements if k == key)
+        ex.check_count(limit, count, fb.line, what, FclParseError)
+    return ins, outs
 
-    rule_blocks = []
-    accu: list[tuple[str, int]] = []
+
+def _variable_blocks(blocks: list[_Block], ins: dict[str, _Var], outs: dict[str, _Var], value: _Values,
+                     dialect: str) -> tuple[list[_Block], list[tuple[str, int]]]:
+    """Each FUZZIFY / DEFUZZIFY block's statements onto its variable; the RULEBLOCKs (for _rule_block) and the
+    ACCUs given in DEFUZZIFY blocks."""
+    rule_blocks, accu = [], []
     for b in blocks:
-        if b.kind in ("FUZZIFY", "DEFUZZIFY"):
-            table = ins if b.kind == "FUZZIFY" else outs
-            if b.name not in table:
-                kind = "VAR_INPUT" if b.kind == "FUZZIFY" else "VAR_OUTPUT"
-                raise FclParseError(f"{b.kind} '{b.name}': no such variable in {kind}", b.line)
-            v = table[b.name]
-            if v.block:
-                raise FclParseError(f"a second {b.kind} '{b.name}' (the first at line {v.block})", b.line)
-            v.block = b.line
-            for key, rest, n in b.statements:
-                if key == "TERM":
-                    v.terms.append(_term(rest, n, len(ins), b.kind == "DEFUZZIFY", value, dialect))
-                elif key == "RANGE":
-                    if v.range is not None:
-                        raise FclParseError(f"a second RANGE for '{b.name}'", n)
-                    v.range = _range(rest, n)
-                elif key == "ENABLED":
-                    _enabled(rest, n, f"{b.kind} '{b.name}'")
-                elif b.kind == "DEFUZZIFY" and key in ("METHOD", "DEFAULT", "LOCK"):
-                    if key in v.extra:
-                        raise FclParseError(f"a second {key} (the first at line {v.extra[key][1]})", n)
-                    v.extra[key] = (rest, n)
-                elif b.kind == "DEFUZZIFY" and key == "ACCU":
-                    accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
-                else:
-                    raise FclParseError(f"unexpected {key!r} in {b.kind} '{b.name}'", n)
-        elif b.kind == "RULEBLOCK":
+        if b.kind == "RULEBLOCK":
             rule_blocks.append(b)
+        if b.kind not in _VAR_OF_BLOCK:
+            continue
+        table = ins if b.kind == "FUZZIFY" else outs
+        if b.name not in table:
+            raise FclParseError(f"{b.kind} '{b.name}': no such variable in {_VAR_OF_BLOCK[b.kind]}", b.line)
+        v = table[b.name]
+        if v.block:
+            raise FclParseError(f"a second {b.kind} '{b.name}' (the first at line {v.block})", b.line)
+        v.block = b.line
+        for key, rest, n in b.statements:
+            if key not in _STATEMENTS[b.kind]:
+                raise FclParseError(f"unexpected {key!r} in {b.kind} '{b.name}'", n)
+            if key == "TERM":
+                v.terms.append(_term(rest, n, len(ins), b.kind == "DEFUZZIFY", value, dialect))
+            elif key == "RANGE":
+                if v.range is not None:
+                    raise FclParseError(f"a second RANGE for '{b.name}'", n)
+                v.range = _range(rest, n)
+            elif key == "ENABLED":
+                _enabled(rest, n, f"{b.kind} '{b.name}'")
+            elif key in _KEPT:
+                if key in v.extra:
+                    raise FclParseError(f"a second {key} (the first at line {v.extra[key][1]})", n)
+                v.extra[key] = (rest, n)
+            else:  # ACCU
+                accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
+    return rule_blocks, accu
 
-    # Variables that only set parameters (given in `values`, no FUZZIFY, read by no rule or FUNCTION) are
-    # jFuzzyLogic inputs of the run, not of the fpid system; one a rule reads would need its sets to move.
+
+def _parameter_inputs(fb: _FunctionBlock, value: _Values, ins: dict[str, _Var], outs: dict[str, _Var],
+                      rule_blocks: list[_Block]) -> None:
+    """Variables that only set parameters (given in ``values``, no FUZZIFY, read by no rule or FUNCTION) are
+    jFuzzyLogic inputs of the run, not of the fpid system: taken out of ``ins``. One a rule reads would need its
+    sets to move: refused."""
     rule_lines = [(rest.partition(":")[2], n) for b in rule_blocks for key, rest, n in b.statements if key == "RULE"]
     for var_name in value.values:
         if var_name not in value.used:
-            raise FclParseError(f"values names {var_name!r}, which no term of FUNCTION_BLOCK '{name}' reads", fb.line)
+            raise FclParseError(f"values names {var_name!r}, which no term of FUNCTION_BLOCK '{fb.name}' reads",
+                                fb.line)
         if var_name in outs:
             raise FclParseError(f"values names output '{var_name}': jFuzzyLogic reads an output's previous result "
                                 "there, which a stateless fpid system has not", value.used[var_name])
@@ -705,141 +919,144 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                                 f"read by {where}: an fpid set cannot follow an input", value.used[var_name])
         del ins[var_name]
     if not ins:
-        raise FclParseError(f"FUNCTION_BLOCK '{name}' has no VAR_INPUT left once the values are set", fb.line)
+        raise FclParseError(f"FUNCTION_BLOCK '{fb.name}' has no VAR_INPUT left once the values are set", fb.line)
 
-    order = list(ins)
-    for v in outs.values():
-        for t in v.terms:
-            if t.linear is not None:
-                coefs, k = t.linear
-                for var_name in coefs:
-                    if var_name not in ins:
-                        raise FclParseError(f"term '{t.name}': FUNCTION reads output '{var_name}' (jFuzzyLogic refuses "
-                                            "it as well)", t.line)
-                params = tuple(coefs.get(i, 0.0) for i in order) + (k,)
-                t.mf = MembershipFunction(t.name, "linear", params) if coefs else \
-                    MembershipFunction(t.name, "constant", (k,))
 
-    # Outputs: the method (jFuzzyLogic's default COG), then the range: RANGE, or jFuzzyLogic's universe from the
-    # terms.
-    methods: list[tuple[str, int]] = []
-    default_values = []
-    method_table = _JFL_METHODS if jfl else METHODS
-    for v in outs.values():
-        if not v.block:
-            raise FclParseError(f"variable '{v.name}' has no DEFUZZIFY block", v.line)
-        if not v.terms:
-            raise FclParseError(f"DEFUZZIFY '{v.name}' has no TERM", v.block)
-        if "METHOD" in v.extra:
-            rest, n = v.extra["METHOD"]
-            if jfl and _assigned(rest, n, "METHOD", ":").upper() == "COA":
-                raise FclParseError("METHOD : COA: jFuzzyLogic's centre of area (its two sums walking in from the "
-                                    "ends) is none of fpid's methods", n)
-            methods.append(_keyword(rest, n, "METHOD", method_table))
-        else:
-            methods.append(("centroid", v.block))  # jFuzzyLogic's default; fuzzylite has none
-        sugeno = methods[-1][0] in ("wtaver", "wtsum")
-        for t in v.terms:
-            # fuzzylite reads sets under COGS as Tsukamoto terms (the core checks they are monotonic ones).
-            if t.discrete != sugeno and (jfl or t.discrete):
-                kind = "a singleton or FUNCTION" if t.discrete else "a set"
-                raise FclParseError(f"term '{t.name}' is {kind}, and METHOD is "
-                                    f"{_METHOD_KEYWORD.get(methods[-1][0], methods[-1][0])}: "
-                                    + ("COGS / COGF take singletons and FUNCTIONs" if sugeno else
-                                       "COG, COA, MM, LM, RM take sets; singletons need COGS (without METHOD, "
-                                       "jFuzzyLogic takes COG and cannot evaluate them either)"), t.line)
-        if "LOCK" in v.extra:
-            rest, n = v.extra["LOCK"]
-            word = _assigned(rest, n, "LOCK", ":").upper()
-            if word != "RANGE" or sugeno:
-                raise FclParseError(f"LOCK : {word}: fpid neither keeps a previous output nor clips a Sugeno one", n)
-        rest, n = v.extra.get("DEFAULT", ("nan", v.block))
-        raw_default = _assigned(rest, n, "DEFAULT", ":=") if "DEFAULT" in v.extra else rest
-        val, _, nc = raw_default.partition("|")
-        if jfl and val.strip().upper() == "NC":  # jFuzzyLogic keeps the previous output, as without DEFAULT
-            val = "nan"
-        if nc.strip() or val.strip().upper() == "NC":
-            raise FclParseError(f"DEFAULT := {raw_default}: keeping the previous output needs state; fpid's systems "
-                                "are stateless", n)
-        default_values.append((ex.number(val, n, "DEFAULT", FclParseError, nan=True), n))
-        if v.range is None:
-            if sugeno:
-                spans = [t.resolved.params[0] for t in v.terms if t.resolved.type == "constant"]
-                d = default_values[-1][0]
-                spans = spans or ([] if math.isnan(d) else [d]) or [0.0]
-                v.range = (min(spans), max(spans))
-            else:
-                v.range = _terms_universe(v, "DEFUZZIFY")
+def _output_method(v: _Var, jfl: bool) -> tuple[str, int]:
+    """An output's METHOD (without one, jFuzzyLogic's COG; fuzzylite has none), checked against its terms and
+    its LOCK."""
+    if not v.block:
+        raise FclParseError(f"variable '{v.name}' has no DEFUZZIFY block", v.line)
+    if not v.terms:
+        raise FclParseError(f"DEFUZZIFY '{v.name}' has no TERM", v.block)
+    method = ("centroid", v.block)
+    if "METHOD" in v.extra:
+        rest, n = v.extra["METHOD"]
+        if jfl and _assigned(rest, n, "METHOD", ":").upper() == "COA":
+            raise FclParseError("METHOD : COA: jFuzzyLogic's centre of area (its two sums walking in from the "
+                                "ends) is none of fpid's methods", n)
+        method = _keyword(rest, n, "METHOD", _JFL_METHODS if jfl else METHODS)
+    sugeno = method[0] in ("wtaver", "wtsum")
+    for t in v.terms:
+        # fuzzylite reads sets under COGS as Tsukamoto terms (the core checks they are monotonic ones).
+        if t.discrete != sugeno and (jfl or t.discrete):
+            kind = "a singleton or FUNCTION" if t.discrete else "a set"
+            raise FclParseError(f"term '{t.name}' is {kind}, and METHOD is "
+                                f"{_METHOD_KEYWORD.get(method[0], method[0])}: "
+                                + ("COGS / COGF take singletons and FUNCTIONs" if sugeno else
+                                   "COG, COA, MM, LM, RM take sets; singletons need COGS (without METHOD, "
+                                   "jFuzzyLogic takes COG and cannot evaluate them either)"), t.line)
+    if "LOCK" in v.extra:
+        rest, n = v.extra["LOCK"]
+        word = _assigned(rest, n, "LOCK", ":").upper()
+        if word != "RANGE" or sugeno:
+            raise FclParseError(f"LOCK : {word}: fpid neither keeps a previous output nor clips a Sugeno one", n)
+    return method
 
-    for v in ins.values():
-        if v.range is None:
-            if not v.terms:
-                raise FclParseError(f"input '{v.name}' has no terms and no RANGE: fpid needs its range (RANGE := "
-                                    "(lo .. hi) after its declaration or in a FUZZIFY block)", v.block or v.line)
-            v.range = _terms_universe(v, "FUZZIFY")
 
-    ops: dict[str, list[tuple[str, int]]] = {"AND": [], "OR": [], "ACT": []}
+def _default(v: _Var, jfl: bool) -> tuple[float, int]:
+    """An output's DEFAULT (NaN without one); NC, keeping the previous output, is refused in fuzzylite's dialect
+    and read as no DEFAULT in jFuzzyLogic's."""
+    rest, n = v.extra.get("DEFAULT", ("nan", v.block))
+    raw_default = _assigned(rest, n, "DEFAULT", ":=") if "DEFAULT" in v.extra else rest
+    val, _, nc = raw_default.partition("|")
+    if jfl and val.strip().upper() == "NC":  # jFuzzyLogic keeps the previous output, as without DEFAULT
+        val = "nan"
+    if nc.strip() or val.strip().upper() == "NC":
+        raise FclParseError(f"DEFAULT := {raw_default}: keeping the previous output needs state; fpid's systems "
+                            "are stateless", n)
+    return ex.number(val, n, "DEFAULT", FclParseError, nan=True), n
+
+
+def _output_universe(v: _Var, method: str, default: float) -> tuple[float, float]:
+    """jFuzzyLogic's universe of an output without RANGE: its constants' span under COGS (else the DEFAULT, else
+    0), its sets' otherwise."""
+    if method not in ("wtaver", "wtsum"):
+        return _terms_universe(v, "DEFUZZIFY")
+    spans = [t.resolved.params[0] for t in v.terms if t.resolved.type == "constant"]
+    spans = spans or ([] if math.isnan(default) else [default]) or [0.0]
+    return min(spans), max(spans)
+
+
+def _rule_block(b: _Block, dialect: str) -> tuple[dict[str, tuple[str, int]], list[tuple[str, int]],
+                                                  list[tuple[str, int]]]:
+    """A RULEBLOCK's operators (AND, OR, ACT; one of AND / OR given alone, its pair for the other), its ACCUs
+    (jFuzzyLogic's default SUM where it has rules) and its rules' texts, as fpid's rule parser reads them."""
+    jfl = dialect == "jfuzzylogic"
+    block_ops: dict[str, tuple[str, int]] = {}
+    block_accu: list[tuple[str, int]] = []
     rules_text: list[tuple[str, int]] = []
-    for b in rule_blocks:
-        block_ops: dict[str, tuple[str, int]] = {}
-        block_accu: list[tuple[str, int]] = []
-        first_rule = 0
-        for key, rest, n in b.statements:
-            if key in ops:
-                if jfl and key != "ACT" and first_rule:
-                    raise FclParseError(f"{key} after a RULE (line {first_rule}): jFuzzyLogic takes AND and OR "
-                                        "before the rules only", n)
-                block_ops[key] = _operator(rest, n, key, tnorm=key != "OR", dialect=dialect)
-                if jfl and key != "ACT":  # the last of AND / OR sets both
-                    other = "OR" if key == "AND" else "AND"
-                    block_ops[other] = (_PAIR[block_ops[key][0]], n)
-            elif key == "ACCU":
-                block_accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
-            elif key == "ENABLED":
-                _enabled(rest, n, f"RULEBLOCK '{b.name}'")
-            elif key == "RULE":
-                label, colon, body = rest.partition(":")
-                if not colon:
-                    raise FclParseError(f"expected 'RULE n : IF ... THEN ...', got RULE {rest!r}", n)
-                then = re.search(r"(?i)\bTHEN\b", body)
-                if then:  # jFuzzyLogic joins conclusions with ',': 'THEN a IS x, b IS y'
-                    body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
-                # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
-                body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
-                if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
-                    raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
-                                        "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
-                rules_text += [(part, n) for part in (_conclusions_apart(body) if jfl else [body])]
-                first_rule = first_rule or n
-            else:
-                raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
-        for key in ("AND", "OR"):  # one given alone: the other is its pair
-            other = "OR" if key == "AND" else "AND"
-            if key in block_ops and other not in block_ops and block_ops[key][0] in _PAIR:
-                block_ops[other] = (_PAIR[block_ops[key][0]], block_ops[key][1])
-        for key, item in block_ops.items():
-            ops[key].append(item)
-        if jfl and not block_accu and any(k == "RULE" for k, _, _ in b.statements):
-            block_accu.append(("sum", b.line))  # jFuzzyLogic's default, per rule block
-        accu += block_accu
+    first_rule = 0
+    for key, rest, n in b.statements:
+        if key not in _STATEMENTS["RULEBLOCK"]:
+            raise FclParseError(f"unexpected {key!r} in RULEBLOCK '{b.name}'", n)
+        if key in ("AND", "OR", "ACT"):
+            if jfl and key != "ACT" and first_rule:
+                raise FclParseError(f"{key} after a RULE (line {first_rule}): jFuzzyLogic takes AND and OR "
+                                    "before the rules only", n)
+            block_ops[key] = _operator(rest, n, key, tnorm=key != "OR", dialect=dialect)
+            if jfl and key != "ACT":  # the last of AND / OR sets both
+                other = "OR" if key == "AND" else "AND"
+                block_ops[other] = (_PAIR[block_ops[key][0]], n)
+        elif key == "ACCU":
+            block_accu.append(_operator(rest, n, key, tnorm=False, dialect=dialect))
+        elif key == "ENABLED":
+            _enabled(rest, n, f"RULEBLOCK '{b.name}'")
+        else:  # RULE
+            rules_text += [(part, n) for part in _rule_text(rest, n, jfl)]
+            first_rule = first_rule or n
+    for key in ("AND", "OR"):  # one given alone: the other is its pair
+        other = "OR" if key == "AND" else "AND"
+        if key in block_ops and other not in block_ops and block_ops[key][0] in _PAIR:
+            block_ops[other] = (_PAIR[block_ops[key][0]], block_ops[key][1])
+    if jfl and not block_accu and any(k == "RULE" for k, _, _ in b.statements):
+        block_accu.append(("sum", b.line))  # jFuzzyLogic's default, per rule block
+    return block_ops, block_accu, rules_text
 
-    def same(items: list[tuple[str, int]], what: str) -> tuple[str, int] | None:
-        for item, n in items[1:]:
-            if item != items[0][0]:
-                raise FclParseError(f"{what} {item!r} differs from {items[0][0]!r} (line {items[0][1]}); fpid has "
-                                    f"one {what} for the whole system", n)
-        return items[0] if items else None
 
-    def variable(v: _Var, defuzz: str | None = None) -> Variable:
-        assert v.range is not None  # given, or the universe of the terms
-        return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz)
+def _rule_text(rest: str, n: int, jfl: bool) -> list[str]:
+    """A RULE statement's body as fpid's rule parser reads it: jFuzzyLogic's ',' between conclusions as 'and',
+    its NOT before one proposition as the proposition's NOT, and (its dialect) a rule concluding one output
+    twice as several (_conclusions_apart)."""
+    label, colon, body = rest.partition(":")
+    if not colon:
+        raise FclParseError(f"expected 'RULE n : IF ... THEN ...', got RULE {rest!r}", n)
+    then = re.search(r"(?i)\bTHEN\b", body)
+    if then:  # jFuzzyLogic joins conclusions with ',': 'THEN a IS x, b IS y'
+        body = body[:then.end()] + re.sub(r"\s*,\s*", " and ", body[then.end():])
+    # jFuzzyLogic's NOT before one proposition, 'NOT x IS a' or 'NOT (x IS a)': fpid's 'x IS NOT a'.
+    body = _NOT_BEFORE.sub(lambda m: f"{m['var'] or m['var2']} IS NOT {m['term'] or m['term2']}", body)
+    if not jfl and re.search(r"(?i)(?<!\bIS)\s+NOT\s*\(|^\s*IF\s+NOT\s*\(", body):
+        raise FclParseError(f"rule {body.strip()!r}: NOT of a parenthesis of several propositions has no "
+                            "fuzzylite rule (its NOT is a hedge on one proposition: x IS NOT a); jFuzzyLogic's dialect reads it", n)
+    return _conclusions_apart(body) if jfl else [body]
 
+
+def _one(items: list[tuple[str, int]], what: str) -> tuple[str, int] | None:
+    """The one operator ``items`` give (with its line), or None; two that differ are refused."""
+    for item, n in items[1:]:
+        if item != items[0][0]:
+            raise FclParseError(f"{what} {item!r} differs from {items[0][0]!r} (line {items[0][1]}); fpid has "
+                                f"one {what} for the whole system", n)
+    return items[0] if items else None
+
+
+def _variable(v: _Var, defuzz: str | None = None) -> Variable:
+    assert v.range is not None  # given, or the universe of the terms
+    return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz)
+
+
+def _system(fb: _FunctionBlock, ins: dict[str, _Var], outs: dict[str, _Var], methods: list[tuple[str, int]],
+            defaults: list[tuple[float, int]], ops: dict[str, list[tuple[str, int]]], accu: list[tuple[str, int]],
+            rules_text: list[tuple[str, int]], clamp_inputs: bool, jfl: bool) -> FIS:
+    """The FIS of what was read: one operator of each kind for the system, the rules parsed, jFuzzyLogic's COGS
+    accumulation where it differs (_accumulated_singletons), validated with each part's line."""
     kind, default_method, own = ex.output_methods([m for m, _ in methods])
-    inputs = [variable(v) for v in ins.values()]
-    outputs = [variable(v, d) for v, d in zip(outs.values(), own)]
+    inputs = [_variable(v) for v in ins.values()]
+    outputs = [_variable(v, d) for v, d in zip(outs.values(), own)]
     method = (default_method, methods[[m for m, _ in methods].index(default_method)][1])
-    chosen = {"and_method": same(ops["AND"], "AND"), "or_method": same(ops["OR"], "OR"),
-              "imp_method": same(ops["ACT"], "ACT"), "agg_method": same(accu, "ACCU") or ("sum", fb.line)}
+    chosen = {"and_method": _one(ops["AND"], "AND"), "or_method": _one(ops["OR"], "OR"),
+              "imp_method": _one(ops["ACT"], "ACT"), "agg_method": _one(accu, "ACCU") or ("sum", fb.line)}
     given = {k: v for k, v in chosen.items() if v is not None}
     rules = [ex.parse_rule(t, n, inputs, outputs, FclParseError, "left" if jfl else "fuzzylite") for t, n in rules_text]
     # Neither AND nor OR given: MIN and MAX, in both tools. One given without a pair: a rule with the other
@@ -855,9 +1072,9 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
         rules, outputs = _accumulated_singletons(rules, outputs, default_method, chosen["agg_method"])
         if all(v.defuzz == "jfl_cogs" for v in outputs):  # the system's method, as one method for all is
             outputs, method = [replace(v, defuzz=None) for v in outputs], ("jfl_cogs", method[1])
-    no_fire = ex.no_fire(default_values, outputs, FclParseError, "DEFAULT")
+    no_fire = ex.no_fire(defaults, outputs, FclParseError, "DEFAULT")
     try:
-        fis = FIS(name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
+        fis = FIS(fb.name, kind, defuzz=method[0], inputs=inputs, outputs=outputs,
                   rules=rules, no_fire_value=no_fire, clamp_inputs=clamp_inputs, **{k: v for k, (v, _) in given.items()})
     except ValueError as e:
         arg = str(e).split(" ", 1)[0]
@@ -922,7 +1139,8 @@ def _accumulated_singletons(rules: list, outputs: list[Variable], default: str,
     as ``wtaver``); otherwise the output takes ``jfl_cogs`` (each term accumulated by agg_method), the rules
     concluding one value (one constant, or one linear FUNCTION: jFuzzyLogic merges them at every input) naming
     its first term. (Different linear FUNCTIONs that happen to take one value are merged by jFuzzyLogic too, on
-    a set of inputs of measure zero: left as it is.)"""
+    a set of inputs of measure zero: left as it is.) A formula that is not linear may meet another on a whole
+    region: such an output concluded by two rules or more is refused."""
     if agg is None or agg[0] == "sum":
         return rules, outputs
     for o, v in enumerate(outputs):
@@ -934,6 +1152,13 @@ def _accumulated_singletons(rules: list, outputs: list[Variable], default: str,
             first.setdefault(key, m)
         at = [first[key] for key in keys]
         concluded = [at[abs(int(r.consequent[o])) - 1] for r in rules if r.consequent[o]]
+        formulas = [mf.name for mf in v.mfs if mf.type == "functionmf"]
+        if formulas and len(concluded) > 1:
+            accu = _OPERATOR_KEYWORD.get(agg[0], agg[0]).upper()
+            raise FclParseError(f"output '{v.name}': FUNCTION '{formulas[0]}' is not linear, and ACCU is {accu}, not "
+                                "SUM: jFuzzyLogic's COGS accumulates the terms that take one value at the inputs, which fpid cannot tell for a formula "
+                                "(ABS(a) and a meet wherever a >= 0); under SUM (jFuzzyLogic's default) it reads",
+                                agg[1])
         if len(set(concluded)) == len(concluded):
             continue
         outputs[o] = replace(v, defuzz="jfl_cogs")
