@@ -37,14 +37,13 @@ void check_port(const std::vector<TreeMember>& members, const TreePort& p, bool 
              std::to_string(p.variable) + " (it has " + std::to_string(n) + (output ? " outputs)" : " inputs)"));
 }
 
-}  // namespace
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
-Tree::Tree(std::vector<TreeMember> members, std::vector<TreeConnection> connections, std::vector<TreePort> outputs)
-    : members_(std::move(members)), connections_(std::move(connections)) {
-    const std::size_t m = members_.size();
+void check_members(const std::vector<TreeMember>& members) {
+    const std::size_t m = members.size();
     if (m == 0) fail("a FIS tree needs at least one member");
     for (std::size_t i = 0; i < m; ++i) {
-        const auto& mem = members_[i];
+        const auto& mem = members[i];
         const std::string at = "member " + std::to_string(i) + " ('" + mem.name + "')";
         if (mem.name.empty()) fail("member " + std::to_string(i) + ": the name is empty");
         if (mem.name.find('/') != std::string::npos)
@@ -56,74 +55,124 @@ Tree::Tree(std::vector<TreeMember> members, std::vector<TreeConnection> connecti
             fail(at + ": a member needs at least one input and one output (it has " +
                  std::to_string(mem.system->n_inputs()) + " and " + std::to_string(mem.system->n_outputs()) + ")");
         for (std::size_t j = 0; j < i; ++j)
-            if (members_[j].name == mem.name)
+            if (members[j].name == mem.name)
                 fail("members " + std::to_string(j) + " and " + std::to_string(i) + " are both named '" + mem.name +
                      "'");
     }
+}
 
-    // fed[m][i]: the connection feeding input i of member m, or none.
-    constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-    std::vector<std::vector<std::size_t>> fed(m);
-    for (std::size_t i = 0; i < m; ++i) fed[i].assign(members_[i].system->n_inputs(), kNone);
-    std::vector<std::vector<char>> read(m);  // read[m][k]: some connection reads output k of member m
-    for (std::size_t i = 0; i < m; ++i) read[i].assign(members_[i].system->n_outputs(), 0);
-    for (std::size_t k = 0; k < connections_.size(); ++k) {
-        const auto& c = connections_[k];
-        check_port(members_, c.from, true, where(k) + " (from)");
-        check_port(members_, c.to, false, where(k) + " (to)");
-        std::size_t& f = fed[c.to.member][c.to.variable];
+// What the connections feed and read, each checked: fed[m][i] is the connection feeding input i of member m, or
+// kNone; read[m][k] is set when some connection reads output k of member m.
+struct Wiring {
+    std::vector<std::vector<std::size_t>> fed;
+    std::vector<std::vector<char>> read;
+};
+
+Wiring wiring_of(const std::vector<TreeMember>& members, const std::vector<TreeConnection>& connections) {
+    const std::size_t m = members.size();
+    Wiring w;
+    w.fed.resize(m);
+    w.read.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+        w.fed[i].assign(members[i].system->n_inputs(), kNone);
+        w.read[i].assign(members[i].system->n_outputs(), 0);
+    }
+    for (std::size_t k = 0; k < connections.size(); ++k) {
+        const auto& c = connections[k];
+        check_port(members, c.from, true, where(k) + " (from)");
+        check_port(members, c.to, false, where(k) + " (to)");
+        std::size_t& f = w.fed[c.to.member][c.to.variable];
         if (f != kNone)
-            fail(where(k) + ": input " + port_name(members_, c.to, false) + " is already fed by " + where(f) +
+            fail(where(k) + ": input " + port_name(members, c.to, false) + " is already fed by " + where(f) +
                  " (an input takes one connection)");
         f = k;
-        read[c.from.member][c.from.variable] = 1;
+        w.read[c.from.member][c.from.variable] = 1;
     }
+    return w;
+}
 
-    // Kahn's order, the lowest ready member first, so that the order depends on the wiring alone.
-    std::vector<std::size_t> waiting(m, 0);
+// Called when every member not yet ordered (done[i] == 0) waits on another of them: walks back along feeding
+// connections until a member repeats, and names that cycle.
+[[noreturn]] void fail_cycle(const std::vector<TreeMember>& members, const std::vector<TreeConnection>& connections,
+                             const std::vector<char>& done) {
+    std::size_t at = 0;
+    while (done[at]) ++at;
+    std::vector<std::size_t> path, via;  // via[i]: the connection that feeds path[i]
+    std::vector<char> on(members.size(), 0);
+    while (!on[at]) {
+        on[at] = 1;
+        path.push_back(at);
+        std::size_t from = kNone;
+        for (std::size_t k = 0; k < connections.size() && from == kNone; ++k)
+            if (connections[k].to.member == at && !done[connections[k].from.member]) {
+                from = connections[k].from.member;
+                via.push_back(k);
+            }
+        at = from;
+    }
+    // path runs against the flow, from a member to the one feeding it; print the cycle with the flow.
+    std::string text = "'" + members[at].name + "'";
+    const std::size_t first = static_cast<std::size_t>(std::find(path.begin(), path.end(), at) - path.begin());
+    for (std::size_t r = path.size(); r-- > first;)
+        text += " -> '" + members[path[r]].name + "' (" + where(via[r]) + ")";
+    fail("the connections form a cycle: " + text + " (a FIS tree is evaluated member after member)");
+}
+
+// Kahn's order, the lowest ready member first, so that the order depends on the wiring alone.
+std::vector<std::size_t> evaluation_order(const std::vector<TreeMember>& members,
+                                          const std::vector<TreeConnection>& connections) {
+    const std::size_t m = members.size();
+    std::vector<std::size_t> waiting(m, 0), order;
     std::vector<std::vector<std::size_t>> feeds(m);  // feeds[p]: the members p's outputs go to, once per connection
-    for (const auto& c : connections_) {
+    for (const auto& c : connections) {
         ++waiting[c.to.member];
         feeds[c.from.member].push_back(c.to.member);
     }
     std::vector<char> done(m, 0);
-    while (order_.size() < m) {
+    while (order.size() < m) {
         std::size_t next = kNone;
         for (std::size_t i = 0; i < m && next == kNone; ++i)
             if (!done[i] && waiting[i] == 0) next = i;
-        if (next == kNone) {
-            // Every member left waits on another left: walk back along feeding connections until a member repeats.
-            std::size_t at = 0;
-            while (done[at]) ++at;
-            std::vector<std::size_t> path, via;  // via[i]: the connection that feeds path[i]
-            std::vector<char> on(m, 0);
-            while (!on[at]) {
-                on[at] = 1;
-                path.push_back(at);
-                std::size_t from = kNone;
-                for (std::size_t k = 0; k < connections_.size() && from == kNone; ++k)
-                    if (connections_[k].to.member == at && !done[connections_[k].from.member]) {
-                        from = connections_[k].from.member;
-                        via.push_back(k);
-                    }
-                at = from;
-            }
-            // path runs against the flow, from a member to the one feeding it; print the cycle with the flow.
-            std::string text = "'" + members_[at].name + "'";
-            const std::size_t first = static_cast<std::size_t>(std::find(path.begin(), path.end(), at) - path.begin());
-            for (std::size_t r = path.size(); r-- > first;)
-                text += " -> '" + members_[path[r]].name + "' (" + where(via[r]) + ")";
-            fail("the connections form a cycle: " + text + " (a FIS tree is evaluated member after member)");
-        }
+        if (next == kNone) fail_cycle(members, connections, done);
         done[next] = 1;
-        order_.push_back(next);
+        order.push_back(next);
         for (std::size_t to : feeds[next]) --waiting[to];
     }
+    return order;
+}
+
+// The tree's outputs: as given (each checked, none twice), or else every member output no connection reads.
+std::vector<TreePort> tree_outputs(const std::vector<TreeMember>& members, const Wiring& w,
+                                   std::vector<TreePort> outputs) {
+    if (outputs.empty()) {
+        for (std::size_t i = 0; i < members.size(); ++i)
+            for (std::size_t k = 0; k < w.read[i].size(); ++k)
+                if (!w.read[i][k]) outputs.push_back({i, k});
+        return outputs;
+    }
+    for (std::size_t k = 0; k < outputs.size(); ++k) {
+        check_port(members, outputs[k], true, "tree output " + std::to_string(k));
+        for (std::size_t j = 0; j < k; ++j)
+            if (outputs[j].member == outputs[k].member && outputs[j].variable == outputs[k].variable)
+                fail("tree outputs " + std::to_string(j) + " and " + std::to_string(k) + " are both " +
+                     port_name(members, outputs[k], true));
+    }
+    return outputs;
+}
+
+}  // namespace
+
+Tree::Tree(std::vector<TreeMember> members, std::vector<TreeConnection> connections, std::vector<TreePort> outputs)
+    : members_(std::move(members)), connections_(std::move(connections)) {
+    check_members(members_);
+    const std::size_t m = members_.size();
+    const Wiring w = wiring_of(members_, connections_);
+    order_ = evaluation_order(members_, connections_);
 
     // The row buffer: tree inputs first, then each member's outputs.
     for (std::size_t i = 0; i < m; ++i)
-        for (std::size_t v = 0; v < fed[i].size(); ++v)
-            if (fed[i][v] == kNone) {
+        for (std::size_t v = 0; v < w.fed[i].size(); ++v)
+            if (w.fed[i][v] == kNone) {
                 input_ports_.push_back({i, v});
                 Variable var = members_[i].system->inputs()[v];
                 var.name = members_[i].name + "/" + var.name;
@@ -138,27 +187,13 @@ Tree::Tree(std::vector<TreeMember> members, std::vector<TreeConnection> connecti
     feed_.resize(m);
     std::size_t next_input = 0;
     for (std::size_t i = 0; i < m; ++i) {
-        feed_[i].resize(fed[i].size());
-        for (std::size_t v = 0; v < fed[i].size(); ++v) {
-            const std::size_t k = fed[i][v];
+        feed_[i].resize(w.fed[i].size());
+        for (std::size_t v = 0; v < w.fed[i].size(); ++v) {
+            const std::size_t k = w.fed[i][v];
             feed_[i][v] = k == kNone ? next_input++ : output_at_[connections_[k].from.member] + connections_[k].from.variable;
         }
     }
-
-    if (outputs.empty()) {
-        for (std::size_t i = 0; i < m; ++i)
-            for (std::size_t k = 0; k < read[i].size(); ++k)
-                if (!read[i][k]) output_ports_.push_back({i, k});
-    } else {
-        for (std::size_t k = 0; k < outputs.size(); ++k) {
-            check_port(members_, outputs[k], true, "tree output " + std::to_string(k));
-            for (std::size_t j = 0; j < k; ++j)
-                if (outputs[j].member == outputs[k].member && outputs[j].variable == outputs[k].variable)
-                    fail("tree outputs " + std::to_string(j) + " and " + std::to_string(k) + " are both " +
-                         port_name(members_, outputs[k], true));
-        }
-        output_ports_ = std::move(outputs);
-    }
+    output_ports_ = tree_outputs(members_, w, std::move(outputs));
     for (const auto& p : output_ports_) result_.push_back(output_at_[p.member] + p.variable);
 }
 
