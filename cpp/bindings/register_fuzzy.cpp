@@ -1,5 +1,8 @@
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "common.hpp"
 #include "fpid/fuzzy/expression.hpp"
 #include "fpid/fuzzy/engine.hpp"
@@ -132,6 +135,7 @@ void register_fuzzy(py::module_& m) {
         .def_readwrite("outputs", &FisSpec::outputs)
         .def_readwrite("rules", &FisSpec::rules)
         .def_readwrite("output_samples", &FisSpec::output_samples)
+        .def_readwrite("output_lock_previous", &FisSpec::output_lock_previous)
         .def_property(
             "output_defuzz",
             [](const FisSpec& s) {
@@ -228,6 +232,38 @@ void register_fuzzy(py::module_& m) {
                                [](const Engine& e) { return std::string(fpid_py::enum_name(e.options().sampling, fpid_py::kSampling)); })
         .def_property_readonly("clamp_inputs", [](const Engine& e) { return e.options().clamp_inputs; })
         .def_property_readonly("no_fire_value", [](const Engine& e) { return e.options().no_fire_value; })
+        .def_property_readonly("stateful", &Engine::stateful)
+        .def(
+            "evaluate_sequence",
+            [](const Engine& e, const py::handle& X, const py::handle& state) {
+                Array a = fpid_py::finite_array(X, "X");
+                if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(1)) != e.n_inputs())
+                    throw py::value_error("X must have shape (n, " + std::to_string(e.n_inputs()) + "), got " +
+                                          fpid_py::shape_str(a));
+                const auto no = static_cast<py::ssize_t>(e.n_outputs());
+                // A copy: the caller's state is not changed; the new one is returned.
+                Array st = Array::ensure(state);
+                if (!st || st.ndim() != 2 || st.shape(0) != 2 || st.shape(1) != no)
+                    throw py::value_error("state must have shape (2, " + std::to_string(no) + "), got " +
+                                          (st ? fpid_py::shape_str(st) : std::string("no array")));
+                Array s2({py::ssize_t{2}, no});
+                std::copy(st.data(), st.data() + 2 * no, s2.mutable_data());
+                for (py::ssize_t o = 0; o < no; ++o)
+                    if (std::isinf(s2.data()[no + o]))
+                        throw py::value_error("state[1][" + std::to_string(o) + "] (a last finite value) must be "
+                                              "finite or NaN, got " + std::to_string(s2.data()[no + o]));
+                const std::size_t n = static_cast<std::size_t>(a.shape(0));
+                Array y({static_cast<py::ssize_t>(n), no});
+                const double* in = a.data();
+                double* out = y.mutable_data();
+                double* sp = s2.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    e.evaluate_sequence(in, n, out, sp);
+                }
+                return py::make_tuple(y, s2);
+            },
+            py::arg("X"), py::arg("state"))
         .def(
             "set_parameters",
             [](Engine& e, const ParameterMap& map, const py::handle& x) {

@@ -12,6 +12,9 @@ void Engine::evaluate_rows(const double* X, std::size_t x_stride, std::size_t n,
     // About 50 us of the paper FLC per block: short enough that a thread slowed by other processes holds back
     // little of the batch, long enough that handing out blocks costs nothing.
     constexpr std::size_t kBlock = 256;
+    if (stateful())
+        fpid::detail::fail("a stateful system (lock-previous outputs, or Functions reading outputs) evaluates its "
+                           "rows in order: evaluate_sequence");
     parallel_blocks(n, kBlock, threads, [&](std::size_t b, std::size_t e) {
         Workspace ws;
         for (std::size_t k = b; k < e; ++k) run(X + k * x_stride, Y + k * y_stride, ws, nullptr);

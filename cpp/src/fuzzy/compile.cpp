@@ -160,7 +160,7 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     for (std::size_t i = 0; i < spec_.inputs.size(); ++i)
         for (std::size_t j = 0; j < spec_.inputs[i].mfs.size(); ++j)
             if (spec_.inputs[i].mfs[j].type == MFType::functionmf) {
-                in_program_[mf_offset_[i] + j] = compile_function(spec_, spec_.inputs[i].mfs[j], "", false);
+                in_program_[mf_offset_[i] + j] = compile_function(spec_, spec_.inputs[i].mfs[j], "", FunctionReads::inputs);
                 any_function_ = true;
             }
     out_program_.resize(n_out);
@@ -168,10 +168,13 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         out_program_[o].resize(spec_.outputs[o].mfs.size());
         for (std::size_t m = 0; m < spec_.outputs[o].mfs.size(); ++m)
             if (spec_.outputs[o].mfs[m].type == MFType::functionmf) {
-                out_program_[o][m] = compile_function(spec_, spec_.outputs[o].mfs[m], "", !weighted_[o]);
+                const Expression& f = out_program_[o][m] = compile_function(
+                    spec_, spec_.outputs[o].mfs[m], "", weighted_[o] ? FunctionReads::outputs : FunctionReads::x_only);
                 any_function_ = true;
+                for (std::size_t k = 0; k < n_out; ++k) reads_outputs_ = reads_outputs_ || f.uses(spec_.inputs.size() + 1 + k);
             }
     }
+    for (std::size_t o = 0; o < n_out; ++o) any_locked_ = any_locked_ || spec_.locked(o);
     degree_hedged_.assign(n_out, 0);
     for (const Rule& rule : spec_.rules)
         for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)

@@ -2,6 +2,7 @@
 // weighted average of the rule outputs (Sugeno).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "../util/errors.hpp"
@@ -218,17 +219,20 @@ double Engine::input(const double* x, std::size_t i) const {
     return options_.clamp_inputs ? std::min(std::max(x[i], v.lo), v.hi) : x[i];
 }
 
-double* Engine::function_values(const double* x) const {
+double* Engine::function_values(const double* x, const double* y, std::size_t o, const double* prior) const {
     thread_local std::vector<double> values;
     const std::size_t n_in = spec_.inputs.size();
-    values.resize(n_in + 1);
+    values.resize(n_in + 1 + (reads_outputs_ ? spec_.outputs.size() : 0));
     for (std::size_t i = 0; i < n_in; ++i) values[i + 1] = input(x, i);
+    if (reads_outputs_)  // fuzzylite's current values: this row's before o, the previous row's from o on
+        for (std::size_t k = 0; k < spec_.outputs.size(); ++k)
+            values[n_in + 1 + k] = k < o ? y[k] : prior ? prior[k] : std::numeric_limits<double>::quiet_NaN();
     return values.data();
 }
 
 void Engine::fuzzify_arguments(const double* x, double* mu) const {
     const std::size_t n_in = spec_.inputs.size();
-    double* values = any_function_ ? function_values(x) : nullptr;
+    double* values = any_function_ ? function_values(x, nullptr, 0, nullptr) : nullptr;
     for (std::size_t i = 0; i < n_in; ++i) {
         const Variable& v = spec_.inputs[i];
         const double xi = input(x, i);
@@ -342,7 +346,8 @@ double Engine::term_value(const MembershipFunction& mf, const double* x) const {
 }
 
 // A Takagi-Sugeno (or Tsukamoto) output: the weighted average (or sum) of its rules' terms at their heights.
-double Engine::weighted_output(std::size_t o, const double* x, const double* w, Workspace& ws) const {
+double Engine::weighted_output(std::size_t o, const double* x, const double* w, const double* y,
+                               Workspace& ws) const {
     const std::size_t n_rules = rule_weight_.size();
     double num = 0.0, den = 0.0;
     const double* wo = heights(o, w, ws);
@@ -361,7 +366,7 @@ double Engine::weighted_output(std::size_t o, const double* x, const double* w, 
         const MembershipFunction& mf = spec_.outputs[o].mfs[static_cast<std::size_t>(std::abs(c) - 1)];
         if (mf.type == MFType::functionmf) {
             // fuzzylite's Takagi-Sugeno term: the formula at x = the rule's height.
-            double* values = function_values(x);
+            double* values = function_values(x, y, o, ws.prior);
             values[0] = h;
             const double z = out_program_[o][static_cast<std::size_t>(std::abs(c) - 1)].evaluate(values);
             num += h * z;
@@ -394,15 +399,9 @@ double Engine::weighted_output(std::size_t o, const double* x, const double* w, 
     return defuzz_[o] == Defuzz::wtsum ? num : num / den;
 }
 
-void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
-    if (grid_path_ && trace == nullptr) {
-        if (spec_.and_method == AndMethod::min) run_grid<true>(x, y, ws);
-        else run_grid<false>(x, y, ws);
-        return;
-    }
-    const std::size_t n_out = spec_.outputs.size(), n_rules = rule_weight_.size();
+void Engine::fire_rules(const double* x, Workspace& ws) const {
     ws.mu.resize(mu_stride());
-    ws.w.resize(n_rules);
+    ws.w.resize(rule_weight_.size());
     double* mu = ws.mu.data();
     fuzzify(x, mu);
     const bool and_min = spec_.and_method == AndMethod::min, or_max = spec_.or_method == OrMethod::max;
@@ -412,80 +411,124 @@ void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const 
     else if (or_max) fire<false, true>(mu, ws.w.data());
     else fire<false, false>(mu, ws.w.data());
     if (!expression_rules_.empty()) fire_expressions(mu, ws.w.data());
-    const double* w = ws.w.data();
+}
 
+// One output of a row whose rules fired with strengths w (y: the outputs before o), in ws.agg (stride_ long, its
+// caller sizes it once per row). Inlined into run(), whose loop it was.
+__attribute__((always_inline)) inline double Engine::output_value(std::size_t o, const double* x, const double* w,
+                                                                     const double* y, Workspace& ws, Trace* trace) const {
+    if (weighted_[o]) {  // a Takagi-Sugeno output of a hybrid system
+        if (trace) {
+            trace->aggregated.emplace_back();
+            trace->sample_points.emplace_back();
+        }
+        return weighted_output(o, x, w, y, ws);
+    }
+    const bool imp_min = spec_.imp_method == ImpMethod::min;  // on the ops_.clip_terms path: min, else prod
+    double* a = ws.agg.data();
+    const std::size_t ns = out_samples_[o], stride = out_stride_[o];
+    bool fired = false;  // some rule concluding o fired: the fuzzylite methods tell this from a zero set
+    const double* wo = heights(o, w, ws);
+    double value;
+    if (ops_.clip_terms) {
+        // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
+        // so each consequent term is clipped once, at the strongest rule that concludes it.
+        // Accumulated in a register per term: a read-modify-write of level[t] per rule would chain through
+        // store forwarding.
+        std::size_t n_active = 0;
+        ws.active_level.resize(output_terms_[o].size());
+        ws.active_table.resize(output_terms_[o].size());
+        for (int t : output_terms_[o]) {
+            const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1],
+                                        [&](std::size_t q) { return wo[term_rules_[q]]; });
+            if (lv > 0.0) {
+                ws.active_level[n_active] = lv;
+                ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+            }
+        }
+        fired = n_active > 0;
+        double total, moment;
+        (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
+            a, ws.active_table.data(), ws.active_level.data(), n_active, stride, grid_[o].data(), total, moment);
+        // An overflowing moment (ranges near 1e308) is redone by defuzzify's scaled fallback.
+        value = defuzz_[o] != Defuzz::centroid ? defuzzify(o, a, fired)
+                : !(total > 0.0)              ? no_fire(o)
+                : std::isfinite(moment)       ? moment / total
+                                              : defuzzify(o, a);
+    } else {
+        // Rule by rule, in rule order, from 0 (the identity of every S-norm): a rule that does not fire
+        // implies the empty set (0 annihilates every T-norm) and leaves the aggregate as it is.
+        std::fill(a, a + stride, 0.0);
+        for (const auto& [r, t] : output_rules_[o]) {
+            const double lv = wo[r];
+            if (!(lv > 0.0)) continue;
+            fired = true;
+            const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;
+            for (std::size_t k = 0; k < ns; ++k) a[k] = ops_.agg_fn(a[k], ops_.imp_fn(lv, tab[k]));
+        }
+        value = defuzzify(o, a, fired);
+    }
+    if (trace) {
+        trace->aggregated.emplace_back(a, a + ns);
+        trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
+    }
+    return value;
+}
+
+void Engine::run(const double* x, double* y, Workspace& ws, Trace* trace) const {
+    if (grid_path_ && trace == nullptr) {
+        if (spec_.and_method == AndMethod::min) run_grid<true>(x, y, ws);
+        else run_grid<false>(x, y, ws);
+        return;
+    }
+    const std::size_t n_out = spec_.outputs.size();
+    fire_rules(x, ws);
+    const double* w = ws.w.data();
     if (spec_.type == FisType::sugeno) {
-        for (std::size_t o = 0; o < n_out; ++o) y[o] = weighted_output(o, x, w, ws);
+        for (std::size_t o = 0; o < n_out; ++o) y[o] = weighted_output(o, x, w, y, ws);
         if (trace) trace->outputs.assign(y, y + n_out);
         return;
     }
-
-    const bool imp_min = spec_.imp_method == ImpMethod::min;  // on the ops_.clip_terms path: min, else prod
     ws.agg.resize(stride_);
-    double* a = ws.agg.data();
-    for (std::size_t o = 0; o < n_out; ++o) {
-        if (weighted_[o]) {  // a Takagi-Sugeno output of a hybrid system
-            y[o] = weighted_output(o, x, w, ws);
-            if (trace) {
-                trace->aggregated.emplace_back();
-                trace->sample_points.emplace_back();
-            }
-            continue;
-        }
-        const std::size_t ns = out_samples_[o], stride = out_stride_[o];
-        bool fired = false;  // some rule concluding o fired: the fuzzylite methods tell this from a zero set
-        const double* wo = heights(o, w, ws);
-        if (ops_.clip_terms) {
-            // max aggregation with a monotone implication: max_r imp(w_r, mu_t) = imp(max_r w_r, mu_t), exactly,
-            // so each consequent term is clipped once, at the strongest rule that concludes it.
-            // Accumulated in a register per term: a read-modify-write of level[t] per rule would chain through
-            // store forwarding.
-            std::size_t n_active = 0;
-            ws.active_level.resize(output_terms_[o].size());
-            ws.active_table.resize(output_terms_[o].size());
-            for (int t : output_terms_[o]) {
-                const double lv = strongest(term_rule_begin_[t], term_rule_begin_[t + 1],
-                                            [&](std::size_t q) { return wo[term_rules_[q]]; });
-                if (lv > 0.0) {
-                    ws.active_level[n_active] = lv;
-                    ws.active_table[n_active++] = term_table_.data() + static_cast<std::size_t>(t) * stride_;
-                }
-            }
-            fired = n_active > 0;
-            double total, moment;
-            (imp_min ? kernels().aggregate_min : kernels().aggregate_prod)(
-                a, ws.active_table.data(), ws.active_level.data(), n_active, stride, grid_[o].data(), total, moment);
-            if (defuzz_[o] == Defuzz::centroid) {
-                // An overflowing moment (ranges near 1e308) is redone by defuzzify's scaled fallback.
-                y[o] = !(total > 0.0) ? no_fire(o) : std::isfinite(moment) ? moment / total : defuzzify(o, a);
-                if (trace) {
-                    trace->aggregated.emplace_back(a, a + ns);
-                    trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
-                }
-                continue;
-            }
-        } else {
-            // Rule by rule, in rule order, from 0 (the identity of every S-norm): a rule that does not fire
-            // implies the empty set (0 annihilates every T-norm) and leaves the aggregate as it is.
-            std::fill(a, a + stride, 0.0);
-            for (const auto& [r, t] : output_rules_[o]) {
-                const double lv = wo[r];
-                if (!(lv > 0.0)) continue;
-                fired = true;
-                const double* tab = term_table_.data() + static_cast<std::size_t>(t) * stride_;
-                for (std::size_t k = 0; k < ns; ++k) a[k] = ops_.agg_fn(a[k], ops_.imp_fn(lv, tab[k]));
-            }
-        }
-        y[o] = defuzzify(o, a, fired);
-        if (trace) {
-            trace->aggregated.emplace_back(a, a + ns);
-            trace->sample_points.emplace_back(grid_[o].begin(), grid_[o].begin() + static_cast<std::ptrdiff_t>(ns));
-        }
-    }
+    for (std::size_t o = 0; o < n_out; ++o) y[o] = output_value(o, x, w, y, ws, trace);
     if (trace) trace->outputs.assign(y, y + n_out);
 }
 
 void Engine::evaluate(const double* x, double* y) const { run(x, y, local_workspace<Workspace>(), nullptr); }
+
+bool Engine::concluded(std::size_t o, const double* w) const {
+    for (std::size_t r = 0; r < spec_.rules.size(); ++r)
+        if (spec_.rules[r].consequent[o] != 0 && w[r] > 0.0) return true;
+    return false;
+}
+
+// fuzzylite's Engine::process() row after row: each output, in order, first takes its current value as its
+// previous one when that is finite (OutputVariable::defuzzify), then is defuzzified; a locked output that no
+// rule concluded takes its previous value, or the no-fire value when it has none. The previous values are
+// taken at the end of each row instead, which gives each row the same ones and leaves the state holding the
+// last row's.
+void Engine::evaluate_sequence(const double* X, std::size_t n, double* Y, double* state) const {
+    Workspace ws;
+    const std::size_t ni = n_inputs(), no = n_outputs();
+    double* value = state;
+    double* previous = state + no;
+    ws.prior = value;
+    ws.agg.resize(stride_);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double* x = X + k * ni;
+        double* y = Y + k * no;
+        fire_rules(x, ws);
+        const double* w = ws.w.data();
+        for (std::size_t o = 0; o < no; ++o) {
+            if (spec_.locked(o) && !concluded(o, w)) y[o] = std::isnan(previous[o]) ? no_fire(o) : previous[o];
+            else y[o] = output_value(o, x, w, y, ws, nullptr);  // a Sugeno system's outputs are all weighted
+        }
+        for (std::size_t o = 0; o < no; ++o) {
+            value[o] = y[o];
+            if (std::isfinite(y[o])) previous[o] = y[o];
+        }
+    }
+}
 
 // Below this many points the lanes are mostly padding, and the per-point path is as fast (measured: bench_fuzzy's
 // BM_paper_flc_many).

@@ -65,6 +65,8 @@ void validate_unsupported(const FisSpec& s) {
             for (const auto& mf : v.mfs)
                 if (mf.type == MFType::functionmf)
                     fail("'" + v.name + "': the Function term '" + mf.name + "' is not supported in a type-2 system");
+    for (std::size_t o = 0; o < s.outputs.size(); ++o)
+        if (s.locked(o)) fail("'" + s.outputs[o].name + "': lock-previous is not supported in a type-2 system");
     if (s.type == FisType::sugeno)
         for (const auto& v : s.outputs)
             for (const auto& mf : v.mfs)

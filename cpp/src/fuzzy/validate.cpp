@@ -197,22 +197,31 @@ const char* to_string(Defuzz d) {
     return "?";
 }
 
-Expression compile_function(const FisSpec& spec, const MembershipFunction& mf, const std::string& at, bool x_only) {
+Expression compile_function(const FisSpec& spec, const MembershipFunction& mf, const std::string& at, FunctionReads reads) {
     std::vector<std::string> names{"x"};
     for (const auto& v : spec.inputs) names.push_back(v.name);
+    std::vector<std::string> all = names;
+    for (const auto& v : spec.outputs) all.push_back(v.name);
+    const bool x_only = reads == FunctionReads::x_only;
     Expression e;
     try {
-        e = Expression::parse(mf.expression, x_only ? std::vector<std::string>{"x"} : names);
+        e = Expression::parse(mf.expression, x_only ? std::vector<std::string>{"x"}
+                                             : reads == FunctionReads::outputs ? all : names);
     } catch (const std::invalid_argument& err) {
         std::string msg = err.what();
-        if (x_only) {
-            // Name the cause when the formula reads an input: tabulated output sets cannot follow the inputs.
+        // Name the cause when the formula reads a variable this set cannot follow.
+        const auto parses = [&](const std::vector<std::string>& with) {
             try {
-                Expression::parse(mf.expression, names);
-                msg += "; a Mamdani output's Function may read x only (fpid tabulates output sets once)";
+                Expression::parse(mf.expression, with);
+                return true;
             } catch (const std::invalid_argument&) {
+                return false;
             }
-        }
+        };
+        if (x_only && parses(all))
+            msg += "; a Mamdani output's Function may read x only (fpid tabulates output sets once)";
+        else if (reads == FunctionReads::inputs && parses(all))
+            msg += "; an input's Function may not read outputs (a Takagi-Sugeno output term's may)";
         fail(at + ": " + msg);
     }
     return e;
@@ -234,6 +243,9 @@ void validate(const FisSpec& spec) {
     if (!spec.output_samples.empty() && spec.output_samples.size() != n_out)
         fail("output_samples: " + std::to_string(spec.output_samples.size()) + " counts for " + std::to_string(n_out) +
              " outputs (give one per output, or none)");
+    if (!spec.output_lock_previous.empty() && spec.output_lock_previous.size() != n_out)
+        fail("output_lock_previous: " + std::to_string(spec.output_lock_previous.size()) + " flags for " +
+             std::to_string(n_out) + " outputs (give one per output, or none)");
     for (std::size_t o = 0; o < n_out; ++o) {
         const std::string at = "outputs[" + std::to_string(o) + "] '" + spec.outputs[o].name + "'";
         const Defuzz d = spec.defuzz_of(o);
@@ -252,7 +264,8 @@ void validate(const FisSpec& spec) {
             if (is_output_term(mf.type))
                 fail(set_where("inputs", i, m, mf) + ": constant and linear are output terms of a Sugeno FIS");
             validate_mf(mf, set_where("inputs", i, m, mf), n_in);
-            if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("inputs", i, m, mf), false);
+            if (mf.type == MFType::functionmf)
+                compile_function(spec, mf, set_where("inputs", i, m, mf), FunctionReads::inputs);
         }
     }
     for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
@@ -273,7 +286,9 @@ void validate(const FisSpec& spec) {
                 fail(set_where("outputs", o, m, mf) + (tsukamoto ? ": a Tsukamoto set" : ": a Takagi-Sugeno term") +
                      " beside " + set_where("outputs", o, 0, first) + "; an output's terms are all "
                      "Takagi-Sugeno terms (constant, linear, functionmf) or all Tsukamoto sets");
-            if (mf.type == MFType::functionmf) compile_function(spec, mf, set_where("outputs", o, m, mf), !ts);
+            if (mf.type == MFType::functionmf)
+                compile_function(spec, mf, set_where("outputs", o, m, mf),
+                                 ts ? FunctionReads::outputs : FunctionReads::x_only);
             if (spec.defuzz_of(o) == Defuzz::jfl_cogs && !is_output_term(mf.type))
                 fail(set_where("outputs", o, m, mf) + ": jfl_cogs (jFuzzyLogic's COGS) takes constant and linear terms");
             if (!ts && term)

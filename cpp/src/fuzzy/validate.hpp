@@ -18,8 +18,11 @@ void check_mf(MFType type, const double* p, std::size_t n, fpid::detail::LazyTex
 void check_mf_shape(MFType type, const double* p, std::size_t n, fpid::detail::LazyText at);
 // A Sugeno linear term [p1 .. pm k] whose value over the input ranges, summed over every rule, overflows.
 void check_linear_bound(const FisSpec& spec, const double* p, fpid::detail::LazyText at);
-// A functionmf's formula compiled against the spec: variable 0 is x, variable i + 1 input i. x_only: a
-// Mamdani output's set, which may read x alone. Throws std::invalid_argument prefixed with `at`.
-Expression compile_function(const FisSpec& spec, const MembershipFunction& mf, const std::string& at, bool x_only);
+// What a functionmf's formula may read: x alone (a Mamdani output's set, tabulated once), x and the inputs (an
+// input's set), or x, the inputs and the outputs (a Takagi-Sugeno output term, membership.hpp).
+enum class FunctionReads { x_only, inputs, outputs };
+// A functionmf's formula compiled against the spec: variable 0 is x, variable i + 1 input i, then (reads ==
+// outputs) variable n_inputs + 1 + k output k. Throws std::invalid_argument prefixed with `at`.
+Expression compile_function(const FisSpec& spec, const MembershipFunction& mf, const std::string& at, FunctionReads reads);
 
 }  // namespace fpid::fuzzy

@@ -30,6 +30,9 @@ struct Engine::Workspace {
     std::vector<const Engine*> lane_systems;
     std::vector<std::uint64_t> lane_ids;
     std::vector<std::size_t> lane_counts;
+    // evaluate_sequence: each output's value of the previous row, which a Function reading an output sees from
+    // that output on (nullptr: none, NaN).
+    const double* prior = nullptr;
 };
 
 }  // namespace fpid::fuzzy

@@ -81,7 +81,19 @@ public:
     const Engine* as_type1() const override { return this; }
 
     // x: n_inputs values, y: n_outputs values. Thread-safe; allocates nothing after the first call on a thread.
+    // A stateful system is evaluated here (and by evaluate_many) as the first row of a sequence: no output has a
+    // previous value (NaN); evaluate_sequence carries the state.
     void evaluate(const double* x, double* y) const override;
+    // Whether a row depends on the rows before it: some output is lock-previous (FisSpec::output_lock_previous)
+    // or some Function term reads an output (membership.hpp). Such a system evaluates a sequence in row order.
+    bool stateful() const { return reads_outputs_ || any_locked_; }
+    // n rows in order, X row-major n x n_inputs -> Y n x n_outputs, on this thread, as fuzzylite's
+    // Engine::process() row after row. state (2 n_outputs numbers, read and updated): [0, n_outputs) each output's
+    // value of the last row (what a Function reading it sees before it is defuzzified again; NaN: none), then
+    // [n_outputs, 2 n_outputs) each output's last finite value (what a lock-previous output keeps; NaN: none, and
+    // never +-inf). All NaN starts a sequence; the state after a call continues it. A stateless system gives the
+    // bits of evaluate_batch (and updates the state all the same).
+    void evaluate_sequence(const double* X, std::size_t n, double* Y, double* state) const;
     // n independent inferences on this thread, X row-major n x n_inputs -> Y n x n_outputs: the same bits as n
     // calls of evaluate(). The grid controller fuzzifies all n points first, their Gaussian exps in one vector
     // call (a first step toward stepping a population's inferences in lockstep). Allocates nothing after the
@@ -103,7 +115,8 @@ public:
     bool shares_rules(const Engine& other) const;
     Trace trace(const double* x) const;
 
-    // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads).
+    // Row-major X[n][n_inputs] -> Y[n][n_outputs], split over `threads` (<= 0: all hardware threads). Throws
+    // std::invalid_argument on a stateful system (its rows go in order: evaluate_sequence).
     void evaluate_batch(const double* X, std::size_t n, double* Y, int threads = 0) const override;
     // The same on Eigen matrices, without a copy: X is n x n_inputs, Y n x n_outputs, both row-major with any
     // row stride (e.g. a block of a larger matrix). Throws std::invalid_argument on mismatched shapes.
@@ -154,10 +167,16 @@ private:
     void grid_aggregate(Level level, double* y, Workspace& ws) const;
     double input(const double* x, std::size_t i) const;
     void run(const double* x, double* y, Workspace& ws, Trace* trace) const;
+    void fire_rules(const double* x, Workspace& ws) const;  // fuzzification and rule firing: ws.mu, ws.w
+    // Output o of a row from its rules' strengths w; y holds the row's outputs before o (a Function reads them).
+    double output_value(std::size_t o, const double* x, const double* w, const double* y, Workspace& ws,
+                        Trace* trace) const;
+    // Some rule concluding output o fired (w > 0): fuzzylite's output is not empty.
+    bool concluded(std::size_t o, const double* w) const;
     template <bool AndMin>
     void run_grid(const double* x, double* y, Workspace& ws) const;
     // A weighted (Takagi-Sugeno) output from the rules' strengths w.
-    double weighted_output(std::size_t output, const double* x, const double* w, Workspace& ws) const;
+    double weighted_output(std::size_t output, const double* x, const double* w, const double* y, Workspace& ws) const;
     double term_value(const MembershipFunction& term, const double* x) const;
     // fired: some rule concluding the output fired (the fuzzylite methods need it where agg is 0 everywhere).
     double defuzzify(std::size_t output, const double* agg, bool fired = true) const;
@@ -196,12 +215,17 @@ private:
     // per-rule heights the hedges make, and the system never takes the grid path.
     std::vector<char> degree_hedged_;
     // fuzzylite's Function terms, compiled (empty where a set is of another type): per flat input membership
-    // and per output set. Their variables are x then the inputs (as input() sees them), in function_values.
+    // and per output set. Their variables are x, the inputs (as input() sees them), then on a Takagi-Sugeno
+    // output term the outputs, in function_values.
     std::vector<Expression> in_program_;
     std::vector<std::vector<Expression>> out_program_;
     bool any_function_ = false;
-    // [x, the inputs]: the values a Function reads, in a per-thread buffer (allocated on a thread's first call).
-    double* function_values(const double* x) const;
+    bool reads_outputs_ = false;  // some Function term reads an output
+    bool any_locked_ = false;     // some output is lock-previous
+    // [x, the inputs, the outputs when reads_outputs_]: the values a Function reads, in a per-thread buffer
+    // (allocated on a thread's first call); output k is y[k] for k < o (this row's), else prior[k] (the previous
+    // row's; prior nullptr: NaN).
+    double* function_values(const double* x, const double* y, std::size_t o, const double* prior) const;
     // The heights of the rules on output o: w itself, or their hedged copy in ws.wh.
     const double* heights(std::size_t o, const double* w, Workspace& ws) const;
     // Operator families (fast_fire: the fire<> templates).

@@ -31,7 +31,11 @@ namespace fpid::fuzzy {
 // system's inputs by name, not clipped to [0, 1] (fuzzylite does not clip it). On an input x is the input's
 // value; on a Mamdani output the sample point, and there it may read x only (the engine tabulates output sets
 // once); as a Sugeno output term x is the rule's activation degree, as in fuzzylite, and the value is the
-// term's output. The Engine compiles it against the spec's inputs; membership() evaluates one of x alone.
+// term's output. A Takagi-Sugeno output term may also name outputs, as fuzzylite's Function reads an output's
+// current value: an output defuzzified before this one in the same row (outputs go in spec order) gives its
+// value of this row; this output and the later ones give theirs of the previous row (NaN before the first row),
+// which makes the system stateful (Engine::stateful). The Engine compiles it against the spec's inputs and
+// outputs; membership() evaluates one of x alone.
 #define FPID_MF_TYPES(X)                                                                                        \
     X(gaussmf, 2, false) X(gauss2mf, 4, false) X(trimf, 3, false) X(trapmf, 4, false) X(gbellmf, 3, false)     \
     X(sigmf, 2, false) X(dsigmf, 4, false) X(psigmf, 4, false) X(smf, 2, false) X(zmf, 2, false)               \

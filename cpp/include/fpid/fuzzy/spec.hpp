@@ -180,7 +180,13 @@ struct FisSpec {
     // EngineOptions::samples; 0 on a weighted output, which samples nothing).
     std::vector<Defuzz> output_defuzz;
     std::vector<int> output_samples;
+    // fuzzylite's lock-previous, per output: empty (none) or one flag per output. A locked output that no rule
+    // concludes with a degree > 0 in a row keeps its previous value: the last finite value it took in an earlier
+    // row of the sequence (Engine::evaluate_sequence), or, when it has none (NaN), the no-fire value as an
+    // unlocked output (fuzzylite's default; its default NaN is fpid's no-fire value, EngineOptions).
+    std::vector<bool> output_lock_previous;
     Defuzz defuzz_of(std::size_t output) const { return output_defuzz.empty() ? defuzz : output_defuzz[output]; }
+    bool locked(std::size_t output) const { return !output_lock_previous.empty() && output_lock_previous[output]; }
 };
 
 // Checks parameter count, finiteness and shape constraints (sigma > 0, a <= b <= c, ...); `at` prefixes the
