@@ -282,7 +282,7 @@ def test_what_the_two_dialects_read_differently():
     assert loads_fcl(mm).defuzz == "fl_mom" and jfl(mm).defuzz == "mom"
     nc = ONE_LINE.replace("DEFAULT := 0;", "DEFAULT := NC;")
     assert jfl(nc).no_fire_value is None  # jFuzzyLogic keeps its previous output; fpid gives its no-fire value
-    with pytest.raises(FclParseError, match="DEFAULT := NC: keeping the previous output needs state"):
+    with pytest.raises(FclParseError, match=r"DEFAULT := NC: fuzzylite.s dialect takes .value. or .value \| NC."):
         loads_fcl(nc)
     # A rule over lines is jFuzzyLogic's: fuzzylite ends a statement at the line's end too.
     with pytest.raises(FclParseError, match="unexpected 'THEN' in RULEBLOCK 'rules'"):

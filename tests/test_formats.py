@@ -894,13 +894,12 @@ def test_function_terms_in_fpid_terms(tmp_path, capsys):
     fis = function_system("sugeno")
     with pytest.raises(ValueError, match="set 'wave' of 'a' \\(functionmf, fuzzylite's shape\\) cannot be written"):
         dumps_fis(fis)
-    with pytest.raises(ValueError, match="set 'wave' \\(functionmf, fuzzylite's Function .*\\) cannot be written to FCL"):
-        dumps_fcl(fis)
+    assert loads_fcl(dumps_fcl(fis)) == fis  # fuzzylite's FCL dialect holds its Function terms
     with pytest.raises(ValueError, match="does not generate fuzzylite's Function term 'wave' of 'a'"):
         codegen.export_fis(fis, "fn")
     (tmp_path / "f.fll").write_text(dumps_fll(fis))
-    assert main(["convert", str(tmp_path / "f.fll"), str(tmp_path / "f.fcl")]) == 1
-    assert "set 'wave' (functionmf, fuzzylite's Function" in capsys.readouterr().err
+    assert main(["convert", str(tmp_path / "f.fll"), str(tmp_path / "f.fis")]) == 1
+    assert "set 'wave' of 'a' (functionmf, fuzzylite's shape) cannot be written" in capsys.readouterr().err
 
 
 def test_fll_none_operators_are_fine_where_no_rule_needs_them():
@@ -944,7 +943,7 @@ FLL_BROKEN += [
     (_IN + _OUT + "RuleBlock: r\n  conjunction: Maximum\n", 9, "conjunction must be none or a T-norm"),
     (_IN + _OUT.replace("Centroid 100", "Centroid 1.5"), 6, "resolution must be an integer >= 2"),
     (_IN + _OUT.replace("Centroid 100", "Wobble"), 6, "defuzzifier must be one of"),
-    (_IN + _OUT + "  lock-previous: true\n", 8, "lock-previous: true needs state"),
+    (_IN + _OUT + "  lock-previous: yes\n", 8, "lock-previous"),
     (_IN + _OUT + "  default: zero\n", 8, "cannot read default 'zero'"),
     (_IN + _OUT + "  lock-range: true\n  default: 2\n", 9, "lock-range: true clips the default 2 into [0, 1]"),
     (_IN + _OUT.replace("Triangle 0 0.5 1", "Constant 1"), 7, "constant and linear need a Sugeno FIS"),
@@ -980,7 +979,7 @@ FCL_BROKEN += [
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(1, 0) (0, 1)") + _DF + _RB, 10, "x must not decrease"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "(0, 0) (1, 2)") + _DF + _RB, 10, "membership must be in [0, 1]"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "wobble 0 1") + _DF + _RB, 10, "unknown shape 'wobble'"),
-    (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "Function 2*x") + _DF + _RB, 10, "Function is read from FLL only"),
+    (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "Function 2*y") + _DF + _RB, 10, "an input's Function may not read outputs"),
     (_FCL_HEAD + _FZ.replace("(0, 0) (1, 1)", "trian 0 1") + _DF + _RB, 10, "trian takes 3 parameters"),
     (_FCL_HEAD + _FZ.replace("RANGE := (0 .. 1);\n", "").replace("(0, 0) (1, 1)", "Concave 0.5 1") + _DF + _RB, 9,
      "FUZZIFY 'x' has no RANGE, and term 'a' (concavemf) is no jFuzzyLogic shape"),
@@ -989,8 +988,8 @@ FCL_BROKEN += [
     (_FCL_HEAD + _FZ + _DF.replace(" METHOD : COG;\n", "").replace("trian 0 0.5 1", "0.5") + _RB, 14,
      "term 'b' is a singleton or FUNCTION, and METHOD is COG"),
     (_FCL_HEAD + _FZ + _DF.replace("COG", "XYZ") + _RB, 15, "METHOD must be one of COG"),
-    (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "METHOD : COG;\n DEFAULT := 0 | NC;") + _RB, 16, "NC"),
-    (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "LOCK : PREVIOUS;\n METHOD : COG;") + _RB, 15, "LOCK"),
+    (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "METHOD : COG;\n DEFAULT := 0 | KEEP;") + _RB, 16, "takes 'value' or 'value | NC'"),
+    (_FCL_HEAD + _FZ + _DF.replace("METHOD : COG;", "LOCK : FOREVER;\n METHOD : COG;") + _RB, 15, "LOCK : FOREVER"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace("IF x IS a", "IF x IS q"), 18, "'x' has no term 'q'"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace("RULE 1 :", "RULE 1"), 18, "expected 'RULE n : IF"),
     (_FCL_HEAD + _FZ + _DF + _RB.replace(" RULE", " ACT : MAX;\n RULE"), 18, "ACT must be a T-norm"),

@@ -86,7 +86,7 @@ def test_bad_output_settings_name_the_output_and_value():
         Variable("a", (0.0, 1.0), A, samples=1)
     with pytest.raises(TypeError, match=r"samples of 'a' must be an integer or None, got 2.5"):
         Variable("a", (0.0, 1.0), A, samples=2.5)
-    with pytest.raises(ValueError, match=r"input 'x': defuzz and samples are an output's"):
+    with pytest.raises(ValueError, match=r"input 'x': defuzz, samples and lock_previous are an output's"):
         FIS(inputs=[Variable("x", (0.0, 1.0), X_IN.mfs, defuzz="centroid")])
     with pytest.raises(ValueError, match=r"outputs\[2\] 'c': samples 50 on a wtaver output, which samples nothing"):
         hybrid(c={"defuzz": "wtaver", "samples": 50}).validate()

@@ -5,7 +5,9 @@ Usage: ``python tools/fuzzylite_examples.py FOLDER`` with FOLDER holding fuzzyli
 examples, e.g. ``fuzzylite/examples`` of a checkout of fuzzylite 6.0 (they are not part of fpid). Needs a C++
 compiler and fuzzylite 6 C++ (Debian ``libfuzzylite-dev``). Each file fpid reads is evaluated on a grid of 7
 points per input (at most 3000 points) by fpid (integral defuzzifiers on the file's resolution, midpoint
-sampling) and by fuzzylite (its importer, macheps 0); prints the files read, the reasons of the refusals with
+sampling) and by fuzzylite (its importer, macheps 0), both in the same row order: fuzzylite on one engine from its
+initial state, fpid's ``FIS.evaluate`` as the sequence it makes of a stateful system's batch (lock-previous
+outputs, Functions reading outputs) from the same state; prints the files read, the reasons of the refusals with
 the files refused for each, and the largest difference where fuzzylite's output is a number (it is NaN where
 no rule fires: docs/formats.md quotes the result).
 """

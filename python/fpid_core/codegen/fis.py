@@ -129,6 +129,10 @@ def unsupported(fis: FIS) -> str | None:
     """The first feature of ``fis`` the exact C form does not generate, named, or None."""
     if "jfl_cogs" in fis.output_defuzz:
         return "jfl_cogs (jFuzzyLogic's COGS, each term accumulated before the average)"
+    locked = [v.name for v in fis.outputs if v.lock_previous]
+    if locked:
+        return (f"lock-previous on output {', '.join(repr(n) for n in locked)} (a stateful output: the generated "
+                "function evaluates each call on its own)")
     own = own_output_settings(fis)
     if own:
         return f"outputs with their own defuzzification or samples ({', '.join(own)})"

@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import _checks
 from ..fuzzy import FIS
+from ..fuzzy.compiled import refuse_stateful
 from . import _c
 from .fis import FisSettings
 
@@ -53,6 +54,7 @@ class Table:
         if fis.n_inputs != 2 or fis.n_outputs != 1:
             raise ValueError(f"form 'table' needs a FIS with 2 inputs and 1 output; '{fis.name}' has "
                              f"{fis.n_inputs} inputs and {fis.n_outputs} outputs")
+        refuse_stateful(fis, "a lookup table")
         lo = (fis.inputs[0].range[0], fis.inputs[1].range[0])
         hi = (fis.inputs[0].range[1], fis.inputs[1].range[1])
         nodes = [np.linspace(lo[i], hi[i], grid[i]) for i in range(2)]

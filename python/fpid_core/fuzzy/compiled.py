@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from .. import _core
-from .fis import FIS
+from .fis import FIS, outputs_read
 from .tunable import Tunable
 from .type2 import Type2FIS
 
@@ -21,8 +21,24 @@ if TYPE_CHECKING:  # tree.py imports this module
 
 def engine_of(system: FIS | Type2FIS | FISTree, samples: int = 101, sampling: str = "linspace") -> Any:
     """The system's cached engine for this output sampling (a ``FuzzyEngine``, a ``Type2Engine``, or a tree's
-    ``FisTree``); ValueError names the part at fault of a system that cannot be evaluated."""
-    return system._engine(samples, sampling)
+    ``FisTree``); ValueError names the part at fault of a system that cannot be evaluated, or a stateful one
+    (a controller, a tree and a fit evaluate each row on its own)."""
+    eng = system._engine(samples, sampling)
+    if isinstance(system, FIS):
+        refuse_stateful(system, "its engine")
+    return eng
+
+
+def refuse_stateful(fis: FIS, what: str) -> None:
+    """ValueError naming the outputs that make ``fis`` stateful, which ``what`` cannot carry."""
+    if fis.is_stateful:
+        locked = [v.name for v in fis.outputs if v.lock_previous]
+        reading = list(dict.fromkeys(o for o, _, _ in outputs_read(fis)))
+        why = "; ".join(p for p in (f"lock_previous on {', '.join(repr(n) for n in locked)}" if locked else "",
+                                    f"Functions reading outputs in {', '.join(repr(n) for n in reading)}"
+                                    if reading else "") if p)
+        raise ValueError(f"FIS '{fis.name}' is stateful ({why}): {what} evaluates each row on its own; "
+                         "FIS.evaluate runs it as a sequence")
 
 
 def tree_with_engines(tree: FISTree, engines: list[Any]) -> _core.FisTree:
@@ -34,6 +50,7 @@ def tree_with_engines(tree: FISTree, engines: list[Any]) -> _core.FisTree:
 
 def own_engine(fis: FIS, samples: int, sampling: str) -> _core.FuzzyEngine:
     """An engine of its own (not the cached one), for a caller that changes its parameters in place (a fit)."""
+    refuse_stateful(fis, "a fit")
     return fis._new_engine(samples, sampling)
 
 

@@ -48,8 +48,9 @@ The dialects differ where one text means two things (``dialect=``, default ``"fu
 - ``COG`` samples: fuzzylite's 100 cell midpoints (``evaluate(X, samples=100, sampling="midpoint")``);
   jFuzzyLogic's 1000 points from lo, each the last plus (hi - lo)/1000 (``evaluate(X,
   samples=JFUZZYLOGIC_SAMPLES, sampling=JFUZZYLOGIC_SAMPLING)``: 1000 ``stepped`` samples);
-- ``DEFAULT := NC``: refused in fuzzylite's (keeping the previous output needs state); jFuzzyLogic keeps its
-  previous output when no rule fires unless DEFAULT is a number, NC or not, and fpid gives its no-fire value.
+- ``DEFAULT := value | NC`` and ``LOCK : PREVIOUS``: fuzzylite's lock-previous in its dialect (:class:`Variable`
+  ``lock_previous``; the writer writes ``| NC``); jFuzzyLogic keeps its previous output when no rule fires unless
+  DEFAULT is a number, NC or not, and fpid gives its no-fire value there.
 
 The writer writes trimf, trapmf and pwlmf as point lists, other shapes under fuzzylite's class names (the
 standard has no such shapes), ``ACCU`` inside ``DEFUZZIFY`` (where fuzzylite 6 reads it; the reader takes it
@@ -58,7 +59,8 @@ negated consequents, names that are not identifiers. ``clamp_inputs`` is not sto
 no way to clip inputs; FLL has, ``lock-range``): the reader takes it as an argument.
 
 Meaning, as in FLL (:mod:`fpid_core.fuzzy.fll`): ``DEFAULT := nan`` and a missing DEFAULT read as fpid's
-no-fire value (the middle of the range), ``NC`` (keep the previous value) is refused in fuzzylite's dialect;
+no-fire value (the middle of the range); ``Function`` terms are fuzzylite's (fpid's functionmf, read and
+written in fuzzylite's dialect);
 the writer refuses MATLAB's ``bisector``, ``mom``, ``som``, ``lom``, which FCL cannot say (docs/fuzzy.md,
 "Defuzzification").
 """
@@ -398,9 +400,11 @@ def _term(text: str, n: int, n_inputs: int, output: bool, value: _Values, dialec
         # jFuzzyLogic's singleton input set: 1 at x, 0 elsewhere, which is trimf [x x x] exactly.
         return _Term(name, n, MembershipFunction(name, "trimf", (x, x, x)))
     if fuzzylite_class:
-        if shape == "Function":  # before its parameters, which are a formula
-            raise FclParseError(f"{what}: fuzzylite's Function is read from FLL only (in FCL fpid reads "
-                                "jFuzzyLogic's FUNCTION, a Takagi-Sugeno consequent)", n)
+        if shape == "Function":  # before its parameters, which are a formula: fpid's functionmf, as in FLL
+            try:
+                return _Term(name, n, MembershipFunction(name, "functionmf", (), spec[len(shape):].strip()))
+            except ValueError as e:
+                raise FclParseError(f"{what} (Function): {e}", n) from None
         if shape in ex.REFUSED:
             ex.term(name, shape, [], n_inputs, n, FclParseError)
         args = [ex.number(t, n, f"parameter of {what}", FclParseError) for t in parts[1:]]
@@ -724,6 +728,7 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
     # terms.
     methods: list[tuple[str, int]] = []
     default_values = []
+    locked: set[str] = set()  # outputs of fuzzylite's lock-previous (DEFAULT := value | NC, LOCK : PREVIOUS)
     method_table = _JFL_METHODS if jfl else METHODS
     for v in outs.values():
         if not v.block:
@@ -750,17 +755,26 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
                                        "jFuzzyLogic takes COG and cannot evaluate them either)"), t.line)
         if "LOCK" in v.extra:
             rest, n = v.extra["LOCK"]
-            word = _assigned(rest, n, "LOCK", ":").upper()
-            if word != "RANGE" or sugeno:
-                raise FclParseError(f"LOCK : {word}: fpid neither keeps a previous output nor clips a Sugeno one", n)
+            words = {w.strip() for w in _assigned(rest, n, "LOCK", ":").upper().split("|")}
+            if not jfl and "PREVIOUS" in words:  # fuzzylite's lock-previous
+                words.discard("PREVIOUS")
+                locked.add(v.name)
+            if words - {"RANGE"}:
+                raise FclParseError(f"LOCK : {' | '.join(sorted(words))}: fpid reads " + (
+                    "RANGE in jFuzzyLogic's dialect" if jfl else "fuzzylite's PREVIOUS and RANGE"), n)
+            if words and sugeno:
+                raise FclParseError("LOCK : RANGE clips a Sugeno output to its range; fpid does not clip outputs", n)
         rest, n = v.extra.get("DEFAULT", ("nan", v.block))
         raw_default = _assigned(rest, n, "DEFAULT", ":=") if "DEFAULT" in v.extra else rest
         val, _, nc = raw_default.partition("|")
         if jfl and val.strip().upper() == "NC":  # jFuzzyLogic keeps the previous output, as without DEFAULT
             val = "nan"
-        if nc.strip() or val.strip().upper() == "NC":
-            raise FclParseError(f"DEFAULT := {raw_default}: keeping the previous output needs state; fpid's systems "
-                                "are stateless", n)
+        if not jfl and nc.strip().upper() == "NC":  # fuzzylite's lock-previous
+            locked.add(v.name)
+        elif nc.strip() or val.strip().upper() == "NC":
+            raise FclParseError(f"DEFAULT := {raw_default}: " + ("jFuzzyLogic's dialect takes a number or NC ("
+                                "fuzzylite's 'value | NC', lock-previous, is read in fuzzylite's dialect)" if jfl else
+                                "fuzzylite's dialect takes 'value' or 'value | NC' (lock-previous)"), n)
         default_values.append((ex.number(val, n, "DEFAULT", FclParseError, nan=True), n))
         if v.range is None:
             if sugeno:
@@ -832,7 +846,7 @@ def _parse(text: str, clamp_inputs: bool, block: str | None = None, dialect: str
 
     def variable(v: _Var, defuzz: str | None = None) -> Variable:
         assert v.range is not None  # given, or the universe of the terms
-        return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz)
+        return Variable(v.name, v.range, tuple(t.resolved for t in v.terms), defuzz, lock_previous=v.name in locked)
 
     kind, default_method, own = ex.output_methods([m for m, _ in methods])
     inputs = [variable(v) for v in ins.values()]
@@ -1036,9 +1050,8 @@ def read_fcl(path: str | os.PathLike, *, clamp_inputs: bool = False, block: str 
 
 
 def _term_text(mf: MembershipFunction, ramp: bool = False) -> str:
-    if mf.type == "functionmf":
-        raise ValueError(f"set '{mf.name}' (functionmf, fuzzylite's Function {mf.expression!r}) cannot be written to "
-                         "FCL: the standard has no formula terms (FLL holds it)")
+    if mf.type == "functionmf":  # fuzzylite's dialect (jFuzzyLogic's FUNCTION is another grammar)
+        return f"Function {mf.expression}"
     p = mf.params
     if mf.type == "trimf" and p[0] < p[1] < p[2]:
         return f"({ex.fmt(p[0])}, 0) ({ex.fmt(p[1])}, 1) ({ex.fmt(p[2])}, 0)"
@@ -1090,7 +1103,7 @@ def dumps_fcl(fis: FIS) -> str:
         terms(v, ramp=d in WEIGHTED_DEFUZZ and ex.weighted_kind(v) == "Tsukamoto")
         out.append(f"    METHOD : {method};")
         out.append(f"    ACCU : {_OPERATOR_KEYWORD[fis.agg_method]};")
-        out += [f"    DEFAULT := {ex.fmt(default)};", "END_DEFUZZIFY", ""]
+        out += [f"    DEFAULT := {ex.fmt(default)}{' | NC' if v.lock_previous else ''};", "END_DEFUZZIFY", ""]
     out += ["RULEBLOCK rules", f"    AND : {_OPERATOR_KEYWORD[fis.and_method]};",
             f"    OR : {_OPERATOR_KEYWORD[fis.or_method]};", f"    ACT : {_OPERATOR_KEYWORD[fis.imp_method]};"]
     out += [f"    RULE {k} : {ex.rule_text(fis, r, negation=True)};" for k, r in enumerate(fis.rules, start=1)]

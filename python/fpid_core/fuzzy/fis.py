@@ -263,6 +263,10 @@ class Variable:
     samples : int or None, optional
         An output's own sample count (>= 2), as each fuzzylite output has its resolution; None (default): the
         ``samples`` of the evaluation. Only on an output that samples (not ``wtaver``, ``wtsum``).
+    lock_previous : bool, optional
+        fuzzylite's lock-previous, on an output: in a row where no rule concludes it (with a degree > 0) the
+        output keeps its last finite value of the earlier rows, instead of the no-fire value (which it still
+        gives while it has none). It makes the system stateful (:attr:`FIS.is_stateful`). Default False.
     """
 
     name: str
@@ -270,6 +274,7 @@ class Variable:
     mfs: tuple[MembershipFunction, ...] = ()
     defuzz: str | None = None
     samples: int | None = None
+    lock_previous: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -296,6 +301,9 @@ class Variable:
                 raise ValueError(f"samples of '{self.name}' must be >= 2, got {self.samples}")
             _limits.check("output_samples", int(self.samples), f"samples of '{self.name}' (its sample points)")
             object.__setattr__(self, "samples", int(self.samples))
+        if not isinstance(self.lock_previous, (bool, np.bool_)):
+            raise TypeError(f"lock_previous of '{self.name}' must be True or False, got {self.lock_previous!r}")
+        object.__setattr__(self, "lock_previous", bool(self.lock_previous))
 
     @property
     def mf_names(self) -> tuple[str, ...]:
@@ -628,6 +636,20 @@ def own_output_settings(fis: FIS) -> list[str]:
             for v, m in zip(fis.outputs, fis.output_defuzz) if v.defuzz is not None or v.samples is not None]
 
 
+def outputs_read(fis: FIS) -> list[tuple[str, str, tuple[str, ...]]]:
+    """``(output, term, outputs)`` for each Function term of an output of ``fis`` that names outputs (the
+    operands of its formula: what lies between operators, parentheses, commas and spaces)."""
+    names = [v.name for v in fis.outputs]
+    out = []
+    for v in fis.outputs:
+        for mf in v.mfs:
+            if mf.type == "functionmf":
+                words = set(re.split(r"[\s()+\-*/%^,!~]+", mf.expression))
+                if read := tuple(n for n in names if n in words):
+                    out.append((v.name, mf.name, read))
+    return out
+
+
 def sampling_key(samples: Any, sampling: Any) -> tuple[int, str]:
     """``(samples, sampling)`` checked: an engine cache key (shared with :class:`~fpid_core.fuzzy.Type2FIS`)."""
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)):
@@ -649,6 +671,32 @@ def evaluate_rows(eng: Any, X: Any, threads: int | None) -> Any:
         y = eng.evaluate_batch(x, _threads(threads))
         return y[:, 0] if y.shape[1] == 1 else y
     raise ValueError(f"X must have shape (n_inputs,) or (n, n_inputs); got shape {x.shape}")
+
+
+def sequence_state(state: Any, n_out: int) -> np.ndarray:
+    """A stateful system's state before its first row, checked: ``state`` of shape (2, n_out), or None (NaN)."""
+    if state is None:
+        return np.full((2, n_out), np.nan)
+    s = np.asarray(state, dtype=float)
+    if s.shape != (2, n_out):
+        raise ValueError(f"state must have shape (2, {n_out}), got shape {s.shape}")
+    if np.isinf(s[1]).any():
+        raise ValueError(f"state[1] holds each output's last finite value (or NaN), got {s[1].tolist()}")
+    return s
+
+
+def evaluate_sequence(eng: Any, X: Any, state: np.ndarray, return_state: bool) -> Any:
+    """Rows in order through a stateful engine from ``state`` (sequence_state's); the shapes of evaluate_rows."""
+    x = _float_array("X", X)
+    if x.ndim not in (1, 2):
+        raise ValueError(f"X must have shape (n_inputs,) or (n, n_inputs); got shape {x.shape}")
+    n_out = eng.n_outputs
+    y, s = eng.evaluate_sequence(np.atleast_2d(x), state)
+    if x.ndim == 1:
+        y = float(y[0, 0]) if n_out == 1 else y[0]
+    elif n_out == 1:
+        y = y[:, 0]
+    return (y, s) if return_state else y
 
 
 def _deprecated(what: str) -> None:
@@ -818,9 +866,9 @@ class FIS:
     ) -> FIS:
         """Append an input, given as a :class:`Variable` or as ``name, range, mfs``. Returns self."""
         v = self._variable(var, range, mfs)
-        if v.defuzz is not None or v.samples is not None:
-            raise ValueError(f"input '{v.name}': defuzz and samples are an output's (got defuzz={v.defuzz!r}, "
-                             f"samples={v.samples!r})")
+        if v.defuzz is not None or v.samples is not None or v.lock_previous:
+            raise ValueError(f"input '{v.name}': defuzz, samples and lock_previous are an output's (got "
+                             f"defuzz={v.defuzz!r}, samples={v.samples!r}, lock_previous={v.lock_previous!r})")
         self._count_mfs(len(v.mfs))
         self._inputs += (v,)
         self._changed()
@@ -887,6 +935,8 @@ class FIS:
             s.output_defuzz = list(self.output_defuzz)
         if any(v.samples is not None for v in self._outputs):
             s.output_samples = [v.samples or 0 for v in self._outputs]
+        if any(v.lock_previous for v in self._outputs):
+            s.output_lock_previous = [v.lock_previous for v in self._outputs]
         s.rules = [r._to_core() for r in self._rule_list]
         return s
 
@@ -894,13 +944,14 @@ class FIS:
     def _from_spec(cls, spec: _core.FisSpec, *, clamp_inputs: bool = False, no_fire_value: float | None = None) -> FIS:
         """Build a FIS from a :class:`fpid_core._core.FisSpec`."""
 
-        def var(v: _core.Variable, defuzz: str | None = None, samples: int | None = None) -> Variable:
+        def var(v: _core.Variable, defuzz: str | None = None, samples: int | None = None, lock: bool = False) -> Variable:
             mfs = tuple(MembershipFunction(f.name, f.type, tuple(f.params)) for f in v.mfs)
-            return Variable(v.name, (v.lo, v.hi), mfs, defuzz, samples)
+            return Variable(v.name, (v.lo, v.hi), mfs, defuzz, samples, lock)
 
         n_out = len(spec.outputs)
         own = [None if d == spec.defuzz else d for d in spec.output_defuzz] or [None] * n_out
         counts = [n or None for n in spec.output_samples] or [None] * n_out
+        locks = list(spec.output_lock_previous) or [False] * n_out
 
         return cls(
             spec.name,
@@ -911,7 +962,7 @@ class FIS:
             agg_method=spec.agg_method,
             defuzz=spec.defuzz,
             inputs=[var(v) for v in spec.inputs],
-            outputs=[var(v, d, n) for v, d, n in zip(spec.outputs, own, counts)],
+            outputs=[var(v, d, n, k) for v, d, n, k in zip(spec.outputs, own, counts, locks)],
             rules=[Rule._from_core(r) for r in spec.rules],
             clamp_inputs=clamp_inputs,
             no_fire_value=no_fire_value,
@@ -959,7 +1010,15 @@ class FIS:
         self._engine()
 
     # -- evaluation ------------------------------------------------------------------------------------
-    def evaluate(self, X: Any, samples: int = 101, sampling: str = "linspace", threads: int | None = None) -> Any:
+    @property
+    def is_stateful(self) -> bool:
+        """Whether a row's outputs depend on the rows before it: some output is ``lock_previous``, or some
+        Function term of a Takagi-Sugeno output reads an output (fuzzylite's semantics, docs/fuzzy.md).
+        :meth:`evaluate` then takes a batch's rows in order, as a sequence."""
+        return bool(self._engine().stateful)
+
+    def evaluate(self, X: Any, samples: int = 101, sampling: str = "linspace", threads: int | None = None,
+                 *, state: Any = None, return_state: bool = False) -> Any:
         """Crisp outputs for one input vector or a batch of them.
 
         Parameters
@@ -974,15 +1033,38 @@ class FIS:
             cell midpoints ``lo + (k + 1/2)(hi - lo)/samples`` (fuzzylite). ``stepped``: cell starts from lo,
             each the last plus the step ``(hi - lo)/samples`` (jFuzzyLogic's running sum).
         threads : int or None, optional
-            Threads for a batch; None uses all cores. The result does not depend on it.
+            Threads for a batch; None uses all cores. The result does not depend on it. A stateful system
+            (:attr:`is_stateful`) evaluates its rows in order on one thread, as fuzzylite's ``Engine::process()``
+            row after row: each row sees the outputs of the row before it.
+        state : array_like or None, optional
+            A stateful system's state before the first row, shape ``(2, n_outputs)``: row 0 each output's value
+            of the last row (what a Function reading it sees before it is defuzzified; NaN: none), row 1 each
+            output's last finite value (what a ``lock_previous`` output keeps; finite or NaN: none). None
+            (default): all NaN, a new sequence. A state returned by an earlier call continues its sequence. A
+            stateless system checks its shape and does not depend on it.
+        return_state : bool, optional
+            Also return the state after the last row (default False), to pass as ``state`` to the next call
+            (all NaN for a stateless system).
 
         Returns
         -------
         float, or ndarray
             One row: a float (one output) or shape ``(n_outputs,)``. A batch: shape ``(n,)`` (one output)
             or ``(n, n_outputs)``.
+        state : ndarray
+            Shape ``(2, n_outputs)``, only with ``return_state``.
+
+        Raises
+        ------
+        ValueError
+            If ``state`` has another shape or holds an infinity in row 1.
         """
-        return evaluate_rows(self._engine(samples, sampling), X, threads)
+        eng = self._engine(samples, sampling)
+        start = sequence_state(state, self.n_outputs)
+        if not eng.stateful:
+            y = evaluate_rows(eng, X, threads)
+            return (y, np.full((2, self.n_outputs), np.nan)) if return_state else y
+        return evaluate_sequence(eng, X, start, return_state)
 
     __call__ = evaluate
 
@@ -1025,6 +1107,7 @@ class FIS:
             return "\n".join(
                 f"    {v.name} [{v.range[0]:g}, {v.range[1]:g}]: {len(v.mfs)} MFs ({', '.join(v.mf_names)})"
                 + (f", defuzz={v.defuzz}" if v.defuzz else "") + (f", samples={v.samples}" if v.samples else "")
+                + (", lock_previous" if v.lock_previous else "")
                 for v in vs
             )
 

@@ -712,7 +712,8 @@ def dumps_fis(fis: FIS | Type2FIS) -> str:
     """The text of a MATLAB ``.fis`` file describing ``fis``.
 
     MATLAB's layout (``Version=2.0``); numbers are written as their shortest exact decimal, so reading the
-    text back gives a bit-identical system. ``clamp_inputs`` and ``no_fire_value`` are not stored.
+    text back gives a bit-identical system. ``clamp_inputs``, ``no_fire_value`` and the outputs'
+    ``lock_previous`` are not stored (:func:`~fpid_core.fuzzy.formats.dropped_settings` names them).
     Names are written inside single quotes as they are; this reader keeps ``%`` and ``#`` inside quotes,
     but fuzzylite's importer treats ``#`` as a comment anywhere, so portable names avoid both.
 

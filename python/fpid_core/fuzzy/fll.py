@@ -7,7 +7,7 @@ fpid's (tables below) and refuses, naming the line, what fpid cannot evaluate as
 - terms with a height other than 1 (Concave, Cosine, Spike, Binary and Function read as fpid's concavemf,
   cosinemf, spikemf, binarymf, functionmf: the registry, fuzzy/membership.py); SShape, ZShape
   and PiShape with a zero-width edge (fuzzylite's step differs from MATLAB's there); a Ramp with start = end;
-- ``enabled: false``, ``lock-previous: true`` (fpid is stateless), ``lock-range: true`` on a Sugeno output
+- ``enabled: false``, ``lock-range: true`` on a Sugeno output
   or with a default outside the range (fpid does not clip outputs; a Mamdani output's defuzzified value is
   inside its range anyway), inputs that disagree on ``lock-range`` (fpid clamps all inputs or none);
 - activations other than General; several rule blocks with different operators; outputs with different
@@ -20,6 +20,10 @@ holds (``very not``) has an antecedent expression (:class:`Rule`); a chained pro
 term's activation degree in that output from the rules before it, rule blocks in file order, so that rule
 order counts as in fuzzylite. The writer writes such a rule with the parentheses that keep its tree, and
 refuses a ``not (...)`` of several propositions (FCL's jFuzzyLogic dialect holds it).
+
+``lock-previous: true`` reads as :class:`Variable` ``lock_previous``, and a Function term of a Takagi-Sugeno
+output may name outputs (fuzzylite's current values: docs/fuzzy.md); either makes the system stateful, and
+:meth:`FIS.evaluate` then takes a batch's rows in order, as fuzzylite's ``Engine::process()`` row after row.
 
 What changes meaning, documented rather than refused:
 
@@ -59,7 +63,7 @@ from pathlib import Path
 
 from .._io import atomic_write
 from . import _exchange as ex
-from .fis import FIS, WEIGHTED_DEFUZZ, MembershipFunction, Variable
+from .fis import FIS, WEIGHTED_DEFUZZ, MembershipFunction, Variable, outputs_read
 from .fis_io import FisParseError
 from .type2 import refuse_type2
 
@@ -240,7 +244,23 @@ def _same(items: list[tuple[str | None, int]], what: str) -> tuple[str | None, i
     return given[0] if given else (None, items[0][1] if items else 1)
 
 
-def _parse(text: str) -> FIS:
+def _reads_ahead(fis: FIS) -> tuple[int, int, str] | None:
+    """The first (output, term, name) of a Function term naming its own output or a later one: fuzzylite's FLL
+    importer evaluates a formula as it reads it (Function::load), when only the blocks before it exist."""
+    position = {v.name: k for k, v in enumerate(fis.outputs)}
+    for output, term, read in outputs_read(fis):
+        k = position[output]
+        if ahead := [n for n in read if position[n] >= k]:
+            return k, fis.outputs[k].mf_names.index(term), ahead[0]
+    return None
+
+
+_AHEAD = ("fuzzylite's FLL importer evaluates a Function as it reads it, so it may read only the variables "
+          "of the blocks before its own (fuzzylite's FCL, which declares every variable first, holds it)")
+
+
+def _blocks(text: str) -> tuple[str, list[_Block], list[_Block], list[_Block], int]:
+    """The engine's name, its input, output and rule blocks, and the file's last line; the counts checked."""
     lines = ex.lines_of(text, "FLL", FllParseError)
     blocks = _lex(lines)
     engines = [b for b in blocks if b.kind == "Engine"]
@@ -260,76 +280,88 @@ def _parse(text: str) -> FIS:
         if _name(b) in seen:
             raise FllParseError(f"variable '{b.name}' defined twice (first at line {seen[b.name]})", b.line)
         seen[b.name] = b.line
-    inputs = [_variable(b, len(ins)) for b in ins]
-    outputs = [_variable(b, len(ins)) for b in outs]
-    if not ins:
-        raise FllParseError("the file has no InputVariable", last)
-    if not outs:
-        raise FllParseError("the file has no OutputVariable", last)
+    return name, ins, outs, rbs, last
 
+
+def _clamp(ins: list[_Block]) -> bool:
+    """The inputs' lock-range, which fpid has once for all of them."""
     locks = [(_bool(b, "lock-range", False), b) for b in ins]
     if len({lk for lk, _ in locks}) > 1:
         b = next(b for lk, b in locks if lk != locks[0][0])
         raise FllParseError(f"lock-range of input '{b.name}' differs from input '{ins[0].name}'; fpid clamps all "
                             "inputs or none", b.keys.get("lock-range", ("", b.line))[1])
-    clamp = locks[0][0]
+    return locks[0][0]
 
+
+def _defuzzifier(b: _Block, v: Variable) -> tuple[str, int, int | None]:
+    """An output's method, its line, and its resolution (None for a weighted method)."""
+    if "defuzzifier" not in b.keys:
+        raise FllParseError(f"output '{b.name}' has no defuzzifier", b.line)
+    value, n = b.keys["defuzzifier"]
+    parts = value.split()
+    if not parts or parts[0] not in DEFUZZIFIERS:
+        raise FllParseError(f"defuzzifier must be one of {', '.join(DEFUZZIFIERS)}; got {value!r}", n)
+    method = DEFUZZIFIERS[parts[0]]
+    if method in ("wtaver", "wtsum"):
+        if parts[1:] not in ([], ["Automatic"], ["TakagiSugeno"], ["Tsukamoto"]):
+            raise FllParseError(f"{parts[0]} of type {' '.join(parts[1:])!r}: fpid evaluates Automatic, "
+                                "TakagiSugeno and Tsukamoto", n)
+        # fuzzylite takes the type from the first term unless the file names it; the core checks the rest.
+        terms_kind = ex.weighted_kind(v)
+        if parts[1:] and parts[1] != "Automatic" and parts[1] != terms_kind:
+            raise FllParseError(f"{parts[0]} {parts[1]}: output '{b.name}' has {terms_kind} terms (its first, "
+                                f"'{v.mfs[0].name}')", n)
+        return method, n, None
+    if len(parts) > 2:
+        raise FllParseError(f"expected '{parts[0]} resolution', got {value!r}", n)
+    if len(parts) == 1:
+        return method, n, RESOLUTION
+    r = ex.number(parts[1], n, "resolution", FllParseError)
+    if not (r.is_integer() and r >= 2):
+        raise FllParseError(f"resolution must be an integer >= 2, got {parts[1]!r}", n)
+    return method, n, int(r)
+
+
+def _default(b: _Block, v: Variable, method: str) -> tuple[float, int]:
+    """An output's default and its line, after the checks of its lock-range."""
+    if method in ("wtaver", "wtsum") and _bool(b, "lock-range", False):
+        raise FllParseError(f"output '{b.name}': lock-range: true clips a Sugeno output to its range; fpid does "
+                            "not clip outputs", b.keys["lock-range"][1])
+    d = b.keys.get("default", ("nan", b.line))
+    fallback, (lo, hi) = ex.number(d[0], d[1], "default", FllParseError, nan=True), v.range
+    if _bool(b, "lock-range", False) and not (math.isnan(fallback) or lo <= fallback <= hi):
+        raise FllParseError(f"output '{b.name}': lock-range: true clips the default {d[0]} into "
+                            f"[{ex.fmt(lo)}, {ex.fmt(hi)}]; fpid does not clip its no-fire value", d[1])
+    return fallback, d[1]
+
+
+def _outputs(outs: list[_Block], read: list[Variable]) -> tuple[str, str, int, list[Variable], tuple[str | None, int],
+                                                                 list[tuple[float, int]]]:
+    """The system's kind, method and the method's line, the outputs with their own settings, the aggregation
+    and each output's default."""
     defuzz: list[tuple[str, int]] = []
     resolutions: list[int | None] = []  # per output: its resolution; None for a weighted one
     aggs: list[tuple[str | None, int]] = []
     default_values = []
-    for b in outs:
-        if _bool(b, "lock-previous", False):
-            raise FllParseError(f"output '{b.name}': lock-previous: true needs state; fpid's systems are stateless",
-                                b.keys["lock-previous"][1])
-        if "defuzzifier" not in b.keys:
-            raise FllParseError(f"output '{b.name}' has no defuzzifier", b.line)
-        value, n = b.keys["defuzzifier"]
-        parts = value.split()
-        if not parts or parts[0] not in DEFUZZIFIERS:
-            raise FllParseError(f"defuzzifier must be one of {', '.join(DEFUZZIFIERS)}; got {value!r}", n)
-        method = DEFUZZIFIERS[parts[0]]
-        if method in ("wtaver", "wtsum"):
-            if parts[1:] not in ([], ["Automatic"], ["TakagiSugeno"], ["Tsukamoto"]):
-                raise FllParseError(f"{parts[0]} of type {' '.join(parts[1:])!r}: fpid evaluates Automatic, "
-                                    "TakagiSugeno and Tsukamoto", n)
-            # fuzzylite takes the type from the first term unless the file names it; the core checks the rest.
-            terms_kind = ex.weighted_kind(outputs[len(defuzz)])
-            if parts[1:] and parts[1] != "Automatic" and parts[1] != terms_kind:
-                raise FllParseError(f"{parts[0]} {parts[1]}: output '{b.name}' has {terms_kind} terms (its first, "
-                                    f"'{outputs[len(defuzz)].mfs[0].name}')", n)
-            resolutions.append(None)
-        else:
-            if len(parts) > 2:
-                raise FllParseError(f"expected '{parts[0]} resolution', got {value!r}", n)
-            resolutions.append(RESOLUTION)
-            if len(parts) == 2:
-                r = ex.number(parts[1], n, "resolution", FllParseError)
-                if not (r.is_integer() and r >= 2):
-                    raise FllParseError(f"resolution must be an integer >= 2, got {parts[1]!r}", n)
-                resolutions[-1] = int(r)
+    for b, v in zip(outs, read):
+        method, n, resolution = _defuzzifier(b, v)
         defuzz.append((method, n))
+        resolutions.append(resolution)
         agg = b.keys.get("aggregation")
         if agg is not None and agg[0] != "none":
             aggs.append(_operator(b, "aggregation", tnorm=False))
-        if method in ("wtaver", "wtsum") and _bool(b, "lock-range", False):
-            raise FllParseError(f"output '{b.name}': lock-range: true clips a Sugeno output to its range; fpid does "
-                                "not clip outputs", b.keys["lock-range"][1])
-        d = b.keys.get("default", ("nan", b.line))
-        default_values.append((ex.number(d[0], d[1], "default", FllParseError, nan=True), d[1]))
-        fallback, (lo, hi) = default_values[-1][0], outputs[len(default_values) - 1].range
-        if _bool(b, "lock-range", False) and not (math.isnan(fallback) or lo <= fallback <= hi):
-            raise FllParseError(f"output '{b.name}': lock-range: true clips the default {d[0]} into "
-                                f"[{ex.fmt(lo)}, {ex.fmt(hi)}]; fpid does not clip its no-fire value", d[1])
+        default_values.append(_default(b, v, method))
     kind, defuzz_method, own = ex.output_methods([m for m, _ in defuzz])
-    n_method = defuzz[0][1]
     # One resolution (or none given): not part of the system, as before; several: each output's own.
     counts = [r for r in resolutions if r is not None]
-    samples = resolutions if len(set(counts)) > 1 else [None] * len(outputs)
-    outputs = [replace(v, defuzz=d, samples=r) for v, d, r in zip(outputs, own, samples)]
-    agg_method, n_agg = _same(aggs, "aggregation")
-    no_fire = ex.no_fire(default_values, outputs, FllParseError, "default")
+    samples = resolutions if len(set(counts)) > 1 else [None] * len(read)
+    outputs = [replace(v, defuzz=d, samples=r, lock_previous=_bool(b, "lock-previous", False))
+               for v, d, r, b in zip(read, own, samples, outs)]
+    return kind, defuzz_method, defuzz[0][1], outputs, _same(aggs, "aggregation"), default_values
 
+
+def _rule_methods(rbs: list[_Block]) -> dict[str, tuple[str, int]]:
+    """The rule blocks' operators (and their lines) as FIS arguments, each the same in every block."""
     ops: dict[str, list[tuple[str | None, int]]] = {"conjunction": [], "disjunction": [], "implication": []}
     for b in rbs:
         _enabled(b)
@@ -343,6 +375,21 @@ def _parse(text: str) -> FIS:
         op, n_op = _same(ops[key], key)
         if op is not None:
             methods[arg] = (op, n_op)
+    return methods
+
+
+def _parse(text: str) -> FIS:
+    name, ins, outs, rbs, last = _blocks(text)
+    inputs = [_variable(b, len(ins)) for b in ins]
+    outputs = [_variable(b, len(ins)) for b in outs]
+    if not ins:
+        raise FllParseError("the file has no InputVariable", last)
+    if not outs:
+        raise FllParseError("the file has no OutputVariable", last)
+    clamp = _clamp(ins)
+    kind, defuzz_method, n_method, outputs, (agg_method, n_agg), default_values = _outputs(outs, outputs)
+    no_fire = ex.no_fire(default_values, outputs, FllParseError, "default")
+    methods = _rule_methods(rbs)
     if agg_method is not None:
         methods["agg_method"] = (agg_method, n_agg)
     rules = [ex.parse_rule(t, n, inputs, outputs, FllParseError) for b in rbs for t, n in b.rules]
@@ -357,7 +404,12 @@ def _parse(text: str) -> FIS:
         raise FllParseError(str(e), line) from None
     lines_of = {"inputs": [(b.line, [n for _, n in b.terms]) for b in ins],
                 "outputs": [(b.line, [n for _, n in b.terms]) for b in outs]}
-    return ex.validated(fis, lines_of, [n for b in rbs for _, n in b.rules], FllParseError)
+    fis = ex.validated(fis, lines_of, [n for b in rbs for _, n in b.rules], FllParseError)
+    if ahead := _reads_ahead(fis):
+        k, m, read = ahead
+        raise FllParseError(f"term '{fis.outputs[k].mfs[m].name}' (Function) of output '{fis.outputs[k].name}' "
+                            f"reads output '{read}': {_AHEAD}", outs[k].terms[m][1])
+    return fis
 
 
 def _operators_in_use(rbs: list[_Block], rules: list) -> None:
@@ -434,6 +486,10 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
     if "\n" in fis.name or "#" in fis.name:
         raise ValueError(f"FIS name {fis.name!r} cannot be written to FLL: it holds a line break or '#'")
     classes = [ex.defuzz_keyword(d, _DEFUZZIFIER_CLASS, "FLL") for d in fis.output_defuzz]  # before any output
+    if ahead := _reads_ahead(fis):
+        k, m, read = ahead
+        raise ValueError(f"term '{fis.outputs[k].mfs[m].name}' (Function) of output '{fis.outputs[k].name}' reads "
+                         f"output '{read}', which FLL cannot say: {_AHEAD}")
     out = [f"Engine: {fis.name}".rstrip()]
 
     def variable(kind: str, v: Variable) -> None:
@@ -459,7 +515,7 @@ def dumps_fll(fis: FIS, samples: int = 100) -> str:
         variable("OutputVariable", v)
         out.append(f"  aggregation: {_OPERATOR_CLASS[fis.agg_method]}")
         out.append(f"  defuzzifier: {cls} {ex.weighted_kind(v) if d in WEIGHTED_DEFUZZ else v.samples or samples}")
-        out += [f"  default: {ex.fmt(default)}", "  lock-previous: false"]
+        out += [f"  default: {ex.fmt(default)}", f"  lock-previous: {'true' if v.lock_previous else 'false'}"]
         terms(v)
     out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_OPERATOR_CLASS[fis.and_method]}",
             f"  disjunction: {_OPERATOR_CLASS[fis.or_method]}",

@@ -82,18 +82,23 @@ def write_system(fis: FIS | Type2FIS, path: str | os.PathLike, format: str | Non
 
 
 # What a format's files cannot hold of a system, and so what reading one back loses: format -> settings.
-_UNHELD = {"fis": ("clamp_inputs", "no_fire_value"), "fcl": ("clamp_inputs",), "fll": ()}
+_UNHELD = {"fis": ("clamp_inputs", "no_fire_value", "lock_previous"), "fcl": ("clamp_inputs",), "fll": ()}
 
 
 def dropped_settings(fis: Any, format: str) -> list[str]:
     """The settings of ``fis`` a file of ``format`` ("fis", "fll", "fcl") cannot hold, in words; empty when
     reading the file back gives the same system. A .fis has no field for the input clamp or a no-fire value,
-    FCL none for the clamp; FLL holds both (``lock-range``, ``default``)."""
+    FCL none for the clamp; FLL holds both (``lock-range``, ``default``). fuzzylite's lock-previous outputs
+    (:class:`~fpid_core.fuzzy.Variable` ``lock_previous``) are held by FLL and FCL, not by a .fis."""
     out = []
     if "clamp_inputs" in _UNHELD[format] and getattr(fis, "clamp_inputs", False):
         out.append("the input clamp (clamp_inputs=True: inputs outside their ranges are clipped to them)")
     if "no_fire_value" in _UNHELD[format] and getattr(fis, "no_fire_value", None) is not None:
         out.append(f"the no-fire value ({fis.no_fire_value!r}, the output when no rule fires)")
+    locked = [v.name for v in getattr(fis, "outputs", ()) if getattr(v, "lock_previous", False)]
+    if "lock_previous" in _UNHELD[format] and locked:
+        out.append(f"lock-previous on {', '.join(repr(n) for n in locked)} (an output no rule concludes keeps its "
+                   "previous value)")
     return out
 
 
