@@ -45,6 +45,14 @@ def reading_system() -> FIS:
                rules=[Rule((1,), (1, 0, 0, 0, 0)), Rule((2,), (0, 1, 1, 1, 1))])
 
 
+def mamdani_locked() -> FIS:
+    """A Mamdani y of two triangles concluded where x is near 2 or near 8; between them it keeps its last value."""
+    x = Variable("x", (0.0, 10.0), (NEAR, MembershipFunction("far", "trimf", (6.0, 8.0, 10.0))))
+    y = Variable("y", (0.0, 1.0), (MembershipFunction("lo", "trimf", (0.0, 0.2, 0.5)),
+                                   MembershipFunction("hi", "trimf", (0.4, 0.8, 1.0))), lock_previous=True)
+    return FIS("mamdani", inputs=[x], outputs=[y], rules=[Rule((1,), (1,)), Rule((2,), (2,))])
+
+
 def earlier_system() -> FIS:
     """A locked a = x where x is near 2, and b = 2 a + 1, which FLL holds (a Function reading an earlier output)."""
     f = reading_system()
@@ -182,13 +190,20 @@ def fuzzylite(tmp_path_factory):
     return run
 
 
+def test_a_locked_mamdani_output_keeps_its_defuzzified_value():
+    fis = mamdani_locked()
+    y = fis.evaluate(np.array([[2.0], [5.0], [8.0], [5.0], [0.0]]))
+    assert y[1] == y[0] and y[3] == y[4] == y[2] and y[0] < 0.5 < y[2]
+
+
 @pytest.mark.parametrize("frm, make", [("fll", locked_system), ("fcl", locked_system), ("fll", earlier_system),
-                                       ("fcl", earlier_system), ("fcl", reading_system)])
+                                       ("fcl", earlier_system), ("fcl", reading_system), ("fll", mamdani_locked)])
 def test_sequences_agree_with_fuzzylite(frm, make, fuzzylite):
     fis = make()
     X = np.random.default_rng(2).uniform(0.0, 10.0, (400, 1))
     X[::7] = 5.0  # rows where no rule fires
     theirs = fuzzylite(frm, (dumps_fll if frm == "fll" else dumps_fcl)(fis), X)
-    ours = np.asarray(fis.evaluate(X)).reshape(len(X), -1)
+    # fuzzylite's integral defuzzifiers: 100 cell midpoints (the FLL writer's resolution).
+    ours = np.asarray(fis.evaluate(X, samples=100, sampling="midpoint")).reshape(len(X), -1)
     np.testing.assert_array_equal(np.isnan(ours), np.isnan(theirs))
     np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
