@@ -150,6 +150,17 @@ def test_what_cannot_carry_the_state_refuses_it():
     assert dropped_settings(locked_system(), "fll") == dropped_settings(locked_system(), "fcl") == []
 
 
+def test_convert_says_what_a_fis_file_drops(tmp_path, capsys):
+    from fpid_core.cli.main import main
+
+    (tmp_path / "locked.fll").write_text(dumps_fll(locked_system()))
+    assert main(["convert", str(tmp_path / "locked.fll"), str(tmp_path / "locked.fis")]) == 0
+    assert "a .fis file cannot hold lock-previous on 'y'" in capsys.readouterr().err
+    assert main(["convert", str(tmp_path / "locked.fll"), str(tmp_path / "locked.fcl")]) == 0
+    assert "lock-previous" not in capsys.readouterr().err
+    assert loads_fcl((tmp_path / "locked.fcl").read_text()) == locked_system()
+
+
 def test_fll_and_fcl_hold_lock_previous_and_functions_reading_outputs():
     for fis in (locked_system(), earlier_system()):
         assert loads_fll(dumps_fll(fis)) == fis
