@@ -65,12 +65,12 @@ def test_the_formula_does_not_read_the_rule_degree_and_survives_fll():
     # when slow = light = 0 (speed 10, load 4).
     heavier = jfl(PUMP.read_text().replace("WITH 0.5", "WITH 0.9"))
     assert float(heavier.evaluate([10.0, 4.0])) == float(fis.evaluate([10.0, 4.0]))
-    # FLL holds fuzzylite's Function, whose x (the degree) the formula does not read: same outputs.
-    back = loads_fll(dumps_fll(fis))
+    # FLL and fuzzylite's FCL hold fuzzylite's Function, whose x (the degree) the formula does not read: same
+    # outputs.
     X = np.array([[s, ld] for s in (0.0, 2.5, 9.0) for ld in (0.0, 1.0, 3.5)])
-    assert np.array_equal(back.evaluate(X), fis.evaluate(X))
-    with pytest.raises(ValueError, match="set 'surge' \\(functionmf.*cannot be written to FCL"):
-        dumps_fcl(fis)
+    for back in (loads_fll(dumps_fll(fis)), loads_fcl(dumps_fcl(fis))):
+        assert np.array_equal(back.evaluate(X), fis.evaluate(X))
+    assert "Function" in dumps_fcl(fis)
 
 
 @pytest.mark.parametrize("formula, message", [
