@@ -61,9 +61,8 @@ Array parameter_vector(const ParameterMap& map, const py::handle& x) {
     return a;
 }
 
-}  // namespace
-
-void register_fuzzy(py::module_& m) {
+// The system's description as plain data (fpid/fuzzy/spec.hpp): its sets and variables.
+void def_sets_and_variables(py::module_& m) {
     py::class_<MembershipFunction>(m, "MembershipFunction")
         .def(py::init([](std::string name, const std::string& type, std::vector<double> params, std::string expression) {
                  return MembershipFunction{std::move(name), mf_type(type), std::move(params), std::move(expression)};
@@ -94,7 +93,10 @@ void register_fuzzy(py::module_& m) {
         .def_readwrite("lo", &Variable::lo)
         .def_readwrite("hi", &Variable::hi)
         .def_readwrite("mfs", &Variable::mfs);
+}
 
+// Rules (flat and expression antecedents) and the whole spec.
+void def_rules_and_spec(py::module_& m) {
     py::class_<AntecedentNode> node(m, "AntecedentNode");
     node.def(py::init([](const std::string& kind, bool output, int variable, int term, std::vector<double> hedges) {
                  return AntecedentNode{fpid_py::parse_enum(kind, kNodeKind, "kind"), output, variable, term,
@@ -155,7 +157,10 @@ void register_fuzzy(py::module_& m) {
     string_field(spec, "imp_method", &FisSpec::imp_method, kTNorm);
     string_field(spec, "agg_method", &FisSpec::agg_method, kSNorm);
     string_field(spec, "defuzz", &FisSpec::defuzz, kDefuzzNames);
+}
 
+// Which numbers of a spec a vector of coordinates sets (fpid/fuzzy/parameters.hpp).
+void def_parameter_map(py::module_& m) {
     py::class_<ParameterMap>(m, "ParameterMap")
         .def(py::init([](const std::vector<py::tuple>& links, std::size_t size, const FisSpec& spec, bool order_centres) {
                  static const std::pair<const char*, ParameterKind> kinds[] = {
@@ -190,7 +195,10 @@ void register_fuzzy(py::module_& m) {
                 return spec;
             },
             py::arg("x"), py::arg("spec"));
+}
 
+// The FLC interface, every kind's methods (type-1, type-2, trees).
+void def_flc(py::module_& m) {
     // What a controller runs, of any kind (fpid/fuzzy/flc.hpp): the methods every kind has are bound here once.
     py::class_<Flc, std::shared_ptr<Flc>>(m, "Flc")
         .def_property_readonly("n_inputs", &Flc::n_inputs)
@@ -223,7 +231,10 @@ void register_fuzzy(py::module_& m) {
                 return y;
             },
             py::arg("X"), py::arg("threads") = 0);
+}
 
+// The type-1 engine: compiled once from a spec, evaluated in batches without the GIL.
+void def_engine(py::module_& m) {
     py::class_<Engine, Flc, std::shared_ptr<Engine>> engine(m, "FuzzyEngine");
     fpid_py::def_engine_init<Engine, FisSpec>(engine);
     engine.def_property_readonly("spec", &Engine::spec)
@@ -285,7 +296,10 @@ void register_fuzzy(py::module_& m) {
                 return d;
             },
             py::arg("x"));
+}
 
+// The paper's FLC, the kernel chosen at run time, and single operator and set evaluations.
+void def_fuzzy_functions(py::module_& m) {
     m.def("paper_flc_spec", &paper_flc, py::arg("sigma") = 0.1416);
     m.def("simd_kernel", &simd_kernel);
     // The operator families the engine uses, one pair of values at a time (for tests and users checking them).
@@ -310,4 +324,15 @@ void register_fuzzy(py::module_& m) {
             return y;
         },
         py::arg("mf"), py::arg("x"));
+}
+
+}  // namespace
+
+void register_fuzzy(py::module_& m) {
+    def_sets_and_variables(m);
+    def_rules_and_spec(m);
+    def_parameter_map(m);
+    def_flc(m);
+    def_engine(m);
+    def_fuzzy_functions(m);
 }

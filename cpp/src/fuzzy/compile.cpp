@@ -53,6 +53,29 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     validate(spec_);
     if (options_.samples < 2) fail("samples must be >= 2, got " + std::to_string(options_.samples));
     if (options_.no_fire_value && !std::isfinite(*options_.no_fire_value)) fail("no_fire_value must be finite");
+    plan_outputs();
+    const bool any_sets = std::find(weighted_.begin(), weighted_.end(), 0) != weighted_.end();
+    compile_inputs();
+    compile_rules();
+    reserve_terms(any_sets);
+    ops_ = operators_of(spec_);
+    compile_functions();
+    const std::size_t n_out = spec_.outputs.size();
+    degree_hedged_.assign(n_out, 0);
+    for (const Rule& rule : spec_.rules)
+        for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)
+            if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
+    const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
+    grid_path_ = expression_rules_.empty() && spec_.type == FisType::mamdani && ops_.clip_terms && min_or_prod(spec_.and_method) &&
+                 defuzz_[0] == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
+                 !any_function_;
+    build_terms();
+    refresh_weights();
+    rules_id_ = sets_id_ = new_id();
+}
+
+// Each output's defuzzification and its samples (none for a weighted one), and the stride of the widest.
+void Engine::plan_outputs() {
     samples_ = static_cast<std::size_t>(options_.samples);
     stride_ = (samples_ + 7) / 8 * 8;
     for (std::size_t o = 0; o < spec_.outputs.size(); ++o) {
@@ -66,17 +89,23 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
         out_stride_.push_back((n + 7) / 8 * 8);
         stride_ = std::max(stride_, out_stride_.back());
     }
-    const bool any_sets = std::find(weighted_.begin(), weighted_.end(), 0) != weighted_.end();
+}
 
+// The flat membership table's layout and the inputs' Gaussian tables.
+void Engine::compile_inputs() {
     for (const auto& v : spec_.inputs) {
         mf_offset_.push_back(n_memberships_);
         n_memberships_ += v.mfs.size();
     }
-    const std::size_t n_out = spec_.outputs.size();
     gauss_c_.assign(n_memberships_, 0.0);
     gauss_den_.assign(n_memberships_, 0.0);
     for (std::size_t i = 0; i < spec_.inputs.size(); ++i) refresh_memberships(i);
     all_gauss_ = std::all_of(gauss_den_.begin(), gauss_den_.end(), [](double d) { return d > 0; });
+}
+
+// The rules' flat antecedents: each entry's slot in the membership row (NOT and hedged sets after the plain
+// ones, then the neutral 1 and 0 that pad a rule to the widest), and expression rules compiled apart.
+void Engine::compile_rules() {
     for (const auto& rule : spec_.rules) {
         std::size_t used = 0;
         for (int a : rule.antecedent) {
@@ -127,13 +156,17 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     expression_begin_.push_back(expression_steps_.size());
     rule_weight_.resize(spec_.rules.size());
     all_and_ = or_rules_.empty();
+}
 
+// The output sample grids, and room for every consequent term new parameters can make: each set of an output,
+// once per (NOT, hedge) its rules use.
+void Engine::reserve_terms(bool any_sets) {
+    const std::size_t n_out = spec_.outputs.size();
     for (std::size_t o = 0; o < spec_.outputs.size(); ++o) {
         std::vector<double> g(weighted_[o] ? 0 : stride_, 0.0);
         sample_points(spec_.outputs[o].lo, spec_.outputs[o].hi, out_samples_[o], options_.sampling, g.data());
         grid_.push_back(std::move(g));
     }
-    // Room for every term new consequents can make: each set of an output, once per (NOT, hedge) its rules use.
     output_rules_.resize(n_out);
     output_terms_.resize(n_out);
     for (std::size_t o = 0; o < n_out; ++o) {
@@ -155,7 +188,12 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
     term_fill_.reserve(max_terms_);
     term_rule_begin_.reserve(max_terms_ + 1);
     if (any_sets) term_table_.reserve(max_terms_ * stride_);
-    ops_ = operators_of(spec_);
+}
+
+// fuzzylite's Function terms compiled against the variables they may read; whether a formula reads an output
+// or an output is locked, which makes the system stateful.
+void Engine::compile_functions() {
+    const std::size_t n_out = spec_.outputs.size();
     in_program_.resize(n_memberships_);
     for (std::size_t i = 0; i < spec_.inputs.size(); ++i)
         for (std::size_t j = 0; j < spec_.inputs[i].mfs.size(); ++j)
@@ -175,17 +213,6 @@ Engine::Engine(FisSpec spec, EngineOptions options) : spec_(std::move(spec)), op
             }
     }
     for (std::size_t o = 0; o < n_out; ++o) any_locked_ = any_locked_ || spec_.locked(o);
-    degree_hedged_.assign(n_out, 0);
-    for (const Rule& rule : spec_.rules)
-        for (std::size_t o = 0; o < rule.degree_hedge.size(); ++o)
-            if (!rule.degree_hedge[o].empty()) degree_hedged_[o] = 1;
-    const bool any_degree_hedge = std::any_of(degree_hedged_.begin(), degree_hedged_.end(), [](char c) { return c; });
-    grid_path_ = expression_rules_.empty() && spec_.type == FisType::mamdani && ops_.clip_terms && min_or_prod(spec_.and_method) &&
-                 defuzz_[0] == Defuzz::centroid && n_out == 1 && all_and_ && arity_ == 2 && !any_degree_hedge &&
-                 !any_function_;
-    build_terms();
-    refresh_weights();
-    rules_id_ = sets_id_ = new_id();
 }
 
 // A rule's postfix expression as steps; an input proposition reads its set's plain membership, and applies its

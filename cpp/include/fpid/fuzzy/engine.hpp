@@ -132,6 +132,12 @@ public:
 
 private:
     struct Workspace;
+    // The constructor's steps, in its order.
+    void plan_outputs();
+    void compile_inputs();
+    void compile_rules();
+    void reserve_terms(bool any_sets);
+    void compile_functions();
     void build_terms();         // consequent terms, their tables and rule groups, from spec_'s rules
     void tabulate(std::size_t term);
     void refresh_weights();     // rule_weight_ and the grid path's pair rules, from spec_'s rules
