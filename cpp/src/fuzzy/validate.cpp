@@ -227,16 +227,17 @@ Expression compile_function(const FisSpec& spec, const MembershipFunction& mf, c
     return e;
 }
 
-void validate(const FisSpec& spec) {
+namespace {
+
+// The system's defuzzification against its type, and the per-output lists (methods, samples, lock-previous).
+void validate_output_settings(const FisSpec& spec) {
     const bool sugeno = spec.type == FisType::sugeno;
-    if (spec.inputs.empty()) fail("inputs: a FIS needs at least one input");
-    if (spec.outputs.empty()) fail("outputs: a FIS needs at least one output");
     const bool sugeno_defuzz = weighted(spec.defuzz);
     if (sugeno != sugeno_defuzz)
         fail(sugeno ? "defuzz: a Sugeno FIS takes wtaver or wtsum (or jfl_cogs)"
                     : "defuzz: a Mamdani FIS takes centroid, bisector, mom, som, lom, fl_bisector, fl_mom, "
                       "fl_som or fl_lom");
-    const std::size_t n_in = spec.inputs.size(), n_out = spec.outputs.size();
+    const std::size_t n_out = spec.outputs.size();
     if (!spec.output_defuzz.empty() && spec.output_defuzz.size() != n_out)
         fail("output_defuzz: " + std::to_string(spec.output_defuzz.size()) + " methods for " + std::to_string(n_out) +
              " outputs (give one per output, or none)");
@@ -256,6 +257,11 @@ void validate(const FisSpec& spec) {
             fail(at + ": samples " + std::to_string(n) + " on a " + to_string(d) + " output, which samples nothing");
         if (n != 0 && n < 2) fail(at + ": samples must be >= 2 (or 0: the engine's), got " + std::to_string(n));
     }
+}
+
+// Each input and its sets (no Sugeno output terms; a Function reads inputs only).
+void validate_inputs(const FisSpec& spec) {
+    const std::size_t n_in = spec.inputs.size();
     for (std::size_t i = 0; i < n_in; ++i) {
         const auto& v = spec.inputs[i];
         validate_variable(v, "inputs", i, false);
@@ -268,6 +274,12 @@ void validate(const FisSpec& spec) {
                 compile_function(spec, mf, set_where("inputs", i, m, mf), FunctionReads::inputs);
         }
     }
+}
+
+// Each output and its sets: Mamdani sets, Takagi-Sugeno terms or Tsukamoto sets, never mixed in one output.
+void validate_output_sets(const FisSpec& spec) {
+    const bool sugeno = spec.type == FisType::sugeno;
+    const std::size_t n_in = spec.inputs.size();
     for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
         const auto& v = spec.outputs[o];
         const bool ts = weighted(spec.defuzz_of(o));  // a Takagi-Sugeno output (all of a Sugeno system's)
@@ -300,55 +312,71 @@ void validate(const FisSpec& spec) {
                 check_linear_bound(spec, mf.params.data(), [&] { return set_where("outputs", o, m, mf); });
         }
     }
+}
+
+// Rule r's indices, weight, hedges and expression; returns whether it ORs two or more propositions.
+bool validate_rule(const FisSpec& spec, std::size_t r) {
+    const auto& rule = spec.rules[r];
+    const std::size_t n_in = spec.inputs.size();
+    const bool unbounded_or = spec.or_method == SNorm::sum || spec.or_method == SNorm::unbounded_sum;
+    const std::string at = "rules[" + std::to_string(r) + "]";
+    if (rule.antecedent.size() != n_in)
+        fail(at + ": antecedent has " + std::to_string(rule.antecedent.size()) + " entries, expected " +
+             std::to_string(n_in));
+    if (rule.consequent.size() != spec.outputs.size())
+        fail(at + ": consequent has " + std::to_string(rule.consequent.size()) + " entries, expected " +
+             std::to_string(spec.outputs.size()));
+    bool any = false;
+    for (std::size_t i = 0; i < n_in; ++i) {
+        const int a = rule.antecedent[i];
+        const int n = static_cast<int>(spec.inputs[i].mfs.size());
+        if (a > n || a < -n)
+            fail(at + ": input " + std::to_string(i + 1) + " index " + std::to_string(a) + " out of range (" +
+                 std::to_string(n) + " MFs)");
+        any = any || a != 0;
+    }
+    if (!rule.expression.empty()) check_expression(spec, rule, at);
+    else if (!any) fail(at + ": uses no input");
+    for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
+        const int c = rule.consequent[o];
+        const int n = static_cast<int>(spec.outputs[o].mfs.size());
+        if (c > n || c < -n)
+            fail(at + ": output " + std::to_string(o + 1) + " index " + std::to_string(c) + " out of range (" +
+                 std::to_string(n) + " MFs)");
+    }
+    if (!std::isfinite(rule.weight) || rule.weight < 0 || rule.weight > 1)
+        fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
+    check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input", true);
+    check_hedges(rule.consequent_hedge, rule.consequent, at, "output", false);
+    check_degree_hedges(rule, at);
+    const bool wide_or =
+        rule.expression.empty()
+            ? rule.connective == Connective::or_ &&
+                  std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1
+            : std::any_of(rule.expression.begin(), rule.expression.end(),
+                          [](const AntecedentNode& n) { return n.kind == AntecedentNode::Kind::or_; });
+    // NOT on a Sugeno consequent weighs the rule 1 - w, which is negative above w = 1.
+    bool negated_ts = false;
+    for (std::size_t o = 0; o < rule.consequent.size(); ++o)
+        negated_ts = negated_ts || (rule.consequent[o] < 0 && weighted(spec.defuzz_of(o)));
+    if (unbounded_or && wide_or && negated_ts)
+        fail(at + ": NOT on a Sugeno consequent weighs the rule 1 - w, defined for w <= 1; this OR rule can fire "
+                  "above 1 under an unbounded or_method ('sum', 'unbounded_sum')");
+    return wide_or;
+}
+
+}  // namespace
+
+void validate(const FisSpec& spec) {
+    const bool sugeno = spec.type == FisType::sugeno;
+    if (spec.inputs.empty()) fail("inputs: a FIS needs at least one input");
+    if (spec.outputs.empty()) fail("outputs: a FIS needs at least one output");
+    validate_output_settings(spec);
+    validate_inputs(spec);
+    validate_output_sets(spec);
     bool used_or = false;
     const bool unbounded_or = spec.or_method == SNorm::sum || spec.or_method == SNorm::unbounded_sum;
-    for (std::size_t r = 0; r < spec.rules.size(); ++r) {
-        const auto& rule = spec.rules[r];
-        const std::string at = "rules[" + std::to_string(r) + "]";
-        if (rule.antecedent.size() != n_in)
-            fail(at + ": antecedent has " + std::to_string(rule.antecedent.size()) + " entries, expected " +
-                 std::to_string(n_in));
-        if (rule.consequent.size() != spec.outputs.size())
-            fail(at + ": consequent has " + std::to_string(rule.consequent.size()) + " entries, expected " +
-                 std::to_string(spec.outputs.size()));
-        bool any = false;
-        for (std::size_t i = 0; i < n_in; ++i) {
-            const int a = rule.antecedent[i];
-            const int n = static_cast<int>(spec.inputs[i].mfs.size());
-            if (a > n || a < -n)
-                fail(at + ": input " + std::to_string(i + 1) + " index " + std::to_string(a) + " out of range (" +
-                     std::to_string(n) + " MFs)");
-            any = any || a != 0;
-        }
-        if (!rule.expression.empty()) check_expression(spec, rule, at);
-        else if (!any) fail(at + ": uses no input");
-        for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
-            const int c = rule.consequent[o];
-            const int n = static_cast<int>(spec.outputs[o].mfs.size());
-            if (c > n || c < -n)
-                fail(at + ": output " + std::to_string(o + 1) + " index " + std::to_string(c) + " out of range (" +
-                     std::to_string(n) + " MFs)");
-        }
-        if (!std::isfinite(rule.weight) || rule.weight < 0 || rule.weight > 1)
-            fail(at + ": weight must be in [0, 1], got " + num(rule.weight));
-        check_hedges(rule.antecedent_hedge, rule.antecedent, at, "input", true);
-        check_hedges(rule.consequent_hedge, rule.consequent, at, "output", false);
-        check_degree_hedges(rule, at);
-        const bool wide_or =
-            rule.expression.empty()
-                ? rule.connective == Connective::or_ &&
-                      std::count_if(rule.antecedent.begin(), rule.antecedent.end(), [](int a) { return a != 0; }) > 1
-                : std::any_of(rule.expression.begin(), rule.expression.end(),
-                              [](const AntecedentNode& n) { return n.kind == AntecedentNode::Kind::or_; });
-        used_or = used_or || wide_or;
-        // NOT on a Sugeno consequent weighs the rule 1 - w, which is negative above w = 1.
-        bool negated_ts = false;
-        for (std::size_t o = 0; o < rule.consequent.size(); ++o)
-            negated_ts = negated_ts || (rule.consequent[o] < 0 && weighted(spec.defuzz_of(o)));
-        if (unbounded_or && wide_or && negated_ts)
-            fail(at + ": NOT on a Sugeno consequent weighs the rule 1 - w, defined for w <= 1; this OR rule can fire "
-                      "above 1 under an unbounded or_method ('sum', 'unbounded_sum')");
-    }
+    for (std::size_t r = 0; r < spec.rules.size(); ++r) used_or = validate_rule(spec, r) || used_or;
     // An unbounded OR fires a rule up to the number of its inputs; Einstein's and Hamacher's formulas, and the
     // bounded ones, are defined on [0, 1] only (Einstein's denominator reaches 0 at a = 2, b = 0), so such a
     // strength may only be clipped, by min, before it meets the output sets.
