@@ -166,3 +166,23 @@ def test_no_stage_reads_another_stages_files():
             if owner in RANK and owner != stage:
                 found.append(f"{rel}:{text[:m.start()].count(chr(10)) + 1}: {m.group(0)}")
     assert found == []
+
+
+def test_no_function_body_is_longer_than_80_lines():
+    # A longer function does several jobs: split it by job (the parsers are split per section, tune() per step).
+    # The signature and the docstring do not count; a numpydoc docstring is as long as the parameters are many.
+    import ast
+    from pathlib import Path
+
+    root = Path(fpid_core.__file__).parent
+    long = []
+    for f in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                body = node.body
+                if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) and len(body) > 1:
+                    body = body[1:]
+                lines = (node.end_lineno or 0) - body[0].lineno + 1
+                if lines > 80:
+                    long.append(f"{f.relative_to(root)}:{node.lineno} {node.name}: {lines} lines")
+    assert long == []
