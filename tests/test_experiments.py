@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fpid_core import FuzzyPID, PID, Robot, wheel_sine_disturbance, simulate, trajectories
+from fpid_core import FuzzyPID, PID, RECIPES, Robot, wheel_sine_disturbance, simulate, trajectories
 from fpid_core._io import decode_nonfinite, dumps_envelope
 from fpid_core.cli import main
 from fpid_core.control import FUZZY_PID_GAIN_NAMES
@@ -228,8 +228,22 @@ def test_the_settings_are_the_shipped_toml_files():
         text = resources.files("fpid_core.paper").joinpath(f"settings/{name}.toml").read_text()
         shipped = parse_toml(text, name)
         ours = DEFAULT["settings"][name]
-        assert ours["stages"] == shipped["stages"] and ours["cost"] == shipped["cost"]
+        # A file naming a recipe ("literal") gives what is the paper's own; the recipe fills in its search.
+        recipe = RECIPES[shipped["recipe"]] if "recipe" in shipped else None
+        stages = shipped["stages"] if recipe is None else [dict(st) for st in recipe.stages]
+        assert ours["stages"] == stages and ours["quick_stages"] == shipped["quick_stages"]
+        assert {k: v for k, v in ours["cost"].items() if k in shipped["cost"]} == shipped["cost"]
+        if recipe is not None:
+            assert ours["bounds"] == recipe.bounds and ours["cost"]["divergence_cost"] == recipe.divergence_cost
         assert ours["description"] == shipped["description"]
+
+
+def test_a_setting_naming_a_recipe_does_not_give_its_search_again():
+    from fpid_core.paper import experiments
+
+    with pytest.raises(ValueError, match=r"^x.toml: bounds, cost.runaway_bound come from recipe 'literal'; a "
+                                         r"setting naming a recipe does not give them$"):
+        experiments._with_recipe({"recipe": "literal", "bounds": {}, "cost": {"runaway_bound": 1.0}}, "x.toml")
 
 
 def test_an_unknown_setting_key_is_named_with_the_closest_known_one():

@@ -20,6 +20,8 @@ import fpid_core
 from fpid_core import Robot, load_result, recipes, tune
 from fpid_core.recipes import RECIPES, Recipe, reference_total_variation
 from fpid_core.trajectories import circle, from_samples, from_waypoints, line, lissajous
+from fpid_core.tuning import default_bounds
+from fpid_core.tuning.bounds import search_box
 from fpid_core.tuning.quality import CHATTER_K
 
 #: Position RMSE allowed after the first SETTLE seconds from the nominal start [m].
@@ -246,6 +248,46 @@ def test_a_result_saved_before_recipes_reruns_as_the_paper_run():
     assert np.array_equal(again.x, r.x) and again.fun == r.fun
     # It passes its stored box explicitly, so the recipe records it instead of "default".
     assert again.recipe.name == "literal" and np.array_equal(again.bounds, r.bounds)
+
+
+def _box(recipe, kind, robot=None):
+    # The (lower, upper) bounds a recipe searches for a kind (all linear here).
+    searched = search_box(recipe, kind, robot or Robot())
+    return np.column_stack([searched.lo, searched.hi])
+
+
+def test_the_literal_recipe_is_the_literal_settings_search():
+    # One search under one name: `fpid reproduce --setting literal` takes its search from the recipe
+    # (tuning/defaults.toml [literal]), so the two cannot drift apart again.
+    from fpid_core.paper import experiments
+
+    literal = RECIPES["literal"]
+    setting = experiments.LITERAL["settings"]["literal"]
+    assert experiments.setting_recipe("literal", setting).replace(description=literal.description) == literal
+    assert setting["bounds"] == literal.bounds and setting["stages"] == [dict(st) for st in literal.stages]
+    assert (literal.divergence_cost, literal.runaway_bound) == (1e3, 1e3)
+    # Its box per kind: the prototype's, the fuzzy PID's being default_bounds'; a kind it does not list keeps
+    # default_bounds.
+    box = {kind: _box(literal, kind) for kind in ("fuzzy_pid", "pid", "kanayama")}
+    assert np.array_equal(box["fuzzy_pid"], default_bounds("fuzzy_pid"))
+    assert np.array_equal(box["pid"][:3], [[-50.0, 50.0], [-50.0, 50.0], [-5.0, 5.0]])
+    assert np.array_equal(box["kanayama"], [[0.0, 20.0], [0.0, 200.0], [0.0, 30.0]])
+    bare = literal.replace(bounds={"pid": literal.bounds["pid"]})
+    assert np.array_equal(_box(bare, "kanayama", Robot(dt=0.5)), default_bounds("kanayama", Robot(dt=0.5)))
+
+
+def test_a_result_of_the_literal_recipe_before_it_was_the_settings_reruns_as_it_ran(tmp_path):
+    # fpid 0.2's "literal" recipe searched default_bounds with an infinite divergence cost and runaway bound
+    # 1e6; a result stores the recipe it ran, so it reruns as it ran, not as today's "literal".
+    record = {**RECIPES["literal"].to_record(), "bounds": "default", "divergence_cost": "inf", "runaway_bound": 1e6,
+              "stages": [{"optimizer": "firefly"}]}
+    old = Recipe.from_record(record)
+    assert old.bounds == "default" and old.divergence_cost == math.inf and old.runaway_bound == 1e6
+    r = tune(SHORT, "pid", recipe=old, n=4, generations=2, threads=1, progress=False, compare_baseline=False)
+    assert np.array_equal(r.bounds, default_bounds("pid"))
+    again = load_result(r.save(tmp_path / "old.json")).rerun(threads=1)
+    assert again.recipe == r.recipe and np.array_equal(again.x, r.x) and again.fun == r.fun
+    assert np.array_equal(again.bounds, default_bounds("pid")) and again.recipe.divergence_cost == math.inf
 
 
 def test_ctrl_c_in_a_staged_run_returns_the_best_so_far():

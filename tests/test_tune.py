@@ -90,7 +90,10 @@ def test_other_controllers_and_pso(controller, n_gains, kind):
     assert r.x.shape == (n_gains,) and r.nfev == 48
     c = r.controller()
     assert isinstance(c, kind) and np.array_equal(c.gains, r.x)
-    assert PopulationCost(SHORT, controller=c)(r.x[None])[0] == r.fun
+    # The literal recipe's cost: a rollout that diverges or runs away past its bound costs its divergence cost.
+    cost = PopulationCost(SHORT, controller=c, divergence_cost=r.recipe.divergence_cost,
+                          runaway_bound=r.recipe.runaway_bound)
+    assert cost(r.x[None])[0] == r.fun
 
 
 def test_controller_structure_is_kept():
@@ -370,8 +373,10 @@ def test_json_round_trip_and_rerun(full, tmp_path):
 
 
 def test_non_finite_costs_survive_json(tmp_path):
-    # Unstable gains diverge: +inf costs must round-trip through strict JSON.
-    bad = tune(SHORT, controller="kanayama", bounds=[(1e3, 2e3), (1e5, 2e5), (1e3, 2e3)], seed=0, **FAST)
+    # Unstable gains diverge: +inf costs (an infinite divergence cost; the literal recipe's is 1e3) must
+    # round-trip through strict JSON.
+    bad = tune(SHORT, controller="kanayama", bounds=[(1e3, 2e3), (1e5, 2e5), (1e3, 2e3)], seed=0,
+               divergence_cost=math.inf, **FAST)
     assert math.isinf(bad.fun)
     text = bad.save(tmp_path / "r.json").read_text()
     assert '"inf"' in text and "NaN" not in text and "Infinity" not in text

@@ -19,9 +19,10 @@ with the same optimizer stages and evaluation budget.
 
 Settings:
 
-- ``"literal"``: faithful (0.1 called it ``"paper"``). Yang's firefly with the paper's n = 20, 1000 generations, alpha 0.5, beta_min
-  0.2, gamma 1 on raw distances; all 24 gains free in the prototype's bounds (docs/experiments.md: the prototype's bounds); cost
-  ``mse_x + mse_y + mse_theta`` of the nominal case only.
+- ``"literal"``: faithful (0.1 called it ``"paper"``); its search is the tuning stage's ``"literal"`` recipe, which its file
+  names (:data:`RECIPE_SEARCH`, :data:`RECIPE_COST`). Yang's firefly with the paper's n = 20, 1000 generations, alpha 0.5,
+  beta_min 0.2, gamma 1 on raw distances; all 24 gains free in the prototype's bounds (docs/experiments.md: the prototype's
+  bounds); cost ``mse_x + mse_y + mse_theta`` of the nominal case only.
 - ``"best"``: the configuration ``docs/experiments.md`` arrived at: the gains of each loop mirrored
   between the wheels (12 free fuzzy gains instead of 24) with the sign each loop needs, log-scaled bounds
   chosen from the linearised gains, distances on the normalised box, a cost over the nominal *and* the
@@ -134,7 +135,7 @@ def _shipped() -> dict[str, Any]:
     }
     settings = {}
     for name in SETTINGS:
-        st = _read_toml(f"settings/{name}.toml")
+        st = _with_recipe(_read_toml(f"settings/{name}.toml"), f"settings/{name}.toml")
         if st.get("bounds") == "mirrored":
             st["bounds"] = _recipes.mirrored_bounds()
         settings[name] = st
@@ -152,6 +153,31 @@ def _shipped() -> dict[str, Any]:
         "setting": None,  # chosen by DEFAULT / LITERAL below
         "seeds": exp["seeds"],
     }
+
+
+#: What a setting file that names a recipe (``recipe = "literal"``) takes from it: the search, written into the
+#: setting's table as a setting spelling it out would write it.
+RECIPE_SEARCH = ("parametrization", "bounds", "stages")
+RECIPE_COST = ("window", "cell_scale", "smoothness", "divergence_cost", "runaway_bound", "lost_cost")
+
+
+def _with_recipe(setting: dict[str, Any], where: str) -> dict[str, Any]:
+    # The search is the tuning stage's recipe, defined once there; the setting keeps what is the paper's own (its
+    # description, which cases the cost sums and how it weighs their cells, the smoke run's stages). The table
+    # it makes spells the search out, as a setting without a recipe does, so a results file stores what ran.
+    if "recipe" not in setting:
+        return setting
+    rec = _recipes.get_recipe(setting["recipe"])
+    cost = dict(setting.get("cost", {}))
+    both = [k for k in RECIPE_SEARCH if k in setting] + [f"cost.{k}" for k in RECIPE_COST if k in cost]
+    if both:
+        raise ValueError(f"{where}: {', '.join(both)} come from recipe {rec.name!r}; a setting naming a recipe "
+                         "does not give them")
+    cost.update({k: getattr(rec, k) for k in RECIPE_COST if getattr(rec, k) is not None})
+    return {"description": setting.get("description", rec.description),
+            **{k: copy.deepcopy(getattr(rec, k)) for k in ("parametrization", "bounds")}, "cost": cost,
+            "stages": [dict(st) for st in rec.stages],
+            **{k: v for k, v in setting.items() if k not in ("description", "recipe", "cost")}}
 
 
 # The files are read once; each configuration is its own deep copy, so editing one leaves the other alone.

@@ -18,6 +18,11 @@ the image of the fuzzy box under the fuzzy PI+PD block's linearisation ``Kp = be
 proof needs all three positive; the textbook values are 10, 64, 16 and the box runs to 4 times ``ky`` and
 ``ktheta``; ``kx`` stops at 2 / dt, beyond which the sampled longitudinal loop ``e1 <- (1 - kx dt) e1`` is
 unstable (20 at dt = 0.1 s, 4 at dt = 0.5 s, where the textbook gains diverge).
+
+The ``"literal"`` recipe searches the fuzzy PID in this box, but the PID and Kanayama in the prototype's
+(:mod:`.recipes`: the literal setting's search, kp and ki in [-50, 50], ky in [0, 200], ktheta in [0, 30], kx
+in [0, 20] at any ``dt``). A recipe with ``bounds="default"``, and ``tune``'s ``bounds`` naming only some
+gains, start from this box.
 """
 
 from __future__ import annotations
@@ -120,7 +125,7 @@ def search_box(rec: Recipe, kind: str, rob: Robot) -> SearchBox:
             per_kind = spec[kind]
         elif rec.parametrization == "mirrored":
             per_kind = kind_of(kind).mirrored  # a kind the recipe does not name keeps its registered box
-        else:
-            raise ValueError(f"recipe {rec.name!r} has no bounds for controller {kind!r}")
+        else:  # ... its default_bounds on the full gains
+            return SearchBox(list(zip(names, default_bounds(kind, rob).tolist())))
         return SearchBox(flat_bounds(kind, rec.parametrization, per_kind, f"recipe {rec.name!r} bounds for {kind}"))
     return SearchBox(list(zip(names, full_box(rec, kind, rob).tolist())))

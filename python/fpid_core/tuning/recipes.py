@@ -13,8 +13,13 @@ robot's limits are respected. :data:`RECIPES` holds the named ones:
   tunes first (``kanayama_base="tuned"``), with anti-windup and lateral coupling (docs/holds.md).
   Designed on the paper's infinity and star paths, a slow circle of radius 2 m and a two-segment waypoint
   spline (``DESIGN_PATHS``); never tuned on the test paths of ``tests/test_recipe.py``.
-- ``"literal"``: the paper-literal run (0.1 called it ``"paper"``), what ``tune()`` always did: 24 free gains in :func:`default_bounds`,
-  Yang's firefly (20 x 1000, raw distances), raw ``mse_x + mse_y + mse_theta``, no feed-forward.
+- ``"literal"``: the paper-literal run (0.1 called it ``"paper"``), the search ``fpid reproduce --setting literal``
+  runs (its setting file names this recipe; ``defaults.toml`` ``[literal]`` holds it): all gains free in the
+  prototype's box per kind (the fuzzy PID's :func:`default_bounds`; PID kp, ki in [-50, 50], kd in [-5, 5];
+  Kanayama kx in [0, 20], ky in [0, 200], ktheta in [0, 30]), Yang's firefly (20 x 1000, raw distances), raw
+  ``mse_x + mse_y + mse_theta``, no feed-forward; a rollout that diverges or passes 1e3 m / rad costs 1e3.
+  fpid 0.2's searched the PID and Kanayama in :func:`default_bounds` with an infinite divergence cost and a
+  runaway bound of 1e6; a result of it stores that recipe and reruns as it ran.
 - ``"protocol"``: registered by :mod:`fpid_core.paper.protocol` (loaded the first time the name is looked up):
   what ``fpid reproduce`` tunes with (``protocol.toml``: the ``"best"`` setting of
   :mod:`fpid_core.experiments` with the protocol's stages and smoothness), applied to the user's path: the
@@ -121,8 +126,9 @@ class Recipe:
     bounds : {"default", "mirrored"}, dict or list of [lo, hi]
         ``"default"``: :func:`fpid_core.tuning.default_bounds` (full parametrisation). ``"mirrored"``:
         :func:`mirrored_bounds` (log-scaled magnitudes per loop). A dict: per controller kind, bounds shaped
-        like :func:`mirrored_bounds`' (``[lo, hi]`` or ``[lo, hi, "log"]``). A list: one ``[lo, hi]`` per
-        gain.
+        like :func:`mirrored_bounds`' (``[lo, hi]`` or ``[lo, hi, "log"]``; on the full gains one per gain
+        kind, for every block); a kind it does not list keeps its registered box (``mirrored``, or
+        :func:`default_bounds` on the full gains). A list: one ``[lo, hi]`` per gain.
     feedforward : bool
         Feed the reference wheel speeds forward (fuzzy PID and PID; Kanayama always uses them).
     anti_windup, tracking_time, lateral_gain, kanayama_base, observer_gain, observer_lead, integral_leak, integral_band
@@ -346,10 +352,13 @@ RECIPES = RecipeRegistry([
         # cost: it is never chosen while one that holds exists, and candidates that all lose stay ranked.
         lost_cost=1e9,
     ),
+    # The paper's tuning written literally (defaults.toml [literal]): the search `fpid reproduce --setting
+    # literal` runs, which takes it from here (tests/test_recipe.py checks the two are one).
     Recipe(
         name="literal",
-        description="paper-literal: 24 free gains in default_bounds, Yang's firefly 20 x 1000 on raw "
-                    "distances, raw mse_x + mse_y + mse_theta, no feed-forward",
+        description="paper-literal: all gains free in the prototype's box, Yang's firefly 20 x 1000 on raw "
+                    "distances, raw mse_x + mse_y + mse_theta, no feed-forward, a diverged rollout costs 1e3",
+        **_defaults()["literal"],
     ),
 ])
 

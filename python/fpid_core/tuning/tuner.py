@@ -112,7 +112,7 @@ def tune(
         the rest of the recipe stays. None: the recipe's stages.
     bounds : None, array_like of shape (n_gains, 2), or dict
         The search box, on the controller's own gains (it replaces the recipe's box and parametrisation; the
-        rest of the recipe stays). None: the recipe's (for "literal", :func:`default_bounds`). A dict maps
+        rest of the recipe stays). None: the recipe's (for "literal", the prototype's box per kind). A dict maps
         gain names (``"Ke_x_L"``, see :data:`~fpid_core.controllers.FUZZY_PID_GAIN_NAMES`) or gain kinds
         applying to every block (``"Ke"``, ``"alpha"``, ``"kp"``) to ``(lower, upper)``; unnamed gains keep
         their defaults. With a tuned Kanayama base it is the correction's box; the law is searched in the
@@ -155,7 +155,7 @@ def tune(
         law's own result.
     window, weights, smoothness, effort, divergence_cost, runaway_bound, lost_cost : optional
         Cost options of :class:`~fpid_core.PopulationCost`; None: the recipe's (for "literal": ``mse_x + mse_y
-        + mse_theta`` on the paper window, +inf for a diverged rollout).
+        + mse_theta`` on the paper window, 1e3 for a rollout that diverges or passes 1e3 m / rad).
     threads : int or None, optional
         Rollout threads (None: all cores). Does not change the result.
     progress : bool or None, optional
