@@ -1060,11 +1060,12 @@ class FIS:
             If ``state`` has another shape or holds an infinity in row 1.
         """
         eng = self._engine(samples, sampling)
-        start = sequence_state(state, self.n_outputs)
         if not eng.stateful:
+            if state is not None:
+                sequence_state(state, self.n_outputs)  # checked, then unused: nothing carries over
             y = evaluate_rows(eng, X, threads)
             return (y, np.full((2, self.n_outputs), np.nan)) if return_state else y
-        return evaluate_sequence(eng, X, start, return_state)
+        return evaluate_sequence(eng, X, sequence_state(state, self.n_outputs), return_state)
 
     __call__ = evaluate
 
