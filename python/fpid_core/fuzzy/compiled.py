@@ -23,8 +23,10 @@ def engine_of(system: FIS | Type2FIS | FISTree, samples: int = 101, sampling: st
     """The system's cached engine for this output sampling (a ``FuzzyEngine``, a ``Type2Engine``, or a tree's
     ``FisTree``); ValueError names the part at fault of a system that cannot be evaluated, or a stateful one
     (a controller, a tree and a fit evaluate each row on its own)."""
+    if not isinstance(system, FIS):
+        return system._engine(samples, sampling)
     eng = system._engine(samples, sampling)
-    if isinstance(system, FIS):
+    if eng.stateful:  # this engine says so: no second one at the default sampling to ask
         refuse_stateful(system, "its engine")
     return eng
 
@@ -50,8 +52,10 @@ def tree_with_engines(tree: FISTree, engines: list[Any]) -> _core.FisTree:
 
 def own_engine(fis: FIS, samples: int, sampling: str) -> _core.FuzzyEngine:
     """An engine of its own (not the cached one), for a caller that changes its parameters in place (a fit)."""
-    refuse_stateful(fis, "a fit")
-    return fis._new_engine(samples, sampling)
+    eng = fis._new_engine(samples, sampling)
+    if eng.stateful:
+        refuse_stateful(fis, "a fit")
+    return eng
 
 
 def parameter_map_of(tunable: Tunable, fis: FIS | None = None) -> _core.ParameterMap:
